@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.25)
+project(ExploreVLMConsole VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Closed-loop robot task planning with vision-language models")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(EVLM_WERROR "Treat compiler warnings as errors (the scripts and CI turn this on)" OFF)
+option(EVLM_BUILD_TESTS "Build the QtTest executables and register them with ctest" ON)
+
+if(NOT CMAKE_CXX_COMPILER_LAUNCHER)
+    find_program(EVLM_CCACHE ccache)
+    if(EVLM_CCACHE)
+        set(CMAKE_CXX_COMPILER_LAUNCHER "${EVLM_CCACHE}")
+    endif()
+endif()
+
+# Every project target takes its warning flags from here; third-party headers come in as
+# SYSTEM includes through their imported targets, so their warnings do not count.
+add_library(evlm_warnings INTERFACE)
+target_compile_options(evlm_warnings INTERFACE -Wall -Wextra -Wpedantic
+                       $<$<BOOL:${EVLM_WERROR}>:-Werror>)
+
+find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Test LinguistTools)
+qt_standard_project_setup()
+find_package(nlohmann_json 3.2 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CURL REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+
+# OpenSceneGraph comes through CMake's find module, which defines no imported targets.
+find_package(OpenSceneGraph 3.6 REQUIRED COMPONENTS osgViewer osgGA osgDB osgUtil)
+add_library(evlm_osg INTERFACE)
+target_include_directories(evlm_osg SYSTEM INTERFACE ${OPENSCENEGRAPH_INCLUDE_DIRS})
+target_link_libraries(evlm_osg INTERFACE ${OPENSCENEGRAPH_LIBRARIES} OpenGL::GL)
+
+# OpenCV: Debian's split module packages ship no OpenCVConfig.cmake (only the 240-package
+# libopencv-dev does), so fall back to finding the headers and module libraries directly.
+set(EVLM_OPENCV_MODULES core imgproc imgcodecs videoio calib3d)
+find_package(OpenCV 4 QUIET COMPONENTS ${EVLM_OPENCV_MODULES})
+add_library(evlm_opencv INTERFACE)
+if(OpenCV_FOUND)
+    target_include_directories(evlm_opencv SYSTEM INTERFACE ${OpenCV_INCLUDE_DIRS})
+    target_link_libraries(evlm_opencv INTERFACE ${OpenCV_LIBS})
+else()
+    find_path(EVLM_OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+    target_include_directories(evlm_opencv SYSTEM INTERFACE ${EVLM_OPENCV_INCLUDE_DIR})
+    foreach(module IN LISTS EVLM_OPENCV_MODULES)
+        find_library(EVLM_OPENCV_${module} NAMES opencv_${module} REQUIRED)
+        target_link_libraries(evlm_opencv INTERFACE ${EVLM_OPENCV_${module}})
+    endforeach()
+endif()
+
+add_subdirectory(engine)
+add_subdirectory(robot)
+add_subdirectory(widgets)
+add_subdirectory(app)
+
+if(EVLM_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+endif()

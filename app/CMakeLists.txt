@@ -1,0 +1,17 @@
+# The console: the composition root that knows concrete robots and widgets together.
+qt_add_executable(explorevlm console/main.cpp)
+target_compile_definitions(explorevlm PRIVATE EVLM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(explorevlm PRIVATE evlm_widgets evlm_robot evlm_engine evlm_warnings)
+# lupdate reads the console's and the widgets' sources (Qt 6.4 has no SOURCE_TARGETS yet).
+file(GLOB_RECURSE evlm_translated_sources CONFIGURE_DEPENDS
+    ${PROJECT_SOURCE_DIR}/app/console/*.cpp ${PROJECT_SOURCE_DIR}/widgets/*.cpp
+    ${PROJECT_SOURCE_DIR}/widgets/*.h)
+qt_add_translations(explorevlm
+    TS_FILES ${PROJECT_SOURCE_DIR}/translations/explorevlm_zh_CN.ts
+    SOURCES ${evlm_translated_sources}
+    INCLUDE_DIRECTORIES ${PROJECT_SOURCE_DIR})
+
+# The headless runner: the same engine, for tests, benchmarks and the paper's tables.
+qt_add_executable(explorevlm-cli cli/main.cpp cli/commands.cpp cli/commands.h)
+target_compile_definitions(explorevlm-cli PRIVATE EVLM_VERSION="${PROJECT_VERSION}")
+target_link_libraries(explorevlm-cli PRIVATE evlm_robot evlm_engine evlm_warnings)

@@ -1,0 +1,107 @@
+#include "app/cli/commands.h"
+
+#include "engine/jsontext.h"
+#include "engine/plan.h"
+#include "engine/planverifier.h"
+#include "engine/scenegraph.h"
+
+#include <QCommandLineParser>
+
+#include <cstdio>
+
+namespace evlm::cli {
+
+namespace {
+
+int usageError(const QString& command, const QString& message) {
+    std::fprintf(stderr, "explorevlm-cli %s: %s\nTry 'explorevlm-cli %s --help' for its options.\n",
+                 qPrintable(command), qPrintable(message), qPrintable(command));
+    return ExitUsage;
+}
+
+int inputError(const QString& command, const QString& message) {
+    std::fprintf(stderr, "explorevlm-cli %s: %s\n", qPrintable(command), qPrintable(message));
+    return ExitInput;
+}
+
+} // namespace
+
+const QList<Command>& commands() {
+    static const QList<Command> all = {
+        {"verify", "Check a dual-stage plan against a scene graph with the plan verifier.",
+         &runVerify},
+    };
+    return all;
+}
+
+int runVerify(const QStringList& arguments) {
+    const QString name = QStringLiteral("verify");
+    QCommandLineParser parser;
+    parser.setApplicationDescription(QStringLiteral(
+        "Checks a dual-stage plan (JSON) against a scene graph (JSON) with the rules of "
+        "self-reflection: GRASP before PLACE, an empty gripper before GRASP, OPEN and CLOSE with "
+        "an empty gripper, what is opened gets closed, obstacles in front are cleared first, no "
+        "unknown objects, no unresolved placeholder in the stage that executes next.\n"
+        "Exit codes: 0 the plan is valid, 1 it breaks a rule, 2 usage error, 3 bad input."));
+    const QCommandLineOption help({QStringLiteral("h"), QStringLiteral("help")},
+                                  QStringLiteral("Show this help."));
+    const QCommandLineOption graph(QStringLiteral("graph"),
+                                   QStringLiteral("The scene graph, a JSON file."),
+                                   QStringLiteral("file"));
+    const QCommandLineOption plan(QStringLiteral("plan"),
+                                  QStringLiteral("The dual-stage plan, a JSON file."),
+                                  QStringLiteral("file"));
+    const QCommandLineOption held(QStringLiteral("held"),
+                                  QStringLiteral("The id of what the gripper holds now "
+                                                 "(default: nothing)."),
+                                  QStringLiteral("id"));
+    const QCommandLineOption json(QStringLiteral("json"),
+                                  QStringLiteral("Print the findings as JSON."));
+    parser.addOptions({help, graph, plan, held, json});
+    if (!parser.parse(arguments)) {
+        return usageError(name, parser.errorText());
+    }
+    if (parser.isSet(help)) {
+        std::fputs(qPrintable(parser.helpText()), stdout);
+        return ExitOk;
+    }
+    if (!parser.positionalArguments().isEmpty()) {
+        return usageError(name, QStringLiteral("unexpected argument '%1'")
+                                    .arg(parser.positionalArguments().constFirst()));
+    }
+    for (const auto* required : {&graph, &plan}) {
+        if (!parser.isSet(*required)) {
+            return usageError(
+                name,
+                QStringLiteral("--%1 <file> is required").arg(required->names().constFirst()));
+        }
+    }
+
+    SceneGraph sceneGraph;
+    DualStagePlan dualStagePlan;
+    try {
+        sceneGraph = readJsonFileAs<SceneGraph>(parser.value(graph).toStdString());
+        dualStagePlan = readJsonFileAs<DualStagePlan>(parser.value(plan).toStdString());
+    } catch (const JsonError& e) {
+        return inputError(name, QString::fromStdString(e.what()));
+    }
+    const std::string heldId = parser.value(held).toStdString();
+    if (!heldId.empty() && !sceneGraph.contains(heldId)) {
+        return inputError(name, QStringLiteral("--held '%1' is not a node of the scene graph")
+                                    .arg(QString::fromStdString(heldId)));
+    }
+
+    const auto findings = verifyPlan(sceneGraph, heldId, dualStagePlan);
+    if (parser.isSet(json)) {
+        const nlohmann::json out = {{"valid", findings.empty()}, {"findings", findings}};
+        std::printf("%s\n", out.dump(2).c_str());
+    } else if (findings.empty()) {
+        std::printf("The plan is valid: the plan verifier found nothing to fix.\n");
+    } else {
+        std::printf("The plan breaks %zu rule%s:\n%s", findings.size(),
+                    findings.size() == 1 ? "" : "s", describeFindings(findings).c_str());
+    }
+    return findings.empty() ? ExitOk : ExitFindings;
+}
+
+} // namespace evlm::cli

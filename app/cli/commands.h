@@ -1,0 +1,29 @@
+#pragma once
+
+// The headless runner's subcommands. Each takes its own arguments (after the command name) and
+// returns the process exit code.
+
+#include <QStringList>
+
+namespace evlm::cli {
+
+/// Exit codes shared by every subcommand.
+enum ExitCode {
+    ExitOk = 0,
+    ExitFindings = 1, ///< the command ran and found problems (verify: the plan breaks a rule)
+    ExitUsage = 2,    ///< a wrong flag or a missing argument
+    ExitInput = 3,    ///< an input file is missing or malformed
+};
+
+struct Command {
+    const char* name;
+    const char* summary;
+    int (*run)(const QStringList& arguments); ///< arguments[0] is "explorevlm-cli <name>"
+};
+
+/// Every subcommand, in the order the help lists them.
+const QList<Command>& commands();
+
+int runVerify(const QStringList& arguments);
+
+} // namespace evlm::cli

@@ -1,0 +1,49 @@
+#include "engine/jsontext.h"
+
+#include <fstream>
+#include <sstream>
+
+namespace evlm {
+
+namespace {
+
+/// nlohmann's messages start with "[json.exception.parse_error.101] parse error at "; keep the
+/// part a person can act on.
+std::string syntaxProblem(const nlohmann::json::parse_error& e) {
+    std::string text = e.what();
+    const auto bracket = text.find("] ");
+    if (bracket != std::string::npos) {
+        text = text.substr(bracket + 2);
+    }
+    const std::string prefix = "parse error at ";
+    if (text.rfind(prefix, 0) == 0) {
+        text = text.substr(prefix.size());
+    }
+    return "not valid JSON: " + text;
+}
+
+} // namespace
+
+nlohmann::json parseJsonText(std::string_view text) {
+    try {
+        return nlohmann::json::parse(text.begin(), text.end());
+    } catch (const nlohmann::json::parse_error& e) {
+        throw JsonError("", syntaxProblem(e));
+    }
+}
+
+nlohmann::json readJsonFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        throw JsonError(path, "cannot open the file; check the path and its permissions");
+    }
+    std::ostringstream buffer;
+    buffer << in.rdbuf();
+    try {
+        return parseJsonText(buffer.str());
+    } catch (const JsonError& e) {
+        throw JsonError(path, e.problem());
+    }
+}
+
+} // namespace evlm

@@ -1,0 +1,151 @@
+#pragma once
+
+// The object-centric spatial relation graph of the paper (section III-B): nodes are the objects
+// perception found, edges their pairwise spatial relations. Plain values: copy them freely and
+// pass them across threads.
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace evlm {
+
+/// A directed edge (from, relation, to) reads as a sentence: (cup, Front, drawer_blue) is "the
+/// cup is in front of drawer_blue". Front is nearer the robot, which reaches from the front.
+enum class Relation { Above, Below, Left, Right, Front, Behind, Inside, On };
+
+std::string_view nameOf(Relation relation);
+std::optional<Relation> relationFromString(std::string_view text);
+const std::vector<Relation>& allRelations();
+
+/// Open or closed, for articulated parts and openable containers (drawers, doors, cartons).
+enum class PartState { Open, Closed };
+
+std::string_view nameOf(PartState state);
+std::optional<PartState> partStateFromString(std::string_view text);
+
+/// A pixel box in the camera image: top-left corner and size.
+struct ImageBox {
+    int x = 0;
+    int y = 0;
+    int width = 0;
+    int height = 0;
+
+    bool operator==(const ImageBox&) const = default;
+};
+
+/// A point in metres in the robot's base frame.
+struct Position3 {
+    double x = 0.0;
+    double y = 0.0;
+    double z = 0.0;
+
+    bool operator==(const Position3&) const = default;
+};
+
+struct SceneNode {
+    std::string id;       ///< stable across frames, one word: "drawer_blue", "banana_1"
+    std::string category; ///< "banana", "drawer", "cup"
+    std::string color;    ///< may be empty when unknown
+    std::map<std::string, std::string> attributes; ///< free attributes: "material": "wood"
+    std::optional<PartState> state;                ///< only where it applies
+    std::optional<ImageBox> box;                   ///< where the object is in the image
+    std::string mask; ///< reference to its instance mask ("masks/3.png"), may be empty
+    std::optional<Position3> position; ///< 3D centroid when known
+
+    bool operator==(const SceneNode&) const = default;
+};
+
+struct SceneEdge {
+    std::string from;
+    Relation relation = Relation::On;
+    std::string to;
+
+    bool operator==(const SceneEdge&) const = default;
+};
+
+/// "cup front drawer_blue"
+std::string toText(const SceneEdge& edge);
+
+/// The same fact in one spelling: (a, Below, b) becomes (b, Above, a), Right becomes Left,
+/// Behind becomes Front. Inside and On have no inverse and stay as they are.
+SceneEdge canonical(const SceneEdge& edge);
+
+struct SceneGraph {
+    std::vector<SceneNode> nodes;
+    std::vector<SceneEdge> edges;
+
+    const SceneNode* node(std::string_view id) const;
+    SceneNode* node(std::string_view id);
+    bool contains(std::string_view id) const { return node(id) != nullptr; }
+    std::vector<std::string> ids() const;
+
+    /// True when the graph states the relation, in this spelling or its inverse.
+    bool hasRelation(std::string_view from, Relation relation, std::string_view to) const;
+
+    /// Ids of the objects the graph places in front of `id`: potential obstacles for a
+    /// manipulation of `id` (paper, III-C, criterion c). In the order the edges list them.
+    std::vector<std::string> objectsInFrontOf(std::string_view id) const;
+
+    /// Every structural problem, one sentence each: empty or malformed ids, duplicate ids,
+    /// edges naming missing nodes, edges from a node to itself. Empty when the graph is sound.
+    std::vector<std::string> problems() const;
+
+    bool operator==(const SceneGraph&) const = default;
+};
+
+/// An id is one word of letters, digits, '_', '-' or '.', so plans can name it in text.
+bool isValidObjectId(std::string_view id);
+
+/// One changed field of a node present in both graphs. `field` is "category", "color",
+/// "state", "position" or "attributes.<key>"; an absent value reads as an empty string.
+struct NodeChange {
+    std::string id;
+    std::string field;
+    std::string before;
+    std::string after;
+
+    bool operator==(const NodeChange&) const = default;
+};
+
+/// What changed between two graphs; relations compare in canonical spelling.
+struct GraphDiff {
+    std::vector<std::string> appeared;
+    std::vector<std::string> disappeared;
+    std::vector<NodeChange> changed;
+    std::vector<SceneEdge> addedRelations;
+    std::vector<SceneEdge> removedRelations;
+
+    bool empty() const;
+    /// One line per change, for a validator prompt or an operator's log.
+    std::string describe() const;
+
+    bool operator==(const GraphDiff&) const = default;
+};
+
+struct DiffOptions {
+    /// A node whose position moves less than this (metres) has not moved: depth noise.
+    double moveTolerance = 0.02;
+};
+
+GraphDiff diffGraphs(const SceneGraph& before, const SceneGraph& after,
+                     const DiffOptions& options = {});
+
+// JSON. from_json throws JsonError naming the field and the problem; nodes, edges and node
+// references are checked, unknown fields are rejected so typos do not pass unnoticed.
+void to_json(nlohmann::json& j, const SceneNode& node);
+void from_json(const nlohmann::json& j, SceneNode& node);
+void to_json(nlohmann::json& j, const SceneEdge& edge);
+void from_json(const nlohmann::json& j, SceneEdge& edge);
+void to_json(nlohmann::json& j, const SceneGraph& graph);
+void from_json(const nlohmann::json& j, SceneGraph& graph);
+void to_json(nlohmann::json& j, const NodeChange& change);
+void from_json(const nlohmann::json& j, NodeChange& change);
+void to_json(nlohmann::json& j, const GraphDiff& diff);
+void from_json(const nlohmann::json& j, GraphDiff& diff);
+
+} // namespace evlm

@@ -1,0 +1,9 @@
+# The robot side: the simulated world, arm and camera, UR5 kinematics, the UR5 + Robotiq
+# drivers. Implements the Robot and Camera interfaces that engine/ defines.
+add_library(evlm_robot STATIC
+    ur5kinematics.cpp ur5kinematics.h
+)
+target_include_directories(evlm_robot PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(evlm_robot
+    PUBLIC evlm_engine Eigen3::Eigen
+    PRIVATE evlm_warnings evlm_osg urdfdom::urdfdom_model evlm_opencv)

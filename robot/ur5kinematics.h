@@ -1,0 +1,30 @@
+#pragma once
+
+// UR5 forward kinematics from the Denavit-Hartenberg table (../shared/reference/
+// ur5-robotiq-realsense.md). The simulated arm animates with it; the real UR5 is checked
+// against it.
+
+#include <Eigen/Geometry>
+#include <array>
+
+namespace evlm::robot {
+
+using JointVector = std::array<double, 6>; ///< radians, base to wrist 3
+
+/// Standard DH parameters of a six-joint UR arm, per joint: d (m), a (m), alpha (rad).
+struct DhParameters {
+    JointVector d{};
+    JointVector a{};
+    JointVector alpha{};
+
+    static DhParameters ur5();  ///< CB3 UR5
+    static DhParameters ur5e(); ///< e-Series UR5e
+};
+
+/// The pose of tool0 (the flange) in the base frame.
+Eigen::Isometry3d forwardKinematics(const DhParameters& dh, const JointVector& q);
+
+/// The poses of every joint frame 1..6 in the base frame, for drawing the arm's links.
+std::array<Eigen::Isometry3d, 6> jointFrames(const DhParameters& dh, const JointVector& q);
+
+} // namespace evlm::robot

@@ -1,0 +1,180 @@
+// Runs the real executables as a user would: --help, wrong flags, the verify command on files,
+// and the console opening its window under Xvfb with nothing on stderr.
+
+#include <QProcess>
+#include <QProcessEnvironment>
+#include <QTemporaryDir>
+#include <QTest>
+
+#include <fstream>
+
+namespace {
+
+struct Run {
+    int exitCode = -1;
+    QString out;
+    QString err;
+};
+
+Run run(const QString& program, const QStringList& args,
+        const QProcessEnvironment& env = QProcessEnvironment::systemEnvironment()) {
+    QProcess p;
+    p.setProcessEnvironment(env);
+    p.start(program, args);
+    if (!p.waitForFinished(60000)) {
+        p.kill();
+        p.waitForFinished();
+        return {-1, {}, QStringLiteral("timed out")};
+    }
+    return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1,
+            QString::fromUtf8(p.readAllStandardOutput()),
+            QString::fromUtf8(p.readAllStandardError())};
+}
+
+const QString console = QStringLiteral(EVLM_CONSOLE_PATH);
+const QString cli = QStringLiteral(EVLM_CLI_PATH);
+
+} // namespace
+
+class TestCommandLine : public QObject {
+    Q_OBJECT
+
+private slots:
+    void helpExitsZero_data();
+    void helpExitsZero();
+    void wrongFlagNamesIt_data();
+    void wrongFlagNamesIt();
+    void verifyReportsFindings();
+    void verifyRejectsBadInput();
+    void consoleOpensUnderXvfbQuietly();
+};
+
+void TestCommandLine::helpExitsZero_data() {
+    QTest::addColumn<QString>("program");
+    QTest::addColumn<QStringList>("args");
+    QTest::addColumn<QString>("expected");
+    QTest::newRow("console --help") << console << QStringList{"--help"} << "--exit-after";
+    QTest::newRow("console -h") << console << QStringList{"-h"} << "Usage:";
+    QTest::newRow("console --version") << console << QStringList{"--version"} << "explorevlm 0.";
+    QTest::newRow("cli --help") << cli << QStringList{"--help"} << "verify";
+    QTest::newRow("cli verify --help") << cli << QStringList{"verify", "--help"} << "--graph";
+    QTest::newRow("cli --version") << cli << QStringList{"--version"} << "explorevlm-cli 0.";
+}
+
+void TestCommandLine::helpExitsZero() {
+    QFETCH(QString, program);
+    QFETCH(QStringList, args);
+    QFETCH(QString, expected);
+    // --help must work without any display: the console parses before touching the GUI.
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.remove(QStringLiteral("DISPLAY"));
+    env.insert(QStringLiteral("QT_QPA_PLATFORM"), QStringLiteral("xcb"));
+    const Run r = run(program, args, env);
+    QCOMPARE(r.exitCode, 0);
+    QVERIFY2(r.out.contains(expected), qPrintable(r.out));
+    QVERIFY2(r.err.isEmpty(), qPrintable(r.err));
+}
+
+void TestCommandLine::wrongFlagNamesIt_data() {
+    QTest::addColumn<QString>("program");
+    QTest::addColumn<QStringList>("args");
+    QTest::addColumn<QString>("expected");
+    QTest::newRow("console flag") << console << QStringList{"--frobnicate"} << "'frobnicate'";
+    QTest::newRow("console argument") << console << QStringList{"scene.json"} << "'scene.json'";
+    QTest::newRow("console exit-after")
+        << console << QStringList{"--exit-after", "soon"} << "--exit-after needs a number";
+    QTest::newRow("console language")
+        << console << QStringList{"--language", "fr"} << "--language 'fr' is not available";
+    QTest::newRow("cli flag") << cli << QStringList{"--frobnicate"} << "'--frobnicate'";
+    QTest::newRow("cli command") << cli << QStringList{"fly"} << "unknown command 'fly'";
+    QTest::newRow("cli nothing") << cli << QStringList{} << "name a command";
+    QTest::newRow("verify flag") << cli << QStringList{"verify", "--grpah", "g.json"} << "'grpah'";
+    QTest::newRow("verify missing")
+        << cli << QStringList{"verify", "--graph", "g.json"} << "--plan <file> is required";
+}
+
+void TestCommandLine::wrongFlagNamesIt() {
+    QFETCH(QString, program);
+    QFETCH(QStringList, args);
+    QFETCH(QString, expected);
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.remove(QStringLiteral("DISPLAY"));
+    const Run r = run(program, args, env);
+    QCOMPARE(r.exitCode, 2);
+    QVERIFY2(r.err.contains(expected), qPrintable(r.err));
+    QVERIFY2(r.err.contains("--help"), qPrintable(r.err));
+}
+
+void TestCommandLine::verifyReportsFindings() {
+    QTemporaryDir dir;
+    const QString graph = dir.filePath("graph.json");
+    const QString plan = dir.filePath("plan.json");
+    std::ofstream(graph.toStdString()) << R"({"nodes": [
+        {"id": "cup", "category": "cup"},
+        {"id": "drawer_blue", "category": "drawer", "state": "closed"}],
+      "edges": [{"from": "cup", "relation": "front", "to": "drawer_blue"}]})";
+    std::ofstream(plan.toStdString()) << R"({"reasoning": "",
+      "complete": {"sub_goal": "look inside", "steps": [
+        {"primitive": "OPEN", "object": "drawer_blue"},
+        {"primitive": "CLOSE", "object": "drawer_blue"}]}})";
+    Run r = run(cli, {"verify", "--graph", graph, "--plan", plan});
+    QCOMPARE(r.exitCode, 1);
+    QVERIFY2(r.out.contains("1. complete step 1 (OPEN drawer_blue): cup is in front of "
+                            "drawer_blue"),
+             qPrintable(r.out));
+
+    r = run(cli, {"verify", "--graph", graph, "--plan", plan, "--held", "cup", "--json"});
+    QCOMPARE(r.exitCode, 1);
+    QVERIFY2(r.out.contains("\"rule\": \"manipulate_while_holding\""), qPrintable(r.out));
+    QVERIFY2(r.out.contains("\"valid\": false"), qPrintable(r.out));
+
+    std::ofstream(plan.toStdString(), std::ios::trunc) << R"({"complete": {"sub_goal": "clear",
+      "steps": [{"primitive": "GRASP", "object": "cup"},
+                {"primitive": "PLACE", "object": "cup", "target": "drawer_blue", "relation": "on"}]}})";
+    r = run(cli, {"verify", "--graph", graph, "--plan", plan});
+    QCOMPARE(r.exitCode, 0);
+    QVERIFY2(r.out.contains("The plan is valid"), qPrintable(r.out));
+}
+
+void TestCommandLine::verifyRejectsBadInput() {
+    QTemporaryDir dir;
+    const QString graph = dir.filePath("graph.json");
+    std::ofstream(graph.toStdString())
+        << R"({"nodes": [{"id": "cup", "category": "cup", "state": "half"}]})";
+    Run r = run(cli, {"verify", "--graph", graph, "--plan", dir.filePath("none.json")});
+    QCOMPARE(r.exitCode, 3);
+    QVERIFY2(r.err.contains(graph + ": nodes[0].state: unknown state \"half\""), qPrintable(r.err));
+
+    std::ofstream(graph.toStdString(), std::ios::trunc)
+        << R"({"nodes": [{"id": "cup", "category": "cup"}]})";
+    r = run(cli, {"verify", "--graph", graph, "--plan", dir.filePath("none.json")});
+    QCOMPARE(r.exitCode, 3);
+    QVERIFY2(r.err.contains("none.json: cannot open the file"), qPrintable(r.err));
+
+    const QString plan = dir.filePath("plan.json");
+    std::ofstream(plan.toStdString()) << R"({"complete": null})";
+    r = run(cli, {"verify", "--graph", graph, "--plan", plan, "--held", "ghost"});
+    QCOMPARE(r.exitCode, 3);
+    QVERIFY2(r.err.contains("--held 'ghost' is not a node"), qPrintable(r.err));
+}
+
+void TestCommandLine::consoleOpensUnderXvfbQuietly() {
+    if (qEnvironmentVariableIsEmpty("DISPLAY")) {
+        if (qEnvironmentVariableIntValue("EVLM_ALLOW_NO_DISPLAY") == 1) {
+            QSKIP("no X display and EVLM_ALLOW_NO_DISPLAY=1");
+        }
+        QFAIL("no X display: run the suite under xvfb-run (scripts/test.sh does), or set "
+              "EVLM_ALLOW_NO_DISPLAY=1 to skip this test on purpose");
+    }
+    QTemporaryDir runtime;
+    QFile::setPermissions(runtime.path(), QFile::ReadOwner | QFile::WriteOwner | QFile::ExeOwner);
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.insert(QStringLiteral("QT_QPA_PLATFORM"), QStringLiteral("xcb"));
+    env.insert(QStringLiteral("XDG_RUNTIME_DIR"), runtime.path());
+    const Run r = run(console, {"--exit-after", "1500"}, env);
+    QCOMPARE(r.exitCode, 0);
+    QVERIFY2(r.err.isEmpty(), qPrintable(r.err));
+}
+
+QTEST_GUILESS_MAIN(TestCommandLine)
+#include "tst_commandline.moc"

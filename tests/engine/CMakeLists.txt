@@ -1,0 +1,17 @@
+# Engine tests link Qt Core and Qt Test only (QTEST_GUILESS_MAIN): the engine needs no GUI.
+evlm_add_test(tst_scenegraph SOURCES tst_scenegraph.cpp LIBRARIES evlm_engine)
+evlm_add_test(tst_action SOURCES tst_action.cpp LIBRARIES evlm_engine)
+evlm_add_test(tst_plan SOURCES tst_plan.cpp LIBRARIES evlm_engine)
+evlm_add_test(tst_feedback SOURCES tst_feedback.cpp LIBRARIES evlm_engine)
+evlm_add_test(tst_planverifier SOURCES tst_planverifier.cpp LIBRARIES evlm_engine)
+evlm_add_test(tst_jsontext SOURCES tst_jsontext.cpp LIBRARIES evlm_engine)
+
+# Proves the layer rule on the built binaries: no Qt Gui, Widgets, OpenGL or OpenSceneGraph.
+set(evlm_engine_tests tst_scenegraph tst_action tst_plan tst_feedback tst_planverifier tst_jsontext)
+set(evlm_engine_test_files)
+foreach(t IN LISTS evlm_engine_tests)
+    list(APPEND evlm_engine_test_files $<TARGET_FILE:${t}>)
+endforeach()
+add_test(NAME engine_links_no_gui
+    COMMAND ${CMAKE_COMMAND} "-DBINARIES=${evlm_engine_test_files}"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_gui.cmake)

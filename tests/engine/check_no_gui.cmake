@@ -1,0 +1,17 @@
+# Fails when an engine binary depends on a GUI library: the engine must run headless.
+# Usage: cmake -DBINARIES="a;b" -P check_no_gui.cmake
+foreach(binary IN LISTS BINARIES)
+    execute_process(COMMAND readelf -d "${binary}" OUTPUT_VARIABLE dynamic RESULT_VARIABLE rc)
+    if(NOT rc EQUAL 0)
+        message(FATAL_ERROR "readelf could not read ${binary}")
+    endif()
+    foreach(gui Qt6Gui Qt6Widgets Qt6OpenGL libosg libGL libEGL)
+        if(dynamic MATCHES "NEEDED[^\n]*${gui}")
+            message(FATAL_ERROR "${binary} links ${gui}; the engine and its tests must not")
+        endif()
+    endforeach()
+    if(NOT dynamic MATCHES "NEEDED[^\n]*Qt6Core")
+        message(FATAL_ERROR "${binary} does not link Qt6Core; did the check read the right file?")
+    endif()
+    message(STATUS "${binary}: Qt Core only")
+endforeach()

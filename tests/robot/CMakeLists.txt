@@ -1,0 +1,1 @@
+evlm_add_test(tst_ur5kinematics SOURCES tst_ur5kinematics.cpp LIBRARIES evlm_robot)

@@ -1,0 +1,1 @@
+evlm_add_test(tst_mainwindow SOURCES tst_mainwindow.cpp LIBRARIES evlm_widgets)

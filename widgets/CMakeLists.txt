@@ -1,0 +1,8 @@
+# The operator's views: views of engine models, no loop logic.
+qt_add_library(evlm_widgets STATIC
+    mainwindow.cpp mainwindow.h
+)
+target_include_directories(evlm_widgets PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(evlm_widgets
+    PUBLIC evlm_engine Qt6::Widgets
+    PRIVATE evlm_warnings Qt6::OpenGLWidgets evlm_osg)
