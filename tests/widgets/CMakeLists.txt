@@ -1,1 +1,2 @@
 evlm_add_test(tst_mainwindow SOURCES tst_mainwindow.cpp LIBRARIES evlm_widgets)
+add_dependencies(tst_mainwindow explorevlm) # for the compiled translation it loads
