@@ -6,6 +6,7 @@ add_library(evlm_engine STATIC
     jsonerror.h
     jsonread.cpp jsonread_p.h
     jsontext.cpp jsontext.h
+    names_p.h
     plan.cpp plan.h
     planverifier.cpp planverifier.h
     scenegraph.cpp scenegraph.h

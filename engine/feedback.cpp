@@ -1,17 +1,13 @@
 #include "engine/feedback.h"
 
 #include "engine/jsonread_p.h"
+#include "engine/names_p.h"
 
 namespace evlm {
 
 namespace {
 
-struct ReasonName {
-    ReasonCategory reason;
-    std::string_view name;
-};
-
-constexpr ReasonName kReasonNames[] = {
+constexpr detail::EnumName<ReasonCategory> kReasonNames[] = {
     {ReasonCategory::PrimitiveFailed, "primitive_failed"},
     {ReasonCategory::MoreStepsNeeded, "more_steps_needed"},
     {ReasonCategory::PlanLogic, "plan_logic"},
@@ -26,21 +22,11 @@ std::string_view nameOf(Verdict verdict) {
 }
 
 std::string_view nameOf(ReasonCategory reason) {
-    for (const auto& r : kReasonNames) {
-        if (r.reason == reason) {
-            return r.name;
-        }
-    }
-    return "other";
+    return detail::nameIn(kReasonNames, reason);
 }
 
 std::optional<ReasonCategory> reasonCategoryFromString(std::string_view text) {
-    for (const auto& r : kReasonNames) {
-        if (r.name == text) {
-            return r.reason;
-        }
-    }
-    return std::nullopt;
+    return detail::findIn(kReasonNames, text);
 }
 
 Feedback Feedback::yes(bool subGoalReached, std::string text) {

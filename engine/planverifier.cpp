@@ -1,6 +1,7 @@
 #include "engine/planverifier.h"
 
 #include "engine/jsonread_p.h"
+#include "engine/names_p.h"
 #include "engine/scenegraph.h"
 
 #include <algorithm>
@@ -11,12 +12,7 @@ namespace evlm {
 
 namespace {
 
-struct RuleName {
-    VerifierRule rule;
-    std::string_view name;
-};
-
-constexpr RuleName kRuleNames[] = {
+constexpr detail::EnumName<VerifierRule> kRuleNames[] = {
     {VerifierRule::PlaceWithEmptyGripper, "place_with_empty_gripper"},
     {VerifierRule::PlaceNotHeld, "place_not_held"},
     {VerifierRule::GraspWithFullGripper, "grasp_with_full_gripper"},
@@ -199,31 +195,15 @@ private:
 } // namespace
 
 std::string_view nameOf(VerifierRule rule) {
-    for (const auto& r : kRuleNames) {
-        if (r.rule == rule) {
-            return r.name;
-        }
-    }
-    return "unknown_object";
+    return detail::nameIn(kRuleNames, rule);
 }
 
 std::optional<VerifierRule> verifierRuleFromString(std::string_view text) {
-    for (const auto& r : kRuleNames) {
-        if (r.name == text) {
-            return r.rule;
-        }
-    }
-    return std::nullopt;
+    return detail::findIn(kRuleNames, text);
 }
 
 const std::vector<VerifierRule>& allVerifierRules() {
-    static const std::vector<VerifierRule> all = [] {
-        std::vector<VerifierRule> v;
-        for (const auto& r : kRuleNames) {
-            v.push_back(r.rule);
-        }
-        return v;
-    }();
+    static const std::vector<VerifierRule> all = detail::valuesIn(kRuleNames);
     return all;
 }
 

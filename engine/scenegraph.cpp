@@ -1,6 +1,7 @@
 #include "engine/scenegraph.h"
 
 #include "engine/jsonread_p.h"
+#include "engine/names_p.h"
 
 #include <algorithm>
 #include <cctype>
@@ -12,12 +13,7 @@ namespace evlm {
 
 namespace {
 
-struct RelationName {
-    Relation relation;
-    std::string_view name;
-};
-
-constexpr RelationName kRelationNames[] = {
+constexpr detail::EnumName<Relation> kRelationNames[] = {
     {Relation::Above, "above"},   {Relation::Below, "below"}, {Relation::Left, "left"},
     {Relation::Right, "right"},   {Relation::Front, "front"}, {Relation::Behind, "behind"},
     {Relation::Inside, "inside"}, {Relation::On, "on"},
@@ -46,32 +42,15 @@ std::string stateText(const std::optional<PartState>& state) {
 } // namespace
 
 std::string_view nameOf(Relation relation) {
-    for (const auto& r : kRelationNames) {
-        if (r.relation == relation) {
-            return r.name;
-        }
-    }
-    return "on";
+    return detail::nameIn(kRelationNames, relation);
 }
 
 std::optional<Relation> relationFromString(std::string_view text) {
-    const std::string key = lower(text);
-    for (const auto& r : kRelationNames) {
-        if (r.name == key) {
-            return r.relation;
-        }
-    }
-    return std::nullopt;
+    return detail::findIn(kRelationNames, text);
 }
 
 const std::vector<Relation>& allRelations() {
-    static const std::vector<Relation> all = [] {
-        std::vector<Relation> v;
-        for (const auto& r : kRelationNames) {
-            v.push_back(r.relation);
-        }
-        return v;
-    }();
+    static const std::vector<Relation> all = detail::valuesIn(kRelationNames);
     return all;
 }
 

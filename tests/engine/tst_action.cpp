@@ -1,6 +1,6 @@
 #include "engine/action.h"
 #include "engine/jsontext.h"
-#include "tests/printers.h"
+#include "tests/testsupport.h"
 
 #include <QTest>
 
@@ -133,13 +133,7 @@ void TestAction::malformedJson() {
     QFETCH(QString, text);
     QFETCH(QString, path);
     QFETCH(QString, problem);
-    try {
-        fromJsonText<Action>(text.toStdString());
-        QFAIL("malformed action was accepted");
-    } catch (const JsonError& e) {
-        QCOMPARE(QString::fromStdString(e.path()), path);
-        QVERIFY2(QString::fromStdString(e.problem()).contains(problem), e.what());
-    }
+    expectJsonError<Action>(text, path, problem);
 }
 
 void TestAction::parseText_data() {

@@ -1,6 +1,6 @@
 #include "engine/feedback.h"
 #include "engine/jsontext.h"
-#include "tests/printers.h"
+#include "tests/testsupport.h"
 
 #include <QTest>
 
@@ -97,13 +97,7 @@ void TestFeedback::malformed() {
     QFETCH(QString, text);
     QFETCH(QString, path);
     QFETCH(QString, problem);
-    try {
-        fromJsonText<Feedback>(text.toStdString());
-        QFAIL("malformed feedback was accepted");
-    } catch (const JsonError& e) {
-        QCOMPARE(QString::fromStdString(e.path()), path);
-        QVERIFY2(QString::fromStdString(e.problem()).contains(problem), e.what());
-    }
+    expectJsonError<Feedback>(text, path, problem);
 }
 
 QTEST_GUILESS_MAIN(TestFeedback)

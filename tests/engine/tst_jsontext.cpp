@@ -1,6 +1,6 @@
 #include "engine/jsontext.h"
 #include "engine/scenegraph.h"
-#include "tests/printers.h"
+#include "tests/testsupport.h"
 
 #include <QTemporaryDir>
 #include <QTest>

@@ -1,6 +1,6 @@
 #include "engine/jsontext.h"
 #include "engine/plan.h"
-#include "tests/printers.h"
+#include "tests/testsupport.h"
 
 #include <QTest>
 
@@ -117,13 +117,7 @@ void TestPlan::malformed() {
     QFETCH(QString, text);
     QFETCH(QString, path);
     QFETCH(QString, problem);
-    try {
-        fromJsonText<DualStagePlan>(text.toStdString());
-        QFAIL("malformed plan was accepted");
-    } catch (const JsonError& e) {
-        QCOMPARE(QString::fromStdString(e.path()), path);
-        QVERIFY2(QString::fromStdString(e.problem()).contains(problem), e.what());
-    }
+    expectJsonError<DualStagePlan>(text, path, problem);
 }
 
 QTEST_GUILESS_MAIN(TestPlan)

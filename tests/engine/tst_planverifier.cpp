@@ -1,7 +1,7 @@
 #include "engine/jsontext.h"
 #include "engine/planverifier.h"
 #include "engine/scenegraph.h"
-#include "tests/printers.h"
+#include "tests/testsupport.h"
 
 #include <QTest>
 
@@ -297,13 +297,7 @@ void TestPlanVerifier::malformedFinding() {
     QFETCH(QString, text);
     QFETCH(QString, path);
     QFETCH(QString, problem);
-    try {
-        fromJsonText<PlanFinding>(text.toStdString());
-        QFAIL("malformed finding was accepted");
-    } catch (const JsonError& e) {
-        QCOMPARE(QString::fromStdString(e.path()), path);
-        QVERIFY2(QString::fromStdString(e.problem()).contains(problem), e.what());
-    }
+    expectJsonError<PlanFinding>(text, path, problem);
 }
 
 QTEST_GUILESS_MAIN(TestPlanVerifier)

@@ -1,6 +1,6 @@
 #include "engine/jsontext.h"
 #include "engine/scenegraph.h"
-#include "tests/printers.h"
+#include "tests/testsupport.h"
 
 #include <QTest>
 
@@ -163,16 +163,7 @@ void TestSceneGraph::malformed() {
     QFETCH(QString, text);
     QFETCH(QString, path);
     QFETCH(QString, problem);
-    try {
-        fromJsonText<SceneGraph>(text.toStdString());
-        QFAIL("malformed graph was accepted");
-    } catch (const JsonError& e) {
-        QCOMPARE(QString::fromStdString(e.path()), path);
-        QVERIFY2(QString::fromStdString(e.problem()).contains(problem), e.what());
-        if (!path.isEmpty()) {
-            QVERIFY(QString::fromStdString(e.what()).startsWith(path + ": "));
-        }
-    }
+    expectJsonError<SceneGraph>(text, path, problem);
 }
 
 void TestSceneGraph::relationNames() {
