@@ -3,8 +3,10 @@
 add_library(evlm_engine STATIC
     action.cpp action.h
     feedback.cpp feedback.h
+    formalgoal.cpp formalgoal.h
+    knowledgebase.cpp knowledgebase.h
     jsonerror.h
-    jsonread.cpp jsonread_p.h
+    jsonread.cpp jsonread_p.h jsonreader.h
     jsontext.cpp jsontext.h
     names_p.h
     plan.cpp plan.h
@@ -15,3 +17,6 @@ target_include_directories(evlm_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evlm_engine
     PUBLIC Qt6::Core nlohmann_json::nlohmann_json
     PRIVATE evlm_warnings Eigen3::Eigen evlm_opencv CURL::libcurl)
+# The shipped data (scenes, knowledge base, URDF); EVLM_RESOURCE_DIR overrides it at run time.
+target_compile_definitions(evlm_engine PRIVATE
+    EVLM_DEFAULT_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")

@@ -1,4 +1,4 @@
-#include "engine/jsonread_p.h"
+#include "engine/jsonreader.h"
 
 namespace evlm {
 
@@ -39,6 +39,12 @@ void JsonReader::expectObject(std::initializer_list<std::string_view> known) con
         if (!isKnown) {
             failAt(item.key(), "unknown field; the known fields are " + listChoices(known));
         }
+    }
+}
+
+void JsonReader::expectMap() const {
+    if (!m_value.is_object()) {
+        fail("expected an object, found " + describeType(m_value));
     }
 }
 

@@ -2,6 +2,8 @@
 # drivers. Implements the Robot and Camera interfaces that engine/ defines.
 add_library(evlm_robot STATIC
     ur5kinematics.cpp ur5kinematics.h
+    sim/scenefile.cpp sim/scenefile.h
+    sim/world.cpp sim/world.h
 )
 target_include_directories(evlm_robot PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evlm_robot

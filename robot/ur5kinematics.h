@@ -6,6 +6,8 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <optional>
+#include <vector>
 
 namespace evlm::robot {
 
@@ -26,5 +28,17 @@ Eigen::Isometry3d forwardKinematics(const DhParameters& dh, const JointVector& q
 
 /// The poses of every joint frame 1..6 in the base frame, for drawing the arm's links.
 std::array<Eigen::Isometry3d, 6> jointFrames(const DhParameters& dh, const JointVector& q);
+
+/// Every analytic inverse kinematics solution for a flange pose (up to 8; Hawkins 2013), each
+/// joint wrapped into [-pi, pi]. Empty when the pose is out of reach.
+std::vector<JointVector> inverseKinematics(const DhParameters& dh, const Eigen::Isometry3d& pose);
+
+/// The solution nearest `current` (in summed joint distance) whose joints lie within
+/// `limits` (radians, +-); nullopt when none does.
+std::optional<JointVector> nearestSolution(const std::vector<JointVector>& solutions,
+                                           const JointVector& current, const JointVector& limits);
+
+/// Joint limits of a UR5: +-360 degrees for every joint but the elbow, which stops at +-180.
+JointVector ur5JointLimits();
 
 } // namespace evlm::robot

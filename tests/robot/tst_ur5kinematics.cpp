@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 using namespace evlm::robot;
 
@@ -14,6 +15,9 @@ private slots:
     void zeroPose();
     void uprightPose();
     void baseJointRotatesAboutZ();
+    void inverseOfForward();
+    void outOfReach();
+    void nearestRespectsLimits();
 };
 
 // With every joint at zero the UR5 lies stretched along -x: x = a2 + a3, y = -(d4 + d6),
@@ -51,6 +55,58 @@ void TestUr5Kinematics::baseJointRotatesAboutZ() {
     const auto frames = jointFrames(dh, q);
     QVERIFY((frames[5].translation() - a).norm() < 1e-12);
     QVERIFY(std::abs(frames[0].translation().z() - dh.d[0]) < 1e-12);
+}
+
+// FK(IK(pose)) returns the pose for random reachable poses, for every solution found, and one
+// solution is the configuration the pose came from.
+void TestUr5Kinematics::inverseOfForward() {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
+    for (const auto& dh : {DhParameters::ur5(), DhParameters::ur5e()}) {
+        for (int trial = 0; trial < 500; ++trial) {
+            JointVector q;
+            for (auto& v : q) {
+                v = angle(rng);
+            }
+            const Eigen::Isometry3d pose = forwardKinematics(dh, q);
+            const auto solutions = inverseKinematics(dh, pose);
+            QVERIFY2(!solutions.empty(), qPrintable(QString::number(trial)));
+            bool original = false;
+            for (const auto& s : solutions) {
+                const Eigen::Isometry3d back = forwardKinematics(dh, s);
+                QVERIFY((back.translation() - pose.translation()).norm() < 1e-6);
+                const Eigen::AngleAxisd error(back.linear().transpose() * pose.linear());
+                QVERIFY(std::abs(error.angle()) < 1e-6);
+                double d = 0;
+                for (std::size_t i = 0; i < 6; ++i) {
+                    d += std::abs(std::remainder(s[i] - q[i], 2 * std::numbers::pi));
+                }
+                original = original || d < 1e-5;
+            }
+            QVERIFY2(
+                original || std::abs(std::sin(q[4])) < 1e-3,
+                qPrintable(QString("trial %1: the original configuration is missing").arg(trial)));
+        }
+    }
+}
+
+void TestUr5Kinematics::outOfReach() {
+    Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
+    far.translation() = Eigen::Vector3d(1.5, 0.0, 0.2);
+    QVERIFY(inverseKinematics(DhParameters::ur5(), far).empty());
+}
+
+void TestUr5Kinematics::nearestRespectsLimits() {
+    const auto dh = DhParameters::ur5();
+    const JointVector q{0.3, -1.2, 1.4, -1.6, -1.57, 0.2};
+    const auto solutions = inverseKinematics(dh, forwardKinematics(dh, q));
+    const auto best = nearestSolution(solutions, q, ur5JointLimits());
+    QVERIFY(best.has_value());
+    for (std::size_t i = 0; i < 6; ++i) {
+        QVERIFY(std::abs((*best)[i] - q[i]) < 1e-6);
+    }
+    JointVector tight{0.01, 0.01, 0.01, 0.01, 0.01, 0.01};
+    QVERIFY(!nearestSolution(solutions, q, tight).has_value());
 }
 
 QTEST_GUILESS_MAIN(TestUr5Kinematics)

@@ -1,0 +1,83 @@
+#pragma once
+
+// Formal goals: BDDL-style s-expressions that decide success from a state, for example
+//   (Forall (?f fruit) (In ?f drawer_blue))
+//   (And (Exists (?b bread) (On ?b plate)) (Forall (?x) (Imply (On ?x plate) (bread ?x))))
+// Predicates: In, On (two objects), Open, Closed, Holding (one object), and any category, kind
+// or property of the knowledge base as a one-place type test: (fruit ?x), (pepsi_can ?x).
+// Connectives: And, Or, Not, Imply; quantifiers Forall and Exists over typed or untyped
+// variables. Keywords take any letter case.
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace evlm {
+
+class KnowledgeBase;
+
+/// Thrown for a goal that does not parse or names what the knowledge base does not know.
+/// what() gives the character position and the problem.
+class GoalError : public std::runtime_error {
+public:
+    GoalError(std::size_t position, const std::string& problem);
+    std::size_t position() const { return m_position; }
+
+private:
+    std::size_t m_position;
+};
+
+/// The state a goal is judged on: the simulator's true world, or a scene graph.
+class GoalState {
+public:
+    virtual ~GoalState() = default;
+    virtual std::vector<std::string> objectIds() const = 0;
+    virtual std::string categoryOf(std::string_view id) const = 0; ///< empty: no such object
+    virtual bool isIn(std::string_view object, std::string_view container) const = 0;
+    virtual bool isOn(std::string_view object, std::string_view support) const = 0;
+    virtual bool isOpen(std::string_view object) const = 0;
+    virtual bool isClosed(std::string_view object) const = 0;
+    virtual bool isHeld(std::string_view object) const = 0;
+};
+
+struct GoalExpr {
+    enum class Kind { And, Or, Not, Imply, Forall, Exists, Predicate, TypeTest };
+
+    Kind kind = Kind::And;
+    std::string name;              ///< predicate or type name
+    std::vector<std::string> args; ///< object ids or ?variables
+    std::string variable;          ///< quantifiers: "?f"
+    std::string variableType;      ///< quantifiers: "fruit"; empty for every object
+    std::vector<GoalExpr> children;
+    std::size_t position = 0; ///< where it starts in the text, for messages
+    std::size_t end = 0;      ///< one past its closing parenthesis
+};
+
+class FormalGoal {
+public:
+    FormalGoal() = default;
+
+    /// Parses and checks the goal: syntax, arity, bound variables, and (when a knowledge base
+    /// is given) that every type is a term the knowledge base knows.
+    static FormalGoal parse(std::string_view text, const KnowledgeBase* kb = nullptr);
+
+    bool isEmpty() const { return m_text.empty(); }
+    const std::string& text() const { return m_text; }
+    const GoalExpr& root() const { return m_root; }
+
+    /// Object ids the goal names directly (not variables), for checking them against a scene.
+    std::vector<std::string> namedObjects() const;
+
+    bool holds(const GoalState& state, const KnowledgeBase& kb) const;
+
+    /// The parts of a top-level And that do not hold, as text: what is still missing.
+    std::vector<std::string> unmet(const GoalState& state, const KnowledgeBase& kb) const;
+
+private:
+    std::string m_text;
+    GoalExpr m_root;
+};
+
+} // namespace evlm

@@ -1,0 +1,58 @@
+#pragma once
+
+// What the robot knows about kinds of objects: a banana is a fruit, milk needs refrigeration, a
+// drawer is openable. Read from resources/knowledge/categories.json; used by the goal checker,
+// the simulated world and the offline planner.
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <map>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace evlm {
+
+struct CategoryInfo {
+    std::vector<std::string> kinds;      ///< what it is: "fruit", "food" (each may list more)
+    std::vector<std::string> properties; ///< what it affords: "graspable", "openable"
+
+    bool operator==(const CategoryInfo&) const = default;
+};
+
+class KnowledgeBase {
+public:
+    KnowledgeBase() = default;
+
+    /// Reads a knowledge base file; a JsonError names the file and the field at fault.
+    static KnowledgeBase load(const std::string& path);
+    /// The one shipped in resources/knowledge/categories.json.
+    static const KnowledgeBase& builtIn();
+
+    bool hasCategory(std::string_view category) const;
+    /// True when `category` is `kind`, has it among its kinds (transitively) or properties.
+    bool isA(std::string_view category, std::string_view kind) const;
+    /// True when `name` is a category, a kind or a property anywhere in the knowledge base.
+    bool knowsTerm(std::string_view name) const;
+    std::vector<std::string> categories() const;
+
+    void add(std::string category, CategoryInfo info);
+    const std::map<std::string, CategoryInfo, std::less<>>& entries() const { return m_entries; }
+
+    bool operator==(const KnowledgeBase&) const = default;
+
+private:
+    bool isA(std::string_view category, std::string_view kind, int depth) const;
+
+    std::map<std::string, CategoryInfo, std::less<>> m_entries;
+    std::set<std::string, std::less<>> m_terms;
+};
+
+void to_json(nlohmann::json& j, const KnowledgeBase& kb);
+void from_json(const nlohmann::json& j, KnowledgeBase& kb);
+
+/// Where the shipped data lives: $EVLM_RESOURCE_DIR if set, else the source tree's resources/.
+std::string resourceDir();
+
+} // namespace evlm

@@ -1,0 +1,439 @@
+#include "robot/sim/world.h"
+
+#include "engine/knowledgebase.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace evlm::sim {
+
+namespace {
+
+constexpr double kEpsilon = 1e-3; // boxes that only touch (a cup on a table) do not overlap
+constexpr double kDrapeMargin = 0.012;
+
+bool overlaps(const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b) {
+    for (int i = 0; i < 3; ++i) {
+        if (a.min()[i] + kEpsilon >= b.max()[i] || b.min()[i] + kEpsilon >= a.max()[i]) {
+            return false;
+        }
+    }
+    return true;
+}
+
+std::string metres(double v) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.3f m", v);
+    return buffer;
+}
+
+} // namespace
+
+std::string_view nameOf(Shape shape) {
+    switch (shape) {
+    case Shape::Box:
+        return "box";
+    case Shape::Cylinder:
+        return "cylinder";
+    case Shape::Sphere:
+        return "sphere";
+    }
+    return "box";
+}
+
+std::string_view nameOf(Mechanism mechanism) {
+    switch (mechanism) {
+    case Mechanism::None:
+        return "none";
+    case Mechanism::Drawer:
+        return "drawer";
+    case Mechanism::DoorHingeLeft:
+        return "door_hinge_left";
+    case Mechanism::DoorHingeRight:
+        return "door_hinge_right";
+    }
+    return "none";
+}
+
+World::World(const KnowledgeBase& kb)
+    : m_kb(&kb) {}
+
+void World::add(Object object) {
+    if (object.placement.kind == Placement::Kind::Held) {
+        m_held = object.id;
+    }
+    object.openFraction = object.open ? 1.0 : 0.0;
+    m_objects.push_back(std::move(object));
+}
+
+const Object* World::find(std::string_view id) const {
+    auto it = std::find_if(m_objects.begin(), m_objects.end(),
+                           [&](const Object& o) { return o.id == id; });
+    return it == m_objects.end() ? nullptr : &*it;
+}
+
+Object* World::find(std::string_view id) {
+    auto it = std::find_if(m_objects.begin(), m_objects.end(),
+                           [&](const Object& o) { return o.id == id; });
+    return it == m_objects.end() ? nullptr : &*it;
+}
+
+const Object& World::get(std::string_view id) const {
+    if (const Object* o = find(id)) {
+        return *o;
+    }
+    throw std::out_of_range("the world has no object \"" + std::string(id) + "\"");
+}
+
+bool World::is(std::string_view id, std::string_view kind) const {
+    const Object* o = find(id);
+    return o && m_kb->isA(o->category, kind);
+}
+
+Eigen::AlignedBox3d World::boxAt(const Object& o, const Eigen::Vector3d& c) const {
+    const Eigen::Vector3d half(o.size.x() / 2, o.size.y() / 2, 0);
+    return {c - half, c + half + Eigen::Vector3d(0, 0, o.size.z())};
+}
+
+Eigen::Vector3d World::bottomCentre(const Object& o, int depth) const {
+    if (depth > 32) {
+        throw std::logic_error("placement chain of \"" + o.id + "\" loops");
+    }
+    const Placement& p = o.placement;
+    switch (p.kind) {
+    case Placement::Kind::Fixed: {
+        Eigen::Vector3d c = p.position;
+        if (o.mechanism == Mechanism::Drawer) {
+            c.x() -= o.travel * o.openFraction;
+        }
+        return c;
+    }
+    case Placement::Kind::Held:
+        return m_tcp - Eigen::Vector3d(0, 0, o.size.z() / 2);
+    case Placement::Kind::On: {
+        const Object& parent = get(p.parent);
+        const Eigen::AlignedBox3d base = boxAt(parent, bottomCentre(parent, depth + 1));
+        const Eigen::Vector3d centre = base.center();
+        return {centre.x() + p.offset.x(), centre.y() + p.offset.y(), base.max().z()};
+    }
+    case Placement::Kind::In: {
+        const Eigen::AlignedBox3d inside = interior(p.parent); // contents stand on its floor
+        const Eigen::Vector3d centre = inside.center();
+        return {centre.x() + p.offset.x(), centre.y() + p.offset.y(), inside.min().z()};
+    }
+    }
+    return p.position;
+}
+
+Eigen::AlignedBox3d World::box(std::string_view id) const {
+    const Object& o = get(id);
+    // A cover resting on something that is not a surface drapes over it and hides it.
+    if (o.placement.kind == Placement::Kind::On && m_kb->isA(o.category, "cover") &&
+        !is(o.placement.parent, "surface")) {
+        const Eigen::AlignedBox3d under = box(o.placement.parent);
+        const Eigen::Vector3d margin(kDrapeMargin, kDrapeMargin, 0);
+        Eigen::AlignedBox3d draped(under.min() - margin, under.max() + margin);
+        draped.max().z() += o.size.z();
+        return draped;
+    }
+    return boxAt(o, bottomCentre(o, 0));
+}
+
+Eigen::AlignedBox3d World::closedBox(const Object& o) const {
+    Object closed = o;
+    closed.openFraction = 0.0;
+    return boxAt(closed, bottomCentre(closed, 0));
+}
+
+Eigen::AlignedBox3d World::interior(std::string_view id) const {
+    const Object& o = get(id);
+    const Eigen::AlignedBox3d outer = box(id);
+    const double w = o.wall;
+    Eigen::AlignedBox3d inside(outer.min() + Eigen::Vector3d(w, w, w),
+                               outer.max() - Eigen::Vector3d(w, w, w));
+    if (m_kb->isA(o.category, "open_top") || o.mechanism == Mechanism::Drawer) {
+        inside.max().z() = outer.max().z(); // a tray or a carton has no lid
+    }
+    return inside;
+}
+
+Eigen::AlignedBox3d World::sweptRegion(std::string_view id) const {
+    const Object& o = get(id);
+    const Eigen::AlignedBox3d shut = closedBox(o);
+    Eigen::AlignedBox3d region = shut;
+    switch (o.mechanism) {
+    case Mechanism::None:
+        return {};
+    case Mechanism::Drawer:
+        region.max().x() = shut.min().x();
+        region.min().x() = shut.min().x() - o.travel;
+        return region;
+    case Mechanism::DoorHingeLeft:
+    case Mechanism::DoorHingeRight:
+        // The door's width swings out in front of the body: a quarter circle, taken as its box.
+        region.max().x() = shut.min().x();
+        region.min().x() = shut.min().x() - shut.sizes().y();
+        return region;
+    }
+    return {};
+}
+
+std::vector<std::string> World::childrenOf(std::string_view id) const {
+    std::vector<std::string> out;
+    for (const auto& o : m_objects) {
+        if ((o.placement.kind == Placement::Kind::On || o.placement.kind == Placement::Kind::In) &&
+            o.placement.parent == id) {
+            out.push_back(o.id);
+        }
+    }
+    return out;
+}
+
+std::optional<std::string> World::closedContainerAround(std::string_view id) const {
+    const Object* cur = find(id);
+    for (int depth = 0; cur && depth < 32; ++depth) {
+        const Placement& p = cur->placement;
+        if (p.kind != Placement::Kind::On && p.kind != Placement::Kind::In) {
+            return std::nullopt;
+        }
+        const Object* parent = find(p.parent);
+        if (p.kind == Placement::Kind::In && parent && parent->isOpenable() && !parent->open) {
+            return parent->id;
+        }
+        cur = parent;
+    }
+    return std::nullopt;
+}
+
+std::optional<std::string> World::coverOn(std::string_view id) const {
+    for (const auto& child : childrenOf(id)) {
+        const Object& c = get(child);
+        if (c.placement.kind == Placement::Kind::On && m_kb->isA(c.category, "cover") &&
+            !is(id, "surface")) {
+            return child;
+        }
+    }
+    return std::nullopt;
+}
+
+void World::pickUp(std::string_view id) {
+    Object* o = find(id);
+    if (!o) {
+        throw std::out_of_range("the world has no object \"" + std::string(id) + "\"");
+    }
+    o->placement = Placement{Placement::Kind::Held, {}, {0, 0}, {0, 0, 0}};
+    m_held = o->id;
+}
+
+void World::putDown(std::string_view id, Placement::Kind kind, std::string_view parent,
+                    const Eigen::Vector2d& offset) {
+    Object* o = find(id);
+    if (!o) {
+        throw std::out_of_range("the world has no object \"" + std::string(id) + "\"");
+    }
+    o->placement = Placement{kind, std::string(parent), offset, {0, 0, 0}};
+    if (m_held == id) {
+        m_held.clear();
+    }
+}
+
+void World::setOpen(std::string_view id, bool open) {
+    Object* o = find(id);
+    if (!o) {
+        throw std::out_of_range("the world has no object \"" + std::string(id) + "\"");
+    }
+    o->open = open;
+    o->openFraction = open ? 1.0 : 0.0;
+}
+
+namespace {
+
+/// True when `id` is `ancestor` or rests, through supports, containers or as a part, on it.
+bool restsOn(const World& w, std::string_view id, std::string_view ancestor) {
+    const Object* cur = w.find(id);
+    for (int depth = 0; cur && depth < 32; ++depth) {
+        if (cur->id == ancestor) {
+            return true;
+        }
+        if (!cur->partOf.empty() && cur->partOf == ancestor) {
+            return true;
+        }
+        const auto k = cur->placement.kind;
+        if (k != Placement::Kind::On && k != Placement::Kind::In) {
+            if (!cur->partOf.empty()) {
+                cur = w.find(cur->partOf);
+                continue;
+            }
+            return false;
+        }
+        cur = w.find(cur->placement.parent);
+    }
+    return false;
+}
+
+bool related(const World& w, std::string_view a, std::string_view b) {
+    return restsOn(w, a, b) || restsOn(w, b, a);
+}
+
+} // namespace
+
+bool World::overlapsSibling(std::string_view id, const Eigen::AlignedBox3d& candidate,
+                            std::string_view parent) const {
+    for (const auto& o : m_objects) {
+        if (o.id == id || restsOn(*this, o.id, id) || restsOn(*this, parent, o.id) ||
+            o.placement.kind == Placement::Kind::Held) {
+            continue;
+        }
+        if (overlaps(candidate, box(o.id))) {
+            return true;
+        }
+    }
+    return false;
+}
+
+std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::Kind kind,
+                                               std::string_view parent,
+                                               const Eigen::Vector2d& prefer) const {
+    const Object& o = get(id);
+    Eigen::AlignedBox3d region;
+    if (kind == Placement::Kind::In) {
+        region = interior(parent);
+        if (o.size.z() > region.sizes().z() + kEpsilon) {
+            return std::nullopt;
+        }
+    } else {
+        region = box(parent);
+        region.min().z() = region.max().z();
+    }
+    const Eigen::Vector3d centre = region.center();
+    const double halfX = (region.sizes().x() - o.size.x()) / 2;
+    const double halfY = (region.sizes().y() - o.size.y()) / 2;
+    if (halfX < -kEpsilon || halfY < -kEpsilon) {
+        return std::nullopt;
+    }
+    std::vector<Eigen::Vector2d> candidates;
+    const double step = 0.01;
+    for (double u = -std::max(halfX, 0.0); u <= std::max(halfX, 0.0) + 1e-9; u += step) {
+        for (double v = -std::max(halfY, 0.0); v <= std::max(halfY, 0.0) + 1e-9; v += step) {
+            candidates.emplace_back(u, v);
+        }
+    }
+    std::stable_sort(candidates.begin(), candidates.end(), [&](const auto& a, const auto& b) {
+        return (a - prefer).squaredNorm() < (b - prefer).squaredNorm();
+    });
+    const double bottom = kind == Placement::Kind::In ? region.min().z() : region.max().z();
+    for (const auto& c : candidates) {
+        const Eigen::Vector3d bc(centre.x() + c.x(), centre.y() + c.y(), bottom);
+        if (!overlapsSibling(id, boxAt(o, bc), parent)) {
+            return c;
+        }
+    }
+    return std::nullopt;
+}
+
+std::vector<std::string> World::problems() const {
+    std::vector<std::string> out;
+    for (const auto& o : m_objects) {
+        try {
+            (void)bottomCentre(o, 0);
+        } catch (const std::exception& e) {
+            out.push_back(e.what());
+            return out;
+        }
+        const Placement& p = o.placement;
+        if (p.kind != Placement::Kind::On && p.kind != Placement::Kind::In) {
+            continue;
+        }
+        if (p.kind == Placement::Kind::On && m_kb->isA(o.category, "cover") &&
+            !is(p.parent, "surface")) {
+            continue; // a draped towel takes the shape of what it covers
+        }
+        const Eigen::AlignedBox3d b = box(o.id);
+        Eigen::AlignedBox3d region =
+            p.kind == Placement::Kind::In ? interior(p.parent) : box(p.parent);
+        const char* relation = p.kind == Placement::Kind::In ? "in" : "on";
+        if (b.min().x() < region.min().x() - kEpsilon ||
+            b.max().x() > region.max().x() + kEpsilon ||
+            b.min().y() < region.min().y() - kEpsilon ||
+            b.max().y() > region.max().y() + kEpsilon) {
+            out.push_back(o.id + " does not fit " + relation + " " + p.parent + ": its footprint " +
+                          metres(o.size.x()) + " x " + metres(o.size.y()) + " at offset [" +
+                          metres(p.offset.x()) + ", " + metres(p.offset.y()) +
+                          "] reaches past the edge");
+        }
+        if (p.kind == Placement::Kind::In && b.max().z() > region.max().z() + kEpsilon) {
+            out.push_back(o.id + " does not fit in " + p.parent + ": it is " + metres(o.size.z()) +
+                          " tall and the inside is " + metres(region.sizes().z()) + " high");
+        }
+    }
+    for (std::size_t i = 0; i < m_objects.size(); ++i) {
+        for (std::size_t k = i + 1; k < m_objects.size(); ++k) {
+            const auto& a = m_objects[i];
+            const auto& b = m_objects[k];
+            if (related(*this, a.id, b.id) || a.placement.kind == Placement::Kind::Held ||
+                b.placement.kind == Placement::Kind::Held) {
+                continue;
+            }
+            if (overlaps(box(a.id), box(b.id))) {
+                out.push_back(a.id + " and " + b.id +
+                              " are in the same place; move one of them (change its offset or "
+                              "position)");
+            }
+        }
+    }
+    return out;
+}
+
+std::vector<std::string> World::objectIds() const {
+    std::vector<std::string> out;
+    for (const auto& o : m_objects) {
+        out.push_back(o.id);
+    }
+    return out;
+}
+
+std::string World::categoryOf(std::string_view id) const {
+    const Object* o = find(id);
+    return o ? o->category : std::string();
+}
+
+bool World::isIn(std::string_view object, std::string_view container) const {
+    const Object* cur = find(object);
+    for (int depth = 0; cur && depth < 32; ++depth) {
+        const Placement& p = cur->placement;
+        if (!cur->partOf.empty() && cur->partOf == container && depth > 0) {
+            return true;
+        }
+        if (p.kind == Placement::Kind::In && p.parent == container) {
+            return true;
+        }
+        if (p.kind != Placement::Kind::On && p.kind != Placement::Kind::In) {
+            return false;
+        }
+        cur = find(p.parent);
+    }
+    return false;
+}
+
+bool World::isOn(std::string_view object, std::string_view support) const {
+    const Object* o = find(object);
+    return o && o->placement.kind == Placement::Kind::On && o->placement.parent == support;
+}
+
+bool World::isOpen(std::string_view object) const {
+    const Object* o = find(object);
+    return o && o->isOpenable() && o->open;
+}
+
+bool World::isClosed(std::string_view object) const {
+    const Object* o = find(object);
+    return o && o->isOpenable() && !o->open;
+}
+
+bool World::isHeld(std::string_view object) const {
+    return !m_held.empty() && m_held == object;
+}
+
+} // namespace evlm::sim
