@@ -10,13 +10,15 @@ add_library(evlm_engine STATIC
     jsontext.cpp jsontext.h
     names_p.h
     plan.cpp plan.h
+    camera.h
     planverifier.cpp planverifier.h
+    robot.cpp robot.h
     scenegraph.cpp scenegraph.h
 )
 target_include_directories(evlm_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evlm_engine
-    PUBLIC Qt6::Core nlohmann_json::nlohmann_json
-    PRIVATE evlm_warnings Eigen3::Eigen evlm_opencv CURL::libcurl)
+    PUBLIC Qt6::Core nlohmann_json::nlohmann_json Eigen3::Eigen evlm_opencv
+    PRIVATE evlm_warnings CURL::libcurl)
 # The shipped data (scenes, knowledge base, URDF); EVLM_RESOURCE_DIR overrides it at run time.
 target_compile_definitions(evlm_engine PRIVATE
     EVLM_DEFAULT_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")

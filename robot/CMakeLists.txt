@@ -1,8 +1,10 @@
 # The robot side: the simulated world, arm and camera, UR5 kinematics, the UR5 + Robotiq
 # drivers. Implements the Robot and Camera interfaces that engine/ defines.
 add_library(evlm_robot STATIC
+    armmodel.cpp armmodel.h
     ur5kinematics.cpp ur5kinematics.h
     sim/scenefile.cpp sim/scenefile.h
+    sim/simulatedarm.cpp sim/simulatedarm.h
     sim/world.cpp sim/world.h
 )
 target_include_directories(evlm_robot PUBLIC ${PROJECT_SOURCE_DIR})

@@ -324,11 +324,22 @@ std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::K
         return (a - prefer).squaredNorm() < (b - prefer).squaredNorm();
     });
     const double bottom = kind == Placement::Kind::In ? region.min().z() : region.max().z();
+    // Keep clear of where drawers and doors swing, or the next OPEN would be blocked.
+    std::vector<Eigen::AlignedBox3d> keepClear;
+    for (const auto& other : m_objects) {
+        if (other.isOpenable() && other.id != parent) {
+            keepClear.push_back(sweptRegion(other.id));
+        }
+    }
     for (const auto& c : candidates) {
         const Eigen::Vector3d bc(centre.x() + c.x(), centre.y() + c.y(), bottom);
-        if (!overlapsSibling(id, boxAt(o, bc), parent)) {
-            return c;
+        const Eigen::AlignedBox3d candidate = boxAt(o, bc);
+        if (overlapsSibling(id, candidate, parent) ||
+            std::any_of(keepClear.begin(), keepClear.end(),
+                        [&](const auto& region) { return overlaps(candidate, region); })) {
+            continue;
         }
+        return c;
     }
     return std::nullopt;
 }

@@ -1,0 +1,59 @@
+#pragma once
+
+// The camera and the detector the perception module reads: a RealSense D435 with
+// GroundedSAM2, or the simulated RGB-D camera with its simulated detector.
+
+#include "engine/scenegraph.h"
+
+#include <opencv2/core/mat.hpp>
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace evlm {
+
+/// Pinhole intrinsics of the colour image; depth is registered to it.
+struct CameraIntrinsics {
+    int width = 640;
+    int height = 480;
+    double fx = 612.0;
+    double fy = 611.0;
+    double cx = 314.0;
+    double cy = 238.0;
+};
+
+struct Frame {
+    cv::Mat rgb;   ///< CV_8UC3, RGB order, rows top to bottom
+    cv::Mat depth; ///< CV_32FC1, metres along the optical axis, 0 where unknown
+    CameraIntrinsics intrinsics;
+    /// The camera's pose in the robot's base frame; the optical frame looks along +z with +x to
+    /// the right of the image and +y down it (the OpenCV convention).
+    Eigen::Isometry3d cameraToBase = Eigen::Isometry3d::Identity();
+    std::int64_t sequence = 0;
+};
+
+class Camera {
+public:
+    virtual ~Camera() = default;
+    virtual std::string description() const = 0;
+    /// Takes a frame of the scene as it is now.
+    virtual Frame capture() = 0;
+};
+
+/// One object the detector found: the stand-in for a GroundedSAM2 instance.
+struct Detection {
+    std::string label; ///< lower-case phrase: "banana", "drawer"
+    double score = 1.0;
+    ImageBox box;
+    cv::Mat mask; ///< CV_8UC1, 255 inside the instance, same size as the frame
+};
+
+class Detector {
+public:
+    virtual ~Detector() = default;
+    virtual std::vector<Detection> detect(const Frame& frame) = 0;
+};
+
+} // namespace evlm

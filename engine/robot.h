@@ -1,0 +1,73 @@
+#pragma once
+
+// The robot the loop drives: a UR5 with a Robotiq 2F-85, or the simulated arm. The loop never
+// asks which; both implement this interface. It exists so the loop, the console and the tests
+// can run against either, and so a test can pass a small fake.
+
+#include "engine/action.h"
+#include "engine/scenegraph.h"
+
+#include <array>
+#include <functional>
+#include <optional>
+#include <string>
+
+namespace evlm {
+
+enum class PrimitiveOutcome {
+    Succeeded,
+    Failed,  ///< the primitive ran and did not achieve its effect, or could not start
+    Stopped, ///< the operator stopped it
+    Fault,   ///< the robot faulted (protective stop, lost connection): the run must end
+};
+
+std::string_view nameOf(PrimitiveOutcome outcome);
+
+struct PrimitiveResult {
+    PrimitiveOutcome outcome = PrimitiveOutcome::Failed;
+    std::string message;  ///< what the robot reports: "the gripper closed without an object"
+    double seconds = 0.0; ///< how long the motion took (simulated time at the chosen scale)
+    /// Set only by a simulator that failed the primitive on purpose (failure injection). For
+    /// research logs; the loop must not show it to the validator, which sees only the camera.
+    bool injectedFailure = false;
+};
+
+/// A step to execute, with where perception saw the objects it names: a real robot moves to
+/// those positions; the simulator uses them to find the object it means.
+struct PrimitiveRequest {
+    Action action;
+    std::optional<SceneNode> object; ///< the scene graph's node for action.object
+    std::optional<SceneNode> target; ///< the node for a PLACE's target
+};
+
+struct ArmState {
+    std::array<double, 6> joints{}; ///< radians, base to wrist 3
+    double gripper = 0.0;           ///< 0 open .. 1 closed
+    bool holding = false;           ///< the gripper closed on an object
+};
+
+class Robot {
+public:
+    virtual ~Robot() = default;
+
+    /// "simulated UR5", "UR5 at 192.168.1.10"
+    virtual std::string description() const = 0;
+
+    /// Runs one primitive and blocks until it ends. Never moves while stopped.
+    virtual PrimitiveResult execute(const PrimitiveRequest& request) = 0;
+
+    /// Safe from any thread, at any moment: a running execute() returns Stopped within 100 ms
+    /// and no motion starts until clearStop().
+    virtual void stop() = 0;
+    virtual void clearStop() = 0;
+    virtual bool isStopped() const = 0;
+
+    virtual ArmState state() const = 0;
+
+    /// Called from the thread that runs execute(), for every state along a motion (the 3D view
+    /// animates the arm with it). Keep it cheap: copy the state and return.
+    using StateObserver = std::function<void(const ArmState&)>;
+    virtual void setStateObserver(StateObserver observer) = 0;
+};
+
+} // namespace evlm

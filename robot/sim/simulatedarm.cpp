@@ -1,0 +1,468 @@
+#include "robot/sim/simulatedarm.h"
+
+#include "engine/knowledgebase.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <thread>
+
+namespace evlm::sim {
+
+namespace {
+
+constexpr double kApproach = 0.10; // metres of straight approach before contact
+constexpr double kSampleRate = 50.0;
+
+PrimitiveResult failed(std::string message) {
+    return {PrimitiveOutcome::Failed, std::move(message), 0.0, false};
+}
+
+double smoothStep(double s) {
+    return 0.5 - 0.5 * std::cos(std::numbers::pi * s);
+}
+
+} // namespace
+
+SimulatedArm::SimulatedArm(World& world, robot::ArmModel model, SimulatedArmOptions options)
+    : m_world(world)
+    , m_model(std::move(model))
+    , m_options(options)
+    , m_rng(options.seed) {
+    m_state.joints = homeJoints();
+    m_world.setGripperPoint(m_model.tcpPose(m_state.joints).translation());
+    if (!m_world.held().empty()) {
+        m_state.gripper = 1.0;
+        m_state.holding = true;
+    }
+}
+
+robot::JointVector SimulatedArm::homeJoints() {
+    // Elbow up, tool pointing down, above the near edge of the table.
+    return {0.0, -1.9, 1.9, -1.571, -1.571, 0.0};
+}
+
+void SimulatedArm::setOptions(const SimulatedArmOptions& options) {
+    if (options.seed != m_options.seed) {
+        m_rng.seed(options.seed);
+    }
+    m_options = options;
+}
+
+void SimulatedArm::stop() {
+    m_stop.store(true);
+}
+
+void SimulatedArm::clearStop() {
+    m_stop.store(false);
+}
+
+ArmState SimulatedArm::state() const {
+    std::lock_guard lock(m_stateMutex);
+    return m_state;
+}
+
+void SimulatedArm::setStateObserver(StateObserver observer) {
+    std::lock_guard lock(m_stateMutex);
+    m_observer = std::move(observer);
+}
+
+void SimulatedArm::publish(const robot::JointVector& q, double gripper) {
+    StateObserver observer;
+    ArmState copy;
+    {
+        std::lock_guard lock(m_stateMutex);
+        m_state.joints = q;
+        m_state.gripper = gripper;
+        m_state.holding = !m_world.held().empty();
+        copy = m_state;
+        observer = m_observer;
+    }
+    m_world.setGripperPoint(m_model.tcpPose(q).translation());
+    if (observer) {
+        observer(copy);
+    }
+}
+
+bool SimulatedArm::draw(double probability) {
+    // One draw per physically possible GRASP or OPEN, in order: a seed fixes the whole run.
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    return u(m_rng) < probability;
+}
+
+Eigen::Isometry3d SimulatedArm::topDown(const Eigen::Vector3d& point) const {
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    Eigen::Matrix3d r;
+    r.col(0) = Eigen::Vector3d(1, 0, 0);
+    r.col(1) = Eigen::Vector3d(0, -1, 0);
+    r.col(2) = Eigen::Vector3d(0, 0, -1);
+    t.linear() = r;
+    t.translation() = point;
+    return t;
+}
+
+Eigen::Isometry3d SimulatedArm::fromFront(const Eigen::Vector3d& point) const {
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    Eigen::Matrix3d r;
+    r.col(0) = Eigen::Vector3d(0, 0, 1);
+    r.col(1) = Eigen::Vector3d(0, -1, 0);
+    r.col(2) = Eigen::Vector3d(1, 0, 0);
+    t.linear() = r;
+    t.translation() = point;
+    return t;
+}
+
+bool SimulatedArm::underRoof(std::string_view id) const {
+    // Inside a cabinet or fridge the gripper comes from the front; elsewhere from above.
+    const Object* cur = m_world.find(id);
+    for (int depth = 0; cur && depth < 32; ++depth) {
+        const auto k = cur->placement.kind;
+        if (k != Placement::Kind::On && k != Placement::Kind::In) {
+            return false;
+        }
+        const Object& parent = m_world.get(cur->placement.parent);
+        if (k == Placement::Kind::In && parent.isOpenable() &&
+            parent.mechanism != Mechanism::Drawer) {
+            return true;
+        }
+        cur = &parent;
+    }
+    return false;
+}
+
+Eigen::Isometry3d SimulatedArm::graspPose(std::string_view id) const {
+    const Eigen::AlignedBox3d b = m_world.box(id);
+    const Eigen::Vector3d c = b.center();
+    if (underRoof(id)) {
+        return fromFront({b.min().x() + std::min(0.03, b.sizes().x() / 2), c.y(), c.z()});
+    }
+    return topDown({c.x(), c.y(), b.max().z() - std::min(0.02, b.sizes().z() / 2)});
+}
+
+bool SimulatedArm::canReach(const Eigen::Isometry3d& tcp) const {
+    const Eigen::Isometry3d flange = tcp * m_model.flangeToTcp.inverse();
+    const auto solutions = robot::inverseKinematics(robot::DhParameters::ur5(), flange);
+    return robot::nearestSolution(solutions, homeJoints(), m_model.upper).has_value();
+}
+
+std::string SimulatedArm::resolve(const ObjectRef& ref, const std::optional<SceneNode>& node,
+                                  std::string& error) const {
+    if (ref.isPlaceholder()) {
+        error = "the placeholder <" + ref.placeholder +
+                "> is unresolved; a robot acts only on objects it can see";
+        return {};
+    }
+    // A real arm moves to where perception saw the object; the simulator takes the object
+    // nearest to that point, so a graph whose ids differ from the world's still works.
+    if (node && node->position) {
+        const Eigen::Vector3d p(node->position->x, node->position->y, node->position->z);
+        std::string best;
+        double bestDistance = 0.12;
+        for (const auto& o : m_world.objects()) {
+            const double d = (m_world.box(o.id).center() - p).norm();
+            if (d < bestDistance) {
+                best = o.id;
+                bestDistance = d;
+            }
+        }
+        if (!best.empty()) {
+            return best;
+        }
+        error = "nothing is within 12 cm of where perception saw " + ref.id;
+        return {};
+    }
+    if (!m_world.find(ref.id)) {
+        error = "the simulated world has no object \"" + ref.id + "\"";
+        return {};
+    }
+    return ref.id;
+}
+
+PrimitiveResult SimulatedArm::execute(const PrimitiveRequest& request) {
+    const Action& a = request.action;
+    const std::string name = toText(a);
+    if (m_stop.load()) {
+        return {PrimitiveOutcome::Stopped, name + ": stopped before it started", 0.0, false};
+    }
+    if (const auto problems = a.problems(); !problems.empty()) {
+        return failed(name + ": " + problems.front());
+    }
+    std::string error;
+    const std::string object = resolve(a.object, request.object, error);
+    if (object.empty()) {
+        return failed(name + ": " + error);
+    }
+    PrimitiveResult result;
+    switch (a.primitive) {
+    case Primitive::Grasp:
+        result = grasp(object);
+        break;
+    case Primitive::Place: {
+        const std::string target = resolve(a.target, request.target, error);
+        if (target.empty()) {
+            return failed(name + ": " + error);
+        }
+        result = place(object, *a.relation, target);
+        break;
+    }
+    case Primitive::Open:
+    case Primitive::Close:
+        result = openOrClose(object, a.primitive == Primitive::Open);
+        break;
+    }
+    result.message = name + ": " + result.message;
+    return result;
+}
+
+PrimitiveResult SimulatedArm::grasp(const std::string& id) {
+    const Object& o = m_world.get(id);
+    if (!m_world.held().empty()) {
+        return failed("the gripper already holds " + m_world.held());
+    }
+    if (!m_world.is(id, "graspable")) {
+        return failed("a " + o.category + " cannot be grasped");
+    }
+    if (const auto cover = m_world.coverOn(id)) {
+        return failed(id + " is under " + *cover + "; lift the " + *cover + " first");
+    }
+    if (const auto closed = m_world.closedContainerAround(id)) {
+        return failed(id + " is inside the closed " + *closed);
+    }
+    const Eigen::Isometry3d pose = graspPose(id);
+    const Eigen::Isometry3d approach = pose * Eigen::Translation3d(0, 0, -kApproach);
+    const bool slip = draw(m_options.graspFailureRate);
+    Motion m{{approach, pose, pose, approach}, {0.0, 0.0, 1.0, slip ? 0.0 : 1.0}, 2};
+    PrimitiveResult r = run(m, [&] {
+        if (!slip) {
+            m_world.pickUp(id);
+        }
+    });
+    if (r.outcome == PrimitiveOutcome::Succeeded && slip) {
+        r.outcome = PrimitiveOutcome::Failed;
+        r.message = "the gripper closed without an object; " + id + " stays where it was";
+        r.injectedFailure = true;
+    } else if (r.outcome == PrimitiveOutcome::Succeeded) {
+        r.message = "holding " + id;
+    }
+    return r;
+}
+
+PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relation,
+                                    const std::string& target) {
+    const Object& t = m_world.get(target);
+    if (m_world.held().empty()) {
+        return failed("the gripper holds nothing; GRASP " + id + " first");
+    }
+    if (m_world.held() != id) {
+        return failed("the gripper holds " + m_world.held() + ", not " + id);
+    }
+    if (target == id) {
+        return failed("cannot place " + id + " in or on itself");
+    }
+    const bool in = relation == PlaceRelation::In;
+    if (in && !m_world.is(target, "container")) {
+        return failed("a " + t.category + " is not a container; PLACE " + id + " on it instead");
+    }
+    if (in && t.isOpenable() && !t.open) {
+        return failed(target + " is closed; OPEN it first");
+    }
+    if (!in && !m_world.is(target, "surface") && !m_world.is(id, "cover")) {
+        return failed("a " + t.category + " has no surface to put things on");
+    }
+    if (const auto closed = m_world.closedContainerAround(target)) {
+        return failed(target + " is inside the closed " + *closed);
+    }
+    const auto kind = in ? Placement::Kind::In : Placement::Kind::On;
+    const auto spot = m_world.freeSpot(id, kind, target);
+    if (!spot) {
+        return failed("no room for " + id + (in ? " in " : " on ") + target);
+    }
+    // Where the object's centre will be, which is where the TCP holds it.
+    const Object& o = m_world.get(id);
+    Eigen::AlignedBox3d region = in ? m_world.interior(target) : m_world.box(target);
+    const Eigen::Vector3d c = region.center();
+    const double bottom = in ? region.min().z() : region.max().z();
+    const Eigen::Vector3d centre(c.x() + spot->x(), c.y() + spot->y(), bottom + o.size.z() / 2);
+    const bool roof = in && t.isOpenable() && t.mechanism != Mechanism::Drawer;
+    const Eigen::Isometry3d pose = roof ? fromFront(centre) : topDown(centre);
+    const Eigen::Isometry3d approach = pose * Eigen::Translation3d(0, 0, -kApproach);
+    Motion m{{approach, pose, pose, approach}, {1.0, 1.0, 0.0, 0.0}, 2};
+    PrimitiveResult r = run(m, [&] { m_world.putDown(id, kind, target, *spot); });
+    if (r.outcome == PrimitiveOutcome::Succeeded) {
+        r.message = id + (in ? " is in " : " is on ") + target;
+    }
+    return r;
+}
+
+PrimitiveResult SimulatedArm::openOrClose(const std::string& id, bool open) {
+    const Object& o = m_world.get(id);
+    const char* verb = open ? "OPEN" : "CLOSE";
+    if (!o.isOpenable()) {
+        return failed("a " + o.category + " does not open or close");
+    }
+    if (o.open == open) {
+        return failed(id + " is already " + (open ? "open" : "closed"));
+    }
+    if (!m_world.held().empty()) {
+        return failed("the gripper holds " + m_world.held() + "; " + verb +
+                      " needs an empty gripper");
+    }
+    if (open) {
+        const Eigen::AlignedBox3d swept = m_world.sweptRegion(id);
+        for (const auto& other : m_world.objects()) {
+            if (other.id == id || other.id == o.partOf || m_world.isIn(other.id, id) ||
+                other.placement.kind == Placement::Kind::Held) {
+                continue;
+            }
+            const Eigen::AlignedBox3d b = m_world.box(other.id);
+            const Eigen::AlignedBox3d overlap = b.intersection(swept);
+            if (!overlap.isEmpty() && overlap.sizes().minCoeff() > 1e-3) {
+                return failed(other.id + " stands in front of " + id + " and blocks it");
+            }
+        }
+    }
+    // The handle: the middle of a drawer's front, or the free edge of a door.
+    Object shut = o;
+    shut.openFraction = 0.0;
+    const Eigen::AlignedBox3d b = m_world.box(id);
+    std::vector<Eigen::Isometry3d> path;
+    if (o.mechanism == Mechanism::Drawer) {
+        const double closedFront = b.min().x() + o.travel * o.openFraction;
+        const Eigen::Vector3d closedHandle(closedFront - 0.01, b.center().y(), b.center().z());
+        const Eigen::Vector3d openHandle = closedHandle - Eigen::Vector3d(o.travel, 0, 0);
+        path = {fromFront(open ? closedHandle : openHandle),
+                fromFront(open ? openHandle : closedHandle)};
+    } else {
+        const double side = o.mechanism == Mechanism::DoorHingeLeft ? 1.0 : -1.0; // hinge at +y
+        const double hingeY = side > 0 ? b.max().y() : b.min().y();
+        const double reach = b.sizes().y() - 0.04;
+        const Eigen::Vector3d hinge(b.min().x(), hingeY, b.center().z());
+        for (int i = 0; i <= 4; ++i) {
+            const double angle = (open ? i : 4 - i) * (std::numbers::pi / 2) / 4;
+            // Closed, the handle lies along the front face away from the hinge; the door
+            // swings toward the robot (-x).
+            const Eigen::Vector3d arm(-std::sin(angle), -side * std::cos(angle), 0.0);
+            Eigen::Isometry3d pose = fromFront(hinge + reach * arm + Eigen::Vector3d(-0.01, 0, 0));
+            pose.linear() =
+                Eigen::AngleAxisd(side * angle, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                pose.linear();
+            path.push_back(pose);
+        }
+    }
+    const bool slip = open && draw(m_options.openFailureRate);
+    // Handles are approached and left vertically: backing out along the tool would put the
+    // wrist inside the arm's own base near the table's front edge.
+    const Eigen::Translation3d above(0, 0, kApproach);
+    Motion m;
+    m.waypoints.push_back(above * path.front());
+    m.gripper.push_back(0.0);
+    m.waypoints.push_back(path.front());
+    m.gripper.push_back(0.0);
+    m.waypoints.push_back(path.front());
+    m.gripper.push_back(1.0);
+    for (std::size_t i = 1; i < path.size(); ++i) {
+        m.waypoints.push_back(path[i]);
+        m.gripper.push_back(1.0);
+    }
+    m.commitAt = m.waypoints.size() - 1;
+    m.waypoints.push_back(path.back());
+    m.gripper.push_back(0.0);
+    m.waypoints.push_back(above * path.back());
+    m.gripper.push_back(0.0);
+    PrimitiveResult r = run(m, [&] {
+        if (!slip) {
+            m_world.setOpen(id, open);
+        }
+    });
+    if (r.outcome == PrimitiveOutcome::Succeeded && slip) {
+        r.outcome = PrimitiveOutcome::Failed;
+        r.message = "the handle slipped; " + id + " stays closed";
+        r.injectedFailure = true;
+    } else if (r.outcome == PrimitiveOutcome::Succeeded) {
+        r.message = id + (open ? " is open" : " is closed");
+    }
+    return r;
+}
+
+PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void()>& commit) {
+    // Plan every configuration first: if any waypoint is out of reach, nothing moves.
+    std::vector<robot::JointVector> configs;
+    robot::JointVector previous = state().joints;
+    const robot::DhParameters dh = robot::DhParameters::ur5();
+    for (std::size_t i = 0; i < motion.waypoints.size(); ++i) {
+        const Eigen::Isometry3d flange = motion.waypoints[i] * m_model.flangeToTcp.inverse();
+        const auto q =
+            robot::nearestSolution(robot::inverseKinematics(dh, flange), previous, m_model.upper);
+        if (!q) {
+            const Eigen::Vector3d p = motion.waypoints[i].translation();
+            char where[96];
+            std::snprintf(where, sizeof where, "(%.2f, %.2f, %.2f)", p.x(), p.y(), p.z());
+            return failed(std::string("the pose at ") + where + " is out of the arm's reach");
+        }
+        configs.push_back(*q);
+        previous = *q;
+    }
+    configs.push_back(homeJoints());
+    std::vector<double> gripper = motion.gripper;
+    gripper.push_back(gripper.empty() ? 0.0 : gripper.back());
+
+    m_trajectory.clear();
+    double t = 0.0;
+    robot::JointVector from = state().joints;
+    double gripperFrom = state().gripper;
+    m_trajectory.push_back({0.0, from, gripperFrom});
+    const auto started = std::chrono::steady_clock::now();
+    bool committed = false;
+    for (std::size_t seg = 0; seg < configs.size(); ++seg) {
+        const robot::JointVector& to = configs[seg];
+        double span = 0.0;
+        for (std::size_t j = 0; j < 6; ++j) {
+            span = std::max(span, std::abs(to[j] - from[j]));
+        }
+        const bool gripperMoves = std::abs(gripper[seg] - gripperFrom) > 1e-9;
+        const double duration =
+            std::max(gripperMoves ? 0.4 : 0.2, span / std::max(m_options.jointSpeed, 1e-3));
+        const int samples = std::max(2, static_cast<int>(std::ceil(duration * kSampleRate)));
+        for (int k = 1; k <= samples; ++k) {
+            if (m_stop.load()) {
+                return {PrimitiveOutcome::Stopped,
+                        committed ? "stopped after the gripper acted; the arm halted there"
+                                  : "stopped; nothing in the scene changed",
+                        t, false};
+            }
+            const double s = smoothStep(static_cast<double>(k) / samples);
+            robot::JointVector q;
+            for (std::size_t j = 0; j < 6; ++j) {
+                q[j] = from[j] + (to[j] - from[j]) * s;
+            }
+            const double g = gripperFrom + (gripper[seg] - gripperFrom) * s;
+            const double dt = duration / samples;
+            t += dt;
+            publish(q, g);
+            m_trajectory.push_back({t, q, g});
+            if (m_options.timeScale > 0.0) {
+                // Sleep in short slices so a stop is seen within 10 ms.
+                const auto due =
+                    started + std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                  std::chrono::duration<double>(t * m_options.timeScale));
+                while (!m_stop.load() && std::chrono::steady_clock::now() < due) {
+                    const auto left = due - std::chrono::steady_clock::now();
+                    std::this_thread::sleep_for(
+                        std::min<std::chrono::nanoseconds>(std::chrono::milliseconds(10), left));
+                }
+            }
+        }
+        from = to;
+        gripperFrom = gripper[seg];
+        if (seg == motion.commitAt && !committed) {
+            commit();
+            committed = true;
+            publish(from, gripperFrom);
+        }
+    }
+    return {PrimitiveOutcome::Succeeded, {}, t, false};
+}
+
+} // namespace evlm::sim

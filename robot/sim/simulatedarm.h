@@ -1,0 +1,100 @@
+#pragma once
+
+// The simulated UR5 with its 2F-85: the same Robot interface as the real arm. Each primitive
+// runs as a joint-space motion through inverse kinematics (so an unreachable pose fails as it
+// would on the robot), changes the world when the gripper closes, opens or pulls, and fails
+// for physical reasons: grasping under a towel or inside something closed, placing into a
+// closed container or where there is no room, opening a drawer something stands in front of,
+// grasping with a full gripper. On top, GRASP and OPEN fail with a configured probability drawn
+// from a seeded generator (the paper injects 50 %), so every run is reproducible.
+
+#include "engine/robot.h"
+#include "robot/armmodel.h"
+#include "robot/sim/world.h"
+
+#include <atomic>
+#include <cstdint>
+#include <mutex>
+#include <random>
+#include <vector>
+
+namespace evlm::sim {
+
+struct SimulatedArmOptions {
+    double timeScale = 0.0;        ///< 0 instant, 1 real time, 0.5 twice as fast
+    double graspFailureRate = 0.0; ///< probability that a physically possible GRASP fails
+    double openFailureRate = 0.0;  ///< probability that a physically possible OPEN fails
+    std::uint64_t seed = 1;
+    double jointSpeed = 1.0; ///< rad/s of the fastest joint along a segment
+};
+
+struct TrajectoryPoint {
+    double time = 0.0; ///< seconds from the start of the primitive, before time scaling
+    robot::JointVector joints{};
+    double gripper = 0.0; ///< 0 open .. 1 closed
+};
+
+class SimulatedArm : public Robot {
+public:
+    SimulatedArm(World& world, robot::ArmModel model, SimulatedArmOptions options = {});
+
+    std::string description() const override { return "simulated UR5 with Robotiq 2F-85"; }
+    PrimitiveResult execute(const PrimitiveRequest& request) override;
+    PrimitiveResult execute(const Action& action) {
+        return execute(PrimitiveRequest{action, {}, {}});
+    }
+
+    void stop() override;
+    void clearStop() override;
+    bool isStopped() const override { return m_stop.load(); }
+    ArmState state() const override;
+    void setStateObserver(StateObserver observer) override;
+
+    void setOptions(const SimulatedArmOptions& options);
+    const SimulatedArmOptions& options() const { return m_options; }
+
+    /// The motion of the last primitive, for a 3D view to replay or a test to inspect.
+    const std::vector<TrajectoryPoint>& lastTrajectory() const { return m_trajectory; }
+
+    /// The TCP pose a GRASP of `id` would use (top-down, or from the front for objects under
+    /// a roof such as a cabinet's), and whether the arm can reach it and its approach.
+    Eigen::Isometry3d graspPose(std::string_view id) const;
+    bool canReach(const Eigen::Isometry3d& tcp) const;
+
+    static robot::JointVector homeJoints();
+
+private:
+    struct Motion {
+        std::vector<Eigen::Isometry3d> waypoints; ///< TCP poses after the current one
+        std::vector<double> gripper;              ///< gripper at each waypoint
+        std::size_t commitAt = 0; ///< the world changes once this waypoint is reached
+    };
+
+    std::string resolve(const ObjectRef& ref, const std::optional<SceneNode>& node,
+                        std::string& error) const;
+    PrimitiveResult grasp(const std::string& id);
+    PrimitiveResult place(const std::string& id, PlaceRelation relation, const std::string& target);
+    PrimitiveResult openOrClose(const std::string& id, bool open);
+    bool draw(double probability);
+
+    /// Plans and plays a motion; calls `commit` when the commit waypoint is reached. Returns
+    /// Stopped if a stop arrives first (the world then stays as it was), Failed if a waypoint
+    /// is out of reach (nothing moves), else Succeeded.
+    PrimitiveResult run(const Motion& motion, const std::function<void()>& commit);
+    Eigen::Isometry3d topDown(const Eigen::Vector3d& point) const;
+    Eigen::Isometry3d fromFront(const Eigen::Vector3d& point) const;
+    bool underRoof(std::string_view id) const;
+    void publish(const robot::JointVector& q, double gripper);
+
+    World& m_world;
+    robot::ArmModel m_model;
+    SimulatedArmOptions m_options;
+    std::mt19937_64 m_rng;
+    std::atomic<bool> m_stop{false}; // read by the motion loop, set from any thread
+    mutable std::mutex m_stateMutex; // guards m_state and m_observer
+    ArmState m_state;
+    StateObserver m_observer;
+    std::vector<TrajectoryPoint> m_trajectory;
+};
+
+} // namespace evlm::sim

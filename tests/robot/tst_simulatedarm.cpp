@@ -1,0 +1,343 @@
+#include "engine/knowledgebase.h"
+#include "robot/sim/scenefile.h"
+#include "robot/sim/simulatedarm.h"
+
+#include <QTest>
+
+#include <chrono>
+#include <thread>
+
+using namespace evlm;
+using namespace evlm::sim;
+
+namespace {
+
+const robot::ArmModel& arm() {
+    static const robot::ArmModel model =
+        robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf");
+    return model;
+}
+
+Scene load(const std::string& name) {
+    return loadScene(resourceDir() + "/scenes/" + name + ".json", KnowledgeBase::builtIn());
+}
+
+PrimitiveResult run(SimulatedArm& a, const char* step) {
+    return a.execute(parseAction(step));
+}
+
+} // namespace
+
+Q_DECLARE_METATYPE(PrimitiveOutcome)
+
+class TestSimulatedArm : public QObject {
+    Q_OBJECT
+
+private slots:
+    void reachesEveryObjectInEveryScene();
+    void paperTask5EndToEnd();
+    void physicalFailures_data();
+    void physicalFailures();
+    void failureInjectionRates_data();
+    void failureInjectionRates();
+    void sameSeedSameRun();
+    void stopWithin100ms();
+    void trajectoryIsContinuous();
+    void resolvesByPosition();
+};
+
+// IK reaches the grasp pose of every graspable object and the handle motion of every openable
+// one, in every shipped scene, and FK(IK(pose)) is within 1 mm and 0.01 rad.
+void TestSimulatedArm::reachesEveryObjectInEveryScene() {
+    int checked = 0;
+    for (const auto& file : shippedScenes()) {
+        Scene s = loadScene(file, KnowledgeBase::builtIn());
+        SimulatedArm a(s.world, arm());
+        for (const auto& o : s.world.objects()) {
+            if (!s.world.is(o.id, "graspable")) {
+                continue;
+            }
+            const Eigen::Isometry3d tcp = a.graspPose(o.id);
+            QVERIFY2(a.canReach(tcp), (file + ": " + o.id).c_str());
+            const Eigen::Isometry3d flange = tcp * arm().flangeToTcp.inverse();
+            const auto q =
+                robot::nearestSolution(robot::inverseKinematics(robot::DhParameters::ur5(), flange),
+                                       SimulatedArm::homeJoints(), arm().upper);
+            QVERIFY(q.has_value());
+            const Eigen::Isometry3d back = arm().tcpPose(*q);
+            QVERIFY((back.translation() - tcp.translation()).norm() < 1e-3);
+            QVERIFY(Eigen::AngleAxisd(back.linear().transpose() * tcp.linear()).angle() < 0.01);
+            ++checked;
+        }
+        // Every openable object opens and closes when nothing blocks it.
+        for (const auto& o : s.world.objects()) {
+            if (!o.isOpenable()) {
+                continue;
+            }
+            Scene clear = loadScene(file, KnowledgeBase::builtIn());
+            SimulatedArm b(clear.world, arm());
+            for (const auto& other : clear.world.objects()) {
+                if (other.placement.kind == Placement::Kind::On &&
+                    other.placement.parent == "table" && !clear.world.isIn(other.id, o.id) &&
+                    clear.world.is(other.id, "graspable")) {
+                    clear.world.putDown(other.id, Placement::Kind::On, "table", {-0.3, -0.6});
+                }
+            }
+            const auto r = b.execute(Action::open(ObjectRef::node(o.id)));
+            QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+            QVERIFY(clear.world.isOpen(o.id));
+            const auto c = b.execute(Action::close(ObjectRef::node(o.id)));
+            QVERIFY2(c.outcome == PrimitiveOutcome::Succeeded, c.message.c_str());
+            ++checked;
+        }
+    }
+    QVERIFY(checked > 60);
+}
+
+void TestSimulatedArm::paperTask5EndToEnd() {
+    Scene s = load("task5_fruit_drawer");
+    SimulatedArm a(s.world, arm());
+    auto r = run(a, "OPEN drawer_blue");
+    QCOMPARE(r.outcome, PrimitiveOutcome::Failed);
+    QVERIFY2(r.message.find("cup stands in front of drawer_blue") != std::string::npos,
+             r.message.c_str());
+    QVERIFY(s.world.isClosed("drawer_blue"));
+    for (const char* step :
+         {"GRASP cup", "PLACE cup on table", "OPEN drawer_red", "CLOSE drawer_red",
+          "OPEN drawer_blue", "GRASP banana", "PLACE banana in drawer_blue", "CLOSE drawer_blue"}) {
+        r = run(a, step);
+        QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+        QVERIFY(r.seconds > 0.5);
+    }
+    QVERIFY(s.goalReached());
+    QVERIFY(s.world.isIn("banana", "drawer_blue") && s.world.isClosed("drawer_blue"));
+    QVERIFY(s.world.held().empty());
+}
+
+void TestSimulatedArm::physicalFailures_data() {
+    QTest::addColumn<QString>("scene");
+    QTest::addColumn<QString>("before"); // steps that must succeed first
+    QTest::addColumn<QString>("step");
+    QTest::addColumn<QString>("message");
+    QTest::newRow("under a towel") << "task1_carton_towel"
+                                   << ""
+                                   << "GRASP toy_duck"
+                                   << "toy_duck is under towel; lift the towel first";
+    QTest::newRow("inside closed") << "task3_pepsi_fridge"
+                                   << ""
+                                   << "GRASP pepsi_can"
+                                   << "pepsi_can is inside the closed fridge";
+    QTest::newRow("place into closed") << "task4_refrigerate"
+                                       << "GRASP cereal_box"
+                                       << "PLACE cereal_box in fridge"
+                                       << "fridge is closed";
+    QTest::newRow("full gripper") << "task5_fruit_drawer"
+                                  << "GRASP cup"
+                                  << "GRASP banana"
+                                  << "the gripper already holds cup";
+    QTest::newRow("blocked drawer") << "task5_fruit_drawer"
+                                    << ""
+                                    << "OPEN drawer_blue"
+                                    << "cup stands in front of drawer_blue and blocks it";
+    QTest::newRow("open while holding") << "task5_fruit_drawer"
+                                        << "GRASP banana"
+                                        << "OPEN drawer_red"
+                                        << "OPEN needs an empty gripper";
+    QTest::newRow("place nothing") << "task5_fruit_drawer"
+                                   << ""
+                                   << "PLACE banana on table"
+                                   << "the gripper holds nothing";
+    QTest::newRow("place other") << "task5_fruit_drawer"
+                                 << "GRASP banana"
+                                 << "PLACE cup on table"
+                                 << "holds banana, not cup";
+    QTest::newRow("missing target") << "task1_carton_towel"
+                                    << "GRASP apple"
+                                    << "PLACE apple on handover_zone"
+                                    << "no object \"handover_zone\"";
+    QTest::newRow("no room") << "scene9_dairy_fridge"
+                             << "OPEN drawer_white; GRASP cereal_box"
+                             << "PLACE cereal_box in drawer_white"
+                             << "no room for cereal_box in drawer_white";
+    QTest::newRow("not a container") << "task5_fruit_drawer"
+                                     << "GRASP banana"
+                                     << "PLACE banana in cup"
+                                     << "a cup is not a container";
+    QTest::newRow("not graspable") << "task5_fruit_drawer"
+                                   << ""
+                                   << "GRASP dresser"
+                                   << "a dresser cannot be grasped";
+    QTest::newRow("already open") << "task5_fruit_drawer"
+                                  << "OPEN drawer_red"
+                                  << "OPEN drawer_red"
+                                  << "already open";
+    QTest::newRow("missing object") << "task5_fruit_drawer"
+                                    << ""
+                                    << "GRASP pineapple"
+                                    << "the simulated world has no object \"pineapple\"";
+    QTest::newRow("placeholder") << "task5_fruit_drawer"
+                                 << "GRASP banana"
+                                 << "PLACE banana in <the fruit drawer>"
+                                 << "unresolved";
+}
+
+void TestSimulatedArm::physicalFailures() {
+    QFETCH(QString, scene);
+    QFETCH(QString, before);
+    QFETCH(QString, step);
+    QFETCH(QString, message);
+    Scene s = load(scene.toStdString());
+    SimulatedArm a(s.world, arm());
+    for (const auto& b : parseActions(before.toStdString())) {
+        const auto r = a.execute(b);
+        QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+    }
+    const auto joints = a.state().joints;
+    const std::string held = s.world.held();
+    const auto r = a.execute(parseAction(step.toStdString()));
+    QCOMPARE(r.outcome, PrimitiveOutcome::Failed);
+    QVERIFY2(QString::fromStdString(r.message).startsWith(step + ": "), r.message.c_str());
+    QVERIFY2(QString::fromStdString(r.message).contains(message), r.message.c_str());
+    QVERIFY(!r.injectedFailure);
+    QVERIFY(a.state().joints == joints); // refused before moving
+    QCOMPARE(s.world.held(), held);
+}
+
+void TestSimulatedArm::failureInjectionRates_data() {
+    QTest::addColumn<double>("rate");
+    QTest::newRow("paper, 50 %") << 0.5;
+    QTest::newRow("20 %") << 0.2;
+    QTest::newRow("none") << 0.0;
+}
+
+// Over 1,000 seeded trials the observed failure rate of GRASP and OPEN is within 3 points of
+// the configured probability, and nothing fails at probability 0.
+void TestSimulatedArm::failureInjectionRates() {
+    QFETCH(double, rate);
+    Scene s = load("task5_fruit_drawer");
+    SimulatedArmOptions options;
+    options.graspFailureRate = rate;
+    options.openFailureRate = rate;
+    options.seed = 2026;
+    SimulatedArm a(s.world, arm(), options);
+    const int trials = 1000;
+    int graspFailures = 0;
+    int openFailures = 0;
+    for (int i = 0; i < trials; ++i) {
+        auto g = run(a, "GRASP banana");
+        if (g.outcome == PrimitiveOutcome::Succeeded) {
+            QCOMPARE(run(a, "PLACE banana on table").outcome, PrimitiveOutcome::Succeeded);
+        } else {
+            QVERIFY2(g.injectedFailure, g.message.c_str());
+            QVERIFY(s.world.held().empty() && s.world.isOn("banana", "table"));
+            ++graspFailures;
+        }
+        auto o = run(a, "OPEN drawer_red");
+        if (o.outcome == PrimitiveOutcome::Succeeded) {
+            QCOMPARE(run(a, "CLOSE drawer_red").outcome, PrimitiveOutcome::Succeeded);
+        } else {
+            QVERIFY2(o.injectedFailure, o.message.c_str());
+            QVERIFY(s.world.isClosed("drawer_red"));
+            ++openFailures;
+        }
+    }
+    const double graspRate = double(graspFailures) / trials;
+    const double openRate = double(openFailures) / trials;
+    qInfo("configured %.2f: GRASP failed %.3f, OPEN failed %.3f over %d trials each", rate,
+          graspRate, openRate, trials);
+    QVERIFY(std::abs(graspRate - rate) <= 0.03);
+    QVERIFY(std::abs(openRate - rate) <= 0.03);
+    if (rate == 0.0) {
+        QCOMPARE(graspFailures + openFailures, 0);
+    }
+}
+
+void TestSimulatedArm::sameSeedSameRun() {
+    auto outcomes = [](std::uint64_t seed) {
+        Scene s = load("task5_fruit_drawer");
+        SimulatedArmOptions options;
+        options.graspFailureRate = 0.5;
+        options.seed = seed;
+        SimulatedArm a(s.world, arm(), options);
+        std::string out;
+        for (int i = 0; i < 40; ++i) {
+            const bool ok = run(a, "GRASP banana").outcome == PrimitiveOutcome::Succeeded;
+            out += ok ? 'y' : 'n';
+            if (ok) {
+                run(a, "PLACE banana on table");
+            }
+        }
+        return out;
+    };
+    QCOMPARE(outcomes(7), outcomes(7));
+    QVERIFY(outcomes(7) != outcomes(8));
+}
+
+void TestSimulatedArm::stopWithin100ms() {
+    Scene s = load("task5_fruit_drawer");
+    SimulatedArmOptions options;
+    options.timeScale = 1.0; // real time: a GRASP takes seconds
+    SimulatedArm a(s.world, arm(), options);
+    std::thread stopper([&] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        a.stop();
+    });
+    const auto start = std::chrono::steady_clock::now();
+    const auto r = run(a, "GRASP banana");
+    const auto stoppedAfter = std::chrono::steady_clock::now() - start;
+    stopper.join();
+    QCOMPARE(r.outcome, PrimitiveOutcome::Stopped);
+    const double ms = std::chrono::duration<double, std::milli>(stoppedAfter).count();
+    qInfo("stop requested at 300 ms, execute returned at %.1f ms", ms);
+    QVERIFY2(ms < 300 + 100, qPrintable(QString::number(ms)));
+    QVERIFY(s.world.held().empty() && s.world.isOn("banana", "table"));
+    // While stopped nothing moves, however often it is asked.
+    const auto joints = a.state().joints;
+    QCOMPARE(run(a, "GRASP banana").outcome, PrimitiveOutcome::Stopped);
+    QVERIFY(a.state().joints == joints);
+    a.clearStop();
+    a.setOptions({});
+    QCOMPARE(run(a, "GRASP banana").outcome, PrimitiveOutcome::Succeeded);
+}
+
+void TestSimulatedArm::trajectoryIsContinuous() {
+    Scene s = load("task5_fruit_drawer");
+    SimulatedArm a(s.world, arm());
+    std::vector<ArmState> observed;
+    a.setStateObserver([&](const ArmState& st) { observed.push_back(st); });
+    QCOMPARE(run(a, "GRASP banana").outcome, PrimitiveOutcome::Succeeded);
+    const auto& t = a.lastTrajectory();
+    QVERIFY(t.size() > 50);
+    QVERIFY(observed.size() >= t.size() - 1);
+    double maxGripper = 0.0;
+    for (std::size_t i = 1; i < t.size(); ++i) {
+        QVERIFY(t[i].time > t[i - 1].time);
+        for (std::size_t j = 0; j < 6; ++j) {
+            QVERIFY2(std::abs(t[i].joints[j] - t[i - 1].joints[j]) < 0.1, "a jump in a joint");
+        }
+        maxGripper = std::max(maxGripper, t[i].gripper);
+    }
+    QCOMPARE(maxGripper, 1.0);
+    QVERIFY(t.back().joints == SimulatedArm::homeJoints());
+    // The held banana hangs at the TCP.
+    const Eigen::Vector3d tcp = arm().tcpPose(t.back().joints).translation();
+    QVERIFY((s.world.box("banana").center() - tcp).norm() < 1e-9);
+}
+
+void TestSimulatedArm::resolvesByPosition() {
+    Scene s = load("task5_fruit_drawer");
+    SimulatedArm a(s.world, arm());
+    const Eigen::Vector3d c = s.world.box("banana").center();
+    SceneNode seen{"object_3", "banana", "yellow", {},
+                   {},         {},       {},       Position3{c.x() + 0.02, c.y(), c.z()}};
+    PrimitiveRequest request{Action::grasp(ObjectRef::node("object_3")), seen, {}};
+    const auto r = a.execute(request);
+    QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+    QCOMPARE(s.world.held(), std::string("banana"));
+    seen.position = Position3{2.0, 2.0, 0.0};
+    PrimitiveRequest far{Action::open(ObjectRef::node("object_3")), seen, {}};
+    QVERIFY(a.execute(far).message.find("nothing is within 12 cm") != std::string::npos);
+}
+
+QTEST_GUILESS_MAIN(TestSimulatedArm)
+#include "tst_simulatedarm.moc"
