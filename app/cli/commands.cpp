@@ -11,8 +11,6 @@
 
 namespace evlm::cli {
 
-namespace {
-
 int usageError(const QString& command, const QString& message) {
     std::fprintf(stderr, "explorevlm-cli %s: %s\nTry 'explorevlm-cli %s --help' for its options.\n",
                  qPrintable(command), qPrintable(message), qPrintable(command));
@@ -24,10 +22,11 @@ int inputError(const QString& command, const QString& message) {
     return ExitInput;
 }
 
-} // namespace
-
 const QList<Command>& commands() {
     static const QList<Command> all = {
+        {"scenes", "List the shipped scenes and their goals.", &runScenes},
+        {"render", "Render a scene's camera images, detections and true state to a folder.",
+         &runRender},
         {"verify", "Check a dual-stage plan against a scene graph with the plan verifier.",
          &runVerify},
     };

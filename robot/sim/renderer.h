@@ -1,0 +1,60 @@
+#pragma once
+
+// Offscreen rendering of the simulated world with OpenSceneGraph on a Mesa EGL context of the
+// surfaceless platform: no display server needed, so it runs in CI and inside tests. One pass
+// gives the lit colour image and the depth buffer; a second, flat-coloured pass gives an exact
+// instance-id image (lighting, blending, dithering and multisampling forced off).
+
+#include "engine/camera.h"
+#include "robot/sim/world.h"
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace evlm::sim {
+
+/// Where the simulated D435 sits and what it looks at: the default looks over the robot's
+/// shoulder at the table, as in the paper's setup.
+struct CameraSetup {
+    CameraIntrinsics intrinsics;
+    Eigen::Vector3d eye{-0.15, 0.0, 0.9};
+    Eigen::Vector3d target{0.62, 0.0, 0.05};
+
+    /// The optical frame in the base frame (OpenCV convention: +z forward, +x right, +y down).
+    Eigen::Isometry3d cameraToBase() const;
+};
+
+struct RenderedImages {
+    cv::Mat rgb;   ///< CV_8UC3, RGB
+    cv::Mat ids;   ///< CV_16UC1: 0 background, k > 0 the object World::objects()[k - 1]
+    cv::Mat depth; ///< CV_32FC1: metres along the optical axis, 0 where nothing was drawn
+};
+
+/// No GL context could be made (no Mesa EGL driver). The message says what to install.
+class RenderError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+class SceneRenderer {
+public:
+    SceneRenderer(int width = 640, int height = 480);
+    ~SceneRenderer();
+    SceneRenderer(const SceneRenderer&) = delete;
+    SceneRenderer& operator=(const SceneRenderer&) = delete;
+
+    /// Renders the world as the camera sees it. Safe from any one thread at a time: the
+    /// context is made current for the call and released after.
+    RenderedImages render(const World& world, const CameraSetup& camera);
+
+    /// "Mesa llvmpipe (LLVM 15.0.6, 256 bits), OpenGL 4.5"
+    std::string glDescription() const;
+
+private:
+    struct Private;
+    std::unique_ptr<Private> d;
+};
+
+} // namespace evlm::sim

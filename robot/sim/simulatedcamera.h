@@ -1,0 +1,61 @@
+#pragma once
+
+// The simulated D435 and the simulated detector (the stand-in for GroundedSAM2). The camera
+// renders the world; the detector turns the exact instance image into masks, boxes and labels
+// of what is visible in it, so hidden objects (in a closed drawer, under a towel) are not found,
+// just as in the lab.
+
+#include "engine/camera.h"
+#include "robot/sim/renderer.h"
+
+#include <memory>
+
+namespace evlm::sim {
+
+class SimulatedCamera : public Camera {
+public:
+    /// `renderer` may be shared between cameras; one is made when none is given.
+    explicit SimulatedCamera(const World& world, CameraSetup setup = {},
+                             std::shared_ptr<SceneRenderer> renderer = {});
+
+    std::string description() const override { return "simulated RealSense D435"; }
+    Frame capture() override;
+
+    const CameraSetup& setup() const { return m_setup; }
+
+    /// The ground truth behind the last frame: which world object each instance id is. Only
+    /// the simulated detector and tests read it; perception never does.
+    struct Truth {
+        std::int64_t sequence = -1;
+        cv::Mat ids;                         ///< CV_16UC1, as RenderedImages::ids
+        std::vector<std::string> objectIds;  ///< [k - 1] is instance k
+        std::vector<std::string> categories; ///< [k - 1] is instance k's category
+    };
+    const Truth& lastTruth() const { return m_truth; }
+
+private:
+    const World& m_world;
+    CameraSetup m_setup;
+    std::shared_ptr<SceneRenderer> m_renderer;
+    std::int64_t m_sequence = 0;
+    Truth m_truth;
+};
+
+class SimulatedDetector : public Detector {
+public:
+    /// Objects with fewer visible pixels than `minPixels` go undetected, as small slivers do.
+    explicit SimulatedDetector(const SimulatedCamera& camera, int minPixels = 40);
+
+    /// Detects in a frame the camera just captured; throws std::invalid_argument for a frame
+    /// that is not the camera's last (the truth behind it is gone).
+    std::vector<Detection> detect(const Frame& frame) override;
+
+private:
+    const SimulatedCamera& m_camera;
+    int m_minPixels;
+};
+
+/// The detector's phrase for a category: "pepsi_can" becomes "pepsi can".
+std::string detectorLabel(const std::string& category);
+
+} // namespace evlm::sim

@@ -1,0 +1,210 @@
+#include "engine/knowledgebase.h"
+#include "robot/sim/scenefile.h"
+#include "robot/sim/simulatedarm.h"
+#include "robot/sim/simulatedcamera.h"
+
+#include <QTest>
+
+#include <opencv2/core.hpp>
+
+#include <map>
+#include <set>
+
+using namespace evlm;
+using namespace evlm::sim;
+
+namespace {
+
+const robot::ArmModel& arm() {
+    static const robot::ArmModel model =
+        robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf");
+    return model;
+}
+
+std::shared_ptr<SceneRenderer> renderer() {
+    static std::shared_ptr<SceneRenderer> shared = std::make_shared<SceneRenderer>();
+    return shared;
+}
+
+/// The world objects the detector found, matched to the truth by the ids under each mask.
+std::set<std::string> seen(World& world) {
+    SimulatedCamera camera(world, {}, renderer());
+    SimulatedDetector detector(camera);
+    const Frame frame = camera.capture();
+    std::set<std::string> out;
+    for (const auto& d : detector.detect(frame)) {
+        std::map<int, int> votes;
+        for (int y = d.box.y; y < d.box.y + d.box.height; ++y) {
+            for (int x = d.box.x; x < d.box.x + d.box.width; ++x) {
+                if (d.mask.at<std::uint8_t>(y, x)) {
+                    ++votes[camera.lastTruth().ids.at<std::uint16_t>(y, x)];
+                }
+            }
+        }
+        const int k = std::max_element(votes.begin(), votes.end(), [](auto a, auto b) {
+                          return a.second < b.second;
+                      })->first;
+        out.insert(camera.lastTruth().objectIds[static_cast<std::size_t>(k - 1)]);
+    }
+    return out;
+}
+
+Scene load(const std::string& name) {
+    return loadScene(resourceDir() + "/scenes/" + name + ".json", KnowledgeBase::builtIn());
+}
+
+void apply(Scene& s, const char* steps) {
+    SimulatedArm a(s.world, arm());
+    for (const auto& step : parseActions(steps)) {
+        const auto r = a.execute(step);
+        QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+    }
+}
+
+} // namespace
+
+class TestSimulatedCamera : public QObject {
+    Q_OBJECT
+
+private slots:
+    void initTestCase();
+    void whatTheCameraSees_data();
+    void whatTheCameraSees();
+    void depthBackProjectsIntoTheObject();
+    void idsAreExactAndRepeatable();
+    void detectorRefusesOldFrames();
+};
+
+void TestSimulatedCamera::initTestCase() {
+    try {
+        qInfo("renderer: %s", renderer()->glDescription().c_str());
+    } catch (const RenderError& e) {
+        if (qEnvironmentVariableIntValue("EVLM_ALLOW_NO_GL") == 1) {
+            QSKIP(e.what());
+        }
+        QFAIL(qPrintable(QString::fromUtf8(e.what()) +
+                         " (set EVLM_ALLOW_NO_GL=1 to skip on a machine without GL)"));
+    }
+}
+
+void TestSimulatedCamera::whatTheCameraSees_data() {
+    QTest::addColumn<QString>("scene");
+    QTest::addColumn<QString>("steps");
+    QTest::addColumn<QStringList>("hiddenBefore"); // not seen before, seen after the steps
+    QTest::addColumn<QStringList>("alwaysSeen");
+    QTest::newRow("task 1: lift the towel")
+        << "task1_carton_towel"
+        << "GRASP towel; PLACE towel on table" << QStringList{"toy_duck"}
+        << QStringList{"apple", "sponge", "carton", "towel"};
+    QTest::newRow("task 2: nothing hidden")
+        << "task2_bread_plate"
+        << "GRASP eggplant; PLACE eggplant on table" << QStringList{}
+        << QStringList{"plate", "eggplant", "bread", "mug", "handover_zone"};
+    QTest::newRow("task 3: open the fridge")
+        << "task3_pepsi_fridge"
+        << "OPEN fridge" << QStringList{"pepsi_can", "juice_box"}
+        << QStringList{"fridge", "cabinet", "sprite_can"};
+    QTest::newRow("task 3: open the cabinet") << "task3_pepsi_fridge"
+                                              << "OPEN cabinet" << QStringList{"cookies"}
+                                              << QStringList{"fridge", "cabinet", "sprite_can"};
+    QTest::newRow("task 4: open the cabinet") << "task4_refrigerate"
+                                              << "OPEN cabinet" << QStringList{"milk", "cookies"}
+                                              << QStringList{"cabinet", "fridge", "cereal_box"};
+    QTest::newRow("task 5: open the red drawer")
+        << "task5_fruit_drawer"
+        << "OPEN drawer_red" << QStringList{"marker", "tape"}
+        << QStringList{"drawer_blue", "drawer_red", "cup", "banana"};
+    QTest::newRow("task 5: clear the cup, open the blue drawer")
+        << "task5_fruit_drawer"
+        << "GRASP cup; PLACE cup on table; OPEN drawer_blue" << QStringList{"apple", "peach"}
+        << QStringList{"drawer_blue", "cup", "banana"};
+}
+
+void TestSimulatedCamera::whatTheCameraSees() {
+    QFETCH(QString, scene);
+    QFETCH(QString, steps);
+    QFETCH(QStringList, hiddenBefore);
+    QFETCH(QStringList, alwaysSeen);
+    Scene s = load(scene.toStdString());
+    const auto before = seen(s.world);
+    apply(s, steps.toUtf8().constData());
+    const auto after = seen(s.world);
+    for (const auto& id : hiddenBefore) {
+        QVERIFY2(!before.count(id.toStdString()), qPrintable(id + " is seen before"));
+        QVERIFY2(after.count(id.toStdString()), qPrintable(id + " is not seen after " + steps));
+    }
+    for (const auto& id : alwaysSeen) {
+        QVERIFY2(before.count(id.toStdString()) && after.count(id.toStdString()),
+                 qPrintable(id + " is not seen"));
+    }
+}
+
+// Pixels of an object's mask, lifted to 3D with the depth image, the intrinsics and the
+// camera's pose, land on the object: what perception will rely on.
+void TestSimulatedCamera::depthBackProjectsIntoTheObject() {
+    Scene s = load("task5_fruit_drawer");
+    SimulatedCamera camera(s.world, {}, renderer());
+    const Frame f = camera.capture();
+    const auto& truth = camera.lastTruth();
+    for (const char* id : {"banana", "cup", "dresser", "table"}) {
+        const auto k = static_cast<std::uint16_t>(
+            std::find(truth.objectIds.begin(), truth.objectIds.end(), id) -
+            truth.objectIds.begin() + 1);
+        Eigen::AlignedBox3d box = s.world.box(id);
+        box.min().array() -= 0.005;
+        box.max().array() += 0.005;
+        int inside = 0, total = 0;
+        for (int v = 0; v < f.depth.rows; v += 2) {
+            for (int u = 0; u < f.depth.cols; u += 2) {
+                if (truth.ids.at<std::uint16_t>(v, u) != k) {
+                    continue;
+                }
+                const double z = f.depth.at<float>(v, u);
+                QVERIFY(z > 0.1 && z < 3.0);
+                const Eigen::Vector3d ray((u - f.intrinsics.cx) / f.intrinsics.fx,
+                                          (v - f.intrinsics.cy) / f.intrinsics.fy, 1.0);
+                const Eigen::Vector3d p = f.cameraToBase * (ray * z);
+                inside += box.contains(p) ? 1 : 0;
+                ++total;
+            }
+        }
+        QVERIFY2(total > 20, id);
+        QVERIFY2(inside >= total * 0.99,
+                 qPrintable(QString("%1: %2 of %3").arg(id).arg(inside).arg(total)));
+    }
+}
+
+void TestSimulatedCamera::idsAreExactAndRepeatable() {
+    Scene s = load("task3_pepsi_fridge");
+    SimulatedCamera camera(s.world, {}, renderer());
+    const Frame a = camera.capture();
+    const cv::Mat idsA = camera.lastTruth().ids.clone();
+    const Frame b = camera.capture();
+    QCOMPARE(cv::countNonZero(idsA != camera.lastTruth().ids), 0);
+    double maxId = 0;
+    cv::minMaxLoc(idsA, nullptr, &maxId);
+    QVERIFY(maxId <= static_cast<double>(s.world.objects().size()));
+    QCOMPARE(a.rgb.type(), CV_8UC3);
+    QCOMPARE(a.rgb.cols, 640);
+    QCOMPARE(a.depth.type(), CV_32FC1);
+    QVERIFY(b.sequence == a.sequence + 1);
+    // Lit colours follow the scene's colours: the Sprite is green.
+    const auto sprite =
+        static_cast<std::uint16_t>(std::find(camera.lastTruth().objectIds.begin(),
+                                             camera.lastTruth().objectIds.end(), "sprite_can") -
+                                   camera.lastTruth().objectIds.begin() + 1);
+    const cv::Scalar mean = cv::mean(b.rgb, camera.lastTruth().ids == sprite);
+    QVERIFY2(mean[1] > mean[0] * 1.5 && mean[1] > mean[2] * 1.5, "the Sprite is not green");
+}
+
+void TestSimulatedCamera::detectorRefusesOldFrames() {
+    Scene s = load("task1_carton_towel");
+    SimulatedCamera camera(s.world, {}, renderer());
+    SimulatedDetector detector(camera);
+    const Frame old = camera.capture();
+    camera.capture();
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, detector.detect(old));
+}
+
+QTEST_GUILESS_MAIN(TestSimulatedCamera)
+#include "tst_simulatedcamera.moc"
