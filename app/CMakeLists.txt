@@ -12,6 +12,7 @@ qt_add_translations(explorevlm
     INCLUDE_DIRECTORIES ${PROJECT_SOURCE_DIR})
 
 # The headless runner: the same engine, for tests, benchmarks and the paper's tables.
-qt_add_executable(explorevlm-cli cli/main.cpp cli/commands.cpp cli/commands.h cli/simcommands.cpp)
+qt_add_executable(explorevlm-cli cli/main.cpp cli/commands.cpp cli/commands.h cli/simcommands.cpp
+    cli/benchcommand.cpp)
 target_compile_definitions(explorevlm-cli PRIVATE EVLM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(explorevlm-cli PRIVATE evlm_robot evlm_engine evlm_warnings evlm_opencv)

@@ -27,6 +27,7 @@ const QList<Command>& commands() {
         {"scenes", "List the shipped scenes and their goals.", &runScenes},
         {"render", "Render a scene's camera images, detections and true state to a folder.",
          &runRender},
+        {"bench-sim", "Measure rendering and primitive times on the paper scenes.", &runBenchSim},
         {"verify", "Check a dual-stage plan against a scene graph with the plan verifier.",
          &runVerify},
     };

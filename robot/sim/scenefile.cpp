@@ -191,9 +191,10 @@ std::optional<Eigen::Vector3f> namedColor(std::string_view name) {
 
 Scene parseScene(const json& j, const std::string& file, const KnowledgeBase& kb) {
     const JsonReader in(j, "");
-    Scene scene{file, {}, {}, {}, {}, {}, World(kb)};
+    Scene scene{file, {}, {}, {}, {}, {}, World(kb), {}};
     try {
-        in.expectObject({"name", "title", "description", "goal", "formal_goal", "objects"});
+        in.expectObject(
+            {"name", "title", "description", "goal", "formal_goal", "solution", "objects"});
         scene.name = in.requiredString("name");
         scene.title = in.optionalString("title");
         scene.description = in.optionalString("description");
@@ -270,6 +271,21 @@ Scene parseScene(const json& j, const std::string& file, const KnowledgeBase& kb
             scene.formalGoal = FormalGoal::parse(goal.string(), &kb);
         } catch (const GoalError& e) {
             goal.fail(e.what());
+        }
+        if (auto solution = in.optionalField("solution")) {
+            try {
+                scene.solution = parseActions(solution->string());
+            } catch (const std::invalid_argument& e) {
+                solution->fail(e.what());
+            }
+            for (const auto& step : scene.solution) {
+                for (const ObjectRef* ref : {&step.object, &step.target}) {
+                    if (!ref->isEmpty() && !scene.world.find(ref->id)) {
+                        solution->fail("\"" + toText(step) + "\" names \"" + ref->text() +
+                                       "\", which is not an object of this scene");
+                    }
+                }
+            }
         }
         for (const auto& id : scene.formalGoal.namedObjects()) {
             if (!scene.world.find(id)) {

@@ -4,6 +4,7 @@
 // is documented in resources/scenes/README.md. Errors are JsonError values whose what() reads
 // "<file>: objects[3].category: <reason>".
 
+#include "engine/action.h"
 #include "engine/formalgoal.h"
 #include "robot/sim/world.h"
 
@@ -23,6 +24,9 @@ struct Scene {
     std::string goal;        ///< the English goal an operator types
     FormalGoal formalGoal;
     World world;
+    /// A sequence of steps that reaches the goal from the initial state when no primitive fails:
+    /// proof that the scene can be solved, and the benchmark's workload. May be empty.
+    std::vector<Action> solution;
 
     /// True when the world's true state satisfies the formal goal.
     bool goalReached() const { return formalGoal.holds(world, world.knowledge()); }

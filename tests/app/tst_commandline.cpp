@@ -1,10 +1,14 @@
 // Runs the real executables as a user would: --help, wrong flags, the verify command on files,
 // and the console opening its window under Xvfb with nothing on stderr.
 
+#include <QFileInfo>
+#include <QImage>
 #include <QProcess>
 #include <QProcessEnvironment>
 #include <QTemporaryDir>
 #include <QTest>
+
+#include <nlohmann/json.hpp>
 
 #include <fstream>
 
@@ -46,6 +50,10 @@ private slots:
     void wrongFlagNamesIt();
     void verifyReportsFindings();
     void verifyRejectsBadInput();
+    void scenesListsThePaperTasks();
+    void renderWritesImagesAndState();
+    void renderReportsBadInput_data();
+    void renderReportsBadInput();
     void consoleOpensUnderXvfbQuietly();
 };
 
@@ -156,6 +164,86 @@ void TestCommandLine::verifyRejectsBadInput() {
     r = run(cli, {"verify", "--graph", graph, "--plan", plan, "--held", "ghost"});
     QCOMPARE(r.exitCode, 3);
     QVERIFY2(r.err.contains("--held 'ghost' is not a node"), qPrintable(r.err));
+}
+
+void TestCommandLine::scenesListsThePaperTasks() {
+    const Run r = run(cli, {"scenes"});
+    QCOMPARE(r.exitCode, 0);
+    for (const char* name : {"task1_carton_towel", "task2_bread_plate", "task3_pepsi_fridge",
+                             "task4_refrigerate", "task5_fruit_drawer"}) {
+        QVERIFY2(r.out.contains(name), name);
+    }
+    QVERIFY(r.out.contains("goal: Put the fruits into the drawer containing only fruits."));
+    const Run j = run(cli, {"scenes", "--json"});
+    QCOMPARE(j.exitCode, 0);
+    QVERIFY(nlohmann::json::parse(j.out.toStdString()).size() >= 10);
+}
+
+void TestCommandLine::renderWritesImagesAndState() {
+    QTemporaryDir dir;
+    const Run r = run(cli, {"render", "--scene", "task5_fruit_drawer", "--out", dir.path(),
+                            "--apply", "GRASP cup; PLACE cup on table; OPEN drawer_blue"});
+    QCOMPARE(r.exitCode, 0);
+    QVERIFY2(r.out.contains("succeeded OPEN drawer_blue"), qPrintable(r.out));
+    QVERIFY2(r.err.isEmpty(), qPrintable(r.err));
+    for (const char* f : {"rgb.png", "ids.png", "depth.png", "detections.json", "world.json"}) {
+        QVERIFY2(QFileInfo::exists(dir.filePath(f)), f);
+    }
+    const QImage rgb(dir.filePath("rgb.png"));
+    QCOMPARE(rgb.size(), QSize(640, 480));
+    const QImage depth(dir.filePath("depth.png"));
+    QCOMPARE(depth.format(), QImage::Format_Grayscale16);
+    const QImage ids(dir.filePath("ids.png"));
+    QCOMPARE(ids.format(), QImage::Format_Grayscale16);
+    QFile detections(dir.filePath("detections.json"));
+    QVERIFY(detections.open(QIODevice::ReadOnly));
+    const auto d = nlohmann::json::parse(detections.readAll().toStdString());
+    QStringList labels;
+    for (const auto& item : d["detections"]) {
+        labels << QString::fromStdString(item["label"].get<std::string>());
+        QVERIFY(QFileInfo::exists(dir.filePath(QString::fromStdString(item["mask"]))));
+    }
+    QVERIFY2(labels.contains("apple") && labels.contains("peach"), qPrintable(labels.join(',')));
+    QVERIFY2(!labels.contains("marker"), "the closed red drawer's marker was detected");
+    QFile world(dir.filePath("world.json"));
+    QVERIFY(world.open(QIODevice::ReadOnly));
+    const auto w = nlohmann::json::parse(world.readAll().toStdString());
+    QCOMPARE(w["goal_reached"].get<bool>(), false);
+    bool open = false;
+    for (const auto& o : w["objects"]) {
+        open = open || (o["id"] == "drawer_blue" && o["state"] == "open");
+    }
+    QVERIFY(open);
+}
+
+void TestCommandLine::renderReportsBadInput_data() {
+    QTest::addColumn<QStringList>("args");
+    QTest::addColumn<int>("code");
+    QTest::addColumn<QString>("expected");
+    QTest::newRow("missing object")
+        << QStringList{"--scene", "task5_fruit_drawer", "--apply", "GRASP pineapple"} << 1
+        << "GRASP pineapple: the simulated world has no object \"pineapple\"";
+    QTest::newRow("blocked") << QStringList{"--scene", "task5_fruit_drawer", "--apply",
+                                            "OPEN drawer_blue"}
+                             << 1 << "OPEN drawer_blue: cup stands in front of drawer_blue";
+    QTest::newRow("bad step") << QStringList{"--scene", "task5_fruit_drawer", "--apply",
+                                             "OPEN drawer_blue; PICK banana"}
+                              << 2 << "--apply: step 2: \"PICK banana\": unknown primitive";
+    QTest::newRow("no scene") << QStringList{"--scene", "no_such_scene"} << 3
+                              << "no_such_scene: cannot open the file";
+    QTest::newRow("bad rate") << QStringList{"--scene", "task1_carton_towel", "--failure-rate",
+                                             "1.5"}
+                              << 2 << "--failure-rate takes a probability";
+}
+
+void TestCommandLine::renderReportsBadInput() {
+    QFETCH(QStringList, args);
+    QFETCH(int, code);
+    QFETCH(QString, expected);
+    QTemporaryDir dir;
+    const Run r = run(cli, QStringList{"render", "--out", dir.path()} + args);
+    QCOMPARE(r.exitCode, code);
+    QVERIFY2((r.out + r.err).contains(expected), qPrintable(r.out + r.err));
 }
 
 void TestCommandLine::consoleOpensUnderXvfbQuietly() {

@@ -36,6 +36,7 @@ class TestSimulatedArm : public QObject {
 private slots:
     void reachesEveryObjectInEveryScene();
     void paperTask5EndToEnd();
+    void everySceneSolvable();
     void physicalFailures_data();
     void physicalFailures();
     void failureInjectionRates_data();
@@ -112,6 +113,21 @@ void TestSimulatedArm::paperTask5EndToEnd() {
     QVERIFY(s.goalReached());
     QVERIFY(s.world.isIn("banana", "drawer_blue") && s.world.isClosed("drawer_blue"));
     QVERIFY(s.world.held().empty());
+}
+
+// Each shipped scene's solution reaches its goal with the simulated arm, and the goal does not
+// hold one step before the end.
+void TestSimulatedArm::everySceneSolvable() {
+    for (const auto& file : shippedScenes()) {
+        Scene s = loadScene(file, KnowledgeBase::builtIn());
+        QVERIFY2(s.solution.size() >= 4, file.c_str());
+        SimulatedArm a(s.world, arm());
+        for (std::size_t i = 0; i < s.solution.size(); ++i) {
+            const auto r = a.execute(s.solution[i]);
+            QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, (file + ": " + r.message).c_str());
+        }
+        QVERIFY2(s.goalReached(), (file + ": the solution does not reach the goal").c_str());
+    }
 }
 
 void TestSimulatedArm::physicalFailures_data() {
