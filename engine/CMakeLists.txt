@@ -8,12 +8,18 @@ add_library(evlm_engine STATIC
     jsonerror.h
     jsonread.cpp jsonread_p.h jsonreader.h
     jsontext.cpp jsontext.h
+    modules.h
     names_p.h
+    offline/geometricperception.cpp offline/geometricperception.h
+    offline/graphvalidator.cpp offline/graphvalidator.h
+    offline/symbolicplanner.cpp offline/symbolicplanner.h
     plan.cpp plan.h
     camera.h
     planverifier.cpp planverifier.h
     robot.cpp robot.h
+    taskloop.cpp taskloop.h
     scenegraph.cpp scenegraph.h
+    sessionrecorder.cpp sessionrecorder.h
 )
 target_include_directories(evlm_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evlm_engine

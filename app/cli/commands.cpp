@@ -24,6 +24,7 @@ int inputError(const QString& command, const QString& message) {
 
 const QList<Command>& commands() {
     static const QList<Command> all = {
+        {"run", "Run the closed loop on a simulated scene for seeded trials.", &runRun},
         {"scenes", "List the shipped scenes and their goals.", &runScenes},
         {"render", "Render a scene's camera images, detections and true state to a folder.",
          &runRender},

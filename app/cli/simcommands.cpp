@@ -3,6 +3,7 @@
 #include "app/cli/commands.h"
 #include "engine/jsontext.h"
 #include "engine/knowledgebase.h"
+#include "engine/offline/geometricperception.h"
 #include "robot/armmodel.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
@@ -123,7 +124,9 @@ int runRender(const QStringList& arguments) {
     parser.setApplicationDescription(QStringLiteral(
         "Renders what the simulated D435 sees of a scene, after applying primitives with the "
         "simulated arm, and writes rgb.png, ids.png (16-bit instance ids), depth.png (16-bit, "
-        "millimetres), detections.json with masks/, and world.json (the true state).\n"
+        "millimetres), detections.json with masks/, graph.json (the scene graph offline "
+        "perception\n"
+        "builds from them) and world.json (the true state).\n"
         "Exit codes: 0 done, 1 a primitive failed, 2 usage error, 3 bad input, 4 no OpenGL."));
     const QCommandLineOption help({QStringLiteral("h"), QStringLiteral("help")},
                                   QStringLiteral("Show this help."));
@@ -246,6 +249,9 @@ int runRender(const QStringList& arguments) {
         std::ofstream(base + "detections.json")
             << nlohmann::json{{"intrinsics", intrinsics}, {"detections", list}}.dump(2) << "\n";
         std::ofstream(base + "world.json") << worldJson(s).dump(2) << "\n";
+        GeometricPerception perception(KnowledgeBase::builtIn());
+        const SceneGraph graph = perception.perceive(frame, detections, s.goal);
+        std::ofstream(base + "graph.json") << nlohmann::json(graph).dump(2) << "\n";
         if (!written) {
             return inputError(name,
                               QStringLiteral("could not write the images to '%1'").arg(dir.path()));

@@ -154,17 +154,23 @@ std::string SimulatedArm::resolve(const ObjectRef& ref, const std::optional<Scen
                 "> is unresolved; a robot acts only on objects it can see";
         return {};
     }
-    // A real arm moves to where perception saw the object; the simulator takes the object
-    // nearest to that point, so a graph whose ids differ from the world's still works.
+    // A real arm moves to where perception saw the object; the simulator takes the object at
+    // that point: the nearest by distance to its box, those of the category perception named
+    // first, so a graph whose ids differ from the world's still works.
     if (node && node->position) {
         const Eigen::Vector3d p(node->position->x, node->position->y, node->position->z);
         std::string best;
         double bestDistance = 0.12;
-        for (const auto& o : m_world.objects()) {
-            const double d = (m_world.box(o.id).center() - p).norm();
-            if (d < bestDistance) {
-                best = o.id;
-                bestDistance = d;
+        for (int pass = 0; pass < 2 && best.empty(); ++pass) {
+            for (const auto& o : m_world.objects()) {
+                if (pass == 0 && o.category != node->category) {
+                    continue;
+                }
+                const double d = m_world.box(o.id).exteriorDistance(p);
+                if (d < bestDistance) {
+                    best = o.id;
+                    bestDistance = d;
+                }
             }
         }
         if (!best.empty()) {

@@ -1,0 +1,313 @@
+// run: the closed loop on a simulated scene, headless, for one or many seeded trials. The true
+// state of the simulated world judges success after each trial, and nothing else reads it.
+
+#include "app/cli/commands.h"
+#include "engine/jsontext.h"
+#include "engine/knowledgebase.h"
+#include "engine/offline/geometricperception.h"
+#include "engine/offline/graphvalidator.h"
+#include "engine/offline/symbolicplanner.h"
+#include "engine/sessionrecorder.h"
+#include "engine/taskloop.h"
+#include "robot/armmodel.h"
+#include "robot/sim/scenefile.h"
+#include "robot/sim/simulatedarm.h"
+#include "robot/sim/simulatedcamera.h"
+
+#include <QCommandLineParser>
+#include <QDir>
+#include <QFileInfo>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+namespace evlm::cli {
+
+namespace {
+
+std::string scenePathFor(const QString& value) {
+    if (QFileInfo::exists(value)) {
+        return value.toStdString();
+    }
+    const std::string shipped = resourceDir() + "/scenes/" + value.toStdString() + ".json";
+    return QFileInfo::exists(QString::fromStdString(shipped)) ? shipped : value.toStdString();
+}
+
+/// Wilson score interval for k successes in n trials, 95 %.
+std::pair<double, double> wilson(int k, int n) {
+    if (n == 0) {
+        return {0, 0};
+    }
+    const double z = 1.959964;
+    const double p = static_cast<double>(k) / n;
+    const double denom = 1 + z * z / n;
+    const double centre = (p + z * z / (2 * n)) / denom;
+    const double half = z * std::sqrt(p * (1 - p) / n + z * z / (4.0 * n * n)) / denom;
+    return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+/// Prints each step as it happens.
+class Printer : public LoopObserver {
+public:
+    void onExecuted(const StepRecord& r) override {
+        std::printf("  %2d. %-9s %-44s", r.index, std::string(nameOf(r.stage)).c_str(),
+                    toText(r.step).c_str());
+        if (r.feedback) {
+            std::printf(" %s%s%s\n", std::string(nameOf(r.feedback->verdict)).c_str(),
+                        r.feedback->reason
+                            ? (" (" + std::string(nameOf(*r.feedback->reason)) + ")").c_str()
+                            : "",
+                        r.result.injectedFailure ? " [injected failure]" : "");
+        } else {
+            std::printf(" %s\n", std::string(nameOf(r.result.outcome)).c_str());
+        }
+    }
+};
+
+} // namespace
+
+int runRun(const QStringList& arguments) {
+    const QString name = QStringLiteral("run");
+    QCommandLineParser parser;
+    parser.setApplicationDescription(QStringLiteral(
+        "Runs the ExploreVLM closed loop on a simulated scene with the offline backends: "
+        "geometric perception, the symbolic dual-stage planner and the graph validator. Prints "
+        "every step with its feedback, then the success rate (judged by the simulator's true "
+        "state) with a 95 % interval, the mean number of steps and the module calls.\n"
+        "Exit codes: 0 it ran (whatever the success rate), 2 usage error, 3 bad input, 4 no "
+        "OpenGL."));
+    const QCommandLineOption help({QStringLiteral("h"), QStringLiteral("help")},
+                                  QStringLiteral("Show this help."));
+    const QCommandLineOption scene(QStringLiteral("scene"),
+                                   QStringLiteral("A scene file, or a shipped scene's name."),
+                                   QStringLiteral("file"));
+    const QCommandLineOption goal(QStringLiteral("goal"),
+                                  QStringLiteral("The goal (default: the scene's own). The "
+                                                 "offline planner takes the scene's goal text or "
+                                                 "a formal goal."),
+                                  QStringLiteral("text"));
+    const QCommandLineOption trials(QStringLiteral("trials"), QStringLiteral("Trials (default 1)."),
+                                    QStringLiteral("n"), QStringLiteral("1"));
+    const QCommandLineOption seed(QStringLiteral("seed"),
+                                  QStringLiteral("Seed of the first trial (default 1); trial i "
+                                                 "uses seed + i."),
+                                  QStringLiteral("s"), QStringLiteral("1"));
+    const QCommandLineOption failureRate(
+        QStringLiteral("failure-rate"),
+        QStringLiteral("Probability that a GRASP or OPEN fails (default 0.5, as in the paper)."),
+        QStringLiteral("p"), QStringLiteral("0.5"));
+    const QCommandLineOption ablation(
+        QStringLiteral("ablation"),
+        QStringLiteral("none (default), no-graph, no-dual-stage or no-validator (the paper's "
+                       "Table II)."),
+        QStringLiteral("name"), QStringLiteral("none"));
+    const QCommandLineOption replan(QStringLiteral("replan"),
+                                    QStringLiteral("every-step (default, Algorithm 1) or "
+                                                   "on-change."),
+                                    QStringLiteral("policy"), QStringLiteral("every-step"));
+    const QCommandLineOption maxSteps(QStringLiteral("max-steps"),
+                                      QStringLiteral("Step limit per trial (default 40)."),
+                                      QStringLiteral("k"), QStringLiteral("40"));
+    const QCommandLineOption json(QStringLiteral("json"),
+                                  QStringLiteral("Also write the results to this JSON file."),
+                                  QStringLiteral("file"));
+    const QCommandLineOption session(QStringLiteral("session"),
+                                     QStringLiteral("Record each trial's session under this "
+                                                    "folder."),
+                                     QStringLiteral("dir"));
+    const QCommandLineOption quiet(QStringLiteral("quiet"),
+                                   QStringLiteral("Print only the summary."));
+    parser.addOptions({help, scene, goal, trials, seed, failureRate, ablation, replan, maxSteps,
+                       json, session, quiet});
+    if (!parser.parse(arguments)) {
+        return usageError(name, parser.errorText());
+    }
+    if (parser.isSet(help)) {
+        std::fputs(qPrintable(parser.helpText()), stdout);
+        return ExitOk;
+    }
+    if (!parser.positionalArguments().isEmpty()) {
+        return usageError(name, QStringLiteral("unexpected argument '%1'")
+                                    .arg(parser.positionalArguments().constFirst()));
+    }
+    if (!parser.isSet(scene)) {
+        return usageError(name, QStringLiteral("--scene is required (try: explorevlm-cli scenes)"));
+    }
+    bool ok = false;
+    const int trialCount = parser.value(trials).toInt(&ok);
+    if (!ok || trialCount < 1) {
+        return usageError(name, QStringLiteral("--trials takes a positive whole number, not '%1'")
+                                    .arg(parser.value(trials)));
+    }
+    const qulonglong firstSeed = parser.value(seed).toULongLong(&ok);
+    if (!ok) {
+        return usageError(
+            name, QStringLiteral("--seed takes a whole number, not '%1'").arg(parser.value(seed)));
+    }
+    const double rate = parser.value(failureRate).toDouble(&ok);
+    if (!ok || rate < 0 || rate > 1) {
+        return usageError(name, QStringLiteral("--failure-rate takes a probability from 0 to 1, "
+                                               "not '%1'")
+                                    .arg(parser.value(failureRate)));
+    }
+    const int stepLimit = parser.value(maxSteps).toInt(&ok);
+    if (!ok || stepLimit < 1) {
+        return usageError(name, QStringLiteral("--max-steps takes a positive whole number, not "
+                                               "'%1'")
+                                    .arg(parser.value(maxSteps)));
+    }
+    const QString ablationName = parser.value(ablation);
+    if (!QStringList{"none", "no-graph", "no-dual-stage", "no-validator"}.contains(ablationName)) {
+        return usageError(name, QStringLiteral("--ablation '%1' is unknown; use none, no-graph, "
+                                               "no-dual-stage or no-validator")
+                                    .arg(ablationName));
+    }
+    const QString replanName = parser.value(replan);
+    if (replanName != QLatin1String("every-step") && replanName != QLatin1String("on-change")) {
+        return usageError(name, QStringLiteral("--replan '%1' is unknown; use every-step or "
+                                               "on-change")
+                                    .arg(replanName));
+    }
+    const std::string file = scenePathFor(parser.value(scene));
+    std::optional<sim::Scene> first;
+    try {
+        first = sim::loadScene(file, KnowledgeBase::builtIn());
+    } catch (const JsonError& e) {
+        return inputError(name, QString::fromStdString(e.what()));
+    }
+    const std::string goalText =
+        parser.isSet(goal) ? parser.value(goal).toStdString() : first->goal;
+    {
+        SymbolicPlanner probe(KnowledgeBase::builtIn(), {{first->goal, first->formalGoal}});
+        try {
+            probe.resolveGoal(goalText);
+        } catch (const std::invalid_argument& e) {
+            return inputError(name, QStringLiteral("--goal: %1").arg(QString::fromUtf8(e.what())));
+        }
+    }
+
+    const bool print = !parser.isSet(quiet);
+    nlohmann::json results = nlohmann::json::array();
+    int successes = 0;
+    double stepsTotal = 0;
+    long plannerCalls = 0;
+    long validatorCalls = 0;
+    try {
+        const auto armModel = robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf");
+        auto renderer = std::make_shared<sim::SceneRenderer>();
+        for (int trial = 0; trial < trialCount; ++trial) {
+            sim::Scene s = sim::loadScene(file, KnowledgeBase::builtIn());
+            sim::SimulatedArmOptions armOptions;
+            armOptions.graspFailureRate = rate;
+            armOptions.openFailureRate = rate;
+            armOptions.seed = firstSeed + static_cast<qulonglong>(trial);
+            sim::SimulatedArm arm(s.world, armModel, armOptions);
+            sim::SimulatedCamera camera(s.world, {}, renderer);
+            sim::SimulatedDetector detector(camera);
+            GeometricPerception perception(KnowledgeBase::builtIn());
+            SymbolicPlannerOptions plannerOptions;
+            plannerOptions.objectListOnly = ablationName == QLatin1String("no-graph");
+            plannerOptions.singleStage = ablationName == QLatin1String("no-dual-stage");
+            SymbolicPlanner planner(KnowledgeBase::builtIn(), {{s.goal, s.formalGoal}},
+                                    plannerOptions);
+            GraphValidator validator(KnowledgeBase::builtIn());
+            LoopConfig config;
+            config.maxSteps = stepLimit;
+            config.replan = replanName == QLatin1String("on-change") ? ReplanPolicy::OnChange
+                                                                     : ReplanPolicy::EveryStep;
+            config.selfReflection = ablationName != QLatin1String("no-dual-stage");
+            config.useValidator = ablationName != QLatin1String("no-validator");
+            LoopParts parts{
+                &camera, &detector, &perception, &planner, &validator, &arm, nullptr, [&planner] {
+                    return planner.believedGraph();
+                }};
+            TaskLoop loop(parts, config);
+            Printer printer;
+            if (print) {
+                loop.addObserver(&printer);
+                std::printf("trial %d (seed %llu): %s\n", trial + 1,
+                            static_cast<unsigned long long>(armOptions.seed), goalText.c_str());
+            }
+            std::unique_ptr<SessionRecorder> recorder;
+            if (parser.isSet(session)) {
+                const std::string dir = QDir(parser.value(session))
+                                            .filePath(QStringLiteral("trial_%1").arg(trial + 1))
+                                            .toStdString();
+                recorder = std::make_unique<SessionRecorder>(dir);
+                loop.addObserver(recorder.get());
+            }
+            const RunResult r = loop.run(goalText);
+            const bool success = s.goalReached();
+            successes += success ? 1 : 0;
+            stepsTotal += r.steps;
+            plannerCalls += r.plannerCalls;
+            validatorCalls += r.validatorCalls;
+            if (recorder) {
+                recorder->record("judged", {{"goal_reached", success}});
+            }
+            if (print) {
+                std::printf("  -> %s: %s; goal %s in the true state (%d steps, %d planner and %d "
+                            "validator calls)\n\n",
+                            std::string(nameOf(r.outcome)).c_str(), r.message.c_str(),
+                            success ? "reached" : "NOT reached", r.steps, r.plannerCalls,
+                            r.validatorCalls);
+            }
+            nlohmann::json steps = nlohmann::json::array();
+            for (const auto& h : r.history) {
+                nlohmann::json step = {{"step", toText(h.step)},
+                                       {"stage", std::string(nameOf(h.stage))},
+                                       {"outcome", std::string(nameOf(h.result.outcome))},
+                                       {"injected_failure", h.result.injectedFailure}};
+                if (h.feedback) {
+                    step["feedback"] = *h.feedback;
+                }
+                steps.push_back(step);
+            }
+            results.push_back({{"trial", trial + 1},
+                               {"seed", armOptions.seed},
+                               {"outcome", std::string(nameOf(r.outcome))},
+                               {"message", r.message},
+                               {"goal_reached", success},
+                               {"steps", r.steps},
+                               {"planner_calls", r.plannerCalls},
+                               {"validator_calls", r.validatorCalls},
+                               {"history", steps}});
+        }
+    } catch (const sim::RenderError& e) {
+        std::fprintf(stderr, "explorevlm-cli run: %s\n", e.what());
+        return 4;
+    } catch (const std::exception& e) {
+        return inputError(name, QString::fromUtf8(e.what()));
+    }
+    const auto [lo, hi] = wilson(successes, trialCount);
+    std::printf("%s: success %d/%d = %.0f %% (95 %% interval %.0f-%.0f %%), mean steps %.1f, "
+                "planner calls %ld, validator calls %ld (failure rate %.2f, ablation %s, replan "
+                "%s)\n",
+                first->name.c_str(), successes, trialCount, 100.0 * successes / trialCount,
+                100 * lo, 100 * hi, stepsTotal / trialCount, plannerCalls, validatorCalls, rate,
+                ablationName.toUtf8().constData(), replanName.toUtf8().constData());
+    if (parser.isSet(json)) {
+        std::ofstream out(parser.value(json).toStdString());
+        out << nlohmann::json{{"scene", first->name},
+                              {"goal", goalText},
+                              {"failure_rate", rate},
+                              {"ablation", ablationName.toStdString()},
+                              {"replan", replanName.toStdString()},
+                              {"successes", successes},
+                              {"trials", trialCount},
+                              {"interval95", {lo, hi}},
+                              {"mean_steps", stepsTotal / trialCount},
+                              {"planner_calls", plannerCalls},
+                              {"validator_calls", validatorCalls},
+                              {"results", results}}
+                   .dump(2)
+            << "\n";
+        if (!out) {
+            return inputError(name, QStringLiteral("cannot write '%1'").arg(parser.value(json)));
+        }
+    }
+    return ExitOk;
+}
+
+} // namespace evlm::cli

@@ -1,0 +1,329 @@
+#include "engine/offline/geometricperception.h"
+
+#include "engine/knowledgebase.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+namespace evlm {
+
+namespace {
+
+struct Box3 {
+    Eigen::Vector3d min{0, 0, 0};
+    Eigen::Vector3d max{0, 0, 0};
+    Eigen::Vector3d centre() const { return (min + max) / 2; }
+    Eigen::Vector3d size() const { return max - min; }
+};
+
+struct Seen {
+    std::string category;
+    std::string color;
+    Box3 box;
+    ImageBox imageBox;
+    std::vector<Eigen::Vector3d> points;
+    std::string id;
+    std::optional<PartState> state;
+};
+
+double percentile(std::vector<double>& v, double p) {
+    const auto k = static_cast<std::size_t>(std::clamp(p, 0.0, 1.0) * (v.size() - 1));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+    return v[k];
+}
+
+double overlap(double a0, double a1, double b0, double b1) {
+    return std::max(0.0, std::min(a1, b1) - std::max(a0, b0));
+}
+
+std::string categoryOf(const std::string& label) {
+    std::string out;
+    for (char c : label) {
+        out += (c == ' ' || c == '-') ? '_' : static_cast<char>(std::tolower(c));
+    }
+    return out;
+}
+
+std::string format3(const Eigen::Vector3d& v) {
+    char buffer[96];
+    std::snprintf(buffer, sizeof buffer, "%.3f %.3f %.3f", v.x(), v.y(), v.z());
+    return buffer;
+}
+
+} // namespace
+
+std::string colorName(double r, double g, double b) {
+    r /= 255.0;
+    g /= 255.0;
+    b /= 255.0;
+    const double v = std::max({r, g, b});
+    const double c = v - std::min({r, g, b});
+    const double s = v > 0 ? c / v : 0;
+    double h = 0;
+    if (c > 1e-9) {
+        if (v == r) {
+            h = 60 * std::fmod((g - b) / c, 6.0);
+        } else if (v == g) {
+            h = 60 * ((b - r) / c + 2);
+        } else {
+            h = 60 * ((r - g) / c + 4);
+        }
+    }
+    if (h < 0) {
+        h += 360;
+    }
+    if (v < 0.16) {
+        return "black";
+    }
+    if (s < 0.16) {
+        return v > 0.72 ? "white" : "gray";
+    }
+    if (s < 0.38 && v > 0.55 && h >= 20 && h < 65) {
+        return "beige";
+    }
+    if (h < 15 || h >= 340) {
+        return "red";
+    }
+    if (h < 42) {
+        return v < 0.6 ? "brown" : "orange";
+    }
+    if (h < 70) {
+        return "yellow";
+    }
+    if (h < 165) {
+        return v < 0.4 ? "dark_green" : "green";
+    }
+    if (h < 200) {
+        return "light_blue";
+    }
+    if (h < 255) {
+        return s < 0.45 ? "light_blue" : "blue";
+    }
+    if (h < 300) {
+        return "purple";
+    }
+    return "pink";
+}
+
+GeometricPerception::GeometricPerception(const KnowledgeBase& kb,
+                                         GeometricPerceptionOptions options)
+    : m_kb(kb)
+    , m_options(options) {}
+
+SceneGraph GeometricPerception::perceive(const Frame& frame,
+                                         const std::vector<Detection>& detections,
+                                         const std::string& /*goal*/) {
+    const CameraIntrinsics& k = frame.intrinsics;
+    std::vector<Seen> seen;
+    for (const auto& d : detections) {
+        Seen s;
+        s.category = categoryOf(d.label);
+        s.imageBox = d.box;
+        double sr = 0, sg = 0, sb = 0;
+        int colored = 0;
+        const int step = std::max(1, m_options.pixelStep);
+        for (int v = d.box.y; v < d.box.y + d.box.height; v += step) {
+            for (int u = d.box.x; u < d.box.x + d.box.width; u += step) {
+                if (v < 0 || u < 0 || v >= d.mask.rows || u >= d.mask.cols ||
+                    !d.mask.at<std::uint8_t>(v, u)) {
+                    continue;
+                }
+                if (!frame.rgb.empty()) {
+                    const cv::Vec3b px = frame.rgb.at<cv::Vec3b>(v, u);
+                    sr += px[0];
+                    sg += px[1];
+                    sb += px[2];
+                    ++colored;
+                }
+                const float z = frame.depth.empty() ? 0.0f : frame.depth.at<float>(v, u);
+                if (!(z > 0.0f)) {
+                    continue;
+                }
+                const Eigen::Vector3d ray((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
+                s.points.push_back(frame.cameraToBase * (ray * static_cast<double>(z)));
+            }
+        }
+        if (s.points.size() < 3) {
+            continue; // no depth on this instance: it cannot be placed in 3D
+        }
+        s.color = colored ? colorName(sr / colored, sg / colored, sb / colored) : std::string();
+        for (int axis = 0; axis < 3; ++axis) {
+            std::vector<double> values;
+            values.reserve(s.points.size());
+            for (const auto& p : s.points) {
+                values.push_back(p[axis]);
+            }
+            s.box.min[axis] = percentile(values, 0.02);
+            s.box.max[axis] = percentile(values, 0.98);
+        }
+        if (m_kb.isA(s.category, "openable")) {
+            // Seen open, a part shows its inside: points behind its front, between its sides,
+            // below its top. Closed, only the front, the top and the outer sides show.
+            int inside = 0;
+            for (const auto& p : s.points) {
+                inside += (p.x() > s.box.min.x() + 0.03 && p.y() > s.box.min.y() + 0.03 &&
+                           p.y() < s.box.max.y() - 0.03 && p.z() < s.box.max.z() - 0.03)
+                              ? 1
+                              : 0;
+            }
+            s.state = inside > 0.15 * static_cast<double>(s.points.size()) ? PartState::Open
+                                                                           : PartState::Closed;
+        }
+        seen.push_back(std::move(s));
+    }
+
+    // Ids: kept from the last frame where the same category and colour (or, failing that, the
+    // same place) was seen; new ones read "drawer", or "drawer_blue" when there are several.
+    std::set<std::string> taken;
+    std::vector<bool> assigned(seen.size(), false);
+    auto reuse = [&](auto matches) {
+        for (std::size_t i = 0; i < seen.size(); ++i) {
+            if (assigned[i]) {
+                continue;
+            }
+            for (const auto& n : m_previous.nodes) {
+                if (!taken.count(n.id) && n.category == seen[i].category && matches(n, seen[i])) {
+                    seen[i].id = n.id;
+                    taken.insert(n.id);
+                    assigned[i] = true;
+                    break;
+                }
+            }
+        }
+    };
+    reuse([](const SceneNode& n, const Seen& s) { return !s.color.empty() && n.color == s.color; });
+    reuse([](const SceneNode& n, const Seen& s) {
+        if (!n.position) {
+            return false;
+        }
+        const Eigen::Vector3d p(n.position->x, n.position->y, n.position->z);
+        return (p - s.box.centre()).norm() < 0.15;
+    });
+    std::set<std::string> everUsed = taken;
+    for (const auto& n : m_previous.nodes) {
+        everUsed.insert(n.id);
+    }
+    for (std::size_t i = 0; i < seen.size(); ++i) {
+        if (assigned[i]) {
+            continue;
+        }
+        auto& s = seen[i];
+        const bool several =
+            std::count_if(seen.begin(), seen.end(),
+                          [&](const Seen& o) { return o.category == s.category; }) > 1 ||
+            std::any_of(m_previous.nodes.begin(), m_previous.nodes.end(),
+                        [&](const SceneNode& n) { return n.category == s.category; });
+        std::string id = several && !s.color.empty() ? s.category + "_" + s.color : s.category;
+        for (int n = 2; everUsed.count(id); ++n) {
+            id = (several && !s.color.empty() ? s.category + "_" + s.color : s.category) + "_" +
+                 std::to_string(n);
+        }
+        s.id = id;
+        everUsed.insert(id);
+    }
+
+    SceneGraph g;
+    for (std::size_t i = 0; i < seen.size(); ++i) {
+        const auto& s = seen[i];
+        SceneNode n;
+        n.id = s.id;
+        n.category = s.category;
+        n.color = s.color;
+        n.state = s.state;
+        n.box = s.imageBox;
+        n.mask = "detection:" + std::to_string(i);
+        const Eigen::Vector3d c = s.box.centre();
+        n.position = Position3{c.x(), c.y(), c.z()};
+        n.attributes["size"] = format3(s.box.size());
+        g.nodes.push_back(std::move(n));
+    }
+
+    // Relations, each pair once, in canonical spelling (front, left, above, inside, on).
+    const auto& o = m_options;
+    std::vector<int> support(seen.size(), -1);
+    for (std::size_t a = 0; a < seen.size(); ++a) {
+        const Box3& A = seen[a].box;
+        const Eigen::Vector3d ca = A.centre();
+        int inside = -1;
+        double bestVolume = 1e9;
+        for (std::size_t b = 0; b < seen.size(); ++b) {
+            if (a == b || !m_kb.isA(seen[b].category, "container")) {
+                continue;
+            }
+            const Box3& B = seen[b].box;
+            const bool within = ca.x() > B.min.x() - 0.01 && ca.x() < B.max.x() + 0.01 &&
+                                ca.y() > B.min.y() - 0.01 && ca.y() < B.max.y() + 0.01 &&
+                                A.min.z() > B.min.z() - 0.02 && A.max.z() < B.max.z() + 0.03;
+            const double volume = B.size().prod();
+            if (within && volume > A.size().prod() && volume < bestVolume) {
+                inside = static_cast<int>(b);
+                bestVolume = volume;
+            }
+        }
+        if (inside >= 0) {
+            g.edges.push_back(
+                {seen[a].id, Relation::Inside, seen[static_cast<std::size_t>(inside)].id});
+            support[a] = inside;
+            continue;
+        }
+        int on = -1;
+        double bestGap = o.supportGap;
+        for (std::size_t b = 0; b < seen.size(); ++b) {
+            if (a == b) {
+                continue;
+            }
+            const Box3& B = seen[b].box;
+            const double gap = std::abs(A.min.z() - B.max.z());
+            const bool over = ca.x() > B.min.x() - 0.01 && ca.x() < B.max.x() + 0.01 &&
+                              ca.y() > B.min.y() - 0.01 && ca.y() < B.max.y() + 0.01;
+            if (over && gap <= bestGap && B.max.z() < A.max.z()) {
+                on = static_cast<int>(b);
+                bestGap = gap;
+            }
+        }
+        if (on >= 0) {
+            g.edges.push_back({seen[a].id, Relation::On, seen[static_cast<std::size_t>(on)].id});
+            support[a] = on;
+        }
+    }
+    auto related = [&](std::size_t a, std::size_t b) {
+        return support[a] == static_cast<int>(b) || support[b] == static_cast<int>(a);
+    };
+    for (std::size_t a = 0; a < seen.size(); ++a) {
+        for (std::size_t b = 0; b < seen.size(); ++b) {
+            if (a == b || related(a, b)) {
+                continue;
+            }
+            const Box3& A = seen[a].box;
+            const Box3& B = seen[b].box;
+            const double zOverlap = overlap(A.min.z(), A.max.z(), B.min.z(), B.max.z());
+            const double yOverlap = overlap(A.min.y(), A.max.y(), B.min.y(), B.max.y());
+            const double xOverlap = overlap(A.min.x(), A.max.x(), B.min.x(), B.max.x());
+            const double narrower = std::min(A.size().y(), B.size().y());
+            // Front: nearer the robot (smaller x), overlapping in width and height, close by.
+            const double xGap = B.min.x() - A.max.x();
+            if (zOverlap > 0.01 && yOverlap > o.minOverlapFraction * narrower && xGap > -0.02 &&
+                xGap < o.obstacleGap && A.centre().x() < B.min.x()) {
+                g.edges.push_back({seen[a].id, Relation::Front, seen[b].id});
+            }
+            // Left: toward +y, side by side and close.
+            const double yGap = A.min.y() - B.max.y();
+            if (zOverlap > 0.01 && xOverlap > 0.0 && yGap > -0.01 && yGap < o.neighbourGap) {
+                g.edges.push_back({seen[a].id, Relation::Left, seen[b].id});
+            }
+            // Above: over it without resting on it.
+            const double xyOverlap =
+                xOverlap * yOverlap /
+                std::max(1e-9, std::min(A.size().x() * A.size().y(), B.size().x() * B.size().y()));
+            if (A.min.z() > B.max.z() + o.supportGap && xyOverlap > 0.3) {
+                g.edges.push_back({seen[a].id, Relation::Above, seen[b].id});
+            }
+        }
+    }
+    m_previous = g;
+    return g;
+}
+
+} // namespace evlm

@@ -1,0 +1,39 @@
+#pragma once
+
+// Offline scene perception: the scene graph by geometry. Each detection's mask is lifted to 3D
+// with the depth image, the intrinsics and the camera's pose; extents, relations, colours and the
+// open or closed state of articulated parts follow from the points. Nothing here knows about the
+// simulator: it works the same on a RealSense frame with GroundedSAM2 masks.
+
+#include "engine/modules.h"
+
+namespace evlm {
+
+class KnowledgeBase;
+
+struct GeometricPerceptionOptions {
+    int pixelStep = 2;               ///< sample every n-th pixel of a mask in x and y
+    double supportGap = 0.03;        ///< m: a bottom this close to a top rests on it
+    double obstacleGap = 0.12;       ///< m: "front" only for objects this close in x
+    double neighbourGap = 0.15;      ///< m: "left" / "right" only for objects this close in y
+    double minOverlapFraction = 0.3; ///< of the narrower footprint, for "front"
+};
+
+class GeometricPerception : public ScenePerception {
+public:
+    explicit GeometricPerception(const KnowledgeBase& kb, GeometricPerceptionOptions options = {});
+
+    SceneGraph perceive(const Frame& frame, const std::vector<Detection>& detections,
+                        const std::string& goal) override;
+    void reset() override { m_previous = {}; }
+
+private:
+    const KnowledgeBase& m_kb;
+    GeometricPerceptionOptions m_options;
+    SceneGraph m_previous; ///< for ids that stay the same from frame to frame
+};
+
+/// The name of a colour for an average RGB (0-255): "red", "dark_green", "white", ...
+std::string colorName(double r, double g, double b);
+
+} // namespace evlm

@@ -1,0 +1,131 @@
+#include "engine/offline/graphvalidator.h"
+
+#include "engine/knowledgebase.h"
+
+#include <cmath>
+
+namespace evlm {
+
+namespace {
+
+std::string supportOf(const SceneGraph& g, const std::string& id) {
+    for (const auto& e : g.edges) {
+        if (e.from == id && (e.relation == Relation::On || e.relation == Relation::Inside)) {
+            return e.to;
+        }
+    }
+    return {};
+}
+
+double distance(const SceneNode& a, const SceneNode& b) {
+    if (!a.position || !b.position) {
+        return 0.0;
+    }
+    return std::hypot(a.position->x - b.position->x, a.position->y - b.position->y,
+                      a.position->z - b.position->z);
+}
+
+std::string joined(const std::vector<std::string>& ids) {
+    std::string out;
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+        out += (i ? ", " : "") + ids[i];
+    }
+    return out;
+}
+
+} // namespace
+
+GraphValidator::GraphValidator(const KnowledgeBase& kb)
+    : m_kb(kb) {}
+
+Feedback GraphValidator::validate(const ValidationInput& in) {
+    const Action& step = in.step;
+    const std::string name = toText(step);
+    const std::string x = step.object.id;
+    const SceneNode* before = in.before.node(x);
+    const SceneNode* after = in.after.node(x);
+    const GraphDiff diff = diffGraphs(in.before, in.after);
+    bool ok = false;
+    std::string why;
+    ReasonCategory reason = ReasonCategory::PrimitiveFailed;
+
+    switch (step.primitive) {
+    case Primitive::Grasp: {
+        const std::string was = supportOf(in.before, x);
+        if (!before) {
+            why = x + " was not in the scene graph before the step";
+            reason = ReasonCategory::PlanLogic;
+        } else if (!after) {
+            ok = true; // gone from view: lifted out of the camera's sight
+            why = x + " is gone from its place";
+        } else {
+            const bool left = !was.empty() && supportOf(in.after, x) != was;
+            const bool moved = distance(*before, *after) > 0.05;
+            ok = left || moved;
+            why = ok ? x + " left " + (was.empty() ? std::string("its place") : was)
+                     : x + " is still " +
+                           (was.empty() ? std::string("where it was") : "on or in " + was);
+        }
+        break;
+    }
+    case Primitive::Place: {
+        const std::string t = step.target.id;
+        const Relation want = step.relation == PlaceRelation::In ? Relation::Inside : Relation::On;
+        if (!after) {
+            why = x + " is not seen after the step";
+        } else if (in.after.hasRelation(x, want, t) ||
+                   (want == Relation::On && in.after.hasRelation(x, Relation::Inside, t)) ||
+                   (want == Relation::Inside && in.after.hasRelation(x, Relation::On, t))) {
+            ok = true;
+            why = x + (want == Relation::On ? " is on " : " is in ") + t;
+        } else {
+            const std::string now = supportOf(in.after, x);
+            why = x + " is not " + (want == Relation::On ? "on " : "in ") + t +
+                  (now.empty() ? std::string(" (it rests on nothing seen)") : "; it is at " + now);
+            const SceneNode* target = in.before.node(t);
+            if (target && target->state == PartState::Closed && want == Relation::Inside) {
+                reason = ReasonCategory::PlanLogic;
+                why += "; " + t + " was closed";
+            }
+        }
+        break;
+    }
+    case Primitive::Open:
+    case Primitive::Close: {
+        const bool open = step.primitive == Primitive::Open;
+        const PartState want = open ? PartState::Open : PartState::Closed;
+        if (!after) {
+            why = x + " is not seen after the step";
+        } else if (after->state == want) {
+            ok = true;
+            why = x + (open ? " is open" : " is closed");
+            if (open && !diff.appeared.empty()) {
+                why += "; now seen: " + joined(diff.appeared);
+            } else if (open) {
+                why += "; nothing new is seen inside";
+            }
+        } else {
+            why = x + " is still " + std::string(open ? "closed" : "open");
+            const auto blockers = in.before.objectsInFrontOf(x);
+            if (open && !blockers.empty()) {
+                reason = ReasonCategory::Obstacle;
+                why += "; " + joined(blockers) + " stands in front of it";
+            }
+        }
+        break;
+    }
+    }
+
+    if (!ok) {
+        Feedback f = Feedback::no(reason, name + ": " + why, false, false);
+        return f;
+    }
+    const bool reached = in.remaining.empty();
+    return Feedback::yes(
+        reached, name + ": " + why +
+                     (reached ? "; the sub-goal \"" + in.subGoal + "\" is reached"
+                              : "; " + std::to_string(in.remaining.size()) + " more step" +
+                                    (in.remaining.size() == 1 ? "" : "s") + " in this stage"));
+}
+
+} // namespace evlm

@@ -1,0 +1,722 @@
+#include "engine/offline/symbolicplanner.h"
+
+#include "engine/knowledgebase.h"
+
+#include <algorithm>
+#include <cctype>
+#include <functional>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+
+namespace evlm {
+
+namespace {
+
+std::string normalised(const std::string& text) {
+    std::string out;
+    bool space = false;
+    for (char c : text) {
+        if (std::isspace(static_cast<unsigned char>(c))) {
+            space = !out.empty();
+            continue;
+        }
+        if (space) {
+            out += ' ';
+            space = false;
+        }
+        out += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    }
+    while (!out.empty() && (out.back() == '.' || out.back() == '!')) {
+        out.pop_back();
+    }
+    return out;
+}
+
+/// A ground requirement the goal puts on the scene: (In x c), (On x s), (Open x), (Closed x),
+/// (Holding x), or the negation of one. x may be a placeholder (in angle brackets).
+struct Fact {
+    std::string predicate;
+    bool positive = true;
+    std::string a;
+    std::string b;
+
+    bool operator==(const Fact&) const = default;
+};
+
+bool isPlaceholder(const std::string& ref) {
+    return !ref.empty() && ref.front() == '<';
+}
+
+ObjectRef refOf(const std::string& ref) {
+    return isPlaceholder(ref) ? ObjectRef::waiting(ref.substr(1, ref.size() - 2))
+                              : ObjectRef::node(ref);
+}
+
+/// The believed state as the goal checker sees it.
+class Believed : public GoalState {
+public:
+    Believed(const SceneGraph& g, std::string held)
+        : m_graph(g)
+        , m_held(std::move(held)) {}
+    std::vector<std::string> objectIds() const override { return m_graph.ids(); }
+    std::string categoryOf(std::string_view id) const override {
+        const SceneNode* n = m_graph.node(id);
+        return n ? n->category : std::string();
+    }
+    bool isIn(std::string_view x, std::string_view c) const override {
+        std::string cur(x);
+        for (int depth = 0; depth < 16; ++depth) {
+            std::string next;
+            for (const auto& e : m_graph.edges) {
+                if (e.from == cur &&
+                    (e.relation == Relation::Inside || e.relation == Relation::On)) {
+                    if (e.relation == Relation::Inside && e.to == c) {
+                        return true;
+                    }
+                    next = e.to;
+                }
+            }
+            if (next.empty()) {
+                return false;
+            }
+            cur = next;
+        }
+        return false;
+    }
+    bool isOn(std::string_view x, std::string_view s) const override {
+        return m_graph.hasRelation(x, Relation::On, s);
+    }
+    bool isOpen(std::string_view x) const override {
+        const SceneNode* n = m_graph.node(x);
+        return n && n->state == PartState::Open;
+    }
+    bool isClosed(std::string_view x) const override {
+        const SceneNode* n = m_graph.node(x);
+        return n && n->state == PartState::Closed;
+    }
+    bool isHeld(std::string_view x) const override { return !m_held.empty() && m_held == x; }
+
+private:
+    const SceneGraph& m_graph;
+    std::string m_held;
+};
+
+/// Turns the goal into facts over the believed objects. Variables of an Exists bind to the
+/// cheapest candidate, or to a placeholder when none is known (or exploration must decide).
+class Compiler {
+public:
+    Compiler(const KnowledgeBase& kb, const SceneGraph& g, const Believed& state, bool placeholders)
+        : m_kb(kb)
+        , m_graph(g)
+        , m_state(state)
+        , m_placeholders(placeholders) {}
+
+    bool usedPlaceholder = false;
+    std::vector<std::string> missingNamed;
+
+    std::optional<std::vector<Fact>> compile(const GoalExpr& e) {
+        std::map<std::string, std::string> b;
+        return run(e, b);
+    }
+
+private:
+    using Bindings = std::map<std::string, std::string>;
+
+    std::string ground(const std::string& arg, const Bindings& b) {
+        if (arg[0] == '?') {
+            return b.at(arg);
+        }
+        if (!m_graph.contains(arg)) {
+            if (std::find(missingNamed.begin(), missingNamed.end(), arg) == missingNamed.end()) {
+                missingNamed.push_back(arg);
+            }
+            return "<" + arg + ", once found>";
+        }
+        return arg;
+    }
+
+    bool holds(const Fact& f) const {
+        if (isPlaceholder(f.a) || isPlaceholder(f.b)) {
+            return false;
+        }
+        bool v = false;
+        if (f.predicate == "In") {
+            v = m_state.isIn(f.a, f.b);
+        } else if (f.predicate == "On") {
+            v = m_state.isOn(f.a, f.b);
+        } else if (f.predicate == "Open") {
+            v = m_state.isOpen(f.a);
+        } else if (f.predicate == "Closed") {
+            v = m_state.isClosed(f.a);
+        } else {
+            v = m_state.isHeld(f.a);
+        }
+        return v == f.positive;
+    }
+
+    std::size_t unmet(const std::vector<Fact>& facts) const {
+        return static_cast<std::size_t>(
+            std::count_if(facts.begin(), facts.end(), [&](const Fact& f) { return !holds(f); }));
+    }
+
+    bool typeTest(const std::string& ref, const std::string& type) const {
+        if (isPlaceholder(ref)) {
+            return true; // a placeholder stands for an object of the type the goal asks for
+        }
+        const SceneNode* n = m_graph.node(ref);
+        return n && m_kb.isA(n->category, type);
+    }
+
+    std::vector<std::string> candidates(const std::string& type) const {
+        std::vector<std::string> out;
+        for (const auto& n : m_graph.nodes) {
+            if (type.empty() || m_kb.isA(n.category, type)) {
+                out.push_back(n.id);
+            }
+        }
+        return out;
+    }
+
+    std::optional<std::vector<Fact>> run(const GoalExpr& e, Bindings& b) {
+        switch (e.kind) {
+        case GoalExpr::Kind::Predicate: {
+            Fact f{e.name, true, ground(e.args[0], b),
+                   e.args.size() > 1 ? ground(e.args[1], b) : ""};
+            return std::vector<Fact>{f};
+        }
+        case GoalExpr::Kind::TypeTest:
+            return typeTest(ground(e.args[0], b), e.name) ? std::optional(std::vector<Fact>{})
+                                                          : std::nullopt;
+        case GoalExpr::Kind::Not: {
+            const GoalExpr& c = e.children[0];
+            if (c.kind == GoalExpr::Kind::Predicate) {
+                auto inner = run(c, b);
+                (*inner)[0].positive = false;
+                return inner;
+            }
+            if (c.kind == GoalExpr::Kind::TypeTest) {
+                return typeTest(ground(c.args[0], b), c.name) ? std::nullopt
+                                                              : std::optional(std::vector<Fact>{});
+            }
+            return std::nullopt; // (Not (And ...)) and the like: beyond this planner
+        }
+        case GoalExpr::Kind::And: {
+            std::vector<Fact> out;
+            for (const auto& c : e.children) {
+                auto part = run(c, b);
+                if (!part) {
+                    return std::nullopt;
+                }
+                out.insert(out.end(), part->begin(), part->end());
+            }
+            return out;
+        }
+        case GoalExpr::Kind::Or: {
+            std::optional<std::vector<Fact>> best;
+            for (const auto& c : e.children) {
+                auto part = run(c, b);
+                if (part && (!best || unmet(*part) < unmet(*best))) {
+                    best = part;
+                }
+            }
+            return best;
+        }
+        case GoalExpr::Kind::Imply: {
+            auto condition = run(e.children[0], b);
+            if (!condition || unmet(*condition) > 0) {
+                return std::vector<Fact>{}; // the condition does not hold: nothing to do
+            }
+            if (auto then = run(e.children[1], b)) {
+                return then;
+            }
+            // The consequence cannot be made true: undo the condition instead.
+            if (e.children[0].kind == GoalExpr::Kind::Predicate) {
+                (*condition)[0].positive = false;
+                return condition;
+            }
+            return std::nullopt;
+        }
+        case GoalExpr::Kind::Forall: {
+            std::vector<Fact> out;
+            for (const auto& id : candidates(e.variableType)) {
+                b[e.variable] = id;
+                auto part = run(e.children[0], b);
+                b.erase(e.variable);
+                if (!part) {
+                    return std::nullopt;
+                }
+                out.insert(out.end(), part->begin(), part->end());
+            }
+            return out;
+        }
+        case GoalExpr::Kind::Exists: {
+            std::optional<std::vector<Fact>> best;
+            for (const auto& id : candidates(e.variableType)) {
+                b[e.variable] = id;
+                auto part = run(e.children[0], b);
+                b.erase(e.variable);
+                if (part && (!best || unmet(*part) < unmet(*best))) {
+                    best = part;
+                }
+            }
+            // Exploration decides the binding unless a known candidate already satisfies it.
+            if ((!best || (m_placeholders && unmet(*best) > 0))) {
+                const std::string what = e.variableType.empty() ? "object" : e.variableType;
+                b[e.variable] = "<the " + what + " the goal asks for>";
+                auto part = run(e.children[0], b);
+                b.erase(e.variable);
+                if (part) {
+                    usedPlaceholder = true;
+                    return part;
+                }
+            }
+            return best;
+        }
+        }
+        return std::nullopt;
+    }
+
+    const KnowledgeBase& m_kb;
+    const SceneGraph& m_graph;
+    const Believed& m_state;
+    bool m_placeholders;
+};
+
+bool hasForall(const GoalExpr& e) {
+    if (e.kind == GoalExpr::Kind::Forall) {
+        return true;
+    }
+    return std::any_of(e.children.begin(), e.children.end(), hasForall);
+}
+
+/// Builds steps over the believed graph, tracking what the plan changes as it goes.
+class StepWriter {
+public:
+    StepWriter(const KnowledgeBase& kb, SceneGraph g, std::string held, bool seeRelations)
+        : m_kb(&kb)
+        , m_graph(std::move(g))
+        , m_held(std::move(held))
+        , m_relations(seeRelations) {}
+
+    std::vector<Action> steps;
+    std::set<std::string> opened;
+
+    const SceneGraph& graph() const { return m_graph; }
+    const std::string& held() const { return m_held; }
+
+    std::string tableId() const {
+        for (const auto& n : m_graph.nodes) {
+            if (n.category == "table") {
+                return n.id;
+            }
+        }
+        for (const auto& n : m_graph.nodes) {
+            if (m_kb->isA(n.category, "surface") && !m_kb->isA(n.category, "graspable")) {
+                return n.id;
+            }
+        }
+        return "table";
+    }
+
+    std::string containerOf(const std::string& x) const {
+        for (const auto& e : m_graph.edges) {
+            if (e.from == x && e.relation == Relation::Inside) {
+                return e.to;
+            }
+        }
+        return {};
+    }
+
+    bool isClosed(const std::string& x) const {
+        const SceneNode* n = m_graph.node(x);
+        return n && n->state == PartState::Closed;
+    }
+
+    void emptyHand(const std::string& keep = {}) {
+        if (!m_held.empty() && m_held != keep) {
+            place(m_held, PlaceRelation::On, tableId());
+        }
+    }
+
+    /// Moves every object standing in front of `target` out of the way.
+    void clearFront(const std::string& target, int depth = 0) {
+        if (!m_relations || isPlaceholder(target) || depth > 3) {
+            return;
+        }
+        for (const auto& blocker : m_graph.objectsInFrontOf(target)) {
+            if (blocker == m_held || !m_kb->isA(m_graph.node(blocker)->category, "graspable")) {
+                continue;
+            }
+            clearFront(blocker, depth + 1);
+            grasp(blocker);
+            place(blocker, PlaceRelation::On, tableId());
+        }
+    }
+
+    void open(const std::string& x) {
+        if (!isPlaceholder(x) && !isClosed(x) && m_relations) {
+            return;
+        }
+        emptyHand();
+        clearFront(x);
+        steps.push_back(Action::open(refOf(x)));
+        opened.insert(x);
+        setState(x, PartState::Open);
+    }
+
+    void close(const std::string& x) {
+        emptyHand();
+        steps.push_back(Action::close(refOf(x)));
+        opened.erase(x);
+        setState(x, PartState::Closed);
+    }
+
+    /// Makes `x` reachable: opens the container around it.
+    void access(const std::string& x) {
+        const std::string c = containerOf(x);
+        if (!c.empty() && isClosed(c)) {
+            open(c);
+        }
+        clearFront(x);
+    }
+
+    void grasp(const std::string& x) {
+        if (m_held == x) {
+            return;
+        }
+        emptyHand();
+        steps.push_back(Action::grasp(refOf(x)));
+        m_held = x;
+        removeFrontEdges(x);
+        removeSupport(x);
+    }
+
+    void place(const std::string& x, PlaceRelation relation, const std::string& target) {
+        steps.push_back(Action::place(refOf(x), relation, refOf(target)));
+        m_held.clear();
+        removeSupport(x);
+        if (!isPlaceholder(x) && !isPlaceholder(target)) {
+            m_graph.edges.push_back(
+                {x, relation == PlaceRelation::In ? Relation::Inside : Relation::On, target});
+        }
+    }
+
+    void move(const std::string& x, PlaceRelation relation, const std::string& target) {
+        if (relation == PlaceRelation::In && (isPlaceholder(target) || isClosed(target))) {
+            open(target);
+        }
+        access(x);
+        grasp(x);
+        place(x, relation, target);
+    }
+
+private:
+    void setState(const std::string& x, PartState s) {
+        if (SceneNode* n = m_graph.node(x)) {
+            n->state = s;
+        }
+    }
+    void removeSupport(const std::string& x) {
+        std::erase_if(m_graph.edges, [&](const SceneEdge& e) {
+            return e.from == x && (e.relation == Relation::On || e.relation == Relation::Inside);
+        });
+    }
+    void removeFrontEdges(const std::string& x) {
+        std::erase_if(m_graph.edges, [&](const SceneEdge& e) {
+            const SceneEdge c = canonical(e);
+            return c.relation == Relation::Front && c.from == x;
+        });
+    }
+
+    const KnowledgeBase* m_kb;
+    SceneGraph m_graph;
+    std::string m_held;
+    bool m_relations;
+};
+
+} // namespace
+
+SymbolicPlanner::SymbolicPlanner(const KnowledgeBase& kb,
+                                 std::map<std::string, FormalGoal> knownGoals,
+                                 SymbolicPlannerOptions options)
+    : m_kb(kb)
+    , m_options(options) {
+    for (auto& [text, goal] : knownGoals) {
+        m_knownGoals[normalised(text)] = goal;
+    }
+}
+
+void SymbolicPlanner::reset() {
+    m_memory.clear();
+    m_explored.clear();
+    m_openedByMe.clear();
+    m_believed = {};
+}
+
+FormalGoal SymbolicPlanner::resolveGoal(const std::string& text) const {
+    const std::string key = normalised(text);
+    if (auto it = m_knownGoals.find(key); it != m_knownGoals.end()) {
+        return it->second;
+    }
+    if (!key.empty() && key.front() == '(') {
+        try {
+            return FormalGoal::parse(text, &m_kb);
+        } catch (const GoalError& e) {
+            throw std::invalid_argument(std::string("the offline planner cannot read this goal: ") +
+                                        e.what());
+        }
+    }
+    std::string known;
+    for (const auto& [k, g] : m_knownGoals) {
+        known += " \"" + k + "\"";
+    }
+    throw std::invalid_argument(
+        "the offline planner understands formal goals only, such as (In banana drawer_blue) or "
+        "(Forall (?f fruit) (In ?f basket)), and the scene's own goal text" +
+        (known.empty() ? std::string() : ":" + known) +
+        ". For a goal in free English, choose the VLM planner (--planner vlm).");
+}
+
+void SymbolicPlanner::remember(const PlannerInput& input) {
+    const SceneGraph& g = input.graph;
+    for (const auto& n : g.nodes) {
+        Remembered r{n, {}, Relation::On};
+        for (const auto& e : g.edges) {
+            if (e.from == n.id && (e.relation == Relation::On || e.relation == Relation::Inside)) {
+                r.support = e.to;
+                r.relation = e.relation;
+            }
+        }
+        m_memory[n.id] = r;
+        if (n.state == PartState::Open || m_kb.isA(n.category, "open_top")) {
+            m_explored.insert(n.id);
+        }
+        if (n.state == PartState::Closed) {
+            m_openedByMe.erase(n.id);
+        }
+    }
+    // A cover that lies flat hides nothing (any more).
+    for (const auto& n : g.nodes) {
+        auto size = n.attributes.find("size");
+        if (m_kb.isA(n.category, "cover") && size != n.attributes.end()) {
+            std::istringstream in(size->second);
+            double x = 0, y = 0, z = 0;
+            in >> x >> y >> z;
+            if (z < 0.03) {
+                m_explored.insert(n.id);
+            }
+        }
+    }
+    if (input.feedback && input.lastStep && input.feedback->primitiveSucceeded) {
+        const Action& s = *input.lastStep;
+        if (s.primitive == Primitive::Open) {
+            m_openedByMe.insert(s.object.id);
+        }
+        if (s.primitive == Primitive::Grasp &&
+            m_kb.isA(m_memory[s.object.id].node.category, "cover")) {
+            m_explored.insert(s.object.id);
+        }
+    }
+    // The believed graph: what is seen now, plus what is remembered inside containers that are
+    // closed now (perception cannot see it, but it is still there).
+    m_believed = g;
+    for (const auto& [id, r] : m_memory) {
+        if (g.contains(id) || id == input.held) {
+            continue;
+        }
+        const SceneNode* container = g.node(r.support);
+        if (r.relation == Relation::Inside && container && container->state == PartState::Closed) {
+            m_believed.nodes.push_back(r.node);
+            m_believed.edges.push_back({id, Relation::Inside, r.support});
+        }
+    }
+    if (!input.held.empty() && !m_believed.contains(input.held) && m_memory.count(input.held)) {
+        m_believed.nodes.push_back(m_memory[input.held].node);
+    }
+    if (m_options.objectListOnly) {
+        // The ablation: an object list, no relations and no states.
+        m_believed.edges.clear();
+        for (auto& n : m_believed.nodes) {
+            n.state.reset();
+        }
+    }
+}
+
+PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
+    const FormalGoal goal = resolveGoal(input.goal);
+    remember(input);
+    const SceneGraph& g = m_believed;
+    const Believed state(g, input.held);
+    PlannerOutput out;
+    const bool seeRelations = !m_options.objectListOnly;
+
+    // What could still hide something: closed containers and draped covers not yet explored.
+    std::vector<std::string> unexplored;
+    for (const auto& n : g.nodes) {
+        if (m_explored.count(n.id)) {
+            continue;
+        }
+        const bool closedContainer = m_kb.isA(n.category, "container") &&
+                                     m_kb.isA(n.category, "openable") &&
+                                     (n.state == PartState::Closed || !seeRelations);
+        const bool cover = m_kb.isA(n.category, "cover");
+        if (closedContainer || cover) {
+            unexplored.push_back(n.id);
+        }
+    }
+
+    const bool goalHolds = goal.holds(state, m_kb);
+    std::vector<std::string> toClose;
+    for (const auto& id : m_openedByMe) {
+        if (const SceneNode* n = g.node(id); n && n->state == PartState::Open) {
+            toClose.push_back(id);
+        }
+    }
+    if (goalHolds) {
+        // Post-task handling (paper, III-C): close what exploration opened, if the goal allows.
+        SceneGraph closed = g;
+        for (const auto& id : toClose) {
+            closed.node(id)->state = PartState::Closed;
+        }
+        if (toClose.empty() || !goal.holds(Believed(closed, input.held), m_kb) ||
+            m_options.singleStage) {
+            out.plan.reasoning = "The goal holds: nothing is left to do.";
+            return out;
+        }
+        StepWriter w(m_kb, g, input.held, seeRelations);
+        for (const auto& id : toClose) {
+            w.close(id);
+        }
+        out.plan.reasoning = "The goal holds; closing what was opened to explore.";
+        out.plan.complete = StagePlan{"Close what was opened", w.steps};
+        return out;
+    }
+
+    Compiler probe(m_kb, g, state, false);
+    auto facts = probe.compile(goal.root());
+    const bool missing =
+        !probe.missingNamed.empty() || probe.usedPlaceholder || !facts || hasForall(goal.root());
+    const bool explore = !m_options.singleStage && missing && !unexplored.empty();
+
+    std::ostringstream why;
+    if (!explore && (!probe.missingNamed.empty() || probe.usedPlaceholder || !facts)) {
+        if (unexplored.empty() && !m_options.singleStage) {
+            out.impossible = true;
+            if (!probe.missingNamed.empty()) {
+                out.impossibleReason = "the goal names " + probe.missingNamed.front() +
+                                       ", which is nowhere to be seen: every container has been "
+                                       "opened and every cover lifted";
+            } else if (probe.usedPlaceholder) {
+                out.impossibleReason = "no object the goal asks for is in the scene: every "
+                                       "container has been opened and every cover lifted";
+            } else {
+                out.impossibleReason =
+                    "the goal cannot be met with the objects seen: " + goal.text();
+            }
+            out.plan.reasoning = "Impossible: " + out.impossibleReason + ".";
+            return out;
+        }
+    }
+
+    // Complete stage, with placeholders where exploration must decide.
+    Compiler compiler(m_kb, g, state, explore);
+    auto required = compiler.compile(goal.root());
+    StepWriter w(m_kb, g, input.held, seeRelations);
+    if (explore) {
+        why << "Information is missing: ";
+        if (!probe.missingNamed.empty()) {
+            why << probe.missingNamed.front() << " is not seen; ";
+        }
+        why << "unexplored: ";
+        for (std::size_t i = 0; i < unexplored.size(); ++i) {
+            why << (i ? ", " : "") << unexplored[i];
+        }
+        why << ". Explore first, then complete the goal.";
+        StepWriter e(m_kb, g, input.held, seeRelations);
+        for (const auto& id : unexplored) {
+            if (m_kb.isA(g.node(id)->category, "cover")) {
+                e.grasp(id);
+                e.place(id, PlaceRelation::On, e.tableId());
+            } else {
+                e.open(id);
+            }
+        }
+        out.plan.explore =
+            StagePlan{"Find what the goal needs by exploring " + std::to_string(unexplored.size()) +
+                          (unexplored.size() == 1 ? " place" : " places"),
+                      e.steps};
+        // The complete stage starts from the state exploration leaves.
+        w = StepWriter(m_kb, e.graph(), e.held(), seeRelations);
+        for (const auto& id : e.opened) {
+            w.opened.insert(id);
+        }
+    } else {
+        why << "All the goal needs is known. ";
+    }
+    if (required) {
+        // Take away what must not be there first (the eggplant off the plate), then bring.
+        for (const auto& f : *required) {
+            if (!f.positive && (f.predicate == "On" || f.predicate == "In")) {
+                if (!isPlaceholder(f.a) && ((f.predicate == "On" && state.isOn(f.a, f.b)) ||
+                                            (f.predicate == "In" && state.isIn(f.a, f.b)))) {
+                    w.access(f.a);
+                    w.grasp(f.a);
+                    w.place(f.a, PlaceRelation::On, w.tableId());
+                }
+            }
+        }
+        for (const auto& f : *required) {
+            if (!f.positive || (!isPlaceholder(f.a) && !isPlaceholder(f.b) && [&] {
+                    const Believed now(w.graph(), w.held());
+                    return f.predicate == "In"       ? now.isIn(f.a, f.b)
+                           : f.predicate == "On"     ? now.isOn(f.a, f.b)
+                           : f.predicate == "Open"   ? now.isOpen(f.a)
+                           : f.predicate == "Closed" ? now.isClosed(f.a)
+                                                     : now.isHeld(f.a);
+                }())) {
+                continue;
+            }
+            if (f.predicate == "In" || f.predicate == "On") {
+                w.move(f.a, f.predicate == "In" ? PlaceRelation::In : PlaceRelation::On, f.b);
+            } else if (f.predicate == "Open") {
+                w.open(f.a);
+            } else if (f.predicate == "Closed") {
+                w.close(f.a);
+            } else {
+                w.access(f.a);
+                w.grasp(f.a);
+            }
+        }
+        for (const auto& f : *required) {
+            if (f.positive && f.predicate == "Holding") {
+                w.grasp(f.a);
+            }
+        }
+    }
+    // Close what this plan and earlier explorations opened, unless the goal wants it open.
+    std::set<std::string> close(w.opened.begin(), w.opened.end());
+    close.insert(toClose.begin(), toClose.end());
+    for (const auto& id : close) {
+        const bool wanted =
+            required && std::any_of(required->begin(), required->end(), [&](const Fact& f) {
+                return f.positive && f.predicate == "Open" && f.a == id;
+            });
+        if (!wanted && !m_options.singleStage) {
+            if (!w.held().empty()) {
+                w.emptyHand();
+            }
+            w.close(id);
+        }
+    }
+    if (!w.steps.empty()) {
+        out.plan.complete = StagePlan{"Reach the goal: " + goal.text(), w.steps};
+    } else if (!out.plan.explore) {
+        out.impossible = true;
+        out.impossibleReason = "no step brings the goal closer: " + goal.text();
+    }
+    out.plan.reasoning = why.str();
+    return out;
+}
+
+} // namespace evlm

@@ -1,0 +1,67 @@
+#pragma once
+
+// Offline dual-stage planner: a symbolic planner over the scene graph, a formal goal and the
+// knowledge base. It remembers what earlier frames showed (what a closed drawer holds), judges
+// whether information is missing (an object the goal names is unseen, a container or cover whose
+// contents could decide the goal is unexplored) and then plans an explore stage that opens the
+// candidates and lifts the covers, with a complete stage whose placeholders exploration will
+// resolve. It clears objects in front of a target first, closes what it opened, returns no stage
+// when the goal holds, and judges the goal impossible once nothing is left to explore.
+// It reads only the graph it is given: never the simulator.
+
+#include "engine/formalgoal.h"
+#include "engine/modules.h"
+
+#include <map>
+#include <set>
+
+namespace evlm {
+
+class KnowledgeBase;
+
+struct SymbolicPlannerOptions {
+    /// Ablation "without the scene graph": the planner sees only an object list (ids and
+    /// categories), no relations and no states, so it cannot see obstacles or what is open.
+    bool objectListOnly = false;
+    /// Ablation "without dual stage and self-reflection": one complete stage, no exploration
+    /// reasoning; hidden objects are only found by chance.
+    bool singleStage = false;
+};
+
+class SymbolicPlanner : public TaskPlanner {
+public:
+    /// `knownGoals` maps English goal texts (the scene's own) to formal goals; any other goal
+    /// must be given in the formal form itself.
+    SymbolicPlanner(const KnowledgeBase& kb, std::map<std::string, FormalGoal> knownGoals,
+                    SymbolicPlannerOptions options = {});
+
+    PlannerOutput plan(const PlannerInput& input) override;
+    void reset() override;
+
+    /// The formal goal for a goal text, or std::invalid_argument naming the formal form and
+    /// the VLM planner.
+    FormalGoal resolveGoal(const std::string& text) const;
+
+    /// The graph the last plan was made on: the current graph plus remembered objects (inside
+    /// containers that are closed now). The plan verifier checks plans against it.
+    const SceneGraph& believedGraph() const { return m_believed; }
+
+    struct Remembered {
+        SceneNode node;
+        std::string support; ///< what it is in or on
+        Relation relation = Relation::On;
+    };
+
+private:
+    void remember(const PlannerInput& input);
+
+    const KnowledgeBase& m_kb;
+    std::map<std::string, FormalGoal> m_knownGoals;
+    SymbolicPlannerOptions m_options;
+    std::map<std::string, Remembered> m_memory;
+    std::set<std::string> m_explored;   ///< containers seen open, covers lifted
+    std::set<std::string> m_openedByMe; ///< to close before the task is done
+    SceneGraph m_believed;
+};
+
+} // namespace evlm

@@ -1,0 +1,172 @@
+#pragma once
+
+// Algorithm 1 of the paper as plain sequential code: perceive, plan with the last feedback, take
+// the first step of the explore stage (else of the complete stage), pass the approval gate,
+// execute, perceive again, validate, feed back, until the planner returns no stage. It runs on
+// whatever thread calls run(); LoopWorker (engine/loopworker.h) gives it a thread of its own.
+
+#include "engine/modules.h"
+#include "engine/planverifier.h"
+#include "engine/robot.h"
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace evlm {
+
+enum class RunOutcome {
+    Success,    ///< the planner returned no stage: it judges the goal reached
+    Impossible, ///< the planner judged the goal impossible
+    StepLimit,
+    TimeLimit,
+    Stopped, ///< by the operator
+    RobotFault,
+    PlannerError, ///< the planner could not plan (a goal it cannot read, a plan it cannot repair)
+};
+
+std::string_view nameOf(RunOutcome outcome); ///< "success", "impossible", "step_limit", ...
+
+enum class ApprovalMode {
+    Autonomous,
+    EveryStep,     ///< nothing moves until the operator approves
+    MarkedObjects, ///< approve steps that touch an object the operator marked
+};
+
+enum class ReplanPolicy {
+    EveryStep, ///< Algorithm 1: the planner is asked after every step
+    OnChange,  ///< only after a "no", when a stage is used up, or when the plan runs out
+};
+
+struct LoopConfig {
+    int maxSteps = 40;
+    double timeLimitSeconds = 900.0;
+    ApprovalMode approval = ApprovalMode::Autonomous;
+    std::set<std::string> markedObjects;
+    ReplanPolicy replan = ReplanPolicy::EveryStep;
+    bool selfReflection = true; ///< run the plan verifier on every plan and refuse broken steps
+    bool useValidator = true;   ///< false: the ablation without per-step feedback
+};
+
+/// A step waiting at the approval gate.
+struct StepProposal {
+    int index = 0; ///< 1 for the first step of the run
+    Action step;
+    StageKind stage = StageKind::Complete;
+    std::string subGoal;
+    std::vector<PlanFinding> findings; ///< the plan verifier's, for the operator to weigh
+};
+
+struct Decision {
+    enum class Kind { Approve, Edit, Replace, Skip, Insert, Stop };
+    Kind kind = Kind::Approve;
+    Action action;    ///< Edit / Replace: the step to run instead; Insert: the step to run first
+    std::string note; ///< the operator's words, passed to the planner
+};
+
+std::string_view nameOf(Decision::Kind kind);
+
+/// Where the operator decides. decide() blocks until a decision or until `stop` turns true
+/// (then it returns Stop).
+class ApprovalGate {
+public:
+    virtual ~ApprovalGate() = default;
+    virtual Decision decide(const StepProposal& proposal, const std::atomic<bool>& stop) = 0;
+};
+
+/// One executed (or skipped) step of a run.
+struct StepRecord {
+    int index = 0;
+    Action step;
+    StageKind stage = StageKind::Complete;
+    std::string subGoal;
+    std::string decision; ///< "approve", "edit", ... or "autonomous"
+    PrimitiveResult result;
+    std::optional<Feedback> feedback;
+};
+
+struct RunResult {
+    RunOutcome outcome = RunOutcome::Stopped;
+    std::string message;
+    int steps = 0; ///< primitives executed
+    int plannerCalls = 0;
+    int validatorCalls = 0;
+    int perceptionCalls = 0;
+    double seconds = 0.0;
+    std::vector<StepRecord> history;
+};
+
+/// Sees every intermediate value as the loop produces it, on the loop's thread. Keep each call
+/// short; copy what must cross threads.
+class LoopObserver {
+public:
+    virtual ~LoopObserver() = default;
+    virtual void onStarted(const std::string& goal, const LoopConfig& config) {
+        (void)goal, (void)config;
+    }
+    virtual void onFrame(const Frame& frame, const std::vector<Detection>& detections) {
+        (void)frame, (void)detections;
+    }
+    virtual void onGraph(const SceneGraph& graph) { (void)graph; }
+    virtual void onPlan(const PlannerOutput& plan, const std::vector<PlanFinding>& findings) {
+        (void)plan, (void)findings;
+    }
+    virtual void onProposal(const StepProposal& proposal) { (void)proposal; }
+    virtual void onDecision(const StepProposal& proposal, const Decision& decision) {
+        (void)proposal, (void)decision;
+    }
+    virtual void onExecuted(const StepRecord& record) { (void)record; }
+    virtual void onFeedback(const Feedback& feedback) { (void)feedback; }
+    virtual void onFinished(const RunResult& result) { (void)result; }
+};
+
+/// The modules and devices one run uses. Pointers, not owned; all must outlive the loop.
+struct LoopParts {
+    Camera* camera = nullptr;
+    Detector* detector = nullptr;
+    ScenePerception* perception = nullptr;
+    TaskPlanner* planner = nullptr;
+    ExecutionValidator* validator = nullptr;
+    Robot* robot = nullptr;
+    ApprovalGate* gate = nullptr; ///< needed unless the mode is autonomous
+    /// The graph the planner planned over, when it is more than the perceived one (the offline
+    /// planner remembers what closed containers hold). Empty function: the perceived graph.
+    std::function<SceneGraph()> believedGraph;
+};
+
+class TaskLoop {
+public:
+    TaskLoop(LoopParts parts, LoopConfig config);
+
+    void addObserver(LoopObserver* observer) { m_observers.push_back(observer); }
+
+    /// Runs to an outcome. Throws nothing: every problem ends the run with a message.
+    RunResult run(const std::string& goal);
+
+    /// From any thread, at any moment: the robot stops within 100 ms and the loop ends at its
+    /// next check (it checks between every phase and while waiting at the gate).
+    void stop();
+    bool stopRequested() const { return m_stop.load(); }
+
+private:
+    template <typename F>
+    void notify(F&& f) {
+        for (auto* o : m_observers) {
+            f(*o);
+        }
+    }
+    bool needsApproval(const Action& step) const;
+    std::optional<RunOutcome> limitReached(int steps) const;
+
+    LoopParts m_parts;
+    LoopConfig m_config;
+    std::vector<LoopObserver*> m_observers;
+    std::atomic<bool> m_stop{false}; // set by stop() from any thread; read by the loop
+    std::chrono::steady_clock::time_point m_started;
+};
+
+} // namespace evlm
