@@ -168,8 +168,12 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
                               ? 1
                               : 0;
             }
-            s.state = inside > 0.15 * static_cast<double>(s.points.size()) ? PartState::Open
-                                                                           : PartState::Closed;
+            bool open = inside > 0.15 * static_cast<double>(s.points.size());
+            if (m_kb.isA(s.category, "slides")) {
+                // A closed drawer shows only its front panel; an open one its tray, deep in x.
+                open = s.box.size().x() > 0.06;
+            }
+            s.state = open ? PartState::Open : PartState::Closed;
         }
         seen.push_back(std::move(s));
     }
@@ -269,16 +273,19 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
             continue;
         }
         int on = -1;
-        double bestGap = o.supportGap;
+        double bestGap = o.restingGap;
         for (std::size_t b = 0; b < seen.size(); ++b) {
             if (a == b) {
                 continue;
             }
             const Box3& B = seen[b].box;
-            const double gap = std::abs(A.min.z() - B.max.z());
+            // Things rest on the highest top below them: the camera rarely sees an object's
+            // very bottom (a sphere's lowest visible point is well above its contact), so the
+            // gap allowed is generous; only a held object floats higher.
+            const double gap = A.min.z() - B.max.z();
             const bool over = ca.x() > B.min.x() - 0.01 && ca.x() < B.max.x() + 0.01 &&
                               ca.y() > B.min.y() - 0.01 && ca.y() < B.max.y() + 0.01;
-            if (over && gap <= bestGap && B.max.z() < A.max.z()) {
+            if (over && gap > -o.supportGap && gap <= bestGap && B.max.z() < A.max.z()) {
                 on = static_cast<int>(b);
                 bestGap = gap;
             }
@@ -304,8 +311,15 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
             const double narrower = std::min(A.size().y(), B.size().y());
             // Front: nearer the robot (smaller x), overlapping in width and height, close by.
             const double xGap = B.min.x() - A.max.x();
+            // What opens sweeps the space before it: a door its width, a drawer its travel.
+            double reach = o.obstacleGap;
+            if (m_kb.isA(seen[b].category, "hinged")) {
+                reach = std::max(reach, B.size().y());
+            } else if (m_kb.isA(seen[b].category, "slides")) {
+                reach = std::max(reach, o.drawerTravel);
+            }
             if (zOverlap > 0.01 && yOverlap > o.minOverlapFraction * narrower && xGap > -0.02 &&
-                xGap < o.obstacleGap && A.centre().x() < B.min.x()) {
+                xGap < reach && A.centre().x() < B.min.x()) {
                 g.edges.push_back({seen[a].id, Relation::Front, seen[b].id});
             }
             // Left: toward +y, side by side and close.

@@ -13,8 +13,10 @@ class KnowledgeBase;
 
 struct GeometricPerceptionOptions {
     int pixelStep = 2;               ///< sample every n-th pixel of a mask in x and y
-    double supportGap = 0.03;        ///< m: a bottom this close to a top rests on it
-    double obstacleGap = 0.12;       ///< m: "front" only for objects this close in x
+    double supportGap = 0.03;        ///< m: a bottom may sink this far into what it rests on
+    double restingGap = 0.06;        ///< m: the lowest seen point this far above a top still rests
+    double obstacleGap = 0.12;       ///< m: "front" only for objects this close in x...
+    double drawerTravel = 0.2;       ///< ...or within a drawer's travel (a door: its width)
     double neighbourGap = 0.15;      ///< m: "left" / "right" only for objects this close in y
     double minOverlapFraction = 0.3; ///< of the narrower footprint, for "front"
 };

@@ -451,6 +451,8 @@ void SymbolicPlanner::reset() {
     m_memory.clear();
     m_explored.clear();
     m_openedByMe.clear();
+    m_failing.reset();
+    m_failures = 0;
     m_believed = {};
 }
 
@@ -546,6 +548,23 @@ void SymbolicPlanner::remember(const PlannerInput& input) {
 PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
     const FormalGoal goal = resolveGoal(input.goal);
     remember(input);
+    if (input.feedback && input.lastStep && input.feedback->verdict == Verdict::No &&
+        !input.feedback->primitiveSucceeded) {
+        m_failures = (m_failing && *m_failing == *input.lastStep) ? m_failures + 1 : 1;
+        m_failing = input.lastStep;
+        if (m_failures >= m_options.maxRepeatedFailures) {
+            PlannerOutput out;
+            out.impossible = true;
+            out.impossibleReason = toText(*input.lastStep) + " failed " +
+                                   std::to_string(m_failures) + " times in a row (" +
+                                   input.feedback->text + ")";
+            out.plan.reasoning = "Giving up: " + out.impossibleReason + ".";
+            return out;
+        }
+    } else if (input.feedback && input.feedback->primitiveSucceeded) {
+        m_failing.reset();
+        m_failures = 0;
+    }
     const SceneGraph& g = m_believed;
     const Believed state(g, input.held);
     PlannerOutput out;
@@ -566,7 +585,10 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
         }
     }
 
-    const bool goalHolds = goal.holds(state, m_kb);
+    // A goal over every object of a kind ("everything that needs refrigeration") holds
+    // vacuously while such objects may hide in unexplored places: not done until explored.
+    const bool goalHolds = goal.holds(state, m_kb) &&
+                           (unexplored.empty() || !hasForall(goal.root()) || m_options.singleStage);
     std::vector<std::string> toClose;
     for (const auto& id : m_openedByMe) {
         if (const SceneNode* n = g.node(id); n && n->state == PartState::Open) {
@@ -655,6 +677,11 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
         why << "All the goal needs is known. ";
     }
     if (required) {
+        // What the gripper already holds goes first: putting it down to fetch something else
+        // would undo the last step.
+        std::stable_partition(required->begin(), required->end(), [&](const Fact& f) {
+            return !input.held.empty() && f.a == input.held;
+        });
         // Take away what must not be there first (the eggplant off the plate), then bring.
         for (const auto& f : *required) {
             if (!f.positive && (f.predicate == "On" || f.predicate == "In")) {

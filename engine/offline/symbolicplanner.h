@@ -13,6 +13,7 @@
 #include "engine/modules.h"
 
 #include <map>
+#include <optional>
 #include <set>
 
 namespace evlm {
@@ -26,6 +27,12 @@ struct SymbolicPlannerOptions {
     /// Ablation "without dual stage and self-reflection": one complete stage, no exploration
     /// reasoning; hidden objects are only found by chance.
     bool singleStage = false;
+    /// The same step failing this many times in a row ends the run as impossible, with the
+    /// validator's reason, instead of retrying until the step limit.
+    int maxRepeatedFailures = 6;
+    /// Seeds the choice among equally good candidates when the planner must guess (only the
+    /// single-stage ablation guesses; the full planner explores instead).
+    unsigned seed = 1;
 };
 
 class SymbolicPlanner : public TaskPlanner {
@@ -61,6 +68,8 @@ private:
     std::map<std::string, Remembered> m_memory;
     std::set<std::string> m_explored;   ///< containers seen open, covers lifted
     std::set<std::string> m_openedByMe; ///< to close before the task is done
+    std::optional<Action> m_failing;    ///< the step that failed last, and how often in a row
+    int m_failures = 0;
     SceneGraph m_believed;
 };
 

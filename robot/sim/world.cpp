@@ -328,7 +328,11 @@ std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::K
     std::vector<Eigen::AlignedBox3d> keepClear;
     for (const auto& other : m_objects) {
         if (other.isOpenable() && other.id != parent) {
-            keepClear.push_back(sweptRegion(other.id));
+            // With a margin, so perception, which cannot know the exact sweep, agrees it is clear.
+            Eigen::AlignedBox3d region = sweptRegion(other.id);
+            region.min() -= Eigen::Vector3d(0.06, 0.03, 0.0);
+            region.max() += Eigen::Vector3d(0.0, 0.03, 0.0);
+            keepClear.push_back(region);
         }
     }
     for (const auto& c : candidates) {
