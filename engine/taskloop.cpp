@@ -149,7 +149,9 @@ RunResult TaskLoop::run(const std::string& goal) {
             }
             const auto active = current->plan.activeStage();
             for (const auto& f : findings) {
-                if (f.stage == *active && f.step == 0) {
+                // left_open is advice about the plan's end (a goal may want something open),
+                // not a reason to hold back the step at hand.
+                if (f.stage == *active && f.step == 0 && f.rule != VerifierRule::LeftOpen) {
                     // Safety: a step that breaks a rule never reaches the robot.
                     return finish(RunOutcome::PlannerError,
                                   "the next step breaks a rule and was not executed: " + f.message);

@@ -7,10 +7,13 @@ evlm_add_test(tst_planverifier SOURCES tst_planverifier.cpp LIBRARIES evlm_engin
 evlm_add_test(tst_jsontext SOURCES tst_jsontext.cpp LIBRARIES evlm_engine)
 evlm_add_test(tst_formalgoal SOURCES tst_formalgoal.cpp LIBRARIES evlm_engine)
 evlm_add_test(tst_knowledgebase SOURCES tst_knowledgebase.cpp LIBRARIES evlm_engine)
+evlm_add_test(tst_symbolicplanner SOURCES tst_symbolicplanner.cpp LIBRARIES evlm_engine)
+evlm_add_test(tst_graphvalidator SOURCES tst_graphvalidator.cpp LIBRARIES evlm_engine)
+evlm_add_test(tst_geometricperception SOURCES tst_geometricperception.cpp LIBRARIES evlm_engine)
 
 # Proves the layer rule on the built binaries: no Qt Gui, Widgets, OpenGL or OpenSceneGraph.
 set(evlm_engine_tests tst_scenegraph tst_action tst_plan tst_feedback tst_planverifier tst_jsontext
-    tst_formalgoal tst_knowledgebase)
+    tst_formalgoal tst_knowledgebase tst_symbolicplanner tst_graphvalidator tst_geometricperception)
 set(evlm_engine_test_files)
 foreach(t IN LISTS evlm_engine_tests)
     list(APPEND evlm_engine_test_files $<TARGET_FILE:${t}>)

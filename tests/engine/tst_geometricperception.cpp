@@ -1,0 +1,232 @@
+// Offline perception on hand-made depth maps and masks: a small ray caster below draws boxes,
+// so these tests need neither the simulator nor a GPU, and pass the same data a RealSense and
+// GroundedSAM2 would (depth in metres, one mask per instance, a label).
+
+#include "engine/knowledgebase.h"
+#include "engine/offline/geometricperception.h"
+#include "tests/testsupport.h"
+
+#include <QTest>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+using namespace evlm;
+
+namespace {
+
+struct Part {
+    Eigen::Vector3d min, max;
+};
+
+struct Thing {
+    std::string label;
+    cv::Vec3b rgb;
+    std::vector<Part> parts;
+};
+
+Eigen::Isometry3d cameraPose() {
+    const Eigen::Vector3d eye(-0.15, 0.0, 0.9), target(0.62, 0.0, 0.05);
+    const Eigen::Vector3d f = (target - eye).normalized();
+    const Eigen::Vector3d r = f.cross(Eigen::Vector3d::UnitZ()).normalized();
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.linear().col(0) = r;
+    t.linear().col(1) = f.cross(r);
+    t.linear().col(2) = f;
+    t.translation() = eye;
+    return t;
+}
+
+/// Casts one ray per pixel; the nearest box hit gives depth, colour and instance.
+std::pair<Frame, std::vector<Detection>> draw(const std::vector<Thing>& things) {
+    Frame f;
+    f.cameraToBase = cameraPose();
+    const auto& k = f.intrinsics;
+    f.rgb = cv::Mat(k.height, k.width, CV_8UC3, cv::Scalar(200, 200, 200));
+    f.depth = cv::Mat::zeros(k.height, k.width, CV_32FC1);
+    std::vector<Detection> detections(things.size());
+    for (std::size_t i = 0; i < things.size(); ++i) {
+        detections[i].label = things[i].label;
+        detections[i].mask = cv::Mat::zeros(k.height, k.width, CV_8UC1);
+    }
+    const Eigen::Vector3d origin = f.cameraToBase.translation();
+    for (int v = 0; v < k.height; ++v) {
+        for (int u = 0; u < k.width; ++u) {
+            const Eigen::Vector3d d =
+                f.cameraToBase.linear() * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1);
+            double best = 1e9;
+            int hit = -1;
+            for (std::size_t i = 0; i < things.size(); ++i) {
+                for (const auto& p : things[i].parts) {
+                    double t0 = 0, t1 = 1e9;
+                    for (int a = 0; a < 3; ++a) {
+                        const double inv = 1.0 / d[a];
+                        double ta = (p.min[a] - origin[a]) * inv, tb = (p.max[a] - origin[a]) * inv;
+                        if (ta > tb) {
+                            std::swap(ta, tb);
+                        }
+                        t0 = std::max(t0, ta);
+                        t1 = std::min(t1, tb);
+                    }
+                    if (t0 <= t1 && t0 < best) {
+                        best = t0;
+                        hit = static_cast<int>(i);
+                    }
+                }
+            }
+            if (hit >= 0) {
+                f.depth.at<float>(v, u) = static_cast<float>(best); // d has z = 1 in the camera
+                f.rgb.at<cv::Vec3b>(v, u) = things[static_cast<std::size_t>(hit)].rgb;
+                detections[static_cast<std::size_t>(hit)].mask.at<std::uint8_t>(v, u) = 255;
+            }
+        }
+    }
+    std::vector<Detection> seen;
+    for (auto& d : detections) {
+        const cv::Rect r = cv::boundingRect(d.mask);
+        if (r.area() > 0) {
+            d.box = {r.x, r.y, r.width, r.height};
+            seen.push_back(std::move(d));
+        }
+    }
+    return {f, seen};
+}
+
+Part box(double x0, double x1, double y0, double y1, double z0, double z1) {
+    return {{x0, y0, z0}, {x1, y1, z1}};
+}
+
+const Thing kTable{"table", {190, 170, 130}, {box(0.15, 0.95, -0.7, 0.7, -0.04, 0.0)}};
+const Thing kDresser{"dresser", {110, 70, 30}, {box(0.57, 0.87, -0.12, 0.34, 0.0, 0.16)}};
+const Thing kCup{"cup", {30, 160, 40}, {box(0.42, 0.50, -0.04, 0.04, 0.0, 0.10)}};
+const Thing kBanana{"banana", {230, 210, 40}, {box(0.31, 0.49, -0.345, -0.295, 0.0, 0.04)}};
+
+Thing drawer(const char* color, cv::Vec3b rgb, double y, bool open) {
+    const double dx = open ? -0.18 : 0.0;
+    Thing t{std::string("drawer"), rgb, {}};
+    (void)color;
+    // A tray: front panel, floor, side walls; closed, only the front panel shows.
+    t.parts = {box(0.555 + dx, 0.565 + dx, y - 0.1, y + 0.1, 0.02, 0.14),
+               box(0.555 + dx, 0.855 + dx, y - 0.1, y + 0.1, 0.02, 0.03),
+               box(0.555 + dx, 0.855 + dx, y - 0.1, y - 0.09, 0.02, 0.14),
+               box(0.555 + dx, 0.855 + dx, y + 0.09, y + 0.1, 0.02, 0.14)};
+    return t;
+}
+
+SceneGraph perceive(GeometricPerception& p, const std::vector<Thing>& things) {
+    const auto [frame, detections] = draw(things);
+    return p.perceive(frame, detections, "");
+}
+
+} // namespace
+
+class TestGeometricPerception : public QObject {
+    Q_OBJECT
+
+private slots:
+    void relationsOnTheTable();
+    void openDrawerAndItsContents();
+    void positionsAreInTheBaseFrame();
+    void idsStayFromFrameToFrame();
+    void heldObjectRestsOnNothing();
+    void colourNames_data();
+    void colourNames();
+};
+
+void TestGeometricPerception::relationsOnTheTable() {
+    GeometricPerception p(KnowledgeBase::builtIn());
+    const SceneGraph g =
+        perceive(p, {kTable, kDresser, drawer("blue", {40, 70, 180}, 0.0, false), kCup, kBanana});
+    QVERIFY2(g.problems().empty(), g.problems().empty() ? "" : g.problems().front().c_str());
+    QVERIFY(g.hasRelation("cup", Relation::On, "table"));
+    QVERIFY(g.hasRelation("banana", Relation::On, "table"));
+    QVERIFY2(g.hasRelation("cup", Relation::Front, "drawer"), nlohmann::json(g).dump().c_str());
+    QVERIFY(!g.hasRelation("banana", Relation::Front, "drawer")); // off to the side
+    QVERIFY(!g.hasRelation("cup", Relation::Left, "banana"));     // 25 cm apart: not neighbours
+    QCOMPARE(g.node("drawer")->state, std::optional(PartState::Closed));
+    QCOMPARE(g.node("cup")->color, std::string("green"));
+    QCOMPARE(g.node("banana")->color, std::string("yellow"));
+    QVERIFY(!g.node("cup")->state); // a cup has no open or closed
+    QVERIFY(g.node("cup")->box.has_value());
+}
+
+void TestGeometricPerception::openDrawerAndItsContents() {
+    GeometricPerception p(KnowledgeBase::builtIn());
+    const Thing apple{"apple", {200, 30, 30}, {box(0.43, 0.50, -0.05, 0.02, 0.03, 0.10)}};
+    const SceneGraph g =
+        perceive(p, {kTable, kDresser, drawer("blue", {40, 70, 180}, 0.0, true), apple, kBanana});
+    QCOMPARE(g.node("drawer")->state, std::optional(PartState::Open));
+    QVERIFY2(g.hasRelation("apple", Relation::Inside, "drawer"), nlohmann::json(g).dump().c_str());
+    QVERIFY(!g.hasRelation("apple", Relation::On, "table"));
+    QCOMPARE(g.node("apple")->color, std::string("red"));
+}
+
+void TestGeometricPerception::positionsAreInTheBaseFrame() {
+    GeometricPerception p(KnowledgeBase::builtIn());
+    const SceneGraph g = perceive(p, {kTable, kCup});
+    const Position3 c = *g.node("cup")->position;
+    // The visible part of the cup (its top and front) lies within its box.
+    QVERIFY(c.x > 0.42 && c.x < 0.50);
+    QVERIFY(std::abs(c.y) < 0.01);
+    QVERIFY(c.z > 0.0 && c.z <= 0.10);
+}
+
+void TestGeometricPerception::idsStayFromFrameToFrame() {
+    GeometricPerception p(KnowledgeBase::builtIn());
+    const auto two = [&](bool open) {
+        return perceive(p, {kTable, kDresser, drawer("blue", {40, 70, 180}, 0.0, open),
+                            drawer("red", {180, 30, 30}, 0.22, false), kCup});
+    };
+    const SceneGraph first = two(false);
+    QVERIFY2(first.contains("drawer_blue") && first.contains("drawer_red"),
+             nlohmann::json(first.ids()).dump().c_str());
+    QVERIFY(first.hasRelation("drawer_red", Relation::Left, "drawer_blue")); // +y, side by side
+    // The blue drawer slides out 18 cm: still drawer_blue.
+    const SceneGraph second = two(true);
+    QVERIFY(second.contains("drawer_blue") && second.contains("drawer_red"));
+    QCOMPARE(second.node("drawer_blue")->state, std::optional(PartState::Open));
+    p.reset();
+    QVERIFY(perceive(p, {kTable, kCup}).contains("cup"));
+}
+
+void TestGeometricPerception::heldObjectRestsOnNothing() {
+    GeometricPerception p(KnowledgeBase::builtIn());
+    const Thing held{"banana", {230, 210, 40}, {box(0.30, 0.48, -0.03, 0.02, 0.35, 0.39)}};
+    const SceneGraph g = perceive(p, {kTable, held});
+    for (const auto& e : g.edges) {
+        QVERIFY2(
+            !(e.from == "banana" && (e.relation == Relation::On || e.relation == Relation::Inside)),
+            toText(e).c_str());
+    }
+    QVERIFY(g.hasRelation("banana", Relation::Above, "table"));
+}
+
+void TestGeometricPerception::colourNames_data() {
+    QTest::addColumn<int>("r");
+    QTest::addColumn<int>("g");
+    QTest::addColumn<int>("b");
+    QTest::addColumn<QString>("name");
+    QTest::newRow("red") << 200 << 30 << 30 << "red";
+    QTest::newRow("dark red is red") << 110 << 15 << 15 << "red";
+    QTest::newRow("green") << 40 << 160 << 50 << "green";
+    QTest::newRow("blue") << 40 << 70 << 190 << "blue";
+    QTest::newRow("yellow") << 230 << 210 << 40 << "yellow";
+    QTest::newRow("orange") << 240 << 140 << 30 << "orange";
+    QTest::newRow("brown") << 110 << 70 << 30 << "brown";
+    QTest::newRow("white") << 235 << 235 << 230 << "white";
+    QTest::newRow("gray") << 128 << 128 << 132 << "gray";
+    QTest::newRow("black") << 20 << 20 << 25 << "black";
+    QTest::newRow("beige") << 225 << 205 << 165 << "beige";
+    QTest::newRow("purple") << 115 << 50 << 140 << "purple";
+}
+
+void TestGeometricPerception::colourNames() {
+    QFETCH(int, r);
+    QFETCH(int, g);
+    QFETCH(int, b);
+    QFETCH(QString, name);
+    QCOMPARE(QString::fromStdString(colorName(r, g, b)), name);
+}
+
+QTEST_GUILESS_MAIN(TestGeometricPerception)
+#include "tst_geometricperception.moc"

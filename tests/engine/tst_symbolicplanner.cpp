@@ -1,0 +1,282 @@
+#include "engine/knowledgebase.h"
+#include "engine/offline/symbolicplanner.h"
+#include "tests/testsupport.h"
+
+#include <QTest>
+
+using namespace evlm;
+
+namespace {
+
+const char* kFruitDrawer = "(Exists (?d drawer) (And (Forall (?f fruit) (In ?f ?d)) "
+                           "(Forall (?x) (Imply (In ?x ?d) (fruit ?x)))))";
+const char* kOnlyBread = "(And (On plate handover_zone) (Exists (?b bread) (On ?b plate)) "
+                         "(Forall (?x) (Imply (On ?x plate) (bread ?x))))";
+const char* kPepsi = "(Exists (?p pepsi) (On ?p handover_zone))";
+
+SceneNode node(std::string id, std::string category, std::optional<PartState> state = {}) {
+    return {std::move(id), std::move(category), "", {}, state, {}, {}, {}};
+}
+
+// Task 5 as perception sees it at the start: two closed drawers, a cup before the blue one.
+SceneGraph drawers() {
+    SceneGraph g;
+    g.nodes = {node("table", "table"), node("drawer_blue", "drawer", PartState::Closed),
+               node("drawer_red", "drawer", PartState::Closed), node("cup", "cup"),
+               node("banana", "banana")};
+    g.edges = {{"cup", Relation::On, "table"},
+               {"banana", Relation::On, "table"},
+               {"cup", Relation::Front, "drawer_blue"},
+               {"drawer_red", Relation::Left, "drawer_blue"}};
+    return g;
+}
+
+SymbolicPlanner planner(const char* goal, SymbolicPlannerOptions options = {}) {
+    return SymbolicPlanner(KnowledgeBase::builtIn(),
+                           {{"the scene goal", FormalGoal::parse(goal, &KnowledgeBase::builtIn())}},
+                           options);
+}
+
+QStringList texts(const std::optional<StagePlan>& stage) {
+    QStringList out;
+    if (stage) {
+        for (const auto& s : stage->steps) {
+            out << QString::fromStdString(toText(s));
+        }
+    }
+    return out;
+}
+
+PlannerOutput ask(SymbolicPlanner& p, const SceneGraph& g, std::string held = {},
+                  std::optional<Feedback> feedback = {}, std::optional<Action> last = {}) {
+    PlannerOutput out = p.plan({g, "the scene goal", held, feedback, last, {}});
+    // The offline planner's plans pass the plan verifier like any other planner's.
+    const auto findings = verifyPlan(p.believedGraph(), held, out.plan);
+    if (!findings.empty()) {
+        qWarning("%s", describeFindings(findings).c_str());
+    }
+    return out;
+}
+
+} // namespace
+
+class TestSymbolicPlanner : public QObject {
+    Q_OBJECT
+
+private slots:
+    void explorationNeeded();
+    void placeholderResolvedByExploration();
+    void explorationNotNeeded();
+    void obstacleClearedFirst();
+    void retryAfterInjectedFailure();
+    void impossibleWhenTheObjectIsNowhere();
+    void goalAlreadyTrue();
+    void closesWhatItOpened();
+    void liftsCoversToFindNamedObjects();
+    void remembersWhatClosedContainersHold();
+    void givesUpOnAStepThatKeepsFailing();
+    void englishGoalItCannotMap();
+    void everyPlanPassesTheVerifier();
+};
+
+void TestSymbolicPlanner::explorationNeeded() {
+    SymbolicPlanner p = planner(kFruitDrawer);
+    const auto out = ask(p, drawers());
+    QVERIFY(!out.impossible);
+    QCOMPARE(texts(out.plan.explore), (QStringList{"GRASP cup", "PLACE cup on table",
+                                                   "OPEN drawer_blue", "OPEN drawer_red"}));
+    QVERIFY(out.plan.complete.has_value());
+    QVERIFY(out.plan.complete->hasPlaceholder());
+    QVERIFY(texts(out.plan.complete).contains("PLACE banana in <the drawer the goal asks for>"));
+    QVERIFY(texts(out.plan.complete).contains("CLOSE drawer_blue"));
+    QVERIFY(
+        QString::fromStdString(out.plan.reasoning).contains("unexplored: drawer_blue, drawer_red"));
+    QVERIFY(verifyPlan(p.believedGraph(), "", out.plan).empty());
+}
+
+void TestSymbolicPlanner::placeholderResolvedByExploration() {
+    SymbolicPlanner p = planner(kFruitDrawer);
+    ask(p, drawers());
+    SceneGraph g = drawers();
+    g.node("drawer_blue")->state = PartState::Open;
+    g.node("drawer_red")->state = PartState::Open;
+    g.nodes.push_back(node("apple", "apple"));
+    g.nodes.push_back(node("marker", "marker"));
+    g.edges = {{"cup", Relation::On, "table"},
+               {"banana", Relation::On, "table"},
+               {"apple", Relation::Inside, "drawer_blue"},
+               {"marker", Relation::Inside, "drawer_red"}};
+    const auto out = ask(p, g);
+    QVERIFY(!out.plan.explore);
+    QCOMPARE(texts(out.plan.complete).mid(0, 2),
+             (QStringList{"GRASP banana", "PLACE banana in drawer_blue"}));
+    QVERIFY(!out.plan.complete->hasPlaceholder());
+}
+
+void TestSymbolicPlanner::explorationNotNeeded() {
+    SceneGraph g;
+    g.nodes = {node("table", "table"), node("handover_zone", "handover_zone"),
+               node("plate", "plate"), node("eggplant", "eggplant"), node("bread", "bread")};
+    g.edges = {{"handover_zone", Relation::On, "table"},
+               {"plate", Relation::On, "handover_zone"},
+               {"eggplant", Relation::On, "plate"},
+               {"bread", Relation::On, "table"}};
+    SymbolicPlanner p = planner(kOnlyBread);
+    const auto out = ask(p, g);
+    QVERIFY(!out.plan.explore);
+    QCOMPARE(texts(out.plan.complete), (QStringList{"GRASP eggplant", "PLACE eggplant on table",
+                                                    "GRASP bread", "PLACE bread on plate"}));
+}
+
+void TestSymbolicPlanner::obstacleClearedFirst() {
+    SceneGraph g = drawers();
+    g.node("drawer_red")->state = PartState::Open; // red explored: only the blue one is left
+    SymbolicPlanner p = planner("(Open drawer_blue)");
+    const auto out = ask(p, g);
+    QCOMPARE(texts(out.plan.complete).mid(0, 3),
+             (QStringList{"GRASP cup", "PLACE cup on table", "OPEN drawer_blue"}));
+}
+
+void TestSymbolicPlanner::retryAfterInjectedFailure() {
+    SceneGraph g = drawers();
+    SymbolicPlanner p = planner("(On banana drawer_red)");
+    p.plan({g, "the scene goal", "", {}, {}, {}});
+    // The GRASP failed: the banana is where it was; the planner grasps it again.
+    const auto out =
+        ask(p, g, "", Feedback::no(ReasonCategory::PrimitiveFailed, "banana is still on table"),
+            parseAction("GRASP banana"));
+    QVERIFY(!out.impossible);
+    const auto steps = texts(out.plan.explore ? out.plan.explore : out.plan.complete);
+    QVERIFY2(steps.contains("GRASP banana") || texts(out.plan.complete).contains("GRASP banana"),
+             qPrintable(steps.join("; ")));
+}
+
+void TestSymbolicPlanner::impossibleWhenTheObjectIsNowhere() {
+    SceneGraph g;
+    g.nodes = {node("table", "table"),
+               node("handover_zone", "handover_zone"),
+               node("cabinet", "cabinet", PartState::Open),
+               node("fridge", "fridge", PartState::Open),
+               node("sprite_can", "sprite_can"),
+               node("cookies", "cookies")};
+    g.edges = {{"sprite_can", Relation::On, "table"}, {"cookies", Relation::Inside, "cabinet"}};
+    SymbolicPlanner p = planner(kPepsi);
+    const auto out = ask(p, g);
+    QVERIFY(out.impossible);
+    QVERIFY2(
+        QString::fromStdString(out.impossibleReason).contains("every container has been opened"),
+        out.impossibleReason.c_str());
+    // While the fridge is still closed, the Pepsi may be in it: explore instead.
+    g.node("fridge")->state = PartState::Closed;
+    SymbolicPlanner fresh = planner(kPepsi);
+    const auto explore = ask(fresh, g);
+    QVERIFY(!explore.impossible);
+    QCOMPARE(texts(explore.plan.explore), QStringList{"OPEN fridge"});
+}
+
+void TestSymbolicPlanner::goalAlreadyTrue() {
+    SceneGraph g = drawers();
+    SymbolicPlanner p = planner("(On banana table)");
+    const auto out = ask(p, g);
+    QVERIFY(out.plan.isDone());
+    QVERIFY(!out.impossible);
+}
+
+void TestSymbolicPlanner::closesWhatItOpened() {
+    SceneGraph g = drawers();
+    SymbolicPlanner p = planner("(On banana table)");
+    g.node("drawer_red")->state = PartState::Open;
+    // The planner opened drawer_red at the last step; the goal holds: it closes it, then stops.
+    auto out = ask(p, g, "", Feedback::yes(true), parseAction("OPEN drawer_red"));
+    QCOMPARE(texts(out.plan.complete), QStringList{"CLOSE drawer_red"});
+    g.node("drawer_red")->state = PartState::Closed;
+    out = ask(p, g, "", Feedback::yes(true), parseAction("CLOSE drawer_red"));
+    QVERIFY(out.plan.isDone());
+}
+
+void TestSymbolicPlanner::liftsCoversToFindNamedObjects() {
+    SceneGraph g;
+    g.nodes = {node("table", "table"), node("carton", "carton"), node("towel", "towel"),
+               node("apple", "apple")};
+    g.nodes[2].attributes["size"] = "0.11 0.10 0.09"; // draped: it covers something
+    g.edges = {{"towel", Relation::On, "table"}, {"apple", Relation::On, "table"}};
+    SymbolicPlanner p = planner("(And (In apple carton) (In toy_duck carton))");
+    const auto out = ask(p, g);
+    QCOMPARE(texts(out.plan.explore), (QStringList{"GRASP towel", "PLACE towel on table"}));
+    QVERIFY(texts(out.plan.complete).contains("PLACE <toy_duck, once found> in carton"));
+    QVERIFY(QString::fromStdString(out.plan.reasoning).contains("toy_duck is not seen"));
+}
+
+void TestSymbolicPlanner::remembersWhatClosedContainersHold() {
+    SymbolicPlanner p = planner("(In apple fridge)");
+    SceneGraph g;
+    g.nodes = {node("table", "table"), node("cabinet", "cabinet", PartState::Open),
+               node("fridge", "fridge", PartState::Open), node("apple", "apple")};
+    g.edges = {{"apple", Relation::Inside, "cabinet"}};
+    ask(p, g);
+    // The cabinet is closed again and the apple out of sight: the planner still knows.
+    g.node("cabinet")->state = PartState::Closed;
+    g.nodes.pop_back();
+    g.edges.clear();
+    const auto out = ask(p, g);
+    QVERIFY(!out.impossible);
+    QCOMPARE(texts(out.plan.complete).mid(0, 3),
+             (QStringList{"OPEN cabinet", "GRASP apple", "PLACE apple in fridge"}));
+    QVERIFY(p.believedGraph().contains("apple"));
+}
+
+void TestSymbolicPlanner::givesUpOnAStepThatKeepsFailing() {
+    SymbolicPlannerOptions options;
+    options.maxRepeatedFailures = 3;
+    SymbolicPlanner p = planner("(On banana drawer_red)", options);
+    const SceneGraph g = drawers();
+    PlannerOutput out;
+    for (int i = 0; i < 3; ++i) {
+        out = ask(p, g, "", Feedback::no(ReasonCategory::PrimitiveFailed, "still on the table"),
+                  parseAction("GRASP banana"));
+    }
+    QVERIFY(out.impossible);
+    QVERIFY2(QString::fromStdString(out.impossibleReason).contains("GRASP banana failed 3 times"),
+             out.impossibleReason.c_str());
+}
+
+void TestSymbolicPlanner::englishGoalItCannotMap() {
+    SymbolicPlanner p = planner(kFruitDrawer);
+    try {
+        p.plan({drawers(), "tidy up the kitchen", "", {}, {}, {}});
+        QFAIL("an English goal was accepted");
+    } catch (const std::invalid_argument& e) {
+        const QString m = QString::fromUtf8(e.what());
+        QVERIFY2(m.contains("formal goals") && m.contains("(In banana drawer_blue)") &&
+                     m.contains("VLM planner") && m.contains("\"the scene goal\""),
+                 e.what());
+    }
+    // The scene's own goal text maps, in any case and with a full stop.
+    QVERIFY(!p.plan({drawers(), "The Scene Goal.", "", {}, {}, {}}).impossible);
+    // A formal goal is read directly; a broken one says where.
+    try {
+        p.plan({drawers(), "(In banana", "", {}, {}, {}});
+        QFAIL("a broken formal goal was accepted");
+    } catch (const std::invalid_argument& e) {
+        QVERIFY2(QString::fromUtf8(e.what()).contains("at character"), e.what());
+    }
+}
+
+void TestSymbolicPlanner::everyPlanPassesTheVerifier() {
+    // (A goal that wants something open is left out: the left_open rule is advice about the
+    // plan's end, and the loop does not hold a step back for it.)
+    for (const char* goal : {kFruitDrawer, kOnlyBread, kPepsi,
+                             "(Forall (?f fruit) (In ?f drawer_red))", "(Holding cup)"}) {
+        SymbolicPlanner p = planner(goal);
+        for (const std::string held : {"", "banana"}) {
+            const auto out = p.plan({drawers(), "the scene goal", held, {}, {}, {}});
+            const auto findings = verifyPlan(p.believedGraph(), held, out.plan);
+            QVERIFY2(findings.empty(),
+                     (std::string(goal) + " holding '" + held + "': " + describeFindings(findings))
+                         .c_str());
+        }
+    }
+}
+
+QTEST_GUILESS_MAIN(TestSymbolicPlanner)
+#include "tst_symbolicplanner.moc"
