@@ -1,0 +1,358 @@
+// The whole loop on the simulated world: outcomes, the approval gate, stop, the session record,
+// and the rule that keeps results honest (modules see only the camera and the detector).
+
+#include "engine/knowledgebase.h"
+#include "engine/offline/geometricperception.h"
+#include "engine/offline/graphvalidator.h"
+#include "engine/offline/symbolicplanner.h"
+#include "engine/sessionrecorder.h"
+#include "engine/taskloop.h"
+#include "robot/sim/scenefile.h"
+#include "robot/sim/simulatedarm.h"
+#include "robot/sim/simulatedcamera.h"
+
+#include <QTemporaryDir>
+#include <QTest>
+
+#include <deque>
+#include <fstream>
+#include <thread>
+
+using namespace evlm;
+using namespace evlm::sim;
+
+namespace {
+
+const robot::ArmModel& armModel() {
+    static const robot::ArmModel m =
+        robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf");
+    return m;
+}
+
+std::shared_ptr<SceneRenderer> renderer() {
+    static auto r = std::make_shared<SceneRenderer>();
+    return r;
+}
+
+/// Records every planner input, then asks the real planner: a decorator of the interface.
+class RecordingPlanner : public TaskPlanner {
+public:
+    explicit RecordingPlanner(TaskPlanner& inner)
+        : m_inner(inner) {}
+    PlannerOutput plan(const PlannerInput& input) override {
+        inputs.push_back(input);
+        outputs.push_back(m_inner.plan(input));
+        return outputs.back();
+    }
+    std::vector<PlannerInput> inputs;
+    std::vector<PlannerOutput> outputs;
+
+private:
+    TaskPlanner& m_inner;
+};
+
+/// A robot that faults on its n-th primitive: the simulated arm otherwise.
+class FaultingRobot : public Robot {
+public:
+    FaultingRobot(Robot& inner, int faultAt)
+        : m_inner(inner)
+        , m_faultAt(faultAt) {}
+    std::string description() const override { return "faulting " + m_inner.description(); }
+    PrimitiveResult execute(const PrimitiveRequest& r) override {
+        if (++m_count == m_faultAt) {
+            return {PrimitiveOutcome::Fault, "protective stop: joint 3 over its torque limit", 0,
+                    false};
+        }
+        return m_inner.execute(r);
+    }
+    void stop() override { m_inner.stop(); }
+    void clearStop() override { m_inner.clearStop(); }
+    bool isStopped() const override { return m_inner.isStopped(); }
+    ArmState state() const override { return m_inner.state(); }
+    void setStateObserver(StateObserver o) override { m_inner.setStateObserver(std::move(o)); }
+
+private:
+    Robot& m_inner;
+    int m_faultAt;
+    int m_count = 0;
+};
+
+/// The operator, scripted: a queue of decisions; when empty it waits until stopped.
+class ScriptedGate : public ApprovalGate {
+public:
+    std::deque<Decision> script;
+    std::vector<StepProposal> seen;
+    Decision decide(const StepProposal& p, const std::atomic<bool>& stop) override {
+        seen.push_back(p);
+        while (script.empty()) {
+            if (stop.load()) {
+                return {Decision::Kind::Stop, {}, {}};
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        }
+        Decision d = script.front();
+        script.pop_front();
+        return d;
+    }
+};
+
+/// One scene with everything the loop needs, wired as the runner wires it.
+struct Rig {
+    explicit Rig(const std::string& name, SimulatedArmOptions arm = {}, LoopConfig config = {})
+        : scene(loadScene(resourceDir() + "/scenes/" + name + ".json", KnowledgeBase::builtIn()))
+        , robot(scene.world, armModel(), arm)
+        , camera(scene.world, {}, renderer())
+        , detector(camera)
+        , perception(KnowledgeBase::builtIn())
+        , planner(KnowledgeBase::builtIn(), {{scene.goal, scene.formalGoal}})
+        , recording(planner)
+        , validator(KnowledgeBase::builtIn())
+        , config(config) {}
+    TaskLoop loop(Robot* r = nullptr, ApprovalGate* gate = nullptr) {
+        return TaskLoop({&camera, &detector, &perception, &recording, &validator, r ? r : &robot,
+                         gate,
+                         [this] {
+                             return planner.believedGraph();
+                         }},
+                        config);
+    }
+    Scene scene;
+    SimulatedArm robot;
+    SimulatedCamera camera;
+    SimulatedDetector detector;
+    GeometricPerception perception;
+    SymbolicPlanner planner;
+    RecordingPlanner recording;
+    GraphValidator validator;
+    LoopConfig config;
+};
+
+} // namespace
+
+class TestClosedLoop : public QObject {
+    Q_OBJECT
+
+private slots:
+    void successOnTask5();
+    void hiddenObjectsDoNotReachThePlanner();
+    void stopMidStep();
+    void stepLimit();
+    void robotFault();
+    void nothingMovesWithoutApproval();
+    void operatorDecisionsReachThePlanner();
+    void markedObjectsNeedApproval();
+    void replanOnChangeCallsThePlannerLess();
+    void sessionRecord();
+};
+
+void TestClosedLoop::successOnTask5() {
+    Rig rig("task5_fruit_drawer");
+    TaskLoop loop = rig.loop();
+    const RunResult r = loop.run(rig.scene.goal);
+    QCOMPARE(r.outcome, RunOutcome::Success);
+    QVERIFY(rig.scene.goalReached());
+    QCOMPARE(r.steps, 8);
+    QCOMPARE(r.plannerCalls, r.steps + 1); // Algorithm 1: a plan after every step
+    QCOMPARE(r.validatorCalls, r.steps);
+    QCOMPARE(toText(r.history.front().step), std::string("GRASP cup"));
+    QCOMPARE(r.history.front().stage, StageKind::Explore);
+    for (const auto& h : r.history) {
+        QVERIFY(h.feedback && h.feedback->verdict == Verdict::Yes);
+    }
+}
+
+// Renaming a hidden object in the true state, and changing what it is, changes nothing the
+// planner sees until the camera sees it.
+void TestClosedLoop::hiddenObjectsDoNotReachThePlanner() {
+    Rig original("task3_pepsi_fridge");
+    Rig renamed("task3_pepsi_fridge");
+    Object* pepsi = renamed.scene.world.find("pepsi_can");
+    pepsi->id = "mystery_item";
+    pepsi->category = "coke_can";
+    pepsi->rgb = {0.8f, 0.1f, 0.1f};
+    original.config.maxSteps = renamed.config.maxSteps = 1; // plan, open the cabinet, stop
+    TaskLoop a = original.loop();
+    TaskLoop b = renamed.loop();
+    a.run(original.scene.goal);
+    b.run(renamed.scene.goal);
+    QVERIFY(!original.recording.inputs.empty() && !renamed.recording.inputs.empty());
+    QCOMPARE(nlohmann::json(original.recording.inputs[0].graph).dump(),
+             nlohmann::json(renamed.recording.inputs[0].graph).dump());
+    QCOMPARE(nlohmann::json(original.recording.outputs[0].plan).dump(),
+             nlohmann::json(renamed.recording.outputs[0].plan).dump());
+    // Once the fridge is open the camera sees a Coke where the Pepsi was: now they differ.
+    Rig seen("task3_pepsi_fridge");
+    seen.scene.world.find("pepsi_can")->category = "coke_can";
+    seen.scene.world.setOpen("fridge", true);
+    Rig seenOriginal("task3_pepsi_fridge");
+    seenOriginal.scene.world.setOpen("fridge", true);
+    seen.config.maxSteps = seenOriginal.config.maxSteps = 1;
+    TaskLoop c = seen.loop();
+    TaskLoop d = seenOriginal.loop();
+    c.run(seen.scene.goal);
+    d.run(seenOriginal.scene.goal);
+    QVERIFY(nlohmann::json(seen.recording.inputs.empty() ? SceneGraph{}
+                                                         : seen.recording.inputs[0].graph)
+                .dump() != nlohmann::json(seenOriginal.recording.inputs.empty()
+                                              ? SceneGraph{}
+                                              : seenOriginal.recording.inputs[0].graph)
+                               .dump());
+}
+
+void TestClosedLoop::stopMidStep() {
+    SimulatedArmOptions slow;
+    slow.timeScale = 1.0; // real time: every primitive takes seconds
+    Rig rig("task5_fruit_drawer", slow);
+    TaskLoop loop = rig.loop();
+    RunResult r;
+    std::thread runner([&] { r = loop.run(rig.scene.goal); });
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500)); // inside GRASP cup
+    const auto stoppedAt = std::chrono::steady_clock::now();
+    loop.stop();
+    runner.join();
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - stoppedAt)
+            .count();
+    qInfo("the loop ended %.1f ms after stop()", ms);
+    QCOMPARE(r.outcome, RunOutcome::Stopped);
+    QVERIFY2(ms < 100.0, qPrintable(QString::number(ms)));
+    QVERIFY(QString::fromStdString(r.message).contains("during GRASP cup"));
+    QVERIFY(rig.scene.world.held().empty()); // stopped before the gripper closed
+}
+
+void TestClosedLoop::stepLimit() {
+    LoopConfig config;
+    config.maxSteps = 3;
+    Rig rig("task5_fruit_drawer", {}, config);
+    TaskLoop loop = rig.loop();
+    const RunResult r = loop.run(rig.scene.goal);
+    QCOMPARE(r.outcome, RunOutcome::StepLimit);
+    QCOMPARE(r.steps, 3);
+    QVERIFY(!rig.scene.goalReached());
+}
+
+void TestClosedLoop::robotFault() {
+    Rig rig("task5_fruit_drawer");
+    FaultingRobot faulty(rig.robot, 2);
+    TaskLoop loop = rig.loop(&faulty);
+    const RunResult r = loop.run(rig.scene.goal);
+    QCOMPARE(r.outcome, RunOutcome::RobotFault);
+    QCOMPARE(r.steps, 2);
+    QVERIFY(QString::fromStdString(r.message).contains("protective stop"));
+}
+
+void TestClosedLoop::nothingMovesWithoutApproval() {
+    LoopConfig config;
+    config.approval = ApprovalMode::EveryStep;
+    Rig rig("task5_fruit_drawer", {}, config);
+    ScriptedGate gate; // decides nothing
+    TaskLoop loop = rig.loop(nullptr, &gate);
+    const auto joints = rig.robot.state().joints;
+    RunResult r;
+    std::thread runner([&] { r = loop.run(rig.scene.goal); });
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));
+    QVERIFY(rig.robot.state().joints == joints);
+    QCOMPARE(gate.seen.size(), std::size_t(1));
+    QCOMPARE(toText(gate.seen[0].step), std::string("GRASP cup"));
+    loop.stop();
+    runner.join();
+    QCOMPARE(r.outcome, RunOutcome::Stopped);
+    QCOMPARE(r.steps, 0);
+    QVERIFY(rig.robot.state().joints == joints);
+}
+
+void TestClosedLoop::operatorDecisionsReachThePlanner() {
+    LoopConfig config;
+    config.approval = ApprovalMode::EveryStep;
+    config.maxSteps = 3;
+    Rig rig("task5_fruit_drawer", {}, config);
+    ScriptedGate gate;
+    gate.script = {{Decision::Kind::Skip, {}, "not the cup yet"},
+                   {Decision::Kind::Edit, parseAction("GRASP banana"), "banana first"},
+                   {Decision::Kind::Approve, {}, {}},
+                   {Decision::Kind::Stop, {}, {}}};
+    TaskLoop loop = rig.loop(nullptr, &gate);
+    const RunResult r = loop.run(rig.scene.goal);
+    QCOMPARE(r.history.size(), std::size_t(3));
+    QCOMPARE(r.history[0].decision, std::string("skip"));
+    QCOMPARE(r.history[0].result.message, std::string("skipped by the operator"));
+    QCOMPARE(r.history[1].decision, std::string("edit"));
+    QCOMPARE(toText(r.history[1].step), std::string("GRASP banana"));
+    QCOMPARE(r.history[1].result.outcome, PrimitiveOutcome::Succeeded);
+    QVERIFY(r.history[1].result.message.find("holding banana") != std::string::npos);
+    // Holding the banana, the planner's next step deals with it first.
+    QVERIFY2(r.history[2].step.object.id == "banana", toText(r.history[2].step).c_str());
+    bool noteSeen = false;
+    for (const auto& in : rig.recording.inputs) {
+        noteSeen = noteSeen || in.operatorNote.find("edit for step GRASP cup; ran GRASP banana: "
+                                                    "banana first") != std::string::npos;
+    }
+    QVERIFY(noteSeen);
+}
+
+void TestClosedLoop::markedObjectsNeedApproval() {
+    LoopConfig config;
+    config.approval = ApprovalMode::MarkedObjects;
+    config.markedObjects = {"banana"};
+    Rig rig("task5_fruit_drawer", {}, config);
+    ScriptedGate gate;
+    gate.script = {{Decision::Kind::Approve, {}, {}}, {Decision::Kind::Approve, {}, {}}};
+    TaskLoop loop = rig.loop(nullptr, &gate);
+    const RunResult r = loop.run(rig.scene.goal);
+    QCOMPARE(r.outcome, RunOutcome::Success);
+    QCOMPARE(gate.seen.size(), std::size_t(2)); // GRASP banana and PLACE banana, nothing else
+    for (const auto& p : gate.seen) {
+        QVERIFY(p.step.object.id == "banana");
+    }
+}
+
+void TestClosedLoop::replanOnChangeCallsThePlannerLess() {
+    LoopConfig onChange;
+    onChange.replan = ReplanPolicy::OnChange;
+    Rig every("task5_fruit_drawer");
+    Rig lazy("task5_fruit_drawer", {}, onChange);
+    TaskLoop a = every.loop();
+    TaskLoop b = lazy.loop();
+    const RunResult ra = a.run(every.scene.goal);
+    const RunResult rb = b.run(lazy.scene.goal);
+    QCOMPARE(rb.outcome, RunOutcome::Success);
+    QVERIFY(lazy.scene.goalReached());
+    QVERIFY2(rb.plannerCalls < ra.plannerCalls,
+             qPrintable(QString("%1 vs %2").arg(rb.plannerCalls).arg(ra.plannerCalls)));
+}
+
+void TestClosedLoop::sessionRecord() {
+    QTemporaryDir dir;
+    Rig rig("task2_bread_plate");
+    TaskLoop loop = rig.loop();
+    SessionRecorder recorder(dir.filePath("session").toStdString());
+    loop.addObserver(&recorder);
+    const RunResult r = loop.run(rig.scene.goal);
+    QCOMPARE(r.outcome, RunOutcome::Success);
+    auto events = SessionRecorder::readEvents(recorder.folder());
+    QVERIFY(events.size() > 10);
+    QCOMPARE(events.front()["event"].get<std::string>(), std::string("started"));
+    QCOMPARE(events.back()["event"].get<std::string>(), std::string("finished"));
+    int frames = 0, executed = 0, feedback = 0;
+    for (const auto& e : events) {
+        frames += e["event"] == "frame" ? 1 : 0;
+        executed += e["event"] == "executed" ? 1 : 0;
+        feedback += e["event"] == "feedback" ? 1 : 0;
+        if (e["event"] == "frame") {
+            QVERIFY(QFile::exists(
+                QString::fromStdString(recorder.folder() + "/" + e["file"].get<std::string>())));
+        }
+    }
+    QCOMPARE(executed, r.steps);
+    QCOMPARE(feedback, r.steps);
+    QCOMPARE(frames, r.perceptionCalls);
+    // A crash mid-write leaves a cut line: everything before it still reads.
+    {
+        std::ofstream cut(recorder.folder() + "/events.jsonl", std::ios::app);
+        cut << "{\"event\": \"executed\", \"text\": \"GRASP br";
+    }
+    QCOMPARE(SessionRecorder::readEvents(recorder.folder()).size(), events.size());
+}
+
+QTEST_GUILESS_MAIN(TestClosedLoop)
+#include "tst_closedloop.moc"
