@@ -29,28 +29,27 @@ bool KnowledgeBase::hasCategory(std::string_view category) const {
 }
 
 bool KnowledgeBase::isA(std::string_view category, std::string_view kind) const {
-    return isA(category, kind, 0);
-}
-
-bool KnowledgeBase::isA(std::string_view category, std::string_view kind, int depth) const {
     if (category == kind) {
         return true;
     }
+    auto it = m_closure.find(category);
+    return it != m_closure.end() && it->second.find(kind) != it->second.end();
+}
+
+void KnowledgeBase::collect(const std::string& category, std::set<std::string, std::less<>>& out,
+                            int depth) const {
     auto it = m_entries.find(category);
     if (it == m_entries.end() || depth > 16) { // kinds may refer to each other; stop cycles
-        return false;
+        return;
     }
     for (const auto& p : it->second.properties) {
-        if (p == kind) {
-            return true;
-        }
+        out.insert(p);
     }
     for (const auto& k : it->second.kinds) {
-        if (isA(k, kind, depth + 1)) {
-            return true;
+        if (out.insert(k).second || depth == 0) {
+            collect(k, out, depth + 1);
         }
     }
-    return false;
 }
 
 bool KnowledgeBase::knowsTerm(std::string_view name) const {
@@ -74,6 +73,11 @@ void KnowledgeBase::add(std::string category, CategoryInfo info) {
         m_terms.insert(p);
     }
     m_entries[std::move(category)] = std::move(info);
+    // A new entry may be another's kind: recompute every closure (a few dozen entries).
+    m_closure.clear();
+    for (const auto& [name, entry] : m_entries) {
+        collect(name, m_closure[name], 0);
+    }
 }
 
 using nlohmann::json;

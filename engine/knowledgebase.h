@@ -40,12 +40,16 @@ public:
     void add(std::string category, CategoryInfo info);
     const std::map<std::string, CategoryInfo, std::less<>>& entries() const { return m_entries; }
 
-    bool operator==(const KnowledgeBase&) const = default;
+    bool operator==(const KnowledgeBase& other) const { return m_entries == other.m_entries; }
 
 private:
-    bool isA(std::string_view category, std::string_view kind, int depth) const;
+    void collect(const std::string& category, std::set<std::string, std::less<>>& out,
+                 int depth) const;
 
     std::map<std::string, CategoryInfo, std::less<>> m_entries;
+    /// Every kind and property of each category, through the kinds' own entries: isA is asked
+    /// for every pair of objects in a frame, so it is a lookup, not a walk.
+    std::map<std::string, std::set<std::string, std::less<>>, std::less<>> m_closure;
     std::set<std::string, std::less<>> m_terms;
 };
 

@@ -107,19 +107,50 @@ std::vector<std::string> SceneGraph::ids() const {
     return out;
 }
 
+namespace {
+
+/// The relation that says the same from the other side, if there is one.
+std::optional<Relation> inverseOf(Relation r) {
+    switch (r) {
+    case Relation::Above:
+        return Relation::Below;
+    case Relation::Below:
+        return Relation::Above;
+    case Relation::Left:
+        return Relation::Right;
+    case Relation::Right:
+        return Relation::Left;
+    case Relation::Front:
+        return Relation::Behind;
+    case Relation::Behind:
+        return Relation::Front;
+    default:
+        return std::nullopt;
+    }
+}
+
+} // namespace
+
 bool SceneGraph::hasRelation(std::string_view from, Relation relation, std::string_view to) const {
-    const SceneEdge wanted = canonical({std::string(from), relation, std::string(to)});
-    return std::any_of(edges.begin(), edges.end(),
-                       [&](const SceneEdge& e) { return canonical(e) == wanted; });
+    // On the planner's hot path: compare in place, without building canonical copies.
+    const auto inverse = inverseOf(relation);
+    return std::any_of(edges.begin(), edges.end(), [&](const SceneEdge& e) {
+        return (e.relation == relation && e.from == from && e.to == to) ||
+               (inverse && e.relation == *inverse && e.from == to && e.to == from);
+    });
 }
 
 std::vector<std::string> SceneGraph::objectsInFrontOf(std::string_view id) const {
     std::vector<std::string> out;
     for (const auto& e : edges) {
-        const SceneEdge c = canonical(e);
-        if (c.relation == Relation::Front && c.to == id && c.from != id &&
-            std::find(out.begin(), out.end(), c.from) == out.end()) {
-            out.push_back(c.from);
+        const std::string* blocker = nullptr;
+        if (e.relation == Relation::Front && e.to == id) {
+            blocker = &e.from;
+        } else if (e.relation == Relation::Behind && e.from == id) {
+            blocker = &e.to;
+        }
+        if (blocker && *blocker != id && std::find(out.begin(), out.end(), *blocker) == out.end()) {
+            out.push_back(*blocker);
         }
     }
     return out;
@@ -241,25 +272,28 @@ GraphDiff diffGraphs(const SceneGraph& before, const SceneGraph& after,
             }
         }
     }
+    // Relations compare in canonical spelling, through sets: graphs of hundreds of objects
+    // carry thousands of edges.
     auto canonicalSet = [](const SceneGraph& g) {
-        std::vector<SceneEdge> out;
+        std::vector<SceneEdge> order;
+        std::set<std::string> keys;
         for (const auto& e : g.edges) {
             SceneEdge c = canonical(e);
-            if (std::find(out.begin(), out.end(), c) == out.end()) {
-                out.push_back(std::move(c));
+            if (keys.insert(toText(c)).second) {
+                order.push_back(std::move(c));
             }
         }
-        return out;
+        return std::make_pair(std::move(order), std::move(keys));
     };
-    const auto a = canonicalSet(before);
-    const auto b = canonicalSet(after);
+    const auto [a, aKeys] = canonicalSet(before);
+    const auto [b, bKeys] = canonicalSet(after);
     for (const auto& e : b) {
-        if (std::find(a.begin(), a.end(), e) == a.end()) {
+        if (!aKeys.count(toText(e))) {
             diff.addedRelations.push_back(e);
         }
     }
     for (const auto& e : a) {
-        if (std::find(b.begin(), b.end(), e) == b.end()) {
+        if (!bKeys.count(toText(e))) {
             diff.removedRelations.push_back(e);
         }
     }

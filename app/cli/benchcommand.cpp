@@ -117,3 +117,139 @@ int runBenchSim(const QStringList& arguments) {
 }
 
 } // namespace evlm::cli
+
+// ---------------------------------------------------------------------------------------------
+
+#include "engine/offline/geometricperception.h"
+#include "engine/offline/graphvalidator.h"
+#include "engine/offline/symbolicplanner.h"
+#include "engine/planverifier.h"
+
+#include <opencv2/imgproc.hpp>
+
+namespace evlm::cli {
+
+namespace {
+
+/// A synthetic frame of n small objects on a table, seen by the default camera: the detections
+/// are filled rectangles at the depth of each object's projected centre. What matters here is the
+/// engine's work per iteration, not realism.
+std::pair<Frame, std::vector<Detection>> syntheticFrame(int n) {
+    Frame f;
+    const Eigen::Vector3d eye(-0.15, 0.0, 0.9), target(0.62, 0.0, 0.05);
+    const Eigen::Vector3d fw = (target - eye).normalized();
+    const Eigen::Vector3d r = fw.cross(Eigen::Vector3d::UnitZ()).normalized();
+    f.cameraToBase.linear().col(0) = r;
+    f.cameraToBase.linear().col(1) = fw.cross(r);
+    f.cameraToBase.linear().col(2) = fw;
+    f.cameraToBase.translation() = eye;
+    const auto& k = f.intrinsics;
+    f.rgb = cv::Mat(k.height, k.width, CV_8UC3, cv::Scalar(190, 170, 130));
+    f.depth = cv::Mat(k.height, k.width, CV_32FC1, cv::Scalar(1.2f));
+    std::vector<Detection> out;
+    const Eigen::Isometry3d toCamera = f.cameraToBase.inverse();
+    const char* labels[] = {"apple",  "banana", "cup",   "sponge",
+                            "marker", "orange", "plate", "tape"};
+    const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
+    for (int i = 0; i < n; ++i) {
+        const double x = 0.3 + 0.6 * (i / side + 0.5) / side;
+        const double y = -0.55 + 1.1 * (i % side + 0.5) / side;
+        const Eigen::Vector3d c = toCamera * Eigen::Vector3d(x, y, 0.03);
+        const int u = static_cast<int>(k.fx * c.x() / c.z() + k.cx);
+        const int v = static_cast<int>(k.fy * c.y() / c.z() + k.cy);
+        const int half = std::max(2, static_cast<int>(0.02 * k.fx / c.z()));
+        const cv::Rect rect =
+            cv::Rect(u - half, v - half, 2 * half, 2 * half) & cv::Rect(0, 0, k.width, k.height);
+        if (rect.area() == 0) {
+            continue;
+        }
+        Detection d;
+        d.label = labels[i % 8];
+        d.box = {rect.x, rect.y, rect.width, rect.height};
+        d.mask = cv::Mat::zeros(k.height, k.width, CV_8UC1);
+        d.mask(rect).setTo(255);
+        f.depth(rect).setTo(static_cast<float>(c.z()));
+        f.rgb(rect).setTo(cv::Scalar(40 * (i % 6), 200 - 30 * (i % 5), 60 + 20 * (i % 7)));
+        out.push_back(std::move(d));
+    }
+    return {f, out};
+}
+
+} // namespace
+
+int runBenchEngine(const QStringList& arguments) {
+    const QString name = QStringLiteral("bench-engine");
+    QCommandLineParser parser;
+    parser.setApplicationDescription(QStringLiteral(
+        "Measures the engine's own work per loop iteration, without rendering or motion: offline "
+        "perception of a frame, one planner call, the plan verifier and one validator call, for "
+        "synthetic scenes of 30 and 300 objects."));
+    const QCommandLineOption help({QStringLiteral("h"), QStringLiteral("help")},
+                                  QStringLiteral("Show this help."));
+    const QCommandLineOption iterations(QStringLiteral("iterations"),
+                                        QStringLiteral("Iterations per size (default 20)."),
+                                        QStringLiteral("n"), QStringLiteral("20"));
+    parser.addOptions({help, iterations});
+    if (!parser.parse(arguments)) {
+        return usageError(name, parser.errorText());
+    }
+    if (parser.isSet(help)) {
+        std::fputs(qPrintable(parser.helpText()), stdout);
+        return ExitOk;
+    }
+    bool ok = false;
+    const int count = parser.value(iterations).toInt(&ok);
+    if (!ok || count < 1) {
+        return usageError(name, QStringLiteral("--iterations takes a positive whole number"));
+    }
+    const KnowledgeBase& kb = KnowledgeBase::builtIn();
+    const FormalGoal goal =
+        FormalGoal::parse("(Exists (?p plate) (Forall (?f fruit) (On ?f ?p)))", &kb);
+    std::printf("%8s %8s | %-13s %-13s %-13s %-13s | %s\n", "objects", "nodes", "perceive ms",
+                "plan ms", "verify ms", "validate ms", "total ms (mean, max)");
+    for (int n : {30, 300}) {
+        const auto [frame, detections] = syntheticFrame(n);
+        GeometricPerception perception(kb);
+        SymbolicPlanner planner(kb, {{"goal", goal}});
+        GraphValidator validator(kb);
+        std::vector<double> perceive, plan, verify, validate, total;
+        SceneGraph previous;
+        std::size_t nodes = 0;
+        for (int i = 0; i < count; ++i) {
+            const auto t0 = std::chrono::steady_clock::now();
+            const SceneGraph g = perception.perceive(frame, detections, "goal");
+            const double a = msSince(t0);
+            const auto t1 = std::chrono::steady_clock::now();
+            const PlannerOutput out = planner.plan({g, "goal", "", {}, {}, {}});
+            const double b = msSince(t1);
+            const auto t2 = std::chrono::steady_clock::now();
+            const auto findings = verifyPlan(planner.believedGraph(), "", out.plan);
+            const double c = msSince(t2);
+            const auto t3 = std::chrono::steady_clock::now();
+            const Action step = out.plan.nextStep()
+                                    ? *out.plan.nextStep()
+                                    : Action::grasp(ObjectRef::node(g.nodes.front().id));
+            validator.validate({previous.nodes.empty() ? g : previous,
+                                g,
+                                step,
+                                "sub-goal",
+                                StageKind::Complete,
+                                {}});
+            const double d = msSince(t3);
+            perceive.push_back(a);
+            plan.push_back(b);
+            verify.push_back(c);
+            validate.push_back(d);
+            total.push_back(a + b + c + d);
+            previous = g;
+            nodes = g.nodes.size();
+            (void)findings;
+        }
+        std::printf("%8d %8zu | %13.3f %13.3f %13.3f %13.3f | %.3f, %.3f\n", n, nodes,
+                    stats(perceive).mean, stats(plan).mean, stats(verify).mean,
+                    stats(validate).mean, stats(total).mean, stats(total).max);
+    }
+    return ExitOk;
+}
+
+} // namespace evlm::cli

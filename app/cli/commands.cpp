@@ -29,6 +29,8 @@ const QList<Command>& commands() {
         {"render", "Render a scene's camera images, detections and true state to a folder.",
          &runRender},
         {"bench-sim", "Measure rendering and primitive times on the paper scenes.", &runBenchSim},
+        {"bench-engine", "Measure the engine's work per loop iteration at 30 and 300 objects.",
+         &runBenchEngine},
         {"verify", "Check a dual-stage plan against a scene graph with the plan verifier.",
          &runVerify},
     };

@@ -29,6 +29,7 @@ int runScenes(const QStringList& arguments);
 int runRender(const QStringList& arguments);
 int runBenchSim(const QStringList& arguments);
 int runRun(const QStringList& arguments);
+int runBenchEngine(const QStringList& arguments);
 
 // Shared by the subcommands: messages in one format, with the exit code they return.
 int usageError(const QString& command, const QString& message);

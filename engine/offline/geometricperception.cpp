@@ -247,13 +247,20 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
     // Relations, each pair once, in canonical spelling (front, left, above, inside, on).
     const auto& o = m_options;
     std::vector<int> support(seen.size(), -1);
+    // Knowledge asked of every pair, looked up once per object.
+    std::vector<char> container(seen.size()), hinged(seen.size()), slides(seen.size());
+    for (std::size_t i = 0; i < seen.size(); ++i) {
+        container[i] = m_kb.isA(seen[i].category, "container");
+        hinged[i] = m_kb.isA(seen[i].category, "hinged");
+        slides[i] = m_kb.isA(seen[i].category, "slides");
+    }
     for (std::size_t a = 0; a < seen.size(); ++a) {
         const Box3& A = seen[a].box;
         const Eigen::Vector3d ca = A.centre();
         int inside = -1;
         double bestVolume = 1e9;
         for (std::size_t b = 0; b < seen.size(); ++b) {
-            if (a == b || !m_kb.isA(seen[b].category, "container")) {
+            if (a == b || !container[b]) {
                 continue;
             }
             const Box3& B = seen[b].box;
@@ -313,9 +320,9 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
             const double xGap = B.min.x() - A.max.x();
             // What opens sweeps the space before it: a door its width, a drawer its travel.
             double reach = o.obstacleGap;
-            if (m_kb.isA(seen[b].category, "hinged")) {
+            if (hinged[b]) {
                 reach = std::max(reach, B.size().y());
-            } else if (m_kb.isA(seen[b].category, "slides")) {
+            } else if (slides[b]) {
                 reach = std::max(reach, o.drawerTravel);
             }
             if (zOverlap > 0.01 && yOverlap > o.minOverlapFraction * narrower && xGap > -0.02 &&

@@ -53,53 +53,70 @@ ObjectRef refOf(const std::string& ref) {
                               : ObjectRef::node(ref);
 }
 
-/// The believed state as the goal checker sees it.
+/// The believed state as the goal checker sees it. Supports are indexed once: the planner asks
+/// about them thousands of times per plan with hundreds of objects.
 class Believed : public GoalState {
 public:
     Believed(const SceneGraph& g, std::string held)
         : m_graph(g)
-        , m_held(std::move(held)) {}
+        , m_held(std::move(held)) {
+        for (const auto& e : g.edges) {
+            if (e.relation == Relation::Inside || e.relation == Relation::On) {
+                m_support.emplace(e.from, std::make_pair(e.relation, e.to));
+            }
+        }
+        for (const auto& n : g.nodes) {
+            m_nodes.emplace(n.id, &n);
+        }
+    }
     std::vector<std::string> objectIds() const override { return m_graph.ids(); }
     std::string categoryOf(std::string_view id) const override {
-        const SceneNode* n = m_graph.node(id);
+        const SceneNode* n = node(id);
         return n ? n->category : std::string();
     }
     bool isIn(std::string_view x, std::string_view c) const override {
-        std::string cur(x);
+        std::string_view cur = x;
         for (int depth = 0; depth < 16; ++depth) {
-            std::string next;
-            for (const auto& e : m_graph.edges) {
-                if (e.from == cur &&
-                    (e.relation == Relation::Inside || e.relation == Relation::On)) {
-                    if (e.relation == Relation::Inside && e.to == c) {
-                        return true;
-                    }
-                    next = e.to;
-                }
-            }
-            if (next.empty()) {
+            auto it = m_support.find(cur);
+            if (it == m_support.end()) {
                 return false;
             }
-            cur = next;
+            if (it->second.first == Relation::Inside && it->second.second == c) {
+                return true;
+            }
+            cur = it->second.second;
         }
         return false;
     }
     bool isOn(std::string_view x, std::string_view s) const override {
-        return m_graph.hasRelation(x, Relation::On, s);
+        auto range = m_support.equal_range(x);
+        for (auto it = range.first; it != range.second; ++it) {
+            if (it->second.first == Relation::On && it->second.second == s) {
+                return true;
+            }
+        }
+        return false;
     }
     bool isOpen(std::string_view x) const override {
-        const SceneNode* n = m_graph.node(x);
+        const SceneNode* n = node(x);
         return n && n->state == PartState::Open;
     }
     bool isClosed(std::string_view x) const override {
-        const SceneNode* n = m_graph.node(x);
+        const SceneNode* n = node(x);
         return n && n->state == PartState::Closed;
     }
     bool isHeld(std::string_view x) const override { return !m_held.empty() && m_held == x; }
 
 private:
+    const SceneNode* node(std::string_view id) const {
+        auto it = m_nodes.find(id);
+        return it == m_nodes.end() ? nullptr : it->second;
+    }
+
     const SceneGraph& m_graph;
     std::string m_held;
+    std::multimap<std::string, std::pair<Relation, std::string>, std::less<>> m_support;
+    std::map<std::string, const SceneNode*, std::less<>> m_nodes;
 };
 
 /// Turns the goal into facts over the believed objects. Variables of an Exists bind to the
@@ -333,6 +350,36 @@ public:
         return n && n->state == PartState::Closed;
     }
 
+    /// Whether a fact holds in the state the steps so far leave.
+    bool holds(const std::string& predicate, const std::string& a, const std::string& b) const {
+        if (predicate == "On") {
+            return m_graph.hasRelation(a, Relation::On, b);
+        }
+        if (predicate == "In") {
+            std::string cur = a;
+            for (int depth = 0; depth < 16 && !cur.empty(); ++depth) {
+                std::string next;
+                for (const auto& e : m_graph.edges) {
+                    if (e.from == cur &&
+                        (e.relation == Relation::Inside || e.relation == Relation::On)) {
+                        if (e.relation == Relation::Inside && e.to == b) {
+                            return true;
+                        }
+                        next = e.to;
+                        break;
+                    }
+                }
+                cur = next;
+            }
+            return false;
+        }
+        if (predicate == "Open" || predicate == "Closed") {
+            const SceneNode* n = m_graph.node(a);
+            return n && n->state == (predicate == "Open" ? PartState::Open : PartState::Closed);
+        }
+        return m_held == a;
+    }
+
     void emptyHand(const std::string& keep = {}) {
         if (!m_held.empty() && m_held != keep) {
             place(m_held, PlaceRelation::On, tableId());
@@ -424,8 +471,8 @@ private:
     }
     void removeFrontEdges(const std::string& x) {
         std::erase_if(m_graph.edges, [&](const SceneEdge& e) {
-            const SceneEdge c = canonical(e);
-            return c.relation == Relation::Front && c.from == x;
+            return (e.relation == Relation::Front && e.from == x) ||
+                   (e.relation == Relation::Behind && e.to == x);
         });
     }
 
@@ -694,14 +741,8 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
             }
         }
         for (const auto& f : *required) {
-            if (!f.positive || (!isPlaceholder(f.a) && !isPlaceholder(f.b) && [&] {
-                    const Believed now(w.graph(), w.held());
-                    return f.predicate == "In"       ? now.isIn(f.a, f.b)
-                           : f.predicate == "On"     ? now.isOn(f.a, f.b)
-                           : f.predicate == "Open"   ? now.isOpen(f.a)
-                           : f.predicate == "Closed" ? now.isClosed(f.a)
-                                                     : now.isHeld(f.a);
-                }())) {
+            if (!f.positive ||
+                (!isPlaceholder(f.a) && !isPlaceholder(f.b) && w.holds(f.predicate, f.a, f.b))) {
                 continue;
             }
             if (f.predicate == "In" || f.predicate == "On") {

@@ -54,6 +54,9 @@ private slots:
     void renderWritesImagesAndState();
     void renderReportsBadInput_data();
     void renderReportsBadInput();
+    void runReachesTheGoal();
+    void runReportsBadInput_data();
+    void runReportsBadInput();
     void consoleOpensUnderXvfbQuietly();
 };
 
@@ -244,6 +247,55 @@ void TestCommandLine::renderReportsBadInput() {
     const Run r = run(cli, QStringList{"render", "--out", dir.path()} + args);
     QCOMPARE(r.exitCode, code);
     QVERIFY2((r.out + r.err).contains(expected), qPrintable(r.out + r.err));
+}
+
+void TestCommandLine::runReachesTheGoal() {
+    QTemporaryDir dir;
+    const QString json = dir.filePath("results.json");
+    const Run r = run(cli, {"run", "--scene", "task2_bread_plate", "--trials", "2", "--seed", "5",
+                            "--json", json, "--session", dir.filePath("sessions")});
+    QCOMPARE(r.exitCode, 0);
+    QVERIFY2(r.out.contains("trial 1 (seed 5): Give me only bread on a plate."), qPrintable(r.out));
+    QVERIFY2(r.out.contains("complete  GRASP eggplant"), qPrintable(r.out));
+    QVERIFY2(r.out.contains("task2_bread_plate: success 2/2 = 100 % (95 % interval 34-100 %)"),
+             qPrintable(r.out));
+    QFile file(json);
+    QVERIFY(file.open(QIODevice::ReadOnly));
+    const auto j = nlohmann::json::parse(file.readAll().toStdString());
+    QCOMPARE(j["successes"].get<int>(), 2);
+    QCOMPARE(j["results"].size(), std::size_t(2));
+    QVERIFY(j["planner_calls"].get<int>() > j["results"][0]["steps"].get<int>());
+    QVERIFY(QFileInfo::exists(dir.filePath("sessions/trial_2/events.jsonl")));
+}
+
+void TestCommandLine::runReportsBadInput_data() {
+    QTest::addColumn<QStringList>("args");
+    QTest::addColumn<int>("code");
+    QTest::addColumn<QString>("expected");
+    QTest::newRow("english goal") << QStringList{"--scene", "task2_bread_plate", "--goal",
+                                                 "tidy up the kitchen"}
+                                  << 3 << "formal goals only";
+    QTest::newRow("bad formal goal")
+        << QStringList{"--scene", "task2_bread_plate", "--goal", "(On bread"} << 3
+        << "at character";
+    QTest::newRow("ablation") << QStringList{"--scene", "task2_bread_plate", "--ablation", "magic"}
+                              << 2 << "--ablation 'magic' is unknown";
+    QTest::newRow("replan") << QStringList{"--scene", "task2_bread_plate", "--replan", "never"} << 2
+                            << "--replan 'never' is unknown";
+    QTest::newRow("trials") << QStringList{"--scene", "task2_bread_plate", "--trials", "0"} << 2
+                            << "--trials takes a positive whole number";
+    QTest::newRow("no scene") << QStringList{} << 2 << "--scene is required";
+    QTest::newRow("missing scene")
+        << QStringList{"--scene", "nowhere.json"} << 3 << "nowhere.json: cannot open the file";
+}
+
+void TestCommandLine::runReportsBadInput() {
+    QFETCH(QStringList, args);
+    QFETCH(int, code);
+    QFETCH(QString, expected);
+    const Run r = run(cli, QStringList{"run"} + args);
+    QCOMPARE(r.exitCode, code);
+    QVERIFY2(r.err.contains(expected), qPrintable(r.err));
 }
 
 void TestCommandLine::consoleOpensUnderXvfbQuietly() {
