@@ -209,6 +209,7 @@ int runRun(const QStringList& arguments) {
             SymbolicPlannerOptions plannerOptions;
             plannerOptions.objectListOnly = ablationName == QLatin1String("no-graph");
             plannerOptions.singleStage = ablationName == QLatin1String("no-dual-stage");
+            plannerOptions.seed = static_cast<unsigned>(armOptions.seed);
             SymbolicPlanner planner(KnowledgeBase::builtIn(), {{s.goal, s.formalGoal}},
                                     plannerOptions);
             GraphValidator validator(KnowledgeBase::builtIn());

@@ -131,6 +131,8 @@ public:
 
     bool usedPlaceholder = false;
     std::vector<std::string> missingNamed;
+    /// Set for the ablation that cannot explore: ties among candidates are broken by a guess.
+    std::mt19937* guess = nullptr;
 
     std::optional<std::vector<Fact>> compile(const GoalExpr& e) {
         std::map<std::string, std::string> b;
@@ -269,13 +271,20 @@ private:
         }
         case GoalExpr::Kind::Exists: {
             std::optional<std::vector<Fact>> best;
+            std::vector<std::vector<Fact>> tied;
             for (const auto& id : candidates(e.variableType)) {
                 b[e.variable] = id;
                 auto part = run(e.children[0], b);
                 b.erase(e.variable);
                 if (part && (!best || unmet(*part) < unmet(*best))) {
                     best = part;
+                    tied = {*part};
+                } else if (part && unmet(*part) == unmet(*best)) {
+                    tied.push_back(*part);
                 }
+            }
+            if (guess && tied.size() > 1) {
+                best = tied[std::uniform_int_distribution<std::size_t>(0, tied.size() - 1)(*guess)];
             }
             // Exploration decides the binding unless a known candidate already satisfies it.
             if ((!best || (m_placeholders && unmet(*best) > 0))) {
@@ -318,6 +327,7 @@ public:
 
     std::vector<Action> steps;
     std::set<std::string> opened;
+    bool clearObstacles = true; ///< criterion (c) of self-reflection; off in its ablation
 
     const SceneGraph& graph() const { return m_graph; }
     const std::string& held() const { return m_held; }
@@ -388,7 +398,7 @@ public:
 
     /// Moves every object standing in front of `target` out of the way.
     void clearFront(const std::string& target, int depth = 0) {
-        if (!m_relations || isPlaceholder(target) || depth > 3) {
+        if (!m_relations || !clearObstacles || isPlaceholder(target) || depth > 3) {
             return;
         }
         for (const auto& blocker : m_graph.objectsInFrontOf(target)) {
@@ -488,7 +498,8 @@ SymbolicPlanner::SymbolicPlanner(const KnowledgeBase& kb,
                                  std::map<std::string, FormalGoal> knownGoals,
                                  SymbolicPlannerOptions options)
     : m_kb(kb)
-    , m_options(options) {
+    , m_options(options)
+    , m_rng(options.seed) {
     for (auto& [text, goal] : knownGoals) {
         m_knownGoals[normalised(text)] = goal;
     }
@@ -500,6 +511,9 @@ void SymbolicPlanner::reset() {
     m_openedByMe.clear();
     m_failing.reset();
     m_failures = 0;
+    m_selfEdges.clear();
+    m_selfStates.clear();
+    m_rng.seed(m_options.seed);
     m_believed = {};
 }
 
@@ -538,7 +552,8 @@ void SymbolicPlanner::remember(const PlannerInput& input) {
             }
         }
         m_memory[n.id] = r;
-        if (n.state == PartState::Open || m_kb.isA(n.category, "open_top")) {
+        const bool seenOpen = n.state == PartState::Open && !m_options.objectListOnly;
+        if (seenOpen || m_kb.isA(n.category, "open_top")) {
             m_explored.insert(n.id);
         }
         if (n.state == PartState::Closed) {
@@ -555,6 +570,19 @@ void SymbolicPlanner::remember(const PlannerInput& input) {
             if (z < 0.03) {
                 m_explored.insert(n.id);
             }
+        }
+    }
+    if (m_options.objectListOnly && input.feedback && input.lastStep &&
+        input.feedback->primitiveSucceeded) {
+        const Action& s = *input.lastStep;
+        std::erase_if(m_selfEdges, [&](const SceneEdge& e) { return e.from == s.object.id; });
+        if (s.primitive == Primitive::Place) {
+            m_selfEdges.push_back(
+                {s.object.id, s.relation == PlaceRelation::In ? Relation::Inside : Relation::On,
+                 s.target.id});
+        } else if (s.primitive == Primitive::Open || s.primitive == Primitive::Close) {
+            m_selfStates[s.object.id] =
+                s.primitive == Primitive::Open ? PartState::Open : PartState::Closed;
         }
     }
     if (input.feedback && input.lastStep && input.feedback->primitiveSucceeded) {
@@ -584,10 +612,17 @@ void SymbolicPlanner::remember(const PlannerInput& input) {
         m_believed.nodes.push_back(m_memory[input.held].node);
     }
     if (m_options.objectListOnly) {
-        // The ablation: an object list, no relations and no states.
+        // The ablation: an object list, no relations and no states from perception; what the
+        // planner knows of them is what its own successful steps did.
         m_believed.edges.clear();
         for (auto& n : m_believed.nodes) {
-            n.state.reset();
+            auto it = m_selfStates.find(n.id);
+            n.state = it == m_selfStates.end() ? std::nullopt : std::optional(it->second);
+        }
+        for (const auto& e : m_selfEdges) {
+            if (m_believed.contains(e.from) && m_believed.contains(e.to)) {
+                m_believed.edges.push_back(e);
+            }
         }
     }
 }
@@ -690,8 +725,12 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
 
     // Complete stage, with placeholders where exploration must decide.
     Compiler compiler(m_kb, g, state, explore);
+    if (m_options.singleStage) {
+        compiler.guess = &m_rng;
+    }
     auto required = compiler.compile(goal.root());
     StepWriter w(m_kb, g, input.held, seeRelations);
+    w.clearObstacles = !m_options.singleStage;
     if (explore) {
         why << "Information is missing: ";
         if (!probe.missingNamed.empty()) {
@@ -717,6 +756,7 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
                       e.steps};
         // The complete stage starts from the state exploration leaves.
         w = StepWriter(m_kb, e.graph(), e.held(), seeRelations);
+        w.clearObstacles = !m_options.singleStage;
         for (const auto& id : e.opened) {
             w.opened.insert(id);
         }

@@ -14,6 +14,7 @@
 
 #include <map>
 #include <optional>
+#include <random>
 #include <set>
 
 namespace evlm {
@@ -70,6 +71,9 @@ private:
     std::set<std::string> m_openedByMe; ///< to close before the task is done
     std::optional<Action> m_failing;    ///< the step that failed last, and how often in a row
     int m_failures = 0;
+    std::vector<SceneEdge> m_selfEdges; ///< object-list ablation: what its own steps placed
+    std::map<std::string, PartState> m_selfStates; ///< object-list ablation: what it opened
+    std::mt19937 m_rng;                            ///< single-stage ablation: its guesses
     SceneGraph m_believed;
 };
 
