@@ -138,6 +138,8 @@ private slots:
     void stopMidStep();
     void stepLimit();
     void robotFault();
+    void timeLimit();
+    void insertAndReplace();
     void nothingMovesWithoutApproval();
     void operatorDecisionsReachThePlanner();
     void markedObjectsNeedApproval();
@@ -239,6 +241,36 @@ void TestClosedLoop::robotFault() {
     QCOMPARE(r.outcome, RunOutcome::RobotFault);
     QCOMPARE(r.steps, 2);
     QVERIFY(QString::fromStdString(r.message).contains("protective stop"));
+}
+
+void TestClosedLoop::timeLimit() {
+    LoopConfig config;
+    config.timeLimitSeconds = 0.0;
+    Rig rig("task5_fruit_drawer", {}, config);
+    TaskLoop loop = rig.loop();
+    const RunResult r = loop.run(rig.scene.goal);
+    QCOMPARE(r.outcome, RunOutcome::TimeLimit);
+    QCOMPARE(r.steps, 0);
+}
+
+void TestClosedLoop::insertAndReplace() {
+    LoopConfig config;
+    config.approval = ApprovalMode::EveryStep;
+    config.maxSteps = 2;
+    Rig rig("task5_fruit_drawer", {}, config);
+    ScriptedGate gate;
+    gate.script = {{Decision::Kind::Insert, parseAction("OPEN drawer_red"), "look in red first"},
+                   {Decision::Kind::Replace, parseAction("GRASP banana"), ""}};
+    TaskLoop loop = rig.loop(nullptr, &gate);
+    const RunResult r = loop.run(rig.scene.goal);
+    QCOMPARE(r.outcome, RunOutcome::StepLimit);
+    QCOMPARE(toText(r.history[0].step), std::string("OPEN drawer_red"));
+    QCOMPARE(r.history[0].decision, std::string("insert"));
+    QVERIFY(rig.scene.world.isOpen("drawer_red"));
+    // After the inserted step the planner plans again: the cup step comes back.
+    QCOMPARE(toText(gate.seen[1].step), std::string("GRASP cup"));
+    QCOMPARE(toText(r.history[1].step), std::string("GRASP banana"));
+    QCOMPARE(rig.scene.world.held(), std::string("banana"));
 }
 
 void TestClosedLoop::nothingMovesWithoutApproval() {
