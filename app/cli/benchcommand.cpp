@@ -47,21 +47,15 @@ int runBenchSim(const QStringList& arguments) {
         "frame (RGB, instance ids and depth at 640x480, read back to memory), and the time of each "
         "primitive of the scene's solution at instant scale (inverse kinematics, trajectory, "
         "world update)."));
-    const QCommandLineOption help({QStringLiteral("h"), QStringLiteral("help")},
-                                  QStringLiteral("Show this help."));
     const QCommandLineOption frames(QStringLiteral("frames"),
                                     QStringLiteral("Frames rendered per scene (default 30)."),
                                     QStringLiteral("n"), QStringLiteral("30"));
     const QCommandLineOption runs(QStringLiteral("runs"),
                                   QStringLiteral("Times each solution is run (default 5)."),
                                   QStringLiteral("n"), QStringLiteral("5"));
-    parser.addOptions({help, frames, runs});
-    if (!parser.parse(arguments)) {
-        return usageError(name, parser.errorText());
-    }
-    if (parser.isSet(help)) {
-        std::fputs(qPrintable(parser.helpText()), stdout);
-        return ExitOk;
+    parser.addOptions({frames, runs});
+    if (const auto code = parseCommand(parser, arguments, name)) {
+        return *code;
     }
     bool ok1 = false, ok2 = false;
     const int frameCount = parser.value(frames).toInt(&ok1);
@@ -184,18 +178,12 @@ int runBenchEngine(const QStringList& arguments) {
         "Measures the engine's own work per loop iteration, without rendering or motion: offline "
         "perception of a frame, one planner call, the plan verifier and one validator call, for "
         "synthetic scenes of 30 and 300 objects."));
-    const QCommandLineOption help({QStringLiteral("h"), QStringLiteral("help")},
-                                  QStringLiteral("Show this help."));
     const QCommandLineOption iterations(QStringLiteral("iterations"),
                                         QStringLiteral("Iterations per size (default 20)."),
                                         QStringLiteral("n"), QStringLiteral("20"));
-    parser.addOptions({help, iterations});
-    if (!parser.parse(arguments)) {
-        return usageError(name, parser.errorText());
-    }
-    if (parser.isSet(help)) {
-        std::fputs(qPrintable(parser.helpText()), stdout);
-        return ExitOk;
+    parser.addOptions({iterations});
+    if (const auto code = parseCommand(parser, arguments, name)) {
+        return *code;
     }
     bool ok = false;
     const int count = parser.value(iterations).toInt(&ok);

@@ -1,11 +1,13 @@
 #include "app/cli/commands.h"
 
 #include "engine/jsontext.h"
+#include "engine/knowledgebase.h"
 #include "engine/plan.h"
 #include "engine/planverifier.h"
 #include "engine/scenegraph.h"
 
 #include <QCommandLineParser>
+#include <QFileInfo>
 
 #include <cstdio>
 
@@ -37,6 +39,40 @@ const QList<Command>& commands() {
     return all;
 }
 
+std::optional<int> parseCommand(QCommandLineParser& parser, const QStringList& arguments,
+                                const QString& name,
+                                std::initializer_list<const QCommandLineOption*> required) {
+    const QCommandLineOption help({QStringLiteral("h"), QStringLiteral("help")},
+                                  QStringLiteral("Show this help."));
+    parser.addOption(help);
+    if (!parser.parse(arguments)) {
+        return usageError(name, parser.errorText());
+    }
+    if (parser.isSet(help)) {
+        std::fputs(qPrintable(parser.helpText()), stdout);
+        return ExitOk;
+    }
+    if (!parser.positionalArguments().isEmpty()) {
+        return usageError(name, QStringLiteral("unexpected argument '%1'")
+                                    .arg(parser.positionalArguments().constFirst()));
+    }
+    for (const auto* option : required) {
+        if (!parser.isSet(*option)) {
+            return usageError(name, QStringLiteral("--%1 <%2> is required")
+                                        .arg(option->names().constFirst(), option->valueName()));
+        }
+    }
+    return std::nullopt;
+}
+
+std::string scenePath(const QString& value) {
+    if (QFileInfo::exists(value)) {
+        return value.toStdString();
+    }
+    const std::string shipped = resourceDir() + "/scenes/" + value.toStdString() + ".json";
+    return QFileInfo::exists(QString::fromStdString(shipped)) ? shipped : value.toStdString();
+}
+
 int runVerify(const QStringList& arguments) {
     const QString name = QStringLiteral("verify");
     QCommandLineParser parser;
@@ -46,8 +82,6 @@ int runVerify(const QStringList& arguments) {
         "an empty gripper, what is opened gets closed, obstacles in front are cleared first, no "
         "unknown objects, no unresolved placeholder in the stage that executes next.\n"
         "Exit codes: 0 the plan is valid, 1 it breaks a rule, 2 usage error, 3 bad input."));
-    const QCommandLineOption help({QStringLiteral("h"), QStringLiteral("help")},
-                                  QStringLiteral("Show this help."));
     const QCommandLineOption graph(QStringLiteral("graph"),
                                    QStringLiteral("The scene graph, a JSON file."),
                                    QStringLiteral("file"));
@@ -60,24 +94,9 @@ int runVerify(const QStringList& arguments) {
                                   QStringLiteral("id"));
     const QCommandLineOption json(QStringLiteral("json"),
                                   QStringLiteral("Print the findings as JSON."));
-    parser.addOptions({help, graph, plan, held, json});
-    if (!parser.parse(arguments)) {
-        return usageError(name, parser.errorText());
-    }
-    if (parser.isSet(help)) {
-        std::fputs(qPrintable(parser.helpText()), stdout);
-        return ExitOk;
-    }
-    if (!parser.positionalArguments().isEmpty()) {
-        return usageError(name, QStringLiteral("unexpected argument '%1'")
-                                    .arg(parser.positionalArguments().constFirst()));
-    }
-    for (const auto* required : {&graph, &plan}) {
-        if (!parser.isSet(*required)) {
-            return usageError(
-                name,
-                QStringLiteral("--%1 <file> is required").arg(required->names().constFirst()));
-        }
+    parser.addOptions({graph, plan, held, json});
+    if (const auto code = parseCommand(parser, arguments, name, {&graph, &plan})) {
+        return *code;
     }
 
     SceneGraph sceneGraph;

@@ -3,7 +3,13 @@
 // The headless runner's subcommands. Each takes its own arguments (after the command name) and
 // returns the process exit code.
 
+#include <QCommandLineOption>
+#include <QCommandLineParser>
 #include <QStringList>
+
+#include <initializer_list>
+#include <optional>
+#include <string>
 
 namespace evlm::cli {
 
@@ -34,5 +40,14 @@ int runBenchEngine(const QStringList& arguments);
 // Shared by the subcommands: messages in one format, with the exit code they return.
 int usageError(const QString& command, const QString& message);
 int inputError(const QString& command, const QString& message);
+
+/// Adds --help, parses, prints the help when asked, and refuses stray arguments and missing
+/// required options. Returns the exit code when the command should end here.
+std::optional<int> parseCommand(QCommandLineParser& parser, const QStringList& arguments,
+                                const QString& name,
+                                std::initializer_list<const QCommandLineOption*> required = {});
+
+/// A scene given as a file, or as the name of a shipped scene ("task5_fruit_drawer").
+std::string scenePath(const QString& value);
 
 } // namespace evlm::cli

@@ -26,14 +26,6 @@ namespace evlm::cli {
 
 namespace {
 
-std::string scenePathFor(const QString& value) {
-    if (QFileInfo::exists(value)) {
-        return value.toStdString();
-    }
-    const std::string shipped = resourceDir() + "/scenes/" + value.toStdString() + ".json";
-    return QFileInfo::exists(QString::fromStdString(shipped)) ? shipped : value.toStdString();
-}
-
 /// Wilson score interval for k successes in n trials, 95 %.
 std::pair<double, double> wilson(int k, int n) {
     if (n == 0) {
@@ -77,8 +69,6 @@ int runRun(const QStringList& arguments) {
         "state) with a 95 % interval, the mean number of steps and the module calls.\n"
         "Exit codes: 0 it ran (whatever the success rate), 2 usage error, 3 bad input, 4 no "
         "OpenGL."));
-    const QCommandLineOption help({QStringLiteral("h"), QStringLiteral("help")},
-                                  QStringLiteral("Show this help."));
     const QCommandLineOption scene(QStringLiteral("scene"),
                                    QStringLiteral("A scene file, or a shipped scene's name."),
                                    QStringLiteral("file"));
@@ -118,21 +108,10 @@ int runRun(const QStringList& arguments) {
                                      QStringLiteral("dir"));
     const QCommandLineOption quiet(QStringLiteral("quiet"),
                                    QStringLiteral("Print only the summary."));
-    parser.addOptions({help, scene, goal, trials, seed, failureRate, ablation, replan, maxSteps,
-                       json, session, quiet});
-    if (!parser.parse(arguments)) {
-        return usageError(name, parser.errorText());
-    }
-    if (parser.isSet(help)) {
-        std::fputs(qPrintable(parser.helpText()), stdout);
-        return ExitOk;
-    }
-    if (!parser.positionalArguments().isEmpty()) {
-        return usageError(name, QStringLiteral("unexpected argument '%1'")
-                                    .arg(parser.positionalArguments().constFirst()));
-    }
-    if (!parser.isSet(scene)) {
-        return usageError(name, QStringLiteral("--scene is required (try: explorevlm-cli scenes)"));
+    parser.addOptions(
+        {scene, goal, trials, seed, failureRate, ablation, replan, maxSteps, json, session, quiet});
+    if (const auto code = parseCommand(parser, arguments, name, {&scene})) {
+        return *code;
     }
     bool ok = false;
     const int trialCount = parser.value(trials).toInt(&ok);
@@ -169,7 +148,7 @@ int runRun(const QStringList& arguments) {
                                                "on-change")
                                     .arg(replanName));
     }
-    const std::string file = scenePathFor(parser.value(scene));
+    const std::string file = scenePath(parser.value(scene));
     std::optional<sim::Scene> first;
     try {
         first = sim::loadScene(file, KnowledgeBase::builtIn());

@@ -23,15 +23,6 @@ namespace evlm::cli {
 
 namespace {
 
-/// A scene given as a file, or as the name of a shipped scene ("task5_fruit_drawer").
-std::string scenePath(const QString& value) {
-    if (QFileInfo::exists(value)) {
-        return value.toStdString();
-    }
-    const std::string shipped = resourceDir() + "/scenes/" + value.toStdString() + ".json";
-    return QFileInfo::exists(QString::fromStdString(shipped)) ? shipped : value.toStdString();
-}
-
 nlohmann::json worldJson(const sim::Scene& scene) {
     const sim::World& w = scene.world;
     nlohmann::json objects = nlohmann::json::array();
@@ -78,20 +69,10 @@ int runScenes(const QStringList& arguments) {
     QCommandLineParser parser;
     parser.setApplicationDescription(QStringLiteral("Lists the scenes shipped in resources/scenes "
                                                     "with their goals."));
-    const QCommandLineOption help({QStringLiteral("h"), QStringLiteral("help")},
-                                  QStringLiteral("Show this help."));
     const QCommandLineOption json(QStringLiteral("json"), QStringLiteral("Print JSON."));
-    parser.addOptions({help, json});
-    if (!parser.parse(arguments)) {
-        return usageError(name, parser.errorText());
-    }
-    if (parser.isSet(help)) {
-        std::fputs(qPrintable(parser.helpText()), stdout);
-        return ExitOk;
-    }
-    if (!parser.positionalArguments().isEmpty()) {
-        return usageError(name, QStringLiteral("unexpected argument '%1'")
-                                    .arg(parser.positionalArguments().constFirst()));
+    parser.addOptions({json});
+    if (const auto code = parseCommand(parser, arguments, name)) {
+        return *code;
     }
     nlohmann::json list = nlohmann::json::array();
     for (const auto& file : sim::shippedScenes()) {
@@ -125,11 +106,8 @@ int runRender(const QStringList& arguments) {
         "Renders what the simulated D435 sees of a scene, after applying primitives with the "
         "simulated arm, and writes rgb.png, ids.png (16-bit instance ids), depth.png (16-bit, "
         "millimetres), detections.json with masks/, graph.json (the scene graph offline "
-        "perception\n"
-        "builds from them) and world.json (the true state).\n"
+        "perception builds from them) and world.json (the true state).\n"
         "Exit codes: 0 done, 1 a primitive failed, 2 usage error, 3 bad input, 4 no OpenGL."));
-    const QCommandLineOption help({QStringLiteral("h"), QStringLiteral("help")},
-                                  QStringLiteral("Show this help."));
     const QCommandLineOption scene(QStringLiteral("scene"),
                                    QStringLiteral("A scene file, or a shipped scene's name."),
                                    QStringLiteral("file"));
@@ -147,23 +125,9 @@ int runRender(const QStringList& arguments) {
     const QCommandLineOption seed(QStringLiteral("seed"),
                                   QStringLiteral("Seed of the failure injection (default 1)."),
                                   QStringLiteral("n"), QStringLiteral("1"));
-    parser.addOptions({help, scene, out, apply, failureRate, seed});
-    if (!parser.parse(arguments)) {
-        return usageError(name, parser.errorText());
-    }
-    if (parser.isSet(help)) {
-        std::fputs(qPrintable(parser.helpText()), stdout);
-        return ExitOk;
-    }
-    if (!parser.positionalArguments().isEmpty()) {
-        return usageError(name, QStringLiteral("unexpected argument '%1'")
-                                    .arg(parser.positionalArguments().constFirst()));
-    }
-    for (const auto* required : {&scene, &out}) {
-        if (!parser.isSet(*required)) {
-            return usageError(
-                name, QStringLiteral("--%1 is required").arg(required->names().constFirst()));
-        }
+    parser.addOptions({scene, out, apply, failureRate, seed});
+    if (const auto code = parseCommand(parser, arguments, name, {&scene, &out})) {
+        return *code;
     }
     bool ok = false;
     const double rate = parser.value(failureRate).toDouble(&ok);

@@ -284,7 +284,7 @@ void TestCommandLine::runReportsBadInput_data() {
                             << "--replan 'never' is unknown";
     QTest::newRow("trials") << QStringList{"--scene", "task2_bread_plate", "--trials", "0"} << 2
                             << "--trials takes a positive whole number";
-    QTest::newRow("no scene") << QStringList{} << 2 << "--scene is required";
+    QTest::newRow("no scene") << QStringList{} << 2 << "--scene <file> is required";
     QTest::newRow("missing scene")
         << QStringList{"--scene", "nowhere.json"} << 3 << "nowhere.json: cannot open the file";
 }
