@@ -19,6 +19,7 @@ add_library(evlm_engine STATIC
     planverifier.cpp planverifier.h
     robot.cpp robot.h
     taskloop.cpp taskloop.h
+    vlm/chatclient.cpp vlm/chatclient.h
     scenegraph.cpp scenegraph.h
     sessionrecorder.cpp sessionrecorder.h
 )
