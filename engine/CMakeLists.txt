@@ -20,6 +20,8 @@ add_library(evlm_engine STATIC
     robot.cpp robot.h
     taskloop.cpp taskloop.h
     vlm/chatclient.cpp vlm/chatclient.h
+    vlm/promptlibrary.cpp vlm/promptlibrary.h
+    vlm/vlmmodules.cpp vlm/vlmmodules.h
     scenegraph.cpp scenegraph.h
     sessionrecorder.cpp sessionrecorder.h
 )

@@ -1,0 +1,175 @@
+#include "engine/vlm/vlmmodules.h"
+
+#include "engine/jsonerror.h"
+#include "engine/planverifier.h"
+
+#include <stdexcept>
+
+namespace evlm::vlm {
+
+VlmSession::VlmSession(ChatClient& client, PromptLibrary& prompts)
+    : m_client(client)
+    , m_prompts(prompts) {}
+
+std::string VlmSession::ask(const std::string& name,
+                            const std::map<std::string, std::string>& values,
+                            const std::vector<ImagePart>& images,
+                            const std::function<std::string(const std::string&)>& accept) {
+    const PromptTemplate t = m_prompts.get(name);
+    const std::string prompt = PromptLibrary::render(t.text, values);
+    ChatRequest request;
+    request.messages = {{"user", prompt, images}};
+    request.schema = t.schema;
+    request.schemaName = name;
+    std::string problem;
+    for (int round = 0; round < 2; ++round) {
+        if (round == 1) {
+            request.messages.push_back({"user",
+                                        "Your answer could not be used: " + problem +
+                                            ". Answer again, following the JSON schema exactly "
+                                            "and naming only objects of the scene graph.",
+                                        {}});
+        }
+        ChatResponse r;
+        try {
+            r = m_client.complete(request, &m_cancel);
+        } catch (const ChatError& e) {
+            m_calls.push_back({name, t.hash, prompt, {}, e.what(), {}, 0, 0});
+            throw std::runtime_error(std::string("the VLM ") + name + " call failed: " + e.what());
+        }
+        const std::string answer = r.refusal.empty() ? r.content : std::string();
+        problem = r.refusal.empty() ? accept(answer) : "the model refused: " + r.refusal;
+        m_calls.push_back(
+            {name, t.hash, prompt, r.content, problem, r.usage, r.attempts, r.seconds});
+        if (problem.empty()) {
+            return answer;
+        }
+        request.messages.push_back({"assistant", r.content, {}});
+    }
+    throw std::runtime_error("the VLM " + name + " answered badly twice; last problem: " + problem +
+                             ". Nothing was executed; check the model and the prompt");
+}
+
+VlmValidator::VlmValidator(VlmSession& session)
+    : m_session(session) {}
+
+Feedback VlmValidator::validate(const ValidationInput& in) {
+    std::string remaining;
+    for (const auto& s : in.remaining) {
+        remaining += (remaining.empty() ? "" : "; ") + toText(s);
+    }
+    Feedback out;
+    try {
+        m_session.ask("validator",
+                      {{"step", toText(in.step)},
+                       {"sub_goal", in.subGoal},
+                       {"remaining", remaining.empty() ? "none" : remaining},
+                       {"graph_before", nlohmann::json(in.before).dump()},
+                       {"graph_after", nlohmann::json(in.after).dump()},
+                       {"diff", diffGraphs(in.before, in.after).describe()}},
+                      {}, [&](const std::string& answer) -> std::string {
+                          const auto j = nlohmann::json::parse(answer, nullptr, false);
+                          if (j.is_discarded()) {
+                              return "the answer is not JSON";
+                          }
+                          try {
+                              out = j.get<Feedback>();
+                          } catch (const JsonError& e) {
+                              return e.what();
+                          }
+                          return {};
+                      });
+    } catch (const std::runtime_error& e) {
+        // No usable judgement: the planner hears "no" with the reason, and re-plans.
+        return Feedback::no(ReasonCategory::Other, toText(in.step) + ": " + e.what());
+    }
+    return out;
+}
+
+std::string readPlannerAnswer(const std::string& answer, PlannerOutput& out) {
+    auto j = nlohmann::json::parse(answer, nullptr, false);
+    if (j.is_discarded() || !j.is_object()) {
+        return "the answer is not a JSON object";
+    }
+    out = {};
+    if (j.contains("impossible") && j["impossible"].is_string() &&
+        !j["impossible"].get<std::string>().empty()) {
+        out.impossible = true;
+        out.impossibleReason = j["impossible"].get<std::string>();
+    }
+    nlohmann::json plan = nlohmann::json::object();
+    for (const char* key : {"reasoning", "explore", "complete"}) {
+        if (j.contains(key)) {
+            plan[key] = j[key];
+        }
+    }
+    try {
+        out.plan = plan.get<DualStagePlan>();
+    } catch (const JsonError& e) {
+        return e.what();
+    }
+    return {};
+}
+
+VlmPlanner::VlmPlanner(VlmSession& session)
+    : m_session(session) {}
+
+PlannerOutput VlmPlanner::plan(const PlannerInput& in) {
+    const std::string graph = nlohmann::json(in.graph).dump();
+    const std::string held = in.held.empty() ? "nothing" : in.held;
+    std::string feedback = "none (first step)";
+    if (in.feedback && in.lastStep) {
+        feedback = toText(*in.lastStep) + " -> " + nlohmann::json(*in.feedback).dump();
+    }
+    PlannerOutput out;
+    // Ids must exist; the rest is the plan verifier's (criteria b and c) in self-reflection.
+    auto accept = [&](const std::string& answer) -> std::string {
+        if (auto problem = readPlannerAnswer(answer, out); !problem.empty()) {
+            return problem;
+        }
+        for (StageKind kind : {StageKind::Explore, StageKind::Complete}) {
+            if (const StagePlan* s = out.plan.stage(kind)) {
+                for (const auto& step : s->steps) {
+                    for (const ObjectRef* ref : {&step.object, &step.target}) {
+                        if (!ref->isEmpty() && !ref->isPlaceholder() &&
+                            !in.graph.contains(ref->id)) {
+                            return std::string(nameOf(kind)) + " step " + toText(step) +
+                                   " names \"" + ref->id + "\", which is not in the scene graph";
+                        }
+                    }
+                }
+            }
+        }
+        return {};
+    };
+    m_session.ask("planner",
+                  {{"goal", in.goal},
+                   {"held", held},
+                   {"feedback", feedback},
+                   {"operator", in.operatorNote.empty() ? "nothing" : in.operatorNote},
+                   {"graph", graph}},
+                  {}, accept);
+    auto findings = verifyPlan(in.graph, in.held, out.plan);
+    if (findings.empty() || out.impossible) {
+        return out;
+    }
+    // Self-reflection: the model revises its plan with the verifier's findings.
+    m_session.ask("reflection",
+                  {{"findings", describeFindings(findings)},
+                   {"goal", in.goal},
+                   {"held", held},
+                   {"plan", nlohmann::json(out.plan).dump()},
+                   {"graph", graph}},
+                  {}, [&](const std::string& answer) -> std::string {
+                      if (auto problem = accept(answer); !problem.empty()) {
+                          return problem;
+                      }
+                      const auto left = verifyPlan(in.graph, in.held, out.plan);
+                      return left.empty()
+                                 ? std::string()
+                                 : "the revised plan still breaks rules: " + describeFindings(left);
+                  });
+    return out;
+}
+
+} // namespace evlm::vlm

@@ -1,0 +1,77 @@
+#pragma once
+
+// The VLM backends of the planner (with self-reflection) and the validator, behind the same
+// interfaces as the offline ones. Every answer is checked against its schema and the scene: a
+// bad answer is asked again once with the error spelled out; still bad, the call fails with a
+// message for the operator, and nothing it said reaches the robot.
+
+#include "engine/modules.h"
+#include "engine/vlm/chatclient.h"
+#include "engine/vlm/promptlibrary.h"
+
+#include <atomic>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace evlm::vlm {
+
+/// One exchange with the endpoint, for the session record and the token counts.
+struct VlmCall {
+    std::string module; ///< "planner", "reflection", "validator"
+    std::string templateHash;
+    std::string prompt;  ///< as sent (text parts)
+    std::string answer;  ///< raw
+    std::string problem; ///< why the answer was refused; empty when it was used
+    TokenUsage usage;
+    int attempts = 0;
+    double seconds = 0.0;
+};
+
+/// Shared by the VLM modules: a client, the prompts, a log of calls and a cancel flag.
+class VlmSession {
+public:
+    VlmSession(ChatClient& client, PromptLibrary& prompts);
+
+    /// Renders `name` with `values`, asks, and passes the answer to `accept`, which returns an
+    /// empty string for a usable answer or the problem. A refused answer is asked again once
+    /// with the problem; throws std::runtime_error when the second is refused too, or on a
+    /// ChatError.
+    std::string ask(const std::string& name, const std::map<std::string, std::string>& values,
+                    const std::vector<ImagePart>& images,
+                    const std::function<std::string(const std::string&)>& accept);
+
+    const std::vector<VlmCall>& calls() const { return m_calls; }
+    std::atomic<bool>& cancelFlag() { return m_cancel; }
+
+private:
+    ChatClient& m_client;
+    PromptLibrary& m_prompts;
+    std::vector<VlmCall> m_calls;
+    std::atomic<bool> m_cancel{false}; // set by stop from any thread; checked by the client
+};
+
+class VlmValidator : public ExecutionValidator {
+public:
+    explicit VlmValidator(VlmSession& session);
+    Feedback validate(const ValidationInput& input) override;
+
+private:
+    VlmSession& m_session;
+};
+
+class VlmPlanner : public TaskPlanner {
+public:
+    explicit VlmPlanner(VlmSession& session);
+    /// Throws std::runtime_error when no valid plan came back after self-reflection.
+    PlannerOutput plan(const PlannerInput& input) override;
+
+private:
+    VlmSession& m_session;
+};
+
+/// Reads a planner or self-reflection answer; the problem, if any, names the field.
+std::string readPlannerAnswer(const std::string& answer, PlannerOutput& out);
+
+} // namespace evlm::vlm
