@@ -31,4 +31,5 @@ target_link_libraries(evlm_engine
     PRIVATE evlm_warnings CURL::libcurl)
 # The shipped data (scenes, knowledge base, URDF); EVLM_RESOURCE_DIR overrides it at run time.
 target_compile_definitions(evlm_engine PRIVATE
-    EVLM_DEFAULT_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
+    EVLM_DEFAULT_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources"
+    EVLM_DEFAULT_PROMPT_DIR="${PROJECT_SOURCE_DIR}/prompts")

@@ -42,6 +42,19 @@ std::string_view nameOf(Decision::Kind kind) {
     return "approve";
 }
 
+namespace {
+
+/// The camera rarely sees what the gripper holds (it is lifted out of view), yet a plan may
+/// name it: the verifier checks plans against the graph plus the held object.
+SceneGraph withHeld(SceneGraph g, const std::string& held) {
+    if (!held.empty() && !g.contains(held)) {
+        g.nodes.push_back({held, "held_object", "", {}, {}, {}, {}, {}});
+    }
+    return g;
+}
+
+} // namespace
+
 TaskLoop::TaskLoop(LoopParts parts, LoopConfig config)
     : m_parts(std::move(parts))
     , m_config(std::move(config)) {}
@@ -136,7 +149,8 @@ RunResult TaskLoop::run(const std::string& goal) {
             }
             ++result.plannerCalls;
             operatorNote.clear();
-            const SceneGraph believed = m_parts.believedGraph ? m_parts.believedGraph() : graph;
+            const SceneGraph believed =
+                withHeld(m_parts.believedGraph ? m_parts.believedGraph() : graph, held);
             const auto findings = m_config.selfReflection
                                       ? verifyPlan(believed, held, current->plan)
                                       : std::vector<PlanFinding>{};
@@ -167,7 +181,8 @@ RunResult TaskLoop::run(const std::string& goal) {
         StepProposal proposal{
             result.steps + 1, stagePlan.steps.front(), stage, stagePlan.subGoal, {}};
         if (m_config.selfReflection) {
-            const SceneGraph believed = m_parts.believedGraph ? m_parts.believedGraph() : graph;
+            const SceneGraph believed =
+                withHeld(m_parts.believedGraph ? m_parts.believedGraph() : graph, held);
             proposal.findings = verifyPlan(believed, held, current->plan);
         }
         notify([&](LoopObserver& o) { o.onProposal(proposal); });

@@ -9,6 +9,7 @@
 #include "engine/offline/symbolicplanner.h"
 #include "engine/sessionrecorder.h"
 #include "engine/taskloop.h"
+#include "engine/vlm/vlmmodules.h"
 #include "robot/armmodel.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
@@ -18,9 +19,11 @@
 #include <QDir>
 #include <QFileInfo>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 
 namespace evlm::cli {
 
@@ -108,8 +111,39 @@ int runRun(const QStringList& arguments) {
                                      QStringLiteral("dir"));
     const QCommandLineOption quiet(QStringLiteral("quiet"),
                                    QStringLiteral("Print only the summary."));
-    parser.addOptions(
-        {scene, goal, trials, seed, failureRate, ablation, replan, maxSteps, json, session, quiet});
+    const QCommandLineOption plannerBackend(QStringLiteral("planner"),
+                                            QStringLiteral("offline (default) or vlm."),
+                                            QStringLiteral("backend"), QStringLiteral("offline"));
+    const QCommandLineOption validatorBackend(QStringLiteral("validator"),
+                                              QStringLiteral("offline (default) or vlm."),
+                                              QStringLiteral("backend"), QStringLiteral("offline"));
+    const QCommandLineOption perceptionBackend(
+        QStringLiteral("perception"),
+        QStringLiteral("offline (default; the VLM perception is not "
+                       "built yet)."),
+        QStringLiteral("backend"), QStringLiteral("offline"));
+    const QCommandLineOption vlmUrl(
+        QStringLiteral("vlm-url"),
+        QStringLiteral("Base URL of an OpenAI-compatible endpoint (default $EVLM_VLM_URL, else "
+                       "https://api.openai.com/v1)."),
+        QStringLiteral("url"));
+    const QCommandLineOption model(QStringLiteral("model"),
+                                   QStringLiteral("Model or Azure deployment (default "
+                                                  "$EVLM_VLM_MODEL, else gpt-4o)."),
+                                   QStringLiteral("name"));
+    const QCommandLineOption server(
+        QStringLiteral("server"),
+        QStringLiteral("openai (default), azure, vllm, ollama, llamacpp or lmstudio: how to shape "
+                       "requests."),
+        QStringLiteral("kind"), QStringLiteral("openai"));
+    const QCommandLineOption apiKeyEnv(
+        QStringLiteral("api-key-env"),
+        QStringLiteral("The environment variable that holds the API key (default OPENAI_API_KEY); "
+                       "the key itself never goes on the command line."),
+        QStringLiteral("name"), QStringLiteral("OPENAI_API_KEY"));
+    parser.addOptions({scene, goal, trials, seed, failureRate, ablation, replan, maxSteps, json,
+                       session, quiet, plannerBackend, validatorBackend, perceptionBackend, vlmUrl,
+                       model, server, apiKeyEnv});
     if (const auto code = parseCommand(parser, arguments, name, {&scene})) {
         return *code;
     }
@@ -147,6 +181,47 @@ int runRun(const QStringList& arguments) {
         return usageError(name, QStringLiteral("--replan '%1' is unknown; use every-step or "
                                                "on-change")
                                     .arg(replanName));
+    }
+    for (const auto* backend : {&plannerBackend, &validatorBackend}) {
+        const QString v = parser.value(*backend);
+        if (v != QLatin1String("offline") && v != QLatin1String("vlm")) {
+            return usageError(name, QStringLiteral("--%1 '%2' is unknown; use offline or vlm")
+                                        .arg(backend->names().constFirst(), v));
+        }
+    }
+    if (parser.value(perceptionBackend) != QLatin1String("offline")) {
+        return usageError(name, QStringLiteral("--perception '%1' is not available yet; use "
+                                               "offline (geometric perception from the detector's "
+                                               "masks and depth)")
+                                    .arg(parser.value(perceptionBackend)));
+    }
+    const bool vlmPlanner = parser.value(plannerBackend) == QLatin1String("vlm");
+    const bool vlmValidator = parser.value(validatorBackend) == QLatin1String("vlm");
+    const auto kind = vlm::serverKindFromString(parser.value(server).toStdString());
+    if (!kind) {
+        return usageError(name, QStringLiteral("--server '%1' is unknown; use openai, azure, vllm, "
+                                               "ollama, llamacpp or lmstudio")
+                                    .arg(parser.value(server)));
+    }
+    vlm::EndpointConfig endpoint = vlm::EndpointConfig::forKind(*kind);
+    if (parser.isSet(vlmUrl)) {
+        endpoint.baseUrl = parser.value(vlmUrl).toStdString();
+    } else if (qEnvironmentVariableIsSet("EVLM_VLM_URL")) {
+        endpoint.baseUrl = qEnvironmentVariable("EVLM_VLM_URL").toStdString();
+    }
+    if (parser.isSet(model)) {
+        endpoint.model = parser.value(model).toStdString();
+    } else if (qEnvironmentVariableIsSet("EVLM_VLM_MODEL")) {
+        endpoint.model = qEnvironmentVariable("EVLM_VLM_MODEL").toStdString();
+    }
+    endpoint.apiKey =
+        qEnvironmentVariable(parser.value(apiKeyEnv).toUtf8().constData()).toStdString();
+    if ((vlmPlanner || vlmValidator) && endpoint.apiKey.empty() &&
+        *kind == vlm::ServerKind::OpenAI) {
+        return usageError(name, QStringLiteral("the VLM backends need an API key in $%1 (or name "
+                                               "another variable with --api-key-env; local servers "
+                                               "such as vLLM or Ollama need none: --server vllm)")
+                                    .arg(parser.value(apiKeyEnv)));
     }
     const std::string file = scenePath(parser.value(scene));
     std::optional<sim::Scene> first;
@@ -191,17 +266,31 @@ int runRun(const QStringList& arguments) {
             plannerOptions.seed = static_cast<unsigned>(armOptions.seed);
             SymbolicPlanner planner(KnowledgeBase::builtIn(), {{s.goal, s.formalGoal}},
                                     plannerOptions);
-            GraphValidator validator(KnowledgeBase::builtIn());
+            GraphValidator offlineValidator(KnowledgeBase::builtIn());
+            vlm::ChatClient client(endpoint);
+            vlm::PromptLibrary prompts(vlm::builtInPromptDir(),
+                                       qEnvironmentVariable("EVLM_PROMPT_DIR").toStdString());
+            vlm::VlmSession vlmSession(client, prompts);
+            vlm::VlmPlanner modelPlanner(vlmSession);
+            vlm::VlmValidator modelValidator(vlmSession);
+            TaskPlanner* activePlanner = vlmPlanner ? static_cast<TaskPlanner*>(&modelPlanner)
+                                                    : static_cast<TaskPlanner*>(&planner);
+            ExecutionValidator* validator =
+                vlmValidator ? static_cast<ExecutionValidator*>(&modelValidator)
+                             : static_cast<ExecutionValidator*>(&offlineValidator);
             LoopConfig config;
             config.maxSteps = stepLimit;
             config.replan = replanName == QLatin1String("on-change") ? ReplanPolicy::OnChange
                                                                      : ReplanPolicy::EveryStep;
             config.selfReflection = ablationName != QLatin1String("no-dual-stage");
             config.useValidator = ablationName != QLatin1String("no-validator");
-            LoopParts parts{
-                &camera, &detector, &perception, &planner, &validator, &arm, nullptr, [&planner] {
+            LoopParts parts{&camera,   &detector, &perception, activePlanner,
+                            validator, &arm,      nullptr,     {}};
+            if (!vlmPlanner) {
+                parts.believedGraph = [&planner] {
                     return planner.believedGraph();
-                }};
+                };
+            }
             TaskLoop loop(parts, config);
             Printer printer;
             if (print) {
@@ -225,6 +314,19 @@ int runRun(const QStringList& arguments) {
             validatorCalls += r.validatorCalls;
             if (recorder) {
                 recorder->record("judged", {{"goal_reached", success}});
+            }
+            if (print && !vlmSession.calls().empty()) {
+                std::map<std::string, std::array<long, 3>> perModule;
+                for (const auto& c : vlmSession.calls()) {
+                    auto& m = perModule[c.module];
+                    m[0] += 1;
+                    m[1] += c.usage.prompt;
+                    m[2] += c.usage.completion;
+                }
+                for (const auto& [module, m] : perModule) {
+                    std::printf("  VLM %-10s %ld calls, %ld prompt and %ld completion tokens\n",
+                                module.c_str(), m[0], m[1], m[2]);
+                }
             }
             if (print) {
                 std::printf("  -> %s: %s; goal %s in the true state (%d steps, %d planner and %d "

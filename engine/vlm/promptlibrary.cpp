@@ -1,6 +1,7 @@
 #include "engine/vlm/promptlibrary.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -20,6 +21,13 @@ std::string readFile(const fs::path& p) {
 }
 
 } // namespace
+
+std::string builtInPromptDir() {
+    if (const char* dir = std::getenv("EVLM_PROMPT_BUILTIN_DIR"); dir && *dir) {
+        return dir;
+    }
+    return EVLM_DEFAULT_PROMPT_DIR;
+}
 
 PromptLibrary::PromptLibrary(std::string builtIn, std::string user)
     : m_builtIn(std::move(builtIn))

@@ -23,6 +23,9 @@ struct PromptTemplate {
     nlohmann::json schema; ///< the answer's schema; null when the template has none
 };
 
+/// The built-in templates: $EVLM_PROMPT_BUILTIN_DIR if set, else the source tree's prompts/.
+std::string builtInPromptDir();
+
 class PromptLibrary {
 public:
     /// `builtIn` is prompts/; `user` (may be empty) holds the operator's overrides.

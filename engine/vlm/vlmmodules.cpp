@@ -114,7 +114,12 @@ std::string readPlannerAnswer(const std::string& answer, PlannerOutput& out) {
 VlmPlanner::VlmPlanner(VlmSession& session)
     : m_session(session) {}
 
-PlannerOutput VlmPlanner::plan(const PlannerInput& in) {
+PlannerOutput VlmPlanner::plan(const PlannerInput& input) {
+    // What the gripper holds is often out of the camera's view; plans may still name it.
+    PlannerInput in = input;
+    if (!in.held.empty() && !in.graph.contains(in.held)) {
+        in.graph.nodes.push_back({in.held, "held_object", "", {}, {}, {}, {}, {}});
+    }
     const std::string graph = nlohmann::json(in.graph).dump();
     const std::string held = in.held.empty() ? "nothing" : in.held;
     std::string feedback = "none (first step)";

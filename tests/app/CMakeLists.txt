@@ -4,3 +4,4 @@ evlm_add_test(tst_commandline SOURCES tst_commandline.cpp
 target_compile_definitions(tst_commandline PRIVATE
     EVLM_CONSOLE_PATH="$<TARGET_FILE:explorevlm>" EVLM_CLI_PATH="$<TARGET_FILE:explorevlm-cli>")
 add_dependencies(tst_commandline explorevlm explorevlm-cli)
+target_include_directories(tst_commandline PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,6 +1,8 @@
 // Runs the real executables as a user would: --help, wrong flags, the verify command on files,
 // and the console opening its window under Xvfb with nothing on stderr.
 
+#include "tests/httpserver.h"
+
 #include <QFileInfo>
 #include <QImage>
 #include <QProcess>
@@ -57,6 +59,7 @@ private slots:
     void runReachesTheGoal();
     void runReportsBadInput_data();
     void runReportsBadInput();
+    void runWithVlmBackendsReachesTheGoal();
     void consoleOpensUnderXvfbQuietly();
 };
 
@@ -296,6 +299,71 @@ void TestCommandLine::runReportsBadInput() {
     const Run r = run(cli, QStringList{"run"} + args);
     QCOMPARE(r.exitCode, code);
     QVERIFY2(r.err.contains(expected), qPrintable(r.err));
+}
+
+// The whole loop on paper task 2 with the VLM planner and validator, against a scripted
+// OpenAI-compatible server that this test runs on 127.0.0.1.
+void TestCommandLine::runWithVlmBackendsReachesTheGoal() {
+    evlm::test::HttpServer server;
+    auto step = [](const char* p, const char* o, const char* t = nullptr, const char* r = nullptr) {
+        return nlohmann::json{{"primitive", p},
+                              {"object", o},
+                              {"target", t ? nlohmann::json(t) : nlohmann::json(nullptr)},
+                              {"relation", r ? nlohmann::json(r) : nlohmann::json(nullptr)}};
+    };
+    const std::vector<nlohmann::json> all = {
+        step("GRASP", "eggplant"), step("PLACE", "eggplant", "table", "on"), step("GRASP", "bread"),
+        step("PLACE", "bread", "plate", "on")};
+    auto reply = [](const nlohmann::json& content) {
+        return evlm::test::HttpResponse{
+            200,
+            nlohmann::json{
+                {"choices", {{{"message", {{"role", "assistant"}, {"content", content.dump()}}}}}},
+                {"usage",
+                 {{"prompt_tokens", 1000}, {"completion_tokens", 100}, {"total_tokens", 1100}}}}
+                .dump(),
+            {},
+            0,
+            false};
+    };
+    for (std::size_t i = 0; i <= all.size(); ++i) {
+        nlohmann::json plan = {{"reasoning", "Clear the plate, then put the bread on it."},
+                               {"missing_information", false},
+                               {"explore", nullptr},
+                               {"complete", nullptr},
+                               {"impossible", nullptr}};
+        if (i < all.size()) {
+            plan["complete"] = {{"sub_goal", "only bread on the plate"},
+                                {"steps", std::vector<nlohmann::json>(all.begin() + i, all.end())}};
+        }
+        server.push(reply(plan));
+        if (i < all.size()) {
+            server.push(reply({{"verdict", "yes"},
+                               {"primitive_succeeded", true},
+                               {"sub_goal_reached", i + 1 == all.size()},
+                               {"reason", nullptr},
+                               {"text", "as expected"}}));
+        }
+    }
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.insert(QStringLiteral("EVLM_TEST_KEY"), QStringLiteral("sk-scripted"));
+    const Run r =
+        run(cli,
+            {"run", "--scene", "task2_bread_plate", "--failure-rate", "0", "--planner", "vlm",
+             "--validator", "vlm", "--vlm-url", QString::fromStdString(server.baseUrl()), "--model",
+             "scripted-4o", "--api-key-env", "EVLM_TEST_KEY"},
+            env);
+    QCOMPARE(r.exitCode, 0);
+    QVERIFY2(r.out.contains("success 1/1"), qPrintable(r.out + r.err));
+    QVERIFY2(r.out.contains("VLM planner    5 calls, 5000 prompt and 500 completion tokens"),
+             qPrintable(r.out));
+    QVERIFY2(r.out.contains("VLM validator  4 calls"), qPrintable(r.out));
+    const auto requests = server.requests();
+    QCOMPARE(requests.size(), std::size_t(9));
+    QCOMPARE(requests[0].headers.at("authorization"), std::string("Bearer sk-scripted"));
+    QCOMPARE(nlohmann::json::parse(requests[0].body)["model"].get<std::string>(),
+             std::string("scripted-4o"));
+    QVERIFY(!r.out.contains("sk-scripted") && !r.err.contains("sk-scripted"));
 }
 
 void TestCommandLine::consoleOpensUnderXvfbQuietly() {
