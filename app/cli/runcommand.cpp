@@ -305,6 +305,17 @@ int runRun(const QStringList& arguments) {
                                             .toStdString();
                 recorder = std::make_unique<SessionRecorder>(dir);
                 loop.addObserver(recorder.get());
+                vlmSession.setCallObserver([&recorder](const vlm::VlmCall& c) {
+                    recorder->record("vlm_call", {{"module", c.module},
+                                                  {"template_hash", c.templateHash},
+                                                  {"prompt", c.prompt},
+                                                  {"answer", c.answer},
+                                                  {"problem", c.problem},
+                                                  {"prompt_tokens", c.usage.prompt},
+                                                  {"completion_tokens", c.usage.completion},
+                                                  {"attempts", c.attempts},
+                                                  {"seconds", c.seconds}});
+                });
             }
             const RunResult r = loop.run(goalText);
             const bool success = s.goalReached();

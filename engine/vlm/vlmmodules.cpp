@@ -34,13 +34,12 @@ std::string VlmSession::ask(const std::string& name,
         try {
             r = m_client.complete(request, &m_cancel);
         } catch (const ChatError& e) {
-            m_calls.push_back({name, t.hash, prompt, {}, e.what(), {}, 0, 0});
+            keep({name, t.hash, prompt, {}, e.what(), {}, 0, 0});
             throw std::runtime_error(std::string("the VLM ") + name + " call failed: " + e.what());
         }
         const std::string answer = r.refusal.empty() ? r.content : std::string();
         problem = r.refusal.empty() ? accept(answer) : "the model refused: " + r.refusal;
-        m_calls.push_back(
-            {name, t.hash, prompt, r.content, problem, r.usage, r.attempts, r.seconds});
+        keep({name, t.hash, prompt, r.content, problem, r.usage, r.attempts, r.seconds});
         if (problem.empty()) {
             return answer;
         }
@@ -48,6 +47,13 @@ std::string VlmSession::ask(const std::string& name,
     }
     throw std::runtime_error("the VLM " + name + " answered badly twice; last problem: " + problem +
                              ". Nothing was executed; check the model and the prompt");
+}
+
+void VlmSession::keep(VlmCall call) {
+    m_calls.push_back(std::move(call));
+    if (m_observer) {
+        m_observer(m_calls.back());
+    }
 }
 
 VlmValidator::VlmValidator(VlmSession& session)

@@ -43,12 +43,20 @@ public:
                     const std::function<std::string(const std::string&)>& accept);
 
     const std::vector<VlmCall>& calls() const { return m_calls; }
+    /// Called on the loop's thread after every exchange: the session recorder keeps prompts as
+    /// sent, raw answers, template hashes and token usage.
+    void setCallObserver(std::function<void(const VlmCall&)> observer) {
+        m_observer = std::move(observer);
+    }
     std::atomic<bool>& cancelFlag() { return m_cancel; }
 
 private:
     ChatClient& m_client;
     PromptLibrary& m_prompts;
+    void keep(VlmCall call);
+
     std::vector<VlmCall> m_calls;
+    std::function<void(const VlmCall&)> m_observer;
     std::atomic<bool> m_cancel{false}; // set by stop from any thread; checked by the client
 };
 

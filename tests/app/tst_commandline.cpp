@@ -60,6 +60,7 @@ private slots:
     void runReportsBadInput_data();
     void runReportsBadInput();
     void runWithVlmBackendsReachesTheGoal();
+    void vlmExchangesAreRecordedWithoutTheKey();
     void consoleOpensUnderXvfbQuietly();
 };
 
@@ -364,6 +365,33 @@ void TestCommandLine::runWithVlmBackendsReachesTheGoal() {
     QCOMPARE(nlohmann::json::parse(requests[0].body)["model"].get<std::string>(),
              std::string("scripted-4o"));
     QVERIFY(!r.out.contains("sk-scripted") && !r.err.contains("sk-scripted"));
+}
+
+void TestCommandLine::vlmExchangesAreRecordedWithoutTheKey() {
+    evlm::test::HttpServer server;
+    server.push(
+        {200,
+         R"({"choices": [{"message": {"role": "assistant", "content": "{\"reasoning\": \"done\", \"missing_information\": false, \"explore\": null, \"complete\": null, \"impossible\": \"no bread anywhere\"}"}}], "usage": {"prompt_tokens": 10, "completion_tokens": 5}})",
+         {},
+         0,
+         false});
+    QTemporaryDir dir;
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.insert(QStringLiteral("EVLM_TEST_KEY"), QStringLiteral("sk-never-written"));
+    const Run r = run(cli,
+                      {"run", "--scene", "task2_bread_plate", "--planner", "vlm", "--vlm-url",
+                       QString::fromStdString(server.baseUrl()), "--api-key-env", "EVLM_TEST_KEY",
+                       "--session", dir.path()},
+                      env);
+    QCOMPARE(r.exitCode, 0);
+    QVERIFY2(r.out.contains("impossible: no bread anywhere"), qPrintable(r.out));
+    QFile events(dir.filePath("trial_1/events.jsonl"));
+    QVERIFY(events.open(QIODevice::ReadOnly));
+    const QByteArray all = events.readAll();
+    QVERIFY(all.contains("\"event\":\"vlm_call\""));
+    QVERIFY(all.contains("\"template_hash\""));
+    QVERIFY(all.contains("Goal: Give me only bread on a plate."));
+    QVERIFY(!all.contains("sk-never-written"));
 }
 
 void TestCommandLine::consoleOpensUnderXvfbQuietly() {
