@@ -10,6 +10,7 @@
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
 #include "robot/sim/simulatedcamera.h"
+#include "tests/simsupport.h"
 
 #include <QTemporaryDir>
 #include <QTest>
@@ -23,15 +24,10 @@ using namespace evlm::sim;
 
 namespace {
 
-const robot::ArmModel& armModel() {
-    static const robot::ArmModel m =
-        robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf");
-    return m;
-}
+using test::armModel;
 
 std::shared_ptr<SceneRenderer> renderer() {
-    static auto r = std::make_shared<SceneRenderer>();
-    return r;
+    return test::sharedRenderer();
 }
 
 /// Records every planner input, then asks the real planner: a decorator of the interface.

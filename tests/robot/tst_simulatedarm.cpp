@@ -1,6 +1,7 @@
 #include "engine/knowledgebase.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
+#include "tests/simsupport.h"
 
 #include <QTest>
 
@@ -13,13 +14,11 @@ using namespace evlm::sim;
 namespace {
 
 const robot::ArmModel& arm() {
-    static const robot::ArmModel model =
-        robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf");
-    return model;
+    return test::armModel();
 }
 
 Scene load(const std::string& name) {
-    return loadScene(resourceDir() + "/scenes/" + name + ".json", KnowledgeBase::builtIn());
+    return test::shippedScene(name);
 }
 
 PrimitiveResult run(SimulatedArm& a, const char* step) {

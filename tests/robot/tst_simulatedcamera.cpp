@@ -2,6 +2,7 @@
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
 #include "robot/sim/simulatedcamera.h"
+#include "tests/simsupport.h"
 
 #include <QTest>
 
@@ -16,14 +17,11 @@ using namespace evlm::sim;
 namespace {
 
 const robot::ArmModel& arm() {
-    static const robot::ArmModel model =
-        robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf");
-    return model;
+    return test::armModel();
 }
 
 std::shared_ptr<SceneRenderer> renderer() {
-    static std::shared_ptr<SceneRenderer> shared = std::make_shared<SceneRenderer>();
-    return shared;
+    return test::sharedRenderer();
 }
 
 /// The world objects the detector found, matched to the truth by the ids under each mask.
@@ -50,7 +48,7 @@ std::set<std::string> seen(World& world) {
 }
 
 Scene load(const std::string& name) {
-    return loadScene(resourceDir() + "/scenes/" + name + ".json", KnowledgeBase::builtIn());
+    return test::shippedScene(name);
 }
 
 void apply(Scene& s, const char* steps) {
