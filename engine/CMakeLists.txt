@@ -21,6 +21,7 @@ add_library(evlm_engine STATIC
     taskloop.cpp taskloop.h
     vlm/chatclient.cpp vlm/chatclient.h
     vlm/promptlibrary.cpp vlm/promptlibrary.h
+    vlm/replaybackend.cpp vlm/replaybackend.h
     vlm/vlmmodules.cpp vlm/vlmmodules.h
     scenegraph.cpp scenegraph.h
     sessionrecorder.cpp sessionrecorder.h

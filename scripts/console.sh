@@ -15,4 +15,10 @@ Run it from a desktop session, over ssh -X, or on a virtual display:
 MSG
   exit 1
 fi
+# Qt wants a private runtime directory; a desktop session has one, a bare shell may not.
+if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
+  XDG_RUNTIME_DIR=$(mktemp -d)
+  chmod 700 "$XDG_RUNTIME_DIR"
+  export XDG_RUNTIME_DIR
+fi
 exec "$build_dir/app/explorevlm" "$@"

@@ -9,6 +9,7 @@
 #include "engine/offline/symbolicplanner.h"
 #include "engine/sessionrecorder.h"
 #include "engine/taskloop.h"
+#include "engine/vlm/replaybackend.h"
 #include "engine/vlm/vlmmodules.h"
 #include "robot/armmodel.h"
 #include "robot/sim/scenefile.h"
@@ -141,9 +142,14 @@ int runRun(const QStringList& arguments) {
         QStringLiteral("The environment variable that holds the API key (default OPENAI_API_KEY); "
                        "the key itself never goes on the command line."),
         QStringLiteral("name"), QStringLiteral("OPENAI_API_KEY"));
+    const QCommandLineOption replay(
+        QStringLiteral("replay"),
+        QStringLiteral("Answer the VLM modules from a recording instead of an endpoint: a session "
+                       "folder (trial_N) or a JSON file of exchanges."),
+        QStringLiteral("path"));
     parser.addOptions({scene, goal, trials, seed, failureRate, ablation, replan, maxSteps, json,
                        session, quiet, plannerBackend, validatorBackend, perceptionBackend, vlmUrl,
-                       model, server, apiKeyEnv});
+                       model, server, apiKeyEnv, replay});
     if (const auto code = parseCommand(parser, arguments, name, {&scene})) {
         return *code;
     }
@@ -216,7 +222,15 @@ int runRun(const QStringList& arguments) {
     }
     endpoint.apiKey =
         qEnvironmentVariable(parser.value(apiKeyEnv).toUtf8().constData()).toStdString();
-    if ((vlmPlanner || vlmValidator) && endpoint.apiKey.empty() &&
+    std::unique_ptr<vlm::ReplayBackend> recorded;
+    if (parser.isSet(replay)) {
+        try {
+            recorded = vlm::ReplayBackend::load(parser.value(replay).toStdString());
+        } catch (const std::runtime_error& e) {
+            return inputError(name, QString::fromUtf8(e.what()));
+        }
+    }
+    if ((vlmPlanner || vlmValidator) && !recorded && endpoint.apiKey.empty() &&
         *kind == vlm::ServerKind::OpenAI) {
         return usageError(name, QStringLiteral("the VLM backends need an API key in $%1 (or name "
                                                "another variable with --api-key-env; local servers "
@@ -270,7 +284,9 @@ int runRun(const QStringList& arguments) {
             vlm::ChatClient client(endpoint);
             vlm::PromptLibrary prompts(vlm::builtInPromptDir(),
                                        qEnvironmentVariable("EVLM_PROMPT_DIR").toStdString());
-            vlm::VlmSession vlmSession(client, prompts);
+            vlm::VlmSession vlmSession(recorded ? static_cast<vlm::ChatBackend&>(*recorded)
+                                                : static_cast<vlm::ChatBackend&>(client),
+                                       prompts);
             vlm::VlmPlanner modelPlanner(vlmSession);
             vlm::VlmValidator modelValidator(vlmSession);
             TaskPlanner* activePlanner = vlmPlanner ? static_cast<TaskPlanner*>(&modelPlanner)

@@ -98,13 +98,24 @@ std::string endpointUrl(const EndpointConfig& config);
 /// The JSON body for a request, shaped for the server kind.
 nlohmann::json requestBody(const EndpointConfig& config, const ChatRequest& request);
 
-class ChatClient {
+/// Where the VLM modules send their requests: a live endpoint, or a recorded session replayed.
+/// It exists so a lab run can be replayed as a deterministic regression test.
+class ChatBackend {
+public:
+    virtual ~ChatBackend() = default;
+    /// Throws ChatError. `cancel` may be set from any thread: the call then ends within 100 ms.
+    virtual ChatResponse complete(const ChatRequest& request,
+                                  const std::atomic<bool>* cancel = nullptr) = 0;
+};
+
+class ChatClient : public ChatBackend {
 public:
     explicit ChatClient(EndpointConfig config);
 
     /// Sends the request, retrying as the server allows. Throws ChatError. `cancel` may be set
     /// from any thread: the call then ends within 100 ms with Kind::Cancelled.
-    ChatResponse complete(const ChatRequest& request, const std::atomic<bool>* cancel = nullptr);
+    ChatResponse complete(const ChatRequest& request,
+                          const std::atomic<bool>* cancel = nullptr) override;
 
     const EndpointConfig& config() const { return m_config; }
 

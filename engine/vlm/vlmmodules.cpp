@@ -7,7 +7,7 @@
 
 namespace evlm::vlm {
 
-VlmSession::VlmSession(ChatClient& client, PromptLibrary& prompts)
+VlmSession::VlmSession(ChatBackend& client, PromptLibrary& prompts)
     : m_client(client)
     , m_prompts(prompts) {}
 

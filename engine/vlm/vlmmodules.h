@@ -32,7 +32,7 @@ struct VlmCall {
 /// Shared by the VLM modules: a client, the prompts, a log of calls and a cancel flag.
 class VlmSession {
 public:
-    VlmSession(ChatClient& client, PromptLibrary& prompts);
+    VlmSession(ChatBackend& client, PromptLibrary& prompts);
 
     /// Renders `name` with `values`, asks, and passes the answer to `accept`, which returns an
     /// empty string for a usable answer or the problem. A refused answer is asked again once
@@ -51,7 +51,7 @@ public:
     std::atomic<bool>& cancelFlag() { return m_cancel; }
 
 private:
-    ChatClient& m_client;
+    ChatBackend& m_client;
     PromptLibrary& m_prompts;
     void keep(VlmCall call);
 

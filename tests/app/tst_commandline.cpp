@@ -61,6 +61,7 @@ private slots:
     void runReportsBadInput();
     void runWithVlmBackendsReachesTheGoal();
     void vlmExchangesAreRecordedWithoutTheKey();
+    void runReplaysHandWrittenExchanges();
     void consoleOpensUnderXvfbQuietly();
 };
 
@@ -348,11 +349,12 @@ void TestCommandLine::runWithVlmBackendsReachesTheGoal() {
     }
     QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
     env.insert(QStringLiteral("EVLM_TEST_KEY"), QStringLiteral("sk-scripted"));
+    QTemporaryDir sessions;
     const Run r =
         run(cli,
             {"run", "--scene", "task2_bread_plate", "--failure-rate", "0", "--planner", "vlm",
              "--validator", "vlm", "--vlm-url", QString::fromStdString(server.baseUrl()), "--model",
-             "scripted-4o", "--api-key-env", "EVLM_TEST_KEY"},
+             "scripted-4o", "--api-key-env", "EVLM_TEST_KEY", "--session", sessions.path()},
             env);
     QCOMPARE(r.exitCode, 0);
     QVERIFY2(r.out.contains("success 1/1"), qPrintable(r.out + r.err));
@@ -365,6 +367,35 @@ void TestCommandLine::runWithVlmBackendsReachesTheGoal() {
     QCOMPARE(nlohmann::json::parse(requests[0].body)["model"].get<std::string>(),
              std::string("scripted-4o"));
     QVERIFY(!r.out.contains("sk-scripted") && !r.err.contains("sk-scripted"));
+
+    // The recorded session, replayed as the backend: the same run, with no endpoint at all.
+    const Run replayed =
+        run(cli, {"run", "--scene", "task2_bread_plate", "--failure-rate", "0", "--planner", "vlm",
+                  "--validator", "vlm", "--replay", sessions.filePath("trial_1")});
+    QCOMPARE(replayed.exitCode, 0);
+    auto steps = [](const QString& out) {
+        QStringList lines;
+        for (const auto& line : out.split('\n')) {
+            if (line.contains(" complete ") || line.contains("VLM ") || line.contains("success")) {
+                lines << line;
+            }
+        }
+        return lines;
+    };
+    QCOMPARE(steps(replayed.out), steps(r.out));
+    QCOMPARE(server.requests().size(), std::size_t(9)); // nothing more was asked of the server
+}
+
+void TestCommandLine::runReplaysHandWrittenExchanges() {
+    const Run r = run(cli, {"run", "--scene", "task2_bread_plate", "--failure-rate", "0",
+                            "--planner", "vlm", "--validator", "vlm", "--replay",
+                            EVLM_SOURCE_DIR "/tests/data/replay/task2_bread_plate.json"});
+    QCOMPARE(r.exitCode, 0);
+    QVERIFY2(r.out.contains("success 1/1"), qPrintable(r.out + r.err));
+    const Run missing = run(cli, {"run", "--scene", "task2_bread_plate", "--planner", "vlm",
+                                  "--replay", "/nonexistent/replay.json"});
+    QCOMPARE(missing.exitCode, 3);
+    QVERIFY(missing.err.contains("/nonexistent/replay.json: cannot open the recorded exchanges"));
 }
 
 void TestCommandLine::vlmExchangesAreRecordedWithoutTheKey() {
