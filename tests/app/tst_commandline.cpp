@@ -387,11 +387,14 @@ void TestCommandLine::runWithVlmBackendsReachesTheGoal() {
 }
 
 void TestCommandLine::runReplaysHandWrittenExchanges() {
-    const Run r = run(cli, {"run", "--scene", "task2_bread_plate", "--failure-rate", "0",
-                            "--planner", "vlm", "--validator", "vlm", "--replay",
-                            EVLM_SOURCE_DIR "/tests/data/replay/task2_bread_plate.json"});
-    QCOMPARE(r.exitCode, 0);
-    QVERIFY2(r.out.contains("success 1/1"), qPrintable(r.out + r.err));
+    for (const char* scene : {"task2_bread_plate", "task5_fruit_drawer"}) {
+        const Run r =
+            run(cli, {"run", "--scene", scene, "--failure-rate", "0", "--planner", "vlm",
+                      "--validator", "vlm", "--replay",
+                      QStringLiteral(EVLM_SOURCE_DIR "/tests/data/replay/%1.json").arg(scene)});
+        QCOMPARE(r.exitCode, 0);
+        QVERIFY2(r.out.contains("success 1/1"), qPrintable(r.out + r.err));
+    }
     const Run missing = run(cli, {"run", "--scene", "task2_bread_plate", "--planner", "vlm",
                                   "--replay", "/nonexistent/replay.json"});
     QCOMPARE(missing.exitCode, 3);
