@@ -387,7 +387,8 @@ void TestCommandLine::runWithVlmBackendsReachesTheGoal() {
 }
 
 void TestCommandLine::runReplaysHandWrittenExchanges() {
-    for (const char* scene : {"task2_bread_plate", "task5_fruit_drawer"}) {
+    for (const char* scene : {"task1_carton_towel", "task2_bread_plate", "task3_pepsi_fridge",
+                              "task4_refrigerate", "task5_fruit_drawer"}) {
         const Run r =
             run(cli, {"run", "--scene", scene, "--failure-rate", "0", "--planner", "vlm",
                       "--validator", "vlm", "--replay",
