@@ -228,6 +228,34 @@ std::string GraphDiff::describe() const {
     return out;
 }
 
+std::string compactText(const SceneGraph& g) {
+    std::string out = "objects:\n";
+    for (const auto& n : g.nodes) {
+        out += n.id + ": " + n.category;
+        if (!n.color.empty()) {
+            out += ", " + n.color;
+        }
+        if (n.state) {
+            out += ", " + std::string(nameOf(*n.state));
+        }
+        for (const auto& [k, v] : n.attributes) {
+            if (k != "size") { // perception's extents: geometry, not something to plan with
+                out += ", " + k + "=" + v;
+            }
+        }
+        out += "\n";
+    }
+    out += "relations:\n";
+    std::set<std::string> seen;
+    for (const auto& e : g.edges) {
+        const std::string line = toText(canonical(e));
+        if (seen.insert(line).second) {
+            out += line + "\n";
+        }
+    }
+    return out;
+}
+
 GraphDiff diffGraphs(const SceneGraph& before, const SceneGraph& after,
                      const DiffOptions& options) {
     GraphDiff diff;

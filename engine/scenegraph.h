@@ -132,6 +132,12 @@ struct DiffOptions {
     double moveTolerance = 0.02;
 };
 
+/// The graph as a prompt needs it, in few bytes: one line per node ("drawer_blue: drawer, blue,
+/// closed") and one per relation in canonical spelling ("cup front drawer_blue"). Ids,
+/// categories, colours, free attributes, states and relations are all kept; image boxes, mask
+/// references and 3D positions, which a planner does not reason with, are left out.
+std::string compactText(const SceneGraph& graph);
+
 GraphDiff diffGraphs(const SceneGraph& before, const SceneGraph& after,
                      const DiffOptions& options = {});
 

@@ -4,6 +4,7 @@
 #include "app/cli/commands.h"
 #include "engine/jsontext.h"
 #include "engine/knowledgebase.h"
+#include "engine/offline/geometricperception.h"
 #include "robot/armmodel.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
@@ -68,8 +69,9 @@ int runBenchSim(const QStringList& arguments) {
         const auto arm = robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf");
         auto renderer = std::make_shared<sim::SceneRenderer>();
         std::printf("renderer: %s\n", renderer->glDescription().c_str());
-        std::printf("%-20s %7s | %-26s | %-24s\n", "scene", "objects",
-                    "render ms/frame mean min max", "primitive ms mean max (n)");
+        std::printf("%-20s %7s | %-26s | %-24s | %s\n", "scene", "objects",
+                    "render ms/frame mean min max", "primitive ms mean max (n)",
+                    "graph bytes: JSON as prompted, compact");
         for (const auto& file : sim::shippedScenes()) {
             sim::Scene scene = sim::loadScene(file, KnowledgeBase::builtIn());
             if (scene.name.rfind("task", 0) != 0) {
@@ -97,9 +99,16 @@ int runBenchSim(const QStringList& arguments) {
             }
             const Stats rs = stats(render);
             const Stats ps = stats(primitive);
-            std::printf("%-20s %7zu | %6.2f %6.2f %6.2f (1st %5.1f) | %6.2f %6.2f (%zu)\n",
-                        scene.name.c_str(), scene.world.objects().size(), rs.mean, rs.min, rs.max,
-                        first, ps.mean, ps.max, primitive.size());
+            // The graph the planner prompt carries, as JSON and in the compact text form.
+            const Frame frame = camera.capture();
+            sim::SimulatedDetector detector(camera);
+            GeometricPerception perception(KnowledgeBase::builtIn());
+            const SceneGraph graph = perception.perceive(frame, detector.detect(frame), scene.goal);
+            std::printf(
+                "%-20s %7zu | %6.2f %6.2f %6.2f (1st %5.1f) | %6.2f %6.2f (%zu) | %zu, %zu\n",
+                scene.name.c_str(), scene.world.objects().size(), rs.mean, rs.min, rs.max, first,
+                ps.mean, ps.max, primitive.size(), nlohmann::json(graph).dump().size(),
+                compactText(graph).size());
         }
     } catch (const sim::RenderError& e) {
         std::fprintf(stderr, "explorevlm-cli bench-sim: %s\n", e.what());

@@ -50,6 +50,7 @@ private slots:
     void diffReportsEveryKindOfChange();
     void diffIgnoresSpellingAndNoise();
     void diffRoundTrip();
+    void compactTextKeepsWhatThePlannerNeeds();
 };
 
 void TestSceneGraph::roundTrip_data() {
@@ -273,6 +274,22 @@ void TestSceneGraph::diffRoundTrip() {
     } catch (const JsonError& e) {
         QCOMPARE(e.path(), std::string("appeared"));
     }
+}
+
+void TestSceneGraph::compactTextKeepsWhatThePlannerNeeds() {
+    SceneGraph g = drawerScene();
+    g.edges.push_back({"drawer_blue", Relation::Behind, "cup"}); // the same fact again
+    const std::string text = compactText(g);
+    QCOMPARE(QString::fromStdString(text).split('\n').first(), QStringLiteral("objects:"));
+    QVERIFY(text.find("banana: banana, yellow, ripe=yes\n") != std::string::npos);
+    QVERIFY(text.find("drawer_blue: drawer, blue, closed\n") != std::string::npos);
+    QVERIFY(text.find("table: table\n") != std::string::npos);
+    for (const auto& e : drawerScene().edges) {
+        QVERIFY2(text.find(toText(canonical(e)) + "\n") != std::string::npos, toText(e).c_str());
+    }
+    QCOMPARE(QString::fromStdString(text).count(QStringLiteral("cup front drawer_blue")), 1);
+    QVERIFY(text.find("masks/1.png") == std::string::npos); // what planning does not use
+    QVERIFY(text.size() < nlohmann::json(g).dump().size() / 2);
 }
 
 QTEST_GUILESS_MAIN(TestSceneGraph)
