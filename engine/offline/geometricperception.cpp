@@ -26,6 +26,7 @@ struct Seen {
     std::vector<Eigen::Vector3d> points;
     std::string id;
     std::optional<PartState> state;
+    std::size_t detection = 0; ///< index into the detections
 };
 
 double percentile(std::vector<double>& v, double p) {
@@ -117,8 +118,10 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
                                          const std::string& /*goal*/) {
     const CameraIntrinsics& k = frame.intrinsics;
     std::vector<Seen> seen;
-    for (const auto& d : detections) {
+    for (std::size_t di = 0; di < detections.size(); ++di) {
+        const Detection& d = detections[di];
         Seen s;
+        s.detection = di;
         s.category = categoryOf(d.label);
         s.imageBox = d.box;
         double sr = 0, sg = 0, sb = 0;
@@ -237,7 +240,7 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         n.color = s.color;
         n.state = s.state;
         n.box = s.imageBox;
-        n.mask = "detection:" + std::to_string(i);
+        n.mask = "detection:" + std::to_string(s.detection);
         const Eigen::Vector3d c = s.box.centre();
         n.position = Position3{c.x(), c.y(), c.z()};
         n.attributes["size"] = format3(s.box.size());

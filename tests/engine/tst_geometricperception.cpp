@@ -129,6 +129,7 @@ private slots:
     void positionsAreInTheBaseFrame();
     void idsStayFromFrameToFrame();
     void heldObjectRestsOnNothing();
+    void maskNamesTheDetection();
     void colourNames_data();
     void colourNames();
 };
@@ -187,6 +188,26 @@ void TestGeometricPerception::idsStayFromFrameToFrame() {
     QCOMPARE(second.node("drawer_blue")->state, std::optional(PartState::Open));
     p.reset();
     QVERIFY(perceive(p, {kTable, kCup}).contains("cup"));
+}
+
+void TestGeometricPerception::maskNamesTheDetection() {
+    // A detection without depth makes no node; the nodes after it still name their own
+    // detection, so a module that reads masks (the VLM perception) finds the right one.
+    GeometricPerception p(KnowledgeBase::builtIn());
+    auto [frame, detections] = draw({kTable, kCup, kBanana});
+    Detection ghost;
+    ghost.label = "reflection";
+    ghost.mask = cv::Mat::zeros(frame.depth.size(), CV_8UC1);
+    ghost.mask(cv::Rect(0, 0, 4, 4)).setTo(255); // a corner with no depth
+    ghost.box = {0, 0, 4, 4};
+    frame.depth(cv::Rect(0, 0, 4, 4)).setTo(0);
+    detections.insert(detections.begin(), ghost);
+    const SceneGraph g = p.perceive(frame, detections, "");
+    QVERIFY(!g.contains("reflection"));
+    QVERIFY(g.contains("table") && g.contains("cup") && g.contains("banana"));
+    QCOMPARE(g.node("table")->mask, std::string("detection:1"));
+    QCOMPARE(g.node("cup")->mask, std::string("detection:2"));
+    QCOMPARE(g.node("banana")->mask, std::string("detection:3"));
 }
 
 void TestGeometricPerception::heldObjectRestsOnNothing() {
