@@ -10,6 +10,7 @@ add_library(evlm_engine STATIC
     jsonread.cpp jsonread_p.h jsonreader.h
     jsontext.cpp jsontext.h
     modules.h
+    modulestack.cpp modulestack.h
     names_p.h
     offline/geometricperception.cpp offline/geometricperception.h
     offline/graphvalidator.cpp offline/graphvalidator.h
@@ -19,10 +20,13 @@ add_library(evlm_engine STATIC
     planverifier.cpp planverifier.h
     robot.cpp robot.h
     taskloop.cpp taskloop.h
+    vlm/annotatedview.cpp vlm/annotatedview.h
+    vlm/baselines.cpp vlm/baselines.h
     vlm/chatclient.cpp vlm/chatclient.h
     vlm/promptlibrary.cpp vlm/promptlibrary.h
     vlm/replaybackend.cpp vlm/replaybackend.h
     vlm/vlmmodules.cpp vlm/vlmmodules.h
+    vlm/vlmperception.cpp vlm/vlmperception.h
     scenegraph.cpp scenegraph.h
     sessionrecorder.cpp sessionrecorder.h
 )

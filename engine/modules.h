@@ -33,6 +33,9 @@ struct PlannerInput {
     std::optional<Feedback> feedback; ///< F_t of the last step, none at the first call
     std::optional<Action> lastStep;   ///< the step that feedback is about
     std::string operatorNote; ///< what the operator decided at the approval gate, if anything
+    /// The frame and detections the graph was made from: the baselines plan from the image.
+    Frame frame;
+    std::vector<Detection> detections;
 };
 
 /// The planner's answer: a dual-stage plan, or the judgement that the goal cannot be reached.

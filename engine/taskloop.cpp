@@ -20,6 +20,8 @@ std::string_view nameOf(RunOutcome outcome) {
         return "robot_fault";
     case RunOutcome::PlannerError:
         return "planner_error";
+    case RunOutcome::PerceptionError:
+        return "perception_error";
     }
     return "stopped";
 }
@@ -114,17 +116,30 @@ RunResult TaskLoop::run(const std::string& goal) {
     }
     notify([&](LoopObserver& o) { o.onStarted(goal, m_config); });
 
-    auto perceive = [&]() {
-        const Frame frame = m_parts.camera->capture();
-        const auto detections = m_parts.detector->detect(frame);
-        notify([&](LoopObserver& o) { o.onFrame(frame, detections); });
-        SceneGraph g = m_parts.perception->perceive(frame, detections, goal);
-        ++result.perceptionCalls;
-        notify([&](LoopObserver& o) { o.onGraph(g); });
-        return g;
+    Frame frame;
+    std::vector<Detection> detections;
+    std::string perceptionProblem;
+    // Empty when no graph could be made; perceptionProblem then says why.
+    auto perceive = [&]() -> std::optional<SceneGraph> {
+        try {
+            frame = m_parts.camera->capture();
+            detections = m_parts.detector->detect(frame);
+            notify([&](LoopObserver& o) { o.onFrame(frame, detections); });
+            SceneGraph g = m_parts.perception->perceive(frame, detections, goal);
+            ++result.perceptionCalls;
+            notify([&](LoopObserver& o) { o.onGraph(g); });
+            return g;
+        } catch (const std::exception& e) {
+            perceptionProblem = std::string("no scene graph could be made: ") + e.what();
+            return std::nullopt;
+        }
     };
 
-    SceneGraph graph = perceive();
+    auto first = perceive();
+    if (!first) {
+        return finish(RunOutcome::PerceptionError, perceptionProblem);
+    }
+    SceneGraph graph = std::move(*first);
     std::string held;
     std::optional<Feedback> feedback;
     std::optional<Action> lastStep;
@@ -142,8 +157,10 @@ RunResult TaskLoop::run(const std::string& goal) {
         }
         if (replan || !current) {
             try {
-                current = m_parts.planner->plan(
-                    PlannerInput{graph, goal, held, feedback, lastStep, operatorNote});
+                PlannerInput input{graph, goal, held, feedback, lastStep, operatorNote, {}, {}};
+                input.frame = frame;
+                input.detections = detections;
+                current = m_parts.planner->plan(input);
             } catch (const std::exception& e) {
                 return finish(RunOutcome::PlannerError, e.what());
             }
@@ -274,7 +291,13 @@ RunResult TaskLoop::run(const std::string& goal) {
         const bool asPlanned = step == proposal.step;
         if (m_config.useValidator) {
             const SceneGraph before = graph;
-            graph = perceive();
+            auto after = perceive();
+            if (!after) {
+                result.history.push_back(record);
+                notify([&](LoopObserver& o) { o.onExecuted(record); });
+                return finish(RunOutcome::PerceptionError, perceptionProblem);
+            }
+            graph = std::move(*after);
             std::vector<Action> remaining;
             if (asPlanned) {
                 remaining.assign(stagePlan.steps.begin() + 1, stagePlan.steps.end());
@@ -294,7 +317,14 @@ RunResult TaskLoop::run(const std::string& goal) {
 
         // Without a validator there is no feedback: the plan runs on to its end, and only then
         // is the scene looked at and the planner asked again.
-        if (!m_config.useValidator || m_config.replan == ReplanPolicy::OnChange) {
+        if (!m_config.useValidator && m_config.openLoopReplan) {
+            auto now = perceive();
+            if (!now) {
+                return finish(RunOutcome::PerceptionError, perceptionProblem);
+            }
+            graph = std::move(*now);
+            replan = true;
+        } else if (!m_config.useValidator || m_config.replan == ReplanPolicy::OnChange) {
             StagePlan* s =
                 stage == StageKind::Explore ? &*current->plan.explore : &*current->plan.complete;
             const bool no = feedback && feedback->verdict == Verdict::No;
@@ -309,7 +339,11 @@ RunResult TaskLoop::run(const std::string& goal) {
             replan = !asPlanned || no || (m_config.useValidator && stageUsedUp) ||
                      current->plan.isDone();
             if (!m_config.useValidator && current->plan.isDone()) {
-                graph = perceive();
+                auto now = perceive();
+                if (!now) {
+                    return finish(RunOutcome::PerceptionError, perceptionProblem);
+                }
+                graph = std::move(*now);
             }
         } else {
             replan = true;

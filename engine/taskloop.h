@@ -27,6 +27,7 @@ enum class RunOutcome {
     Stopped, ///< by the operator
     RobotFault,
     PlannerError, ///< the planner could not plan (a goal it cannot read, a plan it cannot repair)
+    PerceptionError, ///< no scene graph could be made of a frame (a VLM that answered badly twice)
 };
 
 std::string_view nameOf(RunOutcome outcome); ///< "success", "impossible", "step_limit", ...
@@ -50,6 +51,9 @@ struct LoopConfig {
     ReplanPolicy replan = ReplanPolicy::EveryStep;
     bool selfReflection = true; ///< run the plan verifier on every plan and refuse broken steps
     bool useValidator = true;   ///< false: the ablation without per-step feedback
+    /// Without a validator: look again and ask the planner after every step anyway, rather than
+    /// running the plan to its end (the VILA baseline). No effect with a validator.
+    bool openLoopReplan = false;
 };
 
 /// A step waiting at the approval gate.

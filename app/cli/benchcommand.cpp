@@ -217,7 +217,7 @@ int runBenchEngine(const QStringList& arguments) {
             const SceneGraph g = perception.perceive(frame, detections, "goal");
             const double a = msSince(t0);
             const auto t1 = std::chrono::steady_clock::now();
-            const PlannerOutput out = planner.plan({g, "goal", "", {}, {}, {}});
+            const PlannerOutput out = planner.plan({g, "goal", "", {}, {}, {}, {}, {}});
             const double b = msSince(t1);
             const auto t2 = std::chrono::steady_clock::now();
             const auto findings = verifyPlan(planner.believedGraph(), "", out.plan);

@@ -4,13 +4,10 @@
 #include "app/cli/commands.h"
 #include "engine/jsontext.h"
 #include "engine/knowledgebase.h"
-#include "engine/offline/geometricperception.h"
-#include "engine/offline/graphvalidator.h"
-#include "engine/offline/symbolicplanner.h"
+#include "engine/modulestack.h"
 #include "engine/sessionrecorder.h"
 #include "engine/taskloop.h"
 #include "engine/vlm/replaybackend.h"
-#include "engine/vlm/vlmmodules.h"
 #include "robot/armmodel.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
@@ -67,8 +64,10 @@ int runRun(const QStringList& arguments) {
     const QString name = QStringLiteral("run");
     QCommandLineParser parser;
     parser.setApplicationDescription(QStringLiteral(
-        "Runs the ExploreVLM closed loop on a simulated scene with the offline backends: "
-        "geometric perception, the symbolic dual-stage planner and the graph validator. Prints "
+        "Runs the ExploreVLM closed loop on a simulated scene. Each module's backend is chosen on "
+        "its own: offline (geometric perception, the symbolic dual-stage planner, the graph "
+        "validator) or a VLM behind an OpenAI-compatible endpoint; the planner may also be one "
+        "of the paper's baselines. Prints "
         "every step with its feedback, then the success rate (judged by the simulator's true "
         "state) with a 95 % interval, the mean number of steps and the module calls.\n"
         "Exit codes: 0 it ran (whatever the success rate), 2 usage error, 3 bad input, 4 no "
@@ -112,17 +111,23 @@ int runRun(const QStringList& arguments) {
                                      QStringLiteral("dir"));
     const QCommandLineOption quiet(QStringLiteral("quiet"),
                                    QStringLiteral("Print only the summary."));
-    const QCommandLineOption plannerBackend(QStringLiteral("planner"),
-                                            QStringLiteral("offline (default) or vlm."),
-                                            QStringLiteral("backend"), QStringLiteral("offline"));
+    const QCommandLineOption plannerBackend(
+        QStringLiteral("planner"),
+        QStringLiteral("offline (default), vlm (ExploreVLM's dual-stage planner on a VLM), vila "
+                       "or replanvlm (the paper's baselines; they run without a validator)."),
+        QStringLiteral("backend"), QStringLiteral("offline"));
     const QCommandLineOption validatorBackend(QStringLiteral("validator"),
                                               QStringLiteral("offline (default) or vlm."),
                                               QStringLiteral("backend"), QStringLiteral("offline"));
     const QCommandLineOption perceptionBackend(
         QStringLiteral("perception"),
-        QStringLiteral("offline (default; the VLM perception is not "
-                       "built yet)."),
+        QStringLiteral("offline (default; geometry from the detector's masks and depth) or vlm "
+                       "(the annotated image and the detections' summary to a VLM)."),
         QStringLiteral("backend"), QStringLiteral("offline"));
+    const QCommandLineOption graphFormat(
+        QStringLiteral("graph-format"),
+        QStringLiteral("How the VLM prompts write the scene graph: json (default) or compact."),
+        QStringLiteral("format"), QStringLiteral("json"));
     const QCommandLineOption vlmUrl(
         QStringLiteral("vlm-url"),
         QStringLiteral("Base URL of an OpenAI-compatible endpoint (default $EVLM_VLM_URL, else "
@@ -147,9 +152,26 @@ int runRun(const QStringList& arguments) {
         QStringLiteral("Answer the VLM modules from a recording instead of an endpoint: a session "
                        "folder (trial_N) or a JSON file of exchanges."),
         QStringLiteral("path"));
-    parser.addOptions({scene, goal, trials, seed, failureRate, ablation, replan, maxSteps, json,
-                       session, quiet, plannerBackend, validatorBackend, perceptionBackend, vlmUrl,
-                       model, server, apiKeyEnv, replay});
+    parser.addOptions({scene,
+                       goal,
+                       trials,
+                       seed,
+                       failureRate,
+                       ablation,
+                       replan,
+                       maxSteps,
+                       json,
+                       session,
+                       quiet,
+                       plannerBackend,
+                       validatorBackend,
+                       perceptionBackend,
+                       graphFormat,
+                       vlmUrl,
+                       model,
+                       server,
+                       apiKeyEnv,
+                       replay});
     if (const auto code = parseCommand(parser, arguments, name, {&scene})) {
         return *code;
     }
@@ -188,21 +210,39 @@ int runRun(const QStringList& arguments) {
                                                "on-change")
                                     .arg(replanName));
     }
-    for (const auto* backend : {&plannerBackend, &validatorBackend}) {
-        const QString v = parser.value(*backend);
-        if (v != QLatin1String("offline") && v != QLatin1String("vlm")) {
-            return usageError(name, QStringLiteral("--%1 '%2' is unknown; use offline or vlm")
-                                        .arg(backend->names().constFirst(), v));
+    BackendChoice choice;
+    {
+        const auto p = perceptionBackendFromString(parser.value(perceptionBackend).toStdString());
+        const auto l = plannerBackendFromString(parser.value(plannerBackend).toStdString());
+        const auto v = validatorBackendFromString(parser.value(validatorBackend).toStdString());
+        if (!p) {
+            return usageError(name,
+                              QStringLiteral("--perception '%1' is unknown; use offline or vlm")
+                                  .arg(parser.value(perceptionBackend)));
         }
+        if (!l) {
+            return usageError(name, QStringLiteral("--planner '%1' is unknown; use offline, vlm, "
+                                                   "vila or replanvlm")
+                                        .arg(parser.value(plannerBackend)));
+        }
+        if (!v) {
+            return usageError(name,
+                              QStringLiteral("--validator '%1' is unknown; use offline or vlm")
+                                  .arg(parser.value(validatorBackend)));
+        }
+        choice = {*p, *l, *v};
     }
-    if (parser.value(perceptionBackend) != QLatin1String("offline")) {
-        return usageError(name, QStringLiteral("--perception '%1' is not available yet; use "
-                                               "offline (geometric perception from the detector's "
-                                               "masks and depth)")
-                                    .arg(parser.value(perceptionBackend)));
+    const auto format = vlm::graphFormatFromString(parser.value(graphFormat).toStdString());
+    if (!format) {
+        return usageError(name,
+                          QStringLiteral("--graph-format '%1' is unknown; use json or compact")
+                              .arg(parser.value(graphFormat)));
     }
-    const bool vlmPlanner = parser.value(plannerBackend) == QLatin1String("vlm");
-    const bool vlmValidator = parser.value(validatorBackend) == QLatin1String("vlm");
+    if (!choice.usesValidator() && ablationName != QLatin1String("none")) {
+        return usageError(name, QStringLiteral("--ablation applies to ExploreVLM's planner, not to "
+                                               "the %1 baseline")
+                                    .arg(parser.value(plannerBackend)));
+    }
     const auto kind = vlm::serverKindFromString(parser.value(server).toStdString());
     if (!kind) {
         return usageError(name, QStringLiteral("--server '%1' is unknown; use openai, azure, vllm, "
@@ -230,7 +270,7 @@ int runRun(const QStringList& arguments) {
             return inputError(name, QString::fromUtf8(e.what()));
         }
     }
-    if ((vlmPlanner || vlmValidator) && !recorded && endpoint.apiKey.empty() &&
+    if (choice.usesVlm() && !recorded && endpoint.apiKey.empty() &&
         *kind == vlm::ServerKind::OpenAI) {
         return usageError(name, QStringLiteral("the VLM backends need an API key in $%1 (or name "
                                                "another variable with --api-key-env; local servers "
@@ -246,7 +286,7 @@ int runRun(const QStringList& arguments) {
     }
     const std::string goalText =
         parser.isSet(goal) ? parser.value(goal).toStdString() : first->goal;
-    {
+    if (choice.planner == PlannerBackend::Offline) {
         SymbolicPlanner probe(KnowledgeBase::builtIn(), {{first->goal, first->formalGoal}});
         try {
             probe.resolveGoal(goalText);
@@ -273,40 +313,28 @@ int runRun(const QStringList& arguments) {
             sim::SimulatedArm arm(s.world, armModel, armOptions);
             sim::SimulatedCamera camera(s.world, {}, renderer);
             sim::SimulatedDetector detector(camera);
-            GeometricPerception perception(KnowledgeBase::builtIn());
-            SymbolicPlannerOptions plannerOptions;
-            plannerOptions.objectListOnly = ablationName == QLatin1String("no-graph");
-            plannerOptions.singleStage = ablationName == QLatin1String("no-dual-stage");
-            plannerOptions.seed = static_cast<unsigned>(armOptions.seed);
-            SymbolicPlanner planner(KnowledgeBase::builtIn(), {{s.goal, s.formalGoal}},
-                                    plannerOptions);
-            GraphValidator offlineValidator(KnowledgeBase::builtIn());
+            ModuleOptions moduleOptions;
+            moduleOptions.offlinePlanner.objectListOnly = ablationName == QLatin1String("no-graph");
+            moduleOptions.offlinePlanner.singleStage =
+                ablationName == QLatin1String("no-dual-stage");
+            moduleOptions.offlinePlanner.seed = static_cast<unsigned>(armOptions.seed);
+            moduleOptions.graphFormat = *format;
             vlm::ChatClient client(endpoint);
             vlm::PromptLibrary prompts(vlm::builtInPromptDir(),
                                        qEnvironmentVariable("EVLM_PROMPT_DIR").toStdString());
-            vlm::VlmSession vlmSession(recorded ? static_cast<vlm::ChatBackend&>(*recorded)
-                                                : static_cast<vlm::ChatBackend&>(client),
-                                       prompts);
-            vlm::VlmPlanner modelPlanner(vlmSession);
-            vlm::VlmValidator modelValidator(vlmSession);
-            TaskPlanner* activePlanner = vlmPlanner ? static_cast<TaskPlanner*>(&modelPlanner)
-                                                    : static_cast<TaskPlanner*>(&planner);
-            ExecutionValidator* validator =
-                vlmValidator ? static_cast<ExecutionValidator*>(&modelValidator)
-                             : static_cast<ExecutionValidator*>(&offlineValidator);
+            ModuleStack modules(choice, KnowledgeBase::builtIn(), {{s.goal, s.formalGoal}},
+                                recorded ? static_cast<vlm::ChatBackend*>(recorded.get())
+                                         : static_cast<vlm::ChatBackend*>(&client),
+                                &prompts, moduleOptions);
             LoopConfig config;
             config.maxSteps = stepLimit;
             config.replan = replanName == QLatin1String("on-change") ? ReplanPolicy::OnChange
                                                                      : ReplanPolicy::EveryStep;
             config.selfReflection = ablationName != QLatin1String("no-dual-stage");
             config.useValidator = ablationName != QLatin1String("no-validator");
-            LoopParts parts{&camera,   &detector, &perception, activePlanner,
-                            validator, &arm,      nullptr,     {}};
-            if (!vlmPlanner) {
-                parts.believedGraph = [&planner] {
-                    return planner.believedGraph();
-                };
-            }
+            modules.adjust(config);
+            LoopParts parts{&camera, &detector, nullptr, nullptr, nullptr, &arm, nullptr, {}};
+            modules.fill(parts);
             TaskLoop loop(parts, config);
             Printer printer;
             if (print) {
@@ -321,17 +349,19 @@ int runRun(const QStringList& arguments) {
                                             .toStdString();
                 recorder = std::make_unique<SessionRecorder>(dir);
                 loop.addObserver(recorder.get());
-                vlmSession.setCallObserver([&recorder](const vlm::VlmCall& c) {
-                    recorder->record("vlm_call", {{"module", c.module},
-                                                  {"template_hash", c.templateHash},
-                                                  {"prompt", c.prompt},
-                                                  {"answer", c.answer},
-                                                  {"problem", c.problem},
-                                                  {"prompt_tokens", c.usage.prompt},
-                                                  {"completion_tokens", c.usage.completion},
-                                                  {"attempts", c.attempts},
-                                                  {"seconds", c.seconds}});
-                });
+                if (modules.session()) {
+                    modules.session()->setCallObserver([&recorder](const vlm::VlmCall& c) {
+                        recorder->record("vlm_call", {{"module", c.module},
+                                                      {"template_hash", c.templateHash},
+                                                      {"prompt", c.prompt},
+                                                      {"answer", c.answer},
+                                                      {"problem", c.problem},
+                                                      {"prompt_tokens", c.usage.prompt},
+                                                      {"completion_tokens", c.usage.completion},
+                                                      {"attempts", c.attempts},
+                                                      {"seconds", c.seconds}});
+                    });
+                }
             }
             const RunResult r = loop.run(goalText);
             const bool success = s.goalReached();
@@ -342,9 +372,9 @@ int runRun(const QStringList& arguments) {
             if (recorder) {
                 recorder->record("judged", {{"goal_reached", success}});
             }
-            if (print && !vlmSession.calls().empty()) {
+            if (print && modules.session() && !modules.session()->calls().empty()) {
                 std::map<std::string, std::array<long, 3>> perModule;
-                for (const auto& c : vlmSession.calls()) {
+                for (const auto& c : modules.session()->calls()) {
                     auto& m = perModule[c.module];
                     m[0] += 1;
                     m[1] += c.usage.prompt;

@@ -7,6 +7,32 @@
 
 namespace evlm::vlm {
 
+std::string_view nameOf(GraphFormat format) {
+    return format == GraphFormat::Json ? "json" : "compact";
+}
+
+std::optional<GraphFormat> graphFormatFromString(std::string_view text) {
+    if (text == "json") {
+        return GraphFormat::Json;
+    }
+    if (text == "compact") {
+        return GraphFormat::Compact;
+    }
+    return std::nullopt;
+}
+
+std::string VlmSession::graphText(const SceneGraph& graph) const {
+    return graphFormat() == GraphFormat::Json ? nlohmann::json(graph).dump() : compactText(graph);
+}
+
+std::string VlmSession::graphFormatNote() const {
+    return graphFormat() == GraphFormat::Json
+               ? "JSON; an edge {\"from\": a, \"relation\": r, \"to\": b} reads \"a is r b\"; "
+                 "front is nearer the robot"
+               : "one line per object \"id: category, colour, state, attributes\", then one line "
+                 "per relation \"a r b\", read \"a is r b\"; front is nearer the robot";
+}
+
 VlmSession::VlmSession(ChatBackend& client, PromptLibrary& prompts)
     : m_client(client)
     , m_prompts(prompts) {}
@@ -70,8 +96,9 @@ Feedback VlmValidator::validate(const ValidationInput& in) {
                       {{"step", toText(in.step)},
                        {"sub_goal", in.subGoal},
                        {"remaining", remaining.empty() ? "none" : remaining},
-                       {"graph_before", nlohmann::json(in.before).dump()},
-                       {"graph_after", nlohmann::json(in.after).dump()},
+                       {"graph_before", m_session.graphText(in.before)},
+                       {"graph_after", m_session.graphText(in.after)},
+                       {"graph_format", m_session.graphFormatNote()},
                        {"diff", diffGraphs(in.before, in.after).describe()}},
                       {}, [&](const std::string& answer) -> std::string {
                           const auto j = nlohmann::json::parse(answer, nullptr, false);
@@ -126,7 +153,7 @@ PlannerOutput VlmPlanner::plan(const PlannerInput& input) {
     if (!in.held.empty() && !in.graph.contains(in.held)) {
         in.graph.nodes.push_back({in.held, "held_object", "", {}, {}, {}, {}, {}});
     }
-    const std::string graph = nlohmann::json(in.graph).dump();
+    const std::string graph = m_session.graphText(in.graph);
     const std::string held = in.held.empty() ? "nothing" : in.held;
     std::string feedback = "none (first step)";
     if (in.feedback && in.lastStep) {
@@ -158,7 +185,8 @@ PlannerOutput VlmPlanner::plan(const PlannerInput& input) {
                    {"held", held},
                    {"feedback", feedback},
                    {"operator", in.operatorNote.empty() ? "nothing" : in.operatorNote},
-                   {"graph", graph}},
+                   {"graph", graph},
+                   {"graph_format", m_session.graphFormatNote()}},
                   {}, accept);
     auto findings = verifyPlan(in.graph, in.held, out.plan);
     if (findings.empty() || out.impossible) {
@@ -170,7 +198,8 @@ PlannerOutput VlmPlanner::plan(const PlannerInput& input) {
                    {"goal", in.goal},
                    {"held", held},
                    {"plan", nlohmann::json(out.plan).dump()},
-                   {"graph", graph}},
+                   {"graph", graph},
+                   {"graph_format", m_session.graphFormatNote()}},
                   {}, [&](const std::string& answer) -> std::string {
                       if (auto problem = accept(answer); !problem.empty()) {
                           return problem;

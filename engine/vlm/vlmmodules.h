@@ -29,6 +29,13 @@ struct VlmCall {
     double seconds = 0.0;
 };
 
+/// How the prompts write a scene graph: JSON as the data model has it, or the compact text form
+/// (engine/scenegraph.h, compactText), which keeps everything a planner reasons with.
+enum class GraphFormat { Json, Compact };
+
+std::string_view nameOf(GraphFormat format);
+std::optional<GraphFormat> graphFormatFromString(std::string_view text);
+
 /// Shared by the VLM modules: a client, the prompts, a log of calls and a cancel flag.
 class VlmSession {
 public:
@@ -50,6 +57,12 @@ public:
     }
     std::atomic<bool>& cancelFlag() { return m_cancel; }
 
+    void setGraphFormat(GraphFormat format) { m_format.store(format); }
+    GraphFormat graphFormat() const { return m_format.load(); }
+    /// The graph as the prompts write it, and the note that tells the model how to read it.
+    std::string graphText(const SceneGraph& graph) const;
+    std::string graphFormatNote() const;
+
 private:
     ChatBackend& m_client;
     PromptLibrary& m_prompts;
@@ -58,6 +71,7 @@ private:
     std::vector<VlmCall> m_calls;
     std::function<void(const VlmCall&)> m_observer;
     std::atomic<bool> m_cancel{false}; // set by stop from any thread; checked by the client
+    std::atomic<GraphFormat> m_format{GraphFormat::Json};
 };
 
 class VlmValidator : public ExecutionValidator {

@@ -49,7 +49,7 @@ QStringList texts(const std::optional<StagePlan>& stage) {
 
 PlannerOutput ask(SymbolicPlanner& p, const SceneGraph& g, std::string held = {},
                   std::optional<Feedback> feedback = {}, std::optional<Action> last = {}) {
-    PlannerOutput out = p.plan({g, "the scene goal", held, feedback, last, {}});
+    PlannerOutput out = p.plan({g, "the scene goal", held, feedback, last, {}, {}, {}});
     // The offline planner's plans pass the plan verifier like any other planner's.
     const auto findings = verifyPlan(p.believedGraph(), held, out.plan);
     if (!findings.empty()) {
@@ -140,7 +140,7 @@ void TestSymbolicPlanner::obstacleClearedFirst() {
 void TestSymbolicPlanner::retryAfterInjectedFailure() {
     SceneGraph g = drawers();
     SymbolicPlanner p = planner("(On banana drawer_red)");
-    p.plan({g, "the scene goal", "", {}, {}, {}});
+    p.plan({g, "the scene goal", "", {}, {}, {}, {}, {}});
     // The GRASP failed: the banana is where it was; the planner grasps it again.
     const auto out =
         ask(p, g, "", Feedback::no(ReasonCategory::PrimitiveFailed, "banana is still on table"),
@@ -243,7 +243,7 @@ void TestSymbolicPlanner::givesUpOnAStepThatKeepsFailing() {
 void TestSymbolicPlanner::englishGoalItCannotMap() {
     SymbolicPlanner p = planner(kFruitDrawer);
     try {
-        p.plan({drawers(), "tidy up the kitchen", "", {}, {}, {}});
+        p.plan({drawers(), "tidy up the kitchen", "", {}, {}, {}, {}, {}});
         QFAIL("an English goal was accepted");
     } catch (const std::invalid_argument& e) {
         const QString m = QString::fromUtf8(e.what());
@@ -252,10 +252,10 @@ void TestSymbolicPlanner::englishGoalItCannotMap() {
                  e.what());
     }
     // The scene's own goal text maps, in any case and with a full stop.
-    QVERIFY(!p.plan({drawers(), "The Scene Goal.", "", {}, {}, {}}).impossible);
+    QVERIFY(!p.plan({drawers(), "The Scene Goal.", "", {}, {}, {}, {}, {}}).impossible);
     // A formal goal is read directly; a broken one says where.
     try {
-        p.plan({drawers(), "(In banana", "", {}, {}, {}});
+        p.plan({drawers(), "(In banana", "", {}, {}, {}, {}, {}});
         QFAIL("a broken formal goal was accepted");
     } catch (const std::invalid_argument& e) {
         QVERIFY2(QString::fromUtf8(e.what()).contains("at character"), e.what());
@@ -269,7 +269,7 @@ void TestSymbolicPlanner::everyPlanPassesTheVerifier() {
                              "(Forall (?f fruit) (In ?f drawer_red))", "(Holding cup)"}) {
         SymbolicPlanner p = planner(goal);
         for (const std::string held : {"", "banana"}) {
-            const auto out = p.plan({drawers(), "the scene goal", held, {}, {}, {}});
+            const auto out = p.plan({drawers(), "the scene goal", held, {}, {}, {}, {}, {}});
             const auto findings = verifyPlan(p.believedGraph(), held, out.plan);
             QVERIFY2(findings.empty(),
                      (std::string(goal) + " holding '" + held + "': " + describeFindings(findings))

@@ -143,7 +143,7 @@ void TestVlmModules::plannerGoodPlan() {
     f.server.push(answer(kGoodPlan));
     VlmPlanner p(f.session);
     const PlannerOutput out =
-        p.plan({drawers(), "Put the banana into the blue drawer.", "", {}, {}, {}});
+        p.plan({drawers(), "Put the banana into the blue drawer.", "", {}, {}, {}, {}, {}});
     QCOMPARE(out.plan.complete->steps.size(), std::size_t(6));
     QVERIFY(verifyPlan(drawers(), "", out.plan).empty());
     QCOMPARE(f.server.requests().size(), std::size_t(1)); // valid: no self-reflection round
@@ -158,7 +158,7 @@ void TestVlmModules::plannerUnknownIdAskedAgain() {
     f.server.push(answer(wrong));
     f.server.push(answer(kGoodPlan));
     VlmPlanner p(f.session);
-    p.plan({drawers(), "goal", "", {}, {}, {}});
+    p.plan({drawers(), "goal", "", {}, {}, {}, {}, {}});
     const auto second = nlohmann::json::parse(f.server.requests().at(1).body)["messages"];
     QVERIFY2(second[2]["content"].get<std::string>().find(
                  "names \"apple\", which is not in the scene graph") != std::string::npos,
@@ -176,7 +176,7 @@ void TestVlmModules::plannerSelfReflectionFixesTheVerifiersFindings() {
       "impossible": null})"));
     f.server.push(answer(kGoodPlan));
     VlmPlanner p(f.session);
-    const PlannerOutput out = p.plan({drawers(), "goal", "", {}, {}, {}});
+    const PlannerOutput out = p.plan({drawers(), "goal", "", {}, {}, {}, {}, {}});
     QVERIFY(verifyPlan(drawers(), "", out.plan).empty());
     const auto requests = f.server.requests();
     QCOMPARE(requests.size(), std::size_t(2));
@@ -195,7 +195,7 @@ void TestVlmModules::plannerErrorsReachTheOperator() {
     }
     VlmPlanner p(f.session);
     try {
-        p.plan({drawers(), "goal", "", {}, {}, {}});
+        p.plan({drawers(), "goal", "", {}, {}, {}, {}, {}});
         QFAIL("a malformed plan was accepted");
     } catch (const std::runtime_error& e) {
         QVERIFY2(QString::fromUtf8(e.what()).contains("answered badly twice") &&
@@ -209,7 +209,7 @@ void TestVlmModules::plannerErrorsReachTheOperator() {
     VlmSession session(client, f.prompts);
     VlmPlanner q(session);
     try {
-        q.plan({drawers(), "goal", "", {}, {}, {}});
+        q.plan({drawers(), "goal", "", {}, {}, {}, {}, {}});
         QFAIL("a failed call returned a plan");
     } catch (const std::runtime_error& e) {
         QVERIFY2(QString::fromUtf8(e.what()).contains("HTTP 500: boom"), e.what());
