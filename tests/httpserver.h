@@ -13,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <deque>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <string>
@@ -67,6 +68,13 @@ public:
     void push(HttpResponse r) {
         std::lock_guard lock(m_mutex);
         m_script.push_back(std::move(r));
+    }
+
+    /// Answers a request when the script is empty: a model played by the test, which reads the
+    /// request (the template's schema name, the prompt) to answer.
+    void setResponder(std::function<HttpResponse(const HttpRequest&)> responder) {
+        std::lock_guard lock(m_mutex);
+        m_responder = std::move(responder);
     }
 
     std::vector<HttpRequest> requests() const {
@@ -137,6 +145,8 @@ private:
             if (!m_script.empty()) {
                 r = m_script.front();
                 m_script.pop_front();
+            } else if (m_responder) {
+                r = m_responder(req);
             } else {
                 r = {500,
                      R"({"error": {"message": "the test server has no answer scripted"}})",
@@ -167,6 +177,7 @@ private:
     std::thread m_thread;
     mutable std::mutex m_mutex;
     std::deque<HttpResponse> m_script;
+    std::function<HttpResponse(const HttpRequest&)> m_responder;
     std::vector<HttpRequest> m_requests;
 };
 

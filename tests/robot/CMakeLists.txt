@@ -5,3 +5,4 @@ evlm_add_test(tst_simulatedarm SOURCES tst_simulatedarm.cpp LIBRARIES evlm_robot
 evlm_add_test(tst_simulatedcamera SOURCES tst_simulatedcamera.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_closedloop SOURCES tst_closedloop.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_loopworker SOURCES tst_loopworker.cpp LIBRARIES evlm_robot)
+evlm_add_test(tst_vlmloop SOURCES tst_vlmloop.cpp LIBRARIES evlm_robot)

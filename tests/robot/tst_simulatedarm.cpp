@@ -44,6 +44,7 @@ private slots:
     void stopWithin100ms();
     void trajectoryIsContinuous();
     void resolvesByPosition();
+    void placesWhatItHolds();
 };
 
 // IK reaches the grasp pose of every graspable object and the handle motion of every openable
@@ -352,6 +353,26 @@ void TestSimulatedArm::resolvesByPosition() {
     seen.position = Position3{2.0, 2.0, 0.0};
     PrimitiveRequest far{Action::open(ObjectRef::node("object_3")), seen, {}};
     QVERIFY(a.execute(far).message.find("nothing is within 12 cm") != std::string::npos);
+}
+
+// The graph of a PLACE may have been made before the GRASP (a plan run without looking again):
+// the held object's node still shows it where it was. A gripper places what it holds.
+void TestSimulatedArm::placesWhatItHolds() {
+    Scene s = load("task2_bread_plate");
+    SimulatedArm a(s.world, arm());
+    const Eigen::Vector3d e = s.world.box("eggplant").center();
+    const Eigen::Vector3d t = s.world.box("table").center();
+    const SceneNode before{"eggplant", "eggplant", "", {},
+                           {},         {},         {}, Position3{e.x(), e.y(), e.z()}};
+    const SceneNode table{"table", "table", "", {}, {}, {}, {}, Position3{t.x(), t.y(), t.z()}};
+    QCOMPARE(a.execute({Action::grasp(ObjectRef::node("eggplant")), before, {}}).outcome,
+             PrimitiveOutcome::Succeeded);
+    const auto r = a.execute({parseAction("PLACE eggplant on table"), before, table});
+    QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+    QVERIFY(s.world.held().empty());
+    const auto empty = a.execute({parseAction("PLACE eggplant on table"), before, table});
+    QCOMPARE(empty.outcome, PrimitiveOutcome::Failed);
+    QVERIFY2(empty.message.find("holds nothing") != std::string::npos, empty.message.c_str());
 }
 
 QTEST_GUILESS_MAIN(TestSimulatedArm)
