@@ -33,6 +33,8 @@ const QList<Command>& commands() {
         {"bench-sim", "Measure rendering and primitive times on the paper scenes.", &runBenchSim},
         {"bench-engine", "Measure the engine's work per loop iteration at 30 and 300 objects.",
          &runBenchEngine},
+        {"bench-vlm", "Measure VLM calls, prompt bytes and tokens per step on recorded sessions.",
+         &runBenchVlm},
         {"verify", "Check a dual-stage plan against a scene graph with the plan verifier.",
          &runVerify},
     };

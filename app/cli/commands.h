@@ -36,6 +36,7 @@ int runRender(const QStringList& arguments);
 int runBenchSim(const QStringList& arguments);
 int runRun(const QStringList& arguments);
 int runBenchEngine(const QStringList& arguments);
+int runBenchVlm(const QStringList& arguments);
 
 // Shared by the subcommands: messages in one format, with the exit code they return.
 int usageError(const QString& command, const QString& message);

@@ -348,6 +348,11 @@ int runRun(const QStringList& arguments) {
                                             .filePath(QStringLiteral("trial_%1").arg(trial + 1))
                                             .toStdString();
                 recorder = std::make_unique<SessionRecorder>(dir);
+                recorder->record("scene", {{"scene", s.name},
+                                           {"file", file},
+                                           {"seed", armOptions.seed},
+                                           {"failure_rate", rate},
+                                           {"backends", choice.describe()}});
                 loop.addObserver(recorder.get());
                 if (modules.session()) {
                     modules.session()->setCallObserver([&recorder](const vlm::VlmCall& c) {

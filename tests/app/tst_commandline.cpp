@@ -7,6 +7,7 @@
 #include <QImage>
 #include <QProcess>
 #include <QProcessEnvironment>
+#include <QRegularExpression>
 #include <QTemporaryDir>
 #include <QTest>
 
@@ -62,6 +63,7 @@ private slots:
     void runWithVlmBackendsReachesTheGoal();
     void vlmExchangesAreRecordedWithoutTheKey();
     void runReplaysHandWrittenExchanges();
+    void benchVlmComparesGraphFormats();
     void consoleOpensUnderXvfbQuietly();
 };
 
@@ -289,6 +291,18 @@ void TestCommandLine::runReportsBadInput_data() {
                             << "--replan 'never' is unknown";
     QTest::newRow("trials") << QStringList{"--scene", "task2_bread_plate", "--trials", "0"} << 2
                             << "--trials takes a positive whole number";
+    QTest::newRow("planner") << QStringList{"--scene", "task2_bread_plate", "--planner", "gpt"} << 2
+                             << "--planner 'gpt' is unknown; use offline, vlm, vila or replanvlm";
+    QTest::newRow("perception") << QStringList{"--scene", "task2_bread_plate", "--perception",
+                                               "sam"}
+                                << 2 << "--perception 'sam' is unknown";
+    QTest::newRow("graph format") << QStringList{"--scene", "task2_bread_plate", "--graph-format",
+                                                 "xml"}
+                                  << 2 << "--graph-format 'xml' is unknown";
+    QTest::newRow("ablation of a baseline")
+        << QStringList{"--scene", "task2_bread_plate", "--planner",
+                       "vila",    "--ablation",        "no-graph"}
+        << 2 << "not to the vila baseline";
     QTest::newRow("no scene") << QStringList{} << 2 << "--scene <file> is required";
     QTest::newRow("missing scene")
         << QStringList{"--scene", "nowhere.json"} << 3 << "nowhere.json: cannot open the file";
@@ -384,6 +398,35 @@ void TestCommandLine::runWithVlmBackendsReachesTheGoal() {
     };
     QCOMPARE(steps(replayed.out), steps(r.out));
     QCOMPARE(server.requests().size(), std::size_t(9)); // nothing more was asked of the server
+
+    // The benchmark reads the recorded session's scene and tokens: 5 planner calls of 1000.
+    const Run bench = run(cli, {"bench-vlm", "--replay", sessions.filePath("trial_1")});
+    QCOMPARE(bench.exitCode, 0);
+    QVERIFY2(bench.out.contains(QRegularExpression(
+                 "task2_bread_plate +json +4 +planner +5 +1.25 +\\d+ +5000 +500")),
+             qPrintable(bench.out + bench.err));
+}
+
+void TestCommandLine::benchVlmComparesGraphFormats() {
+    const Run r = run(cli, {"bench-vlm", "--replay", EVLM_SOURCE_DIR "/tests/data/replay"});
+    QCOMPARE(r.exitCode, 0);
+    QVERIFY2(!r.out.contains("did not reach the goal"), qPrintable(r.out));
+    for (const char* task : {"task1_carton_towel", "task2_bread_plate", "task3_pepsi_fridge",
+                             "task4_refrigerate", "task5_fruit_drawer"}) {
+        // bytes per call of all modules, JSON against compact: the compact prompts are smaller.
+        const QRegularExpression row(
+            QStringLiteral("%1 +(json|compact) +\\d+ +all +\\d+ +[\\d.]+ +(\\d+)")
+                .arg(QLatin1String(task)));
+        std::map<QString, int> bytes;
+        for (auto it = row.globalMatch(r.out); it.hasNext();) {
+            const auto m = it.next();
+            bytes[m.captured(1)] = m.captured(2).toInt();
+        }
+        QVERIFY2(bytes.size() == 2, qPrintable(r.out));
+        QVERIFY(bytes["compact"] < bytes["json"]);
+    }
+    const Run none = run(cli, {"bench-vlm"});
+    QCOMPARE(none.exitCode, 2);
 }
 
 void TestCommandLine::runReplaysHandWrittenExchanges() {
