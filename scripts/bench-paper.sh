@@ -4,7 +4,8 @@
 #   Table I  (full system): the five paper tasks, 10 seeded trials, 50 % and 0 % failure injection
 #   Table II (ablations):   task 5, 10 seeded trials, 50 % failure injection
 #   replanning policy:      task 5, every step (Algorithm 1) against on-change
-# Then the engine's own cost per loop iteration and the simulator's render and primitive times.
+# Then the engine's own cost per loop iteration, the simulator's render and primitive times, and
+# the VLM modules' calls and prompt bytes per step on the hand-written replays.
 # Needs a built tree (scripts/setup.sh). Trials: BENCH_TRIALS (default 10).
 set -euo pipefail
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -28,3 +29,5 @@ echo "== Engine work per loop iteration"
 "$cli" bench-engine
 echo "== Simulator"
 "$cli" bench-sim
+echo "== VLM modules on the hand-written replays of the five paper tasks"
+"$cli" bench-vlm --replay "$top/tests/data/replay"
