@@ -2,6 +2,7 @@
 # no Widgets and no OpenSceneGraph, so it runs headless and its tests link no GUI library.
 add_library(evlm_engine STATIC
     action.cpp action.h
+    corrections.cpp corrections.h
     feedback.cpp feedback.h
     formalgoal.cpp formalgoal.h
     knowledgebase.cpp knowledgebase.h
@@ -15,6 +16,7 @@ add_library(evlm_engine STATIC
     offline/geometricperception.cpp offline/geometricperception.h
     offline/graphvalidator.cpp offline/graphvalidator.h
     offline/symbolicplanner.cpp offline/symbolicplanner.h
+    operatorgate.cpp operatorgate.h
     plan.cpp plan.h
     camera.h
     planverifier.cpp planverifier.h

@@ -88,6 +88,7 @@ void SessionRecorder::onDecision(const StepProposal& proposal, const Decision& d
     nlohmann::json j = stepJson(proposal);
     j["decision"] = std::string(nameOf(decision.kind));
     j["note"] = decision.note;
+    j["automatic"] = decision.automatic;
     if (decision.kind == Decision::Kind::Edit || decision.kind == Decision::Kind::Replace ||
         decision.kind == Decision::Kind::Insert) {
         j["action"] = decision.action;
@@ -132,6 +133,10 @@ std::vector<nlohmann::json> SessionRecorder::readEvents(const std::string& folde
         out.push_back(std::move(j));
     }
     return out;
+}
+
+void SessionRecorder::onCorrections(const std::vector<GraphCorrection>& corrections) {
+    record("corrections", {{"corrections", corrections}});
 }
 
 } // namespace evlm

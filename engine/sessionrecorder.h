@@ -34,6 +34,7 @@ public:
     void onExecuted(const StepRecord& record) override;
     void onFeedback(const Feedback& feedback) override;
     void onFinished(const RunResult& result) override;
+    void onCorrections(const std::vector<GraphCorrection>& corrections) override;
 
     /// Reads a session's events back, skipping a last line cut short by a crash.
     static std::vector<nlohmann::json> readEvents(const std::string& folder);

@@ -119,14 +119,29 @@ RunResult TaskLoop::run(const std::string& goal) {
     Frame frame;
     std::vector<Detection> detections;
     std::string perceptionProblem;
+    SceneGraph perceived; // as perception made it, before the operator's corrections
+    int correctionsVersion = 0;
+    // The perceived graph with the operator's corrections as they stand now.
+    auto corrected = [&]() {
+        if (!m_parts.corrections) {
+            return perceived;
+        }
+        auto [version, list] = m_parts.corrections->get();
+        if (version != correctionsVersion) {
+            correctionsVersion = version;
+            notify([&](LoopObserver& o) { o.onCorrections(list); });
+        }
+        return list.empty() ? perceived : applyCorrections(perceived, list);
+    };
     // Empty when no graph could be made; perceptionProblem then says why.
     auto perceive = [&]() -> std::optional<SceneGraph> {
         try {
             frame = m_parts.camera->capture();
             detections = m_parts.detector->detect(frame);
             notify([&](LoopObserver& o) { o.onFrame(frame, detections); });
-            SceneGraph g = m_parts.perception->perceive(frame, detections, goal);
+            perceived = m_parts.perception->perceive(frame, detections, goal);
             ++result.perceptionCalls;
+            SceneGraph g = corrected();
             notify([&](LoopObserver& o) { o.onGraph(g); });
             return g;
         } catch (const std::exception& e) {
@@ -156,6 +171,11 @@ RunResult TaskLoop::run(const std::string& goal) {
                                       : "the time limit was reached");
         }
         if (replan || !current) {
+            if (m_parts.corrections && m_parts.corrections->get().first != correctionsVersion) {
+                // Corrected since the last frame (at the approval gate): the planner sees it now.
+                graph = corrected();
+                notify([&](LoopObserver& o) { o.onGraph(graph); });
+            }
             try {
                 PlannerInput input{graph, goal, held, feedback, lastStep, operatorNote, {}, {}};
                 input.frame = frame;
@@ -209,7 +229,7 @@ RunResult TaskLoop::run(const std::string& goal) {
         if (needsApproval(proposal.step)) {
             const Decision d = m_parts.gate->decide(proposal, m_stop);
             notify([&](LoopObserver& o) { o.onDecision(proposal, d); });
-            decisionName = std::string(nameOf(d.kind));
+            decisionName = d.automatic ? "autonomous" : std::string(nameOf(d.kind));
             switch (d.kind) {
             case Decision::Kind::Approve:
                 break;
@@ -230,7 +250,7 @@ RunResult TaskLoop::run(const std::string& goal) {
                 }
                 return finish(RunOutcome::Stopped, "stopped by the operator at the approval gate");
             }
-            if (d.kind != Decision::Kind::Approve) {
+            if (d.kind != Decision::Kind::Approve && !d.automatic) {
                 operatorNote = "The operator chose " + decisionName + " for step " +
                                toText(proposal.step) +
                                (toRun.empty() ? std::string() : "; ran " + toText(toRun.front())) +

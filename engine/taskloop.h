@@ -5,6 +5,7 @@
 // execute, perceive again, validate, feed back, until the planner returns no stage. It runs on
 // whatever thread calls run(); LoopWorker (engine/loopworker.h) gives it a thread of its own.
 
+#include "engine/corrections.h"
 #include "engine/modules.h"
 #include "engine/planverifier.h"
 #include "engine/robot.h"
@@ -70,6 +71,9 @@ struct Decision {
     Kind kind = Kind::Approve;
     Action action;    ///< Edit / Replace: the step to run instead; Insert: the step to run first
     std::string note; ///< the operator's words, passed to the planner
+    /// Let through by the gate without the operator (no approval was due): recorded as
+    /// "autonomous", and nothing is passed to the planner.
+    bool automatic = false;
 };
 
 std::string_view nameOf(Decision::Kind kind);
@@ -126,6 +130,10 @@ public:
     virtual void onExecuted(const StepRecord& record) { (void)record; }
     virtual void onFeedback(const Feedback& feedback) { (void)feedback; }
     virtual void onFinished(const RunResult& result) { (void)result; }
+    /// The operator's corrections changed; from now on they apply to every graph.
+    virtual void onCorrections(const std::vector<GraphCorrection>& corrections) {
+        (void)corrections;
+    }
 };
 
 /// The modules and devices one run uses. Pointers, not owned; all must outlive the loop.
@@ -140,6 +148,9 @@ struct LoopParts {
     /// The graph the planner planned over, when it is more than the perceived one (the offline
     /// planner remembers what closed containers hold). Empty function: the perceived graph.
     std::function<SceneGraph()> believedGraph;
+    /// The operator's corrections of the scene graph, applied to every perceived graph; may be
+    /// null.
+    const CorrectionList* corrections = nullptr;
 };
 
 class TaskLoop {

@@ -82,7 +82,7 @@ public:
         seen.push_back(p);
         while (script.empty()) {
             if (stop.load()) {
-                return {Decision::Kind::Stop, {}, {}};
+                return {Decision::Kind::Stop, {}, {}, false};
             }
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
         }
@@ -141,6 +141,7 @@ private slots:
     void markedObjectsNeedApproval();
     void replanOnChangeCallsThePlannerLess();
     void sessionRecord();
+    void operatorCorrectionsReachThePlanner();
 };
 
 void TestClosedLoop::successOnTask5() {
@@ -255,8 +256,9 @@ void TestClosedLoop::insertAndReplace() {
     config.maxSteps = 2;
     Rig rig("task5_fruit_drawer", {}, config);
     ScriptedGate gate;
-    gate.script = {{Decision::Kind::Insert, parseAction("OPEN drawer_red"), "look in red first"},
-                   {Decision::Kind::Replace, parseAction("GRASP banana"), ""}};
+    gate.script = {
+        {Decision::Kind::Insert, parseAction("OPEN drawer_red"), "look in red first", false},
+        {Decision::Kind::Replace, parseAction("GRASP banana"), "", false}};
     TaskLoop loop = rig.loop(nullptr, &gate);
     const RunResult r = loop.run(rig.scene.goal);
     QCOMPARE(r.outcome, RunOutcome::StepLimit);
@@ -295,10 +297,10 @@ void TestClosedLoop::operatorDecisionsReachThePlanner() {
     config.maxSteps = 3;
     Rig rig("task5_fruit_drawer", {}, config);
     ScriptedGate gate;
-    gate.script = {{Decision::Kind::Skip, {}, "not the cup yet"},
-                   {Decision::Kind::Edit, parseAction("GRASP banana"), "banana first"},
-                   {Decision::Kind::Approve, {}, {}},
-                   {Decision::Kind::Stop, {}, {}}};
+    gate.script = {{Decision::Kind::Skip, {}, "not the cup yet", false},
+                   {Decision::Kind::Edit, parseAction("GRASP banana"), "banana first", false},
+                   {Decision::Kind::Approve, {}, {}, false},
+                   {Decision::Kind::Stop, {}, {}, false}};
     TaskLoop loop = rig.loop(nullptr, &gate);
     const RunResult r = loop.run(rig.scene.goal);
     QCOMPARE(r.history.size(), std::size_t(3));
@@ -324,7 +326,8 @@ void TestClosedLoop::markedObjectsNeedApproval() {
     config.markedObjects = {"banana"};
     Rig rig("task5_fruit_drawer", {}, config);
     ScriptedGate gate;
-    gate.script = {{Decision::Kind::Approve, {}, {}}, {Decision::Kind::Approve, {}, {}}};
+    gate.script = {{Decision::Kind::Approve, {}, {}, false},
+                   {Decision::Kind::Approve, {}, {}, false}};
     TaskLoop loop = rig.loop(nullptr, &gate);
     const RunResult r = loop.run(rig.scene.goal);
     QCOMPARE(r.outcome, RunOutcome::Success);
@@ -380,6 +383,58 @@ void TestClosedLoop::sessionRecord() {
         cut << "{\"event\": \"executed\", \"text\": \"GRASP br";
     }
     QCOMPARE(SessionRecorder::readEvents(recorder.folder()).size(), events.size());
+}
+
+// The operator marks the banana as ripe before the run and, at the third step's approval,
+// removes the relation that makes the cup an obstacle: the planner's next input has both, every
+// later graph too, and the session records each change.
+void TestClosedLoop::operatorCorrectionsReachThePlanner() {
+    LoopConfig config;
+    config.approval = ApprovalMode::EveryStep;
+    Rig rig("task5_fruit_drawer", {}, config);
+    CorrectionList corrections;
+    SceneNode banana{"banana", "banana", "yellow", {{"ripe", "yes"}}, {}, {}, {}, {}};
+    corrections.set({{GraphCorrection::Kind::SetNode, banana, {}}});
+    class CorrectingGate : public ApprovalGate {
+    public:
+        explicit CorrectingGate(CorrectionList& list)
+            : m_list(list) {}
+        Decision decide(const StepProposal& p, const std::atomic<bool>&) override {
+            if (p.index == 3) {
+                auto [version, l] = m_list.get();
+                l.push_back({GraphCorrection::Kind::AddNode,
+                             {"spoon", "spoon", "silver", {}, {}, {}, {}, {}},
+                             {}});
+                m_list.set(l);
+            }
+            return {Decision::Kind::Approve, {}, {}, false};
+        }
+
+    private:
+        CorrectionList& m_list;
+    } gate(corrections);
+    TaskLoop loop({&rig.camera, &rig.detector, &rig.perception, &rig.recording, &rig.validator,
+                   &rig.robot, &gate, [&rig] { return rig.planner.believedGraph(); }, &corrections},
+                  config);
+    QTemporaryDir dir;
+    SessionRecorder recorder(dir.filePath("s").toStdString());
+    loop.addObserver(&recorder);
+    const RunResult r = loop.run(rig.scene.goal);
+    QVERIFY2(r.outcome == RunOutcome::Success, r.message.c_str());
+    const auto& inputs = rig.recording.inputs;
+    QVERIFY(inputs.size() > 4);
+    for (const auto& in : inputs) {
+        QVERIFY(in.graph.node("banana") == nullptr ||
+                in.graph.node("banana")->attributes.count("ripe") == 1);
+    }
+    QVERIFY(!inputs[2].graph.contains("spoon")); // planned before the third step's approval
+    QVERIFY(inputs[3].graph.contains("spoon"));
+    QVERIFY(inputs.back().graph.contains("spoon"));
+    int recorded = 0;
+    for (const auto& e : SessionRecorder::readEvents(recorder.folder())) {
+        recorded += e["event"] == "corrections" ? 1 : 0;
+    }
+    QCOMPARE(recorded, 2);
 }
 
 QTEST_GUILESS_MAIN(TestClosedLoop)

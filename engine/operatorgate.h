@@ -1,0 +1,58 @@
+#pragma once
+
+// The approval gate the console drives. The loop passes every step through it; the gate lets a
+// step through on its own only when no approval is due (autonomous, or a step that touches no
+// marked object) and the run is not paused. Otherwise the step waits for the operator's decision
+// about that very proposal: changing the mode while it waits applies from the next step, so a
+// proposal once shown is never let through without an answer. Pause holds every step; Step lets
+// one through. Everything is safe from any thread.
+
+#include "engine/taskloop.h"
+
+#include <condition_variable>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <set>
+
+namespace evlm {
+
+class OperatorGate : public ApprovalGate {
+public:
+    void setMode(ApprovalMode mode);
+    ApprovalMode mode() const;
+    void setMarkedObjects(std::set<std::string> ids);
+    std::set<std::string> markedObjects() const;
+
+    void setPaused(bool paused);
+    bool isPaused() const;
+    /// While paused without a proposal waiting for approval: let the next step through.
+    void stepOnce();
+
+    /// The proposal waiting for the operator's decision, if one is.
+    std::optional<StepProposal> pending() const;
+    /// The decision about proposal `index`; false (and nothing happens) when that proposal is
+    /// not the one waiting.
+    bool submit(int index, const Decision& decision);
+
+    /// Called on the loop's thread when a proposal starts to wait for the operator, or a step
+    /// is held by pause; keep it short (queue a signal).
+    void setWaitObserver(std::function<void(const StepProposal&, bool needsApproval)> observer);
+
+    Decision decide(const StepProposal& proposal, const std::atomic<bool>& stop) override;
+
+private:
+    bool needsApproval(const Action& step) const; // m_mutex held
+
+    mutable std::mutex m_mutex;
+    std::condition_variable m_changed;
+    ApprovalMode m_mode = ApprovalMode::Autonomous;
+    std::set<std::string> m_marked;
+    bool m_paused = false;
+    int m_stepCredit = 0;
+    std::optional<StepProposal> m_pending;
+    std::optional<Decision> m_decision;
+    std::function<void(const StepProposal&, bool)> m_observer;
+};
+
+} // namespace evlm
