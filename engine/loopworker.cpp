@@ -20,6 +20,7 @@ public:
         }
         emit m_w.frameCaptured(s);
     }
+    void onPerceived(const SceneGraph& graph) override { emit m_w.graphPerceived(graph); }
     void onGraph(const SceneGraph& graph) override { emit m_w.graphUpdated(graph); }
     void onPlan(const PlannerOutput& plan, const std::vector<PlanFinding>& findings) override {
         emit m_w.planUpdated(PlanSnapshot{plan, findings});
@@ -66,12 +67,25 @@ bool LoopWorker::start(const QString& goal) {
     }
     m_loop = std::make_unique<TaskLoop>(m_parts, m_config);
     m_loop->addObserver(m_relay.get());
+    for (auto* o : m_observers) {
+        m_loop->addObserver(o);
+    }
     TaskLoop* loop = m_loop.get();
     const std::string text = goal.toStdString();
     m_thread = QThread::create([loop, text] { loop->run(text); });
     m_thread->setObjectName(QStringLiteral("evlm-loop"));
     m_thread->start();
     return true;
+}
+
+void LoopWorker::setConfig(LoopConfig config) {
+    std::lock_guard lock(m_mutex);
+    m_config = std::move(config);
+}
+
+void LoopWorker::addObserver(LoopObserver* observer) {
+    std::lock_guard lock(m_mutex);
+    m_observers.push_back(observer);
 }
 
 void LoopWorker::stop() {

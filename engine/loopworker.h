@@ -41,10 +41,16 @@ public:
     bool isRunning() const;
     /// Blocks until the loop's thread has ended (tests and shutdown).
     bool wait(unsigned long ms = ULONG_MAX);
+    /// The configuration of the next start(); the running loop keeps its own.
+    void setConfig(LoopConfig config);
+    /// Another observer of the next runs, called on the loop's thread (a session recorder).
+    /// Not owned; it must outlive the worker's runs.
+    void addObserver(LoopObserver* observer);
 
 signals:
     void started(const QString& goal);
     void frameCaptured(const evlm::FrameSnapshot& frame);
+    void graphPerceived(const evlm::SceneGraph& graph); ///< before the operator's corrections
     void graphUpdated(const evlm::SceneGraph& graph);
     void planUpdated(const evlm::PlanSnapshot& plan);
     void stepProposed(const evlm::StepProposal& proposal);
@@ -58,6 +64,7 @@ private:
     LoopParts m_parts;
     LoopConfig m_config;
     std::unique_ptr<Relay> m_relay;
+    std::vector<LoopObserver*> m_observers;
     std::unique_ptr<TaskLoop> m_loop;
     QThread* m_thread = nullptr;
     mutable std::mutex m_mutex; // guards m_loop and m_thread between start(), stop() and wait()

@@ -141,6 +141,7 @@ RunResult TaskLoop::run(const std::string& goal) {
             notify([&](LoopObserver& o) { o.onFrame(frame, detections); });
             perceived = m_parts.perception->perceive(frame, detections, goal);
             ++result.perceptionCalls;
+            notify([&](LoopObserver& o) { o.onPerceived(perceived); });
             SceneGraph g = corrected();
             notify([&](LoopObserver& o) { o.onGraph(g); });
             return g;

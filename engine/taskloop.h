@@ -119,6 +119,9 @@ public:
     virtual void onFrame(const Frame& frame, const std::vector<Detection>& detections) {
         (void)frame, (void)detections;
     }
+    /// The graph as perception made it, before the operator's corrections.
+    virtual void onPerceived(const SceneGraph& graph) { (void)graph; }
+    /// The graph the planner and validator see: the perceived one, corrected.
     virtual void onGraph(const SceneGraph& graph) { (void)graph; }
     virtual void onPlan(const PlannerOutput& plan, const std::vector<PlanFinding>& findings) {
         (void)plan, (void)findings;

@@ -57,6 +57,9 @@ std::string VlmSession::ask(const std::string& name,
                                         {}});
         }
         ChatResponse r;
+        if (m_startObserver) {
+            m_startObserver(name);
+        }
         try {
             r = m_client.complete(request, &m_cancel);
         } catch (const ChatError& e) {

@@ -56,6 +56,13 @@ public:
         m_observer = std::move(observer);
     }
     std::atomic<bool>& cancelFlag() { return m_cancel; }
+    /// Ends the exchange in flight, and every later one, from any thread: the module's call
+    /// fails with a message. For stopping a run; a new run gets a new session.
+    void cancel() { m_cancel.store(true); }
+    /// Called on the loop's thread when an exchange starts (the console shows it in flight).
+    void setCallStartObserver(std::function<void(const std::string& module)> observer) {
+        m_startObserver = std::move(observer);
+    }
 
     void setGraphFormat(GraphFormat format) { m_format.store(format); }
     GraphFormat graphFormat() const { return m_format.load(); }
@@ -70,6 +77,7 @@ private:
 
     std::vector<VlmCall> m_calls;
     std::function<void(const VlmCall&)> m_observer;
+    std::function<void(const std::string&)> m_startObserver;
     std::atomic<bool> m_cancel{false}; // set by stop from any thread; checked by the client
     std::atomic<GraphFormat> m_format{GraphFormat::Json};
 };
