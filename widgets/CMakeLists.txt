@@ -1,6 +1,12 @@
 # The operator's views: views of engine models, no loop logic.
 qt_add_library(evlm_widgets STATIC
+    approvalpanel.cpp approvalpanel.h
+    cameraview.cpp cameraview.h
+    feedbackview.cpp feedbackview.h
+    graphview.cpp graphview.h
     mainwindow.cpp mainwindow.h
+    planview.cpp planview.h
+    robotstatusview.cpp robotstatusview.h
 )
 target_include_directories(evlm_widgets PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evlm_widgets

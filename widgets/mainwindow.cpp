@@ -1,42 +1,610 @@
 #include "widgets/mainwindow.h"
 
+#include "widgets/approvalpanel.h"
+#include "widgets/cameraview.h"
+#include "widgets/feedbackview.h"
+#include "widgets/graphview.h"
+#include "widgets/planview.h"
+#include "widgets/robotstatusview.h"
+
 #include <QAction>
 #include <QApplication>
+#include <QCloseEvent>
+#include <QComboBox>
+#include <QDockWidget>
+#include <QElapsedTimer>
+#include <QHBoxLayout>
 #include <QKeySequence>
 #include <QLabel>
+#include <QLineEdit>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QPushButton>
+#include <QSettings>
 #include <QStatusBar>
+#include <QTimer>
+#include <QToolBar>
+#include <QUndoStack>
+#include <QVBoxLayout>
 
 namespace evlm::widgets {
 
+/// One correction on the undo stack: redo appends it, undo takes it off again.
+class CorrectionCommand : public QUndoCommand {
+public:
+    CorrectionCommand(MainWindow* w, GraphCorrection c)
+        : QUndoCommand(QString::fromStdString(toText(c)))
+        , m_w(w)
+        , m_c(std::move(c)) {}
+    void redo() override {
+        auto list = m_w->m_corrections;
+        list.push_back(m_c);
+        m_w->setCorrections(std::move(list));
+    }
+    void undo() override {
+        auto list = m_w->m_corrections;
+        if (!list.empty()) {
+            list.pop_back();
+        }
+        m_w->setCorrections(std::move(list));
+    }
+
+private:
+    MainWindow* m_w;
+    GraphCorrection m_c;
+};
+
 MainWindow::MainWindow(QWidget* parent)
-    : QMainWindow(parent) {
+    : QMainWindow(parent)
+    , m_inFlightClock(std::make_unique<QElapsedTimer>()) {
     setObjectName(QStringLiteral("MainWindow"));
     setWindowTitle(tr("ExploreVLM Console"));
-    resize(1280, 800);
+    resize(1440, 900);
+    setDockNestingEnabled(true);
+    m_undo = new QUndoStack(this);
 
-    auto* placeholder = new QLabel(tr("No task is running. Panels for the camera, the scene graph "
-                                      "and the plans will appear here."),
-                                   this);
-    placeholder->setObjectName(QStringLiteral("centralHint"));
-    placeholder->setAlignment(Qt::AlignCenter);
-    placeholder->setWordWrap(true);
-    setCentralWidget(placeholder);
+    // The centre: the banner over the camera.
+    auto* centre = new QWidget;
+    auto* column = new QVBoxLayout(centre);
+    column->setContentsMargins(0, 0, 0, 0);
+    column->setSpacing(0);
+    m_bannerBox = new QWidget;
+    m_bannerBox->setObjectName(QStringLiteral("banner"));
+    auto* bannerRow = new QHBoxLayout(m_bannerBox);
+    m_banner = new QLabel;
+    m_banner->setObjectName(QStringLiteral("bannerText"));
+    m_banner->setWordWrap(true);
+    m_banner->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    m_bannerButton = new QPushButton;
+    m_bannerClose = new QPushButton(tr("Dismiss"));
+    bannerRow->addWidget(m_banner, 1);
+    bannerRow->addWidget(m_bannerButton);
+    bannerRow->addWidget(m_bannerClose);
+    m_bannerBox->hide();
+    connect(m_bannerClose, &QPushButton::clicked, this, &MainWindow::clearBanner);
+    connect(m_bannerButton, &QPushButton::clicked, this, [this] {
+        if (m_bannerAction) {
+            m_bannerAction();
+        }
+    });
+    column->addWidget(m_bannerBox);
+    m_camera = new CameraView;
+    column->addWidget(m_camera, 1);
+    setCentralWidget(centre);
 
-    createMenus();
-    statusBar()->showMessage(tr("Ready"));
+    m_graph = new SceneGraphView;
+    m_plan = new PlanView;
+    m_feedback = new FeedbackView;
+    m_approval = new ApprovalPanel;
+    m_robot = new RobotStatusView;
+    createActions();
+    createDocks();
+    createStatusBar();
+    connect(m_graph, &SceneGraphView::correctionRequested, this, &MainWindow::correct);
+    connect(m_graph, &SceneGraphView::markToggled, this, [this](const QString& id) {
+        const std::string s = id.toStdString();
+        if (!m_marked.erase(s)) {
+            m_marked.insert(s);
+        }
+        m_graph->setMarkedObjects(m_marked);
+        emit markedObjectsChanged(m_marked);
+    });
+    connect(m_approval, &ApprovalPanel::decided, this, &MainWindow::decisionMade);
+    connect(m_approval, &ApprovalPanel::stopRequested, this, &MainWindow::stopRequested);
+    restoreLayout();
+    setRunning(false);
+    setApprovalMode(ApprovalMode::EveryStep);
 }
 
-void MainWindow::createMenus() {
+MainWindow::~MainWindow() = default;
+
+void MainWindow::createActions() {
     QMenu* file = menuBar()->addMenu(tr("&File"));
+    QAction* open =
+        file->addAction(tr("&Open a recorded session…"), this, &MainWindow::openSessionRequested);
+    open->setObjectName(QStringLiteral("actionOpenSession"));
+    open->setShortcut(QKeySequence::Open);
+    QAction* reset =
+        file->addAction(tr("&Reset the scene"), this, &MainWindow::resetSceneRequested);
+    reset->setObjectName(QStringLiteral("actionResetScene"));
+    file->addSeparator();
+    QAction* settings = file->addAction(tr("&Settings…"), this, &MainWindow::settingsRequested);
+    settings->setObjectName(QStringLiteral("actionSettings"));
+    settings->setShortcut(QKeySequence::Preferences);
+    QAction* prompts = file->addAction(tr("&Prompts…"), this, &MainWindow::promptEditorRequested);
+    prompts->setObjectName(QStringLiteral("actionPrompts"));
+    file->addSeparator();
     QAction* quit = file->addAction(tr("&Quit"), qApp, &QApplication::closeAllWindows);
     quit->setShortcut(QKeySequence::Quit);
     quit->setObjectName(QStringLiteral("actionQuit"));
 
+    QMenu* edit = menuBar()->addMenu(tr("&Edit"));
+    QAction* undo = m_undo->createUndoAction(this, tr("&Undo graph correction"));
+    undo->setShortcut(QKeySequence::Undo);
+    undo->setObjectName(QStringLiteral("actionUndo"));
+    QAction* redo = m_undo->createRedoAction(this, tr("&Redo graph correction"));
+    redo->setShortcut(QKeySequence::Redo);
+    redo->setObjectName(QStringLiteral("actionRedo"));
+    edit->addAction(undo);
+    edit->addAction(redo);
+
+    QToolBar* bar = addToolBar(tr("Goal"));
+    bar->setObjectName(QStringLiteral("goalBar"));
+    bar->setMovable(false);
+    bar->addWidget(new QLabel(tr("Goal: ")));
+    m_goal = new QComboBox;
+    m_goal->setObjectName(QStringLiteral("goalBox"));
+    m_goal->setEditable(true);
+    m_goal->setInsertPolicy(QComboBox::NoInsert);
+    m_goal->setMinimumContentsLength(48);
+    m_goal->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+    m_goal->lineEdit()->setPlaceholderText(tr("Type the task, e.g. Put the fruits into the "
+                                              "drawer containing only fruits"));
+    m_goal->setToolTip(tr("The goal in plain words; earlier goals and the scene's own are in "
+                          "the list"));
+    bar->addWidget(m_goal);
+    bar->addSeparator();
+    m_mode = new QComboBox;
+    m_mode->setObjectName(QStringLiteral("modeBox"));
+    for (ApprovalMode m :
+         {ApprovalMode::EveryStep, ApprovalMode::MarkedObjects, ApprovalMode::Autonomous}) {
+        m_mode->addItem(modeName(m), static_cast<int>(m));
+    }
+    m_mode->setToolTip(tr("Approve every step: nothing moves until you approve it"));
+    bar->addWidget(m_mode);
+    connect(m_mode, &QComboBox::currentIndexChanged, this, [this] {
+        const auto mode = approvalMode();
+        m_modeLabel->setText(tr("Mode: %1").arg(modeName(mode)));
+        m_modeLabel->setStyleSheet(mode == ApprovalMode::Autonomous
+                                       ? QStringLiteral("background: #ffd9d9; padding: 2px 6px;")
+                                       : QStringLiteral("background: #d9f0d9; padding: 2px 6px;"));
+        m_robot->setMode(modeName(mode));
+        emit approvalModeChanged(mode);
+    });
+
+    m_run = bar->addAction(tr("Run"));
+    m_run->setObjectName(QStringLiteral("actionRun"));
+    m_run->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_R));
+    m_run->setToolTip(tr("Run the task (Ctrl+R)"));
+    connect(m_goal->lineEdit(), &QLineEdit::returnPressed, m_run, &QAction::trigger);
+    connect(m_run, &QAction::triggered, this, [this] {
+        const QString goal = goalText();
+        if (goal.isEmpty()) {
+            showError(tr("Type a goal first, or pick the scene's own from the list."));
+            return;
+        }
+        rememberGoal(goal);
+        emit runRequested(goal);
+    });
+    m_pause = bar->addAction(tr("Pause"));
+    m_pause->setObjectName(QStringLiteral("actionPause"));
+    m_pause->setCheckable(true);
+    m_pause->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_P));
+    m_pause->setToolTip(tr("Hold the next step until you resume (Ctrl+P)"));
+    connect(m_pause, &QAction::toggled, this, [this](bool on) {
+        updateActions();
+        emit pauseRequested(on);
+    });
+    m_step = bar->addAction(tr("Step"));
+    m_step->setObjectName(QStringLiteral("actionStep"));
+    m_step->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_T));
+    m_step->setToolTip(tr("While paused, let exactly one step run (Ctrl+T)"));
+    connect(m_step, &QAction::triggered, this, &MainWindow::stepRequested);
+    m_stop = bar->addAction(tr("Stop"));
+    m_stop->setObjectName(QStringLiteral("actionStop"));
+    m_stop->setShortcut(QKeySequence(Qt::Key_Escape));
+    m_stop->setShortcutContext(Qt::ApplicationShortcut);
+    m_stop->setToolTip(tr("Stop the robot and the run now (Esc)"));
+    connect(m_stop, &QAction::triggered, this, &MainWindow::stopRequested);
+
+    QMenu* run = menuBar()->addMenu(tr("&Run"));
+    run->addActions({m_run, m_pause, m_step, m_stop});
+    run->addSeparator();
+    run->addActions({m_approval->approveAction(), m_approval->editAction(),
+                     m_approval->skipAction(), m_approval->insertAction()});
+    addActions({m_approval->approveAction(), m_approval->editAction(), m_approval->skipAction(),
+                m_approval->insertAction()});
+
     QMenu* help = menuBar()->addMenu(tr("&Help"));
     QAction* about = help->addAction(tr("&About ExploreVLM Console"), this, &MainWindow::showAbout);
     about->setObjectName(QStringLiteral("actionAbout"));
+}
+
+void MainWindow::createDocks() {
+    auto dock = [this](QWidget* w, const QString& title, const char* name, Qt::DockWidgetArea a) {
+        auto* d = new QDockWidget(title, this);
+        d->setObjectName(QLatin1String(name));
+        d->setWidget(w);
+        addDockWidget(a, d);
+        return d;
+    };
+    QDockWidget* graph = dock(m_graph, tr("Scene graph"), "dockGraph", Qt::RightDockWidgetArea);
+    QDockWidget* robot = dock(m_robot, tr("Robot"), "dockRobot", Qt::RightDockWidgetArea);
+    m_sceneDock =
+        dock(new QLabel(tr("No 3D view")), tr("3D scene"), "dockScene", Qt::RightDockWidgetArea);
+    tabifyDockWidget(robot, m_sceneDock);
+    robot->raise();
+    QDockWidget* plan = dock(m_plan, tr("Plan"), "dockPlan", Qt::LeftDockWidgetArea);
+    m_approvalDock = dock(m_approval, tr("Step approval"), "dockApproval", Qt::LeftDockWidgetArea);
+    dock(m_feedback, tr("Feedback"), "dockFeedback", Qt::BottomDockWidgetArea);
+    resizeDocks({graph, robot}, {520, 260}, Qt::Vertical);
+    resizeDocks({graph}, {520}, Qt::Horizontal);
+    resizeDocks({plan}, {380}, Qt::Horizontal);
+    QMenu* view = menuBar()->addMenu(tr("&View"));
+    for (QDockWidget* d : findChildren<QDockWidget*>()) {
+        view->addAction(d->toggleViewAction());
+    }
+    menuBar()->insertMenu(menuBar()->actions().last(), view);
+}
+
+void MainWindow::createStatusBar() {
+    m_modeLabel = new QLabel;
+    m_modeLabel->setObjectName(QStringLiteral("modeLabel"));
+    m_stateLabel = new QLabel(tr("Idle"));
+    m_stateLabel->setObjectName(QStringLiteral("stateLabel"));
+    m_stepsLabel = new QLabel(tr("Steps: 0"));
+    m_vlmLabel = new QLabel(tr("VLM: no calls"));
+    m_vlmLabel->setObjectName(QStringLiteral("vlmLabel"));
+    m_inFlight = new QLabel;
+    m_inFlight->setObjectName(QStringLiteral("vlmInFlight"));
+    m_cancelVlm = new QPushButton(tr("Cancel call"));
+    m_cancelVlm->setObjectName(QStringLiteral("cancelVlm"));
+    m_inFlight->hide();
+    m_cancelVlm->hide();
+    connect(m_cancelVlm, &QPushButton::clicked, this, &MainWindow::cancelVlmRequested);
+    m_inFlightTimer = new QTimer(this);
+    m_inFlightTimer->setInterval(100);
+    connect(m_inFlightTimer, &QTimer::timeout, this, [this] {
+        m_inFlight->setText(tr("%1 call in flight: %2 s")
+                                .arg(m_inFlightModule)
+                                .arg(m_inFlightClock->elapsed() / 1000.0, 0, 'f', 1));
+    });
+    statusBar()->addPermanentWidget(m_inFlight);
+    statusBar()->addPermanentWidget(m_cancelVlm);
+    statusBar()->addPermanentWidget(m_stateLabel);
+    statusBar()->addPermanentWidget(m_stepsLabel);
+    statusBar()->addPermanentWidget(m_vlmLabel);
+    statusBar()->addPermanentWidget(m_modeLabel);
+    statusBar()->showMessage(tr("Ready"));
+}
+
+void MainWindow::setSceneView(QWidget* view) {
+    QWidget* old = m_sceneDock->widget();
+    m_sceneDock->setWidget(view);
+    delete old;
+}
+
+QString MainWindow::modeName(ApprovalMode mode) {
+    switch (mode) {
+    case ApprovalMode::EveryStep:
+        return tr("Approve every step");
+    case ApprovalMode::MarkedObjects:
+        return tr("Approve steps on marked objects");
+    case ApprovalMode::Autonomous:
+        return tr("Autonomous");
+    }
+    return {};
+}
+
+void MainWindow::setScene(const QString& name, const QString& goal) {
+    setWindowTitle(tr("ExploreVLM Console — %1").arg(name));
+    m_sceneGoal = goal;
+    QStringList history = QSettings().value(QStringLiteral("goals/history")).toStringList();
+    m_goal->clear();
+    if (!goal.isEmpty()) {
+        m_goal->addItem(goal);
+        m_goal->setItemData(0, tr("The scene's own goal"), Qt::ToolTipRole);
+    }
+    for (const QString& g : history) {
+        if (g != goal) {
+            m_goal->addItem(g);
+        }
+    }
+    m_goal->setCurrentIndex(goal.isEmpty() ? -1 : 0);
+}
+
+QString MainWindow::goalText() const {
+    return m_goal->currentText().trimmed();
+}
+
+void MainWindow::setGoalText(const QString& goal) {
+    m_goal->setEditText(goal);
+}
+
+void MainWindow::rememberGoal(const QString& goal) {
+    QSettings settings;
+    QStringList history = settings.value(QStringLiteral("goals/history")).toStringList();
+    history.removeAll(goal);
+    history.prepend(goal);
+    while (history.size() > 20) {
+        history.removeLast();
+    }
+    settings.setValue(QStringLiteral("goals/history"), history);
+    if (m_goal->findText(goal) < 0) {
+        m_goal->addItem(goal);
+    }
+}
+
+ApprovalMode MainWindow::approvalMode() const {
+    return static_cast<ApprovalMode>(m_mode->currentData().toInt());
+}
+
+void MainWindow::setApprovalMode(ApprovalMode mode) {
+    const int i = m_mode->findData(static_cast<int>(mode));
+    if (i == m_mode->currentIndex()) {
+        emit m_mode->currentIndexChanged(i); // refresh the labels
+    } else {
+        m_mode->setCurrentIndex(i);
+    }
+}
+
+bool MainWindow::isPaused() const {
+    return m_pause->isChecked();
+}
+
+void MainWindow::setRunning(bool running) {
+    m_running = running;
+    if (running) {
+        m_steps = 0;
+        m_stepsLabel->setText(tr("Steps: 0"));
+        m_feedback->clear();
+        m_plan->clear();
+        m_stateLabel->setText(tr("Running"));
+        statusBar()->showMessage(tr("Running: %1").arg(goalText()));
+    }
+    updateActions();
+}
+
+void MainWindow::updateActions() {
+    m_run->setEnabled(!m_running);
+    m_stop->setEnabled(m_running);
+    m_pause->setEnabled(m_running);
+    m_step->setEnabled(m_running && m_pause->isChecked());
+    m_goal->setEnabled(!m_running);
+}
+
+void MainWindow::showError(const QString& message) {
+    m_banner->setText(message);
+    m_bannerBox->setStyleSheet(
+        QStringLiteral("#banner { background: #f8d7da; } #bannerText { color: #58151c; }"));
+    m_bannerButton->hide();
+    m_bannerAction = {};
+    m_bannerBox->show();
+}
+
+void MainWindow::showHint(const QString& message, const QString& button,
+                          std::function<void()> action) {
+    m_banner->setText(message);
+    m_bannerBox->setStyleSheet(
+        QStringLiteral("#banner { background: #d7e8f8; } #bannerText { color: #102a43; }"));
+    m_bannerButton->setText(button);
+    m_bannerButton->setVisible(!button.isEmpty());
+    m_bannerAction = std::move(action);
+    m_bannerBox->show();
+}
+
+void MainWindow::clearBanner() {
+    m_bannerBox->hide();
+    m_banner->clear();
+}
+
+QString MainWindow::bannerText() const {
+    return m_bannerBox->isVisible() ? m_banner->text() : QString();
+}
+
+void MainWindow::showFrame(const FrameSnapshot& frame) {
+    m_camera->setFrame(frame);
+}
+
+void MainWindow::showPerceived(const SceneGraph& graph) {
+    m_perceived = graph;
+    m_hasPerceived = true;
+    refreshGraph(true);
+}
+
+void MainWindow::refreshGraph(bool newStep) {
+    if (!m_hasPerceived) {
+        return;
+    }
+    const SceneGraph shown = applyCorrections(m_perceived, m_corrections);
+    if (newStep) {
+        m_graph->setGraph(shown);
+    } else {
+        m_graph->replaceGraph(shown);
+    }
+    m_camera->setGraph(shown);
+}
+
+void MainWindow::showPlan(const PlanSnapshot& plan) {
+    m_plan->setPlan(plan);
+}
+
+void MainWindow::showProposal(const StepProposal& proposal) {
+    m_plan->setCurrent(proposal);
+}
+
+void MainWindow::showAwaitingApproval(const StepProposal& proposal) {
+    m_approval->showProposal(proposal, m_graph->graph());
+    m_approvalDock->show();
+    m_approvalDock->raise();
+    m_stateLabel->setText(tr("Waiting for your approval of step %1").arg(proposal.index));
+    statusBar()->showMessage(tr("Step %1 waits: %2 — Approve (Ctrl+Return), Edit (Ctrl+E), "
+                                "Skip (Ctrl+K), Insert (Ctrl+I) or Stop (Esc)")
+                                 .arg(proposal.index)
+                                 .arg(QString::fromStdString(toText(proposal.step))));
+    QApplication::alert(this);
+}
+
+void MainWindow::showHeldByPause(const StepProposal& proposal) {
+    m_stateLabel->setText(tr("Paused before step %1").arg(proposal.index));
+    statusBar()->showMessage(
+        tr("Paused before %1: press Step for one step, or Pause again to resume")
+            .arg(QString::fromStdString(toText(proposal.step))));
+}
+
+void MainWindow::clearAwaitingApproval() {
+    m_approval->clearProposal();
+    if (m_running) {
+        m_stateLabel->setText(tr("Running"));
+    }
+}
+
+void MainWindow::showExecuted(const StepRecord& record) {
+    m_feedback->addStep(record);
+    if (record.decision != "skip") {
+        m_steps += 1;
+    }
+    m_stepsLabel->setText(tr("Steps: %1").arg(m_steps));
+    if (m_running) {
+        m_stateLabel->setText(tr("Running"));
+    }
+}
+
+void MainWindow::showFinished(const RunResult& r) {
+    m_approval->clearProposal();
+    m_running = false;
+    m_pause->setChecked(false);
+    updateActions();
+    showVlmIdle();
+    const QString outcome = QString::fromStdString(std::string(nameOf(r.outcome)));
+    m_stateLabel->setText(tr("Finished: %1").arg(outcome));
+    const QString message = QString::fromStdString(r.message);
+    statusBar()->showMessage(tr("Finished after %1 steps: %2").arg(r.steps).arg(message));
+    switch (r.outcome) {
+    case RunOutcome::Success:
+        showHint(tr("Done in %1 steps: %2").arg(r.steps).arg(message));
+        break;
+    case RunOutcome::Stopped:
+        showHint(tr("Stopped after %1 steps. The robot holds still; press Run to go on from "
+                    "here, or File › Reset the scene to start over.")
+                     .arg(r.steps));
+        break;
+    case RunOutcome::Impossible:
+        showError(tr("The planner judges the goal impossible: %1. Check the goal's wording "
+                     "and the scene graph, then run again.")
+                      .arg(message));
+        break;
+    case RunOutcome::StepLimit:
+    case RunOutcome::TimeLimit:
+        showError(tr("The run hit its limit (%1). Look at the feedback for steps that keep "
+                     "failing; raise the limit in Settings if the task is long.")
+                      .arg(message));
+        break;
+    case RunOutcome::RobotFault:
+        showError(tr("The robot faulted: %1. Clear the fault on the robot, then reset the "
+                     "scene or run again.")
+                      .arg(message));
+        break;
+    case RunOutcome::PlannerError:
+        showError(tr("The planner could not go on: %1. Nothing was executed for it. Check the "
+                     "goal, the VLM settings or the prompts, then run again.")
+                      .arg(message));
+        break;
+    case RunOutcome::PerceptionError:
+        showError(tr("Perception failed: %1. Nothing moved. Check the camera and the VLM "
+                     "settings, or switch perception to offline in Settings.")
+                      .arg(message));
+        break;
+    }
+}
+
+void MainWindow::showArmState(const ArmState& state, const QString& held) {
+    m_robot->setState(state, held);
+}
+
+void MainWindow::showVlmUsage(long calls, long promptTokens, long completionTokens, double cost) {
+    m_vlmLabel->setText(tr("VLM: %1 calls, %2 + %3 tokens, $%4")
+                            .arg(calls)
+                            .arg(promptTokens)
+                            .arg(completionTokens)
+                            .arg(cost, 0, 'f', 4));
+}
+
+void MainWindow::showVlmInFlight(const QString& module) {
+    m_inFlightModule = module;
+    m_inFlightClock->start();
+    m_inFlight->setText(tr("%1 call in flight: %2 s").arg(module).arg(0.0, 0, 'f', 1));
+    m_inFlight->show();
+    m_cancelVlm->show();
+    m_inFlightTimer->start();
+}
+
+void MainWindow::showVlmIdle() {
+    m_inFlightTimer->stop();
+    m_inFlight->hide();
+    m_cancelVlm->hide();
+}
+
+void MainWindow::setStatusText(const QString& text) {
+    statusBar()->showMessage(text);
+}
+
+QString MainWindow::runStateText() const {
+    return m_stateLabel->text();
+}
+
+QString MainWindow::vlmText() const {
+    return m_vlmLabel->text() +
+           (m_inFlight->isVisible() ? QStringLiteral(" | ") + m_inFlight->text() : QString());
+}
+
+void MainWindow::correct(const GraphCorrection& correction) {
+    m_undo->push(new CorrectionCommand(this, correction));
+}
+
+void MainWindow::setCorrections(std::vector<GraphCorrection> list) {
+    m_corrections = std::move(list);
+    refreshGraph(false);
+    emit correctionsChanged(m_corrections);
+}
+
+void MainWindow::saveLayout() const {
+    QSettings settings;
+    settings.setValue(QStringLiteral("window/geometry"), saveGeometry());
+    settings.setValue(QStringLiteral("window/state"), saveState());
+    settings.setValue(QStringLiteral("window/mode"), static_cast<int>(approvalMode()));
+}
+
+void MainWindow::restoreLayout() {
+    QSettings settings;
+    restoreGeometry(settings.value(QStringLiteral("window/geometry")).toByteArray());
+    restoreState(settings.value(QStringLiteral("window/state")).toByteArray());
+}
+
+void MainWindow::closeEvent(QCloseEvent* event) {
+    if (m_running) {
+        const auto answer = QMessageBox::question(
+            this, tr("Quit while a task runs?"),
+            tr("A task is running. Quitting stops the robot and ends the run."),
+            QMessageBox::Yes | QMessageBox::Cancel, QMessageBox::Cancel);
+        if (answer != QMessageBox::Yes) {
+            event->ignore();
+            return;
+        }
+        emit stopRequested();
+    }
+    saveLayout();
+    QMainWindow::closeEvent(event);
 }
 
 void MainWindow::showAbout() {

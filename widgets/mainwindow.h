@@ -1,20 +1,163 @@
 #pragma once
 
+// The console's main window: the goal bar, the dock panels (camera, scene graph, plan,
+// feedback, step approval, robot, 3D scene), the status bar, and the banner for errors and
+// hints. It shows what the loop publishes and turns the operator's actions into signals; the
+// composition root (app/console) connects those to the engine. It keeps the operator's graph
+// corrections with undo and redo, and restores its layout on the next start.
+
+#include "engine/corrections.h"
+#include "engine/loopworker.h"
+
 #include <QMainWindow>
+
+#include <functional>
+#include <set>
+
+class QComboBox;
+class QElapsedTimer;
+class QLabel;
+class QPushButton;
+class QTimer;
+class QUndoStack;
 
 namespace evlm::widgets {
 
-/// The console's main window. It arranges the dock panels and wires their signals; the views
-/// and the loop live elsewhere, so this class stays a frame and nothing more.
+class ApprovalPanel;
+class CameraView;
+class FeedbackView;
+class PlanView;
+class RobotStatusView;
+class SceneGraphView;
+
 class MainWindow : public QMainWindow {
     Q_OBJECT
 
 public:
     explicit MainWindow(QWidget* parent = nullptr);
+    ~MainWindow() override;
+
+    CameraView* cameraView() const { return m_camera; }
+    SceneGraphView* graphView() const { return m_graph; }
+    PlanView* planView() const { return m_plan; }
+    FeedbackView* feedbackView() const { return m_feedback; }
+    ApprovalPanel* approvalPanel() const { return m_approval; }
+    RobotStatusView* robotStatus() const { return m_robot; }
+    /// The 3D scene dock's content (made by the composition root, which knows the world).
+    void setSceneView(QWidget* view);
+
+    /// The scene's own goal, offered first in the goal box, and its name in the title.
+    void setScene(const QString& name, const QString& goal);
+    QString goalText() const;
+    void setGoalText(const QString& goal);
+    evlm::ApprovalMode approvalMode() const;
+    void setApprovalMode(evlm::ApprovalMode mode);
+    static QString modeName(evlm::ApprovalMode mode);
+
+    void setRunning(bool running);
+    bool isRunning() const { return m_running; }
+    bool isPaused() const;
+
+    /// A red banner with what went wrong and what to do; stays until closed or replaced.
+    void showError(const QString& message);
+    /// A blue banner; `button` (if given) runs `action`.
+    void showHint(const QString& message, const QString& button = {},
+                  std::function<void()> action = {});
+    void clearBanner();
+    QString bannerText() const;
+
+    void showFrame(const evlm::FrameSnapshot& frame);
+    /// The graph as perception made it; the views show it with the operator's corrections.
+    void showPerceived(const evlm::SceneGraph& graph);
+    void showPlan(const evlm::PlanSnapshot& plan);
+    void showProposal(const evlm::StepProposal& proposal);
+    void showAwaitingApproval(const evlm::StepProposal& proposal);
+    void showHeldByPause(const evlm::StepProposal& proposal);
+    void clearAwaitingApproval();
+    void showExecuted(const evlm::StepRecord& record);
+    void showFinished(const evlm::RunResult& result);
+    void showArmState(const evlm::ArmState& state, const QString& held);
+    void showVlmUsage(long calls, long promptTokens, long completionTokens, double cost);
+    void showVlmInFlight(const QString& module);
+    void showVlmIdle();
+    void setStatusText(const QString& text);
+    QString runStateText() const;
+    QString vlmText() const;
+
+    const std::vector<evlm::GraphCorrection>& corrections() const { return m_corrections; }
+    QUndoStack* undoStack() const { return m_undo; }
+    /// Adds a correction through the undo stack, as the graph panel does.
+    void correct(const evlm::GraphCorrection& correction);
+    const std::set<std::string>& markedObjects() const { return m_marked; }
+
+    void saveLayout() const;
+    void restoreLayout();
+
+signals:
+    void runRequested(const QString& goal);
+    void pauseRequested(bool paused);
+    void stepRequested();
+    void stopRequested();
+    void decisionMade(int index, const evlm::Decision& decision);
+    void correctionsChanged(const std::vector<evlm::GraphCorrection>& corrections);
+    void markedObjectsChanged(const std::set<std::string>& ids);
+    void approvalModeChanged(evlm::ApprovalMode mode);
+    void cancelVlmRequested();
+    void resetSceneRequested();
+    void settingsRequested();
+    void promptEditorRequested();
+    void openSessionRequested();
+
+protected:
+    void closeEvent(QCloseEvent* event) override;
 
 private:
-    void createMenus();
+    friend class CorrectionCommand;
+    void createActions();
+    void createDocks();
+    void createStatusBar();
+    void setCorrections(std::vector<evlm::GraphCorrection> list);
+    void refreshGraph(bool newStep);
+    void rememberGoal(const QString& goal);
+    void updateActions();
     void showAbout();
+
+    CameraView* m_camera;
+    SceneGraphView* m_graph;
+    PlanView* m_plan;
+    FeedbackView* m_feedback;
+    ApprovalPanel* m_approval;
+    RobotStatusView* m_robot;
+    QDockWidget* m_sceneDock = nullptr;
+    QDockWidget* m_approvalDock = nullptr;
+    QComboBox* m_goal;
+    QComboBox* m_mode;
+    QAction* m_run;
+    QAction* m_pause;
+    QAction* m_step;
+    QAction* m_stop;
+    QLabel* m_banner;
+    QPushButton* m_bannerButton;
+    QPushButton* m_bannerClose;
+    QWidget* m_bannerBox;
+    std::function<void()> m_bannerAction;
+    QLabel* m_modeLabel;
+    QLabel* m_stateLabel;
+    QLabel* m_stepsLabel;
+    QLabel* m_vlmLabel;
+    QLabel* m_inFlight;
+    QPushButton* m_cancelVlm;
+    QTimer* m_inFlightTimer;
+    std::unique_ptr<QElapsedTimer> m_inFlightClock;
+    QString m_inFlightModule;
+    QUndoStack* m_undo;
+    std::vector<evlm::GraphCorrection> m_corrections;
+    std::set<std::string> m_marked;
+    evlm::SceneGraph m_perceived;
+    bool m_hasPerceived = false;
+    bool m_running = false;
+    int m_steps = 0;
+    QString m_sceneGoal;
 };
 
 } // namespace evlm::widgets

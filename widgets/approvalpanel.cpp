@@ -1,0 +1,243 @@
+#include "widgets/approvalpanel.h"
+
+#include <QAction>
+#include <QComboBox>
+#include <QDialogButtonBox>
+#include <QFormLayout>
+#include <QGridLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QListWidget>
+#include <QPushButton>
+#include <QToolButton>
+#include <QVBoxLayout>
+
+namespace evlm::widgets {
+
+namespace {
+
+QString q(const std::string& s) {
+    return QString::fromStdString(s);
+}
+
+} // namespace
+
+StepEditor::StepEditor(const SceneGraph& graph, const Action& initial, const QString& title,
+                       QWidget* parent)
+    : QDialog(parent) {
+    setObjectName(QStringLiteral("stepEditor"));
+    setWindowTitle(title);
+    auto* form = new QFormLayout(this);
+    m_primitive = new QComboBox;
+    for (Primitive p : {Primitive::Grasp, Primitive::Place, Primitive::Open, Primitive::Close}) {
+        m_primitive->addItem(q(std::string(nameOf(p))), static_cast<int>(p));
+    }
+    m_object = new QComboBox;
+    m_target = new QComboBox;
+    for (const auto& n : graph.nodes) {
+        const QString label = q(n.id) + QStringLiteral(" (") + q(n.category) + QLatin1Char(')');
+        m_object->addItem(label, q(n.id));
+        m_target->addItem(label, q(n.id));
+    }
+    m_relation = new QComboBox;
+    m_relation->addItem(tr("in"), QStringLiteral("in"));
+    m_relation->addItem(tr("on"), QStringLiteral("on"));
+    m_note = new QLineEdit;
+    m_note->setPlaceholderText(tr("Why (the planner reads it at its next call)"));
+    m_problem = new QLabel;
+    m_problem->setWordWrap(true);
+    m_problem->setStyleSheet(QStringLiteral("color: #b02020"));
+    form->addRow(tr("Primitive"), m_primitive);
+    form->addRow(tr("Object"), m_object);
+    form->addRow(tr("Relation"), m_relation);
+    form->addRow(tr("Target"), m_target);
+    form->addRow(tr("Note"), m_note);
+    form->addRow(m_problem);
+    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel);
+    m_ok = buttons->button(QDialogButtonBox::Ok);
+    form->addRow(buttons);
+    connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
+    connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
+
+    m_primitive->setCurrentIndex(m_primitive->findData(static_cast<int>(initial.primitive)));
+    if (int i = m_object->findData(q(initial.object.id)); i >= 0) {
+        m_object->setCurrentIndex(i);
+    }
+    if (int i = m_target->findData(q(initial.target.id)); i >= 0) {
+        m_target->setCurrentIndex(i);
+    }
+    if (initial.relation) {
+        m_relation->setCurrentIndex(*initial.relation == PlaceRelation::In ? 0 : 1);
+    }
+    for (QComboBox* box : {m_primitive, m_object, m_relation, m_target}) {
+        connect(box, &QComboBox::currentIndexChanged, this, &StepEditor::refresh);
+    }
+    refresh();
+}
+
+Action StepEditor::action() const {
+    const auto p = static_cast<Primitive>(m_primitive->currentData().toInt());
+    const ObjectRef object = ObjectRef::node(m_object->currentData().toString().toStdString());
+    if (p == Primitive::Place) {
+        return Action::place(object,
+                             m_relation->currentData().toString() == QLatin1String("in")
+                                 ? PlaceRelation::In
+                                 : PlaceRelation::On,
+                             ObjectRef::node(m_target->currentData().toString().toStdString()));
+    }
+    return p == Primitive::Grasp  ? Action::grasp(object)
+           : p == Primitive::Open ? Action::open(object)
+                                  : Action::close(object);
+}
+
+QString StepEditor::note() const {
+    return m_note->text().trimmed();
+}
+
+QString StepEditor::problem() const {
+    if (m_object->count() == 0) {
+        return tr("The scene graph has no objects to act on.");
+    }
+    const auto problems = action().problems();
+    return problems.empty() ? QString() : q(problems.front());
+}
+
+void StepEditor::refresh() {
+    const bool place =
+        static_cast<Primitive>(m_primitive->currentData().toInt()) == Primitive::Place;
+    m_relation->setEnabled(place);
+    m_target->setEnabled(place);
+    const QString p = problem();
+    m_problem->setText(p);
+    m_ok->setEnabled(p.isEmpty());
+}
+
+ApprovalPanel::ApprovalPanel(QWidget* parent)
+    : QWidget(parent) {
+    setObjectName(QStringLiteral("approvalPanel"));
+    auto* layout = new QVBoxLayout(this);
+    layout->setContentsMargins(6, 6, 6, 6);
+    m_title = new QLabel;
+    m_title->setObjectName(QStringLiteral("approvalTitle"));
+    m_title->setWordWrap(true);
+    QFont f = m_title->font();
+    f.setBold(true);
+    m_title->setFont(f);
+    m_step = new QLabel;
+    m_step->setObjectName(QStringLiteral("approvalStep"));
+    QFont big = m_step->font();
+    big.setPointSizeF(big.pointSizeF() * 1.3);
+    big.setBold(true);
+    m_step->setFont(big);
+    m_step->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    m_subGoal = new QLabel;
+    m_subGoal->setWordWrap(true);
+    m_findings = new QListWidget;
+    m_findings->setObjectName(QStringLiteral("approvalFindings"));
+    m_findings->setMaximumHeight(90);
+    layout->addWidget(m_title);
+    layout->addWidget(m_step);
+    layout->addWidget(m_subGoal);
+    layout->addWidget(m_findings);
+
+    auto makeAction = [this](const QString& text, const QKeySequence& key, const char* name) {
+        auto* a = new QAction(text, this);
+        a->setShortcut(key);
+        a->setShortcutContext(Qt::WindowShortcut);
+        a->setObjectName(QLatin1String(name));
+        a->setToolTip(QStringLiteral("%1 (%2)").arg(text, key.toString(QKeySequence::NativeText)));
+        return a;
+    };
+    m_approve = makeAction(tr("Approve"), QKeySequence(Qt::CTRL | Qt::Key_Return), "actionApprove");
+    m_edit = makeAction(tr("Edit…"), QKeySequence(Qt::CTRL | Qt::Key_E), "actionEdit");
+    m_skip = makeAction(tr("Skip"), QKeySequence(Qt::CTRL | Qt::Key_K), "actionSkip");
+    m_insert = makeAction(tr("Insert…"), QKeySequence(Qt::CTRL | Qt::Key_I), "actionInsert");
+    auto* grid = new QGridLayout;
+    int column = 0;
+    for (QAction* a : {m_approve, m_edit, m_skip, m_insert}) {
+        auto* b = new QToolButton;
+        b->setDefaultAction(a);
+        b->setToolButtonStyle(Qt::ToolButtonTextOnly);
+        b->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Fixed);
+        grid->addWidget(b, 0, column++);
+    }
+    auto* stop = new QPushButton(tr("Stop (Esc)"));
+    stop->setObjectName(QStringLiteral("approvalStop"));
+    grid->addWidget(stop, 1, 0, 1, column);
+    layout->addLayout(grid);
+    layout->addStretch(1);
+    connect(m_approve, &QAction::triggered, this, [this] { decide(Decision::Kind::Approve); });
+    connect(m_skip, &QAction::triggered, this, [this] { decide(Decision::Kind::Skip); });
+    connect(m_edit, &QAction::triggered, this, [this] { openEditor(Decision::Kind::Edit); });
+    connect(m_insert, &QAction::triggered, this, [this] { openEditor(Decision::Kind::Insert); });
+    connect(stop, &QPushButton::clicked, this, &ApprovalPanel::stopRequested);
+    clearProposal();
+}
+
+void ApprovalPanel::showProposal(const StepProposal& p, const SceneGraph& graph) {
+    m_proposal = p;
+    m_graph = graph;
+    m_title->setText(tr("Step %1 waits for your approval (%2 stage)")
+                         .arg(p.index)
+                         .arg(q(std::string(nameOf(p.stage)))));
+    m_step->setText(q(toText(p.step)));
+    m_subGoal->setText(tr("Sub-goal: %1").arg(q(p.subGoal)));
+    m_findings->clear();
+    if (p.findings.empty()) {
+        m_findings->addItem(tr("The plan verifier found nothing wrong."));
+    }
+    for (const auto& f : p.findings) {
+        m_findings->addItem(q(f.message));
+    }
+    for (QAction* a : {m_approve, m_edit, m_skip, m_insert}) {
+        a->setEnabled(true);
+    }
+    setStyleSheet(QStringLiteral("#approvalPanel { background: #fff4d0; }"));
+    setAutoFillBackground(true);
+}
+
+void ApprovalPanel::clearProposal() {
+    m_proposal.reset();
+    m_title->setText(tr("No step waits for approval."));
+    m_step->setText(QStringLiteral("—"));
+    m_subGoal->clear();
+    m_findings->clear();
+    for (QAction* a : {m_approve, m_edit, m_skip, m_insert}) {
+        a->setEnabled(false);
+    }
+    setStyleSheet(QString());
+}
+
+void ApprovalPanel::decide(Decision::Kind kind, const Action& action, const QString& note) {
+    if (!m_proposal) {
+        return;
+    }
+    const int index = m_proposal->index;
+    Decision d{kind, action, note.toStdString(), false};
+    clearProposal();
+    emit decided(index, d);
+}
+
+void ApprovalPanel::decideEdit(const Action& action, const QString& note) {
+    decide(Decision::Kind::Edit, action, note);
+}
+
+void ApprovalPanel::decideInsert(const Action& action, const QString& note) {
+    decide(Decision::Kind::Insert, action, note);
+}
+
+void ApprovalPanel::openEditor(Decision::Kind kind) {
+    if (!m_proposal) {
+        return;
+    }
+    StepEditor editor(m_graph, m_proposal->step,
+                      kind == Decision::Kind::Edit
+                          ? tr("Edit step %1").arg(m_proposal->index)
+                          : tr("Insert a step before step %1").arg(m_proposal->index),
+                      this);
+    if (editor.exec() == QDialog::Accepted && editor.problem().isEmpty()) {
+        decide(kind, editor.action(), editor.note());
+    }
+}
+
+} // namespace evlm::widgets
