@@ -50,9 +50,9 @@ std::optional<StepProposal> OperatorGate::pending() const {
     return m_pending;
 }
 
-bool OperatorGate::submit(int index, const Decision& decision) {
+bool OperatorGate::submit(int serial, const Decision& decision) {
     std::lock_guard lock(m_mutex);
-    if (!m_pending || m_pending->index != index || m_decision) {
+    if (!m_pending || m_pending->serial != serial || m_decision) {
         return false;
     }
     m_decision = decision;

@@ -31,9 +31,9 @@ public:
 
     /// The proposal waiting for the operator's decision, if one is.
     std::optional<StepProposal> pending() const;
-    /// The decision about proposal `index`; false (and nothing happens) when that proposal is
-    /// not the one waiting.
-    bool submit(int index, const Decision& decision);
+    /// The decision about the proposal with this serial; false (and nothing happens) when that
+    /// proposal is not the one waiting.
+    bool submit(int serial, const Decision& decision);
 
     /// Called on the loop's thread when a proposal starts to wait for the operator, or a step
     /// is held by pause; keep it short (queue a signal).

@@ -162,6 +162,7 @@ RunResult TaskLoop::run(const std::string& goal) {
     std::string operatorNote;
     std::optional<PlannerOutput> current; // kept between steps under ReplanPolicy::OnChange
     bool replan = true;
+    int proposals = 0;
 
     while (true) {
         if (auto limit = limitReached(result.steps)) {
@@ -217,7 +218,7 @@ RunResult TaskLoop::run(const std::string& goal) {
         const StageKind stage = *current->plan.activeStage();
         const StagePlan& stagePlan = *current->plan.stage(stage);
         StepProposal proposal{
-            result.steps + 1, stagePlan.steps.front(), stage, stagePlan.subGoal, {}};
+            result.steps + 1, stagePlan.steps.front(), stage, stagePlan.subGoal, {}, ++proposals};
         if (m_config.selfReflection) {
             const SceneGraph believed =
                 withHeld(m_parts.believedGraph ? m_parts.believedGraph() : graph, held);

@@ -64,6 +64,9 @@ struct StepProposal {
     StageKind stage = StageKind::Complete;
     std::string subGoal;
     std::vector<PlanFinding> findings; ///< the plan verifier's, for the operator to weigh
+    /// Unique within a run (a skipped step's successor has the same index, not the same
+    /// serial): a decision names the proposal it answers by it.
+    int serial = 0;
 };
 
 struct Decision {

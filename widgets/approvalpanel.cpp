@@ -212,10 +212,10 @@ void ApprovalPanel::decide(Decision::Kind kind, const Action& action, const QStr
     if (!m_proposal) {
         return;
     }
-    const int index = m_proposal->index;
+    const int serial = m_proposal->serial;
     Decision d{kind, action, note.toStdString(), false};
     clearProposal();
-    emit decided(index, d);
+    emit decided(serial, d);
 }
 
 void ApprovalPanel::decideEdit(const Action& action, const QString& note) {

@@ -75,7 +75,8 @@ public:
     void decideInsert(const evlm::Action& action, const QString& note);
 
 signals:
-    void decided(int index, const evlm::Decision& decision);
+    /// `serial` names the proposal the decision answers (StepProposal::serial).
+    void decided(int serial, const evlm::Decision& decision);
     void stopRequested();
 
 private:

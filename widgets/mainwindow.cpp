@@ -294,6 +294,10 @@ void MainWindow::setSceneView(QWidget* view) {
     delete old;
 }
 
+QWidget* MainWindow::sceneView() const {
+    return m_sceneDock->widget();
+}
+
 QString MainWindow::modeName(ApprovalMode mode) {
     switch (mode) {
     case ApprovalMode::EveryStep:
@@ -444,6 +448,7 @@ void MainWindow::showProposal(const StepProposal& proposal) {
 }
 
 void MainWindow::showAwaitingApproval(const StepProposal& proposal) {
+    ++m_approvalRequests;
     m_approval->showProposal(proposal, m_graph->graph());
     m_approvalDock->show();
     m_approvalDock->raise();

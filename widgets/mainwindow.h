@@ -45,6 +45,7 @@ public:
     RobotStatusView* robotStatus() const { return m_robot; }
     /// The 3D scene dock's content (made by the composition root, which knows the world).
     void setSceneView(QWidget* view);
+    QWidget* sceneView() const;
 
     /// The scene's own goal, offered first in the goal box, and its name in the title.
     void setScene(const QString& name, const QString& goal);
@@ -82,6 +83,8 @@ public:
     void showVlmIdle();
     void setStatusText(const QString& text);
     QString runStateText() const;
+    /// How many proposals have waited for approval since the window opened.
+    int approvalRequests() const { return m_approvalRequests; }
     QString vlmText() const;
 
     const std::vector<evlm::GraphCorrection>& corrections() const { return m_corrections; }
@@ -98,7 +101,7 @@ signals:
     void pauseRequested(bool paused);
     void stepRequested();
     void stopRequested();
-    void decisionMade(int index, const evlm::Decision& decision);
+    void decisionMade(int serial, const evlm::Decision& decision);
     void correctionsChanged(const std::vector<evlm::GraphCorrection>& corrections);
     void markedObjectsChanged(const std::set<std::string>& ids);
     void approvalModeChanged(evlm::ApprovalMode mode);
@@ -157,6 +160,7 @@ private:
     bool m_hasPerceived = false;
     bool m_running = false;
     int m_steps = 0;
+    int m_approvalRequests = 0;
     QString m_sceneGoal;
 };
 

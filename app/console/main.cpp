@@ -1,6 +1,9 @@
-// The console's composition root: it parses the command line, builds the main window and, in
-// later stages, the engine thread, the robot and the views, and wires them together.
+// The console's composition root: it parses the command line, reads the settings, builds the
+// main window and the console session (the simulated world, the modules and the loop's thread)
+// and wires them together.
 
+#include "app/console/consolesession.h"
+#include "widgets/consolesettings.h"
 #include "widgets/mainwindow.h"
 
 #include <QApplication>
@@ -8,10 +11,12 @@
 #include <QCoreApplication>
 #include <QLibraryInfo>
 #include <QLocale>
+#include <QSettings>
 #include <QTimer>
 #include <QTranslator>
 
 #include <cstdio>
+#include <memory>
 #include <optional>
 
 namespace {
@@ -19,6 +24,7 @@ namespace {
 struct ConsoleOptions {
     int exitAfterMs = -1;
     QString language;
+    QString scene;
 };
 
 /// Parses the command line before any window system is touched, so --help and a wrong flag
@@ -46,7 +52,13 @@ std::optional<int> parseOptions(int argc, char** argv, ConsoleOptions& options) 
         QCoreApplication::translate("main",
                                     "Close the console after <ms> milliseconds (smoke tests)."),
         QStringLiteral("ms"));
-    parser.addOptions({help, version, language, exitAfter});
+    const QCommandLineOption scene(
+        QStringLiteral("scene"),
+        QCoreApplication::translate("main", "Open this scene (a shipped scene's name such as "
+                                            "task5_fruit_drawer, or a scene file) instead of "
+                                            "the one in the settings."),
+        QStringLiteral("scene"));
+    parser.addOptions({help, version, language, exitAfter, scene});
 
     auto fail = [](const QString& message) {
         std::fprintf(stderr, "explorevlm: %s\nTry 'explorevlm --help' for the options.\n",
@@ -76,6 +88,7 @@ std::optional<int> parseOptions(int argc, char** argv, ConsoleOptions& options) 
                             .arg(parser.value(exitAfter)));
         }
     }
+    options.scene = parser.value(scene);
     if (parser.isSet(language)) {
         options.language = parser.value(language);
         if (options.language != QLatin1String("en") && options.language != QLatin1String("zh_CN")) {
@@ -100,8 +113,13 @@ int main(int argc, char** argv) {
     QApplication::setOrganizationName(QStringLiteral("ExploreVLM"));
     QApplication::setApplicationVersion(QStringLiteral(EVLM_VERSION));
 
-    const QLocale locale =
-        options.language.isEmpty() ? QLocale::system() : QLocale(options.language);
+    QSettings store;
+    evlm::widgets::ConsoleSettings settings = evlm::widgets::ConsoleSettings::load(store);
+    if (!options.scene.isEmpty()) {
+        settings.scene = options.scene;
+    }
+    const QString languageCode = !options.language.isEmpty() ? options.language : settings.language;
+    const QLocale locale = languageCode.isEmpty() ? QLocale::system() : QLocale(languageCode);
     QTranslator translator;
     if (locale.language() != QLocale::English &&
         translator.load(locale, QStringLiteral("explorevlm"), QStringLiteral("_"),
@@ -110,6 +128,26 @@ int main(int argc, char** argv) {
     }
 
     evlm::widgets::MainWindow window;
+    std::unique_ptr<evlm::console::ConsoleSession> session;
+    try {
+        session = std::make_unique<evlm::console::ConsoleSession>(window, settings);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "explorevlm: %s\n", e.what());
+        window.showError(QCoreApplication::translate("main",
+                                                     "The simulated world could not start: %1. Run "
+                                                     "scripts/setup.sh to install what it needs.")
+                             .arg(QString::fromUtf8(e.what())));
+    }
+    if (session && !settings.backends.usesVlm()) {
+        window.showHint(
+            QCoreApplication::translate(
+                "main", "Running with the offline backends (geometric perception, symbolic "
+                        "planner, graph validator). To use GPT-4o, vLLM or Ollama, open File › "
+                        "Settings and choose a VLM for each module. Press Run (Ctrl+R) to start "
+                        "the scene's goal in approval mode."),
+            QCoreApplication::translate("main", "Open settings"),
+            [&window] { emit window.settingsRequested(); });
+    }
     window.show();
     if (options.exitAfterMs >= 0) {
         QTimer::singleShot(options.exitAfterMs, &app, &QApplication::quit);

@@ -5,3 +5,7 @@ target_compile_definitions(tst_commandline PRIVATE
     EVLM_CONSOLE_PATH="$<TARGET_FILE:explorevlm>" EVLM_CLI_PATH="$<TARGET_FILE:explorevlm-cli>")
 add_dependencies(tst_commandline explorevlm explorevlm-cli)
 target_include_directories(tst_commandline PRIVATE ${PROJECT_SOURCE_DIR})
+
+# The console's window and session together, driven as an operator would (Xvfb: a real window
+# system, as the console's GL view needs).
+evlm_add_test(tst_console SOURCES tst_console.cpp LIBRARIES evlm_console PLATFORM xcb)

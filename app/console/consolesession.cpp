@@ -1,0 +1,402 @@
+#include "app/console/consolesession.h"
+
+#include "engine/knowledgebase.h"
+#include "engine/offline/geometricperception.h"
+#include "engine/sessionrecorder.h"
+#include "engine/vlm/chatclient.h"
+#include "engine/vlm/promptlibrary.h"
+#include "robot/armmodel.h"
+#include "robot/sim/scenefile.h"
+#include "robot/sim/simulatedarm.h"
+#include "robot/sim/simulatedcamera.h"
+#include "widgets/approvalpanel.h"
+#include "widgets/mainwindow.h"
+#include "widgets/robotstatusview.h"
+
+#include <QDateTime>
+#include <QDir>
+#include <QFileInfo>
+
+#include <chrono>
+
+namespace evlm::console {
+
+/// The robot as the loop sees it: the simulated arm, counted, its motion relayed to the window
+/// at most 30 times a second.
+class RobotTap : public Robot {
+public:
+    explicit RobotTap(Robot& inner)
+        : m_inner(inner) {}
+    std::string description() const override { return m_inner.description(); }
+    PrimitiveResult execute(const PrimitiveRequest& r) override {
+        ++executed;
+        return m_inner.execute(r);
+    }
+    void stop() override { m_inner.stop(); }
+    void clearStop() override { m_inner.clearStop(); }
+    bool isStopped() const override { return m_inner.isStopped(); }
+    ArmState state() const override { return m_inner.state(); }
+    void setStateObserver(StateObserver o) override { m_inner.setStateObserver(std::move(o)); }
+    std::atomic<int> executed{0};
+
+private:
+    Robot& m_inner;
+};
+
+namespace {
+
+QString sceneFile(const QString& scene) {
+    if (QFileInfo::exists(scene)) {
+        return scene;
+    }
+    return QString::fromStdString(resourceDir() + "/scenes/") + scene + QStringLiteral(".json");
+}
+
+} // namespace
+
+ConsoleSession::ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSettings settings,
+                               QObject* parent)
+    : QObject(parent)
+    , m_window(window)
+    , m_settings(std::move(settings)) {
+    m_armModel = std::make_unique<robot::ArmModel>(
+        robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf"));
+    m_renderer = std::make_shared<sim::SceneRenderer>();
+    connect(&window, &widgets::MainWindow::runRequested, this, &ConsoleSession::run);
+    connect(&window, &widgets::MainWindow::stopRequested, this, &ConsoleSession::stop);
+    connect(&window, &widgets::MainWindow::pauseRequested, this, &ConsoleSession::setPaused);
+    connect(&window, &widgets::MainWindow::stepRequested, this, &ConsoleSession::stepOnce);
+    connect(&window, &widgets::MainWindow::decisionMade, this, &ConsoleSession::decide);
+    connect(&window, &widgets::MainWindow::correctionsChanged, this,
+            &ConsoleSession::setCorrections);
+    connect(&window, &widgets::MainWindow::markedObjectsChanged, this,
+            &ConsoleSession::setMarkedObjects);
+    connect(&window, &widgets::MainWindow::approvalModeChanged, this,
+            &ConsoleSession::setApprovalMode);
+    connect(&window, &widgets::MainWindow::cancelVlmRequested, this,
+            &ConsoleSession::cancelVlmCall);
+    connect(&window, &widgets::MainWindow::resetSceneRequested, this, &ConsoleSession::resetScene);
+    m_gate.setWaitObserver([w = &m_window](const StepProposal& p, bool approval) {
+        QMetaObject::invokeMethod(
+            w,
+            [w, p, approval] {
+                if (approval) {
+                    w->showAwaitingApproval(p);
+                } else {
+                    w->showHeldByPause(p);
+                }
+            },
+            Qt::QueuedConnection);
+    });
+    m_gate.setMode(window.approvalMode());
+    if (!loadScene(m_settings.scene) && m_settings.scene != QLatin1String("task5_fruit_drawer")) {
+        loadScene(QStringLiteral("task5_fruit_drawer"));
+    }
+}
+
+ConsoleSession::~ConsoleSession() {
+    if (m_worker) {
+        m_worker->stop();
+        if (auto* s = vlmSession()) {
+            s->cancel();
+        }
+        m_worker->wait();
+    }
+}
+
+bool ConsoleSession::loadScene(const QString& scene) {
+    if (isRunning()) {
+        m_window.showError(tr("A task is running; stop it before loading another scene."));
+        return false;
+    }
+    const QString file = sceneFile(scene);
+    std::unique_ptr<sim::Scene> loaded;
+    try {
+        loaded = std::make_unique<sim::Scene>(
+            sim::loadScene(file.toStdString(), KnowledgeBase::builtIn()));
+    } catch (const std::exception& e) {
+        m_window.showError(tr("The scene could not be loaded: %1. Pick a shipped scene in "
+                              "Settings, or fix the file (resources/scenes/README.md describes "
+                              "the format).")
+                               .arg(QString::fromUtf8(e.what())));
+        return false;
+    }
+    m_worker.reset();
+    m_modules.reset();
+    m_detector.reset();
+    m_camera.reset();
+    m_robot.reset();
+    m_arm.reset();
+    m_scene = std::move(loaded);
+    buildWorld();
+    m_window.setScene(QString::fromStdString(m_scene->name), QString::fromStdString(m_scene->goal));
+    showInitialView();
+    return true;
+}
+
+void ConsoleSession::buildWorld() {
+    sim::SimulatedArmOptions options;
+    options.timeScale = m_settings.timeScale;
+    options.graspFailureRate = m_settings.failureRate;
+    options.openFailureRate = m_settings.failureRate;
+    options.seed = static_cast<unsigned>(QDateTime::currentMSecsSinceEpoch() & 0xffffff);
+    m_arm = std::make_unique<sim::SimulatedArm>(m_scene->world, *m_armModel, options);
+    m_robot = std::make_unique<RobotTap>(*m_arm);
+    m_camera =
+        std::make_unique<sim::SimulatedCamera>(m_scene->world, sim::CameraSetup{}, m_renderer);
+    m_detector = std::make_unique<sim::SimulatedDetector>(*m_camera);
+    const sim::World* world = &m_scene->world;
+    auto last = std::make_shared<std::chrono::steady_clock::time_point>();
+    m_arm->setStateObserver([w = &m_window, world, last](const ArmState& s) {
+        // On the loop's thread, which is the only one that changes the world during a run.
+        const auto now = std::chrono::steady_clock::now();
+        if (now - *last < std::chrono::milliseconds(33)) {
+            return;
+        }
+        *last = now;
+        const QString held = QString::fromStdString(world->held());
+        QMetaObject::invokeMethod(
+            w, [w, s, held] { w->showArmState(s, held); }, Qt::QueuedConnection);
+    });
+    m_window.robotStatus()->setRobot(QString::fromStdString(m_robot->description()),
+                                     tr("simulated, connected"));
+    m_window.robotStatus()->setSpeed(m_settings.timeScale);
+    m_window.showArmState(m_arm->state(), QString());
+}
+
+void ConsoleSession::showInitialView() {
+    try {
+        const Frame frame = m_camera->capture();
+        const auto detections = m_detector->detect(frame);
+        GeometricPerception perception(KnowledgeBase::builtIn());
+        m_window.showFrame({frame, detections});
+        m_window.showPerceived(perception.perceive(frame, detections, m_scene->goal));
+    } catch (const std::exception& e) {
+        m_window.showError(
+            tr("The simulated camera could not render: %1").arg(QString::fromUtf8(e.what())));
+    }
+}
+
+void ConsoleSession::applySettings(const widgets::ConsoleSettings& settings) {
+    const bool sceneChanged = settings.scene != m_settings.scene;
+    const bool worldChanged = settings.timeScale != m_settings.timeScale ||
+                              settings.failureRate != m_settings.failureRate;
+    m_settings = settings;
+    if (isRunning()) {
+        m_window.setStatusText(tr("The new settings apply from the next run."));
+        return;
+    }
+    if (sceneChanged) {
+        loadScene(settings.scene);
+    } else if (worldChanged) {
+        // The world as it is now, with the arm at the new speed and failure rate.
+        m_worker.reset();
+        m_modules.reset();
+        m_detector.reset();
+        m_camera.reset();
+        m_robot.reset();
+        m_arm.reset();
+        buildWorld();
+    }
+}
+
+bool ConsoleSession::isRunning() const {
+    return m_worker && m_worker->isRunning();
+}
+
+bool ConsoleSession::waitForFinish(unsigned long ms) {
+    return !m_worker || m_worker->wait(ms);
+}
+
+int ConsoleSession::primitivesExecuted() const {
+    return m_robot ? m_robot->executed.load() : 0;
+}
+
+bool ConsoleSession::goalReachedInTruth() const {
+    return m_scene && m_scene->goalReached();
+}
+
+vlm::VlmSession* ConsoleSession::vlmSession() {
+    return m_modules ? m_modules->session() : nullptr;
+}
+
+void ConsoleSession::run(const QString& goal) {
+    if (m_worker && m_worker->isRunning()) {
+        if (!m_worker->wait(2000)) {
+            m_window.showError(tr("The last run is still ending; try again in a moment."));
+            return;
+        }
+    }
+    if (m_settings.robot != QLatin1String("simulated") ||
+        m_settings.camera != QLatin1String("simulated")) {
+        m_window.showError(tr("The UR5 and RealSense drivers are not part of this build; choose "
+                              "the simulated robot and camera in Settings."));
+        return;
+    }
+    if (const QString problem = m_settings.vlmProblem(); !problem.isEmpty()) {
+        m_window.showError(
+            tr("The VLM backends cannot run: %1 (%2). Or choose the offline "
+               "backends in Settings.")
+                .arg(problem, QString::fromStdString(m_settings.backends.describe())));
+        return;
+    }
+    m_worker.reset();
+    m_recorder.reset();
+    m_client = std::make_unique<vlm::ChatClient>(m_settings.endpoint());
+    m_prompts = std::make_unique<vlm::PromptLibrary>(vlm::builtInPromptDir(),
+                                                     m_settings.promptDir.toStdString());
+    ModuleOptions options;
+    options.graphFormat = m_settings.graphFormat;
+    try {
+        m_modules = std::make_unique<ModuleStack>(
+            m_settings.backends, KnowledgeBase::builtIn(),
+            std::map<std::string, FormalGoal>{{m_scene->goal, m_scene->formalGoal}}, m_client.get(),
+            m_prompts.get(), options);
+    } catch (const std::exception& e) {
+        m_window.showError(QString::fromUtf8(e.what()));
+        return;
+    }
+    LoopParts parts{m_camera.get(), m_detector.get(), nullptr, nullptr,       nullptr,
+                    m_robot.get(),  &m_gate,          {},      &m_corrections};
+    m_modules->fill(parts);
+    LoopConfig config;
+    config.maxSteps = m_settings.maxSteps;
+    config.approval = ApprovalMode::EveryStep; // the operator gate decides what needs the operator
+    m_modules->adjust(config);
+    m_worker = std::make_unique<LoopWorker>(parts, config);
+    widgets::MainWindow* w = &m_window;
+    connect(m_worker.get(), &LoopWorker::frameCaptured, w, &widgets::MainWindow::showFrame);
+    connect(m_worker.get(), &LoopWorker::graphPerceived, w, &widgets::MainWindow::showPerceived);
+    connect(m_worker.get(), &LoopWorker::planUpdated, w, &widgets::MainWindow::showPlan);
+    connect(m_worker.get(), &LoopWorker::stepProposed, w, &widgets::MainWindow::showProposal);
+    connect(m_worker.get(), &LoopWorker::stepExecuted, w, &widgets::MainWindow::showExecuted);
+    connect(m_worker.get(), &LoopWorker::finished, this, &ConsoleSession::onFinished);
+
+    if (!m_settings.sessionDir.isEmpty()) {
+        const QString folder =
+            QDir(m_settings.sessionDir)
+                .filePath(QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd-HHmmss")) +
+                          QLatin1Char('-') + QString::fromStdString(m_scene->name));
+        try {
+            m_recorder = std::make_unique<SessionRecorder>(folder.toStdString());
+            m_recorder->record("scene", {{"scene", m_scene->name},
+                                         {"file", m_scene->file},
+                                         {"failure_rate", m_settings.failureRate},
+                                         {"backends", m_settings.backends.describe()}});
+            m_worker->addObserver(m_recorder.get());
+            m_lastSession = folder.toStdString();
+        } catch (const std::exception& e) {
+            m_window.showError(tr("The session cannot be recorded (%1); the run goes on "
+                                  "unrecorded. Choose another session folder in Settings.")
+                                   .arg(QString::fromUtf8(e.what())));
+            m_recorder.reset();
+        }
+    }
+    if (vlm::VlmSession* s = m_modules->session()) {
+        const double promptPrice = m_settings.promptPricePerMillion / 1e6;
+        const double completionPrice = m_settings.completionPricePerMillion / 1e6;
+        s->setCallStartObserver([w](const std::string& module) {
+            const QString m = QString::fromStdString(module);
+            QMetaObject::invokeMethod(
+                w, [w, m] { w->showVlmInFlight(m); }, Qt::QueuedConnection);
+        });
+        SessionRecorder* recorder = m_recorder.get();
+        s->setCallObserver(
+            [this, w, recorder, promptPrice, completionPrice](const vlm::VlmCall& c) {
+                if (recorder) {
+                    recorder->record("vlm_call", {{"module", c.module},
+                                                  {"template_hash", c.templateHash},
+                                                  {"prompt", c.prompt},
+                                                  {"answer", c.answer},
+                                                  {"problem", c.problem},
+                                                  {"prompt_tokens", c.usage.prompt},
+                                                  {"completion_tokens", c.usage.completion},
+                                                  {"attempts", c.attempts},
+                                                  {"seconds", c.seconds}});
+                }
+                const long calls = ++m_vlmCalls;
+                const long p = m_promptTokens += c.usage.prompt;
+                const long q = m_completionTokens += c.usage.completion;
+                const double cost = p * promptPrice + q * completionPrice;
+                QMetaObject::invokeMethod(
+                    w,
+                    [w, calls, p, q, cost] {
+                        w->showVlmIdle();
+                        w->showVlmUsage(calls, p, q, cost);
+                    },
+                    Qt::QueuedConnection);
+            });
+    }
+    m_gate.setMode(m_window.approvalMode());
+    m_gate.setMarkedObjects(m_window.markedObjects());
+    m_gate.setPaused(m_window.isPaused());
+    m_corrections.set(m_window.corrections());
+    m_window.clearBanner();
+    m_window.setRunning(true);
+    m_window.setStatusText(tr("Running \"%1\" with %2")
+                               .arg(goal, QString::fromStdString(m_settings.backends.describe())));
+    m_worker->start(goal);
+}
+
+void ConsoleSession::stop() {
+    if (m_worker) {
+        m_worker->stop(); // the loop's flag and the robot's own stop, straight away
+    }
+    if (auto* s = vlmSession()) {
+        s->cancel();
+    }
+}
+
+void ConsoleSession::setPaused(bool paused) {
+    m_gate.setPaused(paused);
+}
+
+void ConsoleSession::stepOnce() {
+    m_gate.stepOnce();
+}
+
+void ConsoleSession::decide(int serial, const Decision& decision) {
+    if (m_gate.submit(serial, decision)) {
+        m_window.clearAwaitingApproval();
+    } else {
+        m_window.setStatusText(tr("That step no longer waits for a decision."));
+    }
+}
+
+void ConsoleSession::setCorrections(const std::vector<GraphCorrection>& corrections) {
+    m_corrections.set(corrections);
+}
+
+void ConsoleSession::setMarkedObjects(const std::set<std::string>& ids) {
+    m_gate.setMarkedObjects(ids);
+}
+
+void ConsoleSession::setApprovalMode(ApprovalMode mode) {
+    m_gate.setMode(mode);
+}
+
+void ConsoleSession::cancelVlmCall() {
+    if (auto* s = vlmSession()) {
+        s->cancel();
+    }
+}
+
+void ConsoleSession::resetScene() {
+    loadScene(QString::fromStdString(m_scene ? m_scene->file : m_settings.scene.toStdString()));
+}
+
+void ConsoleSession::onFinished(const RunResult& result) {
+    const bool truth = goalReachedInTruth();
+    if (m_recorder) {
+        m_recorder->record("judged", {{"goal_reached", truth}});
+    }
+    m_window.showFinished(result);
+    m_window.setStatusText(
+        tr("Finished (%1) after %2 steps. The simulator's true state: the scene's goal is %3.")
+            .arg(QString::fromStdString(std::string(nameOf(result.outcome))))
+            .arg(result.steps)
+            .arg(truth ? tr("reached") : tr("not reached")));
+    emit runFinished(result);
+}
+
+} // namespace evlm::console

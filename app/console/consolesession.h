@@ -1,0 +1,114 @@
+#pragma once
+
+// The console's composition root at run time: the simulated world (scene, arm, camera,
+// detector), each module's backend, the operator gate, the corrections and the loop's thread,
+// wired to the main window. Only this layer knows concrete robots and widgets together.
+
+#include "engine/corrections.h"
+#include "engine/loopworker.h"
+#include "engine/modulestack.h"
+#include "engine/operatorgate.h"
+#include "widgets/consolesettings.h"
+
+#include <QObject>
+
+#include <atomic>
+#include <memory>
+
+namespace evlm {
+class SessionRecorder;
+namespace robot {
+class ArmModel;
+}
+namespace sim {
+struct Scene;
+class SceneRenderer;
+class SimulatedArm;
+class SimulatedCamera;
+class SimulatedDetector;
+} // namespace sim
+namespace vlm {
+class ChatClient;
+class PromptLibrary;
+} // namespace vlm
+namespace widgets {
+class MainWindow;
+}
+} // namespace evlm
+
+namespace evlm::console {
+
+class RobotTap;
+
+class ConsoleSession : public QObject {
+    Q_OBJECT
+
+public:
+    ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSettings settings,
+                   QObject* parent = nullptr);
+    ~ConsoleSession() override;
+
+    /// Loads a shipped scene's name or a scene file; on a problem the window says what and the
+    /// old scene stays. Refused while a task runs.
+    bool loadScene(const QString& scene);
+    void applySettings(const widgets::ConsoleSettings& settings);
+    const widgets::ConsoleSettings& settings() const { return m_settings; }
+
+    bool isRunning() const;
+    /// Blocks until the run's thread has ended (tests, shutdown).
+    bool waitForFinish(unsigned long ms);
+    /// Primitives the robot was asked to execute since the scene was loaded.
+    int primitivesExecuted() const;
+    /// The simulator's true state: whether the scene's goal holds now (never shown to the
+    /// modules; the console reports it after a run).
+    bool goalReachedInTruth() const;
+    OperatorGate& gate() { return m_gate; }
+    const sim::Scene& scene() const { return *m_scene; }
+    /// The VLM session of the current run; null when all modules are offline.
+    vlm::VlmSession* vlmSession();
+    std::string lastSessionFolder() const { return m_lastSession; }
+
+public slots:
+    void run(const QString& goal);
+    void stop();
+    void setPaused(bool paused);
+    void stepOnce();
+    void decide(int serial, const evlm::Decision& decision);
+    void setCorrections(const std::vector<evlm::GraphCorrection>& corrections);
+    void setMarkedObjects(const std::set<std::string>& ids);
+    void setApprovalMode(evlm::ApprovalMode mode);
+    void cancelVlmCall();
+    void resetScene();
+
+signals:
+    void runFinished(const evlm::RunResult& result);
+
+private:
+    void buildWorld();
+    void showInitialView();
+    void onFinished(const evlm::RunResult& result);
+
+    widgets::MainWindow& m_window;
+    widgets::ConsoleSettings m_settings;
+    std::unique_ptr<robot::ArmModel> m_armModel;
+    std::shared_ptr<sim::SceneRenderer> m_renderer;
+    std::unique_ptr<sim::Scene> m_scene;
+    std::unique_ptr<sim::SimulatedArm> m_arm;
+    std::unique_ptr<RobotTap> m_robot;
+    std::unique_ptr<sim::SimulatedCamera> m_camera;
+    std::unique_ptr<sim::SimulatedDetector> m_detector;
+    OperatorGate m_gate;
+    CorrectionList m_corrections;
+    std::unique_ptr<vlm::ChatClient> m_client;
+    std::unique_ptr<vlm::PromptLibrary> m_prompts;
+    std::unique_ptr<ModuleStack> m_modules;
+    std::unique_ptr<SessionRecorder> m_recorder;
+    std::unique_ptr<LoopWorker> m_worker;
+    std::string m_lastSession;
+    // VLM usage across runs, updated on the loop's thread.
+    std::atomic<long> m_vlmCalls{0};
+    std::atomic<long> m_promptTokens{0};
+    std::atomic<long> m_completionTokens{0};
+};
+
+} // namespace evlm::console

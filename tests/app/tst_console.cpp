@@ -1,0 +1,293 @@
+// The console as the operator uses it: the main window and the console session on a simulated
+// paper scene, driven through the window's own actions. Step approval (approve, edit, skip,
+// insert, stop; nothing moves without approval), graph corrections reaching the planner, the
+// GUI thread's longest stall while a task runs (measured and printed), a screenshot.
+
+#include "app/console/consolesession.h"
+#include "engine/sessionrecorder.h"
+#include "widgets/approvalpanel.h"
+#include "widgets/cameraview.h"
+#include "widgets/feedbackview.h"
+#include "widgets/graphview.h"
+#include "widgets/mainwindow.h"
+#include "widgets/planview.h"
+
+#include <QAction>
+#include <QApplication>
+#include <QComboBox>
+#include <QElapsedTimer>
+#include <QSettings>
+#include <QTemporaryDir>
+#include <QTest>
+#include <QTimer>
+
+#include <cstdio>
+
+using namespace evlm;
+using evlm::widgets::MainWindow;
+
+namespace {
+
+struct Console {
+    explicit Console(double timeScale = 0.0, QString sessions = {}) {
+        settings.timeScale = timeScale;
+        settings.sessionDir = sessions;
+        settings.promptDir = QString();
+        window.show();
+        session = std::make_unique<console::ConsoleSession>(window, settings);
+    }
+    ~Console() {
+        session->stop();
+        session->waitForFinish(5000);
+    }
+    QAction* action(const char* name) { return window.findChild<QAction*>(QLatin1String(name)); }
+    /// Waits for the proposal numbered `after` + 1 (counting every proposal shown since the
+    /// window opened) to wait at the gate; that number, or 0 when the run ended first.
+    int awaitProposal(int after = 0, int ms = 20000) {
+        QElapsedTimer t;
+        t.start();
+        while (t.elapsed() < ms) {
+            const auto p = window.approvalPanel()->proposal();
+            if (p && window.approvalRequests() > after) {
+                return window.approvalRequests();
+            }
+            if (!session->isRunning() && !window.isRunning()) {
+                return 0;
+            }
+            QTest::qWait(10);
+        }
+        return 0;
+    }
+    widgets::ConsoleSettings settings;
+    MainWindow window;
+    std::unique_ptr<console::ConsoleSession> session;
+};
+
+} // namespace
+
+class TestConsole : public QObject {
+    Q_OBJECT
+
+private slots:
+    void initTestCase();
+    void opensOnAPaperSceneReadyToRun();
+    void nothingMovesWithoutApproval();
+    void editSkipInsertAndStop();
+    void task5InApprovalModeReachesTheGoal();
+    void graphCorrectionsReachThePlannerWithUndo();
+    void guiNeverStallsWhileATaskRuns();
+
+private:
+    QTemporaryDir m_home;
+};
+
+void TestConsole::initTestCase() {
+    QCoreApplication::setOrganizationName(QStringLiteral("ExploreVLM-test"));
+    QSettings::setDefaultFormat(QSettings::IniFormat);
+    QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, m_home.path());
+}
+
+void TestConsole::opensOnAPaperSceneReadyToRun() {
+    Console c;
+    QVERIFY(QTest::qWaitForWindowExposed(&c.window));
+    QCOMPARE(c.window.goalText(), QStringLiteral("Put the fruits into the drawer containing only "
+                                                 "fruits."));
+    QVERIFY(c.window.cameraView()->hasFrame());
+    QVERIFY(c.window.cameraView()->detectionCount() >= 6); // the drawers' contents are hidden
+    QVERIFY(c.window.graphView()->graph().contains("drawer_blue"));
+    QVERIFY(c.window.cameraView()->labels().contains(QStringLiteral("drawer_blue (drawer)")) ||
+            c.window.cameraView()->labels().contains(QStringLiteral("drawer_blue")));
+    QCOMPARE(c.window.approvalMode(), ApprovalMode::EveryStep);
+    QVERIFY(c.action("actionRun")->isEnabled());
+    QVERIFY(!c.action("actionStop")->isEnabled());
+    QVERIFY(!c.action("actionApprove")->isEnabled());
+}
+
+void TestConsole::nothingMovesWithoutApproval() {
+    Console c;
+    c.action("actionRun")->trigger();
+    QVERIFY(c.action("actionStop")->isEnabled());
+    QCOMPARE(c.awaitProposal(), 1);
+    QTest::qWait(400);
+    QCOMPARE(c.session->primitivesExecuted(), 0);
+    QVERIFY(c.window.runStateText().contains(QStringLiteral("approval")));
+    // Step and Pause are no approval.
+    c.action("actionPause")->trigger();
+    c.action("actionStep")->trigger();
+    c.action("actionPause")->trigger();
+    QTest::qWait(200);
+    QCOMPARE(c.session->primitivesExecuted(), 0);
+    // Switching to autonomous applies from the next step: the shown one still waits.
+    c.window.setApprovalMode(ApprovalMode::Autonomous);
+    QTest::qWait(200);
+    QCOMPARE(c.session->primitivesExecuted(), 0);
+    c.window.setApprovalMode(ApprovalMode::EveryStep);
+    c.action("actionApprove")->trigger();
+    QCOMPARE(c.awaitProposal(1), 2);
+    QCOMPARE(c.session->primitivesExecuted(), 1);
+    QCOMPARE(c.window.feedbackView()->rowCount(), 1);
+    c.action("actionStop")->trigger();
+    QVERIFY(c.session->waitForFinish(5000));
+    QTRY_VERIFY(!c.window.isRunning());
+    QCOMPARE(c.session->primitivesExecuted(), 1);
+    QVERIFY(c.window.runStateText().contains(QStringLiteral("stopped")));
+}
+
+void TestConsole::editSkipInsertAndStop() {
+    Console c;
+    c.action("actionRun")->trigger();
+    QCOMPARE(c.awaitProposal(), 1);
+    const StepProposal first = *c.window.approvalPanel()->proposal();
+    QCOMPARE(toText(first.step), std::string("GRASP cup")); // the cup blocks the blue drawer
+    // Skip: nothing runs, and the planner hears it.
+    c.action("actionSkip")->trigger();
+    QCOMPARE(c.awaitProposal(1), 2);
+    QCOMPARE(c.session->primitivesExecuted(), 0);
+    QCOMPARE(c.window.feedbackView()->rowCount(), 1);
+    // Insert a step of the operator's own before the proposed one.
+    c.window.approvalPanel()->decideInsert(parseAction("OPEN drawer_red"), QStringLiteral("look"));
+    QCOMPARE(c.awaitProposal(2), 3);
+    QCOMPARE(c.session->primitivesExecuted(), 1);
+    // Edit the proposal into another step: that one runs instead.
+    c.window.approvalPanel()->decideEdit(parseAction("CLOSE drawer_red"), QString());
+    QCOMPARE(c.awaitProposal(3), 4);
+    QCOMPARE(c.session->primitivesExecuted(), 2);
+    const QString rows = c.window.feedbackView()->copyRows();
+    QVERIFY2(rows.contains(QStringLiteral("OPEN drawer_red\tinsert")), qPrintable(rows));
+    QVERIFY2(rows.contains(QStringLiteral("CLOSE drawer_red\tedit")), qPrintable(rows));
+    QVERIFY2(rows.contains(QStringLiteral("GRASP cup\tskip")), qPrintable(rows));
+    // The step editor offers only valid steps.
+    widgets::StepEditor editor(c.window.graphView()->graph(), parseAction("GRASP cup"),
+                               QStringLiteral("edit"));
+    QVERIFY(editor.problem().isEmpty());
+    editor.primitiveBox()->setCurrentIndex(1); // PLACE
+    editor.targetBox()->setCurrentIndex(editor.targetBox()->findData(QStringLiteral("cup")));
+    QVERIFY(!editor.problem().isEmpty()); // cup into itself
+    // Stop at the gate ends the run; nothing more moves.
+    const int before = c.session->primitivesExecuted();
+    c.window.activateWindow();
+    QVERIFY(QTest::qWaitForWindowActive(&c.window));
+    QTest::keyClick(&c.window, Qt::Key_Escape);
+    QVERIFY(c.session->waitForFinish(5000));
+    QTRY_VERIFY(!c.window.isRunning());
+    QCOMPARE(c.session->primitivesExecuted(), before);
+}
+
+void TestConsole::task5InApprovalModeReachesTheGoal() {
+    Console c;
+    c.action("actionRun")->trigger();
+    int index = 0;
+    while ((index = c.awaitProposal(index)) > 0) {
+        QCOMPARE(c.session->primitivesExecuted(), index - 1); // none skipped here
+        c.action("actionApprove")->trigger();
+    }
+    QVERIFY(c.session->waitForFinish(10000));
+    QTRY_VERIFY(!c.window.isRunning());
+    QVERIFY2(c.session->goalReachedInTruth(), qPrintable(c.window.bannerText()));
+    QCOMPARE(c.session->primitivesExecuted(), 8);
+    QVERIFY(c.window.runStateText().contains(QStringLiteral("success")));
+    QVERIFY(c.window.bannerText().contains(QStringLiteral("Done in 8 steps")));
+}
+
+void TestConsole::graphCorrectionsReachThePlannerWithUndo() {
+    QTemporaryDir sessions;
+    Console c(0.0, sessions.path());
+    c.action("actionRun")->trigger();
+    QCOMPARE(c.awaitProposal(), 1);
+    SceneNode banana = *c.window.graphView()->graph().node("banana");
+    banana.attributes["ripe"] = "yes";
+    c.window.correct({GraphCorrection::Kind::SetNode, banana, {}});
+    SceneNode spoon{"spoon", "spoon", "silver", {}, {}, {}, {}, {}};
+    c.window.correct({GraphCorrection::Kind::AddNode, spoon, {}});
+    QVERIFY(c.window.graphView()->graph().contains("spoon"));
+    c.action("actionUndo")->trigger(); // the spoon goes again
+    QVERIFY(!c.window.graphView()->graph().contains("spoon"));
+    QCOMPARE(c.window.corrections().size(), std::size_t(1));
+    c.action("actionRedo")->trigger();
+    c.action("actionUndo")->trigger();
+    c.action("actionApprove")->trigger();
+    QCOMPARE(c.awaitProposal(1), 2);
+    c.action("actionStop")->trigger();
+    QVERIFY(c.session->waitForFinish(5000));
+    QTRY_VERIFY(!c.window.isRunning());
+    // The session: the corrections as they stood, and the planner's graph after them.
+    const auto events = SessionRecorder::readEvents(c.session->lastSessionFolder());
+    int corrections = 0;
+    std::size_t lastCorrections = 0;
+    bool ripeSeen = false;
+    bool correctedBeforeSecondPlan = false;
+    int plans = 0;
+    for (const auto& e : events) {
+        if (e["event"] == "corrections") {
+            ++corrections;
+            lastCorrections = e["corrections"].size();
+        }
+        if (e["event"] == "graph") {
+            for (const auto& n : e["graph"]["nodes"]) {
+                if (n["id"] == "banana" && n.contains("attributes") &&
+                    n["attributes"].value("ripe", "") == "yes") {
+                    ripeSeen = true;
+                }
+            }
+        }
+        if (e["event"] == "plan") {
+            ++plans;
+            if (plans == 2) {
+                correctedBeforeSecondPlan = ripeSeen;
+            }
+        }
+    }
+    QVERIFY(corrections >= 2); // none at the start, then the banana's
+    QCOMPARE(lastCorrections, std::size_t(1));
+    QVERIFY(ripeSeen);
+    QVERIFY(correctedBeforeSecondPlan);
+}
+
+void TestConsole::guiNeverStallsWhileATaskRuns() {
+    QTemporaryDir shots;
+    Console c(0.05); // the arm moves (20x real time), so motion reaches the window
+    c.window.setApprovalMode(ApprovalMode::Autonomous);
+    QElapsedTimer clock;
+    qint64 last = 0;
+    qint64 worst = 0;
+    int ticks = 0;
+    QTimer probe;
+    probe.setInterval(5);
+    connect(&probe, &QTimer::timeout, [&] {
+        const qint64 now = clock.nsecsElapsed();
+        if (last > 0) {
+            worst = std::max(worst, now - last);
+        }
+        last = now;
+        ++ticks;
+    });
+    bool shot = false;
+    const QString png = QStringLiteral(EVLM_BINARY_DIR "/console_during_run.png");
+    clock.start();
+    probe.start();
+    c.action("actionRun")->trigger();
+    QElapsedTimer run;
+    run.start();
+    while (c.window.isRunning() && run.elapsed() < 60000) {
+        QTest::qWait(20);
+        if (!shot && c.session->primitivesExecuted() >= 3) {
+            // Grabbing the window is the test's own work on the GUI thread: not counted.
+            probe.stop();
+            QVERIFY(c.window.grab().save(png));
+            shot = true;
+            last = 0;
+            probe.start();
+        }
+    }
+    probe.stop();
+    std::printf("GUI thread: longest gap between 5 ms timer ticks while task 5 ran: %.1f ms "
+                "(%d ticks in %.1f s, %d primitives)\n",
+                worst / 1e6, ticks, run.elapsed() / 1000.0, c.session->primitivesExecuted());
+    std::printf("screenshot during the run: %s\n", qPrintable(png));
+    QVERIFY(c.session->goalReachedInTruth());
+    QVERIFY(shot);
+    QVERIFY2(worst < 50'000'000, qPrintable(QStringLiteral("%1 ms").arg(worst / 1e6)));
+}
+
+QTEST_MAIN(TestConsole)
+#include "tst_console.moc"

@@ -1,0 +1,48 @@
+#pragma once
+
+// What the operator sets in the settings dialog, kept in the user's settings file (never in a
+// session): the robot, the scene, each module's backend, the VLM endpoint with its key, failure
+// injection, the speed, the language and where prompts and sessions go.
+
+#include "engine/modulestack.h"
+#include "engine/vlm/chatclient.h"
+
+#include <QString>
+
+class QSettings;
+
+namespace evlm::widgets {
+
+struct ConsoleSettings {
+    QString robot = QStringLiteral("simulated");          ///< "simulated" or "ur5"
+    QString robotAddress;                                 ///< the UR5's IP address
+    QString camera = QStringLiteral("simulated");         ///< "simulated" or "realsense"
+    QString scene = QStringLiteral("task5_fruit_drawer"); ///< a shipped scene's name or a file
+    evlm::BackendChoice backends;
+    evlm::vlm::ServerKind server = evlm::vlm::ServerKind::OpenAI;
+    QString baseUrl; ///< empty: the server kind's default
+    QString model;   ///< empty: the server kind's default
+    QString apiKey;  ///< empty: read from the variable apiKeyEnv names
+    QString apiKeyEnv = QStringLiteral("OPENAI_API_KEY");
+    evlm::vlm::GraphFormat graphFormat = evlm::vlm::GraphFormat::Json;
+    double failureRate = 0.0; ///< injected GRASP and OPEN failures in the simulator
+    double timeScale = 0.3;   ///< 0 instant, 1 real time
+    int maxSteps = 40;
+    QString language;                        ///< "", "en" or "zh_CN"
+    double promptPricePerMillion = 2.50;     ///< US$ per million prompt tokens (GPT-4o)
+    double completionPricePerMillion = 10.0; ///< US$ per million completion tokens
+    QString promptDir;                       ///< the user's prompt overrides
+    QString sessionDir;                      ///< where runs are recorded; empty: not recorded
+
+    static ConsoleSettings load(QSettings& settings);
+    void save(QSettings& settings) const;
+
+    /// The endpoint the VLM modules use, with the key from the settings or the environment.
+    evlm::vlm::EndpointConfig endpoint() const;
+    /// Why the VLM modules cannot be used as configured; empty when they can.
+    QString vlmProblem() const;
+    /// A key for display: "sk-…1234", or "(none)".
+    static QString maskedKey(const QString& key);
+};
+
+} // namespace evlm::widgets
