@@ -2,6 +2,7 @@
 
 #include <QAction>
 #include <QApplication>
+#include <QDockWidget>
 #include <QFile>
 #include <QLabel>
 #include <QMenuBar>
@@ -28,7 +29,21 @@ void TestMainWindow::opensWithMenusAndStatus() {
     QCOMPARE(window.findChild<QAction*>(QStringLiteral("actionQuit"))->shortcut(),
              QKeySequence(QKeySequence::Quit));
     QCOMPARE(window.statusBar()->currentMessage(), QStringLiteral("Ready"));
-    QVERIFY(window.findChild<QLabel*>(QStringLiteral("centralHint"))->isVisible());
+    QVERIFY(window.findChild<QWidget*>(QStringLiteral("cameraView"))->isVisible());
+    for (const char* dock : {"dockGraph", "dockPlan", "dockFeedback", "dockApproval", "dockRobot",
+                             "dockScene"}) {
+        QVERIFY2(window.findChild<QDockWidget*>(QLatin1String(dock)), dock);
+    }
+    QCOMPARE(window.findChild<QAction*>(QStringLiteral("actionStop"))->shortcut(),
+             QKeySequence(Qt::Key_Escape));
+    QVERIFY(!window.findChild<QAction*>(QStringLiteral("actionStop"))->isEnabled());
+    window.setRunning(true);
+    QVERIFY(window.findChild<QAction*>(QStringLiteral("actionStop"))->isEnabled());
+    QVERIFY(!window.findChild<QAction*>(QStringLiteral("actionRun"))->isEnabled());
+    // The mode is always in the status bar.
+    window.setApprovalMode(evlm::ApprovalMode::Autonomous);
+    QCOMPARE(window.findChild<QLabel*>(QStringLiteral("modeLabel"))->text(),
+             QStringLiteral("Mode: Autonomous"));
 }
 
 // Every message lupdate found has a finished Simplified Chinese translation.
