@@ -7,7 +7,9 @@ qt_add_library(evlm_widgets STATIC
     graphview.cpp graphview.h
     mainwindow.cpp mainwindow.h
     planview.cpp planview.h
+    prompteditor.cpp prompteditor.h
     robotstatusview.cpp robotstatusview.h
+    settingsdialog.cpp settingsdialog.h
 )
 target_include_directories(evlm_widgets PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evlm_widgets

@@ -12,6 +12,7 @@
 #include <QMenu>
 #include <QMessageBox>
 #include <QPushButton>
+#include <QResizeEvent>
 #include <QWheelEvent>
 
 #include <cmath>
@@ -277,10 +278,34 @@ void SceneGraphView::rebuild() {
         label->setPos(r.left() + 22, r.top() + 5);
     }
     setSceneRect(scene()->itemsBoundingRect().adjusted(-20, -20, 20, 20));
+    if (!m_userZoomed) {
+        fit();
+    }
+}
+
+void SceneGraphView::fit() {
+    resetTransform();
+    const QRectF r = sceneRect();
+    if (r.isEmpty() || viewport()->width() < 10) {
+        return;
+    }
+    // Shrink to fit, but never blow a small graph up past its natural size.
+    const double s =
+        std::min({1.0, viewport()->width() / r.width(), viewport()->height() / r.height()});
+    scale(s, s);
+    centerOn(r.center());
+}
+
+void SceneGraphView::resizeEvent(QResizeEvent* event) {
+    QGraphicsView::resizeEvent(event);
+    if (!m_userZoomed) {
+        fit();
+    }
 }
 
 void SceneGraphView::wheelEvent(QWheelEvent* event) {
     const double f = event->angleDelta().y() > 0 ? 1.2 : 1 / 1.2;
+    m_userZoomed = true;
     scale(f, f);
     event->accept();
 }
@@ -346,6 +371,10 @@ void SceneGraphView::contextMenuEvent(QContextMenuEvent* event) {
             ->setEnabled(m_editable);
     } else {
         menu.addAction(tr("Add an object…"), this, [this] { addNode(); })->setEnabled(m_editable);
+        menu.addAction(tr("Fit the graph to the panel"), this, [this] {
+            m_userZoomed = false;
+            fit();
+        });
     }
     menu.exec(event->globalPos());
 }

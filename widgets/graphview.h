@@ -41,6 +41,7 @@ protected:
     void contextMenuEvent(QContextMenuEvent* event) override;
     void mouseDoubleClickEvent(QMouseEvent* event) override;
     void wheelEvent(QWheelEvent* event) override;
+    void resizeEvent(QResizeEvent* event) override;
 
 private:
     void rebuild();
@@ -57,6 +58,8 @@ private:
     std::map<std::string, QRectF> m_rects;
     std::vector<std::pair<QPainterPath, evlm::SceneEdge>> m_edgePaths;
     bool m_editable = true;
+    bool m_userZoomed = false; ///< until the operator zooms, the graph is fitted to the panel
+    void fit();
 };
 
 /// A display colour for a colour name ("dark_green"); grey when unknown.

@@ -250,10 +250,26 @@ void MainWindow::createDocks() {
     resizeDocks({graph, robot}, {520, 260}, Qt::Vertical);
     resizeDocks({graph}, {520}, Qt::Horizontal);
     resizeDocks({plan}, {380}, Qt::Horizontal);
-    QMenu* view = menuBar()->addMenu(tr("&View"));
+    auto* view = new QMenu(tr("&View"), this);
     for (QDockWidget* d : findChildren<QDockWidget*>()) {
         view->addAction(d->toggleViewAction());
     }
+    view->addSeparator();
+    QAction* masks = view->addAction(tr("Camera: masks"));
+    QAction* boxes = view->addAction(tr("Camera: boxes"));
+    QAction* labels = view->addAction(tr("Camera: labels"));
+    for (QAction* a : {masks, boxes, labels}) {
+        a->setCheckable(true);
+        a->setChecked(true);
+    }
+    connect(masks, &QAction::toggled, m_camera, &CameraView::setShowMasks);
+    connect(boxes, &QAction::toggled, m_camera, &CameraView::setShowBoxes);
+    connect(labels, &QAction::toggled, m_camera, &CameraView::setShowLabels);
+    view->addAction(tr("Camera: zoom in"), QKeySequence::ZoomIn, this,
+                    [this] { m_camera->setZoom(m_camera->zoom() * 1.25); });
+    view->addAction(tr("Camera: zoom out"), QKeySequence::ZoomOut, this,
+                    [this] { m_camera->setZoom(m_camera->zoom() / 1.25); });
+    view->addAction(tr("Camera: fit"), this, [this] { m_camera->setZoom(1.0); });
     menuBar()->insertMenu(menuBar()->actions().last(), view);
 }
 

@@ -11,11 +11,14 @@
 #include "robot/sim/simulatedcamera.h"
 #include "widgets/approvalpanel.h"
 #include "widgets/mainwindow.h"
+#include "widgets/prompteditor.h"
 #include "widgets/robotstatusview.h"
+#include "widgets/settingsdialog.h"
 
 #include <QDateTime>
 #include <QDir>
 #include <QFileInfo>
+#include <QSettings>
 
 #include <chrono>
 
@@ -76,6 +79,9 @@ ConsoleSession::ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSett
     connect(&window, &widgets::MainWindow::cancelVlmRequested, this,
             &ConsoleSession::cancelVlmCall);
     connect(&window, &widgets::MainWindow::resetSceneRequested, this, &ConsoleSession::resetScene);
+    connect(&window, &widgets::MainWindow::settingsRequested, this, &ConsoleSession::editSettings);
+    connect(&window, &widgets::MainWindow::promptEditorRequested, this,
+            &ConsoleSession::editPrompts);
     m_gate.setWaitObserver([w = &m_window](const StepProposal& p, bool approval) {
         QMetaObject::invokeMethod(
             w,
@@ -379,6 +385,34 @@ void ConsoleSession::cancelVlmCall() {
     if (auto* s = vlmSession()) {
         s->cancel();
     }
+}
+
+void ConsoleSession::editSettings() {
+    widgets::SettingsDialog dialog(m_settings, &m_window);
+    if (dialog.exec() != QDialog::Accepted) {
+        return;
+    }
+    const widgets::ConsoleSettings s = dialog.settings();
+    QSettings store;
+    s.save(store);
+    const bool languageChanged = s.language != m_settings.language;
+    applySettings(s);
+    if (languageChanged) {
+        m_window.showHint(tr("The language changes at the next start of the console."));
+    } else if (s.backends.usesVlm() && !s.vlmProblem().isEmpty()) {
+        m_window.showError(
+            tr("The VLM modules are chosen but cannot run yet: %1.").arg(s.vlmProblem()));
+    }
+}
+
+void ConsoleSession::editPrompts() {
+    if (m_settings.promptDir.isEmpty()) {
+        m_window.showError(tr("No folder for your prompts is set; choose one in Settings."));
+        return;
+    }
+    widgets::PromptEditor editor(QString::fromStdString(vlm::builtInPromptDir()),
+                                 m_settings.promptDir, &m_window);
+    editor.exec();
 }
 
 void ConsoleSession::resetScene() {

@@ -79,6 +79,8 @@ public slots:
     void setApprovalMode(evlm::ApprovalMode mode);
     void cancelVlmCall();
     void resetScene();
+    void editSettings();
+    void editPrompts();
 
 signals:
     void runFinished(const evlm::RunResult& result);

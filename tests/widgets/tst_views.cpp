@@ -1,0 +1,311 @@
+// The console's panels on their own, with engine values made by hand: the feedback table's
+// filter and copy, the plan's placeholders and current step, the scene graph's layout at 30+
+// objects and its change marks, the camera's labels, the prompt editor (an edit takes effect at
+// the next VLM call), the settings dialog (the key masked) and the restored layout.
+
+#include "engine/vlm/vlmmodules.h"
+#include "tests/httpserver.h"
+#include "widgets/cameraview.h"
+#include "widgets/consolesettings.h"
+#include "widgets/feedbackview.h"
+#include "widgets/graphview.h"
+#include "widgets/mainwindow.h"
+#include "widgets/planview.h"
+#include "widgets/prompteditor.h"
+#include "widgets/settingsdialog.h"
+
+#include <QComboBox>
+#include <QDockWidget>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPlainTextEdit>
+#include <QSettings>
+#include <QTemporaryDir>
+#include <QTest>
+#include <QTreeWidget>
+
+#include <nlohmann/json.hpp>
+
+using namespace evlm;
+using namespace evlm::widgets;
+
+namespace {
+
+StepRecord record(int index, const char* step, bool yes, const char* text) {
+    StepRecord r;
+    r.index = index;
+    r.step = parseAction(step);
+    r.stage = StageKind::Complete;
+    r.decision = "approve";
+    r.result = {PrimitiveOutcome::Succeeded, "ok", 1.5, false};
+    r.feedback =
+        yes ? Feedback::yes(true, text) : Feedback::no(ReasonCategory::PrimitiveFailed, text);
+    return r;
+}
+
+/// A table with `n` objects on it, a drawer holding two more, and neighbour relations.
+SceneGraph crowded(int n) {
+    SceneGraph g;
+    g.nodes.push_back({"table", "table", "", {}, {}, {}, {}, {}});
+    g.nodes.push_back({"drawer", "drawer", "blue", {}, PartState::Open, {}, {}, {}});
+    g.edges.push_back({"drawer", Relation::On, "table"});
+    for (int i = 0; i < n; ++i) {
+        const std::string id = "object_" + std::to_string(i);
+        g.nodes.push_back({id, "cup", "red", {}, {}, {}, {}, {}});
+        g.edges.push_back({id, Relation::On, "table"});
+        if (i > 0) {
+            g.edges.push_back({id, Relation::Left, "object_" + std::to_string(i - 1)});
+        }
+    }
+    for (const char* id : {"apple", "pear"}) {
+        g.nodes.push_back({id, id, "green", {}, {}, {}, {}, {}});
+        g.edges.push_back({id, Relation::Inside, "drawer"});
+    }
+    return g;
+}
+
+} // namespace
+
+class TestViews : public QObject {
+    Q_OBJECT
+
+private slots:
+    void initTestCase();
+    void feedbackFilterAndCopy();
+    void planMarksPlaceholdersAndTheCurrentStep();
+    void graphLayoutStaysReadableAt30Objects();
+    void graphMarksWhatChanged();
+    void cameraLabelsDetectionsWithIds();
+    void promptEditTakesEffectAtTheNextCall();
+    void settingsDialogMasksTheKey();
+    void layoutIsRestored();
+
+private:
+    QTemporaryDir m_home;
+};
+
+void TestViews::initTestCase() {
+    QCoreApplication::setOrganizationName(QStringLiteral("ExploreVLM-test"));
+    QSettings::setDefaultFormat(QSettings::IniFormat);
+    QSettings::setPath(QSettings::IniFormat, QSettings::UserScope, m_home.path());
+}
+
+void TestViews::feedbackFilterAndCopy() {
+    FeedbackView v;
+    v.addStep(record(1, "GRASP cup", true, "cup is held"));
+    v.addStep(record(2, "OPEN drawer_blue", false, "drawer_blue is still closed"));
+    v.addStep(record(3, "GRASP banana", true, "banana is held"));
+    QCOMPARE(v.rowCount(), 3);
+    v.setVerdictFilter(QStringLiteral("no"));
+    QCOMPARE(v.visibleRowCount(), 1);
+    const QString copied = v.copyRows();
+    QVERIFY(copied.startsWith(QStringLiteral("#\tStage\tStep")));
+    QVERIFY2(
+        copied.contains(QStringLiteral("2\tcomplete\tOPEN drawer_blue\tapprove\tsucceeded\tno\t"
+                                       "primitive_failed\tdrawer_blue is still closed\t1.50")),
+        qPrintable(copied));
+    QCOMPARE(copied.count(QLatin1Char('\n')), 2);
+    v.setVerdictFilter(QString());
+    v.setTextFilter(QStringLiteral("banana"));
+    QCOMPARE(v.visibleRowCount(), 1);
+    v.setTextFilter(QString());
+    QCOMPARE(v.visibleRowCount(), 3);
+}
+
+void TestViews::planMarksPlaceholdersAndTheCurrentStep() {
+    PlanView v;
+    PlanSnapshot s;
+    s.output.plan.reasoning = "The banana's drawer is unknown: look first.";
+    s.output.plan.explore =
+        StagePlan{"find the drawer with only fruits",
+                  {parseAction("OPEN drawer_blue"), parseAction("OPEN drawer_red")}};
+    s.output.plan.complete =
+        StagePlan{"banana in that drawer",
+                  {parseAction("GRASP banana"),
+                   Action::place(ObjectRef::node("banana"), PlaceRelation::In,
+                                 ObjectRef::waiting("the drawer containing only fruits"))}};
+    s.findings = {{VerifierRule::LeftOpen, StageKind::Explore, 1, "drawer_red is left open"}};
+    v.setPlan(s);
+    QTreeWidget* t = v.tree();
+    QCOMPARE(t->topLevelItemCount(), 2);
+    QVERIFY(t->topLevelItem(0)->text(0).contains(QStringLiteral("find the drawer")));
+    QCOMPARE(v.currentStepText(), QStringLiteral("OPEN drawer_blue"));
+    QTreeWidgetItem* placeholder = t->topLevelItem(1)->child(1);
+    QVERIFY(placeholder->font(0).italic());
+    QVERIFY(placeholder->text(0).contains(QStringLiteral("the drawer containing only fruits")));
+    QVERIFY(t->topLevelItem(0)->child(1)->text(1).contains(QStringLiteral("left open")));
+    QVERIFY(!v.reasoningVisible()); // folded until asked for
+}
+
+void TestViews::graphLayoutStaysReadableAt30Objects() {
+    SceneGraphView v;
+    v.resize(800, 600);
+    const SceneGraph g = crowded(32);
+    v.setGraph(g);
+    std::vector<QRectF> rects;
+    for (const auto& n : g.nodes) {
+        const QRectF r = v.nodeRect(n.id);
+        QVERIFY2(!r.isNull(), n.id.c_str());
+        rects.push_back(r);
+    }
+    for (std::size_t i = 0; i < rects.size(); ++i) {
+        for (std::size_t j = i + 1; j < rects.size(); ++j) {
+            QVERIFY2(!rects[i].intersects(rects[j]),
+                     (g.nodes[i].id + " overlaps " + g.nodes[j].id).c_str());
+        }
+    }
+    // Objects sit above what supports them; rows wrap, so the graph is not one long line.
+    QVERIFY(v.nodeRect("object_0").bottom() < v.nodeRect("table").top());
+    QVERIFY(v.nodeRect("apple").bottom() < v.nodeRect("drawer").top());
+    QRectF all;
+    for (const auto& r : rects) {
+        all = all.united(r);
+    }
+    QVERIFY2(all.width() < 3.0 * all.height() + 1500, "the layout is a single long row");
+}
+
+void TestViews::graphMarksWhatChanged() {
+    SceneGraphView v;
+    SceneGraph g = crowded(3);
+    v.setGraph(g);
+    QVERIFY(v.changedNodes().empty()); // the first graph: nothing to compare with
+    g.node("drawer")->state = PartState::Closed;
+    g.nodes.push_back({"banana", "banana", "yellow", {}, {}, {}, {}, {}});
+    v.setGraph(g);
+    QCOMPARE(v.changedNodes(), (std::set<std::string>{"banana", "drawer"}));
+    v.replaceGraph(g); // a correction redraws without new marks
+    QCOMPARE(v.changedNodes(), (std::set<std::string>{"banana", "drawer"}));
+}
+
+void TestViews::cameraLabelsDetectionsWithIds() {
+    CameraView v;
+    FrameSnapshot f;
+    f.frame.rgb = cv::Mat(120, 160, CV_8UC3, cv::Scalar(90, 90, 90));
+    Detection cup{"cup", 0.9, {10, 10, 30, 30}, cv::Mat::zeros(120, 160, CV_8UC1)};
+    cup.mask(cv::Rect(10, 10, 30, 30)).setTo(255);
+    Detection drawer{"drawer", 0.8, {60, 40, 50, 40}, cv::Mat::zeros(120, 160, CV_8UC1)};
+    drawer.mask(cv::Rect(60, 40, 50, 40)).setTo(255);
+    f.detections = {cup, drawer};
+    v.setFrame(f);
+    QCOMPARE(v.detectionCount(), 2);
+    QCOMPARE(v.labels(), (QStringList{"cup", "drawer"}));
+    SceneGraph g;
+    g.nodes = {{"cup", "cup", "", {}, {}, {}, "detection:0", {}},
+               {"drawer_blue", "drawer", "blue", {}, {}, {}, "detection:1", {}}};
+    v.setGraph(g);
+    QCOMPARE(v.labels(), (QStringList{"cup", "drawer_blue"}));
+    v.resize(320, 240);
+    QImage shown = v.grab().toImage();
+    QVERIFY(!shown.isNull());
+    v.setShowMasks(false);
+    v.setShowBoxes(false);
+    v.setShowLabels(false);
+    QVERIFY(v.grab().toImage() != shown); // the overlays were drawn, and now are not
+    v.setZoom(100);
+    QCOMPARE(v.zoom(), 8.0);
+}
+
+void TestViews::promptEditTakesEffectAtTheNextCall() {
+    QTemporaryDir user;
+    const QString builtIn = QStringLiteral(EVLM_SOURCE_DIR "/prompts");
+    PromptEditor editor(builtIn, user.path());
+    editor.select(QStringLiteral("validator"));
+    QVERIFY(editor.diffText().isEmpty());
+    editor.editor()->setPlainText(
+        QStringLiteral("Judge {{step}} for {{sub_goal}} with care. {{weather}}"));
+    QVERIFY2(editor.statusText().contains(QStringLiteral("Unknown placeholders: weather")),
+             qPrintable(editor.statusText()));
+    editor.editor()->setPlainText(
+        QStringLiteral("Judge {{step}} for {{sub_goal}} with care.\n"
+                       "Before: {{graph_before}}\nAfter: {{graph_after}}"));
+    QVERIFY(
+        editor.diffText().contains(QStringLiteral("+ Judge {{step}} for {{sub_goal}} with care.")));
+    QVERIFY(editor.save());
+    QVERIFY(editor.isOverridden(QStringLiteral("validator")));
+
+    test::HttpServer server;
+    const std::string yes = nlohmann::json{
+        {"verdict", "yes"},
+        {"primitive_succeeded", true},
+        {"sub_goal_reached", true},
+        {"reason", nullptr},
+        {"text", "held"}}.dump();
+    const std::string body =
+        nlohmann::json{{"choices", {{{"message", {{"role", "assistant"}, {"content", yes}}}}}}}
+            .dump();
+    server.push({200, body, {}, 0, false});
+    server.push({200, body, {}, 0, false});
+    vlm::EndpointConfig config;
+    config.baseUrl = server.baseUrl();
+    config.apiKey = "sk-test";
+    vlm::ChatClient client(config);
+    vlm::PromptLibrary prompts(builtIn.toStdString(), user.path().toStdString());
+    vlm::VlmSession session(client, prompts);
+    vlm::VlmValidator validator(session);
+    ValidationInput in;
+    in.step = parseAction("GRASP cup");
+    in.subGoal = "cup off the drawer's front";
+    QCOMPARE(validator.validate(in).verdict, Verdict::Yes);
+    auto prompt = [&](std::size_t i) {
+        return nlohmann::json::parse(server.requests().at(i).body)["messages"][0]["content"]
+            .get<std::string>();
+    };
+    QVERIFY2(prompt(0).rfind("Judge GRASP cup for cup off the drawer's front with care.", 0) == 0,
+             prompt(0).c_str());
+    editor.resetToDefault();
+    QVERIFY(!editor.isOverridden(QStringLiteral("validator")));
+    validator.validate(in);
+    QVERIFY(prompt(1).rfind("You are the execution validator", 0) == 0);
+}
+
+void TestViews::settingsDialogMasksTheKey() {
+    ConsoleSettings s;
+    s.apiKey = QStringLiteral("sk-secret-1234567890");
+    SettingsDialog d(s);
+    QCOMPARE(d.apiKeyEdit()->echoMode(), QLineEdit::Password);
+    d.plannerBox()->setCurrentIndex(d.plannerBox()->findData(QStringLiteral("vlm")));
+    d.perceptionBox()->setCurrentIndex(d.perceptionBox()->findData(QStringLiteral("vlm")));
+    d.serverBox()->setCurrentIndex(d.serverBox()->findData(QStringLiteral("vllm")));
+    d.urlEdit()->setText(QStringLiteral("http://127.0.0.1:8000/v1"));
+    d.modelEdit()->setText(QStringLiteral("Qwen/Qwen2.5-VL-7B-Instruct"));
+    const ConsoleSettings out = d.settings();
+    QCOMPARE(out.backends.planner, PlannerBackend::Vlm);
+    QCOMPARE(out.backends.perception, PerceptionBackend::Vlm);
+    QCOMPARE(out.backends.validator, ValidatorBackend::Offline); // mixed, as chosen
+    QCOMPARE(out.server, vlm::ServerKind::VLLM);
+    QVERIFY(out.vlmProblem().isEmpty());
+    const QString status = d.findChild<QLabel*>(QStringLiteral("settingsStatus"))->text();
+    QVERIFY2(status.contains(QStringLiteral("sk-…")), qPrintable(status));
+    QVERIFY(!status.contains(QStringLiteral("secret")));
+    QSettings store;
+    out.save(store);
+    const ConsoleSettings back = ConsoleSettings::load(store);
+    QCOMPARE(back.backends.planner, PlannerBackend::Vlm);
+    QCOMPARE(back.baseUrl, QStringLiteral("http://127.0.0.1:8000/v1"));
+    QCOMPARE(back.apiKey, s.apiKey);
+    QVERIFY(QFile::permissions(store.fileName()) ==
+            (QFileDevice::ReadOwner | QFileDevice::WriteOwner | QFileDevice::ReadUser |
+             QFileDevice::WriteUser));
+    ConsoleSettings openai;
+    openai.backends.planner = PlannerBackend::Vlm;
+    openai.apiKeyEnv = QStringLiteral("EVLM_NO_SUCH_VARIABLE");
+    QVERIFY(openai.vlmProblem().contains(QStringLiteral("API key")));
+}
+
+void TestViews::layoutIsRestored() {
+    {
+        MainWindow w;
+        w.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&w));
+        w.findChild<QDockWidget*>(QStringLiteral("dockFeedback"))->hide();
+        w.saveLayout();
+    }
+    MainWindow again;
+    again.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&again));
+    QVERIFY(!again.findChild<QDockWidget*>(QStringLiteral("dockFeedback"))->isVisible());
+    QVERIFY(again.findChild<QDockWidget*>(QStringLiteral("dockGraph"))->isVisible());
+}
+
+QTEST_MAIN(TestViews)
+#include "tst_views.moc"

@@ -1,0 +1,278 @@
+#include "widgets/settingsdialog.h"
+
+#include "engine/knowledgebase.h"
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDialogButtonBox>
+#include <QDir>
+#include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPushButton>
+#include <QSpinBox>
+#include <QTabWidget>
+#include <QVBoxLayout>
+
+namespace evlm::widgets {
+
+namespace {
+
+QString q(std::string_view s) {
+    return QString::fromStdString(std::string(s));
+}
+
+QWidget* withBrowse(QLineEdit* edit, QWidget* parent, bool directory) {
+    auto* box = new QWidget(parent);
+    auto* row = new QHBoxLayout(box);
+    row->setContentsMargins(0, 0, 0, 0);
+    auto* browse = new QPushButton(QObject::tr("Browse…"), box);
+    row->addWidget(edit, 1);
+    row->addWidget(browse);
+    QObject::connect(browse, &QPushButton::clicked, box, [edit, box, directory] {
+        const QString path = directory
+                                 ? QFileDialog::getExistingDirectory(box, QString(), edit->text())
+                                 : QFileDialog::getOpenFileName(box, QString(), edit->text(),
+                                                                QObject::tr("Scenes (*.json)"));
+        if (!path.isEmpty()) {
+            edit->setText(path);
+        }
+    });
+    return box;
+}
+
+} // namespace
+
+SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
+    : QDialog(parent)
+    , m_initial(s) {
+    setObjectName(QStringLiteral("settingsDialog"));
+    setWindowTitle(tr("Settings"));
+    auto* layout = new QVBoxLayout(this);
+    auto* tabs = new QTabWidget;
+    layout->addWidget(tabs);
+
+    // Robot, camera and scene.
+    auto* world = new QWidget;
+    auto* wf = new QFormLayout(world);
+    m_robot = new QComboBox;
+    m_robot->addItem(tr("Simulated UR5 with Robotiq 2F-85"), QStringLiteral("simulated"));
+    m_robot->addItem(tr("UR5 at an address (driver not in this build)"), QStringLiteral("ur5"));
+    m_robotAddress = new QLineEdit(s.robotAddress);
+    m_robotAddress->setPlaceholderText(QStringLiteral("192.168.1.10"));
+    m_camera = new QComboBox;
+    m_camera->addItem(tr("Simulated RealSense D435"), QStringLiteral("simulated"));
+    m_camera->addItem(tr("RealSense D435 (driver not in this build)"), QStringLiteral("realsense"));
+    m_scene = new QComboBox;
+    m_scene->setEditable(true);
+    const QDir scenes(QString::fromStdString(resourceDir() + "/scenes"));
+    for (const QString& f : scenes.entryList({QStringLiteral("*.json")}, QDir::Files, QDir::Name)) {
+        m_scene->addItem(QFileInfo(f).completeBaseName());
+    }
+    m_failureRate = new QDoubleSpinBox;
+    m_failureRate->setRange(0, 1);
+    m_failureRate->setSingleStep(0.1);
+    m_failureRate->setDecimals(2);
+    m_failureRate->setToolTip(tr("Probability that a GRASP or OPEN fails in the simulator "
+                                 "(the paper's experiments use 0.5)"));
+    m_timeScale = new QDoubleSpinBox;
+    m_timeScale->setRange(0, 2);
+    m_timeScale->setSingleStep(0.05);
+    m_timeScale->setDecimals(2);
+    m_timeScale->setToolTip(tr("0 runs primitives instantly; 1 is real time; 0.25 four times "
+                               "faster"));
+    m_maxSteps = new QSpinBox;
+    m_maxSteps->setRange(1, 500);
+    wf->addRow(tr("Robot"), m_robot);
+    wf->addRow(tr("UR5 address"), m_robotAddress);
+    wf->addRow(tr("Camera"), m_camera);
+    wf->addRow(tr("Scene"), m_scene);
+    wf->addRow(tr("Failure injection"), m_failureRate);
+    wf->addRow(tr("Time scale"), m_timeScale);
+    wf->addRow(tr("Step limit"), m_maxSteps);
+    tabs->addTab(world, tr("Robot and scene"));
+
+    // Each module's backend.
+    auto* modules = new QWidget;
+    auto* mf = new QFormLayout(modules);
+    m_perception = new QComboBox;
+    m_perception->setObjectName(QStringLiteral("perceptionBackend"));
+    m_perception->addItem(tr("Offline: geometry from masks and depth"), QStringLiteral("offline"));
+    m_perception->addItem(tr("VLM: annotated image and detections"), QStringLiteral("vlm"));
+    m_planner = new QComboBox;
+    m_planner->setObjectName(QStringLiteral("plannerBackend"));
+    m_planner->addItem(tr("Offline: symbolic dual-stage planner"), QStringLiteral("offline"));
+    m_planner->addItem(tr("VLM: dual-stage planner with self-reflection"), QStringLiteral("vlm"));
+    m_planner->addItem(tr("VLM baseline: VILA-like"), QStringLiteral("vila"));
+    m_planner->addItem(tr("VLM baseline: ReplanVLM-like"), QStringLiteral("replanvlm"));
+    m_validator = new QComboBox;
+    m_validator->setObjectName(QStringLiteral("validatorBackend"));
+    m_validator->addItem(tr("Offline: graph comparison"), QStringLiteral("offline"));
+    m_validator->addItem(tr("VLM: execution validator"), QStringLiteral("vlm"));
+    m_graphFormat = new QComboBox;
+    m_graphFormat->addItem(tr("JSON"), QStringLiteral("json"));
+    m_graphFormat->addItem(tr("Compact text (fewer tokens)"), QStringLiteral("compact"));
+    mf->addRow(tr("Scene perception"), m_perception);
+    mf->addRow(tr("Task planner"), m_planner);
+    mf->addRow(tr("Execution validator"), m_validator);
+    mf->addRow(tr("Graph in prompts"), m_graphFormat);
+    tabs->addTab(modules, tr("Modules"));
+
+    // The VLM endpoint.
+    auto* endpoint = new QWidget;
+    auto* ef = new QFormLayout(endpoint);
+    m_server = new QComboBox;
+    for (const char* k : {"openai", "azure", "vllm", "ollama", "llamacpp", "lmstudio"}) {
+        m_server->addItem(QLatin1String(k), QLatin1String(k));
+    }
+    m_url = new QLineEdit(s.baseUrl);
+    m_model = new QLineEdit(s.model);
+    m_apiKey = new QLineEdit(s.apiKey);
+    m_apiKey->setObjectName(QStringLiteral("apiKey"));
+    m_apiKey->setEchoMode(QLineEdit::Password);
+    m_apiKey->setPlaceholderText(tr("empty: read from the environment variable below"));
+    m_showKey = new QCheckBox(tr("Show"));
+    auto* keyRow = new QWidget;
+    auto* kr = new QHBoxLayout(keyRow);
+    kr->setContentsMargins(0, 0, 0, 0);
+    kr->addWidget(m_apiKey, 1);
+    kr->addWidget(m_showKey);
+    connect(m_showKey, &QCheckBox::toggled, this, [this](bool on) {
+        m_apiKey->setEchoMode(on ? QLineEdit::Normal : QLineEdit::Password);
+    });
+    m_apiKeyEnv = new QLineEdit(s.apiKeyEnv);
+    m_promptPrice = new QDoubleSpinBox;
+    m_promptPrice->setRange(0, 1000);
+    m_promptPrice->setDecimals(3);
+    m_promptPrice->setPrefix(QStringLiteral("$"));
+    m_completionPrice = new QDoubleSpinBox;
+    m_completionPrice->setRange(0, 1000);
+    m_completionPrice->setDecimals(3);
+    m_completionPrice->setPrefix(QStringLiteral("$"));
+    auto* examples = new QLabel(
+        tr("GPT-4o: server openai, URL empty, model gpt-4o, key from platform.openai.com.<br>"
+           "vLLM: server vllm, URL http://127.0.0.1:8000/v1, the served model's name.<br>"
+           "Ollama: server ollama, URL http://127.0.0.1:11434/v1, e.g. qwen2.5vl.<br>"
+           "The key is kept in your settings file (readable by you only), never in sessions "
+           "or logs."));
+    examples->setWordWrap(true);
+    ef->addRow(tr("Server"), m_server);
+    ef->addRow(tr("Base URL"), m_url);
+    ef->addRow(tr("Model"), m_model);
+    ef->addRow(tr("API key"), keyRow);
+    ef->addRow(tr("Key variable"), m_apiKeyEnv);
+    ef->addRow(tr("Price per million prompt tokens"), m_promptPrice);
+    ef->addRow(tr("Price per million completion tokens"), m_completionPrice);
+    ef->addRow(examples);
+    tabs->addTab(endpoint, tr("VLM endpoint"));
+
+    // Interface and storage.
+    auto* other = new QWidget;
+    auto* of = new QFormLayout(other);
+    m_language = new QComboBox;
+    m_language->addItem(tr("The system's language"), QString());
+    m_language->addItem(QStringLiteral("English"), QStringLiteral("en"));
+    m_language->addItem(QStringLiteral("简体中文"), QStringLiteral("zh_CN"));
+    m_promptDir = new QLineEdit(s.promptDir);
+    m_sessionDir = new QLineEdit(s.sessionDir);
+    m_sessionDir->setPlaceholderText(tr("empty: runs are not recorded"));
+    of->addRow(tr("Language (at the next start)"), m_language);
+    of->addRow(tr("Your prompts"), withBrowse(m_promptDir, other, true));
+    of->addRow(tr("Sessions"), withBrowse(m_sessionDir, other, true));
+    tabs->addTab(other, tr("Interface and files"));
+
+    m_status = new QLabel;
+    m_status->setObjectName(QStringLiteral("settingsStatus"));
+    m_status->setWordWrap(true);
+    layout->addWidget(m_status);
+    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel);
+    layout->addWidget(buttons);
+    connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
+    connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
+
+    auto select = [](QComboBox* box, const QString& value) {
+        const int i = box->findData(value);
+        box->setCurrentIndex(i >= 0 ? i : 0);
+    };
+    select(m_robot, s.robot);
+    select(m_camera, s.camera);
+    m_scene->setCurrentText(s.scene);
+    select(m_perception, q(nameOf(s.backends.perception)));
+    select(m_planner, q(nameOf(s.backends.planner)));
+    select(m_validator, q(nameOf(s.backends.validator)));
+    select(m_graphFormat, q(vlm::nameOf(s.graphFormat)));
+    select(m_server, q(vlm::nameOf(s.server)));
+    select(m_language, s.language);
+    m_failureRate->setValue(s.failureRate);
+    m_timeScale->setValue(s.timeScale);
+    m_maxSteps->setValue(s.maxSteps);
+    m_promptPrice->setValue(s.promptPricePerMillion);
+    m_completionPrice->setValue(s.completionPricePerMillion);
+    for (QComboBox* box : {m_perception, m_planner, m_validator, m_server, m_robot, m_camera}) {
+        connect(box, &QComboBox::currentIndexChanged, this, &SettingsDialog::refresh);
+    }
+    for (QLineEdit* edit : {m_url, m_model, m_apiKey, m_apiKeyEnv}) {
+        connect(edit, &QLineEdit::textChanged, this, &SettingsDialog::refresh);
+    }
+    refresh();
+}
+
+ConsoleSettings SettingsDialog::settings() const {
+    ConsoleSettings s = m_initial;
+    s.robot = m_robot->currentData().toString();
+    s.robotAddress = m_robotAddress->text().trimmed();
+    s.camera = m_camera->currentData().toString();
+    s.scene = m_scene->currentText().trimmed();
+    s.backends.perception =
+        *perceptionBackendFromString(m_perception->currentData().toString().toStdString());
+    s.backends.planner =
+        *plannerBackendFromString(m_planner->currentData().toString().toStdString());
+    s.backends.validator =
+        *validatorBackendFromString(m_validator->currentData().toString().toStdString());
+    s.graphFormat =
+        *vlm::graphFormatFromString(m_graphFormat->currentData().toString().toStdString());
+    s.server = *vlm::serverKindFromString(m_server->currentData().toString().toStdString());
+    s.baseUrl = m_url->text().trimmed();
+    s.model = m_model->text().trimmed();
+    s.apiKey = m_apiKey->text().trimmed();
+    s.apiKeyEnv = m_apiKeyEnv->text().trimmed();
+    s.promptPricePerMillion = m_promptPrice->value();
+    s.completionPricePerMillion = m_completionPrice->value();
+    s.failureRate = m_failureRate->value();
+    s.timeScale = m_timeScale->value();
+    s.maxSteps = m_maxSteps->value();
+    s.language = m_language->currentData().toString();
+    s.promptDir = m_promptDir->text().trimmed();
+    s.sessionDir = m_sessionDir->text().trimmed();
+    return s;
+}
+
+void SettingsDialog::refresh() {
+    const ConsoleSettings s = settings();
+    const auto e = s.endpoint();
+    m_url->setPlaceholderText(
+        QString::fromStdString(vlm::EndpointConfig::forKind(s.server).baseUrl));
+    m_model->setPlaceholderText(
+        QString::fromStdString(vlm::EndpointConfig::forKind(s.server).model));
+    m_validator->setEnabled(s.backends.usesValidator());
+    QStringList lines;
+    lines << tr("Modules: %1.").arg(QString::fromStdString(s.backends.describe()));
+    if (s.robot != QLatin1String("simulated") || s.camera != QLatin1String("simulated")) {
+        lines << tr("The UR5 and RealSense drivers are not in this build: runs need the simulated "
+                    "robot and camera.");
+    }
+    if (s.backends.usesVlm()) {
+        const QString problem = s.vlmProblem();
+        lines << (problem.isEmpty()
+                      ? tr("VLM: %1 at %2, key %3.")
+                            .arg(QString::fromStdString(e.model), QString::fromStdString(e.baseUrl),
+                                 ConsoleSettings::maskedKey(QString::fromStdString(e.apiKey)))
+                      : tr("VLM not usable yet: %1.").arg(problem));
+    }
+    m_status->setText(lines.join(QLatin1Char(' ')));
+}
+
+} // namespace evlm::widgets

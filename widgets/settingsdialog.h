@@ -1,0 +1,64 @@
+#pragma once
+
+// The settings dialog: robot and camera, scene, each module's backend, the VLM endpoint (the
+// API key shown masked), failure injection and speed, language, where prompts and sessions go.
+
+#include "widgets/consolesettings.h"
+
+#include <QDialog>
+
+class QCheckBox;
+class QComboBox;
+class QDoubleSpinBox;
+class QLabel;
+class QLineEdit;
+class QSpinBox;
+
+namespace evlm::widgets {
+
+class SettingsDialog : public QDialog {
+    Q_OBJECT
+
+public:
+    explicit SettingsDialog(const ConsoleSettings& settings, QWidget* parent = nullptr);
+
+    ConsoleSettings settings() const;
+    QLineEdit* apiKeyEdit() const { return m_apiKey; }
+    QComboBox* plannerBox() const { return m_planner; }
+    QComboBox* perceptionBox() const { return m_perception; }
+    QComboBox* validatorBox() const { return m_validator; }
+    QComboBox* sceneBox() const { return m_scene; }
+    QComboBox* serverBox() const { return m_server; }
+    QLineEdit* urlEdit() const { return m_url; }
+    QLineEdit* modelEdit() const { return m_model; }
+
+private:
+    void refresh();
+
+    ConsoleSettings m_initial;
+    QComboBox* m_robot;
+    QLineEdit* m_robotAddress;
+    QComboBox* m_camera;
+    QComboBox* m_scene;
+    QComboBox* m_perception;
+    QComboBox* m_planner;
+    QComboBox* m_validator;
+    QComboBox* m_graphFormat;
+    QComboBox* m_server;
+    QLineEdit* m_url;
+    QLineEdit* m_model;
+    QLineEdit* m_apiKey;
+    QCheckBox* m_showKey;
+    QLineEdit* m_apiKeyEnv;
+    QDoubleSpinBox* m_promptPrice;
+    QDoubleSpinBox* m_completionPrice;
+    QDoubleSpinBox* m_failureRate;
+    QDoubleSpinBox* m_timeScale;
+    QSpinBox* m_maxSteps;
+    QComboBox* m_language;
+    QLineEdit* m_promptDir;
+    QLineEdit* m_sessionDir;
+    QLabel* m_status;
+};
+
+} // namespace evlm::widgets
