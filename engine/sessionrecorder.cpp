@@ -97,7 +97,12 @@ void SessionRecorder::onDecision(const StepProposal& proposal, const Decision& d
 }
 
 void SessionRecorder::onExecuted(const StepRecord& r) {
+    nlohmann::json feedback = nullptr;
+    if (r.feedback) {
+        feedback = *r.feedback;
+    }
     record("executed", {{"index", r.index},
+                        {"feedback", feedback},
                         {"step", r.step},
                         {"text", toText(r.step)},
                         {"stage", std::string(nameOf(r.stage))},

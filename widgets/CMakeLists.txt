@@ -9,6 +9,7 @@ qt_add_library(evlm_widgets STATIC
     planview.cpp planview.h
     prompteditor.cpp prompteditor.h
     robotstatusview.cpp robotstatusview.h
+    sessionplayer.cpp sessionplayer.h
     settingsdialog.cpp settingsdialog.h
 )
 target_include_directories(evlm_widgets PUBLIC ${PROJECT_SOURCE_DIR})

@@ -69,12 +69,16 @@ void CameraView::setGraph(const SceneGraph& graph) {
     update();
 }
 
-void CameraView::setImage(const QImage& rgb) {
+void CameraView::setImage(const QImage& rgb, const std::vector<Detection>& boxes) {
     m_rgb = rgb.convertToFormat(QImage::Format_RGB888);
     m_masks = {};
     m_boxes.clear();
     m_detected.clear();
-    m_ids.clear();
+    for (const auto& d : boxes) {
+        m_boxes.emplace_back(d.box.x, d.box.y, d.box.width, d.box.height);
+        m_detected.push_back(QString::fromStdString(d.label));
+    }
+    m_ids.assign(m_boxes.size(), QString());
     update();
 }
 

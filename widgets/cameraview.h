@@ -21,7 +21,8 @@ public:
     void setFrame(const evlm::FrameSnapshot& frame);
     /// The graph made from the frame: its ids label the detections.
     void setGraph(const evlm::SceneGraph& graph);
-    void setImage(const QImage& rgb); ///< a recorded frame, without detections
+    /// A recorded frame with the detections' boxes and labels (their masks are not recorded).
+    void setImage(const QImage& rgb, const std::vector<evlm::Detection>& boxes = {});
     void clear();
 
     bool hasFrame() const { return !m_rgb.isNull(); }

@@ -6,6 +6,7 @@
 #include "widgets/graphview.h"
 #include "widgets/planview.h"
 #include "widgets/robotstatusview.h"
+#include "widgets/sessionplayer.h"
 
 #include <QAction>
 #include <QApplication>
@@ -13,6 +14,7 @@
 #include <QComboBox>
 #include <QDockWidget>
 #include <QElapsedTimer>
+#include <QFileDialog>
 #include <QHBoxLayout>
 #include <QKeySequence>
 #include <QLabel>
@@ -97,6 +99,7 @@ MainWindow::MainWindow(QWidget* parent)
     m_feedback = new FeedbackView;
     m_approval = new ApprovalPanel;
     m_robot = new RobotStatusView;
+    m_player = new SessionPlayer(*this);
     createActions();
     createDocks();
     createStatusBar();
@@ -246,7 +249,12 @@ void MainWindow::createDocks() {
     robot->raise();
     QDockWidget* plan = dock(m_plan, tr("Plan"), "dockPlan", Qt::LeftDockWidgetArea);
     m_approvalDock = dock(m_approval, tr("Step approval"), "dockApproval", Qt::LeftDockWidgetArea);
-    dock(m_feedback, tr("Feedback"), "dockFeedback", Qt::BottomDockWidgetArea);
+    QDockWidget* feedback =
+        dock(m_feedback, tr("Feedback"), "dockFeedback", Qt::BottomDockWidgetArea);
+    m_playerDock = dock(m_player, tr("Recorded session"), "dockSession", Qt::BottomDockWidgetArea);
+    tabifyDockWidget(feedback, m_playerDock);
+    feedback->raise();
+    m_playerDock->hide();
     resizeDocks({graph, robot}, {520, 260}, Qt::Vertical);
     resizeDocks({graph}, {520}, Qt::Horizontal);
     resizeDocks({plan}, {380}, Qt::Horizontal);
@@ -626,6 +634,33 @@ void MainWindow::closeEvent(QCloseEvent* event) {
     }
     saveLayout();
     QMainWindow::closeEvent(event);
+}
+
+void MainWindow::chooseSession() {
+    const QString start = QSettings().value(QStringLiteral("sessions/dir")).toString();
+    const QString folder =
+        QFileDialog::getExistingDirectory(this, tr("Open a recorded session"), start);
+    if (!folder.isEmpty()) {
+        openSession(folder);
+    }
+    emit openSessionRequested();
+}
+
+bool MainWindow::openSession(const QString& folder) {
+    if (m_running) {
+        showError(tr("A task is running; stop it before opening a recorded session."));
+        return false;
+    }
+    QString error;
+    if (!m_player->open(folder, &error)) {
+        showError(error);
+        return false;
+    }
+    m_playerDock->show();
+    m_playerDock->raise();
+    showHint(tr("Showing a recorded session: step through it in the Recorded session panel. "
+                "Press Run to work on the live scene again."));
+    return true;
 }
 
 void MainWindow::showAbout() {

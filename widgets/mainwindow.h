@@ -29,6 +29,7 @@ class FeedbackView;
 class PlanView;
 class RobotStatusView;
 class SceneGraphView;
+class SessionPlayer;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -43,6 +44,10 @@ public:
     FeedbackView* feedbackView() const { return m_feedback; }
     ApprovalPanel* approvalPanel() const { return m_approval; }
     RobotStatusView* robotStatus() const { return m_robot; }
+    SessionPlayer* sessionPlayer() const { return m_player; }
+    /// Opens a recorded session in the panels; refused while a task runs. False with the
+    /// reason in the banner.
+    bool openSession(const QString& folder);
     /// The 3D scene dock's content (made by the composition root, which knows the world).
     void setSceneView(QWidget* view);
     QWidget* sceneView() const;
@@ -124,6 +129,7 @@ private:
     void rememberGoal(const QString& goal);
     void updateActions();
     void showAbout();
+    void chooseSession();
 
     CameraView* m_camera;
     SceneGraphView* m_graph;
@@ -131,6 +137,8 @@ private:
     FeedbackView* m_feedback;
     ApprovalPanel* m_approval;
     RobotStatusView* m_robot;
+    SessionPlayer* m_player;
+    QDockWidget* m_playerDock = nullptr;
     QDockWidget* m_sceneDock = nullptr;
     QDockWidget* m_approvalDock = nullptr;
     QComboBox* m_goal;

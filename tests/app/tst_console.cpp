@@ -11,6 +11,7 @@
 #include "widgets/graphview.h"
 #include "widgets/mainwindow.h"
 #include "widgets/planview.h"
+#include "widgets/sessionplayer.h"
 
 #include <QAction>
 #include <QApplication>
@@ -76,6 +77,7 @@ private slots:
     void task5InApprovalModeReachesTheGoal();
     void graphCorrectionsReachThePlannerWithUndo();
     void guiNeverStallsWhileATaskRuns();
+    void recordedSessionStepsThroughThePanels();
 
 private:
     QTemporaryDir m_home;
@@ -287,6 +289,35 @@ void TestConsole::guiNeverStallsWhileATaskRuns() {
     QVERIFY(c.session->goalReachedInTruth());
     QVERIFY(shot);
     QVERIFY2(worst < 50'000'000, qPrintable(QStringLiteral("%1 ms").arg(worst / 1e6)));
+}
+
+void TestConsole::recordedSessionStepsThroughThePanels() {
+    QTemporaryDir sessions;
+    Console c(0.0, sessions.path());
+    c.window.setApprovalMode(ApprovalMode::Autonomous);
+    c.action("actionRun")->trigger();
+    QVERIFY(c.session->waitForFinish(20000));
+    QTRY_VERIFY(!c.window.isRunning());
+    QVERIFY(c.session->goalReachedInTruth());
+    QCOMPARE(c.window.feedbackView()->rowCount(), 8);
+
+    QVERIFY(c.window.openSession(QString::fromStdString(c.session->lastSessionFolder())));
+    widgets::SessionPlayer* player = c.window.sessionPlayer();
+    QCOMPARE(player->positions(), 8 + 2); // the first plan, each step, the end
+    QCOMPARE(c.window.feedbackView()->rowCount(), 0);
+    QVERIFY(c.window.planView()->currentStepText() == QStringLiteral("GRASP cup"));
+    player->show(3);
+    QCOMPARE(c.window.feedbackView()->rowCount(), 3);
+    QVERIFY(c.window.cameraView()->hasFrame());
+    player->show(6); // after step 6, PLACE banana in drawer_blue
+    QVERIFY(c.window.graphView()->graph().hasRelation("banana", Relation::Inside, "drawer_blue"));
+    player->show(player->positions() - 1);
+    QCOMPARE(c.window.feedbackView()->rowCount(), 8);
+    QCOMPARE(c.window.graphView()->graph().node("drawer_blue")->state,
+             std::optional(PartState::Closed)); // closed again, the banana out of sight
+    QVERIFY(player->summary().contains(QStringLiteral("success")));
+    QVERIFY(!c.window.openSession(sessions.path())); // the parent folder is no session
+    QVERIFY(c.window.bannerText().contains(QStringLiteral("no events.jsonl")));
 }
 
 QTEST_MAIN(TestConsole)
