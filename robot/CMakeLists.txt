@@ -5,11 +5,12 @@ add_library(evlm_robot STATIC
     ur5kinematics.cpp ur5kinematics.h
     sim/renderer.cpp sim/renderer.h
     sim/scenefile.cpp sim/scenefile.h
+    sim/scenenode.h
     sim/simulatedarm.cpp sim/simulatedarm.h
     sim/simulatedcamera.cpp sim/simulatedcamera.h
     sim/world.cpp sim/world.h
 )
 target_include_directories(evlm_robot PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evlm_robot
-    PUBLIC evlm_engine Eigen3::Eigen
-    PRIVATE evlm_warnings evlm_osg OpenGL::EGL urdfdom::urdfdom_model evlm_opencv)
+    PUBLIC evlm_engine Eigen3::Eigen evlm_osg
+    PRIVATE evlm_warnings OpenGL::EGL urdfdom::urdfdom_model evlm_opencv)

@@ -9,10 +9,11 @@ qt_add_library(evlm_widgets STATIC
     planview.cpp planview.h
     prompteditor.cpp prompteditor.h
     robotstatusview.cpp robotstatusview.h
+    sceneview3d.cpp sceneview3d.h
     sessionplayer.cpp sessionplayer.h
     settingsdialog.cpp settingsdialog.h
 )
 target_include_directories(evlm_widgets PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evlm_widgets
-    PUBLIC evlm_engine Qt6::Widgets
-    PRIVATE evlm_warnings Qt6::OpenGLWidgets evlm_osg)
+    PUBLIC evlm_engine Qt6::Widgets Qt6::OpenGLWidgets evlm_osg
+    PRIVATE evlm_warnings)

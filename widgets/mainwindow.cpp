@@ -243,8 +243,12 @@ void MainWindow::createDocks() {
     };
     QDockWidget* graph = dock(m_graph, tr("Scene graph"), "dockGraph", Qt::RightDockWidgetArea);
     QDockWidget* robot = dock(m_robot, tr("Robot"), "dockRobot", Qt::RightDockWidgetArea);
-    m_sceneDock =
-        dock(new QLabel(tr("No 3D view")), tr("3D scene"), "dockScene", Qt::RightDockWidgetArea);
+    auto* placeholder = new QLabel(tr("The 3D view of the simulated world appears here."));
+    placeholder->setAlignment(Qt::AlignCenter);
+    // Painted means really on screen (a dock in a tab behind another still counts as visible).
+    placeholder->installEventFilter(this);
+    m_scenePlaceholder = placeholder;
+    m_sceneDock = dock(placeholder, tr("3D scene"), "dockScene", Qt::RightDockWidgetArea);
     tabifyDockWidget(robot, m_sceneDock);
     robot->raise();
     QDockWidget* plan = dock(m_plan, tr("Plan"), "dockPlan", Qt::LeftDockWidgetArea);
@@ -312,14 +316,33 @@ void MainWindow::createStatusBar() {
     statusBar()->showMessage(tr("Ready"));
 }
 
-void MainWindow::setSceneView(QWidget* view) {
+void MainWindow::setSceneViewFactory(std::function<QWidget*()> factory) {
+    m_sceneFactory = std::move(factory);
+    if (m_scenePlaceholder && !m_scenePlaceholder->visibleRegion().isEmpty()) {
+        makeSceneView();
+    }
+}
+
+bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
+    if (watched == m_scenePlaceholder && event->type() == QEvent::Paint && m_sceneFactory) {
+        QTimer::singleShot(0, this, &MainWindow::makeSceneView);
+    }
+    return QMainWindow::eventFilter(watched, event);
+}
+
+void MainWindow::makeSceneView() {
+    if (m_sceneView || !m_sceneFactory) {
+        return;
+    }
+    m_sceneView = m_sceneFactory();
     QWidget* old = m_sceneDock->widget();
-    m_sceneDock->setWidget(view);
-    delete old;
+    m_sceneDock->setWidget(m_sceneView);
+    m_scenePlaceholder = nullptr;
+    old->deleteLater();
 }
 
 QWidget* MainWindow::sceneView() const {
-    return m_sceneDock->widget();
+    return m_sceneView;
 }
 
 QString MainWindow::modeName(ApprovalMode mode) {

@@ -48,8 +48,11 @@ public:
     /// Opens a recorded session in the panels; refused while a task runs. False with the
     /// reason in the banner.
     bool openSession(const QString& folder);
-    /// The 3D scene dock's content (made by the composition root, which knows the world).
-    void setSceneView(QWidget* view);
+    /// Makes the 3D scene dock's content the first time the dock shows (the composition root
+    /// knows the world). Until then no OpenGL widget exists: with one showing, Qt composes the
+    /// whole window through OpenGL, which costs a machine without a GPU dearly.
+    void setSceneViewFactory(std::function<QWidget*()> factory);
+    /// The 3D view, or null while it has not been made.
     QWidget* sceneView() const;
 
     /// The scene's own goal, offered first in the goal box, and its name in the title.
@@ -118,6 +121,7 @@ signals:
 
 protected:
     void closeEvent(QCloseEvent* event) override;
+    bool eventFilter(QObject* watched, QEvent* event) override;
 
 private:
     friend class CorrectionCommand;
@@ -140,6 +144,10 @@ private:
     SessionPlayer* m_player;
     QDockWidget* m_playerDock = nullptr;
     QDockWidget* m_sceneDock = nullptr;
+    std::function<QWidget*()> m_sceneFactory;
+    QWidget* m_sceneView = nullptr;
+    QWidget* m_scenePlaceholder = nullptr;
+    void makeSceneView();
     QDockWidget* m_approvalDock = nullptr;
     QComboBox* m_goal;
     QComboBox* m_mode;

@@ -7,12 +7,14 @@
 #include "engine/vlm/promptlibrary.h"
 #include "robot/armmodel.h"
 #include "robot/sim/scenefile.h"
+#include "robot/sim/scenenode.h"
 #include "robot/sim/simulatedarm.h"
 #include "robot/sim/simulatedcamera.h"
 #include "widgets/approvalpanel.h"
 #include "widgets/mainwindow.h"
 #include "widgets/prompteditor.h"
 #include "widgets/robotstatusview.h"
+#include "widgets/sceneview3d.h"
 #include "widgets/settingsdialog.h"
 
 #include <QDateTime>
@@ -21,6 +23,8 @@
 #include <QSettings>
 
 #include <chrono>
+#include <optional>
+#include <thread>
 
 namespace evlm::console {
 
@@ -33,8 +37,13 @@ public:
     std::string description() const override { return m_inner.description(); }
     PrimitiveResult execute(const PrimitiveRequest& r) override {
         ++executed;
-        return m_inner.execute(r);
+        PrimitiveResult result = m_inner.execute(r);
+        if (afterPrimitive) {
+            afterPrimitive(); // on the loop's thread, with the world as the primitive left it
+        }
+        return result;
     }
+    std::function<void()> afterPrimitive;
     void stop() override { m_inner.stop(); }
     void clearStop() override { m_inner.clearStop(); }
     bool isStopped() const override { return m_inner.isStopped(); }
@@ -65,6 +74,13 @@ ConsoleSession::ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSett
     m_armModel = std::make_unique<robot::ArmModel>(
         robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf"));
     m_renderer = std::make_shared<sim::SceneRenderer>();
+    m_sceneCache = std::make_unique<sim::SceneNodeCache>();
+    window.setSceneViewFactory([view = m_view3d, root = m_sceneCache->root()]() -> QWidget* {
+        auto* v = new widgets::SceneView3D;
+        v->setScene(root);
+        *view = v;
+        return v;
+    });
     connect(&window, &widgets::MainWindow::runRequested, this, &ConsoleSession::run);
     connect(&window, &widgets::MainWindow::stopRequested, this, &ConsoleSession::stop);
     connect(&window, &widgets::MainWindow::pauseRequested, this, &ConsoleSession::setPaused);
@@ -152,18 +168,42 @@ void ConsoleSession::buildWorld() {
         std::make_unique<sim::SimulatedCamera>(m_scene->world, sim::CameraSetup{}, m_renderer);
     m_detector = std::make_unique<sim::SimulatedDetector>(*m_camera);
     const sim::World* world = &m_scene->world;
+    const robot::ArmModel* model = m_armModel.get();
+    auto view = m_view3d;
     auto last = std::make_shared<std::chrono::steady_clock::time_point>();
-    m_arm->setStateObserver([w = &m_window, world, last](const ArmState& s) {
-        // On the loop's thread, which is the only one that changes the world during a run.
+    // On the loop's thread, the only one that changes the world during a run: the window gets
+    // copies (the arm's state, a freshly built 3D scene), at most 30 times a second.
+    sim::SceneNodeCache* cache = m_sceneCache.get();
+    auto publish = [w = &m_window, world, model, view, cache](const ArmState& s) {
+        const QString held = QString::fromStdString(world->held());
+        auto parts =
+            std::make_shared<std::vector<sim::ScenePart>>(sim::sceneParts(*world, *model, s));
+        QMetaObject::invokeMethod(
+            w,
+            [w, s, held, parts, view, cache] {
+                w->showArmState(s, held);
+                cache->update(*parts);
+                if (*view) {
+                    (*view)->update();
+                }
+            },
+            Qt::QueuedConnection);
+    };
+    m_arm->setStateObserver([publish, last](const ArmState& s) {
         const auto now = std::chrono::steady_clock::now();
-        if (now - *last < std::chrono::milliseconds(33)) {
+        if (now - *last < std::chrono::milliseconds(100)) {
             return;
         }
         *last = now;
-        const QString held = QString::fromStdString(world->held());
-        QMetaObject::invokeMethod(
-            w, [w, s, held] { w->showArmState(s, held); }, Qt::QueuedConnection);
+        publish(s);
     });
+    m_robot->afterPrimitive = [publish, arm = m_arm.get()] {
+        publish(arm->state());
+    };
+    m_sceneCache->update(sim::sceneParts(m_scene->world, *m_armModel, m_arm->state()));
+    if (*m_view3d) {
+        (*m_view3d)->update();
+    }
     m_window.robotStatus()->setRobot(QString::fromStdString(m_robot->description()),
                                      tr("simulated, connected"));
     m_window.robotStatus()->setSpeed(m_settings.timeScale);

@@ -11,6 +11,7 @@
 #include "widgets/consolesettings.h"
 
 #include <QObject>
+#include <QPointer>
 
 #include <atomic>
 #include <memory>
@@ -22,6 +23,7 @@ class ArmModel;
 }
 namespace sim {
 struct Scene;
+class SceneNodeCache;
 class SceneRenderer;
 class SimulatedArm;
 class SimulatedCamera;
@@ -33,7 +35,8 @@ class PromptLibrary;
 } // namespace vlm
 namespace widgets {
 class MainWindow;
-}
+class SceneView3D;
+} // namespace widgets
 } // namespace evlm
 
 namespace evlm::console {
@@ -91,6 +94,10 @@ private:
     void onFinished(const evlm::RunResult& result);
 
     widgets::MainWindow& m_window;
+    /// The 3D view once the window has made it (owned by its dock); shared with queued calls.
+    std::shared_ptr<QPointer<widgets::SceneView3D>> m_view3d =
+        std::make_shared<QPointer<widgets::SceneView3D>>();
+    std::unique_ptr<sim::SceneNodeCache> m_sceneCache; ///< the 3D view's scene, GUI thread only
     widgets::ConsoleSettings m_settings;
     std::unique_ptr<robot::ArmModel> m_armModel;
     std::shared_ptr<sim::SceneRenderer> m_renderer;

@@ -107,6 +107,12 @@ int main(int argc, char** argv) {
         return *code;
     }
 
+    // The simulated camera renders through EGL on other threads; Qt's GLX integration for the
+    // 3D view would keep that EGL context from being made current (EGL_BAD_ACCESS with Mesa),
+    // so Qt uses EGL on X11 too unless the user chose otherwise.
+    if (!qEnvironmentVariableIsSet("QT_XCB_GL_INTEGRATION")) {
+        qputenv("QT_XCB_GL_INTEGRATION", "xcb_egl");
+    }
     QApplication app(argc, argv);
     QApplication::setApplicationName(QStringLiteral("explorevlm"));
     QApplication::setApplicationDisplayName(QStringLiteral("ExploreVLM Console"));

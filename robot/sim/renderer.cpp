@@ -1,6 +1,8 @@
 #include "robot/sim/renderer.h"
 
 #include "engine/knowledgebase.h"
+#include "robot/armmodel.h"
+#include "robot/sim/scenenode.h"
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
@@ -58,6 +60,14 @@ const char* eglErrorName(EGLint e) {
         return "EGL_BAD_ATTRIBUTE";
     case EGL_BAD_DISPLAY:
         return "EGL_BAD_DISPLAY";
+    case EGL_BAD_ACCESS:
+        return "EGL_BAD_ACCESS";
+    case EGL_BAD_CONTEXT:
+        return "EGL_BAD_CONTEXT";
+    case EGL_BAD_SURFACE:
+        return "EGL_BAD_SURFACE";
+    case EGL_CONTEXT_LOST:
+        return "EGL_CONTEXT_LOST";
     default:
         return "another EGL error";
     }
@@ -177,6 +187,104 @@ osg::ref_ptr<osg::Node> makeNode(const Part& p, const osg::Vec4& color, bool lit
 
 } // namespace
 
+namespace {
+
+osg::Matrixd matrixOf(const Eigen::Vector3d& centre, const Eigen::Vector3d& size,
+                      const Eigen::Matrix3d& rotation) {
+    osg::Matrixd m;
+    m.makeIdentity();
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) {
+            m(c, r) = rotation(r, c) * size[c]; // osg matrices are row vectors
+        }
+    }
+    m(3, 0) = centre.x();
+    m(3, 1) = centre.y();
+    m(3, 2) = centre.z();
+    return m;
+}
+
+} // namespace
+
+std::vector<ScenePart> sceneParts(const World& world, const robot::ArmModel& arm,
+                                  const ArmState& state) {
+    std::vector<ScenePart> out;
+    for (const auto& o : world.objects()) {
+        for (const Part& p : partsOf(world, o)) {
+            out.push_back({p.shape, p.centre, p.size, p.rotation,
+                           Eigen::Vector4f(o.rgb.x(), o.rgb.y(), o.rgb.z(), 1.0f)});
+        }
+    }
+    // The arm: a cylinder along each link, a sphere at each joint, the gripper's fingers.
+    const auto poses = arm.linkPoses(state.joints);
+    const Eigen::Vector4f metal(0.62f, 0.66f, 0.72f, 1.0f);
+    const Eigen::Vector4f joint(0.20f, 0.40f, 0.70f, 1.0f);
+    const Eigen::Vector4f dark(0.15f, 0.15f, 0.17f, 1.0f);
+    Eigen::Vector3d previous = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < 7; ++i) {
+        const Eigen::Vector3d at = poses[i].translation();
+        const Eigen::Vector3d along = at - previous;
+        // Always as many parts, so that the view moves them rather than rebuilding.
+        const double length = std::max(along.norm(), 1e-3);
+        const Eigen::Matrix3d r =
+            along.norm() > 1e-3
+                ? Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), along.normalized())
+                      .toRotationMatrix()
+                : Eigen::Matrix3d::Identity();
+        out.push_back({Shape::Cylinder, (at + previous) / 2, {0.07, 0.07, length}, r, metal});
+        out.push_back({Shape::Sphere, at, {0.09, 0.09, 0.09}, Eigen::Matrix3d::Identity(), joint});
+        previous = at;
+    }
+    const Eigen::Isometry3d tcp = poses[7];
+    const Eigen::Isometry3d flange = poses[6];
+    const Eigen::Matrix3d r = tcp.linear();
+    const double opening = 0.085 * (1.0 - std::clamp(state.gripper, 0.0, 1.0));
+    out.push_back({Shape::Box,
+                   (flange.translation() + tcp.translation()) / 2 - r * Eigen::Vector3d(0, 0, 0.03),
+                   {0.09, 0.05, 0.05},
+                   r,
+                   dark});
+    for (double side : {-1.0, 1.0}) {
+        out.push_back(
+            {Shape::Box,
+             tcp.translation() + r * Eigen::Vector3d(side * (opening / 2 + 0.008), 0, -0.01),
+             {0.016, 0.022, 0.05},
+             r,
+             dark});
+    }
+    return out;
+}
+
+SceneNodeCache::SceneNodeCache()
+    : m_root(new osg::Group) {
+    // The shapes are unit shapes scaled by their transforms: normals need renormalising.
+    m_root->getOrCreateStateSet()->setMode(GL_NORMALIZE, osg::StateAttribute::ON);
+}
+
+void SceneNodeCache::update(const std::vector<ScenePart>& parts) {
+    bool same = parts.size() == m_parts.size();
+    for (std::size_t i = 0; same && i < parts.size(); ++i) {
+        same = parts[i].shape == m_parts[i].shape && parts[i].rgba == m_parts[i].rgba;
+    }
+    if (!same) {
+        ++m_rebuilds;
+        m_root->removeChildren(0, m_root->getNumChildren());
+        m_transforms.clear();
+        for (const auto& p : parts) {
+            const osg::Vec4 color(p.rgba.x(), p.rgba.y(), p.rgba.z(), p.rgba.w());
+            osg::ref_ptr<osg::Node> node =
+                makeNode({p.shape, Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()}, color, true);
+            auto* t = static_cast<osg::MatrixTransform*>(node.get());
+            m_transforms.emplace_back(t);
+            m_root->addChild(t);
+        }
+    }
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+        m_transforms[i]->setMatrix(matrixOf(parts[i].centre, parts[i].size, parts[i].rotation));
+    }
+    m_parts = parts;
+}
+
 struct SceneRenderer::Private {
     int width = 0;
     int height = 0;
@@ -274,6 +382,7 @@ std::string SceneRenderer::glDescription() const {
 
 RenderedImages SceneRenderer::render(const World& world, const CameraSetup& camera) {
     std::lock_guard lock(d->mutex);
+    eglBindAPI(EGL_OPENGL_API); // per thread: this one may never have rendered before
     if (!eglMakeCurrent(d->display, d->surface, d->surface, d->context)) {
         eglFail("making the context current");
     }

@@ -8,4 +8,5 @@ target_include_directories(tst_commandline PRIVATE ${PROJECT_SOURCE_DIR})
 
 # The console's window and session together, driven as an operator would (Xvfb: a real window
 # system, as the console's GL view needs).
-evlm_add_test(tst_console SOURCES tst_console.cpp LIBRARIES evlm_console PLATFORM xcb)
+evlm_add_test(tst_console SOURCES tst_console.cpp LIBRARIES evlm_console PLATFORM xcb
+    ENVIRONMENT QT_XCB_GL_INTEGRATION=xcb_egl)

@@ -11,12 +11,15 @@
 #include "widgets/graphview.h"
 #include "widgets/mainwindow.h"
 #include "widgets/planview.h"
+#include "widgets/sceneview3d.h"
 #include "widgets/sessionplayer.h"
 
 #include <QAction>
 #include <QApplication>
 #include <QComboBox>
+#include <QDockWidget>
 #include <QElapsedTimer>
+#include <QSet>
 #include <QSettings>
 #include <QTemporaryDir>
 #include <QTest>
@@ -30,6 +33,8 @@ using evlm::widgets::MainWindow;
 namespace {
 
 struct Console {
+    // Settings come first: the window restores its layout from them as it is made.
+    int resetLayout = (QSettings().remove(QStringLiteral("window")), 0);
     explicit Console(double timeScale = 0.0, QString sessions = {}) {
         settings.timeScale = timeScale;
         settings.sessionDir = sessions;
@@ -78,6 +83,7 @@ private slots:
     void graphCorrectionsReachThePlannerWithUndo();
     void guiNeverStallsWhileATaskRuns();
     void recordedSessionStepsThroughThePanels();
+    void sceneView3DShowsTheWorldAndTheMovingArm();
 
 private:
     QTemporaryDir m_home;
@@ -94,7 +100,7 @@ void TestConsole::opensOnAPaperSceneReadyToRun() {
     QVERIFY(QTest::qWaitForWindowExposed(&c.window));
     QCOMPARE(c.window.goalText(), QStringLiteral("Put the fruits into the drawer containing only "
                                                  "fruits."));
-    QVERIFY(c.window.cameraView()->hasFrame());
+    QVERIFY2(c.window.cameraView()->hasFrame(), qPrintable(c.window.bannerText()));
     QVERIFY(c.window.cameraView()->detectionCount() >= 6); // the drawers' contents are hidden
     QVERIFY(c.window.graphView()->graph().contains("drawer_blue"));
     QVERIFY(c.window.cameraView()->labels().contains(QStringLiteral("drawer_blue (drawer)")) ||
@@ -245,26 +251,48 @@ void TestConsole::graphCorrectionsReachThePlannerWithUndo() {
     QVERIFY(correctedBeforeSecondPlan);
 }
 
-void TestConsole::guiNeverStallsWhileATaskRuns() {
-    QTemporaryDir shots;
-    Console c(0.05); // the arm moves (20x real time), so motion reaches the window
+namespace {
+
+struct Stall {
+    double worstMs = 0;
+    int ticks = 0;
+    double seconds = 0;
+    int primitives = 0;
+    bool goal = false;
+};
+
+/// Runs task 5 autonomously at 20x real time while a 5 ms timer on the GUI thread notes the
+/// longest gap between its ticks; saves a screenshot of the window after the third primitive.
+Stall measureStall(bool show3d, const QString& screenshot) {
+    Stall out;
+    Console c(0.05); // the arm moves, so its motion reaches the window
     c.window.setApprovalMode(ApprovalMode::Autonomous);
+    if (show3d) {
+        c.window.findChild<QDockWidget*>(QStringLiteral("dockScene"))->raise();
+        QElapsedTimer wait;
+        wait.start();
+        auto view = [&] {
+            return qobject_cast<widgets::SceneView3D*>(c.window.sceneView());
+        };
+        while ((!view() || view()->framesDrawn() == 0) && wait.elapsed() < 5000) {
+            QTest::qWait(10); // the GL set-up happens before the measurement
+        }
+        QTest::qWait(300);
+    }
     QElapsedTimer clock;
     qint64 last = 0;
     qint64 worst = 0;
-    int ticks = 0;
     QTimer probe;
     probe.setInterval(5);
-    connect(&probe, &QTimer::timeout, [&] {
+    QObject::connect(&probe, &QTimer::timeout, [&] {
         const qint64 now = clock.nsecsElapsed();
         if (last > 0) {
             worst = std::max(worst, now - last);
         }
         last = now;
-        ++ticks;
+        ++out.ticks;
     });
-    bool shot = false;
-    const QString png = QStringLiteral(EVLM_BINARY_DIR "/console_during_run.png");
+    bool shot = screenshot.isEmpty();
     clock.start();
     probe.start();
     c.action("actionRun")->trigger();
@@ -275,20 +303,39 @@ void TestConsole::guiNeverStallsWhileATaskRuns() {
         if (!shot && c.session->primitivesExecuted() >= 3) {
             // Grabbing the window is the test's own work on the GUI thread: not counted.
             probe.stop();
-            QVERIFY(c.window.grab().save(png));
-            shot = true;
+            shot = c.window.grab().save(screenshot);
             last = 0;
             probe.start();
         }
     }
     probe.stop();
-    std::printf("GUI thread: longest gap between 5 ms timer ticks while task 5 ran: %.1f ms "
-                "(%d ticks in %.1f s, %d primitives)\n",
-                worst / 1e6, ticks, run.elapsed() / 1000.0, c.session->primitivesExecuted());
+    out.worstMs = worst / 1e6;
+    out.seconds = run.elapsed() / 1000.0;
+    out.primitives = c.session->primitivesExecuted();
+    out.goal = c.session->goalReachedInTruth() && shot;
+    return out;
+}
+
+} // namespace
+
+// The default layout (the 3D view in its tab behind the robot panel) is asserted. With the 3D
+// view showing, Qt composes the whole window through OpenGL; on a machine without a GPU
+// (llvmpipe, as in CI) that costs tens of milliseconds per repaint, so that figure is printed
+// for the record but not held to 50 ms.
+void TestConsole::guiNeverStallsWhileATaskRuns() {
+    const QString png = QStringLiteral(EVLM_BINARY_DIR "/console_during_run.png");
+    const Stall plain = measureStall(false, png);
+    std::printf("GUI thread, default layout: longest gap between 5 ms timer ticks while task 5 "
+                "ran: %.1f ms (%d ticks in %.1f s, %d primitives)\n",
+                plain.worstMs, plain.ticks, plain.seconds, plain.primitives);
     std::printf("screenshot during the run: %s\n", qPrintable(png));
-    QVERIFY(c.session->goalReachedInTruth());
-    QVERIFY(shot);
-    QVERIFY2(worst < 50'000'000, qPrintable(QStringLiteral("%1 ms").arg(worst / 1e6)));
+    const Stall gl = measureStall(true, {});
+    std::printf("GUI thread, 3D view showing (%s): longest gap %.1f ms (%d ticks in %.1f s)\n",
+                qPrintable(QString::fromLatin1(qgetenv("QT_XCB_GL_INTEGRATION"))), gl.worstMs,
+                gl.ticks, gl.seconds);
+    QVERIFY(plain.goal);
+    QVERIFY(gl.goal);
+    QVERIFY2(plain.worstMs < 50.0, qPrintable(QStringLiteral("%1 ms").arg(plain.worstMs)));
 }
 
 void TestConsole::recordedSessionStepsThroughThePanels() {
@@ -318,6 +365,35 @@ void TestConsole::recordedSessionStepsThroughThePanels() {
     QVERIFY(player->summary().contains(QStringLiteral("success")));
     QVERIFY(!c.window.openSession(sessions.path())); // the parent folder is no session
     QVERIFY(c.window.bannerText().contains(QStringLiteral("no events.jsonl")));
+}
+
+void TestConsole::sceneView3DShowsTheWorldAndTheMovingArm() {
+    Console c(0.05);
+    QVERIFY(!c.window.sceneView()); // no OpenGL widget until the 3D dock shows
+    c.window.findChild<QDockWidget*>(QStringLiteral("dockScene"))->raise();
+    QTRY_VERIFY(c.window.sceneView() != nullptr);
+    auto* view = qobject_cast<widgets::SceneView3D*>(c.window.sceneView());
+    QVERIFY(view);
+    QTRY_VERIFY(view->isVisible() && view->framesDrawn() > 0);
+    const QImage before = view->grabFramebuffer();
+    before.save(QStringLiteral(EVLM_BINARY_DIR "/scene3d_before_run.png"));
+    QSet<QRgb> colours;
+    for (int y = 0; y < before.height(); y += 4) {
+        for (int x = 0; x < before.width(); x += 4) {
+            colours.insert(before.pixel(x, y));
+        }
+    }
+    QVERIFY2(colours.size() > 20, "the 3D view drew nothing but background");
+    c.window.setApprovalMode(ApprovalMode::Autonomous);
+    c.action("actionRun")->trigger();
+    QTRY_VERIFY_WITH_TIMEOUT(c.session->primitivesExecuted() >= 2, 20000);
+    const int frames = view->framesDrawn();
+    QTRY_VERIFY(view->framesDrawn() > frames);
+    const QImage during = view->grabFramebuffer();
+    QVERIFY(during != before); // the arm moved and the cup left its place
+    QVERIFY(during.save(QStringLiteral(EVLM_BINARY_DIR "/scene3d_during_run.png")));
+    c.action("actionStop")->trigger();
+    QVERIFY(c.session->waitForFinish(5000));
 }
 
 QTEST_MAIN(TestConsole)
