@@ -2,79 +2,1433 @@
 <!DOCTYPE TS>
 <TS version="2.1" language="zh_CN">
 <context>
+    <name>ConsoleSettings</name>
+    <message>
+        <location filename="../widgets/consolesettings.cpp" line="109"/>
+        <source>no VLM endpoint URL is set; enter one in Settings</source>
+        <translation>未设置 VLM 端点 URL；请在设置中填写</translation>
+    </message>
+    <message>
+        <location filename="../widgets/consolesettings.cpp" line="114"/>
+        <source>the %1 endpoint needs an API key: enter it in Settings or set $%2</source>
+        <translation>%1 端点需要 API 密钥：请在设置中填写，或设置 $%2</translation>
+    </message>
+    <message>
+        <location filename="../widgets/consolesettings.cpp" line="124"/>
+        <source>(none)</source>
+        <translation>（无）</translation>
+    </message>
+</context>
+<context>
+    <name>QObject</name>
+    <message>
+        <location filename="../widgets/prompteditor.cpp" line="40"/>
+        <source>This module does not fill {{%1}}</source>
+        <translation>此模块不填充 {{%1}}</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="32"/>
+        <source>Browse…</source>
+        <translation>浏览…</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="39"/>
+        <source>Scenes (*.json)</source>
+        <translation>场景 (*.json)</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::console::ConsoleSession</name>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="131"/>
+        <source>A task is running; stop it before loading another scene.</source>
+        <translation>有任务正在运行；请先停止，再加载其他场景。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="140"/>
+        <source>The scene could not be loaded: %1. Pick a shipped scene in Settings, or fix the file (resources/scenes/README.md describes the format).</source>
+        <translation>无法加载场景：%1。请在设置中选择内置场景，或修正该文件（格式见 resources/scenes/README.md）。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="208"/>
+        <source>simulated, connected</source>
+        <translation>仿真，已连接</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="222"/>
+        <source>The simulated camera could not render: %1</source>
+        <translation>仿真相机无法渲染：%1</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="232"/>
+        <source>The new settings apply from the next run.</source>
+        <translation>新设置将从下一次运行开始生效。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="272"/>
+        <source>The last run is still ending; try again in a moment.</source>
+        <translation>上一次运行仍在结束中；请稍后再试。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="278"/>
+        <source>The UR5 and RealSense drivers are not part of this build; choose the simulated robot and camera in Settings.</source>
+        <translation>本版本不含 UR5 和 RealSense 驱动；请在设置中选择仿真机器人和相机。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="284"/>
+        <source>The VLM backends cannot run: %1 (%2). Or choose the offline backends in Settings.</source>
+        <translation>VLM 后端无法运行：%1（%2）。也可以在设置中选择离线后端。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="335"/>
+        <source>The session cannot be recorded (%1); the run goes on unrecorded. Choose another session folder in Settings.</source>
+        <translation>无法录制会话（%1）；本次运行将不录制。请在设置中选择其他会话文件夹。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="382"/>
+        <source>Running &quot;%1&quot; with %2</source>
+        <translation>正在运行“%1”，使用 %2</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="408"/>
+        <source>That step no longer waits for a decision.</source>
+        <translation>该步骤已不再等待决定。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="441"/>
+        <source>The language changes at the next start of the console.</source>
+        <translation>语言将在控制台下次启动时更改。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="444"/>
+        <source>The VLM modules are chosen but cannot run yet: %1.</source>
+        <translation>已选择 VLM 模块，但尚无法运行：%1。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="450"/>
+        <source>No folder for your prompts is set; choose one in Settings.</source>
+        <translation>尚未设置您的提示词文件夹；请在设置中选择。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="469"/>
+        <source>Finished (%1) after %2 steps. The simulator&apos;s true state: the scene&apos;s goal is %3.</source>
+        <translation>已结束（%1），共 %2 步。仿真器真实状态：场景目标%3。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="472"/>
+        <source>reached</source>
+        <translation>已达成</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="472"/>
+        <source>not reached</source>
+        <translation>未达成</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::widgets::ApprovalPanel</name>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="151"/>
+        <source>Approve</source>
+        <translation>批准</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="152"/>
+        <source>Edit…</source>
+        <translation>编辑…</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="153"/>
+        <source>Skip</source>
+        <translation>跳过</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="154"/>
+        <source>Insert…</source>
+        <translation>插入…</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="164"/>
+        <source>Stop (Esc)</source>
+        <translation>停止（Esc）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="180"/>
+        <source>Step %1 waits for your approval (%2 stage)</source>
+        <translation>第 %1 步等待您的批准（%2 阶段）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="184"/>
+        <source>Sub-goal: %1</source>
+        <translation>子目标：%1</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="187"/>
+        <source>The plan verifier found nothing wrong.</source>
+        <translation>计划验证器未发现问题。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="201"/>
+        <source>No step waits for approval.</source>
+        <translation>没有等待批准的步骤。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="235"/>
+        <source>Edit step %1</source>
+        <translation>编辑第 %1 步</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="236"/>
+        <source>Insert a step before step %1</source>
+        <translation>在第 %1 步之前插入一步</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::widgets::CameraView</name>
+    <message>
+        <location filename="../widgets/cameraview.cpp" line="134"/>
+        <source>No camera frame yet. Press Run to start the task; the camera&apos;s view appears here.</source>
+        <translation>尚无相机画面。按“运行”开始任务，相机画面将显示在这里。</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::widgets::FeedbackView</name>
+    <message>
+        <location filename="../widgets/feedbackview.cpp" line="57"/>
+        <source>Filter: any text (an object, a reason…)</source>
+        <translation>筛选：任意文本（物体、原因…）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/feedbackview.cpp" line="60"/>
+        <source>All verdicts</source>
+        <translation>全部判定</translation>
+    </message>
+    <message>
+        <location filename="../widgets/feedbackview.cpp" line="61"/>
+        <source>Yes only</source>
+        <translation>仅“是”</translation>
+    </message>
+    <message>
+        <location filename="../widgets/feedbackview.cpp" line="62"/>
+        <source>No only</source>
+        <translation>仅“否”</translation>
+    </message>
+    <message>
+        <location filename="../widgets/feedbackview.cpp" line="63"/>
+        <location filename="../widgets/feedbackview.cpp" line="87"/>
+        <source>Copy</source>
+        <translation>复制</translation>
+    </message>
+    <message>
+        <location filename="../widgets/feedbackview.cpp" line="64"/>
+        <source>Copy the selected rows, or all visible rows, as tab-separated text</source>
+        <translation>以制表符分隔文本复制所选行（未选择时复制全部可见行）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/feedbackview.cpp" line="71"/>
+        <source>#</source>
+        <translation>#</translation>
+    </message>
+    <message>
+        <location filename="../widgets/feedbackview.cpp" line="71"/>
+        <source>Stage</source>
+        <translation>阶段</translation>
+    </message>
+    <message>
+        <location filename="../widgets/feedbackview.cpp" line="71"/>
+        <source>Step</source>
+        <translation>单步</translation>
+    </message>
+    <message>
+        <location filename="../widgets/feedbackview.cpp" line="71"/>
+        <source>Decision</source>
+        <translation>决定</translation>
+    </message>
+    <message>
+        <location filename="../widgets/feedbackview.cpp" line="72"/>
+        <source>Robot</source>
+        <translation>机器人</translation>
+    </message>
+    <message>
+        <location filename="../widgets/feedbackview.cpp" line="72"/>
+        <source>Verdict</source>
+        <translation>判定</translation>
+    </message>
+    <message>
+        <location filename="../widgets/feedbackview.cpp" line="72"/>
+        <source>Reason</source>
+        <translation>原因</translation>
+    </message>
+    <message>
+        <location filename="../widgets/feedbackview.cpp" line="72"/>
+        <source>Feedback</source>
+        <translation>反馈</translation>
+    </message>
+    <message>
+        <location filename="../widgets/feedbackview.cpp" line="73"/>
+        <source>Seconds</source>
+        <translation>秒</translation>
+    </message>
+</context>
+<context>
     <name>evlm::widgets::MainWindow</name>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="16"/>
+        <location filename="../widgets/mainwindow.cpp" line="63"/>
         <source>ExploreVLM Console</source>
         <translation>ExploreVLM 控制台</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="19"/>
-        <source>No task is running. Panels for the camera, the scene graph and the plans will appear here.</source>
-        <translation>当前没有运行的任务。相机、场景图和规划面板将显示在这里。</translation>
-    </message>
-    <message>
-        <location filename="../widgets/mainwindow.cpp" line="28"/>
+        <location filename="../widgets/mainwindow.cpp" line="316"/>
         <source>Ready</source>
         <translation>就绪</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="32"/>
+        <location filename="../widgets/mainwindow.cpp" line="125"/>
         <source>&amp;File</source>
         <translation>文件(&amp;F)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="33"/>
+        <location filename="../widgets/mainwindow.cpp" line="81"/>
+        <source>Dismiss</source>
+        <translation>关闭</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="127"/>
+        <source>&amp;Open a recorded session…</source>
+        <translation>打开录制的会话(&amp;O)…</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="131"/>
+        <source>&amp;Reset the scene</source>
+        <translation>重置场景(&amp;R)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="134"/>
+        <source>&amp;Settings…</source>
+        <translation>设置(&amp;S)…</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="137"/>
+        <source>&amp;Prompts…</source>
+        <translation>提示词(&amp;P)…</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="140"/>
         <source>&amp;Quit</source>
         <translation>退出(&amp;Q)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="37"/>
+        <location filename="../widgets/mainwindow.cpp" line="144"/>
+        <source>&amp;Edit</source>
+        <translation>编辑(&amp;E)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="145"/>
+        <source>&amp;Undo graph correction</source>
+        <translation>撤销图修正(&amp;U)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="148"/>
+        <source>&amp;Redo graph correction</source>
+        <translation>重做图修正(&amp;R)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="154"/>
+        <source>Goal</source>
+        <translation>目标</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="157"/>
+        <source>Goal: </source>
+        <translation>目标：</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="164"/>
+        <source>Type the task, e.g. Put the fruits into the drawer containing only fruits</source>
+        <translation>输入任务，例如：Put the fruits into the drawer containing only fruits</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="166"/>
+        <source>The goal in plain words; earlier goals and the scene&apos;s own are in the list</source>
+        <translation>用自然语言描述的目标；列表中有以前的目标和场景自带的目标</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="176"/>
+        <source>Approve every step: nothing moves until you approve it</source>
+        <translation>逐步批准：未经您批准，机器人不会动作</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="180"/>
+        <source>Mode: %1</source>
+        <translation>模式：%1</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="188"/>
+        <source>Run</source>
+        <translation>运行</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="191"/>
+        <source>Run the task (Ctrl+R)</source>
+        <translation>运行任务（Ctrl+R）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="196"/>
+        <source>Type a goal first, or pick the scene&apos;s own from the list.</source>
+        <translation>请先输入目标，或从列表中选择场景自带的目标。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="202"/>
+        <source>Pause</source>
+        <translation>暂停</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="206"/>
+        <source>Hold the next step until you resume (Ctrl+P)</source>
+        <translation>在您继续之前暂停下一步（Ctrl+P）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="211"/>
+        <source>Step</source>
+        <translation>单步</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="214"/>
+        <source>While paused, let exactly one step run (Ctrl+T)</source>
+        <translation>暂停时只执行一步（Ctrl+T）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="216"/>
+        <source>Stop</source>
+        <translation>停止</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="220"/>
+        <source>Stop the robot and the run now (Esc)</source>
+        <translation>立即停止机器人和本次运行（Esc）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="223"/>
+        <source>&amp;Run</source>
+        <translation>运行(&amp;R)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="231"/>
         <source>&amp;Help</source>
         <translation>帮助(&amp;H)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="38"/>
+        <location filename="../widgets/mainwindow.cpp" line="232"/>
         <source>&amp;About ExploreVLM Console</source>
         <translation>关于 ExploreVLM 控制台(&amp;A)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="43"/>
+        <location filename="../widgets/mainwindow.cpp" line="244"/>
+        <source>Scene graph</source>
+        <translation>场景图</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="245"/>
+        <source>Robot</source>
+        <translation>机器人</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="246"/>
+        <source>The 3D view of the simulated world appears here.</source>
+        <translation>仿真世界的三维视图将显示在这里。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="251"/>
+        <source>3D scene</source>
+        <translation>三维场景</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="254"/>
+        <source>Plan</source>
+        <translation>计划</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="255"/>
+        <source>Step approval</source>
+        <translation>步骤批准</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="257"/>
+        <source>Feedback</source>
+        <translation>反馈</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="258"/>
+        <source>Recorded session</source>
+        <translation>录制的会话</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="265"/>
+        <source>&amp;View</source>
+        <translation>视图(&amp;V)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="270"/>
+        <source>Camera: masks</source>
+        <translation>相机：掩码</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="271"/>
+        <source>Camera: boxes</source>
+        <translation>相机：边框</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="272"/>
+        <source>Camera: labels</source>
+        <translation>相机：标签</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="280"/>
+        <source>Camera: zoom in</source>
+        <translation>相机：放大</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="282"/>
+        <source>Camera: zoom out</source>
+        <translation>相机：缩小</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="284"/>
+        <source>Camera: fit</source>
+        <translation>相机：适应窗口</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="291"/>
+        <source>Idle</source>
+        <translation>空闲</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="293"/>
+        <location filename="../widgets/mainwindow.cpp" line="420"/>
+        <source>Steps: 0</source>
+        <translation>步数：0</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="294"/>
+        <source>VLM: no calls</source>
+        <translation>VLM：无调用</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="298"/>
+        <source>Cancel call</source>
+        <translation>取消调用</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="306"/>
+        <location filename="../widgets/mainwindow.cpp" line="598"/>
+        <source>%1 call in flight: %2 s</source>
+        <translation>%1 调用进行中：%2 秒</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="351"/>
+        <source>Approve every step</source>
+        <translation>逐步批准</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="353"/>
+        <source>Approve steps on marked objects</source>
+        <translation>批准涉及标记物体的步骤</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="355"/>
+        <source>Autonomous</source>
+        <translation>自主</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="361"/>
+        <source>ExploreVLM Console — %1</source>
+        <translation>ExploreVLM 控制台 — %1</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="367"/>
+        <source>The scene&apos;s own goal</source>
+        <translation>场景自带的目标</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="423"/>
+        <location filename="../widgets/mainwindow.cpp" line="520"/>
+        <location filename="../widgets/mainwindow.cpp" line="531"/>
+        <source>Running</source>
+        <translation>运行中</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="424"/>
+        <source>Running: %1</source>
+        <translation>运行中：%1</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="502"/>
+        <source>Waiting for your approval of step %1</source>
+        <translation>等待您批准第 %1 步</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="503"/>
+        <source>Step %1 waits: %2 — Approve (Ctrl+Return), Edit (Ctrl+E), Skip (Ctrl+K), Insert (Ctrl+I) or Stop (Esc)</source>
+        <translation>第 %1 步等待中：%2 — 批准（Ctrl+Return）、编辑（Ctrl+E）、跳过（Ctrl+K）、插入（Ctrl+I）或停止（Esc）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="511"/>
+        <source>Paused before step %1</source>
+        <translation>已在第 %1 步之前暂停</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="513"/>
+        <source>Paused before %1: press Step for one step, or Pause again to resume</source>
+        <translation>已在 %1 之前暂停：按“单步”执行一步，或再次按“暂停”继续</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="529"/>
+        <source>Steps: %1</source>
+        <translation>步数：%1</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="542"/>
+        <source>Finished: %1</source>
+        <translation>已结束：%1</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="544"/>
+        <source>Finished after %1 steps: %2</source>
+        <translation>%1 步后结束：%2</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="547"/>
+        <source>Done in %1 steps: %2</source>
+        <translation>%1 步完成：%2</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="550"/>
+        <source>Stopped after %1 steps. The robot holds still; press Run to go on from here, or File › Reset the scene to start over.</source>
+        <translation>%1 步后已停止。机器人保持静止；按“运行”从此处继续，或通过 文件 › 重置场景 重新开始。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="555"/>
+        <source>The planner judges the goal impossible: %1. Check the goal&apos;s wording and the scene graph, then run again.</source>
+        <translation>规划器判断目标无法实现：%1。请检查目标的表述和场景图，然后重新运行。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="561"/>
+        <source>The run hit its limit (%1). Look at the feedback for steps that keep failing; raise the limit in Settings if the task is long.</source>
+        <translation>运行达到上限（%1）。请在反馈中查看反复失败的步骤；如果任务较长，请在设置中提高上限。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="566"/>
+        <source>The robot faulted: %1. Clear the fault on the robot, then reset the scene or run again.</source>
+        <translation>机器人故障：%1。请清除机器人上的故障，然后重置场景或重新运行。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="571"/>
+        <source>The planner could not go on: %1. Nothing was executed for it. Check the goal, the VLM settings or the prompts, then run again.</source>
+        <translation>规划器无法继续：%1。未因此执行任何动作。请检查目标、VLM 设置或提示词，然后重新运行。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="576"/>
+        <source>Perception failed: %1. Nothing moved. Check the camera and the VLM settings, or switch perception to offline in Settings.</source>
+        <translation>感知失败：%1。机器人未动作。请检查相机和 VLM 设置，或在设置中将感知切换为离线。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="588"/>
+        <source>VLM: %1 calls, %2 + %3 tokens, $%4</source>
+        <translation>VLM：%1 次调用，%2 + %3 个 token，$%4</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="649"/>
+        <source>Quit while a task runs?</source>
+        <translation>任务运行中，确定退出？</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="650"/>
+        <source>A task is running. Quitting stops the robot and ends the run.</source>
+        <translation>有任务正在运行。退出将停止机器人并结束运行。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="665"/>
+        <source>Open a recorded session</source>
+        <translation>打开录制的会话</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="674"/>
+        <source>A task is running; stop it before opening a recorded session.</source>
+        <translation>有任务正在运行；请先停止，再打开录制的会话。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="684"/>
+        <source>Showing a recorded session: step through it in the Recorded session panel. Press Run to work on the live scene again.</source>
+        <translation>正在显示录制的会话：请在“录制的会话”面板中逐步查看。按“运行”回到实时场景。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="690"/>
         <source>About ExploreVLM Console</source>
         <translation>关于 ExploreVLM 控制台</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="44"/>
+        <location filename="../widgets/mainwindow.cpp" line="691"/>
         <source>&lt;p&gt;&lt;b&gt;ExploreVLM Console&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;Closed-loop robot task planning with vision-language models: scene graph, dual-stage planner with self-reflection, and an execution validator after every step.&lt;/p&gt;</source>
         <translation>&lt;p&gt;&lt;b&gt;ExploreVLM 控制台&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;基于视觉语言模型的闭环机器人任务规划：场景图、带自我反思的双阶段规划器，以及每一步之后的执行验证器。&lt;/p&gt;</translation>
     </message>
 </context>
 <context>
+    <name>evlm::widgets::PlanView</name>
+    <message>
+        <location filename="../widgets/planview.cpp" line="31"/>
+        <location filename="../widgets/planview.cpp" line="57"/>
+        <source>No plan yet.</source>
+        <translation>尚无计划。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/planview.cpp" line="37"/>
+        <source>Stage / step</source>
+        <translation>阶段 / 步骤</translation>
+    </message>
+    <message>
+        <location filename="../widgets/planview.cpp" line="37"/>
+        <source>Verifier</source>
+        <translation>验证器</translation>
+    </message>
+    <message>
+        <location filename="../widgets/planview.cpp" line="42"/>
+        <source>Planner&apos;s reasoning</source>
+        <translation>规划器的推理</translation>
+    </message>
+    <message>
+        <location filename="../widgets/planview.cpp" line="65"/>
+        <source>The planner judges the goal impossible: %1</source>
+        <translation>规划器判断目标无法实现：%1</translation>
+    </message>
+    <message>
+        <location filename="../widgets/planview.cpp" line="70"/>
+        <source>The planner judges the goal reached: no stage left.</source>
+        <translation>规划器判断目标已达成：没有剩余阶段。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/planview.cpp" line="73"/>
+        <source>Information is missing: the explore stage runs first.</source>
+        <translation>缺少信息：先执行探索阶段。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/planview.cpp" line="75"/>
+        <source>Nothing to explore: the complete stage runs.</source>
+        <translation>无需探索：执行完成阶段。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/planview.cpp" line="83"/>
+        <source>Explore — sub-goal: %1</source>
+        <translation>探索阶段 — 子目标：%1</translation>
+    </message>
+    <message>
+        <location filename="../widgets/planview.cpp" line="84"/>
+        <source>Complete — sub-goal: %1</source>
+        <translation>完成阶段 — 子目标：%1</translation>
+    </message>
+    <message>
+        <location filename="../widgets/planview.cpp" line="99"/>
+        <source>A placeholder: exploration decides this object.</source>
+        <translation>占位符：由探索决定此物体。</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::widgets::PromptEditor</name>
+    <message>
+        <location filename="../widgets/prompteditor.cpp" line="110"/>
+        <location filename="../widgets/prompteditor.cpp" line="246"/>
+        <location filename="../widgets/prompteditor.cpp" line="254"/>
+        <source>Prompts</source>
+        <translation>提示词</translation>
+    </message>
+    <message>
+        <location filename="../widgets/prompteditor.cpp" line="139"/>
+        <source>Save</source>
+        <translation>保存</translation>
+    </message>
+    <message>
+        <location filename="../widgets/prompteditor.cpp" line="140"/>
+        <source>Reset to default</source>
+        <translation>恢复默认</translation>
+    </message>
+    <message>
+        <location filename="../widgets/prompteditor.cpp" line="230"/>
+        <source>%1: your version, in %2.</source>
+        <translation>%1：您的版本，位于 %2。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/prompteditor.cpp" line="231"/>
+        <source>%1: the built-in text.</source>
+        <translation>%1：内置文本。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/prompteditor.cpp" line="233"/>
+        <source>Differs from the built-in text (right).</source>
+        <translation>与内置文本不同（见右侧）。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/prompteditor.cpp" line="236"/>
+        <source>Unknown placeholders: %1 — the module cannot fill them and the call would fail; it fills %2.</source>
+        <translation>未知占位符：%1 — 模块无法填充，调用将失败；它能填充的是 %2。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/prompteditor.cpp" line="247"/>
+        <source>No folder for your prompts is set; choose one in Settings.</source>
+        <translation>尚未设置您的提示词文件夹；请在设置中选择。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/prompteditor.cpp" line="255"/>
+        <source>%1 could not be written: %2. Nothing was changed.</source>
+        <translation>无法写入 %1：%2。未做任何更改。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/prompteditor.cpp" line="262"/>
+        <source>Saved; the next %1 call uses it.</source>
+        <translation>已保存；下一次 %1 调用将使用它。</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::widgets::RobotStatusView</name>
+    <message>
+        <location filename="../widgets/robotstatusview.cpp" line="14"/>
+        <source>none</source>
+        <translation>无</translation>
+    </message>
+    <message>
+        <location filename="../widgets/robotstatusview.cpp" line="15"/>
+        <source>not connected</source>
+        <translation>未连接</translation>
+    </message>
+    <message>
+        <location filename="../widgets/robotstatusview.cpp" line="17"/>
+        <location filename="../widgets/robotstatusview.cpp" line="47"/>
+        <source>open, empty</source>
+        <translation>张开，空</translation>
+    </message>
+    <message>
+        <location filename="../widgets/robotstatusview.cpp" line="22"/>
+        <source>Robot</source>
+        <translation>机器人</translation>
+    </message>
+    <message>
+        <location filename="../widgets/robotstatusview.cpp" line="23"/>
+        <source>Connection</source>
+        <translation>连接</translation>
+    </message>
+    <message>
+        <location filename="../widgets/robotstatusview.cpp" line="24"/>
+        <source>Mode</source>
+        <translation>模式</translation>
+    </message>
+    <message>
+        <location filename="../widgets/robotstatusview.cpp" line="25"/>
+        <source>Gripper</source>
+        <translation>夹爪</translation>
+    </message>
+    <message>
+        <location filename="../widgets/robotstatusview.cpp" line="26"/>
+        <source>Speed</source>
+        <translation>速度</translation>
+    </message>
+    <message>
+        <location filename="../widgets/robotstatusview.cpp" line="27"/>
+        <source>Joints (°)</source>
+        <translation>关节（°）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/robotstatusview.cpp" line="40"/>
+        <source>instant (no motion shown)</source>
+        <translation>立即（不显示动作）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/robotstatusview.cpp" line="41"/>
+        <source>%1× real time</source>
+        <translation>%1 倍实时速度</translation>
+    </message>
+    <message>
+        <location filename="../widgets/robotstatusview.cpp" line="46"/>
+        <source>closed on %1</source>
+        <translation>夹住 %1</translation>
+    </message>
+    <message>
+        <location filename="../widgets/robotstatusview.cpp" line="46"/>
+        <source>an object</source>
+        <translation>一个物体</translation>
+    </message>
+    <message>
+        <location filename="../widgets/robotstatusview.cpp" line="48"/>
+        <source>%1 % closed, empty</source>
+        <translation>闭合 %1 %，空</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::widgets::SceneGraphView</name>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="127"/>
+        <source>The scene graph appears after the first frame.</source>
+        <translation>场景图将在第一帧之后显示。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="273"/>
+        <source>Steps on it need approval</source>
+        <translation>涉及它的步骤需要批准</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="348"/>
+        <source>Edit %1…</source>
+        <translation>编辑 %1…</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="350"/>
+        <source>Add a relation from %1…</source>
+        <translation>添加从 %1 出发的关系…</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="353"/>
+        <source>Remove %1</source>
+        <translation>删除 %1</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="361"/>
+        <source>Unmark %1 (no approval needed)</source>
+        <translation>取消标记 %1（无需批准）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="362"/>
+        <source>Mark %1: steps on it need approval</source>
+        <translation>标记 %1：涉及它的步骤需要批准</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="366"/>
+        <source>Remove the relation &quot;%1&quot;</source>
+        <translation>删除关系“%1”</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="373"/>
+        <source>Add an object…</source>
+        <translation>添加物体…</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="374"/>
+        <source>Fit the graph to the panel</source>
+        <translation>使图适应面板</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="388"/>
+        <location filename="../widgets/graphview.cpp" line="427"/>
+        <source>Correct %1</source>
+        <translation>修正 %1</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="393"/>
+        <source>not applicable</source>
+        <translation>不适用</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="394"/>
+        <source>open</source>
+        <translation>打开</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="395"/>
+        <source>closed</source>
+        <translation>关闭</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="398"/>
+        <source>key=value; key=value</source>
+        <translation>键=值; 键=值</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="399"/>
+        <location filename="../widgets/graphview.cpp" line="444"/>
+        <source>Category</source>
+        <translation>类别</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="400"/>
+        <location filename="../widgets/graphview.cpp" line="445"/>
+        <source>Colour</source>
+        <translation>颜色</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="401"/>
+        <source>State</source>
+        <translation>状态</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="402"/>
+        <source>Attributes</source>
+        <translation>属性</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="428"/>
+        <source>The category must be one word (letters, digits, _ or -), such as &quot;apple&quot;. Nothing was changed.</source>
+        <translation>类别必须是一个词（字母、数字、_ 或 -），例如“apple”。未做任何更改。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="437"/>
+        <source>Add an object the camera missed</source>
+        <translation>添加相机漏检的物体</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="440"/>
+        <source>one word, e.g. spoon_1</source>
+        <translation>一个词，例如 spoon_1</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="443"/>
+        <source>Id</source>
+        <translation>标识</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="458"/>
+        <source>Add an object</source>
+        <translation>添加物体</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="459"/>
+        <source>The id and the category must each be one word, and the id must be new. Nothing was added.</source>
+        <translation>标识和类别都必须是一个词，且标识不能重复。未添加任何内容。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="468"/>
+        <source>Add a relation from %1</source>
+        <translation>添加从 %1 出发的关系</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="480"/>
+        <source>%1 is</source>
+        <translation>%1 位于</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="481"/>
+        <source>of / to</source>
+        <translation>参照物</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::widgets::SceneView3D</name>
+    <message>
+        <location filename="../widgets/sceneview3d.cpp" line="43"/>
+        <source>Drag to orbit, right-drag or wheel to zoom, middle-drag to pan, Space: home</source>
+        <translation>拖动旋转，右键拖动或滚轮缩放，中键拖动平移，空格：回到初始视角</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::widgets::SessionPlayer</name>
+    <message>
+        <location filename="../widgets/sessionplayer.cpp" line="54"/>
+        <source>No session open. File › Open a recorded session…</source>
+        <translation>未打开会话。文件 › 打开录制的会话…</translation>
+    </message>
+    <message>
+        <location filename="../widgets/sessionplayer.cpp" line="62"/>
+        <source>The first plan</source>
+        <translation>第一个计划</translation>
+    </message>
+    <message>
+        <location filename="../widgets/sessionplayer.cpp" line="63"/>
+        <source>One step back</source>
+        <translation>后退一步</translation>
+    </message>
+    <message>
+        <location filename="../widgets/sessionplayer.cpp" line="64"/>
+        <source>One step on</source>
+        <translation>前进一步</translation>
+    </message>
+    <message>
+        <location filename="../widgets/sessionplayer.cpp" line="65"/>
+        <source>The end of the run</source>
+        <translation>运行结束</translation>
+    </message>
+    <message>
+        <location filename="../widgets/sessionplayer.cpp" line="89"/>
+        <source>%1 is not a recorded session: it has no events.jsonl. Sessions are the folders the console writes under the sessions folder of the settings.</source>
+        <translation>%1 不是录制的会话：其中没有 events.jsonl。会话是控制台在设置中的会话文件夹下写入的文件夹。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/sessionplayer.cpp" line="109"/>
+        <source>%1 holds no events.</source>
+        <translation>%1 中没有事件。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/sessionplayer.cpp" line="145"/>
+        <source>Session %1: %2 — &quot;%3&quot;, %4</source>
+        <translation>会话 %1：%2 — “%3”，%4</translation>
+    </message>
+    <message>
+        <location filename="../widgets/sessionplayer.cpp" line="146"/>
+        <source>unknown scene</source>
+        <translation>未知场景</translation>
+    </message>
+    <message>
+        <location filename="../widgets/sessionplayer.cpp" line="147"/>
+        <source>did not finish (cut short)</source>
+        <translation>未完成（中途中断）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/sessionplayer.cpp" line="231"/>
+        <source>Position 0 of %1: the first plan</source>
+        <translation>位置 0/%1：第一个计划</translation>
+    </message>
+    <message>
+        <location filename="../widgets/sessionplayer.cpp" line="232"/>
+        <source>Position %1 of %2: after step %3</source>
+        <translation>位置 %1/%2：第 %3 步之后</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::widgets::SettingsDialog</name>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="53"/>
+        <source>Settings</source>
+        <translation>设置</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="62"/>
+        <source>Simulated UR5 with Robotiq 2F-85</source>
+        <translation>仿真 UR5（配 Robotiq 2F-85）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="63"/>
+        <source>UR5 at an address (driver not in this build)</source>
+        <translation>指定地址的 UR5（本版本不含驱动）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="67"/>
+        <source>Simulated RealSense D435</source>
+        <translation>仿真 RealSense D435</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="68"/>
+        <source>RealSense D435 (driver not in this build)</source>
+        <translation>RealSense D435（本版本不含驱动）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="79"/>
+        <source>Probability that a GRASP or OPEN fails in the simulator (the paper&apos;s experiments use 0.5)</source>
+        <translation>仿真器中 GRASP 或 OPEN 失败的概率（论文实验使用 0.5）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="85"/>
+        <source>0 runs primitives instantly; 1 is real time; 0.25 four times faster</source>
+        <translation>0 表示基元立即完成；1 为实时；0.25 为四倍速</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="89"/>
+        <source>Robot</source>
+        <translation>机器人</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="90"/>
+        <source>UR5 address</source>
+        <translation>UR5 地址</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="91"/>
+        <source>Camera</source>
+        <translation>相机</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="92"/>
+        <source>Scene</source>
+        <translation>场景</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="93"/>
+        <source>Failure injection</source>
+        <translation>故障注入</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="94"/>
+        <source>Time scale</source>
+        <translation>时间比例</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="95"/>
+        <source>Step limit</source>
+        <translation>步数上限</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="96"/>
+        <source>Robot and scene</source>
+        <translation>机器人与场景</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="103"/>
+        <source>Offline: geometry from masks and depth</source>
+        <translation>离线：根据掩码和深度计算几何</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="104"/>
+        <source>VLM: annotated image and detections</source>
+        <translation>VLM：标注图像和检测结果</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="107"/>
+        <source>Offline: symbolic dual-stage planner</source>
+        <translation>离线：符号化双阶段规划器</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="108"/>
+        <source>VLM: dual-stage planner with self-reflection</source>
+        <translation>VLM：带自我反思的双阶段规划器</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="109"/>
+        <source>VLM baseline: VILA-like</source>
+        <translation>VLM 基线：类 VILA</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="110"/>
+        <source>VLM baseline: ReplanVLM-like</source>
+        <translation>VLM 基线：类 ReplanVLM</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="113"/>
+        <source>Offline: graph comparison</source>
+        <translation>离线：图比较</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="114"/>
+        <source>VLM: execution validator</source>
+        <translation>VLM：执行验证器</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="116"/>
+        <source>JSON</source>
+        <translation>JSON</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="117"/>
+        <source>Compact text (fewer tokens)</source>
+        <translation>紧凑文本（更少 token）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="118"/>
+        <source>Scene perception</source>
+        <translation>场景感知</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="119"/>
+        <source>Task planner</source>
+        <translation>任务规划器</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="120"/>
+        <source>Execution validator</source>
+        <translation>执行验证器</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="121"/>
+        <source>Graph in prompts</source>
+        <translation>提示词中的图</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="122"/>
+        <source>Modules</source>
+        <translation>模块</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="136"/>
+        <source>empty: read from the environment variable below</source>
+        <translation>留空：从下面的环境变量读取</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="137"/>
+        <source>Show</source>
+        <translation>显示</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="156"/>
+        <source>GPT-4o: server openai, URL empty, model gpt-4o, key from platform.openai.com.&lt;br&gt;vLLM: server vllm, URL http://127.0.0.1:8000/v1, the served model&apos;s name.&lt;br&gt;Ollama: server ollama, URL http://127.0.0.1:11434/v1, e.g. qwen2.5vl.&lt;br&gt;The key is kept in your settings file (readable by you only), never in sessions or logs.</source>
+        <translation>GPT-4o：服务器 openai，URL 留空，模型 gpt-4o，密钥来自 platform.openai.com。&lt;br&gt;vLLM：服务器 vllm，URL http://127.0.0.1:8000/v1，填写所服务模型的名称。&lt;br&gt;Ollama：服务器 ollama，URL http://127.0.0.1:11434/v1，例如 qwen2.5vl。&lt;br&gt;密钥保存在您的设置文件中（仅您可读），绝不写入会话或日志。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="162"/>
+        <source>Server</source>
+        <translation>服务器</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="163"/>
+        <source>Base URL</source>
+        <translation>基础 URL</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="164"/>
+        <source>Model</source>
+        <translation>模型</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="165"/>
+        <source>API key</source>
+        <translation>API 密钥</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="166"/>
+        <source>Key variable</source>
+        <translation>密钥环境变量</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="167"/>
+        <source>Price per million prompt tokens</source>
+        <translation>每百万提示 token 价格</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="168"/>
+        <source>Price per million completion tokens</source>
+        <translation>每百万补全 token 价格</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="170"/>
+        <source>VLM endpoint</source>
+        <translation>VLM 端点</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="176"/>
+        <source>The system&apos;s language</source>
+        <translation>系统语言</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="181"/>
+        <source>empty: runs are not recorded</source>
+        <translation>留空：不录制运行</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="182"/>
+        <source>Language (at the next start)</source>
+        <translation>语言（下次启动时生效）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="183"/>
+        <source>Your prompts</source>
+        <translation>您的提示词</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="184"/>
+        <source>Sessions</source>
+        <translation>会话</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="185"/>
+        <source>Interface and files</source>
+        <translation>界面与文件</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="262"/>
+        <source>Modules: %1.</source>
+        <translation>模块：%1。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="264"/>
+        <source>The UR5 and RealSense drivers are not in this build: runs need the simulated robot and camera.</source>
+        <translation>本版本不含 UR5 和 RealSense 驱动：运行需要仿真机器人和相机。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="270"/>
+        <source>VLM: %1 at %2, key %3.</source>
+        <translation>VLM：%1，地址 %2，密钥 %3。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="273"/>
+        <source>VLM not usable yet: %1.</source>
+        <translation>VLM 尚不可用：%1。</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::widgets::StepEditor</name>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="43"/>
+        <source>in</source>
+        <translation>里面（in）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="44"/>
+        <source>on</source>
+        <translation>上面（on）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="46"/>
+        <source>Why (the planner reads it at its next call)</source>
+        <translation>原因（规划器在下次调用时读取）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="50"/>
+        <source>Primitive</source>
+        <translation>基元</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="51"/>
+        <source>Object</source>
+        <translation>物体</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="52"/>
+        <source>Relation</source>
+        <translation>关系</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="53"/>
+        <source>Target</source>
+        <translation>目标物</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="54"/>
+        <source>Note</source>
+        <translation>备注</translation>
+    </message>
+    <message>
+        <location filename="../widgets/approvalpanel.cpp" line="99"/>
+        <source>The scene graph has no objects to act on.</source>
+        <translation>场景图中没有可操作的物体。</translation>
+    </message>
+</context>
+<context>
     <name>main</name>
     <message>
-        <location filename="../app/console/main.cpp" line="32"/>
+        <location filename="../app/console/main.cpp" line="38"/>
         <source>ExploreVLM Console: watch and steer closed-loop robot task planning with vision-language models.</source>
         <translation>ExploreVLM 控制台：观察并引导基于视觉语言模型的闭环机器人任务规划。</translation>
     </message>
     <message>
-        <location filename="../app/console/main.cpp" line="36"/>
+        <location filename="../app/console/main.cpp" line="42"/>
         <source>Show this help and exit.</source>
         <translation>显示此帮助并退出。</translation>
     </message>
     <message>
-        <location filename="../app/console/main.cpp" line="38"/>
+        <location filename="../app/console/main.cpp" line="44"/>
         <source>Show the version.</source>
         <translation>显示版本。</translation>
     </message>
     <message>
-        <location filename="../app/console/main.cpp" line="41"/>
+        <location filename="../app/console/main.cpp" line="47"/>
         <source>User interface language: en or zh_CN (default: the system&apos;s language).</source>
         <translation>界面语言：en 或 zh_CN（默认：系统语言）。</translation>
     </message>
     <message>
-        <location filename="../app/console/main.cpp" line="46"/>
+        <location filename="../app/console/main.cpp" line="52"/>
         <source>Close the console after &lt;ms&gt; milliseconds (smoke tests).</source>
         <translation>在 &lt;ms&gt; 毫秒后关闭控制台（冒烟测试）。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/main.cpp" line="57"/>
+        <source>Open this scene (a shipped scene&apos;s name such as task5_fruit_drawer, or a scene file) instead of the one in the settings.</source>
+        <translation>打开此场景（内置场景名称，例如 task5_fruit_drawer，或场景文件），而不是设置中的场景。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/main.cpp" line="142"/>
+        <source>The simulated world could not start: %1. Run scripts/setup.sh to install what it needs.</source>
+        <translation>仿真世界无法启动：%1。请运行 scripts/setup.sh 安装所需组件。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/main.cpp" line="149"/>
+        <source>Running with the offline backends (geometric perception, symbolic planner, graph validator). To use GPT-4o, vLLM or Ollama, open File › Settings and choose a VLM for each module. Press Run (Ctrl+R) to start the scene&apos;s goal in approval mode.</source>
+        <translation>正在使用离线后端（几何感知、符号规划器、图验证器）。如需使用 GPT-4o、vLLM 或 Ollama，请打开 文件 › 设置，为各模块选择 VLM。按“运行”（Ctrl+R）以批准模式开始执行场景目标。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/main.cpp" line="154"/>
+        <source>Open settings</source>
+        <translation>打开设置</translation>
     </message>
 </context>
 </TS>

@@ -6,7 +6,9 @@
 #include <QFile>
 #include <QLabel>
 #include <QMenuBar>
+#include <QProcess>
 #include <QStatusBar>
+#include <QTemporaryDir>
 #include <QTest>
 #include <QTranslator>
 #include <QXmlStreamReader>
@@ -30,8 +32,8 @@ void TestMainWindow::opensWithMenusAndStatus() {
              QKeySequence(QKeySequence::Quit));
     QCOMPARE(window.statusBar()->currentMessage(), QStringLiteral("Ready"));
     QVERIFY(window.findChild<QWidget*>(QStringLiteral("cameraView"))->isVisible());
-    for (const char* dock : {"dockGraph", "dockPlan", "dockFeedback", "dockApproval", "dockRobot",
-                             "dockScene"}) {
+    for (const char* dock :
+         {"dockGraph", "dockPlan", "dockFeedback", "dockApproval", "dockRobot", "dockScene"}) {
         QVERIFY2(window.findChild<QDockWidget*>(QLatin1String(dock)), dock);
     }
     QCOMPARE(window.findChild<QAction*>(QStringLiteral("actionStop"))->shortcut(),
@@ -46,9 +48,24 @@ void TestMainWindow::opensWithMenusAndStatus() {
              QStringLiteral("Mode: Autonomous"));
 }
 
-// Every message lupdate found has a finished Simplified Chinese translation.
+// Every user-visible string in the sources has a finished Simplified Chinese translation:
+// lupdate reads the sources again into a copy of the shipped file, so a string added without
+// a translation shows up here as unfinished.
 void TestMainWindow::chineseTranslationIsComplete() {
-    QFile ts(QStringLiteral(EVLM_SOURCE_DIR "/translations/explorevlm_zh_CN.ts"));
+    QTemporaryDir dir;
+    const QString copy = dir.filePath(QStringLiteral("zh_CN.ts"));
+    QVERIFY(QFile::copy(QStringLiteral(EVLM_SOURCE_DIR "/translations/explorevlm_zh_CN.ts"), copy));
+    QFile::setPermissions(copy, QFileDevice::ReadOwner | QFileDevice::WriteOwner);
+    QProcess lupdate;
+    lupdate.setWorkingDirectory(QStringLiteral(EVLM_SOURCE_DIR));
+    lupdate.start(QStringLiteral(EVLM_LUPDATE),
+                  {QStringLiteral("-silent"), QStringLiteral("-no-obsolete"),
+                   QStringLiteral("-extensions"), QStringLiteral("cpp,h"), QStringLiteral("-I"),
+                   QStringLiteral("."), QStringLiteral("app/console"), QStringLiteral("widgets"),
+                   QStringLiteral("-ts"), copy});
+    QVERIFY(lupdate.waitForFinished(60000));
+    QCOMPARE(lupdate.exitCode(), 0);
+    QFile ts(copy);
     QVERIFY(ts.open(QIODevice::ReadOnly));
     QXmlStreamReader xml(&ts);
     int messages = 0;
@@ -83,6 +100,12 @@ void TestMainWindow::chineseTranslationApplies() {
     QApplication::removeTranslator(&translator);
     QCOMPARE(window.windowTitle(), QStringLiteral("ExploreVLM 控制台"));
     QCOMPARE(window.statusBar()->currentMessage(), QStringLiteral("就绪"));
+    QCOMPARE(window.findChild<QAction*>(QStringLiteral("actionRun"))->text(),
+             QStringLiteral("运行"));
+    QCOMPARE(window.findChild<QAction*>(QStringLiteral("actionApprove"))->text(),
+             QStringLiteral("批准"));
+    QCOMPARE(window.findChild<QDockWidget*>(QStringLiteral("dockGraph"))->windowTitle(),
+             QStringLiteral("场景图"));
 }
 
 QTEST_MAIN(TestMainWindow)
