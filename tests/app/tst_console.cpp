@@ -5,6 +5,7 @@
 
 #include "app/console/consolesession.h"
 #include "engine/sessionrecorder.h"
+#include "tests/httpserver.h"
 #include "widgets/approvalpanel.h"
 #include "widgets/cameraview.h"
 #include "widgets/feedbackview.h"
@@ -19,6 +20,7 @@
 #include <QComboBox>
 #include <QDockWidget>
 #include <QElapsedTimer>
+#include <QPushButton>
 #include <QSet>
 #include <QSettings>
 #include <QTemporaryDir>
@@ -33,6 +35,11 @@ using evlm::widgets::MainWindow;
 namespace {
 
 struct Console {
+    Console(widgets::ConsoleSettings s, int)
+        : settings(std::move(s)) {
+        window.show();
+        session = std::make_unique<console::ConsoleSession>(window, settings);
+    }
     // Settings come first: the window restores its layout from them as it is made.
     int resetLayout = (QSettings().remove(QStringLiteral("window")), 0);
     explicit Console(double timeScale = 0.0, QString sessions = {}) {
@@ -84,6 +91,7 @@ private slots:
     void guiNeverStallsWhileATaskRuns();
     void recordedSessionStepsThroughThePanels();
     void sceneView3DShowsTheWorldAndTheMovingArm();
+    void vlmCallInFlightShowsAndCancels();
 
 private:
     QTemporaryDir m_home;
@@ -394,6 +402,41 @@ void TestConsole::sceneView3DShowsTheWorldAndTheMovingArm() {
     QVERIFY(during.save(QStringLiteral(EVLM_BINARY_DIR "/scene3d_during_run.png")));
     c.action("actionStop")->trigger();
     QVERIFY(c.session->waitForFinish(5000));
+}
+
+// A VLM planner whose server is slow: the window shows the call in flight with its elapsed
+// time; Cancel ends it at once, the run ends with the reason in the banner, nothing moved.
+void TestConsole::vlmCallInFlightShowsAndCancels() {
+    test::HttpServer server;
+    server.push({200, "{}", {}, 30000, false}); // would answer after 30 s
+    widgets::ConsoleSettings s;
+    s.timeScale = 0;
+    s.sessionDir = QString();
+    s.promptDir = QString();
+    s.backends.planner = PlannerBackend::Vlm;
+    s.server = vlm::ServerKind::VLLM;
+    s.baseUrl = QString::fromStdString(server.baseUrl());
+    s.model = QStringLiteral("scripted");
+    Console c(s, 0);
+    c.action("actionRun")->trigger();
+    QTRY_VERIFY_WITH_TIMEOUT(c.window.vlmText().contains(QStringLiteral("planner call in flight")),
+                             10000);
+    QTest::qWait(300);
+    QVERIFY2(!c.window.vlmText().contains(QStringLiteral("in flight: 0.0 s")),
+             qPrintable(c.window.vlmText())); // the elapsed time counts up
+    QElapsedTimer t;
+    t.start();
+    QTest::mouseClick(c.window.findChild<QPushButton*>(QStringLiteral("cancelVlm")),
+                      Qt::LeftButton);
+    QVERIFY(c.session->waitForFinish(5000));
+    QTRY_VERIFY(!c.window.isRunning());
+    std::printf("cancel of a VLM call in flight: the run ended %lld ms after the click\n",
+                static_cast<long long>(t.elapsed()));
+    QVERIFY(t.elapsed() < 2000);
+    QCOMPARE(c.session->primitivesExecuted(), 0);
+    QVERIFY2(c.window.bannerText().contains(QStringLiteral("The planner could not go on")),
+             qPrintable(c.window.bannerText()));
+    QVERIFY(!c.window.vlmText().contains(QStringLiteral("in flight")));
 }
 
 QTEST_MAIN(TestConsole)
