@@ -12,7 +12,6 @@
 #include <osg/Group>
 #include <osg/MatrixTransform>
 #include <osg/ref_ptr>
-
 #include <vector>
 
 namespace evlm::robot {
