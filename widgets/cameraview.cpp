@@ -44,7 +44,7 @@ void CameraView::setFrame(const FrameSnapshot& f) {
             continue;
         }
         QColor c = detectionColor(i);
-        c.setAlpha(110);
+        c.setAlpha(70);
         const QRgb tint = qPremultiply(c.rgba());
         for (int y = std::max(0, d.box.y); y < std::min(rgb.rows, d.box.y + d.box.height); ++y) {
             const auto* row = d.mask.ptr<std::uint8_t>(y);

@@ -80,8 +80,14 @@ FeedbackView::FeedbackView(QWidget* parent)
     m_table->setSelectionBehavior(QAbstractItemView::SelectRows);
     m_table->setEditTriggers(QAbstractItemView::NoEditTriggers);
     m_table->verticalHeader()->hide();
-    m_table->horizontalHeader()->setStretchLastSection(false);
-    m_table->horizontalHeader()->setSectionResizeMode(Text, QHeaderView::Stretch);
+    QHeaderView* header = m_table->horizontalHeader();
+    header->setStretchLastSection(false);
+    for (int c : {Index, Stage, Decision, Result, VerdictCol, Reason, Duration}) {
+        header->setSectionResizeMode(c, QHeaderView::ResizeToContents);
+    }
+    header->setSectionResizeMode(Step, QHeaderView::Interactive);
+    header->resizeSection(Step, 220);
+    header->setSectionResizeMode(Text, QHeaderView::Stretch);
     m_table->setWordWrap(false);
     layout->addWidget(m_table, 1);
     auto* copyAction = new QAction(tr("Copy"), m_table);

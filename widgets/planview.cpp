@@ -35,7 +35,10 @@ PlanView::PlanView(QWidget* parent)
     m_tree->setObjectName(QStringLiteral("planTree"));
     m_tree->setColumnCount(2);
     m_tree->setHeaderLabels({tr("Stage / step"), tr("Verifier")});
+    m_tree->header()->setStretchLastSection(false);
     m_tree->header()->setSectionResizeMode(0, QHeaderView::Stretch);
+    m_tree->header()->setSectionResizeMode(1, QHeaderView::ResizeToContents);
+    m_tree->setWordWrap(true);
     m_tree->setRootIsDecorated(true);
     m_tree->setAlternatingRowColors(true);
     layout->addWidget(m_tree, 1);
@@ -86,11 +89,13 @@ void PlanView::setPlan(const PlanSnapshot& snapshot) {
         QFont bold = top->font(0);
         bold.setBold(true);
         top->setFont(0, bold);
+        top->setToolTip(0, top->text(0));
         for (std::size_t i = 0; i < stage->steps.size(); ++i) {
             const Action& a = stage->steps[i];
             auto* item = new QTreeWidgetItem(top);
             item->setText(0, QStringLiteral("%1. %2").arg(i + 1).arg(stepText(a)));
             item->setData(0, kStepRole, stepText(a));
+            item->setToolTip(0, stepText(a));
             if (hasPlaceholder(a)) {
                 QFont italic = item->font(0);
                 italic.setItalic(true);
