@@ -134,7 +134,8 @@ ApprovalPanel::ApprovalPanel(QWidget* parent)
     m_subGoal->setWordWrap(true);
     m_findings = new QListWidget;
     m_findings->setObjectName(QStringLiteral("approvalFindings"));
-    m_findings->setMaximumHeight(90);
+    m_findings->setFixedHeight(90);
+    m_findings->setVerticalScrollBarPolicy(Qt::ScrollBarAlwaysOn); // see PlanView
     layout->addWidget(m_title);
     layout->addWidget(m_step);
     layout->addWidget(m_subGoal);

@@ -89,6 +89,7 @@ FeedbackView::FeedbackView(QWidget* parent)
     header->resizeSection(Step, 220);
     header->setSectionResizeMode(Text, QHeaderView::Stretch);
     m_table->setWordWrap(false);
+    m_table->setVerticalScrollBarPolicy(Qt::ScrollBarAlwaysOn); // see PlanView
     layout->addWidget(m_table, 1);
     auto* copyAction = new QAction(tr("Copy"), m_table);
     copyAction->setShortcut(QKeySequence::Copy);

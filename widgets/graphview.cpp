@@ -81,6 +81,7 @@ SceneGraphView::SceneGraphView(QWidget* parent)
     : QGraphicsView(parent) {
     setObjectName(QStringLiteral("sceneGraphView"));
     setScene(new QGraphicsScene(this));
+    scene()->setItemIndexMethod(QGraphicsScene::NoIndex); // rebuilt at every step
     setRenderHint(QPainter::Antialiasing);
     setDragMode(QGraphicsView::ScrollHandDrag);
     setTransformationAnchor(QGraphicsView::AnchorUnderMouse);

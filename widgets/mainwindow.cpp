@@ -15,6 +15,7 @@
 #include <QDockWidget>
 #include <QElapsedTimer>
 #include <QFileDialog>
+#include <QFontMetrics>
 #include <QHBoxLayout>
 #include <QKeySequence>
 #include <QLabel>
@@ -196,8 +197,9 @@ void MainWindow::createActions() {
             showError(tr("Type a goal first, or pick the scene's own from the list."));
             return;
         }
-        rememberGoal(goal);
         emit runRequested(goal);
+        // The history is written to disk after the run has started, not before it.
+        QTimer::singleShot(0, this, [this, goal] { rememberGoal(goal); });
     });
     m_pause = bar->addAction(tr("Pause"));
     m_pause->setObjectName(QStringLiteral("actionPause"));
@@ -307,6 +309,23 @@ void MainWindow::createStatusBar() {
                                 .arg(m_inFlightModule)
                                 .arg(m_inFlightClock->elapsed() / 1000.0, 0, 'f', 1));
     });
+    // Fixed sizes: a status label that could grow would re-lay the whole window at each text.
+    const QFontMetrics fm(m_stateLabel->font());
+    const int h = fm.height() + 6;
+    m_inFlight->setFixedSize(
+        fm.horizontalAdvance(QStringLiteral("reflection call in flight: 000.0 s ")), h);
+    m_stateLabel->setFixedSize(
+        fm.horizontalAdvance(QStringLiteral("Waiting for your approval of step 000 ")), h);
+    m_stepsLabel->setFixedSize(fm.horizontalAdvance(QStringLiteral("Steps: 0000 ")), h);
+    m_vlmLabel->setFixedSize(fm.horizontalAdvance(QStringLiteral(
+                                 "VLM: 0000 calls, 0000000 + 000000 tokens, $000.0000 ")),
+                             h);
+    m_modeLabel->setFixedSize(
+        fm.horizontalAdvance(QStringLiteral("Mode: Approve steps on marked objects ")), h);
+    for (QLabel* l : {m_inFlight, m_stateLabel, m_stepsLabel, m_vlmLabel, m_modeLabel}) {
+        l->setToolTip(QString());
+        l->setTextInteractionFlags(Qt::NoTextInteraction);
+    }
     statusBar()->addPermanentWidget(m_inFlight);
     statusBar()->addPermanentWidget(m_cancelVlm);
     statusBar()->addPermanentWidget(m_stateLabel);

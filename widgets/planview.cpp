@@ -3,6 +3,7 @@
 #include <QGroupBox>
 #include <QHeaderView>
 #include <QLabel>
+#include <QPlainTextEdit>
 #include <QTextBrowser>
 #include <QTreeWidget>
 #include <QVBoxLayout>
@@ -28,8 +29,16 @@ PlanView::PlanView(QWidget* parent)
     setObjectName(QStringLiteral("planView"));
     auto* layout = new QVBoxLayout(this);
     layout->setContentsMargins(4, 4, 4, 4);
-    m_status = new QLabel(tr("No plan yet."));
-    m_status->setWordWrap(true);
+    // Read-only text of two lines, not a label: its text changes at every plan, and a label
+    // would make the whole main window lay itself out again each time (tens of ms).
+    m_status = new QPlainTextEdit(tr("No plan yet."));
+    m_status->setObjectName(QStringLiteral("planStatus"));
+    m_status->setReadOnly(true);
+    m_status->setFrameShape(QFrame::NoFrame);
+    m_status->setVerticalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    m_status->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    m_status->setFixedHeight(2 * m_status->fontMetrics().lineSpacing() + 8);
+    m_status->viewport()->setAutoFillBackground(false);
     layout->addWidget(m_status);
     m_tree = new QTreeWidget;
     m_tree->setObjectName(QStringLiteral("planTree"));
@@ -39,6 +48,9 @@ PlanView::PlanView(QWidget* parent)
     m_tree->header()->setSectionResizeMode(0, QHeaderView::Stretch);
     m_tree->header()->setSectionResizeMode(1, QHeaderView::ResizeToContents);
     m_tree->setWordWrap(true);
+    // Scroll bars that come and go re-lay the whole window: keep them put.
+    m_tree->setVerticalScrollBarPolicy(Qt::ScrollBarAlwaysOn);
+    m_tree->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
     m_tree->setRootIsDecorated(true);
     m_tree->setAlternatingRowColors(true);
     layout->addWidget(m_tree, 1);
@@ -57,7 +69,7 @@ PlanView::PlanView(QWidget* parent)
 void PlanView::clear() {
     m_tree->clear();
     m_reasoning->clear();
-    m_status->setText(tr("No plan yet."));
+    m_status->setPlainText(tr("No plan yet."));
 }
 
 void PlanView::setPlan(const PlanSnapshot& snapshot) {
@@ -65,17 +77,17 @@ void PlanView::setPlan(const PlanSnapshot& snapshot) {
     m_tree->clear();
     m_reasoning->setPlainText(QString::fromStdString(out.plan.reasoning));
     if (out.impossible) {
-        m_status->setText(tr("The planner judges the goal impossible: %1")
-                              .arg(QString::fromStdString(out.impossibleReason)));
+        m_status->setPlainText(tr("The planner judges the goal impossible: %1")
+                                   .arg(QString::fromStdString(out.impossibleReason)));
         return;
     }
     if (out.plan.isDone()) {
-        m_status->setText(tr("The planner judges the goal reached: no stage left."));
+        m_status->setPlainText(tr("The planner judges the goal reached: no stage left."));
         return;
     }
-    m_status->setText(out.plan.explore ? tr("Information is missing: the explore stage runs "
-                                            "first.")
-                                       : tr("Nothing to explore: the complete stage runs."));
+    m_status->setPlainText(out.plan.explore ? tr("Information is missing: the explore stage runs "
+                                                 "first.")
+                                            : tr("Nothing to explore: the complete stage runs."));
     const auto active = out.plan.activeStage();
     for (StageKind kind : {StageKind::Explore, StageKind::Complete}) {
         const StagePlan* stage = out.plan.stage(kind);

@@ -10,6 +10,7 @@
 
 class QGroupBox;
 class QLabel;
+class QPlainTextEdit;
 class QTextBrowser;
 class QTreeWidget;
 
@@ -35,7 +36,7 @@ private:
     QTreeWidget* m_tree;
     QGroupBox* m_reasoningBox;
     QTextBrowser* m_reasoning;
-    QLabel* m_status;
+    QPlainTextEdit* m_status;
 };
 
 } // namespace evlm::widgets

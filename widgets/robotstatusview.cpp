@@ -1,5 +1,6 @@
 #include "widgets/robotstatusview.h"
 
+#include <QFontMetrics>
 #include <QFormLayout>
 #include <QLabel>
 
@@ -25,6 +26,12 @@ RobotStatusView::RobotStatusView(QWidget* parent)
     form->addRow(tr("Gripper"), m_gripper);
     form->addRow(tr("Speed"), m_speed);
     form->addRow(tr("Joints (°)"), m_joints);
+    // Labels that change many times a second get a fixed size: a label whose size can change
+    // asks the whole main window to lay itself out again at every new text.
+    const QFontMetrics fm(m_joints->font());
+    m_joints->setFixedSize(fm.horizontalAdvance(QStringLiteral("-000.0  ")) * 6, fm.height() + 4);
+    m_gripper->setFixedSize(fm.horizontalAdvance(QStringLiteral("closed on a_long_object_name_1")),
+                            fm.height() + 4);
 }
 
 void RobotStatusView::setRobot(const QString& description, const QString& connection) {

@@ -20,6 +20,7 @@
 #include <QComboBox>
 #include <QDockWidget>
 #include <QElapsedTimer>
+#include <QEventLoop>
 #include <QPushButton>
 #include <QSet>
 #include <QSettings>
@@ -263,6 +264,7 @@ namespace {
 
 struct Stall {
     double worstMs = 0;
+    double worstAtMs = 0; ///< when the longest gap ended, from the press of Run
     int ticks = 0;
     double seconds = 0;
     int primitives = 0;
@@ -294,20 +296,19 @@ Stall measureStall(bool show3d, const QString& screenshot) {
     probe.setInterval(5);
     QObject::connect(&probe, &QTimer::timeout, [&] {
         const qint64 now = clock.nsecsElapsed();
-        if (last > 0) {
-            worst = std::max(worst, now - last);
+        if (last > 0 && now - last > worst) {
+            worst = now - last;
+            out.worstAtMs = now / 1e6;
         }
         last = now;
         ++out.ticks;
     });
     bool shot = screenshot.isEmpty();
-    clock.start();
-    probe.start();
-    c.action("actionRun")->trigger();
-    QElapsedTimer run;
-    run.start();
-    while (c.window.isRunning() && run.elapsed() < 60000) {
-        QTest::qWait(20);
+    // A real event loop, not QTest::qWait (which sleeps in 10 ms slices between events).
+    QEventLoop loop;
+    QTimer check;
+    check.setInterval(20);
+    QObject::connect(&check, &QTimer::timeout, [&] {
         if (!shot && c.session->primitivesExecuted() >= 3) {
             // Grabbing the window is the test's own work on the GUI thread: not counted.
             probe.stop();
@@ -315,7 +316,19 @@ Stall measureStall(bool show3d, const QString& screenshot) {
             last = 0;
             probe.start();
         }
-    }
+        if (!c.window.isRunning()) {
+            loop.quit();
+        }
+    });
+    QTimer::singleShot(60000, &loop, &QEventLoop::quit);
+    clock.start();
+    probe.start();
+    check.start();
+    c.action("actionRun")->trigger();
+    QElapsedTimer run;
+    run.start();
+    loop.exec();
+    check.stop();
     probe.stop();
     out.worstMs = worst / 1e6;
     out.seconds = run.elapsed() / 1000.0;
@@ -334,8 +347,8 @@ void TestConsole::guiNeverStallsWhileATaskRuns() {
     const QString png = QStringLiteral(EVLM_BINARY_DIR "/console_during_run.png");
     const Stall plain = measureStall(false, png);
     std::printf("GUI thread, default layout: longest gap between 5 ms timer ticks while task 5 "
-                "ran: %.1f ms (%d ticks in %.1f s, %d primitives)\n",
-                plain.worstMs, plain.ticks, plain.seconds, plain.primitives);
+                "ran: %.1f ms, ending %.0f ms after Run (%d ticks in %.1f s, %d primitives)\n",
+                plain.worstMs, plain.worstAtMs, plain.ticks, plain.seconds, plain.primitives);
     std::printf("screenshot during the run: %s\n", qPrintable(png));
     const Stall gl = measureStall(true, {});
     std::printf("GUI thread, 3D view showing (%s): longest gap %.1f ms (%d ticks in %.1f s)\n",
