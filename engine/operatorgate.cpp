@@ -18,6 +18,7 @@ ApprovalMode OperatorGate::mode() const {
 void OperatorGate::setMarkedObjects(std::set<std::string> ids) {
     std::lock_guard lock(m_mutex);
     m_marked = std::move(ids);
+    m_changed.notify_all();
 }
 
 std::set<std::string> OperatorGate::markedObjects() const {
@@ -39,7 +40,7 @@ bool OperatorGate::isPaused() const {
 
 void OperatorGate::stepOnce() {
     std::lock_guard lock(m_mutex);
-    if (m_paused) {
+    if (m_paused && !m_pending) { // a proposal waiting for approval needs the approval
         m_stepCredit = 1;
         m_changed.notify_all();
     }
@@ -79,18 +80,25 @@ bool OperatorGate::needsApproval(const Action& step) const {
 
 Decision OperatorGate::decide(const StepProposal& proposal, const std::atomic<bool>& stop) {
     std::unique_lock lock(m_mutex);
-    const bool approval = needsApproval(proposal.step);
-    if (approval || m_paused) {
-        if (approval) {
+    bool approval = false;
+    bool announced = false;
+    // Shows the proposal for approval (once), or tells that pause holds it.
+    auto announce = [&](bool forApproval) {
+        if (forApproval) {
             m_pending = proposal;
             m_decision.reset();
         }
         if (m_observer) {
             auto observer = m_observer;
             lock.unlock();
-            observer(proposal, approval);
+            observer(proposal, forApproval);
             lock.lock();
         }
+    };
+    approval = needsApproval(proposal.step);
+    if (approval || m_paused) {
+        announce(approval);
+        announced = true;
     }
     while (true) {
         if (stop.load()) {
@@ -98,11 +106,19 @@ Decision OperatorGate::decide(const StepProposal& proposal, const std::atomic<bo
             m_decision.reset();
             return {Decision::Kind::Stop, {}, "stopped while the step waited", false};
         }
+        if (!approval && needsApproval(proposal.step)) {
+            // Held by pause, then the operator marked its object or chose to approve every
+            // step: it now waits for approval like any other.
+            approval = true;
+            announce(true);
+            announced = true;
+        }
         if (approval) {
             if (m_decision) {
                 Decision d = *m_decision;
                 m_pending.reset();
                 m_decision.reset();
+                m_stepCredit = 0; // a Step pressed meanwhile was not meant for the next one
                 return d;
             }
         } else if (!m_paused || m_stepCredit > 0) {
@@ -110,8 +126,11 @@ Decision OperatorGate::decide(const StepProposal& proposal, const std::atomic<bo
                 --m_stepCredit;
             }
             return {Decision::Kind::Approve, {}, {}, true};
+        } else if (!announced) {
+            announce(false); // paused after the step arrived
+            announced = true;
         }
-        // Woken by a decision, a mode or pause change; the timeout notices `stop`.
+        // Woken by a decision, a mode, mark or pause change; the timeout notices `stop`.
         m_changed.wait_for(lock, std::chrono::milliseconds(10));
     }
 }

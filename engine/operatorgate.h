@@ -4,8 +4,9 @@
 // step through on its own only when no approval is due (autonomous, or a step that touches no
 // marked object) and the run is not paused. Otherwise the step waits for the operator's decision
 // about that very proposal: changing the mode while it waits applies from the next step, so a
-// proposal once shown is never let through without an answer. Pause holds every step; Step lets
-// one through. Everything is safe from any thread.
+// proposal once shown is never let through without an answer; a step held only by pause that
+// comes to need approval (its object marked, the mode switched) waits for one too. Pause holds
+// every step; Step lets one through. Everything is safe from any thread.
 
 #include "engine/taskloop.h"
 

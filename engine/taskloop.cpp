@@ -153,7 +153,9 @@ RunResult TaskLoop::run(const std::string& goal) {
 
     auto first = perceive();
     if (!first) {
-        return finish(RunOutcome::PerceptionError, perceptionProblem);
+        return finish(m_stop.load() ? RunOutcome::Stopped : RunOutcome::PerceptionError,
+                      m_stop.load() ? "stopped by the operator while perceiving"
+                                    : perceptionProblem);
     }
     SceneGraph graph = std::move(*first);
     std::string held;
@@ -172,7 +174,8 @@ RunResult TaskLoop::run(const std::string& goal) {
                                             ") was reached"
                                       : "the time limit was reached");
         }
-        if (replan || !current) {
+        const bool planning = replan || !current;
+        if (planning) {
             if (m_parts.corrections && m_parts.corrections->get().first != correctionsVersion) {
                 // Corrected since the last frame (at the approval gate): the planner sees it now.
                 graph = corrected();
@@ -184,6 +187,9 @@ RunResult TaskLoop::run(const std::string& goal) {
                 input.detections = detections;
                 current = m_parts.planner->plan(input);
             } catch (const std::exception& e) {
+                if (m_stop.load()) { // the stop cancelled the planner's VLM call
+                    return finish(RunOutcome::Stopped, "stopped by the operator while planning");
+                }
                 return finish(RunOutcome::PlannerError, e.what());
             }
             ++result.plannerCalls;
@@ -223,6 +229,17 @@ RunResult TaskLoop::run(const std::string& goal) {
             const SceneGraph believed =
                 withHeld(m_parts.believedGraph ? m_parts.believedGraph() : graph, held);
             proposal.findings = verifyPlan(believed, held, current->plan);
+            const bool breaks = std::any_of(
+                proposal.findings.begin(), proposal.findings.end(), [&](const PlanFinding& f) {
+                    return f.stage == stage && f.step == 0 && f.rule != VerifierRule::LeftOpen;
+                });
+            if (breaks && !planning) {
+                // A plan kept from an earlier step no longer fits the scene: plan again; a new
+                // plan whose first step still breaks a rule ends the run above.
+                replan = true;
+                --proposals;
+                continue;
+            }
         }
         notify([&](LoopObserver& o) { o.onProposal(proposal); });
 
@@ -317,7 +334,9 @@ RunResult TaskLoop::run(const std::string& goal) {
             if (!after) {
                 result.history.push_back(record);
                 notify([&](LoopObserver& o) { o.onExecuted(record); });
-                return finish(RunOutcome::PerceptionError, perceptionProblem);
+                return finish(m_stop.load() ? RunOutcome::Stopped : RunOutcome::PerceptionError,
+                              m_stop.load() ? "stopped by the operator while perceiving"
+                                            : perceptionProblem);
             }
             graph = std::move(*after);
             std::vector<Action> remaining;
@@ -342,7 +361,9 @@ RunResult TaskLoop::run(const std::string& goal) {
         if (!m_config.useValidator && m_config.openLoopReplan) {
             auto now = perceive();
             if (!now) {
-                return finish(RunOutcome::PerceptionError, perceptionProblem);
+                return finish(m_stop.load() ? RunOutcome::Stopped : RunOutcome::PerceptionError,
+                              m_stop.load() ? "stopped by the operator while perceiving"
+                                            : perceptionProblem);
             }
             graph = std::move(*now);
             replan = true;
@@ -363,7 +384,9 @@ RunResult TaskLoop::run(const std::string& goal) {
             if (!m_config.useValidator && current->plan.isDone()) {
                 auto now = perceive();
                 if (!now) {
-                    return finish(RunOutcome::PerceptionError, perceptionProblem);
+                    return finish(m_stop.load() ? RunOutcome::Stopped : RunOutcome::PerceptionError,
+                                  m_stop.load() ? "stopped by the operator while perceiving"
+                                                : perceptionProblem);
                 }
                 graph = std::move(*now);
             }

@@ -428,21 +428,24 @@ void ConsoleSession::cancelVlmCall() {
 }
 
 void ConsoleSession::editSettings() {
-    widgets::SettingsDialog dialog(m_settings, &m_window);
-    if (dialog.exec() != QDialog::Accepted) {
-        return;
-    }
-    const widgets::ConsoleSettings s = dialog.settings();
-    QSettings store;
-    s.save(store);
-    const bool languageChanged = s.language != m_settings.language;
-    applySettings(s);
-    if (languageChanged) {
-        m_window.showHint(tr("The language changes at the next start of the console."));
-    } else if (s.backends.usesVlm() && !s.vlmProblem().isEmpty()) {
-        m_window.showError(
-            tr("The VLM modules are chosen but cannot run yet: %1.").arg(s.vlmProblem()));
-    }
+    // Not modal: Stop (Esc, the toolbar, the approval panel) stays reachable while it is open.
+    auto* dialog = new widgets::SettingsDialog(m_settings, &m_window);
+    dialog->setAttribute(Qt::WA_DeleteOnClose);
+    dialog->setModal(false);
+    connect(dialog, &QDialog::accepted, this, [this, dialog] {
+        const widgets::ConsoleSettings s = dialog->settings();
+        QSettings store;
+        s.save(store);
+        const bool languageChanged = s.language != m_settings.language;
+        applySettings(s);
+        if (languageChanged) {
+            m_window.showHint(tr("The language changes at the next start of the console."));
+        } else if (s.backends.usesVlm() && !s.vlmProblem().isEmpty()) {
+            m_window.showError(
+                tr("The VLM modules are chosen but cannot run yet: %1.").arg(s.vlmProblem()));
+        }
+    });
+    dialog->show();
 }
 
 void ConsoleSession::editPrompts() {
@@ -450,9 +453,12 @@ void ConsoleSession::editPrompts() {
         m_window.showError(tr("No folder for your prompts is set; choose one in Settings."));
         return;
     }
-    widgets::PromptEditor editor(QString::fromStdString(vlm::builtInPromptDir()),
-                                 m_settings.promptDir, &m_window);
-    editor.exec();
+    // Not modal, as above: prompts are edited while the loop runs, and Stop must stay at hand.
+    auto* editor = new widgets::PromptEditor(QString::fromStdString(vlm::builtInPromptDir()),
+                                             m_settings.promptDir, &m_window);
+    editor->setAttribute(Qt::WA_DeleteOnClose);
+    editor->setModal(false);
+    editor->show();
 }
 
 void ConsoleSession::resetScene() {

@@ -450,6 +450,23 @@ void TestConsole::vlmCallInFlightShowsAndCancels() {
     QVERIFY2(c.window.bannerText().contains(QStringLiteral("The planner could not go on")),
              qPrintable(c.window.bannerText()));
     QVERIFY(!c.window.vlmText().contains(QStringLiteral("in flight")));
+
+    // Stop (Esc) during a VLM call ends the run as stopped, at once, with Settings open.
+    server.push({200, "{}", {}, 30000, false});
+    c.action("actionRun")->trigger();
+    QTRY_VERIFY_WITH_TIMEOUT(c.window.vlmText().contains(QStringLiteral("planner call in flight")),
+                             10000);
+    c.action("actionSettings")->trigger();
+    QWidget* dialog = nullptr;
+    QTRY_VERIFY((dialog = c.window.findChild<QWidget*>(QStringLiteral("settingsDialog"))) &&
+                dialog->isVisible());
+    QVERIFY(!dialog->isModal());
+    c.action("actionStop")->trigger();
+    QVERIFY(c.session->waitForFinish(5000));
+    QTRY_VERIFY(!c.window.isRunning());
+    QVERIFY2(c.window.runStateText().contains(QStringLiteral("stopped")),
+             qPrintable(c.window.runStateText()));
+    dialog->close();
 }
 
 QTEST_MAIN(TestConsole)

@@ -52,6 +52,8 @@ private slots:
     void markedObjectsOnly();
     void pauseHoldsAndStepLetsOneThrough();
     void stopEndsTheWait();
+    void aStepHeldByPauseNeedsApprovalOnceMarked();
+    void stepCreditDoesNotOutliveAnApproval();
     void correctionsApplyToEveryGraph();
     void correctionsRoundTripAsJson();
 };
@@ -144,6 +146,55 @@ void TestOperatorGate::stopEndsTheWait() {
     QCOMPARE(f.get().kind, Decision::Kind::Stop);
     QVERIFY(std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(100));
     QVERIFY(!gate.pending());
+}
+
+// Paused, look, mark the risky object, resume: the held step now waits for approval.
+void TestOperatorGate::aStepHeldByPauseNeedsApprovalOnceMarked() {
+    OperatorGate gate;
+    gate.setMode(ApprovalMode::MarkedObjects);
+    gate.setPaused(true);
+    std::atomic<bool> stop{false};
+    int approvals = 0;
+    gate.setWaitObserver([&](const StepProposal&, bool approval) { approvals += approval; });
+    auto f = decideLater(gate, proposal(1, "GRASP cup"), stop);
+    QVERIFY(waits(f));
+    QVERIFY(!gate.pending());
+    gate.setMarkedObjects({"cup"});
+    QTRY_VERIFY(gate.pending().has_value());
+    QCOMPARE(approvals, 1);
+    gate.setPaused(false);
+    gate.stepOnce();
+    QVERIFY(waits(f, 100));
+    QVERIFY(gate.submit(1, {Decision::Kind::Approve, {}, {}, false}));
+    QVERIFY(!f.get().automatic);
+    // The same with a switch to approving every step.
+    OperatorGate other;
+    other.setPaused(true);
+    auto g = decideLater(other, proposal(2, "OPEN drawer"), stop);
+    QVERIFY(waits(g));
+    other.setMode(ApprovalMode::EveryStep);
+    other.setPaused(false);
+    QVERIFY(waits(g, 100));
+    QVERIFY(other.submit(2, {Decision::Kind::Skip, {}, {}, false}));
+    QCOMPARE(g.get().kind, Decision::Kind::Skip);
+}
+
+// Step pressed while a marked step waits for approval gives no credit to the step after it.
+void TestOperatorGate::stepCreditDoesNotOutliveAnApproval() {
+    OperatorGate gate;
+    gate.setMode(ApprovalMode::MarkedObjects);
+    gate.setMarkedObjects({"drawer"});
+    gate.setPaused(true);
+    std::atomic<bool> stop{false};
+    auto f = decideLater(gate, proposal(1, "OPEN drawer"), stop);
+    QTRY_VERIFY(gate.pending().has_value());
+    gate.stepOnce();
+    QVERIFY(gate.submit(1, {Decision::Kind::Approve, {}, {}, false}));
+    QVERIFY(!f.get().automatic);
+    auto g = decideLater(gate, proposal(2, "GRASP cup"), stop);
+    QVERIFY(waits(g, 100)); // still paused: held
+    gate.stepOnce();
+    QVERIFY(g.get().automatic);
 }
 
 void TestOperatorGate::correctionsApplyToEveryGraph() {

@@ -142,6 +142,7 @@ private slots:
     void replanOnChangeCallsThePlannerLess();
     void sessionRecord();
     void operatorCorrectionsReachThePlanner();
+    void aKeptPlanStillPassesTheVerifierBeforeEachStep();
 };
 
 void TestClosedLoop::successOnTask5() {
@@ -435,6 +436,65 @@ void TestClosedLoop::operatorCorrectionsReachThePlanner() {
         recorded += e["event"] == "corrections" ? 1 : 0;
     }
     QCOMPARE(recorded, 2);
+}
+
+// Under on-change replanning the plan is kept between steps: its next step must still pass the
+// plan verifier against the scene as it is then (a second GRASP while the first object is held
+// breaks a rule and must never reach the robot).
+void TestClosedLoop::aKeptPlanStillPassesTheVerifierBeforeEachStep() {
+    class FixedPlanner : public TaskPlanner {
+    public:
+        PlannerOutput plan(const PlannerInput&) override {
+            ++calls;
+            PlannerOutput out;
+            out.plan.complete = StagePlan{"two things at once",
+                                          {parseAction("GRASP cup"), parseAction("GRASP banana")}};
+            return out;
+        }
+        int calls = 0;
+    } planner;
+    LoopConfig config;
+    config.replan = ReplanPolicy::OnChange;
+    SimulatedArmOptions noFailures;
+    noFailures.graspFailureRate = 0;
+    noFailures.openFailureRate = 0;
+    Rig rig("task5_fruit_drawer", noFailures, config);
+    std::vector<std::string> executed;
+    class Tap : public Robot {
+    public:
+        Tap(Robot& inner, std::vector<std::string>& log)
+            : m_inner(inner)
+            , m_log(log) {}
+        std::string description() const override { return m_inner.description(); }
+        PrimitiveResult execute(const PrimitiveRequest& r) override {
+            m_log.push_back(toText(r.action));
+            return m_inner.execute(r);
+        }
+        void stop() override { m_inner.stop(); }
+        void clearStop() override { m_inner.clearStop(); }
+        bool isStopped() const override { return m_inner.isStopped(); }
+        ArmState state() const override { return m_inner.state(); }
+        void setStateObserver(StateObserver o) override { m_inner.setStateObserver(std::move(o)); }
+
+    private:
+        Robot& m_inner;
+        std::vector<std::string>& m_log;
+    } tap(rig.robot, executed);
+    TaskLoop loop({&rig.camera,
+                   &rig.detector,
+                   &rig.perception,
+                   &planner,
+                   &rig.validator,
+                   &tap,
+                   nullptr,
+                   {},
+                   nullptr},
+                  config);
+    const RunResult r = loop.run(rig.scene.goal);
+    QCOMPARE(executed, (std::vector<std::string>{"GRASP cup"}));
+    QCOMPARE(r.outcome, RunOutcome::PlannerError);
+    QVERIFY2(r.message.find("was not executed") != std::string::npos, r.message.c_str());
+    QCOMPARE(planner.calls, 2); // asked again before giving up
 }
 
 QTEST_GUILESS_MAIN(TestClosedLoop)
