@@ -234,8 +234,50 @@ RunResult TaskLoop::run(const std::string& goal) {
                     return f.stage == stage && f.step == 0 && f.rule != VerifierRule::LeftOpen;
                 });
             if (breaks && !planning) {
-                // A plan kept from an earlier step no longer fits the scene: plan again; a new
-                // plan whose first step still breaks a rule ends the run above.
+                // A plan kept from an earlier step no longer fits the scene: the step never
+                // reaches the robot. With a validator, plan again (a new plan whose first step
+                // still breaks a rule ends the run above). Without one (the ablation runs its
+                // plan open-loop), the step is refused and the plan goes on without it.
+                if (!m_config.useValidator) {
+                    std::string why;
+                    for (const auto& f : proposal.findings) {
+                        if (f.stage == stage && f.step == 0 && f.rule != VerifierRule::LeftOpen) {
+                            why = f.message;
+                            break;
+                        }
+                    }
+                    StepRecord refused{
+                        proposal.index,
+                        proposal.step,
+                        stage,
+                        proposal.subGoal,
+                        "refused",
+                        {PrimitiveOutcome::Failed, "refused by the plan verifier: " + why, 0.0, false},
+                        std::nullopt};
+                    result.history.push_back(refused);
+                    notify([&](LoopObserver& o) { o.onExecuted(refused); });
+                    StagePlan* s = stage == StageKind::Explore ? &*current->plan.explore
+                                                               : &*current->plan.complete;
+                    s->steps.erase(s->steps.begin());
+                    if (s->steps.empty()) {
+                        (stage == StageKind::Explore ? current->plan.explore
+                                                     : current->plan.complete)
+                            .reset();
+                    }
+                    --proposals;
+                    if (current->plan.isDone()) {
+                        auto now = perceive();
+                        if (!now) {
+                            return finish(m_stop.load() ? RunOutcome::Stopped
+                                                        : RunOutcome::PerceptionError,
+                                          m_stop.load() ? "stopped by the operator while perceiving"
+                                                        : perceptionProblem);
+                        }
+                        graph = std::move(*now);
+                        replan = true;
+                    }
+                    continue;
+                }
                 replan = true;
                 --proposals;
                 continue;
