@@ -48,6 +48,15 @@ QString nodeText(const SceneNode& n) {
     return QString::fromStdString(n.id) + QLatin1Char('\n') + parts.join(QStringLiteral(" · "));
 }
 
+/// OK and Cancel at the foot of a small form dialog.
+QDialogButtonBox* addOkCancel(QDialog& dialog, QFormLayout* form) {
+    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel);
+    form->addRow(buttons);
+    QObject::connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
+    QObject::connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+    return buttons;
+}
+
 std::string edgeKey(const SceneEdge& e) {
     return toText(canonical(e));
 }
@@ -401,10 +410,7 @@ void SceneGraphView::editNode(const std::string& id) {
     form->addRow(tr("Colour"), color);
     form->addRow(tr("State"), state);
     form->addRow(tr("Attributes"), attributes);
-    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel);
-    form->addRow(buttons);
-    connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
-    connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+    addOkCancel(dialog, form);
     if (dialog.exec() != QDialog::Accepted) {
         return;
     }
@@ -444,10 +450,7 @@ void SceneGraphView::addNode() {
     form->addRow(tr("Id"), id);
     form->addRow(tr("Category"), category);
     form->addRow(tr("Colour"), color);
-    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel);
-    form->addRow(buttons);
-    connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
-    connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+    addOkCancel(dialog, form);
     if (dialog.exec() != QDialog::Accepted) {
         return;
     }
@@ -480,11 +483,7 @@ void SceneGraphView::addRelation(const std::string& from) {
     }
     form->addRow(tr("%1 is").arg(QString::fromStdString(from)), relation);
     form->addRow(tr("of / to"), to);
-    auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel);
-    buttons->button(QDialogButtonBox::Ok)->setEnabled(to->count() > 0);
-    form->addRow(buttons);
-    connect(buttons, &QDialogButtonBox::accepted, &dialog, &QDialog::accept);
-    connect(buttons, &QDialogButtonBox::rejected, &dialog, &QDialog::reject);
+    addOkCancel(dialog, form)->button(QDialogButtonBox::Ok)->setEnabled(to->count() > 0);
     if (dialog.exec() != QDialog::Accepted || to->count() == 0) {
         return;
     }

@@ -355,17 +355,8 @@ int runRun(const QStringList& arguments) {
                                            {"backends", choice.describe()}});
                 loop.addObserver(recorder.get());
                 if (modules.session()) {
-                    modules.session()->setCallObserver([&recorder](const vlm::VlmCall& c) {
-                        recorder->record("vlm_call", {{"module", c.module},
-                                                      {"template_hash", c.templateHash},
-                                                      {"prompt", c.prompt},
-                                                      {"answer", c.answer},
-                                                      {"problem", c.problem},
-                                                      {"prompt_tokens", c.usage.prompt},
-                                                      {"completion_tokens", c.usage.completion},
-                                                      {"attempts", c.attempts},
-                                                      {"seconds", c.seconds}});
-                    });
+                    modules.session()->setCallObserver(
+                        [&recorder](const vlm::VlmCall& c) { recorder->record("vlm_call", c); });
                 }
             }
             const RunResult r = loop.run(goalText);

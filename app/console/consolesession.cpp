@@ -350,15 +350,7 @@ void ConsoleSession::run(const QString& goal) {
         s->setCallObserver(
             [this, w, recorder, promptPrice, completionPrice](const vlm::VlmCall& c) {
                 if (recorder) {
-                    recorder->record("vlm_call", {{"module", c.module},
-                                                  {"template_hash", c.templateHash},
-                                                  {"prompt", c.prompt},
-                                                  {"answer", c.answer},
-                                                  {"problem", c.problem},
-                                                  {"prompt_tokens", c.usage.prompt},
-                                                  {"completion_tokens", c.usage.completion},
-                                                  {"attempts", c.attempts},
-                                                  {"seconds", c.seconds}});
+                    recorder->record("vlm_call", c);
                 }
                 const long calls = ++m_vlmCalls;
                 const long p = m_promptTokens += c.usage.prompt;

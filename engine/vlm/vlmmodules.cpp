@@ -7,6 +7,18 @@
 
 namespace evlm::vlm {
 
+void to_json(nlohmann::json& j, const VlmCall& c) {
+    j = {{"module", c.module},
+         {"template_hash", c.templateHash},
+         {"prompt", c.prompt},
+         {"answer", c.answer},
+         {"problem", c.problem},
+         {"prompt_tokens", c.usage.prompt},
+         {"completion_tokens", c.usage.completion},
+         {"attempts", c.attempts},
+         {"seconds", c.seconds}};
+}
+
 std::string_view nameOf(GraphFormat format) {
     return format == GraphFormat::Json ? "json" : "compact";
 }

@@ -36,6 +36,10 @@ enum class GraphFormat { Json, Compact };
 std::string_view nameOf(GraphFormat format);
 std::optional<GraphFormat> graphFormatFromString(std::string_view text);
 
+/// The exchange as a session records it ("vlm_call" events): everything but the key, which
+/// the call never sees.
+void to_json(nlohmann::json& j, const VlmCall& call);
+
 /// Shared by the VLM modules: a client, the prompts, a log of calls and a cancel flag.
 class VlmSession {
 public:

@@ -48,10 +48,10 @@ private:
 };
 
 /// A robot that faults on its n-th primitive: the simulated arm otherwise.
-class FaultingRobot : public Robot {
+class FaultingRobot : public test::ForwardingRobot {
 public:
     FaultingRobot(Robot& inner, int faultAt)
-        : m_inner(inner)
+        : ForwardingRobot(inner)
         , m_faultAt(faultAt) {}
     std::string description() const override { return "faulting " + m_inner.description(); }
     PrimitiveResult execute(const PrimitiveRequest& r) override {
@@ -61,14 +61,8 @@ public:
         }
         return m_inner.execute(r);
     }
-    void stop() override { m_inner.stop(); }
-    void clearStop() override { m_inner.clearStop(); }
-    bool isStopped() const override { return m_inner.isStopped(); }
-    ArmState state() const override { return m_inner.state(); }
-    void setStateObserver(StateObserver o) override { m_inner.setStateObserver(std::move(o)); }
 
 private:
-    Robot& m_inner;
     int m_faultAt;
     int m_count = 0;
 };
@@ -460,24 +454,17 @@ void TestClosedLoop::aKeptPlanStillPassesTheVerifierBeforeEachStep() {
     noFailures.openFailureRate = 0;
     Rig rig("task5_fruit_drawer", noFailures, config);
     std::vector<std::string> executed;
-    class Tap : public Robot {
+    class Tap : public test::ForwardingRobot {
     public:
         Tap(Robot& inner, std::vector<std::string>& log)
-            : m_inner(inner)
+            : ForwardingRobot(inner)
             , m_log(log) {}
-        std::string description() const override { return m_inner.description(); }
         PrimitiveResult execute(const PrimitiveRequest& r) override {
             m_log.push_back(toText(r.action));
             return m_inner.execute(r);
         }
-        void stop() override { m_inner.stop(); }
-        void clearStop() override { m_inner.clearStop(); }
-        bool isStopped() const override { return m_inner.isStopped(); }
-        ArmState state() const override { return m_inner.state(); }
-        void setStateObserver(StateObserver o) override { m_inner.setStateObserver(std::move(o)); }
 
     private:
-        Robot& m_inner;
         std::vector<std::string>& m_log;
     } tap(rig.robot, executed);
     TaskLoop loop({&rig.camera,

@@ -109,27 +109,20 @@ private:
 };
 
 /// Counts primitives, and fails the n-th one as a slipping grasp would.
-class CountingRobot : public Robot {
+class CountingRobot : public test::ForwardingRobot {
 public:
     CountingRobot(Robot& inner, int failAt = 0)
-        : m_inner(inner)
+        : ForwardingRobot(inner)
         , m_failAt(failAt) {}
-    std::string description() const override { return m_inner.description(); }
     PrimitiveResult execute(const PrimitiveRequest& r) override {
         if (++executed == m_failAt) {
             return {PrimitiveOutcome::Failed, "the object slipped from the gripper", 0, false};
         }
         return m_inner.execute(r);
     }
-    void stop() override { m_inner.stop(); }
-    void clearStop() override { m_inner.clearStop(); }
-    bool isStopped() const override { return m_inner.isStopped(); }
-    ArmState state() const override { return m_inner.state(); }
-    void setStateObserver(StateObserver o) override { m_inner.setStateObserver(std::move(o)); }
     int executed = 0;
 
 private:
-    Robot& m_inner;
     int m_failAt;
 };
 
