@@ -38,6 +38,93 @@ Run run(const QString& program, const QStringList& args,
             QString::fromUtf8(p.readAllStandardError())};
 }
 
+/// One line per event of a recorded session, with what decides the run (event type, steps,
+/// outcomes, verdicts, node ids, relations) and none of what varies between machines (times,
+/// positions, pixel boxes). Sessions write a "session" header since format version 1; the
+/// golden files were recorded before it, so it is left out here.
+QStringList eventSummary(const QString& events) {
+    QStringList out;
+    QFile f(events);
+    if (!f.open(QIODevice::ReadOnly)) {
+        return {QStringLiteral("cannot open ") + events};
+    }
+    auto text = [](const nlohmann::json& j, const char* key) {
+        return QString::fromStdString(j.contains(key) && j[key].is_string()
+                                          ? j[key].get<std::string>()
+                                          : (j.contains(key) ? j[key].dump() : std::string()));
+    };
+    auto steps = [](const nlohmann::json& stage) {
+        QStringList s;
+        if (stage.is_object()) {
+            for (const auto& a : stage.value("steps", nlohmann::json::array())) {
+                s << QString::fromStdString(a.dump());
+            }
+        }
+        return s.join(QLatin1Char(','));
+    };
+    while (!f.atEnd()) {
+        const auto e = nlohmann::json::parse(f.readLine().toStdString(), nullptr, false);
+        if (e.is_discarded()) {
+            out << QStringLiteral("unreadable line");
+            continue;
+        }
+        const QString type = text(e, "event");
+        QString line = type;
+        if (type == QLatin1String("session")) {
+            continue;
+        } else if (type == QLatin1String("scene")) {
+            line += QLatin1Char(' ') + text(e, "scene") + QLatin1Char(' ') + text(e, "seed");
+        } else if (type == QLatin1String("started")) {
+            line += QLatin1Char(' ') + text(e, "goal") + QLatin1Char(' ') + text(e, "approval");
+        } else if (type == QLatin1String("frame")) {
+            QStringList labels;
+            for (const auto& d : e.value("detections", nlohmann::json::array())) {
+                labels << text(d, "label");
+            }
+            line += QLatin1Char(' ') + text(e, "sequence") + QLatin1Char(' ') +
+                    labels.join(QLatin1Char(','));
+        } else if (type == QLatin1String("graph")) {
+            QStringList nodes, edges;
+            for (const auto& n : e["graph"].value("nodes", nlohmann::json::array())) {
+                nodes << text(n, "id") + QLatin1Char('/') + text(n, "state");
+            }
+            for (const auto& r : e["graph"].value("edges", nlohmann::json::array())) {
+                edges << text(r, "from") + QLatin1Char(' ') + text(r, "relation") +
+                             QLatin1Char(' ') + text(r, "to");
+            }
+            line += QLatin1Char(' ') + nodes.join(QLatin1Char(',')) + QStringLiteral(" | ") +
+                    edges.join(QLatin1Char(','));
+        } else if (type == QLatin1String("plan")) {
+            line += QStringLiteral(" E[") + steps(e["plan"].value("explore", nlohmann::json())) +
+                    QStringLiteral("] C[") + steps(e["plan"].value("complete", nlohmann::json())) +
+                    QStringLiteral("] ") + text(e, "impossible") + QLatin1Char(' ') +
+                    QString::number(e.value("findings", nlohmann::json::array()).size());
+        } else if (type == QLatin1String("proposal") || type == QLatin1String("decision")) {
+            line += QLatin1Char(' ') + text(e, "index") + QLatin1Char(' ') + text(e, "text") +
+                    QLatin1Char(' ') + text(e, "decision");
+        } else if (type == QLatin1String("executed")) {
+            line += QLatin1Char(' ') + text(e, "index") + QLatin1Char(' ') + text(e, "text") +
+                    QLatin1Char(' ') + text(e, "decision") + QLatin1Char(' ') + text(e, "outcome") +
+                    QLatin1Char(' ') + text(e, "injected_failure");
+            if (e.contains("feedback") && e["feedback"].is_object()) {
+                line += QLatin1Char(' ') + text(e["feedback"], "verdict") + QLatin1Char(' ') +
+                        text(e["feedback"], "reason");
+            }
+        } else if (type == QLatin1String("feedback")) {
+            line += QLatin1Char(' ') + text(e["feedback"], "verdict") + QLatin1Char(' ') +
+                    text(e["feedback"], "reason");
+        } else if (type == QLatin1String("finished")) {
+            line += QLatin1Char(' ') + text(e, "outcome") + QLatin1Char(' ') + text(e, "steps") +
+                    QLatin1Char(' ') + text(e, "planner_calls") + QLatin1Char(' ') +
+                    text(e, "validator_calls") + QLatin1Char(' ') + text(e, "message");
+        } else if (type == QLatin1String("judged")) {
+            line += QLatin1Char(' ') + text(e, "goal_reached");
+        }
+        out << line;
+    }
+    return out;
+}
+
 const QString console = QStringLiteral(EVLM_CONSOLE_PATH);
 const QString cli = QStringLiteral(EVLM_CLI_PATH);
 
@@ -58,6 +145,8 @@ private slots:
     void renderReportsBadInput_data();
     void renderReportsBadInput();
     void runReachesTheGoal();
+    void runRecordsTheSameSessionAsBefore_data();
+    void runRecordsTheSameSessionAsBefore();
     void runReportsBadInput_data();
     void runReportsBadInput();
     void runWithVlmBackendsReachesTheGoal();
@@ -273,6 +362,68 @@ void TestCommandLine::runReachesTheGoal() {
     QCOMPARE(j["results"].size(), std::size_t(2));
     QVERIFY(j["planner_calls"].get<int>() > j["results"][0]["steps"].get<int>());
     QVERIFY(QFileInfo::exists(dir.filePath("sessions/trial_2/events.jsonl")));
+}
+
+void TestCommandLine::runRecordsTheSameSessionAsBefore_data() {
+    QTest::addColumn<QString>("golden");
+    QTest::addColumn<QStringList>("args");
+    QTest::addColumn<int>("trials");
+    QTest::newRow("algorithm 1") << "task5_seed3"
+                                 << QStringList{"--scene",        "task5_fruit_drawer",
+                                                "--trials",       "2",
+                                                "--seed",         "3",
+                                                "--failure-rate", "0.5"}
+                                 << 2;
+    QTest::newRow("no validator") << "task5_novalidator_seed3"
+                                  << QStringList{"--scene",    "task5_fruit_drawer", "--seed",
+                                                 "3",          "--failure-rate",     "0.3",
+                                                 "--ablation", "no-validator"}
+                                  << 1;
+    QTest::newRow("re-plan on change")
+        << "task4_onchange_seed4"
+        << QStringList{"--scene", "task4_refrigerate", "--seed",   "4", "--failure-rate",
+                       "0.5",     "--replan",          "on-change"}
+        << 1;
+}
+
+void TestCommandLine::runRecordsTheSameSessionAsBefore() {
+    // Seeded runs with failures injected, against the event sequences recorded before the rig
+    // factory, the session writer and the loop's named steps: the refactoring changed no
+    // decision and no event. EVLM_UPDATE_GOLDEN=1 rewrites the files (only after a deliberate
+    // change of behaviour; say why in the commit).
+    QFETCH(QString, golden);
+    QFETCH(QStringList, args);
+    QFETCH(int, trials);
+    QTemporaryDir dir;
+    const Run r =
+        run(cli, QStringList{"run", "--quiet", "--session", dir.filePath("sessions")} + args);
+    QVERIFY2(r.exitCode == 0, qPrintable(r.err));
+    for (int trial = 1; trial <= trials; ++trial) {
+        const QStringList got =
+            eventSummary(dir.filePath(QStringLiteral("sessions/trial_%1/events.jsonl").arg(trial)));
+        const QString goldenPath =
+            QStringLiteral(EVLM_SOURCE_DIR "/tests/data/sessions/%1_trial_%2.txt")
+                .arg(golden)
+                .arg(trial);
+        QFile file(goldenPath);
+        if (qEnvironmentVariableIntValue("EVLM_UPDATE_GOLDEN") == 1) {
+            QVERIFY(file.open(QIODevice::WriteOnly | QIODevice::Truncate));
+            file.write((got.join(QLatin1Char('\n')) + QLatin1Char('\n')).toUtf8());
+            continue;
+        }
+        QVERIFY2(file.open(QIODevice::ReadOnly), qPrintable(goldenPath));
+        const QStringList want =
+            QString::fromUtf8(file.readAll()).split(QLatin1Char('\n'), Qt::SkipEmptyParts);
+        QVERIFY2(got.size() > 10, qPrintable(got.join(QLatin1Char('\n'))));
+        for (int i = 0; i < std::min(got.size(), want.size()); ++i) {
+            QVERIFY2(got[i] == want[i],
+                     qPrintable(QStringLiteral("trial %1 event %2:\n  now    %3\n  before %4")
+                                    .arg(trial)
+                                    .arg(i + 1)
+                                    .arg(got[i], want[i])));
+        }
+        QCOMPARE(got.size(), want.size());
+    }
 }
 
 void TestCommandLine::runReportsBadInput_data() {
