@@ -30,7 +30,9 @@ add_library(evlm_engine STATIC
     vlm/vlmmodules.cpp vlm/vlmmodules.h
     vlm/vlmperception.cpp vlm/vlmperception.h
     scenegraph.cpp scenegraph.h
-    sessionrecorder.cpp sessionrecorder.h
+    session/sessionevents.cpp session/sessionevents.h
+    session/sessionreader.cpp session/sessionreader.h
+    session/sessionwriter.cpp session/sessionwriter.h
 )
 target_include_directories(evlm_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evlm_engine

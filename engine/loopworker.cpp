@@ -7,7 +7,7 @@ class LoopWorker::Relay : public LoopObserver {
 public:
     explicit Relay(LoopWorker& w)
         : m_w(w) {}
-    void onStarted(const std::string& goal, const LoopConfig&) override {
+    void onStarted(const std::string& goal, const LoopConfig&, ApprovalMode) override {
         emit m_w.started(QString::fromStdString(goal));
     }
     void onFrame(const Frame& frame, const std::vector<Detection>& detections) override {
@@ -66,10 +66,13 @@ bool LoopWorker::start(const QString& goal) {
         m_parts.robot->clearStop();
     }
     m_loop = std::make_unique<TaskLoop>(m_parts, m_config);
-    m_loop->addObserver(m_relay.get());
+    // The other observers (a session writer) first and the relay last: a receiver of the
+    // relay's signals on another thread (the console writing "judged" after "finished") then
+    // always acts after they have seen the event.
     for (auto* o : m_observers) {
         m_loop->addObserver(o);
     }
+    m_loop->addObserver(m_relay.get());
     TaskLoop* loop = m_loop.get();
     const std::string text = goal.toStdString();
     m_thread = QThread::create([loop, text] { loop->run(text); });

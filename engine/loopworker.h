@@ -36,7 +36,9 @@ public:
 
     /// Starts the loop for a goal on the worker's thread; false if one is running already.
     bool start(const QString& goal);
-    /// Safe from any thread at any moment; the run ends with "stopped" within 100 ms.
+    /// Safe from any thread at any moment: the robot stops and a VLM call in flight is
+    /// cancelled at once (both directly, not through the event queue); the run ends with
+    /// "stopped" within 100 ms.
     void stop();
     bool isRunning() const;
     /// Blocks until the loop's thread has ended (tests and shutdown).

@@ -108,6 +108,12 @@ void ModuleStack::fill(LoopParts& parts) {
             return p->believedGraph();
         };
     }
+    parts.cancelModuleCalls = {};
+    if (m_session) {
+        parts.cancelModuleCalls = [s = m_session.get()] {
+            s->cancel();
+        };
+    }
 }
 
 void ModuleStack::adjust(LoopConfig& config) const {

@@ -64,8 +64,8 @@ public:
 
     const BackendChoice& choice() const { return m_choice; }
 
-    /// Sets perception, planner, validator and believedGraph of `parts`; camera, detector,
-    /// robot and gate are the caller's.
+    /// Sets perception, planner, validator, believedGraph and cancelModuleCalls of `parts`;
+    /// camera, detector, robot and gate are the caller's.
     void fill(LoopParts& parts);
     /// What a planner mode asks of the loop: the baselines run without a validator, without
     /// the plan verifier's self-reflection, and (VILA) re-plan after every step.

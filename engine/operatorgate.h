@@ -21,7 +21,7 @@ namespace evlm {
 class OperatorGate : public ApprovalGate {
 public:
     void setMode(ApprovalMode mode);
-    ApprovalMode mode() const;
+    ApprovalMode mode() const override;
     void setMarkedObjects(std::set<std::string> ids);
     std::set<std::string> markedObjects() const;
 

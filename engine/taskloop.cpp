@@ -44,6 +44,13 @@ std::string_view nameOf(Decision::Kind kind) {
     return "approve";
 }
 
+Decision AutonomousGate::decide(const StepProposal&, const std::atomic<bool>& stop) {
+    if (stop.load()) {
+        return {Decision::Kind::Stop, {}, "stopped", false};
+    }
+    return {Decision::Kind::Approve, {}, {}, true};
+}
+
 namespace {
 
 /// The camera rarely sees what the gripper holds (it is lifted out of view), yet a plan may
@@ -55,387 +62,408 @@ SceneGraph withHeld(SceneGraph g, const std::string& held) {
     return g;
 }
 
+/// A finding that holds the step at hand back. left_open is advice about the plan's end (a
+/// goal may want something open), not a reason to hold back the step at hand.
+const PlanFinding* blockingFinding(const std::vector<PlanFinding>& findings, StageKind stage) {
+    for (const auto& f : findings) {
+        if (f.stage == stage && f.step == 0 && f.rule != VerifierRule::LeftOpen) {
+            return &f;
+        }
+    }
+    return nullptr;
+}
+
 } // namespace
+
+/// Everything one run knows between the steps of Algorithm 1.
+struct TaskLoop::Run {
+    std::string goal;
+    RunResult result;
+    Frame frame; ///< I_t
+    std::vector<Detection> detections;
+    SceneGraph perceived; ///< as perception made it, before the operator's corrections
+    SceneGraph graph;     ///< G_t: the perceived graph, corrected
+    int correctionsVersion = 0;
+    std::string held;                 ///< what the gripper holds, as the loop's steps tell it
+    std::optional<Feedback> feedback; ///< F_t
+    std::optional<Action> lastStep;   ///< p_t, the step F_t is about
+    std::string operatorNote;
+    std::optional<PlannerOutput> plan; ///< kept between steps under ReplanPolicy::OnChange
+    bool replan = true;
+    int proposals = 0;
+};
 
 TaskLoop::TaskLoop(LoopParts parts, LoopConfig config)
     : m_parts(std::move(parts))
     , m_config(std::move(config)) {}
+
+TaskLoop::~TaskLoop() = default;
 
 void TaskLoop::stop() {
     m_stop.store(true);
     if (m_parts.robot) {
         m_parts.robot->stop(); // reaches the driver directly, whatever the loop is doing
     }
-}
-
-bool TaskLoop::needsApproval(const Action& step) const {
-    switch (m_config.approval) {
-    case ApprovalMode::Autonomous:
-        return false;
-    case ApprovalMode::EveryStep:
-        return true;
-    case ApprovalMode::MarkedObjects:
-        return m_config.markedObjects.count(step.object.id) > 0 ||
-               m_config.markedObjects.count(step.target.id) > 0;
+    if (m_parts.cancelModuleCalls) {
+        m_parts.cancelModuleCalls(); // a VLM request in flight ends now, not at its timeout
     }
-    return true;
-}
-
-std::optional<RunOutcome> TaskLoop::limitReached(int steps) const {
-    if (m_stop.load()) {
-        return RunOutcome::Stopped;
-    }
-    if (steps >= m_config.maxSteps) {
-        return RunOutcome::StepLimit;
-    }
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - m_started).count();
-    if (elapsed > m_config.timeLimitSeconds) {
-        return RunOutcome::TimeLimit;
-    }
-    return std::nullopt;
 }
 
 RunResult TaskLoop::run(const std::string& goal) {
     m_started = std::chrono::steady_clock::now();
-    RunResult result;
-    auto finish = [&](RunOutcome outcome, std::string message) {
-        result.outcome = outcome;
-        result.message = std::move(message);
-        result.seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - m_started).count();
-        notify([&](LoopObserver& o) { o.onFinished(result); });
-        return result;
-    };
+    Run run;
+    run.goal = goal;
     if (!m_parts.camera || !m_parts.detector || !m_parts.perception || !m_parts.planner ||
-        !m_parts.robot || (m_config.useValidator && !m_parts.validator) ||
-        (m_config.approval != ApprovalMode::Autonomous && !m_parts.gate)) {
-        return finish(RunOutcome::PlannerError,
-                      "the loop is missing a module; this is a bug in the "
-                      "program that built it");
+        !m_parts.robot || (m_config.useValidator && !m_parts.validator)) {
+        return finish(run, {RunOutcome::PlannerError, "the loop is missing a module; this is a "
+                                                      "bug in the program that built it"});
     }
-    notify([&](LoopObserver& o) { o.onStarted(goal, m_config); });
+    ApprovalGate& gate = m_parts.gate ? *m_parts.gate : m_autonomous;
+    notify([&](LoopObserver& o) { o.onStarted(goal, m_config, gate.mode()); });
 
-    Frame frame;
-    std::vector<Detection> detections;
-    std::string perceptionProblem;
-    SceneGraph perceived; // as perception made it, before the operator's corrections
-    int correctionsVersion = 0;
-    // The perceived graph with the operator's corrections as they stand now.
-    auto corrected = [&]() {
-        if (!m_parts.corrections) {
-            return perceived;
-        }
-        auto [version, list] = m_parts.corrections->get();
-        if (version != correctionsVersion) {
-            correctionsVersion = version;
-            notify([&](LoopObserver& o) { o.onCorrections(list); });
-        }
-        return list.empty() ? perceived : applyCorrections(perceived, list);
-    };
-    // Empty when no graph could be made; perceptionProblem then says why.
-    auto perceive = [&]() -> std::optional<SceneGraph> {
-        try {
-            frame = m_parts.camera->capture();
-            detections = m_parts.detector->detect(frame);
-            notify([&](LoopObserver& o) { o.onFrame(frame, detections); });
-            perceived = m_parts.perception->perceive(frame, detections, goal);
-            ++result.perceptionCalls;
-            notify([&](LoopObserver& o) { o.onPerceived(perceived); });
-            SceneGraph g = corrected();
-            notify([&](LoopObserver& o) { o.onGraph(g); });
-            return g;
-        } catch (const std::exception& e) {
-            perceptionProblem = std::string("no scene graph could be made: ") + e.what();
-            return std::nullopt;
-        }
-    };
-
-    auto first = perceive();
-    if (!first) {
-        return finish(m_stop.load() ? RunOutcome::Stopped : RunOutcome::PerceptionError,
-                      m_stop.load() ? "stopped by the operator while perceiving"
-                                    : perceptionProblem);
+    // G_0 = ScenePerception(I_0, g)
+    if (auto end = perceive(run)) {
+        return finish(run, *end);
     }
-    SceneGraph graph = std::move(*first);
-    std::string held;
-    std::optional<Feedback> feedback;
-    std::optional<Action> lastStep;
-    std::string operatorNote;
-    std::optional<PlannerOutput> current; // kept between steps under ReplanPolicy::OnChange
-    bool replan = true;
-    int proposals = 0;
-
     while (true) {
-        if (auto limit = limitReached(result.steps)) {
-            return finish(*limit, *limit == RunOutcome::Stopped ? "stopped by the operator"
-                                  : *limit == RunOutcome::StepLimit
-                                      ? "the step limit (" + std::to_string(m_config.maxSteps) +
-                                            ") was reached"
-                                      : "the time limit was reached");
+        if (auto end = limitReached(run)) {
+            return finish(run, *end);
         }
-        const bool planning = replan || !current;
-        if (planning) {
-            if (m_parts.corrections && m_parts.corrections->get().first != correctionsVersion) {
-                // Corrected since the last frame (at the approval gate): the planner sees it now.
-                graph = corrected();
-                notify([&](LoopObserver& o) { o.onGraph(graph); });
-            }
-            try {
-                PlannerInput input{graph, goal, held, feedback, lastStep, operatorNote, {}, {}};
-                input.frame = frame;
-                input.detections = detections;
-                current = m_parts.planner->plan(input);
-            } catch (const std::exception& e) {
-                if (m_stop.load()) { // the stop cancelled the planner's VLM call
-                    return finish(RunOutcome::Stopped, "stopped by the operator while planning");
-                }
-                return finish(RunOutcome::PlannerError, e.what());
-            }
-            ++result.plannerCalls;
-            operatorNote.clear();
-            const SceneGraph believed =
-                withHeld(m_parts.believedGraph ? m_parts.believedGraph() : graph, held);
-            const auto findings = m_config.selfReflection
-                                      ? verifyPlan(believed, held, current->plan)
-                                      : std::vector<PlanFinding>{};
-            notify([&](LoopObserver& o) { o.onPlan(*current, findings); });
-            if (current->impossible) {
-                return finish(RunOutcome::Impossible, current->impossibleReason);
-            }
-            if (current->plan.isDone()) {
-                return finish(RunOutcome::Success, "the planner judges the goal reached");
-            }
-            const auto active = current->plan.activeStage();
-            for (const auto& f : findings) {
-                // left_open is advice about the plan's end (a goal may want something open),
-                // not a reason to hold back the step at hand.
-                if (f.stage == *active && f.step == 0 && f.rule != VerifierRule::LeftOpen) {
-                    // Safety: a step that breaks a rule never reaches the robot.
-                    return finish(RunOutcome::PlannerError,
-                                  "the next step breaks a rule and was not executed: " + f.message);
-                }
+        // (P_E, g_E, P_C, g_C) = TaskPlanner(G_t, g, F_t), checked by self-reflection
+        const bool planned = run.replan || !run.plan;
+        if (planned) {
+            if (auto end = planAndVerify(run)) {
+                return finish(run, *end);
             }
         }
-        if (auto limit = limitReached(result.steps)) {
-            continue; // reported at the top
+        if (auto end = limitReached(run)) {
+            return finish(run, *end);
         }
-
-        const StageKind stage = *current->plan.activeStage();
-        const StagePlan& stagePlan = *current->plan.stage(stage);
-        StepProposal proposal{
-            result.steps + 1, stagePlan.steps.front(), stage, stagePlan.subGoal, {}, ++proposals};
-        if (m_config.selfReflection) {
-            const SceneGraph believed =
-                withHeld(m_parts.believedGraph ? m_parts.believedGraph() : graph, held);
-            proposal.findings = verifyPlan(believed, held, current->plan);
-            const bool breaks = std::any_of(
-                proposal.findings.begin(), proposal.findings.end(), [&](const PlanFinding& f) {
-                    return f.stage == stage && f.step == 0 && f.rule != VerifierRule::LeftOpen;
-                });
-            if (breaks && !planning) {
-                // A plan kept from an earlier step no longer fits the scene: the step never
-                // reaches the robot. With a validator, plan again (a new plan whose first step
-                // still breaks a rule ends the run above). Without one (the ablation runs its
-                // plan open-loop), the step is refused and the plan goes on without it.
-                if (!m_config.useValidator) {
-                    std::string why;
-                    for (const auto& f : proposal.findings) {
-                        if (f.stage == stage && f.step == 0 && f.rule != VerifierRule::LeftOpen) {
-                            why = f.message;
-                            break;
-                        }
-                    }
-                    StepRecord refused{
-                        proposal.index,
-                        proposal.step,
-                        stage,
-                        proposal.subGoal,
-                        "refused",
-                        {PrimitiveOutcome::Failed, "refused by the plan verifier: " + why, 0.0, false},
-                        std::nullopt};
-                    result.history.push_back(refused);
-                    notify([&](LoopObserver& o) { o.onExecuted(refused); });
-                    StagePlan* s = stage == StageKind::Explore ? &*current->plan.explore
-                                                               : &*current->plan.complete;
-                    s->steps.erase(s->steps.begin());
-                    if (s->steps.empty()) {
-                        (stage == StageKind::Explore ? current->plan.explore
-                                                     : current->plan.complete)
-                            .reset();
-                    }
-                    --proposals;
-                    if (current->plan.isDone()) {
-                        auto now = perceive();
-                        if (!now) {
-                            return finish(m_stop.load() ? RunOutcome::Stopped
-                                                        : RunOutcome::PerceptionError,
-                                          m_stop.load() ? "stopped by the operator while perceiving"
-                                                        : perceptionProblem);
-                        }
-                        graph = std::move(*now);
-                        replan = true;
-                    }
-                    continue;
-                }
-                replan = true;
-                --proposals;
-                continue;
+        // p_t: the first step of the explore stage, else of the complete stage
+        const StepProposal proposal = propose(run);
+        if (!planned && blockingFinding(proposal.findings, proposal.stage)) {
+            // A plan kept from an earlier step no longer fits the scene: the step never
+            // reaches the robot. With a validator, plan again (a new plan whose first step
+            // still breaks a rule ends the run). Without one (the ablation runs its plan
+            // open-loop), the step is refused and the plan goes on without it.
+            if (m_config.useValidator) {
+                run.replan = true;
+            } else if (auto end = refuseKeptStep(run, proposal)) {
+                return finish(run, *end);
             }
-        }
-        notify([&](LoopObserver& o) { o.onProposal(proposal); });
-
-        std::vector<Action> toRun{proposal.step};
-        std::string decisionName = "autonomous";
-        if (needsApproval(proposal.step)) {
-            const Decision d = m_parts.gate->decide(proposal, m_stop);
-            notify([&](LoopObserver& o) { o.onDecision(proposal, d); });
-            decisionName = d.automatic ? "autonomous" : std::string(nameOf(d.kind));
-            switch (d.kind) {
-            case Decision::Kind::Approve:
-                break;
-            case Decision::Kind::Edit:
-            case Decision::Kind::Replace:
-                toRun = {d.action};
-                break;
-            case Decision::Kind::Insert:
-                toRun = {d.action};
-                break;
-            case Decision::Kind::Skip:
-                toRun.clear();
-                break;
-            case Decision::Kind::Stop:
-                m_stop.store(true);
-                if (m_parts.robot) {
-                    m_parts.robot->stop();
-                }
-                return finish(RunOutcome::Stopped, "stopped by the operator at the approval gate");
-            }
-            if (d.kind != Decision::Kind::Approve && !d.automatic) {
-                operatorNote = "The operator chose " + decisionName + " for step " +
-                               toText(proposal.step) +
-                               (toRun.empty() ? std::string() : "; ran " + toText(toRun.front())) +
-                               (d.note.empty() ? std::string() : ": " + d.note);
-            }
-            if (m_stop.load()) {
-                continue;
-            }
-        }
-        if (toRun.empty()) {
-            StepRecord skipped{
-                proposal.index, proposal.step,
-                stage,          proposal.subGoal,
-                decisionName,   {PrimitiveOutcome::Failed, "skipped by the operator", 0.0, false},
-                std::nullopt};
-            result.history.push_back(skipped);
-            notify([&](LoopObserver& o) { o.onExecuted(skipped); });
-            feedback.reset();
-            lastStep.reset();
-            replan = true;
             continue;
         }
-
-        const Action step = toRun.front();
-        if (const auto problems = step.problems(); !problems.empty()) {
-            return finish(RunOutcome::PlannerError, "the step \"" + toText(step) +
-                                                        "\" was not executed: " + problems.front());
+        ++run.proposals;
+        notify([&](LoopObserver& o) { o.onProposal(proposal); });
+        // The approval gate: nothing moves that it did not let through.
+        GateResult let = passGate(run, proposal);
+        if (let.end) {
+            return finish(run, *let.end);
         }
-        PrimitiveRequest request{step, {}, {}};
-        if (const SceneNode* n = graph.node(step.object.id)) {
-            request.object = *n;
+        if (m_stop.load()) {
+            continue; // reported at the top
         }
-        if (const SceneNode* n = graph.node(step.target.id)) {
-            request.target = *n;
+        if (let.toRun.empty()) {
+            record(run, {proposal.index,
+                         proposal.step,
+                         proposal.stage,
+                         proposal.subGoal,
+                         let.decision,
+                         {PrimitiveOutcome::Failed, "skipped by the operator", 0.0, false},
+                         std::nullopt});
+            run.feedback.reset();
+            run.lastStep.reset();
+            run.replan = true;
+            continue;
         }
-        const PrimitiveResult executed = m_parts.robot->execute(request);
-        ++result.steps;
-        if (executed.outcome == PrimitiveOutcome::Succeeded) {
-            if (step.primitive == Primitive::Grasp) {
-                held = step.object.id;
-            } else if (step.primitive == Primitive::Place) {
-                held.clear();
-            }
+        // Robot.execute(p_t), then G_t+1 and F_t = ExecutionValidator(G_t, G_t+1, p_t, g_t)
+        StepRecord step{proposal.index,   let.toRun.front(), proposal.stage,
+                        proposal.subGoal, let.decision,      {},
+                        std::nullopt};
+        if (auto end = execute(run, step)) {
+            return finish(run, *end);
         }
-        StepRecord record{proposal.index, step,     stage,       proposal.subGoal,
-                          decisionName,   executed, std::nullopt};
-        if (executed.outcome == PrimitiveOutcome::Stopped) {
-            result.history.push_back(record);
-            notify([&](LoopObserver& o) { o.onExecuted(record); });
-            return finish(RunOutcome::Stopped, "stopped by the operator during " + toText(step));
+        if (auto end = validate(run, proposal, step)) {
+            return finish(run, *end);
         }
-        if (executed.outcome == PrimitiveOutcome::Fault) {
-            result.history.push_back(record);
-            notify([&](LoopObserver& o) { o.onExecuted(record); });
-            return finish(RunOutcome::RobotFault, executed.message);
-        }
-
-        const bool asPlanned = step == proposal.step;
-        if (m_config.useValidator) {
-            const SceneGraph before = graph;
-            auto after = perceive();
-            if (!after) {
-                result.history.push_back(record);
-                notify([&](LoopObserver& o) { o.onExecuted(record); });
-                return finish(m_stop.load() ? RunOutcome::Stopped : RunOutcome::PerceptionError,
-                              m_stop.load() ? "stopped by the operator while perceiving"
-                                            : perceptionProblem);
-            }
-            graph = std::move(*after);
-            std::vector<Action> remaining;
-            if (asPlanned) {
-                remaining.assign(stagePlan.steps.begin() + 1, stagePlan.steps.end());
-            }
-            const Feedback f = m_parts.validator->validate(
-                ValidationInput{before, graph, step, proposal.subGoal, stage, remaining});
-            ++result.validatorCalls;
-            record.feedback = f;
-            feedback = f;
-            notify([&](LoopObserver& o) { o.onFeedback(f); });
-        } else {
-            feedback.reset();
-        }
-        lastStep = step;
-        result.history.push_back(record);
-        notify([&](LoopObserver& o) { o.onExecuted(record); });
-
-        // Without a validator there is no feedback: the plan runs on to its end, and only then
-        // is the scene looked at and the planner asked again.
-        if (!m_config.useValidator && m_config.openLoopReplan) {
-            auto now = perceive();
-            if (!now) {
-                return finish(m_stop.load() ? RunOutcome::Stopped : RunOutcome::PerceptionError,
-                              m_stop.load() ? "stopped by the operator while perceiving"
-                                            : perceptionProblem);
-            }
-            graph = std::move(*now);
-            replan = true;
-        } else if (!m_config.useValidator || m_config.replan == ReplanPolicy::OnChange) {
-            StagePlan* s =
-                stage == StageKind::Explore ? &*current->plan.explore : &*current->plan.complete;
-            const bool no = feedback && feedback->verdict == Verdict::No;
-            if (asPlanned && !s->steps.empty()) {
-                s->steps.erase(s->steps.begin());
-            }
-            const bool stageUsedUp = s->steps.empty();
-            if (stageUsedUp) {
-                (stage == StageKind::Explore ? current->plan.explore : current->plan.complete)
-                    .reset();
-            }
-            replan = !asPlanned || no || (m_config.useValidator && stageUsedUp) ||
-                     current->plan.isDone();
-            if (!m_config.useValidator && current->plan.isDone()) {
-                auto now = perceive();
-                if (!now) {
-                    return finish(m_stop.load() ? RunOutcome::Stopped : RunOutcome::PerceptionError,
-                                  m_stop.load() ? "stopped by the operator while perceiving"
-                                                : perceptionProblem);
-                }
-                graph = std::move(*now);
-            }
-        } else {
-            replan = true;
+        if (auto end = advance(run, proposal, step.step)) {
+            return finish(run, *end);
         }
     }
+}
+
+std::optional<TaskLoop::End> TaskLoop::limitReached(const Run& run) const {
+    if (m_stop.load()) {
+        return End{RunOutcome::Stopped, "stopped by the operator"};
+    }
+    if (run.result.steps >= m_config.maxSteps) {
+        return End{RunOutcome::StepLimit,
+                   "the step limit (" + std::to_string(m_config.maxSteps) + ") was reached"};
+    }
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - m_started).count();
+    if (elapsed > m_config.timeLimitSeconds) {
+        return End{RunOutcome::TimeLimit, "the time limit was reached"};
+    }
+    return std::nullopt;
+}
+
+SceneGraph TaskLoop::corrected(Run& run) {
+    if (!m_parts.corrections) {
+        return run.perceived;
+    }
+    auto [version, list] = m_parts.corrections->get();
+    if (version != run.correctionsVersion) {
+        run.correctionsVersion = version;
+        notify([&](LoopObserver& o) { o.onCorrections(list); });
+    }
+    return list.empty() ? run.perceived : applyCorrections(run.perceived, list);
+}
+
+std::optional<TaskLoop::End> TaskLoop::perceive(Run& run) {
+    try {
+        run.frame = m_parts.camera->capture();
+        run.detections = m_parts.detector->detect(run.frame);
+        notify([&](LoopObserver& o) { o.onFrame(run.frame, run.detections); });
+        run.perceived = m_parts.perception->perceive(run.frame, run.detections, run.goal);
+        ++run.result.perceptionCalls;
+        notify([&](LoopObserver& o) { o.onPerceived(run.perceived); });
+        run.graph = corrected(run);
+        notify([&](LoopObserver& o) { o.onGraph(run.graph); });
+        return std::nullopt;
+    } catch (const std::exception& e) {
+        if (m_stop.load()) {
+            return End{RunOutcome::Stopped, "stopped by the operator while perceiving"};
+        }
+        return End{RunOutcome::PerceptionError,
+                   std::string("no scene graph could be made: ") + e.what()};
+    }
+}
+
+std::vector<PlanFinding> TaskLoop::verify(const Run& run) const {
+    if (!m_config.selfReflection) {
+        return {};
+    }
+    const SceneGraph believed =
+        withHeld(m_parts.believedGraph ? m_parts.believedGraph() : run.graph, run.held);
+    return verifyPlan(believed, run.held, run.plan->plan);
+}
+
+std::optional<TaskLoop::End> TaskLoop::planAndVerify(Run& run) {
+    if (m_parts.corrections && m_parts.corrections->get().first != run.correctionsVersion) {
+        // Corrected since the last frame (at the approval gate): the planner sees it now.
+        run.graph = corrected(run);
+        notify([&](LoopObserver& o) { o.onGraph(run.graph); });
+    }
+    try {
+        PlannerInput input{run.graph,    run.goal,         run.held, run.feedback,
+                           run.lastStep, run.operatorNote, {},       {}};
+        input.frame = run.frame;
+        input.detections = run.detections;
+        run.plan = m_parts.planner->plan(input);
+    } catch (const std::exception& e) {
+        if (m_stop.load()) { // the stop cancelled the planner's VLM call
+            return End{RunOutcome::Stopped, "stopped by the operator while planning"};
+        }
+        return End{RunOutcome::PlannerError, e.what()};
+    }
+    ++run.result.plannerCalls;
+    run.operatorNote.clear();
+    const auto findings = verify(run);
+    notify([&](LoopObserver& o) { o.onPlan(*run.plan, findings); });
+    if (run.plan->impossible) {
+        return End{RunOutcome::Impossible, run.plan->impossibleReason};
+    }
+    if (run.plan->plan.isDone()) {
+        return End{RunOutcome::Success, "the planner judges the goal reached"};
+    }
+    if (const PlanFinding* f = blockingFinding(findings, *run.plan->plan.activeStage())) {
+        // Safety: a step that breaks a rule never reaches the robot.
+        return End{RunOutcome::PlannerError,
+                   "the next step breaks a rule and was not executed: " + f->message};
+    }
+    return std::nullopt;
+}
+
+StepProposal TaskLoop::propose(const Run& run) const {
+    const StageKind stage = *run.plan->plan.activeStage();
+    const StagePlan& stagePlan = *run.plan->plan.stage(stage);
+    StepProposal proposal{
+        run.result.steps + 1, stagePlan.steps.front(), stage, stagePlan.subGoal, {},
+        run.proposals + 1};
+    proposal.findings = verify(run);
+    return proposal;
+}
+
+void TaskLoop::dropFirstStep(Run& run, StageKind stage) {
+    auto& slot = stage == StageKind::Explore ? run.plan->plan.explore : run.plan->plan.complete;
+    if (slot && !slot->steps.empty()) {
+        slot->steps.erase(slot->steps.begin());
+    }
+    if (slot && slot->steps.empty()) {
+        slot.reset(); // the stage is used up
+    }
+}
+
+void TaskLoop::record(Run& run, const StepRecord& step) {
+    run.result.history.push_back(step);
+    notify([&](LoopObserver& o) { o.onExecuted(step); });
+}
+
+RunResult TaskLoop::finish(Run& run, End end) {
+    run.result.outcome = end.outcome;
+    run.result.message = std::move(end.message);
+    run.result.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - m_started).count();
+    notify([&](LoopObserver& o) { o.onFinished(run.result); });
+    return run.result;
+}
+
+std::optional<TaskLoop::End> TaskLoop::refuseKeptStep(Run& run, const StepProposal& proposal) {
+    const PlanFinding* why = blockingFinding(proposal.findings, proposal.stage);
+    record(run,
+           {proposal.index,
+            proposal.step,
+            proposal.stage,
+            proposal.subGoal,
+            "refused",
+            {PrimitiveOutcome::Failed,
+             "refused by the plan verifier: " + (why ? why->message : std::string()), 0.0, false},
+            std::nullopt});
+    dropFirstStep(run, proposal.stage);
+    if (run.plan->plan.isDone()) {
+        // The open-loop plan ran out: look again and ask the planner.
+        if (auto end = perceive(run)) {
+            return end;
+        }
+        run.replan = true;
+    }
+    return std::nullopt;
+}
+
+TaskLoop::GateResult TaskLoop::passGate(Run& run, const StepProposal& proposal) {
+    ApprovalGate& gate = m_parts.gate ? *m_parts.gate : m_autonomous;
+    const Decision d = gate.decide(proposal, m_stop);
+    GateResult out{{proposal.step}, "autonomous", std::nullopt};
+    if (!d.automatic) {
+        // A decision nobody made (no approval was due) is not an event: the executed step
+        // says "autonomous".
+        notify([&](LoopObserver& o) { o.onDecision(proposal, d); });
+        out.decision = std::string(nameOf(d.kind));
+    }
+    switch (d.kind) {
+    case Decision::Kind::Approve:
+        break;
+    case Decision::Kind::Edit:
+    case Decision::Kind::Replace:
+    case Decision::Kind::Insert: // the operator's step runs first; the planner plans again
+        out.toRun = {d.action};
+        break;
+    case Decision::Kind::Skip:
+        out.toRun.clear();
+        break;
+    case Decision::Kind::Stop:
+        m_stop.store(true);
+        m_parts.robot->stop();
+        out.end = End{RunOutcome::Stopped, "stopped by the operator at the approval gate"};
+        return out;
+    }
+    if (d.kind != Decision::Kind::Approve && !d.automatic) {
+        run.operatorNote =
+            "The operator chose " + out.decision + " for step " + toText(proposal.step) +
+            (out.toRun.empty() ? std::string() : "; ran " + toText(out.toRun.front())) +
+            (d.note.empty() ? std::string() : ": " + d.note);
+    }
+    return out;
+}
+
+std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
+    if (const auto problems = step.step.problems(); !problems.empty()) {
+        return End{RunOutcome::PlannerError,
+                   "the step \"" + toText(step.step) + "\" was not executed: " + problems.front()};
+    }
+    PrimitiveRequest request{step.step, {}, {}};
+    if (const SceneNode* n = run.graph.node(step.step.object.id)) {
+        request.object = *n;
+    }
+    if (const SceneNode* n = run.graph.node(step.step.target.id)) {
+        request.target = *n;
+    }
+    step.result = m_parts.robot->execute(request);
+    ++run.result.steps;
+    if (step.result.outcome == PrimitiveOutcome::Succeeded) {
+        if (step.step.primitive == Primitive::Grasp) {
+            run.held = step.step.object.id;
+        } else if (step.step.primitive == Primitive::Place) {
+            run.held.clear();
+        }
+    }
+    if (step.result.outcome == PrimitiveOutcome::Stopped) {
+        record(run, step);
+        return End{RunOutcome::Stopped, "stopped by the operator during " + toText(step.step)};
+    }
+    if (step.result.outcome == PrimitiveOutcome::Fault) {
+        record(run, step);
+        return End{RunOutcome::RobotFault, step.result.message};
+    }
+    return std::nullopt;
+}
+
+std::optional<TaskLoop::End> TaskLoop::validate(Run& run, const StepProposal& proposal,
+                                                StepRecord& step) {
+    run.feedback.reset();
+    if (m_config.useValidator) {
+        const SceneGraph before = run.graph;
+        if (auto end = perceive(run)) {
+            record(run, step); // it ran: the record says so even when no graph follows
+            return end;
+        }
+        std::vector<Action> remaining;
+        if (step.step == proposal.step) {
+            const StagePlan& stagePlan = *run.plan->plan.stage(proposal.stage);
+            remaining.assign(stagePlan.steps.begin() + 1, stagePlan.steps.end());
+        }
+        const Feedback f = m_parts.validator->validate(ValidationInput{
+            before, run.graph, step.step, proposal.subGoal, proposal.stage, remaining});
+        ++run.result.validatorCalls;
+        step.feedback = f;
+        run.feedback = f;
+        notify([&](LoopObserver& o) { o.onFeedback(f); });
+    }
+    run.lastStep = step.step;
+    record(run, step);
+    return std::nullopt;
+}
+
+std::optional<TaskLoop::End> TaskLoop::advance(Run& run, const StepProposal& proposal,
+                                               const Action& step) {
+    if (!m_config.useValidator && m_config.openLoopReplan) {
+        // The VILA baseline: no feedback, but a new image and a new plan after every step.
+        if (auto end = perceive(run)) {
+            return end;
+        }
+        run.replan = true;
+        return std::nullopt;
+    }
+    if (m_config.useValidator && m_config.replan == ReplanPolicy::EveryStep) {
+        run.replan = true; // Algorithm 1: the planner is asked after every step
+        return std::nullopt;
+    }
+    // The plan is kept: without a validator it runs on to its end, and only then is the scene
+    // looked at and the planner asked again; under OnChange it is kept until a "no", a step
+    // other than planned, or a used-up stage.
+    const bool asPlanned = step == proposal.step;
+    const bool no = run.feedback && run.feedback->verdict == Verdict::No;
+    if (asPlanned) {
+        dropFirstStep(run, proposal.stage);
+    }
+    const bool stageUsedUp = !run.plan->plan.stage(proposal.stage);
+    run.replan =
+        !asPlanned || no || (m_config.useValidator && stageUsedUp) || run.plan->plan.isDone();
+    if (!m_config.useValidator && run.plan->plan.isDone()) {
+        return perceive(run);
+    }
+    return std::nullopt;
 }
 
 } // namespace evlm

@@ -47,8 +47,6 @@ enum class ReplanPolicy {
 struct LoopConfig {
     int maxSteps = 40;
     double timeLimitSeconds = 900.0;
-    ApprovalMode approval = ApprovalMode::Autonomous;
-    std::set<std::string> markedObjects;
     ReplanPolicy replan = ReplanPolicy::EveryStep;
     bool selfReflection = true; ///< run the plan verifier on every plan and refuse broken steps
     bool useValidator = true;   ///< false: the ablation without per-step feedback
@@ -81,12 +79,24 @@ struct Decision {
 
 std::string_view nameOf(Decision::Kind kind);
 
-/// Where the operator decides. decide() blocks until a decision or until `stop` turns true
-/// (then it returns Stop).
+/// Where the operator decides, and the one place that knows which steps need the operator:
+/// the loop passes every step through its gate. decide() blocks until a decision or until
+/// `stop` turns true (then it returns Stop); a step let through without the operator comes back
+/// as an automatic Approve.
 class ApprovalGate {
 public:
     virtual ~ApprovalGate() = default;
     virtual Decision decide(const StepProposal& proposal, const std::atomic<bool>& stop) = 0;
+    /// The approval rule in force, for the session record.
+    virtual ApprovalMode mode() const = 0;
+};
+
+/// The gate of headless runs: every step goes through at once, as the autonomous mode. The loop
+/// uses one when its parts name no gate.
+class AutonomousGate : public ApprovalGate {
+public:
+    Decision decide(const StepProposal& proposal, const std::atomic<bool>& stop) override;
+    ApprovalMode mode() const override { return ApprovalMode::Autonomous; }
 };
 
 /// One executed (or skipped) step of a run.
@@ -116,8 +126,9 @@ struct RunResult {
 class LoopObserver {
 public:
     virtual ~LoopObserver() = default;
-    virtual void onStarted(const std::string& goal, const LoopConfig& config) {
-        (void)goal, (void)config;
+    virtual void onStarted(const std::string& goal, const LoopConfig& config,
+                           ApprovalMode approval) {
+        (void)goal, (void)config, (void)approval;
     }
     virtual void onFrame(const Frame& frame, const std::vector<Detection>& detections) {
         (void)frame, (void)detections;
@@ -150,41 +161,75 @@ struct LoopParts {
     TaskPlanner* planner = nullptr;
     ExecutionValidator* validator = nullptr;
     Robot* robot = nullptr;
-    ApprovalGate* gate = nullptr; ///< needed unless the mode is autonomous
+    ApprovalGate* gate = nullptr; ///< null: every step goes through (an AutonomousGate)
     /// The graph the planner planned over, when it is more than the perceived one (the offline
     /// planner remembers what closed containers hold). Empty function: the perceived graph.
     std::function<SceneGraph()> believedGraph;
     /// The operator's corrections of the scene graph, applied to every perceived graph; may be
     /// null.
     const CorrectionList* corrections = nullptr;
+    /// Ends a module call in flight (a VLM request) from any thread; called by stop(). Empty
+    /// when no module calls out.
+    std::function<void()> cancelModuleCalls = nullptr;
 };
 
 class TaskLoop {
 public:
     TaskLoop(LoopParts parts, LoopConfig config);
+    ~TaskLoop();
 
     void addObserver(LoopObserver* observer) { m_observers.push_back(observer); }
 
     /// Runs to an outcome. Throws nothing: every problem ends the run with a message.
     RunResult run(const std::string& goal);
 
-    /// From any thread, at any moment: the robot stops within 100 ms and the loop ends at its
-    /// next check (it checks between every phase and while waiting at the gate).
+    /// From any thread, at any moment: the robot stops within 100 ms, a VLM call in flight is
+    /// cancelled, and the loop ends at its next check (it checks between every phase and while
+    /// waiting at the gate).
     void stop();
     bool stopRequested() const { return m_stop.load(); }
 
 private:
+    struct Run;
+    /// How a run ends; returned by a step of Algorithm 1 that ends it.
+    struct End {
+        RunOutcome outcome;
+        std::string message;
+    };
+    /// What the gate let through: the steps to run (none: skipped), or the end of the run.
+    struct GateResult {
+        std::vector<Action> toRun;
+        std::string decision; ///< "approve", "edit", ... or "autonomous"
+        std::optional<End> end;
+    };
+
+    // The steps of Algorithm 1, in the order the loop takes them.
+    std::optional<End> perceive(Run& run);
+    std::optional<End> planAndVerify(Run& run);
+    std::optional<End> refuseKeptStep(Run& run, const StepProposal& proposal);
+    GateResult passGate(Run& run, const StepProposal& proposal);
+    std::optional<End> execute(Run& run, StepRecord& step);
+    std::optional<End> validate(Run& run, const StepProposal& proposal, StepRecord& step);
+    std::optional<End> advance(Run& run, const StepProposal& proposal, const Action& step);
+
+    // Helpers of those steps.
+    std::optional<End> limitReached(const Run& run) const;
+    StepProposal propose(const Run& run) const;
+    std::vector<PlanFinding> verify(const Run& run) const;
+    SceneGraph corrected(Run& run);
+    void dropFirstStep(Run& run, StageKind stage);
+    void record(Run& run, const StepRecord& step);
+    RunResult finish(Run& run, End end);
     template <typename F>
     void notify(F&& f) {
         for (auto* o : m_observers) {
             f(*o);
         }
     }
-    bool needsApproval(const Action& step) const;
-    std::optional<RunOutcome> limitReached(int steps) const;
 
     LoopParts m_parts;
     LoopConfig m_config;
+    AutonomousGate m_autonomous; // the gate when the parts name none
     std::vector<LoopObserver*> m_observers;
     std::atomic<bool> m_stop{false}; // set by stop() from any thread; read by the loop
     std::chrono::steady_clock::time_point m_started;

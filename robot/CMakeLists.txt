@@ -2,6 +2,7 @@
 # drivers. Implements the Robot and Camera interfaces that engine/ defines.
 add_library(evlm_robot STATIC
     armmodel.cpp armmodel.h
+    rig.cpp rig.h
     ur5kinematics.cpp ur5kinematics.h
     sim/renderer.cpp sim/renderer.h
     sim/scenefile.cpp sim/scenefile.h

@@ -6,6 +6,7 @@
 #include "engine/knowledgebase.h"
 #include "engine/robot.h"
 #include "robot/armmodel.h"
+#include "robot/rig.h"
 #include "robot/sim/renderer.h"
 #include "robot/sim/scenefile.h"
 
@@ -15,9 +16,7 @@
 namespace evlm::test {
 
 inline const robot::ArmModel& armModel() {
-    static const robot::ArmModel model =
-        robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf");
-    return model;
+    return robot::ur5ArmModel();
 }
 
 inline std::shared_ptr<sim::SceneRenderer> sharedRenderer() {

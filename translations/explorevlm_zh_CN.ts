@@ -40,87 +40,114 @@
 <context>
     <name>evlm::console::ConsoleSession</name>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="131"/>
+        <location filename="../app/console/consolesession.cpp" line="135"/>
         <source>A task is running; stop it before loading another scene.</source>
         <translation>有任务正在运行；请先停止，再加载其他场景。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="140"/>
         <source>The scene could not be loaded: %1. Pick a shipped scene in Settings, or fix the file (resources/scenes/README.md describes the format).</source>
-        <translation>无法加载场景：%1。请在设置中选择内置场景，或修正该文件（格式见 resources/scenes/README.md）。</translation>
+        <translation type="vanished">无法加载场景：%1。请在设置中选择内置场景，或修正该文件（格式见 resources/scenes/README.md）。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="208"/>
+        <location filename="../app/console/consolesession.cpp" line="212"/>
         <source>simulated, connected</source>
         <translation>仿真，已连接</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="222"/>
         <source>The simulated camera could not render: %1</source>
-        <translation>仿真相机无法渲染：%1</translation>
+        <translation type="vanished">仿真相机无法渲染：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="232"/>
+        <location filename="../app/console/consolesession.cpp" line="237"/>
         <source>The new settings apply from the next run.</source>
         <translation>新设置将从下一次运行开始生效。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="272"/>
+        <location filename="../app/console/consolesession.cpp" line="277"/>
         <source>The last run is still ending; try again in a moment.</source>
         <translation>上一次运行仍在结束中；请稍后再试。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="278"/>
         <source>The UR5 and RealSense drivers are not part of this build; choose the simulated robot and camera in Settings.</source>
-        <translation>本版本不含 UR5 和 RealSense 驱动；请在设置中选择仿真机器人和相机。</translation>
+        <translation type="vanished">本版本不含 UR5 和 RealSense 驱动；请在设置中选择仿真机器人和相机。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="284"/>
+        <location filename="../app/console/consolesession.cpp" line="142"/>
+        <source>The rig could not be built: %1. Pick a shipped scene and the simulated robot in Settings, or fix the scene file (resources/scenes/README.md describes the format).</source>
+        <translation>无法构建设备：%1。请在设置中选择内置场景和仿真机器人，或修正场景文件（格式见 resources/scenes/README.md）。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="149"/>
+        <source>The simulated camera could not start: %1</source>
+        <translation>仿真相机无法启动：%1</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="212"/>
+        <source>connected</source>
+        <translation>已连接</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="227"/>
+        <source>The camera could not give a frame: %1</source>
+        <translation>相机无法提供图像帧：%1</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="282"/>
+        <source>No rig to run on: the robot and camera in Settings could not be built (the banner said why). Choose the simulated robot and camera, or fix the scene.</source>
+        <translation>没有可运行的设备：无法构建设置中的机器人和相机（原因见横幅）。请选择仿真机器人和相机，或修正场景。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="289"/>
+        <source>The settings describe a rig this build cannot drive: %1.</source>
+        <translation>设置描述的设备本版本无法驱动：%1。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="295"/>
         <source>The VLM backends cannot run: %1 (%2). Or choose the offline backends in Settings.</source>
         <translation>VLM 后端无法运行：%1（%2）。也可以在设置中选择离线后端。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="335"/>
+        <location filename="../app/console/consolesession.cpp" line="350"/>
         <source>The session cannot be recorded (%1); the run goes on unrecorded. Choose another session folder in Settings.</source>
         <translation>无法录制会话（%1）；本次运行将不录制。请在设置中选择其他会话文件夹。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="382"/>
+        <location filename="../app/console/consolesession.cpp" line="389"/>
         <source>Running &quot;%1&quot; with %2</source>
         <translation>正在运行“%1”，使用 %2</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="408"/>
+        <location filename="../app/console/consolesession.cpp" line="415"/>
         <source>That step no longer waits for a decision.</source>
         <translation>该步骤已不再等待决定。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="441"/>
+        <location filename="../app/console/consolesession.cpp" line="449"/>
         <source>The language changes at the next start of the console.</source>
         <translation>语言将在控制台下次启动时更改。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="444"/>
+        <location filename="../app/console/consolesession.cpp" line="452"/>
         <source>The VLM modules are chosen but cannot run yet: %1.</source>
         <translation>已选择 VLM 模块，但尚无法运行：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="450"/>
+        <location filename="../app/console/consolesession.cpp" line="460"/>
         <source>No folder for your prompts is set; choose one in Settings.</source>
         <translation>尚未设置您的提示词文件夹；请在设置中选择。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="469"/>
+        <location filename="../app/console/consolesession.cpp" line="482"/>
         <source>Finished (%1) after %2 steps. The simulator&apos;s true state: the scene&apos;s goal is %3.</source>
         <translation>已结束（%1），共 %2 步。仿真器真实状态：场景目标%3。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="472"/>
+        <location filename="../app/console/consolesession.cpp" line="485"/>
         <source>reached</source>
         <translation>已达成</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="472"/>
+        <location filename="../app/console/consolesession.cpp" line="485"/>
         <source>not reached</source>
         <translation>未达成</translation>
     </message>
@@ -128,57 +155,57 @@
 <context>
     <name>evlm::widgets::ApprovalPanel</name>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="151"/>
+        <location filename="../widgets/approvalpanel.cpp" line="152"/>
         <source>Approve</source>
         <translation>批准</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="152"/>
+        <location filename="../widgets/approvalpanel.cpp" line="153"/>
         <source>Edit…</source>
         <translation>编辑…</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="153"/>
+        <location filename="../widgets/approvalpanel.cpp" line="154"/>
         <source>Skip</source>
         <translation>跳过</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="154"/>
+        <location filename="../widgets/approvalpanel.cpp" line="155"/>
         <source>Insert…</source>
         <translation>插入…</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="164"/>
+        <location filename="../widgets/approvalpanel.cpp" line="165"/>
         <source>Stop (Esc)</source>
         <translation>停止（Esc）</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="180"/>
+        <location filename="../widgets/approvalpanel.cpp" line="181"/>
         <source>Step %1 waits for your approval (%2 stage)</source>
         <translation>第 %1 步等待您的批准（%2 阶段）</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="184"/>
+        <location filename="../widgets/approvalpanel.cpp" line="185"/>
         <source>Sub-goal: %1</source>
         <translation>子目标：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="187"/>
+        <location filename="../widgets/approvalpanel.cpp" line="188"/>
         <source>The plan verifier found nothing wrong.</source>
         <translation>计划验证器未发现问题。</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="201"/>
+        <location filename="../widgets/approvalpanel.cpp" line="202"/>
         <source>No step waits for approval.</source>
         <translation>没有等待批准的步骤。</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="235"/>
+        <location filename="../widgets/approvalpanel.cpp" line="236"/>
         <source>Edit step %1</source>
         <translation>编辑第 %1 步</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="236"/>
+        <location filename="../widgets/approvalpanel.cpp" line="237"/>
         <source>Insert a step before step %1</source>
         <translation>在第 %1 步之前插入一步</translation>
     </message>
@@ -215,7 +242,7 @@
     </message>
     <message>
         <location filename="../widgets/feedbackview.cpp" line="63"/>
-        <location filename="../widgets/feedbackview.cpp" line="87"/>
+        <location filename="../widgets/feedbackview.cpp" line="94"/>
         <source>Copy</source>
         <translation>复制</translation>
     </message>
@@ -273,401 +300,401 @@
 <context>
     <name>evlm::widgets::MainWindow</name>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="63"/>
+        <location filename="../widgets/mainwindow.cpp" line="64"/>
         <source>ExploreVLM Console</source>
         <translation>ExploreVLM 控制台</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="316"/>
+        <location filename="../widgets/mainwindow.cpp" line="335"/>
         <source>Ready</source>
         <translation>就绪</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="125"/>
+        <location filename="../widgets/mainwindow.cpp" line="126"/>
         <source>&amp;File</source>
         <translation>文件(&amp;F)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="81"/>
+        <location filename="../widgets/mainwindow.cpp" line="82"/>
         <source>Dismiss</source>
         <translation>关闭</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="127"/>
+        <location filename="../widgets/mainwindow.cpp" line="128"/>
         <source>&amp;Open a recorded session…</source>
         <translation>打开录制的会话(&amp;O)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="131"/>
+        <location filename="../widgets/mainwindow.cpp" line="132"/>
         <source>&amp;Reset the scene</source>
         <translation>重置场景(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="134"/>
+        <location filename="../widgets/mainwindow.cpp" line="135"/>
         <source>&amp;Settings…</source>
         <translation>设置(&amp;S)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="137"/>
+        <location filename="../widgets/mainwindow.cpp" line="138"/>
         <source>&amp;Prompts…</source>
         <translation>提示词(&amp;P)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="140"/>
+        <location filename="../widgets/mainwindow.cpp" line="141"/>
         <source>&amp;Quit</source>
         <translation>退出(&amp;Q)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="144"/>
+        <location filename="../widgets/mainwindow.cpp" line="145"/>
         <source>&amp;Edit</source>
         <translation>编辑(&amp;E)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="145"/>
+        <location filename="../widgets/mainwindow.cpp" line="146"/>
         <source>&amp;Undo graph correction</source>
         <translation>撤销图修正(&amp;U)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="148"/>
+        <location filename="../widgets/mainwindow.cpp" line="149"/>
         <source>&amp;Redo graph correction</source>
         <translation>重做图修正(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="154"/>
+        <location filename="../widgets/mainwindow.cpp" line="155"/>
         <source>Goal</source>
         <translation>目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="157"/>
+        <location filename="../widgets/mainwindow.cpp" line="158"/>
         <source>Goal: </source>
         <translation>目标：</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="164"/>
+        <location filename="../widgets/mainwindow.cpp" line="165"/>
         <source>Type the task, e.g. Put the fruits into the drawer containing only fruits</source>
         <translation>输入任务，例如：Put the fruits into the drawer containing only fruits</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="166"/>
+        <location filename="../widgets/mainwindow.cpp" line="167"/>
         <source>The goal in plain words; earlier goals and the scene&apos;s own are in the list</source>
         <translation>用自然语言描述的目标；列表中有以前的目标和场景自带的目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="176"/>
+        <location filename="../widgets/mainwindow.cpp" line="177"/>
         <source>Approve every step: nothing moves until you approve it</source>
         <translation>逐步批准：未经您批准，机器人不会动作</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="180"/>
+        <location filename="../widgets/mainwindow.cpp" line="181"/>
         <source>Mode: %1</source>
         <translation>模式：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="188"/>
+        <location filename="../widgets/mainwindow.cpp" line="189"/>
         <source>Run</source>
         <translation>运行</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="191"/>
+        <location filename="../widgets/mainwindow.cpp" line="192"/>
         <source>Run the task (Ctrl+R)</source>
         <translation>运行任务（Ctrl+R）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="196"/>
+        <location filename="../widgets/mainwindow.cpp" line="197"/>
         <source>Type a goal first, or pick the scene&apos;s own from the list.</source>
         <translation>请先输入目标，或从列表中选择场景自带的目标。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="202"/>
+        <location filename="../widgets/mainwindow.cpp" line="204"/>
         <source>Pause</source>
         <translation>暂停</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="206"/>
+        <location filename="../widgets/mainwindow.cpp" line="208"/>
         <source>Hold the next step until you resume (Ctrl+P)</source>
         <translation>在您继续之前暂停下一步（Ctrl+P）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="211"/>
+        <location filename="../widgets/mainwindow.cpp" line="213"/>
         <source>Step</source>
         <translation>单步</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="214"/>
+        <location filename="../widgets/mainwindow.cpp" line="216"/>
         <source>While paused, let exactly one step run (Ctrl+T)</source>
         <translation>暂停时只执行一步（Ctrl+T）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="216"/>
+        <location filename="../widgets/mainwindow.cpp" line="218"/>
         <source>Stop</source>
         <translation>停止</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="220"/>
+        <location filename="../widgets/mainwindow.cpp" line="222"/>
         <source>Stop the robot and the run now (Esc)</source>
         <translation>立即停止机器人和本次运行（Esc）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="223"/>
+        <location filename="../widgets/mainwindow.cpp" line="225"/>
         <source>&amp;Run</source>
         <translation>运行(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="231"/>
+        <location filename="../widgets/mainwindow.cpp" line="233"/>
         <source>&amp;Help</source>
         <translation>帮助(&amp;H)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="232"/>
+        <location filename="../widgets/mainwindow.cpp" line="234"/>
         <source>&amp;About ExploreVLM Console</source>
         <translation>关于 ExploreVLM 控制台(&amp;A)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="244"/>
+        <location filename="../widgets/mainwindow.cpp" line="246"/>
         <source>Scene graph</source>
         <translation>场景图</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="245"/>
+        <location filename="../widgets/mainwindow.cpp" line="247"/>
         <source>Robot</source>
         <translation>机器人</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="246"/>
+        <location filename="../widgets/mainwindow.cpp" line="248"/>
         <source>The 3D view of the simulated world appears here.</source>
         <translation>仿真世界的三维视图将显示在这里。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="251"/>
+        <location filename="../widgets/mainwindow.cpp" line="253"/>
         <source>3D scene</source>
         <translation>三维场景</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="254"/>
+        <location filename="../widgets/mainwindow.cpp" line="256"/>
         <source>Plan</source>
         <translation>计划</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="255"/>
+        <location filename="../widgets/mainwindow.cpp" line="257"/>
         <source>Step approval</source>
         <translation>步骤批准</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="257"/>
+        <location filename="../widgets/mainwindow.cpp" line="259"/>
         <source>Feedback</source>
         <translation>反馈</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="258"/>
+        <location filename="../widgets/mainwindow.cpp" line="260"/>
         <source>Recorded session</source>
         <translation>录制的会话</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="265"/>
+        <location filename="../widgets/mainwindow.cpp" line="267"/>
         <source>&amp;View</source>
         <translation>视图(&amp;V)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="270"/>
+        <location filename="../widgets/mainwindow.cpp" line="272"/>
         <source>Camera: masks</source>
         <translation>相机：掩码</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="271"/>
+        <location filename="../widgets/mainwindow.cpp" line="273"/>
         <source>Camera: boxes</source>
         <translation>相机：边框</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="272"/>
+        <location filename="../widgets/mainwindow.cpp" line="274"/>
         <source>Camera: labels</source>
         <translation>相机：标签</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="280"/>
+        <location filename="../widgets/mainwindow.cpp" line="282"/>
         <source>Camera: zoom in</source>
         <translation>相机：放大</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="282"/>
+        <location filename="../widgets/mainwindow.cpp" line="284"/>
         <source>Camera: zoom out</source>
         <translation>相机：缩小</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="284"/>
+        <location filename="../widgets/mainwindow.cpp" line="286"/>
         <source>Camera: fit</source>
         <translation>相机：适应窗口</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="291"/>
+        <location filename="../widgets/mainwindow.cpp" line="293"/>
         <source>Idle</source>
         <translation>空闲</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="293"/>
-        <location filename="../widgets/mainwindow.cpp" line="420"/>
+        <location filename="../widgets/mainwindow.cpp" line="295"/>
+        <location filename="../widgets/mainwindow.cpp" line="439"/>
         <source>Steps: 0</source>
         <translation>步数：0</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="294"/>
+        <location filename="../widgets/mainwindow.cpp" line="296"/>
         <source>VLM: no calls</source>
         <translation>VLM：无调用</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="298"/>
+        <location filename="../widgets/mainwindow.cpp" line="300"/>
         <source>Cancel call</source>
         <translation>取消调用</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="306"/>
-        <location filename="../widgets/mainwindow.cpp" line="598"/>
+        <location filename="../widgets/mainwindow.cpp" line="308"/>
+        <location filename="../widgets/mainwindow.cpp" line="617"/>
         <source>%1 call in flight: %2 s</source>
         <translation>%1 调用进行中：%2 秒</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="351"/>
+        <location filename="../widgets/mainwindow.cpp" line="370"/>
         <source>Approve every step</source>
         <translation>逐步批准</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="353"/>
+        <location filename="../widgets/mainwindow.cpp" line="372"/>
         <source>Approve steps on marked objects</source>
         <translation>批准涉及标记物体的步骤</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="355"/>
+        <location filename="../widgets/mainwindow.cpp" line="374"/>
         <source>Autonomous</source>
         <translation>自主</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="361"/>
+        <location filename="../widgets/mainwindow.cpp" line="380"/>
         <source>ExploreVLM Console — %1</source>
         <translation>ExploreVLM 控制台 — %1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="367"/>
+        <location filename="../widgets/mainwindow.cpp" line="386"/>
         <source>The scene&apos;s own goal</source>
         <translation>场景自带的目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="423"/>
-        <location filename="../widgets/mainwindow.cpp" line="520"/>
-        <location filename="../widgets/mainwindow.cpp" line="531"/>
+        <location filename="../widgets/mainwindow.cpp" line="442"/>
+        <location filename="../widgets/mainwindow.cpp" line="539"/>
+        <location filename="../widgets/mainwindow.cpp" line="550"/>
         <source>Running</source>
         <translation>运行中</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="424"/>
+        <location filename="../widgets/mainwindow.cpp" line="443"/>
         <source>Running: %1</source>
         <translation>运行中：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="502"/>
+        <location filename="../widgets/mainwindow.cpp" line="521"/>
         <source>Waiting for your approval of step %1</source>
         <translation>等待您批准第 %1 步</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="503"/>
+        <location filename="../widgets/mainwindow.cpp" line="522"/>
         <source>Step %1 waits: %2 — Approve (Ctrl+Return), Edit (Ctrl+E), Skip (Ctrl+K), Insert (Ctrl+I) or Stop (Esc)</source>
         <translation>第 %1 步等待中：%2 — 批准（Ctrl+Return）、编辑（Ctrl+E）、跳过（Ctrl+K）、插入（Ctrl+I）或停止（Esc）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="511"/>
+        <location filename="../widgets/mainwindow.cpp" line="530"/>
         <source>Paused before step %1</source>
         <translation>已在第 %1 步之前暂停</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="513"/>
+        <location filename="../widgets/mainwindow.cpp" line="532"/>
         <source>Paused before %1: press Step for one step, or Pause again to resume</source>
         <translation>已在 %1 之前暂停：按“单步”执行一步，或再次按“暂停”继续</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="529"/>
+        <location filename="../widgets/mainwindow.cpp" line="548"/>
         <source>Steps: %1</source>
         <translation>步数：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="542"/>
+        <location filename="../widgets/mainwindow.cpp" line="561"/>
         <source>Finished: %1</source>
         <translation>已结束：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="544"/>
+        <location filename="../widgets/mainwindow.cpp" line="563"/>
         <source>Finished after %1 steps: %2</source>
         <translation>%1 步后结束：%2</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="547"/>
+        <location filename="../widgets/mainwindow.cpp" line="566"/>
         <source>Done in %1 steps: %2</source>
         <translation>%1 步完成：%2</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="550"/>
+        <location filename="../widgets/mainwindow.cpp" line="569"/>
         <source>Stopped after %1 steps. The robot holds still; press Run to go on from here, or File › Reset the scene to start over.</source>
         <translation>%1 步后已停止。机器人保持静止；按“运行”从此处继续，或通过 文件 › 重置场景 重新开始。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="555"/>
+        <location filename="../widgets/mainwindow.cpp" line="574"/>
         <source>The planner judges the goal impossible: %1. Check the goal&apos;s wording and the scene graph, then run again.</source>
         <translation>规划器判断目标无法实现：%1。请检查目标的表述和场景图，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="561"/>
+        <location filename="../widgets/mainwindow.cpp" line="580"/>
         <source>The run hit its limit (%1). Look at the feedback for steps that keep failing; raise the limit in Settings if the task is long.</source>
         <translation>运行达到上限（%1）。请在反馈中查看反复失败的步骤；如果任务较长，请在设置中提高上限。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="566"/>
+        <location filename="../widgets/mainwindow.cpp" line="585"/>
         <source>The robot faulted: %1. Clear the fault on the robot, then reset the scene or run again.</source>
         <translation>机器人故障：%1。请清除机器人上的故障，然后重置场景或重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="571"/>
+        <location filename="../widgets/mainwindow.cpp" line="590"/>
         <source>The planner could not go on: %1. Nothing was executed for it. Check the goal, the VLM settings or the prompts, then run again.</source>
         <translation>规划器无法继续：%1。未因此执行任何动作。请检查目标、VLM 设置或提示词，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="576"/>
+        <location filename="../widgets/mainwindow.cpp" line="595"/>
         <source>Perception failed: %1. Nothing moved. Check the camera and the VLM settings, or switch perception to offline in Settings.</source>
         <translation>感知失败：%1。机器人未动作。请检查相机和 VLM 设置，或在设置中将感知切换为离线。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="588"/>
+        <location filename="../widgets/mainwindow.cpp" line="607"/>
         <source>VLM: %1 calls, %2 + %3 tokens, $%4</source>
         <translation>VLM：%1 次调用，%2 + %3 个 token，$%4</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="649"/>
+        <location filename="../widgets/mainwindow.cpp" line="668"/>
         <source>Quit while a task runs?</source>
         <translation>任务运行中，确定退出？</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="650"/>
+        <location filename="../widgets/mainwindow.cpp" line="669"/>
         <source>A task is running. Quitting stops the robot and ends the run.</source>
         <translation>有任务正在运行。退出将停止机器人并结束运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="665"/>
+        <location filename="../widgets/mainwindow.cpp" line="684"/>
         <source>Open a recorded session</source>
         <translation>打开录制的会话</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="674"/>
+        <location filename="../widgets/mainwindow.cpp" line="693"/>
         <source>A task is running; stop it before opening a recorded session.</source>
         <translation>有任务正在运行；请先停止，再打开录制的会话。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="684"/>
+        <location filename="../widgets/mainwindow.cpp" line="703"/>
         <source>Showing a recorded session: step through it in the Recorded session panel. Press Run to work on the live scene again.</source>
         <translation>正在显示录制的会话：请在“录制的会话”面板中逐步查看。按“运行”回到实时场景。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="690"/>
+        <location filename="../widgets/mainwindow.cpp" line="709"/>
         <source>About ExploreVLM Console</source>
         <translation>关于 ExploreVLM 控制台</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="691"/>
+        <location filename="../widgets/mainwindow.cpp" line="710"/>
         <source>&lt;p&gt;&lt;b&gt;ExploreVLM Console&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;Closed-loop robot task planning with vision-language models: scene graph, dual-stage planner with self-reflection, and an execution validator after every step.&lt;/p&gt;</source>
         <translation>&lt;p&gt;&lt;b&gt;ExploreVLM 控制台&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;基于视觉语言模型的闭环机器人任务规划：场景图、带自我反思的双阶段规划器，以及每一步之后的执行验证器。&lt;/p&gt;</translation>
     </message>
@@ -675,58 +702,58 @@
 <context>
     <name>evlm::widgets::PlanView</name>
     <message>
-        <location filename="../widgets/planview.cpp" line="31"/>
-        <location filename="../widgets/planview.cpp" line="57"/>
+        <location filename="../widgets/planview.cpp" line="34"/>
+        <location filename="../widgets/planview.cpp" line="72"/>
         <source>No plan yet.</source>
         <translation>尚无计划。</translation>
     </message>
     <message>
-        <location filename="../widgets/planview.cpp" line="37"/>
+        <location filename="../widgets/planview.cpp" line="46"/>
         <source>Stage / step</source>
         <translation>阶段 / 步骤</translation>
     </message>
     <message>
-        <location filename="../widgets/planview.cpp" line="37"/>
+        <location filename="../widgets/planview.cpp" line="46"/>
         <source>Verifier</source>
         <translation>验证器</translation>
     </message>
     <message>
-        <location filename="../widgets/planview.cpp" line="42"/>
+        <location filename="../widgets/planview.cpp" line="57"/>
         <source>Planner&apos;s reasoning</source>
         <translation>规划器的推理</translation>
     </message>
     <message>
-        <location filename="../widgets/planview.cpp" line="65"/>
+        <location filename="../widgets/planview.cpp" line="80"/>
         <source>The planner judges the goal impossible: %1</source>
         <translation>规划器判断目标无法实现：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/planview.cpp" line="70"/>
+        <location filename="../widgets/planview.cpp" line="85"/>
         <source>The planner judges the goal reached: no stage left.</source>
         <translation>规划器判断目标已达成：没有剩余阶段。</translation>
     </message>
     <message>
-        <location filename="../widgets/planview.cpp" line="73"/>
+        <location filename="../widgets/planview.cpp" line="88"/>
         <source>Information is missing: the explore stage runs first.</source>
         <translation>缺少信息：先执行探索阶段。</translation>
     </message>
     <message>
-        <location filename="../widgets/planview.cpp" line="75"/>
+        <location filename="../widgets/planview.cpp" line="90"/>
         <source>Nothing to explore: the complete stage runs.</source>
         <translation>无需探索：执行完成阶段。</translation>
     </message>
     <message>
-        <location filename="../widgets/planview.cpp" line="83"/>
+        <location filename="../widgets/planview.cpp" line="98"/>
         <source>Explore — sub-goal: %1</source>
         <translation>探索阶段 — 子目标：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/planview.cpp" line="84"/>
+        <location filename="../widgets/planview.cpp" line="99"/>
         <source>Complete — sub-goal: %1</source>
         <translation>完成阶段 — 子目标：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/planview.cpp" line="99"/>
+        <location filename="../widgets/planview.cpp" line="116"/>
         <source>A placeholder: exploration decides this object.</source>
         <translation>占位符：由探索决定此物体。</translation>
     </message>
@@ -789,73 +816,73 @@
 <context>
     <name>evlm::widgets::RobotStatusView</name>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="14"/>
+        <location filename="../widgets/robotstatusview.cpp" line="15"/>
         <source>none</source>
         <translation>无</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="15"/>
+        <location filename="../widgets/robotstatusview.cpp" line="16"/>
         <source>not connected</source>
         <translation>未连接</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="17"/>
-        <location filename="../widgets/robotstatusview.cpp" line="47"/>
+        <location filename="../widgets/robotstatusview.cpp" line="18"/>
+        <location filename="../widgets/robotstatusview.cpp" line="54"/>
         <source>open, empty</source>
         <translation>张开，空</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="22"/>
+        <location filename="../widgets/robotstatusview.cpp" line="23"/>
         <source>Robot</source>
         <translation>机器人</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="23"/>
+        <location filename="../widgets/robotstatusview.cpp" line="24"/>
         <source>Connection</source>
         <translation>连接</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="24"/>
+        <location filename="../widgets/robotstatusview.cpp" line="25"/>
         <source>Mode</source>
         <translation>模式</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="25"/>
+        <location filename="../widgets/robotstatusview.cpp" line="26"/>
         <source>Gripper</source>
         <translation>夹爪</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="26"/>
+        <location filename="../widgets/robotstatusview.cpp" line="27"/>
         <source>Speed</source>
         <translation>速度</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="27"/>
+        <location filename="../widgets/robotstatusview.cpp" line="28"/>
         <source>Joints (°)</source>
         <translation>关节（°）</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="40"/>
+        <location filename="../widgets/robotstatusview.cpp" line="47"/>
         <source>instant (no motion shown)</source>
         <translation>立即（不显示动作）</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="41"/>
+        <location filename="../widgets/robotstatusview.cpp" line="48"/>
         <source>%1× real time</source>
         <translation>%1 倍实时速度</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="46"/>
+        <location filename="../widgets/robotstatusview.cpp" line="53"/>
         <source>closed on %1</source>
         <translation>夹住 %1</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="46"/>
+        <location filename="../widgets/robotstatusview.cpp" line="53"/>
         <source>an object</source>
         <translation>一个物体</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="48"/>
+        <location filename="../widgets/robotstatusview.cpp" line="55"/>
         <source>%1 % closed, empty</source>
         <translation>闭合 %1 %，空</translation>
     </message>
@@ -863,145 +890,145 @@
 <context>
     <name>evlm::widgets::SceneGraphView</name>
     <message>
-        <location filename="../widgets/graphview.cpp" line="127"/>
+        <location filename="../widgets/graphview.cpp" line="137"/>
         <source>The scene graph appears after the first frame.</source>
         <translation>场景图将在第一帧之后显示。</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="273"/>
+        <location filename="../widgets/graphview.cpp" line="283"/>
         <source>Steps on it need approval</source>
         <translation>涉及它的步骤需要批准</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="348"/>
+        <location filename="../widgets/graphview.cpp" line="358"/>
         <source>Edit %1…</source>
         <translation>编辑 %1…</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="350"/>
+        <location filename="../widgets/graphview.cpp" line="360"/>
         <source>Add a relation from %1…</source>
         <translation>添加从 %1 出发的关系…</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="353"/>
+        <location filename="../widgets/graphview.cpp" line="363"/>
         <source>Remove %1</source>
         <translation>删除 %1</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="361"/>
+        <location filename="../widgets/graphview.cpp" line="371"/>
         <source>Unmark %1 (no approval needed)</source>
         <translation>取消标记 %1（无需批准）</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="362"/>
+        <location filename="../widgets/graphview.cpp" line="372"/>
         <source>Mark %1: steps on it need approval</source>
         <translation>标记 %1：涉及它的步骤需要批准</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="366"/>
+        <location filename="../widgets/graphview.cpp" line="376"/>
         <source>Remove the relation &quot;%1&quot;</source>
         <translation>删除关系“%1”</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="373"/>
+        <location filename="../widgets/graphview.cpp" line="383"/>
         <source>Add an object…</source>
         <translation>添加物体…</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="374"/>
+        <location filename="../widgets/graphview.cpp" line="384"/>
         <source>Fit the graph to the panel</source>
         <translation>使图适应面板</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="388"/>
-        <location filename="../widgets/graphview.cpp" line="427"/>
+        <location filename="../widgets/graphview.cpp" line="398"/>
+        <location filename="../widgets/graphview.cpp" line="434"/>
         <source>Correct %1</source>
         <translation>修正 %1</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="393"/>
+        <location filename="../widgets/graphview.cpp" line="403"/>
         <source>not applicable</source>
         <translation>不适用</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="394"/>
+        <location filename="../widgets/graphview.cpp" line="404"/>
         <source>open</source>
         <translation>打开</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="395"/>
+        <location filename="../widgets/graphview.cpp" line="405"/>
         <source>closed</source>
         <translation>关闭</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="398"/>
+        <location filename="../widgets/graphview.cpp" line="408"/>
         <source>key=value; key=value</source>
         <translation>键=值; 键=值</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="399"/>
-        <location filename="../widgets/graphview.cpp" line="444"/>
+        <location filename="../widgets/graphview.cpp" line="409"/>
+        <location filename="../widgets/graphview.cpp" line="451"/>
         <source>Category</source>
         <translation>类别</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="400"/>
-        <location filename="../widgets/graphview.cpp" line="445"/>
+        <location filename="../widgets/graphview.cpp" line="410"/>
+        <location filename="../widgets/graphview.cpp" line="452"/>
         <source>Colour</source>
         <translation>颜色</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="401"/>
+        <location filename="../widgets/graphview.cpp" line="411"/>
         <source>State</source>
         <translation>状态</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="402"/>
+        <location filename="../widgets/graphview.cpp" line="412"/>
         <source>Attributes</source>
         <translation>属性</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="428"/>
+        <location filename="../widgets/graphview.cpp" line="435"/>
         <source>The category must be one word (letters, digits, _ or -), such as &quot;apple&quot;. Nothing was changed.</source>
         <translation>类别必须是一个词（字母、数字、_ 或 -），例如“apple”。未做任何更改。</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="437"/>
+        <location filename="../widgets/graphview.cpp" line="444"/>
         <source>Add an object the camera missed</source>
         <translation>添加相机漏检的物体</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="440"/>
+        <location filename="../widgets/graphview.cpp" line="447"/>
         <source>one word, e.g. spoon_1</source>
         <translation>一个词，例如 spoon_1</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="443"/>
+        <location filename="../widgets/graphview.cpp" line="450"/>
         <source>Id</source>
         <translation>标识</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="458"/>
+        <location filename="../widgets/graphview.cpp" line="462"/>
         <source>Add an object</source>
         <translation>添加物体</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="459"/>
+        <location filename="../widgets/graphview.cpp" line="463"/>
         <source>The id and the category must each be one word, and the id must be new. Nothing was added.</source>
         <translation>标识和类别都必须是一个词，且标识不能重复。未添加任何内容。</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="468"/>
+        <location filename="../widgets/graphview.cpp" line="472"/>
         <source>Add a relation from %1</source>
         <translation>添加从 %1 出发的关系</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="480"/>
+        <location filename="../widgets/graphview.cpp" line="484"/>
         <source>%1 is</source>
         <translation>%1 位于</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="481"/>
+        <location filename="../widgets/graphview.cpp" line="485"/>
         <source>of / to</source>
         <translation>参照物</translation>
     </message>
@@ -1017,62 +1044,67 @@
 <context>
     <name>evlm::widgets::SessionPlayer</name>
     <message>
-        <location filename="../widgets/sessionplayer.cpp" line="54"/>
+        <location filename="../widgets/sessionplayer.cpp" line="53"/>
         <source>No session open. File › Open a recorded session…</source>
         <translation>未打开会话。文件 › 打开录制的会话…</translation>
     </message>
     <message>
-        <location filename="../widgets/sessionplayer.cpp" line="62"/>
+        <location filename="../widgets/sessionplayer.cpp" line="61"/>
         <source>The first plan</source>
         <translation>第一个计划</translation>
     </message>
     <message>
-        <location filename="../widgets/sessionplayer.cpp" line="63"/>
+        <location filename="../widgets/sessionplayer.cpp" line="62"/>
         <source>One step back</source>
         <translation>后退一步</translation>
     </message>
     <message>
-        <location filename="../widgets/sessionplayer.cpp" line="64"/>
+        <location filename="../widgets/sessionplayer.cpp" line="63"/>
         <source>One step on</source>
         <translation>前进一步</translation>
     </message>
     <message>
-        <location filename="../widgets/sessionplayer.cpp" line="65"/>
+        <location filename="../widgets/sessionplayer.cpp" line="64"/>
         <source>The end of the run</source>
         <translation>运行结束</translation>
     </message>
     <message>
-        <location filename="../widgets/sessionplayer.cpp" line="89"/>
+        <location filename="../widgets/sessionplayer.cpp" line="88"/>
         <source>%1 is not a recorded session: it has no events.jsonl. Sessions are the folders the console writes under the sessions folder of the settings.</source>
         <translation>%1 不是录制的会话：其中没有 events.jsonl。会话是控制台在设置中的会话文件夹下写入的文件夹。</translation>
     </message>
     <message>
-        <location filename="../widgets/sessionplayer.cpp" line="109"/>
+        <location filename="../widgets/sessionplayer.cpp" line="99"/>
+        <source>The session cannot be read: %1</source>
+        <translation>无法读取会话：%1</translation>
+    </message>
+    <message>
+        <location filename="../widgets/sessionplayer.cpp" line="116"/>
         <source>%1 holds no events.</source>
         <translation>%1 中没有事件。</translation>
     </message>
     <message>
-        <location filename="../widgets/sessionplayer.cpp" line="145"/>
+        <location filename="../widgets/sessionplayer.cpp" line="150"/>
         <source>Session %1: %2 — &quot;%3&quot;, %4</source>
         <translation>会话 %1：%2 — “%3”，%4</translation>
     </message>
     <message>
-        <location filename="../widgets/sessionplayer.cpp" line="146"/>
+        <location filename="../widgets/sessionplayer.cpp" line="151"/>
         <source>unknown scene</source>
         <translation>未知场景</translation>
     </message>
     <message>
-        <location filename="../widgets/sessionplayer.cpp" line="147"/>
+        <location filename="../widgets/sessionplayer.cpp" line="152"/>
         <source>did not finish (cut short)</source>
         <translation>未完成（中途中断）</translation>
     </message>
     <message>
-        <location filename="../widgets/sessionplayer.cpp" line="231"/>
+        <location filename="../widgets/sessionplayer.cpp" line="204"/>
         <source>Position 0 of %1: the first plan</source>
         <translation>位置 0/%1：第一个计划</translation>
     </message>
     <message>
-        <location filename="../widgets/sessionplayer.cpp" line="232"/>
+        <location filename="../widgets/sessionplayer.cpp" line="205"/>
         <source>Position %1 of %2: after step %3</source>
         <translation>位置 %1/%2：第 %3 步之后</translation>
     </message>

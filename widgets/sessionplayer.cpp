@@ -1,6 +1,6 @@
 #include "widgets/sessionplayer.h"
 
-#include "engine/sessionrecorder.h"
+#include "engine/session/sessionreader.h"
 #include "widgets/cameraview.h"
 #include "widgets/feedbackview.h"
 #include "widgets/graphview.h"
@@ -25,21 +25,20 @@ QString q(const std::string& s) {
 }
 
 /// One line for the event list.
-QString describe(const nlohmann::json& e) {
-    const std::string type = e.value("event", "");
-    QString text = QStringLiteral("%1 s  %2").arg(e.value("t", 0.0), 6, 'f', 1).arg(q(type));
-    if (type == "executed") {
-        text += QStringLiteral(": ") + q(e.value("text", "")) + QStringLiteral(" (") +
-                q(e.value("outcome", "")) + QLatin1Char(')');
-    } else if (type == "decision") {
-        text += QStringLiteral(": ") + q(e.value("decision", ""));
-    } else if (type == "finished") {
-        text += QStringLiteral(": ") + q(e.value("outcome", "")) + QStringLiteral(" — ") +
-                q(e.value("message", ""));
-    } else if (type == "vlm_call") {
-        text += QStringLiteral(": ") + q(e.value("module", ""));
-    } else if (type == "started") {
-        text += QStringLiteral(": ") + q(e.value("goal", ""));
+QString describe(const session::Event& e) {
+    QString text = QStringLiteral("%1 s  %2").arg(e.t, 6, 'f', 1).arg(q(std::string(e.type())));
+    if (const auto* x = e.as<session::ExecutedEvent>()) {
+        text += QStringLiteral(": ") + q(toText(x->record.step)) + QStringLiteral(" (") +
+                q(std::string(nameOf(x->record.result.outcome))) + QLatin1Char(')');
+    } else if (const auto* d = e.as<session::DecisionEvent>()) {
+        text += QStringLiteral(": ") + q(std::string(nameOf(d->decision.kind)));
+    } else if (const auto* f = e.as<session::FinishedEvent>()) {
+        text += QStringLiteral(": ") + q(std::string(nameOf(f->result.outcome))) +
+                QStringLiteral(" — ") + q(f->result.message);
+    } else if (const auto* c = e.as<session::VlmCallEvent>()) {
+        text += QStringLiteral(": ") + q(c->call.module);
+    } else if (const auto* st = e.as<session::StartedEvent>()) {
+        text += QStringLiteral(": ") + q(st->goal);
     }
     return text;
 }
@@ -92,15 +91,23 @@ bool SessionPlayer::open(const QString& folder, QString* error) {
         }
         return false;
     }
-    auto read = SessionRecorder::readEvents(folder.toStdString());
+    session::Session recorded;
+    try {
+        recorded = session::SessionReader::read(folder.toStdString());
+    } catch (const session::SessionError& e) {
+        if (error) {
+            *error = tr("The session cannot be read: %1").arg(q(e.what()));
+        }
+        return false;
+    }
+    auto& read = recorded.events;
     std::vector<std::size_t> stops;
     std::size_t firstPlan = read.size();
     for (std::size_t i = 0; i < read.size(); ++i) {
-        const std::string type = read[i].value("event", "");
-        if (type == "plan" && firstPlan == read.size()) {
+        if (read[i].as<session::PlanEvent>() && firstPlan == read.size()) {
             firstPlan = i;
         }
-        if (type == "executed") {
+        if (read[i].as<session::ExecutedEvent>()) {
             stops.push_back(i);
         }
     }
@@ -111,8 +118,7 @@ bool SessionPlayer::open(const QString& folder, QString* error) {
         return false;
     }
     stops.insert(stops.begin(), firstPlan < read.size() ? firstPlan : 0);
-    if (read.back().value("event", "") == "finished" ||
-        read.back().value("event", "") == "judged") {
+    if (read.back().as<session::FinishedEvent>() || read.back().as<session::JudgedEvent>()) {
         stops.push_back(read.size() - 1);
     }
     m_folder = folder;
@@ -133,13 +139,12 @@ bool SessionPlayer::open(const QString& folder, QString* error) {
 QString SessionPlayer::summary() const {
     QString goal, outcome, scene;
     for (const auto& e : m_events) {
-        const std::string type = e.value("event", "");
-        if (type == "started") {
-            goal = q(e.value("goal", ""));
-        } else if (type == "finished") {
-            outcome = q(e.value("outcome", ""));
-        } else if (type == "scene") {
-            scene = q(e.value("scene", ""));
+        if (const auto* st = e.as<session::StartedEvent>()) {
+            goal = q(st->goal);
+        } else if (const auto* f = e.as<session::FinishedEvent>()) {
+            outcome = q(std::string(nameOf(f->result.outcome)));
+        } else if (const auto* sc = e.as<session::SceneEvent>()) {
+            scene = q(sc->scene);
         }
     }
     return tr("Session %1: %2 — \"%3\", %4")
@@ -163,58 +168,26 @@ void SessionPlayer::show(int position) {
     FeedbackView* feedback = m_window.feedbackView();
     feedback->clear();
     QString frame;
-    nlohmann::json frameEvent;
+    const session::FrameEvent* frameEvent = nullptr;
     std::optional<SceneGraph> graph;
     std::optional<PlanSnapshot> plan;
     for (std::size_t i = 0; i <= end && i < m_events.size(); ++i) {
         const auto& e = m_events[i];
-        const std::string type = e.value("event", "");
-        try {
-            if (type == "frame") {
-                frame = QDir(m_folder).filePath(q(e.value("file", "")));
-                frameEvent = e;
-            } else if (type == "graph") {
-                graph = e.at("graph").get<SceneGraph>();
-            } else if (type == "plan") {
-                PlanSnapshot s;
-                s.output.plan = e.at("plan").get<DualStagePlan>();
-                s.output.impossible = e.value("impossible", false);
-                s.output.impossibleReason = e.value("impossible_reason", "");
-                plan = s;
-            } else if (type == "executed") {
-                StepRecord r;
-                r.index = e.value("index", 0);
-                r.step = e.at("step").get<Action>();
-                r.stage =
-                    e.value("stage", "") == "explore" ? StageKind::Explore : StageKind::Complete;
-                r.decision = e.value("decision", "");
-                const std::string outcome = e.value("outcome", "");
-                r.result.outcome = outcome == "succeeded" ? PrimitiveOutcome::Succeeded
-                                   : outcome == "stopped" ? PrimitiveOutcome::Stopped
-                                   : outcome == "fault"   ? PrimitiveOutcome::Fault
-                                                          : PrimitiveOutcome::Failed;
-                r.result.message = e.value("message", "");
-                r.result.seconds = e.value("seconds", 0.0);
-                if (e.contains("feedback") && e["feedback"].is_object()) {
-                    r.feedback = e["feedback"].get<Feedback>();
-                }
-                feedback->addStep(r);
-            }
-        } catch (const std::exception&) {
-            // A damaged event is shown in the list but not replayed.
+        if (const auto* f = e.as<session::FrameEvent>()) {
+            frame = QDir(m_folder).filePath(q(f->file));
+            frameEvent = f;
+        } else if (const auto* g = e.as<session::GraphEvent>()) {
+            graph = g->graph;
+        } else if (const auto* p = e.as<session::PlanEvent>()) {
+            plan = PlanSnapshot{p->output, p->findings};
+        } else if (const auto* x = e.as<session::ExecutedEvent>()) {
+            feedback->addStep(x->record);
         }
     }
-    if (!frame.isEmpty()) {
+    if (!frame.isEmpty() && frameEvent) {
         std::vector<Detection> boxes;
-        for (const auto& d : frameEvent.value("detections", nlohmann::json::array())) {
-            const auto b = d.value("box", nlohmann::json::array());
-            if (b.size() == 4) {
-                boxes.push_back(
-                    {d.value("label", ""),
-                     d.value("score", 1.0),
-                     {b[0].get<int>(), b[1].get<int>(), b[2].get<int>(), b[3].get<int>()},
-                     {}});
-            }
+        for (const auto& d : frameEvent->detections) {
+            boxes.push_back({d.label, d.score, d.box, {}});
         }
         m_window.cameraView()->setImage(QImage(frame), boxes);
     }

@@ -4,9 +4,9 @@
 // console's own panels. Position 0 is the first plan; position k shows everything up to the
 // k-th executed step: its frame, graph, plan and every feedback row so far.
 
-#include <QWidget>
+#include "engine/session/sessionevents.h"
 
-#include <nlohmann/json.hpp>
+#include <QWidget>
 
 #include <vector>
 
@@ -36,7 +36,7 @@ public:
 private:
     MainWindow& m_window;
     QString m_folder;
-    std::vector<nlohmann::json> m_events;
+    std::vector<session::Event> m_events;
     std::vector<std::size_t> m_stops; ///< event indices the positions end at
     int m_position = 0;
     QLabel* m_title;

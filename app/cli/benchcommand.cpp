@@ -5,7 +5,7 @@
 #include "engine/jsontext.h"
 #include "engine/knowledgebase.h"
 #include "engine/offline/geometricperception.h"
-#include "robot/armmodel.h"
+#include "robot/rig.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
 #include "robot/sim/simulatedcamera.h"
@@ -66,21 +66,27 @@ int runBenchSim(const QStringList& arguments) {
     }
 
     try {
-        const auto arm = robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf");
-        auto renderer = std::make_shared<sim::SceneRenderer>();
-        std::printf("renderer: %s\n", renderer->glDescription().c_str());
-        std::printf("%-20s %7s | %-26s | %-24s | %s\n", "scene", "objects",
-                    "render ms/frame mean min max", "primitive ms mean max (n)",
-                    "graph bytes: JSON as prompted, compact");
+        bool first = true;
         for (const auto& file : sim::shippedScenes()) {
-            sim::Scene scene = sim::loadScene(file, KnowledgeBase::builtIn());
+            robot::RigConfig config;
+            config.scene = file;
+            auto rig = robot::makeRig(config);
+            robot::Simulation& sim = *rig->simulation();
+            const sim::Scene& scene = sim.scene();
             if (scene.name.rfind("task", 0) != 0) {
                 continue;
             }
-            sim::SimulatedCamera camera(scene.world, {}, renderer);
+            if (first) {
+                std::printf("renderer: %s\n", sim.simulatedCamera().rendererDescription().c_str());
+                std::printf("%-20s %7s | %-26s | %-24s | %s\n", "scene", "objects",
+                            "render ms/frame mean min max", "primitive ms mean max (n)",
+                            "graph bytes: JSON as prompted, compact");
+                first = false;
+            }
+            Camera& camera = rig->camera();
             const auto firstStart = std::chrono::steady_clock::now();
             camera.capture(); // the first frame compiles state: reported apart
-            const double first = msSince(firstStart);
+            const double firstMs = msSince(firstStart);
             std::vector<double> render;
             for (int i = 0; i < frameCount; ++i) {
                 const auto start = std::chrono::steady_clock::now();
@@ -89,11 +95,10 @@ int runBenchSim(const QStringList& arguments) {
             }
             std::vector<double> primitive;
             for (int r = 0; r < runCount; ++r) {
-                sim::Scene fresh = sim::loadScene(file, KnowledgeBase::builtIn());
-                sim::SimulatedArm simArm(fresh.world, arm);
-                for (const auto& step : fresh.solution) {
+                auto fresh = robot::makeRig(config);
+                for (const auto& step : fresh->simulation()->scene().solution) {
                     const auto start = std::chrono::steady_clock::now();
-                    simArm.execute(step);
+                    fresh->robot().execute(PrimitiveRequest{step, {}, {}});
                     primitive.push_back(msSince(start));
                 }
             }
@@ -101,12 +106,12 @@ int runBenchSim(const QStringList& arguments) {
             const Stats ps = stats(primitive);
             // The graph the planner prompt carries, as JSON and in the compact text form.
             const Frame frame = camera.capture();
-            sim::SimulatedDetector detector(camera);
             GeometricPerception perception(KnowledgeBase::builtIn());
-            const SceneGraph graph = perception.perceive(frame, detector.detect(frame), scene.goal);
+            const SceneGraph graph =
+                perception.perceive(frame, rig->detector().detect(frame), scene.goal);
             std::printf(
                 "%-20s %7zu | %6.2f %6.2f %6.2f (1st %5.1f) | %6.2f %6.2f (%zu) | %zu, %zu\n",
-                scene.name.c_str(), scene.world.objects().size(), rs.mean, rs.min, rs.max, first,
+                scene.name.c_str(), scene.world.objects().size(), rs.mean, rs.min, rs.max, firstMs,
                 ps.mean, ps.max, primitive.size(), nlohmann::json(graph).dump().size(),
                 compactText(graph).size());
         }

@@ -6,11 +6,11 @@
 #include "app/cli/commands.h"
 #include "engine/knowledgebase.h"
 #include "engine/modulestack.h"
+#include "engine/session/sessionreader.h"
 #include "engine/vlm/replaybackend.h"
-#include "robot/armmodel.h"
+#include "robot/rig.h"
+#include "robot/sim/renderer.h"
 #include "robot/sim/scenefile.h"
-#include "robot/sim/simulatedarm.h"
-#include "robot/sim/simulatedcamera.h"
 
 #include <QCommandLineParser>
 #include <QDir>
@@ -33,17 +33,13 @@ struct ModuleCost {
     long completionTokens = 0;
 };
 
-/// The scene a recording belongs to: its "scene" field, or the session's scene event.
+/// The scene a recording belongs to: its "scene" field, or the session's scene event. Throws
+/// session::SessionError for a folder that is not one session.
 std::string sceneOf(const QString& path) {
     if (QFileInfo(path).isDir()) {
-        std::ifstream in(QDir(path).filePath(QStringLiteral("events.jsonl")).toStdString());
-        for (std::string line; std::getline(in, line);) {
-            const auto j = nlohmann::json::parse(line, nullptr, false);
-            if (j.is_object() && j.contains("scene") && j["scene"].is_string()) {
-                return j["scene"].get<std::string>();
-            }
-        }
-        return {};
+        const auto recorded = session::SessionReader::read(path.toStdString());
+        const auto* scene = recorded.first<session::SceneEvent>();
+        return scene ? scene->scene : std::string();
     }
     std::ifstream in(path.toStdString());
     const auto j = nlohmann::json::parse(in, nullptr, false);
@@ -86,6 +82,13 @@ int runBenchVlm(const QStringList& arguments) {
                  QDir(p).entryList({QStringLiteral("*.json")}, QDir::Files, QDir::Name)) {
                 paths << QDir(p).filePath(f);
             }
+            // The folder `run --session` writes: one session per trial_N.
+            for (const QString& d :
+                 QDir(p).entryList(QDir::Dirs | QDir::NoDotAndDotDot, QDir::Name)) {
+                if (session::SessionReader::isSession(QDir(p).filePath(d).toStdString())) {
+                    paths << QDir(p).filePath(d);
+                }
+            }
         } else {
             paths << p;
         }
@@ -97,8 +100,6 @@ int runBenchVlm(const QStringList& arguments) {
     std::printf("%-20s %-8s %5s  %-10s %5s %9s %12s %12s %10s\n", "task", "graph", "steps",
                 "module", "calls", "per step", "bytes/call", "prompt tok", "compl tok");
     try {
-        const auto armModel = robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf");
-        auto renderer = std::make_shared<sim::SceneRenderer>();
         for (const QString& path : paths) {
             const std::string sceneName = sceneOf(path);
             if (sceneName.empty()) {
@@ -108,14 +109,10 @@ int runBenchVlm(const QStringList& arguments) {
             }
             for (const auto format : {vlm::GraphFormat::Json, vlm::GraphFormat::Compact}) {
                 auto replay = vlm::ReplayBackend::load(path.toStdString());
-                sim::Scene s = sim::loadScene(scenePath(QString::fromStdString(sceneName)),
-                                              KnowledgeBase::builtIn());
-                sim::SimulatedArmOptions armOptions;
-                armOptions.graspFailureRate = 0;
-                armOptions.openFailureRate = 0;
-                sim::SimulatedArm arm(s.world, armModel, armOptions);
-                sim::SimulatedCamera camera(s.world, {}, renderer);
-                sim::SimulatedDetector detector(camera);
+                robot::RigConfig rigConfig; // no failure injection: the recorded answers must fit
+                rigConfig.scene = sceneName;
+                const auto rig = robot::makeRig(rigConfig);
+                const sim::Scene& s = rig->simulation()->scene();
                 vlm::PromptLibrary prompts(vlm::builtInPromptDir());
                 ModuleOptions options;
                 options.graphFormat = format;
@@ -123,7 +120,8 @@ int runBenchVlm(const QStringList& arguments) {
                     {PerceptionBackend::Offline, PlannerBackend::Vlm, ValidatorBackend::Vlm},
                     KnowledgeBase::builtIn(), {{s.goal, s.formalGoal}}, replay.get(), &prompts,
                     options);
-                LoopParts parts{&camera, &detector, nullptr, nullptr, nullptr, &arm, nullptr, {}};
+                LoopParts parts{&rig->camera(), &rig->detector(), nullptr, nullptr,
+                                nullptr,        &rig->robot(),    nullptr, {}};
                 modules.fill(parts);
                 LoopConfig config;
                 modules.adjust(config);
@@ -149,7 +147,7 @@ int runBenchVlm(const QStringList& arguments) {
                         m.promptTokens ? std::to_string(m.promptTokens).c_str() : "-",
                         m.completionTokens ? std::to_string(m.completionTokens).c_str() : "-");
                 }
-                if (!s.goalReached()) {
+                if (!rig->simulation()->goalReached()) {
                     std::printf("%-20s %-8s the replay did not reach the goal (%s: %s)\n",
                                 sceneName.c_str(), label, std::string(nameOf(r.outcome)).c_str(),
                                 r.message.c_str());

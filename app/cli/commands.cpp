@@ -5,6 +5,7 @@
 #include "engine/plan.h"
 #include "engine/planverifier.h"
 #include "engine/scenegraph.h"
+#include "robot/rig.h"
 
 #include <QCommandLineParser>
 #include <QFileInfo>
@@ -68,11 +69,56 @@ std::optional<int> parseCommand(QCommandLineParser& parser, const QStringList& a
 }
 
 std::string scenePath(const QString& value) {
-    if (QFileInfo::exists(value)) {
-        return value.toStdString();
+    return robot::scenePath(value.toStdString());
+}
+
+namespace {
+
+QString kindList(const std::vector<std::string>& kinds) {
+    QStringList out;
+    for (const auto& k : kinds) {
+        out << QString::fromStdString(k);
     }
-    const std::string shipped = resourceDir() + "/scenes/" + value.toStdString() + ".json";
-    return QFileInfo::exists(QString::fromStdString(shipped)) ? shipped : value.toStdString();
+    return out.join(QStringLiteral(", "));
+}
+
+} // namespace
+
+RigFlags::RigFlags()
+    : robot(QStringLiteral("robot"),
+            QStringLiteral("The robot to drive: %1 (default sim, the simulated UR5 with its "
+                           "2F-85).")
+                .arg(kindList(robot::robotKinds())),
+            QStringLiteral("kind"), QStringLiteral("sim"))
+    , camera(QStringLiteral("camera"),
+             QStringLiteral("The camera to read: %1 (default sim, the simulated D435).")
+                 .arg(kindList(robot::cameraKinds())),
+             QStringLiteral("kind"), QStringLiteral("sim"))
+    , detector(QStringLiteral("detector"),
+               QStringLiteral("The detector that finds the objects: %1 (default sim).")
+                   .arg(kindList(robot::detectorKinds())),
+               QStringLiteral("kind"), QStringLiteral("sim")) {}
+
+void RigFlags::addTo(QCommandLineParser& parser) const {
+    parser.addOptions({robot, camera, detector});
+}
+
+std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QString& command,
+                                  robot::RigConfig& config) const {
+    config.robot = parser.value(robot).toStdString();
+    config.camera = parser.value(camera).toStdString();
+    config.detector = parser.value(detector).toStdString();
+    robot::RigConfig kindsOnly = config;
+    kindsOnly.scene = kindsOnly.scene.empty() ? std::string("-") : kindsOnly.scene;
+    if (auto problem = robot::rigProblem(kindsOnly)) {
+        // "robot 'ur5' is not a kind ..." names its flag: "--robot 'ur5' is not a kind ..."
+        const std::string& p = *problem;
+        const bool namesFlag =
+            p.rfind("robot ", 0) == 0 || p.rfind("camera ", 0) == 0 || p.rfind("detector ", 0) == 0;
+        return usageError(command, (namesFlag ? QStringLiteral("--") : QString()) +
+                                       QString::fromStdString(p));
+    }
+    return std::nullopt;
 }
 
 int runVerify(const QStringList& arguments) {

@@ -11,6 +11,10 @@
 #include <optional>
 #include <string>
 
+namespace evlm::robot {
+struct RigConfig;
+}
+
 namespace evlm::cli {
 
 /// Exit codes shared by every subcommand.
@@ -50,5 +54,19 @@ std::optional<int> parseCommand(QCommandLineParser& parser, const QStringList& a
 
 /// A scene given as a file, or as the name of a shipped scene ("task5_fruit_drawer").
 std::string scenePath(const QString& value);
+
+/// The flags of the commands that drive a rig (--robot, --camera, --detector), mapped onto
+/// robot::RigConfig here and nowhere else.
+struct RigFlags {
+    RigFlags();
+    QCommandLineOption robot;
+    QCommandLineOption camera;
+    QCommandLineOption detector;
+    void addTo(QCommandLineParser& parser) const;
+    /// Sets the kinds of `config` from the flags; the exit code of a usage error when one names
+    /// a kind this build cannot drive.
+    std::optional<int> read(const QCommandLineParser& parser, const QString& command,
+                            robot::RigConfig& config) const;
+};
 
 } // namespace evlm::cli

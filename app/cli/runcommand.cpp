@@ -5,13 +5,12 @@
 #include "engine/jsontext.h"
 #include "engine/knowledgebase.h"
 #include "engine/modulestack.h"
-#include "engine/sessionrecorder.h"
+#include "engine/session/sessionwriter.h"
 #include "engine/taskloop.h"
 #include "engine/vlm/replaybackend.h"
-#include "robot/armmodel.h"
+#include "robot/rig.h"
+#include "robot/sim/renderer.h"
 #include "robot/sim/scenefile.h"
-#include "robot/sim/simulatedarm.h"
-#include "robot/sim/simulatedcamera.h"
 
 #include <QCommandLineParser>
 #include <QDir>
@@ -152,6 +151,8 @@ int runRun(const QStringList& arguments) {
         QStringLiteral("Answer the VLM modules from a recording instead of an endpoint: a session "
                        "folder (trial_N) or a JSON file of exchanges."),
         QStringLiteral("path"));
+    const RigFlags rigFlags;
+    rigFlags.addTo(parser);
     parser.addOptions({scene,
                        goal,
                        trials,
@@ -277,17 +278,35 @@ int runRun(const QStringList& arguments) {
                                                "such as vLLM or Ollama need none: --server vllm)")
                                     .arg(parser.value(apiKeyEnv)));
     }
-    const std::string file = scenePath(parser.value(scene));
-    std::optional<sim::Scene> first;
-    try {
-        first = sim::loadScene(file, KnowledgeBase::builtIn());
-    } catch (const JsonError& e) {
-        return inputError(name, QString::fromStdString(e.what()));
+    robot::RigConfig rigConfig;
+    if (const auto code = rigFlags.read(parser, name, rigConfig)) {
+        return *code;
     }
-    const std::string goalText =
-        parser.isSet(goal) ? parser.value(goal).toStdString() : first->goal;
+    rigConfig.scene = parser.value(scene).toStdString();
+    rigConfig.failureRate = rate;
+    rigConfig.seed = firstSeed;
+    const std::string file = robot::scenePath(rigConfig.scene);
+    // The first trial's rig, built here so that a scene it cannot load ends the command before
+    // any trial starts.
+    std::unique_ptr<robot::Rig> rig;
+    try {
+        rig = robot::makeRig(rigConfig);
+    } catch (const robot::RigError& e) {
+        return inputError(name, QString::fromStdString(e.what()));
+    } catch (const sim::RenderError& e) {
+        std::fprintf(stderr, "explorevlm-cli run: %s\n", e.what());
+        return 4;
+    }
+    // Success is judged by the simulator's true state: a rig without one cannot be scored.
+    if (!rig->simulation()) {
+        return usageError(name, QStringLiteral("run scores trials by the simulator's true state; "
+                                               "use the simulated robot and camera"));
+    }
+    const sim::Scene& first = rig->simulation()->scene();
+    const std::string sceneName = first.name;
+    const std::string goalText = parser.isSet(goal) ? parser.value(goal).toStdString() : first.goal;
     if (choice.planner == PlannerBackend::Offline) {
-        SymbolicPlanner probe(KnowledgeBase::builtIn(), {{first->goal, first->formalGoal}});
+        SymbolicPlanner probe(KnowledgeBase::builtIn(), {{first.goal, first.formalGoal}});
         try {
             probe.resolveGoal(goalText);
         } catch (const std::invalid_argument& e) {
@@ -302,22 +321,18 @@ int runRun(const QStringList& arguments) {
     long plannerCalls = 0;
     long validatorCalls = 0;
     try {
-        const auto armModel = robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf");
-        auto renderer = std::make_shared<sim::SceneRenderer>();
         for (int trial = 0; trial < trialCount; ++trial) {
-            sim::Scene s = sim::loadScene(file, KnowledgeBase::builtIn());
-            sim::SimulatedArmOptions armOptions;
-            armOptions.graspFailureRate = rate;
-            armOptions.openFailureRate = rate;
-            armOptions.seed = firstSeed + static_cast<qulonglong>(trial);
-            sim::SimulatedArm arm(s.world, armModel, armOptions);
-            sim::SimulatedCamera camera(s.world, {}, renderer);
-            sim::SimulatedDetector detector(camera);
+            rigConfig.seed = firstSeed + static_cast<qulonglong>(trial);
+            if (!rig) {
+                rig = robot::makeRig(rigConfig);
+            }
+            robot::Simulation& truth = *rig->simulation();
+            const sim::Scene& s = truth.scene();
             ModuleOptions moduleOptions;
             moduleOptions.offlinePlanner.objectListOnly = ablationName == QLatin1String("no-graph");
             moduleOptions.offlinePlanner.singleStage =
                 ablationName == QLatin1String("no-dual-stage");
-            moduleOptions.offlinePlanner.seed = static_cast<unsigned>(armOptions.seed);
+            moduleOptions.offlinePlanner.seed = static_cast<unsigned>(rigConfig.seed);
             moduleOptions.graphFormat = *format;
             vlm::ChatClient client(endpoint);
             vlm::PromptLibrary prompts(vlm::builtInPromptDir(),
@@ -333,40 +348,38 @@ int runRun(const QStringList& arguments) {
             config.selfReflection = ablationName != QLatin1String("no-dual-stage");
             config.useValidator = ablationName != QLatin1String("no-validator");
             modules.adjust(config);
-            LoopParts parts{&camera, &detector, nullptr, nullptr, nullptr, &arm, nullptr, {}};
+            LoopParts parts{&rig->camera(), &rig->detector(), nullptr, nullptr,
+                            nullptr,        &rig->robot(),    nullptr, {}};
             modules.fill(parts);
             TaskLoop loop(parts, config);
             Printer printer;
             if (print) {
                 loop.addObserver(&printer);
                 std::printf("trial %d (seed %llu): %s\n", trial + 1,
-                            static_cast<unsigned long long>(armOptions.seed), goalText.c_str());
+                            static_cast<unsigned long long>(rigConfig.seed), goalText.c_str());
             }
-            std::unique_ptr<SessionRecorder> recorder;
+            std::unique_ptr<session::SessionWriter> writer;
             if (parser.isSet(session)) {
                 const std::string dir = QDir(parser.value(session))
                                             .filePath(QStringLiteral("trial_%1").arg(trial + 1))
                                             .toStdString();
-                recorder = std::make_unique<SessionRecorder>(dir);
-                recorder->record("scene", {{"scene", s.name},
-                                           {"file", file},
-                                           {"seed", armOptions.seed},
-                                           {"failure_rate", rate},
-                                           {"backends", choice.describe()}});
-                loop.addObserver(recorder.get());
+                writer = std::make_unique<session::SessionWriter>(dir);
+                writer->scene(
+                    {s.name, file, rigConfig.seed, rate, choice.describe(), rig->describe()});
+                loop.addObserver(writer.get());
                 if (modules.session()) {
                     modules.session()->setCallObserver(
-                        [&recorder](const vlm::VlmCall& c) { recorder->record("vlm_call", c); });
+                        [&writer](const vlm::VlmCall& c) { writer->vlmCall(c); });
                 }
             }
             const RunResult r = loop.run(goalText);
-            const bool success = s.goalReached();
+            const bool success = truth.goalReached();
             successes += success ? 1 : 0;
             stepsTotal += r.steps;
             plannerCalls += r.plannerCalls;
             validatorCalls += r.validatorCalls;
-            if (recorder) {
-                recorder->record("judged", {{"goal_reached", success}});
+            if (writer) {
+                writer->judged(success);
             }
             if (print && modules.session() && !modules.session()->calls().empty()) {
                 std::map<std::string, std::array<long, 3>> perModule;
@@ -400,7 +413,7 @@ int runRun(const QStringList& arguments) {
                 steps.push_back(step);
             }
             results.push_back({{"trial", trial + 1},
-                               {"seed", armOptions.seed},
+                               {"seed", rigConfig.seed},
                                {"outcome", std::string(nameOf(r.outcome))},
                                {"message", r.message},
                                {"goal_reached", success},
@@ -408,6 +421,7 @@ int runRun(const QStringList& arguments) {
                                {"planner_calls", r.plannerCalls},
                                {"validator_calls", r.validatorCalls},
                                {"history", steps}});
+            rig.reset(); // the next trial starts from the scene file again
         }
     } catch (const sim::RenderError& e) {
         std::fprintf(stderr, "explorevlm-cli run: %s\n", e.what());
@@ -419,12 +433,12 @@ int runRun(const QStringList& arguments) {
     std::printf("%s: success %d/%d = %.0f %% (95 %% interval %.0f-%.0f %%), mean steps %.1f, "
                 "planner calls %ld, validator calls %ld (failure rate %.2f, ablation %s, replan "
                 "%s)\n",
-                first->name.c_str(), successes, trialCount, 100.0 * successes / trialCount,
-                100 * lo, 100 * hi, stepsTotal / trialCount, plannerCalls, validatorCalls, rate,
+                sceneName.c_str(), successes, trialCount, 100.0 * successes / trialCount, 100 * lo,
+                100 * hi, stepsTotal / trialCount, plannerCalls, validatorCalls, rate,
                 ablationName.toUtf8().constData(), replanName.toUtf8().constData());
     if (parser.isSet(json)) {
         std::ofstream out(parser.value(json).toStdString());
-        out << nlohmann::json{{"scene", first->name},
+        out << nlohmann::json{{"scene", sceneName},
                               {"goal", goalText},
                               {"failure_rate", rate},
                               {"ablation", ablationName.toStdString()},

@@ -4,7 +4,7 @@
 #include "engine/jsontext.h"
 #include "engine/knowledgebase.h"
 #include "engine/offline/geometricperception.h"
-#include "robot/armmodel.h"
+#include "robot/rig.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
 #include "robot/sim/simulatedcamera.h"
@@ -126,6 +126,8 @@ int runRender(const QStringList& arguments) {
                                   QStringLiteral("Seed of the failure injection (default 1)."),
                                   QStringLiteral("n"), QStringLiteral("1"));
     parser.addOptions({scene, out, apply, failureRate, seed});
+    const RigFlags rigFlags;
+    rigFlags.addTo(parser);
     if (const auto code = parseCommand(parser, arguments, name, {&scene, &out})) {
         return *code;
     }
@@ -148,49 +150,53 @@ int runRender(const QStringList& arguments) {
         return usageError(name, QStringLiteral("--apply: %1").arg(QString::fromUtf8(e.what())));
     }
 
-    std::optional<sim::Scene> loaded;
-    try {
-        loaded = sim::loadScene(scenePath(parser.value(scene)), KnowledgeBase::builtIn());
-    } catch (const JsonError& e) {
-        return inputError(name, QString::fromStdString(e.what()));
+    robot::RigConfig config;
+    if (const auto code = rigFlags.read(parser, name, config)) {
+        return *code;
     }
-    sim::Scene& s = *loaded;
+    config.scene = parser.value(scene).toStdString();
+    config.failureRate = rate;
+    config.seed = seedValue;
+    std::unique_ptr<robot::Rig> rig;
+    try {
+        rig = robot::makeRig(config);
+    } catch (const robot::RigError& e) {
+        return inputError(name, QString::fromStdString(e.what()));
+    } catch (const sim::RenderError& e) {
+        std::fprintf(stderr, "explorevlm-cli render: %s\n", e.what());
+        return 4;
+    }
+    robot::Simulation* truth = rig->simulation();
     const QDir dir(parser.value(out));
     if (!QDir().mkpath(dir.filePath(QStringLiteral("masks")))) {
         return inputError(name, QStringLiteral("cannot create the folder '%1'").arg(dir.path()));
     }
 
     int code = ExitOk;
-    {
-        sim::SimulatedArmOptions options;
-        options.graspFailureRate = rate;
-        options.openFailureRate = rate;
-        options.seed = seedValue;
-        sim::SimulatedArm arm(
-            s.world, robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf"), options);
-        for (const auto& step : steps) {
-            const PrimitiveResult r = arm.execute(step);
-            std::printf("%-9s %s\n", std::string(nameOf(r.outcome)).c_str(), r.message.c_str());
-            if (r.outcome != PrimitiveOutcome::Succeeded) {
-                code = ExitFindings; // render the scene as the failure left it
-                break;
-            }
+    for (const auto& step : steps) {
+        const PrimitiveResult r = rig->robot().execute(PrimitiveRequest{step, {}, {}});
+        std::printf("%-9s %s\n", std::string(nameOf(r.outcome)).c_str(), r.message.c_str());
+        if (r.outcome != PrimitiveOutcome::Succeeded) {
+            code = ExitFindings; // render the scene as the failure left it
+            break;
         }
     }
 
     try {
-        sim::SimulatedCamera camera(s.world);
-        const Frame frame = camera.capture();
-        sim::SimulatedDetector detector(camera);
-        const auto detections = detector.detect(frame);
+        const Frame frame = rig->camera().capture();
+        const auto detections = rig->detector().detect(frame);
         cv::Mat bgr;
         cv::cvtColor(frame.rgb, bgr, cv::COLOR_RGB2BGR);
         cv::Mat depthMm;
         frame.depth.convertTo(depthMm, CV_16UC1, 1000.0);
         const std::string base = dir.path().toStdString() + "/";
-        bool written = cv::imwrite(base + "rgb.png", bgr) &&
-                       cv::imwrite(base + "ids.png", camera.lastTruth().ids) &&
-                       cv::imwrite(base + "depth.png", depthMm);
+        bool written =
+            cv::imwrite(base + "rgb.png", bgr) && cv::imwrite(base + "depth.png", depthMm);
+        if (truth) { // what only a simulator knows: the instance image and the true state
+            written =
+                written && cv::imwrite(base + "ids.png", truth->simulatedCamera().lastTruth().ids);
+            std::ofstream(base + "world.json") << worldJson(truth->scene()).dump(2) << "\n";
+        }
         nlohmann::json list = nlohmann::json::array();
         for (std::size_t i = 0; i < detections.size(); ++i) {
             const auto& d = detections[i];
@@ -212,16 +218,19 @@ int runRender(const QStringList& arguments) {
             {"cx", frame.intrinsics.cx},       {"cy", frame.intrinsics.cy}};
         std::ofstream(base + "detections.json")
             << nlohmann::json{{"intrinsics", intrinsics}, {"detections", list}}.dump(2) << "\n";
-        std::ofstream(base + "world.json") << worldJson(s).dump(2) << "\n";
         GeometricPerception perception(KnowledgeBase::builtIn());
-        const SceneGraph graph = perception.perceive(frame, detections, s.goal);
+        const SceneGraph graph =
+            perception.perceive(frame, detections, truth ? truth->scene().goal : std::string());
         std::ofstream(base + "graph.json") << nlohmann::json(graph).dump(2) << "\n";
         if (!written) {
             return inputError(name,
                               QStringLiteral("could not write the images to '%1'").arg(dir.path()));
         }
         std::printf("wrote %s: %zu detections; goal %s\n", dir.path().toUtf8().constData(),
-                    detections.size(), s.goalReached() ? "reached" : "not reached");
+                    detections.size(),
+                    !truth                 ? "not known"
+                    : truth->goalReached() ? "reached"
+                                           : "not reached");
     } catch (const sim::RenderError& e) {
         std::fprintf(stderr, "explorevlm-cli render: %s\n", e.what());
         return 4;

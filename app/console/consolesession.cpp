@@ -2,14 +2,14 @@
 
 #include "engine/knowledgebase.h"
 #include "engine/offline/geometricperception.h"
-#include "engine/sessionrecorder.h"
+#include "engine/session/sessionwriter.h"
 #include "engine/vlm/chatclient.h"
 #include "engine/vlm/promptlibrary.h"
-#include "robot/armmodel.h"
+#include "robot/rig.h"
+#include "robot/sim/renderer.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/scenenode.h"
 #include "robot/sim/simulatedarm.h"
-#include "robot/sim/simulatedcamera.h"
 #include "widgets/approvalpanel.h"
 #include "widgets/mainwindow.h"
 #include "widgets/prompteditor.h"
@@ -55,25 +55,29 @@ private:
     Robot& m_inner;
 };
 
-namespace {
-
-QString sceneFile(const QString& scene) {
-    if (QFileInfo::exists(scene)) {
-        return scene;
-    }
-    return QString::fromStdString(resourceDir() + "/scenes/") + scene + QStringLiteral(".json");
+robot::RigConfig rigConfigOf(const widgets::ConsoleSettings& settings, const QString& scene) {
+    robot::RigConfig c;
+    // Settings spell the simulator "simulated"; the rig factory "sim". Other kinds pass as
+    // they are, and the factory names what it cannot build.
+    auto kind = [](const QString& s) {
+        return s == QLatin1String("simulated") ? std::string("sim") : s.toStdString();
+    };
+    c.robot = kind(settings.robot);
+    c.robotAddress = settings.robotAddress.toStdString();
+    c.camera = kind(settings.camera);
+    c.detector = c.camera == "sim" ? "sim" : c.camera;
+    c.scene = scene.toStdString();
+    c.failureRate = settings.failureRate;
+    c.timeScale = settings.timeScale;
+    c.seed = static_cast<std::uint64_t>(QDateTime::currentMSecsSinceEpoch() & 0xffffff);
+    return c;
 }
-
-} // namespace
 
 ConsoleSession::ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSettings settings,
                                QObject* parent)
     : QObject(parent)
     , m_window(window)
     , m_settings(std::move(settings)) {
-    m_armModel = std::make_unique<robot::ArmModel>(
-        robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf"));
-    m_renderer = std::make_shared<sim::SceneRenderer>();
     m_sceneCache = std::make_unique<sim::SceneNodeCache>();
     window.setSceneViewFactory([view = m_view3d, root = m_sceneCache->root()]() -> QWidget* {
         auto* v = new widgets::SceneView3D;
@@ -131,65 +135,63 @@ bool ConsoleSession::loadScene(const QString& scene) {
         m_window.showError(tr("A task is running; stop it before loading another scene."));
         return false;
     }
-    const QString file = sceneFile(scene);
-    std::unique_ptr<sim::Scene> loaded;
+    std::unique_ptr<robot::Rig> rig;
     try {
-        loaded = std::make_unique<sim::Scene>(
-            sim::loadScene(file.toStdString(), KnowledgeBase::builtIn()));
-    } catch (const std::exception& e) {
-        m_window.showError(tr("The scene could not be loaded: %1. Pick a shipped scene in "
-                              "Settings, or fix the file (resources/scenes/README.md describes "
-                              "the format).")
+        rig = robot::makeRig(rigConfigOf(m_settings, scene));
+    } catch (const robot::RigError& e) {
+        m_window.showError(tr("The rig could not be built: %1. Pick a shipped scene and the "
+                              "simulated robot in Settings, or fix the scene file "
+                              "(resources/scenes/README.md describes the format).")
                                .arg(QString::fromUtf8(e.what())));
+        return false;
+    } catch (const std::exception& e) {
+        m_window.showError(
+            tr("The simulated camera could not start: %1").arg(QString::fromUtf8(e.what())));
         return false;
     }
     m_worker.reset();
     m_modules.reset();
-    m_detector.reset();
-    m_camera.reset();
     m_robot.reset();
-    m_arm.reset();
-    m_scene = std::move(loaded);
-    buildWorld();
-    m_window.setScene(QString::fromStdString(m_scene->name), QString::fromStdString(m_scene->goal));
+    m_rig = std::move(rig);
+    connectRig();
+    if (const sim::Scene* s = this->scene()) {
+        m_window.setScene(QString::fromStdString(s->name), QString::fromStdString(s->goal));
+    }
     showInitialView();
     return true;
 }
 
-void ConsoleSession::buildWorld() {
-    sim::SimulatedArmOptions options;
-    options.timeScale = m_settings.timeScale;
-    options.graspFailureRate = m_settings.failureRate;
-    options.openFailureRate = m_settings.failureRate;
-    options.seed = static_cast<unsigned>(QDateTime::currentMSecsSinceEpoch() & 0xffffff);
-    m_arm = std::make_unique<sim::SimulatedArm>(m_scene->world, *m_armModel, options);
-    m_robot = std::make_unique<RobotTap>(*m_arm);
-    m_camera =
-        std::make_unique<sim::SimulatedCamera>(m_scene->world, sim::CameraSetup{}, m_renderer);
-    m_detector = std::make_unique<sim::SimulatedDetector>(*m_camera);
-    const sim::World* world = &m_scene->world;
-    const robot::ArmModel* model = m_armModel.get();
+const sim::Scene* ConsoleSession::scene() const {
+    return m_rig && m_rig->simulation() ? &m_rig->simulation()->scene() : nullptr;
+}
+
+void ConsoleSession::connectRig() {
+    m_robot = std::make_unique<RobotTap>(m_rig->robot());
+    robot::Simulation* simulation = m_rig->simulation();
     auto view = m_view3d;
     auto last = std::make_shared<std::chrono::steady_clock::time_point>();
-    // On the loop's thread, the only one that changes the world during a run: the window gets
-    // copies (the arm's state, a freshly built 3D scene), at most 30 times a second.
+    // On the loop's thread, the only one that moves the arm during a run: the window gets
+    // copies (the arm's state, the 3D view's shapes), at most 30 times a second.
     sim::SceneNodeCache* cache = m_sceneCache.get();
-    auto publish = [w = &m_window, world, model, view, cache](const ArmState& s) {
-        const QString held = QString::fromStdString(world->held());
-        auto parts =
-            std::make_shared<std::vector<sim::ScenePart>>(sim::sceneParts(*world, *model, s));
+    auto publish = [w = &m_window, simulation, view, cache](const ArmState& s) {
+        const QString held =
+            simulation ? QString::fromStdString(simulation->heldInTruth()) : QString();
+        auto parts = std::make_shared<std::vector<sim::ScenePart>>(
+            simulation ? simulation->sceneParts(s) : std::vector<sim::ScenePart>{});
         QMetaObject::invokeMethod(
             w,
             [w, s, held, parts, view, cache] {
                 w->showArmState(s, held);
-                cache->update(*parts);
+                if (!parts->empty()) {
+                    cache->update(*parts);
+                }
                 if (*view) {
                     (*view)->update();
                 }
             },
             Qt::QueuedConnection);
     };
-    m_arm->setStateObserver([publish, last](const ArmState& s) {
+    m_rig->robot().setStateObserver([publish, last](const ArmState& s) {
         const auto now = std::chrono::steady_clock::now();
         if (now - *last < std::chrono::milliseconds(100)) {
             return;
@@ -197,29 +199,32 @@ void ConsoleSession::buildWorld() {
         *last = now;
         publish(s);
     });
-    m_robot->afterPrimitive = [publish, arm = m_arm.get()] {
-        publish(arm->state());
+    m_robot->afterPrimitive = [publish, r = &m_rig->robot()] {
+        publish(r->state());
     };
-    m_sceneCache->update(sim::sceneParts(m_scene->world, *m_armModel, m_arm->state()));
+    if (simulation) {
+        m_sceneCache->update(simulation->sceneParts(m_rig->robot().state()));
+    }
     if (*m_view3d) {
         (*m_view3d)->update();
     }
     m_window.robotStatus()->setRobot(QString::fromStdString(m_robot->description()),
-                                     tr("simulated, connected"));
+                                     simulation ? tr("simulated, connected") : tr("connected"));
     m_window.robotStatus()->setSpeed(m_settings.timeScale);
-    m_window.showArmState(m_arm->state(), QString());
+    m_window.showArmState(m_rig->robot().state(), QString());
 }
 
 void ConsoleSession::showInitialView() {
     try {
-        const Frame frame = m_camera->capture();
-        const auto detections = m_detector->detect(frame);
+        const Frame frame = m_rig->camera().capture();
+        const auto detections = m_rig->detector().detect(frame);
         GeometricPerception perception(KnowledgeBase::builtIn());
         m_window.showFrame({frame, detections});
-        m_window.showPerceived(perception.perceive(frame, detections, m_scene->goal));
+        m_window.showPerceived(
+            perception.perceive(frame, detections, scene() ? scene()->goal : std::string()));
     } catch (const std::exception& e) {
         m_window.showError(
-            tr("The simulated camera could not render: %1").arg(QString::fromUtf8(e.what())));
+            tr("The camera could not give a frame: %1").arg(QString::fromUtf8(e.what())));
     }
 }
 
@@ -234,15 +239,15 @@ void ConsoleSession::applySettings(const widgets::ConsoleSettings& settings) {
     }
     if (sceneChanged) {
         loadScene(settings.scene);
-    } else if (worldChanged) {
+    } else if (worldChanged && m_rig && m_rig->simulation()) {
         // The world as it is now, with the arm at the new speed and failure rate.
-        m_worker.reset();
-        m_modules.reset();
-        m_detector.reset();
-        m_camera.reset();
-        m_robot.reset();
-        m_arm.reset();
-        buildWorld();
+        sim::SimulatedArm& arm = m_rig->simulation()->simulatedArm();
+        sim::SimulatedArmOptions options = arm.options();
+        options.timeScale = settings.timeScale;
+        options.graspFailureRate = settings.failureRate;
+        options.openFailureRate = settings.failureRate;
+        arm.setOptions(options);
+        m_window.robotStatus()->setSpeed(settings.timeScale);
     }
 }
 
@@ -259,7 +264,7 @@ int ConsoleSession::primitivesExecuted() const {
 }
 
 bool ConsoleSession::goalReachedInTruth() const {
-    return m_scene && m_scene->goalReached();
+    return m_rig && m_rig->simulation() && m_rig->simulation()->goalReached();
 }
 
 vlm::VlmSession* ConsoleSession::vlmSession() {
@@ -273,10 +278,16 @@ void ConsoleSession::run(const QString& goal) {
             return;
         }
     }
-    if (m_settings.robot != QLatin1String("simulated") ||
-        m_settings.camera != QLatin1String("simulated")) {
-        m_window.showError(tr("The UR5 and RealSense drivers are not part of this build; choose "
-                              "the simulated robot and camera in Settings."));
+    if (!m_rig) {
+        m_window.showError(tr("No rig to run on: the robot and camera in Settings could not be "
+                              "built (the banner said why). Choose the simulated robot and "
+                              "camera, or fix the scene."));
+        return;
+    }
+    if (auto problem = robot::rigProblem(rigConfigOf(
+            m_settings, scene() ? QString::fromStdString(scene()->file) : m_settings.scene))) {
+        m_window.showError(tr("The settings describe a rig this build cannot drive: %1.")
+                               .arg(QString::fromStdString(*problem)));
         return;
     }
     if (const QString problem = m_settings.vlmProblem(); !problem.isEmpty()) {
@@ -296,18 +307,19 @@ void ConsoleSession::run(const QString& goal) {
     try {
         m_modules = std::make_unique<ModuleStack>(
             m_settings.backends, KnowledgeBase::builtIn(),
-            std::map<std::string, FormalGoal>{{m_scene->goal, m_scene->formalGoal}}, m_client.get(),
-            m_prompts.get(), options);
+            scene() ? std::map<std::string, FormalGoal>{{scene()->goal, scene()->formalGoal}}
+                    : std::map<std::string, FormalGoal>{},
+            m_client.get(), m_prompts.get(), options);
     } catch (const std::exception& e) {
         m_window.showError(QString::fromUtf8(e.what()));
         return;
     }
-    LoopParts parts{m_camera.get(), m_detector.get(), nullptr, nullptr,       nullptr,
-                    m_robot.get(),  &m_gate,          {},      &m_corrections};
+    LoopParts parts{&m_rig->camera(), &m_rig->detector(), nullptr, nullptr,
+                    nullptr,          m_robot.get(),      &m_gate, {},
+                    &m_corrections};
     m_modules->fill(parts);
     LoopConfig config;
     config.maxSteps = m_settings.maxSteps;
-    config.approval = ApprovalMode::EveryStep; // the operator gate decides what needs the operator
     m_modules->adjust(config);
     m_worker = std::make_unique<LoopWorker>(parts, config);
     widgets::MainWindow* w = &m_window;
@@ -322,13 +334,14 @@ void ConsoleSession::run(const QString& goal) {
         const QString folder =
             QDir(m_settings.sessionDir)
                 .filePath(QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd-HHmmss")) +
-                          QLatin1Char('-') + QString::fromStdString(m_scene->name));
+                          QLatin1Char('-') +
+                          QString::fromStdString(scene() ? scene()->name : std::string("rig")));
         try {
-            m_recorder = std::make_unique<SessionRecorder>(folder.toStdString());
-            m_recorder->record("scene", {{"scene", m_scene->name},
-                                         {"file", m_scene->file},
-                                         {"failure_rate", m_settings.failureRate},
-                                         {"backends", m_settings.backends.describe()}});
+            m_recorder = std::make_unique<session::SessionWriter>(folder.toStdString());
+            m_recorder->scene({scene() ? scene()->name : std::string(),
+                               scene() ? scene()->file : std::string(), std::nullopt,
+                               m_settings.failureRate, m_settings.backends.describe(),
+                               m_rig->describe()});
             m_worker->addObserver(m_recorder.get());
             m_lastSession = folder.toStdString();
         } catch (const std::exception& e) {
@@ -346,11 +359,11 @@ void ConsoleSession::run(const QString& goal) {
             QMetaObject::invokeMethod(
                 w, [w, m] { w->showVlmInFlight(m); }, Qt::QueuedConnection);
         });
-        SessionRecorder* recorder = m_recorder.get();
+        session::SessionWriter* recorder = m_recorder.get();
         s->setCallObserver(
             [this, w, recorder, promptPrice, completionPrice](const vlm::VlmCall& c) {
                 if (recorder) {
-                    recorder->record("vlm_call", c);
+                    recorder->vlmCall(c);
                 }
                 const long calls = ++m_vlmCalls;
                 const long p = m_promptTokens += c.usage.prompt;
@@ -454,13 +467,13 @@ void ConsoleSession::editPrompts() {
 }
 
 void ConsoleSession::resetScene() {
-    loadScene(QString::fromStdString(m_scene ? m_scene->file : m_settings.scene.toStdString()));
+    loadScene(scene() ? QString::fromStdString(scene()->file) : m_settings.scene);
 }
 
 void ConsoleSession::onFinished(const RunResult& result) {
     const bool truth = goalReachedInTruth();
-    if (m_recorder) {
-        m_recorder->record("judged", {{"goal_reached", truth}});
+    if (m_recorder && m_rig && m_rig->simulation()) {
+        m_recorder->judged(truth); // after "finished": the loop's writer saw it before the relay
     }
     m_window.showFinished(result);
     m_window.setStatusText(

@@ -1,8 +1,9 @@
 #pragma once
 
-// The console's composition root at run time: the simulated world (scene, arm, camera,
-// detector), each module's backend, the operator gate, the corrections and the loop's thread,
-// wired to the main window. Only this layer knows concrete robots and widgets together.
+// The console's composition root at run time: the rig (robot/rig.h: the robot, camera and
+// detector the settings describe, with the simulator's part when it is simulated), each
+// module's backend, the operator gate, the corrections and the loop's thread, wired to the main
+// window. Only this layer knows concrete robots and widgets together.
 
 #include "engine/corrections.h"
 #include "engine/loopworker.h"
@@ -17,17 +18,16 @@
 #include <memory>
 
 namespace evlm {
-class SessionRecorder;
 namespace robot {
-class ArmModel;
+class Rig;
+struct RigConfig;
+} // namespace robot
+namespace session {
+class SessionWriter;
 }
 namespace sim {
 struct Scene;
 class SceneNodeCache;
-class SceneRenderer;
-class SimulatedArm;
-class SimulatedCamera;
-class SimulatedDetector;
 } // namespace sim
 namespace vlm {
 class ChatClient;
@@ -43,6 +43,9 @@ namespace evlm::console {
 
 class RobotTap;
 
+/// The console's settings as a rig description: the one place they map onto RigConfig.
+robot::RigConfig rigConfigOf(const widgets::ConsoleSettings& settings, const QString& scene);
+
 class ConsoleSession : public QObject {
     Q_OBJECT
 
@@ -51,8 +54,8 @@ public:
                    QObject* parent = nullptr);
     ~ConsoleSession() override;
 
-    /// Loads a shipped scene's name or a scene file; on a problem the window says what and the
-    /// old scene stays. Refused while a task runs.
+    /// Builds the rig the settings describe on a shipped scene's name or a scene file; on a
+    /// problem the window says what and the old rig stays. Refused while a task runs.
     bool loadScene(const QString& scene);
     void applySettings(const widgets::ConsoleSettings& settings);
     const widgets::ConsoleSettings& settings() const { return m_settings; }
@@ -66,7 +69,8 @@ public:
     /// modules; the console reports it after a run).
     bool goalReachedInTruth() const;
     OperatorGate& gate() { return m_gate; }
-    const sim::Scene& scene() const { return *m_scene; }
+    /// The simulated scene; null on a rig without a simulator.
+    const sim::Scene* scene() const;
     /// The VLM session of the current run; null when all modules are offline.
     vlm::VlmSession* vlmSession();
     std::string lastSessionFolder() const { return m_lastSession; }
@@ -89,7 +93,7 @@ signals:
     void runFinished(const evlm::RunResult& result);
 
 private:
-    void buildWorld();
+    void connectRig();
     void showInitialView();
     void onFinished(const evlm::RunResult& result);
 
@@ -99,19 +103,14 @@ private:
         std::make_shared<QPointer<widgets::SceneView3D>>();
     std::unique_ptr<sim::SceneNodeCache> m_sceneCache; ///< the 3D view's scene, GUI thread only
     widgets::ConsoleSettings m_settings;
-    std::unique_ptr<robot::ArmModel> m_armModel;
-    std::shared_ptr<sim::SceneRenderer> m_renderer;
-    std::unique_ptr<sim::Scene> m_scene;
-    std::unique_ptr<sim::SimulatedArm> m_arm;
+    std::unique_ptr<robot::Rig> m_rig;
     std::unique_ptr<RobotTap> m_robot;
-    std::unique_ptr<sim::SimulatedCamera> m_camera;
-    std::unique_ptr<sim::SimulatedDetector> m_detector;
     OperatorGate m_gate;
     CorrectionList m_corrections;
     std::unique_ptr<vlm::ChatClient> m_client;
     std::unique_ptr<vlm::PromptLibrary> m_prompts;
     std::unique_ptr<ModuleStack> m_modules;
-    std::unique_ptr<SessionRecorder> m_recorder;
+    std::unique_ptr<session::SessionWriter> m_recorder;
     std::unique_ptr<LoopWorker> m_worker;
     std::string m_lastSession;
     // VLM usage across runs, updated on the loop's thread.

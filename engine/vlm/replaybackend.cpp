@@ -1,6 +1,6 @@
 #include "engine/vlm/replaybackend.h"
 
-#include "engine/sessionrecorder.h"
+#include "engine/session/sessionreader.h"
 
 #include <filesystem>
 #include <fstream>
@@ -18,20 +18,27 @@ ReplayBackend::ReplayBackend(std::vector<Exchange> exchanges) {
 std::unique_ptr<ReplayBackend> ReplayBackend::load(const std::string& path) {
     std::vector<Exchange> exchanges;
     if (std::filesystem::is_directory(path)) {
-        for (const auto& e : SessionRecorder::readEvents(path)) {
+        session::Session recorded;
+        try {
+            recorded = session::SessionReader::read(path);
+        } catch (const session::SessionError& e) {
+            throw std::runtime_error(e.what());
+        }
+        for (const auto& e : recorded.events) {
             // Only answers that were used: a refused one was asked again and answered anew.
-            if (e.value("event", "") == "vlm_call" && e.value("problem", "").empty()) {
-                TokenUsage usage;
-                usage.prompt = e.value("prompt_tokens", 0);
-                usage.completion = e.value("completion_tokens", 0);
-                usage.total = usage.prompt + usage.completion;
-                exchanges.push_back({e.value("module", ""), e.value("answer", ""), usage});
+            if (const auto* call = e.as<session::VlmCallEvent>();
+                call && call->call.problem.empty()) {
+                exchanges.push_back({call->call.module, call->call.answer, call->call.usage});
             }
         }
         if (exchanges.empty()) {
             throw std::runtime_error(path + ": the session records no VLM answers to replay");
         }
         return std::make_unique<ReplayBackend>(std::move(exchanges));
+    }
+    if (!std::filesystem::exists(path)) {
+        throw std::runtime_error(path + ": no such file or folder; name a session folder or a "
+                                        "JSON file of exchanges");
     }
     std::ifstream in(path);
     if (!in) {

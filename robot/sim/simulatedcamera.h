@@ -22,6 +22,8 @@ public:
     Frame capture() override;
 
     const CameraSetup& setup() const { return m_setup; }
+    /// "Mesa llvmpipe (LLVM 15.0.6, 256 bits), OpenGL 4.5"
+    std::string rendererDescription() const { return m_renderer->glDescription(); }
 
     /// The ground truth behind the last frame: which world object each instance id is. Only
     /// the simulated detector and tests read it; perception never does.

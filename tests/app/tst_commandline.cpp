@@ -593,7 +593,7 @@ void TestCommandLine::runReplaysHandWrittenExchanges() {
     const Run missing = run(cli, {"run", "--scene", "task2_bread_plate", "--planner", "vlm",
                                   "--replay", "/nonexistent/replay.json"});
     QCOMPARE(missing.exitCode, 3);
-    QVERIFY(missing.err.contains("/nonexistent/replay.json: cannot open the recorded exchanges"));
+    QVERIFY(missing.err.contains("/nonexistent/replay.json: no such file or folder"));
 }
 
 void TestCommandLine::vlmExchangesAreRecordedWithoutTheKey() {

@@ -4,7 +4,7 @@
 // GUI thread's longest stall while a task runs (measured and printed), a screenshot.
 
 #include "app/console/consolesession.h"
-#include "engine/sessionrecorder.h"
+#include "engine/session/sessionreader.h"
 #include "tests/httpserver.h"
 #include "widgets/approvalpanel.h"
 #include "widgets/cameraview.h"
@@ -228,26 +228,25 @@ void TestConsole::graphCorrectionsReachThePlannerWithUndo() {
     QVERIFY(c.session->waitForFinish(5000));
     QTRY_VERIFY(!c.window.isRunning());
     // The session: the corrections as they stood, and the planner's graph after them.
-    const auto events = SessionRecorder::readEvents(c.session->lastSessionFolder());
+    const auto recorded = session::SessionReader::read(c.session->lastSessionFolder());
     int corrections = 0;
     std::size_t lastCorrections = 0;
     bool ripeSeen = false;
     bool correctedBeforeSecondPlan = false;
     int plans = 0;
-    for (const auto& e : events) {
-        if (e["event"] == "corrections") {
+    for (const auto& e : recorded.events) {
+        if (const auto* c = e.as<session::CorrectionsEvent>()) {
             ++corrections;
-            lastCorrections = e["corrections"].size();
+            lastCorrections = c->corrections.size();
         }
-        if (e["event"] == "graph") {
-            for (const auto& n : e["graph"]["nodes"]) {
-                if (n["id"] == "banana" && n.contains("attributes") &&
-                    n["attributes"].value("ripe", "") == "yes") {
-                    ripeSeen = true;
-                }
+        if (const auto* g = e.as<session::GraphEvent>()) {
+            const SceneNode* banana = g->graph.node("banana");
+            if (banana && banana->attributes.count("ripe") &&
+                banana->attributes.at("ripe") == "yes") {
+                ripeSeen = true;
             }
         }
-        if (e["event"] == "plan") {
+        if (e.as<session::PlanEvent>()) {
             ++plans;
             if (plans == 2) {
                 correctedBeforeSecondPlan = ripeSeen;

@@ -1,5 +1,6 @@
 #include "engine/knowledgebase.h"
 #include "robot/armmodel.h"
+#include "robot/rig.h"
 
 #include <QTest>
 
@@ -18,7 +19,7 @@ private slots:
 };
 
 void TestArmModel::shippedUrdfMatchesTheDhTable() {
-    const ArmModel model = ArmModel::load(evlm::resourceDir() + "/robots/ur5_robotiq.urdf");
+    const ArmModel model = ArmModel::load(ur5UrdfPath());
     QCOMPARE(model.jointNames.size(), std::size_t(6));
     QCOMPARE(QString::fromStdString(model.jointNames[2]), QStringLiteral("elbow_joint"));
     QVERIFY(std::abs(model.upper[2] - std::numbers::pi) < 1e-9);

@@ -5,7 +5,9 @@
 #include "engine/offline/geometricperception.h"
 #include "engine/offline/graphvalidator.h"
 #include "engine/offline/symbolicplanner.h"
-#include "engine/sessionrecorder.h"
+#include "engine/operatorgate.h"
+#include "engine/session/sessionreader.h"
+#include "engine/session/sessionwriter.h"
 #include "engine/taskloop.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
@@ -14,6 +16,9 @@
 
 #include <QTemporaryDir>
 #include <QTest>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <deque>
 #include <fstream>
@@ -84,6 +89,7 @@ public:
         script.pop_front();
         return d;
     }
+    ApprovalMode mode() const override { return ApprovalMode::EveryStep; }
 };
 
 /// One scene with everything the loop needs, wired as the runner wires it.
@@ -247,7 +253,6 @@ void TestClosedLoop::timeLimit() {
 
 void TestClosedLoop::insertAndReplace() {
     LoopConfig config;
-    config.approval = ApprovalMode::EveryStep;
     config.maxSteps = 2;
     Rig rig("task5_fruit_drawer", {}, config);
     ScriptedGate gate;
@@ -268,7 +273,6 @@ void TestClosedLoop::insertAndReplace() {
 
 void TestClosedLoop::nothingMovesWithoutApproval() {
     LoopConfig config;
-    config.approval = ApprovalMode::EveryStep;
     Rig rig("task5_fruit_drawer", {}, config);
     ScriptedGate gate; // decides nothing
     TaskLoop loop = rig.loop(nullptr, &gate);
@@ -288,7 +292,6 @@ void TestClosedLoop::nothingMovesWithoutApproval() {
 
 void TestClosedLoop::operatorDecisionsReachThePlanner() {
     LoopConfig config;
-    config.approval = ApprovalMode::EveryStep;
     config.maxSteps = 3;
     Rig rig("task5_fruit_drawer", {}, config);
     ScriptedGate gate;
@@ -316,20 +319,32 @@ void TestClosedLoop::operatorDecisionsReachThePlanner() {
 }
 
 void TestClosedLoop::markedObjectsNeedApproval() {
-    LoopConfig config;
-    config.approval = ApprovalMode::MarkedObjects;
-    config.markedObjects = {"banana"};
-    Rig rig("task5_fruit_drawer", {}, config);
-    ScriptedGate gate;
-    gate.script = {{Decision::Kind::Approve, {}, {}, false},
-                   {Decision::Kind::Approve, {}, {}, false}};
+    // The approval rule is the gate's alone: the loop passes every step through it, and the
+    // operator gate asks only about steps that touch a marked object.
+    Rig rig("task5_fruit_drawer");
+    OperatorGate gate;
+    gate.setMode(ApprovalMode::MarkedObjects);
+    gate.setMarkedObjects({"banana"});
+    std::vector<StepProposal> asked;
+    gate.setWaitObserver([&](const StepProposal& p, bool approval) {
+        if (approval) {
+            asked.push_back(p);
+            gate.submit(p.serial, {Decision::Kind::Approve, {}, {}, false});
+        }
+    });
     TaskLoop loop = rig.loop(nullptr, &gate);
     const RunResult r = loop.run(rig.scene.goal);
     QCOMPARE(r.outcome, RunOutcome::Success);
-    QCOMPARE(gate.seen.size(), std::size_t(2)); // GRASP banana and PLACE banana, nothing else
-    for (const auto& p : gate.seen) {
+    QCOMPARE(asked.size(), std::size_t(2)); // GRASP banana and PLACE banana, nothing else
+    for (const auto& p : asked) {
         QVERIFY(p.step.object.id == "banana");
     }
+    int approved = 0;
+    for (const auto& h : r.history) {
+        approved += h.decision == "approve" ? 1 : 0;
+        QVERIFY(h.decision == "approve" || h.decision == "autonomous");
+    }
+    QCOMPARE(approved, 2);
 }
 
 void TestClosedLoop::replanOnChangeCallsThePlannerLess() {
@@ -351,33 +366,54 @@ void TestClosedLoop::sessionRecord() {
     QTemporaryDir dir;
     Rig rig("task2_bread_plate");
     TaskLoop loop = rig.loop();
-    SessionRecorder recorder(dir.filePath("session").toStdString());
-    loop.addObserver(&recorder);
+    session::SessionWriter writer(dir.filePath("session").toStdString());
+    loop.addObserver(&writer);
     const RunResult r = loop.run(rig.scene.goal);
     QCOMPARE(r.outcome, RunOutcome::Success);
-    auto events = SessionRecorder::readEvents(recorder.folder());
+    const session::Session read = session::SessionReader::read(writer.folder());
+    const auto& events = read.events;
     QVERIFY(events.size() > 10);
-    QCOMPARE(events.front()["event"].get<std::string>(), std::string("started"));
-    QCOMPARE(events.back()["event"].get<std::string>(), std::string("finished"));
-    int frames = 0, executed = 0, feedback = 0;
+    QCOMPARE(read.version, session::kFormatVersion);
+    QCOMPARE(events.front().type(), std::string_view("session"));
+    QCOMPARE(events[1].type(), std::string_view("started"));
+    QCOMPARE(events.back().type(), std::string_view("finished"));
+    QCOMPARE(events.back().as<session::FinishedEvent>()->result.outcome, RunOutcome::Success);
+    int frames = 0, executed = 0, feedback = 0, masks = 0;
     for (const auto& e : events) {
-        frames += e["event"] == "frame" ? 1 : 0;
-        executed += e["event"] == "executed" ? 1 : 0;
-        feedback += e["event"] == "feedback" ? 1 : 0;
-        if (e["event"] == "frame") {
-            QVERIFY(QFile::exists(
-                QString::fromStdString(recorder.folder() + "/" + e["file"].get<std::string>())));
+        feedback += e.as<session::FeedbackEvent>() ? 1 : 0;
+        if (const auto* x = e.as<session::ExecutedEvent>()) {
+            ++executed;
+            QCOMPARE(x->record.step, r.history[static_cast<std::size_t>(executed - 1)].step);
+            QVERIFY(x->record.feedback.has_value());
+        }
+        if (const auto* f = e.as<session::FrameEvent>()) {
+            ++frames;
+            QVERIFY(QFile::exists(QString::fromStdString(writer.folder() + "/" + f->file)));
+            QVERIFY(!f->detections.empty());
+            for (const auto& d : f->detections) {
+                QVERIFY(!d.maskFile.empty());
+                const cv::Mat mask =
+                    cv::imread(writer.folder() + "/" + d.maskFile, cv::IMREAD_GRAYSCALE);
+                QCOMPARE(mask.cols, 640);
+                QCOMPARE(mask.rows, 480);
+                QVERIFY(cv::countNonZero(mask) > 0);
+                masks += 1;
+            }
         }
     }
     QCOMPARE(executed, r.steps);
     QCOMPARE(feedback, r.steps);
     QCOMPARE(frames, r.perceptionCalls);
+    QVERIFY(masks > frames);
+    QVERIFY(!read.cutShort);
     // A crash mid-write leaves a cut line: everything before it still reads.
     {
-        std::ofstream cut(recorder.folder() + "/events.jsonl", std::ios::app);
+        std::ofstream cut(writer.folder() + "/events.jsonl", std::ios::app);
         cut << "{\"event\": \"executed\", \"text\": \"GRASP br";
     }
-    QCOMPARE(SessionRecorder::readEvents(recorder.folder()).size(), events.size());
+    const session::Session again = session::SessionReader::read(writer.folder());
+    QCOMPARE(again.events.size(), events.size());
+    QVERIFY(again.cutShort);
 }
 
 // The operator marks the banana as ripe before the run and, at the third step's approval,
@@ -385,7 +421,6 @@ void TestClosedLoop::sessionRecord() {
 // later graph too, and the session records each change.
 void TestClosedLoop::operatorCorrectionsReachThePlanner() {
     LoopConfig config;
-    config.approval = ApprovalMode::EveryStep;
     Rig rig("task5_fruit_drawer", {}, config);
     CorrectionList corrections;
     SceneNode banana{"banana", "banana", "yellow", {{"ripe", "yes"}}, {}, {}, {}, {}};
@@ -404,6 +439,7 @@ void TestClosedLoop::operatorCorrectionsReachThePlanner() {
             }
             return {Decision::Kind::Approve, {}, {}, false};
         }
+        ApprovalMode mode() const override { return ApprovalMode::EveryStep; }
 
     private:
         CorrectionList& m_list;
@@ -412,8 +448,8 @@ void TestClosedLoop::operatorCorrectionsReachThePlanner() {
                    &rig.robot, &gate, [&rig] { return rig.planner.believedGraph(); }, &corrections},
                   config);
     QTemporaryDir dir;
-    SessionRecorder recorder(dir.filePath("s").toStdString());
-    loop.addObserver(&recorder);
+    session::SessionWriter writer(dir.filePath("s").toStdString());
+    loop.addObserver(&writer);
     const RunResult r = loop.run(rig.scene.goal);
     QVERIFY2(r.outcome == RunOutcome::Success, r.message.c_str());
     const auto& inputs = rig.recording.inputs;
@@ -426,8 +462,8 @@ void TestClosedLoop::operatorCorrectionsReachThePlanner() {
     QVERIFY(inputs[3].graph.contains("spoon"));
     QVERIFY(inputs.back().graph.contains("spoon"));
     int recorded = 0;
-    for (const auto& e : SessionRecorder::readEvents(recorder.folder())) {
-        recorded += e["event"] == "corrections" ? 1 : 0;
+    for (const auto& e : session::SessionReader::read(writer.folder()).events) {
+        recorded += e.as<session::CorrectionsEvent>() ? 1 : 0;
     }
     QCOMPARE(recorded, 2);
 }

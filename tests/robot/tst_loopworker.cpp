@@ -6,6 +6,7 @@
 #include "engine/offline/geometricperception.h"
 #include "engine/offline/graphvalidator.h"
 #include "engine/offline/symbolicplanner.h"
+#include "robot/rig.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
 #include "robot/sim/simulatedcamera.h"
@@ -23,8 +24,7 @@ struct Parts {
     explicit Parts(double timeScale)
         : scene(
               loadScene(resourceDir() + "/scenes/task2_bread_plate.json", KnowledgeBase::builtIn()))
-        , robot(scene.world, robot::ArmModel::load(resourceDir() + "/robots/ur5_robotiq.urdf"),
-                SimulatedArmOptions{timeScale, 0.0, 0.0, 1, 1.0})
+        , robot(scene.world, robot::ur5ArmModel(), SimulatedArmOptions{timeScale, 0.0, 0.0, 1, 1.0})
         , camera(scene.world)
         , detector(camera)
         , perception(KnowledgeBase::builtIn())

@@ -1,0 +1,188 @@
+#include "engine/session/sessionevents.h"
+
+namespace evlm::session {
+
+namespace {
+
+template <typename... Ts>
+struct Overloaded : Ts... {
+    using Ts::operator()...;
+};
+template <typename... Ts>
+Overloaded(Ts...) -> Overloaded<Ts...>;
+
+nlohmann::json stepJson(const StepProposal& p) {
+    return {{"index", p.index},       {"step", p.step},
+            {"text", toText(p.step)}, {"stage", std::string(nameOf(p.stage))},
+            {"sub_goal", p.subGoal},  {"findings", p.findings}};
+}
+
+} // namespace
+
+std::string_view nameOf(ApprovalMode mode) {
+    switch (mode) {
+    case ApprovalMode::Autonomous:
+        return "autonomous";
+    case ApprovalMode::EveryStep:
+        return "every_step";
+    case ApprovalMode::MarkedObjects:
+        return "marked_objects";
+    }
+    return "every_step";
+}
+
+std::optional<ApprovalMode> approvalModeFromString(std::string_view text) {
+    for (auto m :
+         {ApprovalMode::Autonomous, ApprovalMode::EveryStep, ApprovalMode::MarkedObjects}) {
+        if (nameOf(m) == text) {
+            return m;
+        }
+    }
+    return std::nullopt;
+}
+
+std::string_view nameOf(ReplanPolicy policy) {
+    return policy == ReplanPolicy::EveryStep ? "every_step" : "on_change";
+}
+
+std::optional<ReplanPolicy> replanPolicyFromString(std::string_view text) {
+    for (auto p : {ReplanPolicy::EveryStep, ReplanPolicy::OnChange}) {
+        if (nameOf(p) == text) {
+            return p;
+        }
+    }
+    return std::nullopt;
+}
+
+std::string_view typeName(const EventData& data) {
+    return std::visit(Overloaded{
+                          [](const HeaderEvent&) { return "session"; },
+                          [](const SceneEvent&) { return "scene"; },
+                          [](const StartedEvent&) { return "started"; },
+                          [](const FrameEvent&) { return "frame"; },
+                          [](const GraphEvent&) { return "graph"; },
+                          [](const PlanEvent&) { return "plan"; },
+                          [](const ProposalEvent&) { return "proposal"; },
+                          [](const DecisionEvent&) { return "decision"; },
+                          [](const ExecutedEvent&) { return "executed"; },
+                          [](const FeedbackEvent&) { return "feedback"; },
+                          [](const FinishedEvent&) { return "finished"; },
+                          [](const CorrectionsEvent&) { return "corrections"; },
+                          [](const VlmCallEvent&) { return "vlm_call"; },
+                          [](const JudgedEvent&) { return "judged"; },
+                      },
+                      data);
+}
+
+std::string_view Event::type() const {
+    return typeName(data);
+}
+
+nlohmann::json toJson(const EventData& data) {
+    nlohmann::json j = std::visit(
+        Overloaded{
+            [](const HeaderEvent& e) -> nlohmann::json {
+                return {{"format", "explorevlm-session"}, {"version", e.version}};
+            },
+            [](const SceneEvent& e) -> nlohmann::json {
+                nlohmann::json s = {{"scene", e.scene},
+                                    {"file", e.file},
+                                    {"failure_rate", e.failureRate},
+                                    {"backends", e.backends}};
+                if (e.seed) {
+                    s["seed"] = *e.seed;
+                }
+                if (!e.rig.empty()) {
+                    s["rig"] = e.rig;
+                }
+                return s;
+            },
+            [](const StartedEvent& e) -> nlohmann::json {
+                return {{"goal", e.goal},
+                        {"max_steps", e.maxSteps},
+                        {"time_limit_s", e.timeLimitSeconds},
+                        {"approval", std::string(nameOf(e.approval))},
+                        {"replan", std::string(nameOf(e.replan))},
+                        {"self_reflection", e.selfReflection},
+                        {"validator", e.validator}};
+            },
+            [](const FrameEvent& e) -> nlohmann::json {
+                nlohmann::json list = nlohmann::json::array();
+                for (const auto& d : e.detections) {
+                    nlohmann::json one = {{"label", d.label},
+                                          {"score", d.score},
+                                          {"box", {d.box.x, d.box.y, d.box.width, d.box.height}}};
+                    if (!d.maskFile.empty()) {
+                        one["mask"] = d.maskFile;
+                    }
+                    list.push_back(std::move(one));
+                }
+                return {{"sequence", e.sequence}, {"file", e.file}, {"detections", list}};
+            },
+            [](const GraphEvent& e) -> nlohmann::json {
+                return {{"graph", e.graph}};
+            },
+            [](const PlanEvent& e) -> nlohmann::json {
+                return {{"plan", e.output.plan},
+                        {"impossible", e.output.impossible},
+                        {"impossible_reason", e.output.impossibleReason},
+                        {"findings", e.findings}};
+            },
+            [](const ProposalEvent& e) -> nlohmann::json { return stepJson(e.proposal); },
+            [](const DecisionEvent& e) -> nlohmann::json {
+                nlohmann::json d = stepJson(e.proposal);
+                d["decision"] = std::string(nameOf(e.decision.kind));
+                d["note"] = e.decision.note;
+                d["automatic"] = e.decision.automatic;
+                if (e.decision.kind == Decision::Kind::Edit ||
+                    e.decision.kind == Decision::Kind::Replace ||
+                    e.decision.kind == Decision::Kind::Insert) {
+                    d["action"] = e.decision.action;
+                }
+                return d;
+            },
+            [](const ExecutedEvent& e) -> nlohmann::json {
+                const StepRecord& r = e.record;
+                nlohmann::json feedback = nullptr;
+                if (r.feedback) {
+                    feedback = *r.feedback;
+                }
+                return {{"index", r.index},
+                        {"feedback", feedback},
+                        {"step", r.step},
+                        {"text", toText(r.step)},
+                        {"stage", std::string(nameOf(r.stage))},
+                        {"sub_goal", r.subGoal},
+                        {"decision", r.decision},
+                        {"outcome", std::string(nameOf(r.result.outcome))},
+                        {"message", r.result.message},
+                        {"seconds", r.result.seconds},
+                        {"injected_failure", r.result.injectedFailure}};
+            },
+            [](const FeedbackEvent& e) -> nlohmann::json {
+                return {{"feedback", e.feedback}};
+            },
+            [](const FinishedEvent& e) -> nlohmann::json {
+                const RunResult& r = e.result;
+                return {{"outcome", std::string(nameOf(r.outcome))},
+                        {"message", r.message},
+                        {"steps", r.steps},
+                        {"planner_calls", r.plannerCalls},
+                        {"validator_calls", r.validatorCalls},
+                        {"perception_calls", r.perceptionCalls},
+                        {"seconds", r.seconds}};
+            },
+            [](const CorrectionsEvent& e) -> nlohmann::json {
+                return {{"corrections", e.corrections}};
+            },
+            [](const VlmCallEvent& e) -> nlohmann::json { return e.call; },
+            [](const JudgedEvent& e) -> nlohmann::json {
+                return {{"goal_reached", e.goalReached}};
+            },
+        },
+        data);
+    j["event"] = std::string(typeName(data));
+    return j;
+}
+
+} // namespace evlm::session

@@ -1,0 +1,111 @@
+#pragma once
+
+// The one factory of the devices a run drives: the Robot, the Camera and the Detector, built
+// from one description (RigConfig), so that the console, every command of the runner and the
+// tests assemble a rig the same way. Today every kind is the simulator's ("sim"); the UR5 and
+// Robotiq drivers, the D435 and the detector servers add their kinds here and nowhere else.
+//
+// What only a simulator has (the true state that judges success, the shapes the 3D view draws,
+// the instance image behind the detector) is the optional Simulation part of a rig: null on a
+// real rig, so a caller that needs it says so, and nothing reaches around the interfaces.
+
+#include "engine/camera.h"
+#include "engine/robot.h"
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace evlm::robot {
+struct ArmModel;
+}
+namespace evlm::sim {
+struct Scene;
+struct ScenePart;
+class World;
+class SimulatedArm;
+class SimulatedCamera;
+} // namespace evlm::sim
+
+namespace evlm::robot {
+
+/// A rig as a description: what a command line's --robot / --camera / --detector flags and the
+/// console's Settings map onto (each in one place).
+struct RigConfig {
+    std::string robot = "sim";    ///< "sim" (the simulated UR5 with its 2F-85)
+    std::string robotAddress;     ///< a real robot's address; unused by "sim"
+    std::string camera = "sim";   ///< "sim" (the simulated D435, rendered offscreen)
+    std::string cameraDevice;     ///< a device node or a folder of frames; unused by "sim"
+    std::string detector = "sim"; ///< "sim" (masks from the simulated camera's instance image)
+    std::string detectorEndpoint; ///< a detection server's URL; unused by "sim"
+    /// The simulator's world: a shipped scene's name ("task5_fruit_drawer") or a scene file.
+    std::string scene = "task5_fruit_drawer";
+    double failureRate = 0.0; ///< the simulator's injected GRASP and OPEN failures, 0..1
+    std::uint64_t seed = 1;   ///< of the injected failures
+    double timeScale = 0.0;   ///< the simulated arm's speed: 0 instant, 1 real time
+};
+
+/// The kinds each part may be, for help texts and error messages.
+const std::vector<std::string>& robotKinds();
+const std::vector<std::string>& cameraKinds();
+const std::vector<std::string>& detectorKinds();
+
+/// Why this description cannot be built, one sentence that names the field and what to do;
+/// nullopt when it can (the scene file is read only by makeRig).
+std::optional<std::string> rigProblem(const RigConfig& config);
+
+/// A description makeRig cannot build, or a scene file it cannot load (the message names the
+/// file and the field).
+class RigError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+/// The UR5 with its 2F-85 as the URDF in resources/robots describes it; loaded once.
+const ArmModel& ur5ArmModel();
+/// The file ur5ArmModel() reads.
+std::string ur5UrdfPath();
+
+/// A scene given as a file, or as the name of a shipped scene; the path as given when neither
+/// exists (loading it then names it).
+std::string scenePath(const std::string& sceneOrName);
+
+/// The simulator's own part of a rig. Only the judge of success, the console's 3D view, the
+/// render command and tests read it; perception, planner and validator never see it.
+class Simulation {
+public:
+    virtual ~Simulation() = default;
+    virtual const sim::Scene& scene() const = 0;
+    /// The true state: whether the scene's formal goal holds now.
+    virtual bool goalReached() const = 0;
+    /// What the gripper truly holds (an object id), empty when nothing.
+    virtual std::string heldInTruth() const = 0;
+    /// Every shape of the world and of the arm at `state`, for a 3D view; call it on the
+    /// thread that runs the primitives (the world changes there).
+    virtual std::vector<sim::ScenePart> sceneParts(const ArmState& state) const = 0;
+    /// The simulated arm and camera themselves (failure injection, speed, the instance image).
+    virtual sim::SimulatedArm& simulatedArm() = 0;
+    virtual sim::SimulatedCamera& simulatedCamera() = 0;
+    virtual sim::World& world() = 0;
+};
+
+class Rig {
+public:
+    virtual ~Rig() = default;
+    virtual Robot& robot() = 0;
+    virtual Camera& camera() = 0;
+    virtual Detector& detector() = 0;
+    /// Null on a rig without a simulator.
+    virtual Simulation* simulation() = 0;
+    /// "simulated UR5 with Robotiq 2F-85; simulated RealSense D435; simulated detector"
+    std::string describe();
+};
+
+/// Builds the rig a description names. Throws RigError naming the problem and what to do, and
+/// sim::RenderError when the simulated camera finds no OpenGL.
+std::unique_ptr<Rig> makeRig(const RigConfig& config);
+
+} // namespace evlm::robot
