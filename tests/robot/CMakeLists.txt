@@ -6,3 +6,4 @@ evlm_add_test(tst_simulatedcamera SOURCES tst_simulatedcamera.cpp LIBRARIES evlm
 evlm_add_test(tst_closedloop SOURCES tst_closedloop.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_loopworker SOURCES tst_loopworker.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_vlmloop SOURCES tst_vlmloop.cpp LIBRARIES evlm_robot)
+evlm_add_test(tst_rig SOURCES tst_rig.cpp LIBRARIES evlm_robot)
