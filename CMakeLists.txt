@@ -39,6 +39,8 @@ target_link_libraries(evlm_osg INTERFACE ${OPENSCENEGRAPH_LIBRARIES} OpenGL::GL)
 
 # OpenCV: Debian's split module packages ship no OpenCVConfig.cmake (only the 240-package
 # libopencv-dev does), so fall back to finding the headers and module libraries directly.
+# videoio and calib3d are unused today and kept on purpose: the camera and calibration work
+# (the D435 and webcam readers, chessboard intrinsics, hand-eye calibration) builds on them.
 set(EVLM_OPENCV_MODULES core imgproc imgcodecs videoio calib3d)
 find_package(OpenCV 4 QUIET COMPONENTS ${EVLM_OPENCV_MODULES})
 add_library(evlm_opencv INTERFACE)

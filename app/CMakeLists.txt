@@ -1,11 +1,15 @@
 # The console: the composition root that knows concrete robots and widgets together.
 # evlm_console is the console without its main(), so the tests drive the same wiring.
-qt_add_library(evlm_console STATIC console/consolesession.cpp console/consolesession.h)
+qt_add_library(evlm_console STATIC console/consolesession.cpp console/consolesession.h
+    console/stallprobe.cpp console/stallprobe.h)
 target_include_directories(evlm_console PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evlm_console PUBLIC evlm_widgets evlm_robot evlm_engine PRIVATE evlm_warnings)
 qt_add_executable(explorevlm console/main.cpp)
 target_compile_definitions(explorevlm PRIVATE EVLM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(explorevlm PRIVATE evlm_console evlm_warnings)
+# The console benchmark: the GUI thread's longest stall while a task runs (a figure, not a test).
+qt_add_executable(explorevlm-bench-console console/benchconsole.cpp)
+target_link_libraries(explorevlm-bench-console PRIVATE evlm_console evlm_warnings)
 # lupdate reads the console's and the widgets' sources (Qt 6.4 has no SOURCE_TARGETS yet).
 file(GLOB_RECURSE evlm_translated_sources CONFIGURE_DEPENDS
     ${PROJECT_SOURCE_DIR}/app/console/*.cpp ${PROJECT_SOURCE_DIR}/widgets/*.cpp

@@ -125,7 +125,7 @@ MainWindow::~MainWindow() = default;
 void MainWindow::createActions() {
     QMenu* file = menuBar()->addMenu(tr("&File"));
     QAction* open =
-        file->addAction(tr("&Open a recorded session…"), this, &MainWindow::openSessionRequested);
+        file->addAction(tr("&Open a recorded session…"), this, &MainWindow::chooseSession);
     open->setObjectName(QStringLiteral("actionOpenSession"));
     open->setShortcut(QKeySequence::Open);
     QAction* reset =
@@ -679,13 +679,22 @@ void MainWindow::closeEvent(QCloseEvent* event) {
 }
 
 void MainWindow::chooseSession() {
+    // Not modal and not the platform's own dialog: Stop stays reachable while it is open, and
+    // the dialog is a widget of this window (tests find it by its name).
     const QString start = QSettings().value(QStringLiteral("sessions/dir")).toString();
-    const QString folder =
-        QFileDialog::getExistingDirectory(this, tr("Open a recorded session"), start);
-    if (!folder.isEmpty()) {
-        openSession(folder);
-    }
-    emit openSessionRequested();
+    auto* dialog = new QFileDialog(this, tr("Open a recorded session"), start);
+    dialog->setObjectName(QStringLiteral("openSessionDialog"));
+    dialog->setAttribute(Qt::WA_DeleteOnClose);
+    dialog->setFileMode(QFileDialog::Directory);
+    dialog->setOption(QFileDialog::ShowDirsOnly);
+    dialog->setOption(QFileDialog::DontUseNativeDialog);
+    dialog->setModal(false);
+    connect(dialog, &QFileDialog::fileSelected, this, [this](const QString& folder) {
+        if (!folder.isEmpty()) {
+            openSession(folder);
+        }
+    });
+    dialog->show();
 }
 
 bool MainWindow::openSession(const QString& folder) {

@@ -117,7 +117,6 @@ signals:
     void resetSceneRequested();
     void settingsRequested();
     void promptEditorRequested();
-    void openSessionRequested();
 
 protected:
     void closeEvent(QCloseEvent* event) override;
@@ -133,6 +132,7 @@ private:
     void rememberGoal(const QString& goal);
     void updateActions();
     void showAbout();
+    /// File › Open a recorded session…: a folder dialog whose choice opens in the panels.
     void chooseSession();
 
     CameraView* m_camera;

@@ -10,5 +10,5 @@ target_include_directories(tst_commandline PRIVATE ${PROJECT_SOURCE_DIR})
 # system, as the console's GL view needs).
 evlm_add_test(tst_console SOURCES tst_console.cpp LIBRARIES evlm_console PLATFORM xcb
     ENVIRONMENT QT_XCB_GL_INTEGRATION=xcb_egl)
-# Alone: it measures the GUI thread's longest stall, which other tests' load would distort.
+# Alone: its runs move the arm in real time (at 20x), and a loaded machine only makes it slow.
 set_tests_properties(tst_console PROPERTIES RUN_SERIAL TRUE)

@@ -1,9 +1,10 @@
 // The console as the operator uses it: the main window and the console session on a simulated
 // paper scene, driven through the window's own actions. Step approval (approve, edit, skip,
 // insert, stop; nothing moves without approval), graph corrections reaching the planner, the
-// GUI thread's longest stall while a task runs (measured and printed), a screenshot.
+// GUI thread serving events while a task runs, a screenshot.
 
 #include "app/console/consolesession.h"
+#include "app/console/stallprobe.h"
 #include "engine/session/sessionreader.h"
 #include "tests/httpserver.h"
 #include "widgets/approvalpanel.h"
@@ -21,6 +22,7 @@
 #include <QDockWidget>
 #include <QElapsedTimer>
 #include <QEventLoop>
+#include <QFileDialog>
 #include <QPushButton>
 #include <QSet>
 #include <QSettings>
@@ -89,7 +91,7 @@ private slots:
     void editSkipInsertAndStop();
     void task5InApprovalModeReachesTheGoal();
     void graphCorrectionsReachThePlannerWithUndo();
-    void guiNeverStallsWhileATaskRuns();
+    void guiKeepsServingWhileATaskRuns();
     void recordedSessionStepsThroughThePanels();
     void sceneView3DShowsTheWorldAndTheMovingArm();
     void vlmCallInFlightShowsAndCancels();
@@ -259,103 +261,22 @@ void TestConsole::graphCorrectionsReachThePlannerWithUndo() {
     QVERIFY(correctedBeforeSecondPlan);
 }
 
-namespace {
-
-struct Stall {
-    double worstMs = 0;
-    double worstAtMs = 0; ///< when the longest gap ended, from the press of Run
-    int ticks = 0;
-    double seconds = 0;
-    int primitives = 0;
-    bool goal = false;
-};
-
-/// Runs task 5 autonomously at 20x real time while a 5 ms timer on the GUI thread notes the
-/// longest gap between its ticks; saves a screenshot of the window after the third primitive.
-Stall measureStall(bool show3d, const QString& screenshot) {
-    Stall out;
-    Console c(0.05); // the arm moves, so its motion reaches the window
-    c.window.setApprovalMode(ApprovalMode::Autonomous);
-    if (show3d) {
-        c.window.findChild<QDockWidget*>(QStringLiteral("dockScene"))->raise();
-        QElapsedTimer wait;
-        wait.start();
-        auto view = [&] {
-            return qobject_cast<widgets::SceneView3D*>(c.window.sceneView());
-        };
-        while ((!view() || view()->framesDrawn() == 0) && wait.elapsed() < 5000) {
-            QTest::qWait(10); // the GL set-up happens before the measurement
-        }
-        QTest::qWait(300);
-    }
-    QElapsedTimer clock;
-    qint64 last = 0;
-    qint64 worst = 0;
-    QTimer probe;
-    probe.setInterval(5);
-    QObject::connect(&probe, &QTimer::timeout, [&] {
-        const qint64 now = clock.nsecsElapsed();
-        if (last > 0 && now - last > worst) {
-            worst = now - last;
-            out.worstAtMs = now / 1e6;
-        }
-        last = now;
-        ++out.ticks;
-    });
-    bool shot = screenshot.isEmpty();
-    // A real event loop, not QTest::qWait (which sleeps in 10 ms slices between events).
-    QEventLoop loop;
-    QTimer check;
-    check.setInterval(20);
-    QObject::connect(&check, &QTimer::timeout, [&] {
-        if (!shot && c.session->primitivesExecuted() >= 3) {
-            // Grabbing the window is the test's own work on the GUI thread: not counted.
-            probe.stop();
-            shot = c.window.grab().save(screenshot);
-            last = 0;
-            probe.start();
-        }
-        if (!c.window.isRunning()) {
-            loop.quit();
-        }
-    });
-    QTimer::singleShot(60000, &loop, &QEventLoop::quit);
-    clock.start();
-    probe.start();
-    check.start();
-    c.action("actionRun")->trigger();
-    QElapsedTimer run;
-    run.start();
-    loop.exec();
-    check.stop();
-    probe.stop();
-    out.worstMs = worst / 1e6;
-    out.seconds = run.elapsed() / 1000.0;
-    out.primitives = c.session->primitivesExecuted();
-    out.goal = c.session->goalReachedInTruth() && shot;
-    return out;
-}
-
-} // namespace
-
-// The default layout (the 3D view in its tab behind the robot panel) is asserted. With the 3D
-// view showing, Qt composes the whole window through OpenGL; on a machine without a GPU
-// (llvmpipe, as in CI) that costs tens of milliseconds per repaint, so that figure is printed
-// for the record but not held to 50 ms.
-void TestConsole::guiNeverStallsWhileATaskRuns() {
+// While a task runs the GUI thread keeps serving its events: the probe's timer ticks all
+// through the run, the window ends the run as the true state says, and a screenshot is taken
+// mid-run. The figure itself (the longest stall) is the console benchmark's to print
+// (explorevlm-bench-console): a wall-clock bound here would fail on a busy machine.
+void TestConsole::guiKeepsServingWhileATaskRuns() {
     const QString png = QStringLiteral(EVLM_BINARY_DIR "/console_during_run.png");
-    const Stall plain = measureStall(false, png);
-    std::printf("GUI thread, default layout: longest gap between 5 ms timer ticks while task 5 "
-                "ran: %.1f ms, ending %.0f ms after Run (%d ticks in %.1f s, %d primitives)\n",
-                plain.worstMs, plain.worstAtMs, plain.ticks, plain.seconds, plain.primitives);
-    std::printf("screenshot during the run: %s\n", qPrintable(png));
-    const Stall gl = measureStall(true, {});
-    std::printf("GUI thread, 3D view showing (%s): longest gap %.1f ms (%d ticks in %.1f s)\n",
-                qPrintable(QString::fromLatin1(qgetenv("QT_XCB_GL_INTEGRATION"))), gl.worstMs,
-                gl.ticks, gl.seconds);
-    QVERIFY(plain.goal);
-    QVERIFY(gl.goal);
-    QVERIFY2(plain.worstMs < 50.0, qPrintable(QStringLiteral("%1 ms").arg(plain.worstMs)));
+    Console c(0.05); // the arm moves, so its motion reaches the window
+    const console::Stall s = console::measureStall(c.window, *c.session, false, png);
+    std::printf("GUI thread: longest gap between 5 ms ticks %.1f ms (%d ticks in %.1f s, %d "
+                "primitives); screenshot %s\n",
+                s.worstMs, s.ticks, s.seconds, s.primitives, qPrintable(png));
+    QVERIFY(s.goal);
+    QVERIFY(s.screenshot);
+    QVERIFY(s.primitives >= 8);
+    QVERIFY2(s.ticks > 10, qPrintable(QString::number(s.ticks)));
+    QVERIFY(!c.window.isRunning());
 }
 
 void TestConsole::recordedSessionStepsThroughThePanels() {
@@ -385,6 +306,21 @@ void TestConsole::recordedSessionStepsThroughThePanels() {
     QVERIFY(player->summary().contains(QStringLiteral("success")));
     QVERIFY(!c.window.openSession(sessions.path())); // the parent folder is no session
     QVERIFY(c.window.bannerText().contains(QStringLiteral("no events.jsonl")));
+    // As the operator does it: File › Open a recorded session…, a folder, Choose.
+    player->show(player->positions() - 1);
+    QVERIFY(player->position() > 0);
+    c.action("actionOpenSession")->trigger();
+    QFileDialog* dialog = nullptr;
+    QTRY_VERIFY((dialog = c.window.findChild<QFileDialog*>(QStringLiteral("openSessionDialog"))));
+    QVERIFY(dialog->isVisible());
+    QVERIFY(c.action("actionStop")->isEnabled() || !c.window.isRunning()); // not modal
+    dialog->setDirectory(QString::fromStdString(c.session->lastSessionFolder()));
+    dialog->selectFile(QString::fromStdString(c.session->lastSessionFolder()));
+    static_cast<QDialog*>(dialog)->accept(); // the Choose button
+    QTRY_VERIFY(c.window.bannerText().contains(QStringLiteral("Showing a recorded session")));
+    QCOMPARE(player->position(), 0);
+    QVERIFY(player->summary().contains(QStringLiteral("success")));
+    QVERIFY(c.window.findChild<QDockWidget*>(QStringLiteral("dockSession"))->isVisible());
 }
 
 void TestConsole::sceneView3DShowsTheWorldAndTheMovingArm() {

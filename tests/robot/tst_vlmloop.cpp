@@ -4,6 +4,7 @@
 // and the paper's baselines as planner modes, VILA-like and ReplanVLM-like.
 
 #include "engine/knowledgebase.h"
+#include "engine/loopworker.h"
 #include "engine/modulestack.h"
 #include "engine/offline/geometricperception.h"
 #include "engine/vlm/chatclient.h"
@@ -15,6 +16,8 @@
 #include "tests/testsupport.h"
 
 #include <QByteArray>
+#include <QElapsedTimer>
+#include <QSignalSpy>
 #include <QTest>
 
 #include <opencv2/imgcodecs.hpp>
@@ -187,6 +190,7 @@ private slots:
     void vilaReplansAfterEveryStep();
     void replanVlmChecksAtTheEndAndReplans();
     void baselinesRefuseUnknownObjects();
+    void workerStopCancelsTheCallInFlight();
 };
 
 void TestVlmLoop::perceptionSeesTheAnnotatedImage() {
@@ -381,4 +385,38 @@ void TestVlmLoop::baselinesRefuseUnknownObjects() {
 }
 
 QTEST_GUILESS_MAIN(TestVlmLoop)
+void TestVlmLoop::workerStopCancelsTheCallInFlight() {
+    // The planner's endpoint takes 30 s to answer. The worker's own stop() (not the console's
+    // separate cancel) ends the run within a second, stopped, with nothing moved.
+    Rig rig("task5_fruit_drawer",
+            {PerceptionBackend::Offline, PlannerBackend::Vlm, ValidatorBackend::Offline});
+    rig.server.setResponder([](const evlm::test::HttpRequest&) {
+        HttpResponse r = answer(
+            nlohmann::json::parse(R"({"reasoning": "", "explore": null, "complete": null})"));
+        r.delayMs = 30000;
+        return r;
+    });
+    LoopParts parts{&rig.camera, &rig.detector, nullptr, nullptr, nullptr, &rig.robot, nullptr, {}};
+    rig.modules.fill(parts);
+    LoopConfig config;
+    rig.modules.adjust(config);
+    LoopWorker worker(parts, config);
+    std::atomic<bool> asked{false};
+    rig.modules.session()->setCallStartObserver([&](const std::string&) { asked = true; });
+    QSignalSpy finished(&worker, &LoopWorker::finished);
+    QVERIFY(worker.start(QString::fromStdString(rig.scene.goal)));
+    QTRY_VERIFY_WITH_TIMEOUT(asked.load(), 10000);
+    QTest::qWait(100); // the request is on the wire
+    QElapsedTimer clock;
+    clock.start();
+    worker.stop();
+    QVERIFY(worker.wait(5000));
+    const qint64 ms = clock.elapsed();
+    QTRY_COMPARE(finished.count(), 1);
+    const auto result = finished.at(0).at(0).value<RunResult>();
+    QCOMPARE(result.outcome, RunOutcome::Stopped);
+    QCOMPARE(rig.robot.executed, 0);
+    QVERIFY2(ms < 5000, qPrintable(QString::number(ms))); // not the 30 s of the answer
+}
+
 #include "tst_vlmloop.moc"
