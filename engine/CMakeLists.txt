@@ -6,6 +6,7 @@ add_library(evlm_engine STATIC
     feedback.cpp feedback.h
     formalgoal.cpp formalgoal.h
     knowledgebase.cpp knowledgebase.h
+    logging.cpp logging.h
     loopworker.cpp loopworker.h
     jsonerror.h
     jsonread.cpp jsonread_p.h jsonreader.h

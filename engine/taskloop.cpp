@@ -1,5 +1,7 @@
 #include "engine/taskloop.h"
 
+#include "engine/logging.h"
+
 #include <algorithm>
 
 namespace evlm {
@@ -119,6 +121,8 @@ RunResult TaskLoop::run(const std::string& goal) {
                                                       "bug in the program that built it"});
     }
     ApprovalGate& gate = m_parts.gate ? *m_parts.gate : m_autonomous;
+    qCInfo(lcLoop, "run started: \"%s\" on %s (at most %d steps)", goal.c_str(),
+           m_parts.robot->description().c_str(), m_config.maxSteps);
     notify([&](LoopObserver& o) { o.onStarted(goal, m_config, gate.mode()); });
 
     // G_0 = ScenePerception(I_0, g)
@@ -235,6 +239,7 @@ std::optional<TaskLoop::End> TaskLoop::perceive(Run& run) {
         if (m_stop.load()) {
             return End{RunOutcome::Stopped, "stopped by the operator while perceiving"};
         }
+        qCWarning(lcLoop, "perception failed: %s", e.what());
         return End{RunOutcome::PerceptionError,
                    std::string("no scene graph could be made: ") + e.what()};
     }
@@ -265,6 +270,7 @@ std::optional<TaskLoop::End> TaskLoop::planAndVerify(Run& run) {
         if (m_stop.load()) { // the stop cancelled the planner's VLM call
             return End{RunOutcome::Stopped, "stopped by the operator while planning"};
         }
+        qCWarning(lcLoop, "the planner failed: %s", e.what());
         return End{RunOutcome::PlannerError, e.what()};
     }
     ++run.result.plannerCalls;
@@ -315,6 +321,9 @@ RunResult TaskLoop::finish(Run& run, End end) {
     run.result.message = std::move(end.message);
     run.result.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - m_started).count();
+    qCInfo(lcLoop, "run finished: %s (%s) after %d steps, %d planner and %d validator calls",
+           std::string(nameOf(run.result.outcome)).c_str(), run.result.message.c_str(),
+           run.result.steps, run.result.plannerCalls, run.result.validatorCalls);
     notify([&](LoopObserver& o) { o.onFinished(run.result); });
     return run.result;
 }
@@ -389,8 +398,12 @@ std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
     if (const SceneNode* n = run.graph.node(step.step.target.id)) {
         request.target = *n;
     }
+    qCInfo(lcLoop, "step %d: %s (%s)", step.index, toText(step.step).c_str(),
+           step.decision.c_str());
     step.result = m_parts.robot->execute(request);
     ++run.result.steps;
+    qCInfo(lcLoop, "step %d %s: %s", step.index, std::string(nameOf(step.result.outcome)).c_str(),
+           step.result.message.c_str());
     if (step.result.outcome == PrimitiveOutcome::Succeeded) {
         if (step.step.primitive == Primitive::Grasp) {
             run.held = step.step.object.id;
@@ -426,6 +439,8 @@ std::optional<TaskLoop::End> TaskLoop::validate(Run& run, const StepProposal& pr
         const Feedback f = m_parts.validator->validate(ValidationInput{
             before, run.graph, step.step, proposal.subGoal, proposal.stage, remaining});
         ++run.result.validatorCalls;
+        qCInfo(lcLoop, "feedback on step %d: %s %s", step.index,
+               std::string(nameOf(f.verdict)).c_str(), f.text.c_str());
         step.feedback = f;
         run.feedback = f;
         notify([&](LoopObserver& o) { o.onFeedback(f); });

@@ -8,10 +8,14 @@
 #include "robot/sim/simulatedarm.h"
 #include "robot/sim/simulatedcamera.h"
 
+#include <QLoggingCategory>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <mutex>
+
+Q_LOGGING_CATEGORY(lcRig, "evlm.robot.rig", QtInfoMsg)
 
 namespace evlm::robot {
 
@@ -169,7 +173,11 @@ std::unique_ptr<Rig> makeRig(const RigConfig& config) {
             throw RigError(e.what());
         }
     }();
-    return std::make_unique<SimulatedRig>(std::move(scene), config);
+    auto rig = std::make_unique<SimulatedRig>(std::move(scene), config);
+    qCInfo(lcRig, "rig: %s; scene %s, failure rate %.2f, seed %llu, time scale %.2f",
+           rig->describe().c_str(), file.c_str(), config.failureRate,
+           static_cast<unsigned long long>(config.seed), config.timeScale);
+    return rig;
 }
 
 } // namespace evlm::robot

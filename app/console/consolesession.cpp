@@ -20,11 +20,14 @@
 #include <QDateTime>
 #include <QDir>
 #include <QFileInfo>
+#include <QLoggingCategory>
 #include <QSettings>
 
 #include <chrono>
 #include <optional>
 #include <thread>
+
+Q_LOGGING_CATEGORY(lcConsole, "evlm.console", QtInfoMsg)
 
 namespace evlm::console {
 
@@ -386,6 +389,9 @@ void ConsoleSession::run(const QString& goal) {
     m_window.setRunning(true);
     m_window.setStatusText(tr("Running \"%1\" with %2")
                                .arg(goal, QString::fromStdString(m_settings.backends.describe())));
+    qCInfo(lcConsole, "run of \"%s\" with %s, approval mode %s", qUtf8Printable(goal),
+           m_settings.backends.describe().c_str(),
+           qUtf8Printable(widgets::MainWindow::modeName(m_window.approvalMode())));
     m_worker->start(goal);
 }
 

@@ -20,7 +20,9 @@ SessionWriter::SessionWriter(std::string folder)
                                  (ec ? ": " + ec.message() : std::string()) +
                                  "; choose a folder you can write to");
     }
+    m_log = std::make_unique<LogFile>((std::filesystem::path(m_folder) / "log.txt").string());
     write(HeaderEvent{});
+    qCInfo(lcSession, "recording the session in %s", m_folder.c_str());
 }
 
 void SessionWriter::write(const EventData& event) {

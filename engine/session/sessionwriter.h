@@ -3,15 +3,18 @@
 // The one writer of session folders (the format: engine/session/README.md). Every run writes
 // one: events.jsonl, one JSON object a line, each line flushed as its event happens, so a crash
 // leaves a readable record up to the last event; frames/ with each camera frame and each
-// detection's mask as PNG. Safe from any thread: one mutex orders whole lines, so the loop's
+// detection's mask as PNG; log.txt with the process's log messages while the session is open
+// (engine/logging.h). Safe from any thread: one mutex orders whole lines, so the loop's
 // thread and the console's GUI thread (which writes "judged") never interleave. API keys never
 // enter it: nothing here sees one.
 
+#include "engine/logging.h"
 #include "engine/session/sessionevents.h"
 #include "engine/taskloop.h"
 
 #include <chrono>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <string>
 
@@ -55,6 +58,8 @@ private:
     mutable std::mutex m_mutex; // guards m_events and m_lines: one whole line at a time
     std::ofstream m_events;
     int m_lines = 0;
+    /// log.txt: every log message of the process while the session is open.
+    std::unique_ptr<LogFile> m_log;
 };
 
 } // namespace evlm::session

@@ -1,6 +1,7 @@
 #include "engine/vlm/vlmmodules.h"
 
 #include "engine/jsonerror.h"
+#include "engine/logging.h"
 #include "engine/planverifier.h"
 
 #include <stdexcept>
@@ -76,14 +77,18 @@ std::string VlmSession::ask(const std::string& name,
             r = m_client.complete(request, &m_cancel);
         } catch (const ChatError& e) {
             keep({name, t.hash, prompt, {}, e.what(), {}, 0, 0});
+            qCWarning(lcVlm, "the %s call failed: %s", name.c_str(), e.what());
             throw std::runtime_error(std::string("the VLM ") + name + " call failed: " + e.what());
         }
         const std::string answer = r.refusal.empty() ? r.content : std::string();
         problem = r.refusal.empty() ? accept(answer) : "the model refused: " + r.refusal;
         keep({name, t.hash, prompt, r.content, problem, r.usage, r.attempts, r.seconds});
         if (problem.empty()) {
+            qCInfo(lcVlm, "%s answered in %.1f s (%d prompt, %d completion tokens)", name.c_str(),
+                   r.seconds, r.usage.prompt, r.usage.completion);
             return answer;
         }
+        qCInfo(lcVlm, "%s answer refused: %s", name.c_str(), problem.c_str());
         request.messages.push_back({"assistant", r.content, {}});
     }
     throw std::runtime_error("the VLM " + name + " answered badly twice; last problem: " + problem +

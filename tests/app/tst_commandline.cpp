@@ -362,6 +362,8 @@ void TestCommandLine::runReachesTheGoal() {
     QCOMPARE(j["results"].size(), std::size_t(2));
     QVERIFY(j["planner_calls"].get<int>() > j["results"][0]["steps"].get<int>());
     QVERIFY(QFileInfo::exists(dir.filePath("sessions/trial_2/events.jsonl")));
+    QVERIFY(QFileInfo::exists(dir.filePath("sessions/trial_2/log.txt")));
+    QVERIFY2(r.err.isEmpty(), qPrintable(r.err)); // the log goes to the session, not stderr
 }
 
 void TestCommandLine::runRecordsTheSameSessionAsBefore_data() {

@@ -406,6 +406,15 @@ void TestClosedLoop::sessionRecord() {
     QCOMPARE(frames, r.perceptionCalls);
     QVERIFY(masks > frames);
     QVERIFY(!read.cutShort);
+    // The log of the run, by module, beside the events.
+    std::ifstream logFile(writer.folder() + "/log.txt");
+    const std::string log((std::istreambuf_iterator<char>(logFile)),
+                          std::istreambuf_iterator<char>());
+    QVERIFY2(log.find("info evlm.engine.loop: run started: \"Give me only bread") !=
+                 std::string::npos,
+             log.c_str());
+    QVERIFY2(log.find("evlm.engine.loop: run finished: success") != std::string::npos, log.c_str());
+    QVERIFY(log.find("evlm.engine.loop: step 1: ") != std::string::npos);
     // A crash mid-write leaves a cut line: everything before it still reads.
     {
         std::ofstream cut(writer.folder() + "/events.jsonl", std::ios::app);
