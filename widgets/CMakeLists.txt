@@ -2,6 +2,7 @@
 qt_add_library(evlm_widgets STATIC
     approvalpanel.cpp approvalpanel.h
     cameraview.cpp cameraview.h
+    consolemodel.cpp consolemodel.h
     consolesettings.cpp consolesettings.h
     feedbackview.cpp feedbackview.h
     graphview.cpp graphview.h

@@ -2,6 +2,7 @@
 
 #include "widgets/approvalpanel.h"
 #include "widgets/cameraview.h"
+#include "widgets/consolemodel.h"
 #include "widgets/feedbackview.h"
 #include "widgets/graphview.h"
 #include "widgets/planview.h"
@@ -32,31 +33,6 @@
 
 namespace evlm::widgets {
 
-/// One correction on the undo stack: redo appends it, undo takes it off again.
-class CorrectionCommand : public QUndoCommand {
-public:
-    CorrectionCommand(MainWindow* w, GraphCorrection c)
-        : QUndoCommand(QString::fromStdString(toText(c)))
-        , m_w(w)
-        , m_c(std::move(c)) {}
-    void redo() override {
-        auto list = m_w->m_corrections;
-        list.push_back(m_c);
-        m_w->setCorrections(std::move(list));
-    }
-    void undo() override {
-        auto list = m_w->m_corrections;
-        if (!list.empty()) {
-            list.pop_back();
-        }
-        m_w->setCorrections(std::move(list));
-    }
-
-private:
-    MainWindow* m_w;
-    GraphCorrection m_c;
-};
-
 MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent)
     , m_inFlightClock(std::make_unique<QElapsedTimer>()) {
@@ -64,7 +40,7 @@ MainWindow::MainWindow(QWidget* parent)
     setWindowTitle(tr("ExploreVLM Console"));
     resize(1440, 900);
     setDockNestingEnabled(true);
-    m_undo = new QUndoStack(this);
+    m_model = new ConsoleModel(this);
 
     // The centre: the banner over the camera.
     auto* centre = new QWidget;
@@ -104,15 +80,9 @@ MainWindow::MainWindow(QWidget* parent)
     createActions();
     createDocks();
     createStatusBar();
-    connect(m_graph, &SceneGraphView::correctionRequested, this, &MainWindow::correct);
-    connect(m_graph, &SceneGraphView::markToggled, this, [this](const QString& id) {
-        const std::string s = id.toStdString();
-        if (!m_marked.erase(s)) {
-            m_marked.insert(s);
-        }
-        m_graph->setMarkedObjects(m_marked);
-        emit markedObjectsChanged(m_marked);
-    });
+    connect(m_graph, &SceneGraphView::correctionRequested, m_model, &ConsoleModel::correct);
+    connect(m_graph, &SceneGraphView::markToggled, m_model, &ConsoleModel::toggleMark);
+    bindModel();
     connect(m_approval, &ApprovalPanel::decided, this, &MainWindow::decisionMade);
     connect(m_approval, &ApprovalPanel::stopRequested, this, &MainWindow::stopRequested);
     restoreLayout();
@@ -143,10 +113,10 @@ void MainWindow::createActions() {
     quit->setObjectName(QStringLiteral("actionQuit"));
 
     QMenu* edit = menuBar()->addMenu(tr("&Edit"));
-    QAction* undo = m_undo->createUndoAction(this, tr("&Undo graph correction"));
+    QAction* undo = m_model->undoStack()->createUndoAction(this, tr("&Undo graph correction"));
     undo->setShortcut(QKeySequence::Undo);
     undo->setObjectName(QStringLiteral("actionUndo"));
-    QAction* redo = m_undo->createRedoAction(this, tr("&Redo graph correction"));
+    QAction* redo = m_model->undoStack()->createRedoAction(this, tr("&Redo graph correction"));
     redo->setShortcut(QKeySequence::Redo);
     redo->setObjectName(QStringLiteral("actionRedo"));
     edit->addAction(undo);
@@ -433,24 +403,41 @@ bool MainWindow::isPaused() const {
 }
 
 void MainWindow::setRunning(bool running) {
-    m_running = running;
     if (running) {
-        m_steps = 0;
-        m_stepsLabel->setText(tr("Steps: 0"));
-        m_feedback->clear();
-        m_plan->clear();
-        m_stateLabel->setText(tr("Running"));
-        statusBar()->showMessage(tr("Running: %1").arg(goalText()));
+        m_model->beginRun();
+    } else if (isRunning()) {
+        m_model->setIdle();
     }
     updateActions();
 }
 
+bool MainWindow::isRunning() const {
+    return m_model->runState() == ConsoleModel::RunState::Running;
+}
+
+int MainWindow::approvalRequests() const {
+    return m_model->approvalRequests();
+}
+
+const std::vector<GraphCorrection>& MainWindow::corrections() const {
+    return m_model->corrections();
+}
+
+QUndoStack* MainWindow::undoStack() const {
+    return m_model->undoStack();
+}
+
+const std::set<std::string>& MainWindow::markedObjects() const {
+    return m_model->markedObjects();
+}
+
 void MainWindow::updateActions() {
-    m_run->setEnabled(!m_running);
-    m_stop->setEnabled(m_running);
-    m_pause->setEnabled(m_running);
-    m_step->setEnabled(m_running && m_pause->isChecked());
-    m_goal->setEnabled(!m_running);
+    const bool running = isRunning();
+    m_run->setEnabled(!running);
+    m_stop->setEnabled(running);
+    m_pause->setEnabled(running);
+    m_step->setEnabled(running && m_pause->isChecked());
+    m_goal->setEnabled(!running);
 }
 
 void MainWindow::showError(const QString& message) {
@@ -483,80 +470,126 @@ QString MainWindow::bannerText() const {
 }
 
 void MainWindow::showFrame(const FrameSnapshot& frame) {
-    m_camera->setFrame(frame);
+    m_model->setFrame(frame);
 }
 
 void MainWindow::showPerceived(const SceneGraph& graph) {
-    m_perceived = graph;
-    m_hasPerceived = true;
-    refreshGraph(true);
-}
-
-void MainWindow::refreshGraph(bool newStep) {
-    if (!m_hasPerceived) {
-        return;
-    }
-    const SceneGraph shown = applyCorrections(m_perceived, m_corrections);
-    if (newStep) {
-        m_graph->setGraph(shown);
-    } else {
-        m_graph->replaceGraph(shown);
-    }
-    m_camera->setGraph(shown);
+    m_model->setPerceived(graph);
 }
 
 void MainWindow::showPlan(const PlanSnapshot& plan) {
-    m_plan->setPlan(plan);
+    m_model->setPlan(plan);
 }
 
 void MainWindow::showProposal(const StepProposal& proposal) {
-    m_plan->setCurrent(proposal);
+    m_model->setProposal(proposal);
 }
 
 void MainWindow::showAwaitingApproval(const StepProposal& proposal) {
-    ++m_approvalRequests;
-    m_approval->showProposal(proposal, m_graph->graph());
-    m_approvalDock->show();
-    m_approvalDock->raise();
-    m_stateLabel->setText(tr("Waiting for your approval of step %1").arg(proposal.index));
-    statusBar()->showMessage(tr("Step %1 waits: %2 — Approve (Ctrl+Return), Edit (Ctrl+E), "
-                                "Skip (Ctrl+K), Insert (Ctrl+I) or Stop (Esc)")
-                                 .arg(proposal.index)
-                                 .arg(QString::fromStdString(toText(proposal.step))));
-    QApplication::alert(this);
+    m_model->setAwaitingApproval(proposal);
 }
 
 void MainWindow::showHeldByPause(const StepProposal& proposal) {
-    m_stateLabel->setText(tr("Paused before step %1").arg(proposal.index));
-    statusBar()->showMessage(
-        tr("Paused before %1: press Step for one step, or Pause again to resume")
-            .arg(QString::fromStdString(toText(proposal.step))));
+    m_model->setHeldByPause(proposal);
 }
 
 void MainWindow::clearAwaitingApproval() {
-    m_approval->clearProposal();
-    if (m_running) {
-        m_stateLabel->setText(tr("Running"));
-    }
+    m_model->clearAwaiting();
 }
 
 void MainWindow::showExecuted(const StepRecord& record) {
-    m_feedback->addStep(record);
-    if (record.decision != "skip") {
-        m_steps += 1;
+    m_model->addExecuted(record);
+}
+
+void MainWindow::showFinished(const RunResult& r) {
+    m_model->finish(r);
+}
+
+void MainWindow::bindModel() {
+    ConsoleModel* m = m_model;
+    connect(m, &ConsoleModel::frameChanged, this, [this, m] { m_camera->setFrame(m->frame()); });
+    connect(m, &ConsoleModel::graphChanged, this, [this, m](bool newStep) {
+        if (newStep) {
+            m_graph->setGraph(m->graph());
+        } else {
+            m_graph->replaceGraph(m->graph());
+        }
+        m_camera->setGraph(m->graph());
+    });
+    connect(m, &ConsoleModel::planChanged, this, [this, m] {
+        if (m->plan()) {
+            m_plan->setPlan(*m->plan());
+        } else {
+            m_plan->clear();
+        }
+    });
+    connect(m, &ConsoleModel::proposalChanged, this, [this, m] {
+        if (m->proposal()) {
+            m_plan->setCurrent(*m->proposal());
+        }
+    });
+    connect(m, &ConsoleModel::approvalChanged, this, &MainWindow::onApprovalChanged);
+    connect(m, &ConsoleModel::historyReset, this, [this] {
+        m_feedback->clear();
+        m_stepsLabel->setText(tr("Steps: %1").arg(0));
+    });
+    connect(m, &ConsoleModel::stepAdded, this, [this, m](const StepRecord& record) {
+        m_feedback->addStep(record);
+        m_stepsLabel->setText(tr("Steps: %1").arg(m->stepsRun()));
+        if (isRunning() && !m->awaiting()) {
+            m_stateLabel->setText(tr("Running"));
+        }
+    });
+    connect(m, &ConsoleModel::runStateChanged, this, &MainWindow::onRunStateChanged);
+    connect(m, &ConsoleModel::armStateChanged, this,
+            [this, m] { m_robot->setState(m->armState(), m->heldObject()); });
+    connect(m, &ConsoleModel::vlmChanged, this, &MainWindow::onVlmChanged);
+    connect(m, &ConsoleModel::markedObjectsChanged, m_graph, &SceneGraphView::setMarkedObjects);
+}
+
+void MainWindow::onApprovalChanged() {
+    const auto& awaiting = m_model->awaiting();
+    if (awaiting) {
+        if (awaiting->serial == m_shownApproval && m_approval->proposal()) {
+            return; // already shown
+        }
+        m_shownApproval = awaiting->serial;
+        m_approval->showProposal(*awaiting, m_model->graph());
+        m_approvalDock->show();
+        m_approvalDock->raise();
+        m_stateLabel->setText(tr("Waiting for your approval of step %1").arg(awaiting->index));
+        statusBar()->showMessage(tr("Step %1 waits: %2 — Approve (Ctrl+Return), Edit (Ctrl+E), "
+                                    "Skip (Ctrl+K), Insert (Ctrl+I) or Stop (Esc)")
+                                     .arg(awaiting->index)
+                                     .arg(QString::fromStdString(toText(awaiting->step))));
+        QApplication::alert(this);
+        return;
     }
-    m_stepsLabel->setText(tr("Steps: %1").arg(m_steps));
-    if (m_running) {
+    m_shownApproval = 0;
+    m_approval->clearProposal();
+    if (const auto& held = m_model->heldByPause()) {
+        m_stateLabel->setText(tr("Paused before step %1").arg(held->index));
+        statusBar()->showMessage(
+            tr("Paused before %1: press Step for one step, or Pause again to resume")
+                .arg(QString::fromStdString(toText(held->step))));
+    } else if (isRunning()) {
         m_stateLabel->setText(tr("Running"));
     }
 }
 
-void MainWindow::showFinished(const RunResult& r) {
-    m_approval->clearProposal();
-    m_running = false;
+void MainWindow::onRunStateChanged() {
+    updateActions();
+    if (m_model->runState() == ConsoleModel::RunState::Running) {
+        m_stateLabel->setText(tr("Running"));
+        statusBar()->showMessage(tr("Running: %1").arg(goalText()));
+        return;
+    }
+    if (m_model->runState() != ConsoleModel::RunState::Finished || !m_model->result()) {
+        return;
+    }
+    const RunResult& r = *m_model->result();
     m_pause->setChecked(false);
     updateActions();
-    showVlmIdle();
     const QString outcome = QString::fromStdString(std::string(nameOf(r.outcome)));
     m_stateLabel->setText(tr("Finished: %1").arg(outcome));
     const QString message = QString::fromStdString(r.message);
@@ -600,30 +633,43 @@ void MainWindow::showFinished(const RunResult& r) {
 }
 
 void MainWindow::showArmState(const ArmState& state, const QString& held) {
-    m_robot->setState(state, held);
+    m_model->setArmState(state, held);
 }
 
 void MainWindow::showVlmUsage(long calls, long promptTokens, long completionTokens, double cost) {
-    m_vlmLabel->setText(tr("VLM: %1 calls, %2 + %3 tokens, $%4")
-                            .arg(calls)
-                            .arg(promptTokens)
-                            .arg(completionTokens)
-                            .arg(cost, 0, 'f', 4));
+    m_model->setVlmUsage(calls, promptTokens, completionTokens, cost);
 }
 
 void MainWindow::showVlmInFlight(const QString& module) {
-    m_inFlightModule = module;
-    m_inFlightClock->start();
-    m_inFlight->setText(tr("%1 call in flight: %2 s").arg(module).arg(0.0, 0, 'f', 1));
-    m_inFlight->show();
-    m_cancelVlm->show();
-    m_inFlightTimer->start();
+    m_model->setVlmInFlight(module);
 }
 
 void MainWindow::showVlmIdle() {
-    m_inFlightTimer->stop();
-    m_inFlight->hide();
-    m_cancelVlm->hide();
+    m_model->setVlmIdle();
+}
+
+void MainWindow::onVlmChanged() {
+    m_vlmLabel->setText(tr("VLM: %1 calls, %2 + %3 tokens, $%4")
+                            .arg(m_model->vlmCalls())
+                            .arg(m_model->promptTokens())
+                            .arg(m_model->completionTokens())
+                            .arg(m_model->vlmCost(), 0, 'f', 4));
+    const QString& module = m_model->vlmInFlight();
+    if (module.isEmpty()) {
+        m_inFlightTimer->stop();
+        m_inFlight->hide();
+        m_cancelVlm->hide();
+        m_inFlightModule.clear();
+        return;
+    }
+    if (module != m_inFlightModule || !m_inFlightTimer->isActive()) {
+        m_inFlightModule = module;
+        m_inFlightClock->start();
+        m_inFlight->setText(tr("%1 call in flight: %2 s").arg(module).arg(0.0, 0, 'f', 1));
+        m_inFlight->show();
+        m_cancelVlm->show();
+        m_inFlightTimer->start();
+    }
 }
 
 void MainWindow::setStatusText(const QString& text) {
@@ -640,13 +686,7 @@ QString MainWindow::vlmText() const {
 }
 
 void MainWindow::correct(const GraphCorrection& correction) {
-    m_undo->push(new CorrectionCommand(this, correction));
-}
-
-void MainWindow::setCorrections(std::vector<GraphCorrection> list) {
-    m_corrections = std::move(list);
-    refreshGraph(false);
-    emit correctionsChanged(m_corrections);
+    m_model->correct(correction);
 }
 
 void MainWindow::saveLayout() const {
@@ -663,7 +703,7 @@ void MainWindow::restoreLayout() {
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
-    if (m_running) {
+    if (isRunning()) {
         const auto answer = QMessageBox::question(
             this, tr("Quit while a task runs?"),
             tr("A task is running. Quitting stops the robot and ends the run."),
@@ -698,7 +738,7 @@ void MainWindow::chooseSession() {
 }
 
 bool MainWindow::openSession(const QString& folder) {
-    if (m_running) {
+    if (isRunning()) {
         showError(tr("A task is running; stop it before opening a recorded session."));
         return false;
     }

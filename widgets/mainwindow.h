@@ -2,9 +2,10 @@
 
 // The console's main window: the goal bar, the dock panels (camera, scene graph, plan,
 // feedback, step approval, robot, 3D scene), the status bar, and the banner for errors and
-// hints. It shows what the loop publishes and turns the operator's actions into signals; the
-// composition root (app/console) connects those to the engine. It keeps the operator's graph
-// corrections with undo and redo, and restores its layout on the next start.
+// hints. Its panels bind to one ConsoleModel (widgets/consolemodel.h), which the composition
+// root (app/console) feeds from the loop, the gate, the VLM and the arm, and which also holds
+// the operator's graph corrections with undo and redo and the marked objects. The window turns
+// the operator's actions into signals, and restores its layout on the next start.
 
 #include "engine/corrections.h"
 #include "engine/loopworker.h"
@@ -25,6 +26,7 @@ namespace evlm::widgets {
 
 class ApprovalPanel;
 class CameraView;
+class ConsoleModel;
 class FeedbackView;
 class PlanView;
 class RobotStatusView;
@@ -38,6 +40,8 @@ public:
     explicit MainWindow(QWidget* parent = nullptr);
     ~MainWindow() override;
 
+    /// The model the panels show; feed it (on the GUI thread) rather than the panels.
+    ConsoleModel* model() const { return m_model; }
     CameraView* cameraView() const { return m_camera; }
     SceneGraphView* graphView() const { return m_graph; }
     PlanView* planView() const { return m_plan; }
@@ -63,8 +67,9 @@ public:
     void setApprovalMode(evlm::ApprovalMode mode);
     static QString modeName(evlm::ApprovalMode mode);
 
+    /// true: a run begins (the model clears the last run's plan and steps); false: idle.
     void setRunning(bool running);
-    bool isRunning() const { return m_running; }
+    bool isRunning() const;
     bool isPaused() const;
 
     /// A red banner with what went wrong and what to do; stays until closed or replaced.
@@ -75,6 +80,7 @@ public:
     void clearBanner();
     QString bannerText() const;
 
+    // Shorthands that feed the model.
     void showFrame(const evlm::FrameSnapshot& frame);
     /// The graph as perception made it; the views show it with the operator's corrections.
     void showPerceived(const evlm::SceneGraph& graph);
@@ -92,14 +98,14 @@ public:
     void setStatusText(const QString& text);
     QString runStateText() const;
     /// How many proposals have waited for approval since the window opened.
-    int approvalRequests() const { return m_approvalRequests; }
+    int approvalRequests() const;
     QString vlmText() const;
 
-    const std::vector<evlm::GraphCorrection>& corrections() const { return m_corrections; }
-    QUndoStack* undoStack() const { return m_undo; }
+    const std::vector<evlm::GraphCorrection>& corrections() const;
+    QUndoStack* undoStack() const;
     /// Adds a correction through the undo stack, as the graph panel does.
     void correct(const evlm::GraphCorrection& correction);
-    const std::set<std::string>& markedObjects() const { return m_marked; }
+    const std::set<std::string>& markedObjects() const;
 
     void saveLayout() const;
     void restoreLayout();
@@ -110,8 +116,6 @@ signals:
     void stepRequested();
     void stopRequested();
     void decisionMade(int serial, const evlm::Decision& decision);
-    void correctionsChanged(const std::vector<evlm::GraphCorrection>& corrections);
-    void markedObjectsChanged(const std::set<std::string>& ids);
     void approvalModeChanged(evlm::ApprovalMode mode);
     void cancelVlmRequested();
     void resetSceneRequested();
@@ -123,12 +127,13 @@ protected:
     bool eventFilter(QObject* watched, QEvent* event) override;
 
 private:
-    friend class CorrectionCommand;
     void createActions();
     void createDocks();
     void createStatusBar();
-    void setCorrections(std::vector<evlm::GraphCorrection> list);
-    void refreshGraph(bool newStep);
+    void bindModel();
+    void onApprovalChanged();
+    void onRunStateChanged();
+    void onVlmChanged();
     void rememberGoal(const QString& goal);
     void updateActions();
     void showAbout();
@@ -169,14 +174,8 @@ private:
     QTimer* m_inFlightTimer;
     std::unique_ptr<QElapsedTimer> m_inFlightClock;
     QString m_inFlightModule;
-    QUndoStack* m_undo;
-    std::vector<evlm::GraphCorrection> m_corrections;
-    std::set<std::string> m_marked;
-    evlm::SceneGraph m_perceived;
-    bool m_hasPerceived = false;
-    bool m_running = false;
-    int m_steps = 0;
-    int m_approvalRequests = 0;
+    ConsoleModel* m_model;
+    int m_shownApproval = 0; ///< the serial of the proposal the approval panel shows
     QString m_sceneGoal;
 };
 

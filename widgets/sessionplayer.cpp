@@ -1,11 +1,8 @@
 #include "widgets/sessionplayer.h"
 
 #include "engine/session/sessionreader.h"
-#include "widgets/cameraview.h"
-#include "widgets/feedbackview.h"
-#include "widgets/graphview.h"
+#include "widgets/consolemodel.h"
 #include "widgets/mainwindow.h"
-#include "widgets/planview.h"
 
 #include <QDir>
 #include <QFileInfo>
@@ -15,6 +12,9 @@
 #include <QPushButton>
 #include <QSlider>
 #include <QVBoxLayout>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace evlm::widgets {
 
@@ -165,47 +165,48 @@ void SessionPlayer::show(int position) {
         m_slider->setValue(position);
     }
     const std::size_t end = m_stops[static_cast<std::size_t>(position)];
-    FeedbackView* feedback = m_window.feedbackView();
-    feedback->clear();
-    QString frame;
+    // The session as it stood then, fed to the console's model as a live run feeds it.
     const session::FrameEvent* frameEvent = nullptr;
     std::optional<SceneGraph> graph;
     std::optional<PlanSnapshot> plan;
+    std::vector<StepRecord> history;
     for (std::size_t i = 0; i <= end && i < m_events.size(); ++i) {
         const auto& e = m_events[i];
         if (const auto* f = e.as<session::FrameEvent>()) {
-            frame = QDir(m_folder).filePath(q(f->file));
             frameEvent = f;
         } else if (const auto* g = e.as<session::GraphEvent>()) {
             graph = g->graph;
         } else if (const auto* p = e.as<session::PlanEvent>()) {
             plan = PlanSnapshot{p->output, p->findings};
         } else if (const auto* x = e.as<session::ExecutedEvent>()) {
-            feedback->addStep(x->record);
+            history.push_back(x->record);
         }
     }
-    if (!frame.isEmpty() && frameEvent) {
-        std::vector<Detection> boxes;
-        for (const auto& d : frameEvent->detections) {
-            boxes.push_back({d.label, d.score, d.box, {}});
+    FrameSnapshot frame;
+    bool hasFrame = false;
+    if (frameEvent) {
+        const std::string base = m_folder.toStdString() + "/";
+        const cv::Mat bgr = cv::imread(base + frameEvent->file, cv::IMREAD_COLOR);
+        if (!bgr.empty()) {
+            cv::cvtColor(bgr, frame.frame.rgb, cv::COLOR_BGR2RGB);
+            frame.frame.sequence = frameEvent->sequence;
+            hasFrame = true;
+            for (const auto& d : frameEvent->detections) {
+                cv::Mat mask;
+                if (!d.maskFile.empty()) {
+                    mask = cv::imread(base + d.maskFile, cv::IMREAD_GRAYSCALE);
+                }
+                frame.detections.push_back({d.label, d.score, d.box, mask});
+            }
         }
-        m_window.cameraView()->setImage(QImage(frame), boxes);
     }
-    if (graph) {
-        m_window.graphView()->setGraph(*graph);
-        m_window.cameraView()->setGraph(*graph);
-    }
-    if (plan) {
-        m_window.planView()->setPlan(*plan);
-    } else {
-        m_window.planView()->clear();
-    }
+    m_window.model()->showRecorded(frame, hasFrame, graph, plan, history);
     m_list->setCurrentRow(static_cast<int>(end));
     m_where->setText(position == 0 ? tr("Position 0 of %1: the first plan").arg(positions() - 1)
                                    : tr("Position %1 of %2: after step %3")
                                          .arg(position)
                                          .arg(positions() - 1)
-                                         .arg(feedback->rowCount()));
+                                         .arg(history.size()));
 }
 
 } // namespace evlm::widgets

@@ -11,6 +11,7 @@
 #include "robot/sim/scenenode.h"
 #include "robot/sim/simulatedarm.h"
 #include "widgets/approvalpanel.h"
+#include "widgets/consolemodel.h"
 #include "widgets/mainwindow.h"
 #include "widgets/prompteditor.h"
 #include "widgets/robotstatusview.h"
@@ -24,6 +25,7 @@
 #include <QSettings>
 
 #include <chrono>
+#include <mutex>
 #include <optional>
 #include <thread>
 
@@ -93,9 +95,11 @@ ConsoleSession::ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSett
     connect(&window, &widgets::MainWindow::pauseRequested, this, &ConsoleSession::setPaused);
     connect(&window, &widgets::MainWindow::stepRequested, this, &ConsoleSession::stepOnce);
     connect(&window, &widgets::MainWindow::decisionMade, this, &ConsoleSession::decide);
-    connect(&window, &widgets::MainWindow::correctionsChanged, this,
+    // The operator's corrections and marks live in the console's model; the loop reads the
+    // corrections through m_corrections (thread-safe), the gate gets the marks.
+    connect(window.model(), &widgets::ConsoleModel::correctionsChanged, this,
             &ConsoleSession::setCorrections);
-    connect(&window, &widgets::MainWindow::markedObjectsChanged, this,
+    connect(window.model(), &widgets::ConsoleModel::markedObjectsChanged, this,
             &ConsoleSession::setMarkedObjects);
     connect(&window, &widgets::MainWindow::approvalModeChanged, this,
             &ConsoleSession::setApprovalMode);
@@ -105,14 +109,15 @@ ConsoleSession::ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSett
     connect(&window, &widgets::MainWindow::settingsRequested, this, &ConsoleSession::editSettings);
     connect(&window, &widgets::MainWindow::promptEditorRequested, this,
             &ConsoleSession::editPrompts);
-    m_gate.setWaitObserver([w = &m_window](const StepProposal& p, bool approval) {
+    m_gate.setWaitObserver([m = window.model()](const StepProposal& p, bool approval) {
+        // On the loop's thread: the model hears of it on the GUI thread.
         QMetaObject::invokeMethod(
-            w,
-            [w, p, approval] {
+            m,
+            [m, p, approval] {
                 if (approval) {
-                    w->showAwaitingApproval(p);
+                    m->setAwaitingApproval(p);
                 } else {
-                    w->showHeldByPause(p);
+                    m->setHeldByPause(p);
                 }
             },
             Qt::QueuedConnection);
@@ -172,38 +177,64 @@ void ConsoleSession::connectRig() {
     m_robot = std::make_unique<RobotTap>(m_rig->robot());
     robot::Simulation* simulation = m_rig->simulation();
     auto view = m_view3d;
-    auto last = std::make_shared<std::chrono::steady_clock::time_point>();
-    // On the loop's thread, the only one that moves the arm during a run: the window gets
-    // copies (the arm's state, the 3D view's shapes), at most 30 times a second.
+    // On the loop's thread, the only one that moves the arm during a run. The newest state
+    // wins: the loop's thread keeps only the newest (with the 3D view's shapes taken from the
+    // world as it is then, at most about 30 times a second, and always at a primitive's end),
+    // and queues one delivery at a time to the GUI thread, which takes whatever is newest.
+    struct Relay {
+        std::mutex mutex;
+        ArmState state;
+        QString held;
+        std::shared_ptr<std::vector<sim::ScenePart>> parts;
+        bool queued = false;
+        std::chrono::steady_clock::time_point lastParts;
+    };
+    auto relay = std::make_shared<Relay>();
     sim::SceneNodeCache* cache = m_sceneCache.get();
-    auto publish = [w = &m_window, simulation, view, cache](const ArmState& s) {
-        const QString held =
-            simulation ? QString::fromStdString(simulation->heldInTruth()) : QString();
-        auto parts = std::make_shared<std::vector<sim::ScenePart>>(
-            simulation ? simulation->sceneParts(s) : std::vector<sim::ScenePart>{});
+    widgets::ConsoleModel* model = m_window.model();
+    auto publish = [relay, simulation, view, cache, model](const ArmState& s, bool final) {
+        const auto now = std::chrono::steady_clock::now();
+        std::shared_ptr<std::vector<sim::ScenePart>> parts;
+        if (simulation && (final || now - relay->lastParts > std::chrono::milliseconds(33))) {
+            parts = std::make_shared<std::vector<sim::ScenePart>>(simulation->sceneParts(s));
+        }
+        std::lock_guard lock(relay->mutex);
+        relay->state = s;
+        relay->held = simulation ? QString::fromStdString(simulation->heldInTruth()) : QString();
+        if (parts) {
+            relay->parts = std::move(parts);
+            relay->lastParts = now;
+        }
+        if (relay->queued) {
+            return; // the delivery on its way takes this newest state
+        }
+        relay->queued = true;
         QMetaObject::invokeMethod(
-            w,
-            [w, s, held, parts, view, cache] {
-                w->showArmState(s, held);
-                if (!parts->empty()) {
-                    cache->update(*parts);
+            model,
+            [relay, view, cache, model] {
+                ArmState state;
+                QString held;
+                std::shared_ptr<std::vector<sim::ScenePart>> shapes;
+                {
+                    std::lock_guard lock(relay->mutex);
+                    state = relay->state;
+                    held = relay->held;
+                    shapes = std::move(relay->parts);
+                    relay->queued = false;
                 }
-                if (*view) {
-                    (*view)->update();
+                model->setArmState(state, held);
+                if (shapes && !shapes->empty()) {
+                    cache->update(*shapes);
+                    if (*view) {
+                        (*view)->update();
+                    }
                 }
             },
             Qt::QueuedConnection);
     };
-    m_rig->robot().setStateObserver([publish, last](const ArmState& s) {
-        const auto now = std::chrono::steady_clock::now();
-        if (now - *last < std::chrono::milliseconds(100)) {
-            return;
-        }
-        *last = now;
-        publish(s);
-    });
+    m_rig->robot().setStateObserver([publish](const ArmState& s) { publish(s, false); });
     m_robot->afterPrimitive = [publish, r = &m_rig->robot()] {
-        publish(r->state());
+        publish(r->state(), true);
     };
     if (simulation) {
         m_sceneCache->update(simulation->sceneParts(m_rig->robot().state()));
@@ -214,7 +245,7 @@ void ConsoleSession::connectRig() {
     m_window.robotStatus()->setRobot(QString::fromStdString(m_robot->description()),
                                      simulation ? tr("simulated, connected") : tr("connected"));
     m_window.robotStatus()->setSpeed(m_settings.timeScale);
-    m_window.showArmState(m_rig->robot().state(), QString());
+    m_window.model()->setArmState(m_rig->robot().state(), QString());
 }
 
 void ConsoleSession::showInitialView() {
@@ -222,8 +253,8 @@ void ConsoleSession::showInitialView() {
         const Frame frame = m_rig->camera().capture();
         const auto detections = m_rig->detector().detect(frame);
         GeometricPerception perception(KnowledgeBase::builtIn());
-        m_window.showFrame({frame, detections});
-        m_window.showPerceived(
+        m_window.model()->setFrame({frame, detections});
+        m_window.model()->setPerceived(
             perception.perceive(frame, detections, scene() ? scene()->goal : std::string()));
     } catch (const std::exception& e) {
         m_window.showError(
@@ -325,12 +356,13 @@ void ConsoleSession::run(const QString& goal) {
     config.maxSteps = m_settings.maxSteps;
     m_modules->adjust(config);
     m_worker = std::make_unique<LoopWorker>(parts, config);
-    widgets::MainWindow* w = &m_window;
-    connect(m_worker.get(), &LoopWorker::frameCaptured, w, &widgets::MainWindow::showFrame);
-    connect(m_worker.get(), &LoopWorker::graphPerceived, w, &widgets::MainWindow::showPerceived);
-    connect(m_worker.get(), &LoopWorker::planUpdated, w, &widgets::MainWindow::showPlan);
-    connect(m_worker.get(), &LoopWorker::stepProposed, w, &widgets::MainWindow::showProposal);
-    connect(m_worker.get(), &LoopWorker::stepExecuted, w, &widgets::MainWindow::showExecuted);
+    widgets::ConsoleModel* model = m_window.model();
+    connect(m_worker.get(), &LoopWorker::frameCaptured, model, &widgets::ConsoleModel::setFrame);
+    connect(m_worker.get(), &LoopWorker::graphPerceived, model,
+            &widgets::ConsoleModel::setPerceived);
+    connect(m_worker.get(), &LoopWorker::planUpdated, model, &widgets::ConsoleModel::setPlan);
+    connect(m_worker.get(), &LoopWorker::stepProposed, model, &widgets::ConsoleModel::setProposal);
+    connect(m_worker.get(), &LoopWorker::stepExecuted, model, &widgets::ConsoleModel::addExecuted);
     connect(m_worker.get(), &LoopWorker::finished, this, &ConsoleSession::onFinished);
 
     if (!m_settings.sessionDir.isEmpty()) {
@@ -357,14 +389,14 @@ void ConsoleSession::run(const QString& goal) {
     if (vlm::VlmSession* s = m_modules->session()) {
         const double promptPrice = m_settings.promptPricePerMillion / 1e6;
         const double completionPrice = m_settings.completionPricePerMillion / 1e6;
-        s->setCallStartObserver([w](const std::string& module) {
+        s->setCallStartObserver([model](const std::string& module) {
             const QString m = QString::fromStdString(module);
             QMetaObject::invokeMethod(
-                w, [w, m] { w->showVlmInFlight(m); }, Qt::QueuedConnection);
+                model, [model, m] { model->setVlmInFlight(m); }, Qt::QueuedConnection);
         });
         session::SessionWriter* recorder = m_recorder.get();
         s->setCallObserver(
-            [this, w, recorder, promptPrice, completionPrice](const vlm::VlmCall& c) {
+            [this, model, recorder, promptPrice, completionPrice](const vlm::VlmCall& c) {
                 if (recorder) {
                     recorder->vlmCall(c);
                 }
@@ -373,18 +405,18 @@ void ConsoleSession::run(const QString& goal) {
                 const long q = m_completionTokens += c.usage.completion;
                 const double cost = p * promptPrice + q * completionPrice;
                 QMetaObject::invokeMethod(
-                    w,
-                    [w, calls, p, q, cost] {
-                        w->showVlmIdle();
-                        w->showVlmUsage(calls, p, q, cost);
+                    model,
+                    [model, calls, p, q, cost] {
+                        model->setVlmIdle();
+                        model->setVlmUsage(calls, p, q, cost);
                     },
                     Qt::QueuedConnection);
             });
     }
     m_gate.setMode(m_window.approvalMode());
-    m_gate.setMarkedObjects(m_window.markedObjects());
+    m_gate.setMarkedObjects(model->markedObjects());
     m_gate.setPaused(m_window.isPaused());
-    m_corrections.set(m_window.corrections());
+    m_corrections.set(model->corrections());
     m_window.clearBanner();
     m_window.setRunning(true);
     m_window.setStatusText(tr("Running \"%1\" with %2")
@@ -414,7 +446,7 @@ void ConsoleSession::stepOnce() {
 
 void ConsoleSession::decide(int serial, const Decision& decision) {
     if (m_gate.submit(serial, decision)) {
-        m_window.clearAwaitingApproval();
+        m_window.model()->clearAwaiting();
     } else {
         m_window.setStatusText(tr("That step no longer waits for a decision."));
     }
@@ -481,7 +513,7 @@ void ConsoleSession::onFinished(const RunResult& result) {
     if (m_recorder && m_rig && m_rig->simulation()) {
         m_recorder->judged(truth); // after "finished": the loop's writer saw it before the relay
     }
-    m_window.showFinished(result);
+    m_window.model()->finish(result);
     m_window.setStatusText(
         tr("Finished (%1) after %2 steps. The simulator's true state: the scene's goal is %3.")
             .arg(QString::fromStdString(std::string(nameOf(result.outcome))))

@@ -7,8 +7,10 @@
 #include "app/console/stallprobe.h"
 #include "engine/session/sessionreader.h"
 #include "tests/httpserver.h"
+#include "tests/testsupport.h"
 #include "widgets/approvalpanel.h"
 #include "widgets/cameraview.h"
+#include "widgets/consolemodel.h"
 #include "widgets/feedbackview.h"
 #include "widgets/graphview.h"
 #include "widgets/mainwindow.h"
@@ -288,6 +290,10 @@ void TestConsole::recordedSessionStepsThroughThePanels() {
     QTRY_VERIFY(!c.window.isRunning());
     QVERIFY(c.session->goalReachedInTruth());
     QCOMPARE(c.window.feedbackView()->rowCount(), 8);
+    // What the panels show at the end of the live run...
+    const QString liveRows = c.window.feedbackView()->copyRows();
+    const SceneGraph liveGraph = c.window.graphView()->graph();
+    const QStringList liveLabels = c.window.cameraView()->labels();
 
     QVERIFY(c.window.openSession(QString::fromStdString(c.session->lastSessionFolder())));
     widgets::SessionPlayer* player = c.window.sessionPlayer();
@@ -304,6 +310,11 @@ void TestConsole::recordedSessionStepsThroughThePanels() {
     QCOMPARE(c.window.graphView()->graph().node("drawer_blue")->state,
              std::optional(PartState::Closed)); // closed again, the banana out of sight
     QVERIFY(player->summary().contains(QStringLiteral("success")));
+    // ...is what the recorded session shows at its end: both feed the same model.
+    QCOMPARE(c.window.feedbackView()->copyRows(), liveRows);
+    QCOMPARE(c.window.graphView()->graph(), liveGraph);
+    QCOMPARE(c.window.cameraView()->labels(), liveLabels);
+    QVERIFY(c.window.model()->showsRecording());
     QVERIFY(!c.window.openSession(sessions.path())); // the parent folder is no session
     QVERIFY(c.window.bannerText().contains(QStringLiteral("no events.jsonl")));
     // As the operator does it: File › Open a recorded session…, a folder, Choose.
