@@ -6,6 +6,7 @@
 #include "engine/planverifier.h"
 #include "engine/scenegraph.h"
 #include "robot/rig.h"
+#include "robot/sim/renderer.h"
 
 #include <QCommandLineParser>
 #include <QFileInfo>
@@ -119,6 +120,19 @@ std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QStrin
                                        QString::fromStdString(p));
     }
     return std::nullopt;
+}
+
+std::unique_ptr<robot::Rig> buildRig(const QString& command, const robot::RigConfig& config,
+                                     int& exitCode) {
+    try {
+        return robot::makeRig(config);
+    } catch (const robot::RigError& e) {
+        exitCode = inputError(command, QString::fromStdString(e.what()));
+    } catch (const sim::RenderError& e) {
+        std::fprintf(stderr, "explorevlm-cli %s: %s\n", qPrintable(command), e.what());
+        exitCode = 4;
+    }
+    return nullptr;
 }
 
 int runVerify(const QStringList& arguments) {

@@ -8,12 +8,14 @@
 #include <QStringList>
 
 #include <initializer_list>
+#include <memory>
 #include <optional>
 #include <string>
 
 namespace evlm::robot {
+class Rig;
 struct RigConfig;
-}
+} // namespace evlm::robot
 
 namespace evlm::cli {
 
@@ -68,5 +70,10 @@ struct RigFlags {
     std::optional<int> read(const QCommandLineParser& parser, const QString& command,
                             robot::RigConfig& config) const;
 };
+
+/// robot::makeRig for a command: null with `exitCode` set (and the reason on stderr) when the
+/// description cannot be built (3) or the simulated camera finds no OpenGL (4).
+std::unique_ptr<robot::Rig> buildRig(const QString& command, const robot::RigConfig& config,
+                                     int& exitCode);
 
 } // namespace evlm::cli

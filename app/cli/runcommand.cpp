@@ -288,14 +288,10 @@ int runRun(const QStringList& arguments) {
     const std::string file = robot::scenePath(rigConfig.scene);
     // The first trial's rig, built here so that a scene it cannot load ends the command before
     // any trial starts.
-    std::unique_ptr<robot::Rig> rig;
-    try {
-        rig = robot::makeRig(rigConfig);
-    } catch (const robot::RigError& e) {
-        return inputError(name, QString::fromStdString(e.what()));
-    } catch (const sim::RenderError& e) {
-        std::fprintf(stderr, "explorevlm-cli run: %s\n", e.what());
-        return 4;
+    int code = ExitOk;
+    std::unique_ptr<robot::Rig> rig = buildRig(name, rigConfig, code);
+    if (!rig) {
+        return code;
     }
     // Success is judged by the simulator's true state: a rig without one cannot be scored.
     if (!rig->simulation()) {

@@ -157,14 +157,10 @@ int runRender(const QStringList& arguments) {
     config.scene = parser.value(scene).toStdString();
     config.failureRate = rate;
     config.seed = seedValue;
-    std::unique_ptr<robot::Rig> rig;
-    try {
-        rig = robot::makeRig(config);
-    } catch (const robot::RigError& e) {
-        return inputError(name, QString::fromStdString(e.what()));
-    } catch (const sim::RenderError& e) {
-        std::fprintf(stderr, "explorevlm-cli render: %s\n", e.what());
-        return 4;
+    int code = ExitOk;
+    const std::unique_ptr<robot::Rig> rig = buildRig(name, config, code);
+    if (!rig) {
+        return code;
     }
     robot::Simulation* truth = rig->simulation();
     const QDir dir(parser.value(out));
@@ -172,7 +168,6 @@ int runRender(const QStringList& arguments) {
         return inputError(name, QStringLiteral("cannot create the folder '%1'").arg(dir.path()));
     }
 
-    int code = ExitOk;
     for (const auto& step : steps) {
         const PrimitiveResult r = rig->robot().execute(PrimitiveRequest{step, {}, {}});
         std::printf("%-9s %s\n", std::string(nameOf(r.outcome)).c_str(), r.message.c_str());
