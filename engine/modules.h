@@ -70,6 +70,9 @@ struct ValidationInput {
 class ExecutionValidator {
 public:
     virtual ~ExecutionValidator() = default;
+    /// Throws std::runtime_error when it cannot judge (an endpoint that fails, answers that
+    /// cannot be read): an error is never a verdict, and the loop ends the run before the next
+    /// motion.
     virtual Feedback validate(const ValidationInput& input) = 0;
 };
 

@@ -22,6 +22,10 @@ constexpr detail::EnumName<VerifierRule> kRuleNames[] = {
     {VerifierRule::LeftOpen, "left_open"},
     {VerifierRule::Obstacle, "obstacle"},
     {VerifierRule::UnresolvedPlaceholder, "unresolved_placeholder"},
+    {VerifierRule::NotGraspable, "not_graspable"},
+    {VerifierRule::NotOpenable, "not_openable"},
+    {VerifierRule::AlreadyInState, "already_in_state"},
+    {VerifierRule::InsideClosed, "inside_closed"},
 };
 
 struct StepPosition {
@@ -49,8 +53,10 @@ std::string joinIds(const std::vector<std::string>& ids) {
 /// has already moved out of the way, and which parts it opened and has not closed.
 class Walk {
 public:
-    Walk(const SceneGraph& graph, std::string_view held, StageKind executesNext)
+    Walk(const SceneGraph& graph, std::string_view held, StageKind executesNext,
+         const KnowledgeBase& kb)
         : m_graph(graph)
+        , m_kb(kb)
         , m_executesNext(executesNext) {
         if (!held.empty()) {
             m_held = ObjectRef::node(std::string(held));
@@ -86,6 +92,7 @@ public:
                     where + ": the gripper already holds " + m_held->text() + "; PLACE " +
                         m_held->text() + " somewhere before grasping " + a.object.text() + ".");
             }
+            checkGraspable(at, where, a.object);
             // Walk on as the plan believes, holding the new object, so one mistake is reported
             // once and not again at every later step that follows from it.
             m_held = a.object;
@@ -123,6 +130,7 @@ public:
                         std::string(open ? "OPEN" : "CLOSE") +
                         " needs an empty gripper, so PLACE " + m_held->text() + " first.");
             }
+            checkOpenable(at, where, a.object, open);
             if (open) {
                 checkObstacles(at, where, a.object);
                 m_opened.emplace(a.object.text(), std::make_pair(at, a));
@@ -166,6 +174,59 @@ private:
                 joinIds(m_graph.ids()) + ".");
     }
 
+    /// The category of a node of the graph; empty for placeholders and unknown ids.
+    std::string categoryOf(const ObjectRef& ref) const {
+        const SceneNode* n = ref.isPlaceholder() ? nullptr : m_graph.node(ref.id);
+        return n ? n->category : std::string();
+    }
+
+    void checkGraspable(StepPosition at, const std::string& where, const ObjectRef& ref) {
+        const std::string category = categoryOf(ref);
+        if (!category.empty() && m_kb.hasCategory(category) && !m_kb.isA(category, "graspable")) {
+            add(VerifierRule::NotGraspable, at,
+                where + ": " + ref.id + " is a " + category +
+                    ", which the gripper cannot pick up; grasp something movable, or open it if "
+                    "it opens.");
+        }
+        if (ref.isPlaceholder()) {
+            return;
+        }
+        for (const auto& e : m_graph.edges) {
+            if (e.from == ref.id && e.relation == Relation::Inside) {
+                auto s = m_state.find(e.to);
+                if (s != m_state.end() && s->second == PartState::Closed) {
+                    add(VerifierRule::InsideClosed, at,
+                        where + ": " + ref.id + " is inside " + e.to +
+                            ", which is closed at this point; OPEN " + e.to + " first.");
+                }
+            }
+        }
+    }
+
+    void checkOpenable(StepPosition at, const std::string& where, const ObjectRef& ref, bool open) {
+        if (ref.isPlaceholder()) {
+            return;
+        }
+        const std::string category = categoryOf(ref);
+        auto s = m_state.find(ref.id);
+        if (s == m_state.end()) {
+            // No open or closed state seen: only a category the knowledge base calls openable
+            // may be opened (an unknown one gets the benefit of the doubt).
+            if (!category.empty() && m_kb.hasCategory(category) &&
+                !m_kb.isA(category, "openable")) {
+                add(VerifierRule::NotOpenable, at,
+                    where + ": " + ref.id + " is a " + category + ", which does not " +
+                        (open ? "open" : "close") + "; only drawers, doors, lids and the like do.");
+            }
+            return;
+        }
+        if (s->second == (open ? PartState::Open : PartState::Closed)) {
+            add(VerifierRule::AlreadyInState, at,
+                where + ": " + ref.id + " is already " + (open ? "open" : "closed") +
+                    " at this point; leave this step out.");
+        }
+    }
+
     // Criterion (c): the arm reaches from the front, so whatever stands in front of a GRASP or
     // OPEN target must be grasped and placed elsewhere before that step.
     void checkObstacles(StepPosition at, const std::string& where, const ObjectRef& target) {
@@ -184,6 +245,7 @@ private:
     }
 
     const SceneGraph& m_graph;
+    const KnowledgeBase& m_kb;
     StageKind m_executesNext;
     std::optional<ObjectRef> m_held;
     std::map<std::string, PartState> m_state;
@@ -207,13 +269,17 @@ const std::vector<VerifierRule>& allVerifierRules() {
     return all;
 }
 
+bool blocksStep(const PlanFinding& finding) {
+    return finding.rule != VerifierRule::LeftOpen;
+}
+
 std::vector<PlanFinding> verifyPlan(const SceneGraph& graph, std::string_view held,
-                                    const DualStagePlan& plan) {
+                                    const DualStagePlan& plan, const KnowledgeBase& kb) {
     const auto next = plan.activeStage();
     if (!next) {
         return {};
     }
-    Walk walk(graph, held, *next);
+    Walk walk(graph, held, *next, kb);
     for (StageKind kind : {StageKind::Explore, StageKind::Complete}) {
         if (const StagePlan* stage = plan.stage(kind)) {
             for (std::size_t i = 0; i < stage->steps.size(); ++i) {

@@ -24,6 +24,8 @@ std::string_view nameOf(RunOutcome outcome) {
         return "planner_error";
     case RunOutcome::PerceptionError:
         return "perception_error";
+    case RunOutcome::ValidatorError:
+        return "validator_error";
     }
     return "stopped";
 }
@@ -48,7 +50,7 @@ std::string_view nameOf(Decision::Kind kind) {
 
 Decision AutonomousGate::decide(const StepProposal&, const std::atomic<bool>& stop) {
     if (stop.load()) {
-        return {Decision::Kind::Stop, {}, "stopped", false};
+        return {Decision::Kind::Stop, {}, "stopped", true};
     }
     return {Decision::Kind::Approve, {}, {}, true};
 }
@@ -68,7 +70,7 @@ SceneGraph withHeld(SceneGraph g, const std::string& held) {
 /// goal may want something open), not a reason to hold back the step at hand.
 const PlanFinding* blockingFinding(const std::vector<PlanFinding>& findings, StageKind stage) {
     for (const auto& f : findings) {
-        if (f.stage == stage && f.step == 0 && f.rule != VerifierRule::LeftOpen) {
+        if (f.stage == stage && f.step == 0 && blocksStep(f)) {
             return &f;
         }
     }
@@ -93,6 +95,7 @@ struct TaskLoop::Run {
     std::optional<PlannerOutput> plan; ///< kept between steps under ReplanPolicy::OnChange
     bool replan = true;
     int proposals = 0;
+    int refusedInARow = 0; ///< steps the safety check refused since the last that ran
 };
 
 TaskLoop::TaskLoop(LoopParts parts, LoopConfig config)
@@ -121,6 +124,9 @@ RunResult TaskLoop::run(const std::string& goal) {
                                                       "bug in the program that built it"});
     }
     ApprovalGate& gate = m_parts.gate ? *m_parts.gate : m_autonomous;
+    if (m_parts.resumeModuleCalls) {
+        m_parts.resumeModuleCalls(); // a stop of an earlier run cancelled them
+    }
     qCInfo(lcLoop, "run started: \"%s\" on %s (at most %d steps)", goal.c_str(),
            m_parts.robot->description().c_str(), m_config.maxSteps);
     notify([&](LoopObserver& o) { o.onStarted(goal, m_config, gate.mode()); });
@@ -152,7 +158,9 @@ RunResult TaskLoop::run(const std::string& goal) {
             // open-loop), the step is refused and the plan goes on without it.
             if (m_config.useValidator) {
                 run.replan = true;
-            } else if (auto end = refuseKeptStep(run, proposal)) {
+            } else if (auto end = refuseStep(
+                           run, proposal, proposal.step,
+                           blockingFinding(proposal.findings, proposal.stage)->message)) {
                 return finish(run, *end);
             }
             continue;
@@ -180,6 +188,16 @@ RunResult TaskLoop::run(const std::string& goal) {
             run.replan = true;
             continue;
         }
+        // Safety, in every mode (no ablation and no backend removes it): the step about to run,
+        // the planner's or the operator's, is checked against the scene as the camera shows it
+        // now, with what the gripper holds; a step that breaks a rule never reaches the robot.
+        if (const std::string why = refusal(run, let.toRun.front()); !why.empty()) {
+            if (auto end = refuseStep(run, proposal, let.toRun.front(), why)) {
+                return finish(run, *end);
+            }
+            continue;
+        }
+        run.refusedInARow = 0;
         // Robot.execute(p_t), then G_t+1 and F_t = ExecutionValidator(G_t, G_t+1, p_t, g_t)
         StepRecord step{proposal.index,   let.toRun.front(), proposal.stage,
                         proposal.subGoal, let.decision,      {},
@@ -328,32 +346,88 @@ RunResult TaskLoop::finish(Run& run, End end) {
     return run.result;
 }
 
-std::optional<TaskLoop::End> TaskLoop::refuseKeptStep(Run& run, const StepProposal& proposal) {
-    const PlanFinding* why = blockingFinding(proposal.findings, proposal.stage);
-    record(run,
-           {proposal.index,
-            proposal.step,
-            proposal.stage,
-            proposal.subGoal,
-            "refused",
-            {PrimitiveOutcome::Failed,
-             "refused by the plan verifier: " + (why ? why->message : std::string()), 0.0, false},
-            std::nullopt});
-    dropFirstStep(run, proposal.stage);
-    if (run.plan->plan.isDone()) {
-        // The open-loop plan ran out: look again and ask the planner.
+SceneGraph TaskLoop::safetyGraph(const Run& run) const {
+    // What the camera shows now (with the operator's corrections), and beyond it what the
+    // planner remembers (objects inside closed containers), so that a remembered object is
+    // known but cannot be grasped while its container is shut.
+    SceneGraph g = run.graph;
+    if (m_parts.believedGraph) {
+        const SceneGraph believed = m_parts.believedGraph();
+        for (const auto& n : believed.nodes) {
+            if (!g.contains(n.id)) {
+                g.nodes.push_back(n);
+            }
+        }
+        for (const auto& e : believed.edges) {
+            if (std::find(g.edges.begin(), g.edges.end(), e) == g.edges.end() &&
+                g.contains(e.from) && g.contains(e.to)) {
+                g.edges.push_back(e);
+            }
+        }
+    }
+    return withHeld(std::move(g), run.held);
+}
+
+std::string TaskLoop::refusal(const Run& run, const Action& step) const {
+    if (const auto problems = step.problems(); !problems.empty()) {
+        return "the step \"" + toText(step) + "\" is malformed: " + problems.front();
+    }
+    DualStagePlan one;
+    one.complete = StagePlan{"", {step}};
+    for (const auto& f : verifyPlan(safetyGraph(run), run.held, one)) {
+        if (blocksStep(f) && f.step == 0) {
+            return f.message;
+        }
+    }
+    return {};
+}
+
+std::optional<TaskLoop::End> TaskLoop::refuseStep(Run& run, const StepProposal& proposal,
+                                                  const Action& step, const std::string& why) {
+    qCInfo(lcLoop, "step %d refused by the plan verifier: %s", proposal.index, why.c_str());
+    record(run, {proposal.index,
+                 step,
+                 proposal.stage,
+                 proposal.subGoal,
+                 "refused",
+                 {PrimitiveOutcome::Failed, "refused by the plan verifier: " + why, 0.0, false},
+                 std::nullopt});
+    if (++run.refusedInARow >= m_config.maxRefusalsInARow) {
+        return End{RunOutcome::PlannerError,
+                   "the plan verifier refused " + std::to_string(run.refusedInARow) +
+                       " steps in a row; nothing of them was executed. The last: " + why};
+    }
+    if (m_config.useValidator) {
+        // The planner hears why, as a "no" about the step, and plans again.
+        run.feedback = Feedback::no(ReasonCategory::PlanLogic, "refused before it ran: " + why);
+        run.lastStep = step;
+        run.replan = true;
+        return std::nullopt;
+    }
+    // Open-loop (the ablation without a validator, the baselines): the plan goes on without
+    // the step; when it runs out, look again and ask the planner.
+    if (run.plan && step == proposal.step) {
+        dropFirstStep(run, proposal.stage);
+    }
+    if (!run.plan || run.plan->plan.isDone()) {
         if (auto end = perceive(run)) {
             return end;
         }
+        run.replan = true;
+    } else if (m_config.openLoopReplan) {
         run.replan = true;
     }
     return std::nullopt;
 }
 
 TaskLoop::GateResult TaskLoop::passGate(Run& run, const StepProposal& proposal) {
+    GateResult out{{proposal.step}, "autonomous", std::nullopt};
+    if (m_stop.load()) { // a stop is no decision of the gate's
+        out.end = End{RunOutcome::Stopped, "stopped by the operator"};
+        return out;
+    }
     ApprovalGate& gate = m_parts.gate ? *m_parts.gate : m_autonomous;
     const Decision d = gate.decide(proposal, m_stop);
-    GateResult out{{proposal.step}, "autonomous", std::nullopt};
     if (!d.automatic) {
         // A decision nobody made (no approval was due) is not an event: the executed step
         // says "autonomous".
@@ -400,7 +474,13 @@ std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
     }
     qCInfo(lcLoop, "step %d: %s (%s)", step.index, toText(step.step).c_str(),
            step.decision.c_str());
-    step.result = m_parts.robot->execute(request);
+    try {
+        step.result = m_parts.robot->execute(request);
+    } catch (const std::exception& e) {
+        // A driver that throws has lost track of the arm: a fault, and nothing more moves.
+        step.result = {PrimitiveOutcome::Fault, std::string("the robot driver failed: ") + e.what(),
+                       0.0, false};
+    }
     ++run.result.steps;
     qCInfo(lcLoop, "step %d %s: %s", step.index, std::string(nameOf(step.result.outcome)).c_str(),
            step.result.message.c_str());
@@ -436,8 +516,20 @@ std::optional<TaskLoop::End> TaskLoop::validate(Run& run, const StepProposal& pr
             const StagePlan& stagePlan = *run.plan->plan.stage(proposal.stage);
             remaining.assign(stagePlan.steps.begin() + 1, stagePlan.steps.end());
         }
-        const Feedback f = m_parts.validator->validate(ValidationInput{
-            before, run.graph, step.step, proposal.subGoal, proposal.stage, remaining});
+        Feedback f;
+        try {
+            f = m_parts.validator->validate(ValidationInput{
+                before, run.graph, step.step, proposal.subGoal, proposal.stage, remaining});
+        } catch (const std::exception& e) {
+            // An error is never a verdict: the step is recorded as it ran, and the run ends
+            // before the next motion.
+            record(run, step);
+            if (m_stop.load()) {
+                return End{RunOutcome::Stopped, "stopped by the operator while validating"};
+            }
+            qCWarning(lcLoop, "the validator failed: %s", e.what());
+            return End{RunOutcome::ValidatorError, e.what()};
+        }
         ++run.result.validatorCalls;
         qCInfo(lcLoop, "feedback on step %d: %s %s", step.index,
                std::string(nameOf(f.verdict)).c_str(), f.text.c_str());

@@ -29,6 +29,7 @@ enum class RunOutcome {
     RobotFault,
     PlannerError, ///< the planner could not plan (a goal it cannot read, a plan it cannot repair)
     PerceptionError, ///< no scene graph could be made of a frame (a VLM that answered badly twice)
+    ValidatorError,  ///< the validator could not judge a step: nothing moved after it
 };
 
 std::string_view nameOf(RunOutcome outcome); ///< "success", "impossible", "step_limit", ...
@@ -53,6 +54,9 @@ struct LoopConfig {
     /// Without a validator: look again and ask the planner after every step anyway, rather than
     /// running the plan to its end (the VILA baseline). No effect with a validator.
     bool openLoopReplan = false;
+    /// Steps the plan verifier refuses in a row before the run ends as a planner error (the
+    /// planner keeps proposing what may not run).
+    int maxRefusalsInARow = 6;
 };
 
 /// A step waiting at the approval gate.
@@ -171,6 +175,8 @@ struct LoopParts {
     /// Ends a module call in flight (a VLM request) from any thread; called by stop(). Empty
     /// when no module calls out.
     std::function<void()> cancelModuleCalls = nullptr;
+    /// Lets module calls go out again after a cancel; called as a run starts.
+    std::function<void()> resumeModuleCalls = nullptr;
 };
 
 class TaskLoop {
@@ -206,7 +212,8 @@ private:
     // The steps of Algorithm 1, in the order the loop takes them.
     std::optional<End> perceive(Run& run);
     std::optional<End> planAndVerify(Run& run);
-    std::optional<End> refuseKeptStep(Run& run, const StepProposal& proposal);
+    std::optional<End> refuseStep(Run& run, const StepProposal& proposal, const Action& step,
+                                  const std::string& why);
     GateResult passGate(Run& run, const StepProposal& proposal);
     std::optional<End> execute(Run& run, StepRecord& step);
     std::optional<End> validate(Run& run, const StepProposal& proposal, StepRecord& step);
@@ -216,6 +223,8 @@ private:
     std::optional<End> limitReached(const Run& run) const;
     StepProposal propose(const Run& run) const;
     std::vector<PlanFinding> verify(const Run& run) const;
+    SceneGraph safetyGraph(const Run& run) const;
+    std::string refusal(const Run& run, const Action& step) const;
     SceneGraph corrected(Run& run);
     void dropFirstStep(Run& run, StageKind stage);
     void record(Run& run, const StepRecord& step);

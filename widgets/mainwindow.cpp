@@ -629,6 +629,12 @@ void MainWindow::onRunStateChanged() {
                      "settings, or switch perception to offline in Settings.")
                       .arg(message));
         break;
+    case RunOutcome::ValidatorError:
+        showError(tr("The validator could not judge the last step: %1. Nothing moved after it. "
+                     "Check the VLM settings or the validator's prompt, or switch the validator "
+                     "to offline in Settings, then run again.")
+                      .arg(message));
+        break;
     }
 }
 

@@ -192,10 +192,15 @@ void ConsoleSession::connectRig() {
     auto relay = std::make_shared<Relay>();
     sim::SceneNodeCache* cache = m_sceneCache.get();
     widgets::ConsoleModel* model = m_window.model();
-    auto publish = [relay, simulation, view, cache, model](const ArmState& s, bool final) {
+    auto publish = [this, relay, simulation, view, cache, model](const ArmState& s, bool final) {
         const auto now = std::chrono::steady_clock::now();
         std::shared_ptr<std::vector<sim::ScenePart>> parts;
-        if (simulation && (final || now - relay->lastParts > std::chrono::milliseconds(33))) {
+        bool due = false;
+        {
+            std::lock_guard lock(relay->mutex);
+            due = now - relay->lastParts > std::chrono::milliseconds(33);
+        }
+        if (simulation && (final || due)) {
             parts = std::make_shared<std::vector<sim::ScenePart>>(simulation->sceneParts(s));
         }
         std::lock_guard lock(relay->mutex);
@@ -209,8 +214,10 @@ void ConsoleSession::connectRig() {
             return; // the delivery on its way takes this newest state
         }
         relay->queued = true;
+        // The session is the context: a delivery still queued when the session goes is
+        // dropped with it (the cache it updates is the session's).
         QMetaObject::invokeMethod(
-            model,
+            this,
             [relay, view, cache, model] {
                 ArmState state;
                 QString held;

@@ -197,7 +197,8 @@ EventData decode(const std::string& type, const JsonReader& r, int& version) {
         res.outcome = parseName(r.field("outcome"),
                                 {RunOutcome::Success, RunOutcome::Impossible, RunOutcome::StepLimit,
                                  RunOutcome::TimeLimit, RunOutcome::Stopped, RunOutcome::RobotFault,
-                                 RunOutcome::PlannerError, RunOutcome::PerceptionError});
+                                 RunOutcome::PlannerError, RunOutcome::PerceptionError,
+                                 RunOutcome::ValidatorError});
         res.message = optionalText(r, "message");
         res.steps = optionalInt(r, "steps");
         res.plannerCalls = optionalInt(r, "planner_calls");

@@ -132,9 +132,11 @@ Feedback VlmValidator::validate(const ValidationInput& in) {
                           }
                           return {};
                       });
-    } catch (const std::runtime_error& e) {
-        // No usable judgement: the planner hears "no" with the reason, and re-plans.
-        return Feedback::no(ReasonCategory::Other, toText(in.step) + ": " + e.what());
+    } catch (const std::exception& e) {
+        // No usable judgement is no judgement: neither a yes nor a no the planner could act on.
+        // The loop ends the run before the next motion.
+        throw std::runtime_error("the validator could not judge " + toText(in.step) + ": " +
+                                 e.what());
     }
     return out;
 }

@@ -63,6 +63,8 @@ public:
     /// Ends the exchange in flight, and every later one, from any thread: the module's call
     /// fails with a message. For stopping a run; a new run gets a new session.
     void cancel() { m_cancel.store(true); }
+    /// Lets calls go out again (a new run on the same session).
+    void resume() { m_cancel.store(false); }
     /// Called on the loop's thread when an exchange starts (the console shows it in flight).
     void setCallStartObserver(std::function<void(const std::string& module)> observer) {
         m_startObserver = std::move(observer);

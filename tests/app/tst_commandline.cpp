@@ -147,6 +147,8 @@ private slots:
     void runReachesTheGoal();
     void runRecordsTheSameSessionAsBefore_data();
     void runRecordsTheSameSessionAsBefore();
+    void ablationsNeverSendARefusedStepToTheArm_data();
+    void ablationsNeverSendARefusedStepToTheArm();
     void runReportsBadInput_data();
     void runReportsBadInput();
     void runWithVlmBackendsReachesTheGoal();
@@ -426,6 +428,39 @@ void TestCommandLine::runRecordsTheSameSessionAsBefore() {
         }
         QCOMPARE(got.size(), want.size());
     }
+}
+
+void TestCommandLine::ablationsNeverSendARefusedStepToTheArm_data() {
+    QTest::addColumn<QString>("ablation");
+    QTest::newRow("no-graph") << "no-graph";
+    QTest::newRow("no-dual-stage") << "no-dual-stage";
+}
+
+void TestCommandLine::ablationsNeverSendARefusedStepToTheArm() {
+    // Issue 11: in the ablations `OPEN fridge` with a cereal box in front of it reached the arm
+    // six times. An ablation removes a module of the method, never the safety checks: the step
+    // is refused before the arm, each time, and the run ends when the planner insists.
+    QFETCH(QString, ablation);
+    QTemporaryDir dir;
+    const QString json = dir.filePath("r.json");
+    const Run r = run(cli, {"run", "--scene", "scene9_dairy_fridge", "--ablation", ablation,
+                            "--failure-rate", "0", "--seed", "8495", "--quiet", "--json", json});
+    QCOMPARE(r.exitCode, 0);
+    QFile file(json);
+    QVERIFY(file.open(QIODevice::ReadOnly));
+    const auto j = nlohmann::json::parse(file.readAll().toStdString());
+    const auto& trial = j["results"][0];
+    for (const auto& h : trial["history"]) {
+        // Every OPEN of the blocked fridge is a refusal, never a primitive the arm ran.
+        if (h["step"] == "OPEN fridge") {
+            QCOMPARE(h["outcome"].get<std::string>(), std::string("failed"));
+        }
+    }
+    QCOMPARE(trial["steps"].get<int>(), 0);
+    QCOMPARE(trial["outcome"].get<std::string>(), std::string("planner_error"));
+    QVERIFY2(trial["message"].get<std::string>().find("cereal_box is in front of fridge") !=
+                 std::string::npos,
+             trial["message"].get<std::string>().c_str());
 }
 
 void TestCommandLine::runReportsBadInput_data() {

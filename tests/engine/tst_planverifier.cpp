@@ -26,9 +26,12 @@ SceneGraph scene() {
     add("table", "table");
     add("pepsi", "pepsi_can");
     add("sprite", "sprite_can");
+    add("peach", "peach");
+    add("gadget", "flux_capacitor"); // a category the knowledge base does not know
     g.edges = {{"banana", Relation::On, "table"},
                {"cup", Relation::Front, "drawer_blue"},
-               {"pepsi", Relation::Behind, "sprite"}};
+               {"pepsi", Relation::Behind, "sprite"},
+               {"peach", Relation::Inside, "drawer_red"}};
     return g;
 }
 
@@ -170,6 +173,33 @@ const std::vector<Case>& cases() {
          "OPEN drawer_red; CLOSE drawer_red",
          "GRASP <the fruit>; PLACE <the fruit> on table",
          {}},
+
+        // What no arm should try (issue 11): furniture, opening what does not open, a state
+        // already reached, an object shut inside something.
+        {"grasp furniture", "", "", "GRASP table", {"complete:0:not_graspable"}},
+        {"grasp what the knowledge base does not know",
+         "",
+         "",
+         "GRASP gadget; PLACE gadget on "
+         "table",
+         {}},
+        {"close a banana", "", "", "CLOSE banana", {"complete:0:not_openable"}},
+        {"close a closed drawer", "", "", "CLOSE drawer_red", {"complete:0:already_in_state"}},
+        {"open an open drawer",
+         "",
+         "OPEN drawer_red; OPEN drawer_red; CLOSE drawer_red",
+         "",
+         {"explore:1:already_in_state"}},
+        {"grasp inside a closed drawer",
+         "",
+         "",
+         "GRASP peach; PLACE peach on table",
+         {"complete:0:inside_closed"}},
+        {"grasp inside a drawer opened first",
+         "",
+         "OPEN drawer_red",
+         "GRASP peach; PLACE peach on table; CLOSE drawer_red",
+         {}},
     };
     return all;
 }
@@ -234,7 +264,7 @@ void TestPlanVerifier::everyRuleHasABreakingAndAPassingCase() {
     for (VerifierRule r : allVerifierRules()) {
         QVERIFY2(broken.count(std::string(nameOf(r))) == 1, nameOf(r).data());
     }
-    QCOMPARE(allVerifierRules().size(), std::size_t(9));
+    QCOMPARE(allVerifierRules().size(), std::size_t(13));
 }
 
 void TestPlanVerifier::messagesNameTheStepAndTheFix() {

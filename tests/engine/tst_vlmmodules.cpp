@@ -128,14 +128,19 @@ void TestVlmModules::validatorAsksAgainOnceThenFails() {
     QCOMPARE(second.size(), std::size_t(3)); // the prompt, the bad answer, the correction
     QVERIFY(second[2]["content"].get<std::string>().find("the answer is not JSON") !=
             std::string::npos);
-    // Bad twice: a "no" the planner can act on, with the reason spelled out.
+    // Bad twice: no judgement at all (neither yes nor no), with the reason spelled out; the
+    // loop ends the run on it before anything else moves.
     f.server.push(answer("{}"));
     f.server.push(answer(R"({"verdict": "maybe"})"));
-    const Feedback fb = v.validate(in);
-    QCOMPARE(fb.verdict, Verdict::No);
-    QVERIFY2(QString::fromStdString(fb.text).contains("answered badly twice") &&
-                 QString::fromStdString(fb.text).contains("verdict"),
-             fb.text.c_str());
+    try {
+        v.validate(in);
+        QFAIL("a validator that could not judge gave a verdict");
+    } catch (const std::runtime_error& e) {
+        const QString what = QString::fromUtf8(e.what());
+        QVERIFY2(what.contains("could not judge OPEN drawer_blue") &&
+                     what.contains("answered badly twice") && what.contains("verdict"),
+                 e.what());
+    }
 }
 
 void TestVlmModules::plannerGoodPlan() {

@@ -143,6 +143,7 @@ private slots:
     void sessionRecord();
     void operatorCorrectionsReachThePlanner();
     void aKeptPlanStillPassesTheVerifierBeforeEachStep();
+    void anOperatorsUnsafeStepIsRefused();
 };
 
 void TestClosedLoop::successOnTask5() {
@@ -530,4 +531,33 @@ void TestClosedLoop::aKeptPlanStillPassesTheVerifierBeforeEachStep() {
 }
 
 QTEST_GUILESS_MAIN(TestClosedLoop)
+void TestClosedLoop::anOperatorsUnsafeStepIsRefused() {
+    // The operator edits the first step into what no arm should try; the plan verifier checks
+    // the step that is about to run, whoever wrote it, and the robot never sees it.
+    Rig rig("task5_fruit_drawer");
+    ScriptedGate gate;
+    gate.script = {{Decision::Kind::Edit, parseAction("GRASP table"), "move it", false},
+                   {Decision::Kind::Edit, parseAction("CLOSE drawer_blue"), "", false},
+                   {Decision::Kind::Stop, {}, {}, false}};
+    const auto joints = rig.robot.state().joints;
+    TaskLoop loop = rig.loop(nullptr, &gate);
+    const RunResult r = loop.run(rig.scene.goal);
+    QCOMPARE(r.outcome, RunOutcome::Stopped);
+    QCOMPARE(r.steps, 0);
+    QVERIFY(rig.robot.state().joints == joints);
+    QCOMPARE(r.history.size(), std::size_t(2));
+    QCOMPARE(r.history[0].decision, std::string("refused"));
+    QVERIFY2(r.history[0].result.message.find("table is a table, which the gripper cannot pick "
+                                              "up") != std::string::npos,
+             r.history[0].result.message.c_str());
+    QVERIFY2(r.history[1].result.message.find("drawer_blue is already closed") != std::string::npos,
+             r.history[1].result.message.c_str());
+    // The planner heard why, as a "no" about the refused step.
+    QVERIFY(rig.recording.inputs.size() >= 2);
+    const PlannerInput& after = rig.recording.inputs[1];
+    QVERIFY(after.feedback && after.feedback->verdict == Verdict::No);
+    QVERIFY(after.feedback->text.find("refused before it ran") != std::string::npos);
+    QCOMPARE(toText(*after.lastStep), std::string("GRASP table"));
+}
+
 #include "tst_closedloop.moc"

@@ -191,6 +191,8 @@ private slots:
     void replanVlmChecksAtTheEndAndReplans();
     void baselinesRefuseUnknownObjects();
     void workerStopCancelsTheCallInFlight();
+    void aValidatorThatFailsStopsTheRun();
+    void aPlanToGraspFurnitureNeverReachesTheArm();
 };
 
 void TestVlmLoop::perceptionSeesTheAnnotatedImage() {
@@ -360,7 +362,16 @@ void TestVlmLoop::replanVlmChecksAtTheEndAndReplans() {
     QVERIFY(rig.scene.goalReached());
     QCOMPARE(r.plannerCalls, 3);
     QCOMPARE(r.validatorCalls, 0);
-    QCOMPARE(r.steps, 6);
+    // The PLACE after the slipped GRASP would place with an empty gripper: the plan verifier
+    // refuses it before it reaches the arm, baseline or not (it is no step the arm ran).
+    QCOMPARE(r.steps, 5);
+    QCOMPARE(rig.robot.executed, 5);
+    const auto refused = std::find_if(r.history.begin(), r.history.end(),
+                                      [](const StepRecord& h) { return h.decision == "refused"; });
+    QVERIFY(refused != r.history.end());
+    QCOMPARE(toText(refused->step), std::string("PLACE bread on plate"));
+    QVERIFY2(refused->result.message.find("the gripper is empty") != std::string::npos,
+             refused->result.message.c_str());
     const auto requests = rig.server.requests();
     QVERIFY2(promptText(requests[1])
                      .find("The previous plan, executed to its end: GRASP "
@@ -417,6 +428,55 @@ void TestVlmLoop::workerStopCancelsTheCallInFlight() {
     QCOMPARE(result.outcome, RunOutcome::Stopped);
     QCOMPARE(rig.robot.executed, 0);
     QVERIFY2(ms < 5000, qPrintable(QString::number(ms))); // not the 30 s of the answer
+}
+
+void TestVlmLoop::aValidatorThatFailsStopsTheRun() {
+    // Issue 11: with a validator endpoint answering 401 on every call, ten primitives ran and
+    // the run was called a success. An error is no verdict: the first step is recorded as it
+    // ran, and nothing moves after it.
+    Rig rig("task2_bread_plate",
+            {PerceptionBackend::Offline, PlannerBackend::Offline, ValidatorBackend::Vlm});
+    rig.server.setResponder([](const evlm::test::HttpRequest&) {
+        return HttpResponse{
+            401,
+            R"({"error": {"message": "Incorrect API key", "type": "invalid_request_error"}})",
+            {},
+            0,
+            false};
+    });
+    const RunResult r = rig.run();
+    QCOMPARE(r.outcome, RunOutcome::ValidatorError);
+    QCOMPARE(r.steps, 1);
+    QCOMPARE(rig.robot.executed, 1);
+    QCOMPARE(r.history.size(), std::size_t(1));
+    QVERIFY(!r.history[0].feedback); // no verdict was made up
+    QVERIFY2(r.message.find("could not judge GRASP eggplant") != std::string::npos &&
+                 r.message.find("401") != std::string::npos,
+             r.message.c_str());
+    QVERIFY(r.message.find("sk-test") == std::string::npos);
+}
+
+void TestVlmLoop::aPlanToGraspFurnitureNeverReachesTheArm() {
+    // Issue 11: "GRASP table" reached the simulated arm with the VLM planner and the verifier
+    // on. The model insists (self-reflection cannot talk it out of it): the run ends as a
+    // planner error and the arm never moves.
+    Rig rig("task2_bread_plate",
+            {PerceptionBackend::Offline, PlannerBackend::Vlm, ValidatorBackend::Offline});
+    rig.server.setResponder([](const evlm::test::HttpRequest&) {
+        return answer(
+            nlohmann::json{{"reasoning", "move the table out of the way"},
+                           {"missing_information", false},
+                           {"explore", nullptr},
+                           {"complete",
+                            {{"sub_goal", "the table moved"},
+                             {"steps", {step("GRASP table"), step("PLACE table on plate")}}}}});
+    });
+    const auto joints = rig.arm.state().joints;
+    const RunResult r = rig.run();
+    QCOMPARE(r.outcome, RunOutcome::PlannerError);
+    QCOMPARE(rig.robot.executed, 0);
+    QVERIFY(rig.arm.state().joints == joints);
+    QVERIFY2(r.message.find("cannot pick up") != std::string::npos, r.message.c_str());
 }
 
 #include "tst_vlmloop.moc"
