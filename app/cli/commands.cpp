@@ -142,7 +142,9 @@ int runVerify(const QStringList& arguments) {
         "Checks a dual-stage plan (JSON) against a scene graph (JSON) with the rules of "
         "self-reflection: GRASP before PLACE, an empty gripper before GRASP, OPEN and CLOSE with "
         "an empty gripper, what is opened gets closed, obstacles in front are cleared first, no "
-        "unknown objects, no unresolved placeholder in the stage that executes next.\n"
+        "unknown objects, no unresolved placeholder in the stage that executes next; and no "
+        "step an arm should not try: GRASP of furniture, OPEN or CLOSE of what does not open, a "
+        "state already reached, a GRASP inside a closed container.\n"
         "Exit codes: 0 the plan is valid, 1 it breaks a rule, 2 usage error, 3 bad input."));
     const QCommandLineOption graph(QStringLiteral("graph"),
                                    QStringLiteral("The scene graph, a JSON file."),
