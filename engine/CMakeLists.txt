@@ -13,6 +13,7 @@ add_library(evlm_engine STATIC
     jsontext.cpp jsontext.h
     modules.h
     modulestack.cpp modulestack.h
+    utf8.cpp utf8.h
     names_p.h
     offline/geometricperception.cpp offline/geometricperception.h
     offline/graphvalidator.cpp offline/graphvalidator.h

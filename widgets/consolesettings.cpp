@@ -109,6 +109,9 @@ QString ConsoleSettings::vlmProblem() const {
         return QCoreApplication::translate("ConsoleSettings",
                                            "no VLM endpoint URL is set; enter one in Settings");
     }
+    if (const std::string problem = vlm::baseUrlProblem(e.baseUrl); !problem.empty()) {
+        return QString::fromStdString(problem);
+    }
     if (e.apiKey.empty() &&
         (server == vlm::ServerKind::OpenAI || server == vlm::ServerKind::Azure)) {
         return QCoreApplication::translate("ConsoleSettings",

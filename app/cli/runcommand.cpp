@@ -256,6 +256,13 @@ int runRun(const QStringList& arguments) {
     } else if (qEnvironmentVariableIsSet("EVLM_VLM_URL")) {
         endpoint.baseUrl = qEnvironmentVariable("EVLM_VLM_URL").toStdString();
     }
+    if (choice.usesVlm() && !parser.isSet(replay)) {
+        if (const std::string problem = vlm::baseUrlProblem(endpoint.baseUrl); !problem.empty()) {
+            return usageError(name, (parser.isSet(vlmUrl) ? QStringLiteral("--vlm-url: ")
+                                                          : QStringLiteral("$EVLM_VLM_URL: ")) +
+                                        QString::fromStdString(problem));
+        }
+    }
     if (parser.isSet(model)) {
         endpoint.model = parser.value(model).toStdString();
     } else if (qEnvironmentVariableIsSet("EVLM_VLM_MODEL")) {
@@ -446,7 +453,7 @@ int runRun(const QStringList& arguments) {
                               {"planner_calls", plannerCalls},
                               {"validator_calls", validatorCalls},
                               {"results", results}}
-                   .dump(2)
+                   .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
             << "\n";
         if (!out) {
             return inputError(name, QStringLiteral("cannot write '%1'").arg(parser.value(json)));

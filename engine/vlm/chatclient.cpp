@@ -1,5 +1,7 @@
 #include "engine/vlm/chatclient.h"
 
+#include "engine/utf8.h"
+
 #include <curl/curl.h>
 
 #include <algorithm>
@@ -80,7 +82,128 @@ bool sleepUnlessCancelled(double seconds, const std::atomic<bool>* cancel) {
     return !(cancel && cancel->load());
 }
 
+std::string hideSecret(std::string text, const std::string& secret) {
+    if (secret.size() >= 4) {
+        for (auto at = text.find(secret); at != std::string::npos; at = text.find(secret, at)) {
+            text.replace(at, secret.size(), "***");
+        }
+    }
+    return text;
+}
+
+/// A string field, or empty when it is absent or not a string (servers differ).
+std::string textField(const nlohmann::json& j, const char* key) {
+    if (j.is_object()) {
+        auto it = j.find(key);
+        if (it != j.end() && it->is_string()) {
+            return validUtf8(it->get_ref<const std::string&>());
+        }
+    }
+    return {};
+}
+
+/// A count, or `fallback` when it is absent, not a whole number or out of range.
+int countField(const nlohmann::json& j, const char* key, int fallback = 0) {
+    if (j.is_object()) {
+        auto it = j.find(key);
+        if (it != j.end() && (it->is_number_integer() || it->is_number_unsigned())) {
+            const auto v = it->get<long long>();
+            if (v >= 0 && v <= 1'000'000'000) {
+                return static_cast<int>(v);
+            }
+        }
+    }
+    return fallback;
+}
+
+/// A short, printable quote of a body for an error message.
+std::string quote(const std::string& body) {
+    std::string s = validUtf8(body.substr(0, 200));
+    if (body.size() > 200) {
+        s += "…";
+    }
+    return s;
+}
+
 } // namespace
+
+std::string baseUrlProblem(const std::string& baseUrl) {
+    const std::string l = lower(baseUrl);
+    const bool http = l.rfind("http://", 0) == 0;
+    const bool https = l.rfind("https://", 0) == 0;
+    if (!http && !https) {
+        return "the VLM base URL \"" + validUtf8(baseUrl.substr(0, 80)) +
+               "\" must start with http:// or https:// (no other protocol is used)";
+    }
+    const std::string rest = baseUrl.substr(http ? 7 : 8);
+    if (rest.empty() || rest[0] == '/') {
+        return "the VLM base URL \"" + validUtf8(baseUrl.substr(0, 80)) + "\" names no host";
+    }
+    return {};
+}
+
+ChatResponse parseCompletion(long status, const std::string& body, const std::string& url,
+                             const std::string& secret) {
+    nlohmann::json json;
+    try {
+        // Bytes that are not UTF-8 would make the whole reply unreadable: they become U+FFFD.
+        json = nlohmann::json::parse(validUtf8(body), nullptr, false);
+    } catch (const std::exception&) {
+        json = nlohmann::json::value_t::discarded; // a number beyond a double's range
+    }
+    const std::string where = validUtf8(url);
+    if (status < 200 || status >= 300) {
+        std::string message;
+        std::string code;
+        if (!json.is_discarded() && json.is_object() && json.contains("error")) {
+            const auto& error = json["error"];
+            if (error.is_object()) {
+                message = textField(error, "message");
+                if (message.empty() && error.contains("message")) {
+                    message = validUtf8(error["message"].dump(
+                        -1, ' ', false, nlohmann::json::error_handler_t::replace));
+                }
+                code = textField(error, "code");
+            } else if (error.is_string()) {
+                message = validUtf8(error.get_ref<const std::string&>());
+            }
+        }
+        if (message.empty()) {
+            message = quote(body);
+        }
+        const bool quota = code == "insufficient_quota";
+        throw ChatError(quota ? ChatError::Kind::Quota : ChatError::Kind::Http,
+                        static_cast<int>(std::clamp(status, 0L, 999L)),
+                        where + " answered HTTP " + std::to_string(status) + ": " +
+                            hideSecret(message, secret) +
+                            (quota ? " (the account has no quota left: add credit or use "
+                                     "another key; not retried)"
+                                   : ""));
+    }
+    if (json.is_discarded() || !json.is_object() || !json.contains("choices") ||
+        !json["choices"].is_array() || json["choices"].empty() || !json["choices"][0].is_object() ||
+        !json["choices"][0].contains("message") || !json["choices"][0]["message"].is_object()) {
+        throw ChatError(ChatError::Kind::BadResponse, static_cast<int>(status),
+                        where + " answered something that is not a chat completion: " +
+                            hideSecret(quote(body), secret));
+    }
+    const auto& message = json["choices"][0]["message"];
+    ChatResponse out;
+    out.content = textField(message, "content");
+    out.refusal = textField(message, "refusal");
+    out.model = textField(json, "model");
+    out.systemFingerprint = textField(json, "system_fingerprint");
+    if (json.contains("usage") && json["usage"].is_object()) {
+        const auto& u = json["usage"];
+        out.usage.prompt = countField(u, "prompt_tokens");
+        out.usage.completion = countField(u, "completion_tokens");
+        out.usage.total = countField(u, "total_tokens", out.usage.prompt + out.usage.completion);
+        if (u.contains("prompt_tokens_details")) {
+            out.usage.cached = countField(u["prompt_tokens_details"], "cached_tokens");
+        }
+    }
+    return out;
+}
 
 std::string_view nameOf(ServerKind kind) {
     for (const auto& k : kKinds) {
@@ -201,16 +324,11 @@ ChatClient::ChatClient(EndpointConfig config)
 }
 
 std::string ChatClient::hideKey(std::string text) const {
-    if (m_config.apiKey.size() >= 4) {
-        for (auto at = text.find(m_config.apiKey); at != std::string::npos;
-             at = text.find(m_config.apiKey, at)) {
-            text.replace(at, m_config.apiKey.size(), "***");
-        }
-    }
-    return text;
+    return hideSecret(std::move(text), m_config.apiKey);
 }
 
-ChatClient::Reply ChatClient::send(const std::string& body, const std::atomic<bool>* cancel) {
+ChatClient::Reply ChatClient::send(const std::string& body, const std::atomic<bool>* cancel,
+                                   double timeoutSeconds) {
     const std::string url = endpointUrl(m_config);
     CURL* easy = curl_easy_init();
     CURLM* multi = curl_multi_init();
@@ -238,7 +356,16 @@ ChatClient::Reply ChatClient::send(const std::string& body, const std::atomic<bo
     curl_easy_setopt(easy, CURLOPT_CONNECTTIMEOUT_MS,
                      static_cast<long>(m_config.connectTimeoutSeconds * 1000));
     curl_easy_setopt(easy, CURLOPT_TIMEOUT_MS,
-                     static_cast<long>(m_config.totalTimeoutSeconds * 1000));
+                     std::max(1L, static_cast<long>(timeoutSeconds * 1000)));
+    // Only the web: a base URL such as file:///etc/passwd must never read a local file, here
+    // or on a redirect.
+    curl_easy_setopt(easy, CURLOPT_PROTOCOLS_STR, "http,https");
+    curl_easy_setopt(easy, CURLOPT_REDIR_PROTOCOLS_STR, "http,https");
+    // A compressed body (asked for or not) is decoded; an encoding libcurl does not know ends
+    // the call with a message.
+    curl_easy_setopt(easy, CURLOPT_ACCEPT_ENCODING, "");
+    // No body a chat answer needs is larger: a server that streams forever is cut off.
+    curl_easy_setopt(easy, CURLOPT_MAXFILESIZE_LARGE, static_cast<curl_off_t>(64) << 20);
     curl_easy_setopt(easy, CURLOPT_NOSIGNAL, 1L);
     curl_easy_setopt(easy, CURLOPT_USERAGENT, "ExploreVLM-Console/0.1");
     curl_multi_add_handle(multi, easy);
@@ -277,8 +404,18 @@ ChatClient::Reply ChatClient::send(const std::string& body, const std::atomic<bo
     if (result == CURLE_OPERATION_TIMEDOUT) {
         throw ChatError(ChatError::Kind::Timeout, 0,
                         url + " did not answer within " +
-                            std::to_string(static_cast<int>(m_config.totalTimeoutSeconds)) +
-                            " s; the server may be overloaded, or raise the total timeout");
+                            std::to_string(static_cast<int>(std::ceil(timeoutSeconds))) +
+                            " s; the server may be overloaded, or raise the timeout");
+    }
+    if (result == CURLE_UNSUPPORTED_PROTOCOL) {
+        throw ChatError(ChatError::Kind::Network, 0,
+                        "refused to follow " + url +
+                            ": only http and https are used; check the base URL");
+    }
+    if (result == CURLE_BAD_CONTENT_ENCODING) {
+        throw ChatError(ChatError::Kind::BadResponse, static_cast<int>(reply.status),
+                        url + " answered in a content encoding that cannot be decoded; "
+                              "configure the server to send plain or gzip-encoded JSON");
     }
     if (result != CURLE_OK) {
         throw ChatError(ChatError::Kind::Network, 0,
@@ -294,69 +431,42 @@ ChatClient::Reply ChatClient::send(const std::string& body, const std::atomic<bo
 }
 
 ChatResponse ChatClient::complete(const ChatRequest& request, const std::atomic<bool>* cancel) {
-    const std::string body = requestBody(m_config, request).dump();
-    const std::string url = endpointUrl(m_config);
+    const std::string url = hideKey(endpointUrl(m_config));
+    if (const std::string problem = baseUrlProblem(m_config.baseUrl); !problem.empty()) {
+        throw ChatError(ChatError::Kind::Network, 0, problem);
+    }
+    const std::string body = requestBody(m_config, request)
+                                 .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     const auto started = std::chrono::steady_clock::now();
+    const auto elapsed = [&] {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    };
+    const auto deadlineNote = [&] {
+        return " (the call's deadline of " +
+               std::to_string(static_cast<int>(m_config.callDeadlineSeconds)) +
+               " s is reached; raise it in the VLM settings for a slow server)";
+    };
     std::mt19937 jitter(std::random_device{}());
     for (int attempt = 1;; ++attempt) {
         std::optional<double> retryAfter;
         try {
-            const Reply reply = send(body, cancel);
+            const double left = m_config.callDeadlineSeconds - elapsed();
+            if (left <= 0.05) {
+                throw ChatError(ChatError::Kind::Timeout, 0,
+                                url + " gave no answer in time" + deadlineNote());
+            }
+            const Reply reply = send(body, cancel, std::min(m_config.totalTimeoutSeconds, left));
             retryAfter = reply.retryAfterSeconds;
-            const auto json = nlohmann::json::parse(reply.body, nullptr, false);
-            if (reply.status < 200 || reply.status >= 300) {
-                std::string message;
-                std::string code;
-                if (!json.is_discarded() && json.contains("error") && json["error"].is_object()) {
-                    message = json["error"].value("message", "");
-                    if (json["error"].contains("code") && json["error"]["code"].is_string()) {
-                        code = json["error"]["code"].get<std::string>();
-                    }
-                }
-                if (message.empty()) {
-                    message = reply.body.substr(0, 200);
-                }
-                const bool quota = code == "insufficient_quota";
-                throw ChatError(quota ? ChatError::Kind::Quota : ChatError::Kind::Http,
-                                static_cast<int>(reply.status),
-                                url + " answered HTTP " + std::to_string(reply.status) + ": " +
-                                    hideKey(message) +
-                                    (quota ? " (the account has no quota left: add credit or use "
-                                             "another key; not retried)"
-                                           : ""));
-            }
-            if (json.is_discarded() || !json.contains("choices") || !json["choices"].is_array() ||
-                json["choices"].empty() || !json["choices"][0].contains("message")) {
-                throw ChatError(ChatError::Kind::BadResponse, static_cast<int>(reply.status),
-                                url + " answered something that is not a chat completion: " +
-                                    hideKey(reply.body.substr(0, 200)));
-            }
-            const auto& message = json["choices"][0]["message"];
-            ChatResponse out;
-            if (message.contains("content") && message["content"].is_string()) {
-                out.content = message["content"].get<std::string>();
-            }
-            if (message.contains("refusal") && message["refusal"].is_string()) {
-                out.refusal = message["refusal"].get<std::string>();
-            }
-            out.model = json.value("model", "");
-            if (json.contains("system_fingerprint") && json["system_fingerprint"].is_string()) {
-                out.systemFingerprint = json["system_fingerprint"].get<std::string>();
-            }
-            if (json.contains("usage") && json["usage"].is_object()) {
-                const auto& u = json["usage"];
-                out.usage.prompt = u.value("prompt_tokens", 0);
-                out.usage.completion = u.value("completion_tokens", 0);
-                out.usage.total = u.value("total_tokens", out.usage.prompt + out.usage.completion);
-                if (u.contains("prompt_tokens_details") && u["prompt_tokens_details"].is_object()) {
-                    out.usage.cached = u["prompt_tokens_details"].value("cached_tokens", 0);
-                }
-            }
+            ChatResponse out = parseCompletion(reply.status, reply.body, url, m_config.apiKey);
             out.attempts = attempt;
-            out.seconds =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+            out.seconds = elapsed();
             return out;
         } catch (const ChatError& e) {
+            const bool timeLeft = elapsed() < m_config.callDeadlineSeconds - 0.05;
+            if (!timeLeft && e.kind() != ChatError::Kind::Cancelled) {
+                throw ChatError(ChatError::Kind::Timeout, e.status(),
+                                std::string(e.what()) + deadlineNote());
+            }
             if (!e.retryable() || attempt >= m_config.maxAttempts) {
                 if (attempt > 1 && e.retryable()) {
                     throw ChatError(e.kind(), e.status(),
@@ -366,12 +476,25 @@ ChatResponse ChatClient::complete(const ChatRequest& request, const std::atomic<
                 throw;
             }
         }
-        // Backoff: the server's Retry-After when it gives one, else exponential with jitter.
+        // Backoff: the server's Retry-After when it gives one, else exponential with jitter;
+        // never past the call's deadline, and never longer than a Retry-After may ask.
         double wait = m_config.backoffBaseSeconds * std::pow(2.0, attempt - 1);
         wait = std::min(wait, m_config.backoffMaxSeconds) *
                std::uniform_real_distribution<double>(0.5, 1.0)(jitter);
-        if (retryAfter) {
-            wait = std::min(*retryAfter, 60.0);
+        if (retryAfter && std::isfinite(*retryAfter) && *retryAfter >= 0) {
+            if (*retryAfter > m_config.maxRetryAfterSeconds) {
+                throw ChatError(
+                    ChatError::Kind::Http, 429,
+                    url + " asks to wait " + std::to_string(static_cast<int>(*retryAfter)) +
+                        " s before trying again, longer than the " +
+                        std::to_string(static_cast<int>(m_config.maxRetryAfterSeconds)) +
+                        " s a call may wait; try again later or raise the limit");
+            }
+            wait = *retryAfter;
+        }
+        if (elapsed() + wait >= m_config.callDeadlineSeconds) {
+            throw ChatError(ChatError::Kind::Timeout, 0,
+                            url + " could not be asked again in time" + deadlineNote());
         }
         if (!sleepUnlessCancelled(wait, cancel)) {
             throw ChatError(ChatError::Kind::Cancelled, 0,

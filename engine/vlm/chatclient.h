@@ -37,6 +37,12 @@ struct EndpointConfig {
     int maxAttempts = 4;             ///< the first try and up to three retries
     double backoffBaseSeconds = 0.5; ///< doubled each retry, with jitter
     double backoffMaxSeconds = 20.0;
+    /// The whole call, every try and every wait included: a slow or dripping server cannot
+    /// hold a module longer than this.
+    double callDeadlineSeconds = 180.0;
+    /// The longest a server's Retry-After may make a call wait; a longer one ends the call with
+    /// a message saying so.
+    double maxRetryAfterSeconds = 30.0;
 
     /// Defaults for a server kind: its usual base URL and token-limit field.
     static EndpointConfig forKind(ServerKind kind);
@@ -95,6 +101,14 @@ private:
 
 /// The URL requests go to.
 std::string endpointUrl(const EndpointConfig& config);
+/// Why the base URL cannot be used (only http and https, with a host), or empty.
+std::string baseUrlProblem(const std::string& baseUrl);
+
+/// Reads a server's reply (its HTTP status and body) as a chat completion. Throws ChatError
+/// and nothing else, naming what is wrong (`url` in the message); `secret` (the API key) never
+/// appears in a message, and text from the server comes back as valid UTF-8.
+ChatResponse parseCompletion(long status, const std::string& body, const std::string& url,
+                             const std::string& secret = {});
 /// The JSON body for a request, shaped for the server kind.
 nlohmann::json requestBody(const EndpointConfig& config, const ChatRequest& request);
 
@@ -106,6 +120,9 @@ public:
     /// Throws ChatError. `cancel` may be set from any thread: the call then ends within 100 ms.
     virtual ChatResponse complete(const ChatRequest& request,
                                   const std::atomic<bool>* cancel = nullptr) = 0;
+    /// `text` with every secret the backend holds (an API key) taken out: for anything that
+    /// is recorded or printed, including what a server echoes back.
+    virtual std::string scrub(std::string text) const { return text; }
 };
 
 class ChatClient : public ChatBackend {
@@ -118,6 +135,7 @@ public:
                           const std::atomic<bool>* cancel = nullptr) override;
 
     const EndpointConfig& config() const { return m_config; }
+    std::string scrub(std::string text) const override { return hideKey(std::move(text)); }
 
 private:
     struct Reply {
@@ -125,7 +143,7 @@ private:
         std::string body;
         std::optional<double> retryAfterSeconds;
     };
-    Reply send(const std::string& body, const std::atomic<bool>* cancel);
+    Reply send(const std::string& body, const std::atomic<bool>* cancel, double timeoutSeconds);
     std::string hideKey(std::string text) const;
 
     EndpointConfig m_config;

@@ -3,6 +3,7 @@
 #include "engine/jsonerror.h"
 #include "engine/logging.h"
 #include "engine/planverifier.h"
+#include "engine/utf8.h"
 
 #include <stdexcept>
 
@@ -75,13 +76,25 @@ std::string VlmSession::ask(const std::string& name,
         }
         try {
             r = m_client.complete(request, &m_cancel);
-        } catch (const ChatError& e) {
-            keep({name, t.hash, prompt, {}, e.what(), {}, 0, 0});
-            qCWarning(lcVlm, "the %s call failed: %s", name.c_str(), e.what());
-            throw std::runtime_error(std::string("the VLM ") + name + " call failed: " + e.what());
+        } catch (const std::exception& e) {
+            // Whatever a backend throws stays here, as a message without the key.
+            const std::string what = validUtf8(m_client.scrub(e.what()));
+            keep({name, t.hash, prompt, {}, what, {}, 0, 0});
+            qCWarning(lcVlm, "the %s call failed: %s", name.c_str(), what.c_str());
+            throw std::runtime_error("the VLM " + name + " call failed: " + what);
         }
+        // A server may echo the key back, in an answer or a refusal: it goes no further.
+        r.content = validUtf8(m_client.scrub(std::move(r.content)));
+        r.refusal = validUtf8(m_client.scrub(std::move(r.refusal)));
         const std::string answer = r.refusal.empty() ? r.content : std::string();
-        problem = r.refusal.empty() ? accept(answer) : "the model refused: " + r.refusal;
+        try {
+            problem = r.refusal.empty() ? accept(answer) : "the model refused: " + r.refusal;
+        } catch (const std::exception& e) {
+            // A reader that throws (a value the JSON library will not convert) refuses the
+            // answer like any other problem: it is asked again, never let out of the module.
+            problem = std::string("the answer could not be read: ") + e.what();
+        }
+        problem = validUtf8(m_client.scrub(std::move(problem)));
         keep({name, t.hash, prompt, r.content, problem, r.usage, r.attempts, r.seconds});
         if (problem.empty()) {
             qCInfo(lcVlm, "%s answered in %.1f s (%d prompt, %d completion tokens)", name.c_str(),

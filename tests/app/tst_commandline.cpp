@@ -473,6 +473,12 @@ void TestCommandLine::runReportsBadInput_data() {
     QTest::newRow("bad formal goal")
         << QStringList{"--scene", "task2_bread_plate", "--goal", "(On bread"} << 3
         << "at character";
+    QTest::newRow("file url") << QStringList{"--scene",   "task2_bread_plate",  "--planner",
+                                             "vlm",       "--server",           "vllm",
+                                             "--vlm-url", "file:///etc/passwd?"}
+                              << 2 << "--vlm-url: the VLM base URL";
+    QTest::newRow("robot") << QStringList{"--scene", "task2_bread_plate", "--robot", "ur5"} << 2
+                           << "--robot 'ur5' is not a kind this build drives; use sim";
     QTest::newRow("ablation") << QStringList{"--scene", "task2_bread_plate", "--ablation", "magic"}
                               << 2 << "--ablation 'magic' is unknown";
     QTest::newRow("replan") << QStringList{"--scene", "task2_bread_plate", "--replan", "never"} << 2

@@ -7,6 +7,7 @@
 #include <QElapsedTimer>
 #include <QTest>
 
+#include <cstdint>
 #include <thread>
 
 using namespace evlm::vlm;
@@ -16,6 +17,40 @@ using evlm::test::HttpServer;
 namespace {
 
 const char* kKey = "sk-test-SECRET-1234567890";
+
+/// A gzip member holding `data` in stored (uncompressed) deflate blocks, as a server that
+/// compresses unasked might send it.
+std::string gzipStored(const std::string& data) {
+    auto crc32 = [](const std::string& d) {
+        std::uint32_t c = 0xFFFFFFFFu;
+        for (unsigned char b : d) {
+            c ^= b;
+            for (int k = 0; k < 8; ++k) {
+                c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+            }
+        }
+        return c ^ 0xFFFFFFFFu;
+    };
+    std::string out("\x1f\x8b\x08\x00\x00\x00\x00\x00\x00\xff", 10);
+    std::size_t at = 0;
+    do {
+        const std::size_t n = std::min<std::size_t>(65535, data.size() - at);
+        const bool last = at + n == data.size();
+        out += static_cast<char>(last ? 1 : 0);
+        out += static_cast<char>(n & 0xFF);
+        out += static_cast<char>(n >> 8);
+        out += static_cast<char>(~n & 0xFF);
+        out += static_cast<char>((~n >> 8) & 0xFF);
+        out += data.substr(at, n);
+        at += n;
+    } while (at < data.size());
+    for (std::uint32_t v : {crc32(data), static_cast<std::uint32_t>(data.size())}) {
+        for (int k = 0; k < 4; ++k) {
+            out += static_cast<char>((v >> (8 * k)) & 0xFF);
+        }
+    }
+    return out;
+}
 
 std::string completion(const std::string& content, int prompt = 120, int completionTokens = 30) {
     return nlohmann::json{
@@ -72,6 +107,13 @@ private slots:
     void droppedConnection();
     void cancelMidRequest();
     void unreachableEndpoint();
+    void repliesOfTheWrongShapeNeverThrowPastTheClient_data();
+    void repliesOfTheWrongShapeNeverThrowPastTheClient();
+    void anUnaskedGzipBodyIsDecoded();
+    void onlyHttpAndHttps();
+    void aLongRetryAfterEndsTheCallAtOnce();
+    void aSlowServerMeetsTheCallsDeadline();
+    void theKeyIsScrubbedFromEchoes();
 };
 
 void TestChatClient::requestShapeAndAnswer() {
@@ -281,6 +323,154 @@ void TestChatClient::unreachableEndpoint() {
                      "cannot reach http://127.0.0.1:9/v1/chat/completions"),
                  e.what());
         QVERIFY(QString::fromUtf8(e.what()).contains("check the base URL"));
+    }
+}
+
+void TestChatClient::repliesOfTheWrongShapeNeverThrowPastTheClient_data() {
+    QTest::addColumn<int>("status");
+    QTest::addColumn<QByteArray>("body");
+    QTest::addColumn<QString>("expected"); // in the content, or in the ChatError's message
+    const QByteArray ok = QByteArray::fromStdString(completion(R"({"verdict": "yes"})"));
+    QTest::newRow("model is a number")
+        << 200 << QByteArray(R"({"model": 4, "choices": [{"message": {"content": "{}"}}]})")
+        << "{}";
+    QTest::newRow("token counts are strings")
+        << 200
+        << QByteArray(R"({"choices": [{"message": {"content": "x"}}], "usage": {"prompt_tokens":
+                      "12", "completion_tokens": [], "total_tokens": 1e999}})")
+        << "x";
+    QTest::newRow("error message is a number")
+        << 500 << QByteArray(R"({"error": {"message": 42, "code": 7}})") << "HTTP 500: 42";
+    QTest::newRow("error is a string")
+        << 400 << QByteArray(R"({"error": "bad"})") << "HTTP 400: bad";
+    QTest::newRow("not UTF-8")
+        << 200 << QByteArray("{\"choices\": [{\"message\": {\"content\": \"ja\xff\xfe\"}}]}")
+        << "ja\uFFFD\uFFFD";
+    QTest::newRow("choices not objects")
+        << 200 << QByteArray(R"({"choices": [7]})") << "not a chat completion";
+    QTest::newRow("message not an object")
+        << 200 << QByteArray(R"({"choices": [{"message": "hi"}]})") << "not a chat completion";
+    QTest::newRow("number beyond a double")
+        << 200 << QByteArray("[1e999]") << "not a chat completion";
+    QTest::newRow("top level array") << 200 << QByteArray("[]") << "not a chat completion";
+    QTest::newRow("body not UTF-8 in an error")
+        << 503 << QByteArray("\xff\xfe\xfd gateway") << "HTTP 503";
+    (void)ok;
+}
+
+void TestChatClient::repliesOfTheWrongShapeNeverThrowPastTheClient() {
+    QFETCH(int, status);
+    QFETCH(QByteArray, body);
+    QFETCH(QString, expected);
+    try {
+        const ChatResponse r = parseCompletion(status, body.toStdString(), "http://x/v1", kKey);
+        QVERIFY2(nlohmann::json(r.content).dump().size() > 0, "content must be valid UTF-8");
+        QVERIFY2(QString::fromStdString(r.content).contains(expected), r.content.c_str());
+        QVERIFY(r.usage.prompt >= 0 && r.usage.completion >= 0);
+    } catch (const ChatError& e) {
+        QVERIFY2(!expected.isEmpty() && QString::fromUtf8(e.what()).contains(expected), e.what());
+        QVERIFY(nlohmann::json(std::string(e.what())).dump().size() > 0); // valid UTF-8
+    }
+}
+
+void TestChatClient::anUnaskedGzipBodyIsDecoded() {
+    HttpServer server;
+    server.push({200,
+                 gzipStored(completion(R"({"verdict": "yes"})")),
+                 {{"Content-Encoding", "gzip"}},
+                 0,
+                 false});
+    ChatClient client(config(server));
+    const ChatResponse r = client.complete(request());
+    QCOMPARE(r.content, std::string(R"({"verdict": "yes"})"));
+    server.push({200, "not really brotli", {{"Content-Encoding", "br-unknown"}}, 0, false});
+    try {
+        client.complete(request());
+        QFAIL("an undecodable body was accepted");
+    } catch (const ChatError& e) {
+        QVERIFY2(QString::fromUtf8(e.what()).contains("content encoding"), e.what());
+    }
+}
+
+void TestChatClient::onlyHttpAndHttps() {
+    // Issue 11: --vlm-url 'file:///etc/passwd?' read a local file and printed its first line.
+    for (const char* url :
+         {"file:///etc/passwd?", "ftp://127.0.0.1/v1", "gopher://x", "/etc", "http://"}) {
+        EndpointConfig c = EndpointConfig::forKind(ServerKind::VLLM);
+        c.baseUrl = url;
+        ChatClient client(c);
+        try {
+            client.complete(request());
+            QFAIL(url);
+        } catch (const ChatError& e) {
+            const QString what = QString::fromUtf8(e.what());
+            QVERIFY2(what.contains("http://") || what.contains("names no host"), e.what());
+            QVERIFY2(!what.contains("root:"), e.what());
+        }
+        QVERIFY(!baseUrlProblem(url).empty());
+    }
+    QVERIFY(baseUrlProblem("http://127.0.0.1:8000/v1").empty());
+    QVERIFY(baseUrlProblem("HTTPS://api.openai.com/v1").empty());
+}
+
+void TestChatClient::aLongRetryAfterEndsTheCallAtOnce() {
+    // A 429 with Retry-After: 60 blocked a call for 186 s. A wait longer than the cap ends
+    // the call at once, saying how long the server asked for.
+    HttpServer server;
+    server.push({429, R"({"error": {"message": "slow down"}})", {{"Retry-After", "60"}}, 0, false});
+    EndpointConfig c = config(server);
+    c.maxRetryAfterSeconds = 5;
+    ChatClient client(c);
+    QElapsedTimer t;
+    t.start();
+    try {
+        client.complete(request());
+        QFAIL("the call waited for a long Retry-After");
+    } catch (const ChatError& e) {
+        QVERIFY2(QString::fromUtf8(e.what()).contains("asks to wait 60 s"), e.what());
+    }
+    QVERIFY2(t.elapsed() < 4000, qPrintable(QString::number(t.elapsed())));
+    QCOMPARE(server.requests().size(), std::size_t(1));
+}
+
+void TestChatClient::aSlowServerMeetsTheCallsDeadline() {
+    // A slow or dripping server held one call for 489 s (4 tries x 120 s). The call's own
+    // deadline bounds every try and every wait together.
+    HttpServer server;
+    server.setResponder([](const evlm::test::HttpRequest&) {
+        return HttpResponse{200, completion("late"), {}, 20000, false};
+    });
+    EndpointConfig c = config(server);
+    c.totalTimeoutSeconds = 60;
+    c.callDeadlineSeconds = 1.5;
+    ChatClient client(c);
+    QElapsedTimer t;
+    t.start();
+    try {
+        client.complete(request());
+        QFAIL("a late answer was waited for");
+    } catch (const ChatError& e) {
+        QCOMPARE(e.kind(), ChatError::Kind::Timeout);
+        QVERIFY2(QString::fromUtf8(e.what()).contains("deadline"), e.what());
+    }
+    QVERIFY2(t.elapsed() < 10000, qPrintable(QString::number(t.elapsed()))); // not 4 x 20 s
+}
+
+void TestChatClient::theKeyIsScrubbedFromEchoes() {
+    HttpServer server;
+    ChatClient client(config(server));
+    QCOMPARE(client.scrub(std::string("key=") + kKey + "!"), std::string("key=***!"));
+    server.push(
+        {401,
+         std::string(R"({"error": {"message": "Incorrect API key provided: )") + kKey + R"("}})",
+         {},
+         0,
+         false});
+    try {
+        client.complete(request());
+        QFAIL("a 401 was accepted");
+    } catch (const ChatError& e) {
+        QVERIFY2(std::string(e.what()).find(kKey) == std::string::npos, e.what());
     }
 }
 

@@ -23,3 +23,4 @@ function(evlm_add_fuzz name)
 endfunction()
 
 evlm_add_fuzz(fuzz_session LIBRARIES evlm_engine)
+evlm_add_fuzz(fuzz_completion LIBRARIES evlm_engine)
