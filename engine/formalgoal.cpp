@@ -32,8 +32,16 @@ struct Token {
 
 class Parser {
 public:
+    static constexpr int kMaxDepth = 64;
+    static constexpr std::size_t kMaxLength = 100000;
+
     explicit Parser(std::string_view text)
         : m_text(text) {
+        if (text.size() > kMaxLength) {
+            throw GoalError(kMaxLength, "the goal is " + std::to_string(text.size()) +
+                                            " characters long, more than the " +
+                                            std::to_string(kMaxLength) + " a goal may have");
+        }
         tokenize();
     }
 
@@ -89,7 +97,14 @@ private:
         return t;
     }
 
-    GoalExpr parseExpr() {
+    GoalExpr parseExpr(int depth = 1) {
+        // A bound on nesting: the parser, the checker and the destructor all recurse, and no
+        // tabletop goal needs more than a handful of levels.
+        if (depth > kMaxDepth) {
+            throw GoalError(peek().position, "the goal nests deeper than " +
+                                                 std::to_string(kMaxDepth) +
+                                                 " levels; write it with fewer nested expressions");
+        }
         const Token& open = expect(Token::Open, "'(' to start an expression");
         GoalExpr e;
         e.position = open.position;
@@ -108,7 +123,7 @@ private:
                 parseBinding(e);
             }
             while (peek().type == Token::Open) {
-                e.children.push_back(parseExpr());
+                e.children.push_back(parseExpr(depth + 1));
             }
             const std::size_t want = e.kind == GoalExpr::Kind::Not      ? 1
                                      : e.kind == GoalExpr::Kind::Imply  ? 2

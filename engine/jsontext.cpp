@@ -29,6 +29,11 @@ nlohmann::json parseJsonText(std::string_view text) {
         return nlohmann::json::parse(text.begin(), text.end());
     } catch (const nlohmann::json::parse_error& e) {
         throw JsonError("", syntaxProblem(e));
+    } catch (const nlohmann::json::out_of_range&) {
+        throw JsonError("", "a number is beyond what a double can hold (such as 1e999); write "
+                            "it within about 1e308");
+    } catch (const nlohmann::json::exception& e) {
+        throw JsonError("", std::string("not valid JSON: ") + e.what());
     }
 }
 
@@ -36,6 +41,16 @@ nlohmann::json readJsonFile(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) {
         throw JsonError(path, "cannot open the file; check the path and its permissions");
+    }
+    // Every file read this way is small (scenes, graphs, plans, knowledge): refuse what no
+    // such file can be before reading it all.
+    constexpr std::streamoff kMaxBytes = 16 << 20;
+    in.seekg(0, std::ios::end);
+    const std::streamoff size = in.tellg();
+    in.seekg(0, std::ios::beg);
+    if (size > kMaxBytes) {
+        throw JsonError(path, "the file is " + std::to_string(size >> 20) +
+                                  " MB; files of this kind are at most 16 MB");
     }
     std::ostringstream buffer;
     buffer << in.rdbuf();

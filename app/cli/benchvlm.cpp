@@ -71,7 +71,8 @@ int runBenchVlm(const QStringList& arguments) {
                        "such files (read whole). Repeat it for several."),
         QStringLiteral("path"));
     parser.addOption(replay);
-    if (const auto code = parseCommand(parser, arguments, name, {&replay})) {
+    if (const auto code =
+            parseCommand(parser, arguments, name, {&replay}, {QStringLiteral("replay")})) {
         return *code;
     }
     QStringList paths;

@@ -45,7 +45,8 @@ const QList<Command>& commands() {
 
 std::optional<int> parseCommand(QCommandLineParser& parser, const QStringList& arguments,
                                 const QString& name,
-                                std::initializer_list<const QCommandLineOption*> required) {
+                                std::initializer_list<const QCommandLineOption*> required,
+                                const QStringList& repeatable) {
     const QCommandLineOption help({QStringLiteral("h"), QStringLiteral("help")},
                                   QStringLiteral("Show this help."));
     parser.addOption(help);
@@ -65,6 +66,21 @@ std::optional<int> parseCommand(QCommandLineParser& parser, const QStringList& a
             return usageError(name, QStringLiteral("--%1 <%2> is required")
                                         .arg(option->names().constFirst(), option->valueName()));
         }
+        if (!option->valueName().isEmpty() && parser.value(*option).trimmed().isEmpty()) {
+            return usageError(name, QStringLiteral("--%1 is empty; give it a %2")
+                                        .arg(option->names().constFirst(), option->valueName()));
+        }
+    }
+    // A flag given twice would silently take the last value: say so instead (the options meant
+    // to repeat, such as bench-vlm's --replay, are named by the command).
+    QStringList seen;
+    for (const QString& n : parser.optionNames()) {
+        if (seen.contains(n) && !repeatable.contains(n)) {
+            return usageError(name, QStringLiteral("--%1 is given more than once (%2); give it "
+                                                   "once")
+                                        .arg(n, parser.values(n).join(QStringLiteral(", "))));
+        }
+        seen << n;
     }
     return std::nullopt;
 }

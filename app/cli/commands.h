@@ -50,9 +50,12 @@ int inputError(const QString& command, const QString& message);
 
 /// Adds --help, parses, prints the help when asked, and refuses stray arguments and missing
 /// required options. Returns the exit code when the command should end here.
+/// Refuses a flag given twice, unless it is among `repeatable`, and an empty value of a
+/// required one.
 std::optional<int> parseCommand(QCommandLineParser& parser, const QStringList& arguments,
                                 const QString& name,
-                                std::initializer_list<const QCommandLineOption*> required = {});
+                                std::initializer_list<const QCommandLineOption*> required = {},
+                                const QStringList& repeatable = {});
 
 /// A scene given as a file, or as the name of a shipped scene ("task5_fruit_drawer").
 std::string scenePath(const QString& value);

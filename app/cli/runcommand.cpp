@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 
 namespace evlm::cli {
@@ -187,8 +188,16 @@ int runRun(const QStringList& arguments) {
         return usageError(
             name, QStringLiteral("--seed takes a whole number, not '%1'").arg(parser.value(seed)));
     }
+    if (firstSeed >
+        std::numeric_limits<qulonglong>::max() - static_cast<qulonglong>(trialCount - 1)) {
+        return usageError(name, QStringLiteral("--seed %1 with %2 trials runs past the largest "
+                                               "seed (%3); choose a smaller one")
+                                    .arg(firstSeed)
+                                    .arg(trialCount)
+                                    .arg(std::numeric_limits<qulonglong>::max()));
+    }
     const double rate = parser.value(failureRate).toDouble(&ok);
-    if (!ok || rate < 0 || rate > 1) {
+    if (!ok || !(rate >= 0 && rate <= 1)) { // written so that nan is refused too
         return usageError(name, QStringLiteral("--failure-rate takes a probability from 0 to 1, "
                                                "not '%1'")
                                     .arg(parser.value(failureRate)));

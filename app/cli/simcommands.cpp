@@ -133,7 +133,7 @@ int runRender(const QStringList& arguments) {
     }
     bool ok = false;
     const double rate = parser.value(failureRate).toDouble(&ok);
-    if (!ok || rate < 0 || rate > 1) {
+    if (!ok || !(rate >= 0 && rate <= 1)) { // written so that nan is refused too
         return usageError(name, QStringLiteral("--failure-rate takes a probability from 0 to 1, "
                                                "not '%1'")
                                     .arg(parser.value(failureRate)));

@@ -473,6 +473,28 @@ void TestCommandLine::runReportsBadInput_data() {
     QTest::newRow("bad formal goal")
         << QStringList{"--scene", "task2_bread_plate", "--goal", "(On bread"} << 3
         << "at character";
+    QTest::newRow("nan rate") << QStringList{"--scene", "task2_bread_plate", "--failure-rate",
+                                             "nan"}
+                              << 2 << "--failure-rate takes a probability from 0 to 1, not 'nan'";
+    QTest::newRow("seed wraps") << QStringList{"--scene",  "task2_bread_plate",
+                                               "--seed",   "18446744073709551615",
+                                               "--trials", "2"}
+                                << 2 << "runs past the largest seed";
+    QTest::newRow("flag twice") << QStringList{"--scene", "task2_bread_plate", "--trials",
+                                               "2",       "--trials",          "3"}
+                                << 2 << "--trials is given more than once (2, 3)";
+    QTest::newRow("empty scene") << QStringList{"--scene", ""} << 2 << "--scene is empty";
+    QTest::newRow("huge number in scene")
+        << QStringList{"--scene", EVLM_SOURCE_DIR "/tests/data/bad/huge_number.json"} << 3
+        << "beyond what a double can hold";
+    QTest::newRow("deep goal") << QStringList{"--scene", "task2_bread_plate", "--goal",
+                                              QString("(Not ").repeated(8000) + "(On bread plate)" +
+                                                  QString(")").repeated(8000)}
+                               << 3 << "nests deeper than 64 levels";
+    QTest::newRow("missing replay")
+        << QStringList{"--scene", "task2_bread_plate", "--planner",
+                       "vlm",     "--replay",          "/nonexistent/dir/"}
+        << 3 << "no such file or folder";
     QTest::newRow("file url") << QStringList{"--scene",   "task2_bread_plate",  "--planner",
                                              "vlm",       "--server",           "vllm",
                                              "--vlm-url", "file:///etc/passwd?"}
