@@ -30,6 +30,9 @@ packages=(
   libeigen3-dev libopenscenegraph-dev libcurl4-openssl-dev nlohmann-json3-dev liburdfdom-dev
   xvfb xauth mesa-utils libgl1-mesa-dri libegl1 libegl-mesa0 libegl-dev fonts-dejavu-core
 )
+# What a script needs beyond the build (clang for the fuzzers and sanitizers): its own names.
+# shellcheck disable=SC2206
+packages+=(${EVLM_EXTRA_PACKAGES:-})
 
 missing=()
 for p in "${packages[@]}"; do

@@ -24,3 +24,7 @@ endfunction()
 
 evlm_add_fuzz(fuzz_session LIBRARIES evlm_engine)
 evlm_add_fuzz(fuzz_completion LIBRARIES evlm_engine)
+evlm_add_fuzz(fuzz_goal LIBRARIES evlm_engine)
+evlm_add_fuzz(fuzz_model_json LIBRARIES evlm_engine)
+evlm_add_fuzz(fuzz_vlm_answers LIBRARIES evlm_engine)
+evlm_add_fuzz(fuzz_scene LIBRARIES evlm_robot)

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Builds the fuzz targets with clang's libFuzzer, AddressSanitizer and UndefinedBehaviorSanitizer
+# into build-fuzz/, and runs each for a bounded time from its seed corpus in tests/fuzz/corpus.
+# New inputs the fuzzer finds go to a scratch folder, not into the tree; a crash leaves its input
+# in build-fuzz/findings/ and fails the script.
+#
+#   scripts/fuzz.sh            every target, 60 s each
+#   scripts/fuzz.sh 20 fuzz_goal fuzz_scene   20 s each, only these
+set -euo pipefail
+
+top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build_dir=${EVLM_FUZZ_BUILD_DIR:-"$top/build-fuzz"}
+seconds=${1:-60}
+shift || true
+targets=("$@")
+if [ ${#targets[@]} -eq 0 ]; then
+  targets=(fuzz_session fuzz_completion fuzz_goal fuzz_model_json fuzz_vlm_answers fuzz_scene)
+fi
+
+EVLM_EXTRA_PACKAGES="clang libclang-rt-14-dev" "$top/scripts/setup.sh" --deps-only
+cmake -S "$top" -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEVLM_FUZZ=ON \
+  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_COMPILER_LAUNCHER=ccache \
+  -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined" \
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
+cmake --build "$build_dir" -j"${EVLM_JOBS:-2}" --target "${targets[@]}"
+
+mkdir -p "$build_dir/findings"
+status=0
+for t in "${targets[@]}"; do
+  scratch=$(mktemp -d)
+  echo "fuzz.sh: $t for ${seconds} s"
+  if ! (cd "$build_dir/findings" &&
+        "$build_dir/tests/fuzz/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+          -print_final_stats=1 "$scratch" "$top/tests/fuzz/corpus/$t" 2>"$build_dir/findings/$t.log"); then
+    echo "fuzz.sh: $t found a crash; see $build_dir/findings/$t.log and the crash-* input there" >&2
+    tail -40 "$build_dir/findings/$t.log" >&2
+    status=1
+  else
+    grep -E "stat::number_of_executed_units|stat::new_units_added" "$build_dir/findings/$t.log" |
+      sed "s/^/  $t: /"
+  fi
+  rm -rf "$scratch"
+done
+exit $status
