@@ -54,8 +54,13 @@ nlohmann::json readJsonFile(const std::string& path) {
     }
     std::ostringstream buffer;
     buffer << in.rdbuf();
+    const std::string text = buffer.str();
+    if (const auto nul = text.find('\0'); nul != std::string::npos) {
+        throw JsonError(path, "a NUL byte at offset " + std::to_string(nul) +
+                                  "; this is not a text file (is it cut or binary?)");
+    }
     try {
-        return parseJsonText(buffer.str());
+        return parseJsonText(text);
     } catch (const JsonError& e) {
         throw JsonError(path, e.problem());
     }

@@ -234,7 +234,10 @@ SceneGraph TaskLoop::corrected(Run& run) {
     if (!m_parts.corrections) {
         return run.perceived;
     }
-    auto [version, list] = m_parts.corrections->get();
+    // Not a structured binding: clang 14 (the fuzz and sanitizer builds) cannot capture one.
+    const auto current = m_parts.corrections->get();
+    const int version = current.first;
+    const auto& list = current.second;
     if (version != run.correctionsVersion) {
         run.correctionsVersion = version;
         notify([&](LoopObserver& o) { o.onCorrections(list); });

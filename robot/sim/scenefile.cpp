@@ -6,12 +6,29 @@
 #include "engine/scenegraph.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
+#include <set>
 
 namespace evlm::sim {
 
 namespace {
+
+// What no tabletop scene exceeds: the loader refuses it with a message rather than take
+// seconds (or crash) on it.
+constexpr std::size_t kMaxObjects = 500;
+constexpr std::size_t kMaxIdLength = 64;
+constexpr std::size_t kMaxStack = 32;
+constexpr double kMaxExtent = 5.0; ///< metres
+constexpr double kMaxReach = 10.0; ///< metres from the base
+
+std::string metres(double v) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%g", v);
+    return buffer;
+}
 
 using detail::JsonReader;
 using nlohmann::json;
@@ -46,6 +63,10 @@ Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
     Object o;
     const JsonReader id = in.field("id");
     o.id = id.string();
+    if (o.id.size() > kMaxIdLength) {
+        id.fail("an id of " + std::to_string(o.id.size()) + " characters (\"" + o.id.substr(0, 24) +
+                "...\"); ids are at most " + std::to_string(kMaxIdLength));
+    }
     if (!isValidObjectId(o.id)) {
         id.fail("\"" + o.id + "\" is not an id: one word of letters, digits, '_', '-' or '.'");
     }
@@ -88,8 +109,12 @@ Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
     }
     const JsonReader size = in.field("size");
     o.size = readVector3(size, "[x, y, z] in metres");
-    if (o.size.minCoeff() <= 0) {
+    if (!o.size.allFinite() || o.size.minCoeff() <= 0) {
         size.fail("every extent must be positive");
+    }
+    if (o.size.maxCoeff() > kMaxExtent) {
+        size.fail("an extent of " + metres(o.size.maxCoeff()) +
+                  " m; nothing on a tabletop is larger than " + metres(kMaxExtent) + " m");
     }
 
     int placements = 0;
@@ -104,6 +129,12 @@ Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
     if (auto p = in.optionalField("position")) {
         o.placement.kind = Placement::Kind::Fixed;
         o.placement.position = readVector3(*p, "[x, y, z] in metres");
+        const Eigen::Vector3d& at = o.placement.position;
+        if (!at.allFinite() || std::abs(at.x()) > kMaxReach || std::abs(at.y()) > kMaxReach ||
+            at.z() < -kMaxReach || at.z() > kMaxReach) {
+            p->fail("a position within " + metres(kMaxReach) +
+                    " m of the robot's base in every direction");
+        }
     } else if (in.has("on") || in.has("in")) {
         const bool on = in.has("on");
         o.placement.kind = on ? Placement::Kind::On : Placement::Kind::In;
@@ -111,6 +142,11 @@ Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
     } else {
         if (!in.requiredBool("held")) {
             in.failAt("held", "write \"held\": true, or leave it out");
+        }
+        if (!kb.isA(o.category, "graspable")) {
+            in.failAt("held", "a " + o.category +
+                                  " cannot be in the gripper; only what can be "
+                                  "grasped can be held");
         }
         o.placement.kind = Placement::Kind::Held;
     }
@@ -123,6 +159,10 @@ Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
             at->fail("expected [x, y] in metres from the parent's centre");
         }
         o.placement.offset = {at->element(0).number(), at->element(1).number()};
+        if (!o.placement.offset.allFinite() ||
+            o.placement.offset.cwiseAbs().maxCoeff() > kMaxExtent) {
+            at->fail("an offset within " + metres(kMaxExtent) + " m of the parent's centre");
+        }
     }
 
     const bool openable = kb.isA(o.category, "openable");
@@ -170,6 +210,9 @@ Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
         }
     }
     o.partOf = in.optionalString("part_of");
+    if (o.partOf == o.id) {
+        in.failAt("part_of", o.id + " cannot be part of itself");
+    }
     if (auto wall = in.optionalField("wall")) {
         o.wall = wall->number();
         if (o.wall <= 0 || 2 * o.wall >= o.size.minCoeff()) {
@@ -201,14 +244,17 @@ Scene parseScene(const json& j, const std::string& file, const KnowledgeBase& kb
         scene.goal = in.requiredString("goal");
         const JsonReader objects = in.field("objects");
         objects.expectArray();
-        std::vector<std::string> ids;
+        if (objects.size() > kMaxObjects) {
+            objects.fail(std::to_string(objects.size()) + " objects; a scene has at most " +
+                         std::to_string(kMaxObjects));
+        }
+        std::set<std::string, std::less<>> ids;
         for (std::size_t i = 0; i < objects.size(); ++i) {
             const JsonReader item = objects.element(i);
             Object o = readObject(item, kb);
-            if (std::find(ids.begin(), ids.end(), o.id) != ids.end()) {
+            if (!ids.insert(o.id).second) {
                 item.failAt("id", "\"" + o.id + "\" is already used by another object");
             }
-            ids.push_back(o.id);
             scene.world.add(std::move(o));
         }
         // References, now that every object is known.
@@ -239,12 +285,17 @@ Scene parseScene(const json& j, const std::string& file, const KnowledgeBase& kb
                                          " has no surface to stand on; only covers such as a "
                                          "towel rest on objects");
                 }
-                // Walk up the chain: it must end at something fixed.
+                // Walk up the chain: it must end at something fixed, within a stack height
+                // a tabletop can hold (a longer chain is a loop or no tabletop).
                 const Object* cur = &o;
                 for (std::size_t depth = 0; cur; ++depth) {
-                    if (depth > objects.size()) {
-                        item.failAt(key, "the chain of supports and containers from " + o.id +
-                                             " loops back on itself");
+                    if (depth > std::min<std::size_t>(objects.size(), kMaxStack)) {
+                        item.failAt(key, depth > objects.size()
+                                             ? "the chain of supports and containers from " + o.id +
+                                                   " loops back on itself"
+                                             : "the chain of supports and containers from " + o.id +
+                                                   " is more than " + std::to_string(kMaxStack) +
+                                                   " objects deep; no tabletop stacks so high");
                     }
                     const auto k = cur->placement.kind;
                     cur = (k == Placement::Kind::On || k == Placement::Kind::In)

@@ -223,6 +223,34 @@ void TestScenes::badScenes_data() {
     QTest::newRow("loop") << "loop"
                           << "objects[8].on"
                           << "loops back on itself";
+    // What no tabletop can be (issue 11).
+    QTest::newRow("held table") << "held table"
+                                << "objects[0].held"
+                                << "a table cannot be in the gripper";
+    QTest::newRow("part of itself") << "part of itself"
+                                    << "objects[2].part_of"
+                                    << "cannot be part of itself";
+    QTest::newRow("kilometre") << "kilometre"
+                               << "objects[9].size"
+                               << "an extent of 1000 m; nothing on a tabletop is larger than 5 m";
+    QTest::newRow("huge size") << "huge size"
+                               << "objects[9].size"
+                               << "nothing on a tabletop is larger";
+    QTest::newRow("far table") << "far table"
+                               << "objects[0].position"
+                               << "within 10 m of the robot's base";
+    QTest::newRow("far offset") << "far offset"
+                                << "objects[9].at"
+                                << "an offset within 5";
+    QTest::newRow("long id") << "long id"
+                             << "objects[9].id"
+                             << "ids are at most 64";
+    QTest::newRow("too many objects") << "too many"
+                                      << "objects"
+                                      << "a scene has at most 500";
+    QTest::newRow("tall stack") << "tall stack"
+                                << "objects[42].on"
+                                << "more than 32 objects deep";
 }
 
 void TestScenes::badScenes() {
@@ -275,6 +303,37 @@ void TestScenes::badScenes() {
         objects[cup] = {
             {"id", "plate"}, {"category", "plate"}, {"size", {0.2, 0.2, 0.02}}, {"on", "tray"}};
         objects[cup + 2]["on"] = "plate";
+    } else if (e == "held table") {
+        objects[0].erase("position");
+        objects[0]["held"] = true;
+    } else if (e == "part of itself") {
+        objects[2]["part_of"] = objects[2]["id"];
+    } else if (e == "kilometre") {
+        objects[banana]["size"] = {1000.0, 0.1, 0.1};
+    } else if (e == "huge size") {
+        objects[banana]["size"] = {1e308, 0.1, 0.1};
+    } else if (e == "far table") {
+        objects[0]["position"] = {0.5, 1e30, 0.0};
+    } else if (e == "far offset") {
+        objects[banana]["at"] = {1e300, 0.0};
+    } else if (e == "long id") {
+        objects[banana]["id"] = std::string(100000, 'b');
+    } else if (e == "too many") {
+        for (int i = 0; i < 600; ++i) {
+            objects.push_back(objects[banana]);
+        }
+    } else if (e == "tall stack") {
+        // 3,000 plates on each other: refused at once for its height, not taken for a loop.
+        std::string below = "table";
+        for (int i = 0; i < 40; ++i) {
+            const std::string id = "plate_" + std::to_string(i);
+            objects.push_back({{"id", id},
+                               {"category", "plate"},
+                               {"size", {0.2, 0.2, 0.01}},
+                               {"on", below},
+                               {"at", {-0.4, 0.4}}});
+            below = id;
+        }
     }
     try {
         parseScene(s, "task5_edited.json", KnowledgeBase::builtIn());
