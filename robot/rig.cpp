@@ -33,18 +33,18 @@ bool known(const std::vector<std::string>& kinds, const std::string& kind) {
     return std::find(kinds.begin(), kinds.end(), kind) != kinds.end();
 }
 
-/// One offscreen EGL context for every simulated camera of the process: a context costs tens
-/// of milliseconds and megabytes, and the renderer serialises its calls itself.
+/// One offscreen EGL context for every simulated camera of the process, made on first use and
+/// kept to the end: a context costs tens of milliseconds and megabytes (and Mesa keeps some of
+/// it after it is gone), the runner builds a rig per trial, and the renderer serialises its
+/// calls itself.
 std::shared_ptr<sim::SceneRenderer> sharedRenderer() {
     static std::mutex mutex;
-    static std::weak_ptr<sim::SceneRenderer> shared;
+    static std::shared_ptr<sim::SceneRenderer> shared;
     std::lock_guard lock(mutex);
-    auto renderer = shared.lock();
-    if (!renderer) {
-        renderer = std::make_shared<sim::SceneRenderer>();
-        shared = renderer;
+    if (!shared) {
+        shared = std::make_shared<sim::SceneRenderer>();
     }
-    return renderer;
+    return shared;
 }
 
 class SimulatedRig final : public Rig, public Simulation {

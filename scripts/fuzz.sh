@@ -6,6 +6,9 @@
 #
 #   scripts/fuzz.sh            every target, 60 s each
 #   scripts/fuzz.sh 20 fuzz_goal fuzz_scene   20 s each, only these
+#   EVLM_FUZZ_RUNS=100000 scripts/fuzz.sh     a fixed number of inputs from a fixed seed, the
+#                                             same every time (what CI runs: it cannot turn red
+#                                             by luck)
 set -euo pipefail
 
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -24,13 +27,18 @@ cmake -S "$top" -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEVLM_FUZZ=ON
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 cmake --build "$build_dir" -j"${EVLM_JOBS:-2}" --target "${targets[@]}"
 
+if [ -n "${EVLM_FUZZ_RUNS:-}" ]; then
+  budget=(-runs="$EVLM_FUZZ_RUNS" -seed=1)
+else
+  budget=(-max_total_time="$seconds")
+fi
 mkdir -p "$build_dir/findings"
 status=0
 for t in "${targets[@]}"; do
   scratch=$(mktemp -d)
-  echo "fuzz.sh: $t for ${seconds} s"
+  echo "fuzz.sh: $t (${budget[*]})"
   if ! (cd "$build_dir/findings" &&
-        "$build_dir/tests/fuzz/$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+        "$build_dir/tests/fuzz/$t" "${budget[@]}" -timeout=10 -rss_limit_mb=2048 \
           -print_final_stats=1 "$scratch" "$top/tests/fuzz/corpus/$t" 2>"$build_dir/findings/$t.log"); then
     echo "fuzz.sh: $t found a crash; see $build_dir/findings/$t.log and the crash-* input there" >&2
     tail -40 "$build_dir/findings/$t.log" >&2

@@ -413,6 +413,10 @@ int runRun(const QStringList& arguments) {
                             success ? "reached" : "NOT reached", r.steps, r.plannerCalls,
                             r.validatorCalls);
             }
+            rig.reset(); // the next trial starts from the scene file again
+            if (!parser.isSet(json)) {
+                continue; // the per-trial record is for the results file only: it is not kept
+            }
             nlohmann::json steps = nlohmann::json::array();
             for (const auto& h : r.history) {
                 nlohmann::json step = {{"step", toText(h.step)},
@@ -433,7 +437,6 @@ int runRun(const QStringList& arguments) {
                                {"planner_calls", r.plannerCalls},
                                {"validator_calls", r.validatorCalls},
                                {"history", steps}});
-            rig.reset(); // the next trial starts from the scene file again
         }
     } catch (const sim::RenderError& e) {
         std::fprintf(stderr, "explorevlm-cli run: %s\n", e.what());

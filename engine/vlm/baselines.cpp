@@ -67,7 +67,11 @@ std::string readStepListAnswer(const std::string& answer, const char* flag,
         return "the answer is not a JSON object";
     }
     out = {};
-    out.plan.reasoning = j.value("reasoning", std::string());
+    if (j.contains("reasoning") && j["reasoning"].is_string()) {
+        out.plan.reasoning = j["reasoning"].get<std::string>();
+    } else if (j.contains("reasoning") && !j["reasoning"].is_null()) {
+        return "\"reasoning\" must be text";
+    }
     if (!j.contains(flag) || !j[flag].is_boolean()) {
         return std::string("\"") + flag + "\" must be true or false";
     }

@@ -103,7 +103,12 @@ std::string readPerceptionAnswer(const std::string& answer, const SceneGraph& me
         }
     }
     std::set<std::tuple<std::string, int, std::string>> facts;
-    const auto relations = j.value("relations", nlohmann::json::array());
+    if (j.contains("relations") && !j["relations"].is_array() && !j["relations"].is_null()) {
+        return "\"relations\" must be a list";
+    }
+    const auto relations = j.contains("relations") && j["relations"].is_array()
+                               ? j["relations"]
+                               : nlohmann::json::array();
     for (std::size_t i = 0; i < relations.size(); ++i) {
         const auto& r = relations[i];
         const std::string where = "relations[" + std::to_string(i) + "]";
