@@ -12,6 +12,7 @@
 #include <QTest>
 
 #include <nlohmann/json.hpp>
+#include <signal.h>
 
 #include <fstream>
 
@@ -147,6 +148,7 @@ private slots:
     void runReachesTheGoal();
     void runRecordsTheSameSessionAsBefore_data();
     void runRecordsTheSameSessionAsBefore();
+    void aKilledRunLeavesAReadableSession();
     void ablationsNeverSendARefusedStepToTheArm_data();
     void ablationsNeverSendARefusedStepToTheArm();
     void runReportsBadInput_data();
@@ -428,6 +430,39 @@ void TestCommandLine::runRecordsTheSameSessionAsBefore() {
         }
         QCOMPARE(got.size(), want.size());
     }
+}
+
+void TestCommandLine::aKilledRunLeavesAReadableSession() {
+    // kill -9 in the middle of a run: every line of the session but perhaps the last is a
+    // whole event, and each trial folder that has events begins with the format's header.
+    QTemporaryDir dir;
+    QProcess p;
+    p.start(cli, {"run", "--scene", "task5_fruit_drawer", "--trials", "200", "--quiet", "--session",
+                  dir.filePath("s")});
+    QVERIFY(p.waitForStarted());
+    QTRY_VERIFY_WITH_TIMEOUT(QFileInfo::exists(dir.filePath("s/trial_3/events.jsonl")), 60000);
+    ::kill(static_cast<pid_t>(p.processId()), SIGKILL);
+    QVERIFY(p.waitForFinished(10000));
+    int checked = 0;
+    for (int trial = 1; trial <= 3; ++trial) {
+        QFile f(dir.filePath(QStringLiteral("s/trial_%1/events.jsonl").arg(trial)));
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        const QList<QByteArray> lines = f.readAll().split('\n');
+        for (int i = 0; i < lines.size(); ++i) {
+            if (lines[i].isEmpty()) {
+                continue;
+            }
+            const auto e = nlohmann::json::parse(lines[i].toStdString(), nullptr, false);
+            const bool last =
+                i + 1 >= lines.size() || (i + 2 == lines.size() && lines[i + 1].isEmpty());
+            QVERIFY2(!e.is_discarded() || last, lines[i].constData());
+            if (i == 0) {
+                QCOMPARE(e.value("event", ""), std::string("session"));
+            }
+            ++checked;
+        }
+    }
+    QVERIFY(checked > 50);
 }
 
 void TestCommandLine::ablationsNeverSendARefusedStepToTheArm_data() {
