@@ -27,14 +27,17 @@ if [ "$n" -lt 3 ]; then
   echo "bench-soak: the run ended within $n samples; use more trials" >&2
   exit 1
 fi
-# Growth from the second sample (the first trials have set up the renderer) to the last.
+# Growth from a tenth of the way in (the first trials load the renderer and the arm model) to
+# the end, per trial of the last nine tenths.
 awk -v trials="$trials" -v scene="$scene" '
   { t[NR] = $1; r[NR] = $2 }
   END {
-    first = r[2]; last = r[NR]; mid = r[int((NR + 2) / 2)];
+    a = int(NR / 10); if (a < 2) a = 2; m = int((a + NR) / 2);
+    first = r[a]; last = r[NR];
     printf "%s: %d trials in %.0f s, %d samples of resident memory\n", scene, trials, t[NR], NR;
-    printf "  RSS after %.0f s %.1f MB, at %.0f s %.1f MB, at %.0f s %.1f MB\n",
-           t[2], first / 1024, t[int((NR + 2) / 2)], mid / 1024, t[NR], last / 1024;
-    printf "  growth %.2f %% (%.1f KiB per trial)\n", 100 * (last - first) / first,
-           (last - first) / trials;
+    printf "  RSS at %.0f s %.1f MB, at %.0f s %.1f MB, at %.0f s %.1f MB (peak of the start %.1f MB)\n",
+           t[a], first / 1024, t[m], r[m] / 1024, t[NR], last / 1024, r[a] / 1024;
+    printf "  growth %.2f %% over the last %d %% of the run (%.1f KiB per trial)\n",
+           100 * (last - first) / first, 100 - int(100 * a / NR),
+           (last - first) / (trials * (NR - a) / NR);
   }' "$samples"
