@@ -163,6 +163,13 @@ int runRender(const QStringList& arguments) {
         return code;
     }
     robot::Simulation* truth = rig->simulation();
+    if (!steps.empty() && !truth) {
+        // --apply drives the arm without the plan verifier and the approval gate: a rehearsal
+        // on the simulator only, never a way to move a real robot.
+        return usageError(name, QStringLiteral("--apply runs primitives without the plan verifier "
+                                               "and the approval gate, so only on the simulated "
+                                               "robot; use `run` to drive a real one"));
+    }
     const QDir dir(parser.value(out));
     if (!QDir().mkpath(dir.filePath(QStringLiteral("masks")))) {
         return inputError(name, QStringLiteral("cannot create the folder '%1'").arg(dir.path()));
