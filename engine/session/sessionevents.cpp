@@ -1,5 +1,7 @@
 #include "engine/session/sessionevents.h"
 
+#include "engine/names_p.h"
+
 namespace evlm::session {
 
 namespace {
@@ -17,41 +19,33 @@ nlohmann::json stepJson(const StepProposal& p) {
             {"sub_goal", p.subGoal},  {"findings", p.findings}};
 }
 
+constexpr detail::EnumName<ApprovalMode> kApprovalModes[] = {
+    {ApprovalMode::EveryStep, "every_step"},
+    {ApprovalMode::Autonomous, "autonomous"},
+    {ApprovalMode::MarkedObjects, "marked_objects"},
+};
+
+constexpr detail::EnumName<ReplanPolicy> kReplanPolicies[] = {
+    {ReplanPolicy::EveryStep, "every_step"},
+    {ReplanPolicy::OnChange, "on_change"},
+};
+
 } // namespace
 
 std::string_view nameOf(ApprovalMode mode) {
-    switch (mode) {
-    case ApprovalMode::Autonomous:
-        return "autonomous";
-    case ApprovalMode::EveryStep:
-        return "every_step";
-    case ApprovalMode::MarkedObjects:
-        return "marked_objects";
-    }
-    return "every_step";
+    return detail::nameIn(kApprovalModes, mode);
 }
 
 std::optional<ApprovalMode> approvalModeFromString(std::string_view text) {
-    for (auto m :
-         {ApprovalMode::Autonomous, ApprovalMode::EveryStep, ApprovalMode::MarkedObjects}) {
-        if (nameOf(m) == text) {
-            return m;
-        }
-    }
-    return std::nullopt;
+    return detail::findIn(kApprovalModes, text);
 }
 
 std::string_view nameOf(ReplanPolicy policy) {
-    return policy == ReplanPolicy::EveryStep ? "every_step" : "on_change";
+    return detail::nameIn(kReplanPolicies, policy);
 }
 
 std::optional<ReplanPolicy> replanPolicyFromString(std::string_view text) {
-    for (auto p : {ReplanPolicy::EveryStep, ReplanPolicy::OnChange}) {
-        if (nameOf(p) == text) {
-            return p;
-        }
-    }
-    return std::nullopt;
+    return detail::findIn(kReplanPolicies, text);
 }
 
 std::string_view typeName(const EventData& data) {
