@@ -51,6 +51,7 @@ LoopWorker::LoopWorker(LoopParts parts, LoopConfig config, QObject* parent)
 LoopWorker::~LoopWorker() {
     stop();
     wait();
+    delete m_thread; // finished: wait() returned
 }
 
 bool LoopWorker::start(const QString& goal) {

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Builds the fuzz targets with clang's libFuzzer, AddressSanitizer and UndefinedBehaviorSanitizer
-# into build-fuzz/, and runs each for a bounded time from its seed corpus in tests/fuzz/corpus.
-# New inputs the fuzzer finds go to a scratch folder, not into the tree; a crash leaves its input
-# in build-fuzz/findings/ and fails the script.
+# into build-asan/ (the build scripts/test.sh --sanitize address uses), and runs each for a
+# bounded time from its seed corpus in tests/fuzz/corpus. New inputs the fuzzer finds go to a
+# scratch folder, not into the tree; a crash leaves its input in build-asan/findings/ and fails
+# the script.
 #
 #   scripts/fuzz.sh            every target, 60 s each
 #   scripts/fuzz.sh 20 fuzz_goal fuzz_scene   20 s each, only these
@@ -12,7 +13,7 @@
 set -euo pipefail
 
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-build_dir=${EVLM_FUZZ_BUILD_DIR:-"$top/build-fuzz"}
+build_dir=${EVLM_FUZZ_BUILD_DIR:-"$top/build-asan"}
 seconds=${1:-60}
 shift || true
 targets=("$@")
@@ -20,12 +21,10 @@ if [ ${#targets[@]} -eq 0 ]; then
   targets=(fuzz_session fuzz_completion fuzz_goal fuzz_model_json fuzz_vlm_answers fuzz_scene)
 fi
 
-EVLM_EXTRA_PACKAGES="clang libclang-rt-14-dev" "$top/scripts/setup.sh" --deps-only
-cmake -S "$top" -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEVLM_FUZZ=ON \
-  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_COMPILER_LAUNCHER=ccache \
-  -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined" \
-  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
-cmake --build "$build_dir" -j"${EVLM_JOBS:-2}" --target "${targets[@]}"
+# The AddressSanitizer build of scripts/test.sh --sanitize address is the fuzz build too: one
+# configuration, so CI compiles the parsers once for both jobs.
+EVLM_BUILD_DIR=$build_dir "$top/scripts/setup.sh" --sanitize address \
+  $(printf -- '--target %s ' "${targets[@]}")
 
 if [ -n "${EVLM_FUZZ_RUNS:-}" ]; then
   budget=(-runs="$EVLM_FUZZ_RUNS" -seed=1)

@@ -3,20 +3,46 @@
 # builds the project into build/. Idempotent: packages already present are not fetched again and
 # the build is incremental (ccache). Runs as root, or through sudo when started by a user.
 #
-#   scripts/setup.sh              install, configure, build
-#   scripts/setup.sh --deps-only  install only
+#   scripts/setup.sh                    install, configure, build everything into build/
+#   scripts/setup.sh --deps-only        install only
+#   scripts/setup.sh --sanitize address build with clang's AddressSanitizer and UBSan into
+#                                       build-asan/ (with libFuzzer's coverage: the fuzz
+#                                       targets come from this build too)
+#   scripts/setup.sh --sanitize thread  build with ThreadSanitizer into build-tsan/
+#   scripts/setup.sh --target NAME      build only NAME (repeatable)
 set -euo pipefail
 
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-build_dir=${EVLM_BUILD_DIR:-"$top/build"}
 deps_only=0
-for arg in "$@"; do
-  case "$arg" in
+sanitize=""
+targets=()
+while [ $# -gt 0 ]; do
+  case "$1" in
     --deps-only) deps_only=1 ;;
-    -h|--help) sed -n '2,8p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
-    *) echo "setup.sh: unknown option '$arg' (try --help)" >&2; exit 2 ;;
+    --sanitize|--target)
+      [ $# -ge 2 ] || { echo "setup.sh: $1 needs a value (try --help)" >&2; exit 2; }
+      if [ "$1" = --target ]; then targets+=("$2"); else sanitize=$2; fi
+      shift ;;
+    -h|--help) sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "setup.sh: unknown option '$1' (try --help)" >&2; exit 2 ;;
   esac
+  shift
 done
+
+# What a sanitizer build differs in: its folder, the compiler (clang: GCC has no libFuzzer) and
+# the flags. -O1 and line tables only: what the sanitizers' authors advise, enough for symbolized
+# reports, and far cheaper to compile on two cores than -O2 -g.
+sanitizer_flags="-O1 -gline-tables-only -fno-omit-frame-pointer"
+case "$sanitize" in
+  "") build_dir=${EVLM_BUILD_DIR:-"$top/build"} ;;
+  address)
+    build_dir=${EVLM_BUILD_DIR:-"$top/build-asan"}
+    sanitizer_flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined $sanitizer_flags" ;;
+  thread)
+    build_dir=${EVLM_BUILD_DIR:-"$top/build-tsan"}
+    sanitizer_flags="-fsanitize=thread $sanitizer_flags" ;;
+  *) echo "setup.sh: --sanitize takes address or thread, not '$sanitize'" >&2; exit 2 ;;
+esac
 
 # One list, shared by the check and the install. OpenCV comes as its split module packages:
 # libopencv-dev alone pulls ~240 packages (VTK, Qt 5, GDAL); CMakeLists.txt finds the split
@@ -30,9 +56,11 @@ packages=(
   libeigen3-dev libopenscenegraph-dev libcurl4-openssl-dev nlohmann-json3-dev liburdfdom-dev
   xvfb xauth mesa-utils libgl1-mesa-dri libegl1 libegl-mesa0 libegl-dev fonts-dejavu-core
 )
-# What a script needs beyond the build (clang for the fuzzers and sanitizers): its own names.
+# What a script needs beyond the build: its own names.
 # shellcheck disable=SC2206
 packages+=(${EVLM_EXTRA_PACKAGES:-})
+# clang, its sanitizer runtimes and libFuzzer (llvm-symbolizer comes with them).
+[ -n "$sanitize" ] && packages+=(clang libclang-rt-14-dev)
 
 missing=()
 for p in "${packages[@]}"; do
@@ -57,6 +85,18 @@ fi
 [ "$deps_only" -eq 1 ] && exit 0
 
 # Warnings are errors here as in CI: everyone builds with the same compiler (Debian 12's GCC 12).
-cmake -S "$top" -B "$build_dir" -DCMAKE_BUILD_TYPE="${EVLM_BUILD_TYPE:-RelWithDebInfo}" \
-  -DEVLM_WERROR=ON -DCMAKE_CXX_COMPILER_LAUNCHER=ccache >/dev/null
-cmake --build "$build_dir" -j"${EVLM_JOBS:-2}"
+# The sanitizer builds use clang and keep its warnings advisory (its set differs from GCC's).
+if [ -z "$sanitize" ]; then
+  cmake -S "$top" -B "$build_dir" -DCMAKE_BUILD_TYPE="${EVLM_BUILD_TYPE:-RelWithDebInfo}" \
+    -DEVLM_WERROR=ON -DCMAKE_CXX_COMPILER_LAUNCHER=ccache >/dev/null
+else
+  cmake -S "$top" -B "$build_dir" -DCMAKE_BUILD_TYPE= \
+    -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_COMPILER_LAUNCHER=ccache \
+    -DCMAKE_CXX_FLAGS="$sanitizer_flags" -DCMAKE_EXE_LINKER_FLAGS="${sanitizer_flags/fuzzer-no-link,/}" \
+    -DEVLM_FUZZ="$([ "$sanitize" = address ] && echo ON || echo OFF)" -DEVLM_TEST_TIMEOUT=1500 >/dev/null
+fi
+if [ ${#targets[@]} -gt 0 ]; then
+  cmake --build "$build_dir" -j"${EVLM_JOBS:-2}" --target "${targets[@]}"
+else
+  cmake --build "$build_dir" -j"${EVLM_JOBS:-2}"
+fi

@@ -1,9 +1,18 @@
 # One QtTest executable per class under test, registered with ctest. Every test runs headless:
 # QT_QPA_PLATFORM=offscreen, or xcb under Xvfb for the few that need a real window system.
 
-# evlm_add_test(<name> SOURCES ... LIBRARIES ... [PLATFORM offscreen|xcb] [ENVIRONMENT ...])
+# evlm_add_test(<name> SOURCES ... LIBRARIES ... [PLATFORM offscreen|xcb] [ENVIRONMENT ...]
+#               [THREADED])
+# THREADED marks a test whose code under test runs on more than one thread (the loop worker, the
+# approval gate, the session writer, a test's HTTP server): the ThreadSanitizer job runs these
+# (`ctest -L threaded`) and builds only them (target evlm_threaded_tests).
+# A sanitizer build runs several times slower: its per-test timeout is raised with
+# -DEVLM_TEST_TIMEOUT (seconds).
+set(EVLM_TEST_TIMEOUT 300 CACHE STRING "Seconds a test may run before ctest stops it")
+add_custom_target(evlm_threaded_tests)
+
 function(evlm_add_test name)
-    cmake_parse_arguments(ARG "" "PLATFORM" "SOURCES;LIBRARIES;ENVIRONMENT" ${ARGN})
+    cmake_parse_arguments(ARG "THREADED" "PLATFORM" "SOURCES;LIBRARIES;ENVIRONMENT" ${ARGN})
     if(NOT ARG_PLATFORM)
         set(ARG_PLATFORM offscreen)
     endif()
@@ -14,7 +23,11 @@ function(evlm_add_test name)
     add_test(NAME ${name} COMMAND ${name})
     set_tests_properties(${name} PROPERTIES
         ENVIRONMENT "QT_QPA_PLATFORM=${ARG_PLATFORM};${ARG_ENVIRONMENT}"
-        TIMEOUT 300)
+        TIMEOUT ${EVLM_TEST_TIMEOUT})
+    if(ARG_THREADED)
+        set_tests_properties(${name} PROPERTIES LABELS threaded)
+        add_dependencies(evlm_threaded_tests ${name})
+    endif()
 endfunction()
 
 add_subdirectory(engine)

@@ -10,10 +10,10 @@ evlm_add_test(tst_knowledgebase SOURCES tst_knowledgebase.cpp LIBRARIES evlm_eng
 evlm_add_test(tst_symbolicplanner SOURCES tst_symbolicplanner.cpp LIBRARIES evlm_engine)
 evlm_add_test(tst_graphvalidator SOURCES tst_graphvalidator.cpp LIBRARIES evlm_engine)
 evlm_add_test(tst_geometricperception SOURCES tst_geometricperception.cpp LIBRARIES evlm_engine)
-evlm_add_test(tst_chatclient SOURCES tst_chatclient.cpp LIBRARIES evlm_engine)
+evlm_add_test(tst_chatclient SOURCES tst_chatclient.cpp LIBRARIES evlm_engine THREADED)
 evlm_add_test(tst_vlmmodules SOURCES tst_vlmmodules.cpp LIBRARIES evlm_engine)
-evlm_add_test(tst_operatorgate SOURCES tst_operatorgate.cpp LIBRARIES evlm_engine)
-evlm_add_test(tst_session SOURCES tst_session.cpp LIBRARIES evlm_engine)
+evlm_add_test(tst_operatorgate SOURCES tst_operatorgate.cpp LIBRARIES evlm_engine THREADED)
+evlm_add_test(tst_session SOURCES tst_session.cpp LIBRARIES evlm_engine THREADED)
 
 # Proves the layer rule on the built binaries: no Qt Gui, Widgets, OpenGL or OpenSceneGraph.
 set(evlm_engine_tests tst_scenegraph tst_action tst_plan tst_feedback tst_planverifier tst_jsontext
