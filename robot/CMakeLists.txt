@@ -10,6 +10,17 @@ add_library(evlm_robot STATIC
     sim/simulatedarm.cpp sim/simulatedarm.h
     sim/simulatedcamera.cpp sim/simulatedcamera.h
     sim/world.cpp sim/world.h
+    ur/bytes.h
+    ur/controllerstate.cpp ur/controllerstate.h
+    ur/dashboard.cpp ur/dashboard.h
+    ur/primary.cpp ur/primary.h
+    ur/robotiq.cpp ur/robotiq.h
+    ur/rtde.cpp ur/rtde.h
+    ur/rtdeclient.cpp ur/rtdeclient.h
+    ur/tcp.cpp ur/tcp.h
+    ur/emulator/controller.cpp ur/emulator/controller.h
+    ur/emulator/emulator.cpp ur/emulator/emulator.h
+    ur/emulator/urscript.cpp ur/emulator/urscript.h
 )
 target_include_directories(evlm_robot PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evlm_robot

@@ -7,3 +7,5 @@ evlm_add_test(tst_closedloop SOURCES tst_closedloop.cpp LIBRARIES evlm_robot THR
 evlm_add_test(tst_loopworker SOURCES tst_loopworker.cpp LIBRARIES evlm_robot THREADED)
 evlm_add_test(tst_vlmloop SOURCES tst_vlmloop.cpp LIBRARIES evlm_robot THREADED)
 evlm_add_test(tst_rig SOURCES tst_rig.cpp LIBRARIES evlm_robot)
+evlm_add_test(tst_urprotocols SOURCES tst_urprotocols.cpp LIBRARIES evlm_robot)
+evlm_add_test(tst_uremulator SOURCES tst_uremulator.cpp LIBRARIES evlm_robot THREADED)

@@ -1,0 +1,202 @@
+#pragma once
+
+// The emulator's one robot: every port (RTDE, primary / secondary, dashboard, gripper) reads
+// and changes this model, as every port of a real controller shows the same arm. It keeps the
+// modes (robot_mode 3 -> 5 -> 7 through the dashboard), the safety mode (a protective stop can
+// be unlocked only after 5 s), the joints (trapezoidal motion scaled by the speed slider, the
+// TCP from the DH forward kinematics), the registers, the program state and the gripper; a
+// clock thread advances it, and the URScript interpreter blocks on it while the arm moves.
+
+#include "robot/ur/controllerstate.h"
+#include "robot/ur/primary.h"
+#include "robot/ur/rtde.h"
+#include "robot/ur5kinematics.h"
+
+#include <Eigen/Geometry>
+#include <array>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace evlm::ur::emulator {
+
+struct ControllerConfig {
+    rtde::ControllerVersion version{5, 11, 1, 108318};
+    robot::DhParameters dh = robot::DhParameters::ur5();
+    robot::JointVector home{0.0, -1.9, 1.9, -1.57, -1.57, 0.0};
+    robot::JointVector jointLimits = robot::ur5JointLimits();
+    double maxJointSpeed = 3.14;        ///< rad/s
+    double maxJointAcceleration = 40.0; ///< rad/s^2
+    double timeScale = 1.0;             ///< 1 real time; 0.05 twenty times faster
+    /// Answers the gripper closing at the TCP: the object in the closing path, if any. Set by
+    /// the emulator from its scene; without one the gripper always closes on nothing.
+    std::function<std::optional<std::string>(const Eigen::Vector3d& tcp)> objectBetweenFingers;
+    bool isESeries() const { return version.major >= 5; }
+};
+
+/// Why a blocking motion ended early.
+enum class MotionEnd { Reached, Aborted, SafetyStop, Unreachable };
+
+struct GripperRegisters {
+    int act = 0, gto = 0, atr = 0, pre = 0, pos = 0, spe = 255, frc = 150, obj = 0, sta = 0,
+        flt = 0;
+    double position = 0.0; ///< 0..255, continuous
+    double activationLeft = 0.0;
+    std::string holding; ///< the object between the fingers, if the scene says so
+};
+
+/// A consistent copy of everything a port reports.
+struct ControllerSnapshot {
+    double timestamp = 0.0;
+    robot::JointVector q{}, qd{};
+    std::array<double, 6> tcpPose{};
+    std::array<double, 6> tcpForce{};
+    RobotMode robotMode = RobotMode::PowerOff;
+    SafetyMode safetyMode = SafetyMode::Normal;
+    RuntimeState runtimeState = RuntimeState::Stopped;
+    std::uint32_t robotStatusBits = 0;
+    std::uint32_t safetyStatusBits = 0;
+    double speedScaling = 1.0;
+    double targetSpeedFraction = 0.1;
+    std::array<std::int32_t, 48> outputInt{};
+    std::array<double, 48> outputDouble{};
+    std::array<std::int32_t, 48> inputInt{};
+    std::array<double, 48> inputDouble{};
+    bool programRunning = false;
+    std::string programName;
+};
+
+/// A message for every primary / secondary client (KEY, TEXT, RUNTIME_EXCEPTION).
+struct ControllerMessage {
+    std::uint64_t sequence = 0;
+    primary::Message message;
+};
+
+class Controller {
+public:
+    explicit Controller(ControllerConfig config = {});
+
+    const ControllerConfig& config() const { return m_config; }
+
+    /// Advances the model by `dt` seconds of controller time (the clock thread calls this).
+    void tick(double dt);
+
+    ControllerSnapshot snapshot() const;
+    /// The value of an RTDE output by name (the RTDE server builds packages from it).
+    rtde::Value output(const ControllerSnapshot& s, std::string_view name) const;
+    /// Applies an RTDE input by name.
+    void setInput(std::string_view name, const rtde::Value& value);
+
+    /// RTDE inputs belong to one client at a time; false when `client` may not have `name`.
+    bool claimInput(std::string_view name, int client);
+    void releaseInputs(int client);
+
+    /// One dashboard command; its reply line.
+    std::string dashboard(std::string_view command);
+
+    // The gripper socket's SET and GET.
+    bool setGripper(std::string_view variable, int value);
+    std::optional<int> getGripper(std::string_view variable) const;
+
+    // Faults (the --fault option and tests inject them).
+    void protectiveStop(std::string reason);
+    void emergencyStop();
+    void releaseEmergencyStop();
+
+    // What programs do. Each blocking call returns when done or when the program must end.
+    MotionEnd moveJoints(const robot::JointVector& target, double acceleration, double velocity);
+    MotionEnd moveLinear(const Eigen::Isometry3d& tcpTarget, double acceleration, double velocity);
+    /// Decelerates to standstill (stopj / stopl).
+    void stopMotion(double deceleration);
+    /// Waits `seconds` of controller time; false when the program must end.
+    bool sleep(double seconds);
+    Eigen::Isometry3d tcpPose() const;
+    robot::JointVector joints() const;
+    /// The TCP pose of joints `q` (with the set TCP offset).
+    Eigen::Isometry3d forwardKinematicsTcp(const robot::JointVector& q) const;
+    /// The joints that put the TCP at `tcp`, nearest `near` (the current joints by default);
+    /// nullopt when no solution lies within the joint limits.
+    std::optional<robot::JointVector>
+    solveInverseKinematics(const Eigen::Isometry3d& tcp,
+                           std::optional<robot::JointVector> near) const;
+    Eigen::Isometry3d tcpOffset() const;
+    void setTcpOffset(const Eigen::Isometry3d& offset);
+    void writeOutputInt(int index, std::int32_t value);
+    void writeOutputDouble(int index, double value);
+    std::int32_t readInputInt(int index) const;
+    double readInputDouble(int index) const;
+    /// Force mode: the TCP gives way along the selected axes at up to `speedLimit` m/s (the
+    /// emulator has no contact model: it moves along `direction` until end_force_mode).
+    void forceMode(const Eigen::Vector3d& direction, double speedLimit);
+    void endForceMode();
+
+    // The program state the primary port and the interpreter share.
+    void programStarted(const std::string& name);
+    void programEnded(const std::string& name, bool byException);
+    /// Set when a new program, a stop or a safety stop ends the running one.
+    bool programMustEnd() const;
+    void requestProgramEnd();
+    void clearProgramEnd();
+
+    void postMessage(primary::Message message);
+    /// Messages after `sequence`, oldest first.
+    std::vector<ControllerMessage> messagesAfter(std::uint64_t sequence) const;
+    std::uint64_t latestMessageSequence() const;
+
+    /// Called by whoever watches the model change (the world mover): a snapshot each tick.
+    using TickObserver = std::function<void(const ControllerSnapshot&, const GripperRegisters&)>;
+    void setTickObserver(TickObserver observer);
+
+private:
+    void refreshBitsLocked();
+    double speedFactorLocked() const;
+    bool mustStopLocked() const;
+    robot::JointVector ikNearestLocked(const Eigen::Isometry3d& tcp, bool& ok) const;
+
+    ControllerConfig m_config;
+    mutable std::mutex m_mutex;
+    std::condition_variable m_changed;
+    ControllerSnapshot m_s;
+    Eigen::Isometry3d m_tcpOffset = Eigen::Isometry3d::Identity();
+    double m_powerOnLeft = -1.0, m_brakeReleaseLeft = -1.0;
+    double m_protectiveStopAt = -1.0;
+    bool m_estop = false;
+    bool m_endProgram = false;
+    std::string m_loadedProgram;
+    double m_speedSliderPending = -1.0;
+    bool m_speedSliderMask = false;
+
+    // Motion: a joint-space trapezoid, or a Cartesian one along a straight line.
+    struct Motion {
+        bool active = false;
+        bool linear = false;
+        robot::JointVector start{}, target{};
+        Eigen::Isometry3d startPose = Eigen::Isometry3d::Identity();
+        Eigen::Isometry3d targetPose = Eigen::Isometry3d::Identity();
+        double length = 0.0, vmax = 0.0, amax = 0.0, travelled = 0.0, speed = 0.0;
+        MotionEnd end = MotionEnd::Reached;
+        bool stopping = false;
+        double decel = 0.0;
+    } m_motion;
+    bool m_forceMode = false;
+    Eigen::Vector3d m_forceDirection{0, 0, 0};
+    double m_forceSpeed = 0.0;
+
+    GripperRegisters m_gripper;
+    std::map<std::string, int, std::less<>> m_inputOwners;
+    std::deque<ControllerMessage> m_messages;
+    std::uint64_t m_messageSequence = 0;
+    TickObserver m_observer;
+};
+
+/// The pose as URScript writes it: p[x, y, z, rx, ry, rz] (axis-angle).
+std::array<double, 6> toPoseVector(const Eigen::Isometry3d& pose);
+Eigen::Isometry3d fromPoseVector(const std::array<double, 6>& p);
+
+} // namespace evlm::ur::emulator

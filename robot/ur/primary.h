@@ -1,0 +1,114 @@
+#pragma once
+
+// The primary / secondary interface (ports 30001 / 30002): the stream of robot state and robot
+// messages the controller sends every client, and the URScript programs it accepts. Only what
+// the driver reads and the emulator writes: the VERSION, KEY, TEXT and RUNTIME_EXCEPTION robot
+// messages, and ROBOT_STATE with its robot-mode-data and kinematics-info sub-packages (others
+// are skipped by their length, as a strict client does).
+
+#include "robot/ur/bytes.h"
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace evlm::ur::primary {
+
+inline constexpr int kPrimaryPort = 30001;
+inline constexpr int kSecondaryPort = 30002;
+/// A packet larger than this is not the controller speaking.
+inline constexpr std::size_t kMaxPacket = 1u << 20;
+
+enum PacketType : std::uint8_t { RobotState = 16, RobotMessage = 20, ProgramState = 25 };
+enum MessageType : std::uint8_t {
+    Text = 0,
+    Version = 3,
+    SafetyMode = 5,
+    ErrorCode = 6,
+    Key = 7,
+    RuntimeException = 10,
+};
+enum class SubPackage : std::uint8_t { RobotModeData = 0, KinematicsInfo = 5 };
+
+struct Packet {
+    std::uint8_t type = 0;
+    std::string payload;
+};
+
+/// int32 size (header included) + uint8 type + payload.
+std::string encode(std::uint8_t type, std::string_view payload);
+
+/// Splits the stream into packets however the network cut it (see rtde::Framer).
+class Framer {
+public:
+    void feed(std::string_view bytes) { m_buffer.append(bytes); }
+    std::optional<Packet> next(); ///< throws ProtocolError on an impossible size
+private:
+    std::string m_buffer;
+};
+
+struct VersionMessage {
+    std::string projectName = "URControl";
+    std::uint8_t major = 0, minor = 0;
+    std::int32_t bugfix = 0, build = 0;
+    std::string buildDate;
+};
+struct KeyMessage {
+    std::int32_t code = 0, argument = 0;
+    std::string title; ///< "PROGRAM_XXX_STARTED"
+    std::string text;  ///< the program's name
+};
+struct TextMessage {
+    std::string text;
+};
+struct RuntimeExceptionMessage {
+    std::int32_t line = 0, column = 0;
+    std::string text;
+};
+struct OtherMessage {
+    std::uint8_t type = 0;
+};
+
+struct RobotMessageHeader {
+    std::uint64_t timestamp = 0;
+    std::int8_t source = -2;
+};
+using Message =
+    std::variant<VersionMessage, KeyMessage, TextMessage, RuntimeExceptionMessage, OtherMessage>;
+
+std::string encodeMessage(const RobotMessageHeader& header, const Message& message);
+/// The payload of a RobotMessage packet; throws ProtocolError on a malformed one.
+Message parseMessage(std::string_view payload);
+
+struct RobotModeData {
+    std::uint64_t timestamp = 0;
+    bool realRobotConnected = false, robotEnabled = false, powerOn = false,
+         emergencyStopped = false, protectiveStopped = false, programRunning = false,
+         programPaused = false;
+    std::int8_t robotMode = 0;
+    std::uint8_t controlMode = 0;
+    double targetSpeedFraction = 0.0, speedScaling = 0.0, targetSpeedFractionLimit = 1.0;
+};
+struct KinematicsInfoData {
+    std::array<std::uint32_t, 6> checksum{};
+    std::array<double, 6> dhTheta{}, dhA{}, dhD{}, dhAlpha{};
+    std::uint32_t calibrationStatus = 2; ///< 2: calibrated
+};
+struct RobotStateData {
+    std::optional<RobotModeData> mode;
+    std::optional<KinematicsInfoData> kinematics;
+};
+
+std::string encodeRobotState(const RobotStateData& state);
+/// The payload of a RobotState packet; unknown sub-packages are skipped; throws
+/// ProtocolError when a sub-package's length does not fit.
+RobotStateData parseRobotState(std::string_view payload);
+
+/// A URScript program as the controller takes it: "def name():" ... "end" and a newline;
+/// nullopt with `problem` set when the text is not one.
+std::optional<std::string> programName(std::string_view program, std::string* problem = nullptr);
+
+} // namespace evlm::ur::primary

@@ -1,0 +1,395 @@
+// The UR controller emulator over real sockets, driven by the driver's own clients: the RTDE
+// handshake and stream, NOT_FOUND and IN_USE, the dashboard's power-on sequence, the
+// protective stop that cannot be unlocked for 5 s, programs on the secondary port with their
+// KEY and runtime-exception messages, the gripper socket, split and merged writes, and a stream
+// that goes silent.
+
+#include "robot/ur/dashboard.h"
+#include "robot/ur/emulator/emulator.h"
+#include "robot/ur/primary.h"
+#include "robot/ur/robotiq.h"
+#include "robot/ur/rtdeclient.h"
+
+#include <QTest>
+
+#include <thread>
+
+using namespace evlm::ur;
+using namespace evlm::ur::emulator;
+using namespace std::chrono_literals;
+
+namespace {
+
+EmulatorOptions fastEmulator(WriteShaping shaping = WriteShaping::Whole) {
+    EmulatorOptions o;
+    o.anyPorts = true;
+    o.controller.timeScale = 0.05; // twenty times faster than the wall clock
+    o.shaping = shaping;
+    return o;
+}
+
+// Reads the primary stream until `want` says it has seen enough, or `within` passes.
+template <typename F>
+bool readPrimary(TcpSocket& s, primary::Framer& framer, std::chrono::milliseconds within, F want) {
+    const auto deadline = std::chrono::steady_clock::now() + within;
+    while (std::chrono::steady_clock::now() < deadline) {
+        framer.feed(s.receiveSome(20ms));
+        while (auto p = framer.next()) {
+            if (p->type == primary::RobotMessage && want(primary::parseMessage(p->payload)))
+                return true;
+        }
+    }
+    return false;
+}
+
+void powerUp(Emulator& e) {
+    dashboard::Client d;
+    d.connect("127.0.0.1", e.ports().dashboard);
+    d.powerOn(5s);
+    d.brakeRelease(5s);
+}
+
+bool waitFor(const std::function<bool()>& done, std::chrono::milliseconds within = 5s) {
+    const auto deadline = std::chrono::steady_clock::now() + within;
+    while (!done()) {
+        if (std::chrono::steady_clock::now() > deadline)
+            return false;
+        std::this_thread::sleep_for(5ms);
+    }
+    return true;
+}
+
+} // namespace
+
+class TestUrEmulator : public QObject {
+    Q_OBJECT
+
+private slots:
+    void rtdeHandshakeAndStream();
+    void unknownOutputsAndOwnedInputsAreNamed();
+    void dashboardPowersOnAndReleasesTheBrakes();
+    void protectiveStopUnlocksOnlyAfterFiveSeconds();
+    void programsMoveTheArmAndReportThroughRegisters();
+    void aProgramThatDoesNotParseIsARuntimeException();
+    void dashboardStopEndsTheProgram();
+    void gripperClosesOnWhatLiesBetweenItsFingers();
+    void anEmergencyStopMakesTheGripperUnreachable();
+    void framingSurvivesSplitAndMergedWrites_data();
+    void framingSurvivesSplitAndMergedWrites();
+    void aSilentStreamIsAFault();
+    void faultsAreParsed();
+};
+
+void TestUrEmulator::rtdeHandshakeAndStream() {
+    Emulator e(fastEmulator());
+    e.start();
+    RtdeClient c;
+    const RtdeHandshake h = c.connect("127.0.0.1", e.ports().rtde);
+    QCOMPARE(h.protocol, 2);
+    QCOMPARE(h.version.text(), std::string("5.11.1.108318"));
+    QCOMPARE(h.frequency, 500.0);
+    QCOMPARE(h.outputRecipe, std::uint8_t{1});
+    QCOMPARE(h.inputRecipe, std::uint8_t{2});
+    QVERIFY(h.summary().find("RTDE protocol 2") != std::string::npos);
+    const auto first = c.waitNewer(0, 1s);
+    QVERIFY(first);
+    const auto later = c.waitNewer(first->sequence + 50, 2s);
+    QVERIFY2(later, c.fault().c_str());
+    QCOMPARE(later->robotMode, RobotMode::PowerOff);
+    QCOMPARE(later->safetyMode, SafetyMode::Normal);
+    QVERIFY(later->timestamp > first->timestamp);
+    QVERIFY(c.fault().empty());
+    // The input recipe reaches the controller: the slider the client writes is the one it runs at.
+    c.setSpeedSlider(0.35);
+    QVERIFY(waitFor([&] { return std::abs(c.latest().targetSpeedFraction - 0.35) < 1e-9; }));
+}
+
+void TestUrEmulator::unknownOutputsAndOwnedInputsAreNamed() {
+    Emulator e(fastEmulator());
+    e.start();
+    {
+        TcpSocket s = TcpSocket::connect("127.0.0.1", e.ports().rtde, 1s);
+        s.sendAll(
+            rtde::encode(rtde::Type::RequestProtocolVersion, rtde::requestProtocolVersion(2)));
+        s.sendAll(rtde::encode(rtde::Type::SetupOutputs,
+                               rtde::setupOutputs(2, 125, {"timestamp", "actual_banana"})));
+        rtde::Framer f;
+        std::optional<rtde::SetupReply> reply;
+        QVERIFY(waitFor([&] {
+            f.feed(s.receiveSome(10ms));
+            while (auto p = f.next())
+                if (p->type == 'O')
+                    reply = rtde::parseSetupReply(2, p->payload);
+            return reply.has_value();
+        }));
+        QCOMPARE(reply->types, (std::vector<std::string>{"DOUBLE", "NOT_FOUND"}));
+    }
+    RtdeClient first;
+    first.connect("127.0.0.1", e.ports().rtde);
+    RtdeClient second;
+    try {
+        second.connect("127.0.0.1", e.ports().rtde);
+        QFAIL("a second client took inputs the first one owns");
+    } catch (const ProtocolError& ex) {
+        QVERIFY2(std::string(ex.what()).find("IN_USE") != std::string::npos, ex.what());
+        QVERIFY2(std::string(ex.what()).find("speed_slider_mask") != std::string::npos, ex.what());
+    }
+    first.disconnect();
+    // Once the owner has gone, the inputs are free again.
+    QVERIFY(waitFor([&] {
+        try {
+            second.connect("127.0.0.1", e.ports().rtde);
+            return true;
+        } catch (const ProtocolError&) {
+            return false;
+        }
+    }));
+}
+
+void TestUrEmulator::dashboardPowersOnAndReleasesTheBrakes() {
+    Emulator e(fastEmulator());
+    e.start();
+    dashboard::Client d;
+    d.connect("127.0.0.1", e.ports().dashboard);
+    QCOMPARE(d.robotMode(), RobotMode::PowerOff);
+    QVERIFY(d.polyscopeVersion().isESeries());
+    QCOMPARE(d.command("is in remote control"), std::string("true"));
+    d.powerOn(5s);
+    QCOMPARE(d.robotMode(), RobotMode::Idle);
+    d.brakeRelease(5s);
+    QCOMPARE(d.robotMode(), RobotMode::Running);
+    QCOMPARE(d.safetyMode(), SafetyMode::Normal);
+    QCOMPARE(d.command("programState"), std::string("STOPPED <unnamed>"));
+    QVERIFY(d.command("dance").starts_with("Could not understand"));
+}
+
+void TestUrEmulator::protectiveStopUnlocksOnlyAfterFiveSeconds() {
+    Emulator e(fastEmulator());
+    e.start();
+    powerUp(e);
+    dashboard::Client d;
+    d.connect("127.0.0.1", e.ports().dashboard);
+    const double stoppedAt = e.controller().snapshot().timestamp;
+    e.controller().protectiveStop("a test");
+    QCOMPARE(d.safetyMode(), SafetyMode::ProtectiveStop);
+    const std::string early = d.unlockProtectiveStop();
+    QVERIFY2(early.find("Cannot unlock") != std::string::npos, early.c_str());
+    QCOMPARE(d.safetyMode(), SafetyMode::ProtectiveStop);
+    QVERIFY(waitFor([&] { return e.controller().snapshot().timestamp > stoppedAt + 5.05; }));
+    QCOMPARE(d.unlockProtectiveStop(), std::string("Protective stop releasing"));
+    QCOMPARE(d.safetyMode(), SafetyMode::Normal);
+}
+
+void TestUrEmulator::programsMoveTheArmAndReportThroughRegisters() {
+    Emulator e(fastEmulator());
+    e.start();
+    powerUp(e);
+    RtdeClient c;
+    c.connect("127.0.0.1", e.ports().rtde);
+    c.setSpeedSlider(1.0);
+    TcpSocket primarySocket = TcpSocket::connect("127.0.0.1", e.ports().primary, 1s);
+    primary::Framer framer;
+    QVERIFY(readPrimary(primarySocket, framer, 2s, [](const primary::Message& m) {
+        return std::holds_alternative<primary::VersionMessage>(m);
+    }));
+    TcpSocket secondary = TcpSocket::connect("127.0.0.1", e.ports().secondary, 1s);
+    secondary.sendAll("def evlm_job_7():\n"
+                      "  write_output_integer_register(24, 7)\n"
+                      "  q = [0.1, -1.7, 1.8, -1.6, -1.57, 0.2]\n"
+                      "  i = 0\n"
+                      "  while i < 2:\n"
+                      "    q[0] = q[0] + 0.05\n"
+                      "    i = i + 1\n"
+                      "  end\n"
+                      "  movej(q, a=3.0, v=2.0)\n"
+                      "  pose = get_actual_tcp_pose()\n"
+                      "  movel(pose_trans(pose, p[0, 0, 0.02, 0, 0, 0]), a=1.0, v=0.2)\n"
+                      "  if point_dist(get_actual_tcp_pose(), pose) > 0.019:\n"
+                      "    write_output_integer_register(25, 1)\n"
+                      "  else:\n"
+                      "    write_output_integer_register(25, -1)\n"
+                      "  end\n"
+                      "  write_output_integer_register(26, 7)\n"
+                      "end\n");
+    bool started = false, stopped = false;
+    QVERIFY(readPrimary(primarySocket, framer, 10s, [&](const primary::Message& m) {
+        if (const auto* k = std::get_if<primary::KeyMessage>(&m)) {
+            started = started || (k->title == "PROGRAM_XXX_STARTED" && k->text == "evlm_job_7");
+            stopped = stopped || (k->title == "PROGRAM_XXX_STOPPED" && k->text == "evlm_job_7");
+        }
+        if (const auto* x = std::get_if<primary::RuntimeExceptionMessage>(&m))
+            qWarning("runtime exception: %s", x->text.c_str());
+        return started && stopped;
+    }));
+    QVERIFY(waitFor([&] { return c.latest().registers[2] == 7; }));
+    const RtdeState s = c.latest();
+    QCOMPARE(s.registers[0], 7);
+    QCOMPARE(s.registers[1], 1);
+    QVERIFY(!s.programRunning());
+    QVERIFY(std::abs(s.q[0] - 0.2) < 0.01);
+}
+
+void TestUrEmulator::aProgramThatDoesNotParseIsARuntimeException() {
+    Emulator e(fastEmulator());
+    e.start();
+    powerUp(e);
+    TcpSocket secondary = TcpSocket::connect("127.0.0.1", e.ports().secondary, 1s);
+    primary::Framer framer;
+    QVERIFY(readPrimary(secondary, framer, 2s, [](const primary::Message& m) {
+        return std::holds_alternative<primary::VersionMessage>(m);
+    }));
+    secondary.sendAll("def broken():\n  movej([0,0,0,0,0,0]\nend\n");
+    std::string text;
+    QVERIFY(readPrimary(secondary, framer, 5s, [&](const primary::Message& m) {
+        if (const auto* x = std::get_if<primary::RuntimeExceptionMessage>(&m)) {
+            text = x->text;
+            return x->line == 2;
+        }
+        return false;
+    }));
+    QVERIFY2(text.find("',' or ')' expected in the call of movej()") != std::string::npos,
+             text.c_str());
+    secondary.sendAll("def unknown():\n  dance()\nend\n");
+    QVERIFY(readPrimary(secondary, framer, 5s, [&](const primary::Message& m) {
+        const auto* x = std::get_if<primary::RuntimeExceptionMessage>(&m);
+        return x && x->text.find("'dance' is not defined") != std::string::npos;
+    }));
+}
+
+void TestUrEmulator::dashboardStopEndsTheProgram() {
+    Emulator e(fastEmulator());
+    e.start();
+    powerUp(e);
+    TcpSocket secondary = TcpSocket::connect("127.0.0.1", e.ports().secondary, 1s);
+    primary::Framer framer;
+    QVERIFY(readPrimary(secondary, framer, 2s, [](const primary::Message& m) {
+        return std::holds_alternative<primary::VersionMessage>(m);
+    }));
+    secondary.sendAll("def forever():\n  while True:\n    sync()\n  end\nend\n");
+    QVERIFY(waitFor([&] { return e.controller().snapshot().programRunning; }));
+    dashboard::Client d;
+    d.connect("127.0.0.1", e.ports().dashboard);
+    QCOMPARE(d.command("running"), std::string("Program running: true"));
+    QCOMPARE(d.command("stop"), std::string("Stopped"));
+    QVERIFY(waitFor([&] { return !e.controller().snapshot().programRunning; }));
+    // A loop that never waits is ended by the controller, not left spinning.
+    secondary.sendAll("def spin():\n  i = 0\n  while True:\n    i = i + 1\n  end\nend\n");
+    QVERIFY(readPrimary(secondary, framer, 10s, [&](const primary::Message& m) {
+        const auto* x = std::get_if<primary::RuntimeExceptionMessage>(&m);
+        return x && x->text.find("without waiting") != std::string::npos;
+    }));
+}
+
+void TestUrEmulator::gripperClosesOnWhatLiesBetweenItsFingers() {
+    EmulatorOptions o = fastEmulator();
+    std::atomic<bool> bananaThere{false};
+    o.controller.objectBetweenFingers = [&](const Eigen::Vector3d&) -> std::optional<std::string> {
+        if (bananaThere)
+            return "banana";
+        return std::nullopt;
+    };
+    Emulator e(o);
+    e.start();
+    robotiq::Client g;
+    g.connect("127.0.0.1", e.ports().gripper);
+    QVERIFY_THROWS_EXCEPTION(robotiq::GripperFault, g.set({{"DANCE", 1}}));
+    g.activate(5s);
+    QVERIFY(g.isActive());
+    auto closed = g.move(255, 255, 100, 5s, {});
+    QVERIFY(closed);
+    QCOMPARE(closed->object, robotiq::ObjectStatus::AtRequested); // nothing in between: a miss
+    QCOMPARE(closed->position, 255);
+    QVERIFY(g.move(0, 255, 100, 5s, {}));
+    bananaThere = true;
+    closed = g.move(255, 255, 100, 5s, {});
+    QVERIFY(closed);
+    QCOMPARE(closed->object, robotiq::ObjectStatus::ContactClosing);
+    QVERIFY(closed->position < 255);
+}
+
+void TestUrEmulator::anEmergencyStopMakesTheGripperUnreachable() {
+    Emulator e(fastEmulator());
+    e.start();
+    robotiq::Client g;
+    g.connect("127.0.0.1", e.ports().gripper);
+    g.activate(5s);
+    e.controller().emergencyStop();
+    try {
+        g.get("OBJ");
+        QFAIL("the gripper answered under an e-stop");
+    } catch (const robotiq::GripperFault& f) {
+        QVERIFY2(std::string(f.what()).find("e-stop") != std::string::npos, f.what());
+    }
+    dashboard::Client d;
+    d.connect("127.0.0.1", e.ports().dashboard);
+    QCOMPARE(d.safetyMode(), SafetyMode::RobotEmergencyStop);
+    QCOMPARE(d.robotMode(), RobotMode::PowerOff);
+}
+
+void TestUrEmulator::framingSurvivesSplitAndMergedWrites_data() {
+    QTest::addColumn<int>("shaping");
+    QTest::newRow("split") << static_cast<int>(WriteShaping::Split);
+    QTest::newRow("merged") << static_cast<int>(WriteShaping::Merge);
+}
+
+void TestUrEmulator::framingSurvivesSplitAndMergedWrites() {
+    QFETCH(int, shaping);
+    Emulator e(fastEmulator(static_cast<WriteShaping>(shaping)));
+    e.start();
+    RtdeClient c;
+    RtdeClientOptions options;
+    options.silenceLimit = 500ms; // a split stream arrives later, never out of step
+    const RtdeHandshake h = c.connect("127.0.0.1", e.ports().rtde, options);
+    QCOMPARE(h.protocol, 2);
+    const auto s = c.waitNewer(100, 5s);
+    QVERIFY2(s, c.fault().c_str());
+    QCOMPARE(s->robotMode, RobotMode::PowerOff);
+    TcpSocket primarySocket = TcpSocket::connect("127.0.0.1", e.ports().primary, 1s);
+    primary::Framer framer;
+    int states = 0;
+    bool version = false;
+    QVERIFY(waitFor(
+        [&] {
+            framer.feed(primarySocket.receiveSome(20ms));
+            while (auto p = framer.next()) {
+                if (p->type == primary::RobotState) {
+                    const auto state = primary::parseRobotState(p->payload);
+                    states += state.mode && state.kinematics ? 1 : 0;
+                } else if (p->type == primary::RobotMessage) {
+                    version = version || std::holds_alternative<primary::VersionMessage>(
+                                             primary::parseMessage(p->payload));
+                }
+            }
+            return version && states >= 3;
+        },
+        5s));
+}
+
+void TestUrEmulator::aSilentStreamIsAFault() {
+    Emulator e(fastEmulator());
+    e.start();
+    RtdeClient c;
+    c.connect("127.0.0.1", e.ports().rtde);
+    QVERIFY(c.waitNewer(10, 2s));
+    e.stall(1.0);
+    QVERIFY(waitFor([&] { return !c.fault().empty(); }, 2s));
+    QVERIFY2(c.fault().find("silent") != std::string::npos, c.fault().c_str());
+    QVERIFY(!c.isRunning());
+    QVERIFY(!c.waitNewer(c.latest().sequence, 50ms));
+}
+
+void TestUrEmulator::faultsAreParsed() {
+    std::string problem;
+    const auto f = parseFault("protective-stop@2.5", problem);
+    QVERIFY(f);
+    QCOMPARE(f->kind, FaultPlan::Kind::ProtectiveStop);
+    QCOMPARE(f->atSeconds, 2.5);
+    QVERIFY(parseFault("estop@0", problem));
+    QVERIFY(!parseFault("meteor@1", problem));
+    QVERIFY(problem.find("meteor") != std::string::npos);
+    QVERIFY(!parseFault("stall@soon", problem));
+    QVERIFY(!parseFault("stall", problem));
+}
+
+QTEST_GUILESS_MAIN(TestUrEmulator)
+#include "tst_uremulator.moc"
