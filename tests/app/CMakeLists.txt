@@ -7,8 +7,11 @@ add_dependencies(tst_commandline explorevlm explorevlm-cli)
 target_include_directories(tst_commandline PRIVATE ${PROJECT_SOURCE_DIR})
 
 # The console's window and session together, driven as an operator would (Xvfb: a real window
-# system, as the console's GL view needs).
-evlm_add_test(tst_console SOURCES tst_console.cpp LIBRARIES evlm_console PLATFORM xcb THREADED
+# system, as the console's GL view needs). Not THREADED: under ThreadSanitizer every hand-over
+# inside Debian's uninstrumented Qt (QString sharing, the D-Bus and thread-pool threads, posted
+# events) is reported, hundreds per run; the loop worker's signals to the GUI thread are checked
+# by tst_loopworker under ThreadSanitizer, and this test runs under AddressSanitizer.
+evlm_add_test(tst_console SOURCES tst_console.cpp LIBRARIES evlm_console PLATFORM xcb
     ENVIRONMENT QT_XCB_GL_INTEGRATION=xcb_egl)
 # Alone: its runs move the arm in real time (at 20x), and a loaded machine only makes it slow.
 set_tests_properties(tst_console PROPERTIES RUN_SERIAL TRUE)

@@ -22,6 +22,7 @@
 
 #include <deque>
 #include <fstream>
+#include <mutex>
 #include <thread>
 
 using namespace evlm;
@@ -72,13 +73,20 @@ private:
     int m_count = 0;
 };
 
-/// The operator, scripted: a queue of decisions; when empty it waits until stopped.
+/// The operator, scripted: a queue of decisions; when empty it waits until stopped. The loop
+/// calls it on its own thread while the test reads what it saw: both under one mutex.
 class ScriptedGate : public ApprovalGate {
 public:
-    std::deque<Decision> script;
-    std::vector<StepProposal> seen;
+    std::deque<Decision> script; ///< set before the run starts
+    std::vector<StepProposal> seen() const {
+        std::lock_guard lock(m_mutex);
+        return m_seen;
+    }
     Decision decide(const StepProposal& p, const std::atomic<bool>& stop) override {
-        seen.push_back(p);
+        {
+            std::lock_guard lock(m_mutex);
+            m_seen.push_back(p);
+        }
         while (script.empty()) {
             if (stop.load()) {
                 return {Decision::Kind::Stop, {}, {}, false};
@@ -90,6 +98,10 @@ public:
         return d;
     }
     ApprovalMode mode() const override { return ApprovalMode::EveryStep; }
+
+private:
+    mutable std::mutex m_mutex;
+    std::vector<StepProposal> m_seen;
 };
 
 /// One scene with everything the loop needs, wired as the runner wires it.
@@ -267,7 +279,7 @@ void TestClosedLoop::insertAndReplace() {
     QCOMPARE(r.history[0].decision, std::string("insert"));
     QVERIFY(rig.scene.world.isOpen("drawer_red"));
     // After the inserted step the planner plans again: the cup step comes back.
-    QCOMPARE(toText(gate.seen[1].step), std::string("GRASP cup"));
+    QCOMPARE(toText(gate.seen()[1].step), std::string("GRASP cup"));
     QCOMPARE(toText(r.history[1].step), std::string("GRASP banana"));
     QCOMPARE(rig.scene.world.held(), std::string("banana"));
 }
@@ -282,8 +294,8 @@ void TestClosedLoop::nothingMovesWithoutApproval() {
     std::thread runner([&] { r = loop.run(rig.scene.goal); });
     std::this_thread::sleep_for(std::chrono::milliseconds(400));
     QVERIFY(rig.robot.state().joints == joints);
-    QCOMPARE(gate.seen.size(), std::size_t(1));
-    QCOMPARE(toText(gate.seen[0].step), std::string("GRASP cup"));
+    QCOMPARE(gate.seen().size(), std::size_t(1));
+    QCOMPARE(toText(gate.seen()[0].step), std::string("GRASP cup"));
     loop.stop();
     runner.join();
     QCOMPARE(r.outcome, RunOutcome::Stopped);

@@ -10,9 +10,9 @@
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
 #include "robot/sim/simulatedcamera.h"
+#include "tests/queuedspy.h"
 
 #include <QElapsedTimer>
-#include <QSignalSpy>
 #include <QTest>
 
 using namespace evlm;
@@ -66,8 +66,8 @@ void TestLoopWorker::snapshotsArriveInOrder() {
             [&](const StepRecord&) { order << "executed"; });
     connect(&worker, &LoopWorker::feedbackReceived, this,
             [&](const Feedback&) { order << "feedback"; });
-    QSignalSpy frames(&worker, &LoopWorker::frameCaptured);
-    QSignalSpy finished(&worker, &LoopWorker::finished);
+    QueuedSpy frames(&worker, &LoopWorker::frameCaptured);
+    QueuedSpy finished(&worker, &LoopWorker::finished);
     QVERIFY(worker.start(QString::fromStdString(p.scene.goal)));
     QVERIFY(!worker.start(QStringLiteral("again"))); // one run at a time
     QVERIFY(finished.wait(30000));
@@ -86,9 +86,9 @@ void TestLoopWorker::snapshotsArriveInOrder() {
 void TestLoopWorker::stopWithin100ms() {
     Parts p(1.0); // real time
     LoopWorker worker(p.parts(), {});
-    QSignalSpy executed(&worker, &LoopWorker::stepExecuted);
-    QSignalSpy finished(&worker, &LoopWorker::finished);
-    QSignalSpy proposed(&worker, &LoopWorker::stepProposed);
+    QueuedSpy executed(&worker, &LoopWorker::stepExecuted);
+    QueuedSpy finished(&worker, &LoopWorker::finished);
+    QueuedSpy proposed(&worker, &LoopWorker::stepProposed);
     worker.start(QString::fromStdString(p.scene.goal));
     QVERIFY(proposed.wait(10000));
     QTest::qWait(700); // the arm is moving now

@@ -12,12 +12,12 @@
 #include "robot/sim/simulatedarm.h"
 #include "robot/sim/simulatedcamera.h"
 #include "tests/httpserver.h"
+#include "tests/queuedspy.h"
 #include "tests/simsupport.h"
 #include "tests/testsupport.h"
 
 #include <QByteArray>
 #include <QElapsedTimer>
-#include <QSignalSpy>
 #include <QTest>
 
 #include <opencv2/imgcodecs.hpp>
@@ -414,7 +414,7 @@ void TestVlmLoop::workerStopCancelsTheCallInFlight() {
     LoopWorker worker(parts, config);
     std::atomic<bool> asked{false};
     rig.modules.session()->setCallStartObserver([&](const std::string&) { asked = true; });
-    QSignalSpy finished(&worker, &LoopWorker::finished);
+    QueuedSpy finished(&worker, &LoopWorker::finished);
     QVERIFY(worker.start(QString::fromStdString(rig.scene.goal)));
     QTRY_VERIFY_WITH_TIMEOUT(asked.load(), 10000);
     QTest::qWait(100); // the request is on the wire

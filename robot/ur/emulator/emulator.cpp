@@ -116,7 +116,7 @@ void Emulator::stop() {
         if (p->thread.joinable())
             p->thread.join();
     }
-    m_listeners.clear();
+    // Connections refer to their port: they end before the ports are freed.
     std::vector<std::thread> connections;
     {
         std::lock_guard lock(m_connectionsMutex);
@@ -125,6 +125,7 @@ void Emulator::stop() {
     for (std::thread& t : connections)
         if (t.joinable())
             t.join();
+    m_listeners.clear();
     {
         std::lock_guard lock(m_programMutex);
         if (m_program.joinable()) {
