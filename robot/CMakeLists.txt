@@ -17,6 +17,8 @@ add_library(evlm_robot STATIC
     ur/robotiq.cpp ur/robotiq.h
     ur/rtde.cpp ur/rtde.h
     ur/rtdeclient.cpp ur/rtdeclient.h
+    ur/scriptgen.cpp ur/scriptgen.h
+    ur/urrobot.cpp ur/urrobot.h
     ur/tcp.cpp ur/tcp.h
     ur/emulator/controller.cpp ur/emulator/controller.h
     ur/emulator/emulator.cpp ur/emulator/emulator.h

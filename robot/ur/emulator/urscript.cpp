@@ -799,7 +799,9 @@ private:
                 ret = eval(*s.value, f, lock);
             return Flow::Return;
         case Stmt::Halt:
+            // halt ends the whole program from any thread: a motion in progress stops too.
             m_halt = true;
+            m_c.requestProgramEnd();
             return Flow::Halt;
         case Stmt::Def:
             return Flow::Normal; // collected at parse time

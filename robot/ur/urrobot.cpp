@@ -1,0 +1,647 @@
+#include "robot/ur/urrobot.h"
+
+#include "robot/ur/primary.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace evlm::ur {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr std::size_t kMessagesKept = 200;
+
+double nowSeconds() {
+    return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+}
+
+std::string where(const Eigen::Vector3d& p) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "(%.3f, %.3f, %.3f) m", p.x(), p.y(), p.z());
+    return buf;
+}
+
+/// The gripper pointing straight down (tool z = -z of the base).
+Eigen::Isometry3d topDown(const Eigen::Vector3d& p) {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    pose.translation() = p;
+    return pose;
+}
+
+/// The gripper pointing away from the robot (tool z = +x of the base), for drawer handles.
+Eigen::Isometry3d fromFront(const Eigen::Vector3d& p) {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    Eigen::Matrix3d r;
+    r.col(0) = Eigen::Vector3d(0, 0, -1);
+    r.col(1) = Eigen::Vector3d(0, 1, 0);
+    r.col(2) = Eigen::Vector3d(1, 0, 0);
+    pose.linear() = r;
+    pose.translation() = p;
+    return pose;
+}
+
+PrimitiveResult result(PrimitiveOutcome outcome, std::string message, double seconds) {
+    PrimitiveResult r;
+    r.outcome = outcome;
+    r.message = std::move(message);
+    r.seconds = seconds;
+    return r;
+}
+
+std::string safetyText(const RtdeState& s) {
+    std::string bits;
+    for (const std::string& b : safetyStatusNames(s.safetyStatusBits))
+        bits += (bits.empty() ? "" : ", ") + b;
+    return "robot mode " + nameOf(s.robotMode) + ", safety mode " + nameOf(s.safetyMode) +
+           (bits.empty() ? "" : " (" + bits + ")");
+}
+
+} // namespace
+
+bool ConnectReport::ok() const {
+    if (steps.empty())
+        return false;
+    for (const ConnectStep& s : steps)
+        if (!s.ok)
+            return false;
+    return true;
+}
+
+std::string ConnectReport::text() const {
+    std::string t;
+    for (const ConnectStep& s : steps)
+        t += (s.ok ? "ok      " : "FAILED  ") + s.what + ": " + s.detail + "\n";
+    return t;
+}
+
+UrRobot::UrRobot(UrRobotOptions options)
+    : m_options(std::move(options)) {}
+
+UrRobot::~UrRobot() {
+    disconnect();
+}
+
+ConnectReport UrRobot::connect() {
+    disconnect();
+    ConnectReport report;
+    const std::string& host = m_options.host;
+    auto step = [&](const std::string& what, auto&& body) {
+        ConnectStep s{what, false, {}};
+        try {
+            s.detail = body();
+            s.ok = true;
+        } catch (const std::exception& e) {
+            s.detail = e.what();
+        }
+        report.steps.push_back(s);
+        return s.ok;
+    };
+    const bool ok =
+        step(
+            "dashboard",
+            [&] {
+                m_dashboard.connect(host, m_options.ports.dashboard);
+                report.polyscope = m_dashboard.polyscopeVersion();
+                std::string d = report.polyscope.text + ", " +
+                                (report.polyscope.isESeries() ? "e-Series" : "CB3");
+                if (report.polyscope.isESeries() &&
+                    (report.polyscope.major > 5 || report.polyscope.minor >= 6)) {
+                    if (!dashboard::parseRemoteControl(m_dashboard.command("is in remote control")))
+                        throw ProtocolError(
+                            "the robot is in local control: switch it to Remote Control on the "
+                            "pendant (Settings > System > Remote Control), then connect again");
+                    d += ", remote control";
+                }
+                return d + ", " + nameOf(m_dashboard.robotMode()) + ", " +
+                       nameOf(m_dashboard.safetyMode());
+            }) &&
+        step(
+            "RTDE",
+            [&] {
+                report.rtde = m_rtde.connect(host, m_options.ports.rtde, m_options.rtde);
+                m_rtde.setSpeedSlider(m_options.speedSlider);
+                // Job ids continue after whatever the registers hold from an earlier client,
+                // so a stale "done" can never be taken for this program's.
+                if (const auto first = m_rtde.waitNewer(0, 1s))
+                    m_nextJob = std::max({m_nextJob, first->registers[0], first->registers[2]}) + 1;
+                m_rtde.setObserver([this](const RtdeState& s) {
+                    StateObserver observer;
+                    ArmState a;
+                    {
+                        std::lock_guard lock(m_mutex);
+                        observer = m_observer;
+                        a.gripper = m_gripperClosed;
+                        a.holding = m_holding;
+                        if (s.safetyMode == SafetyMode::ProtectiveStop && !m_protectiveStopSeenAt)
+                            m_protectiveStopSeenAt = nowSeconds();
+                        if (s.safetyMode != SafetyMode::ProtectiveStop)
+                            m_protectiveStopSeenAt.reset();
+                    }
+                    if (observer) {
+                        std::copy(s.q.begin(), s.q.end(), a.joints.begin());
+                        observer(a);
+                    }
+                });
+                return report.rtde.summary();
+            }) &&
+        step("secondary interface",
+             [&] {
+                 m_secondary = TcpSocket::connect(host, m_options.ports.secondary, 3s);
+                 m_quit = false;
+                 m_messageReader = std::thread([this] { readMessages(); });
+                 return "port " + std::to_string(m_options.ports.secondary) +
+                        ": programs and the controller's messages";
+             }) &&
+        step("gripper", [&] {
+            m_gripper.connect(host, m_options.ports.gripper);
+            if (!m_gripper.isActive())
+                m_gripper.activate();
+            return std::string("Robotiq 2F-85 through the URCap (port ") +
+                   std::to_string(m_options.ports.gripper) + "), active";
+        });
+    m_connected = ok;
+    if (!ok)
+        disconnect();
+    return report;
+}
+
+void UrRobot::disconnect() {
+    m_connected = false;
+    m_quit = true;
+    m_secondary.shutdown();
+    if (m_messageReader.joinable())
+        m_messageReader.join();
+    m_secondary.close();
+    m_rtde.disconnect();
+    m_dashboard.disconnect();
+    m_gripper.disconnect();
+}
+
+bool UrRobot::isConnected() const {
+    return m_connected && m_rtde.isRunning();
+}
+
+std::string UrRobot::description() const {
+    return "UR5 at " + m_options.host;
+}
+
+void UrRobot::readMessages() {
+    primary::Framer framer;
+    try {
+        while (!m_quit) {
+            framer.feed(m_secondary.receiveSome(50ms));
+            while (auto p = framer.next()) {
+                if (p->type != primary::RobotMessage)
+                    continue;
+                const primary::Message m = primary::parseMessage(p->payload);
+                if (const auto* x = std::get_if<primary::RuntimeExceptionMessage>(&m)) {
+                    {
+                        std::lock_guard lock(m_mutex);
+                        ++m_exceptions;
+                        m_lastException = x->text + " (line " + std::to_string(x->line) + ")";
+                    }
+                    addMessage("runtime exception: " + x->text + " (line " +
+                               std::to_string(x->line) + ", column " + std::to_string(x->column) +
+                               ")");
+                } else if (const auto* t = std::get_if<primary::TextMessage>(&m)) {
+                    addMessage(t->text);
+                } else if (const auto* k = std::get_if<primary::KeyMessage>(&m)) {
+                    addMessage(k->title + " " + k->text);
+                } else if (const auto* v = std::get_if<primary::VersionMessage>(&m)) {
+                    addMessage(v->projectName + " " + std::to_string(v->major) + "." +
+                               std::to_string(v->minor) + "." + std::to_string(v->bugfix));
+                }
+            }
+        }
+    } catch (const std::exception& e) {
+        // The stream ended (or sent what no controller sends): the RTDE stream's own silence
+        // check faults the running primitive; this thread only records why.
+        if (!m_quit)
+            addMessage(std::string("the secondary interface closed: ") + e.what());
+    }
+}
+
+void UrRobot::addMessage(std::string text) {
+    std::lock_guard lock(m_mutex);
+    m_messages.push_back(std::move(text));
+    while (m_messages.size() > kMessagesKept)
+        m_messages.pop_front();
+}
+
+std::vector<std::string> UrRobot::controllerMessages() const {
+    std::lock_guard lock(m_mutex);
+    return {m_messages.begin(), m_messages.end()};
+}
+
+RtdeState UrRobot::controllerState() const {
+    return m_rtde.latest();
+}
+std::string UrRobot::rtdeFault() const {
+    return m_rtde.fault();
+}
+
+namespace {
+// The dashboard answers before the next RTDE package shows the new mode: wait for the stream
+// to agree, so that the first primitive after a brake release is not refused on a stale state.
+void awaitMode(const RtdeClient& rtde, std::initializer_list<RobotMode> modes) {
+    const auto deadline = Clock::now() + 1s;
+    while (Clock::now() < deadline && rtde.isRunning()) {
+        const RobotMode m = rtde.latest().robotMode;
+        if (std::find(modes.begin(), modes.end(), m) != modes.end())
+            return;
+        std::this_thread::sleep_for(2ms);
+    }
+}
+} // namespace
+
+void UrRobot::powerOn() {
+    m_dashboard.powerOn();
+    awaitMode(m_rtde, {RobotMode::Idle, RobotMode::Running});
+}
+
+void UrRobot::brakeRelease() {
+    m_dashboard.brakeRelease();
+    awaitMode(m_rtde, {RobotMode::Running});
+}
+
+std::string UrRobot::unlockProtectiveStop(bool causeInspected) {
+    std::optional<double> since;
+    {
+        std::lock_guard lock(m_mutex);
+        since = m_protectiveStopSeenAt;
+    }
+    if (!since)
+        return "the robot is not in a protective stop";
+    if (!causeInspected)
+        return "refused: confirm that the cause of the protective stop was inspected first";
+    const double waited = nowSeconds() - *since;
+    if (waited < 5.0) {
+        char buf[120];
+        std::snprintf(buf, sizeof buf,
+                      "refused: a protective stop can be unlocked 5 s after it happened (%.1f s "
+                      "to go)",
+                      5.0 - waited);
+        return buf;
+    }
+    return m_dashboard.unlockProtectiveStop();
+}
+
+void UrRobot::setSpeedSlider(double fraction) {
+    m_options.speedSlider = fraction;
+    m_rtde.setSpeedSlider(fraction);
+}
+
+ArmState UrRobot::state() const {
+    const RtdeState s = m_rtde.latest();
+    ArmState a;
+    std::copy(s.q.begin(), s.q.end(), a.joints.begin());
+    std::lock_guard lock(m_mutex);
+    a.gripper = m_gripperClosed;
+    a.holding = m_holding;
+    return a;
+}
+
+void UrRobot::setStateObserver(StateObserver observer) {
+    std::lock_guard lock(m_mutex);
+    m_observer = std::move(observer);
+}
+
+void UrRobot::sendStopToController() {
+    // stopj first: it reaches the controller in one packet, ahead of anything else.
+    try {
+        std::lock_guard lock(m_sendMutex);
+        if (m_secondary.isOpen())
+            m_secondary.sendAll("stopj(4.0)\n");
+    } catch (const NetworkError&) {
+        // the RTDE stream's silence will say so; the dashboard's stop follows
+    }
+}
+
+void UrRobot::stop() {
+    m_stop = true;
+    sendStopToController();
+}
+
+void UrRobot::clearStop() {
+    m_stop = false;
+}
+
+PrimitiveResult UrRobot::stopped(const std::string& what, double seconds) {
+    try {
+        m_dashboard.command("stop");
+    } catch (const std::exception&) {
+        // stopj is already on its way; a broken dashboard does not undo it
+    }
+    return result(PrimitiveOutcome::Stopped, what + ": stopped by the operator", seconds);
+}
+
+std::optional<std::string> UrRobot::poseProblem(const Eigen::Isometry3d& tcp) const {
+    const Eigen::Vector3d p = tcp.translation();
+    if (!p.allFinite())
+        return "a pose that is not a number";
+    if (!m_options.workspace.box.contains(p))
+        return "the pose " + where(p) + " is outside the workspace box " +
+               where(m_options.workspace.box.min()) + " .. " + where(m_options.workspace.box.max());
+    if (p.z() < m_options.workspace.tableZ + m_options.workspace.tableClearance)
+        return "the pose " + where(p) + " is below the table plane (z " +
+               std::to_string(m_options.workspace.tableZ) + " m) plus its clearance";
+    const Eigen::Isometry3d flange = tcp * m_options.flangeToTcp.inverse();
+    if (robot::inverseKinematics(m_options.dh, flange).empty())
+        return "the pose " + where(p) + " is out of the UR5's reach";
+    return std::nullopt;
+}
+
+std::optional<PrimitiveResult> UrRobot::refuseUnlessSafe(const std::string& what) const {
+    if (!m_connected)
+        return result(PrimitiveOutcome::Fault, what + ": the UR5 is not connected", 0);
+    if (const std::string f = m_rtde.fault(); !f.empty())
+        return result(PrimitiveOutcome::Fault, what + ": " + f, 0);
+    const RtdeState s = m_rtde.latest();
+    if (!safeToMove(s.robotMode, s.safetyMode))
+        return result(PrimitiveOutcome::Fault,
+                      what + ": not sent, the robot is not ready to move (" + safetyText(s) +
+                          "); power on, release the brakes, or clear the stop on the robot panel",
+                      0);
+    return std::nullopt;
+}
+
+std::optional<PrimitiveResult>
+UrRobot::checkPoses(const std::string& what, std::initializer_list<Eigen::Isometry3d> poses) const {
+    for (const Eigen::Isometry3d& p : poses)
+        if (const auto problem = poseProblem(p))
+            return result(PrimitiveOutcome::Failed, what + ": not sent, " + *problem, 0);
+    return std::nullopt;
+}
+
+ProgramBuilder UrRobot::newProgram(const std::string& kind) {
+    const int job = ++m_nextJob;
+    return ProgramBuilder("evlm_" + kind + "_" + std::to_string(job), job, m_options.flangeToTcp,
+                          m_options.limits);
+}
+
+PrimitiveResult UrRobot::runProgram(ProgramBuilder& program, const std::string& what,
+                                    double& seconds) {
+    if (auto refused = refuseUnlessSafe(what))
+        return *refused;
+    if (m_stop)
+        return stopped(what, seconds);
+    const auto begin = Clock::now();
+    std::uint64_t exceptionsBefore = 0;
+    {
+        std::lock_guard lock(m_mutex);
+        exceptionsBefore = m_exceptions;
+    }
+    RtdeState s = m_rtde.latest();
+    std::uint64_t seq = s.sequence;
+    try {
+        std::lock_guard lock(m_sendMutex);
+        m_secondary.sendAll(program.finish());
+        ++m_programsSent;
+    } catch (const NetworkError& e) {
+        return result(PrimitiveOutcome::Fault,
+                      what + ": the program could not be sent: " + e.what(), seconds);
+    }
+    bool started = false;
+    const auto deadline = begin + m_options.primitiveTimeout;
+    auto elapsed = [&] {
+        return seconds + std::chrono::duration<double>(Clock::now() - begin).count();
+    };
+    while (true) {
+        if (m_stop) {
+            const PrimitiveResult r = stopped(what, elapsed());
+            seconds = r.seconds;
+            return r;
+        }
+        const auto next = m_rtde.waitNewer(seq, 20ms);
+        if (!next) {
+            if (const std::string f = m_rtde.fault(); !f.empty()) {
+                seconds = elapsed();
+                return result(PrimitiveOutcome::Fault, what + ": " + f, seconds);
+            }
+            continue;
+        }
+        s = *next;
+        seq = s.sequence;
+        {
+            std::lock_guard lock(m_mutex);
+            if (m_exceptions != exceptionsBefore) {
+                seconds = elapsed();
+                return result(PrimitiveOutcome::Fault,
+                              what + ": the controller stopped the program: " + m_lastException,
+                              seconds);
+            }
+        }
+        if (!safeToMove(s.robotMode, s.safetyMode)) {
+            seconds = elapsed();
+            return result(PrimitiveOutcome::Fault,
+                          what + ": the robot stopped (" + safetyText(s) + ")", seconds);
+        }
+        const int job = program.job();
+        if (s.registers[0] == job)
+            started = true;
+        if (s.registers[2] == job && s.registers[1] != job_result::Running) {
+            seconds = elapsed();
+            switch (s.registers[1]) {
+            case job_result::Done:
+                return result(PrimitiveOutcome::Succeeded, {}, seconds);
+            case job_result::Timeout:
+                return result(PrimitiveOutcome::Failed,
+                              what +
+                                  ": the pull did not reach its travel in time (stuck or locked)",
+                              seconds);
+            case job_result::ForceLimit:
+                return result(PrimitiveOutcome::Failed, what + ": it resisted more than allowed",
+                              seconds);
+            case job_result::HeartbeatLost:
+                return result(PrimitiveOutcome::Fault,
+                              what + ": the program's watchdog stopped the arm (no heartbeat from "
+                                     "the console for 0.5 s)",
+                              seconds);
+            default:
+                return result(PrimitiveOutcome::Fault,
+                              what + ": the program reported result " +
+                                  std::to_string(s.registers[1]),
+                              seconds);
+            }
+        }
+        if (started && !s.programRunning() && s.registers[2] != job) {
+            seconds = elapsed();
+            return result(PrimitiveOutcome::Fault,
+                          what + ": the program ended without reporting its result (stopped on "
+                                 "the pendant, or aborted by another program)",
+                          seconds);
+        }
+        if (Clock::now() > deadline) {
+            sendStopToController();
+            seconds = elapsed();
+            return result(PrimitiveOutcome::Fault,
+                          what + ": did not finish within " +
+                              std::to_string(m_options.primitiveTimeout.count() / 1000) + " s",
+                          seconds);
+        }
+    }
+}
+
+PrimitiveResult UrRobot::moveGripper(int position, const std::string& what,
+                                     robotiq::MoveResult& moved) {
+    try {
+        const auto r = m_gripper.move(position, m_options.gripperSpeed, m_options.gripperForce, 5s,
+                                      [this] { return m_stop.load(); });
+        if (!r)
+            return stopped(what, 0);
+        moved = *r;
+        std::lock_guard lock(m_mutex);
+        m_gripperClosed = r->position / 255.0;
+        return result(PrimitiveOutcome::Succeeded, {}, 0);
+    } catch (const std::exception& e) {
+        // GripperFault, ProtocolError: the gripper cannot be trusted for the rest of the run
+        return result(PrimitiveOutcome::Fault, what + ": " + e.what(), 0);
+    }
+}
+
+PrimitiveResult UrRobot::execute(const PrimitiveRequest& r) {
+    const std::string what = toText(r.action);
+    if (m_stop)
+        return result(PrimitiveOutcome::Stopped, what + ": the robot is stopped", 0);
+    if (auto refused = refuseUnlessSafe(what))
+        return *refused;
+    if (!r.object || !r.object->position)
+        return result(PrimitiveOutcome::Failed,
+                      what + ": the scene graph gives no 3D position for " +
+                          r.action.object.text() + "; it must be seen before the arm can reach it",
+                      0);
+    switch (r.action.primitive) {
+    case Primitive::Grasp:
+        return grasp(r, what);
+    case Primitive::Place:
+        return place(r, what);
+    case Primitive::Open:
+        return openOrClose(r, what, true);
+    case Primitive::Close:
+        return openOrClose(r, what, false);
+    }
+    return result(PrimitiveOutcome::Failed, what + ": unknown primitive", 0);
+}
+
+PrimitiveResult UrRobot::grasp(const PrimitiveRequest& r, const std::string& what) {
+    {
+        std::lock_guard lock(m_mutex);
+        if (m_holding)
+            return result(PrimitiveOutcome::Failed, what + ": the gripper already holds something",
+                          0);
+    }
+    const Position3 c = *r.object->position;
+    const Eigen::Vector3d at(c.x, c.y, c.z);
+    const Eigen::Isometry3d grasp = topDown(at);
+    const Eigen::Isometry3d above = topDown(at + Eigen::Vector3d(0, 0, m_options.approachDistance));
+    const Eigen::Isometry3d lifted = topDown(at + Eigen::Vector3d(0, 0, m_options.liftHeight));
+    if (auto refused = checkPoses(what, {above, grasp, lifted}))
+        return *refused;
+    double seconds = 0;
+    robotiq::MoveResult moved;
+    if (auto g = moveGripper(0, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
+        return g;
+    ProgramBuilder reach = newProgram("grasp");
+    reach.moveJointsTo(above);
+    reach.moveLinearTo(grasp);
+    if (auto p = runProgram(reach, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    if (auto g = moveGripper(255, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
+        return g;
+    const bool holds = moved.object == robotiq::ObjectStatus::ContactClosing;
+    {
+        std::lock_guard lock(m_mutex);
+        m_holding = holds;
+    }
+    ProgramBuilder lift = newProgram("lift");
+    lift.moveLinearTo(lifted);
+    PrimitiveResult p = runProgram(lift, what, seconds);
+    if (p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    if (!holds)
+        return result(PrimitiveOutcome::Failed,
+                      what + ": the gripper closed without an object at " + where(at), seconds);
+    p.seconds = seconds;
+    return p;
+}
+
+PrimitiveResult UrRobot::place(const PrimitiveRequest& r, const std::string& what) {
+    if (!r.target || !r.target->position)
+        return result(PrimitiveOutcome::Failed,
+                      what + ": the scene graph gives no 3D position for the target " +
+                          r.action.target.text(),
+                      0);
+    const Position3 t = *r.target->position;
+    const Eigen::Vector3d at(t.x, t.y, t.z + m_options.placeHeight);
+    const Eigen::Isometry3d release = topDown(at);
+    const Eigen::Isometry3d above = topDown(at + Eigen::Vector3d(0, 0, m_options.approachDistance));
+    if (auto refused = checkPoses(what, {above, release}))
+        return *refused;
+    double seconds = 0;
+    ProgramBuilder down = newProgram("place");
+    down.moveJointsTo(above);
+    down.moveLinearTo(release);
+    if (auto p = runProgram(down, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    robotiq::MoveResult moved;
+    if (auto g = moveGripper(0, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
+        return g;
+    {
+        std::lock_guard lock(m_mutex);
+        m_holding = false;
+    }
+    ProgramBuilder up = newProgram("retreat");
+    up.moveLinearTo(above);
+    PrimitiveResult p = runProgram(up, what, seconds);
+    p.seconds = seconds;
+    return p;
+}
+
+PrimitiveResult UrRobot::openOrClose(const PrimitiveRequest& r, const std::string& what,
+                                     bool open) {
+    // A drawer: grasp its handle from the front and pull toward the robot (-x) or push it back.
+    // The scene graph's node gives the handle's position; hinged doors (an arc) are not yet
+    // generated and are refused by the plan's knowledge of the object, not here.
+    const Position3 c = *r.object->position;
+    const Eigen::Vector3d handle(c.x, c.y, c.z);
+    const Eigen::Vector3d toward = open ? Eigen::Vector3d(-1, 0, 0) : Eigen::Vector3d(1, 0, 0);
+    const Eigen::Isometry3d front =
+        fromFront(handle - Eigen::Vector3d(m_options.approachDistance, 0, 0));
+    const Eigen::Isometry3d grip = fromFront(handle);
+    const Eigen::Isometry3d moved = fromFront(handle + toward * m_options.drawerTravel);
+    const Eigen::Isometry3d away = fromFront(handle + toward * m_options.drawerTravel -
+                                             Eigen::Vector3d(m_options.approachDistance, 0, 0));
+    if (auto refused = checkPoses(what, {front, grip, moved, away}))
+        return *refused;
+    double seconds = 0;
+    robotiq::MoveResult g;
+    if (auto p = moveGripper(0, what, g); p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    ProgramBuilder reach = newProgram(open ? "open" : "close");
+    reach.moveJointsTo(front);
+    reach.moveLinearTo(grip);
+    if (auto p = runProgram(reach, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    if (auto p = moveGripper(255, what, g); p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    ProgramBuilder pull = newProgram(open ? "pull" : "push");
+    pull.forceMove(toward, m_options.drawerTravel, m_options.pullSpeed, m_options.pullForce,
+                   m_options.pullTimeout);
+    PrimitiveResult p = runProgram(pull, what, seconds);
+    if (auto release = moveGripper(0, what, g); release.outcome != PrimitiveOutcome::Succeeded)
+        return release;
+    if (p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    ProgramBuilder back = newProgram("retreat");
+    back.moveLinearTo(away);
+    PrimitiveResult b = runProgram(back, what, seconds);
+    b.seconds = seconds;
+    return b;
+}
+
+} // namespace evlm::ur

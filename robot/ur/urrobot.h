@@ -1,0 +1,155 @@
+#pragma once
+
+// The UR5 (CB3 or e-Series) with its Robotiq 2F-85, over the controller's own protocols: the
+// dashboard (power, brakes, stop, unlock), RTDE (the state at 125 / 500 Hz, the speed slider,
+// the heartbeat), the secondary interface (one URScript program per phase of a primitive, and
+// the controller's messages) and the Robotiq URCap's socket. Implements Robot: the loop cannot
+// tell it from the simulated arm.
+//
+// Safety, in this order, before anything is sent: the robot must be running in normal (or
+// reduced) safety mode with a live RTDE stream; every pose of a primitive must lie in the
+// workspace box, above the table plane and within reach of the UR5's inverse kinematics.
+// A protective stop, an e-stop, a lost stream or a runtime exception ends the primitive as a
+// Fault naming the cause, and nothing is re-sent automatically after one. stop() from any
+// thread sends stopj at once and the dashboard's stop right after.
+
+#include "engine/robot.h"
+#include "robot/ur/dashboard.h"
+#include "robot/ur/robotiq.h"
+#include "robot/ur/rtdeclient.h"
+#include "robot/ur/scriptgen.h"
+#include "robot/ur5kinematics.h"
+
+#include <Eigen/Geometry>
+#include <atomic>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace evlm::ur {
+
+struct UrPorts {
+    int rtde = 30004, primary = 30001, secondary = 30002, dashboard = 29999, gripper = 63352;
+};
+
+struct Workspace {
+    /// Where the TCP may go, in the base frame (m).
+    Eigen::AlignedBox3d box{Eigen::Vector3d(-0.95, -0.95, -0.05), Eigen::Vector3d(0.95, 0.95, 0.9)};
+    double tableZ = 0.0;          ///< the table's plane in the base frame
+    double tableClearance = 0.01; ///< the TCP stays this far above it
+};
+
+struct UrRobotOptions {
+    std::string host = "192.168.1.10";
+    UrPorts ports;
+    MotionLimits limits;
+    Workspace workspace;
+    double speedSlider = 0.1; ///< starts low, as on the pendant
+    double approachDistance = 0.10;
+    double liftHeight = 0.15;
+    double placeHeight = 0.04; ///< above the target's centre for ON, the clearance for IN
+    double drawerTravel = 0.18;
+    double pullSpeed = 0.08;
+    double pullForce = 25.0;
+    double pullTimeout = 8.0;
+    std::chrono::milliseconds primitiveTimeout{90000};
+    Eigen::Isometry3d flangeToTcp = Eigen::Isometry3d::Identity();
+    robot::DhParameters dh = robot::DhParameters::ur5();
+    RtdeClientOptions rtde;
+    int gripperSpeed = 150;
+    int gripperForce = 100;
+};
+
+/// One step of connecting, as the console's connect dialog lists it.
+struct ConnectStep {
+    std::string what; ///< "dashboard", "RTDE", ...
+    bool ok = false;
+    std::string detail; ///< "URSoftware 5.11.1.108318", or what failed and what to do
+};
+
+struct ConnectReport {
+    std::vector<ConnectStep> steps;
+    RtdeHandshake rtde;
+    dashboard::PolyscopeVersion polyscope;
+    bool ok() const;
+    std::string text() const; ///< one line per step
+};
+
+class UrRobot : public Robot {
+public:
+    explicit UrRobot(UrRobotOptions options);
+    ~UrRobot() override;
+
+    /// Dashboard, RTDE, the secondary interface and the gripper, in that order; stops at the
+    /// first step that fails (the report names it). Powers nothing on.
+    ConnectReport connect();
+    void disconnect();
+    bool isConnected() const;
+
+    std::string description() const override;
+    PrimitiveResult execute(const PrimitiveRequest& request) override;
+    void stop() override;
+    void clearStop() override;
+    bool isStopped() const override { return m_stop.load(); }
+    ArmState state() const override;
+    void setStateObserver(StateObserver observer) override;
+
+    // What the console's robot panel shows and allows.
+    RtdeState controllerState() const;
+    std::string rtdeFault() const;
+    /// The controller's text, KEY and runtime-exception messages, oldest first (the last 200).
+    std::vector<std::string> controllerMessages() const;
+    void powerOn();
+    void brakeRelease();
+    /// Refused (with the reason, nothing sent) unless the operator confirmed the cause was
+    /// inspected and 5 s have passed since the stop; else the controller's answer.
+    std::string unlockProtectiveStop(bool causeInspected);
+    void setSpeedSlider(double fraction);
+    int programsSent() const { return m_programsSent.load(); }
+
+    /// Why the TCP may not go to `tcp` (workspace, table, reach), or nullopt.
+    std::optional<std::string> poseProblem(const Eigen::Isometry3d& tcp) const;
+
+private:
+    struct Outcome;
+    PrimitiveResult grasp(const PrimitiveRequest& r, const std::string& what);
+    PrimitiveResult place(const PrimitiveRequest& r, const std::string& what);
+    PrimitiveResult openOrClose(const PrimitiveRequest& r, const std::string& what, bool open);
+    std::optional<PrimitiveResult> refuseUnlessSafe(const std::string& what) const;
+    std::optional<PrimitiveResult> checkPoses(const std::string& what,
+                                              std::initializer_list<Eigen::Isometry3d> poses) const;
+    PrimitiveResult runProgram(ProgramBuilder& program, const std::string& what, double& seconds);
+    PrimitiveResult moveGripper(int position, const std::string& what, robotiq::MoveResult& result);
+    ProgramBuilder newProgram(const std::string& kind);
+    void readMessages();
+    void addMessage(std::string text);
+    void sendStopToController();
+    PrimitiveResult stopped(const std::string& what, double seconds);
+
+    UrRobotOptions m_options;
+    dashboard::Client m_dashboard;
+    RtdeClient m_rtde;
+    robotiq::Client m_gripper;
+    TcpSocket m_secondary;
+    std::mutex m_sendMutex; // programs and stopj share the secondary socket
+    std::thread m_messageReader;
+    std::atomic<bool> m_quit{false};
+    std::atomic<bool> m_connected{false};
+    std::atomic<bool> m_stop{false};
+    std::atomic<int> m_programsSent{0};
+    int m_nextJob = 100;
+
+    mutable std::mutex m_mutex; // guards what follows
+    std::deque<std::string> m_messages;
+    std::uint64_t m_exceptions = 0; ///< runtime exceptions seen so far
+    std::string m_lastException;
+    bool m_holding = false;
+    double m_gripperClosed = 0.0;
+    std::optional<double> m_protectiveStopSeenAt; ///< steady clock seconds
+    StateObserver m_observer;
+};
+
+} // namespace evlm::ur

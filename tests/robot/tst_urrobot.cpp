@@ -1,0 +1,310 @@
+// The UR5 driver against the controller emulator over real sockets: the connect report, each
+// primitive, the checks that keep a pose from being sent, and every fault the issue names
+// (protective stop mid-GRASP, e-stop, a lost heartbeat, a stop from another thread, an unlock
+// asked too early). No primitive is sent while the robot is not in normal safety mode.
+
+#include "robot/ur/emulator/emulator.h"
+#include "robot/ur/urrobot.h"
+
+#include <QElapsedTimer>
+#include <QTest>
+
+#include <thread>
+
+using namespace evlm;
+using namespace evlm::ur;
+using namespace evlm::ur::emulator;
+using namespace std::chrono_literals;
+
+namespace {
+
+const Eigen::Vector3d kBanana(0.45, 0.10, 0.05);
+
+Eigen::Isometry3d tcpOffset() {
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.translation() = Eigen::Vector3d(0, 0, 0.15);
+    return t;
+}
+
+struct Lab {
+    explicit Lab(bool bananaThere = true) {
+        EmulatorOptions o;
+        o.anyPorts = true;
+        o.controller.timeScale = 1.0; // the heartbeat watchdog counts controller time
+        o.controller.objectBetweenFingers =
+            [this](const Eigen::Vector3d& tcp) -> std::optional<std::string> {
+            if (banana && (tcp - kBanana).norm() < 0.03)
+                return "banana";
+            return std::nullopt;
+        };
+        banana = bananaThere;
+        emulator = std::make_unique<Emulator>(o);
+        emulator->start();
+        UrRobotOptions r;
+        r.host = "127.0.0.1";
+        const EmulatorPorts p = emulator->ports();
+        r.ports = {p.rtde, p.primary, p.secondary, p.dashboard, p.gripper};
+        r.speedSlider = 1.0;
+        r.flangeToTcp = tcpOffset();
+        r.limits.jointSpeed = 3.0;
+        r.limits.jointAcceleration = 10.0;
+        r.limits.toolSpeed = 0.5;
+        r.limits.toolAcceleration = 3.0;
+        robot = std::make_unique<UrRobot>(r);
+    }
+    ConnectReport connectAndPowerUp() {
+        ConnectReport report = robot->connect();
+        if (report.ok()) {
+            robot->powerOn();
+            robot->brakeRelease();
+        }
+        return report;
+    }
+    std::atomic<bool> banana{true};
+    std::unique_ptr<Emulator> emulator;
+    std::unique_ptr<UrRobot> robot;
+};
+
+PrimitiveRequest graspAt(const Eigen::Vector3d& p, const std::string& id = "banana") {
+    SceneNode n;
+    n.id = id;
+    n.category = id;
+    n.position = Position3{p.x(), p.y(), p.z()};
+    return PrimitiveRequest{Action::grasp(ObjectRef::node(id)), n, {}};
+}
+
+bool waitFor(const std::function<bool()>& done, std::chrono::milliseconds within = 5s) {
+    const auto deadline = std::chrono::steady_clock::now() + within;
+    while (!done()) {
+        if (std::chrono::steady_clock::now() > deadline)
+            return false;
+        std::this_thread::sleep_for(5ms);
+    }
+    return true;
+}
+
+} // namespace
+
+class TestUrRobot : public QObject {
+    Q_OBJECT
+
+private slots:
+    void connectReportsEveryStep();
+    void connectNamesWhatIsNotThere();
+    void nothingIsSentBeforePowerOnAndBrakeRelease();
+    void graspSucceedsOnlyWithSomethingBetweenTheFingers();
+    void posesOutsideTheWorkspaceAreNeverSent_data();
+    void posesOutsideTheWorkspaceAreNeverSent();
+    void protectiveStopMidGraspIsAFaultAndNothingIsSentAfter();
+    void unlockIsRefusedWithoutConfirmationOrWithinFiveSeconds();
+    void emergencyStopIsAFault();
+    void stopFromAnotherThreadEndsThePrimitive();
+    void theWatchdogStopsTheArmWhenTheHeartbeatStops();
+    void openPullsTheDrawerInForceMode();
+};
+
+void TestUrRobot::connectReportsEveryStep() {
+    Lab lab;
+    const ConnectReport r = lab.robot->connect();
+    QVERIFY2(r.ok(), r.text().c_str());
+    QCOMPARE(r.steps.size(), 4u);
+    QCOMPARE(r.steps[0].what, std::string("dashboard"));
+    QVERIFY2(r.steps[0].detail.find("URSoftware 5.11") != std::string::npos, r.text().c_str());
+    QVERIFY2(r.steps[0].detail.find("remote control") != std::string::npos, r.text().c_str());
+    QVERIFY2(r.steps[1].detail.find("RTDE protocol 2") != std::string::npos, r.text().c_str());
+    QVERIFY2(r.steps[3].detail.find("active") != std::string::npos, r.text().c_str());
+    QCOMPARE(r.rtde.frequency, 500.0);
+    QCOMPARE(lab.robot->controllerState().robotMode, RobotMode::PowerOff);
+}
+
+void TestUrRobot::connectNamesWhatIsNotThere() {
+    UrRobotOptions o;
+    o.host = "127.0.0.1";
+    o.ports.dashboard = 1; // nothing listens there
+    UrRobot robot(o);
+    const ConnectReport r = robot.connect();
+    QVERIFY(!r.ok());
+    QCOMPARE(r.steps.size(), 1u);
+    QVERIFY2(r.steps[0].detail.find("127.0.0.1:1") != std::string::npos, r.text().c_str());
+    QVERIFY(!robot.isConnected());
+    const PrimitiveResult p = robot.execute(graspAt(kBanana));
+    QCOMPARE(p.outcome, PrimitiveOutcome::Fault);
+    QVERIFY2(p.message.find("not connected") != std::string::npos, p.message.c_str());
+}
+
+void TestUrRobot::nothingIsSentBeforePowerOnAndBrakeRelease() {
+    Lab lab;
+    QVERIFY(lab.robot->connect().ok());
+    const PrimitiveResult p = lab.robot->execute(graspAt(kBanana));
+    QCOMPARE(p.outcome, PrimitiveOutcome::Fault);
+    QVERIFY2(p.message.find("POWER_OFF") != std::string::npos, p.message.c_str());
+    QCOMPARE(lab.robot->programsSent(), 0);
+}
+
+void TestUrRobot::graspSucceedsOnlyWithSomethingBetweenTheFingers() {
+    Lab lab;
+    QVERIFY(lab.connectAndPowerUp().ok());
+    PrimitiveResult p = lab.robot->execute(graspAt(kBanana));
+    QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+    QVERIFY(lab.robot->state().holding);
+    QCOMPARE(lab.robot->programsSent(), 2); // reach, then lift
+    const Eigen::Vector3d tcp = lab.emulator->controller().tcpPose().translation();
+    QVERIFY((tcp - (kBanana + Eigen::Vector3d(0, 0, 0.15))).norm() < 0.005); // lifted
+    // Placing it releases it; a second GRASP where nothing lies is a miss, not a fault.
+    SceneNode plate;
+    plate.id = "plate";
+    plate.position = Position3{0.40, -0.20, 0.02};
+    p = lab.robot->execute(PrimitiveRequest{
+        Action::place(ObjectRef::node("banana"), PlaceRelation::On, ObjectRef::node("plate")),
+        graspAt(kBanana).object, plate});
+    QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+    QVERIFY(!lab.robot->state().holding);
+    lab.banana = false;
+    p = lab.robot->execute(graspAt(kBanana));
+    QCOMPARE(p.outcome, PrimitiveOutcome::Failed);
+    QVERIFY2(p.message.find("without an object") != std::string::npos, p.message.c_str());
+}
+
+void TestUrRobot::posesOutsideTheWorkspaceAreNeverSent_data() {
+    QTest::addColumn<double>("x");
+    QTest::addColumn<double>("y");
+    QTest::addColumn<double>("z");
+    QTest::addColumn<QString>("problem");
+    QTest::newRow("below the table") << 0.45 << 0.1 << -0.02 << "below the table";
+    QTest::newRow("outside the box") << 1.5 << 0.0 << 0.1 << "outside the workspace box";
+    QTest::newRow("out of reach") << 0.85 << 0.85 << 0.1 << "out of the UR5's reach";
+}
+
+void TestUrRobot::posesOutsideTheWorkspaceAreNeverSent() {
+    QFETCH(double, x);
+    QFETCH(double, y);
+    QFETCH(double, z);
+    QFETCH(QString, problem);
+    Lab lab;
+    QVERIFY(lab.connectAndPowerUp().ok());
+    const PrimitiveResult p = lab.robot->execute(graspAt({x, y, z}));
+    QCOMPARE(p.outcome, PrimitiveOutcome::Failed);
+    QVERIFY2(QString::fromStdString(p.message).contains(problem), p.message.c_str());
+    QVERIFY2(p.message.find("not sent") != std::string::npos, p.message.c_str());
+    QCOMPARE(lab.robot->programsSent(), 0);
+}
+
+void TestUrRobot::protectiveStopMidGraspIsAFaultAndNothingIsSentAfter() {
+    Lab lab;
+    QVERIFY(lab.connectAndPowerUp().ok());
+    std::thread fault([&] {
+        waitFor([&] { return lab.emulator->controller().snapshot().programRunning; });
+        std::this_thread::sleep_for(100ms);
+        lab.emulator->controller().protectiveStop("joint 3 over its torque limit");
+    });
+    const PrimitiveResult p = lab.robot->execute(graspAt(kBanana));
+    fault.join();
+    QCOMPARE(p.outcome, PrimitiveOutcome::Fault);
+    QVERIFY2(p.message.find("PROTECTIVE_STOP") != std::string::npos, p.message.c_str());
+    const int sent = lab.robot->programsSent();
+    const PrimitiveResult again = lab.robot->execute(graspAt(kBanana));
+    QCOMPARE(again.outcome, PrimitiveOutcome::Fault);
+    QVERIFY2(again.message.find("not sent") != std::string::npos, again.message.c_str());
+    QCOMPARE(lab.robot->programsSent(), sent);
+}
+
+void TestUrRobot::unlockIsRefusedWithoutConfirmationOrWithinFiveSeconds() {
+    Lab lab;
+    QVERIFY(lab.connectAndPowerUp().ok());
+    QVERIFY(lab.robot->unlockProtectiveStop(true).find("not in a protective stop") !=
+            std::string::npos);
+    lab.emulator->controller().protectiveStop("a test");
+    QVERIFY(waitFor(
+        [&] { return lab.robot->controllerState().safetyMode == SafetyMode::ProtectiveStop; }));
+    QVERIFY(lab.robot->unlockProtectiveStop(false).find("inspected") != std::string::npos);
+    const std::string early = lab.robot->unlockProtectiveStop(true);
+    QVERIFY2(early.find("5 s") != std::string::npos, early.c_str());
+    QCOMPARE(lab.emulator->controller().snapshot().safetyMode, SafetyMode::ProtectiveStop);
+}
+
+void TestUrRobot::emergencyStopIsAFault() {
+    Lab lab;
+    QVERIFY(lab.connectAndPowerUp().ok());
+    std::thread fault([&] {
+        waitFor([&] { return lab.emulator->controller().snapshot().programRunning; });
+        lab.emulator->controller().emergencyStop();
+    });
+    const PrimitiveResult p = lab.robot->execute(graspAt(kBanana));
+    fault.join();
+    QCOMPARE(p.outcome, PrimitiveOutcome::Fault);
+    QVERIFY2(p.message.find("EMERGENCY_STOP") != std::string::npos, p.message.c_str());
+}
+
+void TestUrRobot::stopFromAnotherThreadEndsThePrimitive() {
+    Lab lab;
+    QVERIFY(lab.connectAndPowerUp().ok());
+    lab.robot->setSpeedSlider(0.2); // a slow approach: the stop lands mid-motion
+    QElapsedTimer clock;
+    std::thread stopper([&] {
+        waitFor([&] { return lab.emulator->controller().snapshot().programRunning; });
+        std::this_thread::sleep_for(200ms);
+        clock.start();
+        lab.robot->stop();
+    });
+    const PrimitiveResult p = lab.robot->execute(graspAt(kBanana));
+    const qint64 ms = clock.elapsed();
+    stopper.join();
+    QCOMPARE(p.outcome, PrimitiveOutcome::Stopped);
+    // Promptly, not after the motion (the 100 ms target is measured by bench-ur, not here,
+    // where a loaded or instrumented build must not turn the suite red).
+    QVERIFY2(ms < 1000, qPrintable(QString::number(ms)));
+    QVERIFY(waitFor([&] { return !lab.emulator->controller().snapshot().programRunning; }, 2s));
+    // Stopped stays stopped until cleared: nothing is sent.
+    const int sent = lab.robot->programsSent();
+    QCOMPARE(lab.robot->execute(graspAt(kBanana)).outcome, PrimitiveOutcome::Stopped);
+    QCOMPARE(lab.robot->programsSent(), sent);
+}
+
+void TestUrRobot::theWatchdogStopsTheArmWhenTheHeartbeatStops() {
+    // The driver's own program, on the emulator, with the console's RTDE heartbeat cut
+    // mid-motion (what a crashed console or a pulled cable looks like to the controller).
+    Lab lab;
+    QVERIFY(lab.connectAndPowerUp().ok());
+    lab.robot->disconnect();
+    RtdeClient rtde;
+    rtde.connect("127.0.0.1", lab.emulator->ports().rtde);
+    rtde.setSpeedSlider(0.05); // a long, slow motion
+    ProgramBuilder program("evlm_watchdog_test", 4242, tcpOffset(), MotionLimits{});
+    Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
+    far.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    far.translation() = Eigen::Vector3d(0.3, -0.4, 0.3);
+    program.moveJointsTo(far);
+    TcpSocket secondary = TcpSocket::connect("127.0.0.1", lab.emulator->ports().secondary, 1s);
+    secondary.sendAll(program.finish());
+    QVERIFY(waitFor([&] { return rtde.latest().registers[0] == 4242; }));
+    std::this_thread::sleep_for(200ms);
+    QVERIFY(rtde.latest().programRunning());
+    QElapsedTimer clock;
+    clock.start();
+    rtde.setHeartbeatEnabled(false);
+    QVERIFY(waitFor([&] { return !rtde.latest().programRunning(); }, 3s));
+    const qint64 ms = clock.elapsed();
+    QVERIFY2(ms >= 400 && ms < 3000, qPrintable(QString::number(ms))); // after 0.5 s of silence
+    QCOMPARE(rtde.latest().registers[1], job_result::HeartbeatLost);
+    const auto q = lab.emulator->controller().joints();
+    std::this_thread::sleep_for(200ms);
+    QVERIFY(lab.emulator->controller().joints() == q); // the arm stands still
+}
+
+void TestUrRobot::openPullsTheDrawerInForceMode() {
+    Lab lab(false);
+    QVERIFY(lab.connectAndPowerUp().ok());
+    SceneNode drawer;
+    drawer.id = "drawer_blue";
+    drawer.category = "drawer";
+    drawer.position = Position3{0.75, 0.0, 0.20};
+    const PrimitiveResult p = lab.robot->execute(
+        PrimitiveRequest{Action::open(ObjectRef::node("drawer_blue")), drawer, {}});
+    QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+    QCOMPARE(lab.robot->programsSent(), 3); // reach the handle, pull, back off
+    const Eigen::Vector3d tcp = lab.emulator->controller().tcpPose().translation();
+    QVERIFY2(tcp.x() < 0.75 - 0.18 - 0.05, qPrintable(QString::number(tcp.x())));
+}
+
+QTEST_GUILESS_MAIN(TestUrRobot)
+#include "tst_urrobot.moc"
