@@ -39,6 +39,14 @@ const QList<Command>& commands() {
          &runBenchVlm},
         {"verify", "Check a dual-stage plan against a scene graph with the plan verifier.",
          &runVerify},
+        {"ur-emulator",
+         "Run a UR controller on this machine (RTDE, dashboard, gripper) to "
+         "rehearse on.",
+         &runUrEmulator},
+        {"bench-ur",
+         "Measure the UR5 driver's stop latency, overhead and RTDE loss on the "
+         "emulator.",
+         &runBenchUr},
     };
     return all;
 }

@@ -43,6 +43,8 @@ int runBenchSim(const QStringList& arguments);
 int runRun(const QStringList& arguments);
 int runBenchEngine(const QStringList& arguments);
 int runBenchVlm(const QStringList& arguments);
+int runUrEmulator(const QStringList& arguments);
+int runBenchUr(const QStringList& arguments);
 
 // Shared by the subcommands: messages in one format, with the exit code they return.
 int usageError(const QString& command, const QString& message);

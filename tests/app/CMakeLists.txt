@@ -1,6 +1,6 @@
 # Runs the real executables: flags, exit codes, and the console opening under Xvfb.
 evlm_add_test(tst_commandline SOURCES tst_commandline.cpp
-    LIBRARIES Qt6::Gui nlohmann_json::nlohmann_json)
+    LIBRARIES Qt6::Gui nlohmann_json::nlohmann_json evlm_robot)
 target_compile_definitions(tst_commandline PRIVATE
     EVLM_CONSOLE_PATH="$<TARGET_FILE:explorevlm>" EVLM_CLI_PATH="$<TARGET_FILE:explorevlm-cli>")
 add_dependencies(tst_commandline explorevlm explorevlm-cli)

@@ -1,6 +1,7 @@
 // Runs the real executables as a user would: --help, wrong flags, the verify command on files,
 // and the console opening its window under Xvfb with nothing on stderr.
 
+#include "robot/ur/tcp.h"
 #include "tests/httpserver.h"
 
 #include <QFileInfo>
@@ -158,6 +159,7 @@ private slots:
     void runReplaysHandWrittenExchanges();
     void benchVlmComparesGraphFormats();
     void consoleOpensUnderXvfbQuietly();
+    void urEmulatorServesUntilTerminated();
 };
 
 void TestCommandLine::helpExitsZero_data() {
@@ -202,6 +204,16 @@ void TestCommandLine::wrongFlagNamesIt_data() {
     QTest::newRow("verify flag") << cli << QStringList{"verify", "--grpah", "g.json"} << "'grpah'";
     QTest::newRow("verify missing")
         << cli << QStringList{"verify", "--graph", "g.json"} << "--plan <file> is required";
+    QTest::newRow("ur-emulator fault")
+        << cli << QStringList{"ur-emulator", "--fault", "meteor@1"} << "unknown fault 'meteor'";
+    QTest::newRow("ur-emulator fault time")
+        << cli << QStringList{"ur-emulator", "--fault", "estop@soon"} << "'soon' is not a number";
+    QTest::newRow("ur-emulator offset")
+        << cli << QStringList{"ur-emulator", "--port-offset", "-3"} << "--port-offset takes";
+    QTest::newRow("ur-emulator shaping")
+        << cli << QStringList{"ur-emulator", "--split-writes", "--merge-writes"} << "give one";
+    QTest::newRow("bench-ur trials")
+        << cli << QStringList{"bench-ur", "--trials", "0"} << "--trials takes";
 }
 
 void TestCommandLine::wrongFlagNamesIt() {
@@ -739,6 +751,30 @@ void TestCommandLine::consoleOpensUnderXvfbQuietly() {
     const Run r = run(console, {"--exit-after", "1500"}, env);
     QCOMPARE(r.exitCode, 0);
     QVERIFY2(r.err.isEmpty(), qPrintable(r.err));
+}
+
+void TestCommandLine::urEmulatorServesUntilTerminated() {
+    // The rehearsal controller as a newcomer starts it: a process on the real ports plus an
+    // offset, answering the dashboard, ending cleanly on SIGTERM.
+    using namespace std::chrono_literals;
+    QProcess p;
+    p.start(cli, {"ur-emulator", "--port-offset", "21000"});
+    QVERIFY(p.waitForReadyRead(10000));
+    const QString banner = QString::fromUtf8(p.readLine());
+    QVERIFY2(banner.contains("dashboard 50999"), qPrintable(banner));
+    evlm::ur::TcpSocket s = evlm::ur::TcpSocket::connect("127.0.0.1", 50999, 2s);
+    const auto greeting = s.receiveLine(2s);
+    QVERIFY(greeting);
+    QCOMPARE(QString::fromStdString(*greeting),
+             QStringLiteral("Connected: Universal Robots Dashboard Server"));
+    s.sendAll("robotmode\n");
+    QCOMPARE(QString::fromStdString(s.receiveLine(2s).value_or("")),
+             QStringLiteral("Robotmode: POWER_OFF"));
+    p.terminate();
+    QVERIFY(p.waitForFinished(10000));
+    QCOMPARE(p.exitStatus(), QProcess::NormalExit);
+    QCOMPARE(p.exitCode(), 0);
+    QVERIFY(QString::fromUtf8(p.readAllStandardOutput()).contains("ur-emulator: stopped"));
 }
 
 QTEST_GUILESS_MAIN(TestCommandLine)

@@ -263,6 +263,7 @@ void Emulator::serveRtde(TcpSocket& socket, int client) {
     std::optional<rtde::Recipe> inputs;
     double period = m_options.controller.isESeries() ? 1.0 / 500 : 1.0 / 125;
     bool streaming = false;
+    double lastSent = -1.0;
     auto nextSend = std::chrono::steady_clock::now();
     auto reply = [&](rtde::Type type, const std::string& payload) {
         send(socket, rtde::encode(type, payload), pending);
@@ -371,6 +372,13 @@ void Emulator::serveRtde(TcpSocket& socket, int client) {
         }
         if (streaming && std::chrono::steady_clock::now() >= nextSend) {
             const ControllerSnapshot s = m_controller->snapshot();
+            // One package per control cycle, as the controller sends: a cycle not yet ticked
+            // is waited for, never sent twice.
+            if (s.timestamp <= lastSent) {
+                std::this_thread::sleep_for(200us);
+                continue;
+            }
+            lastSent = s.timestamp;
             std::vector<rtde::Value> values;
             values.reserve(outputs->names.size());
             for (const std::string& name : outputs->names)
@@ -529,6 +537,8 @@ void Emulator::serveGripper(TcpSocket& socket) {
 }
 
 void Emulator::submitProgram(const std::string& text) {
+    if (m_programObserver)
+        m_programObserver(text);
     std::shared_ptr<const urscript::Program> program;
     try {
         program = urscript::parse(text);

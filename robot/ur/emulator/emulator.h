@@ -12,6 +12,7 @@
 #include "robot/ur/tcp.h"
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -79,6 +80,12 @@ public:
     /// How many client connections each port has accepted so far (tests).
     int connectionsAccepted() const { return m_accepted.load(); }
 
+    /// Called on the connection's thread with every program (or single line) as it arrives on
+    /// 30001 / 30002, before it is parsed: what bench-ur times a stop by. Set before start().
+    void setProgramObserver(std::function<void(const std::string&)> observer) {
+        m_programObserver = std::move(observer);
+    }
+
 private:
     struct Port;
     void acceptLoop(Port& port);
@@ -105,6 +112,7 @@ private:
     std::mutex m_connectionsMutex;
     std::vector<std::thread> m_connections;
 
+    std::function<void(const std::string&)> m_programObserver;
     std::mutex m_programMutex; // one program at a time
     std::thread m_program;
 };
