@@ -23,6 +23,7 @@ add_library(evlm_robot STATIC
     ur/emulator/controller.cpp ur/emulator/controller.h
     ur/emulator/emulator.cpp ur/emulator/emulator.h
     ur/emulator/urscript.cpp ur/emulator/urscript.h
+    ur/emulator/worldmover.cpp ur/emulator/worldmover.h
 )
 target_include_directories(evlm_robot PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evlm_robot

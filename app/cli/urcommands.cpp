@@ -2,8 +2,10 @@
 // and bench-ur (the driver's stop latency, overhead and RTDE loss against that emulator).
 
 #include "app/cli/commands.h"
+#include "engine/knowledgebase.h"
 #include "robot/armmodel.h"
 #include "robot/rig.h"
+#include "robot/sim/scenefile.h"
 #include "robot/ur/emulator/emulator.h"
 #include "robot/ur/urrobot.h"
 
@@ -72,7 +74,19 @@ int runUrEmulator(const QStringList& arguments) {
                                      QStringLiteral("Stop after this many seconds (default: run "
                                                     "until interrupted)."),
                                      QStringLiteral("seconds"));
-    parser.addOptions({host, offset, fault, cb3, split, merge, seconds});
+    const QCommandLineOption scene(
+        QStringLiteral("scene"),
+        QStringLiteral("The scene the arm acts on: a shipped scene's name or a scene file (its "
+                       "objects are taken, put down and opened as the programs move the arm)."),
+        QStringLiteral("name|file"));
+    const QCommandLineOption failureRate(
+        QStringLiteral("failure-rate"),
+        QStringLiteral("Probability that a grasp or a drawer's handle slips (default 0)."),
+        QStringLiteral("P"), QStringLiteral("0"));
+    const QCommandLineOption seed(QStringLiteral("seed"),
+                                  QStringLiteral("Seed of the injected slips (default 1)."),
+                                  QStringLiteral("N"), QStringLiteral("1"));
+    parser.addOptions({host, offset, fault, cb3, split, merge, seconds, scene, failureRate, seed});
     if (const auto code = parseCommand(parser, arguments, name, {}, {QStringLiteral("fault")})) {
         return *code;
     }
@@ -102,6 +116,27 @@ int runUrEmulator(const QStringList& arguments) {
     if (parser.isSet(cb3)) {
         o.controller.version = {3, 15, 7, 106331};
     }
+    const double rate = parser.value(failureRate).toDouble(&ok);
+    if (!ok || !(rate >= 0.0 && rate <= 1.0)) {
+        return usageError(name, QStringLiteral("--failure-rate takes a probability from 0 to 1"));
+    }
+    const qulonglong seedValue = parser.value(seed).toULongLong(&ok);
+    if (!ok) {
+        return usageError(name, QStringLiteral("--seed takes a whole number >= 0"));
+    }
+    if (parser.isSet(scene)) {
+        if (parser.value(scene).trimmed().isEmpty()) {
+            return usageError(name, QStringLiteral("--scene is empty; give it a scene's name or "
+                                                   "a scene file"));
+        }
+        const std::string file = scenePath(parser.value(scene));
+        try {
+            o.world = std::make_shared<ur::emulator::WorldMover>(
+                sim::loadScene(file, KnowledgeBase::builtIn()), rate, seedValue);
+        } catch (const std::exception& e) {
+            return inputError(name, QString::fromStdString(e.what()));
+        }
+    }
     double duration = 0.0;
     if (parser.isSet(seconds)) {
         duration = parser.value(seconds).toDouble(&ok);
@@ -119,9 +154,9 @@ int runUrEmulator(const QStringList& arguments) {
     }
     const auto p = emulator.ports();
     std::printf("ur-emulator: UR5 controller %s on %s: RTDE %d, primary %d, secondary %d, "
-                "dashboard %d, gripper %d\n",
+                "dashboard %d, gripper %d%s\n",
                 o.controller.version.text().c_str(), o.host.c_str(), p.rtde, p.primary, p.secondary,
-                p.dashboard, p.gripper);
+                p.dashboard, p.gripper, o.world ? ("; scene " + o.world->sceneName()).c_str() : "");
     std::fflush(stdout);
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);

@@ -629,6 +629,17 @@ PrimitiveResult UrRobot::openOrClose(const PrimitiveRequest& r, const std::strin
         return p;
     if (auto p = moveGripper(255, what, g); p.outcome != PrimitiveOutcome::Succeeded)
         return p;
+    if (g.object != robotiq::ObjectStatus::ContactClosing) {
+        // The fingers closed on nothing: no handle to pull. Open them and back off.
+        robotiq::MoveResult ignored;
+        moveGripper(0, what, ignored);
+        ProgramBuilder back = newProgram("retreat");
+        back.moveLinearTo(front);
+        runProgram(back, what, seconds);
+        return result(PrimitiveOutcome::Failed,
+                      what + ": the gripper closed without the handle at " + where(handle),
+                      seconds);
+    }
     ProgramBuilder pull = newProgram(open ? "pull" : "push");
     pull.forceMove(toward, m_options.drawerTravel, m_options.pullSpeed, m_options.pullForce,
                    m_options.pullTimeout);

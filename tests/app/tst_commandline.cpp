@@ -212,6 +212,8 @@ void TestCommandLine::wrongFlagNamesIt_data() {
         << cli << QStringList{"ur-emulator", "--port-offset", "-3"} << "--port-offset takes";
     QTest::newRow("ur-emulator shaping")
         << cli << QStringList{"ur-emulator", "--split-writes", "--merge-writes"} << "give one";
+    QTest::newRow("ur-emulator failure rate")
+        << cli << QStringList{"ur-emulator", "--failure-rate", "2"} << "a probability";
     QTest::newRow("bench-ur trials")
         << cli << QStringList{"bench-ur", "--trials", "0"} << "--trials takes";
 }
@@ -758,10 +760,11 @@ void TestCommandLine::urEmulatorServesUntilTerminated() {
     // offset, answering the dashboard, ending cleanly on SIGTERM.
     using namespace std::chrono_literals;
     QProcess p;
-    p.start(cli, {"ur-emulator", "--port-offset", "21000"});
+    p.start(cli, {"ur-emulator", "--port-offset", "21000", "--scene", "task5_fruit_drawer"});
     QVERIFY(p.waitForReadyRead(10000));
     const QString banner = QString::fromUtf8(p.readLine());
     QVERIFY2(banner.contains("dashboard 50999"), qPrintable(banner));
+    QVERIFY2(banner.contains("scene task5_fruit_drawer"), qPrintable(banner));
     evlm::ur::TcpSocket s = evlm::ur::TcpSocket::connect("127.0.0.1", 50999, 2s);
     const auto greeting = s.receiveLine(2s);
     QVERIFY(greeting);

@@ -3,6 +3,8 @@
 // (protective stop mid-GRASP, e-stop, a lost heartbeat, a stop from another thread, an unlock
 // asked too early). No primitive is sent while the robot is not in normal safety mode.
 
+#include "engine/knowledgebase.h"
+#include "robot/rig.h"
 #include "robot/ur/emulator/emulator.h"
 #include "robot/ur/urrobot.h"
 
@@ -27,16 +29,19 @@ Eigen::Isometry3d tcpOffset() {
 }
 
 struct Lab {
-    explicit Lab(bool bananaThere = true) {
+    explicit Lab(bool bananaThere = true, std::shared_ptr<WorldMover> world = {}) {
         EmulatorOptions o;
+        o.world = std::move(world);
         o.anyPorts = true;
         o.controller.timeScale = 1.0; // the heartbeat watchdog counts controller time
-        o.controller.objectBetweenFingers =
-            [this](const Eigen::Vector3d& tcp) -> std::optional<std::string> {
-            if (banana && (tcp - kBanana).norm() < 0.03)
-                return "banana";
-            return std::nullopt;
-        };
+        if (!o.world) {
+            o.controller.objectBetweenFingers =
+                [this](const Eigen::Vector3d& tcp) -> std::optional<std::string> {
+                if (banana && (tcp - kBanana).norm() < 0.03)
+                    return "banana";
+                return std::nullopt;
+            };
+        }
         banana = bananaThere;
         emulator = std::make_unique<Emulator>(o);
         emulator->start();
@@ -101,6 +106,7 @@ private slots:
     void stopFromAnotherThreadEndsThePrimitive();
     void theWatchdogStopsTheArmWhenTheHeartbeatStops();
     void openPullsTheDrawerInForceMode();
+    void primitivesMoveTheEmulatorsScene();
 };
 
 void TestUrRobot::connectReportsEveryStep() {
@@ -304,6 +310,47 @@ void TestUrRobot::openPullsTheDrawerInForceMode() {
     QCOMPARE(lab.robot->programsSent(), 3); // reach the handle, pull, back off
     const Eigen::Vector3d tcp = lab.emulator->controller().tcpPose().translation();
     QVERIFY2(tcp.x() < 0.75 - 0.18 - 0.05, qPrintable(QString::number(tcp.x())));
+}
+
+void TestUrRobot::primitivesMoveTheEmulatorsScene() {
+    // Task 5's scene behind the emulator: the arm's programs move its objects as the simulated
+    // arm would, so a camera on the same scene sees what the UR did.
+    auto world = std::make_shared<WorldMover>(
+        sim::loadScene(robot::scenePath("task5_fruit_drawer"), KnowledgeBase::builtIn()), 0.0, 1);
+    Lab lab(false, world);
+    QVERIFY(lab.connectAndPowerUp().ok());
+    auto node = [&](const std::string& id, const Eigen::Vector3d& at) {
+        SceneNode n;
+        n.id = id;
+        n.category = id;
+        n.position = Position3{at.x(), at.y(), at.z()};
+        return n;
+    };
+    const Eigen::Vector3d banana = world->centreOf("banana");
+    PrimitiveResult p = lab.robot->execute(
+        PrimitiveRequest{Action::grasp(ObjectRef::node("banana")), node("banana", banana), {}});
+    QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+    QCOMPARE(world->held(), std::string("banana"));
+    QVERIFY(world->centreOf("banana").z() > banana.z() + 0.1); // lifted with the gripper
+    // The red drawer's front, where perception sees it: pulled open along its travel.
+    const Eigen::Vector3d red = world->centreOf("drawer_red");
+    const Eigen::Vector3d front(red.x() - 0.14, red.y(), red.z());
+    // Its handle needs an empty gripper: put the banana on the table first.
+    const Eigen::Vector3d table(0.45, -0.25, -0.02);
+    p = lab.robot->execute(PrimitiveRequest{
+        Action::place(ObjectRef::node("banana"), PlaceRelation::On, ObjectRef::node("table")),
+        node("banana", banana), node("table", table)});
+    QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+    QVERIFY(world->held().empty());
+    QVERIFY((world->centreOf("banana") - Eigen::Vector3d(0.45, -0.25, 0.02)).head<2>().norm() <
+            0.05);
+    QVERIFY(!world->isOpen("drawer_red"));
+    p = lab.robot->execute(PrimitiveRequest{
+        Action::open(ObjectRef::node("drawer_red")), node("drawer_red", front), {}});
+    QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+    QVERIFY(world->isOpen("drawer_red"));
+    QVERIFY(world->eventCount() >= 3); // pick, put, open
+    QCOMPARE(world->eventsFrom(0).front(), std::string("pick banana"));
 }
 
 QTEST_GUILESS_MAIN(TestUrRobot)

@@ -62,8 +62,13 @@ std::optional<FaultPlan> parseFault(std::string_view text, std::string& problem)
 }
 
 Emulator::Emulator(EmulatorOptions options)
-    : m_options(std::move(options))
-    , m_controller(std::make_unique<Controller>(m_options.controller)) {}
+    : m_options(std::move(options)) {
+    if (m_options.world)
+        m_options.world->configure(m_options.controller);
+    m_controller = std::make_unique<Controller>(m_options.controller);
+    if (m_options.world)
+        m_options.world->attach(*m_controller);
+}
 
 Emulator::~Emulator() {
     stop();

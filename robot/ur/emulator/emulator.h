@@ -9,6 +9,7 @@
 
 #include "robot/ur/emulator/controller.h"
 #include "robot/ur/emulator/urscript.h"
+#include "robot/ur/emulator/worldmover.h"
 #include "robot/ur/tcp.h"
 
 #include <atomic>
@@ -47,6 +48,8 @@ struct EmulatorOptions {
     ControllerConfig controller;
     std::vector<FaultPlan> faults;
     WriteShaping shaping = WriteShaping::Whole;
+    /// The scene the arm acts on; without one the gripper closes on nothing.
+    std::shared_ptr<WorldMover> world;
 };
 
 struct EmulatorPorts {
@@ -67,6 +70,8 @@ public:
 
     EmulatorPorts ports() const { return m_ports; }
     Controller& controller() { return *m_controller; }
+    /// The scene's mover; null without a scene.
+    WorldMover* world() { return m_options.world.get(); }
 
     /// What a program arriving on 30001 / 30002 does: parse, abort the running program, run.
     /// A program that does not parse is a runtime exception message and runs nothing.

@@ -1,0 +1,197 @@
+#include "robot/ur/emulator/worldmover.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace evlm::ur::emulator {
+
+using sim::Placement;
+
+WorldMover::WorldMover(sim::Scene scene, double failureRate, std::uint64_t seed)
+    : m_scene(std::move(scene))
+    , m_failureRate(failureRate)
+    , m_rng(seed) {}
+
+void WorldMover::configure(ControllerConfig& config) {
+    config.objectBetweenFingers = [this](const Eigen::Vector3d& tcp) {
+        return objectBetweenFingers(tcp);
+    };
+}
+
+void WorldMover::attach(Controller& controller) {
+    controller.setTickObserver(
+        [this](const ControllerSnapshot& s, const GripperRegisters& g) { onTick(s, g); });
+}
+
+void WorldMover::record(std::string event) {
+    m_events.push_back(std::move(event));
+}
+
+std::optional<std::string> WorldMover::objectBetweenFingers(const Eigen::Vector3d& tcp) {
+    std::lock_guard lock(m_mutex);
+    sim::World& w = m_scene.world;
+    if (!w.held().empty())
+        return w.held();
+    // The nearest object whose box (with the fingers' reach, 2 cm) holds the TCP: graspable
+    // things first, then the fronts of drawers and doors.
+    std::optional<std::string> best;
+    double bestDistance = 1e9;
+    bool bestGraspable = false;
+    for (const sim::Object& o : w.objects()) {
+        if (o.placement.kind == Placement::Kind::Held)
+            continue;
+        Eigen::AlignedBox3d b = w.box(o.id);
+        b.min() -= Eigen::Vector3d::Constant(0.02);
+        b.max() += Eigen::Vector3d::Constant(0.02);
+        if (!b.contains(tcp))
+            continue;
+        const bool graspable =
+            w.is(o.id, "graspable") && !w.coverOn(o.id) && !w.closedContainerAround(o.id);
+        if (!graspable && !o.isOpenable())
+            continue;
+        const double d = (b.center() - tcp).norm();
+        if ((graspable && !bestGraspable) || (graspable == bestGraspable && d < bestDistance)) {
+            best = o.id;
+            bestDistance = d;
+            bestGraspable = graspable;
+        }
+    }
+    if (!best)
+        return std::nullopt;
+    if (m_failureRate > 0 && std::uniform_real_distribution<double>(0, 1)(m_rng) < m_failureRate)
+        return std::nullopt; // it slips: the fingers close on nothing
+    if (bestGraspable) {
+        w.pickUp(*best);
+        w.setGripperPoint(tcp);
+        record("pick " + *best);
+    } else {
+        m_handle = *best;
+        m_handleStartX = tcp.x();
+        m_handleStartOpen = w.get(*best).open;
+    }
+    return best;
+}
+
+void WorldMover::onTick(const ControllerSnapshot& s, const GripperRegisters& g) {
+    const Eigen::Vector3d tcp(s.tcpPose[0], s.tcpPose[1], s.tcpPose[2]);
+    std::lock_guard lock(m_mutex);
+    sim::World& w = m_scene.world;
+    const bool holding = !g.holding.empty();
+    if (!w.held().empty())
+        w.setGripperPoint(tcp);
+    if (!m_handle.empty()) {
+        // A drawer slides toward the robot (-x); its travel decides where it rests.
+        sim::Object* o = w.find(m_handle);
+        if (o && o->travel > 0) {
+            const double pulled = (m_handleStartX - tcp.x()) / o->travel;
+            o->openFraction = std::clamp((m_handleStartOpen ? 1.0 : 0.0) + pulled, 0.0, 1.0);
+        }
+    }
+    if (m_wasHolding && !holding)
+        release(tcp);
+    m_wasHolding = holding;
+}
+
+void WorldMover::release(const Eigen::Vector3d& tcp) {
+    sim::World& w = m_scene.world;
+    if (!m_handle.empty()) {
+        sim::Object* o = w.find(m_handle);
+        if (o) {
+            const bool open = o->travel > 0 ? o->openFraction > 0.5 : !m_handleStartOpen;
+            if (open != o->open) {
+                w.setOpen(m_handle, open);
+                record("open " + m_handle + (open ? " 1" : " 0"));
+            } else {
+                o->openFraction = o->open ? 1.0 : 0.0;
+            }
+        }
+        m_handle.clear();
+        return;
+    }
+    const std::string id = w.held();
+    if (id.empty())
+        return;
+    // What lies under the TCP: an open container whose inside holds it, else the highest
+    // surface below it.
+    std::string parent;
+    Placement::Kind kind = Placement::Kind::On;
+    double bestTop = -1e9;
+    for (const sim::Object& o : w.objects()) {
+        if (o.id == id)
+            continue;
+        if (w.is(o.id, "container") && (!o.isOpenable() || o.open)) {
+            const Eigen::AlignedBox3d in = w.interior(o.id);
+            if (tcp.x() >= in.min().x() && tcp.x() <= in.max().x() && tcp.y() >= in.min().y() &&
+                tcp.y() <= in.max().y() && tcp.z() >= in.min().z() && in.max().z() > bestTop &&
+                tcp.z() <= in.max().z() + 0.25) {
+                parent = o.id;
+                kind = Placement::Kind::In;
+                bestTop = in.max().z();
+                continue;
+            }
+        }
+        if (!w.is(o.id, "surface"))
+            continue;
+        const Eigen::AlignedBox3d b = w.box(o.id);
+        if (tcp.x() >= b.min().x() && tcp.x() <= b.max().x() && tcp.y() >= b.min().y() &&
+            tcp.y() <= b.max().y() && b.max().z() <= tcp.z() && b.max().z() > bestTop) {
+            parent = o.id;
+            kind = Placement::Kind::On;
+            bestTop = b.max().z();
+        }
+    }
+    if (parent.empty())
+        return; // nothing below: it stays in the fingers' place (a real object would fall)
+    const Eigen::AlignedBox3d region =
+        kind == Placement::Kind::In ? w.interior(parent) : w.box(parent);
+    const Eigen::Vector2d prefer(tcp.x() - region.center().x(), tcp.y() - region.center().y());
+    auto spot = w.freeSpot(id, kind, parent, prefer);
+    if (!spot)
+        spot = w.freeSpot(id, kind, parent);
+    if (!spot)
+        return;
+    w.putDown(id, kind, parent, *spot);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "put %s %s %s %.4f %.4f", id.c_str(),
+                  kind == Placement::Kind::In ? "in" : "on", parent.c_str(), spot->x(), spot->y());
+    record(buf);
+}
+
+std::vector<std::string> WorldMover::eventsFrom(std::size_t from) const {
+    std::lock_guard lock(m_mutex);
+    if (from >= m_events.size())
+        return {};
+    return {m_events.begin() + static_cast<std::ptrdiff_t>(from), m_events.end()};
+}
+
+std::size_t WorldMover::eventCount() const {
+    std::lock_guard lock(m_mutex);
+    return m_events.size();
+}
+
+std::string WorldMover::held() const {
+    std::lock_guard lock(m_mutex);
+    return m_scene.world.held();
+}
+
+bool WorldMover::isOpen(const std::string& id) const {
+    std::lock_guard lock(m_mutex);
+    return m_scene.world.isOpen(id);
+}
+
+bool WorldMover::goalReached() const {
+    std::lock_guard lock(m_mutex);
+    return m_scene.goalReached();
+}
+
+std::string WorldMover::sceneName() const {
+    std::lock_guard lock(m_mutex);
+    return m_scene.name;
+}
+
+Eigen::Vector3d WorldMover::centreOf(const std::string& id) const {
+    std::lock_guard lock(m_mutex);
+    return m_scene.world.box(id).center();
+}
+
+} // namespace evlm::ur::emulator

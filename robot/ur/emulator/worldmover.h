@@ -1,0 +1,70 @@
+#pragma once
+
+// The emulator's scene: what the arm does to the objects of a scene file, as the simulated arm
+// does it, so that a camera watching the same scene sees what the program did. The gripper
+// closing around a graspable object takes it (unless a seeded draw injects a miss), closing on
+// a drawer's front takes its handle; a held object follows the TCP and is put down on, or in,
+// what lies under the TCP when the gripper opens; a drawer held by its handle opens with the
+// TCP's travel toward the robot and closes with the travel back.
+//
+// The world changes on the controller's clock thread; everything else reads it under the
+// mover's mutex. Each change is also an event line ("pick banana", "put banana in drawer_red
+// 0.010 -0.020", "open drawer_blue 1") for clients that keep a copy of the same scene.
+
+#include "robot/sim/scenefile.h"
+#include "robot/ur/emulator/controller.h"
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace evlm::ur::emulator {
+
+class WorldMover {
+public:
+    /// `failureRate`: the probability that a GRASP or a drawer's handle slips (the paper's
+    /// injected failures), drawn from `seed`.
+    WorldMover(sim::Scene scene, double failureRate, std::uint64_t seed);
+
+    /// Plugs the mover into a controller's configuration (the gripper's closing test) and, once
+    /// the controller exists, into its ticks.
+    void configure(ControllerConfig& config);
+    void attach(Controller& controller);
+
+    /// The gripper closes at `tcp`: what it closes on, if anything.
+    std::optional<std::string> objectBetweenFingers(const Eigen::Vector3d& tcp);
+    /// After every tick: the held object follows, an opening gripper releases.
+    void onTick(const ControllerSnapshot& s, const GripperRegisters& g);
+
+    /// Events after the first `from`, and the count so far.
+    std::vector<std::string> eventsFrom(std::size_t from) const;
+    std::size_t eventCount() const;
+
+    // The true state, read under the mutex (tests, the scene port).
+    std::string held() const;
+    bool isOpen(const std::string& id) const;
+    bool goalReached() const;
+    std::string sceneName() const;
+    /// Where an object's box centre is now.
+    Eigen::Vector3d centreOf(const std::string& id) const;
+
+private:
+    void release(const Eigen::Vector3d& tcp);
+    void record(std::string event);
+
+    mutable std::mutex m_mutex;
+    sim::Scene m_scene;
+    double m_failureRate;
+    std::mt19937_64 m_rng;
+    std::string m_handle; ///< the openable held by its handle
+    double m_handleStartX = 0.0;
+    bool m_handleStartOpen = false;
+    bool m_wasHolding = false;
+    std::vector<std::string> m_events;
+};
+
+} // namespace evlm::ur::emulator
