@@ -7,6 +7,8 @@
 #include "robot/sim/scenenode.h"
 #include "robot/sim/simulatedarm.h"
 #include "robot/sim/simulatedcamera.h"
+#include "robot/ur/urrobot.h"
+#include "robot/ur/worldlink.h"
 
 #include <QLoggingCategory>
 
@@ -75,7 +77,7 @@ public:
     std::vector<sim::ScenePart> sceneParts(const ArmState& state) const override {
         return sim::sceneParts(m_scene->world, ur5ArmModel(), state);
     }
-    sim::SimulatedArm& simulatedArm() override { return m_arm; }
+    sim::SimulatedArm* simulatedArm() override { return &m_arm; }
     sim::SimulatedCamera& simulatedCamera() override { return m_camera; }
     sim::World& world() override { return m_scene->world; }
 
@@ -90,8 +92,105 @@ private:
 
 } // namespace
 
+/// An emulated UR (ur-emulator --scene) watched by the simulated camera: the UR driver over
+/// real sockets, and a copy of the emulator's scene kept in step through its scene port before
+/// every frame and every judgement, so perception sees what the UR did and the true state
+/// judges the trial.
+class EmulatedUrRig final : public Rig, public Simulation {
+public:
+    EmulatedUrRig(sim::Scene scene, const RigConfig& config)
+        : m_scene(std::make_unique<sim::Scene>(std::move(scene)))
+        , m_robot(urOptions(config))
+        , m_camera(m_scene->world, sim::CameraSetup{}, sharedRenderer())
+        , m_syncedCamera(*this)
+        , m_detector(m_camera) {
+        const ur::ConnectReport report = m_robot.connect();
+        if (!report.ok()) {
+            throw RigError("cannot connect to the UR at " + config.robotAddress + ":\n" +
+                           report.text());
+        }
+        try {
+            m_link.connect(config.robotAddress, ur::kScenePort + config.robotPortOffset,
+                           m_scene->name, true);
+            if (config.robotPowerOn) {
+                m_robot.powerOn();
+                m_robot.brakeRelease();
+            }
+        } catch (const std::exception& e) {
+            throw RigError(std::string("the simulated camera watches only an emulated UR "
+                                       "(explorevlm-cli ur-emulator --scene): ") +
+                           e.what());
+        }
+    }
+
+    static ur::UrRobotOptions urOptions(const RigConfig& c) {
+        ur::UrRobotOptions o;
+        o.host = c.robotAddress;
+        const int k = c.robotPortOffset;
+        o.ports = {30004 + k, 30001 + k, 30002 + k, 29999 + k, 63352 + k};
+        o.speedSlider = c.robotSpeed;
+        o.flangeToTcp = ur5ArmModel().flangeToTcp;
+        return o;
+    }
+
+    /// The scene as the emulator left it; a link that fails ends the primitive's frame.
+    void sync() const {
+        std::lock_guard lock(m_syncMutex);
+        m_link.sync(m_scene->world);
+    }
+
+    Robot& robot() override { return m_robot; }
+    Camera& camera() override { return m_syncedCamera; }
+    Detector& detector() override { return m_detector; }
+    Simulation* simulation() override { return this; }
+
+    const sim::Scene& scene() const override { return *m_scene; }
+    bool goalReached() const override {
+        sync();
+        return m_scene->goalReached();
+    }
+    std::string heldInTruth() const override {
+        sync();
+        return m_scene->world.held();
+    }
+    std::vector<sim::ScenePart> sceneParts(const ArmState& state) const override {
+        return sim::sceneParts(m_scene->world, ur5ArmModel(), state);
+    }
+    sim::SimulatedArm* simulatedArm() override { return nullptr; }
+    sim::SimulatedCamera& simulatedCamera() override { return m_camera; }
+    sim::World& world() override { return m_scene->world; }
+
+private:
+    // The camera's frames come after the scene is brought up to date.
+    class SyncedCamera : public Camera {
+    public:
+        explicit SyncedCamera(EmulatedUrRig& rig)
+            : m_rig(rig) {}
+        std::string description() const override { return m_rig.m_camera.description(); }
+        Frame capture() override {
+            try {
+                m_rig.sync();
+            } catch (const std::exception& e) {
+                throw std::runtime_error(std::string("the emulator's scene port: ") + e.what());
+            }
+            return m_rig.m_camera.capture();
+        }
+
+    private:
+        EmulatedUrRig& m_rig;
+    };
+
+    std::unique_ptr<sim::Scene> m_scene;
+    ur::UrRobot m_robot;
+    sim::SimulatedCamera m_camera;
+    SyncedCamera m_syncedCamera;
+    sim::SimulatedDetector m_detector;
+    mutable ur::WorldLink m_link;
+    mutable std::mutex m_syncMutex;
+};
+
 const std::vector<std::string>& robotKinds() {
-    static const std::vector<std::string> kinds{"sim"};
+    static const std::vector<std::string> kinds{"sim", "ur"};
     return kinds;
 }
 
@@ -108,8 +207,20 @@ const std::vector<std::string>& detectorKinds() {
 std::optional<std::string> rigProblem(const RigConfig& c) {
     if (!known(robotKinds(), c.robot)) {
         return "robot '" + c.robot + "' is not a kind this build drives; use " +
-               joined(robotKinds()) +
-               (c.robot == "ur5" ? " (the UR5 and Robotiq drivers are not in this build yet)" : "");
+               joined(robotKinds()) + (c.robot == "ur5" ? " (the UR5 is 'ur')" : "");
+    }
+    if (c.robot == "ur" && c.robotAddress.empty()) {
+        return "the UR needs its controller's address: --robot-host 192.168.1.10 (or "
+               "127.0.0.1 for explorevlm-cli ur-emulator)";
+    }
+    if (c.robotPortOffset < 0 || c.robotPortOffset > ur::kMaxPortOffset) {
+        return "the UR's port offset must be from 0 to " + std::to_string(ur::kMaxPortOffset) +
+               " (the gripper's port 63352 plus it must stay a port), not " +
+               std::to_string(c.robotPortOffset);
+    }
+    if (!std::isfinite(c.robotSpeed) || c.robotSpeed <= 0 || c.robotSpeed > 1) {
+        return "the UR's speed slider must be above 0 and at most 1, not " +
+               std::to_string(c.robotSpeed);
     }
     if (!known(cameraKinds(), c.camera)) {
         return "camera '" + c.camera + "' is not a kind this build reads; use " +
@@ -173,7 +284,12 @@ std::unique_ptr<Rig> makeRig(const RigConfig& config) {
             throw RigError(e.what());
         }
     }();
-    auto rig = std::make_unique<SimulatedRig>(std::move(scene), config);
+    std::unique_ptr<Rig> rig;
+    if (config.robot == "ur") {
+        rig = std::make_unique<EmulatedUrRig>(std::move(scene), config);
+    } else {
+        rig = std::make_unique<SimulatedRig>(std::move(scene), config);
+    }
     qCInfo(lcRig, "rig: %s; scene %s, failure rate %.2f, seed %llu, time scale %.2f",
            rig->describe().c_str(), file.c_str(), config.failureRate,
            static_cast<unsigned long long>(config.seed), config.timeScale);

@@ -35,8 +35,11 @@ namespace evlm::robot {
 /// A rig as a description: what a command line's --robot / --camera / --detector flags and the
 /// console's Settings map onto (each in one place).
 struct RigConfig {
-    std::string robot = "sim";    ///< "sim" (the simulated UR5 with its 2F-85)
-    std::string robotAddress;     ///< a real robot's address; unused by "sim"
+    std::string robot = "sim";    ///< "sim" (the simulated UR5 with its 2F-85), "ur"
+    std::string robotAddress;     ///< a UR controller's address; unused by "sim"
+    int robotPortOffset = 0;      ///< added to the UR's ports (an emulator beside another)
+    double robotSpeed = 0.1;      ///< the UR's speed slider, 0..1 (starts low, as on the pendant)
+    bool robotPowerOn = false;    ///< power the UR on and release its brakes after connecting
     std::string camera = "sim";   ///< "sim" (the simulated D435, rendered offscreen)
     std::string cameraDevice;     ///< a device node or a folder of frames; unused by "sim"
     std::string detector = "sim"; ///< "sim" (masks from the simulated camera's instance image)
@@ -86,8 +89,10 @@ public:
     /// Every shape of the world and of the arm at `state`, for a 3D view; call it on the
     /// thread that runs the primitives (the world changes there).
     virtual std::vector<sim::ScenePart> sceneParts(const ArmState& state) const = 0;
-    /// The simulated arm and camera themselves (failure injection, speed, the instance image).
-    virtual sim::SimulatedArm& simulatedArm() = 0;
+    /// The simulated arm (failure injection, speed); null when the arm is a UR (an emulated
+    /// one moves this scene through its scene port).
+    virtual sim::SimulatedArm* simulatedArm() = 0;
+    /// The simulated camera (the instance image).
     virtual sim::SimulatedCamera& simulatedCamera() = 0;
     virtual sim::World& world() = 0;
 };

@@ -115,6 +115,20 @@ RigFlags::RigFlags()
                            "2F-85).")
                 .arg(kindList(robot::robotKinds())),
             QStringLiteral("kind"), QStringLiteral("sim"))
+    , robotHost(QStringLiteral("robot-host"),
+                QStringLiteral("The UR controller's address (--robot ur; 127.0.0.1 for "
+                               "explorevlm-cli ur-emulator)."),
+                QStringLiteral("address"))
+    , robotPortOffset(QStringLiteral("robot-port-offset"),
+                      QStringLiteral("Added to the UR's ports: an emulator started with "
+                                     "--port-offset K (default 0)."),
+                      QStringLiteral("K"), QStringLiteral("0"))
+    , robotSpeed(QStringLiteral("robot-speed"),
+                 QStringLiteral("The UR's speed slider, above 0 and at most 1 (default 0.1)."),
+                 QStringLiteral("fraction"), QStringLiteral("0.1"))
+    , robotPowerOn(QStringLiteral("robot-power-on"),
+                   QStringLiteral("Power the UR on and release its brakes after connecting "
+                                  "(the emulator, or a cell cleared for it)."))
     , camera(QStringLiteral("camera"),
              QStringLiteral("The camera to read: %1 (default sim, the simulated D435).")
                  .arg(kindList(robot::cameraKinds())),
@@ -125,12 +139,25 @@ RigFlags::RigFlags()
                QStringLiteral("kind"), QStringLiteral("sim")) {}
 
 void RigFlags::addTo(QCommandLineParser& parser) const {
-    parser.addOptions({robot, camera, detector});
+    parser.addOptions(
+        {robot, robotHost, robotPortOffset, robotSpeed, robotPowerOn, camera, detector});
 }
 
 std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QString& command,
                                   robot::RigConfig& config) const {
     config.robot = parser.value(robot).toStdString();
+    config.robotAddress = parser.value(robotHost).toStdString();
+    bool ok = false;
+    config.robotPortOffset = parser.value(robotPortOffset).toInt(&ok);
+    if (!ok) {
+        return usageError(command, QStringLiteral("--robot-port-offset takes a whole number"));
+    }
+    config.robotSpeed = parser.value(robotSpeed).toDouble(&ok);
+    if (!ok) {
+        return usageError(command,
+                          QStringLiteral("--robot-speed takes a number above 0, at most 1"));
+    }
+    config.robotPowerOn = parser.isSet(robotPowerOn);
     config.camera = parser.value(camera).toStdString();
     config.detector = parser.value(detector).toStdString();
     robot::RigConfig kindsOnly = config;

@@ -67,6 +67,10 @@ std::string scenePath(const QString& value);
 struct RigFlags {
     RigFlags();
     QCommandLineOption robot;
+    QCommandLineOption robotHost;
+    QCommandLineOption robotPortOffset;
+    QCommandLineOption robotSpeed;
+    QCommandLineOption robotPowerOn;
     QCommandLineOption camera;
     QCommandLineOption detector;
     void addTo(QCommandLineParser& parser) const;

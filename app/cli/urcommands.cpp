@@ -94,8 +94,10 @@ int runUrEmulator(const QStringList& arguments) {
     o.host = parser.value(host).toStdString();
     bool ok = false;
     o.portOffset = parser.value(offset).toInt(&ok);
-    if (!ok || o.portOffset < 0 || o.portOffset > 30000) {
-        return usageError(name, QStringLiteral("--port-offset takes a whole number 0..30000"));
+    if (!ok || o.portOffset < 0 || o.portOffset > ur::kMaxPortOffset) {
+        return usageError(name, QStringLiteral("--port-offset takes a whole number 0..%1 (the "
+                                               "gripper's port 63352 plus it must stay a port)")
+                                    .arg(ur::kMaxPortOffset));
     }
     for (const QString& f : parser.values(fault)) {
         std::string problem;

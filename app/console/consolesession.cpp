@@ -280,9 +280,10 @@ void ConsoleSession::applySettings(const widgets::ConsoleSettings& settings) {
     }
     if (sceneChanged) {
         loadScene(settings.scene);
-    } else if (worldChanged && m_rig && m_rig->simulation()) {
+    } else if (worldChanged && m_rig && m_rig->simulation() &&
+               m_rig->simulation()->simulatedArm()) {
         // The world as it is now, with the arm at the new speed and failure rate.
-        sim::SimulatedArm& arm = m_rig->simulation()->simulatedArm();
+        sim::SimulatedArm& arm = *m_rig->simulation()->simulatedArm();
         sim::SimulatedArmOptions options = arm.options();
         options.timeScale = settings.timeScale;
         options.graspFailureRate = settings.failureRate;

@@ -14,6 +14,9 @@
 
 namespace evlm::ur {
 
+/// The largest offset the controller's ports take (63352 + it is still a TCP port).
+inline constexpr int kMaxPortOffset = 65535 - 63352;
+
 /// A connection that could not be made, broke, or timed out; the message names the address.
 class NetworkError : public std::runtime_error {
 public:

@@ -760,12 +760,12 @@ void TestCommandLine::urEmulatorServesUntilTerminated() {
     // offset, answering the dashboard, ending cleanly on SIGTERM.
     using namespace std::chrono_literals;
     QProcess p;
-    p.start(cli, {"ur-emulator", "--port-offset", "21000", "--scene", "task5_fruit_drawer"});
+    p.start(cli, {"ur-emulator", "--port-offset", "1700", "--scene", "task5_fruit_drawer"});
     QVERIFY(p.waitForReadyRead(10000));
     const QString banner = QString::fromUtf8(p.readLine());
-    QVERIFY2(banner.contains("dashboard 50999"), qPrintable(banner));
+    QVERIFY2(banner.contains("dashboard 31699"), qPrintable(banner));
     QVERIFY2(banner.contains("scene task5_fruit_drawer"), qPrintable(banner));
-    evlm::ur::TcpSocket s = evlm::ur::TcpSocket::connect("127.0.0.1", 50999, 2s);
+    evlm::ur::TcpSocket s = evlm::ur::TcpSocket::connect("127.0.0.1", 31699, 2s);
     const auto greeting = s.receiveLine(2s);
     QVERIFY(greeting);
     QCOMPARE(QString::fromStdString(*greeting),

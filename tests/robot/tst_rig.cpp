@@ -39,10 +39,10 @@ void TestRig::buildsTheSimulatedRig() {
     Simulation& sim = *rig->simulation();
     QCOMPARE(sim.scene().name, std::string("task2_bread_plate"));
     QVERIFY(!sim.goalReached());
-    QCOMPARE(sim.simulatedArm().options().graspFailureRate, 0.25);
-    QCOMPARE(sim.simulatedArm().options().openFailureRate, 0.25);
-    QCOMPARE(sim.simulatedArm().options().seed, std::uint64_t(9));
-    QCOMPARE(sim.simulatedArm().options().timeScale, 0.5);
+    QCOMPARE(sim.simulatedArm()->options().graspFailureRate, 0.25);
+    QCOMPARE(sim.simulatedArm()->options().openFailureRate, 0.25);
+    QCOMPARE(sim.simulatedArm()->options().seed, std::uint64_t(9));
+    QCOMPARE(sim.simulatedArm()->options().timeScale, 0.5);
     // The interfaces are the simulator's: a frame, its detections, a primitive.
     const Frame frame = rig->camera().capture();
     QCOMPARE(frame.rgb.cols, 640);
@@ -65,9 +65,10 @@ void TestRig::refusesWhatItCannotBuild_data() {
     QTest::addColumn<QString>("field");
     QTest::addColumn<QString>("value");
     QTest::addColumn<QString>("expected");
-    QTest::newRow("ur5") << "robot"
-                         << "ur5"
-                         << "robot 'ur5' is not a kind this build drives; use sim (the UR5";
+    QTest::newRow("ur5")
+        << "robot"
+        << "ur5"
+        << "robot 'ur5' is not a kind this build drives; use sim or ur (the UR5 is 'ur')";
     QTest::newRow("robot") << "robot"
                            << "kuka"
                            << "robot 'kuka' is not a kind";

@@ -3,6 +3,7 @@
 #include "robot/ur/dashboard.h"
 #include "robot/ur/robotiq.h"
 #include "robot/ur/rtde.h"
+#include "robot/ur/worldlink.h"
 
 #include <charconv>
 #include <cmath>
@@ -13,7 +14,7 @@ namespace evlm::ur::emulator {
 using namespace std::chrono_literals;
 
 struct Emulator::Port {
-    enum Kind { Rtde, Primary, Secondary, Dashboard, Gripper } kind;
+    enum Kind { Rtde, Primary, Secondary, Dashboard, Gripper, Scene } kind;
     TcpListener listener;
     std::thread thread;
 };
@@ -75,11 +76,13 @@ Emulator::~Emulator() {
 }
 
 void Emulator::start() {
-    const std::pair<Port::Kind, int> ports[] = {{Port::Rtde, rtde::kPort},
-                                                {Port::Primary, primary::kPrimaryPort},
-                                                {Port::Secondary, primary::kSecondaryPort},
-                                                {Port::Dashboard, dashboard::kPort},
-                                                {Port::Gripper, robotiq::kPort}};
+    std::vector<std::pair<Port::Kind, int>> ports = {{Port::Rtde, rtde::kPort},
+                                                     {Port::Primary, primary::kPrimaryPort},
+                                                     {Port::Secondary, primary::kSecondaryPort},
+                                                     {Port::Dashboard, dashboard::kPort},
+                                                     {Port::Gripper, robotiq::kPort}};
+    if (m_options.world)
+        ports.emplace_back(Port::Scene, kScenePort);
     for (const auto& [kind, number] : ports) {
         auto p = std::make_unique<Port>();
         p->kind = kind;
@@ -101,6 +104,9 @@ void Emulator::start() {
             break;
         case Port::Gripper:
             m_ports.gripper = actual;
+            break;
+        case Port::Scene:
+            m_ports.scene = actual;
             break;
         }
         m_listeners.push_back(std::move(p));
@@ -214,6 +220,9 @@ void Emulator::serve(Port& port, TcpSocket socket, int client) {
             break;
         case Port::Gripper:
             serveGripper(socket);
+            break;
+        case Port::Scene:
+            serveScene(socket);
             break;
         }
     } catch (const std::exception&) {
@@ -538,6 +547,35 @@ void Emulator::serveGripper(TcpSocket& socket) {
                 answer = name + " " + std::to_string(*v);
         }
         socket.sendAll(answer + "\n");
+    }
+}
+
+void Emulator::serveScene(TcpSocket& socket) {
+    const int generation = m_generation;
+    WorldMover& world = *m_options.world;
+    socket.sendAll("scene " + world.sceneName() + "\n");
+    std::size_t cursor = 0;
+    while (!m_quit && generation == m_generation) {
+        const auto line = socket.receiveLine(20ms, 256);
+        if (!line)
+            continue;
+        if (*line == "reset") {
+            world.reset();
+            cursor = 0;
+            socket.sendAll("reset\n");
+        } else if (*line == "sync") {
+            std::string answer;
+            for (const std::string& e : world.eventsFrom(cursor)) {
+                answer += e + "\n";
+                ++cursor;
+            }
+            const Eigen::Vector3d t = world.tcp();
+            char buf[96];
+            std::snprintf(buf, sizeof buf, "tcp %.5f %.5f %.5f\n", t.x(), t.y(), t.z());
+            socket.sendAll(answer + buf + "synced\n");
+        } else {
+            socket.sendAll("? " + line->substr(0, 60) + "\n");
+        }
     }
 }
 

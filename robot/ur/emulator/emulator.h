@@ -54,6 +54,7 @@ struct EmulatorOptions {
 
 struct EmulatorPorts {
     int rtde = 0, primary = 0, secondary = 0, dashboard = 0, gripper = 0;
+    int scene = 0; ///< the scene port (30900), only with a scene
 };
 
 class Emulator {
@@ -99,6 +100,7 @@ private:
     void servePrimary(TcpSocket& socket);
     void serveDashboard(TcpSocket& socket);
     void serveGripper(TcpSocket& socket);
+    void serveScene(TcpSocket& socket);
     void clockLoop();
     void send(TcpSocket& socket, std::string_view bytes, std::string& pending);
     bool stalled() const;

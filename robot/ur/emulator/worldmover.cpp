@@ -8,9 +8,22 @@ namespace evlm::ur::emulator {
 using sim::Placement;
 
 WorldMover::WorldMover(sim::Scene scene, double failureRate, std::uint64_t seed)
-    : m_scene(std::move(scene))
+    : m_initial(scene)
+    , m_scene(std::move(scene))
     , m_failureRate(failureRate)
     , m_rng(seed) {}
+
+void WorldMover::reset() {
+    std::lock_guard lock(m_mutex);
+    m_scene = m_initial;
+    m_handle.clear();
+    m_events.clear();
+}
+
+Eigen::Vector3d WorldMover::tcp() const {
+    std::lock_guard lock(m_mutex);
+    return m_tcp;
+}
 
 void WorldMover::configure(ControllerConfig& config) {
     config.objectBetweenFingers = [this](const Eigen::Vector3d& tcp) {
@@ -75,6 +88,7 @@ std::optional<std::string> WorldMover::objectBetweenFingers(const Eigen::Vector3
 void WorldMover::onTick(const ControllerSnapshot& s, const GripperRegisters& g) {
     const Eigen::Vector3d tcp(s.tcpPose[0], s.tcpPose[1], s.tcpPose[2]);
     std::lock_guard lock(m_mutex);
+    m_tcp = tcp;
     sim::World& w = m_scene.world;
     const bool holding = !g.holding.empty();
     if (!w.held().empty())

@@ -40,6 +40,11 @@ public:
     /// After every tick: the held object follows, an opening gripper releases.
     void onTick(const ControllerSnapshot& s, const GripperRegisters& g);
 
+    /// The scene as its file describes it again; the events start over.
+    void reset();
+    /// Where the TCP was at the last tick.
+    Eigen::Vector3d tcp() const;
+
     /// Events after the first `from`, and the count so far.
     std::vector<std::string> eventsFrom(std::size_t from) const;
     std::size_t eventCount() const;
@@ -57,7 +62,9 @@ private:
     void record(std::string event);
 
     mutable std::mutex m_mutex;
+    sim::Scene m_initial;
     sim::Scene m_scene;
+    Eigen::Vector3d m_tcp{0, 0, 0};
     double m_failureRate;
     std::mt19937_64 m_rng;
     std::string m_handle; ///< the openable held by its handle

@@ -1,0 +1,58 @@
+#pragma once
+
+// The emulated UR's scene, mirrored: the emulator (ur-emulator --scene) publishes every change
+// its arm makes to the scene's objects on its scene port (30900), and a rig that pairs the
+// emulated UR with the simulated camera replays them on its own copy of the same scene before
+// each frame, so the camera sees what the UR did and the true state judges the trial. A real
+// UR has no scene port: the simulated camera cannot watch it.
+//
+// Protocol, one line each way: the server greets "scene NAME"; "reset" puts the scene back as
+// the file describes it (answered "reset"); "sync" is answered with every change since the
+// last sync ("pick ID", "put ID on|in PARENT DX DY", "open ID 0|1"), "tcp X Y Z", "synced".
+
+#include "robot/ur/tcp.h"
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace evlm::sim {
+class World;
+}
+
+namespace evlm::ur {
+
+inline constexpr int kScenePort = 30900;
+
+struct WorldEvent {
+    enum class Kind { Pick, Put, Open, Tcp } kind = Kind::Pick;
+    std::string id;
+    bool in = false; ///< Put: in (else on) the parent
+    std::string parent;
+    double dx = 0.0, dy = 0.0; ///< Put: the offset from the parent's centre
+    bool open = false;         ///< Open
+    Eigen::Vector3d tcp{0, 0, 0};
+};
+
+/// One change line; throws ProtocolError naming what is wrong.
+WorldEvent parseWorldEvent(std::string_view line);
+/// Applies a change to a copy of the scene; throws ProtocolError when it names an object the
+/// scene does not have (the two sides load different scenes).
+void apply(const WorldEvent& event, sim::World& world);
+
+class WorldLink {
+public:
+    /// Connects and checks that the emulator runs `sceneName`; with `reset` the emulator's
+    /// scene starts over. Throws NetworkError or ProtocolError.
+    void connect(const std::string& host, int port, const std::string& sceneName, bool reset);
+    /// Replays every change since the last sync on `world`. Throws NetworkError /
+    /// ProtocolError.
+    void sync(sim::World& world);
+    bool isConnected() const { return m_socket.isOpen(); }
+
+private:
+    TcpSocket m_socket;
+};
+
+} // namespace evlm::ur
