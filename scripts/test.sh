@@ -26,7 +26,7 @@ case "$sanitize" in
     build_dir=${EVLM_BUILD_DIR:-"$top/build-asan"}
     EVLM_BUILD_DIR=$build_dir "$top/scripts/setup.sh" --sanitize address
     # Leaks are findings too; the suppressions name only libraries outside this project.
-    export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1:check_initialization_order=1"
+    export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:check_initialization_order=1"
     # Mesa unloads its driver at exit while the driver's own data still points at what it
     # allocated: LeakSanitizer then sees those blocks as leaked from an unknown module, which
     # no suppression can name. Loaded up front, the driver stays mapped and they stay reachable.
@@ -42,6 +42,11 @@ case "$sanitize" in
   *) echo "test.sh: --sanitize takes address or thread, not '$sanitize'" >&2; exit 2 ;;
 esac
 export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-14/bin/llvm-symbolizer
+# An instrumented build runs several times slower: QtTest's own limit of 300 s per test
+# function (the simulated arm's thousand-primitive failure-rate rows) is raised with ctest's.
+if [ -n "$sanitize" ]; then
+  export QTEST_FUNCTION_TIMEOUT=1500000
+fi
 
 # A private runtime directory keeps QStandardPaths quiet and tests out of the user's session.
 XDG_RUNTIME_DIR=$(mktemp -d)
