@@ -211,8 +211,8 @@ int measureUr(const QString& name, int n) {
     ur::emulator::EmulatorOptions o;
     o.anyPorts = true;
     o.controller.objectBetweenFingers =
-        [&](const Eigen::Vector3d& tcp) -> std::optional<std::string> {
-        if ((tcp - banana).norm() < 0.03)
+        [&](const Eigen::Isometry3d& tcp) -> std::optional<std::string> {
+        if ((tcp.translation() - banana).norm() < 0.03)
             return "banana";
         return std::nullopt;
     };

@@ -614,8 +614,10 @@ PrimitiveResult UrRobot::openOrClose(const PrimitiveRequest& r, const std::strin
         fromFront(handle - Eigen::Vector3d(m_options.approachDistance, 0, 0));
     const Eigen::Isometry3d grip = fromFront(handle);
     const Eigen::Isometry3d moved = fromFront(handle + toward * m_options.drawerTravel);
-    const Eigen::Isometry3d away = fromFront(handle + toward * m_options.drawerTravel -
-                                             Eigen::Vector3d(m_options.approachDistance, 0, 0));
+    // Off the handle upward: backing further toward the robot would fold the wrist into the
+    // base for drawers near it.
+    const Eigen::Isometry3d away = fromFront(handle + toward * m_options.drawerTravel +
+                                             Eigen::Vector3d(0, 0, m_options.approachDistance));
     if (auto refused = checkPoses(what, {front, grip, moved, away}))
         return *refused;
     double seconds = 0;

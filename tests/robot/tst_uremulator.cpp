@@ -283,7 +283,8 @@ void TestUrEmulator::dashboardStopEndsTheProgram() {
 void TestUrEmulator::gripperClosesOnWhatLiesBetweenItsFingers() {
     EmulatorOptions o = fastEmulator();
     std::atomic<bool> bananaThere{false};
-    o.controller.objectBetweenFingers = [&](const Eigen::Vector3d&) -> std::optional<std::string> {
+    o.controller.objectBetweenFingers =
+        [&](const Eigen::Isometry3d&) -> std::optional<std::string> {
         if (bananaThere)
             return "banana";
         return std::nullopt;

@@ -29,16 +29,20 @@ Eigen::Isometry3d tcpOffset() {
 }
 
 struct Lab {
-    explicit Lab(bool bananaThere = true, std::shared_ptr<WorldMover> world = {}) {
+    explicit Lab(bool bananaThere = true, std::shared_ptr<WorldMover> world = {},
+                 std::optional<Eigen::Vector3d> drawerFront = {})
+        : handle(drawerFront) {
         EmulatorOptions o;
         o.world = std::move(world);
         o.anyPorts = true;
         o.controller.timeScale = 1.0; // the heartbeat watchdog counts controller time
         if (!o.world) {
             o.controller.objectBetweenFingers =
-                [this](const Eigen::Vector3d& tcp) -> std::optional<std::string> {
-                if (banana && (tcp - kBanana).norm() < 0.03)
+                [this](const Eigen::Isometry3d& tcp) -> std::optional<std::string> {
+                if (banana && (tcp.translation() - kBanana).norm() < 0.03)
                     return "banana";
+                if (handle && (tcp.translation() - *handle).norm() < 0.03)
+                    return "drawer_blue";
                 return std::nullopt;
             };
         }
@@ -66,6 +70,8 @@ struct Lab {
         return report;
     }
     std::atomic<bool> banana{true};
+    /// A drawer's front the fingers can close on; set before the emulator's threads start.
+    const std::optional<Eigen::Vector3d> handle;
     std::unique_ptr<Emulator> emulator;
     std::unique_ptr<UrRobot> robot;
 };
@@ -298,7 +304,7 @@ void TestUrRobot::theWatchdogStopsTheArmWhenTheHeartbeatStops() {
 }
 
 void TestUrRobot::openPullsTheDrawerInForceMode() {
-    Lab lab(false);
+    Lab lab(false, {}, Eigen::Vector3d(0.75, 0.0, 0.20));
     QVERIFY(lab.connectAndPowerUp().ok());
     SceneNode drawer;
     drawer.id = "drawer_blue";
@@ -309,7 +315,7 @@ void TestUrRobot::openPullsTheDrawerInForceMode() {
     QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
     QCOMPARE(lab.robot->programsSent(), 3); // reach the handle, pull, back off
     const Eigen::Vector3d tcp = lab.emulator->controller().tcpPose().translation();
-    QVERIFY2(tcp.x() < 0.75 - 0.18 - 0.05, qPrintable(QString::number(tcp.x())));
+    QVERIFY2(tcp.x() < 0.75 - 0.18 + 0.01 && tcp.z() > 0.29, qPrintable(QString::number(tcp.x())));
 }
 
 void TestUrRobot::primitivesMoveTheEmulatorsScene() {

@@ -179,7 +179,7 @@ void Controller::tick(double dt) {
             if (closing && g.holding.empty() && g.position > 100 && m_config.objectBetweenFingers) {
                 const Eigen::Isometry3d tcp =
                     robot::forwardKinematics(m_config.dh, m_s.q) * m_tcpOffset;
-                if (auto object = m_config.objectBetweenFingers(tcp.translation())) {
+                if (auto object = m_config.objectBetweenFingers(tcp)) {
                     g.holding = *object;
                     g.obj = 2;
                 }

@@ -36,7 +36,8 @@ struct ControllerConfig {
     double timeScale = 1.0;             ///< 1 real time; 0.05 twenty times faster
     /// Answers the gripper closing at the TCP: the object in the closing path, if any. Set by
     /// the emulator from its scene; without one the gripper always closes on nothing.
-    std::function<std::optional<std::string>(const Eigen::Vector3d& tcp)> objectBetweenFingers;
+    /// `tcp` is the whole pose: a horizontal tool (z along the table) reaches for a front.
+    std::function<std::optional<std::string>(const Eigen::Isometry3d& tcp)> objectBetweenFingers;
     bool isESeries() const { return version.major >= 5; }
 };
 

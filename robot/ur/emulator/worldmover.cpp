@@ -26,7 +26,7 @@ Eigen::Vector3d WorldMover::tcp() const {
 }
 
 void WorldMover::configure(ControllerConfig& config) {
-    config.objectBetweenFingers = [this](const Eigen::Vector3d& tcp) {
+    config.objectBetweenFingers = [this](const Eigen::Isometry3d& tcp) {
         return objectBetweenFingers(tcp);
     };
 }
@@ -40,7 +40,11 @@ void WorldMover::record(std::string event) {
     m_events.push_back(std::move(event));
 }
 
-std::optional<std::string> WorldMover::objectBetweenFingers(const Eigen::Vector3d& tcp) {
+std::optional<std::string> WorldMover::objectBetweenFingers(const Eigen::Isometry3d& pose) {
+    const Eigen::Vector3d tcp = pose.translation();
+    // Fingers closing from the side (the tool's axis along the table) take a drawer's or a
+    // door's front; from above they take what lies between them.
+    const bool fromSide = std::abs(pose.linear().col(2).z()) < 0.5;
     std::lock_guard lock(m_mutex);
     sim::World& w = m_scene.world;
     if (!w.held().empty())
@@ -58,9 +62,9 @@ std::optional<std::string> WorldMover::objectBetweenFingers(const Eigen::Vector3
         b.max() += Eigen::Vector3d::Constant(0.02);
         if (!b.contains(tcp))
             continue;
-        const bool graspable =
-            w.is(o.id, "graspable") && !w.coverOn(o.id) && !w.closedContainerAround(o.id);
-        if (!graspable && !o.isOpenable())
+        const bool graspable = !fromSide && w.is(o.id, "graspable") && !w.coverOn(o.id) &&
+                               !w.closedContainerAround(o.id);
+        if (!graspable && !(fromSide && o.isOpenable()))
             continue;
         const double d = (b.center() - tcp).norm();
         if ((graspable && !bestGraspable) || (graspable == bestGraspable && d < bestDistance)) {
@@ -71,7 +75,12 @@ std::optional<std::string> WorldMover::objectBetweenFingers(const Eigen::Vector3
     }
     if (!best)
         return std::nullopt;
-    if (m_failureRate > 0 && std::uniform_real_distribution<double>(0, 1)(m_rng) < m_failureRate)
+    if (!m_slipDrawn) {
+        m_slipDrawn = true;
+        m_slips = m_failureRate > 0 &&
+                  std::uniform_real_distribution<double>(0, 1)(m_rng) < m_failureRate;
+    }
+    if (m_slips)
         return std::nullopt; // it slips: the fingers close on nothing
     if (bestGraspable) {
         w.pickUp(*best);
@@ -91,6 +100,8 @@ void WorldMover::onTick(const ControllerSnapshot& s, const GripperRegisters& g) 
     m_tcp = tcp;
     sim::World& w = m_scene.world;
     const bool holding = !g.holding.empty();
+    if (g.pre < g.pos || g.pre == 0)
+        m_slipDrawn = false; // opening: the next close draws again
     if (!w.held().empty())
         w.setGripperPoint(tcp);
     if (!m_handle.empty()) {

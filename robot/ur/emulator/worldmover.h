@@ -36,7 +36,7 @@ public:
     void attach(Controller& controller);
 
     /// The gripper closes at `tcp`: what it closes on, if anything.
-    std::optional<std::string> objectBetweenFingers(const Eigen::Vector3d& tcp);
+    std::optional<std::string> objectBetweenFingers(const Eigen::Isometry3d& tcp);
     /// After every tick: the held object follows, an opening gripper releases.
     void onTick(const ControllerSnapshot& s, const GripperRegisters& g);
 
@@ -71,6 +71,10 @@ private:
     double m_handleStartX = 0.0;
     bool m_handleStartOpen = false;
     bool m_wasHolding = false;
+    // A closing gripper asks every tick; whether this close slips is drawn once, at the first
+    // object it meets, and holds until the fingers are opened again.
+    bool m_slipDrawn = false;
+    bool m_slips = false;
     std::vector<std::string> m_events;
 };
 
