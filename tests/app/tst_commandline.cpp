@@ -160,6 +160,7 @@ private slots:
     void benchVlmComparesGraphFormats();
     void consoleOpensUnderXvfbQuietly();
     void urEmulatorServesUntilTerminated();
+    void runDrivesTheEmulatedUrToTheGoal();
 };
 
 void TestCommandLine::helpExitsZero_data() {
@@ -548,6 +549,13 @@ void TestCommandLine::runReportsBadInput_data() {
                                              "vlm",       "--server",           "vllm",
                                              "--vlm-url", "file:///etc/passwd?"}
                               << 2 << "--vlm-url: the VLM base URL";
+    QTest::newRow("ur without host")
+        << QStringList{"--scene", "task2_bread_plate", "--robot", "ur"} << 2 << "--robot-host";
+    QTest::newRow("ur speed") << QStringList{"--scene",       "task2_bread_plate",
+                                             "--robot",       "ur",
+                                             "--robot-host",  "127.0.0.1",
+                                             "--robot-speed", "3"}
+                              << 2 << "speed slider";
     QTest::newRow("robot") << QStringList{"--scene", "task2_bread_plate", "--robot", "ur5"} << 2
                            << "--robot 'ur5' is not a kind this build drives; use sim";
     QTest::newRow("ablation") << QStringList{"--scene", "task2_bread_plate", "--ablation", "magic"}
@@ -778,6 +786,30 @@ void TestCommandLine::urEmulatorServesUntilTerminated() {
     QCOMPARE(p.exitStatus(), QProcess::NormalExit);
     QCOMPARE(p.exitCode(), 0);
     QVERIFY(QString::fromUtf8(p.readAllStandardOutput()).contains("ur-emulator: stopped"));
+}
+
+void TestCommandLine::runDrivesTheEmulatedUrToTheGoal() {
+    // The whole loop over real sockets: the emulator moves task 2's objects, the runner's
+    // simulated camera sees them through the scene port, the true state judges.
+    QProcess emulator;
+    emulator.start(cli, {"ur-emulator", "--port-offset", "1800", "--scene", "task2_bread_plate"});
+    QVERIFY(emulator.waitForReadyRead(10000));
+    const Run r =
+        run(cli, {"run", "--robot", "ur", "--robot-host", "127.0.0.1", "--robot-port-offset",
+                  "1800", "--robot-power-on", "--robot-speed", "1", "--scene", "task2_bread_plate",
+                  "--trials", "1", "--failure-rate", "0"});
+    emulator.terminate();
+    emulator.waitForFinished(10000);
+    QVERIFY2(r.exitCode == 0, qPrintable(r.err + r.out));
+    QVERIFY2(r.out.contains("success 1/1"), qPrintable(r.out));
+    QVERIFY2(r.out.contains("goal reached in the true state"), qPrintable(r.out));
+    // Without an emulator behind the address, the rig says what it could not reach.
+    const Run none = run(cli, {"run", "--robot", "ur", "--robot-host", "127.0.0.1",
+                               "--robot-port-offset", "1900", "--scene", "task2_bread_plate"});
+    QCOMPARE(none.exitCode, 3);
+    QVERIFY2(none.err.contains("cannot connect to the UR at 127.0.0.1") &&
+                 none.err.contains("dashboard"),
+             qPrintable(none.err));
 }
 
 QTEST_GUILESS_MAIN(TestCommandLine)

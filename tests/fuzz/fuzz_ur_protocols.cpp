@@ -1,11 +1,13 @@
 // The UR controller's protocols on arbitrary bytes, as a client reads them from the network:
 // RTDE and primary streams (framing, every reply and data package), dashboard and gripper
-// reply lines. Only ProtocolError (and the gripper's GripperFault) may leave the parsers.
+// reply lines, the emulator's scene-port change lines. Only ProtocolError (and the gripper's
+// GripperFault) may leave the parsers.
 
 #include "robot/ur/dashboard.h"
 #include "robot/ur/primary.h"
 #include "robot/ur/robotiq.h"
 #include "robot/ur/rtde.h"
+#include "robot/ur/worldlink.h"
 
 #include <cstdint>
 #include <string>
@@ -78,8 +80,9 @@ void replyLine(const std::string& line) {
                        +[](const std::string& l) { (void)dashboard::parsePolyscopeVersion(l); },
                        +[](const std::string& l) { (void)dashboard::parseRemoteControl(l); },
                        +[](const std::string& l) { (void)robotiq::parseGetReply("OBJ", l); },
+                       +[](const std::string& l) { robotiq::expectAck("SET GTO 1", l); },
                        +[](const std::string& l) {
-                           robotiq::expectAck("SET GTO 1", l);
+                           (void)parseWorldEvent(l);
                        }}) {
         try {
             parse(line);

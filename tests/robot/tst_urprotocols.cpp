@@ -8,6 +8,7 @@
 #include "robot/ur/primary.h"
 #include "robot/ur/robotiq.h"
 #include "robot/ur/rtde.h"
+#include "robot/ur/worldlink.h"
 
 #include <QTest>
 
@@ -31,6 +32,7 @@ private slots:
     void dashboardRepliesThatAreNotTheAnswerAreRefused();
     void gripperRepliesAreParsed();
     void modesAndBitsAreNamed();
+    void scenePortLinesAreParsed();
     void scriptsThatDoNotParseNameLineAndColumn_data();
     void scriptsThatDoNotParseNameLineAndColumn();
 };
@@ -265,6 +267,26 @@ void TestUrProtocols::gripperRepliesAreParsed() {
     QCOMPARE(robotiq::setCommand({{"POS", 255}, {"GTO", 1}}), std::string("SET POS 255 GTO 1"));
     QVERIFY(robotiq::faultText(0).empty());
     QVERIFY(robotiq::faultText(0x0E).find("overcurrent") != std::string::npos);
+}
+
+void TestUrProtocols::scenePortLinesAreParsed() {
+    const WorldEvent put = parseWorldEvent("put banana in drawer_red 0.0100 -0.0200");
+    QCOMPARE(put.kind, WorldEvent::Kind::Put);
+    QCOMPARE(put.id, std::string("banana"));
+    QVERIFY(put.in);
+    QCOMPARE(put.parent, std::string("drawer_red"));
+    QCOMPARE(put.dy, -0.02);
+    QVERIFY(parseWorldEvent("open drawer_blue 1").open);
+    QCOMPARE(parseWorldEvent("tcp 0.1 0.2 0.3").tcp.z(), 0.3);
+    for (const char* bad : {"fly banana", "put banana under plate 0 0", "open drawer 2", "tcp 1 2",
+                            "tcp nan 0 0", "pick", "pick a b"}) {
+        try {
+            parseWorldEvent(bad);
+            QFAIL(bad);
+        } catch (const ProtocolError& e) {
+            QVERIFY2(std::string(e.what()).find("scene port") != std::string::npos, e.what());
+        }
+    }
 }
 
 void TestUrProtocols::modesAndBitsAreNamed() {
