@@ -9,6 +9,7 @@
 #include "robot/ur/primary.h"
 #include "robot/ur/robotiq.h"
 #include "robot/ur/rtdeclient.h"
+#include "tests/waitfor.h"
 
 #include <QTest>
 
@@ -42,21 +43,18 @@ bool readPrimary(TcpSocket& s, primary::Framer& framer, std::chrono::millisecond
     return false;
 }
 
+// Every primary client is greeted with the VERSION message; messages after it are not missed.
+bool readVersion(TcpSocket& s, primary::Framer& framer) {
+    return readPrimary(s, framer, 2s, [](const primary::Message& m) {
+        return std::holds_alternative<primary::VersionMessage>(m);
+    });
+}
+
 void powerUp(Emulator& e) {
     dashboard::Client d;
     d.connect("127.0.0.1", e.ports().dashboard);
     d.powerOn(5s);
     d.brakeRelease(5s);
-}
-
-bool waitFor(const std::function<bool()>& done, std::chrono::milliseconds within = 5s) {
-    const auto deadline = std::chrono::steady_clock::now() + within;
-    while (!done()) {
-        if (std::chrono::steady_clock::now() > deadline)
-            return false;
-        std::this_thread::sleep_for(5ms);
-    }
-    return true;
 }
 
 } // namespace
@@ -189,9 +187,7 @@ void TestUrEmulator::programsMoveTheArmAndReportThroughRegisters() {
     c.setSpeedSlider(1.0);
     TcpSocket primarySocket = TcpSocket::connect("127.0.0.1", e.ports().primary, 1s);
     primary::Framer framer;
-    QVERIFY(readPrimary(primarySocket, framer, 2s, [](const primary::Message& m) {
-        return std::holds_alternative<primary::VersionMessage>(m);
-    }));
+    QVERIFY(readVersion(primarySocket, framer));
     TcpSocket secondary = TcpSocket::connect("127.0.0.1", e.ports().secondary, 1s);
     secondary.sendAll("def evlm_job_7():\n"
                       "  write_output_integer_register(24, 7)\n"
@@ -235,9 +231,7 @@ void TestUrEmulator::aProgramThatDoesNotParseIsARuntimeException() {
     powerUp(e);
     TcpSocket secondary = TcpSocket::connect("127.0.0.1", e.ports().secondary, 1s);
     primary::Framer framer;
-    QVERIFY(readPrimary(secondary, framer, 2s, [](const primary::Message& m) {
-        return std::holds_alternative<primary::VersionMessage>(m);
-    }));
+    QVERIFY(readVersion(secondary, framer));
     secondary.sendAll("def broken():\n  movej([0,0,0,0,0,0]\nend\n");
     std::string text;
     QVERIFY(readPrimary(secondary, framer, 5s, [&](const primary::Message& m) {
@@ -262,9 +256,7 @@ void TestUrEmulator::dashboardStopEndsTheProgram() {
     powerUp(e);
     TcpSocket secondary = TcpSocket::connect("127.0.0.1", e.ports().secondary, 1s);
     primary::Framer framer;
-    QVERIFY(readPrimary(secondary, framer, 2s, [](const primary::Message& m) {
-        return std::holds_alternative<primary::VersionMessage>(m);
-    }));
+    QVERIFY(readVersion(secondary, framer));
     secondary.sendAll("def forever():\n  while True:\n    sync()\n  end\nend\n");
     QVERIFY(waitFor([&] { return e.controller().snapshot().programRunning; }));
     dashboard::Client d;

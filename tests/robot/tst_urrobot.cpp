@@ -7,6 +7,7 @@
 #include "robot/rig.h"
 #include "robot/ur/emulator/emulator.h"
 #include "robot/ur/urrobot.h"
+#include "tests/waitfor.h"
 
 #include <QElapsedTimer>
 #include <QTest>
@@ -82,16 +83,6 @@ PrimitiveRequest graspAt(const Eigen::Vector3d& p, const std::string& id = "bana
     n.category = id;
     n.position = Position3{p.x(), p.y(), p.z()};
     return PrimitiveRequest{Action::grasp(ObjectRef::node(id)), n, {}};
-}
-
-bool waitFor(const std::function<bool()>& done, std::chrono::milliseconds within = 5s) {
-    const auto deadline = std::chrono::steady_clock::now() + within;
-    while (!done()) {
-        if (std::chrono::steady_clock::now() > deadline)
-            return false;
-        std::this_thread::sleep_for(5ms);
-    }
-    return true;
 }
 
 } // namespace
