@@ -13,6 +13,14 @@ std::string number(double v) {
     return buf;
 }
 
+/// The end of a job as the driver reads it: the result in register 25, then the job's id in 26
+/// (written last: the driver takes 26 as "25 is final"), and with `halt` the program's end.
+std::string report(const std::string& indent, int result, int job, bool halt) {
+    std::string s = indent + "write_output_integer_register(25, " + std::to_string(result) + ")\n" +
+                    indent + "write_output_integer_register(26, " + std::to_string(job) + ")\n";
+    return halt ? s + indent + "halt\n" : s;
+}
+
 } // namespace
 
 std::string poseLiteral(const Eigen::Isometry3d& pose) {
@@ -64,10 +72,7 @@ void ProgramBuilder::forceMove(const Eigen::Vector3d& direction, double distance
         "  while point_dist(get_actual_tcp_pose(), " + start + ") < " + number(distance) + ":\n";
     m_body += "    if " + t + " > " + number(timeoutSeconds) + ":\n";
     m_body += "      end_force_mode()\n";
-    m_body +=
-        "      write_output_integer_register(25, " + std::to_string(job_result::Timeout) + ")\n";
-    m_body += "      write_output_integer_register(26, " + std::to_string(m_job) + ")\n";
-    m_body += "      halt\n";
+    m_body += report("      ", job_result::Timeout, m_job, true);
     m_body += "    end\n";
     m_body += "    sync()\n";
     m_body += "    " + t + " = " + t + " + get_steptime()\n";
@@ -97,10 +102,7 @@ std::string ProgramBuilder::finish() const {
     p += "        quiet = quiet + get_steptime()\n";
     p += "        if quiet > " + number(m_watchdogSeconds) + ":\n";
     p += "          textmsg(\"ExploreVLM: the console's heartbeat stopped; stopping the arm\")\n";
-    p += "          write_output_integer_register(25, " +
-         std::to_string(job_result::HeartbeatLost) + ")\n";
-    p += "          write_output_integer_register(26, " + job + ")\n";
-    p += "          halt\n";
+    p += report("          ", job_result::HeartbeatLost, m_job, true);
     p += "        end\n";
     p += "      else:\n";
     p += "        quiet = 0\n";
@@ -111,8 +113,7 @@ std::string ProgramBuilder::finish() const {
     p += "  evlm_watchdog_thread = run evlm_watchdog()\n";
     p += m_body;
     p += "  kill evlm_watchdog_thread\n";
-    p += "  write_output_integer_register(25, " + std::to_string(job_result::Done) + ")\n";
-    p += "  write_output_integer_register(26, " + job + ")\n";
+    p += report("  ", job_result::Done, m_job, false);
     p += "end\n";
     return p;
 }
