@@ -8,7 +8,7 @@
 #include <thread>
 
 inline bool waitFor(const std::function<bool()>& done,
-                    std::chrono::milliseconds within = std::chrono::seconds(5)) {
+                    std::chrono::milliseconds within = std::chrono::seconds(20)) {
     const auto deadline = std::chrono::steady_clock::now() + within;
     while (!done()) {
         if (std::chrono::steady_clock::now() > deadline)

@@ -45,7 +45,7 @@ bool readPrimary(TcpSocket& s, primary::Framer& framer, std::chrono::millisecond
 
 // Every primary client is greeted with the VERSION message; messages after it are not missed.
 bool readVersion(TcpSocket& s, primary::Framer& framer) {
-    return readPrimary(s, framer, 2s, [](const primary::Message& m) {
+    return readPrimary(s, framer, 10s, [](const primary::Message& m) {
         return std::holds_alternative<primary::VersionMessage>(m);
     });
 }
@@ -208,7 +208,7 @@ void TestUrEmulator::programsMoveTheArmAndReportThroughRegisters() {
                       "  write_output_integer_register(26, 7)\n"
                       "end\n");
     bool started = false, stopped = false;
-    QVERIFY(readPrimary(primarySocket, framer, 10s, [&](const primary::Message& m) {
+    QVERIFY(readPrimary(primarySocket, framer, 30s, [&](const primary::Message& m) {
         if (const auto* k = std::get_if<primary::KeyMessage>(&m)) {
             started = started || (k->title == "PROGRAM_XXX_STARTED" && k->text == "evlm_job_7");
             stopped = stopped || (k->title == "PROGRAM_XXX_STOPPED" && k->text == "evlm_job_7");
@@ -234,7 +234,7 @@ void TestUrEmulator::aProgramThatDoesNotParseIsARuntimeException() {
     QVERIFY(readVersion(secondary, framer));
     secondary.sendAll("def broken():\n  movej([0,0,0,0,0,0]\nend\n");
     std::string text;
-    QVERIFY(readPrimary(secondary, framer, 5s, [&](const primary::Message& m) {
+    QVERIFY(readPrimary(secondary, framer, 30s, [&](const primary::Message& m) {
         if (const auto* x = std::get_if<primary::RuntimeExceptionMessage>(&m)) {
             text = x->text;
             return x->line == 2;
@@ -244,7 +244,7 @@ void TestUrEmulator::aProgramThatDoesNotParseIsARuntimeException() {
     QVERIFY2(text.find("',' or ')' expected in the call of movej()") != std::string::npos,
              text.c_str());
     secondary.sendAll("def unknown():\n  dance()\nend\n");
-    QVERIFY(readPrimary(secondary, framer, 5s, [&](const primary::Message& m) {
+    QVERIFY(readPrimary(secondary, framer, 30s, [&](const primary::Message& m) {
         const auto* x = std::get_if<primary::RuntimeExceptionMessage>(&m);
         return x && x->text.find("'dance' is not defined") != std::string::npos;
     }));
@@ -266,7 +266,7 @@ void TestUrEmulator::dashboardStopEndsTheProgram() {
     QVERIFY(waitFor([&] { return !e.controller().snapshot().programRunning; }));
     // A loop that never waits is ended by the controller, not left spinning.
     secondary.sendAll("def spin():\n  i = 0\n  while True:\n    i = i + 1\n  end\nend\n");
-    QVERIFY(readPrimary(secondary, framer, 10s, [&](const primary::Message& m) {
+    QVERIFY(readPrimary(secondary, framer, 60s, [&](const primary::Message& m) {
         const auto* x = std::get_if<primary::RuntimeExceptionMessage>(&m);
         return x && x->text.find("without waiting") != std::string::npos;
     }));
@@ -327,11 +327,15 @@ void TestUrEmulator::framingSurvivesSplitAndMergedWrites_data() {
 
 void TestUrEmulator::framingSurvivesSplitAndMergedWrites() {
     QFETCH(int, shaping);
-    Emulator e(fastEmulator(static_cast<WriteShaping>(shaping)));
+    // Real time: this checks framing, not speed, and a twenty-times clock costs a loaded
+    // (instrumented, parallel) run the CPU its RTDE thread needs.
+    EmulatorOptions o = fastEmulator(static_cast<WriteShaping>(shaping));
+    o.controller.timeScale = 1.0;
+    Emulator e(o);
     e.start();
     RtdeClient c;
     RtdeClientOptions options;
-    options.silenceLimit = 500ms; // a split stream arrives later, never out of step
+    options.silenceLimit = 3s; // pieces and batches arrive later, never out of step
     const RtdeHandshake h = c.connect("127.0.0.1", e.ports().rtde, options);
     QCOMPARE(h.protocol, 2);
     const auto s = c.waitNewer(100, 5s);

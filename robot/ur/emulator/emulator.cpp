@@ -155,10 +155,13 @@ void Emulator::stop() {
 
 void Emulator::clockLoop() {
     const double scale = m_options.controller.timeScale > 0 ? m_options.controller.timeScale : 1.0;
+    // One control cycle (2 ms) per step in real time; a faster clock takes longer steps rather
+    // than more of them (at most one a millisecond), so it does not starve the other threads.
+    const double step = std::max(kTick, 0.001 / scale);
     auto next = std::chrono::steady_clock::now();
     std::vector<bool> fired(m_options.faults.size(), false);
     while (!m_quit || m_controller->snapshot().programRunning) {
-        m_controller->tick(kTick);
+        m_controller->tick(step);
         const double now = m_controller->snapshot().timestamp;
         for (std::size_t i = 0; i < m_options.faults.size(); ++i) {
             const FaultPlan& f = m_options.faults[i];
@@ -183,7 +186,7 @@ void Emulator::clockLoop() {
         if (m_quit && !m_controller->snapshot().programRunning)
             break;
         next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-            std::chrono::duration<double>(kTick * scale));
+            std::chrono::duration<double>(step * scale));
         std::this_thread::sleep_until(next);
         if (std::chrono::steady_clock::now() - next > 200ms)
             next = std::chrono::steady_clock::now(); // a paused process does not race to catch up
