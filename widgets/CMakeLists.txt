@@ -9,6 +9,7 @@ qt_add_library(evlm_widgets STATIC
     mainwindow.cpp mainwindow.h
     planview.cpp planview.h
     prompteditor.cpp prompteditor.h
+    controllerpanel.cpp controllerpanel.h
     robotstatusview.cpp robotstatusview.h
     sceneview3d.cpp sceneview3d.h
     sessionplayer.cpp sessionplayer.h

@@ -6,6 +6,8 @@
 #include <QSettings>
 #include <QStandardPaths>
 
+#include <algorithm>
+
 namespace evlm::widgets {
 
 ConsoleSettings ConsoleSettings::load(QSettings& s) {
@@ -16,6 +18,10 @@ ConsoleSettings ConsoleSettings::load(QSettings& s) {
                        .filePath(QStringLiteral("sessions"));
     c.robot = s.value(QStringLiteral("robot/kind"), c.robot).toString();
     c.robotAddress = s.value(QStringLiteral("robot/address")).toString();
+    c.robotPortOffset = s.value(QStringLiteral("robot/portOffset"), 0).toInt();
+    c.robotSpeed =
+        std::clamp(s.value(QStringLiteral("robot/speed"), c.robotSpeed).toDouble(), 0.01, 1.0);
+    c.robotPowerOn = s.value(QStringLiteral("robot/powerOn"), false).toBool();
     c.camera = s.value(QStringLiteral("camera/kind"), c.camera).toString();
     c.scene = s.value(QStringLiteral("scene/file"), c.scene).toString();
     if (auto p = perceptionBackendFromString(
@@ -58,6 +64,9 @@ ConsoleSettings ConsoleSettings::load(QSettings& s) {
 void ConsoleSettings::save(QSettings& s) const {
     s.setValue(QStringLiteral("robot/kind"), robot);
     s.setValue(QStringLiteral("robot/address"), robotAddress);
+    s.setValue(QStringLiteral("robot/portOffset"), robotPortOffset);
+    s.setValue(QStringLiteral("robot/speed"), robotSpeed);
+    s.setValue(QStringLiteral("robot/powerOn"), robotPowerOn);
     s.setValue(QStringLiteral("camera/kind"), camera);
     s.setValue(QStringLiteral("scene/file"), scene);
     s.setValue(QStringLiteral("backends/perception"),

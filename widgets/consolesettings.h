@@ -14,8 +14,11 @@ class QSettings;
 namespace evlm::widgets {
 
 struct ConsoleSettings {
-    QString robot = QStringLiteral("simulated");          ///< "simulated" or "ur5"
-    QString robotAddress;                                 ///< the UR5's IP address
+    QString robot = QStringLiteral("simulated"); ///< "simulated" or "ur5"
+    QString robotAddress;                        ///< the UR5's IP address
+    int robotPortOffset = 0;   ///< added to the UR's ports (an emulator beside another)
+    double robotSpeed = 0.1;   ///< the UR's speed slider at connect, 0..1 (starts low)
+    bool robotPowerOn = false; ///< power on and release the brakes right after connecting
     QString camera = QStringLiteral("simulated");         ///< "simulated" or "realsense"
     QString scene = QStringLiteral("task5_fruit_drawer"); ///< a shipped scene's name or a file
     evlm::BackendChoice backends;

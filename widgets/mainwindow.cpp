@@ -24,6 +24,7 @@
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QPushButton>
+#include <QScrollArea>
 #include <QSettings>
 #include <QStatusBar>
 #include <QTimer>
@@ -189,7 +190,8 @@ void MainWindow::createActions() {
     m_stop->setObjectName(QStringLiteral("actionStop"));
     m_stop->setShortcut(QKeySequence(Qt::Key_Escape));
     m_stop->setShortcutContext(Qt::ApplicationShortcut);
-    m_stop->setToolTip(tr("Stop the robot and the run now (Esc)"));
+    m_stop->setToolTip(tr("Stop the robot and the run now (Esc). Not a safety function: the "
+                          "pendant's emergency stop is."));
     connect(m_stop, &QAction::triggered, this, &MainWindow::stopRequested);
 
     QMenu* run = menuBar()->addMenu(tr("&Run"));
@@ -214,7 +216,12 @@ void MainWindow::createDocks() {
         return d;
     };
     QDockWidget* graph = dock(m_graph, tr("Scene graph"), "dockGraph", Qt::RightDockWidgetArea);
-    QDockWidget* robot = dock(m_robot, tr("Robot"), "dockRobot", Qt::RightDockWidgetArea);
+    // A UR's controller panel makes the robot panel tall: it scrolls in a short dock.
+    auto* robotScroll = new QScrollArea;
+    robotScroll->setWidget(m_robot);
+    robotScroll->setWidgetResizable(true);
+    robotScroll->setFrameShape(QFrame::NoFrame);
+    QDockWidget* robot = dock(robotScroll, tr("Robot"), "dockRobot", Qt::RightDockWidgetArea);
     auto* placeholder = new QLabel(tr("The 3D view of the simulated world appears here."));
     placeholder->setAlignment(Qt::AlignCenter);
     // Painted means really on screen (a dock in a tab behind another still counts as visible).

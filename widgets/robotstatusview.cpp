@@ -1,8 +1,11 @@
 #include "widgets/robotstatusview.h"
 
+#include "widgets/controllerpanel.h"
+
 #include <QFontMetrics>
 #include <QFormLayout>
 #include <QLabel>
+#include <QVBoxLayout>
 
 #include <cmath>
 
@@ -11,7 +14,9 @@ namespace evlm::widgets {
 RobotStatusView::RobotStatusView(QWidget* parent)
     : QWidget(parent) {
     setObjectName(QStringLiteral("robotStatusView"));
-    auto* form = new QFormLayout(this);
+    auto* layout = new QVBoxLayout(this);
+    auto* form = new QFormLayout;
+    layout->addLayout(form);
     m_robot = new QLabel(tr("none"));
     m_connection = new QLabel(tr("not connected"));
     m_mode = new QLabel;
@@ -32,6 +37,13 @@ RobotStatusView::RobotStatusView(QWidget* parent)
     m_joints->setFixedSize(fm.horizontalAdvance(QStringLiteral("-000.0  ")) * 6, fm.height() + 4);
     m_gripper->setFixedSize(fm.horizontalAdvance(QStringLiteral("closed on a_long_object_name_1")),
                             fm.height() + 4);
+    m_controller = new ControllerPanel;
+    m_controller->hide();
+    layout->addWidget(m_controller, 1);
+}
+
+void RobotStatusView::setControllerShown(bool shown) {
+    m_controller->setVisible(shown);
 }
 
 void RobotStatusView::setRobot(const QString& description, const QString& connection) {
@@ -46,6 +58,10 @@ void RobotStatusView::setMode(const QString& mode) {
 void RobotStatusView::setSpeed(double timeScale) {
     m_speed->setText(timeScale <= 0 ? tr("instant (no motion shown)")
                                     : tr("%1× real time").arg(1.0 / timeScale, 0, 'g', 3));
+}
+
+void RobotStatusView::setSpeedText(const QString& text) {
+    m_speed->setText(text);
 }
 
 void RobotStatusView::setState(const ArmState& s, const QString& held) {

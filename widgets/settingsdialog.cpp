@@ -17,6 +17,8 @@
 #include <QTabWidget>
 #include <QVBoxLayout>
 
+#include <cmath>
+
 namespace evlm::widgets {
 
 namespace {
@@ -60,9 +62,26 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     auto* wf = new QFormLayout(world);
     m_robot = new QComboBox;
     m_robot->addItem(tr("Simulated UR5 with Robotiq 2F-85"), QStringLiteral("simulated"));
-    m_robot->addItem(tr("UR5 at an address (driver not in this build)"), QStringLiteral("ur5"));
+    m_robot->addItem(tr("UR5 (CB3 or e-Series) with Robotiq 2F-85 at an address"),
+                     QStringLiteral("ur5"));
     m_robotAddress = new QLineEdit(s.robotAddress);
     m_robotAddress->setPlaceholderText(QStringLiteral("192.168.1.10"));
+    m_robotAddress->setToolTip(tr("The controller's address; 127.0.0.1 for explorevlm-cli "
+                                  "ur-emulator on this machine"));
+    m_robotPortOffset = new QSpinBox;
+    m_robotPortOffset->setRange(0, 65535 - 63352);
+    m_robotPortOffset->setValue(s.robotPortOffset);
+    m_robotPortOffset->setToolTip(tr("Added to every port of the controller (RTDE 30004, "
+                                     "dashboard 29999, ...): 0 for a real UR5, the emulator's "
+                                     "--port-offset otherwise"));
+    m_robotSpeed = new QSpinBox;
+    m_robotSpeed->setRange(1, 100);
+    m_robotSpeed->setSuffix(QStringLiteral(" %"));
+    m_robotSpeed->setValue(static_cast<int>(std::lround(s.robotSpeed * 100)));
+    m_robotSpeed->setToolTip(tr("The speed slider when the console connects; the robot panel "
+                                "changes it while the arm runs"));
+    m_robotPowerOn = new QCheckBox(tr("Power on and release the brakes after connecting"));
+    m_robotPowerOn->setChecked(s.robotPowerOn);
     m_camera = new QComboBox;
     m_camera->addItem(tr("Simulated RealSense D435"), QStringLiteral("simulated"));
     m_camera->addItem(tr("RealSense D435 (driver not in this build)"), QStringLiteral("realsense"));
@@ -88,6 +107,9 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     m_maxSteps->setRange(1, 500);
     wf->addRow(tr("Robot"), m_robot);
     wf->addRow(tr("UR5 address"), m_robotAddress);
+    wf->addRow(tr("UR5 port offset"), m_robotPortOffset);
+    wf->addRow(tr("Speed slider at connect"), m_robotSpeed);
+    wf->addRow(QString(), m_robotPowerOn);
     wf->addRow(tr("Camera"), m_camera);
     wf->addRow(tr("Scene"), m_scene);
     wf->addRow(tr("Failure injection"), m_failureRate);
@@ -214,7 +236,8 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     for (QComboBox* box : {m_perception, m_planner, m_validator, m_server, m_robot, m_camera}) {
         connect(box, &QComboBox::currentIndexChanged, this, &SettingsDialog::refresh);
     }
-    for (QLineEdit* edit : {m_url, m_model, m_apiKey, m_apiKeyEnv}) {
+    connect(m_robotPortOffset, &QSpinBox::valueChanged, this, &SettingsDialog::refresh);
+    for (QLineEdit* edit : {m_url, m_model, m_apiKey, m_apiKeyEnv, m_robotAddress}) {
         connect(edit, &QLineEdit::textChanged, this, &SettingsDialog::refresh);
     }
     refresh();
@@ -224,6 +247,9 @@ ConsoleSettings SettingsDialog::settings() const {
     ConsoleSettings s = m_initial;
     s.robot = m_robot->currentData().toString();
     s.robotAddress = m_robotAddress->text().trimmed();
+    s.robotPortOffset = m_robotPortOffset->value();
+    s.robotSpeed = m_robotSpeed->value() / 100.0;
+    s.robotPowerOn = m_robotPowerOn->isChecked();
     s.camera = m_camera->currentData().toString();
     s.scene = m_scene->currentText().trimmed();
     s.backends.perception =
@@ -260,9 +286,22 @@ void SettingsDialog::refresh() {
     m_validator->setEnabled(s.backends.usesValidator());
     QStringList lines;
     lines << tr("Modules: %1.").arg(QString::fromStdString(s.backends.describe()));
-    if (s.robot != QLatin1String("simulated") || s.camera != QLatin1String("simulated")) {
-        lines << tr("The UR5 and RealSense drivers are not in this build: runs need the simulated "
-                    "robot and camera.");
+    const bool ur = s.robot == QLatin1String("ur5");
+    for (QWidget* w : std::initializer_list<QWidget*>{m_robotAddress, m_robotPortOffset,
+                                                      m_robotSpeed, m_robotPowerOn}) {
+        w->setEnabled(ur);
+    }
+    if (ur && s.robotAddress.isEmpty()) {
+        lines << tr("Give the UR5's address (127.0.0.1 for explorevlm-cli ur-emulator).");
+    } else if (ur) {
+        lines << tr("The UR5 at %1 (ports +%2); until the RealSense reader is in this build the "
+                    "simulated camera watches an emulated UR's scene (explorevlm-cli "
+                    "ur-emulator --scene).")
+                     .arg(s.robotAddress)
+                     .arg(s.robotPortOffset);
+    }
+    if (s.camera != QLatin1String("simulated")) {
+        lines << tr("The RealSense driver is not in this build: runs need the simulated camera.");
     }
     if (s.backends.usesVlm()) {
         const QString problem = s.vlmProblem();

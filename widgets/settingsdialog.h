@@ -28,6 +28,9 @@ public:
     QComboBox* perceptionBox() const { return m_perception; }
     QComboBox* validatorBox() const { return m_validator; }
     QComboBox* sceneBox() const { return m_scene; }
+    QComboBox* robotBox() const { return m_robot; }
+    QLineEdit* robotAddressEdit() const { return m_robotAddress; }
+    QSpinBox* robotPortOffsetBox() const { return m_robotPortOffset; }
     QComboBox* serverBox() const { return m_server; }
     QLineEdit* urlEdit() const { return m_url; }
     QLineEdit* modelEdit() const { return m_model; }
@@ -38,6 +41,9 @@ private:
     ConsoleSettings m_initial;
     QComboBox* m_robot;
     QLineEdit* m_robotAddress;
+    QSpinBox* m_robotPortOffset;
+    QSpinBox* m_robotSpeed;
+    QCheckBox* m_robotPowerOn;
     QComboBox* m_camera;
     QComboBox* m_scene;
     QComboBox* m_perception;

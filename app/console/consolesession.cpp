@@ -10,8 +10,10 @@
 #include "robot/sim/scenefile.h"
 #include "robot/sim/scenenode.h"
 #include "robot/sim/simulatedarm.h"
+#include "robot/ur/urrobot.h"
 #include "widgets/approvalpanel.h"
 #include "widgets/consolemodel.h"
+#include "widgets/controllerpanel.h"
 #include "widgets/mainwindow.h"
 #include "widgets/prompteditor.h"
 #include "widgets/robotstatusview.h"
@@ -23,6 +25,8 @@
 #include <QFileInfo>
 #include <QLoggingCategory>
 #include <QSettings>
+#include <QThread>
+#include <QTimer>
 
 #include <chrono>
 #include <mutex>
@@ -65,10 +69,15 @@ robot::RigConfig rigConfigOf(const widgets::ConsoleSettings& settings, const QSt
     // Settings spell the simulator "simulated"; the rig factory "sim". Other kinds pass as
     // they are, and the factory names what it cannot build.
     auto kind = [](const QString& s) {
-        return s == QLatin1String("simulated") ? std::string("sim") : s.toStdString();
+        return s == QLatin1String("simulated") ? std::string("sim")
+               : s == QLatin1String("ur5")     ? std::string("ur")
+                                               : s.toStdString();
     };
     c.robot = kind(settings.robot);
     c.robotAddress = settings.robotAddress.toStdString();
+    c.robotPortOffset = settings.robotPortOffset;
+    c.robotSpeed = settings.robotSpeed;
+    c.robotPowerOn = settings.robotPowerOn;
     c.camera = kind(settings.camera);
     c.detector = c.camera == "sim" ? "sim" : c.camera;
     c.scene = scene.toStdString();
@@ -77,6 +86,46 @@ robot::RigConfig rigConfigOf(const widgets::ConsoleSettings& settings, const QSt
     c.seed = static_cast<std::uint64_t>(QDateTime::currentMSecsSinceEpoch() & 0xffffff);
     return c;
 }
+
+/// A rig as its builder left it: the devices and the first view of the scene, or why not.
+struct BuiltRig {
+    std::unique_ptr<robot::Rig> rig;
+    QString error;       ///< why the rig could not be built
+    QString viewError;   ///< why the first frame could not be taken
+    FrameSnapshot frame; ///< the first frame with its detections
+    SceneGraph graph;    ///< what perception makes of it
+    bool hasView = false;
+
+    /// Builds the rig and takes the first look; on whichever thread calls it.
+    void build(const robot::RigConfig& config) {
+        try {
+            rig = robot::makeRig(config);
+        } catch (const robot::RigError& e) {
+            error = ConsoleSession::tr("The rig could not be built: %1. Pick a shipped scene and "
+                                       "the simulated robot in Settings, or fix the scene file "
+                                       "(resources/scenes/README.md describes the format), or "
+                                       "the UR's address and port offset.")
+                        .arg(QString::fromUtf8(e.what()).trimmed());
+            return;
+        } catch (const std::exception& e) {
+            error = ConsoleSession::tr("The simulated camera could not start: %1")
+                        .arg(QString::fromUtf8(e.what()));
+            return;
+        }
+        try {
+            frame.frame = rig->camera().capture();
+            frame.detections = rig->detector().detect(frame.frame);
+            GeometricPerception perception(KnowledgeBase::builtIn());
+            const robot::Simulation* sim = rig->simulation();
+            graph = perception.perceive(frame.frame, frame.detections,
+                                        sim ? sim->scene().goal : std::string());
+            hasView = true;
+        } catch (const std::exception& e) {
+            viewError = ConsoleSession::tr("The camera could not give a frame: %1")
+                            .arg(QString::fromUtf8(e.what()));
+        }
+    }
+};
 
 ConsoleSession::ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSettings settings,
                                QObject* parent)
@@ -122,6 +171,29 @@ ConsoleSession::ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSett
             },
             Qt::QueuedConnection);
     });
+    widgets::ControllerPanel* panel = window.robotStatus()->controllerPanel();
+    connect(panel, &widgets::ControllerPanel::powerOnRequested, this, [this] {
+        controllerAction(tr("Power on"), [](ur::UrRobot& ur) {
+            ur.powerOn();
+            return std::string("robot mode ") + ur::nameOf(ur.controllerState().robotMode);
+        });
+    });
+    connect(panel, &widgets::ControllerPanel::brakeReleaseRequested, this, [this] {
+        controllerAction(tr("Brake release"), [](ur::UrRobot& ur) {
+            ur.brakeRelease();
+            return std::string("robot mode ") + ur::nameOf(ur.controllerState().robotMode);
+        });
+    });
+    connect(panel, &widgets::ControllerPanel::unlockRequested, this, [this](bool inspected) {
+        controllerAction(tr("Unlock protective stop"), [inspected](ur::UrRobot& ur) {
+            return ur.unlockProtectiveStop(inspected);
+        });
+    });
+    connect(panel, &widgets::ControllerPanel::speedSliderChanged, this, [this](double f) {
+        if (ur::UrRobot* ur = controller()) {
+            ur->setSpeedSlider(f); // the RTDE writer sends it with the next heartbeat
+        }
+    });
     m_gate.setMode(window.approvalMode());
     if (!loadScene(m_settings.scene) && m_settings.scene != QLatin1String("task5_fruit_drawer")) {
         loadScene(QStringLiteral("task5_fruit_drawer"));
@@ -129,6 +201,10 @@ ConsoleSession::ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSett
 }
 
 ConsoleSession::~ConsoleSession() {
+    if (m_rigBuild) {
+        m_rigBuild->wait(); // a connect that cannot reach the robot gives up within seconds
+    }
+    waitForControllerAction();
     if (m_worker) {
         m_worker->stop();
         if (auto* s = vlmSession()) {
@@ -143,30 +219,183 @@ bool ConsoleSession::loadScene(const QString& scene) {
         m_window.showError(tr("A task is running; stop it before loading another scene."));
         return false;
     }
-    std::unique_ptr<robot::Rig> rig;
-    try {
-        rig = robot::makeRig(rigConfigOf(m_settings, scene));
-    } catch (const robot::RigError& e) {
-        m_window.showError(tr("The rig could not be built: %1. Pick a shipped scene and the "
-                              "simulated robot in Settings, or fix the scene file "
-                              "(resources/scenes/README.md describes the format).")
-                               .arg(QString::fromUtf8(e.what())));
-        return false;
-    } catch (const std::exception& e) {
-        m_window.showError(
-            tr("The simulated camera could not start: %1").arg(QString::fromUtf8(e.what())));
+    if (m_rigBuild) {
+        m_window.showError(tr("The console is still connecting to the robot; wait until the "
+                              "robot panel says how it went."));
         return false;
     }
+    const robot::RigConfig config = rigConfigOf(m_settings, scene);
+    if (config.robot != "ur") {
+        BuiltRig built;
+        built.build(config);
+        adoptRig(built);
+        return built.rig != nullptr;
+    }
+    // A UR: the old rig lets go of the controller first, the new one connects on a thread of
+    // its own, and the panel shows how far it got.
+    waitForControllerAction();
     m_worker.reset();
     m_modules.reset();
     m_robot.reset();
-    m_rig = std::move(rig);
+    m_rig.reset();
+    if (m_controllerTimer) {
+        m_controllerTimer->stop();
+    }
+    widgets::RobotStatusView* status = m_window.robotStatus();
+    status->setControllerShown(true);
+    status->setRobot(tr("UR5 at %1").arg(QString::fromStdString(config.robotAddress)),
+                     tr("connecting…"));
+    status->controllerPanel()->setConnectSteps(
+        {tr("connecting to %1 (dashboard %2, RTDE %3, ...)")
+             .arg(QString::fromStdString(config.robotAddress))
+             .arg(29999 + config.robotPortOffset)
+             .arg(30004 + config.robotPortOffset)},
+        true);
+    status->controllerPanel()->setStatus({});
+    m_window.setStatusText(
+        tr("Connecting to the UR at %1…").arg(QString::fromStdString(config.robotAddress)));
+    auto built = std::make_shared<BuiltRig>();
+    m_rigBuild.reset(QThread::create([built, config] { built->build(config); }));
+    connect(m_rigBuild.get(), &QThread::finished, this, [this, built] {
+        m_rigBuild->wait();
+        m_rigBuild.reset();
+        adoptRig(*built);
+    });
+    m_rigBuild->start();
+    return true;
+}
+
+void ConsoleSession::adoptRig(BuiltRig& built) {
+    ur::UrRobot* ur = nullptr;
+    if (!built.rig) {
+        m_window.showError(built.error);
+        if (!m_rig) { // a UR that could not be connected: the panel says how far it got
+            m_window.robotStatus()->setRobot(tr("none"), tr("not connected"));
+            m_window.robotStatus()->controllerPanel()->setConnectSteps(
+                built.error.split(QLatin1Char('\n'), Qt::SkipEmptyParts), false);
+        }
+        m_window.setStatusText(tr("No rig: the banner says why."));
+        return;
+    }
+    waitForControllerAction();
+    m_worker.reset();
+    m_modules.reset();
+    m_robot.reset();
+    m_rig = std::move(built.rig);
     connectRig();
+    ur = controller();
+    widgets::RobotStatusView* status = m_window.robotStatus();
+    status->setControllerShown(ur != nullptr);
+    if (ur) {
+        QStringList lines;
+        for (const ur::ConnectStep& step : ur->connectReport().steps) {
+            lines << QStringLiteral("%1: %2").arg(QString::fromStdString(step.what),
+                                                  QString::fromStdString(step.detail));
+        }
+        status->controllerPanel()->setConnectSteps(lines, true);
+        status->controllerPanel()->setSpeedSlider(m_settings.robotSpeed);
+        if (!m_controllerTimer) {
+            m_controllerTimer = new QTimer(this);
+            m_controllerTimer->setInterval(100);
+            connect(m_controllerTimer, &QTimer::timeout, this, &ConsoleSession::refreshController);
+        }
+        m_controllerTimer->start();
+        refreshController();
+        m_window.setStatusText(
+            tr("Connected to %1.").arg(QString::fromStdString(ur->description())));
+    } else if (m_controllerTimer) {
+        m_controllerTimer->stop();
+    }
     if (const sim::Scene* s = this->scene()) {
         m_window.setScene(QString::fromStdString(s->name), QString::fromStdString(s->goal));
     }
-    showInitialView();
-    return true;
+    showInitialView(built);
+}
+
+ur::UrRobot* ConsoleSession::controller() const {
+    return m_rig ? dynamic_cast<ur::UrRobot*>(&m_rig->robot()) : nullptr;
+}
+
+void ConsoleSession::refreshController() {
+    ur::UrRobot* ur = controller();
+    if (!ur) {
+        return;
+    }
+    const ur::RtdeState s = ur->controllerState();
+    widgets::ControllerStatus c;
+    c.connected = s.sequence > 0;
+    c.robotMode = QString::fromStdString(ur::nameOf(s.robotMode));
+    c.safetyMode = QString::fromStdString(ur::nameOf(s.safetyMode));
+    c.safetyNormal =
+        s.safetyMode == ur::SafetyMode::Normal || s.safetyMode == ur::SafetyMode::Reduced;
+    c.protectiveStop = s.safetyMode == ur::SafetyMode::ProtectiveStop;
+    c.runtimeState = QString::fromStdString(ur::nameOf(s.runtimeState));
+    for (const std::string& n : ur::robotStatusNames(s.robotStatusBits)) {
+        c.robotBits << QString::fromStdString(n);
+    }
+    for (const std::string& n : ur::safetyStatusNames(s.safetyStatusBits)) {
+        c.safetyBits << QString::fromStdString(n);
+    }
+    c.speedScaling = s.speedScaling;
+    c.targetSpeedFraction = s.targetSpeedFraction;
+    if (s.sequence > 0) {
+        c.packetAgeMs =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - s.received)
+                .count();
+    }
+    c.fault = QString::fromStdString(ur->rtdeFault());
+    for (const std::string& m : ur->controllerMessages()) {
+        c.messages << QString::fromStdString(m);
+    }
+    m_window.robotStatus()->controllerPanel()->setStatus(c);
+    m_window.robotStatus()->setRobot(
+        QString::fromStdString(ur->description()),
+        !c.fault.isEmpty()  ? tr("lost: %1").arg(c.fault)
+        : ur->isConnected() ? (ur::safeToMove(s.robotMode, s.safetyMode)
+                                   ? tr("connected, ready to move")
+                                   : tr("connected, not ready to move (robot %1, safety %2)")
+                                         .arg(c.robotMode, c.safetyMode))
+                            : tr("not connected"));
+}
+
+void ConsoleSession::controllerAction(const QString& what,
+                                      std::function<std::string(ur::UrRobot&)> body) {
+    ur::UrRobot* ur = controller();
+    widgets::ControllerPanel* panel = m_window.robotStatus()->controllerPanel();
+    if (!ur) {
+        return;
+    }
+    if (m_controllerAction) {
+        m_window.setStatusText(tr("The last action on the controller is still on its way."));
+        return;
+    }
+    panel->setBusy(true);
+    panel->setActionResult(tr("%1…").arg(what));
+    auto answer = std::make_shared<QString>();
+    m_controllerAction.reset(QThread::create([ur, body = std::move(body), answer, what] {
+        try {
+            *answer = QStringLiteral("%1: %2").arg(what, QString::fromStdString(body(*ur)));
+        } catch (const std::exception& e) {
+            *answer = ConsoleSession::tr("%1 failed: %2").arg(what, QString::fromUtf8(e.what()));
+        }
+    }));
+    connect(m_controllerAction.get(), &QThread::finished, this, [this, answer] {
+        m_controllerAction->wait();
+        m_controllerAction.reset();
+        widgets::ControllerPanel* p = m_window.robotStatus()->controllerPanel();
+        p->setBusy(false);
+        p->setActionResult(*answer);
+        refreshController();
+    });
+    m_controllerAction->start();
+}
+
+void ConsoleSession::waitForControllerAction() {
+    if (m_controllerAction) {
+        m_controllerAction->wait(); // a dashboard command answers within a second or fails
+        m_controllerAction.reset();
+        m_window.robotStatus()->controllerPanel()->setBusy(false);
+    }
 }
 
 const sim::Scene* ConsoleSession::scene() const {
@@ -249,28 +478,31 @@ void ConsoleSession::connectRig() {
     if (*m_view3d) {
         (*m_view3d)->update();
     }
-    m_window.robotStatus()->setRobot(QString::fromStdString(m_robot->description()),
-                                     simulation ? tr("simulated, connected") : tr("connected"));
-    m_window.robotStatus()->setSpeed(m_settings.timeScale);
+    if (controller()) {
+        m_window.robotStatus()->setSpeedText(tr("the controller's speed slider (below)"));
+    } else {
+        m_window.robotStatus()->setRobot(QString::fromStdString(m_robot->description()),
+                                         simulation ? tr("simulated, connected") : tr("connected"));
+        m_window.robotStatus()->setSpeed(m_settings.timeScale);
+    }
     m_window.model()->setArmState(m_rig->robot().state(), QString());
 }
 
-void ConsoleSession::showInitialView() {
-    try {
-        const Frame frame = m_rig->camera().capture();
-        const auto detections = m_rig->detector().detect(frame);
-        GeometricPerception perception(KnowledgeBase::builtIn());
-        m_window.model()->setFrame({frame, detections});
-        m_window.model()->setPerceived(
-            perception.perceive(frame, detections, scene() ? scene()->goal : std::string()));
-    } catch (const std::exception& e) {
-        m_window.showError(
-            tr("The camera could not give a frame: %1").arg(QString::fromUtf8(e.what())));
+void ConsoleSession::showInitialView(const BuiltRig& built) {
+    if (!built.hasView) {
+        m_window.showError(built.viewError);
+        return;
     }
+    m_window.model()->setFrame(built.frame);
+    m_window.model()->setPerceived(built.graph);
 }
 
 void ConsoleSession::applySettings(const widgets::ConsoleSettings& settings) {
-    const bool sceneChanged = settings.scene != m_settings.scene;
+    const bool rigChanged = settings.scene != m_settings.scene ||
+                            settings.robot != m_settings.robot ||
+                            settings.robotAddress != m_settings.robotAddress ||
+                            settings.robotPortOffset != m_settings.robotPortOffset ||
+                            settings.robotPowerOn != m_settings.robotPowerOn;
     const bool worldChanged = settings.timeScale != m_settings.timeScale ||
                               settings.failureRate != m_settings.failureRate;
     m_settings = settings;
@@ -278,7 +510,7 @@ void ConsoleSession::applySettings(const widgets::ConsoleSettings& settings) {
         m_window.setStatusText(tr("The new settings apply from the next run."));
         return;
     }
-    if (sceneChanged) {
+    if (rigChanged) {
         loadScene(settings.scene);
     } else if (worldChanged && m_rig && m_rig->simulation() &&
                m_rig->simulation()->simulatedArm()) {
@@ -319,6 +551,11 @@ void ConsoleSession::run(const QString& goal) {
             m_window.showError(tr("The last run is still ending; try again in a moment."));
             return;
         }
+    }
+    if (m_rigBuild) {
+        m_window.showError(tr("The console is still connecting to the robot; run once the "
+                              "robot panel says it is connected."));
+        return;
     }
     if (!m_rig) {
         m_window.showError(tr("No rig to run on: the robot and camera in Settings could not be "

@@ -15,7 +15,11 @@
 #include <QPointer>
 
 #include <atomic>
+#include <functional>
 #include <memory>
+
+class QThread;
+class QTimer;
 
 namespace evlm {
 namespace robot {
@@ -24,6 +28,9 @@ struct RigConfig;
 } // namespace robot
 namespace session {
 class SessionWriter;
+}
+namespace ur {
+class UrRobot;
 }
 namespace sim {
 struct Scene;
@@ -42,6 +49,7 @@ class SceneView3D;
 namespace evlm::console {
 
 class RobotTap;
+struct BuiltRig;
 
 /// The console's settings as a rig description: the one place they map onto RigConfig.
 robot::RigConfig rigConfigOf(const widgets::ConsoleSettings& settings, const QString& scene);
@@ -55,8 +63,15 @@ public:
     ~ConsoleSession() override;
 
     /// Builds the rig the settings describe on a shipped scene's name or a scene file; on a
-    /// problem the window says what and the old rig stays. Refused while a task runs.
+    /// problem the window says what and the old rig stays. Refused while a task runs. A UR is
+    /// connected on a thread of its own (the GUI thread never waits on the network): the
+    /// call returns once connecting has begun, the robot panel shows each step, and
+    /// isConnecting() holds until the rig is there or the banner says why it is not.
     bool loadScene(const QString& scene);
+    bool isConnecting() const { return m_rigBuild != nullptr; }
+    bool hasRig() const { return m_rig != nullptr; }
+    /// The UR behind the rig; null for the simulated arm.
+    ur::UrRobot* controller() const;
     void applySettings(const widgets::ConsoleSettings& settings);
     const widgets::ConsoleSettings& settings() const { return m_settings; }
 
@@ -94,7 +109,13 @@ signals:
 
 private:
     void connectRig();
-    void showInitialView();
+    void adoptRig(BuiltRig& built);
+    void showInitialView(const BuiltRig& built);
+    void refreshController();
+    /// Runs a dashboard action of the UR's (power on, brake release, unlock) on its own
+    /// thread; its answer goes to the panel. One at a time.
+    void controllerAction(const QString& what, std::function<std::string(ur::UrRobot&)> body);
+    void waitForControllerAction();
     void onFinished(const evlm::RunResult& result);
 
     widgets::MainWindow& m_window;
@@ -105,6 +126,9 @@ private:
     widgets::ConsoleSettings m_settings;
     std::unique_ptr<robot::Rig> m_rig;
     std::unique_ptr<RobotTap> m_robot;
+    std::unique_ptr<QThread> m_rigBuild;         ///< a UR being connected
+    std::unique_ptr<QThread> m_controllerAction; ///< a dashboard action on its way
+    QTimer* m_controllerTimer = nullptr;         ///< the controller panel's 10 Hz refresh
     OperatorGate m_gate;
     CorrectionList m_corrections;
     std::unique_ptr<vlm::ChatClient> m_client;

@@ -25,6 +25,8 @@ struct ConsoleOptions {
     int exitAfterMs = -1;
     QString language;
     QString scene;
+    QString robotHost;
+    int robotPortOffset = 0;
 };
 
 /// Parses the command line before any window system is touched, so --help and a wrong flag
@@ -58,7 +60,18 @@ std::optional<int> parseOptions(int argc, char** argv, ConsoleOptions& options) 
                                             "task5_fruit_drawer, or a scene file) instead of "
                                             "the one in the settings."),
         QStringLiteral("scene"));
-    parser.addOptions({help, version, language, exitAfter, scene});
+    const QCommandLineOption robotHost(
+        QStringLiteral("robot-host"),
+        QCoreApplication::translate("main", "Drive the UR5 at this address (127.0.0.1 for "
+                                            "explorevlm-cli ur-emulator) instead of the robot "
+                                            "in the settings."),
+        QStringLiteral("address"));
+    const QCommandLineOption robotPortOffset(
+        QStringLiteral("robot-port-offset"),
+        QCoreApplication::translate("main", "Added to the UR's ports, as the emulator's "
+                                            "--port-offset (default 0)."),
+        QStringLiteral("K"));
+    parser.addOptions({help, version, language, exitAfter, scene, robotHost, robotPortOffset});
 
     auto fail = [](const QString& message) {
         std::fprintf(stderr, "explorevlm: %s\nTry 'explorevlm --help' for the options.\n",
@@ -89,6 +102,22 @@ std::optional<int> parseOptions(int argc, char** argv, ConsoleOptions& options) 
         }
     }
     options.scene = parser.value(scene);
+    options.robotHost = parser.value(robotHost).trimmed();
+    if (parser.isSet(robotHost) && options.robotHost.isEmpty()) {
+        return fail(QStringLiteral("--robot-host is empty; give the UR's address"));
+    }
+    if (parser.isSet(robotPortOffset)) {
+        bool ok = false;
+        options.robotPortOffset = parser.value(robotPortOffset).toInt(&ok);
+        if (!ok || options.robotPortOffset < 0 || options.robotPortOffset > 65535 - 63352) {
+            return fail(QStringLiteral("--robot-port-offset takes a number from 0 to %1, not '%2'")
+                            .arg(65535 - 63352)
+                            .arg(parser.value(robotPortOffset)));
+        }
+        if (options.robotHost.isEmpty()) {
+            return fail(QStringLiteral("--robot-port-offset needs --robot-host"));
+        }
+    }
     if (parser.isSet(language)) {
         options.language = parser.value(language);
         if (options.language != QLatin1String("en") && options.language != QLatin1String("zh_CN")) {
@@ -123,6 +152,11 @@ int main(int argc, char** argv) {
     evlm::widgets::ConsoleSettings settings = evlm::widgets::ConsoleSettings::load(store);
     if (!options.scene.isEmpty()) {
         settings.scene = options.scene;
+    }
+    if (!options.robotHost.isEmpty()) { // for this start only; Settings keep their own
+        settings.robot = QStringLiteral("ur5");
+        settings.robotAddress = options.robotHost;
+        settings.robotPortOffset = options.robotPortOffset;
     }
     const QString languageCode = !options.language.isEmpty() ? options.language : settings.language;
     const QLocale locale = languageCode.isEmpty() ? QLocale::system() : QLocale(languageCode);

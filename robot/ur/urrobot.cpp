@@ -167,7 +167,16 @@ ConnectReport UrRobot::connect() {
     m_connected = ok;
     if (!ok)
         disconnect();
+    {
+        std::lock_guard lock(m_mutex);
+        m_report = report;
+    }
     return report;
+}
+
+ConnectReport UrRobot::connectReport() const {
+    std::lock_guard lock(m_mutex);
+    return m_report;
 }
 
 void UrRobot::disconnect() {

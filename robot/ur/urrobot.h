@@ -88,6 +88,8 @@ public:
     ConnectReport connect();
     void disconnect();
     bool isConnected() const;
+    /// What the last connect() found, step by step.
+    ConnectReport connectReport() const;
 
     std::string description() const override;
     PrimitiveResult execute(const PrimitiveRequest& request) override;
@@ -144,6 +146,7 @@ private:
 
     mutable std::mutex m_mutex; // guards what follows
     std::deque<std::string> m_messages;
+    ConnectReport m_report;
     std::uint64_t m_exceptions = 0; ///< runtime exceptions seen so far
     std::string m_lastException;
     bool m_holding = false;

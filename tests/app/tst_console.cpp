@@ -5,21 +5,29 @@
 
 #include "app/console/consolesession.h"
 #include "app/console/stallprobe.h"
+#include "engine/knowledgebase.h"
 #include "engine/session/sessionreader.h"
+#include "robot/rig.h"
+#include "robot/sim/scenefile.h"
+#include "robot/ur/emulator/emulator.h"
+#include "robot/ur/urrobot.h"
 #include "tests/httpserver.h"
 #include "tests/testsupport.h"
 #include "widgets/approvalpanel.h"
 #include "widgets/cameraview.h"
 #include "widgets/consolemodel.h"
+#include "widgets/controllerpanel.h"
 #include "widgets/feedbackview.h"
 #include "widgets/graphview.h"
 #include "widgets/mainwindow.h"
 #include "widgets/planview.h"
+#include "widgets/robotstatusview.h"
 #include "widgets/sceneview3d.h"
 #include "widgets/sessionplayer.h"
 
 #include <QAction>
 #include <QApplication>
+#include <QCheckBox>
 #include <QComboBox>
 #include <QDockWidget>
 #include <QElapsedTimer>
@@ -28,6 +36,7 @@
 #include <QPushButton>
 #include <QSet>
 #include <QSettings>
+#include <QSlider>
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
@@ -97,6 +106,7 @@ private slots:
     void recordedSessionStepsThroughThePanels();
     void sceneView3DShowsTheWorldAndTheMovingArm();
     void vlmCallInFlightShowsAndCancels();
+    void urEmulatorThroughTheRobotPanelInApprovalMode();
 
 private:
     QTemporaryDir m_home;
@@ -413,6 +423,114 @@ void TestConsole::vlmCallInFlightShowsAndCancels() {
     QVERIFY2(c.window.runStateText().contains(QStringLiteral("stopped")),
              qPrintable(c.window.runStateText()));
     dialog->close();
+}
+
+// The lab's arm rehearsed on the emulator through the console, as an operator would: Settings
+// name a UR at an address; the robot panel shows each connect step, the modes and bits, the
+// speed and the packets' age; a step approved while the arm is powered off is refused with the
+// mode named and nothing sent; power on and brake release from the panel; the speed slider
+// reaches the controller; the task runs to the goal step by step with approval; a protective
+// stop shows, and its unlock is refused without the operator's word and within 5 s.
+void TestConsole::urEmulatorThroughTheRobotPanelInApprovalMode() {
+    using namespace evlm::ur::emulator;
+    const int offset = 2050;
+    EmulatorOptions o;
+    o.portOffset = offset;
+    o.controller.timeScale = 0.5; // twice real time; the watchdog still has 0.25 s of real time
+    o.world = std::make_shared<WorldMover>(
+        sim::loadScene(robot::scenePath("task2_bread_plate"), KnowledgeBase::builtIn()), 0.0, 1);
+    Emulator emulator(o);
+    emulator.start();
+
+    widgets::ConsoleSettings s;
+    s.robot = QStringLiteral("ur5");
+    s.robotAddress = QStringLiteral("127.0.0.1");
+    s.robotPortOffset = offset;
+    s.robotSpeed = 0.1;
+    s.scene = QStringLiteral("task2_bread_plate");
+    s.timeScale = 0;
+    s.sessionDir = QString();
+    s.promptDir = QString();
+    Console c(s, 0);
+    QVERIFY(c.session->isConnecting() || c.session->hasRig()); // the GUI did not wait
+    QTRY_VERIFY_WITH_TIMEOUT(!c.session->isConnecting(), 20000);
+    QVERIFY2(c.session->hasRig() && c.session->controller(), qPrintable(c.window.bannerText()));
+    widgets::ControllerPanel* panel = c.window.robotStatus()->controllerPanel();
+    QVERIFY(panel->isVisible());
+    QVERIFY2(panel->connectText().contains(QStringLiteral("RTDE protocol 2")),
+             qPrintable(panel->connectText()));
+    QVERIFY(panel->connectText().contains(QStringLiteral("URSoftware 5.")));
+    QVERIFY(panel->connectText().contains(QStringLiteral("gripper")));
+    QTRY_VERIFY2(panel->modeText().contains(QStringLiteral("robot POWER_OFF")),
+                 qPrintable(panel->modeText()));
+    QTRY_VERIFY2(panel->packetAgeText().contains(QStringLiteral("ms ago")),
+                 qPrintable(panel->packetAgeText()));
+    QTRY_VERIFY2(panel->speedText().startsWith(QStringLiteral("slider 10 %")),
+                 qPrintable(panel->speedText()));
+    QVERIFY(c.window.cameraView()->hasFrame()); // the simulated camera watches the emulator
+    QVERIFY(c.action("actionStop")->toolTip().contains(QStringLiteral("Not a safety function")));
+    QVERIFY(panel->findChild<QWidget*>(QStringLiteral("stopNotSafety"))->isVisible());
+
+    // Powered off: the approved step is refused, naming the mode; no program is sent.
+    c.action("actionRun")->trigger();
+    QVERIFY(c.awaitProposal(0) > 0);
+    c.action("actionApprove")->trigger();
+    QVERIFY(c.session->waitForFinish(20000));
+    QTRY_VERIFY(!c.window.isRunning());
+    QCOMPARE(c.session->controller()->programsSent(), 0);
+    QVERIFY2(c.window.bannerText().contains(QStringLiteral("POWER_OFF")),
+             qPrintable(c.window.bannerText()));
+
+    // Power on and brake release from the panel (on the dashboard, off the GUI thread).
+    auto click = [&](const char* name) {
+        auto* b = panel->findChild<QPushButton*>(QLatin1String(name));
+        QVERIFY(b);
+        QTRY_VERIFY(b->isEnabled());
+        QTest::mouseClick(b, Qt::LeftButton);
+    };
+    click("powerOnButton");
+    QTRY_VERIFY_WITH_TIMEOUT(panel->actionResultText().contains(QStringLiteral("robot mode IDLE")),
+                             20000);
+    click("brakeReleaseButton");
+    QTRY_VERIFY_WITH_TIMEOUT(
+        panel->actionResultText().contains(QStringLiteral("robot mode RUNNING")), 20000);
+    QTRY_VERIFY(panel->modeText().contains(QStringLiteral("safety NORMAL")));
+    panel->findChild<QSlider*>(QStringLiteral("speedSlider"))->setValue(100);
+    QTRY_VERIFY2(panel->speedText().startsWith(QStringLiteral("slider 100 %")),
+                 qPrintable(panel->speedText()));
+    QTRY_COMPARE(emulator.controller().snapshot().targetSpeedFraction, 1.0);
+
+    // The task, every step approved, to the goal in the emulator's true state.
+    c.action("actionRun")->trigger();
+    int index = c.window.approvalRequests();
+    const int before = index;
+    while ((index = c.awaitProposal(index, 60000)) > 0) {
+        c.action("actionApprove")->trigger();
+    }
+    QVERIFY(c.session->waitForFinish(60000));
+    QTRY_VERIFY(!c.window.isRunning());
+    QVERIFY2(c.session->goalReachedInTruth(), qPrintable(c.window.bannerText()));
+    QVERIFY(c.window.runStateText().contains(QStringLiteral("success")));
+    QVERIFY(c.window.approvalRequests() > before);
+    QVERIFY(c.session->controller()->programsSent() > 0);
+    QTRY_VERIFY2(panel->messagesText().contains(QStringLiteral("PROGRAM_XXX_STARTED")),
+                 qPrintable(panel->messagesText()));
+    QVERIFY(c.window.grab().save(QStringLiteral(EVLM_BINARY_DIR "/console_ur_emulator.png")));
+
+    // A protective stop: shown decoded; unlock refused without the operator's word, then
+    // within 5 s of the stop.
+    emulator.controller().protectiveStop("a test's collision");
+    QTRY_VERIFY2(panel->modeText().contains(QStringLiteral("PROTECTIVE_STOP")),
+                 qPrintable(panel->modeText()));
+    QVERIFY(panel->safetyBitsText().contains(QStringLiteral("protective stopped")));
+    click("unlockButton");
+    QTRY_VERIFY2(panel->actionResultText().contains(QStringLiteral("confirm that the cause")),
+                 qPrintable(panel->actionResultText()));
+    panel->findChild<QCheckBox*>(QStringLiteral("causeInspected"))->setChecked(true);
+    click("unlockButton");
+    QTRY_VERIFY2(panel->actionResultText().contains(QStringLiteral("5 s after it happened")),
+                 qPrintable(panel->actionResultText()));
+    QVERIFY(emulator.controller().snapshot().safetyMode == ur::SafetyMode::ProtectiveStop);
 }
 
 QTEST_MAIN(TestConsole)

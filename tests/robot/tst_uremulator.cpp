@@ -76,6 +76,7 @@ private slots:
     void framingSurvivesSplitAndMergedWrites();
     void aSilentStreamIsAFault();
     void faultsAreParsed();
+    void aPortOffsetBeyondThePortsIsRefused();
 };
 
 void TestUrEmulator::rtdeHandshakeAndStream() {
@@ -386,6 +387,22 @@ void TestUrEmulator::faultsAreParsed() {
     QVERIFY(problem.find("meteor") != std::string::npos);
     QVERIFY(!parseFault("stall@soon", problem));
     QVERIFY(!parseFault("stall", problem));
+}
+
+// The gripper's port (63352) plus the offset must stay a port: an offset past it is named, not
+// wrapped or left to the system.
+void TestUrEmulator::aPortOffsetBeyondThePortsIsRefused() {
+    EmulatorOptions o = fastEmulator();
+    o.anyPorts = false;
+    o.portOffset = kMaxPortOffset + 1;
+    Emulator e(o);
+    try {
+        e.start();
+        QFAIL("an emulator started with port offset 2184");
+    } catch (const NetworkError& error) {
+        QVERIFY2(QString::fromUtf8(error.what()).contains(QStringLiteral("0 to 2183")),
+                 error.what());
+    }
 }
 
 QTEST_GUILESS_MAIN(TestUrEmulator)

@@ -76,6 +76,10 @@ Emulator::~Emulator() {
 }
 
 void Emulator::start() {
+    if (!m_options.anyPorts && (m_options.portOffset < 0 || m_options.portOffset > kMaxPortOffset))
+        throw NetworkError("the port offset must be from 0 to " + std::to_string(kMaxPortOffset) +
+                           " (the gripper's port 63352 plus it must stay a port), not " +
+                           std::to_string(m_options.portOffset));
     std::vector<std::pair<Port::Kind, int>> ports = {{Port::Rtde, rtde::kPort},
                                                      {Port::Primary, primary::kPrimaryPort},
                                                      {Port::Secondary, primary::kSecondaryPort},
