@@ -2,9 +2,11 @@
 
 #include "engine/knowledgebase.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <set>
 
 namespace evlm {
@@ -26,8 +28,57 @@ struct Seen {
     std::vector<Eigen::Vector3d> points;
     std::string id;
     std::optional<PartState> state;
-    std::size_t detection = 0; ///< index into the detections
+    std::optional<Eigen::Vector3d> handle; ///< a drawer's or door's handle, where seen
+    std::size_t detection = 0;             ///< index into the detections
 };
+
+/// A drawer's or a door's handle: the few points that stand out of the front toward the camera
+/// by more than a centimetre, in a cluster the size of a handle. The front is the plane most
+/// points lie on (a closed front, or a drawer's panel, is one x; a top or an inside spreads over
+/// many). Takes the handle's points out of `points` (the part's box is fitted without them).
+std::optional<Eigen::Vector3d> takeHandle(std::vector<Eigen::Vector3d>& points) {
+    if (points.size() < 20) {
+        return std::nullopt;
+    }
+    constexpr double kBin = 0.005;
+    double lo = points.front().x();
+    for (const auto& p : points) {
+        lo = std::min(lo, p.x());
+    }
+    std::map<long, int> bins;
+    for (const auto& p : points) {
+        ++bins[std::lround((p.x() - lo) / kBin)];
+    }
+    long mode = 0;
+    int most = 0;
+    for (const auto& [bin, count] : bins) {
+        if (count > most) {
+            most = count;
+            mode = bin;
+        }
+    }
+    const double front = lo + mode * kBin;
+    Eigen::AlignedBox3d cluster;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    std::size_t n = 0;
+    for (const auto& p : points) {
+        if (p.x() < front - 0.012) {
+            cluster.extend(p);
+            sum += p;
+            ++n;
+        }
+    }
+    if (n < 4 || static_cast<double>(n) > 0.3 * static_cast<double>(points.size())) {
+        return std::nullopt;
+    }
+    const Eigen::Vector3d extent = cluster.sizes();
+    if (extent.x() > 0.045 || std::min(extent.y(), extent.z()) > 0.05 ||
+        std::max(extent.y(), extent.z()) > 0.2) {
+        return std::nullopt; // not a handle: an open door's panel, or something in front
+    }
+    std::erase_if(points, [&](const Eigen::Vector3d& p) { return p.x() < front - 0.012; });
+    return sum / static_cast<double>(n);
+}
 
 double percentile(std::vector<double>& v, double p) {
     const auto k = static_cast<std::size_t>(std::clamp(p, 0.0, 1.0) * (v.size() - 1));
@@ -152,6 +203,9 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
             continue; // no depth on this instance: it cannot be placed in 3D
         }
         s.color = colored ? colorName(sr / colored, sg / colored, sb / colored) : std::string();
+        if (m_kb.isA(s.category, "openable")) {
+            s.handle = takeHandle(s.points);
+        }
         for (int axis = 0; axis < 3; ++axis) {
             std::vector<double> values;
             values.reserve(s.points.size());
@@ -244,6 +298,9 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         const Eigen::Vector3d c = s.box.centre();
         n.position = Position3{c.x(), c.y(), c.z()};
         n.attributes["size"] = format3(s.box.size());
+        if (s.handle) {
+            n.attributes["handle"] = format3(*s.handle);
+        }
         g.nodes.push_back(std::move(n));
     }
 

@@ -113,8 +113,15 @@ std::vector<Part> partsOf(const World& world, const Object& o) {
     std::vector<Part> parts;
     const Eigen::AlignedBox3d b = world.box(o.id);
     const KnowledgeBase& kb = world.knowledge();
+    // A handle stands out of every drawer's and door's front, as in a kitchen.
+    auto addHandle = [&] {
+        if (const auto h = world.handle(o.id)) {
+            parts.push_back({Shape::Box, h->centre, h->size, h->rotation});
+        }
+    };
     if (o.mechanism == Mechanism::Drawer) {
         addShell(parts, b, o.wall, false, true); // an open-top tray with its front panel
+        addHandle();
         return parts;
     }
     if (o.mechanism == Mechanism::DoorHingeLeft || o.mechanism == Mechanism::DoorHingeRight) {
@@ -128,6 +135,7 @@ std::vector<Part> partsOf(const World& world, const Object& o) {
             Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
         const Eigen::Vector3d half(-o.wall / 2, (left ? -1.0 : 1.0) * width / 2, 0);
         parts.push_back({Shape::Box, hinge + r * half, {o.wall, width, b.sizes().z()}, r});
+        addHandle();
         return parts;
     }
     if (kb.isA(o.category, "container") && kb.isA(o.category, "open_top")) {

@@ -159,6 +159,35 @@ Eigen::AlignedBox3d World::interior(std::string_view id) const {
     return inside;
 }
 
+std::optional<World::Handle> World::handle(std::string_view id) const {
+    const Object& o = get(id);
+    const Eigen::AlignedBox3d b = box(id);
+    Handle h;
+    if (o.mechanism == Mechanism::Drawer) {
+        h.size = {kHandleDepth, std::min(0.12, 0.5 * b.sizes().y()),
+                  std::min(0.02, 0.3 * b.sizes().z())};
+        h.centre = {b.min().x() - kHandleDepth / 2, b.center().y(), b.center().z()};
+        return h;
+    }
+    if (o.mechanism != Mechanism::DoorHingeLeft && o.mechanism != Mechanism::DoorHingeRight) {
+        return std::nullopt;
+    }
+    // As the renderer turns the door: about the hinge on its left (+y) or right (-y) edge.
+    const bool left = o.mechanism == Mechanism::DoorHingeLeft;
+    const Eigen::AlignedBox3d shut = closedBox(o);
+    const double width = shut.sizes().y();
+    const Eigen::Vector3d hinge(shut.min().x(), left ? shut.max().y() : shut.min().y(),
+                                shut.center().z());
+    h.rotation =
+        Eigen::AngleAxisd((left ? -1.0 : 1.0) * o.openFraction * M_PI / 2, Eigen::Vector3d::UnitZ())
+            .toRotationMatrix();
+    const Eigen::Vector3d local(-o.wall - kHandleDepth / 2, (left ? -1.0 : 1.0) * (width - 0.04),
+                                0.0);
+    h.centre = hinge + h.rotation * local;
+    h.size = {kHandleDepth, 0.02, std::min(0.12, 0.4 * shut.sizes().z())};
+    return h;
+}
+
 Eigen::AlignedBox3d World::sweptRegion(std::string_view id) const {
     const Object& o = get(id);
     const Eigen::AlignedBox3d shut = closedBox(o);

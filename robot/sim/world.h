@@ -70,6 +70,18 @@ public:
     Eigen::AlignedBox3d box(std::string_view id) const;
     /// Where a container's contents go: its inside, moved with the drawer when it slides.
     Eigen::AlignedBox3d interior(std::string_view id) const;
+    /// A drawer's or a door's handle as it is now: a bar standing out of the front (a drawer's
+    /// across the middle, a door's upright near its free edge), what the gripper closes on.
+    struct Handle {
+        Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+        Eigen::Vector3d size = Eigen::Vector3d::Zero(); ///< along the bar's own axes
+        Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+    };
+    /// Nullopt for what does not open.
+    std::optional<Handle> handle(std::string_view id) const;
+    /// How far a handle stands out of its front (m).
+    static constexpr double kHandleDepth = 0.025;
+
     /// The region a drawer or door sweeps through while opening; empty for others.
     Eigen::AlignedBox3d sweptRegion(std::string_view id) const;
 

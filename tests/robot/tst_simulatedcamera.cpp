@@ -1,4 +1,5 @@
 #include "engine/knowledgebase.h"
+#include "engine/offline/geometricperception.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
 #include "robot/sim/simulatedcamera.h"
@@ -71,6 +72,8 @@ private slots:
     void depthBackProjectsIntoTheObject();
     void idsAreExactAndRepeatable();
     void detectorRefusesOldFrames();
+    void perceptionFindsTheHandles_data();
+    void perceptionFindsTheHandles();
 };
 
 void TestSimulatedCamera::initTestCase() {
@@ -202,6 +205,66 @@ void TestSimulatedCamera::detectorRefusesOldFrames() {
     const Frame old = camera.capture();
     camera.capture();
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument, detector.detect(old));
+}
+
+void TestSimulatedCamera::perceptionFindsTheHandles_data() {
+    QTest::addColumn<QString>("scene");
+    QTest::addColumn<QString>("steps");
+    QTest::newRow("task4: a cabinet and a fridge, doors shut") << "task4_refrigerate"
+                                                               << "";
+    QTest::newRow("task3: doors hinged left and right") << "task3_pepsi_fridge"
+                                                        << "";
+    QTest::newRow("task5: two drawers") << "task5_fruit_drawer"
+                                        << "";
+    QTest::newRow("scene8: three drawers, one open") << "scene8_three_drawers"
+                                                     << "OPEN drawer_blue";
+    QTest::newRow("scene9: a fridge") << "scene9_dairy_fridge"
+                                      << "";
+}
+
+// Every closed drawer and door the camera sees has its handle in the scene graph (attribute
+// "handle", x y z in the base frame), within 2 cm of where the world has it: what the UR's
+// OPEN grasps, and what tells a door's hinge side from its free edge.
+void TestSimulatedCamera::perceptionFindsTheHandles() {
+    QFETCH(QString, scene);
+    QFETCH(QString, steps);
+    Scene s = load(scene.toStdString());
+    apply(s, steps.toUtf8().constData());
+    SimulatedCamera camera(s.world, {}, renderer());
+    SimulatedDetector detector(camera);
+    const Frame frame = camera.capture();
+    GeometricPerception perception(KnowledgeBase::builtIn());
+    const SceneGraph g = perception.perceive(frame, detector.detect(frame), s.goal);
+    int checked = 0;
+    for (const Object& o : s.world.objects()) {
+        if (!o.isOpenable() || o.open) {
+            continue;
+        }
+        const SceneNode* node = nullptr;
+        double nearest = 1e9;
+        for (const SceneNode& n : g.nodes) {
+            if (n.category != o.category || !n.position) {
+                continue;
+            }
+            const Eigen::Vector3d p(n.position->x, n.position->y, n.position->z);
+            if (const double d = (p - s.world.box(o.id).center()).norm(); d < nearest) {
+                nearest = d;
+                node = &n;
+            }
+        }
+        QVERIFY2(node, qPrintable(QString::fromStdString(o.id + " is not perceived")));
+        const auto a = node->attributes.find("handle");
+        QVERIFY2(a != node->attributes.end(),
+                 qPrintable(QString::fromStdString(o.id + " has no handle in the graph")));
+        Eigen::Vector3d h;
+        QVERIFY(std::sscanf(a->second.c_str(), "%lf %lf %lf", &h.x(), &h.y(), &h.z()) == 3);
+        const double error = (h - s.world.handle(o.id)->centre).norm();
+        QVERIFY2(error < 0.02, qPrintable(QStringLiteral("%1's handle %2 m off")
+                                              .arg(QString::fromStdString(o.id))
+                                              .arg(error)));
+        ++checked;
+    }
+    QVERIFY(checked > 0);
 }
 
 QTEST_GUILESS_MAIN(TestSimulatedCamera)
