@@ -38,6 +38,9 @@ struct PrimitiveRequest {
     Action action;
     std::optional<SceneNode> object; ///< the scene graph's node for action.object
     std::optional<SceneNode> target; ///< the node for a PLACE's target
+    /// The node of what the scene graph has the object inside (a GRASP reaches into a
+    /// cabinet's or fridge's shelf from the front, not through its top).
+    std::optional<SceneNode> container;
 };
 
 struct ArmState {

@@ -468,9 +468,16 @@ std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
         return End{RunOutcome::PlannerError,
                    "the step \"" + toText(step.step) + "\" was not executed: " + problems.front()};
     }
-    PrimitiveRequest request{step.step, {}, {}};
+    PrimitiveRequest request{step.step, {}, {}, {}};
     if (const SceneNode* n = run.graph.node(step.step.object.id)) {
         request.object = *n;
+    }
+    for (const SceneEdge& e : run.graph.edges) {
+        if (e.from == step.step.object.id && e.relation == Relation::Inside) {
+            if (const SceneNode* c = run.graph.node(e.to)) {
+                request.container = *c;
+            }
+        }
     }
     if (const SceneNode* n = run.graph.node(step.step.target.id)) {
         request.target = *n;

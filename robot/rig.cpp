@@ -130,6 +130,7 @@ public:
         o.ports = {30004 + k, 30001 + k, 30002 + k, 29999 + k, 63352 + k};
         o.speedSlider = c.robotSpeed;
         o.flangeToTcp = ur5ArmModel().flangeToTcp;
+        o.knowledge = &KnowledgeBase::builtIn();
         return o;
     }
 

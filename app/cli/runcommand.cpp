@@ -7,6 +7,7 @@
 #include "engine/modulestack.h"
 #include "engine/session/sessionwriter.h"
 #include "engine/taskloop.h"
+#include "engine/utf8.h"
 #include "engine/vlm/replaybackend.h"
 #include "robot/rig.h"
 #include "robot/sim/renderer.h"
@@ -299,6 +300,13 @@ int runRun(const QStringList& arguments) {
         return *code;
     }
     rigConfig.scene = parser.value(scene).toStdString();
+    // The simulated arm injects the failures; an emulated UR's are the emulator's own.
+    const bool simulatedArm = rigConfig.robot == "sim";
+    if (!simulatedArm && parser.isSet(failureRate)) {
+        return usageError(name, QStringLiteral("--failure-rate is the simulated arm's; a UR's "
+                                               "injected failures are set on the emulator "
+                                               "(explorevlm-cli ur-emulator --failure-rate P)"));
+    }
     rigConfig.failureRate = rate;
     rigConfig.seed = firstSeed;
     const std::string file = robot::scenePath(rigConfig.scene);
@@ -423,6 +431,9 @@ int runRun(const QStringList& arguments) {
                                        {"stage", std::string(nameOf(h.stage))},
                                        {"outcome", std::string(nameOf(h.result.outcome))},
                                        {"injected_failure", h.result.injectedFailure}};
+                if (!h.result.message.empty()) {
+                    step["robot_message"] = validUtf8(h.result.message);
+                }
                 if (h.feedback) {
                     step["feedback"] = *h.feedback;
                 }
@@ -446,16 +457,17 @@ int runRun(const QStringList& arguments) {
     }
     const auto [lo, hi] = wilson(successes, trialCount);
     std::printf("%s: success %d/%d = %.0f %% (95 %% interval %.0f-%.0f %%), mean steps %.1f, "
-                "planner calls %ld, validator calls %ld (failure rate %.2f, ablation %s, replan "
+                "planner calls %ld, validator calls %ld (failure rate %s, ablation %s, replan "
                 "%s)\n",
                 sceneName.c_str(), successes, trialCount, 100.0 * successes / trialCount, 100 * lo,
-                100 * hi, stepsTotal / trialCount, plannerCalls, validatorCalls, rate,
+                100 * hi, stepsTotal / trialCount, plannerCalls, validatorCalls,
+                simulatedArm ? QByteArray::number(rate, 'f', 2).constData() : "the emulator's",
                 ablationName.toUtf8().constData(), replanName.toUtf8().constData());
     if (parser.isSet(json)) {
         std::ofstream out(parser.value(json).toStdString());
         out << nlohmann::json{{"scene", sceneName},
                               {"goal", goalText},
-                              {"failure_rate", rate},
+                              {"failure_rate", simulatedArm ? nlohmann::json(rate) : nullptr},
                               {"ablation", ablationName.toStdString()},
                               {"replan", replanName.toStdString()},
                               {"successes", successes},

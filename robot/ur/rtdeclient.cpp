@@ -127,9 +127,19 @@ RtdeHandshake RtdeClient::connect(const std::string& host, int port, RtdeClientO
     h.outputRecipe = outputs.recipeId;
 
     h.inputs = inputNames();
-    m_socket.sendAll(rtde::encode(rtde::Type::SetupInputs, rtde::setupInputs(h.inputs)));
-    const rtde::SetupReply inputs = rtde::parseSetupReply(
-        h.protocol, awaitReply(rtde::Type::SetupInputs, "the input setup").payload);
+    // An input IN_USE is asked for again for a while, as the official client redoes its setup:
+    // the client that owned it may be on its way out (a console reconnecting).
+    rtde::SetupReply inputs;
+    for (const auto giveUp = std::chrono::steady_clock::now() + options.inUseGrace;;) {
+        m_socket.sendAll(rtde::encode(rtde::Type::SetupInputs, rtde::setupInputs(h.inputs)));
+        inputs = rtde::parseSetupReply(
+            h.protocol, awaitReply(rtde::Type::SetupInputs, "the input setup").payload);
+        const bool inUse =
+            std::find(inputs.types.begin(), inputs.types.end(), "IN_USE") != inputs.types.end();
+        if (!inUse || std::chrono::steady_clock::now() >= giveUp)
+            break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
     if (inputs.types.size() != h.inputs.size())
         throw ProtocolError("the controller typed " + std::to_string(inputs.types.size()) +
                             " of the " + std::to_string(h.inputs.size()) + " inputs asked for");

@@ -62,6 +62,8 @@ struct RtdeClientOptions {
     std::chrono::milliseconds silenceLimit{100};
     std::chrono::milliseconds heartbeatPeriod{20};
     std::chrono::milliseconds replyTimeout{1000};
+    /// How long an input IN_USE is asked for again before connecting gives up.
+    std::chrono::milliseconds inUseGrace{1500};
 };
 
 class RtdeClient {

@@ -1,5 +1,6 @@
 #include "robot/ur/scriptgen.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -45,9 +46,10 @@ void ProgramBuilder::moveJointsTo(const Eigen::Isometry3d& tcp) {
               ")\n";
 }
 
-void ProgramBuilder::moveLinearTo(const Eigen::Isometry3d& tcp) {
+void ProgramBuilder::moveLinearTo(const Eigen::Isometry3d& tcp, double speed) {
+    const double v = speed > 0.0 ? std::min(speed, m_limits.toolSpeed) : m_limits.toolSpeed;
     m_body += "  movel(" + poseLiteral(tcp) + ", a=" + number(m_limits.toolAcceleration) +
-              ", v=" + number(m_limits.toolSpeed) + ")\n";
+              ", v=" + number(v) + ")\n";
 }
 
 void ProgramBuilder::forceMove(const Eigen::Vector3d& direction, double distance, double speed,

@@ -1,5 +1,6 @@
 #include "robot/ur/urrobot.h"
 
+#include "engine/knowledgebase.h"
 #include "robot/ur/primary.h"
 
 #include <algorithm>
@@ -44,6 +45,41 @@ Eigen::Isometry3d fromFront(const Eigen::Vector3d& p) {
     pose.translation() = p;
     return pose;
 }
+
+/// The gripper pointing into a door that has turned by `angle` about z.
+Eigen::Isometry3d fromFrontTurned(const Eigen::Vector3d& p, double angle) {
+    Eigen::Isometry3d pose = fromFront(p);
+    pose.linear() =
+        Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix() * pose.linear();
+    return pose;
+}
+
+Eigen::Isometry3d raised(Eigen::Isometry3d pose, double height) {
+    pose.translation().z() += height;
+    return pose;
+}
+
+/// An attribute "x y z" of a node (perception writes "size" and "handle" so), if well formed.
+std::optional<Eigen::Vector3d> attribute3(const SceneNode& n, const std::string& key) {
+    const auto it = n.attributes.find(key);
+    if (it == n.attributes.end())
+        return std::nullopt;
+    Eigen::Vector3d v;
+    if (std::sscanf(it->second.c_str(), "%lf %lf %lf", &v.x(), &v.y(), &v.z()) != 3 ||
+        !v.allFinite())
+        return std::nullopt;
+    return v;
+}
+
+Eigen::Vector3d centreOf(const SceneNode& n) {
+    return {n.position->x, n.position->y, n.position->z};
+}
+
+/// How far a handle's middle lies in front of the door's hinge line (the door's thickness
+/// and half the handle's).
+constexpr double kHandleStandOff = 0.03;
+/// A shelf's floor is this far above the cabinet's bottom; what is put in clears it by as much.
+constexpr double kShelfClearance = 0.015;
 
 PrimitiveResult result(PrimitiveOutcome outcome, std::string message, double seconds) {
     PrimitiveResult r;
@@ -544,6 +580,8 @@ PrimitiveResult UrRobot::grasp(const PrimitiveRequest& r, const std::string& wha
             return result(PrimitiveOutcome::Failed, what + ": the gripper already holds something",
                           0);
     }
+    if (r.container && r.container->position && isA(*r.container, "hinged"))
+        return graspFromFront(r, what);
     const Position3 c = *r.object->position;
     const Eigen::Vector3d at(c.x, c.y, c.z);
     const Eigen::Isometry3d grasp = topDown(at);
@@ -566,6 +604,7 @@ PrimitiveResult UrRobot::grasp(const PrimitiveRequest& r, const std::string& wha
     {
         std::lock_guard lock(m_mutex);
         m_holding = holds;
+        m_heldSize = attribute3(*r.object, "size").value_or(Eigen::Vector3d(0.06, 0.06, 0.1));
     }
     ProgramBuilder lift = newProgram("lift");
     lift.moveLinearTo(lifted);
@@ -585,6 +624,8 @@ PrimitiveResult UrRobot::place(const PrimitiveRequest& r, const std::string& wha
                       what + ": the scene graph gives no 3D position for the target " +
                           r.action.target.text(),
                       0);
+    if (r.action.relation == PlaceRelation::In && isA(*r.target, "hinged"))
+        return placeFromFront(r, what);
     const Position3 t = *r.target->position;
     const Eigen::Vector3d at(t.x, t.y, t.z + m_options.placeHeight);
     const Eigen::Isometry3d release = topDown(at);
@@ -613,11 +654,11 @@ PrimitiveResult UrRobot::place(const PrimitiveRequest& r, const std::string& wha
 
 PrimitiveResult UrRobot::openOrClose(const PrimitiveRequest& r, const std::string& what,
                                      bool open) {
+    if (isA(*r.object, "hinged"))
+        return openOrCloseDoor(r, what, open);
     // A drawer: grasp its handle from the front and pull toward the robot (-x) or push it back.
-    // The scene graph's node gives the handle's position; hinged doors (an arc) are not yet
-    // generated and are refused by the plan's knowledge of the object, not here.
-    const Position3 c = *r.object->position;
-    const Eigen::Vector3d handle(c.x, c.y, c.z);
+    // The handle is where perception saw it, else the middle of the front.
+    const Eigen::Vector3d handle = attribute3(*r.object, "handle").value_or(centreOf(*r.object));
     const Eigen::Vector3d toward = open ? Eigen::Vector3d(-1, 0, 0) : Eigen::Vector3d(1, 0, 0);
     const Eigen::Isometry3d front =
         fromFront(handle - Eigen::Vector3d(m_options.approachDistance, 0, 0));
@@ -661,6 +702,214 @@ PrimitiveResult UrRobot::openOrClose(const PrimitiveRequest& r, const std::strin
         return p;
     ProgramBuilder back = newProgram("retreat");
     back.moveLinearTo(away);
+    PrimitiveResult b = runProgram(back, what, seconds);
+    b.seconds = seconds;
+    return b;
+}
+
+bool UrRobot::isA(const SceneNode& node, const char* kind) const {
+    return m_options.knowledge && m_options.knowledge->isA(node.category, kind);
+}
+
+std::optional<Eigen::AlignedBox3d> UrRobot::shutBox(const SceneNode& node) const {
+    {
+        std::lock_guard lock(m_mutex);
+        if (const auto d = m_doors.find(node.id); d != m_doors.end())
+            return d->second.shut;
+    }
+    const auto size = attribute3(node, "size");
+    if (!node.position || !size)
+        return std::nullopt;
+    const Eigen::Vector3d c = centreOf(node);
+    return Eigen::AlignedBox3d(c - *size / 2, c + *size / 2);
+}
+
+// Inside a cabinet or a fridge (a roof above): in from the front at the object's height, close,
+// lift a little under the roof, back out the way it came, then up.
+PrimitiveResult UrRobot::graspFromFront(const PrimitiveRequest& r, const std::string& what) {
+    const Eigen::Vector3d at = centreOf(*r.object);
+    double outside = at.x() - m_options.approachDistance;
+    if (const auto box = shutBox(*r.container))
+        outside = std::min(outside, box->min().x() - 0.05);
+    const Eigen::Isometry3d grip = fromFront(at);
+    const Eigen::Isometry3d before = fromFront({outside, at.y(), at.z()});
+    const Eigen::Isometry3d up = raised(grip, kShelfClearance);
+    const Eigen::Isometry3d out = raised(before, kShelfClearance);
+    const Eigen::Isometry3d lifted = raised(before, m_options.liftHeight);
+    if (auto refused = checkPoses(what, {before, grip, up, out, lifted}))
+        return *refused;
+    double seconds = 0;
+    robotiq::MoveResult moved;
+    if (auto g = moveGripper(0, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
+        return g;
+    ProgramBuilder reach = newProgram("grasp_front");
+    reach.moveJointsTo(before);
+    reach.moveLinearTo(grip);
+    if (auto p = runProgram(reach, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    if (auto g = moveGripper(255, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
+        return g;
+    const bool holds = moved.object == robotiq::ObjectStatus::ContactClosing;
+    {
+        std::lock_guard lock(m_mutex);
+        m_holding = holds;
+        m_heldSize = attribute3(*r.object, "size").value_or(Eigen::Vector3d(0.06, 0.06, 0.1));
+    }
+    ProgramBuilder back = newProgram("withdraw");
+    back.moveLinearTo(up);
+    back.moveLinearTo(out);
+    back.moveLinearTo(lifted);
+    PrimitiveResult p = runProgram(back, what, seconds);
+    if (p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    if (!holds)
+        return result(PrimitiveOutcome::Failed,
+                      what + ": the gripper closed without an object at " + where(at) +
+                          " (reached from the front of " + r.container->id + ")",
+                      seconds);
+    p.seconds = seconds;
+    return p;
+}
+
+// Into a cabinet or a fridge: in from the front at the height that sets the held object just
+// above the shelf, open, back out, then up. Refused when it would not fit under the roof.
+PrimitiveResult UrRobot::placeFromFront(const PrimitiveRequest& r, const std::string& what) {
+    const auto box = shutBox(*r.target);
+    if (!box)
+        return result(PrimitiveOutcome::Failed,
+                      what + ": not sent, the scene graph gives no size for " + r.target->id +
+                          ", so where its shelf is is not known",
+                      0);
+    Eigen::Vector3d held;
+    {
+        std::lock_guard lock(m_mutex);
+        held = m_heldSize;
+    }
+    const double floor = box->min().z() + kShelfClearance;
+    const double roof = box->max().z() - kShelfClearance;
+    if (floor + held.z() + kShelfClearance > roof)
+        return result(PrimitiveOutcome::Failed,
+                      what + ": not sent, what the gripper holds (" + std::to_string(held.z()) +
+                          " m tall) does not fit under the roof of " + r.target->id,
+                      0);
+    const Eigen::Vector3d at(box->center().x(), box->center().y(),
+                             floor + held.z() / 2 + kShelfClearance);
+    const Eigen::Isometry3d release = fromFront(at);
+    const Eigen::Isometry3d before = fromFront({box->min().x() - 0.05, at.y(), at.z()});
+    const Eigen::Isometry3d lifted = raised(before, m_options.liftHeight);
+    if (auto refused = checkPoses(what, {before, release, lifted}))
+        return *refused;
+    double seconds = 0;
+    ProgramBuilder in = newProgram("place_front");
+    in.moveJointsTo(before);
+    in.moveLinearTo(release);
+    if (auto p = runProgram(in, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    robotiq::MoveResult moved;
+    if (auto g = moveGripper(0, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
+        return g;
+    {
+        std::lock_guard lock(m_mutex);
+        m_holding = false;
+    }
+    ProgramBuilder out = newProgram("withdraw");
+    out.moveLinearTo(before);
+    out.moveLinearTo(lifted);
+    PrimitiveResult p = runProgram(out, what, seconds);
+    p.seconds = seconds;
+    return p;
+}
+
+// A hinged door: grasp its handle, swing it 75 degrees on an arc about the hinge (toward
+// the robot to open, back to shut), let go and lift off. OPEN finds the hinge
+// from the handle perception saw: the hinge is on the far edge from it. CLOSE uses what the
+// OPEN found (a door found open shows no handle where it would be shut).
+PrimitiveResult UrRobot::openOrCloseDoor(const PrimitiveRequest& r, const std::string& what,
+                                         bool open) {
+    Door door;
+    if (open) {
+        const auto handle = attribute3(*r.object, "handle");
+        const auto size = attribute3(*r.object, "size");
+        if (!handle || !size)
+            return result(PrimitiveOutcome::Failed,
+                          what + ": not sent, the scene graph shows no handle on the door of " +
+                              r.object->id +
+                              " (perception found none); with it the hinge is on the far edge",
+                          0);
+        const Eigen::Vector3d c = centreOf(*r.object);
+        door.side = handle->y() > c.y() ? 1.0 : -1.0;
+        door.hinge = {handle->x() + kHandleStandOff, c.y() - door.side * size->y() / 2,
+                      handle->z()};
+        door.handle = *handle;
+        door.shut = Eigen::AlignedBox3d(c - *size / 2, c + *size / 2);
+        door.shut.min().x() = std::min(door.shut.min().x(), door.hinge.x());
+    } else {
+        std::lock_guard lock(m_mutex);
+        const auto d = m_doors.find(r.object->id);
+        if (d == m_doors.end())
+            return result(PrimitiveOutcome::Failed,
+                          what + ": not sent, this arm did not open " + r.object->id +
+                              ", so where its hinge is is not known; close it by hand",
+                          0);
+        door = d->second;
+    }
+    // The handle's path: 75 degrees about the hinge (wide enough to see and reach inside; a
+    // full quarter turn takes the wrist past the UR5's reach beside the cabinet), in steps of
+    // 15 degrees.
+    const Eigen::Vector3d arm = door.handle - door.hinge;
+    std::vector<Eigen::Isometry3d> arc;
+    for (int i = 0; i <= 5; ++i) {
+        const double angle = door.side * (open ? i : 5 - i) * (M_PI / 12);
+        const Eigen::Vector3d p =
+            door.hinge +
+            Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix() * arm;
+        arc.push_back(fromFrontTurned(p, angle));
+    }
+    // On and off the handle vertically: backing out along the tool from a door swung toward
+    // the robot's side would put the wrist out of reach.
+    const Eigen::Isometry3d before = raised(arc.front(), m_options.approachDistance);
+    const Eigen::Isometry3d after = raised(arc.back(), m_options.approachDistance);
+    std::vector<Eigen::Isometry3d> all{before, after};
+    all.insert(all.end(), arc.begin(), arc.end());
+    for (const Eigen::Isometry3d& pose : all)
+        if (auto refused = checkPoses(what, {pose}))
+            return *refused;
+    double seconds = 0;
+    robotiq::MoveResult g;
+    if (auto p = moveGripper(0, what, g); p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    ProgramBuilder reach = newProgram(open ? "open_door" : "close_door");
+    reach.moveJointsTo(before);
+    reach.moveLinearTo(arc.front());
+    if (auto p = runProgram(reach, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    if (auto p = moveGripper(255, what, g); p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    if (g.object != robotiq::ObjectStatus::ContactClosing) {
+        robotiq::MoveResult ignored;
+        moveGripper(0, what, ignored);
+        ProgramBuilder back = newProgram("retreat");
+        back.moveLinearTo(before);
+        runProgram(back, what, seconds);
+        return result(PrimitiveOutcome::Failed,
+                      what + ": the gripper closed without the handle at " +
+                          where(arc.front().translation()),
+                      seconds);
+    }
+    ProgramBuilder swing = newProgram(open ? "swing_open" : "swing_shut");
+    for (std::size_t i = 1; i < arc.size(); ++i)
+        swing.moveLinearTo(arc[i], m_options.doorSpeed);
+    PrimitiveResult p = runProgram(swing, what, seconds);
+    if (auto release = moveGripper(0, what, g); release.outcome != PrimitiveOutcome::Succeeded)
+        return release;
+    if (p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    if (open) {
+        std::lock_guard lock(m_mutex);
+        m_doors[r.object->id] = door;
+    }
+    ProgramBuilder back = newProgram("retreat");
+    back.moveLinearTo(after);
     PrimitiveResult b = runProgram(back, what, seconds);
     b.seconds = seconds;
     return b;

@@ -23,11 +23,16 @@
 #include <Eigen/Geometry>
 #include <atomic>
 #include <deque>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
 #include <vector>
+
+namespace evlm {
+class KnowledgeBase;
+}
 
 namespace evlm::ur {
 
@@ -61,6 +66,11 @@ struct UrRobotOptions {
     RtdeClientOptions rtde;
     int gripperSpeed = 150;
     int gripperForce = 100;
+    double doorSpeed = 0.08; ///< along a door's arc, m/s
+    /// What the scene graph's categories are: a hinged one (a cabinet, a fridge) opens on an
+    /// arc and has a roof, so what is inside is reached from the front. Null: every openable
+    /// is a drawer and every container is entered from above.
+    const KnowledgeBase* knowledge = nullptr;
 };
 
 /// One step of connecting, as the console's connect dialog lists it.
@@ -120,6 +130,12 @@ private:
     PrimitiveResult grasp(const PrimitiveRequest& r, const std::string& what);
     PrimitiveResult place(const PrimitiveRequest& r, const std::string& what);
     PrimitiveResult openOrClose(const PrimitiveRequest& r, const std::string& what, bool open);
+    PrimitiveResult openOrCloseDoor(const PrimitiveRequest& r, const std::string& what, bool open);
+    PrimitiveResult graspFromFront(const PrimitiveRequest& r, const std::string& what);
+    PrimitiveResult placeFromFront(const PrimitiveRequest& r, const std::string& what);
+    bool isA(const SceneNode& node, const char* kind) const;
+    /// Where a hinged part's shut box is: remembered from its OPEN, else the node's.
+    std::optional<Eigen::AlignedBox3d> shutBox(const SceneNode& node) const;
     std::optional<PrimitiveResult> refuseUnlessSafe(const std::string& what) const;
     std::optional<PrimitiveResult> checkPoses(const std::string& what,
                                               std::initializer_list<Eigen::Isometry3d> poses) const;
@@ -150,6 +166,16 @@ private:
     std::uint64_t m_exceptions = 0; ///< runtime exceptions seen so far
     std::string m_lastException;
     bool m_holding = false;
+    Eigen::Vector3d m_heldSize{0.06, 0.06, 0.1}; ///< of what the gripper holds, as perceived
+    /// A door this arm opened: its hinge, which way its free edge lies, its handle shut, and
+    /// the cabinet's box, so that its CLOSE and what is put inside need no new guess.
+    struct Door {
+        Eigen::Vector3d hinge;
+        double side = 1.0; ///< +1: the free edge lies toward +y of the hinge
+        Eigen::Vector3d handle;
+        Eigen::AlignedBox3d shut;
+    };
+    std::map<std::string, Door> m_doors;
     double m_gripperClosed = 0.0;
     std::optional<double> m_protectiveStopSeenAt; ///< steady clock seconds
     StateObserver m_observer;

@@ -61,6 +61,14 @@ WorldEvent parseWorldEvent(std::string_view line) {
         if (v != "0" && v != "1")
             throw ProtocolError("the scene port sent " + quoted(line) + ": 0 or 1 expected");
         e.open = v == "1";
+        in >> std::ws;
+        if (!in.eof()) {
+            const double f = number(in, line);
+            if (!(f >= 0.0 && f <= 1.0))
+                throw ProtocolError("the scene port sent " + quoted(line) +
+                                    ": how far it is open must be from 0 to 1");
+            e.fraction = f;
+        }
     } else if (verb == "tcp") {
         e.kind = WorldEvent::Kind::Tcp;
         e.tcp.x() = number(in, line);
@@ -101,6 +109,8 @@ void apply(const WorldEvent& e, sim::World& world) {
         if (!world.get(e.id).isOpenable())
             throw ProtocolError("the emulator opened '" + e.id + "', which does not open here");
         world.setOpen(e.id, e.open);
+        if (e.fraction)
+            world.find(e.id)->openFraction = *e.fraction;
         return;
     case WorldEvent::Kind::Tcp:
         world.setGripperPoint(e.tcp);

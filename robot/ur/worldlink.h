@@ -8,7 +8,8 @@
 //
 // Protocol, one line each way: the server greets "scene NAME"; "reset" puts the scene back as
 // the file describes it (answered "reset"); "sync" is answered with every change since the
-// last sync ("pick ID", "put ID on|in PARENT DX DY", "open ID 0|1"), "tcp X Y Z", "synced".
+// last sync ("pick ID", "put ID on|in PARENT DX DY", "open ID 0|1 [HOW_FAR]"), "tcp X Y Z",
+// "synced".
 
 #include "robot/ur/tcp.h"
 
@@ -30,8 +31,9 @@ struct WorldEvent {
     std::string id;
     bool in = false; ///< Put: in (else on) the parent
     std::string parent;
-    double dx = 0.0, dy = 0.0; ///< Put: the offset from the parent's centre
-    bool open = false;         ///< Open
+    double dx = 0.0, dy = 0.0;      ///< Put: the offset from the parent's centre
+    bool open = false;              ///< Open
+    std::optional<double> fraction; ///< Open: how far (a door left ajar), 0..1, when sent
     Eigen::Vector3d tcp{0, 0, 0};
 };
 

@@ -794,15 +794,21 @@ void TestCommandLine::runDrivesTheEmulatedUrToTheGoal() {
     QProcess emulator;
     emulator.start(cli, {"ur-emulator", "--port-offset", "1800", "--scene", "task2_bread_plate"});
     QVERIFY(emulator.waitForReadyRead(10000));
-    const Run r =
-        run(cli, {"run", "--robot", "ur", "--robot-host", "127.0.0.1", "--robot-port-offset",
-                  "1800", "--robot-power-on", "--robot-speed", "1", "--scene", "task2_bread_plate",
-                  "--trials", "1", "--failure-rate", "0"});
+    const Run r = run(cli, {"run", "--robot", "ur", "--robot-host", "127.0.0.1",
+                            "--robot-port-offset", "1800", "--robot-power-on", "--robot-speed", "1",
+                            "--scene", "task2_bread_plate", "--trials", "1"});
     emulator.terminate();
     emulator.waitForFinished(10000);
     QVERIFY2(r.exitCode == 0, qPrintable(r.err + r.out));
     QVERIFY2(r.out.contains("success 1/1"), qPrintable(r.out));
     QVERIFY2(r.out.contains("goal reached in the true state"), qPrintable(r.out));
+    QVERIFY2(r.out.contains("failure rate the emulator's"), qPrintable(r.out));
+    // The simulated arm's failure injection is no flag of a UR's: the emulator has its own.
+    const Run injected =
+        run(cli, {"run", "--robot", "ur", "--robot-host", "127.0.0.1", "--robot-port-offset",
+                  "1800", "--failure-rate", "0.5", "--scene", "task2_bread_plate"});
+    QCOMPARE(injected.exitCode, 2);
+    QVERIFY2(injected.err.contains("ur-emulator --failure-rate"), qPrintable(injected.err));
     // Without an emulator behind the address, the rig says what it could not reach.
     const Run none = run(cli, {"run", "--robot", "ur", "--robot-host", "127.0.0.1",
                                "--robot-port-offset", "1900", "--scene", "task2_bread_plate"});

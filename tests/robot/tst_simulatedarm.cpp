@@ -346,12 +346,12 @@ void TestSimulatedArm::resolvesByPosition() {
     const Eigen::Vector3d c = s.world.box("banana").center();
     SceneNode seen{"object_3", "banana", "yellow", {},
                    {},         {},       {},       Position3{c.x() + 0.02, c.y(), c.z()}};
-    PrimitiveRequest request{Action::grasp(ObjectRef::node("object_3")), seen, {}};
+    PrimitiveRequest request{Action::grasp(ObjectRef::node("object_3")), seen, {}, {}};
     const auto r = a.execute(request);
     QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
     QCOMPARE(s.world.held(), std::string("banana"));
     seen.position = Position3{2.0, 2.0, 0.0};
-    PrimitiveRequest far{Action::open(ObjectRef::node("object_3")), seen, {}};
+    PrimitiveRequest far{Action::open(ObjectRef::node("object_3")), seen, {}, {}};
     QVERIFY(a.execute(far).message.find("nothing is within 12 cm") != std::string::npos);
 }
 
@@ -365,12 +365,12 @@ void TestSimulatedArm::placesWhatItHolds() {
     const SceneNode before{"eggplant", "eggplant", "", {},
                            {},         {},         {}, Position3{e.x(), e.y(), e.z()}};
     const SceneNode table{"table", "table", "", {}, {}, {}, {}, Position3{t.x(), t.y(), t.z()}};
-    QCOMPARE(a.execute({Action::grasp(ObjectRef::node("eggplant")), before, {}}).outcome,
+    QCOMPARE(a.execute({Action::grasp(ObjectRef::node("eggplant")), before, {}, {}}).outcome,
              PrimitiveOutcome::Succeeded);
-    const auto r = a.execute({parseAction("PLACE eggplant on table"), before, table});
+    const auto r = a.execute({parseAction("PLACE eggplant on table"), before, table, {}});
     QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
     QVERIFY(s.world.held().empty());
-    const auto empty = a.execute({parseAction("PLACE eggplant on table"), before, table});
+    const auto empty = a.execute({parseAction("PLACE eggplant on table"), before, table, {}});
     QCOMPARE(empty.outcome, PrimitiveOutcome::Failed);
     QVERIFY2(empty.message.find("holds nothing") != std::string::npos, empty.message.c_str());
 }

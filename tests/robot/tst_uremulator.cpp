@@ -143,6 +143,21 @@ void TestUrEmulator::unknownOutputsAndOwnedInputsAreNamed() {
             return false;
         }
     }));
+    // An owner on its way out (a console reconnecting, a rig rebuilt) is waited for: the
+    // setup is asked again, as the official client redoes it on IN_USE, for a second or so.
+    RtdeClient third;
+    std::thread leaving([&] {
+        std::this_thread::sleep_for(300ms);
+        second.disconnect();
+    });
+    try {
+        third.connect("127.0.0.1", e.ports().rtde);
+    } catch (const std::exception& ex) {
+        leaving.join();
+        QFAIL(ex.what());
+    }
+    leaving.join();
+    QVERIFY(third.isRunning());
 }
 
 void TestUrEmulator::dashboardPowersOnAndReleasesTheBrakes() {

@@ -277,9 +277,15 @@ void TestUrProtocols::scenePortLinesAreParsed() {
     QCOMPARE(put.parent, std::string("drawer_red"));
     QCOMPARE(put.dy, -0.02);
     QVERIFY(parseWorldEvent("open drawer_blue 1").open);
+    QVERIFY(!parseWorldEvent("open drawer_blue 1").fraction);
+    // A door left ajar says how far: the copy of the scene draws it there.
+    const WorldEvent ajar = parseWorldEvent("open fridge 1 0.797");
+    QVERIFY(ajar.open);
+    QCOMPARE(ajar.fraction.value_or(-1), 0.797);
     QCOMPARE(parseWorldEvent("tcp 0.1 0.2 0.3").tcp.z(), 0.3);
-    for (const char* bad : {"fly banana", "put banana under plate 0 0", "open drawer 2", "tcp 1 2",
-                            "tcp nan 0 0", "pick", "pick a b"}) {
+    for (const char* bad :
+         {"fly banana", "put banana under plate 0 0", "open drawer 2", "tcp 1 2", "tcp nan 0 0",
+          "pick", "pick a b", "open fridge 1 1.5", "open fridge 1 -0.1", "open fridge 1 wide"}) {
         try {
             parseWorldEvent(bad);
             QFAIL(bad);

@@ -4,7 +4,12 @@
 // asked too early). No primitive is sent while the robot is not in normal safety mode.
 
 #include "engine/knowledgebase.h"
+#include "engine/offline/geometricperception.h"
+#include "engine/offline/graphvalidator.h"
+#include "engine/offline/symbolicplanner.h"
+#include "engine/taskloop.h"
 #include "robot/rig.h"
+#include "robot/sim/scenefile.h"
 #include "robot/ur/emulator/emulator.h"
 #include "robot/ur/urrobot.h"
 #include "tests/waitfor.h"
@@ -82,7 +87,7 @@ PrimitiveRequest graspAt(const Eigen::Vector3d& p, const std::string& id = "bana
     n.id = id;
     n.category = id;
     n.position = Position3{p.x(), p.y(), p.z()};
-    return PrimitiveRequest{Action::grasp(ObjectRef::node(id)), n, {}};
+    return PrimitiveRequest{Action::grasp(ObjectRef::node(id)), n, {}, {}};
 }
 
 } // namespace
@@ -104,6 +109,7 @@ private slots:
     void theWatchdogStopsTheArmWhenTheHeartbeatStops();
     void openPullsTheDrawerInForceMode();
     void primitivesMoveTheEmulatorsScene();
+    void theLoopOpensDoorsAndReachesIntoShelves();
 };
 
 void TestUrRobot::connectReportsEveryStep() {
@@ -159,7 +165,9 @@ void TestUrRobot::graspSucceedsOnlyWithSomethingBetweenTheFingers() {
     plate.position = Position3{0.40, -0.20, 0.02};
     p = lab.robot->execute(PrimitiveRequest{
         Action::place(ObjectRef::node("banana"), PlaceRelation::On, ObjectRef::node("plate")),
-        graspAt(kBanana).object, plate});
+        graspAt(kBanana).object,
+        plate,
+        {}});
     QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
     QVERIFY(!lab.robot->state().holding);
     lab.banana = false;
@@ -302,7 +310,7 @@ void TestUrRobot::openPullsTheDrawerInForceMode() {
     drawer.category = "drawer";
     drawer.position = Position3{0.75, 0.0, 0.20};
     const PrimitiveResult p = lab.robot->execute(
-        PrimitiveRequest{Action::open(ObjectRef::node("drawer_blue")), drawer, {}});
+        PrimitiveRequest{Action::open(ObjectRef::node("drawer_blue")), drawer, {}, {}});
     QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
     QCOMPARE(lab.robot->programsSent(), 3); // reach the handle, pull, back off
     const Eigen::Vector3d tcp = lab.emulator->controller().tcpPose().translation();
@@ -325,7 +333,7 @@ void TestUrRobot::primitivesMoveTheEmulatorsScene() {
     };
     const Eigen::Vector3d banana = world->centreOf("banana");
     PrimitiveResult p = lab.robot->execute(
-        PrimitiveRequest{Action::grasp(ObjectRef::node("banana")), node("banana", banana), {}});
+        PrimitiveRequest{Action::grasp(ObjectRef::node("banana")), node("banana", banana), {}, {}});
     QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
     QCOMPARE(world->held(), std::string("banana"));
     QVERIFY(world->centreOf("banana").z() > banana.z() + 0.1); // lifted with the gripper
@@ -336,18 +344,89 @@ void TestUrRobot::primitivesMoveTheEmulatorsScene() {
     const Eigen::Vector3d table(0.45, -0.25, -0.02);
     p = lab.robot->execute(PrimitiveRequest{
         Action::place(ObjectRef::node("banana"), PlaceRelation::On, ObjectRef::node("table")),
-        node("banana", banana), node("table", table)});
+        node("banana", banana),
+        node("table", table),
+        {}});
     QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
     QVERIFY(world->held().empty());
     QVERIFY((world->centreOf("banana") - Eigen::Vector3d(0.45, -0.25, 0.02)).head<2>().norm() <
             0.05);
     QVERIFY(!world->isOpen("drawer_red"));
     p = lab.robot->execute(PrimitiveRequest{
-        Action::open(ObjectRef::node("drawer_red")), node("drawer_red", front), {}});
+        Action::open(ObjectRef::node("drawer_red")), node("drawer_red", front), {}, {}});
     QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
     QVERIFY(world->isOpen("drawer_red"));
     QVERIFY(world->eventCount() >= 3); // pick, put, open
     QCOMPARE(world->eventsFrom(0).front(), std::string("pick banana"));
+}
+
+// Paper task 4 over real sockets, the whole loop as the runner wires it: perception finds the
+// doors' handles, the driver swings each door on an arc about the hinge on the far edge from
+// its handle, reaches into the cabinet from the front (it has a roof), puts the milk on the
+// fridge's shelf from the front, and shuts both doors on the arcs it opened them on. The
+// emulator's true state judges.
+void TestUrRobot::theLoopOpensDoorsAndReachesIntoShelves() {
+    const int offset = 1600;
+    sim::Scene scene =
+        sim::loadScene(robot::scenePath("task4_refrigerate"), KnowledgeBase::builtIn());
+    EmulatorOptions o;
+    o.portOffset = offset;
+    o.controller.timeScale = 0.5; // twice real time; the watchdog keeps 0.25 s of real time
+    o.world = std::make_shared<WorldMover>(scene, 0.0, 1);
+    Emulator emulator(o);
+    emulator.start();
+    robot::RigConfig c;
+    c.robot = "ur";
+    c.robotAddress = "127.0.0.1";
+    c.robotPortOffset = offset;
+    c.robotSpeed = 1.0;
+    c.robotPowerOn = true;
+    c.scene = "task4_refrigerate";
+    const auto rig = robot::makeRig(c);
+    GeometricPerception perception(KnowledgeBase::builtIn());
+    SymbolicPlanner planner(KnowledgeBase::builtIn(), {{scene.goal, scene.formalGoal}});
+    GraphValidator validator(KnowledgeBase::builtIn());
+    LoopConfig config;
+    config.maxSteps = 20;
+    TaskLoop loop({&rig->camera(), &rig->detector(), &perception, &planner, &validator,
+                   &rig->robot(), nullptr,
+                   [&planner] {
+                       return planner.believedGraph();
+                   }},
+                  config);
+    const RunResult r = loop.run(scene.goal);
+    std::string steps;
+    for (const auto& h : r.history)
+        steps += toText(h.step) + " (" + std::string(nameOf(h.result.outcome)) + ": " +
+                 h.result.message + "); ";
+    QVERIFY2(r.outcome == RunOutcome::Success, (r.message + ": " + steps).c_str());
+    QVERIFY2(rig->simulation()->goalReached(), steps.c_str());
+    QVERIFY(!emulator.world()->isOpen("cabinet"));
+    QVERIFY(!emulator.world()->isOpen("fridge"));
+    const std::vector<std::string> events = emulator.world()->eventsFrom(0);
+    auto happened = [&](const std::string& e) {
+        return std::find(events.begin(), events.end(), e) != events.end();
+    };
+    // Each door swung about 75 degrees on its arc (5/6 of a quarter turn; the hinge is where
+    // perception's handle puts it, within a centimetre or two), then shut.
+    std::string all;
+    for (const std::string& e : events)
+        all += e + "; ";
+    auto swung = [&](const std::string& door) {
+        return std::any_of(events.begin(), events.end(), [&](const std::string& e) {
+            double fraction = 0;
+            return e.rfind("open " + door + " 1 ", 0) == 0 &&
+                   std::sscanf(e.c_str() + door.size() + 8, "%lf", &fraction) == 1 &&
+                   fraction > 0.7 && fraction < 0.9;
+        });
+    };
+    QVERIFY2(swung("cabinet") && swung("fridge"), all.c_str());
+    QVERIFY(happened("open cabinet 0 0.000") && happened("open fridge 0 0.000"));
+    QVERIFY(happened("pick milk"));
+    QVERIFY2(
+        std::any_of(events.begin(), events.end(),
+                    [](const std::string& e) { return e.rfind("put milk in fridge", 0) == 0; }),
+        steps.c_str());
 }
 
 QTEST_GUILESS_MAIN(TestUrRobot)

@@ -615,6 +615,11 @@ void Emulator::runProgram(std::shared_ptr<const urscript::Program> program, std:
     } catch (const ScriptError& e) {
         exception = true;
         m_controller->postMessage(primary::RuntimeExceptionMessage{e.line, e.column, e.what()});
+    } catch (const std::exception& e) {
+        // Whatever else a program trips over ends it as a runtime exception, never the
+        // emulator (an exception leaving this thread would end the process).
+        exception = true;
+        m_controller->postMessage(primary::RuntimeExceptionMessage{0, 0, e.what()});
     }
     m_controller->programEnded(name, exception);
 }

@@ -1,5 +1,6 @@
 #include "robot/ur/emulator/worldmover.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -40,33 +41,58 @@ void WorldMover::record(std::string event) {
     m_events.push_back(std::move(event));
 }
 
+namespace {
+/// Where a door turns: its hinge, and which way its free edge lies from it (+1: +y).
+struct Hinge {
+    Eigen::Vector2d at;
+    double side;
+};
+std::optional<Hinge> hingeOf(const sim::World& w, const sim::Object& o) {
+    if (o.mechanism != sim::Mechanism::DoorHingeLeft &&
+        o.mechanism != sim::Mechanism::DoorHingeRight)
+        return std::nullopt;
+    const Eigen::AlignedBox3d b = w.box(o.id); // a door's box is the shut cabinet's
+    const bool left = o.mechanism == sim::Mechanism::DoorHingeLeft;
+    return Hinge{{b.min().x(), left ? b.max().y() : b.min().y()}, left ? -1.0 : 1.0};
+}
+/// The TCP's angle about the hinge, 0 along the shut door, growing as it swings toward -x.
+double angleAbout(const Hinge& h, const Eigen::Vector3d& tcp) {
+    const Eigen::Vector2d v = tcp.head<2>() - h.at;
+    return std::atan2(-v.x(), h.side * v.y());
+}
+} // namespace
+
 std::optional<std::string> WorldMover::objectBetweenFingers(const Eigen::Isometry3d& pose) {
     const Eigen::Vector3d tcp = pose.translation();
-    // Fingers closing from the side (the tool's axis along the table) take a drawer's or a
-    // door's front; from above they take what lies between them.
-    const bool fromSide = std::abs(pose.linear().col(2).z()) < 0.5;
     std::lock_guard lock(m_mutex);
     sim::World& w = m_scene.world;
     if (!w.held().empty())
         return w.held();
-    // The nearest object whose box (with the fingers' reach, 2 cm) holds the TCP: graspable
-    // things first, then the fronts of drawers and doors.
+    // The nearest graspable object whose box (with the fingers' reach, 2 cm) holds the TCP;
+    // failing that, the drawer or door whose handle is within the fingers' reach.
     std::optional<std::string> best;
     double bestDistance = 1e9;
     bool bestGraspable = false;
     for (const sim::Object& o : w.objects()) {
         if (o.placement.kind == Placement::Kind::Held)
             continue;
-        Eigen::AlignedBox3d b = w.box(o.id);
-        b.min() -= Eigen::Vector3d::Constant(0.02);
-        b.max() += Eigen::Vector3d::Constant(0.02);
-        if (!b.contains(tcp))
-            continue;
-        const bool graspable = !fromSide && w.is(o.id, "graspable") && !w.coverOn(o.id) &&
-                               !w.closedContainerAround(o.id);
-        if (!graspable && !(fromSide && o.isOpenable()))
-            continue;
-        const double d = (b.center() - tcp).norm();
+        bool graspable = false;
+        double d = 1e9;
+        if (w.is(o.id, "graspable") && !w.coverOn(o.id) && !w.closedContainerAround(o.id)) {
+            Eigen::AlignedBox3d b = w.box(o.id);
+            b.min() -= Eigen::Vector3d::Constant(0.02);
+            b.max() += Eigen::Vector3d::Constant(0.02);
+            if (b.contains(tcp)) {
+                graspable = true;
+                d = (b.center() - tcp).norm();
+            }
+        }
+        if (!graspable) {
+            const auto h = w.handle(o.id);
+            if (!h || (h->centre - tcp).norm() > 0.03)
+                continue;
+            d = (h->centre - tcp).norm();
+        }
         if ((graspable && !bestGraspable) || (graspable == bestGraspable && d < bestDistance)) {
             best = o.id;
             bestDistance = d;
@@ -87,9 +113,13 @@ std::optional<std::string> WorldMover::objectBetweenFingers(const Eigen::Isometr
         w.setGripperPoint(tcp);
         record("pick " + *best);
     } else {
+        const sim::Object& o = w.get(*best);
         m_handle = *best;
         m_handleStartX = tcp.x();
-        m_handleStartOpen = w.get(*best).open;
+        m_handleStartOpen = o.open;
+        m_handleStartFraction = o.openFraction;
+        if (const auto hinge = hingeOf(w, o))
+            m_handleStartAngle = angleAbout(*hinge, tcp);
     }
     return best;
 }
@@ -105,11 +135,18 @@ void WorldMover::onTick(const ControllerSnapshot& s, const GripperRegisters& g) 
     if (!w.held().empty())
         w.setGripperPoint(tcp);
     if (!m_handle.empty()) {
-        // A drawer slides toward the robot (-x); its travel decides where it rests.
         sim::Object* o = w.find(m_handle);
         if (o && o->travel > 0) {
+            // A drawer slides toward the robot (-x); its travel decides where it rests.
             const double pulled = (m_handleStartX - tcp.x()) / o->travel;
             o->openFraction = std::clamp((m_handleStartOpen ? 1.0 : 0.0) + pulled, 0.0, 1.0);
+        } else if (o) {
+            // A door turns as far as the TCP has turned about its hinge (a quarter turn is
+            // open).
+            if (const auto hinge = hingeOf(w, *o)) {
+                const double turned = angleAbout(*hinge, tcp) - m_handleStartAngle;
+                o->openFraction = std::clamp(m_handleStartFraction + turned / (M_PI / 2), 0.0, 1.0);
+            }
         }
     }
     if (m_wasHolding && !holding)
@@ -122,12 +159,26 @@ void WorldMover::release(const Eigen::Vector3d& tcp) {
     if (!m_handle.empty()) {
         sim::Object* o = w.find(m_handle);
         if (o) {
-            const bool open = o->travel > 0 ? o->openFraction > 0.5 : !m_handleStartOpen;
-            if (open != o->open) {
-                w.setOpen(m_handle, open);
-                record("open " + m_handle + (open ? " 1" : " 0"));
-            } else {
-                o->openFraction = o->open ? 1.0 : 0.0;
+            const bool open = o->openFraction > 0.5;
+            if (o->travel > 0) { // a drawer runs to its end
+                if (open != o->open) {
+                    w.setOpen(m_handle, open);
+                    record("open " + m_handle + (open ? " 1" : " 0"));
+                } else {
+                    o->openFraction = o->open ? 1.0 : 0.0;
+                }
+            } else { // a door stays where it was let go; past halfway it is open
+                const double fraction = open ? o->openFraction : 0.0;
+                if (open != o->open || std::abs(fraction - m_handleStartFraction) > 1e-3) {
+                    w.setOpen(m_handle, open);
+                    w.find(m_handle)->openFraction = fraction;
+                    char buf[120];
+                    std::snprintf(buf, sizeof buf, "open %s %d %.3f", m_handle.c_str(),
+                                  open ? 1 : 0, fraction);
+                    record(buf);
+                } else {
+                    o->openFraction = fraction;
+                }
             }
         }
         m_handle.clear();

@@ -69,6 +69,8 @@ private:
     std::mt19937_64 m_rng;
     std::string m_handle; ///< the openable held by its handle
     double m_handleStartX = 0.0;
+    double m_handleStartAngle = 0.0;    ///< a door's: the TCP's angle about the hinge
+    double m_handleStartFraction = 0.0; ///< how far open it was when grasped
     bool m_handleStartOpen = false;
     bool m_wasHolding = false;
     // A closing gripper asks every tick; whether this close slips is drawn once, at the first
