@@ -4,17 +4,17 @@
 <context>
     <name>ConsoleSettings</name>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="109"/>
+        <location filename="../widgets/consolesettings.cpp" line="118"/>
         <source>no VLM endpoint URL is set; enter one in Settings</source>
         <translation>未设置 VLM 端点 URL；请在设置中填写</translation>
     </message>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="114"/>
+        <location filename="../widgets/consolesettings.cpp" line="126"/>
         <source>the %1 endpoint needs an API key: enter it in Settings or set $%2</source>
         <translation>%1 端点需要 API 密钥：请在设置中填写，或设置 $%2</translation>
     </message>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="124"/>
+        <location filename="../widgets/consolesettings.cpp" line="136"/>
         <source>(none)</source>
         <translation>（无）</translation>
     </message>
@@ -27,12 +27,12 @@
         <translation>此模块不填充 {{%1}}</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="32"/>
+        <location filename="../widgets/settingsdialog.cpp" line="34"/>
         <source>Browse…</source>
         <translation>浏览…</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="39"/>
+        <location filename="../widgets/settingsdialog.cpp" line="41"/>
         <source>Scenes (*.json)</source>
         <translation>场景 (*.json)</translation>
     </message>
@@ -40,7 +40,7 @@
 <context>
     <name>evlm::console::ConsoleSession</name>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="143"/>
+        <location filename="../app/console/consolesession.cpp" line="219"/>
         <source>A task is running; stop it before loading another scene.</source>
         <translation>有任务正在运行；请先停止，再加载其他场景。</translation>
     </message>
@@ -49,7 +49,7 @@
         <translation type="vanished">无法加载场景：%1。请在设置中选择内置场景，或修正该文件（格式见 resources/scenes/README.md）。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="246"/>
+        <location filename="../app/console/consolesession.cpp" line="485"/>
         <source>simulated, connected</source>
         <translation>仿真，已连接</translation>
     </message>
@@ -58,12 +58,12 @@
         <translation type="vanished">仿真相机无法渲染：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="271"/>
+        <location filename="../app/console/consolesession.cpp" line="510"/>
         <source>The new settings apply from the next run.</source>
         <translation>新设置将从下一次运行开始生效。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="311"/>
+        <location filename="../app/console/consolesession.cpp" line="551"/>
         <source>The last run is still ending; try again in a moment.</source>
         <translation>上一次运行仍在结束中；请稍后再试。</translation>
     </message>
@@ -72,82 +72,187 @@
         <translation type="vanished">本版本不含 UR5 和 RealSense 驱动；请在设置中选择仿真机器人和相机。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="150"/>
         <source>The rig could not be built: %1. Pick a shipped scene and the simulated robot in Settings, or fix the scene file (resources/scenes/README.md describes the format).</source>
-        <translation>无法构建设备：%1。请在设置中选择内置场景和仿真机器人，或修正场景文件（格式见 resources/scenes/README.md）。</translation>
+        <translation type="vanished">无法构建设备：%1。请在设置中选择内置场景和仿真机器人，或修正场景文件（格式见 resources/scenes/README.md）。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="157"/>
+        <location filename="../app/console/consolesession.cpp" line="111"/>
         <source>The simulated camera could not start: %1</source>
         <translation>仿真相机无法启动：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="246"/>
+        <location filename="../app/console/consolesession.cpp" line="485"/>
         <source>connected</source>
         <translation>已连接</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="261"/>
+        <location filename="../app/console/consolesession.cpp" line="124"/>
         <source>The camera could not give a frame: %1</source>
         <translation>相机无法提供图像帧：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="316"/>
+        <location filename="../app/console/consolesession.cpp" line="104"/>
+        <source>The rig could not be built: %1. Pick a shipped scene and the simulated robot in Settings, or fix the scene file (resources/scenes/README.md describes the format), or the UR&apos;s address and port offset.</source>
+        <translation>无法建立设备组：%1。请在设置中选择自带场景和仿真机器人，或修正场景文件（格式见 resources/scenes/README.md），或修正 UR 的地址和端口偏移。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="176"/>
+        <source>Power on</source>
+        <translation>上电</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="182"/>
+        <source>Brake release</source>
+        <translation>释放制动器</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="188"/>
+        <source>Unlock protective stop</source>
+        <translation>解除保护性停止</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="223"/>
+        <source>The console is still connecting to the robot; wait until the robot panel says how it went.</source>
+        <translation>控制台仍在连接机器人；请等待机器人面板显示连接结果。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="246"/>
+        <source>UR5 at %1</source>
+        <translation>位于 %1 的 UR5</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="247"/>
+        <source>connecting…</source>
+        <translation>正在连接…</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="249"/>
+        <source>connecting to %1 (dashboard %2, RTDE %3, ...)</source>
+        <translation>正在连接 %1（仪表板 %2，RTDE %3，……）</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="256"/>
+        <source>Connecting to the UR at %1…</source>
+        <translation>正在连接位于 %1 的 UR…</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="273"/>
+        <source>none</source>
+        <translation>无</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="273"/>
+        <location filename="../app/console/consolesession.cpp" line="358"/>
+        <source>not connected</source>
+        <translation>未连接</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="277"/>
+        <source>No rig: the banner says why.</source>
+        <translation>没有设备组：原因见横幅。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="305"/>
+        <source>Connected to %1.</source>
+        <translation>已连接到 %1。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="353"/>
+        <source>lost: %1</source>
+        <translation>连接丢失：%1</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="355"/>
+        <source>connected, ready to move</source>
+        <translation>已连接，可以运动</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="356"/>
+        <source>connected, not ready to move (robot %1, safety %2)</source>
+        <translation>已连接，尚不能运动（机器人 %1，安全 %2）</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="369"/>
+        <source>The last action on the controller is still on its way.</source>
+        <translation>上一个控制器操作仍在进行中。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="373"/>
+        <source>%1…</source>
+        <translation>%1…</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="379"/>
+        <source>%1 failed: %2</source>
+        <translation>%1 失败：%2</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="482"/>
+        <source>the controller&apos;s speed slider (below)</source>
+        <translation>控制器的速度滑块（见下方）</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="556"/>
+        <source>The console is still connecting to the robot; run once the robot panel says it is connected.</source>
+        <translation>控制台仍在连接机器人；请在机器人面板显示已连接后再运行。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="561"/>
         <source>No rig to run on: the robot and camera in Settings could not be built (the banner said why). Choose the simulated robot and camera, or fix the scene.</source>
         <translation>没有可运行的设备：无法构建设置中的机器人和相机（原因见横幅）。请选择仿真机器人和相机，或修正场景。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="323"/>
+        <location filename="../app/console/consolesession.cpp" line="568"/>
         <source>The settings describe a rig this build cannot drive: %1.</source>
         <translation>设置描述的设备本版本无法驱动：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="329"/>
+        <location filename="../app/console/consolesession.cpp" line="574"/>
         <source>The VLM backends cannot run: %1 (%2). Or choose the offline backends in Settings.</source>
         <translation>VLM 后端无法运行：%1（%2）。也可以在设置中选择离线后端。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="383"/>
+        <location filename="../app/console/consolesession.cpp" line="628"/>
         <source>The session cannot be recorded (%1); the run goes on unrecorded. Choose another session folder in Settings.</source>
         <translation>无法录制会话（%1）；本次运行将不录制。请在设置中选择其他会话文件夹。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="422"/>
+        <location filename="../app/console/consolesession.cpp" line="667"/>
         <source>Running &quot;%1&quot; with %2</source>
         <translation>正在运行“%1”，使用 %2</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="451"/>
+        <location filename="../app/console/consolesession.cpp" line="696"/>
         <source>That step no longer waits for a decision.</source>
         <translation>该步骤已不再等待决定。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="485"/>
+        <location filename="../app/console/consolesession.cpp" line="730"/>
         <source>The language changes at the next start of the console.</source>
         <translation>语言将在控制台下次启动时更改。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="488"/>
+        <location filename="../app/console/consolesession.cpp" line="733"/>
         <source>The VLM modules are chosen but cannot run yet: %1.</source>
         <translation>已选择 VLM 模块，但尚无法运行：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="496"/>
+        <location filename="../app/console/consolesession.cpp" line="741"/>
         <source>No folder for your prompts is set; choose one in Settings.</source>
         <translation>尚未设置您的提示词文件夹；请在设置中选择。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="518"/>
+        <location filename="../app/console/consolesession.cpp" line="763"/>
         <source>Finished (%1) after %2 steps. The simulator&apos;s true state: the scene&apos;s goal is %3.</source>
         <translation>已结束（%1），共 %2 步。仿真器真实状态：场景目标%3。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="521"/>
+        <location filename="../app/console/consolesession.cpp" line="766"/>
         <source>reached</source>
         <translation>已达成</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="521"/>
+        <location filename="../app/console/consolesession.cpp" line="766"/>
         <source>not reached</source>
         <translation>未达成</translation>
     </message>
@@ -216,6 +321,140 @@
         <location filename="../widgets/cameraview.cpp" line="134"/>
         <source>No camera frame yet. Press Run to start the task; the camera&apos;s view appears here.</source>
         <translation>尚无相机画面。按“运行”开始任务，相机画面将显示在这里。</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::widgets::ControllerPanel</name>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="36"/>
+        <location filename="../widgets/controllerpanel.cpp" line="124"/>
+        <source>not connected</source>
+        <translation>未连接</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="60"/>
+        <source>The controller&apos;s speed slider (target speed fraction); it starts low, as on the pendant</source>
+        <translation>控制器的速度滑块（目标速度比例）；与示教器一样从低速开始</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="64"/>
+        <source>Controller</source>
+        <translation>控制器</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="65"/>
+        <source>Robot mode</source>
+        <translation>机器人模式</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="66"/>
+        <source>Safety mode</source>
+        <translation>安全模式</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="67"/>
+        <source>Safety bits</source>
+        <translation>安全状态位</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="68"/>
+        <source>Runtime</source>
+        <translation>运行状态</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="69"/>
+        <source>Status</source>
+        <translation>状态</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="70"/>
+        <source>Speed slider</source>
+        <translation>速度滑块</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="71"/>
+        <source>Effective speed</source>
+        <translation>实际速度</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="72"/>
+        <source>Last RTDE packet</source>
+        <translation>最近的 RTDE 数据包</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="75"/>
+        <source>Power on</source>
+        <translation>上电</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="77"/>
+        <source>Brake release</source>
+        <translation>释放制动器</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="79"/>
+        <source>Unlock protective stop</source>
+        <translation>解除保护性停止</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="81"/>
+        <source>Allowed 5 s after the stop, once you confirm that its cause was inspected</source>
+        <translation>停止 5 秒后、并确认已检查原因，方可解除</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="87"/>
+        <source>I inspected the cause of the protective stop</source>
+        <translation>我已检查保护性停止的原因</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="101"/>
+        <source>Stop (Esc) is not a safety function: the pendant&apos;s emergency stop is.</source>
+        <translation>停止（Esc）不是安全功能：示教器上的急停才是。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="106"/>
+        <source>Controller messages</source>
+        <translation>控制器消息</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="137"/>
+        <source>none set</source>
+        <translation>均未置位</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="140"/>
+        <source>powered off, no program</source>
+        <translation>未上电，无程序</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="143"/>
+        <source>slider %1, effective %2 (scaling %3)</source>
+        <translation>滑块 %1，实际 %2（缩放 %3）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="150"/>
+        <source>stream lost: %1</source>
+        <translation>数据流丢失：%1</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="153"/>
+        <source>none yet</source>
+        <translation>尚无</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="155"/>
+        <source>%1 ms ago</source>
+        <translation>%1 毫秒前</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="157"/>
+        <source>no packet for %1 s</source>
+        <translation>已 %1 秒无数据包</translation>
+    </message>
+    <message>
+        <location filename="../widgets/controllerpanel.cpp" line="210"/>
+        <source>robot %1, safety %2, runtime %3</source>
+        <translation>机器人 %1，安全 %2，运行 %3</translation>
     </message>
 </context>
 <context>
@@ -300,406 +539,410 @@
 <context>
     <name>evlm::widgets::MainWindow</name>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="40"/>
+        <location filename="../widgets/mainwindow.cpp" line="41"/>
         <source>ExploreVLM Console</source>
         <translation>ExploreVLM 控制台</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="305"/>
+        <location filename="../widgets/mainwindow.cpp" line="312"/>
         <source>Ready</source>
         <translation>就绪</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="96"/>
+        <location filename="../widgets/mainwindow.cpp" line="97"/>
         <source>&amp;File</source>
         <translation>文件(&amp;F)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="58"/>
+        <location filename="../widgets/mainwindow.cpp" line="59"/>
         <source>Dismiss</source>
         <translation>关闭</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="98"/>
+        <location filename="../widgets/mainwindow.cpp" line="99"/>
         <source>&amp;Open a recorded session…</source>
         <translation>打开录制的会话(&amp;O)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="102"/>
+        <location filename="../widgets/mainwindow.cpp" line="103"/>
         <source>&amp;Reset the scene</source>
         <translation>重置场景(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="105"/>
+        <location filename="../widgets/mainwindow.cpp" line="106"/>
         <source>&amp;Settings…</source>
         <translation>设置(&amp;S)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="108"/>
+        <location filename="../widgets/mainwindow.cpp" line="109"/>
         <source>&amp;Prompts…</source>
         <translation>提示词(&amp;P)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="111"/>
+        <location filename="../widgets/mainwindow.cpp" line="112"/>
         <source>&amp;Quit</source>
         <translation>退出(&amp;Q)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="115"/>
+        <location filename="../widgets/mainwindow.cpp" line="116"/>
         <source>&amp;Edit</source>
         <translation>编辑(&amp;E)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="116"/>
+        <location filename="../widgets/mainwindow.cpp" line="117"/>
         <source>&amp;Undo graph correction</source>
         <translation>撤销图修正(&amp;U)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="119"/>
+        <location filename="../widgets/mainwindow.cpp" line="120"/>
         <source>&amp;Redo graph correction</source>
         <translation>重做图修正(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="125"/>
+        <location filename="../widgets/mainwindow.cpp" line="126"/>
         <source>Goal</source>
         <translation>目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="128"/>
+        <location filename="../widgets/mainwindow.cpp" line="129"/>
         <source>Goal: </source>
         <translation>目标：</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="135"/>
+        <location filename="../widgets/mainwindow.cpp" line="136"/>
         <source>Type the task, e.g. Put the fruits into the drawer containing only fruits</source>
         <translation>输入任务，例如：Put the fruits into the drawer containing only fruits</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="137"/>
+        <location filename="../widgets/mainwindow.cpp" line="138"/>
         <source>The goal in plain words; earlier goals and the scene&apos;s own are in the list</source>
         <translation>用自然语言描述的目标；列表中有以前的目标和场景自带的目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="147"/>
+        <location filename="../widgets/mainwindow.cpp" line="148"/>
         <source>Approve every step: nothing moves until you approve it</source>
         <translation>逐步批准：未经您批准，机器人不会动作</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="151"/>
+        <location filename="../widgets/mainwindow.cpp" line="152"/>
         <source>Mode: %1</source>
         <translation>模式：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="159"/>
+        <location filename="../widgets/mainwindow.cpp" line="160"/>
         <source>Run</source>
         <translation>运行</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="162"/>
+        <location filename="../widgets/mainwindow.cpp" line="163"/>
         <source>Run the task (Ctrl+R)</source>
         <translation>运行任务（Ctrl+R）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="167"/>
+        <location filename="../widgets/mainwindow.cpp" line="168"/>
         <source>Type a goal first, or pick the scene&apos;s own from the list.</source>
         <translation>请先输入目标，或从列表中选择场景自带的目标。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="174"/>
+        <location filename="../widgets/mainwindow.cpp" line="175"/>
         <source>Pause</source>
         <translation>暂停</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="178"/>
+        <location filename="../widgets/mainwindow.cpp" line="179"/>
         <source>Hold the next step until you resume (Ctrl+P)</source>
         <translation>在您继续之前暂停下一步（Ctrl+P）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="183"/>
+        <location filename="../widgets/mainwindow.cpp" line="184"/>
         <source>Step</source>
         <translation>单步</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="186"/>
+        <location filename="../widgets/mainwindow.cpp" line="187"/>
         <source>While paused, let exactly one step run (Ctrl+T)</source>
         <translation>暂停时只执行一步（Ctrl+T）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="188"/>
+        <location filename="../widgets/mainwindow.cpp" line="189"/>
         <source>Stop</source>
         <translation>停止</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="192"/>
         <source>Stop the robot and the run now (Esc)</source>
-        <translation>立即停止机器人和本次运行（Esc）</translation>
+        <translation type="vanished">立即停止机器人和本次运行（Esc）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="195"/>
+        <location filename="../widgets/mainwindow.cpp" line="197"/>
         <source>&amp;Run</source>
         <translation>运行(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="203"/>
+        <location filename="../widgets/mainwindow.cpp" line="205"/>
         <source>&amp;Help</source>
         <translation>帮助(&amp;H)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="204"/>
+        <location filename="../widgets/mainwindow.cpp" line="206"/>
         <source>&amp;About ExploreVLM Console</source>
         <translation>关于 ExploreVLM 控制台(&amp;A)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="216"/>
+        <location filename="../widgets/mainwindow.cpp" line="218"/>
         <source>Scene graph</source>
         <translation>场景图</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="217"/>
+        <location filename="../widgets/mainwindow.cpp" line="224"/>
         <source>Robot</source>
         <translation>机器人</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="218"/>
+        <location filename="../widgets/mainwindow.cpp" line="225"/>
         <source>The 3D view of the simulated world appears here.</source>
         <translation>仿真世界的三维视图将显示在这里。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="223"/>
+        <location filename="../widgets/mainwindow.cpp" line="230"/>
         <source>3D scene</source>
         <translation>三维场景</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="226"/>
+        <location filename="../widgets/mainwindow.cpp" line="233"/>
         <source>Plan</source>
         <translation>计划</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="227"/>
+        <location filename="../widgets/mainwindow.cpp" line="234"/>
         <source>Step approval</source>
         <translation>步骤批准</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="229"/>
+        <location filename="../widgets/mainwindow.cpp" line="236"/>
         <source>Feedback</source>
         <translation>反馈</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="230"/>
+        <location filename="../widgets/mainwindow.cpp" line="237"/>
         <source>Recorded session</source>
         <translation>录制的会话</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="237"/>
+        <location filename="../widgets/mainwindow.cpp" line="244"/>
         <source>&amp;View</source>
         <translation>视图(&amp;V)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="242"/>
+        <location filename="../widgets/mainwindow.cpp" line="249"/>
         <source>Camera: masks</source>
         <translation>相机：掩码</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="243"/>
+        <location filename="../widgets/mainwindow.cpp" line="250"/>
         <source>Camera: boxes</source>
         <translation>相机：边框</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="244"/>
+        <location filename="../widgets/mainwindow.cpp" line="251"/>
         <source>Camera: labels</source>
         <translation>相机：标签</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="252"/>
+        <location filename="../widgets/mainwindow.cpp" line="259"/>
         <source>Camera: zoom in</source>
         <translation>相机：放大</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="254"/>
+        <location filename="../widgets/mainwindow.cpp" line="261"/>
         <source>Camera: zoom out</source>
         <translation>相机：缩小</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="256"/>
+        <location filename="../widgets/mainwindow.cpp" line="263"/>
         <source>Camera: fit</source>
         <translation>相机：适应窗口</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="263"/>
+        <location filename="../widgets/mainwindow.cpp" line="270"/>
         <source>Idle</source>
         <translation>空闲</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="265"/>
+        <location filename="../widgets/mainwindow.cpp" line="272"/>
         <source>Steps: 0</source>
         <translation>步数：0</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="266"/>
+        <location filename="../widgets/mainwindow.cpp" line="273"/>
         <source>VLM: no calls</source>
         <translation>VLM：无调用</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="270"/>
+        <location filename="../widgets/mainwindow.cpp" line="277"/>
         <source>Cancel call</source>
         <translation>取消调用</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="278"/>
-        <location filename="../widgets/mainwindow.cpp" line="673"/>
+        <location filename="../widgets/mainwindow.cpp" line="285"/>
+        <location filename="../widgets/mainwindow.cpp" line="681"/>
         <source>%1 call in flight: %2 s</source>
         <translation>%1 调用进行中：%2 秒</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="340"/>
+        <location filename="../widgets/mainwindow.cpp" line="347"/>
         <source>Approve every step</source>
         <translation>逐步批准</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="342"/>
+        <location filename="../widgets/mainwindow.cpp" line="349"/>
         <source>Approve steps on marked objects</source>
         <translation>批准涉及标记物体的步骤</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="344"/>
+        <location filename="../widgets/mainwindow.cpp" line="351"/>
         <source>Autonomous</source>
         <translation>自主</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="350"/>
+        <location filename="../widgets/mainwindow.cpp" line="357"/>
         <source>ExploreVLM Console — %1</source>
         <translation>ExploreVLM 控制台 — %1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="356"/>
+        <location filename="../widgets/mainwindow.cpp" line="363"/>
         <source>The scene&apos;s own goal</source>
         <translation>场景自带的目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="540"/>
-        <location filename="../widgets/mainwindow.cpp" line="576"/>
+        <location filename="../widgets/mainwindow.cpp" line="547"/>
         <location filename="../widgets/mainwindow.cpp" line="583"/>
+        <location filename="../widgets/mainwindow.cpp" line="590"/>
         <source>Running</source>
         <translation>运行中</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="584"/>
+        <location filename="../widgets/mainwindow.cpp" line="591"/>
         <source>Running: %1</source>
         <translation>运行中：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="560"/>
+        <location filename="../widgets/mainwindow.cpp" line="567"/>
         <source>Waiting for your approval of step %1</source>
         <translation>等待您批准第 %1 步</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="561"/>
+        <location filename="../widgets/mainwindow.cpp" line="568"/>
         <source>Step %1 waits: %2 — Approve (Ctrl+Return), Edit (Ctrl+E), Skip (Ctrl+K), Insert (Ctrl+I) or Stop (Esc)</source>
         <translation>第 %1 步等待中：%2 — 批准（Ctrl+Return）、编辑（Ctrl+E）、跳过（Ctrl+K）、插入（Ctrl+I）或停止（Esc）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="571"/>
+        <location filename="../widgets/mainwindow.cpp" line="578"/>
         <source>Paused before step %1</source>
         <translation>已在第 %1 步之前暂停</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="573"/>
+        <location filename="../widgets/mainwindow.cpp" line="580"/>
         <source>Paused before %1: press Step for one step, or Pause again to resume</source>
         <translation>已在 %1 之前暂停：按“单步”执行一步，或再次按“暂停”继续</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="534"/>
-        <location filename="../widgets/mainwindow.cpp" line="538"/>
+        <location filename="../widgets/mainwindow.cpp" line="541"/>
+        <location filename="../widgets/mainwindow.cpp" line="545"/>
         <source>Steps: %1</source>
         <translation>步数：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="594"/>
+        <location filename="../widgets/mainwindow.cpp" line="193"/>
+        <source>Stop the robot and the run now (Esc). Not a safety function: the pendant&apos;s emergency stop is.</source>
+        <translation>立即停止机器人和本次运行（Esc）。这不是安全功能：示教器上的急停才是。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="601"/>
         <source>Finished: %1</source>
         <translation>已结束：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="596"/>
+        <location filename="../widgets/mainwindow.cpp" line="603"/>
         <source>Finished after %1 steps: %2</source>
         <translation>%1 步后结束：%2</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="599"/>
+        <location filename="../widgets/mainwindow.cpp" line="606"/>
         <source>Done in %1 steps: %2</source>
         <translation>%1 步完成：%2</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="602"/>
+        <location filename="../widgets/mainwindow.cpp" line="609"/>
         <source>Stopped after %1 steps. The robot holds still; press Run to go on from here, or File › Reset the scene to start over.</source>
         <translation>%1 步后已停止。机器人保持静止；按“运行”从此处继续，或通过 文件 › 重置场景 重新开始。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="607"/>
+        <location filename="../widgets/mainwindow.cpp" line="614"/>
         <source>The planner judges the goal impossible: %1. Check the goal&apos;s wording and the scene graph, then run again.</source>
         <translation>规划器判断目标无法实现：%1。请检查目标的表述和场景图，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="613"/>
+        <location filename="../widgets/mainwindow.cpp" line="620"/>
         <source>The run hit its limit (%1). Look at the feedback for steps that keep failing; raise the limit in Settings if the task is long.</source>
         <translation>运行达到上限（%1）。请在反馈中查看反复失败的步骤；如果任务较长，请在设置中提高上限。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="618"/>
+        <location filename="../widgets/mainwindow.cpp" line="625"/>
         <source>The robot faulted: %1. Clear the fault on the robot, then reset the scene or run again.</source>
         <translation>机器人故障：%1。请清除机器人上的故障，然后重置场景或重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="623"/>
+        <location filename="../widgets/mainwindow.cpp" line="630"/>
         <source>The planner could not go on: %1. Nothing was executed for it. Check the goal, the VLM settings or the prompts, then run again.</source>
         <translation>规划器无法继续：%1。未因此执行任何动作。请检查目标、VLM 设置或提示词，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="628"/>
+        <location filename="../widgets/mainwindow.cpp" line="635"/>
         <source>Perception failed: %1. Nothing moved. Check the camera and the VLM settings, or switch perception to offline in Settings.</source>
         <translation>感知失败：%1。机器人未动作。请检查相机和 VLM 设置，或在设置中将感知切换为离线。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="632"/>
+        <location filename="../widgets/mainwindow.cpp" line="640"/>
         <source>The validator could not judge the last step: %1. Nothing moved after it. Check the VLM settings or the validator&apos;s prompt, or switch the validator to offline in Settings, then run again.</source>
         <translation>验证器无法判断上一步：%1。此后没有任何动作。请检查 VLM 设置或验证器的提示词，或在设置中将验证器切换为离线，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="657"/>
+        <location filename="../widgets/mainwindow.cpp" line="665"/>
         <source>VLM: %1 calls, %2 + %3 tokens, $%4</source>
         <translation>VLM：%1 次调用，%2 + %3 个 token，$%4</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="713"/>
+        <location filename="../widgets/mainwindow.cpp" line="721"/>
         <source>Quit while a task runs?</source>
         <translation>任务运行中，确定退出？</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="714"/>
+        <location filename="../widgets/mainwindow.cpp" line="722"/>
         <source>A task is running. Quitting stops the robot and ends the run.</source>
         <translation>有任务正在运行。退出将停止机器人并结束运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="730"/>
+        <location filename="../widgets/mainwindow.cpp" line="738"/>
         <source>Open a recorded session</source>
         <translation>打开录制的会话</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="747"/>
+        <location filename="../widgets/mainwindow.cpp" line="755"/>
         <source>A task is running; stop it before opening a recorded session.</source>
         <translation>有任务正在运行；请先停止，再打开录制的会话。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="757"/>
+        <location filename="../widgets/mainwindow.cpp" line="765"/>
         <source>Showing a recorded session: step through it in the Recorded session panel. Press Run to work on the live scene again.</source>
         <translation>正在显示录制的会话：请在“录制的会话”面板中逐步查看。按“运行”回到实时场景。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="763"/>
+        <location filename="../widgets/mainwindow.cpp" line="771"/>
         <source>About ExploreVLM Console</source>
         <translation>关于 ExploreVLM 控制台</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="764"/>
+        <location filename="../widgets/mainwindow.cpp" line="772"/>
         <source>&lt;p&gt;&lt;b&gt;ExploreVLM Console&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;Closed-loop robot task planning with vision-language models: scene graph, dual-stage planner with self-reflection, and an execution validator after every step.&lt;/p&gt;</source>
         <translation>&lt;p&gt;&lt;b&gt;ExploreVLM 控制台&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;基于视觉语言模型的闭环机器人任务规划：场景图、带自我反思的双阶段规划器，以及每一步之后的执行验证器。&lt;/p&gt;</translation>
     </message>
@@ -821,73 +1064,73 @@
 <context>
     <name>evlm::widgets::RobotStatusView</name>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="15"/>
+        <location filename="../widgets/robotstatusview.cpp" line="20"/>
         <source>none</source>
         <translation>无</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="16"/>
+        <location filename="../widgets/robotstatusview.cpp" line="21"/>
         <source>not connected</source>
         <translation>未连接</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="18"/>
-        <location filename="../widgets/robotstatusview.cpp" line="54"/>
+        <location filename="../widgets/robotstatusview.cpp" line="23"/>
+        <location filename="../widgets/robotstatusview.cpp" line="70"/>
         <source>open, empty</source>
         <translation>张开，空</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="23"/>
+        <location filename="../widgets/robotstatusview.cpp" line="28"/>
         <source>Robot</source>
         <translation>机器人</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="24"/>
+        <location filename="../widgets/robotstatusview.cpp" line="29"/>
         <source>Connection</source>
         <translation>连接</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="25"/>
+        <location filename="../widgets/robotstatusview.cpp" line="30"/>
         <source>Mode</source>
         <translation>模式</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="26"/>
+        <location filename="../widgets/robotstatusview.cpp" line="31"/>
         <source>Gripper</source>
         <translation>夹爪</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="27"/>
+        <location filename="../widgets/robotstatusview.cpp" line="32"/>
         <source>Speed</source>
         <translation>速度</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="28"/>
+        <location filename="../widgets/robotstatusview.cpp" line="33"/>
         <source>Joints (°)</source>
         <translation>关节（°）</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="47"/>
+        <location filename="../widgets/robotstatusview.cpp" line="59"/>
         <source>instant (no motion shown)</source>
         <translation>立即（不显示动作）</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="48"/>
+        <location filename="../widgets/robotstatusview.cpp" line="60"/>
         <source>%1× real time</source>
         <translation>%1 倍实时速度</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="53"/>
+        <location filename="../widgets/robotstatusview.cpp" line="69"/>
         <source>closed on %1</source>
         <translation>夹住 %1</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="53"/>
+        <location filename="../widgets/robotstatusview.cpp" line="69"/>
         <source>an object</source>
         <translation>一个物体</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="55"/>
+        <location filename="../widgets/robotstatusview.cpp" line="71"/>
         <source>%1 % closed, empty</source>
         <translation>闭合 %1 %，空</translation>
     </message>
@@ -1117,257 +1360,305 @@
 <context>
     <name>evlm::widgets::SettingsDialog</name>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="53"/>
+        <location filename="../widgets/settingsdialog.cpp" line="55"/>
         <source>Settings</source>
         <translation>设置</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="62"/>
+        <location filename="../widgets/settingsdialog.cpp" line="64"/>
         <source>Simulated UR5 with Robotiq 2F-85</source>
         <translation>仿真 UR5（配 Robotiq 2F-85）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="63"/>
         <source>UR5 at an address (driver not in this build)</source>
-        <translation>指定地址的 UR5（本版本不含驱动）</translation>
+        <translation type="vanished">指定地址的 UR5（本版本不含驱动）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="67"/>
+        <location filename="../widgets/settingsdialog.cpp" line="65"/>
+        <source>UR5 (CB3 or e-Series) with Robotiq 2F-85 at an address</source>
+        <translation>指定地址的 UR5（CB3 或 e-Series）及 Robotiq 2F-85</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="69"/>
+        <source>The controller&apos;s address; 127.0.0.1 for explorevlm-cli ur-emulator on this machine</source>
+        <translation>控制器的地址；本机上的 explorevlm-cli ur-emulator 为 127.0.0.1</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="74"/>
+        <source>Added to every port of the controller (RTDE 30004, dashboard 29999, ...): 0 for a real UR5, the emulator&apos;s --port-offset otherwise</source>
+        <translation>加到控制器的每个端口上（RTDE 30004、仪表板 29999……）：真实 UR5 为 0，否则为仿真器的 --port-offset</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="81"/>
+        <source>The speed slider when the console connects; the robot panel changes it while the arm runs</source>
+        <translation>控制台连接时的速度滑块；机械臂运行时可在机器人面板中调整</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="83"/>
+        <source>Power on and release the brakes after connecting</source>
+        <translation>连接后上电并释放制动器</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="86"/>
         <source>Simulated RealSense D435</source>
         <translation>仿真 RealSense D435</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="68"/>
+        <location filename="../widgets/settingsdialog.cpp" line="87"/>
         <source>RealSense D435 (driver not in this build)</source>
         <translation>RealSense D435（本版本不含驱动）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="79"/>
+        <location filename="../widgets/settingsdialog.cpp" line="98"/>
         <source>Probability that a GRASP or OPEN fails in the simulator (the paper&apos;s experiments use 0.5)</source>
         <translation>仿真器中 GRASP 或 OPEN 失败的概率（论文实验使用 0.5）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="85"/>
+        <location filename="../widgets/settingsdialog.cpp" line="104"/>
         <source>0 runs primitives instantly; 1 is real time; 0.25 four times faster</source>
         <translation>0 表示基元立即完成；1 为实时；0.25 为四倍速</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="89"/>
+        <location filename="../widgets/settingsdialog.cpp" line="108"/>
         <source>Robot</source>
         <translation>机器人</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="90"/>
+        <location filename="../widgets/settingsdialog.cpp" line="109"/>
         <source>UR5 address</source>
         <translation>UR5 地址</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="91"/>
+        <location filename="../widgets/settingsdialog.cpp" line="110"/>
+        <source>UR5 port offset</source>
+        <translation>UR5 端口偏移</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="111"/>
+        <source>Speed slider at connect</source>
+        <translation>连接时的速度滑块</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="113"/>
         <source>Camera</source>
         <translation>相机</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="92"/>
+        <location filename="../widgets/settingsdialog.cpp" line="114"/>
         <source>Scene</source>
         <translation>场景</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="93"/>
+        <location filename="../widgets/settingsdialog.cpp" line="115"/>
         <source>Failure injection</source>
         <translation>故障注入</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="94"/>
+        <location filename="../widgets/settingsdialog.cpp" line="116"/>
         <source>Time scale</source>
         <translation>时间比例</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="95"/>
+        <location filename="../widgets/settingsdialog.cpp" line="117"/>
         <source>Step limit</source>
         <translation>步数上限</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="96"/>
+        <location filename="../widgets/settingsdialog.cpp" line="118"/>
         <source>Robot and scene</source>
         <translation>机器人与场景</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="103"/>
+        <location filename="../widgets/settingsdialog.cpp" line="125"/>
         <source>Offline: geometry from masks and depth</source>
         <translation>离线：根据掩码和深度计算几何</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="104"/>
+        <location filename="../widgets/settingsdialog.cpp" line="126"/>
         <source>VLM: annotated image and detections</source>
         <translation>VLM：标注图像和检测结果</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="107"/>
+        <location filename="../widgets/settingsdialog.cpp" line="129"/>
         <source>Offline: symbolic dual-stage planner</source>
         <translation>离线：符号化双阶段规划器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="108"/>
+        <location filename="../widgets/settingsdialog.cpp" line="130"/>
         <source>VLM: dual-stage planner with self-reflection</source>
         <translation>VLM：带自我反思的双阶段规划器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="109"/>
+        <location filename="../widgets/settingsdialog.cpp" line="131"/>
         <source>VLM baseline: VILA-like</source>
         <translation>VLM 基线：类 VILA</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="110"/>
+        <location filename="../widgets/settingsdialog.cpp" line="132"/>
         <source>VLM baseline: ReplanVLM-like</source>
         <translation>VLM 基线：类 ReplanVLM</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="113"/>
+        <location filename="../widgets/settingsdialog.cpp" line="135"/>
         <source>Offline: graph comparison</source>
         <translation>离线：图比较</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="114"/>
+        <location filename="../widgets/settingsdialog.cpp" line="136"/>
         <source>VLM: execution validator</source>
         <translation>VLM：执行验证器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="116"/>
+        <location filename="../widgets/settingsdialog.cpp" line="138"/>
         <source>JSON</source>
         <translation>JSON</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="117"/>
+        <location filename="../widgets/settingsdialog.cpp" line="139"/>
         <source>Compact text (fewer tokens)</source>
         <translation>紧凑文本（更少 token）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="118"/>
+        <location filename="../widgets/settingsdialog.cpp" line="140"/>
         <source>Scene perception</source>
         <translation>场景感知</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="119"/>
+        <location filename="../widgets/settingsdialog.cpp" line="141"/>
         <source>Task planner</source>
         <translation>任务规划器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="120"/>
+        <location filename="../widgets/settingsdialog.cpp" line="142"/>
         <source>Execution validator</source>
         <translation>执行验证器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="121"/>
+        <location filename="../widgets/settingsdialog.cpp" line="143"/>
         <source>Graph in prompts</source>
         <translation>提示词中的图</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="122"/>
+        <location filename="../widgets/settingsdialog.cpp" line="144"/>
         <source>Modules</source>
         <translation>模块</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="136"/>
+        <location filename="../widgets/settingsdialog.cpp" line="158"/>
         <source>empty: read from the environment variable below</source>
         <translation>留空：从下面的环境变量读取</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="137"/>
+        <location filename="../widgets/settingsdialog.cpp" line="159"/>
         <source>Show</source>
         <translation>显示</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="156"/>
+        <location filename="../widgets/settingsdialog.cpp" line="178"/>
         <source>GPT-4o: server openai, URL empty, model gpt-4o, key from platform.openai.com.&lt;br&gt;vLLM: server vllm, URL http://127.0.0.1:8000/v1, the served model&apos;s name.&lt;br&gt;Ollama: server ollama, URL http://127.0.0.1:11434/v1, e.g. qwen2.5vl.&lt;br&gt;The key is kept in your settings file (readable by you only), never in sessions or logs.</source>
         <translation>GPT-4o：服务器 openai，URL 留空，模型 gpt-4o，密钥来自 platform.openai.com。&lt;br&gt;vLLM：服务器 vllm，URL http://127.0.0.1:8000/v1，填写所服务模型的名称。&lt;br&gt;Ollama：服务器 ollama，URL http://127.0.0.1:11434/v1，例如 qwen2.5vl。&lt;br&gt;密钥保存在您的设置文件中（仅您可读），绝不写入会话或日志。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="162"/>
+        <location filename="../widgets/settingsdialog.cpp" line="184"/>
         <source>Server</source>
         <translation>服务器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="163"/>
+        <location filename="../widgets/settingsdialog.cpp" line="185"/>
         <source>Base URL</source>
         <translation>基础 URL</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="164"/>
+        <location filename="../widgets/settingsdialog.cpp" line="186"/>
         <source>Model</source>
         <translation>模型</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="165"/>
+        <location filename="../widgets/settingsdialog.cpp" line="187"/>
         <source>API key</source>
         <translation>API 密钥</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="166"/>
+        <location filename="../widgets/settingsdialog.cpp" line="188"/>
         <source>Key variable</source>
         <translation>密钥环境变量</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="167"/>
+        <location filename="../widgets/settingsdialog.cpp" line="189"/>
         <source>Price per million prompt tokens</source>
         <translation>每百万提示 token 价格</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="168"/>
+        <location filename="../widgets/settingsdialog.cpp" line="190"/>
         <source>Price per million completion tokens</source>
         <translation>每百万补全 token 价格</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="170"/>
+        <location filename="../widgets/settingsdialog.cpp" line="192"/>
         <source>VLM endpoint</source>
         <translation>VLM 端点</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="176"/>
+        <location filename="../widgets/settingsdialog.cpp" line="198"/>
         <source>The system&apos;s language</source>
         <translation>系统语言</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="181"/>
+        <location filename="../widgets/settingsdialog.cpp" line="203"/>
         <source>empty: runs are not recorded</source>
         <translation>留空：不录制运行</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="182"/>
+        <location filename="../widgets/settingsdialog.cpp" line="204"/>
         <source>Language (at the next start)</source>
         <translation>语言（下次启动时生效）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="183"/>
+        <location filename="../widgets/settingsdialog.cpp" line="205"/>
         <source>Your prompts</source>
         <translation>您的提示词</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="184"/>
+        <location filename="../widgets/settingsdialog.cpp" line="206"/>
         <source>Sessions</source>
         <translation>会话</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="185"/>
+        <location filename="../widgets/settingsdialog.cpp" line="207"/>
         <source>Interface and files</source>
         <translation>界面与文件</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="262"/>
+        <location filename="../widgets/settingsdialog.cpp" line="288"/>
         <source>Modules: %1.</source>
         <translation>模块：%1。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="264"/>
-        <source>The UR5 and RealSense drivers are not in this build: runs need the simulated robot and camera.</source>
-        <translation>本版本不含 UR5 和 RealSense 驱动：运行需要仿真机器人和相机。</translation>
+        <location filename="../widgets/settingsdialog.cpp" line="295"/>
+        <source>Give the UR5&apos;s address (127.0.0.1 for explorevlm-cli ur-emulator).</source>
+        <translation>请填写 UR5 的地址（explorevlm-cli ur-emulator 为 127.0.0.1）。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="270"/>
+        <location filename="../widgets/settingsdialog.cpp" line="297"/>
+        <source>The UR5 at %1 (ports +%2); until the RealSense reader is in this build the simulated camera watches an emulated UR&apos;s scene (explorevlm-cli ur-emulator --scene).</source>
+        <translation>位于 %1 的 UR5（端口 +%2）；在本版本加入 RealSense 读取之前，由仿真相机观察仿真 UR 的场景（explorevlm-cli ur-emulator --scene）。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="304"/>
+        <source>The RealSense driver is not in this build: runs need the simulated camera.</source>
+        <translation>本版本不含 RealSense 驱动：运行需要使用仿真相机。</translation>
+    </message>
+    <message>
+        <source>The UR5 and RealSense drivers are not in this build: runs need the simulated robot and camera.</source>
+        <translation type="vanished">本版本不含 UR5 和 RealSense 驱动：运行需要仿真机器人和相机。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="309"/>
         <source>VLM: %1 at %2, key %3.</source>
         <translation>VLM：%1，地址 %2，密钥 %3。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="273"/>
+        <location filename="../widgets/settingsdialog.cpp" line="312"/>
         <source>VLM not usable yet: %1.</source>
         <translation>VLM 尚不可用：%1。</translation>
     </message>
@@ -1423,47 +1714,57 @@
 <context>
     <name>main</name>
     <message>
-        <location filename="../app/console/main.cpp" line="38"/>
+        <location filename="../app/console/main.cpp" line="40"/>
         <source>ExploreVLM Console: watch and steer closed-loop robot task planning with vision-language models.</source>
         <translation>ExploreVLM 控制台：观察并引导基于视觉语言模型的闭环机器人任务规划。</translation>
     </message>
     <message>
-        <location filename="../app/console/main.cpp" line="42"/>
+        <location filename="../app/console/main.cpp" line="44"/>
         <source>Show this help and exit.</source>
         <translation>显示此帮助并退出。</translation>
     </message>
     <message>
-        <location filename="../app/console/main.cpp" line="44"/>
+        <location filename="../app/console/main.cpp" line="46"/>
         <source>Show the version.</source>
         <translation>显示版本。</translation>
     </message>
     <message>
-        <location filename="../app/console/main.cpp" line="47"/>
+        <location filename="../app/console/main.cpp" line="49"/>
         <source>User interface language: en or zh_CN (default: the system&apos;s language).</source>
         <translation>界面语言：en 或 zh_CN（默认：系统语言）。</translation>
     </message>
     <message>
-        <location filename="../app/console/main.cpp" line="52"/>
+        <location filename="../app/console/main.cpp" line="54"/>
         <source>Close the console after &lt;ms&gt; milliseconds (smoke tests).</source>
         <translation>在 &lt;ms&gt; 毫秒后关闭控制台（冒烟测试）。</translation>
     </message>
     <message>
-        <location filename="../app/console/main.cpp" line="57"/>
+        <location filename="../app/console/main.cpp" line="59"/>
         <source>Open this scene (a shipped scene&apos;s name such as task5_fruit_drawer, or a scene file) instead of the one in the settings.</source>
         <translation>打开此场景（内置场景名称，例如 task5_fruit_drawer，或场景文件），而不是设置中的场景。</translation>
     </message>
     <message>
-        <location filename="../app/console/main.cpp" line="142"/>
+        <location filename="../app/console/main.cpp" line="65"/>
+        <source>Drive the UR5 at this address (127.0.0.1 for explorevlm-cli ur-emulator) instead of the robot in the settings.</source>
+        <translation>驱动此地址的 UR5（explorevlm-cli ur-emulator 为 127.0.0.1），而不是设置中的机器人。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/main.cpp" line="71"/>
+        <source>Added to the UR&apos;s ports, as the emulator&apos;s --port-offset (default 0).</source>
+        <translation>加到 UR 的各端口上，与仿真器的 --port-offset 相同（默认 0）。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/main.cpp" line="176"/>
         <source>The simulated world could not start: %1. Run scripts/setup.sh to install what it needs.</source>
         <translation>仿真世界无法启动：%1。请运行 scripts/setup.sh 安装所需组件。</translation>
     </message>
     <message>
-        <location filename="../app/console/main.cpp" line="149"/>
+        <location filename="../app/console/main.cpp" line="183"/>
         <source>Running with the offline backends (geometric perception, symbolic planner, graph validator). To use GPT-4o, vLLM or Ollama, open File › Settings and choose a VLM for each module. Press Run (Ctrl+R) to start the scene&apos;s goal in approval mode.</source>
         <translation>正在使用离线后端（几何感知、符号规划器、图验证器）。如需使用 GPT-4o、vLLM 或 Ollama，请打开 文件 › 设置，为各模块选择 VLM。按“运行”（Ctrl+R）以批准模式开始执行场景目标。</translation>
     </message>
     <message>
-        <location filename="../app/console/main.cpp" line="154"/>
+        <location filename="../app/console/main.cpp" line="188"/>
         <source>Open settings</source>
         <translation>打开设置</translation>
     </message>
