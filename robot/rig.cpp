@@ -117,8 +117,12 @@ public:
                 m_robot.brakeRelease();
             }
         } catch (const std::exception& e) {
-            throw RigError(std::string("the simulated camera watches only an emulated UR "
-                                       "(explorevlm-cli ur-emulator --scene): ") +
+            // The handshake went through: say so, so that a real UR's connection is checked
+            // this way before its camera is in.
+            throw RigError("connected to the UR at " + config.robotAddress + ":\n" +
+                           report.text() +
+                           "but the simulated camera watches only an emulated UR "
+                           "(explorevlm-cli ur-emulator --scene): " +
                            e.what());
         }
     }
