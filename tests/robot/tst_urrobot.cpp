@@ -36,9 +36,11 @@ Eigen::Isometry3d tcpOffset() {
 
 struct Lab {
     explicit Lab(bool bananaThere = true, std::shared_ptr<WorldMover> world = {},
-                 std::optional<Eigen::Vector3d> drawerFront = {})
+                 std::optional<Eigen::Vector3d> drawerFront = {}, bool cb3 = false)
         : handle(drawerFront) {
         EmulatorOptions o;
+        if (cb3)
+            o.controller.version = {3, 15, 7, 106331};
         o.world = std::move(world);
         o.anyPorts = true;
         o.controller.timeScale = 1.0; // the heartbeat watchdog counts controller time
@@ -98,6 +100,7 @@ class TestUrRobot : public QObject {
 private slots:
     void connectReportsEveryStep();
     void connectNamesWhatIsNotThere();
+    void aCb3ConnectsAt125HzAndGrasps();
     void nothingIsSentBeforePowerOnAndBrakeRelease();
     void graspSucceedsOnlyWithSomethingBetweenTheFingers();
     void posesOutsideTheWorkspaceAreNeverSent_data();
@@ -139,6 +142,21 @@ void TestUrRobot::connectNamesWhatIsNotThere() {
     const PrimitiveResult p = robot.execute(graspAt(kBanana));
     QCOMPARE(p.outcome, PrimitiveOutcome::Fault);
     QVERIFY2(p.message.find("not connected") != std::string::npos, p.message.c_str());
+}
+
+// A CB3 (PolyScope 3): no remote-control query (it has none), RTDE at its 125 Hz, and the same
+// programs run.
+void TestUrRobot::aCb3ConnectsAt125HzAndGrasps() {
+    Lab lab(true, {}, {}, true);
+    const ConnectReport r = lab.connectAndPowerUp();
+    QVERIFY2(r.ok(), r.text().c_str());
+    QVERIFY2(r.steps[0].detail.find("CB3") != std::string::npos, r.text().c_str());
+    QVERIFY2(r.steps[0].detail.find("remote control") == std::string::npos, r.text().c_str());
+    QCOMPARE(r.rtde.frequency, 125.0);
+    QVERIFY2(r.steps[1].detail.find("controller 3.15.7") != std::string::npos, r.text().c_str());
+    const PrimitiveResult p = lab.robot->execute(graspAt(kBanana));
+    QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+    QVERIFY(lab.robot->state().holding);
 }
 
 void TestUrRobot::nothingIsSentBeforePowerOnAndBrakeRelease() {
