@@ -393,13 +393,16 @@ int runRun(const QStringList& arguments) {
                 }
             }
             const RunResult r = loop.run(goalText);
-            const bool success = truth.goalReached();
+            // The true state must hold the goal and the system itself must say it does: a run
+            // that ends on a limit, or gives up, is no success however the world looks.
+            const bool reached = truth.goalReached();
+            const bool success = reached && r.outcome == RunOutcome::Success;
             successes += success ? 1 : 0;
             stepsTotal += r.steps;
             plannerCalls += r.plannerCalls;
             validatorCalls += r.validatorCalls;
             if (writer) {
-                writer->judged(success);
+                writer->judged(reached);
             }
             if (print && modules.session() && !modules.session()->calls().empty()) {
                 std::map<std::string, std::array<long, 3>> perModule;
@@ -418,7 +421,7 @@ int runRun(const QStringList& arguments) {
                 std::printf("  -> %s: %s; goal %s in the true state (%d steps, %d planner and %d "
                             "validator calls)\n\n",
                             std::string(nameOf(r.outcome)).c_str(), r.message.c_str(),
-                            success ? "reached" : "NOT reached", r.steps, r.plannerCalls,
+                            reached ? "reached" : "NOT reached", r.steps, r.plannerCalls,
                             r.validatorCalls);
             }
             rig.reset(); // the next trial starts from the scene file again
@@ -443,7 +446,8 @@ int runRun(const QStringList& arguments) {
                                {"seed", rigConfig.seed},
                                {"outcome", std::string(nameOf(r.outcome))},
                                {"message", r.message},
-                               {"goal_reached", success},
+                               {"goal_reached", reached},
+                               {"success", success},
                                {"steps", r.steps},
                                {"planner_calls", r.plannerCalls},
                                {"validator_calls", r.validatorCalls},

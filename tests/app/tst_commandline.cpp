@@ -9,6 +9,7 @@
 #include <QProcess>
 #include <QProcessEnvironment>
 #include <QRegularExpression>
+#include <QFile>
 #include <QTemporaryDir>
 #include <QTest>
 
@@ -141,6 +142,7 @@ private slots:
     void wrongFlagNamesIt_data();
     void wrongFlagNamesIt();
     void verifyReportsFindings();
+    void aTrialSucceedsOnlyWhenTheSystemAlsoSaysSo();
     void verifyRejectsBadInput();
     void scenesListsThePaperTasks();
     void renderWritesImagesAndState();
@@ -362,6 +364,35 @@ void TestCommandLine::renderReportsBadInput() {
     const Run r = run(cli, QStringList{"render", "--out", dir.path()} + args);
     QCOMPARE(r.exitCode, code);
     QVERIFY2((r.out + r.err).contains(expected), qPrintable(r.out + r.err));
+}
+
+// The true state reaching the goal is not enough: a trial succeeds only when the system itself
+// says it did. One OPEN reaches this goal; with a step limit of one, the run ends on the limit
+// before the planner can say the goal is reached, and the trial is no success.
+void TestCommandLine::aTrialSucceedsOnlyWhenTheSystemAlsoSaysSo() {
+    QTemporaryDir dir;
+    QFile in(QStringLiteral(EVLM_SOURCE_DIR "/resources/scenes/task5_fruit_drawer.json"));
+    QVERIFY(in.open(QIODevice::ReadOnly));
+    nlohmann::json scene = nlohmann::json::parse(in.readAll().toStdString());
+    scene["name"] = "open_red";
+    scene["goal"] = "Open the red drawer.";
+    scene["formal_goal"] = "(Open drawer_red)";
+    scene.erase("solution");
+    const QString file = dir.filePath("open_red.json");
+    QFile out(file);
+    QVERIFY(out.open(QIODevice::WriteOnly));
+    out.write(QByteArray::fromStdString(scene.dump(2)));
+    out.close();
+    const Run limited = run(cli, {"run", "--scene", file, "--trials", "1", "--failure-rate", "0",
+                                  "--max-steps", "1"});
+    QCOMPARE(limited.exitCode, 0);
+    QVERIFY2(limited.out.contains("step_limit") || limited.out.contains("step limit"),
+             qPrintable(limited.out));
+    QVERIFY2(limited.out.contains("goal reached in the true state"), qPrintable(limited.out));
+    QVERIFY2(limited.out.contains("success 0/1"), qPrintable(limited.out));
+    const Run enough =
+        run(cli, {"run", "--scene", file, "--trials", "1", "--failure-rate", "0"});
+    QVERIFY2(enough.out.contains("success 1/1"), qPrintable(enough.out));
 }
 
 void TestCommandLine::runReachesTheGoal() {
