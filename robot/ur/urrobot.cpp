@@ -660,9 +660,10 @@ PrimitiveResult UrRobot::openOrClose(const PrimitiveRequest& r, const std::strin
     // The handle is where perception saw it, else the middle of the front.
     const Eigen::Vector3d handle = attribute3(*r.object, "handle").value_or(centreOf(*r.object));
     const Eigen::Vector3d toward = open ? Eigen::Vector3d(-1, 0, 0) : Eigen::Vector3d(1, 0, 0);
-    const Eigen::Isometry3d front =
-        fromFront(handle - Eigen::Vector3d(m_options.approachDistance, 0, 0));
+    // Onto the handle from above: from in front of a drawer pulled out toward the robot the
+    // wrist would be inside the arm's own base.
     const Eigen::Isometry3d grip = fromFront(handle);
+    const Eigen::Isometry3d front = raised(grip, m_options.approachDistance);
     const Eigen::Isometry3d moved = fromFront(handle + toward * m_options.drawerTravel);
     // Off the handle upward: backing further toward the robot would fold the wrist into the
     // base for drawers near it.
