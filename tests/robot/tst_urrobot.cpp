@@ -106,6 +106,8 @@ private slots:
     void posesOutsideTheWorkspaceAreNeverSent_data();
     void posesOutsideTheWorkspaceAreNeverSent();
     void protectiveStopMidGraspIsAFaultAndNothingIsSentAfter();
+    void aLostLinkOrABrokenProgramMidGraspIsAFault_data();
+    void aLostLinkOrABrokenProgramMidGraspIsAFault();
     void unlockIsRefusedWithoutConfirmationOrWithinFiveSeconds();
     void emergencyStopIsAFault();
     void stopFromAnotherThreadEndsThePrimitive();
@@ -234,6 +236,54 @@ void TestUrRobot::protectiveStopMidGraspIsAFaultAndNothingIsSentAfter() {
     const PrimitiveResult again = lab.robot->execute(graspAt(kBanana));
     QCOMPARE(again.outcome, PrimitiveOutcome::Fault);
     QVERIFY2(again.message.find("not sent") != std::string::npos, again.message.c_str());
+    QCOMPARE(lab.robot->programsSent(), sent);
+}
+
+void TestUrRobot::aLostLinkOrABrokenProgramMidGraspIsAFault_data() {
+    QTest::addColumn<QString>("fault");
+    QTest::addColumn<QString>("named"); // what the message must say
+    QTest::newRow("the cable pulled (every connection dropped)") << "disconnect"
+                                                                 << "RTDE";
+    QTest::newRow("the controller stalls for a second") << "stall"
+                                                        << "RTDE";
+    QTest::newRow("a runtime exception ends the program")
+        << "exception"
+        << "the controller stopped the program: compile error";
+}
+
+// Mid-GRASP the link breaks, the controller goes silent, or the program dies of a runtime
+// exception: the primitive ends as a fault that names the cause (the loop ends the run on it),
+// the driver re-sends nothing on its own, and without a link the next step is refused unsent.
+void TestUrRobot::aLostLinkOrABrokenProgramMidGraspIsAFault() {
+    QFETCH(QString, fault);
+    QFETCH(QString, named);
+    Lab lab;
+    QVERIFY(lab.connectAndPowerUp().ok());
+    lab.robot->setSpeedSlider(0.2); // a motion long enough to break into
+    std::thread inject([&] {
+        waitFor([&] { return lab.emulator->controller().snapshot().programRunning; });
+        std::this_thread::sleep_for(150ms);
+        if (fault == QLatin1String("disconnect"))
+            lab.emulator->dropConnections();
+        else if (fault == QLatin1String("stall"))
+            lab.emulator->stall(1.0);
+        else // what a program that trips over itself looks like to the driver
+            lab.emulator->submitProgram("def evlm_broken():\n  movej(\nend\n");
+    });
+    const PrimitiveResult p = lab.robot->execute(graspAt(kBanana));
+    inject.join();
+    QCOMPARE(p.outcome, PrimitiveOutcome::Fault);
+    QVERIFY2(QString::fromStdString(p.message).contains(named, Qt::CaseInsensitive),
+             p.message.c_str());
+    // Nothing is re-sent on the driver's own account.
+    const int sent = lab.robot->programsSent();
+    std::this_thread::sleep_for(300ms);
+    QCOMPARE(lab.robot->programsSent(), sent);
+    if (fault == QLatin1String("exception"))
+        return; // the robot itself is fine: the next step the loop asks for may go
+    // With the link gone, the next step is refused unsent.
+    const PrimitiveResult again = lab.robot->execute(graspAt(kBanana));
+    QCOMPARE(again.outcome, PrimitiveOutcome::Fault);
     QCOMPARE(lab.robot->programsSent(), sent);
 }
 
