@@ -582,20 +582,32 @@ PrimitiveResult UrRobot::grasp(const PrimitiveRequest& r, const std::string& wha
     }
     if (r.container && r.container->position && isA(*r.container, "hinged"))
         return graspFromFront(r, what);
-    const Position3 c = *r.object->position;
-    const Eigen::Vector3d at(c.x, c.y, c.z);
+    const Eigen::Vector3d at = centreOf(*r.object);
     const Eigen::Isometry3d grasp = topDown(at);
     const Eigen::Isometry3d above = topDown(at + Eigen::Vector3d(0, 0, m_options.approachDistance));
     const Eigen::Isometry3d lifted = topDown(at + Eigen::Vector3d(0, 0, m_options.liftHeight));
-    if (auto refused = checkPoses(what, {above, grasp, lifted}))
-        return *refused;
+    return pick(r, what, "grasp", {above, grasp}, {lifted},
+                "the gripper closed without an object at " + where(at));
+}
+
+PrimitiveResult UrRobot::pick(const PrimitiveRequest& r, const std::string& what,
+                              const std::string& kind, const std::vector<Eigen::Isometry3d>& in,
+                              const std::vector<Eigen::Isometry3d>& out,
+                              const std::string& missed) {
+    for (const Eigen::Isometry3d& pose : in)
+        if (auto refused = checkPoses(what, {pose}))
+            return *refused;
+    for (const Eigen::Isometry3d& pose : out)
+        if (auto refused = checkPoses(what, {pose}))
+            return *refused;
     double seconds = 0;
     robotiq::MoveResult moved;
     if (auto g = moveGripper(0, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
         return g;
-    ProgramBuilder reach = newProgram("grasp");
-    reach.moveJointsTo(above);
-    reach.moveLinearTo(grasp);
+    ProgramBuilder reach = newProgram(kind);
+    reach.moveJointsTo(in.front());
+    for (std::size_t i = 1; i < in.size(); ++i)
+        reach.moveLinearTo(in[i]);
     if (auto p = runProgram(reach, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
         return p;
     if (auto g = moveGripper(255, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
@@ -606,14 +618,45 @@ PrimitiveResult UrRobot::grasp(const PrimitiveRequest& r, const std::string& wha
         m_holding = holds;
         m_heldSize = attribute3(*r.object, "size").value_or(Eigen::Vector3d(0.06, 0.06, 0.1));
     }
-    ProgramBuilder lift = newProgram("lift");
-    lift.moveLinearTo(lifted);
-    PrimitiveResult p = runProgram(lift, what, seconds);
+    ProgramBuilder back = newProgram("lift");
+    for (const Eigen::Isometry3d& pose : out)
+        back.moveLinearTo(pose);
+    PrimitiveResult p = runProgram(back, what, seconds);
     if (p.outcome != PrimitiveOutcome::Succeeded)
         return p;
     if (!holds)
-        return result(PrimitiveOutcome::Failed,
-                      what + ": the gripper closed without an object at " + where(at), seconds);
+        return result(PrimitiveOutcome::Failed, what + ": " + missed, seconds);
+    p.seconds = seconds;
+    return p;
+}
+
+PrimitiveResult UrRobot::letGo(const std::string& what, const std::string& kind,
+                               const std::vector<Eigen::Isometry3d>& in,
+                               const std::vector<Eigen::Isometry3d>& out) {
+    for (const Eigen::Isometry3d& pose : in)
+        if (auto refused = checkPoses(what, {pose}))
+            return *refused;
+    for (const Eigen::Isometry3d& pose : out)
+        if (auto refused = checkPoses(what, {pose}))
+            return *refused;
+    double seconds = 0;
+    ProgramBuilder down = newProgram(kind);
+    down.moveJointsTo(in.front());
+    for (std::size_t i = 1; i < in.size(); ++i)
+        down.moveLinearTo(in[i]);
+    if (auto p = runProgram(down, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    robotiq::MoveResult moved;
+    if (auto g = moveGripper(0, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
+        return g;
+    {
+        std::lock_guard lock(m_mutex);
+        m_holding = false;
+    }
+    ProgramBuilder up = newProgram("retreat");
+    for (const Eigen::Isometry3d& pose : out)
+        up.moveLinearTo(pose);
+    PrimitiveResult p = runProgram(up, what, seconds);
     p.seconds = seconds;
     return p;
 }
@@ -630,26 +673,7 @@ PrimitiveResult UrRobot::place(const PrimitiveRequest& r, const std::string& wha
     const Eigen::Vector3d at(t.x, t.y, t.z + m_options.placeHeight);
     const Eigen::Isometry3d release = topDown(at);
     const Eigen::Isometry3d above = topDown(at + Eigen::Vector3d(0, 0, m_options.approachDistance));
-    if (auto refused = checkPoses(what, {above, release}))
-        return *refused;
-    double seconds = 0;
-    ProgramBuilder down = newProgram("place");
-    down.moveJointsTo(above);
-    down.moveLinearTo(release);
-    if (auto p = runProgram(down, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
-        return p;
-    robotiq::MoveResult moved;
-    if (auto g = moveGripper(0, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
-        return g;
-    {
-        std::lock_guard lock(m_mutex);
-        m_holding = false;
-    }
-    ProgramBuilder up = newProgram("retreat");
-    up.moveLinearTo(above);
-    PrimitiveResult p = runProgram(up, what, seconds);
-    p.seconds = seconds;
-    return p;
+    return letGo(what, "place", {above, release}, {above});
 }
 
 PrimitiveResult UrRobot::openOrClose(const PrimitiveRequest& r, const std::string& what,
@@ -737,39 +761,9 @@ PrimitiveResult UrRobot::graspFromFront(const PrimitiveRequest& r, const std::st
     const Eigen::Isometry3d up = raised(grip, kShelfClearance);
     const Eigen::Isometry3d out = raised(before, kShelfClearance);
     const Eigen::Isometry3d lifted = raised(before, m_options.liftHeight);
-    if (auto refused = checkPoses(what, {before, grip, up, out, lifted}))
-        return *refused;
-    double seconds = 0;
-    robotiq::MoveResult moved;
-    if (auto g = moveGripper(0, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
-        return g;
-    ProgramBuilder reach = newProgram("grasp_front");
-    reach.moveJointsTo(before);
-    reach.moveLinearTo(grip);
-    if (auto p = runProgram(reach, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
-        return p;
-    if (auto g = moveGripper(255, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
-        return g;
-    const bool holds = moved.object == robotiq::ObjectStatus::ContactClosing;
-    {
-        std::lock_guard lock(m_mutex);
-        m_holding = holds;
-        m_heldSize = attribute3(*r.object, "size").value_or(Eigen::Vector3d(0.06, 0.06, 0.1));
-    }
-    ProgramBuilder back = newProgram("withdraw");
-    back.moveLinearTo(up);
-    back.moveLinearTo(out);
-    back.moveLinearTo(lifted);
-    PrimitiveResult p = runProgram(back, what, seconds);
-    if (p.outcome != PrimitiveOutcome::Succeeded)
-        return p;
-    if (!holds)
-        return result(PrimitiveOutcome::Failed,
-                      what + ": the gripper closed without an object at " + where(at) +
-                          " (reached from the front of " + r.container->id + ")",
-                      seconds);
-    p.seconds = seconds;
-    return p;
+    return pick(r, what, "grasp_front", {before, grip}, {up, out, lifted},
+                "the gripper closed without an object at " + where(at) +
+                    " (reached from the front of " + r.container->id + ")");
 }
 
 // Into a cabinet or a fridge: in from the front at the height that sets the held object just
@@ -798,27 +792,7 @@ PrimitiveResult UrRobot::placeFromFront(const PrimitiveRequest& r, const std::st
     const Eigen::Isometry3d release = fromFront(at);
     const Eigen::Isometry3d before = fromFront({box->min().x() - 0.05, at.y(), at.z()});
     const Eigen::Isometry3d lifted = raised(before, m_options.liftHeight);
-    if (auto refused = checkPoses(what, {before, release, lifted}))
-        return *refused;
-    double seconds = 0;
-    ProgramBuilder in = newProgram("place_front");
-    in.moveJointsTo(before);
-    in.moveLinearTo(release);
-    if (auto p = runProgram(in, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
-        return p;
-    robotiq::MoveResult moved;
-    if (auto g = moveGripper(0, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
-        return g;
-    {
-        std::lock_guard lock(m_mutex);
-        m_holding = false;
-    }
-    ProgramBuilder out = newProgram("withdraw");
-    out.moveLinearTo(before);
-    out.moveLinearTo(lifted);
-    PrimitiveResult p = runProgram(out, what, seconds);
-    p.seconds = seconds;
-    return p;
+    return letGo(what, "place_front", {before, release}, {before, lifted});
 }
 
 // A hinged door: grasp its handle, swing it 75 degrees on an arc about the hinge (toward

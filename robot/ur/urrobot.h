@@ -132,6 +132,15 @@ private:
     PrimitiveResult openOrClose(const PrimitiveRequest& r, const std::string& what, bool open);
     PrimitiveResult openOrCloseDoor(const PrimitiveRequest& r, const std::string& what, bool open);
     PrimitiveResult graspFromFront(const PrimitiveRequest& r, const std::string& what);
+    /// Every pose checked first; then in along `in` (a joint move to the first, straight lines
+    /// after), the fingers closed, out along `out`. A close on nothing fails with `missed`.
+    PrimitiveResult pick(const PrimitiveRequest& r, const std::string& what,
+                         const std::string& kind, const std::vector<Eigen::Isometry3d>& in,
+                         const std::vector<Eigen::Isometry3d>& out, const std::string& missed);
+    /// The same with the fingers opened: what a PLACE is.
+    PrimitiveResult letGo(const std::string& what, const std::string& kind,
+                          const std::vector<Eigen::Isometry3d>& in,
+                          const std::vector<Eigen::Isometry3d>& out);
     PrimitiveResult placeFromFront(const PrimitiveRequest& r, const std::string& what);
     bool isA(const SceneNode& node, const char* kind) const;
     /// Where a hinged part's shut box is: remembered from its OPEN, else the node's.
