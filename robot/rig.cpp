@@ -119,8 +119,7 @@ public:
         } catch (const std::exception& e) {
             // The handshake went through: say so, so that a real UR's connection is checked
             // this way before its camera is in.
-            throw RigError("connected to the UR at " + config.robotAddress + ":\n" +
-                           report.text() +
+            throw RigError("connected to the UR at " + config.robotAddress + ":\n" + report.text() +
                            "but the simulated camera watches only an emulated UR "
                            "(explorevlm-cli ur-emulator --scene): " +
                            e.what());

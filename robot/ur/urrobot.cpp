@@ -59,18 +59,6 @@ Eigen::Isometry3d raised(Eigen::Isometry3d pose, double height) {
     return pose;
 }
 
-/// An attribute "x y z" of a node (perception writes "size" and "handle" so), if well formed.
-std::optional<Eigen::Vector3d> attribute3(const SceneNode& n, const std::string& key) {
-    const auto it = n.attributes.find(key);
-    if (it == n.attributes.end())
-        return std::nullopt;
-    Eigen::Vector3d v;
-    if (std::sscanf(it->second.c_str(), "%lf %lf %lf", &v.x(), &v.y(), &v.z()) != 3 ||
-        !v.allFinite())
-        return std::nullopt;
-    return v;
-}
-
 Eigen::Vector3d centreOf(const SceneNode& n) {
     return {n.position->x, n.position->y, n.position->z};
 }
@@ -98,6 +86,18 @@ std::string safetyText(const RtdeState& s) {
 }
 
 } // namespace
+
+std::optional<Eigen::Vector3d> nodeVector(const SceneNode& node, const std::string& key) {
+    const auto it = node.attributes.find(key);
+    if (it == node.attributes.end())
+        return std::nullopt;
+    Eigen::Vector3d v;
+    char rest = 0;
+    if (std::sscanf(it->second.c_str(), "%lf %lf %lf %c", &v.x(), &v.y(), &v.z(), &rest) != 3 ||
+        !v.allFinite())
+        return std::nullopt;
+    return v;
+}
 
 bool ConnectReport::ok() const {
     if (steps.empty())
@@ -616,7 +616,7 @@ PrimitiveResult UrRobot::pick(const PrimitiveRequest& r, const std::string& what
     {
         std::lock_guard lock(m_mutex);
         m_holding = holds;
-        m_heldSize = attribute3(*r.object, "size").value_or(Eigen::Vector3d(0.06, 0.06, 0.1));
+        m_heldSize = nodeVector(*r.object, "size").value_or(Eigen::Vector3d(0.06, 0.06, 0.1));
     }
     ProgramBuilder back = newProgram("lift");
     for (const Eigen::Isometry3d& pose : out)
@@ -682,7 +682,7 @@ PrimitiveResult UrRobot::openOrClose(const PrimitiveRequest& r, const std::strin
         return openOrCloseDoor(r, what, open);
     // A drawer: grasp its handle from the front and pull toward the robot (-x) or push it back.
     // The handle is where perception saw it, else the middle of the front.
-    const Eigen::Vector3d handle = attribute3(*r.object, "handle").value_or(centreOf(*r.object));
+    const Eigen::Vector3d handle = nodeVector(*r.object, "handle").value_or(centreOf(*r.object));
     const Eigen::Vector3d toward = open ? Eigen::Vector3d(-1, 0, 0) : Eigen::Vector3d(1, 0, 0);
     // Onto the handle from above: from in front of a drawer pulled out toward the robot the
     // wrist would be inside the arm's own base.
@@ -742,7 +742,7 @@ std::optional<Eigen::AlignedBox3d> UrRobot::shutBox(const SceneNode& node) const
         if (const auto d = m_doors.find(node.id); d != m_doors.end())
             return d->second.shut;
     }
-    const auto size = attribute3(node, "size");
+    const auto size = nodeVector(node, "size");
     if (!node.position || !size)
         return std::nullopt;
     const Eigen::Vector3d c = centreOf(node);
@@ -803,8 +803,8 @@ PrimitiveResult UrRobot::openOrCloseDoor(const PrimitiveRequest& r, const std::s
                                          bool open) {
     Door door;
     if (open) {
-        const auto handle = attribute3(*r.object, "handle");
-        const auto size = attribute3(*r.object, "size");
+        const auto handle = nodeVector(*r.object, "handle");
+        const auto size = nodeVector(*r.object, "size");
         if (!handle || !size)
             return result(PrimitiveOutcome::Failed,
                           what + ": not sent, the scene graph shows no handle on the door of " +

@@ -4,12 +4,12 @@
 #include "robot/ur/tcp.h"
 #include "tests/httpserver.h"
 
+#include <QFile>
 #include <QFileInfo>
 #include <QImage>
 #include <QProcess>
 #include <QProcessEnvironment>
 #include <QRegularExpression>
-#include <QFile>
 #include <QTemporaryDir>
 #include <QTest>
 
@@ -383,15 +383,14 @@ void TestCommandLine::aTrialSucceedsOnlyWhenTheSystemAlsoSaysSo() {
     QVERIFY(out.open(QIODevice::WriteOnly));
     out.write(QByteArray::fromStdString(scene.dump(2)));
     out.close();
-    const Run limited = run(cli, {"run", "--scene", file, "--trials", "1", "--failure-rate", "0",
-                                  "--max-steps", "1"});
+    const Run limited = run(
+        cli, {"run", "--scene", file, "--trials", "1", "--failure-rate", "0", "--max-steps", "1"});
     QCOMPARE(limited.exitCode, 0);
     QVERIFY2(limited.out.contains("step_limit") || limited.out.contains("step limit"),
              qPrintable(limited.out));
     QVERIFY2(limited.out.contains("goal reached in the true state"), qPrintable(limited.out));
     QVERIFY2(limited.out.contains("success 0/1"), qPrintable(limited.out));
-    const Run enough =
-        run(cli, {"run", "--scene", file, "--trials", "1", "--failure-rate", "0"});
+    const Run enough = run(cli, {"run", "--scene", file, "--trials", "1", "--failure-rate", "0"});
     QVERIFY2(enough.out.contains("success 1/1"), qPrintable(enough.out));
 }
 

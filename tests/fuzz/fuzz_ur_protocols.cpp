@@ -1,12 +1,14 @@
 // The UR controller's protocols on arbitrary bytes, as a client reads them from the network:
 // RTDE and primary streams (framing, every reply and data package), dashboard and gripper
-// reply lines, the emulator's scene-port change lines. Only ProtocolError (and the gripper's
-// GripperFault) may leave the parsers.
+// reply lines, the emulator's scene-port change lines, and a scene-graph node's "x y z"
+// attributes the driver moves to (a VLM writes them). Only ProtocolError (and the gripper's
+// GripperFault) may leave the parsers; an attribute read gives three finite numbers or none.
 
 #include "robot/ur/dashboard.h"
 #include "robot/ur/primary.h"
 #include "robot/ur/robotiq.h"
 #include "robot/ur/rtde.h"
+#include "robot/ur/urrobot.h"
 #include "robot/ur/worldlink.h"
 
 #include <cstdint>
@@ -74,6 +76,13 @@ void primaryStream(std::string_view bytes) {
     }
 }
 
+void nodeAttribute(const std::string& text) {
+    evlm::SceneNode node;
+    node.attributes["handle"] = text;
+    if (const auto v = nodeVector(node, "handle"); v && !v->allFinite())
+        __builtin_trap();
+}
+
 void replyLine(const std::string& line) {
     for (auto parse : {+[](const std::string& l) { (void)dashboard::parseRobotMode(l); },
                        +[](const std::string& l) { (void)dashboard::parseSafetyMode(l); },
@@ -96,6 +105,7 @@ void replyLine(const std::string& line) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     const std::string bytes(reinterpret_cast<const char*>(data), size);
+    nodeAttribute(bytes);
     try {
         rtdeStream(bytes);
     } catch (const ProtocolError&) { // an impossible packet size ends the stream

@@ -101,6 +101,7 @@ private slots:
     void connectReportsEveryStep();
     void connectNamesWhatIsNotThere();
     void aCb3ConnectsAt125HzAndGrasps();
+    void nodeVectorsAreReadStrictly();
     void nothingIsSentBeforePowerOnAndBrakeRelease();
     void graspSucceedsOnlyWithSomethingBetweenTheFingers();
     void posesOutsideTheWorkspaceAreNeverSent_data();
@@ -159,6 +160,21 @@ void TestUrRobot::aCb3ConnectsAt125HzAndGrasps() {
     const PrimitiveResult p = lab.robot->execute(graspAt(kBanana));
     QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
     QVERIFY(lab.robot->state().holding);
+}
+
+// Where the arm goes comes from the scene graph's attributes, which a VLM may write: three
+// finite numbers and nothing else, or no position at all.
+void TestUrRobot::nodeVectorsAreReadStrictly() {
+    SceneNode n;
+    n.attributes["handle"] = "0.512 -0.260 0.150";
+    const auto v = nodeVector(n, "handle");
+    QVERIFY(v && (*v - Eigen::Vector3d(0.512, -0.26, 0.15)).norm() < 1e-12);
+    QVERIFY(!nodeVector(n, "size"));
+    for (const char* bad : {"", "0.5 0.2", "0.5 0.2 0.1 0.9", "nan 0 0", "1e999 0 0", "0.5,0.2,0.1",
+                            "left", "0.5 0.2 0.1m"}) {
+        n.attributes["handle"] = bad;
+        QVERIFY2(!nodeVector(n, "handle"), bad);
+    }
 }
 
 void TestUrRobot::nothingIsSentBeforePowerOnAndBrakeRelease() {
