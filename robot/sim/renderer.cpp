@@ -7,8 +7,13 @@
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 #include <opencv2/core.hpp>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
+#include <exception>
 #include <mutex>
 #include <osg/BlendFunc>
 #include <osg/Geode>
@@ -20,6 +25,7 @@
 #include <osg/MatrixTransform>
 #include <osg/ShapeDrawable>
 #include <osgViewer/Viewer>
+#include <thread>
 
 namespace evlm::sim {
 
@@ -308,6 +314,34 @@ SceneRenderer::SceneRenderer(int width, int height)
     : d(std::make_unique<Private>()) {
     d->width = width;
     d->height = height;
+    // The context (and with it llvmpipe's rasterizer threads, which inherit the nice value of
+    // the thread that creates them) is made on a helper thread at a lower priority: software
+    // rendering takes every core for a moment at each frame, and the robot's I/O (the RTDE
+    // stream, a UR emulator's control cycle, the GUI) must not wait behind it. Raising one's
+    // nice value needs no privilege.
+    std::exception_ptr failed;
+    std::thread maker([this, &failed] {
+        errno = 0;
+        const int nice = getpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)));
+        if (errno == 0) {
+            setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)),
+                        std::min(nice + kRenderNiceness, 19));
+        }
+        try {
+            makeContext();
+        } catch (...) {
+            failed = std::current_exception();
+        }
+    });
+    maker.join();
+    if (failed) {
+        std::rethrow_exception(failed);
+    }
+}
+
+void SceneRenderer::makeContext() {
+    const int width = d->width;
+    const int height = d->height;
     auto getPlatformDisplay = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
         eglGetProcAddress("eglGetPlatformDisplayEXT"));
     if (!getPlatformDisplay) {

@@ -52,7 +52,11 @@ public:
     /// "Mesa llvmpipe (LLVM 15.0.6, 256 bits), OpenGL 4.5"
     std::string glDescription() const;
 
+    /// How much nicer than its creator the renderer's threads run (see the constructor).
+    static constexpr int kRenderNiceness = 10;
+
 private:
+    void makeContext();
     struct Private;
     std::unique_ptr<Private> d;
 };
