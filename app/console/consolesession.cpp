@@ -429,12 +429,19 @@ void ConsoleSession::connectRig() {
             std::lock_guard lock(relay->mutex);
             due = now - relay->lastParts > std::chrono::milliseconds(33);
         }
+        // What the simulator holds true is asked at most 30 times a second too, outside the
+        // relay's lock: on an emulated UR it is a round trip to the scene port, and this runs
+        // on the RTDE reader's thread at 500 Hz.
+        std::optional<QString> held;
         if (simulation && (final || due)) {
             parts = std::make_shared<std::vector<sim::ScenePart>>(simulation->sceneParts(s));
+            held = QString::fromStdString(simulation->heldInTruth());
         }
         std::lock_guard lock(relay->mutex);
         relay->state = s;
-        relay->held = simulation ? QString::fromStdString(simulation->heldInTruth()) : QString();
+        if (held) {
+            relay->held = *held;
+        }
         if (parts) {
             relay->parts = std::move(parts);
             relay->lastParts = now;
