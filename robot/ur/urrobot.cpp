@@ -676,6 +676,32 @@ PrimitiveResult UrRobot::place(const PrimitiveRequest& r, const std::string& wha
     return letGo(what, "place", {above, release}, {above});
 }
 
+std::optional<PrimitiveResult> UrRobot::gripHandle(const std::string& what, const std::string& kind,
+                                                   const Eigen::Isometry3d& before,
+                                                   const Eigen::Isometry3d& grip, double& seconds) {
+    robotiq::MoveResult g;
+    if (auto p = moveGripper(0, what, g); p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    ProgramBuilder reach = newProgram(kind);
+    reach.moveJointsTo(before);
+    reach.moveLinearTo(grip);
+    if (auto p = runProgram(reach, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    if (auto p = moveGripper(255, what, g); p.outcome != PrimitiveOutcome::Succeeded)
+        return p;
+    if (g.object == robotiq::ObjectStatus::ContactClosing)
+        return std::nullopt;
+    // The fingers closed on nothing: no handle to move. Open them and back off.
+    robotiq::MoveResult ignored;
+    moveGripper(0, what, ignored);
+    ProgramBuilder back = newProgram("retreat");
+    back.moveLinearTo(before);
+    runProgram(back, what, seconds);
+    return result(PrimitiveOutcome::Failed,
+                  what + ": the gripper closed without the handle at " + where(grip.translation()),
+                  seconds);
+}
+
 PrimitiveResult UrRobot::openOrClose(const PrimitiveRequest& r, const std::string& what,
                                      bool open) {
     if (isA(*r.object, "hinged"))
@@ -697,26 +723,8 @@ PrimitiveResult UrRobot::openOrClose(const PrimitiveRequest& r, const std::strin
         return *refused;
     double seconds = 0;
     robotiq::MoveResult g;
-    if (auto p = moveGripper(0, what, g); p.outcome != PrimitiveOutcome::Succeeded)
-        return p;
-    ProgramBuilder reach = newProgram(open ? "open" : "close");
-    reach.moveJointsTo(front);
-    reach.moveLinearTo(grip);
-    if (auto p = runProgram(reach, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
-        return p;
-    if (auto p = moveGripper(255, what, g); p.outcome != PrimitiveOutcome::Succeeded)
-        return p;
-    if (g.object != robotiq::ObjectStatus::ContactClosing) {
-        // The fingers closed on nothing: no handle to pull. Open them and back off.
-        robotiq::MoveResult ignored;
-        moveGripper(0, what, ignored);
-        ProgramBuilder back = newProgram("retreat");
-        back.moveLinearTo(front);
-        runProgram(back, what, seconds);
-        return result(PrimitiveOutcome::Failed,
-                      what + ": the gripper closed without the handle at " + where(handle),
-                      seconds);
-    }
+    if (auto failed = gripHandle(what, open ? "open" : "close", front, grip, seconds))
+        return *failed;
     ProgramBuilder pull = newProgram(open ? "pull" : "push");
     pull.forceMove(toward, m_options.drawerTravel, m_options.pullSpeed, m_options.pullForce,
                    m_options.pullTimeout);
@@ -851,26 +859,9 @@ PrimitiveResult UrRobot::openOrCloseDoor(const PrimitiveRequest& r, const std::s
             return *refused;
     double seconds = 0;
     robotiq::MoveResult g;
-    if (auto p = moveGripper(0, what, g); p.outcome != PrimitiveOutcome::Succeeded)
-        return p;
-    ProgramBuilder reach = newProgram(open ? "open_door" : "close_door");
-    reach.moveJointsTo(before);
-    reach.moveLinearTo(arc.front());
-    if (auto p = runProgram(reach, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
-        return p;
-    if (auto p = moveGripper(255, what, g); p.outcome != PrimitiveOutcome::Succeeded)
-        return p;
-    if (g.object != robotiq::ObjectStatus::ContactClosing) {
-        robotiq::MoveResult ignored;
-        moveGripper(0, what, ignored);
-        ProgramBuilder back = newProgram("retreat");
-        back.moveLinearTo(before);
-        runProgram(back, what, seconds);
-        return result(PrimitiveOutcome::Failed,
-                      what + ": the gripper closed without the handle at " +
-                          where(arc.front().translation()),
-                      seconds);
-    }
+    if (auto failed =
+            gripHandle(what, open ? "open_door" : "close_door", before, arc.front(), seconds))
+        return *failed;
     ProgramBuilder swing = newProgram(open ? "swing_open" : "swing_shut");
     for (std::size_t i = 1; i < arc.size(); ++i)
         swing.moveLinearTo(arc[i], m_options.doorSpeed);

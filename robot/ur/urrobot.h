@@ -135,6 +135,11 @@ private:
     PrimitiveResult place(const PrimitiveRequest& r, const std::string& what);
     PrimitiveResult openOrClose(const PrimitiveRequest& r, const std::string& what, bool open);
     PrimitiveResult openOrCloseDoor(const PrimitiveRequest& r, const std::string& what, bool open);
+    /// Onto a handle (`before`, then `grip`) and the fingers closed on it; the result when it
+    /// did not hold it (the fingers opened and backed off again), nullopt when it does.
+    std::optional<PrimitiveResult> gripHandle(const std::string& what, const std::string& kind,
+                                              const Eigen::Isometry3d& before,
+                                              const Eigen::Isometry3d& grip, double& seconds);
     PrimitiveResult graspFromFront(const PrimitiveRequest& r, const std::string& what);
     /// Every pose checked first; then in along `in` (a joint move to the first, straight lines
     /// after), the fingers closed, out along `out`. A close on nothing fails with `missed`.
