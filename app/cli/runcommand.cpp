@@ -69,8 +69,9 @@ int runRun(const QStringList& arguments) {
         "its own: offline (geometric perception, the symbolic dual-stage planner, the graph "
         "validator) or a VLM behind an OpenAI-compatible endpoint; the planner may also be one "
         "of the paper's baselines. Prints "
-        "every step with its feedback, then the success rate (judged by the simulator's true "
-        "state) with a 95 % interval, the mean number of steps and the module calls.\n"
+        "every step with its feedback, then the success rate with a 95 % interval (a trial "
+        "succeeds when the simulator's true state holds the goal and the run itself ended in "
+        "success), the mean number of steps and the module calls.\n"
         "Exit codes: 0 it ran (whatever the success rate), 2 usage error, 3 bad input, 4 no "
         "OpenGL."));
     const QCommandLineOption scene(QStringLiteral("scene"),
