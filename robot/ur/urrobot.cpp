@@ -416,7 +416,7 @@ std::optional<PrimitiveResult> UrRobot::refuseUnlessSafe(const std::string& what
 }
 
 std::optional<PrimitiveResult>
-UrRobot::checkPoses(const std::string& what, std::initializer_list<Eigen::Isometry3d> poses) const {
+UrRobot::checkPoses(const std::string& what, const std::vector<Eigen::Isometry3d>& poses) const {
     for (const Eigen::Isometry3d& p : poses)
         if (const auto problem = poseProblem(p))
             return result(PrimitiveOutcome::Failed, what + ": not sent, " + *problem, 0);
@@ -594,12 +594,10 @@ PrimitiveResult UrRobot::pick(const PrimitiveRequest& r, const std::string& what
                               const std::string& kind, const std::vector<Eigen::Isometry3d>& in,
                               const std::vector<Eigen::Isometry3d>& out,
                               const std::string& missed) {
-    for (const Eigen::Isometry3d& pose : in)
-        if (auto refused = checkPoses(what, {pose}))
-            return *refused;
-    for (const Eigen::Isometry3d& pose : out)
-        if (auto refused = checkPoses(what, {pose}))
-            return *refused;
+    std::vector<Eigen::Isometry3d> all = in;
+    all.insert(all.end(), out.begin(), out.end());
+    if (auto refused = checkPoses(what, all))
+        return *refused;
     double seconds = 0;
     robotiq::MoveResult moved;
     if (auto g = moveGripper(0, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
@@ -633,12 +631,10 @@ PrimitiveResult UrRobot::pick(const PrimitiveRequest& r, const std::string& what
 PrimitiveResult UrRobot::letGo(const std::string& what, const std::string& kind,
                                const std::vector<Eigen::Isometry3d>& in,
                                const std::vector<Eigen::Isometry3d>& out) {
-    for (const Eigen::Isometry3d& pose : in)
-        if (auto refused = checkPoses(what, {pose}))
-            return *refused;
-    for (const Eigen::Isometry3d& pose : out)
-        if (auto refused = checkPoses(what, {pose}))
-            return *refused;
+    std::vector<Eigen::Isometry3d> all = in;
+    all.insert(all.end(), out.begin(), out.end());
+    if (auto refused = checkPoses(what, all))
+        return *refused;
     double seconds = 0;
     ProgramBuilder down = newProgram(kind);
     down.moveJointsTo(in.front());
@@ -854,9 +850,8 @@ PrimitiveResult UrRobot::openOrCloseDoor(const PrimitiveRequest& r, const std::s
     const Eigen::Isometry3d after = raised(arc.back(), m_options.approachDistance);
     std::vector<Eigen::Isometry3d> all{before, after};
     all.insert(all.end(), arc.begin(), arc.end());
-    for (const Eigen::Isometry3d& pose : all)
-        if (auto refused = checkPoses(what, {pose}))
-            return *refused;
+    if (auto refused = checkPoses(what, all))
+        return *refused;
     double seconds = 0;
     robotiq::MoveResult g;
     if (auto failed =

@@ -156,7 +156,7 @@ private:
     std::optional<Eigen::AlignedBox3d> shutBox(const SceneNode& node) const;
     std::optional<PrimitiveResult> refuseUnlessSafe(const std::string& what) const;
     std::optional<PrimitiveResult> checkPoses(const std::string& what,
-                                              std::initializer_list<Eigen::Isometry3d> poses) const;
+                                              const std::vector<Eigen::Isometry3d>& poses) const;
     PrimitiveResult runProgram(ProgramBuilder& program, const std::string& what, double& seconds);
     PrimitiveResult moveGripper(int position, const std::string& what, robotiq::MoveResult& result);
     ProgramBuilder newProgram(const std::string& kind);
