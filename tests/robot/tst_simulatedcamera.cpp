@@ -9,8 +9,11 @@
 
 #include <opencv2/core.hpp>
 
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 
 using namespace evlm;
 using namespace evlm::sim;
@@ -72,6 +75,7 @@ private slots:
     void depthBackProjectsIntoTheObject();
     void idsAreExactAndRepeatable();
     void detectorRefusesOldFrames();
+    void renderingRunsBelowTheRobotsPriority();
     void perceptionFindsTheHandles_data();
     void perceptionFindsTheHandles();
 };
@@ -205,6 +209,44 @@ void TestSimulatedCamera::detectorRefusesOldFrames() {
     const Frame old = camera.capture();
     camera.capture();
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument, detector.detect(old));
+}
+
+// Software rendering takes every core for a moment at each frame; its threads run at a lower
+// priority (nice +10) so that the robot's I/O (the RTDE stream, an emulator's control cycle)
+// never waits behind them: ten steps nicer than the thread that made them.
+void TestSimulatedCamera::renderingRunsBelowTheRobotsPriority() {
+    World world(KnowledgeBase::builtIn());
+    SimulatedCamera camera(world, {}, renderer());
+    (void)camera.capture();
+    auto niceOf = [](const std::string& stat) {
+        // Field 19 of /proc/.../stat, counted after the command name's closing parenthesis.
+        std::istringstream in(stat.substr(stat.rfind(')') + 2));
+        std::string field;
+        for (int i = 3; i <= 19 && in >> field; ++i) {
+        }
+        return std::stoi(field);
+    };
+    std::ifstream self("/proc/thread-self/stat");
+    std::string own;
+    std::getline(self, own);
+    const int lowest = std::min(niceOf(own) + 10, 19); // what the renderer's threads must be at
+    int rasterizers = 0;
+    for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
+        std::ifstream comm(task.path() / "comm");
+        std::string name;
+        std::getline(comm, name);
+        std::ifstream statFile(task.path() / "stat");
+        std::string stat;
+        std::getline(statFile, stat);
+        if (name.rfind("llvmpipe", 0) == 0) {
+            ++rasterizers;
+            QVERIFY2(niceOf(stat) >= lowest,
+                     qPrintable(QString::fromStdString(name + ": " + stat)));
+        }
+    }
+    if (rasterizers == 0) {
+        QSKIP("no llvmpipe threads: the renderer is not Mesa's software rasterizer here");
+    }
 }
 
 void TestSimulatedCamera::perceptionFindsTheHandles_data() {
