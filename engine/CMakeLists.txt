@@ -10,6 +10,7 @@ add_library(evlm_engine STATIC
     loopworker.cpp loopworker.h
     jsonerror.h
     jsonread.cpp jsonread_p.h jsonreader.h
+    http.cpp http.h
     jsontext.cpp jsontext.h
     modules.h
     modulestack.cpp modulestack.h

@@ -2,7 +2,7 @@
 
 #include "engine/utf8.h"
 
-#include <curl/curl.h>
+#include "engine/http.h"
 
 #include <algorithm>
 #include <chrono>
@@ -26,46 +26,10 @@ constexpr KindName kKinds[] = {
     {ServerKind::LlamaCpp, "llamacpp"}, {ServerKind::LMStudio, "lmstudio"},
 };
 
-void curlGlobalInit() {
-    static std::once_flag once;
-    std::call_once(once, [] { curl_global_init(CURL_GLOBAL_DEFAULT); });
-}
-
-size_t collectBody(char* data, size_t size, size_t count, void* user) {
-    static_cast<std::string*>(user)->append(data, size * count);
-    return size * count;
-}
-
-struct Headers {
-    std::optional<double> retryAfterMs;
-    std::optional<double> retryAfter;
-};
-
 std::string lower(std::string s) {
     std::transform(s.begin(), s.end(), s.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     return s;
-}
-
-size_t collectHeader(char* data, size_t size, size_t count, void* user) {
-    auto* h = static_cast<Headers*>(user);
-    const std::string line(data, size * count);
-    const auto colon = line.find(':');
-    if (colon != std::string::npos) {
-        const std::string name = lower(line.substr(0, colon));
-        std::string value = line.substr(colon + 1);
-        value.erase(0, value.find_first_not_of(" \t"));
-        value.erase(value.find_last_not_of(" \t\r\n") + 1);
-        try {
-            if (name == "retry-after-ms") {
-                h->retryAfterMs = std::stod(value);
-            } else if (name == "retry-after") {
-                h->retryAfter = std::stod(value); // seconds; an HTTP date falls back to backoff
-            }
-        } catch (const std::exception&) {
-        }
-    }
-    return size * count;
 }
 
 /// Sleeps in short slices; false when cancelled meanwhile.
@@ -319,9 +283,7 @@ nlohmann::json requestBody(const EndpointConfig& c, const ChatRequest& r) {
 }
 
 ChatClient::ChatClient(EndpointConfig config)
-    : m_config(std::move(config)) {
-    curlGlobalInit();
-}
+    : m_config(std::move(config)) {}
 
 std::string ChatClient::hideKey(std::string text) const {
     return hideSecret(std::move(text), m_config.apiKey);
@@ -329,105 +291,29 @@ std::string ChatClient::hideKey(std::string text) const {
 
 ChatClient::Reply ChatClient::send(const std::string& body, const std::atomic<bool>* cancel,
                                    double timeoutSeconds) {
-    const std::string url = endpointUrl(m_config);
-    CURL* easy = curl_easy_init();
-    CURLM* multi = curl_multi_init();
-    if (!easy || !multi) {
-        throw ChatError(ChatError::Kind::Network, 0, "cannot start libcurl");
-    }
-    curl_slist* headers = nullptr;
-    headers = curl_slist_append(headers, "Content-Type: application/json");
+    http::Request request;
+    request.url = endpointUrl(m_config);
     if (!m_config.apiKey.empty()) {
-        const std::string auth = m_config.kind == ServerKind::Azure
-                                     ? "api-key: " + m_config.apiKey
-                                     : "Authorization: Bearer " + m_config.apiKey;
-        headers = curl_slist_append(headers, auth.c_str());
+        request.headers.push_back(m_config.kind == ServerKind::Azure
+                                      ? "api-key: " + m_config.apiKey
+                                      : "Authorization: Bearer " + m_config.apiKey);
     }
-    Reply reply;
-    Headers seen;
-    curl_easy_setopt(easy, CURLOPT_URL, url.c_str());
-    curl_easy_setopt(easy, CURLOPT_HTTPHEADER, headers);
-    curl_easy_setopt(easy, CURLOPT_POSTFIELDS, body.c_str());
-    curl_easy_setopt(easy, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
-    curl_easy_setopt(easy, CURLOPT_WRITEFUNCTION, collectBody);
-    curl_easy_setopt(easy, CURLOPT_WRITEDATA, &reply.body);
-    curl_easy_setopt(easy, CURLOPT_HEADERFUNCTION, collectHeader);
-    curl_easy_setopt(easy, CURLOPT_HEADERDATA, &seen);
-    curl_easy_setopt(easy, CURLOPT_CONNECTTIMEOUT_MS,
-                     static_cast<long>(m_config.connectTimeoutSeconds * 1000));
-    curl_easy_setopt(easy, CURLOPT_TIMEOUT_MS,
-                     std::max(1L, static_cast<long>(timeoutSeconds * 1000)));
-    // Only the web: a base URL such as file:///etc/passwd must never read a local file, here
-    // or on a redirect.
-    curl_easy_setopt(easy, CURLOPT_PROTOCOLS_STR, "http,https");
-    curl_easy_setopt(easy, CURLOPT_REDIR_PROTOCOLS_STR, "http,https");
-    // A compressed body (asked for or not) is decoded; an encoding libcurl does not know ends
-    // the call with a message.
-    curl_easy_setopt(easy, CURLOPT_ACCEPT_ENCODING, "");
-    // No body a chat answer needs is larger: a server that streams forever is cut off.
-    curl_easy_setopt(easy, CURLOPT_MAXFILESIZE_LARGE, static_cast<curl_off_t>(64) << 20);
-    curl_easy_setopt(easy, CURLOPT_NOSIGNAL, 1L);
-    curl_easy_setopt(easy, CURLOPT_USERAGENT, "ExploreVLM-Console/0.1");
-    curl_multi_add_handle(multi, easy);
-
-    // The multi interface polls in 20 ms slices, so a cancel is seen within 100 ms even while
-    // the server sits silent (the easy interface's progress callback may wait a second).
-    int running = 1;
-    bool cancelled = false;
-    while (running) {
-        curl_multi_perform(multi, &running);
-        if (!running) {
-            break;
-        }
-        if (cancel && cancel->load()) {
-            cancelled = true;
-            break;
-        }
-        curl_multi_poll(multi, nullptr, 0, 20, nullptr);
+    request.body = body;
+    request.connectTimeoutSeconds = m_config.connectTimeoutSeconds;
+    request.timeoutSeconds = timeoutSeconds;
+    request.cancel = cancel;
+    request.unreachableHint = "check the base URL and that the server runs";
+    try {
+        const http::Reply r = http::post(request, hideKey(request.url));
+        return Reply{r.status, r.body, r.retryAfterSeconds};
+    } catch (const http::HttpError& e) {
+        using K = http::HttpError::Kind;
+        const ChatError::Kind kind = e.kind() == K::Cancelled   ? ChatError::Kind::Cancelled
+                                     : e.kind() == K::Timeout   ? ChatError::Kind::Timeout
+                                     : e.kind() == K::BadEncoding ? ChatError::Kind::BadResponse
+                                                                  : ChatError::Kind::Network;
+        throw ChatError(kind, 0, hideKey(e.what()));
     }
-    CURLcode result = CURLE_OK;
-    int left = 0;
-    while (CURLMsg* msg = curl_multi_info_read(multi, &left)) {
-        if (msg->msg == CURLMSG_DONE) {
-            result = msg->data.result;
-        }
-    }
-    curl_easy_getinfo(easy, CURLINFO_RESPONSE_CODE, &reply.status);
-    curl_multi_remove_handle(multi, easy);
-    curl_easy_cleanup(easy);
-    curl_multi_cleanup(multi);
-    curl_slist_free_all(headers);
-
-    if (cancelled) {
-        throw ChatError(ChatError::Kind::Cancelled, 0, "the request to " + url + " was cancelled");
-    }
-    if (result == CURLE_OPERATION_TIMEDOUT) {
-        throw ChatError(ChatError::Kind::Timeout, 0,
-                        url + " did not answer within " +
-                            std::to_string(static_cast<int>(std::ceil(timeoutSeconds))) +
-                            " s; the server may be overloaded, or raise the timeout");
-    }
-    if (result == CURLE_UNSUPPORTED_PROTOCOL) {
-        throw ChatError(ChatError::Kind::Network, 0,
-                        "refused to follow " + url +
-                            ": only http and https are used; check the base URL");
-    }
-    if (result == CURLE_BAD_CONTENT_ENCODING) {
-        throw ChatError(ChatError::Kind::BadResponse, static_cast<int>(reply.status),
-                        url + " answered in a content encoding that cannot be decoded; "
-                              "configure the server to send plain or gzip-encoded JSON");
-    }
-    if (result != CURLE_OK) {
-        throw ChatError(ChatError::Kind::Network, 0,
-                        "cannot reach " + url + ": " + curl_easy_strerror(result) +
-                            "; check the base URL and that the server runs");
-    }
-    if (seen.retryAfterMs) {
-        reply.retryAfterSeconds = *seen.retryAfterMs / 1000.0;
-    } else if (seen.retryAfter) {
-        reply.retryAfterSeconds = *seen.retryAfter;
-    }
-    return reply;
 }
 
 ChatResponse ChatClient::complete(const ChatRequest& request, const std::atomic<bool>* cancel) {
