@@ -8,6 +8,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include <Eigen/Geometry>
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -53,7 +54,15 @@ struct Detection {
 class Detector {
 public:
     virtual ~Detector() = default;
+    virtual std::string description() const { return "simulated detector"; }
+    /// Finds the objects in a frame. Throws std::runtime_error naming the problem when it
+    /// cannot (a server that fails, an answer that cannot be used): the loop then ends the run
+    /// before anything moves.
     virtual std::vector<Detection> detect(const Frame& frame) = 0;
+    /// The run's goal, before its first frame: a network detector asks for what it names.
+    virtual void setGoal(const std::string& goal) { (void)goal; }
+    /// Set from any thread (the operator's stop): a request in flight then ends within 100 ms.
+    virtual void setCancelFlag(const std::atomic<bool>* cancel) { (void)cancel; }
 };
 
 } // namespace evlm

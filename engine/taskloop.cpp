@@ -130,6 +130,8 @@ RunResult TaskLoop::run(const std::string& goal) {
     qCInfo(lcLoop, "run started: \"%s\" on %s (at most %d steps)", goal.c_str(),
            m_parts.robot->description().c_str(), m_config.maxSteps);
     notify([&](LoopObserver& o) { o.onStarted(goal, m_config, gate.mode()); });
+    m_parts.detector->setGoal(goal);
+    m_parts.detector->setCancelFlag(&m_stop);
 
     // G_0 = ScenePerception(I_0, g)
     if (auto end = perceive(run)) {
@@ -338,6 +340,9 @@ void TaskLoop::record(Run& run, const StepRecord& step) {
 }
 
 RunResult TaskLoop::finish(Run& run, End end) {
+    if (m_parts.detector) {
+        m_parts.detector->setCancelFlag(nullptr); // the flag is this loop's
+    }
     run.result.outcome = end.outcome;
     run.result.message = std::move(end.message);
     run.result.seconds =

@@ -4,6 +4,9 @@ add_library(evlm_robot STATIC
     armmodel.cpp armmodel.h
     rig.cpp rig.h
     ur5kinematics.cpp ur5kinematics.h
+    detect/detections.cpp detect/detections.h
+    detect/detectorclients.cpp detect/detectorclients.h
+    detect/detectserver.cpp detect/detectserver.h
     sim/renderer.cpp sim/renderer.h
     sim/scenefile.cpp sim/scenefile.h
     sim/scenenode.h

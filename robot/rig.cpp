@@ -3,6 +3,7 @@
 #include "engine/jsonerror.h"
 #include "engine/knowledgebase.h"
 #include "robot/armmodel.h"
+#include "robot/detect/detectorclients.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/scenenode.h"
 #include "robot/sim/simulatedarm.h"
@@ -35,6 +36,27 @@ bool known(const std::vector<std::string>& kinds, const std::string& kind) {
     return std::find(kinds.begin(), kinds.end(), kind) != kinds.end();
 }
 
+/// The network detector the description names, or null for the simulated one.
+std::unique_ptr<Detector> networkDetector(const RigConfig& c) {
+    if (c.detector == "sim")
+        return nullptr;
+    detect::DetectorSettings s;
+    const bool urlOnly = c.detector.rfind("http://", 0) == 0 || c.detector.rfind("https://", 0) == 0;
+    s.kind = urlOnly ? "groundedsam2" : c.detector;
+    s.url = urlOnly ? c.detector : c.detectorEndpoint;
+    s.model = c.detectorModel;
+    s.apiKey = c.detectorApiKey;
+    if (auto g = detect::groundingFormatFromString(c.detectorGrounding))
+        s.grounding = *g;
+    s.limits.boxThreshold = c.detectorBoxThreshold;
+    s.limits.textThreshold = c.detectorTextThreshold;
+    try {
+        return detect::makeNetworkDetector(s);
+    } catch (const detect::DetectorError& e) {
+        throw RigError(e.what());
+    }
+}
+
 /// One offscreen EGL context for every simulated camera of the process, made on first use and
 /// kept to the end: a context costs tens of milliseconds and megabytes (and Mesa keeps some of
 /// it after it is gone), the runner builds a rig per trial, and the renderer serialises its
@@ -55,7 +77,8 @@ public:
         : m_scene(std::make_unique<sim::Scene>(std::move(scene)))
         , m_arm(m_scene->world, ur5ArmModel(), armOptions(config))
         , m_camera(m_scene->world, sim::CameraSetup{}, sharedRenderer())
-        , m_detector(m_camera) {}
+        , m_detector(m_camera)
+        , m_network(networkDetector(config)) {}
 
     static sim::SimulatedArmOptions armOptions(const RigConfig& config) {
         sim::SimulatedArmOptions options;
@@ -68,7 +91,7 @@ public:
 
     Robot& robot() override { return m_arm; }
     Camera& camera() override { return m_camera; }
-    Detector& detector() override { return m_detector; }
+    Detector& detector() override { return m_network ? *m_network : m_detector; }
     Simulation* simulation() override { return this; }
 
     const sim::Scene& scene() const override { return *m_scene; }
@@ -88,6 +111,7 @@ private:
     sim::SimulatedArm m_arm;
     sim::SimulatedCamera m_camera;
     sim::SimulatedDetector m_detector;
+    std::unique_ptr<Detector> m_network;
 };
 
 } // namespace
@@ -103,7 +127,8 @@ public:
         , m_robot(urOptions(config))
         , m_camera(m_scene->world, sim::CameraSetup{}, sharedRenderer())
         , m_syncedCamera(*this)
-        , m_detector(m_camera) {
+        , m_detector(m_camera)
+        , m_network(networkDetector(config)) {
         const ur::ConnectReport report = m_robot.connect();
         if (!report.ok()) {
             throw RigError("cannot connect to the UR at " + config.robotAddress + ":\n" +
@@ -145,7 +170,7 @@ public:
 
     Robot& robot() override { return m_robot; }
     Camera& camera() override { return m_syncedCamera; }
-    Detector& detector() override { return m_detector; }
+    Detector& detector() override { return m_network ? *m_network : m_detector; }
     Simulation* simulation() override { return this; }
 
     const sim::Scene& scene() const override { return *m_scene; }
@@ -189,6 +214,7 @@ private:
     sim::SimulatedCamera m_camera;
     SyncedCamera m_syncedCamera;
     sim::SimulatedDetector m_detector;
+    std::unique_ptr<Detector> m_network;
     mutable ur::WorldLink m_link;
     mutable std::mutex m_syncMutex;
 };
@@ -204,7 +230,8 @@ const std::vector<std::string>& cameraKinds() {
 }
 
 const std::vector<std::string>& detectorKinds() {
-    static const std::vector<std::string> kinds{"sim"};
+    static const std::vector<std::string> kinds{"sim",      "groundedsam2",        "roboflow",
+                                                "roboflow-yolo-world", "vlm"};
     return kinds;
 }
 
@@ -232,9 +259,27 @@ std::optional<std::string> rigProblem(const RigConfig& c) {
                (c.camera == "realsense" ? " (the RealSense D435 reader is not in this build yet)"
                                         : "");
     }
-    if (!known(detectorKinds(), c.detector)) {
+    const bool detectorUrl =
+        c.detector.rfind("http://", 0) == 0 || c.detector.rfind("https://", 0) == 0;
+    if (!detectorUrl && !known(detectorKinds(), c.detector)) {
         return "detector '" + c.detector + "' is not a kind this build knows; use " +
-               joined(detectorKinds());
+               joined(detectorKinds()) + ", or a GroundedSAM2-style server's URL";
+    }
+    if (!detectorUrl && c.detector != "sim" && c.detectorEndpoint.empty()) {
+        return "the " + c.detector + " detector needs its server's URL: --detector-url " +
+               (c.detector == "vlm" ? "http://gpu-box:8000/v1" : "http://gpu-box:9001");
+    }
+    if (c.detector == "vlm" && c.detectorModel.empty()) {
+        return "the vlm detector needs the grounding model's name: --detector-model "
+               "Qwen/Qwen2.5-VL-7B-Instruct";
+    }
+    if (!detect::groundingFormatFromString(c.detectorGrounding)) {
+        return "the grounding format '" + c.detectorGrounding +
+               "' is not one this build reads; use qwen2.5-vl, qwen2-vl or qwen3-vl";
+    }
+    for (const double t : {c.detectorBoxThreshold, c.detectorTextThreshold}) {
+        if (!std::isfinite(t) || t < 0 || t > 1)
+            return "the detector's thresholds must be from 0 to 1, not " + std::to_string(t);
     }
     if (c.scene.empty()) {
         return "the simulated rig needs a scene: a shipped scene's name (explorevlm-cli scenes "

@@ -42,8 +42,17 @@ struct RigConfig {
     bool robotPowerOn = false;    ///< power the UR on and release its brakes after connecting
     std::string camera = "sim";   ///< "sim" (the simulated D435, rendered offscreen)
     std::string cameraDevice;     ///< a device node or a folder of frames; unused by "sim"
-    std::string detector = "sim"; ///< "sim" (masks from the simulated camera's instance image)
-    std::string detectorEndpoint; ///< a detection server's URL; unused by "sim"
+    /// "sim" (masks from the simulated camera's instance image), "groundedsam2" (a
+    /// GroundedSAM2-style server), "roboflow" / "roboflow-yolo-world" (Roboflow Inference with
+    /// SAM 2), "vlm" (boxes from a grounding VLM, masks from box and depth); an http(s) URL
+    /// alone means a GroundedSAM2-style server there.
+    std::string detector = "sim";
+    std::string detectorEndpoint;  ///< the detector's URL (a VLM's base URL); unused by "sim"
+    std::string detectorModel;     ///< "vlm": the grounding model's name
+    std::string detectorGrounding = "qwen2.5-vl"; ///< "vlm": qwen2.5-vl, qwen2-vl or qwen3-vl
+    std::string detectorApiKey;    ///< never logged
+    double detectorBoxThreshold = 0.35;
+    double detectorTextThreshold = 0.25;
     /// The simulator's world: a shipped scene's name ("task5_fruit_drawer") or a scene file.
     std::string scene = "task5_fruit_drawer";
     double failureRate = 0.0; ///< the simulator's injected GRASP and OPEN failures, 0..1

@@ -138,7 +138,7 @@ void WorldLink::connect(const std::string& host, int port, const std::string& sc
     m_socket = std::move(s);
 }
 
-void WorldLink::sync(sim::World& world) {
+void WorldLink::sync(sim::World& world, const std::function<void()>& onReset) {
     if (!m_socket.isOpen())
         throw NetworkError("the emulator's scene port is not connected");
     m_socket.sendAll("sync\n");
@@ -148,6 +148,12 @@ void WorldLink::sync(sim::World& world) {
             throw NetworkError("the emulator's scene port did not answer 'sync' within 2 s");
         if (*line == "synced")
             return;
+        if (*line == "reset") {
+            if (!onReset)
+                throw ProtocolError("the emulator's scene was started over by another client");
+            onReset();
+            continue;
+        }
         try {
             apply(parseWorldEvent(*line), world);
         } catch (const std::out_of_range& e) {

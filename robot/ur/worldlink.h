@@ -8,12 +8,13 @@
 //
 // Protocol, one line each way: the server greets "scene NAME"; "reset" puts the scene back as
 // the file describes it (answered "reset"); "sync" is answered with every change since the
-// last sync ("pick ID", "put ID on|in PARENT DX DY", "open ID 0|1 [HOW_FAR]"), "tcp X Y Z",
+// last sync ("reset" first when another client started the scene over, "pick ID", "put ID on|in PARENT DX DY", "open ID 0|1 [HOW_FAR]"), "tcp X Y Z",
 // "synced".
 
 #include "robot/ur/tcp.h"
 
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -48,9 +49,10 @@ public:
     /// Connects and checks that the emulator runs `sceneName`; with `reset` the emulator's
     /// scene starts over. Throws NetworkError or ProtocolError.
     void connect(const std::string& host, int port, const std::string& sceneName, bool reset);
-    /// Replays every change since the last sync on `world`. Throws NetworkError /
-    /// ProtocolError.
-    void sync(sim::World& world);
+    /// Replays every change since the last sync on `world`; when another client started the
+    /// emulator's scene over meanwhile, `onReset` puts `world` back first (without one that is a
+    /// ProtocolError). Throws NetworkError / ProtocolError.
+    void sync(sim::World& world, const std::function<void()>& onReset = {});
     bool isConnected() const { return m_socket.isOpen(); }
 
 private:

@@ -562,6 +562,7 @@ void Emulator::serveScene(TcpSocket& socket) {
     WorldMover& world = *m_options.world;
     socket.sendAll("scene " + world.sceneName() + "\n");
     std::size_t cursor = 0;
+    std::size_t resets = world.resets();
     while (!m_quit && generation == m_generation) {
         const auto line = socket.receiveLine(20ms, 256);
         if (!line)
@@ -569,9 +570,16 @@ void Emulator::serveScene(TcpSocket& socket) {
         if (*line == "reset") {
             world.reset();
             cursor = 0;
+            resets = world.resets();
             socket.sendAll("reset\n");
         } else if (*line == "sync") {
             std::string answer;
+            if (const std::size_t now = world.resets(); now != resets) {
+                // Another client started the scene over: so does this one.
+                answer = "reset\n";
+                cursor = 0;
+                resets = now;
+            }
             for (const std::string& e : world.eventsFrom(cursor)) {
                 answer += e + "\n";
                 ++cursor;

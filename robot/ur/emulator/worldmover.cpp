@@ -19,6 +19,12 @@ void WorldMover::reset() {
     m_scene = m_initial;
     m_handle.clear();
     m_events.clear();
+    ++m_resets;
+}
+
+std::size_t WorldMover::resets() const {
+    std::lock_guard lock(m_mutex);
+    return m_resets;
 }
 
 Eigen::Vector3d WorldMover::tcp() const {

@@ -42,6 +42,8 @@ public:
 
     /// The scene as its file describes it again; the events start over.
     void reset();
+    /// How often reset() ran: a scene port's other clients start over when it changes.
+    std::size_t resets() const;
     /// Where the TCP was at the last tick.
     Eigen::Vector3d tcp() const;
 
@@ -78,6 +80,7 @@ private:
     bool m_slipDrawn = false;
     bool m_slips = false;
     std::vector<std::string> m_events;
+    std::size_t m_resets = 0;
 };
 
 } // namespace evlm::ur::emulator
