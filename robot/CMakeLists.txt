@@ -7,6 +7,7 @@ add_library(evlm_robot STATIC
     detect/detections.cpp detect/detections.h
     detect/detectorclients.cpp detect/detectorclients.h
     detect/detectserver.cpp detect/detectserver.h
+    detect/scenedetector.cpp detect/scenedetector.h
     sim/renderer.cpp sim/renderer.h
     sim/scenefile.cpp sim/scenefile.h
     sim/scenenode.h

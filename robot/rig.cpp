@@ -57,26 +57,12 @@ std::unique_ptr<Detector> networkDetector(const RigConfig& c) {
     }
 }
 
-/// One offscreen EGL context for every simulated camera of the process, made on first use and
-/// kept to the end: a context costs tens of milliseconds and megabytes (and Mesa keeps some of
-/// it after it is gone), the runner builds a rig per trial, and the renderer serialises its
-/// calls itself.
-std::shared_ptr<sim::SceneRenderer> sharedRenderer() {
-    static std::mutex mutex;
-    static std::shared_ptr<sim::SceneRenderer> shared;
-    std::lock_guard lock(mutex);
-    if (!shared) {
-        shared = std::make_shared<sim::SceneRenderer>();
-    }
-    return shared;
-}
-
 class SimulatedRig final : public Rig, public Simulation {
 public:
     SimulatedRig(sim::Scene scene, const RigConfig& config)
         : m_scene(std::make_unique<sim::Scene>(std::move(scene)))
         , m_arm(m_scene->world, ur5ArmModel(), armOptions(config))
-        , m_camera(m_scene->world, sim::CameraSetup{}, sharedRenderer())
+        , m_camera(m_scene->world, sim::CameraSetup{}, sharedSceneRenderer())
         , m_detector(m_camera)
         , m_network(networkDetector(config)) {}
 
@@ -125,7 +111,7 @@ public:
     EmulatedUrRig(sim::Scene scene, const RigConfig& config)
         : m_scene(std::make_unique<sim::Scene>(std::move(scene)))
         , m_robot(urOptions(config))
-        , m_camera(m_scene->world, sim::CameraSetup{}, sharedRenderer())
+        , m_camera(m_scene->world, sim::CameraSetup{}, sharedSceneRenderer())
         , m_syncedCamera(*this)
         , m_detector(m_camera)
         , m_network(networkDetector(config)) {
@@ -218,6 +204,20 @@ private:
     mutable ur::WorldLink m_link;
     mutable std::mutex m_syncMutex;
 };
+
+/// One offscreen EGL context for every simulated camera of the process, made on first use and
+/// kept to the end: a context costs tens of milliseconds and megabytes (and Mesa keeps some of
+/// it after it is gone), the runner builds a rig per trial, and the renderer serialises its
+/// calls itself.
+std::shared_ptr<sim::SceneRenderer> sharedSceneRenderer() {
+    static std::mutex mutex;
+    static std::shared_ptr<sim::SceneRenderer> shared;
+    std::lock_guard lock(mutex);
+    if (!shared) {
+        shared = std::make_shared<sim::SceneRenderer>();
+    }
+    return shared;
+}
 
 const std::vector<std::string>& robotKinds() {
     static const std::vector<std::string> kinds{"sim", "ur"};

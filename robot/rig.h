@@ -28,6 +28,7 @@ struct ScenePart;
 class World;
 class SimulatedArm;
 class SimulatedCamera;
+class SceneRenderer;
 } // namespace evlm::sim
 
 namespace evlm::robot {
@@ -75,6 +76,9 @@ class RigError : public std::runtime_error {
 public:
     using std::runtime_error::runtime_error;
 };
+
+/// One offscreen EGL context for every simulated camera of the process, made on first use.
+std::shared_ptr<sim::SceneRenderer> sharedSceneRenderer();
 
 /// The UR5 with its 2F-85 as the URDF in resources/robots describes it; loaded once.
 const ArmModel& ur5ArmModel();

@@ -43,6 +43,9 @@ const QList<Command>& commands() {
          "Run a UR controller on this machine (RTDE, dashboard, gripper) to "
          "rehearse on.",
          &runUrEmulator},
+        {"detect-server",
+         "Play a GroundedSAM2-style detection server from a simulated scene's masks.",
+         &runDetectServer},
         {"bench-ur",
          "Measure the UR5 driver's stop latency, overhead and RTDE loss on the "
          "emulator.",
@@ -134,13 +137,39 @@ RigFlags::RigFlags()
                  .arg(kindList(robot::cameraKinds())),
              QStringLiteral("kind"), QStringLiteral("sim"))
     , detector(QStringLiteral("detector"),
-               QStringLiteral("The detector that finds the objects: %1 (default sim).")
+               QStringLiteral("The detector that finds the objects: %1 (default sim), or the URL "
+                              "of a GroundedSAM2-style server (http://gpu-box:8000/detect).")
                    .arg(kindList(robot::detectorKinds())),
-               QStringLiteral("kind"), QStringLiteral("sim")) {}
+               QStringLiteral("kind|url"), QStringLiteral("sim"))
+    , detectorUrl(QStringLiteral("detector-url"),
+                  QStringLiteral("The detector's server: groundedsam2 its POST URL, roboflow its "
+                                 "base URL (http://gpu-box:9001), vlm an OpenAI-compatible base "
+                                 "URL (http://gpu-box:8000/v1)."),
+                  QStringLiteral("url"))
+    , detectorModel(QStringLiteral("detector-model"),
+                    QStringLiteral("--detector vlm: the grounding model "
+                                   "(Qwen/Qwen2.5-VL-7B-Instruct)."),
+                    QStringLiteral("name"))
+    , detectorGrounding(QStringLiteral("detector-grounding"),
+                        QStringLiteral("--detector vlm: how its boxes are written: qwen2.5-vl "
+                                       "(pixels of the resized image, the default), qwen2-vl or "
+                                       "qwen3-vl (0-1000)."),
+                        QStringLiteral("format"), QStringLiteral("qwen2.5-vl"))
+    , detectorKeyEnv(QStringLiteral("detector-key-env"),
+                     QStringLiteral("The environment variable that holds the detector server's "
+                                    "API key (Roboflow's api_key, a VLM server's key)."),
+                     QStringLiteral("VAR"))
+    , boxThreshold(QStringLiteral("box-threshold"),
+                   QStringLiteral("The detector's box threshold, 0..1 (default 0.35)."),
+                   QStringLiteral("t"), QStringLiteral("0.35"))
+    , textThreshold(QStringLiteral("text-threshold"),
+                    QStringLiteral("The detector's text threshold, 0..1 (default 0.25)."),
+                    QStringLiteral("t"), QStringLiteral("0.25")) {}
 
 void RigFlags::addTo(QCommandLineParser& parser) const {
     parser.addOptions(
-        {robot, robotHost, robotPortOffset, robotSpeed, robotPowerOn, camera, detector});
+        {robot, robotHost, robotPortOffset, robotSpeed, robotPowerOn, camera, detector, detectorUrl,
+         detectorModel, detectorGrounding, detectorKeyEnv, boxThreshold, textThreshold});
 }
 
 std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QString& command,
@@ -160,6 +189,27 @@ std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QStrin
     config.robotPowerOn = parser.isSet(robotPowerOn);
     config.camera = parser.value(camera).toStdString();
     config.detector = parser.value(detector).toStdString();
+    config.detectorEndpoint = parser.value(detectorUrl).toStdString();
+    config.detectorModel = parser.value(detectorModel).toStdString();
+    config.detectorGrounding = parser.value(detectorGrounding).toStdString();
+    if (parser.isSet(detectorKeyEnv)) {
+        const QByteArray var = parser.value(detectorKeyEnv).toLocal8Bit();
+        const QByteArray key = qgetenv(var.constData());
+        if (key.isEmpty()) {
+            return usageError(command, QStringLiteral("--detector-key-env: the environment "
+                                                      "variable %1 is not set or empty")
+                                           .arg(parser.value(detectorKeyEnv)));
+        }
+        config.detectorApiKey = key.toStdString();
+    }
+    config.detectorBoxThreshold = parser.value(boxThreshold).toDouble(&ok);
+    if (!ok) {
+        return usageError(command, QStringLiteral("--box-threshold takes a number from 0 to 1"));
+    }
+    config.detectorTextThreshold = parser.value(textThreshold).toDouble(&ok);
+    if (!ok) {
+        return usageError(command, QStringLiteral("--text-threshold takes a number from 0 to 1"));
+    }
     robot::RigConfig kindsOnly = config;
     kindsOnly.scene = kindsOnly.scene.empty() ? std::string("-") : kindsOnly.scene;
     if (auto problem = robot::rigProblem(kindsOnly)) {

@@ -45,6 +45,7 @@ int runBenchEngine(const QStringList& arguments);
 int runBenchVlm(const QStringList& arguments);
 int runUrEmulator(const QStringList& arguments);
 int runBenchUr(const QStringList& arguments);
+int runDetectServer(const QStringList& arguments);
 
 // Shared by the subcommands: messages in one format, with the exit code they return.
 int usageError(const QString& command, const QString& message);
@@ -73,6 +74,12 @@ struct RigFlags {
     QCommandLineOption robotPowerOn;
     QCommandLineOption camera;
     QCommandLineOption detector;
+    QCommandLineOption detectorUrl;
+    QCommandLineOption detectorModel;
+    QCommandLineOption detectorGrounding;
+    QCommandLineOption detectorKeyEnv;
+    QCommandLineOption boxThreshold;
+    QCommandLineOption textThreshold;
     void addTo(QCommandLineParser& parser) const;
     /// Sets the kinds of `config` from the flags; the exit code of a usage error when one names
     /// a kind this build cannot drive.

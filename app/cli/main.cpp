@@ -14,7 +14,7 @@ void printUsage() {
                 "The headless runner of ExploreVLM Console.\n\n"
                 "Commands:\n");
     for (const auto& c : evlm::cli::commands()) {
-        std::printf("  %-10s %s\n", c.name, c.summary);
+        std::printf("  %-14s %s\n", c.name, c.summary);
     }
     std::printf("\nOptions:\n"
                 "  -h, --help     Show this help and exit.\n"
