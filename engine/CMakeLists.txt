@@ -10,6 +10,7 @@ add_library(evlm_engine STATIC
     loopworker.cpp loopworker.h
     jsonerror.h
     jsonread.cpp jsonread_p.h jsonreader.h
+    framefiles.cpp framefiles.h
     http.cpp http.h
     jsontext.cpp jsontext.h
     modules.h

@@ -7,6 +7,7 @@
 #include "engine/action.h"
 #include "engine/scenegraph.h"
 
+#include <Eigen/Geometry>
 #include <array>
 #include <functional>
 #include <optional>
@@ -66,6 +67,19 @@ public:
     virtual bool isStopped() const = 0;
 
     virtual ArmState state() const = 0;
+
+    /// Moves the tool centre point to `tcpInBase` and stays there (calibration: the board on
+    /// the gripper in view of the camera); blocks until it arrives. Never moves while stopped.
+    /// A robot that cannot answers Failed with the reason (the operator then moves it by hand).
+    virtual PrimitiveResult moveTool(const Eigen::Isometry3d& tcpInBase) {
+        (void)tcpInBase;
+        return {PrimitiveOutcome::Failed,
+                description() + " is not moved to poses by the console; move it by hand "
+                                "(freedrive) and capture",
+                0.0, false};
+    }
+    /// Where the tool centre point is now, in the base frame, when the robot knows it.
+    virtual std::optional<Eigen::Isometry3d> toolPose() const { return std::nullopt; }
 
     /// Called from the thread that runs execute(), for every state along a motion (the 3D view
     /// animates the arm with it). Keep it cheap: copy the state and return.

@@ -4,10 +4,16 @@ add_library(evlm_robot STATIC
     armmodel.cpp armmodel.h
     rig.cpp rig.h
     ur5kinematics.cpp ur5kinematics.h
+    camera/calibration.cpp camera/calibration.h
+    camera/calibrationrun.cpp camera/calibrationrun.h
+    camera/foldercamera.cpp camera/foldercamera.h
+    camera/v4l2.cpp camera/v4l2.h
+    camera/v4l2camera.cpp camera/v4l2camera.h
     detect/detections.cpp detect/detections.h
     detect/detectorclients.cpp detect/detectorclients.h
     detect/detectserver.cpp detect/detectserver.h
     detect/scenedetector.cpp detect/scenedetector.h
+    sim/calibrationboard.cpp sim/calibrationboard.h
     sim/renderer.cpp sim/renderer.h
     sim/scenefile.cpp sim/scenefile.h
     sim/scenenode.h

@@ -3,6 +3,9 @@
 #include "engine/jsonerror.h"
 #include "engine/knowledgebase.h"
 #include "robot/armmodel.h"
+#include "robot/camera/calibration.h"
+#include "robot/camera/foldercamera.h"
+#include "robot/camera/v4l2camera.h"
 #include "robot/detect/detectorclients.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/scenenode.h"
@@ -57,6 +60,83 @@ std::unique_ptr<Detector> networkDetector(const RigConfig& c) {
     }
 }
 
+/// A camera that is no simulator's, with what the operator should know about it.
+struct LabCamera {
+    std::unique_ptr<Camera> camera;
+    std::vector<std::string> warnings;
+    bool poseMeasured = false;
+};
+
+/// The camera's pose on the robot was never measured: a UR must not move on what it sees.
+RigError unplacedCamera() {
+    return RigError("the camera's pose on the robot was never measured: the UR would reach for "
+                    "objects where they are not. Calibrate it first (Tools › Calibrate camera, "
+                    "or explorevlm-cli calibrate) and give the file with --calibration");
+}
+
+LabCamera labCamera(const RigConfig& c, bool needPose = false) {
+    LabCamera out;
+    if (needPose && c.calibrationFile.empty())
+        throw unplacedCamera();
+    if (c.camera == "sim")
+        return out;
+    try {
+        if (c.camera == "folder") {
+            out.camera = std::make_unique<camera::FolderCamera>(c.cameraDevice);
+            out.poseMeasured = true; // the recording's own camera.json
+            return out;
+        }
+        camera::Calibration calibration = camera::typicalD435();
+        if (c.calibrationFile.empty()) {
+            out.warnings.push_back("no calibration file: typical D435 intrinsics, and the "
+                                   "camera's pose on the robot is unknown (Tools › Calibrate)");
+        } else {
+            calibration = camera::readCalibration(c.calibrationFile);
+            for (const std::string& w :
+                 camera::calibrationWarnings(calibration, camera::nowIso()))
+                out.warnings.push_back(c.calibrationFile + ": " + w);
+            out.poseMeasured = calibration.handEyeMeasured.known();
+            if (needPose && !out.poseMeasured)
+                throw unplacedCamera();
+        }
+        camera::V4l2CameraOptions o;
+        if (c.camera == "realsense") {
+            if (c.cameraDevice.empty()) {
+                o = camera::findD435(camera::listVideoDevices());
+                if (o.depthDevice.empty())
+                    throw RigError("no D435 depth node found (explorevlm-cli cameras lists the "
+                                   "devices); for a colour-only camera use --camera uvc");
+            } else {
+                const auto comma = c.cameraDevice.find(',');
+                if (comma == std::string::npos)
+                    throw RigError("--camera realsense takes its devices as COLOUR,DEPTH "
+                                   "(/dev/video4,/dev/video2), or none to find them");
+                o.colourDevice = c.cameraDevice.substr(0, comma);
+                o.depthDevice = c.cameraDevice.substr(comma + 1);
+            }
+        } else { // uvc
+            o.colourDevice = c.cameraDevice.empty()
+                                 ? camera::findD435(camera::listVideoDevices()).colourDevice
+                                 : c.cameraDevice;
+            calibration.depth.reset();
+            out.warnings.push_back("a colour-only camera: perception cannot place objects in "
+                                   "3D without depth");
+        }
+        o.calibration = calibration;
+        o.colourSize = {calibration.colour.width, calibration.colour.height};
+        if (calibration.depth)
+            o.depthSize = {calibration.depth->width, calibration.depth->height};
+        out.camera = std::make_unique<camera::V4l2Camera>(o);
+    } catch (const JsonError& e) {
+        throw RigError(e.what());
+    } catch (const RigError&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw RigError(std::string("the camera: ") + e.what());
+    }
+    return out;
+}
+
 class SimulatedRig final : public Rig, public Simulation {
 public:
     SimulatedRig(sim::Scene scene, const RigConfig& config)
@@ -64,7 +144,15 @@ public:
         , m_arm(m_scene->world, ur5ArmModel(), armOptions(config))
         , m_camera(m_scene->world, sim::CameraSetup{}, sharedSceneRenderer())
         , m_detector(m_camera)
-        , m_network(networkDetector(config)) {}
+        , m_network(networkDetector(config))
+        , m_lab(labCamera(config)) {
+        if (m_lab.camera) {
+            m_lab.warnings.insert(m_lab.warnings.begin(),
+                                  "the camera does not watch the simulated arm's scene: the "
+                                  "simulator's true state judges what the camera never saw");
+        }
+    }
+    std::vector<std::string> warnings() const override { return m_lab.warnings; }
 
     static sim::SimulatedArmOptions armOptions(const RigConfig& config) {
         sim::SimulatedArmOptions options;
@@ -76,7 +164,7 @@ public:
     }
 
     Robot& robot() override { return m_arm; }
-    Camera& camera() override { return m_camera; }
+    Camera& camera() override { return m_lab.camera ? *m_lab.camera : m_camera; }
     Detector& detector() override { return m_network ? *m_network : m_detector; }
     Simulation* simulation() override { return this; }
 
@@ -98,6 +186,23 @@ private:
     sim::SimulatedCamera m_camera;
     sim::SimulatedDetector m_detector;
     std::unique_ptr<Detector> m_network;
+    LabCamera m_lab;
+};
+
+/// The lab: a UR with its gripper, a camera and a detector server; no simulator.
+class LabRig final : public Rig {
+public:
+    explicit LabRig(const RigConfig& config);
+    Robot& robot() override { return *m_robot; }
+    Camera& camera() override { return *m_camera.camera; }
+    Detector& detector() override { return *m_detector; }
+    Simulation* simulation() override { return nullptr; }
+    std::vector<std::string> warnings() const override { return m_camera.warnings; }
+
+private:
+    std::unique_ptr<ur::UrRobot> m_robot;
+    LabCamera m_camera;
+    std::unique_ptr<Detector> m_detector;
 };
 
 } // namespace
@@ -219,13 +324,28 @@ std::shared_ptr<sim::SceneRenderer> sharedSceneRenderer() {
     return shared;
 }
 
+LabRig::LabRig(const RigConfig& config)
+    : m_robot(std::make_unique<ur::UrRobot>(EmulatedUrRig::urOptions(config)))
+    , m_camera(labCamera(config, true))
+    , m_detector(networkDetector(config)) {
+    const ur::ConnectReport report = m_robot->connect();
+    if (!report.ok()) {
+        throw RigError("cannot connect to the UR at " + config.robotAddress + ":\n" +
+                       report.text());
+    }
+    if (config.robotPowerOn) {
+        m_robot->powerOn();
+        m_robot->brakeRelease();
+    }
+}
+
 const std::vector<std::string>& robotKinds() {
     static const std::vector<std::string> kinds{"sim", "ur"};
     return kinds;
 }
 
 const std::vector<std::string>& cameraKinds() {
-    static const std::vector<std::string> kinds{"sim"};
+    static const std::vector<std::string> kinds{"sim", "realsense", "uvc", "folder"};
     return kinds;
 }
 
@@ -255,9 +375,19 @@ std::optional<std::string> rigProblem(const RigConfig& c) {
     }
     if (!known(cameraKinds(), c.camera)) {
         return "camera '" + c.camera + "' is not a kind this build reads; use " +
-               joined(cameraKinds()) +
-               (c.camera == "realsense" ? " (the RealSense D435 reader is not in this build yet)"
-                                        : "");
+               joined(cameraKinds()) + (c.camera == "d435" ? " (the D435 is 'realsense')" : "");
+    }
+    if (c.camera == "folder" && c.cameraDevice.empty()) {
+        return "the folder camera needs its folder: --camera-device DIR (what explorevlm-cli "
+               "render writes, or a session's frames/)";
+    }
+    if (c.camera != "sim" && c.detector == "sim") {
+        return "the simulated detector sees only the simulated camera's images; with camera '" +
+               c.camera + "' give a detector server (--detector URL, or groundedsam2, roboflow, "
+                          "vlm with --detector-url)";
+    }
+    if (c.camera == "folder" && c.robot == "ur") {
+        return "recorded frames cannot watch a live UR; use --camera realsense or uvc with it";
     }
     const bool detectorUrl =
         c.detector.rfind("http://", 0) == 0 || c.detector.rfind("https://", 0) == 0;
@@ -334,7 +464,9 @@ std::unique_ptr<Rig> makeRig(const RigConfig& config) {
         }
     }();
     std::unique_ptr<Rig> rig;
-    if (config.robot == "ur") {
+    if (config.robot == "ur" && config.camera != "sim") {
+        rig = std::make_unique<LabRig>(config);
+    } else if (config.robot == "ur") {
         rig = std::make_unique<EmulatedUrRig>(std::move(scene), config);
     } else {
         rig = std::make_unique<SimulatedRig>(std::move(scene), config);

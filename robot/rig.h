@@ -41,8 +41,15 @@ struct RigConfig {
     int robotPortOffset = 0;      ///< added to the UR's ports (an emulator beside another)
     double robotSpeed = 0.1;      ///< the UR's speed slider, 0..1 (starts low, as on the pendant)
     bool robotPowerOn = false;    ///< power the UR on and release its brakes after connecting
-    std::string camera = "sim";   ///< "sim" (the simulated D435, rendered offscreen)
-    std::string cameraDevice;     ///< a device node or a folder of frames; unused by "sim"
+    /// "sim" (the simulated D435, rendered offscreen), "realsense" (a D435 through V4L2),
+    /// "uvc" (a colour-only webcam), "folder" (recorded frames replayed)
+    std::string camera = "sim";
+    /// "folder": the folder; "realsense": "COLOUR,DEPTH" device nodes, empty to find the D435;
+    /// "uvc": the device node, empty for the first webcam. Unused by "sim".
+    std::string cameraDevice;
+    /// The rig's calibration file (intrinsics, depth → colour, camera → base); empty: the
+    /// typical D435 values, camera pose unknown. Unused by "sim" and "folder".
+    std::string calibrationFile;
     /// "sim" (masks from the simulated camera's instance image), "groundedsam2" (a
     /// GroundedSAM2-style server), "roboflow" / "roboflow-yolo-world" (Roboflow Inference with
     /// SAM 2), "vlm" (boxes from a grounding VLM, masks from box and depth); an http(s) URL
@@ -120,6 +127,9 @@ public:
     virtual Simulation* simulation() = 0;
     /// "simulated UR5 with Robotiq 2F-85; simulated RealSense D435; simulated detector"
     std::string describe();
+    /// What the operator should know before trusting the rig (a calibration never measured or
+    /// stale), one sentence each, for the console's banner and the runner's stderr.
+    virtual std::vector<std::string> warnings() const { return {}; }
 };
 
 /// Builds the rig a description names. Throws RigError naming the problem and what to do, and

@@ -1,5 +1,6 @@
 // Subcommands over the simulated world: list the scenes, render one.
 
+#include "engine/framefiles.h"
 #include "app/cli/commands.h"
 #include "engine/jsontext.h"
 #include "engine/knowledgebase.h"
@@ -105,7 +106,8 @@ int runRender(const QStringList& arguments) {
     parser.setApplicationDescription(QStringLiteral(
         "Renders what the simulated D435 sees of a scene, after applying primitives with the "
         "simulated arm, and writes rgb.png, ids.png (16-bit instance ids), depth.png (16-bit, "
-        "millimetres), detections.json with masks/, graph.json (the scene graph offline "
+        "millimetres), camera.json (intrinsics and pose; with rgb.png and depth.png the input of "
+        "--camera folder), detections.json with masks/, graph.json (the scene graph offline "
         "perception builds from them) and world.json (the true state).\n"
         "Exit codes: 0 done, 1 a primitive failed, 2 usage error, 3 bad input, 4 no OpenGL."));
     const QCommandLineOption scene(QStringLiteral("scene"),
@@ -189,11 +191,10 @@ int runRender(const QStringList& arguments) {
         const auto detections = rig->detector().detect(frame);
         cv::Mat bgr;
         cv::cvtColor(frame.rgb, bgr, cv::COLOR_RGB2BGR);
-        cv::Mat depthMm;
-        frame.depth.convertTo(depthMm, CV_16UC1, 1000.0);
         const std::string base = dir.path().toStdString() + "/";
-        bool written =
-            cv::imwrite(base + "rgb.png", bgr) && cv::imwrite(base + "depth.png", depthMm);
+        bool written = cv::imwrite(base + "rgb.png", bgr) &&
+                       writeDepthPng(base + "depth.png", frame.depth);
+        std::ofstream(base + "camera.json") << cameraJson(frame).dump(2) << "\n";
         if (truth) { // what only a simulator knows: the instance image and the true state
             written =
                 written && cv::imwrite(base + "ids.png", truth->simulatedCamera().lastTruth().ids);

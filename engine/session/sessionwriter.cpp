@@ -1,5 +1,8 @@
 #include "engine/session/sessionwriter.h"
 
+#include "engine/framefiles.h"
+
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -73,6 +76,15 @@ void SessionWriter::onFrame(const Frame& frame, const std::vector<Detection>& de
         cv::Mat bgr;
         cv::cvtColor(frame.rgb, bgr, cv::COLOR_RGB2BGR);
         cv::imwrite((base / event.file).string(), bgr);
+    }
+    // Depth and the camera beside the image: the frames folder is a folder camera's input.
+    if (!frame.depth.empty()) {
+        writeDepthPng((base / (std::string(name) + "_depth.png")).string(), frame.depth);
+    }
+    const nlohmann::json camera = cameraJson(frame);
+    if (camera != m_lastCamera) {
+        std::ofstream((base / "frames/camera.json").string()) << camera.dump(2) << "\n";
+        m_lastCamera = camera;
     }
     for (std::size_t i = 0; i < detections.size(); ++i) {
         const Detection& d = detections[i];

@@ -54,6 +54,7 @@ private:
     void write(const EventData& event);
 
     std::string m_folder;
+    nlohmann::json m_lastCamera; // camera.json as last written (the loop's thread only)
     std::chrono::steady_clock::time_point m_started;
     mutable std::mutex m_mutex; // guards m_events and m_lines: one whole line at a time
     std::ofstream m_events;

@@ -422,7 +422,8 @@ std::string SceneRenderer::glDescription() const {
     return d->description;
 }
 
-RenderedImages SceneRenderer::render(const World& world, const CameraSetup& camera) {
+RenderedImages SceneRenderer::render(const World& world, const CameraSetup& camera,
+                                     const std::vector<ExtraBox>& extras) {
     std::lock_guard lock(d->mutex);
     eglBindAPI(EGL_OPENGL_API); // per thread: this one may never have rendered before
     if (!eglMakeCurrent(d->display, d->surface, d->surface, d->context)) {
@@ -458,6 +459,11 @@ RenderedImages SceneRenderer::render(const World& world, const CameraSetup& came
             lit->addChild(makeNode(p, color, true));
             flat->addChild(makeNode(p, idColor, false));
         }
+    }
+    for (const ExtraBox& e : extras) {
+        const Part p{Shape::Box, e.centre, e.size, e.rotation};
+        lit->addChild(makeNode(p, osg::Vec4(e.rgb.x(), e.rgb.y(), e.rgb.z(), 1.0f), true));
+        flat->addChild(makeNode(p, osg::Vec4(0, 0, 0, 1), false));
     }
     {
         osg::StateSet* s = lit->getOrCreateStateSet();

@@ -26,6 +26,15 @@ struct CameraSetup {
     Eigen::Isometry3d cameraToBase() const;
 };
 
+/// A box the camera sees that is no object of the world (the calibration board on the
+/// gripper): drawn in colour and depth, instance id 0.
+struct ExtraBox {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    Eigen::Vector3d size = Eigen::Vector3d::Ones();
+    Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+    Eigen::Vector3f rgb{1.0f, 1.0f, 1.0f};
+};
+
 struct RenderedImages {
     cv::Mat rgb;   ///< CV_8UC3, RGB
     cv::Mat ids;   ///< CV_16UC1: 0 background, k > 0 the object World::objects()[k - 1]
@@ -47,7 +56,8 @@ public:
 
     /// Renders the world as the camera sees it. Safe from any one thread at a time: the
     /// context is made current for the call and released after.
-    RenderedImages render(const World& world, const CameraSetup& camera);
+    RenderedImages render(const World& world, const CameraSetup& camera,
+                          const std::vector<ExtraBox>& extras = {});
 
     /// "Mesa llvmpipe (LLVM 15.0.6, 256 bits), OpenGL 4.5"
     std::string glDescription() const;

@@ -229,6 +229,26 @@ PrimitiveResult SimulatedArm::execute(const PrimitiveRequest& request) {
     return result;
 }
 
+PrimitiveResult SimulatedArm::moveTool(const Eigen::Isometry3d& tcpInBase) {
+    if (m_stop.load()) {
+        return {PrimitiveOutcome::Stopped, "stopped before it started", 0.0, false};
+    }
+    Motion m;
+    m.waypoints = {tcpInBase};
+    m.gripper = {state().gripper};
+    m.commitAt = 0;
+    m.returnHome = false;
+    PrimitiveResult r = run(m, [] {});
+    if (r.outcome == PrimitiveOutcome::Succeeded) {
+        r.message = "the tool is at the pose";
+    }
+    return r;
+}
+
+std::optional<Eigen::Isometry3d> SimulatedArm::toolPose() const {
+    return m_model.tcpPose(state().joints);
+}
+
 PrimitiveResult SimulatedArm::grasp(const std::string& id) {
     const Object& o = m_world.get(id);
     if (!m_world.held().empty()) {
@@ -417,9 +437,11 @@ PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void
         configs.push_back(*q);
         previous = *q;
     }
-    configs.push_back(homeJoints());
     std::vector<double> gripper = motion.gripper;
-    gripper.push_back(gripper.empty() ? 0.0 : gripper.back());
+    if (motion.returnHome) {
+        configs.push_back(homeJoints());
+        gripper.push_back(gripper.empty() ? 0.0 : gripper.back());
+    }
 
     m_trajectory.clear();
     double t = 0.0;

@@ -48,6 +48,8 @@ public:
     void clearStop() override;
     bool isStopped() const override { return m_stop.load(); }
     ArmState state() const override;
+    PrimitiveResult moveTool(const Eigen::Isometry3d& tcpInBase) override;
+    std::optional<Eigen::Isometry3d> toolPose() const override;
     void setStateObserver(StateObserver observer) override;
 
     void setOptions(const SimulatedArmOptions& options);
@@ -68,6 +70,7 @@ private:
         std::vector<Eigen::Isometry3d> waypoints; ///< TCP poses after the current one
         std::vector<double> gripper;              ///< gripper at each waypoint
         std::size_t commitAt = 0; ///< the world changes once this waypoint is reached
+        bool returnHome = true;   ///< back to the home pose at the end
     };
 
     std::string resolve(const ObjectRef& ref, const std::optional<SceneNode>& node,

@@ -16,7 +16,8 @@ SimulatedCamera::SimulatedCamera(const World& world, CameraSetup setup,
                                                             setup.intrinsics.height)) {}
 
 Frame SimulatedCamera::capture() {
-    RenderedImages images = m_renderer->render(m_world, m_setup);
+    RenderedImages images =
+        m_renderer->render(m_world, m_setup, m_extras ? m_extras() : std::vector<ExtraBox>{});
     Frame frame;
     frame.rgb = images.rgb;
     frame.depth = images.depth;

@@ -8,6 +8,7 @@
 #include "engine/camera.h"
 #include "robot/sim/renderer.h"
 
+#include <functional>
 #include <memory>
 
 namespace evlm::sim {
@@ -35,12 +36,17 @@ public:
     };
     const Truth& lastTruth() const { return m_truth; }
 
+    /// Boxes drawn beside the world at each capture (the calibration board the simulated
+    /// gripper holds); asked for on the capturing thread. Empty: none.
+    void setExtras(std::function<std::vector<ExtraBox>()> extras) { m_extras = std::move(extras); }
+
 private:
     const World& m_world;
     CameraSetup m_setup;
     std::shared_ptr<SceneRenderer> m_renderer;
     std::int64_t m_sequence = 0;
     Truth m_truth;
+    std::function<std::vector<ExtraBox>()> m_extras;
 };
 
 class SimulatedDetector : public Detector {
