@@ -46,6 +46,10 @@ const QList<Command>& commands() {
         {"detect-server",
          "Play a GroundedSAM2-style detection server from a simulated scene's masks.",
          &runDetectServer},
+        {"cameras", "List the video devices and which look like a RealSense D435.", &runCameras},
+        {"calibrate",
+         "Calibrate the camera (intrinsics and hand-eye) with a board on the simulated gripper.",
+         &runCalibrate},
         {"bench-ur",
          "Measure the UR5 driver's stop latency, overhead and RTDE loss on the "
          "emulator.",
@@ -136,6 +140,17 @@ RigFlags::RigFlags()
              QStringLiteral("The camera to read: %1 (default sim, the simulated D435).")
                  .arg(kindList(robot::cameraKinds())),
              QStringLiteral("kind"), QStringLiteral("sim"))
+    , cameraDevice(QStringLiteral("camera-device"),
+                   QStringLiteral("--camera folder: the folder of frames (what render writes, or "
+                                  "a session's frames/); realsense: COLOUR,DEPTH device nodes "
+                                  "(default: the D435 explorevlm-cli cameras finds); uvc: the "
+                                  "device node."),
+                   QStringLiteral("path"))
+    , calibration(QStringLiteral("calibration"),
+                  QStringLiteral("The rig's calibration file (explorevlm-cli calibrate or the "
+                                 "console's wizard writes it); needed before a UR moves on what "
+                                 "a real camera sees."),
+                  QStringLiteral("file"))
     , detector(QStringLiteral("detector"),
                QStringLiteral("The detector that finds the objects: %1 (default sim), or the URL "
                               "of a GroundedSAM2-style server (http://gpu-box:8000/detect).")
@@ -168,7 +183,8 @@ RigFlags::RigFlags()
 
 void RigFlags::addTo(QCommandLineParser& parser) const {
     parser.addOptions(
-        {robot, robotHost, robotPortOffset, robotSpeed, robotPowerOn, camera, detector, detectorUrl,
+        {robot, robotHost, robotPortOffset, robotSpeed, robotPowerOn, camera, cameraDevice,
+         calibration, detector, detectorUrl,
          detectorModel, detectorGrounding, detectorKeyEnv, boxThreshold, textThreshold});
 }
 
@@ -188,6 +204,8 @@ std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QStrin
     }
     config.robotPowerOn = parser.isSet(robotPowerOn);
     config.camera = parser.value(camera).toStdString();
+    config.cameraDevice = parser.value(cameraDevice).toStdString();
+    config.calibrationFile = parser.value(calibration).toStdString();
     config.detector = parser.value(detector).toStdString();
     config.detectorEndpoint = parser.value(detectorUrl).toStdString();
     config.detectorModel = parser.value(detectorModel).toStdString();
@@ -226,7 +244,11 @@ std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QStrin
 std::unique_ptr<robot::Rig> buildRig(const QString& command, const robot::RigConfig& config,
                                      int& exitCode) {
     try {
-        return robot::makeRig(config);
+        std::unique_ptr<robot::Rig> rig = robot::makeRig(config);
+        for (const std::string& w : rig->warnings()) {
+            std::fprintf(stderr, "explorevlm-cli %s: warning: %s\n", qPrintable(command), w.c_str());
+        }
+        return rig;
     } catch (const robot::RigError& e) {
         exitCode = inputError(command, QString::fromStdString(e.what()));
     } catch (const sim::RenderError& e) {

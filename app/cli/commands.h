@@ -46,6 +46,8 @@ int runBenchVlm(const QStringList& arguments);
 int runUrEmulator(const QStringList& arguments);
 int runBenchUr(const QStringList& arguments);
 int runDetectServer(const QStringList& arguments);
+int runCameras(const QStringList& arguments);
+int runCalibrate(const QStringList& arguments);
 
 // Shared by the subcommands: messages in one format, with the exit code they return.
 int usageError(const QString& command, const QString& message);
@@ -73,6 +75,8 @@ struct RigFlags {
     QCommandLineOption robotSpeed;
     QCommandLineOption robotPowerOn;
     QCommandLineOption camera;
+    QCommandLineOption cameraDevice;
+    QCommandLineOption calibration;
     QCommandLineOption detector;
     QCommandLineOption detectorUrl;
     QCommandLineOption detectorModel;
