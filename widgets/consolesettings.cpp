@@ -23,6 +23,18 @@ ConsoleSettings ConsoleSettings::load(QSettings& s) {
         std::clamp(s.value(QStringLiteral("robot/speed"), c.robotSpeed).toDouble(), 0.01, 1.0);
     c.robotPowerOn = s.value(QStringLiteral("robot/powerOn"), false).toBool();
     c.camera = s.value(QStringLiteral("camera/kind"), c.camera).toString();
+    c.cameraDevice = s.value(QStringLiteral("camera/device")).toString();
+    c.calibrationFile = s.value(QStringLiteral("camera/calibration")).toString();
+    c.detector = s.value(QStringLiteral("detector/kind"), c.detector).toString();
+    c.detectorUrl = s.value(QStringLiteral("detector/url")).toString();
+    c.detectorModel = s.value(QStringLiteral("detector/model")).toString();
+    c.detectorGrounding =
+        s.value(QStringLiteral("detector/grounding"), c.detectorGrounding).toString();
+    c.detectorKeyEnv = s.value(QStringLiteral("detector/keyEnv")).toString();
+    c.boxThreshold = std::clamp(
+        s.value(QStringLiteral("detector/boxThreshold"), c.boxThreshold).toDouble(), 0.0, 1.0);
+    c.textThreshold = std::clamp(
+        s.value(QStringLiteral("detector/textThreshold"), c.textThreshold).toDouble(), 0.0, 1.0);
     c.scene = s.value(QStringLiteral("scene/file"), c.scene).toString();
     if (auto p = perceptionBackendFromString(
             s.value(QStringLiteral("backends/perception")).toString().toStdString())) {
@@ -68,6 +80,15 @@ void ConsoleSettings::save(QSettings& s) const {
     s.setValue(QStringLiteral("robot/speed"), robotSpeed);
     s.setValue(QStringLiteral("robot/powerOn"), robotPowerOn);
     s.setValue(QStringLiteral("camera/kind"), camera);
+    s.setValue(QStringLiteral("camera/device"), cameraDevice);
+    s.setValue(QStringLiteral("camera/calibration"), calibrationFile);
+    s.setValue(QStringLiteral("detector/kind"), detector);
+    s.setValue(QStringLiteral("detector/url"), detectorUrl);
+    s.setValue(QStringLiteral("detector/model"), detectorModel);
+    s.setValue(QStringLiteral("detector/grounding"), detectorGrounding);
+    s.setValue(QStringLiteral("detector/keyEnv"), detectorKeyEnv);
+    s.setValue(QStringLiteral("detector/boxThreshold"), boxThreshold);
+    s.setValue(QStringLiteral("detector/textThreshold"), textThreshold);
     s.setValue(QStringLiteral("scene/file"), scene);
     s.setValue(QStringLiteral("backends/perception"),
                QString::fromStdString(std::string(nameOf(backends.perception))));

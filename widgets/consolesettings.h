@@ -19,7 +19,19 @@ struct ConsoleSettings {
     int robotPortOffset = 0;   ///< added to the UR's ports (an emulator beside another)
     double robotSpeed = 0.1;   ///< the UR's speed slider at connect, 0..1 (starts low)
     bool robotPowerOn = false; ///< power on and release the brakes right after connecting
-    QString camera = QStringLiteral("simulated");         ///< "simulated" or "realsense"
+    /// "simulated", "realsense" (a D435 through V4L2), "uvc" (a colour-only webcam) or
+    /// "folder" (recorded frames)
+    QString camera = QStringLiteral("simulated");
+    QString cameraDevice;    ///< realsense "COLOUR,DEPTH" nodes (empty: found), uvc, folder
+    QString calibrationFile; ///< the rig's calibration (Tools › Calibrate camera writes it)
+    /// "simulated", "groundedsam2", "roboflow", "roboflow-yolo-world" or "vlm"
+    QString detector = QStringLiteral("simulated");
+    QString detectorUrl;
+    QString detectorModel;                                    ///< vlm: the grounding model
+    QString detectorGrounding = QStringLiteral("qwen2.5-vl"); ///< vlm: how boxes are written
+    QString detectorKeyEnv;                                   ///< the variable with its API key
+    double boxThreshold = 0.35;
+    double textThreshold = 0.25;
     QString scene = QStringLiteral("task5_fruit_drawer"); ///< a shipped scene's name or a file
     evlm::BackendChoice backends;
     evlm::vlm::ServerKind server = evlm::vlm::ServerKind::OpenAI;

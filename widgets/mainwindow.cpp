@@ -70,6 +70,12 @@ MainWindow::MainWindow(QWidget* parent)
     column->addWidget(m_bannerBox);
     m_camera = new CameraView;
     column->addWidget(m_camera, 1);
+    m_detectorInfo = new QLabel;
+    m_detectorInfo->setObjectName(QStringLiteral("detectorInfo"));
+    m_detectorInfo->setWordWrap(true);
+    m_detectorInfo->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    m_detectorInfo->hide();
+    column->addWidget(m_detectorInfo);
     setCentralWidget(centre);
 
     m_graph = new SceneGraphView;
@@ -202,6 +208,12 @@ void MainWindow::createActions() {
     addActions({m_approval->approveAction(), m_approval->editAction(), m_approval->skipAction(),
                 m_approval->insertAction()});
 
+    QMenu* tools = menuBar()->addMenu(tr("&Tools"));
+    QAction* calibrate =
+        tools->addAction(tr("&Calibrate camera…"), this, &MainWindow::calibrationRequested);
+    calibrate->setObjectName(QStringLiteral("actionCalibrate"));
+    calibrate->setToolTip(tr("The camera's intrinsics and its pose on the robot, with a "
+                             "chessboard on the gripper"));
     QMenu* help = menuBar()->addMenu(tr("&Help"));
     QAction* about = help->addAction(tr("&About ExploreVLM Console"), this, &MainWindow::showAbout);
     about->setObjectName(QStringLiteral("actionAbout"));
@@ -454,6 +466,16 @@ void MainWindow::showError(const QString& message) {
     m_bannerButton->hide();
     m_bannerAction = {};
     m_bannerBox->show();
+}
+
+void MainWindow::showDetectorInfo(const QString& summary, const QStringList& details) {
+    m_detectorInfo->setVisible(!summary.isEmpty());
+    m_detectorInfo->setText(summary);
+    m_detectorInfo->setToolTip(details.join(QLatin1Char('\n')));
+}
+
+QString MainWindow::detectorInfo() const {
+    return m_detectorInfo->text();
 }
 
 void MainWindow::showHint(const QString& message, const QString& button,

@@ -95,6 +95,11 @@ public:
     void showVlmUsage(long calls, long promptTokens, long completionTokens, double cost);
     void showVlmInFlight(const QString& module);
     void showVlmIdle();
+    /// The line under the camera about the detector's last answer (server, instances,
+    /// latency, what the checks changed); the details (prompt, notes, raw answer) as its
+    /// tooltip. Hidden when empty.
+    void showDetectorInfo(const QString& summary, const QStringList& details);
+    QString detectorInfo() const;
     void setStatusText(const QString& text);
     QString runStateText() const;
     /// How many proposals have waited for approval since the window opened.
@@ -121,6 +126,7 @@ signals:
     void resetSceneRequested();
     void settingsRequested();
     void promptEditorRequested();
+    void calibrationRequested();
 
 protected:
     void closeEvent(QCloseEvent* event) override;
@@ -175,6 +181,7 @@ private:
     std::unique_ptr<QElapsedTimer> m_inFlightClock;
     QString m_inFlightModule;
     ConsoleModel* m_model;
+    QLabel* m_detectorInfo = nullptr;
     int m_shownApproval = 0; ///< the serial of the proposal the approval panel shows
     QString m_sceneGoal;
 };

@@ -83,8 +83,57 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     m_robotPowerOn = new QCheckBox(tr("Power on and release the brakes after connecting"));
     m_robotPowerOn->setChecked(s.robotPowerOn);
     m_camera = new QComboBox;
+    m_camera->setObjectName(QStringLiteral("cameraKind"));
     m_camera->addItem(tr("Simulated RealSense D435"), QStringLiteral("simulated"));
-    m_camera->addItem(tr("RealSense D435 (driver not in this build)"), QStringLiteral("realsense"));
+    m_camera->addItem(tr("RealSense D435 through V4L2 (colour and depth)"),
+                      QStringLiteral("realsense"));
+    m_camera->addItem(tr("USB webcam (colour only, no depth)"), QStringLiteral("uvc"));
+    m_camera->addItem(tr("Recorded frames in a folder"), QStringLiteral("folder"));
+    m_cameraDevice = new QLineEdit(s.cameraDevice);
+    m_cameraDevice->setPlaceholderText(tr("empty: the D435 or webcam found (explorevlm-cli "
+                                          "cameras lists them)"));
+    m_cameraDevice->setToolTip(tr("RealSense: COLOUR,DEPTH device nodes (/dev/video4,/dev/video2); "
+                                  "webcam: its node; recorded frames: the folder render or a "
+                                  "session wrote"));
+    m_calibrationFile = new QLineEdit(s.calibrationFile);
+    m_calibrationFile->setPlaceholderText(tr("none: typical D435 values, the camera's pose "
+                                             "unknown"));
+    m_calibrationFile->setToolTip(tr("Tools › Calibrate camera writes it; a UR does not move on "
+                                     "what a real camera sees until its pose is measured"));
+    m_detector = new QComboBox;
+    m_detector->setObjectName(QStringLiteral("detectorKind"));
+    m_detector->addItem(tr("Simulated (the simulated camera's instance masks)"),
+                        QStringLiteral("simulated"));
+    m_detector->addItem(tr("GroundedSAM2-style server"), QStringLiteral("groundedsam2"));
+    m_detector->addItem(tr("Roboflow Inference: Grounding DINO + SAM 2"),
+                        QStringLiteral("roboflow"));
+    m_detector->addItem(tr("Roboflow Inference: YOLO-World + SAM 2"),
+                        QStringLiteral("roboflow-yolo-world"));
+    m_detector->addItem(tr("VLM grounding (boxes; masks from box and depth)"),
+                        QStringLiteral("vlm"));
+    m_detectorUrl = new QLineEdit(s.detectorUrl);
+    m_detectorUrl->setObjectName(QStringLiteral("detectorUrl"));
+    m_detectorModel = new QLineEdit(s.detectorModel);
+    m_detectorModel->setPlaceholderText(QStringLiteral("Qwen/Qwen2.5-VL-7B-Instruct"));
+    m_detectorGrounding = new QComboBox;
+    m_detectorGrounding->addItem(tr("Qwen2.5-VL: pixels of the image as the model resized it"),
+                                 QStringLiteral("qwen2.5-vl"));
+    m_detectorGrounding->addItem(tr("Qwen2-VL: 0 to 1000 on both axes"),
+                                 QStringLiteral("qwen2-vl"));
+    m_detectorGrounding->addItem(tr("Qwen3-VL: 0 to 1000 on both axes"),
+                                 QStringLiteral("qwen3-vl"));
+    m_detectorKeyEnv = new QLineEdit(s.detectorKeyEnv);
+    m_detectorKeyEnv->setPlaceholderText(QStringLiteral("ROBOFLOW_API_KEY"));
+    m_detectorKeyEnv->setToolTip(tr("The environment variable that holds the detector server's "
+                                    "API key; the key itself is never stored"));
+    m_boxThreshold = new QDoubleSpinBox;
+    m_boxThreshold->setRange(0, 1);
+    m_boxThreshold->setSingleStep(0.05);
+    m_boxThreshold->setValue(s.boxThreshold);
+    m_textThreshold = new QDoubleSpinBox;
+    m_textThreshold->setRange(0, 1);
+    m_textThreshold->setSingleStep(0.05);
+    m_textThreshold->setValue(s.textThreshold);
     m_scene = new QComboBox;
     m_scene->setEditable(true);
     const QDir scenes(QString::fromStdString(resourceDir() + "/scenes"));
@@ -110,12 +159,25 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     wf->addRow(tr("UR5 port offset"), m_robotPortOffset);
     wf->addRow(tr("Speed slider at connect"), m_robotSpeed);
     wf->addRow(QString(), m_robotPowerOn);
-    wf->addRow(tr("Camera"), m_camera);
     wf->addRow(tr("Scene"), m_scene);
     wf->addRow(tr("Failure injection"), m_failureRate);
     wf->addRow(tr("Time scale"), m_timeScale);
     wf->addRow(tr("Step limit"), m_maxSteps);
     tabs->addTab(world, tr("Robot and scene"));
+
+    auto* eyes = new QWidget;
+    auto* cf = new QFormLayout(eyes);
+    cf->addRow(tr("Camera"), m_camera);
+    cf->addRow(tr("Device or folder"), m_cameraDevice);
+    cf->addRow(tr("Calibration file"), m_calibrationFile);
+    cf->addRow(tr("Detector"), m_detector);
+    cf->addRow(tr("Detector URL"), m_detectorUrl);
+    cf->addRow(tr("Grounding model"), m_detectorModel);
+    cf->addRow(tr("Box format"), m_detectorGrounding);
+    cf->addRow(tr("Key variable"), m_detectorKeyEnv);
+    cf->addRow(tr("Box threshold"), m_boxThreshold);
+    cf->addRow(tr("Text threshold"), m_textThreshold);
+    tabs->addTab(eyes, tr("Camera and detector"));
 
     // Each module's backend.
     auto* modules = new QWidget;
@@ -221,6 +283,8 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     };
     select(m_robot, s.robot);
     select(m_camera, s.camera);
+    select(m_detector, s.detector);
+    select(m_detectorGrounding, s.detectorGrounding);
     m_scene->setCurrentText(s.scene);
     select(m_perception, q(nameOf(s.backends.perception)));
     select(m_planner, q(nameOf(s.backends.planner)));
@@ -233,11 +297,13 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     m_maxSteps->setValue(s.maxSteps);
     m_promptPrice->setValue(s.promptPricePerMillion);
     m_completionPrice->setValue(s.completionPricePerMillion);
-    for (QComboBox* box : {m_perception, m_planner, m_validator, m_server, m_robot, m_camera}) {
+    for (QComboBox* box :
+         {m_perception, m_planner, m_validator, m_server, m_robot, m_camera, m_detector}) {
         connect(box, &QComboBox::currentIndexChanged, this, &SettingsDialog::refresh);
     }
     connect(m_robotPortOffset, &QSpinBox::valueChanged, this, &SettingsDialog::refresh);
-    for (QLineEdit* edit : {m_url, m_model, m_apiKey, m_apiKeyEnv, m_robotAddress}) {
+    for (QLineEdit* edit : {m_url, m_model, m_apiKey, m_apiKeyEnv, m_robotAddress, m_cameraDevice,
+                            m_detectorUrl, m_detectorModel}) {
         connect(edit, &QLineEdit::textChanged, this, &SettingsDialog::refresh);
     }
     refresh();
@@ -251,6 +317,15 @@ ConsoleSettings SettingsDialog::settings() const {
     s.robotSpeed = m_robotSpeed->value() / 100.0;
     s.robotPowerOn = m_robotPowerOn->isChecked();
     s.camera = m_camera->currentData().toString();
+    s.cameraDevice = m_cameraDevice->text().trimmed();
+    s.calibrationFile = m_calibrationFile->text().trimmed();
+    s.detector = m_detector->currentData().toString();
+    s.detectorUrl = m_detectorUrl->text().trimmed();
+    s.detectorModel = m_detectorModel->text().trimmed();
+    s.detectorGrounding = m_detectorGrounding->currentData().toString();
+    s.detectorKeyEnv = m_detectorKeyEnv->text().trimmed();
+    s.boxThreshold = m_boxThreshold->value();
+    s.textThreshold = m_textThreshold->value();
     s.scene = m_scene->currentText().trimmed();
     s.backends.perception =
         *perceptionBackendFromString(m_perception->currentData().toString().toStdString());
@@ -293,15 +368,37 @@ void SettingsDialog::refresh() {
     }
     if (ur && s.robotAddress.isEmpty()) {
         lines << tr("Give the UR5's address (127.0.0.1 for explorevlm-cli ur-emulator).");
+    } else if (ur && s.camera == QLatin1String("simulated")) {
+        lines << tr("The UR5 at %1 (ports +%2), watched by the simulated camera: an emulated "
+                    "UR's scene (explorevlm-cli ur-emulator --scene).")
+                     .arg(s.robotAddress)
+                     .arg(s.robotPortOffset);
     } else if (ur) {
-        lines << tr("The UR5 at %1 (ports +%2); until the RealSense reader is in this build the "
-                    "simulated camera watches an emulated UR's scene (explorevlm-cli "
-                    "ur-emulator --scene).")
+        lines << tr("The UR5 at %1 (ports +%2) with the lab's camera; it needs the calibration "
+                    "file with the camera's measured pose.")
                      .arg(s.robotAddress)
                      .arg(s.robotPortOffset);
     }
-    if (s.camera != QLatin1String("simulated")) {
-        lines << tr("The RealSense driver is not in this build: runs need the simulated camera.");
+    const bool simulatedDetector = s.detector == QLatin1String("simulated");
+    const bool vlmDetector = s.detector == QLatin1String("vlm");
+    m_cameraDevice->setEnabled(s.camera != QLatin1String("simulated"));
+    m_calibrationFile->setEnabled(s.camera != QLatin1String("simulated") &&
+                                  s.camera != QLatin1String("folder"));
+    m_detectorUrl->setEnabled(!simulatedDetector);
+    m_detectorKeyEnv->setEnabled(!simulatedDetector);
+    m_boxThreshold->setEnabled(!simulatedDetector);
+    m_textThreshold->setEnabled(!simulatedDetector);
+    m_detectorModel->setEnabled(vlmDetector);
+    m_detectorGrounding->setEnabled(vlmDetector);
+    m_detectorUrl->setPlaceholderText(vlmDetector ? QStringLiteral("http://gpu-box:8000/v1")
+                                      : s.detector.startsWith(QLatin1String("roboflow"))
+                                          ? QStringLiteral("http://gpu-box:9001")
+                                          : QStringLiteral("http://gpu-box:8000/detect"));
+    if (s.camera != QLatin1String("simulated") && simulatedDetector) {
+        lines << tr("The simulated detector sees only the simulated camera's images: choose a "
+                    "detector server for this camera.");
+    } else if (!simulatedDetector && s.detectorUrl.isEmpty()) {
+        lines << tr("Give the detector server's URL.");
     }
     if (s.backends.usesVlm()) {
         const QString problem = s.vlmProblem();

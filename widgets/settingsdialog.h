@@ -29,6 +29,9 @@ public:
     QComboBox* validatorBox() const { return m_validator; }
     QComboBox* sceneBox() const { return m_scene; }
     QComboBox* robotBox() const { return m_robot; }
+    QComboBox* cameraBox() const { return m_camera; }
+    QComboBox* detectorBox() const { return m_detector; }
+    QLineEdit* detectorUrlEdit() const { return m_detectorUrl; }
     QLineEdit* robotAddressEdit() const { return m_robotAddress; }
     QSpinBox* robotPortOffsetBox() const { return m_robotPortOffset; }
     QComboBox* serverBox() const { return m_server; }
@@ -45,6 +48,15 @@ private:
     QSpinBox* m_robotSpeed;
     QCheckBox* m_robotPowerOn;
     QComboBox* m_camera;
+    QLineEdit* m_cameraDevice;
+    QLineEdit* m_calibrationFile;
+    QComboBox* m_detector;
+    QLineEdit* m_detectorUrl;
+    QLineEdit* m_detectorModel;
+    QComboBox* m_detectorGrounding;
+    QLineEdit* m_detectorKeyEnv;
+    QDoubleSpinBox* m_boxThreshold;
+    QDoubleSpinBox* m_textThreshold;
     QComboBox* m_scene;
     QComboBox* m_perception;
     QComboBox* m_planner;

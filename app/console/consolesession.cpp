@@ -5,13 +5,18 @@
 #include "engine/session/sessionwriter.h"
 #include "engine/vlm/chatclient.h"
 #include "engine/vlm/promptlibrary.h"
+#include "robot/camera/calibrationrun.h"
+#include "robot/detect/detectorclients.h"
 #include "robot/rig.h"
+#include "robot/sim/calibrationboard.h"
 #include "robot/sim/renderer.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/scenenode.h"
 #include "robot/sim/simulatedarm.h"
+#include "robot/sim/simulatedcamera.h"
 #include "robot/ur/urrobot.h"
 #include "widgets/approvalpanel.h"
+#include "widgets/calibrationwizard.h"
 #include "widgets/consolemodel.h"
 #include "widgets/controllerpanel.h"
 #include "widgets/mainwindow.h"
@@ -27,6 +32,8 @@
 #include <QSettings>
 #include <QThread>
 #include <QTimer>
+
+#include <opencv2/calib3d.hpp>
 
 #include <chrono>
 #include <mutex>
@@ -79,7 +86,18 @@ robot::RigConfig rigConfigOf(const widgets::ConsoleSettings& settings, const QSt
     c.robotSpeed = settings.robotSpeed;
     c.robotPowerOn = settings.robotPowerOn;
     c.camera = kind(settings.camera);
-    c.detector = c.camera == "sim" ? "sim" : c.camera;
+    c.cameraDevice = settings.cameraDevice.toStdString();
+    c.calibrationFile = settings.calibrationFile.toStdString();
+    c.detector = kind(settings.detector);
+    c.detectorEndpoint = settings.detectorUrl.toStdString();
+    c.detectorModel = settings.detectorModel.toStdString();
+    c.detectorGrounding = settings.detectorGrounding.toStdString();
+    if (!settings.detectorKeyEnv.isEmpty()) {
+        c.detectorApiKey =
+            qEnvironmentVariable(settings.detectorKeyEnv.toUtf8().constData()).toStdString();
+    }
+    c.detectorBoxThreshold = settings.boxThreshold;
+    c.detectorTextThreshold = settings.textThreshold;
     c.scene = scene.toStdString();
     c.failureRate = settings.failureRate;
     c.timeScale = settings.timeScale;
@@ -114,11 +132,12 @@ struct BuiltRig {
         }
         try {
             frame.frame = rig->camera().capture();
+            const robot::Simulation* sim = rig->simulation();
+            const std::string goal = sim ? sim->scene().goal : std::string();
+            rig->detector().setGoal(goal);
             frame.detections = rig->detector().detect(frame.frame);
             GeometricPerception perception(KnowledgeBase::builtIn());
-            const robot::Simulation* sim = rig->simulation();
-            graph = perception.perceive(frame.frame, frame.detections,
-                                        sim ? sim->scene().goal : std::string());
+            graph = perception.perceive(frame.frame, frame.detections, goal);
             hasView = true;
         } catch (const std::exception& e) {
             viewError = ConsoleSession::tr("The camera could not give a frame: %1")
@@ -156,6 +175,8 @@ ConsoleSession::ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSett
             &ConsoleSession::cancelVlmCall);
     connect(&window, &widgets::MainWindow::resetSceneRequested, this, &ConsoleSession::resetScene);
     connect(&window, &widgets::MainWindow::settingsRequested, this, &ConsoleSession::editSettings);
+    connect(&window, &widgets::MainWindow::calibrationRequested, this,
+            &ConsoleSession::openCalibration);
     connect(&window, &widgets::MainWindow::promptEditorRequested, this,
             &ConsoleSession::editPrompts);
     m_gate.setWaitObserver([m = window.model()](const StepProposal& p, bool approval) {
@@ -205,6 +226,10 @@ ConsoleSession::~ConsoleSession() {
         m_rigBuild->wait(); // a connect that cannot reach the robot gives up within seconds
     }
     waitForControllerAction();
+    if (m_calibration) {
+        closeCalibration();
+        m_calibration.reset();
+    }
     if (m_worker) {
         m_worker->stop();
         if (auto* s = vlmSession()) {
@@ -219,13 +244,18 @@ bool ConsoleSession::loadScene(const QString& scene) {
         m_window.showError(tr("A task is running; stop it before loading another scene."));
         return false;
     }
+    if (m_calibration && m_calibration->isVisible()) {
+        m_calibration->close(); // its work holds the old rig's devices
+    }
     if (m_rigBuild) {
         m_window.showError(tr("The console is still connecting to the robot; wait until the "
                               "robot panel says how it went."));
         return false;
     }
     const robot::RigConfig config = rigConfigOf(m_settings, scene);
-    if (config.robot != "ur") {
+    // The simulator alone is built here; a UR, a real camera or a detector server is reached on
+    // a thread of its own, so the GUI thread never waits on the network or a device.
+    if (config.robot != "ur" && config.camera == "sim" && config.detector == "sim") {
         BuiltRig built;
         built.build(config);
         adoptRig(built);
@@ -242,18 +272,22 @@ bool ConsoleSession::loadScene(const QString& scene) {
         m_controllerTimer->stop();
     }
     widgets::RobotStatusView* status = m_window.robotStatus();
-    status->setControllerShown(true);
-    status->setRobot(tr("UR5 at %1").arg(QString::fromStdString(config.robotAddress)),
-                     tr("connecting…"));
-    status->controllerPanel()->setConnectSteps(
-        {tr("connecting to %1 (dashboard %2, RTDE %3, ...)")
-             .arg(QString::fromStdString(config.robotAddress))
-             .arg(29999 + config.robotPortOffset)
-             .arg(30004 + config.robotPortOffset)},
-        true);
-    status->controllerPanel()->setStatus({});
-    m_window.setStatusText(
-        tr("Connecting to the UR at %1…").arg(QString::fromStdString(config.robotAddress)));
+    if (config.robot == "ur") {
+        status->setControllerShown(true);
+        status->setRobot(tr("UR5 at %1").arg(QString::fromStdString(config.robotAddress)),
+                         tr("connecting…"));
+        status->controllerPanel()->setConnectSteps(
+            {tr("connecting to %1 (dashboard %2, RTDE %3, ...)")
+                 .arg(QString::fromStdString(config.robotAddress))
+                 .arg(29999 + config.robotPortOffset)
+                 .arg(30004 + config.robotPortOffset)},
+            true);
+        status->controllerPanel()->setStatus({});
+        m_window.setStatusText(
+            tr("Connecting to the UR at %1…").arg(QString::fromStdString(config.robotAddress)));
+    } else {
+        m_window.setStatusText(tr("Opening the camera and asking the detector for a first look…"));
+    }
     auto built = std::make_shared<BuiltRig>();
     m_rigBuild.reset(QThread::create([built, config] { built->build(config); }));
     connect(m_rigBuild.get(), &QThread::finished, this, [this, built] {
@@ -310,6 +344,15 @@ void ConsoleSession::adoptRig(BuiltRig& built) {
         m_window.setScene(QString::fromStdString(s->name), QString::fromStdString(s->goal));
     }
     showInitialView(built);
+    QStringList warnings;
+    for (const std::string& w : m_rig->warnings()) {
+        warnings << QString::fromStdString(w);
+    }
+    if (!warnings.isEmpty() && built.hasView) {
+        m_window.showHint(
+            tr("Before trusting this rig: %1.").arg(warnings.join(QStringLiteral("; "))),
+            tr("Calibrate…"), [this] { openCalibration(); });
+    }
 }
 
 ur::UrRobot* ConsoleSession::controller() const {
@@ -498,18 +541,57 @@ void ConsoleSession::connectRig() {
 void ConsoleSession::showInitialView(const BuiltRig& built) {
     if (!built.hasView) {
         m_window.showError(built.viewError);
+        showDetectorExchange();
         return;
     }
     m_window.model()->setFrame(built.frame);
     m_window.model()->setPerceived(built.graph);
+    showDetectorExchange();
+}
+
+void ConsoleSession::showDetectorExchange() {
+    const auto* network =
+        m_rig ? dynamic_cast<const detect::NetworkDetector*>(&m_rig->detector()) : nullptr;
+    if (!network) {
+        m_window.showDetectorInfo({}, {});
+        return;
+    }
+    const detect::DetectorExchange e = network->lastExchange();
+    if (e.server.empty()) {
+        m_window.showDetectorInfo(
+            tr("%1: not asked yet").arg(QString::fromStdString(network->description())), {});
+        return;
+    }
+    QString text = tr("%1: %n instance(s) in %2 ms", nullptr, static_cast<int>(e.detections.size()))
+                       .arg(QString::fromStdString(e.server))
+                       .arg(static_cast<int>(std::lround(e.seconds * 1000)));
+    if (!e.report.notes.empty()) {
+        text += tr("; %1").arg(QString::fromStdString(e.report.notes.back()));
+    }
+    QStringList details;
+    details << tr("Prompt: %1").arg(QString::fromStdString(e.prompt));
+    for (const std::string& n : e.report.notes) {
+        details << QString::fromStdString(n);
+    }
+    details << tr("Answer: %1").arg(QString::fromStdString(e.answer.substr(0, 2000)));
+    m_window.showDetectorInfo(text, details);
 }
 
 void ConsoleSession::applySettings(const widgets::ConsoleSettings& settings) {
-    const bool rigChanged = settings.scene != m_settings.scene ||
-                            settings.robot != m_settings.robot ||
-                            settings.robotAddress != m_settings.robotAddress ||
-                            settings.robotPortOffset != m_settings.robotPortOffset ||
-                            settings.robotPowerOn != m_settings.robotPowerOn;
+    const bool rigChanged =
+        settings.scene != m_settings.scene || settings.camera != m_settings.camera ||
+        settings.cameraDevice != m_settings.cameraDevice ||
+        settings.calibrationFile != m_settings.calibrationFile ||
+        settings.detector != m_settings.detector ||
+        settings.detectorUrl != m_settings.detectorUrl ||
+        settings.detectorModel != m_settings.detectorModel ||
+        settings.detectorGrounding != m_settings.detectorGrounding ||
+        settings.detectorKeyEnv != m_settings.detectorKeyEnv ||
+        settings.boxThreshold != m_settings.boxThreshold ||
+        settings.textThreshold != m_settings.textThreshold || settings.robot != m_settings.robot ||
+        settings.robotAddress != m_settings.robotAddress ||
+        settings.robotPortOffset != m_settings.robotPortOffset ||
+        settings.robotPowerOn != m_settings.robotPowerOn;
     const bool worldChanged = settings.timeScale != m_settings.timeScale ||
                               settings.failureRate != m_settings.failureRate;
     m_settings = settings;
@@ -553,6 +635,9 @@ vlm::VlmSession* ConsoleSession::vlmSession() {
 }
 
 void ConsoleSession::run(const QString& goal) {
+    if (m_calibration && m_calibration->isVisible()) {
+        m_calibration->close(); // the board leaves the simulated camera's images
+    }
     if (m_worker && m_worker->isRunning()) {
         if (!m_worker->wait(2000)) {
             m_window.showError(tr("The last run is still ending; try again in a moment."));
@@ -610,6 +695,8 @@ void ConsoleSession::run(const QString& goal) {
     m_worker = std::make_unique<LoopWorker>(parts, config);
     widgets::ConsoleModel* model = m_window.model();
     connect(m_worker.get(), &LoopWorker::frameCaptured, model, &widgets::ConsoleModel::setFrame);
+    connect(m_worker.get(), &LoopWorker::frameCaptured, this,
+            &ConsoleSession::showDetectorExchange);
     connect(m_worker.get(), &LoopWorker::graphPerceived, model,
             &widgets::ConsoleModel::setPerceived);
     connect(m_worker.get(), &LoopWorker::planUpdated, model, &widgets::ConsoleModel::setPlan);
@@ -772,6 +859,259 @@ void ConsoleSession::onFinished(const RunResult& result) {
             .arg(result.steps)
             .arg(truth ? tr("reached") : tr("not reached")));
     emit runFinished(result);
+}
+
+namespace {
+
+QImage annotatedBoard(const Frame& frame, const std::vector<cv::Point2f>& corners,
+                      const camera::Board& board) {
+    if (frame.rgb.empty())
+        return {};
+    cv::Mat out = frame.rgb.clone();
+    if (!corners.empty())
+        cv::drawChessboardCorners(out, cv::Size(board.cols, board.rows), corners, true);
+    return QImage(out.data, out.cols, out.rows, static_cast<qsizetype>(out.step),
+                  QImage::Format_RGB888)
+        .copy();
+}
+
+} // namespace
+
+void ConsoleSession::openCalibration() {
+    if (isRunning()) {
+        m_window.showError(tr("A task is running; stop it before calibrating the camera."));
+        return;
+    }
+    if (!m_rig) {
+        m_window.showError(tr("No rig to calibrate: the robot and camera in Settings could not "
+                              "be built; the banner said why."));
+        return;
+    }
+    const camera::Board board;
+    if (!m_calibration) {
+        m_calibration = std::make_unique<widgets::CalibrationWizard>(
+            tr("a chessboard of %1 x %2 inner corners (%3 x %4 squares of %5 mm)")
+                .arg(board.cols)
+                .arg(board.rows)
+                .arg(board.cols + 1)
+                .arg(board.rows + 1)
+                .arg(board.square * 1000),
+            &m_window);
+        widgets::CalibrationWizard* w = m_calibration.get();
+        connect(w, &QDialog::finished, this, [this] { closeCalibration(); });
+        connect(w, &widgets::CalibrationWizard::stopRequested, this, [this] {
+            m_calibrationStop = true;
+            if (m_rig)
+                m_rig->robot().stop(); // at once, from the GUI thread: stop is thread-safe
+        });
+        connect(w, &widgets::CalibrationWizard::removeRequested, this, [this](int index) {
+            if (m_calibrationWork)
+                return;
+            m_calibrationSession->removeView(static_cast<std::size_t>(index));
+            calibrationViewsChanged();
+        });
+        connect(w, &widgets::CalibrationWizard::captureRequested, this, [this] {
+            auto session = m_calibrationSession;
+            Robot& robot = m_rig->robot();
+            Camera& cam = m_rig->camera();
+            calibrationTask(tr("Capturing…"), [this, session, &robot, &cam] {
+                const Frame frame = cam.capture();
+                const auto tool = robot.toolPose();
+                const std::string why = session->addView(frame, tool);
+                const std::vector<cv::Point2f> corners =
+                    why.empty() ? session->views().back().corners : std::vector<cv::Point2f>{};
+                QString message = why.empty() ? tr("View %1 kept: the board's %2 corners found.")
+                                                    .arg(session->views().size())
+                                                    .arg(corners.size())
+                                              : QString::fromStdString(why);
+                if (why.empty() && !tool)
+                    message += tr(" The robot gives no tool pose: this view serves the "
+                                  "intrinsics only.");
+                const QImage image = annotatedBoard(frame, corners, session->board());
+                QMetaObject::invokeMethod(this, [this, image, message] {
+                    if (m_calibration)
+                        m_calibration->showView(image, message);
+                });
+            });
+        });
+        connect(w, &widgets::CalibrationWizard::moveRequested, this, [this] {
+            auto session = m_calibrationSession;
+            Robot& robot = m_rig->robot();
+            Camera& cam = m_rig->camera();
+            const Frame* last = m_window.model() ? &m_window.model()->frame().frame : nullptr;
+            const Eigen::Isometry3d cameraPose =
+                last ? last->cameraToBase : Eigen::Isometry3d::Identity();
+            m_calibrationStop = false;
+            calibrationTask(
+                tr("Moving the arm through the proposed poses…"), [=, this, &robot, &cam] {
+                    const auto poses =
+                        camera::proposeBoardPoses(cameraPose, camera::boardLookAt(cameraPose), 20);
+                    camera::runPoses(robot, cam, *session, poses, m_calibrationStop,
+                                     [this, session](const camera::PoseRunProgress& p) {
+                                         const QString message = QString::fromStdString(p.message);
+                                         QMetaObject::invokeMethod(this, [this, message] {
+                                             if (m_calibration) {
+                                                 m_calibration->showView({}, message);
+                                                 calibrationViewsChanged();
+                                             }
+                                         });
+                                     });
+                    robot.clearStop();
+                });
+        });
+        connect(w, &widgets::CalibrationWizard::solveRequested, this,
+                [this](bool distortion, bool handEye) {
+                    auto session = m_calibrationSession;
+                    auto result = std::make_shared<camera::Calibration>(camera::typicalD435());
+                    result->rig = "the console's rig";
+                    if (m_rig->simulation()) {
+                        result->depth.reset(); // the simulated depth is registered already
+                        result->depthToColour = Eigen::Isometry3d::Identity();
+                    }
+                    auto text = std::make_shared<QString>();
+                    auto ok = std::make_shared<bool>(false);
+                    calibrationTask(tr("Solving…"), [=, this] {
+                        try {
+                            session->solveInto(*result, distortion, false);
+                            const camera::IntrinsicsResult k = session->solveIntrinsics(distortion);
+                            QStringList lines;
+                            lines << QStringLiteral(
+                                         "intrinsics from %1 views: fx %2, fy %3, cx %4, cy %5; "
+                                         "reprojection error %6 px")
+                                         .arg(session->views().size())
+                                         .arg(k.intrinsics.fx, 0, 'f', 2)
+                                         .arg(k.intrinsics.fy, 0, 'f', 2)
+                                         .arg(k.intrinsics.cx, 0, 'f', 2)
+                                         .arg(k.intrinsics.cy, 0, 'f', 2)
+                                         .arg(k.rmsPixels, 0, 'f', 3);
+                            for (std::size_t i = 0; i < k.perViewPixels.size(); ++i)
+                                lines << QStringLiteral("  view %1: %2 px")
+                                             .arg(i + 1)
+                                             .arg(k.perViewPixels[i], 0, 'f', 3);
+                            if (handEye) {
+                                session->solveInto(*result, distortion, true);
+                                const camera::HandEyeResult he =
+                                    session->solveHandEye(k.intrinsics, k.distortion);
+                                const Eigen::Vector3d t = he.cameraToBase.translation();
+                                lines << QStringLiteral("hand-eye (eye-to-hand, %1): the camera "
+                                                        "at (%2, %3, %4) m in the base frame")
+                                             .arg(QString::fromStdString(he.method))
+                                             .arg(t.x(), 0, 'f', 4)
+                                             .arg(t.y(), 0, 'f', 4)
+                                             .arg(t.z(), 0, 'f', 4);
+                                for (std::size_t i = 0; i < he.translationMm.size(); ++i) {
+                                    const bool outlier =
+                                        std::find(he.outliers.begin(), he.outliers.end(), i) !=
+                                        he.outliers.end();
+                                    lines << QStringLiteral("  pose %1: %2 mm, %3°%4")
+                                                 .arg(i + 1)
+                                                 .arg(he.translationMm[i], 0, 'f', 2)
+                                                 .arg(he.rotationDeg[i], 0, 'f', 3)
+                                                 .arg(outlier ? QStringLiteral(
+                                                                    "  outlier: remove it or "
+                                                                    "capture it again")
+                                                              : QString());
+                                }
+                            }
+                            *text = lines.join(QLatin1Char('\n'));
+                            *ok = true;
+                        } catch (const std::exception& e) {
+                            *text = QString::fromStdString(e.what());
+                        }
+                        QMetaObject::invokeMethod(this, [this, text, ok, result] {
+                            if (!m_calibration)
+                                return;
+                            m_calibration->setResult(*text, *ok);
+                            if (*ok)
+                                m_calibrationResult = result;
+                        });
+                    });
+                });
+        connect(w, &widgets::CalibrationWizard::saveRequested, this, [this](const QString& path) {
+            if (!m_calibrationResult)
+                return;
+            if (!camera::writeCalibration(path.toStdString(), *m_calibrationResult)) {
+                m_calibration->showView({}, tr("Could not write %1.").arg(path));
+                return;
+            }
+            m_settings.calibrationFile = path;
+            m_calibration->showView({}, tr("Saved %1: Settings › Camera and detector uses it "
+                                           "from the next rig.")
+                                            .arg(path));
+        });
+    }
+    m_calibrationSession = std::make_shared<camera::CalibrationSession>(board);
+    m_calibrationResult.reset();
+    m_calibration->setViews({});
+    m_calibration->setResult({}, false);
+    Robot& robot = m_rig->robot();
+    if (robot::Simulation* sim = m_rig->simulation()) {
+        // The simulator draws the board where its gripper holds it.
+        sim->simulatedCamera().setExtras([&robot, board] {
+            const auto tool = robot.toolPose();
+            return tool ? sim::boardBoxes(board, *tool * sim::boardOnTool(board))
+                        : std::vector<sim::ExtraBox>{};
+        });
+    }
+    const bool canMove = m_rig->simulation() && m_rig->simulation()->simulatedArm();
+    m_calibration->setCanMove(
+        canMove, canMove ? QString()
+                         : tr("The console does not move this robot to poses: move it by hand "
+                              "(freedrive) and capture each view."));
+    m_calibration->show();
+    m_calibration->raise();
+}
+
+void ConsoleSession::calibrationTask(const QString& what, std::function<void()> body) {
+    if (m_calibrationWork || !m_calibration)
+        return;
+    m_calibration->setBusy(true, what);
+    m_calibrationWork.reset(QThread::create([body = std::move(body)] {
+        try {
+            body();
+        } catch (const std::exception& e) {
+            qWarning("calibration: %s", e.what());
+        }
+    }));
+    connect(m_calibrationWork.get(), &QThread::finished, this, [this] {
+        m_calibrationWork->wait();
+        m_calibrationWork.reset();
+        if (m_calibration) {
+            m_calibration->setBusy(false);
+            calibrationViewsChanged();
+        }
+    });
+    m_calibrationWork->start();
+}
+
+void ConsoleSession::calibrationViewsChanged() {
+    if (!m_calibration || !m_calibrationSession)
+        return;
+    QStringList views;
+    std::size_t i = 0;
+    for (const camera::CalibrationView& v : m_calibrationSession->views()) {
+        views << tr("view %1: %2 corners%3")
+                     .arg(++i)
+                     .arg(v.corners.size())
+                     .arg(v.tool ? tr(", with the tool's pose") : QString());
+    }
+    m_calibration->setViews(views);
+}
+
+void ConsoleSession::closeCalibration() {
+    m_calibrationStop = true;
+    if (m_calibrationWork) {
+        if (m_rig)
+            m_rig->robot().stop();
+        m_calibrationWork->wait();
+        m_calibrationWork.reset();
+        if (m_rig)
+            m_rig->robot().clearStop();
+    }
+    if (m_rig) {
+        if (robot::Simulation* sim = m_rig->simulation())
+            sim->simulatedCamera().setExtras({});
+    }
 }
 
 } // namespace evlm::console

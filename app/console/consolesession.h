@@ -32,6 +32,10 @@ class SessionWriter;
 namespace ur {
 class UrRobot;
 }
+namespace camera {
+class CalibrationSession;
+struct Calibration;
+} // namespace camera
 namespace sim {
 struct Scene;
 class SceneNodeCache;
@@ -41,6 +45,7 @@ class ChatClient;
 class PromptLibrary;
 } // namespace vlm
 namespace widgets {
+class CalibrationWizard;
 class MainWindow;
 class SceneView3D;
 } // namespace widgets
@@ -103,6 +108,10 @@ public slots:
     void resetScene();
     void editSettings();
     void editPrompts();
+    /// The line under the camera about the network detector's last answer.
+    void showDetectorExchange();
+    /// Tools › Calibrate camera: the wizard, on the rig as it is (not while a task runs).
+    void openCalibration();
 
 signals:
     void runFinished(const evlm::RunResult& result);
@@ -117,6 +126,10 @@ private:
     void controllerAction(const QString& what, std::function<std::string(ur::UrRobot&)> body);
     void waitForControllerAction();
     void onFinished(const evlm::RunResult& result);
+    /// Runs calibration work (moving, capturing, solving) on its own thread; one at a time.
+    void calibrationTask(const QString& what, std::function<void()> body);
+    void calibrationViewsChanged();
+    void closeCalibration();
 
     widgets::MainWindow& m_window;
     /// The 3D view once the window has made it (owned by its dock); shared with queued calls.
@@ -128,7 +141,12 @@ private:
     std::unique_ptr<RobotTap> m_robot;
     std::unique_ptr<QThread> m_rigBuild;         ///< a UR being connected
     std::unique_ptr<QThread> m_controllerAction; ///< a dashboard action on its way
-    QTimer* m_controllerTimer = nullptr;         ///< the controller panel's 10 Hz refresh
+    std::unique_ptr<widgets::CalibrationWizard> m_calibration;
+    std::shared_ptr<camera::CalibrationSession> m_calibrationSession;
+    std::shared_ptr<camera::Calibration> m_calibrationResult; ///< set once solved
+    std::unique_ptr<QThread> m_calibrationWork;
+    std::atomic<bool> m_calibrationStop{false};
+    QTimer* m_controllerTimer = nullptr; ///< the controller panel's 10 Hz refresh
     OperatorGate m_gate;
     CorrectionList m_corrections;
     std::unique_ptr<vlm::ChatClient> m_client;

@@ -351,6 +351,18 @@ ArmState UrRobot::state() const {
     return a;
 }
 
+std::optional<Eigen::Isometry3d> UrRobot::toolPose() const {
+    const RtdeState s = m_rtde.latest();
+    if (s.sequence == 0)
+        return std::nullopt;
+    const Eigen::Vector3d axis(s.tcpPose[3], s.tcpPose[4], s.tcpPose[5]);
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    if (axis.norm() > 1e-12)
+        t.linear() = Eigen::AngleAxisd(axis.norm(), axis.normalized()).toRotationMatrix();
+    t.translation() = Eigen::Vector3d(s.tcpPose[0], s.tcpPose[1], s.tcpPose[2]);
+    return t;
+}
+
 void UrRobot::setStateObserver(StateObserver observer) {
     std::lock_guard lock(m_mutex);
     m_observer = std::move(observer);

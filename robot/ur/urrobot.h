@@ -111,6 +111,9 @@ public:
     void clearStop() override;
     bool isStopped() const override { return m_stop.load(); }
     ArmState state() const override;
+    /// The controller's TCP pose from the RTDE stream (actual_TCP_pose); none before the first
+    /// package. The console's calibration reads it at each capture of a hand-moved arm.
+    std::optional<Eigen::Isometry3d> toolPose() const override;
     void setStateObserver(StateObserver observer) override;
 
     // What the console's robot panel shows and allows.

@@ -7,6 +7,8 @@
 #include "app/console/stallprobe.h"
 #include "engine/knowledgebase.h"
 #include "engine/session/sessionreader.h"
+#include "robot/camera/calibration.h"
+#include "robot/detect/scenedetector.h"
 #include "robot/rig.h"
 #include "robot/sim/scenefile.h"
 #include "robot/ur/emulator/emulator.h"
@@ -14,6 +16,7 @@
 #include "tests/httpserver.h"
 #include "tests/testsupport.h"
 #include "widgets/approvalpanel.h"
+#include "widgets/calibrationwizard.h"
 #include "widgets/cameraview.h"
 #include "widgets/consolemodel.h"
 #include "widgets/controllerpanel.h"
@@ -33,6 +36,9 @@
 #include <QElapsedTimer>
 #include <QEventLoop>
 #include <QFileDialog>
+#include <QLabel>
+#include <QListWidget>
+#include <QPlainTextEdit>
 #include <QPushButton>
 #include <QSet>
 #include <QSettings>
@@ -107,6 +113,8 @@ private slots:
     void sceneView3DShowsTheWorldAndTheMovingArm();
     void vlmCallInFlightShowsAndCancels();
     void urEmulatorThroughTheRobotPanelInApprovalMode();
+    void aDetectorServerThroughTheCameraPanel();
+    void theCalibrationWizardMeasuresTheSimulatedCamera();
 
 private:
     QTemporaryDir m_home;
@@ -531,6 +539,79 @@ void TestConsole::urEmulatorThroughTheRobotPanelInApprovalMode() {
     QTRY_VERIFY2(panel->actionResultText().contains(QStringLiteral("5 s after it happened")),
                  qPrintable(panel->actionResultText()));
     QVERIFY(emulator.controller().snapshot().safetyMode == ur::SafetyMode::ProtectiveStop);
+}
+
+void TestConsole::aDetectorServerThroughTheCameraPanel() {
+    // The detection server stand-in for the scene as it starts; the console asks it over HTTP
+    // on a thread of its own and shows what came back under the camera.
+    detect::SceneDetectSource source(
+        sim::loadScene(robot::scenePath("task5_fruit_drawer"), KnowledgeBase::builtIn()));
+    detect::DetectServer server([&](const detect::DetectRequest& r) { return source(r); });
+    widgets::ConsoleSettings s;
+    s.detector = QStringLiteral("groundedsam2");
+    s.detectorUrl = QString::fromStdString(server.url());
+    s.timeScale = 0;
+    s.sessionDir = QString();
+    s.promptDir = QString();
+    {
+        Console c(s, 0);
+        QTRY_VERIFY_WITH_TIMEOUT(c.window.cameraView()->hasFrame(), 20000);
+        QVERIFY(c.window.cameraView()->detectionCount() >= 6);
+        const QString info = c.window.detectorInfo();
+        QVERIFY2(info.contains(QStringLiteral("GroundedSAM2 server at http://127.0.0.1:")) &&
+                     info.contains(QStringLiteral("instance")) &&
+                     info.contains(QStringLiteral(" ms")),
+                 qPrintable(info));
+        QCOMPARE(server.requestsServed(), 1);
+    }
+    // A detector that fails is named in the banner with the server's words; nothing is shown
+    // as if it had answered.
+    test::HttpServer broken;
+    broken.setResponder([](const test::HttpRequest&) -> test::HttpResponse {
+        return {500, R"({"detail": "model not loaded"})", {}, 0, false};
+    });
+    s.detectorUrl = QStringLiteral("http://127.0.0.1:%1/detect").arg(broken.port());
+    Console c(s, 0);
+    QTRY_VERIFY_WITH_TIMEOUT(c.window.bannerText().contains(QStringLiteral("HTTP 500")), 20000);
+    QVERIFY2(c.window.bannerText().contains(QStringLiteral("model not loaded")),
+             qPrintable(c.window.bannerText()));
+    QVERIFY(!c.window.cameraView()->hasFrame());
+}
+
+void TestConsole::theCalibrationWizardMeasuresTheSimulatedCamera() {
+    Console c;
+    QVERIFY(QTest::qWaitForWindowExposed(&c.window));
+    QVERIFY(c.window.cameraView()->hasFrame());
+    c.action("actionCalibrate")->trigger();
+    auto* wizard = c.window.findChild<widgets::CalibrationWizard*>();
+    QVERIFY(wizard && wizard->isVisible());
+    auto* move = wizard->findChild<QPushButton*>(QStringLiteral("calibrationMove"));
+    auto* solve = wizard->findChild<QPushButton*>(QStringLiteral("calibrationSolve"));
+    QVERIFY(move->isEnabled());
+    QVERIFY(!solve->isEnabled()); // no views yet
+    move->click();
+    QTRY_VERIFY_WITH_TIMEOUT(move->isEnabled(), 60000); // the run through the poses ended
+    QVERIFY2(wizard->viewCount() >= 10, qPrintable(QString::number(wizard->viewCount())));
+    QVERIFY(solve->isEnabled());
+    solve->click();
+    QTRY_VERIFY_WITH_TIMEOUT(wizard->resultText().contains(QStringLiteral("hand-eye")), 30000);
+    QVERIFY2(wizard->resultText().contains(QStringLiteral("reprojection error")),
+             qPrintable(wizard->resultText()));
+    auto* save = wizard->findChild<QPushButton*>(QStringLiteral("calibrationSave"));
+    QVERIFY(save->isEnabled());
+    const QString path = m_home.filePath(QStringLiteral("rig-calibration.json"));
+    emit wizard->saveRequested(path); // what the file dialog's choice does
+    const camera::Calibration saved = camera::readCalibration(path.toStdString());
+    const auto* built = c.session->hasRig() ? &c.window.model()->frame().frame : nullptr;
+    QVERIFY(built);
+    const double mm =
+        (saved.cameraToBase.translation() - built->cameraToBase.translation()).norm() * 1000;
+    QVERIFY2(mm < 5.0, qPrintable(QString::number(mm)));
+    QVERIFY(std::abs(saved.colour.fx - built->intrinsics.fx) / built->intrinsics.fx < 0.005);
+    QVERIFY(saved.handEyeMeasured.known());
+    // Closing the wizard takes the board out of the camera's images; a run starts as before.
+    wizard->close();
+    QVERIFY(c.action("actionRun")->isEnabled());
 }
 
 QTEST_MAIN(TestConsole)
