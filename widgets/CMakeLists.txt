@@ -1,11 +1,22 @@
-#The operator's views: views of engine models, no loop logic.
-qt_add_library(
-    evlm_widgets STATIC approvalpanel.cpp approvalpanel.h calibrationwizard.cpp calibrationwizard
-        .h cameraview.cpp cameraview.h consolemodel.cpp consolemodel.h consolesettings
-        .cpp consolesettings.h feedbackview.cpp feedbackview.h graphview.cpp graphview.h mainwindow
-        .cpp mainwindow.h planview.cpp planview.h prompteditor.cpp prompteditor.h controllerpanel
-        .cpp controllerpanel.h robotstatusview.cpp robotstatusview.h sceneview3d.cpp sceneview3d
-        .h sessionplayer.cpp sessionplayer.h settingsdialog.cpp settingsdialog.h)
-    target_include_directories(evlm_widgets PUBLIC ${PROJECT_SOURCE_DIR})
-        target_link_libraries(evlm_widgets PUBLIC evlm_engine
-                                  Qt6::Widgets Qt6::OpenGLWidgets evlm_osg PRIVATE evlm_warnings)
+# The operator's views: views of engine models, no loop logic.
+qt_add_library(evlm_widgets STATIC
+    approvalpanel.cpp approvalpanel.h
+    calibrationwizard.cpp calibrationwizard.h
+    cameraview.cpp cameraview.h
+    consolemodel.cpp consolemodel.h
+    consolesettings.cpp consolesettings.h
+    feedbackview.cpp feedbackview.h
+    graphview.cpp graphview.h
+    mainwindow.cpp mainwindow.h
+    planview.cpp planview.h
+    prompteditor.cpp prompteditor.h
+    controllerpanel.cpp controllerpanel.h
+    robotstatusview.cpp robotstatusview.h
+    sceneview3d.cpp sceneview3d.h
+    sessionplayer.cpp sessionplayer.h
+    settingsdialog.cpp settingsdialog.h
+)
+target_include_directories(evlm_widgets PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(evlm_widgets
+    PUBLIC evlm_engine Qt6::Widgets Qt6::OpenGLWidgets evlm_osg
+    PRIVATE evlm_warnings)
