@@ -4,17 +4,17 @@
 <context>
     <name>ConsoleSettings</name>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="118"/>
+        <location filename="../widgets/consolesettings.cpp" line="139"/>
         <source>no VLM endpoint URL is set; enter one in Settings</source>
         <translation>未设置 VLM 端点 URL；请在设置中填写</translation>
     </message>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="126"/>
+        <location filename="../widgets/consolesettings.cpp" line="147"/>
         <source>the %1 endpoint needs an API key: enter it in Settings or set $%2</source>
         <translation>%1 端点需要 API 密钥：请在设置中填写，或设置 $%2</translation>
     </message>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="136"/>
+        <location filename="../widgets/consolesettings.cpp" line="157"/>
         <source>(none)</source>
         <translation>（无）</translation>
     </message>
@@ -40,7 +40,7 @@
 <context>
     <name>evlm::console::ConsoleSession</name>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="219"/>
+        <location filename="../app/console/consolesession.cpp" line="244"/>
         <source>A task is running; stop it before loading another scene.</source>
         <translation>有任务正在运行；请先停止，再加载其他场景。</translation>
     </message>
@@ -49,7 +49,7 @@
         <translation type="vanished">无法加载场景：%1。请在设置中选择内置场景，或修正该文件（格式见 resources/scenes/README.md）。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="485"/>
+        <location filename="../app/console/consolesession.cpp" line="535"/>
         <source>simulated, connected</source>
         <translation>仿真，已连接</translation>
     </message>
@@ -58,12 +58,12 @@
         <translation type="vanished">仿真相机无法渲染：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="510"/>
+        <location filename="../app/console/consolesession.cpp" line="599"/>
         <source>The new settings apply from the next run.</source>
         <translation>新设置将从下一次运行开始生效。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="551"/>
+        <location filename="../app/console/consolesession.cpp" line="643"/>
         <source>The last run is still ending; try again in a moment.</source>
         <translation>上一次运行仍在结束中；请稍后再试。</translation>
     </message>
@@ -76,185 +76,292 @@
         <translation type="vanished">无法构建设备：%1。请在设置中选择内置场景和仿真机器人，或修正场景文件（格式见 resources/scenes/README.md）。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="111"/>
+        <location filename="../app/console/consolesession.cpp" line="129"/>
         <source>The simulated camera could not start: %1</source>
         <translation>仿真相机无法启动：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="485"/>
+        <location filename="../app/console/consolesession.cpp" line="535"/>
         <source>connected</source>
         <translation>已连接</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="124"/>
+        <location filename="../app/console/consolesession.cpp" line="143"/>
         <source>The camera could not give a frame: %1</source>
         <translation>相机无法提供图像帧：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="104"/>
+        <location filename="../app/console/consolesession.cpp" line="122"/>
         <source>The rig could not be built: %1. Pick a shipped scene and the simulated robot in Settings, or fix the scene file (resources/scenes/README.md describes the format), or the UR&apos;s address and port offset.</source>
         <translation>无法建立设备组：%1。请在设置中选择自带场景和仿真机器人，或修正场景文件（格式见 resources/scenes/README.md），或修正 UR 的地址和端口偏移。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="176"/>
+        <location filename="../app/console/consolesession.cpp" line="197"/>
         <source>Power on</source>
         <translation>上电</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="182"/>
+        <location filename="../app/console/consolesession.cpp" line="203"/>
         <source>Brake release</source>
         <translation>释放制动器</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="188"/>
+        <location filename="../app/console/consolesession.cpp" line="209"/>
         <source>Unlock protective stop</source>
         <translation>解除保护性停止</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="223"/>
+        <location filename="../app/console/consolesession.cpp" line="251"/>
         <source>The console is still connecting to the robot; wait until the robot panel says how it went.</source>
         <translation>控制台仍在连接机器人；请等待机器人面板显示连接结果。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="246"/>
+        <location filename="../app/console/consolesession.cpp" line="277"/>
         <source>UR5 at %1</source>
         <translation>位于 %1 的 UR5</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="247"/>
+        <location filename="../app/console/consolesession.cpp" line="278"/>
         <source>connecting…</source>
         <translation>正在连接…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="249"/>
+        <location filename="../app/console/consolesession.cpp" line="280"/>
         <source>connecting to %1 (dashboard %2, RTDE %3, ...)</source>
         <translation>正在连接 %1（仪表板 %2，RTDE %3，……）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="256"/>
+        <location filename="../app/console/consolesession.cpp" line="287"/>
         <source>Connecting to the UR at %1…</source>
         <translation>正在连接位于 %1 的 UR…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="273"/>
+        <location filename="../app/console/consolesession.cpp" line="289"/>
+        <source>Opening the camera and asking the detector for a first look…</source>
+        <translation>正在打开相机并请检测器先看一眼…</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="307"/>
         <source>none</source>
         <translation>无</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="273"/>
-        <location filename="../app/console/consolesession.cpp" line="358"/>
+        <location filename="../app/console/consolesession.cpp" line="307"/>
+        <location filename="../app/console/consolesession.cpp" line="401"/>
         <source>not connected</source>
         <translation>未连接</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="277"/>
+        <location filename="../app/console/consolesession.cpp" line="311"/>
         <source>No rig: the banner says why.</source>
         <translation>没有设备组：原因见横幅。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="305"/>
+        <location filename="../app/console/consolesession.cpp" line="339"/>
         <source>Connected to %1.</source>
         <translation>已连接到 %1。</translation>
     </message>
     <message>
         <location filename="../app/console/consolesession.cpp" line="353"/>
+        <source>Before trusting this rig: %1.</source>
+        <translation>信任此装置之前：%1。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="354"/>
+        <source>Calibrate…</source>
+        <translation>标定…</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="396"/>
         <source>lost: %1</source>
         <translation>连接丢失：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="355"/>
+        <location filename="../app/console/consolesession.cpp" line="398"/>
         <source>connected, ready to move</source>
         <translation>已连接，可以运动</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="356"/>
+        <location filename="../app/console/consolesession.cpp" line="399"/>
         <source>connected, not ready to move (robot %1, safety %2)</source>
         <translation>已连接，尚不能运动（机器人 %1，安全 %2）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="369"/>
+        <location filename="../app/console/consolesession.cpp" line="412"/>
         <source>The last action on the controller is still on its way.</source>
         <translation>上一个控制器操作仍在进行中。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="373"/>
+        <location filename="../app/console/consolesession.cpp" line="416"/>
         <source>%1…</source>
         <translation>%1…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="379"/>
+        <location filename="../app/console/consolesession.cpp" line="422"/>
         <source>%1 failed: %2</source>
         <translation>%1 失败：%2</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="482"/>
+        <location filename="../app/console/consolesession.cpp" line="532"/>
         <source>the controller&apos;s speed slider (below)</source>
         <translation>控制器的速度滑块（见下方）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="556"/>
+        <location filename="../app/console/consolesession.cpp" line="562"/>
+        <source>%1: not asked yet</source>
+        <translation>%1：尚未请求</translation>
+    </message>
+    <message numerus="yes">
+        <location filename="../app/console/consolesession.cpp" line="565"/>
+        <source>%1: %n instance(s) in %2 ms</source>
+        <translation>
+            <numerusform>%1：%2 毫秒内 %n 个实例</numerusform>
+        </translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="569"/>
+        <source>; %1</source>
+        <translation>；%1</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="572"/>
+        <source>Prompt: %1</source>
+        <translation>提示词：%1</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="576"/>
+        <source>Answer: %1</source>
+        <translation>回答：%1</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="648"/>
         <source>The console is still connecting to the robot; run once the robot panel says it is connected.</source>
         <translation>控制台仍在连接机器人；请在机器人面板显示已连接后再运行。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="561"/>
+        <location filename="../app/console/consolesession.cpp" line="653"/>
         <source>No rig to run on: the robot and camera in Settings could not be built (the banner said why). Choose the simulated robot and camera, or fix the scene.</source>
         <translation>没有可运行的设备：无法构建设置中的机器人和相机（原因见横幅）。请选择仿真机器人和相机，或修正场景。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="568"/>
+        <location filename="../app/console/consolesession.cpp" line="660"/>
         <source>The settings describe a rig this build cannot drive: %1.</source>
         <translation>设置描述的设备本版本无法驱动：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="574"/>
+        <location filename="../app/console/consolesession.cpp" line="666"/>
         <source>The VLM backends cannot run: %1 (%2). Or choose the offline backends in Settings.</source>
         <translation>VLM 后端无法运行：%1（%2）。也可以在设置中选择离线后端。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="628"/>
+        <location filename="../app/console/consolesession.cpp" line="722"/>
         <source>The session cannot be recorded (%1); the run goes on unrecorded. Choose another session folder in Settings.</source>
         <translation>无法录制会话（%1）；本次运行将不录制。请在设置中选择其他会话文件夹。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="667"/>
+        <location filename="../app/console/consolesession.cpp" line="761"/>
         <source>Running &quot;%1&quot; with %2</source>
         <translation>正在运行“%1”，使用 %2</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="696"/>
+        <location filename="../app/console/consolesession.cpp" line="790"/>
         <source>That step no longer waits for a decision.</source>
         <translation>该步骤已不再等待决定。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="730"/>
+        <location filename="../app/console/consolesession.cpp" line="824"/>
         <source>The language changes at the next start of the console.</source>
         <translation>语言将在控制台下次启动时更改。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="733"/>
+        <location filename="../app/console/consolesession.cpp" line="827"/>
         <source>The VLM modules are chosen but cannot run yet: %1.</source>
         <translation>已选择 VLM 模块，但尚无法运行：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="741"/>
+        <location filename="../app/console/consolesession.cpp" line="835"/>
         <source>No folder for your prompts is set; choose one in Settings.</source>
         <translation>尚未设置您的提示词文件夹；请在设置中选择。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="763"/>
+        <location filename="../app/console/consolesession.cpp" line="857"/>
         <source>Finished (%1) after %2 steps. The simulator&apos;s true state: the scene&apos;s goal is %3.</source>
         <translation>已结束（%1），共 %2 步。仿真器真实状态：场景目标%3。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="766"/>
+        <location filename="../app/console/consolesession.cpp" line="860"/>
         <source>reached</source>
         <translation>已达成</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="766"/>
+        <location filename="../app/console/consolesession.cpp" line="860"/>
         <source>not reached</source>
         <translation>未达成</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="882"/>
+        <source>A task is running; stop it before calibrating the camera.</source>
+        <translation>有任务正在运行；标定相机前请先停止它。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="886"/>
+        <source>No rig to calibrate: the robot and camera in Settings could not be built; the banner said why.</source>
+        <translation>没有可标定的装置：无法按设置构建机器人和相机；横幅已说明原因。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="893"/>
+        <source>a chessboard of %1 x %2 inner corners (%3 x %4 squares of %5 mm)</source>
+        <translation>一块 %1 x %2 个内角点的棋盘格（%3 x %4 个 %5 毫米的方格）</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="917"/>
+        <source>Capturing…</source>
+        <translation>正在采集…</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="923"/>
+        <source>View %1 kept: the board&apos;s %2 corners found.</source>
+        <translation>已保留视图 %1：找到标定板的 %2 个角点。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="928"/>
+        <source> The robot gives no tool pose: this view serves the intrinsics only.</source>
+        <translation> 机器人未给出工具位姿：此视图仅用于内参。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="946"/>
+        <source>Moving the arm through the proposed poses…</source>
+        <translation>正在让机械臂依次经过建议的位姿…</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="973"/>
+        <source>Solving…</source>
+        <translation>正在求解…</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="1034"/>
+        <source>Could not write %1.</source>
+        <translation>无法写入 %1。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="1038"/>
+        <source>Saved %1: Settings › Camera and detector uses it from the next rig.</source>
+        <translation>已保存 %1：设置 › 相机与检测器将从下一个装置起使用它。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="1059"/>
+        <source>The console does not move this robot to poses: move it by hand (freedrive) and capture each view.</source>
+        <translation>控制台不会把此机器人移动到位姿：请手动（自由驱动）移动并逐个采集视图。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="1093"/>
+        <source>view %1: %2 corners%3</source>
+        <translation>视图 %1：%2 个角点%3</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="1096"/>
+        <source>, with the tool&apos;s pose</source>
+        <translation>，含工具位姿</translation>
     </message>
 </context>
 <context>
@@ -313,6 +420,84 @@
         <location filename="../widgets/approvalpanel.cpp" line="237"/>
         <source>Insert a step before step %1</source>
         <translation>在第 %1 步之前插入一步</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::widgets::CalibrationWizard</name>
+    <message>
+        <location filename="../widgets/calibrationwizard.cpp" line="18"/>
+        <source>Calibrate camera</source>
+        <translation>标定相机</translation>
+    </message>
+    <message>
+        <location filename="../widgets/calibrationwizard.cpp" line="21"/>
+        <source>Fix %1 to the gripper, its squares facing the camera. Let the console move the arm through the poses it proposes, or move the arm by hand (freedrive) and capture each pose: 10 or more views, the board tilted different ways and seen in different parts of the image. Then solve: the colour camera&apos;s intrinsics from the board&apos;s corners, and the camera&apos;s pose on the robot (hand-eye) from the views with the tool&apos;s pose.</source>
+        <translation>把%1固定在夹爪上，方格朝向相机。让控制台带机械臂经过它建议的位姿，或手动（自由驱动）移动机械臂并逐个采集：10 个以上视图，标定板朝不同方向倾斜，并出现在图像的不同位置。然后求解：由标定板角点得到彩色相机内参，由带工具位姿的视图得到相机在机器人上的位姿（手眼标定）。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/calibrationwizard.cpp" line="34"/>
+        <source>No view yet</source>
+        <translation>尚无视图</translation>
+    </message>
+    <message>
+        <location filename="../widgets/calibrationwizard.cpp" line="39"/>
+        <source>Views</source>
+        <translation>视图</translation>
+    </message>
+    <message>
+        <location filename="../widgets/calibrationwizard.cpp" line="41"/>
+        <source>Move through the proposed poses</source>
+        <translation>依次经过建议的位姿</translation>
+    </message>
+    <message>
+        <location filename="../widgets/calibrationwizard.cpp" line="43"/>
+        <source>Capture this view</source>
+        <translation>采集此视图</translation>
+    </message>
+    <message>
+        <location filename="../widgets/calibrationwizard.cpp" line="45"/>
+        <source>Remove the selected view</source>
+        <translation>删除所选视图</translation>
+    </message>
+    <message>
+        <location filename="../widgets/calibrationwizard.cpp" line="46"/>
+        <source>Stop the arm</source>
+        <translation>停止机械臂</translation>
+    </message>
+    <message>
+        <location filename="../widgets/calibrationwizard.cpp" line="48"/>
+        <source>Stops the arm at once (not a safety function: the pendant&apos;s emergency stop is)</source>
+        <translation>立即停止机械臂（这不是安全功能：示教器上的急停才是）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/calibrationwizard.cpp" line="52"/>
+        <source>Estimate lens distortion</source>
+        <translation>估计镜头畸变</translation>
+    </message>
+    <message>
+        <location filename="../widgets/calibrationwizard.cpp" line="53"/>
+        <source>Solve the camera&apos;s pose on the robot (hand-eye)</source>
+        <translation>求解相机在机器人上的位姿（手眼标定）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/calibrationwizard.cpp" line="57"/>
+        <source>Solve</source>
+        <translation>求解</translation>
+    </message>
+    <message>
+        <location filename="../widgets/calibrationwizard.cpp" line="59"/>
+        <source>Save as the rig&apos;s calibration…</source>
+        <translation>保存为装置的标定…</translation>
+    </message>
+    <message>
+        <location filename="../widgets/calibrationwizard.cpp" line="85"/>
+        <source>Save the calibration</source>
+        <translation>保存标定</translation>
+    </message>
+    <message>
+        <location filename="../widgets/calibrationwizard.cpp" line="87"/>
+        <source>Calibration (*.json)</source>
+        <translation>标定文件 (*.json)</translation>
     </message>
 </context>
 <context>
@@ -544,12 +729,12 @@
         <translation>ExploreVLM 控制台</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="312"/>
+        <location filename="../widgets/mainwindow.cpp" line="324"/>
         <source>Ready</source>
         <translation>就绪</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="97"/>
+        <location filename="../widgets/mainwindow.cpp" line="103"/>
         <source>&amp;File</source>
         <translation>文件(&amp;F)</translation>
     </message>
@@ -559,112 +744,112 @@
         <translation>关闭</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="99"/>
+        <location filename="../widgets/mainwindow.cpp" line="105"/>
         <source>&amp;Open a recorded session…</source>
         <translation>打开录制的会话(&amp;O)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="103"/>
+        <location filename="../widgets/mainwindow.cpp" line="109"/>
         <source>&amp;Reset the scene</source>
         <translation>重置场景(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="106"/>
+        <location filename="../widgets/mainwindow.cpp" line="112"/>
         <source>&amp;Settings…</source>
         <translation>设置(&amp;S)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="109"/>
+        <location filename="../widgets/mainwindow.cpp" line="115"/>
         <source>&amp;Prompts…</source>
         <translation>提示词(&amp;P)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="112"/>
+        <location filename="../widgets/mainwindow.cpp" line="118"/>
         <source>&amp;Quit</source>
         <translation>退出(&amp;Q)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="116"/>
+        <location filename="../widgets/mainwindow.cpp" line="122"/>
         <source>&amp;Edit</source>
         <translation>编辑(&amp;E)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="117"/>
+        <location filename="../widgets/mainwindow.cpp" line="123"/>
         <source>&amp;Undo graph correction</source>
         <translation>撤销图修正(&amp;U)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="120"/>
+        <location filename="../widgets/mainwindow.cpp" line="126"/>
         <source>&amp;Redo graph correction</source>
         <translation>重做图修正(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="126"/>
+        <location filename="../widgets/mainwindow.cpp" line="132"/>
         <source>Goal</source>
         <translation>目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="129"/>
+        <location filename="../widgets/mainwindow.cpp" line="135"/>
         <source>Goal: </source>
         <translation>目标：</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="136"/>
+        <location filename="../widgets/mainwindow.cpp" line="142"/>
         <source>Type the task, e.g. Put the fruits into the drawer containing only fruits</source>
         <translation>输入任务，例如：Put the fruits into the drawer containing only fruits</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="138"/>
+        <location filename="../widgets/mainwindow.cpp" line="144"/>
         <source>The goal in plain words; earlier goals and the scene&apos;s own are in the list</source>
         <translation>用自然语言描述的目标；列表中有以前的目标和场景自带的目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="148"/>
+        <location filename="../widgets/mainwindow.cpp" line="154"/>
         <source>Approve every step: nothing moves until you approve it</source>
         <translation>逐步批准：未经您批准，机器人不会动作</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="152"/>
+        <location filename="../widgets/mainwindow.cpp" line="158"/>
         <source>Mode: %1</source>
         <translation>模式：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="160"/>
+        <location filename="../widgets/mainwindow.cpp" line="166"/>
         <source>Run</source>
         <translation>运行</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="163"/>
+        <location filename="../widgets/mainwindow.cpp" line="169"/>
         <source>Run the task (Ctrl+R)</source>
         <translation>运行任务（Ctrl+R）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="168"/>
+        <location filename="../widgets/mainwindow.cpp" line="174"/>
         <source>Type a goal first, or pick the scene&apos;s own from the list.</source>
         <translation>请先输入目标，或从列表中选择场景自带的目标。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="175"/>
+        <location filename="../widgets/mainwindow.cpp" line="181"/>
         <source>Pause</source>
         <translation>暂停</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="179"/>
+        <location filename="../widgets/mainwindow.cpp" line="185"/>
         <source>Hold the next step until you resume (Ctrl+P)</source>
         <translation>在您继续之前暂停下一步（Ctrl+P）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="184"/>
+        <location filename="../widgets/mainwindow.cpp" line="190"/>
         <source>Step</source>
         <translation>单步</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="187"/>
+        <location filename="../widgets/mainwindow.cpp" line="193"/>
         <source>While paused, let exactly one step run (Ctrl+T)</source>
         <translation>暂停时只执行一步（Ctrl+T）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="189"/>
+        <location filename="../widgets/mainwindow.cpp" line="195"/>
         <source>Stop</source>
         <translation>停止</translation>
     </message>
@@ -673,276 +858,291 @@
         <translation type="vanished">立即停止机器人和本次运行（Esc）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="197"/>
+        <location filename="../widgets/mainwindow.cpp" line="203"/>
         <source>&amp;Run</source>
         <translation>运行(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="205"/>
+        <location filename="../widgets/mainwindow.cpp" line="211"/>
+        <source>&amp;Tools</source>
+        <translation>工具(&amp;T)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="213"/>
+        <source>&amp;Calibrate camera…</source>
+        <translation>标定相机(&amp;C)…</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="215"/>
+        <source>The camera&apos;s intrinsics and its pose on the robot, with a chessboard on the gripper</source>
+        <translation>用夹爪上的棋盘格标定相机内参及其在机器人上的位姿</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="217"/>
         <source>&amp;Help</source>
         <translation>帮助(&amp;H)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="206"/>
+        <location filename="../widgets/mainwindow.cpp" line="218"/>
         <source>&amp;About ExploreVLM Console</source>
         <translation>关于 ExploreVLM 控制台(&amp;A)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="218"/>
+        <location filename="../widgets/mainwindow.cpp" line="230"/>
         <source>Scene graph</source>
         <translation>场景图</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="224"/>
+        <location filename="../widgets/mainwindow.cpp" line="236"/>
         <source>Robot</source>
         <translation>机器人</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="225"/>
+        <location filename="../widgets/mainwindow.cpp" line="237"/>
         <source>The 3D view of the simulated world appears here.</source>
         <translation>仿真世界的三维视图将显示在这里。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="230"/>
+        <location filename="../widgets/mainwindow.cpp" line="242"/>
         <source>3D scene</source>
         <translation>三维场景</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="233"/>
+        <location filename="../widgets/mainwindow.cpp" line="245"/>
         <source>Plan</source>
         <translation>计划</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="234"/>
+        <location filename="../widgets/mainwindow.cpp" line="246"/>
         <source>Step approval</source>
         <translation>步骤批准</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="236"/>
+        <location filename="../widgets/mainwindow.cpp" line="248"/>
         <source>Feedback</source>
         <translation>反馈</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="237"/>
+        <location filename="../widgets/mainwindow.cpp" line="249"/>
         <source>Recorded session</source>
         <translation>录制的会话</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="244"/>
+        <location filename="../widgets/mainwindow.cpp" line="256"/>
         <source>&amp;View</source>
         <translation>视图(&amp;V)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="249"/>
+        <location filename="../widgets/mainwindow.cpp" line="261"/>
         <source>Camera: masks</source>
         <translation>相机：掩码</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="250"/>
+        <location filename="../widgets/mainwindow.cpp" line="262"/>
         <source>Camera: boxes</source>
         <translation>相机：边框</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="251"/>
+        <location filename="../widgets/mainwindow.cpp" line="263"/>
         <source>Camera: labels</source>
         <translation>相机：标签</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="259"/>
+        <location filename="../widgets/mainwindow.cpp" line="271"/>
         <source>Camera: zoom in</source>
         <translation>相机：放大</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="261"/>
+        <location filename="../widgets/mainwindow.cpp" line="273"/>
         <source>Camera: zoom out</source>
         <translation>相机：缩小</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="263"/>
+        <location filename="../widgets/mainwindow.cpp" line="275"/>
         <source>Camera: fit</source>
         <translation>相机：适应窗口</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="270"/>
+        <location filename="../widgets/mainwindow.cpp" line="282"/>
         <source>Idle</source>
         <translation>空闲</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="272"/>
+        <location filename="../widgets/mainwindow.cpp" line="284"/>
         <source>Steps: 0</source>
         <translation>步数：0</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="273"/>
+        <location filename="../widgets/mainwindow.cpp" line="285"/>
         <source>VLM: no calls</source>
         <translation>VLM：无调用</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="277"/>
+        <location filename="../widgets/mainwindow.cpp" line="289"/>
         <source>Cancel call</source>
         <translation>取消调用</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="285"/>
-        <location filename="../widgets/mainwindow.cpp" line="681"/>
+        <location filename="../widgets/mainwindow.cpp" line="297"/>
+        <location filename="../widgets/mainwindow.cpp" line="703"/>
         <source>%1 call in flight: %2 s</source>
         <translation>%1 调用进行中：%2 秒</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="347"/>
+        <location filename="../widgets/mainwindow.cpp" line="359"/>
         <source>Approve every step</source>
         <translation>逐步批准</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="349"/>
+        <location filename="../widgets/mainwindow.cpp" line="361"/>
         <source>Approve steps on marked objects</source>
         <translation>批准涉及标记物体的步骤</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="351"/>
+        <location filename="../widgets/mainwindow.cpp" line="363"/>
         <source>Autonomous</source>
         <translation>自主</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="357"/>
+        <location filename="../widgets/mainwindow.cpp" line="369"/>
         <source>ExploreVLM Console — %1</source>
         <translation>ExploreVLM 控制台 — %1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="363"/>
+        <location filename="../widgets/mainwindow.cpp" line="375"/>
         <source>The scene&apos;s own goal</source>
         <translation>场景自带的目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="547"/>
-        <location filename="../widgets/mainwindow.cpp" line="583"/>
-        <location filename="../widgets/mainwindow.cpp" line="590"/>
+        <location filename="../widgets/mainwindow.cpp" line="569"/>
+        <location filename="../widgets/mainwindow.cpp" line="605"/>
+        <location filename="../widgets/mainwindow.cpp" line="612"/>
         <source>Running</source>
         <translation>运行中</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="591"/>
+        <location filename="../widgets/mainwindow.cpp" line="613"/>
         <source>Running: %1</source>
         <translation>运行中：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="567"/>
+        <location filename="../widgets/mainwindow.cpp" line="589"/>
         <source>Waiting for your approval of step %1</source>
         <translation>等待您批准第 %1 步</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="568"/>
+        <location filename="../widgets/mainwindow.cpp" line="590"/>
         <source>Step %1 waits: %2 — Approve (Ctrl+Return), Edit (Ctrl+E), Skip (Ctrl+K), Insert (Ctrl+I) or Stop (Esc)</source>
         <translation>第 %1 步等待中：%2 — 批准（Ctrl+Return）、编辑（Ctrl+E）、跳过（Ctrl+K）、插入（Ctrl+I）或停止（Esc）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="578"/>
+        <location filename="../widgets/mainwindow.cpp" line="600"/>
         <source>Paused before step %1</source>
         <translation>已在第 %1 步之前暂停</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="580"/>
+        <location filename="../widgets/mainwindow.cpp" line="602"/>
         <source>Paused before %1: press Step for one step, or Pause again to resume</source>
         <translation>已在 %1 之前暂停：按“单步”执行一步，或再次按“暂停”继续</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="541"/>
-        <location filename="../widgets/mainwindow.cpp" line="545"/>
+        <location filename="../widgets/mainwindow.cpp" line="563"/>
+        <location filename="../widgets/mainwindow.cpp" line="567"/>
         <source>Steps: %1</source>
         <translation>步数：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="193"/>
+        <location filename="../widgets/mainwindow.cpp" line="199"/>
         <source>Stop the robot and the run now (Esc). Not a safety function: the pendant&apos;s emergency stop is.</source>
         <translation>立即停止机器人和本次运行（Esc）。这不是安全功能：示教器上的急停才是。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="601"/>
+        <location filename="../widgets/mainwindow.cpp" line="623"/>
         <source>Finished: %1</source>
         <translation>已结束：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="603"/>
+        <location filename="../widgets/mainwindow.cpp" line="625"/>
         <source>Finished after %1 steps: %2</source>
         <translation>%1 步后结束：%2</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="606"/>
+        <location filename="../widgets/mainwindow.cpp" line="628"/>
         <source>Done in %1 steps: %2</source>
         <translation>%1 步完成：%2</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="609"/>
+        <location filename="../widgets/mainwindow.cpp" line="631"/>
         <source>Stopped after %1 steps. The robot holds still; press Run to go on from here, or File › Reset the scene to start over.</source>
         <translation>%1 步后已停止。机器人保持静止；按“运行”从此处继续，或通过 文件 › 重置场景 重新开始。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="614"/>
+        <location filename="../widgets/mainwindow.cpp" line="636"/>
         <source>The planner judges the goal impossible: %1. Check the goal&apos;s wording and the scene graph, then run again.</source>
         <translation>规划器判断目标无法实现：%1。请检查目标的表述和场景图，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="620"/>
+        <location filename="../widgets/mainwindow.cpp" line="642"/>
         <source>The run hit its limit (%1). Look at the feedback for steps that keep failing; raise the limit in Settings if the task is long.</source>
         <translation>运行达到上限（%1）。请在反馈中查看反复失败的步骤；如果任务较长，请在设置中提高上限。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="625"/>
+        <location filename="../widgets/mainwindow.cpp" line="647"/>
         <source>The robot faulted: %1. Clear the fault on the robot, then reset the scene or run again.</source>
         <translation>机器人故障：%1。请清除机器人上的故障，然后重置场景或重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="630"/>
+        <location filename="../widgets/mainwindow.cpp" line="652"/>
         <source>The planner could not go on: %1. Nothing was executed for it. Check the goal, the VLM settings or the prompts, then run again.</source>
         <translation>规划器无法继续：%1。未因此执行任何动作。请检查目标、VLM 设置或提示词，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="635"/>
+        <location filename="../widgets/mainwindow.cpp" line="657"/>
         <source>Perception failed: %1. Nothing moved. Check the camera and the VLM settings, or switch perception to offline in Settings.</source>
         <translation>感知失败：%1。机器人未动作。请检查相机和 VLM 设置，或在设置中将感知切换为离线。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="640"/>
+        <location filename="../widgets/mainwindow.cpp" line="662"/>
         <source>The validator could not judge the last step: %1. Nothing moved after it. Check the VLM settings or the validator&apos;s prompt, or switch the validator to offline in Settings, then run again.</source>
         <translation>验证器无法判断上一步：%1。此后没有任何动作。请检查 VLM 设置或验证器的提示词，或在设置中将验证器切换为离线，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="665"/>
+        <location filename="../widgets/mainwindow.cpp" line="687"/>
         <source>VLM: %1 calls, %2 + %3 tokens, $%4</source>
         <translation>VLM：%1 次调用，%2 + %3 个 token，$%4</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="721"/>
+        <location filename="../widgets/mainwindow.cpp" line="743"/>
         <source>Quit while a task runs?</source>
         <translation>任务运行中，确定退出？</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="722"/>
+        <location filename="../widgets/mainwindow.cpp" line="744"/>
         <source>A task is running. Quitting stops the robot and ends the run.</source>
         <translation>有任务正在运行。退出将停止机器人并结束运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="738"/>
+        <location filename="../widgets/mainwindow.cpp" line="760"/>
         <source>Open a recorded session</source>
         <translation>打开录制的会话</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="755"/>
+        <location filename="../widgets/mainwindow.cpp" line="777"/>
         <source>A task is running; stop it before opening a recorded session.</source>
         <translation>有任务正在运行；请先停止，再打开录制的会话。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="765"/>
+        <location filename="../widgets/mainwindow.cpp" line="787"/>
         <source>Showing a recorded session: step through it in the Recorded session panel. Press Run to work on the live scene again.</source>
         <translation>正在显示录制的会话：请在“录制的会话”面板中逐步查看。按“运行”回到实时场景。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="771"/>
+        <location filename="../widgets/mainwindow.cpp" line="793"/>
         <source>About ExploreVLM Console</source>
         <translation>关于 ExploreVLM 控制台</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="772"/>
+        <location filename="../widgets/mainwindow.cpp" line="794"/>
         <source>&lt;p&gt;&lt;b&gt;ExploreVLM Console&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;Closed-loop robot task planning with vision-language models: scene graph, dual-stage planner with self-reflection, and an execution validator after every step.&lt;/p&gt;</source>
         <translation>&lt;p&gt;&lt;b&gt;ExploreVLM 控制台&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;基于视觉语言模型的闭环机器人任务规划：场景图、带自我反思的双阶段规划器，以及每一步之后的执行验证器。&lt;/p&gt;</translation>
     </message>
@@ -1399,266 +1599,409 @@
         <translation>连接后上电并释放制动器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="86"/>
+        <location filename="../widgets/settingsdialog.cpp" line="87"/>
         <source>Simulated RealSense D435</source>
         <translation>仿真 RealSense D435</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="87"/>
         <source>RealSense D435 (driver not in this build)</source>
-        <translation>RealSense D435（本版本不含驱动）</translation>
+        <translation type="vanished">RealSense D435（本版本不含驱动）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="98"/>
+        <location filename="../widgets/settingsdialog.cpp" line="147"/>
         <source>Probability that a GRASP or OPEN fails in the simulator (the paper&apos;s experiments use 0.5)</source>
         <translation>仿真器中 GRASP 或 OPEN 失败的概率（论文实验使用 0.5）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="104"/>
+        <location filename="../widgets/settingsdialog.cpp" line="153"/>
         <source>0 runs primitives instantly; 1 is real time; 0.25 four times faster</source>
         <translation>0 表示基元立即完成；1 为实时；0.25 为四倍速</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="108"/>
+        <location filename="../widgets/settingsdialog.cpp" line="157"/>
         <source>Robot</source>
         <translation>机器人</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="109"/>
+        <location filename="../widgets/settingsdialog.cpp" line="158"/>
         <source>UR5 address</source>
         <translation>UR5 地址</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="110"/>
+        <location filename="../widgets/settingsdialog.cpp" line="159"/>
         <source>UR5 port offset</source>
         <translation>UR5 端口偏移</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="111"/>
+        <location filename="../widgets/settingsdialog.cpp" line="160"/>
         <source>Speed slider at connect</source>
         <translation>连接时的速度滑块</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="113"/>
+        <location filename="../widgets/settingsdialog.cpp" line="170"/>
         <source>Camera</source>
         <translation>相机</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="114"/>
+        <location filename="../widgets/settingsdialog.cpp" line="162"/>
         <source>Scene</source>
         <translation>场景</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="115"/>
+        <location filename="../widgets/settingsdialog.cpp" line="88"/>
+        <source>RealSense D435 through V4L2 (colour and depth)</source>
+        <translation>通过 V4L2 的 RealSense D435（彩色与深度）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="90"/>
+        <source>USB webcam (colour only, no depth)</source>
+        <translation>USB 摄像头（仅彩色，无深度）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="91"/>
+        <source>Recorded frames in a folder</source>
+        <translation>文件夹中录制的帧</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="93"/>
+        <source>empty: the D435 or webcam found (explorevlm-cli cameras lists them)</source>
+        <translation>留空：使用找到的 D435 或摄像头（explorevlm-cli cameras 会列出）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="95"/>
+        <source>RealSense: COLOUR,DEPTH device nodes (/dev/video4,/dev/video2); webcam: its node; recorded frames: the folder render or a session wrote</source>
+        <translation>RealSense：彩色,深度 设备节点（/dev/video4,/dev/video2）；摄像头：其设备节点；录制的帧：render 或会话写出的文件夹</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="99"/>
+        <source>none: typical D435 values, the camera&apos;s pose unknown</source>
+        <translation>无：使用 D435 典型值，相机位姿未知</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="101"/>
+        <source>Tools › Calibrate camera writes it; a UR does not move on what a real camera sees until its pose is measured</source>
+        <translation>由 工具 › 标定相机 写出；在测得相机位姿之前，UR 不会依据真实相机所见而移动</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="105"/>
+        <source>Simulated (the simulated camera&apos;s instance masks)</source>
+        <translation>模拟（模拟相机的实例掩码）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="107"/>
+        <source>GroundedSAM2-style server</source>
+        <translation>GroundedSAM2 风格的服务器</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="108"/>
+        <source>Roboflow Inference: Grounding DINO + SAM 2</source>
+        <translation>Roboflow Inference：Grounding DINO + SAM 2</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="110"/>
+        <source>Roboflow Inference: YOLO-World + SAM 2</source>
+        <translation>Roboflow Inference：YOLO-World + SAM 2</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="112"/>
+        <source>VLM grounding (boxes; masks from box and depth)</source>
+        <translation>VLM 定位（检测框；掩码由检测框与深度得到）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="119"/>
+        <source>Qwen2.5-VL: pixels of the image as the model resized it</source>
+        <translation>Qwen2.5-VL：模型缩放后图像的像素坐标</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="121"/>
+        <source>Qwen2-VL: 0 to 1000 on both axes</source>
+        <translation>Qwen2-VL：两个轴均为 0 到 1000</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="123"/>
+        <source>Qwen3-VL: 0 to 1000 on both axes</source>
+        <translation>Qwen3-VL：两个轴均为 0 到 1000</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="127"/>
+        <source>The environment variable that holds the detector server&apos;s API key; the key itself is never stored</source>
+        <translation>保存检测服务器 API 密钥的环境变量；密钥本身从不保存</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="163"/>
         <source>Failure injection</source>
         <translation>故障注入</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="116"/>
+        <location filename="../widgets/settingsdialog.cpp" line="164"/>
         <source>Time scale</source>
         <translation>时间比例</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="117"/>
+        <location filename="../widgets/settingsdialog.cpp" line="165"/>
         <source>Step limit</source>
         <translation>步数上限</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="118"/>
+        <location filename="../widgets/settingsdialog.cpp" line="166"/>
         <source>Robot and scene</source>
         <translation>机器人与场景</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="125"/>
+        <location filename="../widgets/settingsdialog.cpp" line="171"/>
+        <source>Device or folder</source>
+        <translation>设备或文件夹</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="172"/>
+        <source>Calibration file</source>
+        <translation>标定文件</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="173"/>
+        <source>Detector</source>
+        <translation>检测器</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="174"/>
+        <source>Detector URL</source>
+        <translation>检测器 URL</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="175"/>
+        <source>Grounding model</source>
+        <translation>定位模型</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="176"/>
+        <source>Box format</source>
+        <translation>检测框格式</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="178"/>
+        <source>Box threshold</source>
+        <translation>检测框阈值</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="179"/>
+        <source>Text threshold</source>
+        <translation>文本阈值</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="180"/>
+        <source>Camera and detector</source>
+        <translation>相机与检测器</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="187"/>
         <source>Offline: geometry from masks and depth</source>
         <translation>离线：根据掩码和深度计算几何</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="126"/>
+        <location filename="../widgets/settingsdialog.cpp" line="188"/>
         <source>VLM: annotated image and detections</source>
         <translation>VLM：标注图像和检测结果</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="129"/>
+        <location filename="../widgets/settingsdialog.cpp" line="191"/>
         <source>Offline: symbolic dual-stage planner</source>
         <translation>离线：符号化双阶段规划器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="130"/>
+        <location filename="../widgets/settingsdialog.cpp" line="192"/>
         <source>VLM: dual-stage planner with self-reflection</source>
         <translation>VLM：带自我反思的双阶段规划器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="131"/>
+        <location filename="../widgets/settingsdialog.cpp" line="193"/>
         <source>VLM baseline: VILA-like</source>
         <translation>VLM 基线：类 VILA</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="132"/>
+        <location filename="../widgets/settingsdialog.cpp" line="194"/>
         <source>VLM baseline: ReplanVLM-like</source>
         <translation>VLM 基线：类 ReplanVLM</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="135"/>
+        <location filename="../widgets/settingsdialog.cpp" line="197"/>
         <source>Offline: graph comparison</source>
         <translation>离线：图比较</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="136"/>
+        <location filename="../widgets/settingsdialog.cpp" line="198"/>
         <source>VLM: execution validator</source>
         <translation>VLM：执行验证器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="138"/>
+        <location filename="../widgets/settingsdialog.cpp" line="200"/>
         <source>JSON</source>
         <translation>JSON</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="139"/>
+        <location filename="../widgets/settingsdialog.cpp" line="201"/>
         <source>Compact text (fewer tokens)</source>
         <translation>紧凑文本（更少 token）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="140"/>
+        <location filename="../widgets/settingsdialog.cpp" line="202"/>
         <source>Scene perception</source>
         <translation>场景感知</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="141"/>
+        <location filename="../widgets/settingsdialog.cpp" line="203"/>
         <source>Task planner</source>
         <translation>任务规划器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="142"/>
+        <location filename="../widgets/settingsdialog.cpp" line="204"/>
         <source>Execution validator</source>
         <translation>执行验证器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="143"/>
+        <location filename="../widgets/settingsdialog.cpp" line="205"/>
         <source>Graph in prompts</source>
         <translation>提示词中的图</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="144"/>
+        <location filename="../widgets/settingsdialog.cpp" line="206"/>
         <source>Modules</source>
         <translation>模块</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="158"/>
+        <location filename="../widgets/settingsdialog.cpp" line="220"/>
         <source>empty: read from the environment variable below</source>
         <translation>留空：从下面的环境变量读取</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="159"/>
+        <location filename="../widgets/settingsdialog.cpp" line="221"/>
         <source>Show</source>
         <translation>显示</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="178"/>
+        <location filename="../widgets/settingsdialog.cpp" line="240"/>
         <source>GPT-4o: server openai, URL empty, model gpt-4o, key from platform.openai.com.&lt;br&gt;vLLM: server vllm, URL http://127.0.0.1:8000/v1, the served model&apos;s name.&lt;br&gt;Ollama: server ollama, URL http://127.0.0.1:11434/v1, e.g. qwen2.5vl.&lt;br&gt;The key is kept in your settings file (readable by you only), never in sessions or logs.</source>
         <translation>GPT-4o：服务器 openai，URL 留空，模型 gpt-4o，密钥来自 platform.openai.com。&lt;br&gt;vLLM：服务器 vllm，URL http://127.0.0.1:8000/v1，填写所服务模型的名称。&lt;br&gt;Ollama：服务器 ollama，URL http://127.0.0.1:11434/v1，例如 qwen2.5vl。&lt;br&gt;密钥保存在您的设置文件中（仅您可读），绝不写入会话或日志。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="184"/>
+        <location filename="../widgets/settingsdialog.cpp" line="246"/>
         <source>Server</source>
         <translation>服务器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="185"/>
+        <location filename="../widgets/settingsdialog.cpp" line="247"/>
         <source>Base URL</source>
         <translation>基础 URL</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="186"/>
+        <location filename="../widgets/settingsdialog.cpp" line="248"/>
         <source>Model</source>
         <translation>模型</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="187"/>
+        <location filename="../widgets/settingsdialog.cpp" line="249"/>
         <source>API key</source>
         <translation>API 密钥</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="188"/>
+        <location filename="../widgets/settingsdialog.cpp" line="372"/>
+        <source>The UR5 at %1 (ports +%2), watched by the simulated camera: an emulated UR&apos;s scene (explorevlm-cli ur-emulator --scene).</source>
+        <translation>位于 %1 的 UR5（端口 +%2），由模拟相机观察：一个仿真 UR 的场景（explorevlm-cli ur-emulator --scene）。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="377"/>
+        <source>The UR5 at %1 (ports +%2) with the lab&apos;s camera; it needs the calibration file with the camera&apos;s measured pose.</source>
+        <translation>位于 %1 的 UR5（端口 +%2），使用实验室相机；它需要包含已测相机位姿的标定文件。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="398"/>
+        <source>The simulated detector sees only the simulated camera&apos;s images: choose a detector server for this camera.</source>
+        <translation>模拟检测器只能看到模拟相机的图像：请为此相机选择一个检测服务器。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="401"/>
+        <source>Give the detector server&apos;s URL.</source>
+        <translation>请填写检测服务器的 URL。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="177"/>
+        <location filename="../widgets/settingsdialog.cpp" line="250"/>
         <source>Key variable</source>
         <translation>密钥环境变量</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="189"/>
+        <location filename="../widgets/settingsdialog.cpp" line="251"/>
         <source>Price per million prompt tokens</source>
         <translation>每百万提示 token 价格</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="190"/>
+        <location filename="../widgets/settingsdialog.cpp" line="252"/>
         <source>Price per million completion tokens</source>
         <translation>每百万补全 token 价格</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="192"/>
+        <location filename="../widgets/settingsdialog.cpp" line="254"/>
         <source>VLM endpoint</source>
         <translation>VLM 端点</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="198"/>
+        <location filename="../widgets/settingsdialog.cpp" line="260"/>
         <source>The system&apos;s language</source>
         <translation>系统语言</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="203"/>
+        <location filename="../widgets/settingsdialog.cpp" line="265"/>
         <source>empty: runs are not recorded</source>
         <translation>留空：不录制运行</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="204"/>
+        <location filename="../widgets/settingsdialog.cpp" line="266"/>
         <source>Language (at the next start)</source>
         <translation>语言（下次启动时生效）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="205"/>
+        <location filename="../widgets/settingsdialog.cpp" line="267"/>
         <source>Your prompts</source>
         <translation>您的提示词</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="206"/>
+        <location filename="../widgets/settingsdialog.cpp" line="268"/>
         <source>Sessions</source>
         <translation>会话</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="207"/>
+        <location filename="../widgets/settingsdialog.cpp" line="269"/>
         <source>Interface and files</source>
         <translation>界面与文件</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="288"/>
+        <location filename="../widgets/settingsdialog.cpp" line="363"/>
         <source>Modules: %1.</source>
         <translation>模块：%1。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="295"/>
+        <location filename="../widgets/settingsdialog.cpp" line="370"/>
         <source>Give the UR5&apos;s address (127.0.0.1 for explorevlm-cli ur-emulator).</source>
         <translation>请填写 UR5 的地址（explorevlm-cli ur-emulator 为 127.0.0.1）。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="297"/>
         <source>The UR5 at %1 (ports +%2); until the RealSense reader is in this build the simulated camera watches an emulated UR&apos;s scene (explorevlm-cli ur-emulator --scene).</source>
-        <translation>位于 %1 的 UR5（端口 +%2）；在本版本加入 RealSense 读取之前，由仿真相机观察仿真 UR 的场景（explorevlm-cli ur-emulator --scene）。</translation>
+        <translation type="vanished">位于 %1 的 UR5（端口 +%2）；在本版本加入 RealSense 读取之前，由仿真相机观察仿真 UR 的场景（explorevlm-cli ur-emulator --scene）。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="304"/>
         <source>The RealSense driver is not in this build: runs need the simulated camera.</source>
-        <translation>本版本不含 RealSense 驱动：运行需要使用仿真相机。</translation>
+        <translation type="vanished">本版本不含 RealSense 驱动：运行需要使用仿真相机。</translation>
     </message>
     <message>
         <source>The UR5 and RealSense drivers are not in this build: runs need the simulated robot and camera.</source>
         <translation type="vanished">本版本不含 UR5 和 RealSense 驱动：运行需要仿真机器人和相机。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="309"/>
+        <location filename="../widgets/settingsdialog.cpp" line="406"/>
         <source>VLM: %1 at %2, key %3.</source>
         <translation>VLM：%1，地址 %2，密钥 %3。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="312"/>
+        <location filename="../widgets/settingsdialog.cpp" line="409"/>
         <source>VLM not usable yet: %1.</source>
         <translation>VLM 尚不可用：%1。</translation>
     </message>

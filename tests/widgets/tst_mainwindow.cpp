@@ -82,7 +82,10 @@ void TestMainWindow::chineseTranslationIsComplete() {
         } else if (xml.name() == QLatin1String("translation")) {
             const bool open =
                 xml.attributes().value(QLatin1String("type")) == QLatin1String("unfinished");
-            if (open || xml.readElementText().trimmed().isEmpty()) {
+            // A plural message holds its forms as <numerusform> children.
+            if (open || xml.readElementText(QXmlStreamReader::IncludeChildElements)
+                            .trimmed()
+                            .isEmpty()) {
                 unfinished << source;
             }
         }
