@@ -50,6 +50,9 @@ const QList<Command>& commands() {
         {"calibrate",
          "Calibrate the camera (intrinsics and hand-eye) with a board on the simulated gripper.",
          &runCalibrate},
+        {"bench-detect",
+         "Measure each detector path's time per frame and graph accuracy from box masks.",
+         &runBenchDetect},
         {"bench-ur",
          "Measure the UR5 driver's stop latency, overhead and RTDE loss on the "
          "emulator.",

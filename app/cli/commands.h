@@ -48,6 +48,7 @@ int runBenchUr(const QStringList& arguments);
 int runDetectServer(const QStringList& arguments);
 int runCameras(const QStringList& arguments);
 int runCalibrate(const QStringList& arguments);
+int runBenchDetect(const QStringList& arguments);
 
 // Shared by the subcommands: messages in one format, with the exit code they return.
 int usageError(const QString& command, const QString& message);

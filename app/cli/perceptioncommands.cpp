@@ -5,7 +5,10 @@
 
 #include "app/cli/commands.h"
 #include "engine/knowledgebase.h"
+#include "engine/offline/geometricperception.h"
 #include "robot/camera/calibrationrun.h"
+#include "robot/detect/detectorclients.h"
+#include "robot/sim/simulatedarm.h"
 #include "robot/camera/v4l2camera.h"
 #include "robot/detect/scenedetector.h"
 #include "robot/sim/calibrationboard.h"
@@ -16,7 +19,10 @@
 
 #include <QCommandLineParser>
 
+#include <algorithm>
 #include <atomic>
+#include <map>
+#include <set>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -276,6 +282,194 @@ int runCalibrate(const QStringList& arguments) {
         std::fprintf(stderr, "explorevlm-cli calibrate: %s\n", e.what());
         return 4;
     }
+    return ExitOk;
+}
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+/// The relations of `test` and `reference`, nodes matched by category and nearest position:
+/// how many of test's are in reference (precision's numerator), and the counts.
+struct RelationCounts {
+    long tested = 0, reference = 0, common = 0, nodesMatched = 0, nodes = 0;
+};
+
+RelationCounts compareRelations(const SceneGraph& test, const SceneGraph& reference) {
+    std::map<std::string, std::string> to; // test id -> reference id
+    std::set<std::string> taken;
+    for (const SceneNode& n : test.nodes) {
+        double best = 0.10;
+        std::string match;
+        for (const SceneNode& r : reference.nodes) {
+            if (r.category != n.category || taken.count(r.id) || !r.position || !n.position)
+                continue;
+            const double d = std::hypot(r.position->x - n.position->x, r.position->y - n.position->y,
+                                        r.position->z - n.position->z);
+            if (d < best) {
+                best = d;
+                match = r.id;
+            }
+        }
+        if (!match.empty()) {
+            to[n.id] = match;
+            taken.insert(match);
+        }
+    }
+    const auto key = [](SceneEdge e) {
+        e = canonical(e);
+        return e.from + " " + std::string(nameOf(e.relation)) + " " + e.to;
+    };
+    std::set<std::string> ref;
+    for (const SceneEdge& e : reference.edges)
+        ref.insert(key(e));
+    std::set<std::string> mine;
+    for (SceneEdge e : test.edges) {
+        const auto f = to.find(e.from), t = to.find(e.to);
+        e.from = f == to.end() ? "?" + e.from : f->second;
+        e.to = t == to.end() ? "?" + e.to : t->second;
+        mine.insert(key(e));
+    }
+    RelationCounts c;
+    c.tested = static_cast<long>(mine.size());
+    c.reference = static_cast<long>(ref.size());
+    for (const std::string& k : mine)
+        c.common += ref.count(k) ? 1 : 0;
+    c.nodes = static_cast<long>(reference.nodes.size());
+    c.nodesMatched = static_cast<long>(to.size());
+    return c;
+}
+
+} // namespace
+
+int runBenchDetect(const QStringList& arguments) {
+    const QString name = QStringLiteral("bench-detect");
+    QCommandLineParser parser;
+    parser.setApplicationDescription(QStringLiteral(
+        "Measures each detector path of perception on the paper's five tasks, at the first "
+        "frame and after every step of each scene's solution: the simulated detector; the "
+        "GroundedSAM2 client over HTTP on 127.0.0.1 against the detection server stand-in "
+        "(PNG, request, RLE masks, answer checks), with the reading and checking of its answer "
+        "on its own; and masks made from boxes and depth (what Roboflow without SAM and VLM "
+        "grounding give). Then the scene graph geometric perception makes from box-and-depth "
+        "masks against the one from full masks: node matches and relation precision / recall. "
+        "Prints a table; nothing is written."));
+    parser.addOptions({});
+    if (const auto code = parseCommand(parser, arguments, name)) {
+        return *code;
+    }
+    const char* scenes[] = {"task1_carton_towel", "task2_bread_plate", "task3_pepsi_fridge",
+                            "task4_refrigerate", "task5_fruit_drawer"};
+    std::printf("%-20s %6s %9s %9s %9s %9s %7s %8s %8s\n", "scene", "frames", "sim ms",
+                "http ms", "read ms", "boxes ms", "nodes", "rel P", "rel R");
+    RelationCounts all;
+    double simTotal = 0, httpTotal = 0, readTotal = 0, boxTotal = 0;
+    long framesTotal = 0;
+    for (const char* sceneName : scenes) {
+        std::unique_ptr<sim::Scene> loaded;
+        try {
+            loaded = std::make_unique<sim::Scene>(
+                sim::loadScene(robot::scenePath(sceneName), KnowledgeBase::builtIn()));
+        } catch (const std::exception& e) {
+            return inputError(name, QString::fromStdString(e.what()));
+        }
+        sim::Scene& scene = *loaded;
+        sim::SimulatedArm arm(scene.world, robot::ur5ArmModel(), {});
+        sim::SimulatedCamera cam(scene.world, {}, robot::sharedSceneRenderer());
+        sim::SimulatedDetector simulated(cam);
+        detect::SceneDetectSource source(scene.world);
+        detect::DetectServer server([&](const detect::DetectRequest& r) { return source(r); });
+        detect::DetectorSettings settings;
+        settings.url = server.url();
+        detect::GroundedSamDetector client(settings);
+        client.setGoal(scene.goal);
+        double simMs = 0, httpMs = 0, readMs = 0, boxMs = 0;
+        long wireCommon = 0, wireTested = 0, wireReference = 0;
+        RelationCounts counts;
+        int frames = 0;
+        for (std::size_t step = 0; step <= scene.solution.size(); ++step) {
+            if (step > 0 &&
+                arm.execute(scene.solution[step - 1]).outcome != PrimitiveOutcome::Succeeded)
+                break;
+            const Frame frame = cam.capture();
+            auto t = std::chrono::steady_clock::now();
+            const std::vector<Detection> full = simulated.detect(frame);
+            simMs += msSince(t);
+            t = std::chrono::steady_clock::now();
+            std::vector<Detection> overHttp;
+            try {
+                overHttp = client.detect(frame);
+            } catch (const std::exception& e) {
+                return inputError(name, QString::fromStdString(e.what()));
+            }
+            httpMs += msSince(t);
+            const std::string answer = client.lastExchange().answer;
+            t = std::chrono::steady_clock::now();
+            (void)detect::checkedDetections(
+                detect::parseGroundedSamAnswer(answer, frame.rgb.size()), frame, client.prompt(),
+                settings.limits, "bench");
+            readMs += msSince(t);
+            std::vector<detect::RawInstance> boxes;
+            for (const Detection& d : full) {
+                boxes.push_back({d.label, d.score, double(d.box.x), double(d.box.y),
+                                 double(d.box.x + d.box.width), double(d.box.y + d.box.height),
+                                 cv::Mat()});
+            }
+            detect::DetectorPrompt everything = client.prompt();
+            t = std::chrono::steady_clock::now();
+            const std::vector<Detection> fromBoxes =
+                detect::checkedDetections(boxes, frame, everything, settings.limits, "bench");
+            boxMs += msSince(t);
+            GeometricPerception a(KnowledgeBase::builtIn()), b(KnowledgeBase::builtIn()),
+                h(KnowledgeBase::builtIn());
+            const SceneGraph reference = a.perceive(frame, full, scene.goal);
+            const SceneGraph boxed = b.perceive(frame, fromBoxes, scene.goal);
+            const RelationCounts c = compareRelations(boxed, reference);
+            const RelationCounts w = compareRelations(h.perceive(frame, overHttp, scene.goal),
+                                                      reference);
+            wireCommon += w.common, wireTested += w.tested, wireReference += w.reference;
+            if (std::getenv("EVLM_BENCH_DETECT_DEBUG")) {
+                for (const SceneEdge& e : reference.edges)
+                    std::printf("  full  %s\n", toText(e).c_str());
+                for (const SceneEdge& e : boxed.edges)
+                    std::printf("  boxes %s\n", toText(e).c_str());
+            }
+            counts.tested += c.tested;
+            counts.reference += c.reference;
+            counts.common += c.common;
+            counts.nodes += c.nodes;
+            counts.nodesMatched += c.nodesMatched;
+            ++frames;
+        }
+        const auto ratio = [](long a, long b) { return b > 0 ? double(a) / double(b) : 1.0; };
+        std::printf("%-20s %6d %9.2f %9.2f %9.2f %9.2f %3ld/%-3ld %8.3f %8.3f\n", sceneName, frames,
+                    simMs / frames, httpMs / frames, readMs / frames, boxMs / frames,
+                    counts.nodesMatched, counts.nodes, ratio(counts.common, counts.tested),
+                    ratio(counts.common, counts.reference));
+        if (wireCommon != wireTested || wireCommon != wireReference) {
+            std::printf("  the graph over HTTP differs from the simulated detector's: %ld of %ld "
+                        "relations in common (%ld)\n",
+                        wireCommon, wireReference, wireTested);
+        }
+        simTotal += simMs, httpTotal += httpMs, readTotal += readMs, boxTotal += boxMs;
+        framesTotal += frames;
+        all.tested += counts.tested, all.reference += counts.reference;
+        all.common += counts.common, all.nodes += counts.nodes;
+        all.nodesMatched += counts.nodesMatched;
+    }
+    const auto ratio = [](long a, long b) { return b > 0 ? double(a) / double(b) : 1.0; };
+    std::printf("%-20s %6ld %9.2f %9.2f %9.2f %9.2f %3ld/%-3ld %8.3f %8.3f\n", "all", framesTotal,
+                simTotal / framesTotal, httpTotal / framesTotal, readTotal / framesTotal,
+                boxTotal / framesTotal, all.nodesMatched, all.nodes, ratio(all.common, all.tested),
+                ratio(all.common, all.reference));
+    std::printf("\nper frame, 640x480: sim = the simulated detector on its instance image; http = "
+                "the GroundedSAM2 client end to end over 127.0.0.1 (PNG encode, request, the "
+                "server's render check and RLE encode, answer read and checked); read = reading "
+                "and checking that answer alone (RLE decode included); boxes = masks from box and "
+                "depth. nodes and rel P / R: the graph from box-and-depth masks against the graph "
+                "from full masks.\n");
     return ExitOk;
 }
 

@@ -15,6 +15,9 @@ namespace evlm::detect {
 
 namespace {
 
+/// Boxes without masks are one object only when they overlap this much.
+constexpr double kBoxOnlyDuplicateIou = 0.9;
+
 std::string phraseOf(const std::string& category) {
     std::string out = category;
     std::replace(out.begin(), out.end(), '_', ' ');
@@ -188,13 +191,32 @@ cv::Mat polygonMask(const std::vector<std::vector<cv::Point2f>>& polygons, cv::S
     return mask;
 }
 
-cv::Mat maskFromBox(const Frame& frame, const cv::Rect& boxIn) {
+cv::Mat maskFromBox(const Frame& frame, const cv::Rect& boxIn, const cv::Mat& exclude,
+                    bool holder) {
     const cv::Rect box = boxIn & cv::Rect(0, 0, frame.rgb.cols, frame.rgb.rows);
     cv::Mat mask = cv::Mat::zeros(frame.rgb.rows, frame.rgb.cols, CV_8UC1);
     if (box.area() <= 0)
         return mask;
-    if (frame.depth.empty() || frame.depth.size() != frame.rgb.size()) {
-        mask(box).setTo(255);
+    const bool excluding = !exclude.empty() && exclude.size() == mask.size();
+    const auto free = [&](int v, int u) { return !excluding || !exclude.at<std::uint8_t>(v, u); };
+    const auto wholeBox = [&] {
+        for (int v = box.y; v < box.y + box.height; ++v)
+            for (int u = box.x; u < box.x + box.width; ++u)
+                if (free(v, u))
+                    mask.at<std::uint8_t>(v, u) = 255;
+        return mask;
+    };
+    if (frame.depth.empty() || frame.depth.size() != frame.rgb.size())
+        return wholeBox();
+    if (holder) {
+        // Furniture holding other instances (a table, a cabinet): its box without them, where
+        // the depth is known.
+        for (int v = box.y; v < box.y + box.height; ++v) {
+            const float* row = frame.depth.ptr<float>(v);
+            for (int u = box.x; u < box.x + box.width; ++u)
+                if (free(v, u) && row[u] > 0.0f)
+                    mask.at<std::uint8_t>(v, u) = 255;
+        }
         return mask;
     }
     // The object's depth: the nearer half of the depths in the box's middle third, so that
@@ -205,14 +227,12 @@ cv::Mat maskFromBox(const Frame& frame, const cv::Rect& boxIn) {
     for (int v = middle.y; v < middle.y + middle.height; ++v) {
         const float* row = frame.depth.ptr<float>(v);
         for (int u = middle.x; u < middle.x + middle.width; ++u) {
-            if (row[u] > 0.0f && std::isfinite(row[u]))
+            if (free(v, u) && row[u] > 0.0f && std::isfinite(row[u]))
                 zs.push_back(row[u]);
         }
     }
-    if (zs.size() < 4) {
-        mask(box).setTo(255);
-        return mask;
-    }
+    if (zs.size() < 4)
+        return wholeBox();
     std::sort(zs.begin(), zs.end());
     const float z = zs[zs.size() / 4];
     // The object reaches as far back as its box is wide at that depth (a round fruit is as
@@ -227,7 +247,7 @@ cv::Mat maskFromBox(const Frame& frame, const cv::Rect& boxIn) {
         auto* out = inRange.ptr<std::uint8_t>(v);
         for (int u = 0; u < box.width; ++u) {
             const float d = row[box.x + u];
-            out[u] = (d > 0.0f && d >= near && d <= far) ? 255 : 0;
+            out[u] = (free(box.y + v, box.x + u) && d > 0.0f && d >= near && d <= far) ? 255 : 0;
         }
     }
     // The connected part that holds most of the middle.
@@ -243,10 +263,8 @@ cv::Mat maskFromBox(const Frame& frame, const cv::Rect& boxIn) {
         }
     }
     const auto best = std::max_element(inMiddle.begin() + 1, inMiddle.end());
-    if (best == inMiddle.end() || *best == 0) {
-        mask(box).setTo(255);
-        return mask;
-    }
+    if (best == inMiddle.end() || *best == 0)
+        return wholeBox();
     const int keep = static_cast<int>(best - inMiddle.begin());
     cv::Mat part = labels == keep;
     part.copyTo(mask(box));
@@ -389,6 +407,7 @@ std::vector<Detection> checkedDetections(std::vector<RawInstance> raw, const Fra
         Detection d;
         cv::Rect box;
     };
+    // The instances asked for, with their boxes in the frame and the masks the server gave.
     std::vector<Kept> kept;
     for (std::size_t i = 0; i < raw.size(); ++i) {
         RawInstance& r = raw[i];
@@ -432,35 +451,34 @@ std::vector<Detection> checkedDetections(std::vector<RawInstance> raw, const Fra
                                     "; the server must answer masks of the image it was sent");
             }
             k.d.mask = r.mask != 0;
-        } else {
-            k.d.mask = maskFromBox(frame, k.box);
-        }
-        // A mask reaching outside its box is clipped to it: the box is the detection.
-        cv::Mat clip = cv::Mat::zeros(H, W, CV_8UC1);
-        clip(k.box).setTo(255);
-        cv::bitwise_and(k.d.mask, clip, k.d.mask);
-        const int pixels = cv::countNonZero(k.d.mask);
-        if (pixels < limits.minPixels && !isPart(phrase)) {
-            note("dropped " + labelText(r.label) + ": its mask has " + std::to_string(pixels) +
-                 " pixels");
-            continue;
         }
         k.d.label = phrase;
         k.d.score = r.score;
-        const cv::Rect tight = pixels > 0 ? cv::boundingRect(k.d.mask) : k.box;
-        k.d.box = ImageBox{tight.x, tight.y, tight.width, tight.height};
-        k.box = tight;
         kept.push_back(std::move(k));
     }
-    // Class-agnostic suppression: one box seen twice under two labels is one object, the
-    // better-scored label wins.
+    // Class-agnostic suppression: one object seen twice under two labels is one object, the
+    // better-scored label wins. With masks the masks decide (bread on a plate has nearly the
+    // plate's box, not its mask); without, the boxes.
+    const auto overlap = [](const Kept& a, const Kept& b) {
+        const double boxes = iou(a.box, b.box);
+        if (a.d.mask.empty() || b.d.mask.empty() || boxes <= 0.0)
+            return boxes;
+        const cv::Rect both = a.box | b.box;
+        const double inter = cv::countNonZero(a.d.mask(both) & b.d.mask(both));
+        const double uni = cv::countNonZero(a.d.mask(both) | b.d.mask(both));
+        return uni > 0 ? inter / uni : 0.0;
+    };
     std::stable_sort(kept.begin(), kept.end(),
                      [](const Kept& a, const Kept& b) { return a.d.score > b.d.score; });
     std::vector<Kept> unique;
     for (Kept& k : kept) {
         const bool part = isPart(k.d.label);
         const auto dup = std::find_if(unique.begin(), unique.end(), [&](const Kept& u) {
-            return isPart(u.d.label) == part && iou(u.box, k.box) > limits.duplicateIou;
+            // Boxes alone are a weaker sign: a loaf on a plate has nearly the plate's box.
+        const bool masks = !u.d.mask.empty() && !k.d.mask.empty();
+        return isPart(u.d.label) == part &&
+               overlap(u, k) > (masks ? limits.duplicateIou
+                                      : std::max(limits.duplicateIou, kBoxOnlyDuplicateIou));
         });
         if (dup != unique.end()) {
             note("dropped " + labelText(k.d.label) + ": the same box as " + labelText(dup->d.label));
@@ -468,6 +486,52 @@ std::vector<Detection> checkedDetections(std::vector<RawInstance> raw, const Fra
         }
         unique.push_back(std::move(k));
     }
+    // Masks for instances known by their box alone, the smallest first: what a smaller box
+    // already holds is not a larger one's (the banana is not the table), and furniture that
+    // holds other instances takes what is left of its box.
+    std::vector<std::size_t> order(unique.size());
+    for (std::size_t i = 0; i < order.size(); ++i)
+        order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return unique[a].box.area() < unique[b].box.area();
+    });
+    cv::Mat claimed = cv::Mat::zeros(H, W, CV_8UC1);
+    for (const Kept& k : unique) {
+        if (!k.d.mask.empty() && !isPart(k.d.label))
+            cv::bitwise_or(claimed, k.d.mask, claimed);
+    }
+    for (std::size_t i : order) {
+        Kept& k = unique[i];
+        if (!k.d.mask.empty())
+            continue;
+        bool holds = false;
+        for (const Kept& other : unique) {
+            if (&other != &k && !isPart(other.d.label) && other.box.area() < k.box.area() &&
+                (other.box & k.box).area() >= 0.8 * other.box.area())
+                holds = true;
+        }
+        k.d.mask = maskFromBox(frame, k.box, isPart(k.d.label) ? cv::Mat() : claimed, holds);
+        if (!isPart(k.d.label))
+            cv::bitwise_or(claimed, k.d.mask, claimed);
+    }
+    std::vector<Kept> masked;
+    for (Kept& k : unique) {
+        // A mask reaching outside its box is clipped to it: the box is the detection.
+        cv::Mat clip = cv::Mat::zeros(H, W, CV_8UC1);
+        clip(k.box).setTo(255);
+        cv::bitwise_and(k.d.mask, clip, k.d.mask);
+        const int pixels = cv::countNonZero(k.d.mask);
+        if (pixels < limits.minPixels && !isPart(k.d.label)) {
+            note("dropped " + labelText(k.d.label) + ": its mask has " + std::to_string(pixels) +
+                 " pixels");
+            continue;
+        }
+        const cv::Rect tight = pixels > 0 ? cv::boundingRect(k.d.mask) : k.box;
+        k.d.box = ImageBox{tight.x, tight.y, tight.width, tight.height};
+        k.box = tight;
+        masked.push_back(std::move(k));
+    }
+    unique = std::move(masked);
     // Parts (a handle, a door) join the furniture whose box holds most of them.
     std::vector<Detection> out;
     std::vector<std::size_t> objects;

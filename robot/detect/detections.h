@@ -89,8 +89,11 @@ cv::Mat polygonMask(const std::vector<std::vector<cv::Point2f>>& polygons, cv::S
 
 /// A mask for an instance known only by its box: the pixels inside the box whose depth lies
 /// near the object's (the depth at the box's middle, the nearer surface when it is hollow),
-/// joined to the middle; the whole box where the frame has no depth there.
-cv::Mat maskFromBox(const Frame& frame, const cv::Rect& box);
+/// joined to the middle; the whole box where the frame has no depth there. Pixels `exclude`
+/// marks (what smaller instances already hold) are never its; a `holder` (furniture that holds
+/// other instances) takes the rest of its box.
+cv::Mat maskFromBox(const Frame& frame, const cv::Rect& box, const cv::Mat& exclude = {},
+                    bool holder = false);
 
 /// Intersection over union of two boxes.
 double iou(const cv::Rect& a, const cv::Rect& b);

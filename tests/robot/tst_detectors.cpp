@@ -98,6 +98,7 @@ private slots:
     void labelsAreMappedOntoThePhrasesAsked();
     void masksFromBoxAndDepthFollowTheObject();
     void groundedSamAnswerIsCheckedAndCompleted();
+    void stackedObjectsAreNotDuplicates();
     void groundedSamFailuresNameTheServersAnswer_data();
     void groundedSamFailuresNameTheServersAnswer();
     void roboflowBoxesThenSam2Polygons();
@@ -262,6 +263,31 @@ void TestDetectors::groundedSamAnswerIsCheckedAndCompleted() {
     // Nothing found is an answer, not an error.
     server.push({200, R"({"annotations": []})", {}, 0, false});
     QVERIFY(detector.detect(frame).empty());
+}
+
+void TestDetectors::stackedObjectsAreNotDuplicates() {
+    // A loaf on a plate: nearly the plate's box, not its mask. Found by bench-detect, where the
+    // plate vanished from the graph over HTTP.
+    const Frame frame = syntheticFrame();
+    const cv::Rect plate(100, 100, 200, 100), bread(110, 100, 185, 95);
+    cv::Mat plateMask = rectMask(plate);
+    plateMask(bread).setTo(0);
+    DetectorPrompt p;
+    p.phrases = {"plate", "bread"};
+    std::vector<RawInstance> raw{
+        {"plate", 0.8, 100, 100, 300, 200, plateMask},
+        {"bread", 0.9, 110, 100, 295, 195, rectMask(bread)},
+    };
+    QVERIFY(iou(plate, bread) > 0.8);
+    QCOMPARE(checkedDetections(raw, frame, p, {}, "test").size(), std::size_t{2});
+    // Without masks such boxes are still two objects; boxes that coincide are one.
+    raw[0].mask.release();
+    raw[1].mask.release();
+    QCOMPARE(checkedDetections(raw, frame, p, {}, "test").size(), std::size_t{2});
+    raw[0].x0 = 110, raw[0].y0 = 100, raw[0].x1 = 296, raw[0].y1 = 196;
+    CheckReport report;
+    QCOMPARE(checkedDetections(raw, frame, p, {}, "test", &report).size(), std::size_t{1});
+    QCOMPARE(report.notes.back(), std::string("dropped 'plate': the same box as 'bread'"));
 }
 
 void TestDetectors::groundedSamFailuresNameTheServersAnswer_data() {
