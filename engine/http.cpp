@@ -164,15 +164,14 @@ Reply post(const Request& request, const std::string& url) {
                               "configure the server to send plain or gzip-encoded JSON");
     }
     if (result == CURLE_FILESIZE_EXCEEDED) {
-        throw HttpError(HttpError::Kind::Network,
-                        url + " sent more than " +
-                            std::to_string(request.maxBodyBytes >> 20) +
-                            " MB; that is no answer this client expects");
+        throw HttpError(HttpError::Kind::Network, url + " sent more than " +
+                                                      std::to_string(request.maxBodyBytes >> 20) +
+                                                      " MB; that is no answer this client expects");
     }
     if (result != CURLE_OK) {
-        throw HttpError(HttpError::Kind::Network,
-                        "cannot reach " + url + ": " + curl_easy_strerror(result) + "; " +
-                            request.unreachableHint);
+        throw HttpError(HttpError::Kind::Network, "cannot reach " + url + ": " +
+                                                      curl_easy_strerror(result) + "; " +
+                                                      request.unreachableHint);
     }
     if (seen.retryAfterMs) {
         reply.retryAfterSeconds = *seen.retryAfterMs / 1000.0;

@@ -44,7 +44,8 @@ std::unique_ptr<Detector> networkDetector(const RigConfig& c) {
     if (c.detector == "sim")
         return nullptr;
     detect::DetectorSettings s;
-    const bool urlOnly = c.detector.rfind("http://", 0) == 0 || c.detector.rfind("https://", 0) == 0;
+    const bool urlOnly =
+        c.detector.rfind("http://", 0) == 0 || c.detector.rfind("https://", 0) == 0;
     s.kind = urlOnly ? "groundedsam2" : c.detector;
     s.url = urlOnly ? c.detector : c.detectorEndpoint;
     s.model = c.detectorModel;
@@ -92,8 +93,7 @@ LabCamera labCamera(const RigConfig& c, bool needPose = false) {
                                    "camera's pose on the robot is unknown (Tools › Calibrate)");
         } else {
             calibration = camera::readCalibration(c.calibrationFile);
-            for (const std::string& w :
-                 camera::calibrationWarnings(calibration, camera::nowIso()))
+            for (const std::string& w : camera::calibrationWarnings(calibration, camera::nowIso()))
                 out.warnings.push_back(c.calibrationFile + ": " + w);
             out.poseMeasured = calibration.handEyeMeasured.known();
             if (needPose && !out.poseMeasured)
@@ -350,7 +350,7 @@ const std::vector<std::string>& cameraKinds() {
 }
 
 const std::vector<std::string>& detectorKinds() {
-    static const std::vector<std::string> kinds{"sim",      "groundedsam2",        "roboflow",
+    static const std::vector<std::string> kinds{"sim", "groundedsam2", "roboflow",
                                                 "roboflow-yolo-world", "vlm"};
     return kinds;
 }
@@ -383,8 +383,9 @@ std::optional<std::string> rigProblem(const RigConfig& c) {
     }
     if (c.camera != "sim" && c.detector == "sim") {
         return "the simulated detector sees only the simulated camera's images; with camera '" +
-               c.camera + "' give a detector server (--detector URL, or groundedsam2, roboflow, "
-                          "vlm with --detector-url)";
+               c.camera +
+               "' give a detector server (--detector URL, or groundedsam2, roboflow, "
+               "vlm with --detector-url)";
     }
     if (c.camera == "folder" && c.robot == "ur") {
         return "recorded frames cannot watch a live UR; use --camera realsense or uvc with it";

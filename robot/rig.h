@@ -36,11 +36,11 @@ namespace evlm::robot {
 /// A rig as a description: what a command line's --robot / --camera / --detector flags and the
 /// console's Settings map onto (each in one place).
 struct RigConfig {
-    std::string robot = "sim";    ///< "sim" (the simulated UR5 with its 2F-85), "ur"
-    std::string robotAddress;     ///< a UR controller's address; unused by "sim"
-    int robotPortOffset = 0;      ///< added to the UR's ports (an emulator beside another)
-    double robotSpeed = 0.1;      ///< the UR's speed slider, 0..1 (starts low, as on the pendant)
-    bool robotPowerOn = false;    ///< power the UR on and release its brakes after connecting
+    std::string robot = "sim"; ///< "sim" (the simulated UR5 with its 2F-85), "ur"
+    std::string robotAddress;  ///< a UR controller's address; unused by "sim"
+    int robotPortOffset = 0;   ///< added to the UR's ports (an emulator beside another)
+    double robotSpeed = 0.1;   ///< the UR's speed slider, 0..1 (starts low, as on the pendant)
+    bool robotPowerOn = false; ///< power the UR on and release its brakes after connecting
     /// "sim" (the simulated D435, rendered offscreen), "realsense" (a D435 through V4L2),
     /// "uvc" (a colour-only webcam), "folder" (recorded frames replayed)
     std::string camera = "sim";
@@ -55,10 +55,10 @@ struct RigConfig {
     /// SAM 2), "vlm" (boxes from a grounding VLM, masks from box and depth); an http(s) URL
     /// alone means a GroundedSAM2-style server there.
     std::string detector = "sim";
-    std::string detectorEndpoint;  ///< the detector's URL (a VLM's base URL); unused by "sim"
-    std::string detectorModel;     ///< "vlm": the grounding model's name
+    std::string detectorEndpoint; ///< the detector's URL (a VLM's base URL); unused by "sim"
+    std::string detectorModel;    ///< "vlm": the grounding model's name
     std::string detectorGrounding = "qwen2.5-vl"; ///< "vlm": qwen2.5-vl, qwen2-vl or qwen3-vl
-    std::string detectorApiKey;    ///< never logged
+    std::string detectorApiKey;                   ///< never logged
     double detectorBoxThreshold = 0.35;
     double detectorTextThreshold = 0.25;
     /// The simulator's world: a shipped scene's name ("task5_fruit_drawer") or a scene file.

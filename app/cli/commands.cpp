@@ -185,10 +185,9 @@ RigFlags::RigFlags()
                     QStringLiteral("t"), QStringLiteral("0.25")) {}
 
 void RigFlags::addTo(QCommandLineParser& parser) const {
-    parser.addOptions(
-        {robot, robotHost, robotPortOffset, robotSpeed, robotPowerOn, camera, cameraDevice,
-         calibration, detector, detectorUrl,
-         detectorModel, detectorGrounding, detectorKeyEnv, boxThreshold, textThreshold});
+    parser.addOptions({robot, robotHost, robotPortOffset, robotSpeed, robotPowerOn, camera,
+                       cameraDevice, calibration, detector, detectorUrl, detectorModel,
+                       detectorGrounding, detectorKeyEnv, boxThreshold, textThreshold});
 }
 
 std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QString& command,
@@ -249,7 +248,8 @@ std::unique_ptr<robot::Rig> buildRig(const QString& command, const robot::RigCon
     try {
         std::unique_ptr<robot::Rig> rig = robot::makeRig(config);
         for (const std::string& w : rig->warnings()) {
-            std::fprintf(stderr, "explorevlm-cli %s: warning: %s\n", qPrintable(command), w.c_str());
+            std::fprintf(stderr, "explorevlm-cli %s: warning: %s\n", qPrintable(command),
+                         w.c_str());
         }
         return rig;
     } catch (const robot::RigError& e) {

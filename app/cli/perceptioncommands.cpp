@@ -7,25 +7,25 @@
 #include "engine/knowledgebase.h"
 #include "engine/offline/geometricperception.h"
 #include "robot/camera/calibrationrun.h"
-#include "robot/detect/detectorclients.h"
-#include "robot/sim/simulatedarm.h"
 #include "robot/camera/v4l2camera.h"
+#include "robot/detect/detectorclients.h"
 #include "robot/detect/scenedetector.h"
-#include "robot/sim/calibrationboard.h"
-#include "robot/sim/simulatedcamera.h"
 #include "robot/rig.h"
+#include "robot/sim/calibrationboard.h"
 #include "robot/sim/scenefile.h"
+#include "robot/sim/simulatedarm.h"
+#include "robot/sim/simulatedcamera.h"
 #include "robot/ur/worldlink.h"
 
 #include <QCommandLineParser>
 
 #include <algorithm>
 #include <atomic>
-#include <map>
-#include <set>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <map>
+#include <set>
 #include <thread>
 
 namespace evlm::cli {
@@ -88,8 +88,9 @@ int runDetectServer(const QStringList& arguments) {
     }
     const int offsetValue = parser.value(offset).toInt(&ok);
     if (!ok || offsetValue < 0 || offsetValue > ur::kMaxPortOffset) {
-        return usageError(name, QStringLiteral("--port-offset takes a whole number 0..%1")
-                                    .arg(ur::kMaxPortOffset));
+        return usageError(
+            name,
+            QStringLiteral("--port-offset takes a whole number 0..%1").arg(ur::kMaxPortOffset));
     }
     if (parser.isSet(offset) && !parser.isSet(follow)) {
         return usageError(name, QStringLiteral("--port-offset belongs to --follow-ur; give both"));
@@ -119,11 +120,11 @@ int runDetectServer(const QStringList& arguments) {
         return inputError(name, QString::fromStdString(e.what()) +
                                     QStringLiteral(" (is another server on it? try --port 0)"));
     }
-    std::printf("detect-server: scene %s at %s%s\n", file.c_str(), server->url().c_str(),
-                parser.isSet(follow)
-                    ? (", following the emulated UR at " + parser.value(follow).toStdString())
-                          .c_str()
-                    : "");
+    std::printf(
+        "detect-server: scene %s at %s%s\n", file.c_str(), server->url().c_str(),
+        parser.isSet(follow)
+            ? (", following the emulated UR at " + parser.value(follow).toStdString()).c_str()
+            : "");
     std::fflush(stdout);
     std::signal(SIGINT, onQuitSignal);
     std::signal(SIGTERM, onQuitSignal);
@@ -199,10 +200,9 @@ int runCalibrate(const QStringList& arguments) {
     const QCommandLineOption out(QStringLiteral("out"),
                                  QStringLiteral("The calibration file to write."),
                                  QStringLiteral("file"));
-    const QCommandLineOption scene(QStringLiteral("scene"),
-                                   QStringLiteral("The scene (default task2_bread_plate)."),
-                                   QStringLiteral("name|file"),
-                                   QStringLiteral("task2_bread_plate"));
+    const QCommandLineOption scene(
+        QStringLiteral("scene"), QStringLiteral("The scene (default task2_bread_plate)."),
+        QStringLiteral("name|file"), QStringLiteral("task2_bread_plate"));
     const QCommandLineOption poses(QStringLiteral("poses"),
                                    QStringLiteral("Poses proposed (default 20)."),
                                    QStringLiteral("n"), QStringLiteral("20"));
@@ -241,12 +241,10 @@ int runCalibrate(const QStringList& arguments) {
     camera::CalibrationSession session(board);
     std::atomic<bool> stop{false};
     try {
-        camera::runPoses(arm, rig->camera(), session,
-                         camera::proposeBoardPoses(truePose, camera::boardLookAt(truePose), count,
-                                                   tiltDeg),
-                         stop, [](const camera::PoseRunProgress& p) {
-                             std::printf("%s\n", p.message.c_str());
-                         });
+        camera::runPoses(
+            arm, rig->camera(), session,
+            camera::proposeBoardPoses(truePose, camera::boardLookAt(truePose), count, tiltDeg),
+            stop, [](const camera::PoseRunProgress& p) { std::printf("%s\n", p.message.c_str()); });
         camera::Calibration c = camera::typicalD435();
         c.rig = "simulated D435 (scene " + config.scene + ")";
         c.depth.reset(); // the simulated camera's depth is registered to colour
@@ -306,8 +304,9 @@ RelationCounts compareRelations(const SceneGraph& test, const SceneGraph& refere
         for (const SceneNode& r : reference.nodes) {
             if (r.category != n.category || taken.count(r.id) || !r.position || !n.position)
                 continue;
-            const double d = std::hypot(r.position->x - n.position->x, r.position->y - n.position->y,
-                                        r.position->z - n.position->z);
+            const double d =
+                std::hypot(r.position->x - n.position->x, r.position->y - n.position->y,
+                           r.position->z - n.position->z);
             if (d < best) {
                 best = d;
                 match = r.id;
@@ -362,8 +361,8 @@ int runBenchDetect(const QStringList& arguments) {
     }
     const char* scenes[] = {"task1_carton_towel", "task2_bread_plate", "task3_pepsi_fridge",
                             "task4_refrigerate", "task5_fruit_drawer"};
-    std::printf("%-20s %6s %9s %9s %9s %9s %7s %8s %8s\n", "scene", "frames", "sim ms",
-                "http ms", "read ms", "boxes ms", "nodes", "rel P", "rel R");
+    std::printf("%-20s %6s %9s %9s %9s %9s %7s %8s %8s\n", "scene", "frames", "sim ms", "http ms",
+                "read ms", "boxes ms", "nodes", "rel P", "rel R");
     RelationCounts all;
     double simTotal = 0, httpTotal = 0, readTotal = 0, boxTotal = 0;
     long framesTotal = 0;
@@ -427,8 +426,8 @@ int runBenchDetect(const QStringList& arguments) {
             const SceneGraph reference = a.perceive(frame, full, scene.goal);
             const SceneGraph boxed = b.perceive(frame, fromBoxes, scene.goal);
             const RelationCounts c = compareRelations(boxed, reference);
-            const RelationCounts w = compareRelations(h.perceive(frame, overHttp, scene.goal),
-                                                      reference);
+            const RelationCounts w =
+                compareRelations(h.perceive(frame, overHttp, scene.goal), reference);
             wireCommon += w.common, wireTested += w.tested, wireReference += w.reference;
             if (std::getenv("EVLM_BENCH_DETECT_DEBUG")) {
                 for (const SceneEdge& e : reference.edges)
@@ -443,7 +442,9 @@ int runBenchDetect(const QStringList& arguments) {
             counts.nodesMatched += c.nodesMatched;
             ++frames;
         }
-        const auto ratio = [](long a, long b) { return b > 0 ? double(a) / double(b) : 1.0; };
+        const auto ratio = [](long a, long b) {
+            return b > 0 ? double(a) / double(b) : 1.0;
+        };
         std::printf("%-20s %6d %9.2f %9.2f %9.2f %9.2f %3ld/%-3ld %8.3f %8.3f\n", sceneName, frames,
                     simMs / frames, httpMs / frames, readMs / frames, boxMs / frames,
                     counts.nodesMatched, counts.nodes, ratio(counts.common, counts.tested),
@@ -459,7 +460,9 @@ int runBenchDetect(const QStringList& arguments) {
         all.common += counts.common, all.nodes += counts.nodes;
         all.nodesMatched += counts.nodesMatched;
     }
-    const auto ratio = [](long a, long b) { return b > 0 ? double(a) / double(b) : 1.0; };
+    const auto ratio = [](long a, long b) {
+        return b > 0 ? double(a) / double(b) : 1.0;
+    };
     std::printf("%-20s %6ld %9.2f %9.2f %9.2f %9.2f %3ld/%-3ld %8.3f %8.3f\n", "all", framesTotal,
                 simTotal / framesTotal, httpTotal / framesTotal, readTotal / framesTotal,
                 boxTotal / framesTotal, all.nodesMatched, all.nodes, ratio(all.common, all.tested),

@@ -1,7 +1,7 @@
 // Subcommands over the simulated world: list the scenes, render one.
 
-#include "engine/framefiles.h"
 #include "app/cli/commands.h"
+#include "engine/framefiles.h"
 #include "engine/jsontext.h"
 #include "engine/knowledgebase.h"
 #include "engine/offline/geometricperception.h"
@@ -192,8 +192,8 @@ int runRender(const QStringList& arguments) {
         cv::Mat bgr;
         cv::cvtColor(frame.rgb, bgr, cv::COLOR_RGB2BGR);
         const std::string base = dir.path().toStdString() + "/";
-        bool written = cv::imwrite(base + "rgb.png", bgr) &&
-                       writeDepthPng(base + "depth.png", frame.depth);
+        bool written =
+            cv::imwrite(base + "rgb.png", bgr) && writeDepthPng(base + "depth.png", frame.depth);
         std::ofstream(base + "camera.json") << cameraJson(frame).dump(2) << "\n";
         if (truth) { // what only a simulator knows: the instance image and the true state
             written =

@@ -1,8 +1,7 @@
 #include "engine/vlm/chatclient.h"
 
-#include "engine/utf8.h"
-
 #include "engine/http.h"
+#include "engine/utf8.h"
 
 #include <algorithm>
 #include <chrono>
@@ -308,8 +307,8 @@ ChatClient::Reply ChatClient::send(const std::string& body, const std::atomic<bo
         return Reply{r.status, r.body, r.retryAfterSeconds};
     } catch (const http::HttpError& e) {
         using K = http::HttpError::Kind;
-        const ChatError::Kind kind = e.kind() == K::Cancelled   ? ChatError::Kind::Cancelled
-                                     : e.kind() == K::Timeout   ? ChatError::Kind::Timeout
+        const ChatError::Kind kind = e.kind() == K::Cancelled     ? ChatError::Kind::Cancelled
+                                     : e.kind() == K::Timeout     ? ChatError::Kind::Timeout
                                      : e.kind() == K::BadEncoding ? ChatError::Kind::BadResponse
                                                                   : ChatError::Kind::Network;
         throw ChatError(kind, 0, hideKey(e.what()));

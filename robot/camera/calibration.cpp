@@ -4,17 +4,17 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
-#include <Eigen/Core>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
 #include <filesystem>
-#include <iomanip>
 #include <fstream>
+#include <iomanip>
 #include <sstream>
 
 namespace evlm::camera {
@@ -100,8 +100,7 @@ struct Reader {
             }
         }
         const Eigen::Matrix3d R = m.block<3, 3>(0, 0);
-        if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3 ||
-            R.determinant() < 0)
+        if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3 || R.determinant() < 0)
             throw fail(where + "matrix", "its rotation is not a rotation (orthonormal, det +1)");
         Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
         t.linear() = R;
@@ -312,14 +311,14 @@ IntrinsicsResult calibrateIntrinsics(const std::vector<std::vector<cv::Point2f>>
             "pixel");
     }
     std::vector<std::vector<cv::Point3f>> objects(views.size(), board.corners());
-    cv::Mat K = (cv::Mat_<double>(3, 3) << 600, 0, image.width / 2.0, 0, 600, image.height / 2.0,
-                 0, 0, 1);
+    cv::Mat K =
+        (cv::Mat_<double>(3, 3) << 600, 0, image.width / 2.0, 0, 600, image.height / 2.0, 0, 0, 1);
     cv::Mat dist = cv::Mat::zeros(5, 1, CV_64F);
     std::vector<cv::Mat> rvecs, tvecs;
     int flags = cv::CALIB_USE_INTRINSIC_GUESS;
     if (!withDistortion)
-        flags |= cv::CALIB_ZERO_TANGENT_DIST | cv::CALIB_FIX_K1 | cv::CALIB_FIX_K2 |
-                 cv::CALIB_FIX_K3;
+        flags |=
+            cv::CALIB_ZERO_TANGENT_DIST | cv::CALIB_FIX_K1 | cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3;
     IntrinsicsResult out;
     out.rmsPixels = cv::calibrateCamera(objects, views, image, K, dist, rvecs, tvecs, flags);
     out.intrinsics.width = image.width;
@@ -446,9 +445,9 @@ std::vector<Eigen::Isometry3d> proposeBoardPoses(const Eigen::Isometry3d& camera
         const Eigen::Vector3d down = cameraToBase.linear().col(1);
         const Eigen::Vector3d ahead = cameraToBase.linear().col(2);
         const double r = (i % 2 == 0) ? 1.0 : 0.55;
-        const Eigen::Vector3d centre = lookAt + reach * (0.22 * r * std::cos(a) * right +
-                                                         0.16 * r * std::sin(a) * down +
-                                                         0.12 * std::sin(2 * a + 0.5) * ahead);
+        const Eigen::Vector3d centre =
+            lookAt + reach * (0.22 * r * std::cos(a) * right + 0.16 * r * std::sin(a) * down +
+                              0.12 * std::sin(2 * a + 0.5) * ahead);
         // The board faces the camera: the tool's z axis points from the board to the camera's
         // eye... the board's front faces along -z of the tool (the tool looks away from it).
         const Eigen::Vector3d toCamera = (eye - centre).normalized();
@@ -456,9 +455,8 @@ std::vector<Eigen::Isometry3d> proposeBoardPoses(const Eigen::Isometry3d& camera
         // Foreshortening fixes the focal length: every view tilted well away from facing the
         // camera, by 60 to 100 % of the limit.
         const double tilt = tiltDeg * M_PI / 180.0 * (0.6 + 0.2 * (i % 3));
-        const Eigen::Vector3d axis = Eigen::Vector3d(std::cos(a * 1.7), std::sin(a * 1.7), 0.3)
-                                         .cross(z)
-                                         .normalized();
+        const Eigen::Vector3d axis =
+            Eigen::Vector3d(std::cos(a * 1.7), std::sin(a * 1.7), 0.3).cross(z).normalized();
         z = Eigen::AngleAxisd(tilt, axis) * z;
         Eigen::Vector3d x = Eigen::Vector3d::UnitZ().cross(z);
         if (x.norm() < 1e-6)

@@ -40,8 +40,8 @@ struct Calibration {
 
     Eigen::Isometry3d cameraToBase = Eigen::Isometry3d::Identity();
     Measurement handEyeMeasured;
-    std::vector<double> handEyeRotationDeg;    ///< per pose
-    std::vector<double> handEyeTranslationMm;  ///< per pose
+    std::vector<double> handEyeRotationDeg;   ///< per pose
+    std::vector<double> handEyeTranslationMm; ///< per pose
 };
 
 nlohmann::json toJson(const Calibration& c);
@@ -67,9 +67,9 @@ std::string nowIso();
 // Measuring
 
 struct Board {
-    int cols = 9;             ///< inner corners across (one count even, one odd: no 180° ambiguity)
-    int rows = 6;             ///< inner corners down (the classic 10 x 7 squares, A4)
-    double square = 0.025;    ///< metres
+    int cols = 9;          ///< inner corners across (one count even, one odd: no 180° ambiguity)
+    int rows = 6;          ///< inner corners down (the classic 10 x 7 squares, A4)
+    double square = 0.025; ///< metres
     /// The corners in the board's frame (z = 0), row by row.
     std::vector<cv::Point3f> corners() const;
 };

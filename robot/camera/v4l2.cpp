@@ -1,10 +1,9 @@
 #include "robot/camera/v4l2.h"
 
+#include <fcntl.h>
 #include <linux/videodev2.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-
-#include <fcntl.h>
 #include <poll.h>
 #include <sys/ioctl.h>
 #include <sys/mman.h>
@@ -35,7 +34,8 @@ std::string lower(std::string s) {
 }
 
 std::string text(const __u8* bytes, std::size_t n) {
-    std::string s(reinterpret_cast<const char*>(bytes), strnlen(reinterpret_cast<const char*>(bytes), n));
+    std::string s(reinterpret_cast<const char*>(bytes),
+                  strnlen(reinterpret_cast<const char*>(bytes), n));
     return s;
 }
 
@@ -179,8 +179,8 @@ V4l2Stream::V4l2Stream(const std::string& path, std::uint32_t pixelFormat, cv::S
         buf.index = i;
         if (xioctl(m_fd, VIDIOC_QUERYBUF, &buf) != 0)
             throw fail("cannot describe buffer " + std::to_string(i));
-        void* start = ::mmap(nullptr, buf.length, PROT_READ | PROT_WRITE, MAP_SHARED, m_fd,
-                             buf.m.offset);
+        void* start =
+            ::mmap(nullptr, buf.length, PROT_READ | PROT_WRITE, MAP_SHARED, m_fd, buf.m.offset);
         if (start == MAP_FAILED)
             throw fail("cannot map buffer " + std::to_string(i));
         m_buffers.push_back({start, buf.length});
@@ -227,8 +227,8 @@ RawFrame V4l2Stream::grab(std::chrono::milliseconds timeout) {
                   std::chrono::microseconds(buf.timestamp.tv_usec);
     if (buf.index < m_buffers.size()) {
         const auto* bytes = static_cast<const std::uint8_t*>(m_buffers[buf.index].start);
-        f.data.assign(bytes, bytes + std::min<std::size_t>(buf.bytesused,
-                                                          m_buffers[buf.index].length));
+        f.data.assign(bytes,
+                      bytes + std::min<std::size_t>(buf.bytesused, m_buffers[buf.index].length));
     }
     xioctl(m_fd, VIDIOC_QBUF, &buf);
     return f;
@@ -310,10 +310,9 @@ cv::Mat alignDepthToColour(const cv::Mat& depth16, const CameraIntrinsics& dk,
             double xmin = 1e18, xmax = -1e18, ymin = 1e18, ymax = -1e18;
             for (const double du : {-0.5, 0.5}) {
                 for (const double dv : {-0.5, 0.5}) {
-                    const Eigen::Vector3d q =
-                        R * Eigen::Vector3d((u + du - dk.cx) / dk.fx * z,
-                                            (v + dv - dk.cy) / dk.fy * z, z) +
-                        t;
+                    const Eigen::Vector3d q = R * Eigen::Vector3d((u + du - dk.cx) / dk.fx * z,
+                                                                  (v + dv - dk.cy) / dk.fy * z, z) +
+                                              t;
                     if (q.z() <= 1e-6)
                         continue;
                     const double x = ck.fx * q.x() / q.z() + ck.cx;

@@ -99,8 +99,8 @@ cv::Mat depthImage(const RawFrame& frame);
 /// the colour pixels its depth pixel covers (no holes when depth is coarser). CV_32FC1 metres
 /// of the colour image's size, 0 unknown.
 cv::Mat alignDepthToColour(const cv::Mat& depth16, const CameraIntrinsics& depthK,
-                           const CameraIntrinsics& colourK,
-                           const Eigen::Isometry3d& depthToColour, double scale = 0.001);
+                           const CameraIntrinsics& colourK, const Eigen::Isometry3d& depthToColour,
+                           double scale = 0.001);
 
 /// The depth frame to pair with a colour frame: the one nearest in time, if within `slack`.
 std::optional<std::size_t> nearestInTime(std::chrono::microseconds colour,

@@ -47,9 +47,9 @@ V4l2Camera::V4l2Camera(V4l2CameraOptions options)
     if (m_colour->size() != cv::Size(k.width, k.height)) {
         throw V4l2Error(m_options.colourDevice + " streams " +
                         std::to_string(m_colour->size().width) + "x" +
-                        std::to_string(m_colour->size().height) +
-                        " but the calibration is of " + std::to_string(k.width) + "x" +
-                        std::to_string(k.height) + "; calibrate at the size the camera streams");
+                        std::to_string(m_colour->size().height) + " but the calibration is of " +
+                        std::to_string(k.width) + "x" + std::to_string(k.height) +
+                        "; calibrate at the size the camera streams");
     }
 }
 
@@ -99,15 +99,15 @@ Frame V4l2Camera::capture() {
                         "another program reading one of them)");
     }
     const cv::Mat raw = depthImage(depths[*pick]);
-    f.depth = c.depth ? alignDepthToColour(raw, *c.depth, c.colour, c.depthToColour)
-                      : [&] {
-                            cv::Mat m;
-                            raw.convertTo(m, CV_32FC1, 0.001);
-                            return m;
-                        }();
+    f.depth = c.depth ? alignDepthToColour(raw, *c.depth, c.colour, c.depthToColour) : [&] {
+        cv::Mat m;
+        raw.convertTo(m, CV_32FC1, 0.001);
+        return m;
+    }();
     if (f.depth.size() != f.rgb.size()) {
         throw V4l2Error("depth registered to colour is " + std::to_string(f.depth.cols) + "x" +
-                        std::to_string(f.depth.rows) + ", not the colour image's size; give the "
+                        std::to_string(f.depth.rows) +
+                        ", not the colour image's size; give the "
                         "depth intrinsics in the calibration");
     }
     return f;

@@ -14,9 +14,9 @@
 namespace evlm::camera {
 
 struct V4l2CameraOptions {
-    std::string colourDevice;  ///< "/dev/video4"
-    std::string depthDevice;   ///< "/dev/video2"; empty: colour only
-    Calibration calibration;   ///< intrinsics, depth → colour, camera → base
+    std::string colourDevice; ///< "/dev/video4"
+    std::string depthDevice;  ///< "/dev/video2"; empty: colour only
+    Calibration calibration;  ///< intrinsics, depth → colour, camera → base
     cv::Size colourSize{640, 480};
     cv::Size depthSize{640, 480};
     int fps = 30;

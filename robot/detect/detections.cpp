@@ -198,7 +198,9 @@ cv::Mat maskFromBox(const Frame& frame, const cv::Rect& boxIn, const cv::Mat& ex
     if (box.area() <= 0)
         return mask;
     const bool excluding = !exclude.empty() && exclude.size() == mask.size();
-    const auto free = [&](int v, int u) { return !excluding || !exclude.at<std::uint8_t>(v, u); };
+    const auto free = [&](int v, int u) {
+        return !excluding || !exclude.at<std::uint8_t>(v, u);
+    };
     const auto wholeBox = [&] {
         for (int v = box.y; v < box.y + box.height; ++v)
             for (int u = box.x; u < box.x + box.width; ++u)
@@ -221,8 +223,8 @@ cv::Mat maskFromBox(const Frame& frame, const cv::Rect& boxIn, const cv::Mat& ex
     }
     // The object's depth: the nearer half of the depths in the box's middle third, so that
     // what shows through a hollow object (a basket, a mug's opening) does not pull it back.
-    const cv::Rect middle(box.x + box.width / 3, box.y + box.height / 3,
-                          std::max(1, box.width / 3), std::max(1, box.height / 3));
+    const cv::Rect middle(box.x + box.width / 3, box.y + box.height / 3, std::max(1, box.width / 3),
+                          std::max(1, box.height / 3));
     std::vector<float> zs;
     for (int v = middle.y; v < middle.y + middle.height; ++v) {
         const float* row = frame.depth.ptr<float>(v);
@@ -475,13 +477,14 @@ std::vector<Detection> checkedDetections(std::vector<RawInstance> raw, const Fra
         const bool part = isPart(k.d.label);
         const auto dup = std::find_if(unique.begin(), unique.end(), [&](const Kept& u) {
             // Boxes alone are a weaker sign: a loaf on a plate has nearly the plate's box.
-        const bool masks = !u.d.mask.empty() && !k.d.mask.empty();
-        return isPart(u.d.label) == part &&
-               overlap(u, k) > (masks ? limits.duplicateIou
-                                      : std::max(limits.duplicateIou, kBoxOnlyDuplicateIou));
+            const bool masks = !u.d.mask.empty() && !k.d.mask.empty();
+            return isPart(u.d.label) == part &&
+                   overlap(u, k) > (masks ? limits.duplicateIou
+                                          : std::max(limits.duplicateIou, kBoxOnlyDuplicateIou));
         });
         if (dup != unique.end()) {
-            note("dropped " + labelText(k.d.label) + ": the same box as " + labelText(dup->d.label));
+            note("dropped " + labelText(k.d.label) + ": the same box as " +
+                 labelText(dup->d.label));
             continue;
         }
         unique.push_back(std::move(k));
@@ -548,9 +551,8 @@ std::vector<Detection> checkedDetections(std::vector<RawInstance> raw, const Fra
             const double share =
                 static_cast<double>((unique[i].box & k.box).area()) / std::max(1, k.box.area());
             // The smallest furniture that holds it: a drawer before its cabinet.
-            if (share > bestShare + 1e-9 ||
-                (best < unique.size() && share >= bestShare - 1e-9 &&
-                 unique[i].box.area() < unique[best].box.area())) {
+            if (share > bestShare + 1e-9 || (best < unique.size() && share >= bestShare - 1e-9 &&
+                                             unique[i].box.area() < unique[best].box.area())) {
                 best = i;
                 bestShare = share;
             }

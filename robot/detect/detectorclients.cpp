@@ -133,12 +133,11 @@ std::vector<RawInstance> parseGroundedSamAnswer(const std::string& body, cv::Siz
                 throw DetectorError(where + "." + e.what());
             }
             if (r.mask.rows != frame.height || r.mask.cols != frame.width) {
-                throw DetectorError(where + ".segmentation.size is [" +
-                                    std::to_string(r.mask.rows) + ", " +
-                                    std::to_string(r.mask.cols) + "] for an image of [" +
-                                    std::to_string(frame.height) + ", " +
-                                    std::to_string(frame.width) +
-                                    "]; the server must answer masks of the image it was sent");
+                throw DetectorError(
+                    where + ".segmentation.size is [" + std::to_string(r.mask.rows) + ", " +
+                    std::to_string(r.mask.cols) + "] for an image of [" +
+                    std::to_string(frame.height) + ", " + std::to_string(frame.width) +
+                    "]; the server must answer masks of the image it was sent");
             }
         }
         out.push_back(std::move(r));
@@ -439,24 +438,24 @@ std::string VlmGroundingDetector::description() const {
            " boxes) at " + m_settings.url;
 }
 
-std::vector<RawInstance> VlmGroundingDetector::ask(const Frame& frame,
-                                                   DetectorExchange& exchange) {
+std::vector<RawInstance> VlmGroundingDetector::ask(const Frame& frame, DetectorExchange& exchange) {
     vlm::PromptLibrary prompts(vlm::builtInPromptDir());
     std::string phrases;
     for (const std::string& p : m_prompt.phrases)
         phrases += (phrases.empty() ? "" : ", ") + p;
     const cv::Size modelInput = qwenResize(frame.rgb.size());
-    const std::string coordinates =
-        m_settings.grounding == GroundingFormat::Normalised1000
-            ? "coordinates from 0 to 1000 on both axes"
-            : "absolute pixel coordinates of the image (" + std::to_string(modelInput.width) +
-                  "x" + std::to_string(modelInput.height) + ")";
+    const std::string coordinates = m_settings.grounding == GroundingFormat::Normalised1000
+                                        ? "coordinates from 0 to 1000 on both axes"
+                                        : "absolute pixel coordinates of the image (" +
+                                              std::to_string(modelInput.width) + "x" +
+                                              std::to_string(modelInput.height) + ")";
     vlm::ChatRequest request;
     try {
         const vlm::PromptTemplate t = prompts.get("grounding");
         request.messages.push_back(
             {"user",
-             vlm::PromptLibrary::render(t.text, {{"phrases", phrases}, {"coordinates", coordinates}}),
+             vlm::PromptLibrary::render(t.text,
+                                        {{"phrases", phrases}, {"coordinates", coordinates}}),
              {vlm::pngPart(frame.rgb, "high")}});
     } catch (const std::exception& e) {
         throw DetectorError(std::string("the grounding prompt: ") + e.what());
@@ -494,8 +493,8 @@ std::unique_ptr<NetworkDetector> makeNetworkDetector(const DetectorSettings& s) 
         endpoint.totalTimeoutSeconds = s.timeoutSeconds;
         endpoint.callDeadlineSeconds = s.timeoutSeconds * 2;
         endpoint.maxAttempts = 2;
-        return std::make_unique<VlmGroundingDetector>(
-            s, std::make_unique<vlm::ChatClient>(endpoint));
+        return std::make_unique<VlmGroundingDetector>(s,
+                                                      std::make_unique<vlm::ChatClient>(endpoint));
     }
     throw DetectorError("detector '" + s.kind +
                         "' is not a kind this build asks; use groundedsam2, roboflow, "

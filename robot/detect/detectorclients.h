@@ -48,7 +48,7 @@ struct DetectorSettings {
 struct DetectorExchange {
     std::string server;
     std::string prompt;
-    cv::Mat imageSent; ///< RGB, what went over the wire
+    cv::Mat imageSent;  ///< RGB, what went over the wire
     std::string answer; ///< the raw body (cut at 64 kB)
     std::vector<Detection> detections;
     CheckReport report;

@@ -46,8 +46,8 @@ std::string httpAnswer(int status, const std::string& body) {
                          : status == 413 ? "Payload Too Large"
                                          : "Internal Server Error";
     return "HTTP/1.1 " + std::to_string(status) + " " + reason +
-           "\r\nContent-Type: application/json\r\nContent-Length: " +
-           std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body;
+           "\r\nContent-Type: application/json\r\nContent-Length: " + std::to_string(body.size()) +
+           "\r\nConnection: close\r\n\r\n" + body;
 }
 
 std::string errorBody(const std::string& message) {
@@ -64,8 +64,9 @@ DetectRequest parseDetectRequest(const std::string& body) {
     const auto image = j.find("image");
     if (image == j.end() || !image->is_string())
         throw BadRequest("the request has no 'image' (a base64 PNG or JPEG)");
-    const QByteArray::FromBase64Result decoded = QByteArray::fromBase64Encoding(
-        QByteArray::fromStdString(image->get<std::string>()), QByteArray::AbortOnBase64DecodingErrors);
+    const QByteArray::FromBase64Result decoded =
+        QByteArray::fromBase64Encoding(QByteArray::fromStdString(image->get<std::string>()),
+                                       QByteArray::AbortOnBase64DecodingErrors);
     if (!decoded)
         throw BadRequest("'image' is not base64");
     const cv::Mat bytes(1, static_cast<int>(decoded.decoded.size()), CV_8UC1,
@@ -111,8 +112,7 @@ std::string detectAnswer(const std::vector<Detection>& detections, cv::Size size
     nlohmann::json list = nlohmann::json::array();
     for (const Detection& d : detections) {
         list.push_back({{"class_name", d.label},
-                        {"bbox",
-                         {d.box.x, d.box.y, d.box.x + d.box.width, d.box.y + d.box.height}},
+                        {"bbox", {d.box.x, d.box.y, d.box.x + d.box.width, d.box.y + d.box.height}},
                         {"score", d.score},
                         {"segmentation", encodeCocoRle(d.mask)}});
     }

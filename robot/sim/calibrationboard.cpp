@@ -7,8 +7,8 @@ Eigen::Isometry3d boardOnTool(const camera::Board& b) {
     // tool (towards the camera when the tool looks away from it); its first inner corner
     // offset so that the board's middle is on the tool's axis.
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-    t.translation() = Eigen::Vector3d(-(b.cols - 1) * b.square / 2.0,
-                                      -(b.rows - 1) * b.square / 2.0, -0.03);
+    t.translation() =
+        Eigen::Vector3d(-(b.cols - 1) * b.square / 2.0, -(b.rows - 1) * b.square / 2.0, -0.03);
     return t;
 }
 
@@ -30,7 +30,8 @@ std::vector<ExtraBox> boardBoxes(const camera::Board& b, const Eigen::Isometry3d
                 continue;
             ExtraBox s;
             s.size = Eigen::Vector3d(b.square, b.square, 0.001);
-            s.centre = boardInBase * Eigen::Vector3d((i - 0.5) * b.square, (j - 0.5) * b.square, 0.0);
+            s.centre =
+                boardInBase * Eigen::Vector3d((i - 0.5) * b.square, (j - 0.5) * b.square, 0.0);
             s.rotation = R;
             s.rgb = {0.03f, 0.03f, 0.03f};
             out.push_back(s);

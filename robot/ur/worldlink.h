@@ -8,8 +8,8 @@
 //
 // Protocol, one line each way: the server greets "scene NAME"; "reset" puts the scene back as
 // the file describes it (answered "reset"); "sync" is answered with every change since the
-// last sync ("reset" first when another client started the scene over, "pick ID", "put ID on|in PARENT DX DY", "open ID 0|1 [HOW_FAR]"), "tcp X Y Z",
-// "synced".
+// last sync ("reset" first when another client started the scene over, "pick ID", "put ID on|in
+// PARENT DX DY", "open ID 0|1 [HOW_FAR]"), "tcp X Y Z", "synced".
 
 #include "robot/ur/tcp.h"
 

@@ -46,8 +46,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             f.pixelFormat = evlm::camera::fourcc(codes[data[0] % 5 - 2]);
             if (f.pixelFormat == evlm::camera::fourcc("Z16 ")) {
                 const cv::Mat depth = evlm::camera::depthImage(f);
-                const evlm::CameraIntrinsics k{f.width, f.height, 30.0, 30.0, f.width / 2.0,
-                                               f.height / 2.0};
+                const evlm::CameraIntrinsics k{f.width, f.height,      30.0,
+                                               30.0,    f.width / 2.0, f.height / 2.0};
                 Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
                 t.translation() = Eigen::Vector3d(0.015, 0.0, 0.0);
                 (void)evlm::camera::alignDepthToColour(depth, k, k, t);

@@ -3,8 +3,8 @@
 // (DetectorError, BadRequest), and what it returns passes the answer checks without throwing
 // anything else.
 
-#include "robot/detect/detectorclients.h"
 #include "robot/detect/detections.h"
+#include "robot/detect/detectorclients.h"
 #include "robot/detect/detectserver.h"
 
 #include <nlohmann/json.hpp>

@@ -84,14 +84,16 @@ void TestCameras::initTestCase() {
 void TestCameras::fourccsAndRoles() {
     QCOMPARE(fourccText(fourcc("YUYV")), std::string("YUYV"));
     QCOMPARE(fourcc("Z16 "), 0x2036315Au);
-    VideoDevice colour{"/dev/video4", "Intel(R) RealSense(TM) Depth Camera 435 ", "uvcvideo", "usb",
-                       true, {{fourcc("YUYV"), "YUYV 4:2:2", {{640, 480}}}}};
-    VideoDevice depth{"/dev/video2", "Intel(R) RealSense(TM) Depth Camera 435 ", "uvcvideo", "usb",
-                      true, {{fourcc("Z16 "), "16-bit Depth", {{640, 480}}}}};
+    VideoDevice colour{"/dev/video4", "Intel(R) RealSense(TM) Depth Camera 435 ",
+                       "uvcvideo",    "usb",
+                       true,          {{fourcc("YUYV"), "YUYV 4:2:2", {{640, 480}}}}};
+    VideoDevice depth{"/dev/video2", "Intel(R) RealSense(TM) Depth Camera 435 ",
+                      "uvcvideo",    "usb",
+                      true,          {{fourcc("Z16 "), "16-bit Depth", {{640, 480}}}}};
     VideoDevice ir{"/dev/video3", "Intel(R) RealSense(TM) Depth Camera 435 ", "uvcvideo", "usb",
-                   true, {{fourcc("GREY"), "8-bit Greyscale", {}}}};
-    VideoDevice webcam{"/dev/video0", "HD Webcam", "uvcvideo", "usb", true,
-                       {{fourcc("MJPG"), "Motion-JPEG", {}}}};
+                   true,          {{fourcc("GREY"), "8-bit Greyscale", {}}}};
+    VideoDevice webcam{"/dev/video0", "HD Webcam", "uvcvideo",
+                       "usb",         true,        {{fourcc("MJPG"), "Motion-JPEG", {}}}};
     VideoDevice metadata{"/dev/video1", "HD Webcam", "uvcvideo", "usb", false, {}};
     QCOMPARE(colour.role(), std::string("D435 colour"));
     QCOMPARE(depth.role(), std::string("D435 depth"));
@@ -300,8 +302,7 @@ void TestCameras::theFolderCameraNamesWhatIsMissing() {
     cv::imwrite(empty + "/rgb.png", cv::Mat(4, 4, CV_8UC3, cv::Scalar(1, 2, 3)));
     QVERIFY2(message(empty).find("camera.json") != std::string::npos, message(empty).c_str());
     std::ofstream(empty + "/camera.json") << R"({"intrinsics": {"width": 4}})";
-    QVERIFY2(message(empty).find("intrinsics.height") != std::string::npos,
-             message(empty).c_str());
+    QVERIFY2(message(empty).find("intrinsics.height") != std::string::npos, message(empty).c_str());
     std::ofstream(empty + "/camera.json")
         << R"({"intrinsics": {"width": 8, "height": 8, "fx": 5, "fy": 5, "cx": 4, "cy": 4},
               "camera_to_base": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]})";
@@ -315,7 +316,8 @@ void TestCameras::calibrationFilesRoundTripAndNameTheirFaults() {
     c.colourDistortion = {0.01, -0.02, 0.0, 0.0, 0.003};
     c.colourRmsPixels = 0.21;
     c.colourMeasured = {"2026-12-01T09:00:00Z", "chessboard 8x5, 25 mm, 14 views"};
-    c.cameraToBase.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
+    c.cameraToBase.linear() =
+        Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
     c.cameraToBase.translation() = Eigen::Vector3d(-0.15, 0.02, 0.9);
     c.handEyeMeasured = {"2026-12-01T09:30:00Z", "cv::calibrateHandEye (Park), 12 poses"};
     c.handEyeRotationDeg = {0.1, 0.2};
@@ -377,9 +379,8 @@ void TestCameras::theWizardRecoversTheSimulatedCamera() {
     sim::SimulatedArm arm(scene.world, test::armModel(), {});
     sim::SimulatedCamera camera(scene.world, {}, robot::sharedSceneRenderer());
     const Board board;
-    camera.setExtras([&] {
-        return sim::boardBoxes(board, *arm.toolPose() * sim::boardOnTool(board));
-    });
+    camera.setExtras(
+        [&] { return sim::boardBoxes(board, *arm.toolPose() * sim::boardOnTool(board)); });
     const CameraIntrinsics truth = camera.setup().intrinsics;
     const Eigen::Isometry3d truePose = camera.setup().cameraToBase();
     const std::vector<Eigen::Isometry3d> poses =
@@ -403,9 +404,12 @@ void TestCameras::theWizardRecoversTheSimulatedCamera() {
              qPrintable(QString::number(result.colour.fx)));
     QVERIFY2(std::abs(result.colour.fy - truth.fy) / truth.fy < 0.005,
              qPrintable(QString::number(result.colour.fy)));
-    QVERIFY2(std::abs(result.colour.cx - truth.cx) < 2.0, qPrintable(QString::number(result.colour.cx)));
-    QVERIFY2(std::abs(result.colour.cy - truth.cy) < 2.0, qPrintable(QString::number(result.colour.cy)));
-    const double positionMm = (result.cameraToBase.translation() - truePose.translation()).norm() * 1000;
+    QVERIFY2(std::abs(result.colour.cx - truth.cx) < 2.0,
+             qPrintable(QString::number(result.colour.cx)));
+    QVERIFY2(std::abs(result.colour.cy - truth.cy) < 2.0,
+             qPrintable(QString::number(result.colour.cy)));
+    const double positionMm =
+        (result.cameraToBase.translation() - truePose.translation()).norm() * 1000;
     const double angle = angleBetweenDeg(result.cameraToBase.linear(), truePose.linear());
     QVERIFY2(positionMm < 5.0, qPrintable(QString::number(positionMm)));
     QVERIFY2(angle < 0.3, qPrintable(QString::number(angle)));

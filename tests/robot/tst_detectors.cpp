@@ -10,8 +10,8 @@
 #include "engine/offline/graphvalidator.h"
 #include "engine/offline/symbolicplanner.h"
 #include "engine/taskloop.h"
-#include "robot/detect/detectorclients.h"
 #include "robot/detect/detections.h"
+#include "robot/detect/detectorclients.h"
 #include "robot/detect/detectserver.h"
 #include "robot/detect/scenedetector.h"
 #include "robot/sim/scenefile.h"
@@ -72,8 +72,7 @@ std::string serverUrl(const test::HttpServer& server, const std::string& path) {
 
 cv::Mat decodedImage(const std::string& base64) {
     const QByteArray bytes = QByteArray::fromBase64(QByteArray::fromStdString(base64));
-    const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1,
-                      const_cast<char*>(bytes.data()));
+    const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
     return cv::imdecode(raw, cv::IMREAD_COLOR);
 }
 
@@ -114,8 +113,7 @@ void TestDetectors::cocoRleAgainstAMaskWorkedOutByHand() {
     //   0 1 1 0               runs: 3 zeros, 2 ones, 1 zero, 1 one, 4 zeros, 1 one
     //   0 1 0 0               compressed: 3, 2, 1, then differences to the run two before:
     //   0 0 0 1               1-2 = -1 -> 'O' (31+48), 4-1 = 3 -> '3', 1-1 = 0 -> '0'
-    cv::Mat expected = (cv::Mat_<std::uint8_t>(3, 4) << 0, 255, 255, 0, 0, 255, 0, 0, 0, 0, 0,
-                        255);
+    cv::Mat expected = (cv::Mat_<std::uint8_t>(3, 4) << 0, 255, 255, 0, 0, 255, 0, 0, 0, 0, 0, 255);
     const json compressed = {{"size", {3, 4}}, {"counts", "321O30"}};
     const cv::Mat decoded = decodeCocoRle(compressed);
     QCOMPARE(decoded.rows, 3);
@@ -141,12 +139,10 @@ void TestDetectors::cocoRleRoundTripsAndRefusesBrokenCounts() {
             std::string::npos);
     QVERIFY(refused({{"size", {3, 4}}, {"counts", "32~"}}).find("alphabet") != std::string::npos);
     QVERIFY(refused({{"size", {3}}, {"counts", "0"}}).find("size") != std::string::npos);
-    QVERIFY(refused({{"size", {0, 4}}, {"counts", ""}}).find("no image size") !=
-            std::string::npos);
+    QVERIFY(refused({{"size", {0, 4}}, {"counts", ""}}).find("no image size") != std::string::npos);
     QVERIFY(refused({{"size", {3, 4}}, {"counts", {3, -2, 11}}}).find("negative") !=
             std::string::npos);
-    QVERIFY(refused({{"size", {3, 4}}, {"counts", "3_"}}).find("ends inside") !=
-            std::string::npos);
+    QVERIFY(refused({{"size", {3, 4}}, {"counts", "3_"}}).find("ends inside") != std::string::npos);
     QVERIFY(refused(json::array()).find("not an object") != std::string::npos);
 }
 
@@ -217,7 +213,8 @@ void TestDetectors::groundedSamAnswerIsCheckedAndCompleted() {
                                      rectMask(cv::Rect(300, 50, 40, 40)))); // below threshold
     // A box past the image's edge, clamped; its mask comes from box and depth.
     annotations.push_back({{"class_name", "cup"}, {"bbox", {600, 420, 700, 520}}, {"score", 0.7}});
-    server.push({200, json{{"annotations", annotations}, {"box_format", "xyxy"}}.dump(), {}, 0, false});
+    server.push(
+        {200, json{{"annotations", annotations}, {"box_format", "xyxy"}}.dump(), {}, 0, false});
 
     GroundedSamDetector detector(settingsFor("groundedsam2", serverUrl(server, "/detect")));
     detector.setGoal("Put the banana into the drawer");
@@ -296,15 +293,16 @@ void TestDetectors::groundedSamFailuresNameTheServersAnswer_data() {
     QTest::addColumn<int>("delayMs");
     QTest::addColumn<QString>("expected");
     const std::string wrongSize =
-        json{{"annotations",
-              {annotation("banana", cv::Rect(1, 1, 5, 5), 0.9, rectMask({1, 1, 5, 5}, {320, 240}))}}}
+        json{
+            {"annotations",
+             {annotation("banana", cv::Rect(1, 1, 5, 5), 0.9, rectMask({1, 1, 5, 5}, {320, 240}))}}}
             .dump();
     QTest::newRow("HTTP 500") << 500 << R"({"detail": "CUDA out of memory"})" << 0
                               << "answered HTTP 500: {\"detail\": \"CUDA out of memory\"}";
     QTest::newRow("not JSON") << 200 << "<html>502 Bad Gateway</html>" << 0
                               << "is not JSON: <html>502 Bad Gateway</html>";
-    QTest::newRow("no annotations") << 200 << R"({"results": []})" << 0
-                                    << "has no list 'annotations'";
+    QTest::newRow("no annotations")
+        << 200 << R"({"results": []})" << 0 << "has no list 'annotations'";
     QTest::newRow("box not four numbers")
         << 200 << R"({"annotations": [{"class_name": "banana", "bbox": [1, 2, 3]}]})" << 0
         << "annotations[0].bbox is not four numbers";
@@ -367,12 +365,15 @@ void TestDetectors::roboflowBoxesThenSam2Polygons() {
             // A triangle in the box's top-left half.
             const json poly = {{x0, y0}, {x0 + 100, y0}, {x0, y0 + 80}};
             return {200,
-                    json{{"predictions", {{{"masks", {poly}}, {"confidence", 0.95}}}}}.dump(), {},
-                    0, false};
+                    json{{"predictions", {{{"masks", {poly}}, {"confidence", 0.95}}}}}.dump(),
+                    {},
+                    0,
+                    false};
         }
         return {404, R"({"message": "no such route"})", {}, 0, false};
     });
-    DetectorSettings s = settingsFor("roboflow", "http://127.0.0.1:" + std::to_string(server.port()));
+    DetectorSettings s =
+        settingsFor("roboflow", "http://127.0.0.1:" + std::to_string(server.port()));
     s.apiKey = "rf-secret-key";
     RoboflowDetector detector(s);
     detector.setGoal("Put the banana and the apple on the plate");
@@ -511,7 +512,10 @@ struct ServerRig {
         , validator(KnowledgeBase::builtIn()) {}
     TaskLoop loop(Robot* r = nullptr) {
         return TaskLoop({&camera, &detector, &perception, &planner, &validator, r ? r : &robot,
-                         nullptr, [this] { return planner.believedGraph(); }},
+                         nullptr,
+                         [this] {
+                             return planner.believedGraph();
+                         }},
                         LoopConfig{});
     }
     sim::Scene scene;
@@ -559,7 +563,10 @@ void TestDetectors::aFailingDetectorEndsTheRunBeforeAnythingMoves() {
     GroundedSamDetector bad(settingsFor("groundedsam2", serverUrl(broken, "/detect")));
     CountingRobot counting(rig.robot);
     TaskLoop loop({&rig.camera, &bad, &rig.perception, &rig.planner, &rig.validator, &counting,
-                   nullptr, [&] { return rig.planner.believedGraph(); }},
+                   nullptr,
+                   [&] {
+                       return rig.planner.believedGraph();
+                   }},
                   LoopConfig{});
     const RunResult r = loop.run(rig.scene.goal);
     QCOMPARE(r.outcome, RunOutcome::PerceptionError);

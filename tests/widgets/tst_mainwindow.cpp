@@ -83,9 +83,8 @@ void TestMainWindow::chineseTranslationIsComplete() {
             const bool open =
                 xml.attributes().value(QLatin1String("type")) == QLatin1String("unfinished");
             // A plural message holds its forms as <numerusform> children.
-            if (open || xml.readElementText(QXmlStreamReader::IncludeChildElements)
-                            .trimmed()
-                            .isEmpty()) {
+            if (open ||
+                xml.readElementText(QXmlStreamReader::IncludeChildElements).trimmed().isEmpty()) {
                 unfinished << source;
             }
         }
