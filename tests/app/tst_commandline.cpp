@@ -163,6 +163,8 @@ private slots:
     void consoleOpensUnderXvfbQuietly();
     void urEmulatorServesUntilTerminated();
     void runDrivesTheEmulatedUrToTheGoal();
+    void recordedFramesAndADetectorServerFromTheCommandLine();
+    void camerasAndCalibrateFromTheCommandLine();
 };
 
 void TestCommandLine::helpExitsZero_data() {
@@ -846,6 +848,62 @@ void TestCommandLine::runDrivesTheEmulatedUrToTheGoal() {
     QVERIFY2(none.err.contains("cannot connect to the UR at 127.0.0.1") &&
                  none.err.contains("dashboard"),
              qPrintable(none.err));
+}
+
+void TestCommandLine::recordedFramesAndADetectorServerFromTheCommandLine() {
+    // What render writes is a folder camera's input; detect-server answers it over HTTP.
+    QTemporaryDir dir;
+    Run r = run(cli, {"render", "--scene", "task5_fruit_drawer", "--out", dir.path()});
+    QCOMPARE(r.exitCode, 0);
+    QVERIFY(QFileInfo::exists(dir.filePath("camera.json")));
+    QProcess server;
+    server.start(cli, {"detect-server", "--scene", "task5_fruit_drawer", "--port", "0"});
+    QVERIFY(server.waitForReadyRead(20000));
+    const QString banner = QString::fromUtf8(server.readLine());
+    const qsizetype at = banner.indexOf(QStringLiteral("http://"));
+    QVERIFY2(at >= 0, qPrintable(banner));
+    const QString url = banner.mid(at).section(QLatin1Char(','), 0, 0).trimmed();
+    r = run(cli, {"run", "--scene", "task5_fruit_drawer", "--camera", "folder", "--camera-device",
+                  dir.path(), "--detector", url, "--max-steps", "1", "--failure-rate", "0"});
+    server.terminate();
+    server.waitForFinished(10000);
+    QVERIFY2(r.out.contains("GRASP cup"), qPrintable(r.out + r.err));
+    QVERIFY2(r.err.contains("the camera does not watch the simulated arm's scene"),
+             qPrintable(r.err));
+    QVERIFY2(QString::fromUtf8(server.readAllStandardOutput()).contains("stopped after"),
+             "the server did not end cleanly");
+    // A detector nobody serves ends the run before anything moves, and says where it looked.
+    r = run(cli, {"run", "--scene", "task2_bread_plate", "--detector",
+                  "http://127.0.0.1:9/detect"});
+    QVERIFY2(r.out.contains("perception_error") && r.out.contains("cannot reach"),
+             qPrintable(r.out + r.err));
+    QVERIFY2(!r.out.contains("GRASP"), qPrintable(r.out));
+    // Kinds that need more say what.
+    r = run(cli, {"run", "--scene", "task2_bread_plate", "--detector", "roboflow"});
+    QCOMPARE(r.exitCode, 2);
+    QVERIFY2(r.err.contains("--detector-url"), qPrintable(r.err));
+    r = run(cli, {"run", "--scene", "task2_bread_plate", "--camera", "folder"});
+    QCOMPARE(r.exitCode, 2);
+    QVERIFY2(r.err.contains("--camera-device"), qPrintable(r.err));
+}
+
+void TestCommandLine::camerasAndCalibrateFromTheCommandLine() {
+    QTemporaryDir dir;
+    Run r = run(cli, {"cameras", "--dev", dir.path()});
+    QCOMPARE(r.exitCode, 0);
+    QVERIFY2(r.out.contains("no video devices"), qPrintable(r.out));
+    const QString file = dir.filePath("calibration.json");
+    r = run(cli, {"calibrate", "--out", file, "--poses", "20"});
+    QVERIFY2(r.exitCode == 0, qPrintable(r.out + r.err));
+    QVERIFY2(r.out.contains("board found") && r.out.contains("hand-eye"), qPrintable(r.out));
+    QFile f(file);
+    QVERIFY(f.open(QIODevice::ReadOnly));
+    const auto j = nlohmann::json::parse(f.readAll().toStdString());
+    QCOMPARE(j["version"].get<int>(), 1);
+    QVERIFY(j["camera_to_base"]["measured"]["how"].get<std::string>().find("eye-to-hand") !=
+            std::string::npos);
+    r = run(cli, {"calibrate", "--out", file, "--poses", "2"});
+    QCOMPARE(r.exitCode, 2);
 }
 
 QTEST_GUILESS_MAIN(TestCommandLine)
