@@ -503,7 +503,7 @@
 <context>
     <name>evlm::widgets::CameraView</name>
     <message>
-        <location filename="../widgets/cameraview.cpp" line="134"/>
+        <location filename="../widgets/cameraview.cpp" line="143"/>
         <source>No camera frame yet. Press Run to start the task; the camera&apos;s view appears here.</source>
         <translation>尚无相机画面。按“运行”开始任务，相机画面将显示在这里。</translation>
     </message>
@@ -729,7 +729,7 @@
         <translation>ExploreVLM 控制台</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="324"/>
+        <location filename="../widgets/mainwindow.cpp" line="327"/>
         <source>Ready</source>
         <translation>就绪</translation>
     </message>
@@ -948,106 +948,111 @@
         <translation>相机：标签</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="271"/>
+        <location filename="../widgets/mainwindow.cpp" line="264"/>
+        <source>Camera: the detector&apos;s scores</source>
+        <translation>相机：检测器的分数</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="274"/>
         <source>Camera: zoom in</source>
         <translation>相机：放大</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="273"/>
+        <location filename="../widgets/mainwindow.cpp" line="276"/>
         <source>Camera: zoom out</source>
         <translation>相机：缩小</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="275"/>
+        <location filename="../widgets/mainwindow.cpp" line="278"/>
         <source>Camera: fit</source>
         <translation>相机：适应窗口</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="282"/>
+        <location filename="../widgets/mainwindow.cpp" line="285"/>
         <source>Idle</source>
         <translation>空闲</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="284"/>
+        <location filename="../widgets/mainwindow.cpp" line="287"/>
         <source>Steps: 0</source>
         <translation>步数：0</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="285"/>
+        <location filename="../widgets/mainwindow.cpp" line="288"/>
         <source>VLM: no calls</source>
         <translation>VLM：无调用</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="289"/>
+        <location filename="../widgets/mainwindow.cpp" line="292"/>
         <source>Cancel call</source>
         <translation>取消调用</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="297"/>
-        <location filename="../widgets/mainwindow.cpp" line="703"/>
+        <location filename="../widgets/mainwindow.cpp" line="300"/>
+        <location filename="../widgets/mainwindow.cpp" line="706"/>
         <source>%1 call in flight: %2 s</source>
         <translation>%1 调用进行中：%2 秒</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="359"/>
+        <location filename="../widgets/mainwindow.cpp" line="362"/>
         <source>Approve every step</source>
         <translation>逐步批准</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="361"/>
+        <location filename="../widgets/mainwindow.cpp" line="364"/>
         <source>Approve steps on marked objects</source>
         <translation>批准涉及标记物体的步骤</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="363"/>
+        <location filename="../widgets/mainwindow.cpp" line="366"/>
         <source>Autonomous</source>
         <translation>自主</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="369"/>
+        <location filename="../widgets/mainwindow.cpp" line="372"/>
         <source>ExploreVLM Console — %1</source>
         <translation>ExploreVLM 控制台 — %1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="375"/>
+        <location filename="../widgets/mainwindow.cpp" line="378"/>
         <source>The scene&apos;s own goal</source>
         <translation>场景自带的目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="569"/>
-        <location filename="../widgets/mainwindow.cpp" line="605"/>
-        <location filename="../widgets/mainwindow.cpp" line="612"/>
+        <location filename="../widgets/mainwindow.cpp" line="572"/>
+        <location filename="../widgets/mainwindow.cpp" line="608"/>
+        <location filename="../widgets/mainwindow.cpp" line="615"/>
         <source>Running</source>
         <translation>运行中</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="613"/>
+        <location filename="../widgets/mainwindow.cpp" line="616"/>
         <source>Running: %1</source>
         <translation>运行中：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="589"/>
+        <location filename="../widgets/mainwindow.cpp" line="592"/>
         <source>Waiting for your approval of step %1</source>
         <translation>等待您批准第 %1 步</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="590"/>
+        <location filename="../widgets/mainwindow.cpp" line="593"/>
         <source>Step %1 waits: %2 — Approve (Ctrl+Return), Edit (Ctrl+E), Skip (Ctrl+K), Insert (Ctrl+I) or Stop (Esc)</source>
         <translation>第 %1 步等待中：%2 — 批准（Ctrl+Return）、编辑（Ctrl+E）、跳过（Ctrl+K）、插入（Ctrl+I）或停止（Esc）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="600"/>
+        <location filename="../widgets/mainwindow.cpp" line="603"/>
         <source>Paused before step %1</source>
         <translation>已在第 %1 步之前暂停</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="602"/>
+        <location filename="../widgets/mainwindow.cpp" line="605"/>
         <source>Paused before %1: press Step for one step, or Pause again to resume</source>
         <translation>已在 %1 之前暂停：按“单步”执行一步，或再次按“暂停”继续</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="563"/>
-        <location filename="../widgets/mainwindow.cpp" line="567"/>
+        <location filename="../widgets/mainwindow.cpp" line="566"/>
+        <location filename="../widgets/mainwindow.cpp" line="570"/>
         <source>Steps: %1</source>
         <translation>步数：%1</translation>
     </message>
@@ -1057,92 +1062,92 @@
         <translation>立即停止机器人和本次运行（Esc）。这不是安全功能：示教器上的急停才是。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="623"/>
+        <location filename="../widgets/mainwindow.cpp" line="626"/>
         <source>Finished: %1</source>
         <translation>已结束：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="625"/>
+        <location filename="../widgets/mainwindow.cpp" line="628"/>
         <source>Finished after %1 steps: %2</source>
         <translation>%1 步后结束：%2</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="628"/>
+        <location filename="../widgets/mainwindow.cpp" line="631"/>
         <source>Done in %1 steps: %2</source>
         <translation>%1 步完成：%2</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="631"/>
+        <location filename="../widgets/mainwindow.cpp" line="634"/>
         <source>Stopped after %1 steps. The robot holds still; press Run to go on from here, or File › Reset the scene to start over.</source>
         <translation>%1 步后已停止。机器人保持静止；按“运行”从此处继续，或通过 文件 › 重置场景 重新开始。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="636"/>
+        <location filename="../widgets/mainwindow.cpp" line="639"/>
         <source>The planner judges the goal impossible: %1. Check the goal&apos;s wording and the scene graph, then run again.</source>
         <translation>规划器判断目标无法实现：%1。请检查目标的表述和场景图，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="642"/>
+        <location filename="../widgets/mainwindow.cpp" line="645"/>
         <source>The run hit its limit (%1). Look at the feedback for steps that keep failing; raise the limit in Settings if the task is long.</source>
         <translation>运行达到上限（%1）。请在反馈中查看反复失败的步骤；如果任务较长，请在设置中提高上限。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="647"/>
+        <location filename="../widgets/mainwindow.cpp" line="650"/>
         <source>The robot faulted: %1. Clear the fault on the robot, then reset the scene or run again.</source>
         <translation>机器人故障：%1。请清除机器人上的故障，然后重置场景或重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="652"/>
+        <location filename="../widgets/mainwindow.cpp" line="655"/>
         <source>The planner could not go on: %1. Nothing was executed for it. Check the goal, the VLM settings or the prompts, then run again.</source>
         <translation>规划器无法继续：%1。未因此执行任何动作。请检查目标、VLM 设置或提示词，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="657"/>
+        <location filename="../widgets/mainwindow.cpp" line="660"/>
         <source>Perception failed: %1. Nothing moved. Check the camera and the VLM settings, or switch perception to offline in Settings.</source>
         <translation>感知失败：%1。机器人未动作。请检查相机和 VLM 设置，或在设置中将感知切换为离线。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="662"/>
+        <location filename="../widgets/mainwindow.cpp" line="665"/>
         <source>The validator could not judge the last step: %1. Nothing moved after it. Check the VLM settings or the validator&apos;s prompt, or switch the validator to offline in Settings, then run again.</source>
         <translation>验证器无法判断上一步：%1。此后没有任何动作。请检查 VLM 设置或验证器的提示词，或在设置中将验证器切换为离线，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="687"/>
+        <location filename="../widgets/mainwindow.cpp" line="690"/>
         <source>VLM: %1 calls, %2 + %3 tokens, $%4</source>
         <translation>VLM：%1 次调用，%2 + %3 个 token，$%4</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="743"/>
+        <location filename="../widgets/mainwindow.cpp" line="746"/>
         <source>Quit while a task runs?</source>
         <translation>任务运行中，确定退出？</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="744"/>
+        <location filename="../widgets/mainwindow.cpp" line="747"/>
         <source>A task is running. Quitting stops the robot and ends the run.</source>
         <translation>有任务正在运行。退出将停止机器人并结束运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="760"/>
+        <location filename="../widgets/mainwindow.cpp" line="763"/>
         <source>Open a recorded session</source>
         <translation>打开录制的会话</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="777"/>
+        <location filename="../widgets/mainwindow.cpp" line="780"/>
         <source>A task is running; stop it before opening a recorded session.</source>
         <translation>有任务正在运行；请先停止，再打开录制的会话。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="787"/>
+        <location filename="../widgets/mainwindow.cpp" line="790"/>
         <source>Showing a recorded session: step through it in the Recorded session panel. Press Run to work on the live scene again.</source>
         <translation>正在显示录制的会话：请在“录制的会话”面板中逐步查看。按“运行”回到实时场景。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="793"/>
+        <location filename="../widgets/mainwindow.cpp" line="796"/>
         <source>About ExploreVLM Console</source>
         <translation>关于 ExploreVLM 控制台</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="794"/>
+        <location filename="../widgets/mainwindow.cpp" line="797"/>
         <source>&lt;p&gt;&lt;b&gt;ExploreVLM Console&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;Closed-loop robot task planning with vision-language models: scene graph, dual-stage planner with self-reflection, and an execution validator after every step.&lt;/p&gt;</source>
         <translation>&lt;p&gt;&lt;b&gt;ExploreVLM 控制台&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;基于视觉语言模型的闭环机器人任务规划：场景图、带自我反思的双阶段规划器，以及每一步之后的执行验证器。&lt;/p&gt;</translation>
     </message>

@@ -36,10 +36,12 @@ void CameraView::setFrame(const FrameSnapshot& f) {
     m_masks.fill(Qt::transparent);
     m_boxes.clear();
     m_detected.clear();
+    m_scores.clear();
     for (std::size_t i = 0; i < f.detections.size(); ++i) {
         const auto& d = f.detections[i];
         m_boxes.emplace_back(d.box.x, d.box.y, d.box.width, d.box.height);
         m_detected.push_back(QString::fromStdString(d.label));
+        m_scores.push_back(d.score);
         if (d.mask.size() != rgb.size()) {
             continue;
         }
@@ -74,9 +76,11 @@ void CameraView::setImage(const QImage& rgb, const std::vector<Detection>& boxes
     m_masks = {};
     m_boxes.clear();
     m_detected.clear();
+    m_scores.clear();
     for (const auto& d : boxes) {
         m_boxes.emplace_back(d.box.x, d.box.y, d.box.width, d.box.height);
         m_detected.push_back(QString::fromStdString(d.label));
+        m_scores.push_back(d.score);
     }
     m_ids.assign(m_boxes.size(), QString());
     update();
@@ -112,6 +116,11 @@ void CameraView::setShowBoxes(bool on) {
 
 void CameraView::setShowLabels(bool on) {
     m_showLabels = on;
+    update();
+}
+
+void CameraView::setShowScores(bool on) {
+    m_showScores = on;
     update();
 }
 
@@ -160,9 +169,12 @@ void CameraView::paintEvent(QPaintEvent*) {
         }
         if (m_showLabels) {
             const QString id = i < m_ids.size() ? m_ids[i] : QString();
-            const QString text = id.isEmpty() || id == m_detected[i]
-                                     ? m_detected[i]
-                                     : id + QStringLiteral(" (") + m_detected[i] + QLatin1Char(')');
+            QString text = id.isEmpty() || id == m_detected[i]
+                               ? m_detected[i]
+                               : id + QStringLiteral(" (") + m_detected[i] + QLatin1Char(')');
+            if (m_showScores && i < m_scores.size()) {
+                text += QStringLiteral(" %1").arg(m_scores[i], 0, 'f', 2);
+            }
             const QRectF bounds = p.fontMetrics().boundingRect(text);
             const QPointF at(m_boxes[i].left(), std::max(bounds.height(), 1.0 * m_boxes[i].top()));
             p.fillRect(QRectF(at.x(), at.y() - bounds.height(), bounds.width() + 4 / scale,

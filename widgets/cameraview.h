@@ -33,6 +33,8 @@ public:
     void setShowMasks(bool on);
     void setShowBoxes(bool on);
     void setShowLabels(bool on);
+    /// The detector's score after each label.
+    void setShowScores(bool on);
     bool showMasks() const { return m_showMasks; }
     /// 1 fits the frame to the panel; 2 shows it twice as large.
     void setZoom(double zoom);
@@ -50,9 +52,11 @@ private:
     std::vector<QRect> m_boxes;
     std::vector<QString> m_detected; ///< the detector's labels
     std::vector<QString> m_ids;      ///< the node id of each detection, from the graph
+    std::vector<double> m_scores;    ///< the detector's score of each detection
     bool m_showMasks = true;
     bool m_showBoxes = true;
     bool m_showLabels = true;
+    bool m_showScores = false;
     double m_zoom = 1.0;
 };
 

@@ -261,10 +261,13 @@ void MainWindow::createDocks() {
     QAction* masks = view->addAction(tr("Camera: masks"));
     QAction* boxes = view->addAction(tr("Camera: boxes"));
     QAction* labels = view->addAction(tr("Camera: labels"));
-    for (QAction* a : {masks, boxes, labels}) {
+    QAction* scores = view->addAction(tr("Camera: the detector's scores"));
+    scores->setObjectName(QStringLiteral("actionShowScores"));
+    for (QAction* a : {masks, boxes, labels, scores}) {
         a->setCheckable(true);
-        a->setChecked(true);
+        a->setChecked(a != scores);
     }
+    connect(scores, &QAction::toggled, m_camera, &CameraView::setShowScores);
     connect(masks, &QAction::toggled, m_camera, &CameraView::setShowMasks);
     connect(boxes, &QAction::toggled, m_camera, &CameraView::setShowBoxes);
     connect(labels, &QAction::toggled, m_camera, &CameraView::setShowLabels);
