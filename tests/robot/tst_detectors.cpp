@@ -27,6 +27,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <mutex>
+
 using namespace evlm;
 using namespace evlm::detect;
 using nlohmann::json;
@@ -497,15 +499,35 @@ void TestDetectors::theServerRefusesBadRequestsAndStrangeImages() {
 
 namespace {
 
+/// The arm holds the world's lock while it moves: the server's thread renders the same world,
+/// and a socket between them is no synchronisation ThreadSanitizer can see.
+class LockedRobot : public test::ForwardingRobot {
+public:
+    LockedRobot(Robot& inner, std::mutex& world)
+        : ForwardingRobot(inner)
+        , m_world(world) {}
+    PrimitiveResult execute(const PrimitiveRequest& r) override {
+        std::lock_guard lock(m_world);
+        return m_inner.execute(r);
+    }
+
+private:
+    std::mutex& m_world;
+};
+
 /// Paper task 5 with the simulated arm and camera, and the GroundedSAM2 client asking the
 /// detection server stand-in over HTTP.
 struct ServerRig {
     explicit ServerRig(const std::string& name)
         : scene(test::shippedScene(name))
-        , robot(scene.world, test::armModel(), {})
+        , arm(scene.world, test::armModel(), {})
+        , robot(arm, worldMutex)
         , camera(scene.world, {}, robot::sharedSceneRenderer())
         , source(scene.world)
-        , server([this](const DetectRequest& r) { return source(r); })
+        , server([this](const DetectRequest& r) {
+            std::lock_guard lock(worldMutex);
+            return source(r);
+        })
         , detector(settingsFor("groundedsam2", server.url()))
         , perception(KnowledgeBase::builtIn())
         , planner(KnowledgeBase::builtIn(), {{scene.goal, scene.formalGoal}})
@@ -518,8 +540,10 @@ struct ServerRig {
                          }},
                         LoopConfig{});
     }
+    std::mutex worldMutex;
     sim::Scene scene;
-    sim::SimulatedArm robot;
+    sim::SimulatedArm arm;
+    LockedRobot robot;
     sim::SimulatedCamera camera;
     SceneDetectSource source;
     DetectServer server;
@@ -561,7 +585,7 @@ void TestDetectors::aFailingDetectorEndsTheRunBeforeAnythingMoves() {
     });
     ServerRig rig("task5_fruit_drawer");
     GroundedSamDetector bad(settingsFor("groundedsam2", serverUrl(broken, "/detect")));
-    CountingRobot counting(rig.robot);
+    CountingRobot counting(rig.arm);
     TaskLoop loop({&rig.camera, &bad, &rig.perception, &rig.planner, &rig.validator, &counting,
                    nullptr,
                    [&] {
