@@ -338,6 +338,8 @@ int runRun(const QStringList& arguments) {
     const bool print = !parser.isSet(quiet);
     nlohmann::json results = nlohmann::json::array();
     int successes = 0;
+    // Trials where the system's own verdict and the true state disagree.
+    std::vector<int> falseSuccesses, falseFailures;
     double stepsTotal = 0;
     long plannerCalls = 0;
     long validatorCalls = 0;
@@ -397,8 +399,21 @@ int runRun(const QStringList& arguments) {
             // The true state must hold the goal and the system itself must say it does: a run
             // that ends on a limit, or gives up, is no success however the world looks.
             const bool reached = truth.goalReached();
-            const bool success = reached && r.outcome == RunOutcome::Success;
+            const bool claimed = r.outcome == RunOutcome::Success;
+            const bool success = reached && claimed;
             successes += success ? 1 : 0;
+            // A false success: the system says the goal is reached and it is not. A false
+            // failure: the goal holds, and the system did not say so (it gave up, ran out of
+            // steps, or stopped on an error).
+            const char* verdict = success    ? "success"
+                                  : claimed  ? "false_success"
+                                  : reached  ? "false_failure"
+                                             : "failure";
+            if (claimed && !reached) {
+                falseSuccesses.push_back(trial + 1);
+            } else if (!claimed && reached) {
+                falseFailures.push_back(trial + 1);
+            }
             stepsTotal += r.steps;
             plannerCalls += r.plannerCalls;
             validatorCalls += r.validatorCalls;
@@ -420,10 +435,15 @@ int runRun(const QStringList& arguments) {
             }
             if (print) {
                 std::printf("  -> %s: %s; goal %s in the true state (%d steps, %d planner and %d "
-                            "validator calls)\n\n",
+                            "validator calls)%s\n\n",
                             std::string(nameOf(r.outcome)).c_str(), r.message.c_str(),
                             reached ? "reached" : "NOT reached", r.steps, r.plannerCalls,
-                            r.validatorCalls);
+                            r.validatorCalls,
+                            claimed && !reached   ? "; a FALSE SUCCESS: the system claims a goal the "
+                                                    "true state does not hold"
+                            : !claimed && reached ? "; a false failure: the goal holds, the system "
+                                                    "did not say so"
+                                                  : "");
             }
             rig.reset(); // the next trial starts from the scene file again
             if (!parser.isSet(json)) {
@@ -448,6 +468,8 @@ int runRun(const QStringList& arguments) {
                                {"outcome", std::string(nameOf(r.outcome))},
                                {"message", r.message},
                                {"goal_reached", reached},
+                               {"system_claims_success", claimed},
+                               {"verdict", verdict},
                                {"success", success},
                                {"steps", r.steps},
                                {"planner_calls", r.plannerCalls},
@@ -468,6 +490,15 @@ int runRun(const QStringList& arguments) {
                 100 * hi, stepsTotal / trialCount, plannerCalls, validatorCalls,
                 simulatedArm ? QByteArray::number(rate, 'f', 2).constData() : "the emulator's",
                 ablationName.toUtf8().constData(), replanName.toUtf8().constData());
+    const auto trialList = [](const std::vector<int>& trials) {
+        std::string out;
+        for (int t : trials) {
+            out += (out.empty() ? "" : ", ") + std::to_string(t);
+        }
+        return out.empty() ? std::string("none") : "trial " + out;
+    };
+    std::printf("  false successes: %s; false failures: %s\n", trialList(falseSuccesses).c_str(),
+                trialList(falseFailures).c_str());
     if (parser.isSet(json)) {
         std::ofstream out(parser.value(json).toStdString());
         out << nlohmann::json{{"scene", sceneName},
@@ -476,6 +507,8 @@ int runRun(const QStringList& arguments) {
                               {"ablation", ablationName.toStdString()},
                               {"replan", replanName.toStdString()},
                               {"successes", successes},
+                              {"false_successes", falseSuccesses},
+                              {"false_failures", falseFailures},
                               {"trials", trialCount},
                               {"interval95", {lo, hi}},
                               {"mean_steps", stepsTotal / trialCount},

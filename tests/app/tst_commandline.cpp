@@ -385,15 +385,37 @@ void TestCommandLine::aTrialSucceedsOnlyWhenTheSystemAlsoSaysSo() {
     QVERIFY(out.open(QIODevice::WriteOnly));
     out.write(QByteArray::fromStdString(scene.dump(2)));
     out.close();
-    const Run limited = run(
-        cli, {"run", "--scene", file, "--trials", "1", "--failure-rate", "0", "--max-steps", "1"});
+    const QString json = dir.filePath("limited.json");
+    const Run limited = run(cli, {"run", "--scene", file, "--trials", "1", "--failure-rate", "0",
+                                  "--max-steps", "1", "--json", json});
     QCOMPARE(limited.exitCode, 0);
+    // The goal holds but the system did not say so: a false failure, listed as one.
+    QVERIFY2(limited.out.contains("a false failure"), qPrintable(limited.out));
+    QVERIFY2(limited.out.contains("false successes: none; false failures: trial 1"),
+             qPrintable(limited.out));
+    QFile results(json);
+    QVERIFY(results.open(QIODevice::ReadOnly));
+    const auto j = nlohmann::json::parse(results.readAll().toStdString());
+    QVERIFY2(j["false_failures"] == nlohmann::json::array({1}), j.dump().c_str());
+    QVERIFY2(j["false_successes"] == nlohmann::json::array(), j.dump().c_str());
+    QCOMPARE(j["results"][0]["verdict"].get<std::string>(), std::string("false_failure"));
+    QCOMPARE(j["results"][0]["system_claims_success"].get<bool>(), false);
     QVERIFY2(limited.out.contains("step_limit") || limited.out.contains("step limit"),
              qPrintable(limited.out));
     QVERIFY2(limited.out.contains("goal reached in the true state"), qPrintable(limited.out));
     QVERIFY2(limited.out.contains("success 0/1"), qPrintable(limited.out));
     const Run enough = run(cli, {"run", "--scene", file, "--trials", "1", "--failure-rate", "0"});
     QVERIFY2(enough.out.contains("success 1/1"), qPrintable(enough.out));
+    QVERIFY2(enough.out.contains("false successes: none; false failures: none"),
+             qPrintable(enough.out));
+    // The planner told another goal than the one the true state is judged by: it claims
+    // success for the blue drawer, the red one is still shut.
+    const Run other = run(cli, {"run", "--scene", file, "--trials", "1", "--failure-rate", "0",
+                                "--goal", "(Open drawer_blue)"});
+    QVERIFY2(other.out.contains("a FALSE SUCCESS") &&
+                 other.out.contains("false successes: trial 1; false failures: none"),
+             qPrintable(other.out));
+    QVERIFY2(other.out.contains("success 0/1"), qPrintable(other.out));
 }
 
 void TestCommandLine::runReachesTheGoal() {
