@@ -43,6 +43,9 @@ struct PlannerOutput {
     DualStagePlan plan;
     bool impossible = false;
     std::string impossibleReason;
+    /// Not a judgement of the goal: the planner stops retrying a step that keeps failing
+    /// (impossibleReason says which and how often); the run ends as gave_up.
+    bool gaveUp = false;
 };
 
 /// (P_E, g_E, P_C, g_C) = TaskPlanner(G_t, g, F_t).

@@ -26,6 +26,8 @@ std::string_view nameOf(RunOutcome outcome) {
         return "perception_error";
     case RunOutcome::ValidatorError:
         return "validator_error";
+    case RunOutcome::GaveUp:
+        return "gave_up";
     }
     return "stopped";
 }
@@ -300,6 +302,9 @@ std::optional<TaskLoop::End> TaskLoop::planAndVerify(Run& run) {
     run.operatorNote.clear();
     const auto findings = verify(run);
     notify([&](LoopObserver& o) { o.onPlan(*run.plan, findings); });
+    if (run.plan->gaveUp) {
+        return End{RunOutcome::GaveUp, "gave up: " + run.plan->impossibleReason};
+    }
     if (run.plan->impossible) {
         return End{RunOutcome::Impossible, run.plan->impossibleReason};
     }

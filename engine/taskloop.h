@@ -30,6 +30,7 @@ enum class RunOutcome {
     PlannerError, ///< the planner could not plan (a goal it cannot read, a plan it cannot repair)
     PerceptionError, ///< no scene graph could be made of a frame (a VLM that answered badly twice)
     ValidatorError,  ///< the validator could not judge a step: nothing moved after it
+    GaveUp, ///< the planner stopped retrying a step that kept failing (not a verdict on the goal)
 };
 
 std::string_view nameOf(RunOutcome outcome); ///< "success", "impossible", "step_limit", ...

@@ -4,17 +4,17 @@
 <context>
     <name>ConsoleSettings</name>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="139"/>
+        <location filename="../widgets/consolesettings.cpp" line="142"/>
         <source>no VLM endpoint URL is set; enter one in Settings</source>
         <translation>未设置 VLM 端点 URL；请在设置中填写</translation>
     </message>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="147"/>
+        <location filename="../widgets/consolesettings.cpp" line="150"/>
         <source>the %1 endpoint needs an API key: enter it in Settings or set $%2</source>
         <translation>%1 端点需要 API 密钥：请在设置中填写，或设置 $%2</translation>
     </message>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="157"/>
+        <location filename="../widgets/consolesettings.cpp" line="160"/>
         <source>(none)</source>
         <translation>（无）</translation>
     </message>
@@ -254,112 +254,112 @@
         <translation>VLM 后端无法运行：%1（%2）。也可以在设置中选择离线后端。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="722"/>
+        <location filename="../app/console/consolesession.cpp" line="723"/>
         <source>The session cannot be recorded (%1); the run goes on unrecorded. Choose another session folder in Settings.</source>
         <translation>无法录制会话（%1）；本次运行将不录制。请在设置中选择其他会话文件夹。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="761"/>
+        <location filename="../app/console/consolesession.cpp" line="762"/>
         <source>Running &quot;%1&quot; with %2</source>
         <translation>正在运行“%1”，使用 %2</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="790"/>
+        <location filename="../app/console/consolesession.cpp" line="791"/>
         <source>That step no longer waits for a decision.</source>
         <translation>该步骤已不再等待决定。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="824"/>
+        <location filename="../app/console/consolesession.cpp" line="825"/>
         <source>The language changes at the next start of the console.</source>
         <translation>语言将在控制台下次启动时更改。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="827"/>
+        <location filename="../app/console/consolesession.cpp" line="828"/>
         <source>The VLM modules are chosen but cannot run yet: %1.</source>
         <translation>已选择 VLM 模块，但尚无法运行：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="835"/>
+        <location filename="../app/console/consolesession.cpp" line="836"/>
         <source>No folder for your prompts is set; choose one in Settings.</source>
         <translation>尚未设置您的提示词文件夹；请在设置中选择。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="857"/>
+        <location filename="../app/console/consolesession.cpp" line="858"/>
         <source>Finished (%1) after %2 steps. The simulator&apos;s true state: the scene&apos;s goal is %3.</source>
         <translation>已结束（%1），共 %2 步。仿真器真实状态：场景目标%3。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="860"/>
+        <location filename="../app/console/consolesession.cpp" line="861"/>
         <source>reached</source>
         <translation>已达成</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="860"/>
+        <location filename="../app/console/consolesession.cpp" line="861"/>
         <source>not reached</source>
         <translation>未达成</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="882"/>
+        <location filename="../app/console/consolesession.cpp" line="883"/>
         <source>A task is running; stop it before calibrating the camera.</source>
         <translation>有任务正在运行；标定相机前请先停止它。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="886"/>
+        <location filename="../app/console/consolesession.cpp" line="887"/>
         <source>No rig to calibrate: the robot and camera in Settings could not be built; the banner said why.</source>
         <translation>没有可标定的装置：无法按设置构建机器人和相机；横幅已说明原因。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="893"/>
+        <location filename="../app/console/consolesession.cpp" line="894"/>
         <source>a chessboard of %1 x %2 inner corners (%3 x %4 squares of %5 mm)</source>
         <translation>一块 %1 x %2 个内角点的棋盘格（%3 x %4 个 %5 毫米的方格）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="917"/>
+        <location filename="../app/console/consolesession.cpp" line="918"/>
         <source>Capturing…</source>
         <translation>正在采集…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="923"/>
+        <location filename="../app/console/consolesession.cpp" line="924"/>
         <source>View %1 kept: the board&apos;s %2 corners found.</source>
         <translation>已保留视图 %1：找到标定板的 %2 个角点。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="928"/>
+        <location filename="../app/console/consolesession.cpp" line="929"/>
         <source> The robot gives no tool pose: this view serves the intrinsics only.</source>
         <translation> 机器人未给出工具位姿：此视图仅用于内参。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="946"/>
+        <location filename="../app/console/consolesession.cpp" line="947"/>
         <source>Moving the arm through the proposed poses…</source>
         <translation>正在让机械臂依次经过建议的位姿…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="973"/>
+        <location filename="../app/console/consolesession.cpp" line="974"/>
         <source>Solving…</source>
         <translation>正在求解…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1034"/>
+        <location filename="../app/console/consolesession.cpp" line="1035"/>
         <source>Could not write %1.</source>
         <translation>无法写入 %1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1038"/>
+        <location filename="../app/console/consolesession.cpp" line="1039"/>
         <source>Saved %1: Settings › Camera and detector uses it from the next rig.</source>
         <translation>已保存 %1：设置 › 相机与检测器将从下一个装置起使用它。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1059"/>
+        <location filename="../app/console/consolesession.cpp" line="1060"/>
         <source>The console does not move this robot to poses: move it by hand (freedrive) and capture each view.</source>
         <translation>控制台不会把此机器人移动到位姿：请手动（自由驱动）移动并逐个采集视图。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1093"/>
+        <location filename="../app/console/consolesession.cpp" line="1094"/>
         <source>view %1: %2 corners%3</source>
         <translation>视图 %1：%2 个角点%3</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1096"/>
+        <location filename="../app/console/consolesession.cpp" line="1097"/>
         <source>, with the tool&apos;s pose</source>
         <translation>，含工具位姿</translation>
     </message>
@@ -989,7 +989,7 @@
     </message>
     <message>
         <location filename="../widgets/mainwindow.cpp" line="300"/>
-        <location filename="../widgets/mainwindow.cpp" line="706"/>
+        <location filename="../widgets/mainwindow.cpp" line="712"/>
         <source>%1 call in flight: %2 s</source>
         <translation>%1 调用进行中：%2 秒</translation>
     </message>
@@ -1112,42 +1112,47 @@
         <translation>验证器无法判断上一步：%1。此后没有任何动作。请检查 VLM 设置或验证器的提示词，或在设置中将验证器切换为离线，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="690"/>
+        <location filename="../widgets/mainwindow.cpp" line="671"/>
+        <source>The planner gave up on a step that kept failing: %1. The goal may still be reachable: look at why the step fails (the feedback), fix the scene or the robot, and press Run to go on from here.</source>
+        <translation>规划器放弃了一个反复失败的步骤：%1。目标可能仍可达成：查看该步骤失败的原因（反馈），修正场景或机器人，然后按“运行”从这里继续。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="696"/>
         <source>VLM: %1 calls, %2 + %3 tokens, $%4</source>
         <translation>VLM：%1 次调用，%2 + %3 个 token，$%4</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="746"/>
+        <location filename="../widgets/mainwindow.cpp" line="752"/>
         <source>Quit while a task runs?</source>
         <translation>任务运行中，确定退出？</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="747"/>
+        <location filename="../widgets/mainwindow.cpp" line="753"/>
         <source>A task is running. Quitting stops the robot and ends the run.</source>
         <translation>有任务正在运行。退出将停止机器人并结束运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="763"/>
+        <location filename="../widgets/mainwindow.cpp" line="769"/>
         <source>Open a recorded session</source>
         <translation>打开录制的会话</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="780"/>
+        <location filename="../widgets/mainwindow.cpp" line="786"/>
         <source>A task is running; stop it before opening a recorded session.</source>
         <translation>有任务正在运行；请先停止，再打开录制的会话。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="790"/>
+        <location filename="../widgets/mainwindow.cpp" line="796"/>
         <source>Showing a recorded session: step through it in the Recorded session panel. Press Run to work on the live scene again.</source>
         <translation>正在显示录制的会话：请在“录制的会话”面板中逐步查看。按“运行”回到实时场景。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="796"/>
+        <location filename="../widgets/mainwindow.cpp" line="802"/>
         <source>About ExploreVLM Console</source>
         <translation>关于 ExploreVLM 控制台</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="797"/>
+        <location filename="../widgets/mainwindow.cpp" line="803"/>
         <source>&lt;p&gt;&lt;b&gt;ExploreVLM Console&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;Closed-loop robot task planning with vision-language models: scene graph, dual-stage planner with self-reflection, and an execution validator after every step.&lt;/p&gt;</source>
         <translation>&lt;p&gt;&lt;b&gt;ExploreVLM 控制台&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;基于视觉语言模型的闭环机器人任务规划：场景图、带自我反思的双阶段规划器，以及每一步之后的执行验证器。&lt;/p&gt;</translation>
     </message>
@@ -1643,7 +1648,7 @@
         <translation>连接时的速度滑块</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="170"/>
+        <location filename="../widgets/settingsdialog.cpp" line="176"/>
         <source>Camera</source>
         <translation>相机</translation>
     </message>
@@ -1748,243 +1753,258 @@
         <translation>步数上限</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="166"/>
+        <location filename="../widgets/settingsdialog.cpp" line="168"/>
+        <source>never</source>
+        <translation>从不</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="169"/>
+        <source>The offline planner gives up when one step fails this many times in a row (the run ends as gave_up, not impossible)</source>
+        <translation>同一步骤连续失败这么多次时离线规划器放弃（运行以 gave_up 结束，而不是 impossible）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="171"/>
+        <source>Give up on a step after</source>
+        <translation>步骤连续失败多少次后放弃</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="172"/>
         <source>Robot and scene</source>
         <translation>机器人与场景</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="171"/>
+        <location filename="../widgets/settingsdialog.cpp" line="177"/>
         <source>Device or folder</source>
         <translation>设备或文件夹</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="172"/>
+        <location filename="../widgets/settingsdialog.cpp" line="178"/>
         <source>Calibration file</source>
         <translation>标定文件</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="173"/>
+        <location filename="../widgets/settingsdialog.cpp" line="179"/>
         <source>Detector</source>
         <translation>检测器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="174"/>
+        <location filename="../widgets/settingsdialog.cpp" line="180"/>
         <source>Detector URL</source>
         <translation>检测器 URL</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="175"/>
+        <location filename="../widgets/settingsdialog.cpp" line="181"/>
         <source>Grounding model</source>
         <translation>定位模型</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="176"/>
+        <location filename="../widgets/settingsdialog.cpp" line="182"/>
         <source>Box format</source>
         <translation>检测框格式</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="178"/>
+        <location filename="../widgets/settingsdialog.cpp" line="184"/>
         <source>Box threshold</source>
         <translation>检测框阈值</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="179"/>
+        <location filename="../widgets/settingsdialog.cpp" line="185"/>
         <source>Text threshold</source>
         <translation>文本阈值</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="180"/>
+        <location filename="../widgets/settingsdialog.cpp" line="186"/>
         <source>Camera and detector</source>
         <translation>相机与检测器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="187"/>
+        <location filename="../widgets/settingsdialog.cpp" line="193"/>
         <source>Offline: geometry from masks and depth</source>
         <translation>离线：根据掩码和深度计算几何</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="188"/>
+        <location filename="../widgets/settingsdialog.cpp" line="194"/>
         <source>VLM: annotated image and detections</source>
         <translation>VLM：标注图像和检测结果</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="191"/>
+        <location filename="../widgets/settingsdialog.cpp" line="197"/>
         <source>Offline: symbolic dual-stage planner</source>
         <translation>离线：符号化双阶段规划器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="192"/>
+        <location filename="../widgets/settingsdialog.cpp" line="198"/>
         <source>VLM: dual-stage planner with self-reflection</source>
         <translation>VLM：带自我反思的双阶段规划器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="193"/>
+        <location filename="../widgets/settingsdialog.cpp" line="199"/>
         <source>VLM baseline: VILA-like</source>
         <translation>VLM 基线：类 VILA</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="194"/>
+        <location filename="../widgets/settingsdialog.cpp" line="200"/>
         <source>VLM baseline: ReplanVLM-like</source>
         <translation>VLM 基线：类 ReplanVLM</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="197"/>
+        <location filename="../widgets/settingsdialog.cpp" line="203"/>
         <source>Offline: graph comparison</source>
         <translation>离线：图比较</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="198"/>
+        <location filename="../widgets/settingsdialog.cpp" line="204"/>
         <source>VLM: execution validator</source>
         <translation>VLM：执行验证器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="200"/>
+        <location filename="../widgets/settingsdialog.cpp" line="206"/>
         <source>JSON</source>
         <translation>JSON</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="201"/>
+        <location filename="../widgets/settingsdialog.cpp" line="207"/>
         <source>Compact text (fewer tokens)</source>
         <translation>紧凑文本（更少 token）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="202"/>
+        <location filename="../widgets/settingsdialog.cpp" line="208"/>
         <source>Scene perception</source>
         <translation>场景感知</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="203"/>
+        <location filename="../widgets/settingsdialog.cpp" line="209"/>
         <source>Task planner</source>
         <translation>任务规划器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="204"/>
+        <location filename="../widgets/settingsdialog.cpp" line="210"/>
         <source>Execution validator</source>
         <translation>执行验证器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="205"/>
+        <location filename="../widgets/settingsdialog.cpp" line="211"/>
         <source>Graph in prompts</source>
         <translation>提示词中的图</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="206"/>
+        <location filename="../widgets/settingsdialog.cpp" line="212"/>
         <source>Modules</source>
         <translation>模块</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="220"/>
+        <location filename="../widgets/settingsdialog.cpp" line="226"/>
         <source>empty: read from the environment variable below</source>
         <translation>留空：从下面的环境变量读取</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="221"/>
+        <location filename="../widgets/settingsdialog.cpp" line="227"/>
         <source>Show</source>
         <translation>显示</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="240"/>
+        <location filename="../widgets/settingsdialog.cpp" line="246"/>
         <source>GPT-4o: server openai, URL empty, model gpt-4o, key from platform.openai.com.&lt;br&gt;vLLM: server vllm, URL http://127.0.0.1:8000/v1, the served model&apos;s name.&lt;br&gt;Ollama: server ollama, URL http://127.0.0.1:11434/v1, e.g. qwen2.5vl.&lt;br&gt;The key is kept in your settings file (readable by you only), never in sessions or logs.</source>
         <translation>GPT-4o：服务器 openai，URL 留空，模型 gpt-4o，密钥来自 platform.openai.com。&lt;br&gt;vLLM：服务器 vllm，URL http://127.0.0.1:8000/v1，填写所服务模型的名称。&lt;br&gt;Ollama：服务器 ollama，URL http://127.0.0.1:11434/v1，例如 qwen2.5vl。&lt;br&gt;密钥保存在您的设置文件中（仅您可读），绝不写入会话或日志。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="246"/>
+        <location filename="../widgets/settingsdialog.cpp" line="252"/>
         <source>Server</source>
         <translation>服务器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="247"/>
+        <location filename="../widgets/settingsdialog.cpp" line="253"/>
         <source>Base URL</source>
         <translation>基础 URL</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="248"/>
+        <location filename="../widgets/settingsdialog.cpp" line="254"/>
         <source>Model</source>
         <translation>模型</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="249"/>
+        <location filename="../widgets/settingsdialog.cpp" line="255"/>
         <source>API key</source>
         <translation>API 密钥</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="372"/>
+        <location filename="../widgets/settingsdialog.cpp" line="380"/>
         <source>The UR5 at %1 (ports +%2), watched by the simulated camera: an emulated UR&apos;s scene (explorevlm-cli ur-emulator --scene).</source>
         <translation>位于 %1 的 UR5（端口 +%2），由模拟相机观察：一个仿真 UR 的场景（explorevlm-cli ur-emulator --scene）。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="377"/>
+        <location filename="../widgets/settingsdialog.cpp" line="385"/>
         <source>The UR5 at %1 (ports +%2) with the lab&apos;s camera; it needs the calibration file with the camera&apos;s measured pose.</source>
         <translation>位于 %1 的 UR5（端口 +%2），使用实验室相机；它需要包含已测相机位姿的标定文件。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="398"/>
+        <location filename="../widgets/settingsdialog.cpp" line="406"/>
         <source>The simulated detector sees only the simulated camera&apos;s images: choose a detector server for this camera.</source>
         <translation>模拟检测器只能看到模拟相机的图像：请为此相机选择一个检测服务器。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="401"/>
+        <location filename="../widgets/settingsdialog.cpp" line="409"/>
         <source>Give the detector server&apos;s URL.</source>
         <translation>请填写检测服务器的 URL。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="177"/>
-        <location filename="../widgets/settingsdialog.cpp" line="250"/>
+        <location filename="../widgets/settingsdialog.cpp" line="183"/>
+        <location filename="../widgets/settingsdialog.cpp" line="256"/>
         <source>Key variable</source>
         <translation>密钥环境变量</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="251"/>
+        <location filename="../widgets/settingsdialog.cpp" line="257"/>
         <source>Price per million prompt tokens</source>
         <translation>每百万提示 token 价格</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="252"/>
+        <location filename="../widgets/settingsdialog.cpp" line="258"/>
         <source>Price per million completion tokens</source>
         <translation>每百万补全 token 价格</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="254"/>
+        <location filename="../widgets/settingsdialog.cpp" line="260"/>
         <source>VLM endpoint</source>
         <translation>VLM 端点</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="260"/>
+        <location filename="../widgets/settingsdialog.cpp" line="266"/>
         <source>The system&apos;s language</source>
         <translation>系统语言</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="265"/>
+        <location filename="../widgets/settingsdialog.cpp" line="271"/>
         <source>empty: runs are not recorded</source>
         <translation>留空：不录制运行</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="266"/>
+        <location filename="../widgets/settingsdialog.cpp" line="272"/>
         <source>Language (at the next start)</source>
         <translation>语言（下次启动时生效）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="267"/>
+        <location filename="../widgets/settingsdialog.cpp" line="273"/>
         <source>Your prompts</source>
         <translation>您的提示词</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="268"/>
+        <location filename="../widgets/settingsdialog.cpp" line="274"/>
         <source>Sessions</source>
         <translation>会话</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="269"/>
+        <location filename="../widgets/settingsdialog.cpp" line="275"/>
         <source>Interface and files</source>
         <translation>界面与文件</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="363"/>
+        <location filename="../widgets/settingsdialog.cpp" line="371"/>
         <source>Modules: %1.</source>
         <translation>模块：%1。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="370"/>
+        <location filename="../widgets/settingsdialog.cpp" line="378"/>
         <source>Give the UR5&apos;s address (127.0.0.1 for explorevlm-cli ur-emulator).</source>
         <translation>请填写 UR5 的地址（explorevlm-cli ur-emulator 为 127.0.0.1）。</translation>
     </message>
@@ -2001,12 +2021,12 @@
         <translation type="vanished">本版本不含 UR5 和 RealSense 驱动：运行需要仿真机器人和相机。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="406"/>
+        <location filename="../widgets/settingsdialog.cpp" line="414"/>
         <source>VLM: %1 at %2, key %3.</source>
         <translation>VLM：%1，地址 %2，密钥 %3。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="409"/>
+        <location filename="../widgets/settingsdialog.cpp" line="417"/>
         <source>VLM not usable yet: %1.</source>
         <translation>VLM 尚不可用：%1。</translation>
     </message>

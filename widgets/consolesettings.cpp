@@ -63,6 +63,8 @@ ConsoleSettings ConsoleSettings::load(QSettings& s) {
     c.failureRate = s.value(QStringLiteral("sim/failureRate"), c.failureRate).toDouble();
     c.timeScale = s.value(QStringLiteral("sim/timeScale"), c.timeScale).toDouble();
     c.maxSteps = s.value(QStringLiteral("loop/maxSteps"), c.maxSteps).toInt();
+    c.giveUpAfter =
+        std::clamp(s.value(QStringLiteral("loop/giveUpAfter"), c.giveUpAfter).toInt(), 0, 10000);
     c.language = s.value(QStringLiteral("ui/language")).toString();
     c.promptPricePerMillion =
         s.value(QStringLiteral("vlm/promptPrice"), c.promptPricePerMillion).toDouble();
@@ -107,6 +109,7 @@ void ConsoleSettings::save(QSettings& s) const {
     s.setValue(QStringLiteral("sim/failureRate"), failureRate);
     s.setValue(QStringLiteral("sim/timeScale"), timeScale);
     s.setValue(QStringLiteral("loop/maxSteps"), maxSteps);
+    s.setValue(QStringLiteral("loop/giveUpAfter"), giveUpAfter);
     s.setValue(QStringLiteral("ui/language"), language);
     s.setValue(QStringLiteral("vlm/promptPrice"), promptPricePerMillion);
     s.setValue(QStringLiteral("vlm/completionPrice"), completionPricePerMillion);

@@ -43,7 +43,8 @@ struct ConsoleSettings {
     double failureRate = 0.0; ///< injected GRASP and OPEN failures in the simulator
     double timeScale = 0.3;   ///< 0 instant, 1 real time
     int maxSteps = 40;
-    QString language;                        ///< "", "en" or "zh_CN"
+    int giveUpAfter = 12; ///< the offline planner gives up on a step failing this often; 0 never
+    QString language;     ///< "", "en" or "zh_CN"
     double promptPricePerMillion = 2.50;     ///< US$ per million prompt tokens (GPT-4o)
     double completionPricePerMillion = 10.0; ///< US$ per million completion tokens
     QString promptDir;                       ///< the user's prompt overrides

@@ -667,6 +667,12 @@ void MainWindow::onRunStateChanged() {
                      "to offline in Settings, then run again.")
                       .arg(message));
         break;
+    case RunOutcome::GaveUp:
+        showError(tr("The planner gave up on a step that kept failing: %1. The goal may still "
+                     "be reachable: look at why the step fails (the feedback), fix the scene or "
+                     "the robot, and press Run to go on from here.")
+                      .arg(message));
+        break;
     }
 }
 

@@ -163,6 +163,12 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     wf->addRow(tr("Failure injection"), m_failureRate);
     wf->addRow(tr("Time scale"), m_timeScale);
     wf->addRow(tr("Step limit"), m_maxSteps);
+    m_giveUpAfter = new QSpinBox;
+    m_giveUpAfter->setRange(0, 10000);
+    m_giveUpAfter->setSpecialValueText(tr("never"));
+    m_giveUpAfter->setToolTip(tr("The offline planner gives up when one step fails this many "
+                                 "times in a row (the run ends as gave_up, not impossible)"));
+    wf->addRow(tr("Give up on a step after"), m_giveUpAfter);
     tabs->addTab(world, tr("Robot and scene"));
 
     auto* eyes = new QWidget;
@@ -295,6 +301,7 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     m_failureRate->setValue(s.failureRate);
     m_timeScale->setValue(s.timeScale);
     m_maxSteps->setValue(s.maxSteps);
+    m_giveUpAfter->setValue(s.giveUpAfter);
     m_promptPrice->setValue(s.promptPricePerMillion);
     m_completionPrice->setValue(s.completionPricePerMillion);
     for (QComboBox* box :
@@ -345,6 +352,7 @@ ConsoleSettings SettingsDialog::settings() const {
     s.failureRate = m_failureRate->value();
     s.timeScale = m_timeScale->value();
     s.maxSteps = m_maxSteps->value();
+    s.giveUpAfter = m_giveUpAfter->value();
     s.language = m_language->currentData().toString();
     s.promptDir = m_promptDir->text().trimmed();
     s.sessionDir = m_sessionDir->text().trimmed();

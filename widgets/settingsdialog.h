@@ -73,6 +73,7 @@ private:
     QDoubleSpinBox* m_failureRate;
     QDoubleSpinBox* m_timeScale;
     QSpinBox* m_maxSteps;
+    QSpinBox* m_giveUpAfter;
     QComboBox* m_language;
     QLineEdit* m_promptDir;
     QLineEdit* m_sessionDir;

@@ -104,6 +104,12 @@ int runRun(const QStringList& arguments) {
     const QCommandLineOption maxSteps(QStringLiteral("max-steps"),
                                       QStringLiteral("Step limit per trial (default 40)."),
                                       QStringLiteral("k"), QStringLiteral("40"));
+    const QCommandLineOption giveUp(
+        QStringLiteral("give-up-after"),
+        QStringLiteral("The offline planner gives up (outcome gave_up) when one step fails this "
+                       "many times in a row; 0 never (default %1).")
+            .arg(kDefaultMaxRepeatedFailures),
+        QStringLiteral("n"), QString::number(kDefaultMaxRepeatedFailures));
     const QCommandLineOption json(QStringLiteral("json"),
                                   QStringLiteral("Also write the results to this JSON file."),
                                   QStringLiteral("file"));
@@ -164,6 +170,7 @@ int runRun(const QStringList& arguments) {
                        ablation,
                        replan,
                        maxSteps,
+                       giveUp,
                        json,
                        session,
                        quiet,
@@ -203,6 +210,12 @@ int runRun(const QStringList& arguments) {
         return usageError(name, QStringLiteral("--failure-rate takes a probability from 0 to 1, "
                                                "not '%1'")
                                     .arg(parser.value(failureRate)));
+    }
+    const int giveUpAfter = parser.value(giveUp).toInt(&ok);
+    if (!ok || giveUpAfter < 0 || giveUpAfter > 10000) {
+        return usageError(name, QStringLiteral("--give-up-after takes a whole number 0..10000 "
+                                               "(0: never give up), not '%1'")
+                                    .arg(parser.value(giveUp)));
     }
     const int stepLimit = parser.value(maxSteps).toInt(&ok);
     if (!ok || stepLimit < 1) {
@@ -356,6 +369,7 @@ int runRun(const QStringList& arguments) {
             moduleOptions.offlinePlanner.singleStage =
                 ablationName == QLatin1String("no-dual-stage");
             moduleOptions.offlinePlanner.seed = static_cast<unsigned>(rigConfig.seed);
+            moduleOptions.offlinePlanner.maxRepeatedFailures = giveUpAfter;
             moduleOptions.graphFormat = *format;
             vlm::ChatClient client(endpoint);
             vlm::PromptLibrary prompts(vlm::builtInPromptDir(),
@@ -405,10 +419,10 @@ int runRun(const QStringList& arguments) {
             // A false success: the system says the goal is reached and it is not. A false
             // failure: the goal holds, and the system did not say so (it gave up, ran out of
             // steps, or stopped on an error).
-            const char* verdict = success    ? "success"
-                                  : claimed  ? "false_success"
-                                  : reached  ? "false_failure"
-                                             : "failure";
+            const char* verdict = success   ? "success"
+                                  : claimed ? "false_success"
+                                  : reached ? "false_failure"
+                                            : "failure";
             if (claimed && !reached) {
                 falseSuccesses.push_back(trial + 1);
             } else if (!claimed && reached) {
@@ -439,8 +453,8 @@ int runRun(const QStringList& arguments) {
                             std::string(nameOf(r.outcome)).c_str(), r.message.c_str(),
                             reached ? "reached" : "NOT reached", r.steps, r.plannerCalls,
                             r.validatorCalls,
-                            claimed && !reached   ? "; a FALSE SUCCESS: the system claims a goal the "
-                                                    "true state does not hold"
+                            claimed && !reached ? "; a FALSE SUCCESS: the system claims a goal the "
+                                                  "true state does not hold"
                             : !claimed && reached ? "; a false failure: the goal holds, the system "
                                                     "did not say so"
                                                   : "");

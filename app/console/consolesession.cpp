@@ -675,6 +675,7 @@ void ConsoleSession::run(const QString& goal) {
                                                      m_settings.promptDir.toStdString());
     ModuleOptions options;
     options.graphFormat = m_settings.graphFormat;
+    options.offlinePlanner.maxRepeatedFailures = m_settings.giveUpAfter;
     try {
         m_modules = std::make_unique<ModuleStack>(
             m_settings.backends, KnowledgeBase::builtIn(),

@@ -634,9 +634,10 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
         !input.feedback->primitiveSucceeded) {
         m_failures = (m_failing && *m_failing == *input.lastStep) ? m_failures + 1 : 1;
         m_failing = input.lastStep;
-        if (m_failures >= m_options.maxRepeatedFailures) {
+        if (m_options.maxRepeatedFailures > 0 && m_failures >= m_options.maxRepeatedFailures) {
             PlannerOutput out;
             out.impossible = true;
+            out.gaveUp = true;
             out.impossibleReason = toText(*input.lastStep) + " failed " +
                                    std::to_string(m_failures) + " times in a row (" +
                                    input.feedback->text + ")";

@@ -21,6 +21,8 @@ namespace evlm {
 
 class KnowledgeBase;
 
+inline constexpr int kDefaultMaxRepeatedFailures = 12;
+
 struct SymbolicPlannerOptions {
     /// Ablation "without the scene graph": the planner sees only an object list (ids and
     /// categories), no relations and no states, so it cannot see obstacles or what is open.
@@ -28,9 +30,10 @@ struct SymbolicPlannerOptions {
     /// Ablation "without dual stage and self-reflection": one complete stage, no exploration
     /// reasoning; hidden objects are only found by chance.
     bool singleStage = false;
-    /// The same step failing this many times in a row ends the run as impossible, with the
-    /// validator's reason, instead of retrying until the step limit.
-    int maxRepeatedFailures = 6;
+    /// The same step failing this many times in a row ends the run as gave_up, with the
+    /// validator's reason, instead of retrying until the step limit; 0 never gives up. At 50 %
+    /// injected failures a step fails 12 times in a row once in 4096 tries.
+    int maxRepeatedFailures = kDefaultMaxRepeatedFailures;
     /// Seeds the choice among equally good candidates when the planner must guess (only the
     /// single-stage ablation guesses; the full planner explores instead).
     unsigned seed = 1;

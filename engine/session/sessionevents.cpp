@@ -117,10 +117,14 @@ nlohmann::json toJson(const EventData& data) {
                 return {{"graph", e.graph}};
             },
             [](const PlanEvent& e) -> nlohmann::json {
-                return {{"plan", e.output.plan},
-                        {"impossible", e.output.impossible},
-                        {"impossible_reason", e.output.impossibleReason},
-                        {"findings", e.findings}};
+                nlohmann::json j = {{"plan", e.output.plan},
+                                    {"impossible", e.output.impossible},
+                                    {"impossible_reason", e.output.impossibleReason},
+                                    {"findings", e.findings}};
+                if (e.output.gaveUp) {
+                    j["gave_up"] = true;
+                }
+                return j;
             },
             [](const ProposalEvent& e) -> nlohmann::json { return stepJson(e.proposal); },
             [](const DecisionEvent& e) -> nlohmann::json {

@@ -152,6 +152,7 @@ EventData decode(const std::string& type, const JsonReader& r, int& version) {
         e.output.plan = typed<DualStagePlan>(r.field("plan"));
         e.output.impossible = optionalBool(r, "impossible");
         e.output.impossibleReason = optionalText(r, "impossible_reason");
+        e.output.gaveUp = optionalBool(r, "gave_up");
         e.findings = findings(r);
         return e;
     }
@@ -198,7 +199,7 @@ EventData decode(const std::string& type, const JsonReader& r, int& version) {
                                 {RunOutcome::Success, RunOutcome::Impossible, RunOutcome::StepLimit,
                                  RunOutcome::TimeLimit, RunOutcome::Stopped, RunOutcome::RobotFault,
                                  RunOutcome::PlannerError, RunOutcome::PerceptionError,
-                                 RunOutcome::ValidatorError});
+                                 RunOutcome::ValidatorError, RunOutcome::GaveUp});
         res.message = optionalText(r, "message");
         res.steps = optionalInt(r, "steps");
         res.plannerCalls = optionalInt(r, "planner_calls");

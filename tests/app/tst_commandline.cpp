@@ -416,6 +416,13 @@ void TestCommandLine::aTrialSucceedsOnlyWhenTheSystemAlsoSaysSo() {
                  other.out.contains("false successes: trial 1; false failures: none"),
              qPrintable(other.out));
     QVERIFY2(other.out.contains("success 0/1"), qPrintable(other.out));
+    // A step that keeps failing is given up on, and called so: not "impossible".
+    const Run stubborn = run(cli, {"run", "--scene", "task2_bread_plate", "--trials", "1",
+                                   "--failure-rate", "1", "--give-up-after", "2"});
+    QVERIFY2(stubborn.out.contains("-> gave_up: gave up: GRASP") &&
+                 stubborn.out.contains("failed 2 times in a row"),
+             qPrintable(stubborn.out));
+    QCOMPARE(run(cli, {"run", "--scene", file, "--give-up-after", "-1"}).exitCode, 2);
 }
 
 void TestCommandLine::runReachesTheGoal() {
@@ -895,8 +902,8 @@ void TestCommandLine::recordedFramesAndADetectorServerFromTheCommandLine() {
     QVERIFY2(QString::fromUtf8(server.readAllStandardOutput()).contains("stopped after"),
              "the server did not end cleanly");
     // A detector nobody serves ends the run before anything moves, and says where it looked.
-    r = run(cli, {"run", "--scene", "task2_bread_plate", "--detector",
-                  "http://127.0.0.1:9/detect"});
+    r = run(cli,
+            {"run", "--scene", "task2_bread_plate", "--detector", "http://127.0.0.1:9/detect"});
     QVERIFY2(r.out.contains("perception_error") && r.out.contains("cannot reach"),
              qPrintable(r.out + r.err));
     QVERIFY2(!r.out.contains("GRASP"), qPrintable(r.out));

@@ -236,8 +236,18 @@ void TestSymbolicPlanner::givesUpOnAStepThatKeepsFailing() {
                   parseAction("GRASP banana"));
     }
     QVERIFY(out.impossible);
+    QVERIFY(out.gaveUp); // not a verdict on the goal
     QVERIFY2(QString::fromStdString(out.impossibleReason).contains("GRASP banana failed 3 times"),
              out.impossibleReason.c_str());
+    // 0: it never gives up.
+    options.maxRepeatedFailures = 0;
+    SymbolicPlanner patient = planner("(On banana drawer_red)", options);
+    for (int i = 0; i < 40; ++i) {
+        out =
+            ask(patient, g, "", Feedback::no(ReasonCategory::PrimitiveFailed, "still on the table"),
+                parseAction("GRASP banana"));
+    }
+    QVERIFY(!out.impossible && !out.gaveUp);
 }
 
 void TestSymbolicPlanner::englishGoalItCannotMap() {

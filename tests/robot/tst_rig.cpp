@@ -73,8 +73,15 @@ void TestRig::refusesWhatItCannotBuild_data() {
                            << "kuka"
                            << "robot 'kuka' is not a kind";
     QTest::newRow("camera") << "camera"
-                            << "realsense"
-                            << "camera 'realsense' is not a kind";
+                            << "kinect"
+                            << "camera 'kinect' is not a kind";
+    QTest::newRow("d435") << "camera"
+                          << "d435"
+                          << "(the D435 is 'realsense')";
+    QTest::newRow("real camera, simulated detector")
+        << "camera"
+        << "realsense"
+        << "the simulated detector sees only the simulated camera's images";
     QTest::newRow("detector") << "detector"
                               << "gsam2"
                               << "detector 'gsam2' is not a kind";
