@@ -137,7 +137,10 @@ DetectorPrompt detectorPrompt(const std::string& goal, const KnowledgeBase& kb,
             }
         }
     }
-    for (const auto& [category, info] : kb.entries()) {
+    for (const auto& entry : kb.entries()) {
+        // Not a structured binding: clang 14 (the sanitizer builds) cannot capture one.
+        const std::string& category = entry.first;
+        const CategoryInfo& info = entry.second;
         const auto has = [&](const char* p) {
             return std::find(info.properties.begin(), info.properties.end(), p) !=
                    info.properties.end();
