@@ -249,7 +249,8 @@ int runCalibrate(const QStringList& arguments) {
         c.rig = "simulated D435 (scene " + config.scene + ")";
         c.depth.reset(); // the simulated camera's depth is registered to colour
         c.depthToColour = Eigen::Isometry3d::Identity();
-        session.solveInto(c, parser.isSet(distortion), true);
+        const camera::CalibrationSession::Solved solved =
+            session.solveInto(c, parser.isSet(distortion), true);
         const double mm = (c.cameraToBase.translation() - truePose.translation()).norm() * 1000;
         const double deg =
             Eigen::AngleAxisd(c.cameraToBase.linear().transpose() * truePose.linear()).angle() *
@@ -262,7 +263,7 @@ int runCalibrate(const QStringList& arguments) {
                     "simulator's pose\n",
                     c.cameraToBase.translation().x(), c.cameraToBase.translation().y(),
                     c.cameraToBase.translation().z(), mm, deg);
-        const camera::HandEyeResult he = session.solveHandEye(c.colour, c.colourDistortion);
+        const camera::HandEyeResult& he = *solved.handEye;
         for (std::size_t i = 0; i < he.translationMm.size(); ++i) {
             const bool outlier =
                 std::find(he.outliers.begin(), he.outliers.end(), i) != he.outliers.end();

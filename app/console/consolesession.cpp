@@ -948,7 +948,7 @@ void ConsoleSession::openCalibration() {
                     const auto poses =
                         camera::proposeBoardPoses(cameraPose, camera::boardLookAt(cameraPose), 20);
                     camera::runPoses(robot, cam, *session, poses, m_calibrationStop,
-                                     [this, session](const camera::PoseRunProgress& p) {
+                                     [this](const camera::PoseRunProgress& p) {
                                          const QString message = QString::fromStdString(p.message);
                                          QMetaObject::invokeMethod(this, [this, message] {
                                              if (m_calibration) {
@@ -973,8 +973,9 @@ void ConsoleSession::openCalibration() {
                     auto ok = std::make_shared<bool>(false);
                     calibrationTask(tr("Solving…"), [=, this] {
                         try {
-                            session->solveInto(*result, distortion, false);
-                            const camera::IntrinsicsResult k = session->solveIntrinsics(distortion);
+                            const camera::CalibrationSession::Solved solved =
+                                session->solveInto(*result, distortion, handEye);
+                            const camera::IntrinsicsResult& k = solved.intrinsics;
                             QStringList lines;
                             lines << QStringLiteral(
                                          "intrinsics from %1 views: fx %2, fy %3, cx %4, cy %5; "
@@ -989,10 +990,8 @@ void ConsoleSession::openCalibration() {
                                 lines << QStringLiteral("  view %1: %2 px")
                                              .arg(i + 1)
                                              .arg(k.perViewPixels[i], 0, 'f', 3);
-                            if (handEye) {
-                                session->solveInto(*result, distortion, true);
-                                const camera::HandEyeResult he =
-                                    session->solveHandEye(k.intrinsics, k.distortion);
+                            if (solved.handEye) {
+                                const camera::HandEyeResult& he = *solved.handEye;
                                 const Eigen::Vector3d t = he.cameraToBase.translation();
                                 lines << QStringLiteral("hand-eye (eye-to-hand, %1): the camera "
                                                         "at (%2, %3, %4) m in the base frame")

@@ -58,8 +58,10 @@ HandEyeResult CalibrationSession::solveHandEye(const CameraIntrinsics& k,
     return calibrateHandEye(tools, boards);
 }
 
-void CalibrationSession::solveInto(Calibration& into, bool withDistortion, bool handEye) const {
-    const IntrinsicsResult k = solveIntrinsics(withDistortion);
+CalibrationSession::Solved CalibrationSession::solveInto(Calibration& into, bool withDistortion,
+                                                         bool handEye) const {
+    Solved solved{solveIntrinsics(withDistortion), std::nullopt};
+    const IntrinsicsResult& k = solved.intrinsics;
     std::ostringstream how;
     how << "chessboard " << m_board.cols << "x" << m_board.rows << " inner corners, "
         << m_board.square * 1000 << " mm squares, " << m_views.size() << " views, "
@@ -69,7 +71,8 @@ void CalibrationSession::solveInto(Calibration& into, bool withDistortion, bool 
     into.colourRmsPixels = k.rmsPixels;
     into.colourMeasured = {nowIso(), how.str()};
     if (handEye) {
-        const HandEyeResult he = solveHandEye(k.intrinsics, k.distortion);
+        solved.handEye = solveHandEye(k.intrinsics, k.distortion);
+        const HandEyeResult& he = *solved.handEye;
         std::size_t poses = 0;
         for (const auto& v : m_views)
             poses += v.tool ? 1 : 0;
@@ -80,6 +83,7 @@ void CalibrationSession::solveInto(Calibration& into, bool withDistortion, bool 
                                               "), eye-to-hand, board on the tool, " +
                                               std::to_string(poses) + " poses"};
     }
+    return solved;
 }
 
 std::size_t runPoses(Robot& robot, Camera& camera, CalibrationSession& session,

@@ -38,8 +38,13 @@ public:
     HandEyeResult solveHandEye(const CameraIntrinsics& k,
                                const std::vector<double>& distortion) const;
 
-    /// Both, written into `into` (its other parts kept), with when and how.
-    void solveInto(Calibration& into, bool withDistortion, bool handEye) const;
+    struct Solved {
+        IntrinsicsResult intrinsics;
+        std::optional<HandEyeResult> handEye;
+    };
+    /// Both, each solved once, written into `into` (its other parts kept) with when and how;
+    /// what was solved comes back for the per-view and per-pose figures.
+    Solved solveInto(Calibration& into, bool withDistortion, bool handEye) const;
 
 private:
     Board m_board;
