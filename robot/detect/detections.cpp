@@ -118,7 +118,8 @@ DetectorPrompt detectorPrompt(const std::string& goal, const KnowledgeBase& kb,
                               std::size_t maxPhrases) {
     const std::vector<std::string> goalWords = words(goal);
     std::vector<std::string> named, furniture, others;
-    std::set<std::string> taken;
+    // The parts end the list whatever the knowledge base calls a category ("door").
+    std::set<std::string> taken(std::begin(kPartPhrases), std::end(kPartPhrases));
     const auto take = [&](std::vector<std::string>& into, const std::string& category) {
         const std::string p = phraseOf(category);
         if (taken.insert(p).second)
@@ -151,6 +152,16 @@ DetectorPrompt detectorPrompt(const std::string& goal, const KnowledgeBase& kb,
     for (const auto& [category, info] : kb.entries())
         take(others, category);
 
+    // A cut list keeps the general words ("table", "cup") before the compound ones ("coffee
+    // table", "measuring cup"): a detector asked for a cup finds a measuring cup too, not
+    // the other way round.
+    const auto wordCount = [](const std::string& p) {
+        return std::count(p.begin(), p.end(), ' ');
+    };
+    for (auto* list : {&furniture, &others}) {
+        std::stable_sort(list->begin(), list->end(),
+                         [&](const auto& a, const auto& b) { return wordCount(a) < wordCount(b); });
+    }
     DetectorPrompt prompt;
     prompt.phrases = named;
     std::vector<std::string> rest = furniture;
@@ -161,10 +172,8 @@ DetectorPrompt detectorPrompt(const std::string& goal, const KnowledgeBase& kb,
             break;
         prompt.phrases.push_back(p);
     }
-    for (const char* p : kPartPhrases) {
-        if (taken.insert(p).second)
-            prompt.phrases.emplace_back(p);
-    }
+    for (const char* p : kPartPhrases)
+        prompt.phrases.emplace_back(p);
     return prompt;
 }
 

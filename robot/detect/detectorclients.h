@@ -41,6 +41,8 @@ struct DetectorSettings {
     DetectionLimits limits;
     double connectTimeoutSeconds = 5.0;
     double timeoutSeconds = 30.0;
+    /// The prompt's length in phrases; the goal's phrases and the parts are always kept, and a
+    /// cut keeps general words before compound ones. 0: every category of the knowledge base.
     std::size_t maxPhrases = 0;
 };
 

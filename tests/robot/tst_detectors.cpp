@@ -209,7 +209,7 @@ void TestDetectors::groundedSamAnswerIsCheckedAndCompleted() {
     annotations.push_back(annotation("banana", banana, 0.8, rectMask(banana)));
     // The same banana under a second label, worse scored: suppressed whatever its label.
     annotations.push_back(annotation("apple", banana, 0.5, rectMask(banana)));
-    annotations.push_back(annotation("chair", cv::Rect(10, 10, 50, 50), 0.9,
+    annotations.push_back(annotation("giraffe", cv::Rect(10, 10, 50, 50), 0.9,
                                      rectMask(cv::Rect(10, 10, 50, 50)))); // not asked for
     annotations.push_back(annotation("orange", cv::Rect(300, 50, 40, 40), 0.2,
                                      rectMask(cv::Rect(300, 50, 40, 40)))); // below threshold
@@ -252,7 +252,7 @@ void TestDetectors::groundedSamAnswerIsCheckedAndCompleted() {
         return std::any_of(last.report.notes.begin(), last.report.notes.end(),
                            [&](const std::string& n) { return n.find(what) != std::string::npos; });
     };
-    QVERIFY(noted("'chair': not a phrase of the prompt"));
+    QVERIFY(noted("'giraffe': not a phrase of the prompt"));
     QVERIFY(noted("'orange': score"));
     QVERIFY(noted("'apple': the same box as 'banana'"));
     QVERIFY(noted("clamped the box of 'cup'"));
