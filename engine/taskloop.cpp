@@ -478,18 +478,29 @@ std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
         return End{RunOutcome::PlannerError,
                    "the step \"" + toText(step.step) + "\" was not executed: " + problems.front()};
     }
+    // The nodes the robot acts on: what the camera sees now, else where the planner remembers
+    // the object (inside a drawer the one above it hides): a robot reaches to where it was seen.
+    SceneGraph believed;
+    if (m_parts.believedGraph) {
+        believed = m_parts.believedGraph();
+    }
+    auto nodeOf = [&](const std::string& id) -> const SceneNode* {
+        const SceneNode* n = run.graph.node(id);
+        return n ? n : believed.node(id);
+    };
     PrimitiveRequest request{step.step, {}, {}, {}};
-    if (const SceneNode* n = run.graph.node(step.step.object.id)) {
+    if (const SceneNode* n = nodeOf(step.step.object.id)) {
         request.object = *n;
     }
-    for (const SceneEdge& e : run.graph.edges) {
+    const bool seen = run.graph.contains(step.step.object.id);
+    for (const SceneEdge& e : (seen ? run.graph : believed).edges) {
         if (e.from == step.step.object.id && e.relation == Relation::Inside) {
-            if (const SceneNode* c = run.graph.node(e.to)) {
+            if (const SceneNode* c = nodeOf(e.to)) {
                 request.container = *c;
             }
         }
     }
-    if (const SceneNode* n = run.graph.node(step.step.target.id)) {
+    if (const SceneNode* n = nodeOf(step.step.target.id)) {
         request.target = *n;
     }
     qCInfo(lcLoop, "step %d: %s (%s)", step.index, toText(step.step).c_str(),

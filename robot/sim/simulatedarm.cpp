@@ -196,13 +196,14 @@ PrimitiveResult SimulatedArm::execute(const PrimitiveRequest& request) {
         return failed(name + ": " + problems.front());
     }
     std::string error;
-    // A gripper places what it holds, wherever perception last saw it: the graph of a plan run
-    // without looking again still shows the held object where it was grasped.
+    // A gripper places what it holds, whatever the plan calls it and wherever perception last
+    // saw it (the graph of a plan run without looking again still shows the held object where
+    // it was grasped; a held object out of view has no node at all). Only a node of another
+    // category says the plan means something else.
     const std::string& held = m_world.held();
-    const bool placingHeld =
-        a.primitive == Primitive::Place && !held.empty() &&
-        (a.object.id == held ||
-         (request.object && request.object->category == m_world.get(held).category));
+    const bool placingHeld = a.primitive == Primitive::Place && !held.empty() &&
+                             (a.object.id == held || !request.object ||
+                              request.object->category == m_world.get(held).category);
     const std::string object = placingHeld ? held : resolve(a.object, request.object, error);
     if (object.empty()) {
         return failed(name + ": " + error);

@@ -163,10 +163,6 @@ void TestSimulatedArm::physicalFailures_data() {
                                    << ""
                                    << "PLACE banana on table"
                                    << "the gripper holds nothing";
-    QTest::newRow("place other") << "task5_fruit_drawer"
-                                 << "GRASP banana"
-                                 << "PLACE cup on table"
-                                 << "holds banana, not cup";
     QTest::newRow("missing target") << "task1_carton_towel"
                                     << "GRASP apple"
                                     << "PLACE apple on handover_zone"
@@ -373,6 +369,27 @@ void TestSimulatedArm::placesWhatItHolds() {
     const auto empty = a.execute({parseAction("PLACE eggplant on table"), before, table, {}});
     QCOMPARE(empty.outcome, PrimitiveOutcome::Failed);
     QVERIFY2(empty.message.find("holds nothing") != std::string::npos, empty.message.c_str());
+
+    // Whatever the plan calls it: perception named the held eggplant anew, or it is out of
+    // view and has no node at all. The gripper opens on what it holds.
+    QCOMPARE(a.execute({Action::grasp(ObjectRef::node("eggplant")), {}, {}, {}}).outcome,
+             PrimitiveOutcome::Succeeded);
+    const auto renamed = a.execute({parseAction("PLACE eggplant_2 on table"), {}, table, {}});
+    QVERIFY2(renamed.outcome == PrimitiveOutcome::Succeeded, renamed.message.c_str());
+    QVERIFY(s.world.isOn("eggplant", "table"));
+
+    // A node of another category is another object: refused before anything moves.
+    QCOMPARE(a.execute({Action::grasp(ObjectRef::node("eggplant")), {}, {}, {}}).outcome,
+             PrimitiveOutcome::Succeeded);
+    const Eigen::Vector3d p = s.world.box("plate").center();
+    const SceneNode plate{"plate", "plate", "", {}, {}, {}, {}, Position3{p.x(), p.y(), p.z()}};
+    const auto joints = a.state().joints;
+    const auto other = a.execute({parseAction("PLACE plate on table"), plate, table, {}});
+    QCOMPARE(other.outcome, PrimitiveOutcome::Failed);
+    QVERIFY2(other.message.find("holds eggplant, not plate") != std::string::npos,
+             other.message.c_str());
+    QVERIFY(a.state().joints == joints);
+    QCOMPARE(s.world.held(), std::string("eggplant"));
 }
 
 QTEST_GUILESS_MAIN(TestSimulatedArm)
