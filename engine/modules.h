@@ -67,6 +67,10 @@ struct ValidationInput {
     /// Steps of the same stage still to come after this one; none means the sub-goal should
     /// be reached now.
     std::vector<Action> remaining;
+    /// What the gripper's own sensor says after the step (the 2F-85's object detection): it
+    /// tells an object let go where the camera cannot see from one still held. Unknown when
+    /// the robot cannot say.
+    std::optional<bool> holdingAfter;
 };
 
 /// F_t = ExecutionValidator(G_t, G_t+1, p_t, g_t).

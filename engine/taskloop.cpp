@@ -549,8 +549,12 @@ std::optional<TaskLoop::End> TaskLoop::validate(Run& run, const StepProposal& pr
         }
         Feedback f;
         try {
-            f = m_parts.validator->validate(ValidationInput{
-                before, run.graph, step.step, proposal.subGoal, proposal.stage, remaining});
+            const std::optional<bool> holding = step.result.outcome == PrimitiveOutcome::Succeeded
+                                                    ? std::optional(m_parts.robot->state().holding)
+                                                    : std::nullopt;
+            f = m_parts.validator->validate(ValidationInput{before, run.graph, step.step,
+                                                            proposal.subGoal, proposal.stage,
+                                                            remaining, holding});
         } catch (const std::exception& e) {
             // An error is never a verdict: the step is recorded as it ran, and the run ends
             // before the next motion.

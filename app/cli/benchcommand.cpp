@@ -236,7 +236,8 @@ int runBenchEngine(const QStringList& arguments) {
                                 step,
                                 "sub-goal",
                                 StageKind::Complete,
-                                {}});
+                                {},
+                                std::nullopt});
             const double d = msSince(t3);
             perceive.push_back(a);
             plan.push_back(b);

@@ -55,6 +55,8 @@ Feedback GraphValidator::validate(const ValidationInput& in) {
         if (!before) {
             why = x + " was not in the scene graph before the step";
             reason = ReasonCategory::PlanLogic;
+        } else if (in.holdingAfter && !*in.holdingAfter) {
+            why = "the gripper closed on nothing; " + x + " was not picked up";
         } else if (!after) {
             ok = true; // gone from view: lifted out of the camera's sight
             why = x + " is gone from its place";
@@ -71,8 +73,19 @@ Feedback GraphValidator::validate(const ValidationInput& in) {
     case Primitive::Place: {
         const std::string t = step.target.id;
         const Relation want = step.relation == PlaceRelation::In ? Relation::Inside : Relation::On;
-        if (!after) {
-            why = x + " is not seen after the step";
+        if (!after && in.holdingAfter && !*in.holdingAfter &&
+            (in.after.contains(t) || in.before.contains(t))) {
+            // Not visible from here is not "not there": the gripper let go of it at the target,
+            // whose inside (a drawer under an open one, a shelf behind a door) the camera does
+            // not see. The planner remembers it there; a later look that shows the place empty
+            // says otherwise.
+            ok = true;
+            why = x + " is out of the camera's sight, and the gripper let go of it " +
+                  (want == Relation::On ? "on " : "in ") + t;
+        } else if (!after) {
+            why = x + " is not seen after the step" +
+                  std::string(in.holdingAfter && *in.holdingAfter ? "; the gripper still holds it"
+                                                                  : "");
         } else if (in.after.hasRelation(x, want, t) ||
                    (want == Relation::On && in.after.hasRelation(x, Relation::Inside, t)) ||
                    (want == Relation::Inside && in.after.hasRelation(x, Relation::On, t))) {

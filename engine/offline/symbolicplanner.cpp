@@ -2,12 +2,15 @@
 
 #include "engine/knowledgebase.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <functional>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 
 namespace evlm {
 
@@ -492,6 +495,63 @@ private:
     bool m_relations;
 };
 
+/// Whether the camera sees the place where a remembered object was, and sees it empty: the
+/// depth at its projected centre reaches it or beyond (nothing in front), within the image.
+bool inPlainView(const Frame& frame, const SymbolicPlanner::Remembered& r) {
+    if (!r.node.position || r.placedUnseen) {
+        return false; // put where the camera could not see it: no view can tell
+    }
+    const Eigen::Vector3d p(r.node.position->x, r.node.position->y, r.node.position->z);
+    const Eigen::Vector3d c = frame.cameraToBase.inverse() * p;
+    const CameraIntrinsics& k = frame.intrinsics;
+    if (c.z() <= 0.05 || k.fx <= 0 || k.fy <= 0) {
+        return false;
+    }
+    const double u = k.fx * c.x() / c.z() + k.cx;
+    const double v = k.fy * c.y() / c.z() + k.cy;
+    const int margin = 3;
+    if (u < margin || v < margin || u >= frame.depth.cols - margin ||
+        v >= frame.depth.rows - margin) {
+        return false;
+    }
+    // The nearest surface around the centre: anything in front of where the object was
+    // (a drawer slid over it, a box before it) hides it.
+    int seen = 0;
+    int nearer = 0;
+    for (int dv = -margin; dv <= margin; ++dv) {
+        for (int du = -margin; du <= margin; ++du) {
+            const float z =
+                frame.depth.at<float>(static_cast<int>(v) + dv, static_cast<int>(u) + du);
+            if (!(z > 0.0f)) {
+                continue;
+            }
+            ++seen;
+            nearer += z < c.z() - 0.04 ? 1 : 0;
+        }
+    }
+    return seen > 0 && nearer * 2 < seen;
+}
+
+/// Whether an object of the remembered one's category is seen now within 8 cm of where it was,
+/// under another id: the same object, named anew.
+bool renamedNearby(const SceneGraph& g, const SymbolicPlanner::Remembered& r) {
+    if (!r.node.position) {
+        return false;
+    }
+    for (const auto& n : g.nodes) {
+        if (n.category != r.node.category || !n.position) {
+            continue;
+        }
+        const double d =
+            std::hypot(n.position->x - r.node.position->x, n.position->y - r.node.position->y,
+                       n.position->z - r.node.position->z);
+        if (d < 0.08) {
+            return true;
+        }
+    }
+    return false;
+}
+
 } // namespace
 
 SymbolicPlanner::SymbolicPlanner(const KnowledgeBase& kb,
@@ -505,7 +565,34 @@ SymbolicPlanner::SymbolicPlanner(const KnowledgeBase& kb,
     }
 }
 
+std::string SymbolicPlanner::signature(const SceneGraph& g, const std::string& held) const {
+    std::vector<std::string> parts;
+    for (const auto& e : g.edges) {
+        if (e.relation == Relation::On || e.relation == Relation::Inside ||
+            e.relation == Relation::Front) {
+            parts.push_back(toText(e));
+        }
+    }
+    for (const auto& n : g.nodes) {
+        if (n.state) {
+            parts.push_back(n.id + (*n.state == PartState::Open ? " open" : " closed"));
+        }
+    }
+    std::sort(parts.begin(), parts.end());
+    std::string out = "held " + held + ";";
+    for (const auto& p : parts) {
+        out += p + ";";
+    }
+    for (const auto& id : m_explored) {
+        out += " explored " + id;
+    }
+    return out;
+}
+
 void SymbolicPlanner::reset() {
+    m_taken.clear();
+    m_lastSignature.clear();
+    m_lastFirst.reset();
     m_memory.clear();
     m_explored.clear();
     m_openedByMe.clear();
@@ -595,18 +682,53 @@ void SymbolicPlanner::remember(const PlannerInput& input) {
             m_explored.insert(s.object.id);
         }
     }
-    // The believed graph: what is seen now, plus what is remembered inside containers that are
-    // closed now (perception cannot see it, but it is still there).
+    // What its own steps did: a PLACE that succeeded put the object there, seen or not (a
+    // drawer under an open one hides what goes into it).
+    if (input.feedback && input.lastStep && input.feedback->primitiveSucceeded &&
+        input.lastStep->primitive == Primitive::Place && !g.contains(input.lastStep->object.id)) {
+        const Action& s = *input.lastStep;
+        auto it = m_memory.find(s.object.id);
+        if (it != m_memory.end()) {
+            it->second.support = s.target.id;
+            it->second.relation = s.relation == PlaceRelation::In ? Relation::Inside : Relation::On;
+            if (const SceneNode* t = g.node(s.target.id); t && t->position) {
+                it->second.node.position = t->position;
+            }
+            it->second.placedUnseen = true;
+        }
+    }
+    // The believed graph: what is seen now, plus every object seen before that nothing says
+    // has moved: inside a container that is closed now, hidden behind or under something, or
+    // put where the camera cannot see. Evidence that it moved: its place is in plain view and
+    // empty, or an object of its category is seen where it was (perception named it anew).
     m_believed = g;
-    for (const auto& [id, r] : m_memory) {
+    for (auto it = m_memory.begin(); it != m_memory.end();) {
+        const std::string& id = it->first;
+        const Remembered& r = it->second;
         if (g.contains(id) || id == input.held) {
+            ++it;
             continue;
         }
         const SceneNode* container = g.node(r.support);
-        if (r.relation == Relation::Inside && container && container->state == PartState::Closed) {
-            m_believed.nodes.push_back(r.node);
-            m_believed.edges.push_back({id, Relation::Inside, r.support});
+        const bool closedIn =
+            r.relation == Relation::Inside && container && container->state == PartState::Closed;
+        bool keep = closedIn;
+        if (!keep && !input.frame.depth.empty()) {
+            keep = !renamedNearby(g, r) && !inPlainView(input.frame, r);
         }
+        if (!keep) {
+            if (!input.frame.depth.empty()) {
+                it = m_memory.erase(it); // seen to have gone: forget it
+            } else {
+                ++it;
+            }
+            continue;
+        }
+        m_believed.nodes.push_back(r.node);
+        if (!r.support.empty() && (g.contains(r.support) || m_memory.count(r.support))) {
+            m_believed.edges.push_back({id, r.relation, r.support});
+        }
+        ++it;
     }
     if (!input.held.empty() && !m_believed.contains(input.held) && m_memory.count(input.held)) {
         m_believed.nodes.push_back(m_memory[input.held].node);
@@ -648,9 +770,15 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
         m_failing.reset();
         m_failures = 0;
     }
+    if (input.feedback && input.feedback->primitiveSucceeded && input.lastStep && m_lastFirst &&
+        *input.lastStep == *m_lastFirst) {
+        ++m_taken[m_lastSignature][toText(*m_lastFirst)];
+    }
+    m_lastFirst.reset();
     const SceneGraph& g = m_believed;
     const Believed state(g, input.held);
     PlannerOutput out;
+    const std::string here = signature(g, input.held);
     const bool seeRelations = !m_options.objectListOnly;
 
     // What could still hide something: closed containers and draped covers not yet explored.
@@ -764,60 +892,146 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
     } else {
         why << "All the goal needs is known. ";
     }
+    // The complete stage for one order of the goal's facts. Each pass brings about the facts
+    // that do not hold yet, so a later fact that undoes an earlier one (the drawer a PLACE opens
+    // that the goal wants closed) is made good by the next pass.
+    const StepWriter start = w;
+    auto writeComplete = [&](const std::vector<Fact>& order) {
+        StepWriter c = start;
+        // Take away what must not be there first (the eggplant off the plate), then bring.
+        for (const auto& f : order) {
+            if (!f.positive && (f.predicate == "On" || f.predicate == "In")) {
+                if (!isPlaceholder(f.a) && ((f.predicate == "On" && state.isOn(f.a, f.b)) ||
+                                            (f.predicate == "In" && state.isIn(f.a, f.b)))) {
+                    c.access(f.a);
+                    c.grasp(f.a);
+                    c.place(f.a, PlaceRelation::On, c.tableId());
+                }
+            }
+        }
+        for (int pass = 0; pass < 3; ++pass) {
+            bool acted = false;
+            for (const auto& f : order) {
+                if (!f.positive || (!isPlaceholder(f.a) && !isPlaceholder(f.b) &&
+                                    c.holds(f.predicate, f.a, f.b))) {
+                    continue;
+                }
+                if (pass > 0 && (isPlaceholder(f.a) || isPlaceholder(f.b))) {
+                    continue; // written once: exploration resolves it
+                }
+                acted = true;
+                if (f.predicate == "In" || f.predicate == "On") {
+                    c.move(f.a, f.predicate == "In" ? PlaceRelation::In : PlaceRelation::On, f.b);
+                } else if (f.predicate == "Open") {
+                    c.open(f.a);
+                } else if (f.predicate == "Closed") {
+                    c.close(f.a);
+                } else {
+                    c.access(f.a);
+                    c.grasp(f.a);
+                }
+            }
+            if (!acted) {
+                break;
+            }
+        }
+        for (const auto& f : order) {
+            if (f.positive && f.predicate == "Holding") {
+                c.grasp(f.a);
+            }
+        }
+        // Close what this plan and earlier explorations opened, unless the goal wants it open.
+        std::set<std::string> close(c.opened.begin(), c.opened.end());
+        close.insert(toClose.begin(), toClose.end());
+        for (const auto& id : close) {
+            const bool wanted = std::any_of(order.begin(), order.end(), [&](const Fact& f) {
+                return f.positive && f.predicate == "Open" && f.a == id;
+            });
+            if (!wanted && !m_options.singleStage && !c.isClosed(id)) {
+                if (!c.held().empty()) {
+                    c.emptyHand();
+                }
+                c.close(id);
+            }
+        }
+        return c;
+    };
+    auto unmetAfter = [&](const StepWriter& c, const std::vector<Fact>& order) {
+        std::size_t n = 0;
+        for (const auto& f : order) {
+            if (isPlaceholder(f.a) || isPlaceholder(f.b)) {
+                continue;
+            }
+            n += c.holds(f.predicate, f.a, f.b) != f.positive ? 1 : 0;
+        }
+        return n;
+    };
     if (required) {
         // What the gripper already holds goes first: putting it down to fetch something else
         // would undo the last step.
         std::stable_partition(required->begin(), required->end(), [&](const Fact& f) {
             return !input.held.empty() && f.a == input.held;
         });
-        // Take away what must not be there first (the eggplant off the plate), then bring.
-        for (const auto& f : *required) {
-            if (!f.positive && (f.predicate == "On" || f.predicate == "In")) {
-                if (!isPlaceholder(f.a) && ((f.predicate == "On" && state.isOn(f.a, f.b)) ||
-                                            (f.predicate == "In" && state.isIn(f.a, f.b)))) {
-                    w.access(f.a);
-                    w.grasp(f.a);
-                    w.place(f.a, PlaceRelation::On, w.tableId());
+        // Orders to try: as written, the state of parts last (they follow from the moves), and
+        // for a few facts every order. The plan kept is the one that leaves the fewest facts
+        // unmet, then the one with the fewest steps, then one that does not repeat a step
+        // taken from this very state before (a cycle), then the first.
+        std::vector<std::vector<Fact>> orders{*required};
+        std::vector<Fact> statesLast = *required;
+        std::stable_partition(statesLast.begin(), statesLast.end(), [](const Fact& f) {
+            return f.predicate != "Open" && f.predicate != "Closed";
+        });
+        orders.push_back(statesLast);
+        std::vector<std::size_t> index(required->size());
+        for (std::size_t i = 0; i < index.size(); ++i) {
+            index[i] = i;
+        }
+        if (required->size() <= 5) {
+            while (std::next_permutation(index.begin(), index.end())) {
+                std::vector<Fact> order;
+                for (std::size_t i : index) {
+                    order.push_back((*required)[i]);
                 }
+                orders.push_back(std::move(order));
             }
         }
-        for (const auto& f : *required) {
-            if (!f.positive ||
-                (!isPlaceholder(f.a) && !isPlaceholder(f.b) && w.holds(f.predicate, f.a, f.b))) {
-                continue;
+        const auto taken = m_taken.find(here);
+        std::optional<StepWriter> best;
+        std::tuple<std::size_t, std::size_t, int> bestScore{};
+        for (const auto& order : orders) {
+            StepWriter c = writeComplete(order);
+            int repeats = 0;
+            if (!explore && !c.steps.empty() && taken != m_taken.end()) {
+                auto t = taken->second.find(toText(c.steps.front()));
+                repeats = t == taken->second.end() ? 0 : t->second;
             }
-            if (f.predicate == "In" || f.predicate == "On") {
-                w.move(f.a, f.predicate == "In" ? PlaceRelation::In : PlaceRelation::On, f.b);
-            } else if (f.predicate == "Open") {
-                w.open(f.a);
-            } else if (f.predicate == "Closed") {
-                w.close(f.a);
-            } else {
-                w.access(f.a);
-                w.grasp(f.a);
-            }
-        }
-        for (const auto& f : *required) {
-            if (f.positive && f.predicate == "Holding") {
-                w.grasp(f.a);
+            const std::tuple<std::size_t, std::size_t, int> score{unmetAfter(c, order),
+                                                                  c.steps.size(), repeats};
+            if (!best || score < bestScore) {
+                best = std::move(c);
+                bestScore = score;
             }
         }
+        w = std::move(*best);
+        if (std::get<2>(bestScore) >= kCycleLimit) {
+            out.impossible = true;
+            out.gaveUp = true;
+            out.impossibleReason = "the plans go round in a cycle: " + toText(w.steps.front()) +
+                                   " was taken from this same state " +
+                                   std::to_string(std::get<2>(bestScore)) +
+                                   " times before and every plan starts with it again";
+            out.plan.reasoning = "Giving up: " + out.impossibleReason + ".";
+            return out;
+        }
+    } else {
+        w = writeComplete({});
     }
-    // Close what this plan and earlier explorations opened, unless the goal wants it open.
-    std::set<std::string> close(w.opened.begin(), w.opened.end());
-    close.insert(toClose.begin(), toClose.end());
-    for (const auto& id : close) {
-        const bool wanted =
-            required && std::any_of(required->begin(), required->end(), [&](const Fact& f) {
-                return f.positive && f.predicate == "Open" && f.a == id;
-            });
-        if (!wanted && !m_options.singleStage) {
-            if (!w.held().empty()) {
-                w.emptyHand();
-            }
-            w.close(id);
-        }
+    if (out.plan.explore && !out.plan.explore->steps.empty()) {
+        m_lastFirst = out.plan.explore->steps.front();
+    } else if (!w.steps.empty()) {
+        m_lastFirst = w.steps.front();
     }
+    m_lastSignature = here;
     if (!w.steps.empty()) {
         out.plan.complete = StagePlan{"Reach the goal: " + goal.text(), w.steps};
     } else if (!out.plan.explore) {

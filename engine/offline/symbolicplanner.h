@@ -22,6 +22,9 @@ namespace evlm {
 class KnowledgeBase;
 
 inline constexpr int kDefaultMaxRepeatedFailures = 12;
+/// A step taken this many times from the same believed state, which the plan then led back to,
+/// is a cycle: the planner gives up rather than go round again.
+inline constexpr int kCycleLimit = 3;
 
 struct SymbolicPlannerOptions {
     /// Ablation "without the scene graph": the planner sees only an object list (ids and
@@ -61,10 +64,15 @@ public:
         SceneNode node;
         std::string support; ///< what it is in or on
         Relation relation = Relation::On;
+        bool placedUnseen = false; ///< its own PLACE put it where the camera did not see it
     };
 
 private:
     void remember(const PlannerInput& input);
+    /// The believed state in one line: what rests on or in what, what stands in front of what,
+    /// what is open, what is held and what has been explored. Two steps that lead back to the
+    /// same line went round a cycle.
+    std::string signature(const SceneGraph& g, const std::string& held) const;
 
     const KnowledgeBase& m_kb;
     std::map<std::string, FormalGoal> m_knownGoals;
@@ -72,7 +80,11 @@ private:
     std::map<std::string, Remembered> m_memory;
     std::set<std::string> m_explored;   ///< containers seen open, covers lifted
     std::set<std::string> m_openedByMe; ///< to close before the task is done
-    std::optional<Action> m_failing;    ///< the step that failed last, and how often in a row
+    /// Steps that succeeded from each believed state (by signature), and how often.
+    std::map<std::string, std::map<std::string, int>> m_taken;
+    std::string m_lastSignature;       ///< the state the last plan was made in
+    std::optional<Action> m_lastFirst; ///< and the step it proposed first
+    std::optional<Action> m_failing;   ///< the step that failed last, and how often in a row
     int m_failures = 0;
     std::vector<SceneEdge> m_selfEdges; ///< object-list ablation: what its own steps placed
     std::map<std::string, PartState> m_selfStates; ///< object-list ablation: what it opened

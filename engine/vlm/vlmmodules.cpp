@@ -129,6 +129,9 @@ Feedback VlmValidator::validate(const ValidationInput& in) {
                       {{"step", toText(in.step)},
                        {"sub_goal", in.subGoal},
                        {"remaining", remaining.empty() ? "none" : remaining},
+                       {"gripper", !in.holdingAfter   ? "unknown"
+                                   : *in.holdingAfter ? "it holds an object"
+                                                      : "it holds nothing"},
                        {"graph_before", m_session.graphText(in.before)},
                        {"graph_after", m_session.graphText(in.after)},
                        {"graph_format", m_session.graphFormatNote()},

@@ -364,15 +364,50 @@ std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::K
             keepClear.push_back(region);
         }
     }
-    for (const auto& c : candidates) {
-        const Eigen::Vector3d bc(centre.x() + c.x(), centre.y() + c.y(), bottom);
-        const Eigen::AlignedBox3d candidate = boxAt(o, bc);
-        if (overlapsSibling(id, candidate, parent) ||
-            std::any_of(keepClear.begin(), keepClear.end(),
-                        [&](const auto& region) { return overlaps(candidate, region); })) {
-            continue;
+    // Better still, not in front of or behind another object (within the reach perception
+    // calls "in front of"): a blocker moved off a target and put down before it again, or a
+    // cup set down before the bowl the next step fetches, would undo a step or block the next.
+    std::vector<Eigen::AlignedBox3d> lanes;
+    if (kind == Placement::Kind::On) {
+        for (const auto& other : m_objects) {
+            if (other.id == id || other.id == parent || restsOn(*this, parent, other.id) ||
+                other.placement.kind == Placement::Kind::Held ||
+                other.placement.kind == Placement::Kind::In) {
+                continue;
+            }
+            const Eigen::AlignedBox3d b = box(other.id);
+            if (b.max().z() < bottom - kEpsilon) {
+                continue; // below the surface: not on it
+            }
+            constexpr double kLane = 0.14;
+            Eigen::AlignedBox3d front = b;
+            front.max().x() = b.min().x();
+            front.min().x() = b.min().x() - kLane;
+            Eigen::AlignedBox3d behind = b;
+            behind.min().x() = b.max().x();
+            behind.max().x() = b.max().x() + kLane;
+            for (auto* lane : {&front, &behind}) {
+                lane->min().y() -= 0.01;
+                lane->max().y() += 0.01;
+                lanes.push_back(*lane);
+            }
         }
-        return c;
+    }
+    const auto inAny = [](const Eigen::AlignedBox3d& candidate,
+                          const std::vector<Eigen::AlignedBox3d>& regions) {
+        return std::any_of(regions.begin(), regions.end(),
+                           [&](const auto& region) { return overlaps(candidate, region); });
+    };
+    for (int pass = lanes.empty() ? 1 : 0; pass < 2; ++pass) {
+        for (const auto& c : candidates) {
+            const Eigen::Vector3d bc(centre.x() + c.x(), centre.y() + c.y(), bottom);
+            const Eigen::AlignedBox3d candidate = boxAt(o, bc);
+            if (overlapsSibling(id, candidate, parent) || inAny(candidate, keepClear) ||
+                (pass == 0 && inAny(candidate, lanes))) {
+                continue;
+            }
+            return c;
+        }
     }
     return std::nullopt;
 }

@@ -21,10 +21,11 @@ SceneGraph before() {
     return g;
 }
 
-Feedback judge(const SceneGraph& after, const char* step, std::vector<Action> remaining = {}) {
+Feedback judge(const SceneGraph& after, const char* step, std::vector<Action> remaining = {},
+               std::optional<bool> holdingAfter = std::nullopt) {
     GraphValidator v(KnowledgeBase::builtIn());
     return v.validate({before(), after, parseAction(step), "the sub-goal", StageKind::Complete,
-                       std::move(remaining)});
+                       std::move(remaining), holdingAfter});
 }
 
 } // namespace
@@ -41,7 +42,34 @@ private slots:
     void openSucceededShowsWhatAppeared();
     void subGoalReachedOnlyAtTheStageEnd();
     void feedbackIsConsistent();
+    void notVisibleIsNotNotThere();
 };
+
+void TestGraphValidator::notVisibleIsNotNotThere() {
+    // The banana let go of in the drawer, which the camera cannot see into from here (a
+    // drawer above it is open): not seen, yet placed, for the gripper holds nothing now.
+    SceneGraph hidden = before();
+    hidden.nodes.pop_back();
+    hidden.edges.erase(hidden.edges.begin() + 1);
+    const Feedback placed = judge(hidden, "PLACE banana in drawer_blue", {}, false);
+    QCOMPARE(placed.verdict, Verdict::Yes);
+    QVERIFY(placed.primitiveSucceeded);
+    QVERIFY2(placed.text.find("out of the camera's sight") != std::string::npos,
+             placed.text.c_str());
+    QVERIFY(placed.problems().empty());
+    // Still in the gripper, or no sensor to say: not seen is not placed.
+    const Feedback held = judge(hidden, "PLACE banana in drawer_blue", {}, true);
+    QCOMPARE(held.verdict, Verdict::No);
+    QVERIFY2(held.text.find("still holds it") != std::string::npos, held.text.c_str());
+    QCOMPARE(judge(hidden, "PLACE banana in drawer_blue").verdict, Verdict::No);
+    // A target nobody has seen is no place to have let go of it.
+    QCOMPARE(judge(hidden, "PLACE banana in fridge", {}, false).verdict, Verdict::No);
+    // A GRASP whose gripper closed on nothing failed, though the banana is out of view.
+    const Feedback missed = judge(hidden, "GRASP banana", {}, false);
+    QCOMPARE(missed.verdict, Verdict::No);
+    QVERIFY2(missed.text.find("closed on nothing") != std::string::npos, missed.text.c_str());
+    QCOMPARE(judge(hidden, "GRASP banana", {}, true).verdict, Verdict::Yes);
+}
 
 void TestGraphValidator::graspSucceeded() {
     SceneGraph after = before();

@@ -77,7 +77,95 @@ private slots:
     void givesUpOnAStepThatKeepsFailing();
     void englishGoalItCannotMap();
     void everyPlanPassesTheVerifier();
+    void conjunctionsInAnyOrder();
+    void givesUpOnACycle();
+    void remembersWhatItCannotSee();
 };
+
+void TestSymbolicPlanner::conjunctionsInAnyOrder() {
+    // The PLACE opens the drawer the goal wants closed: whatever order the goal is written in,
+    // the plan moves the banana first and closes the drawer last.
+    SceneGraph g = drawers();
+    g.edges.erase(g.edges.begin() + 2); // the cup is out of the way
+    const QStringList expected{"OPEN drawer_blue", "GRASP banana", "PLACE banana in drawer_blue",
+                               "CLOSE drawer_blue"};
+    for (const char* goal :
+         {"(And (Closed drawer_blue) (In banana drawer_blue))",
+          "(And (In banana drawer_blue) (Closed drawer_blue))",
+          "(And (Closed drawer_blue) (Closed drawer_red) (In banana drawer_blue))"}) {
+        SymbolicPlanner p = planner(goal);
+        QCOMPARE(texts(ask(p, g).plan.complete), expected);
+    }
+    // After the OPEN, the next plan does not close the drawer it is about to fill.
+    SceneGraph open = g;
+    open.node("drawer_blue")->state = PartState::Open;
+    SymbolicPlanner p = planner("(And (Closed drawer_blue) (In banana drawer_blue))");
+    ask(p, g);
+    const auto next = ask(p, open, "", Feedback::yes(false, "drawer_blue is open"),
+                          parseAction("OPEN drawer_blue"));
+    QCOMPARE(texts(next.plan.complete),
+             (QStringList{"GRASP banana", "PLACE banana in drawer_blue", "CLOSE drawer_blue"}));
+    // A part wanted open stays open, put before or after the move.
+    for (const char* goal : {"(And (Open drawer_blue) (In banana drawer_blue))",
+                             "(And (In banana drawer_blue) (Open drawer_blue))"}) {
+        SymbolicPlanner q = planner(goal);
+        QCOMPARE(texts(ask(q, g).plan.complete), expected.mid(0, 3));
+    }
+}
+
+void TestSymbolicPlanner::givesUpOnACycle() {
+    // A goal no state meets: each plan undoes the last step. The planner notices that it keeps
+    // taking the same step from the same state and stops, long before any step limit.
+    SymbolicPlanner p = planner("(And (Open drawer_red) (Closed drawer_red))");
+    SceneGraph closed = drawers();
+    SceneGraph open = closed;
+    open.node("drawer_red")->state = PartState::Open;
+    PlannerOutput out = ask(p, closed);
+    int calls = 1;
+    while (!out.impossible && calls < 40) {
+        const Action step = *out.plan.nextStep();
+        const bool opens = step.primitive == Primitive::Open;
+        out = ask(p, opens ? open : closed, "", Feedback::yes(false, "done"), step);
+        ++calls;
+    }
+    QVERIFY2(out.gaveUp, out.impossibleReason.c_str());
+    QVERIFY2(out.impossibleReason.find("cycle") != std::string::npos, out.impossibleReason.c_str());
+    QVERIFY2(calls <= 2 * (kCycleLimit + 1), qPrintable(QString::number(calls)));
+}
+
+void TestSymbolicPlanner::remembersWhatItCannotSee() {
+    // A camera at the origin looking along +z (the base frame): the bowl seen 1 m away, then
+    // not seen. Behind something nearer (a drawer slid over it) it is still there; with the
+    // place in plain view and empty, it has gone.
+    SceneGraph g;
+    g.nodes = {node("table", "table"), node("bowl", "bowl"), node("plate", "plate")};
+    g.nodes[1].position = Position3{0.0, 0.0, 1.0};
+    g.edges = {{"bowl", Relation::On, "table"}, {"plate", Relation::On, "table"}};
+    Frame frame;
+    frame.intrinsics = {640, 480, 600, 600, 320, 240};
+    frame.depth = cv::Mat(480, 640, CV_32FC1, cv::Scalar(1.02f));
+    SceneGraph without = g;
+    without.nodes.erase(without.nodes.begin() + 1);
+    without.edges.erase(without.edges.begin());
+    auto look = [&](SymbolicPlanner& p, const SceneGraph& graph, float depth) {
+        frame.depth.setTo(cv::Scalar(depth));
+        PlannerInput in{graph, "the scene goal", "", {}, {}, {}, frame, {}};
+        return p.plan(in);
+    };
+    SymbolicPlanner hidden = planner("(On bowl plate)");
+    look(hidden, g, 1.02f);
+    const auto out = look(hidden, without, 0.6f); // something 40 cm nearer hides the place
+    QVERIFY(hidden.believedGraph().contains("bowl"));
+    QVERIFY(hidden.believedGraph().hasRelation("bowl", Relation::On, "table"));
+    QCOMPARE(texts(out.plan.complete).mid(0, 2),
+             (QStringList{"GRASP bowl", "PLACE bowl on plate"}));
+
+    SymbolicPlanner gone = planner("(On bowl plate)");
+    look(gone, g, 1.02f);
+    const auto after = look(gone, without, 1.04f); // the table where the bowl stood, bare
+    QVERIFY(!gone.believedGraph().contains("bowl"));
+    QVERIFY(after.impossible);
+}
 
 void TestSymbolicPlanner::explorationNeeded() {
     SymbolicPlanner p = planner(kFruitDrawer);

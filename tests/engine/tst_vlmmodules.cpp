@@ -98,12 +98,15 @@ void TestVlmModules::validatorGoodAnswer() {
                                     parseAction("OPEN drawer_blue"),
                                     "look into the drawer",
                                     StageKind::Explore,
-                                    {}});
+                                    {},
+                                    false});
     QCOMPARE(fb.verdict, Verdict::No);
     QCOMPARE(fb.reason, std::optional(ReasonCategory::Obstacle));
     const auto req = f.server.requests().at(0);
     const std::string prompt = userPrompt(req);
     QVERIFY(prompt.find("The step: OPEN drawer_blue") != std::string::npos);
+    QVERIFY(prompt.find("The gripper's own sensor after the step: it holds nothing") !=
+            std::string::npos);
     QVERIFY(prompt.find("\"from\":\"cup\",\"relation\":\"front\",\"to\":\"drawer_blue\"") !=
             std::string::npos);
     QVERIFY(prompt.find("{{") == std::string::npos); // every placeholder filled
@@ -121,8 +124,8 @@ void TestVlmModules::validatorAsksAgainOnceThenFails() {
         answer(R"({"verdict": "yes", "primitive_succeeded": true, "sub_goal_reached": true,
                              "reason": null, "text": "open"})"));
     VlmValidator v(f.session);
-    const ValidationInput in{drawers(), drawers(),          parseAction("OPEN drawer_blue"),
-                             "g",       StageKind::Explore, {}};
+    const ValidationInput in{
+        drawers(), drawers(), parseAction("OPEN drawer_blue"), "g", StageKind::Explore, {}, {}};
     QCOMPARE(v.validate(in).verdict, Verdict::Yes);
     const auto second = nlohmann::json::parse(f.server.requests().at(1).body)["messages"];
     QCOMPARE(second.size(), std::size_t(3)); // the prompt, the bad answer, the correction
