@@ -5,6 +5,7 @@ add_library(evlm_engine STATIC
     corrections.cpp corrections.h
     feedback.cpp feedback.h
     formalgoal.cpp formalgoal.h
+    goaldescription.cpp
     knowledgebase.cpp knowledgebase.h
     logging.cpp logging.h
     loopworker.cpp loopworker.h

@@ -73,6 +73,13 @@ private:
             } else if (c == '(' || c == ')') {
                 m_tokens.push_back({c == '(' ? Token::Open : Token::Close, std::string(1, c), i});
                 ++i;
+            } else if (c == '"') {
+                const std::size_t end = m_text.find('"', i + 1);
+                if (end == std::string_view::npos) {
+                    throw GoalError(i, "the description that starts here has no closing quote");
+                }
+                m_tokens.push_back({Token::Symbol, std::string(m_text.substr(i, end + 1 - i)), i});
+                i = end + 1;
             } else {
                 const std::size_t start = i;
                 while (i < m_text.size() && !std::isspace(static_cast<unsigned char>(m_text[i])) &&
@@ -230,6 +237,11 @@ void check(const GoalExpr& e, std::vector<std::string>& bound, const KnowledgeBa
                                                     " is not bound by an enclosing Forall or "
                                                     "Exists");
                 }
+            } else if (isDescription(a)) {
+                if (a.size() < 3) {
+                    throw GoalError(e.position, "an empty description \"\"; describe the object, "
+                                                "as in \"the black bowl at the front\"");
+                }
             } else if (!isValidObjectId(a)) {
                 throw GoalError(e.position, "\"" + a + "\" is not an object id");
             }
@@ -249,6 +261,14 @@ bool evaluate(const GoalExpr& e, const GoalState& s, const KnowledgeBase& kb, Bi
         const std::string& a = e.args[i];
         if (a[0] == '?') {
             return b.at(a);
+        }
+        if (isDescription(a)) {
+            // Not bound: grounded in this state; one that picks out nothing holds nothing.
+            try {
+                return resolveDescription(a, s, kb);
+            } catch (const std::exception&) {
+                return {};
+            }
         }
         return a;
     };
@@ -304,14 +324,14 @@ bool evaluate(const GoalExpr& e, const GoalState& s, const KnowledgeBase& kb, Bi
     return false;
 }
 
-void collectNamed(const GoalExpr& e, std::set<std::string>& out) {
+void collectNamed(const GoalExpr& e, std::set<std::string>& out, bool descriptions = false) {
     for (const auto& a : e.args) {
-        if (a[0] != '?') {
+        if (a[0] != '?' && isDescription(a) == descriptions) {
             out.insert(a);
         }
     }
     for (const auto& c : e.children) {
-        collectNamed(c, out);
+        collectNamed(c, out, descriptions);
     }
 }
 
@@ -330,6 +350,35 @@ std::vector<std::string> FormalGoal::namedObjects() const {
     std::set<std::string> out;
     collectNamed(m_root, out);
     return {out.begin(), out.end()};
+}
+
+std::vector<std::string> FormalGoal::descriptions() const {
+    std::set<std::string> out;
+    collectNamed(m_root, out, true);
+    return {out.begin(), out.end()};
+}
+
+namespace {
+void bindInto(GoalExpr& e,
+              const std::function<std::optional<std::string>(const std::string&)>& resolve) {
+    for (auto& a : e.args) {
+        if (isDescription(a)) {
+            if (auto id = resolve(a)) {
+                a = *id;
+            }
+        }
+    }
+    for (auto& c : e.children) {
+        bindInto(c, resolve);
+    }
+}
+} // namespace
+
+FormalGoal FormalGoal::bind(
+    const std::function<std::optional<std::string>(const std::string&)>& resolve) const {
+    FormalGoal out = *this;
+    bindInto(out.m_root, resolve);
+    return out;
 }
 
 bool FormalGoal::holds(const GoalState& state, const KnowledgeBase& kb) const {

@@ -8,7 +8,10 @@
 // Connectives: And, Or, Not, Imply; quantifiers Forall and Exists over typed or untyped
 // variables. Keywords take any letter case.
 
+#include <array>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -40,7 +43,43 @@ public:
     virtual bool isOpen(std::string_view object) const = 0;
     virtual bool isClosed(std::string_view object) const = 0;
     virtual bool isHeld(std::string_view object) const = 0;
+
+    // What descriptions in goals ("the black bowl at the front") are grounded by. A state that
+    // cannot say grounds only by category.
+    /// Colour names of the object ("dark_green"); a world may give its own name and the name
+    /// perception would give the same colour.
+    virtual std::vector<std::string> colorsOf(std::string_view) const { return {}; }
+    /// The object's centre in the robot's base frame (+x away from the robot, +y to its left).
+    virtual std::optional<std::array<double, 3>> positionOf(std::string_view) const {
+        return std::nullopt;
+    }
+    /// Whether `part` belongs to `whole`: a drawer of a dresser, a cup in a box, on a tray.
+    virtual bool belongsTo(std::string_view, std::string_view) const { return false; }
 };
+
+/// A description in a goal is written in double quotes where an object id may stand:
+/// (In "the black bowl at the front" "the top drawer of the dresser"). It names a category,
+/// kind or property of the knowledge base, and optionally colours, place words (front, back,
+/// left, right, top, bottom, middle) and, after "of", "in" or "on", what the object belongs to.
+bool isDescription(std::string_view arg);
+
+/// Thrown when a description matches no object (ambiguous() false) or several (true).
+class DescriptionError : public std::runtime_error {
+public:
+    DescriptionError(bool ambiguous, const std::string& problem)
+        : std::runtime_error(problem)
+        , m_ambiguous(ambiguous) {}
+    bool ambiguous() const { return m_ambiguous; }
+
+private:
+    bool m_ambiguous;
+};
+
+/// The one object of `state` that `description` picks out; DescriptionError names the
+/// description, what it found and how to say which. std::invalid_argument for a description
+/// with words it cannot ground (the message names them).
+std::string resolveDescription(std::string_view description, const GoalState& state,
+                               const KnowledgeBase& kb);
 
 struct GoalExpr {
     enum class Kind { And, Or, Not, Imply, Forall, Exists, Predicate, TypeTest };
@@ -67,8 +106,16 @@ public:
     const std::string& text() const { return m_text; }
     const GoalExpr& root() const { return m_root; }
 
-    /// Object ids the goal names directly (not variables), for checking them against a scene.
+    /// Object ids the goal names directly (not variables, not descriptions), for checking them
+    /// against a scene.
     std::vector<std::string> namedObjects() const;
+    /// The descriptions it names, in quotes as written.
+    std::vector<std::string> descriptions() const;
+    /// The same goal with each description replaced by the id `resolve` gives it; one it gives
+    /// nothing for stays a description. A goal is bound once, at the start of a task: "the bowl
+    /// at the front" means the one at the front then, not whichever is at the front later.
+    FormalGoal
+    bind(const std::function<std::optional<std::string>(const std::string&)>& resolve) const;
 
     bool holds(const GoalState& state, const KnowledgeBase& kb) const;
 

@@ -170,6 +170,7 @@ public:
 
     const sim::Scene& scene() const override { return *m_scene; }
     bool goalReached() const override { return m_scene->goalReached(); }
+    void judgeBy(const FormalGoal& goal) override { m_scene->judgeBy(goal); }
     std::string heldInTruth() const override { return m_scene->world.held(); }
     std::vector<sim::ScenePart> sceneParts(const ArmState& state) const override {
         return sim::sceneParts(m_scene->world, ur5ArmModel(), state);
@@ -268,6 +269,10 @@ public:
     bool goalReached() const override {
         sync();
         return m_scene->goalReached();
+    }
+    void judgeBy(const FormalGoal& goal) override {
+        sync();
+        m_scene->judgeBy(goal);
     }
     std::string heldInTruth() const override {
         sync();

@@ -19,6 +19,9 @@
 #include <string>
 #include <vector>
 
+namespace evlm {
+class FormalGoal;
+}
 namespace evlm::robot {
 struct ArmModel;
 }
@@ -102,8 +105,12 @@ class Simulation {
 public:
     virtual ~Simulation() = default;
     virtual const sim::Scene& scene() const = 0;
-    /// The true state: whether the scene's formal goal holds now.
+    /// The true state: whether the goal judged by (the scene's formal goal, or the one given
+    /// to judgeBy) holds now.
     virtual bool goalReached() const = 0;
+    /// Judges by another formal goal (a run's --goal), grounded in the world as it is now;
+    /// std::invalid_argument names a description that matches no object or several.
+    virtual void judgeBy(const FormalGoal& goal) = 0;
     /// What the gripper truly holds (an object id), empty when nothing.
     virtual std::string heldInTruth() const = 0;
     /// Every shape of the world and of the arm at `state`, for a 3D view; call it on the

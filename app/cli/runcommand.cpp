@@ -347,6 +347,18 @@ int runRun(const QStringList& arguments) {
             return inputError(name, QStringLiteral("--goal: %1").arg(QString::fromUtf8(e.what())));
         }
     }
+    // A goal of one's own in the formal form is what the true state is judged by; in English
+    // only the scene's own goal can be judged.
+    std::optional<FormalGoal> judged;
+    if (parser.isSet(goal) && goalText.find('(') != std::string::npos &&
+        goalText.find_first_not_of(" \t\n") == goalText.find('(')) {
+        try {
+            judged = FormalGoal::parse(goalText, &KnowledgeBase::builtIn());
+            rig->simulation()->judgeBy(*judged);
+        } catch (const std::exception& e) {
+            return inputError(name, QStringLiteral("--goal: %1").arg(QString::fromUtf8(e.what())));
+        }
+    }
 
     const bool print = !parser.isSet(quiet);
     nlohmann::json results = nlohmann::json::array();
@@ -363,6 +375,9 @@ int runRun(const QStringList& arguments) {
                 rig = robot::makeRig(rigConfig);
             }
             robot::Simulation& truth = *rig->simulation();
+            if (judged) {
+                truth.judgeBy(*judged);
+            }
             const sim::Scene& s = truth.scene();
             ModuleOptions moduleOptions;
             moduleOptions.offlinePlanner.objectListOnly = ablationName == QLatin1String("no-graph");

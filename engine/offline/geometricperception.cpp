@@ -235,10 +235,43 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         seen.push_back(std::move(s));
     }
 
-    // Ids: kept from the last frame where the same category and colour (or, failing that, the
-    // same place) was seen; new ones read "drawer", or "drawer_blue" when there are several.
+    // Ids: kept from the last frame where an object of the same category was seen at the same
+    // place (the nearest first, so two identical bowls never swap), failing that where one of
+    // the same category and colour was seen (a drawer slid out, an object moved by a step); new
+    // ones read "drawer", or "drawer_blue" when there are several.
     std::set<std::string> taken;
     std::vector<bool> assigned(seen.size(), false);
+    {
+        struct Pair {
+            double distance;
+            std::size_t seen;
+            std::size_t previous;
+        };
+        std::vector<Pair> pairs;
+        for (std::size_t i = 0; i < seen.size(); ++i) {
+            for (std::size_t j = 0; j < m_previous.nodes.size(); ++j) {
+                const SceneNode& n = m_previous.nodes[j];
+                if (n.category != seen[i].category || !n.position) {
+                    continue;
+                }
+                const Eigen::Vector3d p(n.position->x, n.position->y, n.position->z);
+                const double d = (p - seen[i].box.centre()).norm();
+                if (d < 0.05) {
+                    pairs.push_back({d, i, j});
+                }
+            }
+        }
+        std::sort(pairs.begin(), pairs.end(),
+                  [](const Pair& a, const Pair& b) { return a.distance < b.distance; });
+        for (const Pair& p : pairs) {
+            const std::string& id = m_previous.nodes[p.previous].id;
+            if (!assigned[p.seen] && !taken.count(id)) {
+                seen[p.seen].id = id;
+                taken.insert(id);
+                assigned[p.seen] = true;
+            }
+        }
+    }
     auto reuse = [&](auto matches) {
         for (std::size_t i = 0; i < seen.size(); ++i) {
             if (assigned[i]) {
@@ -403,7 +436,15 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
             }
         }
     }
-    m_previous = g;
+    // Ids outlive sight: an object out of view (held, in a closed drawer) keeps its id for when
+    // it is seen again, so another of its kind cannot take it.
+    SceneGraph known = g;
+    for (auto& n : m_previous.nodes) {
+        if (!known.contains(n.id)) {
+            known.nodes.push_back(std::move(n));
+        }
+    }
+    m_previous = std::move(known);
     return g;
 }
 

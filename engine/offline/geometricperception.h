@@ -32,7 +32,7 @@ public:
 private:
     const KnowledgeBase& m_kb;
     GeometricPerceptionOptions m_options;
-    SceneGraph m_previous; ///< for ids that stay the same from frame to frame
+    SceneGraph m_previous; ///< every object seen, as last seen: ids stay the same across frames
 };
 
 /// The name of a colour for an average RGB (0-255): "red", "dark_green", "white", ...

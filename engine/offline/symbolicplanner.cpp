@@ -109,6 +109,29 @@ public:
         return n && n->state == PartState::Closed;
     }
     bool isHeld(std::string_view x) const override { return !m_held.empty() && m_held == x; }
+    std::vector<std::string> colorsOf(std::string_view x) const override {
+        const SceneNode* n = node(x);
+        return n && !n->color.empty() ? std::vector<std::string>{n->color}
+                                      : std::vector<std::string>{};
+    }
+    std::optional<std::array<double, 3>> positionOf(std::string_view x) const override {
+        const SceneNode* n = node(x);
+        if (!n || !n->position) {
+            return std::nullopt;
+        }
+        return std::array<double, 3>{n->position->x, n->position->y, n->position->z};
+    }
+    /// Perception sees no "part of": a drawer stands in front of its dresser, a cup in a box.
+    bool belongsTo(std::string_view part, std::string_view whole) const override {
+        for (const auto& e : m_graph.edges) {
+            if (e.from == part && e.to == whole &&
+                (e.relation == Relation::Front || e.relation == Relation::Inside ||
+                 e.relation == Relation::On)) {
+                return true;
+            }
+        }
+        return isIn(part, whole);
+    }
 
 private:
     const SceneNode* node(std::string_view id) const {
@@ -153,7 +176,8 @@ private:
             if (std::find(missingNamed.begin(), missingNamed.end(), arg) == missingNamed.end()) {
                 missingNamed.push_back(arg);
             }
-            return "<" + arg + ", once found>";
+            return "<" + (isDescription(arg) ? arg.substr(1, arg.size() - 2) : arg) +
+                   ", once found>";
         }
         return arg;
     }
@@ -590,6 +614,7 @@ std::string SymbolicPlanner::signature(const SceneGraph& g, const std::string& h
 }
 
 void SymbolicPlanner::reset() {
+    m_described.clear();
     m_taken.clear();
     m_lastSignature.clear();
     m_lastFirst.reset();
@@ -750,7 +775,7 @@ void SymbolicPlanner::remember(const PlannerInput& input) {
 }
 
 PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
-    const FormalGoal goal = resolveGoal(input.goal);
+    FormalGoal goal = resolveGoal(input.goal);
     remember(input);
     if (input.feedback && input.lastStep && input.feedback->verdict == Verdict::No &&
         !input.feedback->primitiveSucceeded) {
@@ -777,6 +802,23 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
     m_lastFirst.reset();
     const SceneGraph& g = m_believed;
     const Believed state(g, input.held);
+    // Descriptions ("the black bowl at the front") are grounded once, when first seen, and the
+    // object keeps the part it was given; one not seen yet is looked for like a named object.
+    goal = goal.bind([&](const std::string& d) -> std::optional<std::string> {
+        if (auto it = m_described.find(d); it != m_described.end() && g.contains(it->second)) {
+            return it->second;
+        }
+        try {
+            const std::string id = resolveDescription(d, state, m_kb);
+            m_described[d] = id;
+            return id;
+        } catch (const DescriptionError& e) {
+            if (e.ambiguous()) {
+                throw std::invalid_argument(std::string("the goal is ambiguous: ") + e.what());
+            }
+            return std::nullopt;
+        }
+    });
     PlannerOutput out;
     const std::string here = signature(g, input.held);
     const bool seeRelations = !m_options.objectListOnly;

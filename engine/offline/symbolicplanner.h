@@ -78,8 +78,9 @@ private:
     std::map<std::string, FormalGoal> m_knownGoals;
     SymbolicPlannerOptions m_options;
     std::map<std::string, Remembered> m_memory;
-    std::set<std::string> m_explored;   ///< containers seen open, covers lifted
-    std::set<std::string> m_openedByMe; ///< to close before the task is done
+    std::set<std::string> m_explored;               ///< containers seen open, covers lifted
+    std::set<std::string> m_openedByMe;             ///< to close before the task is done
+    std::map<std::string, std::string> m_described; ///< the goal's descriptions, grounded
     /// Steps that succeeded from each believed state (by signature), and how often.
     std::map<std::string, std::map<std::string, int>> m_taken;
     std::string m_lastSignature;       ///< the state the last plan was made in

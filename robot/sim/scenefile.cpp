@@ -234,7 +234,7 @@ std::optional<Eigen::Vector3f> namedColor(std::string_view name) {
 
 Scene parseScene(const json& j, const std::string& file, const KnowledgeBase& kb) {
     const JsonReader in(j, "");
-    Scene scene{file, {}, {}, {}, {}, {}, World(kb), {}};
+    Scene scene{file, {}, {}, {}, {}, {}, {}, World(kb), {}};
     try {
         in.expectObject(
             {"name", "title", "description", "goal", "formal_goal", "solution", "objects"});
@@ -343,10 +343,26 @@ Scene parseScene(const json& j, const std::string& file, const KnowledgeBase& kb
                 goal.fail("the goal names \"" + id + "\", which is not an object of this scene");
             }
         }
+        try {
+            scene.judgeBy(scene.formalGoal);
+        } catch (const std::invalid_argument& e) {
+            goal.fail(e.what());
+        }
     } catch (const JsonError& e) {
         throw JsonError(e.path().empty() ? file : file + ": " + e.path(), e.problem());
     }
     return scene;
+}
+
+void Scene::judgeBy(const FormalGoal& goal) {
+    judgedGoal = goal.bind([&](const std::string& d) -> std::optional<std::string> {
+        try {
+            return resolveDescription(d, world, world.knowledge());
+        } catch (const DescriptionError& e) {
+            throw std::invalid_argument(std::string("the goal's description cannot be judged: ") +
+                                        e.what());
+        }
+    });
 }
 
 Scene loadScene(const std::string& path, const KnowledgeBase& kb) {

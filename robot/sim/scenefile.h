@@ -22,14 +22,21 @@ struct Scene {
     std::string title;       ///< for menus: "Task 5: complex exploration and interaction"
     std::string description; ///< what the scene tests
     std::string goal;        ///< the English goal an operator types
-    FormalGoal formalGoal;
+    FormalGoal formalGoal;   ///< as written: the planner grounds its descriptions itself
+    /// The goal success is judged by, its descriptions grounded in the initial world ("the bowl
+    /// at the front" is the one at the front at the start).
+    FormalGoal judgedGoal;
     World world;
     /// A sequence of steps that reaches the goal from the initial state when no primitive fails:
     /// proof that the scene can be solved, and the benchmark's workload. May be empty.
     std::vector<Action> solution;
 
-    /// True when the world's true state satisfies the formal goal.
-    bool goalReached() const { return formalGoal.holds(world, world.knowledge()); }
+    /// True when the world's true state satisfies the goal judged by.
+    bool goalReached() const { return judgedGoal.holds(world, world.knowledge()); }
+
+    /// Judges by `goal` from now on, its descriptions grounded in the world as it is now.
+    /// std::invalid_argument names a description that matches no object or several.
+    void judgeBy(const FormalGoal& goal);
 };
 
 Scene loadScene(const std::string& path, const KnowledgeBase& kb);

@@ -1,6 +1,7 @@
 #include "robot/sim/world.h"
 
 #include "engine/knowledgebase.h"
+#include "engine/offline/geometricperception.h"
 
 #include <algorithm>
 #include <cmath>
@@ -513,6 +514,38 @@ bool World::isClosed(std::string_view object) const {
 
 bool World::isHeld(std::string_view object) const {
     return !m_held.empty() && m_held == object;
+}
+
+std::vector<std::string> World::colorsOf(std::string_view object) const {
+    const Object* o = find(object);
+    if (!o) {
+        return {};
+    }
+    std::vector<std::string> out;
+    if (!o->color.empty()) {
+        out.push_back(o->color);
+    }
+    out.push_back(colorName(o->rgb.x() * 255.0, o->rgb.y() * 255.0, o->rgb.z() * 255.0));
+    return out;
+}
+
+std::optional<std::array<double, 3>> World::positionOf(std::string_view object) const {
+    if (!find(object)) {
+        return std::nullopt;
+    }
+    const Eigen::Vector3d c = box(object).center();
+    return std::array<double, 3>{c.x(), c.y(), c.z()};
+}
+
+bool World::belongsTo(std::string_view part, std::string_view whole) const {
+    const Object* o = find(part);
+    if (!o || part == whole) {
+        return false;
+    }
+    if (o->partOf == whole) {
+        return true;
+    }
+    return isIn(part, whole) || restsOn(*this, part, whole);
 }
 
 } // namespace evlm::sim

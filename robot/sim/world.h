@@ -123,6 +123,11 @@ public:
     bool isOpen(std::string_view object) const override;
     bool isClosed(std::string_view object) const override;
     bool isHeld(std::string_view object) const override;
+    /// Its scene colour's name and the name perception gives its colour ("wood", "brown").
+    std::vector<std::string> colorsOf(std::string_view object) const override;
+    std::optional<std::array<double, 3>> positionOf(std::string_view object) const override;
+    /// A drawer of its dresser, or in or on it (through supports).
+    bool belongsTo(std::string_view part, std::string_view whole) const override;
 
 private:
     Eigen::AlignedBox3d boxAt(const Object& o, const Eigen::Vector3d& bottomCentre) const;

@@ -408,10 +408,17 @@ void TestCommandLine::aTrialSucceedsOnlyWhenTheSystemAlsoSaysSo() {
     QVERIFY2(enough.out.contains("success 1/1"), qPrintable(enough.out));
     QVERIFY2(enough.out.contains("false successes: none; false failures: none"),
              qPrintable(enough.out));
-    // The planner told another goal than the one the true state is judged by: it claims
-    // success for the blue drawer, the red one is still shut.
+    // A planner that claims the goal holds at once (a VLM that took the red drawer for open):
+    // the true state says it is still shut.
+    const QString claim = dir.filePath("claim.json");
+    QFile claimFile(claim);
+    QVERIFY(claimFile.open(QIODevice::WriteOnly));
+    claimFile.write(R"({"exchanges": [{"module": "planner", "answer": {
+        "reasoning": "The red drawer is open already.", "missing_information": false,
+        "explore": null, "complete": null, "impossible": null}}]})");
+    claimFile.close();
     const Run other = run(cli, {"run", "--scene", file, "--trials", "1", "--failure-rate", "0",
-                                "--goal", "(Open drawer_blue)"});
+                                "--planner", "vlm", "--replay", claim});
     QVERIFY2(other.out.contains("a FALSE SUCCESS") &&
                  other.out.contains("false successes: trial 1; false failures: none"),
              qPrintable(other.out));
@@ -444,6 +451,22 @@ void TestCommandLine::runReachesTheGoal() {
     QVERIFY(QFileInfo::exists(dir.filePath("sessions/trial_2/events.jsonl")));
     QVERIFY(QFileInfo::exists(dir.filePath("sessions/trial_2/log.txt")));
     QVERIFY2(r.err.isEmpty(), qPrintable(r.err)); // the log goes to the session, not stderr
+
+    // A goal of one's own, written in either order and naming objects by description, is what
+    // the true state is judged by: not the scene's goal, which happens to hold as well.
+    for (const char* goal :
+         {"(And (Closed \"the blue drawer\") (In banana \"the blue drawer\"))",
+          "(And (In banana \"the blue drawer\") (Closed \"the blue drawer\"))"}) {
+        const Run own = run(cli, {"run", "--scene", "task5_fruit_drawer", "--trials", "2",
+                                  "--failure-rate", "0.5", "--goal", goal});
+        QCOMPARE(own.exitCode, 0);
+        QVERIFY2(own.out.contains("success 2/2"), qPrintable(own.out));
+    }
+    const Run other = run(cli, {"run", "--scene", "task5_fruit_drawer", "--failure-rate", "0",
+                                "--goal", "(Open \"the red drawer\")"});
+    QCOMPARE(other.exitCode, 0);
+    QVERIFY2(other.out.contains("success 1/1"), qPrintable(other.out));
+    QVERIFY2(other.out.contains("OPEN drawer_red"), qPrintable(other.out));
 }
 
 void TestCommandLine::runRecordsTheSameSessionAsBefore_data() {
@@ -581,6 +604,13 @@ void TestCommandLine::runReportsBadInput_data() {
     QTest::newRow("english goal") << QStringList{"--scene", "task2_bread_plate", "--goal",
                                                  "tidy up the kitchen"}
                                   << 3 << "formal goals only";
+    QTest::newRow("ambiguous description")
+        << QStringList{"--scene", "scene8_three_drawers", "--goal", "(In banana \"the drawer\")"}
+        << 3 << "\"the drawer\" could be drawer_green, drawer_blue or drawer_red";
+    QTest::newRow("description of nothing")
+        << QStringList{"--scene", "scene8_three_drawers", "--goal",
+                       "(In banana \"the purple drawer\")"}
+        << 3 << "no object matches \"the purple drawer\"";
     QTest::newRow("bad formal goal")
         << QStringList{"--scene", "task2_bread_plate", "--goal", "(On bread"} << 3
         << "at character";

@@ -3,7 +3,9 @@
 
 #include <QTest>
 
+#include <array>
 #include <map>
+#include <optional>
 #include <set>
 
 using namespace evlm;
@@ -39,6 +41,22 @@ public:
     bool isOpen(std::string_view a) const override { return open.count(std::string(a)) > 0; }
     bool isClosed(std::string_view a) const override { return closed.count(std::string(a)) > 0; }
     bool isHeld(std::string_view a) const override { return held == a; }
+
+    std::map<std::string, std::string> colours;
+    std::map<std::string, std::array<double, 3>> positions;
+    std::set<std::pair<std::string, std::string>> parts;
+    std::vector<std::string> colorsOf(std::string_view id) const override {
+        auto it = colours.find(std::string(id));
+        return it == colours.end() ? std::vector<std::string>{}
+                                   : std::vector<std::string>{it->second};
+    }
+    std::optional<std::array<double, 3>> positionOf(std::string_view id) const override {
+        auto it = positions.find(std::string(id));
+        return it == positions.end() ? std::nullopt : std::optional(it->second);
+    }
+    bool belongsTo(std::string_view a, std::string_view b) const override {
+        return parts.count({std::string(a), std::string(b)}) > 0;
+    }
 };
 
 KnowledgeBase smallKb() {
@@ -78,7 +96,79 @@ private slots:
     void parseErrors_data();
     void parseErrors();
     void namedObjects();
+    void descriptions();
 };
+
+void TestFormalGoal::descriptions() {
+    KnowledgeBase kb = smallKb();
+    kb.add("bowl", {{"dishware"}, {"graspable"}});
+    kb.add("dresser", {{"furniture"}, {}});
+    kb.add("orange", {{"fruit"}, {"graspable"}});
+    TableState s;
+    s.categories = {{"bowl_black", "bowl"}, {"bowl_black_2", "bowl"}, {"bowl_white", "bowl"},
+                    {"top", "drawer"},      {"middle", "drawer"},     {"bottom", "drawer"},
+                    {"dresser", "dresser"}, {"orange", "orange"},     {"other", "drawer"}};
+    s.colours = {{"bowl_black", "black"},
+                 {"bowl_black_2", "black"},
+                 {"bowl_white", "white"},
+                 {"top", "dark_green"}};
+    s.positions = {{"bowl_black", {0.40, 0.1, 0.03}},  {"bowl_black_2", {0.55, 0.1, 0.03}},
+                   {"bowl_white", {0.45, -0.2, 0.03}}, {"top", {0.7, 0.3, 0.30}},
+                   {"middle", {0.7, 0.3, 0.18}},       {"bottom", {0.7, 0.3, 0.06}},
+                   {"other", {0.7, -0.3, 0.06}},       {"orange", {0.4, 0.3, 0.03}}};
+    s.parts = {{"top", "dresser"}, {"middle", "dresser"}, {"bottom", "dresser"}};
+    auto resolve = [&](const char* d) {
+        return resolveDescription(d, s, kb);
+    };
+    QCOMPARE(resolve("\"the black bowl at the front\""), std::string("bowl_black"));
+    QCOMPARE(resolve("\"the black bowl at the back\""), std::string("bowl_black_2"));
+    QCOMPARE(resolve("\"the white bowl\""), std::string("bowl_white"));
+    QCOMPARE(resolve("\"the bowl on the right\""), std::string("bowl_white"));
+    QCOMPARE(resolve("\"the top drawer of the dresser\""), std::string("top"));
+    QCOMPARE(resolve("\"the middle drawer of the dresser\""), std::string("middle"));
+    QCOMPARE(resolve("\"the lowest drawer in the dresser\""), std::string("bottom"));
+    QCOMPARE(resolve("\"the green drawer\""), std::string("top")); // said of a dark_green one
+    QCOMPARE(resolve("\"the orange\""), std::string("orange"));    // the fruit, not the colour
+    QCOMPARE(resolve("\"the Fruits\""), std::string("orange"));    // a kind, in the plural
+    // Nothing, or several: the error says which and how to tell them apart.
+    try {
+        resolve("\"the black bowl\"");
+        QFAIL("ambiguous");
+    } catch (const DescriptionError& e) {
+        QVERIFY(e.ambiguous());
+        QVERIFY2(std::string(e.what()).find("bowl_black or bowl_black_2") != std::string::npos,
+                 e.what());
+    }
+    try {
+        resolve("\"the red bowl\"");
+        QFAIL("no match");
+    } catch (const DescriptionError& e) {
+        QVERIFY(!e.ambiguous());
+        QVERIFY2(std::string(e.what()).find("no object matches \"the red bowl\"") !=
+                     std::string::npos,
+                 e.what());
+    }
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, resolve("\"the shiny bowl\""));
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument, resolve("\"the thing at the front\""));
+
+    // In a goal: parsed, listed, bound once, and judged.
+    const FormalGoal goal = FormalGoal::parse(
+        "(And (In \"the black bowl at the front\" \"the top drawer of the dresser\") "
+        "(Closed \"the top drawer of the dresser\"))",
+        &kb);
+    QCOMPARE(goal.descriptions().size(), std::size_t{2});
+    QVERIFY(goal.namedObjects().empty());
+    const FormalGoal bound = goal.bind(
+        [&](const std::string& d) { return std::optional(resolveDescription(d, s, kb)); });
+    QCOMPARE(bound.root().children[0].args, (std::vector<std::string>{"bowl_black", "top"}));
+    s.closed.insert("top");
+    s.in.insert({"bowl_black", "top"});
+    // Moved, the black bowl is no longer at the front; the bound goal still means it.
+    s.positions["bowl_black"] = {0.7, 0.3, 0.3};
+    QVERIFY(bound.holds(s, kb));
+    QVERIFY_THROWS_EXCEPTION(GoalError, FormalGoal::parse("(In \"the bowl top)", &kb));
+    QVERIFY_THROWS_EXCEPTION(GoalError, FormalGoal::parse("(In \"\" top)", &kb));
+}
 
 void TestFormalGoal::evaluates() {
     const KnowledgeBase kb = smallKb();

@@ -50,6 +50,7 @@ private slots:
     void paperEndStates();
     void supportAndContainmentFollowMoves();
     void freeSpotRespectsRoom();
+    void descriptionsInGoalsAreJudgedAsTheyWereAtTheStart();
     void badScenes_data();
     void badScenes();
     void unreadableFiles();
@@ -205,6 +206,12 @@ void TestScenes::badScenes_data() {
     QTest::newRow("goal object") << "goal object"
                                  << "formal_goal"
                                  << "names \"drawer_green\", which is not an object";
+    QTest::newRow("goal ambiguous") << "goal ambiguous"
+                                    << "formal_goal"
+                                    << "\"the drawer\" could be drawer_blue or drawer_red";
+    QTest::newRow("goal matches nothing") << "goal nothing"
+                                          << "formal_goal"
+                                          << "no object matches \"the green drawer\"";
     QTest::newRow("goal syntax") << "goal syntax"
                                  << "formal_goal"
                                  << "at character";
@@ -253,6 +260,28 @@ void TestScenes::badScenes_data() {
                                 << "more than 32 objects deep";
 }
 
+void TestScenes::descriptionsInGoalsAreJudgedAsTheyWereAtTheStart() {
+    json s = sceneJson("task5_fruit_drawer");
+    s["formal_goal"] = "(And (In \"the yellow banana\" \"the drawer on the right\") "
+                       "(Closed \"the drawer on the right\"))";
+    Scene scene = parseScene(s, "task5_described.json", KnowledgeBase::builtIn());
+    QCOMPARE(scene.judgedGoal.root().children[0].args,
+             (std::vector<std::string>{"banana", "drawer_blue"}));    // -y is the robot's right
+    QCOMPARE(scene.formalGoal.descriptions().size(), std::size_t{2}); // the planner's, as written
+    QVERIFY(!scene.goalReached());
+    scene.world.setOpen("drawer_blue", true);
+    move(scene.world, "banana", Placement::Kind::In, "drawer_blue");
+    scene.world.setOpen("drawer_blue", false);
+    QVERIFY(scene.goalReached());
+    // Another goal to judge by, grounded as the world is now.
+    scene.judgeBy(
+        FormalGoal::parse("(In \"the red apple\" \"the blue drawer\")", &KnowledgeBase::builtIn()));
+    QVERIFY(scene.goalReached());
+    QVERIFY_THROWS_EXCEPTION(std::invalid_argument,
+                             scene.judgeBy(FormalGoal::parse("(In \"the bowl\" \"the drawer\")",
+                                                             &KnowledgeBase::builtIn())));
+}
+
 void TestScenes::badScenes() {
     QFETCH(QString, edit);
     QFETCH(QString, path);
@@ -286,6 +315,10 @@ void TestScenes::badScenes() {
         objects[cup]["state"] = "open";
     } else if (e == "goal object") {
         s["formal_goal"] = "(In banana drawer_green)";
+    } else if (e == "goal ambiguous") {
+        s["formal_goal"] = "(In banana \"the drawer\")";
+    } else if (e == "goal nothing") {
+        s["formal_goal"] = "(In banana \"the green drawer\")";
     } else if (e == "goal syntax") {
         s["formal_goal"] = "(In banana drawer_blue";
     } else if (e == "duplicate") {
