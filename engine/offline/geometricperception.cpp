@@ -234,6 +234,27 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         }
         seen.push_back(std::move(s));
     }
+    // A closed container hides what it holds: an object seen behind a part's front, within its
+    // width and height, says the part is open, however little of its inside shows around what
+    // fills it (two bowls in a cabinet).
+    for (auto& part : seen) {
+        if (part.state != PartState::Closed || !m_kb.isA(part.category, "container")) {
+            continue;
+        }
+        for (const auto& other : seen) {
+            if (&other == &part || m_kb.isA(other.category, "furniture_part") ||
+                !m_kb.isA(other.category, "graspable")) {
+                continue;
+            }
+            const Eigen::Vector3d c = other.box.centre();
+            if (c.x() > part.box.min.x() + 0.02 && c.x() < part.box.min.x() + 0.6 &&
+                c.y() > part.box.min.y() + 0.01 && c.y() < part.box.max.y() - 0.01 &&
+                c.z() > part.box.min.z() + 0.01 && c.z() < part.box.max.z() - 0.01) {
+                part.state = PartState::Open;
+                break;
+            }
+        }
+    }
 
     // Ids: kept from the last frame where an object of the same category was seen at the same
     // place (the nearest first, so two identical bowls never swap), failing that where one of
@@ -295,6 +316,41 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         const Eigen::Vector3d p(n.position->x, n.position->y, n.position->z);
         return (p - s.box.centre()).norm() < 0.15;
     });
+    // Moved and seen in another light (a colour name is not stable across shading): the one
+    // object of its category left unaccounted for is the one id of it left over.
+    for (std::size_t i = 0; i < seen.size(); ++i) {
+        if (assigned[i]) {
+            continue;
+        }
+        const auto unassigned = std::count_if(seen.begin(), seen.end(), [&](const Seen& o) {
+            return o.category == seen[i].category && !assigned[&o - seen.data()];
+        });
+        // Not one last seen inside what is closed now: that one is still in there.
+        auto shutIn = [&](const std::string& id) {
+            for (const auto& e : m_previous.edges) {
+                if (e.from != id || e.relation != Relation::Inside) {
+                    continue;
+                }
+                for (const auto& c : seen) {
+                    if (c.id == e.to && c.state == PartState::Closed) {
+                        return true;
+                    }
+                }
+            }
+            return false;
+        };
+        std::vector<std::string> free;
+        for (const auto& n : m_previous.nodes) {
+            if (n.category == seen[i].category && !taken.count(n.id) && !shutIn(n.id)) {
+                free.push_back(n.id);
+            }
+        }
+        if (unassigned == 1 && free.size() == 1) {
+            seen[i].id = free.front();
+            taken.insert(free.front());
+            assigned[i] = true;
+        }
+    }
     std::set<std::string> everUsed = taken;
     for (const auto& n : m_previous.nodes) {
         everUsed.insert(n.id);
@@ -441,6 +497,12 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
     SceneGraph known = g;
     for (auto& n : m_previous.nodes) {
         if (!known.contains(n.id)) {
+            for (const auto& e : m_previous.edges) {
+                if (e.from == n.id &&
+                    (e.relation == Relation::Inside || e.relation == Relation::On)) {
+                    known.edges.push_back(e);
+                }
+            }
             known.nodes.push_back(std::move(n));
         }
     }

@@ -2,6 +2,7 @@
 
 #include "engine/knowledgebase.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace evlm {
@@ -73,8 +74,31 @@ Feedback GraphValidator::validate(const ValidationInput& in) {
     case Primitive::Place: {
         const std::string t = step.target.id;
         const Relation want = step.relation == PlaceRelation::In ? Relation::Inside : Relation::On;
-        if (!after && in.holdingAfter && !*in.holdingAfter &&
-            (in.after.contains(t) || in.before.contains(t))) {
+        // Perception may name the object anew once it is put down: one of its category that
+        // appeared just where it was to go is the object.
+        std::string renamed;
+        if (!after && before) {
+            for (const auto& id : diff.appeared) {
+                const SceneNode* n = in.after.node(id);
+                if (n && n->category == before->category &&
+                    (in.after.hasRelation(id, want, t) ||
+                     in.after.hasRelation(id, Relation::On, t) ||
+                     in.after.hasRelation(id, Relation::Inside, t))) {
+                    renamed = id;
+                }
+            }
+        }
+        if (!renamed.empty()) {
+            ok = true;
+            why = x + (want == Relation::On ? " is on " : " is in ") + t + " (now seen as " +
+                  renamed + ")";
+        } else if (!after && in.holdingAfter && !*in.holdingAfter &&
+                   (in.after.contains(t) || in.before.contains(t)) &&
+                   std::none_of(diff.appeared.begin(), diff.appeared.end(),
+                                [&](const std::string& id) {
+                                    const SceneNode* n = in.after.node(id);
+                                    return before && n && n->category == before->category;
+                                })) {
             // Not visible from here is not "not there": the gripper let go of it at the target,
             // whose inside (a drawer under an open one, a shelf behind a door) the camera does
             // not see. The planner remembers it there; a later look that shows the place empty

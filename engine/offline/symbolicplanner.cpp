@@ -308,6 +308,10 @@ private:
                     tied = {*part};
                 } else if (part && unmet(*part) == unmet(*best)) {
                     tied.push_back(*part);
+                    if (m_state.isHeld(id)) {
+                        best = part; // of equals, the one in the gripper: putting it down to
+                                     // fetch its twin would undo the last step
+                    }
                 }
             }
             if (guess && tied.size() > 1) {
@@ -614,6 +618,7 @@ std::string SymbolicPlanner::signature(const SceneGraph& g, const std::string& h
 }
 
 void SymbolicPlanner::reset() {
+    m_suspects.clear();
     m_described.clear();
     m_taken.clear();
     m_lastSignature.clear();
@@ -702,9 +707,8 @@ void SymbolicPlanner::remember(const PlannerInput& input) {
         if (s.primitive == Primitive::Open) {
             m_openedByMe.insert(s.object.id);
         }
-        if (s.primitive == Primitive::Grasp &&
-            m_kb.isA(m_memory[s.object.id].node.category, "cover")) {
-            m_explored.insert(s.object.id);
+        if (s.primitive == Primitive::Grasp) {
+            m_explored.insert(s.object.id); // a cover lifted, a tall object moved aside
         }
     }
     // What its own steps did: a PLACE that succeeded put the object there, seen or not (a
@@ -737,7 +741,18 @@ void SymbolicPlanner::remember(const PlannerInput& input) {
         const SceneNode* container = g.node(r.support);
         const bool closedIn =
             r.relation == Relation::Inside && container && container->state == PartState::Closed;
-        bool keep = closedIn;
+        // What stands on or in the held object travels with it, out of view or not.
+        bool rides = false;
+        std::string below = r.support;
+        for (int depth = 0; depth < 8 && !below.empty() && !input.held.empty(); ++depth) {
+            if (below == input.held) {
+                rides = true;
+                break;
+            }
+            auto up = m_memory.find(below);
+            below = up == m_memory.end() ? std::string() : up->second.support;
+        }
+        bool keep = closedIn || rides;
         if (!keep && !input.frame.depth.empty()) {
             keep = !renamedNearby(g, r) && !inPlainView(input.frame, r);
         }
@@ -800,6 +815,35 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
         ++m_taken[m_lastSignature][toText(*m_lastFirst)];
     }
     m_lastFirst.reset();
+    // Self-reflection on an OPEN that keeps failing with nothing seen in front: what stands
+    // before the part within a drawer's travel may block it unseen (a tall box that hides most
+    // of the drawer from the camera). Suspected, it is moved aside like a seen obstacle.
+    if (m_failing && m_failures >= kSuspectAfter && m_failing->primitive == Primitive::Open &&
+        !m_options.objectListOnly) {
+        const std::string& part = m_failing->object.id;
+        const SceneNode* p = m_believed.node(part);
+        if (p && p->position && m_believed.objectsInFrontOf(part).empty()) {
+            for (const auto& n : m_believed.nodes) {
+                if (n.id == part || n.id == input.held || !n.position ||
+                    !m_kb.isA(n.category, "graspable")) {
+                    continue;
+                }
+                const double ahead = p->position->x - n.position->x;
+                if (ahead > 0.0 && ahead < 0.3 && std::abs(n.position->y - p->position->y) < 0.2) {
+                    m_suspects.insert({n.id, part});
+                }
+            }
+        }
+    }
+    std::erase_if(m_suspects, [&](const std::pair<std::string, std::string>& s) {
+        return m_explored.count(s.first) > 0; // moved aside since
+    });
+    for (const auto& [blocker, part] : m_suspects) {
+        if (m_believed.contains(blocker) && m_believed.contains(part) &&
+            !m_believed.hasRelation(blocker, Relation::Front, part)) {
+            m_believed.edges.push_back({blocker, Relation::Front, part});
+        }
+    }
     const SceneGraph& g = m_believed;
     const Believed state(g, input.held);
     // Descriptions ("the black bowl at the front") are grounded once, when first seen, and the
@@ -870,6 +914,25 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
 
     Compiler probe(m_kb, g, state, false);
     auto facts = probe.compile(goal.root());
+    // An object the goal names, or one of the kind it asks for, not seen anywhere may stand
+    // behind or under a tall one: those are looked behind (moved aside) after the closed
+    // containers and covers. Not for a Forall alone: what it ranges over is found by opening.
+    if (!m_options.singleStage && seeRelations &&
+        (!probe.missingNamed.empty() || probe.usedPlaceholder)) {
+        for (const auto& n : g.nodes) {
+            auto size = n.attributes.find("size");
+            if (m_explored.count(n.id) || n.id == input.held || size == n.attributes.end() ||
+                !m_kb.isA(n.category, "graspable") || m_kb.isA(n.category, "cover")) {
+                continue;
+            }
+            std::istringstream in(size->second);
+            double x = 0, y = 0, z = 0;
+            in >> x >> y >> z;
+            if (z >= kOccluderHeight) {
+                unexplored.push_back(n.id);
+            }
+        }
+    }
     const bool missing =
         !probe.missingNamed.empty() || probe.usedPlaceholder || !facts || hasForall(goal.root());
     const bool explore = !m_options.singleStage && missing && !unexplored.empty();
@@ -914,7 +977,8 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
         why << ". Explore first, then complete the goal.";
         StepWriter e(m_kb, g, input.held, seeRelations);
         for (const auto& id : unexplored) {
-            if (m_kb.isA(g.node(id)->category, "cover")) {
+            const SceneNode* n = g.node(id);
+            if (!m_kb.isA(n->category, "openable")) { // a cover, or a tall object: moved aside
                 e.grasp(id);
                 e.place(id, PlaceRelation::On, e.tableId());
             } else {

@@ -25,6 +25,11 @@ inline constexpr int kDefaultMaxRepeatedFailures = 12;
 /// A step taken this many times from the same believed state, which the plan then led back to,
 /// is a cycle: the planner gives up rather than go round again.
 inline constexpr int kCycleLimit = 3;
+/// An OPEN failing this many times in a row with nothing seen in front of the part makes the
+/// objects just before it suspects (at 50 % injected failures, one OPEN in eight).
+inline constexpr int kSuspectAfter = 3;
+/// m: a graspable object this tall may hide another behind it from the camera.
+inline constexpr double kOccluderHeight = 0.10;
 
 struct SymbolicPlannerOptions {
     /// Ablation "without the scene graph": the planner sees only an object list (ids and
@@ -81,6 +86,8 @@ private:
     std::set<std::string> m_explored;               ///< containers seen open, covers lifted
     std::set<std::string> m_openedByMe;             ///< to close before the task is done
     std::map<std::string, std::string> m_described; ///< the goal's descriptions, grounded
+    /// Objects suspected of blocking a part that would not open, and the part.
+    std::set<std::pair<std::string, std::string>> m_suspects;
     /// Steps that succeeded from each believed state (by signature), and how often.
     std::map<std::string, std::map<std::string, int>> m_taken;
     std::string m_lastSignature;       ///< the state the last plan was made in
