@@ -81,6 +81,10 @@ private:
 std::string resolveDescription(std::string_view description, const GoalState& state,
                                const KnowledgeBase& kb);
 
+/// Whether a description picks its object out by place ("at the front"): what is hidden may
+/// be the one meant, so it is grounded only once nothing is left to explore.
+bool describesByPlace(std::string_view description, const KnowledgeBase& kb);
+
 struct GoalExpr {
     enum class Kind { And, Or, Not, Imply, Forall, Exists, Predicate, TypeTest };
 

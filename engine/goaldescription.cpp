@@ -224,6 +224,15 @@ std::string resolveAt(std::string_view description, const GoalState& state, cons
 
 } // namespace
 
+bool describesByPlace(std::string_view description, const KnowledgeBase& kb) {
+    try {
+        const Described d = parse(description, kb);
+        return !d.places.empty() || (!d.owner.empty() && describesByPlace(d.owner, kb));
+    } catch (const std::invalid_argument&) {
+        return false;
+    }
+}
+
 std::string resolveDescription(std::string_view description, const GoalState& state,
                                const KnowledgeBase& kb) {
     return resolveAt(description, state, kb, 0);

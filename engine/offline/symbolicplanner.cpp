@@ -848,9 +848,18 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
     const Believed state(g, input.held);
     // Descriptions ("the black bowl at the front") are grounded once, when first seen, and the
     // object keeps the part it was given; one not seen yet is looked for like a named object.
+    const bool hiddenPlaces = std::any_of(g.nodes.begin(), g.nodes.end(), [&](const SceneNode& n) {
+        return !m_explored.count(n.id) &&
+               ((m_kb.isA(n.category, "container") && m_kb.isA(n.category, "openable") &&
+                 n.state == PartState::Closed) ||
+                m_kb.isA(n.category, "cover"));
+    });
     goal = goal.bind([&](const std::string& d) -> std::optional<std::string> {
         if (auto it = m_described.find(d); it != m_described.end() && g.contains(it->second)) {
             return it->second;
+        }
+        if (hiddenPlaces && describesByPlace(d, m_kb)) {
+            return std::nullopt; // "the bowl at the front" of those seen may not be the one meant
         }
         try {
             const std::string id = resolveDescription(d, state, m_kb);

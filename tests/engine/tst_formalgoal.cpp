@@ -148,6 +148,10 @@ void TestFormalGoal::descriptions() {
                      std::string::npos,
                  e.what());
     }
+    // By place, a description is grounded only when nothing is left to explore.
+    QVERIFY(describesByPlace("\"the top drawer\"", kb));
+    QVERIFY(describesByPlace("\"the bowl in the top drawer of the dresser\"", kb));
+    QVERIFY(!describesByPlace("\"the white bowl\"", kb));
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument, resolve("\"the shiny bowl\""));
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument, resolve("\"the thing at the front\""));
 
