@@ -33,7 +33,12 @@ bool KnowledgeBase::isA(std::string_view category, std::string_view kind) const 
         return true;
     }
     auto it = m_closure.find(category);
-    return it != m_closure.end() && it->second.find(kind) != it->second.end();
+    if (it == m_closure.end()) {
+        // What a detector names and the knowledge base does not know is taken for a generic
+        // graspable object (perception notes it on the node), not nothing at all.
+        return kind == "graspable" && !category.empty() && !knowsTerm(category);
+    }
+    return it->second.find(kind) != it->second.end();
 }
 
 void KnowledgeBase::collect(const std::string& category, std::set<std::string, std::less<>>& out,

@@ -31,7 +31,8 @@ public:
     static const KnowledgeBase& builtIn();
 
     bool hasCategory(std::string_view category) const;
-    /// True when `category` is `kind`, has it among its kinds (transitively) or properties.
+    /// True when `category` is `kind`, has it among its kinds (transitively) or properties. A
+    /// category the knowledge base does not know at all is a generic graspable object.
     bool isA(std::string_view category, std::string_view kind) const;
     /// True when `name` is a category, a kind or a property anywhere in the knowledge base.
     bool knowsTerm(std::string_view name) const;

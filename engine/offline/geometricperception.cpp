@@ -387,6 +387,11 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         const Eigen::Vector3d c = s.box.centre();
         n.position = Position3{c.x(), c.y(), c.z()};
         n.attributes["size"] = format3(s.box.size());
+        if (!m_kb.knowsTerm(s.category)) {
+            n.attributes["notice"] = "\"" + s.category +
+                                     "\" is not in the knowledge base: taken for a generic "
+                                     "graspable object";
+        }
         if (s.handle) {
             n.attributes["handle"] = format3(*s.handle);
         }

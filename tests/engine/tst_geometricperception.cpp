@@ -148,6 +148,19 @@ void TestGeometricPerception::relationsOnTheTable() {
     QCOMPARE(g.node("cup")->color, std::string("green"));
     QCOMPARE(g.node("banana")->color, std::string("yellow"));
     QVERIFY(!g.node("cup")->state); // a cup has no open or closed
+    QVERIFY(!g.node("cup")->attributes.count("notice"));
+
+    // A label the knowledge base does not know: an object all the same, with a notice.
+    auto [frame, detections] = draw({kTable, kCup});
+    detections[1].label = "gizmo";
+    GeometricPerception fresh(KnowledgeBase::builtIn());
+    const SceneGraph unknown = fresh.perceive(frame, detections, "");
+    QVERIFY(unknown.contains("gizmo"));
+    QVERIFY(unknown.hasRelation("gizmo", Relation::On, "table"));
+    QVERIFY2(unknown.node("gizmo")->attributes.at("notice").find("generic graspable") !=
+                 std::string::npos,
+             unknown.node("gizmo")->attributes.at("notice").c_str());
+    QVERIFY(KnowledgeBase::builtIn().isA("gizmo", "graspable"));
     QVERIFY(g.node("cup")->box.has_value());
 }
 

@@ -30,6 +30,11 @@ void TestKnowledgeBase::shippedKnowledge() {
     QVERIFY(kb.isA("croissant", "bread"));
     QVERIFY(kb.isA("drawer", "openable") && kb.isA("fridge", "container"));
     QVERIFY(kb.isA("towel", "cover") && kb.isA("plate", "surface"));
+    // Unknown to it, a detector's label is a generic graspable object, and nothing more.
+    QVERIFY(kb.isA("gizmo", "graspable"));
+    QVERIFY(!kb.isA("gizmo", "container") && !kb.isA("gizmo", "fruit"));
+    QVERIFY(!kb.isA("", "graspable"));
+    QVERIFY(!kb.isA("food", "graspable")); // a kind, not an object
     QVERIFY(kb.knowsTerm("needs_refrigeration") && !kb.knowsTerm("spaceship"));
 }
 
