@@ -275,7 +275,7 @@ std::string resolveAt(std::string_view description, const GoalState& state, cons
             const auto p = state.positionOf(id);
             if (!p) {
                 throw DescriptionError(true, quoted + " could be " + listed(candidates, " or ") +
-                                                 ": where " + id + " is is not known");
+                                                 ": the place of " + id + " is not known");
             }
             double v = 0;
             switch (place) {
