@@ -1,10 +1,13 @@
 // bench-sim: figures for the simulated world (render time per frame, primitive time at instant
-// scale) on the five paper scenes. A benchmark prints numbers; it asserts nothing.
+// scale, how soon a stop ends a run) on the five paper scenes. A benchmark prints numbers; it
+// asserts nothing.
 
 #include "app/cli/commands.h"
 #include "engine/jsontext.h"
 #include "engine/knowledgebase.h"
+#include "engine/modulestack.h"
 #include "engine/offline/geometricperception.h"
+#include "engine/taskloop.h"
 #include "robot/rig.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
@@ -15,7 +18,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <map>
 #include <numeric>
+#include <thread>
 
 namespace evlm::cli {
 
@@ -38,6 +44,63 @@ double msSince(std::chrono::steady_clock::time_point start) {
         .count();
 }
 
+/// Runs the scene's closed loop with the arm in real time and stops it `count` times at moments
+/// spread over the first 2.5 s (perceiving, planning, moving), printing how long run() took to
+/// return after stop() and where each stop fell.
+void benchStops(const std::string& file, int count) {
+    std::vector<double> ms;
+    std::map<std::string, int> where;
+    std::string sceneName;
+    for (int i = 0; i < count; ++i) {
+        robot::RigConfig config;
+        config.scene = file;
+        config.timeScale = 1.0;
+        auto rig = robot::makeRig(config);
+        const sim::Scene& s = rig->simulation()->scene();
+        if (s.name.rfind("task", 0) != 0) {
+            return;
+        }
+        sceneName = s.name;
+        ModuleStack modules({}, KnowledgeBase::builtIn(), {{s.goal, s.formalGoal}}, nullptr,
+                            nullptr);
+        LoopParts parts{&rig->camera(), &rig->detector(), nullptr, nullptr,
+                        nullptr,        &rig->robot(),    nullptr, {}};
+        modules.fill(parts);
+        LoopConfig loopConfig;
+        modules.adjust(loopConfig);
+        TaskLoop loop(parts, loopConfig);
+        RunResult result;
+        std::thread runner([&] { result = loop.run(s.goal); });
+        const int delay = 100 + (count > 1 ? 2400 * i / (count - 1) : 1200);
+        std::this_thread::sleep_for(std::chrono::milliseconds(delay));
+        const auto stoppedAt = std::chrono::steady_clock::now();
+        loop.stop();
+        runner.join();
+        ms.push_back(msSince(stoppedAt));
+        std::string at = result.message;
+        if (const auto pos = at.find("stopped by the operator "); pos != std::string::npos) {
+            at = at.substr(pos + 24);
+        }
+        if (const auto pos = at.find("during "); pos == 0) {
+            at = "during " + at.substr(7, at.find(' ', 7) - 7); // the primitive, not its object
+        }
+        if (result.outcome != RunOutcome::Stopped) {
+            at = std::string(nameOf(result.outcome)) + " before the stop";
+        }
+        ++where[at];
+    }
+    if (ms.empty()) {
+        return;
+    }
+    std::string places;
+    for (const auto& [at, n] : where) {
+        places += (places.empty() ? "" : ", ") + std::to_string(n) + " " + at;
+    }
+    const Stats st = stats(ms);
+    std::printf("%-20s %5zu | %10.1f %10.1f   | %s\n", sceneName.c_str(), ms.size(), st.mean,
+                st.max, places.c_str());
+}
+
 } // namespace
 
 int runBenchSim(const QStringList& arguments) {
@@ -47,22 +110,32 @@ int runBenchSim(const QStringList& arguments) {
         "Measures the simulated world on the five paper scenes: the time to render one camera "
         "frame (RGB, instance ids and depth at 640x480, read back to memory), and the time of each "
         "primitive of the scene's solution at instant scale (inverse kinematics, trajectory, "
-        "world update)."));
+        "world update), and how soon a stop ends a closed-loop run with the arm moving in real "
+        "time (the operator's stop: from stop() to the run's end, the arm halted)."));
     const QCommandLineOption frames(QStringLiteral("frames"),
                                     QStringLiteral("Frames rendered per scene (default 30)."),
                                     QStringLiteral("n"), QStringLiteral("30"));
     const QCommandLineOption runs(QStringLiteral("runs"),
                                   QStringLiteral("Times each solution is run (default 5)."),
                                   QStringLiteral("n"), QStringLiteral("5"));
-    parser.addOptions({frames, runs});
+    const QCommandLineOption stops(
+        QStringLiteral("stops"),
+        QStringLiteral("Runs stopped per scene, at times spread over the first 2.5 s (default 5; "
+                       "0 skips)."),
+        QStringLiteral("n"), QStringLiteral("5"));
+    parser.addOptions({frames, runs, stops});
     if (const auto code = parseCommand(parser, arguments, name)) {
         return *code;
     }
-    bool ok1 = false, ok2 = false;
+    bool ok1 = false, ok2 = false, ok3 = false;
     const int frameCount = parser.value(frames).toInt(&ok1);
     const int runCount = parser.value(runs).toInt(&ok2);
+    const int stopCount = parser.value(stops).toInt(&ok3);
     if (!ok1 || !ok2 || frameCount < 1 || runCount < 1) {
         return usageError(name, QStringLiteral("--frames and --runs take positive whole numbers"));
+    }
+    if (!ok3 || stopCount < 0) {
+        return usageError(name, QStringLiteral("--stops takes a whole number, 0 or more"));
     }
 
     try {
@@ -114,6 +187,16 @@ int runBenchSim(const QStringList& arguments) {
                 scene.name.c_str(), scene.world.objects().size(), rs.mean, rs.min, rs.max, firstMs,
                 ps.mean, ps.max, primitive.size(), nlohmann::json(graph).dump().size(),
                 compactText(graph).size());
+        }
+        if (stopCount > 0) {
+            std::printf("\n%-20s %5s | %-24s | %s\n", "scene", "stops",
+                        "stop to run's end ms mean max", "where the stops fell");
+            for (const auto& file : sim::shippedScenes()) {
+                if (std::filesystem::path(file).filename().string().rfind("task", 0) != 0) {
+                    continue;
+                }
+                benchStops(file, stopCount);
+            }
         }
     } catch (const sim::RenderError& e) {
         std::fprintf(stderr, "explorevlm-cli bench-sim: %s\n", e.what());

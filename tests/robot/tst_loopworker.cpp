@@ -1,5 +1,5 @@
 // The loop on its own thread: snapshots arrive as queued signals in order, and stop ends a run
-// within 100 ms while the robot moves.
+// promptly while the robot moves (what it takes is bench-sim's figure).
 
 #include "engine/knowledgebase.h"
 #include "engine/loopworker.h"
@@ -11,6 +11,7 @@
 #include "robot/sim/simulatedarm.h"
 #include "robot/sim/simulatedcamera.h"
 #include "tests/queuedspy.h"
+#include "tests/waitfor.h"
 
 #include <QElapsedTimer>
 #include <QTest>
@@ -51,7 +52,7 @@ class TestLoopWorker : public QObject {
 
 private slots:
     void snapshotsArriveInOrder();
-    void stopWithin100ms();
+    void stopEndsTheStepPromptly();
 };
 
 void TestLoopWorker::snapshotsArriveInOrder() {
@@ -83,7 +84,7 @@ void TestLoopWorker::snapshotsArriveInOrder() {
     QVERIFY(!f.detections.empty());
 }
 
-void TestLoopWorker::stopWithin100ms() {
+void TestLoopWorker::stopEndsTheStepPromptly() {
     Parts p(1.0); // real time
     LoopWorker worker(p.parts(), {});
     QueuedSpy executed(&worker, &LoopWorker::stepExecuted);
@@ -98,7 +99,7 @@ void TestLoopWorker::stopWithin100ms() {
     QVERIFY(worker.wait(2000));
     const qint64 ms = clock.elapsed();
     qInfo("the loop's thread ended %lld ms after stop()", static_cast<long long>(ms));
-    QVERIFY2(ms < 100, qPrintable(QString::number(ms)));
+    QVERIFY2(ms < kStopWithinMs, qPrintable(QString::number(ms)));
     QVERIFY(finished.wait(1000) || finished.count() == 1);
     QCOMPARE(finished.at(0).at(0).value<RunResult>().outcome, RunOutcome::Stopped);
     // It can run again after a stop.

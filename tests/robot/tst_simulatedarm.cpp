@@ -2,6 +2,7 @@
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
 #include "tests/simsupport.h"
+#include "tests/waitfor.h"
 
 #include <QTest>
 
@@ -41,7 +42,7 @@ private slots:
     void failureInjectionRates_data();
     void failureInjectionRates();
     void sameSeedSameRun();
-    void stopWithin100ms();
+    void stopEndsTheStepPromptly();
     void trajectoryIsContinuous();
     void resolvesByPosition();
     void placesWhatItHolds();
@@ -285,7 +286,7 @@ void TestSimulatedArm::sameSeedSameRun() {
     QVERIFY(outcomes(7) != outcomes(8));
 }
 
-void TestSimulatedArm::stopWithin100ms() {
+void TestSimulatedArm::stopEndsTheStepPromptly() {
     Scene s = load("task5_fruit_drawer");
     SimulatedArmOptions options;
     options.timeScale = 1.0; // real time: a GRASP takes seconds
@@ -301,7 +302,7 @@ void TestSimulatedArm::stopWithin100ms() {
     QCOMPARE(r.outcome, PrimitiveOutcome::Stopped);
     const double ms = std::chrono::duration<double, std::milli>(stoppedAfter).count();
     qInfo("stop requested at 300 ms, execute returned at %.1f ms", ms);
-    QVERIFY2(ms < 300 + 100, qPrintable(QString::number(ms)));
+    QVERIFY2(ms < 300 + kStopWithinMs, qPrintable(QString::number(ms)));
     QVERIFY(s.world.held().empty() && s.world.isOn("banana", "table"));
     // While stopped nothing moves, however often it is asked.
     const auto joints = a.state().joints;
