@@ -28,8 +28,55 @@ std::string_view trim(std::string_view text) {
     return text;
 }
 
-constexpr std::string_view kForms = "GRASP <object>, PLACE <object> in|on <target>, "
-                                    "OPEN <object> or CLOSE <object>";
+constexpr std::string_view kForms = "GRASP <object>, PLACE <object> in|on <target> (optionally "
+                                    "followed by left of|right of|in front of|behind <object> "
+                                    "or at the <region>), OPEN <object> or CLOSE <object>";
+
+/// The words after a PLACE's target: "left of plate", "in front of bowl", "behind box",
+/// "at the front", "at front_left".
+PlaceSpot parseSpot(std::string_view whole, const std::vector<std::string>& w) {
+    auto is = [&](std::size_t i, std::string_view word) {
+        return i < w.size() && upper(w[i]) == upper(word);
+    };
+    const std::string form =
+        "\"" + std::string(whole) +
+        "\": after the target comes left of|right of|in front of|behind <object> or at the "
+        "<region> (" +
+        std::string(kRegionNames) + ")";
+    if (is(0, "at")) {
+        const std::size_t r = is(1, "the") ? 2 : 1;
+        if (w.size() != r + 1) {
+            throw std::invalid_argument(form);
+        }
+        if (!isRegionName(w[r])) {
+            throw std::invalid_argument("\"" + std::string(whole) + "\": \"" + w[r] +
+                                        "\" is not a region of a surface; use " +
+                                        std::string(kRegionNames));
+        }
+        return PlaceSpot::in(canonicalRegion(w[r]));
+    }
+    std::optional<Side> side;
+    std::size_t next = 0;
+    if ((is(0, "left") || is(0, "right")) && is(1, "of")) {
+        side = is(0, "left") ? Side::LeftOf : Side::RightOf;
+        next = 2;
+    } else if (is(0, "in") && is(1, "front") && is(2, "of")) {
+        side = Side::InFrontOf;
+        next = 3;
+    } else if (is(0, "behind")) {
+        side = Side::Behind;
+        next = 1;
+    } else if (w.size() == 2) {
+        if (const auto s = sideFromPredicate(w[0])) { // "LeftOf plate"
+            side = s;
+            next = 1;
+        }
+    }
+    if (!side || w.size() != next + 1) {
+        throw std::invalid_argument(form);
+    }
+    return PlaceSpot::beside(*side, w[next]);
+}
 
 } // namespace
 
@@ -103,12 +150,31 @@ std::vector<std::string> Action::problems() const {
         if (!object.isEmpty() && object == target) {
             out.push_back("PLACE cannot put " + object.text() + " in or on itself");
         }
+        if (spot) {
+            if (relation == PlaceRelation::In) {
+                out.push_back("a place " + spot->text() +
+                              " is a place on a surface: PLACE ... on <target> " + spot->text());
+            }
+            if (spot->side && !isValidObjectId(spot->anchor)) {
+                out.push_back("\"" + spot->anchor +
+                              "\" is not an object id (one word, such as plate)");
+            } else if (spot->side && !object.isEmpty() && spot->anchor == object.id) {
+                out.push_back("PLACE cannot put " + object.text() + " beside itself");
+            }
+            if (!spot->side && !isRegionName(spot->region)) {
+                out.push_back("\"" + spot->region + "\" is not a region of a surface; use " +
+                              std::string(kRegionNames));
+            }
+        }
     } else {
         if (!target.isEmpty()) {
             out.push_back(name + " takes no target; only PLACE does");
         }
         if (relation) {
             out.push_back(name + " takes no relation; only PLACE does");
+        }
+        if (spot) {
+            out.push_back(name + " takes no place; only PLACE does");
         }
     }
     return out;
@@ -119,6 +185,9 @@ std::string toText(const Action& action) {
     if (action.primitive == Primitive::Place) {
         out += " " + std::string(action.relation ? nameOf(*action.relation) : "in") + " " +
                action.target.text();
+        if (action.spot) {
+            out += " " + action.spot->text();
+        }
     }
     return out;
 }
@@ -178,7 +247,7 @@ Action parseAction(std::string_view text) {
     Action action;
     action.primitive = *primitive;
     const bool place = *primitive == Primitive::Place;
-    if ((!place && words.size() != 2) || (place && words.size() != 4)) {
+    if ((!place && words.size() != 2) || (place && words.size() < 4)) {
         throw std::invalid_argument(
             "\"" + std::string(whole) + "\": " + words[0] +
             (place ? " takes the form PLACE <object> in|on <target>"
@@ -192,6 +261,9 @@ Action parseAction(std::string_view text) {
                                         "\" is not a place relation; use in or on");
         }
         action.target = ref(words[3]);
+        if (words.size() > 4) {
+            action.spot = parseSpot(whole, {words.begin() + 4, words.end()});
+        }
     }
     const auto problems = action.problems();
     if (!problems.empty()) {
@@ -243,6 +315,9 @@ void to_json(json& j, const Action& a) {
     if (a.relation) {
         j["relation"] = std::string(nameOf(*a.relation));
     }
+    if (a.spot) {
+        j["spot"] = *a.spot;
+    }
 }
 
 namespace detail {
@@ -273,7 +348,7 @@ ObjectRef readObjectRef(const JsonReader& in) {
 }
 
 Action readAction(const JsonReader& in) {
-    in.expectObject({"primitive", "object", "target", "relation"});
+    in.expectObject({"primitive", "object", "target", "relation", "spot"});
     Action a;
     const JsonReader primitive = in.field("primitive");
     const std::string name = primitive.string();
@@ -299,7 +374,21 @@ Action readAction(const JsonReader& in) {
             r->fail("unknown place relation \"" + text + "\"; use in or on");
         }
     }
+    if (auto s = in.optionalField("spot")) {
+        if (a.primitive != Primitive::Place) {
+            s->fail(name + " takes no place; only PLACE does");
+        }
+        a.spot = readPlaceSpot(*s);
+    }
     if (a.primitive == Primitive::Place) {
+        if (a.spot && a.relation == PlaceRelation::In) {
+            in.failAt("spot", "a place " + a.spot->text() +
+                                  " is a place on a surface; use "
+                                  "\"relation\": \"on\"");
+        }
+        if (a.spot && a.spot->side && a.object.id == a.spot->anchor) {
+            in.failAt("spot", "PLACE cannot put " + a.object.text() + " beside itself");
+        }
         if (a.target.isEmpty()) {
             in.failAt("target", "PLACE needs a target: where the held object goes");
         }

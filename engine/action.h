@@ -2,6 +2,8 @@
 
 // A step of a plan: one of the four primitives the robot can execute (paper, section IV-A).
 
+#include "engine/placespot.h"
+
 #include <nlohmann/json_fwd.hpp>
 
 #include <optional>
@@ -45,12 +47,21 @@ struct Action {
     ObjectRef object; ///< what is grasped, placed (the held object), opened or closed
     ObjectRef target; ///< PLACE only: where the object goes
     std::optional<PlaceRelation> relation; ///< PLACE only: in or on the target
+    /// PLACE on only: where on the target, beside an object or in a region of the surface.
+    std::optional<PlaceSpot> spot;
 
-    static Action grasp(ObjectRef object) { return {Primitive::Grasp, std::move(object), {}, {}}; }
-    static Action open(ObjectRef object) { return {Primitive::Open, std::move(object), {}, {}}; }
-    static Action close(ObjectRef object) { return {Primitive::Close, std::move(object), {}, {}}; }
-    static Action place(ObjectRef object, PlaceRelation relation, ObjectRef target) {
-        return {Primitive::Place, std::move(object), std::move(target), relation};
+    static Action grasp(ObjectRef object) {
+        return {Primitive::Grasp, std::move(object), {}, {}, {}};
+    }
+    static Action open(ObjectRef object) {
+        return {Primitive::Open, std::move(object), {}, {}, {}};
+    }
+    static Action close(ObjectRef object) {
+        return {Primitive::Close, std::move(object), {}, {}, {}};
+    }
+    static Action place(ObjectRef object, PlaceRelation relation, ObjectRef target,
+                        std::optional<PlaceSpot> spot = std::nullopt) {
+        return {Primitive::Place, std::move(object), std::move(target), relation, std::move(spot)};
     }
 
     /// Problems of shape, one sentence each: a missing object, a PLACE without target or
@@ -61,7 +72,8 @@ struct Action {
     bool operator==(const Action&) const = default;
 };
 
-/// "GRASP banana", "PLACE banana in drawer_blue", "PLACE banana in <the fruit drawer>".
+/// "GRASP banana", "PLACE banana in drawer_blue", "PLACE banana in <the fruit drawer>",
+/// "PLACE apple on table right of plate", "PLACE apple on table at the front_left".
 std::string toText(const Action& action);
 
 /// Parses the text form above (primitive names in any case). Throws std::invalid_argument with

@@ -149,9 +149,12 @@ private:
             }
         } else {
             static const std::map<std::string, std::pair<std::string, std::size_t>> predicates = {
-                {"in", {"In", 2}},           {"inside", {"In", 2}}, {"on", {"On", 2}},
-                {"ontop", {"On", 2}},        {"open", {"Open", 1}}, {"closed", {"Closed", 1}},
-                {"holding", {"Holding", 1}},
+                {"in", {"In", 2}},           {"inside", {"In", 2}},
+                {"on", {"On", 2}},           {"ontop", {"On", 2}},
+                {"open", {"Open", 1}},       {"closed", {"Closed", 1}},
+                {"holding", {"Holding", 1}}, {"leftof", {"LeftOf", 2}},
+                {"rightof", {"RightOf", 2}}, {"infrontof", {"InFrontOf", 2}},
+                {"behind", {"Behind", 2}},   {"at", {"At", 3}},
             };
             while (peek().type == Token::Symbol) {
                 e.args.push_back(take().text);
@@ -165,6 +168,16 @@ private:
                                                     (it->second.second == 1 ? "" : "s") +
                                                     ", found " + std::to_string(e.args.size()));
                 }
+                if (e.name == "At") { // (At apple table front): the last is a region, no object
+                    if (!isRegionName(e.args[2])) {
+                        throw GoalError(e.position, "(At " + e.args[0] + " " + e.args[1] + " " +
+                                                        e.args[2] + "): \"" + e.args[2] +
+                                                        "\" is not a region of a surface; use " +
+                                                        std::string(kRegionNames));
+                    }
+                    e.region = canonicalRegion(e.args[2]);
+                    e.args.pop_back();
+                }
             } else {
                 e.kind = GoalExpr::Kind::TypeTest;
                 e.name = head.text;
@@ -174,7 +187,8 @@ private:
                                         " ...) is read as a type test and takes one object, "
                                         "found " +
                                         std::to_string(e.args.size()) +
-                                        "; the predicates are In, On, Open, Closed and Holding");
+                                        "; the predicates are In, On, Open, Closed, Holding, "
+                                        "LeftOf, RightOf, InFrontOf, Behind and At");
                 }
             }
         }
@@ -319,6 +333,12 @@ bool evaluate(const GoalExpr& e, const GoalState& s, const KnowledgeBase& kb, Bi
         if (e.name == "Closed") {
             return s.isClosed(arg(0));
         }
+        if (const auto side = sideFromPredicate(e.name)) {
+            return holdsBeside(s, *side, arg(0), arg(1));
+        }
+        if (e.name == "At") {
+            return holdsAt(s, arg(0), arg(1), e.region);
+        }
         return s.isHeld(arg(0));
     }
     return false;
@@ -336,6 +356,25 @@ void collectNamed(const GoalExpr& e, std::set<std::string>& out, bool descriptio
 }
 
 } // namespace
+
+bool holdsBeside(const GoalState& s, Side side, std::string_view object, std::string_view anchor) {
+    if (object == anchor || s.isHeld(object) || s.isHeld(anchor)) {
+        return false;
+    }
+    const auto a = s.positionOf(object);
+    const auto b = s.positionOf(anchor);
+    return a && b && isBeside(side, *a, *b);
+}
+
+bool holdsAt(const GoalState& s, std::string_view object, std::string_view surface,
+             std::string_view region) {
+    if (!s.isOn(object, surface)) {
+        return false;
+    }
+    const auto a = s.positionOf(object);
+    const auto e = s.extentOf(surface);
+    return a && e && isInRegion(region, *a, *e);
+}
 
 FormalGoal FormalGoal::parse(std::string_view text, const KnowledgeBase* kb) {
     FormalGoal g;

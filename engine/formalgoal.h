@@ -5,8 +5,13 @@
 //   (And (Exists (?b bread) (On ?b plate)) (Forall (?x) (Imply (On ?x plate) (bread ?x))))
 // Predicates: In, On (two objects), Open, Closed, Holding (one object), and any category, kind
 // or property of the knowledge base as a one-place type test: (fruit ?x), (pepsi_can ?x).
+// Places on a surface (engine/placespot.h): LeftOf, RightOf, InFrontOf, Behind (an object beside
+// another: (RightOf apple plate)) and At (an object on a region of a surface:
+// (At apple table front_left)).
 // Connectives: And, Or, Not, Imply; quantifiers Forall and Exists over typed or untyped
 // variables. Keywords take any letter case.
+
+#include "engine/placespot.h"
 
 #include <array>
 #include <functional>
@@ -55,7 +60,15 @@ public:
     }
     /// Whether `part` belongs to `whole`: a drawer of a dresser, a cup in a box, on a tray.
     virtual bool belongsTo(std::string_view, std::string_view) const { return false; }
+    /// The box the object occupies in the base frame: where a surface's regions lie.
+    virtual std::optional<Extent> extentOf(std::string_view) const { return std::nullopt; }
 };
+
+/// The place predicates on a state: `object` beside `anchor` (neither held, their centres as
+/// isBeside wants), or `object` on `surface` over the region. False when a position is unknown.
+bool holdsBeside(const GoalState& s, Side side, std::string_view object, std::string_view anchor);
+bool holdsAt(const GoalState& s, std::string_view object, std::string_view surface,
+             std::string_view region);
 
 /// A description in a goal is written in double quotes where an object id may stand:
 /// (In "the black bowl at the front" "the top drawer of the dresser"). It names a category,
@@ -91,6 +104,7 @@ struct GoalExpr {
     Kind kind = Kind::And;
     std::string name;              ///< predicate or type name
     std::vector<std::string> args; ///< object ids or ?variables
+    std::string region;            ///< At: the region of the surface ("front_left")
     std::string variable;          ///< quantifiers: "?f"
     std::string variableType;      ///< quantifiers: "fruit"; empty for every object
     std::vector<GoalExpr> children;

@@ -11,6 +11,7 @@ struct SceneGraph;
 struct ObjectRef;
 struct Action;
 struct StagePlan;
+struct PlaceSpot;
 } // namespace evlm
 
 namespace evlm::detail {
@@ -20,5 +21,6 @@ SceneEdge readSceneEdge(const JsonReader& in);
 SceneGraph readSceneGraph(const JsonReader& in);
 ObjectRef readObjectRef(const JsonReader& in);
 Action readAction(const JsonReader& in);
+PlaceSpot readPlaceSpot(const JsonReader& in);
 StagePlan readStagePlan(const JsonReader& in);
 } // namespace evlm::detail

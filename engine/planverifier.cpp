@@ -73,6 +73,9 @@ public:
         checkKnown(at, where, a.object);
         if (a.primitive == Primitive::Place) {
             checkKnown(at, where, a.target);
+            if (a.spot && a.spot->side) {
+                checkKnown(at, where, ObjectRef::node(a.spot->anchor));
+            }
         }
         if (at.stage == m_executesNext) {
             for (const ObjectRef* ref : {&a.object, &a.target}) {

@@ -42,6 +42,10 @@ struct PrimitiveRequest {
     /// The node of what the scene graph has the object inside (a GRASP reaches into a
     /// cabinet's or fridge's shelf from the front, not through its top).
     std::optional<SceneNode> container;
+    /// A PLACE at a spot (left of the plate, at the front of the table): where the object's
+    /// centre goes, in the base frame, its z the target's top. Computed by the loop from the
+    /// scene graph with aimPoint.
+    std::optional<Position3> aim;
 };
 
 struct ArmState {

@@ -488,7 +488,7 @@ std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
         const SceneNode* n = run.graph.node(id);
         return n ? n : believed.node(id);
     };
-    PrimitiveRequest request{step.step, {}, {}, {}};
+    PrimitiveRequest request{step.step, {}, {}, {}, {}};
     if (const SceneNode* n = nodeOf(step.step.object.id)) {
         request.object = *n;
     }
@@ -503,10 +503,27 @@ std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
     if (const SceneNode* n = nodeOf(step.step.target.id)) {
         request.target = *n;
     }
+    std::string noAim;
+    if (step.step.spot) {
+        std::string why;
+        auto aim =
+            aimPoint(*step.step.spot, run.graph, step.step.object.id, step.step.target.id, &why);
+        if (!aim) {
+            aim =
+                aimPoint(*step.step.spot, believed, step.step.object.id, step.step.target.id, &why);
+        }
+        if (aim) {
+            request.aim = Position3{(*aim)[0], (*aim)[1], (*aim)[2]};
+        } else {
+            noAim =
+                "the place " + step.step.spot->text() + " is not known: " + why + "; nothing moved";
+        }
+    }
     qCInfo(lcLoop, "step %d: %s (%s)", step.index, toText(step.step).c_str(),
            step.decision.c_str());
     try {
-        step.result = m_parts.robot->execute(request);
+        step.result = noAim.empty() ? m_parts.robot->execute(request)
+                                    : PrimitiveResult{PrimitiveOutcome::Failed, noAim, 0.0, false};
     } catch (const std::exception& e) {
         // A driver that throws has lost track of the arm: a fault, and nothing more moves.
         step.result = {PrimitiveOutcome::Fault, std::string("the robot driver failed: ") + e.what(),

@@ -171,7 +171,7 @@ int runBenchSim(const QStringList& arguments) {
                 auto fresh = robot::makeRig(config);
                 for (const auto& step : fresh->simulation()->scene().solution) {
                     const auto start = std::chrono::steady_clock::now();
-                    fresh->robot().execute(PrimitiveRequest{step, {}, {}, {}});
+                    fresh->robot().execute(PrimitiveRequest{step, {}, {}, {}, {}});
                     primitive.push_back(msSince(start));
                 }
             }

@@ -125,6 +125,21 @@ Feedback GraphValidator::validate(const ValidationInput& in) {
                 why += "; " + t + " was closed";
             }
         }
+        // At a spot (left of the plate, at the front of the table): on the target is not enough.
+        if (ok && step.spot) {
+            const std::string seenAs = renamed.empty() ? x : renamed;
+            const auto at = spotHolds(*step.spot, in.after, seenAs, t);
+            if (!at || !*at) {
+                ok = false;
+                reason = ReasonCategory::PrimitiveFailed;
+                why = at ? x + " is on " + t + " but not " + step.spot->text()
+                         : "cannot tell whether " + x + " is " + step.spot->text() +
+                               ": the scene graph gives no position for " +
+                               (step.spot->side ? step.spot->anchor : t) + " or " + x;
+            } else {
+                why += ", " + step.spot->text();
+            }
+        }
         break;
     }
     case Primitive::Open:

@@ -43,6 +43,7 @@ struct Fact {
     bool positive = true;
     std::string a;
     std::string b;
+    std::string region; ///< At: the region of b
 
     bool operator==(const Fact&) const = default;
 };
@@ -132,6 +133,10 @@ public:
         }
         return isIn(part, whole);
     }
+    std::optional<Extent> extentOf(std::string_view x) const override {
+        const SceneNode* n = node(x);
+        return n ? nodeExtent(*n) : std::nullopt;
+    }
 
 private:
     const SceneNode* node(std::string_view id) const {
@@ -195,6 +200,10 @@ private:
             v = m_state.isOpen(f.a);
         } else if (f.predicate == "Closed") {
             v = m_state.isClosed(f.a);
+        } else if (const auto side = sideFromPredicate(f.predicate)) {
+            v = holdsBeside(m_state, *side, f.a, f.b);
+        } else if (f.predicate == "At") {
+            v = holdsAt(m_state, f.a, f.b, f.region);
         } else {
             v = m_state.isHeld(f.a);
         }
@@ -228,7 +237,7 @@ private:
         switch (e.kind) {
         case GoalExpr::Kind::Predicate: {
             Fact f{e.name, true, ground(e.args[0], b),
-                   e.args.size() > 1 ? ground(e.args[1], b) : ""};
+                   e.args.size() > 1 ? ground(e.args[1], b) : "", e.region};
             return std::vector<Fact>{f};
         }
         case GoalExpr::Kind::TypeTest:
@@ -490,6 +499,68 @@ public:
         }
     }
 
+    /// Whether a fact's predicate holds in the state the steps so far leave.
+    bool holds(const Fact& f) const {
+        if (const auto side = sideFromPredicate(f.predicate)) {
+            const auto a = positionOf(f.a);
+            const auto b = positionOf(f.b);
+            return m_held != f.a && m_held != f.b && a && b && isBeside(*side, *a, *b);
+        }
+        if (f.predicate == "At") {
+            const SceneNode* s = m_graph.node(f.b);
+            const auto extent = s ? nodeExtent(*s) : std::nullopt;
+            const auto a = positionOf(f.a);
+            return m_graph.hasRelation(f.a, Relation::On, f.b) && a && extent &&
+                   isInRegion(f.region, *a, *extent);
+        }
+        return holds(f.predicate, f.a, f.b);
+    }
+
+    /// What `x` ultimately rests on, down its chain of supports (the table under the mat under
+    /// the plate): room beside it is there. The table when nothing is known.
+    std::string groundOf(const std::string& x) const {
+        std::string cur = x;
+        for (int depth = 0; depth < 16; ++depth) {
+            std::string next;
+            for (const auto& e : m_graph.edges) {
+                if (e.from == cur && e.relation == Relation::On) {
+                    next = e.to;
+                    break;
+                }
+            }
+            if (next.empty()) {
+                break;
+            }
+            cur = next;
+        }
+        return cur == x ? tableId() : cur;
+    }
+
+    /// Set when a PLACE at a spot finds no free room there in the believed graph (in front of a
+    /// plate at the table's edge, a region full of other things).
+    std::string noRoom;
+
+    /// PLACE on a surface at a spot: the object's believed centre moves to where it is aimed.
+    void placeAt(const std::string& x, const std::string& target, const PlaceSpot& spot) {
+        std::string why;
+        const auto aim = aimPoint(spot, m_graph, x, target, &why);
+        if (!aim && noRoom.empty() && why.rfind("there is no room", 0) == 0) {
+            noRoom = why;
+        }
+        place(x, PlaceRelation::On, target);
+        steps.back().spot = spot;
+        if (SceneNode* n = m_graph.node(x); n && aim) {
+            const auto size = nodeSize(*n);
+            n->position = Position3{(*aim)[0], (*aim)[1], (*aim)[2] + (size ? (*size)[2] / 2 : 0)};
+        }
+    }
+
+    void moveTo(const std::string& x, const std::string& target, const PlaceSpot& spot) {
+        access(x);
+        grasp(x);
+        placeAt(x, target, spot);
+    }
+
     void move(const std::string& x, PlaceRelation relation, const std::string& target) {
         if (relation == PlaceRelation::In && (isPlaceholder(target) || isClosed(target))) {
             open(target);
@@ -500,6 +571,13 @@ public:
     }
 
 private:
+    std::optional<Point3> positionOf(const std::string& x) const {
+        const SceneNode* n = m_graph.node(x);
+        if (!n || !n->position) {
+            return std::nullopt;
+        }
+        return Point3{n->position->x, n->position->y, n->position->z};
+    }
     void setState(const std::string& x, PartState s) {
         if (SceneNode* n = m_graph.node(x)) {
             n->state = s;
@@ -1027,15 +1105,23 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
         for (int pass = 0; pass < 3; ++pass) {
             bool acted = false;
             for (const auto& f : order) {
-                if (!f.positive || (!isPlaceholder(f.a) && !isPlaceholder(f.b) &&
-                                    c.holds(f.predicate, f.a, f.b))) {
+                if (!f.positive || (!isPlaceholder(f.a) && !isPlaceholder(f.b) && c.holds(f))) {
                     continue;
                 }
                 if (pass > 0 && (isPlaceholder(f.a) || isPlaceholder(f.b))) {
                     continue; // written once: exploration resolves it
                 }
+                const auto side = sideFromPredicate(f.predicate);
+                if ((side || f.predicate == "At") && (isPlaceholder(f.a) || isPlaceholder(f.b))) {
+                    continue; // a place beside what is not found yet: exploration first
+                }
                 acted = true;
-                if (f.predicate == "In" || f.predicate == "On") {
+                if (side) {
+                    // Beside the anchor, on what the anchor stands on.
+                    c.moveTo(f.a, c.groundOf(f.b), PlaceSpot::beside(*side, f.b));
+                } else if (f.predicate == "At") {
+                    c.moveTo(f.a, f.b, PlaceSpot::in(f.region));
+                } else if (f.predicate == "In" || f.predicate == "On") {
                     c.move(f.a, f.predicate == "In" ? PlaceRelation::In : PlaceRelation::On, f.b);
                 } else if (f.predicate == "Open") {
                     c.open(f.a);
@@ -1077,7 +1163,7 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
             if (isPlaceholder(f.a) || isPlaceholder(f.b)) {
                 continue;
             }
-            n += c.holds(f.predicate, f.a, f.b) != f.positive ? 1 : 0;
+            n += c.holds(f) != f.positive ? 1 : 0;
         }
         return n;
     };
@@ -1128,6 +1214,12 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
             }
         }
         w = std::move(*best);
+        if (!w.noRoom.empty()) {
+            out.impossible = true;
+            out.impossibleReason = w.noRoom;
+            out.plan.reasoning = "Impossible: " + out.impossibleReason + ".";
+            return out;
+        }
         if (std::get<2>(bestScore) >= kCycleLimit) {
             out.impossible = true;
             out.gaveUp = true;

@@ -218,7 +218,7 @@ PrimitiveResult SimulatedArm::execute(const PrimitiveRequest& request) {
         if (target.empty()) {
             return failed(name + ": " + error);
         }
-        result = place(object, *a.relation, target);
+        result = place(object, *a.relation, target, request.aim);
         break;
     }
     case Primitive::Open:
@@ -284,7 +284,8 @@ PrimitiveResult SimulatedArm::grasp(const std::string& id) {
 }
 
 PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relation,
-                                    const std::string& target) {
+                                    const std::string& target,
+                                    const std::optional<Position3>& aim) {
     const Object& t = m_world.get(target);
     if (m_world.held().empty()) {
         return failed("the gripper holds nothing; GRASP " + id + " first");
@@ -302,14 +303,24 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
     if (in && t.isOpenable() && !t.open) {
         return failed(target + " is closed; OPEN it first");
     }
-    if (!in && !m_world.is(target, "surface") && !m_world.is(id, "cover")) {
-        return failed("a " + t.category + " has no surface to put things on");
+    // On a table or a shelf, and on anything else whose top is large enough (a bowl, a box):
+    // freeSpot finds whether the object fits there. A ball has no top.
+    if (!in && !m_world.is(target, "surface") && !m_world.is(id, "cover") &&
+        t.shape == Shape::Sphere) {
+        return failed("a " + t.category + " has no flat top to put things on");
     }
     if (const auto closed = m_world.closedContainerAround(target)) {
         return failed(target + " is inside the closed " + *closed);
     }
     const auto kind = in ? Placement::Kind::In : Placement::Kind::On;
-    const auto spot = m_world.freeSpot(id, kind, target);
+    // Aimed at a spot (left of the plate): the free place nearest it, the lanes before and
+    // behind other objects allowed (in front of the bowl may be what was asked).
+    Eigen::Vector2d prefer(0, 0);
+    if (aim) {
+        const Eigen::Vector3d c = (in ? m_world.interior(target) : m_world.box(target)).center();
+        prefer = Eigen::Vector2d(aim->x - c.x(), aim->y - c.y());
+    }
+    const auto spot = m_world.freeSpot(id, kind, target, prefer, !aim);
     if (!spot) {
         return failed("no room for " + id + (in ? " in " : " on ") + target);
     }

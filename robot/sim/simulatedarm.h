@@ -41,7 +41,7 @@ public:
     std::string description() const override { return "simulated UR5 with Robotiq 2F-85"; }
     PrimitiveResult execute(const PrimitiveRequest& request) override;
     PrimitiveResult execute(const Action& action) {
-        return execute(PrimitiveRequest{action, {}, {}, {}});
+        return execute(PrimitiveRequest{action, {}, {}, {}, {}});
     }
 
     void stop() override;
@@ -76,7 +76,8 @@ private:
     std::string resolve(const ObjectRef& ref, const std::optional<SceneNode>& node,
                         std::string& error) const;
     PrimitiveResult grasp(const std::string& id);
-    PrimitiveResult place(const std::string& id, PlaceRelation relation, const std::string& target);
+    PrimitiveResult place(const std::string& id, PlaceRelation relation, const std::string& target,
+                          const std::optional<Position3>& aim);
     PrimitiveResult openOrClose(const std::string& id, bool open);
     bool draw(double probability);
 

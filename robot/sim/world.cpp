@@ -325,7 +325,8 @@ bool World::overlapsSibling(std::string_view id, const Eigen::AlignedBox3d& cand
 
 std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::Kind kind,
                                                std::string_view parent,
-                                               const Eigen::Vector2d& prefer) const {
+                                               const Eigen::Vector2d& prefer,
+                                               bool avoidLanes) const {
     const Object& o = get(id);
     Eigen::AlignedBox3d region;
     if (kind == Placement::Kind::In) {
@@ -369,7 +370,7 @@ std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::K
     // calls "in front of"): a blocker moved off a target and put down before it again, or a
     // cup set down before the bowl the next step fetches, would undo a step or block the next.
     std::vector<Eigen::AlignedBox3d> lanes;
-    if (kind == Placement::Kind::On) {
+    if (kind == Placement::Kind::On && avoidLanes) {
         for (const auto& other : m_objects) {
             if (other.id == id || other.id == parent || restsOn(*this, parent, other.id) ||
                 other.placement.kind == Placement::Kind::Held ||
@@ -535,6 +536,14 @@ std::optional<std::array<double, 3>> World::positionOf(std::string_view object) 
     }
     const Eigen::Vector3d c = box(object).center();
     return std::array<double, 3>{c.x(), c.y(), c.z()};
+}
+
+std::optional<Extent> World::extentOf(std::string_view object) const {
+    if (!find(object)) {
+        return std::nullopt;
+    }
+    const Eigen::AlignedBox3d b = box(object);
+    return Extent{{b.min().x(), b.min().y(), b.min().z()}, {b.max().x(), b.max().y(), b.max().z()}};
 }
 
 bool World::belongsTo(std::string_view part, std::string_view whole) const {

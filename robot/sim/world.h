@@ -106,10 +106,12 @@ public:
     void setOpen(std::string_view id, bool open);
 
     /// A free spot for `id` on or in `parent`, nearest to the parent's centre (or to `prefer`,
-    /// an offset from it); nullopt when it does not fit anywhere.
+    /// an offset from it); nullopt when it does not fit anywhere. With `avoidLanes` it first
+    /// tries spots outside the lanes in front of and behind other objects.
     std::optional<Eigen::Vector2d> freeSpot(std::string_view id, Placement::Kind kind,
                                             std::string_view parent,
-                                            const Eigen::Vector2d& prefer = {0, 0}) const;
+                                            const Eigen::Vector2d& prefer = {0, 0},
+                                            bool avoidLanes = true) const;
 
     /// Problems of a scene, one sentence each: objects that do not fit their container or
     /// support, objects that overlap, chains that loop. Empty when the world is sound.
@@ -128,6 +130,7 @@ public:
     std::optional<std::array<double, 3>> positionOf(std::string_view object) const override;
     /// A drawer of its dresser, or in or on it (through supports).
     bool belongsTo(std::string_view part, std::string_view whole) const override;
+    std::optional<Extent> extentOf(std::string_view object) const override;
 
 private:
     Eigen::AlignedBox3d boxAt(const Object& o, const Eigen::Vector3d& bottomCentre) const;

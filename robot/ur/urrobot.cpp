@@ -677,7 +677,9 @@ PrimitiveResult UrRobot::place(const PrimitiveRequest& r, const std::string& wha
                       0);
     if (r.action.relation == PlaceRelation::In && isA(*r.target, "hinged"))
         return placeFromFront(r, what);
-    const Position3 t = *r.target->position;
+    // At a spot (left of the plate) the loop gives the point; the height is the target's.
+    const Position3 t =
+        r.aim ? Position3{r.aim->x, r.aim->y, r.target->position->z} : *r.target->position;
     const Eigen::Vector3d at(t.x, t.y, t.z + m_options.placeHeight);
     const Eigen::Isometry3d release = topDown(at);
     const Eigen::Isometry3d above = topDown(at + Eigen::Vector3d(0, 0, m_options.approachDistance));

@@ -54,7 +54,7 @@ void TestRig::buildsTheSimulatedRig() {
     fast.timeScale = 0;
     fast.failureRate = 0;
     auto other = makeRig(fast);
-    const auto r = other->robot().execute({parseAction("GRASP eggplant"), {}, {}, {}});
+    const auto r = other->robot().execute({parseAction("GRASP eggplant"), {}, {}, {}, {}});
     QCOMPARE(r.outcome, PrimitiveOutcome::Succeeded);
     QCOMPARE(other->simulation()->heldInTruth(), std::string("eggplant"));
     QCOMPARE(sim.heldInTruth(), std::string());

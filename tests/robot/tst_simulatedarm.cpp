@@ -343,12 +343,12 @@ void TestSimulatedArm::resolvesByPosition() {
     const Eigen::Vector3d c = s.world.box("banana").center();
     SceneNode seen{"object_3", "banana", "yellow", {},
                    {},         {},       {},       Position3{c.x() + 0.02, c.y(), c.z()}};
-    PrimitiveRequest request{Action::grasp(ObjectRef::node("object_3")), seen, {}, {}};
+    PrimitiveRequest request{Action::grasp(ObjectRef::node("object_3")), seen, {}, {}, {}};
     const auto r = a.execute(request);
     QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
     QCOMPARE(s.world.held(), std::string("banana"));
     seen.position = Position3{2.0, 2.0, 0.0};
-    PrimitiveRequest far{Action::open(ObjectRef::node("object_3")), seen, {}, {}};
+    PrimitiveRequest far{Action::open(ObjectRef::node("object_3")), seen, {}, {}, {}};
     QVERIFY(a.execute(far).message.find("nothing is within 12 cm") != std::string::npos);
 }
 
@@ -362,30 +362,30 @@ void TestSimulatedArm::placesWhatItHolds() {
     const SceneNode before{"eggplant", "eggplant", "", {},
                            {},         {},         {}, Position3{e.x(), e.y(), e.z()}};
     const SceneNode table{"table", "table", "", {}, {}, {}, {}, Position3{t.x(), t.y(), t.z()}};
-    QCOMPARE(a.execute({Action::grasp(ObjectRef::node("eggplant")), before, {}, {}}).outcome,
+    QCOMPARE(a.execute({Action::grasp(ObjectRef::node("eggplant")), before, {}, {}, {}}).outcome,
              PrimitiveOutcome::Succeeded);
-    const auto r = a.execute({parseAction("PLACE eggplant on table"), before, table, {}});
+    const auto r = a.execute({parseAction("PLACE eggplant on table"), before, table, {}, {}});
     QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
     QVERIFY(s.world.held().empty());
-    const auto empty = a.execute({parseAction("PLACE eggplant on table"), before, table, {}});
+    const auto empty = a.execute({parseAction("PLACE eggplant on table"), before, table, {}, {}});
     QCOMPARE(empty.outcome, PrimitiveOutcome::Failed);
     QVERIFY2(empty.message.find("holds nothing") != std::string::npos, empty.message.c_str());
 
     // Whatever the plan calls it: perception named the held eggplant anew, or it is out of
     // view and has no node at all. The gripper opens on what it holds.
-    QCOMPARE(a.execute({Action::grasp(ObjectRef::node("eggplant")), {}, {}, {}}).outcome,
+    QCOMPARE(a.execute({Action::grasp(ObjectRef::node("eggplant")), {}, {}, {}, {}}).outcome,
              PrimitiveOutcome::Succeeded);
-    const auto renamed = a.execute({parseAction("PLACE eggplant_2 on table"), {}, table, {}});
+    const auto renamed = a.execute({parseAction("PLACE eggplant_2 on table"), {}, table, {}, {}});
     QVERIFY2(renamed.outcome == PrimitiveOutcome::Succeeded, renamed.message.c_str());
     QVERIFY(s.world.isOn("eggplant", "table"));
 
     // A node of another category is another object: refused before anything moves.
-    QCOMPARE(a.execute({Action::grasp(ObjectRef::node("eggplant")), {}, {}, {}}).outcome,
+    QCOMPARE(a.execute({Action::grasp(ObjectRef::node("eggplant")), {}, {}, {}, {}}).outcome,
              PrimitiveOutcome::Succeeded);
     const Eigen::Vector3d p = s.world.box("plate").center();
     const SceneNode plate{"plate", "plate", "", {}, {}, {}, {}, Position3{p.x(), p.y(), p.z()}};
     const auto joints = a.state().joints;
-    const auto other = a.execute({parseAction("PLACE plate on table"), plate, table, {}});
+    const auto other = a.execute({parseAction("PLACE plate on table"), plate, table, {}, {}});
     QCOMPARE(other.outcome, PrimitiveOutcome::Failed);
     QVERIFY2(other.message.find("holds eggplant, not plate") != std::string::npos,
              other.message.c_str());

@@ -89,7 +89,7 @@ PrimitiveRequest graspAt(const Eigen::Vector3d& p, const std::string& id = "bana
     n.id = id;
     n.category = id;
     n.position = Position3{p.x(), p.y(), p.z()};
-    return PrimitiveRequest{Action::grasp(ObjectRef::node(id)), n, {}, {}};
+    return PrimitiveRequest{Action::grasp(ObjectRef::node(id)), n, {}, {}, {}};
 }
 
 } // namespace
@@ -203,6 +203,7 @@ void TestUrRobot::graspSucceedsOnlyWithSomethingBetweenTheFingers() {
         Action::place(ObjectRef::node("banana"), PlaceRelation::On, ObjectRef::node("plate")),
         graspAt(kBanana).object,
         plate,
+        {},
         {}});
     QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
     QVERIFY(!lab.robot->state().holding);
@@ -394,7 +395,7 @@ void TestUrRobot::openPullsTheDrawerInForceMode() {
     drawer.category = "drawer";
     drawer.position = Position3{0.75, 0.0, 0.20};
     const PrimitiveResult p = lab.robot->execute(
-        PrimitiveRequest{Action::open(ObjectRef::node("drawer_blue")), drawer, {}, {}});
+        PrimitiveRequest{Action::open(ObjectRef::node("drawer_blue")), drawer, {}, {}, {}});
     QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
     QCOMPARE(lab.robot->programsSent(), 3); // reach the handle, pull, back off
     const Eigen::Vector3d tcp = lab.emulator->controller().tcpPose().translation();
@@ -416,8 +417,8 @@ void TestUrRobot::primitivesMoveTheEmulatorsScene() {
         return n;
     };
     const Eigen::Vector3d banana = world->centreOf("banana");
-    PrimitiveResult p = lab.robot->execute(
-        PrimitiveRequest{Action::grasp(ObjectRef::node("banana")), node("banana", banana), {}, {}});
+    PrimitiveResult p = lab.robot->execute(PrimitiveRequest{
+        Action::grasp(ObjectRef::node("banana")), node("banana", banana), {}, {}, {}});
     QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
     QCOMPARE(world->held(), std::string("banana"));
     QVERIFY(world->centreOf("banana").z() > banana.z() + 0.1); // lifted with the gripper
@@ -430,6 +431,7 @@ void TestUrRobot::primitivesMoveTheEmulatorsScene() {
         Action::place(ObjectRef::node("banana"), PlaceRelation::On, ObjectRef::node("table")),
         node("banana", banana),
         node("table", table),
+        {},
         {}});
     QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
     QVERIFY(world->held().empty());
@@ -437,7 +439,7 @@ void TestUrRobot::primitivesMoveTheEmulatorsScene() {
             0.05);
     QVERIFY(!world->isOpen("drawer_red"));
     p = lab.robot->execute(PrimitiveRequest{
-        Action::open(ObjectRef::node("drawer_red")), node("drawer_red", front), {}, {}});
+        Action::open(ObjectRef::node("drawer_red")), node("drawer_red", front), {}, {}, {}});
     QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
     QVERIFY(world->isOpen("drawer_red"));
     QVERIFY(world->eventCount() >= 3); // pick, put, open
