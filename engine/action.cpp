@@ -45,15 +45,17 @@ PlaceSpot parseSpot(std::string_view whole, const std::vector<std::string>& w) {
         std::string(kRegionNames) + ")";
     if (is(0, "at")) {
         const std::size_t r = is(1, "the") ? 2 : 1;
-        if (w.size() != r + 1) {
+        if (w.size() < r + 1 || w.size() > r + 2) {
             throw std::invalid_argument(form);
         }
-        if (!isRegionName(w[r])) {
-            throw std::invalid_argument("\"" + std::string(whole) + "\": \"" + w[r] +
+        // "front_left" or "front left"
+        const std::string region = w.size() == r + 2 ? w[r] + "_" + w[r + 1] : w[r];
+        if (!isRegionName(region)) {
+            throw std::invalid_argument("\"" + std::string(whole) + "\": \"" + region +
                                         "\" is not a region of a surface; use " +
                                         std::string(kRegionNames));
         }
-        return PlaceSpot::in(canonicalRegion(w[r]));
+        return PlaceSpot::in(canonicalRegion(region));
     }
     std::optional<Side> side;
     std::size_t next = 0;

@@ -233,7 +233,9 @@ std::optional<Point3> nodeSize(const SceneNode& node) {
 
 std::optional<Extent> nodeExtent(const SceneNode& node) {
     const auto s = nodeSize(node);
-    if (!s || !node.position) {
+    // Positions beyond a kilometre are no tabletop's.
+    if (!s || !node.position || !(std::abs(node.position->x) < 1000) ||
+        !(std::abs(node.position->y) < 1000) || !(std::abs(node.position->z) < 1000)) {
         return std::nullopt;
     }
     const Point3 c{node.position->x, node.position->y, node.position->z};
@@ -314,9 +316,10 @@ std::optional<Point3> aimPoint(const PlaceSpot& spot, const SceneGraph& graph,
         const auto d = direction(*spot.side);
         std::optional<Point3> best;
         double bestCost = 0;
-        for (double along = spot::kMinOffset + 0.01; along <= spot::kMaxDistance - 0.03;
-             along += 0.01) {
-            for (double across = -(along - 0.01); across <= along - 0.01 + 1e-9; across += 0.01) {
+        for (int i = 6; i <= 37; ++i) { // 6 to 37 cm out
+            const double along = i / 100.0;
+            for (int k = -(i - 1); k <= i - 1; ++k) {
+                const double across = k / 100.0;
                 const Point3 c{anchor[0] + d[0] * along - d[1] * across,
                                anchor[1] + d[1] * along + d[0] * across, top};
                 if ((surface && !onSurface(c, size, *surface)) ||
@@ -357,8 +360,15 @@ std::optional<Point3> aimPoint(const PlaceSpot& spot, const SceneGraph& graph,
         }
         return true;
     };
-    for (double x = surface->min[0]; x <= surface->max[0] + 1e-9; x += 0.02) {
-        for (double y = surface->min[1]; y <= surface->max[1] + 1e-9; y += 0.02) {
+    // 2 cm apart, and never more than 120 x 120 candidates (a surface of a bogus size).
+    const double stepX = std::max(0.02, (surface->max[0] - surface->min[0]) / 120);
+    const double stepY = std::max(0.02, (surface->max[1] - surface->min[1]) / 120);
+    const int nx = static_cast<int>((surface->max[0] - surface->min[0]) / stepX + 1e-9);
+    const int ny = static_cast<int>((surface->max[1] - surface->min[1]) / stepY + 1e-9);
+    for (int ix = 0; ix <= nx; ++ix) {
+        for (int iy = 0; iy <= ny; ++iy) {
+            const double x = surface->min[0] + ix * stepX;
+            const double y = surface->min[1] + iy * stepY;
             const Point3 c{x, y, surface->max[2]};
             if (!wellInside(c) || !onSurface(c, size, *surface) ||
                 !footprintFree(c, size, obstacles)) {

@@ -218,7 +218,18 @@ PrimitiveResult SimulatedArm::execute(const PrimitiveRequest& request) {
         if (target.empty()) {
             return failed(name + ": " + error);
         }
-        result = place(object, *a.relation, target, request.aim);
+        std::optional<Position3> aim = request.aim;
+        if (a.spot && !aim) {
+            // A step replayed on its own (a scene's solution, `render --apply`): no loop has
+            // aimed it, so the arm aims it from the world it acts in, by the loop's own rule.
+            std::string why;
+            const auto p = aimPoint(*a.spot, worldGraph(m_world), object, target, &why);
+            if (!p) {
+                return failed(name + ": " + why);
+            }
+            aim = Position3{(*p)[0], (*p)[1], (*p)[2]};
+        }
+        result = place(object, *a.relation, target, aim);
         break;
     }
     case Primitive::Open:
@@ -281,6 +292,31 @@ PrimitiveResult SimulatedArm::grasp(const std::string& id) {
         r.message = "holding " + id;
     }
     return r;
+}
+
+SceneGraph SimulatedArm::worldGraph(const World& world) {
+    SceneGraph g;
+    for (const Object& o : world.objects()) {
+        if (o.placement.kind == Placement::Kind::Held) {
+            continue;
+        }
+        const Eigen::AlignedBox3d b = world.box(o.id);
+        SceneNode n;
+        n.id = o.id;
+        n.category = o.category;
+        n.position = Position3{b.center().x(), b.center().y(), b.center().z()};
+        char size[96];
+        std::snprintf(size, sizeof size, "%.3f %.3f %.3f", b.sizes().x(), b.sizes().y(),
+                      b.sizes().z());
+        n.attributes["size"] = size;
+        g.nodes.push_back(std::move(n));
+        if (o.placement.kind == Placement::Kind::On || o.placement.kind == Placement::Kind::In) {
+            g.edges.push_back(
+                {o.id, o.placement.kind == Placement::Kind::On ? Relation::On : Relation::Inside,
+                 o.placement.parent});
+        }
+    }
+    return g;
 }
 
 PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relation,

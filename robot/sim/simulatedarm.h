@@ -78,6 +78,9 @@ private:
     PrimitiveResult grasp(const std::string& id);
     PrimitiveResult place(const std::string& id, PlaceRelation relation, const std::string& target,
                           const std::optional<Position3>& aim);
+    /// The world as a scene graph with true positions and sizes: what a replayed PLACE at a
+    /// spot is aimed by.
+    static SceneGraph worldGraph(const World& world);
     PrimitiveResult openOrClose(const std::string& id, bool open);
     bool draw(double probability);
 

@@ -677,6 +677,11 @@ PrimitiveResult UrRobot::place(const PrimitiveRequest& r, const std::string& wha
                       0);
     if (r.action.relation == PlaceRelation::In && isA(*r.target, "hinged"))
         return placeFromFront(r, what);
+    if (r.action.spot && !r.aim)
+        return result(PrimitiveOutcome::Failed,
+                      what + ": the place " + r.action.spot->text() +
+                          " was not worked out from the scene graph; nothing moved",
+                      0);
     // At a spot (left of the plate) the loop gives the point; the height is the target's.
     const Position3 t =
         r.aim ? Position3{r.aim->x, r.aim->y, r.target->position->z} : *r.target->position;

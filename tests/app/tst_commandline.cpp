@@ -467,6 +467,22 @@ void TestCommandLine::runReachesTheGoal() {
     QCOMPARE(other.exitCode, 0);
     QVERIFY2(other.out.contains("success 1/1"), qPrintable(other.out));
     QVERIFY2(other.out.contains("OPEN drawer_red"), qPrintable(other.out));
+
+    // Places on a surface: beside an object and in a region, judged by the true state; and a
+    // place with no room (in front of a plate at the table's front edge) is impossible before
+    // anything moves.
+    const Run places =
+        run(cli, {"run", "--scene", "task2_bread_plate", "--trials", "3", "--failure-rate", "0.5",
+                  "--goal", "(And (LeftOf mug plate) (At bread table back_right))"});
+    QCOMPARE(places.exitCode, 0);
+    QVERIFY2(places.out.contains("success 3/3"), qPrintable(places.out));
+    QVERIFY2(places.out.contains("PLACE mug on table left of plate"), qPrintable(places.out));
+    QVERIFY2(places.out.contains("PLACE bread on table at the back right"), qPrintable(places.out));
+    const Run noRoom = run(cli, {"run", "--scene", "task2_bread_plate", "--failure-rate", "0",
+                                 "--goal", "(InFrontOf bread plate)"});
+    QVERIFY2(noRoom.out.contains("-> impossible: there is no room for bread in front of plate"),
+             qPrintable(noRoom.out));
+    QVERIFY2(noRoom.out.contains("(0 steps"), qPrintable(noRoom.out));
 }
 
 void TestCommandLine::runRecordsTheSameSessionAsBefore_data() {

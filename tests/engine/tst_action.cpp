@@ -59,6 +59,21 @@ void TestAction::roundTrip_data() {
     QTest::newRow("placeholder object")
         << Action::grasp(ObjectRef::waiting("the object that requires refrigeration"))
         << "GRASP <the object that requires refrigeration>";
+    QTest::newRow("beside") << Action::place(ObjectRef::node("apple"), PlaceRelation::On,
+                                             ObjectRef::node("table"),
+                                             PlaceSpot::beside(Side::RightOf, "plate"))
+                            << "PLACE apple on table right of plate";
+    QTest::newRow("in front of") << Action::place(ObjectRef::node("cup"), PlaceRelation::On,
+                                                  ObjectRef::node("table"),
+                                                  PlaceSpot::beside(Side::InFrontOf, "bowl_2"))
+                                 << "PLACE cup on table in front of bowl_2";
+    QTest::newRow("behind") << Action::place(ObjectRef::node("cup"), PlaceRelation::On,
+                                             ObjectRef::node("tray"),
+                                             PlaceSpot::beside(Side::Behind, "box"))
+                            << "PLACE cup on tray behind box";
+    QTest::newRow("region") << Action::place(ObjectRef::node("mug"), PlaceRelation::On,
+                                             ObjectRef::node("table"), PlaceSpot::in("front_left"))
+                            << "PLACE mug on table at the front left";
 }
 
 void TestAction::roundTrip() {
@@ -127,6 +142,40 @@ void TestAction::malformedJson_data() {
     QTest::newRow("extra field") << R"({"primitive": "OPEN", "object": "drawer", "speed": 2})"
                                  << "speed"
                                  << "unknown field";
+    QTest::newRow("spot on grasp")
+        << R"({"primitive": "GRASP", "object": "cup", "spot": {"region": "front"}})"
+        << "spot"
+        << "GRASP takes no place";
+    QTest::newRow("spot in a container")
+        << R"({"primitive": "PLACE", "object": "cup", "target": "drawer", "relation": "in",
+              "spot": {"region": "front"}})"
+        << "spot"
+        << "is a place on a surface";
+    QTest::newRow("spot unknown region")
+        << R"({"primitive": "PLACE", "object": "cup", "target": "table", "relation": "on",
+              "spot": {"region": "top"}})"
+        << "spot.region"
+        << "\"top\" is not a region of a surface";
+    QTest::newRow("spot unknown side")
+        << R"({"primitive": "PLACE", "object": "cup", "target": "table", "relation": "on",
+              "spot": {"side": "Under", "of": "plate"}})"
+        << "spot.side"
+        << "\"Under\" is not a side";
+    QTest::newRow("spot side and region")
+        << R"({"primitive": "PLACE", "object": "cup", "target": "table", "relation": "on",
+              "spot": {"side": "LeftOf", "of": "plate", "region": "front"}})"
+        << "spot"
+        << "give one of side or region";
+    QTest::newRow("spot side without anchor")
+        << R"({"primitive": "PLACE", "object": "cup", "target": "table", "relation": "on",
+              "spot": {"side": "LeftOf"}})"
+        << "spot.of"
+        << "required field is missing";
+    QTest::newRow("spot beside itself")
+        << R"({"primitive": "PLACE", "object": "cup", "target": "table", "relation": "on",
+              "spot": {"side": "LeftOf", "of": "cup"}})"
+        << "spot"
+        << "beside itself";
 }
 
 void TestAction::malformedJson() {
@@ -149,6 +198,16 @@ void TestAction::parseText_data() {
                           << "PLACE bread on plate";
     QTest::newRow("placeholder spaces") << "PLACE banana in < the fruit drawer >"
                                         << "PLACE banana in <the fruit drawer>";
+    QTest::newRow("region without the") << "place mug on table at back_right"
+                                        << "PLACE mug on table at the back right";
+    QTest::newRow("region centre") << "PLACE mug on table at the centre"
+                                   << "PLACE mug on table at the middle";
+    QTest::newRow("corner either way") << "PLACE mug on table at left_front"
+                                       << "PLACE mug on table at the front left";
+    QTest::newRow("predicate form") << "PLACE apple on table RightOf plate"
+                                    << "PLACE apple on table right of plate";
+    QTest::newRow("side any case") << "PLACE apple ON table In Front Of plate"
+                                   << "PLACE apple on table in front of plate";
 }
 
 void TestAction::parseText() {
@@ -182,6 +241,16 @@ void TestAction::parseTextErrors_data() {
                             << "cannot hold another '<'";
     QTest::newRow("bad id") << "GRASP ban@na"
                             << "is not an object id";
+    QTest::newRow("spot in a container") << "PLACE cup in drawer left of plate"
+                                         << "is a place on a surface";
+    QTest::newRow("unknown region") << "PLACE cup on table at the top"
+                                    << "\"top\" is not a region of a surface";
+    QTest::newRow("half a side") << "PLACE cup on table left plate"
+                                 << "after the target comes left of|right of";
+    QTest::newRow("beside two") << "PLACE cup on table behind plate bowl"
+                                << "after the target comes";
+    QTest::newRow("beside itself") << "PLACE cup on table left of cup"
+                                   << "beside itself";
 }
 
 void TestAction::parseTextErrors() {

@@ -1,9 +1,11 @@
 #include "engine/formalgoal.h"
 #include "engine/knowledgebase.h"
+#include "engine/scenegraph.h"
 
 #include <QTest>
 
 #include <array>
+#include <cmath>
 #include <map>
 #include <optional>
 #include <set>
@@ -57,6 +59,11 @@ public:
     bool belongsTo(std::string_view a, std::string_view b) const override {
         return parts.count({std::string(a), std::string(b)}) > 0;
     }
+    std::map<std::string, Extent> extents;
+    std::optional<Extent> extentOf(std::string_view id) const override {
+        auto it = extents.find(std::string(id));
+        return it == extents.end() ? std::nullopt : std::optional(it->second);
+    }
 };
 
 KnowledgeBase smallKb() {
@@ -97,6 +104,9 @@ private slots:
     void parseErrors();
     void namedObjects();
     void descriptions();
+    void placesOnASurface();
+    void placeGeometry();
+    void aimsAtAFreeSpot();
 };
 
 void TestFormalGoal::descriptions() {
@@ -255,4 +265,122 @@ void TestFormalGoal::namedObjects() {
 }
 
 QTEST_GUILESS_MAIN(TestFormalGoal)
+// (RightOf apple plate), (At mug table front_left): judged on positions and the surface's box.
+void TestFormalGoal::placesOnASurface() {
+    KnowledgeBase kb = smallKb();
+    kb.add("plate", {{"dishware"}, {"graspable", "surface"}});
+    kb.add("table", {{"furniture"}, {"surface"}});
+    kb.add("mug", {{"dishware"}, {"graspable"}});
+    TableState s;
+    s.categories = {{"apple", "apple"}, {"plate", "plate"}, {"mug", "mug"}, {"table", "table"}};
+    s.on = {{"apple", "table"}, {"plate", "table"}, {"mug", "table"}};
+    s.extents = {{"table", Extent{{0.15, -0.6, -0.04}, {0.75, 0.6, 0.0}}}};
+    s.positions = {{"plate", {0.45, 0.0, 0.01}},
+                   {"apple", {0.45, -0.20, 0.04}}, // to the plate's right (-y)
+                   {"mug", {0.22, 0.45, 0.05}}};   // the table's front left corner
+    auto holds = [&](const char* text) {
+        return FormalGoal::parse(text, &kb).holds(s, kb);
+    };
+    QVERIFY(holds("(RightOf apple plate)"));
+    QVERIFY(!holds("(LeftOf apple plate)"));
+    QVERIFY(!holds("(InFrontOf apple plate)"));
+    QVERIFY(holds("(At mug table front_left)"));
+    QVERIFY(holds("(at mug table LEFT_FRONT)")); // keywords and corners in any order and case
+    QVERIFY(holds("(At mug table left)"));
+    QVERIFY(!holds("(At mug table middle)"));
+    QVERIFY(!holds("(At apple table front)"));
+    QVERIFY(holds("(At plate table middle)"));
+    // Held is beside nothing; on the plate is not on the table.
+    s.held = "apple";
+    QVERIFY(!holds("(RightOf apple plate)"));
+    s.held.clear();
+    s.on.erase({"mug", "table"});
+    s.on.insert({"mug", "plate"});
+    QVERIFY(!holds("(At mug table front_left)"));
+    // Too far to be beside: 50 cm off.
+    s.positions["apple"] = {0.45, -0.50, 0.04};
+    QVERIFY(!holds("(RightOf apple plate)"));
+    // A region that is not one, and a wrong arity, are refused with what to write.
+    for (const char* bad : {"(At mug table top)", "(At mug table)", "(LeftOf mug)"}) {
+        try {
+            FormalGoal::parse(bad, &kb);
+            QFAIL(bad);
+        } catch (const GoalError& e) {
+            QVERIFY2(QString(e.what()).contains("region of a surface") ||
+                         QString(e.what()).contains("takes"),
+                     e.what());
+        }
+    }
+    QCOMPARE(FormalGoal::parse("(At mug table front_left)", &kb).namedObjects(),
+             (std::vector<std::string>{"mug", "table"})); // the region is no object
+}
+
+void TestFormalGoal::placeGeometry() {
+    const Point3 b{0.5, 0.0, 0.02};
+    QVERIFY(isBeside(Side::LeftOf, {0.5, 0.12, 0.03}, b));
+    QVERIFY(isBeside(Side::LeftOf, {0.58, 0.12, 0.03}, b));    // within the wedge
+    QVERIFY(!isBeside(Side::LeftOf, {0.65, 0.12, 0.03}, b));   // more behind than left
+    QVERIFY(!isBeside(Side::LeftOf, {0.5, 0.04, 0.03}, b));    // not 5 cm to the side
+    QVERIFY(!isBeside(Side::LeftOf, {0.5, 0.12, 0.30}, b));    // on a shelf above
+    QVERIFY(isBeside(Side::InFrontOf, {0.35, 0.02, 0.02}, b)); // nearer the robot
+    QVERIFY(isBeside(Side::Behind, {0.65, -0.02, 0.02}, b));
+    QVERIFY(isBeside(Side::RightOf, {0.5, -0.3, 0.02}, b));
+    const Extent table{{0.2, -0.6, -0.04}, {0.8, 0.6, 0.0}};
+    QVERIFY(isInRegion("front", {0.3, 0.5, 0.02}, table));
+    QVERIFY(isInRegion("back_right", {0.7, -0.5, 0.02}, table));
+    QVERIFY(!isInRegion("back_right", {0.7, 0.0, 0.02}, table));
+    QVERIFY(isInRegion("middle", {0.5, 0.0, 0.02}, table));
+    QVERIFY(!isInRegion("middle", {0.3, 0.0, 0.02}, table));
+    QVERIFY(!isInRegion("front", {0.1, 0.0, 0.02}, table)); // off the table
+    // Aimed points lie where the judge looks, and within comfortable reach.
+    for (const char* r : {"front", "back", "left", "right", "middle", "front_left", "front_right",
+                          "back_left", "back_right"}) {
+        const Point3 p = regionPoint(r, table, 0.06);
+        QVERIFY2(isInRegion(r, p, table), r);
+        QVERIFY2(std::hypot(p[0], p[1]) < 0.75, r); // the back corners' centres are at 0.81
+    }
+    for (const Side side : {Side::LeftOf, Side::RightOf, Side::InFrontOf, Side::Behind}) {
+        const Point3 p = besidePoint(side, b, Point3{0.2, 0.2, 0.02}, Point3{0.08, 0.08, 0.1});
+        QVERIFY(isBeside(side, p, b));
+    }
+}
+
+// The planner and the loop aim a PLACE at a free spot of the graph: around what stands there,
+// and nowhere when the surface ends first.
+void TestFormalGoal::aimsAtAFreeSpot() {
+    auto node = [](const char* id, Point3 c, const char* size) {
+        SceneNode n;
+        n.id = id;
+        n.category = id;
+        n.position = Position3{c[0], c[1], c[2]};
+        n.attributes["size"] = size;
+        return n;
+    };
+    SceneGraph g;
+    g.nodes = {node("table", {0.5, 0.0, -0.02}, "0.600 1.200 0.040"),
+               node("plate", {0.45, 0.0, 0.01}, "0.200 0.200 0.020"),
+               node("box", {0.45, 0.22, 0.06}, "0.120 0.120 0.120"), // where "left of" would go
+               node("cup", {0.3, -0.4, 0.05}, "0.080 0.080 0.100")};
+    std::string why;
+    const auto left = aimPoint(PlaceSpot::beside(Side::LeftOf, "plate"), g, "cup", "table", &why);
+    QVERIFY2(left, why.c_str());
+    QVERIFY(isBeside(Side::LeftOf, *left, {0.45, 0.0, (*left)[2]}));
+    // Clear of the box: the cup's footprint does not reach into it.
+    QVERIFY(std::abs((*left)[0] - 0.45) > 0.06 + 0.04 || std::abs((*left)[1] - 0.22) > 0.10);
+    QCOMPARE((*left)[2], 0.0); // the table's top
+    // In front of a plate at the table's front edge: no room.
+    g.nodes[1].position = Position3{0.26, 0.0, 0.01};
+    QVERIFY(!aimPoint(PlaceSpot::beside(Side::InFrontOf, "plate"), g, "cup", "table", &why));
+    QVERIFY2(QString::fromStdString(why).contains("there is no room for cup in front of plate"),
+             why.c_str());
+    // A region: inside it, clear of the cup standing there.
+    const auto front = aimPoint(PlaceSpot::in("front_right"), g, "box", "table", &why);
+    QVERIFY2(front, why.c_str());
+    QVERIFY(isInRegion("front_right", *front, Extent{{0.2, -0.6, -0.04}, {0.8, 0.6, 0.0}}));
+    QVERIFY(std::abs((*front)[0] - 0.3) > 0.10 - 1e-9 || std::abs((*front)[1] + 0.4) > 0.10 - 1e-9);
+    // What the graph cannot say is named.
+    QVERIFY(!aimPoint(PlaceSpot::beside(Side::LeftOf, "bowl"), g, "cup", "table", &why));
+    QVERIFY2(why.find("no position for bowl") != std::string::npos, why.c_str());
+}
+
 #include "tst_formalgoal.moc"

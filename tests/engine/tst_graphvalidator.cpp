@@ -43,6 +43,7 @@ private slots:
     void subGoalReachedOnlyAtTheStageEnd();
     void feedbackIsConsistent();
     void notVisibleIsNotNotThere();
+    void placeAtASpot();
 };
 
 void TestGraphValidator::notVisibleIsNotNotThere() {
@@ -69,6 +70,26 @@ void TestGraphValidator::notVisibleIsNotNotThere() {
     QCOMPARE(missed.verdict, Verdict::No);
     QVERIFY2(missed.text.find("closed on nothing") != std::string::npos, missed.text.c_str());
     QCOMPARE(judge(hidden, "GRASP banana", {}, true).verdict, Verdict::Yes);
+}
+
+// A PLACE at a spot is a yes only when the object stands there: on the table is not enough.
+void TestGraphValidator::placeAtASpot() {
+    SceneGraph after = before();
+    after.node("banana")->position = Position3{0.40, -0.15, 0.02}; // right of the cup (-y)
+    QCOMPARE(judge(after, "PLACE banana on table right of cup").verdict, Verdict::Yes);
+    const Feedback wrongSide = judge(after, "PLACE banana on table left of cup");
+    QCOMPARE(wrongSide.verdict, Verdict::No);
+    QCOMPARE(wrongSide.reason, ReasonCategory::PrimitiveFailed);
+    QVERIFY2(wrongSide.text.find("banana is on table but not left of cup") != std::string::npos,
+             wrongSide.text.c_str());
+    QVERIFY(wrongSide.problems().empty());
+    // A region needs the surface's extent; without it the validator cannot tell, and says no.
+    const Feedback unknown = judge(after, "PLACE banana on table at the front");
+    QCOMPARE(unknown.verdict, Verdict::No);
+    QVERIFY2(unknown.text.find("cannot tell") != std::string::npos, unknown.text.c_str());
+    after.node("table")->attributes["size"] = "0.800 1.200 0.040";
+    QCOMPARE(judge(after, "PLACE banana on table at the front").verdict, Verdict::Yes);
+    QCOMPARE(judge(after, "PLACE banana on table at the back").verdict, Verdict::No);
 }
 
 void TestGraphValidator::graspSucceeded() {

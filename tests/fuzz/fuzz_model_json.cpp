@@ -1,5 +1,6 @@
 // The data model's JSON forms (scene graph, dual-stage plan, feedback, action, correction,
-// plan finding) on arbitrary bytes: the first byte picks the type; only JsonError may leave.
+// plan finding, and the text form of steps) on arbitrary bytes: the first byte picks the type;
+// only JsonError (and std::invalid_argument from the text form) may leave.
 
 #include "engine/action.h"
 #include "engine/corrections.h"
@@ -18,10 +19,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const std::string text(reinterpret_cast<const char*>(data) + 1, size - 1);
     try {
-        switch (data[0] % 6) {
+        switch (data[0] % 7) {
         case 0: {
             const auto g = evlm::fromJsonText<evlm::SceneGraph>(text);
             (void)evlm::compactText(g);
+            // Places on its surfaces: the nodes' size attributes are read as numbers.
+            if (g.nodes.size() >= 2) {
+                const std::string& a = g.nodes[0].id;
+                const std::string& b = g.nodes[1].id;
+                (void)evlm::aimPoint(evlm::PlaceSpot::in("front_left"), g, a, b);
+                (void)evlm::aimPoint(evlm::PlaceSpot::beside(evlm::Side::Behind, b), g, a, b);
+                (void)evlm::spotHolds(evlm::PlaceSpot::in("middle"), g, a, b);
+            }
             break;
         }
         case 1: {
@@ -38,8 +47,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         case 4:
             (void)evlm::fromJsonText<evlm::GraphCorrection>(text);
             break;
-        default:
+        case 5:
             (void)evlm::fromJsonText<evlm::PlanFinding>(text);
+            break;
+        default:
+            // The steps an operator types or edits: "PLACE apple on table left of plate".
+            try {
+                for (const auto& a : evlm::parseActions(text)) {
+                    (void)evlm::toText(a);
+                }
+            } catch (const std::invalid_argument&) {
+            }
             break;
         }
     } catch (const evlm::JsonError&) {

@@ -46,6 +46,7 @@ private slots:
     void trajectoryIsContinuous();
     void resolvesByPosition();
     void placesWhatItHolds();
+    void placesOnTopsAndAtSpots();
 };
 
 // IK reaches the grasp pose of every graspable object and the handle motion of every openable
@@ -85,11 +86,17 @@ void TestSimulatedArm::reachesEveryObjectInEveryScene() {
                     clear.world.putDown(other.id, Placement::Kind::On, "table", {-0.3, -0.6});
                 }
             }
-            const auto r = b.execute(Action::open(ObjectRef::node(o.id)));
-            QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
-            QVERIFY(clear.world.isOpen(o.id));
-            const auto c = b.execute(Action::close(ObjectRef::node(o.id)));
-            QVERIFY2(c.outcome == PrimitiveOutcome::Succeeded, c.message.c_str());
+            // A scene may start with it open: then it closes first and opens again.
+            const bool startsOpen = clear.world.isOpen(o.id);
+            const auto act = [&](bool open) {
+                const auto r = b.execute(open ? Action::open(ObjectRef::node(o.id))
+                                              : Action::close(ObjectRef::node(o.id)));
+                QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded,
+                         (file + ": " + r.message).c_str());
+                QCOMPARE(clear.world.isOpen(o.id), open);
+            };
+            act(!startsOpen);
+            act(startsOpen);
             ++checked;
         }
     }
@@ -394,4 +401,44 @@ void TestSimulatedArm::placesWhatItHolds() {
 }
 
 QTEST_GUILESS_MAIN(TestSimulatedArm)
+// On a bowl or a box: any flat top the object fits on. At a spot: where the loop aims.
+void TestSimulatedArm::placesOnTopsAndAtSpots() {
+    Scene s = load("task5_fruit_drawer");
+    SimulatedArm a(s.world, arm());
+    Object bowl;
+    bowl.id = "bowl";
+    bowl.category = "bowl";
+    bowl.shape = Shape::Cylinder;
+    bowl.size = Eigen::Vector3d(0.22, 0.22, 0.06);
+    bowl.placement = {Placement::Kind::On, "table", Eigen::Vector2d(-0.2, -0.35), {}};
+    s.world.add(bowl);
+    QVERIFY2(run(a, "GRASP banana").outcome == PrimitiveOutcome::Succeeded, "grasp");
+    const auto onBowl = run(a, "PLACE banana on bowl");
+    QVERIFY2(onBowl.outcome == PrimitiveOutcome::Succeeded, onBowl.message.c_str());
+    QVERIFY(s.world.isOn("banana", "bowl"));
+    // Nothing fits on a ball.
+    Object ball;
+    ball.id = "ball";
+    ball.category = "ball";
+    ball.shape = Shape::Sphere;
+    ball.size = Eigen::Vector3d(0.07, 0.07, 0.07);
+    ball.placement = {Placement::Kind::On, "table", Eigen::Vector2d(-0.2, 0.0), {}};
+    s.world.add(ball);
+    QVERIFY(run(a, "GRASP banana").outcome == PrimitiveOutcome::Succeeded);
+    const auto onBall = run(a, "PLACE banana on ball");
+    QCOMPARE(onBall.outcome, PrimitiveOutcome::Failed);
+    QVERIFY2(onBall.message.find("no flat top") != std::string::npos, onBall.message.c_str());
+    // Aimed: the banana goes where the request says, not to the table's free centre.
+    PrimitiveRequest aimed{parseAction("PLACE banana on table at the front_right"),
+                           {},
+                           {},
+                           {},
+                           Position3{0.55, -0.50, 0.0}};
+    const auto r = a.execute(aimed);
+    QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+    const Eigen::Vector3d c = s.world.box("banana").center();
+    QVERIFY2((Eigen::Vector2d(c.x(), c.y()) - Eigen::Vector2d(0.55, -0.50)).norm() < 0.03,
+             qPrintable(QString("%1 %2").arg(c.x()).arg(c.y())));
+}
+
 #include "tst_simulatedarm.moc"
