@@ -98,6 +98,10 @@ struct TaskLoop::Run {
     bool replan = true;
     int proposals = 0;
     int refusedInARow = 0; ///< steps the safety check refused since the last that ran
+    /// With an operator at the gate, a planner that gives up asks first: its failing step is
+    /// proposed again, and a skip of that proposal ends the run as gave_up.
+    bool askBeforeGivingUp = false;
+    std::string givingUp; ///< the planner's reason, while the operator is asked
 };
 
 TaskLoop::TaskLoop(LoopParts parts, LoopConfig config)
@@ -126,6 +130,7 @@ RunResult TaskLoop::run(const std::string& goal) {
                                                       "bug in the program that built it"});
     }
     ApprovalGate& gate = m_parts.gate ? *m_parts.gate : m_autonomous;
+    run.askBeforeGivingUp = gate.mode() != ApprovalMode::Autonomous;
     if (m_parts.resumeModuleCalls) {
         m_parts.resumeModuleCalls(); // a stop of an earlier run cancelled them
     }
@@ -178,6 +183,10 @@ RunResult TaskLoop::run(const std::string& goal) {
         }
         if (m_stop.load()) {
             continue; // reported at the top
+        }
+        if (let.toRun.empty() && !run.givingUp.empty()) {
+            return finish(run, End{RunOutcome::GaveUp,
+                                   "gave up: " + run.givingUp + " (the operator agreed)"});
         }
         if (let.toRun.empty()) {
             record(run, {proposal.index,
@@ -300,6 +309,23 @@ std::optional<TaskLoop::End> TaskLoop::planAndVerify(Run& run) {
     }
     ++run.result.plannerCalls;
     run.operatorNote.clear();
+    if (run.plan->gaveUp && run.askBeforeGivingUp && run.lastStep && run.feedback &&
+        run.feedback->verdict == Verdict::No) {
+        // Ask the operator instead of ending: the step that kept failing, once more. Approve
+        // (or edit it) to go on trying; skip it to end the run as gave_up. (A plan that goes
+        // round in a cycle gives up without asking: there is no failing step to retry.)
+        run.givingUp = run.plan->impossibleReason;
+        qCInfo(lcLoop, "the planner would give up (%s): asking the operator", run.givingUp.c_str());
+        run.plan->gaveUp = false;
+        run.plan->impossible = false;
+        run.plan->plan.explore.reset();
+        run.plan->plan.complete =
+            StagePlan{"The planner would give up: " + run.givingUp +
+                          ". Approve to try again, edit the step, or skip it to end the run",
+                      {*run.lastStep}};
+    } else {
+        run.givingUp.clear();
+    }
     const auto findings = verify(run);
     notify([&](LoopObserver& o) { o.onPlan(*run.plan, findings); });
     if (run.plan->gaveUp) {

@@ -147,6 +147,7 @@ private slots:
     void stopMidStep();
     void stepLimit();
     void robotFault();
+    void asksBeforeGivingUp();
     void timeLimit();
     void insertAndReplace();
     void nothingMovesWithoutApproval();
@@ -243,6 +244,55 @@ void TestClosedLoop::stepLimit() {
     QCOMPARE(r.outcome, RunOutcome::StepLimit);
     QCOMPARE(r.steps, 3);
     QVERIFY(!rig.scene.goalReached());
+}
+
+/// The operator at the gate: approves every step, and answers the planner's wish to give up
+/// with `retries` approvals, then a skip.
+class GiveUpGate : public ApprovalGate {
+public:
+    explicit GiveUpGate(int retries)
+        : m_retries(retries) {}
+    std::vector<StepProposal> asked;
+    Decision decide(const StepProposal& p, const std::atomic<bool>&) override {
+        if (p.subGoal.rfind("The planner would give up", 0) == 0) {
+            asked.push_back(p);
+            if (static_cast<int>(asked.size()) > m_retries) {
+                return {Decision::Kind::Skip, {}, "enough", false};
+            }
+        }
+        return {Decision::Kind::Approve, {}, {}, false};
+    }
+    ApprovalMode mode() const override { return ApprovalMode::EveryStep; }
+
+private:
+    int m_retries;
+};
+
+// In approval mode a planner that would give up after repeated failures asks the operator:
+// the failing step is proposed again; approving retries it, skipping ends the run as gave_up.
+// Without an operator (autonomous) it ends at once.
+void TestClosedLoop::asksBeforeGivingUp() {
+    SimulatedArmOptions failing;
+    failing.graspFailureRate = 1.0; // every GRASP slips
+    for (const int retries : {0, 2}) {
+        Rig rig("task5_fruit_drawer", failing);
+        GiveUpGate gate(retries);
+        TaskLoop loop = rig.loop(nullptr, &gate);
+        const RunResult r = loop.run(rig.scene.goal);
+        QCOMPARE(r.outcome, RunOutcome::GaveUp);
+        QVERIFY2(r.message.find("(the operator agreed)") != std::string::npos, r.message.c_str());
+        QCOMPARE(gate.asked.size(), std::size_t(retries + 1));
+        QCOMPARE(toText(gate.asked.front().step), std::string("GRASP cup"));
+        QVERIFY2(gate.asked.front().subGoal.find("GRASP cup failed") != std::string::npos,
+                 gate.asked.front().subGoal.c_str());
+        // Each approval ran the step once more; the skip ran nothing.
+        QCOMPARE(r.steps, kDefaultMaxRepeatedFailures + retries);
+    }
+    Rig alone("task5_fruit_drawer", failing);
+    TaskLoop loop = alone.loop();
+    const RunResult r = loop.run(alone.scene.goal);
+    QCOMPARE(r.outcome, RunOutcome::GaveUp);
+    QCOMPARE(r.steps, kDefaultMaxRepeatedFailures);
 }
 
 void TestClosedLoop::robotFault() {
