@@ -184,9 +184,12 @@ RunResult TaskLoop::run(const std::string& goal) {
         if (m_stop.load()) {
             continue; // reported at the top
         }
-        if (let.toRun.empty() && !run.givingUp.empty()) {
+        if (!run.givingUp.empty() && (let.toRun.empty() || let.decision == "autonomous")) {
+            // Skipped, or let through without the operator (the approval rule did not cover
+            // this step): the planner gives up as it would have.
             return finish(run, End{RunOutcome::GaveUp,
-                                   "gave up: " + run.givingUp + " (the operator agreed)"});
+                                   "gave up: " + run.givingUp +
+                                       (let.toRun.empty() ? " (the operator agreed)" : "")});
         }
         if (let.toRun.empty()) {
             record(run, {proposal.index,

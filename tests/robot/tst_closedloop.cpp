@@ -250,8 +250,9 @@ void TestClosedLoop::stepLimit() {
 /// with `retries` approvals, then a skip.
 class GiveUpGate : public ApprovalGate {
 public:
-    explicit GiveUpGate(int retries)
-        : m_retries(retries) {}
+    explicit GiveUpGate(int retries, bool automatic = false)
+        : m_retries(retries)
+        , m_automatic(automatic) {}
     std::vector<StepProposal> asked;
     Decision decide(const StepProposal& p, const std::atomic<bool>&) override {
         if (p.subGoal.rfind("The planner would give up", 0) == 0) {
@@ -260,12 +261,15 @@ public:
                 return {Decision::Kind::Skip, {}, "enough", false};
             }
         }
-        return {Decision::Kind::Approve, {}, {}, false};
+        return {Decision::Kind::Approve, {}, {}, m_automatic};
     }
-    ApprovalMode mode() const override { return ApprovalMode::EveryStep; }
+    ApprovalMode mode() const override {
+        return m_automatic ? ApprovalMode::MarkedObjects : ApprovalMode::EveryStep;
+    }
 
 private:
     int m_retries;
+    bool m_automatic; ///< approves without the operator, as for steps no mark covers
 };
 
 // In approval mode a planner that would give up after repeated failures asks the operator:
@@ -293,6 +297,14 @@ void TestClosedLoop::asksBeforeGivingUp() {
     const RunResult r = loop.run(alone.scene.goal);
     QCOMPARE(r.outcome, RunOutcome::GaveUp);
     QCOMPARE(r.steps, kDefaultMaxRepeatedFailures);
+    // A gate that lets the step through without the operator (no mark covers it) is nobody
+    // agreeing to go on: the run gives up as it would have, and does not retry forever.
+    Rig unmarked("task5_fruit_drawer", failing);
+    GiveUpGate automatic(0, true);
+    TaskLoop marked = unmarked.loop(nullptr, &automatic);
+    const RunResult m = marked.run(unmarked.scene.goal);
+    QCOMPARE(m.outcome, RunOutcome::GaveUp);
+    QCOMPARE(m.steps, kDefaultMaxRepeatedFailures);
 }
 
 void TestClosedLoop::robotFault() {
