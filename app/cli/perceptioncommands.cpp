@@ -111,6 +111,9 @@ int runDetectServer(const QStringList& arguments) {
     } catch (const std::exception& e) {
         return inputError(name, QString::fromStdString(e.what()));
     }
+    // Before the banner: whoever read it may send SIGTERM at once.
+    std::signal(SIGINT, onQuitSignal);
+    std::signal(SIGTERM, onQuitSignal);
     std::unique_ptr<detect::DetectServer> server;
     try {
         server = std::make_unique<detect::DetectServer>(
@@ -126,8 +129,6 @@ int runDetectServer(const QStringList& arguments) {
             ? (", following the emulated UR at " + parser.value(follow).toStdString()).c_str()
             : "");
     std::fflush(stdout);
-    std::signal(SIGINT, onQuitSignal);
-    std::signal(SIGTERM, onQuitSignal);
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration);
     while (!g_quit && (duration == 0.0 || std::chrono::steady_clock::now() < until)) {
         std::this_thread::sleep_for(50ms);

@@ -146,6 +146,10 @@ int runUrEmulator(const QStringList& arguments) {
             return usageError(name, QStringLiteral("--for takes a number of seconds above 0"));
         }
     }
+    // Before the banner: whoever read it may send SIGTERM at once (a loaded machine has let a
+    // test's SIGTERM arrive before the handler was there, and it killed the process).
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
     ur::emulator::Emulator emulator(o);
     try {
         emulator.start();
@@ -160,8 +164,6 @@ int runUrEmulator(const QStringList& arguments) {
                 o.controller.version.text().c_str(), o.host.c_str(), p.rtde, p.primary, p.secondary,
                 p.dashboard, p.gripper, o.world ? ("; scene " + o.world->sceneName()).c_str() : "");
     std::fflush(stdout);
-    std::signal(SIGINT, onSignal);
-    std::signal(SIGTERM, onSignal);
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration);
     while (!g_quit && (duration == 0.0 || std::chrono::steady_clock::now() < until)) {
         std::this_thread::sleep_for(50ms);
