@@ -211,6 +211,23 @@ bool colourMatches(const std::string& wanted, const std::vector<std::string>& ha
     return false;
 }
 
+/// Colours a camera may call another under light and shade: a white bowl seen as gray. Used
+/// only when no object has the colour itself.
+bool colourNearly(const std::string& wanted, const std::vector<std::string>& has) {
+    static const std::map<std::string, std::vector<std::string>, std::less<>> kNear = {
+        {"white", {"gray", "silver", "cream"}}, {"gray", {"silver", "white"}},
+        {"silver", {"gray", "white"}},          {"cream", {"white", "beige"}},
+        {"beige", {"cream", "wood"}},           {"brown", {"wood"}},
+        {"wood", {"brown", "beige"}},
+    };
+    if (colourMatches(wanted, has)) {
+        return true;
+    }
+    const auto it = kNear.find(wanted);
+    return it != kNear.end() && std::any_of(it->second.begin(), it->second.end(),
+                                            [&](const auto& c) { return colourMatches(c, has); });
+}
+
 std::string listed(const std::vector<std::string>& ids, const char* last = " and ") {
     std::string out;
     for (std::size_t i = 0; i < ids.size(); ++i) {
@@ -255,11 +272,20 @@ std::string resolveAt(std::string_view description, const GoalState& state, cons
         }
     }
     const std::vector<std::string> ofCategory = candidates;
-    std::erase_if(candidates, [&](const std::string& id) {
-        const auto colours = state.colorsOf(id);
-        return std::any_of(d.colours.begin(), d.colours.end(),
-                           [&](const std::string& c) { return !colourMatches(c, colours); });
-    });
+    auto byColour = [&](bool nearly) {
+        std::vector<std::string> out = ofCategory;
+        std::erase_if(out, [&](const std::string& id) {
+            const auto colours = state.colorsOf(id);
+            return std::any_of(d.colours.begin(), d.colours.end(), [&](const std::string& c) {
+                return !(nearly ? colourNearly(c, colours) : colourMatches(c, colours));
+            });
+        });
+        return out;
+    };
+    candidates = byColour(false);
+    if (candidates.empty() && !d.colours.empty()) {
+        candidates = byColour(true); // none is white, but one the camera calls gray may be
+    }
     if (!d.owner.empty()) {
         const std::string owner = resolveAt(d.owner, state, kb, depth + 1);
         std::erase_if(candidates,

@@ -140,6 +140,17 @@ void TestFormalGoal::descriptions() {
     QCOMPARE(resolve("\"the green drawer\""), std::string("top")); // said of a dark_green one
     QCOMPARE(resolve("\"the orange\""), std::string("orange"));    // the fruit, not the colour
     QCOMPARE(resolve("\"the Fruits\""), std::string("orange"));    // a kind, in the plural
+    {
+        // The camera calls a white bowl gray in shade: "the white bowl" still finds it when no
+        // bowl is white, and the white one when one is.
+        TableState shade = s;
+        shade.colours["bowl_white"] = "gray";
+        QCOMPARE(resolveDescription("\"the white bowl\"", shade, kb), std::string("bowl_white"));
+        shade.colours["bowl_black_2"] = "white";
+        QCOMPARE(resolveDescription("\"the white bowl\"", shade, kb), std::string("bowl_black_2"));
+        QVERIFY_THROWS_EXCEPTION(DescriptionError,
+                                 resolveDescription("\"the purple bowl\"", shade, kb));
+    }
     // Nothing, or several: the error says which and how to tell them apart.
     try {
         resolve("\"the black bowl\"");
