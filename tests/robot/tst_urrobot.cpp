@@ -62,6 +62,9 @@ struct Lab {
         const EmulatorPorts p = emulator->ports();
         r.ports = {p.rtde, p.primary, p.secondary, p.dashboard, p.gripper};
         r.speedSlider = 1.0;
+        // The emulator runs in this process: a sanitizer build on a loaded machine stalls its
+        // threads past the lab's 100 ms (CI saw it). A stall test stalls it far longer.
+        r.rtde.silenceLimit = 500ms;
         r.flangeToTcp = tcpOffset();
         r.limits.jointSpeed = 3.0;
         r.limits.jointAcceleration = 10.0;
@@ -283,7 +286,7 @@ void TestUrRobot::aLostLinkOrABrokenProgramMidGraspIsAFault() {
         if (fault == QLatin1String("disconnect"))
             lab.emulator->dropConnections();
         else if (fault == QLatin1String("stall"))
-            lab.emulator->stall(1.0);
+            lab.emulator->stall(2.0); // four times the silence the driver allows here
         else // what a program that trips over itself looks like to the driver
             lab.emulator->submitProgram("def evlm_broken():\n  movej(\nend\n");
     });
