@@ -14,6 +14,8 @@ add_library(evlm_robot STATIC
     detect/detectserver.cpp detect/detectserver.h
     detect/scenedetector.cpp detect/scenedetector.h
     sim/calibrationboard.cpp sim/calibrationboard.h
+    sim/graphaccuracy.cpp sim/graphaccuracy.h
+    sim/perceptionnoise.cpp sim/perceptionnoise.h
     sim/renderer.cpp sim/renderer.h
     sim/scenefile.cpp sim/scenefile.h
     sim/scenenode.h

@@ -137,6 +137,14 @@ LabCamera labCamera(const RigConfig& c, bool needPose = false) {
     return out;
 }
 
+sim::PerceptionNoise noiseOf(const RigConfig& config) {
+    try {
+        return sim::loadPerceptionNoise(config.perceptionNoise);
+    } catch (const JsonError& e) {
+        throw RigError(std::string("the perception noise: ") + e.what());
+    }
+}
+
 class SimulatedRig final : public Rig, public Simulation {
 public:
     SimulatedRig(sim::Scene scene, const RigConfig& config)
@@ -146,6 +154,7 @@ public:
         , m_detector(m_camera)
         , m_network(networkDetector(config))
         , m_lab(labCamera(config)) {
+        m_camera.setNoise(noiseOf(config), config.seed);
         if (m_lab.camera) {
             m_lab.warnings.insert(m_lab.warnings.begin(),
                                   "the camera does not watch the simulated arm's scene: the "
@@ -221,6 +230,7 @@ public:
         , m_syncedCamera(*this)
         , m_detector(m_camera)
         , m_network(networkDetector(config)) {
+        m_camera.setNoise(noiseOf(config), config.seed);
         const ur::ConnectReport report = m_robot.connect();
         if (!report.ok()) {
             throw RigError("cannot connect to the UR at " + config.robotAddress + ":\n" +
@@ -386,6 +396,14 @@ std::optional<std::string> rigProblem(const RigConfig& c) {
         return "the folder camera needs its folder: --camera-device DIR (what explorevlm-cli "
                "render writes, or a session's frames/)";
     }
+    if (c.perceptionNoise.empty()) {
+        return "the perception noise must be a profile (none, d435, harsh) or a JSON file";
+    }
+    if (c.perceptionNoise != "none" && c.camera != "sim") {
+        return "perception-noise '" + c.perceptionNoise +
+               "' imitates a D435 and GroundedSAM2 on the simulated camera; the " + c.camera +
+               " camera brings its own: leave it at none";
+    }
     if (c.camera != "sim" && c.detector == "sim") {
         return "the simulated detector sees only the simulated camera's images; with camera '" +
                c.camera +
@@ -477,9 +495,12 @@ std::unique_ptr<Rig> makeRig(const RigConfig& config) {
     } else {
         rig = std::make_unique<SimulatedRig>(std::move(scene), config);
     }
-    qCInfo(lcRig, "rig: %s; scene %s, failure rate %.2f, seed %llu, time scale %.2f",
+    qCInfo(lcRig,
+           "rig: %s; scene %s, failure rate %.2f, seed %llu, time scale %.2f, perception "
+           "noise %s",
            rig->describe().c_str(), file.c_str(), config.failureRate,
-           static_cast<unsigned long long>(config.seed), config.timeScale);
+           static_cast<unsigned long long>(config.seed), config.timeScale,
+           config.perceptionNoise.c_str());
     return rig;
 }
 

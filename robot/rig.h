@@ -69,6 +69,10 @@ struct RigConfig {
     double failureRate = 0.0; ///< the simulator's injected GRASP and OPEN failures, 0..1
     std::uint64_t seed = 1;   ///< of the injected failures
     double timeScale = 0.0;   ///< the simulated arm's speed: 0 instant, 1 real time
+    /// The simulated camera's and detector's imperfections: a profile (none, d435, harsh) or a
+    /// JSON file (robot/sim/perceptionnoise.h); its noise is drawn from `seed`. Only "none"
+    /// with a real camera.
+    std::string perceptionNoise = "none";
 };
 
 /// The kinds each part may be, for help texts and error messages.

@@ -25,6 +25,8 @@ ConsoleSettings ConsoleSettings::load(QSettings& s) {
     c.camera = s.value(QStringLiteral("camera/kind"), c.camera).toString();
     c.cameraDevice = s.value(QStringLiteral("camera/device")).toString();
     c.calibrationFile = s.value(QStringLiteral("camera/calibration")).toString();
+    c.perceptionNoise =
+        s.value(QStringLiteral("camera/perceptionNoise"), c.perceptionNoise).toString();
     c.detector = s.value(QStringLiteral("detector/kind"), c.detector).toString();
     c.detectorUrl = s.value(QStringLiteral("detector/url")).toString();
     c.detectorModel = s.value(QStringLiteral("detector/model")).toString();
@@ -84,6 +86,7 @@ void ConsoleSettings::save(QSettings& s) const {
     s.setValue(QStringLiteral("camera/kind"), camera);
     s.setValue(QStringLiteral("camera/device"), cameraDevice);
     s.setValue(QStringLiteral("camera/calibration"), calibrationFile);
+    s.setValue(QStringLiteral("camera/perceptionNoise"), perceptionNoise);
     s.setValue(QStringLiteral("detector/kind"), detector);
     s.setValue(QStringLiteral("detector/url"), detectorUrl);
     s.setValue(QStringLiteral("detector/model"), detectorModel);

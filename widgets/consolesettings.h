@@ -24,6 +24,8 @@ struct ConsoleSettings {
     QString camera = QStringLiteral("simulated");
     QString cameraDevice;    ///< realsense "COLOUR,DEPTH" nodes (empty: found), uvc, folder
     QString calibrationFile; ///< the rig's calibration (Tools › Calibrate camera writes it)
+    /// The simulated camera's and detector's noise: "none", "d435", "harsh" or a profile file
+    QString perceptionNoise = QStringLiteral("none");
     /// "simulated", "groundedsam2", "roboflow", "roboflow-yolo-world" or "vlm"
     QString detector = QStringLiteral("simulated");
     QString detectorUrl;

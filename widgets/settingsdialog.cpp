@@ -100,6 +100,17 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
                                              "unknown"));
     m_calibrationFile->setToolTip(tr("Tools › Calibrate camera writes it; a UR does not move on "
                                      "what a real camera sees until its pose is measured"));
+    m_perceptionNoise = new QComboBox;
+    m_perceptionNoise->setObjectName(QStringLiteral("perceptionNoise"));
+    m_perceptionNoise->setEditable(true);
+    m_perceptionNoise->addItem(QStringLiteral("none"));
+    m_perceptionNoise->addItem(QStringLiteral("d435"));
+    m_perceptionNoise->addItem(QStringLiteral("harsh"));
+    m_perceptionNoise->setCurrentText(s.perceptionNoise);
+    m_perceptionNoise->setToolTip(
+        tr("The simulated camera's and detector's imperfections: none (exact), d435 (a "
+           "RealSense D435 and GroundedSAM2 as a lab sees them), harsh, or the path of a JSON "
+           "profile (resources/noise/README.md)"));
     m_detector = new QComboBox;
     m_detector->setObjectName(QStringLiteral("detectorKind"));
     m_detector->addItem(tr("Simulated (the simulated camera's instance masks)"),
@@ -176,6 +187,7 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     cf->addRow(tr("Camera"), m_camera);
     cf->addRow(tr("Device or folder"), m_cameraDevice);
     cf->addRow(tr("Calibration file"), m_calibrationFile);
+    cf->addRow(tr("Perception noise"), m_perceptionNoise);
     cf->addRow(tr("Detector"), m_detector);
     cf->addRow(tr("Detector URL"), m_detectorUrl);
     cf->addRow(tr("Grounding model"), m_detectorModel);
@@ -326,6 +338,10 @@ ConsoleSettings SettingsDialog::settings() const {
     s.camera = m_camera->currentData().toString();
     s.cameraDevice = m_cameraDevice->text().trimmed();
     s.calibrationFile = m_calibrationFile->text().trimmed();
+    s.perceptionNoise = m_perceptionNoise->currentText().trimmed();
+    if (s.perceptionNoise.isEmpty()) {
+        s.perceptionNoise = QStringLiteral("none");
+    }
     s.detector = m_detector->currentData().toString();
     s.detectorUrl = m_detectorUrl->text().trimmed();
     s.detectorModel = m_detectorModel->text().trimmed();
@@ -392,6 +408,11 @@ void SettingsDialog::refresh() {
     m_cameraDevice->setEnabled(s.camera != QLatin1String("simulated"));
     m_calibrationFile->setEnabled(s.camera != QLatin1String("simulated") &&
                                   s.camera != QLatin1String("folder"));
+    m_perceptionNoise->setEnabled(s.camera == QLatin1String("simulated"));
+    if (s.camera == QLatin1String("simulated") && s.perceptionNoise != QLatin1String("none")) {
+        lines << tr("The simulated camera and detector make a lab's mistakes (%1).")
+                     .arg(s.perceptionNoise);
+    }
     m_detectorUrl->setEnabled(!simulatedDetector);
     m_detectorKeyEnv->setEnabled(!simulatedDetector);
     m_boxThreshold->setEnabled(!simulatedDetector);

@@ -50,6 +50,7 @@ private:
     QComboBox* m_camera;
     QLineEdit* m_cameraDevice;
     QLineEdit* m_calibrationFile;
+    QComboBox* m_perceptionNoise;
     QComboBox* m_detector;
     QLineEdit* m_detectorUrl;
     QLineEdit* m_detectorModel;

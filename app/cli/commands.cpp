@@ -53,6 +53,10 @@ const QList<Command>& commands() {
         {"bench-detect",
          "Measure each detector path's time per frame and graph accuracy from box masks.",
          &runBenchDetect},
+        {"bench-perception",
+         "Measure the scene graph's accuracy against the true state under each perception "
+         "noise profile.",
+         &runBenchPerception},
         {"bench-ur",
          "Measure the UR5 driver's stop latency, overhead and RTDE loss on the "
          "emulator.",
@@ -182,12 +186,19 @@ RigFlags::RigFlags()
                    QStringLiteral("t"), QStringLiteral("0.35"))
     , textThreshold(QStringLiteral("text-threshold"),
                     QStringLiteral("The detector's text threshold, 0..1 (default 0.25)."),
-                    QStringLiteral("t"), QStringLiteral("0.25")) {}
+                    QStringLiteral("t"), QStringLiteral("0.25"))
+    , perceptionNoise(QStringLiteral("perception-noise"),
+                      QStringLiteral("The simulated camera's and detector's imperfections: none "
+                                     "(exact, the default), d435 (a RealSense D435 and "
+                                     "GroundedSAM2 as a lab sees them), harsh, or a JSON profile "
+                                     "file (resources/noise/README.md). Drawn from the seed."),
+                      QStringLiteral("profile|file"), QStringLiteral("none")) {}
 
 void RigFlags::addTo(QCommandLineParser& parser) const {
     parser.addOptions({robot, robotHost, robotPortOffset, robotSpeed, robotPowerOn, camera,
                        cameraDevice, calibration, detector, detectorUrl, detectorModel,
-                       detectorGrounding, detectorKeyEnv, boxThreshold, textThreshold});
+                       detectorGrounding, detectorKeyEnv, boxThreshold, textThreshold,
+                       perceptionNoise});
 }
 
 std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QString& command,
@@ -230,13 +241,15 @@ std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QStrin
     if (!ok) {
         return usageError(command, QStringLiteral("--text-threshold takes a number from 0 to 1"));
     }
+    config.perceptionNoise = parser.value(perceptionNoise).toStdString();
     robot::RigConfig kindsOnly = config;
     kindsOnly.scene = kindsOnly.scene.empty() ? std::string("-") : kindsOnly.scene;
     if (auto problem = robot::rigProblem(kindsOnly)) {
         // "robot 'ur5' is not a kind ..." names its flag: "--robot 'ur5' is not a kind ..."
         const std::string& p = *problem;
-        const bool namesFlag =
-            p.rfind("robot ", 0) == 0 || p.rfind("camera ", 0) == 0 || p.rfind("detector ", 0) == 0;
+        const bool namesFlag = p.rfind("robot ", 0) == 0 || p.rfind("camera ", 0) == 0 ||
+                               p.rfind("detector ", 0) == 0 ||
+                               p.rfind("perception-noise ", 0) == 0;
         return usageError(command, (namesFlag ? QStringLiteral("--") : QString()) +
                                        QString::fromStdString(p));
     }

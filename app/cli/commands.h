@@ -49,6 +49,7 @@ int runDetectServer(const QStringList& arguments);
 int runCameras(const QStringList& arguments);
 int runCalibrate(const QStringList& arguments);
 int runBenchDetect(const QStringList& arguments);
+int runBenchPerception(const QStringList& arguments);
 
 // Shared by the subcommands: messages in one format, with the exit code they return.
 int usageError(const QString& command, const QString& message);
@@ -85,6 +86,7 @@ struct RigFlags {
     QCommandLineOption detectorKeyEnv;
     QCommandLineOption boxThreshold;
     QCommandLineOption textThreshold;
+    QCommandLineOption perceptionNoise;
     void addTo(QCommandLineParser& parser) const;
     /// Sets the kinds of `config` from the flags; the exit code of a usage error when one names
     /// a kind this build cannot drive.

@@ -12,6 +12,7 @@
 #include "robot/rig.h"
 #include "robot/sim/renderer.h"
 #include "robot/sim/scenefile.h"
+#include "robot/sim/simulatedcamera.h"
 
 #include <QCommandLineParser>
 #include <QDir>
@@ -416,8 +417,8 @@ int runRun(const QStringList& arguments) {
                                             .filePath(QStringLiteral("trial_%1").arg(trial + 1))
                                             .toStdString();
                 writer = std::make_unique<session::SessionWriter>(dir);
-                writer->scene(
-                    {s.name, file, rigConfig.seed, rate, choice.describe(), rig->describe()});
+                writer->scene({s.name, file, rigConfig.seed, rate, choice.describe(),
+                               rig->describe(), sim::toJson(truth.simulatedCamera().noise())});
                 loop.addObserver(writer.get());
                 if (modules.session()) {
                     modules.session()->setCallObserver(

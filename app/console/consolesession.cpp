@@ -101,6 +101,8 @@ robot::RigConfig rigConfigOf(const widgets::ConsoleSettings& settings, const QSt
     c.scene = scene.toStdString();
     c.failureRate = settings.failureRate;
     c.timeScale = settings.timeScale;
+    // Noise only where it imitates something: on the simulated camera.
+    c.perceptionNoise = c.camera == "sim" ? settings.perceptionNoise.toStdString() : "none";
     c.seed = static_cast<std::uint64_t>(QDateTime::currentMSecsSinceEpoch() & 0xffffff);
     return c;
 }
@@ -591,7 +593,8 @@ void ConsoleSession::applySettings(const widgets::ConsoleSettings& settings) {
         settings.textThreshold != m_settings.textThreshold || settings.robot != m_settings.robot ||
         settings.robotAddress != m_settings.robotAddress ||
         settings.robotPortOffset != m_settings.robotPortOffset ||
-        settings.robotPowerOn != m_settings.robotPowerOn;
+        settings.robotPowerOn != m_settings.robotPowerOn ||
+        settings.perceptionNoise != m_settings.perceptionNoise;
     const bool worldChanged = settings.timeScale != m_settings.timeScale ||
                               settings.failureRate != m_settings.failureRate;
     m_settings = settings;
@@ -716,7 +719,10 @@ void ConsoleSession::run(const QString& goal) {
             m_recorder->scene({scene() ? scene()->name : std::string(),
                                scene() ? scene()->file : std::string(), std::nullopt,
                                m_settings.failureRate, m_settings.backends.describe(),
-                               m_rig->describe()});
+                               m_rig->describe(),
+                               m_rig->simulation()
+                                   ? sim::toJson(m_rig->simulation()->simulatedCamera().noise())
+                                   : nlohmann::json()});
             m_worker->addObserver(m_recorder.get());
             m_lastSession = folder.toStdString();
         } catch (const std::exception& e) {

@@ -80,6 +80,62 @@ std::optional<Eigen::Vector3d> takeHandle(std::vector<Eigen::Vector3d>& points) 
     return sum / static_cast<double>(n);
 }
 
+/// A mask that spills over its object's outline (grown a few pixels, or bleeding into a
+/// neighbour) takes in points of what lies behind or beside it, across a jump in depth. Keeps
+/// the points of the mask's main surface: the samples joined to their grid neighbours without
+/// such a jump, in pieces at least half the size of the largest (an object cut in two by
+/// something in front of it keeps both halves).
+void keepSurfaces(std::vector<Eigen::Vector3d>& points, const std::vector<int>& cell,
+                  const std::vector<float>& depths, int gw, int gh) {
+    if (points.size() < 8) {
+        return;
+    }
+    constexpr float kJump = 0.02f; // m between samples a few millimetres apart
+    std::vector<int> piece(points.size(), -1);
+    std::vector<int> sizes;
+    std::vector<int> queue;
+    for (int start = 0; start < gw * gh; ++start) {
+        const int first = cell[static_cast<std::size_t>(start)];
+        if (first < 0 || piece[static_cast<std::size_t>(first)] >= 0) {
+            continue;
+        }
+        const int label = static_cast<int>(sizes.size());
+        sizes.push_back(0);
+        queue.assign(1, start);
+        piece[static_cast<std::size_t>(first)] = label;
+        while (!queue.empty()) {
+            const int at = queue.back();
+            queue.pop_back();
+            ++sizes.back();
+            const int x = at % gw, y = at / gw;
+            const float z = depths[static_cast<std::size_t>(cell[static_cast<std::size_t>(at)])];
+            const int next[4][2] = {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}};
+            for (const auto& n : next) {
+                if (n[0] < 0 || n[1] < 0 || n[0] >= gw || n[1] >= gh) {
+                    continue;
+                }
+                const int c = n[1] * gw + n[0];
+                const int p = cell[static_cast<std::size_t>(c)];
+                if (p < 0 || piece[static_cast<std::size_t>(p)] >= 0 ||
+                    std::abs(depths[static_cast<std::size_t>(p)] - z) > kJump) {
+                    continue;
+                }
+                piece[static_cast<std::size_t>(p)] = label;
+                queue.push_back(c);
+            }
+        }
+    }
+    const int largest = *std::max_element(sizes.begin(), sizes.end());
+    std::vector<Eigen::Vector3d> kept;
+    kept.reserve(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        if (2 * sizes[static_cast<std::size_t>(piece[i])] >= largest) {
+            kept.push_back(points[i]);
+        }
+    }
+    points = std::move(kept);
+}
+
 double percentile(std::vector<double>& v, double p) {
     const auto k = static_cast<std::size_t>(std::clamp(p, 0.0, 1.0) * (v.size() - 1));
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
@@ -159,6 +215,185 @@ std::string colorName(double r, double g, double b) {
     return "pink";
 }
 
+std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
+                                        const KnowledgeBase& kb,
+                                        const GeometricPerceptionOptions& o,
+                                        const std::vector<SceneEdge>* supports) {
+    std::vector<SceneEdge> edges;
+    std::vector<int> support(objects.size(), -1);
+    // Knowledge asked of every pair, looked up once per object.
+    std::vector<char> container(objects.size()), hinged(objects.size()), slides(objects.size());
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+        container[i] = kb.isA(objects[i].category, "container");
+        hinged[i] = kb.isA(objects[i].category, "hinged");
+        slides[i] = kb.isA(objects[i].category, "slides");
+    }
+    std::vector<Box3> boxes;
+    boxes.reserve(objects.size());
+    for (const auto& object : objects) {
+        boxes.push_back({object.min, object.max});
+    }
+    // A drawer or a door flush with the front of a piece of furniture is part of it: the
+    // furniture reaches as far as its parts do (its own frame may show little below the bottom
+    // drawer), and a part is not in front of, beside or above what it belongs to.
+    std::vector<int> whole(objects.size(), -1);
+    for (std::size_t a = 0; a < objects.size(); ++a) {
+        if (!kb.isA(objects[a].category, "furniture_part")) {
+            continue;
+        }
+        const Box3& A = boxes[a];
+        for (std::size_t b = 0; b < objects.size(); ++b) {
+            const Box3& B = boxes[b];
+            if (a == b || !kb.isA(objects[b].category, "furniture") ||
+                kb.isA(objects[b].category, "furniture_part")) {
+                continue;
+            }
+            if (A.min.y() > B.min.y() - 0.02 && A.max.y() < B.max.y() + 0.02 &&
+                A.max.z() < B.max.z() + 0.02 && A.max.z() > B.min.z() - 0.02 &&
+                A.max.x() > B.min.x() - 0.03 && A.min.x() < B.max.x()) {
+                whole[a] = static_cast<int>(b);
+                break;
+            }
+        }
+    }
+    for (std::size_t a = 0; a < objects.size(); ++a) {
+        if (whole[a] >= 0) {
+            Box3& B = boxes[static_cast<std::size_t>(whole[a])];
+            B.min.y() = std::min(B.min.y(), boxes[a].min.y());
+            B.max.y() = std::max(B.max.y(), boxes[a].max.y());
+            B.min.z() = std::min(B.min.z(), boxes[a].min.z());
+            // A drawer pulled out still reaches into the carcass behind its front.
+            boxes[a].max.x() = std::max(boxes[a].max.x(), B.min.x() + 0.03);
+        }
+    }
+    auto partOf = [&](std::size_t a, std::size_t b) {
+        return whole[a] == static_cast<int>(b) || whole[b] == static_cast<int>(a);
+    };
+    if (supports) {
+        // How things rest is known (the simulator's true state): take it as given.
+        for (const SceneEdge& e : *supports) {
+            std::size_t from = objects.size(), to = objects.size();
+            for (std::size_t i = 0; i < objects.size(); ++i) {
+                from = objects[i].id == e.from ? i : from;
+                to = objects[i].id == e.to ? i : to;
+            }
+            if (from < objects.size() && to < objects.size() &&
+                (e.relation == Relation::On || e.relation == Relation::Inside)) {
+                edges.push_back(e);
+                support[from] = static_cast<int>(to);
+            }
+        }
+    }
+    for (std::size_t a = 0; a < objects.size() && !supports; ++a) {
+        const Box3& A = boxes[a];
+        const Eigen::Vector3d ca = A.centre();
+        int inside = -1;
+        double bestVolume = 1e9;
+        for (std::size_t b = 0; b < objects.size(); ++b) {
+            if (a == b || !container[b]) {
+                continue;
+            }
+            const Box3& B = boxes[b];
+            const bool within = ca.x() > B.min.x() - 0.01 && ca.x() < B.max.x() + 0.01 &&
+                                ca.y() > B.min.y() - 0.01 && ca.y() < B.max.y() + 0.01 &&
+                                A.min.z() > B.min.z() - 0.02 && A.max.z() < B.max.z() + 0.03;
+            const double volume = B.size().prod();
+            if (within && volume > A.size().prod() && volume < bestVolume) {
+                inside = static_cast<int>(b);
+                bestVolume = volume;
+            }
+        }
+        if (inside >= 0) {
+            edges.push_back(
+                {objects[a].id, Relation::Inside, objects[static_cast<std::size_t>(inside)].id});
+            support[a] = inside;
+            continue;
+        }
+        int on = -1;
+        double bestGap = o.restingGap;
+        for (std::size_t b = 0; b < objects.size(); ++b) {
+            if (a == b) {
+                continue;
+            }
+            const Box3& B = boxes[b];
+            // Things rest on the highest top below them: the camera rarely sees an object's
+            // very bottom (a sphere's lowest visible point is well above its contact), so the
+            // gap allowed is generous; only a held object floats higher.
+            const double gap = A.min.z() - B.max.z();
+            const bool over = ca.x() > B.min.x() - 0.01 && ca.x() < B.max.x() + 0.01 &&
+                              ca.y() > B.min.y() - 0.01 && ca.y() < B.max.y() + 0.01;
+            if (over && gap > -o.supportGap && gap <= bestGap && B.max.z() < A.max.z()) {
+                on = static_cast<int>(b);
+                bestGap = gap;
+            }
+        }
+        if (on >= 0) {
+            edges.push_back({objects[a].id, Relation::On, objects[static_cast<std::size_t>(on)].id});
+            support[a] = on;
+        }
+    }
+    auto related = [&](std::size_t a, std::size_t b) {
+        return support[a] == static_cast<int>(b) || support[b] == static_cast<int>(a) ||
+               partOf(a, b);
+    };
+    // What rests on something reaches down to it: the camera seldom sees an object's bottom,
+    // and a box fitted to what shows would float over the support's neighbours.
+    for (std::size_t a = 0; a < objects.size(); ++a) {
+        if (support[a] < 0) {
+            continue;
+        }
+        const Box3& S = boxes[static_cast<std::size_t>(support[a])];
+        const bool inside = std::any_of(edges.begin(), edges.end(), [&](const SceneEdge& e) {
+            return e.from == objects[a].id && e.relation == Relation::Inside;
+        });
+        boxes[a].min.z() = std::min(boxes[a].min.z(), inside ? S.min.z() + 0.01 : S.max.z());
+    }
+    for (std::size_t a = 0; a < objects.size(); ++a) {
+        for (std::size_t b = 0; b < objects.size(); ++b) {
+            if (a == b || related(a, b)) {
+                continue;
+            }
+            const Box3& A = boxes[a];
+            const Box3& B = boxes[b];
+            const double zOverlap = overlap(A.min.z(), A.max.z(), B.min.z(), B.max.z());
+            const double yOverlap = overlap(A.min.y(), A.max.y(), B.min.y(), B.max.y());
+            const double xOverlap = overlap(A.min.x(), A.max.x(), B.min.x(), B.max.x());
+            const double narrower = std::min(A.size().y(), B.size().y());
+            // At the same height: overlapping by a centimetre, or by half of the flatter one
+            // (a towel beside a carton).
+            const bool level =
+                zOverlap > std::min(0.01, 0.5 * std::min(A.size().z(), B.size().z())) &&
+                zOverlap > 0.002;
+            // Front: nearer the robot (smaller x), overlapping in width and height, close by.
+            const double xGap = B.min.x() - A.max.x();
+            // What opens sweeps the space before it: a door its width, a drawer its travel.
+            double reach = o.obstacleGap;
+            if (hinged[b]) {
+                reach = std::max(reach, B.size().y());
+            } else if (slides[b]) {
+                reach = std::max(reach, o.drawerTravel);
+            }
+            if (level && yOverlap > o.minOverlapFraction * narrower && xGap > -0.02 &&
+                xGap < reach && A.centre().x() < B.min.x()) {
+                edges.push_back({objects[a].id, Relation::Front, objects[b].id});
+            }
+            // Left: toward +y, side by side and close.
+            const double yGap = A.min.y() - B.max.y();
+            if (level && xOverlap > 0.0 && yGap > -0.01 && yGap < o.neighbourGap) {
+                edges.push_back({objects[a].id, Relation::Left, objects[b].id});
+            }
+            // Above: over it without resting on it.
+            const double xyOverlap =
+                xOverlap * yOverlap /
+                std::max(1e-9, std::min(A.size().x() * A.size().y(), B.size().x() * B.size().y()));
+            if (A.min.z() > B.max.z() + o.supportGap && xyOverlap > 0.3) {
+                edges.push_back({objects[a].id, Relation::Above, objects[b].id});
+            }
+        }
+    }
+    return edges;
+}
+
 GeometricPerception::GeometricPerception(const KnowledgeBase& kb,
                                          GeometricPerceptionOptions options)
     : m_kb(kb)
@@ -178,6 +413,12 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         double sr = 0, sg = 0, sb = 0;
         int colored = 0;
         const int step = std::max(1, m_options.pixelStep);
+        // The mask's samples on a grid, so that those on one surface can be told from those
+        // across a jump in depth.
+        const int gw = std::max(0, (d.box.width + step - 1) / step);
+        const int gh = std::max(0, (d.box.height + step - 1) / step);
+        std::vector<int> cell(static_cast<std::size_t>(gw) * static_cast<std::size_t>(gh), -1);
+        std::vector<float> depths;
         for (int v = d.box.y; v < d.box.y + d.box.height; v += step) {
             for (int u = d.box.x; u < d.box.x + d.box.width; u += step) {
                 if (v < 0 || u < 0 || v >= d.mask.rows || u >= d.mask.cols ||
@@ -196,8 +437,15 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
                     continue;
                 }
                 const Eigen::Vector3d ray((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
+                cell[static_cast<std::size_t>((v - d.box.y) / step) * static_cast<std::size_t>(gw) +
+                     static_cast<std::size_t>((u - d.box.x) / step)] =
+                    static_cast<int>(s.points.size());
                 s.points.push_back(frame.cameraToBase * (ray * static_cast<double>(z)));
+                depths.push_back(z);
             }
+        }
+        if (m_options.keepMainSurface) {
+            keepSurfaces(s.points, cell, depths, gw, gh);
         }
         if (s.points.size() < 3) {
             continue; // no depth on this instance: it cannot be placed in 3D
@@ -398,104 +646,13 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         g.nodes.push_back(std::move(n));
     }
 
-    // Relations, each pair once, in canonical spelling (front, left, above, inside, on).
-    const auto& o = m_options;
-    std::vector<int> support(seen.size(), -1);
-    // Knowledge asked of every pair, looked up once per object.
-    std::vector<char> container(seen.size()), hinged(seen.size()), slides(seen.size());
-    for (std::size_t i = 0; i < seen.size(); ++i) {
-        container[i] = m_kb.isA(seen[i].category, "container");
-        hinged[i] = m_kb.isA(seen[i].category, "hinged");
-        slides[i] = m_kb.isA(seen[i].category, "slides");
-    }
-    for (std::size_t a = 0; a < seen.size(); ++a) {
-        const Box3& A = seen[a].box;
-        const Eigen::Vector3d ca = A.centre();
-        int inside = -1;
-        double bestVolume = 1e9;
-        for (std::size_t b = 0; b < seen.size(); ++b) {
-            if (a == b || !container[b]) {
-                continue;
-            }
-            const Box3& B = seen[b].box;
-            const bool within = ca.x() > B.min.x() - 0.01 && ca.x() < B.max.x() + 0.01 &&
-                                ca.y() > B.min.y() - 0.01 && ca.y() < B.max.y() + 0.01 &&
-                                A.min.z() > B.min.z() - 0.02 && A.max.z() < B.max.z() + 0.03;
-            const double volume = B.size().prod();
-            if (within && volume > A.size().prod() && volume < bestVolume) {
-                inside = static_cast<int>(b);
-                bestVolume = volume;
-            }
+    {
+        std::vector<ObjectBox> boxes;
+        boxes.reserve(seen.size());
+        for (const auto& s : seen) {
+            boxes.push_back({s.id, s.category, s.box.min, s.box.max});
         }
-        if (inside >= 0) {
-            g.edges.push_back(
-                {seen[a].id, Relation::Inside, seen[static_cast<std::size_t>(inside)].id});
-            support[a] = inside;
-            continue;
-        }
-        int on = -1;
-        double bestGap = o.restingGap;
-        for (std::size_t b = 0; b < seen.size(); ++b) {
-            if (a == b) {
-                continue;
-            }
-            const Box3& B = seen[b].box;
-            // Things rest on the highest top below them: the camera rarely sees an object's
-            // very bottom (a sphere's lowest visible point is well above its contact), so the
-            // gap allowed is generous; only a held object floats higher.
-            const double gap = A.min.z() - B.max.z();
-            const bool over = ca.x() > B.min.x() - 0.01 && ca.x() < B.max.x() + 0.01 &&
-                              ca.y() > B.min.y() - 0.01 && ca.y() < B.max.y() + 0.01;
-            if (over && gap > -o.supportGap && gap <= bestGap && B.max.z() < A.max.z()) {
-                on = static_cast<int>(b);
-                bestGap = gap;
-            }
-        }
-        if (on >= 0) {
-            g.edges.push_back({seen[a].id, Relation::On, seen[static_cast<std::size_t>(on)].id});
-            support[a] = on;
-        }
-    }
-    auto related = [&](std::size_t a, std::size_t b) {
-        return support[a] == static_cast<int>(b) || support[b] == static_cast<int>(a);
-    };
-    for (std::size_t a = 0; a < seen.size(); ++a) {
-        for (std::size_t b = 0; b < seen.size(); ++b) {
-            if (a == b || related(a, b)) {
-                continue;
-            }
-            const Box3& A = seen[a].box;
-            const Box3& B = seen[b].box;
-            const double zOverlap = overlap(A.min.z(), A.max.z(), B.min.z(), B.max.z());
-            const double yOverlap = overlap(A.min.y(), A.max.y(), B.min.y(), B.max.y());
-            const double xOverlap = overlap(A.min.x(), A.max.x(), B.min.x(), B.max.x());
-            const double narrower = std::min(A.size().y(), B.size().y());
-            // Front: nearer the robot (smaller x), overlapping in width and height, close by.
-            const double xGap = B.min.x() - A.max.x();
-            // What opens sweeps the space before it: a door its width, a drawer its travel.
-            double reach = o.obstacleGap;
-            if (hinged[b]) {
-                reach = std::max(reach, B.size().y());
-            } else if (slides[b]) {
-                reach = std::max(reach, o.drawerTravel);
-            }
-            if (zOverlap > 0.01 && yOverlap > o.minOverlapFraction * narrower && xGap > -0.02 &&
-                xGap < reach && A.centre().x() < B.min.x()) {
-                g.edges.push_back({seen[a].id, Relation::Front, seen[b].id});
-            }
-            // Left: toward +y, side by side and close.
-            const double yGap = A.min.y() - B.max.y();
-            if (zOverlap > 0.01 && xOverlap > 0.0 && yGap > -0.01 && yGap < o.neighbourGap) {
-                g.edges.push_back({seen[a].id, Relation::Left, seen[b].id});
-            }
-            // Above: over it without resting on it.
-            const double xyOverlap =
-                xOverlap * yOverlap /
-                std::max(1e-9, std::min(A.size().x() * A.size().y(), B.size().x() * B.size().y()));
-            if (A.min.z() > B.max.z() + o.supportGap && xyOverlap > 0.3) {
-                g.edges.push_back({seen[a].id, Relation::Above, seen[b].id});
-            }
-        }
+        g.edges = relationsOfBoxes(boxes, m_kb, m_options);
     }
     // Ids outlive sight: an object out of view (held, in a closed drawer) keeps its id for when
     // it is seen again, so another of its kind cannot take it.

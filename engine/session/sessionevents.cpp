@@ -89,6 +89,9 @@ nlohmann::json toJson(const EventData& data) {
                 if (!e.rig.empty()) {
                     s["rig"] = e.rig;
                 }
+                if (!e.perceptionNoise.is_null()) {
+                    s["perception_noise"] = e.perceptionNoise;
+                }
                 return s;
             },
             [](const StartedEvent& e) -> nlohmann::json {

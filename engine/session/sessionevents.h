@@ -34,6 +34,9 @@ struct SceneEvent {
     double failureRate = 0.0;
     std::string backends; ///< "perception offline, planner vlm, validator offline"
     std::string rig;      ///< "simulated UR5 with Robotiq 2F-85; simulated RealSense D435"
+    /// The simulated camera's and detector's noise profile, as its JSON (name and every
+    /// figure); null when the run did not say (a real rig, sessions before it was recorded).
+    nlohmann::json perceptionNoise;
 };
 
 /// "started"

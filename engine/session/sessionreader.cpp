@@ -101,6 +101,10 @@ EventData decode(const std::string& type, const JsonReader& r, int& version) {
         e.failureRate = optionalNumber(r, "failure_rate");
         e.backends = optionalText(r, "backends");
         e.rig = optionalText(r, "rig");
+        if (auto n = r.optionalField("perception_noise")) {
+            n->expectMap();
+            e.perceptionNoise = n->value();
+        }
         return e;
     }
     if (type == "started") {

@@ -6,9 +6,11 @@
 // just as in the lab.
 
 #include "engine/camera.h"
+#include "robot/sim/perceptionnoise.h"
 #include "robot/sim/renderer.h"
 
 #include <functional>
+#include <map>
 #include <memory>
 
 namespace evlm::sim {
@@ -23,6 +25,14 @@ public:
     Frame capture() override;
 
     const CameraSetup& setup() const { return m_setup; }
+    const World& world() const { return m_world; }
+
+    /// How far the camera and its detector fall short of perfect (none by default), and the
+    /// seed of their noise: depth noise and the calibration error are the camera's, the
+    /// detector's mistakes are drawn by SimulatedDetector from the same profile and seed.
+    void setNoise(PerceptionNoise noise, std::uint64_t seed);
+    const PerceptionNoise& noise() const { return m_noise; }
+    std::uint64_t noiseSeed() const { return m_noiseSeed; }
     /// "Mesa llvmpipe (LLVM 15.0.6, 256 bits), OpenGL 4.5"
     std::string rendererDescription() const { return m_renderer->glDescription(); }
 
@@ -33,6 +43,10 @@ public:
         cv::Mat ids;                         ///< CV_16UC1, as RenderedImages::ids
         std::vector<std::string> objectIds;  ///< [k - 1] is instance k
         std::vector<std::string> categories; ///< [k - 1] is instance k's category
+        /// [k - 1]: the pixels instance k's box would cover with nothing in front of it (the
+        /// hull of its corners in the image), to tell how much of it is hidden.
+        std::vector<double> silhouettePixels;
+        Eigen::Isometry3d cameraToBase = Eigen::Isometry3d::Identity(); ///< the true pose
     };
     const Truth& lastTruth() const { return m_truth; }
 
@@ -47,6 +61,8 @@ private:
     std::int64_t m_sequence = 0;
     Truth m_truth;
     std::function<std::vector<ExtraBox>()> m_extras;
+    PerceptionNoise m_noise;
+    std::uint64_t m_noiseSeed = 1;
 };
 
 class SimulatedDetector : public Detector {
@@ -59,8 +75,15 @@ public:
     std::vector<Detection> detect(const Frame& frame) override;
 
 private:
+    std::vector<Detection> perturbed(std::vector<Detection> exact,
+                                     const std::vector<int>& pixels,
+                                     const std::vector<std::size_t>& instances,
+                                     std::int64_t sequence);
+    const std::vector<std::string>& similarTo(const std::string& category);
+
     const SimulatedCamera& m_camera;
     int m_minPixels;
+    std::map<std::string, std::vector<std::string>> m_similar;
 };
 
 /// The detector's phrase for a category: "pepsi_can" becomes "pepsi can".

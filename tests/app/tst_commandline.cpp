@@ -165,6 +165,7 @@ private slots:
     void runDrivesTheEmulatedUrToTheGoal();
     void recordedFramesAndADetectorServerFromTheCommandLine();
     void camerasAndCalibrateFromTheCommandLine();
+    void perceptionNoiseIsRecordedAndMeasured();
 };
 
 void TestCommandLine::helpExitsZero_data() {
@@ -641,6 +642,13 @@ void TestCommandLine::runReportsBadInput_data() {
                                                "2",       "--trials",          "3"}
                                 << 2 << "--trials is given more than once (2, 3)";
     QTest::newRow("empty scene") << QStringList{"--scene", ""} << 2 << "--scene is empty";
+    QTest::newRow("unknown noise profile")
+        << QStringList{"--scene", "task2_bread_plate", "--perception-noise", "d455"} << 3
+        << "d455: neither a perception noise profile (none, d435, harsh) nor a file";
+    QTest::newRow("noise on a real camera")
+        << QStringList{"--scene",         "task2_bread_plate", "--camera", "folder",
+                       "--camera-device", "/tmp",              "--perception-noise", "d435"}
+        << 2 << "--perception-noise 'd435' imitates a D435";
     QTest::newRow("huge number in scene")
         << QStringList{"--scene", EVLM_SOURCE_DIR "/tests/data/bad/huge_number.json"} << 3
         << "beyond what a double can hold";
@@ -979,6 +987,45 @@ void TestCommandLine::camerasAndCalibrateFromTheCommandLine() {
             std::string::npos);
     r = run(cli, {"calibrate", "--out", file, "--poses", "2"});
     QCOMPARE(r.exitCode, 2);
+}
+
+void TestCommandLine::perceptionNoiseIsRecordedAndMeasured() {
+    QTemporaryDir dir;
+    const Run r = run(cli, {"run", "--scene", "task2_bread_plate", "--trials", "1",
+                            "--perception-noise", "d435", "--quiet", "--session",
+                            dir.filePath("sessions")});
+    QCOMPARE(r.exitCode, 0);
+    QFile events(dir.filePath("sessions/trial_1/events.jsonl"));
+    QVERIFY(events.open(QIODevice::ReadOnly));
+    bool recorded = false;
+    for (const QByteArray& line : events.readAll().split('\n')) {
+        if (line.isEmpty()) {
+            continue;
+        }
+        const auto e = nlohmann::json::parse(line.toStdString());
+        if (e.value("type", std::string()) == "scene") {
+            recorded = e["perception_noise"]["name"] == "d435" &&
+                       e["perception_noise"]["depth"]["quantum"] == 0.001;
+        }
+    }
+    QVERIFY2(recorded, "the session does not name the noise profile");
+
+    const QString json = dir.filePath("accuracy.json");
+    const Run b = run(cli, {"bench-perception", "--scene", "task2_bread_plate", "--draws", "1",
+                            "--profile", "none", "--profile", "d435", "--json", json});
+    QCOMPARE(b.exitCode, 0);
+    QVERIFY2(b.out.contains("perception noise d435"), qPrintable(b.out));
+    QFile file(json);
+    QVERIFY(file.open(QIODevice::ReadOnly));
+    const auto j = nlohmann::json::parse(file.readAll().toStdString());
+    QCOMPARE(j["profiles"].size(), std::size_t(2));
+    // Exact perception finds every object in view and nothing else.
+    QCOMPARE(j["profiles"][0]["all"]["nodes"]["precision"].get<double>(), 1.0);
+    QCOMPARE(j["profiles"][0]["all"]["nodes"]["recall"].get<double>(), 1.0);
+    QVERIFY(j["profiles"][0]["frames"].get<int>() > 1); // the first state and after each step
+    const Run bad = run(cli, {"bench-perception", "--profile", "nonesuch"});
+    QCOMPARE(bad.exitCode, 3);
+    QVERIFY2(bad.err.contains("--profile: nonesuch: neither"), qPrintable(bad.err));
 }
 
 QTEST_GUILESS_MAIN(TestCommandLine)

@@ -58,7 +58,8 @@ void TestSession::everyEventComesBackTyped() {
     const std::string folder = dir.filePath("s").toStdString();
     {
         SessionWriter w(folder);
-        w.scene({"task5_fruit_drawer", "/x/task5.json", 7, 0.5, "perception offline", "sim"});
+        w.scene({"task5_fruit_drawer", "/x/task5.json", 7, 0.5, "perception offline", "sim",
+                 {{"name", "d435"}}});
         LoopConfig config;
         config.maxSteps = 12;
         config.replan = ReplanPolicy::OnChange;
@@ -91,6 +92,7 @@ void TestSession::everyEventComesBackTyped() {
     QCOMPARE(scene->scene, std::string("task5_fruit_drawer"));
     QCOMPARE(*scene->seed, std::uint64_t(7));
     QCOMPARE(scene->rig, std::string("sim"));
+    QCOMPARE(scene->perceptionNoise.value("name", std::string()), std::string("d435"));
     const auto* started = s.events[2].as<StartedEvent>();
     QCOMPARE(started->approval, ApprovalMode::MarkedObjects);
     QCOMPARE(started->replan, ReplanPolicy::OnChange);

@@ -12,3 +12,4 @@ evlm_add_test(tst_uremulator SOURCES tst_uremulator.cpp LIBRARIES evlm_robot THR
 evlm_add_test(tst_urrobot SOURCES tst_urrobot.cpp LIBRARIES evlm_robot THREADED)
 evlm_add_test(tst_detectors SOURCES tst_detectors.cpp LIBRARIES evlm_robot THREADED)
 evlm_add_test(tst_cameras SOURCES tst_cameras.cpp LIBRARIES evlm_robot)
+evlm_add_test(tst_perceptionnoise SOURCES tst_perceptionnoise.cpp LIBRARIES evlm_robot)
