@@ -4,17 +4,17 @@
 <context>
     <name>ConsoleSettings</name>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="142"/>
+        <location filename="../widgets/consolesettings.cpp" line="145"/>
         <source>no VLM endpoint URL is set; enter one in Settings</source>
         <translation>未设置 VLM 端点 URL；请在设置中填写</translation>
     </message>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="150"/>
+        <location filename="../widgets/consolesettings.cpp" line="153"/>
         <source>the %1 endpoint needs an API key: enter it in Settings or set $%2</source>
         <translation>%1 端点需要 API 密钥：请在设置中填写，或设置 $%2</translation>
     </message>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="160"/>
+        <location filename="../widgets/consolesettings.cpp" line="163"/>
         <source>(none)</source>
         <translation>（无）</translation>
     </message>
@@ -40,7 +40,7 @@
 <context>
     <name>evlm::console::ConsoleSession</name>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="244"/>
+        <location filename="../app/console/consolesession.cpp" line="246"/>
         <source>A task is running; stop it before loading another scene.</source>
         <translation>有任务正在运行；请先停止，再加载其他场景。</translation>
     </message>
@@ -49,7 +49,7 @@
         <translation type="vanished">无法加载场景：%1。请在设置中选择内置场景，或修正该文件（格式见 resources/scenes/README.md）。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="535"/>
+        <location filename="../app/console/consolesession.cpp" line="537"/>
         <source>simulated, connected</source>
         <translation>仿真，已连接</translation>
     </message>
@@ -58,12 +58,12 @@
         <translation type="vanished">仿真相机无法渲染：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="599"/>
+        <location filename="../app/console/consolesession.cpp" line="602"/>
         <source>The new settings apply from the next run.</source>
         <translation>新设置将从下一次运行开始生效。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="643"/>
+        <location filename="../app/console/consolesession.cpp" line="646"/>
         <source>The last run is still ending; try again in a moment.</source>
         <translation>上一次运行仍在结束中；请稍后再试。</translation>
     </message>
@@ -76,290 +76,290 @@
         <translation type="vanished">无法构建设备：%1。请在设置中选择内置场景和仿真机器人，或修正场景文件（格式见 resources/scenes/README.md）。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="129"/>
+        <location filename="../app/console/consolesession.cpp" line="131"/>
         <source>The simulated camera could not start: %1</source>
         <translation>仿真相机无法启动：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="535"/>
+        <location filename="../app/console/consolesession.cpp" line="537"/>
         <source>connected</source>
         <translation>已连接</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="143"/>
+        <location filename="../app/console/consolesession.cpp" line="145"/>
         <source>The camera could not give a frame: %1</source>
         <translation>相机无法提供图像帧：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="122"/>
+        <location filename="../app/console/consolesession.cpp" line="124"/>
         <source>The rig could not be built: %1. Pick a shipped scene and the simulated robot in Settings, or fix the scene file (resources/scenes/README.md describes the format), or the UR&apos;s address and port offset.</source>
         <translation>无法建立设备组：%1。请在设置中选择自带场景和仿真机器人，或修正场景文件（格式见 resources/scenes/README.md），或修正 UR 的地址和端口偏移。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="197"/>
+        <location filename="../app/console/consolesession.cpp" line="199"/>
         <source>Power on</source>
         <translation>上电</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="203"/>
+        <location filename="../app/console/consolesession.cpp" line="205"/>
         <source>Brake release</source>
         <translation>释放制动器</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="209"/>
+        <location filename="../app/console/consolesession.cpp" line="211"/>
         <source>Unlock protective stop</source>
         <translation>解除保护性停止</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="251"/>
+        <location filename="../app/console/consolesession.cpp" line="253"/>
         <source>The console is still connecting to the robot; wait until the robot panel says how it went.</source>
         <translation>控制台仍在连接机器人；请等待机器人面板显示连接结果。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="277"/>
+        <location filename="../app/console/consolesession.cpp" line="279"/>
         <source>UR5 at %1</source>
         <translation>位于 %1 的 UR5</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="278"/>
+        <location filename="../app/console/consolesession.cpp" line="280"/>
         <source>connecting…</source>
         <translation>正在连接…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="280"/>
+        <location filename="../app/console/consolesession.cpp" line="282"/>
         <source>connecting to %1 (dashboard %2, RTDE %3, ...)</source>
         <translation>正在连接 %1（仪表板 %2，RTDE %3，……）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="287"/>
+        <location filename="../app/console/consolesession.cpp" line="289"/>
         <source>Connecting to the UR at %1…</source>
         <translation>正在连接位于 %1 的 UR…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="289"/>
+        <location filename="../app/console/consolesession.cpp" line="291"/>
         <source>Opening the camera and asking the detector for a first look…</source>
         <translation>正在打开相机并请检测器先看一眼…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="307"/>
+        <location filename="../app/console/consolesession.cpp" line="309"/>
         <source>none</source>
         <translation>无</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="307"/>
-        <location filename="../app/console/consolesession.cpp" line="401"/>
+        <location filename="../app/console/consolesession.cpp" line="309"/>
+        <location filename="../app/console/consolesession.cpp" line="403"/>
         <source>not connected</source>
         <translation>未连接</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="311"/>
+        <location filename="../app/console/consolesession.cpp" line="313"/>
         <source>No rig: the banner says why.</source>
         <translation>没有设备组：原因见横幅。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="339"/>
+        <location filename="../app/console/consolesession.cpp" line="341"/>
         <source>Connected to %1.</source>
         <translation>已连接到 %1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="353"/>
+        <location filename="../app/console/consolesession.cpp" line="355"/>
         <source>Before trusting this rig: %1.</source>
         <translation>信任此装置之前：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="354"/>
+        <location filename="../app/console/consolesession.cpp" line="356"/>
         <source>Calibrate…</source>
         <translation>标定…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="396"/>
+        <location filename="../app/console/consolesession.cpp" line="398"/>
         <source>lost: %1</source>
         <translation>连接丢失：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="398"/>
+        <location filename="../app/console/consolesession.cpp" line="400"/>
         <source>connected, ready to move</source>
         <translation>已连接，可以运动</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="399"/>
+        <location filename="../app/console/consolesession.cpp" line="401"/>
         <source>connected, not ready to move (robot %1, safety %2)</source>
         <translation>已连接，尚不能运动（机器人 %1，安全 %2）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="412"/>
+        <location filename="../app/console/consolesession.cpp" line="414"/>
         <source>The last action on the controller is still on its way.</source>
         <translation>上一个控制器操作仍在进行中。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="416"/>
+        <location filename="../app/console/consolesession.cpp" line="418"/>
         <source>%1…</source>
         <translation>%1…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="422"/>
+        <location filename="../app/console/consolesession.cpp" line="424"/>
         <source>%1 failed: %2</source>
         <translation>%1 失败：%2</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="532"/>
+        <location filename="../app/console/consolesession.cpp" line="534"/>
         <source>the controller&apos;s speed slider (below)</source>
         <translation>控制器的速度滑块（见下方）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="562"/>
+        <location filename="../app/console/consolesession.cpp" line="564"/>
         <source>%1: not asked yet</source>
         <translation>%1：尚未请求</translation>
     </message>
     <message numerus="yes">
-        <location filename="../app/console/consolesession.cpp" line="565"/>
+        <location filename="../app/console/consolesession.cpp" line="567"/>
         <source>%1: %n instance(s) in %2 ms</source>
         <translation>
             <numerusform>%1：%2 毫秒内 %n 个实例</numerusform>
         </translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="569"/>
+        <location filename="../app/console/consolesession.cpp" line="571"/>
         <source>; %1</source>
         <translation>；%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="572"/>
+        <location filename="../app/console/consolesession.cpp" line="574"/>
         <source>Prompt: %1</source>
         <translation>提示词：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="576"/>
+        <location filename="../app/console/consolesession.cpp" line="578"/>
         <source>Answer: %1</source>
         <translation>回答：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="648"/>
+        <location filename="../app/console/consolesession.cpp" line="651"/>
         <source>The console is still connecting to the robot; run once the robot panel says it is connected.</source>
         <translation>控制台仍在连接机器人；请在机器人面板显示已连接后再运行。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="653"/>
+        <location filename="../app/console/consolesession.cpp" line="656"/>
         <source>No rig to run on: the robot and camera in Settings could not be built (the banner said why). Choose the simulated robot and camera, or fix the scene.</source>
         <translation>没有可运行的设备：无法构建设置中的机器人和相机（原因见横幅）。请选择仿真机器人和相机，或修正场景。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="660"/>
+        <location filename="../app/console/consolesession.cpp" line="663"/>
         <source>The settings describe a rig this build cannot drive: %1.</source>
         <translation>设置描述的设备本版本无法驱动：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="666"/>
+        <location filename="../app/console/consolesession.cpp" line="669"/>
         <source>The VLM backends cannot run: %1 (%2). Or choose the offline backends in Settings.</source>
         <translation>VLM 后端无法运行：%1（%2）。也可以在设置中选择离线后端。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="723"/>
+        <location filename="../app/console/consolesession.cpp" line="729"/>
         <source>The session cannot be recorded (%1); the run goes on unrecorded. Choose another session folder in Settings.</source>
         <translation>无法录制会话（%1）；本次运行将不录制。请在设置中选择其他会话文件夹。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="762"/>
+        <location filename="../app/console/consolesession.cpp" line="768"/>
         <source>Running &quot;%1&quot; with %2</source>
         <translation>正在运行“%1”，使用 %2</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="791"/>
+        <location filename="../app/console/consolesession.cpp" line="797"/>
         <source>That step no longer waits for a decision.</source>
         <translation>该步骤已不再等待决定。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="825"/>
+        <location filename="../app/console/consolesession.cpp" line="831"/>
         <source>The language changes at the next start of the console.</source>
         <translation>语言将在控制台下次启动时更改。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="828"/>
+        <location filename="../app/console/consolesession.cpp" line="834"/>
         <source>The VLM modules are chosen but cannot run yet: %1.</source>
         <translation>已选择 VLM 模块，但尚无法运行：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="836"/>
+        <location filename="../app/console/consolesession.cpp" line="842"/>
         <source>No folder for your prompts is set; choose one in Settings.</source>
         <translation>尚未设置您的提示词文件夹；请在设置中选择。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="858"/>
+        <location filename="../app/console/consolesession.cpp" line="864"/>
         <source>Finished (%1) after %2 steps. The simulator&apos;s true state: the scene&apos;s goal is %3.</source>
         <translation>已结束（%1），共 %2 步。仿真器真实状态：场景目标%3。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="861"/>
+        <location filename="../app/console/consolesession.cpp" line="867"/>
         <source>reached</source>
         <translation>已达成</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="861"/>
+        <location filename="../app/console/consolesession.cpp" line="867"/>
         <source>not reached</source>
         <translation>未达成</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="883"/>
+        <location filename="../app/console/consolesession.cpp" line="889"/>
         <source>A task is running; stop it before calibrating the camera.</source>
         <translation>有任务正在运行；标定相机前请先停止它。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="887"/>
+        <location filename="../app/console/consolesession.cpp" line="893"/>
         <source>No rig to calibrate: the robot and camera in Settings could not be built; the banner said why.</source>
         <translation>没有可标定的装置：无法按设置构建机器人和相机；横幅已说明原因。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="894"/>
+        <location filename="../app/console/consolesession.cpp" line="900"/>
         <source>a chessboard of %1 x %2 inner corners (%3 x %4 squares of %5 mm)</source>
         <translation>一块 %1 x %2 个内角点的棋盘格（%3 x %4 个 %5 毫米的方格）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="918"/>
+        <location filename="../app/console/consolesession.cpp" line="924"/>
         <source>Capturing…</source>
         <translation>正在采集…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="924"/>
+        <location filename="../app/console/consolesession.cpp" line="930"/>
         <source>View %1 kept: the board&apos;s %2 corners found.</source>
         <translation>已保留视图 %1：找到标定板的 %2 个角点。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="929"/>
+        <location filename="../app/console/consolesession.cpp" line="935"/>
         <source> The robot gives no tool pose: this view serves the intrinsics only.</source>
         <translation> 机器人未给出工具位姿：此视图仅用于内参。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="947"/>
+        <location filename="../app/console/consolesession.cpp" line="953"/>
         <source>Moving the arm through the proposed poses…</source>
         <translation>正在让机械臂依次经过建议的位姿…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="974"/>
+        <location filename="../app/console/consolesession.cpp" line="980"/>
         <source>Solving…</source>
         <translation>正在求解…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1035"/>
+        <location filename="../app/console/consolesession.cpp" line="1040"/>
         <source>Could not write %1.</source>
         <translation>无法写入 %1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1039"/>
+        <location filename="../app/console/consolesession.cpp" line="1044"/>
         <source>Saved %1: Settings › Camera and detector uses it from the next rig.</source>
         <translation>已保存 %1：设置 › 相机与检测器将从下一个装置起使用它。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1060"/>
+        <location filename="../app/console/consolesession.cpp" line="1065"/>
         <source>The console does not move this robot to poses: move it by hand (freedrive) and capture each view.</source>
         <translation>控制台不会把此机器人移动到位姿：请手动（自由驱动）移动并逐个采集视图。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1094"/>
+        <location filename="../app/console/consolesession.cpp" line="1099"/>
         <source>view %1: %2 corners%3</source>
         <translation>视图 %1：%2 个角点%3</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1097"/>
+        <location filename="../app/console/consolesession.cpp" line="1102"/>
         <source>, with the tool&apos;s pose</source>
         <translation>，含工具位姿</translation>
     </message>
@@ -1618,42 +1618,42 @@
         <translation type="vanished">RealSense D435（本版本不含驱动）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="147"/>
+        <location filename="../widgets/settingsdialog.cpp" line="158"/>
         <source>Probability that a GRASP or OPEN fails in the simulator (the paper&apos;s experiments use 0.5)</source>
         <translation>仿真器中 GRASP 或 OPEN 失败的概率（论文实验使用 0.5）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="153"/>
+        <location filename="../widgets/settingsdialog.cpp" line="164"/>
         <source>0 runs primitives instantly; 1 is real time; 0.25 four times faster</source>
         <translation>0 表示基元立即完成；1 为实时；0.25 为四倍速</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="157"/>
+        <location filename="../widgets/settingsdialog.cpp" line="168"/>
         <source>Robot</source>
         <translation>机器人</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="158"/>
+        <location filename="../widgets/settingsdialog.cpp" line="169"/>
         <source>UR5 address</source>
         <translation>UR5 地址</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="159"/>
+        <location filename="../widgets/settingsdialog.cpp" line="170"/>
         <source>UR5 port offset</source>
         <translation>UR5 端口偏移</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="160"/>
+        <location filename="../widgets/settingsdialog.cpp" line="171"/>
         <source>Speed slider at connect</source>
         <translation>连接时的速度滑块</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="176"/>
+        <location filename="../widgets/settingsdialog.cpp" line="187"/>
         <source>Camera</source>
         <translation>相机</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="162"/>
+        <location filename="../widgets/settingsdialog.cpp" line="173"/>
         <source>Scene</source>
         <translation>场景</translation>
     </message>
@@ -1693,318 +1693,333 @@
         <translation>由 工具 › 标定相机 写出；在测得相机位姿之前，UR 不会依据真实相机所见而移动</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="105"/>
+        <location filename="../widgets/settingsdialog.cpp" line="111"/>
+        <source>The simulated camera&apos;s and detector&apos;s imperfections: none (exact), d435 (a RealSense D435 and GroundedSAM2 as a lab sees them), harsh, or the path of a JSON profile (resources/noise/README.md)</source>
+        <translation>模拟相机和检测器的误差：none（精确）、d435（实验室中 RealSense D435 与 GroundedSAM2 的表现）、harsh，或 JSON 配置文件的路径（resources/noise/README.md）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="116"/>
         <source>Simulated (the simulated camera&apos;s instance masks)</source>
         <translation>模拟（模拟相机的实例掩码）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="107"/>
+        <location filename="../widgets/settingsdialog.cpp" line="118"/>
         <source>GroundedSAM2-style server</source>
         <translation>GroundedSAM2 风格的服务器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="108"/>
+        <location filename="../widgets/settingsdialog.cpp" line="119"/>
         <source>Roboflow Inference: Grounding DINO + SAM 2</source>
         <translation>Roboflow Inference：Grounding DINO + SAM 2</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="110"/>
+        <location filename="../widgets/settingsdialog.cpp" line="121"/>
         <source>Roboflow Inference: YOLO-World + SAM 2</source>
         <translation>Roboflow Inference：YOLO-World + SAM 2</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="112"/>
+        <location filename="../widgets/settingsdialog.cpp" line="123"/>
         <source>VLM grounding (boxes; masks from box and depth)</source>
         <translation>VLM 定位（检测框；掩码由检测框与深度得到）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="119"/>
+        <location filename="../widgets/settingsdialog.cpp" line="130"/>
         <source>Qwen2.5-VL: pixels of the image as the model resized it</source>
         <translation>Qwen2.5-VL：模型缩放后图像的像素坐标</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="121"/>
+        <location filename="../widgets/settingsdialog.cpp" line="132"/>
         <source>Qwen2-VL: 0 to 1000 on both axes</source>
         <translation>Qwen2-VL：两个轴均为 0 到 1000</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="123"/>
+        <location filename="../widgets/settingsdialog.cpp" line="134"/>
         <source>Qwen3-VL: 0 to 1000 on both axes</source>
         <translation>Qwen3-VL：两个轴均为 0 到 1000</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="127"/>
+        <location filename="../widgets/settingsdialog.cpp" line="138"/>
         <source>The environment variable that holds the detector server&apos;s API key; the key itself is never stored</source>
         <translation>保存检测服务器 API 密钥的环境变量；密钥本身从不保存</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="163"/>
+        <location filename="../widgets/settingsdialog.cpp" line="174"/>
         <source>Failure injection</source>
         <translation>故障注入</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="164"/>
+        <location filename="../widgets/settingsdialog.cpp" line="175"/>
         <source>Time scale</source>
         <translation>时间比例</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="165"/>
+        <location filename="../widgets/settingsdialog.cpp" line="176"/>
         <source>Step limit</source>
         <translation>步数上限</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="168"/>
+        <location filename="../widgets/settingsdialog.cpp" line="179"/>
         <source>never</source>
         <translation>从不</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="169"/>
+        <location filename="../widgets/settingsdialog.cpp" line="180"/>
         <source>The offline planner gives up when one step fails this many times in a row (the run ends as gave_up, not impossible)</source>
         <translation>同一步骤连续失败这么多次时离线规划器放弃（运行以 gave_up 结束，而不是 impossible）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="171"/>
+        <location filename="../widgets/settingsdialog.cpp" line="182"/>
         <source>Give up on a step after</source>
         <translation>步骤连续失败多少次后放弃</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="172"/>
+        <location filename="../widgets/settingsdialog.cpp" line="183"/>
         <source>Robot and scene</source>
         <translation>机器人与场景</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="177"/>
+        <location filename="../widgets/settingsdialog.cpp" line="188"/>
         <source>Device or folder</source>
         <translation>设备或文件夹</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="178"/>
+        <location filename="../widgets/settingsdialog.cpp" line="189"/>
         <source>Calibration file</source>
         <translation>标定文件</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="179"/>
+        <location filename="../widgets/settingsdialog.cpp" line="190"/>
+        <source>Perception noise</source>
+        <translation>感知噪声</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="191"/>
         <source>Detector</source>
         <translation>检测器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="180"/>
+        <location filename="../widgets/settingsdialog.cpp" line="192"/>
         <source>Detector URL</source>
         <translation>检测器 URL</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="181"/>
+        <location filename="../widgets/settingsdialog.cpp" line="193"/>
         <source>Grounding model</source>
         <translation>定位模型</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="182"/>
+        <location filename="../widgets/settingsdialog.cpp" line="194"/>
         <source>Box format</source>
         <translation>检测框格式</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="184"/>
+        <location filename="../widgets/settingsdialog.cpp" line="196"/>
         <source>Box threshold</source>
         <translation>检测框阈值</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="185"/>
+        <location filename="../widgets/settingsdialog.cpp" line="197"/>
         <source>Text threshold</source>
         <translation>文本阈值</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="186"/>
+        <location filename="../widgets/settingsdialog.cpp" line="198"/>
         <source>Camera and detector</source>
         <translation>相机与检测器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="193"/>
+        <location filename="../widgets/settingsdialog.cpp" line="205"/>
         <source>Offline: geometry from masks and depth</source>
         <translation>离线：根据掩码和深度计算几何</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="194"/>
+        <location filename="../widgets/settingsdialog.cpp" line="206"/>
         <source>VLM: annotated image and detections</source>
         <translation>VLM：标注图像和检测结果</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="197"/>
+        <location filename="../widgets/settingsdialog.cpp" line="209"/>
         <source>Offline: symbolic dual-stage planner</source>
         <translation>离线：符号化双阶段规划器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="198"/>
+        <location filename="../widgets/settingsdialog.cpp" line="210"/>
         <source>VLM: dual-stage planner with self-reflection</source>
         <translation>VLM：带自我反思的双阶段规划器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="199"/>
+        <location filename="../widgets/settingsdialog.cpp" line="211"/>
         <source>VLM baseline: VILA-like</source>
         <translation>VLM 基线：类 VILA</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="200"/>
+        <location filename="../widgets/settingsdialog.cpp" line="212"/>
         <source>VLM baseline: ReplanVLM-like</source>
         <translation>VLM 基线：类 ReplanVLM</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="203"/>
+        <location filename="../widgets/settingsdialog.cpp" line="215"/>
         <source>Offline: graph comparison</source>
         <translation>离线：图比较</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="204"/>
+        <location filename="../widgets/settingsdialog.cpp" line="216"/>
         <source>VLM: execution validator</source>
         <translation>VLM：执行验证器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="206"/>
+        <location filename="../widgets/settingsdialog.cpp" line="218"/>
         <source>JSON</source>
         <translation>JSON</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="207"/>
+        <location filename="../widgets/settingsdialog.cpp" line="219"/>
         <source>Compact text (fewer tokens)</source>
         <translation>紧凑文本（更少 token）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="208"/>
+        <location filename="../widgets/settingsdialog.cpp" line="220"/>
         <source>Scene perception</source>
         <translation>场景感知</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="209"/>
+        <location filename="../widgets/settingsdialog.cpp" line="221"/>
         <source>Task planner</source>
         <translation>任务规划器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="210"/>
+        <location filename="../widgets/settingsdialog.cpp" line="222"/>
         <source>Execution validator</source>
         <translation>执行验证器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="211"/>
+        <location filename="../widgets/settingsdialog.cpp" line="223"/>
         <source>Graph in prompts</source>
         <translation>提示词中的图</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="212"/>
+        <location filename="../widgets/settingsdialog.cpp" line="224"/>
         <source>Modules</source>
         <translation>模块</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="226"/>
+        <location filename="../widgets/settingsdialog.cpp" line="238"/>
         <source>empty: read from the environment variable below</source>
         <translation>留空：从下面的环境变量读取</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="227"/>
+        <location filename="../widgets/settingsdialog.cpp" line="239"/>
         <source>Show</source>
         <translation>显示</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="246"/>
+        <location filename="../widgets/settingsdialog.cpp" line="258"/>
         <source>GPT-4o: server openai, URL empty, model gpt-4o, key from platform.openai.com.&lt;br&gt;vLLM: server vllm, URL http://127.0.0.1:8000/v1, the served model&apos;s name.&lt;br&gt;Ollama: server ollama, URL http://127.0.0.1:11434/v1, e.g. qwen2.5vl.&lt;br&gt;The key is kept in your settings file (readable by you only), never in sessions or logs.</source>
         <translation>GPT-4o：服务器 openai，URL 留空，模型 gpt-4o，密钥来自 platform.openai.com。&lt;br&gt;vLLM：服务器 vllm，URL http://127.0.0.1:8000/v1，填写所服务模型的名称。&lt;br&gt;Ollama：服务器 ollama，URL http://127.0.0.1:11434/v1，例如 qwen2.5vl。&lt;br&gt;密钥保存在您的设置文件中（仅您可读），绝不写入会话或日志。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="252"/>
+        <location filename="../widgets/settingsdialog.cpp" line="264"/>
         <source>Server</source>
         <translation>服务器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="253"/>
+        <location filename="../widgets/settingsdialog.cpp" line="265"/>
         <source>Base URL</source>
         <translation>基础 URL</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="254"/>
+        <location filename="../widgets/settingsdialog.cpp" line="266"/>
         <source>Model</source>
         <translation>模型</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="255"/>
+        <location filename="../widgets/settingsdialog.cpp" line="267"/>
         <source>API key</source>
         <translation>API 密钥</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="380"/>
+        <location filename="../widgets/settingsdialog.cpp" line="396"/>
         <source>The UR5 at %1 (ports +%2), watched by the simulated camera: an emulated UR&apos;s scene (explorevlm-cli ur-emulator --scene).</source>
         <translation>位于 %1 的 UR5（端口 +%2），由模拟相机观察：一个仿真 UR 的场景（explorevlm-cli ur-emulator --scene）。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="385"/>
+        <location filename="../widgets/settingsdialog.cpp" line="401"/>
         <source>The UR5 at %1 (ports +%2) with the lab&apos;s camera; it needs the calibration file with the camera&apos;s measured pose.</source>
         <translation>位于 %1 的 UR5（端口 +%2），使用实验室相机；它需要包含已测相机位姿的标定文件。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="406"/>
+        <location filename="../widgets/settingsdialog.cpp" line="413"/>
+        <source>The simulated camera and detector make a lab&apos;s mistakes (%1).</source>
+        <translation>模拟相机和检测器会犯实验室中的错误（%1）。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/settingsdialog.cpp" line="427"/>
         <source>The simulated detector sees only the simulated camera&apos;s images: choose a detector server for this camera.</source>
         <translation>模拟检测器只能看到模拟相机的图像：请为此相机选择一个检测服务器。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="409"/>
+        <location filename="../widgets/settingsdialog.cpp" line="430"/>
         <source>Give the detector server&apos;s URL.</source>
         <translation>请填写检测服务器的 URL。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="183"/>
-        <location filename="../widgets/settingsdialog.cpp" line="256"/>
+        <location filename="../widgets/settingsdialog.cpp" line="195"/>
+        <location filename="../widgets/settingsdialog.cpp" line="268"/>
         <source>Key variable</source>
         <translation>密钥环境变量</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="257"/>
+        <location filename="../widgets/settingsdialog.cpp" line="269"/>
         <source>Price per million prompt tokens</source>
         <translation>每百万提示 token 价格</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="258"/>
+        <location filename="../widgets/settingsdialog.cpp" line="270"/>
         <source>Price per million completion tokens</source>
         <translation>每百万补全 token 价格</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="260"/>
+        <location filename="../widgets/settingsdialog.cpp" line="272"/>
         <source>VLM endpoint</source>
         <translation>VLM 端点</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="266"/>
+        <location filename="../widgets/settingsdialog.cpp" line="278"/>
         <source>The system&apos;s language</source>
         <translation>系统语言</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="271"/>
+        <location filename="../widgets/settingsdialog.cpp" line="283"/>
         <source>empty: runs are not recorded</source>
         <translation>留空：不录制运行</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="272"/>
+        <location filename="../widgets/settingsdialog.cpp" line="284"/>
         <source>Language (at the next start)</source>
         <translation>语言（下次启动时生效）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="273"/>
+        <location filename="../widgets/settingsdialog.cpp" line="285"/>
         <source>Your prompts</source>
         <translation>您的提示词</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="274"/>
+        <location filename="../widgets/settingsdialog.cpp" line="286"/>
         <source>Sessions</source>
         <translation>会话</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="275"/>
+        <location filename="../widgets/settingsdialog.cpp" line="287"/>
         <source>Interface and files</source>
         <translation>界面与文件</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="371"/>
+        <location filename="../widgets/settingsdialog.cpp" line="387"/>
         <source>Modules: %1.</source>
         <translation>模块：%1。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="378"/>
+        <location filename="../widgets/settingsdialog.cpp" line="394"/>
         <source>Give the UR5&apos;s address (127.0.0.1 for explorevlm-cli ur-emulator).</source>
         <translation>请填写 UR5 的地址（explorevlm-cli ur-emulator 为 127.0.0.1）。</translation>
     </message>
@@ -2021,12 +2036,12 @@
         <translation type="vanished">本版本不含 UR5 和 RealSense 驱动：运行需要仿真机器人和相机。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="414"/>
+        <location filename="../widgets/settingsdialog.cpp" line="435"/>
         <source>VLM: %1 at %2, key %3.</source>
         <translation>VLM：%1，地址 %2，密钥 %3。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="417"/>
+        <location filename="../widgets/settingsdialog.cpp" line="438"/>
         <source>VLM not usable yet: %1.</source>
         <translation>VLM 尚不可用：%1。</translation>
     </message>

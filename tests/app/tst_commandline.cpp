@@ -1003,7 +1003,7 @@ void TestCommandLine::perceptionNoiseIsRecordedAndMeasured() {
             continue;
         }
         const auto e = nlohmann::json::parse(line.toStdString());
-        if (e.value("type", std::string()) == "scene") {
+        if (e.value("event", std::string()) == "scene") {
             recorded = e["perception_noise"]["name"] == "d435" &&
                        e["perception_noise"]["depth"]["quantum"] == 0.001;
         }
