@@ -20,7 +20,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -183,9 +182,7 @@ int runBenchPerception(const QStringList& arguments) {
                     sim::SimulatedCamera camera(scene.world, {}, robot::sharedSceneRenderer());
                     camera.setNoise(noise, static_cast<std::uint64_t>(draw));
                     sim::SimulatedDetector detector(camera);
-                    GeometricPerceptionOptions options;
-                    options.keepMainSurface = std::getenv("EVLM_KEEP_MAIN_SURFACE") != nullptr;
-                    GeometricPerception perception(KnowledgeBase::builtIn(), options);
+                    GeometricPerception perception(KnowledgeBase::builtIn());
                     for (std::size_t step = 0; step <= scene.solution.size(); ++step) {
                         if (step > 0 && arm.execute(PrimitiveRequest{scene.solution[step - 1],
                                                                      {}, {}, {}, {}})

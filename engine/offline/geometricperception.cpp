@@ -109,12 +109,15 @@ void keepSurfaces(std::vector<Eigen::Vector3d>& points, const std::vector<int>& 
             ++sizes.back();
             const int x = at % gw, y = at / gw;
             const float z = depths[static_cast<std::size_t>(cell[static_cast<std::size_t>(at)])];
-            const int next[4][2] = {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}};
-            for (const auto& n : next) {
-                if (n[0] < 0 || n[1] < 0 || n[0] >= gw || n[1] >= gh) {
+            // Neighbours up to three samples away: a band of pixels without depth (at an
+            // edge, on a dark stripe) does not cut a surface in two.
+            for (int dy = -3; dy <= 3; ++dy) {
+                for (int dx = -3; dx <= 3; ++dx) {
+                const int nx = x + dx, ny = y + dy;
+                if ((dx == 0 && dy == 0) || nx < 0 || ny < 0 || nx >= gw || ny >= gh) {
                     continue;
                 }
-                const int c = n[1] * gw + n[0];
+                const int c = ny * gw + nx;
                 const int p = cell[static_cast<std::size_t>(c)];
                 if (p < 0 || piece[static_cast<std::size_t>(p)] >= 0 ||
                     std::abs(depths[static_cast<std::size_t>(p)] - z) > kJump) {
@@ -122,6 +125,7 @@ void keepSurfaces(std::vector<Eigen::Vector3d>& points, const std::vector<int>& 
                 }
                 piece[static_cast<std::size_t>(p)] = label;
                 queue.push_back(c);
+                }
             }
         }
     }
@@ -218,15 +222,18 @@ std::string colorName(double r, double g, double b) {
 std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
                                         const KnowledgeBase& kb,
                                         const GeometricPerceptionOptions& o,
-                                        const std::vector<SceneEdge>* supports) {
+                                        const std::vector<SceneEdge>* supports,
+                                        std::vector<std::string>* wholes) {
     std::vector<SceneEdge> edges;
     std::vector<int> support(objects.size(), -1);
     // Knowledge asked of every pair, looked up once per object.
-    std::vector<char> container(objects.size()), hinged(objects.size()), slides(objects.size());
+    std::vector<char> container(objects.size()), hinged(objects.size()), slides(objects.size()),
+        openable(objects.size());
     for (std::size_t i = 0; i < objects.size(); ++i) {
         container[i] = kb.isA(objects[i].category, "container");
         hinged[i] = kb.isA(objects[i].category, "hinged");
         slides[i] = kb.isA(objects[i].category, "slides");
+        openable[i] = kb.isA(objects[i].category, "openable");
     }
     std::vector<Box3> boxes;
     boxes.reserve(objects.size());
@@ -248,9 +255,12 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
                 kb.isA(objects[b].category, "furniture_part")) {
                 continue;
             }
+            // Within its width, not above its top, flush with its front or pulled out of it
+            // (the furniture's own frame may show only above its drawers).
+            const double out = kb.isA(objects[a].category, "slides") ? o.drawerTravel : 0.03;
             if (A.min.y() > B.min.y() - 0.02 && A.max.y() < B.max.y() + 0.02 &&
-                A.max.z() < B.max.z() + 0.02 && A.max.z() > B.min.z() - 0.02 &&
-                A.max.x() > B.min.x() - 0.03 && A.min.x() < B.max.x()) {
+                A.max.z() < B.max.z() + 0.02 && A.max.x() > B.min.x() - out &&
+                A.min.x() < B.max.x()) {
                 whole[a] = static_cast<int>(b);
                 break;
             }
@@ -262,8 +272,19 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
             B.min.y() = std::min(B.min.y(), boxes[a].min.y());
             B.max.y() = std::max(B.max.y(), boxes[a].max.y());
             B.min.z() = std::min(B.min.z(), boxes[a].min.z());
-            // A drawer pulled out still reaches into the carcass behind its front.
-            boxes[a].max.x() = std::max(boxes[a].max.x(), B.min.x() + 0.03);
+            // A drawer reaches into the carcass behind its front: a closed one to the back,
+            // one pulled out at least a little.
+            boxes[a].max.x() = std::max(boxes[a].max.x(), objects[a].open || B.max.x() - B.min.x() < 0.05
+                                                              ? B.min.x() + 0.03
+                                                              : B.max.x() - 0.02);
+        }
+    }
+    if (wholes) {
+        wholes->assign(objects.size(), std::string());
+        for (std::size_t a = 0; a < objects.size(); ++a) {
+            if (whole[a] >= 0) {
+                (*wholes)[a] = objects[static_cast<std::size_t>(whole[a])].id;
+            }
         }
     }
     auto partOf = [&](std::size_t a, std::size_t b) {
@@ -284,6 +305,17 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
             }
         }
     }
+    // Whether a's box lies within container b's.
+    auto within = [&](std::size_t a, std::size_t b) {
+        const Box3& A = boxes[a];
+        const Box3& B = boxes[b];
+        const Eigen::Vector3d ca = A.centre();
+        // What a closed drawer or cupboard holds is out of sight.
+        return container[b] && !(openable[b] && !objects[b].open) && ca.x() > B.min.x() - 0.01 && ca.x() < B.max.x() + 0.01 &&
+               ca.y() > B.min.y() - 0.01 && ca.y() < B.max.y() + 0.01 &&
+               A.min.z() > B.min.z() - 0.02 && A.max.z() < B.max.z() + 0.03 &&
+               B.size().prod() > A.size().prod();
+    };
     for (std::size_t a = 0; a < objects.size() && !supports; ++a) {
         const Box3& A = boxes[a];
         const Eigen::Vector3d ca = A.centre();
@@ -294,11 +326,8 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
                 continue;
             }
             const Box3& B = boxes[b];
-            const bool within = ca.x() > B.min.x() - 0.01 && ca.x() < B.max.x() + 0.01 &&
-                                ca.y() > B.min.y() - 0.01 && ca.y() < B.max.y() + 0.01 &&
-                                A.min.z() > B.min.z() - 0.02 && A.max.z() < B.max.z() + 0.03;
             const double volume = B.size().prod();
-            if (within && volume > A.size().prod() && volume < bestVolume) {
+            if (within(a, b) && volume < bestVolume) {
                 inside = static_cast<int>(b);
                 bestVolume = volume;
             }
@@ -310,9 +339,14 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
             continue;
         }
         int on = -1;
-        double bestGap = o.restingGap;
+        // Furniture stands on something however little of its foot shows (what stands in front
+        // of it, or its drawers when they are not seen, hide it).
+        const bool furniture = kb.isA(objects[a].category, "furniture") &&
+                               !kb.isA(objects[a].category, "furniture_part");
+        double bestGap = furniture ? std::max(o.restingGap, 0.25) : o.restingGap;
         for (std::size_t b = 0; b < objects.size(); ++b) {
-            if (a == b) {
+            // A container does not rest on what it holds.
+            if (a == b || within(b, a)) {
                 continue;
             }
             const Box3& B = boxes[b];
@@ -339,7 +373,8 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
     // What rests on something reaches down to it: the camera seldom sees an object's bottom,
     // and a box fitted to what shows would float over the support's neighbours.
     for (std::size_t a = 0; a < objects.size(); ++a) {
-        if (support[a] < 0) {
+        // A drawer hangs in its dresser: it rests on nothing, whatever lies below it.
+        if (support[a] < 0 || whole[a] >= 0 || kb.isA(objects[a].category, "furniture_part")) {
             continue;
         }
         const Box3& S = boxes[static_cast<std::size_t>(support[a])];
@@ -348,6 +383,18 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
         });
         boxes[a].min.z() = std::min(boxes[a].min.z(), inside ? S.min.z() + 0.01 : S.max.z());
     }
+    // Whether a rests on b through a chain of supports and wholes.
+    auto restsOn = [&](std::size_t a, std::size_t b) {
+        int at = static_cast<int>(a);
+        for (std::size_t hops = 0; at >= 0 && hops <= objects.size(); ++hops) {
+            const auto i = static_cast<std::size_t>(at);
+            at = support[i] >= 0 ? support[i] : whole[i];
+            if (at == static_cast<int>(b)) {
+                return true;
+            }
+        }
+        return false;
+    };
     for (std::size_t a = 0; a < objects.size(); ++a) {
         for (std::size_t b = 0; b < objects.size(); ++b) {
             if (a == b || related(a, b)) {
@@ -359,11 +406,9 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
             const double yOverlap = overlap(A.min.y(), A.max.y(), B.min.y(), B.max.y());
             const double xOverlap = overlap(A.min.x(), A.max.x(), B.min.x(), B.max.x());
             const double narrower = std::min(A.size().y(), B.size().y());
-            // At the same height: overlapping by a centimetre, or by half of the flatter one
-            // (a towel beside a carton).
-            const bool level =
-                zOverlap > std::min(0.01, 0.5 * std::min(A.size().z(), B.size().z())) &&
-                zOverlap > 0.002;
+            // At the same height: overlapping by more than a centimetre (what is flatter, a
+            // towel or a tray, lies beside or in front of nothing a gripper must clear).
+            const bool level = zOverlap > 0.01;
             // Front: nearer the robot (smaller x), overlapping in width and height, close by.
             const double xGap = B.min.x() - A.max.x();
             // What opens sweeps the space before it: a door its width, a drawer its travel.
@@ -382,11 +427,13 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
             if (level && xOverlap > 0.0 && yGap > -0.01 && yGap < o.neighbourGap) {
                 edges.push_back({objects[a].id, Relation::Left, objects[b].id});
             }
-            // Above: over it without resting on it.
+            // Above: over it without resting on it, directly or through what holds it (an
+            // apple in a drawer of a dresser on the table), and not a drawer over its sibling.
             const double xyOverlap =
                 xOverlap * yOverlap /
                 std::max(1e-9, std::min(A.size().x() * A.size().y(), B.size().x() * B.size().y()));
-            if (A.min.z() > B.max.z() + o.supportGap && xyOverlap > 0.3) {
+            if (A.min.z() > B.max.z() + o.supportGap && xyOverlap > 0.3 && !restsOn(a, b) &&
+                !(whole[a] >= 0 && whole[a] == whole[b])) {
                 edges.push_back({objects[a].id, Relation::Above, objects[b].id});
             }
         }
@@ -444,7 +491,8 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
                 depths.push_back(z);
             }
         }
-        if (m_options.keepMainSurface) {
+        if (m_options.keepMainSurface && m_kb.isA(s.category, "graspable") &&
+            !m_kb.isA(s.category, "openable")) {
             keepSurfaces(s.points, cell, depths, gw, gh);
         }
         if (s.points.size() < 3) {
@@ -650,9 +698,29 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         std::vector<ObjectBox> boxes;
         boxes.reserve(seen.size());
         for (const auto& s : seen) {
-            boxes.push_back({s.id, s.category, s.box.min, s.box.max});
+            boxes.push_back(
+                {s.id, s.category, s.box.min, s.box.max, s.state == PartState::Open});
         }
-        g.edges = relationsOfBoxes(boxes, m_kb, m_options);
+        std::vector<std::string> wholes;
+        g.edges = relationsOfBoxes(boxes, m_kb, m_options, nullptr, &wholes);
+        // A drawer belongs to its dresser: said as an attribute (no relation says "part of"),
+        // and remembered while the dresser is in view (a drawer pulled far out, half hidden by
+        // the one above it, may not show where it joins).
+        for (std::size_t i = 0; i < g.nodes.size(); ++i) {
+            std::string whole = wholes[i];
+            if (whole.empty()) {
+                const SceneNode* before = m_previous.node(g.nodes[i].id);
+                if (before) {
+                    const auto it = before->attributes.find("part_of");
+                    if (it != before->attributes.end() && g.contains(it->second)) {
+                        whole = it->second;
+                    }
+                }
+            }
+            if (!whole.empty()) {
+                g.nodes[i].attributes["part_of"] = whole;
+            }
+        }
     }
     // Ids outlive sight: an object out of view (held, in a closed drawer) keeps its id for when
     // it is seen again, so another of its kind cannot take it.

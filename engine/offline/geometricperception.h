@@ -20,7 +20,7 @@ struct GeometricPerceptionOptions {
     double neighbourGap = 0.15;      ///< m: "left" / "right" only for objects this close in y
     double minOverlapFraction = 0.3; ///< of the narrower footprint, for "front"
     /// Fit each box to the mask's main surface only, without pieces across a jump in depth.
-    bool keepMainSurface = false;
+    bool keepMainSurface = true;
 };
 
 /// An object as perception places it in 3D: what the relation rules read.
@@ -29,16 +29,20 @@ struct ObjectBox {
     std::string category;
     Eigen::Vector3d min = Eigen::Vector3d::Zero(); ///< base frame, m
     Eigen::Vector3d max = Eigen::Vector3d::Zero();
+    bool open = false; ///< a drawer pulled out, a door swung open
 };
 
 /// The relations the rules of perception find between boxes, each pair once in canonical
 /// spelling: Inside and On from how the boxes rest on and in each other (or, when `supports`
 /// is given, those edges as they are), then Front, Left and Above between the pairs neither
-/// supports. The scene-graph accuracy benchmark applies the same rules to the true boxes.
+/// supports nor joins (a drawer and its dresser). `wholes`, when given, receives for each object
+/// the id of the furniture it is part of, or "". The scene-graph accuracy benchmark applies the
+/// same rules to the true boxes.
 std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
                                         const KnowledgeBase& kb,
                                         const GeometricPerceptionOptions& options = {},
-                                        const std::vector<SceneEdge>* supports = nullptr);
+                                        const std::vector<SceneEdge>* supports = nullptr,
+                                        std::vector<std::string>* wholes = nullptr);
 
 class GeometricPerception : public ScenePerception {
 public:

@@ -122,8 +122,15 @@ public:
         }
         return std::array<double, 3>{n->position->x, n->position->y, n->position->z};
     }
-    /// Perception sees no "part of": a drawer stands in front of its dresser, a cup in a box.
+    /// A drawer of its dresser (perception's "part_of"; else one standing in front of it), a
+    /// cup in a box.
     bool belongsTo(std::string_view part, std::string_view whole) const override {
+        if (const SceneNode* n = node(part)) {
+            const auto it = n->attributes.find("part_of");
+            if (it != n->attributes.end() && it->second == whole) {
+                return true;
+            }
+        }
         for (const auto& e : m_graph.edges) {
             if (e.from == part && e.to == whole &&
                 (e.relation == Relation::Front || e.relation == Relation::Inside ||

@@ -99,7 +99,7 @@ SceneGraph visibleTruthGraph(const World& world, const SimulatedCamera::Truth& t
         const Eigen::AlignedBox3d b = world.box(id);
         n.position = Position3{b.center().x(), b.center().y(), b.center().z()};
         g.nodes.push_back(std::move(n));
-        boxes.push_back({id, o->category, b.min(), b.max()});
+        boxes.push_back({id, o->category, b.min(), b.max(), o->open});
         visible.insert(id);
     }
     // How things rest: as placed; furniture fixed in place rests where the rules on its true
