@@ -49,7 +49,9 @@ nlohmann::json accuracyJson(const sim::GraphAccuracy& a) {
     for (const auto& [relation, counts] : a.relations) {
         relations[std::string(nameOf(relation))] = countsJson(counts);
     }
-    const auto share = [](int a, int b) { return b > 0 ? double(a) / b : 1.0; };
+    const auto share = [](int a, int b) {
+        return b > 0 ? double(a) / b : 1.0;
+    };
     return {{"nodes", countsJson(a.nodes())},
             {"category_accuracy", share(a.categoriesRight, a.matchedNodes)},
             {"color_accuracy", share(a.colorsRight, a.matchedNodes)},
@@ -81,13 +83,15 @@ std::string seenText(const SceneNode& n) {
 }
 
 void printRow(const std::string& name, int frames, const sim::GraphAccuracy& a) {
-    const auto share = [](int x, int y) { return y > 0 ? double(x) / y : 1.0; };
+    const auto share = [](int x, int y) {
+        return y > 0 ? double(x) / y : 1.0;
+    };
     const auto n = a.nodes();
     const auto r = a.allRelations();
-    std::printf("%-34s %6d | %6.3f %6.3f | %6.3f %6.3f %6.3f | %6.3f %6.3f %6.3f\n",
-                name.c_str(), frames, n.precision(), n.recall(),
-                share(a.categoriesRight, a.matchedNodes), share(a.colorsRight, a.matchedNodes),
-                share(a.statesRight, a.statesChecked), r.precision(), r.recall(), r.f1());
+    std::printf("%-34s %6d | %6.3f %6.3f | %6.3f %6.3f %6.3f | %6.3f %6.3f %6.3f\n", name.c_str(),
+                frames, n.precision(), n.recall(), share(a.categoriesRight, a.matchedNodes),
+                share(a.colorsRight, a.matchedNodes), share(a.statesRight, a.statesChecked),
+                r.precision(), r.recall(), r.f1());
 }
 
 } // namespace
@@ -137,11 +141,10 @@ int runBenchPerception(const QStringList& arguments) {
                                     .arg(parser.value(draws)));
     }
     std::vector<sim::PerceptionNoise> profiles;
-    const QStringList profileNames = parser.isSet(profile)
-                                         ? parser.values(profile)
-                                         : QStringList{QStringLiteral("none"),
-                                                       QStringLiteral("d435"),
-                                                       QStringLiteral("harsh")};
+    const QStringList profileNames =
+        parser.isSet(profile)
+            ? parser.values(profile)
+            : QStringList{QStringLiteral("none"), QStringLiteral("d435"), QStringLiteral("harsh")};
     for (const QString& p : profileNames) {
         try {
             profiles.push_back(sim::loadPerceptionNoise(p.toStdString()));
@@ -184,9 +187,9 @@ int runBenchPerception(const QStringList& arguments) {
                     sim::SimulatedDetector detector(camera);
                     GeometricPerception perception(KnowledgeBase::builtIn());
                     for (std::size_t step = 0; step <= scene.solution.size(); ++step) {
-                        if (step > 0 && arm.execute(PrimitiveRequest{scene.solution[step - 1],
-                                                                     {}, {}, {}, {}})
-                                                .outcome != PrimitiveOutcome::Succeeded) {
+                        if (step > 0 &&
+                            arm.execute(PrimitiveRequest{scene.solution[step - 1], {}, {}, {}, {}})
+                                    .outcome != PrimitiveOutcome::Succeeded) {
                             break;
                         }
                         const Frame frame = camera.capture();
@@ -195,8 +198,8 @@ int runBenchPerception(const QStringList& arguments) {
                             perception.perceive(frame, detections, scene.goal);
                         const auto& truth = camera.lastTruth();
                         const SceneGraph expected = sim::visibleTruthGraph(scene.world, truth);
-                        const sim::GraphAccuracy a = sim::compareGraphs(
-                            expected, perceived, detections, truth, scene.world);
+                        const sim::GraphAccuracy a =
+                            sim::compareGraphs(expected, perceived, detections, truth, scene.world);
                         if (parser.isSet(explain) &&
                             (!a.missedEdges.empty() || !a.inventedEdges.empty())) {
                             std::printf("%s, %s, draw %d, after %zu steps:\n", scene.name.c_str(),
@@ -219,8 +222,7 @@ int runBenchPerception(const QStringList& arguments) {
                                             boxText(scene.world.box(id)).c_str());
                                 for (const SceneNode& n : perceived.nodes) {
                                     if (a.truthOf.count(n.id) && a.truthOf.at(n.id) == id) {
-                                        std::printf("  %-14s seen %s\n", "",
-                                                    seenText(n).c_str());
+                                        std::printf("  %-14s seen %s\n", "", seenText(n).c_str());
                                     }
                                 }
                             }
@@ -237,8 +239,8 @@ int runBenchPerception(const QStringList& arguments) {
                         noise.name.c_str(), scenes.size(), drawCount);
             std::printf("%-34s %6s | %-13s | %-20s | %s\n", "", "", "nodes", "attributes",
                         "relations");
-            std::printf("%-34s %6s | %6s %6s | %6s %6s %6s | %6s %6s %6s\n", "scene", "frames",
-                        "P", "R", "categ", "colour", "state", "P", "R", "F1");
+            std::printf("%-34s %6s | %6s %6s | %6s %6s %6s | %6s %6s %6s\n", "scene", "frames", "P",
+                        "R", "categ", "colour", "state", "P", "R", "F1");
             if (parser.isSet(perScene)) {
                 for (const SceneFigures& f : figures) {
                     printRow(f.scene, f.frames, f.accuracy);
@@ -248,16 +250,16 @@ int runBenchPerception(const QStringList& arguments) {
             std::printf("%-12s %7s %7s %7s %7s\n", "relation", "edges", "P", "R", "F1");
             for (const auto& [relation, c] : total.relations) {
                 std::printf("%-12s %7d %7.3f %7.3f %7.3f\n", std::string(nameOf(relation)).c_str(),
-                            c.truePositives + c.falseNegatives, c.precision(), c.recall(),
-                            c.f1());
+                            c.truePositives + c.falseNegatives, c.precision(), c.recall(), c.f1());
             }
             nlohmann::json p = {{"profile", sim::toJson(noise)},
                                 {"frames", totalFrames},
                                 {"all", accuracyJson(total)},
                                 {"scenes", nlohmann::json::array()}};
             for (const SceneFigures& f : figures) {
-                p["scenes"].push_back(
-                    {{"scene", f.scene}, {"frames", f.frames}, {"accuracy", accuracyJson(f.accuracy)}});
+                p["scenes"].push_back({{"scene", f.scene},
+                                       {"frames", f.frames},
+                                       {"accuracy", accuracyJson(f.accuracy)}});
             }
             out["profiles"].push_back(std::move(p));
         }

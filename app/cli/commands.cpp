@@ -248,8 +248,7 @@ std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QStrin
         // "robot 'ur5' is not a kind ..." names its flag: "--robot 'ur5' is not a kind ..."
         const std::string& p = *problem;
         const bool namesFlag = p.rfind("robot ", 0) == 0 || p.rfind("camera ", 0) == 0 ||
-                               p.rfind("detector ", 0) == 0 ||
-                               p.rfind("perception-noise ", 0) == 0;
+                               p.rfind("detector ", 0) == 0 || p.rfind("perception-noise ", 0) == 0;
         return usageError(command, (namesFlag ? QStringLiteral("--") : QString()) +
                                        QString::fromStdString(p));
     }

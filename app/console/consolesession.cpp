@@ -716,13 +716,12 @@ void ConsoleSession::run(const QString& goal) {
                           QString::fromStdString(scene() ? scene()->name : std::string("rig")));
         try {
             m_recorder = std::make_unique<session::SessionWriter>(folder.toStdString());
-            m_recorder->scene({scene() ? scene()->name : std::string(),
-                               scene() ? scene()->file : std::string(), std::nullopt,
-                               m_settings.failureRate, m_settings.backends.describe(),
-                               m_rig->describe(),
-                               m_rig->simulation()
-                                   ? sim::toJson(m_rig->simulation()->simulatedCamera().noise())
-                                   : nlohmann::json()});
+            m_recorder->scene(
+                {scene() ? scene()->name : std::string(), scene() ? scene()->file : std::string(),
+                 std::nullopt, m_settings.failureRate, m_settings.backends.describe(),
+                 m_rig->describe(),
+                 m_rig->simulation() ? sim::toJson(m_rig->simulation()->simulatedCamera().noise())
+                                     : nlohmann::json()});
             m_worker->addObserver(m_recorder.get());
             m_lastSession = folder.toStdString();
         } catch (const std::exception& e) {

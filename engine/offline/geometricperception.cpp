@@ -113,18 +113,18 @@ void keepSurfaces(std::vector<Eigen::Vector3d>& points, const std::vector<int>& 
             // edge, on a dark stripe) does not cut a surface in two.
             for (int dy = -3; dy <= 3; ++dy) {
                 for (int dx = -3; dx <= 3; ++dx) {
-                const int nx = x + dx, ny = y + dy;
-                if ((dx == 0 && dy == 0) || nx < 0 || ny < 0 || nx >= gw || ny >= gh) {
-                    continue;
-                }
-                const int c = ny * gw + nx;
-                const int p = cell[static_cast<std::size_t>(c)];
-                if (p < 0 || piece[static_cast<std::size_t>(p)] >= 0 ||
-                    std::abs(depths[static_cast<std::size_t>(p)] - z) > kJump) {
-                    continue;
-                }
-                piece[static_cast<std::size_t>(p)] = label;
-                queue.push_back(c);
+                    const int nx = x + dx, ny = y + dy;
+                    if ((dx == 0 && dy == 0) || nx < 0 || ny < 0 || nx >= gw || ny >= gh) {
+                        continue;
+                    }
+                    const int c = ny * gw + nx;
+                    const int p = cell[static_cast<std::size_t>(c)];
+                    if (p < 0 || piece[static_cast<std::size_t>(p)] >= 0 ||
+                        std::abs(depths[static_cast<std::size_t>(p)] - z) > kJump) {
+                        continue;
+                    }
+                    piece[static_cast<std::size_t>(p)] = label;
+                    queue.push_back(c);
                 }
             }
         }
@@ -274,9 +274,10 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
             B.min.z() = std::min(B.min.z(), boxes[a].min.z());
             // A drawer reaches into the carcass behind its front: a closed one to the back,
             // one pulled out at least a little.
-            boxes[a].max.x() = std::max(boxes[a].max.x(), objects[a].open || B.max.x() - B.min.x() < 0.05
-                                                              ? B.min.x() + 0.03
-                                                              : B.max.x() - 0.02);
+            boxes[a].max.x() =
+                std::max(boxes[a].max.x(), objects[a].open || B.max.x() - B.min.x() < 0.05
+                                               ? B.min.x() + 0.03
+                                               : B.max.x() - 0.02);
         }
     }
     if (wholes) {
@@ -311,10 +312,10 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
         const Box3& B = boxes[b];
         const Eigen::Vector3d ca = A.centre();
         // What a closed drawer or cupboard holds is out of sight.
-        return container[b] && !(openable[b] && !objects[b].open) && ca.x() > B.min.x() - 0.01 && ca.x() < B.max.x() + 0.01 &&
-               ca.y() > B.min.y() - 0.01 && ca.y() < B.max.y() + 0.01 &&
-               A.min.z() > B.min.z() - 0.02 && A.max.z() < B.max.z() + 0.03 &&
-               B.size().prod() > A.size().prod();
+        return container[b] && !(openable[b] && !objects[b].open) && ca.x() > B.min.x() - 0.01 &&
+               ca.x() < B.max.x() + 0.01 && ca.y() > B.min.y() - 0.01 &&
+               ca.y() < B.max.y() + 0.01 && A.min.z() > B.min.z() - 0.02 &&
+               A.max.z() < B.max.z() + 0.03 && B.size().prod() > A.size().prod();
     };
     for (std::size_t a = 0; a < objects.size() && !supports; ++a) {
         const Box3& A = boxes[a];
@@ -362,7 +363,8 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
             }
         }
         if (on >= 0) {
-            edges.push_back({objects[a].id, Relation::On, objects[static_cast<std::size_t>(on)].id});
+            edges.push_back(
+                {objects[a].id, Relation::On, objects[static_cast<std::size_t>(on)].id});
             support[a] = on;
         }
     }
@@ -698,8 +700,7 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         std::vector<ObjectBox> boxes;
         boxes.reserve(seen.size());
         for (const auto& s : seen) {
-            boxes.push_back(
-                {s.id, s.category, s.box.min, s.box.max, s.state == PartState::Open});
+            boxes.push_back({s.id, s.category, s.box.min, s.box.max, s.state == PartState::Open});
         }
         std::vector<std::string> wholes;
         g.edges = relationsOfBoxes(boxes, m_kb, m_options, nullptr, &wholes);

@@ -113,10 +113,9 @@ SceneGraph visibleTruthGraph(const World& world, const SimulatedCamera::Truth& t
         // can tell, where the rules on its true box put it.
         if ((o.placement.kind == Placement::Kind::On || o.placement.kind == Placement::Kind::In) &&
             visible.count(o.placement.parent)) {
-            supports.push_back({b.id,
-                                o.placement.kind == Placement::Kind::On ? Relation::On
-                                                                        : Relation::Inside,
-                                o.placement.parent});
+            supports.push_back(
+                {b.id, o.placement.kind == Placement::Kind::On ? Relation::On : Relation::Inside,
+                 o.placement.parent});
             continue;
         }
         for (const SceneEdge& e : byRule) {

@@ -46,8 +46,8 @@ struct GraphAccuracy {
     /// not of relations): an edge is right when the truth has it between the same objects.
     std::map<Relation, Counts> relations;
     /// The wrong edges of one comparison, in the truth's ids (not summed by add()).
-    std::vector<SceneEdge> missedEdges;   ///< the truth has them, perception does not
-    std::vector<SceneEdge> inventedEdges; ///< perception has them, the truth does not
+    std::vector<SceneEdge> missedEdges;         ///< the truth has them, perception does not
+    std::vector<SceneEdge> inventedEdges;       ///< perception has them, the truth does not
     std::map<std::string, std::string> truthOf; ///< perceived node id -> the object it matched
 
     Counts nodes() const;

@@ -269,8 +269,8 @@ nlohmann::json toJson(const PerceptionNoise& p) {
 
 std::mt19937_64 frameRandom(std::uint64_t seed, std::int64_t sequence, std::uint64_t stream) {
     // SplitMix-style mixing, so that neighbouring seeds and frames draw unrelated noise.
-    std::uint64_t z = seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(sequence) +
-                      (stream << 48);
+    std::uint64_t z =
+        seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(sequence) + (stream << 48);
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
     z ^= z >> 31;

@@ -57,8 +57,7 @@ Frame SimulatedCamera::capture() {
     frame.intrinsics = m_setup.intrinsics;
     frame.sequence = ++m_sequence;
     m_truth.cameraToBase = m_setup.cameraToBase();
-    frame.cameraToBase =
-        miscalibrated(m_truth.cameraToBase, m_noise.calibration, m_noiseSeed);
+    frame.cameraToBase = miscalibrated(m_truth.cameraToBase, m_noise.calibration, m_noiseSeed);
     if (!m_noise.isNone()) {
         std::mt19937_64 random = frameRandom(m_noiseSeed, frame.sequence, 1);
         addDepthNoise(frame.depth, frame.rgb, m_noise.depth, random);
@@ -158,7 +157,9 @@ std::vector<Detection> SimulatedDetector::perturbed(std::vector<Detection> exact
     std::mt19937_64 random = frameRandom(m_camera.noiseSeed(), sequence, 2);
     std::uniform_real_distribution<double> uniform(0.0, 1.0);
     std::normal_distribution<double> normal(0.0, 1.0);
-    auto chance = [&](double p) { return p > 0 && uniform(random) < p; };
+    auto chance = [&](double p) {
+        return p > 0 && uniform(random) < p;
+    };
     auto between = [&](int lo, int hi) {
         return lo >= hi ? lo : std::uniform_int_distribution<int>(lo, hi)(random);
     };
@@ -200,8 +201,8 @@ std::vector<Detection> SimulatedDetector::perturbed(std::vector<Detection> exact
         if (kb.isA(category, "graspable") && chance(n.confusionRate)) {
             const auto& similar = similarTo(category);
             if (!similar.empty()) {
-                d.label = detectorLabel(
-                    similar[static_cast<std::size_t>(between(0, static_cast<int>(similar.size()) - 1))]);
+                d.label = detectorLabel(similar[static_cast<std::size_t>(
+                    between(0, static_cast<int>(similar.size()) - 1))]);
             }
         }
         d.mask = morph(d.mask, between(-n.maskErode, n.maskDilate));
@@ -219,9 +220,9 @@ std::vector<Detection> SimulatedDetector::perturbed(std::vector<Detection> exact
                     }
                 }
             }
-            const auto most = std::max_element(
-                around.begin(), around.end(),
-                [](const auto& a, const auto& b) { return a.second < b.second; });
+            const auto most =
+                std::max_element(around.begin(), around.end(),
+                                 [](const auto& a, const auto& b) { return a.second < b.second; });
             if (most != around.end()) {
                 cv::Mat neighbour = truth.ids == most->first;
                 cv::Mat strip;

@@ -75,8 +75,7 @@ public:
     std::vector<Detection> detect(const Frame& frame) override;
 
 private:
-    std::vector<Detection> perturbed(std::vector<Detection> exact,
-                                     const std::vector<int>& pixels,
+    std::vector<Detection> perturbed(std::vector<Detection> exact, const std::vector<int>& pixels,
                                      const std::vector<std::size_t>& instances,
                                      std::int64_t sequence);
     const std::vector<std::string>& similarTo(const std::string& category);

@@ -646,8 +646,8 @@ void TestCommandLine::runReportsBadInput_data() {
         << QStringList{"--scene", "task2_bread_plate", "--perception-noise", "d455"} << 3
         << "d455: neither a perception noise profile (none, d435, harsh) nor a file";
     QTest::newRow("noise on a real camera")
-        << QStringList{"--scene",         "task2_bread_plate", "--camera", "folder",
-                       "--camera-device", "/tmp",              "--perception-noise", "d435"}
+        << QStringList{"--scene", "task2_bread_plate",  "--camera", "folder", "--camera-device",
+                       "/tmp",    "--perception-noise", "d435"}
         << 2 << "--perception-noise 'd435' imitates a D435";
     QTest::newRow("huge number in scene")
         << QStringList{"--scene", EVLM_SOURCE_DIR "/tests/data/bad/huge_number.json"} << 3
@@ -991,9 +991,9 @@ void TestCommandLine::camerasAndCalibrateFromTheCommandLine() {
 
 void TestCommandLine::perceptionNoiseIsRecordedAndMeasured() {
     QTemporaryDir dir;
-    const Run r = run(cli, {"run", "--scene", "task2_bread_plate", "--trials", "1",
-                            "--perception-noise", "d435", "--quiet", "--session",
-                            dir.filePath("sessions")});
+    const Run r =
+        run(cli, {"run", "--scene", "task2_bread_plate", "--trials", "1", "--perception-noise",
+                  "d435", "--quiet", "--session", dir.filePath("sessions")});
     QCOMPARE(r.exitCode, 0);
     QFile events(dir.filePath("sessions/trial_1/events.jsonl"));
     QVERIFY(events.open(QIODevice::ReadOnly));

@@ -58,7 +58,12 @@ void TestSession::everyEventComesBackTyped() {
     const std::string folder = dir.filePath("s").toStdString();
     {
         SessionWriter w(folder);
-        w.scene({"task5_fruit_drawer", "/x/task5.json", 7, 0.5, "perception offline", "sim",
+        w.scene({"task5_fruit_drawer",
+                 "/x/task5.json",
+                 7,
+                 0.5,
+                 "perception offline",
+                 "sim",
                  {{"name", "d435"}}});
         LoopConfig config;
         config.maxSteps = 12;

@@ -31,8 +31,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 }
             }
         }
-        const auto pose = evlm::sim::miscalibrated(Eigen::Isometry3d::Identity(),
-                                                   noise.calibration, size);
+        const auto pose =
+            evlm::sim::miscalibrated(Eigen::Isometry3d::Identity(), noise.calibration, size);
         if (!pose.matrix().allFinite()) {
             std::abort();
         }

@@ -89,8 +89,8 @@ private slots:
     }
 
     void profileFilesNameTheirMistakes() {
-        const auto base = readPerceptionNoise(
-            nlohmann::json::parse(R"({"name": "glare", "base": "d435",
+        const auto base =
+            readPerceptionNoise(nlohmann::json::parse(R"({"name": "glare", "base": "d435",
                                       "depth": {"shiny_hole_rate": 0.9},
                                       "calibration": {"translation": 0.005}})"));
         QCOMPARE(base.name, std::string("glare"));
@@ -307,8 +307,7 @@ private slots:
         const bool wasRight =
             std::find(truth.edges.begin(), truth.edges.end(), dropped) != truth.edges.end();
         perceived.edges.erase(perceived.edges.begin());
-        perceived.edges.push_back(
-            {perceived.nodes[0].id, Relation::Above, perceived.nodes[1].id});
+        perceived.edges.push_back({perceived.nodes[0].id, Relation::Above, perceived.nodes[1].id});
         perceived.nodes[0].category = "pumpkin";
         const GraphAccuracy worse =
             compareGraphs(truth, perceived, detections, camera.lastTruth(), scene.world);
