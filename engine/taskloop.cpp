@@ -96,6 +96,7 @@ struct TaskLoop::Run {
     std::string operatorNote;
     std::optional<PlannerOutput> plan; ///< kept between steps under ReplanPolicy::OnChange
     bool replan = true;
+    bool planRanToEnd = false; ///< without a validator: the last plan ran to its end
     int proposals = 0;
     int refusedInARow = 0; ///< steps the safety check refused since the last that ran
     /// With an operator at the gate, a planner that gives up asks first: its failing step is
@@ -340,6 +341,11 @@ std::optional<TaskLoop::End> TaskLoop::planAndVerify(Run& run) {
     if (run.plan->plan.isDone()) {
         return End{RunOutcome::Success, "the planner judges the goal reached"};
     }
+    if (run.planRanToEnd && !m_config.useValidator && !m_config.planAgainAfterPlan) {
+        return End{RunOutcome::GaveUp,
+                   "the plan ran to its end and the goal does not hold yet; without the "
+                   "execution validator the run is not planned again"};
+    }
     if (const PlanFinding* f = blockingFinding(findings, *run.plan->plan.activeStage())) {
         // Safety: a step that breaks a rule never reaches the robot.
         return End{RunOutcome::PlannerError,
@@ -452,6 +458,7 @@ std::optional<TaskLoop::End> TaskLoop::refuseStep(Run& run, const StepProposal& 
         dropFirstStep(run, proposal.stage);
     }
     if (!run.plan || run.plan->plan.isDone()) {
+        run.planRanToEnd = true;
         if (auto end = perceive(run)) {
             return end;
         }
@@ -649,6 +656,7 @@ std::optional<TaskLoop::End> TaskLoop::advance(Run& run, const StepProposal& pro
     run.replan =
         !asPlanned || no || (m_config.useValidator && stageUsedUp) || run.plan->plan.isDone();
     if (!m_config.useValidator && run.plan->plan.isDone()) {
+        run.planRanToEnd = true;
         return perceive(run);
     }
     return std::nullopt;

@@ -55,6 +55,11 @@ struct LoopConfig {
     /// Without a validator: look again and ask the planner after every step anyway, rather than
     /// running the plan to its end (the VILA baseline). No effect with a validator.
     bool openLoopReplan = false;
+    /// Without a validator, when a plan has run to its end: look again and plan again (true),
+    /// or only ask the planner whether the goal now holds and end the run if it does not (the
+    /// paper's ablation without the execution validator: what exploration found never reaches
+    /// a new plan). No effect with a validator.
+    bool planAgainAfterPlan = true;
     /// Steps the plan verifier refuses in a row before the run ends as a planner error (the
     /// planner keeps proposing what may not run).
     int maxRefusalsInARow = 6;

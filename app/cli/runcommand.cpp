@@ -2,6 +2,7 @@
 // state of the simulated world judges success after each trial, and nothing else reads it.
 
 #include "app/cli/commands.h"
+#include "app/cli/trials.h"
 #include "engine/jsontext.h"
 #include "engine/knowledgebase.h"
 #include "engine/modulestack.h"
@@ -28,19 +29,6 @@
 namespace evlm::cli {
 
 namespace {
-
-/// Wilson score interval for k successes in n trials, 95 %.
-std::pair<double, double> wilson(int k, int n) {
-    if (n == 0) {
-        return {0, 0};
-    }
-    const double z = 1.959964;
-    const double p = static_cast<double>(k) / n;
-    const double denom = 1 + z * z / n;
-    const double centre = (p + z * z / (2 * n)) / denom;
-    const double half = z * std::sqrt(p * (1 - p) / n + z * z / (4.0 * n * n)) / denom;
-    return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
-}
 
 /// Prints each step as it happens.
 class Printer : public LoopObserver {
@@ -96,7 +84,9 @@ int runRun(const QStringList& arguments) {
     const QCommandLineOption ablation(
         QStringLiteral("ablation"),
         QStringLiteral("none (default), no-graph, no-dual-stage or no-validator (the paper's "
-                       "Table II)."),
+                       "Table II: no per-step feedback, no new look until the plan has run, no "
+                       "new plan after it), or no-validator-replan (as no-validator, but it looks "
+                       "again and plans again when a plan has run)."),
         QStringLiteral("name"), QStringLiteral("none"));
     const QCommandLineOption replan(QStringLiteral("replan"),
                                     QStringLiteral("every-step (default, Algorithm 1) or "
@@ -225,9 +215,11 @@ int runRun(const QStringList& arguments) {
                                     .arg(parser.value(maxSteps)));
     }
     const QString ablationName = parser.value(ablation);
-    if (!QStringList{"none", "no-graph", "no-dual-stage", "no-validator"}.contains(ablationName)) {
+    if (std::find(ablationNames().begin(), ablationNames().end(), ablationName.toStdString()) ==
+        ablationNames().end()) {
         return usageError(name, QStringLiteral("--ablation '%1' is unknown; use none, no-graph, "
-                                               "no-dual-stage or no-validator")
+                                               "no-dual-stage, no-validator or "
+                                               "no-validator-replan")
                                     .arg(ablationName));
     }
     const QString replanName = parser.value(replan);
@@ -375,70 +367,38 @@ int runRun(const QStringList& arguments) {
             if (!rig) {
                 rig = robot::makeRig(rigConfig);
             }
-            robot::Simulation& truth = *rig->simulation();
-            if (judged) {
-                truth.judgeBy(*judged);
-            }
-            const sim::Scene& s = truth.scene();
-            ModuleOptions moduleOptions;
-            moduleOptions.offlinePlanner.objectListOnly = ablationName == QLatin1String("no-graph");
-            moduleOptions.offlinePlanner.singleStage =
-                ablationName == QLatin1String("no-dual-stage");
-            moduleOptions.offlinePlanner.seed = static_cast<unsigned>(rigConfig.seed);
-            moduleOptions.offlinePlanner.maxRepeatedFailures = giveUpAfter;
-            moduleOptions.graphFormat = *format;
-            vlm::ChatClient client(endpoint);
-            vlm::PromptLibrary prompts(vlm::builtInPromptDir(),
-                                       qEnvironmentVariable("EVLM_PROMPT_DIR").toStdString());
-            ModuleStack modules(choice, KnowledgeBase::builtIn(), {{s.goal, s.formalGoal}},
-                                recorded ? static_cast<vlm::ChatBackend*>(recorded.get())
-                                         : static_cast<vlm::ChatBackend*>(&client),
-                                &prompts, moduleOptions);
-            LoopConfig config;
-            config.maxSteps = stepLimit;
-            config.replan = replanName == QLatin1String("on-change") ? ReplanPolicy::OnChange
-                                                                     : ReplanPolicy::EveryStep;
-            config.selfReflection = ablationName != QLatin1String("no-dual-stage");
-            config.useValidator = ablationName != QLatin1String("no-validator");
-            modules.adjust(config);
-            LoopParts parts{&rig->camera(), &rig->detector(), nullptr, nullptr,
-                            nullptr,        &rig->robot(),    nullptr, {}};
-            modules.fill(parts);
-            TaskLoop loop(parts, config);
             Printer printer;
             if (print) {
-                loop.addObserver(&printer);
                 std::printf("trial %d (seed %llu): %s\n", trial + 1,
                             static_cast<unsigned long long>(rigConfig.seed), goalText.c_str());
             }
-            std::unique_ptr<session::SessionWriter> writer;
+            TrialSetup setup;
+            setup.rig = rigConfig;
+            setup.choice = choice;
+            setup.ablation = ablationName.toStdString();
+            setup.replan = replanName == QLatin1String("on-change") ? ReplanPolicy::OnChange
+                                                                    : ReplanPolicy::EveryStep;
+            setup.maxSteps = stepLimit;
+            setup.giveUpAfter = giveUpAfter;
+            setup.graphFormat = *format;
+            setup.endpoint = &endpoint;
+            setup.recorded = recorded.get();
+            setup.goal = goalText;
+            setup.judged = judged ? &*judged : nullptr;
+            setup.observer = print ? &printer : nullptr;
             if (parser.isSet(session)) {
-                const std::string dir = QDir(parser.value(session))
-                                            .filePath(QStringLiteral("trial_%1").arg(trial + 1))
-                                            .toStdString();
-                writer = std::make_unique<session::SessionWriter>(dir);
-                writer->scene({s.name, file, rigConfig.seed, rate, choice.describe(),
-                               rig->describe(), sim::toJson(truth.simulatedCamera().noise())});
-                loop.addObserver(writer.get());
-                if (modules.session()) {
-                    modules.session()->setCallObserver(
-                        [&writer](const vlm::VlmCall& c) { writer->vlmCall(c); });
-                }
+                setup.sessionDir = QDir(parser.value(session))
+                                       .filePath(QStringLiteral("trial_%1").arg(trial + 1))
+                                       .toStdString();
             }
-            const RunResult r = loop.run(goalText);
-            // The true state must hold the goal and the system itself must say it does: a run
-            // that ends on a limit, or gives up, is no success however the world looks.
-            const bool reached = truth.goalReached();
-            const bool claimed = r.outcome == RunOutcome::Success;
-            const bool success = reached && claimed;
-            successes += success ? 1 : 0;
+            const TrialResult t = runTrial(setup, rigConfig.seed, std::move(rig));
+            const RunResult& r = t.run;
+            const bool reached = t.reached;
+            const bool claimed = t.claimed;
+            successes += t.success() ? 1 : 0;
             // A false success: the system says the goal is reached and it is not. A false
             // failure: the goal holds, and the system did not say so (it gave up, ran out of
             // steps, or stopped on an error).
-            const char* verdict = success   ? "success"
-                                  : claimed ? "false_success"
-                                  : reached ? "false_failure"
-                                            : "failure";
             if (claimed && !reached) {
                 falseSuccesses.push_back(trial + 1);
             } else if (!claimed && reached) {
@@ -447,18 +407,8 @@ int runRun(const QStringList& arguments) {
             stepsTotal += r.steps;
             plannerCalls += r.plannerCalls;
             validatorCalls += r.validatorCalls;
-            if (writer) {
-                writer->judged(reached);
-            }
-            if (print && modules.session() && !modules.session()->calls().empty()) {
-                std::map<std::string, std::array<long, 3>> perModule;
-                for (const auto& c : modules.session()->calls()) {
-                    auto& m = perModule[c.module];
-                    m[0] += 1;
-                    m[1] += c.usage.prompt;
-                    m[2] += c.usage.completion;
-                }
-                for (const auto& [module, m] : perModule) {
+            if (print) {
+                for (const auto& [module, m] : t.perModule) {
                     std::printf("  VLM %-10s %ld calls, %ld prompt and %ld completion tokens\n",
                                 module.c_str(), m[0], m[1], m[2]);
                 }
@@ -479,32 +429,9 @@ int runRun(const QStringList& arguments) {
             if (!parser.isSet(json)) {
                 continue; // the per-trial record is for the results file only: it is not kept
             }
-            nlohmann::json steps = nlohmann::json::array();
-            for (const auto& h : r.history) {
-                nlohmann::json step = {{"step", toText(h.step)},
-                                       {"stage", std::string(nameOf(h.stage))},
-                                       {"outcome", std::string(nameOf(h.result.outcome))},
-                                       {"injected_failure", h.result.injectedFailure}};
-                if (!h.result.message.empty()) {
-                    step["robot_message"] = validUtf8(h.result.message);
-                }
-                if (h.feedback) {
-                    step["feedback"] = *h.feedback;
-                }
-                steps.push_back(step);
-            }
-            results.push_back({{"trial", trial + 1},
-                               {"seed", rigConfig.seed},
-                               {"outcome", std::string(nameOf(r.outcome))},
-                               {"message", r.message},
-                               {"goal_reached", reached},
-                               {"system_claims_success", claimed},
-                               {"verdict", verdict},
-                               {"success", success},
-                               {"steps", r.steps},
-                               {"planner_calls", r.plannerCalls},
-                               {"validator_calls", r.validatorCalls},
-                               {"history", steps}});
+            nlohmann::json record = trialJson(t, true);
+            record["trial"] = trial + 1;
+            results.push_back(std::move(record));
         }
     } catch (const sim::RenderError& e) {
         std::fprintf(stderr, "explorevlm-cli run: %s\n", e.what());

@@ -166,6 +166,7 @@ private slots:
     void recordedFramesAndADetectorServerFromTheCommandLine();
     void camerasAndCalibrateFromTheCommandLine();
     void perceptionNoiseIsRecordedAndMeasured();
+    void theValidatorAblationIsThePapers();
 };
 
 void TestCommandLine::helpExitsZero_data() {
@@ -1026,6 +1027,32 @@ void TestCommandLine::perceptionNoiseIsRecordedAndMeasured() {
     const Run bad = run(cli, {"bench-perception", "--profile", "nonesuch"});
     QCOMPARE(bad.exitCode, 3);
     QVERIFY2(bad.err.contains("--profile: nonesuch: neither"), qPrintable(bad.err));
+}
+
+void TestCommandLine::theValidatorAblationIsThePapers() {
+    // Without the execution validator the plan runs open-loop to its end: on task 5 the drawer
+    // holding only fruits is found by the explore stage, but no new plan hears of it, so the
+    // banana is never put away (the paper's Table II: 0 %). Our variant that looks again and
+    // plans again when a plan has run reaches the goal.
+    QTemporaryDir dir;
+    const QString json = dir.filePath("r.json");
+    const Run paper =
+        run(cli, {"run", "--scene", "task5_fruit_drawer", "--ablation", "no-validator",
+                  "--failure-rate", "0", "--trials", "2", "--quiet", "--json", json});
+    QCOMPARE(paper.exitCode, 0);
+    QVERIFY2(paper.out.contains("success 0/2"), qPrintable(paper.out));
+    QFile file(json);
+    QVERIFY(file.open(QIODevice::ReadOnly));
+    const auto j = nlohmann::json::parse(file.readAll().toStdString());
+    QCOMPARE(j["results"][0]["outcome"].get<std::string>(), std::string("gave_up"));
+    QVERIFY(j["results"][0]["message"].get<std::string>().find("not planned again") !=
+            std::string::npos);
+    QCOMPARE(j["validator_calls"].get<int>(), 0);
+    const Run ours =
+        run(cli, {"run", "--scene", "task5_fruit_drawer", "--ablation", "no-validator-replan",
+                  "--failure-rate", "0", "--trials", "2", "--quiet"});
+    QCOMPARE(ours.exitCode, 0);
+    QVERIFY2(ours.out.contains("success 2/2"), qPrintable(ours.out));
 }
 
 QTEST_GUILESS_MAIN(TestCommandLine)
