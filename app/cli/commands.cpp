@@ -57,6 +57,10 @@ const QList<Command>& commands() {
          "Measure the scene graph's accuracy against the true state under each perception "
          "noise profile.",
          &runBenchPerception},
+        {"bench",
+         "bench tables: the paper's Tables I and II in one command (Markdown, CSV, JSON, PNG); "
+         "bench merge: gather its shards.",
+         &runBench},
         {"bench-ur",
          "Measure the UR5 driver's stop latency, overhead and RTDE loss on the "
          "emulator.",

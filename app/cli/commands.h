@@ -50,6 +50,7 @@ int runCameras(const QStringList& arguments);
 int runCalibrate(const QStringList& arguments);
 int runBenchDetect(const QStringList& arguments);
 int runBenchPerception(const QStringList& arguments);
+int runBench(const QStringList& arguments);
 
 // Shared by the subcommands: messages in one format, with the exit code they return.
 int usageError(const QString& command, const QString& message);

@@ -3,9 +3,11 @@
 #include "app/cli/commands.h"
 
 #include <QCoreApplication>
+#include <QGuiApplication>
 
 #include <cstdio>
 #include <cstring>
+#include <memory>
 
 namespace {
 
@@ -25,7 +27,13 @@ void printUsage() {
 } // namespace
 
 int main(int argc, char** argv) {
-    QCoreApplication app(argc, argv);
+    // bench draws charts (fonts need a GUI application): offscreen, so no display is needed.
+    const bool draws = argc > 1 && std::strcmp(argv[1], "bench") == 0;
+    if (draws && qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) {
+        qputenv("QT_QPA_PLATFORM", "offscreen");
+    }
+    std::unique_ptr<QCoreApplication> app = draws ? std::make_unique<QGuiApplication>(argc, argv)
+                                                  : std::make_unique<QCoreApplication>(argc, argv);
     QCoreApplication::setApplicationName(QStringLiteral("explorevlm-cli"));
     QCoreApplication::setApplicationVersion(QStringLiteral(EVLM_VERSION));
 

@@ -23,6 +23,11 @@ const std::vector<std::string>& ablationNames() {
     return names;
 }
 
+const std::vector<std::string>& methodNames() {
+    static const std::vector<std::string> names = {"explorevlm", "vila", "replanvlm"};
+    return names;
+}
+
 const char* TrialResult::verdict() const {
     return success() ? "success"
            : claimed ? "false_success"
@@ -61,10 +66,18 @@ TrialResult runTrial(const TrialSetup& setup, std::uint64_t seed, std::unique_pt
     moduleOptions.offlinePlanner.seed = static_cast<unsigned>(seed);
     moduleOptions.offlinePlanner.maxRepeatedFailures = setup.giveUpAfter;
     moduleOptions.graphFormat = setup.graphFormat;
+    BackendChoice choice = setup.choice;
+    const bool baseline = setup.method != "explorevlm";
+    if (baseline && choice.planner == PlannerBackend::Vlm) {
+        choice.planner = setup.method == "vila" ? PlannerBackend::Vila : PlannerBackend::ReplanVlm;
+    } else if (baseline) {
+        moduleOptions.offlinePlanner.objectListOnly = true;
+        moduleOptions.offlinePlanner.singleStage = true;
+    }
     std::unique_ptr<vlm::ChatClient> client;
     std::unique_ptr<vlm::PromptLibrary> prompts;
     vlm::ChatBackend* chat = setup.recorded;
-    if (setup.choice.usesVlm()) {
+    if (choice.usesVlm()) {
         prompts = std::make_unique<vlm::PromptLibrary>(
             vlm::builtInPromptDir(), qEnvironmentVariable("EVLM_PROMPT_DIR").toStdString());
         if (!chat && setup.endpoint) {
@@ -72,7 +85,7 @@ TrialResult runTrial(const TrialSetup& setup, std::uint64_t seed, std::unique_pt
             chat = client.get();
         }
     }
-    ModuleStack modules(setup.choice, KnowledgeBase::builtIn(), {{s.goal, s.formalGoal}}, chat,
+    ModuleStack modules(choice, KnowledgeBase::builtIn(), {{s.goal, s.formalGoal}}, chat,
                         prompts.get(), moduleOptions);
     LoopConfig config;
     config.maxSteps = setup.maxSteps;
@@ -80,6 +93,12 @@ TrialResult runTrial(const TrialSetup& setup, std::uint64_t seed, std::unique_pt
     config.selfReflection = a != "no-dual-stage";
     config.useValidator = a != "no-validator" && a != "no-validator-replan";
     config.planAgainAfterPlan = a != "no-validator";
+    if (baseline) {
+        config.useValidator = false;
+        config.selfReflection = setup.method == "replanvlm";
+        config.openLoopReplan = setup.method == "vila";
+        config.planAgainAfterPlan = true;
+    }
     modules.adjust(config);
     LoopParts parts{&rig->camera(), &rig->detector(), nullptr, nullptr,
                     nullptr,        &rig->robot(),    nullptr, {}};
@@ -91,7 +110,7 @@ TrialResult runTrial(const TrialSetup& setup, std::uint64_t seed, std::unique_pt
     std::unique_ptr<session::SessionWriter> writer;
     if (!setup.sessionDir.empty()) {
         writer = std::make_unique<session::SessionWriter>(setup.sessionDir);
-        writer->scene({s.name, s.file, seed, rigConfig.failureRate, setup.choice.describe(),
+        writer->scene({s.name, s.file, seed, rigConfig.failureRate, choice.describe(),
                        rig->describe(), sim::toJson(truth.simulatedCamera().noise())});
         loop.addObserver(writer.get());
         if (modules.session()) {

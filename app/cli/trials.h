@@ -33,11 +33,20 @@ namespace evlm::cli {
 /// no new plan after it. "no-validator-replan" looks again and plans again when a plan has run.
 const std::vector<std::string>& ablationNames();
 
+/// The methods of the paper's Table I: "explorevlm", and the baselines "vila" and "replanvlm".
+/// With the VLM planner they are the VLM baselines; with the offline planner, offline stand-ins
+/// built of the same mechanisms: VILA-like plans one stage from the object list alone, with no
+/// self-reflection and no feedback, looking again and planning again after every step;
+/// ReplanVLM-like plans one stage from the object list, checks its plans, and hears only at
+/// the end of a plan how the scene stands (it plans again then).
+const std::vector<std::string>& methodNames();
+
 /// What every trial of a series shares.
 struct TrialSetup {
     robot::RigConfig rig; ///< the scene, failure rate and perception noise; the seed is per trial
     BackendChoice choice;
-    std::string ablation = "none"; ///< one of ablationNames()
+    std::string method = "explorevlm"; ///< one of methodNames()
+    std::string ablation = "none";     ///< one of ablationNames()
     ReplanPolicy replan = ReplanPolicy::EveryStep;
     int maxSteps = 40;
     int giveUpAfter = kDefaultMaxRepeatedFailures;

@@ -167,6 +167,7 @@ private slots:
     void camerasAndCalibrateFromTheCommandLine();
     void perceptionNoiseIsRecordedAndMeasured();
     void theValidatorAblationIsThePapers();
+    void benchTablesShardsMergeAndResume();
 };
 
 void TestCommandLine::helpExitsZero_data() {
@@ -1053,6 +1054,52 @@ void TestCommandLine::theValidatorAblationIsThePapers() {
                   "--failure-rate", "0", "--trials", "2", "--quiet"});
     QCOMPARE(ours.exitCode, 0);
     QVERIFY2(ours.out.contains("success 2/2"), qPrintable(ours.out));
+}
+
+void TestCommandLine::benchTablesShardsMergeAndResume() {
+    // Two shards of one small experiment, then merged: the tables count every trial once, and
+    // a rerun of a finished shard runs nothing.
+    QTemporaryDir dir;
+    const QStringList common = {
+        "bench",           "tables",      "--tasks",           "task2_bread_plate", "--methods",
+        "explorevlm,vila", "--ablations", "none,no-validator", "--trials",          "3"};
+    const QString a = dir.filePath("a"), b = dir.filePath("b"), merged = dir.filePath("all");
+    const Run first = run(cli, common + QStringList{"--shard", "1/2", "--out", a});
+    QCOMPARE(first.exitCode, 0);
+    QVERIFY2(first.out.contains("trials of other shards are still missing"), qPrintable(first.out));
+    const Run second = run(cli, common + QStringList{"--shard", "2/2", "--out", b});
+    QCOMPARE(second.exitCode, 0);
+    const Run again = run(cli, common + QStringList{"--shard", "2/2", "--out", b});
+    QVERIFY2(again.out.contains("0 trials run"), qPrintable(again.out));
+    const Run m = run(cli, {"bench", "merge", "--out", merged, a, b});
+    QCOMPARE(m.exitCode, 0);
+    QVERIFY2(m.out.contains("0 trials missing"), qPrintable(m.out));
+    QFile md(QDir(merged).filePath("tables.md"));
+    QVERIFY(md.open(QIODevice::ReadOnly));
+    const QString text = QString::fromUtf8(md.readAll());
+    QVERIFY2(text.contains("| task2_bread_plate | 100 % [44–100] (100 %) |"), qPrintable(text));
+    QVERIFY2(text.contains("| w/o execution validator | 0 % [0–56] | 0 %"), qPrintable(text));
+    QFile json(QDir(merged).filePath("tables.json"));
+    QVERIFY(json.open(QIODevice::ReadOnly));
+    const auto j = nlohmann::json::parse(json.readAll().toStdString());
+    QCOMPARE(j["cells"].size(), std::size_t(4));
+    QCOMPARE(j["cells"][0]["trials"].get<int>(), 3);
+    QCOMPARE(j["missing_trials"].get<int>(), 0);
+    QImage chart(QDir(merged).filePath("table1.png"));
+    QVERIFY(!chart.isNull() && chart.width() >= 640);
+    QVERIFY(QFileInfo::exists(QDir(merged).filePath("table2.png")));
+    QVERIFY(QFileInfo::exists(QDir(merged).filePath("tables.csv")));
+    // Other settings in the same folder are refused; so are a wrong shard and an unknown method.
+    const Run other =
+        run(cli, {"bench", "tables", "--tasks", "task2_bread_plate", "--trials", "4", "--out", a});
+    QCOMPARE(other.exitCode, 2);
+    QVERIFY2(other.err.contains("holds trials of other settings"), qPrintable(other.err));
+    const Run shard = run(cli, {"bench", "tables", "--shard", "3/2", "--out", a});
+    QCOMPARE(shard.exitCode, 2);
+    QVERIFY2(shard.err.contains("--shard takes i/n"), qPrintable(shard.err));
+    const Run method = run(cli, {"bench", "tables", "--methods", "saycan", "--out", a});
+    QCOMPARE(method.exitCode, 2);
+    QVERIFY2(method.err.contains("'saycan' is unknown"), qPrintable(method.err));
 }
 
 QTEST_GUILESS_MAIN(TestCommandLine)
