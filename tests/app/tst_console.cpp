@@ -11,6 +11,7 @@
 #include "robot/detect/scenedetector.h"
 #include "robot/rig.h"
 #include "robot/sim/scenefile.h"
+#include "robot/sim/simulatedcamera.h"
 #include "robot/ur/emulator/emulator.h"
 #include "robot/ur/urrobot.h"
 #include "tests/httpserver.h"
@@ -115,6 +116,7 @@ private slots:
     void urEmulatorThroughTheRobotPanelInApprovalMode();
     void aDetectorServerThroughTheCameraPanel();
     void theCalibrationWizardMeasuresTheSimulatedCamera();
+    void perceptionNoiseReachesOnlyTheSimulatedCamera();
 
 private:
     QTemporaryDir m_home;
@@ -612,6 +614,18 @@ void TestConsole::theCalibrationWizardMeasuresTheSimulatedCamera() {
     // Closing the wizard takes the board out of the camera's images; a run starts as before.
     wizard->close();
     QVERIFY(c.action("actionRun")->isEnabled());
+}
+
+void TestConsole::perceptionNoiseReachesOnlyTheSimulatedCamera() {
+    widgets::ConsoleSettings s;
+    s.perceptionNoise = QStringLiteral("harsh");
+    QCOMPARE(console::rigConfigOf(s, QStringLiteral("task2_bread_plate")).perceptionNoise,
+             std::string("harsh"));
+    const auto rig = robot::makeRig(console::rigConfigOf(s, QStringLiteral("task2_bread_plate")));
+    QCOMPARE(rig->simulation()->simulatedCamera().noise().name, std::string("harsh"));
+    s.camera = QStringLiteral("realsense");
+    QCOMPARE(console::rigConfigOf(s, QStringLiteral("task2_bread_plate")).perceptionNoise,
+             std::string("none"));
 }
 
 QTEST_MAIN(TestConsole)

@@ -268,7 +268,11 @@ void TestViews::settingsDialogMasksTheKey() {
     d.serverBox()->setCurrentIndex(d.serverBox()->findData(QStringLiteral("vllm")));
     d.urlEdit()->setText(QStringLiteral("http://127.0.0.1:8000/v1"));
     d.modelEdit()->setText(QStringLiteral("Qwen/Qwen2.5-VL-7B-Instruct"));
+    auto* noise = d.findChild<QComboBox*>(QStringLiteral("perceptionNoise"));
+    QVERIFY(noise && noise->isEnabled()); // the simulated camera is chosen
+    noise->setCurrentText(QStringLiteral("d435"));
     const ConsoleSettings out = d.settings();
+    QCOMPARE(out.perceptionNoise, QStringLiteral("d435"));
     QCOMPARE(out.backends.planner, PlannerBackend::Vlm);
     QCOMPARE(out.backends.perception, PerceptionBackend::Vlm);
     QCOMPARE(out.backends.validator, ValidatorBackend::Offline); // mixed, as chosen
@@ -283,6 +287,7 @@ void TestViews::settingsDialogMasksTheKey() {
     QCOMPARE(back.backends.planner, PlannerBackend::Vlm);
     QCOMPARE(back.baseUrl, QStringLiteral("http://127.0.0.1:8000/v1"));
     QCOMPARE(back.apiKey, s.apiKey);
+    QCOMPARE(back.perceptionNoise, QStringLiteral("d435"));
     QVERIFY(QFile::permissions(store.fileName()) ==
             (QFileDevice::ReadOwner | QFileDevice::WriteOwner | QFileDevice::ReadUser |
              QFileDevice::WriteUser));
