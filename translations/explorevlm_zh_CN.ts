@@ -254,112 +254,112 @@
         <translation>VLM 后端无法运行：%1（%2）。也可以在设置中选择离线后端。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="729"/>
+        <location filename="../app/console/consolesession.cpp" line="728"/>
         <source>The session cannot be recorded (%1); the run goes on unrecorded. Choose another session folder in Settings.</source>
         <translation>无法录制会话（%1）；本次运行将不录制。请在设置中选择其他会话文件夹。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="768"/>
+        <location filename="../app/console/consolesession.cpp" line="767"/>
         <source>Running &quot;%1&quot; with %2</source>
         <translation>正在运行“%1”，使用 %2</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="797"/>
+        <location filename="../app/console/consolesession.cpp" line="796"/>
         <source>That step no longer waits for a decision.</source>
         <translation>该步骤已不再等待决定。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="831"/>
+        <location filename="../app/console/consolesession.cpp" line="830"/>
         <source>The language changes at the next start of the console.</source>
         <translation>语言将在控制台下次启动时更改。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="834"/>
+        <location filename="../app/console/consolesession.cpp" line="833"/>
         <source>The VLM modules are chosen but cannot run yet: %1.</source>
         <translation>已选择 VLM 模块，但尚无法运行：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="842"/>
+        <location filename="../app/console/consolesession.cpp" line="841"/>
         <source>No folder for your prompts is set; choose one in Settings.</source>
         <translation>尚未设置您的提示词文件夹；请在设置中选择。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="864"/>
+        <location filename="../app/console/consolesession.cpp" line="863"/>
         <source>Finished (%1) after %2 steps. The simulator&apos;s true state: the scene&apos;s goal is %3.</source>
         <translation>已结束（%1），共 %2 步。仿真器真实状态：场景目标%3。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="867"/>
+        <location filename="../app/console/consolesession.cpp" line="866"/>
         <source>reached</source>
         <translation>已达成</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="867"/>
+        <location filename="../app/console/consolesession.cpp" line="866"/>
         <source>not reached</source>
         <translation>未达成</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="889"/>
+        <location filename="../app/console/consolesession.cpp" line="888"/>
         <source>A task is running; stop it before calibrating the camera.</source>
         <translation>有任务正在运行；标定相机前请先停止它。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="893"/>
+        <location filename="../app/console/consolesession.cpp" line="892"/>
         <source>No rig to calibrate: the robot and camera in Settings could not be built; the banner said why.</source>
         <translation>没有可标定的装置：无法按设置构建机器人和相机；横幅已说明原因。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="900"/>
+        <location filename="../app/console/consolesession.cpp" line="899"/>
         <source>a chessboard of %1 x %2 inner corners (%3 x %4 squares of %5 mm)</source>
         <translation>一块 %1 x %2 个内角点的棋盘格（%3 x %4 个 %5 毫米的方格）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="924"/>
+        <location filename="../app/console/consolesession.cpp" line="923"/>
         <source>Capturing…</source>
         <translation>正在采集…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="930"/>
+        <location filename="../app/console/consolesession.cpp" line="929"/>
         <source>View %1 kept: the board&apos;s %2 corners found.</source>
         <translation>已保留视图 %1：找到标定板的 %2 个角点。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="935"/>
+        <location filename="../app/console/consolesession.cpp" line="934"/>
         <source> The robot gives no tool pose: this view serves the intrinsics only.</source>
         <translation> 机器人未给出工具位姿：此视图仅用于内参。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="953"/>
+        <location filename="../app/console/consolesession.cpp" line="952"/>
         <source>Moving the arm through the proposed poses…</source>
         <translation>正在让机械臂依次经过建议的位姿…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="980"/>
+        <location filename="../app/console/consolesession.cpp" line="979"/>
         <source>Solving…</source>
         <translation>正在求解…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1040"/>
+        <location filename="../app/console/consolesession.cpp" line="1039"/>
         <source>Could not write %1.</source>
         <translation>无法写入 %1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1044"/>
+        <location filename="../app/console/consolesession.cpp" line="1043"/>
         <source>Saved %1: Settings › Camera and detector uses it from the next rig.</source>
         <translation>已保存 %1：设置 › 相机与检测器将从下一个装置起使用它。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1065"/>
+        <location filename="../app/console/consolesession.cpp" line="1064"/>
         <source>The console does not move this robot to poses: move it by hand (freedrive) and capture each view.</source>
         <translation>控制台不会把此机器人移动到位姿：请手动（自由驱动）移动并逐个采集视图。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1099"/>
+        <location filename="../app/console/consolesession.cpp" line="1098"/>
         <source>view %1: %2 corners%3</source>
         <translation>视图 %1：%2 个角点%3</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1102"/>
+        <location filename="../app/console/consolesession.cpp" line="1101"/>
         <source>, with the tool&apos;s pose</source>
         <translation>，含工具位姿</translation>
     </message>
@@ -724,132 +724,137 @@
 <context>
     <name>evlm::widgets::MainWindow</name>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="41"/>
+        <location filename="../widgets/mainwindow.cpp" line="42"/>
         <source>ExploreVLM Console</source>
         <translation>ExploreVLM 控制台</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="327"/>
+        <location filename="../widgets/mainwindow.cpp" line="331"/>
         <source>Ready</source>
         <translation>就绪</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="103"/>
+        <location filename="../widgets/mainwindow.cpp" line="104"/>
         <source>&amp;File</source>
         <translation>文件(&amp;F)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="59"/>
+        <location filename="../widgets/mainwindow.cpp" line="60"/>
         <source>Dismiss</source>
         <translation>关闭</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="105"/>
+        <location filename="../widgets/mainwindow.cpp" line="106"/>
         <source>&amp;Open a recorded session…</source>
         <translation>打开录制的会话(&amp;O)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="109"/>
+        <location filename="../widgets/mainwindow.cpp" line="110"/>
+        <source>Open &amp;benchmark results…</source>
+        <translation>打开基准测试结果(&amp;B)…</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="113"/>
         <source>&amp;Reset the scene</source>
         <translation>重置场景(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="112"/>
+        <location filename="../widgets/mainwindow.cpp" line="116"/>
         <source>&amp;Settings…</source>
         <translation>设置(&amp;S)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="115"/>
+        <location filename="../widgets/mainwindow.cpp" line="119"/>
         <source>&amp;Prompts…</source>
         <translation>提示词(&amp;P)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="118"/>
+        <location filename="../widgets/mainwindow.cpp" line="122"/>
         <source>&amp;Quit</source>
         <translation>退出(&amp;Q)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="122"/>
+        <location filename="../widgets/mainwindow.cpp" line="126"/>
         <source>&amp;Edit</source>
         <translation>编辑(&amp;E)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="123"/>
+        <location filename="../widgets/mainwindow.cpp" line="127"/>
         <source>&amp;Undo graph correction</source>
         <translation>撤销图修正(&amp;U)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="126"/>
+        <location filename="../widgets/mainwindow.cpp" line="130"/>
         <source>&amp;Redo graph correction</source>
         <translation>重做图修正(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="132"/>
+        <location filename="../widgets/mainwindow.cpp" line="136"/>
         <source>Goal</source>
         <translation>目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="135"/>
+        <location filename="../widgets/mainwindow.cpp" line="139"/>
         <source>Goal: </source>
         <translation>目标：</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="142"/>
+        <location filename="../widgets/mainwindow.cpp" line="146"/>
         <source>Type the task, e.g. Put the fruits into the drawer containing only fruits</source>
         <translation>输入任务，例如：Put the fruits into the drawer containing only fruits</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="144"/>
+        <location filename="../widgets/mainwindow.cpp" line="148"/>
         <source>The goal in plain words; earlier goals and the scene&apos;s own are in the list</source>
         <translation>用自然语言描述的目标；列表中有以前的目标和场景自带的目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="154"/>
+        <location filename="../widgets/mainwindow.cpp" line="158"/>
         <source>Approve every step: nothing moves until you approve it</source>
         <translation>逐步批准：未经您批准，机器人不会动作</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="158"/>
+        <location filename="../widgets/mainwindow.cpp" line="162"/>
         <source>Mode: %1</source>
         <translation>模式：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="166"/>
+        <location filename="../widgets/mainwindow.cpp" line="170"/>
         <source>Run</source>
         <translation>运行</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="169"/>
+        <location filename="../widgets/mainwindow.cpp" line="173"/>
         <source>Run the task (Ctrl+R)</source>
         <translation>运行任务（Ctrl+R）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="174"/>
+        <location filename="../widgets/mainwindow.cpp" line="178"/>
         <source>Type a goal first, or pick the scene&apos;s own from the list.</source>
         <translation>请先输入目标，或从列表中选择场景自带的目标。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="181"/>
+        <location filename="../widgets/mainwindow.cpp" line="185"/>
         <source>Pause</source>
         <translation>暂停</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="185"/>
+        <location filename="../widgets/mainwindow.cpp" line="189"/>
         <source>Hold the next step until you resume (Ctrl+P)</source>
         <translation>在您继续之前暂停下一步（Ctrl+P）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="190"/>
+        <location filename="../widgets/mainwindow.cpp" line="194"/>
         <source>Step</source>
         <translation>单步</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="193"/>
+        <location filename="../widgets/mainwindow.cpp" line="197"/>
         <source>While paused, let exactly one step run (Ctrl+T)</source>
         <translation>暂停时只执行一步（Ctrl+T）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="195"/>
+        <location filename="../widgets/mainwindow.cpp" line="199"/>
         <source>Stop</source>
         <translation>停止</translation>
     </message>
@@ -858,301 +863,306 @@
         <translation type="vanished">立即停止机器人和本次运行（Esc）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="203"/>
+        <location filename="../widgets/mainwindow.cpp" line="207"/>
         <source>&amp;Run</source>
         <translation>运行(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="211"/>
+        <location filename="../widgets/mainwindow.cpp" line="215"/>
         <source>&amp;Tools</source>
         <translation>工具(&amp;T)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="213"/>
+        <location filename="../widgets/mainwindow.cpp" line="217"/>
         <source>&amp;Calibrate camera…</source>
         <translation>标定相机(&amp;C)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="215"/>
+        <location filename="../widgets/mainwindow.cpp" line="219"/>
         <source>The camera&apos;s intrinsics and its pose on the robot, with a chessboard on the gripper</source>
         <translation>用夹爪上的棋盘格标定相机内参及其在机器人上的位姿</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="217"/>
+        <location filename="../widgets/mainwindow.cpp" line="221"/>
         <source>&amp;Help</source>
         <translation>帮助(&amp;H)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="218"/>
+        <location filename="../widgets/mainwindow.cpp" line="222"/>
         <source>&amp;About ExploreVLM Console</source>
         <translation>关于 ExploreVLM 控制台(&amp;A)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="230"/>
+        <location filename="../widgets/mainwindow.cpp" line="234"/>
         <source>Scene graph</source>
         <translation>场景图</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="236"/>
+        <location filename="../widgets/mainwindow.cpp" line="240"/>
         <source>Robot</source>
         <translation>机器人</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="237"/>
+        <location filename="../widgets/mainwindow.cpp" line="241"/>
         <source>The 3D view of the simulated world appears here.</source>
         <translation>仿真世界的三维视图将显示在这里。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="242"/>
+        <location filename="../widgets/mainwindow.cpp" line="246"/>
         <source>3D scene</source>
         <translation>三维场景</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="245"/>
+        <location filename="../widgets/mainwindow.cpp" line="249"/>
         <source>Plan</source>
         <translation>计划</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="246"/>
+        <location filename="../widgets/mainwindow.cpp" line="250"/>
         <source>Step approval</source>
         <translation>步骤批准</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="248"/>
+        <location filename="../widgets/mainwindow.cpp" line="252"/>
         <source>Feedback</source>
         <translation>反馈</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="249"/>
+        <location filename="../widgets/mainwindow.cpp" line="253"/>
         <source>Recorded session</source>
         <translation>录制的会话</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="256"/>
+        <location filename="../widgets/mainwindow.cpp" line="260"/>
         <source>&amp;View</source>
         <translation>视图(&amp;V)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="261"/>
+        <location filename="../widgets/mainwindow.cpp" line="265"/>
         <source>Camera: masks</source>
         <translation>相机：掩码</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="262"/>
+        <location filename="../widgets/mainwindow.cpp" line="266"/>
         <source>Camera: boxes</source>
         <translation>相机：边框</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="263"/>
+        <location filename="../widgets/mainwindow.cpp" line="267"/>
         <source>Camera: labels</source>
         <translation>相机：标签</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="264"/>
+        <location filename="../widgets/mainwindow.cpp" line="268"/>
         <source>Camera: the detector&apos;s scores</source>
         <translation>相机：检测器的分数</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="274"/>
+        <location filename="../widgets/mainwindow.cpp" line="278"/>
         <source>Camera: zoom in</source>
         <translation>相机：放大</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="276"/>
+        <location filename="../widgets/mainwindow.cpp" line="280"/>
         <source>Camera: zoom out</source>
         <translation>相机：缩小</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="278"/>
+        <location filename="../widgets/mainwindow.cpp" line="282"/>
         <source>Camera: fit</source>
         <translation>相机：适应窗口</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="285"/>
+        <location filename="../widgets/mainwindow.cpp" line="289"/>
         <source>Idle</source>
         <translation>空闲</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="287"/>
+        <location filename="../widgets/mainwindow.cpp" line="291"/>
         <source>Steps: 0</source>
         <translation>步数：0</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="288"/>
+        <location filename="../widgets/mainwindow.cpp" line="292"/>
         <source>VLM: no calls</source>
         <translation>VLM：无调用</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="292"/>
+        <location filename="../widgets/mainwindow.cpp" line="296"/>
         <source>Cancel call</source>
         <translation>取消调用</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="300"/>
-        <location filename="../widgets/mainwindow.cpp" line="712"/>
+        <location filename="../widgets/mainwindow.cpp" line="304"/>
+        <location filename="../widgets/mainwindow.cpp" line="716"/>
         <source>%1 call in flight: %2 s</source>
         <translation>%1 调用进行中：%2 秒</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="362"/>
+        <location filename="../widgets/mainwindow.cpp" line="366"/>
         <source>Approve every step</source>
         <translation>逐步批准</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="364"/>
+        <location filename="../widgets/mainwindow.cpp" line="368"/>
         <source>Approve steps on marked objects</source>
         <translation>批准涉及标记物体的步骤</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="366"/>
+        <location filename="../widgets/mainwindow.cpp" line="370"/>
         <source>Autonomous</source>
         <translation>自主</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="372"/>
+        <location filename="../widgets/mainwindow.cpp" line="376"/>
         <source>ExploreVLM Console — %1</source>
         <translation>ExploreVLM 控制台 — %1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="378"/>
+        <location filename="../widgets/mainwindow.cpp" line="382"/>
         <source>The scene&apos;s own goal</source>
         <translation>场景自带的目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="572"/>
-        <location filename="../widgets/mainwindow.cpp" line="608"/>
-        <location filename="../widgets/mainwindow.cpp" line="615"/>
+        <location filename="../widgets/mainwindow.cpp" line="576"/>
+        <location filename="../widgets/mainwindow.cpp" line="612"/>
+        <location filename="../widgets/mainwindow.cpp" line="619"/>
         <source>Running</source>
         <translation>运行中</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="616"/>
+        <location filename="../widgets/mainwindow.cpp" line="620"/>
         <source>Running: %1</source>
         <translation>运行中：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="592"/>
+        <location filename="../widgets/mainwindow.cpp" line="596"/>
         <source>Waiting for your approval of step %1</source>
         <translation>等待您批准第 %1 步</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="593"/>
+        <location filename="../widgets/mainwindow.cpp" line="597"/>
         <source>Step %1 waits: %2 — Approve (Ctrl+Return), Edit (Ctrl+E), Skip (Ctrl+K), Insert (Ctrl+I) or Stop (Esc)</source>
         <translation>第 %1 步等待中：%2 — 批准（Ctrl+Return）、编辑（Ctrl+E）、跳过（Ctrl+K）、插入（Ctrl+I）或停止（Esc）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="603"/>
+        <location filename="../widgets/mainwindow.cpp" line="607"/>
         <source>Paused before step %1</source>
         <translation>已在第 %1 步之前暂停</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="605"/>
+        <location filename="../widgets/mainwindow.cpp" line="609"/>
         <source>Paused before %1: press Step for one step, or Pause again to resume</source>
         <translation>已在 %1 之前暂停：按“单步”执行一步，或再次按“暂停”继续</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="566"/>
         <location filename="../widgets/mainwindow.cpp" line="570"/>
+        <location filename="../widgets/mainwindow.cpp" line="574"/>
         <source>Steps: %1</source>
         <translation>步数：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="199"/>
+        <location filename="../widgets/mainwindow.cpp" line="203"/>
         <source>Stop the robot and the run now (Esc). Not a safety function: the pendant&apos;s emergency stop is.</source>
         <translation>立即停止机器人和本次运行（Esc）。这不是安全功能：示教器上的急停才是。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="626"/>
+        <location filename="../widgets/mainwindow.cpp" line="630"/>
         <source>Finished: %1</source>
         <translation>已结束：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="628"/>
+        <location filename="../widgets/mainwindow.cpp" line="632"/>
         <source>Finished after %1 steps: %2</source>
         <translation>%1 步后结束：%2</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="631"/>
+        <location filename="../widgets/mainwindow.cpp" line="635"/>
         <source>Done in %1 steps: %2</source>
         <translation>%1 步完成：%2</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="634"/>
+        <location filename="../widgets/mainwindow.cpp" line="638"/>
         <source>Stopped after %1 steps. The robot holds still; press Run to go on from here, or File › Reset the scene to start over.</source>
         <translation>%1 步后已停止。机器人保持静止；按“运行”从此处继续，或通过 文件 › 重置场景 重新开始。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="639"/>
+        <location filename="../widgets/mainwindow.cpp" line="643"/>
         <source>The planner judges the goal impossible: %1. Check the goal&apos;s wording and the scene graph, then run again.</source>
         <translation>规划器判断目标无法实现：%1。请检查目标的表述和场景图，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="645"/>
+        <location filename="../widgets/mainwindow.cpp" line="649"/>
         <source>The run hit its limit (%1). Look at the feedback for steps that keep failing; raise the limit in Settings if the task is long.</source>
         <translation>运行达到上限（%1）。请在反馈中查看反复失败的步骤；如果任务较长，请在设置中提高上限。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="650"/>
+        <location filename="../widgets/mainwindow.cpp" line="654"/>
         <source>The robot faulted: %1. Clear the fault on the robot, then reset the scene or run again.</source>
         <translation>机器人故障：%1。请清除机器人上的故障，然后重置场景或重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="655"/>
+        <location filename="../widgets/mainwindow.cpp" line="659"/>
         <source>The planner could not go on: %1. Nothing was executed for it. Check the goal, the VLM settings or the prompts, then run again.</source>
         <translation>规划器无法继续：%1。未因此执行任何动作。请检查目标、VLM 设置或提示词，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="660"/>
+        <location filename="../widgets/mainwindow.cpp" line="664"/>
         <source>Perception failed: %1. Nothing moved. Check the camera and the VLM settings, or switch perception to offline in Settings.</source>
         <translation>感知失败：%1。机器人未动作。请检查相机和 VLM 设置，或在设置中将感知切换为离线。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="665"/>
+        <location filename="../widgets/mainwindow.cpp" line="669"/>
         <source>The validator could not judge the last step: %1. Nothing moved after it. Check the VLM settings or the validator&apos;s prompt, or switch the validator to offline in Settings, then run again.</source>
         <translation>验证器无法判断上一步：%1。此后没有任何动作。请检查 VLM 设置或验证器的提示词，或在设置中将验证器切换为离线，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="671"/>
+        <location filename="../widgets/mainwindow.cpp" line="675"/>
         <source>The planner gave up on a step that kept failing: %1. The goal may still be reachable: look at why the step fails (the feedback), fix the scene or the robot, and press Run to go on from here.</source>
         <translation>规划器放弃了一个反复失败的步骤：%1。目标可能仍可达成：查看该步骤失败的原因（反馈），修正场景或机器人，然后按“运行”从这里继续。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="696"/>
+        <location filename="../widgets/mainwindow.cpp" line="700"/>
         <source>VLM: %1 calls, %2 + %3 tokens, $%4</source>
         <translation>VLM：%1 次调用，%2 + %3 个 token，$%4</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="752"/>
+        <location filename="../widgets/mainwindow.cpp" line="756"/>
         <source>Quit while a task runs?</source>
         <translation>任务运行中，确定退出？</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="753"/>
+        <location filename="../widgets/mainwindow.cpp" line="757"/>
         <source>A task is running. Quitting stops the robot and ends the run.</source>
         <translation>有任务正在运行。退出将停止机器人并结束运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="769"/>
+        <location filename="../widgets/mainwindow.cpp" line="773"/>
         <source>Open a recorded session</source>
         <translation>打开录制的会话</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="786"/>
+        <location filename="../widgets/mainwindow.cpp" line="789"/>
+        <source>Open benchmark results (a bench tables folder)</source>
+        <translation>打开基准测试结果（bench tables 输出的文件夹）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="819"/>
         <source>A task is running; stop it before opening a recorded session.</source>
         <translation>有任务正在运行；请先停止，再打开录制的会话。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="796"/>
+        <location filename="../widgets/mainwindow.cpp" line="829"/>
         <source>Showing a recorded session: step through it in the Recorded session panel. Press Run to work on the live scene again.</source>
         <translation>正在显示录制的会话：请在“录制的会话”面板中逐步查看。按“运行”回到实时场景。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="802"/>
+        <location filename="../widgets/mainwindow.cpp" line="835"/>
         <source>About ExploreVLM Console</source>
         <translation>关于 ExploreVLM 控制台</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="803"/>
+        <location filename="../widgets/mainwindow.cpp" line="836"/>
         <source>&lt;p&gt;&lt;b&gt;ExploreVLM Console&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;Closed-loop robot task planning with vision-language models: scene graph, dual-stage planner with self-reflection, and an execution validator after every step.&lt;/p&gt;</source>
         <translation>&lt;p&gt;&lt;b&gt;ExploreVLM 控制台&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;基于视觉语言模型的闭环机器人任务规划：场景图、带自我反思的双阶段规划器，以及每一步之后的执行验证器。&lt;/p&gt;</translation>
     </message>
@@ -1269,6 +1279,119 @@
         <location filename="../widgets/prompteditor.cpp" line="262"/>
         <source>Saved; the next %1 call uses it.</source>
         <translation>已保存；下一次 %1 调用将使用它。</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::widgets::ResultsWindow</name>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="22"/>
+        <source>Benchmark results</source>
+        <translation>基准测试结果</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="33"/>
+        <source>Tables and charts</source>
+        <translation>表格与图表</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="38"/>
+        <source>Every cell</source>
+        <translation>全部单元格</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="47"/>
+        <source>%1 holds no tables.md and tables.json: open the folder that explorevlm-cli bench tables --out wrote (or bench merge --out).</source>
+        <translation>%1 中没有 tables.md 和 tables.json：请打开 explorevlm-cli bench tables --out（或 bench merge --out）写入的文件夹。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="56"/>
+        <source>%1 cannot be read (%2): run bench tables again to rewrite it.</source>
+        <translation>无法读取 %1（%2）：请重新运行 bench tables 以重写它。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="58"/>
+        <source>no cells</source>
+        <translation>没有单元格</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="71"/>
+        <source>table</source>
+        <translation>表</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="71"/>
+        <source>task</source>
+        <translation>任务</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="71"/>
+        <source>method</source>
+        <translation>方法</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="72"/>
+        <source>ablation</source>
+        <translation>消融</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="72"/>
+        <source>trials</source>
+        <translation>试验次数</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="72"/>
+        <source>success</source>
+        <translation>成功率</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="73"/>
+        <source>95 % low</source>
+        <translation>95 % 下限</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="73"/>
+        <source>95 % high</source>
+        <translation>95 % 上限</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="73"/>
+        <source>paper</source>
+        <translation>论文</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="74"/>
+        <source>mean steps</source>
+        <translation>平均步数</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="74"/>
+        <source>planner calls</source>
+        <translation>规划器调用</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="74"/>
+        <source>validator calls</source>
+        <translation>验证器调用</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="75"/>
+        <source>s per trial</source>
+        <translation>每次试验秒数</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="106"/>
+        <source>%1: %2 trials are still missing (other shards); the figures count the trials done. Settings: %3</source>
+        <translation>%1：仍缺少 %2 次试验（其他分片）；数字只统计已完成的试验。设置：%3</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="111"/>
+        <source>%1: every trial done. Settings: %2</source>
+        <translation>%1：所有试验已完成。设置：%2</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="113"/>
+        <source>Benchmark results: %1</source>
+        <translation>基准测试结果：%1</translation>
     </message>
 </context>
 <context>

@@ -6,6 +6,7 @@
 #include "widgets/feedbackview.h"
 #include "widgets/graphview.h"
 #include "widgets/planview.h"
+#include "widgets/resultswindow.h"
 #include "widgets/robotstatusview.h"
 #include "widgets/sessionplayer.h"
 
@@ -105,6 +106,9 @@ void MainWindow::createActions() {
         file->addAction(tr("&Open a recorded session…"), this, &MainWindow::chooseSession);
     open->setObjectName(QStringLiteral("actionOpenSession"));
     open->setShortcut(QKeySequence::Open);
+    QAction* results =
+        file->addAction(tr("Open &benchmark results…"), this, &MainWindow::chooseResults);
+    results->setObjectName(QStringLiteral("actionOpenResults"));
     QAction* reset =
         file->addAction(tr("&Reset the scene"), this, &MainWindow::resetSceneRequested);
     reset->setObjectName(QStringLiteral("actionResetScene"));
@@ -779,6 +783,35 @@ void MainWindow::chooseSession() {
         }
     });
     dialog->show();
+}
+
+void MainWindow::chooseResults() {
+    auto* dialog = new QFileDialog(this, tr("Open benchmark results (a bench tables folder)"));
+    dialog->setObjectName(QStringLiteral("openResultsDialog"));
+    dialog->setAttribute(Qt::WA_DeleteOnClose);
+    dialog->setFileMode(QFileDialog::Directory);
+    dialog->setOption(QFileDialog::ShowDirsOnly);
+    dialog->setOption(QFileDialog::DontUseNativeDialog);
+    dialog->setModal(false);
+    connect(dialog, &QFileDialog::fileSelected, this, [this](const QString& folder) {
+        if (!folder.isEmpty()) {
+            openResults(folder);
+        }
+    });
+    dialog->show();
+}
+
+bool MainWindow::openResults(const QString& folder) {
+    if (!m_results) {
+        m_results = new ResultsWindow(this);
+    }
+    if (!m_results->open(folder)) {
+        showError(m_results->problem());
+        return false;
+    }
+    m_results->show();
+    m_results->raise();
+    return true;
 }
 
 bool MainWindow::openSession(const QString& folder) {

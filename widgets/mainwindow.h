@@ -29,6 +29,7 @@ class CameraView;
 class ConsoleModel;
 class FeedbackView;
 class PlanView;
+class ResultsWindow;
 class RobotStatusView;
 class SceneGraphView;
 class SessionPlayer;
@@ -52,6 +53,10 @@ public:
     /// Opens a recorded session in the panels; refused while a task runs. False with the
     /// reason in the banner.
     bool openSession(const QString& folder);
+    /// Opens a `bench tables` folder in the results window (shown); false with the reason in the
+    /// banner. The window is kept and reused.
+    bool openResults(const QString& folder);
+    ResultsWindow* resultsWindow() const { return m_results; }
     /// Makes the 3D scene dock's content the first time the dock shows (the composition root
     /// knows the world). Until then no OpenGL widget exists: with one showing, Qt composes the
     /// whole window through OpenGL, which costs a machine without a GPU dearly.
@@ -145,7 +150,10 @@ private:
     void showAbout();
     /// File › Open a recorded session…: a folder dialog whose choice opens in the panels.
     void chooseSession();
+    /// File › Open benchmark results…: a folder dialog for a bench tables folder.
+    void chooseResults();
 
+    ResultsWindow* m_results = nullptr;
     CameraView* m_camera;
     SceneGraphView* m_graph;
     PlanView* m_plan;

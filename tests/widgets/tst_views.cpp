@@ -12,16 +12,20 @@
 #include "widgets/mainwindow.h"
 #include "widgets/planview.h"
 #include "widgets/prompteditor.h"
+#include "widgets/resultswindow.h"
 #include "widgets/settingsdialog.h"
 
 #include <QComboBox>
 #include <QDockWidget>
+#include <QImage>
 #include <QLabel>
 #include <QLineEdit>
 #include <QPlainTextEdit>
 #include <QSettings>
+#include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QTextBrowser>
 #include <QTreeWidget>
 
 #include <nlohmann/json.hpp>
@@ -79,6 +83,7 @@ private slots:
     void promptEditTakesEffectAtTheNextCall();
     void settingsDialogMasksTheKey();
     void layoutIsRestored();
+    void resultsWindowShowsTablesAndCharts();
 
 private:
     QTemporaryDir m_home;
@@ -310,6 +315,43 @@ void TestViews::layoutIsRestored() {
     QVERIFY(QTest::qWaitForWindowExposed(&again));
     QVERIFY(!again.findChild<QDockWidget*>(QStringLiteral("dockFeedback"))->isVisible());
     QVERIFY(again.findChild<QDockWidget*>(QStringLiteral("dockGraph"))->isVisible());
+}
+
+void TestViews::resultsWindowShowsTablesAndCharts() {
+    // A bench tables folder as the runner writes it: the Markdown names its chart beside it.
+    QTemporaryDir dir;
+    QImage chart(200, 100, QImage::Format_RGB32);
+    chart.fill(Qt::blue);
+    QVERIFY(chart.save(dir.filePath("table1.png")));
+    QFile md(dir.filePath("tables.md"));
+    QVERIFY(md.open(QIODevice::WriteOnly));
+    md.write("# Results\n\n## Table I: results of comparative studies\n\n| Task | ExploreVLM |\n"
+             "|---|---|\n| task2_bread_plate | 100 % [72–100] (100 %) |\n\n"
+             "![Table I](table1.png)\n");
+    md.close();
+    QFile json(dir.filePath("tables.json"));
+    QVERIFY(json.open(QIODevice::WriteOnly));
+    json.write(R"({"settings": {"trials": 10}, "missing_trials": 4, "cells": [
+        {"table": "table1", "task": "task2_bread_plate", "method": "explorevlm",
+         "ablation": "none", "trials": 10, "success_rate": 1.0, "interval95": [0.72, 1.0],
+         "paper": 1.0, "mean_steps": 5.3, "planner_calls": 6.3, "validator_calls": 5.3,
+         "wall_s_per_trial": 0.1}]})");
+    json.close();
+    MainWindow window;
+    QVERIFY(window.openResults(dir.path()));
+    ResultsWindow* r = window.resultsWindow();
+    QVERIFY(r && r->isVisible());
+    QVERIFY(r->tablesView()->toPlainText().contains("Table I: results of comparative studies"));
+    const QVariant image =
+        r->tablesView()->document()->resource(QTextDocument::ImageResource, QUrl("table1.png"));
+    QVERIFY2(image.isValid() && !image.value<QImage>().isNull(), "the chart did not load");
+    QCOMPARE(r->cellsView()->rowCount(), 1);
+    QCOMPARE(r->cellsView()->item(0, 1)->text(), QStringLiteral("task2_bread_plate"));
+    QVERIFY(r->findChild<QLabel*>("resultsStatus")->text().contains("4 trials are still missing"));
+    // A folder of something else says what to open instead.
+    QTemporaryDir empty;
+    QVERIFY(!window.openResults(empty.path()));
+    QVERIFY(r->problem().contains("bench tables --out"));
 }
 
 QTEST_MAIN(TestViews)
