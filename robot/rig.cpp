@@ -17,6 +17,7 @@
 #include <QLoggingCategory>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <mutex>
@@ -259,6 +260,8 @@ public:
         const int k = c.robotPortOffset;
         o.ports = {30004 + k, 30001 + k, 30002 + k, 29999 + k, 63352 + k};
         o.speedSlider = c.robotSpeed;
+        o.rtde.silenceLimit =
+            std::chrono::milliseconds(static_cast<long>(std::lround(c.robotSilenceLimit * 1000)));
         o.flangeToTcp = ur5ArmModel().flangeToTcp;
         o.knowledge = &KnowledgeBase::builtIn();
         return o;
@@ -387,6 +390,11 @@ std::optional<std::string> rigProblem(const RigConfig& c) {
     if (!std::isfinite(c.robotSpeed) || c.robotSpeed <= 0 || c.robotSpeed > 1) {
         return "the UR's speed slider must be above 0 and at most 1, not " +
                std::to_string(c.robotSpeed);
+    }
+    if (!std::isfinite(c.robotSilenceLimit) || c.robotSilenceLimit < 0.02 ||
+        c.robotSilenceLimit > 5) {
+        return "the UR's RTDE silence limit must be from 0.02 to 5 s, not " +
+               std::to_string(c.robotSilenceLimit);
     }
     if (!known(cameraKinds(), c.camera)) {
         return "camera '" + c.camera + "' is not a kind this build reads; use " +

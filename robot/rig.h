@@ -44,6 +44,10 @@ struct RigConfig {
     int robotPortOffset = 0;   ///< added to the UR's ports (an emulator beside another)
     double robotSpeed = 0.1;   ///< the UR's speed slider, 0..1 (starts low, as on the pendant)
     bool robotPowerOn = false; ///< power the UR on and release its brakes after connecting
+    /// How long the UR's RTDE stream may fall silent before the driver takes the controller for
+    /// down and stops (s). Strict in the lab; a test's in-process emulator on a loaded machine
+    /// needs more.
+    double robotSilenceLimit = 0.1;
     /// "sim" (the simulated D435, rendered offscreen), "realsense" (a D435 through V4L2),
     /// "uvc" (a colour-only webcam), "folder" (recorded frames replayed)
     std::string camera = "sim";

@@ -470,6 +470,7 @@ void TestUrRobot::theLoopOpensDoorsAndReachesIntoShelves() {
     c.robotPortOffset = offset;
     c.robotSpeed = 1.0;
     c.robotPowerOn = true;
+    c.robotSilenceLimit = 0.5; // the in-process emulator on a loaded machine, as in Lab
     c.scene = "task4_refrigerate";
     const auto rig = robot::makeRig(c);
     GeometricPerception perception(KnowledgeBase::builtIn());
