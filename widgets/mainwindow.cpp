@@ -770,35 +770,32 @@ void MainWindow::chooseSession() {
     // Not modal and not the platform's own dialog: Stop stays reachable while it is open, and
     // the dialog is a widget of this window (tests find it by its name).
     const QString start = QSettings().value(QStringLiteral("sessions/dir")).toString();
-    auto* dialog = new QFileDialog(this, tr("Open a recorded session"), start);
-    dialog->setObjectName(QStringLiteral("openSessionDialog"));
+    chooseFolder(tr("Open a recorded session"), QStringLiteral("openSessionDialog"), start,
+                 [this](const QString& folder) { openSession(folder); });
+}
+
+void MainWindow::chooseFolder(const QString& title, const QString& name, const QString& start,
+                              std::function<void(const QString&)> chosen) {
+    auto* dialog = new QFileDialog(this, title, start);
+    dialog->setObjectName(name);
     dialog->setAttribute(Qt::WA_DeleteOnClose);
     dialog->setFileMode(QFileDialog::Directory);
     dialog->setOption(QFileDialog::ShowDirsOnly);
     dialog->setOption(QFileDialog::DontUseNativeDialog);
     dialog->setModal(false);
-    connect(dialog, &QFileDialog::fileSelected, this, [this](const QString& folder) {
-        if (!folder.isEmpty()) {
-            openSession(folder);
-        }
-    });
+    connect(dialog, &QFileDialog::fileSelected, this,
+            [chosen = std::move(chosen)](const QString& folder) {
+                if (!folder.isEmpty()) {
+                    chosen(folder);
+                }
+            });
     dialog->show();
 }
 
 void MainWindow::chooseResults() {
-    auto* dialog = new QFileDialog(this, tr("Open benchmark results (a bench tables folder)"));
-    dialog->setObjectName(QStringLiteral("openResultsDialog"));
-    dialog->setAttribute(Qt::WA_DeleteOnClose);
-    dialog->setFileMode(QFileDialog::Directory);
-    dialog->setOption(QFileDialog::ShowDirsOnly);
-    dialog->setOption(QFileDialog::DontUseNativeDialog);
-    dialog->setModal(false);
-    connect(dialog, &QFileDialog::fileSelected, this, [this](const QString& folder) {
-        if (!folder.isEmpty()) {
-            openResults(folder);
-        }
-    });
-    dialog->show();
+    chooseFolder(tr("Open benchmark results (a bench tables folder)"),
+                 QStringLiteral("openResultsDialog"), QString(),
+                 [this](const QString& folder) { openResults(folder); });
 }
 
 bool MainWindow::openResults(const QString& folder) {

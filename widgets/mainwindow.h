@@ -152,6 +152,10 @@ private:
     void chooseSession();
     /// File › Open benchmark results…: a folder dialog for a bench tables folder.
     void chooseResults();
+    /// A folder dialog that is not modal and not the platform's own (Stop stays reachable, and
+    /// tests find it by `name`); `chosen` gets the folder picked.
+    void chooseFolder(const QString& title, const QString& name, const QString& start,
+                      std::function<void(const QString&)> chosen);
 
     ResultsWindow* m_results = nullptr;
     CameraView* m_camera;

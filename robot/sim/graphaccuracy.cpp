@@ -71,15 +71,7 @@ void GraphAccuracy::add(const GraphAccuracy& o) {
 
 SceneGraph visibleTruthGraph(const World& world, const SimulatedCamera::Truth& truth,
                              int minPixels) {
-    std::vector<int> pixels(truth.objectIds.size() + 1, 0);
-    for (int y = 0; y < truth.ids.rows; ++y) {
-        const auto* row = truth.ids.ptr<std::uint16_t>(y);
-        for (int x = 0; x < truth.ids.cols; ++x) {
-            if (row[x] < pixels.size()) {
-                ++pixels[row[x]];
-            }
-        }
-    }
+    const std::vector<int> pixels = truth.pixelsPerInstance();
     SceneGraph g;
     std::vector<ObjectBox> boxes;
     std::set<std::string> visible;

@@ -76,6 +76,19 @@ Frame SimulatedCamera::capture() {
     return frame;
 }
 
+std::vector<int> SimulatedCamera::Truth::pixelsPerInstance() const {
+    std::vector<int> pixels(objectIds.size() + 1, 0);
+    for (int y = 0; y < ids.rows; ++y) {
+        const auto* row = ids.ptr<std::uint16_t>(y);
+        for (int x = 0; x < ids.cols; ++x) {
+            if (row[x] < pixels.size()) {
+                ++pixels[row[x]];
+            }
+        }
+    }
+    return pixels;
+}
+
 std::string detectorLabel(const std::string& category) {
     std::string out = category;
     std::replace(out.begin(), out.end(), '_', ' ');
@@ -93,15 +106,7 @@ std::vector<Detection> SimulatedDetector::detect(const Frame& frame) {
                                     std::to_string(truth.sequence) + "), not on frame " +
                                     std::to_string(frame.sequence));
     }
-    std::vector<int> pixels(truth.objectIds.size() + 1, 0);
-    for (int y = 0; y < truth.ids.rows; ++y) {
-        const auto* row = truth.ids.ptr<std::uint16_t>(y);
-        for (int x = 0; x < truth.ids.cols; ++x) {
-            if (row[x] < pixels.size()) {
-                ++pixels[row[x]];
-            }
-        }
-    }
+    const std::vector<int> pixels = truth.pixelsPerInstance();
     std::vector<Detection> out;
     std::vector<std::size_t> instances;
     for (std::size_t k = 1; k < pixels.size(); ++k) {

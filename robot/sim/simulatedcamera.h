@@ -47,6 +47,8 @@ public:
         /// hull of its corners in the image), to tell how much of it is hidden.
         std::vector<double> silhouettePixels;
         Eigen::Isometry3d cameraToBase = Eigen::Isometry3d::Identity(); ///< the true pose
+        /// [k]: how many pixels instance k shows ([0]: the background).
+        std::vector<int> pixelsPerInstance() const;
     };
     const Truth& lastTruth() const { return m_truth; }
 
