@@ -147,6 +147,10 @@ RigFlags::RigFlags()
     , robotPowerOn(QStringLiteral("robot-power-on"),
                    QStringLiteral("Power the UR on and release its brakes after connecting "
                                   "(the emulator, or a cell cleared for it)."))
+    , robotSilenceLimit(QStringLiteral("robot-silence-limit"),
+                        QStringLiteral("How long the UR's RTDE stream may fall silent before the "
+                                       "driver stops, 0.02 to 5 s (default 0.1)."),
+                        QStringLiteral("s"), QStringLiteral("0.1"))
     , camera(QStringLiteral("camera"),
              QStringLiteral("The camera to read: %1 (default sim, the simulated D435).")
                  .arg(kindList(robot::cameraKinds())),
@@ -199,10 +203,10 @@ RigFlags::RigFlags()
                       QStringLiteral("profile|file"), QStringLiteral("none")) {}
 
 void RigFlags::addTo(QCommandLineParser& parser) const {
-    parser.addOptions({robot, robotHost, robotPortOffset, robotSpeed, robotPowerOn, camera,
-                       cameraDevice, calibration, detector, detectorUrl, detectorModel,
-                       detectorGrounding, detectorKeyEnv, boxThreshold, textThreshold,
-                       perceptionNoise});
+    parser.addOptions({robot, robotHost, robotPortOffset, robotSpeed, robotPowerOn,
+                       robotSilenceLimit, camera, cameraDevice, calibration, detector, detectorUrl,
+                       detectorModel, detectorGrounding, detectorKeyEnv, boxThreshold,
+                       textThreshold, perceptionNoise});
 }
 
 std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QString& command,
@@ -220,6 +224,11 @@ std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QStrin
                           QStringLiteral("--robot-speed takes a number above 0, at most 1"));
     }
     config.robotPowerOn = parser.isSet(robotPowerOn);
+    config.robotSilenceLimit = parser.value(robotSilenceLimit).toDouble(&ok);
+    if (!ok) {
+        return usageError(command,
+                          QStringLiteral("--robot-silence-limit takes seconds, 0.02 to 5"));
+    }
     config.camera = parser.value(camera).toStdString();
     config.cameraDevice = parser.value(cameraDevice).toStdString();
     config.calibrationFile = parser.value(calibration).toStdString();

@@ -77,6 +77,7 @@ struct RigFlags {
     QCommandLineOption robotPortOffset;
     QCommandLineOption robotSpeed;
     QCommandLineOption robotPowerOn;
+    QCommandLineOption robotSilenceLimit;
     QCommandLineOption camera;
     QCommandLineOption cameraDevice;
     QCommandLineOption calibration;

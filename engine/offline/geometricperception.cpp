@@ -2,6 +2,8 @@
 
 #include "engine/knowledgebase.h"
 
+#include <opencv2/core.hpp>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -138,6 +140,57 @@ void keepSurfaces(std::vector<Eigen::Vector3d>& points, const std::vector<int>& 
         }
     }
     points = std::move(kept);
+}
+
+/// The detections that repeat a better-scored one: a detector that finds an object twice (two
+/// boxes of one label, or of two labels, over nearly the same pixels) would make two nodes of
+/// it. Masks are compared where their boxes meet: the same label from 60 % overlap of the
+/// union, another label from 85 %.
+std::vector<bool> duplicateDetections(const std::vector<Detection>& detections) {
+    std::vector<bool> out(detections.size(), false);
+    std::vector<std::size_t> order(detections.size());
+    for (std::size_t i = 0; i < order.size(); ++i) {
+        order[i] = i;
+    }
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return detections[a].score > detections[b].score;
+    });
+    std::vector<int> area(detections.size(), -1);
+    auto areaOf = [&](std::size_t i) {
+        if (area[i] < 0) {
+            area[i] = detections[i].mask.empty() ? 0 : cv::countNonZero(detections[i].mask);
+        }
+        return area[i];
+    };
+    for (std::size_t x = 0; x < order.size(); ++x) {
+        const std::size_t a = order[x];
+        if (out[a]) {
+            continue;
+        }
+        const Detection& A = detections[a];
+        const cv::Rect ra(A.box.x, A.box.y, A.box.width, A.box.height);
+        for (std::size_t y = x + 1; y < order.size(); ++y) {
+            const std::size_t b = order[y];
+            const Detection& B = detections[b];
+            if (out[b] || A.mask.empty() || B.mask.size() != A.mask.size()) {
+                continue;
+            }
+            const cv::Rect rb(B.box.x, B.box.y, B.box.width, B.box.height);
+            const cv::Rect both = (ra & rb) & cv::Rect(0, 0, A.mask.cols, A.mask.rows);
+            if (both.area() <= 0) {
+                continue;
+            }
+            cv::Mat common;
+            cv::bitwise_and(A.mask(both), B.mask(both), common);
+            const int inter = cv::countNonZero(common);
+            const int uni = areaOf(a) + areaOf(b) - inter;
+            const double iou = uni > 0 ? static_cast<double>(inter) / uni : 0.0;
+            if (iou > (A.label == B.label ? 0.6 : 0.85)) {
+                out[b] = true;
+            }
+        }
+    }
+    return out;
 }
 
 double percentile(std::vector<double>& v, double p) {
@@ -452,8 +505,12 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
                                          const std::vector<Detection>& detections,
                                          const std::string& /*goal*/) {
     const CameraIntrinsics& k = frame.intrinsics;
+    const std::vector<bool> duplicate = duplicateDetections(detections);
     std::vector<Seen> seen;
     for (std::size_t di = 0; di < detections.size(); ++di) {
+        if (duplicate[di]) {
+            continue;
+        }
         const Detection& d = detections[di];
         Seen s;
         s.detection = di;

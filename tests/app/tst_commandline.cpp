@@ -911,9 +911,11 @@ void TestCommandLine::runDrivesTheEmulatedUrToTheGoal() {
     QProcess emulator;
     emulator.start(cli, {"ur-emulator", "--port-offset", "1800", "--scene", "task2_bread_plate"});
     QVERIFY(emulator.waitForReadyRead(10000));
-    const Run r = run(cli, {"run", "--robot", "ur", "--robot-host", "127.0.0.1",
-                            "--robot-port-offset", "1800", "--robot-power-on", "--robot-speed", "1",
-                            "--scene", "task2_bread_plate", "--trials", "1"});
+    const Run r =
+        run(cli, {"run", "--robot", "ur", "--robot-host", "127.0.0.1", "--robot-port-offset",
+                  "1800", "--robot-power-on", "--robot-speed", "1",
+                  // two processes on a loaded machine: as the driver tests allow
+                  "--robot-silence-limit", "0.5", "--scene", "task2_bread_plate", "--trials", "1"});
     emulator.terminate();
     emulator.waitForFinished(10000);
     QVERIFY2(r.exitCode == 0, qPrintable(r.err + r.out));
