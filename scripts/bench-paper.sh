@@ -2,7 +2,8 @@
 # Reproduces the offline counterparts of the paper's tables on the simulated world and prints one
 # summary line per run (success with its 95 % interval, mean steps, planner and validator calls):
 #   Table I  (full system): the five paper tasks, 10 seeded trials, 50 % and 0 % failure injection
-#   Table II (ablations):   task 5, 10 seeded trials, 50 % failure injection
+#   Table II (ablations):   task 5, 10 seeded trials, 50 % failure injection (explorevlm-cli
+#                           bench tables writes both tables as Markdown, CSV, JSON and charts)
 #   replanning policy:      task 5, every step (Algorithm 1) against on-change
 # Then the engine's own cost per loop iteration, the simulator's render and primitive times, and
 # the VLM modules' calls and prompt bytes per step on the hand-written replays.
@@ -18,7 +19,7 @@ for t in $tasks; do "$cli" run --scene "$t" --trials "$trials" --failure-rate 0.
 echo "== Table I: full system, no failure injection"
 for t in $tasks; do "$cli" run --scene "$t" --trials "$trials" --failure-rate 0 --quiet; done
 echo "== Table II: ablations on task 5, 50 % failure injection"
-for a in none no-graph no-dual-stage no-validator; do
+for a in none no-graph no-dual-stage no-validator no-validator-replan; do
   "$cli" run --scene task5_fruit_drawer --trials "$trials" --ablation "$a" --quiet
 done
 echo "== Replanning policy on task 5, 50 % failure injection"
