@@ -237,7 +237,9 @@ void TestUrEmulator::programsMoveTheArmAndReportThroughRegisters() {
     const RtdeState s = c.latest();
     QCOMPARE(s.registers[0], 7);
     QCOMPARE(s.registers[1], 1);
-    QVERIFY(!s.programRunning());
+    // The program's end reaches RTDE at its next packet, which may come after the primary
+    // interface's "stopped" (a loaded machine, a sanitizer): wait for it.
+    QVERIFY(waitFor([&] { return !c.latest().programRunning(); }));
     QVERIFY(std::abs(s.q[0] - 0.2) < 0.01);
 }
 
