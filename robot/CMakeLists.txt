@@ -13,6 +13,7 @@ add_library(evlm_robot STATIC
     detect/detectorclients.cpp detect/detectorclients.h
     detect/detectserver.cpp detect/detectserver.h
     detect/scenedetector.cpp detect/scenedetector.h
+    sim/bddl.cpp sim/bddl.h
     sim/calibrationboard.cpp sim/calibrationboard.h
     sim/graphaccuracy.cpp sim/graphaccuracy.h
     sim/perceptionnoise.cpp sim/perceptionnoise.h

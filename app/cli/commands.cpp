@@ -32,6 +32,8 @@ const QList<Command>& commands() {
         {"scenes", "List the shipped scenes and their goals.", &runScenes},
         {"render", "Render a scene's camera images, detections and true state to a folder.",
          &runRender},
+        {"import-bddl", "Import BDDL problem files (LIBERO's dialect) as scene files.",
+         &runImportBddl},
         {"bench-sim", "Measure rendering and primitive times on the paper scenes.", &runBenchSim},
         {"bench-engine", "Measure the engine's work per loop iteration at 30 and 300 objects.",
          &runBenchEngine},
@@ -72,7 +74,7 @@ const QList<Command>& commands() {
 std::optional<int> parseCommand(QCommandLineParser& parser, const QStringList& arguments,
                                 const QString& name,
                                 std::initializer_list<const QCommandLineOption*> required,
-                                const QStringList& repeatable) {
+                                const QStringList& repeatable, bool positional) {
     const QCommandLineOption help({QStringLiteral("h"), QStringLiteral("help")},
                                   QStringLiteral("Show this help."));
     parser.addOption(help);
@@ -83,7 +85,7 @@ std::optional<int> parseCommand(QCommandLineParser& parser, const QStringList& a
         std::fputs(qPrintable(parser.helpText()), stdout);
         return ExitOk;
     }
-    if (!parser.positionalArguments().isEmpty()) {
+    if (!positional && !parser.positionalArguments().isEmpty()) {
         return usageError(name, QStringLiteral("unexpected argument '%1'")
                                     .arg(parser.positionalArguments().constFirst()));
     }

@@ -51,6 +51,7 @@ int runCalibrate(const QStringList& arguments);
 int runBenchDetect(const QStringList& arguments);
 int runBenchPerception(const QStringList& arguments);
 int runBench(const QStringList& arguments);
+int runImportBddl(const QStringList& arguments);
 
 // Shared by the subcommands: messages in one format, with the exit code they return.
 int usageError(const QString& command, const QString& message);
@@ -59,11 +60,11 @@ int inputError(const QString& command, const QString& message);
 /// Adds --help, parses, prints the help when asked, and refuses stray arguments and missing
 /// required options. Returns the exit code when the command should end here.
 /// Refuses a flag given twice, unless it is among `repeatable`, and an empty value of a
-/// required one.
+/// required one. Positional arguments are refused unless `positional`.
 std::optional<int> parseCommand(QCommandLineParser& parser, const QStringList& arguments,
                                 const QString& name,
                                 std::initializer_list<const QCommandLineOption*> required = {},
-                                const QStringList& repeatable = {});
+                                const QStringList& repeatable = {}, bool positional = false);
 
 /// A scene given as a file, or as the name of a shipped scene ("task5_fruit_drawer").
 std::string scenePath(const QString& value);

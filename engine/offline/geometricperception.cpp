@@ -368,7 +368,10 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
         return container[b] && !(openable[b] && !objects[b].open) && ca.x() > B.min.x() - 0.01 &&
                ca.x() < B.max.x() + 0.01 && ca.y() > B.min.y() - 0.01 &&
                ca.y() < B.max.y() + 0.01 && A.min.z() > B.min.z() - 0.02 &&
-               A.max.z() < B.max.z() + 0.03 && B.size().prod() > A.size().prod();
+               A.max.z() < B.max.z() + 0.03 && B.size().prod() > A.size().prod() &&
+               // What is inside fits within the container's footprint: a table's top, which
+               // has no height and so no volume, is never inside a deep basket on it.
+               A.size().x() < B.size().x() + 0.02 && A.size().y() < B.size().y() + 0.02;
     };
     for (std::size_t a = 0; a < objects.size() && !supports; ++a) {
         const Box3& A = boxes[a];

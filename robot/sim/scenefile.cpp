@@ -224,6 +224,50 @@ Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
 
 } // namespace
 
+json sceneObjectJson(const Object& o) {
+    auto round = [](double v) {
+        return std::round(v * 10000.0) / 10000.0;
+    };
+    auto vec = [&](const auto& v) {
+        return json::array({round(v[0]), round(v[1]), round(v[2])});
+    };
+    json j = {{"id", o.id}, {"category", o.category}};
+    if (!o.color.empty()) {
+        j["color"] = o.color;
+    } else {
+        j["rgb"] = vec(o.rgb.template cast<double>());
+    }
+    j["shape"] = std::string(nameOf(o.shape));
+    j["size"] = vec(o.size);
+    switch (o.placement.kind) {
+    case Placement::Kind::Fixed:
+        j["position"] = vec(o.placement.position);
+        break;
+    case Placement::Kind::On:
+    case Placement::Kind::In:
+        j[o.placement.kind == Placement::Kind::On ? "on" : "in"] = o.placement.parent;
+        j["at"] = json::array({round(o.placement.offset.x()), round(o.placement.offset.y())});
+        break;
+    case Placement::Kind::Held:
+        j["held"] = true;
+        break;
+    }
+    if (o.isOpenable()) {
+        j["mechanism"] = std::string(nameOf(o.mechanism));
+        j["state"] = o.open ? "open" : "closed";
+        if (o.mechanism == Mechanism::Drawer) {
+            j["travel"] = round(o.travel);
+        }
+    }
+    if (!o.partOf.empty()) {
+        j["part_of"] = o.partOf;
+    }
+    if (std::abs(o.wall - 0.01) > 1e-9) {
+        j["wall"] = round(o.wall);
+    }
+    return j;
+}
+
 std::optional<Eigen::Vector3f> namedColor(std::string_view name) {
     auto it = colorTable().find(name);
     if (it == colorTable().end()) {

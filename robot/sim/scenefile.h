@@ -42,6 +42,9 @@ struct Scene {
 Scene loadScene(const std::string& path, const KnowledgeBase& kb);
 Scene parseScene(const nlohmann::json& j, const std::string& file, const KnowledgeBase& kb);
 
+/// An object as a scene file writes it (resources/scenes/README.md): what readObject reads back.
+nlohmann::json sceneObjectJson(const Object& object);
+
 /// The scene files shipped in resources/scenes, sorted by name.
 std::vector<std::string> shippedScenes();
 

@@ -132,6 +132,7 @@ private slots:
     void maskNamesTheDetection();
     void colourNames_data();
     void colourNames();
+    void nothingLargerThanAContainerIsInsideIt();
 };
 
 void TestGeometricPerception::relationsOnTheTable() {
@@ -260,6 +261,32 @@ void TestGeometricPerception::colourNames() {
     QFETCH(int, b);
     QFETCH(QString, name);
     QCOMPARE(QString::fromStdString(colorName(r, g, b)), name);
+}
+
+void TestGeometricPerception::nothingLargerThanAContainerIsInsideIt() {
+    // A deep basket over the middle of the table: the table's top (a box without height, its
+    // centre within the basket's footprint) must not become "inside the basket", or everything
+    // on the table would be in the basket through it (a false success on "put X in the
+    // basket" found by an imported BDDL task).
+    const std::vector<ObjectBox> boxes = {
+        {"table", "table", {0.19, -0.53, 0.0}, {0.91, 0.53, 0.0}, false},
+        {"basket", "basket", {0.46, -0.01, 0.0}, {0.76, 0.25, 0.19}, false},
+        {"alphabet_soup", "alphabet_soup", {0.48, 0.05, 0.01}, {0.54, 0.11, 0.11}, false},
+        {"ketchup", "ketchup", {0.37, -0.3, 0.0}, {0.43, -0.24, 0.17}, false}};
+    const auto edges = relationsOfBoxes(boxes, KnowledgeBase::builtIn());
+    SceneGraph g;
+    for (const auto& b : boxes) {
+        SceneNode n;
+        n.id = b.id;
+        n.category = b.category;
+        g.nodes.push_back(n);
+    }
+    g.edges = edges;
+    const std::string dump = nlohmann::json(g).dump();
+    QVERIFY2(!g.hasRelation("table", Relation::Inside, "basket"), dump.c_str());
+    QVERIFY2(g.hasRelation("basket", Relation::On, "table"), dump.c_str());
+    QVERIFY2(g.hasRelation("alphabet_soup", Relation::Inside, "basket"), dump.c_str());
+    QVERIFY2(g.hasRelation("ketchup", Relation::On, "table"), dump.c_str());
 }
 
 QTEST_GUILESS_MAIN(TestGeometricPerception)
