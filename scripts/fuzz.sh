@@ -20,7 +20,7 @@ targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   targets=(fuzz_session fuzz_completion fuzz_goal fuzz_model_json fuzz_vlm_answers fuzz_scene
            fuzz_ur_protocols fuzz_urscript fuzz_detector_answers
-           fuzz_camera_files fuzz_noise_profile)
+           fuzz_camera_files fuzz_noise_profile fuzz_bddl)
 fi
 
 # The AddressSanitizer build of scripts/test.sh --sanitize address is the fuzz build too: one
@@ -37,9 +37,15 @@ mkdir -p "$build_dir/findings"
 status=0
 for t in "${targets[@]}"; do
   scratch=$(mktemp -d)
-  echo "fuzz.sh: $t (${budget[*]})"
+  run_budget=("${budget[@]}")
+  # An import that succeeds places furniture with the arm's inverse kinematics, a thousand times
+  # the work of a parse: the BDDL target runs a fiftieth of the inputs.
+  if [ "$t" = fuzz_bddl ] && [ -n "${EVLM_FUZZ_RUNS:-}" ]; then
+    run_budget=(-runs=$((EVLM_FUZZ_RUNS / 50)) -seed=1)
+  fi
+  echo "fuzz.sh: $t (${run_budget[*]})"
   if ! (cd "$build_dir/findings" &&
-        "$build_dir/tests/fuzz/$t" "${budget[@]}" -timeout=10 -rss_limit_mb=2048 \
+        "$build_dir/tests/fuzz/$t" "${run_budget[@]}" -timeout=10 -rss_limit_mb=2048 \
           -print_final_stats=1 "$scratch" "$top/tests/fuzz/corpus/$t" 2>"$build_dir/findings/$t.log"); then
     echo "fuzz.sh: $t found a crash; see $build_dir/findings/$t.log and the crash-* input there" >&2
     tail -40 "$build_dir/findings/$t.log" >&2

@@ -474,13 +474,13 @@ void Importer::readProblem(const std::vector<Sexp>& forms) {
     if (forms.empty()) {
         fail(1, "the file is empty; a BDDL problem starts with (define (problem NAME) ...)");
     }
-    if (forms.size() > 1) {
-        fail(forms[1].line, "text after the (define ...) form; a file holds one problem");
-    }
     const Sexp& def = forms.front();
     if (def.head() != "define") {
         fail(def.line, "a BDDL problem starts with (define (problem NAME) ...), not with " +
                            (def.list ? "(" + def.head() + " ...)" : "\"" + def.atom + "\""));
+    }
+    if (forms.size() > 1) {
+        fail(forms[1].line, "text after the (define ...) form; a file holds one problem");
     }
     if (def.items.size() < 2 || def.items[1].head() != "problem" ||
         def.items[1].items.size() != 2 || def.items[1].items[1].list) {
@@ -1063,7 +1063,7 @@ bool Importer::tryPlaceFixed(const Decl& d, const Eigen::Vector2d& desired) {
             }
             return true;
         }
-        if (++armTests > 150) {
+        if (++armTests > 400) {
             break;
         }
     }

@@ -4,6 +4,7 @@
 #include "robot/ur/tcp.h"
 #include "tests/httpserver.h"
 
+#include <QDir>
 #include <QFile>
 #include <QFileInfo>
 #include <QImage>
@@ -168,6 +169,7 @@ private slots:
     void perceptionNoiseIsRecordedAndMeasured();
     void theValidatorAblationIsThePapers();
     void benchTablesShardsMergeAndResume();
+    void importedBddlProblemsRunToTheirGoals();
 };
 
 void TestCommandLine::helpExitsZero_data() {
@@ -1056,6 +1058,60 @@ void TestCommandLine::theValidatorAblationIsThePapers() {
                   "--failure-rate", "0", "--trials", "2", "--quiet"});
     QCOMPARE(ours.exitCode, 0);
     QVERIFY2(ours.out.contains("success 2/2"), qPrintable(ours.out));
+}
+
+void TestCommandLine::importedBddlProblemsRunToTheirGoals() {
+    // Every shipped BDDL problem imports in one batch, and each scene it becomes reaches its
+    // goal in the closed loop with failures injected, judged by the simulator's true state.
+    QTemporaryDir dir;
+    const QDir data(QStringLiteral(EVLM_SOURCE_DIR "/tests/data/bddl"));
+    QStringList args = {"import-bddl", "--out", dir.filePath("scenes"), "--quiet"};
+    const QStringList files = data.entryList({"*.bddl"}, QDir::Files, QDir::Name);
+    QVERIFY(files.size() >= 10);
+    for (const auto& f : files) {
+        args << data.filePath(f);
+    }
+    const Run imported = run(cli, args);
+    QCOMPARE(imported.exitCode, 0);
+    QVERIFY2(imported.out.contains(QStringLiteral("imported %1 of %1 files").arg(files.size())),
+             qPrintable(imported.out + imported.err));
+    for (const auto& f : files) {
+        const QString scene =
+            dir.filePath("scenes/bddl_" + QFileInfo(f).completeBaseName() + ".json");
+        const Run r = run(
+            cli, {"run", "--scene", scene, "--trials", "1", "--failure-rate", "0.5", "--quiet"});
+        QCOMPARE(r.exitCode, 0);
+        QVERIFY2(r.out.contains("success 1/1"), qPrintable(f + ": " + r.out + r.err));
+    }
+
+    // With --explore the goal's object starts hidden, and the planner explores to find it.
+    const QString hidden = dir.filePath("hidden.json");
+    const Run explore = run(cli, {"import-bddl", data.filePath("close_middle_drawer_mug.bddl"),
+                                  "--explore", "--out", hidden});
+    QCOMPARE(explore.exitCode, 0);
+    QVERIFY2(explore.out.contains("starts inside"), qPrintable(explore.out));
+    const Run found = run(cli, {"run", "--scene", hidden, "--trials", "1", "--quiet"});
+    QVERIFY2(found.out.contains("success 1/1"), qPrintable(found.out + found.err));
+
+    // What the simulator cannot express is refused, each file by name and line; the batch says
+    // how many imported.
+    const QDir refused(data.filePath("refused"));
+    QStringList bad = {"import-bddl", "--out", dir.filePath("refused")};
+    for (const auto& f : refused.entryList({"*.bddl"}, QDir::Files, QDir::Name)) {
+        bad << refused.filePath(f);
+    }
+    const Run no = run(cli, bad);
+    QCOMPARE(no.exitCode, 1);
+    QVERIFY2(no.out.contains(QStringLiteral("imported 0 of %1 files").arg(bad.size() - 3)),
+             qPrintable(no.out));
+    QVERIFY2(no.err.contains("turn_on_stove.bddl:18: the simulator cannot express the "
+                             "predicate TurnOn"),
+             qPrintable(no.err));
+    QVERIFY2(no.err.contains("unknown_type.bddl:12: the type \"flux_capacitor\""),
+             qPrintable(no.err));
+    // A wrong flag and a missing file are usage and input errors.
+    QCOMPARE(run(cli, {"import-bddl", data.filePath(files.front())}).exitCode, 2);
+    QCOMPARE(run(cli, {"import-bddl", "/nonexistent.bddl", "--out", hidden}).exitCode, 3);
 }
 
 void TestCommandLine::benchTablesShardsMergeAndResume() {
