@@ -38,8 +38,11 @@ constexpr double kMaxSize = 2.0; // m
 // from (x away from the robot, y to its left, as in robosuite's table frame).
 const Eigen::Vector3d kTableSize(0.8, 1.4, 0.04);
 const Eigen::Vector2d kTableCentre(0.55, 0.0);
-constexpr double kDrawerPitch = 0.14;  // m from one drawer's bottom to the next
-constexpr double kDrawerHeight = 0.12; // m
+/// m from one drawer's bottom to the next: three or more are shallower, so the top of the
+/// cabinet stays where the arm can put things on it (LIBERO's cabinets hold bowls in drawers).
+double drawerPitch(std::size_t drawers) {
+    return drawers >= 3 ? 0.10 : 0.14;
+}
 constexpr double kDrawerTravel = 0.18; // m
 
 std::string lower(std::string_view s) {
@@ -392,6 +395,7 @@ struct Ref {
     /// plain object leaves it to the predicate.
     std::optional<RegionMeaning> meaning;
     Eigen::Vector2d centre{0, 0}; ///< TableArea: in the base frame
+    std::string area;             ///< TableArea: the region's name
     std::string text;             ///< as written
 };
 
@@ -403,6 +407,7 @@ struct GoalNode {
     std::string subject;
     std::string target;
     Eigen::Vector2d centre{0, 0}; ///< OnArea
+    std::string area;             ///< OnArea: the region's name ("stove_front_region")
     int line = 1;
 };
 
@@ -447,7 +452,8 @@ private:
     const GoalNode* movedAtom(const GoalNode& g) const;
     void hide();
     void checkGoal(const GoalNode& g) const;
-    std::string describe(const std::string& id) const;
+    /// A description that picks out `id` alone in the world as it is; the id when none does.
+    std::string describe(const std::string& id, int depth = 0) const;
     std::string goalText(const GoalNode& g) const;
 
     const std::string& m_file;
@@ -814,6 +820,7 @@ Ref Importer::resolve(const Sexp& arg) const {
         ref.object = m_table;
         ref.meaning = RegionMeaning::On;
         ref.centre = kTableCentre + region->rect->center();
+        ref.area = region->name;
         return ref;
     }
     const Body& b = d.body;
@@ -870,8 +877,7 @@ void Importer::addFixed(const Decl& d) {
     o.placement.kind = Placement::Kind::Fixed;
     o.wall = b.wall.value_or(0.01);
     if (!b.drawers.empty()) {
-        o.size.z() =
-            std::max(o.size.z(), 0.02 + kDrawerPitch * static_cast<double>(b.drawers.size()));
+        o.size.z() = 0.02 + drawerPitch(b.drawers.size()) * static_cast<double>(b.drawers.size());
         o.size.x() = std::max(o.size.x(), kDrawerTravel + 0.06);
     } else if (b.mechanism && m_kb.isA(b.category, "openable")) {
         o.mechanism = *b.mechanism;
@@ -883,7 +889,8 @@ void Importer::addFixed(const Decl& d) {
         dr.category = "drawer";
         dr.color = b.color;
         dr.rgb = o.rgb;
-        dr.size = Eigen::Vector3d(o.size.x(), o.size.y() - 0.02, kDrawerHeight);
+        dr.size =
+            Eigen::Vector3d(o.size.x(), o.size.y() - 0.02, drawerPitch(b.drawers.size()) - 0.02);
         dr.placement.kind = Placement::Kind::Fixed;
         dr.mechanism = Mechanism::Drawer;
         dr.travel = kDrawerTravel;
@@ -932,7 +939,8 @@ void setFixedAt(World& w, const std::vector<std::string>& ids, const Eigen::Vect
     const std::size_t drawers = ids.size() - 1;
     for (std::size_t i = 1; i < ids.size(); ++i) {
         Object* dr = w.find(ids[i]);
-        const double z = 0.02 + kDrawerPitch * static_cast<double>(drawers - i); // first is top
+        const double z =
+            0.02 + drawerPitch(drawers) * static_cast<double>(drawers - i); // top first
         dr->placement.position = Eigen::Vector3d(xy.x() - 0.015, xy.y(), z);
     }
 }
@@ -1004,9 +1012,11 @@ bool Importer::fixedFits(const std::vector<std::string>& ids, bool withArm) cons
             }
         }
     }
-    // What stands on it or goes into it must be within reach: the middle of its top.
+    // What stands on it or goes into it must be within reach: the middle of its top, from
+    // high enough above to carry a bowl or a book onto it.
     const Eigen::AlignedBox3d box = m_world.box(ids.front());
-    const Eigen::Vector3d top(box.center().x(), box.center().y(), box.max().z() + 0.05);
+    const double above = m_kb.isA(m_world.get(ids.front()).category, "surface") ? 0.16 : 0.05;
+    const Eigen::Vector3d top(box.center().x(), box.center().y(), box.max().z() + above);
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.translation() = top;
     pose.linear() =
@@ -1123,28 +1133,85 @@ void Importer::placeMovable(const Decl& d, const Sexp& fact) {
     m_world.add(o);
     Object* placed = m_world.find(d.name);
     const bool graspable = m_kb.isA(o.category, "graspable");
+    // What takes things on or in it keeps the space above it clear of where drawers and doors
+    // swing, or whatever is put there would block them.
+    const bool holds = m_kb.isA(o.category, "surface") || m_kb.isA(o.category, "container");
+    auto columnClear = [&]() {
+        if (!holds) {
+            return true;
+        }
+        Eigen::AlignedBox3d column = m_world.box(d.name);
+        column.max().z() += 0.2;
+        for (const auto& other : m_world.objects()) {
+            if (!other.isOpenable() || m_world.sweptRegion(other.id).isEmpty()) {
+                continue;
+            }
+            Eigen::AlignedBox3d swept = m_world.sweptRegion(other.id);
+            swept.min() -= Eigen::Vector3d(0.06, 0.03, 0.0);
+            swept.max() += Eigen::Vector3d(0.0, 0.03, 0.0);
+            const Eigen::AlignedBox3d both = column.intersection(swept);
+            if (!both.isEmpty() && both.sizes().minCoeff() > 1e-3) {
+                return false;
+            }
+        }
+        return true;
+    };
+    // Nothing the arm cannot move stands in front of what it must grasp, as perception would
+    // see it (level, overlapping across, within 12 cm before it; a margin on each): the
+    // verifier refuses a GRASP behind an obstacle, and a wine rack cannot be put aside.
+    auto inFront = [&](const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b) {
+        const double z = std::min(a.max().z(), b.max().z()) - std::max(a.min().z(), b.min().z());
+        const double y = std::min(a.max().y(), b.max().y()) - std::max(a.min().y(), b.min().y());
+        const double narrower = std::min(a.sizes().y(), b.sizes().y());
+        const double gap = b.min().x() - a.max().x();
+        return z > 0.0 && y > 0.2 * narrower && gap > -0.04 && gap < 0.16 &&
+               a.center().x() < b.min().x() + 0.02;
+    };
+    auto unblocked = [&]() {
+        const Eigen::AlignedBox3d mine = m_world.box(d.name);
+        for (const auto& other : m_world.objects()) {
+            if (other.id == d.name || other.id == m_table || m_world.isIn(d.name, other.id) ||
+                m_world.isOn(d.name, other.id) || other.partOf == where.object ||
+                m_world.belongsTo(d.name, other.id) || other.placement.parent == d.name) {
+                continue;
+            }
+            const bool otherMoves = m_kb.isA(other.category, "graspable");
+            const Eigen::AlignedBox3d theirs = m_world.box(other.id);
+            if (graspable && !otherMoves && inFront(theirs, mine)) {
+                return false; // it would stand behind furniture
+            }
+            if (!graspable && otherMoves && inFront(mine, theirs)) {
+                return false; // it would stand before something to grasp
+            }
+        }
+        return true;
+    };
     // Where the region puts it, else as near as there is room: the layout is the task's (a
     // bowl beside the plate), so lanes before other objects are not kept clear; only the sweep
-    // of doors and drawers is.
-    for (bool lanes : {false}) {
-        for (double pull : {1.0, 0.5, 0.0}) {
-            const auto spot =
-                m_world.freeSpot(d.name, o.placement.kind, where.object, prefer * pull, lanes);
-            if (!spot) {
-                continue;
-            }
-            placed->placement.offset = *spot;
-            if (!m_world.problems().empty() || !inView(m_world.box(d.name)) ||
-                (graspable && !reachable(d.name))) {
-                continue;
-            }
-            if ((*spot - prefer).norm() > 0.03) {
-                note(d.name + " stands " + centimetres((*spot - prefer).norm()) +
-                     " from where its region puts it, to keep clear of the others and within "
-                     "the arm's reach.");
-            }
-            return;
+    // of doors and drawers is. Then nearer the middle of what it stands on, then around.
+    std::vector<Eigen::Vector2d> prefers = {prefer, prefer * 0.5, Eigen::Vector2d(0, 0)};
+    for (double r : {0.1, 0.2, 0.3}) {
+        for (int k = 0; k < 8; ++k) {
+            const double a = k * std::numbers::pi / 4;
+            prefers.push_back(prefer + r * Eigen::Vector2d(std::cos(a), std::sin(a)));
         }
+    }
+    for (const auto& p : prefers) {
+        const auto spot = m_world.freeSpot(d.name, o.placement.kind, where.object, p, false);
+        if (!spot) {
+            continue;
+        }
+        placed->placement.offset = *spot;
+        if (!m_world.problems().empty() || !inView(m_world.box(d.name)) || !columnClear() ||
+            !unblocked() || (graspable && !reachable(d.name))) {
+            continue;
+        }
+        if ((*spot - prefer).norm() > 0.03) {
+            note(d.name + " stands " + centimetres((*spot - prefer).norm()) +
+                 " from where its region puts it, to keep clear of the others, in view and "
+                 "within the arm's reach.");
+        }
+        return;
     }
     fail(fact.line, d.name + " (a " + o.category + " of " + centimetres(o.size.x()) + " by " +
                         centimetres(o.size.y()) + " by " + centimetres(o.size.z()) +
@@ -1368,6 +1435,7 @@ GoalNode Importer::readGoal(const Sexp& e) const {
         if (where.kind == Ref::Kind::TableArea) {
             g.kind = GoalNode::Kind::OnArea;
             g.centre = where.centre;
+            g.area = where.area;
             return g;
         }
         const bool in = where.meaning ? *where.meaning == RegionMeaning::In : h == "in";
@@ -1653,7 +1721,7 @@ void Importer::checkGoal(const GoalNode& g) const {
     }
 }
 
-std::string Importer::describe(const std::string& id) const {
+std::string Importer::describe(const std::string& id, int depth) const {
     const Object& o = m_world.get(id);
     std::string noun = o.category;
     std::replace(noun.begin(), noun.end(), '_', ' ');
@@ -1672,20 +1740,58 @@ std::string Importer::describe(const std::string& id) const {
         std::replace(whole.begin(), whole.end(), '_', ' ');
         owner = " of the " + whole;
     }
-    for (const std::string& of : {std::string(), owner}) {
-        if (!of.empty() || candidates.empty()) {
-            candidates.push_back("the " + noun + of);
-            if (!colour.empty()) {
-                candidates.push_back("the " + colour + " " + noun + of);
+    // What it stands in or on, when that is not the table: "the bowl in the top drawer".
+    std::string holder;
+    if ((o.placement.kind == Placement::Kind::In || o.placement.kind == Placement::Kind::On) &&
+        o.placement.parent != m_table && depth < 3) {
+        const std::string h = describe(o.placement.parent, depth + 1);
+        if (isDescription(h)) {
+            holder = std::string(o.placement.kind == Placement::Kind::In ? " in " : " on ") +
+                     h.substr(1, h.size() - 2);
+        }
+    }
+    // Front and back change when a drawer slides out with what it holds: "the back bowl" at the
+    // start, in a closed drawer, is the front one once the drawer is open. Among objects of a
+    // kind one of which rides in a drawer, only the sides and heights tell them apart.
+    auto rides = [&](const Object& x) {
+        for (const Object* p = &x; p && p->placement.kind != Placement::Kind::Fixed;
+             p = m_world.find(p->placement.parent)) {
+            if (const Object* up = m_world.find(p->placement.parent); up && up->isOpenable()) {
+                return true;
             }
         }
-        for (const char* p : places) {
-            candidates.push_back("the " + std::string(p) + " " + noun + of);
+        return false;
+    };
+    const bool steady =
+        std::none_of(m_world.objects().begin(), m_world.objects().end(),
+                     [&](const Object& x) { return x.category == o.category && rides(x); });
+    // By what it is, then by where it stands (what perception measures best), then by what
+    // holds it (a relation perception may get wrong).
+    for (const std::string& of : {std::string(), owner}) {
+        if (of.empty() && !candidates.empty()) {
+            continue;
         }
+        candidates.push_back("the " + noun + of);
         if (!colour.empty()) {
-            for (const char* p : places) {
+            candidates.push_back("the " + colour + " " + noun + of);
+        }
+    }
+    for (const std::string& of : {std::string(), owner}) {
+        for (const char* p : places) {
+            const std::string_view w = p;
+            if (!steady && o.partOf.empty() && (w == "front" || w == "back" || w == "middle")) {
+                continue;
+            }
+            candidates.push_back("the " + std::string(p) + " " + noun + of);
+            if (!colour.empty()) {
                 candidates.push_back("the " + colour + " " + noun + of + " at the " + p);
             }
+        }
+    }
+    if (!holder.empty()) {
+        candidates.push_back("the " + noun + holder);
+        if (!colour.empty()) {
+            candidates.push_back("the " + colour + " " + noun + holder);
         }
     }
     // A category whose words read otherwise ("cream cheese": the colour cream and cheese) is
@@ -1754,6 +1860,49 @@ std::string Importer::goalText(const GoalNode& g) const {
                 best = o.id;
                 offset = d;
             }
+        }
+        // A region named for an object and a side ("stove_front_region") means that side of
+        // that object, wherever the importer had to put it.
+        std::vector<std::string> words;
+        std::string w;
+        for (char c : g.area + "_") {
+            if (c == '_') {
+                if (!w.empty()) {
+                    words.push_back(w);
+                }
+                w.clear();
+            } else {
+                w += c;
+            }
+        }
+        const char* named = nullptr;
+        std::string namedAnchor;
+        for (const auto& word : words) {
+            if (word == "front") {
+                named = "InFrontOf";
+            } else if (word == "back" || word == "behind" || word == "rear") {
+                named = "Behind";
+            } else if (word == "left") {
+                named = "LeftOf";
+            } else if (word == "right") {
+                named = "RightOf";
+            }
+        }
+        for (const auto& d : m_decls) {
+            if (d.table || d.name == g.subject || namedAnchor.size()) {
+                continue;
+            }
+            for (const auto& word : words) {
+                if (word.size() > 2 && (d.type.find(word) != std::string::npos ||
+                                        d.body.category.find(word) != std::string::npos)) {
+                    namedAnchor = d.name;
+                    break;
+                }
+            }
+        }
+        if (named && !namedAnchor.empty()) {
+            return "(And " + on + " (" + named + " " + describe(g.subject) + " " +
+                   describe(namedAnchor) + "))";
         }
         if (!best.empty()) {
             const char* rel = std::abs(offset.x()) >= std::abs(offset.y())

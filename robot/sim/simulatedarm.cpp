@@ -356,7 +356,7 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
         const Eigen::Vector3d c = (in ? m_world.interior(target) : m_world.box(target)).center();
         prefer = Eigen::Vector2d(aim->x - c.x(), aim->y - c.y());
     }
-    const auto spot = m_world.freeSpot(id, kind, target, prefer, !aim);
+    auto spot = m_world.freeSpot(id, kind, target, prefer, !aim);
     if (!spot) {
         return failed("no room for " + id + (in ? " in " : " on ") + target);
     }
@@ -365,9 +365,33 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
     Eigen::AlignedBox3d region = in ? m_world.interior(target) : m_world.box(target);
     const Eigen::Vector3d c = region.center();
     const double bottom = in ? region.min().z() : region.max().z();
-    const Eigen::Vector3d centre(c.x() + spot->x(), c.y() + spot->y(), bottom + o.size.z() / 2);
     const bool roof = in && t.isOpenable() && t.mechanism != Mechanism::Drawer;
-    const Eigen::Isometry3d pose = roof ? fromFront(centre) : topDown(centre);
+    auto poseAt = [&](const Eigen::Vector2d& s) {
+        const Eigen::Vector3d centre(c.x() + s.x(), c.y() + s.y(), bottom + o.size.z() / 2);
+        return roof ? fromFront(centre) : topDown(centre);
+    };
+    auto reachable = [&](const Eigen::Vector2d& s) {
+        const Eigen::Isometry3d p = poseAt(s);
+        return canReach(p) && canReach(p * Eigen::Translation3d(0, 0, -kApproach));
+    };
+    // Not aimed anywhere: the free place nearest the middle that the arm reaches, nearer the
+    // robot when the middle's nearest free place is at the far edge of a crowded table.
+    if (!aim && !reachable(*spot)) {
+        const Eigen::Vector2d toRobot = -c.head<2>().normalized();
+        const Eigen::Vector2d across(-toRobot.y(), toRobot.x());
+        for (double r : {0.1, 0.2, 0.3}) {
+            for (double side : {0.0, 0.15, -0.15}) {
+                const auto other =
+                    m_world.freeSpot(id, kind, target, r * toRobot + side * across, true);
+                if (other && reachable(*other)) {
+                    spot = other;
+                    r = 1.0; // done
+                    break;
+                }
+            }
+        }
+    }
+    const Eigen::Isometry3d pose = poseAt(*spot);
     const Eigen::Isometry3d approach = pose * Eigen::Translation3d(0, 0, -kApproach);
     Motion m{{approach, pose, pose, approach}, {1.0, 1.0, 0.0, 0.0}, 2};
     PrimitiveResult r = run(m, [&] { m_world.putDown(id, kind, target, *spot); });

@@ -1086,7 +1086,7 @@ void TestCommandLine::importedBddlProblemsRunToTheirGoals() {
 
     // With --explore the goal's object starts hidden, and the planner explores to find it.
     const QString hidden = dir.filePath("hidden.json");
-    const Run explore = run(cli, {"import-bddl", data.filePath("close_middle_drawer_mug.bddl"),
+    const Run explore = run(cli, {"import-bddl", data.filePath("bowl_in_drawer_then_plate.bddl"),
                                   "--explore", "--out", hidden});
     QCOMPARE(explore.exitCode, 0);
     QVERIFY2(explore.out.contains("starts inside"), qPrintable(explore.out));

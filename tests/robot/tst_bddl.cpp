@@ -189,9 +189,9 @@ void TestBddl::exploreHidesTheMovedObject() {
                         *around != "wooden_cabinet_1_middle_region" &&
                         *around != "wooden_cabinet_1_bottom_region"));
     // A problem with a fixture its goal does not name: the object starts in it, closed.
-    const sim::BddlImport m = import(readData("close_middle_drawer_mug.bddl"), true);
-    const auto in = sceneOf(m).world.closedContainerAround("porcelain_mug_1");
-    QVERIFY2(in == std::optional<std::string>("white_cabinet_1_top_region"),
+    const sim::BddlImport m = import(readData("bowl_in_drawer_then_plate.bddl"), true);
+    const auto in = sceneOf(m).world.closedContainerAround("akita_black_bowl_1");
+    QVERIFY2(in == std::optional<std::string>("wooden_cabinet_1_top_region"),
              m.scene.dump(1).c_str());
     QVERIFY(s.world.problems().empty());
     QVERIFY(!s.goalReached());
