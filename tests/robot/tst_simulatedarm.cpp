@@ -46,6 +46,7 @@ private slots:
     void resolvesByPosition();
     void placesWhatItHolds();
     void placesOnTopsAndAtSpots();
+    void placesWhereItReachesOnAFarSurface();
 };
 
 // IK reaches the grasp pose of every graspable object and the handle motion of every openable
@@ -437,6 +438,33 @@ void TestSimulatedArm::placesOnTopsAndAtSpots() {
     const Eigen::Vector3d c = s.world.box("banana").center();
     QVERIFY2((Eigen::Vector2d(c.x(), c.y()) - Eigen::Vector2d(0.55, -0.50)).norm() < 0.03,
              qPrintable(QString("%1 %2").arg(c.x()).arg(c.y())));
+}
+
+// A PLACE aimed nowhere goes to the free place nearest the middle of the surface that the arm
+// reaches: on a counter whose middle is beyond reach it comes nearer the robot instead of
+// failing (a crowded imported table sent a wine bottle to the far edge, and every PLACE failed).
+void TestSimulatedArm::placesWhereItReachesOnAFarSurface() {
+    World w(KnowledgeBase::builtIn());
+    Object counter;
+    counter.id = "counter";
+    counter.category = "counter";
+    counter.size = Eigen::Vector3d(0.9, 1.2, 0.04);
+    counter.placement.kind = Placement::Kind::Fixed;
+    counter.placement.position = Eigen::Vector3d(1.0, 0.0, -0.04); // its middle 1 m away
+    w.add(counter);
+    Object cup;
+    cup.id = "cup";
+    cup.category = "cup";
+    cup.shape = Shape::Cylinder;
+    cup.size = Eigen::Vector3d(0.08, 0.08, 0.1);
+    cup.placement = {Placement::Kind::On, "counter", Eigen::Vector2d(-0.38, 0.2), {}};
+    w.add(cup);
+    SimulatedArm a(w, arm());
+    QVERIFY(run(a, "GRASP cup").outcome == PrimitiveOutcome::Succeeded);
+    const auto r = run(a, "PLACE cup on counter");
+    QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+    QVERIFY(w.isOn("cup", "counter"));
+    QVERIFY(a.canReach(a.graspPose("cup")));
 }
 
 #include "tst_simulatedarm.moc"
