@@ -6,6 +6,7 @@
 
 #include "app/cli/commands.h"
 #include "app/cli/trials.h"
+#include "app/cli/vlmflags.h"
 #include "robot/sim/perceptionnoise.h"
 #include "robot/sim/renderer.h"
 
@@ -220,6 +221,13 @@ int renderTables(const QString& out, const std::vector<Cell>& cells, int trials,
                  const nlohmann::json& settings) {
     std::map<std::string, CellFigures> figures;
     int missing = 0;
+    // USD per trial from the token prices the run was given (0 when it was not priced).
+    const double pricePrompt = settings.value("price_prompt_usd_per_mtok", 0.0);
+    const double priceCompletion = settings.value("price_completion_usd_per_mtok", 0.0);
+    auto cost = [&](const CellFigures& f) {
+        const double n = std::max(1, f.trials);
+        return (f.tokensIn * pricePrompt + f.tokensOut * priceCompletion) / 1e6 / n;
+    };
     for (const Cell& c : cells) {
         figures[c.key()] = readCell(
             QDir(out).filePath(QStringLiteral("trials/") + QString::fromStdString(c.key())),
@@ -248,9 +256,10 @@ int renderTables(const QString& out, const std::vector<Cell>& cells, int trials,
     md += "Settings: " + settings.dump() + "\n\n";
     md += "Each cell: success over the trials, with the 95 % Wilson interval in brackets; the "
           "paper's figure (GPT-4o on the real robot, 10 trials) in parentheses.\n\n";
-    std::string csv = "table,task,method,ablation,trials,successes,success_rate,ci_low,ci_high,"
-                      "paper,false_successes,mean_steps,planner_calls,validator_calls,"
-                      "perception_calls,vlm_calls,prompt_tokens,completion_tokens,wall_s\n";
+    std::string csv =
+        "table,task,method,ablation,trials,successes,success_rate,ci_low,ci_high,"
+        "paper,false_successes,mean_steps,planner_calls,validator_calls,"
+        "perception_calls,vlm_calls,prompt_tokens,completion_tokens,cost_usd,wall_s\n";
     nlohmann::json json = {{"settings", settings}, {"cells", nlohmann::json::array()}};
     for (const Cell& c : cells) {
         const CellFigures& f = figures[c.key()];
@@ -261,12 +270,12 @@ int renderTables(const QString& out, const std::vector<Cell>& cells, int trials,
         char line[512];
         std::snprintf(line, sizeof line,
                       "%s,%s,%s,%s,%d,%d,%.4f,%.4f,%.4f,%s,%d,%.2f,%.2f,%.2f,%.2f,%.2f,%.0f,%.0f,"
-                      "%.3f\n",
+                      "%.5f,%.3f\n",
                       c.table.c_str(), c.task.c_str(), c.method.c_str(), c.ablation.c_str(),
                       f.trials, f.successes, f.rate(), lo, hi,
                       paper >= 0 ? std::to_string(paper / 100.0).c_str() : "", f.falseSuccesses,
                       f.steps / n, f.planner / n, f.validator / n, f.perception / n, f.vlmCalls / n,
-                      f.tokensIn / n, f.tokensOut / n, f.wall / n);
+                      f.tokensIn / n, f.tokensOut / n, cost(f), f.wall / n);
         csv += line;
         json["cells"].push_back({{"table", c.table},
                                  {"task", c.task},
@@ -285,6 +294,7 @@ int renderTables(const QString& out, const std::vector<Cell>& cells, int trials,
                                  {"vlm_calls", f.vlmCalls / n},
                                  {"prompt_tokens", f.tokensIn / n},
                                  {"completion_tokens", f.tokensOut / n},
+                                 {"cost_usd_per_trial", cost(f)},
                                  {"wall_s_per_trial", f.wall / n}});
     }
     std::vector<std::vector<Bar>> bars1, bars2;
@@ -320,8 +330,8 @@ int renderTables(const QString& out, const std::vector<Cell>& cells, int trials,
             md += " " + percent(n ? double(k) / n : 0) + " |";
         }
         md += "\n\n| Task | Method | mean steps | planner calls | validator calls | perception "
-              "calls | VLM calls | tokens in / out | s per trial |\n|---|---|---|---|---|---|---|"
-              "---|---|\n";
+              "calls | VLM calls | tokens in / out | USD per trial | s per trial |\n|---|---|---|"
+              "---|---|---|---|---|---|---|\n";
         for (const auto& t : tasks1) {
             for (const auto& m : methods) {
                 const CellFigures& f = figures[Cell{"table1", t, m, "none"}.key()];
@@ -329,9 +339,10 @@ int renderTables(const QString& out, const std::vector<Cell>& cells, int trials,
                 char row[256];
                 std::snprintf(
                     row, sizeof row,
-                    "| %s | %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f / %.0f | %.2f |\n",
+                    "| %s | %s | %.1f | %.1f | %.1f | %.1f | %.1f | %.0f / %.0f | %.4f | %.2f |\n",
                     t.c_str(), methodTitle(m).c_str(), f.steps / n, f.planner / n, f.validator / n,
-                    f.perception / n, f.vlmCalls / n, f.tokensIn / n, f.tokensOut / n, f.wall / n);
+                    f.perception / n, f.vlmCalls / n, f.tokensIn / n, f.tokensOut / n, cost(f),
+                    f.wall / n);
                 md += row;
             }
         }
@@ -345,15 +356,17 @@ int renderTables(const QString& out, const std::vector<Cell>& cells, int trials,
     }
     if (!ablations.empty()) {
         md += "## Table II: results of ablation studies (task 5)\n\n| Method | Success | Paper | "
-              "mean steps | planner calls | validator calls |\n|---|---|---|---|---|---|\n";
+              "mean steps | planner calls | validator calls | tokens in / out | USD per trial "
+              "|\n|---|---|---|---|---|---|---|---|\n";
         std::vector<std::string> groups;
         for (const auto& a : ablations) {
             const CellFigures& f = figures[Cell{"table2", kTasks[4], "explorevlm", a}.key()];
             const int paper = paperTable2(a);
             const double n = std::max(1, f.trials);
             char row[256];
-            std::snprintf(row, sizeof row, " | %.1f | %.1f | %.1f |\n", f.steps / n, f.planner / n,
-                          f.validator / n);
+            std::snprintf(row, sizeof row, " | %.1f | %.1f | %.1f | %.0f / %.0f | %.4f |\n",
+                          f.steps / n, f.planner / n, f.validator / n, f.tokensIn / n,
+                          f.tokensOut / n, cost(f));
             md += "| " + ablationTitle(a) + " | " + cellText(f) + " | " +
                   (paper >= 0 ? std::to_string(paper) + " %" : std::string("—")) + row;
             const auto [lo, hi] = wilson(f.successes, f.trials);
@@ -375,6 +388,21 @@ int renderTables(const QString& out, const std::vector<Cell>& cells, int trials,
     std::ofstream(QDir(out).filePath(QStringLiteral("tables.json")).toStdString())
         << json.dump(2) << "\n";
     return missing;
+}
+
+/// The modules' backends as the settings record them: "offline", or each module's backend
+/// with the VLM it asks (never the key).
+nlohmann::json backendsJson(const VlmFlags::Choice& vlm) {
+    if (!vlm.backends.usesVlm()) {
+        return "offline";
+    }
+    return {{"perception", std::string(nameOf(vlm.backends.perception))},
+            {"planner", std::string(nameOf(vlm.backends.planner))},
+            {"validator", std::string(nameOf(vlm.backends.validator))},
+            {"graph_format", std::string(vlm::nameOf(vlm.format))},
+            {"server", std::string(vlm::nameOf(vlm.endpoint.kind))},
+            {"model", vlm.endpoint.model},
+            {"url", vlm.recorded ? std::string("replay") : vlm.endpoint.baseUrl}};
 }
 
 std::vector<std::string> splitList(const QString& value) {
@@ -404,8 +432,9 @@ int runTables(const QStringList& arguments) {
     QCommandLineParser parser;
     parser.setApplicationDescription(QStringLiteral(
         "Measures the paper's Table I (the five tasks x ExploreVLM, VILA-like and "
-        "ReplanVLM-like) and Table II (task 5 x the ablations) on the simulated scenes with the "
-        "offline modules. Each trial is a seeded run (seeds 1..N) written to "
+        "ReplanVLM-like) and Table II (task 5 x the ablations) on the simulated scenes, with the "
+        "offline modules or, through the same flags as 'run', a VLM's (--planner vlm: ExploreVLM "
+        "and both baselines on it). Each trial is a seeded run (seeds 1..N) written to "
         "OUT/trials/<cell>/<seed>.json; trials already there are skipped, so a rerun resumes and "
         "shards (--shard i/n) can run on other machines and be merged with 'bench merge'. When "
         "every trial is done it writes OUT/tables.md (beside the paper's figures), tables.csv, "
@@ -425,7 +454,7 @@ int runTables(const QStringList& arguments) {
                        "for no Table II)."),
         QStringLiteral("list"));
     const QCommandLineOption trials(QStringLiteral("trials"),
-                                    QStringLiteral("Trials per cell (default 100)."),
+                                    QStringLiteral("Trials per cell (default 100; 10 when a VLM answers)."),
                                     QStringLiteral("N"), QStringLiteral("100"));
     const QCommandLineOption noise(QStringLiteral("noise"),
                                    QStringLiteral("Perception noise: none (default), d435, harsh "
@@ -447,11 +476,26 @@ int runTables(const QStringList& arguments) {
                                  QStringLiteral("dir"), QStringLiteral("bench-tables"));
     parser.addOptions(
         {tasks, methods, ablations, trials, noise, failureRate, maxSteps, shard, out});
+    const VlmFlags vlmFlags;
+    vlmFlags.addTo(parser);
     if (const auto code = parseCommand(parser, arguments, name)) {
         return *code;
     }
+    VlmFlags::Choice vlm;
+    if (const auto code = vlmFlags.read(parser, name, vlm)) {
+        return *code;
+    }
+    if (vlm.backends.planner == PlannerBackend::Vila ||
+        vlm.backends.planner == PlannerBackend::ReplanVlm) {
+        return usageError(name, QStringLiteral("--planner vila and replanvlm are Table I's "
+                                               "methods; give --planner vlm and the tables run "
+                                               "ExploreVLM and both baselines on the VLM"));
+    }
     bool ok = false;
-    const int trialCount = parser.value(trials).toInt(&ok);
+    // 100 trials a cell offline (intervals of a few points); 10 when a VLM answers (the
+    // paper's count, and what an API budget allows).
+    const int trialCount = parser.isSet(trials) ? parser.value(trials).toInt(&ok)
+                                                : (ok = true, vlm.backends.usesVlm() ? 10 : 100);
     if (!ok || trialCount < 1 || trialCount > 100000) {
         return usageError(name, QStringLiteral("--trials takes a whole number from 1 to 100000, "
                                                "not '%1'")
@@ -532,7 +576,9 @@ int runTables(const QStringList& arguments) {
                                      {"noise", parser.value(noise).toStdString()},
                                      {"failure_rate", rate},
                                      {"max_steps", stepLimit},
-                                     {"backends", "offline"}};
+                                     {"backends", backendsJson(vlm)},
+                                     {"price_prompt_usd_per_mtok", vlm.pricePrompt},
+                                     {"price_completion_usd_per_mtok", vlm.priceCompletion}};
     if (!QDir().mkpath(QDir(outDir).filePath(QStringLiteral("trials")))) {
         return inputError(name, QStringLiteral("cannot make the folder %1").arg(outDir));
     }
@@ -567,6 +613,10 @@ int runTables(const QStringList& arguments) {
             setup.method = c.method;
             setup.ablation = c.ablation;
             setup.maxSteps = stepLimit;
+            setup.choice = vlm.backends;
+            setup.graphFormat = vlm.format;
+            setup.endpoint = &vlm.endpoint;
+            setup.recorded = vlm.recorded.get();
             int successes = 0, done = 0;
             for (int k = 0; k < trialCount; ++k) {
                 if (k % shardCount != shardIndex - 1) {

@@ -3,6 +3,7 @@
 
 #include "app/cli/commands.h"
 #include "app/cli/trials.h"
+#include "app/cli/vlmflags.h"
 #include "engine/jsontext.h"
 #include "engine/knowledgebase.h"
 #include "engine/modulestack.h"
@@ -110,70 +111,12 @@ int runRun(const QStringList& arguments) {
                                      QStringLiteral("dir"));
     const QCommandLineOption quiet(QStringLiteral("quiet"),
                                    QStringLiteral("Print only the summary."));
-    const QCommandLineOption plannerBackend(
-        QStringLiteral("planner"),
-        QStringLiteral("offline (default), vlm (ExploreVLM's dual-stage planner on a VLM), vila "
-                       "or replanvlm (the paper's baselines; they run without a validator)."),
-        QStringLiteral("backend"), QStringLiteral("offline"));
-    const QCommandLineOption validatorBackend(QStringLiteral("validator"),
-                                              QStringLiteral("offline (default) or vlm."),
-                                              QStringLiteral("backend"), QStringLiteral("offline"));
-    const QCommandLineOption perceptionBackend(
-        QStringLiteral("perception"),
-        QStringLiteral("offline (default; geometry from the detector's masks and depth) or vlm "
-                       "(the annotated image and the detections' summary to a VLM)."),
-        QStringLiteral("backend"), QStringLiteral("offline"));
-    const QCommandLineOption graphFormat(
-        QStringLiteral("graph-format"),
-        QStringLiteral("How the VLM prompts write the scene graph: json (default) or compact."),
-        QStringLiteral("format"), QStringLiteral("json"));
-    const QCommandLineOption vlmUrl(
-        QStringLiteral("vlm-url"),
-        QStringLiteral("Base URL of an OpenAI-compatible endpoint (default $EVLM_VLM_URL, else "
-                       "https://api.openai.com/v1)."),
-        QStringLiteral("url"));
-    const QCommandLineOption model(QStringLiteral("model"),
-                                   QStringLiteral("Model or Azure deployment (default "
-                                                  "$EVLM_VLM_MODEL, else gpt-4o)."),
-                                   QStringLiteral("name"));
-    const QCommandLineOption server(
-        QStringLiteral("server"),
-        QStringLiteral("openai (default), azure, vllm, ollama, llamacpp or lmstudio: how to shape "
-                       "requests."),
-        QStringLiteral("kind"), QStringLiteral("openai"));
-    const QCommandLineOption apiKeyEnv(
-        QStringLiteral("api-key-env"),
-        QStringLiteral("The environment variable that holds the API key (default OPENAI_API_KEY); "
-                       "the key itself never goes on the command line."),
-        QStringLiteral("name"), QStringLiteral("OPENAI_API_KEY"));
-    const QCommandLineOption replay(
-        QStringLiteral("replay"),
-        QStringLiteral("Answer the VLM modules from a recording instead of an endpoint: a session "
-                       "folder (trial_N) or a JSON file of exchanges."),
-        QStringLiteral("path"));
+    const VlmFlags vlmFlags;
     const RigFlags rigFlags;
     rigFlags.addTo(parser);
-    parser.addOptions({scene,
-                       goal,
-                       trials,
-                       seed,
-                       failureRate,
-                       ablation,
-                       replan,
-                       maxSteps,
-                       giveUp,
-                       json,
-                       session,
-                       quiet,
-                       plannerBackend,
-                       validatorBackend,
-                       perceptionBackend,
-                       graphFormat,
-                       vlmUrl,
-                       model,
-                       server,
-                       apiKeyEnv,
-                       replay});
+    vlmFlags.addTo(parser);
+    parser.addOptions({scene, goal, trials, seed, failureRate, ablation, replan, maxSteps, giveUp,
+                       json, session, quiet});
     if (const auto code = parseCommand(parser, arguments, name, {&scene})) {
         return *code;
     }
@@ -228,79 +171,15 @@ int runRun(const QStringList& arguments) {
                                                "on-change")
                                     .arg(replanName));
     }
-    BackendChoice choice;
-    {
-        const auto p = perceptionBackendFromString(parser.value(perceptionBackend).toStdString());
-        const auto l = plannerBackendFromString(parser.value(plannerBackend).toStdString());
-        const auto v = validatorBackendFromString(parser.value(validatorBackend).toStdString());
-        if (!p) {
-            return usageError(name,
-                              QStringLiteral("--perception '%1' is unknown; use offline or vlm")
-                                  .arg(parser.value(perceptionBackend)));
-        }
-        if (!l) {
-            return usageError(name, QStringLiteral("--planner '%1' is unknown; use offline, vlm, "
-                                                   "vila or replanvlm")
-                                        .arg(parser.value(plannerBackend)));
-        }
-        if (!v) {
-            return usageError(name,
-                              QStringLiteral("--validator '%1' is unknown; use offline or vlm")
-                                  .arg(parser.value(validatorBackend)));
-        }
-        choice = {*p, *l, *v};
+    VlmFlags::Choice vlm;
+    if (const auto code = vlmFlags.read(parser, name, vlm)) {
+        return *code;
     }
-    const auto format = vlm::graphFormatFromString(parser.value(graphFormat).toStdString());
-    if (!format) {
-        return usageError(name,
-                          QStringLiteral("--graph-format '%1' is unknown; use json or compact")
-                              .arg(parser.value(graphFormat)));
-    }
+    const BackendChoice& choice = vlm.backends;
     if (!choice.usesValidator() && ablationName != QLatin1String("none")) {
         return usageError(name, QStringLiteral("--ablation applies to ExploreVLM's planner, not to "
                                                "the %1 baseline")
-                                    .arg(parser.value(plannerBackend)));
-    }
-    const auto kind = vlm::serverKindFromString(parser.value(server).toStdString());
-    if (!kind) {
-        return usageError(name, QStringLiteral("--server '%1' is unknown; use openai, azure, vllm, "
-                                               "ollama, llamacpp or lmstudio")
-                                    .arg(parser.value(server)));
-    }
-    vlm::EndpointConfig endpoint = vlm::EndpointConfig::forKind(*kind);
-    if (parser.isSet(vlmUrl)) {
-        endpoint.baseUrl = parser.value(vlmUrl).toStdString();
-    } else if (qEnvironmentVariableIsSet("EVLM_VLM_URL")) {
-        endpoint.baseUrl = qEnvironmentVariable("EVLM_VLM_URL").toStdString();
-    }
-    if (choice.usesVlm() && !parser.isSet(replay)) {
-        if (const std::string problem = vlm::baseUrlProblem(endpoint.baseUrl); !problem.empty()) {
-            return usageError(name, (parser.isSet(vlmUrl) ? QStringLiteral("--vlm-url: ")
-                                                          : QStringLiteral("$EVLM_VLM_URL: ")) +
-                                        QString::fromStdString(problem));
-        }
-    }
-    if (parser.isSet(model)) {
-        endpoint.model = parser.value(model).toStdString();
-    } else if (qEnvironmentVariableIsSet("EVLM_VLM_MODEL")) {
-        endpoint.model = qEnvironmentVariable("EVLM_VLM_MODEL").toStdString();
-    }
-    endpoint.apiKey =
-        qEnvironmentVariable(parser.value(apiKeyEnv).toUtf8().constData()).toStdString();
-    std::unique_ptr<vlm::ReplayBackend> recorded;
-    if (parser.isSet(replay)) {
-        try {
-            recorded = vlm::ReplayBackend::load(parser.value(replay).toStdString());
-        } catch (const std::runtime_error& e) {
-            return inputError(name, QString::fromUtf8(e.what()));
-        }
-    }
-    if (choice.usesVlm() && !recorded && endpoint.apiKey.empty() &&
-        *kind == vlm::ServerKind::OpenAI) {
-        return usageError(name, QStringLiteral("the VLM backends need an API key in $%1 (or name "
-                                               "another variable with --api-key-env; local servers "
-                                               "such as vLLM or Ollama need none: --server vllm)")
-                                    .arg(parser.value(apiKeyEnv)));
+                                    .arg(parser.value(vlmFlags.planner)));
     }
     robot::RigConfig rigConfig;
     if (const auto code = rigFlags.read(parser, name, rigConfig)) {
@@ -361,6 +240,7 @@ int runRun(const QStringList& arguments) {
     double stepsTotal = 0;
     long plannerCalls = 0;
     long validatorCalls = 0;
+    long vlmCalls = 0, promptTokens = 0, completionTokens = 0;
     try {
         for (int trial = 0; trial < trialCount; ++trial) {
             rigConfig.seed = firstSeed + static_cast<qulonglong>(trial);
@@ -380,9 +260,9 @@ int runRun(const QStringList& arguments) {
                                                                     : ReplanPolicy::EveryStep;
             setup.maxSteps = stepLimit;
             setup.giveUpAfter = giveUpAfter;
-            setup.graphFormat = *format;
-            setup.endpoint = &endpoint;
-            setup.recorded = recorded.get();
+            setup.graphFormat = vlm.format;
+            setup.endpoint = &vlm.endpoint;
+            setup.recorded = vlm.recorded.get();
             setup.goal = goalText;
             setup.judged = judged ? &*judged : nullptr;
             setup.observer = print ? &printer : nullptr;
@@ -407,6 +287,9 @@ int runRun(const QStringList& arguments) {
             stepsTotal += r.steps;
             plannerCalls += r.plannerCalls;
             validatorCalls += r.validatorCalls;
+            vlmCalls += t.vlmCalls;
+            promptTokens += t.promptTokens;
+            completionTokens += t.completionTokens;
             if (print) {
                 for (const auto& [module, m] : t.perModule) {
                     std::printf("  VLM %-10s %ld calls, %ld prompt and %ld completion tokens\n",
@@ -456,6 +339,17 @@ int runRun(const QStringList& arguments) {
     };
     std::printf("  false successes: %s; false failures: %s\n", trialList(falseSuccesses).c_str(),
                 trialList(falseFailures).c_str());
+    const double cost = (static_cast<double>(promptTokens) * vlm.pricePrompt +
+                         static_cast<double>(completionTokens) * vlm.priceCompletion) /
+                        1e6;
+    if (vlmCalls > 0) {
+        std::printf("  VLM: %ld calls, %ld prompt and %ld completion tokens", vlmCalls,
+                    promptTokens, completionTokens);
+        if (vlm.pricePrompt > 0 || vlm.priceCompletion > 0) {
+            std::printf(", USD %.4f (%.4f per trial)", cost, cost / trialCount);
+        }
+        std::printf("\n");
+    }
     if (parser.isSet(json)) {
         std::ofstream out(parser.value(json).toStdString());
         out << nlohmann::json{{"scene", sceneName},
@@ -471,6 +365,10 @@ int runRun(const QStringList& arguments) {
                               {"mean_steps", stepsTotal / trialCount},
                               {"planner_calls", plannerCalls},
                               {"validator_calls", validatorCalls},
+                              {"vlm_calls", vlmCalls},
+                              {"prompt_tokens", promptTokens},
+                              {"completion_tokens", completionTokens},
+                              {"cost_usd", cost},
                               {"results", results}}
                    .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
             << "\n";

@@ -1950,19 +1950,6 @@ BddlImport Importer::run(std::string_view text) {
     const GoalNode goal = readGoal(*m_goal);
     checkGoal(goal);
     const std::string formal = goalText(goal);
-    if (m_options.explore) {
-        // Hidden, an object told apart from its twins only by where it stands would be a
-        // different one once a drawer carries it forward: the judge and the planner would
-        // disagree on which is meant.
-        const std::string id = movedAtom(goal)->subject;
-        const std::string d = describe(id);
-        if (isDescription(d) && describesByPlace(d, m_kb)) {
-            fail(m_goal->line, "--explore: " + id + " is told apart from the other " +
-                                   m_world.get(id).category + " only by where it stands (" + d +
-                                   "); hidden, that would name another. Import it without "
-                                   "--explore");
-        }
-    }
 
     std::string english =
         m_language.empty() ? "Reach the goal of BDDL problem " + m_problem : m_language;

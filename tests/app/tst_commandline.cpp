@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <signal.h>
 
+#include <cmath>
 #include <fstream>
 
 namespace {
@@ -134,6 +135,55 @@ const QString cli = QStringLiteral(EVLM_CLI_PATH);
 
 } // namespace
 
+namespace {
+
+/// Scripts a VLM planner and validator through task 2 (bread onto the plate): nine answers,
+/// each counting 1000 prompt and 100 completion tokens.
+void scriptBreadPlate(evlm::test::HttpServer& server) {
+    auto step = [](const char* p, const char* o, const char* t = nullptr, const char* r = nullptr) {
+        return nlohmann::json{{"primitive", p},
+                              {"object", o},
+                              {"target", t ? nlohmann::json(t) : nlohmann::json(nullptr)},
+                              {"relation", r ? nlohmann::json(r) : nlohmann::json(nullptr)}};
+    };
+    const std::vector<nlohmann::json> all = {
+        step("GRASP", "eggplant"), step("PLACE", "eggplant", "table", "on"), step("GRASP", "bread"),
+        step("PLACE", "bread", "plate", "on")};
+    auto reply = [](const nlohmann::json& content) {
+        return evlm::test::HttpResponse{
+            200,
+            nlohmann::json{
+                {"choices", {{{"message", {{"role", "assistant"}, {"content", content.dump()}}}}}},
+                {"usage",
+                 {{"prompt_tokens", 1000}, {"completion_tokens", 100}, {"total_tokens", 1100}}}}
+                .dump(),
+            {},
+            0,
+            false};
+    };
+    for (std::size_t i = 0; i <= all.size(); ++i) {
+        nlohmann::json plan = {{"reasoning", "Clear the plate, then put the bread on it."},
+                               {"missing_information", false},
+                               {"explore", nullptr},
+                               {"complete", nullptr},
+                               {"impossible", nullptr}};
+        if (i < all.size()) {
+            plan["complete"] = {{"sub_goal", "only bread on the plate"},
+                                {"steps", std::vector<nlohmann::json>(all.begin() + i, all.end())}};
+        }
+        server.push(reply(plan));
+        if (i < all.size()) {
+            server.push(reply({{"verdict", "yes"},
+                               {"primitive_succeeded", true},
+                               {"sub_goal_reached", i + 1 == all.size()},
+                               {"reason", nullptr},
+                               {"text", "as expected"}}));
+        }
+    }
+}
+
+} // namespace
+
 class TestCommandLine : public QObject {
     Q_OBJECT
 
@@ -170,6 +220,7 @@ private slots:
     void theValidatorAblationIsThePapers();
     void benchTablesShardsMergeAndResume();
     void importedBddlProblemsRunToTheirGoals();
+    void benchTablesRunsTheVlmBackends();
 };
 
 void TestCommandLine::helpExitsZero_data() {
@@ -713,57 +764,38 @@ void TestCommandLine::runReportsBadInput() {
 // OpenAI-compatible server that this test runs on 127.0.0.1.
 void TestCommandLine::runWithVlmBackendsReachesTheGoal() {
     evlm::test::HttpServer server;
-    auto step = [](const char* p, const char* o, const char* t = nullptr, const char* r = nullptr) {
-        return nlohmann::json{{"primitive", p},
-                              {"object", o},
-                              {"target", t ? nlohmann::json(t) : nlohmann::json(nullptr)},
-                              {"relation", r ? nlohmann::json(r) : nlohmann::json(nullptr)}};
-    };
-    const std::vector<nlohmann::json> all = {
-        step("GRASP", "eggplant"), step("PLACE", "eggplant", "table", "on"), step("GRASP", "bread"),
-        step("PLACE", "bread", "plate", "on")};
-    auto reply = [](const nlohmann::json& content) {
-        return evlm::test::HttpResponse{
-            200,
-            nlohmann::json{
-                {"choices", {{{"message", {{"role", "assistant"}, {"content", content.dump()}}}}}},
-                {"usage",
-                 {{"prompt_tokens", 1000}, {"completion_tokens", 100}, {"total_tokens", 1100}}}}
-                .dump(),
-            {},
-            0,
-            false};
-    };
-    for (std::size_t i = 0; i <= all.size(); ++i) {
-        nlohmann::json plan = {{"reasoning", "Clear the plate, then put the bread on it."},
-                               {"missing_information", false},
-                               {"explore", nullptr},
-                               {"complete", nullptr},
-                               {"impossible", nullptr}};
-        if (i < all.size()) {
-            plan["complete"] = {{"sub_goal", "only bread on the plate"},
-                                {"steps", std::vector<nlohmann::json>(all.begin() + i, all.end())}};
-        }
-        server.push(reply(plan));
-        if (i < all.size()) {
-            server.push(reply({{"verdict", "yes"},
-                               {"primitive_succeeded", true},
-                               {"sub_goal_reached", i + 1 == all.size()},
-                               {"reason", nullptr},
-                               {"text", "as expected"}}));
-        }
-    }
+    scriptBreadPlate(server);
     QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
     env.insert(QStringLiteral("EVLM_TEST_KEY"), QStringLiteral("sk-scripted"));
     QTemporaryDir sessions;
-    const Run r =
-        run(cli,
-            {"run", "--scene", "task2_bread_plate", "--failure-rate", "0", "--planner", "vlm",
-             "--validator", "vlm", "--vlm-url", QString::fromStdString(server.baseUrl()), "--model",
-             "scripted-4o", "--api-key-env", "EVLM_TEST_KEY", "--session", sessions.path()},
-            env);
+    const Run r = run(cli,
+                      {"run",
+                       "--scene",
+                       "task2_bread_plate",
+                       "--failure-rate",
+                       "0",
+                       "--planner",
+                       "vlm",
+                       "--validator",
+                       "vlm",
+                       "--vlm-url",
+                       QString::fromStdString(server.baseUrl()),
+                       "--model",
+                       "scripted-4o",
+                       "--api-key-env",
+                       "EVLM_TEST_KEY",
+                       "--session",
+                       sessions.path(),
+                       "--price-prompt",
+                       "2.5",
+                       "--price-completion",
+                       "10"},
+                      env);
     QCOMPARE(r.exitCode, 0);
     QVERIFY2(r.out.contains("success 1/1"), qPrintable(r.out + r.err));
+    // 9000 prompt tokens at 2.5 USD a million and 900 completion tokens at 10.
+    QVERIFY2(r.out.contains("VLM: 9 calls, 9000 prompt and 900 completion tokens, USD 0.0315"),
+             qPrintable(r.out));
     QVERIFY2(r.out.contains("VLM planner    5 calls, 5000 prompt and 500 completion tokens"),
              qPrintable(r.out));
     QVERIFY2(r.out.contains("VLM validator  4 calls"), qPrintable(r.out));
@@ -1112,6 +1144,69 @@ void TestCommandLine::importedBddlProblemsRunToTheirGoals() {
     // A wrong flag and a missing file are usage and input errors.
     QCOMPARE(run(cli, {"import-bddl", data.filePath(files.front())}).exitCode, 2);
     QCOMPARE(run(cli, {"import-bddl", "/nonexistent.bddl", "--out", hidden}).exitCode, 3);
+}
+
+void TestCommandLine::benchTablesRunsTheVlmBackends() {
+    // The tables take run's VLM flags: the cell's trial asks the endpoint, the settings record
+    // the backends and the model (not the key), and the tables price the tokens.
+    evlm::test::HttpServer server;
+    scriptBreadPlate(server);
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.insert(QStringLiteral("EVLM_TEST_KEY"), QStringLiteral("sk-scripted"));
+    QTemporaryDir dir;
+    const Run r = run(cli,
+                      {"bench",
+                       "tables",
+                       "--tasks",
+                       "task2_bread_plate",
+                       "--methods",
+                       "explorevlm",
+                       "--ablations",
+                       "skip",
+                       "--trials",
+                       "1",
+                       "--failure-rate",
+                       "0",
+                       "--planner",
+                       "vlm",
+                       "--validator",
+                       "vlm",
+                       "--vlm-url",
+                       QString::fromStdString(server.baseUrl()),
+                       "--model",
+                       "scripted-4o",
+                       "--api-key-env",
+                       "EVLM_TEST_KEY",
+                       "--price-prompt",
+                       "2.5",
+                       "--price-completion",
+                       "10",
+                       "--out",
+                       dir.path()},
+                      env);
+    QCOMPARE(r.exitCode, 0);
+    QFile tables(dir.filePath("tables.json"));
+    QVERIFY(tables.open(QIODevice::ReadOnly));
+    const auto j = nlohmann::json::parse(tables.readAll().toStdString());
+    QCOMPARE(j["settings"]["backends"]["planner"].get<std::string>(), std::string("vlm"));
+    QCOMPARE(j["settings"]["backends"]["model"].get<std::string>(), std::string("scripted-4o"));
+    QVERIFY(j.dump().find("sk-scripted") == std::string::npos);
+    const auto& cell = j["cells"][0];
+    QCOMPARE(cell["successes"].get<int>(), 1);
+    QCOMPARE(cell["vlm_calls"].get<double>(), 9.0);
+    QVERIFY2(std::abs(cell["cost_usd_per_trial"].get<double>() - 0.0315) < 1e-9,
+             cell.dump().c_str());
+    QFile md(dir.filePath("tables.md"));
+    QVERIFY(md.open(QIODevice::ReadOnly));
+    QVERIFY(md.readAll().contains("| 9000 / 900 | 0.0315 |"));
+    // The baselines run on the VLM as Table I's methods, not as a backend of their own.
+    QCOMPARE(
+        run(cli, {"bench", "tables", "--planner", "vila", "--out", dir.filePath("x")}).exitCode, 2);
+    // Without a key an OpenAI endpoint is refused before anything runs.
+    QCOMPARE(run(cli, {"bench", "tables", "--planner", "vlm", "--api-key-env", "EVLM_NO_SUCH_KEY",
+                       "--out", dir.filePath("y")})
+                 .exitCode,
+             2);
 }
 
 void TestCommandLine::benchTablesShardsMergeAndResume() {

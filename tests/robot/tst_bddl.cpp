@@ -199,9 +199,15 @@ void TestBddl::exploreHidesTheMovedObject() {
     // No room for a cabinet: under a towel, as the paper's first task hides the carton.
     const sim::Scene towel = sceneOf(import(readData("fridge_milk.bddl"), true));
     QVERIFY(towel.world.coverOn("milk_1").has_value());
-    // Refused where hiding would change which object is meant, or moves nothing.
-    QVERIFY(
-        contains(refusal(readData("two_black_bowls_plate.bddl"), true), "only by where it stands"));
+    // Twins told apart by place: hidden in a drawer, the bowl is told by its side, which the
+    // drawer does not change, never by front or back, which it does.
+    const sim::BddlImport twins = import(readData("two_black_bowls_plate.bddl"), true);
+    const std::string said = twins.scene["formal_goal"];
+    QVERIFY2(!contains(said, "front") && !contains(said, "back"), said.c_str());
+    const std::string bowl = said.substr(4, said.find("\" \"") - 3);
+    QCOMPARE(resolveDescription(bowl, sceneOf(twins).world, KnowledgeBase::builtIn()),
+             std::string("akita_black_bowl_1"));
+    // Refused where the goal moves nothing.
     QVERIFY(contains(refusal(problem("(Open plate_1)"), true), "does not open or close"));
 }
 
