@@ -453,9 +453,10 @@ int runTables(const QStringList& arguments) {
                        "no-validator (the paper's), no-validator-replan (default: all; 'skip' "
                        "for no Table II)."),
         QStringLiteral("list"));
-    const QCommandLineOption trials(QStringLiteral("trials"),
-                                    QStringLiteral("Trials per cell (default 100; 10 when a VLM answers)."),
-                                    QStringLiteral("N"), QStringLiteral("100"));
+    const QCommandLineOption trials(
+        QStringLiteral("trials"),
+        QStringLiteral("Trials per cell (default 100; 10 when a VLM answers)."),
+        QStringLiteral("N"), QStringLiteral("100"));
     const QCommandLineOption noise(QStringLiteral("noise"),
                                    QStringLiteral("Perception noise: none (default), d435, harsh "
                                                   "or a profile file."),
