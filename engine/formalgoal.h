@@ -95,7 +95,9 @@ std::string resolveDescription(std::string_view description, const GoalState& st
                                const KnowledgeBase& kb);
 
 /// Whether a description picks its object out by place ("at the front"): what is hidden may
-/// be the one meant, so it is grounded only once nothing is left to explore.
+/// be the one meant, so it is grounded only once nothing is left to explore. False for
+/// furniture and its parts ("the top drawer"), which nothing hides: they are grounded at once,
+/// while the drawers are still shut and plainly one above the other.
 bool describesByPlace(std::string_view description, const KnowledgeBase& kb);
 
 struct GoalExpr {

@@ -244,6 +244,11 @@ std::string resolveAt(std::string_view description, const GoalState& state, cons
 bool describesByPlace(std::string_view description, const KnowledgeBase& kb) {
     try {
         const Described d = parse(description, kb);
+        // Furniture and its parts (the top drawer, the left cabinet) stand in plain view: no
+        // container or cover hides one, so nothing unexplored can be the one meant.
+        if (kb.isA(d.category, "furniture") || kb.isA(d.category, "furniture_part")) {
+            return false;
+        }
         return !d.places.empty() || (!d.owner.empty() && describesByPlace(d.owner, kb));
     } catch (const std::invalid_argument&) {
         return false;

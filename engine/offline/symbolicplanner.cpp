@@ -838,6 +838,13 @@ void SymbolicPlanner::remember(const PlannerInput& input) {
             below = up == m_memory.end() ? std::string() : up->second.support;
         }
         bool keep = closedIn || rides;
+        // Furniture and its parts do not walk away: a drawer the detector missed in this frame
+        // is still where it was (unless perception has named it anew nearby), so "the middle
+        // drawer" keeps meaning the middle one of three.
+        if (!keep && (m_kb.isA(r.node.category, "furniture") ||
+                      m_kb.isA(r.node.category, "furniture_part"))) {
+            keep = !renamedNearby(g, r);
+        }
         if (!keep && !input.frame.depth.empty()) {
             keep = !renamedNearby(g, r) && !inPlainView(input.frame, r);
         }

@@ -169,9 +169,17 @@ void TestFormalGoal::descriptions() {
                      std::string::npos,
                  e.what());
     }
-    // By place, a description is grounded only when nothing is left to explore.
-    QVERIFY(describesByPlace("\"the top drawer\"", kb));
+    // By place, a description is grounded only when nothing is left to explore; not furniture
+    // or its parts, which nothing hides (a drawer told by its height is grounded while the
+    // drawers are shut, before opening them hides the lower ones behind the upper).
+    const KnowledgeBase& full = KnowledgeBase::builtIn();
+    QVERIFY(describesByPlace("\"the front bowl\"", full));
+    QVERIFY(!describesByPlace("\"the top drawer\"", full));
+    QVERIFY(!describesByPlace("\"the top drawer of the dresser\"", full));
     QVERIFY(describesByPlace("\"the bowl in the top drawer of the dresser\"", kb));
+    // Told by the drawer it is in: no bowl elsewhere matches, hidden or not.
+    QVERIFY(!describesByPlace("\"the bowl in the top drawer of the dresser\"", full));
+    QVERIFY(describesByPlace("\"the bowl in the left basket\"", full));
     QVERIFY(!describesByPlace("\"the white bowl\"", kb));
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument, resolve("\"the shiny bowl\""));
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument, resolve("\"the thing at the front\""));

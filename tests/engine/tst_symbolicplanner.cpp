@@ -78,9 +78,32 @@ private slots:
     void englishGoalItCannotMap();
     void everyPlanPassesTheVerifier();
     void conjunctionsInAnyOrder();
+    void aMissedDrawerIsStillThere();
     void givesUpOnACycle();
     void remembersWhatItCannotSee();
 };
+
+void TestSymbolicPlanner::aMissedDrawerIsStillThere() {
+    // Three drawers one above the other; the next frame's detector misses the middle one.
+    // Furniture does not walk away: "the middle drawer" still means it, not "the middle of
+    // two" (ambiguous) or whichever is left.
+    auto at = [](std::string id, double z) {
+        SceneNode n = node(std::move(id), "drawer", PartState::Closed);
+        n.position = Position3{0.6, -0.2, z};
+        n.attributes["part_of"] = "dresser";
+        return n;
+    };
+    SceneGraph g;
+    g.nodes = {node("table", "table"), node("dresser", "dresser"), at("drawer_a", 0.26),
+               at("drawer_b", 0.16), at("drawer_c", 0.06)};
+    g.nodes[1].position = Position3{0.61, -0.2, 0.16};
+    g.edges = {{"dresser", Relation::On, "table"}};
+    SymbolicPlanner p = planner("(Open \"the middle drawer\")");
+    QCOMPARE(texts(ask(p, g).plan.complete), QStringList{"OPEN drawer_b"});
+    SceneGraph missed = g;
+    missed.nodes.erase(missed.nodes.begin() + 3);
+    QCOMPARE(texts(ask(p, missed).plan.complete), QStringList{"OPEN drawer_b"});
+}
 
 void TestSymbolicPlanner::conjunctionsInAnyOrder() {
     // The PLACE opens the drawer the goal wants closed: whatever order the goal is written in,
