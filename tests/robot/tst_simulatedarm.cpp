@@ -231,7 +231,8 @@ void TestSimulatedArm::failureInjectionRates_data() {
 }
 
 // Over 1,000 seeded trials the observed failure rate of GRASP and OPEN is within 3 points of
-// the configured probability, and nothing fails at probability 0.
+// the configured probability, and nothing fails at probability 0. An instrumented build, which
+// checks memory and threads rather than statistics, runs 300 trials within 6 points (3 sigma).
 void TestSimulatedArm::failureInjectionRates() {
     QFETCH(double, rate);
     Scene s = load("task5_fruit_drawer");
@@ -240,7 +241,18 @@ void TestSimulatedArm::failureInjectionRates() {
     options.openFailureRate = rate;
     options.seed = 2026;
     SimulatedArm a(s.world, arm(), options);
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define EVLM_INSTRUMENTED 1
+#endif
+#endif
+#ifdef EVLM_INSTRUMENTED
+    const int trials = 300;
+    const double tolerance = 0.06;
+#else
     const int trials = 1000;
+    const double tolerance = 0.03;
+#endif
     int graspFailures = 0;
     int openFailures = 0;
     for (int i = 0; i < trials; ++i) {
@@ -265,8 +277,8 @@ void TestSimulatedArm::failureInjectionRates() {
     const double openRate = double(openFailures) / trials;
     qInfo("configured %.2f: GRASP failed %.3f, OPEN failed %.3f over %d trials each", rate,
           graspRate, openRate, trials);
-    QVERIFY(std::abs(graspRate - rate) <= 0.03);
-    QVERIFY(std::abs(openRate - rate) <= 0.03);
+    QVERIFY(std::abs(graspRate - rate) <= tolerance);
+    QVERIFY(std::abs(openRate - rate) <= tolerance);
     if (rate == 0.0) {
         QCOMPARE(graspFailures + openFailures, 0);
     }
