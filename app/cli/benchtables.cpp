@@ -98,25 +98,54 @@ CellFigures readCell(const QString& folder, int trials) {
         if (!file.open(QIODevice::ReadOnly)) {
             continue;
         }
-        nlohmann::json j;
+        // A record that does not read (cut short while writing, or edited by hand into another
+        // shape) counts as not run: the trial is run again, and the tables say it is missing.
+        CellFigures one;
         try {
-            j = nlohmann::json::parse(file.readAll().toStdString());
-        } catch (const nlohmann::json::exception&) {
-            continue; // a trial cut short while writing: it is run again
+            const nlohmann::json j = nlohmann::json::parse(file.readAll().toStdString());
+            one.trials = 1;
+            one.successes = j.value("success", false) ? 1 : 0;
+            one.falseSuccesses = j.value("verdict", std::string()) == "false_success" ? 1 : 0;
+            one.steps = j.value("steps", 0);
+            one.planner = j.value("planner_calls", 0);
+            one.validator = j.value("validator_calls", 0);
+            one.perception = j.value("perception_calls", 0);
+            one.vlmCalls = j.value("vlm_calls", 0);
+            one.tokensIn = j.value("prompt_tokens", 0);
+            one.tokensOut = j.value("completion_tokens", 0);
+            one.wall = j.value("wall_s", 0.0);
+        } catch (const nlohmann::json::exception& e) {
+            std::fprintf(stderr,
+                         "explorevlm-cli bench: %s does not read (%s); it counts as not "
+                         "run\n",
+                         qPrintable(file.fileName()), e.what());
+            continue;
         }
-        ++f.trials;
-        f.successes += j.value("success", false) ? 1 : 0;
-        f.falseSuccesses += j.value("verdict", std::string()) == "false_success" ? 1 : 0;
-        f.steps += j.value("steps", 0);
-        f.planner += j.value("planner_calls", 0);
-        f.validator += j.value("validator_calls", 0);
-        f.perception += j.value("perception_calls", 0);
-        f.vlmCalls += j.value("vlm_calls", 0);
-        f.tokensIn += j.value("prompt_tokens", 0);
-        f.tokensOut += j.value("completion_tokens", 0);
-        f.wall += j.value("wall_s", 0.0);
+        f.trials += one.trials;
+        f.successes += one.successes;
+        f.falseSuccesses += one.falseSuccesses;
+        f.steps += one.steps;
+        f.planner += one.planner;
+        f.validator += one.validator;
+        f.perception += one.perception;
+        f.vlmCalls += one.vlmCalls;
+        f.tokensIn += one.tokensIn;
+        f.tokensOut += one.tokensOut;
+        f.wall += one.wall;
     }
     return f;
+}
+
+/// Whether a trial's record is there and reads as one: a record cut short or of another shape
+/// is run again.
+bool trialRecorded(const QString& path) {
+    QFile file(path);
+    if (!file.open(QIODevice::ReadOnly)) {
+        return false;
+    }
+    const nlohmann::json j = nlohmann::json::parse(file.readAll().toStdString(), nullptr, false);
+    return j.is_object() && j.contains("success") && j["success"].is_boolean() &&
+           j.contains("steps") && j["steps"].is_number();
 }
 
 std::string percent(double v) {
@@ -625,7 +654,7 @@ int runTables(const QStringList& arguments) {
                 }
                 const int seed = k + 1;
                 const QString file = QDir(folder).filePath(QStringLiteral("%1.json").arg(seed));
-                if (QFileInfo::exists(file)) {
+                if (trialRecorded(file)) {
                     ++skipped;
                     continue;
                 }

@@ -1253,6 +1253,23 @@ void TestCommandLine::benchTablesShardsMergeAndResume() {
     const Run method = run(cli, {"bench", "tables", "--methods", "saycan", "--out", a});
     QCOMPARE(method.exitCode, 2);
     QVERIFY2(method.err.contains("'saycan' is unknown"), qPrintable(method.err));
+    // A record of another shape (edited by hand, cut short) counts as not run: the merge says
+    // so and goes on, and a rerun of its shard runs that trial again.
+    const QString cell = QDir(b).filePath("trials/table1__task2_bread_plate__explorevlm");
+    const QStringList records = QDir(cell).entryList({"*.json"}, QDir::Files);
+    QVERIFY(!records.isEmpty());
+    {
+        QFile bad(QDir(cell).filePath(records.front()));
+        QVERIFY(bad.open(QIODevice::WriteOnly | QIODevice::Truncate));
+        bad.write(R"({"success": "yes", "steps": [1], "verdict": 7})");
+    }
+    const Run remerged = run(cli, {"bench", "merge", "--out", dir.filePath("again"), a, b});
+    QCOMPARE(remerged.exitCode, 0);
+    QVERIFY2(remerged.err.contains("does not read"), qPrintable(remerged.err));
+    QVERIFY2(remerged.out.contains("; 1 trials missing"), qPrintable(remerged.out));
+    const Run rerun = run(cli, common + QStringList{"--shard", "2/2", "--out", b});
+    QCOMPARE(rerun.exitCode, 0);
+    QVERIFY2(rerun.out.contains("1 trials run"), qPrintable(rerun.out));
 }
 
 QTEST_GUILESS_MAIN(TestCommandLine)
