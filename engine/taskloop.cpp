@@ -602,9 +602,13 @@ std::optional<TaskLoop::End> TaskLoop::validate(Run& run, const StepProposal& pr
         }
         Feedback f;
         try {
-            const std::optional<bool> holding = step.result.outcome == PrimitiveOutcome::Succeeded
-                                                    ? std::optional(m_parts.robot->state().holding)
-                                                    : std::nullopt;
+            // The gripper's own sensor, after a step that ran, failed or not: an object the
+            // camera does not see after a failed GRASP is not thereby lifted.
+            const std::optional<bool> holding =
+                step.result.outcome == PrimitiveOutcome::Succeeded ||
+                        step.result.outcome == PrimitiveOutcome::Failed
+                    ? std::optional(m_parts.robot->state().holding)
+                    : std::nullopt;
             f = m_parts.validator->validate(ValidationInput{before, run.graph, step.step,
                                                             proposal.subGoal, proposal.stage,
                                                             remaining, holding});

@@ -171,16 +171,19 @@ int runRun(const QStringList& arguments) {
                                                "on-change")
                                     .arg(replanName));
     }
+    // A baseline has no ablations: said before anything asks for a VLM's key.
+    if (const auto p = plannerBackendFromString(parser.value(vlmFlags.planner).toStdString());
+        p && (*p == PlannerBackend::Vila || *p == PlannerBackend::ReplanVlm) &&
+        ablationName != QLatin1String("none")) {
+        return usageError(name, QStringLiteral("--ablation applies to ExploreVLM's planner, not to "
+                                               "the %1 baseline")
+                                    .arg(parser.value(vlmFlags.planner)));
+    }
     VlmFlags::Choice vlm;
     if (const auto code = vlmFlags.read(parser, name, vlm)) {
         return *code;
     }
     const BackendChoice& choice = vlm.backends;
-    if (!choice.usesValidator() && ablationName != QLatin1String("none")) {
-        return usageError(name, QStringLiteral("--ablation applies to ExploreVLM's planner, not to "
-                                               "the %1 baseline")
-                                    .arg(parser.value(vlmFlags.planner)));
-    }
     robot::RigConfig rigConfig;
     if (const auto code = rigFlags.read(parser, name, rigConfig)) {
         return *code;

@@ -56,18 +56,24 @@ Feedback GraphValidator::validate(const ValidationInput& in) {
         if (!before) {
             why = x + " was not in the scene graph before the step";
             reason = ReasonCategory::PlanLogic;
-        } else if (in.holdingAfter && !*in.holdingAfter) {
-            why = "the gripper closed on nothing; " + x + " was not picked up";
         } else if (!after) {
-            ok = true; // gone from view: lifted out of the camera's sight
-            why = x + " is gone from its place";
+            // Gone from view: lifted out of the camera's sight, unless the gripper says it
+            // holds nothing (the detector missed an object that never moved).
+            ok = !(in.holdingAfter && !*in.holdingAfter);
+            why = ok ? x + " is gone from its place"
+                     : "the gripper closed on nothing; " + x +
+                           " was not picked up (it is not "
+                           "seen, but not in the gripper either)";
         } else {
             const bool left = !was.empty() && supportOf(in.after, x) != was;
             const bool moved = distance(*before, *after) > 0.05;
-            ok = left || moved;
+            const bool empty = in.holdingAfter && !*in.holdingAfter;
+            ok = (left || moved) && !empty;
             why = ok ? x + " left " + (was.empty() ? std::string("its place") : was)
-                     : x + " is still " +
-                           (was.empty() ? std::string("where it was") : "on or in " + was);
+                  : empty && (left || moved)
+                      ? "the gripper closed on nothing; " + x + " was pushed, not picked up"
+                      : x + " is still " +
+                            (was.empty() ? std::string("where it was") : "on or in " + was);
         }
         break;
     }

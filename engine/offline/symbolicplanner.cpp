@@ -838,6 +838,12 @@ void SymbolicPlanner::remember(const PlannerInput& input) {
             below = up == m_memory.end() ? std::string() : up->second.support;
         }
         bool keep = closedIn || rides;
+        // A GRASP of it just failed and the gripper holds nothing: it is where it was, seen or
+        // not (the detector missing it is no evidence that it moved).
+        if (!keep && input.lastStep && input.feedback && !input.feedback->primitiveSucceeded &&
+            input.lastStep->primitive == Primitive::Grasp && input.lastStep->object.id == id) {
+            keep = !renamedNearby(g, r);
+        }
         // Furniture and its parts do not walk away: a drawer the detector missed in this frame
         // is still where it was (unless perception has named it anew nearby), so "the middle
         // drawer" keeps meaning the middle one of three.

@@ -105,6 +105,14 @@ void TestGraphValidator::graspSucceeded() {
     gone.nodes.pop_back();
     gone.edges.erase(gone.edges.begin() + 1);
     QCOMPARE(judge(gone, "GRASP banana").verdict, Verdict::Yes);
+    // Unless the gripper says it holds nothing: the detector missed an object that never moved
+    // (a false success on task 4 under d435 noise took the missed milk for lifted).
+    const Feedback missed = judge(gone, "GRASP banana", {}, false);
+    QCOMPARE(missed.verdict, Verdict::No);
+    QVERIFY(QString::fromStdString(missed.text).contains("closed on nothing"));
+    // Moved but not held: pushed, not picked up.
+    QCOMPARE(judge(after, "GRASP banana", {}, false).verdict, Verdict::No);
+    QCOMPARE(judge(after, "GRASP banana", {}, true).verdict, Verdict::Yes);
 }
 
 void TestGraphValidator::graspFailed() {

@@ -79,9 +79,32 @@ private slots:
     void everyPlanPassesTheVerifier();
     void conjunctionsInAnyOrder();
     void aMissedDrawerIsStillThere();
+    void aFailedGraspLeavesTheObjectWhereItWas();
     void givesUpOnACycle();
     void remembersWhatItCannotSee();
 };
+
+void TestSymbolicPlanner::aFailedGraspLeavesTheObjectWhereItWas() {
+    // The GRASP of the banana fails and the next frame's detector misses the banana: it is
+    // still on the table (the gripper holds nothing), so the goal is not judged reached.
+    SymbolicPlanner p = planner("(In banana drawer_red)");
+    SceneGraph g = drawers();
+    g.node("banana")->position = Position3{0.4, -0.3, 0.02};
+    ask(p, g);
+    SceneGraph missed = g;
+    missed.nodes.pop_back();
+    missed.edges.erase(missed.edges.begin() + 1);
+    Feedback no;
+    no.verdict = Verdict::No;
+    no.primitiveSucceeded = false;
+    const PlannerOutput out = ask(p, missed, {}, no, parseAction("GRASP banana"));
+    QVERIFY(!out.impossible);
+    QVERIFY(out.plan.complete || out.plan.explore);
+    QVERIFY2(texts(out.plan.complete).join(";").contains("GRASP banana") ||
+                 texts(out.plan.explore).join(";").contains("banana"),
+             qPrintable(texts(out.plan.complete).join("; ") + " | " +
+                        texts(out.plan.explore).join("; ")));
+}
 
 void TestSymbolicPlanner::aMissedDrawerIsStillThere() {
     // Three drawers one above the other; the next frame's detector misses the middle one.
