@@ -5,6 +5,7 @@
 // The tables come as Markdown (beside the paper's figures), CSV, JSON and PNG bar charts.
 
 #include "app/cli/commands.h"
+#include "app/cli/trialrecord.h"
 #include "app/cli/trials.h"
 #include "app/cli/vlmflags.h"
 #include "robot/sim/perceptionnoise.h"
@@ -82,15 +83,6 @@ struct Cell {
     }
 };
 
-struct CellFigures {
-    int trials = 0;
-    int successes = 0;
-    int falseSuccesses = 0;
-    double steps = 0, planner = 0, validator = 0, perception = 0, vlmCalls = 0, tokensIn = 0,
-           tokensOut = 0, wall = 0;
-    double rate() const { return trials ? double(successes) / trials : 0.0; }
-};
-
 CellFigures readCell(const QString& folder, int trials) {
     CellFigures f;
     for (int seed = 1; seed <= trials; ++seed) {
@@ -100,38 +92,14 @@ CellFigures readCell(const QString& folder, int trials) {
         }
         // A record that does not read (cut short while writing, or edited by hand into another
         // shape) counts as not run: the trial is run again, and the tables say it is missing.
-        CellFigures one;
-        try {
-            const nlohmann::json j = nlohmann::json::parse(file.readAll().toStdString());
-            one.trials = 1;
-            one.successes = j.value("success", false) ? 1 : 0;
-            one.falseSuccesses = j.value("verdict", std::string()) == "false_success" ? 1 : 0;
-            one.steps = j.value("steps", 0);
-            one.planner = j.value("planner_calls", 0);
-            one.validator = j.value("validator_calls", 0);
-            one.perception = j.value("perception_calls", 0);
-            one.vlmCalls = j.value("vlm_calls", 0);
-            one.tokensIn = j.value("prompt_tokens", 0);
-            one.tokensOut = j.value("completion_tokens", 0);
-            one.wall = j.value("wall_s", 0.0);
-        } catch (const nlohmann::json::exception& e) {
+        std::string problem;
+        if (const auto one = readTrialRecord(file.readAll().toStdString(), problem)) {
+            f.add(*one);
+        } else {
             std::fprintf(stderr,
-                         "explorevlm-cli bench: %s does not read (%s); it counts as not "
-                         "run\n",
-                         qPrintable(file.fileName()), e.what());
-            continue;
+                         "explorevlm-cli bench: %s does not read (%s); it counts as not run\n",
+                         qPrintable(file.fileName()), problem.c_str());
         }
-        f.trials += one.trials;
-        f.successes += one.successes;
-        f.falseSuccesses += one.falseSuccesses;
-        f.steps += one.steps;
-        f.planner += one.planner;
-        f.validator += one.validator;
-        f.perception += one.perception;
-        f.vlmCalls += one.vlmCalls;
-        f.tokensIn += one.tokensIn;
-        f.tokensOut += one.tokensOut;
-        f.wall += one.wall;
     }
     return f;
 }
@@ -140,12 +108,7 @@ CellFigures readCell(const QString& folder, int trials) {
 /// is run again.
 bool trialRecorded(const QString& path) {
     QFile file(path);
-    if (!file.open(QIODevice::ReadOnly)) {
-        return false;
-    }
-    const nlohmann::json j = nlohmann::json::parse(file.readAll().toStdString(), nullptr, false);
-    return j.is_object() && j.contains("success") && j["success"].is_boolean() &&
-           j.contains("steps") && j["steps"].is_number();
+    return file.open(QIODevice::ReadOnly) && isTrialRecord(file.readAll().toStdString());
 }
 
 std::string percent(double v) {

@@ -34,3 +34,7 @@ evlm_add_fuzz(fuzz_ur_protocols LIBRARIES evlm_robot)
 evlm_add_fuzz(fuzz_urscript LIBRARIES evlm_robot)
 evlm_add_fuzz(fuzz_noise_profile LIBRARIES evlm_robot)
 evlm_add_fuzz(fuzz_bddl LIBRARIES evlm_robot)
+# The CLI's trial-record reader is compiled in: it needs nlohmann-json alone.
+evlm_add_fuzz(fuzz_trial_records)
+target_sources(fuzz_trial_records PRIVATE ${PROJECT_SOURCE_DIR}/app/cli/trialrecord.cpp)
+target_link_libraries(fuzz_trial_records PRIVATE nlohmann_json::nlohmann_json)
