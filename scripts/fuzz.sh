@@ -41,7 +41,7 @@ for t in "${targets[@]}"; do
   # An import that succeeds places furniture with the arm's inverse kinematics, a thousand times
   # the work of a parse: the BDDL target runs a fiftieth of the inputs.
   if [ "$t" = fuzz_bddl ] && [ -n "${EVLM_FUZZ_RUNS:-}" ]; then
-    run_budget=(-runs=$((EVLM_FUZZ_RUNS / 50)) -seed=1)
+    run_budget=(-runs=$((EVLM_FUZZ_RUNS / 50)) -seed=1 -max_total_time=120)
   fi
   echo "fuzz.sh: $t (${run_budget[*]})"
   if ! (cd "$build_dir/findings" &&

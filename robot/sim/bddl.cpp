@@ -921,6 +921,13 @@ bool inView(const Eigen::AlignedBox3d& box) {
     return true;
 }
 
+/// The simulated arm as the importer's checks drive it: no failures, no trajectories.
+SimulatedArmOptions dryRun() {
+    SimulatedArmOptions o;
+    o.dryRun = true;
+    return o;
+}
+
 /// The parts that move with a piece of furniture: itself and its drawers.
 std::vector<std::string> partsOf(const World& w, const std::string& id) {
     std::vector<std::string> ids{id};
@@ -1001,7 +1008,7 @@ bool Importer::fixedFits(const std::vector<std::string>& ids, bool withArm) cons
             continue;
         }
         World copy = m_world;
-        SimulatedArm arm(copy, m_arm);
+        SimulatedArm arm(copy, m_arm, dryRun());
         const Primitive first = o.open ? Primitive::Close : Primitive::Open;
         const Primitive second = o.open ? Primitive::Open : Primitive::Close;
         for (Primitive p : {first, second}) {
@@ -1022,7 +1029,7 @@ bool Importer::fixedFits(const std::vector<std::string>& ids, bool withArm) cons
     pose.linear() =
         Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();
     World copy = m_world;
-    const SimulatedArm arm(copy, m_arm);
+    const SimulatedArm arm(copy, m_arm, dryRun());
     return arm.canReach(pose);
 }
 
@@ -1092,7 +1099,7 @@ bool Importer::reachable(const std::string& id) const {
         }
         parent = p.placement.kind == Placement::Kind::Fixed ? "" : p.placement.parent;
     }
-    SimulatedArm arm(copy, m_arm);
+    SimulatedArm arm(copy, m_arm, dryRun());
     return arm.execute(Action::grasp(ObjectRef::node(id))).outcome == PrimitiveOutcome::Succeeded;
 }
 
@@ -1682,7 +1689,7 @@ void Importer::checkGoal(const GoalNode& g) const {
             p = o.placement.kind == Placement::Kind::Fixed ? "" : o.placement.parent;
         }
     }
-    SimulatedArm arm(copy, m_arm);
+    SimulatedArm arm(copy, m_arm, dryRun());
     if (const auto cover = copy.coverOn(g.subject)) {
         // Lifted first, as a plan would.
         const PrimitiveResult lifted = arm.execute(Action::grasp(ObjectRef::node(*cover)));

@@ -514,6 +514,13 @@ PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void
         configs.push_back(homeJoints());
         gripper.push_back(gripper.empty() ? 0.0 : gripper.back());
     }
+    if (m_options.dryRun) {
+        // Planned through inverse kinematics like any motion, its effect applied at once.
+        commit();
+        m_trajectory.clear();
+        publish(configs.back(), gripper.back());
+        return {PrimitiveOutcome::Succeeded, {}, 0.0, false};
+    }
 
     m_trajectory.clear();
     double t = 0.0;

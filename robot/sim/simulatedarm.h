@@ -26,6 +26,10 @@ struct SimulatedArmOptions {
     double openFailureRate = 0.0;  ///< probability that a physically possible OPEN fails
     std::uint64_t seed = 1;
     double jointSpeed = 1.0; ///< rad/s of the fastest joint along a segment
+    /// Plan each motion through inverse kinematics and apply its effect at once, without
+    /// sampling a trajectory: what a check of a scene needs (the BDDL importer's), a hundred
+    /// times cheaper than playing the motion.
+    bool dryRun = false;
 };
 
 struct TrajectoryPoint {
