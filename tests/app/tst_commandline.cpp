@@ -182,6 +182,24 @@ void scriptBreadPlate(evlm::test::HttpServer& server) {
     }
 }
 
+/// The flags that point the VLM modules at the scripted server, with prices.
+QStringList scriptedVlmFlags(const evlm::test::HttpServer& server) {
+    return {"--planner",
+            "vlm",
+            "--validator",
+            "vlm",
+            "--vlm-url",
+            QString::fromStdString(server.baseUrl()),
+            "--model",
+            "scripted-4o",
+            "--api-key-env",
+            "EVLM_TEST_KEY",
+            "--price-prompt",
+            "2.5",
+            "--price-completion",
+            "10"};
+}
+
 } // namespace
 
 class TestCommandLine : public QObject {
@@ -769,27 +787,9 @@ void TestCommandLine::runWithVlmBackendsReachesTheGoal() {
     env.insert(QStringLiteral("EVLM_TEST_KEY"), QStringLiteral("sk-scripted"));
     QTemporaryDir sessions;
     const Run r = run(cli,
-                      {"run",
-                       "--scene",
-                       "task2_bread_plate",
-                       "--failure-rate",
-                       "0",
-                       "--planner",
-                       "vlm",
-                       "--validator",
-                       "vlm",
-                       "--vlm-url",
-                       QString::fromStdString(server.baseUrl()),
-                       "--model",
-                       "scripted-4o",
-                       "--api-key-env",
-                       "EVLM_TEST_KEY",
-                       "--session",
-                       sessions.path(),
-                       "--price-prompt",
-                       "2.5",
-                       "--price-completion",
-                       "10"},
+                      QStringList{"run", "--scene", "task2_bread_plate", "--failure-rate", "0",
+                                  "--session", sessions.path()} +
+                          scriptedVlmFlags(server),
                       env);
     QCOMPARE(r.exitCode, 0);
     QVERIFY2(r.out.contains("success 1/1"), qPrintable(r.out + r.err));
@@ -1155,34 +1155,10 @@ void TestCommandLine::benchTablesRunsTheVlmBackends() {
     env.insert(QStringLiteral("EVLM_TEST_KEY"), QStringLiteral("sk-scripted"));
     QTemporaryDir dir;
     const Run r = run(cli,
-                      {"bench",
-                       "tables",
-                       "--tasks",
-                       "task2_bread_plate",
-                       "--methods",
-                       "explorevlm",
-                       "--ablations",
-                       "skip",
-                       "--trials",
-                       "1",
-                       "--failure-rate",
-                       "0",
-                       "--planner",
-                       "vlm",
-                       "--validator",
-                       "vlm",
-                       "--vlm-url",
-                       QString::fromStdString(server.baseUrl()),
-                       "--model",
-                       "scripted-4o",
-                       "--api-key-env",
-                       "EVLM_TEST_KEY",
-                       "--price-prompt",
-                       "2.5",
-                       "--price-completion",
-                       "10",
-                       "--out",
-                       dir.path()},
+                      QStringList{"bench", "tables", "--tasks", "task2_bread_plate", "--methods",
+                                  "explorevlm", "--ablations", "skip", "--trials", "1",
+                                  "--failure-rate", "0", "--out", dir.path()} +
+                          scriptedVlmFlags(server),
                       env);
     QCOMPARE(r.exitCode, 0);
     QFile tables(dir.filePath("tables.json"));
