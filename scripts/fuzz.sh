@@ -20,7 +20,8 @@ targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   targets=(fuzz_session fuzz_completion fuzz_goal fuzz_model_json fuzz_vlm_answers fuzz_scene
            fuzz_ur_protocols fuzz_urscript fuzz_detector_answers
-           fuzz_camera_files fuzz_noise_profile fuzz_bddl fuzz_trial_records)
+           fuzz_camera_files fuzz_noise_profile fuzz_bddl fuzz_trial_records
+           fuzz_result_cells)
 fi
 
 # The AddressSanitizer build of scripts/test.sh --sanitize address is the fuzz build too: one

@@ -1142,27 +1142,27 @@
         <translation>打开录制的会话</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="789"/>
+        <location filename="../widgets/mainwindow.cpp" line="796"/>
         <source>Open benchmark results (a bench tables folder)</source>
         <translation>打开基准测试结果（bench tables 输出的文件夹）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="819"/>
+        <location filename="../widgets/mainwindow.cpp" line="816"/>
         <source>A task is running; stop it before opening a recorded session.</source>
         <translation>有任务正在运行；请先停止，再打开录制的会话。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="829"/>
+        <location filename="../widgets/mainwindow.cpp" line="826"/>
         <source>Showing a recorded session: step through it in the Recorded session panel. Press Run to work on the live scene again.</source>
         <translation>正在显示录制的会话：请在“录制的会话”面板中逐步查看。按“运行”回到实时场景。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="835"/>
+        <location filename="../widgets/mainwindow.cpp" line="832"/>
         <source>About ExploreVLM Console</source>
         <translation>关于 ExploreVLM 控制台</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="836"/>
+        <location filename="../widgets/mainwindow.cpp" line="833"/>
         <source>&lt;p&gt;&lt;b&gt;ExploreVLM Console&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;Closed-loop robot task planning with vision-language models: scene graph, dual-stage planner with self-reflection, and an execution validator after every step.&lt;/p&gt;</source>
         <translation>&lt;p&gt;&lt;b&gt;ExploreVLM 控制台&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;基于视觉语言模型的闭环机器人任务规划：场景图、带自我反思的双阶段规划器，以及每一步之后的执行验证器。&lt;/p&gt;</translation>
     </message>
@@ -1284,112 +1284,116 @@
 <context>
     <name>evlm::widgets::ResultsWindow</name>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="22"/>
+        <location filename="../widgets/resultswindow.cpp" line="21"/>
         <source>Benchmark results</source>
         <translation>基准测试结果</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="33"/>
+        <location filename="../widgets/resultswindow.cpp" line="32"/>
         <source>Tables and charts</source>
         <translation>表格与图表</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="38"/>
+        <location filename="../widgets/resultswindow.cpp" line="37"/>
         <source>Every cell</source>
         <translation>全部单元格</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="47"/>
+        <location filename="../widgets/resultswindow.cpp" line="46"/>
         <source>%1 holds no tables.md and tables.json: open the folder that explorevlm-cli bench tables --out wrote (or bench merge --out).</source>
         <translation>%1 中没有 tables.md 和 tables.json：请打开 explorevlm-cli bench tables --out（或 bench merge --out）写入的文件夹。</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="56"/>
+        <location filename="../widgets/resultswindow.cpp" line="54"/>
         <source>%1 cannot be read (%2): run bench tables again to rewrite it.</source>
         <translation>无法读取 %1（%2）：请重新运行 bench tables 以重写它。</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="58"/>
         <source>no cells</source>
-        <translation>没有单元格</translation>
+        <translation type="vanished">没有单元格</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="71"/>
+        <location filename="../widgets/resultswindow.cpp" line="65"/>
         <source>table</source>
         <translation>表</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="71"/>
+        <location filename="../widgets/resultswindow.cpp" line="65"/>
         <source>task</source>
         <translation>任务</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="71"/>
+        <location filename="../widgets/resultswindow.cpp" line="65"/>
         <source>method</source>
         <translation>方法</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="72"/>
+        <location filename="../widgets/resultswindow.cpp" line="66"/>
         <source>ablation</source>
         <translation>消融</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="72"/>
+        <location filename="../widgets/resultswindow.cpp" line="66"/>
         <source>trials</source>
         <translation>试验次数</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="72"/>
+        <location filename="../widgets/resultswindow.cpp" line="66"/>
         <source>success</source>
         <translation>成功率</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="73"/>
+        <location filename="../widgets/resultswindow.cpp" line="67"/>
         <source>95 % low</source>
         <translation>95 % 下限</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="73"/>
+        <location filename="../widgets/resultswindow.cpp" line="67"/>
         <source>95 % high</source>
         <translation>95 % 上限</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="73"/>
+        <location filename="../widgets/resultswindow.cpp" line="67"/>
         <source>paper</source>
         <translation>论文</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="74"/>
+        <location filename="../widgets/resultswindow.cpp" line="68"/>
         <source>mean steps</source>
         <translation>平均步数</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="74"/>
+        <location filename="../widgets/resultswindow.cpp" line="68"/>
         <source>planner calls</source>
         <translation>规划器调用</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="74"/>
+        <location filename="../widgets/resultswindow.cpp" line="68"/>
         <source>validator calls</source>
         <translation>验证器调用</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="75"/>
+        <location filename="../widgets/resultswindow.cpp" line="69"/>
         <source>s per trial</source>
         <translation>每次试验秒数</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="106"/>
+        <location filename="../widgets/resultswindow.cpp" line="69"/>
+        <source>USD per trial</source>
+        <translation>每次试验费用（美元）</translation>
+    </message>
+    <message>
+        <location filename="../widgets/resultswindow.cpp" line="91"/>
         <source>%1: %2 trials are still missing (other shards); the figures count the trials done. Settings: %3</source>
         <translation>%1：仍缺少 %2 次试验（其他分片）；数字只统计已完成的试验。设置：%3</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="111"/>
+        <location filename="../widgets/resultswindow.cpp" line="96"/>
         <source>%1: every trial done. Settings: %2</source>
         <translation>%1：所有试验已完成。设置：%2</translation>
     </message>
     <message>
-        <location filename="../widgets/resultswindow.cpp" line="113"/>
+        <location filename="../widgets/resultswindow.cpp" line="98"/>
         <source>Benchmark results: %1</source>
         <translation>基准测试结果：%1</translation>
     </message>

@@ -14,6 +14,7 @@ qt_add_library(evlm_widgets STATIC
     robotstatusview.cpp robotstatusview.h
     sceneview3d.cpp sceneview3d.h
     sessionplayer.cpp sessionplayer.h
+    resultcells.cpp resultcells.h
     resultswindow.cpp resultswindow.h
     settingsdialog.cpp settingsdialog.h
 )

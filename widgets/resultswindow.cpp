@@ -1,11 +1,10 @@
 #include "widgets/resultswindow.h"
 
+#include "widgets/resultcells.h"
+
 #include <QDir>
 #include <QFile>
 #include <QHeaderView>
-#include <QJsonArray>
-#include <QJsonDocument>
-#include <QJsonObject>
 #include <QLabel>
 #include <QTabWidget>
 #include <QTableWidget>
@@ -50,13 +49,10 @@ bool ResultsWindow::open(const QString& folder) {
         m_status->setText(m_problem);
         return false;
     }
-    QJsonParseError error;
-    const QJsonDocument doc = QJsonDocument::fromJson(json.readAll(), &error);
-    if (doc.isNull() || !doc.object().value(QStringLiteral("cells")).isArray()) {
+    const ResultCells cells = readResultCells(json.readAll());
+    if (!cells.problem.isEmpty()) {
         m_problem = tr("%1 cannot be read (%2): run bench tables again to rewrite it.")
-                        .arg(QDir::toNativeSeparators(json.fileName()),
-                             error.error == QJsonParseError::NoError ? tr("no cells")
-                                                                     : error.errorString());
+                        .arg(QDir::toNativeSeparators(json.fileName()), cells.problem);
         m_status->setText(m_problem);
         return false;
     }
@@ -66,43 +62,32 @@ bool ResultsWindow::open(const QString& folder) {
     m_tables->document()->setMetaInformation(
         QTextDocument::DocumentUrl, QUrl::fromLocalFile(dir.absolutePath() + "/").toString());
     m_tables->setMarkdown(QString::fromUtf8(md.readAll()));
-    const QJsonObject root = doc.object();
-    const QJsonArray cells = root.value(QStringLiteral("cells")).toArray();
-    const QStringList columns = {tr("table"),      tr("task"),          tr("method"),
-                                 tr("ablation"),   tr("trials"),        tr("success"),
-                                 tr("95 % low"),   tr("95 % high"),     tr("paper"),
-                                 tr("mean steps"), tr("planner calls"), tr("validator calls"),
-                                 tr("s per trial")};
-    const char* keys[] = {
-        "table", "task",  "method",     "ablation",      "trials",          "success_rate",    "",
-        "",      "paper", "mean_steps", "planner_calls", "validator_calls", "wall_s_per_trial"};
+    const QStringList columns = {tr("table"),         tr("task"),          tr("method"),
+                                 tr("ablation"),      tr("trials"),        tr("success"),
+                                 tr("95 % low"),      tr("95 % high"),     tr("paper"),
+                                 tr("mean steps"),    tr("planner calls"), tr("validator calls"),
+                                 tr("USD per trial"), tr("s per trial")};
     m_cells->setSortingEnabled(false);
     m_cells->clear();
     m_cells->setColumnCount(static_cast<int>(columns.size()));
     m_cells->setHorizontalHeaderLabels(columns);
-    m_cells->setRowCount(static_cast<int>(cells.size()));
-    for (int r = 0; r < cells.size(); ++r) {
-        const QJsonObject c = cells[r].toObject();
-        const QJsonArray interval = c.value(QStringLiteral("interval95")).toArray();
-        for (int k = 0; k < columns.size(); ++k) {
-            QJsonValue v = k == 6   ? interval.at(0)
-                           : k == 7 ? interval.at(1)
-                                    : c.value(QLatin1String(keys[k]));
+    m_cells->setRowCount(static_cast<int>(cells.rows.size()));
+    for (int r = 0; r < cells.rows.size(); ++r) {
+        for (int k = 0; k < cells.rows[r].size() && k < columns.size(); ++k) {
+            const QVariant& v = cells.rows[r][k];
             auto* item = new QTableWidgetItem;
-            if (v.isDouble()) {
+            if (v.typeId() == QMetaType::Double) {
                 item->setData(Qt::DisplayRole, v.toDouble());
             } else {
-                item->setText(v.isNull() || v.isUndefined() ? QStringLiteral("—") : v.toString());
+                item->setText(v.isValid() ? v.toString() : QStringLiteral("—"));
             }
             m_cells->setItem(r, k, item);
         }
     }
     m_cells->setSortingEnabled(true);
     m_cells->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
-    const int missing = root.value(QStringLiteral("missing_trials")).toInt();
-    const QString settings =
-        QString::fromUtf8(QJsonDocument(root.value(QStringLiteral("settings")).toObject())
-                              .toJson(QJsonDocument::Compact));
+    const int missing = cells.missingTrials;
+    const QString& settings = cells.settings;
     m_status->setText(missing > 0 ? tr("%1: %2 trials are still missing (other shards); the "
                                        "figures count the trials done. Settings: %3")
                                         .arg(QDir::toNativeSeparators(folder))

@@ -38,3 +38,7 @@ evlm_add_fuzz(fuzz_bddl LIBRARIES evlm_robot)
 evlm_add_fuzz(fuzz_trial_records)
 target_sources(fuzz_trial_records PRIVATE ${PROJECT_SOURCE_DIR}/app/cli/trialrecord.cpp)
 target_link_libraries(fuzz_trial_records PRIVATE nlohmann_json::nlohmann_json)
+# The results window's tables.json reader is compiled in: it needs Qt Core alone.
+evlm_add_fuzz(fuzz_result_cells)
+target_sources(fuzz_result_cells PRIVATE ${PROJECT_SOURCE_DIR}/widgets/resultcells.cpp)
+target_link_libraries(fuzz_result_cells PRIVATE Qt6::Core)
