@@ -55,6 +55,7 @@ packages=(
   libopencv-calib3d-dev
   libeigen3-dev libopenscenegraph-dev libcurl4-openssl-dev nlohmann-json3-dev liburdfdom-dev
   xvfb xauth mesa-utils libgl1-mesa-dri libegl1 libegl-mesa0 libegl-dev fonts-dejavu-core
+  fonts-wqy-microhei
 )
 # What a script needs beyond the build: its own names.
 # shellcheck disable=SC2206

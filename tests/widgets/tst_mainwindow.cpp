@@ -4,14 +4,18 @@
 #include <QApplication>
 #include <QDockWidget>
 #include <QFile>
+#include <QGlyphRun>
 #include <QLabel>
 #include <QMenuBar>
 #include <QProcess>
 #include <QStatusBar>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QTextLayout>
 #include <QTranslator>
 #include <QXmlStreamReader>
+
+#include <algorithm>
 
 class TestMainWindow : public QObject {
     Q_OBJECT
@@ -20,6 +24,7 @@ private slots:
     void opensWithMenusAndStatus();
     void chineseTranslationIsComplete();
     void chineseTranslationApplies();
+    void chineseLabelsHaveGlyphs();
 };
 
 void TestMainWindow::opensWithMenusAndStatus() {
@@ -108,6 +113,43 @@ void TestMainWindow::chineseTranslationApplies() {
              QStringLiteral("批准"));
     QCOMPARE(window.findChild<QDockWidget*>(QStringLiteral("dockGraph"))->windowTitle(),
              QStringLiteral("场景图"));
+}
+
+// With --language zh_CN every label must be readable: laid out in the console's font (and the
+// fonts fontconfig falls back to), no character of the translated labels may come out as the
+// missing-glyph box (glyph 0). A machine without a CJK font (scripts/setup.sh installs
+// fonts-wqy-microhei) fails here.
+void TestMainWindow::chineseLabelsHaveGlyphs() {
+    QTranslator translator;
+    QVERIFY(translator.load(QStringLiteral(EVLM_BINARY_DIR "/app/explorevlm_zh_CN.qm")));
+    QApplication::installTranslator(&translator);
+    evlm::widgets::MainWindow window;
+    QApplication::removeTranslator(&translator);
+    const QStringList labels = {
+        window.windowTitle(), window.statusBar()->currentMessage(),
+        window.findChild<QAction*>(QStringLiteral("actionRun"))->text(),
+        window.findChild<QDockWidget*>(QStringLiteral("dockGraph"))->windowTitle()};
+    for (const QString& text : labels) {
+        QVERIFY2(std::any_of(text.begin(), text.end(),
+                             [](QChar c) { return c.script() == QChar::Script_Han; }),
+                 qPrintable(text));
+        QTextLayout layout(text, window.font());
+        layout.beginLayout();
+        layout.createLine();
+        layout.endLayout();
+        int glyphs = 0;
+        for (const QGlyphRun& run : layout.glyphRuns()) {
+            for (quint32 g : run.glyphIndexes()) {
+                QVERIFY2(g != 0,
+                         qPrintable(QStringLiteral("\"%1\" shows a missing-glyph box in %2; "
+                                                   "install a CJK font "
+                                                   "(fonts-wqy-microhei)")
+                                        .arg(text, run.rawFont().familyName())));
+                ++glyphs;
+            }
+        }
+        QVERIFY(glyphs >= text.size() - 1);
+    }
 }
 
 QTEST_MAIN(TestMainWindow)
