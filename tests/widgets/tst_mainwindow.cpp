@@ -123,8 +123,12 @@ void TestMainWindow::chineseLabelsHaveGlyphs() {
     QTranslator translator;
     QVERIFY(translator.load(QStringLiteral(EVLM_BINARY_DIR "/app/explorevlm_zh_CN.qm")));
     QApplication::installTranslator(&translator);
+    // Installed while the window lives: widgets translate some texts when they paint.
+    struct Uninstall {
+        QTranslator* t;
+        ~Uninstall() { QApplication::removeTranslator(t); }
+    } uninstall{&translator};
     evlm::widgets::MainWindow window;
-    QApplication::removeTranslator(&translator);
     const QStringList labels = {
         window.windowTitle(), window.statusBar()->currentMessage(),
         window.findChild<QAction*>(QStringLiteral("actionRun"))->text(),
@@ -149,6 +153,13 @@ void TestMainWindow::chineseLabelsHaveGlyphs() {
             }
         }
         QVERIFY(glyphs >= text.size() - 1);
+    }
+    // EVLM_SCREENSHOT_DIR set: the Chinese console as a picture, for the README and the notes.
+    if (const QString dir = qEnvironmentVariable("EVLM_SCREENSHOT_DIR"); !dir.isEmpty()) {
+        window.resize(1280, 800);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        QVERIFY(window.grab().save(dir + QStringLiteral("/console_zh_CN.png")));
     }
 }
 
