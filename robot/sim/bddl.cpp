@@ -53,6 +53,26 @@ std::string lower(std::string_view s) {
     return out;
 }
 
+/// The words of a name written with underscores: "stove_front_region" -> stove, front, region.
+std::vector<std::string> wordsOf(std::string_view name) {
+    std::vector<std::string> words;
+    std::string w;
+    for (char c : name) {
+        if (c == '_') {
+            if (!w.empty()) {
+                words.push_back(std::move(w));
+            }
+            w.clear();
+        } else {
+            w += c;
+        }
+    }
+    if (!w.empty()) {
+        words.push_back(std::move(w));
+    }
+    return words;
+}
+
 std::string centimetres(double metres) {
     return std::to_string(static_cast<int>(std::lround(metres * 100))) + " cm";
 }
@@ -681,20 +701,12 @@ Body Importer::bodyOf(const std::string& type, int line) const {
     if (auto it = m_types.types.find(type); it != m_types.types.end()) {
         b = it->second;
     } else {
-        std::vector<std::string> words;
-        std::string w;
-        for (char c : type + "_") {
-            if (c == '_') {
-                if (!w.empty() && !std::all_of(w.begin(), w.end(), [](char d) {
-                        return std::isdigit(static_cast<unsigned char>(d));
-                    })) {
-                    words.push_back(w);
-                }
-                w.clear();
-            } else {
-                w += c;
-            }
-        }
+        // Numbers in a type name ("chefmate_8_frypan") name nothing.
+        std::vector<std::string> words = wordsOf(type);
+        std::erase_if(words, [](const std::string& w) {
+            return std::all_of(w.begin(), w.end(),
+                               [](char d) { return std::isdigit(static_cast<unsigned char>(d)); });
+        });
         std::size_t start = words.size();
         for (std::size_t s = 0; s < words.size(); ++s) {
             std::string joined = words[s];
@@ -1870,18 +1882,7 @@ std::string Importer::goalText(const GoalNode& g) const {
         }
         // A region named for an object and a side ("stove_front_region") means that side of
         // that object, wherever the importer had to put it.
-        std::vector<std::string> words;
-        std::string w;
-        for (char c : g.area + "_") {
-            if (c == '_') {
-                if (!w.empty()) {
-                    words.push_back(w);
-                }
-                w.clear();
-            } else {
-                w += c;
-            }
-        }
+        const std::vector<std::string> words = wordsOf(g.area);
         const char* named = nullptr;
         std::string namedAnchor;
         for (const auto& word : words) {
