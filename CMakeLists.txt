@@ -61,6 +61,27 @@ add_subdirectory(robot)
 add_subdirectory(widgets)
 add_subdirectory(app)
 
+# The Debian package (scripts/package.sh): what `cmake --install` lays out, with the Debian
+# packages it needs. dpkg-shlibdeps finds the libraries the programs link; the rest are what
+# they load at run time (Qt's platform and SVG plugins, Mesa's software OpenGL, the CJK font).
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME explorevlm-console)
+set(CPACK_PACKAGE_VENDOR "ExploreVLM Console developers")
+set(CPACK_PACKAGE_CONTACT "ExploreVLM Console developers <explorevlm@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
+set(CPACK_PACKAGE_DESCRIPTION "ExploreVLM Console runs closed-loop robot task planning with \
+vision-language models (the ExploreVLM method) on a UR5 with a Robotiq 2F-85 and a RealSense \
+D435, or on a simulated arm: the console for lab operators and explorevlm-cli for headless runs.")
+set(CPACK_PACKAGE_INSTALL_DIRECTORY /usr)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_STRIP_FILES ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS
+    "qt6-qpa-plugins, libqt6svg6, libgl1-mesa-dri, libegl-mesa0, fonts-wqy-microhei | fonts-noto-cjk")
+include(CPack)
+
 if(EVLM_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)

@@ -5,12 +5,31 @@
 #include "engine/scenegraph.h"
 
 #include <cstdlib>
+#include <filesystem>
+#include <system_error>
 
 namespace evlm {
+
+std::string installedDataDir() {
+    static const std::string dir = [] {
+        namespace fs = std::filesystem;
+        std::error_code ec;
+        const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+        if (ec || exe.parent_path().filename() != "bin") {
+            return std::string();
+        }
+        const fs::path data = exe.parent_path().parent_path() / "share" / "explorevlm";
+        return fs::is_directory(data, ec) ? data.string() : std::string();
+    }();
+    return dir;
+}
 
 std::string resourceDir() {
     if (const char* dir = std::getenv("EVLM_RESOURCE_DIR"); dir && *dir) {
         return dir;
+    }
+    if (const std::string installed = installedDataDir(); !installed.empty()) {
+        return installed + "/resources";
     }
     return EVLM_DEFAULT_RESOURCE_DIR;
 }

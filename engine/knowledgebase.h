@@ -57,7 +57,13 @@ private:
 void to_json(nlohmann::json& j, const KnowledgeBase& kb);
 void from_json(const nlohmann::json& j, KnowledgeBase& kb);
 
-/// Where the shipped data lives: $EVLM_RESOURCE_DIR if set, else the source tree's resources/.
+/// The installed data folder, found from the running program's own location: <prefix>/share/
+/// explorevlm when the program runs from <prefix>/bin and that folder exists; empty otherwise
+/// (a program run from its build tree).
+std::string installedDataDir();
+
+/// Where the shipped data lives: $EVLM_RESOURCE_DIR if set, else the installed data folder's
+/// resources/, else the source tree's resources/ (a build-tree program).
 std::string resourceDir();
 
 } // namespace evlm

@@ -54,9 +54,12 @@ packages=(
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
   libopencv-calib3d-dev
   libeigen3-dev libopenscenegraph-dev libcurl4-openssl-dev nlohmann-json3-dev liburdfdom-dev
-  xvfb xauth mesa-utils libgl1-mesa-dri libegl1 libegl-mesa0 libegl-dev fonts-dejavu-core
+  file xvfb xauth mesa-utils libgl1-mesa-dri libegl1 libegl-mesa0 libegl-dev fonts-dejavu-core
   fonts-wqy-microhei
+  dpkg-dev
 )
+# file and dpkg-dev: CPack's .deb (scripts/package.sh) finds the libraries the programs link with
+# them (dpkg-shlibdeps); the suite builds and installs the package once.
 # What a script needs beyond the build: its own names.
 # shellcheck disable=SC2206
 packages+=(${EVLM_EXTRA_PACKAGES:-})

@@ -82,7 +82,14 @@ std::optional<int> parseCommand(QCommandLineParser& parser, const QStringList& a
         return usageError(name, parser.errorText());
     }
     if (parser.isSet(help)) {
-        std::fputs(qPrintable(parser.helpText()), stdout);
+        // Qt names the program by the path it was started with; the usage line names the
+        // command as one types it (the man page is made from this same text).
+        QString text = parser.helpText();
+        const qsizetype options = text.indexOf(QLatin1String(" [options]"));
+        if (text.startsWith(QLatin1String("Usage: ")) && options > 0) {
+            text.replace(7, options - 7, QStringLiteral("explorevlm-cli ") + name);
+        }
+        std::fputs(qPrintable(text), stdout);
         return ExitOk;
     }
     if (!positional && !parser.positionalArguments().isEmpty()) {

@@ -3,12 +3,14 @@
 // and wires them together.
 
 #include "app/console/consolesession.h"
+#include "engine/knowledgebase.h"
 #include "widgets/consolesettings.h"
 #include "widgets/mainwindow.h"
 
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QCoreApplication>
+#include <QIcon>
 #include <QLibraryInfo>
 #include <QLocale>
 #include <QSettings>
@@ -82,7 +84,14 @@ std::optional<int> parseOptions(int argc, char** argv, ConsoleOptions& options) 
         return fail(parser.errorText());
     }
     if (parser.isSet(help)) {
-        std::fputs(qPrintable(parser.helpText()), stdout);
+        // The usage line names the program as one types it, not by the path it was started
+        // with (the man page is made from this text).
+        QString text = parser.helpText();
+        const qsizetype options = text.indexOf(QLatin1String(" [options]"));
+        if (text.startsWith(QLatin1String("Usage: ")) && options > 0) {
+            text.replace(7, options - 7, QStringLiteral("explorevlm"));
+        }
+        std::fputs(qPrintable(text), stdout);
         return 0;
     }
     if (parser.isSet(version)) {
@@ -160,11 +169,21 @@ int main(int argc, char** argv) {
     }
     const QString languageCode = !options.language.isEmpty() ? options.language : settings.language;
     const QLocale locale = languageCode.isEmpty() ? QLocale::system() : QLocale(languageCode);
+    QApplication::setDesktopFileName(QStringLiteral("explorevlm"));
+    QApplication::setWindowIcon(QIcon(QStringLiteral(":/icons/explorevlm.svg")));
+    // An installed console reads its translations from share/explorevlm/translations (a
+    // translator may drop a newer .qm there); the ones built into the program are the fallback.
     QTranslator translator;
-    if (locale.language() != QLocale::English &&
-        translator.load(locale, QStringLiteral("explorevlm"), QStringLiteral("_"),
-                        QStringLiteral(":/i18n"))) {
-        QApplication::installTranslator(&translator);
+    if (locale.language() != QLocale::English) {
+        const QString installed = QString::fromStdString(evlm::installedDataDir());
+        for (const QString& dir :
+             {installed + QStringLiteral("/translations"), QStringLiteral(":/i18n")}) {
+            if ((dir.startsWith(QLatin1Char(':')) || !installed.isEmpty()) &&
+                translator.load(locale, QStringLiteral("explorevlm"), QStringLiteral("_"), dir)) {
+                QApplication::installTranslator(&translator);
+                break;
+            }
+        }
     }
 
     evlm::widgets::MainWindow window;

@@ -1,5 +1,7 @@
 #include "engine/vlm/promptlibrary.h"
 
+#include "engine/knowledgebase.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -25,6 +27,9 @@ std::string readFile(const fs::path& p) {
 std::string builtInPromptDir() {
     if (const char* dir = std::getenv("EVLM_PROMPT_BUILTIN_DIR"); dir && *dir) {
         return dir;
+    }
+    if (const std::string installed = installedDataDir(); !installed.empty()) {
+        return installed + "/prompts";
     }
     return EVLM_DEFAULT_PROMPT_DIR;
 }

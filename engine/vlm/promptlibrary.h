@@ -23,7 +23,8 @@ struct PromptTemplate {
     nlohmann::json schema; ///< the answer's schema; null when the template has none
 };
 
-/// The built-in templates: $EVLM_PROMPT_BUILTIN_DIR if set, else the source tree's prompts/.
+/// The built-in templates: $EVLM_PROMPT_BUILTIN_DIR if set, else the installed data folder's
+/// prompts/ (installedDataDir()), else the source tree's prompts/.
 std::string builtInPromptDir();
 
 class PromptLibrary {

@@ -15,3 +15,10 @@ evlm_add_test(tst_console SOURCES tst_console.cpp LIBRARIES evlm_console PLATFOR
     ENVIRONMENT QT_XCB_GL_INTEGRATION=xcb_egl)
 # Alone: its runs move the arm in real time (at 20x), and a loaded machine only makes it slow.
 set_tests_properties(tst_console PROPERTIES RUN_SERIAL TRUE)
+
+# The Debian package, built by CPack, unpacked with dpkg -x and run from there. Not in the
+# sanitizer builds: a package of instrumented programs is nothing anyone installs.
+if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+    add_test(NAME package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${PROJECT_BINARY_DIR})
+    set_tests_properties(package PROPERTIES TIMEOUT ${EVLM_TEST_TIMEOUT} RUN_SERIAL TRUE)
+endif()

@@ -250,6 +250,12 @@ void TestCommandLine::helpExitsZero_data() {
     QTest::newRow("console --version") << console << QStringList{"--version"} << "explorevlm 0.";
     QTest::newRow("cli --help") << cli << QStringList{"--help"} << "verify";
     QTest::newRow("cli verify --help") << cli << QStringList{"verify", "--help"} << "--graph";
+    // The usage line names the command as one types it (the man page is made from it), not the
+    // path the program was started with.
+    QTest::newRow("cli verify usage")
+        << cli << QStringList{"verify", "--help"} << "Usage: explorevlm-cli verify [options]";
+    QTest::newRow("console usage")
+        << console << QStringList{"--help"} << "Usage: explorevlm [options]";
     QTest::newRow("cli --version") << cli << QStringList{"--version"} << "explorevlm-cli 0.";
 }
 
