@@ -38,6 +38,7 @@ add_library(evlm_engine STATIC
     scenegraph.cpp scenegraph.h
     session/sessionevents.cpp session/sessionevents.h
     session/sessionreader.cpp session/sessionreader.h
+    twin.cpp twin.h
     session/sessionwriter.cpp session/sessionwriter.h
 )
 target_include_directories(evlm_engine PUBLIC ${PROJECT_SOURCE_DIR})

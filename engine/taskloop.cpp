@@ -160,7 +160,7 @@ RunResult TaskLoop::run(const std::string& goal) {
             return finish(run, *end);
         }
         // p_t: the first step of the explore stage, else of the complete stage
-        const StepProposal proposal = propose(run);
+        StepProposal proposal = propose(run);
         if (!planned && blockingFinding(proposal.findings, proposal.stage)) {
             // A plan kept from an earlier step no longer fits the scene: the step never
             // reaches the robot. With a validator, plan again (a new plan whose first step
@@ -176,6 +176,7 @@ RunResult TaskLoop::run(const std::string& goal) {
             continue;
         }
         ++run.proposals;
+        proposal.twin = forecast(run, proposal.step);
         notify([&](LoopObserver& o) { o.onProposal(proposal); });
         // The approval gate: nothing moves that it did not let through.
         GateResult let = passGate(run, proposal);
@@ -199,6 +200,8 @@ RunResult TaskLoop::run(const std::string& goal) {
                          proposal.subGoal,
                          let.decision,
                          {PrimitiveOutcome::Failed, "skipped by the operator", 0.0, false},
+                         std::nullopt,
+                         std::nullopt,
                          std::nullopt});
             run.feedback.reset();
             run.lastStep.reset();
@@ -218,7 +221,9 @@ RunResult TaskLoop::run(const std::string& goal) {
         // Robot.execute(p_t), then G_t+1 and F_t = ExecutionValidator(G_t, G_t+1, p_t, g_t)
         StepRecord step{proposal.index,   let.toRun.front(), proposal.stage,
                         proposal.subGoal, let.decision,      {},
-                        std::nullopt};
+                        std::nullopt,     std::nullopt,      std::nullopt};
+        // The forecast of the step that runs: the proposal's, or a new one for the operator's.
+        step.twin = step.step == proposal.step ? proposal.twin : forecast(run, step.step);
         if (auto end = execute(run, step)) {
             return finish(run, *end);
         }
@@ -357,9 +362,13 @@ std::optional<TaskLoop::End> TaskLoop::planAndVerify(Run& run) {
 StepProposal TaskLoop::propose(const Run& run) const {
     const StageKind stage = *run.plan->plan.activeStage();
     const StagePlan& stagePlan = *run.plan->plan.stage(stage);
-    StepProposal proposal{
-        run.result.steps + 1, stagePlan.steps.front(), stage, stagePlan.subGoal, {},
-        run.proposals + 1};
+    StepProposal proposal{run.result.steps + 1,
+                          stagePlan.steps.front(),
+                          stage,
+                          stagePlan.subGoal,
+                          {},
+                          run.proposals + 1,
+                          std::nullopt};
     proposal.findings = verify(run);
     return proposal;
 }
@@ -439,6 +448,8 @@ std::optional<TaskLoop::End> TaskLoop::refuseStep(Run& run, const StepProposal& 
                  proposal.subGoal,
                  "refused",
                  {PrimitiveOutcome::Failed, "refused by the plan verifier: " + why, 0.0, false},
+                 std::nullopt,
+                 std::nullopt,
                  std::nullopt});
     if (++run.refusedInARow >= m_config.maxRefusalsInARow) {
         return End{RunOutcome::PlannerError,
@@ -509,11 +520,8 @@ TaskLoop::GateResult TaskLoop::passGate(Run& run, const StepProposal& proposal) 
     return out;
 }
 
-std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
-    if (const auto problems = step.step.problems(); !problems.empty()) {
-        return End{RunOutcome::PlannerError,
-                   "the step \"" + toText(step.step) + "\" was not executed: " + problems.front()};
-    }
+PrimitiveRequest TaskLoop::requestFor(const Run& run, const Action& step,
+                                      std::string& noAim) const {
     // The nodes the robot acts on: what the camera sees now, else where the planner remembers
     // the object (inside a drawer the one above it hides): a robot reaches to where it was seen.
     SceneGraph believed;
@@ -524,37 +532,64 @@ std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
         const SceneNode* n = run.graph.node(id);
         return n ? n : believed.node(id);
     };
-    PrimitiveRequest request{step.step, {}, {}, {}, {}};
-    if (const SceneNode* n = nodeOf(step.step.object.id)) {
+    PrimitiveRequest request{step, {}, {}, {}, {}};
+    if (const SceneNode* n = nodeOf(step.object.id)) {
         request.object = *n;
     }
-    const bool seen = run.graph.contains(step.step.object.id);
+    const bool seen = run.graph.contains(step.object.id);
     for (const SceneEdge& e : (seen ? run.graph : believed).edges) {
-        if (e.from == step.step.object.id && e.relation == Relation::Inside) {
+        if (e.from == step.object.id && e.relation == Relation::Inside) {
             if (const SceneNode* c = nodeOf(e.to)) {
                 request.container = *c;
             }
         }
     }
-    if (const SceneNode* n = nodeOf(step.step.target.id)) {
+    if (const SceneNode* n = nodeOf(step.target.id)) {
         request.target = *n;
     }
-    std::string noAim;
-    if (step.step.spot) {
+    if (step.spot) {
         std::string why;
-        auto aim =
-            aimPoint(*step.step.spot, run.graph, step.step.object.id, step.step.target.id, &why);
+        auto aim = aimPoint(*step.spot, run.graph, step.object.id, step.target.id, &why);
         if (!aim) {
-            aim =
-                aimPoint(*step.step.spot, believed, step.step.object.id, step.step.target.id, &why);
+            aim = aimPoint(*step.spot, believed, step.object.id, step.target.id, &why);
         }
         if (aim) {
             request.aim = Position3{(*aim)[0], (*aim)[1], (*aim)[2]};
         } else {
-            noAim =
-                "the place " + step.step.spot->text() + " is not known: " + why + "; nothing moved";
+            noAim = "the place " + step.spot->text() + " is not known: " + why + "; nothing moved";
         }
     }
+    return request;
+}
+
+std::optional<TwinForecast> TaskLoop::forecast(const Run& run, const Action& step) const {
+    if (!m_parts.twin) {
+        return std::nullopt;
+    }
+    TwinForecast f;
+    try {
+        std::string noAim;
+        const PrimitiveRequest request = requestFor(run, step, noAim);
+        if (!noAim.empty()) {
+            f.ran = true;
+            f.message = noAim;
+            return f;
+        }
+        f = m_parts.twin->preview(safetyGraph(run), request, run.held);
+    } catch (const std::exception& e) {
+        f = TwinForecast{};
+        f.error = e.what();
+    }
+    return f;
+}
+
+std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
+    if (const auto problems = step.step.problems(); !problems.empty()) {
+        return End{RunOutcome::PlannerError,
+                   "the step \"" + toText(step.step) + "\" was not executed: " + problems.front()};
+    }
+    std::string noAim;
+    const PrimitiveRequest request = requestFor(run, step.step, noAim);
     qCInfo(lcLoop, "step %d: %s (%s)", step.index, toText(step.step).c_str(),
            step.decision.c_str());
     try {
@@ -628,6 +663,12 @@ std::optional<TaskLoop::End> TaskLoop::validate(Run& run, const StepProposal& pr
         step.feedback = f;
         run.feedback = f;
         notify([&](LoopObserver& o) { o.onFeedback(f); });
+    }
+    if (step.twin) {
+        // What happened: the primitive succeeded and, with a validator, it said yes.
+        const bool happened = step.result.outcome == PrimitiveOutcome::Succeeded &&
+                              (!step.feedback || step.feedback->verdict == Verdict::Yes);
+        step.twinMatched = tallyTwin(run.result.twin, *step.twin, happened);
     }
     run.lastStep = step.step;
     record(run, step);

@@ -9,6 +9,7 @@
 #include "engine/modules.h"
 #include "engine/planverifier.h"
 #include "engine/robot.h"
+#include "engine/twin.h"
 
 #include <atomic>
 #include <chrono>
@@ -75,6 +76,8 @@ struct StepProposal {
     /// Unique within a run (a skipped step's successor has the same index, not the same
     /// serial): a decision names the proposal it answers by it.
     int serial = 0;
+    /// The digital twin's preview of the step, when the loop has a twin.
+    std::optional<TwinForecast> twin;
 };
 
 struct Decision {
@@ -118,6 +121,9 @@ struct StepRecord {
     std::string decision; ///< "approve", "edit", ... or "autonomous"
     PrimitiveResult result;
     std::optional<Feedback> feedback;
+    /// The twin's forecast of the step that ran, and whether it foretold what happened.
+    std::optional<TwinForecast> twin;
+    std::optional<bool> twinMatched;
 };
 
 struct RunResult {
@@ -129,6 +135,7 @@ struct RunResult {
     int perceptionCalls = 0;
     double seconds = 0.0;
     std::vector<StepRecord> history;
+    TwinTally twin; ///< how often the twin foretold what happened (zeros without a twin)
 };
 
 /// Sees every intermediate value as the loop produces it, on the loop's thread. Keep each call
@@ -183,6 +190,9 @@ struct LoopParts {
     std::function<void()> cancelModuleCalls = nullptr;
     /// Lets module calls go out again after a cancel; called as a run starts.
     std::function<void()> resumeModuleCalls = nullptr;
+    /// Previews every step before it reaches the gate and the robot; may be null. Its forecast
+    /// informs the operator and the run's tally; it never lets a step through or holds one.
+    DigitalTwin* twin = nullptr;
 };
 
 class TaskLoop {
@@ -230,6 +240,12 @@ private:
     StepProposal propose(const Run& run) const;
     std::vector<PlanFinding> verify(const Run& run) const;
     SceneGraph safetyGraph(const Run& run) const;
+    /// What the robot is sent for `step`: the nodes it acts on and a spot's aim point. `noAim`
+    /// says why a spot could not be aimed (the step then must not run).
+    PrimitiveRequest requestFor(const Run& run, const Action& step, std::string& noAim) const;
+    /// The twin's preview of `step`, or nullopt without a twin; a twin that throws gives a
+    /// forecast that did not run.
+    std::optional<TwinForecast> forecast(const Run& run, const Action& step) const;
     std::string refusal(const Run& run, const Action& step) const;
     SceneGraph corrected(Run& run);
     void dropFirstStep(Run& run, StageKind stage);

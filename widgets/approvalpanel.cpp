@@ -5,12 +5,17 @@
 #include <QDialogButtonBox>
 #include <QFormLayout>
 #include <QGridLayout>
+#include <QHBoxLayout>
 #include <QLabel>
 #include <QLineEdit>
 #include <QListWidget>
 #include <QPushButton>
+#include <QSlider>
+#include <QTimer>
 #include <QToolButton>
 #include <QVBoxLayout>
+
+#include <algorithm>
 
 namespace evlm::widgets {
 
@@ -141,6 +146,49 @@ ApprovalPanel::ApprovalPanel(QWidget* parent)
     layout->addWidget(m_subGoal);
     layout->addWidget(m_findings);
 
+    // The digital twin's preview: what it foresees, and its motion to replay and scrub in the
+    // 3D view. It never moves the robot.
+    m_twinSummary = new QLabel;
+    m_twinSummary->setObjectName(QStringLiteral("twinSummary"));
+    m_twinSummary->setWordWrap(true);
+    m_twin = new QListWidget;
+    m_twin->setObjectName(QStringLiteral("twinProblems"));
+    m_twin->setFixedHeight(60);
+    m_scrub = new QSlider(Qt::Horizontal);
+    m_scrub->setObjectName(QStringLiteral("twinScrubber"));
+    m_scrub->setToolTip(tr("Scrub through the twin's preview of the step in the 3D view"));
+    m_replay = new QPushButton(tr("Replay preview"));
+    m_replay->setObjectName(QStringLiteral("twinReplay"));
+    m_replay->setToolTip(tr("Play the step on the twin again in the 3D view (the robot does not "
+                            "move)"));
+    m_replayTimer = new QTimer(this);
+    m_replayTimer->setInterval(40);
+    auto* twinRow = new QHBoxLayout;
+    twinRow->addWidget(m_scrub, 1);
+    twinRow->addWidget(m_replay);
+    layout->addWidget(m_twinSummary);
+    layout->addWidget(m_twin);
+    layout->addLayout(twinRow);
+    connect(m_scrub, &QSlider::valueChanged, this, [this](int i) {
+        if (!m_proposal || !m_proposal->twin || i < 0 ||
+            i >= static_cast<int>(m_proposal->twin->path.size())) {
+            return;
+        }
+        emit previewPose(m_proposal->twin->path[static_cast<std::size_t>(i)],
+                         !m_proposal->twin->collisions.empty());
+    });
+    connect(m_replay, &QPushButton::clicked, this, &ApprovalPanel::replayPreview);
+    connect(m_replayTimer, &QTimer::timeout, this, [this] {
+        // Two samples a tick: the twin samples at 50 Hz, the tick is 40 ms, so about real time.
+        const int next = m_scrub->value() + 2;
+        if (next > m_scrub->maximum()) {
+            m_scrub->setValue(m_scrub->maximum());
+            m_replayTimer->stop();
+            return;
+        }
+        m_scrub->setValue(next);
+    });
+
     auto makeAction = [this](const QString& text, const QKeySequence& key, const char* name) {
         auto* a = new QAction(text, this);
         a->setShortcut(key);
@@ -190,6 +238,41 @@ void ApprovalPanel::showProposal(const StepProposal& p, const SceneGraph& graph)
     for (const auto& f : p.findings) {
         m_findings->addItem(q(f.message));
     }
+    m_twin->clear();
+    m_replayTimer->stop();
+    if (!p.twin) {
+        m_twinSummary->setText(tr("No twin preview for this step."));
+        m_twinSummary->setStyleSheet(QString());
+    } else if (p.twin->clear()) {
+        m_twinSummary->setText(
+            tr("Twin preview: reachable, no collision; %1")
+                .arg(p.twin->holdsAfter.empty()
+                         ? tr("the gripper ends empty.")
+                         : tr("the gripper ends holding %1.").arg(q(p.twin->holdsAfter))));
+        m_twinSummary->setStyleSheet(QStringLiteral("color: #1b5e20;"));
+    } else {
+        m_twinSummary->setText(!p.twin->ran ? tr("Twin preview: it could not play this step.")
+                               : !p.twin->reachable
+                                   ? tr("Twin preview: UNREACHABLE. You may still edit the step.")
+                               : !p.twin->succeeds ? tr("Twin preview: it expects a failure.")
+                                                   : tr("Twin preview: COLLISION on the way."));
+        m_twinSummary->setStyleSheet(QStringLiteral("color: #b71c1c; font-weight: bold;"));
+        for (const std::string& problem : p.twin->problems()) {
+            m_twin->addItem(q(problem));
+        }
+    }
+    const int samples = p.twin ? static_cast<int>(p.twin->path.size()) : 0;
+    m_scrub->setEnabled(samples > 0);
+    m_replay->setEnabled(samples > 0);
+    m_scrub->blockSignals(true);
+    m_scrub->setRange(0, std::max(0, samples - 1));
+    m_scrub->setValue(0);
+    m_scrub->blockSignals(false);
+    if (samples > 0) {
+        replayPreview();
+    } else {
+        emit previewCleared();
+    }
     for (QAction* a : {m_approve, m_edit, m_skip, m_insert}) {
         a->setEnabled(true);
     }
@@ -203,10 +286,29 @@ void ApprovalPanel::clearProposal() {
     m_step->setText(QStringLiteral("—"));
     m_subGoal->clear();
     m_findings->clear();
+    m_twin->clear();
+    m_twinSummary->clear();
+    m_replayTimer->stop();
+    m_scrub->setEnabled(false);
+    m_replay->setEnabled(false);
     for (QAction* a : {m_approve, m_edit, m_skip, m_insert}) {
         a->setEnabled(false);
     }
     setStyleSheet(QString());
+    emit previewCleared();
+}
+
+bool ApprovalPanel::isReplaying() const {
+    return m_replayTimer->isActive();
+}
+
+void ApprovalPanel::replayPreview() {
+    if (!m_proposal || !m_proposal->twin || m_proposal->twin->path.empty()) {
+        return;
+    }
+    m_scrub->setValue(0);
+    emit previewPose(m_proposal->twin->path.front(), !m_proposal->twin->collisions.empty());
+    m_replayTimer->start();
 }
 
 void ApprovalPanel::decide(Decision::Kind kind, const Action& action, const QString& note) {

@@ -17,6 +17,8 @@ class QLabel;
 class QLineEdit;
 class QListWidget;
 class QPushButton;
+class QSlider;
+class QTimer;
 
 namespace evlm::widgets {
 
@@ -74,10 +76,20 @@ public:
     void decideEdit(const evlm::Action& action, const QString& note);
     void decideInsert(const evlm::Action& action, const QString& note);
 
+    /// The twin preview's scrubber: the sample shown, and the replay (tests drive them).
+    QSlider* previewScrubber() const { return m_scrub; }
+    bool isReplaying() const;
+    void replayPreview();
+
 signals:
     /// `serial` names the proposal the decision answers (StepProposal::serial).
     void decided(int serial, const evlm::Decision& decision);
     void stopRequested();
+    /// The twin's preview at one sample of its path, for the 3D view to draw as a ghost arm;
+    /// `collides` when the twin found a collision on the way.
+    void previewPose(const evlm::TwinPose& pose, bool collides);
+    /// No preview to show (nothing waits, or the twin has no path for it).
+    void previewCleared();
 
 private:
     void decide(evlm::Decision::Kind kind, const evlm::Action& action = {},
@@ -90,6 +102,11 @@ private:
     QLabel* m_step;
     QLabel* m_subGoal;
     QListWidget* m_findings;
+    QLabel* m_twinSummary;
+    QListWidget* m_twin;
+    QSlider* m_scrub;
+    QPushButton* m_replay;
+    QTimer* m_replayTimer;
     QAction* m_approve;
     QAction* m_edit;
     QAction* m_skip;

@@ -46,6 +46,17 @@ public:
         } else {
             std::printf(" %s\n", std::string(nameOf(r.result.outcome)).c_str());
         }
+        // What the digital twin foresaw, when it foresaw trouble or got it wrong.
+        if (r.twin && (!r.twin->clear() || (r.twinMatched && !*r.twinMatched))) {
+            for (const std::string& p : r.twin->problems()) {
+                std::printf("      twin: %s\n", p.c_str());
+            }
+            if (r.twinMatched && !*r.twinMatched) {
+                std::printf("      twin: foresaw %s, and it %s\n",
+                            r.twin->succeeds ? "success" : "failure",
+                            r.twin->succeeds ? "failed" : "worked");
+            }
+        }
     }
 };
 
@@ -111,12 +122,18 @@ int runRun(const QStringList& arguments) {
                                      QStringLiteral("dir"));
     const QCommandLineOption quiet(QStringLiteral("quiet"),
                                    QStringLiteral("Print only the summary."));
+    const QCommandLineOption noTwin(
+        QStringLiteral("no-twin"),
+        QStringLiteral("Do not preview steps on the digital twin. By default every step is "
+                       "played first on a twin built from the perceived scene graph (inverse "
+                       "kinematics, collisions of the arm and the held object); the summary and "
+                       "the JSON count how often it foretold what happened."));
     const VlmFlags vlmFlags;
     const RigFlags rigFlags;
     rigFlags.addTo(parser);
     vlmFlags.addTo(parser);
     parser.addOptions({scene, goal, trials, seed, failureRate, ablation, replan, maxSteps, giveUp,
-                       json, session, quiet});
+                       json, session, quiet, noTwin});
     if (const auto code = parseCommand(parser, arguments, name, {&scene})) {
         return *code;
     }
@@ -244,6 +261,7 @@ int runRun(const QStringList& arguments) {
     long plannerCalls = 0;
     long validatorCalls = 0;
     long vlmCalls = 0, promptTokens = 0, completionTokens = 0;
+    TwinTally twin;
     try {
         for (int trial = 0; trial < trialCount; ++trial) {
             rigConfig.seed = firstSeed + static_cast<qulonglong>(trial);
@@ -269,6 +287,7 @@ int runRun(const QStringList& arguments) {
             setup.goal = goalText;
             setup.judged = judged ? &*judged : nullptr;
             setup.observer = print ? &printer : nullptr;
+            setup.twin = !parser.isSet(noTwin);
             if (parser.isSet(session)) {
                 setup.sessionDir = QDir(parser.value(session))
                                        .filePath(QStringLiteral("trial_%1").arg(trial + 1))
@@ -293,6 +312,13 @@ int runRun(const QStringList& arguments) {
             vlmCalls += t.vlmCalls;
             promptTokens += t.promptTokens;
             completionTokens += t.completionTokens;
+            twin.previewed += r.twin.previewed;
+            twin.matched += r.twin.matched;
+            twin.missed += r.twin.missed;
+            twin.falseAlarms += r.twin.falseAlarms;
+            twin.errors += r.twin.errors;
+            twin.unreachable += r.twin.unreachable;
+            twin.collisions += r.twin.collisions;
             if (print) {
                 for (const auto& [module, m] : t.perModule) {
                     std::printf("  VLM %-10s %ld calls, %ld prompt and %ld completion tokens\n",
@@ -342,6 +368,13 @@ int runRun(const QStringList& arguments) {
     };
     std::printf("  false successes: %s; false failures: %s\n", trialList(falseSuccesses).c_str(),
                 trialList(falseFailures).c_str());
+    if (twin.previewed > 0) {
+        std::printf("  twin: %d steps previewed, %d foretold (%.0f %%), %d failed where it foresaw "
+                    "success, %d worked where it foresaw failure, %d unreachable, %d with a "
+                    "collision, %d it could not play\n",
+                    twin.previewed, twin.matched, 100.0 * twin.matched / twin.previewed,
+                    twin.missed, twin.falseAlarms, twin.unreachable, twin.collisions, twin.errors);
+    }
     const double cost = (static_cast<double>(promptTokens) * vlm.pricePrompt +
                          static_cast<double>(completionTokens) * vlm.priceCompletion) /
                         1e6;
@@ -372,6 +405,7 @@ int runRun(const QStringList& arguments) {
                               {"prompt_tokens", promptTokens},
                               {"completion_tokens", completionTokens},
                               {"cost_usd", cost},
+                              {"twin", twin},
                               {"results", results}}
                    .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
             << "\n";

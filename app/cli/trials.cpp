@@ -5,6 +5,8 @@
 #include "engine/utf8.h"
 #include "engine/vlm/chatclient.h"
 #include "engine/vlm/promptlibrary.h"
+#include "robot/armmodel.h"
+#include "robot/sim/digitaltwin.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedcamera.h"
 
@@ -103,6 +105,11 @@ TrialResult runTrial(const TrialSetup& setup, std::uint64_t seed, std::unique_pt
     LoopParts parts{&rig->camera(), &rig->detector(), nullptr, nullptr,
                     nullptr,        &rig->robot(),    nullptr, {}};
     modules.fill(parts);
+    std::unique_ptr<sim::SimulatedTwin> twin;
+    if (setup.twin) {
+        twin = std::make_unique<sim::SimulatedTwin>(KnowledgeBase::builtIn(), robot::ur5ArmModel());
+        parts.twin = twin.get();
+    }
     TaskLoop loop(parts, config);
     if (setup.observer) {
         loop.addObserver(setup.observer);
@@ -160,6 +167,9 @@ nlohmann::json trialJson(const TrialResult& r, bool withHistory) {
                         {"prompt_tokens", r.promptTokens},
                         {"completion_tokens", r.completionTokens},
                         {"wall_s", r.wallSeconds}};
+    if (r.run.twin.previewed > 0) {
+        j["twin"] = r.run.twin;
+    }
     if (withHistory) {
         nlohmann::json steps = nlohmann::json::array();
         for (const auto& h : r.run.history) {
@@ -172,6 +182,12 @@ nlohmann::json trialJson(const TrialResult& r, bool withHistory) {
             }
             if (h.feedback) {
                 step["feedback"] = *h.feedback;
+            }
+            if (h.twin) {
+                step["twin"] = *h.twin;
+                if (h.twinMatched) {
+                    step["twin"]["matched"] = *h.twinMatched;
+                }
             }
             steps.push_back(step);
         }

@@ -57,6 +57,9 @@ struct TrialSetup {
     const FormalGoal* judged = nullptr;            ///< judge by this goal instead of the scene's
     std::string sessionDir;                        ///< record the trial here; empty: not
     LoopObserver* observer = nullptr;              ///< sees every step (the printer)
+    /// Preview every step on the digital twin of the perceived scene and tally how often it
+    /// foretold what happened (RunResult::twin).
+    bool twin = false;
 };
 
 struct TrialResult {

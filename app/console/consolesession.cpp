@@ -9,6 +9,7 @@
 #include "robot/detect/detectorclients.h"
 #include "robot/rig.h"
 #include "robot/sim/calibrationboard.h"
+#include "robot/sim/digitaltwin.h"
 #include "robot/sim/renderer.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/scenenode.h"
@@ -154,11 +155,46 @@ ConsoleSession::ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSett
     , m_window(window)
     , m_settings(std::move(settings)) {
     m_sceneCache = std::make_unique<sim::SceneNodeCache>();
-    window.setSceneViewFactory([view = m_view3d, root = m_sceneCache->root()]() -> QWidget* {
+    m_previewCache = std::make_unique<sim::SceneNodeCache>();
+    {
+        // The ghost arm is drawn see-through, after the scene it stands in.
+        osg::StateSet* ghost = m_previewCache->root()->getOrCreateStateSet();
+        ghost->setMode(GL_BLEND, osg::StateAttribute::ON);
+        ghost->setRenderingHint(osg::StateSet::TRANSPARENT_BIN);
+    }
+    osg::ref_ptr<osg::Group> scene = new osg::Group;
+    scene->addChild(m_sceneCache->root());
+    scene->addChild(m_previewCache->root());
+    window.setSceneViewFactory([view = m_view3d, scene]() -> QWidget* {
         auto* v = new widgets::SceneView3D;
-        v->setScene(root);
+        v->setScene(scene);
         *view = v;
         return v;
+    });
+    m_twin = std::make_unique<sim::SimulatedTwin>(KnowledgeBase::builtIn(), robot::ur5ArmModel());
+    connect(window.approvalPanel(), &widgets::ApprovalPanel::previewPose, this,
+            [this](const TwinPose& pose, bool collides) {
+                ArmState state;
+                state.joints = pose.joints;
+                state.gripper = pose.gripper;
+                const sim::World nothing(KnowledgeBase::builtIn());
+                std::vector<sim::ScenePart> parts =
+                    sim::sceneParts(nothing, robot::ur5ArmModel(), state);
+                const Eigen::Vector4f tint = collides ? Eigen::Vector4f(0.9f, 0.15f, 0.1f, 0.4f)
+                                                      : Eigen::Vector4f(0.1f, 0.75f, 0.3f, 0.4f);
+                for (sim::ScenePart& part : parts) {
+                    part.rgba = tint;
+                }
+                m_previewCache->update(parts);
+                if (*m_view3d) {
+                    (*m_view3d)->update();
+                }
+            });
+    connect(window.approvalPanel(), &widgets::ApprovalPanel::previewCleared, this, [this] {
+        m_previewCache->update({});
+        if (*m_view3d) {
+            (*m_view3d)->update();
+        }
     });
     connect(&window, &widgets::MainWindow::runRequested, this, &ConsoleSession::run);
     connect(&window, &widgets::MainWindow::stopRequested, this, &ConsoleSession::stop);
@@ -693,6 +729,7 @@ void ConsoleSession::run(const QString& goal) {
                     nullptr,          m_robot.get(),      &m_gate, {},
                     &m_corrections};
     m_modules->fill(parts);
+    parts.twin = m_twin.get();
     LoopConfig config;
     config.maxSteps = m_settings.maxSteps;
     m_modules->adjust(config);

@@ -136,6 +136,10 @@ private:
     std::shared_ptr<QPointer<widgets::SceneView3D>> m_view3d =
         std::make_shared<QPointer<widgets::SceneView3D>>();
     std::unique_ptr<sim::SceneNodeCache> m_sceneCache; ///< the 3D view's scene, GUI thread only
+    /// The twin's ghost arm in the 3D view while a step waits for approval (GUI thread only).
+    std::unique_ptr<sim::SceneNodeCache> m_previewCache;
+    /// Previews every step on the twin of the perceived scene graph (the loop's thread).
+    std::unique_ptr<DigitalTwin> m_twin;
     widgets::ConsoleSettings m_settings;
     std::unique_ptr<robot::Rig> m_rig;
     std::unique_ptr<RobotTap> m_robot;

@@ -15,6 +15,8 @@ namespace {
 
 constexpr double kApproach = 0.10; // metres of straight approach before contact
 constexpr double kSampleRate = 50.0;
+/// How high above the base (and the table top level with it) an elbow-up solution keeps the elbow.
+constexpr double kElbowClearance = 0.15;
 
 PrimitiveResult failed(std::string message) {
     return {PrimitiveOutcome::Failed, std::move(message), 0.0, false};
@@ -498,13 +500,27 @@ PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void
     const robot::DhParameters dh = robot::DhParameters::ur5();
     for (std::size_t i = 0; i < motion.waypoints.size(); ++i) {
         const Eigen::Isometry3d flange = motion.waypoints[i] * m_model.flangeToTcp.inverse();
-        const auto q =
-            robot::nearestSolution(robot::inverseKinematics(dh, flange), previous, m_model.upper);
+        const std::vector<robot::JointVector> solutions = robot::inverseKinematics(dh, flange);
+        // Elbow up where the pose allows: an elbow-down solution swings the upper arm through
+        // the table the arm stands beside (the digital twin sees it hit the table).
+        std::vector<robot::JointVector> elbowUp;
+        for (const robot::JointVector& s : solutions) {
+            if (m_model.linkPoses(s)[2].translation().z() >= kElbowClearance) {
+                elbowUp.push_back(s);
+            }
+        }
+        auto q = robot::nearestSolution(elbowUp, previous, m_model.upper);
         if (!q) {
+            q = robot::nearestSolution(solutions, previous, m_model.upper);
+        }
+        if (!q) {
+            // The digital twin reads these two phrasings as "unreachable" (digitaltwin.cpp).
             const Eigen::Vector3d p = motion.waypoints[i].translation();
             char where[96];
             std::snprintf(where, sizeof where, "(%.2f, %.2f, %.2f)", p.x(), p.y(), p.z());
-            return failed(std::string("the pose at ") + where + " is out of the arm's reach");
+            return failed(std::string("the pose at ") + where +
+                          (solutions.empty() ? " is out of the arm's reach"
+                                             : " is beyond the arm's joint limits"));
         }
         configs.push_back(*q);
         previous = *q;

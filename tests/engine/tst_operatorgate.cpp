@@ -15,7 +15,7 @@ using namespace evlm;
 namespace {
 
 StepProposal proposal(int index, const char* step) {
-    return {index, parseAction(step), StageKind::Complete, "sub-goal", {}, index};
+    return {index, parseAction(step), StageKind::Complete, "sub-goal", {}, index, {}};
 }
 
 /// Runs decide() on another thread, as the loop does.

@@ -69,7 +69,7 @@ void TestSession::everyEventComesBackTyped() {
         config.maxSteps = 12;
         config.replan = ReplanPolicy::OnChange;
         w.onStarted("Put the fruits away", config, ApprovalMode::MarkedObjects);
-        StepProposal p{3, parseAction("OPEN drawer_red"), StageKind::Explore, "look", {}, 9};
+        StepProposal p{3, parseAction("OPEN drawer_red"), StageKind::Explore, "look", {}, 9, {}};
         w.onProposal(p);
         w.onDecision(p, {Decision::Kind::Replace, parseAction("OPEN drawer_blue"), "blue", false});
         w.onExecuted(sampleRecord(3));

@@ -82,14 +82,14 @@ void TestConsoleModel::aRunFromStartToFinish() {
     QCOMPARE(m.runState(), ConsoleModel::RunState::Idle);
     m.beginRun();
     QCOMPARE(m.runState(), ConsoleModel::RunState::Running);
-    StepProposal p{1, parseAction("GRASP cup"), StageKind::Explore, "clear", {}, 1};
+    StepProposal p{1, parseAction("GRASP cup"), StageKind::Explore, "clear", {}, 1, {}};
     m.setProposal(p);
     m.setAwaitingApproval(p);
     QCOMPARE(m.approvalRequests(), 1);
     QVERIFY(m.awaiting());
     m.clearAwaiting();
     QVERIFY(!m.awaiting());
-    StepRecord r{1, p.step, p.stage, p.subGoal, "approve", {}, std::nullopt};
+    StepRecord r{1, p.step, p.stage, p.subGoal, "approve", {}, std::nullopt, {}, {}};
     r.result.outcome = PrimitiveOutcome::Succeeded;
     m.addExecuted(r);
     StepRecord skipped = r;
@@ -117,7 +117,7 @@ void TestConsoleModel::aRecordingIsShownAsRecorded() {
     m.correct({GraphCorrection::Kind::SetNode, blue, {}});
     QSignalSpy reset(&m, &ConsoleModel::historyReset);
     QSignalSpy added(&m, &ConsoleModel::stepAdded);
-    StepRecord r{1, parseAction("GRASP cup"), StageKind::Explore, "", "autonomous", {}, {}};
+    StepRecord r{1, parseAction("GRASP cup"), StageKind::Explore, "", "autonomous", {}, {}, {}, {}};
     m.showRecorded({}, false, twoObjects(), std::nullopt, {r, r});
     QVERIFY(m.showsRecording());
     // The recorded graph is what the planner saw, corrections included: not corrected again.

@@ -5,6 +5,7 @@
 
 #include "engine/vlm/vlmmodules.h"
 #include "tests/httpserver.h"
+#include "widgets/approvalpanel.h"
 #include "widgets/cameraview.h"
 #include "widgets/consolesettings.h"
 #include "widgets/feedbackview.h"
@@ -20,8 +21,12 @@
 #include <QImage>
 #include <QLabel>
 #include <QLineEdit>
+#include <QListWidget>
 #include <QPlainTextEdit>
+#include <QPushButton>
 #include <QSettings>
+#include <QSignalSpy>
+#include <QSlider>
 #include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTest>
@@ -84,6 +89,7 @@ private slots:
     void settingsDialogMasksTheKey();
     void layoutIsRestored();
     void resultsWindowShowsTablesAndCharts();
+    void approvalShowsTheTwinsPreview();
 
 private:
     QTemporaryDir m_home;
@@ -352,6 +358,73 @@ void TestViews::resultsWindowShowsTablesAndCharts() {
     QTemporaryDir empty;
     QVERIFY(!window.openResults(empty.path()));
     QVERIFY(r->problem().contains("bench tables --out"));
+}
+
+// The approval panel names what the twin foresees before the operator decides: an unreachable
+// step is marked (and can still be edited), collisions are listed, and the preview replays and
+// scrubs as poses for the 3D view; a clear step says so; nothing waiting clears the preview.
+void TestViews::approvalShowsTheTwinsPreview() {
+    ApprovalPanel panel;
+    QSignalSpy poses(&panel, &ApprovalPanel::previewPose);
+    QSignalSpy cleared(&panel, &ApprovalPanel::previewCleared);
+    StepProposal p{1, parseAction("GRASP apple"), StageKind::Complete, "take it", {}, 7, {}};
+    TwinForecast f;
+    f.ran = true;
+    f.reachable = false;
+    f.message = "GRASP apple: the pose at (1.15, 0.00, 0.04) is out of the arm's reach";
+    p.twin = f;
+    panel.showProposal(p, {});
+    auto* summary = panel.findChild<QLabel*>(QStringLiteral("twinSummary"));
+    auto* problems = panel.findChild<QListWidget*>(QStringLiteral("twinProblems"));
+    QVERIFY(summary && problems);
+    QVERIFY2(summary->text().contains(QStringLiteral("UNREACHABLE")), qPrintable(summary->text()));
+    QCOMPARE(problems->count(), 1);
+    QVERIFY(problems->item(0)->text().contains(QStringLiteral("out of the arm's reach")));
+    QVERIFY(panel.editAction()->isEnabled());       // the operator can still edit it
+    QVERIFY(!panel.previewScrubber()->isEnabled()); // no path to replay
+    QVERIFY(!cleared.isEmpty());
+
+    // A reachable step with a collision: listed, and its path replays and scrubs.
+    f = TwinForecast{};
+    f.ran = true;
+    f.succeeds = true;
+    f.holdsAfter = "mug";
+    f.collisions = {{"gripper", "shelf", 1.2}};
+    for (int i = 0; i < 20; ++i) {
+        f.path.push_back({i * 0.02, {0.01 * i, -1.9, 1.9, -1.571, -1.571, 0.0}, 0.0});
+    }
+    p.twin = f;
+    p.serial = 8;
+    poses.clear();
+    panel.showProposal(p, {});
+    QVERIFY(summary->text().contains(QStringLiteral("COLLISION")));
+    QVERIFY(problems->item(0)->text().contains(QStringLiteral("gripper would hit shelf")));
+    QVERIFY(panel.isReplaying());
+    QTRY_VERIFY(!panel.isReplaying());
+    QVERIFY(poses.size() >= 5);
+    QCOMPARE(poses.last().at(0).value<TwinPose>(), f.path.back());
+    QVERIFY(poses.last().at(1).toBool()); // drawn as colliding
+    poses.clear();
+    panel.previewScrubber()->setValue(3);
+    QCOMPARE(poses.size(), 1);
+    QCOMPARE(poses.first().at(0).value<TwinPose>(), f.path[3]);
+    auto* replay = panel.findChild<QPushButton*>(QStringLiteral("twinReplay"));
+    QVERIFY(replay && replay->isEnabled());
+    replay->click();
+    QVERIFY(panel.isReplaying());
+
+    // Clear: said so, green.
+    f.collisions.clear();
+    p.twin = f;
+    panel.showProposal(p, {});
+    QVERIFY(summary->text().contains(QStringLiteral("no collision")));
+    QVERIFY(summary->text().contains(QStringLiteral("mug")));
+    QCOMPARE(problems->count(), 0);
+
+    cleared.clear();
+    panel.clearProposal();
+    QCOMPARE(cleared.size(), 1);
+    QVERIFY(!panel.isReplaying());
 }
 
 QTEST_MAIN(TestViews)

@@ -1,0 +1,391 @@
+#include "robot/sim/digitaltwin.h"
+
+#include "engine/knowledgebase.h"
+#include "robot/sim/simulatedarm.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace evlm::sim {
+
+namespace {
+
+constexpr double kDefaultSize = 0.06;
+constexpr double kThinnest = 0.005;
+/// Boxes shrink by this much on every side before a contact counts: perceived boxes touch
+/// their supports and neighbours, and depth noise is a few millimetres.
+constexpr double kContactSlack = 0.01;
+
+Eigen::Vector3d sizeOf(const SceneNode& n) {
+    const auto it = n.attributes.find("size");
+    if (it != n.attributes.end()) {
+        std::istringstream in(it->second);
+        double x = 0, y = 0, z = 0;
+        // A flat thing seen from above (a table, a mat) may measure no height: a thin slab.
+        if (in >> x >> y >> z && x >= 0 && y >= 0 && z >= 0 && x + y + z > 0) {
+            return Eigen::Vector3d(x, y, z).cwiseMax(kThinnest);
+        }
+    }
+    return Eigen::Vector3d::Constant(kDefaultSize);
+}
+
+double volume(const SceneNode& n) {
+    return sizeOf(n).prod();
+}
+
+std::optional<Eigen::Vector3d> handleOf(const SceneNode& n) {
+    const auto it = n.attributes.find("handle");
+    if (it == n.attributes.end()) {
+        return std::nullopt;
+    }
+    std::istringstream in(it->second);
+    double x = 0, y = 0, z = 0;
+    if (in >> x >> y >> z) {
+        return Eigen::Vector3d(x, y, z);
+    }
+    return std::nullopt;
+}
+
+/// A link of the arm between two of ArmModel::linkPoses' frames, as a capsule. A hand link
+/// (the wrists and the gripper) may touch what the step is about: the object, what it rests on
+/// or in, the drawer it pulls. The forearm too may reach into the container the step takes
+/// from or puts into (deep in a cabinet, through its open front).
+struct Link {
+    const char* name;
+    int from;
+    int to;
+    double radius;
+    bool hand;
+};
+// The UR5's links between its joint frames, and the 2F-85's body from the flange to its palm,
+// 4 cm above the TCP (its fingers close around the object, whose own box is checked).
+constexpr Link kLinks[] = {
+    {"shoulder", 0, 1, 0.06, false}, {"upper arm", 1, 2, 0.055, false},
+    {"forearm", 2, 3, 0.045, false}, {"wrist", 3, 4, 0.04, true},
+    {"wrist", 4, 5, 0.04, true},     {"wrist", 5, 6, 0.04, true},
+    {"gripper", 6, 7, 0.03, true},
+};
+constexpr double kPalmAboveTcp = 0.04;
+
+bool touches(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+             double radius) {
+    const double length = (b - a).norm();
+    const int samples = std::max(2, static_cast<int>(std::ceil(length / 0.02)) + 1);
+    for (int i = 0; i < samples; ++i) {
+        const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(i) / (samples - 1));
+        if (box.exteriorDistance(p) < radius) {
+            return true;
+        }
+    }
+    return false;
+}
+
+Eigen::AlignedBox3d shrunk(const Eigen::AlignedBox3d& b) {
+    const Eigen::Vector3d s = Eigen::Vector3d::Constant(kContactSlack);
+    Eigen::AlignedBox3d out(b.min() + s, b.max() - s);
+    return out.isEmpty() ? Eigen::AlignedBox3d(b.center(), b.center()) : out;
+}
+
+/// What `id` rests on or in, and that one's own part-of whole.
+void addParentChain(const World& w, const std::string& id, std::set<std::string>& out) {
+    const Object* o = w.find(id);
+    if (!o) {
+        return;
+    }
+    if (o->placement.kind == Placement::Kind::On || o->placement.kind == Placement::Kind::In) {
+        out.insert(o->placement.parent);
+        if (const Object* p = w.find(o->placement.parent); p && !p->partOf.empty()) {
+            out.insert(p->partOf);
+        }
+    }
+    if (!o->partOf.empty()) {
+        out.insert(o->partOf);
+    }
+}
+
+void addContents(const World& w, const std::string& id, std::set<std::string>& out, int depth = 0) {
+    if (depth > 8) {
+        return;
+    }
+    for (const std::string& c : w.childrenOf(id)) {
+        out.insert(c);
+        addContents(w, c, out, depth + 1);
+    }
+}
+
+} // namespace
+
+World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std::string& holding,
+                     std::vector<std::string>* notes, std::vector<DoorPanel>* panels) {
+    auto note = [&](std::string text) {
+        if (notes) {
+            notes->push_back(std::move(text));
+        }
+    };
+    // Each object's parent: the smallest container it is inside, else the smallest support.
+    std::map<std::string, std::pair<Placement::Kind, std::string>> parentOf;
+    for (const SceneEdge& e : graph.edges) {
+        if (e.relation != Relation::Inside && e.relation != Relation::On) {
+            continue;
+        }
+        const SceneNode* to = graph.node(e.to);
+        if (!to || e.from == e.to || e.from == holding) {
+            continue;
+        }
+        const auto kind =
+            e.relation == Relation::Inside ? Placement::Kind::In : Placement::Kind::On;
+        auto it = parentOf.find(e.from);
+        if (it == parentOf.end()) {
+            parentOf[e.from] = {kind, e.to};
+            continue;
+        }
+        const bool better =
+            (kind == Placement::Kind::In && it->second.first == Placement::Kind::On) ||
+            (kind == it->second.first && volume(*to) < volume(*graph.node(it->second.second)));
+        if (better) {
+            it->second = {kind, e.to};
+        }
+    }
+
+    World w(kb);
+    std::set<std::string> added, visiting;
+    std::function<void(const SceneNode&)> add = [&](const SceneNode& n) {
+        if (added.count(n.id) || visiting.count(n.id)) {
+            return;
+        }
+        visiting.insert(n.id);
+        Object o;
+        o.id = n.id;
+        o.category = n.category;
+        o.color = n.color;
+        o.size = sizeOf(n);
+        if (const auto part = n.attributes.find("part_of"); part != n.attributes.end()) {
+            o.partOf = part->second;
+        }
+        if (kb.isA(n.category, "slides")) {
+            o.mechanism = Mechanism::Drawer;
+            o.travel = 0.6 * o.size.x();
+        } else if (kb.isA(n.category, "hinged")) {
+            // The hinge is on the side away from the handle; left (+y) when the handle is not
+            // known.
+            const auto handle = handleOf(n);
+            o.mechanism = handle && n.position && handle->y() > n.position->y
+                              ? Mechanism::DoorHingeRight
+                              : Mechanism::DoorHingeLeft;
+        }
+        o.open = n.state == PartState::Open;
+        Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+        if (n.position) {
+            centre = {n.position->x, n.position->y, n.position->z};
+        }
+        const bool door =
+            o.mechanism == Mechanism::DoorHingeLeft || o.mechanism == Mechanism::DoorHingeRight;
+        if (door && o.open && o.size.x() > o.size.y()) {
+            // An open door stands out toward the robot, and the camera sees body and door as
+            // one box: the body is the back of it, about as deep as it is wide; the door a
+            // panel at the hinge's edge in front of it.
+            const double body = o.size.y();
+            const double front = centre.x() + o.size.x() / 2 - body;
+            const double extra = o.size.x() - body;
+            const double hingeY = o.mechanism == Mechanism::DoorHingeLeft
+                                      ? centre.y() + o.size.y() / 2
+                                      : centre.y() - o.size.y() / 2;
+            if (panels) {
+                panels->push_back(
+                    {n.id,
+                     Eigen::AlignedBox3d(
+                         Eigen::Vector3d(front - extra, hingeY - 0.01, centre.z() - o.size.z() / 2),
+                         Eigen::Vector3d(front, hingeY + 0.01, centre.z() + o.size.z() / 2))});
+            }
+            centre.x() += extra / 2;
+            o.size.x() = body;
+        }
+        const auto parent = parentOf.find(n.id);
+        const SceneNode* p = parent != parentOf.end() ? graph.node(parent->second.second) : nullptr;
+        if (p) {
+            add(*p);
+        }
+        if (n.id == holding) {
+            o.placement.kind = Placement::Kind::Held;
+        } else if (p && added.count(p->id) && n.position) {
+            const bool in = parent->second.first == Placement::Kind::In;
+            const Eigen::Vector3d c = (in ? w.interior(p->id) : w.box(p->id)).center();
+            o.placement.kind = parent->second.first;
+            o.placement.parent = p->id;
+            o.placement.offset = {centre.x() - c.x(), centre.y() - c.y()};
+        } else {
+            if (p && !added.count(p->id)) {
+                note(n.id + " and " + p->id + " rest on each other in the graph; " + n.id +
+                     " stands where it was seen");
+            }
+            if (!n.position) {
+                note(n.id + " has no position; the twin puts it at the base");
+            }
+            o.placement.kind = Placement::Kind::Fixed;
+            // An open drawer was seen slid out; its placement is where it rests closed.
+            const double slid = o.mechanism == Mechanism::Drawer && o.open ? o.travel : 0.0;
+            o.placement.position = {centre.x() + slid, centre.y(), centre.z() - o.size.z() / 2};
+        }
+        visiting.erase(n.id);
+        added.insert(n.id);
+        w.add(std::move(o));
+    };
+    for (const SceneNode& n : graph.nodes) {
+        add(n);
+    }
+    if (!holding.empty() && !graph.contains(holding)) {
+        // Held out of the camera's view (the gripper hides it): a default box in the gripper.
+        Object o;
+        o.id = holding;
+        o.category = holding;
+        o.size = Eigen::Vector3d::Constant(kDefaultSize);
+        o.placement.kind = Placement::Kind::Held;
+        w.add(std::move(o));
+        note(holding + " is held but not in the graph; the twin gives it a 6 cm box");
+    }
+    return w;
+}
+
+SimulatedTwin::SimulatedTwin(const KnowledgeBase& kb, robot::ArmModel model)
+    : m_kb(kb)
+    , m_model(std::move(model)) {}
+
+TwinForecast SimulatedTwin::preview(const SceneGraph& graph, const PrimitiveRequest& request,
+                                    const std::string& holding) {
+    TwinForecast f;
+    std::vector<DoorPanel> panels;
+    World world = worldFromGraph(graph, m_kb, holding, nullptr, &panels);
+    const World before = world;
+    SimulatedArm arm(world, m_model, {});
+    const PrimitiveResult r = arm.execute(request);
+    f.ran = true;
+    f.succeeds = r.outcome == PrimitiveOutcome::Succeeded;
+    f.message = r.message;
+    f.reachable = r.message.find("out of the arm's reach") == std::string::npos &&
+                  r.message.find("beyond the arm's joint limits") == std::string::npos;
+    f.holdsAfter = world.held();
+    const Action& a = request.action;
+    if (f.succeeds && a.primitive == Primitive::Place && world.find(a.object.id)) {
+        const Eigen::Vector3d c = world.box(a.object.id).center();
+        f.placedAt = Position3{c.x(), c.y(), c.z()};
+    }
+    for (const TrajectoryPoint& p : arm.lastTrajectory()) {
+        f.path.push_back({p.time, p.joints, p.gripper});
+    }
+    if (!f.succeeds || f.path.empty()) {
+        return f;
+    }
+
+    // What the gripper and the held object may touch: what the step is about.
+    std::set<std::string> gripperMay, heldMay, reachInto;
+    const std::string object =
+        a.primitive == Primitive::Place && !before.held().empty() ? before.held() : a.object.id;
+    gripperMay.insert(object);
+    if (const Object* o = before.find(object); o && o->placement.kind == Placement::Kind::In) {
+        reachInto.insert(o->placement.parent);
+    }
+    if (a.primitive == Primitive::Grasp) {
+        addParentChain(before, object, gripperMay);
+        addParentChain(before, object, heldMay); // lifted off its support, out of its bowl
+        // and off whatever it touched as it lay (a towel draped over a carton).
+        if (before.find(object)) {
+            const Eigen::AlignedBox3d lay = before.box(object);
+            for (const Object& o : before.objects()) {
+                if (o.id != object && lay.intersects(before.box(o.id))) {
+                    heldMay.insert(o.id);
+                }
+            }
+        }
+    } else if (a.primitive == Primitive::Place) {
+        reachInto.clear();
+        if (a.relation == PlaceRelation::In) {
+            reachInto.insert(a.target.id);
+        }
+        gripperMay.insert(a.target.id);
+        heldMay.insert(a.target.id);
+        if (const Object* t = before.find(a.target.id); t && !t->partOf.empty()) {
+            gripperMay.insert(t->partOf);
+            heldMay.insert(t->partOf);
+        }
+    } else {
+        addParentChain(before, object, gripperMay);
+        addContents(before, object, gripperMay);
+        reachInto.insert(object);
+    }
+    // A soft held thing (a towel) brushes past what it meets; it hits nothing.
+    const bool heldIsSoft = [&] {
+        const std::string& h = a.primitive == Primitive::Grasp ? object : before.held();
+        return !h.empty() && before.find(h) && before.is(h, "cover");
+    }();
+    // GRASP and PLACE change the world when the gripper closes or opens: before that the
+    // world is as it was, after it as the twin left it.
+    std::size_t commit = f.path.size();
+    for (std::size_t i = 0; i < f.path.size(); ++i) {
+        if ((a.primitive == Primitive::Grasp && f.path[i].gripper >= 1.0 - 1e-9) ||
+            (a.primitive == Primitive::Place && f.path[i].gripper <= 1e-9)) {
+            commit = i;
+            break;
+        }
+    }
+    std::map<std::pair<std::string, std::string>, double> first;
+    auto hit = [&](const std::string& part, const std::string& id, double t) {
+        first.emplace(std::make_pair(part, id), t);
+    };
+    for (std::size_t i = 0; i < f.path.size(); ++i) {
+        const World& w = i < commit ? before : world;
+        const std::array<Eigen::Isometry3d, 8> poses = m_model.linkPoses(f.path[i].joints);
+        const std::string& held = w.held();
+        std::optional<Eigen::AlignedBox3d> heldBox;
+        if (!held.empty() && !heldIsSoft) {
+            const Eigen::Vector3d size = w.get(held).size;
+            const Eigen::Vector3d tcp = poses[7].translation();
+            heldBox = shrunk(Eigen::AlignedBox3d(tcp - size / 2, tcp + size / 2));
+        }
+        for (const Object& o : w.objects()) {
+            if (o.id == held) {
+                continue;
+            }
+            const Eigen::AlignedBox3d box = shrunk(w.box(o.id));
+            for (const Link& l : kLinks) {
+                if ((l.hand && gripperMay.count(o.id)) ||
+                    ((l.hand || l.from == 2) && reachInto.count(o.id))) {
+                    continue;
+                }
+                Eigen::Vector3d end = poses[l.to].translation();
+                if (l.to == 7) { // the palm: back from the TCP along the tool's axis
+                    end -= poses[7].linear().col(2) * kPalmAboveTcp;
+                }
+                if (touches(box, poses[l.from].translation(), end, l.radius)) {
+                    hit(l.name, o.id, f.path[i].time);
+                }
+            }
+            if (heldBox && !heldMay.count(o.id) && heldBox->intersects(box)) {
+                hit("held " + held, o.id, f.path[i].time);
+            }
+        }
+        for (const DoorPanel& d : panels) {
+            const std::string name = d.object + "'s door";
+            for (const Link& l : kLinks) {
+                if (touches(d.box, poses[l.from].translation(), poses[l.to].translation(),
+                            l.radius)) {
+                    hit(l.name, name, f.path[i].time);
+                }
+            }
+            if (heldBox && heldBox->intersects(d.box)) {
+                hit("held " + held, name, f.path[i].time);
+            }
+        }
+    }
+    for (const auto& [key, t] : first) {
+        f.collisions.push_back({key.first, key.second, t});
+    }
+    std::sort(f.collisions.begin(), f.collisions.end(),
+              [](const TwinCollision& x, const TwinCollision& y) { return x.time < y.time; });
+    return f;
+}
+
+} // namespace evlm::sim

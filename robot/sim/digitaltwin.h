@@ -1,0 +1,52 @@
+#pragma once
+
+// The digital twin (engine/twin.h) built from the scene graph the robot believes: every node
+// becomes a box where perception saw it, resting on or inside what the graph says it rests on
+// or is inside, and the simulated arm plays the step on that world through inverse kinematics.
+// It reads nothing of the simulator's true state, so it previews the UR5's steps the same way.
+// Along the motion it checks the arm's links (as capsules), the gripper and the held object
+// against every other object's box and the table.
+
+#include "engine/twin.h"
+#include "robot/armmodel.h"
+#include "robot/sim/world.h"
+
+#include <string>
+#include <vector>
+
+namespace evlm {
+class KnowledgeBase;
+}
+
+namespace evlm::sim {
+
+/// An open door as the camera saw it: a panel at its hinge's edge, standing out toward the
+/// robot. Not part of the world (the simulator's doors have no panel to collide with), an
+/// obstacle for the twin's collision check.
+struct DoorPanel {
+    std::string object;
+    Eigen::AlignedBox3d box;
+};
+
+/// A world of `graph`'s objects: boxes of their perceived sizes (the "size" attribute, else
+/// 6 cm) at their perceived positions; On and Inside edges make supports and containers (the
+/// smallest container, else the smallest support, when the graph names several); drawers
+/// (what slides) and doors (what is hinged) open as the graph's state says; `holding` hangs in
+/// the gripper. Nodes without a position and loops of supports are placed as they can be and
+/// named in `notes`. An open door's box is split into its body and its panel (`panels`).
+World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std::string& holding,
+                     std::vector<std::string>* notes = nullptr,
+                     std::vector<DoorPanel>* panels = nullptr);
+
+class SimulatedTwin : public DigitalTwin {
+public:
+    SimulatedTwin(const KnowledgeBase& kb, robot::ArmModel model);
+    TwinForecast preview(const SceneGraph& graph, const PrimitiveRequest& request,
+                         const std::string& holding) override;
+
+private:
+    const KnowledgeBase& m_kb;
+    robot::ArmModel m_model;
+};
+
+} // namespace evlm::sim
