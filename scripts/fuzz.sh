@@ -20,7 +20,7 @@ targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   targets=(fuzz_session fuzz_completion fuzz_goal fuzz_model_json fuzz_vlm_answers fuzz_scene
            fuzz_ur_protocols fuzz_urscript fuzz_detector_answers
-           fuzz_camera_files fuzz_noise_profile fuzz_bddl fuzz_trial_records
+           fuzz_camera_files fuzz_noise_profile fuzz_bddl fuzz_twin fuzz_trial_records
            fuzz_result_cells)
 fi
 
@@ -39,9 +39,10 @@ status=0
 for t in "${targets[@]}"; do
   scratch=$(mktemp -d)
   run_budget=("${budget[@]}")
-  # An import that succeeds places furniture with the arm's inverse kinematics, a thousand times
-  # the work of a parse: the BDDL target runs a fiftieth of the inputs.
-  if [ "$t" = fuzz_bddl ] && [ -n "${EVLM_FUZZ_RUNS:-}" ]; then
+  # An import that succeeds places furniture with the arm's inverse kinematics, and the twin plays
+  # every graph it accepts through it: a thousand times the work of a parse, so these two
+  # targets run a fiftieth of the inputs.
+  if { [ "$t" = fuzz_bddl ] || [ "$t" = fuzz_twin ]; } && [ -n "${EVLM_FUZZ_RUNS:-}" ]; then
     run_budget=(-runs=$((EVLM_FUZZ_RUNS / 50)) -seed=1 -max_total_time=120)
   fi
   echo "fuzz.sh: $t (${run_budget[*]})"

@@ -256,6 +256,18 @@ SimulatedTwin::SimulatedTwin(const KnowledgeBase& kb, robot::ArmModel model)
 
 TwinForecast SimulatedTwin::preview(const SceneGraph& graph, const PrimitiveRequest& request,
                                     const std::string& holding) {
+    // Whatever the graph, a forecast comes back: one the twin could not play says why.
+    try {
+        return play(graph, request, holding);
+    } catch (const std::exception& e) {
+        TwinForecast f;
+        f.error = e.what();
+        return f;
+    }
+}
+
+TwinForecast SimulatedTwin::play(const SceneGraph& graph, const PrimitiveRequest& request,
+                                 const std::string& holding) const {
     TwinForecast f;
     std::vector<DoorPanel> panels;
     World world = worldFromGraph(graph, m_kb, holding, nullptr, &panels);

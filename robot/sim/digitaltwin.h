@@ -41,10 +41,14 @@ World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std
 class SimulatedTwin : public DigitalTwin {
 public:
     SimulatedTwin(const KnowledgeBase& kb, robot::ArmModel model);
+    /// Throws nothing: a graph it cannot play gives a forecast that did not run.
     TwinForecast preview(const SceneGraph& graph, const PrimitiveRequest& request,
                          const std::string& holding) override;
 
 private:
+    TwinForecast play(const SceneGraph& graph, const PrimitiveRequest& request,
+                      const std::string& holding) const;
+
     const KnowledgeBase& m_kb;
     robot::ArmModel m_model;
 };

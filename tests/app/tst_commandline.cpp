@@ -239,6 +239,7 @@ private slots:
     void benchTablesShardsMergeAndResume();
     void importedBddlProblemsRunToTheirGoals();
     void benchTablesRunsTheVlmBackends();
+    void theTwinForetellsEveryStepInTheJson();
 };
 
 void TestCommandLine::helpExitsZero_data() {
@@ -1252,6 +1253,73 @@ void TestCommandLine::benchTablesShardsMergeAndResume() {
     const Run rerun = run(cli, common + QStringList{"--shard", "2/2", "--out", b});
     QCOMPARE(rerun.exitCode, 0);
     QVERIFY2(rerun.out.contains("1 trials run"), qPrintable(rerun.out));
+}
+
+// Headless, the twin previews every step of a run from the perceived scene graph and the JSON
+// counts how often it foretold what happened: on the paper's five tasks without injected
+// failures it foretells every step and finds no collision; on a scene made for it, it names
+// the unreachable grasp each time; with injected failures it says which it did not foresee.
+void TestCommandLine::theTwinForetellsEveryStepInTheJson() {
+    QTemporaryDir dir;
+    auto twinOf = [&](const QStringList& args, nlohmann::json& all) {
+        const QString json = dir.filePath("twin.json");
+        const Run r = run(cli, QStringList{"run", "--json", json} + args);
+        if (r.exitCode != 0) {
+            return r;
+        }
+        QFile file(json);
+        if (file.open(QIODevice::ReadOnly)) {
+            all = nlohmann::json::parse(file.readAll().toStdString());
+        }
+        return r;
+    };
+    for (const char* scene : {"task1_carton_towel", "task2_bread_plate", "task3_pepsi_fridge",
+                              "task4_refrigerate", "task5_fruit_drawer"}) {
+        nlohmann::json j;
+        const Run r = twinOf({"--scene", scene, "--trials", "2", "--failure-rate", "0"}, j);
+        QCOMPARE(r.exitCode, 0);
+        const auto& t = j["twin"];
+        QVERIFY2(t["previewed"].get<int>() > 0, scene);
+        QCOMPARE(t["matched"].get<int>(), t["previewed"].get<int>());
+        QCOMPARE(t["collisions"].get<int>(), 0);
+        QCOMPARE(t["unreachable"].get<int>(), 0);
+        QCOMPARE(t["errors"].get<int>(), 0);
+        int steps = 0;
+        for (const auto& trial : j["results"]) {
+            steps += trial["steps"].get<int>();
+            for (const auto& h : trial["history"]) {
+                QVERIFY2(h["twin"]["matched"].get<bool>(), h.dump().c_str());
+            }
+        }
+        QCOMPARE(t["previewed"].get<int>(), steps);
+    }
+    nlohmann::json far;
+    const Run r = twinOf({"--scene", EVLM_SOURCE_DIR "/tests/data/twin/apple_out_of_reach.json",
+                          "--failure-rate", "0", "--give-up-after", "3"},
+                         far);
+    QCOMPARE(r.exitCode, 0);
+    QVERIFY2(r.out.contains("twin: unreachable: GRASP apple"), qPrintable(r.out));
+    QCOMPARE(far["twin"]["unreachable"].get<int>(), far["results"][0]["steps"].get<int>());
+    QCOMPARE(far["twin"]["matched"].get<int>(), far["twin"]["previewed"].get<int>());
+    QCOMPARE(far["results"][0]["history"][0]["twin"]["reachable"].get<bool>(), false);
+
+    nlohmann::json injected;
+    QCOMPARE(twinOf({"--scene", "task5_fruit_drawer", "--trials", "3"}, injected).exitCode, 0);
+    int injectedFailures = 0;
+    for (const auto& trial : injected["results"]) {
+        for (const auto& h : trial["history"]) {
+            injectedFailures += h["injected_failure"].get<bool>() ? 1 : 0;
+        }
+    }
+    QVERIFY(injectedFailures > 0);
+    // A failure drawn at random is nothing a twin foresees; everything else it does.
+    QCOMPARE(injected["twin"]["missed"].get<int>(), injectedFailures);
+    QCOMPARE(injected["twin"]["false_alarms"].get<int>(), 0);
+
+    nlohmann::json off;
+    QCOMPARE(twinOf({"--scene", "task2_bread_plate", "--no-twin"}, off).exitCode, 0);
+    QCOMPARE(off["twin"]["previewed"].get<int>(), 0);
+    QVERIFY(!off["results"][0].contains("twin"));
 }
 
 QTEST_GUILESS_MAIN(TestCommandLine)
