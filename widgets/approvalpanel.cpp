@@ -16,6 +16,7 @@
 #include <QVBoxLayout>
 
 #include <algorithm>
+#include <cmath>
 
 namespace evlm::widgets {
 
@@ -182,8 +183,19 @@ ApprovalPanel::ApprovalPanel(QWidget* parent)
         // Two samples a tick: the twin samples at 50 Hz, the tick is 40 ms, so about real time.
         const int next = m_scrub->value() + 2;
         if (next > m_scrub->maximum()) {
-            m_scrub->setValue(m_scrub->maximum());
+            // The replay rests where the gripper acts (closes on the object, lets it go), the
+            // pose worth a look: the path itself ends back at home.
             m_replayTimer->stop();
+            m_scrub->setValue(m_scrub->maximum());
+            const auto& path = m_proposal->twin->path;
+            int key = static_cast<int>(path.size()) / 2;
+            for (std::size_t i = 1; i < path.size(); ++i) {
+                if (std::abs(path[i].gripper - path.front().gripper) > 0.5) {
+                    key = static_cast<int>(i);
+                    break;
+                }
+            }
+            m_scrub->setValue(key);
             return;
         }
         m_scrub->setValue(next);

@@ -33,6 +33,7 @@
 #include <QApplication>
 #include <QCheckBox>
 #include <QComboBox>
+#include <QDir>
 #include <QDockWidget>
 #include <QElapsedTimer>
 #include <QEventLoop>
@@ -112,6 +113,7 @@ private slots:
     void guiKeepsServingWhileATaskRuns();
     void recordedSessionStepsThroughThePanels();
     void sceneView3DShowsTheWorldAndTheMovingArm();
+    void theTwinPreviewsTheWaitingStep();
     void vlmCallInFlightShowsAndCancels();
     void urEmulatorThroughTheRobotPanelInApprovalMode();
     void aDetectorServerThroughTheCameraPanel();
@@ -381,6 +383,37 @@ void TestConsole::sceneView3DShowsTheWorldAndTheMovingArm() {
     QVERIFY(during.save(QStringLiteral(EVLM_BINARY_DIR "/scene3d_during_run.png")));
     c.action("actionStop")->trigger();
     QVERIFY(c.session->waitForFinish(5000));
+}
+
+// While a step waits for approval, the twin's preview of it is named in the approval panel and
+// played as a ghost arm in the 3D view; nothing moves.
+void TestConsole::theTwinPreviewsTheWaitingStep() {
+    Console c;
+    c.window.findChild<QDockWidget*>(QStringLiteral("dockScene"))->raise();
+    QTRY_VERIFY(c.window.sceneView() != nullptr);
+    auto* view = qobject_cast<widgets::SceneView3D*>(c.window.sceneView());
+    QTRY_VERIFY(view->isVisible() && view->framesDrawn() > 0);
+    const QImage before = view->grabFramebuffer();
+    c.action("actionRun")->trigger();
+    QCOMPARE(c.awaitProposal(), 1);
+    const StepProposal p = *c.window.approvalPanel()->proposal();
+    QVERIFY(p.twin);
+    QVERIFY2(p.twin->clear(), p.twin->problems().empty() ? "" : p.twin->problems().front().c_str());
+    QVERIFY(!p.twin->path.empty());
+    auto* summary = c.window.approvalPanel()->findChild<QLabel*>(QStringLiteral("twinSummary"));
+    QVERIFY2(summary->text().startsWith(QStringLiteral("Twin preview: reachable")),
+             qPrintable(summary->text()));
+    // The replay plays the path in about real time (a primitive takes a few seconds).
+    QTRY_VERIFY_WITH_TIMEOUT(!c.window.approvalPanel()->isReplaying(), 30000);
+    const QImage preview = view->grabFramebuffer();
+    QVERIFY(preview != before); // the ghost arm stands where the step ends
+    if (const QString dir = qEnvironmentVariable("EVLM_SCREENSHOT_DIR"); !dir.isEmpty()) {
+        c.window.grab().save(QDir(dir).filePath(QStringLiteral("twin_preview.png")));
+    }
+    QCOMPARE(c.session->primitivesExecuted(), 0);
+    c.action("actionStop")->trigger();
+    QVERIFY(c.session->waitForFinish(5000));
+    QTRY_VERIFY(!c.window.isRunning());
 }
 
 // A VLM planner whose server is slow: the window shows the call in flight with its elapsed

@@ -402,7 +402,9 @@ void TestViews::approvalShowsTheTwinsPreview() {
     QVERIFY(panel.isReplaying());
     QTRY_VERIFY(!panel.isReplaying());
     QVERIFY(poses.size() >= 5);
-    QCOMPARE(poses.last().at(0).value<TwinPose>(), f.path.back());
+    QCOMPARE(poses.at(poses.size() - 2).at(0).value<TwinPose>(), f.path.back());
+    // and it rests where the gripper acts (here, nowhere: the middle of the path).
+    QCOMPARE(poses.last().at(0).value<TwinPose>(), f.path[10]);
     QVERIFY(poses.last().at(1).toBool()); // drawn as colliding
     poses.clear();
     panel.previewScrubber()->setValue(3);
