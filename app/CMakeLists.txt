@@ -49,7 +49,12 @@ foreach(program explorevlm-cli explorevlm)
         COMMENT "Writing the man page of ${program} from its --help" VERBATIM)
     list(APPEND evlm_man_pages ${CMAKE_CURRENT_BINARY_DIR}/${program}.1.gz)
 endforeach()
-add_custom_target(evlm_man_pages ALL DEPENDS ${evlm_man_pages})
+# Not in the sanitizer builds, which nobody installs (their programs would run at build time).
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+    add_custom_target(evlm_man_pages DEPENDS ${evlm_man_pages})
+else()
+    add_custom_target(evlm_man_pages ALL DEPENDS ${evlm_man_pages})
+endif()
 
 # The installed layout (cmake --install, and the .deb of scripts/package.sh): programs in bin/,
 # the data they find relative to themselves in share/explorevlm/ (engine/knowledgebase.h).
