@@ -1,6 +1,7 @@
 #include "robot/sim/digitaltwin.h"
 
 #include "engine/knowledgebase.h"
+#include "engine/placespot.h"
 #include "robot/sim/simulatedarm.h"
 
 #include <algorithm>
@@ -16,19 +17,19 @@ namespace {
 
 constexpr double kDefaultSize = 0.06;
 constexpr double kThinnest = 0.005;
+constexpr double kLargest = 3.0;
+/// Positions farther than this from the base are no tabletop's; such a node stands at the base.
+constexpr double kFarthest = 10.0;
 /// Boxes shrink by this much on every side before a contact counts: perceived boxes touch
 /// their supports and neighbours, and depth noise is a few millimetres.
 constexpr double kContactSlack = 0.01;
 
 Eigen::Vector3d sizeOf(const SceneNode& n) {
-    const auto it = n.attributes.find("size");
-    if (it != n.attributes.end()) {
-        std::istringstream in(it->second);
-        double x = 0, y = 0, z = 0;
-        // A flat thing seen from above (a table, a mat) may measure no height: a thin slab.
-        if (in >> x >> y >> z && x >= 0 && y >= 0 && z >= 0 && x + y + z > 0) {
-            return Eigen::Vector3d(x, y, z).cwiseMax(kThinnest);
-        }
+    // A flat thing seen from above (a table, a mat) may measure no height: a thin slab. A size
+    // beyond any tabletop's (a perception or VLM answer gone wrong) is cut to one: the twin's
+    // free-spot search walks a support's top in centimetres.
+    if (const auto s = nodeSize(n); s && (*s)[0] + (*s)[1] + (*s)[2] > 0) {
+        return Eigen::Vector3d((*s)[0], (*s)[1], (*s)[2]).cwiseMax(kThinnest).cwiseMin(kLargest);
     }
     return Eigen::Vector3d::Constant(kDefaultSize);
 }
@@ -163,6 +164,13 @@ World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std
         o.category = n.category;
         o.color = n.color;
         o.size = sizeOf(n);
+        Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+        const bool placeable = n.position && std::abs(n.position->x) < kFarthest &&
+                               std::abs(n.position->y) < kFarthest &&
+                               std::abs(n.position->z) < kFarthest;
+        if (placeable) {
+            centre = {n.position->x, n.position->y, n.position->z};
+        }
         if (const auto part = n.attributes.find("part_of"); part != n.attributes.end()) {
             o.partOf = part->second;
         }
@@ -173,15 +181,11 @@ World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std
             // The hinge is on the side away from the handle; left (+y) when the handle is not
             // known.
             const auto handle = handleOf(n);
-            o.mechanism = handle && n.position && handle->y() > n.position->y
+            o.mechanism = handle && placeable && handle->y() > centre.y()
                               ? Mechanism::DoorHingeRight
                               : Mechanism::DoorHingeLeft;
         }
         o.open = n.state == PartState::Open;
-        Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-        if (n.position) {
-            centre = {n.position->x, n.position->y, n.position->z};
-        }
         const bool door =
             o.mechanism == Mechanism::DoorHingeLeft || o.mechanism == Mechanism::DoorHingeRight;
         if (door && o.open && o.size.x() > o.size.y()) {
@@ -211,7 +215,7 @@ World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std
         }
         if (n.id == holding) {
             o.placement.kind = Placement::Kind::Held;
-        } else if (p && added.count(p->id) && n.position) {
+        } else if (p && added.count(p->id) && placeable) {
             const bool in = parent->second.first == Placement::Kind::In;
             const Eigen::Vector3d c = (in ? w.interior(p->id) : w.box(p->id)).center();
             o.placement.kind = parent->second.first;
@@ -222,8 +226,8 @@ World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std
                 note(n.id + " and " + p->id + " rest on each other in the graph; " + n.id +
                      " stands where it was seen");
             }
-            if (!n.position) {
-                note(n.id + " has no position; the twin puts it at the base");
+            if (!placeable) {
+                note(n.id + " has no position on the table; the twin puts it at the base");
             }
             o.placement.kind = Placement::Kind::Fixed;
             // An open drawer was seen slid out; its placement is where it rests closed.

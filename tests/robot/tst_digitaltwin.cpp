@@ -217,6 +217,20 @@ void TestDigitalTwin::throwsNothingOnOddGraphs() {
     const World w = worldFromGraph(g, KnowledgeBase::builtIn(), "", &notes);
     QVERIFY(!notes.empty());
     QCOMPARE(w.objects().size(), std::size_t(2));
+
+    // Geometry no tabletop has (an answer gone wrong): cut to a tabletop's, so placing on it
+    // stays a search over a table, not over a field.
+    SceneNode field;
+    field.id = "field";
+    field.category = "table";
+    field.position = Position3{0.5, 0.0, 1e300};
+    field.attributes["size"] = "90 90 0.01";
+    SceneGraph wide;
+    wide.nodes = {field};
+    const World fw = worldFromGraph(wide, KnowledgeBase::builtIn(), "cup", &notes);
+    QVERIFY(fw.get("field").size.x() <= 3.0);
+    QVERIFY(std::abs(fw.get("field").placement.position.z()) < 10.0);
+    QVERIFY(twin.preview(wide, requestFor(wide, parseAction("PLACE cup on field")), "cup").ran);
     for (const char* step : {"GRASP a", "GRASP b", "GRASP ghost", "PLACE b on a", "OPEN b"}) {
         try {
             const TwinForecast f = twin.preview(g, requestFor(g, parseAction(step)), "");
