@@ -33,6 +33,9 @@ struct Frame {
     /// the right of the image and +y down it (the OpenCV convention).
     Eigen::Isometry3d cameraToBase = Eigen::Isometry3d::Identity();
     std::int64_t sequence = 0;
+    /// CV_8UC1, 255 where the image shows the robot itself (its arm and gripper, known from its
+    /// pose and model); empty when unknown. Perception leaves these pixels out of every object.
+    cv::Mat robotMask;
 };
 
 class Camera {

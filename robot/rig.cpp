@@ -156,6 +156,8 @@ public:
         , m_network(networkDetector(config))
         , m_lab(labCamera(config)) {
         m_camera.setNoise(noiseOf(config), config.seed);
+        // The camera sees the arm where it is, as a lab camera does.
+        m_camera.setArm([this] { return sim::armShapes(ur5ArmModel(), m_arm.state()); });
         if (m_lab.camera) {
             m_lab.warnings.insert(m_lab.warnings.begin(),
                                   "the camera does not watch the simulated arm's scene: the "
@@ -232,6 +234,8 @@ public:
         , m_detector(m_camera)
         , m_network(networkDetector(config)) {
         m_camera.setNoise(noiseOf(config), config.seed);
+        // The camera sees the UR where its joints say it is.
+        m_camera.setArm([this] { return sim::armShapes(ur5ArmModel(), m_robot.state()); });
         const ur::ConnectReport report = m_robot.connect();
         if (!report.ok()) {
             throw RigError("cannot connect to the UR at " + config.robotAddress + ":\n" +

@@ -534,6 +534,11 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
                     !d.mask.at<std::uint8_t>(v, u)) {
                     continue;
                 }
+                // The arm in front of an object is not the object (a mask may take it in).
+                if (v < frame.robotMask.rows && u < frame.robotMask.cols &&
+                    frame.robotMask.type() == CV_8UC1 && frame.robotMask.at<std::uint8_t>(v, u)) {
+                    continue;
+                }
                 if (!frame.rgb.empty()) {
                     const cv::Vec3b px = frame.rgb.at<cv::Vec3b>(v, u);
                     sr += px[0];

@@ -229,6 +229,21 @@ std::vector<ScenePart> sceneParts(const World& world, const robot::ArmModel& arm
                            Eigen::Vector4f(o.rgb.x(), o.rgb.y(), o.rgb.z(), 1.0f)});
         }
     }
+    const std::vector<ScenePart> robot = armParts(arm, state);
+    out.insert(out.end(), robot.begin(), robot.end());
+    return out;
+}
+
+std::vector<ExtraBox> armShapes(const robot::ArmModel& arm, const ArmState& state) {
+    std::vector<ExtraBox> out;
+    for (const ScenePart& p : armParts(arm, state)) {
+        out.push_back({p.centre, p.size, p.rotation, p.rgba.head<3>(), p.shape, true});
+    }
+    return out;
+}
+
+std::vector<ScenePart> armParts(const robot::ArmModel& arm, const ArmState& state) {
+    std::vector<ScenePart> out;
     // The arm: a cylinder along each link, a sphere at each joint, the gripper's fingers.
     const auto poses = arm.linkPoses(state.joints);
     const Eigen::Vector4f metal(0.62f, 0.66f, 0.72f, 1.0f);
@@ -460,10 +475,12 @@ RenderedImages SceneRenderer::render(const World& world, const CameraSetup& came
             flat->addChild(makeNode(p, idColor, false));
         }
     }
+    const osg::Vec4 armId((kArmInstance & 0xff) / 255.0f, ((kArmInstance >> 8) & 0xff) / 255.0f,
+                          0.0f, 1.0f);
     for (const ExtraBox& e : extras) {
-        const Part p{Shape::Box, e.centre, e.size, e.rotation};
+        const Part p{e.shape, e.centre, e.size, e.rotation};
         lit->addChild(makeNode(p, osg::Vec4(e.rgb.x(), e.rgb.y(), e.rgb.z(), 1.0f), true));
-        flat->addChild(makeNode(p, osg::Vec4(0, 0, 0, 1), false));
+        flat->addChild(makeNode(p, e.arm ? armId : osg::Vec4(0, 0, 0, 1), false));
     }
     {
         osg::StateSet* s = lit->getOrCreateStateSet();

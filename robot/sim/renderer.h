@@ -6,12 +6,18 @@
 // instance-id image (lighting, blending, dithering and multisampling forced off).
 
 #include "engine/camera.h"
+#include "engine/robot.h"
 #include "robot/sim/world.h"
 
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+namespace evlm::robot {
+struct ArmModel;
+}
 
 namespace evlm::sim {
 
@@ -26,18 +32,29 @@ struct CameraSetup {
     Eigen::Isometry3d cameraToBase() const;
 };
 
-/// A box the camera sees that is no object of the world (the calibration board on the
-/// gripper): drawn in colour and depth, instance id 0.
+/// The instance id of the arm's own pixels (the robot and its gripper, drawn from its pose):
+/// no object of the world, and never part of a detection.
+constexpr std::uint16_t kArmInstance = 0xffff;
+
+/// A shape the camera sees that is no object of the world (the calibration board on the
+/// gripper, the arm itself): drawn in colour and depth, with instance id 0, or kArmInstance
+/// for the arm's parts.
 struct ExtraBox {
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     Eigen::Vector3d size = Eigen::Vector3d::Ones();
     Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
     Eigen::Vector3f rgb{1.0f, 1.0f, 1.0f};
+    Shape shape = Shape::Box;
+    bool arm = false;
 };
 
+/// The arm's shapes at `state` (armParts of scenenode.h) for the camera to draw as the arm.
+std::vector<ExtraBox> armShapes(const robot::ArmModel& arm, const ArmState& state);
+
 struct RenderedImages {
-    cv::Mat rgb;   ///< CV_8UC3, RGB
-    cv::Mat ids;   ///< CV_16UC1: 0 background, k > 0 the object World::objects()[k - 1]
+    cv::Mat rgb; ///< CV_8UC3, RGB
+    /// CV_16UC1: 0 background, k > 0 the object World::objects()[k - 1], kArmInstance the arm
+    cv::Mat ids;
     cv::Mat depth; ///< CV_32FC1: metres along the optical axis, 0 where nothing was drawn
 };
 

@@ -31,6 +31,8 @@ struct ScenePart {
 /// Every shape of the world and of the arm at `state`, in the base frame.
 std::vector<ScenePart> sceneParts(const World& world, const robot::ArmModel& arm,
                                   const ArmState& state);
+/// The arm's shapes alone: a cylinder along each link, a sphere at each joint, the gripper.
+std::vector<ScenePart> armParts(const robot::ArmModel& arm, const ArmState& state);
 
 class SceneNodeCache {
 public:

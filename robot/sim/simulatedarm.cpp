@@ -42,6 +42,12 @@ SimulatedArm::SimulatedArm(World& world, robot::ArmModel model, SimulatedArmOpti
 }
 
 robot::JointVector SimulatedArm::homeJoints() {
+    // Parked beside the base, folded, out of the camera's view: the camera sees the table
+    // without the arm between primitives, as in the lab.
+    return {-1.65, -2.2, 2.4, -1.571, -1.571, 0.0};
+}
+
+robot::JointVector SimulatedArm::readyJoints() {
     // Elbow up, tool pointing down, above the near edge of the table.
     return {0.0, -1.9, 1.9, -1.571, -1.571, 0.0};
 }
@@ -146,7 +152,7 @@ Eigen::Isometry3d SimulatedArm::graspPose(std::string_view id) const {
 bool SimulatedArm::canReach(const Eigen::Isometry3d& tcp) const {
     const Eigen::Isometry3d flange = tcp * m_model.flangeToTcp.inverse();
     const auto solutions = robot::inverseKinematics(robot::DhParameters::ur5(), flange);
-    return robot::nearestSolution(solutions, homeJoints(), m_model.upper).has_value();
+    return robot::nearestSolution(solutions, readyJoints(), m_model.upper).has_value();
 }
 
 std::string SimulatedArm::resolve(const ObjectRef& ref, const std::optional<SceneNode>& node,
@@ -497,6 +503,13 @@ PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void
     // Plan every configuration first: if any waypoint is out of reach, nothing moves.
     std::vector<robot::JointVector> configs;
     robot::JointVector previous = state().joints;
+    bool fromPark = true;
+    for (std::size_t j = 0; j < 6; ++j) {
+        fromPark = fromPark && std::abs(previous[j] - homeJoints()[j]) < 1e-6;
+    }
+    if (fromPark) {
+        previous = readyJoints(); // the motion's poses are planned from the ready pose
+    }
     const robot::DhParameters dh = robot::DhParameters::ur5();
     for (std::size_t i = 0; i < motion.waypoints.size(); ++i) {
         const Eigen::Isometry3d flange = motion.waypoints[i] * m_model.flangeToTcp.inverse();
@@ -526,9 +539,20 @@ PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void
         previous = *q;
     }
     std::vector<double> gripper = motion.gripper;
+    // From the parked pose and back to it, through the ready pose above the table: a swing
+    // straight from beside the base would sweep the arm through what stands at the table's
+    // sides (the digital twin sees it).
+    std::size_t commitAt = motion.commitAt;
+    if (fromPark) {
+        configs.insert(configs.begin(), readyJoints());
+        gripper.insert(gripper.begin(), state().gripper);
+        ++commitAt;
+    }
     if (motion.returnHome) {
-        configs.push_back(homeJoints());
+        configs.push_back(readyJoints());
         gripper.push_back(gripper.empty() ? 0.0 : gripper.back());
+        configs.push_back(homeJoints());
+        gripper.push_back(gripper.back());
     }
     if (m_options.dryRun) {
         // Planned through inverse kinematics like any motion, its effect applied at once.
@@ -586,7 +610,7 @@ PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void
         }
         from = to;
         gripperFrom = gripper[seg];
-        if (seg == motion.commitAt && !committed) {
+        if (seg == commitAt && !committed) {
             commit();
             committed = true;
             publish(from, gripperFrom);

@@ -67,7 +67,10 @@ public:
     Eigen::Isometry3d graspPose(std::string_view id) const;
     bool canReach(const Eigen::Isometry3d& tcp) const;
 
+    /// Where the arm parks between primitives: beside its base, out of the camera's view.
     static robot::JointVector homeJoints();
+    /// Where every primitive starts and ends its motion: above the near edge of the table.
+    static robot::JointVector readyJoints();
 
 private:
     struct Motion {

@@ -49,8 +49,16 @@ double silhouette(const Eigen::AlignedBox3d& box, const Eigen::Isometry3d& camer
 } // namespace
 
 Frame SimulatedCamera::capture() {
-    RenderedImages images =
-        m_renderer->render(m_world, m_setup, m_extras ? m_extras() : std::vector<ExtraBox>{});
+    std::vector<ExtraBox> extras = m_extras ? m_extras() : std::vector<ExtraBox>{};
+    // While the calibration board is on the gripper the arm is left out: the simulated board
+    // faces the camera 3 cm from the tool centre, with the wrist between it and the camera,
+    // where no lab would mount it (a board mounted facing away from the arm is still to do).
+    const bool arm = m_arm && extras.empty();
+    if (arm) {
+        const std::vector<ExtraBox> arm = m_arm();
+        extras.insert(extras.end(), arm.begin(), arm.end());
+    }
+    RenderedImages images = m_renderer->render(m_world, m_setup, extras);
     Frame frame;
     frame.rgb = images.rgb;
     frame.depth = images.depth;
@@ -64,6 +72,9 @@ Frame SimulatedCamera::capture() {
     }
     m_truth.sequence = frame.sequence;
     m_truth.ids = images.ids;
+    if (arm) {
+        frame.robotMask = images.ids == kArmInstance;
+    }
     m_truth.objectIds.clear();
     m_truth.categories.clear();
     m_truth.silhouettePixels.clear();
@@ -220,7 +231,9 @@ std::vector<Detection> SimulatedDetector::perturbed(std::vector<Detection> exact
                 const auto* r = ring.ptr<std::uint8_t>(y);
                 const auto* ids = truth.ids.ptr<std::uint16_t>(y);
                 for (int x = 0; x < ring.cols; ++x) {
-                    if (r[x] && ids[x] != 0 && ids[x] != static_cast<std::uint16_t>(k)) {
+                    // Only objects bleed into a mask: not the background, not the arm.
+                    if (r[x] && ids[x] != 0 && ids[x] <= truth.objectIds.size() &&
+                        ids[x] != static_cast<std::uint16_t>(k)) {
                         ++around[ids[x]];
                     }
                 }

@@ -55,6 +55,10 @@ public:
     /// Boxes drawn beside the world at each capture (the calibration board the simulated
     /// gripper holds); asked for on the capturing thread. Empty: none.
     void setExtras(std::function<std::vector<ExtraBox>()> extras) { m_extras = std::move(extras); }
+    /// The arm as the camera sees it, asked for at each capture (on the capturing thread): its
+    /// shapes at the robot's pose (armShapes), drawn with instance id kArmInstance so the
+    /// detector leaves them out. Empty: no arm in view. Not drawn while extras are (the board).
+    void setArm(std::function<std::vector<ExtraBox>()> arm) { m_arm = std::move(arm); }
 
 private:
     const World& m_world;
@@ -63,6 +67,7 @@ private:
     std::int64_t m_sequence = 0;
     Truth m_truth;
     std::function<std::vector<ExtraBox>()> m_extras;
+    std::function<std::vector<ExtraBox>()> m_arm;
     PerceptionNoise m_noise;
     std::uint64_t m_noiseSeed = 1;
 };

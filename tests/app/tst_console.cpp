@@ -548,6 +548,12 @@ void TestConsole::urEmulatorThroughTheRobotPanelInApprovalMode() {
     int index = c.window.approvalRequests();
     const int before = index;
     while ((index = c.awaitProposal(index, 60000)) > 0) {
+        // After the first step the camera panel shows the UR where its program left it: the
+        // arm in the image, as a lab camera shows it.
+        if (const QString dir = qEnvironmentVariable("EVLM_SCREENSHOT_DIR");
+            !dir.isEmpty() && index == before + 2) {
+            c.window.grab().save(QDir(dir).filePath(QStringLiteral("console_arm_in_camera.png")));
+        }
         c.action("actionApprove")->trigger();
     }
     QVERIFY(c.session->waitForFinish(60000));

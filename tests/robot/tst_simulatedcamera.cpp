@@ -1,5 +1,6 @@
 #include "engine/knowledgebase.h"
 #include "engine/offline/geometricperception.h"
+#include "robot/rig.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
 #include "robot/sim/simulatedcamera.h"
@@ -8,6 +9,7 @@
 #include <QTest>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -78,6 +80,7 @@ private slots:
     void renderingRunsBelowTheRobotsPriority();
     void perceptionFindsTheHandles_data();
     void perceptionFindsTheHandles();
+    void theArmIsInTheImageAndInNoObject();
 };
 
 void TestSimulatedCamera::initTestCase() {
@@ -307,6 +310,79 @@ void TestSimulatedCamera::perceptionFindsTheHandles() {
         ++checked;
     }
     QVERIFY(checked > 0);
+}
+
+// The rig's camera draws the arm where it is: parked between primitives it is out of view;
+// over the cup it shows in the image (instance kArmInstance, the frame's robot mask), hides
+// part of the cup, and no detection and no scene-graph node takes its pixels.
+void TestSimulatedCamera::theArmIsInTheImageAndInNoObject() {
+    robot::RigConfig c;
+    c.scene = "task5_fruit_drawer";
+    c.failureRate = 0.0;
+    auto rig = robot::makeRig(c);
+    SimulatedCamera& camera = rig->simulation()->simulatedCamera();
+    auto armPixels = [](const cv::Mat& ids) {
+        return cv::countNonZero(ids == kArmInstance);
+    };
+
+    // Parked, at most a sliver of a joint at the image's edge (under 0.1 % of it).
+    const Frame parked = camera.capture();
+    const int parkedArm = armPixels(camera.lastTruth().ids);
+    QVERIFY2(static_cast<std::size_t>(parkedArm) < parked.rgb.total() / 1000,
+             qPrintable(QString::number(parkedArm)));
+    QCOMPARE(cv::countNonZero(parked.robotMask), parkedArm);
+    const std::vector<int> before = camera.lastTruth().pixelsPerInstance();
+    const auto& ids = camera.lastTruth().objectIds;
+    const std::size_t cup = static_cast<std::size_t>(
+        std::find(ids.begin(), ids.end(), std::string("cup")) - ids.begin() + 1);
+    QVERIFY(cup <= ids.size());
+
+    // The tool 12 cm over the cup, pointing down: between the camera and the cup.
+    const Eigen::AlignedBox3d box = rig->simulation()->world().box("cup");
+    Eigen::Isometry3d over = Eigen::Isometry3d::Identity();
+    over.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    over.translation() = box.center() + Eigen::Vector3d(-0.04, 0, box.sizes().z() / 2 + 0.12);
+    QCOMPARE(rig->robot().moveTool(over).outcome, PrimitiveOutcome::Succeeded);
+    const Frame seen = camera.capture();
+    const int arm = armPixels(camera.lastTruth().ids);
+    QVERIFY2(arm > 2000, qPrintable(QString::number(arm)));
+    QCOMPARE(cv::countNonZero(seen.robotMask), arm);
+    QVERIFY(cv::norm(seen.rgb, parked.rgb, cv::NORM_L1) > 0);
+    const std::vector<int> after = camera.lastTruth().pixelsPerInstance();
+    QVERIFY2(after[cup] < before[cup], "the arm hides part of the cup");
+
+    SimulatedDetector detector(camera);
+    const std::vector<Detection> detections = detector.detect(seen);
+    QVERIFY(!detections.empty());
+    for (const Detection& d : detections) {
+        cv::Mat both;
+        cv::bitwise_and(d.mask, seen.robotMask, both);
+        QCOMPARE(cv::countNonZero(both), 0);
+    }
+    // A detector that takes the arm into a mask (a real one might): perception leaves its
+    // pixels out, and the cup stays where it is.
+    GeometricPerception perception(KnowledgeBase::builtIn());
+    const SceneGraph exact = perception.perceive(seen, detections, "");
+    std::vector<Detection> greedy = detections;
+    for (Detection& d : greedy) {
+        if (d.label == "cup") {
+            d.mask.setTo(255, seen.robotMask);
+            const cv::Rect r = cv::boundingRect(d.mask);
+            d.box = ImageBox{r.x, r.y, r.width, r.height};
+        }
+    }
+    const SceneGraph withArm = perception.perceive(seen, greedy, "");
+    QVERIFY(exact.node("cup") && withArm.node("cup"));
+    QVERIFY(exact.node("cup")->position && withArm.node("cup")->position);
+    const Position3 a = *exact.node("cup")->position, b = *withArm.node("cup")->position;
+    QVERIFY2(std::hypot(a.x - b.x, a.y - b.y, a.z - b.z) < 0.01,
+             qPrintable(QStringLiteral("%1 %2 %3 vs %4 %5 %6")
+                            .arg(a.x)
+                            .arg(a.y)
+                            .arg(a.z)
+                            .arg(b.x)
+                            .arg(b.y)
+                            .arg(b.z)));
 }
 
 QTEST_GUILESS_MAIN(TestSimulatedCamera)
