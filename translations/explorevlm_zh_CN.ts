@@ -40,7 +40,7 @@
 <context>
     <name>evlm::console::ConsoleSession</name>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="282"/>
+        <location filename="../app/console/consolesession.cpp" line="290"/>
         <source>A task is running; stop it before loading another scene.</source>
         <translation>有任务正在运行；请先停止，再加载其他场景。</translation>
     </message>
@@ -49,7 +49,7 @@
         <translation type="vanished">无法加载场景：%1。请在设置中选择内置场景，或修正该文件（格式见 resources/scenes/README.md）。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="573"/>
+        <location filename="../app/console/consolesession.cpp" line="578"/>
         <source>simulated, connected</source>
         <translation>仿真，已连接</translation>
     </message>
@@ -58,12 +58,12 @@
         <translation type="vanished">仿真相机无法渲染：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="638"/>
+        <location filename="../app/console/consolesession.cpp" line="643"/>
         <source>The new settings apply from the next run.</source>
         <translation>新设置将从下一次运行开始生效。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="682"/>
+        <location filename="../app/console/consolesession.cpp" line="687"/>
         <source>The last run is still ending; try again in a moment.</source>
         <translation>上一次运行仍在结束中；请稍后再试。</translation>
     </message>
@@ -76,290 +76,290 @@
         <translation type="vanished">无法构建设备：%1。请在设置中选择内置场景和仿真机器人，或修正场景文件（格式见 resources/scenes/README.md）。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="132"/>
+        <location filename="../app/console/consolesession.cpp" line="147"/>
         <source>The simulated camera could not start: %1</source>
         <translation>仿真相机无法启动：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="573"/>
+        <location filename="../app/console/consolesession.cpp" line="578"/>
         <source>connected</source>
         <translation>已连接</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="146"/>
+        <location filename="../app/console/consolesession.cpp" line="161"/>
         <source>The camera could not give a frame: %1</source>
         <translation>相机无法提供图像帧：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="125"/>
+        <location filename="../app/console/consolesession.cpp" line="140"/>
         <source>The rig could not be built: %1. Pick a shipped scene and the simulated robot in Settings, or fix the scene file (resources/scenes/README.md describes the format), or the UR&apos;s address and port offset.</source>
         <translation>无法建立设备组：%1。请在设置中选择自带场景和仿真机器人，或修正场景文件（格式见 resources/scenes/README.md），或修正 UR 的地址和端口偏移。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="235"/>
+        <location filename="../app/console/consolesession.cpp" line="243"/>
         <source>Power on</source>
         <translation>上电</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="241"/>
+        <location filename="../app/console/consolesession.cpp" line="249"/>
         <source>Brake release</source>
         <translation>释放制动器</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="247"/>
+        <location filename="../app/console/consolesession.cpp" line="255"/>
         <source>Unlock protective stop</source>
         <translation>解除保护性停止</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="289"/>
+        <location filename="../app/console/consolesession.cpp" line="297"/>
         <source>The console is still connecting to the robot; wait until the robot panel says how it went.</source>
         <translation>控制台仍在连接机器人；请等待机器人面板显示连接结果。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="315"/>
+        <location filename="../app/console/consolesession.cpp" line="323"/>
         <source>UR5 at %1</source>
         <translation>位于 %1 的 UR5</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="316"/>
+        <location filename="../app/console/consolesession.cpp" line="324"/>
         <source>connecting…</source>
         <translation>正在连接…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="318"/>
+        <location filename="../app/console/consolesession.cpp" line="326"/>
         <source>connecting to %1 (dashboard %2, RTDE %3, ...)</source>
         <translation>正在连接 %1（仪表板 %2，RTDE %3，……）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="325"/>
+        <location filename="../app/console/consolesession.cpp" line="333"/>
         <source>Connecting to the UR at %1…</source>
         <translation>正在连接位于 %1 的 UR…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="327"/>
+        <location filename="../app/console/consolesession.cpp" line="335"/>
         <source>Opening the camera and asking the detector for a first look…</source>
         <translation>正在打开相机并请检测器先看一眼…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="345"/>
+        <location filename="../app/console/consolesession.cpp" line="353"/>
         <source>none</source>
         <translation>无</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="345"/>
-        <location filename="../app/console/consolesession.cpp" line="439"/>
+        <location filename="../app/console/consolesession.cpp" line="353"/>
+        <location filename="../app/console/consolesession.cpp" line="447"/>
         <source>not connected</source>
         <translation>未连接</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="349"/>
+        <location filename="../app/console/consolesession.cpp" line="357"/>
         <source>No rig: the banner says why.</source>
         <translation>没有设备组：原因见横幅。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="377"/>
+        <location filename="../app/console/consolesession.cpp" line="385"/>
         <source>Connected to %1.</source>
         <translation>已连接到 %1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="391"/>
+        <location filename="../app/console/consolesession.cpp" line="399"/>
         <source>Before trusting this rig: %1.</source>
         <translation>信任此装置之前：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="392"/>
+        <location filename="../app/console/consolesession.cpp" line="400"/>
         <source>Calibrate…</source>
         <translation>标定…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="434"/>
+        <location filename="../app/console/consolesession.cpp" line="442"/>
         <source>lost: %1</source>
         <translation>连接丢失：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="436"/>
+        <location filename="../app/console/consolesession.cpp" line="444"/>
         <source>connected, ready to move</source>
         <translation>已连接，可以运动</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="437"/>
+        <location filename="../app/console/consolesession.cpp" line="445"/>
         <source>connected, not ready to move (robot %1, safety %2)</source>
         <translation>已连接，尚不能运动（机器人 %1，安全 %2）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="450"/>
+        <location filename="../app/console/consolesession.cpp" line="458"/>
         <source>The last action on the controller is still on its way.</source>
         <translation>上一个控制器操作仍在进行中。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="454"/>
+        <location filename="../app/console/consolesession.cpp" line="462"/>
         <source>%1…</source>
         <translation>%1…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="460"/>
+        <location filename="../app/console/consolesession.cpp" line="468"/>
         <source>%1 failed: %2</source>
         <translation>%1 失败：%2</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="570"/>
+        <location filename="../app/console/consolesession.cpp" line="575"/>
         <source>the controller&apos;s speed slider (below)</source>
         <translation>控制器的速度滑块（见下方）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="600"/>
+        <location filename="../app/console/consolesession.cpp" line="605"/>
         <source>%1: not asked yet</source>
         <translation>%1：尚未请求</translation>
     </message>
     <message numerus="yes">
-        <location filename="../app/console/consolesession.cpp" line="603"/>
+        <location filename="../app/console/consolesession.cpp" line="608"/>
         <source>%1: %n instance(s) in %2 ms</source>
         <translation>
             <numerusform>%1：%2 毫秒内 %n 个实例</numerusform>
         </translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="607"/>
+        <location filename="../app/console/consolesession.cpp" line="612"/>
         <source>; %1</source>
         <translation>；%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="610"/>
+        <location filename="../app/console/consolesession.cpp" line="615"/>
         <source>Prompt: %1</source>
         <translation>提示词：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="614"/>
+        <location filename="../app/console/consolesession.cpp" line="619"/>
         <source>Answer: %1</source>
         <translation>回答：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="687"/>
+        <location filename="../app/console/consolesession.cpp" line="692"/>
         <source>The console is still connecting to the robot; run once the robot panel says it is connected.</source>
         <translation>控制台仍在连接机器人；请在机器人面板显示已连接后再运行。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="692"/>
+        <location filename="../app/console/consolesession.cpp" line="697"/>
         <source>No rig to run on: the robot and camera in Settings could not be built (the banner said why). Choose the simulated robot and camera, or fix the scene.</source>
         <translation>没有可运行的设备：无法构建设置中的机器人和相机（原因见横幅）。请选择仿真机器人和相机，或修正场景。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="699"/>
+        <location filename="../app/console/consolesession.cpp" line="704"/>
         <source>The settings describe a rig this build cannot drive: %1.</source>
         <translation>设置描述的设备本版本无法驱动：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="705"/>
+        <location filename="../app/console/consolesession.cpp" line="710"/>
         <source>The VLM backends cannot run: %1 (%2). Or choose the offline backends in Settings.</source>
         <translation>VLM 后端无法运行：%1（%2）。也可以在设置中选择离线后端。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="765"/>
+        <location filename="../app/console/consolesession.cpp" line="770"/>
         <source>The session cannot be recorded (%1); the run goes on unrecorded. Choose another session folder in Settings.</source>
         <translation>无法录制会话（%1）；本次运行将不录制。请在设置中选择其他会话文件夹。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="804"/>
+        <location filename="../app/console/consolesession.cpp" line="809"/>
         <source>Running &quot;%1&quot; with %2</source>
         <translation>正在运行“%1”，使用 %2</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="833"/>
+        <location filename="../app/console/consolesession.cpp" line="838"/>
         <source>That step no longer waits for a decision.</source>
         <translation>该步骤已不再等待决定。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="867"/>
+        <location filename="../app/console/consolesession.cpp" line="872"/>
         <source>The language changes at the next start of the console.</source>
         <translation>语言将在控制台下次启动时更改。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="870"/>
+        <location filename="../app/console/consolesession.cpp" line="875"/>
         <source>The VLM modules are chosen but cannot run yet: %1.</source>
         <translation>已选择 VLM 模块，但尚无法运行：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="878"/>
+        <location filename="../app/console/consolesession.cpp" line="883"/>
         <source>No folder for your prompts is set; choose one in Settings.</source>
         <translation>尚未设置您的提示词文件夹；请在设置中选择。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="900"/>
+        <location filename="../app/console/consolesession.cpp" line="905"/>
         <source>Finished (%1) after %2 steps. The simulator&apos;s true state: the scene&apos;s goal is %3.</source>
         <translation>已结束（%1），共 %2 步。仿真器真实状态：场景目标%3。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="903"/>
+        <location filename="../app/console/consolesession.cpp" line="908"/>
         <source>reached</source>
         <translation>已达成</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="903"/>
+        <location filename="../app/console/consolesession.cpp" line="908"/>
         <source>not reached</source>
         <translation>未达成</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="925"/>
+        <location filename="../app/console/consolesession.cpp" line="930"/>
         <source>A task is running; stop it before calibrating the camera.</source>
         <translation>有任务正在运行；标定相机前请先停止它。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="929"/>
+        <location filename="../app/console/consolesession.cpp" line="934"/>
         <source>No rig to calibrate: the robot and camera in Settings could not be built; the banner said why.</source>
         <translation>没有可标定的装置：无法按设置构建机器人和相机；横幅已说明原因。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="936"/>
+        <location filename="../app/console/consolesession.cpp" line="941"/>
         <source>a chessboard of %1 x %2 inner corners (%3 x %4 squares of %5 mm)</source>
         <translation>一块 %1 x %2 个内角点的棋盘格（%3 x %4 个 %5 毫米的方格）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="960"/>
+        <location filename="../app/console/consolesession.cpp" line="965"/>
         <source>Capturing…</source>
         <translation>正在采集…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="966"/>
+        <location filename="../app/console/consolesession.cpp" line="971"/>
         <source>View %1 kept: the board&apos;s %2 corners found.</source>
         <translation>已保留视图 %1：找到标定板的 %2 个角点。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="971"/>
+        <location filename="../app/console/consolesession.cpp" line="976"/>
         <source> The robot gives no tool pose: this view serves the intrinsics only.</source>
         <translation> 机器人未给出工具位姿：此视图仅用于内参。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="989"/>
+        <location filename="../app/console/consolesession.cpp" line="994"/>
         <source>Moving the arm through the proposed poses…</source>
         <translation>正在让机械臂依次经过建议的位姿…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1016"/>
+        <location filename="../app/console/consolesession.cpp" line="1021"/>
         <source>Solving…</source>
         <translation>正在求解…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1076"/>
+        <location filename="../app/console/consolesession.cpp" line="1081"/>
         <source>Could not write %1.</source>
         <translation>无法写入 %1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1080"/>
+        <location filename="../app/console/consolesession.cpp" line="1085"/>
         <source>Saved %1: Settings › Camera and detector uses it from the next rig.</source>
         <translation>已保存 %1：设置 › 相机与检测器将从下一个装置起使用它。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1101"/>
+        <location filename="../app/console/consolesession.cpp" line="1106"/>
         <source>The console does not move this robot to poses: move it by hand (freedrive) and capture each view.</source>
         <translation>控制台不会把此机器人移动到位姿：请手动（自由驱动）移动并逐个采集视图。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1135"/>
+        <location filename="../app/console/consolesession.cpp" line="1140"/>
         <source>view %1: %2 corners%3</source>
         <translation>视图 %1：%2 个角点%3</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1138"/>
+        <location filename="../app/console/consolesession.cpp" line="1143"/>
         <source>, with the tool&apos;s pose</source>
         <translation>，含工具位姿</translation>
     </message>
@@ -367,112 +367,112 @@
 <context>
     <name>evlm::widgets::ApprovalPanel</name>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="159"/>
+        <location filename="../widgets/approvalpanel.cpp" line="160"/>
         <source>Scrub through the twin&apos;s preview of the step in the 3D view</source>
         <translation>在三维视图中拖动浏览数字孪生对该步骤的预演</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="160"/>
+        <location filename="../widgets/approvalpanel.cpp" line="161"/>
         <source>Replay preview</source>
         <translation>重放预演</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="162"/>
+        <location filename="../widgets/approvalpanel.cpp" line="163"/>
         <source>Play the step on the twin again in the 3D view (the robot does not move)</source>
         <translation>在三维视图中于数字孪生上重新演示该步骤（机器人不会移动）</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="200"/>
+        <location filename="../widgets/approvalpanel.cpp" line="212"/>
         <source>Approve</source>
         <translation>批准</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="201"/>
+        <location filename="../widgets/approvalpanel.cpp" line="213"/>
         <source>Edit…</source>
         <translation>编辑…</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="202"/>
+        <location filename="../widgets/approvalpanel.cpp" line="214"/>
         <source>Skip</source>
         <translation>跳过</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="203"/>
+        <location filename="../widgets/approvalpanel.cpp" line="215"/>
         <source>Insert…</source>
         <translation>插入…</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="213"/>
+        <location filename="../widgets/approvalpanel.cpp" line="225"/>
         <source>Stop (Esc)</source>
         <translation>停止（Esc）</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="229"/>
+        <location filename="../widgets/approvalpanel.cpp" line="241"/>
         <source>Step %1 waits for your approval (%2 stage)</source>
         <translation>第 %1 步等待您的批准（%2 阶段）</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="233"/>
+        <location filename="../widgets/approvalpanel.cpp" line="245"/>
         <source>Sub-goal: %1</source>
         <translation>子目标：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="236"/>
+        <location filename="../widgets/approvalpanel.cpp" line="248"/>
         <source>The plan verifier found nothing wrong.</source>
         <translation>计划验证器未发现问题。</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="244"/>
+        <location filename="../widgets/approvalpanel.cpp" line="256"/>
         <source>No twin preview for this step.</source>
         <translation>该步骤没有数字孪生预演。</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="248"/>
+        <location filename="../widgets/approvalpanel.cpp" line="260"/>
         <source>Twin preview: reachable, no collision; %1</source>
         <translation>孪生预演：可达，无碰撞；%1</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="250"/>
+        <location filename="../widgets/approvalpanel.cpp" line="262"/>
         <source>the gripper ends empty.</source>
         <translation>夹爪最终为空。</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="251"/>
+        <location filename="../widgets/approvalpanel.cpp" line="263"/>
         <source>the gripper ends holding %1.</source>
         <translation>夹爪最终夹持 %1。</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="254"/>
+        <location filename="../widgets/approvalpanel.cpp" line="266"/>
         <source>Twin preview: it could not play this step.</source>
         <translation>孪生预演：无法演示该步骤。</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="256"/>
+        <location filename="../widgets/approvalpanel.cpp" line="268"/>
         <source>Twin preview: UNREACHABLE. You may still edit the step.</source>
         <translation>孪生预演：不可达。您仍可编辑该步骤。</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="257"/>
+        <location filename="../widgets/approvalpanel.cpp" line="269"/>
         <source>Twin preview: it expects a failure.</source>
         <translation>孪生预演：预计会失败。</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="258"/>
+        <location filename="../widgets/approvalpanel.cpp" line="270"/>
         <source>Twin preview: COLLISION on the way.</source>
         <translation>孪生预演：途中会发生碰撞。</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="285"/>
+        <location filename="../widgets/approvalpanel.cpp" line="297"/>
         <source>No step waits for approval.</source>
         <translation>没有等待批准的步骤。</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="338"/>
+        <location filename="../widgets/approvalpanel.cpp" line="350"/>
         <source>Edit step %1</source>
         <translation>编辑第 %1 步</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="339"/>
+        <location filename="../widgets/approvalpanel.cpp" line="351"/>
         <source>Insert a step before step %1</source>
         <translation>在第 %1 步之前插入一步</translation>
     </message>
@@ -1676,9 +1676,14 @@
 <context>
     <name>evlm::widgets::SceneView3D</name>
     <message>
-        <location filename="../widgets/sceneview3d.cpp" line="43"/>
+        <location filename="../widgets/sceneview3d.cpp" line="218"/>
         <source>Drag to orbit, right-drag or wheel to zoom, middle-drag to pan, Space: home</source>
         <translation>拖动旋转，右键拖动或滚轮缩放，中键拖动平移，空格：回到初始视角</translation>
+    </message>
+    <message>
+        <location filename="../widgets/sceneview3d.cpp" line="258"/>
+        <source>The 3D view cannot render: %1. Run scripts/setup.sh to install Mesa&apos;s EGL driver.</source>
+        <translation>三维视图无法渲染：%1。请运行 scripts/setup.sh 安装 Mesa 的 EGL 驱动。</translation>
     </message>
 </context>
 <context>
@@ -2231,47 +2236,47 @@
 <context>
     <name>evlm::widgets::StepEditor</name>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="48"/>
+        <location filename="../widgets/approvalpanel.cpp" line="49"/>
         <source>in</source>
         <translation>里面（in）</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="49"/>
+        <location filename="../widgets/approvalpanel.cpp" line="50"/>
         <source>on</source>
         <translation>上面（on）</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="51"/>
+        <location filename="../widgets/approvalpanel.cpp" line="52"/>
         <source>Why (the planner reads it at its next call)</source>
         <translation>原因（规划器在下次调用时读取）</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="55"/>
+        <location filename="../widgets/approvalpanel.cpp" line="56"/>
         <source>Primitive</source>
         <translation>基元</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="56"/>
+        <location filename="../widgets/approvalpanel.cpp" line="57"/>
         <source>Object</source>
         <translation>物体</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="57"/>
+        <location filename="../widgets/approvalpanel.cpp" line="58"/>
         <source>Relation</source>
         <translation>关系</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="58"/>
+        <location filename="../widgets/approvalpanel.cpp" line="59"/>
         <source>Target</source>
         <translation>目标物</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="59"/>
+        <location filename="../widgets/approvalpanel.cpp" line="60"/>
         <source>Note</source>
         <translation>备注</translation>
     </message>
     <message>
-        <location filename="../widgets/approvalpanel.cpp" line="104"/>
+        <location filename="../widgets/approvalpanel.cpp" line="105"/>
         <source>The scene graph has no objects to act on.</source>
         <translation>场景图中没有可操作的物体。</translation>
     </message>

@@ -20,5 +20,5 @@ qt_add_library(evlm_widgets STATIC
 )
 target_include_directories(evlm_widgets PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evlm_widgets
-    PUBLIC evlm_engine Qt6::Widgets Qt6::OpenGLWidgets evlm_osg
-    PRIVATE evlm_warnings)
+    PUBLIC evlm_engine Qt6::Widgets evlm_osg
+    PRIVATE evlm_warnings OpenGL::EGL)

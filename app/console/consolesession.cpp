@@ -45,6 +45,21 @@ Q_LOGGING_CATEGORY(lcConsole, "evlm.console", QtInfoMsg)
 
 namespace evlm::console {
 
+namespace {
+
+/// Changes the 3D view's scene graph where that is safe: on the view's render thread once the
+/// view shows it, at once before there is a view.
+void changeScene(const std::shared_ptr<QPointer<widgets::SceneView3D>>& view,
+                 std::function<void()> change) {
+    if (*view) {
+        (*view)->post(std::move(change));
+    } else {
+        change();
+    }
+}
+
+} // namespace
+
 /// The robot as the loop sees it: the simulated arm, counted, its motion relayed to the window
 /// at most 30 times a second.
 class RobotTap : public Robot {
@@ -154,8 +169,8 @@ ConsoleSession::ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSett
     : QObject(parent)
     , m_window(window)
     , m_settings(std::move(settings)) {
-    m_sceneCache = std::make_unique<sim::SceneNodeCache>();
-    m_previewCache = std::make_unique<sim::SceneNodeCache>();
+    m_sceneCache = std::make_shared<sim::SceneNodeCache>();
+    m_previewCache = std::make_shared<sim::SceneNodeCache>();
     {
         // The ghost arm is drawn see-through, after the scene it stands in.
         osg::StateSet* ghost = m_previewCache->root()->getOrCreateStateSet();
@@ -177,25 +192,18 @@ ConsoleSession::ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSett
                 ArmState state;
                 state.joints = pose.joints;
                 state.gripper = pose.gripper;
-                const sim::World nothing(KnowledgeBase::builtIn());
-                std::vector<sim::ScenePart> parts =
-                    sim::sceneParts(nothing, robot::ur5ArmModel(), state);
+                std::vector<sim::ScenePart> parts = sim::armParts(robot::ur5ArmModel(), state);
                 const Eigen::Vector4f tint = collides ? Eigen::Vector4f(0.9f, 0.15f, 0.1f, 0.4f)
                                                       : Eigen::Vector4f(0.1f, 0.75f, 0.3f, 0.4f);
                 for (sim::ScenePart& part : parts) {
                     part.rgba = tint;
                 }
-                m_previewCache->update(parts);
-                if (*m_view3d) {
-                    (*m_view3d)->update();
-                }
+                changeScene(m_view3d, [cache = m_previewCache, parts = std::move(parts)] {
+                    cache->update(parts);
+                });
             });
-    connect(window.approvalPanel(), &widgets::ApprovalPanel::previewCleared, this, [this] {
-        m_previewCache->update({});
-        if (*m_view3d) {
-            (*m_view3d)->update();
-        }
-    });
+    connect(window.approvalPanel(), &widgets::ApprovalPanel::previewCleared, this,
+            [this] { changeScene(m_view3d, [cache = m_previewCache] { cache->update({}); }); });
     connect(&window, &widgets::MainWindow::runRequested, this, &ConsoleSession::run);
     connect(&window, &widgets::MainWindow::stopRequested, this, &ConsoleSession::stop);
     connect(&window, &widgets::MainWindow::pauseRequested, this, &ConsoleSession::setPaused);
@@ -500,7 +508,7 @@ void ConsoleSession::connectRig() {
         std::chrono::steady_clock::time_point lastParts;
     };
     auto relay = std::make_shared<Relay>();
-    sim::SceneNodeCache* cache = m_sceneCache.get();
+    std::shared_ptr<sim::SceneNodeCache> cache = m_sceneCache;
     widgets::ConsoleModel* model = m_window.model();
     auto publish = [this, relay, simulation, view, cache, model](const ArmState& s, bool final) {
         const auto now = std::chrono::steady_clock::now();
@@ -548,10 +556,7 @@ void ConsoleSession::connectRig() {
                 }
                 model->setArmState(state, held);
                 if (shapes && !shapes->empty()) {
-                    cache->update(*shapes);
-                    if (*view) {
-                        (*view)->update();
-                    }
+                    changeScene(view, [cache, shapes] { cache->update(*shapes); });
                 }
             },
             Qt::QueuedConnection);
@@ -561,10 +566,10 @@ void ConsoleSession::connectRig() {
         publish(r->state(), true);
     };
     if (simulation) {
-        m_sceneCache->update(simulation->sceneParts(m_rig->robot().state()));
-    }
-    if (*m_view3d) {
-        (*m_view3d)->update();
+        changeScene(m_view3d,
+                    [cache = m_sceneCache, parts = simulation->sceneParts(m_rig->robot().state())] {
+                        cache->update(parts);
+                    });
     }
     if (controller()) {
         m_window.robotStatus()->setSpeedText(tr("the controller's speed slider (below)"));

@@ -135,9 +135,11 @@ private:
     /// The 3D view once the window has made it (owned by its dock); shared with queued calls.
     std::shared_ptr<QPointer<widgets::SceneView3D>> m_view3d =
         std::make_shared<QPointer<widgets::SceneView3D>>();
-    std::unique_ptr<sim::SceneNodeCache> m_sceneCache; ///< the 3D view's scene, GUI thread only
+    /// The 3D view's scene. Changed on the GUI thread until the view exists, then only on the
+    /// view's render thread (changeScene); shared with the changes on their way there.
+    std::shared_ptr<sim::SceneNodeCache> m_sceneCache;
     /// The twin's ghost arm in the 3D view while a step waits for approval (GUI thread only).
-    std::unique_ptr<sim::SceneNodeCache> m_previewCache;
+    std::shared_ptr<sim::SceneNodeCache> m_previewCache;
     /// Previews every step on the twin of the perceived scene graph (the loop's thread).
     std::unique_ptr<DigitalTwin> m_twin;
     widgets::ConsoleSettings m_settings;

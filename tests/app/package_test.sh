@@ -17,7 +17,7 @@ deb=$(ls "$work"/cpack/explorevlm-console_*.deb) || fail "cpack wrote no explore
 
 # Its dependencies: the libraries the programs link, and what they load at run time.
 depends=$(dpkg-deb --field "$deb" Depends)
-for needed in libqt6widgets6 libqt6openglwidgets6 libopenscenegraph161 libcurl4 \
+for needed in libqt6widgets6 libqt6gui6 libopenscenegraph161 libcurl4 libegl1 \
               liburdfdom-model qt6-qpa-plugins libgl1-mesa-dri fonts-wqy-microhei; do
   grep -q "$needed" <<<"$depends" || fail "Depends lacks $needed: $depends"
 done

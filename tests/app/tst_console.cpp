@@ -383,6 +383,24 @@ void TestConsole::sceneView3DShowsTheWorldAndTheMovingArm() {
     QVERIFY(during.save(QStringLiteral(EVLM_BINARY_DIR "/scene3d_during_run.png")));
     c.action("actionStop")->trigger();
     QVERIFY(c.session->waitForFinish(5000));
+
+    // Orbit: a drag turns the view (rendered on its own thread, shown when done); Space goes
+    // back home.
+    QTest::qWait(300);
+    const QImage still = view->grabFramebuffer();
+    auto send = [&](QEvent::Type type, QPoint at, Qt::MouseButtons buttons) {
+        QMouseEvent e(type, at, view->mapToGlobal(at), Qt::LeftButton, buttons, Qt::NoModifier);
+        QApplication::sendEvent(view, &e);
+    };
+    send(QEvent::MouseButtonPress, {100, 60}, Qt::LeftButton);
+    for (int x = 110; x <= 200; x += 10) {
+        send(QEvent::MouseMove, {x, 60}, Qt::LeftButton);
+    }
+    send(QEvent::MouseButtonRelease, {200, 60}, Qt::NoButton);
+    QTRY_VERIFY(view->grabFramebuffer() != still);
+    const QImage turned = view->grabFramebuffer();
+    QTest::keyClick(view, Qt::Key_Space);
+    QTRY_VERIFY(view->grabFramebuffer() != turned);
 }
 
 // While a step waits for approval, the twin's preview of it is named in the approval panel and
