@@ -6,6 +6,7 @@ add_library(evlm_robot STATIC
     ur5kinematics.cpp ur5kinematics.h
     camera/calibration.cpp camera/calibration.h
     camera/calibrationrun.cpp camera/calibrationrun.h
+    camera/robotmask.cpp camera/robotmask.h
     camera/foldercamera.cpp camera/foldercamera.h
     camera/v4l2.cpp camera/v4l2.h
     camera/v4l2camera.cpp camera/v4l2camera.h

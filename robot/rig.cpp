@@ -5,6 +5,7 @@
 #include "robot/armmodel.h"
 #include "robot/camera/calibration.h"
 #include "robot/camera/foldercamera.h"
+#include "robot/camera/robotmask.h"
 #include "robot/camera/v4l2camera.h"
 #include "robot/detect/detectorclients.h"
 #include "robot/sim/scenefile.h"
@@ -359,6 +360,9 @@ LabRig::LabRig(const RigConfig& config)
         m_robot->powerOn();
         m_robot->brakeRelease();
     }
+    // The camera's pose is measured here: every frame says where the UR itself is in it.
+    m_camera.camera = std::make_unique<camera::RobotMaskingCamera>(std::move(m_camera.camera),
+                                                                   *m_robot, ur5ArmModel());
 }
 
 const std::vector<std::string>& robotKinds() {

@@ -1,5 +1,6 @@
 #include "engine/knowledgebase.h"
 #include "engine/offline/geometricperception.h"
+#include "robot/camera/robotmask.h"
 #include "robot/rig.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
@@ -350,6 +351,15 @@ void TestSimulatedCamera::theArmIsInTheImageAndInNoObject() {
     QVERIFY(cv::norm(seen.rgb, parked.rgb, cv::NORM_L1) > 0);
     const std::vector<int> after = camera.lastTruth().pixelsPerInstance();
     QVERIFY2(after[cup] < before[cup], "the arm hides part of the cup");
+
+    // On a lab camera the same mask comes from the arm's pose, its model and the camera's pose:
+    // it covers what the renderer drew (its boxes' hulls err on the robot's side).
+    const cv::Mat projected = camera::robotMask(seen, test::armModel(), rig->robot().state());
+    cv::Mat covered;
+    cv::bitwise_and(projected, seen.robotMask, covered);
+    QVERIFY2(cv::countNonZero(covered) >= 0.97 * arm,
+             qPrintable(QStringLiteral("%1 of %2").arg(cv::countNonZero(covered)).arg(arm)));
+    QVERIFY(cv::countNonZero(projected) < 2 * arm);
 
     SimulatedDetector detector(camera);
     const std::vector<Detection> detections = detector.detect(seen);
