@@ -2,6 +2,7 @@
 # no Widgets and no OpenSceneGraph, so it runs headless and its tests link no GUI library.
 add_library(evlm_engine STATIC
     action.cpp action.h
+    belief.cpp belief.h
     placespot.cpp placespot.h
     corrections.cpp corrections.h
     feedback.cpp feedback.h

@@ -18,7 +18,15 @@ constexpr detail::EnumName<ReasonCategory> kReasonNames[] = {
 } // namespace
 
 std::string_view nameOf(Verdict verdict) {
-    return verdict == Verdict::Yes ? "yes" : "no";
+    switch (verdict) {
+    case Verdict::Yes:
+        return "yes";
+    case Verdict::No:
+        return "no";
+    case Verdict::CannotTell:
+        return "cannot_tell";
+    }
+    return "no";
 }
 
 std::string_view nameOf(ReasonCategory reason) {
@@ -38,6 +46,10 @@ Feedback Feedback::no(ReasonCategory reason, std::string text, bool primitiveSuc
     return {Verdict::No, primitiveSucceeded, subGoalReached, reason, std::move(text)};
 }
 
+Feedback Feedback::cannotTell(std::string text) {
+    return {Verdict::CannotTell, false, false, std::nullopt, std::move(text)};
+}
+
 std::vector<std::string> Feedback::problems() const {
     std::vector<std::string> out;
     if (verdict == Verdict::No && !reason) {
@@ -50,6 +62,10 @@ std::vector<std::string> Feedback::problems() const {
     if (verdict == Verdict::Yes && !primitiveSucceeded) {
         out.push_back("a yes for a primitive that failed; a failed primitive is a no with "
                       "reason primitive_failed");
+    }
+    if (verdict == Verdict::CannotTell && (primitiveSucceeded || subGoalReached || reason)) {
+        out.push_back("a cannot_tell claims nothing: primitive_succeeded and sub_goal_reached "
+                      "false, reason null");
     }
     return out;
 }
@@ -75,8 +91,10 @@ void from_json(const json& j, Feedback& f) {
         out.verdict = Verdict::Yes;
     } else if (v == "no") {
         out.verdict = Verdict::No;
+    } else if (v == "cannot_tell") {
+        out.verdict = Verdict::CannotTell;
     } else {
-        verdict.fail("unknown verdict \"" + v + "\"; use yes or no");
+        verdict.fail("unknown verdict \"" + v + "\"; use yes, no or cannot_tell");
     }
     out.primitiveSucceeded = in.requiredBool("primitive_succeeded");
     out.subGoalReached = in.requiredBool("sub_goal_reached");

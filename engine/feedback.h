@@ -12,9 +12,13 @@
 
 namespace evlm {
 
-enum class Verdict { Yes, No };
+/// Yes or no (the paper's), or cannot tell: the frame after the step does not show what the
+/// verdict needs (the object hidden, missed by the detector, the arm in the way). A cannot tell
+/// never reaches the planner: the loop looks again, then asks the operator, and headless ends
+/// the run as uncertain.
+enum class Verdict { Yes, No, CannotTell };
 
-std::string_view nameOf(Verdict verdict); ///< "yes", "no"
+std::string_view nameOf(Verdict verdict); ///< "yes", "no", "cannot_tell"
 
 /// The paper's failure reasons R_t.
 enum class ReasonCategory { PrimitiveFailed, MoreStepsNeeded, PlanLogic, Obstacle, Other };
@@ -33,9 +37,10 @@ struct Feedback {
     static Feedback yes(bool subGoalReached, std::string text = {});
     static Feedback no(ReasonCategory reason, std::string text, bool primitiveSucceeded = false,
                        bool subGoalReached = false);
+    static Feedback cannotTell(std::string text);
 
     /// Contradictions, one sentence each: a no without a reason, a yes with one, a yes for a
-    /// primitive that failed.
+    /// primitive that failed, a cannot tell that claims anything.
     std::vector<std::string> problems() const;
 
     bool operator==(const Feedback&) const = default;

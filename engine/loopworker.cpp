@@ -21,6 +21,7 @@ public:
         emit m_w.frameCaptured(s);
     }
     void onPerceived(const SceneGraph& graph) override { emit m_w.graphPerceived(graph); }
+    void onBelieved(const SceneGraph& graph) override { emit m_w.graphBelieved(graph); }
     void onGraph(const SceneGraph& graph) override { emit m_w.graphUpdated(graph); }
     void onPlan(const PlannerOutput& plan, const std::vector<PlanFinding>& findings) override {
         emit m_w.planUpdated(PlanSnapshot{plan, findings});

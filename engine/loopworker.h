@@ -53,6 +53,8 @@ signals:
     void started(const QString& goal);
     void frameCaptured(const evlm::FrameSnapshot& frame);
     void graphPerceived(const evlm::SceneGraph& graph); ///< before the operator's corrections
+    /// What the loop believes (this frame and what it remembers), before the corrections.
+    void graphBelieved(const evlm::SceneGraph& graph);
     void graphUpdated(const evlm::SceneGraph& graph);
     void planUpdated(const evlm::PlanSnapshot& plan);
     void stepProposed(const evlm::StepProposal& proposal);

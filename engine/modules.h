@@ -71,6 +71,9 @@ struct ValidationInput {
     /// tells an object let go where the camera cannot see from one still held. Unknown when
     /// the robot cannot say.
     std::optional<bool> holdingAfter;
+    /// Which look at the scene after the step `after` is: 1, then 2... when the validator could
+    /// not tell and the loop looked again (a new frame, a new detection).
+    int look = 1;
 };
 
 /// F_t = ExecutionValidator(G_t, G_t+1, p_t, g_t).

@@ -60,7 +60,8 @@ std::string BackendChoice::describe() const {
 ModuleStack::ModuleStack(BackendChoice choice, const KnowledgeBase& kb,
                          std::map<std::string, FormalGoal> goals, vlm::ChatBackend* chat,
                          vlm::PromptLibrary* prompts, ModuleOptions options)
-    : m_choice(choice) {
+    : m_choice(choice)
+    , m_kb(&kb) {
     if (choice.usesVlm()) {
         if (!chat || !prompts) {
             throw std::invalid_argument("a VLM backend was chosen (" + choice.describe() +
@@ -102,6 +103,7 @@ void ModuleStack::fill(LoopParts& parts) {
     parts.perception = m_perception.get();
     parts.planner = m_planner ? m_planner.get() : m_offlinePlanner.get();
     parts.validator = m_validator.get();
+    parts.knowledge = m_kb;
     parts.believedGraph = {};
     if (!m_planner) {
         parts.believedGraph = [p = m_offlinePlanner.get()] {
@@ -117,6 +119,9 @@ void ModuleStack::fill(LoopParts& parts) {
 }
 
 void ModuleStack::adjust(LoopConfig& config) const {
+    // The second look before a claimed goal asks the planner once more: free offline; with a
+    // VLM planner it would cost a call per run and make recorded lab runs replay differently.
+    config.confirmGoal = config.confirmGoal && m_choice.planner == PlannerBackend::Offline;
     if (!m_choice.usesValidator()) {
         config.useValidator = false;
         config.selfReflection = false;

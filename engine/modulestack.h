@@ -78,6 +78,7 @@ public:
 
 private:
     BackendChoice m_choice;
+    const KnowledgeBase* m_kb;
     std::unique_ptr<vlm::VlmSession> m_session;
     std::unique_ptr<SymbolicPlanner> m_offlinePlanner;
     std::unique_ptr<ScenePerception> m_perception;

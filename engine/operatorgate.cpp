@@ -135,4 +135,51 @@ Decision OperatorGate::decide(const StepProposal& proposal, const std::atomic<bo
     }
 }
 
+std::optional<OperatorVerdict> OperatorGate::askVerdict(const VerdictQuestion& question,
+                                                        const std::atomic<bool>& stop) {
+    std::unique_lock lock(m_mutex);
+    if (m_mode == ApprovalMode::Autonomous) {
+        return std::nullopt; // nobody is asked: a headless run would end as uncertain too
+    }
+    m_question = question;
+    m_answer.reset();
+    if (m_questionObserver) {
+        auto observer = m_questionObserver;
+        lock.unlock();
+        observer(question);
+        lock.lock();
+    }
+    while (!m_answer) {
+        if (stop.load()) {
+            m_question.reset();
+            return std::nullopt;
+        }
+        m_changed.wait_for(lock, std::chrono::milliseconds(10));
+    }
+    const OperatorVerdict v = *m_answer;
+    m_question.reset();
+    m_answer.reset();
+    return v;
+}
+
+std::optional<VerdictQuestion> OperatorGate::pendingQuestion() const {
+    std::lock_guard lock(m_mutex);
+    return m_question;
+}
+
+bool OperatorGate::answer(OperatorVerdict verdict) {
+    std::lock_guard lock(m_mutex);
+    if (!m_question || m_answer) {
+        return false;
+    }
+    m_answer = verdict;
+    m_changed.notify_all();
+    return true;
+}
+
+void OperatorGate::setQuestionObserver(std::function<void(const VerdictQuestion&)> observer) {
+    std::lock_guard lock(m_mutex);
+    m_questionObserver = std::move(observer);
+}
+
 } // namespace evlm

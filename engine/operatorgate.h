@@ -6,7 +6,9 @@
 // about that very proposal: changing the mode while it waits applies from the next step, so a
 // proposal once shown is never let through without an answer; a step held only by pause that
 // comes to need approval (its object marked, the mode switched) waits for one too. Pause holds
-// every step; Step lets one through. Everything is safe from any thread.
+// every step; Step lets one through. In approval mode it also puts to the operator what the
+// validator cannot tell (did the step work?) and waits for the answer. Everything is safe from
+// any thread.
 
 #include "engine/taskloop.h"
 
@@ -42,6 +44,17 @@ public:
 
     Decision decide(const StepProposal& proposal, const std::atomic<bool>& stop) override;
 
+    /// In approval mode (every step, or marked objects) the operator is asked whether a step
+    /// worked when the validator cannot tell; autonomous, nobody is asked (nullopt).
+    std::optional<OperatorVerdict> askVerdict(const VerdictQuestion& question,
+                                              const std::atomic<bool>& stop) override;
+    /// The question waiting for the operator's answer, if one is.
+    std::optional<VerdictQuestion> pendingQuestion() const;
+    /// Answers the waiting question; false (and nothing happens) when none waits.
+    bool answer(OperatorVerdict verdict);
+    /// Called on the loop's thread when a question starts to wait; keep it short.
+    void setQuestionObserver(std::function<void(const VerdictQuestion&)> observer);
+
 private:
     bool needsApproval(const Action& step) const; // m_mutex held
 
@@ -54,6 +67,9 @@ private:
     std::optional<StepProposal> m_pending;
     std::optional<Decision> m_decision;
     std::function<void(const StepProposal&, bool)> m_observer;
+    std::optional<VerdictQuestion> m_question;
+    std::optional<OperatorVerdict> m_answer;
+    std::function<void(const VerdictQuestion&)> m_questionObserver;
 };
 
 } // namespace evlm

@@ -1,5 +1,7 @@
 #include "engine/taskloop.h"
 
+#include "engine/belief.h"
+#include "engine/knowledgebase.h"
 #include "engine/logging.h"
 
 #include <algorithm>
@@ -28,8 +30,22 @@ std::string_view nameOf(RunOutcome outcome) {
         return "validator_error";
     case RunOutcome::GaveUp:
         return "gave_up";
+    case RunOutcome::Uncertain:
+        return "uncertain";
     }
     return "stopped";
+}
+
+std::string_view nameOf(OperatorVerdict verdict) {
+    switch (verdict) {
+    case OperatorVerdict::Yes:
+        return "yes";
+    case OperatorVerdict::No:
+        return "no";
+    case OperatorVerdict::Unsure:
+        return "not_sure";
+    }
+    return "not_sure";
 }
 
 std::string_view nameOf(Decision::Kind kind) {
@@ -83,12 +99,18 @@ const PlanFinding* blockingFinding(const std::vector<PlanFinding>& findings, Sta
 
 /// Everything one run knows between the steps of Algorithm 1.
 struct TaskLoop::Run {
+    explicit Run(const KnowledgeBase& kb)
+        : belief(kb) {}
     std::string goal;
     RunResult result;
     Frame frame; ///< I_t
     std::vector<Detection> detections;
     SceneGraph perceived; ///< as perception made it, before the operator's corrections
-    SceneGraph graph;     ///< G_t: the perceived graph, corrected
+    /// Every object seen, kept through misses and occlusion (engine/belief.h).
+    Belief belief;
+    /// The step run since the last frame, for the belief's next look.
+    std::optional<BeliefStep> unobserved;
+    SceneGraph graph; ///< G_t: the belief's graph (this frame's and what it remembers), corrected
     int correctionsVersion = 0;
     std::string held;                 ///< what the gripper holds, as the loop's steps tell it
     std::optional<Feedback> feedback; ///< F_t
@@ -96,7 +118,8 @@ struct TaskLoop::Run {
     std::string operatorNote;
     std::optional<PlannerOutput> plan; ///< kept between steps under ReplanPolicy::OnChange
     bool replan = true;
-    bool planRanToEnd = false; ///< without a validator: the last plan ran to its end
+    bool planRanToEnd = false;   ///< without a validator: the last plan ran to its end
+    bool confirmingGoal = false; ///< the planner claimed the goal: a second look is being taken
     int proposals = 0;
     int refusedInARow = 0; ///< steps the safety check refused since the last that ran
     /// With an operator at the gate, a planner that gives up asks first: its failing step is
@@ -123,7 +146,7 @@ void TaskLoop::stop() {
 
 RunResult TaskLoop::run(const std::string& goal) {
     m_started = std::chrono::steady_clock::now();
-    Run run;
+    Run run(m_parts.knowledge ? *m_parts.knowledge : KnowledgeBase::builtIn());
     run.goal = goal;
     if (!m_parts.camera || !m_parts.detector || !m_parts.perception || !m_parts.planner ||
         !m_parts.robot || (m_config.useValidator && !m_parts.validator)) {
@@ -253,8 +276,9 @@ std::optional<TaskLoop::End> TaskLoop::limitReached(const Run& run) const {
 }
 
 SceneGraph TaskLoop::corrected(Run& run) {
+    SceneGraph believed = run.belief.graph();
     if (!m_parts.corrections) {
-        return run.perceived;
+        return believed;
     }
     // Not a structured binding: clang 14 (the fuzz and sanitizer builds) cannot capture one.
     const auto current = m_parts.corrections->get();
@@ -264,7 +288,15 @@ SceneGraph TaskLoop::corrected(Run& run) {
         run.correctionsVersion = version;
         notify([&](LoopObserver& o) { o.onCorrections(list); });
     }
-    return list.empty() ? run.perceived : applyCorrections(run.perceived, list);
+    return list.empty() ? believed : applyCorrections(believed, list);
+}
+
+void TaskLoop::believe(Run& run) {
+    run.belief.observe(run.perceived, run.frame, run.held, run.unobserved);
+    run.unobserved.reset();
+    const SceneGraph believed = run.belief.graph();
+    notify([&](LoopObserver& o) { o.onBelieved(believed); });
+    run.graph = corrected(run);
 }
 
 std::optional<TaskLoop::End> TaskLoop::perceive(Run& run) {
@@ -275,7 +307,7 @@ std::optional<TaskLoop::End> TaskLoop::perceive(Run& run) {
         run.perceived = m_parts.perception->perceive(run.frame, run.detections, run.goal);
         ++run.result.perceptionCalls;
         notify([&](LoopObserver& o) { o.onPerceived(run.perceived); });
-        run.graph = corrected(run);
+        believe(run);
         notify([&](LoopObserver& o) { o.onGraph(run.graph); });
         return std::nullopt;
     } catch (const std::exception& e) {
@@ -344,7 +376,13 @@ std::optional<TaskLoop::End> TaskLoop::planAndVerify(Run& run) {
         return End{RunOutcome::Impossible, run.plan->impossibleReason};
     }
     if (run.plan->plan.isDone()) {
-        return End{RunOutcome::Success, "the planner judges the goal reached"};
+        // The closed loop's own check (with a validator): the baselines claim as they claim.
+        if (m_config.confirmGoal && m_config.useValidator && !run.confirmingGoal) {
+            return confirmGoal(run);
+        }
+        return End{RunOutcome::Success,
+                   "the planner judges the goal reached" +
+                       std::string(m_config.confirmGoal ? " (a second look agrees)" : "")};
     }
     if (run.planRanToEnd && !m_config.useValidator && !m_config.planAgainAfterPlan) {
         return End{RunOutcome::GaveUp,
@@ -601,6 +639,7 @@ std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
                        0.0, false};
     }
     ++run.result.steps;
+    run.unobserved = BeliefStep{step.step, step.result.outcome == PrimitiveOutcome::Succeeded};
     qCInfo(lcLoop, "step %d %s: %s", step.index, std::string(nameOf(step.result.outcome)).c_str(),
            step.result.message.c_str());
     if (step.result.outcome == PrimitiveOutcome::Succeeded) {
@@ -635,29 +674,23 @@ std::optional<TaskLoop::End> TaskLoop::validate(Run& run, const StepProposal& pr
             const StagePlan& stagePlan = *run.plan->plan.stage(proposal.stage);
             remaining.assign(stagePlan.steps.begin() + 1, stagePlan.steps.end());
         }
+        // The gripper's own sensor, after a step that ran, failed or not: an object the camera
+        // does not see after a failed GRASP is not thereby lifted.
+        const std::optional<bool> holding = step.result.outcome == PrimitiveOutcome::Succeeded ||
+                                                    step.result.outcome == PrimitiveOutcome::Failed
+                                                ? std::optional(m_parts.robot->state().holding)
+                                                : std::nullopt;
+        ValidationInput input{before,         run.graph, step.step, proposal.subGoal,
+                              proposal.stage, remaining, holding,   1};
         Feedback f;
-        try {
-            // The gripper's own sensor, after a step that ran, failed or not: an object the
-            // camera does not see after a failed GRASP is not thereby lifted.
-            const std::optional<bool> holding =
-                step.result.outcome == PrimitiveOutcome::Succeeded ||
-                        step.result.outcome == PrimitiveOutcome::Failed
-                    ? std::optional(m_parts.robot->state().holding)
-                    : std::nullopt;
-            f = m_parts.validator->validate(ValidationInput{before, run.graph, step.step,
-                                                            proposal.subGoal, proposal.stage,
-                                                            remaining, holding});
-        } catch (const std::exception& e) {
-            // An error is never a verdict: the step is recorded as it ran, and the run ends
-            // before the next motion.
-            record(run, step);
-            if (m_stop.load()) {
-                return End{RunOutcome::Stopped, "stopped by the operator while validating"};
-            }
-            qCWarning(lcLoop, "the validator failed: %s", e.what());
-            return End{RunOutcome::ValidatorError, e.what()};
+        if (auto end = judge(run, step, input, f)) {
+            return end;
         }
-        ++run.result.validatorCalls;
+        if (f.verdict == Verdict::CannotTell) {
+            if (auto end = lookAgain(run, proposal, step, input, f)) {
+                return end;
+            }
+        }
         qCInfo(lcLoop, "feedback on step %d: %s %s", step.index,
                std::string(nameOf(f.verdict)).c_str(), f.text.c_str());
         step.feedback = f;
@@ -673,6 +706,99 @@ std::optional<TaskLoop::End> TaskLoop::validate(Run& run, const StepProposal& pr
     run.lastStep = step.step;
     record(run, step);
     return std::nullopt;
+}
+
+std::optional<TaskLoop::End> TaskLoop::judge(Run& run, StepRecord& step,
+                                             const ValidationInput& input, Feedback& f) {
+    try {
+        f = m_parts.validator->validate(input);
+    } catch (const std::exception& e) {
+        // An error is never a verdict: the step is recorded as it ran, and the run ends before
+        // the next motion.
+        record(run, step);
+        if (m_stop.load()) {
+            return End{RunOutcome::Stopped, "stopped by the operator while validating"};
+        }
+        qCWarning(lcLoop, "the validator failed: %s", e.what());
+        return End{RunOutcome::ValidatorError, e.what()};
+    }
+    ++run.result.validatorCalls;
+    return std::nullopt;
+}
+
+std::optional<TaskLoop::End> TaskLoop::lookAgain(Run& run, const StepProposal& proposal,
+                                                 StepRecord& step, ValidationInput& input,
+                                                 Feedback& f) {
+    ApprovalGate& gate = m_parts.gate ? *m_parts.gate : m_autonomous;
+    int looks = 1;
+    while (f.verdict == Verdict::CannotTell) {
+        notify([&](LoopObserver& o) { o.onFeedback(f); }); // the session records each one
+        if (looks >= std::max(1, m_config.maxLooks)) {
+            VerdictQuestion q{step.index,
+                              step.step,
+                              proposal.subGoal,
+                              "Did " + toText(step.step) + " work?",
+                              f.text,
+                              {},
+                              looks};
+            for (const std::string& id : {step.step.object.id, step.step.target.id}) {
+                if (!id.empty()) {
+                    q.objects.push_back(id);
+                }
+            }
+            notify([&](LoopObserver& o) { o.onQuestion(q); });
+            const std::optional<OperatorVerdict> answer = gate.askVerdict(q, m_stop);
+            if (m_stop.load() || !answer) {
+                step.feedback = f;
+                record(run, step);
+                if (m_stop.load()) {
+                    return End{RunOutcome::Stopped, "stopped by the operator while asked"};
+                }
+                return End{RunOutcome::Uncertain, "cannot tell whether " + toText(step.step) +
+                                                      " worked after " + std::to_string(looks) +
+                                                      " looks (" + f.text +
+                                                      "); nobody was there to ask"};
+            }
+            notify([&](LoopObserver& o) { o.onAnswer(q, *answer); });
+            if (*answer == OperatorVerdict::Yes) {
+                f = Feedback::yes(input.remaining.empty(),
+                                  toText(step.step) + ": the operator saw it work");
+                return std::nullopt;
+            }
+            if (*answer == OperatorVerdict::No) {
+                f = Feedback::no(ReasonCategory::PrimitiveFailed,
+                                 toText(step.step) + ": the operator saw it fail");
+                return std::nullopt;
+            }
+            // Not sure: one more look, then the question again.
+        }
+        ++looks;
+        qCInfo(lcLoop, "step %d: cannot tell (%s); looking again (look %d)", step.index,
+               f.text.c_str(), looks);
+        if (auto end = perceive(run)) {
+            record(run, step);
+            return end;
+        }
+        input.after = run.graph;
+        input.look = looks;
+        if (auto end = judge(run, step, input, f)) {
+            return end;
+        }
+    }
+    return std::nullopt;
+}
+
+std::optional<TaskLoop::End> TaskLoop::confirmGoal(Run& run) {
+    // One frame may show a goal that does not hold (a detector's mistake): a second frame,
+    // and the planner asked again, must agree before the run claims it.
+    qCInfo(lcLoop, "the planner judges the goal reached: looking again before claiming it");
+    if (auto end = perceive(run)) {
+        return end;
+    }
+    run.confirmingGoal = true;
+    auto end = planAndVerify(run);
+    run.confirmingGoal = false;
+    return end;
 }
 
 std::optional<TaskLoop::End> TaskLoop::advance(Run& run, const StepProposal& proposal,

@@ -32,6 +32,9 @@ enum class RunOutcome {
     PerceptionError, ///< no scene graph could be made of a frame (a VLM that answered badly twice)
     ValidatorError,  ///< the validator could not judge a step: nothing moved after it
     GaveUp, ///< the planner stopped retrying a step that kept failing (not a verdict on the goal)
+    /// The validator could not tell whether a step worked, however often the loop looked, and
+    /// nobody was there to ask: never a success, never a guess.
+    Uncertain,
 };
 
 std::string_view nameOf(RunOutcome outcome); ///< "success", "impossible", "step_limit", ...
@@ -64,6 +67,13 @@ struct LoopConfig {
     /// Steps the plan verifier refuses in a row before the run ends as a planner error (the
     /// planner keeps proposing what may not run).
     int maxRefusalsInARow = 6;
+    /// Looks at the scene after a step while the validator cannot tell (the first included);
+    /// then the operator is asked, or a headless run ends as uncertain.
+    int maxLooks = 3;
+    /// Claim the goal only when a second frame agrees: when the planner returns no stage, the
+    /// loop looks again and asks it once more (with a validator; ModuleStack keeps it for the
+    /// offline planner, whose second answer costs nothing).
+    bool confirmGoal = true;
 };
 
 /// A step waiting at the approval gate.
@@ -92,6 +102,21 @@ struct Decision {
 
 std::string_view nameOf(Decision::Kind kind);
 
+/// A step's outcome the validator could not tell, put to the operator.
+struct VerdictQuestion {
+    int index = 0; ///< the step's
+    Action step;
+    std::string subGoal;
+    std::string question;             ///< in words: "Did GRASP apple work? ..."
+    std::string why;                  ///< the validator's words
+    std::vector<std::string> objects; ///< the ids involved (the camera view crops them)
+    int looks = 0;                    ///< how often the loop looked
+};
+
+/// The operator's answer; Unsure lets the loop look once more.
+enum class OperatorVerdict { Yes, No, Unsure };
+std::string_view nameOf(OperatorVerdict verdict); ///< "yes", "no", "not_sure"
+
 /// Where the operator decides, and the one place that knows which steps need the operator:
 /// the loop passes every step through its gate. decide() blocks until a decision or until
 /// `stop` turns true (then it returns Stop); a step let through without the operator comes back
@@ -102,6 +127,14 @@ public:
     virtual Decision decide(const StepProposal& proposal, const std::atomic<bool>& stop) = 0;
     /// The approval rule in force, for the session record.
     virtual ApprovalMode mode() const = 0;
+    /// Asks the operator whether a step worked, when the validator cannot tell; blocks until an
+    /// answer or until `stop` turns true. Nullopt: nobody to ask (headless, autonomous) or
+    /// stopped.
+    virtual std::optional<OperatorVerdict> askVerdict(const VerdictQuestion& question,
+                                                      const std::atomic<bool>& stop) {
+        (void)question, (void)stop;
+        return std::nullopt;
+    }
 };
 
 /// The gate of headless runs: every step goes through at once, as the autonomous mode. The loop
@@ -152,6 +185,9 @@ public:
     }
     /// The graph as perception made it, before the operator's corrections.
     virtual void onPerceived(const SceneGraph& graph) { (void)graph; }
+    /// What the loop believes after that frame (this frame's graph and the objects it
+    /// remembers, marked), before the operator's corrections.
+    virtual void onBelieved(const SceneGraph& graph) { (void)graph; }
     /// The graph the planner and validator see: the perceived one, corrected.
     virtual void onGraph(const SceneGraph& graph) { (void)graph; }
     virtual void onPlan(const PlannerOutput& plan, const std::vector<PlanFinding>& findings) {
@@ -163,6 +199,12 @@ public:
     }
     virtual void onExecuted(const StepRecord& record) { (void)record; }
     virtual void onFeedback(const Feedback& feedback) { (void)feedback; }
+    /// The operator is asked whether a step worked (the validator could not tell).
+    virtual void onQuestion(const VerdictQuestion& question) { (void)question; }
+    /// And answered.
+    virtual void onAnswer(const VerdictQuestion& question, OperatorVerdict answer) {
+        (void)question, (void)answer;
+    }
     virtual void onFinished(const RunResult& result) { (void)result; }
     /// The operator's corrections changed; from now on they apply to every graph.
     virtual void onCorrections(const std::vector<GraphCorrection>& corrections) {
@@ -193,6 +235,8 @@ struct LoopParts {
     /// Previews every step before it reaches the gate and the robot; may be null. Its forecast
     /// informs the operator and the run's tally; it never lets a step through or holds one.
     DigitalTwin* twin = nullptr;
+    /// What tells furniture and containers apart for the belief; null: the built-in one.
+    const KnowledgeBase* knowledge = nullptr;
 };
 
 class TaskLoop {
@@ -227,12 +271,23 @@ private:
 
     // The steps of Algorithm 1, in the order the loop takes them.
     std::optional<End> perceive(Run& run);
+    /// After perception: the belief takes in the new graph (and the step just run), and G_t
+    /// becomes what it believes, with the operator's corrections.
+    void believe(Run& run);
     std::optional<End> planAndVerify(Run& run);
     std::optional<End> refuseStep(Run& run, const StepProposal& proposal, const Action& step,
                                   const std::string& why);
     GateResult passGate(Run& run, const StepProposal& proposal);
     std::optional<End> execute(Run& run, StepRecord& step);
     std::optional<End> validate(Run& run, const StepProposal& proposal, StepRecord& step);
+    /// F_t while the validator cannot tell: look again (up to maxLooks), then ask the operator;
+    /// headless, the run ends as uncertain.
+    std::optional<End> lookAgain(Run& run, const StepProposal& proposal, StepRecord& step,
+                                 ValidationInput& input, Feedback& f);
+    /// Before a claimed goal counts: a second frame, and the planner asked once more.
+    std::optional<End> confirmGoal(Run& run);
+    /// One call of the validator; an error ends the run (the step recorded as it ran).
+    std::optional<End> judge(Run& run, StepRecord& step, const ValidationInput& input, Feedback& f);
     std::optional<End> advance(Run& run, const StepProposal& proposal, const Action& step);
 
     // Helpers of those steps.

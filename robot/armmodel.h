@@ -36,4 +36,15 @@ struct ArmModel {
     Eigen::Isometry3d tcpPose(const JointVector& q) const { return linkPoses(q)[7]; }
 };
 
+/// Where the arm waits between primitives: beside its base, folded, out of the camera's view, so
+/// the camera sees the table without the arm (the simulated arm's parking, and the UR driver's).
+inline JointVector parkJoints() {
+    return {-1.65, -2.2, 2.4, -1.571, -1.571, 0.0};
+}
+/// Where every primitive starts and ends its motion: elbow up, the tool pointing down, above
+/// the near edge of the table.
+inline JointVector readyJoints() {
+    return {0.0, -1.9, 1.9, -1.571, -1.571, 0.0};
+}
+
 } // namespace evlm::robot

@@ -40,40 +40,24 @@
 <context>
     <name>evlm::console::ConsoleSession</name>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="290"/>
+        <location filename="../app/console/consolesession.cpp" line="296"/>
         <source>A task is running; stop it before loading another scene.</source>
         <translation>有任务正在运行；请先停止，再加载其他场景。</translation>
     </message>
     <message>
-        <source>The scene could not be loaded: %1. Pick a shipped scene in Settings, or fix the file (resources/scenes/README.md describes the format).</source>
-        <translation type="vanished">无法加载场景：%1。请在设置中选择内置场景，或修正该文件（格式见 resources/scenes/README.md）。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="578"/>
+        <location filename="../app/console/consolesession.cpp" line="584"/>
         <source>simulated, connected</source>
         <translation>仿真，已连接</translation>
     </message>
     <message>
-        <source>The simulated camera could not render: %1</source>
-        <translation type="vanished">仿真相机无法渲染：%1</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="643"/>
+        <location filename="../app/console/consolesession.cpp" line="649"/>
         <source>The new settings apply from the next run.</source>
         <translation>新设置将从下一次运行开始生效。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="687"/>
+        <location filename="../app/console/consolesession.cpp" line="693"/>
         <source>The last run is still ending; try again in a moment.</source>
         <translation>上一次运行仍在结束中；请稍后再试。</translation>
-    </message>
-    <message>
-        <source>The UR5 and RealSense drivers are not part of this build; choose the simulated robot and camera in Settings.</source>
-        <translation type="vanished">本版本不含 UR5 和 RealSense 驱动；请在设置中选择仿真机器人和相机。</translation>
-    </message>
-    <message>
-        <source>The rig could not be built: %1. Pick a shipped scene and the simulated robot in Settings, or fix the scene file (resources/scenes/README.md describes the format).</source>
-        <translation type="vanished">无法构建设备：%1。请在设置中选择内置场景和仿真机器人，或修正场景文件（格式见 resources/scenes/README.md）。</translation>
     </message>
     <message>
         <location filename="../app/console/consolesession.cpp" line="147"/>
@@ -81,7 +65,7 @@
         <translation>仿真相机无法启动：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="578"/>
+        <location filename="../app/console/consolesession.cpp" line="584"/>
         <source>connected</source>
         <translation>已连接</translation>
     </message>
@@ -96,270 +80,275 @@
         <translation>无法建立设备组：%1。请在设置中选择自带场景和仿真机器人，或修正场景文件（格式见 resources/scenes/README.md），或修正 UR 的地址和端口偏移。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="243"/>
+        <location filename="../app/console/consolesession.cpp" line="249"/>
         <source>Power on</source>
         <translation>上电</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="249"/>
+        <location filename="../app/console/consolesession.cpp" line="255"/>
         <source>Brake release</source>
         <translation>释放制动器</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="255"/>
+        <location filename="../app/console/consolesession.cpp" line="261"/>
         <source>Unlock protective stop</source>
         <translation>解除保护性停止</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="297"/>
+        <location filename="../app/console/consolesession.cpp" line="303"/>
         <source>The console is still connecting to the robot; wait until the robot panel says how it went.</source>
         <translation>控制台仍在连接机器人；请等待机器人面板显示连接结果。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="323"/>
+        <location filename="../app/console/consolesession.cpp" line="329"/>
         <source>UR5 at %1</source>
         <translation>位于 %1 的 UR5</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="324"/>
+        <location filename="../app/console/consolesession.cpp" line="330"/>
         <source>connecting…</source>
         <translation>正在连接…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="326"/>
+        <location filename="../app/console/consolesession.cpp" line="332"/>
         <source>connecting to %1 (dashboard %2, RTDE %3, ...)</source>
         <translation>正在连接 %1（仪表板 %2，RTDE %3，……）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="333"/>
+        <location filename="../app/console/consolesession.cpp" line="339"/>
         <source>Connecting to the UR at %1…</source>
         <translation>正在连接位于 %1 的 UR…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="335"/>
+        <location filename="../app/console/consolesession.cpp" line="341"/>
         <source>Opening the camera and asking the detector for a first look…</source>
         <translation>正在打开相机并请检测器先看一眼…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="353"/>
+        <location filename="../app/console/consolesession.cpp" line="359"/>
         <source>none</source>
         <translation>无</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="353"/>
-        <location filename="../app/console/consolesession.cpp" line="447"/>
+        <location filename="../app/console/consolesession.cpp" line="359"/>
+        <location filename="../app/console/consolesession.cpp" line="453"/>
         <source>not connected</source>
         <translation>未连接</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="357"/>
+        <location filename="../app/console/consolesession.cpp" line="363"/>
         <source>No rig: the banner says why.</source>
         <translation>没有设备组：原因见横幅。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="385"/>
+        <location filename="../app/console/consolesession.cpp" line="391"/>
         <source>Connected to %1.</source>
         <translation>已连接到 %1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="399"/>
+        <location filename="../app/console/consolesession.cpp" line="405"/>
         <source>Before trusting this rig: %1.</source>
         <translation>信任此装置之前：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="400"/>
+        <location filename="../app/console/consolesession.cpp" line="406"/>
         <source>Calibrate…</source>
         <translation>标定…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="442"/>
+        <location filename="../app/console/consolesession.cpp" line="448"/>
         <source>lost: %1</source>
         <translation>连接丢失：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="444"/>
+        <location filename="../app/console/consolesession.cpp" line="450"/>
         <source>connected, ready to move</source>
         <translation>已连接，可以运动</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="445"/>
+        <location filename="../app/console/consolesession.cpp" line="451"/>
         <source>connected, not ready to move (robot %1, safety %2)</source>
         <translation>已连接，尚不能运动（机器人 %1，安全 %2）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="458"/>
+        <location filename="../app/console/consolesession.cpp" line="464"/>
         <source>The last action on the controller is still on its way.</source>
         <translation>上一个控制器操作仍在进行中。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="462"/>
+        <location filename="../app/console/consolesession.cpp" line="468"/>
         <source>%1…</source>
         <translation>%1…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="468"/>
+        <location filename="../app/console/consolesession.cpp" line="474"/>
         <source>%1 failed: %2</source>
         <translation>%1 失败：%2</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="575"/>
+        <location filename="../app/console/consolesession.cpp" line="581"/>
         <source>the controller&apos;s speed slider (below)</source>
         <translation>控制器的速度滑块（见下方）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="605"/>
+        <location filename="../app/console/consolesession.cpp" line="611"/>
         <source>%1: not asked yet</source>
         <translation>%1：尚未请求</translation>
     </message>
     <message numerus="yes">
-        <location filename="../app/console/consolesession.cpp" line="608"/>
+        <location filename="../app/console/consolesession.cpp" line="614"/>
         <source>%1: %n instance(s) in %2 ms</source>
         <translation>
             <numerusform>%1：%2 毫秒内 %n 个实例</numerusform>
         </translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="612"/>
+        <location filename="../app/console/consolesession.cpp" line="618"/>
         <source>; %1</source>
         <translation>；%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="615"/>
+        <location filename="../app/console/consolesession.cpp" line="621"/>
         <source>Prompt: %1</source>
         <translation>提示词：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="619"/>
+        <location filename="../app/console/consolesession.cpp" line="625"/>
         <source>Answer: %1</source>
         <translation>回答：%1</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="692"/>
+        <location filename="../app/console/consolesession.cpp" line="698"/>
         <source>The console is still connecting to the robot; run once the robot panel says it is connected.</source>
         <translation>控制台仍在连接机器人；请在机器人面板显示已连接后再运行。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="697"/>
+        <location filename="../app/console/consolesession.cpp" line="703"/>
         <source>No rig to run on: the robot and camera in Settings could not be built (the banner said why). Choose the simulated robot and camera, or fix the scene.</source>
         <translation>没有可运行的设备：无法构建设置中的机器人和相机（原因见横幅）。请选择仿真机器人和相机，或修正场景。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="704"/>
+        <location filename="../app/console/consolesession.cpp" line="710"/>
         <source>The settings describe a rig this build cannot drive: %1.</source>
         <translation>设置描述的设备本版本无法驱动：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="710"/>
+        <location filename="../app/console/consolesession.cpp" line="716"/>
         <source>The VLM backends cannot run: %1 (%2). Or choose the offline backends in Settings.</source>
         <translation>VLM 后端无法运行：%1（%2）。也可以在设置中选择离线后端。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="770"/>
+        <location filename="../app/console/consolesession.cpp" line="777"/>
         <source>The session cannot be recorded (%1); the run goes on unrecorded. Choose another session folder in Settings.</source>
         <translation>无法录制会话（%1）；本次运行将不录制。请在设置中选择其他会话文件夹。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="809"/>
+        <location filename="../app/console/consolesession.cpp" line="816"/>
         <source>Running &quot;%1&quot; with %2</source>
         <translation>正在运行“%1”，使用 %2</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="838"/>
+        <location filename="../app/console/consolesession.cpp" line="845"/>
         <source>That step no longer waits for a decision.</source>
         <translation>该步骤已不再等待决定。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="872"/>
+        <location filename="../app/console/consolesession.cpp" line="852"/>
+        <source>No question waits for an answer.</source>
+        <translation>没有等待回答的问题。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="886"/>
         <source>The language changes at the next start of the console.</source>
         <translation>语言将在控制台下次启动时更改。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="875"/>
+        <location filename="../app/console/consolesession.cpp" line="889"/>
         <source>The VLM modules are chosen but cannot run yet: %1.</source>
         <translation>已选择 VLM 模块，但尚无法运行：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="883"/>
+        <location filename="../app/console/consolesession.cpp" line="897"/>
         <source>No folder for your prompts is set; choose one in Settings.</source>
         <translation>尚未设置您的提示词文件夹；请在设置中选择。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="905"/>
+        <location filename="../app/console/consolesession.cpp" line="919"/>
         <source>Finished (%1) after %2 steps. The simulator&apos;s true state: the scene&apos;s goal is %3.</source>
         <translation>已结束（%1），共 %2 步。仿真器真实状态：场景目标%3。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="908"/>
+        <location filename="../app/console/consolesession.cpp" line="922"/>
         <source>reached</source>
         <translation>已达成</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="908"/>
+        <location filename="../app/console/consolesession.cpp" line="922"/>
         <source>not reached</source>
         <translation>未达成</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="930"/>
+        <location filename="../app/console/consolesession.cpp" line="944"/>
         <source>A task is running; stop it before calibrating the camera.</source>
         <translation>有任务正在运行；标定相机前请先停止它。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="934"/>
+        <location filename="../app/console/consolesession.cpp" line="948"/>
         <source>No rig to calibrate: the robot and camera in Settings could not be built; the banner said why.</source>
         <translation>没有可标定的装置：无法按设置构建机器人和相机；横幅已说明原因。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="941"/>
+        <location filename="../app/console/consolesession.cpp" line="955"/>
         <source>a chessboard of %1 x %2 inner corners (%3 x %4 squares of %5 mm)</source>
         <translation>一块 %1 x %2 个内角点的棋盘格（%3 x %4 个 %5 毫米的方格）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="965"/>
+        <location filename="../app/console/consolesession.cpp" line="979"/>
         <source>Capturing…</source>
         <translation>正在采集…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="971"/>
+        <location filename="../app/console/consolesession.cpp" line="985"/>
         <source>View %1 kept: the board&apos;s %2 corners found.</source>
         <translation>已保留视图 %1：找到标定板的 %2 个角点。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="976"/>
+        <location filename="../app/console/consolesession.cpp" line="990"/>
         <source> The robot gives no tool pose: this view serves the intrinsics only.</source>
         <translation> 机器人未给出工具位姿：此视图仅用于内参。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="994"/>
+        <location filename="../app/console/consolesession.cpp" line="1008"/>
         <source>Moving the arm through the proposed poses…</source>
         <translation>正在让机械臂依次经过建议的位姿…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1021"/>
+        <location filename="../app/console/consolesession.cpp" line="1035"/>
         <source>Solving…</source>
         <translation>正在求解…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1081"/>
+        <location filename="../app/console/consolesession.cpp" line="1095"/>
         <source>Could not write %1.</source>
         <translation>无法写入 %1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1085"/>
+        <location filename="../app/console/consolesession.cpp" line="1099"/>
         <source>Saved %1: Settings › Camera and detector uses it from the next rig.</source>
         <translation>已保存 %1：设置 › 相机与检测器将从下一个装置起使用它。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1106"/>
+        <location filename="../app/console/consolesession.cpp" line="1120"/>
         <source>The console does not move this robot to poses: move it by hand (freedrive) and capture each view.</source>
         <translation>控制台不会把此机器人移动到位姿：请手动（自由驱动）移动并逐个采集视图。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1140"/>
+        <location filename="../app/console/consolesession.cpp" line="1154"/>
         <source>view %1: %2 corners%3</source>
         <translation>视图 %1：%2 个角点%3</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1143"/>
+        <location filename="../app/console/consolesession.cpp" line="1157"/>
         <source>, with the tool&apos;s pose</source>
         <translation>，含工具位姿</translation>
     </message>
@@ -779,445 +768,446 @@
 <context>
     <name>evlm::widgets::MainWindow</name>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="42"/>
+        <location filename="../widgets/mainwindow.cpp" line="43"/>
         <source>ExploreVLM Console</source>
         <translation>ExploreVLM 控制台</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="331"/>
+        <location filename="../widgets/mainwindow.cpp" line="341"/>
         <source>Ready</source>
         <translation>就绪</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="104"/>
+        <location filename="../widgets/mainwindow.cpp" line="107"/>
         <source>&amp;File</source>
         <translation>文件(&amp;F)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="60"/>
+        <location filename="../widgets/mainwindow.cpp" line="61"/>
         <source>Dismiss</source>
         <translation>关闭</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="106"/>
+        <location filename="../widgets/mainwindow.cpp" line="109"/>
         <source>&amp;Open a recorded session…</source>
         <translation>打开录制的会话(&amp;O)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="110"/>
+        <location filename="../widgets/mainwindow.cpp" line="113"/>
         <source>Open &amp;benchmark results…</source>
         <translation>打开基准测试结果(&amp;B)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="113"/>
+        <location filename="../widgets/mainwindow.cpp" line="116"/>
         <source>&amp;Reset the scene</source>
         <translation>重置场景(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="116"/>
+        <location filename="../widgets/mainwindow.cpp" line="119"/>
         <source>&amp;Settings…</source>
         <translation>设置(&amp;S)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="119"/>
+        <location filename="../widgets/mainwindow.cpp" line="122"/>
         <source>&amp;Prompts…</source>
         <translation>提示词(&amp;P)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="122"/>
+        <location filename="../widgets/mainwindow.cpp" line="125"/>
         <source>&amp;Quit</source>
         <translation>退出(&amp;Q)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="126"/>
+        <location filename="../widgets/mainwindow.cpp" line="129"/>
         <source>&amp;Edit</source>
         <translation>编辑(&amp;E)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="127"/>
+        <location filename="../widgets/mainwindow.cpp" line="130"/>
         <source>&amp;Undo graph correction</source>
         <translation>撤销图修正(&amp;U)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="130"/>
+        <location filename="../widgets/mainwindow.cpp" line="133"/>
         <source>&amp;Redo graph correction</source>
         <translation>重做图修正(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="136"/>
+        <location filename="../widgets/mainwindow.cpp" line="139"/>
         <source>Goal</source>
         <translation>目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="139"/>
+        <location filename="../widgets/mainwindow.cpp" line="142"/>
         <source>Goal: </source>
         <translation>目标：</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="146"/>
+        <location filename="../widgets/mainwindow.cpp" line="149"/>
         <source>Type the task, e.g. Put the fruits into the drawer containing only fruits</source>
         <translation>输入任务，例如：Put the fruits into the drawer containing only fruits</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="148"/>
+        <location filename="../widgets/mainwindow.cpp" line="151"/>
         <source>The goal in plain words; earlier goals and the scene&apos;s own are in the list</source>
         <translation>用自然语言描述的目标；列表中有以前的目标和场景自带的目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="158"/>
+        <location filename="../widgets/mainwindow.cpp" line="161"/>
         <source>Approve every step: nothing moves until you approve it</source>
         <translation>逐步批准：未经您批准，机器人不会动作</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="162"/>
+        <location filename="../widgets/mainwindow.cpp" line="165"/>
         <source>Mode: %1</source>
         <translation>模式：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="170"/>
+        <location filename="../widgets/mainwindow.cpp" line="173"/>
         <source>Run</source>
         <translation>运行</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="173"/>
+        <location filename="../widgets/mainwindow.cpp" line="176"/>
         <source>Run the task (Ctrl+R)</source>
         <translation>运行任务（Ctrl+R）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="178"/>
+        <location filename="../widgets/mainwindow.cpp" line="181"/>
         <source>Type a goal first, or pick the scene&apos;s own from the list.</source>
         <translation>请先输入目标，或从列表中选择场景自带的目标。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="185"/>
+        <location filename="../widgets/mainwindow.cpp" line="188"/>
         <source>Pause</source>
         <translation>暂停</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="189"/>
+        <location filename="../widgets/mainwindow.cpp" line="192"/>
         <source>Hold the next step until you resume (Ctrl+P)</source>
         <translation>在您继续之前暂停下一步（Ctrl+P）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="194"/>
+        <location filename="../widgets/mainwindow.cpp" line="197"/>
         <source>Step</source>
         <translation>单步</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="197"/>
+        <location filename="../widgets/mainwindow.cpp" line="200"/>
         <source>While paused, let exactly one step run (Ctrl+T)</source>
         <translation>暂停时只执行一步（Ctrl+T）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="199"/>
+        <location filename="../widgets/mainwindow.cpp" line="202"/>
         <source>Stop</source>
         <translation>停止</translation>
     </message>
     <message>
-        <source>Stop the robot and the run now (Esc)</source>
-        <translation type="vanished">立即停止机器人和本次运行（Esc）</translation>
-    </message>
-    <message>
-        <location filename="../widgets/mainwindow.cpp" line="207"/>
+        <location filename="../widgets/mainwindow.cpp" line="210"/>
         <source>&amp;Run</source>
         <translation>运行(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="215"/>
+        <location filename="../widgets/mainwindow.cpp" line="218"/>
         <source>&amp;Tools</source>
         <translation>工具(&amp;T)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="217"/>
+        <location filename="../widgets/mainwindow.cpp" line="220"/>
         <source>&amp;Calibrate camera…</source>
         <translation>标定相机(&amp;C)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="219"/>
+        <location filename="../widgets/mainwindow.cpp" line="222"/>
         <source>The camera&apos;s intrinsics and its pose on the robot, with a chessboard on the gripper</source>
         <translation>用夹爪上的棋盘格标定相机内参及其在机器人上的位姿</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="221"/>
+        <location filename="../widgets/mainwindow.cpp" line="224"/>
         <source>&amp;Help</source>
         <translation>帮助(&amp;H)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="222"/>
+        <location filename="../widgets/mainwindow.cpp" line="225"/>
         <source>&amp;About ExploreVLM Console</source>
         <translation>关于 ExploreVLM 控制台(&amp;A)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="234"/>
+        <location filename="../widgets/mainwindow.cpp" line="237"/>
         <source>Scene graph</source>
         <translation>场景图</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="240"/>
+        <location filename="../widgets/mainwindow.cpp" line="243"/>
         <source>Robot</source>
         <translation>机器人</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="241"/>
+        <location filename="../widgets/mainwindow.cpp" line="244"/>
         <source>The 3D view of the simulated world appears here.</source>
         <translation>仿真世界的三维视图将显示在这里。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="246"/>
+        <location filename="../widgets/mainwindow.cpp" line="249"/>
         <source>3D scene</source>
         <translation>三维场景</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="249"/>
+        <location filename="../widgets/mainwindow.cpp" line="252"/>
         <source>Plan</source>
         <translation>计划</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="250"/>
+        <location filename="../widgets/mainwindow.cpp" line="260"/>
         <source>Step approval</source>
         <translation>步骤批准</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="252"/>
+        <location filename="../widgets/mainwindow.cpp" line="262"/>
         <source>Feedback</source>
         <translation>反馈</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="253"/>
+        <location filename="../widgets/mainwindow.cpp" line="263"/>
         <source>Recorded session</source>
         <translation>录制的会话</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="260"/>
+        <location filename="../widgets/mainwindow.cpp" line="270"/>
         <source>&amp;View</source>
         <translation>视图(&amp;V)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="265"/>
+        <location filename="../widgets/mainwindow.cpp" line="275"/>
         <source>Camera: masks</source>
         <translation>相机：掩码</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="266"/>
+        <location filename="../widgets/mainwindow.cpp" line="276"/>
         <source>Camera: boxes</source>
         <translation>相机：边框</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="267"/>
+        <location filename="../widgets/mainwindow.cpp" line="277"/>
         <source>Camera: labels</source>
         <translation>相机：标签</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="268"/>
+        <location filename="../widgets/mainwindow.cpp" line="278"/>
         <source>Camera: the detector&apos;s scores</source>
         <translation>相机：检测器的分数</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="278"/>
+        <location filename="../widgets/mainwindow.cpp" line="288"/>
         <source>Camera: zoom in</source>
         <translation>相机：放大</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="280"/>
+        <location filename="../widgets/mainwindow.cpp" line="290"/>
         <source>Camera: zoom out</source>
         <translation>相机：缩小</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="282"/>
+        <location filename="../widgets/mainwindow.cpp" line="292"/>
         <source>Camera: fit</source>
         <translation>相机：适应窗口</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="289"/>
+        <location filename="../widgets/mainwindow.cpp" line="299"/>
         <source>Idle</source>
         <translation>空闲</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="291"/>
+        <location filename="../widgets/mainwindow.cpp" line="301"/>
         <source>Steps: 0</source>
         <translation>步数：0</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="292"/>
+        <location filename="../widgets/mainwindow.cpp" line="302"/>
         <source>VLM: no calls</source>
         <translation>VLM：无调用</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="296"/>
+        <location filename="../widgets/mainwindow.cpp" line="306"/>
         <source>Cancel call</source>
         <translation>取消调用</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="304"/>
-        <location filename="../widgets/mainwindow.cpp" line="716"/>
+        <location filename="../widgets/mainwindow.cpp" line="314"/>
+        <location filename="../widgets/mainwindow.cpp" line="758"/>
         <source>%1 call in flight: %2 s</source>
         <translation>%1 调用进行中：%2 秒</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="366"/>
+        <location filename="../widgets/mainwindow.cpp" line="376"/>
         <source>Approve every step</source>
         <translation>逐步批准</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="368"/>
+        <location filename="../widgets/mainwindow.cpp" line="378"/>
         <source>Approve steps on marked objects</source>
         <translation>批准涉及标记物体的步骤</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="370"/>
+        <location filename="../widgets/mainwindow.cpp" line="380"/>
         <source>Autonomous</source>
         <translation>自主</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="376"/>
+        <location filename="../widgets/mainwindow.cpp" line="386"/>
         <source>ExploreVLM Console — %1</source>
         <translation>ExploreVLM 控制台 — %1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="382"/>
+        <location filename="../widgets/mainwindow.cpp" line="392"/>
         <source>The scene&apos;s own goal</source>
         <translation>场景自带的目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="576"/>
         <location filename="../widgets/mainwindow.cpp" line="612"/>
-        <location filename="../widgets/mainwindow.cpp" line="619"/>
+        <location filename="../widgets/mainwindow.cpp" line="648"/>
+        <location filename="../widgets/mainwindow.cpp" line="655"/>
         <source>Running</source>
         <translation>运行中</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="620"/>
+        <location filename="../widgets/mainwindow.cpp" line="656"/>
         <source>Running: %1</source>
         <translation>运行中：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="596"/>
+        <location filename="../widgets/mainwindow.cpp" line="632"/>
         <source>Waiting for your approval of step %1</source>
         <translation>等待您批准第 %1 步</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="597"/>
+        <location filename="../widgets/mainwindow.cpp" line="633"/>
         <source>Step %1 waits: %2 — Approve (Ctrl+Return), Edit (Ctrl+E), Skip (Ctrl+K), Insert (Ctrl+I) or Stop (Esc)</source>
         <translation>第 %1 步等待中：%2 — 批准（Ctrl+Return）、编辑（Ctrl+E）、跳过（Ctrl+K）、插入（Ctrl+I）或停止（Esc）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="607"/>
+        <location filename="../widgets/mainwindow.cpp" line="643"/>
         <source>Paused before step %1</source>
         <translation>已在第 %1 步之前暂停</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="609"/>
+        <location filename="../widgets/mainwindow.cpp" line="645"/>
         <source>Paused before %1: press Step for one step, or Pause again to resume</source>
         <translation>已在 %1 之前暂停：按“单步”执行一步，或再次按“暂停”继续</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="570"/>
-        <location filename="../widgets/mainwindow.cpp" line="574"/>
+        <location filename="../widgets/mainwindow.cpp" line="606"/>
+        <location filename="../widgets/mainwindow.cpp" line="610"/>
         <source>Steps: %1</source>
         <translation>步数：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="203"/>
+        <location filename="../widgets/mainwindow.cpp" line="206"/>
         <source>Stop the robot and the run now (Esc). Not a safety function: the pendant&apos;s emergency stop is.</source>
         <translation>立即停止机器人和本次运行（Esc）。这不是安全功能：示教器上的急停才是。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="630"/>
+        <location filename="../widgets/mainwindow.cpp" line="666"/>
         <source>Finished: %1</source>
         <translation>已结束：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="632"/>
+        <location filename="../widgets/mainwindow.cpp" line="668"/>
         <source>Finished after %1 steps: %2</source>
         <translation>%1 步后结束：%2</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="635"/>
+        <location filename="../widgets/mainwindow.cpp" line="671"/>
         <source>Done in %1 steps: %2</source>
         <translation>%1 步完成：%2</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="638"/>
+        <location filename="../widgets/mainwindow.cpp" line="674"/>
         <source>Stopped after %1 steps. The robot holds still; press Run to go on from here, or File › Reset the scene to start over.</source>
         <translation>%1 步后已停止。机器人保持静止；按“运行”从此处继续，或通过 文件 › 重置场景 重新开始。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="643"/>
+        <location filename="../widgets/mainwindow.cpp" line="679"/>
         <source>The planner judges the goal impossible: %1. Check the goal&apos;s wording and the scene graph, then run again.</source>
         <translation>规划器判断目标无法实现：%1。请检查目标的表述和场景图，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="649"/>
+        <location filename="../widgets/mainwindow.cpp" line="685"/>
         <source>The run hit its limit (%1). Look at the feedback for steps that keep failing; raise the limit in Settings if the task is long.</source>
         <translation>运行达到上限（%1）。请在反馈中查看反复失败的步骤；如果任务较长，请在设置中提高上限。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="654"/>
+        <location filename="../widgets/mainwindow.cpp" line="690"/>
         <source>The robot faulted: %1. Clear the fault on the robot, then reset the scene or run again.</source>
         <translation>机器人故障：%1。请清除机器人上的故障，然后重置场景或重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="659"/>
+        <location filename="../widgets/mainwindow.cpp" line="695"/>
         <source>The planner could not go on: %1. Nothing was executed for it. Check the goal, the VLM settings or the prompts, then run again.</source>
         <translation>规划器无法继续：%1。未因此执行任何动作。请检查目标、VLM 设置或提示词，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="664"/>
+        <location filename="../widgets/mainwindow.cpp" line="700"/>
         <source>Perception failed: %1. Nothing moved. Check the camera and the VLM settings, or switch perception to offline in Settings.</source>
         <translation>感知失败：%1。机器人未动作。请检查相机和 VLM 设置，或在设置中将感知切换为离线。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="669"/>
+        <location filename="../widgets/mainwindow.cpp" line="705"/>
         <source>The validator could not judge the last step: %1. Nothing moved after it. Check the VLM settings or the validator&apos;s prompt, or switch the validator to offline in Settings, then run again.</source>
         <translation>验证器无法判断上一步：%1。此后没有任何动作。请检查 VLM 设置或验证器的提示词，或在设置中将验证器切换为离线，然后重新运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="675"/>
+        <location filename="../widgets/mainwindow.cpp" line="711"/>
+        <source>The validator could not tell whether the last step worked: %1. Look at the camera, correct the scene graph if it is wrong, and press Run to go on from here.</source>
+        <translation>验证器无法判断上一步是否成功：%1。请查看相机画面，如场景图有误请更正，然后按“运行”从此处继续。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="717"/>
         <source>The planner gave up on a step that kept failing: %1. The goal may still be reachable: look at why the step fails (the feedback), fix the scene or the robot, and press Run to go on from here.</source>
         <translation>规划器放弃了一个反复失败的步骤：%1。目标可能仍可达成：查看该步骤失败的原因（反馈），修正场景或机器人，然后按“运行”从这里继续。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="700"/>
+        <location filename="../widgets/mainwindow.cpp" line="742"/>
         <source>VLM: %1 calls, %2 + %3 tokens, $%4</source>
         <translation>VLM：%1 次调用，%2 + %3 个 token，$%4</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="756"/>
+        <location filename="../widgets/mainwindow.cpp" line="798"/>
         <source>Quit while a task runs?</source>
         <translation>任务运行中，确定退出？</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="757"/>
+        <location filename="../widgets/mainwindow.cpp" line="799"/>
         <source>A task is running. Quitting stops the robot and ends the run.</source>
         <translation>有任务正在运行。退出将停止机器人并结束运行。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="773"/>
+        <location filename="../widgets/mainwindow.cpp" line="815"/>
         <source>Open a recorded session</source>
         <translation>打开录制的会话</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="796"/>
+        <location filename="../widgets/mainwindow.cpp" line="838"/>
         <source>Open benchmark results (a bench tables folder)</source>
         <translation>打开基准测试结果（bench tables 输出的文件夹）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="816"/>
+        <location filename="../widgets/mainwindow.cpp" line="858"/>
         <source>A task is running; stop it before opening a recorded session.</source>
         <translation>有任务正在运行；请先停止，再打开录制的会话。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="826"/>
+        <location filename="../widgets/mainwindow.cpp" line="868"/>
         <source>Showing a recorded session: step through it in the Recorded session panel. Press Run to work on the live scene again.</source>
         <translation>正在显示录制的会话：请在“录制的会话”面板中逐步查看。按“运行”回到实时场景。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="832"/>
+        <location filename="../widgets/mainwindow.cpp" line="874"/>
         <source>About ExploreVLM Console</source>
         <translation>关于 ExploreVLM 控制台</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="833"/>
+        <location filename="../widgets/mainwindow.cpp" line="875"/>
         <source>&lt;p&gt;&lt;b&gt;ExploreVLM Console&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;Closed-loop robot task planning with vision-language models: scene graph, dual-stage planner with self-reflection, and an execution validator after every step.&lt;/p&gt;</source>
         <translation>&lt;p&gt;&lt;b&gt;ExploreVLM 控制台&lt;/b&gt; %1&lt;/p&gt;&lt;p&gt;基于视觉语言模型的闭环机器人任务规划：场景图、带自我反思的双阶段规划器，以及每一步之后的执行验证器。&lt;/p&gt;</translation>
     </message>
@@ -1362,10 +1352,6 @@
         <location filename="../widgets/resultswindow.cpp" line="54"/>
         <source>%1 cannot be read (%2): run bench tables again to rewrite it.</source>
         <translation>无法读取 %1（%2）：请重新运行 bench tables 以重写它。</translation>
-    </message>
-    <message>
-        <source>no cells</source>
-        <translation type="vanished">没有单元格</translation>
     </message>
     <message>
         <location filename="../widgets/resultswindow.cpp" line="65"/>
@@ -1530,145 +1516,155 @@
 <context>
     <name>evlm::widgets::SceneGraphView</name>
     <message>
-        <location filename="../widgets/graphview.cpp" line="137"/>
+        <location filename="../widgets/graphview.cpp" line="139"/>
         <source>The scene graph appears after the first frame.</source>
         <translation>场景图将在第一帧之后显示。</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="283"/>
+        <location filename="../widgets/graphview.cpp" line="313"/>
+        <source>Held by the gripper, out of view; last seen in frame %1</source>
+        <translation>由夹爪握持，不在视野内；最后一次见于第 %1 帧</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="314"/>
+        <source>Remembered, not seen now; last seen in frame %1</source>
+        <translation>记忆中的物体，当前未看到；最后一次见于第 %1 帧</translation>
+    </message>
+    <message>
+        <location filename="../widgets/graphview.cpp" line="323"/>
         <source>Steps on it need approval</source>
         <translation>涉及它的步骤需要批准</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="358"/>
+        <location filename="../widgets/graphview.cpp" line="398"/>
         <source>Edit %1…</source>
         <translation>编辑 %1…</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="360"/>
+        <location filename="../widgets/graphview.cpp" line="400"/>
         <source>Add a relation from %1…</source>
         <translation>添加从 %1 出发的关系…</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="363"/>
+        <location filename="../widgets/graphview.cpp" line="403"/>
         <source>Remove %1</source>
         <translation>删除 %1</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="371"/>
+        <location filename="../widgets/graphview.cpp" line="411"/>
         <source>Unmark %1 (no approval needed)</source>
         <translation>取消标记 %1（无需批准）</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="372"/>
+        <location filename="../widgets/graphview.cpp" line="412"/>
         <source>Mark %1: steps on it need approval</source>
         <translation>标记 %1：涉及它的步骤需要批准</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="376"/>
+        <location filename="../widgets/graphview.cpp" line="416"/>
         <source>Remove the relation &quot;%1&quot;</source>
         <translation>删除关系“%1”</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="383"/>
+        <location filename="../widgets/graphview.cpp" line="423"/>
         <source>Add an object…</source>
         <translation>添加物体…</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="384"/>
+        <location filename="../widgets/graphview.cpp" line="424"/>
         <source>Fit the graph to the panel</source>
         <translation>使图适应面板</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="398"/>
-        <location filename="../widgets/graphview.cpp" line="434"/>
+        <location filename="../widgets/graphview.cpp" line="438"/>
+        <location filename="../widgets/graphview.cpp" line="478"/>
         <source>Correct %1</source>
         <translation>修正 %1</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="403"/>
+        <location filename="../widgets/graphview.cpp" line="443"/>
         <source>not applicable</source>
         <translation>不适用</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="404"/>
+        <location filename="../widgets/graphview.cpp" line="444"/>
         <source>open</source>
         <translation>打开</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="405"/>
+        <location filename="../widgets/graphview.cpp" line="445"/>
         <source>closed</source>
         <translation>关闭</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="408"/>
+        <location filename="../widgets/graphview.cpp" line="448"/>
         <source>key=value; key=value</source>
         <translation>键=值; 键=值</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="409"/>
-        <location filename="../widgets/graphview.cpp" line="451"/>
+        <location filename="../widgets/graphview.cpp" line="449"/>
+        <location filename="../widgets/graphview.cpp" line="495"/>
         <source>Category</source>
         <translation>类别</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="410"/>
-        <location filename="../widgets/graphview.cpp" line="452"/>
+        <location filename="../widgets/graphview.cpp" line="450"/>
+        <location filename="../widgets/graphview.cpp" line="496"/>
         <source>Colour</source>
         <translation>颜色</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="411"/>
+        <location filename="../widgets/graphview.cpp" line="451"/>
         <source>State</source>
         <translation>状态</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="412"/>
+        <location filename="../widgets/graphview.cpp" line="452"/>
         <source>Attributes</source>
         <translation>属性</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="435"/>
+        <location filename="../widgets/graphview.cpp" line="479"/>
         <source>The category must be one word (letters, digits, _ or -), such as &quot;apple&quot;. Nothing was changed.</source>
         <translation>类别必须是一个词（字母、数字、_ 或 -），例如“apple”。未做任何更改。</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="444"/>
+        <location filename="../widgets/graphview.cpp" line="488"/>
         <source>Add an object the camera missed</source>
         <translation>添加相机漏检的物体</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="447"/>
+        <location filename="../widgets/graphview.cpp" line="491"/>
         <source>one word, e.g. spoon_1</source>
         <translation>一个词，例如 spoon_1</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="450"/>
+        <location filename="../widgets/graphview.cpp" line="494"/>
         <source>Id</source>
         <translation>标识</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="462"/>
+        <location filename="../widgets/graphview.cpp" line="506"/>
         <source>Add an object</source>
         <translation>添加物体</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="463"/>
+        <location filename="../widgets/graphview.cpp" line="507"/>
         <source>The id and the category must each be one word, and the id must be new. Nothing was added.</source>
         <translation>标识和类别都必须是一个词，且标识不能重复。未添加任何内容。</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="472"/>
+        <location filename="../widgets/graphview.cpp" line="516"/>
         <source>Add a relation from %1</source>
         <translation>添加从 %1 出发的关系</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="484"/>
+        <location filename="../widgets/graphview.cpp" line="528"/>
         <source>%1 is</source>
         <translation>%1 位于</translation>
     </message>
     <message>
-        <location filename="../widgets/graphview.cpp" line="485"/>
+        <location filename="../widgets/graphview.cpp" line="529"/>
         <source>of / to</source>
         <translation>参照物</translation>
     </message>
@@ -1767,10 +1763,6 @@
         <translation>仿真 UR5（配 Robotiq 2F-85）</translation>
     </message>
     <message>
-        <source>UR5 at an address (driver not in this build)</source>
-        <translation type="vanished">指定地址的 UR5（本版本不含驱动）</translation>
-    </message>
-    <message>
         <location filename="../widgets/settingsdialog.cpp" line="65"/>
         <source>UR5 (CB3 or e-Series) with Robotiq 2F-85 at an address</source>
         <translation>指定地址的 UR5（CB3 或 e-Series）及 Robotiq 2F-85</translation>
@@ -1799,10 +1791,6 @@
         <location filename="../widgets/settingsdialog.cpp" line="87"/>
         <source>Simulated RealSense D435</source>
         <translation>仿真 RealSense D435</translation>
-    </message>
-    <message>
-        <source>RealSense D435 (driver not in this build)</source>
-        <translation type="vanished">RealSense D435（本版本不含驱动）</translation>
     </message>
     <message>
         <location filename="../widgets/settingsdialog.cpp" line="158"/>
@@ -2211,18 +2199,6 @@
         <translation>请填写 UR5 的地址（explorevlm-cli ur-emulator 为 127.0.0.1）。</translation>
     </message>
     <message>
-        <source>The UR5 at %1 (ports +%2); until the RealSense reader is in this build the simulated camera watches an emulated UR&apos;s scene (explorevlm-cli ur-emulator --scene).</source>
-        <translation type="vanished">位于 %1 的 UR5（端口 +%2）；在本版本加入 RealSense 读取之前，由仿真相机观察仿真 UR 的场景（explorevlm-cli ur-emulator --scene）。</translation>
-    </message>
-    <message>
-        <source>The RealSense driver is not in this build: runs need the simulated camera.</source>
-        <translation type="vanished">本版本不含 RealSense 驱动：运行需要使用仿真相机。</translation>
-    </message>
-    <message>
-        <source>The UR5 and RealSense drivers are not in this build: runs need the simulated robot and camera.</source>
-        <translation type="vanished">本版本不含 UR5 和 RealSense 驱动：运行需要仿真机器人和相机。</translation>
-    </message>
-    <message>
         <location filename="../widgets/settingsdialog.cpp" line="435"/>
         <source>VLM: %1 at %2, key %3.</source>
         <translation>VLM：%1，地址 %2，密钥 %3。</translation>
@@ -2279,6 +2255,39 @@
         <location filename="../widgets/approvalpanel.cpp" line="105"/>
         <source>The scene graph has no objects to act on.</source>
         <translation>场景图中没有可操作的物体。</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::widgets::VerdictQuestionPanel</name>
+    <message>
+        <location filename="../widgets/verdictquestion.cpp" line="16"/>
+        <source>&amp;Yes, it worked</source>
+        <translation>是，成功了(&amp;Y)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/verdictquestion.cpp" line="17"/>
+        <source>&amp;No, it did not</source>
+        <translation>否，没有成功(&amp;N)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/verdictquestion.cpp" line="18"/>
+        <source>Not &amp;sure: look again</source>
+        <translation>不确定：再看一次(&amp;S)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/verdictquestion.cpp" line="21"/>
+        <source>The validator cannot tell</source>
+        <translation>验证器无法判断</translation>
+    </message>
+    <message>
+        <location filename="../widgets/verdictquestion.cpp" line="53"/>
+        <source>Step %1: %2 The sub-goal: %3. Look at the robot and the scene, then answer.</source>
+        <translation>第 %1 步：%2 子目标：%3。请查看机器人和场景后回答。</translation>
+    </message>
+    <message>
+        <location filename="../widgets/verdictquestion.cpp" line="57"/>
+        <source>Why the validator cannot tell, after %1 looks: %2</source>
+        <translation>观察 %1 次后验证器仍无法判断的原因：%2</translation>
     </message>
 </context>
 <context>

@@ -1,6 +1,7 @@
 # The operator's views: views of engine models, no loop logic.
 qt_add_library(evlm_widgets STATIC
     approvalpanel.cpp approvalpanel.h
+    verdictquestion.cpp verdictquestion.h
     calibrationwizard.cpp calibrationwizard.h
     cameraview.cpp cameraview.h
     consolemodel.cpp consolemodel.h

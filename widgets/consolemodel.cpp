@@ -115,6 +115,18 @@ void ConsoleModel::setHeldByPause(const StepProposal& proposal) {
     emit approvalChanged();
 }
 
+void ConsoleModel::setQuestion(const VerdictQuestion& question) {
+    m_question = question;
+    emit questionChanged();
+}
+
+void ConsoleModel::clearQuestion() {
+    if (m_question) {
+        m_question.reset();
+        emit questionChanged();
+    }
+}
+
 void ConsoleModel::clearAwaiting() {
     if (!m_awaiting && !m_held) {
         return;
@@ -136,6 +148,10 @@ void ConsoleModel::finish(const RunResult& result) {
     m_awaiting.reset();
     m_held.reset();
     m_vlmModule.clear();
+    if (m_question) {
+        m_question.reset();
+        emit questionChanged();
+    }
     emit approvalChanged();
     emit vlmChanged();
     emit runStateChanged();

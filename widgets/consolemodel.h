@@ -43,6 +43,8 @@ public:
     const std::optional<StepProposal>& proposal() const { return m_proposal; }
     /// The proposal waiting for the operator's decision, if one is.
     const std::optional<StepProposal>& awaiting() const { return m_awaiting; }
+    /// The question put to the operator (the validator could not tell), while it waits.
+    const std::optional<VerdictQuestion>& question() const { return m_question; }
     /// The step held by pause, if one is (and none waits for approval).
     const std::optional<StepProposal>& heldByPause() const { return m_held; }
     /// Proposals that have waited for approval since the model was made.
@@ -79,6 +81,8 @@ public slots:
     void setAwaitingApproval(const evlm::StepProposal& proposal);
     void setHeldByPause(const evlm::StepProposal& proposal);
     void clearAwaiting();
+    void setQuestion(const evlm::VerdictQuestion& question);
+    void clearQuestion();
     void addExecuted(const evlm::StepRecord& record);
     void finish(const evlm::RunResult& result);
     /// No run, and no result to show (a window just made).
@@ -110,6 +114,8 @@ signals:
     void proposalChanged();
     /// The proposal waiting for approval or held by pause appeared or went.
     void approvalChanged();
+    /// A question for the operator appeared or went.
+    void questionChanged();
     void historyReset();
     void stepAdded(const evlm::StepRecord& record);
     void runStateChanged();
@@ -125,6 +131,7 @@ private:
 
     FrameSnapshot m_frame;
     bool m_hasFrame = false;
+    std::optional<VerdictQuestion> m_question;
     SceneGraph m_perceived;
     SceneGraph m_graph;
     bool m_hasGraph = false;

@@ -1,5 +1,7 @@
 #include "widgets/graphview.h"
 
+#include "engine/belief.h"
+
 #include <QComboBox>
 #include <QContextMenuEvent>
 #include <QDialog>
@@ -277,10 +279,14 @@ void SceneGraphView::rebuild() {
             border.setColor(QColor(200, 30, 30));
             border.setWidthF(2.5);
         }
-        auto* box = scene()->addRect(r, border, palette().color(QPalette::Base));
-        box->setToolTip(
-            QString::fromStdString(n.id) + QLatin1Char('\n') + attributesText(n.attributes) +
-            (isMarked ? QLatin1Char('\n') + tr("Steps on it need approval") : QString()));
+        const bool remembered = Belief::isRemembered(n);
+        if (remembered && !isChanged && !isMarked) {
+            border.setStyle(Qt::DashLine);
+            border.setColor(QColor(140, 140, 150));
+        }
+        auto* box = scene()->addRect(
+            r, border, palette().color(remembered ? QPalette::AlternateBase : QPalette::Base));
+        box->setToolTip(nodeToolTip(n.id));
         scene()->addRect(QRectF(r.left() + 6, r.top() + 8, 10, 10), QPen(Qt::black, 0.5),
                          colorFromName(n.color));
         auto* label = scene()->addSimpleText(nodeText(n));
@@ -291,6 +297,40 @@ void SceneGraphView::rebuild() {
     if (!m_userZoomed) {
         fit();
     }
+}
+
+QString SceneGraphView::nodeToolTip(const std::string& id) const {
+    const SceneNode* n = m_graph.node(id);
+    if (!n) {
+        return {};
+    }
+    std::map<std::string, std::string> shown = n->attributes;
+    QString belief;
+    if (Belief::isRemembered(*n)) {
+        const auto why = shown.find("why_unseen");
+        belief =
+            QLatin1Char('\n') +
+            (shown["seen"] == "held" ? tr("Held by the gripper, out of view; last seen in frame %1")
+                                     : tr("Remembered, not seen now; last seen in frame %1"))
+                .arg(Belief::lastSeenOf(*n)) +
+            (why != shown.end() ? QStringLiteral(" (%1)").arg(QString::fromStdString(why->second))
+                                : QString());
+        shown.erase("seen");
+        shown.erase("last_seen");
+        shown.erase("why_unseen");
+    }
+    return QString::fromStdString(n->id) + belief + QLatin1Char('\n') + attributesText(shown) +
+           (m_marked.count(id) ? QLatin1Char('\n') + tr("Steps on it need approval") : QString());
+}
+
+std::set<std::string> SceneGraphView::rememberedNodes() const {
+    std::set<std::string> out;
+    for (const auto& n : m_graph.nodes) {
+        if (Belief::isRemembered(n)) {
+            out.insert(n.id);
+        }
+    }
+    return out;
 }
 
 void SceneGraphView::fit() {
@@ -422,6 +462,10 @@ void SceneGraphView::editNode(const std::string& id) {
     std::map<std::string, std::string> attrs;
     if (auto size = n->attributes.find("size"); size != n->attributes.end()) {
         attrs[size->first] = size->second;
+    }
+    // What the belief says of it (remembered, since when) is no attribute of the object's.
+    for (const char* belief : {"seen", "last_seen", "why_unseen"}) {
+        attrs.erase(belief);
     }
     for (const QString& pair : attributes->text().split(QLatin1Char(';'), Qt::SkipEmptyParts)) {
         const auto kv = pair.split(QLatin1Char('='));

@@ -29,6 +29,11 @@ public:
     const std::set<std::string>& changedNodes() const { return m_changed; }
     /// The scene position of a node's box, for tests and for keeping the layout in view.
     QRectF nodeRect(const std::string& id) const;
+    /// What a node's tooltip says (its id, attributes, and for a remembered node since when).
+    QString nodeToolTip(const std::string& id) const;
+    /// Ids of the nodes drawn as remembered (the belief keeps them; this frame does not show
+    /// them): a dashed, greyed box.
+    std::set<std::string> rememberedNodes() const;
 
     void setMarkedObjects(const std::set<std::string>& ids);
     void setEditable(bool editable) { m_editable = editable; }

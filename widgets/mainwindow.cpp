@@ -9,6 +9,7 @@
 #include "widgets/resultswindow.h"
 #include "widgets/robotstatusview.h"
 #include "widgets/sessionplayer.h"
+#include "widgets/verdictquestion.h"
 
 #include <QAction>
 #include <QApplication>
@@ -83,6 +84,7 @@ MainWindow::MainWindow(QWidget* parent)
     m_plan = new PlanView;
     m_feedback = new FeedbackView;
     m_approval = new ApprovalPanel;
+    m_question = new VerdictQuestionPanel;
     m_robot = new RobotStatusView;
     m_player = new SessionPlayer(*this);
     createActions();
@@ -93,6 +95,7 @@ MainWindow::MainWindow(QWidget* parent)
     bindModel();
     connect(m_approval, &ApprovalPanel::decided, this, &MainWindow::decisionMade);
     connect(m_approval, &ApprovalPanel::stopRequested, this, &MainWindow::stopRequested);
+    connect(m_question, &VerdictQuestionPanel::answered, this, &MainWindow::verdictAnswered);
     restoreLayout();
     setRunning(false);
     setApprovalMode(ApprovalMode::EveryStep);
@@ -247,7 +250,14 @@ void MainWindow::createDocks() {
     tabifyDockWidget(robot, m_sceneDock);
     robot->raise();
     QDockWidget* plan = dock(m_plan, tr("Plan"), "dockPlan", Qt::LeftDockWidgetArea);
-    m_approvalDock = dock(m_approval, tr("Step approval"), "dockApproval", Qt::LeftDockWidgetArea);
+    // The question the validator cannot settle waits above the step approval, in the same dock.
+    auto* approvalArea = new QWidget;
+    auto* approvalLayout = new QVBoxLayout(approvalArea);
+    approvalLayout->setContentsMargins(0, 0, 0, 0);
+    approvalLayout->addWidget(m_question);
+    approvalLayout->addWidget(m_approval, 1);
+    m_approvalDock =
+        dock(approvalArea, tr("Step approval"), "dockApproval", Qt::LeftDockWidgetArea);
     QDockWidget* feedback =
         dock(m_feedback, tr("Feedback"), "dockFeedback", Qt::BottomDockWidgetArea);
     m_playerDock = dock(m_player, tr("Recorded session"), "dockSession", Qt::BottomDockWidgetArea);
@@ -541,8 +551,34 @@ void MainWindow::showFinished(const RunResult& r) {
     m_model->finish(r);
 }
 
+void MainWindow::showQuestion() {
+    const auto& q = m_model->question();
+    if (!q) {
+        m_question->clear();
+        return;
+    }
+    // The camera's last frame around the objects the question is about.
+    const cv::Mat& rgb = m_model->frame().frame.rgb;
+    QImage frame;
+    if (!rgb.empty() && rgb.type() == CV_8UC3) {
+        frame = QImage(rgb.data, rgb.cols, rgb.rows, static_cast<qsizetype>(rgb.step),
+                       QImage::Format_RGB888)
+                    .copy();
+    }
+    std::vector<ImageBox> boxes;
+    for (const std::string& id : q->objects) {
+        if (const SceneNode* n = m_model->graph().node(id); n && n->box) {
+            boxes.push_back(*n->box);
+        }
+    }
+    m_question->ask(*q, cropAround(frame, boxes));
+    m_approvalDock->show();
+    m_approvalDock->raise();
+}
+
 void MainWindow::bindModel() {
     ConsoleModel* m = m_model;
+    connect(m, &ConsoleModel::questionChanged, this, &MainWindow::showQuestion);
     connect(m, &ConsoleModel::frameChanged, this, [this, m] { m_camera->setFrame(m->frame()); });
     connect(m, &ConsoleModel::graphChanged, this, [this, m](bool newStep) {
         if (newStep) {
@@ -669,6 +705,12 @@ void MainWindow::onRunStateChanged() {
         showError(tr("The validator could not judge the last step: %1. Nothing moved after it. "
                      "Check the VLM settings or the validator's prompt, or switch the validator "
                      "to offline in Settings, then run again.")
+                      .arg(message));
+        break;
+    case RunOutcome::Uncertain:
+        showError(tr("The validator could not tell whether the last step worked: %1. Look at "
+                     "the camera, correct the scene graph if it is wrong, and press Run to go "
+                     "on from here.")
                       .arg(message));
         break;
     case RunOutcome::GaveUp:

@@ -25,6 +25,7 @@ class QUndoStack;
 namespace evlm::widgets {
 
 class ApprovalPanel;
+class VerdictQuestionPanel;
 class CameraView;
 class ConsoleModel;
 class FeedbackView;
@@ -48,6 +49,7 @@ public:
     PlanView* planView() const { return m_plan; }
     FeedbackView* feedbackView() const { return m_feedback; }
     ApprovalPanel* approvalPanel() const { return m_approval; }
+    VerdictQuestionPanel* questionPanel() const { return m_question; }
     RobotStatusView* robotStatus() const { return m_robot; }
     SessionPlayer* sessionPlayer() const { return m_player; }
     /// Opens a recorded session in the panels; refused while a task runs. False with the
@@ -126,6 +128,8 @@ signals:
     void stepRequested();
     void stopRequested();
     void decisionMade(int serial, const evlm::Decision& decision);
+    /// The operator's answer to the question the validator could not settle.
+    void verdictAnswered(evlm::OperatorVerdict verdict);
     void approvalModeChanged(evlm::ApprovalMode mode);
     void cancelVlmRequested();
     void resetSceneRequested();
@@ -142,6 +146,7 @@ private:
     void createDocks();
     void createStatusBar();
     void bindModel();
+    void showQuestion();
     void onApprovalChanged();
     void onRunStateChanged();
     void onVlmChanged();
@@ -163,6 +168,7 @@ private:
     PlanView* m_plan;
     FeedbackView* m_feedback;
     ApprovalPanel* m_approval;
+    VerdictQuestionPanel* m_question;
     RobotStatusView* m_robot;
     SessionPlayer* m_player;
     QDockWidget* m_playerDock = nullptr;

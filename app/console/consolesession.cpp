@@ -209,6 +209,7 @@ ConsoleSession::ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSett
     connect(&window, &widgets::MainWindow::pauseRequested, this, &ConsoleSession::setPaused);
     connect(&window, &widgets::MainWindow::stepRequested, this, &ConsoleSession::stepOnce);
     connect(&window, &widgets::MainWindow::decisionMade, this, &ConsoleSession::decide);
+    connect(&window, &widgets::MainWindow::verdictAnswered, this, &ConsoleSession::answerQuestion);
     // The operator's corrections and marks live in the console's model; the loop reads the
     // corrections through m_corrections (thread-safe), the gate gets the marks.
     connect(window.model(), &widgets::ConsoleModel::correctionsChanged, this,
@@ -237,6 +238,11 @@ ConsoleSession::ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSett
                 }
             },
             Qt::QueuedConnection);
+    });
+    m_gate.setQuestionObserver([m = window.model()](const VerdictQuestion& q) {
+        // On the loop's thread: the question reaches the panel on the GUI thread.
+        QMetaObject::invokeMethod(
+            m, [m, q] { m->setQuestion(q); }, Qt::QueuedConnection);
     });
     widgets::ControllerPanel* panel = window.robotStatus()->controllerPanel();
     connect(panel, &widgets::ControllerPanel::powerOnRequested, this, [this] {
@@ -743,7 +749,8 @@ void ConsoleSession::run(const QString& goal) {
     connect(m_worker.get(), &LoopWorker::frameCaptured, model, &widgets::ConsoleModel::setFrame);
     connect(m_worker.get(), &LoopWorker::frameCaptured, this,
             &ConsoleSession::showDetectorExchange);
-    connect(m_worker.get(), &LoopWorker::graphPerceived, model,
+    // The scene graph panel shows what the loop believes: remembered objects drawn apart.
+    connect(m_worker.get(), &LoopWorker::graphBelieved, model,
             &widgets::ConsoleModel::setPerceived);
     connect(m_worker.get(), &LoopWorker::planUpdated, model, &widgets::ConsoleModel::setPlan);
     connect(m_worker.get(), &LoopWorker::stepProposed, model, &widgets::ConsoleModel::setProposal);
@@ -836,6 +843,13 @@ void ConsoleSession::decide(int serial, const Decision& decision) {
         m_window.model()->clearAwaiting();
     } else {
         m_window.setStatusText(tr("That step no longer waits for a decision."));
+    }
+}
+
+void ConsoleSession::answerQuestion(OperatorVerdict verdict) {
+    m_window.model()->clearQuestion();
+    if (!m_gate.answer(verdict)) {
+        m_window.setStatusText(tr("No question waits for an answer."));
     }
 }
 

@@ -101,6 +101,8 @@ public slots:
     void setPaused(bool paused);
     void stepOnce();
     void decide(int serial, const evlm::Decision& decision);
+    /// The operator's verdict on a step the validator could not tell.
+    void answerQuestion(evlm::OperatorVerdict verdict);
     void setCorrections(const std::vector<evlm::GraphCorrection>& corrections);
     void setMarkedObjects(const std::set<std::string>& ids);
     void setApprovalMode(evlm::ApprovalMode mode);

@@ -217,6 +217,66 @@ std::string format3(const Eigen::Vector3d& v) {
     return buffer;
 }
 
+/// The colour of an object's own surface as the camera shows it: the mask's pixels away from its
+/// edge (a mask eroded, dilated or bleeding into a neighbour takes in the background or the
+/// neighbour there) and off the robot, and of those the well-lit ones (shading darkens the
+/// sides: a white box's side reads gray) short of the brightest few (highlights). Named in the
+/// palette of colorName; empty without pixels.
+std::string surfaceColour(const Frame& frame, const Detection& d, int step) {
+    if (frame.rgb.empty() || frame.rgb.type() != CV_8UC3) {
+        return {};
+    }
+    const cv::Mat& mask = d.mask;
+    const bool robot = frame.robotMask.type() == CV_8UC1 && frame.robotMask.size() == mask.size();
+    auto inMask = [&](int v, int u) {
+        return v >= 0 && u >= 0 && v < mask.rows && u < mask.cols &&
+               mask.at<std::uint8_t>(v, u) != 0 &&
+               !(robot && frame.robotMask.at<std::uint8_t>(v, u));
+    };
+    // Away from the edge by a few pixels: how far a detector's mask strays (d435: 2 px, a
+    // neighbour's strip 5 px), less for a small mask.
+    const int reach = std::clamp(std::min(d.box.width, d.box.height) / 8, 1, 4);
+    struct Sample {
+        float value;
+        cv::Vec3b rgb;
+    };
+    std::vector<Sample> inner;
+    std::vector<Sample> all;
+    for (int v = d.box.y; v < d.box.y + d.box.height; v += step) {
+        for (int u = d.box.x; u < d.box.x + d.box.width; u += step) {
+            if (!inMask(v, u)) {
+                continue;
+            }
+            const cv::Vec3b px = frame.rgb.at<cv::Vec3b>(v, u);
+            const Sample sample{static_cast<float>(std::max({px[0], px[1], px[2]})), px};
+            all.push_back(sample);
+            if (inMask(v - reach, u) && inMask(v + reach, u) && inMask(v, u - reach) &&
+                inMask(v, u + reach) && inMask(v - reach, u - reach) &&
+                inMask(v + reach, u + reach) && inMask(v - reach, u + reach) &&
+                inMask(v + reach, u - reach)) {
+                inner.push_back(sample);
+            }
+        }
+    }
+    std::vector<Sample>& use = inner.size() >= 8 ? inner : all;
+    if (use.empty()) {
+        return {};
+    }
+    std::sort(use.begin(), use.end(),
+              [](const Sample& a, const Sample& b) { return a.value < b.value; });
+    // The well-lit half, short of the brightest 3 %.
+    const std::size_t from = use.size() / 2;
+    const std::size_t to = std::max(from + 1, use.size() - use.size() * 3 / 100);
+    double r = 0, g = 0, b = 0;
+    for (std::size_t i = from; i < to; ++i) {
+        r += use[i].rgb[0];
+        g += use[i].rgb[1];
+        b += use[i].rgb[2];
+    }
+    const double n = static_cast<double>(to - from);
+    return colorName(r / n, g / n, b / n);
+}
+
 } // namespace
 
 std::string colorName(double r, double g, double b) {
@@ -519,7 +579,6 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         s.detection = di;
         s.category = categoryOf(d.label);
         s.imageBox = d.box;
-        double sr = 0, sg = 0, sb = 0;
         int colored = 0;
         const int step = std::max(1, m_options.pixelStep);
         // The mask's samples on a grid, so that those on one surface can be told from those
@@ -540,10 +599,6 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
                     continue;
                 }
                 if (!frame.rgb.empty()) {
-                    const cv::Vec3b px = frame.rgb.at<cv::Vec3b>(v, u);
-                    sr += px[0];
-                    sg += px[1];
-                    sb += px[2];
                     ++colored;
                 }
                 const float z = frame.depth.empty() ? 0.0f : frame.depth.at<float>(v, u);
@@ -565,7 +620,7 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         if (s.points.size() < 3) {
             continue; // no depth on this instance: it cannot be placed in 3D
         }
-        s.color = colored ? colorName(sr / colored, sg / colored, sb / colored) : std::string();
+        s.color = colored ? surfaceColour(frame, d, step) : std::string();
         if (m_kb.isA(s.category, "openable")) {
             s.handle = takeHandle(s.points);
         }

@@ -1,5 +1,6 @@
 #include "engine/offline/graphvalidator.h"
 
+#include "engine/belief.h"
 #include "engine/knowledgebase.h"
 
 #include <algorithm>
@@ -44,7 +45,11 @@ Feedback GraphValidator::validate(const ValidationInput& in) {
     const std::string name = toText(step);
     const std::string x = step.object.id;
     const SceneNode* before = in.before.node(x);
+    // What the camera shows after the step: a node the belief only remembers is no sight of it.
     const SceneNode* after = in.after.node(x);
+    if (after && Belief::isRemembered(*after)) {
+        after = nullptr;
+    }
     const GraphDiff diff = diffGraphs(in.before, in.after);
     bool ok = false;
     std::string why;
@@ -56,6 +61,10 @@ Feedback GraphValidator::validate(const ValidationInput& in) {
         if (!before) {
             why = x + " was not in the scene graph before the step";
             reason = ReasonCategory::PlanLogic;
+        } else if (!after && !in.holdingAfter && in.look == 1) {
+            return Feedback::cannotTell(name + ": " + x +
+                                        " is not seen after the step and the gripper cannot "
+                                        "say whether it holds it");
         } else if (!after) {
             // Gone from view: lifted out of the camera's sight, unless the gripper says it
             // holds nothing (the detector missed an object that never moved).
@@ -107,8 +116,15 @@ Feedback GraphValidator::validate(const ValidationInput& in) {
                                 })) {
             // Not visible from here is not "not there": the gripper let go of it at the target,
             // whose inside (a drawer under an open one, a shelf behind a door) the camera does
-            // not see. The planner remembers it there; a later look that shows the place empty
-            // says otherwise.
+            // not see. One frame may only have missed it: a second look must agree first. The
+            // planner then remembers it there; a later look that shows the place empty says
+            // otherwise.
+            if (in.look == 1) {
+                return Feedback::cannotTell(name + ": " + x +
+                                            " is not seen after the step; the "
+                                            "gripper let go of it at " +
+                                            t);
+            }
             ok = true;
             why = x + " is out of the camera's sight, and the gripper let go of it " +
                   (want == Relation::On ? "on " : "in ") + t;
@@ -152,8 +168,10 @@ Feedback GraphValidator::validate(const ValidationInput& in) {
     case Primitive::Close: {
         const bool open = step.primitive == Primitive::Open;
         const PartState want = open ? PartState::Open : PartState::Closed;
-        if (!after) {
-            why = x + " is not seen after the step";
+        if (!after && in.look == 1) {
+            return Feedback::cannotTell(name + ": " + x + " is not seen after the step");
+        } else if (!after) {
+            why = x + " is not seen after the step, twice";
         } else if (after->state == want) {
             ok = true;
             why = x + (open ? " is open" : " is closed");

@@ -608,63 +608,6 @@ private:
     bool m_relations;
 };
 
-/// Whether the camera sees the place where a remembered object was, and sees it empty: the
-/// depth at its projected centre reaches it or beyond (nothing in front), within the image.
-bool inPlainView(const Frame& frame, const SymbolicPlanner::Remembered& r) {
-    if (!r.node.position || r.placedUnseen) {
-        return false; // put where the camera could not see it: no view can tell
-    }
-    const Eigen::Vector3d p(r.node.position->x, r.node.position->y, r.node.position->z);
-    const Eigen::Vector3d c = frame.cameraToBase.inverse() * p;
-    const CameraIntrinsics& k = frame.intrinsics;
-    if (c.z() <= 0.05 || k.fx <= 0 || k.fy <= 0) {
-        return false;
-    }
-    const double u = k.fx * c.x() / c.z() + k.cx;
-    const double v = k.fy * c.y() / c.z() + k.cy;
-    const int margin = 3;
-    if (u < margin || v < margin || u >= frame.depth.cols - margin ||
-        v >= frame.depth.rows - margin) {
-        return false;
-    }
-    // The nearest surface around the centre: anything in front of where the object was
-    // (a drawer slid over it, a box before it) hides it.
-    int seen = 0;
-    int nearer = 0;
-    for (int dv = -margin; dv <= margin; ++dv) {
-        for (int du = -margin; du <= margin; ++du) {
-            const float z =
-                frame.depth.at<float>(static_cast<int>(v) + dv, static_cast<int>(u) + du);
-            if (!(z > 0.0f)) {
-                continue;
-            }
-            ++seen;
-            nearer += z < c.z() - 0.04 ? 1 : 0;
-        }
-    }
-    return seen > 0 && nearer * 2 < seen;
-}
-
-/// Whether an object of the remembered one's category is seen now within 8 cm of where it was,
-/// under another id: the same object, named anew.
-bool renamedNearby(const SceneGraph& g, const SymbolicPlanner::Remembered& r) {
-    if (!r.node.position) {
-        return false;
-    }
-    for (const auto& n : g.nodes) {
-        if (n.category != r.node.category || !n.position) {
-            continue;
-        }
-        const double d =
-            std::hypot(n.position->x - r.node.position->x, n.position->y - r.node.position->y,
-                       n.position->z - r.node.position->z);
-        if (d < 0.08) {
-            return true;
-        }
-    }
-    return false;
-}
-
 } // namespace
 
 SymbolicPlanner::SymbolicPlanner(const KnowledgeBase& kb,
@@ -672,7 +615,8 @@ SymbolicPlanner::SymbolicPlanner(const KnowledgeBase& kb,
                                  SymbolicPlannerOptions options)
     : m_kb(kb)
     , m_options(options)
-    , m_rng(options.seed) {
+    , m_rng(options.seed)
+    , m_belief(kb) {
     for (auto& [text, goal] : knownGoals) {
         m_knownGoals[normalised(text)] = goal;
     }
@@ -708,7 +652,7 @@ void SymbolicPlanner::reset() {
     m_taken.clear();
     m_lastSignature.clear();
     m_lastFirst.reset();
-    m_memory.clear();
+    m_belief.reset();
     m_explored.clear();
     m_openedByMe.clear();
     m_failing.reset();
@@ -745,15 +689,12 @@ FormalGoal SymbolicPlanner::resolveGoal(const std::string& text) const {
 
 void SymbolicPlanner::remember(const PlannerInput& input) {
     const SceneGraph& g = input.graph;
+    std::optional<BeliefStep> last;
+    if (input.lastStep && input.feedback) {
+        last = BeliefStep{*input.lastStep, input.feedback->primitiveSucceeded};
+    }
+    m_belief.observe(g, input.frame, input.held, last);
     for (const auto& n : g.nodes) {
-        Remembered r{n, {}, Relation::On};
-        for (const auto& e : g.edges) {
-            if (e.from == n.id && (e.relation == Relation::On || e.relation == Relation::Inside)) {
-                r.support = e.to;
-                r.relation = e.relation;
-            }
-        }
-        m_memory[n.id] = r;
         const bool seenOpen = n.state == PartState::Open && !m_options.objectListOnly;
         if (seenOpen || m_kb.isA(n.category, "open_top")) {
             m_explored.insert(n.id);
@@ -796,81 +737,9 @@ void SymbolicPlanner::remember(const PlannerInput& input) {
             m_explored.insert(s.object.id); // a cover lifted, a tall object moved aside
         }
     }
-    // What its own steps did: a PLACE that succeeded put the object there, seen or not (a
-    // drawer under an open one hides what goes into it).
-    if (input.feedback && input.lastStep && input.feedback->primitiveSucceeded &&
-        input.lastStep->primitive == Primitive::Place && !g.contains(input.lastStep->object.id)) {
-        const Action& s = *input.lastStep;
-        auto it = m_memory.find(s.object.id);
-        if (it != m_memory.end()) {
-            it->second.support = s.target.id;
-            it->second.relation = s.relation == PlaceRelation::In ? Relation::Inside : Relation::On;
-            if (const SceneNode* t = g.node(s.target.id); t && t->position) {
-                it->second.node.position = t->position;
-            }
-            it->second.placedUnseen = true;
-        }
-    }
     // The believed graph: what is seen now, plus every object seen before that nothing says
-    // has moved: inside a container that is closed now, hidden behind or under something, or
-    // put where the camera cannot see. Evidence that it moved: its place is in plain view and
-    // empty, or an object of its category is seen where it was (perception named it anew).
-    m_believed = g;
-    for (auto it = m_memory.begin(); it != m_memory.end();) {
-        const std::string& id = it->first;
-        const Remembered& r = it->second;
-        if (g.contains(id) || id == input.held) {
-            ++it;
-            continue;
-        }
-        const SceneNode* container = g.node(r.support);
-        const bool closedIn =
-            r.relation == Relation::Inside && container && container->state == PartState::Closed;
-        // What stands on or in the held object travels with it, out of view or not.
-        bool rides = false;
-        std::string below = r.support;
-        for (int depth = 0; depth < 8 && !below.empty() && !input.held.empty(); ++depth) {
-            if (below == input.held) {
-                rides = true;
-                break;
-            }
-            auto up = m_memory.find(below);
-            below = up == m_memory.end() ? std::string() : up->second.support;
-        }
-        bool keep = closedIn || rides;
-        // A GRASP of it just failed and the gripper holds nothing: it is where it was, seen or
-        // not (the detector missing it is no evidence that it moved).
-        if (!keep && input.lastStep && input.feedback && !input.feedback->primitiveSucceeded &&
-            input.lastStep->primitive == Primitive::Grasp && input.lastStep->object.id == id) {
-            keep = !renamedNearby(g, r);
-        }
-        // Furniture and its parts do not walk away: a drawer the detector missed in this frame
-        // is still where it was (unless perception has named it anew nearby), so "the middle
-        // drawer" keeps meaning the middle one of three.
-        if (!keep && (m_kb.isA(r.node.category, "furniture") ||
-                      m_kb.isA(r.node.category, "furniture_part"))) {
-            keep = !renamedNearby(g, r);
-        }
-        if (!keep && !input.frame.depth.empty()) {
-            keep = !renamedNearby(g, r) && !inPlainView(input.frame, r);
-        }
-        if (!keep) {
-            if (!input.frame.depth.empty()) {
-                it = m_memory.erase(it); // seen to have gone: forget it
-            } else {
-                ++it;
-            }
-            continue;
-        }
-        m_believed.nodes.push_back(r.node);
-        if (!r.support.empty() && (g.contains(r.support) || m_memory.count(r.support))) {
-            m_believed.edges.push_back({id, r.relation, r.support});
-        }
-        ++it;
-    }
-    if (!input.held.empty() && !m_believed.contains(input.held) && m_memory.count(input.held)) {
-        m_believed.nodes.push_back(m_memory[input.held].node);
-    }
+    // has moved (engine/belief.h says what counts as evidence).
+    m_believed = m_belief.graph();
     if (m_options.objectListOnly) {
         // The ablation: an object list, no relations and no states from perception; what the
         // planner knows of them is what its own successful steps did.

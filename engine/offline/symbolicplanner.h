@@ -9,6 +9,7 @@
 // when the goal holds, and judges the goal impossible once nothing is left to explore.
 // It reads only the graph it is given: never the simulator.
 
+#include "engine/belief.h"
 #include "engine/formalgoal.h"
 #include "engine/modules.h"
 
@@ -65,13 +66,6 @@ public:
     /// containers that are closed now). The plan verifier checks plans against it.
     const SceneGraph& believedGraph() const { return m_believed; }
 
-    struct Remembered {
-        SceneNode node;
-        std::string support; ///< what it is in or on
-        Relation relation = Relation::On;
-        bool placedUnseen = false; ///< its own PLACE put it where the camera did not see it
-    };
-
 private:
     void remember(const PlannerInput& input);
     /// The believed state in one line: what rests on or in what, what stands in front of what,
@@ -82,7 +76,6 @@ private:
     const KnowledgeBase& m_kb;
     std::map<std::string, FormalGoal> m_knownGoals;
     SymbolicPlannerOptions m_options;
-    std::map<std::string, Remembered> m_memory;
     std::set<std::string> m_explored;               ///< containers seen open, covers lifted
     std::set<std::string> m_openedByMe;             ///< to close before the task is done
     std::map<std::string, std::string> m_described; ///< the goal's descriptions, grounded
@@ -97,6 +90,7 @@ private:
     std::vector<SceneEdge> m_selfEdges; ///< object-list ablation: what its own steps placed
     std::map<std::string, PartState> m_selfStates; ///< object-list ablation: what it opened
     std::mt19937 m_rng;                            ///< single-stage ablation: its guesses
+    Belief m_belief; ///< what earlier frames showed, kept while nothing says it moved
     SceneGraph m_believed;
 };
 

@@ -49,23 +49,25 @@ std::optional<ReplanPolicy> replanPolicyFromString(std::string_view text) {
 }
 
 std::string_view typeName(const EventData& data) {
-    return std::visit(Overloaded{
-                          [](const HeaderEvent&) { return "session"; },
-                          [](const SceneEvent&) { return "scene"; },
-                          [](const StartedEvent&) { return "started"; },
-                          [](const FrameEvent&) { return "frame"; },
-                          [](const GraphEvent&) { return "graph"; },
-                          [](const PlanEvent&) { return "plan"; },
-                          [](const ProposalEvent&) { return "proposal"; },
-                          [](const DecisionEvent&) { return "decision"; },
-                          [](const ExecutedEvent&) { return "executed"; },
-                          [](const FeedbackEvent&) { return "feedback"; },
-                          [](const FinishedEvent&) { return "finished"; },
-                          [](const CorrectionsEvent&) { return "corrections"; },
-                          [](const VlmCallEvent&) { return "vlm_call"; },
-                          [](const JudgedEvent&) { return "judged"; },
-                      },
-                      data);
+    return std::visit(
+        Overloaded{
+            [](const HeaderEvent&) { return "session"; },
+            [](const SceneEvent&) { return "scene"; },
+            [](const StartedEvent&) { return "started"; },
+            [](const FrameEvent&) { return "frame"; },
+            [](const GraphEvent&) { return "graph"; },
+            [](const PlanEvent&) { return "plan"; },
+            [](const ProposalEvent&) { return "proposal"; },
+            [](const DecisionEvent&) { return "decision"; },
+            [](const ExecutedEvent&) { return "executed"; },
+            [](const FeedbackEvent&) { return "feedback"; },
+            [](const FinishedEvent&) { return "finished"; },
+            [](const CorrectionsEvent&) { return "corrections"; },
+            [](const VlmCallEvent&) { return "vlm_call"; },
+            [](const JudgedEvent&) { return "judged"; },
+            [](const QuestionEvent& e) { return e.answer ? "operator_verdict" : "question"; },
+        },
+        data);
 }
 
 std::string_view Event::type() const {
@@ -179,6 +181,17 @@ nlohmann::json toJson(const EventData& data) {
             [](const VlmCallEvent& e) -> nlohmann::json { return e.call; },
             [](const JudgedEvent& e) -> nlohmann::json {
                 return {{"goal_reached", e.goalReached}};
+            },
+            [](const QuestionEvent& e) -> nlohmann::json {
+                nlohmann::json j = {
+                    {"index", e.question.index},      {"step", e.question.step},
+                    {"sub_goal", e.question.subGoal}, {"question", e.question.question},
+                    {"why", e.question.why},          {"objects", e.question.objects},
+                    {"looks", e.question.looks}};
+                if (e.answer) {
+                    j["verdict"] = std::string(nameOf(*e.answer));
+                }
+                return j;
             },
         },
         data);

@@ -117,10 +117,18 @@ struct JudgedEvent {
     bool goalReached = false;
 };
 
+/// "question": the validator could not tell whether a step worked, and the operator is asked;
+/// "answer" is set when the operator's verdict came ("yes", "no", "not_sure"), in an event of
+/// its own ("operator_verdict").
+struct QuestionEvent {
+    VerdictQuestion question;
+    std::optional<OperatorVerdict> answer;
+};
+
 using EventData =
     std::variant<HeaderEvent, SceneEvent, StartedEvent, FrameEvent, GraphEvent, PlanEvent,
                  ProposalEvent, DecisionEvent, ExecutedEvent, FeedbackEvent, FinishedEvent,
-                 CorrectionsEvent, VlmCallEvent, JudgedEvent>;
+                 CorrectionsEvent, VlmCallEvent, JudgedEvent, QuestionEvent>;
 
 struct Event {
     double t = 0.0; ///< seconds since the session was opened

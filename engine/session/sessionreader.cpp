@@ -199,11 +199,12 @@ EventData decode(const std::string& type, const JsonReader& r, int& version) {
     }
     if (type == "finished") {
         RunResult res;
-        res.outcome = parseName(r.field("outcome"),
-                                {RunOutcome::Success, RunOutcome::Impossible, RunOutcome::StepLimit,
-                                 RunOutcome::TimeLimit, RunOutcome::Stopped, RunOutcome::RobotFault,
-                                 RunOutcome::PlannerError, RunOutcome::PerceptionError,
-                                 RunOutcome::ValidatorError, RunOutcome::GaveUp});
+        res.outcome =
+            parseName(r.field("outcome"),
+                      {RunOutcome::Success, RunOutcome::Impossible, RunOutcome::StepLimit,
+                       RunOutcome::TimeLimit, RunOutcome::Stopped, RunOutcome::RobotFault,
+                       RunOutcome::PlannerError, RunOutcome::PerceptionError,
+                       RunOutcome::ValidatorError, RunOutcome::GaveUp, RunOutcome::Uncertain});
         res.message = optionalText(r, "message");
         res.steps = optionalInt(r, "steps");
         res.plannerCalls = optionalInt(r, "planner_calls");
@@ -232,10 +233,30 @@ EventData decode(const std::string& type, const JsonReader& r, int& version) {
     if (type == "judged") {
         return JudgedEvent{r.requiredBool("goal_reached")};
     }
+    if (type == "question" || type == "operator_verdict") {
+        QuestionEvent e;
+        e.question.index = optionalInt(r, "index");
+        e.question.step = typed<Action>(r.field("step"));
+        e.question.subGoal = optionalText(r, "sub_goal");
+        e.question.question = optionalText(r, "question");
+        e.question.why = optionalText(r, "why");
+        e.question.looks = optionalInt(r, "looks");
+        if (auto objects = r.optionalField("objects")) {
+            objects->expectArray();
+            for (std::size_t i = 0; i < objects->size(); ++i) {
+                e.question.objects.push_back(objects->element(i).string());
+            }
+        }
+        if (type == "operator_verdict") {
+            e.answer = parseName(r.field("verdict"), {OperatorVerdict::Yes, OperatorVerdict::No,
+                                                      OperatorVerdict::Unsure});
+        }
+        return e;
+    }
     r.failAt("event", "unknown event \"" + type +
                           "\"; this build knows session, scene, started, frame, graph, plan, "
                           "proposal, decision, executed, feedback, finished, corrections, "
-                          "vlm_call and judged");
+                          "vlm_call, judged, question and operator_verdict");
 }
 
 Event parse(const std::string& line, const std::string& where, int& version) {

@@ -105,6 +105,14 @@ void SessionWriter::onGraph(const SceneGraph& graph) {
     write(GraphEvent{graph});
 }
 
+void SessionWriter::onQuestion(const VerdictQuestion& question) {
+    write(QuestionEvent{question, std::nullopt});
+}
+
+void SessionWriter::onAnswer(const VerdictQuestion& question, OperatorVerdict answer) {
+    write(QuestionEvent{question, answer});
+}
+
 void SessionWriter::onPlan(const PlannerOutput& plan, const std::vector<PlanFinding>& findings) {
     write(PlanEvent{plan, findings});
 }

@@ -44,6 +44,8 @@ public:
     void onDecision(const StepProposal& proposal, const Decision& decision) override;
     void onExecuted(const StepRecord& record) override;
     void onFeedback(const Feedback& feedback) override;
+    void onQuestion(const VerdictQuestion& question) override;
+    void onAnswer(const VerdictQuestion& question, OperatorVerdict answer) override;
     void onFinished(const RunResult& result) override;
     void onCorrections(const std::vector<GraphCorrection>& corrections) override;
 

@@ -2,6 +2,7 @@
 
 #include "robot/detect/detections.h"
 #include "robot/rig.h"
+#include "robot/sim/renderer.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedcamera.h"
 #include "robot/ur/worldlink.h"
@@ -21,14 +22,46 @@ SceneDetectSource::SceneDetectSource(sim::Scene scene, const std::string& follow
     }
     m_camera = std::make_unique<sim::SimulatedCamera>(*m_world, sim::CameraSetup{},
                                                       robot::sharedSceneRenderer());
+    if (m_link) {
+        // The lab's camera sees the arm: so does the server's render, where the UR says it is.
+        m_camera->setArm([this] {
+            const auto arm = m_link->arm();
+            return arm ? sim::armShapes(robot::ur5ArmModel(), *arm) : std::vector<sim::ExtraBox>{};
+        });
+    }
     m_detector = std::make_unique<sim::SimulatedDetector>(*m_camera);
 }
 
-SceneDetectSource::SceneDetectSource(const sim::World& world)
+SceneDetectSource::SceneDetectSource(const sim::World& world,
+                                     std::function<std::optional<ArmState>()> arm)
     : m_world(&world) {
     m_camera = std::make_unique<sim::SimulatedCamera>(world, sim::CameraSetup{},
                                                       robot::sharedSceneRenderer());
+    if (arm) {
+        m_camera->setArm([arm = std::move(arm)] {
+            const auto a = arm();
+            return a ? sim::armShapes(robot::ur5ArmModel(), *a) : std::vector<sim::ExtraBox>{};
+        });
+    }
     m_detector = std::make_unique<sim::SimulatedDetector>(*m_camera);
+}
+
+double SceneDetectSource::changedFraction(const cv::Mat& image, const Frame& rendered) {
+    // Pixels that differ clearly (more than a rendering's rounding in some channel): an object
+    // moved, a drawer opened. A few may differ between two renderers of the same scene, and
+    // along the arm's outline (its joints a sample apart, the fingers a register step): the
+    // arm's own pixels, widened a little, are what both see of the robot, not of the scene.
+    cv::Mat diff;
+    cv::absdiff(image, rendered.rgb, diff);
+    std::vector<cv::Mat> channels;
+    cv::split(diff, channels);
+    cv::Mat most = cv::max(channels[0], cv::max(channels[1], channels[2])) > 24;
+    if (!rendered.robotMask.empty() && rendered.robotMask.size() == most.size()) {
+        cv::Mat arm;
+        cv::dilate(rendered.robotMask, arm, cv::Mat(), cv::Point(-1, -1), 4);
+        most.setTo(0, arm);
+    }
+    return cv::countNonZero(most) / static_cast<double>(rendered.rgb.total());
 }
 
 SceneDetectSource::~SceneDetectSource() = default;
@@ -47,14 +80,7 @@ std::vector<Detection> SceneDetectSource::operator()(const DetectRequest& reques
                                  std::to_string(frame.rgb.cols) + "x" +
                                  std::to_string(frame.rgb.rows));
     }
-    // Pixels that differ clearly (more than a rendering's rounding in some channel): an object
-    // moved, a drawer opened. A few may differ between two renderers of the same scene.
-    cv::Mat diff;
-    cv::absdiff(request.rgb, frame.rgb, diff);
-    std::vector<cv::Mat> channels;
-    cv::split(diff, channels);
-    cv::Mat most = cv::max(channels[0], cv::max(channels[1], channels[2]));
-    const double changed = cv::countNonZero(most > 24) / static_cast<double>(frame.rgb.total());
+    const double changed = changedFraction(request.rgb, frame);
     if (changed > kMaxChangedFraction) {
         char buffer[64];
         std::snprintf(buffer, sizeof buffer, "%.2f %%", 100.0 * changed);

@@ -7,8 +7,10 @@
 // masks of something else. The scene follows an emulated UR's scene port when given one, or
 // a world in this process (tests, the console's rehearsal).
 
+#include "engine/robot.h"
 #include "robot/detect/detectserver.h"
 
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -32,8 +34,10 @@ public:
     /// A scene of its own, still or following the emulator at host:port (its scene port).
     explicit SceneDetectSource(sim::Scene scene, const std::string& followHost = {},
                                int followPort = 0);
-    /// A world that lives elsewhere in this process (it must outlive the source).
-    explicit SceneDetectSource(const sim::World& world);
+    /// A world that lives elsewhere in this process (it must outlive the source), with the arm
+    /// its camera sees, asked for at each request (none: no arm in view).
+    explicit SceneDetectSource(const sim::World& world,
+                               std::function<std::optional<ArmState>()> arm = {});
     ~SceneDetectSource();
 
     /// Answers one request (DetectServer::Source); throws std::runtime_error for an image that
@@ -42,6 +46,9 @@ public:
 
     /// The share of clearly different pixels above which an image is not the scene's.
     static constexpr double kMaxChangedFraction = 0.001;
+    /// The share of `image`'s pixels that clearly differ from `rendered`, leaving out the arm
+    /// (the rendered frame's robot mask, widened by a few pixels).
+    static double changedFraction(const cv::Mat& image, const Frame& rendered);
 
 private:
     std::unique_ptr<sim::Scene> m_scene;

@@ -42,14 +42,11 @@ SimulatedArm::SimulatedArm(World& world, robot::ArmModel model, SimulatedArmOpti
 }
 
 robot::JointVector SimulatedArm::homeJoints() {
-    // Parked beside the base, folded, out of the camera's view: the camera sees the table
-    // without the arm between primitives, as in the lab.
-    return {-1.65, -2.2, 2.4, -1.571, -1.571, 0.0};
+    return robot::parkJoints();
 }
 
 robot::JointVector SimulatedArm::readyJoints() {
-    // Elbow up, tool pointing down, above the near edge of the table.
-    return {0.0, -1.9, 1.9, -1.571, -1.571, 0.0};
+    return robot::readyJoints();
 }
 
 void SimulatedArm::setOptions(const SimulatedArmOptions& options) {

@@ -46,6 +46,13 @@ void ProgramBuilder::moveJointsTo(const Eigen::Isometry3d& tcp) {
               ")\n";
 }
 
+void ProgramBuilder::moveJoints(const std::array<double, 6>& q) {
+    m_body += "  movej([" + number(q[0]) + ", " + number(q[1]) + ", " + number(q[2]) + ", " +
+              number(q[3]) + ", " + number(q[4]) + ", " + number(q[5]) +
+              "], a=" + number(m_limits.jointAcceleration) + ", v=" + number(m_limits.jointSpeed) +
+              ")\n";
+}
+
 void ProgramBuilder::moveLinearTo(const Eigen::Isometry3d& tcp, double speed) {
     const double v = speed > 0.0 ? std::min(speed, m_limits.toolSpeed) : m_limits.toolSpeed;
     m_body += "  movel(" + poseLiteral(tcp) + ", a=" + number(m_limits.toolAcceleration) +

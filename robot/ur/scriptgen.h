@@ -39,6 +39,8 @@ public:
     /// A joint-space move to the TCP pose (the controller's own inverse kinematics, nearest the
     /// current joints).
     void moveJointsTo(const Eigen::Isometry3d& tcp);
+    /// A joint-space move to these joint angles (radians, base first).
+    void moveJoints(const std::array<double, 6>& q);
     /// A straight-line move of the TCP, at most `speed` m/s when given (below the limits').
     void moveLinearTo(const Eigen::Isometry3d& tcp, double speed = 0.0);
     /// Force mode along `direction` (base frame, unit) until the TCP has moved `distance` m,

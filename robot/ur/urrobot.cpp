@@ -437,8 +437,16 @@ UrRobot::checkPoses(const std::string& what, const std::vector<Eigen::Isometry3d
 
 ProgramBuilder UrRobot::newProgram(const std::string& kind) {
     const int job = ++m_nextJob;
-    return ProgramBuilder("evlm_" + kind + "_" + std::to_string(job), job, m_options.flangeToTcp,
-                          m_options.limits);
+    ProgramBuilder p("evlm_" + kind + "_" + std::to_string(job), job, m_options.flangeToTcp,
+                     m_options.limits);
+    if (m_fromPark) {
+        // The first motion of a primitive leaves the park pose through the ready pose: the
+        // controller's inverse kinematics then picks its solutions near the ready pose, as the
+        // simulated arm does.
+        p.moveJoints(m_options.ready);
+        m_fromPark = false;
+    }
+    return p;
 }
 
 PrimitiveResult UrRobot::runProgram(ProgramBuilder& program, const std::string& what,
@@ -572,6 +580,28 @@ PrimitiveResult UrRobot::execute(const PrimitiveRequest& r) {
                       what + ": the scene graph gives no 3D position for " +
                           r.action.object.text() + "; it must be seen before the arm can reach it",
                       0);
+    m_fromPark = m_options.park.has_value();
+    const int sent = m_programsSent.load();
+    PrimitiveResult out = dispatch(r, what);
+    m_fromPark = false;
+    if (!m_options.park || m_programsSent.load() == sent ||
+        (out.outcome != PrimitiveOutcome::Succeeded && out.outcome != PrimitiveOutcome::Failed))
+        return out; // nothing moved (a pose refused), or it must not move again (a fault, a stop)
+    // Out of the camera's view before the next frame: the arm at the table hides what the
+    // validator must see (the cup before task 5's drawers).
+    ProgramBuilder park = newProgram("park");
+    park.moveJoints(m_options.ready);
+    park.moveJoints(*m_options.park);
+    double parking = 0;
+    if (auto p = runProgram(park, what, parking); p.outcome != PrimitiveOutcome::Succeeded) {
+        p.seconds += out.seconds;
+        return p;
+    }
+    out.seconds += parking;
+    return out;
+}
+
+PrimitiveResult UrRobot::dispatch(const PrimitiveRequest& r, const std::string& what) {
     switch (r.action.primitive) {
     case Primitive::Grasp:
         return grasp(r, what);

@@ -14,6 +14,7 @@
 // thread sends stopj at once and the dashboard's stop right after.
 
 #include "engine/robot.h"
+#include "robot/armmodel.h"
 #include "robot/ur/dashboard.h"
 #include "robot/ur/robotiq.h"
 #include "robot/ur/rtdeclient.h"
@@ -67,6 +68,11 @@ struct UrRobotOptions {
     int gripperSpeed = 150;
     int gripperForce = 100;
     double doorSpeed = 0.08; ///< along a door's arc, m/s
+    /// Where the arm waits between primitives, out of the camera's view (measure the lab's own:
+    /// the camera must see the table past it); every primitive starts from `ready` and goes
+    /// back through it to park. Empty: the arm stays where its primitive ended.
+    std::optional<robot::JointVector> park = robot::parkJoints();
+    robot::JointVector ready = robot::readyJoints();
     /// What the scene graph's categories are: a hinged one (a cabinet, a fridge) opens on an
     /// arc and has a roof, so what is inside is reached from the front. Null: every openable
     /// is a drawer and every container is entered from above.
@@ -134,6 +140,7 @@ public:
 
 private:
     struct Outcome;
+    PrimitiveResult dispatch(const PrimitiveRequest& r, const std::string& what);
     PrimitiveResult grasp(const PrimitiveRequest& r, const std::string& what);
     PrimitiveResult place(const PrimitiveRequest& r, const std::string& what);
     PrimitiveResult openOrClose(const PrimitiveRequest& r, const std::string& what, bool open);
@@ -179,6 +186,7 @@ private:
     std::atomic<bool> m_connected{false};
     std::atomic<bool> m_stop{false};
     std::atomic<int> m_programsSent{0};
+    bool m_fromPark = false; ///< the next program of this primitive starts at the ready pose
     int m_nextJob = 100;
 
     mutable std::mutex m_mutex; // guards what follows

@@ -3,6 +3,7 @@
 #include "robot/sim/world.h"
 #include "robot/ur/bytes.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -69,6 +70,18 @@ WorldEvent parseWorldEvent(std::string_view line) {
                                     ": how far it is open must be from 0 to 1");
             e.fraction = f;
         }
+    } else if (verb == "arm") {
+        e.kind = WorldEvent::Kind::Arm;
+        for (double& q : e.arm.joints)
+            q = number(in, line);
+        e.arm.gripper = number(in, line);
+        if (!(e.arm.gripper >= 0.0 && e.arm.gripper <= 1.0))
+            throw ProtocolError("the scene port sent " + quoted(line) +
+                                ": the gripper's closing must be from 0 to 1");
+        const std::string v = word("0 or 1");
+        if (v != "0" && v != "1")
+            throw ProtocolError("the scene port sent " + quoted(line) + ": 0 or 1 expected");
+        e.arm.holding = v == "1";
     } else if (verb == "tcp") {
         e.kind = WorldEvent::Kind::Tcp;
         e.tcp.x() = number(in, line);
@@ -81,6 +94,14 @@ WorldEvent parseWorldEvent(std::string_view line) {
     if (in >> extra)
         throw ProtocolError("the scene port sent " + quoted(line) + " with more than it needs");
     return e;
+}
+
+std::string armLine(const ArmState& arm) {
+    char buf[200];
+    const auto& q = arm.joints;
+    std::snprintf(buf, sizeof buf, "arm %.6f %.6f %.6f %.6f %.6f %.6f %.4f %d", q[0], q[1], q[2],
+                  q[3], q[4], q[5], std::clamp(arm.gripper, 0.0, 1.0), arm.holding ? 1 : 0);
+    return buf;
 }
 
 void apply(const WorldEvent& e, sim::World& world) {
@@ -115,6 +136,8 @@ void apply(const WorldEvent& e, sim::World& world) {
     case WorldEvent::Kind::Tcp:
         world.setGripperPoint(e.tcp);
         return;
+    case WorldEvent::Kind::Arm:
+        return; // the arm is no object of the scene's
     }
 }
 
@@ -155,7 +178,10 @@ void WorldLink::sync(sim::World& world, const std::function<void()>& onReset) {
             continue;
         }
         try {
-            apply(parseWorldEvent(*line), world);
+            const WorldEvent e = parseWorldEvent(*line);
+            if (e.kind == WorldEvent::Kind::Arm)
+                m_arm = e.arm;
+            apply(e, world);
         } catch (const std::out_of_range& e) {
             throw ProtocolError(std::string("the emulator's change does not fit this scene: ") +
                                 e.what());

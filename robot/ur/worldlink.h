@@ -9,8 +9,11 @@
 // Protocol, one line each way: the server greets "scene NAME"; "reset" puts the scene back as
 // the file describes it (answered "reset"); "sync" is answered with every change since the
 // last sync ("reset" first when another client started the scene over, "pick ID", "put ID on|in
-// PARENT DX DY", "open ID 0|1 [HOW_FAR]"), "tcp X Y Z", "synced".
+// PARENT DX DY", "open ID 0|1 [HOW_FAR]"), then where the arm is now ("arm Q1..Q6 GRIPPER 0|1":
+// its joints in radians, the gripper 0 open .. 1 closed, whether it holds something) and
+// "tcp X Y Z", then "synced". A camera drawn from the copy sees the arm where the UR is.
 
+#include "engine/robot.h"
 #include "robot/ur/tcp.h"
 
 #include <Eigen/Core>
@@ -28,7 +31,7 @@ namespace evlm::ur {
 inline constexpr int kScenePort = 30900;
 
 struct WorldEvent {
-    enum class Kind { Pick, Put, Open, Tcp } kind = Kind::Pick;
+    enum class Kind { Pick, Put, Open, Tcp, Arm } kind = Kind::Pick;
     std::string id;
     bool in = false; ///< Put: in (else on) the parent
     std::string parent;
@@ -36,12 +39,15 @@ struct WorldEvent {
     bool open = false;              ///< Open
     std::optional<double> fraction; ///< Open: how far (a door left ajar), 0..1, when sent
     Eigen::Vector3d tcp{0, 0, 0};
+    ArmState arm; ///< Arm: the joints, the gripper and whether it holds something
 };
 
 /// One change line; throws ProtocolError naming what is wrong.
 WorldEvent parseWorldEvent(std::string_view line);
+/// The arm line the scene port sends for `arm` (parseWorldEvent reads it back).
+std::string armLine(const ArmState& arm);
 /// Applies a change to a copy of the scene; throws ProtocolError when it names an object the
-/// scene does not have (the two sides load different scenes).
+/// scene does not have (the two sides load different scenes). The arm's line changes no object.
 void apply(const WorldEvent& event, sim::World& world);
 
 class WorldLink {
@@ -54,9 +60,13 @@ public:
     /// ProtocolError). Throws NetworkError / ProtocolError.
     void sync(sim::World& world, const std::function<void()>& onReset = {});
     bool isConnected() const { return m_socket.isOpen(); }
+    /// Where the emulated arm was at the last sync (none before the first, or from an emulator
+    /// that does not say).
+    std::optional<ArmState> arm() const { return m_arm; }
 
 private:
     TcpSocket m_socket;
+    std::optional<ArmState> m_arm;
 };
 
 } // namespace evlm::ur

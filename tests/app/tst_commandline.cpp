@@ -233,6 +233,7 @@ private slots:
     void urEmulatorServesUntilTerminated();
     void runDrivesTheEmulatedUrToTheGoal();
     void recordedFramesAndADetectorServerFromTheCommandLine();
+    void theRehearsalInDetectServersHelpReachesTheGoal();
     void camerasAndCalibrateFromTheCommandLine();
     void perceptionNoiseIsRecordedAndMeasured();
     void theValidatorAblationIsThePapers();
@@ -1013,6 +1014,79 @@ void TestCommandLine::recordedFramesAndADetectorServerFromTheCommandLine() {
     r = run(cli, {"run", "--scene", "task2_bread_plate", "--camera", "folder"});
     QCOMPARE(r.exitCode, 2);
     QVERIFY2(r.err.contains("--camera-device"), qPrintable(r.err));
+}
+
+void TestCommandLine::theRehearsalInDetectServersHelpReachesTheGoal() {
+    // The three commands detect-server --help prints, as a newcomer types them (S: task 5),
+    // each given only a port offset so that the suite's other emulators keep their ports: the
+    // emulated UR, the detection server following it, and a run over the driver whose camera
+    // sees the arm where the UR's joints say, as does the server's render.
+    const Run help = run(cli, {"detect-server", "--help"});
+    QCOMPARE(help.exitCode, 0);
+    QStringList commands;
+    for (const QString& line : help.out.split(QLatin1Char('\n'))) {
+        const QString t = line.trimmed();
+        if (t.startsWith(QStringLiteral("explorevlm-cli "))) {
+            QString c = t.mid(15);
+            if (c.endsWith(QLatin1Char('&'))) {
+                c.chop(1);
+            }
+            commands << c.replace(QStringLiteral("--scene S"),
+                                  QStringLiteral("--scene task5_fruit_drawer"));
+        }
+    }
+    QCOMPARE(commands.size(), 3);
+    auto argsOf = [](const QString& c) {
+        return c.split(QLatin1Char(' '), Qt::SkipEmptyParts);
+    };
+    QStringList emulatorArgs = argsOf(commands[0]);
+    QStringList serverArgs = argsOf(commands[1]);
+    QStringList runArgs = argsOf(commands[2]);
+    QCOMPARE(emulatorArgs.first(), QStringLiteral("ur-emulator"));
+    QCOMPARE(serverArgs.first(), QStringLiteral("detect-server"));
+    QCOMPARE(runArgs.first(), QStringLiteral("run"));
+    const QString offset = QStringLiteral("2100");
+    emulatorArgs << QStringLiteral("--port-offset") << offset;
+    // The server's own port is 8600 in the help: a free one here.
+    const qsizetype port = serverArgs.indexOf(QStringLiteral("--port"));
+    QVERIFY(port > 0 && port + 1 < serverArgs.size());
+    serverArgs[port + 1] = QStringLiteral("0");
+    serverArgs << QStringLiteral("--port-offset") << offset;
+    QProcess emulator;
+    emulator.start(cli, emulatorArgs);
+    QVERIFY(emulator.waitForReadyRead(10000));
+    QProcess server;
+    server.start(cli, serverArgs);
+    QVERIFY2(server.waitForReadyRead(20000), qPrintable(server.readAllStandardError()));
+    const QString banner = QString::fromUtf8(server.readLine());
+    const qsizetype at = banner.indexOf(QStringLiteral("http://"));
+    QVERIFY2(at >= 0, qPrintable(banner));
+    const QString url = banner.mid(at).section(QLatin1Char(','), 0, 0).trimmed();
+    const qsizetype detector = runArgs.indexOf(QStringLiteral("--detector"));
+    QVERIFY(detector > 0 && detector + 1 < runArgs.size());
+    runArgs[detector + 1] = url;
+    runArgs << QStringLiteral("--robot-port-offset") << offset << QStringLiteral("--robot-speed")
+            << QStringLiteral("1") << QStringLiteral("--robot-silence-limit")
+            << QStringLiteral("0.5");
+    QProcess p;
+    p.start(cli, runArgs);
+    const bool finished = p.waitForFinished(240000);
+    if (!finished) {
+        p.kill();
+        p.waitForFinished();
+    }
+    const QString out = QString::fromUtf8(p.readAllStandardOutput());
+    const QString err = QString::fromUtf8(p.readAllStandardError());
+    server.terminate();
+    server.waitForFinished(10000);
+    emulator.terminate();
+    emulator.waitForFinished(10000);
+    QVERIFY2(finished, qPrintable(out + err));
+    QVERIFY2(!out.contains(QStringLiteral("HTTP 409")), qPrintable(out + err));
+    QVERIFY2(out.contains(QStringLiteral("success 1/1")), qPrintable(out + err));
+    QVERIFY2(out.contains(QStringLiteral("goal reached in the true state")), qPrintable(out));
+    QVERIFY2(QString::fromUtf8(server.readAllStandardOutput()).contains(QStringLiteral("stopped")),
+             "the server did not end cleanly");
 }
 
 void TestCommandLine::camerasAndCalibrateFromTheCommandLine() {

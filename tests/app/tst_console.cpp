@@ -28,6 +28,7 @@
 #include "widgets/robotstatusview.h"
 #include "widgets/sceneview3d.h"
 #include "widgets/sessionplayer.h"
+#include "widgets/verdictquestion.h"
 
 #include <QAction>
 #include <QApplication>
@@ -119,6 +120,7 @@ private slots:
     void aDetectorServerThroughTheCameraPanel();
     void theCalibrationWizardMeasuresTheSimulatedCamera();
     void perceptionNoiseReachesOnlyTheSimulatedCamera();
+    void theOperatorIsAskedWhatTheValidatorCannotTell();
 
 private:
     QTemporaryDir m_home;
@@ -686,4 +688,76 @@ void TestConsole::perceptionNoiseReachesOnlyTheSimulatedCamera() {
 }
 
 QTEST_MAIN(TestConsole)
+void TestConsole::theOperatorIsAskedWhatTheValidatorCannotTell() {
+    // A VLM validator that keeps saying it cannot tell: after three looks the console asks, with
+    // the camera's crop of the object; the operator's yes reaches the planner as feedback, and
+    // the session records the question and the verdict. In approval mode nothing is guessed.
+    test::HttpServer server;
+    const nlohmann::json unsure = {{"verdict", "cannot_tell"},
+                                   {"primitive_succeeded", false},
+                                   {"sub_goal_reached", false},
+                                   {"reason", nullptr},
+                                   {"text", "the arm hides the cup"}};
+    server.setResponder([&](const test::HttpRequest&) -> test::HttpResponse {
+        return {
+            200,
+            nlohmann::json{
+                {"choices", {{{"message", {{"role", "assistant"}, {"content", unsure.dump()}}}}}},
+                {"usage", {{"prompt_tokens", 10}, {"completion_tokens", 5}}}}
+                .dump(),
+            {},
+            0,
+            false};
+    });
+    QTemporaryDir sessions;
+    widgets::ConsoleSettings s;
+    s.timeScale = 0;
+    s.sessionDir = sessions.path();
+    s.promptDir = QString();
+    s.maxSteps = 1;
+    s.backends.validator = ValidatorBackend::Vlm;
+    s.server = vlm::ServerKind::VLLM;
+    s.baseUrl = QString::fromStdString(server.baseUrl());
+    s.model = QStringLiteral("scripted");
+    Console c(s, 0);
+    c.action("actionRun")->trigger();
+    QCOMPARE(c.awaitProposal(0), 1);
+    c.action("actionApprove")->trigger();
+    widgets::VerdictQuestionPanel* panel = c.window.questionPanel();
+    QTRY_VERIFY_WITH_TIMEOUT(panel->isAsking(), 20000);
+    QVERIFY(panel->isVisible());
+    QVERIFY2(panel->questionText().contains(QStringLiteral("Did GRASP cup work?")),
+             qPrintable(panel->questionText()));
+    QVERIFY(!panel->crop().isNull());
+    QVERIFY(panel->crop().width() < 640);               // around the cup, not the whole frame
+    QCOMPARE(server.requests().size(), std::size_t(3)); // three looks, then the question
+    QVERIFY(c.session->isRunning());                    // waiting for the operator, nothing guessed
+    QTest::mouseClick(panel->findChild<QPushButton*>(QStringLiteral("answerYes")), Qt::LeftButton);
+    QVERIFY(c.session->waitForFinish(20000));
+    QTRY_VERIFY(!c.window.isRunning());
+    QVERIFY(!panel->isAsking());
+    QVERIFY2(
+        c.window.feedbackView()->copyRows().contains(QStringLiteral("the operator saw it work")),
+        qPrintable(c.window.feedbackView()->copyRows()));
+    const auto recorded = session::SessionReader::read(c.session->lastSessionFolder());
+    int questions = 0;
+    std::optional<OperatorVerdict> verdict;
+    int cannotTell = 0;
+    for (const auto& e : recorded.events) {
+        if (const auto* q = e.as<session::QuestionEvent>()) {
+            questions += q->answer ? 0 : 1;
+            if (q->answer) {
+                verdict = q->answer;
+                QCOMPARE(q->question.looks, 3);
+            }
+        }
+        if (const auto* f = e.as<session::FeedbackEvent>()) {
+            cannotTell += f->feedback.verdict == Verdict::CannotTell ? 1 : 0;
+        }
+    }
+    QCOMPARE(questions, 1);
+    QCOMPARE(verdict, std::optional(OperatorVerdict::Yes));
+    QCOMPARE(cannotTell, 3);
+}
+
 #include "tst_console.moc"

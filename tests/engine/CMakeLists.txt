@@ -8,6 +8,7 @@ evlm_add_test(tst_jsontext SOURCES tst_jsontext.cpp LIBRARIES evlm_engine)
 evlm_add_test(tst_formalgoal SOURCES tst_formalgoal.cpp LIBRARIES evlm_engine)
 evlm_add_test(tst_knowledgebase SOURCES tst_knowledgebase.cpp LIBRARIES evlm_engine)
 evlm_add_test(tst_symbolicplanner SOURCES tst_symbolicplanner.cpp LIBRARIES evlm_engine)
+evlm_add_test(tst_belief SOURCES tst_belief.cpp LIBRARIES evlm_engine)
 evlm_add_test(tst_graphvalidator SOURCES tst_graphvalidator.cpp LIBRARIES evlm_engine)
 evlm_add_test(tst_geometricperception SOURCES tst_geometricperception.cpp LIBRARIES evlm_engine)
 evlm_add_test(tst_chatclient SOURCES tst_chatclient.cpp LIBRARIES evlm_engine THREADED)
@@ -17,7 +18,7 @@ evlm_add_test(tst_session SOURCES tst_session.cpp LIBRARIES evlm_engine THREADED
 
 # Proves the layer rule on the built binaries: no Qt Gui, Widgets, OpenGL or OpenSceneGraph.
 set(evlm_engine_tests tst_scenegraph tst_action tst_plan tst_feedback tst_planverifier tst_jsontext
-    tst_formalgoal tst_knowledgebase tst_symbolicplanner tst_graphvalidator tst_geometricperception
+    tst_formalgoal tst_knowledgebase tst_symbolicplanner tst_belief tst_graphvalidator tst_geometricperception
     tst_chatclient tst_vlmmodules tst_operatorgate tst_session)
 set(evlm_engine_test_files)
 foreach(t IN LISTS evlm_engine_tests)

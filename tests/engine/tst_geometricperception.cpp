@@ -133,6 +133,7 @@ private slots:
     void colourNames_data();
     void colourNames();
     void nothingLargerThanAContainerIsInsideIt();
+    void colourComesFromTheLitSurfaceInsideTheMask();
 };
 
 void TestGeometricPerception::relationsOnTheTable() {
@@ -234,6 +235,33 @@ void TestGeometricPerception::heldObjectRestsOnNothing() {
             toText(e).c_str());
     }
     QVERIFY(g.hasRelation("banana", Relation::Above, "table"));
+}
+
+void TestGeometricPerception::colourComesFromTheLitSurfaceInsideTheMask() {
+    // A white cup as a lab camera shows it: its side in shadow reads gray, and the detector's
+    // mask spills a few pixels onto the table around it. The cup is still white.
+    const Thing white{"cup", {240, 240, 240}, {box(0.42, 0.50, -0.04, 0.04, 0.0, 0.10)}};
+    auto [frame, detections] = draw({kTable, white});
+    Detection& cup = detections[1];
+    const int shadeFrom = cup.box.y + cup.box.height * 45 / 100;
+    for (int v = shadeFrom; v < cup.box.y + cup.box.height; ++v) {
+        for (int u = cup.box.x; u < cup.box.x + cup.box.width; ++u) {
+            if (cup.mask.at<std::uint8_t>(v, u)) {
+                frame.rgb.at<cv::Vec3b>(v, u) = {115, 115, 118};
+            }
+        }
+    }
+    cv::dilate(cup.mask, cup.mask, cv::Mat(), cv::Point(-1, -1), 3);
+    const cv::Rect r = cv::boundingRect(cup.mask);
+    cup.box = {r.x, r.y, r.width, r.height};
+    GeometricPerception p(KnowledgeBase::builtIn());
+    const SceneGraph g = p.perceive(frame, detections, "");
+    QVERIFY(g.node("cup"));
+    QCOMPARE(g.node("cup")->color, std::string("white"));
+    // A gray cup in the same light stays gray.
+    auto [frame2, detections2] = draw({kTable, Thing{"cup", {128, 128, 130}, white.parts}});
+    GeometricPerception q(KnowledgeBase::builtIn());
+    QCOMPARE(q.perceive(frame2, detections2, "").node("cup")->color, std::string("gray"));
 }
 
 void TestGeometricPerception::colourNames_data() {

@@ -22,10 +22,10 @@ SceneGraph before() {
 }
 
 Feedback judge(const SceneGraph& after, const char* step, std::vector<Action> remaining = {},
-               std::optional<bool> holdingAfter = std::nullopt) {
+               std::optional<bool> holdingAfter = std::nullopt, int look = 1) {
     GraphValidator v(KnowledgeBase::builtIn());
     return v.validate({before(), after, parseAction(step), "the sub-goal", StageKind::Complete,
-                       std::move(remaining), holdingAfter});
+                       std::move(remaining), holdingAfter, look});
 }
 
 } // namespace
@@ -52,7 +52,9 @@ void TestGraphValidator::notVisibleIsNotNotThere() {
     SceneGraph hidden = before();
     hidden.nodes.pop_back();
     hidden.edges.erase(hidden.edges.begin() + 1);
-    const Feedback placed = judge(hidden, "PLACE banana in drawer_blue", {}, false);
+    // One frame may only have missed it: the first look cannot tell, the second agrees.
+    QCOMPARE(judge(hidden, "PLACE banana in drawer_blue", {}, false).verdict, Verdict::CannotTell);
+    const Feedback placed = judge(hidden, "PLACE banana in drawer_blue", {}, false, 2);
     QCOMPARE(placed.verdict, Verdict::Yes);
     QVERIFY(placed.primitiveSucceeded);
     QVERIFY2(placed.text.find("out of the camera's sight") != std::string::npos,
@@ -70,6 +72,19 @@ void TestGraphValidator::notVisibleIsNotNotThere() {
     QCOMPARE(missed.verdict, Verdict::No);
     QVERIFY2(missed.text.find("closed on nothing") != std::string::npos, missed.text.c_str());
     QCOMPARE(judge(hidden, "GRASP banana", {}, true).verdict, Verdict::Yes);
+    // What the belief only remembers is no sight: the banana kept where it was is not seen.
+    SceneGraph remembered = before();
+    remembered.node("banana")->attributes["seen"] = "remembered";
+    QCOMPARE(judge(remembered, "GRASP banana", {}, true).verdict, Verdict::Yes);
+    QCOMPARE(judge(remembered, "GRASP banana", {}, false).verdict, Verdict::No);
+    // A part not seen after OPEN: cannot tell, then (seen nowhere again) no.
+    SceneGraph noDrawer = before();
+    std::erase_if(noDrawer.nodes, [](const SceneNode& n) { return n.id == "drawer_blue"; });
+    std::erase_if(noDrawer.edges, [](const SceneEdge& e) {
+        return e.from == "drawer_blue" || e.to == "drawer_blue";
+    });
+    QCOMPARE(judge(noDrawer, "OPEN drawer_blue").verdict, Verdict::CannotTell);
+    QCOMPARE(judge(noDrawer, "OPEN drawer_blue", {}, std::nullopt, 2).verdict, Verdict::No);
 }
 
 // A PLACE at a spot is a yes only when the object stands there: on the table is not enough.
@@ -100,11 +115,16 @@ void TestGraphValidator::graspSucceeded() {
     QCOMPARE(f.verdict, Verdict::Yes);
     QVERIFY(f.primitiveSucceeded);
     QVERIFY(QString::fromStdString(f.text).contains("banana left table"));
-    // Lifted out of the camera's view counts as gone from its place.
+    // Lifted out of the camera's view, with no gripper sensor to say: one frame cannot tell
+    // (the detector may only have missed it); a second look that agrees counts it as gone.
     SceneGraph gone = before();
     gone.nodes.pop_back();
     gone.edges.erase(gone.edges.begin() + 1);
-    QCOMPARE(judge(gone, "GRASP banana").verdict, Verdict::Yes);
+    const Feedback first = judge(gone, "GRASP banana");
+    QCOMPARE(first.verdict, Verdict::CannotTell);
+    QVERIFY(first.problems().empty());
+    QCOMPARE(judge(gone, "GRASP banana", {}, std::nullopt, 2).verdict, Verdict::Yes);
+    QCOMPARE(judge(gone, "GRASP banana", {}, true).verdict, Verdict::Yes);
     // Unless the gripper says it holds nothing: the detector missed an object that never moved
     // (a false success on task 4 under d435 noise took the missed milk for lifted).
     const Feedback missed = judge(gone, "GRASP banana", {}, false);

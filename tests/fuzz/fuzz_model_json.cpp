@@ -3,12 +3,16 @@
 // only JsonError (and std::invalid_argument from the text form) may leave.
 
 #include "engine/action.h"
+#include "engine/belief.h"
+#include "engine/knowledgebase.h"
 #include "engine/corrections.h"
 #include "engine/feedback.h"
 #include "engine/jsontext.h"
 #include "engine/plan.h"
 #include "engine/planverifier.h"
 #include "engine/scenegraph.h"
+
+#include <opencv2/core.hpp>
 
 #include <cstdint>
 #include <string>
@@ -23,6 +27,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         case 0: {
             const auto g = evlm::fromJsonText<evlm::SceneGraph>(text);
             (void)evlm::compactText(g);
+            // The belief takes any graph (a VLM's, an operator's) and throws nothing: twice, so
+            // that what the second frame lacks is remembered, with depth that shows nothing.
+            {
+                evlm::Belief belief(evlm::KnowledgeBase::builtIn());
+                evlm::Frame frame;
+                frame.depth = cv::Mat(48, 64, CV_32FC1, cv::Scalar(1.0f));
+                belief.observe(g, frame, g.nodes.empty() ? "" : g.nodes.front().id);
+                belief.observe(evlm::SceneGraph{}, frame, "");
+                const evlm::SceneGraph believed = belief.graph();
+                for (const auto& n : believed.nodes) {
+                    (void)evlm::Belief::lastSeenOf(n);
+                }
+                if (!believed.problems().empty() && g.problems().empty()) {
+                    __builtin_trap(); // a sound graph's belief is sound
+                }
+            }
             // Places on its surfaces: the nodes' size attributes are read as numbers.
             if (g.nodes.size() >= 2) {
                 const std::string& a = g.nodes[0].id;

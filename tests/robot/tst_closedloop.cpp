@@ -1,6 +1,7 @@
 // The whole loop on the simulated world: outcomes, the approval gate, stop, the session record,
 // and the rule that keeps results honest (modules see only the camera and the detector).
 
+#include "engine/belief.h"
 #include "engine/knowledgebase.h"
 #include "engine/offline/geometricperception.h"
 #include "engine/offline/graphvalidator.h"
@@ -135,6 +136,64 @@ struct Rig {
     LoopConfig config;
 };
 
+/// A detector that finds one object in the first frame after it is put inside a container, and
+/// never again: the apple half hidden by the carton's walls, as GroundedSAM2 misses it in the
+/// lab once the validator has seen it arrive.
+class MissesWhatIsPutAway : public Detector {
+public:
+    MissesWhatIsPutAway(Detector& inner, const World& world, std::string id)
+        : m_inner(inner)
+        , m_world(world)
+        , m_id(std::move(id)) {}
+    std::vector<Detection> detect(const Frame& frame) override {
+        std::vector<Detection> out = m_inner.detect(frame);
+        const Object* o = m_world.find(m_id);
+        if (o && o->placement.kind == Placement::Kind::In && ++m_framesInside > 1) {
+            const std::string label = detectorLabel(o->category);
+            std::erase_if(out, [&](const Detection& d) { return d.label == label; });
+            ++missed;
+        }
+        return out;
+    }
+    int missed = 0;
+
+private:
+    Detector& m_inner;
+    const World& m_world;
+    std::string m_id;
+    int m_framesInside = 0;
+};
+
+/// A validator that never can tell (a VLM that keeps saying the view is blocked).
+class NeverSure : public ExecutionValidator {
+public:
+    Feedback validate(const ValidationInput& in) override {
+        looks.push_back(in.look);
+        return Feedback::cannotTell(toText(in.step) + ": the arm is in the way");
+    }
+    std::vector<int> looks;
+};
+
+/// An operator who answers every question the same way, and approves every step.
+class AnsweringGate : public ApprovalGate {
+public:
+    explicit AnsweringGate(OperatorVerdict answer)
+        : m_answer(answer) {}
+    Decision decide(const StepProposal&, const std::atomic<bool>&) override {
+        return {Decision::Kind::Approve, {}, {}, false};
+    }
+    ApprovalMode mode() const override { return ApprovalMode::EveryStep; }
+    std::optional<OperatorVerdict> askVerdict(const VerdictQuestion& q,
+                                              const std::atomic<bool>&) override {
+        asked.push_back(q);
+        return m_answer;
+    }
+    std::vector<VerdictQuestion> asked;
+
+private:
+    OperatorVerdict m_answer;
+};
+
 } // namespace
 
 class TestClosedLoop : public QObject {
@@ -157,6 +216,10 @@ private slots:
     void operatorCorrectionsReachThePlanner();
     void aKeptPlanStillPassesTheVerifierBeforeEachStep();
     void anOperatorsUnsafeStepIsRefused();
+    void whatItPutAwayIsNotForgottenWhenTheDetectorMissesIt();
+    void aVerdictThatStaysCannotTellEndsUncertain();
+    void theOperatorAnswersWhatTheValidatorCannotTell();
+    void aClaimedGoalIsLookedAtTwice();
 };
 
 void TestClosedLoop::successOnTask5() {
@@ -166,7 +229,8 @@ void TestClosedLoop::successOnTask5() {
     QCOMPARE(r.outcome, RunOutcome::Success);
     QVERIFY(rig.scene.goalReached());
     QCOMPARE(r.steps, 8);
-    QCOMPARE(r.plannerCalls, r.steps + 1); // Algorithm 1: a plan after every step
+    // Algorithm 1: a plan after every step, and one more on a second look at the goal.
+    QCOMPARE(r.plannerCalls, r.steps + 2);
     QCOMPARE(r.validatorCalls, r.steps);
     QCOMPARE(toText(r.history.front().step), std::string("GRASP cup"));
     QCOMPARE(r.history.front().stage, StageKind::Explore);
@@ -631,6 +695,105 @@ void TestClosedLoop::anOperatorsUnsafeStepIsRefused() {
     QVERIFY(after.feedback && after.feedback->verdict == Verdict::No);
     QVERIFY(after.feedback->text.find("refused before it ran") != std::string::npos);
     QCOMPARE(toText(*after.lastStep), std::string("GRASP table"));
+}
+
+void TestClosedLoop::whatItPutAwayIsNotForgottenWhenTheDetectorMissesIt() {
+    // Task 1: once the apple is in the carton the detector never finds it again. The belief
+    // keeps it there (the depth still shows something where it lies), so the planner does not
+    // end the run as "the goal names apple, which is nowhere to be seen".
+    SimulatedArmOptions arm;
+    arm.graspFailureRate = arm.openFailureRate = 0.0;
+    Rig rig("task1_carton_towel", arm);
+    MissesWhatIsPutAway detector(rig.detector, rig.scene.world, "apple");
+    TaskLoop loop({&rig.camera, &detector, &rig.perception, &rig.recording, &rig.validator,
+                   &rig.robot, nullptr,
+                   [&rig] {
+                       return rig.planner.believedGraph();
+                   }},
+                  rig.config);
+    const RunResult r = loop.run(rig.scene.goal);
+    QVERIFY2(r.outcome == RunOutcome::Success, r.message.c_str());
+    QVERIFY(rig.scene.goalReached());
+    QVERIFY(detector.missed > 0);
+    // The planner was told of the apple, as remembered, after it went out of sight.
+    bool remembered = false;
+    for (const auto& in : rig.recording.inputs) {
+        const SceneNode* apple = in.graph.node("apple");
+        remembered = remembered || (apple && Belief::isRemembered(*apple) &&
+                                    in.graph.hasRelation("apple", Relation::Inside, "carton"));
+    }
+    QVERIFY(remembered);
+}
+
+void TestClosedLoop::aVerdictThatStaysCannotTellEndsUncertain() {
+    Rig rig("task2_bread_plate");
+    NeverSure unsure;
+    TaskLoop loop({&rig.camera, &rig.detector, &rig.perception, &rig.recording, &unsure, &rig.robot,
+                   nullptr,
+                   [&rig] {
+                       return rig.planner.believedGraph();
+                   }},
+                  rig.config);
+    const RunResult r = loop.run(rig.scene.goal);
+    QCOMPARE(r.outcome, RunOutcome::Uncertain);
+    QCOMPARE(std::string(nameOf(r.outcome)), std::string("uncertain"));
+    QVERIFY2(r.message.find("after 3 looks") != std::string::npos, r.message.c_str());
+    // Three looks at the scene after the one step, each a new frame; nothing moved after it.
+    QCOMPARE(unsure.looks, (std::vector<int>{1, 2, 3}));
+    QCOMPARE(r.steps, 1);
+    QCOMPARE(r.perceptionCalls, 1 + 3);
+    QCOMPARE(r.history.size(), std::size_t(1));
+    QVERIFY(r.history.front().feedback &&
+            r.history.front().feedback->verdict == Verdict::CannotTell);
+}
+
+void TestClosedLoop::theOperatorAnswersWhatTheValidatorCannotTell() {
+    Rig rig("task2_bread_plate");
+    rig.config.maxSteps = 2;
+    NeverSure unsure;
+    AnsweringGate gate(OperatorVerdict::Yes);
+    TaskLoop loop({&rig.camera, &rig.detector, &rig.perception, &rig.recording, &unsure, &rig.robot,
+                   &gate,
+                   [&rig] {
+                       return rig.planner.believedGraph();
+                   }},
+                  rig.config);
+    const RunResult r = loop.run(rig.scene.goal);
+    // Asked after each step's third look; the operator's yes reached the planner.
+    QCOMPARE(r.outcome, RunOutcome::StepLimit);
+    QCOMPARE(gate.asked.size(), std::size_t(2));
+    QCOMPARE(gate.asked.front().looks, 3);
+    QVERIFY2(gate.asked.front().question.find("Did ") == 0, gate.asked.front().question.c_str());
+    QVERIFY(!gate.asked.front().objects.empty());
+    QVERIFY(r.history.front().feedback->verdict == Verdict::Yes);
+    QVERIFY(r.history.front().feedback->text.find("the operator saw it work") != std::string::npos);
+    QVERIFY(rig.recording.inputs.size() >= 2);
+    QVERIFY(rig.recording.inputs[1].feedback->verdict == Verdict::Yes);
+    // "No" is feedback too: the planner hears that the step failed.
+    Rig again("task2_bread_plate");
+    again.config.maxSteps = 1;
+    AnsweringGate no(OperatorVerdict::No);
+    TaskLoop other({&again.camera, &again.detector, &again.perception, &again.recording, &unsure,
+                    &again.robot, &no,
+                    [&again] {
+                        return again.planner.believedGraph();
+                    }},
+                   again.config);
+    const RunResult n = other.run(again.scene.goal);
+    QVERIFY(n.history.front().feedback->verdict == Verdict::No);
+}
+
+void TestClosedLoop::aClaimedGoalIsLookedAtTwice() {
+    Rig rig("task2_bread_plate");
+    TaskLoop loop = rig.loop();
+    const RunResult r = loop.run(rig.scene.goal);
+    QCOMPARE(r.outcome, RunOutcome::Success);
+    QVERIFY2(r.message.find("a second look agrees") != std::string::npos, r.message.c_str());
+    // After the last step: a plan that claims the goal, a second frame, a plan that agrees.
+    QCOMPARE(r.perceptionCalls, r.steps + 2);
+    QCOMPARE(r.plannerCalls, r.steps + 2);
+    QVERIFY(rig.recording.outputs.back().plan.isDone());
+    QVERIFY(rig.recording.outputs[rig.recording.outputs.size() - 2].plan.isDone());
 }
 
 #include "tst_closedloop.moc"

@@ -571,7 +571,9 @@ void TestDetectors::theLoopReachesTask5ThroughTheDetectionServer() {
     const RunResult r = loop.run(rig.scene.goal);
     QVERIFY2(r.outcome == RunOutcome::Success, r.message.c_str());
     QVERIFY(rig.scene.goalReached());
-    QCOMPARE(rig.server.requestsServed(), r.steps + 1); // a frame before and after each step
+    // A frame before and after each step, and a second look before the goal is claimed.
+    QCOMPARE(rig.server.requestsServed(), r.perceptionCalls);
+    QCOMPARE(r.perceptionCalls, r.steps + 2);
     // What went over the wire was asked for by the goal, and answered with masks.
     const DetectorExchange last = rig.detector.lastExchange();
     QVERIFY(last.prompt.find("banana.") != std::string::npos);

@@ -34,11 +34,16 @@ Eigen::Isometry3d tcpOffset() {
     return t;
 }
 
+/// The emulated UR and the driver. The primitives' own motions are what most tests measure: the
+/// arm starts at the ready pose and does not park unless `park` (theArmParksOutOfView).
 struct Lab {
     explicit Lab(bool bananaThere = true, std::shared_ptr<WorldMover> world = {},
-                 std::optional<Eigen::Vector3d> drawerFront = {}, bool cb3 = false)
+                 std::optional<Eigen::Vector3d> drawerFront = {}, bool cb3 = false,
+                 bool park = false)
         : handle(drawerFront) {
         EmulatorOptions o;
+        if (!park)
+            o.controller.home = robot::readyJoints();
         if (cb3)
             o.controller.version = {3, 15, 7, 106331};
         o.world = std::move(world);
@@ -70,6 +75,8 @@ struct Lab {
         r.limits.jointAcceleration = 10.0;
         r.limits.toolSpeed = 0.5;
         r.limits.toolAcceleration = 3.0;
+        if (!park)
+            r.park.reset();
         robot = std::make_unique<UrRobot>(r);
     }
     ConnectReport connectAndPowerUp() {
@@ -118,6 +125,7 @@ private slots:
     void theWatchdogStopsTheArmWhenTheHeartbeatStops();
     void openPullsTheDrawerInForceMode();
     void primitivesMoveTheEmulatorsScene();
+    void theArmParksOutOfViewBetweenPrimitives();
     void theLoopOpensDoorsAndReachesIntoShelves();
 };
 
@@ -403,6 +411,29 @@ void TestUrRobot::openPullsTheDrawerInForceMode() {
     QCOMPARE(lab.robot->programsSent(), 3); // reach the handle, pull, back off
     const Eigen::Vector3d tcp = lab.emulator->controller().tcpPose().translation();
     QVERIFY2(tcp.x() < 0.75 - 0.18 + 0.01 && tcp.z() > 0.29, qPrintable(QString::number(tcp.x())));
+}
+
+void TestUrRobot::theArmParksOutOfViewBetweenPrimitives() {
+    // The lab's camera must see the table between primitives: the arm starts parked beside its
+    // base, leaves through the ready pose, and parks again when the primitive is done.
+    Lab lab(true, {}, {}, false, true);
+    QVERIFY(lab.connectAndPowerUp().ok());
+    auto near = [](const robot::JointVector& a, const robot::JointVector& b) {
+        double d = 0;
+        for (std::size_t j = 0; j < a.size(); ++j)
+            d = std::max(d, std::abs(a[j] - b[j]));
+        return d < 0.01;
+    };
+    QVERIFY(near(lab.emulator->controller().snapshot().q, robot::parkJoints()));
+    // A pose the workspace refuses moves nothing, the park included.
+    const PrimitiveResult refused = lab.robot->execute(graspAt({0.4, 0.0, -0.2}));
+    QCOMPARE(refused.outcome, PrimitiveOutcome::Failed);
+    QCOMPARE(lab.robot->programsSent(), 0);
+    PrimitiveResult p = lab.robot->execute(graspAt(kBanana));
+    QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+    QVERIFY(lab.robot->state().holding);
+    QCOMPARE(lab.robot->programsSent(), 3); // reach (from the ready pose), lift, park
+    QVERIFY(near(lab.emulator->controller().snapshot().q, robot::parkJoints()));
 }
 
 void TestUrRobot::primitivesMoveTheEmulatorsScene() {

@@ -84,6 +84,7 @@ private slots:
     void planMarksPlaceholdersAndTheCurrentStep();
     void graphLayoutStaysReadableAt30Objects();
     void graphMarksWhatChanged();
+    void graphDrawsRememberedNodesApart();
     void cameraLabelsDetectionsWithIds();
     void promptEditTakesEffectAtTheNextCall();
     void settingsDialogMasksTheKey();
@@ -186,6 +187,33 @@ void TestViews::graphMarksWhatChanged() {
     QCOMPARE(v.changedNodes(), (std::set<std::string>{"banana", "drawer"}));
     v.replaceGraph(g); // a correction redraws without new marks
     QCOMPARE(v.changedNodes(), (std::set<std::string>{"banana", "drawer"}));
+}
+
+void TestViews::graphDrawsRememberedNodesApart() {
+    // The belief's graph: the apple is not in this frame, the belief keeps it where it was.
+    SceneGraphView v;
+    SceneGraph g = crowded(3);
+    SceneNode apple{"apple_2", "apple", "red", {}, {}, {}, {}, {}};
+    apple.attributes = {{"seen", "remembered"},
+                        {"last_seen", "4"},
+                        {"material", "wax"},
+                        {"why_unseen", "missed by the detector; its place still shows something"},
+                        {"size", "0.080 0.080 0.080"}};
+    g.nodes.push_back(apple);
+    g.edges.push_back({"apple_2", Relation::On, "table"});
+    v.setGraph(g);
+    QCOMPARE(v.rememberedNodes(), (std::set<std::string>{"apple_2"}));
+    const QString tip = v.nodeToolTip("apple_2");
+    QVERIFY2(tip.contains(QStringLiteral("Remembered, not seen now; last seen in frame 4")) &&
+                 tip.contains(QStringLiteral("missed by the detector")) &&
+                 tip.contains(QStringLiteral("material=wax")) &&
+                 !tip.contains(QStringLiteral("seen=")),
+             qPrintable(tip));
+    QVERIFY(!v.nodeToolTip("table").contains(QStringLiteral("Remembered")));
+    // Seen again: drawn as a sight.
+    g.node("apple_2")->attributes = {{"size", "0.080 0.080 0.080"}};
+    v.setGraph(g);
+    QVERIFY(v.rememberedNodes().empty());
 }
 
 void TestViews::cameraLabelsDetectionsWithIds() {

@@ -7,6 +7,7 @@
 // TCP from the DH forward kinematics), the registers, the program state and the gripper; a
 // clock thread advances it, and the URScript interpreter blocks on it while the arm moves.
 
+#include "robot/armmodel.h"
 #include "robot/ur/controllerstate.h"
 #include "robot/ur/primary.h"
 #include "robot/ur/rtde.h"
@@ -29,7 +30,9 @@ namespace evlm::ur::emulator {
 struct ControllerConfig {
     rtde::ControllerVersion version{5, 11, 1, 108318};
     robot::DhParameters dh = robot::DhParameters::ur5();
-    robot::JointVector home{0.0, -1.9, 1.9, -1.57, -1.57, 0.0};
+    /// Where the arm is at power-on: parked out of the camera's view, as the UR driver leaves it
+    /// between primitives.
+    robot::JointVector home = robot::parkJoints();
     robot::JointVector jointLimits = robot::ur5JointLimits();
     double maxJointSpeed = 3.14;        ///< rad/s
     double maxJointAcceleration = 40.0; ///< rad/s^2

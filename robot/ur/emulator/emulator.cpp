@@ -587,7 +587,7 @@ void Emulator::serveScene(TcpSocket& socket) {
             const Eigen::Vector3d t = world.tcp();
             char buf[96];
             std::snprintf(buf, sizeof buf, "tcp %.5f %.5f %.5f\n", t.x(), t.y(), t.z());
-            socket.sendAll(answer + buf + "synced\n");
+            socket.sendAll(answer + armLine(world.arm()) + "\n" + buf + "synced\n");
         } else {
             socket.sendAll("? " + line->substr(0, 60) + "\n");
         }

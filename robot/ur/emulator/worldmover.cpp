@@ -32,6 +32,11 @@ Eigen::Vector3d WorldMover::tcp() const {
     return m_tcp;
 }
 
+ArmState WorldMover::arm() const {
+    std::lock_guard lock(m_mutex);
+    return m_arm;
+}
+
 void WorldMover::configure(ControllerConfig& config) {
     config.objectBetweenFingers = [this](const Eigen::Isometry3d& tcp) {
         return objectBetweenFingers(tcp);
@@ -134,8 +139,11 @@ void WorldMover::onTick(const ControllerSnapshot& s, const GripperRegisters& g) 
     const Eigen::Vector3d tcp(s.tcpPose[0], s.tcpPose[1], s.tcpPose[2]);
     std::lock_guard lock(m_mutex);
     m_tcp = tcp;
+    std::copy(s.q.begin(), s.q.end(), m_arm.joints.begin());
+    m_arm.gripper = std::clamp(g.position / 255.0, 0.0, 1.0);
     sim::World& w = m_scene.world;
     const bool holding = !g.holding.empty();
+    m_arm.holding = holding;
     if (g.pre < g.pos || g.pre == 0)
         m_slipDrawn = false; // opening: the next close draws again
     if (!w.held().empty())

@@ -11,6 +11,7 @@
 // mover's mutex. Each change is also an event line ("pick banana", "put banana in drawer_red
 // 0.010 -0.020", "open drawer_blue 1") for clients that keep a copy of the same scene.
 
+#include "engine/robot.h"
 #include "robot/sim/scenefile.h"
 #include "robot/ur/emulator/controller.h"
 
@@ -46,6 +47,8 @@ public:
     std::size_t resets() const;
     /// Where the TCP was at the last tick.
     Eigen::Vector3d tcp() const;
+    /// The arm at the last tick: its joints, the gripper's closing (0..1) and whether it holds.
+    ArmState arm() const;
 
     /// Events after the first `from`, and the count so far.
     std::vector<std::string> eventsFrom(std::size_t from) const;
@@ -67,6 +70,7 @@ private:
     sim::Scene m_initial;
     sim::Scene m_scene;
     Eigen::Vector3d m_tcp{0, 0, 0};
+    ArmState m_arm;
     double m_failureRate;
     std::mt19937_64 m_rng;
     std::string m_handle; ///< the openable held by its handle

@@ -1,0 +1,368 @@
+#include "engine/belief.h"
+
+#include "engine/knowledgebase.h"
+#include "engine/placespot.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+namespace evlm {
+
+namespace {
+
+/// m: how far a depth reading may lie past where a ray leaves a box and still end in it (the
+/// D435's noise at the tabletop is 3.5 mm).
+constexpr double kExitTolerance = 0.008;
+/// m: a reading this much nearer than where a ray enters a box is something in front of it.
+constexpr double kFrontMargin = 0.02;
+/// Rays a view needs through a place before it says anything of it.
+constexpr int kMinRays = 12;
+
+/// Where a ray from the camera enters and leaves an axis-aligned box, in metres along the
+/// camera's optical axis (the ray's direction has z = 1 in the camera's frame).
+std::optional<std::pair<double, double>> crossing(const Eigen::Vector3d& origin,
+                                                  const Eigen::Vector3d& direction,
+                                                  const Eigen::Vector3d& lo,
+                                                  const Eigen::Vector3d& hi) {
+    double t0 = 0.0;
+    double t1 = 1e9;
+    for (int a = 0; a < 3; ++a) {
+        if (std::abs(direction[a]) < 1e-12) {
+            if (origin[a] < lo[a] || origin[a] > hi[a]) {
+                return std::nullopt;
+            }
+            continue;
+        }
+        double ta = (lo[a] - origin[a]) / direction[a];
+        double tb = (hi[a] - origin[a]) / direction[a];
+        if (ta > tb) {
+            std::swap(ta, tb);
+        }
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+        if (t0 > t1) {
+            return std::nullopt;
+        }
+    }
+    return std::pair{t0, t1};
+}
+
+std::string supportIn(const SceneGraph& g, const std::string& id, Relation& relation) {
+    for (const auto& e : g.edges) {
+        if (e.from == id && (e.relation == Relation::On || e.relation == Relation::Inside)) {
+            relation = e.relation;
+            return e.to;
+        }
+    }
+    return {};
+}
+
+} // namespace
+
+double Track::confidence() const {
+    const int views = detections + missesInView;
+    return views > 0 ? static_cast<double>(detections) / views : 0.0;
+}
+
+std::string_view nameOf(PlaceView view) {
+    switch (view) {
+    case PlaceView::OutOfView:
+        return "out_of_view";
+    case PlaceView::Hidden:
+        return "hidden";
+    case PlaceView::Occupied:
+        return "occupied";
+    case PlaceView::Empty:
+        return "empty";
+    }
+    return "out_of_view";
+}
+
+PlaceView viewOfPlace(const Frame& frame, const Eigen::Vector3d& centre,
+                      const Eigen::Vector3d& size) {
+    const CameraIntrinsics& k = frame.intrinsics;
+    if (frame.depth.empty() || frame.depth.type() != CV_32FC1 || k.fx <= 0 || k.fy <= 0) {
+        return PlaceView::OutOfView;
+    }
+    // The box, its bottom left out: the support it stands on shows there whether or not the
+    // object does. Sides a little in: a neighbour's edge is not the object.
+    const Eigen::Vector3d half = size.cwiseMax(Eigen::Vector3d::Constant(0.01)) / 2.0;
+    Eigen::Vector3d lo = centre - half;
+    Eigen::Vector3d hi = centre + half;
+    lo.z() += std::min(0.025, 0.5 * size.z());
+    for (int a = 0; a < 2; ++a) {
+        const double in = std::min(0.01, 0.2 * size[a]);
+        lo[a] += in;
+        hi[a] -= in;
+    }
+    // Its footprint in the image: the corners' projections.
+    const Eigen::Isometry3d baseToCamera = frame.cameraToBase.inverse();
+    double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+    for (int c = 0; c < 8; ++c) {
+        const Eigen::Vector3d p((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(),
+                                (c & 4) ? hi.z() : lo.z());
+        const Eigen::Vector3d q = baseToCamera * p;
+        if (q.z() <= 0.05) {
+            return PlaceView::OutOfView; // behind the camera or too near it
+        }
+        const double u = k.fx * q.x() / q.z() + k.cx;
+        const double v = k.fy * q.y() / q.z() + k.cy;
+        u0 = std::min(u0, u), u1 = std::max(u1, u);
+        v0 = std::min(v0, v), v1 = std::max(v1, v);
+    }
+    const int cols = frame.depth.cols;
+    const int rows = frame.depth.rows;
+    const int ua = std::max(0, static_cast<int>(std::floor(u0)));
+    const int ub = std::min(cols - 1, static_cast<int>(std::ceil(u1)));
+    const int va = std::max(0, static_cast<int>(std::floor(v0)));
+    const int vb = std::min(rows - 1, static_cast<int>(std::ceil(v1)));
+    if (ua > ub || va > vb) {
+        return PlaceView::OutOfView;
+    }
+    const double area = static_cast<double>(ub - ua + 1) * (vb - va + 1);
+    const int step = std::max(1, static_cast<int>(std::sqrt(area / 900.0)));
+    const bool masked = frame.robotMask.type() == CV_8UC1 && frame.robotMask.rows == rows &&
+                        frame.robotMask.cols == cols;
+    const Eigen::Vector3d origin = frame.cameraToBase.translation();
+    const Eigen::Matrix3d rotation = frame.cameraToBase.linear();
+    int hidden = 0, occupied = 0, through = 0;
+    for (int v = va; v <= vb; v += step) {
+        for (int u = ua; u <= ub; u += step) {
+            const Eigen::Vector3d ray((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
+            const auto cross = crossing(origin, rotation * ray, lo, hi);
+            if (!cross) {
+                continue;
+            }
+            if (masked && frame.robotMask.at<std::uint8_t>(v, u)) {
+                ++hidden; // the arm stands in front of it
+                continue;
+            }
+            const float z = frame.depth.at<float>(v, u);
+            if (!(z > 0.0f)) {
+                continue; // no reading: no evidence
+            }
+            if (z < cross->first - kFrontMargin) {
+                ++hidden;
+            } else if (z <= cross->second + kExitTolerance) {
+                ++occupied;
+            } else {
+                ++through;
+            }
+        }
+    }
+    const int rays = hidden + occupied + through;
+    if (rays < kMinRays) {
+        return PlaceView::OutOfView;
+    }
+    if (through >= 0.6 * rays) {
+        return PlaceView::Empty;
+    }
+    if (hidden >= 0.5 * rays) {
+        return PlaceView::Hidden;
+    }
+    return PlaceView::Occupied;
+}
+
+Belief::Belief(const KnowledgeBase& kb)
+    : m_kb(kb) {}
+
+void Belief::reset() {
+    m_tracks.clear();
+    m_seen = {};
+    m_held.clear();
+    m_frame = 0;
+}
+
+bool Belief::isRemembered(const SceneNode& node) {
+    return node.attributes.count("seen") > 0;
+}
+
+int Belief::lastSeenOf(const SceneNode& node) {
+    const auto it = node.attributes.find("last_seen");
+    if (it == node.attributes.end()) {
+        return 0;
+    }
+    try {
+        return std::stoi(it->second);
+    } catch (const std::exception&) {
+        return 0; // an operator's or a VLM's text: no frame
+    }
+}
+
+bool Belief::renamedNearby(const SceneGraph& g, const Track& t) const {
+    if (!t.node.position) {
+        return false;
+    }
+    for (const auto& n : g.nodes) {
+        if (n.category != t.node.category || !n.position || n.id == t.node.id || isRemembered(n)) {
+            continue;
+        }
+        const double d =
+            std::hypot(n.position->x - t.node.position->x, n.position->y - t.node.position->y,
+                       n.position->z - t.node.position->z);
+        if (d < 0.08) {
+            return true;
+        }
+    }
+    return false;
+}
+
+bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
+                           const std::string& held, const std::optional<BeliefStep>& last) {
+    const std::string& id = t.node.id;
+    const SceneNode* container = g.node(t.support);
+    if (t.relation == Relation::Inside && container && container->state == PartState::Closed) {
+        t.keptBecause = "inside " + t.support + ", which is closed";
+        return true;
+    }
+    // What stands on or in the held object travels with it, out of view or not.
+    std::string below = t.support;
+    for (int depth = 0; depth < 8 && !below.empty() && !held.empty(); ++depth) {
+        if (below == held) {
+            t.keptBecause = "on " + held + ", which the gripper holds";
+            return true;
+        }
+        const auto up = m_tracks.find(below);
+        below = up == m_tracks.end() ? std::string() : up->second.support;
+    }
+    const bool renamed = renamedNearby(g, t);
+    // A GRASP of it just failed: it is where it was, seen or not (the detector missing it is
+    // no evidence that it moved).
+    if (last && !last->succeeded && last->step.primitive == Primitive::Grasp &&
+        last->step.object.id == id && !renamed) {
+        t.keptBecause = "the GRASP of it failed; it is where it was";
+        return true;
+    }
+    // Furniture and its parts do not walk away: a drawer the detector missed in this frame is
+    // still where it was, so "the middle drawer" keeps meaning the middle one of three.
+    if ((m_kb.isA(t.node.category, "furniture") || m_kb.isA(t.node.category, "furniture_part")) &&
+        !renamed) {
+        t.keptBecause = "furniture stays where it was";
+        return true;
+    }
+    if (frame.depth.empty() || renamed) {
+        return false;
+    }
+    if (t.placedUnseen) {
+        t.keptBecause = "put " + std::string(t.relation == Relation::Inside ? "in " : "on ") +
+                        t.support + " where the camera does not see";
+        return true;
+    }
+    if (!t.node.position) {
+        return false;
+    }
+    // Without a size (a VLM's graph, an operator's node): a small object's.
+    const Point3 size = nodeSize(t.node).value_or(Point3{0.06, 0.06, 0.06});
+    const Eigen::Vector3d centre(t.node.position->x, t.node.position->y, t.node.position->z);
+    switch (viewOfPlace(frame, centre, Eigen::Vector3d(size[0], size[1], size[2]))) {
+    case PlaceView::Empty:
+        return false; // its place is seen empty: it is gone
+    case PlaceView::Hidden:
+        t.keptBecause = "hidden behind something nearer the camera";
+        return true;
+    case PlaceView::OutOfView:
+        t.keptBecause = "its place is out of the camera's view";
+        return true;
+    case PlaceView::Occupied:
+        ++t.missesInView;
+        if (t.detections <= 1 && t.lastSeen == m_frame - 1) {
+            return false; // one detection, not confirmed by the next view: nothing to believe
+        }
+        t.keptBecause = "missed by the detector; its place still shows something";
+        return true;
+    }
+    return false;
+}
+
+void Belief::observe(const SceneGraph& graph, const Frame& frame, const std::string& held,
+                     const std::optional<BeliefStep>& last) {
+    ++m_frame;
+    m_seen = graph;
+    m_held = held;
+    for (const auto& n : graph.nodes) {
+        auto [it, added] = m_tracks.try_emplace(n.id);
+        Track& t = it->second;
+        if (added) {
+            t.firstSeen = m_frame;
+        }
+        t.node = n;
+        t.relation = Relation::On;
+        t.support = supportIn(graph, n.id, t.relation);
+        t.lastSeen = m_frame;
+        ++t.detections;
+        t.placedUnseen = false;
+        t.believed = true;
+        t.keptBecause.clear();
+    }
+    // Its own PLACE that succeeded put the object there, seen or not (a drawer under an open
+    // one hides what goes into it): it is believed there until a view shows the place empty.
+    if (last && last->succeeded && last->step.primitive == Primitive::Place &&
+        !graph.contains(last->step.object.id)) {
+        if (auto it = m_tracks.find(last->step.object.id); it != m_tracks.end()) {
+            Track& t = it->second;
+            t.support = last->step.target.id;
+            t.relation = last->step.relation == PlaceRelation::In ? Relation::Inside : Relation::On;
+            if (const SceneNode* target = graph.node(t.support); target && target->position) {
+                t.node.position = target->position;
+            }
+            t.placedUnseen = true;
+        }
+    }
+    for (auto it = m_tracks.begin(); it != m_tracks.end();) {
+        Track& t = it->second;
+        if (graph.contains(it->first) || it->first == held) {
+            if (it->first == held && !graph.contains(it->first)) {
+                t.keptBecause = "held by the gripper";
+            }
+            ++it;
+            continue;
+        }
+        if (explainUnseen(t, graph, frame, held, last)) {
+            t.believed = true;
+            ++it;
+        } else if (!frame.depth.empty()) {
+            it = m_tracks.erase(it); // seen to have gone: forget it
+        } else {
+            t.believed = false; // nothing tells: kept for its id, not believed
+            ++it;
+        }
+    }
+}
+
+SceneGraph Belief::graph() const {
+    SceneGraph g = m_seen;
+    for (const auto& [id, t] : m_tracks) {
+        if (g.contains(id) || id == m_held || !t.believed) {
+            continue;
+        }
+        SceneNode n = t.node;
+        n.attributes["seen"] = "remembered";
+        n.attributes["last_seen"] = std::to_string(t.lastSeen);
+        if (!t.keptBecause.empty()) {
+            n.attributes["why_unseen"] = t.keptBecause;
+        }
+        n.box.reset(); // not in this frame's image
+        n.mask.clear();
+        g.nodes.push_back(std::move(n));
+        if (!t.support.empty() && (m_seen.contains(t.support) || m_tracks.count(t.support))) {
+            g.edges.push_back({id, t.relation, t.support});
+        }
+    }
+    if (!m_held.empty() && !g.contains(m_held)) {
+        if (const auto it = m_tracks.find(m_held); it != m_tracks.end()) {
+            SceneNode n = it->second.node;
+            n.attributes["seen"] = "held";
+            n.attributes["last_seen"] = std::to_string(it->second.lastSeen);
+            n.box.reset();
+            n.mask.clear();
+            g.nodes.push_back(std::move(n));
+        }
+    }
+    // Edges to tracks not in the graph (a support the belief dropped) would not be sound.
+    std::erase_if(g.edges,
+                  [&](const SceneEdge& e) { return !g.contains(e.from) || !g.contains(e.to); });
+    return g;
+}
+
+} // namespace evlm

@@ -1,0 +1,110 @@
+#pragma once
+
+// What the loop believes, not what one frame shows (DESIGN.md, "Belief, not frame"): every
+// object seen is a track (identity, last pose, size, category, colour, what holds it, when it
+// was seen and how often the detector found it when its place was in view), updated from each
+// new scene graph and from the system's own confirmed steps, kept through detector misses and
+// occlusion, and dropped only on evidence: its place seen empty from a view that would show it,
+// or an object of its kind seen where it was under another id (perception named it anew).
+//
+// The graph a belief gives is the frame's graph plus the tracks believed but not seen now; those
+// carry the attributes "seen" ("remembered", or "held" for what the gripper holds out of view),
+// "last_seen" (the frame that last showed them) and "why_unseen" (why they are still believed),
+// so the planner, the validator and the operator can tell a sight from a memory. Plain data: Qt
+// Core only, no I/O.
+
+#include "engine/action.h"
+#include "engine/camera.h"
+#include "engine/scenegraph.h"
+
+#include <Eigen/Core>
+#include <map>
+#include <optional>
+#include <string>
+
+namespace evlm {
+
+class KnowledgeBase;
+
+/// One object as the belief holds it.
+struct Track {
+    SceneNode node;      ///< as last seen, or where the system's own step put it
+    std::string support; ///< what it rests on or in, when known
+    Relation relation = Relation::On;
+    int firstSeen = 0;  ///< the frame that first showed it (1 is a run's first)
+    int lastSeen = 0;   ///< the last frame that showed it
+    int detections = 0; ///< frames that showed it
+    /// Frames whose view of its place showed something there that no detection took: the
+    /// detector missed it (it is kept) or something else stands there.
+    int missesInView = 0;
+    bool placedUnseen = false; ///< its own PLACE put it where the camera did not see it
+    bool believed = true;      ///< false: kept for its id only (no depth could tell)
+    std::string keptBecause;   ///< why it is believed while unseen, in words
+    /// How sure the belief is that it is there: the share of views of its place in which the
+    /// detector found it (1 for one always found).
+    double confidence() const;
+};
+
+/// What a frame's depth says of a place (an object's remembered box).
+enum class PlaceView {
+    OutOfView, ///< outside the image, too small in it, or no depth: no evidence either way
+    Hidden,    ///< something nearer the camera stands in front of it
+    Occupied,  ///< the camera's rays end inside it: something is there
+    Empty,     ///< the rays pass through it to what lies beyond: nothing is there
+};
+
+std::string_view nameOf(PlaceView view);
+
+/// Looks at the box (centre and size, base frame) through the frame's depth: rays that end in
+/// front of it, inside it, or beyond it. The bottom of the box is left out (its support shows
+/// there), and so are the robot's own pixels.
+PlaceView viewOfPlace(const Frame& frame, const Eigen::Vector3d& centre,
+                      const Eigen::Vector3d& size);
+
+/// The step just taken, as far as the belief needs it.
+struct BeliefStep {
+    Action step;
+    bool succeeded = false; ///< the primitive's own word (the robot's, or the validator's)
+};
+
+class Belief {
+public:
+    explicit Belief(const KnowledgeBase& kb);
+
+    /// Forgets every track, for a new run.
+    void reset();
+
+    /// A new frame's scene graph: the tracks it shows are refreshed (ids are perception's);
+    /// the others are kept while something explains why they are not seen (inside a container
+    /// closed now, riding on the held object, a GRASP of it just failed, furniture, hidden
+    /// behind something, missed by the detector where its place still shows something, put
+    /// where the camera cannot see) and dropped on evidence. `held` is what the gripper holds;
+    /// `last` the step just taken: its own PLACE that succeeded puts an object the frame does
+    /// not show on or in the target.
+    void observe(const SceneGraph& graph, const Frame& frame, const std::string& held,
+                 const std::optional<BeliefStep>& last = std::nullopt);
+
+    /// The last frame's graph plus what is believed beyond it, marked (see the file comment).
+    SceneGraph graph() const;
+    const std::map<std::string, Track>& tracks() const { return m_tracks; }
+    /// Frames observed so far.
+    int frames() const { return m_frame; }
+
+    /// Whether a node of a belief's graph is a memory rather than a sight.
+    static bool isRemembered(const SceneNode& node);
+    /// The frame that last showed a remembered node (0 for a node seen now).
+    static int lastSeenOf(const SceneNode& node);
+
+private:
+    bool explainUnseen(Track& t, const SceneGraph& g, const Frame& frame, const std::string& held,
+                       const std::optional<BeliefStep>& last);
+    bool renamedNearby(const SceneGraph& g, const Track& t) const;
+
+    const KnowledgeBase& m_kb;
+    std::map<std::string, Track> m_tracks;
+    SceneGraph m_seen; ///< the last frame's graph
+    std::string m_held;
+    int m_frame = 0;
+};
+
+} // namespace evlm

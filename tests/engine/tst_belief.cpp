@@ -1,0 +1,253 @@
+// The belief: tracks kept through detector misses and occlusion, moved by the system's own
+// steps, dropped only when a view shows their place empty. Frames here are drawn by hand: a
+// camera 1 m above a table looking straight down, the depth of each box worked out exactly.
+
+#include "engine/belief.h"
+#include "engine/knowledgebase.h"
+
+#include <QtTest>
+
+#include <opencv2/core.hpp>
+
+#include <Eigen/Geometry>
+
+using namespace evlm;
+
+namespace {
+
+struct Box {
+    Eigen::Vector3d centre;
+    Eigen::Vector3d size;
+};
+
+/// A frame from a camera at (0, 0, 1) looking down: image x along base x, image y along -y.
+/// The table is the plane z = 0; each box shows its top.
+Frame topDown(const std::vector<Box>& boxes, double occluderHeight = 0.0, cv::Rect occluder = {}) {
+    Frame f;
+    f.intrinsics = CameraIntrinsics{};
+    f.intrinsics.fx = f.intrinsics.fy = 600.0;
+    f.intrinsics.cx = 320.0;
+    f.intrinsics.cy = 240.0;
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    Eigen::Matrix3d r;
+    r << 1, 0, 0, 0, -1, 0, 0, 0, -1; // camera z down, camera y toward base -y
+    pose.linear() = r;
+    pose.translation() = Eigen::Vector3d(0, 0, 1);
+    f.cameraToBase = pose;
+    f.depth = cv::Mat(480, 640, CV_32FC1);
+    for (int v = 0; v < 480; ++v) {
+        for (int u = 0; u < 640; ++u) {
+            const Eigen::Vector3d ray((u - 320.0) / 600.0, (v - 240.0) / 600.0, 1.0);
+            double top = 0.0;
+            // The ray reaches height h at depth 1 - h: it meets the box's top when it is over it.
+            for (const Box& b : boxes) {
+                const double h = b.centre.z() + b.size.z() / 2;
+                const Eigen::Vector3d at = pose * (ray * (1.0 - h));
+                if (std::abs(at.x() - b.centre.x()) <= b.size.x() / 2 &&
+                    std::abs(at.y() - b.centre.y()) <= b.size.y() / 2) {
+                    top = std::max(top, h);
+                }
+            }
+            if (occluder.contains(cv::Point(u, v))) {
+                top = std::max(top, occluderHeight);
+            }
+            f.depth.at<float>(v, u) = static_cast<float>(1.0 - top);
+        }
+    }
+    f.rgb = cv::Mat(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
+    return f;
+}
+
+SceneNode nodeAt(const std::string& id, const std::string& category, const Box& b) {
+    SceneNode n;
+    n.id = id;
+    n.category = category;
+    n.position = Position3{b.centre.x(), b.centre.y(), b.centre.z()};
+    char size[64];
+    std::snprintf(size, sizeof size, "%.3f %.3f %.3f", b.size.x(), b.size.y(), b.size.z());
+    n.attributes["size"] = size;
+    return n;
+}
+
+SceneNode table() {
+    SceneNode n;
+    n.id = "table";
+    n.category = "table";
+    return n;
+}
+
+const Box kApple{{0.05, 0.02, 0.04}, {0.08, 0.08, 0.08}};
+const Box kPlate{{-0.1, -0.05, 0.01}, {0.2, 0.2, 0.02}};
+
+SceneGraph graphOf(std::vector<SceneNode> nodes) {
+    SceneGraph g;
+    g.nodes.push_back(table());
+    for (auto& n : nodes) {
+        g.edges.push_back({n.id, Relation::On, "table"});
+        g.nodes.push_back(std::move(n));
+    }
+    return g;
+}
+
+} // namespace
+
+class TestBelief : public QObject {
+    Q_OBJECT
+
+private slots:
+    void aPlaceIsSeenEmptyOccupiedHiddenOrOutOfView();
+    void aMissedObjectIsRememberedWhereItStillShows();
+    void anObjectWhosePlaceIsSeenEmptyIsDropped();
+    void aBoxSeenInOneFrameOnlyIsNotBelieved();
+    void itsOwnPlaceIsBelievedWhereTheCameraCannotSee();
+    void whatAClosedContainerHoldsIsKept();
+    void aRenamedObjectIsNotRememberedTwice();
+    void theHeldObjectIsMarkedHeld();
+    void withoutDepthNothingIsBelievedUnseen();
+};
+
+void TestBelief::aPlaceIsSeenEmptyOccupiedHiddenOrOutOfView() {
+    QCOMPARE(viewOfPlace(topDown({kApple}), kApple.centre, kApple.size), PlaceView::Occupied);
+    QCOMPARE(viewOfPlace(topDown({}), kApple.centre, kApple.size), PlaceView::Empty);
+    // A flat plate: a few millimetres above the table are enough to tell.
+    QCOMPARE(viewOfPlace(topDown({kPlate}), kPlate.centre, kPlate.size), PlaceView::Occupied);
+    QCOMPARE(viewOfPlace(topDown({}), kPlate.centre, kPlate.size), PlaceView::Empty);
+    // A shelf 40 cm up over the whole image hides the table.
+    QCOMPARE(viewOfPlace(topDown({}, 0.4, cv::Rect(0, 0, 640, 480)), kApple.centre, kApple.size),
+             PlaceView::Hidden);
+    // Far outside the image, or with no depth at all, a view says nothing.
+    QCOMPARE(viewOfPlace(topDown({}), Eigen::Vector3d(3, 0, 0.04), kApple.size),
+             PlaceView::OutOfView);
+    Frame blind = topDown({});
+    blind.depth = cv::Mat();
+    QCOMPARE(viewOfPlace(blind, kApple.centre, kApple.size), PlaceView::OutOfView);
+    // The robot's own pixels are no view of the place.
+    Frame arm = topDown({});
+    arm.robotMask = cv::Mat(480, 640, CV_8UC1, cv::Scalar(255));
+    QCOMPARE(viewOfPlace(arm, kApple.centre, kApple.size), PlaceView::Hidden);
+}
+
+void TestBelief::aMissedObjectIsRememberedWhereItStillShows() {
+    Belief b(KnowledgeBase::builtIn());
+    const SceneGraph both = graphOf({nodeAt("apple", "apple", kApple)});
+    const Frame frame = topDown({kApple});
+    b.observe(both, frame, "");
+    b.observe(both, frame, "");
+    // The detector misses the apple; the depth still shows it there.
+    b.observe(graphOf({}), frame, "");
+    const SceneGraph g = b.graph();
+    const SceneNode* apple = g.node("apple");
+    QVERIFY(apple);
+    QVERIFY(Belief::isRemembered(*apple));
+    QCOMPARE(Belief::lastSeenOf(*apple), 2);
+    QVERIFY(g.hasRelation("apple", Relation::On, "table"));
+    const Track& t = b.tracks().at("apple");
+    QCOMPARE(t.detections, 2);
+    QCOMPARE(t.missesInView, 1);
+    QCOMPARE(t.confidence(), 2.0 / 3.0);
+    QVERIFY2(t.keptBecause.find("missed by the detector") != std::string::npos,
+             t.keptBecause.c_str());
+    QVERIFY(g.problems().empty());
+    // Seen again: a sight, not a memory.
+    b.observe(both, frame, "");
+    QVERIFY(!Belief::isRemembered(*b.graph().node("apple")));
+}
+
+void TestBelief::anObjectWhosePlaceIsSeenEmptyIsDropped() {
+    Belief b(KnowledgeBase::builtIn());
+    const SceneGraph both = graphOf({nodeAt("apple", "apple", kApple)});
+    b.observe(both, topDown({kApple}), "");
+    b.observe(both, topDown({kApple}), "");
+    b.observe(graphOf({}), topDown({}), "");
+    QVERIFY(!b.graph().contains("apple"));
+    QVERIFY(!b.tracks().count("apple"));
+}
+
+void TestBelief::aBoxSeenInOneFrameOnlyIsNotBelieved() {
+    // A false positive over something real: one detection, then none where it was.
+    Belief b(KnowledgeBase::builtIn());
+    b.observe(graphOf({nodeAt("bowl", "bowl", kApple)}), topDown({kApple}), "");
+    b.observe(graphOf({}), topDown({kApple}), "");
+    QVERIFY(!b.graph().contains("bowl"));
+}
+
+void TestBelief::itsOwnPlaceIsBelievedWhereTheCameraCannotSee() {
+    Belief b(KnowledgeBase::builtIn());
+    SceneNode drawer = nodeAt("drawer_low", "drawer", {{0.3, 0, 0.1}, {0.3, 0.3, 0.1}});
+    drawer.state = PartState::Open;
+    SceneGraph g = graphOf({nodeAt("apple", "apple", kApple), drawer});
+    b.observe(g, topDown({kApple}), "");
+    b.observe(graphOf({drawer}), topDown({}), "apple"); // lifted out of view
+    QVERIFY(b.graph().node("apple"));
+    QCOMPARE(b.graph().node("apple")->attributes.at("seen"), std::string("held"));
+    Action place;
+    place.primitive = Primitive::Place;
+    place.object.id = "apple";
+    place.relation = PlaceRelation::In;
+    place.target.id = "drawer_low";
+    // Put into the drawer, out of the camera's sight (its old place on the table is empty).
+    b.observe(graphOf({drawer}), topDown({}), "", BeliefStep{place, true});
+    const SceneGraph after = b.graph();
+    QVERIFY(after.node("apple"));
+    QVERIFY(after.hasRelation("apple", Relation::Inside, "drawer_low"));
+    QVERIFY(b.tracks().at("apple").placedUnseen);
+    // A PLACE that failed puts nothing anywhere: its old place is seen empty.
+    Belief c(KnowledgeBase::builtIn());
+    c.observe(g, topDown({kApple}), "");
+    c.observe(graphOf({drawer}), topDown({}), "apple");
+    c.observe(graphOf({drawer}), topDown({}), "", BeliefStep{place, false});
+    QVERIFY(!c.graph().hasRelation("apple", Relation::Inside, "drawer_low"));
+}
+
+void TestBelief::whatAClosedContainerHoldsIsKept() {
+    Belief b(KnowledgeBase::builtIn());
+    SceneNode drawer = nodeAt("drawer_low", "drawer", {{0.05, 0.02, 0.05}, {0.3, 0.3, 0.1}});
+    drawer.state = PartState::Open;
+    SceneGraph open = graphOf({drawer, nodeAt("apple", "apple", kApple)});
+    std::erase_if(open.edges, [](const SceneEdge& e) { return e.from == "apple"; });
+    open.edges.push_back({"apple", Relation::Inside, "drawer_low"});
+    b.observe(open, topDown({kApple}), "");
+    drawer.state = PartState::Closed;
+    // Closed, the drawer's front is all the camera sees: the apple's place shows nothing of it.
+    b.observe(graphOf({drawer}), topDown({}), "");
+    QVERIFY(b.graph().hasRelation("apple", Relation::Inside, "drawer_low"));
+    QVERIFY2(b.tracks().at("apple").keptBecause.find("closed") != std::string::npos,
+             b.tracks().at("apple").keptBecause.c_str());
+}
+
+void TestBelief::aRenamedObjectIsNotRememberedTwice() {
+    Belief b(KnowledgeBase::builtIn());
+    b.observe(graphOf({nodeAt("apple", "apple", kApple)}), topDown({kApple}), "");
+    b.observe(graphOf({nodeAt("apple", "apple", kApple)}), topDown({kApple}), "");
+    Box moved = kApple;
+    moved.centre.x() += 0.03;
+    b.observe(graphOf({nodeAt("apple_2", "apple", moved)}), topDown({moved}), "");
+    QVERIFY(!b.graph().contains("apple"));
+    QVERIFY(b.graph().contains("apple_2"));
+}
+
+void TestBelief::theHeldObjectIsMarkedHeld() {
+    Belief b(KnowledgeBase::builtIn());
+    b.observe(graphOf({nodeAt("apple", "apple", kApple)}), topDown({kApple}), "");
+    b.observe(graphOf({}), topDown({}), "apple");
+    const SceneNode* apple = b.graph().node("apple");
+    QVERIFY(apple);
+    QCOMPARE(apple->attributes.at("seen"), std::string("held"));
+    QVERIFY(!b.graph().hasRelation("apple", Relation::On, "table"));
+}
+
+void TestBelief::withoutDepthNothingIsBelievedUnseen() {
+    // A camera without depth (a webcam) cannot show a place empty: the track is kept for its
+    // id, but the graph says only what the frame shows.
+    Belief b(KnowledgeBase::builtIn());
+    Frame flat = topDown({kApple});
+    flat.depth = cv::Mat();
+    b.observe(graphOf({nodeAt("apple", "apple", kApple)}), flat, "");
+    b.observe(graphOf({}), flat, "");
+    QVERIFY(!b.graph().contains("apple"));
+    QVERIFY(b.tracks().count("apple"));
+    QVERIFY(!b.tracks().at("apple").believed);
+}
+
+QTEST_GUILESS_MAIN(TestBelief)
+#include "tst_belief.moc"
