@@ -372,12 +372,20 @@ std::optional<TaskLoop::End> TaskLoop::planAndVerify(Run& run) {
     if (run.plan->gaveUp) {
         return End{RunOutcome::GaveUp, "gave up: " + run.plan->impossibleReason};
     }
+    // The closed loop's own check (with a validator; the baselines judge as they judge): a
+    // verdict on the whole goal, reached or impossible, stands only when a second frame agrees
+    // (one frame's mistake, a label confused or an object missed, decides neither).
+    const bool confirm = m_config.confirmGoal && m_config.useValidator && !run.confirmingGoal;
     if (run.plan->impossible) {
-        return End{RunOutcome::Impossible, run.plan->impossibleReason};
+        if (confirm) {
+            return confirmGoal(run);
+        }
+        return End{RunOutcome::Impossible,
+                   run.plan->impossibleReason +
+                       (run.confirmingGoal ? " (a second look agrees)" : std::string())};
     }
     if (run.plan->plan.isDone()) {
-        // The closed loop's own check (with a validator): the baselines claim as they claim.
-        if (m_config.confirmGoal && m_config.useValidator && !run.confirmingGoal) {
+        if (confirm) {
             return confirmGoal(run);
         }
         return End{RunOutcome::Success,
@@ -789,9 +797,10 @@ std::optional<TaskLoop::End> TaskLoop::lookAgain(Run& run, const StepProposal& p
 }
 
 std::optional<TaskLoop::End> TaskLoop::confirmGoal(Run& run) {
-    // One frame may show a goal that does not hold (a detector's mistake): a second frame,
-    // and the planner asked again, must agree before the run claims it.
-    qCInfo(lcLoop, "the planner judges the goal reached: looking again before claiming it");
+    // One frame may show a goal that does not hold, or hide what the goal needs (a detector's
+    // mistake): a second frame, and the planner asked again, must agree before the run ends.
+    qCInfo(lcLoop, "the planner judges the goal %s: looking again before the run ends on it",
+           run.plan->impossible ? "impossible" : "reached");
     if (auto end = perceive(run)) {
         return end;
     }

@@ -70,8 +70,8 @@ struct LoopConfig {
     /// Looks at the scene after a step while the validator cannot tell (the first included);
     /// then the operator is asked, or a headless run ends as uncertain.
     int maxLooks = 3;
-    /// Claim the goal only when a second frame agrees: when the planner returns no stage, the
-    /// loop looks again and asks it once more (with a validator; ModuleStack keeps it for the
+    /// Claim the goal, or judge it impossible, only when a second frame agrees: the loop looks
+    /// again and asks the planner once more (with a validator; ModuleStack keeps it for the
     /// offline planner, whose second answer costs nothing).
     bool confirmGoal = true;
 };
@@ -284,7 +284,8 @@ private:
     /// headless, the run ends as uncertain.
     std::optional<End> lookAgain(Run& run, const StepProposal& proposal, StepRecord& step,
                                  ValidationInput& input, Feedback& f);
-    /// Before a claimed goal counts: a second frame, and the planner asked once more.
+    /// Before a claimed (or impossible) goal counts: a second frame, and the planner asked once
+    /// more.
     std::optional<End> confirmGoal(Run& run);
     /// One call of the validator; an error ends the run (the step recorded as it ran).
     std::optional<End> judge(Run& run, StepRecord& step, const ValidationInput& input, Feedback& f);
