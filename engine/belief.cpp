@@ -190,6 +190,42 @@ int Belief::lastSeenOf(const SceneNode& node) {
     }
 }
 
+std::string Belief::heldByMissed(const SceneNode& n, const SceneGraph& graph,
+                                 Relation& relation) const {
+    if (!n.position) {
+        return {};
+    }
+    // The smallest believed container or support this frame missed whose box holds the
+    // object's centre: an apple seen in an open drawer the detector did not find this time.
+    std::string best;
+    double bestVolume = 1e9;
+    for (const auto& [id, t] : m_tracks) {
+        if (graph.contains(id) || !t.believed || !t.node.position || id == n.id) {
+            continue;
+        }
+        const auto size = nodeSize(t.node);
+        if (!size) {
+            continue;
+        }
+        const Position3& c = *t.node.position;
+        const Position3& p = *n.position;
+        const bool within =
+            std::abs(p.x - c.x) < (*size)[0] / 2 && std::abs(p.y - c.y) < (*size)[1] / 2;
+        const double top = c.z + (*size)[2] / 2;
+        const bool inside = within && m_kb.isA(t.node.category, "container") &&
+                            t.node.state != PartState::Closed && p.z > c.z - (*size)[2] / 2 &&
+                            p.z < top;
+        const bool on = within && !inside && p.z >= top && p.z < top + 0.15;
+        const double volume = (*size)[0] * (*size)[1] * std::max(0.01, (*size)[2]);
+        if ((inside || on) && volume < bestVolume) {
+            best = id;
+            bestVolume = volume;
+            relation = inside ? Relation::Inside : Relation::On;
+        }
+    }
+    return best;
+}
+
 bool Belief::renamedNearby(const SceneGraph& g, const Track& t) const {
     if (!t.node.position) {
         return false;
@@ -286,9 +322,26 @@ void Belief::observe(const SceneGraph& graph, const Frame& frame, const std::str
         if (added) {
             t.firstSeen = m_frame;
         }
+        // What holds it, as this frame says; when the frame says nothing because what held it
+        // was missed (the table, a drawer the detector did not find this time) and it has not
+        // moved, it is still held there.
+        Relation relation = Relation::On;
+        std::string support = supportIn(graph, n.id, relation);
+        const bool still =
+            !added && t.node.position && n.position &&
+            std::hypot(n.position->x - t.node.position->x, n.position->y - t.node.position->y,
+                       n.position->z - t.node.position->z) < 0.03;
+        if (support.empty() && still && !t.support.empty() && !graph.contains(t.support) &&
+            m_tracks.count(t.support)) {
+            support = t.support;
+            relation = t.relation;
+        }
+        if (support.empty()) {
+            support = heldByMissed(n, graph, relation); // seen first inside a drawer missed now
+        }
         t.node = n;
-        t.relation = Relation::On;
-        t.support = supportIn(graph, n.id, t.relation);
+        t.relation = relation;
+        t.support = support;
         t.lastSeen = m_frame;
         ++t.detections;
         t.placedUnseen = false;
@@ -332,6 +385,15 @@ void Belief::observe(const SceneGraph& graph, const Frame& frame, const std::str
 
 SceneGraph Belief::graph() const {
     SceneGraph g = m_seen;
+    std::vector<SceneEdge> kept; // seen objects held by what this frame missed
+    for (const auto& n : m_seen.nodes) {
+        const auto it = m_tracks.find(n.id);
+        Relation unused = Relation::On;
+        if (it != m_tracks.end() && !it->second.support.empty() &&
+            supportIn(m_seen, n.id, unused).empty()) {
+            kept.push_back({n.id, it->second.relation, it->second.support});
+        }
+    }
     for (const auto& [id, t] : m_tracks) {
         if (g.contains(id) || id == m_held || !t.believed) {
             continue;
@@ -359,6 +421,7 @@ SceneGraph Belief::graph() const {
             g.nodes.push_back(std::move(n));
         }
     }
+    g.edges.insert(g.edges.end(), kept.begin(), kept.end());
     // Edges to tracks not in the graph (a support the belief dropped) would not be sound.
     std::erase_if(g.edges,
                   [&](const SceneEdge& e) { return !g.contains(e.from) || !g.contains(e.to); });

@@ -99,6 +99,9 @@ private:
     bool explainUnseen(Track& t, const SceneGraph& g, const Frame& frame, const std::string& held,
                        const std::optional<BeliefStep>& last);
     bool renamedNearby(const SceneGraph& g, const Track& t) const;
+    /// What a seen object without support in this frame rests on or in among the believed
+    /// objects this frame missed; empty when none holds it.
+    std::string heldByMissed(const SceneNode& n, const SceneGraph& graph, Relation& relation) const;
 
     const KnowledgeBase& m_kb;
     std::map<std::string, Track> m_tracks;

@@ -203,12 +203,17 @@ PrimitiveResult SimulatedArm::execute(const PrimitiveRequest& request) {
     std::string error;
     // A gripper places what it holds, whatever the plan calls it and wherever perception last
     // saw it (the graph of a plan run without looking again still shows the held object where
-    // it was grasped; a held object out of view has no node at all). Only a node of another
-    // category says the plan means something else.
+    // it was grasped; a held object out of view has no node at all; the detector may have
+    // called the cup a padlock when it was grasped). Only a node of another category that is
+    // another graspable object, still where it was seen, says the plan means something else.
     const std::string& held = m_world.held();
-    const bool placingHeld = a.primitive == Primitive::Place && !held.empty() &&
-                             (a.object.id == held || !request.object ||
-                              request.object->category == m_world.get(held).category);
+    bool placingHeld = a.primitive == Primitive::Place && !held.empty();
+    if (placingHeld && a.object.id != held && request.object &&
+        request.object->category != m_world.get(held).category) {
+        std::string unused;
+        const std::string other = resolve(a.object, request.object, unused);
+        placingHeld = other.empty() || other == held || !m_world.is(other, "graspable");
+    }
     const std::string object = placingHeld ? held : resolve(a.object, request.object, error);
     if (object.empty()) {
         return failed(name + ": " + error);

@@ -104,6 +104,7 @@ private slots:
     void aRenamedObjectIsNotRememberedTwice();
     void theHeldObjectIsMarkedHeld();
     void withoutDepthNothingIsBelievedUnseen();
+    void whatHoldsASeenObjectIsKeptWhenTheFrameMissesIt();
 };
 
 void TestBelief::aPlaceIsSeenEmptyOccupiedHiddenOrOutOfView() {
@@ -247,6 +248,31 @@ void TestBelief::withoutDepthNothingIsBelievedUnseen() {
     QVERIFY(!b.graph().contains("apple"));
     QVERIFY(b.tracks().count("apple"));
     QVERIFY(!b.tracks().at("apple").believed);
+}
+
+void TestBelief::whatHoldsASeenObjectIsKeptWhenTheFrameMissesIt() {
+    // An open drawer the detector finds in one frame and misses in the next: the apple in it is
+    // still in it (not loose on nothing, which would send it into the drawer again), and an
+    // apple first seen while the drawer is missed is in it too.
+    const Box tray{{0.05, 0.02, 0.05}, {0.3, 0.3, 0.1}};
+    SceneNode drawer = nodeAt("drawer_low", "drawer", tray);
+    drawer.state = PartState::Open;
+    SceneGraph both = graphOf({drawer, nodeAt("apple", "apple", kApple)});
+    std::erase_if(both.edges, [](const SceneEdge& e) { return e.from == "apple"; });
+    both.edges.push_back({"apple", Relation::Inside, "drawer_low"});
+    Belief b(KnowledgeBase::builtIn());
+    b.observe(both, topDown({tray, kApple}), "");
+    SceneGraph missed = graphOf({nodeAt("apple", "apple", kApple)});
+    std::erase_if(missed.edges, [](const SceneEdge& e) { return e.from == "apple"; });
+    b.observe(missed, topDown({tray, kApple}), "");
+    QVERIFY(b.graph().hasRelation("apple", Relation::Inside, "drawer_low"));
+    QVERIFY(b.graph().problems().empty());
+    // First seen while the drawer is missed.
+    Belief c(KnowledgeBase::builtIn());
+    c.observe(graphOf({drawer}), topDown({tray}), "");
+    c.observe(graphOf({drawer}), topDown({tray}), "");
+    c.observe(missed, topDown({tray, kApple}), "");
+    QVERIFY(c.graph().hasRelation("apple", Relation::Inside, "drawer_low"));
 }
 
 QTEST_GUILESS_MAIN(TestBelief)

@@ -397,7 +397,20 @@ void TestSimulatedArm::placesWhatItHolds() {
     QVERIFY2(renamed.outcome == PrimitiveOutcome::Succeeded, renamed.message.c_str());
     QVERIFY(s.world.isOn("eggplant", "table"));
 
-    // A node of another category is another object: refused before anything moves.
+    // Called a padlock when it was grasped (a detector's confusion): nothing else lies where the
+    // padlock was seen, so the gripper opens on what it holds, as a real gripper would.
+    const Eigen::Vector3d was = s.world.box("eggplant").center();
+    QCOMPARE(a.execute({Action::grasp(ObjectRef::node("eggplant")), {}, {}, {}, {}}).outcome,
+             PrimitiveOutcome::Succeeded);
+    const SceneNode padlock{"padlock", "padlock", "", {},
+                            {},        {},        {}, Position3{was.x(), was.y(), was.z()}};
+    const auto confused =
+        a.execute({parseAction("PLACE padlock on table"), padlock, table, {}, {}});
+    QVERIFY2(confused.outcome == PrimitiveOutcome::Succeeded, confused.message.c_str());
+    QVERIFY(s.world.isOn("eggplant", "table"));
+
+    // A node of another category that is another object, still where it was seen, is that
+    // object: refused before anything moves.
     QCOMPARE(a.execute({Action::grasp(ObjectRef::node("eggplant")), {}, {}, {}, {}}).outcome,
              PrimitiveOutcome::Succeeded);
     const Eigen::Vector3d p = s.world.box("plate").center();
