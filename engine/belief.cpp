@@ -226,6 +226,25 @@ std::string Belief::heldByMissed(const SceneNode& n, const SceneGraph& graph,
     return best;
 }
 
+bool Belief::claimedByAnother(const SceneGraph& g, const Track& t) const {
+    if (!t.node.position) {
+        return false;
+    }
+    for (const auto& n : g.nodes) {
+        if (n.id == t.node.id || !n.position || isRemembered(n)) {
+            continue;
+        }
+        // The same place, not one stacked on it (a plate on a flat handover zone shares its
+        // centre in x and y, not in z).
+        const double d =
+            std::hypot(n.position->x - t.node.position->x, n.position->y - t.node.position->y);
+        if (d < 0.05 && std::abs(n.position->z - t.node.position->z) < 0.01) {
+            return true;
+        }
+    }
+    return false;
+}
+
 bool Belief::renamedNearby(const SceneGraph& g, const Track& t) const {
     if (!t.node.position) {
         return false;
@@ -302,8 +321,8 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
         return true;
     case PlaceView::Occupied:
         ++t.missesInView;
-        if (t.detections <= 1 && t.lastSeen == m_frame - 1) {
-            return false; // one detection, not confirmed by the next view: nothing to believe
+        if (t.detections <= 1 && t.lastSeen == m_frame - 1 && claimedByAnother(g, t)) {
+            return false; // one detection, and now another object is seen there: a mislabel
         }
         t.keptBecause = "missed by the detector; its place still shows something";
         return true;
@@ -311,11 +330,52 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
     return false;
 }
 
-void Belief::observe(const SceneGraph& graph, const Frame& frame, const std::string& held,
+SceneGraph Belief::relabelled(const SceneGraph& frameGraph) const {
+    // A detector confuses labels now and then (the bread called eggs once, on the plate it was
+    // just put on): a node new to the belief, where a track seen more often under another
+    // category stands unseen, of its size, is that track; its category is the one the detector
+    // gave it most often.
+    SceneGraph g = frameGraph;
+    for (auto& n : g.nodes) {
+        const auto own = m_tracks.find(n.id);
+        if ((own != m_tracks.end() && own->second.detections > 1) || !n.position) {
+            continue;
+        }
+        const auto size = nodeSize(n);
+        for (const auto& [id, t] : m_tracks) {
+            if (g.contains(id) || id == m_held || t.detections < 2 || !t.node.position ||
+                t.node.category == n.category) {
+                continue;
+            }
+            const auto tsize = nodeSize(t.node);
+            const double d =
+                std::hypot(n.position->x - t.node.position->x, n.position->y - t.node.position->y,
+                           n.position->z - t.node.position->z);
+            bool alike = size && tsize;
+            for (int a = 0; alike && a < 3; ++a) {
+                alike = std::abs((*size)[a] - (*tsize)[a]) <= 0.4 * std::max((*tsize)[a], 0.02);
+            }
+            if (d < 0.04 && alike) {
+                const std::string from = n.id;
+                n.id = id;
+                n.category = t.node.category;
+                for (auto& e : g.edges) {
+                    e.from = e.from == from ? id : e.from;
+                    e.to = e.to == from ? id : e.to;
+                }
+                break;
+            }
+        }
+    }
+    return g;
+}
+
+void Belief::observe(const SceneGraph& frameGraph, const Frame& frame, const std::string& held,
                      const std::optional<BeliefStep>& last) {
     ++m_frame;
-    m_seen = graph;
     m_held = held;
+    const SceneGraph graph = relabelled(frameGraph);
+    m_seen = graph;
     for (const auto& n : graph.nodes) {
         auto [it, added] = m_tracks.try_emplace(n.id);
         Track& t = it->second;

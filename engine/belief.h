@@ -78,7 +78,9 @@ public:
     /// the others are kept while something explains why they are not seen (inside a container
     /// closed now, riding on the held object, a GRASP of it just failed, furniture, hidden
     /// behind something, missed by the detector where its place still shows something, put
-    /// where the camera cannot see) and dropped on evidence. `held` is what the gripper holds;
+    /// where the camera cannot see) and dropped on evidence. A node new to the belief where a
+    /// track seen more often stands unseen, alike in size, is that track relabelled by the
+    /// detector: it keeps the track's id and category. `held` is what the gripper holds;
     /// `last` the step just taken: its own PLACE that succeeded puts an object the frame does
     /// not show on or in the target.
     void observe(const SceneGraph& graph, const Frame& frame, const std::string& held,
@@ -99,6 +101,12 @@ private:
     bool explainUnseen(Track& t, const SceneGraph& g, const Frame& frame, const std::string& held,
                        const std::optional<BeliefStep>& last);
     bool renamedNearby(const SceneGraph& g, const Track& t) const;
+    /// Whether another object is seen where the track stands (its centre within 5 cm across and
+    /// 1 cm in height).
+    bool claimedByAnother(const SceneGraph& g, const Track& t) const;
+    /// The frame's graph with a node the detector labelled anew given back its track's id and
+    /// category (see observe()).
+    SceneGraph relabelled(const SceneGraph& frameGraph) const;
     /// What a seen object without support in this frame rests on or in among the believed
     /// objects this frame missed; empty when none holds it.
     std::string heldByMissed(const SceneNode& n, const SceneGraph& graph, Relation& relation) const;

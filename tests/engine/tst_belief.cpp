@@ -99,6 +99,7 @@ private slots:
     void aMissedObjectIsRememberedWhereItStillShows();
     void anObjectWhosePlaceIsSeenEmptyIsDropped();
     void aBoxSeenInOneFrameOnlyIsNotBelieved();
+    void aLabelTheDetectorConfusedKeepsTheTrack();
     void itsOwnPlaceIsBelievedWhereTheCameraCannotSee();
     void whatAClosedContainerHoldsIsKept();
     void aRenamedObjectIsNotRememberedTwice();
@@ -165,11 +166,38 @@ void TestBelief::anObjectWhosePlaceIsSeenEmptyIsDropped() {
 }
 
 void TestBelief::aBoxSeenInOneFrameOnlyIsNotBelieved() {
-    // A false positive over something real: one detection, then none where it was.
+    // A label the detector gave once (the toy duck called a toy car when the towel came off):
+    // the next frame sees another object just there, so the one-frame box is no object.
     Belief b(KnowledgeBase::builtIn());
-    b.observe(graphOf({nodeAt("bowl", "bowl", kApple)}), topDown({kApple}), "");
-    b.observe(graphOf({}), topDown({kApple}), "");
-    QVERIFY(!b.graph().contains("bowl"));
+    b.observe(graphOf({nodeAt("toy_car", "toy_car", kApple)}), topDown({kApple}), "");
+    b.observe(graphOf({nodeAt("toy_duck", "toy_duck", kApple)}), topDown({kApple}), "");
+    QVERIFY(!b.graph().contains("toy_car"));
+    QVERIFY(b.graph().contains("toy_duck"));
+    // An object seen once and missed next, nothing else there: still believed (a flat zone
+    // under a plate the detector found in the first frame only).
+    Belief c(KnowledgeBase::builtIn());
+    c.observe(graphOf({nodeAt("bowl", "bowl", kApple)}), topDown({kApple}), "");
+    c.observe(graphOf({}), topDown({kApple}), "");
+    QVERIFY(c.graph().contains("bowl"));
+}
+
+void TestBelief::aLabelTheDetectorConfusedKeepsTheTrack() {
+    // The bread, seen twice, called eggs in the third frame where it lies: still the bread.
+    Belief b(KnowledgeBase::builtIn());
+    const SceneGraph bread = graphOf({nodeAt("bread", "bread", kApple)});
+    b.observe(bread, topDown({kApple}), "");
+    b.observe(bread, topDown({kApple}), "");
+    b.observe(graphOf({nodeAt("eggs", "eggs", kApple)}), topDown({kApple}), "");
+    const SceneGraph g = b.graph();
+    QVERIFY(!g.contains("eggs"));
+    QVERIFY(g.node("bread") && !Belief::isRemembered(*g.node("bread")));
+    QCOMPARE(g.node("bread")->category, std::string("bread"));
+    QVERIFY(g.hasRelation("bread", Relation::On, "table"));
+    // Another size is another object.
+    Box big = kApple;
+    big.size = {0.2, 0.2, 0.08};
+    b.observe(graphOf({nodeAt("eggs", "eggs", big)}), topDown({big}), "");
+    QVERIFY(b.graph().contains("eggs"));
 }
 
 void TestBelief::itsOwnPlaceIsBelievedWhereTheCameraCannotSee() {
