@@ -226,25 +226,6 @@ std::string Belief::heldByMissed(const SceneNode& n, const SceneGraph& graph,
     return best;
 }
 
-bool Belief::claimedByAnother(const SceneGraph& g, const Track& t) const {
-    if (!t.node.position) {
-        return false;
-    }
-    for (const auto& n : g.nodes) {
-        if (n.id == t.node.id || !n.position || isRemembered(n)) {
-            continue;
-        }
-        // The same place, not one stacked on it (a plate on a flat handover zone shares its
-        // centre in x and y, not in z).
-        const double d =
-            std::hypot(n.position->x - t.node.position->x, n.position->y - t.node.position->y);
-        if (d < 0.05 && std::abs(n.position->z - t.node.position->z) < 0.01) {
-            return true;
-        }
-    }
-    return false;
-}
-
 bool Belief::renamedNearby(const SceneGraph& g, const Track& t) const {
     if (!t.node.position) {
         return false;
@@ -286,6 +267,9 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
     // no evidence that it moved).
     if (last && !last->succeeded && last->step.primitive == Primitive::Grasp &&
         last->step.object.id == id && !renamed) {
+        if (t.detections <= 1 && !t.placedUnseen) {
+            return false; // seen once, and the gripper closed on nothing there: a phantom
+        }
         t.keptBecause = "the GRASP of it failed; it is where it was";
         return true;
     }
@@ -321,13 +305,18 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
         return true;
     case PlaceView::Occupied:
         ++t.missesInView;
-        if (t.detections <= 1 && t.lastSeen == m_frame - 1 && claimedByAnother(g, t)) {
-            return false; // one detection, and now another object is seen there: a mislabel
+        if (t.detections <= 1 && t.lastSeen == m_frame - 1) {
+            return false; // one detection, not confirmed by the next view: nothing to believe
         }
         t.keptBecause = "missed by the detector; its place still shows something";
         return true;
     }
     return false;
+}
+
+bool Belief::movable(const std::string& category) const {
+    return m_kb.isA(category, "graspable") && !m_kb.isA(category, "furniture") &&
+           !m_kb.isA(category, "furniture_part");
 }
 
 SceneGraph Belief::relabelled(const SceneGraph& frameGraph) const {
@@ -338,13 +327,14 @@ SceneGraph Belief::relabelled(const SceneGraph& frameGraph) const {
     SceneGraph g = frameGraph;
     for (auto& n : g.nodes) {
         const auto own = m_tracks.find(n.id);
-        if ((own != m_tracks.end() && own->second.detections > 1) || !n.position) {
+        if ((own != m_tracks.end() && own->second.detections > 1) || !n.position ||
+            !movable(n.category)) {
             continue;
         }
         const auto size = nodeSize(n);
         for (const auto& [id, t] : m_tracks) {
             if (g.contains(id) || id == m_held || t.detections < 2 || !t.node.position ||
-                t.node.category == n.category) {
+                t.node.category == n.category || !movable(t.node.category)) {
                 continue;
             }
             const auto tsize = nodeSize(t.node);

@@ -101,12 +101,11 @@ private:
     bool explainUnseen(Track& t, const SceneGraph& g, const Frame& frame, const std::string& held,
                        const std::optional<BeliefStep>& last);
     bool renamedNearby(const SceneGraph& g, const Track& t) const;
-    /// Whether another object is seen where the track stands (its centre within 5 cm across and
-    /// 1 cm in height).
-    bool claimedByAnother(const SceneGraph& g, const Track& t) const;
     /// The frame's graph with a node the detector labelled anew given back its track's id and
     /// category (see observe()).
     SceneGraph relabelled(const SceneGraph& frameGraph) const;
+    /// A graspable object, not furniture nor a part of it (only such are relabelled).
+    bool movable(const std::string& category) const;
     /// What a seen object without support in this frame rests on or in among the believed
     /// objects this frame missed; empty when none holds it.
     std::string heldByMissed(const SceneNode& n, const SceneGraph& graph, Relation& relation) const;

@@ -173,12 +173,12 @@ void TestBelief::aBoxSeenInOneFrameOnlyIsNotBelieved() {
     b.observe(graphOf({nodeAt("toy_duck", "toy_duck", kApple)}), topDown({kApple}), "");
     QVERIFY(!b.graph().contains("toy_car"));
     QVERIFY(b.graph().contains("toy_duck"));
-    // An object seen once and missed next, nothing else there: still believed (a flat zone
-    // under a plate the detector found in the first frame only).
+    // A box of nothing over something real (a false positive): one detection, then none where
+    // it was.
     Belief c(KnowledgeBase::builtIn());
     c.observe(graphOf({nodeAt("bowl", "bowl", kApple)}), topDown({kApple}), "");
     c.observe(graphOf({}), topDown({kApple}), "");
-    QVERIFY(c.graph().contains("bowl"));
+    QVERIFY(!c.graph().contains("bowl"));
 }
 
 void TestBelief::aLabelTheDetectorConfusedKeepsTheTrack() {
