@@ -267,9 +267,6 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
     // no evidence that it moved).
     if (last && !last->succeeded && last->step.primitive == Primitive::Grasp &&
         last->step.object.id == id && !renamed) {
-        if (t.detections <= 1 && !t.placedUnseen) {
-            return false; // seen once, and the gripper closed on nothing there: a phantom
-        }
         t.keptBecause = "the GRASP of it failed; it is where it was";
         return true;
     }
