@@ -113,10 +113,17 @@ PlaceView viewOfPlace(const Frame& frame, const Eigen::Vector3d& centre,
     }
     const int cols = frame.depth.cols;
     const int rows = frame.depth.rows;
-    const int ua = std::max(0, static_cast<int>(std::floor(u0)));
-    const int ub = std::min(cols - 1, static_cast<int>(std::ceil(u1)));
-    const int va = std::max(0, static_cast<int>(std::floor(v0)));
-    const int vb = std::min(rows - 1, static_cast<int>(std::ceil(v1)));
+    if (!std::isfinite(u0) || !std::isfinite(u1) || !std::isfinite(v0) || !std::isfinite(v1)) {
+        return PlaceView::OutOfView;
+    }
+    // Clamped while still doubles: a far node's corners may project anywhere.
+    auto clampTo = [](double x, int hi) {
+        return static_cast<int>(std::clamp(x, -1.0, static_cast<double>(hi) + 1.0));
+    };
+    const int ua = std::max(0, clampTo(std::floor(u0), cols));
+    const int ub = std::min(cols - 1, clampTo(std::ceil(u1), cols));
+    const int va = std::max(0, clampTo(std::floor(v0), rows));
+    const int vb = std::min(rows - 1, clampTo(std::ceil(v1), rows));
     if (ua > ub || va > vb) {
         return PlaceView::OutOfView;
     }
