@@ -4,10 +4,10 @@
 
 #include "engine/action.h"
 #include "engine/belief.h"
-#include "engine/knowledgebase.h"
 #include "engine/corrections.h"
 #include "engine/feedback.h"
 #include "engine/jsontext.h"
+#include "engine/knowledgebase.h"
 #include "engine/plan.h"
 #include "engine/planverifier.h"
 #include "engine/scenegraph.h"
