@@ -310,59 +310,12 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
     case PlaceView::Occupied:
         ++t.missesInView;
         if (t.detections <= 1 && t.lastSeen == m_frame - 1) {
-            // One detection, not confirmed by the next view: nothing to believe (a false box),
-            // unless the next view saw an object of another kind just there, of its size: the
-            // detector changed its mind (milk, then a water bottle), and which is right only a
-            // later look or the gripper tells. Both are kept: dropping the milk would let "put
-            // what needs refrigeration in the fridge" hold with the milk still in the cabinet.
-            const std::string other = labelledAnew(g, t);
-            if (other.empty()) {
-                return false;
-            }
-            t.keptBecause = "seen once; the next frame called it " + other;
-            return true;
+            return false; // one detection, not confirmed by the next view: nothing to believe
         }
         t.keptBecause = "missed by the detector; its place still shows something";
         return true;
     }
     return false;
-}
-
-namespace {
-
-/// Two boxes of about the same size (each side within 40 %).
-bool alikeInSize(const SceneNode& a, const SceneNode& b) {
-    const auto sa = nodeSize(a);
-    const auto sb = nodeSize(b);
-    if (!sa || !sb) {
-        return false;
-    }
-    for (int i = 0; i < 3; ++i) {
-        if (std::abs((*sa)[i] - (*sb)[i]) > 0.4 * std::max((*sb)[i], 0.02)) {
-            return false;
-        }
-    }
-    return true;
-}
-
-double distanceBetween(const Position3& a, const Position3& b) {
-    return std::hypot(a.x - b.x, a.y - b.y, a.z - b.z);
-}
-
-} // namespace
-
-std::string Belief::labelledAnew(const SceneGraph& g, const Track& t) const {
-    if (!t.node.position) {
-        return {};
-    }
-    for (const auto& n : g.nodes) {
-        if (n.id != t.node.id && n.position && !isRemembered(n) && n.category != t.node.category &&
-            movable(n.category) && distanceBetween(*n.position, *t.node.position) < 0.04 &&
-            alikeInSize(n, t.node)) {
-            return n.category;
-        }
-    }
-    return {};
 }
 
 bool Belief::movable(const std::string& category) const {
@@ -382,12 +335,21 @@ SceneGraph Belief::relabelled(const SceneGraph& frameGraph) const {
             !movable(n.category)) {
             continue;
         }
+        const auto size = nodeSize(n);
         for (const auto& [id, t] : m_tracks) {
             if (g.contains(id) || id == m_held || t.detections < 2 || !t.node.position ||
                 t.node.category == n.category || !movable(t.node.category)) {
                 continue;
             }
-            if (distanceBetween(*n.position, *t.node.position) < 0.04 && alikeInSize(n, t.node)) {
+            const auto tsize = nodeSize(t.node);
+            const double d =
+                std::hypot(n.position->x - t.node.position->x, n.position->y - t.node.position->y,
+                           n.position->z - t.node.position->z);
+            bool alike = size && tsize;
+            for (int a = 0; alike && a < 3; ++a) {
+                alike = std::abs((*size)[a] - (*tsize)[a]) <= 0.4 * std::max((*tsize)[a], 0.02);
+            }
+            if (d < 0.04 && alike) {
                 const std::string from = n.id;
                 n.id = id;
                 n.category = t.node.category;

@@ -104,9 +104,6 @@ private:
     /// The frame's graph with a node the detector labelled anew given back its track's id and
     /// category (see observe()).
     SceneGraph relabelled(const SceneGraph& frameGraph) const;
-    /// The category of a seen object of another kind where the track stands, of its size (the
-    /// detector's new label for it); empty when none.
-    std::string labelledAnew(const SceneGraph& g, const Track& t) const;
     /// A graspable object, not furniture nor a part of it (only such are relabelled).
     bool movable(const std::string& category) const;
     /// What a seen object without support in this frame rests on or in among the believed

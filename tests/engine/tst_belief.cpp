@@ -166,20 +166,13 @@ void TestBelief::anObjectWhosePlaceIsSeenEmptyIsDropped() {
 }
 
 void TestBelief::aBoxSeenInOneFrameOnlyIsNotBelieved() {
-    // The detector changed its mind between two frames (milk, then a water bottle, where the
-    // milk was): which is right only a later look tells, so both are kept. Dropping the milk
-    // would let "put what needs refrigeration in the fridge" hold (a false success on task 4).
+    // A label the detector gave once (the toy duck called a toy car when the towel came off):
+    // the next frame sees another object just there, so the one-frame box is no object.
     Belief b(KnowledgeBase::builtIn());
-    b.observe(graphOf({nodeAt("milk", "milk", kApple)}), topDown({kApple}), "");
-    b.observe(graphOf({nodeAt("water_bottle", "water_bottle", kApple)}), topDown({kApple}), "");
-    QVERIFY(b.graph().contains("water_bottle"));
-    const SceneNode* milk = b.graph().node("milk");
-    QVERIFY(milk && Belief::isRemembered(*milk));
-    QVERIFY2(milk->attributes.at("why_unseen").find("water_bottle") != std::string::npos,
-             milk->attributes.at("why_unseen").c_str());
-    // Once the place shows nothing (the object taken away), the memory goes too.
-    b.observe(graphOf({}), topDown({}), "");
-    QVERIFY(!b.graph().contains("milk"));
+    b.observe(graphOf({nodeAt("toy_car", "toy_car", kApple)}), topDown({kApple}), "");
+    b.observe(graphOf({nodeAt("toy_duck", "toy_duck", kApple)}), topDown({kApple}), "");
+    QVERIFY(!b.graph().contains("toy_car"));
+    QVERIFY(b.graph().contains("toy_duck"));
     // A box of nothing over something real (a false positive): one detection, then none where
     // it was.
     Belief c(KnowledgeBase::builtIn());
