@@ -390,7 +390,7 @@ std::optional<TaskLoop::End> TaskLoop::planAndVerify(Run& run) {
         }
         return End{RunOutcome::Success,
                    "the planner judges the goal reached" +
-                       std::string(m_config.confirmGoal ? " (a second look agrees)" : "")};
+                       std::string(run.confirmingGoal ? " (a second look agrees)" : "")};
     }
     if (run.planRanToEnd && !m_config.useValidator && !m_config.planAgainAfterPlan) {
         return End{RunOutcome::GaveUp,
