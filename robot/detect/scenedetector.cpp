@@ -24,10 +24,7 @@ SceneDetectSource::SceneDetectSource(sim::Scene scene, const std::string& follow
                                                       robot::sharedSceneRenderer());
     if (m_link) {
         // The lab's camera sees the arm: so does the server's render, where the UR says it is.
-        m_camera->setArm([this] {
-            const auto arm = m_link->arm();
-            return arm ? sim::armShapes(robot::ur5ArmModel(), *arm) : std::vector<sim::ExtraBox>{};
-        });
+        drawArm([this] { return m_link->arm(); });
     }
     m_detector = std::make_unique<sim::SimulatedDetector>(*m_camera);
 }
@@ -38,12 +35,16 @@ SceneDetectSource::SceneDetectSource(const sim::World& world,
     m_camera = std::make_unique<sim::SimulatedCamera>(world, sim::CameraSetup{},
                                                       robot::sharedSceneRenderer());
     if (arm) {
-        m_camera->setArm([arm = std::move(arm)] {
-            const auto a = arm();
-            return a ? sim::armShapes(robot::ur5ArmModel(), *a) : std::vector<sim::ExtraBox>{};
-        });
+        drawArm(std::move(arm));
     }
     m_detector = std::make_unique<sim::SimulatedDetector>(*m_camera);
+}
+
+void SceneDetectSource::drawArm(std::function<std::optional<ArmState>()> arm) {
+    m_camera->setArm([arm = std::move(arm)] {
+        const auto a = arm();
+        return a ? sim::armShapes(robot::ur5ArmModel(), *a) : std::vector<sim::ExtraBox>{};
+    });
 }
 
 double SceneDetectSource::changedFraction(const cv::Mat& image, const Frame& rendered) {

@@ -51,6 +51,9 @@ public:
     static double changedFraction(const cv::Mat& image, const Frame& rendered);
 
 private:
+    /// The camera draws the arm where `arm` says it is at each request.
+    void drawArm(std::function<std::optional<ArmState>()> arm);
+
     std::unique_ptr<sim::Scene> m_scene;
     const sim::World* m_world = nullptr;
     std::unique_ptr<sim::SimulatedCamera> m_camera;
