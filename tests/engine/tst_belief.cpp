@@ -259,10 +259,11 @@ void TestBelief::theHeldObjectIsMarkedHeld() {
     Belief b(KnowledgeBase::builtIn());
     b.observe(graphOf({nodeAt("apple", "apple", kApple)}), topDown({kApple}), "");
     b.observe(graphOf({}), topDown({}), "apple");
-    const SceneNode* apple = b.graph().node("apple");
+    const SceneGraph believed = b.graph(); // by value: keep it alive while its nodes are read
+    const SceneNode* apple = believed.node("apple");
     QVERIFY(apple);
     QCOMPARE(apple->attributes.at("seen"), std::string("held"));
-    QVERIFY(!b.graph().hasRelation("apple", Relation::On, "table"));
+    QVERIFY(!believed.hasRelation("apple", Relation::On, "table"));
 }
 
 void TestBelief::withoutDepthNothingIsBelievedUnseen() {
