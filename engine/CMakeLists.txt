@@ -21,6 +21,7 @@ add_library(evlm_engine STATIC
     utf8.cpp utf8.h
     names_p.h
     offline/geometricperception.cpp offline/geometricperception.h
+    offline/surfacecolour.cpp offline/surfacecolour.h
     offline/graphvalidator.cpp offline/graphvalidator.h
     offline/symbolicplanner.cpp offline/symbolicplanner.h
     operatorgate.cpp operatorgate.h

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,16 @@ struct CameraIntrinsics {
     double cy = 238.0;
 };
 
+/// How the scene is lit, as the camera's photometric calibration gives it: a matte surface of
+/// albedo a (0..1 per channel) whose normal is n, in the camera's optical frame, reads
+/// a * (ambient + diffuse * max(0, n . towardLight)) of full scale in each channel. Perception
+/// divides the shading out to tell a white box's shaded side from a gray one.
+struct Lighting {
+    Eigen::Vector3d towardLight = -Eigen::Vector3d::UnitZ(); ///< unit, optical frame
+    Eigen::Vector3d ambient = Eigen::Vector3d::Zero();       ///< RGB
+    Eigen::Vector3d diffuse = Eigen::Vector3d::Ones();       ///< RGB
+};
+
 struct Frame {
     cv::Mat rgb;   ///< CV_8UC3, RGB order, rows top to bottom
     cv::Mat depth; ///< CV_32FC1, metres along the optical axis, 0 where unknown
@@ -36,6 +47,9 @@ struct Frame {
     /// CV_8UC1, 255 where the image shows the robot itself (its arm and gripper, known from its
     /// pose and model); empty when unknown. Perception leaves these pixels out of every object.
     cv::Mat robotMask;
+    /// The scene's lighting, when the camera knows it (the simulator's; a calibrated lab's);
+    /// without it colours are named from the pixels as they are.
+    std::optional<Lighting> lighting;
 };
 
 class Camera {

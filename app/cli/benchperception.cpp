@@ -18,12 +18,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
+#include <tuple>
 
 namespace evlm::cli {
 
@@ -55,6 +57,7 @@ nlohmann::json accuracyJson(const sim::GraphAccuracy& a) {
     return {{"nodes", countsJson(a.nodes())},
             {"category_accuracy", share(a.categoriesRight, a.matchedNodes)},
             {"color_accuracy", share(a.colorsRight, a.matchedNodes)},
+            {"color_confusions", a.colorConfusions},
             {"state_accuracy", share(a.statesRight, a.statesChecked)},
             {"relations", countsJson(a.allRelations())},
             {"per_relation", relations}};
@@ -92,6 +95,25 @@ void printRow(const std::string& name, int frames, const sim::GraphAccuracy& a) 
                 frames, n.precision(), n.recall(), share(a.categoriesRight, a.matchedNodes),
                 share(a.colorsRight, a.matchedNodes), share(a.statesRight, a.statesChecked),
                 r.precision(), r.recall(), r.f1());
+}
+
+/// The colours perception called wrong, most frequent first (at most `limit` rows).
+void printColorConfusions(const sim::GraphAccuracy& a, std::size_t limit = 12) {
+    std::vector<std::tuple<int, std::string, std::string>> rows;
+    for (const auto& [truth, seen] : a.colorConfusions) {
+        for (const auto& [color, count] : seen) {
+            rows.emplace_back(count, truth, color);
+        }
+    }
+    if (rows.empty()) {
+        return;
+    }
+    std::sort(rows.begin(), rows.end(), std::greater<>());
+    std::printf("%-12s %-12s %7s\n", "colour", "called", "nodes");
+    for (std::size_t i = 0; i < std::min(limit, rows.size()); ++i) {
+        const auto& [count, truth, color] = rows[i];
+        std::printf("%-12s %-12s %7d\n", truth.c_str(), color.c_str(), count);
+    }
 }
 
 } // namespace
@@ -252,6 +274,7 @@ int runBenchPerception(const QStringList& arguments) {
                 std::printf("%-12s %7d %7.3f %7.3f %7.3f\n", std::string(nameOf(relation)).c_str(),
                             c.truePositives + c.falseNegatives, c.precision(), c.recall(), c.f1());
             }
+            printColorConfusions(total);
             nlohmann::json p = {{"profile", sim::toJson(noise)},
                                 {"frames", totalFrames},
                                 {"all", accuracyJson(total)},

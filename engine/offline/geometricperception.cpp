@@ -1,6 +1,7 @@
 #include "engine/offline/geometricperception.h"
 
 #include "engine/knowledgebase.h"
+#include "engine/offline/surfacecolour.h"
 
 #include <opencv2/core.hpp>
 
@@ -217,120 +218,8 @@ std::string format3(const Eigen::Vector3d& v) {
     return buffer;
 }
 
-/// The colour of an object's own surface as the camera shows it: the mask's pixels away from its
-/// edge (a mask eroded, dilated or bleeding into a neighbour takes in the background or the
-/// neighbour there) and off the robot, and of those the well-lit ones (shading darkens the
-/// sides: a white box's side reads gray) short of the brightest few (highlights). Named in the
-/// palette of colorName; empty without pixels.
-std::string surfaceColour(const Frame& frame, const Detection& d, int step) {
-    if (frame.rgb.empty() || frame.rgb.type() != CV_8UC3) {
-        return {};
-    }
-    const cv::Mat& mask = d.mask;
-    const bool robot = frame.robotMask.type() == CV_8UC1 && frame.robotMask.size() == mask.size();
-    auto inMask = [&](int v, int u) {
-        return v >= 0 && u >= 0 && v < mask.rows && u < mask.cols &&
-               mask.at<std::uint8_t>(v, u) != 0 &&
-               !(robot && frame.robotMask.at<std::uint8_t>(v, u));
-    };
-    // Away from the edge by a few pixels: how far a detector's mask strays (d435: 2 px, a
-    // neighbour's strip 5 px), less for a small mask.
-    const int reach = std::clamp(std::min(d.box.width, d.box.height) / 8, 1, 4);
-    struct Sample {
-        float value;
-        cv::Vec3b rgb;
-    };
-    std::vector<Sample> inner;
-    std::vector<Sample> all;
-    for (int v = d.box.y; v < d.box.y + d.box.height; v += step) {
-        for (int u = d.box.x; u < d.box.x + d.box.width; u += step) {
-            if (!inMask(v, u)) {
-                continue;
-            }
-            const cv::Vec3b px = frame.rgb.at<cv::Vec3b>(v, u);
-            const Sample sample{static_cast<float>(std::max({px[0], px[1], px[2]})), px};
-            all.push_back(sample);
-            if (inMask(v - reach, u) && inMask(v + reach, u) && inMask(v, u - reach) &&
-                inMask(v, u + reach) && inMask(v - reach, u - reach) &&
-                inMask(v + reach, u + reach) && inMask(v - reach, u + reach) &&
-                inMask(v + reach, u - reach)) {
-                inner.push_back(sample);
-            }
-        }
-    }
-    std::vector<Sample>& use = inner.size() >= 8 ? inner : all;
-    if (use.empty()) {
-        return {};
-    }
-    std::sort(use.begin(), use.end(),
-              [](const Sample& a, const Sample& b) { return a.value < b.value; });
-    // The well-lit half, short of the brightest 3 %.
-    const std::size_t from = use.size() / 2;
-    const std::size_t to = std::max(from + 1, use.size() - use.size() * 3 / 100);
-    double r = 0, g = 0, b = 0;
-    for (std::size_t i = from; i < to; ++i) {
-        r += use[i].rgb[0];
-        g += use[i].rgb[1];
-        b += use[i].rgb[2];
-    }
-    const double n = static_cast<double>(to - from);
-    return colorName(r / n, g / n, b / n);
-}
-
 } // namespace
 
-std::string colorName(double r, double g, double b) {
-    r /= 255.0;
-    g /= 255.0;
-    b /= 255.0;
-    const double v = std::max({r, g, b});
-    const double c = v - std::min({r, g, b});
-    const double s = v > 0 ? c / v : 0;
-    double h = 0;
-    if (c > 1e-9) {
-        if (v == r) {
-            h = 60 * std::fmod((g - b) / c, 6.0);
-        } else if (v == g) {
-            h = 60 * ((b - r) / c + 2);
-        } else {
-            h = 60 * ((r - g) / c + 4);
-        }
-    }
-    if (h < 0) {
-        h += 360;
-    }
-    if (v < 0.16) {
-        return "black";
-    }
-    if (s < 0.16) {
-        return v > 0.72 ? "white" : "gray";
-    }
-    if (s < 0.38 && v > 0.55 && h >= 20 && h < 65) {
-        return "beige";
-    }
-    if (h < 15 || h >= 340) {
-        return "red";
-    }
-    if (h < 42) {
-        return v < 0.6 ? "brown" : "orange";
-    }
-    if (h < 70) {
-        return "yellow";
-    }
-    if (h < 165) {
-        return v < 0.4 ? "dark_green" : "green";
-    }
-    if (h < 200) {
-        return "light_blue";
-    }
-    if (h < 255) {
-        return s < 0.45 ? "light_blue" : "blue";
-    }
-    if (h < 300) {
-        return "purple";
-    }
-    return "pink";
-}
 
 std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
                                         const KnowledgeBase& kb,
@@ -620,7 +509,7 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         if (s.points.size() < 3) {
             continue; // no depth on this instance: it cannot be placed in 3D
         }
-        s.color = colored ? surfaceColour(frame, d, step) : std::string();
+        s.color = colored ? surfaceColour(frame, d, step).name : std::string();
         if (m_kb.isA(s.category, "openable")) {
             s.handle = takeHandle(s.points);
         }

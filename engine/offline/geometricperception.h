@@ -58,7 +58,4 @@ private:
     SceneGraph m_previous; ///< every object seen, as last seen: ids stay the same across frames
 };
 
-/// The name of a colour for an average RGB (0-255): "red", "dark_green", "white", ...
-std::string colorName(double r, double g, double b);
-
 } // namespace evlm

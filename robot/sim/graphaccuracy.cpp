@@ -62,6 +62,11 @@ void GraphAccuracy::add(const GraphAccuracy& o) {
     matchedNodes += o.matchedNodes;
     categoriesRight += o.categoriesRight;
     colorsRight += o.colorsRight;
+    for (const auto& [truth, seen] : o.colorConfusions) {
+        for (const auto& [color, count] : seen) {
+            colorConfusions[truth][color] += count;
+        }
+    }
     statesChecked += o.statesChecked;
     statesRight += o.statesRight;
     for (const auto& [relation, counts] : o.relations) {
@@ -206,7 +211,12 @@ GraphAccuracy compareGraphs(const SceneGraph& truth, const SceneGraph& perceived
         ++a.matchedNodes;
         a.categoriesRight += p.category == t.category ? 1 : 0;
         const auto colors = world.colorsOf(t.id);
-        a.colorsRight += std::find(colors.begin(), colors.end(), p.color) != colors.end() ? 1 : 0;
+        if (std::find(colors.begin(), colors.end(), p.color) != colors.end()) {
+            ++a.colorsRight;
+        } else {
+            ++a.colorConfusions[colors.empty() ? std::string("?") : colors.front()]
+                               [p.color.empty() ? std::string("(none)") : p.color];
+        }
         if (t.state) {
             ++a.statesChecked;
             a.statesRight += p.state == t.state ? 1 : 0;

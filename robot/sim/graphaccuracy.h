@@ -40,6 +40,9 @@ struct GraphAccuracy {
     int matchedNodes = 0;   ///< nodes matched to an object (each object once)
     int categoriesRight = 0;
     int colorsRight = 0;
+    /// The colours called wrong: the object's true colour -> what perception called it -> how
+    /// often (summed by add()).
+    std::map<std::string, std::map<std::string, int>> colorConfusions;
     int statesChecked = 0; ///< matched nodes of what opens
     int statesRight = 0;
     /// Per relation type, between matched nodes only (a missed node costs recall of nodes,

@@ -47,6 +47,25 @@ Eigen::Isometry3d CameraSetup::cameraToBase() const {
 
 namespace {
 
+// The light: its direction in OpenGL's eye frame (x right, y up, z toward the viewer), its
+// diffuse and ambient colours (the material takes the object's colour for both).
+constexpr float kLightInEye[3] = {-0.45f, 0.35f, 1.0f};
+constexpr float kLightDiffuse[3] = {0.72f, 0.72f, 0.70f};
+constexpr float kLightAmbient[3] = {0.22f, 0.22f, 0.24f};
+
+} // namespace
+
+Lighting rendererLighting() {
+    Lighting l;
+    // The optical frame looks along +z with +y down: the eye frame with y and z turned over.
+    l.towardLight = Eigen::Vector3d(kLightInEye[0], -kLightInEye[1], -kLightInEye[2]).normalized();
+    l.ambient = Eigen::Vector3d(kLightAmbient[0], kLightAmbient[1], kLightAmbient[2]);
+    l.diffuse = Eigen::Vector3d(kLightDiffuse[0], kLightDiffuse[1], kLightDiffuse[2]);
+    return l;
+}
+
+namespace {
+
 constexpr double kNear = 0.05;
 constexpr double kFar = 6.0;
 
@@ -487,9 +506,10 @@ RenderedImages SceneRenderer::render(const World& world, const CameraSetup& came
         osg::ref_ptr<osg::Light> light = new osg::Light(0);
         // Directional, from above and behind the camera's left: tops bright, fronts darker,
         // sides darker still, so edges between objects of similar colour stay visible.
-        light->setPosition(osg::Vec4(-0.45f, 0.35f, 1.0f, 0.0f));
-        light->setDiffuse(osg::Vec4(0.72f, 0.72f, 0.70f, 1));
-        light->setAmbient(osg::Vec4(0.22f, 0.22f, 0.24f, 1));
+        // In absolute coordinates a light is placed in the eye frame: it moves with the camera.
+        light->setPosition(osg::Vec4(kLightInEye[0], kLightInEye[1], kLightInEye[2], 0.0f));
+        light->setDiffuse(osg::Vec4(kLightDiffuse[0], kLightDiffuse[1], kLightDiffuse[2], 1));
+        light->setAmbient(osg::Vec4(kLightAmbient[0], kLightAmbient[1], kLightAmbient[2], 1));
         light->setSpecular(osg::Vec4(0.2f, 0.2f, 0.2f, 1));
         osg::ref_ptr<osg::LightSource> source = new osg::LightSource;
         source->setLight(light.get());

@@ -51,6 +51,10 @@ struct ExtraBox {
 /// The arm's shapes at `state` (armParts of scenenode.h) for the camera to draw as the arm.
 std::vector<ExtraBox> armShapes(const robot::ArmModel& arm, const ArmState& state);
 
+/// The light the renderer draws with: one directional light fixed to the camera (above it,
+/// behind it, to its left) and an ambient term, as Frame::lighting describes it.
+Lighting rendererLighting();
+
 struct RenderedImages {
     cv::Mat rgb; ///< CV_8UC3, RGB
     /// CV_16UC1: 0 background, k > 0 the object World::objects()[k - 1], kArmInstance the arm

@@ -63,6 +63,7 @@ Frame SimulatedCamera::capture() {
     frame.rgb = images.rgb;
     frame.depth = images.depth;
     frame.intrinsics = m_setup.intrinsics;
+    frame.lighting = rendererLighting();
     frame.sequence = ++m_sequence;
     m_truth.cameraToBase = m_setup.cameraToBase();
     frame.cameraToBase = miscalibrated(m_truth.cameraToBase, m_noise.calibration, m_noiseSeed);

@@ -2,6 +2,7 @@
 
 #include "engine/knowledgebase.h"
 #include "engine/offline/geometricperception.h"
+#include "engine/offline/surfacecolour.h"
 
 #include <algorithm>
 #include <cmath>

@@ -4,9 +4,13 @@
 
 #include "engine/knowledgebase.h"
 #include "engine/offline/geometricperception.h"
+#include "engine/offline/surfacecolour.h"
 #include "tests/testsupport.h"
 
 #include <QTest>
+
+#include <optional>
+#include <tuple>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -37,9 +41,12 @@ Eigen::Isometry3d cameraPose() {
     return t;
 }
 
-/// Casts one ray per pixel; the nearest box hit gives depth, colour and instance.
-std::pair<Frame, std::vector<Detection>> draw(const std::vector<Thing>& things) {
+/// Casts one ray per pixel; the nearest box hit gives depth, colour and instance. With a
+/// lighting, each face is shaded by it (and the frame says so).
+std::pair<Frame, std::vector<Detection>> draw(const std::vector<Thing>& things,
+                                              const std::optional<Lighting>& lighting = {}) {
     Frame f;
+    f.lighting = lighting;
     f.cameraToBase = cameraPose();
     const auto& k = f.intrinsics;
     f.rgb = cv::Mat(k.height, k.width, CV_8UC3, cv::Scalar(200, 200, 200));
@@ -56,27 +63,45 @@ std::pair<Frame, std::vector<Detection>> draw(const std::vector<Thing>& things) 
                 f.cameraToBase.linear() * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1);
             double best = 1e9;
             int hit = -1;
+            int face = 0; // the axis whose slab the ray entered last: the face it hit
             for (std::size_t i = 0; i < things.size(); ++i) {
                 for (const auto& p : things[i].parts) {
                     double t0 = 0, t1 = 1e9;
+                    int entered = 0;
                     for (int a = 0; a < 3; ++a) {
                         const double inv = 1.0 / d[a];
                         double ta = (p.min[a] - origin[a]) * inv, tb = (p.max[a] - origin[a]) * inv;
                         if (ta > tb) {
                             std::swap(ta, tb);
                         }
-                        t0 = std::max(t0, ta);
+                        if (ta > t0) {
+                            t0 = ta;
+                            entered = a;
+                        }
                         t1 = std::min(t1, tb);
                     }
                     if (t0 <= t1 && t0 < best) {
                         best = t0;
                         hit = static_cast<int>(i);
+                        face = entered;
                     }
                 }
             }
             if (hit >= 0) {
                 f.depth.at<float>(v, u) = static_cast<float>(best); // d has z = 1 in the camera
-                f.rgb.at<cv::Vec3b>(v, u) = things[static_cast<std::size_t>(hit)].rgb;
+                cv::Vec3b rgb = things[static_cast<std::size_t>(hit)].rgb;
+                if (lighting) {
+                    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+                    n[face] = d[face] > 0 ? -1.0 : 1.0;
+                    const Eigen::Vector3d gain =
+                        lighting->ambient +
+                        lighting->diffuse * std::max(0.0, (f.cameraToBase.linear().transpose() * n)
+                                                              .dot(lighting->towardLight));
+                    for (int c = 0; c < 3; ++c) {
+                        rgb[c] = cv::saturate_cast<std::uint8_t>(rgb[c] * gain[c]);
+                    }
+                }
+                f.rgb.at<cv::Vec3b>(v, u) = rgb;
                 detections[static_cast<std::size_t>(hit)].mask.at<std::uint8_t>(v, u) = 255;
             }
         }
@@ -134,6 +159,7 @@ private slots:
     void colourNames();
     void nothingLargerThanAContainerIsInsideIt();
     void colourComesFromTheLitSurfaceInsideTheMask();
+    void theShadingIsDividedOutOfTheColour();
 };
 
 void TestGeometricPerception::relationsOnTheTable() {
@@ -262,6 +288,32 @@ void TestGeometricPerception::colourComesFromTheLitSurfaceInsideTheMask() {
     auto [frame2, detections2] = draw({kTable, Thing{"cup", {128, 128, 130}, white.parts}});
     GeometricPerception q(KnowledgeBase::builtIn());
     QCOMPARE(q.perceive(frame2, detections2, "").node("cup")->color, std::string("gray"));
+}
+
+void TestGeometricPerception::theShadingIsDividedOutOfTheColour() {
+    // One light from above the camera's left, as the simulator's: a top face receives 85 % of
+    // it, a front face turned toward the camera 40 %. A silver can (palette white) and a wooden
+    // cabinet seen from the front (palette orange) read gray and brown as the pixels are; with
+    // the lighting known, their own colours. A gray can stays gray.
+    Lighting light;
+    light.towardLight = Eigen::Vector3d(-0.45, -0.35, -1.0).normalized();
+    light.ambient = Eigen::Vector3d::Constant(0.22);
+    light.diffuse = Eigen::Vector3d::Constant(0.72);
+    const Thing silver{"tuna_can", {191, 194, 199}, {box(0.42, 0.50, -0.04, 0.04, 0.0, 0.04)}};
+    const Thing gray{"tuna_can", {128, 128, 133}, silver.parts};
+    // Its front only: the top is above the camera's view of it.
+    const Thing wood{"cabinet", {179, 133, 82}, {box(0.50, 0.80, -0.30, 0.00, 0.0, 0.90)}};
+    for (const auto& [thing, name, asPixels] :
+         {std::tuple{silver, "white", "gray"}, std::tuple{gray, "gray", "gray"},
+          std::tuple{wood, "orange", "brown"}}) {
+        auto [frame, detections] = draw({kTable, thing}, light);
+        QCOMPARE(detections.size(), std::size_t(2));
+        const SurfaceColour c = surfaceColour(frame, detections[1]);
+        QCOMPARE(c.name, std::string(name));
+        QVERIFY2(c.confidence > 0.9, thing.label.c_str());
+        frame.lighting.reset();
+        QCOMPARE(surfaceColour(frame, detections[1]).name, std::string(asPixels));
+    }
 }
 
 void TestGeometricPerception::colourNames_data() {

@@ -76,6 +76,7 @@ private slots:
     void whatTheCameraSees_data();
     void whatTheCameraSees();
     void depthBackProjectsIntoTheObject();
+    void theFramesLightingIsTheLightItWasDrawnIn();
     void idsAreExactAndRepeatable();
     void detectorRefusesOldFrames();
     void renderingRunsBelowTheRobotsPriority();
@@ -180,6 +181,71 @@ void TestSimulatedCamera::depthBackProjectsIntoTheObject() {
         QVERIFY2(total > 20, id);
         QVERIFY2(inside >= total * 0.99,
                  qPrintable(QString("%1: %2 of %3").arg(id).arg(inside).arg(total)));
+    }
+}
+
+void TestSimulatedCamera::theFramesLightingIsTheLightItWasDrawnIn() {
+    // Perception divides the shading out by the frame's lighting: on each face of the dresser
+    // (its top, its front) the pixels read its colour times what the lighting says that face
+    // receives, so the lighting is the renderer's own and in the frame it claims.
+    Scene s = load("task5_fruit_drawer");
+    SimulatedCamera camera(s.world, {}, renderer());
+    const Frame f = camera.capture();
+    QVERIFY(f.lighting);
+    const auto& truth = camera.lastTruth();
+    const auto k = static_cast<std::uint16_t>(
+        std::find(truth.objectIds.begin(), truth.objectIds.end(), "dresser") -
+        truth.objectIds.begin() + 1);
+    const Eigen::AlignedBox3d box = s.world.box("dresser");
+    const Eigen::Vector3d albedo = s.world.find("dresser")->rgb.cast<double>();
+    const Eigen::Matrix3d toCamera = truth.cameraToBase.linear().transpose();
+    struct Face {
+        const char* name;
+        Eigen::Vector3d normal; // base frame
+        std::vector<double> red, green, blue;
+    };
+    std::vector<Face> faces = {{"top", Eigen::Vector3d::UnitZ(), {}, {}, {}},
+                               {"front", -Eigen::Vector3d::UnitX(), {}, {}, {}}};
+    for (int v = 0; v < f.rgb.rows; ++v) {
+        for (int u = 0; u < f.rgb.cols; ++u) {
+            if (truth.ids.at<std::uint16_t>(v, u) != k) {
+                continue;
+            }
+            const double z = f.depth.at<float>(v, u);
+            const Eigen::Vector3d ray((u - f.intrinsics.cx) / f.intrinsics.fx,
+                                      (v - f.intrinsics.cy) / f.intrinsics.fy, 1.0);
+            const Eigen::Vector3d p = truth.cameraToBase * (ray * z);
+            Face* face = std::abs(p.z() - box.max().z()) < 0.002   ? &faces[0]
+                         : std::abs(p.x() - box.min().x()) < 0.002 ? &faces[1]
+                                                                   : nullptr;
+            if (face) {
+                const cv::Vec3b px = f.rgb.at<cv::Vec3b>(v, u);
+                face->red.push_back(px[0]);
+                face->green.push_back(px[1]);
+                face->blue.push_back(px[2]);
+            }
+        }
+    }
+    for (Face& face : faces) {
+        QVERIFY2(face.red.size() > 200, face.name);
+        const Eigen::Vector3d n = toCamera * face.normal;
+        const Eigen::Vector3d gain =
+            f.lighting->ambient + f.lighting->diffuse * std::max(0.0, n.dot(f.lighting->towardLight));
+        const Eigen::Vector3d expected = albedo.cwiseProduct(gain) * 255.0;
+        const auto median = [](std::vector<double>& values) {
+            std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+            return values[values.size() / 2];
+        };
+        const Eigen::Vector3d seen(median(face.red), median(face.green), median(face.blue));
+        QVERIFY2((seen - expected).cwiseAbs().maxCoeff() < 8.0,
+                 qPrintable(QString("%1: seen %2 %3 %4, the lighting says %5 %6 %7")
+                                .arg(face.name)
+                                .arg(seen.x())
+                                .arg(seen.y())
+                                .arg(seen.z())
+                                .arg(expected.x())
+                                .arg(expected.y())
+                                .arg(expected.z())));
     }
 }
 
