@@ -18,7 +18,7 @@ nlohmann::json cameraJson(const Frame& frame) {
     for (int r = 0; r < 4; ++r) {
         pose.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
     }
-    return {{"format", "explorevlm-camera"},
+    nlohmann::json out = {{"format", "explorevlm-camera"},
             {"version", 1},
             {"intrinsics",
              {{"width", k.width},
@@ -29,7 +29,54 @@ nlohmann::json cameraJson(const Frame& frame) {
               {"cy", k.cy}}},
             {"camera_to_base", pose},
             {"depth_scale_m", 0.001}};
+    if (frame.lighting) {
+        const auto triple = [](const Eigen::Vector3d& v) {
+            return nlohmann::json::array({v.x(), v.y(), v.z()});
+        };
+        out["lighting"] = {{"toward_light", triple(frame.lighting->towardLight)},
+                           {"ambient", triple(frame.lighting->ambient)},
+                           {"diffuse", triple(frame.lighting->diffuse)}};
+    }
+    return out;
 }
+
+namespace {
+
+Lighting lightingFromJson(const nlohmann::json& j, const std::string& where) {
+    const auto fail = [&](const std::string& field, const std::string& problem) {
+        return JsonError(where + ": lighting" + (field.empty() ? "" : "." + field), problem);
+    };
+    if (!j.is_object())
+        throw fail("", "is not an object {toward_light, ambient, diffuse}");
+    const auto triple = [&](const char* key, double low, double high) {
+        const auto it = j.find(key);
+        if (it == j.end() || !it->is_array() || it->size() != 3)
+            throw fail(key, "is missing or not three numbers");
+        Eigen::Vector3d v;
+        for (std::size_t i = 0; i < 3; ++i) {
+            const auto& x = (*it)[i];
+            if (!x.is_number() || !std::isfinite(x.get<double>()) || x.get<double>() < low ||
+                x.get<double>() > high)
+                throw fail(std::string(key) + "[" + std::to_string(i) + "]",
+                           "is not a number from " + std::to_string(static_cast<int>(low)) +
+                               " to " + std::to_string(static_cast<int>(high)));
+            v[static_cast<int>(i)] = x.get<double>();
+        }
+        return v;
+    };
+    Lighting l;
+    l.towardLight = triple("toward_light", -1e3, 1e3);
+    if (l.towardLight.norm() < 1e-6)
+        throw fail("toward_light", "is a direction, not a zero vector");
+    l.towardLight.normalize();
+    l.ambient = triple("ambient", 0, 10);
+    l.diffuse = triple("diffuse", 0, 10);
+    if ((l.ambient + l.diffuse).minCoeff() <= 0)
+        throw fail("", "lights nothing: ambient plus diffuse is 0 in a channel");
+    return l;
+}
+
+} // namespace
 
 CameraFile cameraFileFromJson(const nlohmann::json& j, const std::string& where) {
     const auto fail = [&](const std::string& field, const std::string& problem) {
@@ -85,6 +132,9 @@ CameraFile cameraFileFromJson(const nlohmann::json& j, const std::string& where)
             j["depth_scale_m"].get<double>() > 1)
             throw fail("depth_scale_m", "must be metres per depth unit, above 0 and at most 1");
         out.depthScale = j["depth_scale_m"].get<double>();
+    }
+    if (j.contains("lighting")) {
+        out.lighting = lightingFromJson(j["lighting"], where);
     }
     return out;
 }

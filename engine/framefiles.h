@@ -8,7 +8,11 @@
 //    "intrinsics": {"width": 640, "height": 480, "fx": 612, "fy": 611, "cx": 314, "cy": 238},
 //    "camera_to_base": [[r00, r01, r02, tx], [r10, r11, r12, ty], [r20, r21, r22, tz],
 //                       [0, 0, 0, 1]],
-//    "depth_scale_m": 0.001}
+//    "depth_scale_m": 0.001,
+//    "lighting": {"toward_light": [x, y, z], "ambient": [r, g, b], "diffuse": [r, g, b]}}
+//
+// The lighting (Frame::lighting: the direction toward the light in the optical frame, the
+// ambient and diffuse shares of full scale per channel) is optional.
 
 #include "engine/camera.h"
 
@@ -25,6 +29,7 @@ struct CameraFile {
     CameraIntrinsics intrinsics;
     Eigen::Isometry3d cameraToBase = Eigen::Isometry3d::Identity();
     double depthScale = 0.001; ///< metres per unit of the depth PNG
+    std::optional<Lighting> lighting;
 };
 CameraFile readCameraFile(const std::string& path);
 /// The same from JSON already read; `where` names it in errors.

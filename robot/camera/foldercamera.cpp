@@ -76,6 +76,7 @@ Frame FolderCamera::capture() {
     cv::cvtColor(bgr, f.rgb, cv::COLOR_BGR2RGB);
     f.intrinsics = m_camera.intrinsics;
     f.cameraToBase = m_camera.cameraToBase;
+    f.lighting = m_camera.lighting;
     f.sequence = ++m_sequence;
     if (f.rgb.cols != f.intrinsics.width || f.rgb.rows != f.intrinsics.height) {
         throw std::runtime_error(files.rgb + " is " + std::to_string(f.rgb.cols) + "x" +

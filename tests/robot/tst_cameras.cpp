@@ -247,6 +247,21 @@ void TestCameras::theFolderCameraReplaysWhatRenderWrites() {
         QCOMPARE(f.intrinsics.fx, original.intrinsics.fx);
         QVERIFY(f.cameraToBase.isApprox(original.cameraToBase, 1e-9));
         QCOMPARE(f.sequence, std::int64_t{i + 1});
+        // The lighting goes with the frame: a replay names colours as the live run did.
+        QVERIFY(f.lighting && original.lighting);
+        QVERIFY(f.lighting->towardLight.isApprox(original.lighting->towardLight, 1e-9));
+        QVERIFY(f.lighting->ambient.isApprox(original.lighting->ambient, 1e-9));
+        QVERIFY(f.lighting->diffuse.isApprox(original.lighting->diffuse, 1e-9));
+    }
+    // A lighting that cannot be is named, field and all.
+    nlohmann::json j = cameraJson(original);
+    j["lighting"]["diffuse"] = {0.7, "bright", 0.7};
+    std::ofstream(dir + "/camera.json") << j.dump(2);
+    try {
+        FolderCamera broken(dir);
+        QFAIL("a camera.json with a broken lighting was read");
+    } catch (const std::runtime_error& e) {
+        QVERIFY2(std::string(e.what()).find("lighting.diffuse[1]") != std::string::npos, e.what());
     }
 }
 
