@@ -199,15 +199,19 @@ int Belief::lastSeenOf(const SceneNode& node) {
 
 std::string Belief::heldByMissed(const SceneNode& n, const SceneGraph& graph,
                                  Relation& relation) const {
-    if (!n.position) {
+    // Furniture and its parts stand on the floor or hang on their whole: never on an object.
+    if (!n.position || m_kb.isA(n.category, "furniture") ||
+        m_kb.isA(n.category, "furniture_part")) {
         return {};
     }
     // The smallest believed container or support this frame missed whose box holds the
     // object's centre: an apple seen in an open drawer the detector did not find this time.
+    // Never what the object itself holds (an apple put into a drawer that then closed).
     std::string best;
     double bestVolume = 1e9;
     for (const auto& [id, t] : m_tracks) {
-        if (graph.contains(id) || !t.believed || !t.node.position || id == n.id) {
+        if (graph.contains(id) || !t.believed || !t.node.position || id == n.id ||
+            restsOn(id, n.id)) {
             continue;
         }
         const auto size = nodeSize(t.node);
@@ -231,6 +235,21 @@ std::string Belief::heldByMissed(const SceneNode& n, const SceneGraph& graph,
         }
     }
     return best;
+}
+
+bool Belief::restsOn(const std::string& id, const std::string& below) const {
+    std::string at = id;
+    for (int depth = 0; depth < 16; ++depth) { // a chain of supports, cut short of any cycle
+        const auto it = m_tracks.find(at);
+        if (it == m_tracks.end() || it->second.support.empty()) {
+            return false;
+        }
+        at = it->second.support;
+        if (at == below) {
+            return true;
+        }
+    }
+    return false;
 }
 
 bool Belief::renamedNearby(const SceneGraph& g, const Track& t) const {

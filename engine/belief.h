@@ -100,6 +100,8 @@ public:
 private:
     bool explainUnseen(Track& t, const SceneGraph& g, const Frame& frame, const std::string& held,
                        const std::optional<BeliefStep>& last);
+    /// Whether `id` rests on `below`, directly or through what it rests on.
+    bool restsOn(const std::string& id, const std::string& below) const;
     bool renamedNearby(const SceneGraph& g, const Track& t) const;
     /// The frame's graph with a node the detector labelled anew given back its track's id and
     /// category (see observe()).

@@ -102,6 +102,7 @@ private slots:
     void aLabelTheDetectorConfusedKeepsTheTrack();
     void itsOwnPlaceIsBelievedWhereTheCameraCannotSee();
     void whatAClosedContainerHoldsIsKept();
+    void aDrawerNeverRestsOnWhatItHolds();
     void aRenamedObjectIsNotRememberedTwice();
     void theHeldObjectIsMarkedHeld();
     void withoutDepthNothingIsBelievedUnseen();
@@ -226,6 +227,36 @@ void TestBelief::itsOwnPlaceIsBelievedWhereTheCameraCannotSee() {
     c.observe(graphOf({drawer}), topDown({}), "apple");
     c.observe(graphOf({drawer}), topDown({}), "", BeliefStep{place, false});
     QVERIFY(!c.graph().hasRelation("apple", Relation::Inside, "drawer_low"));
+}
+
+void TestBelief::aDrawerNeverRestsOnWhatItHolds() {
+    // The apple put into the open drawer unseen; the drawer closed, its front a few
+    // centimetres on, and the frame gives it no support. What the drawer holds is not what
+    // holds the drawer (the planner would clear the apple "off" the drawer by grasping it).
+    Belief b(KnowledgeBase::builtIn());
+    SceneNode drawer = nodeAt("drawer_low", "drawer", {{0.3, 0, 0.1}, {0.3, 0.3, 0.1}});
+    drawer.state = PartState::Open;
+    b.observe(graphOf({nodeAt("apple", "apple", kApple), drawer}), topDown({kApple}), "");
+    b.observe(graphOf({drawer}), topDown({}), "apple");
+    Action place;
+    place.primitive = Primitive::Place;
+    place.object.id = "apple";
+    place.relation = PlaceRelation::In;
+    place.target.id = "drawer_low";
+    b.observe(graphOf({drawer}), topDown({}), "", BeliefStep{place, true});
+    QVERIFY(b.graph().hasRelation("apple", Relation::Inside, "drawer_low"));
+    SceneNode closed = nodeAt("drawer_low", "drawer", {{0.32, 0, 0.16}, {0.02, 0.3, 0.1}});
+    closed.state = PartState::Closed;
+    SceneGraph frame;
+    frame.nodes = {table(), closed};
+    Action close;
+    close.primitive = Primitive::Close;
+    close.object.id = "drawer_low";
+    b.observe(frame, topDown({}), "", BeliefStep{close, true});
+    const SceneGraph g = b.graph();
+    QVERIFY(g.hasRelation("apple", Relation::Inside, "drawer_low"));
+    QVERIFY(!g.hasRelation("drawer_low", Relation::On, "apple"));
+    QVERIFY(g.problems().empty());
 }
 
 void TestBelief::whatAClosedContainerHoldsIsKept() {
