@@ -256,14 +256,21 @@ bool Belief::renamedNearby(const SceneGraph& g, const Track& t) const {
     if (!t.node.position) {
         return false;
     }
+    // A track seen once under a label the detector then gives up (tape called a tablecloth
+    // for one frame) is renamed by any movable object seen where it stood.
+    const bool once = t.detections <= 1 && movable(t.node.category);
     for (const auto& n : g.nodes) {
-        if (n.category != t.node.category || !n.position || n.id == t.node.id || isRemembered(n)) {
+        if (!n.position || n.id == t.node.id || isRemembered(n)) {
+            continue;
+        }
+        const bool same = n.category == t.node.category;
+        if (!same && !(once && movable(n.category))) {
             continue;
         }
         const double d =
             std::hypot(n.position->x - t.node.position->x, n.position->y - t.node.position->y,
                        n.position->z - t.node.position->z);
-        if (d < 0.08) {
+        if (d < (same ? 0.08 : 0.04)) {
             return true;
         }
     }
@@ -342,6 +349,24 @@ bool Belief::movable(const std::string& category) const {
            !m_kb.isA(category, "furniture_part");
 }
 
+namespace {
+
+/// Intersection over union of two nodes' image boxes; 0 without both.
+double imageOverlap(const SceneNode& a, const SceneNode& b) {
+    if (!a.box || !b.box) {
+        return 0.0;
+    }
+    const int x0 = std::max(a.box->x, b.box->x), y0 = std::max(a.box->y, b.box->y);
+    const int x1 = std::min(a.box->x + a.box->width, b.box->x + b.box->width);
+    const int y1 = std::min(a.box->y + a.box->height, b.box->y + b.box->height);
+    const double inter = std::max(0, x1 - x0) * static_cast<double>(std::max(0, y1 - y0));
+    const double uni = static_cast<double>(a.box->width) * a.box->height +
+                       static_cast<double>(b.box->width) * b.box->height - inter;
+    return uni > 0 ? inter / uni : 0.0;
+}
+
+} // namespace
+
 SceneGraph Belief::relabelled(const SceneGraph& frameGraph) const {
     // A detector confuses labels now and then (the bread called eggs once, on the plate it was
     // just put on): a node new to the belief, where a track seen more often under another
@@ -368,6 +393,8 @@ SceneGraph Belief::relabelled(const SceneGraph& frameGraph) const {
             for (int a = 0; alike && a < 3; ++a) {
                 alike = std::abs((*size)[a] - (*tsize)[a]) <= 0.4 * std::max((*tsize)[a], 0.02);
             }
+            // One noisy depth reading may size it wrong; the same pixels say the same object.
+            alike = alike || imageOverlap(n, t.node) >= 0.5;
             if (d < 0.04 && alike) {
                 const std::string from = n.id;
                 n.id = id;

@@ -103,6 +103,7 @@ private slots:
     void itsOwnPlaceIsBelievedWhereTheCameraCannotSee();
     void whatAClosedContainerHoldsIsKept();
     void aDrawerNeverRestsOnWhatItHolds();
+    void aLabelGivenOnceIsTheObjectSeenThereSinceAndBefore();
     void aRenamedObjectIsNotRememberedTwice();
     void theHeldObjectIsMarkedHeld();
     void withoutDepthNothingIsBelievedUnseen();
@@ -257,6 +258,39 @@ void TestBelief::aDrawerNeverRestsOnWhatItHolds() {
     QVERIFY(g.hasRelation("apple", Relation::Inside, "drawer_low"));
     QVERIFY(!g.hasRelation("drawer_low", Relation::On, "apple"));
     QVERIFY(g.problems().empty());
+}
+
+void TestBelief::aLabelGivenOnceIsTheObjectSeenThereSinceAndBefore() {
+    // The tape, seen twice; then its mask called a tablecloth, its depth read short (a third
+    // of its height): the same pixels are the same object, still the tape.
+    const auto tapeAt = [](const std::string& id, const std::string& category, Box b,
+                           ImageBox box) {
+        SceneNode n = nodeAt(id, category, b);
+        n.box = box;
+        return n;
+    };
+    const ImageBox pixels{300, 200, 49, 32};
+    Box flat = kApple;
+    flat.size.z() = 0.02;
+    {
+        Belief b(KnowledgeBase::builtIn());
+        b.observe(graphOf({tapeAt("tape", "tape", kApple, pixels)}), topDown({kApple}), "");
+        b.observe(graphOf({tapeAt("tape", "tape", flat, pixels)}), topDown({kApple}), "");
+        b.observe(graphOf({tapeAt("tablecloth", "tablecloth", kApple, pixels)}), topDown({kApple}),
+                  "");
+        QVERIFY(!b.graph().contains("tablecloth"));
+        QVERIFY(b.graph().node("tape") && !Belief::isRemembered(*b.graph().node("tape")));
+    }
+    // Its pixels elsewhere too (a box drawn a little off): a tablecloth for one frame, then
+    // the tape where it stood again. The tablecloth was the tape.
+    Belief b(KnowledgeBase::builtIn());
+    b.observe(graphOf({tapeAt("tape", "tape", flat, pixels)}), topDown({kApple}), "");
+    b.observe(graphOf({tapeAt("tape", "tape", flat, pixels)}), topDown({kApple}), "");
+    b.observe(graphOf({tapeAt("tablecloth", "tablecloth", kApple, {290, 190, 70, 50})}),
+              topDown({kApple}), "");
+    b.observe(graphOf({tapeAt("tape", "tape", flat, pixels)}), topDown({kApple}), "");
+    QVERIFY(!b.graph().contains("tablecloth"));
+    QVERIFY(b.graph().contains("tape"));
 }
 
 void TestBelief::whatAClosedContainerHoldsIsKept() {
