@@ -237,6 +237,18 @@ std::string Belief::heldByMissed(const SceneNode& n, const SceneGraph& graph,
     return best;
 }
 
+Eigen::Vector3d Belief::centreOf(const Track& t) {
+    return t.node.position ? Eigen::Vector3d(t.node.position->x, t.node.position->y,
+                                             t.node.position->z)
+                           : Eigen::Vector3d::Zero();
+}
+
+Eigen::Vector3d Belief::sizeOf(const Track& t) {
+    // Without a size (a VLM's graph, an operator's node): a small object's.
+    const Point3 size = nodeSize(t.node).value_or(Point3{0.06, 0.06, 0.06});
+    return {size[0], size[1], size[2]};
+}
+
 bool Belief::restsOn(const std::string& id, const std::string& below) const {
     std::string at = id;
     for (int depth = 0; depth < 16; ++depth) { // a chain of supports, cut short of any cycle
@@ -297,9 +309,12 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
     }
     const bool renamed = renamedNearby(g, t);
     // A GRASP of it just failed: it is where it was, seen or not (the detector missing it is
-    // no evidence that it moved).
+    // no evidence that it moved), unless its place is seen empty or it was a box seen once
+    // (a detector's box of nothing, which the gripper closes on nothing every time).
     if (last && !last->succeeded && last->step.primitive == Primitive::Grasp &&
-        last->step.object.id == id && !renamed) {
+        last->step.object.id == id && !renamed && t.detections >= 2 &&
+        (frame.depth.empty() || !t.node.position ||
+         viewOfPlace(frame, centreOf(t), sizeOf(t)) != PlaceView::Empty)) {
         t.keptBecause = "the GRASP of it failed; it is where it was";
         return true;
     }
@@ -321,13 +336,16 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
     if (!t.node.position) {
         return false;
     }
-    // Without a size (a VLM's graph, an operator's node): a small object's.
-    const Point3 size = nodeSize(t.node).value_or(Point3{0.06, 0.06, 0.06});
-    const Eigen::Vector3d centre(t.node.position->x, t.node.position->y, t.node.position->z);
-    switch (viewOfPlace(frame, centre, Eigen::Vector3d(size[0], size[1], size[2]))) {
+    // Seen once and not in the very next view: nothing confirms it was there (a detector's
+    // box of nothing); a real object is found again when its place shows.
+    const bool unconfirmed = t.detections <= 1 && t.lastSeen == m_frame - 1;
+    switch (viewOfPlace(frame, centreOf(t), sizeOf(t))) {
     case PlaceView::Empty:
         return false; // its place is seen empty: it is gone
     case PlaceView::Hidden:
+        if (unconfirmed) {
+            return false;
+        }
         t.keptBecause = "hidden behind something nearer the camera";
         return true;
     case PlaceView::OutOfView:
@@ -335,8 +353,8 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
         return true;
     case PlaceView::Occupied:
         ++t.missesInView;
-        if (t.detections <= 1 && t.lastSeen == m_frame - 1) {
-            return false; // one detection, not confirmed by the next view: nothing to believe
+        if (unconfirmed) {
+            return false;
         }
         t.keptBecause = "missed by the detector; its place still shows something";
         return true;

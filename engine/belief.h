@@ -100,6 +100,8 @@ public:
 private:
     bool explainUnseen(Track& t, const SceneGraph& g, const Frame& frame, const std::string& held,
                        const std::optional<BeliefStep>& last);
+    static Eigen::Vector3d centreOf(const Track& t); ///< its last position (0 without one)
+    static Eigen::Vector3d sizeOf(const Track& t);   ///< its last size, or a small object's
     /// Whether `id` rests on `below`, directly or through what it rests on.
     bool restsOn(const std::string& id, const std::string& below) const;
     bool renamedNearby(const SceneGraph& g, const Track& t) const;

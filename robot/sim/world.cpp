@@ -347,13 +347,20 @@ std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::K
     }
     std::vector<Eigen::Vector2d> candidates;
     const double step = 0.01;
+    // Put into a container with no spot asked for: packed from its front left corner, as a
+    // hand would, so that the room left is one piece (a banana still fits beside an apple; in
+    // the middle the apple would leave two strips too narrow for it).
+    Eigen::Vector2d aim = prefer;
+    if (kind == Placement::Kind::In && prefer.isZero() && avoidLanes) {
+        aim = Eigen::Vector2d(-std::max(halfX, 0.0), std::max(halfY, 0.0));
+    }
     for (double u = -std::max(halfX, 0.0); u <= std::max(halfX, 0.0) + 1e-9; u += step) {
         for (double v = -std::max(halfY, 0.0); v <= std::max(halfY, 0.0) + 1e-9; v += step) {
             candidates.emplace_back(u, v);
         }
     }
     std::stable_sort(candidates.begin(), candidates.end(), [&](const auto& a, const auto& b) {
-        return (a - prefer).squaredNorm() < (b - prefer).squaredNorm();
+        return (a - aim).squaredNorm() < (b - aim).squaredNorm();
     });
     const double bottom = kind == Placement::Kind::In ? region.min().z() : region.max().z();
     // Keep clear of where drawers and doors swing, or the next OPEN would be blocked.

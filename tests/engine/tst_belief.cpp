@@ -103,6 +103,7 @@ private slots:
     void itsOwnPlaceIsBelievedWhereTheCameraCannotSee();
     void whatAClosedContainerHoldsIsKept();
     void aDrawerNeverRestsOnWhatItHolds();
+    void aBoxOfNothingIsNotGraspedForever();
     void aLabelGivenOnceIsTheObjectSeenThereSinceAndBefore();
     void aRenamedObjectIsNotRememberedTwice();
     void theHeldObjectIsMarkedHeld();
@@ -228,6 +229,32 @@ void TestBelief::itsOwnPlaceIsBelievedWhereTheCameraCannotSee() {
     c.observe(graphOf({drawer}), topDown({}), "apple");
     c.observe(graphOf({drawer}), topDown({}), "", BeliefStep{place, false});
     QVERIFY(!c.graph().hasRelation("apple", Relation::Inside, "drawer_low"));
+}
+
+void TestBelief::aBoxOfNothingIsNotGraspedForever() {
+    // A towel the detector saw once on the bare table; the GRASP of it closed on
+    // nothing and the next view shows no towel: it is not believed (the planner would grasp
+    // it again and again). A real towel the GRASP missed, seen twice before and still showing
+    // in depth where the detector missed it, is kept.
+    const Box towelBox{{-0.15, 0.12, 0.02}, {0.06, 0.04, 0.04}};
+    Action grasp;
+    grasp.primitive = Primitive::Grasp;
+    grasp.object.id = "towel";
+    Belief b(KnowledgeBase::builtIn());
+    b.observe(graphOf({nodeAt("apple", "apple", kApple)}), topDown({kApple}), "");
+    b.observe(graphOf({nodeAt("apple", "apple", kApple), nodeAt("towel", "towel", towelBox)}),
+              topDown({kApple}), "");
+    b.observe(graphOf({nodeAt("apple", "apple", kApple)}), topDown({kApple}), "",
+              BeliefStep{grasp, false});
+    QVERIFY(!b.graph().contains("towel"));
+    Belief c(KnowledgeBase::builtIn());
+    const SceneGraph both =
+        graphOf({nodeAt("apple", "apple", kApple), nodeAt("towel", "towel", towelBox)});
+    c.observe(both, topDown({kApple, towelBox}), "");
+    c.observe(both, topDown({kApple, towelBox}), "");
+    c.observe(graphOf({nodeAt("apple", "apple", kApple)}), topDown({kApple, towelBox}), "",
+              BeliefStep{grasp, false});
+    QVERIFY(c.graph().contains("towel"));
 }
 
 void TestBelief::aDrawerNeverRestsOnWhatItHolds() {
