@@ -238,9 +238,9 @@ std::string Belief::heldByMissed(const SceneNode& n, const SceneGraph& graph,
 }
 
 Eigen::Vector3d Belief::centreOf(const Track& t) {
-    return t.node.position ? Eigen::Vector3d(t.node.position->x, t.node.position->y,
-                                             t.node.position->z)
-                           : Eigen::Vector3d::Zero();
+    return t.node.position
+               ? Eigen::Vector3d(t.node.position->x, t.node.position->y, t.node.position->z)
+               : Eigen::Vector3d::Zero();
 }
 
 Eigen::Vector3d Belief::sizeOf(const Track& t) {

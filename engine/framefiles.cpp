@@ -19,16 +19,16 @@ nlohmann::json cameraJson(const Frame& frame) {
         pose.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
     }
     nlohmann::json out = {{"format", "explorevlm-camera"},
-            {"version", 1},
-            {"intrinsics",
-             {{"width", k.width},
-              {"height", k.height},
-              {"fx", k.fx},
-              {"fy", k.fy},
-              {"cx", k.cx},
-              {"cy", k.cy}}},
-            {"camera_to_base", pose},
-            {"depth_scale_m", 0.001}};
+                          {"version", 1},
+                          {"intrinsics",
+                           {{"width", k.width},
+                            {"height", k.height},
+                            {"fx", k.fx},
+                            {"fy", k.fy},
+                            {"cx", k.cx},
+                            {"cy", k.cy}}},
+                          {"camera_to_base", pose},
+                          {"depth_scale_m", 0.001}};
     if (frame.lighting) {
         const auto triple = [](const Eigen::Vector3d& v) {
             return nlohmann::json::array({v.x(), v.y(), v.z()});

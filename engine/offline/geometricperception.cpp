@@ -220,7 +220,6 @@ std::string format3(const Eigen::Vector3d& v) {
 
 } // namespace
 
-
 std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
                                         const KnowledgeBase& kb,
                                         const GeometricPerceptionOptions& o,

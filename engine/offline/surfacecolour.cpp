@@ -107,8 +107,8 @@ std::vector<Sample> samplesOf(const Frame& frame, const Detection& d, int step) 
     // Away from the edge by a few pixels: how far a detector's mask strays (d435: 2 px, a
     // neighbour's strip 5 px), less for a small mask.
     const int reach = std::clamp(std::min(d.box.width, d.box.height) / 8, 1, 4);
-    const bool lit = frame.lighting && frame.depth.type() == CV_32FC1 &&
-                     frame.depth.size() == frame.rgb.size();
+    const bool lit =
+        frame.lighting && frame.depth.type() == CV_32FC1 && frame.depth.size() == frame.rgb.size();
     std::vector<Sample> inner, all;
     for (int v = d.box.y; v < d.box.y + d.box.height; v += step) {
         for (int u = d.box.x; u < d.box.x + d.box.width; u += step) {

@@ -9,11 +9,11 @@
 
 #include <QTest>
 
-#include <optional>
-#include <tuple>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include <optional>
+#include <tuple>
 
 using namespace evlm;
 

@@ -230,7 +230,8 @@ void TestSimulatedCamera::theFramesLightingIsTheLightItWasDrawnIn() {
         QVERIFY2(face.red.size() > 200, face.name);
         const Eigen::Vector3d n = toCamera * face.normal;
         const Eigen::Vector3d gain =
-            f.lighting->ambient + f.lighting->diffuse * std::max(0.0, n.dot(f.lighting->towardLight));
+            f.lighting->ambient +
+            f.lighting->diffuse * std::max(0.0, n.dot(f.lighting->towardLight));
         const Eigen::Vector3d expected = albedo.cwiseProduct(gain) * 255.0;
         const auto median = [](std::vector<double>& values) {
             std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
