@@ -347,12 +347,13 @@ std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::K
     }
     std::vector<Eigen::Vector2d> candidates;
     const double step = 0.01;
-    // Put into a container with no spot asked for: packed from its front left corner, as a
-    // hand would, so that the room left is one piece (a banana still fits beside an apple; in
-    // the middle the apple would leave two strips too narrow for it).
+    // Put into a container with no spot asked for: packed against its left side, as a hand
+    // would, so that the room left is one piece (a banana still fits beside an apple; in the
+    // middle the apple would leave two strips too narrow for it). Midway from front to back:
+    // a carton's front wall hides its front, a dresser's top the back of a drawer.
     Eigen::Vector2d aim = prefer;
     if (kind == Placement::Kind::In && prefer.isZero() && avoidLanes) {
-        aim = Eigen::Vector2d(-std::max(halfX, 0.0), std::max(halfY, 0.0));
+        aim = Eigen::Vector2d(0.0, std::max(halfY, 0.0));
     }
     for (double u = -std::max(halfX, 0.0); u <= std::max(halfX, 0.0) + 1e-9; u += step) {
         for (double v = -std::max(halfY, 0.0); v <= std::max(halfY, 0.0) + 1e-9; v += step) {
