@@ -176,6 +176,7 @@ Belief::Belief(const KnowledgeBase& kb)
 
 void Belief::reset() {
     m_tracks.clear();
+    m_doubts.clear();
     m_seen = {};
     m_held.clear();
     m_frame = 0;
@@ -344,6 +345,7 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
         return false; // its place is seen empty: it is gone
     case PlaceView::Hidden:
         if (unconfirmed) {
+            m_doubts.push_back({t.node, t.support, t.relation, m_frame, 0});
             return false;
         }
         t.keptBecause = "hidden behind something nearer the camera";
@@ -354,6 +356,7 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
     case PlaceView::Occupied:
         ++t.missesInView;
         if (unconfirmed) {
+            m_doubts.push_back({t.node, t.support, t.relation, m_frame, 0});
             return false;
         }
         t.keptBecause = "missed by the detector; its place still shows something";
@@ -499,6 +502,47 @@ void Belief::observe(const SceneGraph& frameGraph, const Frame& frame, const std
             ++it;
         }
     }
+    reviewDoubts(graph, frame, last);
+}
+
+void Belief::reviewDoubts(const SceneGraph& graph, const Frame& frame,
+                          const std::optional<BeliefStep>& last) {
+    std::erase_if(m_doubts, [&](Doubt& d) {
+        if (d.since == m_frame) {
+            return false; // dropped by this very frame
+        }
+        if (m_tracks.count(d.node.id) || !d.node.position) {
+            return true; // found again under its id (or nothing to look at)
+        }
+        if (last && !last->succeeded && last->step.primitive == Primitive::Grasp &&
+            last->step.object.id == d.node.id) {
+            return true;
+        }
+        const Position3& p = *d.node.position;
+        for (const auto& n : graph.nodes) {
+            if (n.position && (n.category == d.node.category || movable(n.category)) &&
+                std::hypot(n.position->x - p.x, n.position->y - p.y, n.position->z - p.z) <
+                    (n.category == d.node.category ? 0.08 : 0.04)) {
+                return true; // found again, under its label or another
+            }
+        }
+        const SceneNode* container = graph.node(d.support);
+        if (d.relation == Relation::Inside && container && container->state == PartState::Closed) {
+            return false; // nothing shows inside a closed container
+        }
+        Track t;
+        t.node = d.node;
+        switch (viewOfPlace(frame, centreOf(t), sizeOf(t))) {
+        case PlaceView::Empty:
+            return true;
+        case PlaceView::OutOfView:
+            return false;
+        case PlaceView::Hidden:
+        case PlaceView::Occupied:
+            return ++d.looks >= 2;
+        }
+        return true;
+    });
 }
 
 SceneGraph Belief::graph() const {

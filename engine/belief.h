@@ -21,6 +21,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace evlm {
 
@@ -43,6 +44,18 @@ struct Track {
     /// How sure the belief is that it is there: the share of views of its place in which the
     /// detector found it (1 for one always found).
     double confidence() const;
+};
+
+/// An object seen in one frame only and not found by the next view, although its place still
+/// showed something: the detector missed it, or its box was of nothing. It is not believed (the
+/// planner would act on a phantom), but a goal over every object of its kind does not hold
+/// while it may be there: the planner looks again where it was.
+struct Doubt {
+    SceneNode node;      ///< as seen that once
+    std::string support; ///< what it was seen on or in
+    Relation relation = Relation::On;
+    int since = 0; ///< the frame that dropped it
+    int looks = 0; ///< later views of its place that showed something and no detection
 };
 
 /// What a frame's depth says of a place (an object's remembered box).
@@ -89,6 +102,9 @@ public:
     /// The last frame's graph plus what is believed beyond it, marked (see the file comment).
     SceneGraph graph() const;
     const std::map<std::string, Track>& tracks() const { return m_tracks; }
+    /// The doubts still open: none is settled by a view of its place (empty, or the object
+    /// found there), by a GRASP of it that failed, or by two more views without it.
+    const std::vector<Doubt>& doubts() const { return m_doubts; }
     /// Frames observed so far.
     int frames() const { return m_frame; }
 
@@ -114,8 +130,13 @@ private:
     /// objects this frame missed; empty when none holds it.
     std::string heldByMissed(const SceneNode& n, const SceneGraph& graph, Relation& relation) const;
 
+    /// Settles the doubts this frame answers (see doubts()).
+    void reviewDoubts(const SceneGraph& graph, const Frame& frame,
+                      const std::optional<BeliefStep>& last);
+
     const KnowledgeBase& m_kb;
     std::map<std::string, Track> m_tracks;
+    std::vector<Doubt> m_doubts;
     SceneGraph m_seen; ///< the last frame's graph
     std::string m_held;
     int m_frame = 0;

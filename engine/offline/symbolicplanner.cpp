@@ -608,6 +608,34 @@ private:
     bool m_relations;
 };
 
+/// The closed containers to look into again: each holds a doubt (engine/belief.h) without
+/// which the goal holds and with which it would not (the milk seen once in the cabinet, missed
+/// by the next view: "everything that needs refrigeration is in the fridge" holds only if the
+/// milk was a phantom).
+std::vector<std::string> lookAgainInto(const std::vector<Doubt>& doubts, const FormalGoal& goal,
+                                       const SceneGraph& g, const std::string& held,
+                                       const KnowledgeBase& kb) {
+    std::vector<std::string> out;
+    for (const Doubt& d : doubts) {
+        const SceneNode* container = g.node(d.support);
+        if (d.relation != Relation::Inside || !container || container->state != PartState::Closed ||
+            g.contains(d.node.id) || std::find(out.begin(), out.end(), d.support) != out.end()) {
+            continue;
+        }
+        SceneGraph with = g;
+        with.nodes.push_back(d.node);
+        with.edges.push_back({d.node.id, Relation::Inside, d.support});
+        try {
+            if (goal.holds(Believed(g, held), kb) && !goal.holds(Believed(with, held), kb)) {
+                out.push_back(d.support);
+            }
+        } catch (const std::exception&) {
+            // A goal the graph cannot decide yet (a description not grounded): no doubt counts.
+        }
+    }
+    return out;
+}
+
 } // namespace
 
 SymbolicPlanner::SymbolicPlanner(const KnowledgeBase& kb,
@@ -858,6 +886,13 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
         }
     }
 
+    if (!m_options.singleStage && seeRelations) {
+        for (const std::string& id : lookAgainInto(m_belief.doubts(), goal, g, input.held, m_kb)) {
+            if (std::find(unexplored.begin(), unexplored.end(), id) == unexplored.end()) {
+                unexplored.push_back(id);
+            }
+        }
+    }
     // A goal over every object of a kind ("everything that needs refrigeration") holds
     // vacuously while such objects may hide in unexplored places: not done until explored.
     const bool goalHolds = goal.holds(state, m_kb) &&

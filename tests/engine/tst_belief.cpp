@@ -104,6 +104,7 @@ private slots:
     void whatAClosedContainerHoldsIsKept();
     void aDrawerNeverRestsOnWhatItHolds();
     void aBoxOfNothingIsNotGraspedForever();
+    void anObjectSeenOnceInAContainerIsADoubtUntilALookSettlesIt();
     void aLabelGivenOnceIsTheObjectSeenThereSinceAndBefore();
     void aRenamedObjectIsNotRememberedTwice();
     void theHeldObjectIsMarkedHeld();
@@ -229,6 +230,52 @@ void TestBelief::itsOwnPlaceIsBelievedWhereTheCameraCannotSee() {
     c.observe(graphOf({drawer}), topDown({}), "apple");
     c.observe(graphOf({drawer}), topDown({}), "", BeliefStep{place, false});
     QVERIFY(!c.graph().hasRelation("apple", Relation::Inside, "drawer_low"));
+}
+
+void TestBelief::anObjectSeenOnceInAContainerIsADoubtUntilALookSettlesIt() {
+    // The milk seen once in the open drawer, missed by the next view although its place shows
+    // something: not believed, but a doubt, kept while the drawer is closed (no view can settle
+    // it) and settled by a view of its place: found there, or seen empty.
+    SceneNode drawer = nodeAt("drawer_low", "drawer", {{0.05, 0.02, 0.05}, {0.3, 0.3, 0.1}});
+    drawer.state = PartState::Open;
+    const auto inDrawer = [&](std::vector<SceneNode> extra) {
+        std::vector<SceneNode> nodes{drawer};
+        for (auto& n : extra) {
+            nodes.push_back(n);
+        }
+        SceneGraph g = graphOf(nodes);
+        for (auto& e : g.edges) {
+            if (e.from != "drawer_low") {
+                e.relation = Relation::Inside;
+                e.to = "drawer_low";
+            }
+        }
+        return g;
+    };
+    Belief b(KnowledgeBase::builtIn());
+    b.observe(inDrawer({}), topDown({kApple}), "");
+    b.observe(inDrawer({nodeAt("milk", "milk", kApple)}), topDown({kApple}), "");
+    b.observe(inDrawer({}), topDown({kApple}), "");
+    QVERIFY(!b.graph().contains("milk"));
+    QCOMPARE(b.doubts().size(), std::size_t(1));
+    QCOMPARE(b.doubts().front().node.id, std::string("milk"));
+    QCOMPARE(b.doubts().front().support, std::string("drawer_low"));
+    drawer.state = PartState::Closed;
+    for (int i = 0; i < 3; ++i) {
+        b.observe(inDrawer({}), topDown({}), "");
+    }
+    QCOMPARE(b.doubts().size(), std::size_t(1)); // nothing shows inside a closed drawer
+    drawer.state = PartState::Open;
+    b.observe(inDrawer({}), topDown({}), ""); // opened again: the milk's place is bare
+    QVERIFY(b.doubts().empty());
+    // Found again where it was seen: no longer a doubt, a track.
+    Belief c(KnowledgeBase::builtIn());
+    c.observe(inDrawer({nodeAt("milk", "milk", kApple)}), topDown({kApple}), "");
+    c.observe(inDrawer({}), topDown({kApple}), "");
+    QCOMPARE(c.doubts().size(), std::size_t(1));
+    c.observe(inDrawer({nodeAt("milk_2", "milk", kApple)}), topDown({kApple}), "");
+    QVERIFY(c.doubts().empty());
+    QVERIFY(c.graph().contains("milk_2"));
 }
 
 void TestBelief::aBoxOfNothingIsNotGraspedForever() {
