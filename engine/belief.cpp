@@ -310,10 +310,10 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
     }
     const bool renamed = renamedNearby(g, t);
     // A GRASP of it just failed: it is where it was, seen or not (the detector missing it is
-    // no evidence that it moved), unless its place is seen empty or it was a box seen once
-    // (a detector's box of nothing, which the gripper closes on nothing every time).
+    // no evidence that it moved), unless its place is seen empty (a detector's box of nothing
+    // on the bare table, which the gripper closes on nothing every time).
     if (last && !last->succeeded && last->step.primitive == Primitive::Grasp &&
-        last->step.object.id == id && !renamed && t.detections >= 2 &&
+        last->step.object.id == id && !renamed &&
         (frame.depth.empty() || !t.node.position ||
          viewOfPlace(frame, centreOf(t), sizeOf(t)) != PlaceView::Empty)) {
         t.keptBecause = "the GRASP of it failed; it is where it was";
@@ -344,10 +344,6 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
     case PlaceView::Empty:
         return false; // its place is seen empty: it is gone
     case PlaceView::Hidden:
-        if (unconfirmed) {
-            m_doubts.push_back({t.node, t.support, t.relation, m_frame, 0});
-            return false;
-        }
         t.keptBecause = "hidden behind something nearer the camera";
         return true;
     case PlaceView::OutOfView:

@@ -614,14 +614,22 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
             }
         }
     };
-    reuse([](const SceneNode& n, const Seen& s) { return !s.color.empty() && n.color == s.color; });
-    reuse([](const SceneNode& n, const Seen& s) {
+    // Where it was first, its colour second: a drawer opened shows its inside and may change
+    // colour name, and three drawers alike in colour must not trade ids when one does (the
+    // top drawer would become the one its old colour named).
+    const auto near = [](const SceneNode& n, const Seen& s) {
         if (!n.position) {
             return false;
         }
         const Eigen::Vector3d p(n.position->x, n.position->y, n.position->z);
         return (p - s.box.centre()).norm() < 0.15;
-    });
+    };
+    const auto sameColour = [](const SceneNode& n, const Seen& s) {
+        return !s.color.empty() && n.color == s.color;
+    };
+    reuse([&](const SceneNode& n, const Seen& s) { return sameColour(n, s) && near(n, s); });
+    reuse(near);
+    reuse(sameColour); // moved by the robot: its colour follows it
     // Moved and seen in another light (a colour name is not stable across shading): the one
     // object of its category left unaccounted for is the one id of it left over.
     for (std::size_t i = 0; i < seen.size(); ++i) {

@@ -350,9 +350,10 @@ std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::K
     // Put into a container with no spot asked for: packed against its left side, as a hand
     // would, so that the room left is one piece (a banana still fits beside an apple; in the
     // middle the apple would leave two strips too narrow for it). Midway from front to back:
-    // a carton's front wall hides its front, a dresser's top the back of a drawer.
+    // a carton's front wall hides its front, a dresser's top the back of a drawer. Not behind
+    // a door: the door swung open stands at one side, and the arm reaching there would hit it.
     Eigen::Vector2d aim = prefer;
-    if (kind == Placement::Kind::In && prefer.isZero() && avoidLanes) {
+    if (kind == Placement::Kind::In && prefer.isZero() && avoidLanes && !is(parent, "hinged")) {
         aim = Eigen::Vector2d(0.0, std::max(halfY, 0.0));
     }
     for (double u = -std::max(halfX, 0.0); u <= std::max(halfX, 0.0) + 1e-9; u += step) {

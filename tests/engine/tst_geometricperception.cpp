@@ -160,6 +160,7 @@ private slots:
     void nothingLargerThanAContainerIsInsideIt();
     void colourComesFromTheLitSurfaceInsideTheMask();
     void theShadingIsDividedOutOfTheColour();
+    void drawersAlikeKeepTheirIdsWhenOneChangesColour();
 };
 
 void TestGeometricPerception::relationsOnTheTable() {
@@ -314,6 +315,31 @@ void TestGeometricPerception::theShadingIsDividedOutOfTheColour() {
         frame.lighting.reset();
         QCOMPARE(surfaceColour(frame, detections[1]).name, std::string(asPixels));
     }
+}
+
+void TestGeometricPerception::drawersAlikeKeepTheirIdsWhenOneChangesColour() {
+    // Two drawers of one wood, one above the other. Opened, the lower one shows its inside and
+    // its colour is named otherwise: it is still the lower drawer, and the upper one keeps
+    // its id (by colour alone the ids would trade places).
+    const auto drawerAt = [](double z, cv::Vec3b rgb) {
+        return Thing{"drawer", rgb, {box(0.555, 0.565, -0.1, 0.1, z, z + 0.1)}};
+    };
+    const cv::Vec3b brown{110, 70, 30}, orange{230, 140, 30};
+    GeometricPerception p(KnowledgeBase::builtIn());
+    const SceneGraph before = perceive(p, {kTable, drawerAt(0.02, brown), drawerAt(0.14, orange)});
+    const auto idAt = [](const SceneGraph& g, double z) {
+        for (const auto& n : g.nodes) {
+            if (n.category == "drawer" && n.position && std::abs(n.position->z - z) < 0.04) {
+                return n.id;
+            }
+        }
+        return std::string();
+    };
+    const std::string lower = idAt(before, 0.07), upper = idAt(before, 0.19);
+    QVERIFY(!lower.empty() && !upper.empty() && lower != upper);
+    const SceneGraph after = perceive(p, {kTable, drawerAt(0.02, orange), drawerAt(0.14, orange)});
+    QCOMPARE(idAt(after, 0.07), lower);
+    QCOMPARE(idAt(after, 0.19), upper);
 }
 
 void TestGeometricPerception::colourNames_data() {
