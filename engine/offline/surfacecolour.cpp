@@ -152,7 +152,11 @@ SurfaceColour surfaceColour(const Frame& frame, const Detection& d, int step) {
     if (frame.rgb.empty() || frame.rgb.type() != CV_8UC3 || d.mask.size() != frame.rgb.size()) {
         return {};
     }
-    std::vector<Sample> samples = samplesOf(frame, d, std::max(1, step));
+    // A colour needs no more than a couple of thousand samples: a large mask (the table) is
+    // sampled more sparsely.
+    const double area = static_cast<double>(d.box.width) * static_cast<double>(d.box.height);
+    const int sparse = static_cast<int>(std::ceil(std::sqrt(area / 2000.0)));
+    std::vector<Sample> samples = samplesOf(frame, d, std::max({1, step, sparse}));
     if (samples.empty()) {
         return {};
     }

@@ -417,12 +417,20 @@ void TestClosedLoop::nothingMovesWithoutApproval() {
     const auto joints = rig.robot.state().joints;
     RunResult r;
     std::thread runner([&] { r = loop.run(rig.scene.goal); });
+    // The first proposal reaches the gate (however slow the machine), and then nothing moves
+    // however long the operator waits.
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (gate.seen().empty() && std::chrono::steady_clock::now() < until) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(400));
-    QVERIFY(rig.robot.state().joints == joints);
-    QCOMPARE(gate.seen().size(), std::size_t(1));
-    QCOMPARE(toText(gate.seen()[0].step), std::string("GRASP cup"));
+    const bool still = rig.robot.state().joints == joints;
+    const std::vector<StepProposal> seen = gate.seen();
     loop.stop();
     runner.join();
+    QVERIFY(still);
+    QCOMPARE(seen.size(), std::size_t(1));
+    QCOMPARE(toText(seen[0].step), std::string("GRASP cup"));
     QCOMPARE(r.outcome, RunOutcome::Stopped);
     QCOMPARE(r.steps, 0);
     QVERIFY(rig.robot.state().joints == joints);
