@@ -211,6 +211,7 @@ int runBenchSim(const QStringList& arguments) {
 
 // ---------------------------------------------------------------------------------------------
 
+#include "engine/belief.h"
 #include "engine/offline/geometricperception.h"
 #include "engine/offline/graphvalidator.h"
 #include "engine/offline/symbolicplanner.h"
@@ -273,8 +274,9 @@ int runBenchEngine(const QStringList& arguments) {
     QCommandLineParser parser;
     parser.setApplicationDescription(QStringLiteral(
         "Measures the engine's own work per loop iteration, without rendering or motion: offline "
-        "perception of a frame, one planner call, the plan verifier and one validator call, for "
-        "synthetic scenes of 30 and 300 objects."));
+        "perception of a frame, the belief's update (engine/belief.h: every track checked against "
+        "the frame's depth), one planner call (its own belief included), the plan verifier and "
+        "one validator call, for synthetic scenes of 30 and 300 objects."));
     const QCommandLineOption iterations(QStringLiteral("iterations"),
                                         QStringLiteral("Iterations per size (default 20)."),
                                         QStringLiteral("n"), QStringLiteral("20"));
@@ -290,20 +292,25 @@ int runBenchEngine(const QStringList& arguments) {
     const KnowledgeBase& kb = KnowledgeBase::builtIn();
     const FormalGoal goal =
         FormalGoal::parse("(Exists (?p plate) (Forall (?f fruit) (On ?f ?p)))", &kb);
-    std::printf("%8s %8s | %-13s %-13s %-13s %-13s | %s\n", "objects", "nodes", "perceive ms",
-                "plan ms", "verify ms", "validate ms", "total ms (mean, max)");
+    std::printf("%8s %8s | %-13s %-13s %-13s %-13s %-13s | %s\n", "objects", "nodes", "perceive ms",
+                "belief ms", "plan ms", "verify ms", "validate ms", "total ms (mean, max)");
     for (int n : {30, 300}) {
         const auto [frame, detections] = syntheticFrame(n);
         GeometricPerception perception(kb);
         SymbolicPlanner planner(kb, {{"goal", goal}});
         GraphValidator validator(kb);
-        std::vector<double> perceive, plan, verify, validate, total;
+        Belief belief(kb);
+        std::vector<double> perceive, believe, plan, verify, validate, total;
         SceneGraph previous;
         std::size_t nodes = 0;
         for (int i = 0; i < count; ++i) {
             const auto t0 = std::chrono::steady_clock::now();
             const SceneGraph g = perception.perceive(frame, detections, "goal");
             const double a = msSince(t0);
+            const auto tb = std::chrono::steady_clock::now();
+            belief.observe(g, frame, "");
+            const SceneGraph believed = belief.graph();
+            const double e = msSince(tb);
             const auto t1 = std::chrono::steady_clock::now();
             const PlannerOutput out = planner.plan({g, "goal", "", {}, {}, {}, {}, {}});
             const double b = msSince(t1);
@@ -323,16 +330,17 @@ int runBenchEngine(const QStringList& arguments) {
                                 std::nullopt});
             const double d = msSince(t3);
             perceive.push_back(a);
+            believe.push_back(e);
             plan.push_back(b);
             verify.push_back(c);
             validate.push_back(d);
-            total.push_back(a + b + c + d);
+            total.push_back(a + e + b + c + d);
             previous = g;
-            nodes = g.nodes.size();
+            nodes = believed.nodes.size();
             (void)findings;
         }
-        std::printf("%8d %8zu | %13.3f %13.3f %13.3f %13.3f | %.3f, %.3f\n", n, nodes,
-                    stats(perceive).mean, stats(plan).mean, stats(verify).mean,
+        std::printf("%8d %8zu | %13.3f %13.3f %13.3f %13.3f %13.3f | %.3f, %.3f\n", n, nodes,
+                    stats(perceive).mean, stats(believe).mean, stats(plan).mean, stats(verify).mean,
                     stats(validate).mean, stats(total).mean, stats(total).max);
     }
     return ExitOk;
