@@ -28,12 +28,18 @@ struct Run {
     QString err;
 };
 
+/// How long a command may take: a minute, five under a sanitizer (scripts/test.sh raises
+/// QtTest's own limit for those builds, which run several times slower).
+int commandTimeoutMs() {
+    return qEnvironmentVariableIsSet("QTEST_FUNCTION_TIMEOUT") ? 300000 : 60000;
+}
+
 Run run(const QString& program, const QStringList& args,
         const QProcessEnvironment& env = QProcessEnvironment::systemEnvironment()) {
     QProcess p;
     p.setProcessEnvironment(env);
     p.start(program, args);
-    if (!p.waitForFinished(60000)) {
+    if (!p.waitForFinished(commandTimeoutMs())) {
         p.kill();
         p.waitForFinished();
         return {-1, {}, QStringLiteral("timed out")};
