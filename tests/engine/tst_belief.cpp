@@ -213,11 +213,8 @@ void TestBelief::itsOwnPlaceIsBelievedWhereTheCameraCannotSee() {
     b.observe(graphOf({drawer}), topDown({}), "apple"); // lifted out of view
     QVERIFY(b.graph().node("apple"));
     QCOMPARE(b.graph().node("apple")->attributes.at("seen"), std::string("held"));
-    Action place;
-    place.primitive = Primitive::Place;
-    place.object.id = "apple";
-    place.relation = PlaceRelation::In;
-    place.target.id = "drawer_low";
+    const Action place =
+        Action::place(ObjectRef::node("apple"), PlaceRelation::In, ObjectRef::node("drawer_low"));
     // Put into the drawer, out of the camera's sight (its old place on the table is empty).
     b.observe(graphOf({drawer}), topDown({}), "", BeliefStep{place, true});
     const SceneGraph after = b.graph();
@@ -284,9 +281,7 @@ void TestBelief::aBoxOfNothingIsNotGraspedForever() {
     // it again and again). A real towel the GRASP missed, seen twice before and still showing
     // in depth where the detector missed it, is kept.
     const Box towelBox{{-0.15, 0.12, 0.02}, {0.06, 0.04, 0.04}};
-    Action grasp;
-    grasp.primitive = Primitive::Grasp;
-    grasp.object.id = "towel";
+    const Action grasp = Action::grasp(ObjectRef::node("towel"));
     Belief b(KnowledgeBase::builtIn());
     b.observe(graphOf({nodeAt("apple", "apple", kApple)}), topDown({kApple}), "");
     b.observe(graphOf({nodeAt("apple", "apple", kApple), nodeAt("towel", "towel", towelBox)}),
@@ -313,20 +308,15 @@ void TestBelief::aDrawerNeverRestsOnWhatItHolds() {
     drawer.state = PartState::Open;
     b.observe(graphOf({nodeAt("apple", "apple", kApple), drawer}), topDown({kApple}), "");
     b.observe(graphOf({drawer}), topDown({}), "apple");
-    Action place;
-    place.primitive = Primitive::Place;
-    place.object.id = "apple";
-    place.relation = PlaceRelation::In;
-    place.target.id = "drawer_low";
+    const Action place =
+        Action::place(ObjectRef::node("apple"), PlaceRelation::In, ObjectRef::node("drawer_low"));
     b.observe(graphOf({drawer}), topDown({}), "", BeliefStep{place, true});
     QVERIFY(b.graph().hasRelation("apple", Relation::Inside, "drawer_low"));
     SceneNode closed = nodeAt("drawer_low", "drawer", {{0.32, 0, 0.16}, {0.02, 0.3, 0.1}});
     closed.state = PartState::Closed;
     SceneGraph frame;
     frame.nodes = {table(), closed};
-    Action close;
-    close.primitive = Primitive::Close;
-    close.object.id = "drawer_low";
+    const Action close = Action::close(ObjectRef::node("drawer_low"));
     b.observe(frame, topDown({}), "", BeliefStep{close, true});
     const SceneGraph g = b.graph();
     QVERIFY(g.hasRelation("apple", Relation::Inside, "drawer_low"));
