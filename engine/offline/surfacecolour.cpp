@@ -175,6 +175,9 @@ SurfaceColour surfaceColour(const Frame& frame, const Detection& d, int step) {
             lit.push_back(s);
         }
     }
+    if (lit.empty()) {
+        return {}; // every face turned from the light, and no ambient light: no colour shows
+    }
     std::sort(lit.begin(), lit.end(),
               [](const Sample& a, const Sample& b) { return a.brightness < b.brightness; });
     const bool shaded = samples.front().shadingKnown;

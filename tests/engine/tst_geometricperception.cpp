@@ -161,6 +161,7 @@ private slots:
     void colourComesFromTheLitSurfaceInsideTheMask();
     void theShadingIsDividedOutOfTheColour();
     void drawersAlikeKeepTheirIdsWhenOneChangesColour();
+    void aSurfaceNoLightReachesHasNoColour();
 };
 
 void TestGeometricPerception::relationsOnTheTable() {
@@ -315,6 +316,19 @@ void TestGeometricPerception::theShadingIsDividedOutOfTheColour() {
         frame.lighting.reset();
         QCOMPARE(surfaceColour(frame, detections[1]).name, std::string(asPixels));
     }
+}
+
+void TestGeometricPerception::aSurfaceNoLightReachesHasNoColour() {
+    // A lighting from behind the scene and no ambient light (a camera.json may say so): every
+    // face the camera sees is turned from the light. No colour can be told; none is made up.
+    Lighting behind;
+    behind.towardLight = Eigen::Vector3d::UnitZ(); // away from the camera
+    behind.ambient = Eigen::Vector3d::Zero();
+    auto [frame, detections] = draw({kTable, kCup});
+    frame.lighting = behind;
+    QCOMPARE(detections.size(), std::size_t(2));
+    const SurfaceColour c = surfaceColour(frame, detections[1]);
+    QVERIFY2(c.name.empty(), c.name.c_str());
 }
 
 void TestGeometricPerception::drawersAlikeKeepTheirIdsWhenOneChangesColour() {
