@@ -23,6 +23,8 @@ add_library(evlm_engine STATIC
     offline/geometricperception.cpp offline/geometricperception.h
     offline/surfacecolour.cpp offline/surfacecolour.h
     offline/graphvalidator.cpp offline/graphvalidator.h
+    offline/believedstate.cpp offline/believedstate.h
+    offline/grounding.cpp offline/grounding.h
     offline/symbolicplanner.cpp offline/symbolicplanner.h
     operatorgate.cpp operatorgate.h
     plan.cpp plan.h

@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <map>
 #include <set>
+#include <sstream>
+#include <tuple>
 
 namespace evlm {
 
@@ -599,18 +601,32 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
             }
         }
     }
+    // Each pass pairs the nearest first: a bowl still where it was keeps its id before a twin
+    // seen farther off (just found in the drawer above) can take it.
     auto reuse = [&](auto matches) {
+        std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
         for (std::size_t i = 0; i < seen.size(); ++i) {
-            if (assigned[i]) {
-                continue;
-            }
-            for (const auto& n : m_previous.nodes) {
+            for (std::size_t j = 0; j < m_previous.nodes.size() && !assigned[i]; ++j) {
+                const SceneNode& n = m_previous.nodes[j];
                 if (!taken.count(n.id) && n.category == seen[i].category && matches(n, seen[i])) {
-                    seen[i].id = n.id;
-                    taken.insert(n.id);
-                    assigned[i] = true;
-                    break;
+                    const double d =
+                        n.position ? (Eigen::Vector3d(n.position->x, n.position->y, n.position->z) -
+                                      seen[i].box.centre())
+                                         .norm()
+                                   : 1e9;
+                    pairs.emplace_back(d, i, j);
                 }
+            }
+        }
+        std::stable_sort(pairs.begin(), pairs.end(), [](const auto& a, const auto& b) {
+            return std::get<0>(a) < std::get<0>(b);
+        });
+        for (const auto& [d, i, j] : pairs) {
+            const std::string& id = m_previous.nodes[j].id;
+            if (!assigned[i] && !taken.count(id)) {
+                seen[i].id = id;
+                taken.insert(id);
+                assigned[i] = true;
             }
         }
     };
@@ -627,6 +643,28 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
     const auto sameColour = [](const SceneNode& n, const Seen& s) {
         return !s.color.empty() && n.color == s.color;
     };
+    // A drawer slides along its own axis (toward and away from the robot) only: one seen at a
+    // drawer's height and across, nearer or farther, is that drawer pulled out or pushed in,
+    // whatever colour its inside reads and wherever a noisy neighbour's box lands.
+    // Its handle says so best: a box fitted to an opened drawer takes in its floor, and one of
+    // a drawer half hidden below it is a sliver.
+    const auto slid = [&](const SceneNode& n, const Seen& s) {
+        if (!n.position || !m_kb.isA(s.category, "slides")) {
+            return false;
+        }
+        const auto handle = n.attributes.find("handle");
+        if (s.handle && handle != n.attributes.end()) {
+            std::istringstream in(handle->second);
+            double x = 0, y = 0, z = 0;
+            in >> x >> y >> z;
+            return std::abs(y - s.handle->y()) < 0.03 && std::abs(z - s.handle->z()) < 0.03 &&
+                   std::abs(x - s.handle->x()) < 0.4;
+        }
+        const Eigen::Vector3d c = s.box.centre();
+        return std::abs(n.position->y - c.y()) < 0.04 && std::abs(n.position->z - c.z()) < 0.04 &&
+               std::abs(n.position->x - c.x()) < 0.4;
+    };
+    reuse(slid);
     reuse([&](const SceneNode& n, const Seen& s) { return sameColour(n, s) && near(n, s); });
     reuse(near);
     reuse(sameColour); // moved by the robot: its colour follows it

@@ -1,6 +1,7 @@
 #include "engine/offline/symbolicplanner.h"
 
 #include "engine/knowledgebase.h"
+#include "engine/offline/believedstate.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -57,111 +58,12 @@ ObjectRef refOf(const std::string& ref) {
                               : ObjectRef::node(ref);
 }
 
-/// The believed state as the goal checker sees it. Supports are indexed once: the planner asks
-/// about them thousands of times per plan with hundreds of objects.
-class Believed : public GoalState {
-public:
-    Believed(const SceneGraph& g, std::string held)
-        : m_graph(g)
-        , m_held(std::move(held)) {
-        for (const auto& e : g.edges) {
-            if (e.relation == Relation::Inside || e.relation == Relation::On) {
-                m_support.emplace(e.from, std::make_pair(e.relation, e.to));
-            }
-        }
-        for (const auto& n : g.nodes) {
-            m_nodes.emplace(n.id, &n);
-        }
-    }
-    std::vector<std::string> objectIds() const override { return m_graph.ids(); }
-    std::string categoryOf(std::string_view id) const override {
-        const SceneNode* n = node(id);
-        return n ? n->category : std::string();
-    }
-    bool isIn(std::string_view x, std::string_view c) const override {
-        std::string_view cur = x;
-        for (int depth = 0; depth < 16; ++depth) {
-            auto it = m_support.find(cur);
-            if (it == m_support.end()) {
-                return false;
-            }
-            if (it->second.first == Relation::Inside && it->second.second == c) {
-                return true;
-            }
-            cur = it->second.second;
-        }
-        return false;
-    }
-    bool isOn(std::string_view x, std::string_view s) const override {
-        auto range = m_support.equal_range(x);
-        for (auto it = range.first; it != range.second; ++it) {
-            if (it->second.first == Relation::On && it->second.second == s) {
-                return true;
-            }
-        }
-        return false;
-    }
-    bool isOpen(std::string_view x) const override {
-        const SceneNode* n = node(x);
-        return n && n->state == PartState::Open;
-    }
-    bool isClosed(std::string_view x) const override {
-        const SceneNode* n = node(x);
-        return n && n->state == PartState::Closed;
-    }
-    bool isHeld(std::string_view x) const override { return !m_held.empty() && m_held == x; }
-    std::vector<std::string> colorsOf(std::string_view x) const override {
-        const SceneNode* n = node(x);
-        return n && !n->color.empty() ? std::vector<std::string>{n->color}
-                                      : std::vector<std::string>{};
-    }
-    std::optional<std::array<double, 3>> positionOf(std::string_view x) const override {
-        const SceneNode* n = node(x);
-        if (!n || !n->position) {
-            return std::nullopt;
-        }
-        return std::array<double, 3>{n->position->x, n->position->y, n->position->z};
-    }
-    /// A drawer of its dresser (perception's "part_of"; else one standing in front of it), a
-    /// cup in a box.
-    bool belongsTo(std::string_view part, std::string_view whole) const override {
-        if (const SceneNode* n = node(part)) {
-            const auto it = n->attributes.find("part_of");
-            if (it != n->attributes.end() && it->second == whole) {
-                return true;
-            }
-        }
-        for (const auto& e : m_graph.edges) {
-            if (e.from == part && e.to == whole &&
-                (e.relation == Relation::Front || e.relation == Relation::Inside ||
-                 e.relation == Relation::On)) {
-                return true;
-            }
-        }
-        return isIn(part, whole);
-    }
-    std::optional<Extent> extentOf(std::string_view x) const override {
-        const SceneNode* n = node(x);
-        return n ? nodeExtent(*n) : std::nullopt;
-    }
-
-private:
-    const SceneNode* node(std::string_view id) const {
-        auto it = m_nodes.find(id);
-        return it == m_nodes.end() ? nullptr : it->second;
-    }
-
-    const SceneGraph& m_graph;
-    std::string m_held;
-    std::multimap<std::string, std::pair<Relation, std::string>, std::less<>> m_support;
-    std::map<std::string, const SceneNode*, std::less<>> m_nodes;
-};
-
 /// Turns the goal into facts over the believed objects. Variables of an Exists bind to the
 /// cheapest candidate, or to a placeholder when none is known (or exploration must decide).
 class Compiler {
 public:
-    Compiler(const KnowledgeBase& kb, const SceneGraph& g, const Believed& state, bool placeholders)
+    Compiler(const KnowledgeBase& kb, const SceneGraph& g, const BelievedState& state,
+             bool placeholders)
         : m_kb(kb)
         , m_graph(g)
         , m_state(state)
@@ -352,7 +254,7 @@ private:
 
     const KnowledgeBase& m_kb;
     const SceneGraph& m_graph;
-    const Believed& m_state;
+    const BelievedState& m_state;
     bool m_placeholders;
 };
 
@@ -626,7 +528,8 @@ std::vector<std::string> lookAgainInto(const std::vector<Doubt>& doubts, const F
         with.nodes.push_back(d.node);
         with.edges.push_back({d.node.id, Relation::Inside, d.support});
         try {
-            if (goal.holds(Believed(g, held), kb) && !goal.holds(Believed(with, held), kb)) {
+            if (goal.holds(BelievedState(g, held), kb) &&
+                !goal.holds(BelievedState(with, held), kb)) {
                 out.push_back(d.support);
             }
         } catch (const std::exception&) {
@@ -643,6 +546,7 @@ SymbolicPlanner::SymbolicPlanner(const KnowledgeBase& kb,
                                  SymbolicPlannerOptions options)
     : m_kb(kb)
     , m_options(options)
+    , m_grounding(kb)
     , m_rng(options.seed)
     , m_belief(kb) {
     for (auto& [text, goal] : knownGoals) {
@@ -676,7 +580,7 @@ std::string SymbolicPlanner::signature(const SceneGraph& g, const std::string& h
 
 void SymbolicPlanner::reset() {
     m_suspects.clear();
-    m_described.clear();
+    m_grounding.reset();
     m_taken.clear();
     m_lastSignature.clear();
     m_lastFirst.reset();
@@ -768,6 +672,7 @@ void SymbolicPlanner::remember(const PlannerInput& input) {
     // The believed graph: what is seen now, plus every object seen before that nothing says
     // has moved (engine/belief.h says what counts as evidence).
     m_believed = m_belief.graph();
+    m_grounding.observe(m_believed);
     if (m_options.objectListOnly) {
         // The ablation: an object list, no relations and no states from perception; what the
         // planner knows of them is what its own successful steps did.
@@ -785,6 +690,21 @@ void SymbolicPlanner::remember(const PlannerInput& input) {
 }
 
 PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
+    PlannerOutput out = decide(input);
+    // A description that names another object than it did (a twin found since): say so, so
+    // the operator reads why the plan undoes what the last one did.
+    std::string regrounded;
+    for (const auto& c : m_grounding.changes()) {
+        regrounded += c.description + " is " + c.to + ", not " + c.from +
+                      " (as the objects stood when first seen); ";
+    }
+    if (!regrounded.empty()) {
+        out.plan.reasoning = "Grounded anew: " + regrounded + out.plan.reasoning;
+    }
+    return out;
+}
+
+PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
     FormalGoal goal = resolveGoal(input.goal);
     remember(input);
     if (input.feedback && input.lastStep && input.feedback->verdict == Verdict::No &&
@@ -840,33 +760,16 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
         }
     }
     const SceneGraph& g = m_believed;
-    const Believed state(g, input.held);
-    // Descriptions ("the black bowl at the front") are grounded once, when first seen, and the
-    // object keeps the part it was given; one not seen yet is looked for like a named object.
+    const BelievedState state(g, input.held);
+    // Descriptions ("the black bowl at the front") are grounded on the objects where they were
+    // first seen, anew on every plan: one found since that is the one meant takes over.
     const bool hiddenPlaces = std::any_of(g.nodes.begin(), g.nodes.end(), [&](const SceneNode& n) {
         return !m_explored.count(n.id) &&
                ((m_kb.isA(n.category, "container") && m_kb.isA(n.category, "openable") &&
                  n.state == PartState::Closed) ||
                 m_kb.isA(n.category, "cover"));
     });
-    goal = goal.bind([&](const std::string& d) -> std::optional<std::string> {
-        if (auto it = m_described.find(d); it != m_described.end() && g.contains(it->second)) {
-            return it->second;
-        }
-        if (hiddenPlaces && describesByPlace(d, m_kb)) {
-            return std::nullopt; // "the bowl at the front" of those seen may not be the one meant
-        }
-        try {
-            const std::string id = resolveDescription(d, state, m_kb);
-            m_described[d] = id;
-            return id;
-        } catch (const DescriptionError& e) {
-            if (e.ambiguous()) {
-                throw std::invalid_argument(std::string("the goal is ambiguous: ") + e.what());
-            }
-            return std::nullopt;
-        }
-    });
+    goal = m_grounding.bind(goal, g, hiddenPlaces);
     PlannerOutput out;
     const std::string here = signature(g, input.held);
     const bool seeRelations = !m_options.objectListOnly;
@@ -895,8 +798,11 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
     }
     // A goal over every object of a kind ("everything that needs refrigeration") holds
     // vacuously while such objects may hide in unexplored places: not done until explored.
-    const bool goalHolds = goal.holds(state, m_kb) &&
-                           (unexplored.empty() || !hasForall(goal.root()) || m_options.singleStage);
+    // So does one with a description by place: the one meant may hide there.
+    const bool goalHolds =
+        goal.holds(state, m_kb) &&
+        (unexplored.empty() || (!hasForall(goal.root()) && !m_grounding.groundsByPlace()) ||
+         m_options.singleStage);
     std::vector<std::string> toClose;
     for (const auto& id : m_openedByMe) {
         if (const SceneNode* n = g.node(id); n && n->state == PartState::Open) {
@@ -909,7 +815,7 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
         for (const auto& id : toClose) {
             closed.node(id)->state = PartState::Closed;
         }
-        if (toClose.empty() || !goal.holds(Believed(closed, input.held), m_kb) ||
+        if (toClose.empty() || !goal.holds(BelievedState(closed, input.held), m_kb) ||
             m_options.singleStage) {
             out.plan.reasoning = "The goal holds: nothing is left to do.";
             return out;

@@ -12,6 +12,7 @@
 #include "engine/belief.h"
 #include "engine/formalgoal.h"
 #include "engine/modules.h"
+#include "engine/offline/grounding.h"
 
 #include <map>
 #include <optional>
@@ -67,6 +68,8 @@ public:
     const SceneGraph& believedGraph() const { return m_believed; }
 
 private:
+    /// The plan for the input, without the note on descriptions grounded anew.
+    PlannerOutput decide(const PlannerInput& input);
     void remember(const PlannerInput& input);
     /// The believed state in one line: what rests on or in what, what stands in front of what,
     /// what is open, what is held and what has been explored. Two steps that lead back to the
@@ -76,9 +79,9 @@ private:
     const KnowledgeBase& m_kb;
     std::map<std::string, FormalGoal> m_knownGoals;
     SymbolicPlannerOptions m_options;
-    std::set<std::string> m_explored;               ///< containers seen open, covers lifted
-    std::set<std::string> m_openedByMe;             ///< to close before the task is done
-    std::map<std::string, std::string> m_described; ///< the goal's descriptions, grounded
+    std::set<std::string> m_explored;   ///< containers seen open, covers lifted
+    std::set<std::string> m_openedByMe; ///< to close before the task is done
+    DescriptionGrounding m_grounding;   ///< the goal's descriptions, grounded
     /// Objects suspected of blocking a part that would not open, and the part.
     std::set<std::pair<std::string, std::string>> m_suspects;
     /// Steps that succeeded from each believed state (by signature), and how often.

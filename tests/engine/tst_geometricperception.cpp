@@ -161,6 +161,8 @@ private slots:
     void colourComesFromTheLitSurfaceInsideTheMask();
     void theShadingIsDividedOutOfTheColour();
     void drawersAlikeKeepTheirIdsWhenOneChangesColour();
+    void aDrawerSlidOutKeepsItsIdWhenItsNeighbourIsSeenAskew();
+    void theNearerKeepsTheIdWhenATwinAppears();
     void aSurfaceNoLightReachesHasNoColour();
 };
 
@@ -354,6 +356,71 @@ void TestGeometricPerception::drawersAlikeKeepTheirIdsWhenOneChangesColour() {
     const SceneGraph after = perceive(p, {kTable, drawerAt(0.02, orange), drawerAt(0.14, orange)});
     QCOMPARE(idAt(after, 0.07), lower);
     QCOMPARE(idAt(after, 0.19), upper);
+}
+
+void TestGeometricPerception::aDrawerSlidOutKeepsItsIdWhenItsNeighbourIsSeenAskew() {
+    // Under a lab's noise: the middle of three wooden drawers is opened and now reads the
+    // colour the bottom one read; the bottom one's box comes out 10 cm off to the side (a
+    // mask bled into the cabinet). A drawer slides along its own axis only: the one pulled
+    // out at the middle's height and across is the middle drawer, and the bottom keeps its id
+    // (by colour and distance the opened drawer took the bottom's id, and the plan then
+    // opened the drawer it believed closed).
+    // Each has a handle; pulled out, its floor and sides show (its box sinks and grows).
+    const auto drawerAt = [](double x, double y, double z, cv::Vec3b rgb, bool open = false) {
+        Thing t{"drawer",
+                rgb,
+                {box(x, x + 0.01, y - 0.1, y + 0.1, z, z + 0.08),
+                 box(x - 0.02, x, y - 0.04, y + 0.04, z + 0.05, z + 0.06)}};
+        if (open) {
+            t.parts.push_back(box(x, x + 0.25, y - 0.1, y + 0.1, z - 0.1, z - 0.09));
+            t.parts.push_back(box(x, x + 0.25, y - 0.1, y - 0.09, z - 0.1, z + 0.02));
+        }
+        return t;
+    };
+    const cv::Vec3b brown{110, 70, 30}, orange{230, 140, 30};
+    GeometricPerception p(KnowledgeBase::builtIn());
+    const SceneGraph before = perceive(
+        p, {kTable, drawerAt(0.555, -0.23, 0.02, orange), drawerAt(0.555, -0.23, 0.12, brown)});
+    QVERIFY(before.nodes.size() == 3 && before.nodes[1].attributes.count("handle"));
+    const auto idAt = [](const SceneGraph& g, double z) {
+        for (const auto& n : g.nodes) {
+            if (n.category == "drawer" && n.position && std::abs(n.position->z - z) < 0.03) {
+                return n.id;
+            }
+        }
+        return std::string();
+    };
+    const std::string bottom = idAt(before, 0.06), middle = idAt(before, 0.16);
+    QVERIFY(!bottom.empty() && !middle.empty() && bottom != middle);
+    const SceneGraph after = perceive(p, {kTable, drawerAt(0.555, -0.12, 0.02, brown),
+                                          drawerAt(0.465, -0.23, 0.12, orange, true),
+                                          drawerAt(0.555, -0.23, 0.22, brown)});
+    const auto opened = std::find_if(after.nodes.begin(), after.nodes.end(),
+                                     [](const SceneNode& n) { return n.state == PartState::Open; });
+    QVERIFY2(opened != after.nodes.end(), nlohmann::json(after).dump().c_str());
+    QCOMPARE(opened->id, middle);
+    QCOMPARE(idAt(after, 0.06), bottom);
+    const std::string top = idAt(after, 0.26);
+    QVERIFY(!top.empty() && top != middle && top != bottom);
+}
+
+void TestGeometricPerception::theNearerKeepsTheIdWhenATwinAppears() {
+    // A black bowl seen in the lower drawer; the drawer above is opened and shows its twin,
+    // 14 cm higher, while the lower bowl's box comes out 5 cm off. The bowl that stayed keeps
+    // its id; the new one is new (first come in the detections, the twin took the id, and
+    // "the bowl in the top drawer" then named the bowl in the lower one).
+    const auto bowlAt = [](double x, double z) {
+        return Thing{"bowl", {20, 20, 20}, {box(x, x + 0.12, -0.06, 0.06, z, z + 0.06)}};
+    };
+    GeometricPerception p(KnowledgeBase::builtIn());
+    const SceneGraph before = perceive(p, {kTable, bowlAt(0.45, 0.05)});
+    const SceneNode* first = before.node("bowl");
+    QVERIFY2(first && first->position, nlohmann::json(before).dump().c_str());
+    const double z = first->position->z;
+    const SceneGraph after = perceive(p, {kTable, bowlAt(0.45, 0.19), bowlAt(0.40, 0.04)});
+    const SceneNode* kept = after.node("bowl");
+    QVERIFY2(kept && kept->position, nlohmann::json(after).dump().c_str());
+    QVERIFY2(std::abs(kept->position->z - z) < 0.03, nlohmann::json(after).dump().c_str());
 }
 
 void TestGeometricPerception::colourNames_data() {

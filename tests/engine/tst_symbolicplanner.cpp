@@ -79,6 +79,7 @@ private slots:
     void everyPlanPassesTheVerifier();
     void conjunctionsInAnyOrder();
     void aMissedDrawerIsStillThere();
+    void aTwinFoundLaterTakesTheDescriptionOver();
     void aFailedGraspLeavesTheObjectWhereItWas();
     void givesUpOnACycle();
     void remembersWhatItCannotSee();
@@ -126,6 +127,46 @@ void TestSymbolicPlanner::aMissedDrawerIsStillThere() {
     SceneGraph missed = g;
     missed.nodes.erase(missed.nodes.begin() + 3);
     QCOMPARE(texts(ask(p, missed).plan.complete), QStringList{"OPEN drawer_b"});
+}
+
+void TestSymbolicPlanner::aTwinFoundLaterTakesTheDescriptionOver() {
+    // "The left plate": the detector misses the leftmost of three plates at first, so the
+    // banana goes onto the left one of the two seen. The next frames show the third plate
+    // where it stood all along: the description meant it. The goal bound to the first
+    // grounding holds now, but that is no success: the banana is moved onto the plate meant.
+    auto plate = [](std::string id, double y) {
+        SceneNode n = node(std::move(id), "plate");
+        n.position = Position3{0.5, y, 0.01};
+        return n;
+    };
+    SceneGraph g;
+    g.nodes = {node("table", "table"), plate("plate_b", 0.1), plate("plate_c", -0.15),
+               node("banana", "banana")};
+    g.nodes[3].position = Position3{0.35, 0.0, 0.02};
+    g.edges = {{"plate_b", Relation::On, "table"},
+               {"plate_c", Relation::On, "table"},
+               {"banana", Relation::On, "table"}};
+    SymbolicPlanner p = planner("(On banana \"the left plate\")");
+    QCOMPARE(texts(ask(p, g).plan.complete),
+             (QStringList{"GRASP banana", "PLACE banana on plate_b"}));
+
+    SceneGraph after = g;
+    after.nodes.push_back(plate("plate_a", 0.35));
+    after.nodes[3].position = Position3{0.5, 0.1, 0.03};
+    after.edges = {{"plate_a", Relation::On, "table"},
+                   {"plate_b", Relation::On, "table"},
+                   {"plate_c", Relation::On, "table"},
+                   {"banana", Relation::On, "plate_b"}};
+    const Action placed =
+        Action::place(ObjectRef::node("banana"), PlaceRelation::On, ObjectRef::node("plate_b"));
+    Feedback yes;
+    yes.verdict = Verdict::Yes;
+    yes.primitiveSucceeded = true;
+    const PlannerOutput out = ask(p, after, {}, yes, placed);
+    QVERIFY2(!out.plan.complete || !out.plan.complete->steps.empty(), out.plan.reasoning.c_str());
+    QCOMPARE(texts(out.plan.complete), (QStringList{"GRASP banana", "PLACE banana on plate_a"}));
+    QVERIFY2(out.plan.reasoning.find("plate_a, not plate_b") != std::string::npos,
+             out.plan.reasoning.c_str());
 }
 
 void TestSymbolicPlanner::conjunctionsInAnyOrder() {
