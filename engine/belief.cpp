@@ -177,6 +177,7 @@ Belief::Belief(const KnowledgeBase& kb)
 void Belief::reset() {
     m_tracks.clear();
     m_doubts.clear();
+    m_alias.clear();
     m_seen = {};
     m_held.clear();
     m_frame = 0;
@@ -384,6 +385,57 @@ double imageOverlap(const SceneNode& a, const SceneNode& b) {
 
 } // namespace
 
+SceneGraph Belief::aliased(const SceneGraph& frameGraph, const std::optional<BeliefStep>& last) {
+    SceneGraph g = frameGraph;
+    const auto rename = [&](const std::string& from, const std::string& to) {
+        for (auto& n : g.nodes) {
+            n.id = n.id == from ? to : n.id;
+        }
+        for (auto& e : g.edges) {
+            e.from = e.from == from ? to : e.from;
+            e.to = e.to == from ? to : e.to;
+        }
+    };
+    for (const auto& [from, to] : m_alias) {
+        if (g.contains(from) && !g.contains(to)) {
+            rename(from, to);
+        }
+    }
+    if (last && last->succeeded && last->step.primitive == Primitive::Place) {
+        const std::string& put = last->step.object.id;
+        const auto track = m_tracks.find(put);
+        for (const auto& n : frameGraph.nodes) {
+            Relation relation = Relation::On;
+            if (track != m_tracks.end() && !g.contains(put) && !m_tracks.count(n.id) &&
+                g.contains(n.id) && n.category == track->second.node.category &&
+                supportIn(g, n.id, relation) == last->step.target.id) {
+                m_alias[n.id] = put;
+                rename(n.id, put);
+                break;
+            }
+        }
+    }
+    const auto held = m_tracks.find(m_held);
+    const SceneNode* n = g.node(m_held);
+    Relation relation = Relation::On;
+    if (held == m_tracks.end() || !n || !n->position || !held->second.node.position ||
+        supportIn(g, m_held, relation).empty()) {
+        return g;
+    }
+    const Position3& was = *held->second.node.position;
+    // Farther than a failed grasp or a noisy box would put it from where it stood.
+    if (std::hypot(n->position->x - was.x, n->position->y - was.y, n->position->z - was.z) < 0.06) {
+        return g;
+    }
+    std::string fresh;
+    for (int k = 2; fresh.empty() || m_tracks.count(fresh) || g.contains(fresh); ++k) {
+        fresh = m_held + "_" + std::to_string(k);
+    }
+    m_alias[m_held] = fresh;
+    rename(m_held, fresh);
+    return g;
+}
+
 SceneGraph Belief::relabelled(const SceneGraph& frameGraph) const {
     // A detector confuses labels now and then (the bread called eggs once, on the plate it was
     // just put on): a node new to the belief, where a track seen more often under another
@@ -431,7 +483,7 @@ void Belief::observe(const SceneGraph& frameGraph, const Frame& frame, const std
                      const std::optional<BeliefStep>& last) {
     ++m_frame;
     m_held = held;
-    const SceneGraph graph = relabelled(frameGraph);
+    const SceneGraph graph = relabelled(aliased(frameGraph, last));
     m_seen = graph;
     for (const auto& n : graph.nodes) {
         auto [it, added] = m_tracks.try_emplace(n.id);

@@ -124,6 +124,11 @@ private:
     /// The frame's graph with a node the detector labelled anew given back its track's id and
     /// category (see observe()).
     SceneGraph relabelled(const SceneGraph& frameGraph) const;
+    /// The frame's graph with perception's ids mapped to the tracks': an object standing away
+    /// from where the held object was, under the held object's id, is a twin perception took
+    /// for it (it does not know what the gripper holds), under an id of its own from then on.
+    /// And the object its own PLACE just put down, seen there under a new id, is the one put.
+    SceneGraph aliased(const SceneGraph& frameGraph, const std::optional<BeliefStep>& last);
     /// A graspable object, not furniture nor a part of it (only such are relabelled).
     bool movable(const std::string& category) const;
     /// What a seen object without support in this frame rests on or in among the believed
@@ -137,7 +142,8 @@ private:
     const KnowledgeBase& m_kb;
     std::map<std::string, Track> m_tracks;
     std::vector<Doubt> m_doubts;
-    SceneGraph m_seen; ///< the last frame's graph
+    std::map<std::string, std::string> m_alias; ///< perception's id -> the track's (aliased())
+    SceneGraph m_seen;                          ///< the last frame's graph
     std::string m_held;
     int m_frame = 0;
 };

@@ -7,6 +7,7 @@
 
 #include <QtTest>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
 #include <Eigen/Geometry>
@@ -108,6 +109,7 @@ private slots:
     void aLabelGivenOnceIsTheObjectSeenThereSinceAndBefore();
     void aRenamedObjectIsNotRememberedTwice();
     void theHeldObjectIsMarkedHeld();
+    void aTwinGivenTheHeldObjectsIdIsAnotherObject();
     void withoutDepthNothingIsBelievedUnseen();
     void whatHoldsASeenObjectIsKeptWhenTheFrameMissesIt();
 };
@@ -393,6 +395,51 @@ void TestBelief::theHeldObjectIsMarkedHeld() {
     QVERIFY(apple);
     QCOMPARE(apple->attributes.at("seen"), std::string("held"));
     QVERIFY(!believed.hasRelation("apple", Relation::On, "table"));
+}
+
+void TestBelief::aTwinGivenTheHeldObjectsIdIsAnotherObject() {
+    // Two white mugs, the back one missed by the detector at first. The front one is grasped
+    // and lifted out of view; the next frame shows the back one, and perception, which does
+    // not know what the gripper holds, gives it the only mug id it knows. The gripper holds
+    // that mug: the one standing 25 cm away is another, under an id of its own, and stays so
+    // after the held one is put down (in view, under a new perception id, where the step put
+    // it: it is the held one's track).
+    const Box front{{-0.1, 0.1, 0.05}, {0.08, 0.08, 0.1}},
+        back{{0.15, 0.1, 0.05}, {0.08, 0.08, 0.1}};
+    const Box basket{{0.0, -0.25, 0.06}, {0.3, 0.25, 0.12}};
+    const Box inBasket{{0.0, -0.25, 0.07}, {0.08, 0.08, 0.1}};
+    SceneNode bin = nodeAt("basket", "basket", basket);
+    Belief b(KnowledgeBase::builtIn());
+    b.observe(graphOf({nodeAt("mug", "mug", front), bin}), topDown({front, basket}), "");
+    b.observe(graphOf({nodeAt("mug", "mug", back), bin}), topDown({back, basket}), "mug");
+    SceneGraph g = b.graph();
+    QVERIFY(g.node("mug"));
+    QVERIFY2(g.node("mug")->attributes.count("seen") &&
+                 g.node("mug")->attributes.at("seen") == "held",
+             nlohmann::json(g).dump().c_str());
+    const auto others = [](const SceneGraph& graph) {
+        std::vector<std::string> out;
+        for (const auto& n : graph.nodes) {
+            if (n.category == "mug" && n.id != "mug") {
+                out.push_back(n.id);
+            }
+        }
+        return out;
+    };
+    QCOMPARE(others(g).size(), std::size_t{1});
+    const std::string twin = others(g).front();
+    QVERIFY(std::abs(g.node(twin)->position->x - 0.15) < 0.01);
+
+    const Action place =
+        Action::place(ObjectRef::node("mug"), PlaceRelation::In, ObjectRef::node("basket"));
+    SceneGraph after =
+        graphOf({nodeAt("mug", "mug", back), bin, nodeAt("mug_white", "mug", inBasket)});
+    after.edges.back() = {"mug_white", Relation::Inside, "basket"};
+    b.observe(after, topDown({back, basket, inBasket}), "", BeliefStep{place, true});
+    g = b.graph();
+    QVERIFY2(g.hasRelation("mug", Relation::Inside, "basket"), nlohmann::json(g).dump().c_str());
+    QVERIFY(std::abs(g.node(twin)->position->x - 0.15) < 0.01);
+    QCOMPARE(others(g), std::vector<std::string>{twin});
 }
 
 void TestBelief::withoutDepthNothingIsBelievedUnseen() {
