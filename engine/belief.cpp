@@ -415,45 +415,24 @@ SceneGraph Belief::aliased(const SceneGraph& frameGraph, const std::optional<Bel
             }
         }
     }
-    // Only the system's own steps move an object: one seen far from its track, that no step
-    // moved (nor what it rests on: a drawer slid, a tray carried), is another of its kind.
-    // The held one is moved, but not onto the table away from where it was taken.
-    const std::string placed =
-        last && last->step.primitive == Primitive::Place ? last->step.object.id : std::string();
-    std::vector<std::string> others;
-    for (const auto& n : frameGraph.nodes) {
-        const auto t = m_tracks.find(n.id);
-        const SceneNode* now = g.node(n.id);
-        Relation relation = Relation::On;
-        if (t == m_tracks.end() || !now || !now->position || !t->second.node.position ||
-            !movable(t->second.node.category) || n.id == placed) {
-            continue;
-        }
-        const std::string& below = t->second.support;
-        const auto support = m_tracks.find(below);
-        const bool carried =
-            !below.empty() &&
-            (below == m_held || below == placed ||
-             (support != m_tracks.end() && m_kb.isA(support->second.node.category, "openable")));
-        if (n.id == m_held ? supportIn(g, n.id, relation).empty() : carried) {
-            continue;
-        }
-        const Position3& was = *t->second.node.position;
-        const double moved = std::hypot(now->position->x - was.x, now->position->y - was.y,
-                                        now->position->z - was.z);
-        // Farther than a failed grasp or a noisy box would put it.
-        if (moved > (n.id == m_held ? 0.06 : 0.10)) {
-            others.push_back(n.id);
-        }
+    const auto held = m_tracks.find(m_held);
+    const SceneNode* n = g.node(m_held);
+    Relation relation = Relation::On;
+    if (held == m_tracks.end() || !n || !n->position || !held->second.node.position ||
+        supportIn(g, m_held, relation).empty()) {
+        return g;
     }
-    for (const auto& id : others) {
-        std::string fresh;
-        for (int k = 2; fresh.empty() || m_tracks.count(fresh) || g.contains(fresh); ++k) {
-            fresh = id + "_" + std::to_string(k);
-        }
-        m_alias[id] = fresh;
-        rename(id, fresh);
+    const Position3& was = *held->second.node.position;
+    // Farther than a failed grasp or a noisy box would put it from where it stood.
+    if (std::hypot(n->position->x - was.x, n->position->y - was.y, n->position->z - was.z) < 0.06) {
+        return g;
     }
+    std::string fresh;
+    for (int k = 2; fresh.empty() || m_tracks.count(fresh) || g.contains(fresh); ++k) {
+        fresh = m_held + "_" + std::to_string(k);
+    }
+    m_alias[m_held] = fresh;
+    rename(m_held, fresh);
     return g;
 }
 

@@ -110,7 +110,6 @@ private slots:
     void aRenamedObjectIsNotRememberedTwice();
     void theHeldObjectIsMarkedHeld();
     void aTwinGivenTheHeldObjectsIdIsAnotherObject();
-    void anObjectNothingMovedDoesNotJump();
     void withoutDepthNothingIsBelievedUnseen();
     void whatHoldsASeenObjectIsKeptWhenTheFrameMissesIt();
 };
@@ -441,32 +440,6 @@ void TestBelief::aTwinGivenTheHeldObjectsIdIsAnotherObject() {
     QVERIFY2(g.hasRelation("mug", Relation::Inside, "basket"), nlohmann::json(g).dump().c_str());
     QVERIFY(std::abs(g.node(twin)->position->x - 0.15) < 0.01);
     QCOMPARE(others(g), std::vector<std::string>{twin});
-}
-
-void TestBelief::anObjectNothingMovedDoesNotJump() {
-    // Two white plates, the right one missed at first; next frame the detector misses the
-    // left one and finds the right one, which perception calls by the one plate id it knows.
-    // Nothing moved the plate (the gripper holds the banana): the plate 34 cm away is another.
-    const Box left{{0.0, 0.22, 0.01}, {0.2, 0.2, 0.02}},
-        right{{0.0, -0.12, 0.01}, {0.2, 0.2, 0.02}};
-    const Box banana{{-0.2, 0.05, 0.02}, {0.18, 0.05, 0.04}};
-    Belief b(KnowledgeBase::builtIn());
-    for (int look = 0; look < 2; ++look) {
-        b.observe(graphOf({nodeAt("plate", "plate", left), nodeAt("banana", "banana", banana)}),
-                  topDown({left, right, banana}), "");
-    }
-    b.observe(graphOf({nodeAt("plate", "plate", right)}), topDown({left, right}), "banana");
-    const SceneGraph g = b.graph();
-    QVERIFY2(g.node("plate") && std::abs(g.node("plate")->position->y - 0.22) < 0.01,
-             nlohmann::json(g).dump().c_str());
-    int plates = 0;
-    for (const auto& n : g.nodes) {
-        plates += n.category == "plate" ? 1 : 0;
-        if (n.category == "plate" && n.id != "plate") {
-            QVERIFY(std::abs(n.position->y + 0.12) < 0.01);
-        }
-    }
-    QCOMPARE(plates, 2);
 }
 
 void TestBelief::withoutDepthNothingIsBelievedUnseen() {
