@@ -385,20 +385,26 @@ double imageOverlap(const SceneNode& a, const SceneNode& b) {
 
 } // namespace
 
+namespace {
+
+/// The node `from` and its edges under the id `to`.
+void renameIn(SceneGraph& g, const std::string& from, const std::string& to) {
+    for (auto& n : g.nodes) {
+        n.id = n.id == from ? to : n.id;
+    }
+    for (auto& e : g.edges) {
+        e.from = e.from == from ? to : e.from;
+        e.to = e.to == from ? to : e.to;
+    }
+}
+
+} // namespace
+
 SceneGraph Belief::aliased(const SceneGraph& frameGraph, const std::optional<BeliefStep>& last) {
     SceneGraph g = frameGraph;
-    const auto rename = [&](const std::string& from, const std::string& to) {
-        for (auto& n : g.nodes) {
-            n.id = n.id == from ? to : n.id;
-        }
-        for (auto& e : g.edges) {
-            e.from = e.from == from ? to : e.from;
-            e.to = e.to == from ? to : e.to;
-        }
-    };
     for (const auto& [from, to] : m_alias) {
         if (g.contains(from) && !g.contains(to)) {
-            rename(from, to);
+            renameIn(g, from, to);
         }
     }
     if (last && last->succeeded && last->step.primitive == Primitive::Place) {
@@ -410,7 +416,7 @@ SceneGraph Belief::aliased(const SceneGraph& frameGraph, const std::optional<Bel
                 g.contains(n.id) && n.category == track->second.node.category &&
                 supportIn(g, n.id, relation) == last->step.target.id) {
                 m_alias[n.id] = put;
-                rename(n.id, put);
+                renameIn(g, n.id, put);
                 break;
             }
         }
@@ -432,7 +438,7 @@ SceneGraph Belief::aliased(const SceneGraph& frameGraph, const std::optional<Bel
         fresh = m_held + "_" + std::to_string(k);
     }
     m_alias[m_held] = fresh;
-    rename(m_held, fresh);
+    renameIn(g, std::string(m_held), fresh);
     return g;
 }
 
@@ -465,13 +471,8 @@ SceneGraph Belief::relabelled(const SceneGraph& frameGraph) const {
             // One noisy depth reading may size it wrong; the same pixels say the same object.
             alike = alike || imageOverlap(n, t.node) >= 0.5;
             if (d < 0.04 && alike) {
-                const std::string from = n.id;
-                n.id = id;
                 n.category = t.node.category;
-                for (auto& e : g.edges) {
-                    e.from = e.from == from ? id : e.from;
-                    e.to = e.to == from ? id : e.to;
-                }
+                renameIn(g, std::string(n.id), id);
                 break;
             }
         }

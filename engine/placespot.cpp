@@ -231,6 +231,17 @@ std::optional<Point3> nodeSize(const SceneNode& node) {
     return s;
 }
 
+std::optional<Point3> nodeHandle(const SceneNode& node) {
+    const auto it = node.attributes.find("handle");
+    Point3 h{};
+    if (it == node.attributes.end() ||
+        std::sscanf(it->second.c_str(), "%lf %lf %lf", &h[0], &h[1], &h[2]) != 3 ||
+        !std::all_of(h.begin(), h.end(), [](double v) { return std::abs(v) < 100; })) {
+        return std::nullopt;
+    }
+    return h;
+}
+
 std::optional<Extent> nodeExtent(const SceneNode& node) {
     const auto s = nodeSize(node);
     // Positions beyond a kilometre are no tabletop's.

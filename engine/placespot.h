@@ -85,6 +85,8 @@ struct SceneGraph;
 
 /// A node's extents from perception's "size" attribute ("0.080 0.080 0.050"), when it has one.
 std::optional<Point3> nodeSize(const SceneNode& node);
+/// Where perception saw a drawer's or door's handle ("handle" attribute, base frame).
+std::optional<Point3> nodeHandle(const SceneNode& node);
 /// Its box: position and size; nullopt without either.
 std::optional<Extent> nodeExtent(const SceneNode& node);
 

@@ -2,6 +2,7 @@
 
 #include "engine/knowledgebase.h"
 #include "engine/offline/surfacecolour.h"
+#include "engine/placespot.h"
 
 #include <opencv2/core.hpp>
 
@@ -11,7 +12,6 @@
 #include <cstdio>
 #include <map>
 #include <set>
-#include <sstream>
 #include <tuple>
 
 namespace evlm {
@@ -570,37 +570,12 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
     // ones read "drawer", or "drawer_blue" when there are several.
     std::set<std::string> taken;
     std::vector<bool> assigned(seen.size(), false);
-    {
-        struct Pair {
-            double distance;
-            std::size_t seen;
-            std::size_t previous;
-        };
-        std::vector<Pair> pairs;
-        for (std::size_t i = 0; i < seen.size(); ++i) {
-            for (std::size_t j = 0; j < m_previous.nodes.size(); ++j) {
-                const SceneNode& n = m_previous.nodes[j];
-                if (n.category != seen[i].category || !n.position) {
-                    continue;
-                }
-                const Eigen::Vector3d p(n.position->x, n.position->y, n.position->z);
-                const double d = (p - seen[i].box.centre()).norm();
-                if (d < 0.05) {
-                    pairs.push_back({d, i, j});
-                }
-            }
-        }
-        std::sort(pairs.begin(), pairs.end(),
-                  [](const Pair& a, const Pair& b) { return a.distance < b.distance; });
-        for (const Pair& p : pairs) {
-            const std::string& id = m_previous.nodes[p.previous].id;
-            if (!assigned[p.seen] && !taken.count(id)) {
-                seen[p.seen].id = id;
-                taken.insert(id);
-                assigned[p.seen] = true;
-            }
-        }
-    }
+    const auto distance = [](const SceneNode& n, const Seen& s) {
+        return n.position
+                   ? (Eigen::Vector3d(n.position->x, n.position->y, n.position->z) - s.box.centre())
+                         .norm()
+                   : 1e9;
+    };
     // Each pass pairs the nearest first: a bowl still where it was keeps its id before a twin
     // seen farther off (just found in the drawer above) can take it.
     auto reuse = [&](auto matches) {
@@ -609,12 +584,7 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
             for (std::size_t j = 0; j < m_previous.nodes.size() && !assigned[i]; ++j) {
                 const SceneNode& n = m_previous.nodes[j];
                 if (!taken.count(n.id) && n.category == seen[i].category && matches(n, seen[i])) {
-                    const double d =
-                        n.position ? (Eigen::Vector3d(n.position->x, n.position->y, n.position->z) -
-                                      seen[i].box.centre())
-                                         .norm()
-                                   : 1e9;
-                    pairs.emplace_back(d, i, j);
+                    pairs.emplace_back(distance(n, seen[i]), i, j);
                 }
             }
         }
@@ -630,16 +600,16 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
             }
         }
     };
+    const auto within = [&](double limit) {
+        return [&distance, limit](const SceneNode& n, const Seen& s) {
+            return distance(n, s) < limit;
+        };
+    };
+    reuse(within(0.05)); // at the same place
     // Where it was first, its colour second: a drawer opened shows its inside and may change
     // colour name, and three drawers alike in colour must not trade ids when one does (the
     // top drawer would become the one its old colour named).
-    const auto near = [](const SceneNode& n, const Seen& s) {
-        if (!n.position) {
-            return false;
-        }
-        const Eigen::Vector3d p(n.position->x, n.position->y, n.position->z);
-        return (p - s.box.centre()).norm() < 0.15;
-    };
+    const auto near = within(0.15);
     const auto sameColour = [](const SceneNode& n, const Seen& s) {
         return !s.color.empty() && n.color == s.color;
     };
@@ -652,11 +622,9 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         if (!n.position || !m_kb.isA(s.category, "slides")) {
             return false;
         }
-        const auto handle = n.attributes.find("handle");
-        if (s.handle && handle != n.attributes.end()) {
-            std::istringstream in(handle->second);
-            double x = 0, y = 0, z = 0;
-            in >> x >> y >> z;
+        const auto handle = nodeHandle(n);
+        if (s.handle && handle) {
+            const auto [x, y, z] = *handle;
             return std::abs(y - s.handle->y()) < 0.03 && std::abs(z - s.handle->z()) < 0.03 &&
                    std::abs(x - s.handle->x()) < 0.4;
         }

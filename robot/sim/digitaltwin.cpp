@@ -39,16 +39,8 @@ double volume(const SceneNode& n) {
 }
 
 std::optional<Eigen::Vector3d> handleOf(const SceneNode& n) {
-    const auto it = n.attributes.find("handle");
-    if (it == n.attributes.end()) {
-        return std::nullopt;
-    }
-    std::istringstream in(it->second);
-    double x = 0, y = 0, z = 0;
-    if (in >> x >> y >> z) {
-        return Eigen::Vector3d(x, y, z);
-    }
-    return std::nullopt;
+    const auto h = nodeHandle(n);
+    return h ? std::optional(Eigen::Vector3d((*h)[0], (*h)[1], (*h)[2])) : std::nullopt;
 }
 
 /// A link of the arm between two of ArmModel::linkPoses' frames, as a capsule. A hand link

@@ -126,6 +126,16 @@ const Thing kDresser{"dresser", {110, 70, 30}, {box(0.57, 0.87, -0.12, 0.34, 0.0
 const Thing kCup{"cup", {30, 160, 40}, {box(0.42, 0.50, -0.04, 0.04, 0.0, 0.10)}};
 const Thing kBanana{"banana", {230, 210, 40}, {box(0.31, 0.49, -0.345, -0.295, 0.0, 0.04)}};
 
+/// The id of the drawer whose centre is within `tolerance` of height z; empty when none is.
+std::string drawerIdAt(const SceneGraph& g, double z, double tolerance) {
+    for (const auto& n : g.nodes) {
+        if (n.category == "drawer" && n.position && std::abs(n.position->z - z) < tolerance) {
+            return n.id;
+        }
+    }
+    return std::string();
+}
+
 Thing drawer(const char* color, cv::Vec3b rgb, double y, bool open) {
     const double dx = open ? -0.18 : 0.0;
     Thing t{std::string("drawer"), rgb, {}};
@@ -344,12 +354,7 @@ void TestGeometricPerception::drawersAlikeKeepTheirIdsWhenOneChangesColour() {
     GeometricPerception p(KnowledgeBase::builtIn());
     const SceneGraph before = perceive(p, {kTable, drawerAt(0.02, brown), drawerAt(0.14, orange)});
     const auto idAt = [](const SceneGraph& g, double z) {
-        for (const auto& n : g.nodes) {
-            if (n.category == "drawer" && n.position && std::abs(n.position->z - z) < 0.04) {
-                return n.id;
-            }
-        }
-        return std::string();
+        return drawerIdAt(g, z, 0.04);
     };
     const std::string lower = idAt(before, 0.07), upper = idAt(before, 0.19);
     QVERIFY(!lower.empty() && !upper.empty() && lower != upper);
@@ -383,12 +388,7 @@ void TestGeometricPerception::aDrawerSlidOutKeepsItsIdWhenItsNeighbourIsSeenAske
         p, {kTable, drawerAt(0.555, -0.23, 0.02, orange), drawerAt(0.555, -0.23, 0.12, brown)});
     QVERIFY(before.nodes.size() == 3 && before.nodes[1].attributes.count("handle"));
     const auto idAt = [](const SceneGraph& g, double z) {
-        for (const auto& n : g.nodes) {
-            if (n.category == "drawer" && n.position && std::abs(n.position->z - z) < 0.03) {
-                return n.id;
-            }
-        }
-        return std::string();
+        return drawerIdAt(g, z, 0.03);
     };
     const std::string bottom = idAt(before, 0.06), middle = idAt(before, 0.16);
     QVERIFY(!bottom.empty() && !middle.empty() && bottom != middle);
