@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 namespace evlm {
 
@@ -178,6 +179,7 @@ void Belief::reset() {
     m_tracks.clear();
     m_doubts.clear();
     m_alias.clear();
+    m_perceived.clear();
     m_seen = {};
     m_held.clear();
     m_frame = 0;
@@ -400,26 +402,67 @@ void renameIn(SceneGraph& g, const std::string& from, const std::string& to) {
 
 } // namespace
 
-SceneGraph Belief::aliased(const SceneGraph& frameGraph, const std::optional<BeliefStep>& last) {
-    SceneGraph g = frameGraph;
-    for (const auto& [from, to] : m_alias) {
-        if (g.contains(from) && !g.contains(to)) {
-            renameIn(g, from, to);
+std::string Belief::freshId(const SceneGraph& g, const std::string& id) const {
+    // Lettered, where perception numbers its own ("bowl_2"): an id the belief gives is never
+    // one perception gives another object later.
+    std::string fresh;
+    for (char k = 'b'; fresh.empty() || m_tracks.count(fresh) || g.contains(fresh); ++k) {
+        fresh = k <= 'z' ? id + "_" + k : fresh + "_b";
+    }
+    return fresh;
+}
+
+void Belief::alias(SceneGraph& g, const std::string& id, const std::string& to) {
+    // The perception id behind the node: an alias already given, or the id itself.
+    std::string perceived = id;
+    for (const auto& [from, track] : m_alias) {
+        if (track == id && m_perceived.count(from)) {
+            perceived = from;
         }
     }
-    if (last && last->succeeded && last->step.primitive == Primitive::Place) {
-        const std::string& put = last->step.object.id;
-        const auto track = m_tracks.find(put);
-        for (const auto& n : frameGraph.nodes) {
-            Relation relation = Relation::On;
-            if (track != m_tracks.end() && !g.contains(put) && !m_tracks.count(n.id) &&
-                g.contains(n.id) && n.category == track->second.node.category &&
-                supportIn(g, n.id, relation) == last->step.target.id) {
-                m_alias[n.id] = put;
-                renameIn(g, n.id, put);
-                break;
+    if (perceived == to) {
+        m_alias.erase(perceived);
+    } else {
+        m_alias[perceived] = to;
+    }
+    renameIn(g, id, to);
+}
+
+SceneGraph Belief::aliased(const SceneGraph& frameGraph, const std::optional<BeliefStep>& last) {
+    SceneGraph g = frameGraph;
+    m_perceived.clear();
+    for (const auto& n : frameGraph.nodes) {
+        m_perceived.insert(n.id);
+    }
+    // All at once, so that two ids perception swapped are swapped back together; not onto an
+    // id perception gives another object now.
+    std::map<std::string, std::string> renames;
+    for (const auto& [from, to] : m_alias) {
+        if (g.contains(from)) {
+            renames[from] = to;
+        }
+    }
+    for (bool clash = true; clash;) {
+        clash = false;
+        for (auto it = renames.begin(); it != renames.end() && !clash; ++it) {
+            const std::string& to = it->second;
+            const bool taken = g.contains(to) && !renames.count(to);
+            const bool twice = std::count_if(renames.begin(), renames.end(),
+                                             [&](const auto& r) { return r.second == to; }) > 1;
+            if (taken || twice) {
+                renames.erase(it);
+                clash = true;
             }
         }
+    }
+    for (const auto& [from, to] : renames) {
+        renameIn(g, from, "\x01" + to);
+    }
+    for (const auto& [from, to] : renames) {
+        renameIn(g, "\x01" + to, to);
+    }
+    if (last && last->succeeded && last->step.primitive == Primitive::Place) {
+        putDown(g, last->step);
     }
     const auto held = m_tracks.find(m_held);
     const SceneNode* n = g.node(m_held);
@@ -433,12 +476,130 @@ SceneGraph Belief::aliased(const SceneGraph& frameGraph, const std::optional<Bel
     if (std::hypot(n->position->x - was.x, n->position->y - was.y, n->position->z - was.z) < 0.06) {
         return g;
     }
-    std::string fresh;
-    for (int k = 2; fresh.empty() || m_tracks.count(fresh) || g.contains(fresh); ++k) {
-        fresh = m_held + "_" + std::to_string(k);
+    alias(g, m_held, freshId(g, m_held));
+    return g;
+}
+
+void Belief::putDown(SceneGraph& g, const Action& place) {
+    const std::string& put = place.object.id;
+    const auto track = m_tracks.find(put);
+    if (track == m_tracks.end()) {
+        return;
     }
-    m_alias[m_held] = fresh;
-    renameIn(g, std::string(m_held), fresh);
+    Relation relation = Relation::On;
+    // Seen where the step put it under its own id: nothing to mend.
+    const bool seen = g.contains(put);
+    if (seen && supportIn(g, put, relation) == place.target.id) {
+        return;
+    }
+    // Seen there under a new id, or under the id of a twin believed elsewhere (perception took
+    // it for the twin it missed): the one put. And one seen elsewhere under its id is a twin
+    // perception took for it.
+    std::string there;
+    for (const auto& n : g.nodes) {
+        const auto other = m_tracks.find(n.id);
+        if (n.id == put || n.category != track->second.node.category ||
+            supportIn(g, n.id, relation) != place.target.id) {
+            continue;
+        }
+        if (other == m_tracks.end()) {
+            there = n.id;
+            break; // a new id: the likeliest
+        }
+        if (other->second.support != place.target.id && there.empty()) {
+            there = n.id;
+        }
+    }
+    if (there.empty()) {
+        return;
+    }
+    if (seen) {
+        alias(g, put, freshId(g, put));
+    }
+    alias(g, there, put);
+}
+
+SceneGraph Belief::unjumped(const SceneGraph& aliasedGraph, const std::vector<BeliefStep>& since) {
+    SceneGraph g = aliasedGraph;
+    std::set<std::string> moved;
+    if (!m_held.empty()) {
+        moved.insert(m_held);
+    }
+    for (const auto& s : since) {
+        if (s.succeeded) {                  // a step that failed left it where it was
+            moved.insert(s.step.object.id); // grasped, placed, or the part opened or closed
+        }
+    }
+    const auto isMoved = [&](const std::string& id) {
+        return moved.count(id) > 0 || std::any_of(moved.begin(), moved.end(), [&](const auto& m) {
+                   return restsOn(id, m); // on or in what moved
+               });
+    };
+    const auto at = [](const SceneNode& n) {
+        return Eigen::Vector3d(n.position->x, n.position->y, n.position->z);
+    };
+    // Those seen far from their tracks, though nothing moved them.
+    std::set<std::string> jumped;
+    for (const auto& n : g.nodes) {
+        const auto it = m_tracks.find(n.id);
+        if (it == m_tracks.end() || !n.position || !movable(n.category) || isMoved(n.id)) {
+            continue;
+        }
+        const Track& t = it->second;
+        if (!t.node.position || t.placedUnseen || !t.believed) {
+            continue; // where it is believed to be is a guess
+        }
+        const Eigen::Vector3d size = sizeOf(t);
+        const double limit = std::max(0.10, 0.75 * std::max(size.x(), size.y()));
+        if ((at(n) - centreOf(t)).norm() >= limit) {
+            jumped.insert(n.id);
+        }
+    }
+    // A new id where a track of its kind not seen now stands is that track seen again.
+    std::set<std::string> again = jumped;
+    for (const auto& n : g.nodes) {
+        if (!m_tracks.count(n.id) && n.position && movable(n.category)) {
+            again.insert(n.id);
+        }
+    }
+    // Each takes the id of the nearest track of its kind believed where it is now and not
+    // seen elsewhere in this frame, or (jumped) one of its own; renamed all at once.
+    std::map<std::string, std::string> renames;
+    std::set<std::string> claimed;
+    for (const auto& id : again) {
+        const SceneNode& n = *g.node(id);
+        std::string to;
+        double best = 0.06;
+        for (const auto& [other, t] : m_tracks) {
+            if (other == id || claimed.count(other) ||
+                (g.contains(other) && !jumped.count(other)) || !t.node.position ||
+                t.node.category != n.category || other == m_held) {
+                continue;
+            }
+            const double d = (at(n) - centreOf(t)).norm();
+            if (d < best) {
+                best = d;
+                to = other;
+            }
+        }
+        if (to.empty() && !jumped.count(id)) {
+            continue; // new to the belief
+        }
+        if (to.empty()) {
+            to = freshId(g, id);
+            while (claimed.count(to)) {
+                to += "_";
+            }
+        }
+        claimed.insert(to);
+        renames[id] = to;
+    }
+    for (const auto& [from, to] : renames) {
+        alias(g, from, "\x01" + to);
+    }
+    for (const auto& [from, to] : renames) {
+        alias(g, "\x01" + to, to);
+    }
     return g;
 }
 
@@ -484,7 +645,19 @@ void Belief::observe(const SceneGraph& frameGraph, const Frame& frame, const std
                      const std::optional<BeliefStep>& last) {
     ++m_frame;
     m_held = held;
-    const SceneGraph graph = relabelled(aliased(frameGraph, last));
+    update(relabelled(aliased(frameGraph, last)), frame, held, last);
+}
+
+void Belief::observe(const SceneGraph& frameGraph, const Frame& frame, const std::string& held,
+                     const std::vector<BeliefStep>& since) {
+    ++m_frame;
+    m_held = held;
+    const auto last = since.empty() ? std::nullopt : std::optional(since.back());
+    update(relabelled(unjumped(aliased(frameGraph, last), since)), frame, held, last);
+}
+
+void Belief::update(const SceneGraph& graph, const Frame& frame, const std::string& held,
+                    const std::optional<BeliefStep>& last) {
     m_seen = graph;
     for (const auto& n : graph.nodes) {
         auto [it, added] = m_tracks.try_emplace(n.id);

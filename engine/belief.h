@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -98,6 +99,13 @@ public:
     /// not show on or in the target.
     void observe(const SceneGraph& graph, const Frame& frame, const std::string& held,
                  const std::optional<BeliefStep>& last = std::nullopt);
+    /// As above, told every step taken since the last frame (none: nothing moved), the last
+    /// one last. Knowing what moved, the belief also keeps identity where perception swaps it:
+    /// an object no step moved is where it was, so one seen under its id far from there is
+    /// another object (its twin, or a detector's phantom), under the id of a track of its
+    /// kind believed there or one of its own.
+    void observe(const SceneGraph& graph, const Frame& frame, const std::string& held,
+                 const std::vector<BeliefStep>& since);
 
     /// The last frame's graph plus what is believed beyond it, marked (see the file comment).
     SceneGraph graph() const;
@@ -129,6 +137,20 @@ private:
     /// for it (it does not know what the gripper holds), under an id of its own from then on.
     /// And the object its own PLACE just put down, seen there under a new id, is the one put.
     SceneGraph aliased(const SceneGraph& frameGraph, const std::optional<BeliefStep>& last);
+    /// The graph with objects that no step in `since` moved and that perception shows far
+    /// from their tracks renamed (see the second observe()).
+    SceneGraph unjumped(const SceneGraph& g, const std::vector<BeliefStep>& since);
+    /// Its own PLACE that succeeded: the object seen on or in the target under a new id is the
+    /// one put, and one seen elsewhere under the put one's id is a twin.
+    void putDown(SceneGraph& g, const Action& place);
+    /// The node `id` of this frame's graph is the track `to`, now and in later frames (the
+    /// perception id behind it is aliased).
+    void alias(SceneGraph& g, const std::string& id, const std::string& to);
+    /// A fresh track id for another object of `id`'s kind.
+    std::string freshId(const SceneGraph& g, const std::string& id) const;
+    /// The frame's graph, its ids the tracks', taken in (see observe()).
+    void update(const SceneGraph& graph, const Frame& frame, const std::string& held,
+                const std::optional<BeliefStep>& last);
     /// A graspable object, not furniture nor a part of it (only such are relabelled).
     bool movable(const std::string& category) const;
     /// What a seen object without support in this frame rests on or in among the believed
@@ -143,6 +165,7 @@ private:
     std::map<std::string, Track> m_tracks;
     std::vector<Doubt> m_doubts;
     std::map<std::string, std::string> m_alias; ///< perception's id -> the track's (aliased())
+    std::set<std::string> m_perceived;          ///< the ids perception gave this frame
     SceneGraph m_seen;                          ///< the last frame's graph
     std::string m_held;
     int m_frame = 0;

@@ -108,8 +108,8 @@ struct TaskLoop::Run {
     SceneGraph perceived; ///< as perception made it, before the operator's corrections
     /// Every object seen, kept through misses and occlusion (engine/belief.h).
     Belief belief;
-    /// The step run since the last frame, for the belief's next look.
-    std::optional<BeliefStep> unobserved;
+    /// The steps run since the last frame, for the belief's next look.
+    std::vector<BeliefStep> unobserved;
     SceneGraph graph; ///< G_t: the belief's graph (this frame's and what it remembers), corrected
     int correctionsVersion = 0;
     std::string held;                 ///< what the gripper holds, as the loop's steps tell it
@@ -293,7 +293,7 @@ SceneGraph TaskLoop::corrected(Run& run) {
 
 void TaskLoop::believe(Run& run) {
     run.belief.observe(run.perceived, run.frame, run.held, run.unobserved);
-    run.unobserved.reset();
+    run.unobserved.clear();
     const SceneGraph believed = run.belief.graph();
     notify([&](LoopObserver& o) { o.onBelieved(believed); });
     run.graph = corrected(run);
@@ -647,7 +647,8 @@ std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
                        0.0, false};
     }
     ++run.result.steps;
-    run.unobserved = BeliefStep{step.step, step.result.outcome == PrimitiveOutcome::Succeeded};
+    run.unobserved.push_back(
+        BeliefStep{step.step, step.result.outcome == PrimitiveOutcome::Succeeded});
     qCInfo(lcLoop, "step %d %s: %s", step.index, std::string(nameOf(step.result.outcome)).c_str(),
            step.result.message.c_str());
     if (step.result.outcome == PrimitiveOutcome::Succeeded) {

@@ -110,6 +110,8 @@ private slots:
     void aRenamedObjectIsNotRememberedTwice();
     void theHeldObjectIsMarkedHeld();
     void aTwinGivenTheHeldObjectsIdIsAnotherObject();
+    void anObjectNoStepMovedKeepsItsIdWherePerceptionSwapsIt();
+    void theObjectPutIsTheOneSeenWhereItWasPut();
     void withoutDepthNothingIsBelievedUnseen();
     void whatHoldsASeenObjectIsKeptWhenTheFrameMissesIt();
 };
@@ -440,6 +442,69 @@ void TestBelief::aTwinGivenTheHeldObjectsIdIsAnotherObject() {
     QVERIFY2(g.hasRelation("mug", Relation::Inside, "basket"), nlohmann::json(g).dump().c_str());
     QVERIFY(std::abs(g.node(twin)->position->x - 0.15) < 0.01);
     QCOMPARE(others(g), std::vector<std::string>{twin});
+}
+
+void TestBelief::anObjectNoStepMovedKeepsItsIdWherePerceptionSwapsIt() {
+    // Two white plates, the right one missed on the first frames. On the third the left one
+    // is missed, and perception, which keeps ids from one frame to the next only, gives the
+    // right one the only plate id it knows. No step moved a plate: the left plate is where it
+    // was (missed), the right one is another under an id of its own. On the fourth frame the
+    // left plate is back under a new perception id: it is the left plate's track again.
+    const Box left{{0.0, 0.2, 0.01}, {0.2, 0.2, 0.02}}, right{{0.0, -0.15, 0.01}, {0.2, 0.2, 0.02}};
+    Belief b(KnowledgeBase::builtIn());
+    for (int frame = 0; frame < 2; ++frame) {
+        b.observe(graphOf({nodeAt("plate", "plate", left)}), topDown({left, right}), "",
+                  std::vector<BeliefStep>{});
+    }
+    b.observe(graphOf({nodeAt("plate", "plate", right)}), topDown({left, right}), "",
+              std::vector<BeliefStep>{});
+    SceneGraph g = b.graph();
+    QVERIFY2(g.node("plate") && std::abs(g.node("plate")->position->y - 0.2) < 0.01,
+             nlohmann::json(g).dump().c_str());
+    QVERIFY(Belief::isRemembered(*g.node("plate")));
+    std::string other;
+    for (const auto& n : g.nodes) {
+        other = n.category == "plate" && n.id != "plate" ? n.id : other;
+    }
+    QVERIFY2(!other.empty() && std::abs(g.node(other)->position->y + 0.15) < 0.01,
+             nlohmann::json(g).dump().c_str());
+    b.observe(graphOf({nodeAt("plate", "plate", right), nodeAt("plate_white", "plate", left)}),
+              topDown({left, right}), "", std::vector<BeliefStep>{});
+    g = b.graph();
+    QVERIFY2(g.node("plate") && !Belief::isRemembered(*g.node("plate")) &&
+                 std::abs(g.node("plate")->position->y - 0.2) < 0.01,
+             nlohmann::json(g).dump().c_str());
+    QVERIFY(g.node(other) && std::abs(g.node(other)->position->y + 0.15) < 0.01);
+    QVERIFY(!g.contains("plate_white"));
+}
+
+void TestBelief::theObjectPutIsTheOneSeenWhereItWasPut() {
+    // The back mug is grasped and put into the basket while the front one is missed: the
+    // mug in the basket gets the front one's id from perception (the only mug id it has
+    // left). The system's own PLACE put the back mug there: it is that one, and the front mug
+    // is still where it stood.
+    const Box front{{-0.1, 0.1, 0.05}, {0.08, 0.08, 0.1}},
+        back{{0.15, 0.1, 0.05}, {0.08, 0.08, 0.1}};
+    const Box basket{{0.0, -0.25, 0.06}, {0.3, 0.25, 0.12}};
+    const Box inBasket{{0.0, -0.25, 0.07}, {0.08, 0.08, 0.1}};
+    SceneNode bin = nodeAt("basket", "basket", basket);
+    Belief b(KnowledgeBase::builtIn());
+    b.observe(graphOf({nodeAt("mug", "mug", front), nodeAt("mug_2", "mug", back), bin}),
+              topDown({front, back, basket}), "", std::vector<BeliefStep>{});
+    const Action grasp = Action::grasp(ObjectRef::node("mug_2"));
+    b.observe(graphOf({nodeAt("mug", "mug", front), bin}), topDown({front, basket}), "mug_2",
+              std::vector<BeliefStep>{{grasp, true}});
+    const Action place =
+        Action::place(ObjectRef::node("mug_2"), PlaceRelation::In, ObjectRef::node("basket"));
+    SceneGraph after = graphOf({bin, nodeAt("mug", "mug", inBasket)});
+    after.edges.back() = {"mug", Relation::Inside, "basket"};
+    b.observe(after, topDown({front, basket, inBasket}), "",
+              std::vector<BeliefStep>{{place, true}});
+    const SceneGraph g = b.graph();
+    QVERIFY2(g.hasRelation("mug_2", Relation::Inside, "basket"), nlohmann::json(g).dump().c_str());
+    QVERIFY2(g.node("mug") && std::abs(g.node("mug")->position->x + 0.1) < 0.01 &&
+                 Belief::isRemembered(*g.node("mug")),
+             nlohmann::json(g).dump().c_str());
 }
 
 void TestBelief::withoutDepthNothingIsBelievedUnseen() {
