@@ -99,6 +99,9 @@ std::string resolveDescription(std::string_view description, const GoalState& st
 /// furniture and its parts ("the top drawer"), which nothing hides: they are grounded at once,
 /// while the drawers are still shut and plainly one above the other.
 bool describesByPlace(std::string_view description, const KnowledgeBase& kb);
+/// Whether a description names a place word at all ("the top drawer", "the left plate"),
+/// furniture or not: one such picks its object among others of its kind.
+bool namesAPlace(std::string_view description, const KnowledgeBase& kb);
 
 struct GoalExpr {
     enum class Kind { And, Or, Not, Imply, Forall, Exists, Predicate, TypeTest };

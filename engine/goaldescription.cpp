@@ -255,6 +255,14 @@ bool describesByPlace(std::string_view description, const KnowledgeBase& kb) {
     }
 }
 
+bool namesAPlace(std::string_view description, const KnowledgeBase& kb) {
+    try {
+        return !parse(description, kb).places.empty();
+    } catch (const std::invalid_argument&) {
+        return false;
+    }
+}
+
 std::string resolveDescription(std::string_view description, const GoalState& state,
                                const KnowledgeBase& kb) {
     return resolveAt(description, state, kb, 0);

@@ -2,6 +2,7 @@
 
 #include "engine/knowledgebase.h"
 #include "engine/offline/believedstate.h"
+#include "engine/placespot.h"
 
 #include <algorithm>
 #include <set>
@@ -14,6 +15,9 @@ namespace {
 /// Plans a description may stay ambiguous (a twin missed, a phantom beside it) before the goal
 /// is refused as ambiguous: the frames between them may show what tells the candidates apart.
 constexpr int kAmbiguousPlans = 3;
+/// Plans a grounding may be doubted (a part or a twin seems missed) before it is taken as it
+/// is: exploring or a second look usually shows the one missed.
+constexpr int kDoubtedPlans = 3;
 
 } // namespace
 
@@ -24,7 +28,69 @@ void DescriptionGrounding::reset() {
     m_first = {};
     m_grounded.clear();
     m_ambiguous.clear();
+    m_doubted.clear();
     m_changes.clear();
+}
+
+bool DescriptionGrounding::doubt(const std::string& description) {
+    return ++m_doubted[description] <= kDoubtedPlans;
+}
+
+bool DescriptionGrounding::mayMissASibling(const std::string& id, const SceneGraph& start) const {
+    const SceneNode* part = start.node(id);
+    if (!part || !m_kb.isA(part->category, "furniture_part")) {
+        return false;
+    }
+    const auto of = part->attributes.find("part_of");
+    const SceneNode* whole = of == part->attributes.end() ? nullptr : start.node(of->second);
+    const auto wholeSize = whole ? nodeSize(*whole) : std::nullopt;
+    if (!whole || !whole->position || !wholeSize) {
+        return false;
+    }
+    // The parts' spans along the height (axis 2) and across (axis 1) of the front.
+    std::vector<std::pair<double, double>> spans[3];
+    double smallest[3] = {1e9, 1e9, 1e9};
+    for (const auto& n : start.nodes) {
+        const auto it = n.attributes.find("part_of");
+        const auto size = nodeSize(n);
+        if (it == n.attributes.end() || it->second != whole->id || !n.position || !size) {
+            continue;
+        }
+        const double c[3] = {n.position->x, n.position->y, n.position->z};
+        for (int a = 1; a < 3; ++a) {
+            spans[a].emplace_back(c[a] - (*size)[a] / 2, c[a] + (*size)[a] / 2);
+            smallest[a] = std::min(smallest[a], (*size)[a]);
+        }
+    }
+    const double centre[3] = {whole->position->x, whole->position->y, whole->position->z};
+    // Furniture stands on what holds it: a box fitted to what shows of it may stop short of
+    // a bottom drawer the detector missed, its support's top does not.
+    double bottom = centre[2] - (*wholeSize)[2] / 2;
+    for (const auto& e : start.edges) {
+        const SceneNode* below =
+            e.from == whole->id && e.relation == Relation::On ? start.node(e.to) : nullptr;
+        const auto belowSize = below ? nodeSize(*below) : std::nullopt;
+        if (below && below->position && belowSize) {
+            bottom = std::min(bottom, below->position->z + (*belowSize)[2] / 2);
+        }
+    }
+    for (int a = 1; a < 3; ++a) {
+        // Its panels and plinth may show between the parts: a gap counts from 3/5 of a part.
+        constexpr double kRim = 0.03;
+        double at = (a == 2 ? bottom : centre[a] - (*wholeSize)[a] / 2) + kRim;
+        const double end = centre[a] + (*wholeSize)[a] / 2 - kRim;
+        std::sort(spans[a].begin(), spans[a].end());
+        double gap = 0.0;
+        for (const auto& [lo, hi] : spans[a]) {
+            gap = std::max(gap, lo - at);
+            at = std::max(at, hi);
+        }
+        gap = std::max(gap, end - at);
+        if (!spans[a].empty() && gap >= std::max(0.05, 0.6 * smallest[a])) {
+            return true;
+        }
+    }
+    return false;
 }
 
 void DescriptionGrounding::observe(const SceneGraph& believed) {
@@ -60,6 +126,7 @@ SceneGraph DescriptionGrounding::firstSight(const SceneGraph& believed) const {
 
 std::optional<std::string> DescriptionGrounding::ground(const std::string& d,
                                                         const GoalState& start,
+                                                        const SceneGraph& firstSeen,
                                                         const SceneGraph& believed,
                                                         bool hiddenPlaces) {
     const auto before = m_grounded.find(d);
@@ -70,6 +137,9 @@ std::optional<std::string> DescriptionGrounding::ground(const std::string& d,
     }
     try {
         const std::string id = resolveDescription(d, start, m_kb);
+        if (!had && namesAPlace(d, m_kb) && mayMissASibling(id, firstSeen) && doubt(d)) {
+            return std::nullopt; // the one meant may be the one missed: look again first
+        }
         m_ambiguous.erase(d);
         if (had && before->second != id) {
             m_changes.push_back({d, before->second, id});
@@ -92,8 +162,34 @@ FormalGoal DescriptionGrounding::bind(const FormalGoal& goal, const SceneGraph& 
     m_changes.clear();
     const SceneGraph start = firstSight(believed);
     const BelievedState state(start, "");
-    return goal.bind(
-        [&](const std::string& d) { return ground(d, state, believed, hiddenPlaces); });
+    const auto before = m_grounded;
+    std::map<std::string, std::optional<std::string>> ids;
+    for (const std::string& d : goal.descriptions()) {
+        ids[d] = ground(d, state, start, believed, hiddenPlaces);
+    }
+    // Two descriptions by place that name one object ("the left plate" and "the right plate"
+    // both the one plate seen) say that the other is missed: look again before binding.
+    std::map<std::string, int> named;
+    for (const auto& [d, id] : ids) {
+        named[id && namesAPlace(d, m_kb) ? *id : std::string()] += 1;
+    }
+    for (auto& [d, id] : ids) {
+        if (id && namesAPlace(d, m_kb) && named[*id] > 1 && doubt(d)) {
+            // Not grounded this time: what it named before still stands.
+            const auto was = before.find(d);
+            if (was == before.end()) {
+                m_grounded.erase(d);
+            } else {
+                m_grounded[d] = was->second;
+            }
+            std::erase_if(m_changes, [&](const Change& c) { return c.description == d; });
+            id.reset();
+        }
+    }
+    return goal.bind([&](const std::string& d) {
+        const auto it = ids.find(d);
+        return it == ids.end() ? ground(d, state, start, believed, hiddenPlaces) : it->second;
+    });
 }
 
 bool DescriptionGrounding::groundsByPlace() const {

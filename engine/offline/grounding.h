@@ -51,12 +51,21 @@ private:
     /// The believed objects, each where it was first seen, with the relations of that sight.
     SceneGraph firstSight(const SceneGraph& believed) const;
     std::optional<std::string> ground(const std::string& description, const GoalState& start,
-                                      const SceneGraph& believed, bool hiddenPlaces);
+                                      const SceneGraph& firstSeen, const SceneGraph& believed,
+                                      bool hiddenPlaces);
+    /// Whether the part `id` of a piece of furniture, as first seen, may have a sibling the
+    /// detector missed: its whole's front shows a gap, along its height or across, as large
+    /// as a part, that no part seen fills ("the bottom drawer" of two seen of three).
+    bool mayMissASibling(const std::string& id, const SceneGraph& start) const;
+    /// Whether a grounding is still doubted: for a few plans, so that the next frames (or
+    /// what exploring shows) are looked at before the goal is bound; then it is taken.
+    bool doubt(const std::string& description);
 
     const KnowledgeBase& m_kb;
     SceneGraph m_first; ///< every object as first seen, with the edges of that frame
     std::map<std::string, std::string> m_grounded;
     std::map<std::string, int> m_ambiguous; ///< binds a description has stayed ambiguous
+    std::map<std::string, int> m_doubted;   ///< binds a description's grounding was doubted
     std::vector<Change> m_changes;
 };
 

@@ -80,6 +80,8 @@ private slots:
     void conjunctionsInAnyOrder();
     void aMissedDrawerIsStillThere();
     void aTwinFoundLaterTakesTheDescriptionOver();
+    void aBottomDrawerMissedIsLookedForBeforeGrounding();
+    void twoPlacesNamingOneObjectWaitForTheOther();
     void aFailedGraspLeavesTheObjectWhereItWas();
     void givesUpOnACycle();
     void remembersWhatItCannotSee();
@@ -127,6 +129,67 @@ void TestSymbolicPlanner::aMissedDrawerIsStillThere() {
     SceneGraph missed = g;
     missed.nodes.erase(missed.nodes.begin() + 3);
     QCOMPARE(texts(ask(p, missed).plan.complete), QStringList{"OPEN drawer_b"});
+}
+
+void TestSymbolicPlanner::aBottomDrawerMissedIsLookedForBeforeGrounding() {
+    // A dresser of three drawers standing on the table; the detector misses the bottom one on
+    // the first frame. The lower of the two seen is not "the bottom drawer": the dresser's
+    // front shows a drawer's height of nothing between it and the table. The planner looks
+    // (explores) before it binds; the next frame shows the third drawer, the one meant.
+    auto at = [](std::string id, double z) {
+        SceneNode n = node(std::move(id), "drawer", PartState::Closed);
+        n.position = Position3{0.55, -0.2, z};
+        n.attributes["part_of"] = "dresser";
+        n.attributes["size"] = "0.02 0.24 0.08";
+        return n;
+    };
+    SceneGraph g;
+    g.nodes = {node("table", "table"), node("dresser", "dresser"), at("drawer_a", 0.26),
+               at("drawer_b", 0.16), node("cup", "cup")};
+    g.nodes[0].position = Position3{0.55, 0.0, -0.005};
+    g.nodes[0].attributes["size"] = "0.7 1.2 0.01";
+    g.nodes[1].position = Position3{0.7, -0.2, 0.22};
+    g.nodes[1].attributes["size"] = "0.28 0.25 0.2"; // what shows of it: not its foot
+    g.nodes[4].position = Position3{0.35, 0.2, 0.03};
+    g.edges = {{"dresser", Relation::On, "table"}, {"cup", Relation::On, "table"}};
+    SymbolicPlanner p = planner("(In cup \"the bottom drawer\")");
+    const PlannerOutput first = ask(p, g);
+    QVERIFY2(!texts(first.plan.complete).contains("PLACE cup in drawer_b"),
+             qPrintable(texts(first.plan.complete).join("; ")));
+    SceneGraph all = g;
+    all.nodes.push_back(at("drawer_c", 0.06));
+    const PlannerOutput second = ask(p, all);
+    QVERIFY2(texts(second.plan.complete).contains("PLACE cup in drawer_c"),
+             qPrintable(texts(second.plan.complete).join("; ") + " | " +
+                        QString::fromStdString(second.plan.reasoning)));
+}
+
+void TestSymbolicPlanner::twoPlacesNamingOneObjectWaitForTheOther() {
+    // "The banana on the left plate and the apple on the right plate", and the detector finds
+    // one plate: both descriptions name it, so the other is missed. Nothing goes onto the
+    // plate before the next frame shows both.
+    auto at = [](std::string id, std::string category, double x, double y) {
+        SceneNode n = node(std::move(id), std::move(category));
+        n.position = Position3{x, y, 0.02};
+        return n;
+    };
+    SceneGraph g;
+    g.nodes = {node("table", "table"), at("plate", "plate", 0.54, 0.22),
+               at("banana", "banana", 0.32, 0.05), at("apple", "apple", 0.3, -0.3)};
+    g.edges = {{"plate", Relation::On, "table"},
+               {"banana", Relation::On, "table"},
+               {"apple", Relation::On, "table"}};
+    SymbolicPlanner p =
+        planner("(And (On banana \"the left plate\") (On apple \"the right plate\"))");
+    const PlannerOutput first = ask(p, g);
+    QVERIFY2(!texts(first.plan.complete).join(";").contains("on plate"),
+             qPrintable(texts(first.plan.complete).join("; ")));
+    SceneGraph both = g;
+    both.nodes.push_back(at("plate_2", "plate", 0.54, -0.12));
+    both.edges.push_back({"plate_2", Relation::On, "table"});
+    const QString plan = texts(ask(p, both).plan.complete).join("; ");
+    QVERIFY2(plan.contains("PLACE banana on plate;") && plan.contains("PLACE apple on plate_2"),
+             qPrintable(plan));
 }
 
 void TestSymbolicPlanner::aTwinFoundLaterTakesTheDescriptionOver() {
