@@ -34,6 +34,7 @@ struct Seen {
     std::string id;
     std::optional<PartState> state;
     std::optional<Eigen::Vector3d> handle; ///< a drawer's or door's handle, where seen
+    bool sliver = false;                   ///< a drawer seen as a narrow strip (isSliver())
     std::size_t detection = 0;             ///< index into the detections
 };
 
@@ -218,6 +219,52 @@ std::string format3(const Eigen::Vector3d& v) {
     char buffer[96];
     std::snprintf(buffer, sizeof buffer, "%.3f %.3f %.3f", v.x(), v.y(), v.z());
     return buffer;
+}
+
+/// Two parts of furniture never take up one space (an object may stand in a bowl, a drawer
+/// never in a drawer): of two boxes of parts that mostly overlap, the detection scored lower
+/// is the same part seen twice (a mask that bled into a neighbour is not caught in the image).
+void dropDuplicateParts(std::vector<Seen>& seen, const std::vector<Detection>& detections,
+                        const KnowledgeBase& kb) {
+    const auto volume = [](const Box3& b) {
+        const Eigen::Vector3d d = b.size().cwiseMax(Eigen::Vector3d::Constant(0.01));
+        return d.x() * d.y() * d.z();
+    };
+    std::vector<bool> drop(seen.size(), false);
+    for (std::size_t i = 0; i < seen.size(); ++i) {
+        for (std::size_t j = i + 1; j < seen.size() && !drop[i]; ++j) {
+            if (drop[j] || seen[i].category != seen[j].category ||
+                !kb.isA(seen[i].category, "furniture_part")) {
+                continue;
+            }
+            Box3 common;
+            common.min = seen[i].box.min.cwiseMax(seen[j].box.min);
+            common.max = seen[i].box.max.cwiseMin(seen[j].box.max);
+            const Eigen::Vector3d d = (common.max - common.min).cwiseMax(0.0);
+            // Thin boxes (a closed front) count at a centimetre's depth, as in volume().
+            const Eigen::Vector3d thick =
+                d.cwiseMax((d.array() > 0).select(Eigen::Vector3d::Constant(0.01), 0.0));
+            const double inter = thick.x() * thick.y() * thick.z();
+            const double iou =
+                inter / std::max(1e-9, volume(seen[i].box) + volume(seen[j].box) - inter);
+            if (iou > 0.5) {
+                const bool lower =
+                    detections[seen[i].detection].score < detections[seen[j].detection].score;
+                drop[lower ? i : j] = true;
+            }
+        }
+    }
+    std::size_t k = 0;
+    std::erase_if(seen, [&](const Seen&) { return drop[k++]; });
+}
+
+/// A drawer seen only as a sliver (the edge of one half hidden below an opened drawer) says
+/// little of where its front is: it keeps a drawer's id left over by those seen whole, or it is
+/// left out as if missed (the belief keeps the drawer where it was). Taken for a drawer of its
+/// own, a sliver is a phantom beside the real one, and "the middle drawer" would count it.
+bool isSliver(const Seen& s, const KnowledgeBase& kb) {
+    constexpr double kSliver = 0.05; // m: narrower across than any drawer's front
+    return kb.isA(s.category, "slides") && s.box.size().y() < kSliver;
 }
 
 } // namespace
@@ -542,6 +589,10 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         }
         seen.push_back(std::move(s));
     }
+    dropDuplicateParts(seen, detections, m_kb);
+    for (auto& s : seen) {
+        s.sliver = isSliver(s, m_kb);
+    }
     // A closed container hides what it holds: an object seen behind a part's front, within its
     // width and height, says the part is open, however little of its inside shows around what
     // fills it (two bowls in a cabinet).
@@ -578,10 +629,12 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
     };
     // Each pass pairs the nearest first: a bowl still where it was keeps its id before a twin
     // seen farther off (just found in the drawer above) can take it.
+    bool slivers = false; // drawers seen whole take their ids first
     auto reuse = [&](auto matches) {
         std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
         for (std::size_t i = 0; i < seen.size(); ++i) {
-            for (std::size_t j = 0; j < m_previous.nodes.size() && !assigned[i]; ++j) {
+            for (std::size_t j = 0;
+                 j < m_previous.nodes.size() && !assigned[i] && seen[i].sliver == slivers; ++j) {
                 const SceneNode& n = m_previous.nodes[j];
                 if (!taken.count(n.id) && n.category == seen[i].category && matches(n, seen[i])) {
                     pairs.emplace_back(distance(n, seen[i]), i, j);
@@ -633,13 +686,29 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
                std::abs(n.position->x - c.x()) < 0.4;
     };
     reuse(slid);
-    reuse([&](const SceneNode& n, const Seen& s) { return sameColour(n, s) && near(n, s); });
-    reuse(near);
-    reuse(sameColour); // moved by the robot: its colour follows it
+    // Anything else may have been moved by the robot; a drawer only along its own axis, so one
+    // seen a drawer's height above or below (a neighbour) is never it.
+    const auto alongItsAxis = [&](const SceneNode& n, const Seen& s) {
+        if (!n.position || !m_kb.isA(s.category, "slides")) {
+            return true;
+        }
+        const Eigen::Vector3d c = s.box.centre();
+        return std::abs(n.position->y - c.y()) < 0.15 && std::abs(n.position->z - c.z()) < 0.05;
+    };
+    reuse([&](const SceneNode& n, const Seen& s) {
+        return sameColour(n, s) && near(n, s) && alongItsAxis(n, s);
+    });
+    reuse([&](const SceneNode& n, const Seen& s) { return near(n, s) && alongItsAxis(n, s); });
+    // Moved by the robot: its colour follows it.
+    reuse(
+        [&](const SceneNode& n, const Seen& s) { return sameColour(n, s) && alongItsAxis(n, s); });
+    slivers = true;
+    reuse(slid);
+    reuse([&](const SceneNode& n, const Seen& s) { return near(n, s) && alongItsAxis(n, s); });
     // Moved and seen in another light (a colour name is not stable across shading): the one
     // object of its category left unaccounted for is the one id of it left over.
     for (std::size_t i = 0; i < seen.size(); ++i) {
-        if (assigned[i]) {
+        if (assigned[i] || seen[i].sliver) {
             continue;
         }
         const auto unassigned = std::count_if(seen.begin(), seen.end(), [&](const Seen& o) {
@@ -661,7 +730,8 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         };
         std::vector<std::string> free;
         for (const auto& n : m_previous.nodes) {
-            if (n.category == seen[i].category && !taken.count(n.id) && !shutIn(n.id)) {
+            if (n.category == seen[i].category && !taken.count(n.id) && !shutIn(n.id) &&
+                alongItsAxis(n, seen[i])) {
                 free.push_back(n.id);
             }
         }
@@ -674,6 +744,13 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
     std::set<std::string> everUsed = taken;
     for (const auto& n : m_previous.nodes) {
         everUsed.insert(n.id);
+    }
+    // A sliver no drawer's id was left for is left out.
+    for (std::size_t i = seen.size(); i-- > 0;) {
+        if (!assigned[i] && seen[i].sliver) {
+            seen.erase(seen.begin() + static_cast<std::ptrdiff_t>(i));
+            assigned.erase(assigned.begin() + static_cast<std::ptrdiff_t>(i));
+        }
     }
     for (std::size_t i = 0; i < seen.size(); ++i) {
         if (assigned[i]) {
