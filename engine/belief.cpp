@@ -19,6 +19,8 @@ constexpr double kExitTolerance = 0.008;
 constexpr double kFrontMargin = 0.02;
 /// Rays a view needs through a place before it says anything of it.
 constexpr int kMinRays = 12;
+/// Failed GRASPs of an object no frame shows meanwhile, after which it is not believed there.
+constexpr int kGraspsOnNothing = 2;
 
 /// Where a ray from the camera enters and leaves an axis-aligned box, in metres along the
 /// camera's optical axis (the ray's direction has z = 1 in the camera's frame).
@@ -241,6 +243,17 @@ std::string Belief::heldByMissed(const SceneNode& n, const SceneGraph& graph,
     return best;
 }
 
+bool Belief::seenBefore(const SceneNode& n) const {
+    return n.position && std::any_of(m_doubts.begin(), m_doubts.end(), [&](const Doubt& d) {
+               if (!d.node.position || d.node.category != n.category) {
+                   return false;
+               }
+               const Position3& p = *d.node.position;
+               return d.node.id == n.id || std::hypot(n.position->x - p.x, n.position->y - p.y,
+                                                      n.position->z - p.z) < 0.08;
+           });
+}
+
 Eigen::Vector3d Belief::centreOf(const Track& t) {
     return t.node.position
                ? Eigen::Vector3d(t.node.position->x, t.node.position->y, t.node.position->z)
@@ -315,8 +328,13 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
     // A GRASP of it just failed: it is where it was, seen or not (the detector missing it is
     // no evidence that it moved), unless its place is seen empty (a detector's box of nothing
     // on the bare table, which the gripper closes on nothing every time).
-    if (last && !last->succeeded && last->step.primitive == Primitive::Grasp &&
-        last->step.object.id == id && !renamed &&
+    // Twice, with no frame showing it, is evidence enough that nothing is there.
+    const bool graspFailed = last && !last->succeeded && last->step.primitive == Primitive::Grasp &&
+                             last->step.object.id == id;
+    if (graspFailed && ++t.graspsFailedUnseen >= kGraspsOnNothing) {
+        return false;
+    }
+    if (graspFailed && !renamed &&
         (frame.depth.empty() || !t.node.position ||
          viewOfPlace(frame, centreOf(t), sizeOf(t)) != PlaceView::Empty)) {
         t.keptBecause = "the GRASP of it failed; it is where it was";
@@ -556,9 +574,14 @@ SceneGraph Belief::unjumped(const SceneGraph& aliasedGraph, const std::vector<Be
         }
     }
     // A new id where a track of its kind not seen now stands is that track seen again.
+    // So is a part of furniture seen anew within a part's front not seen now (a strip of a
+    // drawer half hidden below an opened one).
+    const auto isPart = [&](const std::string& category) {
+        return m_kb.isA(category, "furniture_part");
+    };
     std::set<std::string> again = jumped;
     for (const auto& n : g.nodes) {
-        if (!m_tracks.count(n.id) && n.position && movable(n.category)) {
+        if (!m_tracks.count(n.id) && n.position && (movable(n.category) || isPart(n.category))) {
             again.insert(n.id);
         }
     }
@@ -569,7 +592,7 @@ SceneGraph Belief::unjumped(const SceneGraph& aliasedGraph, const std::vector<Be
     for (const auto& id : again) {
         const SceneNode& n = *g.node(id);
         std::string to;
-        double best = 0.06;
+        double best = 1e9;
         for (const auto& [other, t] : m_tracks) {
             if (other == id || claimed.count(other) ||
                 (g.contains(other) && !jumped.count(other)) || !t.node.position ||
@@ -577,7 +600,11 @@ SceneGraph Belief::unjumped(const SceneGraph& aliasedGraph, const std::vector<Be
                 continue;
             }
             const double d = (at(n) - centreOf(t)).norm();
-            if (d < best) {
+            const Eigen::Vector3d half = sizeOf(t) / 2.0, c = centreOf(t);
+            const bool within = isPart(n.category) &&
+                                std::abs(n.position->y - c.y()) < half.y() + 0.02 &&
+                                std::abs(n.position->z - c.z()) < half.z() + 0.02;
+            if ((d < 0.06 || within) && d < best) {
                 best = d;
                 to = other;
             }
@@ -664,6 +691,12 @@ void Belief::update(const SceneGraph& graph, const Frame& frame, const std::stri
         Track& t = it->second;
         if (added) {
             t.firstSeen = m_frame;
+            // Seen again where a doubt stood (a flat plate half hidden by what lies on it,
+            // found in every other frame): the earlier sight confirms it, so the next miss keeps
+            // it rather than dropping it as a phantom again.
+            if (seenBefore(n)) {
+                ++t.detections;
+            }
         }
         // What holds it, as this frame says; when the frame says nothing because what held it
         // was missed (the table, a drawer the detector did not find this time) and it has not
@@ -688,6 +721,7 @@ void Belief::update(const SceneGraph& graph, const Frame& frame, const std::stri
         t.lastSeen = m_frame;
         ++t.detections;
         t.placedUnseen = false;
+        t.graspsFailedUnseen = 0;
         t.believed = true;
         t.keptBecause.clear();
     }

@@ -40,8 +40,11 @@ struct Track {
     /// detector missed it (it is kept) or something else stands there.
     int missesInView = 0;
     bool placedUnseen = false; ///< its own PLACE put it where the camera did not see it
-    bool believed = true;      ///< false: kept for its id only (no depth could tell)
-    std::string keptBecause;   ///< why it is believed while unseen, in words
+    /// GRASPs of it that failed in a row while no frame showed it: the gripper closed on
+    /// nothing where it was believed (a detector's phantom).
+    int graspsFailedUnseen = 0;
+    bool believed = true;    ///< false: kept for its id only (no depth could tell)
+    std::string keptBecause; ///< why it is believed while unseen, in words
     /// How sure the belief is that it is there: the share of views of its place in which the
     /// detector found it (1 for one always found).
     double confidence() const;
@@ -129,6 +132,8 @@ private:
     /// Whether `id` rests on `below`, directly or through what it rests on.
     bool restsOn(const std::string& id, const std::string& below) const;
     bool renamedNearby(const SceneGraph& g, const Track& t) const;
+    /// Whether a node new to the belief stands where a doubt was seen (see observe()).
+    bool seenBefore(const SceneNode& n) const;
     /// The frame's graph with a node the detector labelled anew given back its track's id and
     /// category (see observe()).
     SceneGraph relabelled(const SceneGraph& frameGraph) const;

@@ -34,7 +34,6 @@ struct Seen {
     std::string id;
     std::optional<PartState> state;
     std::optional<Eigen::Vector3d> handle; ///< a drawer's or door's handle, where seen
-    bool sliver = false;                   ///< a drawer seen as a narrow strip (isSliver())
     std::size_t detection = 0;             ///< index into the detections
 };
 
@@ -256,15 +255,6 @@ void dropDuplicateParts(std::vector<Seen>& seen, const std::vector<Detection>& d
     }
     std::size_t k = 0;
     std::erase_if(seen, [&](const Seen&) { return drop[k++]; });
-}
-
-/// A drawer seen only as a sliver (the edge of one half hidden below an opened drawer) says
-/// little of where its front is: it keeps a drawer's id left over by those seen whole, or it is
-/// left out as if missed (the belief keeps the drawer where it was). Taken for a drawer of its
-/// own, a sliver is a phantom beside the real one, and "the middle drawer" would count it.
-bool isSliver(const Seen& s, const KnowledgeBase& kb) {
-    constexpr double kSliver = 0.05; // m: narrower across than any drawer's front
-    return kb.isA(s.category, "slides") && s.box.size().y() < kSliver;
 }
 
 } // namespace
@@ -590,9 +580,6 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         seen.push_back(std::move(s));
     }
     dropDuplicateParts(seen, detections, m_kb);
-    for (auto& s : seen) {
-        s.sliver = isSliver(s, m_kb);
-    }
     // A closed container hides what it holds: an object seen behind a part's front, within its
     // width and height, says the part is open, however little of its inside shows around what
     // fills it (two bowls in a cabinet).
@@ -629,12 +616,10 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
     };
     // Each pass pairs the nearest first: a bowl still where it was keeps its id before a twin
     // seen farther off (just found in the drawer above) can take it.
-    bool slivers = false; // drawers seen whole take their ids first
     auto reuse = [&](auto matches) {
         std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
         for (std::size_t i = 0; i < seen.size(); ++i) {
-            for (std::size_t j = 0;
-                 j < m_previous.nodes.size() && !assigned[i] && seen[i].sliver == slivers; ++j) {
+            for (std::size_t j = 0; j < m_previous.nodes.size() && !assigned[i]; ++j) {
                 const SceneNode& n = m_previous.nodes[j];
                 if (!taken.count(n.id) && n.category == seen[i].category && matches(n, seen[i])) {
                     pairs.emplace_back(distance(n, seen[i]), i, j);
@@ -653,9 +638,20 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
             }
         }
     };
+    // A closed drawer's handle says which drawer it is better than its box: handles a drawer's
+    // height apart are two drawers, however near their boxes come out (the middle
+    // drawer, seen while the top one is missed, took the top one's id and colour).
+    const auto handlesAgree = [&](const SceneNode& n, const Seen& s) {
+        const auto handle = nodeHandle(n);
+        if (!s.handle || !handle || !m_kb.isA(s.category, "slides") ||
+            n.state != PartState::Closed || s.state != PartState::Closed) {
+            return true;
+        }
+        return std::abs((*handle)[2] - s.handle->z()) < 0.03;
+    };
     const auto within = [&](double limit) {
-        return [&distance, limit](const SceneNode& n, const Seen& s) {
-            return distance(n, s) < limit;
+        return [&distance, &handlesAgree, limit](const SceneNode& n, const Seen& s) {
+            return distance(n, s) < limit && handlesAgree(n, s);
         };
     };
     reuse(within(0.05)); // at the same place
@@ -686,29 +682,15 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
                std::abs(n.position->x - c.x()) < 0.4;
     };
     reuse(slid);
-    // Anything else may have been moved by the robot; a drawer only along its own axis, so one
-    // seen a drawer's height above or below (a neighbour) is never it.
-    const auto alongItsAxis = [&](const SceneNode& n, const Seen& s) {
-        if (!n.position || !m_kb.isA(s.category, "slides")) {
-            return true;
-        }
-        const Eigen::Vector3d c = s.box.centre();
-        return std::abs(n.position->y - c.y()) < 0.15 && std::abs(n.position->z - c.z()) < 0.05;
-    };
-    reuse([&](const SceneNode& n, const Seen& s) {
-        return sameColour(n, s) && near(n, s) && alongItsAxis(n, s);
-    });
-    reuse([&](const SceneNode& n, const Seen& s) { return near(n, s) && alongItsAxis(n, s); });
+    reuse([&](const SceneNode& n, const Seen& s) { return sameColour(n, s) && near(n, s); });
+    reuse(near);
     // Moved by the robot: its colour follows it.
     reuse(
-        [&](const SceneNode& n, const Seen& s) { return sameColour(n, s) && alongItsAxis(n, s); });
-    slivers = true;
-    reuse(slid);
-    reuse([&](const SceneNode& n, const Seen& s) { return near(n, s) && alongItsAxis(n, s); });
+        [&](const SceneNode& n, const Seen& s) { return sameColour(n, s) && handlesAgree(n, s); });
     // Moved and seen in another light (a colour name is not stable across shading): the one
     // object of its category left unaccounted for is the one id of it left over.
     for (std::size_t i = 0; i < seen.size(); ++i) {
-        if (assigned[i] || seen[i].sliver) {
+        if (assigned[i]) {
             continue;
         }
         const auto unassigned = std::count_if(seen.begin(), seen.end(), [&](const Seen& o) {
@@ -731,7 +713,7 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         std::vector<std::string> free;
         for (const auto& n : m_previous.nodes) {
             if (n.category == seen[i].category && !taken.count(n.id) && !shutIn(n.id) &&
-                alongItsAxis(n, seen[i])) {
+                handlesAgree(n, seen[i])) {
                 free.push_back(n.id);
             }
         }
@@ -744,13 +726,6 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
     std::set<std::string> everUsed = taken;
     for (const auto& n : m_previous.nodes) {
         everUsed.insert(n.id);
-    }
-    // A sliver no drawer's id was left for is left out.
-    for (std::size_t i = seen.size(); i-- > 0;) {
-        if (!assigned[i] && seen[i].sliver) {
-            seen.erase(seen.begin() + static_cast<std::ptrdiff_t>(i));
-            assigned.erase(assigned.begin() + static_cast<std::ptrdiff_t>(i));
-        }
     }
     for (std::size_t i = 0; i < seen.size(); ++i) {
         if (assigned[i]) {

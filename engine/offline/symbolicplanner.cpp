@@ -355,7 +355,7 @@ public:
                 continue;
             }
             clearFront(blocker, depth + 1);
-            grasp(blocker);
+            grasp(blocker, false);
             place(blocker, PlaceRelation::On, tableId());
         }
     }
@@ -387,11 +387,16 @@ public:
         clearFront(x);
     }
 
-    void grasp(const std::string& x) {
+    /// The arm reaches from the front: what stands in front of `x` is moved aside first
+    /// (`clear`), as for an OPEN.
+    void grasp(const std::string& x, bool clear = true) {
         if (m_held == x) {
             return;
         }
         emptyHand();
+        if (clear) {
+            clearFront(x);
+        }
         steps.push_back(Action::grasp(refOf(x)));
         m_held = x;
         removeFrontEdges(x);

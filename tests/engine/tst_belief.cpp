@@ -112,6 +112,8 @@ private slots:
     void aTwinGivenTheHeldObjectsIdIsAnotherObject();
     void anObjectNoStepMovedKeepsItsIdWherePerceptionSwapsIt();
     void theObjectPutIsTheOneSeenWhereItWasPut();
+    void aPlateFoundInEveryOtherFrameIsKept();
+    void twoGraspsOnNothingDropAPhantom();
     void withoutDepthNothingIsBelievedUnseen();
     void whatHoldsASeenObjectIsKeptWhenTheFrameMissesIt();
 };
@@ -505,6 +507,42 @@ void TestBelief::theObjectPutIsTheOneSeenWhereItWasPut() {
     QVERIFY2(g.node("mug") && std::abs(g.node("mug")->position->x + 0.1) < 0.01 &&
                  Belief::isRemembered(*g.node("mug")),
              nlohmann::json(g).dump().c_str());
+}
+
+void TestBelief::aPlateFoundInEveryOtherFrameIsKept() {
+    // A flat plate half hidden by what lies on it: the detector finds it in every other frame.
+    // Seen once and missed by the next view it is doubted (a phantom, maybe); found there again,
+    // the earlier sight confirms it, so the next miss keeps it (the goal naming the plate was
+    // "impossible" whenever a frame missed it).
+    const Box plate{{0.05, 0.02, 0.01}, {0.2, 0.2, 0.02}};
+    const Frame view = topDown({plate});
+    Belief b(KnowledgeBase::builtIn());
+    b.observe(graphOf({nodeAt("plate", "plate", plate)}), view, "", std::vector<BeliefStep>{});
+    b.observe(graphOf({}), view, "", std::vector<BeliefStep>{});
+    QVERIFY(!b.graph().contains("plate"));
+    QCOMPARE(b.doubts().size(), std::size_t{1});
+    b.observe(graphOf({nodeAt("plate", "plate", plate)}), view, "", std::vector<BeliefStep>{});
+    b.observe(graphOf({}), view, "", std::vector<BeliefStep>{});
+    QVERIFY2(b.graph().contains("plate"), nlohmann::json(b.graph()).dump().c_str());
+}
+
+void TestBelief::twoGraspsOnNothingDropAPhantom() {
+    // A detector's blob named "towel", seen twice where a box stands: the planner lifts it to
+    // look under it, and the gripper closes on nothing. Once may be a grasp that slipped; twice,
+    // with no frame showing the towel meanwhile, it is not there (the planner tried it twelve
+    // times and gave up).
+    const Box box{{0.05, 0.02, 0.05}, {0.1, 0.1, 0.1}};
+    const Frame view = topDown({box});
+    Belief b(KnowledgeBase::builtIn());
+    SceneGraph seen = graphOf({nodeAt("box", "box", box), nodeAt("towel", "towel", box)});
+    b.observe(seen, view, "", std::vector<BeliefStep>{});
+    b.observe(seen, view, "", std::vector<BeliefStep>{});
+    const Action grasp = Action::grasp(ObjectRef::node("towel"));
+    const SceneGraph without = graphOf({nodeAt("box", "box", box)});
+    b.observe(without, view, "", std::vector<BeliefStep>{{grasp, false}});
+    QVERIFY(b.graph().contains("towel"));
+    b.observe(without, view, "", std::vector<BeliefStep>{{grasp, false}});
+    QVERIFY2(!b.graph().contains("towel"), nlohmann::json(b.graph()).dump().c_str());
 }
 
 void TestBelief::withoutDepthNothingIsBelievedUnseen() {

@@ -173,7 +173,7 @@ private slots:
     void drawersAlikeKeepTheirIdsWhenOneChangesColour();
     void aDrawerSlidOutKeepsItsIdWhenItsNeighbourIsSeenAskew();
     void theNearerKeepsTheIdWhenATwinAppears();
-    void aSliverOfADrawerIsNoDrawerOfItsOwn();
+    void aDrawerNeverTakesTheIdOfTheOneAboveIt();
     void aSurfaceNoLightReachesHasNoColour();
 };
 
@@ -405,37 +405,25 @@ void TestGeometricPerception::aDrawerSlidOutKeepsItsIdWhenItsNeighbourIsSeenAske
     QVERIFY(!top.empty() && top != middle && top != bottom);
 }
 
-void TestGeometricPerception::aSliverOfADrawerIsNoDrawerOfItsOwn() {
-    // Three drawers, the bottom one half hidden below the opened one above it: the detector
-    // finds a strip of its front 2 cm wide. Taken for a drawer, the strip was a phantom beside
-    // the real ones ("the middle drawer" of four, or of a sliver the bottom drawer's id). A
-    // strip keeps the id of the drawer it is the edge of; one of no drawer known is left out.
+void TestGeometricPerception::aDrawerNeverTakesTheIdOfTheOneAboveIt() {
+    // Three closed drawers alike: the detector misses the middle one, then the top one. The
+    // middle one, seen at last, is 10 cm below where the top one was and of its colour: by
+    // distance and colour it took the top one's id, and "the middle drawer" became the top
+    // one. Their handles are a drawer's height apart: it is a drawer of its own.
     const auto drawerAt = [](double z) {
         return Thing{"drawer",
-                     {150, 100, 50},
+                     {110, 70, 30},
                      {box(0.555, 0.565, -0.33, -0.13, z, z + 0.08),
-                      box(0.545, 0.555, -0.27, -0.19, z + 0.05, z + 0.06)}};
-    };
-    const auto stripAt = [](double z) {
-        return Thing{"drawer", {150, 100, 50}, {box(0.555, 0.565, -0.15, -0.13, z, z + 0.08)}};
-    };
-    const auto drawers = [](const SceneGraph& g) {
-        return std::count_if(g.nodes.begin(), g.nodes.end(),
-                             [](const SceneNode& n) { return n.category == "drawer"; });
+                      box(0.535, 0.555, -0.27, -0.19, z + 0.05, z + 0.06)}};
     };
     GeometricPerception p(KnowledgeBase::builtIn());
-    const SceneGraph two = perceive(p, {kTable, drawerAt(0.12), drawerAt(0.22)});
-    QCOMPARE(drawers(two), 2);
-    const SceneGraph strip = perceive(p, {kTable, stripAt(0.02), drawerAt(0.12), drawerAt(0.22)});
-    QVERIFY2(drawers(strip) == 2, nlohmann::json(strip).dump().c_str());
-
-    GeometricPerception q(KnowledgeBase::builtIn());
-    const SceneGraph three = perceive(q, {kTable, drawerAt(0.02), drawerAt(0.12), drawerAt(0.22)});
-    const std::string bottom = drawerIdAt(three, 0.06, 0.03);
-    QVERIFY(!bottom.empty());
-    const SceneGraph hidden = perceive(q, {kTable, stripAt(0.02), drawerAt(0.12), drawerAt(0.22)});
-    QCOMPARE(drawers(hidden), 3);
-    QCOMPARE(drawerIdAt(hidden, 0.06, 0.03), bottom);
+    const SceneGraph first = perceive(p, {kTable, drawerAt(0.02), drawerAt(0.22)});
+    const std::string top = drawerIdAt(first, 0.26, 0.03);
+    QVERIFY2(!top.empty() && first.node(top)->attributes.count("handle"),
+             nlohmann::json(first).dump().c_str());
+    const SceneGraph next = perceive(p, {kTable, drawerAt(0.02), drawerAt(0.12)});
+    const std::string middle = drawerIdAt(next, 0.16, 0.03);
+    QVERIFY2(!middle.empty() && middle != top, nlohmann::json(next).dump().c_str());
 }
 
 void TestGeometricPerception::theNearerKeepsTheIdWhenATwinAppears() {

@@ -82,6 +82,7 @@ private slots:
     void aTwinFoundLaterTakesTheDescriptionOver();
     void aBottomDrawerMissedIsLookedForBeforeGrounding();
     void twoPlacesNamingOneObjectWaitForTheOther();
+    void whatStandsBeforeACoverIsMovedBeforeItIsLifted();
     void aFailedGraspLeavesTheObjectWhereItWas();
     void givesUpOnACycle();
     void remembersWhatItCannotSee();
@@ -190,6 +191,27 @@ void TestSymbolicPlanner::twoPlacesNamingOneObjectWaitForTheOther() {
     const QString plan = texts(ask(p, both).plan.complete).join("; ");
     QVERIFY2(plan.contains("PLACE banana on plate;") && plan.contains("PLACE apple on plate_2"),
              qPrintable(plan));
+}
+
+void TestSymbolicPlanner::whatStandsBeforeACoverIsMovedBeforeItIsLifted() {
+    // The apple is not seen; a towel lies on the table, a sponge in front of it. Lifting the
+    // towel to look under it is a GRASP like any other: the arm reaches from the front, so the
+    // sponge goes aside first (the plan verifier refused the plan that lifted the towel at once,
+    // and the run ended there).
+    SceneGraph g;
+    g.nodes = {node("table", "table"), node("towel", "towel"), node("sponge", "sponge"),
+               node("carton", "carton", PartState::Open)};
+    g.edges = {{"towel", Relation::On, "table"},
+               {"sponge", Relation::On, "table"},
+               {"carton", Relation::On, "table"},
+               {"sponge", Relation::Front, "towel"}};
+    SymbolicPlanner p = planner("(In apple carton)");
+    const PlannerOutput out = ask(p, g);
+    const QStringList explore = texts(out.plan.explore);
+    QVERIFY2(explore.indexOf("GRASP sponge") >= 0 &&
+                 explore.indexOf("GRASP sponge") < explore.indexOf("GRASP towel"),
+             qPrintable(explore.join("; ")));
+    QVERIFY(verifyPlan(p.believedGraph(), "", out.plan).empty());
 }
 
 void TestSymbolicPlanner::aTwinFoundLaterTakesTheDescriptionOver() {
