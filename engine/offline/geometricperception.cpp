@@ -220,43 +220,6 @@ std::string format3(const Eigen::Vector3d& v) {
     return buffer;
 }
 
-/// Two parts of furniture never take up one space (an object may stand in a bowl, a drawer
-/// never in a drawer): of two boxes of parts that mostly overlap, the detection scored lower
-/// is the same part seen twice (a mask that bled into a neighbour is not caught in the image).
-void dropDuplicateParts(std::vector<Seen>& seen, const std::vector<Detection>& detections,
-                        const KnowledgeBase& kb) {
-    const auto volume = [](const Box3& b) {
-        const Eigen::Vector3d d = b.size().cwiseMax(Eigen::Vector3d::Constant(0.01));
-        return d.x() * d.y() * d.z();
-    };
-    std::vector<bool> drop(seen.size(), false);
-    for (std::size_t i = 0; i < seen.size(); ++i) {
-        for (std::size_t j = i + 1; j < seen.size() && !drop[i]; ++j) {
-            if (drop[j] || seen[i].category != seen[j].category ||
-                !kb.isA(seen[i].category, "furniture_part")) {
-                continue;
-            }
-            Box3 common;
-            common.min = seen[i].box.min.cwiseMax(seen[j].box.min);
-            common.max = seen[i].box.max.cwiseMin(seen[j].box.max);
-            const Eigen::Vector3d d = (common.max - common.min).cwiseMax(0.0);
-            // Thin boxes (a closed front) count at a centimetre's depth, as in volume().
-            const Eigen::Vector3d thick =
-                d.cwiseMax((d.array() > 0).select(Eigen::Vector3d::Constant(0.01), 0.0));
-            const double inter = thick.x() * thick.y() * thick.z();
-            const double iou =
-                inter / std::max(1e-9, volume(seen[i].box) + volume(seen[j].box) - inter);
-            if (iou > 0.5) {
-                const bool lower =
-                    detections[seen[i].detection].score < detections[seen[j].detection].score;
-                drop[lower ? i : j] = true;
-            }
-        }
-    }
-    std::size_t k = 0;
-    std::erase_if(seen, [&](const Seen&) { return drop[k++]; });
-}
-
 } // namespace
 
 std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
@@ -579,7 +542,6 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         }
         seen.push_back(std::move(s));
     }
-    dropDuplicateParts(seen, detections, m_kb);
     // A closed container hides what it holds: an object seen behind a part's front, within its
     // width and height, says the part is open, however little of its inside shows around what
     // fills it (two bowls in a cabinet).
