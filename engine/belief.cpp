@@ -418,6 +418,18 @@ void renameIn(SceneGraph& g, const std::string& from, const std::string& to) {
     }
 }
 
+/// Each node `from` under the id `to`, all at once: two ids swapped are swapped back together.
+template <typename Rename>
+void renameAllAtOnce(SceneGraph& g, const std::map<std::string, std::string>& renames,
+                     Rename rename) {
+    for (const auto& [from, to] : renames) {
+        rename(g, from, "\x01" + to);
+    }
+    for (const auto& [from, to] : renames) {
+        rename(g, "\x01" + to, to);
+    }
+}
+
 } // namespace
 
 std::string Belief::freshId(const SceneGraph& g, const std::string& id) const {
@@ -452,8 +464,7 @@ SceneGraph Belief::aliased(const SceneGraph& frameGraph, const std::optional<Bel
     for (const auto& n : frameGraph.nodes) {
         m_perceived.insert(n.id);
     }
-    // All at once, so that two ids perception swapped are swapped back together; not onto an
-    // id perception gives another object now.
+    // Not onto an id perception gives another object now.
     std::map<std::string, std::string> renames;
     for (const auto& [from, to] : m_alias) {
         if (g.contains(from)) {
@@ -473,12 +484,7 @@ SceneGraph Belief::aliased(const SceneGraph& frameGraph, const std::optional<Bel
             }
         }
     }
-    for (const auto& [from, to] : renames) {
-        renameIn(g, from, "\x01" + to);
-    }
-    for (const auto& [from, to] : renames) {
-        renameIn(g, "\x01" + to, to);
-    }
+    renameAllAtOnce(g, renames, renameIn);
     if (last && last->succeeded && last->step.primitive == Primitive::Place) {
         putDown(g, last->step);
     }
@@ -621,12 +627,10 @@ SceneGraph Belief::unjumped(const SceneGraph& aliasedGraph, const std::vector<Be
         claimed.insert(to);
         renames[id] = to;
     }
-    for (const auto& [from, to] : renames) {
-        alias(g, from, "\x01" + to);
-    }
-    for (const auto& [from, to] : renames) {
-        alias(g, "\x01" + to, to);
-    }
+    renameAllAtOnce(g, renames,
+                    [this](SceneGraph& graph, const std::string& from, const std::string& to) {
+                        alias(graph, from, to);
+                    });
     return g;
 }
 

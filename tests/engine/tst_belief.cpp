@@ -78,6 +78,11 @@ SceneNode table() {
 }
 
 const Box kApple{{0.05, 0.02, 0.04}, {0.08, 0.08, 0.08}};
+// Two white mugs 25 cm apart and a basket beside them.
+const Box kFrontMug{{-0.1, 0.1, 0.05}, {0.08, 0.08, 0.1}};
+const Box kBackMug{{0.15, 0.1, 0.05}, {0.08, 0.08, 0.1}};
+const Box kBasket{{0.0, -0.25, 0.06}, {0.3, 0.25, 0.12}};
+const Box kMugInBasket{{0.0, -0.25, 0.07}, {0.08, 0.08, 0.1}};
 const Box kPlate{{-0.1, -0.05, 0.01}, {0.2, 0.2, 0.02}};
 
 SceneGraph graphOf(std::vector<SceneNode> nodes) {
@@ -408,10 +413,10 @@ void TestBelief::aTwinGivenTheHeldObjectsIdIsAnotherObject() {
     // that mug: the one standing 25 cm away is another, under an id of its own, and stays so
     // after the held one is put down (in view, under a new perception id, where the step put
     // it: it is the held one's track).
-    const Box front{{-0.1, 0.1, 0.05}, {0.08, 0.08, 0.1}},
-        back{{0.15, 0.1, 0.05}, {0.08, 0.08, 0.1}};
-    const Box basket{{0.0, -0.25, 0.06}, {0.3, 0.25, 0.12}};
-    const Box inBasket{{0.0, -0.25, 0.07}, {0.08, 0.08, 0.1}};
+    const Box& front = kFrontMug;
+    const Box& back = kBackMug;
+    const Box& basket = kBasket;
+    const Box& inBasket = kMugInBasket;
     SceneNode bin = nodeAt("basket", "basket", basket);
     Belief b(KnowledgeBase::builtIn());
     b.observe(graphOf({nodeAt("mug", "mug", front), bin}), topDown({front, basket}), "");
@@ -485,10 +490,10 @@ void TestBelief::theObjectPutIsTheOneSeenWhereItWasPut() {
     // mug in the basket gets the front one's id from perception (the only mug id it has
     // left). The system's own PLACE put the back mug there: it is that one, and the front mug
     // is still where it stood.
-    const Box front{{-0.1, 0.1, 0.05}, {0.08, 0.08, 0.1}},
-        back{{0.15, 0.1, 0.05}, {0.08, 0.08, 0.1}};
-    const Box basket{{0.0, -0.25, 0.06}, {0.3, 0.25, 0.12}};
-    const Box inBasket{{0.0, -0.25, 0.07}, {0.08, 0.08, 0.1}};
+    const Box& front = kFrontMug;
+    const Box& back = kBackMug;
+    const Box& basket = kBasket;
+    const Box& inBasket = kMugInBasket;
     SceneNode bin = nodeAt("basket", "basket", basket);
     Belief b(KnowledgeBase::builtIn());
     b.observe(graphOf({nodeAt("mug", "mug", front), nodeAt("mug_2", "mug", back), bin}),
