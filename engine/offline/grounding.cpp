@@ -182,7 +182,8 @@ FormalGoal DescriptionGrounding::bind(const FormalGoal& goal, const SceneGraph& 
             } else {
                 m_grounded[d] = was->second;
             }
-            std::erase_if(m_changes, [&](const Change& c) { return c.description == d; });
+            const std::string& description = d; // a lambda may not capture a binding (C++20)
+            std::erase_if(m_changes, [&](const Change& c) { return c.description == description; });
             id.reset();
         }
     }
