@@ -81,8 +81,22 @@ std::optional<Eigen::Vector3d> takeHandle(std::vector<Eigen::Vector3d>& points) 
         std::max(extent.y(), extent.z()) > 0.2) {
         return std::nullopt; // not a handle: an open door's panel, or something in front
     }
+    // A handle is on the front it stands out of: what stands out beside or above it is a
+    // corner of something nearer (an open drawer above a strip of the one below).
+    Eigen::AlignedBox3d onFront;
+    for (const auto& p : points) {
+        if (std::abs(p.x() - front) < 0.012) {
+            onFront.extend(p);
+        }
+    }
+    const Eigen::Vector3d centre = sum / static_cast<double>(n);
+    if (onFront.isEmpty() || centre.y() < onFront.min().y() - 0.01 ||
+        centre.y() > onFront.max().y() + 0.01 || centre.z() < onFront.min().z() - 0.01 ||
+        centre.z() > onFront.max().z() + 0.01) {
+        return std::nullopt;
+    }
     std::erase_if(points, [&](const Eigen::Vector3d& p) { return p.x() < front - 0.012; });
-    return sum / static_cast<double>(n);
+    return centre;
 }
 
 /// A mask that spills over its object's outline (grown a few pixels, or bleeding into a

@@ -804,8 +804,9 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
     // A goal over every object of a kind ("everything that needs refrigeration") holds
     // vacuously while such objects may hide in unexplored places: not done until explored.
     // So does one with a description by place: the one meant may hide there.
+    const bool holdsAsSeen = goal.holds(state, m_kb);
     const bool goalHolds =
-        goal.holds(state, m_kb) &&
+        holdsAsSeen &&
         (unexplored.empty() || (!hasForall(goal.root()) && !m_grounding.groundsByPlace()) ||
          m_options.singleStage);
     std::vector<std::string> toClose;
@@ -855,8 +856,10 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
             }
         }
     }
-    const bool missing =
-        !probe.missingNamed.empty() || probe.usedPlaceholder || !facts || hasForall(goal.root());
+    // Met as seen but not yet a success (what a description by place means may hide in a
+    // place not looked into): looking there is what is left to do, not a dead end.
+    const bool missing = !probe.missingNamed.empty() || probe.usedPlaceholder || !facts ||
+                         hasForall(goal.root()) || holdsAsSeen;
     const bool explore = !m_options.singleStage && missing && !unexplored.empty();
 
     std::ostringstream why;

@@ -174,6 +174,7 @@ private slots:
     void aDrawerSlidOutKeepsItsIdWhenItsNeighbourIsSeenAskew();
     void theNearerKeepsTheIdWhenATwinAppears();
     void aDrawerNeverTakesTheIdOfTheOneAboveIt();
+    void aStripOfADrawerTakesNoHandleFromWhatIsInFront();
     void aSurfaceNoLightReachesHasNoColour();
 };
 
@@ -424,6 +425,24 @@ void TestGeometricPerception::aDrawerNeverTakesTheIdOfTheOneAboveIt() {
     const SceneGraph next = perceive(p, {kTable, drawerAt(0.02), drawerAt(0.12)});
     const std::string middle = drawerIdAt(next, 0.16, 0.03);
     QVERIFY2(!middle.empty() && middle != top, nlohmann::json(next).dump().c_str());
+}
+
+void TestGeometricPerception::aStripOfADrawerTakesNoHandleFromWhatIsInFront() {
+    // The drawer above is pulled out: of the middle drawer only a strip of its front shows
+    // beside it, and the strip's mask takes in a corner of the open drawer, 3 cm nearer the
+    // camera and above the strip. That corner stands out of the front like a handle, but a
+    // handle is on the front it stands out of: the strip has none (it had one 8 cm above its
+    // top, and by it the middle drawer lost its id to a drawer of its own).
+    const Thing strip{
+        "drawer",
+        {110, 70, 30},
+        {box(0.555, 0.565, -0.33, -0.31, 0.12, 0.20), box(0.525, 0.54, -0.33, -0.31, 0.26, 0.275)}};
+    GeometricPerception p(KnowledgeBase::builtIn());
+    const SceneGraph g = perceive(p, {kTable, strip});
+    const SceneNode* d = g.node("drawer");
+    QVERIFY2(d, nlohmann::json(g).dump().c_str());
+    const auto handle = d->attributes.find("handle");
+    QVERIFY2(handle == d->attributes.end(), nlohmann::json(g).dump().c_str());
 }
 
 void TestGeometricPerception::theNearerKeepsTheIdWhenATwinAppears() {

@@ -83,6 +83,7 @@ private slots:
     void aBottomDrawerMissedIsLookedForBeforeGrounding();
     void twoPlacesNamingOneObjectWaitForTheOther();
     void whatStandsBeforeACoverIsMovedBeforeItIsLifted();
+    void aGoalByPlaceThatHoldsIsCheckedWhereATwinMayHide();
     void aFailedGraspLeavesTheObjectWhereItWas();
     void givesUpOnACycle();
     void remembersWhatItCannotSee();
@@ -212,6 +213,45 @@ void TestSymbolicPlanner::whatStandsBeforeACoverIsMovedBeforeItIsLifted() {
                  explore.indexOf("GRASP sponge") < explore.indexOf("GRASP towel"),
              qPrintable(explore.join("; ")));
     QVERIFY(verifyPlan(p.believedGraph(), "", out.plan).empty());
+}
+
+void TestSymbolicPlanner::aGoalByPlaceThatHoldsIsCheckedWhereATwinMayHide() {
+    // "The front bowl" was grounded on the two bowls seen and put on the plate. Then a drawer
+    // turns up that no frame showed before (a sliver under an open drawer seen whole at last):
+    // the bowl meant may be in it, so the goal is not yet a success; but it is no dead end
+    // either: the drawer is opened and looked into (the run ended "impossible: no step brings
+    // the goal closer" with the goal met in the true state).
+    auto at = [](std::string id, std::string category, double x, double y) {
+        SceneNode n = node(std::move(id), std::move(category));
+        n.position = Position3{x, y, 0.03};
+        return n;
+    };
+    SceneGraph g;
+    g.nodes = {node("table", "table"), at("plate", "plate", 0.5, 0.2),
+               at("bowl_a", "bowl", 0.3, 0.0), at("bowl_b", "bowl", 0.5, -0.1)};
+    g.edges = {{"plate", Relation::On, "table"},
+               {"bowl_a", Relation::On, "table"},
+               {"bowl_b", Relation::On, "table"}};
+    SymbolicPlanner p = planner("(On \"the front bowl\" plate)");
+    QCOMPARE(texts(ask(p, g).plan.complete),
+             (QStringList{"GRASP bowl_a", "PLACE bowl_a on plate"}));
+    SceneGraph after = g;
+    after.nodes[2].position = Position3{0.5, 0.2, 0.06};
+    after.edges[1] = {"bowl_a", Relation::On, "plate"};
+    after.nodes.push_back(node("dresser", "dresser"));
+    after.nodes.push_back(node("drawer", "drawer", PartState::Closed));
+    after.nodes.back().attributes["part_of"] = "dresser";
+    after.edges.push_back({"dresser", Relation::On, "table"});
+    Feedback yes;
+    yes.verdict = Verdict::Yes;
+    yes.primitiveSucceeded = true;
+    const PlannerOutput out =
+        ask(p, after, {}, yes,
+            Action::place(ObjectRef::node("bowl_a"), PlaceRelation::On, ObjectRef::node("plate")));
+    QVERIFY2(!out.impossible, out.impossibleReason.c_str());
+    QVERIFY2(texts(out.plan.explore).contains("OPEN drawer"),
+             qPrintable(texts(out.plan.explore).join("; ") + " | " +
+                        QString::fromStdString(out.plan.reasoning)));
 }
 
 void TestSymbolicPlanner::aTwinFoundLaterTakesTheDescriptionOver() {
