@@ -266,6 +266,16 @@ Eigen::Vector3d Belief::sizeOf(const Track& t) {
     return {size[0], size[1], size[2]};
 }
 
+bool Belief::farFrom(const SceneNode& n, const Track& t) {
+    if (!n.position || !t.node.position) {
+        return false;
+    }
+    const Eigen::Vector3d size = sizeOf(t);
+    const double limit = std::max(0.10, 0.75 * std::max(size.x(), size.y()));
+    return (Eigen::Vector3d(n.position->x, n.position->y, n.position->z) - centreOf(t)).norm() >=
+           limit;
+}
+
 bool Belief::restsOn(const std::string& id, const std::string& below) const {
     std::string at = id;
     for (int depth = 0; depth < 16; ++depth) { // a chain of supports, cut short of any cycle
@@ -530,7 +540,9 @@ void Belief::putDown(SceneGraph& g, const Action& place) {
             there = n.id;
             break; // a new id: the likeliest
         }
-        if (other->second.support != place.target.id && there.empty()) {
+        // A twin believed elsewhere: on another support, or far from its track on this one.
+        if ((other->second.support != place.target.id || farFrom(n, other->second)) &&
+            there.empty()) {
             there = n.id;
         }
     }
@@ -573,9 +585,7 @@ SceneGraph Belief::unjumped(const SceneGraph& aliasedGraph, const std::vector<Be
         if (!t.node.position || t.placedUnseen || !t.believed) {
             continue; // where it is believed to be is a guess
         }
-        const Eigen::Vector3d size = sizeOf(t);
-        const double limit = std::max(0.10, 0.75 * std::max(size.x(), size.y()));
-        if ((at(n) - centreOf(t)).norm() >= limit) {
+        if (farFrom(n, t)) {
             jumped.insert(n.id);
         }
     }
@@ -613,6 +623,14 @@ SceneGraph Belief::unjumped(const SceneGraph& aliasedGraph, const std::vector<Be
             if ((d < 0.06 || within) && d < best) {
                 best = d;
                 to = other;
+            }
+        }
+        // A new id where a doubt of its kind stood: the doubt seen again, under its id.
+        for (const Doubt& d : m_doubts) {
+            if (to.empty() && !jumped.count(id) && d.node.category == n.category &&
+                d.node.position && !g.contains(d.node.id) && !m_tracks.count(d.node.id) &&
+                !claimed.count(d.node.id) && (at(n) - at(d.node)).norm() < 0.06) {
+                to = d.node.id;
             }
         }
         if (to.empty() && !jumped.count(id)) {

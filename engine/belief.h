@@ -129,6 +129,9 @@ private:
                        const std::optional<BeliefStep>& last);
     static Eigen::Vector3d centreOf(const Track& t); ///< its last position (0 without one)
     static Eigen::Vector3d sizeOf(const Track& t);   ///< its last size, or a small object's
+    /// True when `n` is seen too far from track `t` for a noisy box or a slipped grasp to put
+    /// it there: 10 cm, or three quarters of a wide object's width.
+    static bool farFrom(const SceneNode& n, const Track& t);
     /// Whether `id` rests on `below`, directly or through what it rests on.
     bool restsOn(const std::string& id, const std::string& below) const;
     bool renamedNearby(const SceneGraph& g, const Track& t) const;

@@ -117,6 +117,7 @@ private slots:
     void aTwinGivenTheHeldObjectsIdIsAnotherObject();
     void anObjectNoStepMovedKeepsItsIdWherePerceptionSwapsIt();
     void theObjectPutIsTheOneSeenWhereItWasPut();
+    void theObjectPutOnItsOwnSupportIsNotATwinThatJumped();
     void aPlateFoundInEveryOtherFrameIsKept();
     void twoGraspsOnNothingDropAPhantom();
     void withoutDepthNothingIsBelievedUnseen();
@@ -511,6 +512,58 @@ void TestBelief::theObjectPutIsTheOneSeenWhereItWasPut() {
     QVERIFY2(g.hasRelation("mug_2", Relation::Inside, "basket"), nlohmann::json(g).dump().c_str());
     QVERIFY2(g.node("mug") && std::abs(g.node("mug")->position->x + 0.1) < 0.01 &&
                  Belief::isRemembered(*g.node("mug")),
+             nlohmann::json(g).dump().c_str());
+}
+
+void TestBelief::theObjectPutOnItsOwnSupportIsNotATwinThatJumped() {
+    // The front mug is grasped; the next frame shows the back one, missed till then, under the
+    // id perception gave the front one (so the belief names it mug_b). The held mug is put on
+    // the table elsewhere, and the next frame misses the back mug again: the one seen, under
+    // the id that meant mug_b, is the one put, on the table like its twin (it took mug_b's
+    // track, jumped 30 cm by no step and went under a third id, and the planner then put
+    // "the back mug", that was the front one, on the plate). Seen again, the twin is mug_b.
+    const Box& front = kFrontMug;
+    const Box& back = kBackMug;
+    const Box put{{0.0, -0.25, 0.05}, {0.08, 0.08, 0.1}};
+    const auto mugs = [](const SceneGraph& g) {
+        std::map<std::string, double> out;
+        for (const auto& n : g.nodes) {
+            if (n.category == "mug") {
+                out[n.id] = n.position->y;
+            }
+        }
+        return out;
+    };
+    Belief b(KnowledgeBase::builtIn());
+    for (int frame = 0; frame < 2; ++frame) {
+        b.observe(graphOf({nodeAt("mug", "mug", front)}), topDown({front}), "",
+                  std::vector<BeliefStep>{});
+    }
+    const Action grasp = Action::grasp(ObjectRef::node("mug"));
+    b.observe(graphOf({nodeAt("mug", "mug", back)}), topDown({back}), "mug",
+              std::vector<BeliefStep>{{grasp, true}});
+    const Action place =
+        Action::place(ObjectRef::node("mug"), PlaceRelation::On, ObjectRef::node("table"));
+    std::string twin;
+    for (const auto& [id, y] : mugs(b.graph())) {
+        twin = id != "mug" ? id : twin;
+    }
+    b.observe(graphOf({nodeAt("mug", "mug", put)}), topDown({back, put}), "",
+              std::vector<BeliefStep>{{place, true}});
+    SceneGraph g = b.graph();
+    auto seen = mugs(g);
+    QVERIFY2(seen.count("mug") && std::abs(seen["mug"] + 0.25) < 0.01,
+             nlohmann::json(g).dump().c_str());
+    // The twin seen once and missed now is a doubt, not a track that jumped.
+    QVERIFY2(seen.size() == 1 || (seen.size() == 2 && std::abs(seen[twin] - 0.1) < 0.01),
+             nlohmann::json(g).dump().c_str());
+    // Both seen: each keeps its id.
+    b.observe(graphOf({nodeAt("mug", "mug", put), nodeAt("mug_2", "mug", back)}),
+              topDown({back, put}), "", std::vector<BeliefStep>{});
+    g = b.graph();
+    seen = mugs(g);
+    QVERIFY2(seen.size() == 2 && std::abs(seen["mug"] + 0.25) < 0.01 && seen.count(twin) &&
+                 std::abs(seen[twin] - 0.1) < 0.01,
              nlohmann::json(g).dump().c_str());
 }
 
