@@ -37,14 +37,9 @@ struct Seen {
     std::size_t detection = 0;             ///< index into the detections
 };
 
-/// A drawer's or a door's handle: the few points that stand out of the front toward the camera
-/// by more than a centimetre, in a cluster the size of a handle. The front is the plane most
-/// points lie on (a closed front, or a drawer's panel, is one x; a top or an inside spreads over
-/// many). Takes the handle's points out of `points` (the part's box is fitted without them).
-std::optional<Eigen::Vector3d> takeHandle(std::vector<Eigen::Vector3d>& points) {
-    if (points.size() < 20) {
-        return std::nullopt;
-    }
+/// The plane most of a part's points lie on, as an x (a closed front, or a drawer's panel, is
+/// one x; a top or an inside spreads over many). Needs a few points (the caller checks).
+double frontPlane(const std::vector<Eigen::Vector3d>& points) {
     constexpr double kBin = 0.005;
     double lo = points.front().x();
     for (const auto& p : points) {
@@ -62,7 +57,17 @@ std::optional<Eigen::Vector3d> takeHandle(std::vector<Eigen::Vector3d>& points) 
             mode = bin;
         }
     }
-    const double front = lo + mode * kBin;
+    return lo + static_cast<double>(mode) * kBin;
+}
+
+/// A drawer's or a door's handle: the few points that stand out of the front toward the camera
+/// by more than a centimetre, in a cluster the size of a handle. Takes the handle's points out
+/// of `points` (the part's box is fitted without them).
+std::optional<Eigen::Vector3d> takeHandle(std::vector<Eigen::Vector3d>& points) {
+    if (points.size() < 20) {
+        return std::nullopt;
+    }
+    const double front = frontPlane(points);
     Eigen::AlignedBox3d cluster;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     std::size_t n = 0;
@@ -97,6 +102,50 @@ std::optional<Eigen::Vector3d> takeHandle(std::vector<Eigen::Vector3d>& points) 
     }
     std::erase_if(points, [&](const Eigen::Vector3d& p) { return p.x() < front - 0.012; });
     return centre;
+}
+
+/// Of a drawer half hidden below an opened one only a strip shows, and its mask may take in
+/// some of the open drawer in front of it: how deep its box runs says nothing. Where the strip's
+/// front stands does: pulled out of the front of the furniture it belongs to, it is open. Its
+/// box is its front's, as wide as the furniture.
+void settleStripStates(std::vector<Seen>& seen, const KnowledgeBase& kb) {
+    constexpr double kStrip = 0.06;  // m: narrower than any drawer's front
+    constexpr double kPulled = 0.04; // m: ahead of the furniture's front
+    for (auto& part : seen) {
+        if (!kb.isA(part.category, "slides") || part.box.size().y() >= kStrip ||
+            part.points.size() < 8) {
+            continue;
+        }
+        for (const auto& whole : seen) {
+            if (&whole == &part || !kb.isA(whole.category, "furniture") ||
+                kb.isA(whole.category, "furniture_part") ||
+                part.box.min.y() < whole.box.min.y() - 0.02 ||
+                part.box.max.y() > whole.box.max.y() + 0.02 ||
+                part.box.max.z() > whole.box.max.z() + 0.02) {
+                continue;
+            }
+            const double front = frontPlane(part.points);
+            part.state = front < whole.box.min.x() - kPulled ? PartState::Open : PartState::Closed;
+            // Its box from its front alone: what the mask took in of the open drawer above is
+            // not the strip, and put its height 5 cm off.
+            Eigen::AlignedBox3d onFront;
+            for (const auto& p : part.points) {
+                if (std::abs(p.x() - front) < 0.012) {
+                    onFront.extend(p);
+                }
+            }
+            if (!onFront.isEmpty()) {
+                part.box.min = onFront.min();
+                part.box.max = onFront.max();
+            }
+            // Across, it is as wide as what it belongs to (the strip is its edge), and what
+            // stands out of a strip is no handle: a corner of the drawer above, or its edge.
+            part.box.min.y() = whole.box.min.y();
+            part.box.max.y() = whole.box.max.y();
+            part.handle.reset();
+            break;
+        }
+    }
 }
 
 /// A mask that spills over its object's outline (grown a few pixels, or bleeding into a
@@ -556,6 +605,7 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         }
         seen.push_back(std::move(s));
     }
+    settleStripStates(seen, m_kb);
     // A closed container hides what it holds: an object seen behind a part's front, within its
     // width and height, says the part is open, however little of its inside shows around what
     // fills it (two bowls in a cabinet).
@@ -584,11 +634,19 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
     // ones read "drawer", or "drawer_blue" when there are several.
     std::set<std::string> taken;
     std::vector<bool> assigned(seen.size(), false);
-    const auto distance = [](const SceneNode& n, const Seen& s) {
-        return n.position
-                   ? (Eigen::Vector3d(n.position->x, n.position->y, n.position->z) - s.box.centre())
-                         .norm()
-                   : 1e9;
+    // A drawer is where it was when it is in the same lane: it slides along x, so how far it
+    // came out says nothing of which drawer it is (a box of a strip or of two drawers merged,
+    // nearer in x, took the id of the drawer opened next).
+    const auto distance = [&](const SceneNode& n, const Seen& s) {
+        if (!n.position) {
+            return 1e9;
+        }
+        Eigen::Vector3d d =
+            Eigen::Vector3d(n.position->x, n.position->y, n.position->z) - s.box.centre();
+        if (m_kb.isA(s.category, "slides")) {
+            d.x() = 0.0;
+        }
+        return d.norm();
     };
     // Each pass pairs the nearest first: a bowl still where it was keeps its id before a twin
     // seen farther off (just found in the drawer above) can take it.
@@ -614,16 +672,19 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
             }
         }
     };
-    // A closed drawer's handle says which drawer it is better than its box: handles a drawer's
-    // height apart are two drawers, however near their boxes come out (the middle
-    // drawer, seen while the top one is missed, took the top one's id and colour).
+    // A drawer slides along its own axis only: it keeps its height, and its handle's. Handles
+    // or boxes a drawer's height apart are two drawers, however near they come out (the middle
+    // drawer, seen while the top one is missed, took the top one's id and colour; opened under
+    // the open top one, it took the top one's id again, and "the top drawer" named it).
     const auto handlesAgree = [&](const SceneNode& n, const Seen& s) {
-        const auto handle = nodeHandle(n);
-        if (!s.handle || !handle || !m_kb.isA(s.category, "slides") ||
-            n.state != PartState::Closed || s.state != PartState::Closed) {
+        if (!m_kb.isA(s.category, "slides")) {
             return true;
         }
-        return std::abs((*handle)[2] - s.handle->z()) < 0.03;
+        const auto handle = nodeHandle(n);
+        if (s.handle && handle) {
+            return std::abs((*handle)[2] - s.handle->z()) < 0.03;
+        }
+        return !n.position || std::abs(n.position->z - s.box.centre().z()) < 0.04;
     };
     const auto within = [&](double limit) {
         return [&distance, &handlesAgree, limit](const SceneNode& n, const Seen& s) {

@@ -175,6 +175,8 @@ private slots:
     void theNearerKeepsTheIdWhenATwinAppears();
     void aDrawerNeverTakesTheIdOfTheOneAboveIt();
     void aStripOfADrawerTakesNoHandleFromWhatIsInFront();
+    void aStripOfADrawerIsOpenWhenItsFrontIsOutOfItsDresser();
+    void anOpenedDrawerKeepsTheIdOfTheDrawerInItsLane();
     void aSurfaceNoLightReachesHasNoColour();
 };
 
@@ -443,6 +445,54 @@ void TestGeometricPerception::aStripOfADrawerTakesNoHandleFromWhatIsInFront() {
     QVERIFY2(d, nlohmann::json(g).dump().c_str());
     const auto handle = d->attributes.find("handle");
     QVERIFY2(handle == d->attributes.end(), nlohmann::json(g).dump().c_str());
+}
+
+void TestGeometricPerception::aStripOfADrawerIsOpenWhenItsFrontIsOutOfItsDresser() {
+    // Under an open drawer only a strip of the one below shows, and its mask takes in a strip
+    // of the open drawer's side: its box runs 10 cm deep, and by that alone a closed drawer
+    // read "open" (a failed OPEN was taken for a success: a false success). What tells is where
+    // the strip's front stands: flush with the dresser's front, closed; pulled out of it, open.
+    const auto strip = [](double front) {
+        return Thing{"drawer",
+                     {110, 70, 30},
+                     {box(front, front + 0.01, 0.30, 0.32, 0.02, 0.1),
+                      box(front - 0.12, front - 0.02, 0.30, 0.32, 0.105, 0.115)}};
+    };
+    GeometricPerception closed(KnowledgeBase::builtIn());
+    const SceneGraph in = perceive(closed, {kTable, kDresser, strip(0.56)});
+    QVERIFY2(in.node("drawer") && in.node("drawer")->state == PartState::Closed,
+             nlohmann::json(in).dump().c_str());
+    GeometricPerception open(KnowledgeBase::builtIn());
+    const SceneGraph out = perceive(open, {kTable, kDresser, strip(0.40)});
+    QVERIFY2(out.node("drawer") && out.node("drawer")->state == PartState::Open,
+             nlohmann::json(out).dump().c_str());
+}
+
+void TestGeometricPerception::anOpenedDrawerKeepsTheIdOfTheDrawerInItsLane() {
+    // A closed drawer, and a box the detector called a drawer 3 cm higher and 17 cm nearer the
+    // robot (two drawers merged, pulled out). The closed one is opened and the box is gone: the
+    // drawer seen pulled out is the one that was closed in its lane, however near in x the
+    // other box was (it took that box's id, and the drawer opened was "not seen after the
+    // step" twelve times).
+    const Thing closedFront{"drawer", {110, 70, 30}, {box(0.555, 0.565, -0.33, -0.13, 0.02, 0.1)}};
+    const Thing merged{
+        "drawer",
+        {110, 70, 30},
+        {box(0.385, 0.395, -0.33, -0.13, 0.05, 0.13), box(0.395, 0.6, -0.33, -0.13, 0.05, 0.06)}};
+    const Thing opened{
+        "drawer",
+        {110, 70, 30},
+        {box(0.375, 0.385, -0.33, -0.13, 0.02, 0.1), box(0.385, 0.6, -0.33, -0.13, 0.02, 0.03)}};
+    GeometricPerception p(KnowledgeBase::builtIn());
+    const SceneGraph first = perceive(p, {kTable, closedFront, merged});
+    std::string lane;
+    for (const auto& n : first.nodes) {
+        lane = n.category == "drawer" && n.position->x > 0.5 ? n.id : lane;
+    }
+    QVERIFY2(!lane.empty(), nlohmann::json(first).dump().c_str());
+    const SceneGraph next = perceive(p, {kTable, opened});
+    const std::string id = drawerIdAt(next, 0.06, 0.03);
+    QVERIFY2(id == lane, nlohmann::json(next).dump().c_str());
 }
 
 void TestGeometricPerception::theNearerKeepsTheIdWhenATwinAppears() {
