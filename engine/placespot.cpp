@@ -242,6 +242,22 @@ std::optional<Point3> nodeHandle(const SceneNode& node) {
     return h;
 }
 
+std::optional<Extent> nodeDoor(const SceneNode& node) {
+    const auto it = node.attributes.find("door");
+    Extent e;
+    if (it == node.attributes.end() ||
+        std::sscanf(it->second.c_str(), "%lf %lf %lf %lf %lf %lf", &e.min[0], &e.min[1], &e.min[2],
+                    &e.max[0], &e.max[1], &e.max[2]) != 6) {
+        return std::nullopt;
+    }
+    for (std::size_t i = 0; i < 3; ++i) {
+        if (!(std::abs(e.min[i]) < 100) || !(std::abs(e.max[i]) < 100) || e.min[i] > e.max[i]) {
+            return std::nullopt;
+        }
+    }
+    return e;
+}
+
 std::optional<Extent> nodeExtent(const SceneNode& node) {
     const auto s = nodeSize(node);
     // Positions beyond a kilometre are no tabletop's.

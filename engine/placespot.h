@@ -87,6 +87,9 @@ struct SceneGraph;
 std::optional<Point3> nodeSize(const SceneNode& node);
 /// Where perception saw a drawer's or door's handle ("handle" attribute, base frame).
 std::optional<Point3> nodeHandle(const SceneNode& node);
+/// An open door's panel, seen apart from its body ("door" attribute: its box's two corners,
+/// base frame, "x0 y0 z0 x1 y1 z1").
+std::optional<Extent> nodeDoor(const SceneNode& node);
 /// Its box: position and size; nullopt without either.
 std::optional<Extent> nodeExtent(const SceneNode& node);
 

@@ -33,8 +33,9 @@ struct Seen {
     std::vector<Eigen::Vector3d> points;
     std::string id;
     std::optional<PartState> state;
-    std::optional<Eigen::Vector3d> handle; ///< a drawer's or door's handle, where seen
-    std::size_t detection = 0;             ///< index into the detections
+    std::optional<Eigen::Vector3d> handle;   ///< a drawer's or door's handle, where seen
+    std::optional<Eigen::AlignedBox3d> door; ///< an open door's panel, apart from the body
+    std::size_t detection = 0;               ///< index into the detections
 };
 
 /// The plane most of a part's points lie on, as an x (a closed front, or a drawer's panel, is
@@ -102,6 +103,58 @@ std::optional<Eigen::Vector3d> takeHandle(std::vector<Eigen::Vector3d>& points) 
     }
     std::erase_if(points, [&](const Eigen::Vector3d& p) { return p.x() < front - 0.012; });
     return centre;
+}
+
+/// An open door stands out toward the robot as a panel at one side of its body: in slices along
+/// x, the points before the body's front span little of the body's width. Takes the panel's
+/// points out of `points` (the body's box is fitted without them) and returns its box; nullopt
+/// when nothing stands out so (a closed door, a door swung down flat, or no door at all).
+std::optional<Eigen::AlignedBox3d> takeOpenDoor(std::vector<Eigen::Vector3d>& points) {
+    if (points.size() < 40) {
+        return std::nullopt;
+    }
+    constexpr double kSlice = 0.01; // m
+    std::vector<double> ys;
+    ys.reserve(points.size());
+    double lo = points.front().x();
+    for (const auto& p : points) {
+        ys.push_back(p.y());
+        lo = std::min(lo, p.x());
+    }
+    std::sort(ys.begin(), ys.end());
+    const double width = ys[ys.size() * 98 / 100] - ys[ys.size() * 2 / 100];
+    std::map<long, Eigen::Vector3d> slices; // slice -> (min y, max y, count)
+    for (const auto& p : points) {
+        auto [it, added] = slices.try_emplace(std::lround(std::floor((p.x() - lo) / kSlice)),
+                                              Eigen::Vector3d(p.y(), p.y(), 0.0));
+        it->second.x() = std::min(it->second.x(), p.y());
+        it->second.y() = std::max(it->second.y(), p.y());
+        it->second.z() += 1.0;
+    }
+    double front = lo;
+    for (const auto& [slice, span] : slices) {
+        if (span.z() >= 3 && span.y() - span.x() >= 0.5 * width) {
+            front = lo + static_cast<double>(slice) * kSlice;
+            break;
+        }
+    }
+    if (front - lo < 0.04) {
+        return std::nullopt;
+    }
+    Eigen::AlignedBox3d panel;
+    std::size_t n = 0;
+    for (const auto& p : points) {
+        if (p.x() < front) {
+            panel.extend(p);
+            ++n;
+        }
+    }
+    // A panel: thin across, at one side; and not most of what shows.
+    if (panel.sizes().y() > 0.25 * width || static_cast<double>(n) > 0.5 * points.size()) {
+        return std::nullopt;
+    }
+    std::erase_if(points, [&](const Eigen::Vector3d& p) { return p.x() < front; });
+    return panel;
 }
 
 /// Of a drawer half hidden below an opened one only a strip shows, and its mask may take in
@@ -339,11 +392,14 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
             B.max.y() = std::max(B.max.y(), boxes[a].max.y());
             B.min.z() = std::min(B.min.z(), boxes[a].min.z());
             // A drawer reaches into the carcass behind its front: a closed one to the back,
-            // one pulled out at least a little.
-            boxes[a].max.x() =
-                std::max(boxes[a].max.x(), objects[a].open || B.max.x() - B.min.x() < 0.05
-                                               ? B.min.x() + 0.03
-                                               : B.max.x() - 0.02);
+            // one pulled out as far back as the carcass is deep behind its front (the camera
+            // sees the part pulled out, never the back of the tray).
+            const double depth = B.max.x() - B.min.x();
+            boxes[a].max.x() = std::max(
+                boxes[a].max.x(), depth < 0.05 ? B.min.x() + 0.03
+                                  : objects[a].open
+                                      ? std::max(B.min.x() + 0.03, boxes[a].min.x() + depth - 0.02)
+                                      : B.max.x() - 0.02);
         }
     }
     if (wholes) {
@@ -575,6 +631,9 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         }
         s.color = colored ? surfaceColour(frame, d, step).name : std::string();
         if (m_kb.isA(s.category, "openable")) {
+            if (m_kb.isA(s.category, "hinged")) {
+                s.door = takeOpenDoor(s.points);
+            }
             s.handle = takeHandle(s.points);
         }
         for (int axis = 0; axis < 3; ++axis) {
@@ -601,7 +660,7 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
                 // A closed drawer shows only its front panel; an open one its tray, deep in x.
                 open = s.box.size().x() > 0.06;
             }
-            s.state = open ? PartState::Open : PartState::Closed;
+            s.state = open || s.door ? PartState::Open : PartState::Closed;
         }
         seen.push_back(std::move(s));
     }
@@ -803,6 +862,9 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         }
         if (s.handle) {
             n.attributes["handle"] = format3(*s.handle);
+        }
+        if (s.door) {
+            n.attributes["door"] = format3(s.door->min()) + " " + format3(s.door->max());
         }
         g.nodes.push_back(std::move(n));
     }

@@ -180,7 +180,17 @@ World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std
         o.open = n.state == PartState::Open;
         const bool door =
             o.mechanism == Mechanism::DoorHingeLeft || o.mechanism == Mechanism::DoorHingeRight;
-        if (door && o.open && o.size.x() > o.size.y()) {
+        const auto seenDoor = door ? nodeDoor(n) : std::nullopt;
+        if (seenDoor && placeable) {
+            // Perception saw the panel apart from the body: the hinge is at its side.
+            const Eigen::Vector3d lo(seenDoor->min[0], seenDoor->min[1], seenDoor->min[2]);
+            const Eigen::Vector3d hi(seenDoor->max[0], seenDoor->max[1], seenDoor->max[2]);
+            o.mechanism = (lo.y() + hi.y()) / 2 > centre.y() ? Mechanism::DoorHingeLeft
+                                                             : Mechanism::DoorHingeRight;
+            if (panels && o.open) {
+                panels->push_back({n.id, Eigen::AlignedBox3d(lo, hi)});
+            }
+        } else if (door && o.open && o.size.x() > o.size.y()) {
             // An open door stands out toward the robot, and the camera sees body and door as
             // one box: the body is the back of it, about as deep as it is wide; the door a
             // panel at the hinge's edge in front of it.

@@ -5,6 +5,7 @@
 #include "engine/knowledgebase.h"
 #include "engine/offline/geometricperception.h"
 #include "engine/offline/surfacecolour.h"
+#include "engine/placespot.h"
 #include "tests/testsupport.h"
 
 #include <QTest>
@@ -177,6 +178,7 @@ private slots:
     void aStripOfADrawerTakesNoHandleFromWhatIsInFront();
     void aStripOfADrawerIsOpenWhenItsFrontIsOutOfItsDresser();
     void anOpenedDrawerKeepsTheIdOfTheDrawerInItsLane();
+    void anOpenDoorIsSeenApartFromItsBody();
     void aSurfaceNoLightReachesHasNoColour();
 };
 
@@ -493,6 +495,26 @@ void TestGeometricPerception::anOpenedDrawerKeepsTheIdOfTheDrawerInItsLane() {
     const SceneGraph next = perceive(p, {kTable, opened});
     const std::string id = drawerIdAt(next, 0.06, 0.03);
     QVERIFY2(id == lane, nlohmann::json(next).dump().c_str());
+}
+
+void TestGeometricPerception::anOpenDoorIsSeenApartFromItsBody() {
+    // A cabinet with its door swung open toward the robot: the door is a panel at the body's
+    // side, 20 cm before its front. The cabinet's box is its body (with the door in it, the box
+    // ran 20 cm nearer the robot, and the cabinet was "left of" a mug beside the door); the
+    // panel is said apart, for the twin to keep the arm clear of it.
+    const Thing cabinet{
+        "cabinet",
+        {150, 110, 70},
+        {box(0.63, 0.93, 0.05, 0.35, 0.0, 0.3), box(0.43, 0.63, 0.33, 0.35, 0.0, 0.3)}};
+    GeometricPerception p(KnowledgeBase::builtIn());
+    const SceneGraph g = perceive(p, {kTable, cabinet});
+    const SceneNode* c = g.node("cabinet");
+    QVERIFY2(c && c->state == PartState::Open, nlohmann::json(g).dump().c_str());
+    const auto size = nodeSize(*c);
+    QVERIFY2(size && (*size)[0] < 0.32 && c->position->x > 0.7, nlohmann::json(g).dump().c_str());
+    const auto door = nodeDoor(*c);
+    QVERIFY2(door && door->max[0] < 0.64 && door->min[0] < 0.46 && door->min[1] > 0.31,
+             nlohmann::json(g).dump().c_str());
 }
 
 void TestGeometricPerception::theNearerKeepsTheIdWhenATwinAppears() {

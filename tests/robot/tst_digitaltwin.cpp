@@ -198,6 +198,20 @@ void TestDigitalTwin::readsThePerceivedGraph() {
     QVERIFY(w.get("cabinet").size.x() < 0.4); // the body, without the door in front
     QVERIFY(w.get("cabinet").open);
     QVERIFY(w.get("table").size.z() > 0.0);
+
+    // The door seen apart from the body: the panel is the one perception saw, the body stays
+    // as seen, and the hinge is on the panel's side.
+    SceneGraph apart = g;
+    SceneNode& c = *apart.node("cabinet");
+    c.position = Position3{0.78, 0.38, 0.15};
+    c.attributes["size"] = "0.300 0.320 0.293";
+    c.attributes["door"] = "0.480 0.520 0.000 0.620 0.540 0.293";
+    panels.clear();
+    const World split = worldFromGraph(apart, KnowledgeBase::builtIn(), "", nullptr, &panels);
+    QCOMPARE(panels.size(), std::size_t(1));
+    QVERIFY(std::abs(panels[0].box.min().x() - 0.48) < 1e-9);
+    QVERIFY(std::abs(split.get("cabinet").size.x() - 0.3) < 1e-9);
+    QCOMPARE(split.get("cabinet").mechanism, Mechanism::DoorHingeLeft);
 }
 
 // Whatever the graph, the twin returns a forecast or throws a std::exception the loop turns
