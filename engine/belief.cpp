@@ -1,7 +1,10 @@
 #include "engine/belief.h"
 
 #include "engine/knowledgebase.h"
+#include "engine/offline/surfacecolour.h"
 #include "engine/placespot.h"
+
+#include <opencv2/imgproc.hpp>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -19,6 +22,8 @@ constexpr double kExitTolerance = 0.008;
 constexpr double kFrontMargin = 0.02;
 /// Rays a view needs through a place before it says anything of it.
 constexpr int kMinRays = 12;
+/// m: an object this thin hardly shows in the depth above what it lies on.
+constexpr double kFlat = 0.035;
 /// Failed GRASPs of an object no frame shows meanwhile, after which it is not believed there.
 constexpr int kGraspsOnNothing = 2;
 
@@ -173,6 +178,47 @@ PlaceView viewOfPlace(const Frame& frame, const Eigen::Vector3d& centre,
     }
     return PlaceView::Occupied;
 }
+
+namespace {
+
+/// Whether the top of a box at `centre` of `size` shows `colour` in the frame's image.
+bool colourShowsAt(const Frame& frame, const Eigen::Vector3d& centre, const Eigen::Vector3d& size,
+                   const std::string& colour) {
+    const CameraIntrinsics& k = frame.intrinsics;
+    if (colour.empty() || frame.rgb.empty() || frame.rgb.type() != CV_8UC3 || k.fx <= 0 ||
+        k.fy <= 0) {
+        return false;
+    }
+    // Its top, a quarter in from each edge (a neighbour's rim, a noisy box).
+    const Eigen::Isometry3d baseToCamera = frame.cameraToBase.inverse();
+    std::vector<cv::Point> corners;
+    for (const auto& [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+        const Eigen::Vector3d p =
+            centre + Eigen::Vector3d(0.25 * sx * size.x(), 0.25 * sy * size.y(), size.z() / 2);
+        const Eigen::Vector3d q = baseToCamera * p;
+        if (q.z() <= 0.05) {
+            return false;
+        }
+        const double u = k.fx * q.x() / q.z() + k.cx, v = k.fy * q.y() / q.z() + k.cy;
+        if (!(std::abs(u) < 1e5) || !(std::abs(v) < 1e5)) {
+            return false;
+        }
+        corners.emplace_back(static_cast<int>(std::lround(u)), static_cast<int>(std::lround(v)));
+    }
+    Detection d;
+    d.mask = cv::Mat::zeros(frame.rgb.rows, frame.rgb.cols, CV_8UC1);
+    cv::fillConvexPoly(d.mask, corners, cv::Scalar(255));
+    const cv::Rect r = cv::boundingRect(d.mask);
+    if (r.area() < 30) {
+        return false; // too little of it in the image to tell
+    }
+    d.box = {r.x, r.y, r.width, r.height};
+    const SurfaceColour seen =
+        surfaceColour(frame, d, std::max(1, static_cast<int>(std::sqrt(r.area() / 900.0))));
+    return seen.name == colour && seen.confidence >= 0.5;
+}
+
+} // namespace
 
 Belief::Belief(const KnowledgeBase& kb)
     : m_kb(kb) {}
@@ -373,6 +419,18 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
     const bool unconfirmed = t.detections <= 1 && t.lastSeen == m_frame - 1;
     switch (viewOfPlace(frame, centreOf(t), sizeOf(t))) {
     case PlaceView::Empty:
+        // A flat object's few millimetres are lost in the depth's noise: its colour, where it
+        // differs from what it lies on, still shows it there (the plate "nowhere to be seen").
+        if (sizeOf(t).z() < kFlat && t.node.color != supportColour(t) &&
+            colourShowsAt(frame, centreOf(t), sizeOf(t), t.node.color)) {
+            ++t.missesInView;
+            if (unconfirmed) {
+                m_doubts.push_back({t.node, t.support, t.relation, m_frame, 0});
+                return false;
+            }
+            t.keptBecause = "missed by the detector; its colour still shows where it lay";
+            return true;
+        }
         return false; // its place is seen empty: it is gone
     case PlaceView::Hidden:
         t.keptBecause = "hidden behind something nearer the camera";
@@ -390,6 +448,11 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
         return true;
     }
     return false;
+}
+
+std::string Belief::supportColour(const Track& t) const {
+    const auto it = m_tracks.find(t.support);
+    return it == m_tracks.end() ? std::string() : it->second.node.color;
 }
 
 bool Belief::movable(const std::string& category) const {

@@ -132,6 +132,7 @@ private:
     /// True when `n` is seen too far from track `t` for a noisy box or a slipped grasp to put
     /// it there: 10 cm, or three quarters of a wide object's width.
     static bool farFrom(const SceneNode& n, const Track& t);
+    std::string supportColour(const Track& t) const; ///< the colour of what it rests on
     /// Whether `id` rests on `below`, directly or through what it rests on.
     bool restsOn(const std::string& id, const std::string& below) const;
     bool renamedNearby(const SceneGraph& g, const Track& t) const;

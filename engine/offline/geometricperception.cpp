@@ -743,7 +743,10 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         if (s.handle && handle) {
             return std::abs((*handle)[2] - s.handle->z()) < 0.03;
         }
-        return !n.position || std::abs(n.position->z - s.box.centre().z()) < 0.04;
+        // A handle's height is the drawer's surer than a box's (a box of two drawers merged).
+        const double was = handle ? (*handle)[2] : n.position ? n.position->z : 0.0;
+        const double is = s.handle ? s.handle->z() : s.box.centre().z();
+        return (!handle && !n.position) || std::abs(was - is) < 0.04;
     };
     const auto within = [&](double limit) {
         return [&distance, &handlesAgree, limit](const SceneNode& n, const Seen& s) {
@@ -777,7 +780,7 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         return std::abs(n.position->y - c.y()) < 0.04 && std::abs(n.position->z - c.z()) < 0.04 &&
                std::abs(n.position->x - c.x()) < 0.4;
     };
-    reuse(slid);
+    reuse([&](const SceneNode& n, const Seen& s) { return slid(n, s) && handlesAgree(n, s); });
     reuse([&](const SceneNode& n, const Seen& s) { return sameColour(n, s) && near(n, s); });
     reuse(near);
     // Moved by the robot: its colour follows it.

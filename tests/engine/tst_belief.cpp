@@ -59,6 +59,21 @@ Frame topDown(const std::vector<Box>& boxes, double occluderHeight = 0.0, cv::Re
     return f;
 }
 
+/// Paints the top of `b` in the frame's image (the camera of topDown).
+void paint(Frame& f, const Box& b, const cv::Vec3b& rgb) {
+    const double h = b.centre.z() + b.size.z() / 2;
+    for (int v = 0; v < f.rgb.rows; ++v) {
+        for (int u = 0; u < f.rgb.cols; ++u) {
+            const Eigen::Vector3d ray((u - 320.0) / 600.0, (v - 240.0) / 600.0, 1.0);
+            const Eigen::Vector3d at = f.cameraToBase * (ray * (1.0 - h));
+            if (std::abs(at.x() - b.centre.x()) <= b.size.x() / 2 &&
+                std::abs(at.y() - b.centre.y()) <= b.size.y() / 2) {
+                f.rgb.at<cv::Vec3b>(v, u) = rgb;
+            }
+        }
+    }
+}
+
 SceneNode nodeAt(const std::string& id, const std::string& category, const Box& b) {
     SceneNode n;
     n.id = id;
@@ -119,6 +134,7 @@ private slots:
     void theObjectPutIsTheOneSeenWhereItWasPut();
     void theObjectPutOnItsOwnSupportIsNotATwinThatJumped();
     void aPlateFoundInEveryOtherFrameIsKept();
+    void aFlatObjectLostInTheDepthIsKeptWhereItsColourShows();
     void twoGraspsOnNothingDropAPhantom();
     void withoutDepthNothingIsBelievedUnseen();
     void whatHoldsASeenObjectIsKeptWhenTheFrameMissesIt();
@@ -582,6 +598,31 @@ void TestBelief::aPlateFoundInEveryOtherFrameIsKept() {
     b.observe(graphOf({nodeAt("plate", "plate", plate)}), view, "", std::vector<BeliefStep>{});
     b.observe(graphOf({}), view, "", std::vector<BeliefStep>{});
     QVERIFY2(b.graph().contains("plate"), nlohmann::json(b.graph()).dump().c_str());
+}
+
+void TestBelief::aFlatObjectLostInTheDepthIsKeptWhereItsColourShows() {
+    // A white plate on a gray table. The detector misses it, and the depth, noisy by a
+    // centimetre on a poor day, shows nothing of its 2 cm above the table: by depth alone its
+    // place is empty, and the goal naming the plate became "impossible". The image still shows
+    // white there: it is kept. Once the table's own colour shows there, it is gone.
+    SceneNode plate = nodeAt("plate", "plate", kPlate);
+    plate.color = "white";
+    Frame seen = topDown({kPlate});
+    paint(seen, kPlate, {250, 250, 250});
+    Belief b(KnowledgeBase::builtIn());
+    for (int frame = 0; frame < 2; ++frame) {
+        b.observe(graphOf({plate}), seen, "", std::vector<BeliefStep>{});
+    }
+    Frame lost = topDown({});
+    paint(lost, kPlate, {250, 250, 250});
+    b.observe(graphOf({}), lost, "", std::vector<BeliefStep>{});
+    const SceneGraph g = b.graph();
+    QVERIFY2(g.node("plate") && Belief::isRemembered(*g.node("plate")),
+             nlohmann::json(g).dump().c_str());
+    QVERIFY2(b.tracks().at("plate").keptBecause.find("colour") != std::string::npos,
+             b.tracks().at("plate").keptBecause.c_str());
+    b.observe(graphOf({}), topDown({}), "", std::vector<BeliefStep>{});
+    QVERIFY2(!b.graph().contains("plate"), nlohmann::json(b.graph()).dump().c_str());
 }
 
 void TestBelief::twoGraspsOnNothingDropAPhantom() {

@@ -179,6 +179,7 @@ private slots:
     void aStripOfADrawerIsOpenWhenItsFrontIsOutOfItsDresser();
     void anOpenedDrawerKeepsTheIdOfTheDrawerInItsLane();
     void anOpenDoorIsSeenApartFromItsBody();
+    void aDrawerIsAtItsHandlesHeightNotItsMergedBoxs();
     void aSurfaceNoLightReachesHasNoColour();
 };
 
@@ -515,6 +516,24 @@ void TestGeometricPerception::anOpenDoorIsSeenApartFromItsBody() {
     const auto door = nodeDoor(*c);
     QVERIFY2(door && door->max[0] < 0.64 && door->min[0] < 0.46 && door->min[1] > 0.31,
              nlohmann::json(g).dump().c_str());
+}
+
+void TestGeometricPerception::aDrawerIsAtItsHandlesHeightNotItsMergedBoxs() {
+    // The detector's box of a drawer takes in the one below it (their fronts meet): its centre
+    // comes out 5 cm low, its handle where it is. The next frame shows the drawer below alone,
+    // without a handle: it is at the height of the merged box's centre, not of the handle, and
+    // took the id of the drawer above (which, opened, then came under an id of its own).
+    const Thing merged{"drawer",
+                       {110, 70, 30},
+                       {box(0.555, 0.565, -0.33, -0.13, 0.02, 0.2),
+                        box(0.535, 0.555, -0.27, -0.19, 0.155, 0.165)}};
+    const Thing below{"drawer", {110, 70, 30}, {box(0.555, 0.565, -0.33, -0.13, 0.05, 0.13)}};
+    GeometricPerception p(KnowledgeBase::builtIn());
+    const SceneGraph first = perceive(p, {kTable, merged});
+    QVERIFY2(first.node("drawer") && first.node("drawer")->attributes.count("handle"),
+             nlohmann::json(first).dump().c_str());
+    const SceneGraph next = perceive(p, {kTable, below});
+    QVERIFY2(!next.contains("drawer"), nlohmann::json(next).dump().c_str());
 }
 
 void TestGeometricPerception::theNearerKeepsTheIdWhenATwinAppears() {
