@@ -399,16 +399,18 @@ std::vector<std::string> FormalGoal::descriptions() const {
 
 namespace {
 void bindInto(GoalExpr& e,
-              const std::function<std::optional<std::string>(const std::string&)>& resolve) {
+              const std::function<std::optional<std::string>(const std::string&)>& resolve,
+              bool named = false) {
     for (auto& a : e.args) {
-        if (isDescription(a)) {
+        const bool description = isDescription(a);
+        if (named ? !description && !a.empty() && a[0] != '?' : description) {
             if (auto id = resolve(a)) {
                 a = *id;
             }
         }
     }
     for (auto& c : e.children) {
-        bindInto(c, resolve);
+        bindInto(c, resolve, named);
     }
 }
 } // namespace
@@ -417,6 +419,13 @@ FormalGoal FormalGoal::bind(
     const std::function<std::optional<std::string>(const std::string&)>& resolve) const {
     FormalGoal out = *this;
     bindInto(out.m_root, resolve);
+    return out;
+}
+
+FormalGoal FormalGoal::bindNamed(
+    const std::function<std::optional<std::string>(const std::string&)>& resolve) const {
+    FormalGoal out = *this;
+    bindInto(out.m_root, resolve, true);
     return out;
 }
 

@@ -139,6 +139,9 @@ public:
     /// at the front" means the one at the front then, not whichever is at the front later.
     FormalGoal
     bind(const std::function<std::optional<std::string>(const std::string&)>& resolve) const;
+    /// The same goal with each object it names directly replaced by the id `resolve` gives it.
+    FormalGoal
+    bindNamed(const std::function<std::optional<std::string>(const std::string&)>& resolve) const;
 
     bool holds(const GoalState& state, const KnowledgeBase& kb) const;
 

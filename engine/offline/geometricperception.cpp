@@ -330,6 +330,8 @@ std::string categoryOf(const std::string& label) {
     return out;
 }
 
+constexpr double kSheet = 0.04; ///< m: as thin as a sheet, a mat or a towel, within the noise
+
 std::string format3(const Eigen::Vector3d& v) {
     char buffer[96];
     std::snprintf(buffer, sizeof buffer, "%.3f %.3f %.3f", v.x(), v.y(), v.z());
@@ -482,9 +484,30 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
             const double gap = A.min.z() - B.max.z();
             const bool over = ca.x() > B.min.x() - 0.01 && ca.x() < B.max.x() + 0.01 &&
                               ca.y() > B.min.y() - 0.01 && ca.y() < B.max.y() + 0.01;
-            if (over && gap > -o.supportGap && gap <= bestGap && B.max.z() < A.max.z()) {
+            // A sheet's noisy top may come out below the table's it lies on.
+            const bool sheetOn = A.size().z() < kSheet && A.min.x() > B.min.x() &&
+                                 A.max.x() < B.max.x() && A.min.y() > B.min.y() &&
+                                 A.max.y() < B.max.y() && B.max.z() < A.max.z() + kSheet / 2;
+            if (over && gap > -o.supportGap && gap <= bestGap &&
+                (B.max.z() < A.max.z() || sheetOn)) {
                 on = static_cast<int>(b);
                 bestGap = gap;
+            }
+        }
+        // A sheet or a mat (a handover zone, a towel) lies on the table within the depth's
+        // noise of its top: what stands over it stands on it, however the noise ordered the
+        // two tops.
+        for (std::size_t b = 0; on >= 0 && b < objects.size(); ++b) {
+            const Box3& B = boxes[b];
+            const Box3& S = boxes[static_cast<std::size_t>(on)];
+            const bool over = ca.x() > B.min.x() && ca.x() < B.max.x() && ca.y() > B.min.y() &&
+                              ca.y() < B.max.y();
+            const bool lyingOn = B.min.x() > S.min.x() - 0.01 && B.max.x() < S.max.x() + 0.01 &&
+                                 B.min.y() > S.min.y() - 0.01 && B.max.y() < S.max.y() + 0.01 &&
+                                 std::abs(B.max.z() - S.max.z()) < kSheet;
+            if (static_cast<int>(b) != on && b != a && !within(b, a) && over && lyingOn &&
+                B.size().z() < kSheet && B.max.z() < A.max.z()) {
+                on = static_cast<int>(b);
             }
         }
         if (on >= 0) {

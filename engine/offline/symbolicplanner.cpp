@@ -586,6 +586,7 @@ std::string SymbolicPlanner::signature(const SceneGraph& g, const std::string& h
 void SymbolicPlanner::reset() {
     m_suspects.clear();
     m_grounding.reset();
+    m_namedAs.clear();
     m_taken.clear();
     m_lastSignature.clear();
     m_lastFirst.reset();
@@ -694,6 +695,32 @@ void SymbolicPlanner::remember(const PlannerInput& input) {
     }
 }
 
+FormalGoal SymbolicPlanner::namedByCategory(const FormalGoal& goal, const SceneGraph& g,
+                                            bool hiddenPlaces) {
+    // A goal that names "plate" where perception calls the one plate it sees "plate_white" (it
+    // saw a second, a phantom, when it first named them) means that plate. Kept while it is
+    // believed; never while a place not looked into may hold the one meant.
+    return goal.bindNamed([&](const std::string& name) -> std::optional<std::string> {
+        if (g.contains(name) || !m_kb.hasCategory(name)) {
+            return std::nullopt;
+        }
+        if (const auto it = m_namedAs.find(name); it != m_namedAs.end() && g.contains(it->second)) {
+            return it->second;
+        }
+        std::vector<std::string> of;
+        for (const auto& n : g.nodes) {
+            if (n.category == name) {
+                of.push_back(n.id);
+            }
+        }
+        if (of.size() != 1 || hiddenPlaces) {
+            return std::nullopt;
+        }
+        m_namedAs[name] = of.front();
+        return of.front();
+    });
+}
+
 PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
     PlannerOutput out = decide(input);
     // A description that names another object than it did (a twin found since): say so, so
@@ -774,7 +801,7 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
                  n.state == PartState::Closed) ||
                 m_kb.isA(n.category, "cover"));
     });
-    goal = m_grounding.bind(goal, g, hiddenPlaces);
+    goal = namedByCategory(m_grounding.bind(goal, g, hiddenPlaces), g, hiddenPlaces);
     PlannerOutput out;
     const std::string here = signature(g, input.held);
     const bool seeRelations = !m_options.objectListOnly;

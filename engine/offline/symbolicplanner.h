@@ -62,6 +62,7 @@ public:
     /// The formal goal for a goal text, or std::invalid_argument naming the formal form and
     /// the VLM planner.
     FormalGoal resolveGoal(const std::string& text) const;
+    FormalGoal namedByCategory(const FormalGoal& goal, const SceneGraph& g, bool hiddenPlaces);
 
     /// The graph the last plan was made on: the current graph plus remembered objects (inside
     /// containers that are closed now). The plan verifier checks plans against it.
@@ -82,6 +83,9 @@ private:
     std::set<std::string> m_explored;   ///< containers seen open, covers lifted
     std::set<std::string> m_openedByMe; ///< to close before the task is done
     DescriptionGrounding m_grounding;   ///< the goal's descriptions, grounded
+    /// A category the goal names as an object, and the one object of it perception named
+    /// otherwise ("plate" -> "plate_white").
+    std::map<std::string, std::string> m_namedAs;
     /// Objects suspected of blocking a part that would not open, and the part.
     std::set<std::pair<std::string, std::string>> m_suspects;
     /// Steps that succeeded from each believed state (by signature), and how often.

@@ -180,6 +180,7 @@ private slots:
     void anOpenedDrawerKeepsTheIdOfTheDrawerInItsLane();
     void anOpenDoorIsSeenApartFromItsBody();
     void aDrawerIsAtItsHandlesHeightNotItsMergedBoxs();
+    void whatStandsOverASheetStandsOnIt();
     void aSurfaceNoLightReachesHasNoColour();
 };
 
@@ -534,6 +535,28 @@ void TestGeometricPerception::aDrawerIsAtItsHandlesHeightNotItsMergedBoxs() {
              nlohmann::json(first).dump().c_str());
     const SceneGraph next = perceive(p, {kTable, below});
     QVERIFY2(!next.contains("drawer"), nlohmann::json(next).dump().c_str());
+}
+
+void TestGeometricPerception::whatStandsOverASheetStandsOnIt() {
+    // A plate on a 5 mm handover zone on the table, boxes as a poor day's depth gives them: the
+    // zone's top comes out below the table's, the plate's bottom sunk 2 cm under both. The
+    // plate stands on the zone (it was "on the table", so the plate was carried to the zone it
+    // stood on again and again).
+    const std::vector<ObjectBox> boxes = {
+        {"table", "table", {0.15, -0.7, -0.03}, {0.95, 0.7, 0.012}, false},
+        {"handover_zone", "handover_zone", {0.2, -0.5, -0.012}, {0.5, -0.2, 0.008}, false},
+        {"plate", "plate", {0.25, -0.45, -0.015}, {0.45, -0.25, 0.03}, false},
+        {"mug", "mug", {0.6, 0.1, 0.0}, {0.68, 0.18, 0.1}, false}};
+    const std::vector<SceneEdge> edges = relationsOfBoxes(boxes, KnowledgeBase::builtIn());
+    const auto has = [&](const char* a, const char* b) {
+        return std::any_of(edges.begin(), edges.end(), [&](const SceneEdge& e) {
+            return e.from == a && e.relation == Relation::On && e.to == b;
+        });
+    };
+    QVERIFY(has("plate", "handover_zone"));
+    QVERIFY(!has("plate", "table"));
+    QVERIFY(has("handover_zone", "table"));
+    QVERIFY(has("mug", "table")); // beside the zone: on the table
 }
 
 void TestGeometricPerception::theNearerKeepsTheIdWhenATwinAppears() {

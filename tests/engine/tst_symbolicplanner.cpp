@@ -84,6 +84,7 @@ private slots:
     void twoPlacesNamingOneObjectWaitForTheOther();
     void whatStandsBeforeACoverIsMovedBeforeItIsLifted();
     void aGoalByPlaceThatHoldsIsCheckedWhereATwinMayHide();
+    void aNamedCategoryIsTheOneObjectOfItUnderAnotherId();
     void aFailedGraspLeavesTheObjectWhereItWas();
     void givesUpOnACycle();
     void remembersWhatItCannotSee();
@@ -252,6 +253,26 @@ void TestSymbolicPlanner::aGoalByPlaceThatHoldsIsCheckedWhereATwinMayHide() {
     QVERIFY2(texts(out.plan.explore).contains("OPEN drawer"),
              qPrintable(texts(out.plan.explore).join("; ") + " | " +
                         QString::fromStdString(out.plan.reasoning)));
+}
+
+void TestSymbolicPlanner::aNamedCategoryIsTheOneObjectOfItUnderAnotherId() {
+    // The goal names "plate"; perception, which saw a phantom second plate when it first named
+    // them, calls the one plate "plate_white". That is the plate meant (the run ended at once:
+    // "the goal names plate, which is nowhere to be seen").
+    SceneGraph g;
+    g.nodes = {node("table", "table"), node("plate_white", "plate"),
+               node("handover_zone", "handover_zone")};
+    g.edges = {{"plate_white", Relation::On, "table"}, {"handover_zone", Relation::On, "table"}};
+    SymbolicPlanner p = planner("(On plate handover_zone)");
+    const PlannerOutput out = ask(p, g);
+    QVERIFY2(!out.impossible, out.impossibleReason.c_str());
+    QCOMPARE(texts(out.plan.complete),
+             (QStringList{"GRASP plate_white", "PLACE plate_white on handover_zone"}));
+    // Two plates: which one is not for the planner to guess.
+    SceneGraph two = g;
+    two.nodes.push_back(node("plate_beige", "plate"));
+    SymbolicPlanner q = planner("(On plate handover_zone)");
+    QVERIFY(!texts(ask(q, two).plan.complete).join(";").contains("PLACE plate_"));
 }
 
 void TestSymbolicPlanner::aTwinFoundLaterTakesTheDescriptionOver() {
