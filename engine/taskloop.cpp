@@ -5,6 +5,8 @@
 #include "engine/logging.h"
 
 #include <algorithm>
+#include <tuple>
+#include <utility>
 
 namespace evlm {
 
@@ -75,6 +77,9 @@ Decision AutonomousGate::decide(const StepProposal&, const std::atomic<bool>& st
 
 namespace {
 
+/// Frames taken to confirm an "impossible" before the run ends on it (a success takes one).
+constexpr int kImpossibleLooks = 2;
+
 /// The camera rarely sees what the gripper holds (it is lifted out of view), yet a plan may
 /// name it: the verifier checks plans against the graph plus the held object.
 SceneGraph withHeld(SceneGraph g, const std::string& held) {
@@ -120,6 +125,7 @@ struct TaskLoop::Run {
     bool replan = true;
     bool planRanToEnd = false;   ///< without a validator: the last plan ran to its end
     bool confirmingGoal = false; ///< the planner claimed the goal: a second look is being taken
+    int impossibleLooks = 0;     ///< frames taken since the planner judged the goal impossible
     int proposals = 0;
     int refusedInARow = 0; ///< steps the safety check refused since the last that ran
     /// With an operator at the gate, a planner that gives up asks first: its failing step is
@@ -375,17 +381,22 @@ std::optional<TaskLoop::End> TaskLoop::planAndVerify(Run& run) {
     // The closed loop's own check (with a validator; the baselines judge as they judge): a
     // verdict on the whole goal, reached or impossible, stands only when a second frame agrees
     // (one frame's mistake, a label confused or an object missed, decides neither).
-    const bool confirm = m_config.confirmGoal && m_config.useValidator && !run.confirmingGoal;
+    // "Impossible" because something is nowhere to be seen takes two more looks: a detector may
+    // miss a plate in two frames running, and the run would end on it.
+    const bool confirming = m_config.confirmGoal && m_config.useValidator;
     if (run.plan->impossible) {
-        if (confirm) {
+        if (confirming && run.impossibleLooks < kImpossibleLooks) {
             return confirmGoal(run);
         }
-        return End{RunOutcome::Impossible,
-                   run.plan->impossibleReason +
-                       (run.confirmingGoal ? " (a second look agrees)" : std::string())};
+        const std::string agreed =
+            run.impossibleLooks == 0 ? std::string()
+            : run.impossibleLooks == 1
+                ? " (a second look agrees)"
+                : " (" + std::to_string(run.impossibleLooks) + " more looks agree)";
+        return End{RunOutcome::Impossible, run.plan->impossibleReason + agreed};
     }
     if (run.plan->plan.isDone()) {
-        if (confirm) {
+        if (confirming && !run.confirmingGoal) {
             return confirmGoal(run);
         }
         return End{RunOutcome::Success,
@@ -805,9 +816,15 @@ std::optional<TaskLoop::End> TaskLoop::confirmGoal(Run& run) {
     if (auto end = perceive(run)) {
         return end;
     }
-    run.confirmingGoal = true;
+    const bool impossible = run.plan->impossible;
+    const auto was = std::pair(run.confirmingGoal, run.impossibleLooks);
+    if (impossible) {
+        ++run.impossibleLooks;
+    } else {
+        run.confirmingGoal = true;
+    }
     auto end = planAndVerify(run);
-    run.confirmingGoal = false;
+    std::tie(run.confirmingGoal, run.impossibleLooks) = was;
     return end;
 }
 

@@ -220,6 +220,7 @@ private slots:
     void aVerdictThatStaysCannotTellEndsUncertain();
     void theOperatorAnswersWhatTheValidatorCannotTell();
     void aClaimedGoalIsLookedAtTwice();
+    void anImpossibleGoalIsLookedAtThrice();
 };
 
 void TestClosedLoop::successOnTask5() {
@@ -789,6 +790,19 @@ void TestClosedLoop::theOperatorAnswersWhatTheValidatorCannotTell() {
                    again.config);
     const RunResult n = other.run(again.scene.goal);
     QVERIFY(n.history.front().feedback->verdict == Verdict::No);
+}
+
+void TestClosedLoop::anImpossibleGoalIsLookedAtThrice() {
+    // "Nowhere to be seen" may be a detector's miss in two frames running (a plate missed in
+    // both under a poor day's noise ended the run at once): two more looks before the run ends.
+    Rig rig("task2_bread_plate");
+    TaskLoop loop = rig.loop();
+    const RunResult r = loop.run("(On pineapple plate)");
+    QCOMPARE(r.outcome, RunOutcome::Impossible);
+    QVERIFY2(r.message.find("2 more looks agree") != std::string::npos, r.message.c_str());
+    QCOMPARE(r.steps, 0);
+    QCOMPARE(r.perceptionCalls, 3);
+    QCOMPARE(r.plannerCalls, 3);
 }
 
 void TestClosedLoop::aClaimedGoalIsLookedAtTwice() {
