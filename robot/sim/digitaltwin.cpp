@@ -388,6 +388,10 @@ TwinForecast SimulatedTwin::play(const SceneGraph& graph, const PrimitiveRequest
         for (const DoorPanel& d : panels) {
             const std::string name = d.object + "'s door";
             for (const Link& l : kLinks) {
+                // The hand closing a door (or opening it further) touches it by design.
+                if (l.hand && gripperMay.count(d.object)) {
+                    continue;
+                }
                 if (touches(d.box, poses[l.from].translation(), poses[l.to].translation(),
                             l.radius)) {
                     hit(l.name, name, f.path[i].time);
