@@ -417,19 +417,24 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
     // Seen once and not in the very next view: nothing confirms it was there (a detector's
     // box of nothing); a real object is found again when its place shows.
     const bool unconfirmed = t.detections <= 1 && t.lastSeen == m_frame - 1;
+    // Missed by the detector where its place still shows it: kept, or a doubt when nothing
+    // confirmed it.
+    const auto missed = [&](const char* because) {
+        ++t.missesInView;
+        if (unconfirmed) {
+            m_doubts.push_back({t.node, t.support, t.relation, m_frame, 0});
+            return false;
+        }
+        t.keptBecause = because;
+        return true;
+    };
     switch (viewOfPlace(frame, centreOf(t), sizeOf(t))) {
     case PlaceView::Empty:
         // A flat object's few millimetres are lost in the depth's noise: its colour, where it
         // differs from what it lies on, still shows it there (the plate "nowhere to be seen").
         if (sizeOf(t).z() < kFlat && t.node.color != supportColour(t) &&
             colourShowsAt(frame, centreOf(t), sizeOf(t), t.node.color)) {
-            ++t.missesInView;
-            if (unconfirmed) {
-                m_doubts.push_back({t.node, t.support, t.relation, m_frame, 0});
-                return false;
-            }
-            t.keptBecause = "missed by the detector; its colour still shows where it lay";
-            return true;
+            return missed("missed by the detector; its colour still shows where it lay");
         }
         return false; // its place is seen empty: it is gone
     case PlaceView::Hidden:
@@ -439,13 +444,7 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
         t.keptBecause = "its place is out of the camera's view";
         return true;
     case PlaceView::Occupied:
-        ++t.missesInView;
-        if (unconfirmed) {
-            m_doubts.push_back({t.node, t.support, t.relation, m_frame, 0});
-            return false;
-        }
-        t.keptBecause = "missed by the detector; its place still shows something";
-        return true;
+        return missed("missed by the detector; its place still shows something");
     }
     return false;
 }

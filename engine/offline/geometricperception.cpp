@@ -758,7 +758,7 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
     // or boxes a drawer's height apart are two drawers, however near they come out (the middle
     // drawer, seen while the top one is missed, took the top one's id and colour; opened under
     // the open top one, it took the top one's id again, and "the top drawer" named it).
-    const auto handlesAgree = [&](const SceneNode& n, const Seen& s) {
+    const auto atItsLevel = [&](const SceneNode& n, const Seen& s) {
         if (!m_kb.isA(s.category, "slides")) {
             return true;
         }
@@ -772,8 +772,8 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         return (!handle && !n.position) || std::abs(was - is) < 0.04;
     };
     const auto within = [&](double limit) {
-        return [&distance, &handlesAgree, limit](const SceneNode& n, const Seen& s) {
-            return distance(n, s) < limit && handlesAgree(n, s);
+        return [&distance, &atItsLevel, limit](const SceneNode& n, const Seen& s) {
+            return distance(n, s) < limit && atItsLevel(n, s);
         };
     };
     reuse(within(0.05)); // at the same place
@@ -803,12 +803,11 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         return std::abs(n.position->y - c.y()) < 0.04 && std::abs(n.position->z - c.z()) < 0.04 &&
                std::abs(n.position->x - c.x()) < 0.4;
     };
-    reuse([&](const SceneNode& n, const Seen& s) { return slid(n, s) && handlesAgree(n, s); });
+    reuse([&](const SceneNode& n, const Seen& s) { return slid(n, s) && atItsLevel(n, s); });
     reuse([&](const SceneNode& n, const Seen& s) { return sameColour(n, s) && near(n, s); });
     reuse(near);
     // Moved by the robot: its colour follows it.
-    reuse(
-        [&](const SceneNode& n, const Seen& s) { return sameColour(n, s) && handlesAgree(n, s); });
+    reuse([&](const SceneNode& n, const Seen& s) { return sameColour(n, s) && atItsLevel(n, s); });
     // Moved and seen in another light (a colour name is not stable across shading): the one
     // object of its category left unaccounted for is the one id of it left over.
     for (std::size_t i = 0; i < seen.size(); ++i) {
@@ -835,7 +834,7 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         std::vector<std::string> free;
         for (const auto& n : m_previous.nodes) {
             if (n.category == seen[i].category && !taken.count(n.id) && !shutIn(n.id) &&
-                handlesAgree(n, seen[i])) {
+                atItsLevel(n, seen[i])) {
                 free.push_back(n.id);
             }
         }

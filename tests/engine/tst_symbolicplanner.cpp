@@ -18,6 +18,13 @@ SceneNode node(std::string id, std::string category, std::optional<PartState> st
     return {std::move(id), std::move(category), "", {}, state, {}, {}, {}};
 }
 
+/// A node standing at (x, y, z).
+SceneNode nodeAt(std::string id, std::string category, double x, double y, double z) {
+    SceneNode n = node(std::move(id), std::move(category));
+    n.position = Position3{x, y, z};
+    return n;
+}
+
 // Task 5 as perception sees it at the start: two closed drawers, a cup before the blue one.
 SceneGraph drawers() {
     SceneGraph g;
@@ -172,9 +179,7 @@ void TestSymbolicPlanner::twoPlacesNamingOneObjectWaitForTheOther() {
     // one plate: both descriptions name it, so the other is missed. Nothing goes onto the
     // plate before the next frame shows both.
     auto at = [](std::string id, std::string category, double x, double y) {
-        SceneNode n = node(std::move(id), std::move(category));
-        n.position = Position3{x, y, 0.02};
-        return n;
+        return nodeAt(std::move(id), std::move(category), x, y, 0.02);
     };
     SceneGraph g;
     g.nodes = {node("table", "table"), at("plate", "plate", 0.54, 0.22),
@@ -223,9 +228,7 @@ void TestSymbolicPlanner::aGoalByPlaceThatHoldsIsCheckedWhereATwinMayHide() {
     // either: the drawer is opened and looked into (the run ended "impossible: no step brings
     // the goal closer" with the goal met in the true state).
     auto at = [](std::string id, std::string category, double x, double y) {
-        SceneNode n = node(std::move(id), std::move(category));
-        n.position = Position3{x, y, 0.03};
-        return n;
+        return nodeAt(std::move(id), std::move(category), x, y, 0.03);
     };
     SceneGraph g;
     g.nodes = {node("table", "table"), at("plate", "plate", 0.5, 0.2),
