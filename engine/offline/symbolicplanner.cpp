@@ -515,26 +515,47 @@ private:
     bool m_relations;
 };
 
-/// The closed containers to look into again: each holds a doubt (engine/belief.h) without
-/// which the goal holds and with which it would not (the milk seen once in the cabinet, missed
-/// by the next view: "everything that needs refrigeration is in the fridge" holds only if the
-/// milk was a phantom).
+/// Whether the goal would not hold with the doubt's object inside
+/// its container, named `category`.
+bool doubtDecides(const Doubt& d, const std::string& category, const FormalGoal& goal,
+                  const SceneGraph& g, const std::string& held, const KnowledgeBase& kb) {
+    SceneGraph with = g;
+    SceneNode n = d.node;
+    n.category = category;
+    with.nodes.push_back(n);
+    with.edges.push_back({n.id, Relation::Inside, d.support});
+    return !goal.holds(BelievedState(with, held), kb);
+}
+
+} // namespace
+
 std::vector<std::string> lookAgainInto(const std::vector<Doubt>& doubts, const FormalGoal& goal,
                                        const SceneGraph& g, const std::string& held,
                                        const KnowledgeBase& kb) {
     std::vector<std::string> out;
+    std::vector<std::string> movable;
+    for (const std::string& c : kb.categories()) {
+        if (kb.isA(c, "graspable") && !kb.isA(c, "furniture") && !kb.isA(c, "furniture_part")) {
+            movable.push_back(c);
+        }
+    }
     for (const Doubt& d : doubts) {
         const SceneNode* container = g.node(d.support);
         if (d.relation != Relation::Inside || !container || container->state != PartState::Closed ||
             g.contains(d.node.id) || std::find(out.begin(), out.end(), d.support) != out.end()) {
             continue;
         }
-        SceneGraph with = g;
-        with.nodes.push_back(d.node);
-        with.edges.push_back({d.node.id, Relation::Inside, d.support});
         try {
-            if (goal.holds(BelievedState(g, held), kb) &&
-                !goal.holds(BelievedState(with, held), kb)) {
+            if (!goal.holds(BelievedState(g, held), kb)) {
+                continue;
+            }
+            // Seen once and not confirmed, its label is as unsure as its being there: the
+            // milk labelled "cereal box" once decides "everything that needs refrigeration".
+            bool decides = doubtDecides(d, d.node.category, goal, g, held, kb);
+            for (std::size_t i = 0; !decides && i < movable.size(); ++i) {
+                decides = doubtDecides(d, movable[i], goal, g, held, kb);
+            }
+            if (decides) {
                 out.push_back(d.support);
             }
         } catch (const std::exception&) {
@@ -543,8 +564,6 @@ std::vector<std::string> lookAgainInto(const std::vector<Doubt>& doubts, const F
     }
     return out;
 }
-
-} // namespace
 
 SymbolicPlanner::SymbolicPlanner(const KnowledgeBase& kb,
                                  std::map<std::string, FormalGoal> knownGoals,

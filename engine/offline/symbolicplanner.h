@@ -49,6 +49,14 @@ struct SymbolicPlannerOptions {
     unsigned seed = 1;
 };
 
+/// The closed containers to look into again: each holds a doubt (engine/belief.h) without
+/// which the goal holds and with which, under its label or any other a detector may have
+/// confused it with, it would not (the milk seen once in the cabinet, missed by the next view:
+/// "everything that needs refrigeration is in the fridge" holds only if the milk was a phantom).
+std::vector<std::string> lookAgainInto(const std::vector<Doubt>& doubts, const FormalGoal& goal,
+                                       const SceneGraph& g, const std::string& held,
+                                       const KnowledgeBase& kb);
+
 class SymbolicPlanner : public TaskPlanner {
 public:
     /// `knownGoals` maps English goal texts (the scene's own) to formal goals; any other goal

@@ -92,6 +92,7 @@ private slots:
     void whatStandsBeforeACoverIsMovedBeforeItIsLifted();
     void aGoalByPlaceThatHoldsIsCheckedWhereATwinMayHide();
     void aNamedCategoryIsTheOneObjectOfItUnderAnotherId();
+    void aDoubtIsLookedForUnderAnyLabel();
     void aFailedGraspLeavesTheObjectWhereItWas();
     void givesUpOnACycle();
     void remembersWhatItCannotSee();
@@ -256,6 +257,34 @@ void TestSymbolicPlanner::aGoalByPlaceThatHoldsIsCheckedWhereATwinMayHide() {
     QVERIFY2(texts(out.plan.explore).contains("OPEN drawer"),
              qPrintable(texts(out.plan.explore).join("; ") + " | " +
                         QString::fromStdString(out.plan.reasoning)));
+}
+
+void TestSymbolicPlanner::aDoubtIsLookedForUnderAnyLabel() {
+    // The milk in the cabinet labelled "cereal box" once (a detector's confusion) and missed by
+    // every view since: "everything that needs refrigeration is in the fridge" holds as seen,
+    // but not if that once-seen object was the milk it looked like to no one. The cabinet is
+    // looked into again, whatever the label was; a goal no object inside could undo is not.
+    const KnowledgeBase& kb = KnowledgeBase::builtIn();
+    SceneGraph g;
+    g.nodes = {node("table", "table"), node("cabinet", "cabinet", PartState::Closed),
+               node("fridge", "fridge", PartState::Closed)};
+    Doubt d;
+    d.node = node("cereal_box_brown", "cereal_box");
+    d.support = "cabinet";
+    d.relation = Relation::Inside;
+    const FormalGoal cold =
+        FormalGoal::parse("(Forall (?x needs_refrigeration) (In ?x fridge))", &kb);
+    QCOMPARE(lookAgainInto({d}, cold, g, "", kb), std::vector<std::string>{"cabinet"});
+    d.node.category = "milk";
+    QCOMPARE(lookAgainInto({d}, cold, g, "", kb), std::vector<std::string>{"cabinet"});
+    // Open, the cabinet shows what is there: nothing to look into again.
+    g.node("cabinet")->state = PartState::Open;
+    QVERIFY(lookAgainInto({d}, cold, g, "", kb).empty());
+    g.node("cabinet")->state = PartState::Closed;
+    // A goal about one named object that holds: no object in the cabinet can undo it.
+    g.nodes.push_back(node("apple", "apple"));
+    g.edges.push_back({"apple", Relation::Inside, "fridge"});
+    QVERIFY(lookAgainInto({d}, FormalGoal::parse("(In apple fridge)", &kb), g, "", kb).empty());
 }
 
 void TestSymbolicPlanner::aNamedCategoryIsTheOneObjectOfItUnderAnotherId() {
