@@ -3,6 +3,7 @@
 add_library(evlm_engine STATIC
     action.cpp action.h
     belief.cpp belief.h
+    unexplained.cpp unexplained.h
     placespot.cpp placespot.h
     corrections.cpp corrections.h
     feedback.cpp feedback.h

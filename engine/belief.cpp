@@ -3,6 +3,7 @@
 #include "engine/knowledgebase.h"
 #include "engine/offline/surfacecolour.h"
 #include "engine/placespot.h"
+#include "engine/unexplained.h"
 
 #include <opencv2/imgproc.hpp>
 
@@ -843,12 +844,13 @@ void Belief::update(const SceneGraph& graph, const Frame& frame, const std::stri
         }
     }
     reviewDoubts(graph, frame, last);
+    noticeUnexplained(graph, frame);
 }
 
 void Belief::reviewDoubts(const SceneGraph& graph, const Frame& frame,
                           const std::optional<BeliefStep>& last) {
     std::erase_if(m_doubts, [&](Doubt& d) {
-        if (d.since == m_frame) {
+        if (d.since == m_frame || d.unnamed) {
             return false; // dropped by this very frame
         }
         if (m_tracks.count(d.node.id) || !d.node.position) {
@@ -883,6 +885,58 @@ void Belief::reviewDoubts(const SceneGraph& graph, const Frame& frame,
         }
         return true;
     });
+}
+
+void Belief::noticeUnexplained(const SceneGraph& graph, const Frame& frame) {
+    const SceneGraph believed = this->graph();
+    std::set<const Doubt*> matched;
+    std::vector<Doubt> found;
+    for (const auto& c : graph.nodes) {
+        if (c.state != PartState::Open || !m_kb.isA(c.category, "container")) {
+            continue;
+        }
+        for (const Unexplained& u : unexplainedInside(frame, c, believed)) {
+            const auto near = [&](const Doubt& d) {
+                return d.support == c.id && d.node.position &&
+                       std::hypot(d.node.position->x - u.centre.x(),
+                                  d.node.position->y - u.centre.y(),
+                                  d.node.position->z - u.centre.z()) < 0.08;
+            };
+            const auto it = std::find_if(m_doubts.begin(), m_doubts.end(), near);
+            if (it != m_doubts.end()) {
+                matched.insert(&*it); // a doubt seen once under a label, or one seen before
+                if (it->unnamed && it->since != m_frame) {
+                    ++it->looks;
+                }
+                continue;
+            }
+            Doubt d;
+            d.node.id = "unnamed_in_" + c.id + "_" + std::to_string(m_frame) + "_" +
+                        std::to_string(found.size() + 1);
+            d.node.category = "unknown";
+            d.node.position = Position3{u.centre.x(), u.centre.y(), u.centre.z()};
+            d.node.attributes["size"] = pointText({u.size.x(), u.size.y(), u.size.z()});
+            d.support = c.id;
+            d.relation = Relation::Inside;
+            d.since = m_frame;
+            d.unnamed = true;
+            found.push_back(std::move(d));
+        }
+    }
+    // One no longer there, where its open container is in view and nothing stands in front of
+    // it: named by now (its box explains it) or gone.
+    std::erase_if(m_doubts, [&](const Doubt& d) {
+        const SceneNode* c = graph.node(d.support);
+        if (!d.unnamed || d.since == m_frame || matched.count(&d) || !c ||
+            c->state != PartState::Open) {
+            return false;
+        }
+        Track t;
+        t.node = d.node;
+        const PlaceView view = viewOfPlace(frame, centreOf(t), sizeOf(t));
+        return view != PlaceView::Hidden && view != PlaceView::OutOfView;
+    });
+    m_doubts.insert(m_doubts.end(), found.begin(), found.end());
 }
 
 SceneGraph Belief::graph() const {

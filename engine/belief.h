@@ -60,6 +60,11 @@ struct Doubt {
     Relation relation = Relation::On;
     int since = 0; ///< the frame that dropped it
     int looks = 0; ///< later views of its place that showed something and no detection
+    /// No detection ever named it: only the depth inside an open container showed something
+    /// that nothing seen explains (engine/unexplained.h). Its label is "unknown"; it is kept
+    /// until a view of the open container no longer shows it, and `looks` counts the views
+    /// that showed it still unnamed.
+    bool unnamed = false;
 };
 
 /// What a frame's depth says of a place (an object's remembered box).
@@ -166,6 +171,9 @@ private:
     /// objects this frame missed; empty when none holds it.
     std::string heldByMissed(const SceneNode& n, const SceneGraph& graph, Relation& relation) const;
 
+    /// The patches of each open container's inside that nothing seen explains, as unnamed
+    /// doubts: a new one, one more look at one already held, or one settled (see Doubt).
+    void noticeUnexplained(const SceneGraph& graph, const Frame& frame);
     /// Settles the doubts this frame answers (see doubts()).
     void reviewDoubts(const SceneGraph& graph, const Frame& frame,
                       const std::optional<BeliefStep>& last);

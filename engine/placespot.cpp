@@ -218,6 +218,12 @@ Point3 regionPoint(std::string_view region, const Extent& s, double margin) {
     return p;
 }
 
+std::string pointText(const Point3& p) {
+    char buffer[96];
+    std::snprintf(buffer, sizeof buffer, "%.3f %.3f %.3f", p[0], p[1], p[2]);
+    return buffer;
+}
+
 std::optional<Point3> nodeSize(const SceneNode& node) {
     const auto it = node.attributes.find("size");
     if (it == node.attributes.end()) {

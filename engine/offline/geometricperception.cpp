@@ -333,9 +333,7 @@ std::string categoryOf(const std::string& label) {
 constexpr double kSheet = 0.04; ///< m: as thin as a sheet, a mat or a towel, within the noise
 
 std::string format3(const Eigen::Vector3d& v) {
-    char buffer[96];
-    std::snprintf(buffer, sizeof buffer, "%.3f %.3f %.3f", v.x(), v.y(), v.z());
-    return buffer;
+    return pointText({v.x(), v.y(), v.z()});
 }
 
 } // namespace

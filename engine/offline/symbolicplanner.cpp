@@ -515,8 +515,8 @@ private:
     bool m_relations;
 };
 
-/// Whether the goal would not hold with the doubt's object inside
-/// its container, named `category`.
+/// Whether the goal would not hold with the doubt's object inside its container, named
+/// `category`.
 bool doubtDecides(const Doubt& d, const std::string& category, const FormalGoal& goal,
                   const SceneGraph& g, const std::string& held, const KnowledgeBase& kb) {
     SceneGraph with = g;
@@ -527,42 +527,69 @@ bool doubtDecides(const Doubt& d, const std::string& category, const FormalGoal&
     return !goal.holds(BelievedState(with, held), kb);
 }
 
+std::vector<std::string> movableCategories(const KnowledgeBase& kb) {
+    std::vector<std::string> out;
+    for (const std::string& c : kb.categories()) {
+        if (kb.isA(c, "graspable") && !kb.isA(c, "furniture") && !kb.isA(c, "furniture_part")) {
+            out.push_back(c);
+        }
+    }
+    return out;
+}
+
+/// Whether the goal holds as the graph shows it and would not with the doubt's object inside
+/// its container under its label or any other (`movable`).
+bool decidesUnderAnyLabel(const Doubt& d, const FormalGoal& goal, const SceneGraph& g,
+                          const std::string& held, const KnowledgeBase& kb,
+                          const std::vector<std::string>& movable) {
+    try {
+        if (!goal.holds(BelievedState(g, held), kb)) {
+            return false;
+        }
+        // Seen once and not confirmed, its label is as unsure as its being there: the milk
+        // labelled "cereal box" once decides "everything that needs refrigeration".
+        bool decides = doubtDecides(d, d.node.category, goal, g, held, kb);
+        for (std::size_t i = 0; !decides && i < movable.size(); ++i) {
+            decides = doubtDecides(d, movable[i], goal, g, held, kb);
+        }
+        return decides;
+    } catch (const std::exception&) {
+        return false; // a goal the graph cannot decide yet (a description not grounded)
+    }
+}
+
 } // namespace
 
 std::vector<std::string> lookAgainInto(const std::vector<Doubt>& doubts, const FormalGoal& goal,
                                        const SceneGraph& g, const std::string& held,
                                        const KnowledgeBase& kb) {
     std::vector<std::string> out;
-    std::vector<std::string> movable;
-    for (const std::string& c : kb.categories()) {
-        if (kb.isA(c, "graspable") && !kb.isA(c, "furniture") && !kb.isA(c, "furniture_part")) {
-            movable.push_back(c);
-        }
-    }
+    const std::vector<std::string> movable = movableCategories(kb);
     for (const Doubt& d : doubts) {
         const SceneNode* container = g.node(d.support);
         if (d.relation != Relation::Inside || !container || container->state != PartState::Closed ||
-            g.contains(d.node.id) || std::find(out.begin(), out.end(), d.support) != out.end()) {
+            g.contains(d.node.id) || std::find(out.begin(), out.end(), d.support) != out.end() ||
+            (d.unnamed && d.looks >= kUnnamedLooks)) {
             continue;
         }
-        try {
-            if (!goal.holds(BelievedState(g, held), kb)) {
-                continue;
-            }
-            // Seen once and not confirmed, its label is as unsure as its being there: the
-            // milk labelled "cereal box" once decides "everything that needs refrigeration".
-            bool decides = doubtDecides(d, d.node.category, goal, g, held, kb);
-            for (std::size_t i = 0; !decides && i < movable.size(); ++i) {
-                decides = doubtDecides(d, movable[i], goal, g, held, kb);
-            }
-            if (decides) {
-                out.push_back(d.support);
-            }
-        } catch (const std::exception&) {
-            // A goal the graph cannot decide yet (a description not grounded): no doubt counts.
+        if (decidesUnderAnyLabel(d, goal, g, held, kb, movable)) {
+            out.push_back(d.support);
         }
     }
     return out;
+}
+
+std::optional<std::string> unnamedThatDecides(const std::vector<Doubt>& doubts,
+                                              const FormalGoal& goal, const SceneGraph& g,
+                                              const std::string& held, const KnowledgeBase& kb) {
+    const std::vector<std::string> movable = movableCategories(kb);
+    for (const Doubt& d : doubts) {
+        if (d.unnamed && d.looks >= kUnnamedLooks && g.contains(d.support) &&
+            decidesUnderAnyLabel(d, goal, g, held, kb, movable)) {
+            return d.support;
+        }
+    }
+    return std::nullopt;
 }
 
 SymbolicPlanner::SymbolicPlanner(const KnowledgeBase& kb,
@@ -859,6 +886,16 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
     for (const auto& id : m_openedByMe) {
         if (const SceneNode* n = g.node(id); n && n->state == PartState::Open) {
             toClose.push_back(id);
+        }
+    }
+    if (holdsAsSeen && !m_options.singleStage && seeRelations) {
+        if (const auto where = unnamedThatDecides(m_belief.doubts(), goal, g, input.held, m_kb)) {
+            out.impossible = true;
+            out.impossibleReason =
+                "the goal holds as seen, but something inside " + *where +
+                " that the detector does not name (" + std::to_string(kUnnamedLooks + 1) +
+                " views) could undo it: name it in the scene graph or take it out, then run again";
+            return out;
         }
     }
     if (goalHolds) {

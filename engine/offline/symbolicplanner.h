@@ -30,6 +30,9 @@ inline constexpr int kCycleLimit = 3;
 /// An OPEN failing this many times in a row with nothing seen in front of the part makes the
 /// objects just before it suspects (at 50 % injected failures, one OPEN in eight).
 inline constexpr int kSuspectAfter = 3;
+/// Views of an unnamed doubt after the first that showed it still unnamed, after which it is
+/// not looked at again.
+inline constexpr int kUnnamedLooks = 2;
 /// m: a graspable object this tall may hide another behind it from the camera.
 inline constexpr double kOccluderHeight = 0.10;
 
@@ -53,9 +56,17 @@ struct SymbolicPlannerOptions {
 /// which the goal holds and with which, under its label or any other a detector may have
 /// confused it with, it would not (the milk seen once in the cabinet, missed by the next view:
 /// "everything that needs refrigeration is in the fridge" holds only if the milk was a phantom).
+/// An unnamed doubt counts while fewer than kUnnamedLooks later views showed it (see
+/// unnamedThatDecides()).
 std::vector<std::string> lookAgainInto(const std::vector<Doubt>& doubts, const FormalGoal& goal,
                                        const SceneGraph& g, const std::string& held,
                                        const KnowledgeBase& kb);
+/// The container of an unnamed doubt (engine/belief.h) that kUnnamedLooks more views showed
+/// still unnamed, without which the goal holds and with which, named anything, it may not: the
+/// run cannot claim the goal, and no look will tell (the operator must).
+std::optional<std::string> unnamedThatDecides(const std::vector<Doubt>& doubts,
+                                              const FormalGoal& goal, const SceneGraph& g,
+                                              const std::string& held, const KnowledgeBase& kb);
 
 class SymbolicPlanner : public TaskPlanner {
 public:

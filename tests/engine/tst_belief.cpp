@@ -4,6 +4,7 @@
 
 #include "engine/belief.h"
 #include "engine/knowledgebase.h"
+#include "engine/unexplained.h"
 
 #include <QtTest>
 
@@ -126,6 +127,8 @@ private slots:
     void aDrawerNeverRestsOnWhatItHolds();
     void aBoxOfNothingIsNotGraspedForever();
     void anObjectSeenOnceInAContainerIsADoubtUntilALookSettlesIt();
+    void theInsideOfAnOpenContainerShowsWhatNoNodeExplains();
+    void anObjectNoDetectionNamesIsAnUnnamedDoubt();
     void aLabelGivenOnceIsTheObjectSeenThereSinceAndBefore();
     void aRenamedObjectIsNotRememberedTwice();
     void theHeldObjectIsMarkedHeld();
@@ -301,6 +304,87 @@ void TestBelief::anObjectSeenOnceInAContainerIsADoubtUntilALookSettlesIt() {
     c.observe(inDrawer({nodeAt("milk_2", "milk", kApple)}), topDown({kApple}), "");
     QVERIFY(c.doubts().empty());
     QVERIFY(c.graph().contains("milk_2"));
+}
+
+namespace {
+
+SceneNode openDrawer() {
+    SceneNode drawer = nodeAt("drawer_low", "drawer", {{0.05, 0.02, 0.06}, {0.3, 0.3, 0.12}});
+    drawer.state = PartState::Open;
+    return drawer;
+}
+
+/// The open drawer and what the detector named in it, each inside it.
+SceneGraph inOpenDrawer(const SceneNode& drawer, const std::vector<SceneNode>& named) {
+    SceneGraph g;
+    g.nodes.push_back(drawer);
+    for (const SceneNode& n : named) {
+        g.nodes.push_back(n);
+        g.edges.push_back({n.id, Relation::Inside, drawer.id});
+    }
+    return g;
+}
+
+} // namespace
+
+void TestBelief::theInsideOfAnOpenContainerShowsWhatNoNodeExplains() {
+    // The apple in the open drawer, which the detector missed: the depth shows it above the
+    // drawer's floor. Named, its box explains it. A wall seen edge on, a speck, a sheet lying
+    // on the floor and a shelf are no object.
+    const SceneNode drawer = openDrawer();
+    auto patches = unexplainedInside(topDown({kApple}), drawer, inOpenDrawer(drawer, {}));
+    QCOMPARE(patches.size(), std::size_t(1));
+    QVERIFY((patches.front().centre - Eigen::Vector3d(0.05, 0.02, 0.08)).norm() < 0.03);
+    QVERIFY(patches.front().size.x() > 0.05 && patches.front().size.y() > 0.05);
+    QVERIFY(unexplainedInside(topDown({kApple}), drawer,
+                              inOpenDrawer(drawer, {nodeAt("apple", "apple", kApple)}))
+                .empty());
+    const Box wall{{0.05, 0.14, 0.05}, {0.25, 0.008, 0.1}};
+    const Box speck{{-0.05, -0.05, 0.05}, {0.008, 0.008, 0.1}};
+    const Box sheet{{0.05, -0.05, 0.005}, {0.1, 0.1, 0.01}};
+    QVERIFY(
+        unexplainedInside(topDown({wall, speck, sheet}), drawer, inOpenDrawer(drawer, {})).empty());
+    const Box shelf{{0.05, 0.02, 0.06}, {0.24, 0.24, 0.02}};
+    QVERIFY(unexplainedInside(topDown({shelf}), drawer, inOpenDrawer(drawer, {})).empty());
+    // Without a box of its own, a container's inside is nowhere.
+    SceneNode unsized = drawer;
+    unsized.attributes.erase("size");
+    QVERIFY(unexplainedInside(topDown({kApple}), unsized, inOpenDrawer(unsized, {})).empty());
+}
+
+void TestBelief::anObjectNoDetectionNamesIsAnUnnamedDoubt() {
+    // The detector misses the apple in the open drawer in every view: an unnamed doubt inside
+    // the drawer, one more look for each view that still shows it, kept while the drawer is
+    // closed, and settled once a view of the open drawer no longer shows it unexplained.
+    SceneNode drawer = openDrawer();
+    Belief b(KnowledgeBase::builtIn());
+    b.observe(inOpenDrawer(drawer, {}), topDown({kApple}), "");
+    QCOMPARE(b.doubts().size(), std::size_t(1));
+    const Doubt first = b.doubts().front();
+    QVERIFY(first.unnamed);
+    QCOMPARE(first.support, std::string("drawer_low"));
+    QCOMPARE(first.relation, Relation::Inside);
+    QCOMPARE(first.looks, 0);
+    QVERIFY(!b.graph().contains(first.node.id)); // a doubt is not believed
+    b.observe(inOpenDrawer(drawer, {}), topDown({kApple}), "");
+    b.observe(inOpenDrawer(drawer, {}), topDown({kApple}), "");
+    QCOMPARE(b.doubts().size(), std::size_t(1));
+    QCOMPARE(b.doubts().front().looks, 2);
+    drawer.state = PartState::Closed;
+    b.observe(inOpenDrawer(drawer, {}), topDown({}), "");
+    QCOMPARE(b.doubts().size(), std::size_t(1));
+    QCOMPARE(b.doubts().front().looks, 2);
+    // Opened again, the detector names it: the doubt is settled, the apple a track.
+    drawer.state = PartState::Open;
+    b.observe(inOpenDrawer(drawer, {nodeAt("apple", "apple", kApple)}), topDown({kApple}), "");
+    QVERIFY(b.doubts().empty());
+    QVERIFY(b.graph().contains("apple"));
+    // And one whose place the next view shows bare is settled too.
+    Belief c(KnowledgeBase::builtIn());
+    c.observe(inOpenDrawer(drawer, {}), topDown({kApple}), "");
+    QCOMPARE(c.doubts().size(), std::size_t(1));
+    c.observe(inOpenDrawer(drawer, {}), topDown({}), "");
+    QVERIFY(c.doubts().empty());
 }
 
 void TestBelief::aBoxOfNothingIsNotGraspedForever() {

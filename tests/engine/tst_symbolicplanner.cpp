@@ -93,6 +93,7 @@ private slots:
     void aGoalByPlaceThatHoldsIsCheckedWhereATwinMayHide();
     void aNamedCategoryIsTheOneObjectOfItUnderAnotherId();
     void aDoubtIsLookedForUnderAnyLabel();
+    void anUnnamedDoubtIsLookedAtTwiceThenLeftToTheOperator();
     void aFailedGraspLeavesTheObjectWhereItWas();
     void givesUpOnACycle();
     void remembersWhatItCannotSee();
@@ -285,6 +286,35 @@ void TestSymbolicPlanner::aDoubtIsLookedForUnderAnyLabel() {
     g.nodes.push_back(node("apple", "apple"));
     g.edges.push_back({"apple", Relation::Inside, "fridge"});
     QVERIFY(lookAgainInto({d}, FormalGoal::parse("(In apple fridge)", &kb), g, "", kb).empty());
+}
+
+void TestSymbolicPlanner::anUnnamedDoubtIsLookedAtTwiceThenLeftToTheOperator() {
+    // The milk the detector never named, shown only by the depth inside the cabinet: the
+    // cabinet is opened again to look, and after two more views that still show it unnamed the
+    // goal is neither claimed nor looked at again: the operator must say what it is.
+    const KnowledgeBase& kb = KnowledgeBase::builtIn();
+    SceneGraph g;
+    g.nodes = {node("table", "table"), node("cabinet", "cabinet", PartState::Closed),
+               node("fridge", "fridge", PartState::Closed)};
+    Doubt d;
+    d.node = node("unnamed_in_cabinet_4_1", "unknown");
+    d.support = "cabinet";
+    d.relation = Relation::Inside;
+    d.unnamed = true;
+    const FormalGoal cold =
+        FormalGoal::parse("(Forall (?x needs_refrigeration) (In ?x fridge))", &kb);
+    QCOMPARE(lookAgainInto({d}, cold, g, "", kb), std::vector<std::string>{"cabinet"});
+    QVERIFY(!unnamedThatDecides({d}, cold, g, "", kb));
+    d.looks = kUnnamedLooks;
+    QVERIFY(lookAgainInto({d}, cold, g, "", kb).empty());
+    QCOMPARE(unnamedThatDecides({d}, cold, g, "", kb), std::optional<std::string>("cabinet"));
+    // Open or closed: the views have told all they can.
+    g.node("cabinet")->state = PartState::Open;
+    QCOMPARE(unnamedThatDecides({d}, cold, g, "", kb), std::optional<std::string>("cabinet"));
+    // A goal nothing in the cabinet could undo does not wait for it.
+    g.nodes.push_back(node("apple", "apple"));
+    g.edges.push_back({"apple", Relation::Inside, "fridge"});
+    QVERIFY(!unnamedThatDecides({d}, FormalGoal::parse("(In apple fridge)", &kb), g, "", kb));
 }
 
 void TestSymbolicPlanner::aNamedCategoryIsTheOneObjectOfItUnderAnotherId() {
