@@ -9,6 +9,16 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(EVLM_WERROR "Treat compiler warnings as errors (the scripts and CI turn this on)" OFF)
 option(EVLM_BUILD_TESTS "Build the QtTest executables and register them with ctest" ON)
+# Two cores build this project, and some sixty executables link the engine: gold (binutils, so
+# always there) links them in about half the time of the default linker.
+option(EVLM_GOLD "Link with gold when the toolchain has it" ON)
+if(EVLM_GOLD)
+    include(CheckLinkerFlag)
+    check_linker_flag(CXX "-fuse-ld=gold" EVLM_HAVE_GOLD)
+    if(EVLM_HAVE_GOLD)
+        add_link_options(-fuse-ld=gold)
+    endif()
+endif()
 
 if(NOT CMAKE_CXX_COMPILER_LAUNCHER)
     find_program(EVLM_CCACHE ccache)

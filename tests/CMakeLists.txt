@@ -2,7 +2,10 @@
 # QT_QPA_PLATFORM=offscreen, or xcb under Xvfb for the few that need a real window system.
 
 # evlm_add_test(<name> SOURCES ... LIBRARIES ... [PLATFORM offscreen|xcb] [ENVIRONMENT ...]
-#               [THREADED])
+#               [THREADED] [FUNCTIONS f ...])
+# FUNCTIONS registers the executable as <name>.f for each function listed rather than once as
+# <name>: ctest then runs them side by side (for functions that wait on something real, such as
+# an arm moving in real time).
 # THREADED marks a test whose code under test runs on more than one thread (the loop worker, the
 # approval gate, the session writer, a test's HTTP server): the ThreadSanitizer job runs these
 # (`ctest -L threaded`) and builds only them (target evlm_threaded_tests).
@@ -12,7 +15,8 @@ set(EVLM_TEST_TIMEOUT 300 CACHE STRING "Seconds a test may run before ctest stop
 add_custom_target(evlm_threaded_tests)
 
 function(evlm_add_test name)
-    cmake_parse_arguments(ARG "THREADED" "PLATFORM" "SOURCES;LIBRARIES;ENVIRONMENT" ${ARGN})
+    cmake_parse_arguments(ARG "THREADED" "PLATFORM" "SOURCES;LIBRARIES;ENVIRONMENT;FUNCTIONS"
+                          ${ARGN})
     if(NOT ARG_PLATFORM)
         set(ARG_PLATFORM offscreen)
     endif()
@@ -20,12 +24,21 @@ function(evlm_add_test name)
     target_link_libraries(${name} PRIVATE Qt6::Test evlm_warnings ${ARG_LIBRARIES})
     target_compile_definitions(${name} PRIVATE
         EVLM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EVLM_BINARY_DIR="${PROJECT_BINARY_DIR}")
-    add_test(NAME ${name} COMMAND ${name})
-    set_tests_properties(${name} PROPERTIES
+    set(tests)
+    if(ARG_FUNCTIONS)
+        foreach(f IN LISTS ARG_FUNCTIONS)
+            add_test(NAME ${name}.${f} COMMAND ${name} ${f})
+            list(APPEND tests ${name}.${f})
+        endforeach()
+    else()
+        add_test(NAME ${name} COMMAND ${name})
+        set(tests ${name})
+    endif()
+    set_tests_properties(${tests} PROPERTIES
         ENVIRONMENT "QT_QPA_PLATFORM=${ARG_PLATFORM};${ARG_ENVIRONMENT}"
         TIMEOUT ${EVLM_TEST_TIMEOUT})
     if(ARG_THREADED)
-        set_tests_properties(${name} PROPERTIES LABELS threaded)
+        set_tests_properties(${tests} PROPERTIES LABELS threaded)
         add_dependencies(evlm_threaded_tests ${name})
     endif()
 endfunction()

@@ -6,6 +6,19 @@ target_compile_definitions(tst_commandline PRIVATE
 add_dependencies(tst_commandline explorevlm explorevlm-cli)
 target_include_directories(tst_commandline PRIVATE ${PROJECT_SOURCE_DIR})
 
+# The emulated UR driven from the command line: its arm moves in real time, so each function
+# runs beside the others and beside tst_commandline rather than after them.
+evlm_add_test(tst_rehearsal SOURCES tst_rehearsal.cpp commandrun.h
+    FUNCTIONS runDrivesTheEmulatedUrToTheGoal theRehearsalInDetectServersHelpReachesTheGoal)
+target_compile_definitions(tst_rehearsal PRIVATE EVLM_CLI_PATH="$<TARGET_FILE:explorevlm-cli>")
+add_dependencies(tst_rehearsal explorevlm-cli)
+target_include_directories(tst_rehearsal PRIVATE ${PROJECT_SOURCE_DIR})
+# The longest tests first (ctest's own costs are empty on a fresh clone), so that -j2 ends with
+# the short ones rather than waiting on one long one.
+set_tests_properties(tst_rehearsal.theRehearsalInDetectServersHelpReachesTheGoal PROPERTIES COST 200)
+set_tests_properties(tst_rehearsal.runDrivesTheEmulatedUrToTheGoal PROPERTIES COST 120)
+set_tests_properties(tst_commandline PROPERTIES COST 100)
+
 # The console's window and session together, driven as an operator would (Xvfb: a real window
 # system, as the console's GL view needs). Not THREADED: under ThreadSanitizer every hand-over
 # inside Debian's uninstrumented Qt (QString sharing, the D-Bus and thread-pool threads, posted

@@ -2,6 +2,7 @@
 // and the console opening its window under Xvfb with nothing on stderr.
 
 #include "robot/ur/tcp.h"
+#include "tests/app/commandrun.h"
 #include "tests/httpserver.h"
 
 #include <QDir>
@@ -22,32 +23,8 @@
 
 namespace {
 
-struct Run {
-    int exitCode = -1;
-    QString out;
-    QString err;
-};
-
-/// How long a command may take: a minute, five under a sanitizer (scripts/test.sh raises
-/// QtTest's own limit for those builds, which run several times slower).
-int commandTimeoutMs() {
-    return qEnvironmentVariableIsSet("QTEST_FUNCTION_TIMEOUT") ? 300000 : 60000;
-}
-
-Run run(const QString& program, const QStringList& args,
-        const QProcessEnvironment& env = QProcessEnvironment::systemEnvironment()) {
-    QProcess p;
-    p.setProcessEnvironment(env);
-    p.start(program, args);
-    if (!p.waitForFinished(commandTimeoutMs())) {
-        p.kill();
-        p.waitForFinished();
-        return {-1, {}, QStringLiteral("timed out")};
-    }
-    return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1,
-            QString::fromUtf8(p.readAllStandardOutput()),
-            QString::fromUtf8(p.readAllStandardError())};
-}
+using evlm::test::run;
+using evlm::test::Run;
 
 /// One line per event of a recorded session, with what decides the run (event type, steps,
 /// outcomes, verdicts, node ids, relations) and none of what varies between machines (times,
@@ -237,9 +214,7 @@ private slots:
     void benchVlmComparesGraphFormats();
     void consoleOpensUnderXvfbQuietly();
     void urEmulatorServesUntilTerminated();
-    void runDrivesTheEmulatedUrToTheGoal();
     void recordedFramesAndADetectorServerFromTheCommandLine();
-    void theRehearsalInDetectServersHelpReachesTheGoal();
     void camerasAndCalibrateFromTheCommandLine();
     void perceptionNoiseIsRecordedAndMeasured();
     void theValidatorAblationIsThePapers();
@@ -953,38 +928,6 @@ void TestCommandLine::urEmulatorServesUntilTerminated() {
     QVERIFY(QString::fromUtf8(p.readAllStandardOutput()).contains("ur-emulator: stopped"));
 }
 
-void TestCommandLine::runDrivesTheEmulatedUrToTheGoal() {
-    // The whole loop over real sockets: the emulator moves task 2's objects, the runner's
-    // simulated camera sees them through the scene port, the true state judges.
-    QProcess emulator;
-    emulator.start(cli, {"ur-emulator", "--port-offset", "1800", "--scene", "task2_bread_plate"});
-    QVERIFY(emulator.waitForReadyRead(10000));
-    const Run r =
-        run(cli, {"run", "--robot", "ur", "--robot-host", "127.0.0.1", "--robot-port-offset",
-                  "1800", "--robot-power-on", "--robot-speed", "1",
-                  // two processes on a loaded machine: as the driver tests allow
-                  "--robot-silence-limit", "0.5", "--scene", "task2_bread_plate", "--trials", "1"});
-    emulator.terminate();
-    emulator.waitForFinished(10000);
-    QVERIFY2(r.exitCode == 0, qPrintable(r.err + r.out));
-    QVERIFY2(r.out.contains("success 1/1"), qPrintable(r.out));
-    QVERIFY2(r.out.contains("goal reached in the true state"), qPrintable(r.out));
-    QVERIFY2(r.out.contains("failure rate the emulator's"), qPrintable(r.out));
-    // The simulated arm's failure injection is no flag of a UR's: the emulator has its own.
-    const Run injected =
-        run(cli, {"run", "--robot", "ur", "--robot-host", "127.0.0.1", "--robot-port-offset",
-                  "1800", "--failure-rate", "0.5", "--scene", "task2_bread_plate"});
-    QCOMPARE(injected.exitCode, 2);
-    QVERIFY2(injected.err.contains("ur-emulator --failure-rate"), qPrintable(injected.err));
-    // Without an emulator behind the address, the rig says what it could not reach.
-    const Run none = run(cli, {"run", "--robot", "ur", "--robot-host", "127.0.0.1",
-                               "--robot-port-offset", "1900", "--scene", "task2_bread_plate"});
-    QCOMPARE(none.exitCode, 3);
-    QVERIFY2(none.err.contains("cannot connect to the UR at 127.0.0.1") &&
-                 none.err.contains("dashboard"),
-             qPrintable(none.err));
-}
-
 void TestCommandLine::recordedFramesAndADetectorServerFromTheCommandLine() {
     // What render writes is a folder camera's input; detect-server answers it over HTTP.
     QTemporaryDir dir;
@@ -1020,79 +963,6 @@ void TestCommandLine::recordedFramesAndADetectorServerFromTheCommandLine() {
     r = run(cli, {"run", "--scene", "task2_bread_plate", "--camera", "folder"});
     QCOMPARE(r.exitCode, 2);
     QVERIFY2(r.err.contains("--camera-device"), qPrintable(r.err));
-}
-
-void TestCommandLine::theRehearsalInDetectServersHelpReachesTheGoal() {
-    // The three commands detect-server --help prints, as a newcomer types them (S: task 5),
-    // each given only a port offset so that the suite's other emulators keep their ports: the
-    // emulated UR, the detection server following it, and a run over the driver whose camera
-    // sees the arm where the UR's joints say, as does the server's render.
-    const Run help = run(cli, {"detect-server", "--help"});
-    QCOMPARE(help.exitCode, 0);
-    QStringList commands;
-    for (const QString& line : help.out.split(QLatin1Char('\n'))) {
-        const QString t = line.trimmed();
-        if (t.startsWith(QStringLiteral("explorevlm-cli "))) {
-            QString c = t.mid(15);
-            if (c.endsWith(QLatin1Char('&'))) {
-                c.chop(1);
-            }
-            commands << c.replace(QStringLiteral("--scene S"),
-                                  QStringLiteral("--scene task5_fruit_drawer"));
-        }
-    }
-    QCOMPARE(commands.size(), 3);
-    auto argsOf = [](const QString& c) {
-        return c.split(QLatin1Char(' '), Qt::SkipEmptyParts);
-    };
-    QStringList emulatorArgs = argsOf(commands[0]);
-    QStringList serverArgs = argsOf(commands[1]);
-    QStringList runArgs = argsOf(commands[2]);
-    QCOMPARE(emulatorArgs.first(), QStringLiteral("ur-emulator"));
-    QCOMPARE(serverArgs.first(), QStringLiteral("detect-server"));
-    QCOMPARE(runArgs.first(), QStringLiteral("run"));
-    const QString offset = QStringLiteral("2100");
-    emulatorArgs << QStringLiteral("--port-offset") << offset;
-    // The server's own port is 8600 in the help: a free one here.
-    const qsizetype port = serverArgs.indexOf(QStringLiteral("--port"));
-    QVERIFY(port > 0 && port + 1 < serverArgs.size());
-    serverArgs[port + 1] = QStringLiteral("0");
-    serverArgs << QStringLiteral("--port-offset") << offset;
-    QProcess emulator;
-    emulator.start(cli, emulatorArgs);
-    QVERIFY(emulator.waitForReadyRead(10000));
-    QProcess server;
-    server.start(cli, serverArgs);
-    QVERIFY2(server.waitForReadyRead(20000), qPrintable(server.readAllStandardError()));
-    const QString banner = QString::fromUtf8(server.readLine());
-    const qsizetype at = banner.indexOf(QStringLiteral("http://"));
-    QVERIFY2(at >= 0, qPrintable(banner));
-    const QString url = banner.mid(at).section(QLatin1Char(','), 0, 0).trimmed();
-    const qsizetype detector = runArgs.indexOf(QStringLiteral("--detector"));
-    QVERIFY(detector > 0 && detector + 1 < runArgs.size());
-    runArgs[detector + 1] = url;
-    runArgs << QStringLiteral("--robot-port-offset") << offset << QStringLiteral("--robot-speed")
-            << QStringLiteral("1") << QStringLiteral("--robot-silence-limit")
-            << QStringLiteral("0.5");
-    QProcess p;
-    p.start(cli, runArgs);
-    const bool finished = p.waitForFinished(240000);
-    if (!finished) {
-        p.kill();
-        p.waitForFinished();
-    }
-    const QString out = QString::fromUtf8(p.readAllStandardOutput());
-    const QString err = QString::fromUtf8(p.readAllStandardError());
-    server.terminate();
-    server.waitForFinished(10000);
-    emulator.terminate();
-    emulator.waitForFinished(10000);
-    QVERIFY2(finished, qPrintable(out + err));
-    QVERIFY2(!out.contains(QStringLiteral("HTTP 409")), qPrintable(out + err));
-    QVERIFY2(out.contains(QStringLiteral("success 1/1")), qPrintable(out + err));
-    QVERIFY2(out.contains(QStringLiteral("goal reached in the true state")), qPrintable(out));
-    QVERIFY2(QString::fromUtf8(server.readAllStandardOutput()).contains(QStringLiteral("stopped")),
-             "the server did not end cleanly");
 }
 
 void TestCommandLine::camerasAndCalibrateFromTheCommandLine() {
