@@ -895,7 +895,7 @@ void Belief::noticeUnexplained(const SceneGraph& graph, const Frame& frame) {
         if (c.state != PartState::Open || !m_kb.isA(c.category, "container")) {
             continue;
         }
-        for (const Unexplained& u : unexplainedInside(frame, c, believed)) {
+        for (const Unexplained& u : unexplainedInside(frame, c, believed, m_kb)) {
             const auto near = [&](const Doubt& d) {
                 return d.support == c.id && d.node.position &&
                        std::hypot(d.node.position->x - u.centre.x(),

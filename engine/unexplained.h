@@ -14,6 +14,8 @@
 
 namespace evlm {
 
+class KnowledgeBase;
+
 /// One patch of an inside that no node explains.
 struct Unexplained {
     Eigen::Vector3d centre = Eigen::Vector3d::Zero(); ///< of its points, base frame (m)
@@ -23,9 +25,13 @@ struct Unexplained {
 
 /// The patches inside `container` (an open drawer, cabinet or fridge of `graph`) that rise at
 /// least 3 cm above its floor, stand 2 cm clear of its walls and 2.5 cm clear of every other
-/// node's box, and cover as much of the image as a 3 cm object would at their distance. None
-/// for a container without a box, out of view, or a frame without depth.
+/// node's box, and cover as much of the image as a 3 cm object would at their distance. A node
+/// with a position and no size (an operator's correction) counts as a 10 cm box. None for a
+/// container without a box, out of view, or a frame without depth, and none while a node the
+/// graph puts inside it has no position (it may be what shows).
+/// A hinged container whose box took its open door in (no "door" attribute: perception did
+/// not see the panel apart) shows that panel from its front inward: that is no patch.
 std::vector<Unexplained> unexplainedInside(const Frame& frame, const SceneNode& container,
-                                           const SceneGraph& graph);
+                                           const SceneGraph& graph, const KnowledgeBase& kb);
 
 } // namespace evlm

@@ -267,6 +267,20 @@ std::pair<Frame, std::vector<Detection>> syntheticFrame(int n) {
     return {f, out};
 }
 
+/// The graph with an open drawer around the near half of the table's objects: the belief then
+/// also looks through the depth of that drawer's inside for what no node explains
+/// (engine/unexplained.h), its costliest pass.
+SceneGraph withOpenDrawer(SceneGraph g) {
+    SceneNode drawer;
+    drawer.id = "drawer_bench";
+    drawer.category = "drawer";
+    drawer.state = PartState::Open;
+    drawer.position = Position3{0.6, -0.3, 0.05};
+    drawer.attributes["size"] = "0.600 0.600 0.120";
+    g.nodes.push_back(std::move(drawer));
+    return g;
+}
+
 } // namespace
 
 int runBenchEngine(const QStringList& arguments) {
@@ -275,7 +289,8 @@ int runBenchEngine(const QStringList& arguments) {
     parser.setApplicationDescription(QStringLiteral(
         "Measures the engine's own work per loop iteration, without rendering or motion: offline "
         "perception of a frame, the belief's update (engine/belief.h: every track checked against "
-        "the frame's depth), one planner call (its own belief included), the plan verifier and "
+        "the frame's depth, and an open drawer's inside over half the objects looked through), "
+        "one planner call (its own belief included), the plan verifier and "
         "one validator call, for synthetic scenes of 30 and 300 objects."));
     const QCommandLineOption iterations(QStringLiteral("iterations"),
                                         QStringLiteral("Iterations per size (default 20)."),
@@ -308,7 +323,7 @@ int runBenchEngine(const QStringList& arguments) {
             const SceneGraph g = perception.perceive(frame, detections, "goal");
             const double a = msSince(t0);
             const auto tb = std::chrono::steady_clock::now();
-            belief.observe(g, frame, "");
+            belief.observe(withOpenDrawer(g), frame, "");
             const SceneGraph believed = belief.graph();
             const double e = msSince(tb);
             const auto t1 = std::chrono::steady_clock::now();

@@ -332,24 +332,56 @@ void TestBelief::theInsideOfAnOpenContainerShowsWhatNoNodeExplains() {
     // drawer's floor. Named, its box explains it. A wall seen edge on, a speck, a sheet lying
     // on the floor and a shelf are no object.
     const SceneNode drawer = openDrawer();
-    auto patches = unexplainedInside(topDown({kApple}), drawer, inOpenDrawer(drawer, {}));
+    auto patches = unexplainedInside(topDown({kApple}), drawer, inOpenDrawer(drawer, {}),
+                                     KnowledgeBase::builtIn());
     QCOMPARE(patches.size(), std::size_t(1));
     QVERIFY((patches.front().centre - Eigen::Vector3d(0.05, 0.02, 0.08)).norm() < 0.03);
     QVERIFY(patches.front().size.x() > 0.05 && patches.front().size.y() > 0.05);
     QVERIFY(unexplainedInside(topDown({kApple}), drawer,
-                              inOpenDrawer(drawer, {nodeAt("apple", "apple", kApple)}))
+                              inOpenDrawer(drawer, {nodeAt("apple", "apple", kApple)}),
+                              KnowledgeBase::builtIn())
                 .empty());
     const Box wall{{0.05, 0.14, 0.05}, {0.25, 0.008, 0.1}};
     const Box speck{{-0.05, -0.05, 0.05}, {0.008, 0.008, 0.1}};
     const Box sheet{{0.05, -0.05, 0.005}, {0.1, 0.1, 0.01}};
-    QVERIFY(
-        unexplainedInside(topDown({wall, speck, sheet}), drawer, inOpenDrawer(drawer, {})).empty());
+    QVERIFY(unexplainedInside(topDown({wall, speck, sheet}), drawer, inOpenDrawer(drawer, {}),
+                              KnowledgeBase::builtIn())
+                .empty());
     const Box shelf{{0.05, 0.02, 0.06}, {0.24, 0.24, 0.02}};
-    QVERIFY(unexplainedInside(topDown({shelf}), drawer, inOpenDrawer(drawer, {})).empty());
+    QVERIFY(unexplainedInside(topDown({shelf}), drawer, inOpenDrawer(drawer, {}),
+                              KnowledgeBase::builtIn())
+                .empty());
+    // Corrected by the operator without a size: its position still explains what is around it.
+    // Put inside by the operator with no position at all: it may be what shows.
+    SceneNode unsizedApple = nodeAt("apple", "apple", kApple);
+    unsizedApple.attributes.erase("size");
+    QVERIFY(unexplainedInside(topDown({kApple}), drawer, inOpenDrawer(drawer, {unsizedApple}),
+                              KnowledgeBase::builtIn())
+                .empty());
+    unsizedApple.position.reset();
+    QVERIFY(unexplainedInside(topDown({kApple}), drawer, inOpenDrawer(drawer, {unsizedApple}),
+                              KnowledgeBase::builtIn())
+                .empty());
+    // A cabinet whose box took its open door in (perception did not see the panel apart): the
+    // panel, from the front inward, is no object; in a drawer's box the same would be one.
+    SceneNode cabinet = nodeAt("cabinet", "cabinet", {{0.05, 0.02, 0.1}, {0.3, 0.3, 0.2}});
+    cabinet.state = PartState::Open;
+    const Box panel{{-0.03, -0.09, 0.08}, {0.12, 0.04, 0.14}};
+    QVERIFY(unexplainedInside(topDown({panel}), cabinet, inOpenDrawer(cabinet, {}),
+                              KnowledgeBase::builtIn())
+                .empty());
+    SceneNode wide = cabinet;
+    wide.category = "drawer";
+    QCOMPARE(
+        unexplainedInside(topDown({panel}), wide, inOpenDrawer(wide, {}), KnowledgeBase::builtIn())
+            .size(),
+        std::size_t(1));
     // Without a box of its own, a container's inside is nowhere.
     SceneNode unsized = drawer;
     unsized.attributes.erase("size");
-    QVERIFY(unexplainedInside(topDown({kApple}), unsized, inOpenDrawer(unsized, {})).empty());
+    QVERIFY(unexplainedInside(topDown({kApple}), unsized, inOpenDrawer(unsized, {}),
+                              KnowledgeBase::builtIn())
+                .empty());
 }
 
 void TestBelief::anObjectNoDetectionNamesIsAnUnnamedDoubt() {
