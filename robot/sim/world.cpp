@@ -149,6 +149,11 @@ Eigen::AlignedBox3d World::closedBox(const Object& o) const {
     return boxAt(closed, bottomCentre(closed, 0));
 }
 
+bool World::limitsHeight(std::string_view id) const {
+    const Object& o = get(id);
+    return o.isOpenable() || !m_kb->isA(o.category, "open_top");
+}
+
 Eigen::AlignedBox3d World::interior(std::string_view id) const {
     const Object& o = get(id);
     const Eigen::AlignedBox3d outer = box(id);
@@ -332,7 +337,7 @@ std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::K
     Eigen::AlignedBox3d region;
     if (kind == Placement::Kind::In) {
         region = interior(parent);
-        if (o.size.z() > region.sizes().z() + kEpsilon) {
+        if (limitsHeight(parent) && o.size.z() > region.sizes().z() + kEpsilon) {
             return std::nullopt;
         }
     } else {
@@ -454,7 +459,8 @@ std::vector<std::string> World::problems() const {
                           metres(p.offset.x()) + ", " + metres(p.offset.y()) +
                           "] reaches past the edge");
         }
-        if (p.kind == Placement::Kind::In && b.max().z() > region.max().z() + kEpsilon) {
+        if (p.kind == Placement::Kind::In && limitsHeight(p.parent) &&
+            b.max().z() > region.max().z() + kEpsilon) {
             out.push_back(o.id + " does not fit in " + p.parent + ": it is " + metres(o.size.z()) +
                           " tall and the inside is " + metres(region.sizes().z()) + " high");
         }

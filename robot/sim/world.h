@@ -68,6 +68,10 @@ public:
     /// The axis-aligned box an object occupies now (a covering towel drapes over what it
     /// covers; a held object hangs below the gripper).
     Eigen::AlignedBox3d box(std::string_view id) const;
+    /// Whether a container limits how tall what it holds may stand: all but the open-topped that
+    /// do not close (a basket, a carton, a caddy hold what sticks out above their rim; a drawer,
+    /// a cabinet, a box with a lid, a rack's slots do not).
+    bool limitsHeight(std::string_view id) const;
     /// Where a container's contents go: its inside, moved with the drawer when it slides.
     Eigen::AlignedBox3d interior(std::string_view id) const;
     /// A drawer's or a door's handle as it is now: a bar standing out of the front (a drawer's

@@ -84,6 +84,7 @@ private slots:
     void exploreHidesTheMovedObject();
     void refusalsNameTheProblemAndTheLine_data();
     void refusalsNameTheProblemAndTheLine();
+    void anOpenBasketHoldsWhatSticksOutOfIt();
     void typeTableErrorsNameTheField();
     void garbageIsRefusedNeverThrownOtherwise();
 };
@@ -223,8 +224,8 @@ void TestBddl::refusalsNameTheProblemAndTheLine_data() {
                                                             "gizmo_1 - flux_capacitor"))
                           << "t.bddl:8: the type \"flux_capacitor\" names no category";
     QTest::newRow("too tall") << QString::fromStdString(
-                                     problem("(In wine_bottle_1 basket_1)",
-                                             "wine_bottle_1 - wine_bottle basket_1 - basket"))
+                                     problem("(In wine_bottle_1 wine_rack_1)",
+                                             "wine_bottle_1 - wine_bottle wine_rack_1 - wine_rack"))
                               << "the simulator keeps objects upright";
     QTest::newRow("already reached")
         << QString::fromStdString(problem("(Not (On akita_black_bowl_1 plate_1))"))
@@ -257,6 +258,14 @@ void TestBddl::refusalsNameTheProblemAndTheLine() {
     QFETCH(QString, expected);
     const std::string message = refusal(text.toStdString());
     QVERIFY2(contains(message, expected.toStdString()), message.c_str());
+}
+
+void TestBddl::anOpenBasketHoldsWhatSticksOutOfIt() {
+    // Refused before with "the simulator keeps objects upright": only what closes, or a rack's
+    // slots, limit how tall its contents stand.
+    const std::string basket = refusal(
+        problem("(In wine_bottle_1 basket_1)", "wine_bottle_1 - wine_bottle basket_1 - basket"));
+    QVERIFY2(basket.empty(), basket.c_str());
 }
 
 void TestBddl::typeTableErrorsNameTheField() {

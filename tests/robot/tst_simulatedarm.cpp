@@ -5,7 +5,10 @@
 
 #include <QTest>
 
+#include <nlohmann/json.hpp>
+
 #include <chrono>
+#include <fstream>
 #include <thread>
 
 using namespace evlm;
@@ -45,6 +48,7 @@ private slots:
     void trajectoryIsContinuous();
     void resolvesByPosition();
     void placesWhatItHolds();
+    void anOpenContainerHoldsWhatSticksOutOfIt();
     void placesOnTopsAndAtSpots();
     void placesWhereItReachesOnAFarSurface();
 };
@@ -422,6 +426,35 @@ void TestSimulatedArm::placesWhatItHolds() {
              other.message.c_str());
     QVERIFY(a.state().joints == joints);
     QCOMPARE(s.world.held(), std::string("eggplant"));
+}
+
+// A carton, a basket, a caddy hold what sticks out above their rim; only what closes (a drawer,
+// a cabinet, a fridge) limits how tall its contents stand.
+void TestSimulatedArm::anOpenContainerHoldsWhatSticksOutOfIt() {
+    std::ifstream in(resourceDir() + "/scenes/task1_carton_towel.json");
+    nlohmann::json j = nlohmann::json::parse(in);
+    for (auto& o : j["objects"]) {
+        if (o["id"] == "carton") {
+            o["size"] = {0.3, 0.3, 0.06}; // lower than the 8 cm apple
+        }
+    }
+    Scene s = sim::parseScene(j, "low carton", KnowledgeBase::builtIn());
+    SimulatedArm a(s.world, arm());
+    QCOMPARE(a.execute(parseAction("GRASP apple")).outcome, PrimitiveOutcome::Succeeded);
+    const auto r = a.execute(parseAction("PLACE apple in carton"));
+    QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+    QVERIFY(s.world.isIn("apple", "carton"));
+    QVERIFY(s.world.box("apple").max().z() > s.world.box("carton").max().z());
+    // A scene may start with it there, too.
+    for (auto& o : j["objects"]) {
+        if (o["id"] == "apple") {
+            o["in"] = "carton";
+            o["at"] = {0.0, 0.0};
+            o.erase("on");
+        }
+    }
+    const Scene started = sim::parseScene(j, "apple in the low carton", KnowledgeBase::builtIn());
+    QVERIFY(started.world.isIn("apple", "carton"));
 }
 
 QTEST_GUILESS_MAIN(TestSimulatedArm)
