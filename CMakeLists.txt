@@ -10,7 +10,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(EVLM_WERROR "Treat compiler warnings as errors (the scripts and CI turn this on)" OFF)
 option(EVLM_BUILD_TESTS "Build the QtTest executables and register them with ctest" ON)
 # Two cores build this project, and some sixty executables link the engine: gold (binutils, so
-# always there) links them in about half the time of the default linker.
+# always there) links them in about half the time of the default linker. With clang's
+# AddressSanitizer gold warns "Cannot export local symbol '__asan_...'" for the runtime's own
+# hidden symbols: harmless (reports, leaks and libFuzzer work as with the default linker).
 option(EVLM_GOLD "Link with gold when the toolchain has it" ON)
 if(EVLM_GOLD)
     include(CheckLinkerFlag)

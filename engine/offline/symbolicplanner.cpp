@@ -689,14 +689,9 @@ void SymbolicPlanner::remember(const PlannerInput& input) {
     }
     // A cover that lies flat hides nothing (any more).
     for (const auto& n : g.nodes) {
-        auto size = n.attributes.find("size");
-        if (m_kb.isA(n.category, "cover") && size != n.attributes.end()) {
-            std::istringstream in(size->second);
-            double x = 0, y = 0, z = 0;
-            in >> x >> y >> z;
-            if (z < 0.03) {
-                m_explored.insert(n.id);
-            }
+        if (const auto size = nodeSize(n);
+            m_kb.isA(n.category, "cover") && size && (*size)[2] < 0.03) {
+            m_explored.insert(n.id);
         }
     }
     if (m_options.objectListOnly && input.feedback && input.lastStep &&
@@ -926,15 +921,12 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
     if (!m_options.singleStage && seeRelations &&
         (!probe.missingNamed.empty() || probe.usedPlaceholder)) {
         for (const auto& n : g.nodes) {
-            auto size = n.attributes.find("size");
-            if (m_explored.count(n.id) || n.id == input.held || size == n.attributes.end() ||
+            const auto size = nodeSize(n);
+            if (m_explored.count(n.id) || n.id == input.held || !size ||
                 !m_kb.isA(n.category, "graspable") || m_kb.isA(n.category, "cover")) {
                 continue;
             }
-            std::istringstream in(size->second);
-            double x = 0, y = 0, z = 0;
-            in >> x >> y >> z;
-            if (z >= kOccluderHeight) {
+            if ((*size)[2] >= kOccluderHeight) {
                 unexplored.push_back(n.id);
             }
         }
