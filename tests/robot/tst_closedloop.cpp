@@ -164,6 +164,24 @@ private:
     int m_framesInside = 0;
 };
 
+/// A detector that never finds one kind of object: the milk in the cabinet's shadow, which
+/// GroundedSAM2 may miss in every view.
+class NeverFinds : public Detector {
+public:
+    NeverFinds(Detector& inner, std::string label)
+        : m_inner(inner)
+        , m_label(std::move(label)) {}
+    std::vector<Detection> detect(const Frame& frame) override {
+        std::vector<Detection> out = m_inner.detect(frame);
+        std::erase_if(out, [&](const Detection& d) { return d.label == m_label; });
+        return out;
+    }
+
+private:
+    Detector& m_inner;
+    std::string m_label;
+};
+
 /// A validator that never can tell (a VLM that keeps saying the view is blocked).
 class NeverSure : public ExecutionValidator {
 public:
@@ -217,6 +235,7 @@ private slots:
     void aKeptPlanStillPassesTheVerifierBeforeEachStep();
     void anOperatorsUnsafeStepIsRefused();
     void whatItPutAwayIsNotForgottenWhenTheDetectorMissesIt();
+    void whatNoDetectionNamesIsNeverClaimedAway();
     void aVerdictThatStaysCannotTellEndsUncertain();
     void theOperatorAnswersWhatTheValidatorCannotTell();
     void aClaimedGoalIsLookedAtTwice();
@@ -732,6 +751,33 @@ void TestClosedLoop::whatItPutAwayIsNotForgottenWhenTheDetectorMissesIt() {
                                     in.graph.hasRelation("apple", Relation::Inside, "carton"));
     }
     QVERIFY(remembered);
+}
+
+void TestClosedLoop::whatNoDetectionNamesIsNeverClaimedAway() {
+    // Task 4 with a detector that never finds the milk: "everything that needs refrigeration is
+    // in the fridge" holds as seen (a false success before). The depth inside the open cabinet
+    // shows something nothing seen explains: the cabinet is looked into again, and the run ends
+    // without claiming the goal, naming the cabinet and what the operator can do.
+    SimulatedArmOptions arm;
+    arm.graspFailureRate = arm.openFailureRate = 0.0;
+    Rig rig("task4_refrigerate", arm);
+    NeverFinds detector(rig.detector, detectorLabel("milk"));
+    TaskLoop loop({&rig.camera, &detector, &rig.perception, &rig.recording, &rig.validator,
+                   &rig.robot, nullptr,
+                   [&rig] {
+                       return rig.planner.believedGraph();
+                   }},
+                  rig.config);
+    const RunResult r = loop.run(rig.scene.goal);
+    QCOMPARE(r.outcome, RunOutcome::Impossible);
+    QVERIFY2(r.message.find("something inside cabinet that the detector does not name") !=
+                 std::string::npos,
+             r.message.c_str());
+    QVERIFY(!rig.scene.goalReached());
+    // The detector's own label for the milk was never seen: the planner saw no milk at all.
+    for (const auto& in : rig.recording.inputs) {
+        QVERIFY(!in.graph.contains("milk"));
+    }
 }
 
 void TestClosedLoop::aVerdictThatStaysCannotTellEndsUncertain() {
