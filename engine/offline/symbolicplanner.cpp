@@ -777,6 +777,48 @@ PlannerOutput SymbolicPlanner::plan(const PlannerInput& input) {
     return out;
 }
 
+std::vector<std::string> SymbolicPlanner::unexploredPlaces(const SceneGraph& g,
+                                                           const FormalGoal& goal,
+                                                           const std::string& held) const {
+    const bool seeRelations = !m_options.objectListOnly;
+    std::vector<std::string> out;
+    for (const auto& n : g.nodes) {
+        if (m_explored.count(n.id)) {
+            continue;
+        }
+        const bool closedContainer = m_kb.isA(n.category, "container") &&
+                                     m_kb.isA(n.category, "openable") &&
+                                     (n.state == PartState::Closed || !seeRelations);
+        if (closedContainer || m_kb.isA(n.category, "cover")) {
+            out.push_back(n.id);
+        }
+    }
+    if (!m_options.singleStage && seeRelations) {
+        for (const std::string& id : lookAgainInto(m_belief.doubts(), goal, g, held, m_kb)) {
+            if (std::find(out.begin(), out.end(), id) == out.end()) {
+                out.push_back(id);
+            }
+        }
+    }
+    return out;
+}
+
+std::optional<PlannerOutput> SymbolicPlanner::undecidedByTheUnnamed(const SceneGraph& g,
+                                                                    const FormalGoal& goal,
+                                                                    const std::string& held) const {
+    const auto where = unnamedThatDecides(m_belief.doubts(), goal, g, held, m_kb);
+    if (!where) {
+        return std::nullopt;
+    }
+    PlannerOutput out;
+    out.impossible = true;
+    out.impossibleReason =
+        "the goal holds as seen, but something inside " + *where +
+        " that the detector does not name (" + std::to_string(kUnnamedLooks + 1) +
+        " views) could undo it: name it in the scene graph or take it out, then run again";
+    return out;
+}
+
 PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
     FormalGoal goal = resolveGoal(input.goal);
     remember(input);
@@ -847,28 +889,7 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
     const std::string here = signature(g, input.held);
     const bool seeRelations = !m_options.objectListOnly;
 
-    // What could still hide something: closed containers and draped covers not yet explored.
-    std::vector<std::string> unexplored;
-    for (const auto& n : g.nodes) {
-        if (m_explored.count(n.id)) {
-            continue;
-        }
-        const bool closedContainer = m_kb.isA(n.category, "container") &&
-                                     m_kb.isA(n.category, "openable") &&
-                                     (n.state == PartState::Closed || !seeRelations);
-        const bool cover = m_kb.isA(n.category, "cover");
-        if (closedContainer || cover) {
-            unexplored.push_back(n.id);
-        }
-    }
-
-    if (!m_options.singleStage && seeRelations) {
-        for (const std::string& id : lookAgainInto(m_belief.doubts(), goal, g, input.held, m_kb)) {
-            if (std::find(unexplored.begin(), unexplored.end(), id) == unexplored.end()) {
-                unexplored.push_back(id);
-            }
-        }
-    }
+    std::vector<std::string> unexplored = unexploredPlaces(g, goal, input.held);
     // A goal over every object of a kind ("everything that needs refrigeration") holds
     // vacuously while such objects may hide in unexplored places: not done until explored.
     // So does one with a description by place: the one meant may hide there.
@@ -884,13 +905,8 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
         }
     }
     if (holdsAsSeen && !m_options.singleStage && seeRelations) {
-        if (const auto where = unnamedThatDecides(m_belief.doubts(), goal, g, input.held, m_kb)) {
-            out.impossible = true;
-            out.impossibleReason =
-                "the goal holds as seen, but something inside " + *where +
-                " that the detector does not name (" + std::to_string(kUnnamedLooks + 1) +
-                " views) could undo it: name it in the scene graph or take it out, then run again";
-            return out;
+        if (auto undecided = undecidedByTheUnnamed(g, goal, input.held)) {
+            return *undecided;
         }
     }
     if (goalHolds) {

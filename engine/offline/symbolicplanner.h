@@ -91,6 +91,14 @@ private:
     /// The plan for the input, without the note on descriptions grounded anew.
     PlannerOutput decide(const PlannerInput& input);
     void remember(const PlannerInput& input);
+    /// What could still hide something: closed containers and draped covers not yet explored,
+    /// and closed containers holding a doubt that could undo the goal (lookAgainInto()).
+    std::vector<std::string> unexploredPlaces(const SceneGraph& g, const FormalGoal& goal,
+                                              const std::string& held) const;
+    /// A goal that holds as seen but that an unnamed doubt looked at enough could undo: the
+    /// run ends without claiming it (unnamedThatDecides()); nullopt otherwise.
+    std::optional<PlannerOutput> undecidedByTheUnnamed(const SceneGraph& g, const FormalGoal& goal,
+                                                       const std::string& held) const;
     /// The believed state in one line: what rests on or in what, what stands in front of what,
     /// what is open, what is held and what has been explored. Two steps that lead back to the
     /// same line went round a cycle.
