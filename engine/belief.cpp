@@ -88,6 +88,45 @@ std::string_view nameOf(PlaceView view) {
     return "out_of_view";
 }
 
+cv::Rect imageFootprint(const Frame& frame, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+    const CameraIntrinsics& k = frame.intrinsics;
+    if (k.fx <= 0 || k.fy <= 0 || frame.depth.empty()) {
+        return {};
+    }
+    // The corners' projections.
+    const Eigen::Isometry3d baseToCamera = frame.cameraToBase.inverse();
+    double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+    for (int c = 0; c < 8; ++c) {
+        const Eigen::Vector3d p((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(),
+                                (c & 4) ? hi.z() : lo.z());
+        const Eigen::Vector3d q = baseToCamera * p;
+        if (q.z() <= 0.05) {
+            return {}; // behind the camera or too near it
+        }
+        const double u = k.fx * q.x() / q.z() + k.cx;
+        const double v = k.fy * q.y() / q.z() + k.cy;
+        u0 = std::min(u0, u), u1 = std::max(u1, u);
+        v0 = std::min(v0, v), v1 = std::max(v1, v);
+    }
+    const int cols = frame.depth.cols;
+    const int rows = frame.depth.rows;
+    if (!std::isfinite(u0) || !std::isfinite(u1) || !std::isfinite(v0) || !std::isfinite(v1)) {
+        return {};
+    }
+    // Clamped while still doubles: a far node's corners may project anywhere.
+    auto clampTo = [](double x, int hi) {
+        return static_cast<int>(std::clamp(x, -1.0, static_cast<double>(hi) + 1.0));
+    };
+    const int ua = std::max(0, clampTo(std::floor(u0), cols));
+    const int ub = std::min(cols - 1, clampTo(std::ceil(u1), cols));
+    const int va = std::max(0, clampTo(std::floor(v0), rows));
+    const int vb = std::min(rows - 1, clampTo(std::ceil(v1), rows));
+    if (ua > ub || va > vb) {
+        return {};
+    }
+    return {ua, va, ub - ua + 1, vb - va + 1};
+}
+
 PlaceView viewOfPlace(const Frame& frame, const Eigen::Vector3d& centre,
                       const Eigen::Vector3d& size) {
     const CameraIntrinsics& k = frame.intrinsics;
@@ -105,37 +144,14 @@ PlaceView viewOfPlace(const Frame& frame, const Eigen::Vector3d& centre,
         lo[a] += in;
         hi[a] -= in;
     }
-    // Its footprint in the image: the corners' projections.
-    const Eigen::Isometry3d baseToCamera = frame.cameraToBase.inverse();
-    double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
-    for (int c = 0; c < 8; ++c) {
-        const Eigen::Vector3d p((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(),
-                                (c & 4) ? hi.z() : lo.z());
-        const Eigen::Vector3d q = baseToCamera * p;
-        if (q.z() <= 0.05) {
-            return PlaceView::OutOfView; // behind the camera or too near it
-        }
-        const double u = k.fx * q.x() / q.z() + k.cx;
-        const double v = k.fy * q.y() / q.z() + k.cy;
-        u0 = std::min(u0, u), u1 = std::max(u1, u);
-        v0 = std::min(v0, v), v1 = std::max(v1, v);
+    const cv::Rect footprint = imageFootprint(frame, lo, hi);
+    if (footprint.empty()) {
+        return PlaceView::OutOfView;
     }
+    const int ua = footprint.x, ub = footprint.x + footprint.width - 1;
+    const int va = footprint.y, vb = footprint.y + footprint.height - 1;
     const int cols = frame.depth.cols;
     const int rows = frame.depth.rows;
-    if (!std::isfinite(u0) || !std::isfinite(u1) || !std::isfinite(v0) || !std::isfinite(v1)) {
-        return PlaceView::OutOfView;
-    }
-    // Clamped while still doubles: a far node's corners may project anywhere.
-    auto clampTo = [](double x, int hi) {
-        return static_cast<int>(std::clamp(x, -1.0, static_cast<double>(hi) + 1.0));
-    };
-    const int ua = std::max(0, clampTo(std::floor(u0), cols));
-    const int ub = std::min(cols - 1, clampTo(std::ceil(u1), cols));
-    const int va = std::max(0, clampTo(std::floor(v0), rows));
-    const int vb = std::min(rows - 1, clampTo(std::ceil(v1), rows));
-    if (ua > ub || va > vb) {
-        return PlaceView::OutOfView;
-    }
     const double area = static_cast<double>(ub - ua + 1) * (vb - va + 1);
     const int step = std::max(1, static_cast<int>(std::sqrt(area / 900.0)));
     const bool masked = frame.robotMask.type() == CV_8UC1 && frame.robotMask.rows == rows &&

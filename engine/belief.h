@@ -77,6 +77,10 @@ enum class PlaceView {
 
 std::string_view nameOf(PlaceView view);
 
+/// The image rectangle the box from `lo` to `hi` (base frame) projects to, clipped to the
+/// frame; empty when a corner is behind or too near the camera, or the frame has no depth.
+cv::Rect imageFootprint(const Frame& frame, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi);
+
 /// Looks at the box (centre and size, base frame) through the frame's depth: rays that end in
 /// front of it, inside it, or beyond it. The bottom of the box is left out (its support shows
 /// there), and so are the robot's own pixels.

@@ -1,5 +1,6 @@
 #include "engine/unexplained.h"
 
+#include "engine/belief.h"
 #include "engine/knowledgebase.h"
 #include "engine/placespot.h"
 
@@ -102,32 +103,6 @@ bool alongAWall(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Box&
         }
     }
     return false;
-}
-
-/// The image rectangle the box projects to, clipped to the image; empty when out of view.
-cv::Rect footprint(const Frame& frame, const Box& box) {
-    const CameraIntrinsics& k = frame.intrinsics;
-    const Eigen::Isometry3d baseToCamera = frame.cameraToBase.inverse();
-    double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
-    for (int c = 0; c < 8; ++c) {
-        const Eigen::Vector3d p((c & 1) ? box.hi.x() : box.lo.x(),
-                                (c & 2) ? box.hi.y() : box.lo.y(),
-                                (c & 4) ? box.hi.z() : box.lo.z());
-        const Eigen::Vector3d q = baseToCamera * p;
-        if (q.z() <= 0.05) {
-            return {};
-        }
-        const double u = k.fx * q.x() / q.z() + k.cx, v = k.fy * q.y() / q.z() + k.cy;
-        if (!(std::abs(u) < 1e5) || !(std::abs(v) < 1e5)) {
-            return {};
-        }
-        u0 = std::min(u0, u), u1 = std::max(u1, u);
-        v0 = std::min(v0, v), v1 = std::max(v1, v);
-    }
-    const cv::Rect r(
-        cv::Point(static_cast<int>(std::floor(u0)), static_cast<int>(std::floor(v0))),
-        cv::Point(static_cast<int>(std::ceil(u1)) + 1, static_cast<int>(std::ceil(v1)) + 1));
-    return r & cv::Rect(0, 0, frame.depth.cols, frame.depth.rows);
 }
 
 /// Samples of the inside, one pixel in `step` each way: 255 where the depth ends inside it and
@@ -236,7 +211,7 @@ std::vector<Unexplained> unexplainedInside(const Frame& frame, const SceneNode& 
     if ((inside.hi.array() <= inside.lo.array()).any()) {
         return {};
     }
-    const cv::Rect area = footprint(frame, inside);
+    const cv::Rect area = imageFootprint(frame, inside.lo, inside.hi);
     if (area.area() <= 0) {
         return {};
     }

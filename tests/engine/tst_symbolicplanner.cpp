@@ -38,6 +38,28 @@ SceneGraph drawers() {
     return g;
 }
 
+/// Task 4's furniture, both closed, nothing seen inside.
+SceneGraph closedCabinetAndFridge() {
+    SceneGraph g;
+    g.nodes = {node("table", "table"), node("cabinet", "cabinet", PartState::Closed),
+               node("fridge", "fridge", PartState::Closed)};
+    return g;
+}
+
+/// An object seen once inside the cabinet and not since.
+Doubt doubtInTheCabinet(std::string id, std::string category) {
+    Doubt d;
+    d.node = node(std::move(id), std::move(category));
+    d.support = "cabinet";
+    d.relation = Relation::Inside;
+    return d;
+}
+
+FormalGoal everythingColdInTheFridge() {
+    return FormalGoal::parse("(Forall (?x needs_refrigeration) (In ?x fridge))",
+                             &KnowledgeBase::builtIn());
+}
+
 SymbolicPlanner planner(const char* goal, SymbolicPlannerOptions options = {}) {
     return SymbolicPlanner(KnowledgeBase::builtIn(),
                            {{"the scene goal", FormalGoal::parse(goal, &KnowledgeBase::builtIn())}},
@@ -266,15 +288,9 @@ void TestSymbolicPlanner::aDoubtIsLookedForUnderAnyLabel() {
     // but not if that once-seen object was the milk it looked like to no one. The cabinet is
     // looked into again, whatever the label was; a goal no object inside could undo is not.
     const KnowledgeBase& kb = KnowledgeBase::builtIn();
-    SceneGraph g;
-    g.nodes = {node("table", "table"), node("cabinet", "cabinet", PartState::Closed),
-               node("fridge", "fridge", PartState::Closed)};
-    Doubt d;
-    d.node = node("cereal_box_brown", "cereal_box");
-    d.support = "cabinet";
-    d.relation = Relation::Inside;
-    const FormalGoal cold =
-        FormalGoal::parse("(Forall (?x needs_refrigeration) (In ?x fridge))", &kb);
+    SceneGraph g = closedCabinetAndFridge();
+    Doubt d = doubtInTheCabinet("cereal_box_brown", "cereal_box");
+    const FormalGoal cold = everythingColdInTheFridge();
     QCOMPARE(lookAgainInto({d}, cold, g, "", kb), std::vector<std::string>{"cabinet"});
     d.node.category = "milk";
     QCOMPARE(lookAgainInto({d}, cold, g, "", kb), std::vector<std::string>{"cabinet"});
@@ -293,16 +309,10 @@ void TestSymbolicPlanner::anUnnamedDoubtIsLookedAtTwiceThenLeftToTheOperator() {
     // cabinet is opened again to look, and after two more views that still show it unnamed the
     // goal is neither claimed nor looked at again: the operator must say what it is.
     const KnowledgeBase& kb = KnowledgeBase::builtIn();
-    SceneGraph g;
-    g.nodes = {node("table", "table"), node("cabinet", "cabinet", PartState::Closed),
-               node("fridge", "fridge", PartState::Closed)};
-    Doubt d;
-    d.node = node("unnamed_in_cabinet_4_1", "unknown");
-    d.support = "cabinet";
-    d.relation = Relation::Inside;
+    SceneGraph g = closedCabinetAndFridge();
+    Doubt d = doubtInTheCabinet("unnamed_in_cabinet_4_1", "unknown");
     d.unnamed = true;
-    const FormalGoal cold =
-        FormalGoal::parse("(Forall (?x needs_refrigeration) (In ?x fridge))", &kb);
+    const FormalGoal cold = everythingColdInTheFridge();
     QCOMPARE(lookAgainInto({d}, cold, g, "", kb), std::vector<std::string>{"cabinet"});
     QVERIFY(!unnamedThatDecides({d}, cold, g, "", kb));
     d.looks = kUnnamedLooks;
