@@ -12,6 +12,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 
 namespace evlm {
 
@@ -25,12 +26,25 @@ enum class PrimitiveOutcome {
 std::string_view nameOf(PrimitiveOutcome outcome);
 
 struct PrimitiveResult {
+    PrimitiveResult() = default;
+    PrimitiveResult(PrimitiveOutcome o, std::string m, double s = 0.0, bool injected = false)
+        : outcome(o)
+        , message(std::move(m))
+        , seconds(s)
+        , injectedFailure(injected) {}
+
     PrimitiveOutcome outcome = PrimitiveOutcome::Failed;
     std::string message;  ///< what the robot reports: "the gripper closed without an object"
     double seconds = 0.0; ///< how long the motion took (simulated time at the chosen scale)
     /// Set only by a simulator that failed the primitive on purpose (failure injection). For
     /// research logs; the loop must not show it to the validator, which sees only the camera.
     bool injectedFailure = false;
+    /// Which kind was injected ("grasp_miss", "drop", "wrong_object": robot/sim/failureprofile.h)
+    /// and its aftermath in the true state ("banana landed on table at (0.41, -0.18)"). For
+    /// research logs only, like injectedFailure: a mishap the robot cannot sense (the fingers
+    /// took the neighbour) still reports the primitive as it believes it went.
+    std::string injectedKind;
+    std::string injectedDetail;
 };
 
 /// A step to execute, with where perception saw the objects it names: a real robot moves to

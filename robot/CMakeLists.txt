@@ -17,6 +17,8 @@ add_library(evlm_robot STATIC
     sim/bddl.cpp sim/bddl.h
     sim/calibrationboard.cpp sim/calibrationboard.h
     sim/graphaccuracy.cpp sim/graphaccuracy.h
+    sim/failureprofile.cpp sim/failureprofile.h
+    sim/landing.cpp sim/landing.h
     sim/perceptionnoise.cpp sim/perceptionnoise.h
     sim/renderer.cpp sim/renderer.h
     sim/scenefile.cpp sim/scenefile.h

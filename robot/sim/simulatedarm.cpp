@@ -1,6 +1,7 @@
 #include "robot/sim/simulatedarm.h"
 
 #include "engine/knowledgebase.h"
+#include "robot/sim/landing.h"
 
 #include <algorithm>
 #include <chrono>
@@ -22,6 +23,15 @@ PrimitiveResult failed(std::string message) {
     return {PrimitiveOutcome::Failed, std::move(message), 0.0, false};
 }
 
+/// The lab's mishaps draw from a stream of their own: the paper's draws stay as they were.
+constexpr std::uint64_t kMishapStream = 0x6d69736861707321ULL;
+
+void inject(PrimitiveResult& r, FailureKind kind, std::string detail) {
+    r.injectedFailure = true;
+    r.injectedKind = std::string(nameOf(kind));
+    r.injectedDetail = std::move(detail);
+}
+
 double smoothStep(double s) {
     return 0.5 - 0.5 * std::cos(std::numbers::pi * s);
 }
@@ -32,7 +42,8 @@ SimulatedArm::SimulatedArm(World& world, robot::ArmModel model, SimulatedArmOpti
     : m_world(world)
     , m_model(std::move(model))
     , m_options(options)
-    , m_rng(options.seed) {
+    , m_rng(options.seed)
+    , m_mishapRng(options.seed ^ kMishapStream) {
     m_state.joints = homeJoints();
     m_world.setGripperPoint(m_model.tcpPose(m_state.joints).translation());
     if (!m_world.held().empty()) {
@@ -52,6 +63,7 @@ robot::JointVector SimulatedArm::readyJoints() {
 void SimulatedArm::setOptions(const SimulatedArmOptions& options) {
     if (options.seed != m_options.seed) {
         m_rng.seed(options.seed);
+        m_mishapRng.seed(options.seed ^ kMishapStream);
     }
     m_options = options;
 }
@@ -95,6 +107,14 @@ bool SimulatedArm::draw(double probability) {
     // One draw per physically possible GRASP or OPEN, in order: a seed fixes the whole run.
     std::uniform_real_distribution<double> u(0.0, 1.0);
     return u(m_rng) < probability;
+}
+
+bool SimulatedArm::mishap(double probability) {
+    if (probability <= 0) {
+        return false;
+    }
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    return u(m_mishapRng) < probability;
 }
 
 Eigen::Isometry3d SimulatedArm::topDown(const Eigen::Vector3d& point) const {
@@ -279,6 +299,9 @@ PrimitiveResult SimulatedArm::grasp(const std::string& id) {
     if (!m_world.is(id, "graspable")) {
         return failed("a " + o.category + " cannot be grasped");
     }
+    if (onFloor(m_world, id)) {
+        return failed(id + " lies on the floor, out of the arm's reach; pick it up by hand");
+    }
     if (const auto cover = m_world.coverOn(id)) {
         return failed(id + " is under " + *cover + "; lift the " + *cover + " first");
     }
@@ -288,20 +311,113 @@ PrimitiveResult SimulatedArm::grasp(const std::string& id) {
     const Eigen::Isometry3d pose = graspPose(id);
     const Eigen::Isometry3d approach = pose * Eigen::Translation3d(0, 0, -kApproach);
     const bool slip = draw(m_options.graspFailureRate);
+    std::string taken = id;
+    if (!slip) {
+        const auto neighbour = neighbourOf(id);
+        if (neighbour && mishap(m_options.mishaps.wrongObject)) {
+            taken = *neighbour;
+        }
+    }
     Motion m{{approach, pose, pose, approach}, {0.0, 0.0, 1.0, slip ? 0.0 : 1.0}, 2};
     PrimitiveResult r = run(m, [&] {
         if (!slip) {
-            m_world.pickUp(id);
+            m_graspedAt = m_world.box(taken).center().head<2>();
+            m_world.pickUp(taken);
         }
     });
     if (r.outcome == PrimitiveOutcome::Succeeded && slip) {
         r.outcome = PrimitiveOutcome::Failed;
         r.message = "the gripper closed without an object; " + id + " stays where it was";
-        r.injectedFailure = true;
+        inject(r, FailureKind::GraspMiss, id + " stays where it was");
     } else if (r.outcome == PrimitiveOutcome::Succeeded) {
+        // The gripper feels an object between its fingers, not which one it is.
         r.message = "holding " + id;
+        if (taken != id) {
+            inject(r, FailureKind::WrongObject, "the fingers took " + taken + " instead of " + id);
+        }
     }
     return r;
+}
+
+std::optional<std::string> SimulatedArm::neighbourOf(const std::string& id) const {
+    if (m_options.mishaps.wrongObject <= 0) {
+        return std::nullopt;
+    }
+    const Eigen::AlignedBox3d mine = m_world.box(id);
+    std::optional<std::string> best;
+    double bestDistance = m_options.mishaps.neighbourReach;
+    for (const Object& n : m_world.objects()) {
+        if (n.id == id || n.placement.kind == Placement::Kind::Held ||
+            !m_world.is(n.id, "graspable") || m_world.coverOn(n.id) ||
+            m_world.closedContainerAround(n.id) || onFloor(m_world, n.id)) {
+            continue;
+        }
+        const Eigen::AlignedBox3d b = m_world.box(n.id);
+        // The fingers come down to the object's top: a neighbour whose top is near that height
+        // and beside it can end up between them; one under or on it cannot.
+        if (std::abs(b.max().z() - mine.max().z()) > 0.05 || b.contains(mine) || mine.contains(b)) {
+            continue;
+        }
+        const double d = b.exteriorDistance(mine);
+        if (d <= bestDistance) {
+            bestDistance = d;
+            best = n.id;
+        }
+    }
+    return best;
+}
+
+PrimitiveResult SimulatedArm::dropOnTheWay(const std::string& id, const std::string& target,
+                                           const Eigen::Isometry3d& approach) {
+    // It slips while the arm carries it toward the target: it falls short of it, on the line
+    // from where it was picked up, from the height it was carried at.
+    const Eigen::Vector2d goal = approach.translation().head<2>();
+    Eigen::Vector2d way = goal - m_graspedAt;
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const double angle = 2 * std::numbers::pi * u(m_mishapRng);
+    if (way.norm() < 0.02) {
+        way = Eigen::Vector2d(std::cos(angle), std::sin(angle));
+    }
+    const Mishaps& k = m_options.mishaps;
+    const double shortBy = std::min(k.dropMin + (k.dropMax - k.dropMin) * u(m_mishapRng),
+                                    std::max(way.norm() - 0.02, k.dropMin));
+    const Eigen::Vector2d where = goal - shortBy * way.normalized();
+    Eigen::Isometry3d at = approach;
+    at.translation().head<2>() = where;
+    const double bottom = at.translation().z() - m_world.get(id).size.z() / 2;
+    Landing landing;
+    Motion m{{at, at}, {1.0, 0.0}, 1};
+    PrimitiveResult r = run(m, [&] { landing = drop(m_world, id, where, bottom); });
+    if (r.outcome != PrimitiveOutcome::Succeeded) {
+        return r; // stopped first, or out of reach: still held
+    }
+    r.outcome = PrimitiveOutcome::Failed;
+    r.message =
+        "the gripper lost " + id + " on the way to " + target + " (the fingers closed on nothing)";
+    inject(r, FailureKind::Drop, id + " slipped out and landed " + landing.where);
+    return r;
+}
+
+std::string SimulatedArm::letGoOff(const std::string& id, Placement::Kind kind,
+                                   const std::string& target, const Eigen::Vector2d& spot) {
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const Mishaps& k = m_options.mishaps;
+    const double angle = 2 * std::numbers::pi * u(m_mishapRng);
+    const double off = k.offsetMin + (k.offsetMax - k.offsetMin) * u(m_mishapRng);
+    Eigen::Vector2d at = spot + off * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+    char cm[32];
+    std::snprintf(cm, sizeof cm, "%.0f cm", off * 100);
+    if (kind == Placement::Kind::In) {
+        // The walls keep it in: it comes to rest at the free place nearest, inside.
+        const auto rest = m_world.freeSpot(id, kind, target, at, false, false);
+        m_world.putDown(id, kind, target, rest ? *rest : spot);
+        return id + " was let go " + cm + " off its spot and rests in " + target;
+    }
+    // On a support: what overhangs its edge falls off it onto what lies below.
+    const Eigen::AlignedBox3d top = m_world.box(target);
+    const Eigen::Vector2d xy = top.center().head<2>() + at;
+    const Landing landing = drop(m_world, id, xy, top.max().z());
+    return id + " was let go " + cm + " off its spot and landed " + landing.where;
 }
 
 SceneGraph SimulatedArm::worldGraph(const World& world) {
@@ -403,10 +519,25 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
     }
     const Eigen::Isometry3d pose = poseAt(*spot);
     const Eigen::Isometry3d approach = pose * Eigen::Translation3d(0, 0, -kApproach);
+    if (mishap(m_options.mishaps.drop) && canReach(approach)) {
+        return dropOnTheWay(id, target, approach);
+    }
+    // A PLACE let go off its spot is not felt by the arm: it reports what it meant to do.
+    const bool off = !roof && mishap(m_options.mishaps.placeOffset);
+    std::string offBy;
     Motion m{{approach, pose, pose, approach}, {1.0, 1.0, 0.0, 0.0}, 2};
-    PrimitiveResult r = run(m, [&] { m_world.putDown(id, kind, target, *spot); });
+    PrimitiveResult r = run(m, [&] {
+        if (off) {
+            offBy = letGoOff(id, kind, target, *spot);
+        } else {
+            m_world.putDown(id, kind, target, *spot);
+        }
+    });
     if (r.outcome == PrimitiveOutcome::Succeeded) {
         r.message = id + (in ? " is in " : " is on ") + target;
+        if (off) {
+            inject(r, FailureKind::PlaceOffset, offBy);
+        }
     }
     return r;
 }
@@ -494,9 +625,14 @@ PrimitiveResult SimulatedArm::openOrClose(const std::string& id, bool open) {
     if (r.outcome == PrimitiveOutcome::Succeeded && slip) {
         r.outcome = PrimitiveOutcome::Failed;
         r.message = "the handle slipped; " + id + " stays closed";
-        r.injectedFailure = true;
+        inject(r, FailureKind::HandleSlip, id + " stays closed");
     } else if (r.outcome == PrimitiveOutcome::Succeeded) {
         r.message = id + (open ? " is open" : " is closed");
+        // A door let go before its detent holds swings shut behind the gripper, unseen by it.
+        if (open && o.mechanism != Mechanism::Drawer && mishap(m_options.mishaps.doorSwingsBack)) {
+            m_world.setOpen(id, false);
+            inject(r, FailureKind::DoorSwingsBack, id + " swung shut when let go");
+        }
     }
     return r;
 }

@@ -6,10 +6,13 @@
 // for physical reasons: grasping under a towel or inside something closed, placing into a
 // closed container or where there is no room, opening a drawer something stands in front of,
 // grasping with a full gripper. On top, GRASP and OPEN fail with a configured probability drawn
-// from a seeded generator (the paper injects 50 %), so every run is reproducible.
+// from a seeded generator (the paper injects 50 %), so every run is reproducible; and the lab's
+// mishaps (robot/sim/failureprofile.h), drawn from a generator of their own, leave their
+// physical aftermath: a dropped object lands where it falls (robot/sim/landing.h).
 
 #include "engine/robot.h"
 #include "robot/armmodel.h"
+#include "robot/sim/failureprofile.h"
 #include "robot/sim/world.h"
 
 #include <atomic>
@@ -24,6 +27,7 @@ struct SimulatedArmOptions {
     double timeScale = 0.0;        ///< 0 instant, 1 real time, 0.5 twice as fast
     double graspFailureRate = 0.0; ///< probability that a physically possible GRASP fails
     double openFailureRate = 0.0;  ///< probability that a physically possible OPEN fails
+    Mishaps mishaps;               ///< the lab's failures beyond the paper's
     std::uint64_t seed = 1;
     double jointSpeed = 1.0; ///< rad/s of the fastest joint along a segment
     /// Plan each motion through inverse kinematics and apply its effect at once, without
@@ -90,6 +94,17 @@ private:
     static SceneGraph worldGraph(const World& world);
     PrimitiveResult openOrClose(const std::string& id, bool open);
     bool draw(double probability);
+    /// A draw of one of the lab's mishaps (never for a rate of 0: the paper's profile draws none).
+    bool mishap(double probability);
+    /// The graspable neighbour the fingers may close on instead of `id`, if one is near enough.
+    std::optional<std::string> neighbourOf(const std::string& id) const;
+    /// The held object slips out on the way to `aimXy` and lands where it falls.
+    PrimitiveResult dropOnTheWay(const std::string& id, const std::string& target,
+                                 const Eigen::Isometry3d& approach);
+    /// Lets go of `id` off the chosen spot (`spot` from the centre of `region`): in a container
+    /// it stays within the walls, on a support what overhangs falls off.
+    std::string letGoOff(const std::string& id, Placement::Kind kind, const std::string& target,
+                         const Eigen::Vector2d& spot);
 
     /// Plans and plays a motion; calls `commit` when the commit waypoint is reached. Returns
     /// Stopped if a stop arrives first (the world then stays as it was), Failed if a waypoint
@@ -104,8 +119,10 @@ private:
     robot::ArmModel m_model;
     SimulatedArmOptions m_options;
     std::mt19937_64 m_rng;
-    std::atomic<bool> m_stop{false}; // read by the motion loop, set from any thread
-    mutable std::mutex m_stateMutex; // guards m_state and m_observer
+    std::mt19937_64 m_mishapRng;
+    Eigen::Vector2d m_graspedAt{0, 0}; ///< where the held object was picked up (x, y)
+    std::atomic<bool> m_stop{false};   // read by the motion loop, set from any thread
+    mutable std::mutex m_stateMutex;   // guards m_state and m_observer
     ArmState m_state;
     StateObserver m_observer;
     std::vector<TrajectoryPoint> m_trajectory;

@@ -331,8 +331,8 @@ bool World::overlapsSibling(std::string_view id, const Eigen::AlignedBox3d& cand
 
 std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::Kind kind,
                                                std::string_view parent,
-                                               const Eigen::Vector2d& prefer,
-                                               bool avoidLanes) const {
+                                               const Eigen::Vector2d& prefer, bool avoidLanes,
+                                               bool keepSweepsClear) const {
     const Object& o = get(id);
     Eigen::AlignedBox3d region;
     if (kind == Placement::Kind::In) {
@@ -373,7 +373,7 @@ std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::K
     // Keep clear of where drawers and doors swing, or the next OPEN would be blocked.
     std::vector<Eigen::AlignedBox3d> keepClear;
     for (const auto& other : m_objects) {
-        if (other.isOpenable() && other.id != parent) {
+        if (keepSweepsClear && other.isOpenable() && other.id != parent) {
             // With a margin, so perception, which cannot know the exact sweep, agrees it is clear.
             Eigen::AlignedBox3d region = sweptRegion(other.id);
             region.min() -= Eigen::Vector3d(0.06, 0.03, 0.0);

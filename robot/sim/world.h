@@ -111,11 +111,14 @@ public:
 
     /// A free spot for `id` on or in `parent`, nearest to the parent's centre (or to `prefer`,
     /// an offset from it); nullopt when it does not fit anywhere. With `avoidLanes` it first
-    /// tries spots outside the lanes in front of and behind other objects.
+    /// tries spots outside the lanes in front of and behind other objects. With
+    /// `keepSweepsClear` it never puts it where a drawer or a door sweeps (what a placing hand
+    /// heeds; a falling object does not).
     std::optional<Eigen::Vector2d> freeSpot(std::string_view id, Placement::Kind kind,
                                             std::string_view parent,
                                             const Eigen::Vector2d& prefer = {0, 0},
-                                            bool avoidLanes = true) const;
+                                            bool avoidLanes = true,
+                                            bool keepSweepsClear = true) const;
 
     /// Problems of a scene, one sentence each: objects that do not fit their container or
     /// support, objects that overlap, chains that loop. Empty when the world is sound.

@@ -33,6 +33,7 @@ evlm_add_fuzz(fuzz_camera_files LIBRARIES evlm_robot)
 evlm_add_fuzz(fuzz_ur_protocols LIBRARIES evlm_robot)
 evlm_add_fuzz(fuzz_urscript LIBRARIES evlm_robot)
 evlm_add_fuzz(fuzz_noise_profile LIBRARIES evlm_robot)
+evlm_add_fuzz(fuzz_failure_profile LIBRARIES evlm_robot)
 evlm_add_fuzz(fuzz_bddl LIBRARIES evlm_robot)
 # The CLI's trial-record reader is compiled in: it needs nlohmann-json alone.
 evlm_add_fuzz(fuzz_trial_records)

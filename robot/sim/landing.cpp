@@ -1,0 +1,124 @@
+#include "robot/sim/landing.h"
+
+#include "engine/knowledgebase.h"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace evlm::sim {
+
+namespace {
+
+/// Whether `id` rests, through supports and containers, on `below` (what falls carries it).
+bool carriedBy(const World& w, std::string_view id, std::string_view below) {
+    const Object* cur = w.find(id);
+    for (int depth = 0; cur && depth < 32; ++depth) {
+        const auto k = cur->placement.kind;
+        if (k != Placement::Kind::On && k != Placement::Kind::In) {
+            return false;
+        }
+        if (cur->placement.parent == below) {
+            return true;
+        }
+        cur = w.find(cur->placement.parent);
+    }
+    return false;
+}
+
+bool under(const Eigen::AlignedBox3d& b, const Eigen::Vector2d& xy) {
+    return xy.x() >= b.min().x() && xy.x() <= b.max().x() && xy.y() >= b.min().y() &&
+           xy.y() <= b.max().y();
+}
+
+/// A container whose opening faces up and is open now: a basket, a bowl, an open drawer.
+bool openFromAbove(const World& w, const Object& c) {
+    if (!w.is(c.id, "container")) {
+        return false;
+    }
+    if (c.isOpenable()) {
+        return c.open && c.mechanism == Mechanism::Drawer;
+    }
+    return w.knowledge().isA(c.category, "open_top");
+}
+
+std::string at(const char* how, const std::string& parent, const Eigen::Vector3d& p) {
+    char buffer[160];
+    std::snprintf(buffer, sizeof buffer, "%s %s at (%.2f, %.2f)", how, parent.c_str(), p.x(),
+                  p.y());
+    return buffer;
+}
+
+} // namespace
+
+Landing landingOf(const World& world, std::string_view id, const Eigen::Vector2d& xy,
+                  double fromZ) {
+    const Object& o = world.get(id);
+    std::vector<std::pair<double, const Object*>> below; // top height, object
+    for (const Object& c : world.objects()) {
+        if (c.id == id || c.placement.kind == Placement::Kind::Held || carriedBy(world, c.id, id)) {
+            continue;
+        }
+        const Eigen::AlignedBox3d b = world.box(c.id);
+        if (under(b, xy) && b.max().z() <= fromZ + 0.02) {
+            below.emplace_back(b.max().z(), &c);
+        }
+    }
+    std::stable_sort(below.begin(), below.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    // How far from where it struck an object may come to rest: it rolls or slides off what it
+    // hit onto the free place nearest, a container's walls keep it nearer.
+    const double size = o.size.maxCoeff();
+    for (const auto& [top, c] : below) {
+        if (openFromAbove(world, *c)) {
+            const Eigen::AlignedBox3d inside = world.interior(c->id);
+            if (!under(inside, xy)) {
+                continue; // it struck the rim and falls on beside it
+            }
+            const Eigen::Vector2d prefer = xy - inside.center().head<2>();
+            const auto spot = world.freeSpot(id, Placement::Kind::In, c->id, prefer, false, false);
+            if (spot && (*spot - prefer).norm() < 0.6 * size + 0.03) {
+                const Eigen::Vector3d p(inside.center().x() + spot->x(),
+                                        inside.center().y() + spot->y(), inside.min().z());
+                return {{Placement::Kind::In, c->id, *spot, {0, 0, 0}}, false, at("in", c->id, p)};
+            }
+            continue; // full: it rests on what is inside, or bounces out
+        }
+        if (c->shape == Shape::Sphere && !world.is(c->id, "surface")) {
+            continue; // a ball has no top: it rolls off
+        }
+        const Eigen::AlignedBox3d b = world.box(c->id);
+        const Eigen::Vector2d prefer = xy - b.center().head<2>();
+        const auto spot = world.freeSpot(id, Placement::Kind::On, c->id, prefer, false, false);
+        const double reach = world.is(c->id, "surface") ? 0.15 : 0.5 * size + 0.02;
+        if (spot && (*spot - prefer).norm() < reach) {
+            const Eigen::Vector3d p(b.center().x() + spot->x(), b.center().y() + spot->y(),
+                                    b.max().z());
+            return {{Placement::Kind::On, c->id, *spot, {0, 0, 0}}, false, at("on", c->id, p)};
+        }
+    }
+    Landing floor;
+    floor.placement.kind = Placement::Kind::Fixed;
+    floor.placement.position = Eigen::Vector3d(xy.x(), xy.y(), kFloorZ);
+    floor.onFloor = true;
+    floor.where = "on the floor, off the table";
+    return floor;
+}
+
+Landing drop(World& world, std::string_view id, const Eigen::Vector2d& xy, double fromZ) {
+    const Landing l = landingOf(world, id, xy, fromZ);
+    if (l.onFloor) {
+        world.putDown(id, Placement::Kind::Fixed, "", {0, 0});
+        world.find(id)->placement.position = l.placement.position;
+    } else {
+        world.putDown(id, l.placement.kind, l.placement.parent, l.placement.offset);
+    }
+    return l;
+}
+
+bool onFloor(const World& world, std::string_view id) {
+    const Object* o = world.find(id);
+    return o && o->placement.kind == Placement::Kind::Fixed && !o->isOpenable() &&
+           o->placement.position.z() < kFloorZ / 2;
+}
+
+} // namespace evlm::sim
