@@ -147,6 +147,14 @@ sim::PerceptionNoise noiseOf(const RigConfig& config) {
     }
 }
 
+sim::FailureProfile failuresOf(const RigConfig& config) {
+    try {
+        return sim::loadFailureProfile(config.failureProfile);
+    } catch (const JsonError& e) {
+        throw RigError(std::string("the failure profile: ") + e.what());
+    }
+}
+
 class SimulatedRig final : public Rig, public Simulation {
 public:
     SimulatedRig(sim::Scene scene, const RigConfig& config)
@@ -170,8 +178,10 @@ public:
     static sim::SimulatedArmOptions armOptions(const RigConfig& config) {
         sim::SimulatedArmOptions options;
         options.timeScale = config.timeScale;
-        options.graspFailureRate = config.failureRate;
-        options.openFailureRate = config.failureRate;
+        const sim::FailureProfile failures = failuresOf(config);
+        options.graspFailureRate = failures.graspMiss.value_or(config.failureRate);
+        options.openFailureRate = failures.handleSlip.value_or(config.failureRate);
+        options.mishaps = failures.mishaps;
         options.seed = config.seed;
         return options;
     }
@@ -412,6 +422,9 @@ std::optional<std::string> rigProblem(const RigConfig& c) {
         return "the folder camera needs its folder: --camera-device DIR (what explorevlm-cli "
                "render writes, or a session's frames/)";
     }
+    if (c.failureProfile.empty()) {
+        return "the failure profile must be a profile (paper, lab, harsh) or a JSON file";
+    }
     if (c.perceptionNoise.empty()) {
         return "the perception noise must be a profile (none, d435, harsh) or a JSON file";
     }
@@ -512,9 +525,9 @@ std::unique_ptr<Rig> makeRig(const RigConfig& config) {
         rig = std::make_unique<SimulatedRig>(std::move(scene), config);
     }
     qCInfo(lcRig,
-           "rig: %s; scene %s, failure rate %.2f, seed %llu, time scale %.2f, perception "
-           "noise %s",
-           rig->describe().c_str(), file.c_str(), config.failureRate,
+           "rig: %s; scene %s, failure rate %.2f (profile %s), seed %llu, time scale %.2f, "
+           "perception noise %s",
+           rig->describe().c_str(), file.c_str(), config.failureRate, config.failureProfile.c_str(),
            static_cast<unsigned long long>(config.seed), config.timeScale,
            config.perceptionNoise.c_str());
     return rig;

@@ -71,8 +71,11 @@ struct RigConfig {
     /// The simulator's world: a shipped scene's name ("task5_fruit_drawer") or a scene file.
     std::string scene = "task5_fruit_drawer";
     double failureRate = 0.0; ///< the simulator's injected GRASP and OPEN failures, 0..1
-    std::uint64_t seed = 1;   ///< of the injected failures
-    double timeScale = 0.0;   ///< the simulated arm's speed: 0 instant, 1 real time
+    /// Which failures the simulator injects: "paper" (only the paper's, at failureRate), "lab",
+    /// "harsh" or a JSON file (robot/sim/failureprofile.h); drawn from `seed`.
+    std::string failureProfile = "paper";
+    std::uint64_t seed = 1; ///< of the injected failures
+    double timeScale = 0.0; ///< the simulated arm's speed: 0 instant, 1 real time
     /// The simulated camera's and detector's imperfections: a profile (none, d435, harsh) or a
     /// JSON file (robot/sim/perceptionnoise.h); its noise is drawn from `seed`. Only "none"
     /// with a real camera.

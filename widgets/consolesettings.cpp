@@ -63,6 +63,11 @@ ConsoleSettings ConsoleSettings::load(QSettings& s) {
         c.graphFormat = *f;
     }
     c.failureRate = s.value(QStringLiteral("sim/failureRate"), c.failureRate).toDouble();
+    c.failureProfile =
+        s.value(QStringLiteral("sim/failureProfile"), c.failureProfile).toString().trimmed();
+    if (c.failureProfile.isEmpty()) {
+        c.failureProfile = QStringLiteral("paper");
+    }
     c.timeScale = s.value(QStringLiteral("sim/timeScale"), c.timeScale).toDouble();
     c.maxSteps = s.value(QStringLiteral("loop/maxSteps"), c.maxSteps).toInt();
     c.giveUpAfter =
@@ -110,6 +115,7 @@ void ConsoleSettings::save(QSettings& s) const {
     s.setValue(QStringLiteral("vlm/graphFormat"),
                QString::fromStdString(std::string(vlm::nameOf(graphFormat))));
     s.setValue(QStringLiteral("sim/failureRate"), failureRate);
+    s.setValue(QStringLiteral("sim/failureProfile"), failureProfile);
     s.setValue(QStringLiteral("sim/timeScale"), timeScale);
     s.setValue(QStringLiteral("loop/maxSteps"), maxSteps);
     s.setValue(QStringLiteral("loop/giveUpAfter"), giveUpAfter);

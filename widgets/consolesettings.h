@@ -43,7 +43,9 @@ struct ConsoleSettings {
     QString apiKeyEnv = QStringLiteral("OPENAI_API_KEY");
     evlm::vlm::GraphFormat graphFormat = evlm::vlm::GraphFormat::Json;
     double failureRate = 0.0; ///< injected GRASP and OPEN failures in the simulator
-    double timeScale = 0.3;   ///< 0 instant, 1 real time
+    /// Which failures the simulator injects: paper, lab, harsh or a JSON profile's path.
+    QString failureProfile = QStringLiteral("paper");
+    double timeScale = 0.3; ///< 0 instant, 1 real time
     int maxSteps = 40;
     int giveUpAfter = 12; ///< the offline planner gives up on a step failing this often; 0 never
     QString language;     ///< "", "en" or "zh_CN"

@@ -157,6 +157,18 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     m_failureRate->setDecimals(2);
     m_failureRate->setToolTip(tr("Probability that a GRASP or OPEN fails in the simulator "
                                  "(the paper's experiments use 0.5)"));
+    m_failureProfile = new QComboBox;
+    m_failureProfile->setObjectName(QStringLiteral("failureProfile"));
+    m_failureProfile->setEditable(true);
+    m_failureProfile->addItem(QStringLiteral("paper"));
+    m_failureProfile->addItem(QStringLiteral("lab"));
+    m_failureProfile->addItem(QStringLiteral("harsh"));
+    m_failureProfile->setCurrentText(s.failureProfile);
+    m_failureProfile->setToolTip(
+        tr("Which failures the simulator injects: paper (a GRASP or OPEN fails at the rate "
+           "above and nothing moves), lab (also objects dropped on the way that land where "
+           "they fall, places off the spot, the neighbour taken, doors that swing shut), "
+           "harsh, or the path of a JSON profile (resources/failures/README.md)"));
     m_timeScale = new QDoubleSpinBox;
     m_timeScale->setRange(0, 2);
     m_timeScale->setSingleStep(0.05);
@@ -172,6 +184,7 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     wf->addRow(QString(), m_robotPowerOn);
     wf->addRow(tr("Scene"), m_scene);
     wf->addRow(tr("Failure injection"), m_failureRate);
+    wf->addRow(tr("Failure profile"), m_failureProfile);
     wf->addRow(tr("Time scale"), m_timeScale);
     wf->addRow(tr("Step limit"), m_maxSteps);
     m_giveUpAfter = new QSpinBox;
@@ -311,6 +324,7 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     select(m_server, q(vlm::nameOf(s.server)));
     select(m_language, s.language);
     m_failureRate->setValue(s.failureRate);
+    m_failureProfile->setCurrentText(s.failureProfile);
     m_timeScale->setValue(s.timeScale);
     m_maxSteps->setValue(s.maxSteps);
     m_giveUpAfter->setValue(s.giveUpAfter);
@@ -366,6 +380,10 @@ ConsoleSettings SettingsDialog::settings() const {
     s.promptPricePerMillion = m_promptPrice->value();
     s.completionPricePerMillion = m_completionPrice->value();
     s.failureRate = m_failureRate->value();
+    s.failureProfile = m_failureProfile->currentText().trimmed();
+    if (s.failureProfile.isEmpty()) {
+        s.failureProfile = QStringLiteral("paper");
+    }
     s.timeScale = m_timeScale->value();
     s.maxSteps = m_maxSteps->value();
     s.giveUpAfter = m_giveUpAfter->value();

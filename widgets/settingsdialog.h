@@ -72,6 +72,7 @@ private:
     QDoubleSpinBox* m_promptPrice;
     QDoubleSpinBox* m_completionPrice;
     QDoubleSpinBox* m_failureRate;
+    QComboBox* m_failureProfile;
     QDoubleSpinBox* m_timeScale;
     QSpinBox* m_maxSteps;
     QSpinBox* m_giveUpAfter;

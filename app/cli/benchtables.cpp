@@ -124,6 +124,38 @@ std::string cellText(const CellFigures& f) {
     return b;
 }
 
+nlohmann::json injectedJson(const CellFigures& f) {
+    nlohmann::json out = nlohmann::json::object();
+    for (const auto& [kind, n] : f.injected) {
+        out[kind] = {{"injected", n.injected}, {"caught", n.caught}};
+    }
+    return out;
+}
+
+/// The failures the simulator injected in each cell, by kind, and how many of them the
+/// validator caught on the step they happened: what the success rates were measured against.
+std::string injectedSection(const std::vector<Cell>& cells,
+                            const std::map<std::string, CellFigures>& figures) {
+    std::string md;
+    for (const Cell& c : cells) {
+        const CellFigures& f = figures.at(c.key());
+        if (f.injected.empty()) {
+            continue;
+        }
+        if (md.empty()) {
+            md = "\n## Failures injected\n\nBy kind, over each cell's trials: injected (caught by "
+                 "the validator on the step they happened).\n\n| Cell | Failures |\n|---|---|\n";
+        }
+        std::string row;
+        for (const auto& [kind, n] : f.injected) {
+            row += (row.empty() ? "" : ", ") + kind + " " + std::to_string(n.injected) + " (" +
+                   std::to_string(n.caught) + ")";
+        }
+        md += "| " + c.key() + " | " + row + " |\n";
+    }
+    return md;
+}
+
 struct Bar {
     std::string label;
     double value = 0, lo = 0, hi = 0;
@@ -287,7 +319,8 @@ int renderTables(const QString& out, const std::vector<Cell>& cells, int trials,
                                  {"prompt_tokens", f.tokensIn / n},
                                  {"completion_tokens", f.tokensOut / n},
                                  {"cost_usd_per_trial", cost(f)},
-                                 {"wall_s_per_trial", f.wall / n}});
+                                 {"wall_s_per_trial", f.wall / n},
+                                 {"injected", injectedJson(f)}});
     }
     std::vector<std::vector<Bar>> bars1, bars2;
     if (!tasks1.empty()) {
@@ -370,6 +403,7 @@ int renderTables(const QString& out, const std::vector<Cell>& cells, int trials,
                   QStringLiteral("Table II: task 5 under each ablation"), groups, {"success"},
                   bars2);
     }
+    md += injectedSection(cells, figures);
     if (missing > 0) {
         md += "\n**Incomplete:** " + std::to_string(missing) +
               " trials are not done yet (run the remaining shards, then bench merge).\n";
@@ -467,8 +501,9 @@ int runTables(const QStringList& arguments) {
     const QCommandLineOption out(QStringLiteral("out"),
                                  QStringLiteral("The output folder (default bench-tables)."),
                                  QStringLiteral("dir"), QStringLiteral("bench-tables"));
-    parser.addOptions(
-        {tasks, methods, ablations, trials, noise, failureRate, maxSteps, shard, out});
+    const QCommandLineOption failureProfile = failureProfileOption();
+    parser.addOptions({tasks, methods, ablations, trials, noise, failureRate, failureProfile,
+                       maxSteps, shard, out});
     const VlmFlags vlmFlags;
     vlmFlags.addTo(parser);
     if (const auto code = parseCommand(parser, arguments, name)) {
@@ -561,17 +596,24 @@ int runTables(const QStringList& arguments) {
     } catch (const std::exception& e) {
         return inputError(name, QStringLiteral("--noise: %1").arg(e.what()));
     }
+    std::string failures;
+    if (const auto code = readFailureProfile(parser, failureProfile, name, failures)) {
+        return *code;
+    }
     const QString outDir = parser.value(out);
-    const nlohmann::json settings = {{"tasks", taskList},
-                                     {"methods", methodList},
-                                     {"ablations", ablationList},
-                                     {"trials", trialCount},
-                                     {"noise", parser.value(noise).toStdString()},
-                                     {"failure_rate", rate},
-                                     {"max_steps", stepLimit},
-                                     {"backends", backendsJson(vlm)},
-                                     {"price_prompt_usd_per_mtok", vlm.pricePrompt},
-                                     {"price_completion_usd_per_mtok", vlm.priceCompletion}};
+    nlohmann::json settings = {{"tasks", taskList},
+                               {"methods", methodList},
+                               {"ablations", ablationList},
+                               {"trials", trialCount},
+                               {"noise", parser.value(noise).toStdString()},
+                               {"failure_rate", rate},
+                               {"max_steps", stepLimit},
+                               {"backends", backendsJson(vlm)},
+                               {"price_prompt_usd_per_mtok", vlm.pricePrompt},
+                               {"price_completion_usd_per_mtok", vlm.priceCompletion}};
+    if (failures != "paper") { // a folder of the paper's profile reads as before
+        settings["failure_profile"] = failures;
+    }
     if (!QDir().mkpath(QDir(outDir).filePath(QStringLiteral("trials")))) {
         return inputError(name, QStringLiteral("cannot make the folder %1").arg(outDir));
     }
@@ -602,6 +644,7 @@ int runTables(const QStringList& arguments) {
             TrialSetup setup;
             setup.rig.scene = c.task;
             setup.rig.failureRate = rate;
+            setup.rig.failureProfile = failures;
             setup.rig.perceptionNoise = parser.value(noise).toStdString();
             setup.method = c.method;
             setup.ablation = c.ablation;

@@ -1,16 +1,19 @@
 #include "app/cli/commands.h"
 
+#include "engine/jsonerror.h"
 #include "engine/jsontext.h"
 #include "engine/knowledgebase.h"
 #include "engine/plan.h"
 #include "engine/planverifier.h"
 #include "engine/scenegraph.h"
 #include "robot/rig.h"
+#include "robot/sim/failureprofile.h"
 #include "robot/sim/renderer.h"
 
 #include <QCommandLineParser>
 #include <QFileInfo>
 
+#include <algorithm>
 #include <cstdio>
 
 namespace evlm::cli {
@@ -273,6 +276,33 @@ std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QStrin
                                p.rfind("detector ", 0) == 0 || p.rfind("perception-noise ", 0) == 0;
         return usageError(command, (namesFlag ? QStringLiteral("--") : QString()) +
                                        QString::fromStdString(p));
+    }
+    return std::nullopt;
+}
+
+QCommandLineOption failureProfileOption() {
+    return {QStringLiteral("failure-profile"),
+            QStringLiteral("Which failures the simulator injects: paper (the default: a GRASP or "
+                           "OPEN fails at --failure-rate and nothing moves), lab (also drops "
+                           "that land where they fall, places off the spot, the neighbour "
+                           "taken, doors that swing shut), harsh, or a JSON profile file "
+                           "(resources/failures/README.md). Drawn from the seed."),
+            QStringLiteral("profile|file"), QStringLiteral("paper")};
+}
+
+std::optional<int> readFailureProfile(const QCommandLineParser& parser,
+                                      const QCommandLineOption& option, const QString& command,
+                                      std::string& profile) {
+    profile = parser.value(option).toStdString();
+    const auto& names = sim::failureProfiles();
+    const bool shipped = std::find(names.begin(), names.end(), profile) != names.end();
+    try {
+        (void)sim::loadFailureProfile(profile);
+    } catch (const JsonError& e) {
+        const QString what =
+            QStringLiteral("--failure-profile: ") + QString::fromStdString(e.what());
+        return shipped || QFileInfo::exists(parser.value(option)) ? inputError(command, what)
+                                                                  : usageError(command, what);
     }
     return std::nullopt;
 }

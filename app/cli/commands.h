@@ -97,6 +97,14 @@ struct RigFlags {
                             robot::RigConfig& config) const;
 };
 
+/// --failure-profile: which failures the simulator injects (paper, lab, harsh or a file).
+QCommandLineOption failureProfileOption();
+/// Reads --failure-profile into `profile` (a file is parsed here, so a broken one ends the
+/// command before any trial); the exit code of the error otherwise.
+std::optional<int> readFailureProfile(const QCommandLineParser& parser,
+                                      const QCommandLineOption& option, const QString& command,
+                                      std::string& profile);
+
 /// robot::makeRig for a command: null with `exitCode` set (and the reason on stderr) when the
 /// description cannot be built (3) or the simulated camera finds no OpenGL (4).
 std::unique_ptr<robot::Rig> buildRig(const QString& command, const robot::RigConfig& config,

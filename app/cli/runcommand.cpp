@@ -37,14 +37,21 @@ public:
     void onExecuted(const StepRecord& r) override {
         std::printf("  %2d. %-9s %-44s", r.index, std::string(nameOf(r.stage)).c_str(),
                     toText(r.step).c_str());
+        const std::string injected = !r.result.injectedFailure ? std::string()
+                                     : r.result.injectedKind.empty()
+                                         ? std::string(" [injected failure]")
+                                         : " [injected " + r.result.injectedKind + "]";
         if (r.feedback) {
             std::printf(" %s%s%s\n", std::string(nameOf(r.feedback->verdict)).c_str(),
                         r.feedback->reason
                             ? (" (" + std::string(nameOf(*r.feedback->reason)) + ")").c_str()
                             : "",
-                        r.result.injectedFailure ? " [injected failure]" : "");
+                        injected.c_str());
         } else {
-            std::printf(" %s\n", std::string(nameOf(r.result.outcome)).c_str());
+            std::printf(" %s%s\n", std::string(nameOf(r.result.outcome)).c_str(), injected.c_str());
+        }
+        if (!r.result.injectedDetail.empty()) {
+            std::printf("      injected: %s\n", r.result.injectedDetail.c_str());
         }
         // What the digital twin foresaw, when it foresaw trouble or got it wrong.
         if (r.twin && (!r.twin->clear() || (r.twinMatched && !*r.twinMatched))) {
@@ -128,12 +135,13 @@ int runRun(const QStringList& arguments) {
                        "played first on a twin built from the perceived scene graph (inverse "
                        "kinematics, collisions of the arm and the held object); the summary and "
                        "the JSON count how often it foretold what happened."));
+    const QCommandLineOption failureProfile = failureProfileOption();
     const VlmFlags vlmFlags;
     const RigFlags rigFlags;
     rigFlags.addTo(parser);
     vlmFlags.addTo(parser);
-    parser.addOptions({scene, goal, trials, seed, failureRate, ablation, replan, maxSteps, giveUp,
-                       json, session, quiet, noTwin});
+    parser.addOptions({scene, goal, trials, seed, failureRate, failureProfile, ablation, replan,
+                       maxSteps, giveUp, json, session, quiet, noTwin});
     if (const auto code = parseCommand(parser, arguments, name, {&scene})) {
         return *code;
     }
@@ -212,6 +220,16 @@ int runRun(const QStringList& arguments) {
         return usageError(name, QStringLiteral("--failure-rate is the simulated arm's; a UR's "
                                                "injected failures are set on the emulator "
                                                "(explorevlm-cli ur-emulator --failure-rate P)"));
+    }
+    if (!simulatedArm && parser.isSet(failureProfile)) {
+        return usageError(name, QStringLiteral("--failure-profile is the simulated arm's; a UR's "
+                                               "injected failures are set on the emulator "
+                                               "(explorevlm-cli ur-emulator --failure-profile "
+                                               "lab)"));
+    }
+    if (const auto code =
+            readFailureProfile(parser, failureProfile, name, rigConfig.failureProfile)) {
+        return *code;
     }
     rigConfig.failureRate = rate;
     rigConfig.seed = firstSeed;

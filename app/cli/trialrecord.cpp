@@ -18,6 +18,10 @@ void CellFigures::add(const CellFigures& one) {
     tokensIn += one.tokensIn;
     tokensOut += one.tokensOut;
     wall += one.wall;
+    for (const auto& [kind, n] : one.injected) {
+        injected[kind].injected += n.injected;
+        injected[kind].caught += n.caught;
+    }
 }
 
 std::optional<CellFigures> readTrialRecord(std::string_view text, std::string& problem) {
@@ -41,6 +45,18 @@ std::optional<CellFigures> readTrialRecord(std::string_view text, std::string& p
         one.tokensIn = j.value("prompt_tokens", 0.0);
         one.tokensOut = j.value("completion_tokens", 0.0);
         one.wall = j.value("wall_s", 0.0);
+        if (const auto k = j.find("injected"); k != j.end() && k->is_object()) {
+            for (const auto& [kind, n] : k->items()) {
+                const int in = n.value("injected", 0);
+                const int caught = n.value("caught", 0);
+                if (in < 0 || caught < 0 || caught > in || kind.size() > 64) {
+                    problem = "injected failures of kind \"" + kind.substr(0, 64) +
+                              "\" that do not count up (caught more than injected, or below 0)";
+                    return std::nullopt;
+                }
+                one.injected[kind] = {in, caught};
+            }
+        }
     } catch (const nlohmann::json::exception& e) {
         problem = e.what();
         return std::nullopt;

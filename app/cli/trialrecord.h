@@ -4,6 +4,7 @@
 // `bench merge` and a resumed run read from files other machines wrote. A record that does not
 // read (cut short, another shape) counts as not run; nothing thrown leaves the reader.
 
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -16,6 +17,13 @@ struct CellFigures {
     int falseSuccesses = 0;
     double steps = 0, planner = 0, validator = 0, perception = 0, vlmCalls = 0, tokensIn = 0,
            tokensOut = 0, wall = 0;
+    /// The failures injected, by kind (robot/sim/failureprofile.h), and of those how many the
+    /// validator caught on the step they happened.
+    struct Injected {
+        int injected = 0;
+        int caught = 0;
+    };
+    std::map<std::string, Injected> injected;
     double rate() const { return trials ? double(successes) / trials : 0.0; }
     void add(const CellFigures& one);
 };

@@ -7,6 +7,7 @@
 #include "engine/vlm/promptlibrary.h"
 #include "robot/armmodel.h"
 #include "robot/sim/digitaltwin.h"
+#include "robot/sim/failureprofile.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedcamera.h"
 
@@ -118,7 +119,8 @@ TrialResult runTrial(const TrialSetup& setup, std::uint64_t seed, std::unique_pt
     if (!setup.sessionDir.empty()) {
         writer = std::make_unique<session::SessionWriter>(setup.sessionDir);
         writer->scene({s.name, s.file, seed, rigConfig.failureRate, choice.describe(),
-                       rig->describe(), sim::toJson(truth.simulatedCamera().noise())});
+                       rig->describe(), sim::toJson(truth.simulatedCamera().noise()),
+                       sim::toJson(sim::loadFailureProfile(rigConfig.failureProfile))});
         loop.addObserver(writer.get());
         if (modules.session()) {
             modules.session()->setCallObserver(
@@ -151,6 +153,28 @@ TrialResult runTrial(const TrialSetup& setup, std::uint64_t seed, std::unique_pt
     return out;
 }
 
+nlohmann::json injectedByKind(const RunResult& run) {
+    // Each failure the simulator injected, by kind, and how many the validator caught on the
+    // step it happened (its feedback said no there).
+    nlohmann::json out = nlohmann::json::object();
+    for (const auto& h : run.history) {
+        if (!h.result.injectedFailure) {
+            continue;
+        }
+        const std::string kind =
+            h.result.injectedKind.empty() ? "grasp_miss_or_handle_slip" : h.result.injectedKind;
+        nlohmann::json& k = out[kind];
+        if (k.is_null()) {
+            k = {{"injected", 0}, {"caught", 0}};
+        }
+        k["injected"] = k["injected"].get<int>() + 1;
+        if (h.feedback && h.feedback->verdict == Verdict::No) {
+            k["caught"] = k["caught"].get<int>() + 1;
+        }
+    }
+    return out;
+}
+
 nlohmann::json trialJson(const TrialResult& r, bool withHistory) {
     nlohmann::json j = {{"seed", r.seed},
                         {"outcome", std::string(nameOf(r.run.outcome))},
@@ -170,6 +194,9 @@ nlohmann::json trialJson(const TrialResult& r, bool withHistory) {
     if (r.run.twin.previewed > 0) {
         j["twin"] = r.run.twin;
     }
+    if (auto injected = injectedByKind(r.run); !injected.empty()) {
+        j["injected"] = std::move(injected);
+    }
     if (withHistory) {
         nlohmann::json steps = nlohmann::json::array();
         for (const auto& h : r.run.history) {
@@ -177,6 +204,10 @@ nlohmann::json trialJson(const TrialResult& r, bool withHistory) {
                                    {"stage", std::string(nameOf(h.stage))},
                                    {"outcome", std::string(nameOf(h.result.outcome))},
                                    {"injected_failure", h.result.injectedFailure}};
+            if (!h.result.injectedKind.empty()) {
+                step["injected_kind"] = h.result.injectedKind;
+                step["injected_detail"] = validUtf8(h.result.injectedDetail);
+            }
             if (!h.result.message.empty()) {
                 step["robot_message"] = validUtf8(h.result.message);
             }

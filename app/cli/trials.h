@@ -85,6 +85,9 @@ TrialResult runTrial(const TrialSetup& setup, std::uint64_t seed,
 
 /// A trial's record for results files: outcome, verdict, steps, calls, tokens, time.
 nlohmann::json trialJson(const TrialResult& r, bool withHistory);
+/// The failures the simulator injected in a run, by kind: {"drop": {"injected": 2, "caught":
+/// 2}}; caught: the validator said no on the step it happened.
+nlohmann::json injectedByKind(const RunResult& run);
 
 /// Wilson score interval for k successes in n trials, 95 %.
 std::pair<double, double> wilson(int k, int n);

@@ -116,6 +116,7 @@ robot::RigConfig rigConfigOf(const widgets::ConsoleSettings& settings, const QSt
     c.detectorTextThreshold = settings.textThreshold;
     c.scene = scene.toStdString();
     c.failureRate = settings.failureRate;
+    c.failureProfile = settings.failureProfile.toStdString();
     c.timeScale = settings.timeScale;
     // Noise only where it imitates something: on the simulated camera.
     c.perceptionNoise = c.camera == "sim" ? settings.perceptionNoise.toStdString() : "none";
@@ -641,7 +642,8 @@ void ConsoleSession::applySettings(const widgets::ConsoleSettings& settings) {
         settings.robotAddress != m_settings.robotAddress ||
         settings.robotPortOffset != m_settings.robotPortOffset ||
         settings.robotPowerOn != m_settings.robotPowerOn ||
-        settings.perceptionNoise != m_settings.perceptionNoise;
+        settings.perceptionNoise != m_settings.perceptionNoise ||
+        settings.failureProfile != m_settings.failureProfile;
     const bool worldChanged = settings.timeScale != m_settings.timeScale ||
                               settings.failureRate != m_settings.failureRate;
     m_settings = settings;
@@ -770,7 +772,10 @@ void ConsoleSession::run(const QString& goal) {
                  std::nullopt, m_settings.failureRate, m_settings.backends.describe(),
                  m_rig->describe(),
                  m_rig->simulation() ? sim::toJson(m_rig->simulation()->simulatedCamera().noise())
-                                     : nlohmann::json()});
+                                     : nlohmann::json(),
+                 m_rig->simulation() && m_rig->simulation()->simulatedArm()
+                     ? sim::toJson(sim::loadFailureProfile(m_settings.failureProfile.toStdString()))
+                     : nlohmann::json()});
             m_worker->addObserver(m_recorder.get());
             m_lastSession = folder.toStdString();
         } catch (const std::exception& e) {

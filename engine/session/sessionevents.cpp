@@ -94,6 +94,9 @@ nlohmann::json toJson(const EventData& data) {
                 if (!e.perceptionNoise.is_null()) {
                     s["perception_noise"] = e.perceptionNoise;
                 }
+                if (!e.failureProfile.is_null()) {
+                    s["failure_profile"] = e.failureProfile;
+                }
                 return s;
             },
             [](const StartedEvent& e) -> nlohmann::json {
@@ -150,17 +153,22 @@ nlohmann::json toJson(const EventData& data) {
                 if (r.feedback) {
                     feedback = *r.feedback;
                 }
-                return {{"index", r.index},
-                        {"feedback", feedback},
-                        {"step", r.step},
-                        {"text", toText(r.step)},
-                        {"stage", std::string(nameOf(r.stage))},
-                        {"sub_goal", r.subGoal},
-                        {"decision", r.decision},
-                        {"outcome", std::string(nameOf(r.result.outcome))},
-                        {"message", r.result.message},
-                        {"seconds", r.result.seconds},
-                        {"injected_failure", r.result.injectedFailure}};
+                nlohmann::json j = {{"index", r.index},
+                                    {"feedback", feedback},
+                                    {"step", r.step},
+                                    {"text", toText(r.step)},
+                                    {"stage", std::string(nameOf(r.stage))},
+                                    {"sub_goal", r.subGoal},
+                                    {"decision", r.decision},
+                                    {"outcome", std::string(nameOf(r.result.outcome))},
+                                    {"message", r.result.message},
+                                    {"seconds", r.result.seconds},
+                                    {"injected_failure", r.result.injectedFailure}};
+                if (!r.result.injectedKind.empty()) {
+                    j["injected_kind"] = r.result.injectedKind;
+                    j["injected_detail"] = r.result.injectedDetail;
+                }
+                return j;
             },
             [](const FeedbackEvent& e) -> nlohmann::json {
                 return {{"feedback", e.feedback}};

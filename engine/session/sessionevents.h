@@ -37,6 +37,9 @@ struct SceneEvent {
     /// The simulated camera's and detector's noise profile, as its JSON (name and every
     /// figure); null when the run did not say (a real rig, sessions before it was recorded).
     nlohmann::json perceptionNoise;
+    /// The simulator's failure profile, as its JSON; null when the run did not say (a real rig,
+    /// sessions before it was recorded: the paper's injection alone).
+    nlohmann::json failureProfile;
 };
 
 /// "started"

@@ -105,6 +105,10 @@ EventData decode(const std::string& type, const JsonReader& r, int& version) {
             n->expectMap();
             e.perceptionNoise = n->value();
         }
+        if (auto f = r.optionalField("failure_profile")) {
+            f->expectMap();
+            e.failureProfile = f->value();
+        }
         return e;
     }
     if (type == "started") {
@@ -189,6 +193,8 @@ EventData decode(const std::string& type, const JsonReader& r, int& version) {
         s.result.message = optionalText(r, "message");
         s.result.seconds = optionalNumber(r, "seconds");
         s.result.injectedFailure = optionalBool(r, "injected_failure");
+        s.result.injectedKind = optionalText(r, "injected_kind");
+        s.result.injectedDetail = optionalText(r, "injected_detail");
         if (auto f = r.optionalField("feedback")) {
             s.feedback = typed<Feedback>(*f);
         }

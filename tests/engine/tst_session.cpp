@@ -28,6 +28,8 @@ StepRecord sampleRecord(int index) {
     r.subGoal = "the banana in the blue drawer";
     r.decision = "edit";
     r.result = {PrimitiveOutcome::Failed, "the drawer is closed", 1.5, true};
+    r.result.injectedKind = "handle_slip";
+    r.result.injectedDetail = "drawer_red stays closed";
     Feedback f;
     f.verdict = Verdict::No;
     f.primitiveSucceeded = false;
@@ -64,7 +66,8 @@ void TestSession::everyEventComesBackTyped() {
                  0.5,
                  "perception offline",
                  "sim",
-                 {{"name", "d435"}}});
+                 {{"name", "d435"}},
+                 {{"name", "lab"}, {"drop", 0.05}}});
         LoopConfig config;
         config.maxSteps = 12;
         config.replan = ReplanPolicy::OnChange;
@@ -98,6 +101,7 @@ void TestSession::everyEventComesBackTyped() {
     QCOMPARE(*scene->seed, std::uint64_t(7));
     QCOMPARE(scene->rig, std::string("sim"));
     QCOMPARE(scene->perceptionNoise.value("name", std::string()), std::string("d435"));
+    QCOMPARE(scene->failureProfile.value("name", std::string()), std::string("lab"));
     const auto* started = s.events[2].as<StartedEvent>();
     QCOMPARE(started->approval, ApprovalMode::MarkedObjects);
     QCOMPARE(started->replan, ReplanPolicy::OnChange);
@@ -114,6 +118,8 @@ void TestSession::everyEventComesBackTyped() {
     QCOMPARE(r.result.outcome, PrimitiveOutcome::Failed);
     QCOMPARE(r.result.message, want.result.message);
     QVERIFY(r.result.injectedFailure);
+    QCOMPARE(r.result.injectedKind, std::string("handle_slip"));
+    QCOMPARE(r.result.injectedDetail, std::string("drawer_red stays closed"));
     QCOMPARE(r.feedback->verdict, Verdict::No);
     QCOMPARE(s.events[6].as<FinishedEvent>()->result.outcome, RunOutcome::PerceptionError);
     QCOMPARE(s.events[6].as<FinishedEvent>()->result.perceptionCalls, 4);
