@@ -634,11 +634,14 @@ void Belief::putDown(SceneGraph& g, const Action& place) {
     alias(g, there, put);
 }
 
-SceneGraph Belief::unjumped(const SceneGraph& aliasedGraph, const std::vector<BeliefStep>& since) {
+SceneGraph Belief::unjumped(const SceneGraph& aliasedGraph, const std::vector<BeliefStep>& since,
+                            const std::string& wasHeld) {
     SceneGraph g = aliasedGraph;
     std::set<std::string> moved;
-    if (!m_held.empty()) {
-        moved.insert(m_held);
+    for (const std::string& h : {m_held, wasHeld}) {
+        if (!h.empty()) {
+            moved.insert(h);
+        }
     }
     for (const auto& s : since) {
         if (s.succeeded) {                  // a step that failed left it where it was
@@ -779,9 +782,12 @@ void Belief::observe(const SceneGraph& frameGraph, const Frame& frame, const std
 void Belief::observe(const SceneGraph& frameGraph, const Frame& frame, const std::string& held,
                      const std::vector<BeliefStep>& since) {
     ++m_frame;
+    // What the gripper held at the last frame moved, whatever became of the steps since: it
+    // may have slipped out on the way, its PLACE failed, and lie anywhere now.
+    const std::string wasHeld = m_held;
     m_held = held;
     const auto last = since.empty() ? std::nullopt : std::optional(since.back());
-    update(relabelled(unjumped(aliased(frameGraph, last), since)), frame, held, last);
+    update(relabelled(unjumped(aliased(frameGraph, last), since, wasHeld)), frame, held, last);
 }
 
 void Belief::update(const SceneGraph& graph, const Frame& frame, const std::string& held,

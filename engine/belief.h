@@ -156,8 +156,10 @@ private:
     /// And the object its own PLACE just put down, seen there under a new id, is the one put.
     SceneGraph aliased(const SceneGraph& frameGraph, const std::optional<BeliefStep>& last);
     /// The graph with objects that no step in `since` moved and that perception shows far
-    /// from their tracks renamed (see the second observe()).
-    SceneGraph unjumped(const SceneGraph& g, const std::vector<BeliefStep>& since);
+    /// from their tracks renamed (see the second observe()); `wasHeld`, what the gripper held at
+    /// the last frame, moved whatever the steps' outcomes.
+    SceneGraph unjumped(const SceneGraph& g, const std::vector<BeliefStep>& since,
+                        const std::string& wasHeld);
     /// Its own PLACE that succeeded: the object seen on or in the target under a new id is the
     /// one put, and one seen elsewhere under the put one's id is a twin.
     void putDown(SceneGraph& g, const Action& place);

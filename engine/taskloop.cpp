@@ -3,6 +3,7 @@
 #include "engine/belief.h"
 #include "engine/knowledgebase.h"
 #include "engine/logging.h"
+#include "engine/takeninstead.h"
 
 #include <algorithm>
 #include <tuple>
@@ -668,6 +669,11 @@ std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
         } else if (step.step.primitive == Primitive::Place) {
             run.held.clear();
         }
+    } else if (step.result.outcome == PrimitiveOutcome::Failed && !run.held.empty() &&
+               !m_parts.robot->state().holding) {
+        // The gripper's own sensor: a step that failed may still have emptied the gripper (the
+        // object slipped out on the way); what it held is wherever the camera shows it now.
+        run.held.clear();
     }
     if (step.result.outcome == PrimitiveOutcome::Stopped) {
         record(run, step);
@@ -711,6 +717,7 @@ std::optional<TaskLoop::End> TaskLoop::validate(Run& run, const StepProposal& pr
                 return end;
             }
         }
+        noticeTakenInstead(run, step, before, f);
         qCInfo(lcLoop, "feedback on step %d: %s %s", step.index,
                std::string(nameOf(f.verdict)).c_str(), f.text.c_str());
         step.feedback = f;
@@ -726,6 +733,22 @@ std::optional<TaskLoop::End> TaskLoop::validate(Run& run, const StepProposal& pr
     run.lastStep = step.step;
     record(run, step);
     return std::nullopt;
+}
+
+void TaskLoop::noticeTakenInstead(Run& run, const StepRecord& step, const SceneGraph& before,
+                                  const Feedback& f) const {
+    // A GRASP the gripper says took something, which the camera says left the object asked
+    // for where it was: the fingers took a neighbour, and that is what the gripper holds now.
+    if (step.step.primitive != Primitive::Grasp || f.verdict != Verdict::No ||
+        step.result.outcome != PrimitiveOutcome::Succeeded || !m_parts.robot->state().holding) {
+        return;
+    }
+    const KnowledgeBase& kb = m_parts.knowledge ? *m_parts.knowledge : KnowledgeBase::builtIn();
+    if (const auto taken = takenInstead(before, run.graph, step.step.object.id, kb)) {
+        qCInfo(lcLoop, "step %d: the gripper holds %s, not %s", step.index, taken->c_str(),
+               step.step.object.id.c_str());
+        run.held = *taken;
+    }
 }
 
 std::optional<TaskLoop::End> TaskLoop::judge(Run& run, StepRecord& step,

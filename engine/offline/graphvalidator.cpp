@@ -2,6 +2,7 @@
 
 #include "engine/belief.h"
 #include "engine/knowledgebase.h"
+#include "engine/takeninstead.h"
 
 #include <algorithm>
 #include <cmath>
@@ -83,6 +84,13 @@ Feedback GraphValidator::validate(const ValidationInput& in) {
                       ? "the gripper closed on nothing; " + x + " was pushed, not picked up"
                       : x + " is still " +
                             (was.empty() ? std::string("where it was") : "on or in " + was);
+            const auto taken = in.holdingAfter && *in.holdingAfter && !ok
+                                   ? takenInstead(in.before, in.after, x, m_kb)
+                                   : std::nullopt;
+            if (taken) {
+                why += "; the gripper holds " + *taken + " instead (" + *taken +
+                       " left its place): put it down before taking " + x;
+            }
         }
         break;
     }
