@@ -247,6 +247,7 @@ void Belief::reset() {
     m_perceived.clear();
     m_seen = {};
     m_held.clear();
+    m_wasHeld.clear();
     m_frame = 0;
 }
 
@@ -421,6 +422,12 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
         return true;
     }
     if (frame.depth.empty() || renamed) {
+        return false;
+    }
+    // Put on a top the camera sees bare (a PLACE let go off a plate, and the object fell out
+    // of view): not there. Inside a container the camera may not see the floor it stands on.
+    if (t.placedUnseen && t.relation == Relation::On && t.node.position &&
+        viewOfPlace(frame, centreOf(t), sizeOf(t)) == PlaceView::Empty) {
         return false;
     }
     if (t.placedUnseen) {
@@ -775,6 +782,7 @@ SceneGraph Belief::relabelled(const SceneGraph& frameGraph) const {
 void Belief::observe(const SceneGraph& frameGraph, const Frame& frame, const std::string& held,
                      const std::optional<BeliefStep>& last) {
     ++m_frame;
+    m_wasHeld = m_held;
     m_held = held;
     update(relabelled(aliased(frameGraph, last)), frame, held, last);
 }
@@ -784,10 +792,10 @@ void Belief::observe(const SceneGraph& frameGraph, const Frame& frame, const std
     ++m_frame;
     // What the gripper held at the last frame moved, whatever became of the steps since: it
     // may have slipped out on the way, its PLACE failed, and lie anywhere now.
-    const std::string wasHeld = m_held;
+    m_wasHeld = m_held;
     m_held = held;
     const auto last = since.empty() ? std::nullopt : std::optional(since.back());
-    update(relabelled(unjumped(aliased(frameGraph, last), since, wasHeld)), frame, held, last);
+    update(relabelled(unjumped(aliased(frameGraph, last), since, m_wasHeld)), frame, held, last);
 }
 
 void Belief::update(const SceneGraph& graph, const Frame& frame, const std::string& held,
@@ -855,7 +863,14 @@ void Belief::update(const SceneGraph& graph, const Frame& frame, const std::stri
             ++it;
             continue;
         }
-        if (explainUnseen(t, graph, frame, held, last)) {
+        if (it->first == m_wasHeld && !t.placedUnseen) {
+            // The gripper let go of it without its PLACE working, and no view shows it: it
+            // lies somewhere out of sight. Not where it was grasped: a doubt of its own.
+            Doubt d{t.node, {}, Relation::On, m_frame, 0};
+            d.lost = true;
+            m_doubts.push_back(std::move(d));
+            it = m_tracks.erase(it);
+        } else if (explainUnseen(t, graph, frame, held, last)) {
             t.believed = true;
             ++it;
         } else if (!frame.depth.empty()) {
@@ -874,6 +889,15 @@ void Belief::reviewDoubts(const SceneGraph& graph, const Frame& frame,
     std::erase_if(m_doubts, [&](Doubt& d) {
         if (d.since == m_frame || d.unnamed) {
             return false; // dropped by this very frame
+        }
+        if (d.lost) {
+            // Found: seen again under its id, or an object of its kind seen anew.
+            return m_tracks.count(d.node.id) > 0 ||
+                   std::any_of(graph.nodes.begin(), graph.nodes.end(), [&](const SceneNode& n) {
+                       const auto t = m_tracks.find(n.id);
+                       return n.category == d.node.category && t != m_tracks.end() &&
+                              t->second.firstSeen == m_frame;
+                   });
         }
         if (m_tracks.count(d.node.id) || !d.node.position) {
             return true; // found again under its id (or nothing to look at)

@@ -65,6 +65,10 @@ struct Doubt {
     /// until a view of the open container no longer shows it, and `looks` counts the views
     /// that showed it still unnamed.
     bool unnamed = false;
+    /// It slipped from the gripper on the way (the gripper emptied without its PLACE working)
+    /// and no view has shown it since: it lies somewhere the camera does not see. Kept until an
+    /// object of its kind is seen anew.
+    bool lost = false;
 };
 
 /// What a frame's depth says of a place (an object's remembered box).
@@ -191,6 +195,7 @@ private:
     std::set<std::string> m_perceived;          ///< the ids perception gave this frame
     SceneGraph m_seen;                          ///< the last frame's graph
     std::string m_held;
+    std::string m_wasHeld; ///< what the gripper held at the frame before this one
     int m_frame = 0;
 };
 

@@ -706,8 +706,19 @@ std::optional<TaskLoop::End> TaskLoop::validate(Run& run, const StepProposal& pr
                                                     step.result.outcome == PrimitiveOutcome::Failed
                                                 ? std::optional(m_parts.robot->state().holding)
                                                 : std::nullopt;
-        ValidationInput input{before,         run.graph, step.step, proposal.subGoal,
-                              proposal.stage, remaining, holding,   1};
+        ValidationInput input;
+        input.before = before;
+        input.after = run.graph;
+        input.step = step.step;
+        input.subGoal = proposal.subGoal;
+        input.stage = proposal.stage;
+        input.remaining = remaining;
+        input.holdingAfter = holding;
+        if (step.result.outcome == PrimitiveOutcome::Succeeded ||
+            step.result.outcome == PrimitiveOutcome::Failed) {
+            input.robotSucceeded = step.result.outcome == PrimitiveOutcome::Succeeded;
+            input.robotReport = step.result.message;
+        }
         Feedback f;
         if (auto end = judge(run, step, input, f)) {
             return end;

@@ -116,6 +116,7 @@ Feedback GraphValidator::validate(const ValidationInput& in) {
             why = x + (want == Relation::On ? " is on " : " is in ") + t + " (now seen as " +
                   renamed + ")";
         } else if (!after && in.holdingAfter && !*in.holdingAfter &&
+                   in.robotSucceeded.value_or(true) &&
                    (in.after.contains(t) || in.before.contains(t)) &&
                    std::none_of(diff.appeared.begin(), diff.appeared.end(),
                                 [&](const std::string& id) {
@@ -139,7 +140,9 @@ Feedback GraphValidator::validate(const ValidationInput& in) {
         } else if (!after) {
             why = x + " is not seen after the step" +
                   std::string(in.holdingAfter && *in.holdingAfter ? "; the gripper still holds it"
-                                                                  : "");
+                              : in.robotSucceeded && !*in.robotSucceeded && !in.robotReport.empty()
+                                  ? "; the robot reports: " + in.robotReport
+                                  : "");
         } else if (in.after.hasRelation(x, want, t) ||
                    (want == Relation::On && in.after.hasRelation(x, Relation::Inside, t)) ||
                    (want == Relation::Inside && in.after.hasRelation(x, Relation::On, t))) {

@@ -579,6 +579,29 @@ std::vector<std::string> lookAgainInto(const std::vector<Doubt>& doubts, const F
     return out;
 }
 
+std::optional<std::string> lostThatDecides(const std::vector<Doubt>& doubts, const FormalGoal& goal,
+                                           const SceneGraph& g, const std::string& held,
+                                           const KnowledgeBase& kb) {
+    for (const Doubt& d : doubts) {
+        if (!d.lost || g.contains(d.node.id)) {
+            continue;
+        }
+        try {
+            // Lying somewhere unseen, on or in nothing the graph knows: the goal over its kind
+            // may not hold with it there.
+            SceneGraph with = g;
+            with.nodes.push_back(d.node);
+            if (goal.holds(BelievedState(g, held), kb) &&
+                !goal.holds(BelievedState(with, held), kb)) {
+                return d.node.id;
+            }
+        } catch (const std::exception&) {
+            // a goal the graph cannot decide yet
+        }
+    }
+    return std::nullopt;
+}
+
 std::optional<std::string> unnamedThatDecides(const std::vector<Doubt>& doubts,
                                               const FormalGoal& goal, const SceneGraph& g,
                                               const std::string& held, const KnowledgeBase& kb) {
@@ -907,6 +930,16 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
     if (holdsAsSeen && !m_options.singleStage && seeRelations) {
         if (auto undecided = undecidedByTheUnnamed(g, goal, input.held)) {
             return *undecided;
+        }
+    }
+    if (holdsAsSeen) {
+        if (const auto lost = lostThatDecides(m_belief.doubts(), goal, g, input.held, m_kb)) {
+            out.impossible = true;
+            out.impossibleReason = "the goal holds as seen, but " + *lost +
+                                   " slipped from the gripper on the way and no view has shown "
+                                   "it since: find it (on the floor, behind something), put it "
+                                   "where the camera sees it, then run again";
+            return out;
         }
     }
     if (goalHolds) {

@@ -68,6 +68,13 @@ std::optional<std::string> unnamedThatDecides(const std::vector<Doubt>& doubts,
                                               const FormalGoal& goal, const SceneGraph& g,
                                               const std::string& held, const KnowledgeBase& kb);
 
+/// A lost doubt (engine/belief.h: it slipped from the gripper on the way and no view has shown
+/// it since) without which the goal holds and with which, lying on or in nothing the graph
+/// knows, it does not: the run cannot claim the goal until it is found.
+std::optional<std::string> lostThatDecides(const std::vector<Doubt>& doubts, const FormalGoal& goal,
+                                           const SceneGraph& g, const std::string& held,
+                                           const KnowledgeBase& kb);
+
 class SymbolicPlanner : public TaskPlanner {
 public:
     /// `knownGoals` maps English goal texts (the scene's own) to formal goals; any other goal

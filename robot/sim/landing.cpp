@@ -89,11 +89,28 @@ Landing landingOf(const World& world, std::string_view id, const Eigen::Vector2d
         const Eigen::AlignedBox3d b = world.box(c->id);
         const Eigen::Vector2d prefer = xy - b.center().head<2>();
         const auto spot = world.freeSpot(id, Placement::Kind::On, c->id, prefer, false, false);
-        const double reach = world.is(c->id, "surface") ? 0.15 : 0.5 * size + 0.02;
+        // A surface, or a sheet lying flat on one (a handover zone, a towel spread out), takes
+        // what slides along it; a top stops what overhangs it by half its size.
+        const bool flat = world.is(c->id, "surface") || c->size.z() < 0.01;
+        const double reach = flat ? 0.15 : 0.5 * size + 0.02;
         if (spot && (*spot - prefer).norm() < reach) {
             const Eigen::Vector3d p(b.center().x() + spot->x(), b.center().y() + spot->y(),
                                     b.max().z());
             return {{Placement::Kind::On, c->id, *spot, {0, 0, 0}}, false, at("on", c->id, p)};
+        }
+    }
+    // Over a surface crowded where it struck: it slides on to the free place nearest there.
+    for (auto it = below.rbegin(); it != below.rend(); ++it) {
+        const Object& c = *it->second;
+        if (!world.is(c.id, "surface")) {
+            continue;
+        }
+        const Eigen::AlignedBox3d b = world.box(c.id);
+        const Eigen::Vector2d prefer = xy - b.center().head<2>();
+        if (const auto spot = world.freeSpot(id, Placement::Kind::On, c.id, prefer, false, false)) {
+            const Eigen::Vector3d p(b.center().x() + spot->x(), b.center().y() + spot->y(),
+                                    b.max().z());
+            return {{Placement::Kind::On, c.id, *spot, {0, 0, 0}}, false, at("on", c.id, p)};
         }
     }
     Landing floor;

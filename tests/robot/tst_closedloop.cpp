@@ -13,6 +13,7 @@
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
 #include "robot/sim/simulatedcamera.h"
+#include "tests/robot/looprig.h"
 #include "tests/simsupport.h"
 
 #include <QTemporaryDir>
@@ -32,27 +33,8 @@ using namespace evlm::sim;
 namespace {
 
 using test::armModel;
-
-std::shared_ptr<SceneRenderer> renderer() {
-    return test::sharedRenderer();
-}
-
-/// Records every planner input, then asks the real planner: a decorator of the interface.
-class RecordingPlanner : public TaskPlanner {
-public:
-    explicit RecordingPlanner(TaskPlanner& inner)
-        : m_inner(inner) {}
-    PlannerOutput plan(const PlannerInput& input) override {
-        inputs.push_back(input);
-        outputs.push_back(m_inner.plan(input));
-        return outputs.back();
-    }
-    std::vector<PlannerInput> inputs;
-    std::vector<PlannerOutput> outputs;
-
-private:
-    TaskPlanner& m_inner;
-};
+using test::RecordingPlanner;
+using test::Rig;
 
 /// A robot that faults on its n-th primitive: the simulated arm otherwise.
 class FaultingRobot : public test::ForwardingRobot {
@@ -103,37 +85,6 @@ public:
 private:
     mutable std::mutex m_mutex;
     std::vector<StepProposal> m_seen;
-};
-
-/// One scene with everything the loop needs, wired as the runner wires it.
-struct Rig {
-    explicit Rig(const std::string& name, SimulatedArmOptions arm = {}, LoopConfig config = {})
-        : scene(loadScene(resourceDir() + "/scenes/" + name + ".json", KnowledgeBase::builtIn()))
-        , robot(scene.world, armModel(), arm)
-        , camera(scene.world, {}, renderer())
-        , detector(camera)
-        , perception(KnowledgeBase::builtIn())
-        , planner(KnowledgeBase::builtIn(), {{scene.goal, scene.formalGoal}})
-        , recording(planner)
-        , validator(KnowledgeBase::builtIn())
-        , config(config) {}
-    TaskLoop loop(Robot* r = nullptr, ApprovalGate* gate = nullptr) {
-        return TaskLoop({&camera, &detector, &perception, &recording, &validator, r ? r : &robot,
-                         gate,
-                         [this] {
-                             return planner.believedGraph();
-                         }},
-                        config);
-    }
-    Scene scene;
-    SimulatedArm robot;
-    SimulatedCamera camera;
-    SimulatedDetector detector;
-    GeometricPerception perception;
-    SymbolicPlanner planner;
-    RecordingPlanner recording;
-    GraphValidator validator;
-    LoopConfig config;
 };
 
 /// A detector that finds one object in the first frame after it is put inside a container, and

@@ -1,0 +1,214 @@
+// The loop gets back on track from each of the lab's failures (robot/sim/failureprofile.h): a
+// mishap injected at a known step, its aftermath in the true state, and the run's recovery to
+// the goal through the validator's feedback alone.
+
+#include "engine/knowledgebase.h"
+#include "robot/sim/landing.h"
+#include "tests/robot/looprig.h"
+#include "tests/simsupport.h"
+
+#include <QTest>
+
+using namespace evlm;
+using namespace evlm::sim;
+
+namespace {
+
+/// The simulated arm with one mishap certain on the first step whose text begins with `at`,
+/// and none on any other: the lab's failure at a known step.
+class MishapAt : public test::ForwardingRobot {
+public:
+    MishapAt(SimulatedArm& arm, std::string at, Mishaps mishap)
+        : ForwardingRobot(arm)
+        , m_arm(arm)
+        , m_at(std::move(at))
+        , m_mishap(mishap) {}
+    PrimitiveResult execute(const PrimitiveRequest& r) override {
+        const bool now = !m_done && toText(r.action).rfind(m_at, 0) == 0;
+        SimulatedArmOptions o = m_arm.options();
+        o.mishaps = now ? m_mishap : Mishaps{};
+        m_arm.setOptions(o);
+        PrimitiveResult result = m_inner.execute(r);
+        if (now) {
+            m_done = true;
+            injected = result;
+        }
+        return result;
+    }
+    PrimitiveResult injected; ///< what the arm reported at the mishap
+
+private:
+    SimulatedArm& m_arm;
+    std::string m_at;
+    Mishaps m_mishap;
+    bool m_done = false;
+};
+
+SimulatedArmOptions noPaperFailures() {
+    SimulatedArmOptions o;
+    o.graspFailureRate = o.openFailureRate = 0.0;
+    o.seed = 3;
+    return o;
+}
+
+/// The index in the run's history of the step the mishap was injected at (-1: none).
+int injectedAt(const RunResult& r, const std::string& kind) {
+    for (std::size_t i = 0; i < r.history.size(); ++i) {
+        if (r.history[i].result.injectedKind == kind) {
+            return static_cast<int>(i);
+        }
+    }
+    return -1;
+}
+
+std::string steps(const RunResult& r) {
+    std::string out;
+    for (const auto& h : r.history) {
+        out += toText(h.step) + (h.feedback ? " (" + h.feedback->text + ")" : std::string()) +
+               (h.result.injectedDetail.empty() ? "" : " [" + h.result.injectedDetail + "]") + "; ";
+    }
+    return out + r.message;
+}
+
+} // namespace
+
+class TestRecovery : public QObject {
+    Q_OBJECT
+
+private slots:
+    void aDroppedObjectIsPickedUpWhereItFell();
+    void aPlaceThatFellOffItsSupportIsMadeAgain();
+    void theNeighbourTakenIsPutDownFirst();
+    void aDoorThatSwungShutIsOpenedAgain();
+    void whatFellToTheFloorIsNotClaimed();
+};
+
+void TestRecovery::aDroppedObjectIsPickedUpWhereItFell() {
+    test::Rig rig("task5_fruit_drawer", noPaperFailures());
+    Mishaps drop;
+    drop.drop = 1.0;
+    MishapAt arm(rig.robot, "PLACE banana", drop);
+    TaskLoop loop = rig.loop(&arm);
+    const RunResult r = loop.run(rig.scene.goal);
+    const int at = injectedAt(r, "drop");
+    QVERIFY2(at >= 0, steps(r).c_str());
+    // The gripper felt it go: the step failed, and the validator said no on it.
+    QCOMPARE(r.history[at].result.outcome, PrimitiveOutcome::Failed);
+    QVERIFY(r.history[at].feedback && r.history[at].feedback->verdict == Verdict::No);
+    // Then the banana was taken again from where it lay, and put where the goal wants it.
+    bool again = false;
+    for (std::size_t i = at + 1; i < r.history.size(); ++i) {
+        again = again || toText(r.history[i].step) == "GRASP banana";
+    }
+    QVERIFY2(again, steps(r).c_str());
+    QCOMPARE(r.outcome, RunOutcome::Success);
+    QVERIFY(rig.scene.goalReached());
+}
+
+void TestRecovery::aPlaceThatFellOffItsSupportIsMadeAgain() {
+    test::Rig rig("task2_bread_plate", noPaperFailures());
+    Mishaps off;
+    off.placeOffset = 1.0;
+    off.offsetMin = off.offsetMax = 0.20;
+    MishapAt arm(rig.robot, "PLACE bread", off);
+    TaskLoop loop = rig.loop(&arm);
+    const RunResult r = loop.run(rig.scene.goal);
+    const int at = injectedAt(r, "place_offset");
+    QVERIFY2(at >= 0, steps(r).c_str());
+    // The arm reported it done; the camera showed the bread beside the plate.
+    QCOMPARE(r.history[at].result.outcome, PrimitiveOutcome::Succeeded);
+    QVERIFY2(r.history[at].feedback && r.history[at].feedback->verdict == Verdict::No,
+             steps(r).c_str());
+    QCOMPARE(r.outcome, RunOutcome::Success);
+    QVERIFY(rig.scene.goalReached());
+    QVERIFY(rig.scene.world.isOn("bread", "plate"));
+}
+
+void TestRecovery::theNeighbourTakenIsPutDownFirst() {
+    // Task 4: the milk stands in the cabinet beside the cookies.
+    test::Rig rig("task4_refrigerate", noPaperFailures());
+    Mishaps wrong;
+    wrong.wrongObject = 1.0;
+    wrong.neighbourReach = 0.2;
+    MishapAt arm(rig.robot, "GRASP milk", wrong);
+    TaskLoop loop = rig.loop(&arm);
+    const RunResult r = loop.run(rig.scene.goal);
+    const int at = injectedAt(r, "wrong_object");
+    QVERIFY2(at >= 0, steps(r).c_str());
+    QCOMPARE(r.history[at].result.outcome, PrimitiveOutcome::Succeeded);
+    const std::string took = r.history[at].result.injectedDetail;
+    const std::string neighbour =
+        took.substr(took.find("took ") + 5, took.find(" instead") - 5 - took.find("took "));
+    // The validator says what the gripper holds; the next step puts that down, then the milk
+    // is taken.
+    const auto& f = r.history[at].feedback;
+    QVERIFY(f && f->verdict == Verdict::No);
+    QVERIFY2(f->text.find("the gripper holds " + neighbour + " instead") != std::string::npos,
+             f->text.c_str());
+    QVERIFY2(r.history.size() > std::size_t(at + 2), steps(r).c_str());
+    QCOMPARE(toText(r.history[at + 1].step).rfind("PLACE " + neighbour, 0), std::size_t(0));
+    QCOMPARE(toText(r.history[at + 2].step), std::string("GRASP milk"));
+    QCOMPARE(r.outcome, RunOutcome::Success);
+    QVERIFY(rig.scene.goalReached());
+    QVERIFY(rig.scene.world.held().empty());
+}
+
+void TestRecovery::aDoorThatSwungShutIsOpenedAgain() {
+    test::Rig rig("task3_pepsi_fridge", noPaperFailures());
+    Mishaps swing;
+    swing.doorSwingsBack = 1.0;
+    MishapAt arm(rig.robot, "OPEN", swing);
+    TaskLoop loop = rig.loop(&arm);
+    const RunResult r = loop.run(rig.scene.goal);
+    const int at = injectedAt(r, "door_swings_back");
+    QVERIFY2(at >= 0, steps(r).c_str());
+    QCOMPARE(r.history[at].result.outcome, PrimitiveOutcome::Succeeded);
+    QVERIFY(r.history[at].feedback && r.history[at].feedback->verdict == Verdict::No);
+    QVERIFY2(r.history.size() > std::size_t(at + 1), steps(r).c_str());
+    QCOMPARE(r.history[at + 1].step, r.history[at].step); // opened again
+    QCOMPARE(r.outcome, RunOutcome::Success);
+    QVERIFY(rig.scene.goalReached());
+}
+
+void TestRecovery::whatFellToTheFloorIsNotClaimed() {
+    // The banana slips out on its way to the drawer and rolls off the table's edge: it lies on
+    // the floor, out of reach and out of view. The run must not end claiming the goal.
+    test::Rig rig("task5_fruit_drawer", noPaperFailures());
+    class OffTheEdge : public test::ForwardingRobot {
+    public:
+        OffTheEdge(Robot& inner, World& world)
+            : ForwardingRobot(inner)
+            , m_world(world) {}
+        PrimitiveResult execute(const PrimitiveRequest& r) override {
+            if (toText(r.action).rfind("PLACE banana", 0) != 0 || m_world.held() != "banana") {
+                return m_inner.execute(r);
+            }
+            drop(m_world, "banana", Eigen::Vector2d(0.55, -0.9), 0.3);
+            PrimitiveResult lost(PrimitiveOutcome::Failed,
+                                 "the gripper lost banana on the way (the fingers closed on "
+                                 "nothing)");
+            lost.injectedFailure = true;
+            lost.injectedKind = "drop";
+            return lost;
+        }
+        ArmState state() const override {
+            ArmState a = m_inner.state();
+            a.holding = !m_world.held().empty(); // the fingers closed on nothing
+            return a;
+        }
+
+    private:
+        World& m_world;
+    };
+    OffTheEdge arm(rig.robot, rig.scene.world);
+    TaskLoop loop = rig.loop(&arm);
+    const RunResult r = loop.run(rig.scene.goal);
+    QVERIFY2(injectedAt(r, "drop") >= 0, steps(r).c_str());
+    QVERIFY(onFloor(rig.scene.world, "banana"));
+    QVERIFY2(r.outcome == RunOutcome::Impossible || r.outcome == RunOutcome::GaveUp,
+             steps(r).c_str());
+    QVERIFY(!rig.scene.goalReached());
+}
+
+QTEST_GUILESS_MAIN(TestRecovery)
+#include "tst_recovery.moc"
