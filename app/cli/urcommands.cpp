@@ -5,6 +5,7 @@
 #include "engine/knowledgebase.h"
 #include "robot/armmodel.h"
 #include "robot/rig.h"
+#include "robot/sim/failureprofile.h"
 #include "robot/sim/scenefile.h"
 #include "robot/ur/emulator/emulator.h"
 #include "robot/ur/urrobot.h"
@@ -86,7 +87,9 @@ int runUrEmulator(const QStringList& arguments) {
     const QCommandLineOption seed(QStringLiteral("seed"),
                                   QStringLiteral("Seed of the injected slips (default 1)."),
                                   QStringLiteral("N"), QStringLiteral("1"));
-    parser.addOptions({host, offset, fault, cb3, split, merge, seconds, scene, failureRate, seed});
+    const QCommandLineOption failureProfile = failureProfileOption();
+    parser.addOptions({host, offset, fault, cb3, split, merge, seconds, scene, failureRate,
+                       failureProfile, seed});
     if (const auto code = parseCommand(parser, arguments, name, {}, {QStringLiteral("fault")})) {
         return *code;
     }
@@ -126,6 +129,15 @@ int runUrEmulator(const QStringList& arguments) {
     if (!ok) {
         return usageError(name, QStringLiteral("--seed takes a whole number >= 0"));
     }
+    std::string profileName;
+    if (const auto code = readFailureProfile(parser, failureProfile, name, profileName)) {
+        return *code;
+    }
+    const sim::FailureProfile failures = sim::loadFailureProfile(profileName);
+    if (parser.isSet(failureProfile) && !parser.isSet(scene)) {
+        return usageError(name, QStringLiteral("--failure-profile acts on the scene's objects; "
+                                               "give --scene too"));
+    }
     if (parser.isSet(scene)) {
         if (parser.value(scene).trimmed().isEmpty()) {
             return usageError(name, QStringLiteral("--scene is empty; give it a scene's name or "
@@ -134,7 +146,8 @@ int runUrEmulator(const QStringList& arguments) {
         const std::string file = scenePath(parser.value(scene));
         try {
             o.world = std::make_shared<ur::emulator::WorldMover>(
-                sim::loadScene(file, KnowledgeBase::builtIn()), rate, seedValue);
+                sim::loadScene(file, KnowledgeBase::builtIn()), failures.graspMiss.value_or(rate),
+                seedValue, failures.mishaps);
         } catch (const std::exception& e) {
             return inputError(name, QString::fromStdString(e.what()));
         }

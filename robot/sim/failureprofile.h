@@ -31,6 +31,10 @@ enum class FailureKind {
     DoorSwingsBack, ///< a door opened and let go swings shut again
 };
 
+/// The lab's mishaps draw from a stream of their own (the run's seed xor this): the paper's
+/// draws of a seed stay as they were under every profile.
+constexpr unsigned long long kMishapStream = 0x6d69736861707321ULL;
+
 /// "grasp_miss", "handle_slip", "drop", "place_offset", "wrong_object", "door_swings_back".
 std::string_view nameOf(FailureKind kind);
 const std::vector<FailureKind>& failureKinds();

@@ -3,6 +3,7 @@
 #include "engine/knowledgebase.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace evlm::sim {
@@ -136,6 +137,55 @@ bool onFloor(const World& world, std::string_view id) {
     const Object* o = world.find(id);
     return o && o->placement.kind == Placement::Kind::Fixed && !o->isOpenable() &&
            o->placement.position.z() < kFloorZ / 2;
+}
+
+} // namespace evlm::sim
+
+namespace evlm::sim {
+
+std::optional<std::string> neighbourOf(const World& world, std::string_view id, double reach) {
+    const Eigen::AlignedBox3d mine = world.box(id);
+    std::optional<std::string> best;
+    double bestDistance = reach;
+    for (const Object& n : world.objects()) {
+        if (n.id == id || n.placement.kind == Placement::Kind::Held ||
+            !world.is(n.id, "graspable") || world.coverOn(n.id) ||
+            world.closedContainerAround(n.id) || onFloor(world, n.id)) {
+            continue;
+        }
+        const Eigen::AlignedBox3d b = world.box(n.id);
+        // The fingers come down to the object's top: a neighbour whose top is near that height
+        // and beside it can end up between them; one under or on it cannot.
+        if (std::abs(b.max().z() - mine.max().z()) > 0.05 || b.contains(mine) || mine.contains(b) ||
+            carriedBy(world, n.id, id) || carriedBy(world, id, n.id)) {
+            continue;
+        }
+        const double d = b.exteriorDistance(mine);
+        if (d <= bestDistance) {
+            bestDistance = d;
+            best = n.id;
+        }
+    }
+    return best;
+}
+
+std::string letGoOff(World& world, std::string_view id, Placement::Kind kind,
+                     std::string_view target, const Eigen::Vector2d& spot,
+                     const Eigen::Vector2d& offset) {
+    const Eigen::Vector2d at = spot + offset;
+    char cm[32];
+    std::snprintf(cm, sizeof cm, "%.0f cm", offset.norm() * 100);
+    const std::string name(id);
+    if (kind == Placement::Kind::In) {
+        // The walls keep it in: it comes to rest at the free place nearest, inside.
+        const auto rest = world.freeSpot(id, kind, target, at, false, false);
+        world.putDown(id, kind, target, rest ? *rest : spot);
+        return name + " was let go " + cm + " off its spot and rests in " + std::string(target);
+    }
+    // On a support: what overhangs its edge falls off it onto what lies below.
+    const Eigen::AlignedBox3d top = world.box(target);
+    const Landing landing = drop(world, id, top.center().head<2>() + at, top.max().z());
+    return name + " was let go " + cm + " off its spot and landed " + landing.where;
 }
 
 } // namespace evlm::sim

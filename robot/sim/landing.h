@@ -1,5 +1,8 @@
 #pragma once
 
+// The physics of the lab's mishaps (robot/sim/failureprofile.h), shared by the simulated arm
+// and the emulated UR's world so that the same mishap leaves the same aftermath in either.
+//
 // Where an object that falls lands: straight down from where it left the fingers onto what lies
 // below. Into an open container whose opening is under it (an open drawer, a basket); onto a
 // surface or a top wide enough to hold it, at the free place nearest below; off a top too small
@@ -10,6 +13,7 @@
 #include "robot/sim/world.h"
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -35,5 +39,18 @@ Landing drop(World& world, std::string_view id, const Eigen::Vector2d& xy, doubl
 
 /// Whether `id` lies on the floor (fallen off the table).
 bool onFloor(const World& world, std::string_view id);
+
+/// The graspable neighbour the fingers may close on instead of `id`: the nearest within
+/// `reach` (box to box) whose top is near `id`'s height, free to take (not covered, not in a
+/// closed container, not on the floor, not under or on `id`); nullopt when none is.
+std::optional<std::string> neighbourOf(const World& world, std::string_view id, double reach);
+
+/// Lets go of the held `id` `offset` off the spot `spot` (an offset from the centre of the
+/// target's top, or of its inside): in a container its walls keep it in, at the free place
+/// nearest; on a support what overhangs it falls off onto what lies below. Returns the
+/// aftermath in words ("banana was let go 5 cm off its spot and landed on table at (...)").
+std::string letGoOff(World& world, std::string_view id, Placement::Kind kind,
+                     std::string_view target, const Eigen::Vector2d& spot,
+                     const Eigen::Vector2d& offset);
 
 } // namespace evlm::sim

@@ -23,9 +23,6 @@ PrimitiveResult failed(std::string message) {
     return {PrimitiveOutcome::Failed, std::move(message), 0.0, false};
 }
 
-/// The lab's mishaps draw from a stream of their own: the paper's draws stay as they were.
-constexpr std::uint64_t kMishapStream = 0x6d69736861707321ULL;
-
 void inject(PrimitiveResult& r, FailureKind kind, std::string detail) {
     r.injectedFailure = true;
     r.injectedKind = std::string(nameOf(kind));
@@ -313,7 +310,9 @@ PrimitiveResult SimulatedArm::grasp(const std::string& id) {
     const bool slip = draw(m_options.graspFailureRate);
     std::string taken = id;
     if (!slip) {
-        const auto neighbour = neighbourOf(id);
+        const auto neighbour = m_options.mishaps.wrongObject > 0
+                                   ? neighbourOf(m_world, id, m_options.mishaps.neighbourReach)
+                                   : std::nullopt;
         if (neighbour && mishap(m_options.mishaps.wrongObject)) {
             taken = *neighbour;
         }
@@ -337,34 +336,6 @@ PrimitiveResult SimulatedArm::grasp(const std::string& id) {
         }
     }
     return r;
-}
-
-std::optional<std::string> SimulatedArm::neighbourOf(const std::string& id) const {
-    if (m_options.mishaps.wrongObject <= 0) {
-        return std::nullopt;
-    }
-    const Eigen::AlignedBox3d mine = m_world.box(id);
-    std::optional<std::string> best;
-    double bestDistance = m_options.mishaps.neighbourReach;
-    for (const Object& n : m_world.objects()) {
-        if (n.id == id || n.placement.kind == Placement::Kind::Held ||
-            !m_world.is(n.id, "graspable") || m_world.coverOn(n.id) ||
-            m_world.closedContainerAround(n.id) || onFloor(m_world, n.id)) {
-            continue;
-        }
-        const Eigen::AlignedBox3d b = m_world.box(n.id);
-        // The fingers come down to the object's top: a neighbour whose top is near that height
-        // and beside it can end up between them; one under or on it cannot.
-        if (std::abs(b.max().z() - mine.max().z()) > 0.05 || b.contains(mine) || mine.contains(b)) {
-            continue;
-        }
-        const double d = b.exteriorDistance(mine);
-        if (d <= bestDistance) {
-            bestDistance = d;
-            best = n.id;
-        }
-    }
-    return best;
 }
 
 PrimitiveResult SimulatedArm::dropOnTheWay(const std::string& id, const std::string& target,
@@ -398,26 +369,14 @@ PrimitiveResult SimulatedArm::dropOnTheWay(const std::string& id, const std::str
     return r;
 }
 
-std::string SimulatedArm::letGoOff(const std::string& id, Placement::Kind kind,
-                                   const std::string& target, const Eigen::Vector2d& spot) {
+std::string SimulatedArm::letGoOffSpot(const std::string& id, Placement::Kind kind,
+                                       const std::string& target, const Eigen::Vector2d& spot) {
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const Mishaps& k = m_options.mishaps;
     const double angle = 2 * std::numbers::pi * u(m_mishapRng);
     const double off = k.offsetMin + (k.offsetMax - k.offsetMin) * u(m_mishapRng);
-    Eigen::Vector2d at = spot + off * Eigen::Vector2d(std::cos(angle), std::sin(angle));
-    char cm[32];
-    std::snprintf(cm, sizeof cm, "%.0f cm", off * 100);
-    if (kind == Placement::Kind::In) {
-        // The walls keep it in: it comes to rest at the free place nearest, inside.
-        const auto rest = m_world.freeSpot(id, kind, target, at, false, false);
-        m_world.putDown(id, kind, target, rest ? *rest : spot);
-        return id + " was let go " + cm + " off its spot and rests in " + target;
-    }
-    // On a support: what overhangs its edge falls off it onto what lies below.
-    const Eigen::AlignedBox3d top = m_world.box(target);
-    const Eigen::Vector2d xy = top.center().head<2>() + at;
-    const Landing landing = drop(m_world, id, xy, top.max().z());
-    return id + " was let go " + cm + " off its spot and landed " + landing.where;
+    return letGoOff(m_world, id, kind, target, spot,
+                    off * Eigen::Vector2d(std::cos(angle), std::sin(angle)));
 }
 
 SceneGraph SimulatedArm::worldGraph(const World& world) {
@@ -528,7 +487,7 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
     Motion m{{approach, pose, pose, approach}, {1.0, 1.0, 0.0, 0.0}, 2};
     PrimitiveResult r = run(m, [&] {
         if (off) {
-            offBy = letGoOff(id, kind, target, *spot);
+            offBy = letGoOffSpot(id, kind, target, *spot);
         } else {
             m_world.putDown(id, kind, target, *spot);
         }

@@ -96,15 +96,13 @@ private:
     bool draw(double probability);
     /// A draw of one of the lab's mishaps (never for a rate of 0: the paper's profile draws none).
     bool mishap(double probability);
-    /// The graspable neighbour the fingers may close on instead of `id`, if one is near enough.
-    std::optional<std::string> neighbourOf(const std::string& id) const;
-    /// The held object slips out on the way to `aimXy` and lands where it falls.
+    /// The held object slips out on the way to its target and lands where it falls.
     PrimitiveResult dropOnTheWay(const std::string& id, const std::string& target,
                                  const Eigen::Isometry3d& approach);
-    /// Lets go of `id` off the chosen spot (`spot` from the centre of `region`): in a container
-    /// it stays within the walls, on a support what overhangs falls off.
-    std::string letGoOff(const std::string& id, Placement::Kind kind, const std::string& target,
-                         const Eigen::Vector2d& spot);
+    /// Lets go of `id` off the chosen spot by the profile's offset in a random direction
+    /// (robot/sim/landing.h, letGoOff).
+    std::string letGoOffSpot(const std::string& id, Placement::Kind kind, const std::string& target,
+                             const Eigen::Vector2d& spot);
 
     /// Plans and plays a motion; calls `commit` when the commit waypoint is reached. Returns
     /// Stopped if a stop arrives first (the world then stays as it was), Failed if a waypoint

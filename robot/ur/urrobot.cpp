@@ -670,6 +670,19 @@ PrimitiveResult UrRobot::pick(const PrimitiveRequest& r, const std::string& what
     return p;
 }
 
+bool UrRobot::holding() const {
+    std::lock_guard lock(m_mutex);
+    return m_holding;
+}
+
+bool UrRobot::fingersClosedOnNothing() {
+    try {
+        return m_gripper.get("OBJ") == static_cast<int>(robotiq::ObjectStatus::AtRequested);
+    } catch (const std::exception&) {
+        return false; // a gripper that does not answer faults on the next command
+    }
+}
+
 PrimitiveResult UrRobot::letGo(const std::string& what, const std::string& kind,
                                const std::vector<Eigen::Isometry3d>& in,
                                const std::vector<Eigen::Isometry3d>& out) {
@@ -684,6 +697,9 @@ PrimitiveResult UrRobot::letGo(const std::string& what, const std::string& kind,
         down.moveLinearTo(in[i]);
     if (auto p = runProgram(down, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
         return p;
+    // The 2F-85 says whether its fingers still close on the object: they closed on through
+    // (gOBJ 3) when it slipped out on the way.
+    const bool lost = holding() && fingersClosedOnNothing();
     robotiq::MoveResult moved;
     if (auto g = moveGripper(0, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
         return g;
@@ -696,6 +712,12 @@ PrimitiveResult UrRobot::letGo(const std::string& what, const std::string& kind,
         up.moveLinearTo(pose);
     PrimitiveResult p = runProgram(up, what, seconds);
     p.seconds = seconds;
+    if (lost && p.outcome == PrimitiveOutcome::Succeeded) {
+        return result(PrimitiveOutcome::Failed,
+                      what + ": the gripper lost the object on the way (its fingers closed on "
+                             "nothing)",
+                      seconds);
+    }
     return p;
 }
 

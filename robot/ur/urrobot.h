@@ -156,7 +156,12 @@ private:
     PrimitiveResult pick(const PrimitiveRequest& r, const std::string& what,
                          const std::string& kind, const std::vector<Eigen::Isometry3d>& in,
                          const std::vector<Eigen::Isometry3d>& out, const std::string& missed);
-    /// The same with the fingers opened: what a PLACE is.
+    bool holding() const;
+    /// The gripper's object status says its fingers closed on through (an object it held
+    /// slipped out); false when it cannot say.
+    bool fingersClosedOnNothing();
+    /// The same with the fingers opened: what a PLACE is. Failed when the object slipped out on
+    /// the way (the fingers closed on nothing before they opened).
     PrimitiveResult letGo(const std::string& what, const std::string& kind,
                           const std::vector<Eigen::Isometry3d>& in,
                           const std::vector<Eigen::Isometry3d>& out);

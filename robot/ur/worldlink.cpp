@@ -1,5 +1,6 @@
 #include "robot/ur/worldlink.h"
 
+#include "robot/sim/landing.h"
 #include "robot/sim/world.h"
 #include "robot/ur/bytes.h"
 
@@ -53,6 +54,11 @@ WorldEvent parseWorldEvent(std::string_view line) {
             throw ProtocolError("the scene port sent " + quoted(line) + ": 'on' or 'in' expected");
         e.in = rel == "in";
         e.parent = word("a parent id");
+        e.dx = number(in, line);
+        e.dy = number(in, line);
+    } else if (verb == "floor") {
+        e.kind = WorldEvent::Kind::Floor;
+        e.id = word("an object id");
         e.dx = number(in, line);
         e.dy = number(in, line);
     } else if (verb == "open") {
@@ -124,6 +130,19 @@ void apply(const WorldEvent& e, sim::World& world) {
             world.pickUp(e.id);
         world.putDown(e.id, e.in ? sim::Placement::Kind::In : sim::Placement::Kind::On, e.parent,
                       {e.dx, e.dy});
+        return;
+    case WorldEvent::Kind::Floor:
+        need(e.id);
+        if (const sim::Object& o = world.get(e.id);
+            o.isOpenable() ||
+            (o.placement.kind == sim::Placement::Kind::Fixed && !sim::onFloor(world, e.id)))
+            throw ProtocolError("the emulator dropped '" + e.id +
+                                "' to the floor, which is furniture here: both sides must load "
+                                "the same scene file");
+        if (world.held() != e.id)
+            world.pickUp(e.id);
+        world.putDown(e.id, sim::Placement::Kind::Fixed, "", {0, 0});
+        world.find(e.id)->placement.position = Eigen::Vector3d(e.dx, e.dy, sim::kFloorZ);
         return;
     case WorldEvent::Kind::Open:
         need(e.id);

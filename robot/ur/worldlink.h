@@ -31,11 +31,12 @@ namespace evlm::ur {
 inline constexpr int kScenePort = 30900;
 
 struct WorldEvent {
-    enum class Kind { Pick, Put, Open, Tcp, Arm } kind = Kind::Pick;
+    /// Floor: it fell off the table to the floor at (dx, dy), out of the arm's reach.
+    enum class Kind { Pick, Put, Floor, Open, Tcp, Arm } kind = Kind::Pick;
     std::string id;
     bool in = false; ///< Put: in (else on) the parent
     std::string parent;
-    double dx = 0.0, dy = 0.0;      ///< Put: the offset from the parent's centre
+    double dx = 0.0, dy = 0.0;      ///< Put: the offset from the parent's centre; Floor: x, y
     bool open = false;              ///< Open
     std::optional<double> fraction; ///< Open: how far (a door left ajar), 0..1, when sent
     Eigen::Vector3d tcp{0, 0, 0};

@@ -12,6 +12,7 @@
 #include "robot/sim/scenefile.h"
 #include "robot/ur/emulator/emulator.h"
 #include "robot/ur/urrobot.h"
+#include "robot/ur/worldlink.h"
 #include "tests/waitfor.h"
 
 #include <QElapsedTimer>
@@ -125,6 +126,7 @@ private slots:
     void theWatchdogStopsTheArmWhenTheHeartbeatStops();
     void openPullsTheDrawerInForceMode();
     void primitivesMoveTheEmulatorsScene();
+    void whatSlipsOutOnTheWayIsFeltAndLandsWhereItFell();
     void theArmParksOutOfViewBetweenPrimitives();
     void theLoopOpensDoorsAndReachesIntoShelves();
 };
@@ -478,6 +480,57 @@ void TestUrRobot::primitivesMoveTheEmulatorsScene() {
     QVERIFY(world->isOpen("drawer_red"));
     QVERIFY(world->eventCount() >= 3); // pick, put, open
     QCOMPARE(world->eventsFrom(0).front(), std::string("pick banana"));
+}
+
+void TestUrRobot::whatSlipsOutOnTheWayIsFeltAndLandsWhereItFell() {
+    // The lab's drop on the emulator: the banana slips out 10 to 30 cm into its carry and
+    // falls onto what is below; the 2F-85's fingers close on through, and the driver, asking
+    // the gripper before it opens at the target, reports the PLACE failed.
+    sim::Mishaps drop;
+    drop.drop = 1.0;
+    auto world = std::make_shared<WorldMover>(
+        sim::loadScene(robot::scenePath("task5_fruit_drawer"), KnowledgeBase::builtIn()), 0.0, 1,
+        drop);
+    Lab lab(false, world);
+    QVERIFY(lab.connectAndPowerUp().ok());
+    auto node = [&](const std::string& id, const Eigen::Vector3d& at) {
+        SceneNode n;
+        n.id = id;
+        n.category = id;
+        n.position = Position3{at.x(), at.y(), at.z()};
+        return n;
+    };
+    const Eigen::Vector3d banana = world->centreOf("banana");
+    PrimitiveResult p = lab.robot->execute(PrimitiveRequest{
+        Action::grasp(ObjectRef::node("banana")), node("banana", banana), {}, {}, {}});
+    QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+    const Eigen::Vector3d table(0.45, 0.25, -0.02);
+    p = lab.robot->execute(PrimitiveRequest{
+        Action::place(ObjectRef::node("banana"), PlaceRelation::On, ObjectRef::node("table")),
+        node("banana", banana),
+        node("table", table),
+        {},
+        {}});
+    QCOMPARE(p.outcome, PrimitiveOutcome::Failed);
+    QVERIFY2(p.message.find("lost the object on the way") != std::string::npos,
+             p.message.c_str());
+    QVERIFY(!lab.robot->state().holding);
+    QVERIFY(world->held().empty());
+    // It lies where it fell, not where it was to go, and the scene port told its clients.
+    QVERIFY((world->centreOf("banana") - Eigen::Vector3d(0.45, 0.25, 0.02)).head<2>().norm() >
+            0.02);
+    const std::vector<std::string> events = world->eventsFrom(0);
+    QCOMPARE(events.front(), std::string("pick banana"));
+    QVERIFY(events.size() >= 2);
+    QVERIFY2(events[1].rfind("put banana", 0) == 0 || events[1].rfind("floor banana", 0) == 0,
+             events[1].c_str());
+    sim::Scene copy =
+        sim::loadScene(robot::scenePath("task5_fruit_drawer"), KnowledgeBase::builtIn());
+    for (const std::string& e : events) {
+        if (e.rfind("arm ", 0) != 0)
+            apply(parseWorldEvent(e), copy.world);
+    }
+    QVERIFY((copy.world.box("banana").center() - world->centreOf("banana")).norm() < 1e-3);
 }
 
 // Paper task 4 over real sockets, the whole loop as the runner wires it: perception finds the

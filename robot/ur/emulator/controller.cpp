@@ -172,6 +172,10 @@ void Controller::tick(double dt) {
                 g.sta = 3;
                 g.flt = 0;
             }
+        } else if (g.gto == 1 && g.obj == 2 && !g.holding.empty() && m_config.stillBetweenFingers &&
+                   !m_config.stillBetweenFingers(g.holding)) {
+            g.holding.clear(); // it slipped out: the fingers close on through (gOBJ 3 next)
+            g.obj = 0;
         } else if (g.gto == 1 && g.obj == 0 && !m_estop) {
             const double rate = 255.0 / kGripperFullStrokeSeconds * std::max(g.spe, 1) / 255.0;
             const double step = rate * dt;

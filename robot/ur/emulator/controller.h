@@ -41,6 +41,9 @@ struct ControllerConfig {
     /// the emulator from its scene; without one the gripper always closes on nothing.
     /// `tcp` is the whole pose: a horizontal tool (z along the table) reaches for a front.
     std::function<std::optional<std::string>(const Eigen::Isometry3d& tcp)> objectBetweenFingers;
+    /// Whether the object the fingers hold is still between them (it may slip out on the way);
+    /// when not, the fingers close on through (gOBJ 3), as a 2F-85's do. Unset: always.
+    std::function<bool(const std::string& held)> stillBetweenFingers;
     bool isESeries() const { return version.major >= 5; }
 };
 

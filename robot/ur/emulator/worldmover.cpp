@@ -1,5 +1,7 @@
 #include "robot/ur/emulator/worldmover.h"
 
+#include "robot/sim/landing.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,11 +10,44 @@ namespace evlm::ur::emulator {
 
 using sim::Placement;
 
-WorldMover::WorldMover(sim::Scene scene, double failureRate, std::uint64_t seed)
+WorldMover::WorldMover(sim::Scene scene, double failureRate, std::uint64_t seed,
+                       sim::Mishaps mishaps)
     : m_initial(scene)
     , m_scene(std::move(scene))
     , m_failureRate(failureRate)
-    , m_rng(seed) {}
+    , m_rng(seed)
+    , m_mishaps(mishaps)
+    , m_mishapRng(seed ^ sim::kMishapStream) {}
+
+bool WorldMover::mishap(double probability) {
+    return probability > 0 &&
+           std::uniform_real_distribution<double>(0, 1)(m_mishapRng) < probability;
+}
+
+void WorldMover::recordPlacement(const std::string& id) {
+    const sim::Object& o = m_scene.world.get(id);
+    char buf[160];
+    if (o.placement.kind == Placement::Kind::Fixed) {
+        std::snprintf(buf, sizeof buf, "floor %s %.4f %.4f", id.c_str(), o.placement.position.x(),
+                      o.placement.position.y());
+    } else {
+        std::snprintf(buf, sizeof buf, "put %s %s %s %.4f %.4f", id.c_str(),
+                      o.placement.kind == Placement::Kind::In ? "in" : "on",
+                      o.placement.parent.c_str(), o.placement.offset.x(), o.placement.offset.y());
+    }
+    record(buf);
+}
+
+void WorldMover::dropIfDue(const Eigen::Vector3d& tcp) {
+    sim::World& w = m_scene.world;
+    if (m_dropAfter <= 0 || w.held().empty() || (tcp.head<2>() - m_pickedAt).norm() < m_dropAfter) {
+        return;
+    }
+    m_dropAfter = 0;
+    const std::string id = w.held();
+    sim::drop(w, id, tcp.head<2>(), tcp.z() - w.get(id).size.z() / 2);
+    recordPlacement(id);
+}
 
 void WorldMover::reset() {
     std::lock_guard lock(m_mutex);
@@ -40,6 +75,12 @@ ArmState WorldMover::arm() const {
 void WorldMover::configure(ControllerConfig& config) {
     config.objectBetweenFingers = [this](const Eigen::Isometry3d& tcp) {
         return objectBetweenFingers(tcp);
+    };
+    config.stillBetweenFingers = [this](const std::string& id) {
+        std::lock_guard lock(m_mutex);
+        // A handle stays in the fingers; a carried object only while the world holds it.
+        const sim::Object* o = m_scene.world.find(id);
+        return !o || o->isOpenable() || m_scene.world.held() == id;
     };
 }
 
@@ -120,6 +161,17 @@ std::optional<std::string> WorldMover::objectBetweenFingers(const Eigen::Isometr
     if (m_slips)
         return std::nullopt; // it slips: the fingers close on nothing
     if (bestGraspable) {
+        if (m_mishaps.wrongObject > 0) {
+            const auto neighbour = sim::neighbourOf(w, *best, m_mishaps.neighbourReach);
+            if (neighbour && mishap(m_mishaps.wrongObject))
+                best = neighbour; // the fingers close on the neighbour
+        }
+        m_pickedAt = w.box(*best).center().head<2>();
+        m_dropAfter = 0;
+        if (mishap(m_mishaps.drop)) {
+            std::uniform_real_distribution<double> u(0.10, 0.30);
+            m_dropAfter = u(m_mishapRng);
+        }
         w.pickUp(*best);
         w.setGripperPoint(tcp);
         record("pick " + *best);
@@ -146,8 +198,10 @@ void WorldMover::onTick(const ControllerSnapshot& s, const GripperRegisters& g) 
     m_arm.holding = holding;
     if (g.pre < g.pos || g.pre == 0)
         m_slipDrawn = false; // opening: the next close draws again
-    if (!w.held().empty())
+    if (!w.held().empty()) {
         w.setGripperPoint(tcp);
+        dropIfDue(tcp);
+    }
     if (!m_handle.empty()) {
         sim::Object* o = w.find(m_handle);
         if (o && o->travel > 0) {
@@ -173,7 +227,7 @@ void WorldMover::release(const Eigen::Vector3d& tcp) {
     if (!m_handle.empty()) {
         sim::Object* o = w.find(m_handle);
         if (o) {
-            const bool open = o->openFraction > 0.5;
+            bool open = o->openFraction > 0.5;
             if (o->travel > 0) { // a drawer runs to its end
                 if (open != o->open) {
                     w.setOpen(m_handle, open);
@@ -182,7 +236,11 @@ void WorldMover::release(const Eigen::Vector3d& tcp) {
                     o->openFraction = o->open ? 1.0 : 0.0;
                 }
             } else { // a door stays where it was let go; past halfway it is open
-                const double fraction = open ? o->openFraction : 0.0;
+                // Let go before its detent holds it, an opened door swings shut again.
+                const bool swings = open && !m_handleStartOpen && mishap(m_mishaps.doorSwingsBack);
+                const double fraction = open && !swings ? o->openFraction : 0.0;
+                if (swings)
+                    open = false;
                 if (open != o->open || std::abs(fraction - m_handleStartFraction) > 1e-3) {
                     w.setOpen(m_handle, open);
                     w.find(m_handle)->openFraction = fraction;
@@ -240,11 +298,18 @@ void WorldMover::release(const Eigen::Vector3d& tcp) {
         spot = w.freeSpot(id, kind, parent);
     if (!spot)
         return;
-    w.putDown(id, kind, parent, *spot);
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "put %s %s %s %.4f %.4f", id.c_str(),
-                  kind == Placement::Kind::In ? "in" : "on", parent.c_str(), spot->x(), spot->y());
-    record(buf);
+    if (mishap(m_mishaps.placeOffset)) {
+        // Let go off the spot: the walls of a container keep it in, off a support it falls.
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        const double angle = 2 * M_PI * u(m_mishapRng);
+        const double off =
+            m_mishaps.offsetMin + (m_mishaps.offsetMax - m_mishaps.offsetMin) * u(m_mishapRng);
+        sim::letGoOff(w, id, kind, parent, *spot,
+                      off * Eigen::Vector2d(std::cos(angle), std::sin(angle)));
+    } else {
+        w.putDown(id, kind, parent, *spot);
+    }
+    recordPlacement(id);
 }
 
 std::vector<std::string> WorldMover::eventsFrom(std::size_t from) const {

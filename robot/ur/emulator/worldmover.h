@@ -12,6 +12,7 @@
 // 0.010 -0.020", "open drawer_blue 1") for clients that keep a copy of the same scene.
 
 #include "engine/robot.h"
+#include "robot/sim/failureprofile.h"
 #include "robot/sim/scenefile.h"
 #include "robot/ur/emulator/controller.h"
 
@@ -28,8 +29,12 @@ namespace evlm::ur::emulator {
 class WorldMover {
 public:
     /// `failureRate`: the probability that a GRASP or a drawer's handle slips (the paper's
-    /// injected failures), drawn from `seed`.
-    WorldMover(sim::Scene scene, double failureRate, std::uint64_t seed);
+    /// injected failures), drawn from `seed`. `mishaps`: the lab's (robot/sim/failureprofile.h)
+    /// with the simulated arm's physics (robot/sim/landing.h): a carried object slips out on
+    /// the way and lands where it falls (the fingers then close on through, as a 2F-85's do), an
+    /// object is let go off the spot under the TCP, the fingers close on the neighbour, a door
+    /// let go swings shut.
+    WorldMover(sim::Scene scene, double failureRate, std::uint64_t seed, sim::Mishaps mishaps = {});
 
     /// Plugs the mover into a controller's configuration (the gripper's closing test) and, once
     /// the controller exists, into its ticks.
@@ -65,6 +70,11 @@ public:
 private:
     void release(const Eigen::Vector3d& tcp);
     void record(std::string event);
+    /// The event line of where `id` rests now ("put ...", or "floor ..." off the table).
+    void recordPlacement(const std::string& id);
+    bool mishap(double probability);
+    /// A carried object slips out once the TCP has gone m_dropAfter from where it was picked.
+    void dropIfDue(const Eigen::Vector3d& tcp);
 
     mutable std::mutex m_mutex;
     sim::Scene m_initial;
@@ -73,6 +83,10 @@ private:
     ArmState m_arm;
     double m_failureRate;
     std::mt19937_64 m_rng;
+    sim::Mishaps m_mishaps;
+    std::mt19937_64 m_mishapRng;
+    double m_dropAfter = 0.0; ///< m of travel after which the carried object slips out; 0 never
+    Eigen::Vector2d m_pickedAt{0, 0};
     std::string m_handle; ///< the openable held by its handle
     double m_handleStartX = 0.0;
     double m_handleStartAngle = 0.0;    ///< a door's: the TCP's angle about the hinge
