@@ -71,14 +71,14 @@ struct ValidationInput {
     /// tells an object let go where the camera cannot see from one still held. Unknown when
     /// the robot cannot say.
     std::optional<bool> holdingAfter;
+    /// Which look at the scene after the step `after` is: 1, then 2... when the validator could
+    /// not tell and the loop looked again (a new frame, a new detection).
+    int look = 1;
     /// The robot's own word on the step: it ran to its end, or it failed and says why ("the
     /// gripper lost banana on the way": the 2F-85 felt its fingers close). Unknown when the
     /// loop did not say (a replayed session, a test).
     std::optional<bool> robotSucceeded{};
     std::string robotReport{};
-    /// Which look at the scene after the step `after` is: 1, then 2... when the validator could
-    /// not tell and the loop looked again (a new frame, a new detection).
-    int look = 1;
 };
 
 /// F_t = ExecutionValidator(G_t, G_t+1, p_t, g_t).

@@ -54,6 +54,23 @@ void TestGraphValidator::notVisibleIsNotNotThere() {
     hidden.edges.erase(hidden.edges.begin() + 1);
     // One frame may only have missed it: the first look cannot tell, the second agrees.
     QCOMPARE(judge(hidden, "PLACE banana in drawer_blue", {}, false).verdict, Verdict::CannotTell);
+    // Unless the robot itself says the PLACE failed (the gripper lost it on the way): then
+    // out of sight is not in the drawer.
+    GraphValidator v(KnowledgeBase::builtIn());
+    ValidationInput lost{before(),
+                         hidden,
+                         parseAction("PLACE banana in drawer_blue"),
+                         "the sub-goal",
+                         StageKind::Complete,
+                         {},
+                         false,
+                         2};
+    lost.robotSucceeded = false;
+    lost.robotReport = "the gripper lost banana on the way (the fingers closed on nothing)";
+    const Feedback no = v.validate(lost);
+    QCOMPARE(no.verdict, Verdict::No);
+    QVERIFY2(no.text.find("the robot reports: the gripper lost banana") != std::string::npos,
+             no.text.c_str());
     const Feedback placed = judge(hidden, "PLACE banana in drawer_blue", {}, false, 2);
     QCOMPARE(placed.verdict, Verdict::Yes);
     QVERIFY(placed.primitiveSucceeded);
@@ -141,6 +158,32 @@ void TestGraphValidator::graspFailed() {
     QCOMPARE(f.reason, std::optional(ReasonCategory::PrimitiveFailed));
     QVERIFY(!f.primitiveSucceeded && !f.subGoalReached);
     QVERIFY(QString::fromStdString(f.text).contains("banana is still on or in table"));
+    // The gripper holds something: a cup 35 cm away that left its place is not what the
+    // fingers took from beside the banana...
+    SceneGraph far = before();
+    far.nodes.erase(far.nodes.begin() + 2);
+    far.edges = {{"banana", Relation::On, "table"}};
+    const Feedback took = judge(far, "GRASP banana", {}, true);
+    QCOMPARE(took.verdict, Verdict::No);
+    QVERIFY2(took.text.find("the gripper holds") == std::string::npos, took.text.c_str());
+    // ...one 8 cm from it is: the feedback says what they hold.
+    SceneGraph near = before();
+    near.node("cup")->position = Position3{0.42, -0.22, 0.05};
+    SceneGraph gone = near;
+    gone.nodes.erase(gone.nodes.begin() + 2);
+    gone.edges = {{"banana", Relation::On, "table"}};
+    GraphValidator v(KnowledgeBase::builtIn());
+    const Feedback instead = v.validate({near,
+                                         gone,
+                                         parseAction("GRASP banana"),
+                                         "the sub-goal",
+                                         StageKind::Complete,
+                                         {},
+                                         true,
+                                         1});
+    QCOMPARE(instead.verdict, Verdict::No);
+    QVERIFY2(instead.text.find("the gripper holds cup instead") != std::string::npos,
+             instead.text.c_str());
 }
 
 void TestGraphValidator::placeSucceeded() {

@@ -116,6 +116,7 @@ private slots:
     void aNamedCategoryIsTheOneObjectOfItUnderAnotherId();
     void aDoubtIsLookedForUnderAnyLabel();
     void anUnnamedDoubtIsLookedAtTwiceThenLeftToTheOperator();
+    void anObjectLostOnTheWayKeepsAGoalOverItsKindOpen();
     void aFailedGraspLeavesTheObjectWhereItWas();
     void givesUpOnACycle();
     void remembersWhatItCannotSee();
@@ -302,6 +303,26 @@ void TestSymbolicPlanner::aDoubtIsLookedForUnderAnyLabel() {
     g.nodes.push_back(node("apple", "apple"));
     g.edges.push_back({"apple", Relation::Inside, "fridge"});
     QVERIFY(lookAgainInto({d}, FormalGoal::parse("(In apple fridge)", &kb), g, "", kb).empty());
+}
+
+void TestSymbolicPlanner::anObjectLostOnTheWayKeepsAGoalOverItsKindOpen() {
+    // The milk slipped from the gripper on its way to the fridge and no view has shown it
+    // since: "everything that needs refrigeration is in the fridge" holds as seen, not with
+    // the milk lying somewhere. A goal about another object does not wait for it, and the milk
+    // seen again (in the graph) is no longer lost.
+    const KnowledgeBase& kb = KnowledgeBase::builtIn();
+    SceneGraph g = closedCabinetAndFridge();
+    Doubt d;
+    d.node = node("milk", "milk");
+    d.lost = true;
+    const FormalGoal cold = everythingColdInTheFridge();
+    QCOMPARE(lostThatDecides({d}, cold, g, "", kb), std::optional<std::string>("milk"));
+    d.node.category = "apple"; // an apple lying anywhere undoes nothing of it
+    QVERIFY(!lostThatDecides({d}, cold, g, "", kb));
+    d.node.category = "milk";
+    g.nodes.push_back(node("milk", "milk"));
+    g.edges.push_back({"milk", Relation::Inside, "fridge"});
+    QVERIFY(!lostThatDecides({d}, cold, g, "", kb));
 }
 
 void TestSymbolicPlanner::anUnnamedDoubtIsLookedAtTwiceThenLeftToTheOperator() {

@@ -512,8 +512,7 @@ void TestUrRobot::whatSlipsOutOnTheWayIsFeltAndLandsWhereItFell() {
         {},
         {}});
     QCOMPARE(p.outcome, PrimitiveOutcome::Failed);
-    QVERIFY2(p.message.find("lost the object on the way") != std::string::npos,
-             p.message.c_str());
+    QVERIFY2(p.message.find("lost the object on the way") != std::string::npos, p.message.c_str());
     QVERIFY(!lab.robot->state().holding);
     QVERIFY(world->held().empty());
     // It lies where it fell, not where it was to go, and the scene port told its clients.
