@@ -868,6 +868,7 @@ void Belief::update(const SceneGraph& graph, const Frame& frame, const std::stri
             // lies somewhere out of sight. Not where it was grasped: a doubt of its own.
             Doubt d{t.node, {}, Relation::On, m_frame, 0};
             d.lost = true;
+            d.seenUntil = t.lastSeen;
             m_doubts.push_back(std::move(d));
             it = m_tracks.erase(it);
         } else if (explainUnseen(t, graph, frame, held, last)) {
@@ -887,17 +888,17 @@ void Belief::update(const SceneGraph& graph, const Frame& frame, const std::stri
 void Belief::reviewDoubts(const SceneGraph& graph, const Frame& frame,
                           const std::optional<BeliefStep>& last) {
     std::erase_if(m_doubts, [&](Doubt& d) {
+        if (d.lost) {
+            // Found: seen again under its id, or an object of its kind first seen since it was
+            // last seen under its id (perception named it anew in the gripper or where it fell).
+            return m_tracks.count(d.node.id) > 0 ||
+                   std::any_of(m_tracks.begin(), m_tracks.end(), [&](const auto& t) {
+                       return t.second.node.category == d.node.category &&
+                              t.second.firstSeen >= d.seenUntil;
+                   });
+        }
         if (d.since == m_frame || d.unnamed) {
             return false; // dropped by this very frame
-        }
-        if (d.lost) {
-            // Found: seen again under its id, or an object of its kind seen anew.
-            return m_tracks.count(d.node.id) > 0 ||
-                   std::any_of(graph.nodes.begin(), graph.nodes.end(), [&](const SceneNode& n) {
-                       const auto t = m_tracks.find(n.id);
-                       return n.category == d.node.category && t != m_tracks.end() &&
-                              t->second.firstSeen == m_frame;
-                   });
         }
         if (m_tracks.count(d.node.id) || !d.node.position) {
             return true; // found again under its id (or nothing to look at)

@@ -69,6 +69,10 @@ struct Doubt {
     /// and no view has shown it since: it lies somewhere the camera does not see. Kept until an
     /// object of its kind is seen anew.
     bool lost = false;
+    /// Lost: the last frame that showed it under its own id (or held); an object of its kind
+    /// first seen in that frame or after is it (perception named it anew in the gripper's
+    /// view, or where it fell).
+    int seenUntil = 0;
 };
 
 /// What a frame's depth says of a place (an object's remembered box).
