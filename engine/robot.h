@@ -45,6 +45,9 @@ struct PrimitiveResult {
     /// took the neighbour) still reports the primitive as it believes it went.
     std::string injectedKind;
     std::string injectedDetail;
+    /// Whether the step's own effect holds in the true state all the same (the dropped cup
+    /// landed on the table it was to be put on): such a mishap is rightly not caught.
+    bool injectedHarmless = false;
 };
 
 /// A step to execute, with where perception saw the objects it names: a real robot moves to

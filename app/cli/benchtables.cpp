@@ -127,7 +127,7 @@ std::string cellText(const CellFigures& f) {
 nlohmann::json injectedJson(const CellFigures& f) {
     nlohmann::json out = nlohmann::json::object();
     for (const auto& [kind, n] : f.injected) {
-        out[kind] = {{"injected", n.injected}, {"caught", n.caught}};
+        out[kind] = {{"injected", n.injected}, {"caught", n.caught}, {"harmless", n.harmless}};
     }
     return out;
 }
@@ -143,13 +143,16 @@ std::string injectedSection(const std::vector<Cell>& cells,
             continue;
         }
         if (md.empty()) {
-            md = "\n## Failures injected\n\nBy kind, over each cell's trials: injected (caught by "
-                 "the validator on the step they happened).\n\n| Cell | Failures |\n|---|---|\n";
+            md = "\n## Failures injected\n\nBy kind, over each cell's trials: injected (caught: "
+                 "the validator said no on the step they happened; harmless: the step's effect "
+                 "held all the same, as for a cup dropped onto the table it was going to, so a "
+                 "yes was right).\n\n| Cell | Failures |\n|---|---|\n";
         }
         std::string row;
         for (const auto& [kind, n] : f.injected) {
             row += (row.empty() ? "" : ", ") + kind + " " + std::to_string(n.injected) + " (" +
-                   std::to_string(n.caught) + ")";
+                   std::to_string(n.caught) + " caught, " + std::to_string(n.harmless) +
+                   " harmless)";
         }
         md += "| " + c.key() + " | " + row + " |\n";
     }

@@ -21,6 +21,7 @@ void CellFigures::add(const CellFigures& one) {
     for (const auto& [kind, n] : one.injected) {
         injected[kind].injected += n.injected;
         injected[kind].caught += n.caught;
+        injected[kind].harmless += n.harmless;
     }
 }
 
@@ -49,12 +50,14 @@ std::optional<CellFigures> readTrialRecord(std::string_view text, std::string& p
             for (const auto& [kind, n] : k->items()) {
                 const int in = n.value("injected", 0);
                 const int caught = n.value("caught", 0);
-                if (in < 0 || caught < 0 || caught > in || kind.size() > 64) {
+                const int harmless = n.value("harmless", 0);
+                if (in < 0 || caught < 0 || caught > in || harmless < 0 || harmless > in ||
+                    kind.size() > 64) {
                     problem = "injected failures of kind \"" + kind.substr(0, 64) +
                               "\" that do not count up (caught more than injected, or below 0)";
                     return std::nullopt;
                 }
-                one.injected[kind] = {in, caught};
+                one.injected[kind] = {in, caught, harmless};
             }
         }
     } catch (const nlohmann::json::exception& e) {

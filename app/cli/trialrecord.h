@@ -22,6 +22,7 @@ struct CellFigures {
     struct Injected {
         int injected = 0;
         int caught = 0;
+        int harmless = 0; ///< the step's effect held all the same: rightly not caught
     };
     std::map<std::string, Injected> injected;
     double rate() const { return trials ? double(successes) / trials : 0.0; }

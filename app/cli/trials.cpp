@@ -165,11 +165,17 @@ nlohmann::json injectedByKind(const RunResult& run) {
             h.result.injectedKind.empty() ? "grasp_miss_or_handle_slip" : h.result.injectedKind;
         nlohmann::json& k = out[kind];
         if (k.is_null()) {
-            k = {{"injected", 0}, {"caught", 0}};
+            k = {{"injected", 0}, {"caught", 0}, {"harmless", 0}};
         }
-        k["injected"] = k["injected"].get<int>() + 1;
+        const auto add = [&k](const char* key) {
+            k[key] = k[key].get<int>() + 1;
+        };
+        add("injected");
         if (h.feedback && h.feedback->verdict == Verdict::No) {
-            k["caught"] = k["caught"].get<int>() + 1;
+            add("caught");
+        }
+        if (h.result.injectedHarmless) {
+            add("harmless"); // the step's effect holds all the same: rightly not caught
         }
     }
     return out;
@@ -207,6 +213,7 @@ nlohmann::json trialJson(const TrialResult& r, bool withHistory) {
             if (!h.result.injectedKind.empty()) {
                 step["injected_kind"] = h.result.injectedKind;
                 step["injected_detail"] = validUtf8(h.result.injectedDetail);
+                step["injected_harmless"] = h.result.injectedHarmless;
             }
             if (!h.result.message.empty()) {
                 step["robot_message"] = validUtf8(h.result.message);

@@ -86,7 +86,8 @@ TrialResult runTrial(const TrialSetup& setup, std::uint64_t seed,
 /// A trial's record for results files: outcome, verdict, steps, calls, tokens, time.
 nlohmann::json trialJson(const TrialResult& r, bool withHistory);
 /// The failures the simulator injected in a run, by kind: {"drop": {"injected": 2, "caught":
-/// 2}}; caught: the validator said no on the step it happened.
+/// 1, "harmless": 1}}; caught: the validator said no on the step it happened; harmless: the
+/// step's effect held all the same (the dropped cup landed on the table it was going to).
 nlohmann::json injectedByKind(const RunResult& run);
 
 /// Wilson score interval for k successes in n trials, 95 %.

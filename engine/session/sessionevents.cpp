@@ -167,6 +167,7 @@ nlohmann::json toJson(const EventData& data) {
                 if (!r.result.injectedKind.empty()) {
                     j["injected_kind"] = r.result.injectedKind;
                     j["injected_detail"] = r.result.injectedDetail;
+                    j["injected_harmless"] = r.result.injectedHarmless;
                 }
                 return j;
             },

@@ -195,6 +195,7 @@ EventData decode(const std::string& type, const JsonReader& r, int& version) {
         s.result.injectedFailure = optionalBool(r, "injected_failure");
         s.result.injectedKind = optionalText(r, "injected_kind");
         s.result.injectedDetail = optionalText(r, "injected_detail");
+        s.result.injectedHarmless = optionalBool(r, "injected_harmless");
         if (auto f = r.optionalField("feedback")) {
             s.feedback = typed<Feedback>(*f);
         }

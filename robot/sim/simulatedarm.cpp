@@ -236,12 +236,13 @@ PrimitiveResult SimulatedArm::execute(const PrimitiveRequest& request) {
         return failed(name + ": " + error);
     }
     PrimitiveResult result;
+    std::string target;
     switch (a.primitive) {
     case Primitive::Grasp:
         result = grasp(object);
         break;
     case Primitive::Place: {
-        const std::string target = resolve(a.target, request.target, error);
+        target = resolve(a.target, request.target, error);
         if (target.empty()) {
             return failed(name + ": " + error);
         }
@@ -264,8 +265,31 @@ PrimitiveResult SimulatedArm::execute(const PrimitiveRequest& request) {
         result = openOrClose(object, a.primitive == Primitive::Open);
         break;
     }
+    if (result.injectedFailure) {
+        result.injectedHarmless = effectHolds(a, object, target);
+    }
     result.message = name + ": " + result.message;
     return result;
+}
+
+bool SimulatedArm::effectHolds(const Action& a, const std::string& object,
+                               const std::string& target) const {
+    switch (a.primitive) {
+    case Primitive::Grasp:
+        return m_world.held() == object;
+    case Primitive::Place: {
+        const Object* o = m_world.find(object);
+        return o && m_world.held() != object &&
+               (a.relation == PlaceRelation::In
+                    ? o->placement.kind == Placement::Kind::In && o->placement.parent == target
+                    : m_world.isOn(object, target));
+    }
+    case Primitive::Open:
+        return m_world.isOpen(object);
+    case Primitive::Close:
+        return m_world.isClosed(object);
+    }
+    return false;
 }
 
 PrimitiveResult SimulatedArm::moveTool(const Eigen::Isometry3d& tcpInBase) {

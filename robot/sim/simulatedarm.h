@@ -94,6 +94,8 @@ private:
     static SceneGraph worldGraph(const World& world);
     PrimitiveResult openOrClose(const std::string& id, bool open);
     bool draw(double probability);
+    /// Whether the step's effect holds in the world now (the placed object on its target).
+    bool effectHolds(const Action& a, const std::string& object, const std::string& target) const;
     /// A draw of one of the lab's mishaps (never for a rate of 0: the paper's profile draws none).
     bool mishap(double probability);
     /// The held object slips out on the way to its target and lands where it falls.

@@ -9,7 +9,8 @@ target_include_directories(tst_commandline PRIVATE ${PROJECT_SOURCE_DIR})
 # The emulated UR driven from the command line: its arm moves in real time, so each function
 # runs beside the others and beside tst_commandline rather than after them.
 evlm_add_test(tst_rehearsal SOURCES tst_rehearsal.cpp commandrun.h
-    FUNCTIONS runDrivesTheEmulatedUrToTheGoal theRehearsalInDetectServersHelpReachesTheGoal)
+    FUNCTIONS runDrivesTheEmulatedUrToTheGoal theEmulatedUrsMishapsAreRecoveredFrom
+              theRehearsalInDetectServersHelpReachesTheGoal)
 target_compile_definitions(tst_rehearsal PRIVATE EVLM_CLI_PATH="$<TARGET_FILE:explorevlm-cli>")
 add_dependencies(tst_rehearsal explorevlm-cli)
 target_include_directories(tst_rehearsal PRIVATE ${PROJECT_SOURCE_DIR})
@@ -17,6 +18,7 @@ target_include_directories(tst_rehearsal PRIVATE ${PROJECT_SOURCE_DIR})
 # the short ones rather than waiting on one long one.
 set_tests_properties(tst_rehearsal.theRehearsalInDetectServersHelpReachesTheGoal PROPERTIES COST 200)
 set_tests_properties(tst_rehearsal.runDrivesTheEmulatedUrToTheGoal PROPERTIES COST 120)
+set_tests_properties(tst_rehearsal.theEmulatedUrsMishapsAreRecoveredFrom PROPERTIES COST 150)
 set_tests_properties(tst_commandline PROPERTIES COST 100)
 
 # The console's window and session together, driven as an operator would (Xvfb: a real window

@@ -5,9 +5,11 @@
 
 #include "tests/app/commandrun.h"
 
+#include <QFile>
 #include <QProcess>
 #include <QString>
 #include <QStringList>
+#include <QTemporaryDir>
 #include <QTest>
 
 using evlm::test::run;
@@ -24,6 +26,7 @@ class TestRehearsal : public QObject {
 
 private slots:
     void runDrivesTheEmulatedUrToTheGoal();
+    void theEmulatedUrsMishapsAreRecoveredFrom();
     void theRehearsalInDetectServersHelpReachesTheGoal();
 };
 
@@ -57,6 +60,45 @@ void TestRehearsal::runDrivesTheEmulatedUrToTheGoal() {
     QVERIFY2(none.err.contains("cannot connect to the UR at 127.0.0.1") &&
                  none.err.contains("dashboard"),
              qPrintable(none.err));
+}
+
+void TestRehearsal::theEmulatedUrsMishapsAreRecoveredFrom() {
+    // Task 5 on an emulator that injects the harsh profile's mishaps (seed 4: the cup and then
+    // the banana slip out of the fingers on the way and land where they fall; the driver hears
+    // it from the 2F-85): the loop finds each where it lies and takes it again.
+    QProcess emulator;
+    emulator.start(cli, {"ur-emulator", "--port-offset", "1400", "--scene", "task5_fruit_drawer",
+                         "--failure-profile", "harsh", "--seed", "4"});
+    QVERIFY(emulator.waitForReadyRead(10000));
+    // Two minutes of arm motion in real time: longer than run()'s limit.
+    QTemporaryDir dir;
+    const QString json = dir.filePath(QStringLiteral("run.json"));
+    QProcess p;
+    p.start(cli, {"run", "--robot", "ur", "--robot-host", "127.0.0.1", "--robot-port-offset",
+                  "1400", "--robot-power-on", "--robot-speed", "1", "--robot-silence-limit", "0.5",
+                  "--scene", "task5_fruit_drawer", "--trials", "1", "--max-steps", "30", "--json",
+                  json});
+    const bool finished = p.waitForFinished(360000);
+    if (!finished) {
+        p.kill();
+        p.waitForFinished();
+    }
+    const QString out = QString::fromUtf8(p.readAllStandardOutput());
+    const QString err = QString::fromUtf8(p.readAllStandardError());
+    emulator.terminate();
+    emulator.waitForFinished(10000);
+    QVERIFY2(finished && p.exitCode() == 0, qPrintable(err + out));
+    QFile f(json);
+    QVERIFY(f.open(QIODevice::ReadOnly));
+    const QByteArray record = f.readAll();
+    QVERIFY2(record.contains("the gripper lost the object on the way"), record.constData());
+    QVERIFY2(out.contains("success 1/1"), qPrintable(out));
+    QVERIFY2(out.contains("goal reached in the true state"), qPrintable(out));
+    // The failure profile is the emulator's: the runner refuses it for a UR.
+    const Run refused = run(cli, {"run", "--robot", "ur", "--robot-host", "127.0.0.1",
+                                  "--failure-profile", "lab", "--scene", "task5_fruit_drawer"});
+    QCOMPARE(refused.exitCode, 2);
+    QVERIFY2(refused.err.contains("ur-emulator --failure-profile"), qPrintable(refused.err));
 }
 
 void TestRehearsal::theRehearsalInDetectServersHelpReachesTheGoal() {

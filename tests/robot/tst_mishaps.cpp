@@ -229,6 +229,7 @@ void TestMishaps::aPlaceLetGoOffItsSpotFallsOffItsSupport() {
     QCOMPARE(r.outcome, PrimitiveOutcome::Succeeded);
     QCOMPARE(r.injectedKind, std::string("place_offset"));
     QVERIFY(!w.isOn("bread", "plate"));
+    QVERIFY(!r.injectedHarmless);
     QVERIFY2(supported(w, "bread"), r.injectedDetail.c_str());
     QVERIFY2(r.injectedDetail.find("20 cm") != std::string::npos, r.injectedDetail.c_str());
 
@@ -243,6 +244,7 @@ void TestMishaps::aPlaceLetGoOffItsSpotFallsOffItsSupport() {
     QCOMPARE(in.outcome, PrimitiveOutcome::Succeeded);
     QCOMPARE(in.injectedKind, std::string("place_offset"));
     QVERIFY(t.world.isIn("banana", "drawer_red"));
+    QVERIFY(in.injectedHarmless); // in the drawer all the same: no validator should say no
     QVERIFY(supported(t.world, "banana"));
 }
 
@@ -257,6 +259,7 @@ void TestMishaps::theFingersMayTakeTheNeighbour() {
     // The gripper feels an object and reports the step done; it holds the lemon.
     QCOMPARE(r.outcome, PrimitiveOutcome::Succeeded);
     QCOMPARE(r.injectedKind, std::string("wrong_object"));
+    QVERIFY(!r.injectedHarmless);
     QCOMPARE(w.held(), std::string("lemon"));
     QVERIFY(w.isOn("banana", "table"));
     QVERIFY(a.state().holding);
