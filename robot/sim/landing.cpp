@@ -150,8 +150,9 @@ std::optional<std::string> neighbourOf(const World& world, std::string_view id, 
     for (const Object& n : world.objects()) {
         if (n.id == id || n.placement.kind == Placement::Kind::Held ||
             !world.is(n.id, "graspable") || world.coverOn(n.id) ||
-            world.closedContainerAround(n.id) || onFloor(world, n.id)) {
-            continue;
+            world.closedContainerAround(n.id) || onFloor(world, n.id) ||
+            !world.childrenOf(n.id).empty()) {
+            continue; // what carries something has that between the fingers, not itself
         }
         const Eigen::AlignedBox3d b = world.box(n.id);
         // The fingers come down to the object's top: a neighbour whose top is near that height

@@ -42,7 +42,8 @@ bool onFloor(const World& world, std::string_view id);
 
 /// The graspable neighbour the fingers may close on instead of `id`: the nearest within
 /// `reach` (box to box) whose top is near `id`'s height, free to take (not covered, not in a
-/// closed container, not on the floor, not under or on `id`); nullopt when none is.
+/// closed container, not on the floor, carrying nothing, not under or on `id`); nullopt when
+/// none is.
 std::optional<std::string> neighbourOf(const World& world, std::string_view id, double reach);
 
 /// Lets go of the held `id` `offset` off the spot `spot` (an offset from the centre of the

@@ -266,6 +266,18 @@ void TestMishaps::theFingersMayTakeTheNeighbour() {
     // What it places is what it holds.
     QCOMPARE(run(a, "PLACE banana on table").outcome, PrimitiveOutcome::Succeeded);
     QVERIFY(w.isOn("lemon", "table") && w.held().empty());
+    // A neighbour that carries something (the cardboard box under the shoe box) has that
+    // between the fingers, not itself: it is never the one taken.
+    Scene stack = test::shippedScene("s14_box_stack");
+    SimulatedArm c(stack.world, test::armModel(), only(Mishaps{}));
+    QCOMPARE(run(c, "GRASP shoe_box").outcome, PrimitiveOutcome::Succeeded);
+    run(c, "PLACE shoe_box on cardboard_box");
+    QVERIFY(stack.world.isOn("shoe_box", "cardboard_box"));
+    QVERIFY(neighbourOf(stack.world, "tissue_box", 0.3) !=
+            std::optional<std::string>("cardboard_box"));
+    c.setOptions(only(m));
+    run(c, "GRASP tissue_box");
+    QVERIFY2(stack.world.held() != "cardboard_box", stack.world.held().c_str());
     // With no neighbour near, nothing is drawn and the object asked for is taken.
     Scene lone = test::shippedScene("task5_fruit_drawer");
     SimulatedArm b(lone.world, test::armModel(), only(m));
