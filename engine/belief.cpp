@@ -798,6 +798,21 @@ void Belief::observe(const SceneGraph& frameGraph, const Frame& frame, const std
     update(relabelled(unjumped(aliased(frameGraph, last), since, m_wasHeld)), frame, held, last);
 }
 
+void Belief::holdsInstead(const SceneNode& node) {
+    auto [it, added] = m_tracks.try_emplace(node.id);
+    Track& t = it->second;
+    if (added) {
+        t.firstSeen = t.lastSeen = m_frame;
+        t.detections = 1;
+    }
+    t.node = node;
+    t.support.clear();
+    t.believed = true;
+    t.keptBecause = "held by the gripper";
+    m_held = node.id;
+    std::erase_if(m_doubts, [&](const Doubt& d) { return d.node.id == node.id; });
+}
+
 void Belief::update(const SceneGraph& graph, const Frame& frame, const std::string& held,
                     const std::optional<BeliefStep>& last) {
     m_seen = graph;

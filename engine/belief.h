@@ -127,6 +127,10 @@ public:
     void observe(const SceneGraph& graph, const Frame& frame, const std::string& held,
                  const std::vector<BeliefStep>& since);
 
+    /// The gripper holds `node` (as the frame before the step showed it), not what the step
+    /// was for: the fingers took a neighbour. Its track is kept, held, whatever this frame said.
+    void holdsInstead(const SceneNode& node);
+
     /// The last frame's graph plus what is believed beyond it, marked (see the file comment).
     SceneGraph graph() const;
     const std::map<std::string, Track>& tracks() const { return m_tracks; }

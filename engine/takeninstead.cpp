@@ -2,7 +2,9 @@
 
 #include "engine/belief.h"
 #include "engine/knowledgebase.h"
+#include "engine/placespot.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace evlm {
@@ -36,7 +38,12 @@ std::optional<std::string> takenInstead(const SceneGraph& before, const SceneGra
             !kb.isA(n.category, "graspable")) {
             continue;
         }
-        const double d = distance(*n.position, *was->position);
+        // Centre to centre, less half the neighbour's width: a wide plate's rim may be what
+        // lay beside the object.
+        double d = distance(*n.position, *was->position);
+        if (const auto size = nodeSize(n)) {
+            d -= std::max((*size)[0], (*size)[1]) / 2;
+        }
         if (d >= bestDistance) {
             continue;
         }

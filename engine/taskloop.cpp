@@ -747,7 +747,7 @@ std::optional<TaskLoop::End> TaskLoop::validate(Run& run, const StepProposal& pr
 }
 
 void TaskLoop::noticeTakenInstead(Run& run, const StepRecord& step, const SceneGraph& before,
-                                  const Feedback& f) const {
+                                  const Feedback& f) {
     // A GRASP the gripper says took something, which the camera says left the object asked
     // for where it was: the fingers took a neighbour, and that is what the gripper holds now.
     if (step.step.primitive != Primitive::Grasp || f.verdict != Verdict::No ||
@@ -759,6 +759,10 @@ void TaskLoop::noticeTakenInstead(Run& run, const StepRecord& step, const SceneG
         qCInfo(lcLoop, "step %d: the gripper holds %s, not %s", step.index, taken->c_str(),
                step.step.object.id.c_str());
         run.held = *taken;
+        if (const SceneNode* n = before.node(*taken)) {
+            run.belief.holdsInstead(*n);
+            run.graph = corrected(run);
+        }
     }
 }
 

@@ -291,7 +291,7 @@ private:
     std::optional<End> judge(Run& run, StepRecord& step, const ValidationInput& input, Feedback& f);
     /// After a GRASP's feedback: what the gripper holds when the fingers took a neighbour.
     void noticeTakenInstead(Run& run, const StepRecord& step, const SceneGraph& before,
-                            const Feedback& f) const;
+                            const Feedback& f);
     std::optional<End> advance(Run& run, const StepProposal& proposal, const Action& step);
 
     // Helpers of those steps.
