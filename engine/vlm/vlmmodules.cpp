@@ -132,6 +132,9 @@ Feedback VlmValidator::validate(const ValidationInput& in) {
                        {"gripper", !in.holdingAfter   ? "unknown"
                                    : *in.holdingAfter ? "it holds an object"
                                                       : "it holds nothing"},
+                       {"robot", !in.robotSucceeded   ? std::string("unknown")
+                                 : *in.robotSucceeded ? std::string("it ran to its end")
+                                                      : "it failed: " + in.robotReport},
                        {"graph_before", m_session.graphText(in.before)},
                        {"graph_after", m_session.graphText(in.after)},
                        {"graph_format", m_session.graphFormatNote()},

@@ -80,6 +80,7 @@ class TestVlmModules : public QObject {
 private slots:
     void validatorGoodAnswer();
     void validatorAsksAgainOnceThenFails();
+    void validatorHearsTheRobotsOwnReport();
     void plannerGoodPlan();
     void plannerUnknownIdAskedAgain();
     void plannerSelfReflectionFixesTheVerifiersFindings();
@@ -115,6 +116,24 @@ void TestVlmModules::validatorGoodAnswer() {
     QCOMPARE(f.session.calls().size(), std::size_t(1));
     QCOMPARE(f.session.calls()[0].usage.prompt, 900);
     QCOMPARE(f.session.calls()[0].templateHash, f.prompts.get("validator").hash);
+}
+
+void TestVlmModules::validatorHearsTheRobotsOwnReport() {
+    // The 2F-85 felt the banana go on the way: the VLM is told, in the robot's words.
+    Fixture f;
+    f.server.push(
+        answer(R"({"verdict": "no", "primitive_succeeded": false, "sub_goal_reached": false,
+                   "reason": "primitive_failed", "text": "it fell"})"));
+    VlmValidator v(f.session);
+    ValidationInput in{drawers(), drawers(),           parseAction("PLACE banana in drawer_blue"),
+                       "g",       StageKind::Complete, {},
+                       false};
+    in.robotSucceeded = false;
+    in.robotReport = "the gripper lost banana on the way (the fingers closed on nothing)";
+    QCOMPARE(v.validate(in).verdict, Verdict::No);
+    const auto prompt = nlohmann::json::parse(f.server.requests().at(0).body)["messages"].dump();
+    QVERIFY2(prompt.find("it failed: the gripper lost banana on the way") != std::string::npos,
+             prompt.c_str());
 }
 
 void TestVlmModules::validatorAsksAgainOnceThenFails() {
