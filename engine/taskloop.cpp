@@ -760,7 +760,16 @@ void TaskLoop::noticeTakenInstead(Run& run, const StepRecord& step, const SceneG
                step.step.object.id.c_str());
         run.held = *taken;
         if (const SceneNode* n = before.node(*taken)) {
-            run.belief.holdsInstead(*n);
+            // Where it was taken from, so that the planner can put it back there.
+            SceneNode held = *n;
+            for (const SceneEdge& e : before.edges) {
+                if (e.from == *taken &&
+                    (e.relation == Relation::On || e.relation == Relation::Inside)) {
+                    held.attributes["taken_from"] =
+                        (e.relation == Relation::Inside ? "in " : "on ") + e.to;
+                }
+            }
+            run.belief.holdsInstead(held);
             run.graph = corrected(run);
         }
     }

@@ -340,9 +340,23 @@ public:
     }
 
     void emptyHand(const std::string& keep = {}) {
-        if (!m_held.empty() && m_held != keep) {
-            place(m_held, PlaceRelation::On, tableId());
+        if (m_held.empty() || m_held == keep) {
+            return;
         }
+        // What the fingers took instead of what was asked goes back where it came from (the
+        // loop marks it "taken_from"), while that is still open; anything else onto the table.
+        const SceneNode* n = m_graph.node(m_held);
+        if (n && n->attributes.count("taken_from")) {
+            const auto from = n->attributes.find("taken_from");
+            const bool in = from->second.rfind("in ", 0) == 0;
+            const std::string target = from->second.substr(3);
+            const SceneNode* t = m_graph.node(target);
+            if (t && (!in || t->state != PartState::Closed)) {
+                place(m_held, in ? PlaceRelation::In : PlaceRelation::On, target);
+                return;
+            }
+        }
+        place(m_held, PlaceRelation::On, tableId());
     }
 
     /// Moves every object standing in front of `target` out of the way.

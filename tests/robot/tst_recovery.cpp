@@ -146,11 +146,13 @@ void TestRecovery::theNeighbourTakenIsPutDownFirst() {
     QVERIFY2(f->text.find("the gripper holds " + neighbour + " instead") != std::string::npos,
              f->text.c_str());
     QVERIFY2(r.history.size() > std::size_t(at + 2), steps(r).c_str());
-    QCOMPARE(toText(r.history[at + 1].step).rfind("PLACE " + neighbour, 0), std::size_t(0));
+    // Put back where it was taken from: in the cabinet.
+    QCOMPARE(toText(r.history[at + 1].step), "PLACE " + neighbour + " in cabinet");
     QCOMPARE(toText(r.history[at + 2].step), std::string("GRASP milk"));
     QCOMPARE(r.outcome, RunOutcome::Success);
     QVERIFY(rig.scene.goalReached());
     QVERIFY(rig.scene.world.held().empty());
+    QVERIFY(rig.scene.world.isIn(neighbour, "cabinet"));
 }
 
 void TestRecovery::aDoorThatSwungShutIsOpenedAgain() {
