@@ -74,9 +74,25 @@ void TestRehearsal::theEmulatedUrsMishapsAreRecoveredFrom() {
     QTemporaryDir dir;
     const QString json = dir.filePath(QStringLiteral("run.json"));
     QProcess p;
-    p.start(cli, {"run", "--robot", "ur", "--robot-host", "127.0.0.1", "--robot-port-offset",
-                  "1400", "--robot-power-on", "--robot-speed", "1", "--robot-silence-limit", "0.5",
-                  "--scene", "task5_fruit_drawer", "--trials", "1", "--max-steps", "30", "--json",
+    p.start(cli, {"run",
+                  "--robot",
+                  "ur",
+                  "--robot-host",
+                  "127.0.0.1",
+                  "--robot-port-offset",
+                  "1400",
+                  "--robot-power-on",
+                  "--robot-speed",
+                  "1",
+                  "--robot-silence-limit",
+                  "0.5",
+                  "--scene",
+                  "task5_fruit_drawer",
+                  "--trials",
+                  "1",
+                  "--max-steps",
+                  "30",
+                  "--json",
                   json});
     const bool finished = p.waitForFinished(360000);
     if (!finished) {
