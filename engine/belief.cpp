@@ -405,7 +405,12 @@ bool Belief::explainUnseen(Track& t, const SceneGraph& g, const Frame& frame,
     // Twice, with no frame showing it, is evidence enough that nothing is there.
     const bool graspFailed = last && !last->succeeded && last->step.primitive == Primitive::Grasp &&
                              last->step.object.id == id;
-    if (graspFailed && ++t.graspsFailedUnseen >= kGraspsOnNothing) {
+    // Not while something stands between the camera and its place (a drawer under an open one):
+    // there the detector could not have shown it, and fingers closing on nothing twice is as
+    // likely a slip as a phantom.
+    const bool hidden = graspFailed && !frame.depth.empty() && t.node.position &&
+                        viewOfPlace(frame, centreOf(t), sizeOf(t)) == PlaceView::Hidden;
+    if (graspFailed && !hidden && ++t.graspsFailedUnseen >= kGraspsOnNothing) {
         return false;
     }
     if (graspFailed && !renamed &&

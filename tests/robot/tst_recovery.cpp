@@ -81,6 +81,7 @@ private slots:
     void theNeighbourTakenIsPutDownFirst();
     void aDoorThatSwungShutIsOpenedAgain();
     void whatFellToTheFloorIsNotClaimed();
+    void anObjectTheCameraCannotSeeOutlastsTwoMissedGrasps();
 };
 
 void TestRecovery::aDroppedObjectIsPickedUpWhereItFell() {
@@ -210,6 +211,25 @@ void TestRecovery::whatFellToTheFloorIsNotClaimed() {
     QVERIFY2(r.outcome == RunOutcome::Impossible || r.outcome == RunOutcome::GaveUp,
              steps(r).c_str());
     QVERIFY(!rig.scene.goalReached());
+}
+
+void TestRecovery::anObjectTheCameraCannotSeeOutlastsTwoMissedGrasps() {
+    // The marker in the lower drawer, under the open upper one: the camera cannot see it, and
+    // the paper's injection makes the fingers close on nothing there three times (seed 5). That
+    // is no evidence it is a detector's phantom: it stays believed and is taken on the fourth.
+    SimulatedArmOptions o;
+    o.graspFailureRate = o.openFailureRate = 0.5;
+    o.seed = 5;
+    test::Rig rig("s14_described_drawers", o);
+    TaskLoop loop = rig.loop();
+    const RunResult r = loop.run(rig.scene.goal);
+    int misses = 0;
+    for (const auto& h : r.history) {
+        misses += h.result.injectedKind == "grasp_miss" && h.step.object.id == "marker";
+    }
+    QVERIFY2(misses >= 2, steps(r).c_str());
+    QCOMPARE(r.outcome, RunOutcome::Success);
+    QVERIFY(rig.scene.goalReached());
 }
 
 QTEST_GUILESS_MAIN(TestRecovery)
