@@ -600,7 +600,7 @@ int runTables(const QStringList& arguments) {
         return inputError(name, QStringLiteral("--noise: %1").arg(e.what()));
     }
     std::string failures;
-    if (const auto code = readFailureProfile(parser, failureProfile, name, failures)) {
+    if (const auto code = readFailureProfileFlag(parser, failureProfile, name, failures)) {
         return *code;
     }
     const QString outDir = parser.value(out);

@@ -290,9 +290,9 @@ QCommandLineOption failureProfileOption() {
             QStringLiteral("profile|file"), QStringLiteral("paper")};
 }
 
-std::optional<int> readFailureProfile(const QCommandLineParser& parser,
-                                      const QCommandLineOption& option, const QString& command,
-                                      std::string& profile) {
+std::optional<int> readFailureProfileFlag(const QCommandLineParser& parser,
+                                          const QCommandLineOption& option, const QString& command,
+                                          std::string& profile) {
     profile = parser.value(option).toStdString();
     const auto& names = sim::failureProfiles();
     const bool shipped = std::find(names.begin(), names.end(), profile) != names.end();

@@ -101,9 +101,9 @@ struct RigFlags {
 QCommandLineOption failureProfileOption();
 /// Reads --failure-profile into `profile` (a file is parsed here, so a broken one ends the
 /// command before any trial); the exit code of the error otherwise.
-std::optional<int> readFailureProfile(const QCommandLineParser& parser,
-                                      const QCommandLineOption& option, const QString& command,
-                                      std::string& profile);
+std::optional<int> readFailureProfileFlag(const QCommandLineParser& parser,
+                                          const QCommandLineOption& option, const QString& command,
+                                          std::string& profile);
 
 /// robot::makeRig for a command: null with `exitCode` set (and the reason on stderr) when the
 /// description cannot be built (3) or the simulated camera finds no OpenGL (4).

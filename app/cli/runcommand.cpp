@@ -228,7 +228,7 @@ int runRun(const QStringList& arguments) {
                                                "lab)"));
     }
     if (const auto code =
-            readFailureProfile(parser, failureProfile, name, rigConfig.failureProfile)) {
+            readFailureProfileFlag(parser, failureProfile, name, rigConfig.failureProfile)) {
         return *code;
     }
     rigConfig.failureRate = rate;

@@ -130,7 +130,7 @@ int runUrEmulator(const QStringList& arguments) {
         return usageError(name, QStringLiteral("--seed takes a whole number >= 0"));
     }
     std::string profileName;
-    if (const auto code = readFailureProfile(parser, failureProfile, name, profileName)) {
+    if (const auto code = readFailureProfileFlag(parser, failureProfile, name, profileName)) {
         return *code;
     }
     const sim::FailureProfile failures = sim::loadFailureProfile(profileName);

@@ -95,6 +95,15 @@ struct Lab {
     std::unique_ptr<UrRobot> robot;
 };
 
+/// A node where perception saw `id`, its category its id.
+SceneNode node(const std::string& id, const Eigen::Vector3d& at) {
+    SceneNode n;
+    n.id = id;
+    n.category = id;
+    n.position = Position3{at.x(), at.y(), at.z()};
+    return n;
+}
+
 PrimitiveRequest graspAt(const Eigen::Vector3d& p, const std::string& id = "banana") {
     SceneNode n;
     n.id = id;
@@ -445,13 +454,6 @@ void TestUrRobot::primitivesMoveTheEmulatorsScene() {
         sim::loadScene(robot::scenePath("task5_fruit_drawer"), KnowledgeBase::builtIn()), 0.0, 1);
     Lab lab(false, world);
     QVERIFY(lab.connectAndPowerUp().ok());
-    auto node = [&](const std::string& id, const Eigen::Vector3d& at) {
-        SceneNode n;
-        n.id = id;
-        n.category = id;
-        n.position = Position3{at.x(), at.y(), at.z()};
-        return n;
-    };
     const Eigen::Vector3d banana = world->centreOf("banana");
     PrimitiveResult p = lab.robot->execute(PrimitiveRequest{
         Action::grasp(ObjectRef::node("banana")), node("banana", banana), {}, {}, {}});
@@ -493,13 +495,6 @@ void TestUrRobot::whatSlipsOutOnTheWayIsFeltAndLandsWhereItFell() {
         drop);
     Lab lab(false, world);
     QVERIFY(lab.connectAndPowerUp().ok());
-    auto node = [&](const std::string& id, const Eigen::Vector3d& at) {
-        SceneNode n;
-        n.id = id;
-        n.category = id;
-        n.position = Position3{at.x(), at.y(), at.z()};
-        return n;
-    };
     const Eigen::Vector3d banana = world->centreOf("banana");
     PrimitiveResult p = lab.robot->execute(PrimitiveRequest{
         Action::grasp(ObjectRef::node("banana")), node("banana", banana), {}, {}, {}});
