@@ -23,16 +23,23 @@ T fromJsonText(std::string_view text) {
     return parseJsonText(text).get<T>();
 }
 
+/// Reads and parses a file and hands it to `read` (a reader of the document); every error
+/// starts with the file's name, then the field: "noise.json: depth.quantum: a number ...".
+template <typename Read>
+auto readJsonFileWith(const std::string& path, Read read) {
+    const nlohmann::json j = readJsonFile(path);
+    try {
+        return read(j);
+    } catch (const JsonError& e) {
+        throw JsonError(e.path().empty() ? path : path + ": " + e.path(), e.problem());
+    }
+}
+
 /// Reads, parses and converts a file; every error starts with the file's name, then the field:
 /// "graph.json: edges[1].relation: unknown relation \"near\"; use above, ...".
 template <typename T>
 T readJsonFileAs(const std::string& path) {
-    const nlohmann::json j = readJsonFile(path);
-    try {
-        return j.get<T>();
-    } catch (const JsonError& e) {
-        throw JsonError(e.path().empty() ? path : path + ": " + e.path(), e.problem());
-    }
+    return readJsonFileWith(path, [](const nlohmann::json& j) { return j.get<T>(); });
 }
 
 } // namespace evlm

@@ -170,12 +170,7 @@ FailureProfile loadFailureProfile(const std::string& nameOrFile) {
         throw JsonError(nameOrFile, "neither a failure profile (paper, lab, harsh) nor a file; "
                                     "give a profile's name or a JSON file's path");
     }
-    const json j = readJsonFile(nameOrFile);
-    try {
-        return readFailureProfile(j);
-    } catch (const JsonError& e) {
-        throw JsonError(e.path().empty() ? nameOrFile : nameOrFile + ": " + e.path(), e.problem());
-    }
+    return readJsonFileWith(nameOrFile, [](const json& j) { return readFailureProfile(j); });
 }
 
 nlohmann::json toJson(const FailureProfile& p) {

@@ -223,12 +223,7 @@ PerceptionNoise loadPerceptionNoise(const std::string& nameOrFile) {
         throw JsonError(nameOrFile, "neither a perception noise profile (none, d435, harsh) nor "
                                     "a file; give a profile's name or a JSON file's path");
     }
-    const json j = readJsonFile(nameOrFile);
-    try {
-        return readPerceptionNoise(j);
-    } catch (const JsonError& e) {
-        throw JsonError(e.path().empty() ? nameOrFile : nameOrFile + ": " + e.path(), e.problem());
-    }
+    return readJsonFileWith(nameOrFile, [](const json& j) { return readPerceptionNoise(j); });
 }
 
 nlohmann::json toJson(const PerceptionNoise& p) {
