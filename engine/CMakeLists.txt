@@ -32,6 +32,7 @@ add_library(evlm_engine STATIC
     camera.h
     planverifier.cpp planverifier.h
     robot.cpp robot.h
+    obstacles.cpp obstacles.h
     takeninstead.cpp takeninstead.h
     taskloop.cpp taskloop.h
     vlm/annotatedview.cpp vlm/annotatedview.h

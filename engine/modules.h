@@ -79,6 +79,9 @@ struct ValidationInput {
     /// loop did not say (a replayed session, a test).
     std::optional<bool> robotSucceeded{};
     std::string robotReport{};
+    /// The robot made a protective stop: it met something on the way (robotReport says what,
+    /// by the scene graph) and backed off.
+    bool protectiveStop = false;
 };
 
 /// F_t = ExecutionValidator(G_t, G_t+1, p_t, g_t).

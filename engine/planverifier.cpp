@@ -100,6 +100,7 @@ public:
             // once and not again at every later step that follows from it.
             m_held = a.object;
             checkObstacles(at, where, a.object);
+            checkInTheWay(at, where, a.object);
             break;
         case Primitive::Place:
             if (!m_held) {
@@ -119,6 +120,7 @@ public:
                             a.target.id + " before placing anything in it.");
                 }
             }
+            checkInTheWay(at, where, a.target);
             if (m_held) {
                 m_moved.insert(m_held->text());
             }
@@ -134,6 +136,7 @@ public:
                         " needs an empty gripper, so PLACE " + m_held->text() + " first.");
             }
             checkOpenable(at, where, a.object, open);
+            checkInTheWay(at, where, a.object);
             if (open) {
                 checkObstacles(at, where, a.object);
                 m_opened.emplace(a.object.text(), std::make_pair(at, a));
@@ -244,6 +247,39 @@ private:
                     where + ": " + blocker + " is in front of " + target.id + "; GRASP " + blocker +
                         " and PLACE it elsewhere before this step.");
             }
+        }
+    }
+
+    // A protective stop showed what stands in the way of the target (the loop marks it
+    // "blocked_by", engine/obstacles.h): an open part is closed, anything else moved, first.
+    void checkInTheWay(StepPosition at, const std::string& where, const ObjectRef& target) {
+        const SceneNode* n = target.isPlaceholder() ? nullptr : m_graph.node(target.id);
+        if (!n) {
+            return;
+        }
+        const auto b = n->attributes.find("blocked_by");
+        if (b == n->attributes.end() || b->second == target.id || !m_graph.contains(b->second)) {
+            return;
+        }
+        const std::string& blocker = b->second;
+        const std::string met = where + ": the arm met " + blocker + " on its way to " + target.id +
+                                " (a protective stop)";
+        if (const auto s = m_state.find(blocker); s != m_state.end()) {
+            if (s->second == PartState::Open) {
+                add(VerifierRule::Obstacle, at,
+                    met + " and it is still open at this point; CLOSE " + blocker +
+                        " before this step.");
+            }
+            return;
+        }
+        const std::string category = categoryOf(ObjectRef::node(blocker));
+        if (m_kb.hasCategory(category) && !m_kb.isA(category, "graspable")) {
+            return; // furniture: nothing a plan can move (the loop ends a run that meets it again)
+        }
+        const bool inHand = m_held && m_held->id == blocker;
+        if (!m_moved.count(blocker) && !inHand) {
+            add(VerifierRule::Obstacle, at,
+                met + "; GRASP " + blocker + " and PLACE it elsewhere before this step.");
         }
     }
 

@@ -48,6 +48,13 @@ struct PrimitiveResult {
     /// Whether the step's own effect holds in the true state all the same (the dropped cup
     /// landed on the table it was to be put on): such a mishap is rightly not caught.
     bool injectedHarmless = false;
+    /// A protective stop: the robot met resistance and stopped at these joints (radians, base
+    /// to wrist 3), then backed off. What a UR5 reports; what it touched is the loop's to work
+    /// out from the scene graph (DigitalTwin::contactsAt).
+    std::optional<std::array<double, 6>> stoppedAt;
+    /// Research logs only, like injectedDetail: what the simulator's true state says was touched
+    /// and what moved ("wrist touched drawer_upper").
+    std::string contactDetail;
 };
 
 /// A step to execute, with where perception saw the objects it names: a real robot moves to

@@ -3,6 +3,7 @@
 #include "engine/belief.h"
 #include "engine/knowledgebase.h"
 #include "engine/logging.h"
+#include "engine/obstacles.h"
 #include "engine/takeninstead.h"
 
 #include <algorithm>
@@ -133,6 +134,7 @@ struct TaskLoop::Run {
     /// proposed again, and a skip of that proposal ends the run as gave_up.
     bool askBeforeGivingUp = false;
     std::string givingUp; ///< the planner's reason, while the operator is asked
+    Obstacles obstacles;  ///< what protective stops showed in the way
 };
 
 TaskLoop::TaskLoop(LoopParts parts, LoopConfig config)
@@ -285,6 +287,7 @@ std::optional<TaskLoop::End> TaskLoop::limitReached(const Run& run) const {
 SceneGraph TaskLoop::corrected(Run& run) {
     SceneGraph believed = run.belief.graph();
     if (!m_parts.corrections) {
+        run.obstacles.annotate(believed);
         return believed;
     }
     // Not a structured binding: clang 14 (the fuzz and sanitizer builds) cannot capture one.
@@ -295,7 +298,9 @@ SceneGraph TaskLoop::corrected(Run& run) {
         run.correctionsVersion = version;
         notify([&](LoopObserver& o) { o.onCorrections(list); });
     }
-    return list.empty() ? believed : applyCorrections(believed, list);
+    SceneGraph g = list.empty() ? believed : applyCorrections(believed, list);
+    run.obstacles.annotate(g);
+    return g;
 }
 
 void TaskLoop::believe(Run& run) {
@@ -621,7 +626,7 @@ PrimitiveRequest TaskLoop::requestFor(const Run& run, const Action& step,
 }
 
 std::optional<TwinForecast> TaskLoop::forecast(const Run& run, const Action& step) const {
-    if (!m_parts.twin) {
+    if (!m_parts.twin || !m_config.previewSteps) {
         return std::nullopt;
     }
     TwinForecast f;
@@ -659,11 +664,17 @@ std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
                        0.0, false};
     }
     ++run.result.steps;
+    if (step.result.stoppedAt) {
+        if (auto end = afterProtectiveStop(run, step, request)) {
+            return end;
+        }
+    }
     run.unobserved.push_back(
         BeliefStep{step.step, step.result.outcome == PrimitiveOutcome::Succeeded});
     qCInfo(lcLoop, "step %d %s: %s", step.index, std::string(nameOf(step.result.outcome)).c_str(),
            step.result.message.c_str());
     if (step.result.outcome == PrimitiveOutcome::Succeeded) {
+        run.obstacles.cleared(subjectOf(step.step));
         if (step.step.primitive == Primitive::Grasp) {
             run.held = step.step.object.id;
         } else if (step.step.primitive == Primitive::Place) {
@@ -683,6 +694,39 @@ std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
         record(run, step);
         return End{RunOutcome::RobotFault, step.result.message};
     }
+    return std::nullopt;
+}
+
+std::optional<TaskLoop::End> TaskLoop::afterProtectiveStop(Run& run, StepRecord& step,
+                                                           const PrimitiveRequest& request) {
+    // The robot says where it stopped; the scene graph the step was planned on says what stood
+    // there. What the step was about is then marked blocked by it, for the planner to clear.
+    const std::string obstacle =
+        Obstacles::at(m_parts.twin, safetyGraph(run), request, run.held, *step.result.stoppedAt);
+    const std::string subject = subjectOf(step.step);
+    qCWarning(lcLoop, "step %d: protective stop (%s)", step.index,
+              obstacle.empty() ? "nothing in the scene graph there" : obstacle.c_str());
+    if (!obstacle.empty()) {
+        step.result.message += "; by the scene graph, the arm met " + obstacle + " there";
+    }
+    if (step.result.outcome != PrimitiveOutcome::Failed) {
+        return std::nullopt; // a fault ends the run as it is
+    }
+    if (obstacle.empty()) {
+        record(run, step);
+        return End{RunOutcome::RobotFault,
+                   step.result.message +
+                       "; the scene graph shows nothing the arm could have met there: inspect the "
+                       "arm and the scene before running again"};
+    }
+    if (!run.obstacles.remember(subject, obstacle, safetyGraph(run))) {
+        record(run, step);
+        return End{RunOutcome::RobotFault,
+                   step.result.message + ", a second time on the way to " + subject +
+                       ": the way was not cleared, so the run ends before the arm is sent into " +
+                       obstacle + " again"};
+    }
+    run.graph = corrected(run);
     return std::nullopt;
 }
 
@@ -718,6 +762,7 @@ std::optional<TaskLoop::End> TaskLoop::validate(Run& run, const StepProposal& pr
             step.result.outcome == PrimitiveOutcome::Failed) {
             input.robotSucceeded = step.result.outcome == PrimitiveOutcome::Succeeded;
             input.robotReport = step.result.message;
+            input.protectiveStop = step.result.stoppedAt.has_value();
         }
         Feedback f;
         if (auto end = judge(run, step, input, f)) {

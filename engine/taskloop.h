@@ -74,6 +74,9 @@ struct LoopConfig {
     /// again and asks the planner once more (with a validator; ModuleStack keeps it for the
     /// offline planner, whose second answer costs nothing).
     bool confirmGoal = true;
+    /// Preview every step on the parts' twin before the gate (false: the twin is asked only
+    /// what stood where a protective stop happened; a benchmark's choice, for speed).
+    bool previewSteps = true;
 };
 
 /// A step waiting at the approval gate.
@@ -234,6 +237,7 @@ struct LoopParts {
     std::function<void()> resumeModuleCalls = nullptr;
     /// Previews every step before it reaches the gate and the robot; may be null. Its forecast
     /// informs the operator and the run's tally; it never lets a step through or holds one.
+    /// After a protective stop it tells what stood where the arm stopped (engine/obstacles.h).
     DigitalTwin* twin = nullptr;
     /// What tells furniture and containers apart for the belief; null: the built-in one.
     const KnowledgeBase* knowledge = nullptr;
@@ -279,6 +283,11 @@ private:
                                   const std::string& why);
     GateResult passGate(Run& run, const StepProposal& proposal);
     std::optional<End> execute(Run& run, StepRecord& step);
+    /// After a protective stop: what the arm met, by the scene graph, marks what the step was
+    /// about as blocked (engine/obstacles.h); an obstacle it cannot name, or one met again by a
+    /// step that did not clear the way, ends the run.
+    std::optional<End> afterProtectiveStop(Run& run, StepRecord& step,
+                                           const PrimitiveRequest& request);
     std::optional<End> validate(Run& run, const StepProposal& proposal, StepRecord& step);
     /// F_t while the validator cannot tell: look again (up to maxLooks), then ask the operator;
     /// headless, the run ends as uncertain.

@@ -74,6 +74,17 @@ public:
     /// Moves no robot. May throw; the loop turns that into a forecast that did not run.
     virtual TwinForecast preview(const SceneGraph& graph, const PrimitiveRequest& request,
                                  const std::string& holding) = 0;
+    /// What an arm at `joints` touches, or nearly, on a twin of `graph` whose gripper holds
+    /// `holding`, what `request` is about excepted: after a protective stop at `joints` (the
+    /// robot knows where it stopped, not what it met), what stood in the way. Nearest first;
+    /// empty when the twin sees nothing there. Moves no robot. May throw.
+    virtual std::vector<TwinCollision> contactsAt(const SceneGraph& graph,
+                                                  const PrimitiveRequest& request,
+                                                  const std::string& holding,
+                                                  const std::array<double, 6>& joints) {
+        (void)graph, (void)request, (void)holding, (void)joints;
+        return {};
+    }
 };
 
 /// "happened" is what the step did: the primitive succeeded and, with a validator, the

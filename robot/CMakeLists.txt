@@ -24,6 +24,7 @@ add_library(evlm_robot STATIC
     sim/scenefile.cpp sim/scenefile.h
     sim/scenenode.h
     sim/simulatedarm.cpp sim/simulatedarm.h
+    sim/collision.cpp sim/collision.h
     sim/digitaltwin.cpp sim/digitaltwin.h
     sim/simulatedcamera.cpp sim/simulatedcamera.h
     sim/world.cpp sim/world.h

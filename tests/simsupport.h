@@ -10,6 +10,7 @@
 #include "robot/sim/renderer.h"
 #include "robot/sim/scenefile.h"
 
+#include <cstdio>
 #include <memory>
 #include <string>
 
@@ -26,6 +27,41 @@ inline std::shared_ptr<sim::SceneRenderer> sharedRenderer() {
 
 inline sim::Scene shippedScene(const std::string& name) {
     return sim::loadScene(resourceDir() + "/scenes/" + name + ".json", KnowledgeBase::builtIn());
+}
+
+/// The scene graph of the true state, with true boxes: what exact perception would make of it.
+inline SceneGraph trueGraph(const sim::World& w) {
+    SceneGraph g;
+    for (const sim::Object& o : w.objects()) {
+        if (o.placement.kind == sim::Placement::Kind::Held) {
+            continue;
+        }
+        const Eigen::AlignedBox3d b = w.box(o.id);
+        SceneNode n;
+        n.id = o.id;
+        n.category = o.category;
+        n.color = o.color;
+        n.position = Position3{b.center().x(), b.center().y(), b.center().z()};
+        char size[96];
+        std::snprintf(size, sizeof size, "%.3f %.3f %.3f", b.sizes().x(), b.sizes().y(),
+                      b.sizes().z());
+        n.attributes["size"] = size;
+        if (!o.partOf.empty()) {
+            n.attributes["part_of"] = o.partOf;
+        }
+        if (o.isOpenable()) {
+            n.state = o.open ? PartState::Open : PartState::Closed;
+        }
+        g.nodes.push_back(std::move(n));
+        if (o.placement.kind == sim::Placement::Kind::On ||
+            o.placement.kind == sim::Placement::Kind::In) {
+            g.edges.push_back(
+                {o.id,
+                 o.placement.kind == sim::Placement::Kind::On ? Relation::On : Relation::Inside,
+                 o.placement.parent});
+        }
+    }
+    return g;
 }
 
 /// A robot decorator for tests: forwards everything to the robot it wraps; a test overrides

@@ -50,6 +50,9 @@ public:
         } else {
             std::printf(" %s%s\n", std::string(nameOf(r.result.outcome)).c_str(), injected.c_str());
         }
+        if (!r.result.contactDetail.empty()) {
+            std::printf("      contact (true state): %s\n", r.result.contactDetail.c_str());
+        }
         if (!r.result.injectedDetail.empty()) {
             std::printf("      injected: %s\n", r.result.injectedDetail.c_str());
         }

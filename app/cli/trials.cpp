@@ -106,11 +106,10 @@ TrialResult runTrial(const TrialSetup& setup, std::uint64_t seed, std::unique_pt
     LoopParts parts{&rig->camera(), &rig->detector(), nullptr, nullptr,
                     nullptr,        &rig->robot(),    nullptr, {}};
     modules.fill(parts);
-    std::unique_ptr<sim::SimulatedTwin> twin;
-    if (setup.twin) {
-        twin = std::make_unique<sim::SimulatedTwin>(KnowledgeBase::builtIn(), robot::ur5ArmModel());
-        parts.twin = twin.get();
-    }
+    // The twin previews steps when asked; it always tells what a protective stop met.
+    sim::SimulatedTwin twin(KnowledgeBase::builtIn(), robot::ur5ArmModel());
+    parts.twin = &twin;
+    config.previewSteps = setup.twin;
     TaskLoop loop(parts, config);
     if (setup.observer) {
         loop.addObserver(setup.observer);

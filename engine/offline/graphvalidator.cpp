@@ -203,6 +203,11 @@ Feedback GraphValidator::validate(const ValidationInput& in) {
     }
     }
 
+    if (!ok && in.protectiveStop) {
+        // The arm met something on the way and stopped: what it met is the reason.
+        reason = ReasonCategory::Obstacle;
+        why += "; the robot reports: " + in.robotReport;
+    }
     if (!ok) {
         Feedback f = Feedback::no(reason, name + ": " + why, false, false);
         return f;

@@ -374,11 +374,64 @@ public:
         }
     }
 
+    /// What a protective stop showed in the way of `x`; empty when nothing.
+    std::string blockedBy(const std::string& x) const {
+        const SceneNode* n = isPlaceholder(x) ? nullptr : m_graph.node(x);
+        const auto b = n ? n->attributes.find("blocked_by")
+                         : std::map<std::string, std::string>::const_iterator();
+        return n && b != n->attributes.end() ? b->second : std::string();
+    }
+
+    /// `x` cannot be reached while `target` is open (a protective stop showed the open drawer
+    /// above in the way): it is taken out onto the table first, while `target` is still shut.
+    void stageOutOfTheWay(const std::string& x, const std::string& target) {
+        SceneNode* n = isPlaceholder(x) ? nullptr : m_graph.node(x);
+        if (!n || m_held == x || blockedBy(x) != target) {
+            return;
+        }
+        n->attributes.erase("blocked_by");
+        if (!isClosed(target)) {
+            close(target);
+        }
+        access(x);
+        grasp(x);
+        place(x, PlaceRelation::On, tableId());
+    }
+
+    /// Clears what a protective stop showed in the way of `x` (the loop marks it "blocked_by",
+    /// engine/obstacles.h): an open drawer or door is closed, what stands free is moved onto the
+    /// table.
+    void clearWay(const std::string& x, int depth = 0) {
+        SceneNode* n = isPlaceholder(x) || depth > 2 ? nullptr : m_graph.node(x);
+        if (!n) {
+            return;
+        }
+        const auto b = n->attributes.find("blocked_by");
+        if (b == n->attributes.end()) {
+            return;
+        }
+        const std::string blocker = b->second;
+        n->attributes.erase(b);
+        const SceneNode* o = m_graph.node(blocker);
+        if (!o || blocker == x) {
+            return;
+        }
+        if (o->state == PartState::Open) {
+            clearWay(blocker, depth + 1);
+            close(blocker);
+        } else if (m_kb->isA(o->category, "graspable") && blocker != m_held) {
+            clearWay(blocker, depth + 1);
+            grasp(blocker, false);
+            place(blocker, PlaceRelation::On, tableId());
+        }
+    }
+
     void open(const std::string& x) {
         if (!isPlaceholder(x) && !isClosed(x) && m_relations) {
             return;
         }
         emptyHand();
+        clearWay(x);
         clearFront(x);
         steps.push_back(Action::open(refOf(x)));
         opened.insert(x);
@@ -387,6 +440,7 @@ public:
 
     void close(const std::string& x) {
         emptyHand();
+        clearWay(x);
         steps.push_back(Action::close(refOf(x)));
         opened.erase(x);
         setState(x, PartState::Closed);
@@ -409,6 +463,7 @@ public:
         }
         emptyHand();
         if (clear) {
+            clearWay(x);
             clearFront(x);
         }
         steps.push_back(Action::grasp(refOf(x)));
@@ -485,15 +540,19 @@ public:
 
     void moveTo(const std::string& x, const std::string& target, const PlaceSpot& spot) {
         access(x);
+        clearWay(target);
         grasp(x);
         placeAt(x, target, spot);
     }
 
     void move(const std::string& x, PlaceRelation relation, const std::string& target) {
-        if (relation == PlaceRelation::In && (isPlaceholder(target) || isClosed(target))) {
+        if (relation == PlaceRelation::In &&
+            (isPlaceholder(target) || isClosed(target) || blockedBy(x) == target)) {
+            stageOutOfTheWay(x, target);
             open(target);
         }
         access(x);
+        clearWay(target);
         grasp(x);
         place(x, relation, target);
     }

@@ -20,9 +20,6 @@ constexpr double kThinnest = 0.005;
 constexpr double kLargest = 3.0;
 /// Positions farther than this from the base are no tabletop's; such a node stands at the base.
 constexpr double kFarthest = 10.0;
-/// Boxes shrink by this much on every side before a contact counts: perceived boxes touch
-/// their supports and neighbours, and depth noise is a few millimetres.
-constexpr double kContactSlack = 0.01;
 
 Eigen::Vector3d sizeOf(const SceneNode& n) {
     // A flat thing seen from above (a table, a mat) may measure no height: a thin slab. A size
@@ -41,73 +38,6 @@ double volume(const SceneNode& n) {
 std::optional<Eigen::Vector3d> handleOf(const SceneNode& n) {
     const auto h = nodeHandle(n);
     return h ? std::optional(Eigen::Vector3d((*h)[0], (*h)[1], (*h)[2])) : std::nullopt;
-}
-
-/// A link of the arm between two of ArmModel::linkPoses' frames, as a capsule. A hand link
-/// (the wrists and the gripper) may touch what the step is about: the object, what it rests on
-/// or in, the drawer it pulls. The forearm too may reach into the container the step takes
-/// from or puts into (deep in a cabinet, through its open front).
-struct Link {
-    const char* name;
-    int from;
-    int to;
-    double radius;
-    bool hand;
-};
-// The UR5's links between its joint frames, and the 2F-85's body from the flange to its palm,
-// 4 cm above the TCP (its fingers close around the object, whose own box is checked).
-constexpr Link kLinks[] = {
-    {"shoulder", 0, 1, 0.06, false}, {"upper arm", 1, 2, 0.055, false},
-    {"forearm", 2, 3, 0.045, false}, {"wrist", 3, 4, 0.04, true},
-    {"wrist", 4, 5, 0.04, true},     {"wrist", 5, 6, 0.04, true},
-    {"gripper", 6, 7, 0.03, true},
-};
-constexpr double kPalmAboveTcp = 0.04;
-
-bool touches(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-             double radius) {
-    const double length = (b - a).norm();
-    const int samples = std::max(2, static_cast<int>(std::ceil(length / 0.02)) + 1);
-    for (int i = 0; i < samples; ++i) {
-        const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(i) / (samples - 1));
-        if (box.exteriorDistance(p) < radius) {
-            return true;
-        }
-    }
-    return false;
-}
-
-Eigen::AlignedBox3d shrunk(const Eigen::AlignedBox3d& b) {
-    const Eigen::Vector3d s = Eigen::Vector3d::Constant(kContactSlack);
-    Eigen::AlignedBox3d out(b.min() + s, b.max() - s);
-    return out.isEmpty() ? Eigen::AlignedBox3d(b.center(), b.center()) : out;
-}
-
-/// What `id` rests on or in, and that one's own part-of whole.
-void addParentChain(const World& w, const std::string& id, std::set<std::string>& out) {
-    const Object* o = w.find(id);
-    if (!o) {
-        return;
-    }
-    if (o->placement.kind == Placement::Kind::On || o->placement.kind == Placement::Kind::In) {
-        out.insert(o->placement.parent);
-        if (const Object* p = w.find(o->placement.parent); p && !p->partOf.empty()) {
-            out.insert(p->partOf);
-        }
-    }
-    if (!o->partOf.empty()) {
-        out.insert(o->partOf);
-    }
-}
-
-void addContents(const World& w, const std::string& id, std::set<std::string>& out, int depth = 0) {
-    if (depth > 8) {
-        return;
-    }
-    for (const std::string& c : w.childrenOf(id)) {
-        out.insert(c);
-        addContents(w, c, out, depth + 1);
-    }
 }
 
 } // namespace
@@ -278,7 +208,9 @@ TwinForecast SimulatedTwin::play(const SceneGraph& graph, const PrimitiveRequest
     std::vector<DoorPanel> panels;
     World world = worldFromGraph(graph, m_kb, holding, nullptr, &panels);
     const World before = world;
-    SimulatedArm arm(world, m_model, {});
+    SimulatedArmOptions options;
+    options.collisions = false; // checked below, before and after the gripper acts
+    SimulatedArm arm(world, m_model, options);
     const PrimitiveResult r = arm.execute(request);
     f.ran = true;
     f.succeeds = r.outcome == PrimitiveOutcome::Succeeded;
@@ -298,49 +230,10 @@ TwinForecast SimulatedTwin::play(const SceneGraph& graph, const PrimitiveRequest
         return f;
     }
 
-    // What the gripper and the held object may touch: what the step is about.
-    std::set<std::string> gripperMay, heldMay, reachInto;
-    const std::string object =
-        a.primitive == Primitive::Place && !before.held().empty() ? before.held() : a.object.id;
-    gripperMay.insert(object);
-    if (const Object* o = before.find(object); o && o->placement.kind == Placement::Kind::In) {
-        reachInto.insert(o->placement.parent);
-    }
-    if (a.primitive == Primitive::Grasp) {
-        addParentChain(before, object, gripperMay);
-        addParentChain(before, object, heldMay); // lifted off its support, out of its bowl
-        // and off whatever it touched as it lay (a towel draped over a carton).
-        if (before.find(object)) {
-            const Eigen::AlignedBox3d lay = before.box(object);
-            for (const Object& o : before.objects()) {
-                if (o.id != object && lay.intersects(before.box(o.id))) {
-                    heldMay.insert(o.id);
-                }
-            }
-        }
-    } else if (a.primitive == Primitive::Place) {
-        reachInto.clear();
-        if (a.relation == PlaceRelation::In) {
-            reachInto.insert(a.target.id);
-        }
-        gripperMay.insert(a.target.id);
-        heldMay.insert(a.target.id);
-        if (const Object* t = before.find(a.target.id); t && !t->partOf.empty()) {
-            gripperMay.insert(t->partOf);
-            heldMay.insert(t->partOf);
-        }
-    } else {
-        addParentChain(before, object, gripperMay);
-        addContents(before, object, gripperMay);
-        reachInto.insert(object);
-    }
-    // A soft held thing (a towel) brushes past what it meets; it hits nothing.
-    const bool heldIsSoft = [&] {
-        const std::string& h = a.primitive == Primitive::Grasp ? object : before.held();
-        return !h.empty() && before.find(h) && before.is(h, "cover");
-    }();
-    // GRASP and PLACE change the world when the gripper closes or opens: before that the
-    // world is as it was, after it as the twin left it.
+    // What the arm may touch: what the step is about, judged on the world before it. GRASP and
+    // PLACE change the world when the gripper closes or opens: before that the world is as it
+    // was, after it as the twin left it.
+    const Clearance clearance = clearanceFor(before, a);
     std::size_t commit = f.path.size();
     for (std::size_t i = 0; i < f.path.size(); ++i) {
         if ((a.primitive == Primitive::Grasp && f.path[i].gripper >= 1.0 - 1e-9) ||
@@ -350,56 +243,10 @@ TwinForecast SimulatedTwin::play(const SceneGraph& graph, const PrimitiveRequest
         }
     }
     std::map<std::pair<std::string, std::string>, double> first;
-    auto hit = [&](const std::string& part, const std::string& id, double t) {
-        first.emplace(std::make_pair(part, id), t);
-    };
     for (std::size_t i = 0; i < f.path.size(); ++i) {
         const World& w = i < commit ? before : world;
-        const std::array<Eigen::Isometry3d, 8> poses = m_model.linkPoses(f.path[i].joints);
-        const std::string& held = w.held();
-        std::optional<Eigen::AlignedBox3d> heldBox;
-        if (!held.empty() && !heldIsSoft) {
-            const Eigen::Vector3d size = w.get(held).size;
-            const Eigen::Vector3d tcp = poses[7].translation();
-            heldBox = shrunk(Eigen::AlignedBox3d(tcp - size / 2, tcp + size / 2));
-        }
-        for (const Object& o : w.objects()) {
-            if (o.id == held) {
-                continue;
-            }
-            const Eigen::AlignedBox3d box = shrunk(w.box(o.id));
-            for (const Link& l : kLinks) {
-                if ((l.hand && gripperMay.count(o.id)) ||
-                    ((l.hand || l.from == 2) && reachInto.count(o.id))) {
-                    continue;
-                }
-                Eigen::Vector3d end = poses[l.to].translation();
-                if (l.to == 7) { // the palm: back from the TCP along the tool's axis
-                    end -= poses[7].linear().col(2) * kPalmAboveTcp;
-                }
-                if (touches(box, poses[l.from].translation(), end, l.radius)) {
-                    hit(l.name, o.id, f.path[i].time);
-                }
-            }
-            if (heldBox && !heldMay.count(o.id) && heldBox->intersects(box)) {
-                hit("held " + held, o.id, f.path[i].time);
-            }
-        }
-        for (const DoorPanel& d : panels) {
-            const std::string name = d.object + "'s door";
-            for (const Link& l : kLinks) {
-                // The hand closing a door (or opening it further) touches it by design.
-                if (l.hand && gripperMay.count(d.object)) {
-                    continue;
-                }
-                if (touches(d.box, poses[l.from].translation(), poses[l.to].translation(),
-                            l.radius)) {
-                    hit(l.name, name, f.path[i].time);
-                }
-            }
-            if (heldBox && heldBox->intersects(d.box)) {
-                hit("held " + held, name, f.path[i].time);
-            }
+        for (const Contact& c : sim::contactsAt(m_model, w, f.path[i].joints, clearance, panels)) {
+            first.emplace(std::make_pair(c.part, c.object), f.path[i].time);
         }
     }
     for (const auto& [key, t] : first) {
@@ -408,6 +255,31 @@ TwinForecast SimulatedTwin::play(const SceneGraph& graph, const PrimitiveRequest
     std::sort(f.collisions.begin(), f.collisions.end(),
               [](const TwinCollision& x, const TwinCollision& y) { return x.time < y.time; });
     return f;
+}
+
+std::vector<TwinCollision> SimulatedTwin::contactsAt(const SceneGraph& graph,
+                                                     const PrimitiveRequest& request,
+                                                     const std::string& holding,
+                                                     const std::array<double, 6>& joints) {
+    std::vector<DoorPanel> panels;
+    const World world = worldFromGraph(graph, m_kb, holding, nullptr, &panels);
+    const Clearance clearance = clearanceFor(world, request.action);
+    std::vector<TwinCollision> out;
+    for (const double margin : {0.03, 0.06}) {
+        for (const Contact& c :
+             sim::contactsAt(m_model, world, joints, clearance, panels, false, margin)) {
+            const bool seen = std::any_of(out.begin(), out.end(), [&](const TwinCollision& t) {
+                return t.object == c.object;
+            });
+            if (!seen) {
+                out.push_back({c.part, c.object, 0.0});
+            }
+        }
+        if (!out.empty()) {
+            break;
+        }
+    }
+    return out;
 }
 
 } // namespace evlm::sim

@@ -5,10 +5,12 @@
 // or is inside, and the simulated arm plays the step on that world through inverse kinematics.
 // It reads nothing of the simulator's true state, so it previews the UR5's steps the same way.
 // Along the motion it checks the arm's links (as capsules), the gripper and the held object
-// against every other object's box and the table.
+// against every other object's box and the table, and the door panels the camera saw, with the
+// collision model the simulated arm checks the true world with (robot/sim/collision.h).
 
 #include "engine/twin.h"
 #include "robot/armmodel.h"
+#include "robot/sim/collision.h"
 #include "robot/sim/world.h"
 
 #include <string>
@@ -19,14 +21,6 @@ class KnowledgeBase;
 }
 
 namespace evlm::sim {
-
-/// An open door as the camera saw it: a panel at its hinge's edge, standing out toward the
-/// robot. Not part of the world (the simulator's doors have no panel to collide with), an
-/// obstacle for the twin's collision check.
-struct DoorPanel {
-    std::string object;
-    Eigen::AlignedBox3d box;
-};
 
 /// A world of `graph`'s objects: boxes of their perceived sizes (the "size" attribute, else
 /// 6 cm) at their perceived positions; On and Inside edges make supports and containers (the
@@ -44,6 +38,11 @@ public:
     /// Throws nothing: a graph it cannot play gives a forecast that did not run.
     TwinForecast preview(const SceneGraph& graph, const PrimitiveRequest& request,
                          const std::string& holding) override;
+    /// Within 3 cm of the arm's links, else within 6 (perception places boxes to a centimetre or
+    /// two; the true contact is where the robot stopped).
+    std::vector<TwinCollision> contactsAt(const SceneGraph& graph, const PrimitiveRequest& request,
+                                          const std::string& holding,
+                                          const std::array<double, 6>& joints) override;
 
 private:
     TwinForecast play(const SceneGraph& graph, const PrimitiveRequest& request,

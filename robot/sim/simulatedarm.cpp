@@ -16,6 +16,12 @@ namespace {
 
 constexpr double kApproach = 0.10; // metres of straight approach before contact
 constexpr double kSampleRate = 50.0;
+/// How high above the table top the arm comes in to a primitive and leaves it (m).
+constexpr double kTransitHeight = 0.30;
+/// How far the arm pushes what stands free when it hits it (m).
+constexpr double kPushedBy = 0.03;
+/// Samples per segment when a motion is checked for a clear way before it starts.
+constexpr int kClearSamples = 12;
 /// How high above the base (and the table top level with it) an elbow-up solution keeps the elbow.
 constexpr double kElbowClearance = 0.15;
 
@@ -237,15 +243,25 @@ PrimitiveResult SimulatedArm::execute(const PrimitiveRequest& request) {
     }
     PrimitiveResult result;
     std::string target;
+    if (a.primitive == Primitive::Place) {
+        target = resolve(a.target, request.target, error);
+        if (target.empty()) {
+            return failed(name + ": " + error);
+        }
+    }
+    // What the step may touch, on the world as it is before it, under the world's own names.
+    Action resolved = a;
+    resolved.object.id = object;
+    resolved.target.id = target;
+    m_clearance.reset();
+    if (m_options.collisions) {
+        m_clearance = clearanceFor(m_world, resolved);
+    }
     switch (a.primitive) {
     case Primitive::Grasp:
         result = grasp(object);
         break;
     case Primitive::Place: {
-        target = resolve(a.target, request.target, error);
-        if (target.empty()) {
-            return failed(name + ": " + error);
-        }
         std::optional<Position3> aim = request.aim;
         if (a.spot && !aim) {
             // A step replayed on its own (a scene's solution, `render --apply`): no loop has
@@ -265,6 +281,7 @@ PrimitiveResult SimulatedArm::execute(const PrimitiveRequest& request) {
         result = openOrClose(object, a.primitive == Primitive::Open);
         break;
     }
+    m_clearance.reset();
     if (result.injectedFailure) {
         result.injectedHarmless = effectHolds(a, object, target);
     }
@@ -301,6 +318,7 @@ PrimitiveResult SimulatedArm::moveTool(const Eigen::Isometry3d& tcpInBase) {
     m.gripper = {state().gripper};
     m.commitAt = 0;
     m.returnHome = false;
+    m.transit = false;
     PrimitiveResult r = run(m, [] {});
     if (r.outcome == PrimitiveOutcome::Succeeded) {
         r.message = "the tool is at the pose";
@@ -339,6 +357,13 @@ PrimitiveResult SimulatedArm::grasp(const std::string& id) {
                                    : std::nullopt;
         if (neighbour && mishap(m_options.mishaps.wrongObject)) {
             taken = *neighbour;
+            if (m_clearance) {
+                // Lifted is what the fingers took, out from beside what they were sent for.
+                Action took = Action::grasp(ObjectRef::node(taken));
+                m_clearance = clearanceFor(m_world, took);
+                m_clearance->gripperMay.insert(id);
+                m_clearance->heldMay.insert(id);
+            }
         }
     }
     Motion m{{approach, pose, pose, approach}, {0.0, 0.0, 1.0, slip ? 0.0 : 1.0}, 2};
@@ -479,12 +504,19 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
         const Eigen::Vector3d centre(c.x() + s.x(), c.y() + s.y(), bottom + o.size.z() / 2);
         return roof ? fromFront(centre) : topDown(centre);
     };
+    auto motionAt = [&](const Eigen::Vector2d& s) {
+        const Eigen::Isometry3d p = poseAt(s);
+        const Eigen::Isometry3d before = p * Eigen::Translation3d(0, 0, -kApproach);
+        return Motion{{before, p, p, before}, {1.0, 1.0, 0.0, 0.0}, 2};
+    };
     auto reachable = [&](const Eigen::Vector2d& s) {
         const Eigen::Isometry3d p = poseAt(s);
-        return canReach(p) && canReach(p * Eigen::Translation3d(0, 0, -kApproach));
+        return canReach(p) && canReach(p * Eigen::Translation3d(0, 0, -kApproach)) &&
+               motionClear(motionAt(s));
     };
-    // Not aimed anywhere: the free place nearest the middle that the arm reaches, nearer the
-    // robot when the middle's nearest free place is at the far edge of a crowded table.
+    // Not aimed anywhere: the free place nearest the middle that the arm reaches without
+    // touching anything on the way, nearer the robot when the middle's nearest free place is
+    // at the far edge of a crowded table or beside a dresser the wrist would hit.
     if (!aim && !reachable(*spot)) {
         const Eigen::Vector2d toRobot = -c.head<2>().normalized();
         const Eigen::Vector2d across(-toRobot.y(), toRobot.x());
@@ -508,8 +540,7 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
     // A PLACE let go off its spot is not felt by the arm: it reports what it meant to do.
     const bool off = !roof && mishap(m_options.mishaps.placeOffset);
     std::string offBy;
-    Motion m{{approach, pose, pose, approach}, {1.0, 1.0, 0.0, 0.0}, 2};
-    PrimitiveResult r = run(m, [&] {
+    PrimitiveResult r = run(motionAt(*spot), [&] {
         if (off) {
             offBy = letGoOffSpot(id, kind, target, *spot);
         } else {
@@ -620,9 +651,37 @@ PrimitiveResult SimulatedArm::openOrClose(const std::string& id, bool open) {
     return r;
 }
 
-PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void()>& commit) {
+SimulatedArm::Motion SimulatedArm::withTransit(const Motion& m) const {
+    Motion out = m;
+    if (!m.transit || m.waypoints.empty()) {
+        return out;
+    }
+    auto raised = [&](const Eigen::Isometry3d& p) -> std::optional<Eigen::Isometry3d> {
+        // Only a top-down approach: one from the front (a handle, a shelf) keeps its height.
+        if (p.linear().col(2).z() > -0.9 || p.translation().z() >= kTransitHeight - 0.02) {
+            return std::nullopt;
+        }
+        Eigen::Isometry3d t = p;
+        t.translation().z() = kTransitHeight;
+        return canReach(t) ? std::optional(t) : std::nullopt;
+    };
+    if (const auto t = raised(m.waypoints.front())) {
+        out.waypoints.insert(out.waypoints.begin(), *t);
+        out.gripper.insert(out.gripper.begin(), m.gripper.front());
+        ++out.commitAt;
+    }
+    if (const auto t = m.returnHome ? raised(m.waypoints.back()) : std::nullopt) {
+        out.waypoints.push_back(*t);
+        out.gripper.push_back(m.gripper.back());
+    }
+    return out;
+}
+
+std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned,
+                                                     std::string& error) const {
+    const Motion motion = withTransit(planned);
     // Plan every configuration first: if any waypoint is out of reach, nothing moves.
-    std::vector<robot::JointVector> configs;
+    Plan out;
     robot::JointVector previous = state().joints;
     bool fromPark = true;
     for (std::size_t j = 0; j < 6; ++j) {
@@ -652,29 +711,69 @@ PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void
             const Eigen::Vector3d p = motion.waypoints[i].translation();
             char where[96];
             std::snprintf(where, sizeof where, "(%.2f, %.2f, %.2f)", p.x(), p.y(), p.z());
-            return failed(std::string("the pose at ") + where +
-                          (solutions.empty() ? " is out of the arm's reach"
-                                             : " is beyond the arm's joint limits"));
+            error = std::string("the pose at ") + where +
+                    (solutions.empty() ? " is out of the arm's reach"
+                                       : " is beyond the arm's joint limits");
+            return std::nullopt;
         }
-        configs.push_back(*q);
+        out.configs.push_back(*q);
         previous = *q;
     }
-    std::vector<double> gripper = motion.gripper;
+    out.gripper = motion.gripper;
     // From the parked pose and back to it, through the ready pose above the table: a swing
     // straight from beside the base would sweep the arm through what stands at the table's
     // sides (the digital twin sees it).
-    std::size_t commitAt = motion.commitAt;
+    out.commitAt = motion.commitAt;
     if (fromPark) {
-        configs.insert(configs.begin(), readyJoints());
-        gripper.insert(gripper.begin(), state().gripper);
-        ++commitAt;
+        out.configs.insert(out.configs.begin(), readyJoints());
+        out.gripper.insert(out.gripper.begin(), state().gripper);
+        ++out.commitAt;
     }
     if (motion.returnHome) {
-        configs.push_back(readyJoints());
-        gripper.push_back(gripper.empty() ? 0.0 : gripper.back());
-        configs.push_back(homeJoints());
-        gripper.push_back(gripper.back());
+        out.configs.push_back(readyJoints());
+        out.gripper.push_back(out.gripper.empty() ? 0.0 : out.gripper.back());
+        out.configs.push_back(homeJoints());
+        out.gripper.push_back(out.gripper.back());
     }
+    return out;
+}
+
+bool SimulatedArm::motionClear(const Motion& motion) const {
+    if (!m_clearance) {
+        return true;
+    }
+    std::string error;
+    const auto p = plan(motion, error);
+    if (!p) {
+        return false;
+    }
+    // Up to the gripper's act, in the world as it is: the way there is what a spot decides.
+    robot::JointVector from = state().joints;
+    for (std::size_t seg = 0; seg <= p->commitAt && seg < p->configs.size(); ++seg) {
+        const robot::JointVector& to = p->configs[seg];
+        for (int k = 1; k <= kClearSamples; ++k) {
+            robot::JointVector q;
+            for (std::size_t j = 0; j < 6; ++j) {
+                q[j] = from[j] + (to[j] - from[j]) * k / kClearSamples;
+            }
+            if (contactAt(q)) {
+                return false;
+            }
+        }
+        from = to;
+    }
+    return true;
+}
+
+PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void()>& commit) {
+    std::string error;
+    const auto planned = plan(motion, error);
+    if (!planned) {
+        return failed(error);
+    }
+    const std::vector<robot::JointVector>& configs = planned->configs;
+    const std::vector<double>& gripper = planned->gripper;
+    const std::size_t commitAt = planned->commitAt;
     if (m_options.dryRun) {
         // Planned through inverse kinematics like any motion, its effect applied at once.
         commit();
@@ -684,6 +783,7 @@ PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void
     }
 
     m_trajectory.clear();
+    m_panels = panelsOf(m_world);
     double t = 0.0;
     robot::JointVector from = state().joints;
     double gripperFrom = state().gripper;
@@ -713,31 +813,108 @@ PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void
                 q[j] = from[j] + (to[j] - from[j]) * s;
             }
             const double g = gripperFrom + (gripper[seg] - gripperFrom) * s;
-            const double dt = duration / samples;
-            t += dt;
+            if (const auto contact = contactAt(q)) {
+                return protectiveStop(*contact, m_trajectory.back().joints, q, t);
+            }
+            t += duration / samples;
             publish(q, g);
             m_trajectory.push_back({t, q, g});
-            if (m_options.timeScale > 0.0) {
-                // Sleep in short slices so a stop is seen within 10 ms.
-                const auto due =
-                    started + std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                  std::chrono::duration<double>(t * m_options.timeScale));
-                while (!m_stop.load() && std::chrono::steady_clock::now() < due) {
-                    const auto left = due - std::chrono::steady_clock::now();
-                    std::this_thread::sleep_for(
-                        std::min<std::chrono::nanoseconds>(std::chrono::milliseconds(10), left));
-                }
-            }
+            pace(started, t);
         }
         from = to;
         gripperFrom = gripper[seg];
         if (seg == commitAt && !committed) {
             commit();
             committed = true;
+            m_panels = panelsOf(m_world); // a door opened is in the way from now on
             publish(from, gripperFrom);
         }
     }
     return {PrimitiveOutcome::Succeeded, {}, t, false};
+}
+
+void SimulatedArm::pace(std::chrono::steady_clock::time_point started, double t) const {
+    if (m_options.timeScale <= 0.0) {
+        return;
+    }
+    // Sleep in short slices so a stop is seen within 10 ms.
+    const auto due = started + std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                   std::chrono::duration<double>(t * m_options.timeScale));
+    while (!m_stop.load() && std::chrono::steady_clock::now() < due) {
+        const auto left = due - std::chrono::steady_clock::now();
+        std::this_thread::sleep_for(
+            std::min<std::chrono::nanoseconds>(std::chrono::milliseconds(10), left));
+    }
+}
+
+std::optional<Contact> SimulatedArm::contactAt(const robot::JointVector& q) const {
+    if (!m_clearance) {
+        return std::nullopt;
+    }
+    const std::vector<Contact> c = contactsAt(m_model, m_world, q, *m_clearance, m_panels, true);
+    return c.empty() ? std::nullopt : std::optional(c.front());
+}
+
+std::string SimulatedArm::pushAside(const std::string& id, const Eigen::Vector2d& by) {
+    const Object& o = m_world.get(id);
+    if (o.placement.kind == Placement::Kind::In) {
+        // A container's walls keep it in: at the free place nearest where it was pushed to.
+        const std::string parent = o.placement.parent;
+        const auto spot = m_world.freeSpot(id, Placement::Kind::In, parent, o.placement.offset + by,
+                                           false, false);
+        if (!spot) {
+            return "; it did not move";
+        }
+        m_world.putDown(id, Placement::Kind::In, parent, *spot);
+        return " and pushed it along inside " + parent;
+    }
+    const Eigen::AlignedBox3d b = m_world.box(id);
+    return " and pushed it: it came to rest " +
+           drop(m_world, id, b.center().head<2>() + by, b.min().z()).where;
+}
+
+PrimitiveResult SimulatedArm::protectiveStop(const Contact& contact, const robot::JointVector& from,
+                                             const robot::JointVector& at, double t) {
+    // What stands free is pushed the way the arm was going, a few centimetres, and falls where
+    // it falls; furniture, a drawer or a door takes the blow.
+    const Eigen::Vector3d tcp = m_model.tcpPose(at).translation();
+    char where[80];
+    std::snprintf(where, sizeof where, " with the TCP at (%.3f, %.3f, %.3f)", tcp.x(), tcp.y(),
+                  tcp.z());
+    std::string aftermath = contact.part + " touched " + contact.object + where;
+    if (const Object* o = m_world.find(contact.object);
+        o && m_world.is(o->id, "graspable") && !o->isOpenable() &&
+        o->placement.kind != Placement::Kind::Fixed && o->placement.kind != Placement::Kind::Held) {
+        Eigen::Vector3d push =
+            m_model.tcpPose(at).translation() - m_model.tcpPose(from).translation();
+        push.z() = 0;
+        const Eigen::AlignedBox3d b = m_world.box(o->id);
+        if (push.norm() < 1e-6) {
+            push = b.center() - m_model.tcpPose(at).translation();
+            push.z() = 0;
+        }
+        if (push.norm() > 1e-6) {
+            aftermath += pushAside(o->id, push.head<2>().normalized() * kPushedBy);
+        }
+    }
+    // Backed off the way it came, the gripper as it is: where the motion started.
+    const auto started = std::chrono::steady_clock::now();
+    const double gripper = state().gripper;
+    double back = 0.0;
+    for (auto it = m_trajectory.rbegin(); it != m_trajectory.rend() && !m_stop.load(); ++it) {
+        back += 1.0 / kSampleRate;
+        publish(it->joints, gripper);
+        pace(started, back);
+    }
+    char when[64];
+    std::snprintf(when, sizeof when, "%.1f s into the motion", t);
+    PrimitiveResult r{PrimitiveOutcome::Failed,
+                      std::string("protective stop: the arm met resistance ") + when +
+                          " and stopped; it backed off the way it came",
+                      t + back, false};
+    r.stoppedAt = at;
+    r.contactDetail = aftermath;
+    return r;
 }
 
 } // namespace evlm::sim

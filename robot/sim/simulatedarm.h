@@ -12,10 +12,12 @@
 
 #include "engine/robot.h"
 #include "robot/armmodel.h"
+#include "robot/sim/collision.h"
 #include "robot/sim/failureprofile.h"
 #include "robot/sim/world.h"
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <mutex>
 #include <random>
@@ -34,6 +36,10 @@ struct SimulatedArmOptions {
     /// sampling a trajectory: what a check of a scene needs (the BDDL importer's), a hundred
     /// times cheaper than playing the motion.
     bool dryRun = false;
+    /// Check every motion of a primitive against the world with the twin's collision model
+    /// (robot/sim/collision.h): a contact is a protective stop, as on the UR5. Off only inside
+    /// the digital twin, which checks its own world afterwards.
+    bool collisions = true;
 };
 
 struct TrajectoryPoint {
@@ -82,7 +88,25 @@ private:
         std::vector<double> gripper;              ///< gripper at each waypoint
         std::size_t commitAt = 0; ///< the world changes once this waypoint is reached
         bool returnHome = true;   ///< back to the home pose at the end
+        /// Come in and leave at a safe height: straight down onto the first waypoint from
+        /// above, straight up from the last, when they are approached top-down (a joint-space swing
+        /// low across the table would sweep through what stands on it).
+        bool transit = true;
     };
+    /// `motion` with its transit waypoints, where the arm reaches them.
+    Motion withTransit(const Motion& motion) const;
+    /// A motion's joint configurations, from where the arm is (through the ready pose when it
+    /// is parked) and back home when it returns: nullopt, with `error`, when a waypoint is out
+    /// of reach.
+    struct Plan {
+        std::vector<robot::JointVector> configs;
+        std::vector<double> gripper;
+        std::size_t commitAt = 0;
+    };
+    std::optional<Plan> plan(const Motion& motion, std::string& error) const;
+    /// Whether the way to the motion's commit waypoint touches nothing the step may not, in
+    /// the world as it is (true without a step to check).
+    bool motionClear(const Motion& motion) const;
 
     std::string resolve(const ObjectRef& ref, const std::optional<SceneNode>& node,
                         std::string& error) const;
@@ -110,6 +134,18 @@ private:
     /// Stopped if a stop arrives first (the world then stays as it was), Failed if a waypoint
     /// is out of reach (nothing moves), else Succeeded.
     PrimitiveResult run(const Motion& motion, const std::function<void()>& commit);
+    /// What the arm at `q` touches that the step may not (nullopt without a step to check).
+    std::optional<Contact> contactAt(const robot::JointVector& q) const;
+    /// A contact: the arm stops where it touched (what it hit, if it stands free, is pushed
+    /// aside and lands where it falls), then backs off along the way it came. What the robot
+    /// reports: a protective stop at the pose where it stopped.
+    PrimitiveResult protectiveStop(const Contact& contact, const robot::JointVector& from,
+                                   const robot::JointVector& at, double t);
+    /// Pushes `id` by `by` (m, in x and y): inside a container it slides within its walls, on a
+    /// support it comes to rest where it falls (robot/sim/landing.h). Says how, for the log.
+    std::string pushAside(const std::string& id, const Eigen::Vector2d& by);
+    /// Sleeps until `t` seconds (scaled) after `started`, in slices a stop cuts short.
+    void pace(std::chrono::steady_clock::time_point started, double t) const;
     Eigen::Isometry3d topDown(const Eigen::Vector3d& point) const;
     Eigen::Isometry3d fromFront(const Eigen::Vector3d& point) const;
     bool underRoof(std::string_view id) const;
@@ -126,6 +162,8 @@ private:
     ArmState m_state;
     StateObserver m_observer;
     std::vector<TrajectoryPoint> m_trajectory;
+    std::optional<Clearance> m_clearance; ///< what the step under way may touch
+    std::vector<DoorPanel> m_panels;      ///< the world's open doors, as the motion started
 };
 
 } // namespace evlm::sim

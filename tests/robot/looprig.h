@@ -8,6 +8,7 @@
 #include "engine/offline/graphvalidator.h"
 #include "engine/offline/symbolicplanner.h"
 #include "engine/taskloop.h"
+#include "robot/sim/digitaltwin.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
 #include "robot/sim/simulatedcamera.h"
@@ -47,15 +48,20 @@ struct Rig {
         , planner(KnowledgeBase::builtIn(), {{scene.goal, scene.formalGoal}})
         , recording(planner)
         , validator(KnowledgeBase::builtIn())
-        , config(config) {}
-    TaskLoop loop(Robot* r = nullptr, ApprovalGate* gate = nullptr) {
-        return TaskLoop({&camera, &detector, &perception, &recording, &validator, r ? r : &robot,
-                         gate,
-                         [this] {
-                             return planner.believedGraph();
-                         }},
-                        config);
+        , ownTwin(KnowledgeBase::builtIn(), test::armModel())
+        , config(config) {
+        this->config.previewSteps = false; // the twin tells what a protective stop met
     }
+    TaskLoop loop(Robot* r = nullptr, ApprovalGate* gate = nullptr) {
+        LoopParts parts{
+            &camera, &detector, &perception, &recording, &validator, r ? r : &robot, gate, [this] {
+                return planner.believedGraph();
+            }};
+        parts.twin = twin;
+        return TaskLoop(parts, config);
+    }
+    /// The loop's digital twin (it tells what a protective stop met); null for none.
+    DigitalTwin* twin = &ownTwin;
     sim::Scene scene;
     sim::SimulatedArm robot;
     sim::SimulatedCamera camera;
@@ -64,6 +70,7 @@ struct Rig {
     SymbolicPlanner planner;
     RecordingPlanner recording;
     GraphValidator validator;
+    sim::SimulatedTwin ownTwin;
     LoopConfig config;
 };
 

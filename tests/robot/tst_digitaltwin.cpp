@@ -14,41 +14,11 @@
 
 using namespace evlm;
 using namespace evlm::sim;
+using evlm::test::trueGraph;
 
 namespace {
 
 /// The graph a perfect perception would make of `w`: true boxes, supports and containers.
-SceneGraph trueGraph(const World& w) {
-    SceneGraph g;
-    for (const Object& o : w.objects()) {
-        if (o.placement.kind == Placement::Kind::Held) {
-            continue;
-        }
-        const Eigen::AlignedBox3d b = w.box(o.id);
-        SceneNode n;
-        n.id = o.id;
-        n.category = o.category;
-        n.color = o.color;
-        n.position = Position3{b.center().x(), b.center().y(), b.center().z()};
-        char size[96];
-        std::snprintf(size, sizeof size, "%.3f %.3f %.3f", b.sizes().x(), b.sizes().y(),
-                      b.sizes().z());
-        n.attributes["size"] = size;
-        if (!o.partOf.empty()) {
-            n.attributes["part_of"] = o.partOf;
-        }
-        if (o.isOpenable()) {
-            n.state = o.open ? PartState::Open : PartState::Closed;
-        }
-        g.nodes.push_back(std::move(n));
-        if (o.placement.kind == Placement::Kind::On || o.placement.kind == Placement::Kind::In) {
-            g.edges.push_back(
-                {o.id, o.placement.kind == Placement::Kind::On ? Relation::On : Relation::Inside,
-                 o.placement.parent});
-        }
-    }
-    return g;
-}
 
 PrimitiveRequest requestFor(const SceneGraph& g, const Action& a) {
     PrimitiveRequest r{a, {}, {}, {}, {}};

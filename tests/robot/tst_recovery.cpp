@@ -3,6 +3,7 @@
 // the goal through the validator's feedback alone.
 
 #include "engine/knowledgebase.h"
+#include "robot/sim/digitaltwin.h"
 #include "robot/sim/landing.h"
 #include "tests/robot/looprig.h"
 #include "tests/simsupport.h"
@@ -65,7 +66,8 @@ std::string steps(const RunResult& r) {
     std::string out;
     for (const auto& h : r.history) {
         out += toText(h.step) + (h.feedback ? " (" + h.feedback->text + ")" : std::string()) +
-               (h.result.injectedDetail.empty() ? "" : " [" + h.result.injectedDetail + "]") + "; ";
+               (h.result.injectedDetail.empty() ? "" : " [" + h.result.injectedDetail + "]") +
+               (h.result.contactDetail.empty() ? "" : " {" + h.result.contactDetail + "}") + "; ";
     }
     return out + r.message;
 }
@@ -82,6 +84,8 @@ private slots:
     void aDoorThatSwungShutIsOpenedAgain();
     void whatFellToTheFloorIsNotClaimed();
     void anObjectTheCameraCannotSeeOutlastsTwoMissedGrasps();
+    void aProtectiveStopIsPlannedAround();
+    void aProtectiveStopTheGraphCannotExplainEndsTheRun();
 };
 
 void TestRecovery::aDroppedObjectIsPickedUpWhereItFell() {
@@ -230,6 +234,54 @@ void TestRecovery::anObjectTheCameraCannotSeeOutlastsTwoMissedGrasps() {
     QVERIFY2(misses >= 2, steps(r).c_str());
     QCOMPARE(r.outcome, RunOutcome::Success);
     QVERIFY(rig.scene.goalReached());
+}
+
+void TestRecovery::aProtectiveStopIsPlannedAround() {
+    // The upper drawer pulled out: reaching down to the lower one's handle, the arm meets it.
+    test::Rig rig("s14_spoon_lower_drawer_upper_open", noPaperFailures());
+    rig.scene.world.setOpen("drawer_blue", true);
+    TaskLoop loop = rig.loop();
+    const RunResult r = loop.run(rig.scene.goal);
+    int stops = 0;
+    int at = -1;
+    for (std::size_t i = 0; i < r.history.size(); ++i) {
+        if (r.history[i].result.stoppedAt) {
+            ++stops;
+            at = at < 0 ? static_cast<int>(i) : at;
+        }
+    }
+    QVERIFY2(stops == 1, steps(r).c_str());
+    const StepRecord& stopped = r.history[at];
+    QCOMPARE(toText(stopped.step), std::string("OPEN drawer_red"));
+    // The step failed with its cause, and the feedback says so.
+    QCOMPARE(stopped.result.outcome, PrimitiveOutcome::Failed);
+    QVERIFY2(stopped.result.message.find("protective stop") != std::string::npos &&
+                 stopped.result.message.find("met drawer_blue") != std::string::npos,
+             stopped.result.message.c_str());
+    QVERIFY(stopped.feedback && stopped.feedback->verdict == Verdict::No);
+    QVERIFY2(stopped.feedback->text.find("protective stop") != std::string::npos,
+             stopped.feedback->text.c_str());
+    // The next step clears the way: the upper drawer is closed before the lower one is opened.
+    QVERIFY2(std::size_t(at + 1) < r.history.size() &&
+                 toText(r.history[at + 1].step) == "CLOSE drawer_blue",
+             steps(r).c_str());
+    QCOMPARE(r.outcome, RunOutcome::Success);
+    QVERIFY(rig.scene.goalReached());
+}
+
+void TestRecovery::aProtectiveStopTheGraphCannotExplainEndsTheRun() {
+    // Without a twin the loop cannot tell what the arm met: it does not send it again.
+    test::Rig rig("s14_spoon_lower_drawer_upper_open", noPaperFailures());
+    rig.scene.world.setOpen("drawer_blue", true);
+    rig.twin = nullptr;
+    TaskLoop loop = rig.loop();
+    const RunResult r = loop.run(rig.scene.goal);
+    QCOMPARE(r.outcome, RunOutcome::RobotFault);
+    QVERIFY2(r.message.find("inspect the arm and the scene") != std::string::npos,
+             r.message.c_str());
+    QVERIFY(!r.history.empty() && r.history.back().result.stoppedAt);
+    QCOMPARE(r.history.size(), std::size_t(1)); // nothing more was sent
+    QVERIFY(rig.scene.world.isClosed("drawer_red"));
 }
 
 QTEST_GUILESS_MAIN(TestRecovery)

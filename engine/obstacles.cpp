@@ -1,0 +1,88 @@
+#include "engine/obstacles.h"
+
+#include "engine/logging.h"
+#include "engine/twin.h"
+
+namespace evlm {
+
+std::string subjectOf(const Action& step) {
+    return step.primitive == Primitive::Place ? step.target.id : step.object.id;
+}
+
+std::string Obstacles::at(DigitalTwin* twin, const SceneGraph& graph,
+                          const PrimitiveRequest& request, const std::string& held,
+                          const std::array<double, 6>& joints) {
+    if (!twin) {
+        return {};
+    }
+    try {
+        for (const TwinCollision& c : twin->contactsAt(graph, request, held, joints)) {
+            std::string id = c.object;
+            if (const auto door = id.rfind("'s door"); door != std::string::npos) {
+                id.resize(door);
+            }
+            if (graph.contains(id) && id != held) {
+                return id;
+            }
+        }
+    } catch (const std::exception& e) {
+        // A twin that cannot play the graph names nothing; the loop then stops the run.
+        qCWarning(lcLoop, "the twin could not tell what the arm met: %s", e.what());
+    }
+    return {};
+}
+
+namespace {
+/// m: an obstacle moved this far is out of the way it was in.
+constexpr double kMovedAway = 0.03;
+} // namespace
+
+bool Obstacles::remember(const std::string& subject, const std::string& obstacle,
+                         const SceneGraph& graph) {
+    const auto it = m_blocked.find(subject);
+    if (it != m_blocked.end() && it->second.obstacle == obstacle &&
+        stillInTheWay(subject, it->second, graph)) {
+        return false;
+    }
+    InTheWay w{obstacle, std::nullopt, std::nullopt, std::nullopt};
+    if (const SceneNode* n = graph.node(obstacle)) {
+        w.state = n->state;
+        w.position = n->position;
+    }
+    if (const SceneNode* n = graph.node(subject)) {
+        w.subjectAt = n->position;
+    }
+    m_blocked[subject] = w;
+    return true;
+}
+
+bool Obstacles::stillInTheWay(const std::string& subject, const InTheWay& w,
+                              const SceneGraph& graph) const {
+    const auto near = [](const std::optional<Position3>& a, const std::optional<Position3>& b) {
+        if (!a || !b) {
+            return true;
+        }
+        const double dx = a->x - b->x, dy = a->y - b->y, dz = a->z - b->z;
+        return dx * dx + dy * dy + dz * dz < kMovedAway * kMovedAway;
+    };
+    const SceneNode* n = graph.node(w.obstacle);
+    const SceneNode* s = graph.node(subject);
+    if (!n || !s || !near(s->position, w.subjectAt)) {
+        return false;
+    }
+    if (w.state == PartState::Open) {
+        return true; // in the way whenever it is open again, until what it blocked has moved
+    }
+    return near(n->position, w.position);
+}
+
+void Obstacles::annotate(SceneGraph& graph) const {
+    for (const auto& [subject, w] : m_blocked) {
+        SceneNode* n = graph.node(subject);
+        if (n && stillInTheWay(subject, w, graph)) {
+            n->attributes["blocked_by"] = w.obstacle;
+        }
+    }
+}
+
+} // namespace evlm

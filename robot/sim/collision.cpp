@@ -1,0 +1,265 @@
+#include "robot/sim/collision.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace evlm::sim {
+
+namespace {
+
+/// Boxes shrink by this much on every side before a contact counts: boxes touch their supports
+/// and neighbours, and depth noise is a few millimetres.
+constexpr double kContactSlack = 0.01;
+/// How far from an object's box the TCP may be and still be at it (a handle stands 2.5 cm out
+/// of a drawer's front; the fingers close around what they take).
+constexpr double kAtObject = 0.04;
+constexpr double kPanelThickness = 0.02;
+
+/// A link of the arm between two of ArmModel::linkPoses' frames, as a capsule. A hand link
+/// (the wrists and the gripper) may touch what the step is about: the object, what it rests on
+/// or in, the drawer it pulls. The forearm too may reach into the container the step takes
+/// from or puts into (deep in a cabinet, through its open front).
+struct Link {
+    const char* name;
+    int from;
+    int to;
+    double radius;
+    bool hand;
+};
+// The UR5's links between its joint frames, and the 2F-85's body from the flange to its palm,
+// 4 cm above the TCP (its fingers close around the object, whose own box is checked).
+constexpr Link kLinks[] = {
+    {"shoulder", 0, 1, 0.06, false}, {"upper arm", 1, 2, 0.055, false},
+    {"forearm", 2, 3, 0.045, false}, {"wrist", 3, 4, 0.04, true},
+    {"wrist", 4, 5, 0.04, true},     {"wrist", 5, 6, 0.04, true},
+    {"gripper", 6, 7, 0.03, true},
+};
+constexpr double kPalmAboveTcp = 0.04;
+constexpr double kThickest = 0.06;
+
+bool touches(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+             double radius) {
+    const double length = (b - a).norm();
+    const int samples = std::max(2, static_cast<int>(std::ceil(length / 0.02)) + 1);
+    for (int i = 0; i < samples; ++i) {
+        const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(i) / (samples - 1));
+        if (box.exteriorDistance(p) < radius) {
+            return true;
+        }
+    }
+    return false;
+}
+
+Eigen::AlignedBox3d shrunk(const Eigen::AlignedBox3d& b) {
+    const Eigen::Vector3d s = Eigen::Vector3d::Constant(kContactSlack);
+    Eigen::AlignedBox3d out(b.min() + s, b.max() - s);
+    return out.isEmpty() ? Eigen::AlignedBox3d(b.center(), b.center()) : out;
+}
+
+/// What `id` rests on or in, and that one's own part-of whole.
+void addParentChain(const World& w, const std::string& id, std::set<std::string>& out) {
+    const Object* o = w.find(id);
+    if (!o) {
+        return;
+    }
+    if (o->placement.kind == Placement::Kind::On || o->placement.kind == Placement::Kind::In) {
+        out.insert(o->placement.parent);
+        if (const Object* p = w.find(o->placement.parent); p && !p->partOf.empty()) {
+            out.insert(p->partOf);
+        }
+    }
+    if (!o->partOf.empty()) {
+        out.insert(o->partOf);
+    }
+}
+
+void addContents(const World& w, const std::string& id, std::set<std::string>& out, int depth = 0) {
+    if (depth > 8) {
+        return;
+    }
+    for (const std::string& c : w.childrenOf(id)) {
+        out.insert(c);
+        addContents(w, c, out, depth + 1);
+    }
+}
+
+/// A link's two ends at `poses`: the gripper's ends at its palm, back from the TCP along the
+/// tool's axis.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> endsOf(const Link& l,
+                                                   const std::array<Eigen::Isometry3d, 8>& poses) {
+    Eigen::Vector3d end = poses[l.to].translation();
+    if (l.to == 7) {
+        end -= poses[7].linear().col(2) * kPalmAboveTcp;
+    }
+    return {poses[l.from].translation(), end};
+}
+
+/// A whole the hand may touch (the dresser whose drawer it opens) holds its closed parts within
+/// its body: those it may touch too. An open one stands out of it.
+void addClosedParts(const World& w, std::set<std::string>& out) {
+    for (const Object& o : w.objects()) {
+        if (!o.partOf.empty() && out.count(o.partOf) && !o.open) {
+            out.insert(o.id);
+        }
+    }
+}
+
+} // namespace
+
+std::vector<DoorPanel> panelsOf(const World& world) {
+    std::vector<DoorPanel> out;
+    for (const Object& o : world.objects()) {
+        const bool door =
+            o.mechanism == Mechanism::DoorHingeLeft || o.mechanism == Mechanism::DoorHingeRight;
+        if (!door || !o.open || o.openFraction < 0.99) {
+            continue;
+        }
+        // Swung open a quarter turn: the panel stands at the hinge, as deep as the door is wide.
+        const Eigen::AlignedBox3d b = world.box(o.id);
+        const double width = b.sizes().y();
+        const double hingeY = o.mechanism == Mechanism::DoorHingeLeft ? b.max().y() : b.min().y();
+        const double inward = o.mechanism == Mechanism::DoorHingeLeft ? -1.0 : 1.0;
+        const double y0 = hingeY;
+        const double y1 = hingeY + inward * kPanelThickness;
+        out.push_back(
+            {o.id, Eigen::AlignedBox3d(
+                       Eigen::Vector3d(b.min().x() - width, std::min(y0, y1), b.min().z()),
+                       Eigen::Vector3d(b.min().x(), std::max(y0, y1), b.max().z()))});
+    }
+    return out;
+}
+
+Clearance clearanceFor(const World& before, const Action& a) {
+    Clearance c;
+    const std::string object =
+        a.primitive == Primitive::Place && !before.held().empty() ? before.held() : a.object.id;
+    c.gripperMay.insert(object);
+    if (const Object* o = before.find(object); o && o->placement.kind == Placement::Kind::In) {
+        c.reachInto.insert(o->placement.parent);
+    }
+    if (a.primitive == Primitive::Grasp) {
+        addParentChain(before, object, c.gripperMay);
+        addParentChain(before, object, c.heldMay); // lifted off its support, out of its bowl
+        // and off whatever it touched as it lay (a towel draped over a carton).
+        if (before.find(object)) {
+            const Eigen::AlignedBox3d lay = before.box(object);
+            for (const Object& o : before.objects()) {
+                if (o.id != object && lay.intersects(before.box(o.id))) {
+                    c.heldMay.insert(o.id);
+                }
+            }
+        }
+    } else if (a.primitive == Primitive::Place) {
+        c.reachInto.clear();
+        if (a.relation == PlaceRelation::In) {
+            c.reachInto.insert(a.target.id);
+        }
+        c.gripperMay.insert(a.target.id);
+        c.heldMay.insert(a.target.id);
+        if (const Object* t = before.find(a.target.id); t && !t->partOf.empty()) {
+            c.gripperMay.insert(t->partOf);
+            c.heldMay.insert(t->partOf);
+        }
+    } else {
+        addParentChain(before, object, c.gripperMay);
+        addContents(before, object, c.gripperMay);
+        c.reachInto.insert(object);
+    }
+    const std::string& h = a.primitive == Primitive::Grasp ? object : before.held();
+    c.heldIsSoft = !h.empty() && before.find(h) && before.is(h, "cover");
+    addClosedParts(before, c.gripperMay);
+    addClosedParts(before, c.heldMay);
+    return c;
+}
+
+Clearance clearanceAt(const World& world, const Eigen::Vector3d& tcp) {
+    Clearance c;
+    for (const Object& o : world.objects()) {
+        if (o.placement.kind == Placement::Kind::Held) {
+            continue;
+        }
+        if (world.box(o.id).exteriorDistance(tcp) > kAtObject) {
+            continue;
+        }
+        c.gripperMay.insert(o.id);
+        c.heldMay.insert(o.id);
+        c.reachInto.insert(o.id);
+        addParentChain(world, o.id, c.gripperMay);
+        addParentChain(world, o.id, c.heldMay);
+        addContents(world, o.id, c.gripperMay);
+    }
+    const std::string& h = world.held();
+    if (!h.empty()) {
+        c.gripperMay.insert(h);
+        c.heldIsSoft = world.is(h, "cover");
+    }
+    addClosedParts(world, c.gripperMay);
+    addClosedParts(world, c.heldMay);
+    return c;
+}
+
+std::vector<Contact> contactsAt(const robot::ArmModel& model, const World& w,
+                                const robot::JointVector& q, const Clearance& clearance,
+                                const std::vector<DoorPanel>& panels, bool firstOnly,
+                                double margin) {
+    std::vector<Contact> out;
+    auto hit = [&](std::string part, const std::string& id) {
+        const bool seen = std::any_of(out.begin(), out.end(), [&](const Contact& c) {
+            return c.part == part && c.object == id;
+        });
+        if (!seen) {
+            out.push_back({std::move(part), id});
+        }
+        return firstOnly;
+    };
+    const std::array<Eigen::Isometry3d, 8> poses = model.linkPoses(q);
+    // Broad phase: the box around every capsule, and the held object's box at the TCP.
+    Eigen::AlignedBox3d reach;
+    for (const Link& l : kLinks) {
+        const auto [a, b] = endsOf(l, poses);
+        reach.extend(a);
+        reach.extend(b);
+    }
+    reach.min().array() -= kThickest + margin;
+    reach.max().array() += kThickest + margin;
+    const std::string& held = w.held();
+    std::optional<Eigen::AlignedBox3d> heldBox;
+    if (!held.empty() && !clearance.heldIsSoft && w.find(held)) {
+        const Eigen::Vector3d size = w.get(held).size;
+        const Eigen::Vector3d tcp = poses[7].translation();
+        heldBox = shrunk(Eigen::AlignedBox3d(tcp - size / 2, tcp + size / 2));
+        reach.extend(*heldBox);
+    }
+    auto check = [&](const std::string& id, const std::string& name, const Eigen::AlignedBox3d& box,
+                     bool exemptHeld) {
+        if (!reach.intersects(box)) {
+            return false;
+        }
+        for (const Link& l : kLinks) {
+            if ((l.hand && clearance.gripperMay.count(id)) ||
+                ((l.hand || l.from == 2) && clearance.reachInto.count(id) && name == id)) {
+                continue;
+            }
+            const auto [a, b] = endsOf(l, poses);
+            if (touches(box, a, b, l.radius + margin) && hit(l.name, name)) {
+                return true;
+            }
+        }
+        return heldBox && !(exemptHeld && clearance.heldMay.count(id)) &&
+               heldBox->intersects(box) && hit("held " + held, name);
+    };
+    for (const Object& o : w.objects()) {
+        if (o.id != held && check(o.id, o.id, shrunk(w.box(o.id)), true)) {
+            return out;
+        }
+    }
+    for (const DoorPanel& d : panels) {
+        // The hand closing a door (or opening it further) touches it by design.
+        if (check(d.object, d.object + "'s door", d.box, false)) {
+            return out;
+        }
+    }
+    return out;
+}
+
+} // namespace evlm::sim

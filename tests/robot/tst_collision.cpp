@@ -1,0 +1,145 @@
+// The arm's collision model on the simulator's true state (robot/sim/collision.h): every motion
+// of the simulated arm is checked, a contact is a protective stop where it happened, and what
+// the arm hit, if it stands free, is pushed aside and lands where it falls.
+
+#include "engine/knowledgebase.h"
+#include "robot/sim/collision.h"
+#include "robot/sim/digitaltwin.h"
+#include "robot/sim/simulatedarm.h"
+#include "tests/simsupport.h"
+
+#include <QTest>
+
+using namespace evlm;
+using namespace evlm::sim;
+using evlm::test::armModel;
+using evlm::test::shippedScene;
+using evlm::test::trueGraph;
+
+namespace {
+
+PrimitiveResult run(SimulatedArm& a, const char* step) {
+    return a.execute(parseAction(step));
+}
+
+} // namespace
+
+class TestCollision : public QObject {
+    Q_OBJECT
+
+private slots:
+    void anOpenDrawerAboveStopsTheArm();
+    void whatStandsFreeIsPushedAside();
+    void theTwinSeesWhatTheArmHits();
+    void anOpenDoorIsInTheWay();
+};
+
+void TestCollision::anOpenDrawerAboveStopsTheArm() {
+    Scene s = shippedScene("s14_marker_lower_to_upper");
+    SimulatedArm arm(s.world, armModel(), {});
+    QCOMPARE(run(arm, "OPEN drawer_red").outcome, PrimitiveOutcome::Succeeded);
+    QCOMPARE(run(arm, "OPEN drawer_blue").outcome, PrimitiveOutcome::Succeeded);
+    const PrimitiveResult r = run(arm, "GRASP marker");
+    QCOMPARE(r.outcome, PrimitiveOutcome::Failed);
+    QVERIFY2(r.message.find("protective stop") != std::string::npos, r.message.c_str());
+    QVERIFY(r.stoppedAt);
+    QVERIFY2(r.contactDetail.find("drawer_blue") != std::string::npos, r.contactDetail.c_str());
+    QVERIFY(s.world.held().empty());
+    QVERIFY(s.world.isIn("marker", "drawer_red"));
+    // The robot reports where it stopped; the twin of the scene tells what stood there.
+    SimulatedTwin twin(KnowledgeBase::builtIn(), armModel());
+    const SceneGraph g = trueGraph(s.world);
+    const auto met =
+        twin.contactsAt(g, {parseAction("GRASP marker"), {}, {}, {}, {}}, "", *r.stoppedAt);
+    QVERIFY(!met.empty());
+    QCOMPARE(met.front().object, std::string("drawer_blue"));
+}
+
+void TestCollision::whatStandsFreeIsPushedAside() {
+    // A tall bottle put where the arm's swing toward the bread passes: the arm stops at it,
+    // and the bottle, pushed, lands a few centimetres on.
+    Scene s = shippedScene("task2_bread_plate");
+    Eigen::Vector3d at = Eigen::Vector3d::Zero();
+    {
+        World clear = s.world;
+        SimulatedArm arm(clear, armModel(), {});
+        QCOMPARE(run(arm, "GRASP bread").outcome, PrimitiveOutcome::Succeeded);
+        for (const TrajectoryPoint& p : arm.lastTrajectory()) {
+            const Eigen::Vector3d tcp = armModel().tcpPose(p.joints).translation();
+            if (tcp.x() > 0.3 && tcp.z() > 0.15 && at.isZero()) {
+                at = tcp;
+            }
+        }
+    }
+    QVERIFY(!at.isZero());
+    World& w = s.world;
+    Object bottle;
+    bottle.id = "bottle";
+    bottle.category = "bottle";
+    bottle.shape = Shape::Cylinder;
+    bottle.size = {0.06, 0.06, at.z() + 0.1};
+    bottle.placement.kind = Placement::Kind::On;
+    bottle.placement.parent = "table";
+    const Eigen::Vector3d t = w.box("table").center();
+    bottle.placement.offset = {at.x() - t.x(), at.y() - t.y()};
+    w.add(bottle);
+    const Eigen::Vector3d before = w.box("bottle").center();
+    SimulatedArm arm(w, armModel(), {});
+    const PrimitiveResult r = run(arm, "GRASP bread");
+    QCOMPARE(r.outcome, PrimitiveOutcome::Failed);
+    QVERIFY2(r.stoppedAt.has_value(), r.message.c_str());
+    QVERIFY2(r.message.find("protective stop") != std::string::npos, r.message.c_str());
+    QVERIFY2(r.contactDetail.find("touched bottle") != std::string::npos, r.contactDetail.c_str());
+    QVERIFY2(r.contactDetail.find("pushed") != std::string::npos, r.contactDetail.c_str());
+    const double moved = (w.box("bottle").center() - before).head<2>().norm();
+    QVERIFY2(moved > 0.02 && moved < 0.05, std::to_string(moved).c_str());
+    QVERIFY(w.held().empty()); // the GRASP never closed
+    QVERIFY(w.isOn("bread", "table"));
+    // The arm backed off to where it started: parked.
+    const auto q = arm.state().joints;
+    for (std::size_t j = 0; j < 6; ++j) {
+        QVERIFY(std::abs(q[j] - SimulatedArm::homeJoints()[j]) < 1e-6);
+    }
+}
+
+void TestCollision::theTwinSeesWhatTheArmHits() {
+    // The same collision model on the twin of the true scene graph: its preview of the GRASP
+    // under the open drawer names the drawer, as the true world's check stopped the arm at it.
+    Scene s = shippedScene("s14_marker_lower_to_upper");
+    SimulatedArm arm(s.world, armModel(), {});
+    QCOMPARE(run(arm, "OPEN drawer_red").outcome, PrimitiveOutcome::Succeeded);
+    QCOMPARE(run(arm, "OPEN drawer_blue").outcome, PrimitiveOutcome::Succeeded);
+    SimulatedTwin twin(KnowledgeBase::builtIn(), armModel());
+    const SceneGraph g = trueGraph(s.world);
+    const TwinForecast f = twin.preview(g, {parseAction("GRASP marker"), {}, {}, {}, {}}, "");
+    QVERIFY(!f.collisions.empty());
+    QCOMPARE(f.collisions.front().object, std::string("drawer_blue"));
+    // Closed again, the way is clear for both.
+    QCOMPARE(run(arm, "CLOSE drawer_blue").outcome, PrimitiveOutcome::Succeeded);
+    QVERIFY(twin.preview(trueGraph(s.world), {parseAction("GRASP marker"), {}, {}, {}, {}}, "")
+                .collisions.empty());
+    QCOMPARE(run(arm, "GRASP marker").outcome, PrimitiveOutcome::Succeeded);
+}
+
+void TestCollision::anOpenDoorIsInTheWay() {
+    // The true world's open doors have a panel: it stands at the hinge, as deep as the door is
+    // wide, in front of the body.
+    Scene s = shippedScene("task3_pepsi_fridge");
+    std::string door;
+    for (const Object& o : s.world.objects()) {
+        if (o.mechanism == Mechanism::DoorHingeLeft || o.mechanism == Mechanism::DoorHingeRight) {
+            door = o.id;
+        }
+    }
+    QVERIFY(!door.empty());
+    QVERIFY(panelsOf(s.world).empty() || s.world.isOpen(door));
+    s.world.setOpen(door, true);
+    const std::vector<DoorPanel> panels = panelsOf(s.world);
+    QCOMPARE(panels.size(), std::size_t(1));
+    const Eigen::AlignedBox3d body = s.world.box(door);
+    QVERIFY(panels[0].box.max().x() <= body.min().x() + 1e-9);
+    QVERIFY(std::abs(panels[0].box.sizes().x() - body.sizes().y()) < 1e-9);
+}
+
+QTEST_GUILESS_MAIN(TestCollision)
+#include "tst_collision.moc"
