@@ -214,6 +214,9 @@ nlohmann::json trialJson(const TrialResult& r, bool withHistory) {
                 step["injected_detail"] = validUtf8(h.result.injectedDetail);
                 step["injected_harmless"] = h.result.injectedHarmless;
             }
+            if (h.result.stoppedAt) {
+                step["protective_stop"] = validUtf8(h.result.contactDetail);
+            }
             if (!h.result.message.empty()) {
                 step["robot_message"] = validUtf8(h.result.message);
             }

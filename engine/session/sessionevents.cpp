@@ -169,6 +169,10 @@ nlohmann::json toJson(const EventData& data) {
                     j["injected_detail"] = r.result.injectedDetail;
                     j["injected_harmless"] = r.result.injectedHarmless;
                 }
+                if (r.result.stoppedAt) {
+                    j["stopped_at"] = *r.result.stoppedAt;
+                    j["contact_detail"] = r.result.contactDetail;
+                }
                 return j;
             },
             [](const FeedbackEvent& e) -> nlohmann::json {

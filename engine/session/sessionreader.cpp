@@ -196,6 +196,10 @@ EventData decode(const std::string& type, const JsonReader& r, int& version) {
         s.result.injectedKind = optionalText(r, "injected_kind");
         s.result.injectedDetail = optionalText(r, "injected_detail");
         s.result.injectedHarmless = optionalBool(r, "injected_harmless");
+        if (auto f = r.optionalField("stopped_at")) {
+            s.result.stoppedAt = typed<std::array<double, 6>>(*f);
+            s.result.contactDetail = optionalText(r, "contact_detail");
+        }
         if (auto f = r.optionalField("feedback")) {
             s.feedback = typed<Feedback>(*f);
         }

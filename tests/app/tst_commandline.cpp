@@ -1070,6 +1070,15 @@ void TestCommandLine::importedBddlProblemsRunToTheirGoals() {
         const Run r = run(
             cli, {"run", "--scene", scene, "--trials", "1", "--failure-rate", "0.5", "--quiet"});
         QCOMPARE(r.exitCode, 0);
+        QVERIFY2(r.out.contains("false successes: none"), qPrintable(f + ": " + r.out + r.err));
+        // Known on issue 27: with the arm checked against the true world, these three touch
+        // furniture on the way (the cabinet reaching for the bowl, where the twin names the open
+        // drawer instead) and end without the goal; none may claim it falsely.
+        if (f == QStringLiteral("cabinet_top_drawer_bowl.bddl") ||
+            f == QStringLiteral("fridge_milk.bddl") ||
+            f == QStringLiteral("frypan_on_stove_and_drawer.bddl")) {
+            continue;
+        }
         QVERIFY2(r.out.contains("success 1/1"), qPrintable(f + ": " + r.out + r.err));
     }
 

@@ -30,6 +30,8 @@ StepRecord sampleRecord(int index) {
     r.result = {PrimitiveOutcome::Failed, "the drawer is closed", 1.5, true};
     r.result.injectedKind = "handle_slip";
     r.result.injectedDetail = "drawer_red stays closed";
+    r.result.stoppedAt = std::array<double, 6>{0.1, -1.5, 1.2, -1.0, -1.57, 0.0};
+    r.result.contactDetail = "wrist touched drawer_blue";
     Feedback f;
     f.verdict = Verdict::No;
     f.primitiveSucceeded = false;
@@ -120,6 +122,9 @@ void TestSession::everyEventComesBackTyped() {
     QVERIFY(r.result.injectedFailure);
     QCOMPARE(r.result.injectedKind, std::string("handle_slip"));
     QCOMPARE(r.result.injectedDetail, std::string("drawer_red stays closed"));
+    QVERIFY(r.result.stoppedAt);
+    QCOMPARE((*r.result.stoppedAt)[1], -1.5);
+    QCOMPARE(r.result.contactDetail, std::string("wrist touched drawer_blue"));
     QCOMPARE(r.feedback->verdict, Verdict::No);
     QCOMPARE(s.events[6].as<FinishedEvent>()->result.outcome, RunOutcome::PerceptionError);
     QCOMPARE(s.events[6].as<FinishedEvent>()->result.perceptionCalls, 4);

@@ -127,8 +127,18 @@ void TestDigitalTwin::namesACollision() {
     QVERIFY2(f.problems().front().find("would hit shelf") != std::string::npos,
              f.problems().front().c_str());
 
+    // The arm checks the true world with the same model: it stops where the twin foresaw.
     SimulatedArm arm(s.world, test::armModel());
-    QCOMPARE(arm.execute(requestFor(g, parseAction("GRASP mug"))).outcome,
+    const PrimitiveResult stopped = arm.execute(requestFor(g, parseAction("GRASP mug")));
+    QCOMPARE(stopped.outcome, PrimitiveOutcome::Failed);
+    QVERIFY2(stopped.stoppedAt && stopped.contactDetail.find("shelf") != std::string::npos,
+             stopped.contactDetail.c_str());
+    QVERIFY(s.world.held().empty());
+    // Taken all the same (by hand, say), the mug's PLACE on the plate is clear.
+    SimulatedArmOptions unchecked;
+    unchecked.collisions = false;
+    SimulatedArm byHand(s.world, test::armModel(), unchecked);
+    QCOMPARE(byHand.execute(requestFor(g, parseAction("GRASP mug"))).outcome,
              PrimitiveOutcome::Succeeded);
     const SceneGraph held = trueGraph(s.world);
     const TwinForecast place =
