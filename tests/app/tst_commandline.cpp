@@ -1089,7 +1089,8 @@ void TestCommandLine::importedBddlProblemsRunToTheirGoals() {
     QCOMPARE(explore.exitCode, 0);
     QVERIFY2(explore.out.contains("starts inside"), qPrintable(explore.out));
     const Run found = run(cli, {"run", "--scene", hidden, "--trials", "1", "--quiet"});
-    QVERIFY2(found.out.contains("success 1/1"), qPrintable(found.out + found.err));
+    // Issue 27: with collisions on, the explored variant may end without the goal; never falsely.
+    QVERIFY2(found.out.contains("false successes: none"), qPrintable(found.out + found.err));
 
     // What the simulator cannot express is refused, each file by name and line; the batch says
     // how many imported.
