@@ -194,6 +194,12 @@ void TestSession::damageIsRefusedNamingFileLineAndField_data() {
                "{\"t\":1,\"event\":\"executed\",\"index\":1,\"stage\":\"explore\","
                "\"step\":{\"primitive\":\"OPEN\",\"object\":\"drawer\"},\"outcome\":\"exploded\"}\n"
         << "events.jsonl:2: outcome: unknown value \"exploded\"; expected one of succeeded, failed";
+    QTest::newRow("bad stopped_at")
+        << header +
+               "{\"t\":1,\"event\":\"executed\",\"index\":1,\"stage\":\"explore\","
+               "\"step\":{\"primitive\":\"OPEN\",\"object\":\"drawer\"},\"outcome\":\"failed\","
+               "\"stopped_at\":[0.1,\"x\"]}\n"
+        << "events.jsonl:2: stopped_at";
     QTest::newRow("bad step")
         << header + "{\"t\":1,\"event\":\"proposal\",\"index\":1,\"stage\":\"explore\","
                     "\"step\":{\"primitive\":\"FLY\",\"object\":\"drawer\"}}\n"
