@@ -122,6 +122,21 @@ std::vector<JointVector> inverseKinematics(const DhParameters& dh, const Eigen::
     return out;
 }
 
+std::optional<JointVector> elbowUpSolution(const DhParameters& dh,
+                                           const std::vector<JointVector>& solutions,
+                                           const JointVector& current, const JointVector& limits) {
+    std::vector<JointVector> elbowUp;
+    for (const JointVector& q : solutions) {
+        if (jointFrames(dh, q)[1].translation().z() >= kElbowClearance) {
+            elbowUp.push_back(q);
+        }
+    }
+    if (auto q = nearestSolution(elbowUp, current, limits)) {
+        return q;
+    }
+    return nearestSolution(solutions, current, limits);
+}
+
 std::optional<JointVector> nearestSolution(const std::vector<JointVector>& solutions,
                                            const JointVector& current, const JointVector& limits) {
     std::optional<JointVector> best;

@@ -38,6 +38,17 @@ std::vector<JointVector> inverseKinematics(const DhParameters& dh, const Eigen::
 std::optional<JointVector> nearestSolution(const std::vector<JointVector>& solutions,
                                            const JointVector& current, const JointVector& limits);
 
+/// How high above the base an elbow-up solution keeps the elbow (m).
+constexpr double kElbowClearance = 0.15;
+
+/// Of `solutions`, the one nearest `current` whose elbow stays kElbowClearance above the base:
+/// an elbow-down solution swings the upper arm through the table the arm stands beside. Failing
+/// that, the nearest at all; nullopt when none lies within `limits`. The simulated arm and the
+/// UR driver choose their configurations with it, so they move alike.
+std::optional<JointVector> elbowUpSolution(const DhParameters& dh,
+                                           const std::vector<JointVector>& solutions,
+                                           const JointVector& current, const JointVector& limits);
+
 /// Joint limits of a UR5: +-360 degrees for every joint but the elbow, which stops at +-180.
 JointVector ur5JointLimits();
 

@@ -198,6 +198,13 @@ Clearance clearanceAt(const World& world, const Eigen::Vector3d& tcp) {
     return c;
 }
 
+void allow(Clearance& to, const Clearance& more) {
+    to.gripperMay.insert(more.gripperMay.begin(), more.gripperMay.end());
+    to.heldMay.insert(more.heldMay.begin(), more.heldMay.end());
+    to.reachInto.insert(more.reachInto.begin(), more.reachInto.end());
+    to.heldIsSoft = to.heldIsSoft || more.heldIsSoft;
+}
+
 std::vector<Contact> contactsAt(const robot::ArmModel& model, const World& w,
                                 const robot::JointVector& q, const Clearance& clearance,
                                 const std::vector<DoorPanel>& panels, bool firstOnly,

@@ -48,6 +48,9 @@ Clearance clearanceFor(const World& before, const Action& step);
 /// on or in and holds, and what the gripper holds.
 Clearance clearanceAt(const World& world, const Eigen::Vector3d& tcp);
 
+/// Adds what `more` allows to what `to` allows.
+void allow(Clearance& to, const Clearance& more);
+
 struct Contact {
     std::string part;   ///< "wrist", "forearm", "held cup"
     std::string object; ///< the id of what it touches ("drawer_upper", "fridge's door")

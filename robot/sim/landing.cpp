@@ -189,4 +189,28 @@ std::string letGoOff(World& world, std::string_view id, Placement::Kind kind,
     return name + " was let go " + cm + " off its spot and landed " + landing.where;
 }
 
+std::string pushedBy(World& world, std::string_view id, const Eigen::Vector2d& way) {
+    const Object* o = world.find(id);
+    if (!o || !world.is(o->id, "graspable") || o->isOpenable() ||
+        o->placement.kind == Placement::Kind::Fixed || o->placement.kind == Placement::Kind::Held ||
+        way.norm() < 1e-6) {
+        return {};
+    }
+    const Eigen::Vector2d by = way.normalized() * kPushedBy;
+    if (o->placement.kind == Placement::Kind::In) {
+        // A container's walls keep it in: at the free place nearest where it was pushed to.
+        const std::string parent = o->placement.parent;
+        const auto spot = world.freeSpot(o->id, Placement::Kind::In, parent,
+                                         o->placement.offset + by, false, false);
+        if (!spot) {
+            return "; it did not move";
+        }
+        world.putDown(o->id, Placement::Kind::In, parent, *spot);
+        return " and pushed it along inside " + parent;
+    }
+    const Eigen::AlignedBox3d b = world.box(o->id);
+    return " and pushed it: it came to rest " +
+           drop(world, o->id, b.center().head<2>() + by, b.min().z()).where;
+}
+
 } // namespace evlm::sim

@@ -54,4 +54,14 @@ std::string letGoOff(World& world, std::string_view id, Placement::Kind kind,
                      std::string_view target, const Eigen::Vector2d& spot,
                      const Eigen::Vector2d& offset);
 
+/// How far the arm pushes what stands free when it runs into it (m).
+constexpr double kPushedBy = 0.03;
+
+/// The arm ran into `id` going `way` (on the table; its length does not matter): what stands
+/// free (graspable, not held, not fixed, not a drawer or door) is pushed kPushedBy that way, in
+/// a container along inside its walls, on a support to where it then falls; furniture takes
+/// the blow. Returns the aftermath in words (" and pushed it: it came to rest on table at
+/// (...)"), empty when nothing moved.
+std::string pushedBy(World& world, std::string_view id, const Eigen::Vector2d& way);
+
 } // namespace evlm::sim

@@ -18,12 +18,8 @@ constexpr double kApproach = 0.10; // metres of straight approach before contact
 constexpr double kSampleRate = 50.0;
 /// How high above the table top the arm comes in to a primitive and leaves it (m).
 constexpr double kTransitHeight = 0.30;
-/// How far the arm pushes what stands free when it hits it (m).
-constexpr double kPushedBy = 0.03;
 /// Samples per segment when a motion is checked for a clear way before it starts.
 constexpr int kClearSamples = 12;
-/// How high above the base (and the table top level with it) an elbow-up solution keeps the elbow.
-constexpr double kElbowClearance = 0.15;
 
 PrimitiveResult failed(std::string message) {
     return {PrimitiveOutcome::Failed, std::move(message), 0.0, false};
@@ -694,18 +690,7 @@ std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned,
     for (std::size_t i = 0; i < motion.waypoints.size(); ++i) {
         const Eigen::Isometry3d flange = motion.waypoints[i] * m_model.flangeToTcp.inverse();
         const std::vector<robot::JointVector> solutions = robot::inverseKinematics(dh, flange);
-        // Elbow up where the pose allows: an elbow-down solution swings the upper arm through
-        // the table the arm stands beside (the digital twin sees it hit the table).
-        std::vector<robot::JointVector> elbowUp;
-        for (const robot::JointVector& s : solutions) {
-            if (m_model.linkPoses(s)[2].translation().z() >= kElbowClearance) {
-                elbowUp.push_back(s);
-            }
-        }
-        auto q = robot::nearestSolution(elbowUp, previous, m_model.upper);
-        if (!q) {
-            q = robot::nearestSolution(solutions, previous, m_model.upper);
-        }
+        const auto q = robot::elbowUpSolution(dh, solutions, previous, m_model.upper);
         if (!q) {
             // The digital twin reads these two phrasings as "unreachable" (digitaltwin.cpp).
             const Eigen::Vector3d p = motion.waypoints[i].translation();
@@ -855,24 +840,6 @@ std::optional<Contact> SimulatedArm::contactAt(const robot::JointVector& q) cons
     return c.empty() ? std::nullopt : std::optional(c.front());
 }
 
-std::string SimulatedArm::pushAside(const std::string& id, const Eigen::Vector2d& by) {
-    const Object& o = m_world.get(id);
-    if (o.placement.kind == Placement::Kind::In) {
-        // A container's walls keep it in: at the free place nearest where it was pushed to.
-        const std::string parent = o.placement.parent;
-        const auto spot = m_world.freeSpot(id, Placement::Kind::In, parent, o.placement.offset + by,
-                                           false, false);
-        if (!spot) {
-            return "; it did not move";
-        }
-        m_world.putDown(id, Placement::Kind::In, parent, *spot);
-        return " and pushed it along inside " + parent;
-    }
-    const Eigen::AlignedBox3d b = m_world.box(id);
-    return " and pushed it: it came to rest " +
-           drop(m_world, id, b.center().head<2>() + by, b.min().z()).where;
-}
-
 PrimitiveResult SimulatedArm::protectiveStop(const Contact& contact, const robot::JointVector& from,
                                              const robot::JointVector& at, double t) {
     // What stands free is pushed the way the arm was going, a few centimetres, and falls where
@@ -882,21 +849,11 @@ PrimitiveResult SimulatedArm::protectiveStop(const Contact& contact, const robot
     std::snprintf(where, sizeof where, " with the TCP at (%.3f, %.3f, %.3f)", tcp.x(), tcp.y(),
                   tcp.z());
     std::string aftermath = contact.part + " touched " + contact.object + where;
-    if (const Object* o = m_world.find(contact.object);
-        o && m_world.is(o->id, "graspable") && !o->isOpenable() &&
-        o->placement.kind != Placement::Kind::Fixed && o->placement.kind != Placement::Kind::Held) {
-        Eigen::Vector3d push =
-            m_model.tcpPose(at).translation() - m_model.tcpPose(from).translation();
-        push.z() = 0;
-        const Eigen::AlignedBox3d b = m_world.box(o->id);
-        if (push.norm() < 1e-6) {
-            push = b.center() - m_model.tcpPose(at).translation();
-            push.z() = 0;
-        }
-        if (push.norm() > 1e-6) {
-            aftermath += pushAside(o->id, push.head<2>().normalized() * kPushedBy);
-        }
+    Eigen::Vector3d push = tcp - m_model.tcpPose(from).translation();
+    if (push.head<2>().norm() < 1e-6 && m_world.find(contact.object)) {
+        push = m_world.box(contact.object).center() - tcp;
     }
+    aftermath += pushedBy(m_world, contact.object, push.head<2>());
     // Backed off the way it came, the gripper as it is: where the motion started.
     const auto started = std::chrono::steady_clock::now();
     const double gripper = state().gripper;

@@ -141,9 +141,6 @@ private:
     /// reports: a protective stop at the pose where it stopped.
     PrimitiveResult protectiveStop(const Contact& contact, const robot::JointVector& from,
                                    const robot::JointVector& at, double t);
-    /// Pushes `id` by `by` (m, in x and y): inside a container it slides within its walls, on a
-    /// support it comes to rest where it falls (robot/sim/landing.h). Says how, for the log.
-    std::string pushAside(const std::string& id, const Eigen::Vector2d& by);
     /// Sleeps until `t` seconds (scaled) after `started`, in slices a stop cuts short.
     void pace(std::chrono::steady_clock::time_point started, double t) const;
     Eigen::Isometry3d topDown(const Eigen::Vector3d& point) const;

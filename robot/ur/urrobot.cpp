@@ -439,14 +439,48 @@ ProgramBuilder UrRobot::newProgram(const std::string& kind) {
     const int job = ++m_nextJob;
     ProgramBuilder p("evlm_" + kind + "_" + std::to_string(job), job, m_options.flangeToTcp,
                      m_options.limits);
+    const RtdeState s = m_rtde.latest();
+    std::copy(s.q.begin(), s.q.end(), m_programStart.begin());
     if (m_fromPark) {
-        // The first motion of a primitive leaves the park pose through the ready pose: the
-        // controller's inverse kinematics then picks its solutions near the ready pose, as the
-        // simulated arm does.
+        // The first motion of a primitive leaves the park pose through the ready pose, and its
+        // configurations are chosen from there, as the simulated arm's are.
         p.moveJoints(m_options.ready);
+        m_programStart = m_options.ready;
         m_fromPark = false;
     }
     return p;
+}
+
+std::optional<Eigen::Isometry3d> UrRobot::transitAbove(const Eigen::Isometry3d& pose) const {
+    const double z = m_options.workspace.tableZ + m_options.transitHeight;
+    // Only a top-down pose: one from the front (a handle, a shelf) keeps its height.
+    if (pose.linear().col(2).z() > -0.9 || pose.translation().z() >= z - 0.02)
+        return std::nullopt;
+    Eigen::Isometry3d t = pose;
+    t.translation().z() = z;
+    if (poseProblem(t))
+        return std::nullopt;
+    return t;
+}
+
+void UrRobot::reachFirst(ProgramBuilder& program, const Eigen::Isometry3d& first) {
+    const auto transit = transitAbove(first);
+    const Eigen::Isometry3d to = transit.value_or(first);
+    const Eigen::Isometry3d flange = to * m_options.flangeToTcp.inverse();
+    const auto q =
+        robot::elbowUpSolution(m_options.dh, robot::inverseKinematics(m_options.dh, flange),
+                               m_programStart, robot::ur5JointLimits());
+    if (q)
+        program.moveJoints(*q);
+    else
+        program.moveJointsTo(to); // the controller's own choice (checkPoses found it in reach)
+    if (transit)
+        program.moveLinearTo(first);
+}
+
+void UrRobot::leaveUp(ProgramBuilder& program, const Eigen::Isometry3d& last) const {
+    if (const auto transit = transitAbove(last))
+        program.moveLinearTo(*transit);
 }
 
 PrimitiveResult UrRobot::runProgram(ProgramBuilder& program, const std::string& what,
@@ -500,6 +534,22 @@ PrimitiveResult UrRobot::runProgram(ProgramBuilder& program, const std::string& 
                               what + ": the controller stopped the program: " + m_lastException,
                               seconds);
             }
+        }
+        if (s.safetyMode == SafetyMode::ProtectiveStop) {
+            // The controller felt resistance and stopped the arm where it met it: the loop
+            // works out from the scene graph what stood there; the operator inspects and
+            // unlocks the stop before anything moves again.
+            seconds = elapsed();
+            PrimitiveResult r = result(
+                PrimitiveOutcome::Fault,
+                what + ": protective stop: the arm met resistance and the controller stopped it (" +
+                    safetyText(s) +
+                    "); inspect the arm and the scene, then unlock the protective stop on the "
+                    "robot panel",
+                seconds);
+            r.stoppedAt.emplace();
+            std::copy(s.q.begin(), s.q.end(), r.stoppedAt->begin());
+            return r;
         }
         if (!safeToMove(s.robotMode, s.safetyMode)) {
             seconds = elapsed();
@@ -645,7 +695,7 @@ PrimitiveResult UrRobot::pick(const PrimitiveRequest& r, const std::string& what
     if (auto g = moveGripper(0, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
         return g;
     ProgramBuilder reach = newProgram(kind);
-    reach.moveJointsTo(in.front());
+    reachFirst(reach, in.front());
     for (std::size_t i = 1; i < in.size(); ++i)
         reach.moveLinearTo(in[i]);
     if (auto p = runProgram(reach, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
@@ -661,6 +711,7 @@ PrimitiveResult UrRobot::pick(const PrimitiveRequest& r, const std::string& what
     ProgramBuilder back = newProgram("lift");
     for (const Eigen::Isometry3d& pose : out)
         back.moveLinearTo(pose);
+    leaveUp(back, out.back());
     PrimitiveResult p = runProgram(back, what, seconds);
     if (p.outcome != PrimitiveOutcome::Succeeded)
         return p;
@@ -692,7 +743,7 @@ PrimitiveResult UrRobot::letGo(const std::string& what, const std::string& kind,
         return *refused;
     double seconds = 0;
     ProgramBuilder down = newProgram(kind);
-    down.moveJointsTo(in.front());
+    reachFirst(down, in.front());
     for (std::size_t i = 1; i < in.size(); ++i)
         down.moveLinearTo(in[i]);
     if (auto p = runProgram(down, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
@@ -710,6 +761,7 @@ PrimitiveResult UrRobot::letGo(const std::string& what, const std::string& kind,
     ProgramBuilder up = newProgram("retreat");
     for (const Eigen::Isometry3d& pose : out)
         up.moveLinearTo(pose);
+    leaveUp(up, out.back());
     PrimitiveResult p = runProgram(up, what, seconds);
     p.seconds = seconds;
     if (lost && p.outcome == PrimitiveOutcome::Succeeded) {
@@ -750,7 +802,7 @@ std::optional<PrimitiveResult> UrRobot::gripHandle(const std::string& what, cons
     if (auto p = moveGripper(0, what, g); p.outcome != PrimitiveOutcome::Succeeded)
         return p;
     ProgramBuilder reach = newProgram(kind);
-    reach.moveJointsTo(before);
+    reachFirst(reach, before);
     reach.moveLinearTo(grip);
     if (auto p = runProgram(reach, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
         return p;

@@ -56,6 +56,9 @@ struct UrRobotOptions {
     double speedSlider = 0.1; ///< starts low, as on the pendant
     double approachDistance = 0.10;
     double liftHeight = 0.15;
+    /// Above the table plane: a top-down primitive comes in and leaves at this height, so the
+    /// swing between primitives clears what stands on the table (a dresser, a drawer pulled out).
+    double transitHeight = 0.30;
     double placeHeight = 0.04; ///< above the target's centre for ON, the clearance for IN
     double drawerTravel = 0.18;
     double pullSpeed = 0.08;
@@ -175,6 +178,14 @@ private:
     PrimitiveResult runProgram(ProgramBuilder& program, const std::string& what, double& seconds);
     PrimitiveResult moveGripper(int position, const std::string& what, robotiq::MoveResult& result);
     ProgramBuilder newProgram(const std::string& kind);
+    /// A program's first motion, to `first`: to joints chosen elbow up (robot::elbowUpSolution)
+    /// nearest where the program starts; a top-down pose below the transit height from straight
+    /// above it.
+    void reachFirst(ProgramBuilder& program, const Eigen::Isometry3d& first);
+    /// After the last pose of a top-down motion: straight up to the transit height.
+    void leaveUp(ProgramBuilder& program, const Eigen::Isometry3d& last) const;
+    /// `pose` at the transit height, when it is a top-down pose below it that can be raised.
+    std::optional<Eigen::Isometry3d> transitAbove(const Eigen::Isometry3d& pose) const;
     void readMessages();
     void addMessage(std::string text);
     void sendStopToController();
@@ -192,6 +203,7 @@ private:
     std::atomic<bool> m_stop{false};
     std::atomic<int> m_programsSent{0};
     bool m_fromPark = false; ///< the next program of this primitive starts at the ready pose
+    robot::JointVector m_programStart{}; ///< where the program being built starts
     int m_nextJob = 100;
 
     mutable std::mutex m_mutex; // guards what follows

@@ -22,12 +22,14 @@ inline int commandTimeoutMs() {
     return qEnvironmentVariableIsSet("QTEST_FUNCTION_TIMEOUT") ? 300000 : 60000;
 }
 
+/// `timeoutMs` 0: commandTimeoutMs(); a command that moves an arm in real time may need more.
 inline Run run(const QString& program, const QStringList& args,
-               const QProcessEnvironment& env = QProcessEnvironment::systemEnvironment()) {
+               const QProcessEnvironment& env = QProcessEnvironment::systemEnvironment(),
+               int timeoutMs = 0) {
     QProcess p;
     p.setProcessEnvironment(env);
     p.start(program, args);
-    if (!p.waitForFinished(commandTimeoutMs())) {
+    if (!p.waitForFinished(timeoutMs > 0 ? timeoutMs : commandTimeoutMs())) {
         p.kill();
         p.waitForFinished();
         return {-1, {}, QStringLiteral("timed out")};

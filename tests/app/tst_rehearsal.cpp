@@ -12,6 +12,7 @@
 #include <QTemporaryDir>
 #include <QTest>
 
+using evlm::test::commandTimeoutMs;
 using evlm::test::run;
 using evlm::test::Run;
 
@@ -37,10 +38,15 @@ void TestRehearsal::runDrivesTheEmulatedUrToTheGoal() {
     emulator.start(cli, {"ur-emulator", "--port-offset", "1800", "--scene", "task2_bread_plate"});
     QVERIFY(emulator.waitForReadyRead(10000));
     const Run r =
-        run(cli, {"run", "--robot", "ur", "--robot-host", "127.0.0.1", "--robot-port-offset",
-                  "1800", "--robot-power-on", "--robot-speed", "1",
-                  // two processes on a loaded machine: as the driver tests allow
-                  "--robot-silence-limit", "0.5", "--scene", "task2_bread_plate", "--trials", "1"});
+        run(cli,
+            {"run", "--robot", "ur", "--robot-host", "127.0.0.1", "--robot-port-offset", "1800",
+             "--robot-power-on", "--robot-speed", "1",
+             // two processes on a loaded machine: as the driver tests allow
+             "--robot-silence-limit", "0.5", "--scene", "task2_bread_plate", "--trials", "1"},
+            QProcessEnvironment::systemEnvironment(),
+            // A minute of arm motion in real time (every top-down primitive comes in and
+            // leaves at the transit height): more than run()'s default limit.
+            3 * commandTimeoutMs());
     emulator.terminate();
     emulator.waitForFinished(10000);
     QVERIFY2(r.exitCode == 0, qPrintable(r.err + r.out));

@@ -4,8 +4,12 @@
 // KEY and runtime-exception messages, the gripper socket, split and merged writes, and a stream
 // that goes silent.
 
+#include "engine/knowledgebase.h"
+#include "robot/rig.h"
+#include "robot/sim/scenefile.h"
 #include "robot/ur/dashboard.h"
 #include "robot/ur/emulator/emulator.h"
+#include "robot/ur/emulator/worldmover.h"
 #include "robot/ur/primary.h"
 #include "robot/ur/robotiq.h"
 #include "robot/ur/rtdeclient.h"
@@ -77,6 +81,7 @@ private slots:
     void aSilentStreamIsAFault();
     void faultsAreParsed();
     void aPortOffsetBeyondThePortsIsRefused();
+    void anArmThatMeetsSomethingIsProtectiveStopped();
 };
 
 void TestUrEmulator::rtdeHandshakeAndStream() {
@@ -423,4 +428,63 @@ void TestUrEmulator::aPortOffsetBeyondThePortsIsRefused() {
 }
 
 QTEST_GUILESS_MAIN(TestUrEmulator)
+void TestUrEmulator::anArmThatMeetsSomethingIsProtectiveStopped() {
+    // Task 4's cereal box stands free on the table. A sweep of the gripper across the table at
+    // 12 cm, through the box, is what a controller's collision detection stops: the safety
+    // state is a protective stop with its message, the arm stands where it met the box, and the
+    // box was pushed the way the arm went. Once unlocked, the arm may move off it.
+    auto world = std::make_shared<WorldMover>(
+        evlm::sim::loadScene(evlm::robot::scenePath("task4_refrigerate"),
+                             evlm::KnowledgeBase::builtIn()),
+        0.0, 1);
+    EmulatorOptions o = fastEmulator();
+    o.controller.home = evlm::robot::readyJoints();
+    o.world = world;
+    Emulator e(o);
+    e.start();
+    powerUp(e);
+    Controller& c = e.controller();
+    c.setTcpOffset(evlm::robot::ur5ArmModel().flangeToTcp);
+    auto topDown = [](double x, double y, double z) {
+        Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+        pose.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+        pose.translation() = Eigen::Vector3d(x, y, z);
+        return pose;
+    };
+    const Eigen::Vector3d box = world->centreOf("cereal_box");
+    const auto high = c.solveInverseKinematics(topDown(box.x(), -0.25, 0.35), std::nullopt);
+    QVERIFY(high);
+    QCOMPARE(c.moveJoints(*high, 10.0, 3.0), MotionEnd::Reached);
+    QCOMPARE(c.moveLinear(topDown(box.x(), -0.25, 0.12), 3.0, 0.5), MotionEnd::Reached);
+    QVERIFY2(world->lastCollision().empty(), world->lastCollision().c_str());
+    const std::uint64_t messages = c.latestMessageSequence();
+    const std::size_t events = world->eventCount();
+
+    QCOMPARE(c.moveLinear(topDown(box.x(), 0.25, 0.12), 3.0, 0.5), MotionEnd::SafetyStop);
+    QCOMPARE(c.snapshot().safetyMode, SafetyMode::ProtectiveStop);
+    QVERIFY2(world->lastCollision().find("cereal_box") != std::string::npos,
+             world->lastCollision().c_str());
+    QVERIFY(c.tcpPose().translation().y() < box.y()); // stopped where it met the box
+    bool said = false;
+    for (const ControllerMessage& m : c.messagesAfter(messages))
+        if (const auto* t = std::get_if<primary::TextMessage>(&m.message))
+            said = said || t->text.find("Protective stop: collision detected") == 0;
+    QVERIFY(said);
+    QVERIFY(world->centreOf("cereal_box").y() > box.y() + 0.02); // pushed toward +y
+    const std::vector<std::string> moved = world->eventsFrom(events);
+    QVERIFY(!moved.empty() && moved.back().rfind("put cereal_box on table", 0) == 0);
+
+    // Nothing moves until it is unlocked; then up and away from the box without a second stop.
+    QCOMPARE(c.moveLinear(topDown(box.x(), -0.25, 0.35), 3.0, 0.5), MotionEnd::SafetyStop);
+    const double stoppedAt = c.snapshot().timestamp;
+    QVERIFY(waitFor([&] { return c.snapshot().timestamp > stoppedAt + 5.05; }));
+    QCOMPARE(c.dashboard("unlock protective stop"), std::string("Protective stop releasing"));
+    const Eigen::Vector3d at = c.tcpPose().translation();
+    const std::string first = world->lastCollision();
+    c.clearProgramEnd(); // as the next program does
+    QCOMPARE(c.moveLinear(topDown(at.x(), at.y(), 0.40), 3.0, 0.5), MotionEnd::Reached);
+    QCOMPARE(c.snapshot().safetyMode, SafetyMode::Normal);
+    QCOMPARE(world->lastCollision(), first);
+}
+
 #include "tst_uremulator.moc"

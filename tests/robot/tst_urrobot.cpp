@@ -9,6 +9,7 @@
 #include "engine/offline/symbolicplanner.h"
 #include "engine/taskloop.h"
 #include "robot/rig.h"
+#include "robot/sim/digitaltwin.h"
 #include "robot/sim/scenefile.h"
 #include "robot/ur/emulator/emulator.h"
 #include "robot/ur/urrobot.h"
@@ -16,6 +17,11 @@
 #include "tests/waitfor.h"
 
 #include <QElapsedTimer>
+#include <QFile>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QTemporaryDir>
 #include <QTest>
 
 #include <thread>
@@ -112,6 +118,65 @@ PrimitiveRequest graspAt(const Eigen::Vector3d& p, const std::string& id = "bana
     return PrimitiveRequest{Action::grasp(ObjectRef::node(id)), n, {}, {}, {}};
 }
 
+/// The loop over the driver and an emulator on `offset` acting on `scene` (a file), with the
+/// offline modules and the digital twin, as `run --robot ur` assembles it.
+struct UrLoop {
+    UrLoop(const std::string& scenePath, int offset)
+        : scene(sim::loadScene(scenePath, KnowledgeBase::builtIn()))
+        , perception(KnowledgeBase::builtIn())
+        , planner(KnowledgeBase::builtIn(), {{scene.goal, scene.formalGoal}})
+        , validator(KnowledgeBase::builtIn())
+        , twin(KnowledgeBase::builtIn(), robot::ur5ArmModel()) {
+        EmulatorOptions o;
+        o.portOffset = offset;
+        o.controller.timeScale = 0.5; // twice real time; the watchdog keeps 0.25 s of real time
+        o.world = std::make_shared<WorldMover>(scene, 0.0, 1);
+        emulator = std::make_unique<Emulator>(o);
+        emulator->start();
+        robot::RigConfig c;
+        c.robot = "ur";
+        c.robotAddress = "127.0.0.1";
+        c.robotPortOffset = offset;
+        c.robotSpeed = 1.0;
+        c.robotPowerOn = true;
+        c.robotSilenceLimit = 0.5; // the in-process emulator on a loaded machine, as in Lab
+        c.scene = scenePath;
+        rig = robot::makeRig(c);
+    }
+    RunResult run() {
+        LoopConfig config;
+        config.maxSteps = 20;
+        config.previewSteps = false;
+        LoopParts parts{&rig->camera(),
+                        &rig->detector(),
+                        &perception,
+                        &planner,
+                        &validator,
+                        &rig->robot(),
+                        nullptr,
+                        [this] {
+                            return planner.believedGraph();
+                        }};
+        parts.twin = &twin;
+        TaskLoop loop(parts, config);
+        return loop.run(scene.goal);
+    }
+    sim::Scene scene;
+    GeometricPerception perception;
+    SymbolicPlanner planner;
+    GraphValidator validator;
+    sim::SimulatedTwin twin;
+    std::unique_ptr<Emulator> emulator;
+    std::unique_ptr<robot::Rig> rig;
+};
+
+std::string stepsOf(const RunResult& r) {
+    std::string steps;
+    for (const auto& h : r.history)
+        steps += toText(h.step) + " (" + std::string(nameOf(h.result.outcome)) + ": " +
+                 h.result.message + "); ";
+    return steps;
+}
 } // namespace
 
 class TestUrRobot : public QObject {
@@ -138,6 +203,7 @@ private slots:
     void whatSlipsOutOnTheWayIsFeltAndLandsWhereItFell();
     void theArmParksOutOfViewBetweenPrimitives();
     void theLoopOpensDoorsAndReachesIntoShelves();
+    void anOpenDrawerInTheWayIsAProtectiveStopTheLoopNames();
 };
 
 void TestUrRobot::connectReportsEveryStep() {
@@ -216,7 +282,9 @@ void TestUrRobot::graspSucceedsOnlyWithSomethingBetweenTheFingers() {
     QVERIFY(lab.robot->state().holding);
     QCOMPARE(lab.robot->programsSent(), 2); // reach, then lift
     const Eigen::Vector3d tcp = lab.emulator->controller().tcpPose().translation();
-    QVERIFY((tcp - (kBanana + Eigen::Vector3d(0, 0, 0.15))).norm() < 0.005); // lifted
+    // Lifted, then up to the transit height (30 cm above the table) for the swing to the next
+    // primitive, which clears what stands on the table.
+    QVERIFY((tcp - Eigen::Vector3d(kBanana.x(), kBanana.y(), 0.30)).norm() < 0.005);
     // Placing it releases it; a second GRASP where nothing lies is a miss, not a fault.
     SceneNode plate;
     plate.id = "plate";
@@ -533,40 +601,11 @@ void TestUrRobot::whatSlipsOutOnTheWayIsFeltAndLandsWhereItFell() {
 // fridge's shelf from the front, and shuts both doors on the arcs it opened them on. The
 // emulator's true state judges.
 void TestUrRobot::theLoopOpensDoorsAndReachesIntoShelves() {
-    const int offset = 1600;
-    sim::Scene scene =
-        sim::loadScene(robot::scenePath("task4_refrigerate"), KnowledgeBase::builtIn());
-    EmulatorOptions o;
-    o.portOffset = offset;
-    o.controller.timeScale = 0.5; // twice real time; the watchdog keeps 0.25 s of real time
-    o.world = std::make_shared<WorldMover>(scene, 0.0, 1);
-    Emulator emulator(o);
-    emulator.start();
-    robot::RigConfig c;
-    c.robot = "ur";
-    c.robotAddress = "127.0.0.1";
-    c.robotPortOffset = offset;
-    c.robotSpeed = 1.0;
-    c.robotPowerOn = true;
-    c.robotSilenceLimit = 0.5; // the in-process emulator on a loaded machine, as in Lab
-    c.scene = "task4_refrigerate";
-    const auto rig = robot::makeRig(c);
-    GeometricPerception perception(KnowledgeBase::builtIn());
-    SymbolicPlanner planner(KnowledgeBase::builtIn(), {{scene.goal, scene.formalGoal}});
-    GraphValidator validator(KnowledgeBase::builtIn());
-    LoopConfig config;
-    config.maxSteps = 20;
-    TaskLoop loop({&rig->camera(), &rig->detector(), &perception, &planner, &validator,
-                   &rig->robot(), nullptr,
-                   [&planner] {
-                       return planner.believedGraph();
-                   }},
-                  config);
-    const RunResult r = loop.run(scene.goal);
-    std::string steps;
-    for (const auto& h : r.history)
-        steps += toText(h.step) + " (" + std::string(nameOf(h.result.outcome)) + ": " +
-                 h.result.message + "); ";
+    UrLoop lab(robot::scenePath("task4_refrigerate"), 1600);
+    const RunResult r = lab.run();
+    Emulator& emulator = *lab.emulator;
+    const auto& rig = lab.rig;
+    const std::string steps = stepsOf(r);
     QVERIFY2(r.outcome == RunOutcome::Success, (r.message + ": " + steps).c_str());
     QVERIFY2(rig->simulation()->goalReached(), steps.c_str());
     QVERIFY(!emulator.world()->isOpen("cabinet"));
@@ -598,4 +637,46 @@ void TestUrRobot::theLoopOpensDoorsAndReachesIntoShelves() {
 }
 
 QTEST_GUILESS_MAIN(TestUrRobot)
+void TestUrRobot::anOpenDrawerInTheWayIsAProtectiveStopTheLoopNames() {
+    // The upper drawer pulled out over the lower one, whose handle the arm comes down to from
+    // above: the emulated controller stops the arm as it meets the upper drawer, the driver
+    // reports a protective stop with the joints it stopped at, and the loop names from the
+    // scene graph what stood there. The run ends: on a UR the operator inspects and unlocks.
+    QTemporaryDir dir;
+    const QString path = dir.filePath(QStringLiteral("upper_open.json"));
+    {
+        QFile in(QString::fromStdString(robot::scenePath("s14_spoon_lower_drawer_upper_open")));
+        QVERIFY(in.open(QIODevice::ReadOnly));
+        QJsonObject scene = QJsonDocument::fromJson(in.readAll()).object();
+        QJsonArray objects = scene[QStringLiteral("objects")].toArray();
+        for (QJsonValueRef o : objects) {
+            QJsonObject object = o.toObject();
+            if (object[QStringLiteral("id")].toString() == QStringLiteral("drawer_blue")) {
+                object[QStringLiteral("state")] = QStringLiteral("open");
+                o = object;
+            }
+        }
+        scene[QStringLiteral("objects")] = objects;
+        QFile out(path);
+        QVERIFY(out.open(QIODevice::WriteOnly));
+        out.write(QJsonDocument(scene).toJson());
+    }
+    UrLoop lab(path.toStdString(), 1650);
+    QVERIFY(lab.emulator->world()->isOpen("drawer_blue"));
+    const RunResult r = lab.run();
+    const std::string steps = stepsOf(r);
+    QCOMPARE(r.outcome, RunOutcome::RobotFault);
+    const StepRecord& last = r.history.back();
+    QCOMPARE(toText(last.step), std::string("OPEN drawer_red"));
+    QVERIFY(last.result.stoppedAt);
+    QVERIFY2(last.result.message.find("protective stop") != std::string::npos &&
+                 last.result.message.find("met drawer_blue") != std::string::npos,
+             steps.c_str());
+    QVERIFY2(lab.emulator->world()->lastCollision().find("drawer_blue") != std::string::npos,
+             lab.emulator->world()->lastCollision().c_str());
+    QCOMPARE(lab.emulator->controller().snapshot().safetyMode, SafetyMode::ProtectiveStop);
+    QVERIFY(!lab.emulator->world()->isOpen("drawer_red"));
+    QVERIFY(lab.emulator->world()->isOpen("drawer_blue"));
+}
+
 #include "tst_urrobot.moc"

@@ -201,6 +201,10 @@ void Controller::tick(double dt) {
             g.pos = static_cast<int>(std::lround(g.position));
         }
         refreshBitsLocked();
+        m_s.motionEnds.reset();
+        if (m_motion.active)
+            m_s.motionEnds.emplace(m_motion.startPose.translation(),
+                                   m_motion.targetPose.translation());
         observer = m_observer;
         snapshot = m_s;
         gripper = m_gripper;
@@ -506,6 +510,8 @@ MotionEnd Controller::moveJoints(const robot::JointVector& target, double accele
     m.active = true;
     m.start = m_s.q;
     m.target = target;
+    m.startPose = robot::forwardKinematics(m_config.dh, m.start) * m_tcpOffset;
+    m.targetPose = robot::forwardKinematics(m_config.dh, target) * m_tcpOffset;
     for (std::size_t i = 0; i < 6; ++i)
         m.length = std::max(m.length, std::abs(target[i] - m_s.q[i]));
     m.vmax = std::clamp(velocity, 1e-3, m_config.maxJointSpeed);

@@ -23,6 +23,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace evlm::ur::emulator {
@@ -77,6 +78,9 @@ struct ControllerSnapshot {
     std::array<double, 48> inputDouble{};
     bool programRunning = false;
     std::string programName;
+    /// The running motion's ends, where the TCP set out from and where it goes: what the arm
+    /// may touch there (the world mover's collision check). Unset while the arm stands still.
+    std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> motionEnds;
 };
 
 /// A message for every primary / secondary client (KEY, TEXT, RUNTIME_EXCEPTION).

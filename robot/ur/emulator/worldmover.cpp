@@ -1,10 +1,13 @@
 #include "robot/ur/emulator/worldmover.h"
 
+#include "robot/rig.h"
+#include "robot/sim/collision.h"
 #include "robot/sim/landing.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 
 namespace evlm::ur::emulator {
 
@@ -84,7 +87,19 @@ void WorldMover::configure(ControllerConfig& config) {
     };
 }
 
+void WorldMover::setCollisions(bool on) {
+    std::lock_guard lock(m_mutex);
+    m_collisions = on;
+    m_leaningOn.clear();
+}
+
+std::string WorldMover::lastCollision() const {
+    std::lock_guard lock(m_mutex);
+    return m_lastCollision;
+}
+
 void WorldMover::attach(Controller& controller) {
+    m_controller = &controller;
     controller.setTickObserver(
         [this](const ControllerSnapshot& s, const GripperRegisters& g) { onTick(s, g); });
 }
@@ -106,6 +121,21 @@ std::optional<Hinge> hingeOf(const sim::World& w, const sim::Object& o) {
     const Eigen::AlignedBox3d b = w.box(o.id); // a door's box is the shut cabinet's
     const bool left = o.mechanism == sim::Mechanism::DoorHingeLeft;
     return Hinge{{b.min().x(), left ? b.max().y() : b.min().y()}, left ? -1.0 : 1.0};
+}
+/// What both allow.
+sim::Clearance common(const sim::Clearance& a, const sim::Clearance& b) {
+    auto both = [](const std::set<std::string>& x, const std::set<std::string>& y) {
+        std::set<std::string> out;
+        std::set_intersection(x.begin(), x.end(), y.begin(), y.end(),
+                              std::inserter(out, out.end()));
+        return out;
+    };
+    sim::Clearance c;
+    c.gripperMay = both(a.gripperMay, b.gripperMay);
+    c.heldMay = both(a.heldMay, b.heldMay);
+    c.reachInto = both(a.reachInto, b.reachInto);
+    c.heldIsSoft = a.heldIsSoft && b.heldIsSoft;
+    return c;
 }
 /// The TCP's angle about the hinge, 0 along the shut door, growing as it swings toward -x.
 double angleAbout(const Hinge& h, const Eigen::Vector3d& tcp) {
@@ -189,37 +219,95 @@ std::optional<std::string> WorldMover::objectBetweenFingers(const Eigen::Isometr
 
 void WorldMover::onTick(const ControllerSnapshot& s, const GripperRegisters& g) {
     const Eigen::Vector3d tcp(s.tcpPose[0], s.tcpPose[1], s.tcpPose[2]);
-    std::lock_guard lock(m_mutex);
-    m_tcp = tcp;
-    std::copy(s.q.begin(), s.q.end(), m_arm.joints.begin());
-    m_arm.gripper = std::clamp(g.position / 255.0, 0.0, 1.0);
+    std::optional<std::string> stop;
+    {
+        std::lock_guard lock(m_mutex);
+        const Eigen::Vector3d before = m_tcp;
+        const bool moved = !std::equal(s.q.begin(), s.q.end(), m_arm.joints.begin());
+        m_tcp = tcp;
+        std::copy(s.q.begin(), s.q.end(), m_arm.joints.begin());
+        m_arm.gripper = std::clamp(g.position / 255.0, 0.0, 1.0);
+        const bool holding = !g.holding.empty();
+        m_arm.holding = holding;
+        if (g.pre < g.pos || g.pre == 0)
+            m_slipDrawn = false; // opening: the next close draws again
+        follow(tcp);
+        if (m_wasHolding && !holding)
+            release(tcp);
+        m_wasHolding = holding;
+        if (m_collisions && moved && s.safetyMode == SafetyMode::Normal)
+            stop = collide(s, tcp, before);
+    }
+    // The controller's lock is taken after the mover's is let go: the controller asks the
+    // mover (objectBetweenFingers) under its own.
+    if (stop && m_controller)
+        m_controller->protectiveStop(*stop);
+}
+
+void WorldMover::follow(const Eigen::Vector3d& tcp) {
     sim::World& w = m_scene.world;
-    const bool holding = !g.holding.empty();
-    m_arm.holding = holding;
-    if (g.pre < g.pos || g.pre == 0)
-        m_slipDrawn = false; // opening: the next close draws again
     if (!w.held().empty()) {
         w.setGripperPoint(tcp);
         dropIfDue(tcp);
     }
-    if (!m_handle.empty()) {
-        sim::Object* o = w.find(m_handle);
-        if (o && o->travel > 0) {
-            // A drawer slides toward the robot (-x); its travel decides where it rests.
-            const double pulled = (m_handleStartX - tcp.x()) / o->travel;
-            o->openFraction = std::clamp((m_handleStartOpen ? 1.0 : 0.0) + pulled, 0.0, 1.0);
-        } else if (o) {
-            // A door turns as far as the TCP has turned about its hinge (a quarter turn is
-            // open).
-            if (const auto hinge = hingeOf(w, *o)) {
-                const double turned = angleAbout(*hinge, tcp) - m_handleStartAngle;
-                o->openFraction = std::clamp(m_handleStartFraction + turned / (M_PI / 2), 0.0, 1.0);
-            }
+    if (m_handle.empty())
+        return;
+    sim::Object* o = w.find(m_handle);
+    if (o && o->travel > 0) {
+        // A drawer slides toward the robot (-x); its travel decides where it rests.
+        const double pulled = (m_handleStartX - tcp.x()) / o->travel;
+        o->openFraction = std::clamp((m_handleStartOpen ? 1.0 : 0.0) + pulled, 0.0, 1.0);
+    } else if (o) {
+        // A door turns as far as the TCP has turned about its hinge (a quarter turn is open).
+        if (const auto hinge = hingeOf(w, *o)) {
+            const double turned = angleAbout(*hinge, tcp) - m_handleStartAngle;
+            o->openFraction = std::clamp(m_handleStartFraction + turned / (M_PI / 2), 0.0, 1.0);
         }
     }
-    if (m_wasHolding && !holding)
-        release(tcp);
-    m_wasHolding = holding;
+}
+
+std::optional<std::string> WorldMover::collide(const ControllerSnapshot& s,
+                                               const Eigen::Vector3d& tcp,
+                                               const Eigen::Vector3d& before) {
+    sim::World& w = m_scene.world;
+    // A program's motions are not steps: what the TCP goes to may be touched throughout (the
+    // object it takes, the drawer it pulls, what it puts into), what it set out from only while
+    // the TCP is still at it (leaving it); standing still (a pull in force mode), what it is at.
+    sim::Clearance may = sim::clearanceAt(w, s.motionEnds ? s.motionEnds->second : tcp);
+    if (s.motionEnds)
+        sim::allow(may, common(sim::clearanceAt(w, s.motionEnds->first), sim::clearanceAt(w, tcp)));
+    robot::JointVector q{};
+    std::copy(s.q.begin(), s.q.end(), q.begin());
+    const std::vector<sim::Contact> contacts =
+        sim::contactsAt(robot::ur5ArmModel(), w, q, may, sim::panelsOf(w));
+    // What the arm leaned on when it stopped does not stop it again while it moves off.
+    std::set<std::string> leaning;
+    const sim::Contact* hit = nullptr;
+    for (const sim::Contact& c : contacts) {
+        if (m_leaningOn.count(c.object))
+            leaning.insert(c.object);
+        else if (!hit)
+            hit = &c;
+    }
+    m_leaningOn = std::move(leaning);
+    if (!hit)
+        return std::nullopt;
+    for (const sim::Contact& c : contacts)
+        m_leaningOn.insert(c.object);
+    char where[80];
+    std::snprintf(where, sizeof where, "the TCP at (%.3f, %.3f, %.3f)", tcp.x(), tcp.y(), tcp.z());
+    std::string pushed;
+    if (w.find(hit->object)) { // not a door's panel ("fridge's door")
+        Eigen::Vector3d way = tcp - before;
+        const Eigen::Vector3d was = w.box(hit->object).center();
+        if (way.head<2>().norm() < 1e-6)
+            way = was - tcp;
+        pushed = sim::pushedBy(w, hit->object, way.head<2>());
+        if ((w.box(hit->object).center() - was).norm() > 1e-6)
+            recordPlacement(hit->object); // pushed: the scene port's clients move it too
+    }
+    m_lastCollision = hit->part + " touched " + hit->object + " with " + where + pushed;
+    return std::string("collision detected: the arm met resistance with ") + where;
 }
 
 void WorldMover::release(const Eigen::Vector3d& tcp) {

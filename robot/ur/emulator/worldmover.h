@@ -7,6 +7,12 @@
 // what lies under the TCP when the gripper opens; a drawer held by its handle opens with the
 // TCP's travel toward the robot and closes with the travel back.
 //
+// Every motion is checked against the scene with the simulated arm's collision model
+// (robot/sim/collision.h): the arm may touch what the TCP is at, or set out from, or goes to;
+// anything else it meets is a protective stop, as a real controller's collision detection
+// makes one, and what stands free is pushed a few centimetres. The arm does not back off: once
+// the stop is unlocked it may move off what it leans on without stopping again.
+//
 // The world changes on the controller's clock thread; everything else reads it under the
 // mover's mutex. Each change is also an event line ("pick banana", "put banana in drawer_red
 // 0.010 -0.020", "open drawer_blue 1") for clients that keep a copy of the same scene.
@@ -21,6 +27,7 @@
 #include <mutex>
 #include <optional>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -40,6 +47,12 @@ public:
     /// the controller exists, into its ticks.
     void configure(ControllerConfig& config);
     void attach(Controller& controller);
+
+    /// Whether motions are checked for collisions (on unless turned off).
+    void setCollisions(bool on);
+    /// What the last protective stop for a collision met in the true state ("wrist touched
+    /// drawer_upper with the TCP at (...)"): for tests and research logs, never the loop's.
+    std::string lastCollision() const;
 
     /// The gripper closes at `tcp`: what it closes on, if anything.
     std::optional<std::string> objectBetweenFingers(const Eigen::Isometry3d& tcp);
@@ -73,8 +86,14 @@ private:
     /// The event line of where `id` rests now ("put ...", or "floor ..." off the table).
     void recordPlacement(const std::string& id);
     bool mishap(double probability);
+    /// The arm at this tick against the scene: the protective stop's reason when it met
+    /// something it may not touch.
+    std::optional<std::string> collide(const ControllerSnapshot& s, const Eigen::Vector3d& tcp,
+                                       const Eigen::Vector3d& before);
     /// A carried object slips out once the TCP has gone m_dropAfter from where it was picked.
     void dropIfDue(const Eigen::Vector3d& tcp);
+    /// What the TCP carries follows it: the held object, the drawer or door by its handle.
+    void follow(const Eigen::Vector3d& tcp);
 
     mutable std::mutex m_mutex;
     sim::Scene m_initial;
@@ -99,6 +118,10 @@ private:
     bool m_slips = false;
     std::vector<std::string> m_events;
     std::size_t m_resets = 0;
+    Controller* m_controller = nullptr;
+    bool m_collisions = true;
+    std::set<std::string> m_leaningOn; ///< what the arm touched when it last stopped
+    std::string m_lastCollision;
 };
 
 } // namespace evlm::ur::emulator
