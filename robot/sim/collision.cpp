@@ -186,7 +186,9 @@ Clearance clearanceAt(const World& world, const Eigen::Vector3d& tcp) {
         c.reachInto.insert(o.id);
         addParentChain(world, o.id, c.gripperMay);
         addParentChain(world, o.id, c.heldMay);
-        addContents(world, o.id, c.gripperMay);
+        if (o.isOpenable()) {
+            addContents(world, o.id, c.gripperMay); // a drawer pulled moves what it holds
+        }
     }
     const std::string& h = world.held();
     if (!h.empty()) {

@@ -44,8 +44,9 @@ struct Clearance {
 Clearance clearanceFor(const World& before, const Action& step);
 
 /// What a motion whose step is not known may touch (the emulated UR runs programs, not steps):
-/// what the TCP is at (within a few centimetres of its box, a handle's reach), what that rests
-/// on or in and holds, and what the gripper holds.
+/// what the TCP is at (within a few centimetres of its box, a handle's reach) and what that
+/// rests on or in, what a drawer or door it is at holds, and what the gripper holds. Not what
+/// a table it is at holds: a sweep low over the table meets what stands on it.
 Clearance clearanceAt(const World& world, const Eigen::Vector3d& tcp);
 
 /// Adds what `more` allows to what `to` allows.

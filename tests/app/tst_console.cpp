@@ -51,6 +51,7 @@
 #include <QTimer>
 
 #include <cstdio>
+#include <thread>
 
 using namespace evlm;
 using evlm::widgets::MainWindow;
@@ -586,11 +587,35 @@ void TestConsole::urEmulatorThroughTheRobotPanelInApprovalMode() {
                  qPrintable(panel->messagesText()));
     QVERIFY(c.window.grab().save(QStringLiteral(EVLM_BINARY_DIR "/console_ur_emulator.png")));
 
-    // A protective stop: shown decoded; unlock refused without the operator's word, then
+    // A collision: the arm swept low across the table through the bread (as a program gone
+    // wrong would) is stopped by the controller; the panel shows the protective stop decoded
+    // and the controller's message. Its unlock is refused without the operator's word, then
     // within 5 s of the stop.
-    emulator.controller().protectiveStop("a test's collision");
-    QTRY_VERIFY2(panel->modeText().contains(QStringLiteral("PROTECTIVE_STOP")),
-                 qPrintable(panel->modeText()));
+    std::thread sweep([&] {
+        Controller& arm = emulator.controller();
+        const Eigen::Vector3d bread = emulator.world()->centreOf("bread");
+        auto topDown = [](const Eigen::Vector3d& p) {
+            Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+            pose.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+            pose.translation() = p;
+            return pose;
+        };
+        const Eigen::Vector3d from(bread.x(), bread.y() - 0.25, bread.z() - 0.02);
+        arm.clearProgramEnd();
+        if (const auto q = arm.solveInverseKinematics(topDown(from + Eigen::Vector3d(0, 0, 0.3)),
+                                                      robot::readyJoints())) {
+            arm.moveJoints(robot::readyJoints(), 10.0, 3.0);
+            arm.moveJoints(*q, 10.0, 3.0);
+            arm.moveLinear(topDown(from), 3.0, 0.5);
+            arm.moveLinear(topDown(from + Eigen::Vector3d(0, 0.5, 0)), 3.0, 0.5);
+        }
+    });
+    QTRY_VERIFY_WITH_TIMEOUT(panel->modeText().contains(QStringLiteral("PROTECTIVE_STOP")), 20000);
+    sweep.join();
+    QVERIFY2(emulator.world()->lastCollision().find("bread") != std::string::npos,
+             emulator.world()->lastCollision().c_str());
+    QTRY_VERIFY2(panel->messagesText().contains(QStringLiteral("collision detected")),
+                 qPrintable(panel->messagesText()));
     QVERIFY(panel->safetyBitsText().contains(QStringLiteral("protective stopped")));
     click("unlockButton");
     QTRY_VERIFY2(panel->actionResultText().contains(QStringLiteral("confirm that the cause")),
