@@ -35,7 +35,6 @@ constexpr Link kLinks[] = {
     {"gripper", 6, 7, 0.03, true},
 };
 constexpr double kPalmAboveTcp = 0.04;
-constexpr double kThickest = 0.06;
 
 bool touches(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
              double radius) {
@@ -207,10 +206,51 @@ void allow(Clearance& to, const Clearance& more) {
     to.heldIsSoft = to.heldIsSoft || more.heldIsSoft;
 }
 
+CollisionScene CollisionScene::of(const World& w, const std::vector<DoorPanel>& panels) {
+    CollisionScene scene;
+    scene.held = w.held();
+    if (!scene.held.empty() && w.find(scene.held)) {
+        scene.heldSize = w.get(scene.held).size;
+    }
+    for (const Object& o : w.objects()) {
+        if (o.id != scene.held) {
+            scene.obstacles.push_back({o.id, o.id, shrunk(w.box(o.id)), true});
+        }
+    }
+    for (const DoorPanel& d : panels) {
+        // The hand closing a door (or opening it further) touches it by design.
+        scene.obstacles.push_back({d.object, d.object + "'s door", d.box, false});
+    }
+    return scene;
+}
+
 std::vector<Contact> contactsAt(const robot::ArmModel& model, const World& w,
                                 const robot::JointVector& q, const Clearance& clearance,
                                 const std::vector<DoorPanel>& panels, bool firstOnly,
                                 double margin) {
+    return contactsAt(model, CollisionScene::of(w, panels), q, clearance, firstOnly, margin);
+}
+
+std::vector<Contact> contactsAt(const robot::ArmModel& model, const CollisionScene& scene,
+                                const robot::JointVector& q, const Clearance& clearance,
+                                bool firstOnly, double margin) {
+    return contactsAt(model.linkPoses(q), scene, clearance, firstOnly, margin);
+}
+
+bool movedSince(const std::array<Eigen::Isometry3d, 8>& poses,
+                const std::array<Eigen::Isometry3d, 8>& checked) {
+    for (std::size_t i = 0; i < poses.size(); ++i) {
+        if ((poses[i].translation() - checked[i].translation()).squaredNorm() >=
+            kCheckSpacing * kCheckSpacing) {
+            return true;
+        }
+    }
+    return false;
+}
+
+std::vector<Contact> contactsAt(const std::array<Eigen::Isometry3d, 8>& poses,
+                                const CollisionScene& scene, const Clearance& clearance,
+                                bool firstOnly, double margin) {
     std::vector<Contact> out;
     auto hit = [&](std::string part, const std::string& id) {
         const bool seen = std::any_of(out.begin(), out.end(), [&](const Contact& c) {
@@ -221,50 +261,45 @@ std::vector<Contact> contactsAt(const robot::ArmModel& model, const World& w,
         }
         return firstOnly;
     };
-    const std::array<Eigen::Isometry3d, 8> poses = model.linkPoses(q);
-    // Broad phase: the box around every capsule, and the held object's box at the TCP.
+    // Broad phase: the box around each capsule, around them all, and the held object's box at
+    // the TCP.
+    constexpr std::size_t kLinkCount = std::size(kLinks);
+    std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, kLinkCount> ends;
+    std::array<Eigen::AlignedBox3d, kLinkCount> around;
     Eigen::AlignedBox3d reach;
-    for (const Link& l : kLinks) {
-        const auto [a, b] = endsOf(l, poses);
-        reach.extend(a);
-        reach.extend(b);
+    for (std::size_t i = 0; i < kLinkCount; ++i) {
+        ends[i] = endsOf(kLinks[i], poses);
+        around[i].extend(ends[i].first);
+        around[i].extend(ends[i].second);
+        around[i].min().array() -= kLinks[i].radius + margin;
+        around[i].max().array() += kLinks[i].radius + margin;
+        reach.extend(around[i]);
     }
-    reach.min().array() -= kThickest + margin;
-    reach.max().array() += kThickest + margin;
-    const std::string& held = w.held();
     std::optional<Eigen::AlignedBox3d> heldBox;
-    if (!held.empty() && !clearance.heldIsSoft && w.find(held)) {
-        const Eigen::Vector3d size = w.get(held).size;
+    if (!scene.held.empty() && scene.heldSize.norm() > 0 && !clearance.heldIsSoft) {
         const Eigen::Vector3d tcp = poses[7].translation();
-        heldBox = shrunk(Eigen::AlignedBox3d(tcp - size / 2, tcp + size / 2));
+        heldBox = shrunk(Eigen::AlignedBox3d(tcp - scene.heldSize / 2, tcp + scene.heldSize / 2));
         reach.extend(*heldBox);
     }
-    auto check = [&](const std::string& id, const std::string& name, const Eigen::AlignedBox3d& box,
-                     bool exemptHeld) {
-        if (!reach.intersects(box)) {
-            return false;
+    for (const CollisionScene::Obstacle& o : scene.obstacles) {
+        if (!reach.intersects(o.box)) {
+            continue;
         }
-        for (const Link& l : kLinks) {
-            if ((l.hand && clearance.gripperMay.count(id)) ||
-                ((l.hand || l.from == 2) && clearance.reachInto.count(id) && name == id)) {
+        const bool handMay = clearance.gripperMay.count(o.id) > 0;
+        const bool reachInto = o.name == o.id && clearance.reachInto.count(o.id) > 0;
+        for (std::size_t i = 0; i < kLinkCount; ++i) {
+            const Link& l = kLinks[i];
+            if ((l.hand && handMay) || ((l.hand || l.from == 2) && reachInto)) {
                 continue;
             }
-            const auto [a, b] = endsOf(l, poses);
-            if (touches(box, a, b, l.radius + margin) && hit(l.name, name)) {
-                return true;
+            if (around[i].intersects(o.box) &&
+                touches(o.box, ends[i].first, ends[i].second, l.radius + margin) &&
+                hit(l.name, o.name)) {
+                return out;
             }
         }
-        return heldBox && !(exemptHeld && clearance.heldMay.count(id)) &&
-               heldBox->intersects(box) && hit("held " + held, name);
-    };
-    for (const Object& o : w.objects()) {
-        if (o.id != held && check(o.id, o.id, shrunk(w.box(o.id)), true)) {
-            return out;
-        }
-    }
-    for (const DoorPanel& d : panels) {
-        // The hand closing a door (or opening it further) touches it by design.
-        if (check(d.object, d.object + "'s door", d.box, false)) {
+        if (heldBox && !(o.exemptHeld && clearance.heldMay.count(o.id)) &&
+            heldBox->intersects(o.box) && hit("held " + scene.held, o.name)) {
             return out;
         }
     }

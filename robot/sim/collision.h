@@ -14,6 +14,7 @@
 #include "robot/sim/world.h"
 
 #include <Eigen/Geometry>
+#include <array>
 #include <set>
 #include <string>
 #include <vector>
@@ -56,6 +57,41 @@ struct Contact {
     std::string part;   ///< "wrist", "forearm", "held cup"
     std::string object; ///< the id of what it touches ("drawer_upper", "fridge's door")
 };
+
+/// The world as the collision check sees it, built once for many checks (a motion's samples:
+/// the world changes only where the gripper acts): every object's box but the held one's,
+/// shrunk, then the open doors' panels.
+struct CollisionScene {
+    struct Obstacle {
+        std::string id;   ///< the object (a panel's: its door)
+        std::string name; ///< as a contact names it ("fridge's door" for a panel)
+        Eigen::AlignedBox3d box;
+        bool exemptHeld = true; ///< whether Clearance::heldMay applies (not to a panel)
+    };
+    std::vector<Obstacle> obstacles;
+    std::string held;
+    Eigen::Vector3d heldSize{0, 0, 0};
+
+    static CollisionScene of(const World& world, const std::vector<DoorPanel>& panels);
+};
+
+/// What the arm at joints `q` touches in `scene`, as the overload below.
+std::vector<Contact> contactsAt(const robot::ArmModel& model, const CollisionScene& scene,
+                                const robot::JointVector& q, const Clearance& clearance,
+                                bool firstOnly = false, double margin = 0.0);
+/// The same for the arm's frames `poses` (robot::ArmModel::linkPoses), when they are at hand.
+std::vector<Contact> contactsAt(const std::array<Eigen::Isometry3d, 8>& poses,
+                                const CollisionScene& scene, const Clearance& clearance,
+                                bool firstOnly = false, double margin = 0.0);
+
+/// How far (m) the arm's frames may move between two collision checks of a motion: the
+/// thinnest obstacle (a door's 2 cm panel) grows by the links' radii, at least 3 cm, on each
+/// side, and a held object is at least 2 cm across, so nothing lies between two checks this
+/// close.
+constexpr double kCheckSpacing = 0.02;
+/// Whether the arm at `poses` has moved kCheckSpacing or more from `checked` (any frame).
+bool movedSince(const std::array<Eigen::Isometry3d, 8>& poses,
+                const std::array<Eigen::Isometry3d, 8>& checked);
 
 /// What the arm at joints `q` touches in `world` (the held object at the TCP), first contact
 /// per part and object; with `firstOnly`, at most one. With a `margin`, what comes that close

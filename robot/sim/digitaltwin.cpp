@@ -243,9 +243,11 @@ TwinForecast SimulatedTwin::play(const SceneGraph& graph, const PrimitiveRequest
         }
     }
     std::map<std::pair<std::string, std::string>, double> first;
+    const CollisionScene sceneBefore = CollisionScene::of(before, panels);
+    const CollisionScene sceneAfter = CollisionScene::of(world, panels);
     for (std::size_t i = 0; i < f.path.size(); ++i) {
-        const World& w = i < commit ? before : world;
-        for (const Contact& c : sim::contactsAt(m_model, w, f.path[i].joints, clearance, panels)) {
+        const CollisionScene& w = i < commit ? sceneBefore : sceneAfter;
+        for (const Contact& c : sim::contactsAt(m_model, w, f.path[i].joints, clearance)) {
             first.emplace(std::make_pair(c.part, c.object), f.path[i].time);
         }
     }

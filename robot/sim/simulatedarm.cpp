@@ -86,6 +86,11 @@ void SimulatedArm::setStateObserver(StateObserver observer) {
 }
 
 void SimulatedArm::publish(const robot::JointVector& q, double gripper) {
+    publish(q, gripper, m_model.tcpPose(q));
+}
+
+void SimulatedArm::publish(const robot::JointVector& q, double gripper,
+                           const Eigen::Isometry3d& tcp) {
     StateObserver observer;
     ArmState copy;
     {
@@ -96,7 +101,7 @@ void SimulatedArm::publish(const robot::JointVector& q, double gripper) {
         copy = m_state;
         observer = m_observer;
     }
-    m_world.setGripperPoint(m_model.tcpPose(q).translation());
+    m_world.setGripperPoint(tcp.translation());
     if (observer) {
         observer(copy);
     }
@@ -733,6 +738,7 @@ bool SimulatedArm::motionClear(const Motion& motion) const {
         return false;
     }
     // Up to the gripper's act, in the world as it is: the way there is what a spot decides.
+    const CollisionScene scene = CollisionScene::of(m_world, panelsOf(m_world));
     robot::JointVector from = state().joints;
     for (std::size_t seg = 0; seg <= p->commitAt && seg < p->configs.size(); ++seg) {
         const robot::JointVector& to = p->configs[seg];
@@ -741,7 +747,7 @@ bool SimulatedArm::motionClear(const Motion& motion) const {
             for (std::size_t j = 0; j < 6; ++j) {
                 q[j] = from[j] + (to[j] - from[j]) * k / kClearSamples;
             }
-            if (contactAt(q)) {
+            if (!contactsAt(m_model.linkPoses(q), scene, *m_clearance, true).empty()) {
                 return false;
             }
         }
@@ -768,7 +774,9 @@ PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void
     }
 
     m_trajectory.clear();
-    m_panels = panelsOf(m_world);
+    m_trajectory.reserve(256);
+    CollisionScene scene = CollisionScene::of(m_world, panelsOf(m_world));
+    std::array<Eigen::Isometry3d, 8> checked = m_model.linkPoses(state().joints);
     double t = 0.0;
     robot::JointVector from = state().joints;
     double gripperFrom = state().gripper;
@@ -798,11 +806,16 @@ PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void
                 q[j] = from[j] + (to[j] - from[j]) * s;
             }
             const double g = gripperFrom + (gripper[seg] - gripperFrom) * s;
-            if (const auto contact = contactAt(q)) {
-                return protectiveStop(*contact, m_trajectory.back().joints, q, t);
+            const std::array<Eigen::Isometry3d, 8> poses = m_model.linkPoses(q);
+            if (m_clearance && (k == samples || movedSince(poses, checked))) {
+                checked = poses;
+                const std::vector<Contact> c = contactsAt(poses, scene, *m_clearance, true);
+                if (!c.empty()) {
+                    return protectiveStop(c.front(), m_trajectory.back().joints, q, t);
+                }
             }
             t += duration / samples;
-            publish(q, g);
+            publish(q, g, poses[7]);
             m_trajectory.push_back({t, q, g});
             pace(started, t);
         }
@@ -811,7 +824,8 @@ PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void
         if (seg == commitAt && !committed) {
             commit();
             committed = true;
-            m_panels = panelsOf(m_world); // a door opened is in the way from now on
+            // What the gripper took is carried from now on; a door opened is in the way.
+            scene = CollisionScene::of(m_world, panelsOf(m_world));
             publish(from, gripperFrom);
         }
     }
@@ -830,14 +844,6 @@ void SimulatedArm::pace(std::chrono::steady_clock::time_point started, double t)
         std::this_thread::sleep_for(
             std::min<std::chrono::nanoseconds>(std::chrono::milliseconds(10), left));
     }
-}
-
-std::optional<Contact> SimulatedArm::contactAt(const robot::JointVector& q) const {
-    if (!m_clearance) {
-        return std::nullopt;
-    }
-    const std::vector<Contact> c = contactsAt(m_model, m_world, q, *m_clearance, m_panels, true);
-    return c.empty() ? std::nullopt : std::optional(c.front());
 }
 
 PrimitiveResult SimulatedArm::protectiveStop(const Contact& contact, const robot::JointVector& from,

@@ -134,8 +134,6 @@ private:
     /// Stopped if a stop arrives first (the world then stays as it was), Failed if a waypoint
     /// is out of reach (nothing moves), else Succeeded.
     PrimitiveResult run(const Motion& motion, const std::function<void()>& commit);
-    /// What the arm at `q` touches that the step may not (nullopt without a step to check).
-    std::optional<Contact> contactAt(const robot::JointVector& q) const;
     /// A contact: the arm stops where it touched (what it hit, if it stands free, is pushed
     /// aside and lands where it falls), then backs off along the way it came. What the robot
     /// reports: a protective stop at the pose where it stopped.
@@ -147,6 +145,7 @@ private:
     Eigen::Isometry3d fromFront(const Eigen::Vector3d& point) const;
     bool underRoof(std::string_view id) const;
     void publish(const robot::JointVector& q, double gripper);
+    void publish(const robot::JointVector& q, double gripper, const Eigen::Isometry3d& tcp);
 
     World& m_world;
     robot::ArmModel m_model;
@@ -160,7 +159,6 @@ private:
     StateObserver m_observer;
     std::vector<TrajectoryPoint> m_trajectory;
     std::optional<Clearance> m_clearance; ///< what the step under way may touch
-    std::vector<DoorPanel> m_panels;      ///< the world's open doors, as the motion started
 };
 
 } // namespace evlm::sim
