@@ -70,6 +70,11 @@ struct PrimitiveRequest {
     /// centre goes, in the base frame, its z the target's top. Computed by the loop from the
     /// scene graph with aimPoint.
     std::optional<Position3> aim;
+    /// How high (m, base frame) the top of the tallest thing in the scene graph stands, the
+    /// held object aside: a top-down primitive comes in and leaves above it (at the arm's own
+    /// transit height at least), so the swing between primitives clears a tall cabinet. Set by
+    /// the loop; unset, the arm's transit height alone.
+    std::optional<double> tallestTop = std::nullopt;
 };
 
 struct ArmState {

@@ -4,6 +4,7 @@
 #include "engine/knowledgebase.h"
 #include "engine/logging.h"
 #include "engine/obstacles.h"
+#include "engine/placespot.h"
 #include "engine/takeninstead.h"
 
 #include <algorithm>
@@ -609,6 +610,11 @@ PrimitiveRequest TaskLoop::requestFor(const Run& run, const Action& step,
     }
     if (const SceneNode* n = nodeOf(step.target.id)) {
         request.target = *n;
+    }
+    for (const SceneNode& n : run.graph.nodes) {
+        if (const auto box = nodeExtent(n); box && n.id != run.held) {
+            request.tallestTop = std::max(request.tallestTop.value_or(box->max[2]), box->max[2]);
+        }
     }
     if (step.spot) {
         std::string why;

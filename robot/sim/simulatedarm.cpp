@@ -16,10 +16,38 @@ namespace {
 
 constexpr double kApproach = 0.10; // metres of straight approach before contact
 constexpr double kSampleRate = 50.0;
-/// How high above the table top the arm comes in to a primitive and leaves it (m).
+/// How high above the table top the arm comes in to a primitive and leaves it (m), at least;
+/// and how far above the top of the tallest thing the scene graph shows (the held object
+/// hangs below the TCP, and a joint swing dips between its ends).
 constexpr double kTransitHeight = 0.30;
+constexpr double kAboveTallest = 0.06;
+/// How far apart the poses of a straight descent from the transit height lie (m).
+constexpr double kViaSpacing = 0.05;
 /// Samples per segment when a motion is checked for a clear way before it starts.
 constexpr int kClearSamples = 12;
+
+/// Whether a box at `centre` of `size` (on the table) stands where a drawer's or door's opening
+/// sweeps, with the hand that pulls it: the drawer's travel and 12 cm more in front of it, a
+/// door's width in front of it. What is put down there is in the way of the next OPEN.
+bool inAnOpeningsWay(const World& w, std::string_view except, const Eigen::Vector2d& centre,
+                     const Eigen::Vector3d& size) {
+    const Eigen::Vector2d half = size.head<2>() / 2;
+    for (const Object& o : w.objects()) {
+        const bool door =
+            o.mechanism == Mechanism::DoorHingeLeft || o.mechanism == Mechanism::DoorHingeRight;
+        if (o.id == except || (!door && o.travel <= 0)) {
+            continue;
+        }
+        const Eigen::AlignedBox3d b = w.box(o.id);
+        const double reach = door ? b.sizes().y() + 0.05 : (o.open ? 0.0 : o.travel) + 0.12;
+        if (centre.x() + half.x() > b.min().x() - reach && centre.x() - half.x() < b.min().x() &&
+            centre.y() + half.y() > b.min().y() - 0.03 &&
+            centre.y() - half.y() < b.max().y() + 0.03) {
+            return true;
+        }
+    }
+    return false;
+}
 
 PrimitiveResult failed(std::string message) {
     return {PrimitiveOutcome::Failed, std::move(message), 0.0, false};
@@ -224,6 +252,7 @@ PrimitiveResult SimulatedArm::execute(const PrimitiveRequest& request) {
     if (const auto problems = a.problems(); !problems.empty()) {
         return failed(name + ": " + problems.front());
     }
+    m_transitHeight = std::max(kTransitHeight, request.tallestTop.value_or(0.0) + kAboveTallest);
     std::string error;
     // A gripper places what it holds, whatever the plan calls it and wherever perception last
     // saw it (the graph of a plan run without looking again still shows the held object where
@@ -516,21 +545,35 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
                motionClear(motionAt(s));
     };
     // Not aimed anywhere: the free place nearest the middle that the arm reaches without
-    // touching anything on the way, nearer the robot when the middle's nearest free place is
-    // at the far edge of a crowded table or beside a dresser the wrist would hit.
-    if (!aim && !reachable(*spot)) {
+    // touching anything on the way and that keeps out of the way of a drawer's or door's
+    // opening, nearer the robot when the middle's nearest free place is at the far edge of a
+    // crowded table or beside a dresser the wrist would hit; failing that, one it reaches.
+    auto clearOfOpenings = [&](const Eigen::Vector2d& s) {
+        return in || !inAnOpeningsWay(m_world, target, c.head<2>() + s, o.size);
+    };
+    for (const bool keepOut : {true, false}) {
+        if (aim || (reachable(*spot) && (!keepOut || clearOfOpenings(*spot)))) {
+            break;
+        }
         const Eigen::Vector2d toRobot = -c.head<2>().normalized();
         const Eigen::Vector2d across(-toRobot.y(), toRobot.x());
+        bool found = false;
         for (double r : {0.1, 0.2, 0.3}) {
-            for (double side : {0.0, 0.15, -0.15}) {
+            for (double side : {0.0, 0.15, -0.15, 0.3, -0.3}) {
                 const auto other =
                     m_world.freeSpot(id, kind, target, r * toRobot + side * across, true);
-                if (other && reachable(*other)) {
+                if (other && (!keepOut || clearOfOpenings(*other)) && reachable(*other)) {
                     spot = other;
-                    r = 1.0; // done
+                    found = true;
                     break;
                 }
             }
+            if (found) {
+                break;
+            }
+        }
+        if (found) {
+            break;
         }
     }
     const Eigen::Isometry3d pose = poseAt(*spot);
@@ -654,26 +697,53 @@ PrimitiveResult SimulatedArm::openOrClose(const std::string& id, bool open) {
 
 SimulatedArm::Motion SimulatedArm::withTransit(const Motion& m) const {
     Motion out = m;
+    out.via.assign(m.waypoints.size(), false);
     if (!m.transit || m.waypoints.empty()) {
         return out;
     }
-    auto raised = [&](const Eigen::Isometry3d& p) -> std::optional<Eigen::Isometry3d> {
-        // Only a top-down approach: one from the front (a handle, a shelf) keeps its height.
-        if (p.linear().col(2).z() > -0.9 || p.translation().z() >= kTransitHeight - 0.02) {
-            return std::nullopt;
+    // A line of poses from `p` straight up to the transit height, nearest `p` first: above the
+    // tallest thing the scene graph shows where the arm reaches that high, else at the transit
+    // height. Only a top-down approach: one from the front (a handle, a shelf) keeps its height.
+    auto line = [&](const Eigen::Isometry3d& p) {
+        std::vector<Eigen::Isometry3d> poses;
+        for (const double z : {m_transitHeight, kTransitHeight}) {
+            if (p.linear().col(2).z() > -0.9 || p.translation().z() >= z - 0.02) {
+                continue;
+            }
+            Eigen::Isometry3d t = p;
+            t.translation().z() = z;
+            if (!canReach(t)) {
+                continue;
+            }
+            const int steps = static_cast<int>(std::ceil((z - p.translation().z()) / kViaSpacing));
+            for (int i = 1; i < steps; ++i) {
+                Eigen::Isometry3d v = p;
+                v.translation().z() += (z - p.translation().z()) * i / steps;
+                poses.push_back(v);
+            }
+            poses.push_back(t);
+            break;
         }
-        Eigen::Isometry3d t = p;
-        t.translation().z() = kTransitHeight;
-        return canReach(t) ? std::optional(t) : std::nullopt;
+        return poses;
     };
-    if (const auto t = raised(m.waypoints.front())) {
-        out.waypoints.insert(out.waypoints.begin(), *t);
+    const std::vector<Eigen::Isometry3d> in = line(m.waypoints.front());
+    for (const Eigen::Isometry3d& v : in) { // highest first, down onto the first waypoint
+        out.waypoints.insert(out.waypoints.begin(), v);
         out.gripper.insert(out.gripper.begin(), m.gripper.front());
+        out.via.insert(out.via.begin(), false);
         ++out.commitAt;
     }
-    if (const auto t = m.returnHome ? raised(m.waypoints.back()) : std::nullopt) {
-        out.waypoints.push_back(*t);
-        out.gripper.push_back(m.gripper.back());
+    // The descent's poses but its top are passed through.
+    for (std::size_t i = 1; i < in.size(); ++i) {
+        out.via[i] = true;
+    }
+    if (m.returnHome) {
+        const std::vector<Eigen::Isometry3d> up = line(m.waypoints.back());
+        for (std::size_t i = 0; i < up.size(); ++i) {
+            out.waypoints.push_back(up[i]);
+            out.gripper.push_back(m.gripper.back());
+            out.via.push_back(i + 1 < up.size());
+        }
     }
     return out;
 }
@@ -710,6 +780,7 @@ std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned,
         previous = *q;
     }
     out.gripper = motion.gripper;
+    out.via = motion.via;
     // From the parked pose and back to it, through the ready pose above the table: a swing
     // straight from beside the base would sweep the arm through what stands at the table's
     // sides (the digital twin sees it).
@@ -717,6 +788,7 @@ std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned,
     if (fromPark) {
         out.configs.insert(out.configs.begin(), readyJoints());
         out.gripper.insert(out.gripper.begin(), state().gripper);
+        out.via.insert(out.via.begin(), false);
         ++out.commitAt;
     }
     if (motion.returnHome) {
@@ -724,6 +796,7 @@ std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned,
         out.gripper.push_back(out.gripper.empty() ? 0.0 : out.gripper.back());
         out.configs.push_back(homeJoints());
         out.gripper.push_back(out.gripper.back());
+        out.via.insert(out.via.end(), 2, false);
     }
     return out;
 }
@@ -790,8 +863,10 @@ PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void
             span = std::max(span, std::abs(to[j] - from[j]));
         }
         const bool gripperMoves = std::abs(gripper[seg] - gripperFrom) > 1e-9;
-        const double duration =
-            std::max(gripperMoves ? 0.4 : 0.2, span / std::max(m_options.jointSpeed, 1e-3));
+        // A pose passed through on a line takes no pause of its own.
+        const bool via = seg < planned->via.size() && planned->via[seg];
+        const double least = gripperMoves ? 0.4 : (via ? 0.0 : 0.2);
+        const double duration = std::max(least, span / std::max(m_options.jointSpeed, 1e-3));
         const int samples = std::max(2, static_cast<int>(std::ceil(duration * kSampleRate)));
         for (int k = 1; k <= samples; ++k) {
             if (m_stop.load()) {

@@ -92,6 +92,9 @@ private:
         /// above, straight up from the last, when they are approached top-down (a joint-space swing
         /// low across the table would sweep through what stands on it).
         bool transit = true;
+        /// Per waypoint (empty: none): a point passed through on the way, the arm not pausing
+        /// there (a straight descent from the transit height as a line of them).
+        std::vector<bool> via = {};
     };
     /// `motion` with its transit waypoints, where the arm reaches them.
     Motion withTransit(const Motion& motion) const;
@@ -101,6 +104,7 @@ private:
     struct Plan {
         std::vector<robot::JointVector> configs;
         std::vector<double> gripper;
+        std::vector<bool> via; ///< per configuration, as Motion::via
         std::size_t commitAt = 0;
     };
     std::optional<Plan> plan(const Motion& motion, std::string& error) const;
@@ -159,6 +163,7 @@ private:
     StateObserver m_observer;
     std::vector<TrajectoryPoint> m_trajectory;
     std::optional<Clearance> m_clearance; ///< what the step under way may touch
+    double m_transitHeight = 0.30;        ///< the step under way's (PrimitiveRequest::tallestTop)
 };
 
 } // namespace evlm::sim

@@ -452,15 +452,17 @@ ProgramBuilder UrRobot::newProgram(const std::string& kind) {
 }
 
 std::optional<Eigen::Isometry3d> UrRobot::transitAbove(const Eigen::Isometry3d& pose) const {
-    const double z = m_options.workspace.tableZ + m_options.transitHeight;
-    // Only a top-down pose: one from the front (a handle, a shelf) keeps its height.
-    if (pose.linear().col(2).z() > -0.9 || pose.translation().z() >= z - 0.02)
-        return std::nullopt;
-    Eigen::Isometry3d t = pose;
-    t.translation().z() = z;
-    if (poseProblem(t))
-        return std::nullopt;
-    return t;
+    // Only a top-down pose: one from the front (a handle, a shelf) keeps its height. Above the
+    // tallest thing the scene graph shows where that is in reach, else at the transit height.
+    for (const double z : {m_transitZ, m_options.workspace.tableZ + m_options.transitHeight}) {
+        if (pose.linear().col(2).z() > -0.9 || pose.translation().z() >= z - 0.02)
+            continue;
+        Eigen::Isometry3d t = pose;
+        t.translation().z() = z;
+        if (!poseProblem(t))
+            return t;
+    }
+    return std::nullopt;
 }
 
 void UrRobot::reachFirst(ProgramBuilder& program, const Eigen::Isometry3d& first) {
@@ -631,6 +633,8 @@ PrimitiveResult UrRobot::execute(const PrimitiveRequest& r) {
                           r.action.object.text() + "; it must be seen before the arm can reach it",
                       0);
     m_fromPark = m_options.park.has_value();
+    m_transitZ = std::max(m_options.workspace.tableZ + m_options.transitHeight,
+                          r.tallestTop.value_or(0.0) + m_options.aboveTallest);
     const int sent = m_programsSent.load();
     PrimitiveResult out = dispatch(r, what);
     m_fromPark = false;

@@ -59,6 +59,9 @@ struct UrRobotOptions {
     /// Above the table plane: a top-down primitive comes in and leaves at this height, so the
     /// swing between primitives clears what stands on the table (a dresser, a drawer pulled out).
     double transitHeight = 0.30;
+    /// ... or this far above the top of the tallest thing the scene graph shows, if higher
+    /// (PrimitiveRequest::tallestTop): the held object hangs below the TCP.
+    double aboveTallest = 0.06;
     double placeHeight = 0.04; ///< above the target's centre for ON, the clearance for IN
     double drawerTravel = 0.18;
     double pullSpeed = 0.08;
@@ -204,6 +207,7 @@ private:
     std::atomic<int> m_programsSent{0};
     bool m_fromPark = false; ///< the next program of this primitive starts at the ready pose
     robot::JointVector m_programStart{}; ///< where the program being built starts
+    double m_transitZ = 0.30;            ///< the primitive under way's transit height
     int m_nextJob = 100;
 
     mutable std::mutex m_mutex; // guards what follows

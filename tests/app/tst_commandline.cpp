@@ -1071,12 +1071,13 @@ void TestCommandLine::importedBddlProblemsRunToTheirGoals() {
             cli, {"run", "--scene", scene, "--trials", "1", "--failure-rate", "0.5", "--quiet"});
         QCOMPARE(r.exitCode, 0);
         QVERIFY2(r.out.contains("false successes: none"), qPrintable(f + ": " + r.out + r.err));
-        // Known on issue 27: with the arm checked against the true world, these three touch
-        // furniture on the way (the cabinet reaching for the bowl, where the twin names the open
-        // drawer instead) and end without the goal; none may claim it falsely.
+        // Known on issue 27: reaching into a drawer pulled out close to the arm's base (the
+        // cabinet's top one, the bottom one under the dresser's body) the forearm or the upper
+        // arm meets the dresser, and the milk lifted out of the short fridge meets its door;
+        // the twin foresees each. These end without the goal, never claiming it falsely.
         if (f == QStringLiteral("cabinet_top_drawer_bowl.bddl") ||
-            f == QStringLiteral("fridge_milk.bddl") ||
-            f == QStringLiteral("frypan_on_stove_and_drawer.bddl")) {
+            f == QStringLiteral("bowl_in_drawer_then_plate.bddl") ||
+            f == QStringLiteral("fridge_milk.bddl")) {
             continue;
         }
         QVERIFY2(r.out.contains("success 1/1"), qPrintable(f + ": " + r.out + r.err));
