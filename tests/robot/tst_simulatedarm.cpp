@@ -60,6 +60,8 @@ private slots:
     void anOpenContainerHoldsWhatSticksOutOfIt();
     void placesOnTopsAndAtSpots();
     void placesWhereItReachesOnAFarSurface();
+    void comesInAboveTheTallestThingTheGraphShows();
+    void whatIsPutAsideKeepsOutOfADrawersWay();
 };
 
 // IK reaches the grasp pose of every graspable object and the handle motion of every openable
@@ -536,6 +538,49 @@ void TestSimulatedArm::placesWhereItReachesOnAFarSurface() {
     QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
     QVERIFY(w.isOn("cup", "counter"));
     QVERIFY(a.canReach(a.graspPose("cup")));
+}
+
+void TestSimulatedArm::comesInAboveTheTallestThingTheGraphShows() {
+    // A top-down GRASP comes in and leaves at 30 cm; when the scene graph shows something
+    // taller on the table (a 36 cm cabinet), 6 cm above its top where the arm reaches that
+    // high: the swing clears it.
+    auto highest = [](const SimulatedArm& a) {
+        double z = -1.0;
+        for (const auto& p : a.lastTrajectory())
+            z = std::max(z, arm().tcpPose(p.joints).translation().z());
+        return z;
+    };
+    Scene plain = load("task2_bread_plate");
+    SimulatedArm a(plain.world, arm());
+    QVERIFY(a.execute(parseAction("GRASP eggplant")).outcome == PrimitiveOutcome::Succeeded);
+    QVERIFY2(std::abs(highest(a) - 0.30) < 0.02, std::to_string(highest(a)).c_str());
+    Scene tall = load("task2_bread_plate");
+    SimulatedArm b(tall.world, arm());
+    PrimitiveRequest r{parseAction("GRASP eggplant"), {}, {}, {}, {}};
+    r.tallestTop = 0.36;
+    QVERIFY(b.execute(r).outcome == PrimitiveOutcome::Succeeded);
+    QVERIFY2(std::abs(highest(b) - 0.42) < 0.02, std::to_string(highest(b)).c_str());
+}
+
+void TestSimulatedArm::whatIsPutAsideKeepsOutOfADrawersWay() {
+    // Task 5's cup stands before the dresser; put down on the table at no spot in particular it
+    // goes where neither drawer's opening (its travel, and the hand pulling it) sweeps.
+    Scene s = load("task5_fruit_drawer");
+    SimulatedArm a(s.world, arm());
+    QVERIFY(run(a, "GRASP cup").outcome == PrimitiveOutcome::Succeeded);
+    const auto r = run(a, "PLACE cup on table");
+    QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+    const Eigen::AlignedBox3d cup = s.world.box("cup");
+    for (const char* drawer : {"drawer_blue", "drawer_red"}) {
+        const Eigen::AlignedBox3d d = s.world.box(drawer);
+        const double travel = s.world.get(drawer).travel;
+        const bool inFront = cup.max().x() > d.min().x() - travel - 0.12 &&
+                             cup.min().x() < d.min().x() && cup.max().y() > d.min().y() &&
+                             cup.min().y() < d.max().y();
+        QVERIFY2(!inFront, drawer);
+    }
+    QVERIFY(run(a, "OPEN drawer_blue").outcome == PrimitiveOutcome::Succeeded);
+    QVERIFY(run(a, "OPEN drawer_red").outcome == PrimitiveOutcome::Succeeded);
 }
 
 #include "tst_simulatedarm.moc"
