@@ -211,9 +211,23 @@ CollisionScene CollisionScene::of(const World& w, const std::vector<DoorPanel>& 
     scene.held = w.held();
     if (!scene.held.empty() && w.find(scene.held)) {
         scene.heldSize = w.get(scene.held).size;
+        scene.heldOffset = w.get(scene.held).placement.offset;
     }
+    // What the held object carries (the lemon in the bowl) moves with it: no obstacle either.
+    auto carried = [&](const Object& o) {
+        const Object* at = &o;
+        for (int depth = 0; depth < 8 && at; ++depth) {
+            if (at->id == scene.held) {
+                return true;
+            }
+            const bool resting = at->placement.kind == Placement::Kind::On ||
+                                 at->placement.kind == Placement::Kind::In;
+            at = resting ? w.find(at->placement.parent) : nullptr;
+        }
+        return false;
+    };
     for (const Object& o : w.objects()) {
-        if (o.id != scene.held) {
+        if (scene.held.empty() || !carried(o)) {
             scene.obstacles.push_back({o.id, o.id, shrunk(w.box(o.id)), true});
         }
     }
@@ -277,8 +291,9 @@ std::vector<Contact> contactsAt(const std::array<Eigen::Isometry3d, 8>& poses,
     }
     std::optional<Eigen::AlignedBox3d> heldBox;
     if (!scene.held.empty() && scene.heldSize.norm() > 0 && !clearance.heldIsSoft) {
-        const Eigen::Vector3d tcp = poses[7].translation();
-        heldBox = shrunk(Eigen::AlignedBox3d(tcp - scene.heldSize / 2, tcp + scene.heldSize / 2));
+        const Eigen::Vector3d at =
+            poses[7].translation() + Eigen::Vector3d(scene.heldOffset.x(), scene.heldOffset.y(), 0);
+        heldBox = shrunk(Eigen::AlignedBox3d(at - scene.heldSize / 2, at + scene.heldSize / 2));
         reach.extend(*heldBox);
     }
     for (const CollisionScene::Obstacle& o : scene.obstacles) {

@@ -71,6 +71,7 @@ struct CollisionScene {
     std::vector<Obstacle> obstacles;
     std::string held;
     Eigen::Vector3d heldSize{0, 0, 0};
+    Eigen::Vector2d heldOffset{0, 0}; ///< its centre off the TCP (held at its rim)
 
     static CollisionScene of(const World& world, const std::vector<DoorPanel>& panels);
 };

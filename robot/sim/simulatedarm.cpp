@@ -21,6 +21,8 @@ constexpr double kSampleRate = 50.0;
 /// hangs below the TCP, and a joint swing dips between its ends).
 constexpr double kTransitHeight = 0.30;
 constexpr double kAboveTallest = 0.06;
+/// How far from the load on what it takes the gripper's body keeps (m): its radius and more.
+constexpr double kLoadClearance = 0.045;
 /// How far apart the poses of a straight descent from the transit height lie (m).
 constexpr double kViaSpacing = 0.05;
 /// Samples per segment when a motion is checked for a clear way before it starts.
@@ -195,7 +197,34 @@ Eigen::Isometry3d SimulatedArm::graspPose(std::string_view id) const {
     if (underRoof(id)) {
         return fromFront({b.min().x() + std::min(0.03, b.sizes().x() / 2), c.y(), c.z()});
     }
-    return topDown({c.x(), c.y(), b.max().z() - std::min(0.02, b.sizes().z() / 2)});
+    // Whatever stands on it or lies in it, the fingers take it where they clear that load: its
+    // middle when free, else the point of its rim farthest from the load (a bowl with a lemon in
+    // it, a board carrying bottles).
+    Eigen::Vector2d at = c.head<2>();
+    const std::vector<std::string> load = m_world.childrenOf(id);
+    if (!load.empty()) {
+        auto clearance = [&](const Eigen::Vector2d& p) {
+            double least = 1e9;
+            for (const std::string& l : load) {
+                const Eigen::AlignedBox3d lb = m_world.box(l);
+                const Eigen::AlignedBox2d flat(lb.min().head<2>(), lb.max().head<2>());
+                least = std::min(least, flat.exteriorDistance(p));
+            }
+            return least;
+        };
+        const double inset = std::min(0.01, b.sizes().head<2>().minCoeff() / 2); // the rim
+        const Eigen::Vector2d half = b.sizes().head<2>() / 2 - Eigen::Vector2d::Constant(inset);
+        double best = clearance(at);
+        for (const Eigen::Vector2d& d : {Eigen::Vector2d(-1, 0), Eigen::Vector2d(1, 0),
+                                         Eigen::Vector2d(0, -1), Eigen::Vector2d(0, 1)}) {
+            const Eigen::Vector2d p = c.head<2>() + d.cwiseProduct(half);
+            if (best < kLoadClearance && clearance(p) > best) {
+                best = clearance(p);
+                at = p;
+            }
+        }
+    }
+    return topDown({at.x(), at.y(), b.max().z() - std::min(0.02, b.sizes().z() / 2)});
 }
 
 bool SimulatedArm::canReach(const Eigen::Isometry3d& tcp) const {
@@ -401,6 +430,9 @@ PrimitiveResult SimulatedArm::grasp(const std::string& id) {
         if (!slip) {
             m_graspedAt = m_world.box(taken).center().head<2>();
             m_world.pickUp(taken);
+            if (taken == id) { // held where the fingers closed on it: at its rim, off-centre
+                m_world.find(taken)->placement.offset = m_graspedAt - pose.translation().head<2>();
+            }
         }
     });
     if (r.outcome == PrimitiveOutcome::Succeeded && slip) {
@@ -530,8 +562,13 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
     const Eigen::Vector3d c = region.center();
     const double bottom = in ? region.min().z() : region.max().z();
     const bool roof = in && t.isOpenable() && t.mechanism != Mechanism::Drawer;
+    // The TCP holds it where it was taken: at its centre, or off it at its rim.
+    const Eigen::Vector2d held = o.placement.kind == Placement::Kind::Held
+                                     ? o.placement.offset
+                                     : Eigen::Vector2d::Zero().eval();
     auto poseAt = [&](const Eigen::Vector2d& s) {
-        const Eigen::Vector3d centre(c.x() + s.x(), c.y() + s.y(), bottom + o.size.z() / 2);
+        const Eigen::Vector3d centre(c.x() + s.x() - held.x(), c.y() + s.y() - held.y(),
+                                     bottom + o.size.z() / 2);
         return roof ? fromFront(centre) : topDown(centre);
     };
     auto motionAt = [&](const Eigen::Vector2d& s) {

@@ -112,8 +112,8 @@ Eigen::Vector3d World::bottomCentre(const Object& o, int depth) const {
         }
         return c;
     }
-    case Placement::Kind::Held:
-        return m_tcp - Eigen::Vector3d(0, 0, o.size.z() / 2);
+    case Placement::Kind::Held: // the offset: where the fingers hold it, off its centre
+        return m_tcp + Eigen::Vector3d(p.offset.x(), p.offset.y(), -o.size.z() / 2);
     case Placement::Kind::On: {
         const Object& parent = get(p.parent);
         const Eigen::AlignedBox3d base = boxAt(parent, bottomCentre(parent, depth + 1));

@@ -62,6 +62,7 @@ private slots:
     void placesWhereItReachesOnAFarSurface();
     void comesInAboveTheTallestThingTheGraphShows();
     void whatIsPutAsideKeepsOutOfADrawersWay();
+    void aLoadedBowlIsTakenByItsRimAndCarriesItsLoad();
 };
 
 // IK reaches the grasp pose of every graspable object and the handle motion of every openable
@@ -581,6 +582,22 @@ void TestSimulatedArm::whatIsPutAsideKeepsOutOfADrawersWay() {
     }
     QVERIFY(run(a, "OPEN drawer_blue").outcome == PrimitiveOutcome::Succeeded);
     QVERIFY(run(a, "OPEN drawer_red").outcome == PrimitiveOutcome::Succeeded);
+}
+
+void TestSimulatedArm::aLoadedBowlIsTakenByItsRimAndCarriesItsLoad() {
+    // The lemon put in the bowl stands where the fingers would close at the bowl's middle: they
+    // take it by the rim farthest from the lemon, and the lemon rides along, touching nothing.
+    Scene s = load("s14_region_on_bowl");
+    SimulatedArm a(s.world, arm());
+    for (const char* step :
+         {"GRASP lemon", "PLACE lemon on bowl", "GRASP bowl", "PLACE bowl on table at the right"}) {
+        const PrimitiveResult r = run(a, step);
+        QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded && !r.stoppedAt,
+                 (std::string(step) + ": " + r.message).c_str());
+    }
+    QVERIFY(s.world.isOn("lemon", "bowl"));
+    QVERIFY(s.world.isOn("bowl", "table"));
+    QVERIFY(s.world.box("bowl").center().y() < 0.0); // the right of the table
 }
 
 #include "tst_simulatedarm.moc"
