@@ -3,6 +3,8 @@
 #include "engine/logging.h"
 #include "engine/twin.h"
 
+#include <iterator>
+
 namespace evlm {
 
 std::string subjectOf(const Action& step) {
@@ -33,8 +35,10 @@ std::string Obstacles::at(DigitalTwin* twin, const SceneGraph& graph,
 }
 
 namespace {
-/// m: an obstacle moved this far is out of the way it was in.
+/// m: what blocked was moved this far is elsewhere.
 constexpr double kMovedAway = 0.03;
+/// m: an obstacle this far from where the arm met it is out of the way (a push moves it less).
+constexpr double kObstacleAway = 0.08;
 } // namespace
 
 bool Obstacles::remember(const std::string& subject, const std::string& obstacle,
@@ -58,22 +62,29 @@ bool Obstacles::remember(const std::string& subject, const std::string& obstacle
 
 bool Obstacles::stillInTheWay(const std::string& subject, const InTheWay& w,
                               const SceneGraph& graph) const {
-    const auto near = [](const std::optional<Position3>& a, const std::optional<Position3>& b) {
+    const auto near = [](const std::optional<Position3>& a, const std::optional<Position3>& b,
+                         double within) {
         if (!a || !b) {
             return true;
         }
         const double dx = a->x - b->x, dy = a->y - b->y, dz = a->z - b->z;
-        return dx * dx + dy * dy + dz * dz < kMovedAway * kMovedAway;
+        return dx * dx + dy * dy + dz * dz < within * within;
     };
     const SceneNode* n = graph.node(w.obstacle);
     const SceneNode* s = graph.node(subject);
-    if (!n || !s || !near(s->position, w.subjectAt)) {
+    if (!n || !s || !near(s->position, w.subjectAt, kMovedAway)) {
         return false;
     }
     if (w.state == PartState::Open) {
         return true; // in the way whenever it is open again, until what it blocked has moved
     }
-    return near(n->position, w.position);
+    return near(n->position, w.position, kObstacleAway);
+}
+
+void Obstacles::taken(const std::string& obstacle) {
+    for (auto it = m_blocked.begin(); it != m_blocked.end();) {
+        it = it->second.obstacle == obstacle ? m_blocked.erase(it) : std::next(it);
+    }
 }
 
 void Obstacles::annotate(SceneGraph& graph) const {

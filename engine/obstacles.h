@@ -37,12 +37,15 @@ public:
     bool remember(const std::string& subject, const std::string& obstacle, const SceneGraph& graph);
     /// A step about `subject` ran: nothing blocks it any more.
     void cleared(const std::string& subject) { m_blocked.erase(subject); }
+    /// The plan took `obstacle` (a GRASP of it succeeded): it is out of the way it was in.
+    void taken(const std::string& obstacle);
     bool empty() const { return m_blocked.empty(); }
 
     /// Sets the "blocked_by" attribute of each blocked node of `graph` whose obstacle may still
     /// be in the way: the node within 3 cm of where it was, and the obstacle a part that was
     /// open (in the way whenever it is open: the planner closes it first, or takes what it
-    /// blocked out while it is shut) or anything else within 3 cm of where it stood.
+    /// blocked out while it is shut) or anything else the plan has not taken since, within
+    /// 8 cm of where it stood (the arm pushes what it meets a few centimetres on).
     void annotate(SceneGraph& graph) const;
 
 private:

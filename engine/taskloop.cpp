@@ -682,6 +682,7 @@ std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
     if (step.result.outcome == PrimitiveOutcome::Succeeded) {
         run.obstacles.cleared(subjectOf(step.step));
         if (step.step.primitive == Primitive::Grasp) {
+            run.obstacles.taken(step.step.object.id); // the plan moves it out of the way
             run.held = step.step.object.id;
         } else if (step.step.primitive == Primitive::Place) {
             run.held.clear();
