@@ -39,6 +39,8 @@ namespace {
 constexpr double kMovedAway = 0.03;
 /// m: an obstacle this far from where the arm met it is out of the way (a push moves it less).
 constexpr double kObstacleAway = 0.08;
+/// m: what moved less than this since the arm met it was not pushed.
+constexpr double kPushed = 0.01;
 } // namespace
 
 bool Obstacles::remember(const std::string& subject, const std::string& obstacle,
@@ -72,6 +74,11 @@ bool Obstacles::stillInTheWay(const std::string& subject, const InTheWay& w,
     };
     const SceneNode* n = graph.node(w.obstacle);
     const SceneNode* s = graph.node(subject);
+    if (w.obstacle == subject) {
+        // The arm met what it reached for with a link that may not touch it (a tall box close
+        // to the base): pushed on, it may be reached now; unmoved, the way is as it was.
+        return s && near(s->position, w.subjectAt, kPushed);
+    }
     if (!n || !s || !near(s->position, w.subjectAt, kMovedAway)) {
         return false;
     }

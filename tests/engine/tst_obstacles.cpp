@@ -45,6 +45,7 @@ private slots:
     void whatThePlanTookIsOutOfTheWay();
     void whatStandsFarOffNowIsOutOfTheWay();
     void anOpenDrawerIsInTheWayWhileOpen();
+    void whatWasReachedForAndPushedMayBeReachedAgain();
 };
 
 void TestObstacles::aPushedBottleIsStillInTheWay() {
@@ -75,6 +76,15 @@ void TestObstacles::anOpenDrawerIsInTheWayWhileOpen() {
     QCOMPARE(blockedBy(o, scene(0.38, PartState::Open), "fridge"), std::string("drawer"));
     o.cleared("fridge"); // the step on the fridge ran
     QCOMPARE(blockedBy(o, scene(0.38, PartState::Open), "fridge"), std::string());
+}
+
+void TestObstacles::whatWasReachedForAndPushedMayBeReachedAgain() {
+    // The upper arm met the mustard it reached for and pushed it 3 cm: another try may reach
+    // it; unmoved, the arm is not sent the same way again.
+    Obstacles o;
+    QVERIFY(o.remember("mustard", "mustard", scene(0.38)));
+    QVERIFY(o.remember("mustard", "mustard", scene(0.41)));
+    QVERIFY(!o.remember("mustard", "mustard", scene(0.41)));
 }
 
 QTEST_GUILESS_MAIN(TestObstacles)
