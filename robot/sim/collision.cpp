@@ -108,9 +108,7 @@ void addClosedParts(const World& w, std::set<std::string>& out) {
 std::vector<DoorPanel> panelsOf(const World& world) {
     std::vector<DoorPanel> out;
     for (const Object& o : world.objects()) {
-        const bool door =
-            o.mechanism == Mechanism::DoorHingeLeft || o.mechanism == Mechanism::DoorHingeRight;
-        if (!door || !o.open || o.openFraction < 0.99) {
+        if (!o.isDoor() || !o.open || o.openFraction < 0.99) {
             continue;
         }
         // Swung open a quarter turn: the panel stands at the hinge, as deep as the door is wide.

@@ -35,8 +35,7 @@ bool inAnOpeningsWay(const World& w, std::string_view except, const Eigen::Vecto
                      const Eigen::Vector3d& size) {
     const Eigen::Vector2d half = size.head<2>() / 2;
     for (const Object& o : w.objects()) {
-        const bool door =
-            o.mechanism == Mechanism::DoorHingeLeft || o.mechanism == Mechanism::DoorHingeRight;
+        const bool door = o.isDoor();
         if (o.id == except || (!door && o.travel <= 0)) {
             continue;
         }
@@ -588,29 +587,26 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
     auto clearOfOpenings = [&](const Eigen::Vector2d& s) {
         return in || !inAnOpeningsWay(m_world, target, c.head<2>() + s, o.size);
     };
-    for (const bool keepOut : {true, false}) {
-        if (aim || (reachable(*spot) && (!keepOut || clearOfOpenings(*spot)))) {
-            break;
-        }
+    // Nearer the robot and to either side of the middle: the first free place that will do.
+    auto nearer = [&](bool keepOut) -> std::optional<Eigen::Vector2d> {
         const Eigen::Vector2d toRobot = -c.head<2>().normalized();
         const Eigen::Vector2d across(-toRobot.y(), toRobot.x());
-        bool found = false;
         for (double r : {0.1, 0.2, 0.3}) {
             for (double side : {0.0, 0.15, -0.15, 0.3, -0.3}) {
                 const auto other =
                     m_world.freeSpot(id, kind, target, r * toRobot + side * across, true);
                 if (other && (!keepOut || clearOfOpenings(*other)) && reachable(*other)) {
-                    spot = other;
-                    found = true;
-                    break;
+                    return other;
                 }
             }
-            if (found) {
-                break;
-            }
         }
-        if (found) {
-            break;
+        return std::nullopt;
+    };
+    if (!aim && !(reachable(*spot) && clearOfOpenings(*spot))) {
+        if (const auto other = nearer(true)) {
+            spot = other;
+        } else if (!reachable(*spot)) {
+            spot = nearer(false).value_or(*spot);
         }
     }
     const Eigen::Isometry3d pose = poseAt(*spot);

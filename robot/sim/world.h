@@ -49,6 +49,9 @@ struct Object {
     double wall = 0.01;        ///< container wall thickness (m)
 
     bool isOpenable() const { return mechanism != Mechanism::None; }
+    bool isDoor() const {
+        return mechanism == Mechanism::DoorHingeLeft || mechanism == Mechanism::DoorHingeRight;
+    }
 };
 
 class World : public GoalState {
