@@ -208,7 +208,7 @@ CollisionScene CollisionScene::of(const World& w, const std::vector<DoorPanel>& 
     CollisionScene scene;
     scene.held = w.held();
     if (!scene.held.empty() && w.find(scene.held)) {
-        scene.heldSize = w.get(scene.held).size;
+        scene.heldSize = w.get(scene.held).extents();
         scene.heldOffset = w.get(scene.held).placement.offset;
     }
     // What the held object carries (the lemon in the bowl) moves with it: no obstacle either.

@@ -167,7 +167,12 @@ std::vector<Part> partsOf(const World& world, const Object& o) {
         addShell(parts, b, o.wall, false, true);
         return parts;
     }
-    parts.push_back({o.shape, b.center(), b.sizes()});
+    // A lying or turned object: its own shape along its own axes (a bottle on its side).
+    if (o.lying() || o.yaw != 0.0) {
+        parts.push_back({o.shape, b.center(), o.size, o.rotation()});
+    } else {
+        parts.push_back({o.shape, b.center(), b.sizes()});
+    }
     // A draped cover is drawn as a box around what it covers: it hides it completely.
     if (o.placement.kind == Placement::Kind::On && kb.isA(o.category, "cover") &&
         !world.is(o.placement.parent, "surface")) {

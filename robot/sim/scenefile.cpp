@@ -57,9 +57,34 @@ Eigen::Vector3d readVector3(const JsonReader& in, const char* what) {
     return {in.element(0).number(), in.element(1).number(), in.element(2).number()};
 }
 
+/// "pose": "upright" or "lying", "yaw": degrees about the vertical. Furniture stands as placed,
+/// facing the robot; what rests on or in something, or is held, may lie and turn.
+void readPose(const JsonReader& in, Object& o) {
+    const std::string pose = in.optionalString("pose");
+    if (pose == "lying") {
+        o.pose = Pose::Lying;
+    } else if (!pose.empty() && pose != "upright") {
+        in.failAt("pose", "unknown pose \"" + pose + "\"; use upright or lying");
+    }
+    if (auto yaw = in.optionalField("yaw")) {
+        const double degrees = yaw->number();
+        if (!std::isfinite(degrees) || std::abs(degrees) > 360) {
+            yaw->fail("a turn in degrees about the vertical, from -360 to 360");
+        }
+        o.yaw = degrees * M_PI / 180.0;
+    }
+    const bool turned = o.lying() || o.yaw != 0.0;
+    if (turned && (o.placement.kind == Placement::Kind::Fixed || o.isOpenable())) {
+        in.failAt(o.lying() ? "pose" : "yaw",
+                  o.id + " is furniture (fixed or opening): it stands as placed, facing the "
+                         "robot; only what rests on or in something, or is held, lies or turns");
+    }
+}
+
 Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
     in.expectObject({"id", "category", "color", "rgb", "shape", "size", "position", "on", "in",
-                     "at", "held", "state", "mechanism", "travel", "part_of", "wall"});
+                     "at", "held", "state", "mechanism", "travel", "part_of", "wall", "pose",
+                     "yaw"});
     Object o;
     const JsonReader id = in.field("id");
     o.id = id.string();
@@ -219,6 +244,7 @@ Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
             wall->fail("a wall is thinner than half the object");
         }
     }
+    readPose(in, o);
     return o;
 }
 
@@ -264,6 +290,12 @@ json sceneObjectJson(const Object& o) {
     }
     if (std::abs(o.wall - 0.01) > 1e-9) {
         j["wall"] = round(o.wall);
+    }
+    if (o.lying()) {
+        j["pose"] = std::string(nameOf(o.pose));
+    }
+    if (o.yaw != 0.0) {
+        j["yaw"] = std::round(o.yaw * 180.0 / M_PI * 100.0) / 100.0;
     }
     return j;
 }

@@ -150,13 +150,13 @@ bool SimulatedArm::mishap(double probability) {
     return u(m_mishapRng) < probability;
 }
 
-Eigen::Isometry3d SimulatedArm::topDown(const Eigen::Vector3d& point) const {
+Eigen::Isometry3d SimulatedArm::topDown(const Eigen::Vector3d& point, double turn) const {
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
     Eigen::Matrix3d r;
     r.col(0) = Eigen::Vector3d(1, 0, 0);
     r.col(1) = Eigen::Vector3d(0, -1, 0);
     r.col(2) = Eigen::Vector3d(0, 0, -1);
-    t.linear() = r;
+    t.linear() = turn == 0.0 ? r : Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()) * r;
     t.translation() = point;
     return t;
 }
@@ -223,7 +223,43 @@ Eigen::Isometry3d SimulatedArm::graspPose(std::string_view id) const {
             }
         }
     }
-    return topDown({at.x(), at.y(), b.max().z() - std::min(0.02, b.sizes().z() / 2)});
+    return topDown({at.x(), at.y(), b.max().z() - std::min(0.02, b.sizes().z() / 2)},
+                   wristTurn(m_world.get(id)));
+}
+
+double SimulatedArm::wristTurn(const Object& o) {
+    // The fingers close along the tool's y: across the base's y untouched, across a lying
+    // object's length turned by its yaw; half a turn more closes the same way.
+    if (!o.lying()) {
+        return 0.0;
+    }
+    double turn = std::remainder(o.yaw, std::numbers::pi);
+    if (turn <= -std::numbers::pi / 2 + 1e-9) {
+        turn += std::numbers::pi;
+    }
+    return turn;
+}
+
+std::optional<Eigen::Vector2d> SimulatedArm::laidDownSpot(const std::string& id,
+                                                          Placement::Kind kind,
+                                                          const std::string& target,
+                                                          const Eigen::Vector2d& prefer,
+                                                          bool avoidLanes) {
+    // Turned in the hand and laid on its side, its length along the target's depth or its
+    // width: a wine bottle in a rack's slot, a bottle in a low drawer.
+    Object& o = *m_world.find(id);
+    const Pose pose = o.pose;
+    const double yaw = o.yaw;
+    for (double turn : {0.0, std::numbers::pi / 2}) {
+        o.pose = Pose::Lying;
+        o.yaw = turn;
+        if (auto spot = m_world.freeSpot(id, kind, target, prefer, avoidLanes)) {
+            return spot;
+        }
+    }
+    o.pose = pose;
+    o.yaw = yaw;
+    return std::nullopt;
 }
 
 bool SimulatedArm::canReach(const Eigen::Isometry3d& tcp) const {
@@ -465,7 +501,7 @@ PrimitiveResult SimulatedArm::dropOnTheWay(const std::string& id, const std::str
     const Eigen::Vector2d where = goal - shortBy * way.normalized();
     Eigen::Isometry3d at = approach;
     at.translation().head<2>() = where;
-    const double bottom = at.translation().z() - m_world.get(id).size.z() / 2;
+    const double bottom = at.translation().z() - m_world.get(id).extents().z() / 2;
     Landing landing;
     Motion m{{at, at}, {1.0, 0.0}, 1};
     PrimitiveResult r = run(m, [&] { landing = drop(m_world, id, where, bottom); });
@@ -544,6 +580,7 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
         return failed(target + " is inside the closed " + *closed);
     }
     const auto kind = in ? Placement::Kind::In : Placement::Kind::On;
+    const bool roof = in && t.isOpenable() && t.mechanism != Mechanism::Drawer;
     // Aimed at a spot (left of the plate): the free place nearest it, the lanes before and
     // behind other objects allowed (in front of the bowl may be what was asked).
     Eigen::Vector2d prefer(0, 0);
@@ -552,6 +589,11 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
         prefer = Eigen::Vector2d(aim->x - c.x(), aim->y - c.y());
     }
     auto spot = m_world.freeSpot(id, kind, target, prefer, !aim);
+    const Pose heldPose = m_world.get(id).pose;
+    const double heldYaw = m_world.get(id).yaw;
+    if (!spot && in && !roof) {
+        spot = laidDownSpot(id, kind, target, prefer, !aim);
+    }
     if (!spot) {
         return failed("no room for " + id + (in ? " in " : " on ") + target);
     }
@@ -560,15 +602,14 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
     Eigen::AlignedBox3d region = in ? m_world.interior(target) : m_world.box(target);
     const Eigen::Vector3d c = region.center();
     const double bottom = in ? region.min().z() : region.max().z();
-    const bool roof = in && t.isOpenable() && t.mechanism != Mechanism::Drawer;
     // The TCP holds it where it was taken: at its centre, or off it at its rim.
     const Eigen::Vector2d held = o.placement.kind == Placement::Kind::Held
                                      ? o.placement.offset
                                      : Eigen::Vector2d::Zero().eval();
     auto poseAt = [&](const Eigen::Vector2d& s) {
         const Eigen::Vector3d centre(c.x() + s.x() - held.x(), c.y() + s.y() - held.y(),
-                                     bottom + o.size.z() / 2);
-        return roof ? fromFront(centre) : topDown(centre);
+                                     bottom + o.extents().z() / 2);
+        return roof ? fromFront(centre) : topDown(centre, wristTurn(o));
     };
     auto motionAt = [&](const Eigen::Vector2d& s) {
         const Eigen::Isometry3d p = poseAt(s);
@@ -585,7 +626,7 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
     // opening, nearer the robot when the middle's nearest free place is at the far edge of a
     // crowded table or beside a dresser the wrist would hit; failing that, one it reaches.
     auto clearOfOpenings = [&](const Eigen::Vector2d& s) {
-        return in || !inAnOpeningsWay(m_world, target, c.head<2>() + s, o.size);
+        return in || !inAnOpeningsWay(m_world, target, c.head<2>() + s, o.extents());
     };
     // Nearer the robot and to either side of the middle: the first free place that will do.
     auto nearer = [&](bool keepOut) -> std::optional<Eigen::Vector2d> {
@@ -624,8 +665,15 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
             m_world.putDown(id, kind, target, *spot);
         }
     });
+    if (r.outcome != PrimitiveOutcome::Succeeded && m_world.held() == id) {
+        m_world.find(id)->pose = heldPose; // stopped or out of reach: held as it was
+        m_world.find(id)->yaw = heldYaw;
+    }
     if (r.outcome == PrimitiveOutcome::Succeeded) {
         r.message = id + (in ? " is in " : " is on ") + target;
+        if (heldPose == Pose::Upright && m_world.get(id).lying()) {
+            r.message += ", laid on its side (it does not fit standing)";
+        }
         if (off) {
             inject(r, FailureKind::PlaceOffset, offBy);
         }

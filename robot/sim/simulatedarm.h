@@ -145,7 +145,16 @@ private:
                                    const robot::JointVector& at, double t);
     /// Sleeps until `t` seconds (scaled) after `started`, in slices a stop cuts short.
     void pace(std::chrono::steady_clock::time_point started, double t) const;
-    Eigen::Isometry3d topDown(const Eigen::Vector3d& point) const;
+    /// The tool pointing down at `point`, turned `turn` radians about the vertical.
+    Eigen::Isometry3d topDown(const Eigen::Vector3d& point, double turn = 0.0) const;
+    /// How far the wrist turns for the fingers to close across `o`: across a lying object's
+    /// length, within a quarter turn either way.
+    static double wristTurn(const Object& o);
+    /// A spot for the held `id` laid on its side where it does not fit as held; the object is
+    /// turned in the hand when one is found, left as it was otherwise.
+    std::optional<Eigen::Vector2d> laidDownSpot(const std::string& id, Placement::Kind kind,
+                                                const std::string& target,
+                                                const Eigen::Vector2d& prefer, bool avoidLanes);
     Eigen::Isometry3d fromFront(const Eigen::Vector3d& point) const;
     bool underRoof(std::string_view id) const;
     void publish(const robot::JointVector& q, double gripper);

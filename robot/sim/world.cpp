@@ -45,6 +45,10 @@ std::string_view nameOf(Shape shape) {
     return "box";
 }
 
+std::string_view nameOf(Pose pose) {
+    return pose == Pose::Lying ? "lying" : "upright";
+}
+
 std::string_view nameOf(Mechanism mechanism) {
     switch (mechanism) {
     case Mechanism::None:
@@ -94,9 +98,37 @@ bool World::is(std::string_view id, std::string_view kind) const {
     return o && m_kb->isA(o->category, kind);
 }
 
+Eigen::Matrix3d Object::rotation() const {
+    Eigen::Matrix3d lay = Eigen::Matrix3d::Identity();
+    if (lying()) {
+        // Its own z along the table's x; the smaller of its own x and y up.
+        if (size.x() <= size.y()) {
+            lay.col(0) = Eigen::Vector3d(0, 0, -1);
+            lay.col(1) = Eigen::Vector3d(0, 1, 0);
+        } else {
+            lay.col(0) = Eigen::Vector3d(0, 1, 0);
+            lay.col(1) = Eigen::Vector3d(0, 0, 1);
+        }
+        lay.col(2) = Eigen::Vector3d(1, 0, 0);
+    }
+    if (yaw == 0.0) {
+        return lay;
+    }
+    return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * lay;
+}
+
+Eigen::Vector3d Object::extents() const {
+    // Upright, a cylinder or a sphere turned about its axis fills what it did.
+    if (!lying() && (yaw == 0.0 || shape != Shape::Box)) {
+        return size;
+    }
+    return rotation().cwiseAbs() * size;
+}
+
 Eigen::AlignedBox3d World::boxAt(const Object& o, const Eigen::Vector3d& c) const {
-    const Eigen::Vector3d half(o.size.x() / 2, o.size.y() / 2, 0);
-    return {c - half, c + half + Eigen::Vector3d(0, 0, o.size.z())};
+    const Eigen::Vector3d e = o.extents();
+    const Eigen::Vector3d half(e.x() / 2, e.y() / 2, 0);
+    return {c - half, c + half + Eigen::Vector3d(0, 0, e.z())};
 }
 
 Eigen::Vector3d World::bottomCentre(const Object& o, int depth) const {
@@ -113,7 +145,7 @@ Eigen::Vector3d World::bottomCentre(const Object& o, int depth) const {
         return c;
     }
     case Placement::Kind::Held: // the offset: where the fingers hold it, off its centre
-        return m_tcp + Eigen::Vector3d(p.offset.x(), p.offset.y(), -o.size.z() / 2);
+        return m_tcp + Eigen::Vector3d(p.offset.x(), p.offset.y(), -o.extents().z() / 2);
     case Placement::Kind::On: {
         const Object& parent = get(p.parent);
         const Eigen::AlignedBox3d base = boxAt(parent, bottomCentre(parent, depth + 1));
@@ -337,7 +369,7 @@ std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::K
     Eigen::AlignedBox3d region;
     if (kind == Placement::Kind::In) {
         region = interior(parent);
-        if (limitsHeight(parent) && o.size.z() > region.sizes().z() + kEpsilon) {
+        if (limitsHeight(parent) && o.extents().z() > region.sizes().z() + kEpsilon) {
             return std::nullopt;
         }
     } else {
@@ -345,8 +377,9 @@ std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::K
         region.min().z() = region.max().z();
     }
     const Eigen::Vector3d centre = region.center();
-    const double halfX = (region.sizes().x() - o.size.x()) / 2;
-    const double halfY = (region.sizes().y() - o.size.y()) / 2;
+    const Eigen::Vector3d extent = o.extents();
+    const double halfX = (region.sizes().x() - extent.x()) / 2;
+    const double halfY = (region.sizes().y() - extent.y()) / 2;
     if (halfX < -kEpsilon || halfY < -kEpsilon) {
         return std::nullopt;
     }
@@ -455,14 +488,15 @@ std::vector<std::string> World::problems() const {
             b.min().y() < region.min().y() - kEpsilon ||
             b.max().y() > region.max().y() + kEpsilon) {
             out.push_back(o.id + " does not fit " + relation + " " + p.parent + ": its footprint " +
-                          metres(o.size.x()) + " x " + metres(o.size.y()) + " at offset [" +
+                          metres(b.sizes().x()) + " x " + metres(b.sizes().y()) + " at offset [" +
                           metres(p.offset.x()) + ", " + metres(p.offset.y()) +
                           "] reaches past the edge");
         }
         if (p.kind == Placement::Kind::In && limitsHeight(p.parent) &&
             b.max().z() > region.max().z() + kEpsilon) {
-            out.push_back(o.id + " does not fit in " + p.parent + ": it is " + metres(o.size.z()) +
-                          " tall and the inside is " + metres(region.sizes().z()) + " high");
+            out.push_back(o.id + " does not fit in " + p.parent + ": it is " +
+                          metres(b.sizes().z()) + " tall " + (o.lying() ? "lying" : "upright") +
+                          " and the inside is " + metres(region.sizes().z()) + " high");
         }
     }
     for (std::size_t i = 0; i < m_objects.size(); ++i) {

@@ -25,6 +25,10 @@ enum class Shape { Box, Cylinder, Sphere };
 /// vertical hinge on its left (+y) or right (-y) edge.
 enum class Mechanism { None, Drawer, DoorHingeLeft, DoorHingeRight };
 
+/// How an object rests: as modelled, its own z axis up, or lying on a side, its own z axis
+/// along the table (a bottle in a rack, one knocked over, a book laid flat).
+enum class Pose { Upright, Lying };
+
 struct Placement {
     enum class Kind { Fixed, On, In, Held };
     Kind kind = Kind::Fixed;
@@ -47,7 +51,18 @@ struct Object {
     double travel = 0.0;       ///< drawer: how far it slides out (m)
     std::string partOf;        ///< a drawer's dresser
     double wall = 0.01;        ///< container wall thickness (m)
+    Pose pose = Pose::Upright;
+    /// Radians about the vertical from the base's +x: where a lying object's own z axis points
+    /// (its length), how far an upright one is turned.
+    double yaw = 0.0;
 
+    bool lying() const { return pose == Pose::Lying; }
+    /// The object's own axes in the base frame. Lying, it rests on its broader side: the
+    /// smaller of its own x and y extents is up.
+    Eigen::Matrix3d rotation() const;
+    /// The axis-aligned extents of the box it fills, along the base's x, y and z: `size` for
+    /// an upright object that is not turned.
+    Eigen::Vector3d extents() const;
     bool isOpenable() const { return mechanism != Mechanism::None; }
     bool isDoor() const {
         return mechanism == Mechanism::DoorHingeLeft || mechanism == Mechanism::DoorHingeRight;
@@ -157,5 +172,6 @@ private:
 
 std::string_view nameOf(Shape shape);
 std::string_view nameOf(Mechanism mechanism);
+std::string_view nameOf(Pose pose); ///< "upright", "lying"
 
 } // namespace evlm::sim

@@ -50,6 +50,7 @@ private slots:
     void paperEndStates();
     void supportAndContainmentFollowMoves();
     void freeSpotRespectsRoom();
+    void aLyingObjectFillsItsLengthAlongTheTable();
     void descriptionsInGoalsAreJudgedAsTheyWereAtTheStart();
     void badScenes_data();
     void badScenes();
@@ -172,6 +173,42 @@ void TestScenes::freeSpotRespectsRoom() {
     QVERIFY(!w.freeSpot("big_box", Placement::Kind::In, "drawer_blue"));
 }
 
+void TestScenes::aLyingObjectFillsItsLengthAlongTheTable() {
+    json s = sceneJson("task5_fruit_drawer");
+    const std::size_t cup = s["objects"].size();
+    // A 20 cm bottle on its side, its length across the table (yaw 90: along +y).
+    s["objects"][cup] = {{"id", "bottle"},     {"category", "wine_bottle"}, {"shape", "cylinder"},
+                         {"size", {0.07, 0.07, 0.2}}, {"on", "table"},     {"at", {-0.2, 0.3}},
+                         {"pose", "lying"},    {"yaw", 90}};
+    Scene scene = parseScene(s, "lying.json", KnowledgeBase::builtIn());
+    const Object& bottle = scene.world.get("bottle");
+    QVERIFY(bottle.lying());
+    const Eigen::Vector3d e = scene.world.box("bottle").sizes();
+    QVERIFY2(std::abs(e.x() - 0.07) < 1e-6 && std::abs(e.y() - 0.2) < 1e-6 &&
+                 std::abs(e.z() - 0.07) < 1e-6,
+             "lying along y: 7 cm deep, 20 cm wide, 7 cm high");
+    // Its own length is along +y; its own x (as wide as its y) points down.
+    QVERIFY((bottle.rotation() * Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitY()).norm() <
+            1e-9);
+    QVERIFY(scene.world.problems().empty());
+    // Written and read back, it lies as it did.
+    json again = s;
+    again["objects"][cup] = sceneObjectJson(bottle);
+    QVERIFY(again["objects"][cup]["pose"] == "lying");
+    QCOMPARE(again["objects"][cup]["yaw"].get<double>(), 90.0);
+    Scene back = parseScene(again, "lying.json", KnowledgeBase::builtIn());
+    QVERIFY(back.world.box("bottle").isApprox(scene.world.box("bottle")));
+    // A box lies on its broad side: a book 22 cm tall, 15 wide and 3 thick laid flat is 3 high.
+    Object book;
+    book.id = "book";
+    book.category = "book";
+    book.size = {0.15, 0.03, 0.22};
+    book.pose = Pose::Lying;
+    QVERIFY(book.extents().isApprox(Eigen::Vector3d(0.22, 0.15, 0.03)));
+    book.yaw = M_PI / 2;
+    QVERIFY(book.extents().isApprox(Eigen::Vector3d(0.15, 0.22, 0.03)));
+}
+
 void TestScenes::badScenes_data() {
     QTest::addColumn<QString>("edit");
     QTest::addColumn<QString>("path");
@@ -258,6 +295,20 @@ void TestScenes::badScenes_data() {
     QTest::newRow("tall stack") << "tall stack"
                                 << "objects[42].on"
                                 << "more than 32 objects deep";
+    // Orientations (issue 27): a pose is upright or lying, a yaw a turn in degrees, and
+    // furniture stands as placed.
+    QTest::newRow("unknown pose") << "pose"
+                                  << "objects[9].pose"
+                                  << "unknown pose \"sideways\"; use upright or lying";
+    QTest::newRow("wild yaw") << "yaw"
+                              << "objects[9].yaw"
+                              << "from -360 to 360";
+    QTest::newRow("lying drawer") << "lying drawer"
+                                  << "objects[2].pose"
+                                  << "is furniture (fixed or opening)";
+    QTest::newRow("lying bottle too tall") << "lying fit"
+                                           << "objects[6]"
+                                           << "tall lying and the inside is";
 }
 
 void TestScenes::descriptionsInGoalsAreJudgedAsTheyWereAtTheStart() {
@@ -355,6 +406,17 @@ void TestScenes::badScenes() {
         for (int i = 0; i < 600; ++i) {
             objects.push_back(objects[banana]);
         }
+    } else if (e == "pose") {
+        objects[banana]["pose"] = "sideways";
+    } else if (e == "yaw") {
+        objects[banana]["yaw"] = 400;
+    } else if (e == "lying drawer") {
+        objects[2]["pose"] = "lying";
+    } else if (e == "lying fit") {
+        // 15 cm high when it lies: more than the drawer's inside is.
+        objects[6]["size"] = {0.15, 0.16, 0.03};
+        objects[6]["at"] = {0.08, 0.0};
+        objects[6]["pose"] = "lying";
     } else if (e == "tall stack") {
         // 3,000 plates on each other: refused at once for its height, not taken for a loop.
         std::string below = "table";

@@ -48,7 +48,7 @@ void WorldMover::dropIfDue(const Eigen::Vector3d& tcp) {
     }
     m_dropAfter = 0;
     const std::string id = w.held();
-    sim::drop(w, id, tcp.head<2>(), tcp.z() - w.get(id).size.z() / 2);
+    sim::drop(w, id, tcp.head<2>(), tcp.z() - w.get(id).extents().z() / 2);
     recordPlacement(id);
 }
 
