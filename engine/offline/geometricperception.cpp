@@ -6,6 +6,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -35,6 +36,7 @@ struct Seen {
     std::optional<PartState> state;
     std::optional<Eigen::Vector3d> handle;   ///< a drawer's or door's handle, where seen
     std::optional<Eigen::AlignedBox3d> door; ///< an open door's panel, apart from the body
+    std::optional<double> lyingAlong;        ///< a kind that stands, seen on its side: degrees
     std::size_t detection = 0;               ///< index into the detections
 };
 
@@ -320,6 +322,38 @@ double percentile(std::vector<double>& v, double p) {
 
 double overlap(double a0, double a1, double b0, double b1) {
     return std::max(0.0, std::min(a1, b1) - std::max(a0, b0));
+}
+
+/// Where a kind that stands on its base lies along (degrees from +x, 0 to 180) when what the
+/// camera sees of it is markedly longer along the table than it is high: a bottle knocked
+/// over, a book laid flat. Its length is the spread of its points along their main direction
+/// on the table. Nullopt for one standing.
+std::optional<double> lyingAlong(const std::vector<Eigen::Vector3d>& points, double height) {
+    constexpr double kLowerThanLong = 0.6;
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& p : points) {
+        mean += p.head<2>();
+    }
+    mean /= static_cast<double>(points.size());
+    Eigen::Matrix2d spread = Eigen::Matrix2d::Zero();
+    for (const auto& p : points) {
+        const Eigen::Vector2d d = p.head<2>() - mean;
+        spread += d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> axes(spread);
+    const Eigen::Vector2d along = axes.eigenvectors().col(1); // the larger spread
+    std::vector<double> reach;
+    reach.reserve(points.size());
+    for (const auto& p : points) {
+        reach.push_back(along.dot(p.head<2>() - mean));
+    }
+    const double length = percentile(reach, 0.98) - percentile(reach, 0.02);
+    if (!(height < kLowerThanLong * length)) {
+        return std::nullopt;
+    }
+    double degrees = std::atan2(along.y(), along.x()) * 180.0 / M_PI;
+    degrees = std::fmod(degrees + 360.0, 180.0);
+    return std::round(degrees) >= 180.0 ? 0.0 : std::round(degrees);
 }
 
 std::string categoryOf(const std::string& label) {
@@ -666,6 +700,9 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
             s.box.min[axis] = percentile(values, 0.02);
             s.box.max[axis] = percentile(values, 0.98);
         }
+        if (m_kb.isA(s.category, "stands") && !m_kb.isA(s.category, "openable")) {
+            s.lyingAlong = lyingAlong(s.points, s.box.size().z());
+        }
         if (m_kb.isA(s.category, "openable")) {
             // Seen open, a part shows its inside: points behind its front, between its sides,
             // below its top. Closed, only the front, the top and the outer sides show.
@@ -888,6 +925,10 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         }
         if (s.door) {
             n.attributes["door"] = format3(s.door->min()) + " " + format3(s.door->max());
+        }
+        if (s.lyingAlong) { // its length's direction, for the fingers to close across it
+            n.attributes["pose"] = "lying";
+            n.attributes["axis"] = std::to_string(static_cast<int>(*s.lyingAlong));
         }
         g.nodes.push_back(std::move(n));
     }

@@ -63,6 +63,8 @@ private slots:
     void comesInAboveTheTallestThingTheGraphShows();
     void whatIsPutAsideKeepsOutOfADrawersWay();
     void aLoadedBowlIsTakenByItsRimAndCarriesItsLoad();
+    void aLyingBottleIsTakenAcrossItsLength();
+    void whatDoesNotFitStandingIsLaidDown();
 };
 
 // IK reaches the grasp pose of every graspable object and the handle motion of every openable
@@ -598,6 +600,80 @@ void TestSimulatedArm::aLoadedBowlIsTakenByItsRimAndCarriesItsLoad() {
     QVERIFY(s.world.isOn("lemon", "bowl"));
     QVERIFY(s.world.isOn("bowl", "table"));
     QVERIFY(s.world.box("bowl").center().y() < 0.0); // the right of the table
+}
+
+namespace {
+
+void addBottle(World& w, const std::string& id, const Eigen::Vector2d& at, Pose pose,
+               double degrees) {
+    Object o;
+    o.id = id;
+    o.category = "wine_bottle";
+    o.color = "green";
+    o.shape = Shape::Cylinder;
+    o.size = {0.07, 0.07, 0.25};
+    o.placement = {Placement::Kind::On, "table", at, {0, 0, 0}};
+    o.pose = pose;
+    o.yaw = degrees * M_PI / 180.0;
+    w.add(o);
+}
+
+} // namespace
+
+void TestSimulatedArm::aLyingBottleIsTakenAcrossItsLength() {
+    Scene s = load("task5_fruit_drawer");
+    addBottle(s.world, "bottle", {-0.15, 0.35}, Pose::Lying, 90); // its length along y
+    SimulatedArm a(s.world, arm());
+    // The fingers close along the tool's y: across the bottle, along the base's x.
+    const Eigen::Isometry3d grasp = a.graspPose("bottle");
+    QVERIFY2(std::abs(grasp.linear().col(1).dot(Eigen::Vector3d::UnitY())) < 1e-6,
+             "the fingers close along the bottle's length");
+    QVERIFY(grasp.linear().col(2).z() < -0.99); // from above
+    QVERIFY(grasp.translation().z() < s.world.box("bottle").max().z());
+    const PrimitiveResult r = run(a, "GRASP bottle");
+    QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+    QVERIFY(s.world.isHeld("bottle") && s.world.get("bottle").lying());
+    // Put on the table it lies as it was held, its length still across.
+    const PrimitiveResult p = run(a, "PLACE bottle on table");
+    QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+    QVERIFY(s.world.isOn("bottle", "table") && s.world.get("bottle").lying());
+    QVERIFY(s.world.box("bottle").sizes().y() > 0.24);
+    QVERIFY(s.world.problems().empty());
+}
+
+void TestSimulatedArm::whatDoesNotFitStandingIsLaidDown() {
+    // A 25 cm bottle in a drawer 10 cm deep inside: laid on its side along the drawer, where
+    // the apple and the peach leave room; standing, it would not fit.
+    Scene s = load("task5_fruit_drawer");
+    addBottle(s.world, "bottle", {-0.15, 0.35}, Pose::Upright, 0);
+    SimulatedArm a(s.world, arm());
+    for (const char* step :
+         {"GRASP cup", "PLACE cup on table", "OPEN drawer_blue", "GRASP bottle"}) {
+        const PrimitiveResult r = run(a, step);
+        QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, (step + (": " + r.message)).c_str());
+    }
+    QVERIFY(!s.world.get("bottle").lying());
+    const PrimitiveResult r = run(a, "PLACE bottle in drawer_blue");
+    QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+    QVERIFY2(r.message.find("laid on its side") != std::string::npos, r.message.c_str());
+    QVERIFY(s.world.isIn("bottle", "drawer_blue") && s.world.get("bottle").lying());
+    const std::vector<std::string> problems = s.world.problems();
+    QVERIFY2(problems.empty(), problems.empty() ? "" : problems.front().c_str());
+    // Where lying does not fit either (a 40 cm bottle), the PLACE fails and it stays held
+    // standing, as it was.
+    Scene t = load("task5_fruit_drawer");
+    addBottle(t.world, "bottle", {-0.15, 0.35}, Pose::Upright, 0);
+    t.world.find("bottle")->size.z() = 0.4;
+    SimulatedArm b(t.world, arm(), kinematicsOnly());
+    for (const char* step : {"GRASP cup", "PLACE cup on table", "OPEN drawer_blue"}) {
+        QVERIFY(run(b, step).outcome == PrimitiveOutcome::Succeeded);
+    }
+    QVERIFY(run(b, "GRASP bottle").outcome == PrimitiveOutcome::Succeeded);
+    const PrimitiveResult no = run(b, "PLACE bottle in drawer_blue");
+    QCOMPARE(no.outcome, PrimitiveOutcome::Failed);
+    QVERIFY2(no.message.find("no room for bottle in drawer_blue") != std::string::npos,
+             no.message.c_str());
+    QVERIFY(t.world.isHeld("bottle") && !t.world.get("bottle").lying());
 }
 
 #include "tst_simulatedarm.moc"

@@ -83,6 +83,7 @@ private slots:
     void perceptionFindsTheHandles_data();
     void perceptionFindsTheHandles();
     void theArmIsInTheImageAndInNoObject();
+    void perceptionSeesWhatLiesAndWhichWay();
 };
 
 void TestSimulatedCamera::initTestCase() {
@@ -460,6 +461,66 @@ void TestSimulatedCamera::theArmIsInTheImageAndInNoObject() {
                             .arg(b.x)
                             .arg(b.y)
                             .arg(b.z)));
+}
+
+
+// A kind that stands on its base, seen on its side, is reported lying along the direction of
+// its length (attributes "pose" and "axis", degrees from +x), from depth alone: the fingers
+// close across that. Standing, and for a kind that has no base (a banana), nothing is said.
+void TestSimulatedCamera::perceptionSeesWhatLiesAndWhichWay() {
+    Scene s = load("task5_fruit_drawer");
+    auto bottle = [&](const std::string& id, Eigen::Vector2d at, Pose pose, double degrees) {
+        Object o;
+        o.id = id;
+        o.category = "wine_bottle";
+        o.color = "green";
+        o.rgb = {0.1f, 0.5f, 0.2f};
+        o.shape = Shape::Cylinder;
+        o.size = {0.07, 0.07, 0.25};
+        o.placement = {Placement::Kind::On, "table", at, {0, 0, 0}};
+        o.pose = pose;
+        o.yaw = degrees * M_PI / 180.0;
+        s.world.add(o);
+    };
+    bottle("across", {-0.1, 0.4}, Pose::Lying, 90);
+    bottle("slanted", {-0.15, -0.15}, Pose::Lying, 30);
+    bottle("standing", {-0.1, 0.17}, Pose::Upright, 0);
+    const std::vector<std::string> problems = s.world.problems();
+    QVERIFY2(problems.empty(), problems.empty() ? "" : problems.front().c_str());
+    SimulatedCamera camera(s.world, {}, renderer());
+    SimulatedDetector detector(camera);
+    const Frame frame = camera.capture();
+    GeometricPerception perception(KnowledgeBase::builtIn());
+    const SceneGraph g = perception.perceive(frame, detector.detect(frame), s.goal);
+    auto nodeOf = [&](const std::string& id) -> const SceneNode* {
+        const SceneNode* best = nullptr;
+        double nearest = 0.06;
+        for (const SceneNode& n : g.nodes) {
+            if (!n.position) {
+                continue;
+            }
+            const Eigen::Vector3d p(n.position->x, n.position->y, n.position->z);
+            if (const double d = (p - s.world.box(id).center()).norm(); d < nearest) {
+                nearest = d;
+                best = &n;
+            }
+        }
+        return best;
+    };
+    for (const auto& [id, degrees] : {std::pair{std::string("across"), 90.0}, {"slanted", 30.0}}) {
+        const SceneNode* n = nodeOf(id);
+        QVERIFY2(n, (id + " is not perceived").c_str());
+        QVERIFY2(n->attributes.count("pose") && n->attributes.at("pose") == "lying",
+                 (id + " is not seen lying: " + compactText(g)).c_str());
+        const double axis = std::stod(n->attributes.at("axis"));
+        QVERIFY2(std::abs(axis - degrees) < 10,
+                 (id + " seen along " + n->attributes.at("axis") + " degrees").c_str());
+    }
+    for (const std::string id : {"standing", "banana", "cup"}) {
+        const SceneNode* n = nodeOf(id);
+        QVERIFY2(n, (id + " is not perceived").c_str());
+        QVERIFY2(!n->attributes.count("pose"), (id + " is seen lying: " + compactText(g)).c_str());
+    }
 }
 
 QTEST_GUILESS_MAIN(TestSimulatedCamera)
