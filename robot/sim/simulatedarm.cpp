@@ -240,11 +240,9 @@ double SimulatedArm::wristTurn(const Object& o) {
     return turn;
 }
 
-std::optional<Eigen::Vector2d> SimulatedArm::laidDownSpot(const std::string& id,
-                                                          Placement::Kind kind,
-                                                          const std::string& target,
-                                                          const Eigen::Vector2d& prefer,
-                                                          bool avoidLanes) {
+std::optional<Eigen::Vector2d>
+SimulatedArm::laidDownSpot(const std::string& id, Placement::Kind kind, const std::string& target,
+                           const Eigen::Vector2d& prefer, bool avoidLanes) {
     // Turned in the hand and laid on its side, its length along the target's depth or its
     // width: a wine bottle in a rack's slot, a bottle in a low drawer.
     Object& o = *m_world.find(id);

@@ -177,9 +177,10 @@ void TestScenes::aLyingObjectFillsItsLengthAlongTheTable() {
     json s = sceneJson("task5_fruit_drawer");
     const std::size_t cup = s["objects"].size();
     // A 20 cm bottle on its side, its length across the table (yaw 90: along +y).
-    s["objects"][cup] = {{"id", "bottle"},     {"category", "wine_bottle"}, {"shape", "cylinder"},
-                         {"size", {0.07, 0.07, 0.2}}, {"on", "table"},     {"at", {-0.2, 0.3}},
-                         {"pose", "lying"},    {"yaw", 90}};
+    s["objects"][cup] = {{"id", "bottle"},      {"category", "wine_bottle"},
+                         {"shape", "cylinder"}, {"size", {0.07, 0.07, 0.2}},
+                         {"on", "table"},       {"at", {-0.2, 0.3}},
+                         {"pose", "lying"},     {"yaw", 90}};
     Scene scene = parseScene(s, "lying.json", KnowledgeBase::builtIn());
     const Object& bottle = scene.world.get("bottle");
     QVERIFY(bottle.lying());

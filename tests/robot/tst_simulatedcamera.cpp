@@ -463,7 +463,6 @@ void TestSimulatedCamera::theArmIsInTheImageAndInNoObject() {
                             .arg(b.z)));
 }
 
-
 // A kind that stands on its base, seen on its side, is reported lying along the direction of
 // its length (attributes "pose" and "axis", degrees from +x), from depth alone: the fingers
 // close across that. Standing, and for a kind that has no base (a banana), nothing is said.
