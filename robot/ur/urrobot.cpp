@@ -26,12 +26,33 @@ std::string where(const Eigen::Vector3d& p) {
     return buf;
 }
 
-/// The gripper pointing straight down (tool z = -z of the base).
-Eigen::Isometry3d topDown(const Eigen::Vector3d& p) {
+/// The gripper pointing straight down (tool z = -z of the base), turned `turn` radians about
+/// the vertical.
+Eigen::Isometry3d topDown(const Eigen::Vector3d& p, double turn = 0.0) {
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-    pose.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    pose.linear() = (Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()) *
+                     Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))
+                        .toRotationMatrix();
     pose.translation() = p;
     return pose;
+}
+
+/// How far the wrist turns for the fingers (closing along the tool's y) to close across what
+/// the scene graph sees lying (pose "lying", its length along "axis" degrees from +x): within
+/// a quarter turn either way. Zero for what stands.
+double wristTurnFor(const SceneNode& n) {
+    const auto pose = n.attributes.find("pose");
+    const auto axis = n.attributes.find("axis");
+    if (pose == n.attributes.end() || pose->second != "lying" || axis == n.attributes.end())
+        return 0.0;
+    char* end = nullptr;
+    const double degrees = std::strtod(axis->second.c_str(), &end);
+    if (end == axis->second.c_str() || !std::isfinite(degrees))
+        return 0.0;
+    double turn = std::remainder(degrees * M_PI / 180.0, M_PI);
+    if (turn <= -M_PI / 2 + 1e-9)
+        turn += M_PI;
+    return turn;
 }
 
 /// The gripper pointing away from the robot (tool z = +x of the base), for drawer handles.
@@ -679,9 +700,12 @@ PrimitiveResult UrRobot::grasp(const PrimitiveRequest& r, const std::string& wha
     if (r.container && r.container->position && isA(*r.container, "hinged"))
         return graspFromFront(r, what);
     const Eigen::Vector3d at = centreOf(*r.object);
-    const Eigen::Isometry3d grasp = topDown(at);
-    const Eigen::Isometry3d above = topDown(at + Eigen::Vector3d(0, 0, m_options.approachDistance));
-    const Eigen::Isometry3d lifted = topDown(at + Eigen::Vector3d(0, 0, m_options.liftHeight));
+    const double turn = wristTurnFor(*r.object); // across a bottle lying on its side
+    const Eigen::Isometry3d grasp = topDown(at, turn);
+    const Eigen::Isometry3d above =
+        topDown(at + Eigen::Vector3d(0, 0, m_options.approachDistance), turn);
+    const Eigen::Isometry3d lifted =
+        topDown(at + Eigen::Vector3d(0, 0, m_options.liftHeight), turn);
     return pick(r, what, "grasp", {above, grasp}, {lifted},
                 "the gripper closed without an object at " + where(at));
 }
@@ -711,6 +735,7 @@ PrimitiveResult UrRobot::pick(const PrimitiveRequest& r, const std::string& what
         std::lock_guard lock(m_mutex);
         m_holding = holds;
         m_heldSize = nodeVector(*r.object, "size").value_or(Eigen::Vector3d(0.06, 0.06, 0.1));
+        m_heldTurn = kind == "grasp" ? wristTurnFor(*r.object) : 0.0;
     }
     ProgramBuilder back = newProgram("lift");
     for (const Eigen::Isometry3d& pose : out)
@@ -794,8 +819,14 @@ PrimitiveResult UrRobot::place(const PrimitiveRequest& r, const std::string& wha
     const Position3 t =
         r.aim ? Position3{r.aim->x, r.aim->y, r.target->position->z} : *r.target->position;
     const Eigen::Vector3d at(t.x, t.y, t.z + m_options.placeHeight);
-    const Eigen::Isometry3d release = topDown(at);
-    const Eigen::Isometry3d above = topDown(at + Eigen::Vector3d(0, 0, m_options.approachDistance));
+    double turn = 0.0; // held as it was taken: a lying bottle keeps its length's direction
+    {
+        std::lock_guard lock(m_mutex);
+        turn = m_heldTurn;
+    }
+    const Eigen::Isometry3d release = topDown(at, turn);
+    const Eigen::Isometry3d above =
+        topDown(at + Eigen::Vector3d(0, 0, m_options.approachDistance), turn);
     return letGo(what, "place", {above, release}, {above});
 }
 

@@ -217,6 +217,7 @@ private:
     std::string m_lastException;
     bool m_holding = false;
     Eigen::Vector3d m_heldSize{0.06, 0.06, 0.1}; ///< of what the gripper holds, as perceived
+    double m_heldTurn = 0.0; ///< the wrist's turn it was taken with (radians about the vertical)
     /// A door this arm opened: its hinge, which way its free edge lies, its handle shut, and
     /// the cabinet's box, so that its CLOSE and what is put inside need no new guess.
     struct Door {

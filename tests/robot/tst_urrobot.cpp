@@ -189,6 +189,7 @@ private slots:
     void nodeVectorsAreReadStrictly();
     void nothingIsSentBeforePowerOnAndBrakeRelease();
     void graspSucceedsOnlyWithSomethingBetweenTheFingers();
+    void whatLiesIsTakenAcrossItsLength();
     void posesOutsideTheWorkspaceAreNeverSent_data();
     void posesOutsideTheWorkspaceAreNeverSent();
     void protectiveStopMidGraspIsAFaultAndNothingIsSentAfter();
@@ -263,6 +264,36 @@ void TestUrRobot::nodeVectorsAreReadStrictly() {
         n.attributes["handle"] = bad;
         QVERIFY2(!nodeVector(n, "handle"), bad);
     }
+}
+
+void TestUrRobot::whatLiesIsTakenAcrossItsLength() {
+    // Perception saw it lying along the base's y (axis 90 degrees): the wrist turns a quarter
+    // turn so that the fingers, closing along the tool's y, close across it, and holds that
+    // turn to the PLACE; what stands is taken with the wrist as it is.
+    Lab lab;
+    QVERIFY(lab.connectAndPowerUp().ok());
+    PrimitiveRequest lying = graspAt(kBanana);
+    lying.object->attributes["pose"] = "lying";
+    lying.object->attributes["axis"] = "90";
+    PrimitiveResult p = lab.robot->execute(lying);
+    QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+    const Eigen::Vector3d fingers = lab.emulator->controller().tcpPose().linear().col(1);
+    QVERIFY2(std::abs(fingers.x()) > 0.999, "the fingers close along the base's x");
+    SceneNode plate;
+    plate.id = "plate";
+    plate.position = Position3{0.40, -0.20, 0.02};
+    p = lab.robot->execute(PrimitiveRequest{
+        Action::place(ObjectRef::node("banana"), PlaceRelation::On, ObjectRef::node("plate")),
+        lying.object,
+        plate,
+        {},
+        {}});
+    QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+    QVERIFY(std::abs(lab.emulator->controller().tcpPose().linear().col(1).x()) > 0.999);
+    lab.banana = true;
+    p = lab.robot->execute(graspAt(kBanana));
+    QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+    QVERIFY(std::abs(lab.emulator->controller().tcpPose().linear().col(1).y()) > 0.999);
 }
 
 void TestUrRobot::nothingIsSentBeforePowerOnAndBrakeRelease() {
