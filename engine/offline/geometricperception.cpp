@@ -381,12 +381,13 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
     std::vector<int> support(objects.size(), -1);
     // Knowledge asked of every pair, looked up once per object.
     std::vector<char> container(objects.size()), hinged(objects.size()), slides(objects.size()),
-        openable(objects.size());
+        openable(objects.size()), openTop(objects.size());
     for (std::size_t i = 0; i < objects.size(); ++i) {
         container[i] = kb.isA(objects[i].category, "container");
         hinged[i] = kb.isA(objects[i].category, "hinged");
         slides[i] = kb.isA(objects[i].category, "slides");
         openable[i] = kb.isA(objects[i].category, "openable");
+        openTop[i] = kb.isA(objects[i].category, "open_top") && !openable[i];
     }
     std::vector<Box3> boxes;
     boxes.reserve(objects.size());
@@ -468,10 +469,15 @@ std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
         const Box3& B = boxes[b];
         const Eigen::Vector3d ca = A.centre();
         // What a closed drawer or cupboard holds is out of sight.
+        // A basket, a caddy or a tray holds what sticks out above its rim (a book stood in a
+        // caddy, a bottle in a basket): from below the rim up, it is in.
+        const bool below =
+            A.max.z() < B.max.z() + 0.03 || (openTop[b] && A.min.z() < B.max.z() - 0.02 &&
+                                             A.min.z() < B.min.z() + 0.5 * B.size().z());
         return container[b] && !(openable[b] && !objects[b].open) && ca.x() > B.min.x() - 0.01 &&
                ca.x() < B.max.x() + 0.01 && ca.y() > B.min.y() - 0.01 &&
-               ca.y() < B.max.y() + 0.01 && A.min.z() > B.min.z() - 0.02 &&
-               A.max.z() < B.max.z() + 0.03 && B.size().prod() > A.size().prod() &&
+               ca.y() < B.max.y() + 0.01 && A.min.z() > B.min.z() - 0.02 && below &&
+               B.size().prod() > A.size().prod() &&
                // What is inside fits within the container's footprint: a table's top, which
                // has no height and so no volume, is never inside a deep basket on it.
                A.size().x() < B.size().x() + 0.02 && A.size().y() < B.size().y() + 0.02;

@@ -77,6 +77,31 @@ std::string centimetres(double metres) {
     return std::to_string(static_cast<int>(std::lround(metres * 100))) + " cm";
 }
 
+/// Why `id` finds no room in `container`, in numbers: its size standing and laid on its side
+/// against the inside's, and that through a door the arm puts things in standing.
+std::string roomFor(const World& world, const std::string& id, const std::string& container) {
+    Object laid = world.get(id);
+    const Eigen::Vector3d standing = laid.size;
+    laid.pose = Pose::Lying;
+    const Eigen::Vector3d lying = laid.extents();
+    const Eigen::Vector3d room = world.interior(container).sizes();
+    const Object& t = world.get(container);
+    const bool door = t.isOpenable() && t.mechanism != Mechanism::Drawer;
+    std::string why = id + " stands " + centimetres(standing.z()) + " tall on " +
+                      centimetres(standing.x()) + " by " + centimetres(standing.y());
+    if (!door) {
+        why += "; laid on its side it is " + centimetres(lying.x()) + " by " +
+               centimetres(lying.y()) + " and " + centimetres(lying.z()) + " high";
+    }
+    why += "; the inside of " + container + " is " + centimetres(room.x()) + " by " +
+           centimetres(room.y()) +
+           (world.limitsHeight(container) ? " and " + centimetres(room.z()) + " high" : "");
+    if (door) {
+        why += ", and through a door the arm puts things in standing";
+    }
+    return why;
+}
+
 std::string listed(const std::vector<std::string>& items, std::size_t most = 12) {
     std::string out;
     for (std::size_t i = 0; i < items.size() && i < most; ++i) {
@@ -1725,14 +1750,7 @@ void Importer::checkGoal(const GoalNode& g) const {
     if (p.outcome != PrimitiveOutcome::Succeeded) {
         std::string why;
         if (g.kind == GoalNode::Kind::In) {
-            const double tall = copy.get(g.subject).size.z();
-            const double room = copy.interior(g.target).sizes().z();
-            if (tall > room) {
-                why = " (" + g.subject + " stands " + centimetres(tall) + " tall, the inside of " +
-                      g.target + " is " + centimetres(room) +
-                      " high, and the simulator keeps "
-                      "objects upright)";
-            }
+            why = " (" + roomFor(copy, g.subject, g.target) + ")";
         }
         fail(g.line, "the goal puts " + g.subject +
                          (g.kind == GoalNode::Kind::In ? " in " : " on ") + g.target +

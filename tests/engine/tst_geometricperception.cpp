@@ -160,6 +160,7 @@ class TestGeometricPerception : public QObject {
     Q_OBJECT
 
 private slots:
+    void whatSticksOutOfAnOpenContainerIsInIt();
     void relationsOnTheTable();
     void openDrawerAndItsContents();
     void positionsAreInTheBaseFrame();
@@ -629,6 +630,32 @@ void TestGeometricPerception::nothingLargerThanAContainerIsInsideIt() {
     QVERIFY2(g.hasRelation("basket", Relation::On, "table"), dump.c_str());
     QVERIFY2(g.hasRelation("alphabet_soup", Relation::Inside, "basket"), dump.c_str());
     QVERIFY2(g.hasRelation("ketchup", Relation::On, "table"), dump.c_str());
+}
+
+void TestGeometricPerception::whatSticksOutOfAnOpenContainerIsInIt() {
+    // A book stood on its edge in a 10 cm caddy stands 7 cm above the rim, as depth saw it
+    // (issue 27): in the caddy, not on the table. A bottle standing as high above an open
+    // drawer's front is not in it (a drawer closes over what it holds), nor is a cup standing
+    // on a box's lid.
+    const std::vector<ObjectBox> boxes = {
+        {"table", "table", {0.19, -0.53, 0.0}, {0.91, 0.53, 0.0}, false},
+        {"caddy", "caddy", {0.49, 0.13, 0.005}, {0.74, 0.28, 0.1}, false},
+        {"book", "book", {0.51, 0.25, 0.019}, {0.72, 0.28, 0.17}, false},
+        {"drawer", "drawer", {0.3, -0.4, 0.02}, {0.6, -0.16, 0.14}, true},
+        {"bottle", "wine_bottle", {0.4, -0.32, 0.03}, {0.47, -0.25, 0.33}, false},
+        {"shoe_box", "shoe_box", {0.2, -0.1, 0.0}, {0.4, 0.1, 0.12}, false},
+        {"cup", "cup", {0.26, -0.04, 0.12}, {0.34, 0.04, 0.22}, false}};
+    const auto edges = relationsOfBoxes(boxes, KnowledgeBase::builtIn());
+    SceneGraph g;
+    g.edges = edges;
+    for (const auto& b : boxes) {
+        g.nodes.push_back(SceneNode{b.id, b.category, {}, {}, {}, {}, {}, {}});
+    }
+    const std::string dump = nlohmann::json(g).dump();
+    QVERIFY2(g.hasRelation("book", Relation::Inside, "caddy"), dump.c_str());
+    QVERIFY2(!g.hasRelation("book", Relation::On, "table"), dump.c_str());
+    QVERIFY2(!g.hasRelation("bottle", Relation::Inside, "drawer"), dump.c_str());
+    QVERIFY2(!g.hasRelation("cup", Relation::Inside, "shoe_box"), dump.c_str());
 }
 
 QTEST_GUILESS_MAIN(TestGeometricPerception)

@@ -223,10 +223,16 @@ void TestBddl::refusalsNameTheProblemAndTheLine_data() {
     QTest::newRow("type") << QString::fromStdString(problem("(On akita_black_bowl_1 plate_1)",
                                                             "gizmo_1 - flux_capacitor"))
                           << "t.bddl:8: the type \"flux_capacitor\" names no category";
-    QTest::newRow("too tall") << QString::fromStdString(
-                                     problem("(In wine_bottle_1 wine_rack_1)",
-                                             "wine_bottle_1 - wine_bottle wine_rack_1 - wine_rack"))
-                              << "the simulator keeps objects upright";
+    // Neither standing nor laid on its side (a rack's slot takes it lying: wine_bottle_rack).
+    QTest::newRow("too long")
+        << QString::fromStdString(
+               problem("(In wine_bottle_1 wooden_cabinet_1_top_region)",
+                       "wine_bottle_1 - wine_bottle wooden_cabinet_1 - wooden_cabinet"))
+        << "laid on its side it is 30 cm by 8 cm and 8 cm high; the inside of";
+    QTest::newRow("too tall behind a door")
+        << QString::fromStdString(problem("(In wine_bottle_1 microwave_1)",
+                                          "wine_bottle_1 - wine_bottle microwave_1 - microwave"))
+        << "and through a door the arm puts things in standing";
     QTest::newRow("already reached")
         << QString::fromStdString(problem("(Not (On akita_black_bowl_1 plate_1))"))
         << "the goal already holds where the problem starts";
@@ -261,8 +267,8 @@ void TestBddl::refusalsNameTheProblemAndTheLine() {
 }
 
 void TestBddl::anOpenBasketHoldsWhatSticksOutOfIt() {
-    // Refused before with "the simulator keeps objects upright": only what closes, or a rack's
-    // slots, limit how tall its contents stand.
+    // Refused once as too tall to stand in it: only what closes, or a rack's slots, limit how
+    // tall its contents stand.
     const std::string basket = refusal(
         problem("(In wine_bottle_1 basket_1)", "wine_bottle_1 - wine_bottle basket_1 - basket"));
     QVERIFY2(basket.empty(), basket.c_str());
