@@ -20,11 +20,13 @@ FailureProfile lab() {
     p.name = "lab";
     // A careful lab with a 2F-85 and household objects: one PLACE in twenty loses its object
     // on the way, one in ten lands off its spot, one GRASP in a dozen among close neighbours
-    // takes the wrong one, one door in seven is let go before its detent holds it.
+    // takes the wrong one, one door in seven is let go before its detent holds it, one GRASP
+    // in twenty beside a bottle or a can knocks it over.
     p.mishaps.drop = 0.05;
     p.mishaps.placeOffset = 0.10;
     p.mishaps.wrongObject = 0.08;
     p.mishaps.doorSwingsBack = 0.15;
+    p.mishaps.knockOver = 0.05;
     return p;
 }
 
@@ -35,6 +37,7 @@ FailureProfile harsh() {
     p.mishaps.placeOffset = 0.25;
     p.mishaps.wrongObject = 0.20;
     p.mishaps.doorSwingsBack = 0.30;
+    p.mishaps.knockOver = 0.12;
     p.mishaps.offsetMax = 0.10;
     p.mishaps.dropMax = 0.35;
     p.mishaps.neighbourReach = 0.12;
@@ -89,6 +92,8 @@ std::string_view nameOf(FailureKind kind) {
         return "wrong_object";
     case FailureKind::DoorSwingsBack:
         return "door_swings_back";
+    case FailureKind::KnockedOver:
+        return "knocked_over";
     }
     return "unknown";
 }
@@ -96,7 +101,8 @@ std::string_view nameOf(FailureKind kind) {
 const std::vector<FailureKind>& failureKinds() {
     static const std::vector<FailureKind> kinds = {
         FailureKind::GraspMiss,   FailureKind::HandleSlip,  FailureKind::Drop,
-        FailureKind::PlaceOffset, FailureKind::WrongObject, FailureKind::DoorSwingsBack};
+        FailureKind::PlaceOffset, FailureKind::WrongObject, FailureKind::DoorSwingsBack,
+        FailureKind::KnockedOver};
     return kinds;
 }
 
@@ -123,7 +129,8 @@ FailureProfile failureProfile(std::string_view name) {
 FailureProfile readFailureProfile(const nlohmann::json& j) {
     const JsonReader in(j, "");
     in.expectObject({"name", "base", "grasp_miss", "handle_slip", "drop", "place_offset",
-                     "wrong_object", "door_swings_back", "offset_cm", "drop_cm", "neighbour_cm"});
+                     "wrong_object", "door_swings_back", "knock_over", "offset_cm", "drop_cm",
+                     "neighbour_cm"});
     FailureProfile p;
     if (const auto base = in.optionalField("base")) {
         const std::string name = base->string();
@@ -148,6 +155,7 @@ FailureProfile readFailureProfile(const nlohmann::json& j) {
     m.placeOffset = readRate(in, "place_offset", m.placeOffset);
     m.wrongObject = readRate(in, "wrong_object", m.wrongObject);
     m.doorSwingsBack = readRate(in, "door_swings_back", m.doorSwingsBack);
+    m.knockOver = readRate(in, "knock_over", m.knockOver);
     readRange(in, "offset_cm", m.offsetMin, m.offsetMax, 30);
     readRange(in, "drop_cm", m.dropMin, m.dropMax, 60);
     if (const auto f = in.optionalField("neighbour_cm")) {
@@ -180,6 +188,7 @@ nlohmann::json toJson(const FailureProfile& p) {
               {"place_offset", m.placeOffset},
               {"wrong_object", m.wrongObject},
               {"door_swings_back", m.doorSwingsBack},
+              {"knock_over", m.knockOver},
               {"offset_cm", {m.offsetMin * 100, m.offsetMax * 100}},
               {"drop_cm", {m.dropMin * 100, m.dropMax * 100}},
               {"neighbour_cm", m.neighbourReach * 100}};

@@ -29,22 +29,27 @@ enum class FailureKind {
     PlaceOffset,    ///< let go off the spot; what overhangs its support falls off
     WrongObject,    ///< the fingers close on a neighbour of the object asked for
     DoorSwingsBack, ///< a door opened and let go swings shut again
+    KnockedOver,    ///< the hand brushes a standing neighbour on its way and knocks it over
 };
 
 /// The lab's mishaps draw from a stream of their own (the run's seed xor this): the paper's
 /// draws of a seed stay as they were under every profile.
 constexpr unsigned long long kMishapStream = 0x6d69736861707321ULL;
 
-/// "grasp_miss", "handle_slip", "drop", "place_offset", "wrong_object", "door_swings_back".
+/// "grasp_miss", "handle_slip", "drop", "place_offset", "wrong_object", "door_swings_back",
+/// "knocked_over".
 std::string_view nameOf(FailureKind kind);
 const std::vector<FailureKind>& failureKinds();
 
 /// The lab's mishaps, each a probability per primitive that could suffer it.
 struct Mishaps {
-    double drop = 0.0;            ///< per PLACE: the object slips out before it arrives
-    double placeOffset = 0.0;     ///< per PLACE that arrives: it is let go off the spot
-    double wrongObject = 0.0;     ///< per GRASP with a neighbour within `neighbourReach`
-    double doorSwingsBack = 0.0;  ///< per OPEN of a door that opened
+    double drop = 0.0;           ///< per PLACE: the object slips out before it arrives
+    double placeOffset = 0.0;    ///< per PLACE that arrives: it is let go off the spot
+    double wrongObject = 0.0;    ///< per GRASP with a neighbour within `neighbourReach`
+    double doorSwingsBack = 0.0; ///< per OPEN of a door that opened
+    /// Per GRASP with a neighbour that topples (a bottle, a can) within `neighbourReach`: the
+    /// hand knocks it over, and the GRASP goes on.
+    double knockOver = 0.0;
     double offsetMin = 0.03;      ///< m: how far off a PLACE lets go, at least...
     double offsetMax = 0.07;      ///< ...and at most
     double dropMin = 0.05;        ///< m: how far short of its target a dropped object falls...
@@ -52,7 +57,8 @@ struct Mishaps {
     double neighbourReach = 0.10; ///< m: a neighbour this near (box to box) can be taken instead
 
     bool any() const {
-        return drop > 0 || placeOffset > 0 || wrongObject > 0 || doorSwingsBack > 0;
+        return drop > 0 || placeOffset > 0 || wrongObject > 0 || doorSwingsBack > 0 ||
+               knockOver > 0;
     }
     bool operator==(const Mishaps&) const = default;
 };
@@ -74,7 +80,8 @@ const std::vector<std::string>& failureProfiles();
 FailureProfile failureProfile(std::string_view name);
 
 /// A profile as JSON: {"name", "base" (a shipped profile to start from), "grasp_miss",
-/// "handle_slip", "drop", "place_offset", "wrong_object", "door_swings_back" (rates 0..1),
+/// "handle_slip", "drop", "place_offset", "wrong_object", "door_swings_back", "knock_over"
+/// (rates 0..1),
 /// "offset_cm": [min, max], "drop_cm": [min, max], "neighbour_cm"}. A JsonError names the field
 /// at fault and what it takes.
 FailureProfile readFailureProfile(const nlohmann::json& j);

@@ -122,13 +122,26 @@ Landing landingOf(const World& world, std::string_view id, const Eigen::Vector2d
     return floor;
 }
 
-Landing drop(World& world, std::string_view id, const Eigen::Vector2d& xy, double fromZ) {
-    const Landing l = landingOf(world, id, xy, fromZ);
+Landing drop(World& world, std::string_view id, const Eigen::Vector2d& xy, double fromZ,
+             const Eigen::Vector2d& way) {
+    Landing l = landingOf(world, id, xy, fromZ);
     if (l.onFloor) {
         world.putDown(id, Placement::Kind::Fixed, "", {0, 0});
         world.find(id)->placement.position = l.placement.position;
-    } else {
-        world.putDown(id, l.placement.kind, l.placement.parent, l.placement.offset);
+        return l;
+    }
+    world.putDown(id, l.placement.kind, l.placement.parent, l.placement.offset);
+    const Object& o = world.get(id);
+    const double fell = fromZ - world.box(id).min().z();
+    if (fell > std::max(kFallTopples, o.size.z() / 3) && topples(world, o)) {
+        const Eigen::Vector2d falls = way.norm() > 1e-6 ? way : xy;
+        if (!knockedOver(world, id, falls).empty()) {
+            const Placement& p = world.get(id).placement;
+            l.placement = p;
+            const Eigen::Vector3d c = world.box(id).center();
+            l.where = at(p.kind == Placement::Kind::In ? "in" : "on", p.parent, c) +
+                      ", fallen over on its side";
+        }
     }
     return l;
 }
@@ -185,8 +198,68 @@ std::string letGoOff(World& world, std::string_view id, Placement::Kind kind,
     }
     // On a support: what overhangs its edge falls off it onto what lies below.
     const Eigen::AlignedBox3d top = world.box(target);
-    const Landing landing = drop(world, id, top.center().head<2>() + at, top.max().z());
+    const Landing landing = drop(world, id, top.center().head<2>() + at, top.max().z(), offset);
     return name + " was let go " + cm + " off its spot and landed " + landing.where;
+}
+
+bool topples(const World& world, const Object& o) {
+    return !o.lying() && !o.isOpenable() && world.knowledge().isA(o.category, "stands") &&
+           o.size.z() > kTopplesAbove * o.size.head<2>().minCoeff();
+}
+
+std::string knockedOver(World& world, std::string_view id, const Eigen::Vector2d& way) {
+    Object* o = world.find(id);
+    const bool in = o && o->placement.kind == Placement::Kind::In;
+    if (!o || !topples(world, *o) || way.norm() < 1e-6 ||
+        (!in && o->placement.kind != Placement::Kind::On)) {
+        return {};
+    }
+    const Eigen::AlignedBox3d was = world.box(o->id);
+    const Eigen::Vector2d dir = way.normalized();
+    // About its bottom edge: its middle comes to lie half its height, less half its base, out.
+    const Eigen::Vector2d to =
+        was.center().head<2>() + dir * (o->size.z() - o->size.head<2>().minCoeff()) / 2;
+    const Pose pose = o->pose;
+    const double yaw = o->yaw;
+    o->pose = Pose::Lying;
+    o->yaw = std::atan2(dir.y(), dir.x());
+    if (in) {
+        const std::string parent = o->placement.parent;
+        const Eigen::Vector2d prefer = to - world.interior(parent).center().head<2>();
+        const auto spot = world.freeSpot(o->id, Placement::Kind::In, parent, prefer, false, false);
+        if (!spot) { // no room to lie: it leans on the wall, standing
+            o->pose = pose;
+            o->yaw = yaw;
+            return {};
+        }
+        world.putDown(o->id, Placement::Kind::In, parent, *spot);
+        return " and knocked it over: it lies in " + parent;
+    }
+    const std::string name = o->id;
+    return " and knocked it over: it lies " + drop(world, name, to, was.min().z()).where;
+}
+
+std::optional<std::string> topplingNeighbourOf(const World& world, std::string_view id,
+                                               double reach) {
+    const Eigen::AlignedBox3d mine = world.box(id);
+    std::optional<std::string> best;
+    double bestDistance = reach;
+    for (const Object& n : world.objects()) {
+        if (n.id == id || n.placement.kind == Placement::Kind::Held || !topples(world, n) ||
+            world.coverOn(n.id) || world.closedContainerAround(n.id) ||
+            carriedBy(world, n.id, id)) {
+            continue;
+        }
+        const Eigen::AlignedBox3d b = world.box(n.id);
+        const Eigen::AlignedBox2d flat(b.min().head<2>(), b.max().head<2>());
+        const Eigen::AlignedBox2d own(mine.min().head<2>(), mine.max().head<2>());
+        const double d = flat.exteriorDistance(own);
+        if (d <= bestDistance) {
+            bestDistance = d;
+            best = n.id;
+        }
+    }
+    return best;
 }
 
 std::string pushedBy(World& world, std::string_view id, const Eigen::Vector2d& way) {
@@ -195,6 +268,10 @@ std::string pushedBy(World& world, std::string_view id, const Eigen::Vector2d& w
         o->placement.kind == Placement::Kind::Fixed || o->placement.kind == Placement::Kind::Held ||
         way.norm() < 1e-6) {
         return {};
+    }
+    // A bottle struck falls over; what stands squat slides.
+    if (std::string over = knockedOver(world, id, way); !over.empty()) {
+        return over;
     }
     const Eigen::Vector2d by = way.normalized() * kPushedBy;
     if (o->placement.kind == Placement::Kind::In) {

@@ -34,8 +34,12 @@ struct Landing {
 /// frame. Nothing in the world changes.
 Landing landingOf(const World& world, std::string_view id, const Eigen::Vector2d& xy, double fromZ);
 
-/// Drops `id` (held or not): it comes to rest where landingOf says. Returns the landing.
-Landing drop(World& world, std::string_view id, const Eigen::Vector2d& xy, double fromZ);
+/// Drops `id` (held or not): it comes to rest where landingOf says; what topples and fell
+/// farther than kFallTopples or a third of its height lands on its side, its length `way` (or
+/// away from the robot's base when `way` is zero). Returns the landing.
+Landing drop(World& world, std::string_view id, const Eigen::Vector2d& xy, double fromZ,
+             const Eigen::Vector2d& way = Eigen::Vector2d::Zero());
+inline constexpr double kFallTopples = 0.05;
 
 /// Whether `id` lies on the floor (fallen off the table).
 bool onFloor(const World& world, std::string_view id);
@@ -63,5 +67,23 @@ constexpr double kPushedBy = 0.03;
 /// the blow. Returns the aftermath in words (" and pushed it: it came to rest on table at
 /// (...)"), empty when nothing moved.
 std::string pushedBy(World& world, std::string_view id, const Eigen::Vector2d& way);
+
+/// Whether `id` falls over when struck or dropped: a kind that stands on its base (knowledge
+/// base property "stands": a bottle, a can, a glass), upright, and taller than
+/// kTopplesAbove times the narrower side of its base. A bowl, a box or a mug does not.
+bool topples(const World& world, const Object& o);
+inline constexpr double kTopplesAbove = 1.5;
+
+/// Knocks `id` over `way` (on the table): it falls about its bottom edge and comes to lie with
+/// its length that way, on what it stood on (at the free place nearest), or inside the
+/// container that held it; what does not topple, or finds no room to lie, stays as it was.
+/// Returns the aftermath in words (" and knocked it over: it lies on table at (...)"), empty
+/// when nothing moved.
+std::string knockedOver(World& world, std::string_view id, const Eigen::Vector2d& way);
+
+/// The free-standing neighbour of `id` that toppling would knock over: the nearest within
+/// `reach` (box to box) that topples, not held, covered or shut in; nullopt when none is.
+std::optional<std::string> topplingNeighbourOf(const World& world, std::string_view id,
+                                               double reach);
 
 } // namespace evlm::sim

@@ -227,6 +227,20 @@ Eigen::Isometry3d SimulatedArm::graspPose(std::string_view id) const {
                    wristTurn(m_world.get(id)));
 }
 
+std::string SimulatedArm::knockOverANeighbour(const std::string& id) {
+    // The hand coming down beside a bottle brushes it over, away from the hand; the fingers
+    // still close on what they were sent for, and the arm feels nothing of it.
+    const auto n = m_options.mishaps.knockOver > 0
+                       ? topplingNeighbourOf(m_world, id, m_options.mishaps.neighbourReach)
+                       : std::nullopt;
+    if (!n || !mishap(m_options.mishaps.knockOver)) {
+        return {};
+    }
+    const Eigen::Vector2d way = m_world.box(*n).center().head<2>() - m_graspedAt;
+    const std::string what = knockedOver(m_world, *n, way);
+    return what.empty() ? std::string() : "the hand brushed " + *n + what;
+}
+
 double SimulatedArm::wristTurn(const Object& o) {
     // The fingers close along the tool's y: across the base's y untouched, across a lying
     // object's length turned by its yaw; half a turn more closes the same way.
@@ -459,9 +473,13 @@ PrimitiveResult SimulatedArm::grasp(const std::string& id) {
         }
     }
     Motion m{{approach, pose, pose, approach}, {0.0, 0.0, 1.0, slip ? 0.0 : 1.0}, 2};
+    std::string knocked; // what the hand brushed over on its way down
     PrimitiveResult r = run(m, [&] {
         if (!slip) {
             m_graspedAt = m_world.box(taken).center().head<2>();
+            if (taken == id) {
+                knocked = knockOverANeighbour(id);
+            }
             m_world.pickUp(taken);
             if (taken == id) { // held where the fingers closed on it: at its rim, off-centre
                 m_world.find(taken)->placement.offset = m_graspedAt - pose.translation().head<2>();
@@ -477,6 +495,8 @@ PrimitiveResult SimulatedArm::grasp(const std::string& id) {
         r.message = "holding " + id;
         if (taken != id) {
             inject(r, FailureKind::WrongObject, "the fingers took " + taken + " instead of " + id);
+        } else if (!knocked.empty()) {
+            inject(r, FailureKind::KnockedOver, knocked);
         }
     }
     return r;
@@ -502,7 +522,7 @@ PrimitiveResult SimulatedArm::dropOnTheWay(const std::string& id, const std::str
     const double bottom = at.translation().z() - m_world.get(id).extents().z() / 2;
     Landing landing;
     Motion m{{at, at}, {1.0, 0.0}, 1};
-    PrimitiveResult r = run(m, [&] { landing = drop(m_world, id, where, bottom); });
+    PrimitiveResult r = run(m, [&] { landing = drop(m_world, id, where, bottom, way); });
     if (r.outcome != PrimitiveOutcome::Succeeded) {
         return r; // stopped first, or out of reach: still held
     }

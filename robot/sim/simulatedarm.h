@@ -150,6 +150,9 @@ private:
     /// How far the wrist turns for the fingers to close across `o`: across a lying object's
     /// length, within a quarter turn either way.
     static double wristTurn(const Object& o);
+    /// The lab's knock-over mishap as the fingers close on `id` (Mishaps::knockOver): what
+    /// happened in words, empty when nothing fell.
+    std::string knockOverANeighbour(const std::string& id);
     /// A spot for the held `id` laid on its side where it does not fit as held; the object is
     /// turned in the hand when one is found, left as it was otherwise.
     std::optional<Eigen::Vector2d> laidDownSpot(const std::string& id, Placement::Kind kind,

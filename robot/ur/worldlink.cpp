@@ -30,6 +30,24 @@ double number(std::istringstream& in, std::string_view line) {
     return v;
 }
 
+/// An optional "upright|lying YAW" after a put's or a floor's coordinates.
+void readPose(std::istringstream& in, std::string_view line, WorldEvent& e) {
+    in >> std::ws;
+    if (in.eof())
+        return;
+    std::string pose;
+    in >> pose;
+    if (pose != "upright" && pose != "lying")
+        throw ProtocolError("the scene port sent " + quoted(line) +
+                            ": 'upright' or 'lying' "
+                            "expected after the coordinates");
+    e.lying = pose == "lying";
+    e.yawDegrees = number(in, line);
+    if (std::abs(e.yawDegrees) > 360.0)
+        throw ProtocolError("the scene port sent " + quoted(line) +
+                            ": a turn from -360 to 360 degrees expected");
+}
+
 } // namespace
 
 WorldEvent parseWorldEvent(std::string_view line) {
@@ -56,11 +74,13 @@ WorldEvent parseWorldEvent(std::string_view line) {
         e.parent = word("a parent id");
         e.dx = number(in, line);
         e.dy = number(in, line);
+        readPose(in, line, e);
     } else if (verb == "floor") {
         e.kind = WorldEvent::Kind::Floor;
         e.id = word("an object id");
         e.dx = number(in, line);
         e.dy = number(in, line);
+        readPose(in, line, e);
     } else if (verb == "open") {
         e.kind = WorldEvent::Kind::Open;
         e.id = word("an object id");
@@ -110,6 +130,23 @@ std::string armLine(const ArmState& arm) {
     return buf;
 }
 
+namespace {
+
+void setPose(const WorldEvent& e, sim::World& world) {
+    if (!e.lying)
+        return;
+    sim::Object& o = *world.find(e.id);
+    if (o.isOpenable() || (*e.lying && o.placement.kind == sim::Placement::Kind::Fixed &&
+                           !sim::onFloor(world, e.id) && world.held() != e.id))
+        throw ProtocolError("the emulator laid '" + e.id +
+                            "' down, which is furniture here: both sides must load the same "
+                            "scene file");
+    o.pose = *e.lying ? sim::Pose::Lying : sim::Pose::Upright;
+    o.yaw = e.yawDegrees * M_PI / 180.0;
+}
+
+} // namespace
+
 void apply(const WorldEvent& e, sim::World& world) {
     auto need = [&](const std::string& id) {
         if (!world.find(id))
@@ -128,6 +165,7 @@ void apply(const WorldEvent& e, sim::World& world) {
         need(e.parent);
         if (world.held() != e.id)
             world.pickUp(e.id);
+        setPose(e, world);
         world.putDown(e.id, e.in ? sim::Placement::Kind::In : sim::Placement::Kind::On, e.parent,
                       {e.dx, e.dy});
         return;
@@ -141,6 +179,7 @@ void apply(const WorldEvent& e, sim::World& world) {
                                 "the same scene file");
         if (world.held() != e.id)
             world.pickUp(e.id);
+        setPose(e, world);
         world.putDown(e.id, sim::Placement::Kind::Fixed, "", {0, 0});
         world.find(e.id)->placement.position = Eigen::Vector3d(e.dx, e.dy, sim::kFloorZ);
         return;

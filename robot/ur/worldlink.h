@@ -36,7 +36,10 @@ struct WorldEvent {
     std::string id;
     bool in = false; ///< Put: in (else on) the parent
     std::string parent;
-    double dx = 0.0, dy = 0.0;      ///< Put: the offset from the parent's centre; Floor: x, y
+    double dx = 0.0, dy = 0.0; ///< Put: the offset from the parent's centre; Floor: x, y
+    /// Put, Floor: how it rests now ("lying 90": on its side, its length along +y), when sent.
+    std::optional<bool> lying;
+    double yawDegrees = 0.0;
     bool open = false;              ///< Open
     std::optional<double> fraction; ///< Open: how far (a door left ajar), 0..1, when sent
     Eigen::Vector3d tcp{0, 0, 0};

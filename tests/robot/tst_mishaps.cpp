@@ -52,6 +52,17 @@ Object lemonBeside(const World& w, const std::string& of, double dy) {
     return lemon;
 }
 
+/// A 25 cm wine bottle standing on the table `dy` to the side of `of`.
+Object bottleBeside(const World& w, const std::string& of, double dy) {
+    Object bottle = lemonBeside(w, of, dy);
+    bottle.id = "bottle";
+    bottle.category = "wine_bottle";
+    bottle.color = "green";
+    bottle.shape = Shape::Cylinder;
+    bottle.size = {0.07, 0.07, 0.25};
+    return bottle;
+}
+
 SimulatedArmOptions only(Mishaps m) {
     SimulatedArmOptions o;
     o.mishaps = m;
@@ -74,6 +85,8 @@ private slots:
     void theFingersMayTakeTheNeighbour();
     void aDoorLetGoSwingsShut();
     void thePaperProfileDrawsAsBefore();
+    void theHandKnocksOverABottleBeside();
+    void whatTopplesFallsOverWhenStruckOrDropped();
 };
 
 void TestMishaps::profilesReadAsDocumented() {
@@ -102,6 +115,10 @@ void TestMishaps::profilesReadAsDocumented() {
     QCOMPARE(readFailureProfile(toJson(mine)), mine);
     QCOMPARE(readFailureProfile(toJson(harsh)), harsh);
     QCOMPARE(std::string(nameOf(FailureKind::WrongObject)), std::string("wrong_object"));
+    QCOMPARE(std::string(nameOf(FailureKind::KnockedOver)), std::string("knocked_over"));
+    QVERIFY(lab.mishaps.knockOver > 0 && harsh.mishaps.knockOver > lab.mishaps.knockOver);
+    QCOMPARE(readFailureProfile(nlohmann::json::parse(R"({"knock_over": 0.3})")).mishaps.knockOver,
+             0.3);
 }
 
 void TestMishaps::badProfilesNameTheField_data() {
@@ -348,6 +365,74 @@ void TestMishaps::thePaperProfileDrawsAsBefore() {
     lab.wrongObject = 0.5;
     QCOMPARE(outcomes(lab), outcomes(Mishaps{}));
     QVERIFY(outcomes(Mishaps{}).find('g') != std::string::npos);
+}
+
+void TestMishaps::theHandKnocksOverABottleBeside() {
+    // The hand coming down on the banana brushes the bottle 12 cm beside it: the GRASP goes on
+    // and succeeds (the arm feels nothing), the bottle lies on the table, its length away from
+    // the hand, where it fell; the step records the mishap.
+    Mishaps m;
+    m.knockOver = 1.0;
+    Scene s = test::shippedScene("task5_fruit_drawer");
+    World& w = s.world;
+    w.add(bottleBeside(w, "banana", 0.12));
+    QVERIFY(w.problems().empty());
+    const Eigen::Vector3d stood = w.box("bottle").center();
+    SimulatedArm a(w, test::armModel(), only(m));
+    const PrimitiveResult r = run(a, "GRASP banana");
+    QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+    QCOMPARE(w.held(), std::string("banana"));
+    QCOMPARE(r.injectedKind, std::string("knocked_over"));
+    QVERIFY2(r.injectedDetail.find("bottle") != std::string::npos &&
+                 r.injectedDetail.find("knocked it over") != std::string::npos,
+             r.injectedDetail.c_str());
+    const Object& b = w.get("bottle");
+    QVERIFY(b.lying());
+    QVERIFY(w.isOn("bottle", "table"));
+    QVERIFY2(supported(w, "bottle"), r.injectedDetail.c_str());
+    QVERIFY(w.box("bottle").sizes().z() < 0.08);
+    // Away from the hand: it fell toward +y, its middle farther out than where it stood.
+    QVERIFY2(w.box("bottle").center().y() > stood.y() + 0.03, r.injectedDetail.c_str());
+    QVERIFY(std::abs(std::cos(b.yaw)) < 0.3);
+    QVERIFY(w.problems().empty());
+    // What does not topple (the squat cup) is not knocked over; nothing is drawn.
+    Scene t = test::shippedScene("task5_fruit_drawer");
+    Object cup = t.world.get("cup");
+    t.world.find("cup")->placement.offset = lemonBeside(t.world, "banana", 0.12).placement.offset;
+    SimulatedArm c(t.world, test::armModel(), only(m));
+    const PrimitiveResult q = run(c, "GRASP banana");
+    QCOMPARE(q.outcome, PrimitiveOutcome::Succeeded);
+    QVERIFY2(!q.injectedFailure, q.injectedDetail.c_str());
+    QVERIFY(!t.world.get("cup").lying());
+}
+
+void TestMishaps::whatTopplesFallsOverWhenStruckOrDropped() {
+    Scene s = test::shippedScene("task5_fruit_drawer");
+    World& w = s.world;
+    w.add(bottleBeside(w, "banana", 0.12));
+    QVERIFY(topples(w, w.get("bottle")));
+    QVERIFY(!topples(w, w.get("cup")));    // 10 cm on 8: squat
+    QVERIFY(!topples(w, w.get("banana"))); // has no base to stand on
+    // Struck by the arm going -x, it falls that way and lies along x.
+    const std::string struck = pushedBy(w, "bottle", {-1, 0});
+    QVERIFY2(struck.find("knocked it over") != std::string::npos, struck.c_str());
+    QVERIFY(w.get("bottle").lying());
+    QVERIFY(std::abs(std::abs(std::cos(w.get("bottle").yaw)) - 1) < 1e-9);
+    QVERIFY(w.box("bottle").sizes().x() > 0.24);
+    QVERIFY(supported(w, "bottle"));
+    // Lying, it does not topple again: a second blow slides it.
+    QVERIFY(pushedBy(w, "bottle", {-1, 0}).find("knocked") == std::string::npos);
+    // Dropped from the carrying height, a bottle lands on its side; a cup lands standing.
+    Scene t = test::shippedScene("task5_fruit_drawer");
+    t.world.add(bottleBeside(t.world, "banana", 0.12));
+    t.world.pickUp("bottle");
+    const Landing l = drop(t.world, "bottle", {0.35, 0.2}, 0.25, {0, 1});
+    QVERIFY2(t.world.get("bottle").lying() && l.where.find("fallen over") != std::string::npos,
+             l.where.c_str());
+    QVERIFY(supported(t.world, "bottle"));
+    t.world.pickUp("cup");
+    drop(t.world, "cup", {0.35, -0.15}, 0.25);
+    QVERIFY(!t.world.get("cup").lying());
 }
 
 QTEST_GUILESS_MAIN(TestMishaps)

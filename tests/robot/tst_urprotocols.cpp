@@ -283,9 +283,17 @@ void TestUrProtocols::scenePortLinesAreParsed() {
     QVERIFY(ajar.open);
     QCOMPARE(ajar.fraction.value_or(-1), 0.797);
     QCOMPARE(parseWorldEvent("tcp 0.1 0.2 0.3").tcp.z(), 0.3);
+    // How it rests: a bottle knocked over lies along +y; a line without it leaves the pose.
+    const WorldEvent over = parseWorldEvent("put bottle on table 0.1000 -0.2000 lying 90.00");
+    QVERIFY(over.lying.value_or(false));
+    QCOMPARE(over.yawDegrees, 90.0);
+    QVERIFY(!put.lying);
+    QVERIFY(!parseWorldEvent("floor bottle 0.5 0.9 upright 0").lying.value_or(true));
     for (const char* bad :
          {"fly banana", "put banana under plate 0 0", "open drawer 2", "tcp 1 2", "tcp nan 0 0",
-          "pick", "pick a b", "open fridge 1 1.5", "open fridge 1 -0.1", "open fridge 1 wide"}) {
+          "pick", "pick a b", "open fridge 1 1.5", "open fridge 1 -0.1", "open fridge 1 wide",
+          "put bottle on table 0 0 sideways 90", "put bottle on table 0 0 lying",
+          "put bottle on table 0 0 lying 400", "put bottle on table 0 0 lying 90 more"}) {
         try {
             parseWorldEvent(bad);
             QFAIL(bad);

@@ -202,6 +202,7 @@ private slots:
     void openPullsTheDrawerInForceMode();
     void primitivesMoveTheEmulatorsScene();
     void whatSlipsOutOnTheWayIsFeltAndLandsWhereItFell();
+    void aBottleTheHandKnocksOverLiesInEveryCopyOfTheScene();
     void theArmParksOutOfViewBetweenPrimitives();
     void theLoopOpensDoorsAndReachesIntoShelves();
     void anOpenDrawerInTheWayIsAProtectiveStopTheLoopNames();
@@ -624,6 +625,51 @@ void TestUrRobot::whatSlipsOutOnTheWayIsFeltAndLandsWhereItFell() {
             apply(parseWorldEvent(e), copy.world);
     }
     QVERIFY((copy.world.box("banana").center() - world->centreOf("banana")).norm() < 1e-3);
+}
+
+void TestUrRobot::aBottleTheHandKnocksOverLiesInEveryCopyOfTheScene() {
+    // The lab's knock-over on the emulator: the fingers close on the banana, the hand has
+    // brushed the bottle beside it over; the scene port's line lays it down in a client's copy.
+    auto withBottle = [] {
+        sim::Scene s =
+            sim::loadScene(robot::scenePath("task5_fruit_drawer"), KnowledgeBase::builtIn());
+        sim::Object bottle;
+        bottle.id = "bottle";
+        bottle.category = "wine_bottle";
+        bottle.color = "green";
+        bottle.shape = sim::Shape::Cylinder;
+        bottle.size = {0.07, 0.07, 0.25};
+        const Eigen::Vector3d at = s.world.box("banana").center() - s.world.box("table").center();
+        bottle.placement = {sim::Placement::Kind::On, "table", {at.x(), at.y() + 0.12}, {0, 0, 0}};
+        s.world.add(bottle);
+        return s;
+    };
+    sim::Mishaps knock;
+    knock.knockOver = 1.0;
+    auto world = std::make_shared<WorldMover>(withBottle(), 0.0, 1, knock);
+    Lab lab(false, world);
+    QVERIFY(lab.connectAndPowerUp().ok());
+    const Eigen::Vector3d stood = world->centreOf("bottle");
+    const PrimitiveResult p =
+        lab.robot->execute(PrimitiveRequest{Action::grasp(ObjectRef::node("banana")),
+                                            node("banana", world->centreOf("banana")),
+                                            {},
+                                            {},
+                                            {}});
+    QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+    QCOMPARE(world->held(), std::string("banana"));
+    QVERIFY(world->centreOf("bottle").z() < stood.z() - 0.05); // lying, its middle lower
+    const std::vector<std::string> events = world->eventsFrom(0);
+    sim::Scene copy = withBottle();
+    bool laid = false;
+    for (const std::string& e : events) {
+        laid = laid || (e.rfind("put bottle on table", 0) == 0 && e.find(" lying ") != e.npos);
+        if (e.rfind("arm ", 0) != 0)
+            apply(parseWorldEvent(e), copy.world);
+    }
+    QVERIFY(laid);
+    QVERIFY(copy.world.get("bottle").lying());
+    QVERIFY((copy.world.box("bottle").center() - world->centreOf("bottle")).norm() < 1e-3);
 }
 
 // Paper task 4 over real sockets, the whole loop as the runner wires it: perception finds the

@@ -30,15 +30,30 @@ bool WorldMover::mishap(double probability) {
 void WorldMover::recordPlacement(const std::string& id) {
     const sim::Object& o = m_scene.world.get(id);
     char buf[160];
+    // How it rests too: what fell over or was laid down lies on its side.
+    const char* pose = o.lying() ? "lying" : "upright";
+    const double yaw = std::remainder(o.yaw * 180.0 / M_PI, 360.0);
     if (o.placement.kind == Placement::Kind::Fixed) {
-        std::snprintf(buf, sizeof buf, "floor %s %.4f %.4f", id.c_str(), o.placement.position.x(),
-                      o.placement.position.y());
+        std::snprintf(buf, sizeof buf, "floor %s %.4f %.4f %s %.2f", id.c_str(),
+                      o.placement.position.x(), o.placement.position.y(), pose, yaw);
     } else {
-        std::snprintf(buf, sizeof buf, "put %s %s %s %.4f %.4f", id.c_str(),
+        std::snprintf(buf, sizeof buf, "put %s %s %s %.4f %.4f %s %.2f", id.c_str(),
                       o.placement.kind == Placement::Kind::In ? "in" : "on",
-                      o.placement.parent.c_str(), o.placement.offset.x(), o.placement.offset.y());
+                      o.placement.parent.c_str(), o.placement.offset.x(), o.placement.offset.y(),
+                      pose, yaw);
     }
     record(buf);
+}
+
+void WorldMover::knockOverANeighbour(const std::string& taken) {
+    sim::World& w = m_scene.world;
+    const auto n = m_mishaps.knockOver > 0
+                       ? sim::topplingNeighbourOf(w, taken, m_mishaps.neighbourReach)
+                       : std::nullopt;
+    if (!n || !mishap(m_mishaps.knockOver))
+        return;
+    if (!sim::knockedOver(w, *n, w.box(*n).center().head<2>() - m_pickedAt).empty())
+        recordPlacement(*n); // brushed over by the hand: the scene port's clients lay it down too
 }
 
 void WorldMover::dropIfDue(const Eigen::Vector3d& tcp) {
@@ -197,6 +212,7 @@ std::optional<std::string> WorldMover::objectBetweenFingers(const Eigen::Isometr
                 best = neighbour; // the fingers close on the neighbour
         }
         m_pickedAt = w.box(*best).center().head<2>();
+        knockOverANeighbour(*best);
         m_dropAfter = 0;
         if (mishap(m_mishaps.drop)) {
             std::uniform_real_distribution<double> u(0.10, 0.30);

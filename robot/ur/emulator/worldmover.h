@@ -86,6 +86,8 @@ private:
     /// The event line of where `id` rests now ("put ...", or "floor ..." off the table).
     void recordPlacement(const std::string& id);
     bool mishap(double probability);
+    /// The lab's knock-over mishap as the fingers close on `taken` (Mishaps::knockOver).
+    void knockOverANeighbour(const std::string& taken);
     /// The arm at this tick against the scene: the protective stop's reason when it met
     /// something it may not touch.
     std::optional<std::string> collide(const ControllerSnapshot& s, const Eigen::Vector3d& tcp,
