@@ -56,8 +56,9 @@ void TestCollision::anOpenDrawerAboveStopsTheArm() {
 }
 
 void TestCollision::whatStandsFreeIsPushedAside() {
-    // A tall bottle put where the arm's swing toward the bread passes: the arm stops at it,
-    // and the bottle, pushed, lands a few centimetres on.
+    // A tall paper towel roll put where the arm's swing toward the bread passes: the arm stops
+    // at it, and the roll, pushed, lands a few centimetres on (a bottle, which stands on a
+    // base, would fall over: tst_mishaps).
     Scene s = shippedScene("task2_bread_plate");
     Eigen::Vector3d at = Eigen::Vector3d::Zero();
     {
@@ -75,7 +76,7 @@ void TestCollision::whatStandsFreeIsPushedAside() {
     World& w = s.world;
     Object bottle;
     bottle.id = "bottle";
-    bottle.category = "bottle";
+    bottle.category = "paper_towel";
     bottle.shape = Shape::Cylinder;
     bottle.size = {0.06, 0.06, at.z() + 0.1};
     bottle.placement.kind = Placement::Kind::On;

@@ -82,6 +82,7 @@ private slots:
     void aPlaceThatFellOffItsSupportIsMadeAgain();
     void theNeighbourTakenIsPutDownFirst();
     void aDoorThatSwungShutIsOpenedAgain();
+    void aBottleKnockedOverIsTakenLying();
     void whatFellToTheFloorIsNotClaimed();
     void anObjectTheCameraCannotSeeOutlastsTwoMissedGrasps();
     void aProtectiveStopIsPlannedAround();
@@ -175,6 +176,39 @@ void TestRecovery::aDoorThatSwungShutIsOpenedAgain() {
     QCOMPARE(r.history[at + 1].step, r.history[at].step); // opened again
     QCOMPARE(r.outcome, RunOutcome::Success);
     QVERIFY(rig.scene.goalReached());
+}
+
+void TestRecovery::aBottleKnockedOverIsTakenLying() {
+    // Taking the ketchup, the hand brushes the salad dressing over: the GRASP succeeds, the
+    // camera shows the dressing lying, the belief keeps it where it now lies, and it is taken
+    // lying (across its length) and put on the board standing no longer.
+    test::Rig rig("s14_condiments_cutting_board", noPaperFailures());
+    Mishaps knock;
+    knock.knockOver = 1.0;
+    knock.neighbourReach = 0.2;
+    MishapAt arm(rig.robot, "GRASP ketchup", knock);
+    TaskLoop loop = rig.loop(&arm);
+    struct SeenLying : LoopObserver {
+        void onGraph(const SceneGraph& g) override {
+            for (const SceneNode& n : g.nodes) {
+                lying = lying || (n.category == "salad_dressing" && n.attributes.count("pose") &&
+                                  n.attributes.at("pose") == "lying");
+            }
+        }
+        bool lying = false;
+    } seen;
+    loop.addObserver(&seen);
+    const RunResult r = loop.run(rig.scene.goal);
+    const int at = injectedAt(r, "knocked_over");
+    QVERIFY2(at >= 0, steps(r).c_str());
+    QCOMPARE(r.history[at].result.outcome, PrimitiveOutcome::Succeeded);
+    QVERIFY2(r.history[at].result.injectedDetail.find("salad_dressing") != std::string::npos,
+             steps(r).c_str());
+    // A graph saw it lying.
+    QVERIFY2(seen.lying, steps(r).c_str());
+    QCOMPARE(r.outcome, RunOutcome::Success);
+    QVERIFY(rig.scene.goalReached());
+    QVERIFY(rig.scene.world.get("salad_dressing").lying());
 }
 
 void TestRecovery::whatFellToTheFloorIsNotClaimed() {
