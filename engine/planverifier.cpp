@@ -62,7 +62,8 @@ public:
             m_held = ObjectRef::node(std::string(held));
         }
         for (const auto& n : graph.nodes) {
-            if (n.state) {
+            // A drawer seen open part way may be opened further: neither open nor closed here.
+            if (n.state && !openPartWay(n)) {
                 m_state[n.id] = *n.state;
             }
         }

@@ -73,6 +73,19 @@ std::string toText(const SceneEdge& edge) {
     return edge.from + " " + std::string(nameOf(edge.relation)) + " " + edge.to;
 }
 
+std::optional<double> drawerOpening(const SceneNode& node) {
+    const auto it = node.attributes.find("opening");
+    if (node.state != PartState::Open || it == node.attributes.end()) {
+        return std::nullopt;
+    }
+    char* end = nullptr;
+    const double v = std::strtod(it->second.c_str(), &end);
+    if (end == it->second.c_str() || *end != '\0' || !std::isfinite(v) || v < 0) {
+        return std::nullopt;
+    }
+    return v;
+}
+
 SceneEdge canonical(const SceneEdge& edge) {
     switch (edge.relation) {
     case Relation::Below:

@@ -68,6 +68,17 @@ struct SceneEdge {
     bool operator==(const SceneEdge&) const = default;
 };
 
+/// How far a drawer seen open is pulled out, from perception's "opening" (m); nullopt for one
+/// not seen so (closed, not a drawer, or no such attribute).
+std::optional<double> drawerOpening(const SceneNode& node);
+/// A drawer out this far (m) is as open as drawers come; one seen open less far stuck part way
+/// (or was left so) and may be opened further.
+inline constexpr double kDrawerPulledOut = 0.15;
+inline bool openPartWay(const SceneNode& node) {
+    const auto o = drawerOpening(node);
+    return o && *o < kDrawerPulledOut;
+}
+
 /// "cup front drawer_blue"
 std::string toText(const SceneEdge& edge);
 

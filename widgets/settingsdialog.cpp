@@ -167,7 +167,8 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     m_failureProfile->setToolTip(
         tr("Which failures the simulator injects: paper (a GRASP or OPEN fails at the rate "
            "above and nothing moves), lab (also objects dropped on the way that land where "
-           "they fall, places off the spot, the neighbour taken, doors that swing shut), "
+           "they fall, places off the spot, the neighbour taken, doors that swing shut, bottles "
+           "knocked over), "
            "harsh, or the path of a JSON profile (resources/failures/README.md)"));
     m_timeScale = new QDoubleSpinBox;
     m_timeScale->setRange(0, 2);

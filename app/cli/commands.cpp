@@ -281,13 +281,15 @@ std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QStrin
 }
 
 QCommandLineOption failureProfileOption() {
-    return {QStringLiteral("failure-profile"),
-            QStringLiteral("Which failures the simulator injects: paper (the default: a GRASP or "
-                           "OPEN fails at --failure-rate and nothing moves), lab (also drops "
-                           "that land where they fall, places off the spot, the neighbour "
-                           "taken, doors that swing shut), harsh, or a JSON profile file "
-                           "(resources/failures/README.md). Drawn from the seed."),
-            QStringLiteral("profile|file"), QStringLiteral("paper")};
+    return {
+        QStringLiteral("failure-profile"),
+        QStringLiteral(
+            "Which failures the simulator injects: paper (the default: a GRASP or "
+            "OPEN fails at --failure-rate and nothing moves), lab (also drops "
+            "that land where they fall, places off the spot, the neighbour "
+            "taken, doors that swing shut, bottles knocked over), harsh, or a JSON profile file "
+            "(resources/failures/README.md). Drawn from the seed."),
+        QStringLiteral("profile|file"), QStringLiteral("paper")};
 }
 
 std::optional<int> readFailureProfileFlag(const QCommandLineParser& parser,

@@ -932,6 +932,13 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
         if (s.door) {
             n.attributes["door"] = format3(s.door->min()) + " " + format3(s.door->max());
         }
+        if (s.state == PartState::Open && m_kb.isA(s.category, "slides")) {
+            // How far it is pulled out: the tray seen in front of the furniture, its front
+            // panel with it. A drawer stuck part way shows a shallow one.
+            char opening[32];
+            std::snprintf(opening, sizeof opening, "%.2f", s.box.size().x());
+            n.attributes["opening"] = opening;
+        }
         if (s.lyingAlong) { // its length's direction, for the fingers to close across it
             n.attributes["pose"] = "lying";
             n.attributes["axis"] = std::to_string(static_cast<int>(*s.lyingAlong));

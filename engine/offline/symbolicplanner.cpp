@@ -426,9 +426,24 @@ public:
         }
     }
 
-    void open(const std::string& x) {
-        if (!isPlaceholder(x) && !isClosed(x) && m_relations) {
+    /// A drawer seen pulled out part way (engine/scenegraph.h: openPartWay) too little for `x`
+    /// to go in: narrower than `x`'s narrower side and room for the fingers. It stuck part way,
+    /// and is opened the rest of the way first.
+    bool openTooLittle(const std::string& target, const std::string& x) const {
+        constexpr double kRoom = 0.04; // the fingers beside it, and the drawer's front panel
+        const SceneNode* t = isPlaceholder(target) ? nullptr : m_graph.node(target);
+        const SceneNode* n = isPlaceholder(x) ? nullptr : m_graph.node(x);
+        const auto opening = t && openPartWay(*t) ? drawerOpening(*t) : std::nullopt;
+        const auto size = n ? nodeSize(*n) : std::nullopt;
+        return opening && size && *opening < std::min((*size)[0], (*size)[1]) + kRoom;
+    }
+
+    void open(const std::string& x, bool further = false) {
+        if (!further && !isPlaceholder(x) && !isClosed(x) && m_relations) {
             return;
+        }
+        if (SceneNode* n = isPlaceholder(x) ? nullptr : m_graph.node(x)) {
+            n->attributes.erase("opening"); // pulled the whole way this time
         }
         emptyHand();
         clearWay(x);
@@ -550,6 +565,8 @@ public:
             (isPlaceholder(target) || isClosed(target) || blockedBy(x) == target)) {
             stageOutOfTheWay(x, target);
             open(target);
+        } else if (relation == PlaceRelation::In && openTooLittle(target, x)) {
+            open(target, true);
         }
         access(x);
         clearWay(target);

@@ -27,6 +27,7 @@ FailureProfile lab() {
     p.mishaps.wrongObject = 0.08;
     p.mishaps.doorSwingsBack = 0.15;
     p.mishaps.knockOver = 0.05;
+    p.mishaps.drawerSticks = 0.05; // one drawer in twenty catches on its runners
     return p;
 }
 
@@ -38,6 +39,7 @@ FailureProfile harsh() {
     p.mishaps.wrongObject = 0.20;
     p.mishaps.doorSwingsBack = 0.30;
     p.mishaps.knockOver = 0.12;
+    p.mishaps.drawerSticks = 0.15;
     p.mishaps.offsetMax = 0.10;
     p.mishaps.dropMax = 0.35;
     p.mishaps.neighbourReach = 0.12;
@@ -94,6 +96,8 @@ std::string_view nameOf(FailureKind kind) {
         return "door_swings_back";
     case FailureKind::KnockedOver:
         return "knocked_over";
+    case FailureKind::DrawerStuck:
+        return "drawer_stuck";
     }
     return "unknown";
 }
@@ -102,7 +106,7 @@ const std::vector<FailureKind>& failureKinds() {
     static const std::vector<FailureKind> kinds = {
         FailureKind::GraspMiss,   FailureKind::HandleSlip,  FailureKind::Drop,
         FailureKind::PlaceOffset, FailureKind::WrongObject, FailureKind::DoorSwingsBack,
-        FailureKind::KnockedOver};
+        FailureKind::KnockedOver, FailureKind::DrawerStuck};
     return kinds;
 }
 
@@ -129,8 +133,8 @@ FailureProfile failureProfile(std::string_view name) {
 FailureProfile readFailureProfile(const nlohmann::json& j) {
     const JsonReader in(j, "");
     in.expectObject({"name", "base", "grasp_miss", "handle_slip", "drop", "place_offset",
-                     "wrong_object", "door_swings_back", "knock_over", "offset_cm", "drop_cm",
-                     "neighbour_cm"});
+                     "wrong_object", "door_swings_back", "knock_over", "drawer_sticks",
+                     "stuck_travel", "offset_cm", "drop_cm", "neighbour_cm"});
     FailureProfile p;
     if (const auto base = in.optionalField("base")) {
         const std::string name = base->string();
@@ -156,6 +160,17 @@ FailureProfile readFailureProfile(const nlohmann::json& j) {
     m.wrongObject = readRate(in, "wrong_object", m.wrongObject);
     m.doorSwingsBack = readRate(in, "door_swings_back", m.doorSwingsBack);
     m.knockOver = readRate(in, "knock_over", m.knockOver);
+    m.drawerSticks = readRate(in, "drawer_sticks", m.drawerSticks);
+    if (const auto f = in.optionalField("stuck_travel")) {
+        f->expectArray();
+        const double a = f->size() == 2 ? f->element(0).number() : NAN;
+        const double b = f->size() == 2 ? f->element(1).number() : NAN;
+        if (!(a >= 0.05 && b >= a && b <= 0.95)) {
+            f->fail("[least, most] fractions of a drawer's travel, 0.05 <= least <= most <= 0.95");
+        }
+        m.stuckMin = a;
+        m.stuckMax = b;
+    }
     readRange(in, "offset_cm", m.offsetMin, m.offsetMax, 30);
     readRange(in, "drop_cm", m.dropMin, m.dropMax, 60);
     if (const auto f = in.optionalField("neighbour_cm")) {
@@ -189,6 +204,8 @@ nlohmann::json toJson(const FailureProfile& p) {
               {"wrong_object", m.wrongObject},
               {"door_swings_back", m.doorSwingsBack},
               {"knock_over", m.knockOver},
+              {"drawer_sticks", m.drawerSticks},
+              {"stuck_travel", {m.stuckMin, m.stuckMax}},
               {"offset_cm", {m.offsetMin * 100, m.offsetMax * 100}},
               {"drop_cm", {m.dropMin * 100, m.dropMax * 100}},
               {"neighbour_cm", m.neighbourReach * 100}};

@@ -30,6 +30,7 @@ enum class FailureKind {
     WrongObject,    ///< the fingers close on a neighbour of the object asked for
     DoorSwingsBack, ///< a door opened and let go swings shut again
     KnockedOver,    ///< the hand brushes a standing neighbour on its way and knocks it over
+    DrawerStuck,    ///< a drawer pulled sticks part way out
 };
 
 /// The lab's mishaps draw from a stream of their own (the run's seed xor this): the paper's
@@ -37,7 +38,7 @@ enum class FailureKind {
 constexpr unsigned long long kMishapStream = 0x6d69736861707321ULL;
 
 /// "grasp_miss", "handle_slip", "drop", "place_offset", "wrong_object", "door_swings_back",
-/// "knocked_over".
+/// "knocked_over", "drawer_stuck".
 std::string_view nameOf(FailureKind kind);
 const std::vector<FailureKind>& failureKinds();
 
@@ -50,6 +51,10 @@ struct Mishaps {
     /// Per GRASP with a neighbour that topples (a bottle, a can) within `neighbourReach`: the
     /// hand knocks it over, and the GRASP goes on.
     double knockOver = 0.0;
+    /// Per OPEN of a drawer: it sticks between `stuckMin` and `stuckMax` of its travel.
+    double drawerSticks = 0.0;
+    double stuckMin = 0.25;
+    double stuckMax = 0.6;
     double offsetMin = 0.03;      ///< m: how far off a PLACE lets go, at least...
     double offsetMax = 0.07;      ///< ...and at most
     double dropMin = 0.05;        ///< m: how far short of its target a dropped object falls...
@@ -58,7 +63,7 @@ struct Mishaps {
 
     bool any() const {
         return drop > 0 || placeOffset > 0 || wrongObject > 0 || doorSwingsBack > 0 ||
-               knockOver > 0;
+               knockOver > 0 || drawerSticks > 0;
     }
     bool operator==(const Mishaps&) const = default;
 };
@@ -80,8 +85,8 @@ const std::vector<std::string>& failureProfiles();
 FailureProfile failureProfile(std::string_view name);
 
 /// A profile as JSON: {"name", "base" (a shipped profile to start from), "grasp_miss",
-/// "handle_slip", "drop", "place_offset", "wrong_object", "door_swings_back", "knock_over"
-/// (rates 0..1),
+/// "handle_slip", "drop", "place_offset", "wrong_object", "door_swings_back", "knock_over",
+/// "drawer_sticks" (rates 0..1), "stuck_travel": [least, most] (fractions of a drawer's travel),
 /// "offset_cm": [min, max], "drop_cm": [min, max], "neighbour_cm"}. A JsonError names the field
 /// at fault and what it takes.
 FailureProfile readFailureProfile(const nlohmann::json& j);

@@ -14,7 +14,8 @@ namespace evlm::sim {
 
 namespace {
 
-constexpr double kApproach = 0.10; // metres of straight approach before contact
+constexpr double kApproach = 0.10;   // metres of straight approach before contact
+constexpr double kFingerRoom = 0.02; // beside what goes through a narrow gap (a drawer stuck)
 constexpr double kSampleRate = 50.0;
 /// How high above the table top the arm comes in to a primitive and leaves it (m), at least;
 /// and how far above the top of the tallest thing the scene graph shows (the held object
@@ -239,6 +240,16 @@ std::string SimulatedArm::knockOverANeighbour(const std::string& id) {
     const Eigen::Vector2d way = m_world.box(*n).center().head<2>() - m_graspedAt;
     const std::string what = knockedOver(m_world, *n, way);
     return what.empty() ? std::string() : "the hand brushed " + *n + what;
+}
+
+double SimulatedArm::stuckFraction(const Object& drawer) {
+    const Mishaps& k = m_options.mishaps;
+    const double from = std::max(k.stuckMin, drawer.openFraction);
+    if (from >= k.stuckMax || !mishap(k.drawerSticks)) {
+        return 1.0;
+    }
+    std::uniform_real_distribution<double> u(from, k.stuckMax);
+    return u(m_mishapRng);
 }
 
 double SimulatedArm::wristTurn(const Object& o) {
@@ -586,7 +597,19 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
         return failed("a " + t.category + " is not a container; PLACE " + id + " on it instead");
     }
     if (in && t.isOpenable() && !t.open) {
-        return failed(target + " is closed; OPEN it first");
+        // Stuck part way: what the hand holds goes in only where the gap takes it and the
+        // fingers beside it.
+        const Eigen::Vector3d e = m_world.get(id).extents();
+        const double gap = t.travel * t.openFraction;
+        if (t.openFraction <= 0.0 || gap < std::min(e.x(), e.y()) + kFingerRoom) {
+            if (t.openFraction <= 0.0) {
+                return failed(target + " is closed; OPEN it first");
+            }
+            char cm[96];
+            std::snprintf(cm, sizeof cm, "%.0f cm (it stuck part way), too narrow for %s",
+                          gap * 100, id.c_str());
+            return failed(target + " is open only " + cm + "; OPEN it the rest of the way first");
+        }
     }
     // On a table or a shelf, and on anything else whose top is large enough (a bowl, a box):
     // freeSpot finds whether the object fits there. A ball has no top.
@@ -705,7 +728,7 @@ PrimitiveResult SimulatedArm::openOrClose(const std::string& id, bool open) {
     if (!o.isOpenable()) {
         return failed("a " + o.category + " does not open or close");
     }
-    if (o.open == open) {
+    if (open ? o.open : m_world.isClosed(id)) {
         return failed(id + " is already " + (open ? "open" : "closed"));
     }
     if (!m_world.held().empty()) {
@@ -731,12 +754,16 @@ PrimitiveResult SimulatedArm::openOrClose(const std::string& id, bool open) {
     shut.openFraction = 0.0;
     const Eigen::AlignedBox3d b = m_world.box(id);
     std::vector<Eigen::Isometry3d> path;
+    // A drawer pulled may catch on its runners part way (the lab's mishap).
+    const double stuckAt = open && o.mechanism == Mechanism::Drawer ? stuckFraction(o) : 1.0;
     if (o.mechanism == Mechanism::Drawer) {
+        // From where its handle is now (all the way in, or stuck part way) to its end.
         const double closedFront = b.min().x() + o.travel * o.openFraction;
         const Eigen::Vector3d closedHandle(closedFront - 0.01, b.center().y(), b.center().z());
-        const Eigen::Vector3d openHandle = closedHandle - Eigen::Vector3d(o.travel, 0, 0);
-        path = {fromFront(open ? closedHandle : openHandle),
-                fromFront(open ? openHandle : closedHandle)};
+        const Eigen::Vector3d now = closedHandle - Eigen::Vector3d(o.travel * o.openFraction, 0, 0);
+        const Eigen::Vector3d end =
+            closedHandle - Eigen::Vector3d(open ? o.travel * stuckAt : 0.0, 0, 0);
+        path = {fromFront(now), fromFront(end)};
     } else {
         const double side = o.mechanism == Mechanism::DoorHingeLeft ? 1.0 : -1.0; // hinge at +y
         const double hingeY = side > 0 ? b.max().y() : b.min().y();
@@ -776,7 +803,7 @@ PrimitiveResult SimulatedArm::openOrClose(const std::string& id, bool open) {
     m.gripper.push_back(0.0);
     PrimitiveResult r = run(m, [&] {
         if (!slip) {
-            m_world.setOpen(id, open);
+            m_world.setOpenFraction(id, open ? stuckAt : 0.0);
         }
     });
     if (r.outcome == PrimitiveOutcome::Succeeded && slip) {
@@ -785,6 +812,12 @@ PrimitiveResult SimulatedArm::openOrClose(const std::string& id, bool open) {
         inject(r, FailureKind::HandleSlip, id + " stays closed");
     } else if (r.outcome == PrimitiveOutcome::Succeeded) {
         r.message = id + (open ? " is open" : " is closed");
+        if (stuckAt < 1.0) { // the arm pulled until the drawer would come no farther
+            char cm[96];
+            std::snprintf(cm, sizeof cm, " stuck %.0f cm out, %.0f %% of its travel",
+                          o.travel * stuckAt * 100, stuckAt * 100);
+            inject(r, FailureKind::DrawerStuck, id + cm);
+        }
         // A door let go before its detent holds swings shut behind the gripper, unseen by it.
         if (open && o.mechanism != Mechanism::Drawer && mishap(m_options.mishaps.doorSwingsBack)) {
             m_world.setOpen(id, false);

@@ -316,6 +316,15 @@ void World::setOpen(std::string_view id, bool open) {
     o->openFraction = open ? 1.0 : 0.0;
 }
 
+void World::setOpenFraction(std::string_view id, double fraction) {
+    Object* o = find(id);
+    if (!o) {
+        throw std::out_of_range("the world has no object \"" + std::string(id) + "\"");
+    }
+    o->openFraction = std::clamp(fraction, 0.0, 1.0);
+    o->open = o->openFraction > 1.0 - kEpsilon;
+}
+
 namespace {
 
 /// True when `id` is `ancestor` or rests, through supports, containers or as a part, on it.
@@ -560,7 +569,7 @@ bool World::isOpen(std::string_view object) const {
 
 bool World::isClosed(std::string_view object) const {
     const Object* o = find(object);
-    return o && o->isOpenable() && !o->open;
+    return o && o->isOpenable() && !o->open && o->openFraction < kEpsilon;
 }
 
 bool World::isHeld(std::string_view object) const {

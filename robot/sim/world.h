@@ -126,6 +126,9 @@ public:
     void putDown(std::string_view id, Placement::Kind kind, std::string_view parent,
                  const Eigen::Vector2d& offset);
     void setOpen(std::string_view id, bool open);
+    /// A drawer stuck part way: `fraction` (0..1) of its travel out, neither open nor closed
+    /// (the whole way out it is open, all the way in closed).
+    void setOpenFraction(std::string_view id, double fraction);
 
     /// A free spot for `id` on or in `parent`, nearest to the parent's centre (or to `prefer`,
     /// an offset from it); nullopt when it does not fit anywhere. With `avoidLanes` it first

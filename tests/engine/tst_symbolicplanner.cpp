@@ -93,6 +93,7 @@ class TestSymbolicPlanner : public QObject {
     Q_OBJECT
 
 private slots:
+    void aDrawerOpenTooLittleIsOpenedFurther();
     void explorationNeeded();
     void placeholderResolvedByExploration();
     void explorationNotNeeded();
@@ -700,6 +701,34 @@ void TestSymbolicPlanner::everyPlanPassesTheVerifier() {
                          .c_str());
         }
     }
+}
+
+void TestSymbolicPlanner::aDrawerOpenTooLittleIsOpenedFurther() {
+    // The blue drawer stuck 6 cm out (perception's "opening"): the banana, 5 cm at its
+    // narrowest, does not go through with the fingers beside it; the drawer is pulled again
+    // first, the banana put down for it, and the plan passes the verifier. Pulled out 19 cm it
+    // is as open as drawers come: the banana goes straight in.
+    SceneGraph g = drawers();
+    g.node("drawer_blue")->state = PartState::Open;
+    g.node("drawer_blue")->attributes["opening"] = "0.06";
+    g.node("banana")->attributes["size"] = "0.18 0.05 0.04";
+    std::erase_if(g.edges, [](const SceneEdge& e) { return e.from == "cup"; });
+    g.edges.push_back({"cup", Relation::On, "table"});
+    QVERIFY(openPartWay(*g.node("drawer_blue")));
+    QCOMPARE(*drawerOpening(*g.node("drawer_blue")), 0.06);
+    SymbolicPlanner p = planner("(In banana drawer_blue)");
+    const PlannerOutput out = ask(p, g, "banana");
+    QStringList steps = texts(out.plan.explore) + texts(out.plan.complete);
+    QVERIFY2(steps.indexOf("OPEN drawer_blue") >= 0 &&
+                 steps.indexOf("OPEN drawer_blue") < steps.indexOf("PLACE banana in drawer_blue"),
+             qPrintable(steps.join("; ")));
+    QVERIFY(verifyPlan(p.believedGraph(), "banana", out.plan).empty());
+    g.node("drawer_blue")->attributes["opening"] = "0.19";
+    QVERIFY(!openPartWay(*g.node("drawer_blue")));
+    SymbolicPlanner q = planner("(In banana drawer_blue)");
+    steps = texts(ask(q, g, "banana").plan.complete);
+    QCOMPARE(steps.indexOf("OPEN drawer_blue"), -1);
+    QVERIFY(steps.contains("PLACE banana in drawer_blue"));
 }
 
 QTEST_GUILESS_MAIN(TestSymbolicPlanner)

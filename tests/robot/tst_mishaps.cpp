@@ -86,6 +86,7 @@ private slots:
     void aDoorLetGoSwingsShut();
     void thePaperProfileDrawsAsBefore();
     void theHandKnocksOverABottleBeside();
+    void aDrawerSticksPartWay();
     void whatTopplesFallsOverWhenStruckOrDropped();
 };
 
@@ -404,6 +405,55 @@ void TestMishaps::theHandKnocksOverABottleBeside() {
     QCOMPARE(q.outcome, PrimitiveOutcome::Succeeded);
     QVERIFY2(!q.injectedFailure, q.injectedDetail.c_str());
     QVERIFY(!t.world.get("cup").lying());
+}
+
+void TestMishaps::aDrawerSticksPartWay() {
+    // Pulled, the red drawer catches 30-35 % of its travel out: the arm felt it come as far as
+    // it would (the OPEN succeeded), it is neither open nor closed, and a banana does not go
+    // through the gap. Pulled again, it comes the rest of the way; a stuck drawer also closes.
+    Mishaps m;
+    m.drawerSticks = 1.0;
+    m.stuckMin = 0.30;
+    m.stuckMax = 0.35;
+    Scene s = test::shippedScene("task5_fruit_drawer");
+    World& w = s.world;
+    SimulatedArm a(w, test::armModel(), only(m));
+    const PrimitiveResult r = run(a, "OPEN drawer_red");
+    QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+    QCOMPARE(r.injectedKind, std::string("drawer_stuck"));
+    QVERIFY2(r.injectedDetail.find("drawer_red stuck") != std::string::npos,
+             r.injectedDetail.c_str());
+    const double stuck = w.get("drawer_red").openFraction;
+    QVERIFY(stuck >= 0.30 && stuck <= 0.35);
+    QVERIFY(!w.isOpen("drawer_red") && !w.isClosed("drawer_red"));
+    QVERIFY(run(a, "GRASP banana").outcome == PrimitiveOutcome::Succeeded);
+    const PrimitiveResult no = run(a, "PLACE banana in drawer_red");
+    QCOMPARE(no.outcome, PrimitiveOutcome::Failed);
+    QVERIFY2(no.message.find("open only 6 cm") != std::string::npos ||
+                 no.message.find("open only 5 cm") != std::string::npos,
+             no.message.c_str());
+    QVERIFY(w.isHeld("banana"));
+    QVERIFY(run(a, "PLACE banana on table").outcome == PrimitiveOutcome::Succeeded);
+    a.setOptions(only(Mishaps{}));
+    const PrimitiveResult again = run(a, "OPEN drawer_red");
+    QVERIFY2(again.outcome == PrimitiveOutcome::Succeeded, again.message.c_str());
+    QVERIFY(!again.injectedFailure);
+    QVERIFY(w.isOpen("drawer_red"));
+    QVERIFY(run(a, "GRASP banana").outcome == PrimitiveOutcome::Succeeded);
+    QVERIFY(run(a, "PLACE banana in drawer_red").outcome == PrimitiveOutcome::Succeeded);
+    // Stuck part way, a drawer still closes.
+    Scene t = test::shippedScene("task5_fruit_drawer");
+    SimulatedArm b(t.world, test::armModel(), only(m));
+    QVERIFY(run(b, "OPEN drawer_red").outcome == PrimitiveOutcome::Succeeded);
+    const PrimitiveResult shut = run(b, "CLOSE drawer_red");
+    QVERIFY2(shut.outcome == PrimitiveOutcome::Succeeded, shut.message.c_str());
+    QVERIFY(t.world.isClosed("drawer_red"));
+    // The profile's figures read and write.
+    const auto read = readFailureProfile(
+        nlohmann::json::parse(R"({"drawer_sticks": 0.2, "stuck_travel": [0.2, 0.5]})"));
+    QCOMPARE(read.mishaps.drawerSticks, 0.2);
+    QCOMPARE(read.mishaps.stuckMax, 0.5);
+    QCOMPARE(readFailureProfile(toJson(read)), read);
 }
 
 void TestMishaps::whatTopplesFallsOverWhenStruckOrDropped() {

@@ -83,6 +83,7 @@ private slots:
     void theNeighbourTakenIsPutDownFirst();
     void aDoorThatSwungShutIsOpenedAgain();
     void aBottleKnockedOverIsTakenLying();
+    void aDrawerStuckPartWayIsOpenedTheRestOfTheWay();
     void whatFellToTheFloorIsNotClaimed();
     void anObjectTheCameraCannotSeeOutlastsTwoMissedGrasps();
     void aProtectiveStopIsPlannedAround();
@@ -209,6 +210,29 @@ void TestRecovery::aBottleKnockedOverIsTakenLying() {
     QCOMPARE(r.outcome, RunOutcome::Success);
     QVERIFY(rig.scene.goalReached());
     QVERIFY(rig.scene.world.get("salad_dressing").lying());
+}
+
+void TestRecovery::aDrawerStuckPartWayIsOpenedTheRestOfTheWay() {
+    // The blue drawer catches a third of the way out. The camera sees it hardly open (closed,
+    // or open too little for the banana: perception's "opening"); the planner pulls it again.
+    test::Rig rig("task5_fruit_drawer", noPaperFailures());
+    Mishaps stuck;
+    stuck.drawerSticks = 1.0;
+    stuck.stuckMin = 0.30;
+    stuck.stuckMax = 0.35;
+    MishapAt arm(rig.robot, "OPEN drawer_blue", stuck);
+    TaskLoop loop = rig.loop(&arm);
+    const RunResult r = loop.run(rig.scene.goal);
+    const int at = injectedAt(r, "drawer_stuck");
+    QVERIFY2(at >= 0, steps(r).c_str());
+    QCOMPARE(r.history[at].result.outcome, PrimitiveOutcome::Succeeded);
+    int opens = 0;
+    for (const auto& h : r.history) {
+        opens += toText(h.step) == "OPEN drawer_blue" ? 1 : 0;
+    }
+    QVERIFY2(opens >= 2, steps(r).c_str());
+    QCOMPARE(r.outcome, RunOutcome::Success);
+    QVERIFY(rig.scene.goalReached());
 }
 
 void TestRecovery::whatFellToTheFloorIsNotClaimed() {
