@@ -1929,8 +1929,8 @@
     </message>
     <message>
         <location filename="../widgets/settingsdialog.cpp" line="167"/>
-        <source>Which failures the simulator injects: paper (a GRASP or OPEN fails at the rate above and nothing moves), lab (also objects dropped on the way that land where they fall, places off the spot, the neighbour taken, doors that swing shut), harsh, or the path of a JSON profile (resources/failures/README.md)</source>
-        <translation>模拟器注入哪些故障：paper（GRASP 或 OPEN 按上面的概率失败，物体不动）、lab（还有搬运途中掉落并落在其下落之处的物体、放置偏离目标位置、抓错相邻物体、门松手后自行关上）、harsh，或 JSON 配置文件的路径（resources/failures/README.md）</translation>
+        <source>Which failures the simulator injects: paper (a GRASP or OPEN fails at the rate above and nothing moves), lab (also objects dropped on the way that land where they fall, places off the spot, the neighbour taken, doors that swing shut, bottles knocked over), harsh, or the path of a JSON profile (resources/failures/README.md)</source>
+        <translation>模拟器注入哪些故障：paper（GRASP 或 OPEN 按上面的概率失败，物体不动）、lab（还有搬运途中掉落并落在其下落之处的物体、放置偏离目标位置、抓错相邻物体、门松手后自行关上、瓶子被碰倒）、harsh，或 JSON 配置文件的路径（resources/failures/README.md）</translation>
     </message>
     <message>
         <location filename="../widgets/settingsdialog.cpp" line="175"/>

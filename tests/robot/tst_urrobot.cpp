@@ -203,6 +203,7 @@ private slots:
     void primitivesMoveTheEmulatorsScene();
     void whatSlipsOutOnTheWayIsFeltAndLandsWhereItFell();
     void aBottleTheHandKnocksOverLiesInEveryCopyOfTheScene();
+    void aDrawerThatSticksRestsPartWayInEveryCopy();
     void theArmParksOutOfViewBetweenPrimitives();
     void theLoopOpensDoorsAndReachesIntoShelves();
     void anOpenDrawerInTheWayIsAProtectiveStopTheLoopNames();
@@ -670,6 +671,36 @@ void TestUrRobot::aBottleTheHandKnocksOverLiesInEveryCopyOfTheScene() {
     QVERIFY(laid);
     QVERIFY(copy.world.get("bottle").lying());
     QVERIFY((copy.world.box("bottle").center() - world->centreOf("bottle")).norm() < 1e-3);
+}
+
+void TestUrRobot::aDrawerThatSticksRestsPartWayInEveryCopy() {
+    // The lab's drawer_stuck on the emulator: the red drawer catches a third of its travel out
+    // however far the arm pulls; let go, it rests there (not run to its end), and the scene
+    // port's line puts it there in a client's copy. Pulled again, it comes all the way.
+    sim::Mishaps stuck;
+    stuck.drawerSticks = 1.0;
+    stuck.stuckMin = 0.30;
+    stuck.stuckMax = 0.35;
+    const std::string path = robot::scenePath("task5_fruit_drawer");
+    auto world =
+        std::make_shared<WorldMover>(sim::loadScene(path, KnowledgeBase::builtIn()), 0.0, 1, stuck);
+    Lab lab(false, world);
+    QVERIFY(lab.connectAndPowerUp().ok());
+    const Eigen::Vector3d red = world->centreOf("drawer_red");
+    const Eigen::Vector3d front(red.x() - 0.14, red.y(), red.z());
+    PrimitiveResult p = lab.robot->execute(PrimitiveRequest{
+        Action::open(ObjectRef::node("drawer_red")), node("drawer_red", front), {}, {}, {}});
+    QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+    QVERIFY(!world->isOpen("drawer_red"));
+    const double out = red.x() - world->centreOf("drawer_red").x(); // 18 cm of travel
+    QVERIFY2(out > 0.05 && out < 0.07, std::to_string(out).c_str());
+    sim::Scene copy = sim::loadScene(path, KnowledgeBase::builtIn());
+    for (const std::string& e : world->eventsFrom(0)) {
+        if (e.rfind("arm ", 0) != 0)
+            apply(parseWorldEvent(e), copy.world);
+    }
+    QVERIFY(!copy.world.isOpen("drawer_red") && !copy.world.isClosed("drawer_red"));
+    QVERIFY((copy.world.box("drawer_red").center() - world->centreOf("drawer_red")).norm() < 1e-3);
 }
 
 // Paper task 4 over real sockets, the whole loop as the runner wires it: perception finds the

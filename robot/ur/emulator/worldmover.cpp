@@ -229,6 +229,12 @@ std::optional<std::string> WorldMover::objectBetweenFingers(const Eigen::Isometr
         m_handleStartFraction = o.openFraction;
         if (const auto hinge = hingeOf(w, o))
             m_handleStartAngle = angleAbout(*hinge, tcp);
+        // A drawer may catch on its runners part way out (the lab's drawer_stuck).
+        m_stuckAt = 1.0;
+        const double from = std::max(m_mishaps.stuckMin, o.openFraction);
+        if (o.travel > 0 && !o.open && from < m_mishaps.stuckMax && mishap(m_mishaps.drawerSticks))
+            m_stuckAt =
+                std::uniform_real_distribution<double>(from, m_mishaps.stuckMax)(m_mishapRng);
     }
     return best;
 }
@@ -271,8 +277,9 @@ void WorldMover::follow(const Eigen::Vector3d& tcp) {
     sim::Object* o = w.find(m_handle);
     if (o && o->travel > 0) {
         // A drawer slides toward the robot (-x); its travel decides where it rests.
+        // Stuck, it comes no farther however the arm pulls.
         const double pulled = (m_handleStartX - tcp.x()) / o->travel;
-        o->openFraction = std::clamp((m_handleStartOpen ? 1.0 : 0.0) + pulled, 0.0, 1.0);
+        o->openFraction = std::clamp(m_handleStartFraction + pulled, 0.0, m_stuckAt);
     } else if (o) {
         // A door turns as far as the TCP has turned about its hinge (a quarter turn is open).
         if (const auto hinge = hingeOf(w, *o)) {
@@ -332,8 +339,16 @@ void WorldMover::release(const Eigen::Vector3d& tcp) {
         sim::Object* o = w.find(m_handle);
         if (o) {
             bool open = o->openFraction > 0.5;
-            if (o->travel > 0) { // a drawer runs to its end
-                if (open != o->open) {
+            if (o->travel > 0 && m_stuckAt < 1.0 && o->openFraction > m_stuckAt - 1e-3) {
+                // Caught part way: it rests where it stuck, neither open nor closed.
+                w.setOpenFraction(m_handle, m_stuckAt);
+                char buf[120];
+                std::snprintf(buf, sizeof buf, "open %s 0 %.3f", m_handle.c_str(), m_stuckAt);
+                record(buf);
+            } else if (o->travel > 0) { // a drawer runs to its end
+                // A stuck one pushed in or pulled out moves too, though `open` stays false.
+                const bool moved = std::abs(m_handleStartFraction - (open ? 1.0 : 0.0)) > 1e-3;
+                if (open != o->open || moved) {
                     w.setOpen(m_handle, open);
                     record("open " + m_handle + (open ? " 1" : " 0"));
                 } else {

@@ -105,6 +105,7 @@ private:
     double m_failureRate;
     std::mt19937_64 m_rng;
     sim::Mishaps m_mishaps;
+    double m_stuckAt = 1.0; ///< how far the drawer in hand comes before it sticks (1: all the way)
     std::mt19937_64 m_mishapRng;
     double m_dropAfter = 0.0; ///< m of travel after which the carried object slips out; 0 never
     Eigen::Vector2d m_pickedAt{0, 0};
