@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace evlm {
 
@@ -183,6 +184,11 @@ Feedback GraphValidator::validate(const ValidationInput& in) {
             return Feedback::cannotTell(name + ": " + x + " is not seen after the step");
         } else if (!after) {
             why = x + " is not seen after the step, twice";
+        } else if (open && after->state == want && openPartWay(*after)) {
+            // Seen open, but pulled out less far than drawers come: it stuck part way.
+            char cm[48];
+            std::snprintf(cm, sizeof cm, "%.0f cm", drawerOpening(*after).value_or(0.0) * 100);
+            why = x + " came out only " + cm + ": it stuck part way; OPEN it the rest of the way";
         } else if (after->state == want) {
             ok = true;
             why = x + (open ? " is open" : " is closed");

@@ -224,6 +224,15 @@ void TestGraphValidator::openSucceededShowsWhatAppeared() {
     closed.node("drawer_blue")->state = PartState::Closed;
     QCOMPARE(judge(closed, "CLOSE drawer_blue").verdict, Verdict::Yes);
     QCOMPARE(judge(after, "CLOSE drawer_blue").verdict, Verdict::No);
+    // Pulled out 6 cm (perception's "opening"), it stuck part way: no, and what to do; out
+    // 19 cm it is open.
+    after.node("drawer_blue")->attributes["opening"] = "0.06";
+    const Feedback stuck = judge(after, "OPEN drawer_blue");
+    QCOMPARE(stuck.verdict, Verdict::No);
+    QVERIFY2(QString::fromStdString(stuck.text).contains("came out only 6 cm: it stuck part way"),
+             stuck.text.c_str());
+    after.node("drawer_blue")->attributes["opening"] = "0.19";
+    QCOMPARE(judge(after, "OPEN drawer_blue").verdict, Verdict::Yes);
 }
 
 void TestGraphValidator::subGoalReachedOnlyAtTheStageEnd() {
