@@ -34,6 +34,23 @@ std::string Obstacles::at(DigitalTwin* twin, const SceneGraph& graph,
     return {};
 }
 
+std::string Obstacles::foreseen(const TwinForecast* forecast, const SceneGraph& graph,
+                                const std::string& held) {
+    if (!forecast) {
+        return {};
+    }
+    for (const TwinCollision& c : forecast->collisions) {
+        std::string id = c.object;
+        if (const auto door = id.rfind("'s door"); door != std::string::npos) {
+            id.resize(door);
+        }
+        if (graph.contains(id) && id != held) {
+            return id;
+        }
+    }
+    return {};
+}
+
 namespace {
 /// m: what blocked was moved this far is elsewhere.
 constexpr double kMovedAway = 0.03;

@@ -19,6 +19,7 @@
 namespace evlm {
 
 class DigitalTwin;
+struct TwinForecast;
 
 /// The node a step is about, for what blocks it: a PLACE's target, else its object.
 std::string subjectOf(const Action& step);
@@ -31,6 +32,11 @@ public:
     static std::string at(DigitalTwin* twin, const SceneGraph& graph,
                           const PrimitiveRequest& request, const std::string& held,
                           const std::array<double, 6>& joints);
+    /// What the twin's preview of the step foresaw the arm meeting (its first collision with
+    /// an object of `graph` but `held`), for a stop where the twin sees nothing at the joints
+    /// the arm stopped at (a door's panel perceived a little off); empty without a forecast (null).
+    static std::string foreseen(const TwinForecast* forecast, const SceneGraph& graph,
+                                const std::string& held);
 
     /// Remembers `obstacle` in the way of `subject`, as `graph` shows it (open, or where it
     /// stands); false when it was already and may still be (the way was not cleared).

@@ -708,8 +708,12 @@ std::optional<TaskLoop::End> TaskLoop::afterProtectiveStop(Run& run, StepRecord&
                                                            const PrimitiveRequest& request) {
     // The robot says where it stopped; the scene graph the step was planned on says what stood
     // there. What the step was about is then marked blocked by it, for the planner to clear.
-    const std::string obstacle =
+    std::string obstacle =
         Obstacles::at(m_parts.twin, safetyGraph(run), request, run.held, *step.result.stoppedAt);
+    if (obstacle.empty()) { // nothing at the joints it stopped at: what the preview foresaw
+        obstacle =
+            Obstacles::foreseen(step.twin ? &*step.twin : nullptr, safetyGraph(run), run.held);
+    }
     const std::string subject = subjectOf(step.step);
     qCWarning(lcLoop, "step %d: protective stop (%s)", step.index,
               obstacle.empty() ? "nothing in the scene graph there" : obstacle.c_str());

@@ -4,6 +4,7 @@
 // An open drawer is in the way whenever it is open.
 
 #include "engine/obstacles.h"
+#include "engine/twin.h"
 
 #include <QTest>
 
@@ -46,6 +47,7 @@ private slots:
     void whatStandsFarOffNowIsOutOfTheWay();
     void anOpenDrawerIsInTheWayWhileOpen();
     void whatWasReachedForAndPushedMayBeReachedAgain();
+    void aStopTheTwinForesawIsTakenForWhatItForesaw();
 };
 
 void TestObstacles::aPushedBottleIsStillInTheWay() {
@@ -88,4 +90,20 @@ void TestObstacles::whatWasReachedForAndPushedMayBeReachedAgain() {
 }
 
 QTEST_GUILESS_MAIN(TestObstacles)
+void TestObstacles::aStopTheTwinForesawIsTakenForWhatItForesaw() {
+    // Where the twin sees nothing at the joints the arm stopped at (the open door's panel
+    // perceived a little off), the step's preview named what the arm would meet: its first
+    // collision with an object of the graph, a door's panel its door's, never the held object.
+    TwinForecast f;
+    f.ran = true;
+    f.collisions = {{"the held mustard", "mustard", 1.0},
+                    {"gripper", "shelf", 2.0}, // not in the graph
+                    {"gripper", "fridge's door", 4.2}};
+    QCOMPARE(Obstacles::foreseen(&f, scene(0.5), "mustard"), std::string("fridge"));
+    QCOMPARE(Obstacles::foreseen(&f, scene(0.5), ""), std::string("mustard"));
+    QCOMPARE(Obstacles::foreseen(nullptr, scene(0.5), ""), std::string());
+    f.collisions.clear();
+    QCOMPARE(Obstacles::foreseen(&f, scene(0.5), ""), std::string());
+}
+
 #include "tst_obstacles.moc"
