@@ -370,6 +370,45 @@ std::string format3(const Eigen::Vector3d& v) {
     return pointText({v.x(), v.y(), v.z()});
 }
 
+/// The scene graph's node for what was seen: its id, kind, colour, state, where it is in the
+/// image and in 3D, its size, and what perception measured of it (a handle, an open door's
+/// panel, how far a drawer is out, whether it lies).
+SceneNode nodeOf(const Seen& s, const KnowledgeBase& kb) {
+    SceneNode n;
+    n.id = s.id;
+    n.category = s.category;
+    n.color = s.color;
+    n.state = s.state;
+    n.box = s.imageBox;
+    n.mask = "detection:" + std::to_string(s.detection);
+    const Eigen::Vector3d c = s.box.centre();
+    n.position = Position3{c.x(), c.y(), c.z()};
+    n.attributes["size"] = format3(s.box.size());
+    if (!kb.knowsTerm(s.category)) {
+        n.attributes["notice"] = "\"" + s.category +
+                                 "\" is not in the knowledge base: taken for a generic "
+                                 "graspable object";
+    }
+    if (s.handle) {
+        n.attributes["handle"] = format3(*s.handle);
+    }
+    if (s.door) {
+        n.attributes["door"] = format3(s.door->min()) + " " + format3(s.door->max());
+    }
+    if (s.state == PartState::Open && kb.isA(s.category, "slides")) {
+        // How far it is pulled out: the tray seen in front of the furniture, its front
+        // panel with it. A drawer stuck part way shows a shallow one.
+        char opening[32];
+        std::snprintf(opening, sizeof opening, "%.2f", s.box.size().x());
+        n.attributes["opening"] = opening;
+    }
+    if (s.lyingAlong) { // its length's direction, for the fingers to close across it
+        n.attributes["pose"] = "lying";
+        n.attributes["axis"] = std::to_string(static_cast<int>(*s.lyingAlong));
+    }
+    return n;
+}
+
 } // namespace
 
 std::vector<SceneEdge> relationsOfBoxes(const std::vector<ObjectBox>& objects,
@@ -909,41 +948,8 @@ SceneGraph GeometricPerception::perceive(const Frame& frame,
     }
 
     SceneGraph g;
-    for (std::size_t i = 0; i < seen.size(); ++i) {
-        const auto& s = seen[i];
-        SceneNode n;
-        n.id = s.id;
-        n.category = s.category;
-        n.color = s.color;
-        n.state = s.state;
-        n.box = s.imageBox;
-        n.mask = "detection:" + std::to_string(s.detection);
-        const Eigen::Vector3d c = s.box.centre();
-        n.position = Position3{c.x(), c.y(), c.z()};
-        n.attributes["size"] = format3(s.box.size());
-        if (!m_kb.knowsTerm(s.category)) {
-            n.attributes["notice"] = "\"" + s.category +
-                                     "\" is not in the knowledge base: taken for a generic "
-                                     "graspable object";
-        }
-        if (s.handle) {
-            n.attributes["handle"] = format3(*s.handle);
-        }
-        if (s.door) {
-            n.attributes["door"] = format3(s.door->min()) + " " + format3(s.door->max());
-        }
-        if (s.state == PartState::Open && m_kb.isA(s.category, "slides")) {
-            // How far it is pulled out: the tray seen in front of the furniture, its front
-            // panel with it. A drawer stuck part way shows a shallow one.
-            char opening[32];
-            std::snprintf(opening, sizeof opening, "%.2f", s.box.size().x());
-            n.attributes["opening"] = opening;
-        }
-        if (s.lyingAlong) { // its length's direction, for the fingers to close across it
-            n.attributes["pose"] = "lying";
-            n.attributes["axis"] = std::to_string(static_cast<int>(*s.lyingAlong));
-        }
-        g.nodes.push_back(std::move(n));
+    for (const Seen& s : seen) {
+        g.nodes.push_back(nodeOf(s, m_kb));
     }
 
     {

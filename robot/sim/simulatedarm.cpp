@@ -243,12 +243,12 @@ std::string SimulatedArm::knockOverANeighbour(const std::string& id) {
 }
 
 double SimulatedArm::stuckFraction(const Object& drawer) {
+    // Caught once, pulled again, it comes free the rest of the way.
     const Mishaps& k = m_options.mishaps;
-    const double from = std::max(k.stuckMin, drawer.openFraction);
-    if (from >= k.stuckMax || !mishap(k.drawerSticks)) {
+    if (drawer.openFraction > 0.0 || !mishap(k.drawerSticks)) {
         return 1.0;
     }
-    std::uniform_real_distribution<double> u(from, k.stuckMax);
+    std::uniform_real_distribution<double> u(k.stuckMin, k.stuckMax);
     return u(m_mishapRng);
 }
 

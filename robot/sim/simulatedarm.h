@@ -150,8 +150,8 @@ private:
     /// How far the wrist turns for the fingers to close across `o`: across a lying object's
     /// length, within a quarter turn either way.
     static double wristTurn(const Object& o);
-    /// How far out a drawer being opened comes: all the way (1), or where the lab's
-    /// drawer_sticks mishap stops it, past where it is now.
+    /// How far out a drawer being opened comes: all the way (1), or, shut before, where the
+    /// lab's drawer_sticks mishap stops it.
     double stuckFraction(const Object& drawer);
     /// The lab's knock-over mishap as the fingers close on `id` (Mishaps::knockOver): what
     /// happened in words, empty when nothing fell.

@@ -864,15 +864,19 @@ PrimitiveResult UrRobot::openOrClose(const PrimitiveRequest& r, const std::strin
     // The handle is where perception saw it, else the middle of the front.
     const Eigen::Vector3d handle = nodeVector(*r.object, "handle").value_or(centreOf(*r.object));
     const Eigen::Vector3d toward = open ? Eigen::Vector3d(-1, 0, 0) : Eigen::Vector3d(1, 0, 0);
+    // A drawer seen out part way (it stuck) comes the rest of its travel, not a travel more.
+    double travel = m_options.drawerTravel;
+    if (const auto out = open ? drawerOpening(*r.object) : std::nullopt)
+        travel = std::max(0.02, travel - *out + 0.01);
     // Onto the handle from above: from in front of a drawer pulled out toward the robot the
     // wrist would be inside the arm's own base.
     const Eigen::Isometry3d grip = fromFront(handle);
     const Eigen::Isometry3d front = raised(grip, m_options.approachDistance);
-    const Eigen::Isometry3d moved = fromFront(handle + toward * m_options.drawerTravel);
+    const Eigen::Isometry3d moved = fromFront(handle + toward * travel);
     // Off the handle upward: backing further toward the robot would fold the wrist into the
     // base for drawers near it.
-    const Eigen::Isometry3d away = fromFront(handle + toward * m_options.drawerTravel +
-                                             Eigen::Vector3d(0, 0, m_options.approachDistance));
+    const Eigen::Isometry3d away =
+        fromFront(handle + toward * travel + Eigen::Vector3d(0, 0, m_options.approachDistance));
     if (auto refused = checkPoses(what, {front, grip, moved, away}))
         return *refused;
     double seconds = 0;
@@ -880,8 +884,7 @@ PrimitiveResult UrRobot::openOrClose(const PrimitiveRequest& r, const std::strin
     if (auto failed = gripHandle(what, open ? "open" : "close", front, grip, seconds))
         return *failed;
     ProgramBuilder pull = newProgram(open ? "pull" : "push");
-    pull.forceMove(toward, m_options.drawerTravel, m_options.pullSpeed, m_options.pullForce,
-                   m_options.pullTimeout);
+    pull.forceMove(toward, travel, m_options.pullSpeed, m_options.pullForce, m_options.pullTimeout);
     PrimitiveResult p = runProgram(pull, what, seconds);
     if (auto release = moveGripper(0, what, g); release.outcome != PrimitiveOutcome::Succeeded)
         return release;

@@ -701,6 +701,15 @@ void TestUrRobot::aDrawerThatSticksRestsPartWayInEveryCopy() {
     }
     QVERIFY(!copy.world.isOpen("drawer_red") && !copy.world.isClosed("drawer_red"));
     QVERIFY((copy.world.box("drawer_red").center() - world->centreOf("drawer_red")).norm() < 1e-3);
+    // Seen out part way (perception's "opening"), it is pulled the rest of its travel only:
+    // a whole travel more would be past the arm's reach.
+    SceneNode seen = node("drawer_red", front - Eigen::Vector3d(out, 0, 0));
+    seen.state = PartState::Open;
+    seen.attributes["opening"] = std::to_string(out + 0.01);
+    p = lab.robot->execute(
+        PrimitiveRequest{Action::open(ObjectRef::node("drawer_red")), seen, {}, {}, {}});
+    QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+    QVERIFY(world->isOpen("drawer_red"));
 }
 
 // Paper task 4 over real sockets, the whole loop as the runner wires it: perception finds the

@@ -229,12 +229,12 @@ std::optional<std::string> WorldMover::objectBetweenFingers(const Eigen::Isometr
         m_handleStartFraction = o.openFraction;
         if (const auto hinge = hingeOf(w, o))
             m_handleStartAngle = angleAbout(*hinge, tcp);
-        // A drawer may catch on its runners part way out (the lab's drawer_stuck).
+        // A drawer shut may catch on its runners part way out (the lab's drawer_stuck); one
+        // caught once, pulled again, comes free.
         m_stuckAt = 1.0;
-        const double from = std::max(m_mishaps.stuckMin, o.openFraction);
-        if (o.travel > 0 && !o.open && from < m_mishaps.stuckMax && mishap(m_mishaps.drawerSticks))
-            m_stuckAt =
-                std::uniform_real_distribution<double>(from, m_mishaps.stuckMax)(m_mishapRng);
+        if (o.travel > 0 && !o.open && o.openFraction <= 0.0 && mishap(m_mishaps.drawerSticks))
+            m_stuckAt = std::uniform_real_distribution<double>(m_mishaps.stuckMin,
+                                                               m_mishaps.stuckMax)(m_mishapRng);
     }
     return best;
 }
