@@ -69,9 +69,10 @@ void TestRehearsal::runDrivesTheEmulatedUrToTheGoal() {
 }
 
 void TestRehearsal::theEmulatedUrsMishapsAreRecoveredFrom() {
-    // Task 5 on an emulator that injects the harsh profile's mishaps (seed 4: the cup and then
-    // the banana slip out of the fingers on the way and land where they fall; the driver hears
-    // it from the 2F-85): the loop finds each where it lies and takes it again.
+    // Task 5 on an emulator that injects the harsh profile's mishaps (seed 4: the cup slips out
+    // of the fingers on the way and lands where it falls, and the driver hears it from the
+    // 2F-85; the blue drawer sticks 8 cm out and is pulled the rest of the way):
+    // the loop finds each where it lies and takes it again.
     QProcess emulator;
     emulator.start(cli, {"ur-emulator", "--port-offset", "1400", "--scene", "task5_fruit_drawer",
                          "--failure-profile", "harsh", "--seed", "4"});

@@ -24,6 +24,12 @@ std::future<Decision> decideLater(OperatorGate& gate, const StepProposal& p,
     return std::async(std::launch::async, [&gate, p, &stop] { return gate.decide(p, stop); });
 }
 
+/// Stops a decide() still waiting when a check fails: the future's destructor would wait on it.
+struct StopOnExit {
+    std::atomic<bool>& stop;
+    ~StopOnExit() { stop = true; }
+};
+
 bool waits(std::future<Decision>& f, int ms = 60) {
     return f.wait_for(std::chrono::milliseconds(ms)) == std::future_status::timeout;
 }
@@ -71,14 +77,15 @@ void TestOperatorGate::everyStepWaitsForTheDecisionAboutThatProposal() {
     OperatorGate gate;
     gate.setMode(ApprovalMode::EveryStep);
     std::atomic<bool> stop{false};
-    int shown = 0;
+    std::atomic<int> shown = 0; // the observer runs on the deciding thread
     gate.setWaitObserver([&](const StepProposal&, bool approval) { shown += approval ? 1 : 0; });
     auto f = decideLater(gate, proposal(3, "GRASP cup"), stop);
+    const StopOnExit guard{stop};
     QVERIFY(waits(f));
     QTRY_VERIFY(gate.pending().has_value());
     QCOMPARE(gate.pending()->index, 3);
-    QCOMPARE(shown, 1);
-    gate.stepOnce(); // Step is not an approval
+    QTRY_COMPARE(shown.load(), 1); // told after the proposal is pending, outside the lock
+    gate.stepOnce();               // Step is not an approval
     QVERIFY(waits(f));
     QVERIFY(!gate.submit(2, {Decision::Kind::Approve, {}, {}, false})); // a stale proposal
     QVERIFY(waits(f));
@@ -154,14 +161,15 @@ void TestOperatorGate::aStepHeldByPauseNeedsApprovalOnceMarked() {
     gate.setMode(ApprovalMode::MarkedObjects);
     gate.setPaused(true);
     std::atomic<bool> stop{false};
-    int approvals = 0;
+    std::atomic<int> approvals = 0; // the observer runs on the deciding thread
     gate.setWaitObserver([&](const StepProposal&, bool approval) { approvals += approval; });
     auto f = decideLater(gate, proposal(1, "GRASP cup"), stop);
+    const StopOnExit guard{stop};
     QVERIFY(waits(f));
     QVERIFY(!gate.pending());
     gate.setMarkedObjects({"cup"});
     QTRY_VERIFY(gate.pending().has_value());
-    QCOMPARE(approvals, 1);
+    QTRY_COMPARE(approvals.load(), 1);
     gate.setPaused(false);
     gate.stepOnce();
     QVERIFY(waits(f, 100));
