@@ -11,35 +11,12 @@ std::string subjectOf(const Action& step) {
     return step.primitive == Primitive::Place ? step.target.id : step.object.id;
 }
 
-std::string Obstacles::at(DigitalTwin* twin, const SceneGraph& graph,
-                          const PrimitiveRequest& request, const std::string& held,
-                          const std::array<double, 6>& joints) {
-    if (!twin) {
-        return {};
-    }
-    try {
-        for (const TwinCollision& c : twin->contactsAt(graph, request, held, joints)) {
-            std::string id = c.object;
-            if (const auto door = id.rfind("'s door"); door != std::string::npos) {
-                id.resize(door);
-            }
-            if (graph.contains(id) && id != held) {
-                return id;
-            }
-        }
-    } catch (const std::exception& e) {
-        // A twin that cannot play the graph names nothing; the loop then stops the run.
-        qCWarning(lcLoop, "the twin could not tell what the arm met: %s", e.what());
-    }
-    return {};
-}
+namespace {
 
-std::string Obstacles::foreseen(const TwinForecast* forecast, const SceneGraph& graph,
-                                const std::string& held) {
-    if (!forecast) {
-        return {};
-    }
-    for (const TwinCollision& c : forecast->collisions) {
+/// The first of `contacts` with an object of `graph` but `held`: a door's panel is its door's.
+std::string firstMet(const std::vector<TwinCollision>& contacts, const SceneGraph& graph,
+                     const std::string& held) {
+    for (const TwinCollision& c : contacts) {
         std::string id = c.object;
         if (const auto door = id.rfind("'s door"); door != std::string::npos) {
             id.resize(door);
@@ -49,6 +26,28 @@ std::string Obstacles::foreseen(const TwinForecast* forecast, const SceneGraph& 
         }
     }
     return {};
+}
+
+} // namespace
+
+std::string Obstacles::at(DigitalTwin* twin, const SceneGraph& graph,
+                          const PrimitiveRequest& request, const std::string& held,
+                          const std::array<double, 6>& joints) {
+    if (!twin) {
+        return {};
+    }
+    try {
+        return firstMet(twin->contactsAt(graph, request, held, joints), graph, held);
+    } catch (const std::exception& e) {
+        // A twin that cannot play the graph names nothing; the loop then stops the run.
+        qCWarning(lcLoop, "the twin could not tell what the arm met: %s", e.what());
+    }
+    return {};
+}
+
+std::string Obstacles::foreseen(const TwinForecast* forecast, const SceneGraph& graph,
+                                const std::string& held) {
+    return forecast ? firstMet(forecast->collisions, graph, held) : std::string();
 }
 
 namespace {

@@ -173,4 +173,12 @@ JointVector ur5JointLimits() {
     return {full, full, std::numbers::pi, full, full, full};
 }
 
+double acrossTurn(double yaw) {
+    double turn = std::remainder(yaw, std::numbers::pi);
+    if (turn <= -kHalfPi + 1e-9) {
+        turn += std::numbers::pi;
+    }
+    return turn;
+}
+
 } // namespace evlm::robot

@@ -49,6 +49,11 @@ std::optional<JointVector> elbowUpSolution(const DhParameters& dh,
                                            const std::vector<JointVector>& solutions,
                                            const JointVector& current, const JointVector& limits);
 
+/// The wrist's turn about the vertical (radians) for a parallel gripper, whose fingers close the
+/// same way half a turn on, to close across a length along `yaw`: `yaw` brought within a quarter
+/// turn either way, (-pi/2, pi/2]. The simulated arm and the UR driver take lying objects so.
+double acrossTurn(double yaw);
+
 /// Joint limits of a UR5: +-360 degrees for every joint but the elbow, which stops at +-180.
 JointVector ur5JointLimits();
 

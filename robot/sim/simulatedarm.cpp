@@ -255,14 +255,7 @@ double SimulatedArm::stuckFraction(const Object& drawer) {
 double SimulatedArm::wristTurn(const Object& o) {
     // The fingers close along the tool's y: across the base's y untouched, across a lying
     // object's length turned by its yaw; half a turn more closes the same way.
-    if (!o.lying()) {
-        return 0.0;
-    }
-    double turn = std::remainder(o.yaw, std::numbers::pi);
-    if (turn <= -std::numbers::pi / 2 + 1e-9) {
-        turn += std::numbers::pi;
-    }
-    return turn;
+    return o.lying() ? robot::acrossTurn(o.yaw) : 0.0;
 }
 
 std::optional<Eigen::Vector2d>

@@ -49,10 +49,7 @@ double wristTurnFor(const SceneNode& n) {
     const double degrees = std::strtod(axis->second.c_str(), &end);
     if (end == axis->second.c_str() || !std::isfinite(degrees))
         return 0.0;
-    double turn = std::remainder(degrees * M_PI / 180.0, M_PI);
-    if (turn <= -M_PI / 2 + 1e-9)
-        turn += M_PI;
-    return turn;
+    return robot::acrossTurn(degrees * M_PI / 180.0);
 }
 
 /// The gripper pointing away from the robot (tool z = +x of the base), for drawer handles.

@@ -144,6 +144,9 @@ void TestMishaps::badProfilesNameTheField_data() {
     QTest::newRow("range of one") << R"({"drop_cm": [5]})"
                                   << "drop_cm"
                                   << "two numbers";
+    QTest::newRow("stuck past its travel") << R"({"stuck_travel": [0.5, 1.5]})"
+                                           << "stuck_travel"
+                                           << "fractions of a drawer's travel";
     QTest::newRow("not an object") << R"([1, 2])"
                                    << ""
                                    << "object";
