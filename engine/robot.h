@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -75,6 +76,11 @@ struct PrimitiveRequest {
     /// transit height at least), so the swing between primitives clears a tall cabinet. Set by
     /// the loop; unset, the arm's transit height alone.
     std::optional<double> tallestTop = std::nullopt;
+    /// The scene graph the step was planned on, as the loop's safety check reads it (what the
+    /// camera shows, what the planner remembers, the held object): the scene a robot plans its
+    /// motion around, never the simulator's true state. Unset, a robot plans on what it knows
+    /// of its own (a test driving the arm directly).
+    std::shared_ptr<const SceneGraph> scene = nullptr;
 };
 
 struct ArmState {

@@ -616,6 +616,7 @@ PrimitiveRequest TaskLoop::requestFor(const Run& run, const Action& step,
             request.tallestTop = std::max(request.tallestTop.value_or(box->max[2]), box->max[2]);
         }
     }
+    request.scene = std::make_shared<const SceneGraph>(safetyGraph(run));
     if (step.spot) {
         std::string why;
         auto aim = aimPoint(*step.spot, run.graph, step.object.id, step.target.id, &why);

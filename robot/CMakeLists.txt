@@ -25,6 +25,7 @@ add_library(evlm_robot STATIC
     sim/scenenode.h
     sim/simulatedarm.cpp sim/simulatedarm.h
     sim/collision.cpp sim/collision.h
+    sim/route.cpp sim/route.h
     sim/digitaltwin.cpp sim/digitaltwin.h
     sim/simulatedcamera.cpp sim/simulatedcamera.h
     sim/world.cpp sim/world.h

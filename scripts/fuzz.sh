@@ -17,11 +17,10 @@ build_dir=${EVLM_FUZZ_BUILD_DIR:-"$top/build-asan"}
 seconds=${1:-60}
 shift || true
 targets=("$@")
+# Every target by default: one per tests/fuzz/fuzz_*.cpp, so a new parser's target cannot be
+# left out of CI by a list nobody updated (fuzz_failure_profile was).
 if [ ${#targets[@]} -eq 0 ]; then
-  targets=(fuzz_session fuzz_completion fuzz_goal fuzz_model_json fuzz_vlm_answers fuzz_scene
-           fuzz_ur_protocols fuzz_urscript fuzz_detector_answers
-           fuzz_camera_files fuzz_noise_profile fuzz_bddl fuzz_twin fuzz_trial_records
-           fuzz_result_cells)
+  for f in "$top"/tests/fuzz/fuzz_*.cpp; do targets+=("$(basename "$f" .cpp)"); done
 fi
 
 # The AddressSanitizer build of scripts/test.sh --sanitize address is the fuzz build too: one

@@ -792,7 +792,9 @@ void SymbolicPlanner::remember(const PlannerInput& input) {
     }
     m_belief.observe(g, input.frame, input.held, last);
     for (const auto& n : g.nodes) {
-        const bool seenOpen = n.state == PartState::Open && !m_options.objectListOnly;
+        // A drawer that stuck part way shows only its front: what its back holds is unseen.
+        const bool seenOpen =
+            n.state == PartState::Open && !m_options.objectListOnly && !openPartWay(n);
         if (seenOpen || m_kb.isA(n.category, "open_top")) {
             m_explored.insert(n.id);
         }
@@ -899,9 +901,9 @@ std::vector<std::string> SymbolicPlanner::unexploredPlaces(const SceneGraph& g,
         if (m_explored.count(n.id)) {
             continue;
         }
-        const bool closedContainer = m_kb.isA(n.category, "container") &&
-                                     m_kb.isA(n.category, "openable") &&
-                                     (n.state == PartState::Closed || !seeRelations);
+        const bool closedContainer =
+            m_kb.isA(n.category, "container") && m_kb.isA(n.category, "openable") &&
+            (n.state == PartState::Closed || !seeRelations || openPartWay(n));
         if (closedContainer || m_kb.isA(n.category, "cover")) {
             out.push_back(n.id);
         }
@@ -1121,7 +1123,7 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
                 e.grasp(id);
                 e.place(id, PlaceRelation::On, e.tableId());
             } else {
-                e.open(id);
+                e.open(id, openPartWay(*n));
             }
         }
         out.plan.explore =

@@ -49,10 +49,19 @@ bool touches(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& a, const Eig
     return false;
 }
 
+/// `b` shrunk by the slack on every side; along an axis thinner than twice the slack, the
+/// plane through its middle (a table seen as a thin slab stays a table, not a point).
 Eigen::AlignedBox3d shrunk(const Eigen::AlignedBox3d& b) {
-    const Eigen::Vector3d s = Eigen::Vector3d::Constant(kContactSlack);
-    Eigen::AlignedBox3d out(b.min() + s, b.max() - s);
-    return out.isEmpty() ? Eigen::AlignedBox3d(b.center(), b.center()) : out;
+    Eigen::Vector3d lo = b.min(), hi = b.max();
+    for (int i = 0; i < 3; ++i) {
+        if (hi[i] - lo[i] > 2 * kContactSlack) {
+            lo[i] += kContactSlack;
+            hi[i] -= kContactSlack;
+        } else {
+            lo[i] = hi[i] = (lo[i] + hi[i]) / 2;
+        }
+    }
+    return Eigen::AlignedBox3d(lo, hi);
 }
 
 /// What `id` rests on or in, and that one's own part-of whole.

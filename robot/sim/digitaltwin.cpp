@@ -20,6 +20,8 @@ constexpr double kThinnest = 0.005;
 constexpr double kLargest = 3.0;
 /// Positions farther than this from the base are no tabletop's; such a node stands at the base.
 constexpr double kFarthest = 10.0;
+/// How thick the twin makes a table whose top alone the camera measured (m).
+constexpr double kSurfaceBody = 0.04;
 
 Eigen::Vector3d sizeOf(const SceneNode& n) {
     // A flat thing seen from above (a table, a mat) may measure no height: a thin slab. A size
@@ -92,6 +94,13 @@ World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std
                                std::abs(n.position->z) < kFarthest;
         if (placeable) {
             centre = {n.position->x, n.position->y, n.position->z};
+        }
+        if (kb.isA(n.category, "furniture") && kb.isA(n.category, "surface") &&
+            o.size.z() < kSurfaceBody) {
+            // A table seen from above measures its top only: the twin gives it a body below
+            // the top, as thick as a table's, so the arm's links meet it as the real one.
+            centre.z() += o.size.z() / 2 - kSurfaceBody / 2;
+            o.size.z() = kSurfaceBody;
         }
         if (const auto part = n.attributes.find("part_of"); part != n.attributes.end()) {
             o.partOf = part->second;

@@ -1,7 +1,9 @@
 #include "robot/sim/simulatedarm.h"
 
 #include "engine/knowledgebase.h"
+#include "robot/sim/digitaltwin.h"
 #include "robot/sim/landing.h"
+#include "robot/sim/route.h"
 
 #include <algorithm>
 #include <chrono>
@@ -13,6 +15,15 @@
 namespace evlm::sim {
 
 namespace {
+
+/// Summed joint distance (radians) between two configurations.
+double jointDistance(const robot::JointVector& a, const robot::JointVector& b) {
+    double d = 0.0;
+    for (std::size_t j = 0; j < 6; ++j) {
+        d += std::abs(a[j] - b[j]);
+    }
+    return d;
+}
 
 constexpr double kApproach = 0.10;   // metres of straight approach before contact
 constexpr double kFingerRoom = 0.02; // beside what goes through a narrow gap (a drawer stuck)
@@ -367,6 +378,7 @@ PrimitiveResult SimulatedArm::execute(const PrimitiveRequest& request) {
     if (m_options.collisions) {
         m_clearance = clearanceFor(m_world, resolved);
     }
+    m_planning = planningScene(request, resolved);
     switch (a.primitive) {
     case Primitive::Grasp:
         result = grasp(object);
@@ -392,6 +404,7 @@ PrimitiveResult SimulatedArm::execute(const PrimitiveRequest& request) {
         break;
     }
     m_clearance.reset();
+    m_planning.reset();
     if (result.injectedFailure) {
         result.injectedHarmless = effectHolds(a, object, target);
     }
@@ -873,16 +886,13 @@ SimulatedArm::Motion SimulatedArm::withTransit(const Motion& m) const {
     return out;
 }
 
-std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned,
-                                                     std::string& error) const {
-    const Motion motion = withTransit(planned);
+std::optional<SimulatedArm::Plan> SimulatedArm::solve(const Motion& motion,
+                                                      const robot::JointVector* first,
+                                                      std::string& error) const {
     // Plan every configuration first: if any waypoint is out of reach, nothing moves.
     Plan out;
     robot::JointVector previous = state().joints;
-    bool fromPark = true;
-    for (std::size_t j = 0; j < 6; ++j) {
-        fromPark = fromPark && std::abs(previous[j] - homeJoints()[j]) < 1e-6;
-    }
+    const bool fromPark = parked();
     if (fromPark) {
         previous = readyJoints(); // the motion's poses are planned from the ready pose
     }
@@ -890,7 +900,9 @@ std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned,
     for (std::size_t i = 0; i < motion.waypoints.size(); ++i) {
         const Eigen::Isometry3d flange = motion.waypoints[i] * m_model.flangeToTcp.inverse();
         const std::vector<robot::JointVector> solutions = robot::inverseKinematics(dh, flange);
-        const auto q = robot::elbowUpSolution(dh, solutions, previous, m_model.upper);
+        const auto q = i == 0 && first
+                           ? std::optional(*first)
+                           : robot::elbowUpSolution(dh, solutions, previous, m_model.upper);
         if (!q) {
             // The digital twin reads these two phrasings as "unreachable" (digitaltwin.cpp).
             const Eigen::Vector3d p = motion.waypoints[i].translation();
@@ -922,6 +934,96 @@ std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned,
         out.configs.push_back(homeJoints());
         out.gripper.push_back(out.gripper.back());
         out.via.insert(out.via.end(), 2, false);
+    }
+    return out;
+}
+
+std::optional<PlanningScene> SimulatedArm::planningScene(const PrimitiveRequest& request,
+                                                         const Action& resolved) const {
+    if (m_options.dryRun) {
+        return std::nullopt;
+    }
+    if (!request.scene) {
+        // Driven directly (a test, a scene's solution replayed): the arm plans on its world.
+        return planningSceneOf(m_world, panelsOf(m_world), resolved);
+    }
+    // In the loop: on the scene graph the step was planned on, under its names, as the UR5
+    // would. A graph the twin cannot build is no reason to stop: then no route is planned.
+    try {
+        const Action& a = request.action;
+        const std::string holding =
+            m_world.held().empty()
+                ? std::string()
+                : (a.primitive == Primitive::Place ? a.object.id : std::string());
+        std::vector<DoorPanel> panels;
+        const World believed =
+            worldFromGraph(*request.scene, m_world.knowledge(), holding, nullptr, &panels);
+        return planningSceneOf(believed, panels, a);
+    } catch (const std::exception&) {
+        return std::nullopt;
+    }
+}
+
+bool SimulatedArm::parked() const {
+    const robot::JointVector q = state().joints;
+    for (std::size_t j = 0; j < 6; ++j) {
+        if (std::abs(q[j] - homeJoints()[j]) >= 1e-6) {
+            return false;
+        }
+    }
+    return true;
+}
+
+std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned,
+                                                     std::string& error) const {
+    const Motion motion = withTransit(planned);
+    auto out = solve(motion, nullptr, error);
+    if (!out || !m_planning || m_options.dryRun || motion.waypoints.empty()) {
+        return out;
+    }
+    // The first choice, checked against the scene the step was planned on and mended where it
+    // meets something (robot/sim/route.h); else the first pose by another of the arm's
+    // solutions; else the first choice as it was (the arm will meet what is in the way).
+    const Router router(m_model, *m_planning);
+    const robot::JointVector start = state().joints;
+    auto routed = [&](Plan& p) {
+        Route r{p.configs, p.via, p.commitAt};
+        if (!router.mend(start, r)) {
+            return false;
+        }
+        // A detour is a pose of its own, the gripper as it was at the one before.
+        for (std::size_t i = 0; i < r.configs.size(); ++i) {
+            if (i >= p.configs.size() || r.configs[i] != p.configs[i]) {
+                p.configs.insert(p.configs.begin() + static_cast<std::ptrdiff_t>(i), r.configs[i]);
+                p.gripper.insert(p.gripper.begin() + static_cast<std::ptrdiff_t>(i),
+                                 i > 0 ? p.gripper[i - 1] : state().gripper);
+            }
+        }
+        p.via = r.via;
+        p.commitAt = r.commitAt;
+        return true;
+    };
+    if (Plan mended = *out; routed(mended)) {
+        return mended;
+    }
+    const robot::DhParameters dh = robot::DhParameters::ur5();
+    const robot::JointVector from = parked() ? readyJoints() : start;
+    std::vector<robot::JointVector> others;
+    for (const robot::JointVector& s :
+         robot::inverseKinematics(dh, motion.waypoints.front() * m_model.flangeToTcp.inverse())) {
+        if (const auto q = robot::nearestSolution({s}, from, m_model.upper);
+            q && *q != out->configs[parked() ? 1 : 0]) {
+            others.push_back(*q);
+        }
+    }
+    std::sort(others.begin(), others.end(), [&](const auto& x, const auto& y) {
+        return jointDistance(x, from) < jointDistance(y, from);
+    });
+    for (const robot::JointVector& q : others) {
+        std::string unused;
+        if (auto alt = solve(motion, &q, unused); alt && routed(*alt)) {
+            return alt;
+        }
     }
     return out;
 }

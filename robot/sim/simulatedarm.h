@@ -14,6 +14,7 @@
 #include "robot/armmodel.h"
 #include "robot/sim/collision.h"
 #include "robot/sim/failureprofile.h"
+#include "robot/sim/route.h"
 #include "robot/sim/world.h"
 
 #include <atomic>
@@ -108,6 +109,15 @@ private:
         std::size_t commitAt = 0;
     };
     std::optional<Plan> plan(const Motion& motion, std::string& error) const;
+    /// The first choice of plan (robot/ur5kinematics.h: elbowUpSolution), or with `first` as
+    /// the first waypoint's configuration.
+    std::optional<Plan> solve(const Motion& motion, const robot::JointVector* first,
+                              std::string& error) const;
+    bool parked() const;
+    /// What the step's motions are planned around (robot/sim/route.h): the request's scene
+    /// graph, else the arm's own world; none for a dry run.
+    std::optional<PlanningScene> planningScene(const PrimitiveRequest& request,
+                                               const Action& resolved) const;
     /// Whether the way to the motion's commit waypoint touches nothing the step may not, in
     /// the world as it is (true without a step to check).
     bool motionClear(const Motion& motion) const;
@@ -177,8 +187,9 @@ private:
     ArmState m_state;
     StateObserver m_observer;
     std::vector<TrajectoryPoint> m_trajectory;
-    std::optional<Clearance> m_clearance; ///< what the step under way may touch
-    double m_transitHeight = 0.30;        ///< the step under way's (PrimitiveRequest::tallestTop)
+    std::optional<Clearance> m_clearance;    ///< what the step under way may touch
+    std::optional<PlanningScene> m_planning; ///< what its motions are planned around
+    double m_transitHeight = 0.30; ///< the step under way's (PrimitiveRequest::tallestTop)
 };
 
 } // namespace evlm::sim

@@ -94,6 +94,7 @@ class TestSymbolicPlanner : public QObject {
 
 private slots:
     void aDrawerOpenTooLittleIsOpenedFurther();
+    void aDrawerStuckPartWayIsNotYetLookedInto();
     void explorationNeeded();
     void placeholderResolvedByExploration();
     void explorationNotNeeded();
@@ -701,6 +702,33 @@ void TestSymbolicPlanner::everyPlanPassesTheVerifier() {
                          .c_str());
         }
     }
+}
+
+void TestSymbolicPlanner::aDrawerStuckPartWayIsNotYetLookedInto() {
+    // The marker the goal names is not seen; the blue drawer was opened and stuck 6 cm out,
+    // the red one is open the whole way. What lies in the blue drawer's back is not in view:
+    // not "every container has been opened" but an explore stage that pulls it further. Seen
+    // the whole way out (and the marker still not in it) it is explored, and the goal is
+    // impossible.
+    SceneGraph g = drawers();
+    g.node("drawer_blue")->state = PartState::Open;
+    g.node("drawer_blue")->attributes["opening"] = "0.06";
+    g.node("drawer_red")->state = PartState::Open;
+    g.node("drawer_red")->attributes["opening"] = "0.19";
+    std::erase_if(g.edges, [](const SceneEdge& e) { return e.relation == Relation::Front; });
+    SymbolicPlanner p = planner("(In marker drawer_red)");
+    const PlannerOutput out = ask(p, g);
+    QVERIFY2(!out.impossible, out.impossibleReason.c_str());
+    QCOMPARE(texts(out.plan.explore), QStringList{"OPEN drawer_blue"});
+    QVERIFY(verifyPlan(p.believedGraph(), "", out.plan).empty());
+    g.node("drawer_blue")->attributes["opening"] = "0.19";
+    Feedback yes;
+    yes.verdict = Verdict::Yes;
+    yes.primitiveSucceeded = true;
+    const PlannerOutput after = ask(p, g, {}, yes, parseAction("OPEN drawer_blue"));
+    QVERIFY(after.impossible);
+    QVERIFY2(QString::fromStdString(after.impossibleReason).contains("nowhere to be seen"),
+             after.impossibleReason.c_str());
 }
 
 void TestSymbolicPlanner::aDrawerOpenTooLittleIsOpenedFurther() {

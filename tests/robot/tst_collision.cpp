@@ -74,6 +74,10 @@ void TestCollision::whatStandsFreeIsPushedAside() {
     }
     QVERIFY(!at.isZero());
     World& w = s.world;
+    // The arm plans its way around what the scene graph shows: the graph is the camera's from
+    // before the roll was put there (tst_route: the same roll, seen, is gone round).
+    PrimitiveRequest request{parseAction("GRASP bread"), {}, {}, {}, {}};
+    request.scene = std::make_shared<const SceneGraph>(trueGraph(w));
     Object bottle;
     bottle.id = "bottle";
     bottle.category = "paper_towel";
@@ -86,7 +90,7 @@ void TestCollision::whatStandsFreeIsPushedAside() {
     w.add(bottle);
     const Eigen::Vector3d before = w.box("bottle").center();
     SimulatedArm arm(w, armModel(), {});
-    const PrimitiveResult r = run(arm, "GRASP bread");
+    const PrimitiveResult r = arm.execute(request);
     QCOMPARE(r.outcome, PrimitiveOutcome::Failed);
     QVERIFY2(r.stoppedAt.has_value(), r.message.c_str());
     QVERIFY2(r.message.find("protective stop") != std::string::npos, r.message.c_str());

@@ -1,0 +1,131 @@
+// The arm's way through a primitive's poses (robot/sim/route.h): planned around the scene graph
+// the step was planned on, a swing goes round what the graph shows and a pose that would rest a
+// link on the table is taken by another of the arm's solutions; what the graph does not show
+// the arm still meets (tst_collision).
+
+#include "engine/knowledgebase.h"
+#include "robot/sim/collision.h"
+#include "robot/sim/digitaltwin.h"
+#include "robot/sim/simulatedarm.h"
+#include "tests/simsupport.h"
+
+#include <QTest>
+
+using namespace evlm;
+using namespace evlm::sim;
+using evlm::test::armModel;
+using evlm::test::shippedScene;
+using evlm::test::trueGraph;
+
+namespace {
+
+PrimitiveRequest seenAs(const char* step, const SceneGraph& graph) {
+    PrimitiveRequest r{parseAction(step), {}, {}, {}, {}};
+    r.scene = std::make_shared<const SceneGraph>(graph);
+    return r;
+}
+
+/// The first contact of the last primitive's motion with the true world, or empty.
+std::string firstContact(const SimulatedArm& arm, const World& world, const Action& step) {
+    const Clearance c = clearanceFor(world, step);
+    for (const TrajectoryPoint& p : arm.lastTrajectory()) {
+        const auto met = contactsAt(armModel(), world, p.joints, c, panelsOf(world), true);
+        if (!met.empty()) {
+            return met.front().part + " touched " + met.front().object;
+        }
+    }
+    return {};
+}
+
+} // namespace
+
+class TestRoute : public QObject {
+    Q_OBJECT
+
+private slots:
+    void aSwingGoesRoundWhatTheGraphShows();
+    void aDrawerAtTheTableBackIsOpenedClearOfTheTable();
+    void aTableSeenAsItsTopHasABodyInTheTwin();
+};
+
+void TestRoute::aSwingGoesRoundWhatTheGraphShows() {
+    // A tall paper towel roll where the arm's swing toward the bread passes (tst_collision's,
+    // where the camera had not seen it): seen, it is gone round, and nothing is touched.
+    Scene s = shippedScene("task2_bread_plate");
+    Eigen::Vector3d at = Eigen::Vector3d::Zero();
+    {
+        World clear = s.world;
+        SimulatedArm arm(clear, armModel(), {});
+        QCOMPARE(arm.execute(parseAction("GRASP bread")).outcome, PrimitiveOutcome::Succeeded);
+        for (const TrajectoryPoint& p : arm.lastTrajectory()) {
+            const Eigen::Vector3d tcp = armModel().tcpPose(p.joints).translation();
+            if (tcp.x() > 0.3 && tcp.z() > 0.15 && at.isZero()) {
+                at = tcp;
+            }
+        }
+    }
+    QVERIFY(!at.isZero());
+    World& w = s.world;
+    Object roll;
+    roll.id = "roll";
+    roll.category = "paper_towel";
+    roll.shape = Shape::Cylinder;
+    roll.size = {0.06, 0.06, at.z() + 0.1};
+    roll.placement.kind = Placement::Kind::On;
+    roll.placement.parent = "table";
+    const Eigen::Vector3d t = w.box("table").center();
+    roll.placement.offset = {at.x() - t.x(), at.y() - t.y()};
+    w.add(roll);
+    const Eigen::Vector3d before = w.box("roll").center();
+    SimulatedArm arm(w, armModel(), {});
+    const PrimitiveResult r = arm.execute(seenAs("GRASP bread", trueGraph(w)));
+    QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+    QVERIFY(!r.stoppedAt);
+    QCOMPARE(w.held(), std::string("bread"));
+    QVERIFY((w.box("roll").center() - before).norm() < 1e-9);
+    // Its way back with the bread passes the roll too.
+    QVERIFY2(arm.execute(seenAs("PLACE bread on plate", trueGraph(w))).outcome ==
+                 PrimitiveOutcome::Succeeded,
+             "PLACE bread on plate");
+    QVERIFY((w.box("roll").center() - before).norm() < 1e-9);
+}
+
+void TestRoute::aDrawerAtTheTableBackIsOpenedClearOfTheTable() {
+    // The drawer of a small dresser at the back left corner: pulled with the tool level at its
+    // handle, the arm's first choice of solution lays the forearm on the table (it stopped
+    // there before the route). Another solution for the same pose keeps it clear, at the
+    // handle and all the way out.
+    Scene s = shippedScene("s14_region_described_hidden");
+    SimulatedArm arm(s.world, armModel(), {});
+    const PrimitiveResult r = arm.execute(seenAs("OPEN drawer", trueGraph(s.world)));
+    QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+    QVERIFY(s.world.isOpen("drawer"));
+    QCOMPARE(firstContact(arm, s.world, parseAction("OPEN drawer")), std::string());
+    const PrimitiveResult shut = arm.execute(seenAs("CLOSE drawer", trueGraph(s.world)));
+    QVERIFY2(shut.outcome == PrimitiveOutcome::Succeeded, shut.message.c_str());
+    QVERIFY(s.world.isClosed("drawer"));
+}
+
+void TestRoute::aTableSeenAsItsTopHasABodyInTheTwin() {
+    // The camera measures a table's top and not its thickness (a slab of no height): the twin
+    // gives it a table's body below that top, so that the arm's links meet it there; not a
+    // point at its middle, as a box thinner than the contact slack once became.
+    SceneGraph g;
+    SceneNode table;
+    table.id = "table";
+    table.category = "table";
+    table.position = Position3{0.56, -0.04, 0.0};
+    table.attributes["size"] = "0.731 1.135 0.000";
+    g.nodes.push_back(table);
+    const World w = worldFromGraph(g, KnowledgeBase::builtIn(), "", nullptr, nullptr);
+    const Eigen::AlignedBox3d box = w.box("table");
+    QVERIFY2(std::abs(box.max().z()) < 0.005, std::to_string(box.max().z()).c_str());
+    QVERIFY(box.sizes().z() > 0.03);
+    const CollisionScene scene = CollisionScene::of(w, {});
+    QCOMPARE(scene.obstacles.size(), std::size_t(1));
+    QVERIFY(scene.obstacles.front().box.sizes().x() > 0.7);
+    QVERIFY(scene.obstacles.front().box.sizes().y() > 1.1);
+}
+
+QTEST_GUILESS_MAIN(TestRoute)
+#include "tst_route.moc"
