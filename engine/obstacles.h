@@ -46,6 +46,12 @@ public:
     /// The plan took `obstacle` (a GRASP of it succeeded): it is out of the way it was in.
     void taken(const std::string& obstacle);
     bool empty() const { return m_blocked.empty(); }
+    /// What a protective stop showed in the way of `subject`, or empty: a robot gives it
+    /// room to spare the next time (PrimitiveRequest::keepClearOf).
+    std::string blockerOf(const std::string& subject) const {
+        const auto it = m_blocked.find(subject);
+        return it == m_blocked.end() ? std::string() : it->second.obstacle;
+    }
 
     /// Sets the "blocked_by" attribute of each blocked node of `graph` whose obstacle may still
     /// be in the way: the node within 3 cm of where it was, and the obstacle a part that was

@@ -263,6 +263,13 @@ private:
             return;
         }
         const std::string& blocker = b->second;
+        const bool holdsTarget =
+            std::any_of(m_graph.edges.begin(), m_graph.edges.end(), [&](const SceneEdge& e) {
+                return e.from == target.id && e.to == blocker && e.relation == Relation::Inside;
+            });
+        if (holdsTarget) {
+            return; // its own container's door: closing it is no way in (the loop ends a repeat)
+        }
         const std::string met = where + ": the arm met " + blocker + " on its way to " + target.id +
                                 " (a protective stop)";
         if (const auto s = m_state.find(blocker); s != m_state.end()) {

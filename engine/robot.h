@@ -81,6 +81,9 @@ struct PrimitiveRequest {
     /// motion around, never the simulator's true state. Unset, a robot plans on what it knows
     /// of its own (a test driving the arm directly).
     std::shared_ptr<const SceneGraph> scene = nullptr;
+    /// What the arm met on an earlier try of this step (a protective stop, engine/obstacles.h):
+    /// the scene graph shows it a little off where it is, so a robot plans wider of it.
+    std::string keepClearOf = {};
 };
 
 struct ArmState {

@@ -617,6 +617,7 @@ PrimitiveRequest TaskLoop::requestFor(const Run& run, const Action& step,
         }
     }
     request.scene = std::make_shared<const SceneGraph>(safetyGraph(run));
+    request.keepClearOf = run.obstacles.blockerOf(subjectOf(step));
     if (step.spot) {
         std::string why;
         auto aim = aimPoint(*step.spot, run.graph, step.object.id, step.target.id, &why);

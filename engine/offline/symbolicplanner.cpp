@@ -413,7 +413,9 @@ public:
         const std::string blocker = b->second;
         n->attributes.erase(b);
         const SceneNode* o = m_graph.node(blocker);
-        if (!o || blocker == x) {
+        // The arm met the open door of the very container it reaches into: shutting it would
+        // shut `x` in. Nothing a plan can move (as furniture): the step is tried again.
+        if (!o || blocker == x || containerOf(x) == blocker) {
             return;
         }
         if (o->state == PartState::Open) {

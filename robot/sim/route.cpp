@@ -65,13 +65,25 @@ PlanningScene planningSceneOf(const World& world, const std::vector<DoorPanel>& 
     return out;
 }
 
-Router::Router(const robot::ArmModel& model, const PlanningScene& scene)
+void widen(PlanningScene& scene, const std::string& id, double by) {
+    for (CollisionScene* c : {&scene.before, &scene.after}) {
+        for (CollisionScene::Obstacle& o : c->obstacles) {
+            if (o.id == id) {
+                o.box.min().array() -= by;
+                o.box.max().array() += by;
+            }
+        }
+    }
+}
+
+Router::Router(const robot::ArmModel& model, const PlanningScene& scene, double margin)
     : m_model(model)
-    , m_scene(scene) {}
+    , m_scene(scene)
+    , m_margin(margin) {}
 
 bool Router::poseClear(const robot::JointVector& q, bool after) const {
     return contactsAt(m_model.linkPoses(q), after ? m_scene.after : m_scene.before,
-                      m_scene.clearance, true)
+                      m_scene.clearance, true, m_margin)
         .empty();
 }
 
@@ -90,7 +102,7 @@ bool Router::moveClear(const robot::JointVector& a, const robot::JointVector& b,
             m_model.linkPoses(lerp(a, b, static_cast<double>(k) / samples));
         if (k == samples || movedSince(poses, checked)) {
             checked = poses;
-            if (!contactsAt(poses, scene, m_scene.clearance, true).empty()) {
+            if (!contactsAt(poses, scene, m_scene.clearance, true, m_margin).empty()) {
                 return false;
             }
         }

@@ -32,6 +32,9 @@ struct PlanningScene {
 /// drawer pulled is out, what a PLACE lets go of no longer in the hand).
 PlanningScene planningSceneOf(const World& world, const std::vector<DoorPanel>& panels,
                               const Action& step);
+/// `scene` with what it names `id` (an object, a door's panel) grown by `by` (m) on every
+/// side: what the arm met before, which the graph shows a little off where it is.
+void widen(PlanningScene& scene, const std::string& id, double by);
 
 /// A motion's configurations and what the route may change in them.
 struct Route {
@@ -42,7 +45,9 @@ struct Route {
 
 class Router {
 public:
-    Router(const robot::ArmModel& model, const PlanningScene& scene);
+    /// With a `margin` (m), what comes that close to a link counts as met: room for a scene
+    /// graph a little off the truth (a door's panel seen a few centimetres from where it is).
+    Router(const robot::ArmModel& model, const PlanningScene& scene, double margin = 0.0);
 
     /// Whether the arm at `q` touches nothing, before the gripper acts or after it.
     bool poseClear(const robot::JointVector& q, bool after) const;
@@ -62,6 +67,7 @@ private:
 
     const robot::ArmModel& m_model;
     const PlanningScene& m_scene;
+    double m_margin = 0.0;
 };
 
 } // namespace evlm::sim

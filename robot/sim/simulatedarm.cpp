@@ -39,6 +39,12 @@ constexpr double kLoadClearance = 0.045;
 constexpr double kViaSpacing = 0.05;
 /// Samples per segment when a motion is checked for a clear way before it starts.
 constexpr int kClearSamples = 12;
+/// How much room (m) a planned motion leaves what the scene graph shows, where it can.
+constexpr double kPlanningMargin = 0.02;
+/// How much wider (m) a step tried again goes of what its last try met.
+constexpr double kWiderOfWhatWasMet = 0.05;
+/// How far (radians) a grasp from the front may tilt its fingers down, tried in this order.
+constexpr double kFrontPitches[] = {0.0, 0.3, 0.55, 0.8};
 
 /// Whether a box at `centre` of `size` (on the table) stands where a drawer's or door's opening
 /// sweeps, with the hand that pulls it: the drawer's travel and 12 cm more in front of it, a
@@ -173,15 +179,38 @@ Eigen::Isometry3d SimulatedArm::topDown(const Eigen::Vector3d& point, double tur
     return t;
 }
 
-Eigen::Isometry3d SimulatedArm::fromFront(const Eigen::Vector3d& point) const {
+Eigen::Isometry3d SimulatedArm::fromFront(const Eigen::Vector3d& point, double pitch) const {
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
     Eigen::Matrix3d r;
-    r.col(0) = Eigen::Vector3d(0, 0, 1);
+    r.col(0) = Eigen::Vector3d(std::sin(pitch), 0, std::cos(pitch));
     r.col(1) = Eigen::Vector3d(0, -1, 0);
-    r.col(2) = Eigen::Vector3d(1, 0, 0);
+    r.col(2) = Eigen::Vector3d(std::cos(pitch), 0, -std::sin(pitch));
     t.linear() = r;
     t.translation() = point;
     return t;
+}
+
+Eigen::Isometry3d SimulatedArm::pitchedIfNeeded(std::string_view id,
+                                                const Eigen::Isometry3d& level) const {
+    if (!m_planning || !underRoof(id)) {
+        return level;
+    }
+    // Reached for from the front: level at first; where that way meets something (the wrist
+    // on a low shelf's floor, the forearm at a door's edge), the fingers come down at a slant,
+    // the wrist above them, to the same point.
+    const robot::JointVector start = state().joints;
+    for (const double pitch : kFrontPitches) {
+        const Eigen::Isometry3d pose = fromFront(level.translation(), pitch);
+        const Eigen::Isometry3d approach = pose * Eigen::Translation3d(0, 0, -kApproach);
+        std::string error;
+        const auto p =
+            plan(Motion{{approach, pose, pose, approach}, {0.0, 0.0, 1.0, 1.0}, 2}, error);
+        if (p &&
+            Router(m_model, *m_planning).clear(start, Route{p->configs, p->via, p->commitAt})) {
+            return pose;
+        }
+    }
+    return level;
 }
 
 bool SimulatedArm::underRoof(std::string_view id) const {
@@ -470,7 +499,7 @@ PrimitiveResult SimulatedArm::grasp(const std::string& id) {
     if (const auto closed = m_world.closedContainerAround(id)) {
         return failed(id + " is inside the closed " + *closed);
     }
-    const Eigen::Isometry3d pose = graspPose(id);
+    const Eigen::Isometry3d pose = pitchedIfNeeded(id, graspPose(id));
     const Eigen::Isometry3d approach = pose * Eigen::Translation3d(0, 0, -kApproach);
     const bool slip = draw(m_options.graspFailureRate);
     std::string taken = id;
@@ -958,10 +987,32 @@ std::optional<PlanningScene> SimulatedArm::planningScene(const PrimitiveRequest&
         std::vector<DoorPanel> panels;
         const World believed =
             worldFromGraph(*request.scene, m_world.knowledge(), holding, nullptr, &panels);
-        return planningSceneOf(believed, panels, a);
+        PlanningScene scene = planningSceneOf(believed, panels, a);
+        if (!request.keepClearOf.empty()) {
+            widen(scene, request.keepClearOf, kWiderOfWhatWasMet);
+        }
+        return scene;
     } catch (const std::exception&) {
         return std::nullopt;
     }
+}
+
+bool SimulatedArm::routed(const Router& router, const robot::JointVector& start, Plan& p) const {
+    Route r{p.configs, p.via, p.commitAt};
+    if (!router.mend(start, r)) {
+        return false;
+    }
+    // A detour is a pose of its own, the gripper as it was at the one before.
+    for (std::size_t i = 0; i < r.configs.size(); ++i) {
+        if (i >= p.configs.size() || r.configs[i] != p.configs[i]) {
+            p.configs.insert(p.configs.begin() + static_cast<std::ptrdiff_t>(i), r.configs[i]);
+            p.gripper.insert(p.gripper.begin() + static_cast<std::ptrdiff_t>(i),
+                             i > 0 ? p.gripper[i - 1] : state().gripper);
+        }
+    }
+    p.via = r.via;
+    p.commitAt = r.commitAt;
+    return true;
 }
 
 bool SimulatedArm::parked() const {
@@ -983,32 +1034,12 @@ std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned,
     }
     // The first choice, checked against the scene the step was planned on and mended where it
     // meets something (robot/sim/route.h); else the first pose by another of the arm's
-    // solutions; else the first choice as it was (the arm will meet what is in the way).
-    const Router router(m_model, *m_planning);
+    // solutions; else the first choice as it was (the arm will meet what is in the way). With
+    // room to spare first (the graph is a camera's), then without.
     const robot::JointVector start = state().joints;
-    auto routed = [&](Plan& p) {
-        Route r{p.configs, p.via, p.commitAt};
-        if (!router.mend(start, r)) {
-            return false;
-        }
-        // A detour is a pose of its own, the gripper as it was at the one before.
-        for (std::size_t i = 0; i < r.configs.size(); ++i) {
-            if (i >= p.configs.size() || r.configs[i] != p.configs[i]) {
-                p.configs.insert(p.configs.begin() + static_cast<std::ptrdiff_t>(i), r.configs[i]);
-                p.gripper.insert(p.gripper.begin() + static_cast<std::ptrdiff_t>(i),
-                                 i > 0 ? p.gripper[i - 1] : state().gripper);
-            }
-        }
-        p.via = r.via;
-        p.commitAt = r.commitAt;
-        return true;
-    };
-    if (Plan mended = *out; routed(mended)) {
-        return mended;
-    }
-    const robot::DhParameters dh = robot::DhParameters::ur5();
     const robot::JointVector from = parked() ? readyJoints() : start;
     std::vector<robot::JointVector> others;
+    const robot::DhParameters dh = robot::DhParameters::ur5();
     for (const robot::JointVector& s :
          robot::inverseKinematics(dh, motion.waypoints.front() * m_model.flangeToTcp.inverse())) {
         if (const auto q = robot::nearestSolution({s}, from, m_model.upper);
@@ -1019,10 +1050,16 @@ std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned,
     std::sort(others.begin(), others.end(), [&](const auto& x, const auto& y) {
         return jointDistance(x, from) < jointDistance(y, from);
     });
-    for (const robot::JointVector& q : others) {
-        std::string unused;
-        if (auto alt = solve(motion, &q, unused); alt && routed(*alt)) {
-            return alt;
+    for (const double margin : {kPlanningMargin, 0.0}) {
+        const Router router(m_model, *m_planning, margin);
+        if (Plan mended = *out; routed(router, start, mended)) {
+            return mended;
+        }
+        for (const robot::JointVector& q : others) {
+            std::string unused;
+            if (auto alt = solve(motion, &q, unused); alt && routed(router, start, *alt)) {
+                return alt;
+            }
         }
     }
     return out;

@@ -114,6 +114,9 @@ private:
     std::optional<Plan> solve(const Motion& motion, const robot::JointVector* first,
                               std::string& error) const;
     bool parked() const;
+    /// `p` mended by `router` from `start` (a detour inserted as a pose of its own); false,
+    /// `p` as it was, when it stays unclear.
+    bool routed(const Router& router, const robot::JointVector& start, Plan& p) const;
     /// What the step's motions are planned around (robot/sim/route.h): the request's scene
     /// graph, else the arm's own world; none for a dry run.
     std::optional<PlanningScene> planningScene(const PrimitiveRequest& request,
@@ -171,7 +174,11 @@ private:
     std::optional<Eigen::Vector2d> laidDownSpot(const std::string& id, Placement::Kind kind,
                                                 const std::string& target,
                                                 const Eigen::Vector2d& prefer, bool avoidLanes);
-    Eigen::Isometry3d fromFront(const Eigen::Vector3d& point) const;
+    /// The tool pointing forward (+x) at `point`, its fingers tilted `pitch` radians down.
+    Eigen::Isometry3d fromFront(const Eigen::Vector3d& point, double pitch = 0.0) const;
+    /// A grasp from the front whose level way meets something in the planning scene, tilted
+    /// down until the way is clear (`level` itself when none is, or when it comes from above).
+    Eigen::Isometry3d pitchedIfNeeded(std::string_view id, const Eigen::Isometry3d& level) const;
     bool underRoof(std::string_view id) const;
     void publish(const robot::JointVector& q, double gripper);
     void publish(const robot::JointVector& q, double gripper, const Eigen::Isometry3d& tcp);

@@ -99,6 +99,7 @@ private slots:
     void placeholderResolvedByExploration();
     void explorationNotNeeded();
     void obstacleClearedFirst();
+    void theDoorOfItsOwnContainerIsNotShutToClearTheWay();
     void retryAfterInjectedFailure();
     void impossibleWhenTheObjectIsNowhere();
     void goalAlreadyTrue();
@@ -551,6 +552,22 @@ void TestSymbolicPlanner::obstacleClearedFirst() {
     const auto out = ask(p, g);
     QCOMPARE(texts(out.plan.complete).mid(0, 3),
              (QStringList{"GRASP cup", "PLACE cup on table", "OPEN drawer_blue"}));
+}
+
+void TestSymbolicPlanner::theDoorOfItsOwnContainerIsNotShutToClearTheWay() {
+    // The forearm met the fridge's open door reaching in for the eggs (the loop marks the
+    // eggs "blocked_by" fridge): shutting the fridge would shut the eggs in, and the plan
+    // would then break the verifier's rule; the eggs are taken as they are.
+    SceneGraph g;
+    g.nodes = {node("table", "table"), node("fridge", "fridge", PartState::Open),
+               node("eggs", "eggs"), node("frying_pan", "frying_pan")};
+    g.edges = {{"eggs", Relation::Inside, "fridge"}, {"frying_pan", Relation::On, "table"}};
+    g.node("eggs")->attributes["blocked_by"] = "fridge";
+    SymbolicPlanner p = planner("(In eggs frying_pan)");
+    const PlannerOutput out = ask(p, g);
+    const QStringList steps = texts(out.plan.explore) + texts(out.plan.complete);
+    QVERIFY2(!steps.isEmpty() && steps.front() == "GRASP eggs", qPrintable(steps.join("; ")));
+    QVERIFY(verifyPlan(p.believedGraph(), "", out.plan).empty());
 }
 
 void TestSymbolicPlanner::retryAfterInjectedFailure() {

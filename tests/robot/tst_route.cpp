@@ -46,6 +46,8 @@ private slots:
     void aSwingGoesRoundWhatTheGraphShows();
     void aDrawerAtTheTableBackIsOpenedClearOfTheTable();
     void aTableSeenAsItsTopHasABodyInTheTwin();
+    void aLowShelfIsReachedWithTheFingersTilted();
+    void whatWasMetIsGoneWiderOfTheNextTime();
 };
 
 void TestRoute::aSwingGoesRoundWhatTheGraphShows() {
@@ -125,6 +127,47 @@ void TestRoute::aTableSeenAsItsTopHasABodyInTheTwin() {
     QCOMPARE(scene.obstacles.size(), std::size_t(1));
     QVERIFY(scene.obstacles.front().box.sizes().x() > 0.7);
     QVERIFY(scene.obstacles.front().box.sizes().y() > 1.1);
+}
+
+void TestRoute::aLowShelfIsReachedWithTheFingersTilted() {
+    // The marker lies on the cabinet's floor, at the table's height: taken level from the
+    // front, the wrist would rest on the table and the forearm meet the open door (a protective
+    // stop before the route). The fingers come down at a slant instead, the wrist above them.
+    Scene s = shippedScene("s14_marker_lower_to_upper_hidden");
+    SimulatedArm arm(s.world, armModel(), {});
+    QCOMPARE(arm.execute(seenAs("OPEN cabinet", trueGraph(s.world))).outcome,
+             PrimitiveOutcome::Succeeded);
+    const PrimitiveResult r = arm.execute(seenAs("GRASP marker", trueGraph(s.world)));
+    QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
+    QCOMPARE(s.world.held(), std::string("marker"));
+    // At the grasp the tool points forward and down, not level.
+    double lowest = 1.0;
+    for (const TrajectoryPoint& p : arm.lastTrajectory()) {
+        const Eigen::Isometry3d tcp = armModel().tcpPose(p.joints);
+        if (tcp.translation().z() < lowest) {
+            lowest = tcp.translation().z();
+            QVERIFY(tcp.linear().col(2).z() < 0.0 || tcp.translation().z() > 0.1);
+        }
+    }
+}
+
+void TestRoute::whatWasMetIsGoneWiderOfTheNextTime() {
+    // A planning scene's obstacle grown by widen: a pose that passed it by 3 cm is now unclear,
+    // and only that obstacle grows.
+    Scene s = shippedScene("task2_bread_plate");
+    PlanningScene scene = planningSceneOf(s.world, {}, parseAction("GRASP bread"));
+    const auto plate = std::find_if(scene.before.obstacles.begin(), scene.before.obstacles.end(),
+                                    [](const auto& o) { return o.id == "plate"; });
+    QVERIFY(plate != scene.before.obstacles.end());
+    const Eigen::AlignedBox3d was = plate->box;
+    const Eigen::AlignedBox3d table = scene.before.obstacles.front().box;
+    widen(scene, "plate", 0.05);
+    QVERIFY((plate->box.sizes() - was.sizes() - Eigen::Vector3d::Constant(0.1)).norm() < 1e-9);
+    QVERIFY(scene.before.obstacles.front().box.isApprox(table));
+    const auto after = std::find_if(scene.after.obstacles.begin(), scene.after.obstacles.end(),
+                                    [](const auto& o) { return o.id == "plate"; });
+    QVERIFY(after != scene.after.obstacles.end());
+    QVERIFY(after->box.sizes().x() > was.sizes().x() + 0.09);
 }
 
 QTEST_GUILESS_MAIN(TestRoute)
