@@ -11,6 +11,8 @@ namespace {
 
 /// How far (m) above the higher end of a swing its detour passes.
 constexpr double kDetourRise[] = {0.12, 0.25};
+/// The largest joint step (radians) between two checks of a planned move.
+constexpr double kJointStep = kCheckSpacing / 0.95;
 
 robot::JointVector lerp(const robot::JointVector& a, const robot::JointVector& b, double s) {
     robot::JointVector q;
@@ -89,22 +91,18 @@ bool Router::poseClear(const robot::JointVector& q, bool after) const {
 
 bool Router::moveClear(const robot::JointVector& a, const robot::JointVector& b, bool after) const {
     const CollisionScene& scene = after ? m_scene.after : m_scene.before;
-    std::array<Eigen::Isometry3d, 8> checked = m_model.linkPoses(a);
-    // Fine enough steps that no frame moves more than the check spacing between two samples
-    // where one is checked (collision.h), the end always.
+    // Steps of at most kJointStep on any joint: no frame of the arm (at most 0.95 m out from a
+    // joint it turns about) moves farther than the check spacing between two checks
+    // (collision.h: kCheckSpacing).
     double span = 0.0;
     for (std::size_t j = 0; j < 6; ++j) {
         span = std::max(span, std::abs(b[j] - a[j]));
     }
-    const int samples = std::max(2, static_cast<int>(std::ceil(span / 0.01)));
+    const int samples = std::max(1, static_cast<int>(std::ceil(span / kJointStep)));
     for (int k = 1; k <= samples; ++k) {
-        const std::array<Eigen::Isometry3d, 8> poses =
-            m_model.linkPoses(lerp(a, b, static_cast<double>(k) / samples));
-        if (k == samples || movedSince(poses, checked)) {
-            checked = poses;
-            if (!contactsAt(poses, scene, m_scene.clearance, true, m_margin).empty()) {
-                return false;
-            }
+        const robot::JointVector q = lerp(a, b, static_cast<double>(k) / samples);
+        if (!contactsAt(m_model.linkPoses(q), scene, m_scene.clearance, true, m_margin).empty()) {
+            return false;
         }
     }
     return true;
