@@ -6,6 +6,7 @@
 #include "robot/sim/collision.h"
 #include "robot/sim/digitaltwin.h"
 #include "robot/sim/simulatedarm.h"
+#include "tests/robot/swingsupport.h"
 #include "tests/simsupport.h"
 
 #include <QTest>
@@ -60,34 +61,12 @@ void TestCollision::whatStandsFreeIsPushedAside() {
     // at it, and the roll, pushed, lands a few centimetres on (a bottle, which stands on a
     // base, would fall over: tst_mishaps).
     Scene s = shippedScene("task2_bread_plate");
-    Eigen::Vector3d at = Eigen::Vector3d::Zero();
-    {
-        World clear = s.world;
-        SimulatedArm arm(clear, armModel(), {});
-        QCOMPARE(run(arm, "GRASP bread").outcome, PrimitiveOutcome::Succeeded);
-        for (const TrajectoryPoint& p : arm.lastTrajectory()) {
-            const Eigen::Vector3d tcp = armModel().tcpPose(p.joints).translation();
-            if (tcp.x() > 0.3 && tcp.z() > 0.15 && at.isZero()) {
-                at = tcp;
-            }
-        }
-    }
-    QVERIFY(!at.isZero());
     World& w = s.world;
     // The arm plans its way around what the scene graph shows: the graph is the camera's from
     // before the roll was put there (tst_route: the same roll, seen, is gone round).
     PrimitiveRequest request{parseAction("GRASP bread"), {}, {}, {}, {}};
     request.scene = std::make_shared<const SceneGraph>(trueGraph(w));
-    Object bottle;
-    bottle.id = "bottle";
-    bottle.category = "paper_towel";
-    bottle.shape = Shape::Cylinder;
-    bottle.size = {0.06, 0.06, at.z() + 0.1};
-    bottle.placement.kind = Placement::Kind::On;
-    bottle.placement.parent = "table";
-    const Eigen::Vector3d t = w.box("table").center();
-    bottle.placement.offset = {at.x() - t.x(), at.y() - t.y()};
-    w.add(bottle);
+    QVERIFY(evlm::test::standRollInTheSwing(w, "bottle"));
     const Eigen::Vector3d before = w.box("bottle").center();
     SimulatedArm arm(w, armModel(), {});
     const PrimitiveResult r = arm.execute(request);

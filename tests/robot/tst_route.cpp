@@ -7,6 +7,7 @@
 #include "robot/sim/collision.h"
 #include "robot/sim/digitaltwin.h"
 #include "robot/sim/simulatedarm.h"
+#include "tests/robot/swingsupport.h"
 #include "tests/simsupport.h"
 
 #include <QTest>
@@ -54,30 +55,8 @@ void TestRoute::aSwingGoesRoundWhatTheGraphShows() {
     // A tall paper towel roll where the arm's swing toward the bread passes (tst_collision's,
     // where the camera had not seen it): seen, it is gone round, and nothing is touched.
     Scene s = shippedScene("task2_bread_plate");
-    Eigen::Vector3d at = Eigen::Vector3d::Zero();
-    {
-        World clear = s.world;
-        SimulatedArm arm(clear, armModel(), {});
-        QCOMPARE(arm.execute(parseAction("GRASP bread")).outcome, PrimitiveOutcome::Succeeded);
-        for (const TrajectoryPoint& p : arm.lastTrajectory()) {
-            const Eigen::Vector3d tcp = armModel().tcpPose(p.joints).translation();
-            if (tcp.x() > 0.3 && tcp.z() > 0.15 && at.isZero()) {
-                at = tcp;
-            }
-        }
-    }
-    QVERIFY(!at.isZero());
     World& w = s.world;
-    Object roll;
-    roll.id = "roll";
-    roll.category = "paper_towel";
-    roll.shape = Shape::Cylinder;
-    roll.size = {0.06, 0.06, at.z() + 0.1};
-    roll.placement.kind = Placement::Kind::On;
-    roll.placement.parent = "table";
-    const Eigen::Vector3d t = w.box("table").center();
-    roll.placement.offset = {at.x() - t.x(), at.y() - t.y()};
-    w.add(roll);
+    QVERIFY(evlm::test::standRollInTheSwing(w, "roll"));
     const Eigen::Vector3d before = w.box("roll").center();
     SimulatedArm arm(w, armModel(), {});
     const PrimitiveResult r = arm.execute(seenAs("GRASP bread", trueGraph(w)));
