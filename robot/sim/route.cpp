@@ -131,8 +131,13 @@ bool Router::mend(const robot::JointVector& start, Route& route) const {
             if (!v) {
                 allClear = false;
             } else {
-                route.configs.insert(route.configs.begin() + static_cast<std::ptrdiff_t>(i), *v);
-                route.via.insert(route.via.begin() + static_cast<std::ptrdiff_t>(i), false);
+                const auto at = static_cast<std::ptrdiff_t>(i);
+                route.configs.insert(route.configs.begin() + at, *v);
+                route.via.insert(route.via.begin() + at, false);
+                if (i < route.gripper.size()) {
+                    const double g = route.gripper[i > 0 ? i - 1 : 0];
+                    route.gripper.insert(route.gripper.begin() + at, g);
+                }
                 if (i <= route.commitAt) {
                     ++route.commitAt;
                 }

@@ -36,11 +36,12 @@ PlanningScene planningSceneOf(const World& world, const std::vector<DoorPanel>& 
 /// side: what the arm met before, which the graph shows a little off where it is.
 void widen(PlanningScene& scene, const std::string& id, double by);
 
-/// A motion's configurations and what the route may change in them.
+/// A motion's joint configurations, from where the arm is, and what the route may change.
 struct Route {
     std::vector<robot::JointVector> configs;
-    std::vector<bool> via;    ///< passed through on a straight line (a descent): kept as it is
-    std::size_t commitAt = 0; ///< the gripper acts on reaching this one
+    std::vector<double> gripper; ///< at each configuration; a detour keeps the one before's
+    std::vector<bool> via;       ///< passed through on a straight line (a descent): kept as it is
+    std::size_t commitAt = 0;    ///< the gripper acts on reaching this one
 };
 
 class Router {

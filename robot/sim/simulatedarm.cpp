@@ -205,8 +205,7 @@ Eigen::Isometry3d SimulatedArm::pitchedIfNeeded(std::string_view id,
         std::string error;
         const auto p =
             plan(Motion{{approach, pose, pose, approach}, {0.0, 0.0, 1.0, 1.0}, 2}, error);
-        if (p &&
-            Router(m_model, *m_planning).clear(start, Route{p->configs, p->via, p->commitAt})) {
+        if (p && Router(m_model, *m_planning).clear(start, *p)) {
             return pose;
         }
     }
@@ -997,24 +996,6 @@ std::optional<PlanningScene> SimulatedArm::planningScene(const PrimitiveRequest&
     }
 }
 
-bool SimulatedArm::routed(const Router& router, const robot::JointVector& start, Plan& p) const {
-    Route r{p.configs, p.via, p.commitAt};
-    if (!router.mend(start, r)) {
-        return false;
-    }
-    // A detour is a pose of its own, the gripper as it was at the one before.
-    for (std::size_t i = 0; i < r.configs.size(); ++i) {
-        if (i >= p.configs.size() || r.configs[i] != p.configs[i]) {
-            p.configs.insert(p.configs.begin() + static_cast<std::ptrdiff_t>(i), r.configs[i]);
-            p.gripper.insert(p.gripper.begin() + static_cast<std::ptrdiff_t>(i),
-                             i > 0 ? p.gripper[i - 1] : state().gripper);
-        }
-    }
-    p.via = r.via;
-    p.commitAt = r.commitAt;
-    return true;
-}
-
 bool SimulatedArm::parked() const {
     const robot::JointVector q = state().joints;
     for (std::size_t j = 0; j < 6; ++j) {
@@ -1052,12 +1033,12 @@ std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned,
     });
     for (const double margin : {kPlanningMargin, 0.0}) {
         const Router router(m_model, *m_planning, margin);
-        if (Plan mended = *out; routed(router, start, mended)) {
+        if (Plan mended = *out; router.mend(start, mended)) {
             return mended;
         }
         for (const robot::JointVector& q : others) {
             std::string unused;
-            if (auto alt = solve(motion, &q, unused); alt && routed(router, start, *alt)) {
+            if (auto alt = solve(motion, &q, unused); alt && router.mend(start, *alt)) {
                 return alt;
             }
         }

@@ -102,21 +102,13 @@ private:
     /// A motion's joint configurations, from where the arm is (through the ready pose when it
     /// is parked) and back home when it returns: nullopt, with `error`, when a waypoint is out
     /// of reach.
-    struct Plan {
-        std::vector<robot::JointVector> configs;
-        std::vector<double> gripper;
-        std::vector<bool> via; ///< per configuration, as Motion::via
-        std::size_t commitAt = 0;
-    };
+    using Plan = Route; ///< via per configuration, as Motion::via
     std::optional<Plan> plan(const Motion& motion, std::string& error) const;
     /// The first choice of plan (robot/ur5kinematics.h: elbowUpSolution), or with `first` as
     /// the first waypoint's configuration.
     std::optional<Plan> solve(const Motion& motion, const robot::JointVector* first,
                               std::string& error) const;
     bool parked() const;
-    /// `p` mended by `router` from `start` (a detour inserted as a pose of its own); false,
-    /// `p` as it was, when it stays unclear.
-    bool routed(const Router& router, const robot::JointVector& start, Plan& p) const;
     /// What the step's motions are planned around (robot/sim/route.h): the request's scene
     /// graph, else the arm's own world; none for a dry run.
     std::optional<PlanningScene> planningScene(const PrimitiveRequest& request,
