@@ -87,6 +87,7 @@ private slots:
     void whatFellToTheFloorIsNotClaimed();
     void anObjectTheCameraCannotSeeOutlastsTwoMissedGrasps();
     void aProtectiveStopIsPlannedAround();
+    void aStepTriedAgainGoesWiderOfTheDoorItMet();
     void aProtectiveStopTheGraphCannotExplainEndsTheRun();
 };
 
@@ -323,6 +324,49 @@ void TestRecovery::aProtectiveStopIsPlannedAround() {
     QVERIFY2(std::size_t(at + 1) < r.history.size() &&
                  toText(r.history[at + 1].step) == "CLOSE drawer_blue",
              steps(r).c_str());
+    QCOMPARE(r.outcome, RunOutcome::Success);
+    QVERIFY(rig.scene.goalReached());
+}
+
+void TestRecovery::aStepTriedAgainGoesWiderOfTheDoorItMet() {
+    // The eggs are in the fridge; the camera sees its open door a few centimetres off where it
+    // stands, so the arm's first way in meets it. Every step reaches the arm with the scene graph
+    // it was planned on; the GRASP tried again names the fridge to keep clear of, goes wider,
+    // and the eggs are taken: the run reaches the goal.
+    test::Rig rig("s14_pan_on_stove_eggs_hidden", noPaperFailures());
+    class Recording : public test::ForwardingRobot {
+    public:
+        using ForwardingRobot::ForwardingRobot;
+        PrimitiveResult execute(const PrimitiveRequest& r) override {
+            requests.push_back(r);
+            return m_inner.execute(r);
+        }
+        std::vector<PrimitiveRequest> requests;
+    };
+    Recording arm(rig.robot);
+    TaskLoop loop = rig.loop(&arm);
+    const RunResult r = loop.run(rig.scene.goal);
+    QVERIFY(!arm.requests.empty());
+    for (const PrimitiveRequest& q : arm.requests) {
+        QVERIFY2(q.scene && q.scene->contains("table"), toText(q.action).c_str());
+    }
+    std::size_t stop = r.history.size();
+    for (std::size_t i = 0; i < r.history.size(); ++i) {
+        if (r.history[i].result.stoppedAt && stop == r.history.size()) {
+            stop = i;
+        }
+    }
+    QVERIFY2(stop + 1 < r.history.size(), steps(r).c_str());
+    QCOMPARE(toText(r.history[stop].step), std::string("GRASP eggs"));
+    QCOMPARE(toText(r.history[stop + 1].step), std::string("GRASP eggs"));
+    std::vector<std::string> keepClear; // of each GRASP of the eggs the arm was sent
+    for (const PrimitiveRequest& q : arm.requests) {
+        if (toText(q.action) == "GRASP eggs") {
+            keepClear.push_back(q.keepClearOf);
+        }
+    }
+    QCOMPARE(keepClear, (std::vector<std::string>{"", "fridge"}));
+    QCOMPARE(r.history[stop + 1].result.outcome, PrimitiveOutcome::Succeeded);
     QCOMPARE(r.outcome, RunOutcome::Success);
     QVERIFY(rig.scene.goalReached());
 }
