@@ -122,8 +122,14 @@ World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std
         const auto seenDoor = door ? nodeDoor(n) : std::nullopt;
         if (seenDoor && placeable) {
             // Perception saw the panel apart from the body: the hinge is at its side.
-            const Eigen::Vector3d lo(seenDoor->min[0], seenDoor->min[1], seenDoor->min[2]);
-            const Eigen::Vector3d hi(seenDoor->max[0], seenDoor->max[1], seenDoor->max[2]);
+            // A door is as tall as the front it closes: the camera may see only part of it
+            // (its top out of view, its foot behind what stands before it).
+            const double bodyLow = centre.z() - o.size.z() / 2;
+            const double bodyHigh = centre.z() + o.size.z() / 2;
+            const Eigen::Vector3d lo(seenDoor->min[0], seenDoor->min[1],
+                                     std::min(seenDoor->min[2], bodyLow));
+            const Eigen::Vector3d hi(seenDoor->max[0], seenDoor->max[1],
+                                     std::max(seenDoor->max[2], bodyHigh));
             o.mechanism = (lo.y() + hi.y()) / 2 > centre.y() ? Mechanism::DoorHingeLeft
                                                              : Mechanism::DoorHingeRight;
             if (panels && o.open) {

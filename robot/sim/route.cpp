@@ -108,9 +108,9 @@ bool Router::moveClear(const robot::JointVector& a, const robot::JointVector& b,
     return true;
 }
 
-bool Router::clear(const robot::JointVector& start, const Route& route) const {
+bool Router::clear(const robot::JointVector& start, const Route& route, std::size_t last) const {
     robot::JointVector from = start;
-    for (std::size_t i = 0; i < route.configs.size(); ++i) {
+    for (std::size_t i = 0; i < route.configs.size() && i <= last; ++i) {
         if (!moveClear(from, route.configs[i], i > route.commitAt)) {
             return false;
         }

@@ -55,8 +55,10 @@ public:
     /// Whether the joint-space move from `a` to `b` touches nothing (sampled finely enough
     /// that nothing lies between two samples, collision.h: kCheckSpacing).
     bool moveClear(const robot::JointVector& a, const robot::JointVector& b, bool after) const;
-    /// Whether the whole route from `start` touches nothing.
-    bool clear(const robot::JointVector& start, const Route& route) const;
+    /// Whether the route from `start` touches nothing, up to its configuration `last` (the
+    /// whole route by default).
+    bool clear(const robot::JointVector& start, const Route& route,
+               std::size_t last = static_cast<std::size_t>(-1)) const;
     /// Mends each move of `route` from `start` that touches something by a pose on the way;
     /// true when the route is then clear. Moves along a line (via) are not mended.
     bool mend(const robot::JointVector& start, Route& route) const;

@@ -37,8 +37,6 @@ constexpr double kAboveTallest = 0.06;
 constexpr double kLoadClearance = 0.045;
 /// How far apart the poses of a straight descent from the transit height lie (m).
 constexpr double kViaSpacing = 0.05;
-/// Samples per segment when a motion is checked for a clear way before it starts.
-constexpr int kClearSamples = 12;
 /// How much room (m) a planned motion leaves what the scene graph shows, where it can.
 constexpr double kPlanningMargin = 0.02;
 /// How much wider (m) a step tried again goes of what its last try met.
@@ -681,15 +679,28 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
     const Eigen::Vector2d held = o.placement.kind == Placement::Kind::Held
                                      ? o.placement.offset
                                      : Eigen::Vector2d::Zero().eval();
+    auto motionOf = [&](const Eigen::Isometry3d& p) {
+        const Eigen::Isometry3d before = p * Eigen::Translation3d(0, 0, -kApproach);
+        return Motion{{before, p, p, before}, {1.0, 1.0, 0.0, 0.0}, 2};
+    };
     auto poseAt = [&](const Eigen::Vector2d& s) {
         const Eigen::Vector3d centre(c.x() + s.x() - held.x(), c.y() + s.y() - held.y(),
                                      bottom + o.extents().z() / 2);
-        return roof ? fromFront(centre) : topDown(centre, wristTurn(o));
+        if (!roof) {
+            return topDown(centre, wristTurn(o));
+        }
+        // Put in from the front: level, else tilted down as a grasp there is (pitchedIfNeeded).
+        for (const double pitch : kFrontPitches) {
+            const Eigen::Isometry3d p = fromFront(centre, pitch);
+            if (canReach(p) && canReach(p * Eigen::Translation3d(0, 0, -kApproach)) &&
+                motionClear(motionOf(p))) {
+                return p;
+            }
+        }
+        return fromFront(centre);
     };
     auto motionAt = [&](const Eigen::Vector2d& s) {
-        const Eigen::Isometry3d p = poseAt(s);
-        const Eigen::Isometry3d before = p * Eigen::Translation3d(0, 0, -kApproach);
-        return Motion{{before, p, p, before}, {1.0, 1.0, 0.0, 0.0}, 2};
+        return motionOf(poseAt(s));
     };
     auto reachable = [&](const Eigen::Vector2d& s) {
         const Eigen::Isometry3d p = poseAt(s);
@@ -1047,31 +1058,16 @@ std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned,
 }
 
 bool SimulatedArm::motionClear(const Motion& motion) const {
-    if (!m_clearance) {
+    if (!m_planning) {
         return true;
     }
     std::string error;
     const auto p = plan(motion, error);
-    if (!p) {
-        return false;
-    }
-    // Up to the gripper's act, in the world as it is: the way there is what a spot decides.
-    const CollisionScene scene = CollisionScene::of(m_world, panelsOf(m_world));
-    robot::JointVector from = state().joints;
-    for (std::size_t seg = 0; seg <= p->commitAt && seg < p->configs.size(); ++seg) {
-        const robot::JointVector& to = p->configs[seg];
-        for (int k = 1; k <= kClearSamples; ++k) {
-            robot::JointVector q;
-            for (std::size_t j = 0; j < 6; ++j) {
-                q[j] = from[j] + (to[j] - from[j]) * k / kClearSamples;
-            }
-            if (!contactsAt(m_model.linkPoses(q), scene, *m_clearance, true).empty()) {
-                return false;
-            }
-        }
-        from = to;
-    }
-    return true;
+    // Up to the gripper's act, in the scene the step was planned on, with room to spare for a
+    // graph a little off the truth: the way there is what a spot decides (the arm chooses by
+    // what it believes, as the UR5 would).
+    return p &&
+           Router(m_model, *m_planning, kPlanningMargin).clear(state().joints, *p, p->commitAt);
 }
 
 PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void()>& commit) {

@@ -114,7 +114,7 @@ private:
     std::optional<PlanningScene> planningScene(const PrimitiveRequest& request,
                                                const Action& resolved) const;
     /// Whether the way to the motion's commit waypoint touches nothing the step may not, in
-    /// the world as it is (true without a step to check).
+    /// its planning scene (true without one: a dry run).
     bool motionClear(const Motion& motion) const;
 
     std::string resolve(const ObjectRef& ref, const std::optional<SceneNode>& node,

@@ -49,6 +49,7 @@ private slots:
     void aTableSeenAsItsTopHasABodyInTheTwin();
     void aLowShelfIsReachedWithTheFingersTilted();
     void whatWasMetIsGoneWiderOfTheNextTime();
+    void aDoorSeenInPartIsAsTallAsItsFront();
 };
 
 void TestRoute::aSwingGoesRoundWhatTheGraphShows() {
@@ -147,6 +148,29 @@ void TestRoute::whatWasMetIsGoneWiderOfTheNextTime() {
                                     [](const auto& o) { return o.id == "plate"; });
     QVERIFY(after != scene.after.obstacles.end());
     QVERIFY(after->box.sizes().x() > was.sizes().x() + 0.09);
+}
+
+void TestRoute::aDoorSeenInPartIsAsTallAsItsFront() {
+    // The camera saw the open fridge door's lower half only (scene9_dairy_fridge: its top out
+    // of view, 17 of 36 cm): the twin's panel spans the body's whole height, so the arm's way
+    // back over the door's top edge is planned around it and a stop there is named.
+    SceneGraph g;
+    SceneNode fridge;
+    fridge.id = "fridge";
+    fridge.category = "fridge";
+    fridge.state = PartState::Open;
+    fridge.position = Position3{0.77, 0.37, 0.19};
+    fridge.attributes["size"] = "0.305 0.306 0.345";
+    fridge.attributes["door"] = "0.426 0.540 0.000 0.616 0.540 0.173";
+    g.nodes.push_back(fridge);
+    std::vector<DoorPanel> panels;
+    worldFromGraph(g, KnowledgeBase::builtIn(), "", nullptr, &panels);
+    QCOMPARE(panels.size(), std::size_t(1));
+    QVERIFY2(panels.front().box.max().z() > 0.35,
+             std::to_string(panels.front().box.max().z()).c_str());
+    QVERIFY(panels.front().box.min().z() < 0.02);
+    QCOMPARE(panels.front().box.min().x(), 0.426);
+    QCOMPARE(panels.front().box.max().x(), 0.616);
 }
 
 QTEST_GUILESS_MAIN(TestRoute)
