@@ -166,6 +166,13 @@ std::vector<std::string> SceneGraph::objectsInFrontOf(std::string_view id) const
             out.push_back(*blocker);
         }
     }
+    // What lies in `id` is in nobody's way of it (the fork seen in front of a dresser while its
+    // drawer was pulled out, and remembered so).
+    std::erase_if(out, [&](const std::string& b) {
+        return std::any_of(edges.begin(), edges.end(), [&](const SceneEdge& e) {
+            return e.from == b && e.to == id && e.relation == Relation::Inside;
+        });
+    });
     return out;
 }
 

@@ -99,7 +99,8 @@ struct SceneGraph {
     bool hasRelation(std::string_view from, Relation relation, std::string_view to) const;
 
     /// Ids of the objects the graph places in front of `id`: potential obstacles for a
-    /// manipulation of `id` (paper, III-C, criterion c). In the order the edges list them.
+    /// manipulation of `id` (paper, III-C, criterion c), but what lies inside `id`. In the order
+    /// the edges list them.
     std::vector<std::string> objectsInFrontOf(std::string_view id) const;
 
     /// Every structural problem, one sentence each: empty or malformed ids, duplicate ids,

@@ -100,6 +100,7 @@ private slots:
     void explorationNotNeeded();
     void obstacleClearedFirst();
     void theDoorOfItsOwnContainerIsNotShutToClearTheWay();
+    void whatLiesInADrawerIsNotInFrontOfIt();
     void retryAfterInjectedFailure();
     void impossibleWhenTheObjectIsNowhere();
     void goalAlreadyTrue();
@@ -568,6 +569,26 @@ void TestSymbolicPlanner::theDoorOfItsOwnContainerIsNotShutToClearTheWay() {
     const QStringList steps = texts(out.plan.explore) + texts(out.plan.complete);
     QVERIFY2(!steps.isEmpty() && steps.front() == "GRASP eggs", qPrintable(steps.join("; ")));
     QVERIFY(verifyPlan(p.believedGraph(), "", out.plan).empty());
+}
+
+void TestSymbolicPlanner::whatLiesInADrawerIsNotInFrontOfIt() {
+    // The fork was seen in the blue drawer while it was pulled out, in front of the dresser's
+    // body: the remembered graph has it inside the drawer and in front of it. Shut, the drawer
+    // holds it; nothing needs moving before it is opened (the plan took the fork out of the
+    // closed drawer first, which the verifier refused: a planner_error).
+    SceneGraph g = drawers();
+    g.nodes.push_back(node("fork", "fork"));
+    g.edges.push_back({"fork", Relation::Inside, "drawer_blue"});
+    g.edges.push_back({"fork", Relation::Front, "drawer_blue"});
+    std::erase_if(g.edges, [](const SceneEdge& e) { return e.from == "cup"; });
+    g.edges.push_back({"cup", Relation::On, "table"});
+    SymbolicPlanner p = planner("(Open drawer_blue)");
+    const PlannerOutput out = ask(p, g);
+    const QStringList steps = texts(out.plan.explore) + texts(out.plan.complete);
+    QVERIFY2(!steps.isEmpty() && steps.front() == "OPEN drawer_blue", qPrintable(steps.join("; ")));
+    for (const auto& f : verifyPlan(p.believedGraph(), "", out.plan)) {
+        QVERIFY2(f.rule != VerifierRule::Obstacle, f.message.c_str());
+    }
 }
 
 void TestSymbolicPlanner::retryAfterInjectedFailure() {
