@@ -270,6 +270,10 @@ private:
         if (holdsTarget) {
             return; // its own container's door: closing it is no way in (the loop ends a repeat)
         }
+        const std::string targetCategory = categoryOf(target);
+        if (m_kb.isA(targetCategory, "furniture") && m_kb.isA(targetCategory, "surface")) {
+            return; // a table: a PLACE goes to another spot of it, planned wider of what it met
+        }
         const std::string met = where + ": the arm met " + blocker + " on its way to " + target.id +
                                 " (a protective stop)";
         if (const auto s = m_state.find(blocker); s != m_state.end()) {

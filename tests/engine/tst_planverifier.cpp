@@ -224,6 +224,7 @@ class TestPlanVerifier : public QObject {
     Q_OBJECT
 
 private slots:
+    void aPlaceOnTheTableIsNotBlockedWhereTheArmOnceStopped();
     void rules_data();
     void rules();
     void everyRuleHasABreakingAndAPassingCase();
@@ -328,6 +329,26 @@ void TestPlanVerifier::malformedFinding() {
     QFETCH(QString, path);
     QFETCH(QString, problem);
     expectJsonError<PlanFinding>(text, path, problem);
+}
+
+void TestPlanVerifier::aPlaceOnTheTableIsNotBlockedWhereTheArmOnceStopped() {
+    // Carrying the banana, the arm met the open blue drawer on its way to the table (the loop
+    // marks the table "blocked_by" it). Shutting the drawer needs an empty hand, and a PLACE on
+    // the table goes to another spot of it (the arm plans wider of what it met): no obstacle.
+    // A drawer the arm met on its way into another is still one to shut first.
+    SceneGraph g = scene();
+    g.node("drawer_blue")->state = PartState::Open;
+    g.node("table")->attributes["blocked_by"] = "drawer_blue";
+    Case onTable{"", "banana", "", "PLACE banana on table", {}};
+    for (const auto& f : verifyPlan(g, "banana", planFrom(onTable))) {
+        QVERIFY2(f.rule != VerifierRule::Obstacle, f.message.c_str());
+    }
+    g.node("drawer_red")->state = PartState::Open;
+    g.node("drawer_red")->attributes["blocked_by"] = "drawer_blue";
+    Case inDrawer{"", "banana", "", "PLACE banana in drawer_red", {}};
+    const auto findings = verifyPlan(g, "banana", planFrom(inDrawer));
+    QVERIFY(std::any_of(findings.begin(), findings.end(),
+                        [](const PlanFinding& f) { return f.rule == VerifierRule::Obstacle; }));
 }
 
 QTEST_GUILESS_MAIN(TestPlanVerifier)
