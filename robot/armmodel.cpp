@@ -3,6 +3,7 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -94,13 +95,24 @@ ArmModel ArmModel::fromXml(const std::string& xml, const std::string& source) {
 }
 
 std::array<Eigen::Isometry3d, 8> ArmModel::linkPoses(const JointVector& q) const {
+    // t * origin * Rz(q) for each joint, written out: the route checks thousands of poses a
+    // primitive, and Eigen's general 4x4 products and angle-axis conversions were most of it.
     std::array<Eigen::Isometry3d, 8> out;
-    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
     for (std::size_t i = 0; i < 6; ++i) {
-        t = t * jointOrigins[i] * Eigen::AngleAxisd(q[i], Eigen::Vector3d::UnitZ());
-        out[i] = t;
+        p += r * jointOrigins[i].translation();
+        const Eigen::Matrix3d m = r * jointOrigins[i].linear();
+        const double c = std::cos(q[i]);
+        const double s = std::sin(q[i]);
+        r.col(0) = c * m.col(0) + s * m.col(1);
+        r.col(1) = c * m.col(1) - s * m.col(0);
+        r.col(2) = m.col(2);
+        out[i].linear() = r;
+        out[i].translation() = p;
+        out[i].makeAffine();
     }
-    out[6] = t * wrist3ToFlange;
+    out[6] = out[5] * wrist3ToFlange;
     out[7] = out[6] * flangeToTcp;
     return out;
 }

@@ -127,7 +127,10 @@ std::optional<JointVector> elbowUpSolution(const DhParameters& dh,
                                            const JointVector& current, const JointVector& limits) {
     std::vector<JointVector> elbowUp;
     for (const JointVector& q : solutions) {
-        if (jointFrames(dh, q)[1].translation().z() >= kElbowClearance) {
+        // The elbow is frame 1's origin: two of the six transforms.
+        const Eigen::Isometry3d elbow = dhTransform(q[0], dh.d[0], dh.a[0], dh.alpha[0]) *
+                                        dhTransform(q[1], dh.d[1], dh.a[1], dh.alpha[1]);
+        if (elbow.translation().z() >= kElbowClearance) {
             elbowUp.push_back(q);
         }
     }

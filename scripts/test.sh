@@ -55,5 +55,6 @@ chmod 700 "$XDG_RUNTIME_DIR"
 trap 'rm -rf "$XDG_RUNTIME_DIR"' EXIT
 
 cd "$build_dir"
+# One test more than there are cores: several tests mostly wait on an arm moving in real time.
 xvfb-run -a -s "-screen 0 1280x1024x24 -nolisten tcp" \
-  ctest --output-on-failure -j"${EVLM_JOBS:-2}" "$@"
+  ctest --output-on-failure -j"${EVLM_JOBS:-$(($(nproc) + 1))}" "$@"

@@ -2,10 +2,11 @@
 # QT_QPA_PLATFORM=offscreen, or xcb under Xvfb for the few that need a real window system.
 
 # evlm_add_test(<name> SOURCES ... LIBRARIES ... [PLATFORM offscreen|xcb] [ENVIRONMENT ...]
-#               [THREADED] [FUNCTIONS f ...])
-# FUNCTIONS registers the executable as <name>.f for each function listed rather than once as
-# <name>: ctest then runs them side by side (for functions that wait on something real, such as
-# an arm moving in real time).
+#               [THREADED] [EACH_FUNCTION])
+# EACH_FUNCTION registers the executable as <name>.f for each test function its first source
+# declares under "private slots:" rather than once as <name>: ctest then runs them side by side
+# (for functions that wait on something real, such as an arm moving in real time). Read from the
+# source, so a function added there is never left out.
 # THREADED marks a test whose code under test runs on more than one thread (the loop worker, the
 # approval gate, the session writer, a test's HTTP server): the ThreadSanitizer job runs these
 # (`ctest -L threaded`) and builds only them (target evlm_threaded_tests).
@@ -14,8 +15,28 @@
 set(EVLM_TEST_TIMEOUT 300 CACHE STRING "Seconds a test may run before ctest stops it")
 add_custom_target(evlm_threaded_tests)
 
+# The test functions a QtTest source declares under "private slots:", into `out`: its _data
+# functions and init/cleanup left out (QtTest runs those with each function).
+function(evlm_test_functions source out)
+    file(READ ${source} text)
+    string(REGEX MATCH "private slots:[^}]*}" declared "${text}")
+    string(REGEX MATCHALL "void [A-Za-z0-9_]+\\(\\)" functions "${declared}")
+    set(names)
+    foreach(f IN LISTS functions)
+        string(REGEX REPLACE "void ([A-Za-z0-9_]+)\\(\\)" "\\1" f "${f}")
+        if(NOT f MATCHES "_data$" AND NOT f MATCHES "^(init|cleanup)(TestCase)?$")
+            list(APPEND names ${f})
+        endif()
+    endforeach()
+    if(NOT names)
+        message(FATAL_ERROR "${source}: no test functions under \"private slots:\"")
+    endif()
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${source})
+    set(${out} ${names} PARENT_SCOPE)
+endfunction()
+
 function(evlm_add_test name)
-    cmake_parse_arguments(ARG "THREADED" "PLATFORM" "SOURCES;LIBRARIES;ENVIRONMENT;FUNCTIONS"
+    cmake_parse_arguments(ARG "THREADED;EACH_FUNCTION" "PLATFORM" "SOURCES;LIBRARIES;ENVIRONMENT"
                           ${ARGN})
     if(NOT ARG_PLATFORM)
         set(ARG_PLATFORM offscreen)
@@ -25,8 +46,10 @@ function(evlm_add_test name)
     target_compile_definitions(${name} PRIVATE
         EVLM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" EVLM_BINARY_DIR="${PROJECT_BINARY_DIR}")
     set(tests)
-    if(ARG_FUNCTIONS)
-        foreach(f IN LISTS ARG_FUNCTIONS)
+    if(ARG_EACH_FUNCTION)
+        list(GET ARG_SOURCES 0 source)
+        evlm_test_functions(${CMAKE_CURRENT_SOURCE_DIR}/${source} functions)
+        foreach(f IN LISTS functions)
             add_test(NAME ${name}.${f} COMMAND ${name} ${f})
             list(APPEND tests ${name}.${f})
         endforeach()

@@ -271,7 +271,8 @@ bool movedSince(const std::array<Eigen::Isometry3d, 8>& poses,
 
 std::vector<Contact> contactsAt(const std::array<Eigen::Isometry3d, 8>& poses,
                                 const CollisionScene& scene, const Clearance& clearance,
-                                bool firstOnly, double margin) {
+                                bool firstOnly, double margin, double grown) {
+    margin += grown;
     std::vector<Contact> out;
     auto hit = [&](std::string part, const std::string& id) {
         const bool seen = std::any_of(out.begin(), out.end(), [&](const Contact& c) {
@@ -301,6 +302,8 @@ std::vector<Contact> contactsAt(const std::array<Eigen::Isometry3d, 8>& poses,
         const Eigen::Vector3d at =
             poses[7].translation() + Eigen::Vector3d(scene.heldOffset.x(), scene.heldOffset.y(), 0);
         heldBox = shrunk(Eigen::AlignedBox3d(at - scene.heldSize / 2, at + scene.heldSize / 2));
+        heldBox->min().array() -= grown;
+        heldBox->max().array() += grown;
         reach.extend(*heldBox);
     }
     for (const CollisionScene::Obstacle& o : scene.obstacles) {

@@ -81,9 +81,11 @@ std::vector<Contact> contactsAt(const robot::ArmModel& model, const CollisionSce
                                 const robot::JointVector& q, const Clearance& clearance,
                                 bool firstOnly = false, double margin = 0.0);
 /// The same for the arm's frames `poses` (robot::ArmModel::linkPoses), when they are at hand.
+/// `grown`: the links and the held object grown by this much more (a check that stands for
+/// every pose within that distance of these: Router's coarse pass).
 std::vector<Contact> contactsAt(const std::array<Eigen::Isometry3d, 8>& poses,
                                 const CollisionScene& scene, const Clearance& clearance,
-                                bool firstOnly = false, double margin = 0.0);
+                                bool firstOnly = false, double margin = 0.0, double grown = 0.0);
 
 /// How far (m) the arm's frames may move between two collision checks of a motion: the
 /// thinnest obstacle (a door's 2 cm panel) grows by the links' radii, at least 3 cm, on each

@@ -11,8 +11,9 @@ namespace {
 
 /// How far (m) above the higher end of a swing its detour passes.
 constexpr double kDetourRise[] = {0.12, 0.25};
-/// The largest joint step (radians) between two checks of a planned move.
-constexpr double kJointStep = kCheckSpacing / 0.95;
+/// The coarse pass: checks this far apart (m of any frame's travel), with the arm grown by half
+/// of it, stand for every pose between them. Most moves cross open space and end there.
+constexpr double kCoarseSpacing = 0.10;
 
 robot::JointVector lerp(const robot::JointVector& a, const robot::JointVector& b, double s) {
     robot::JointVector q;
@@ -90,18 +91,27 @@ bool Router::poseClear(const robot::JointVector& q, bool after) const {
 }
 
 bool Router::moveClear(const robot::JointVector& a, const robot::JointVector& b, bool after) const {
-    const CollisionScene& scene = after ? m_scene.after : m_scene.before;
     // Steps of at most kJointStep on any joint: no frame of the arm (at most 0.95 m out from a
     // joint it turns about) moves farther than the check spacing between two checks
-    // (collision.h: kCheckSpacing).
+    // (collision.h: kCheckSpacing). First coarsely, the arm grown by half the coarse spacing:
+    // clear so, no finer sample can touch anything.
+    return samplesClear(a, b, after, kCoarseSpacing, kCoarseSpacing / 2) ||
+           samplesClear(a, b, after, kCheckSpacing, 0.0);
+}
+
+bool Router::samplesClear(const robot::JointVector& a, const robot::JointVector& b, bool after,
+                          double spacing, double grown) const {
+    const CollisionScene& scene = after ? m_scene.after : m_scene.before;
     double span = 0.0;
     for (std::size_t j = 0; j < 6; ++j) {
         span = std::max(span, std::abs(b[j] - a[j]));
     }
-    const int samples = std::max(1, static_cast<int>(std::ceil(span / kJointStep)));
+    const double jointStep = spacing / 0.95;
+    const int samples = std::max(1, static_cast<int>(std::ceil(span / jointStep)));
     for (int k = 1; k <= samples; ++k) {
         const robot::JointVector q = lerp(a, b, static_cast<double>(k) / samples);
-        if (!contactsAt(m_model.linkPoses(q), scene, m_scene.clearance, true, m_margin).empty()) {
+        if (!contactsAt(m_model.linkPoses(q), scene, m_scene.clearance, true, m_margin, grown)
+                 .empty()) {
             return false;
         }
     }

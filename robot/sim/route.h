@@ -64,6 +64,10 @@ public:
     bool mend(const robot::JointVector& start, Route& route) const;
 
 private:
+    /// moveClear's passes: samples `spacing` apart (m of any frame's travel), the arm grown by
+    /// `grown`.
+    bool samplesClear(const robot::JointVector& a, const robot::JointVector& b, bool after,
+                      double spacing, double grown) const;
     /// A pose to pass through on the way from `a` to `b` that keeps both halves clear.
     std::optional<robot::JointVector> detour(const robot::JointVector& a,
                                              const robot::JointVector& b, bool after) const;

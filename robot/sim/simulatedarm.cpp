@@ -683,7 +683,7 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
         const Eigen::Isometry3d before = p * Eigen::Translation3d(0, 0, -kApproach);
         return Motion{{before, p, p, before}, {1.0, 1.0, 0.0, 0.0}, 2};
     };
-    auto poseAt = [&](const Eigen::Vector2d& s) {
+    auto choosePose = [&](const Eigen::Vector2d& s) {
         const Eigen::Vector3d centre(c.x() + s.x() - held.x(), c.y() + s.y() - held.y(),
                                      bottom + o.extents().z() / 2);
         if (!roof) {
@@ -698,6 +698,17 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
             }
         }
         return fromFront(centre);
+    };
+    // Each spot's pose chosen once: a tilt is chosen by planning the way there.
+    std::vector<std::pair<Eigen::Vector2d, Eigen::Isometry3d>> chosen;
+    auto poseAt = [&](const Eigen::Vector2d& s) {
+        for (const auto& [at, p] : chosen) {
+            if (at == s) {
+                return p;
+            }
+        }
+        chosen.emplace_back(s, choosePose(s));
+        return chosen.back().second;
     };
     auto motionAt = [&](const Eigen::Vector2d& s) {
         return motionOf(poseAt(s));

@@ -356,18 +356,106 @@ bool related(const World& w, std::string_view a, std::string_view b) {
 
 } // namespace
 
-bool World::overlapsSibling(std::string_view id, const Eigen::AlignedBox3d& candidate,
-                            std::string_view parent) const {
+namespace {
+
+/// The spots of a grid over [-halfX, halfX] x [-halfY, halfY], nearest `aim` first (equally
+/// near ones in the grid's order). A heap: the first few spots usually fit, so most of the
+/// grid (a table has ten thousand) is never put in order.
+class NearestFirst {
+public:
+    NearestFirst(double halfX, double halfY, double step, const Eigen::Vector2d& aim) {
+        int index = 0;
+        for (double u = -halfX; u <= halfX + 1e-9; u += step) {
+            for (double v = -halfY; v <= halfY + 1e-9; v += step) {
+                m_heap.push_back({(Eigen::Vector2d(u, v) - aim).squaredNorm(), index++, u, v});
+            }
+        }
+        std::make_heap(m_heap.begin(), m_heap.end(), later);
+    }
+
+    std::optional<Eigen::Vector2d> next() {
+        if (m_heap.empty()) {
+            return std::nullopt;
+        }
+        std::pop_heap(m_heap.begin(), m_heap.end(), later);
+        const Spot s = m_heap.back();
+        m_heap.pop_back();
+        return Eigen::Vector2d(s.u, s.v);
+    }
+
+private:
+    struct Spot {
+        double distance;
+        int index;
+        double u, v;
+    };
+    static bool later(const Spot& a, const Spot& b) {
+        return a.distance != b.distance ? a.distance > b.distance : a.index > b.index;
+    }
+    std::vector<Spot> m_heap;
+};
+
+bool inAny(const Eigen::AlignedBox3d& candidate, const std::vector<Eigen::AlignedBox3d>& regions) {
+    return std::any_of(regions.begin(), regions.end(),
+                       [&](const auto& region) { return overlaps(candidate, region); });
+}
+
+} // namespace
+
+std::vector<Eigen::AlignedBox3d> World::boxesBeside(std::string_view id,
+                                                    std::string_view parent) const {
+    std::vector<Eigen::AlignedBox3d> out;
     for (const auto& o : m_objects) {
         if (o.id == id || restsOn(*this, o.id, id) || restsOn(*this, parent, o.id) ||
             o.placement.kind == Placement::Kind::Held) {
             continue;
         }
-        if (overlaps(candidate, box(o.id))) {
-            return true;
+        out.push_back(box(o.id));
+    }
+    return out;
+}
+
+std::vector<Eigen::AlignedBox3d> World::sweepsBeside(std::string_view parent) const {
+    std::vector<Eigen::AlignedBox3d> out;
+    for (const auto& other : m_objects) {
+        if (other.isOpenable() && other.id != parent) {
+            // With a margin, so perception, which cannot know the exact sweep, agrees it is clear.
+            Eigen::AlignedBox3d region = sweptRegion(other.id);
+            region.min() -= Eigen::Vector3d(0.06, 0.03, 0.0);
+            region.max() += Eigen::Vector3d(0.0, 0.03, 0.0);
+            out.push_back(region);
         }
     }
-    return false;
+    return out;
+}
+
+std::vector<Eigen::AlignedBox3d> World::lanesOn(std::string_view id, std::string_view parent,
+                                                double bottom) const {
+    std::vector<Eigen::AlignedBox3d> lanes;
+    for (const auto& other : m_objects) {
+        if (other.id == id || other.id == parent || restsOn(*this, parent, other.id) ||
+            other.placement.kind == Placement::Kind::Held ||
+            other.placement.kind == Placement::Kind::In) {
+            continue;
+        }
+        const Eigen::AlignedBox3d b = box(other.id);
+        if (b.max().z() < bottom - kEpsilon) {
+            continue; // below the surface: not on it
+        }
+        constexpr double kLane = 0.14;
+        Eigen::AlignedBox3d front = b;
+        front.max().x() = b.min().x();
+        front.min().x() = b.min().x() - kLane;
+        Eigen::AlignedBox3d behind = b;
+        behind.min().x() = b.max().x();
+        behind.max().x() = b.max().x() + kLane;
+        for (auto* lane : {&front, &behind}) {
+            lane->min().y() -= 0.01;
+            lane->max().y() += 0.01;
+            lanes.push_back(*lane);
+        }
+    }
+    return lanes;
 }
 
 std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::Kind kind,
@@ -392,8 +480,6 @@ std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::K
     if (halfX < -kEpsilon || halfY < -kEpsilon) {
         return std::nullopt;
     }
-    std::vector<Eigen::Vector2d> candidates;
-    const double step = 0.01;
     // Put into a container with no spot asked for: packed against its left side, as a hand
     // would, so that the room left is one piece (a banana still fits beside an apple; in the
     // middle the apple would leave two strips too narrow for it). Midway from front to back:
@@ -403,72 +489,33 @@ std::optional<Eigen::Vector2d> World::freeSpot(std::string_view id, Placement::K
     if (kind == Placement::Kind::In && prefer.isZero() && avoidLanes && !is(parent, "hinged")) {
         aim = Eigen::Vector2d(0.0, std::max(halfY, 0.0));
     }
-    for (double u = -std::max(halfX, 0.0); u <= std::max(halfX, 0.0) + 1e-9; u += step) {
-        for (double v = -std::max(halfY, 0.0); v <= std::max(halfY, 0.0) + 1e-9; v += step) {
-            candidates.emplace_back(u, v);
-        }
-    }
-    std::stable_sort(candidates.begin(), candidates.end(), [&](const auto& a, const auto& b) {
-        return (a - aim).squaredNorm() < (b - aim).squaredNorm();
-    });
     const double bottom = kind == Placement::Kind::In ? region.min().z() : region.max().z();
+    const std::vector<Eigen::AlignedBox3d> taken = boxesBeside(id, parent);
     // Keep clear of where drawers and doors swing, or the next OPEN would be blocked.
-    std::vector<Eigen::AlignedBox3d> keepClear;
-    for (const auto& other : m_objects) {
-        if (keepSweepsClear && other.isOpenable() && other.id != parent) {
-            // With a margin, so perception, which cannot know the exact sweep, agrees it is clear.
-            Eigen::AlignedBox3d region = sweptRegion(other.id);
-            region.min() -= Eigen::Vector3d(0.06, 0.03, 0.0);
-            region.max() += Eigen::Vector3d(0.0, 0.03, 0.0);
-            keepClear.push_back(region);
-        }
-    }
+    const std::vector<Eigen::AlignedBox3d> keepClear =
+        keepSweepsClear ? sweepsBeside(parent) : std::vector<Eigen::AlignedBox3d>{};
     // Better still, not in front of or behind another object (within the reach perception
     // calls "in front of"): a blocker moved off a target and put down before it again, or a
     // cup set down before the bowl the next step fetches, would undo a step or block the next.
-    std::vector<Eigen::AlignedBox3d> lanes;
-    if (kind == Placement::Kind::On && avoidLanes) {
-        for (const auto& other : m_objects) {
-            if (other.id == id || other.id == parent || restsOn(*this, parent, other.id) ||
-                other.placement.kind == Placement::Kind::Held ||
-                other.placement.kind == Placement::Kind::In) {
-                continue;
-            }
-            const Eigen::AlignedBox3d b = box(other.id);
-            if (b.max().z() < bottom - kEpsilon) {
-                continue; // below the surface: not on it
-            }
-            constexpr double kLane = 0.14;
-            Eigen::AlignedBox3d front = b;
-            front.max().x() = b.min().x();
-            front.min().x() = b.min().x() - kLane;
-            Eigen::AlignedBox3d behind = b;
-            behind.min().x() = b.max().x();
-            behind.max().x() = b.max().x() + kLane;
-            for (auto* lane : {&front, &behind}) {
-                lane->min().y() -= 0.01;
-                lane->max().y() += 0.01;
-                lanes.push_back(*lane);
-            }
+    const std::vector<Eigen::AlignedBox3d> lanes = kind == Placement::Kind::On && avoidLanes
+                                                       ? lanesOn(id, parent, bottom)
+                                                       : std::vector<Eigen::AlignedBox3d>{};
+    NearestFirst spots(std::max(halfX, 0.0), std::max(halfY, 0.0), 0.01, aim);
+    std::optional<Eigen::Vector2d> inALane; // the nearest free spot, should none avoid the lanes
+    while (const std::optional<Eigen::Vector2d> c = spots.next()) {
+        const Eigen::Vector3d bc(centre.x() + c->x(), centre.y() + c->y(), bottom);
+        const Eigen::AlignedBox3d candidate = boxAt(o, bc);
+        if (inAny(candidate, taken) || inAny(candidate, keepClear)) {
+            continue;
         }
-    }
-    const auto inAny = [](const Eigen::AlignedBox3d& candidate,
-                          const std::vector<Eigen::AlignedBox3d>& regions) {
-        return std::any_of(regions.begin(), regions.end(),
-                           [&](const auto& region) { return overlaps(candidate, region); });
-    };
-    for (int pass = lanes.empty() ? 1 : 0; pass < 2; ++pass) {
-        for (const auto& c : candidates) {
-            const Eigen::Vector3d bc(centre.x() + c.x(), centre.y() + c.y(), bottom);
-            const Eigen::AlignedBox3d candidate = boxAt(o, bc);
-            if (overlapsSibling(id, candidate, parent) || inAny(candidate, keepClear) ||
-                (pass == 0 && inAny(candidate, lanes))) {
-                continue;
-            }
+        if (!inAny(candidate, lanes)) {
             return c;
         }
+        if (!inALane) {
+            inALane = c;
+        }
     }
-    return std::nullopt;
+    return inALane;
 }
 
 std::vector<std::string> World::problems() const {

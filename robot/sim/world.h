@@ -164,8 +164,14 @@ private:
     Eigen::AlignedBox3d boxAt(const Object& o, const Eigen::Vector3d& bottomCentre) const;
     Eigen::Vector3d bottomCentre(const Object& o, int depth) const;
     Eigen::AlignedBox3d closedBox(const Object& o) const; ///< drawer at rest, door shut
-    bool overlapsSibling(std::string_view id, const Eigen::AlignedBox3d& candidate,
-                         std::string_view parent) const;
+    // freeSpot's phases: the boxes of what stands beside `id` on or in `parent`, where drawers
+    // and doors other than the parent sweep, and the lanes in front of and behind what stands
+    // on a surface at height `bottom`.
+    std::vector<Eigen::AlignedBox3d> boxesBeside(std::string_view id,
+                                                 std::string_view parent) const;
+    std::vector<Eigen::AlignedBox3d> sweepsBeside(std::string_view parent) const;
+    std::vector<Eigen::AlignedBox3d> lanesOn(std::string_view id, std::string_view parent,
+                                             double bottom) const;
 
     const KnowledgeBase* m_kb;
     std::vector<Object> m_objects;

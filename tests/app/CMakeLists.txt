@@ -8,9 +8,7 @@ target_include_directories(tst_commandline PRIVATE ${PROJECT_SOURCE_DIR})
 
 # The emulated UR driven from the command line: its arm moves in real time, so each function
 # runs beside the others and beside tst_commandline rather than after them.
-evlm_add_test(tst_rehearsal SOURCES tst_rehearsal.cpp commandrun.h
-    FUNCTIONS runDrivesTheEmulatedUrToTheGoal theEmulatedUrsMishapsAreRecoveredFrom
-              theRehearsalInDetectServersHelpReachesTheGoal)
+evlm_add_test(tst_rehearsal SOURCES tst_rehearsal.cpp commandrun.h EACH_FUNCTION)
 target_compile_definitions(tst_rehearsal PRIVATE EVLM_CLI_PATH="$<TARGET_FILE:explorevlm-cli>")
 add_dependencies(tst_rehearsal explorevlm-cli)
 target_include_directories(tst_rehearsal PRIVATE ${PROJECT_SOURCE_DIR})

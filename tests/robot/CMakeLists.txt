@@ -15,8 +15,12 @@ evlm_add_test(tst_vlmloop SOURCES tst_vlmloop.cpp LIBRARIES evlm_robot THREADED)
 evlm_add_test(tst_rig SOURCES tst_rig.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_urprotocols SOURCES tst_urprotocols.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_uremulator SOURCES tst_uremulator.cpp LIBRARIES evlm_robot THREADED)
-evlm_add_test(tst_urrobot SOURCES tst_urrobot.cpp LIBRARIES evlm_robot THREADED)
-set_tests_properties(tst_urrobot PROPERTIES COST 150) # long: run early (tests/app/CMakeLists.txt)
+# The emulated UR moves in real time: each function runs beside the others (the CPU is mostly
+# idle while the arm moves), the whole-loop ones first (tests/app/CMakeLists.txt).
+evlm_add_test(tst_urrobot SOURCES tst_urrobot.cpp LIBRARIES evlm_robot THREADED EACH_FUNCTION)
+set_tests_properties(tst_urrobot.theLoopOpensDoorsAndReachesIntoShelves
+                     tst_urrobot.anOpenDrawerInTheWayIsAProtectiveStopTheLoopNames
+                     PROPERTIES COST 110)
 evlm_add_test(tst_detectors SOURCES tst_detectors.cpp LIBRARIES evlm_robot THREADED)
 evlm_add_test(tst_cameras SOURCES tst_cameras.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_perceptionnoise SOURCES tst_perceptionnoise.cpp LIBRARIES evlm_robot)

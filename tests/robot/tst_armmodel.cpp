@@ -36,6 +36,17 @@ void TestArmModel::shippedUrdfMatchesTheDhTable() {
         const Eigen::Isometry3d urdf = model.flangePose(q);
         QVERIFY((dh.translation() - urdf.translation()).norm() < 1e-9);
         QVERIFY((dh.linear() - urdf.linear()).norm() < 1e-9);
+        // Every link's frame (what the collision checks place the arm's capsules by) is the
+        // URDF's chain composed joint by joint.
+        const auto links = model.linkPoses(q);
+        Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+        for (std::size_t i = 0; i < 6; ++i) {
+            t = t * model.jointOrigins[i] * Eigen::AngleAxisd(q[i], Eigen::Vector3d::UnitZ());
+            QVERIFY((links[i].matrix() - t.matrix()).norm() < 1e-9);
+        }
+        QVERIFY(
+            (links[7].matrix() - (t * model.wrist3ToFlange * model.flangeToTcp).matrix()).norm() <
+            1e-9);
     }
 }
 
