@@ -42,6 +42,7 @@ add_library(evlm_robot STATIC
     ur/tcp.cpp ur/tcp.h
     ur/emulator/controller.cpp ur/emulator/controller.h
     ur/emulator/emulator.cpp ur/emulator/emulator.h
+    ur/emulator/programstore.cpp ur/emulator/programstore.h
     ur/emulator/urscript.cpp ur/emulator/urscript.h
     ur/emulator/worldmover.cpp ur/emulator/worldmover.h
 )

@@ -42,6 +42,22 @@ double percentile(std::vector<double> v, double p) {
     return v[i];
 }
 
+/// --programs DIR: the dashboard's program store (programstore.h); the built-in set without it.
+std::optional<int> readProgramsFlag(const QCommandLineParser& parser,
+                                    const QCommandLineOption& programs, const QString& name,
+                                    ur::emulator::EmulatorOptions& o) {
+    if (!parser.isSet(programs)) {
+        return std::nullopt;
+    }
+    try {
+        o.programs =
+            ur::emulator::ProgramStore::fromDirectory(parser.value(programs).toStdString());
+    } catch (const std::exception& e) {
+        return usageError(name, QStringLiteral("--programs: %1").arg(QString::fromUtf8(e.what())));
+    }
+    return std::nullopt;
+}
+
 } // namespace
 
 int runUrEmulator(const QStringList& arguments) {
@@ -88,8 +104,14 @@ int runUrEmulator(const QStringList& arguments) {
                                   QStringLiteral("Seed of the injected slips (default 1)."),
                                   QStringLiteral("N"), QStringLiteral("1"));
     const QCommandLineOption failureProfile = failureProfileOption();
+    const QCommandLineOption programs(
+        QStringLiteral("programs"),
+        QStringLiteral("The dashboard's program store: a folder of .urp files, each a URScript "
+                       "program, beside the built-in empty.urp, wait_program.urp and "
+                       "external_control.urp."),
+        QStringLiteral("dir"));
     parser.addOptions({host, offset, fault, cb3, split, merge, seconds, scene, failureRate,
-                       failureProfile, seed});
+                       failureProfile, seed, programs});
     if (const auto code = parseCommand(parser, arguments, name, {}, {QStringLiteral("fault")})) {
         return *code;
     }
@@ -120,6 +142,9 @@ int runUrEmulator(const QStringList& arguments) {
                                       : ur::emulator::WriteShaping::Whole;
     if (parser.isSet(cb3)) {
         o.controller.version = {3, 15, 7, 106331};
+    }
+    if (const auto code = readProgramsFlag(parser, programs, name, o)) {
+        return *code;
     }
     const double rate = parser.value(failureRate).toDouble(&ok);
     if (!ok || !(rate >= 0.0 && rate <= 1.0)) {

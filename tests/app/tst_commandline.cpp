@@ -282,6 +282,9 @@ void TestCommandLine::wrongFlagNamesIt_data() {
         << cli << QStringList{"ur-emulator", "--split-writes", "--merge-writes"} << "give one";
     QTest::newRow("ur-emulator failure rate")
         << cli << QStringList{"ur-emulator", "--failure-rate", "2"} << "a probability";
+    QTest::newRow("ur-emulator programs")
+        << cli << QStringList{"ur-emulator", "--programs", "/nonexistent/programs"}
+        << "/nonexistent/programs: no such folder of programs";
     QTest::newRow("bench-ur trials")
         << cli << QStringList{"bench-ur", "--trials", "0"} << "--trials takes";
 }

@@ -3,6 +3,7 @@ evlm_add_test(tst_scenes SOURCES tst_scenes.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_bddl SOURCES tst_bddl.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_armmodel SOURCES tst_armmodel.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_simulatedarm SOURCES tst_simulatedarm.cpp LIBRARIES evlm_robot THREADED)
+set_tests_properties(tst_simulatedarm PROPERTIES COST 90) # minutes in a sanitizer build
 evlm_add_test(tst_mishaps SOURCES tst_mishaps.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_collision SOURCES tst_collision.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_route SOURCES tst_route.cpp LIBRARIES evlm_robot)
@@ -15,6 +16,7 @@ evlm_add_test(tst_vlmloop SOURCES tst_vlmloop.cpp LIBRARIES evlm_robot THREADED)
 evlm_add_test(tst_rig SOURCES tst_rig.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_urprotocols SOURCES tst_urprotocols.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_uremulator SOURCES tst_uremulator.cpp LIBRARIES evlm_robot THREADED)
+evlm_add_test(tst_polyscope SOURCES tst_polyscope.cpp LIBRARIES evlm_robot THREADED)
 # The emulated UR moves in real time: each function runs beside the others (the CPU is mostly
 # idle while the arm moves), the whole-loop ones first (tests/app/CMakeLists.txt).
 evlm_add_test(tst_urrobot SOURCES tst_urrobot.cpp LIBRARIES evlm_robot THREADED EACH_FUNCTION)

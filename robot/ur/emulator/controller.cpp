@@ -69,7 +69,9 @@ void Controller::refreshBitsLocked() {
         bits |= robot_status::ProgramRunning;
     m_s.robotStatusBits = bits;
     m_s.safetyStatusBits = safetyStatusBitsFor(m_s.safetyMode);
-    m_s.runtimeState = m_s.programRunning ? RuntimeState::Playing : RuntimeState::Stopped;
+    m_s.runtimeState = !m_s.programRunning ? RuntimeState::Stopped
+                       : m_paused          ? RuntimeState::Paused
+                                           : RuntimeState::Playing;
     const Eigen::Isometry3d tcp = robot::forwardKinematics(m_config.dh, m_s.q) * m_tcpOffset;
     m_s.tcpPose = toPoseVector(tcp);
     m_s.speedScaling = safeToMove(m_s.robotMode, m_s.safetyMode) ? 1.0 : 0.0;
@@ -98,6 +100,9 @@ void Controller::tick(double dt) {
     {
         std::lock_guard lock(m_mutex);
         m_s.timestamp += dt;
+        if (!m_paused) {
+            m_programClock += dt;
+        }
         if (m_powerOnLeft >= 0 && (m_powerOnLeft -= dt) <= 0) {
             m_powerOnLeft = -1;
             if (m_s.robotMode == RobotMode::PowerOn)
@@ -110,7 +115,7 @@ void Controller::tick(double dt) {
         }
 
         const robot::JointVector before = m_s.q;
-        if (m_motion.active) {
+        if (m_motion.active && !m_paused) {
             if (mustStopLocked()) {
                 m_motion.active = false; // a safety stop halts at once (category 1/2 stop)
                 m_motion.end = MotionEnd::SafetyStop;
@@ -311,6 +316,7 @@ std::string Controller::dashboard(std::string_view line) {
     std::unique_lock lock(m_mutex);
     auto endProgramLocked = [this] {
         m_endProgram = true;
+        m_paused = false; // a paused motion decelerates to its end
         if (m_motion.active && !m_motion.stopping) {
             m_motion.stopping = true;
             m_motion.decel = 4.0 * m_motion.vmax;
@@ -341,13 +347,6 @@ std::string Controller::dashboard(std::string_view line) {
         endProgramLocked();
         return "Stopped";
     }
-    if (command == "pause")
-        return m_s.programRunning ? "Pausing program" : "Failed to execute: pause";
-    if (command == "play")
-        return m_loadedProgram.empty() ? "Failed to execute: play" : "Starting program";
-    if (command == "programState")
-        return std::string(m_s.programRunning ? "PLAYING " : "STOPPED ") +
-               (m_s.programName.empty() ? "<unnamed>" : m_s.programName);
     if (command == "running")
         return std::string("Program running: ") + (m_s.programRunning ? "true" : "false");
     if (command == "robotmode")
@@ -371,11 +370,12 @@ std::string Controller::dashboard(std::string_view line) {
     if (command == "close popup")
         return "closing popup";
     if (command == "restart safety") {
-        if (m_s.safetyMode == SafetyMode::Violation || m_s.safetyMode == SafetyMode::Fault) {
+        // The safety system starts over with the arm powered off (clients wait for POWER_OFF).
+        endProgramLocked();
+        if (m_s.safetyMode == SafetyMode::Violation || m_s.safetyMode == SafetyMode::Fault)
             m_s.safetyMode = SafetyMode::Normal;
-            m_s.robotMode = RobotMode::PowerOff;
-            refreshBitsLocked();
-        }
+        m_s.robotMode = RobotMode::PowerOff;
+        refreshBitsLocked();
         return "Restarting safety";
     }
     if (command == "is in remote control" && m_config.isESeries())
@@ -383,12 +383,6 @@ std::string Controller::dashboard(std::string_view line) {
     if (command == "PolyscopeVersion") {
         const auto& v = m_config.version;
         return "URSoftware " + v.text() + " (Nov 14 2021)";
-    }
-    if (command == "get loaded program")
-        return m_loadedProgram.empty() ? "No program loaded" : "Loaded program: " + m_loadedProgram;
-    if (command.starts_with("load ")) {
-        m_loadedProgram = command.substr(5);
-        return "Loading program: " + m_loadedProgram;
     }
     if (command == "saveLog")
         return "Log saved to disk";
@@ -561,8 +555,8 @@ void Controller::stopMotion(double deceleration) {
 
 bool Controller::sleep(double seconds) {
     std::unique_lock lock(m_mutex);
-    const double until = m_s.timestamp + std::max(0.0, seconds);
-    m_changed.wait(lock, [&] { return m_s.timestamp >= until || m_endProgram; });
+    const double until = m_programClock + std::max(0.0, seconds);
+    m_changed.wait(lock, [&] { return m_programClock >= until || m_endProgram; });
     return !m_endProgram;
 }
 
@@ -641,6 +635,7 @@ void Controller::programStarted(const std::string& name) {
         m_s.programRunning = true;
         m_s.programName = name;
         m_endProgram = false;
+        m_paused = false;
         refreshBitsLocked();
     }
     postMessage(primary::KeyMessage{0, 0, "PROGRAM_XXX_STARTED", name});
@@ -650,6 +645,7 @@ void Controller::programEnded(const std::string& name, bool byException) {
     {
         std::lock_guard lock(m_mutex);
         m_s.programRunning = false;
+        m_paused = false;
         m_forceMode = false;
         m_motion.active = false;
         refreshBitsLocked();
@@ -657,6 +653,29 @@ void Controller::programEnded(const std::string& name, bool byException) {
     m_changed.notify_all();
     (void)byException;
     postMessage(primary::KeyMessage{0, 0, "PROGRAM_XXX_STOPPED", name});
+}
+
+bool Controller::pauseProgram() {
+    std::lock_guard lock(m_mutex);
+    if (!m_s.programRunning) {
+        return false;
+    }
+    m_paused = true;
+    refreshBitsLocked();
+    return true;
+}
+
+bool Controller::resumeProgram() {
+    {
+        std::lock_guard lock(m_mutex);
+        if (!m_s.programRunning || !m_paused) {
+            return false;
+        }
+        m_paused = false;
+        refreshBitsLocked();
+    }
+    m_changed.notify_all();
+    return true;
 }
 
 bool Controller::programMustEnd() const {

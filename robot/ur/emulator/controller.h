@@ -152,6 +152,11 @@ public:
     void programEnded(const std::string& name, bool byException);
     /// Set when a new program, a stop or a safety stop ends the running one.
     bool programMustEnd() const;
+    /// The dashboard's pause: the running program holds where it is (its motion and its
+    /// sleeps wait) until resumed; false when no program runs. resumeProgram: false when none
+    /// is paused.
+    bool pauseProgram();
+    bool resumeProgram();
     void requestProgramEnd();
     void clearProgramEnd();
 
@@ -179,7 +184,8 @@ private:
     double m_protectiveStopAt = -1.0;
     bool m_estop = false;
     bool m_endProgram = false;
-    std::string m_loadedProgram;
+    bool m_paused = false;
+    double m_programClock = 0.0; ///< controller time that runs while no program is paused
     double m_speedSliderPending = -1.0;
     bool m_speedSliderMask = false;
 

@@ -67,6 +67,9 @@ Emulator::Emulator(EmulatorOptions options)
     if (m_options.world)
         m_options.world->configure(m_options.controller);
     m_controller = std::make_unique<Controller>(m_options.controller);
+    m_polyscope =
+        std::make_unique<Polyscope>(*m_controller, m_options.programs,
+                                    [this](const std::string& script) { submitProgram(script); });
     if (m_options.world)
         m_options.world->attach(*m_controller);
 }
@@ -513,7 +516,7 @@ void Emulator::serveDashboard(TcpSocket& socket) {
         const auto line = socket.receiveLine(20ms);
         if (!line)
             continue;
-        const std::string answer = m_controller->dashboard(*line);
+        const std::string answer = m_polyscope->answer(*line);
         socket.sendAll(answer + "\n");
         if (answer == "Disconnected")
             return;

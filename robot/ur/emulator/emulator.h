@@ -8,6 +8,7 @@
 // into small pieces or merged, so that clients' framing is tested.
 
 #include "robot/ur/emulator/controller.h"
+#include "robot/ur/emulator/programstore.h"
 #include "robot/ur/emulator/urscript.h"
 #include "robot/ur/emulator/worldmover.h"
 #include "robot/ur/tcp.h"
@@ -50,6 +51,8 @@ struct EmulatorOptions {
     WriteShaping shaping = WriteShaping::Whole;
     /// The scene the arm acts on; without one the gripper closes on nothing.
     std::shared_ptr<WorldMover> world;
+    /// What the dashboard's `load` finds (programstore.h).
+    ProgramStore programs = ProgramStore::builtIn();
 };
 
 struct EmulatorPorts {
@@ -108,6 +111,7 @@ private:
 
     EmulatorOptions m_options;
     std::unique_ptr<Controller> m_controller;
+    std::unique_ptr<Polyscope> m_polyscope; // the dashboard's program store, on its thread
     EmulatorPorts m_ports;
     std::vector<std::unique_ptr<Port>> m_listeners;
     std::thread m_clock;
