@@ -51,8 +51,9 @@ bool BelievedState::isOn(std::string_view x, std::string_view s) const {
 }
 
 bool BelievedState::isOpen(std::string_view x) const {
+    // A drawer stuck part way is neither open nor closed, as in the true state.
     const SceneNode* n = node(x);
-    return n && n->state == PartState::Open;
+    return n && n->state == PartState::Open && !openPartWay(*n);
 }
 
 bool BelievedState::isClosed(std::string_view x) const {

@@ -332,9 +332,14 @@ public:
             }
             return false;
         }
-        if (predicate == "Open" || predicate == "Closed") {
+        if (predicate == "Open") {
+            // A drawer stuck part way is neither open nor closed, as in the true state.
             const SceneNode* n = m_graph.node(a);
-            return n && n->state == (predicate == "Open" ? PartState::Open : PartState::Closed);
+            return n && n->state == PartState::Open && !openPartWay(*n);
+        }
+        if (predicate == "Closed") {
+            const SceneNode* n = m_graph.node(a);
+            return n && n->state == PartState::Closed;
         }
         return m_held == a;
     }
@@ -441,6 +446,9 @@ public:
     }
 
     void open(const std::string& x, bool further = false) {
+        // Open already, unless stuck part way: that is neither open nor closed.
+        const SceneNode* seen = isPlaceholder(x) ? nullptr : m_graph.node(x);
+        further = further || (seen && openPartWay(*seen));
         if (!further && !isPlaceholder(x) && !isClosed(x) && m_relations) {
             return;
         }

@@ -95,6 +95,7 @@ class TestSymbolicPlanner : public QObject {
 private slots:
     void aDrawerOpenTooLittleIsOpenedFurther();
     void aDrawerStuckPartWayIsNotYetLookedInto();
+    void aDrawerStuckPartWayDoesNotHoldAnOpenGoal();
     void explorationNeeded();
     void placeholderResolvedByExploration();
     void explorationNotNeeded();
@@ -767,6 +768,24 @@ void TestSymbolicPlanner::aDrawerStuckPartWayIsNotYetLookedInto() {
     QVERIFY(after.impossible);
     QVERIFY2(QString::fromStdString(after.impossibleReason).contains("nowhere to be seen"),
              after.impossibleReason.c_str());
+}
+
+void TestSymbolicPlanner::aDrawerStuckPartWayDoesNotHoldAnOpenGoal() {
+    // "Leave the red drawer open": the drawer stuck 7 cm out is not open (the simulator's true
+    // state holds it neither open nor closed), so the plan pulls it again rather than claim the
+    // goal; the whole way out, the goal holds (a false success in the lab sweep, seed 8).
+    SceneGraph g = drawers();
+    g.node("drawer_red")->state = PartState::Open;
+    g.node("drawer_red")->attributes["opening"] = "0.07";
+    SymbolicPlanner p = planner("(Open drawer_red)");
+    const PlannerOutput out = ask(p, g);
+    QVERIFY2(!out.plan.isDone(), out.plan.reasoning.c_str());
+    const QStringList steps = texts(out.plan.explore) + texts(out.plan.complete);
+    QVERIFY2(steps.contains("OPEN drawer_red"), qPrintable(steps.join("; ")));
+    g.node("drawer_red")->attributes["opening"] = "0.19";
+    const PlannerOutput after = ask(p, g, {}, Feedback::yes(true), parseAction("OPEN drawer_red"));
+    QVERIFY(after.plan.isDone());
+    QVERIFY(!after.impossible);
 }
 
 void TestSymbolicPlanner::aDrawerOpenTooLittleIsOpenedFurther() {
