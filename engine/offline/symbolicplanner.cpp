@@ -473,8 +473,10 @@ public:
 
     /// Makes `x` reachable: opens the container around it.
     void access(const std::string& x) {
+        // A drawer stuck part way is pulled out too: most of it is still under its dresser.
         const std::string c = containerOf(x);
-        if (!c.empty() && isClosed(c)) {
+        const SceneNode* n = c.empty() ? nullptr : m_graph.node(c);
+        if (!c.empty() && (isClosed(c) || (n && openPartWay(*n)))) {
             open(c);
         }
         clearFront(x);
