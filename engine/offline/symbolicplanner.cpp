@@ -473,10 +473,8 @@ public:
 
     /// Makes `x` reachable: opens the container around it.
     void access(const std::string& x) {
-        // A drawer stuck part way is pulled out too: most of it is still under its dresser.
         const std::string c = containerOf(x);
-        const SceneNode* n = c.empty() ? nullptr : m_graph.node(c);
-        if (!c.empty() && (isClosed(c) || (n && openPartWay(*n)))) {
+        if (!c.empty() && isClosed(c)) {
             open(c);
         }
         clearFront(x);

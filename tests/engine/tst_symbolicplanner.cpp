@@ -96,7 +96,6 @@ private slots:
     void aDrawerOpenTooLittleIsOpenedFurther();
     void aDrawerStuckPartWayIsNotYetLookedInto();
     void aDrawerStuckPartWayDoesNotHoldAnOpenGoal();
-    void whatLiesInADrawerStuckPartWayIsTakenOnceItIsPulledOut();
     void explorationNeeded();
     void placeholderResolvedByExploration();
     void explorationNotNeeded();
@@ -787,24 +786,6 @@ void TestSymbolicPlanner::aDrawerStuckPartWayDoesNotHoldAnOpenGoal() {
     const PlannerOutput after = ask(p, g, {}, Feedback::yes(true), parseAction("OPEN drawer_red"));
     QVERIFY(after.plan.isDone());
     QVERIFY(!after.impossible);
-}
-
-void TestSymbolicPlanner::whatLiesInADrawerStuckPartWayIsTakenOnceItIsPulledOut() {
-    // The drawer stuck 7 cm out, the banana seen in it through the gap: most of the drawer is
-    // still under the dresser's top, where the fingers cannot reach round it. The plan pulls
-    // the drawer out first (the lab sweep gave up after twelve GRASPs there, seed 8).
-    SceneGraph g = drawers();
-    g.node("drawer_blue")->state = PartState::Open;
-    g.node("drawer_blue")->attributes["opening"] = "0.07";
-    std::erase_if(g.edges, [](const SceneEdge& e) { return e.from == "banana"; });
-    g.edges.push_back({"banana", Relation::Inside, "drawer_blue"});
-    SymbolicPlanner p = planner("(On banana table)");
-    const PlannerOutput out = ask(p, g);
-    const QStringList steps = texts(out.plan.explore) + texts(out.plan.complete);
-    QVERIFY2(steps.indexOf("OPEN drawer_blue") >= 0 &&
-                 steps.indexOf("OPEN drawer_blue") < steps.indexOf("GRASP banana"),
-             qPrintable(steps.join("; ")));
-    QVERIFY(verifyPlan(p.believedGraph(), "", out.plan).empty());
 }
 
 void TestSymbolicPlanner::aDrawerOpenTooLittleIsOpenedFurther() {
