@@ -184,8 +184,8 @@ std::string Polyscope::load(const std::string& path) {
 }
 
 std::string Polyscope::play() {
-    if (!m_loaded ||
-        !safeToMove(m_controller.snapshot().robotMode, m_controller.snapshot().safetyMode)) {
+    const ControllerSnapshot s = m_controller.snapshot();
+    if (!m_loaded || !safeToMove(s.robotMode, s.safetyMode)) {
         return "Failed to execute: play";
     }
     if (m_controller.resumeProgram()) {
