@@ -733,8 +733,9 @@ std::optional<TaskLoop::End> TaskLoop::afterProtectiveStop(Run& run, StepRecord&
                        "arm and the scene before running again"};
     }
     if (!run.obstacles.remember(subject, obstacle, safetyGraph(run))) {
+        // The arm is sound (it backed off); the plan could not get it past what it met.
         record(run, step);
-        return End{RunOutcome::RobotFault,
+        return End{RunOutcome::GaveUp,
                    step.result.message + ", a second time on the way to " + subject +
                        ": the way was not cleared, so the run ends before the arm is sent into " +
                        obstacle + " again"};

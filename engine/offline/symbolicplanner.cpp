@@ -277,6 +277,8 @@ public:
     std::vector<Action> steps;
     std::set<std::string> opened;
     bool clearObstacles = true; ///< criterion (c) of self-reflection; off in its ablation
+    /// Drawers seen part way out that an object is not taken from until pulled the rest of the way.
+    std::set<std::string> pullFurther;
 
     const SceneGraph& graph() const { return m_graph; }
     const std::string& held() const { return m_held; }
@@ -474,7 +476,7 @@ public:
     /// Makes `x` reachable: opens the container around it.
     void access(const std::string& x) {
         const std::string c = containerOf(x);
-        if (!c.empty() && isClosed(c)) {
+        if (!c.empty() && (isClosed(c) || pullFurther.erase(c) > 0)) {
             open(c);
         }
         clearFront(x);
@@ -754,6 +756,8 @@ std::string SymbolicPlanner::signature(const SceneGraph& g, const std::string& h
 
 void SymbolicPlanner::reset() {
     m_suspects.clear();
+    m_pullFurther.clear();
+    m_pulledFurther.clear();
     m_grounding.reset();
     m_namedAs.clear();
     m_taken.clear();
@@ -944,9 +948,36 @@ std::optional<PlannerOutput> SymbolicPlanner::undecidedByTheUnnamed(const SceneG
     return out;
 }
 
+void SymbolicPlanner::noticeAGraspInADrawerPartWayOut(const PlannerInput& input) {
+    if (!input.lastStep || !input.feedback) {
+        return;
+    }
+    const Action& last = *input.lastStep;
+    if (last.primitive == Primitive::Open && input.feedback->primitiveSucceeded) {
+        m_pullFurther.erase(last.object.id);
+        return;
+    }
+    if (last.primitive != Primitive::Grasp || input.feedback->verdict != Verdict::No ||
+        input.feedback->primitiveSucceeded) {
+        return;
+    }
+    for (const SceneEdge& e : m_believed.edges) {
+        if (e.from != last.object.id || e.relation != Relation::Inside) {
+            continue;
+        }
+        const SceneNode* d = m_believed.node(e.to);
+        if (d && openPartWay(*d) && m_pulledFurther[e.to] < 2) {
+            ++m_pulledFurther[e.to];
+            m_pullFurther.insert(e.to);
+        }
+        return;
+    }
+}
+
 PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
     FormalGoal goal = resolveGoal(input.goal);
     remember(input);
+    noticeAGraspInADrawerPartWayOut(input);
     if (input.feedback && input.lastStep && input.feedback->verdict == Verdict::No &&
         !input.feedback->primitiveSucceeded) {
         m_failures = (m_failing && *m_failing == *input.lastStep) ? m_failures + 1 : 1;
@@ -1116,6 +1147,7 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
     auto required = compiler.compile(goal.root());
     StepWriter w(m_kb, g, input.held, seeRelations);
     w.clearObstacles = !m_options.singleStage;
+    w.pullFurther = m_pullFurther;
     if (explore) {
         why << "Information is missing: ";
         if (!probe.missingNamed.empty()) {
@@ -1143,6 +1175,7 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
         // The complete stage starts from the state exploration leaves.
         w = StepWriter(m_kb, e.graph(), e.held(), seeRelations);
         w.clearObstacles = !m_options.singleStage;
+        w.pullFurther = m_pullFurther;
         for (const auto& id : e.opened) {
             w.opened.insert(id);
         }

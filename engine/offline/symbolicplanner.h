@@ -98,6 +98,10 @@ private:
     /// The plan for the input, without the note on descriptions grounded anew.
     PlannerOutput decide(const PlannerInput& input);
     void remember(const PlannerInput& input);
+    /// Self-reflection on a GRASP that failed in a drawer seen pulled out part way: what lies in
+    /// it may be under the part still in, so the drawer is pulled the rest of the way before the
+    /// next GRASP (twice at most a drawer: perception may measure one out all the way short).
+    void noticeAGraspInADrawerPartWayOut(const PlannerInput& input);
     /// What could still hide something: closed containers and draped covers not yet explored,
     /// and closed containers holding a doubt that could undo the goal (lookAgainInto()).
     std::vector<std::string> unexploredPlaces(const SceneGraph& g, const FormalGoal& goal,
@@ -122,6 +126,9 @@ private:
     std::map<std::string, std::string> m_namedAs;
     /// Objects suspected of blocking a part that would not open, and the part.
     std::set<std::pair<std::string, std::string>> m_suspects;
+    /// Drawers seen part way out to pull the rest of the way, and how often each was so pulled.
+    std::set<std::string> m_pullFurther;
+    std::map<std::string, int> m_pulledFurther;
     /// Steps that succeeded from each believed state (by signature), and how often.
     std::map<std::string, std::map<std::string, int>> m_taken;
     std::string m_lastSignature;       ///< the state the last plan was made in

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace evlm::sim {
 
@@ -81,6 +82,18 @@ void addParentChain(const World& w, const std::string& id, std::set<std::string>
     }
 }
 
+/// What `id` lies in, through what it rests on (a can on a can in a drawer is in the drawer).
+std::optional<std::string> enclosingContainer(const World& w, const std::string& id) {
+    const Object* o = w.find(id);
+    for (int depth = 0; depth < 8 && o; ++depth) {
+        if (o->placement.kind == Placement::Kind::In) {
+            return o->placement.parent;
+        }
+        o = o->placement.kind == Placement::Kind::On ? w.find(o->placement.parent) : nullptr;
+    }
+    return std::nullopt;
+}
+
 void addContents(const World& w, const std::string& id, std::set<std::string>& out, int depth = 0) {
     if (depth > 8) {
         return;
@@ -140,8 +153,8 @@ Clearance clearanceFor(const World& before, const Action& a) {
     const std::string object =
         a.primitive == Primitive::Place && !before.held().empty() ? before.held() : a.object.id;
     c.gripperMay.insert(object);
-    if (const Object* o = before.find(object); o && o->placement.kind == Placement::Kind::In) {
-        c.reachInto.insert(o->placement.parent);
+    if (const auto around = enclosingContainer(before, object)) {
+        c.reachInto.insert(*around);
     }
     if (a.primitive == Primitive::Grasp) {
         addParentChain(before, object, c.gripperMay);

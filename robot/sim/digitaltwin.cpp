@@ -282,9 +282,12 @@ std::vector<TwinCollision> SimulatedTwin::contactsAt(const SceneGraph& graph,
     const World world = worldFromGraph(graph, m_kb, holding, nullptr, &panels);
     const Clearance clearance = clearanceFor(world, request.action);
     std::vector<TwinCollision> out;
+    // The perceived scene is off by a few centimetres (a door's far edge, a lid's top): what
+    // comes that close to the arm or to the object it holds is what it met.
+    const CollisionScene scene = CollisionScene::of(world, panels);
+    const auto poses = m_model.linkPoses(joints);
     for (const double margin : {0.03, 0.06}) {
-        for (const Contact& c :
-             sim::contactsAt(m_model, world, joints, clearance, panels, false, margin)) {
+        for (const Contact& c : sim::contactsAt(poses, scene, clearance, false, 0.0, margin)) {
             const bool seen = std::any_of(out.begin(), out.end(), [&](const TwinCollision& t) {
                 return t.object == c.object;
             });

@@ -494,6 +494,13 @@ PrimitiveResult SimulatedArm::grasp(const std::string& id) {
         return failed(id + " is under " + *cover + "; lift the " + *cover + " first");
     }
     if (const auto closed = m_world.closedContainerAround(id)) {
+        const Object& c = m_world.get(*closed);
+        if (c.openFraction > 0.0 && c.openFraction < 1.0) {
+            char out[48];
+            std::snprintf(out, sizeof out, "%.0f cm", c.openFraction * c.travel * 100);
+            return failed(id + " is inside " + *closed + ", which is out only " + out +
+                          ": the fingers cannot reach in; OPEN it the rest of the way");
+        }
         return failed(id + " is inside the closed " + *closed);
     }
     const Eigen::Isometry3d pose = pitchedIfNeeded(id, graspPose(id));
@@ -523,10 +530,15 @@ PrimitiveResult SimulatedArm::grasp(const std::string& id) {
             if (taken == id) {
                 knocked = knockOverANeighbour(id);
             }
+            const Eigen::AlignedBox3d lay = m_world.box(taken);
             m_world.pickUp(taken);
-            if (taken == id) { // held where the fingers closed on it: at its rim, off-centre
-                m_world.find(taken)->placement.offset = m_graspedAt - pose.translation().head<2>();
-            }
+            // Held where the fingers closed on it: at its rim, off-centre. The neighbour taken
+            // instead is caught by its edge nearest the fingers, and held by it.
+            const Eigen::Vector2d tcp = pose.translation().head<2>();
+            const Eigen::Vector2d caught =
+                taken == id ? tcp
+                            : tcp.cwiseMax(lay.min().head<2>()).cwiseMin(lay.max().head<2>());
+            m_world.find(taken)->placement.offset = m_graspedAt - caught;
         }
     });
     if (r.outcome == PrimitiveOutcome::Succeeded && slip) {

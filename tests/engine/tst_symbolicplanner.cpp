@@ -96,6 +96,7 @@ private slots:
     void aDrawerOpenTooLittleIsOpenedFurther();
     void aDrawerStuckPartWayIsNotYetLookedInto();
     void aDrawerStuckPartWayDoesNotHoldAnOpenGoal();
+    void aGraspThatFailsInADrawerPartWayOutPullsItFurther();
     void explorationNeeded();
     void placeholderResolvedByExploration();
     void explorationNotNeeded();
@@ -786,6 +787,40 @@ void TestSymbolicPlanner::aDrawerStuckPartWayDoesNotHoldAnOpenGoal() {
     const PlannerOutput after = ask(p, g, {}, Feedback::yes(true), parseAction("OPEN drawer_red"));
     QVERIFY(after.plan.isDone());
     QVERIFY(!after.impossible);
+}
+
+void TestSymbolicPlanner::aGraspThatFailsInADrawerPartWayOutPullsItFurther() {
+    // The banana lies in the blue drawer, which stuck 9 cm out: seen so, it is reached for as it
+    // is (perception under-measures a drawer beneath an open one). When the GRASP fails there,
+    // the drawer is pulled the rest of the way first; pulled, the banana is taken even if the
+    // drawer still looks part way out, and the drawer is not pulled again and again (the lab
+    // sweep's seed 8 gave up after twelve GRASPs of the peach in a drawer stuck 7 cm out).
+    SceneGraph g = drawers();
+    g.node("drawer_blue")->state = PartState::Open;
+    g.node("drawer_blue")->attributes["opening"] = "0.09";
+    std::erase_if(g.edges, [](const SceneEdge& e) {
+        return e.from == "banana" || e.relation == Relation::Front;
+    });
+    g.edges.push_back({"banana", Relation::Inside, "drawer_blue"});
+    SymbolicPlanner p = planner("(On banana table)");
+    auto first = [&](const PlannerOutput& out) {
+        const QStringList steps = texts(out.plan.explore) + texts(out.plan.complete);
+        return steps.isEmpty() ? QString() : steps.front();
+    };
+    QCOMPARE(first(ask(p, g)), QStringLiteral("GRASP banana"));
+    const Action grasp = parseAction("GRASP banana");
+    const Feedback missed = Feedback::no(ReasonCategory::PrimitiveFailed,
+                                         "GRASP banana: banana is still on or in drawer_blue");
+    QCOMPARE(first(ask(p, g, {}, missed, grasp)), QStringLiteral("OPEN drawer_blue"));
+    g.node("drawer_blue")->attributes["opening"] = "0.12"; // out all the way, measured short
+    QCOMPARE(first(ask(p, g, {}, Feedback::yes(false), parseAction("OPEN drawer_blue"))),
+             QStringLiteral("GRASP banana"));
+    // It slips from the fingers this time: tried again as it is, the drawer is pulled once more
+    // at most.
+    QCOMPARE(first(ask(p, g, {}, missed, grasp)), QStringLiteral("OPEN drawer_blue"));
+    QCOMPARE(first(ask(p, g, {}, Feedback::yes(false), parseAction("OPEN drawer_blue"))),
+             QStringLiteral("GRASP banana"));
+    QCOMPARE(first(ask(p, g, {}, missed, grasp)), QStringLiteral("GRASP banana"));
 }
 
 void TestSymbolicPlanner::aDrawerOpenTooLittleIsOpenedFurther() {

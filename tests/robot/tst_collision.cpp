@@ -11,6 +11,8 @@
 
 #include <QTest>
 
+#include <numbers>
+
 using namespace evlm;
 using namespace evlm::sim;
 using evlm::test::armModel;
@@ -32,6 +34,8 @@ private slots:
     void anOpenDrawerAboveStopsTheArm();
     void whatStandsFreeIsPushedAside();
     void theTwinSeesWhatTheArmHits();
+    void theTwinNamesWhatTheHeldObjectNearlyMet();
+    void theHandReachesIntoTheDrawerForWhatLiesOnItsContents();
     void anOpenDoorIsInTheWay();
 };
 
@@ -54,6 +58,53 @@ void TestCollision::anOpenDrawerAboveStopsTheArm() {
         twin.contactsAt(g, {parseAction("GRASP marker"), {}, {}, {}, {}}, "", *r.stoppedAt);
     QVERIFY(!met.empty());
     QCOMPARE(met.front().object, std::string("drawer_blue"));
+}
+
+// The perceived scene is a few centimetres off the true one (a door's far edge, a box's top):
+// after a stop, what comes that close to the held object is what it met, as for the links.
+void TestCollision::theTwinNamesWhatTheHeldObjectNearlyMet() {
+    Scene s = shippedScene("task2_bread_plate");
+    World& w = s.world;
+    SimulatedArmOptions byHand;
+    byHand.collisions = false;
+    SimulatedArm arm(w, armModel(), byHand);
+    QCOMPARE(run(arm, "GRASP bread").outcome, PrimitiveOutcome::Succeeded);
+    // The bread held 2 cm above the mug, the arm far above it.
+    const Eigen::AlignedBox3d mug = w.box("mug");
+    const Eigen::Vector3d offset(w.get("bread").placement.offset.x(),
+                                 w.get("bread").placement.offset.y(), 0.0);
+    Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
+    tcp.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    tcp.translation() = Eigen::Vector3d(mug.center().x(), mug.center().y(),
+                                        mug.max().z() + w.get("bread").extents().z() / 2 + 0.02) -
+                        offset;
+    const PrimitiveResult moved = arm.moveTool(tcp);
+    QVERIFY2(moved.outcome == PrimitiveOutcome::Succeeded, moved.message.c_str());
+    SimulatedTwin twin(KnowledgeBase::builtIn(), armModel());
+    const SceneGraph g = trueGraph(w);
+    const auto met = twin.contactsAt(g, {parseAction("PLACE bread on table"), {}, {}, {}, {}},
+                                     "bread", arm.state().joints);
+    QVERIFY2(!met.empty(), "the twin named nothing near the held bread");
+    QVERIFY2(met.front().object == "mug",
+             (met.front().part + " met " + met.front().object).c_str());
+}
+
+// A can that fell onto another can in an open drawer is in the drawer all the same: the hand
+// goes in for it as for the can under it (a dropped can so stopped the arm at the drawer's
+// wall, which the twin, seeing the can in the drawer, allowed).
+void TestCollision::theHandReachesIntoTheDrawerForWhatLiesOnItsContents() {
+    Scene s = shippedScene("s14_three_tuna_cans_drawer_hidden");
+    World& w = s.world;
+    w.setOpen("drawer_red", true);
+    QVERIFY(w.isIn("tuna_can_gray_3", "drawer_red"));
+    w.pickUp("tuna_can_gray");
+    w.putDown("tuna_can_gray", Placement::Kind::On, "tuna_can_gray_3", Eigen::Vector2d::Zero());
+    QVERIFY(w.isOn("tuna_can_gray", "tuna_can_gray_3"));
+    SimulatedArm arm(w, armModel(), {});
+    const PrimitiveResult r = run(arm, "GRASP tuna_can_gray");
+    QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded,
+             (r.message + "; " + r.contactDetail).c_str());
+    QCOMPARE(w.held(), std::string("tuna_can_gray"));
 }
 
 void TestCollision::whatStandsFreeIsPushedAside() {

@@ -275,6 +275,7 @@ void TestMishaps::theFingersMayTakeTheNeighbour() {
     Scene s = test::shippedScene("task5_fruit_drawer");
     World& w = s.world;
     w.add(lemonBeside(w, "banana", 0.07));
+    const Eigen::Vector2d lemonWas = w.box("lemon").center().head<2>();
     SimulatedArm a(w, test::armModel(), only(m));
     const PrimitiveResult r = run(a, "GRASP banana");
     // The gripper feels an object and reports the step done; it holds the lemon.
@@ -284,6 +285,12 @@ void TestMishaps::theFingersMayTakeTheNeighbour() {
     QCOMPARE(w.held(), std::string("lemon"));
     QVERIFY(w.isOn("banana", "table"));
     QVERIFY(a.state().holding);
+    // Caught by its edge nearest the fingers and held by it, not by its middle (a tray taken
+    // so swept the drawer beside it).
+    const Eigen::Vector2d banana = w.box("banana").center().head<2>();
+    const Eigen::Vector2d offset = w.get("lemon").placement.offset;
+    QVERIFY2(offset.norm() > 0.02 && offset.dot(lemonWas - banana) > 0,
+             QByteArray::number(offset.norm()).constData());
     // What it places is what it holds.
     QCOMPARE(run(a, "PLACE banana on table").outcome, PrimitiveOutcome::Succeeded);
     QVERIFY(w.isOn("lemon", "table") && w.held().empty());

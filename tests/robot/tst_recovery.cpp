@@ -89,6 +89,7 @@ private slots:
     void aProtectiveStopIsPlannedAround();
     void aStepTriedAgainGoesWiderOfTheDoorItMet();
     void aProtectiveStopTheGraphCannotExplainEndsTheRun();
+    void aWayMetTwiceIsGivenUp();
 };
 
 void TestRecovery::aDroppedObjectIsPickedUpWhereItFell() {
@@ -384,6 +385,36 @@ void TestRecovery::aProtectiveStopTheGraphCannotExplainEndsTheRun() {
     QVERIFY(!r.history.empty() && r.history.back().result.stoppedAt);
     QCOMPARE(r.history.size(), std::size_t(1)); // nothing more was sent
     QVERIFY(rig.scene.world.isClosed("drawer_red"));
+}
+
+void TestRecovery::aWayMetTwiceIsGivenUp() {
+    // As above, but the arm does not go wider the second time (it ignores what to keep clear
+    // of): it meets the fridge's door again. The arm is sound and backed off; the planner could
+    // not clear the way: the run gives up on the step, and the arm is not sent a third time.
+    test::Rig rig("s14_pan_on_stove_eggs_hidden", noPaperFailures());
+    class Straight : public test::ForwardingRobot {
+    public:
+        using ForwardingRobot::ForwardingRobot;
+        PrimitiveResult execute(const PrimitiveRequest& r) override {
+            PrimitiveRequest same = r;
+            same.keepClearOf.clear();
+            return m_inner.execute(same);
+        }
+    };
+    Straight arm(rig.robot);
+    TaskLoop loop = rig.loop(&arm);
+    const RunResult r = loop.run(rig.scene.goal);
+    int stops = 0;
+    for (const StepRecord& s : r.history) {
+        stops += s.result.stoppedAt ? 1 : 0;
+    }
+    QVERIFY2(stops == 2, steps(r).c_str());
+    QVERIFY(r.history.back().result.stoppedAt);
+    QCOMPARE(r.outcome, RunOutcome::GaveUp);
+    QVERIFY2(r.message.find("a second time") != std::string::npos &&
+                 r.message.find("fridge") != std::string::npos,
+             r.message.c_str());
+    QVERIFY(!rig.scene.goalReached());
 }
 
 QTEST_GUILESS_MAIN(TestRecovery)
