@@ -134,8 +134,9 @@ struct TaskLoop::Run {
     /// With an operator at the gate, a planner that gives up asks first: its failing step is
     /// proposed again, and a skip of that proposal ends the run as gave_up.
     bool askBeforeGivingUp = false;
-    std::string givingUp; ///< the planner's reason, while the operator is asked
-    Obstacles obstacles;  ///< what protective stops showed in the way
+    std::string givingUp;     ///< the planner's reason, while the operator is asked
+    Obstacles obstacles;      ///< what protective stops showed in the way
+    int unexplainedStops = 0; ///< protective stops the scene graph showed no cause of
 };
 
 TaskLoop::TaskLoop(LoopParts parts, LoopConfig config)
@@ -726,11 +727,19 @@ std::optional<TaskLoop::End> TaskLoop::afterProtectiveStop(Run& run, StepRecord&
         return std::nullopt; // a fault ends the run as it is
     }
     if (obstacle.empty()) {
+        // Once, with a twin to explain the next: the camera looks again before the next step
+        // (what the arm held or met may show now: a neighbour taken instead, a lid knocked).
+        if (m_parts.twin && run.unexplainedStops++ == 0) {
+            step.result.message += "; the scene graph shows nothing the arm could have met "
+                                   "there: the camera looks again before the next step";
+            return std::nullopt;
+        }
         record(run, step);
         return End{RunOutcome::RobotFault,
                    step.result.message +
-                       "; the scene graph shows nothing the arm could have met there: inspect the "
-                       "arm and the scene before running again"};
+                       "; the scene graph shows nothing the arm could have met there" +
+                       (run.unexplainedStops > 1 ? ", a second time this run" : "") +
+                       ": inspect the arm and the scene before running again"};
     }
     if (!run.obstacles.remember(subject, obstacle, safetyGraph(run))) {
         // The arm is sound (it backed off); the plan could not get it past what it met.

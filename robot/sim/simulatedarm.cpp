@@ -536,8 +536,7 @@ PrimitiveResult SimulatedArm::grasp(const std::string& id) {
             // instead is caught by its edge nearest the fingers, and held by it.
             const Eigen::Vector2d tcp = pose.translation().head<2>();
             const Eigen::Vector2d caught =
-                taken == id ? tcp
-                            : tcp.cwiseMax(lay.min().head<2>()).cwiseMin(lay.max().head<2>());
+                taken == id ? tcp : tcp.cwiseMax(lay.min().head<2>()).cwiseMin(lay.max().head<2>());
             m_world.find(taken)->placement.offset = m_graspedAt - caught;
         }
     });

@@ -90,6 +90,7 @@ private slots:
     void aStepTriedAgainGoesWiderOfTheDoorItMet();
     void aProtectiveStopTheGraphCannotExplainEndsTheRun();
     void aWayMetTwiceIsGivenUp();
+    void oneStopTheGraphCannotExplainIsLookedAtAgain();
 };
 
 void TestRecovery::aDroppedObjectIsPickedUpWhereItFell() {
@@ -415,6 +416,54 @@ void TestRecovery::aWayMetTwiceIsGivenUp() {
                  r.message.find("fridge") != std::string::npos,
              r.message.c_str());
     QVERIFY(!rig.scene.goalReached());
+}
+
+void TestRecovery::oneStopTheGraphCannotExplainIsLookedAtAgain() {
+    // The arm stops where the scene graph shows nothing (it held a neighbour by its edge, say):
+    // with a twin, the camera looks again and the run goes on; a second such stop ends the run,
+    // and nothing more is sent.
+    class Stopping : public test::ForwardingRobot {
+    public:
+        Stopping(Robot& inner, int stops)
+            : ForwardingRobot(inner)
+            , m_stops(stops) {}
+        PrimitiveResult execute(const PrimitiveRequest& r) override {
+            ++sent;
+            if (r.action.primitive == Primitive::Grasp && m_stops-- > 0) {
+                PrimitiveResult p{PrimitiveOutcome::Failed,
+                                  toText(r.action) +
+                                      ": protective stop: the arm met resistance and stopped; "
+                                      "it backed off the way it came",
+                                  0.0, false};
+                p.stoppedAt = state().joints; // parked: nothing near
+                return p;
+            }
+            return m_inner.execute(r);
+        }
+        int sent = 0;
+
+    private:
+        int m_stops;
+    };
+    test::Rig once("task5_fruit_drawer", noPaperFailures());
+    Stopping one(once.robot, 1);
+    TaskLoop loop = once.loop(&one);
+    const RunResult r = loop.run(once.scene.goal);
+    QCOMPARE(r.outcome, RunOutcome::Success);
+    QVERIFY(once.scene.goalReached());
+    QVERIFY2(r.history.front().result.message.find("looks again") != std::string::npos,
+             r.history.front().result.message.c_str());
+    QVERIFY(r.history.front().feedback && r.history.front().feedback->verdict == Verdict::No);
+
+    test::Rig twice("task5_fruit_drawer", noPaperFailures());
+    Stopping two(twice.robot, 2);
+    TaskLoop again = twice.loop(&two);
+    const RunResult t = again.run(twice.scene.goal);
+    QCOMPARE(t.outcome, RunOutcome::RobotFault);
+    QVERIFY2(t.message.find("a second time") != std::string::npos &&
+                 t.message.find("inspect the arm") != std::string::npos,
+             t.message.c_str());
+    QCOMPARE(two.sent, 2);
 }
 
 QTEST_GUILESS_MAIN(TestRecovery)
