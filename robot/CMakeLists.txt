@@ -33,6 +33,7 @@ add_library(evlm_robot STATIC
     ur/controllerstate.cpp ur/controllerstate.h
     ur/dashboard.cpp ur/dashboard.h
     ur/primary.cpp ur/primary.h
+    ur/robotstate.cpp ur/robotstate.h
     ur/robotiq.cpp ur/robotiq.h
     ur/rtde.cpp ur/rtde.h
     ur/rtdeclient.cpp ur/rtdeclient.h
@@ -43,6 +44,7 @@ add_library(evlm_robot STATIC
     ur/emulator/controller.cpp ur/emulator/controller.h
     ur/emulator/emulator.cpp ur/emulator/emulator.h
     ur/emulator/programstore.cpp ur/emulator/programstore.h
+    ur/emulator/statereport.cpp ur/emulator/statereport.h
     ur/emulator/urscript.cpp ur/emulator/urscript.h
     ur/emulator/worldmover.cpp ur/emulator/worldmover.h
 )

@@ -3,10 +3,10 @@
 // The primary / secondary interface (ports 30001 / 30002): the stream of robot state and robot
 // messages the controller sends every client, and the URScript programs it accepts. Only what
 // the driver reads and the emulator writes: the VERSION, KEY, TEXT and RUNTIME_EXCEPTION robot
-// messages, and ROBOT_STATE with its robot-mode-data and kinematics-info sub-packages (others
-// are skipped by their length, as a strict client does).
+// messages here, and ROBOT_STATE with its sub-packages in robotstate.h.
 
 #include "robot/ur/bytes.h"
+#include "robot/ur/robotstate.h"
 
 #include <array>
 #include <cstdint>
@@ -31,7 +31,6 @@ enum MessageType : std::uint8_t {
     Key = 7,
     RuntimeException = 10,
 };
-enum class SubPackage : std::uint8_t { RobotModeData = 0, KinematicsInfo = 5 };
 
 struct Packet {
     std::uint8_t type = 0;
@@ -82,30 +81,6 @@ using Message =
 std::string encodeMessage(const RobotMessageHeader& header, const Message& message);
 /// The payload of a RobotMessage packet; throws ProtocolError on a malformed one.
 Message parseMessage(std::string_view payload);
-
-struct RobotModeData {
-    std::uint64_t timestamp = 0;
-    bool realRobotConnected = false, robotEnabled = false, powerOn = false,
-         emergencyStopped = false, protectiveStopped = false, programRunning = false,
-         programPaused = false;
-    std::int8_t robotMode = 0;
-    std::uint8_t controlMode = 0;
-    double targetSpeedFraction = 0.0, speedScaling = 0.0, targetSpeedFractionLimit = 1.0;
-};
-struct KinematicsInfoData {
-    std::array<std::uint32_t, 6> checksum{};
-    std::array<double, 6> dhTheta{}, dhA{}, dhD{}, dhAlpha{};
-    std::uint32_t calibrationStatus = 2; ///< 2: calibrated
-};
-struct RobotStateData {
-    std::optional<RobotModeData> mode;
-    std::optional<KinematicsInfoData> kinematics;
-};
-
-std::string encodeRobotState(const RobotStateData& state);
-/// The payload of a RobotState packet; unknown sub-packages are skipped; throws
-/// ProtocolError when a sub-package's length does not fit.
-RobotStateData parseRobotState(std::string_view payload);
 
 /// A URScript program as the controller takes it: "def name():" ... "end" and a newline;
 /// nullopt with `problem` set when the text is not one.

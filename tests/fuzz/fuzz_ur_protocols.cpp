@@ -66,12 +66,14 @@ void primaryStream(std::string_view bytes) {
     primary::Framer framer;
     framer.feed(bytes);
     while (auto p = framer.next()) {
-        try {
-            if (p->type == primary::RobotState)
-                (void)primary::parseRobotState(p->payload);
-            else
-                (void)primary::parseMessage(p->payload);
-        } catch (const ProtocolError&) {
+        for (const auto generation : {primary::Generation::ESeries, primary::Generation::CB3}) {
+            try {
+                if (p->type == primary::RobotState)
+                    (void)primary::parseRobotState(p->payload, generation);
+                else
+                    (void)primary::parseMessage(p->payload);
+            } catch (const ProtocolError&) {
+            }
         }
     }
 }

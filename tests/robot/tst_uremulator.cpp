@@ -368,13 +368,27 @@ void TestUrEmulator::framingSurvivesSplitAndMergedWrites() {
     primary::Framer framer;
     int states = 0;
     bool version = false;
+    std::string problem;
     QVERIFY(waitFor(
         [&] {
             framer.feed(primarySocket.receiveSome(20ms));
             while (auto p = framer.next()) {
                 if (p->type == primary::RobotState) {
                     const auto state = primary::parseRobotState(p->payload);
-                    states += state.mode && state.kinematics ? 1 : 0;
+                    // The configuration a driver waits for comes first, then every message
+                    // holds the robot mode and the joints.
+                    if (states == 0 &&
+                        !(state.configuration && state.kinematics &&
+                          state.configuration->robotType == 1 &&
+                          state.configuration->dhD[0] == evlm::robot::DhParameters::ur5().d[0]))
+                        problem += "the first state lacks the configuration data; ";
+                    if (states > 0 && state.configuration)
+                        problem += "a later state repeats the configuration data; ";
+                    if (!(state.mode && state.joints && state.masterboard && state.cartesian))
+                        problem += "a state lacks a sub-package; ";
+                    else if (state.joints->joints[0].mode != primary::JointPowerOff)
+                        problem += "powered off, a joint is not in POWER_OFF; ";
+                    ++states;
                 } else if (p->type == primary::RobotMessage) {
                     version = version || std::holds_alternative<primary::VersionMessage>(
                                              primary::parseMessage(p->payload));
@@ -383,6 +397,7 @@ void TestUrEmulator::framingSurvivesSplitAndMergedWrites() {
             return version && states >= 3;
         },
         5s));
+    QVERIFY2(problem.empty(), problem.c_str());
 }
 
 void TestUrEmulator::aSilentStreamIsAFault() {

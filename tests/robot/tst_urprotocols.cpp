@@ -12,6 +12,8 @@
 
 #include <QTest>
 
+#include <map>
+
 using namespace evlm::ur;
 
 class TestUrProtocols : public QObject {
@@ -28,6 +30,8 @@ private slots:
     void primaryMessagesRoundTrip();
     void primaryRobotStateSkipsUnknownSubPackages();
     void primaryRobotStateRefusesAnOverlongSubPackage();
+    void primaryRobotStateHasTheDocumentedLayouts_data();
+    void primaryRobotStateHasTheDocumentedLayouts();
     void dashboardRepliesAreParsed();
     void dashboardRepliesThatAreNotTheAnswerAreRefused();
     void gripperRepliesAreParsed();
@@ -201,12 +205,13 @@ void TestUrProtocols::primaryRobotStateSkipsUnknownSubPackages() {
     s.kinematics = primary::KinematicsInfoData{};
     s.kinematics->dhD[0] = 0.089159;
     std::string payload = primary::encodeRobotState(s);
-    // A joint-data sub-package (type 1) this client does not read, in between.
+    // A sub-package of a type that is not documented (14: a controller sends it after a
+    // configuration change), in between.
     ByteWriter w;
     w.u32(9);
-    w.u8(1);
+    w.u8(14);
     w.u32(0x01020304);
-    payload.insert(46, w.take());
+    payload.insert(47, w.take());
     const primary::RobotStateData back = primary::parseRobotState(payload);
     QVERIFY(back.mode && back.kinematics);
     QCOMPARE(back.mode->robotMode, std::int8_t{7});
@@ -226,6 +231,97 @@ void TestUrProtocols::primaryRobotStateRefusesAnOverlongSubPackage() {
     tooShort.u8(0);
     tooShort.bytes("12345"); // robot mode data needs 41 bytes of content
     QVERIFY_THROWS_EXCEPTION(ProtocolError, primary::parseRobotState(tooShort.take()));
+}
+
+namespace {
+
+/// Every sub-package set, with values to find again by their documented offsets.
+primary::RobotStateData fullState() {
+    primary::RobotStateData s;
+    s.mode = primary::RobotModeData{};
+    s.joints = primary::JointData{};
+    s.joints->joints[0].q = 1.25;
+    s.joints->joints[1].mode = primary::JointRunning;
+    s.tool = primary::ToolData{};
+    s.masterboard = primary::MasterboardData{};
+    s.cartesian = primary::CartesianInfo{};
+    s.kinematics = primary::KinematicsInfoData{};
+    s.kinematics->dhD[0] = 0.089159;
+    s.configuration = primary::ConfigurationData{};
+    s.configuration->dhD[0] = 0.089159;
+    s.configuration->robotType = 1;
+    s.configuration->jointMaxLimit[0] = 6.2832;
+    s.forceMode = primary::ForceModeData{};
+    s.additional = primary::AdditionalInfo{};
+    s.calibration = primary::CalibrationData{};
+    s.safety = primary::SafetyData{};
+    s.toolCommunication = primary::ToolCommunicationInfo{};
+    s.toolMode = primary::ToolModeInfo{};
+    return s;
+}
+
+double doubleAt(std::string_view bytes, std::size_t at) {
+    ByteReader r(bytes.substr(at, 8), "test");
+    return r.f64("double");
+}
+
+} // namespace
+
+void TestUrProtocols::primaryRobotStateHasTheDocumentedLayouts_data() {
+    QTest::addColumn<bool>("eSeries");
+    QTest::addColumn<bool>("euromap");
+    QTest::addColumn<QString>("expected"); // type:length, in the order sent
+    QTest::newRow("e-Series") << true << false
+                              << "0:47 1:251 4:101 5:225 9:53 3:75 2:37 6:445 7:61 8:9 10:43 "
+                                 "11:26 12:8";
+    QTest::newRow("CB3") << false << false
+                         << "0:47 1:251 4:101 5:225 9:53 3:75 2:37 6:445 7:61 8:8";
+    QTest::newRow("e-Series, Euromap67") << true << true
+                                         << "0:47 1:251 4:101 5:225 9:53 3:91 2:37 6:445 7:61 8:9 "
+                                            "10:43 11:26 12:8";
+}
+
+void TestUrProtocols::primaryRobotStateHasTheDocumentedLayouts() {
+    // The Client Interface documentation's lengths (the 5-byte sub-header included) and
+    // field offsets, read here by a walker of its own rather than by parseRobotState.
+    QFETCH(bool, eSeries);
+    QFETCH(bool, euromap);
+    QFETCH(QString, expected);
+    const auto generation = eSeries ? primary::Generation::ESeries : primary::Generation::CB3;
+    primary::RobotStateData s = fullState();
+    s.masterboard->euromap67Installed = euromap;
+    const std::string payload = primary::encodeRobotState(s, generation);
+    QStringList seen;
+    std::map<int, std::string_view> content;
+    for (std::size_t at = 0; at < payload.size();) {
+        ByteReader r(std::string_view(payload).substr(at), "test");
+        const std::uint32_t length = r.u32("length");
+        const int type = r.u8("type");
+        QVERIFY(length >= 5 && at + length <= payload.size());
+        seen << QStringLiteral("%1:%2").arg(type).arg(length);
+        content[type] = std::string_view(payload).substr(at + 5, length - 5);
+        at += length;
+    }
+    QCOMPARE(seen.join(' '), expected);
+    QCOMPARE(doubleAt(content[1], 0), 1.25); // joint 0's q_actual first
+    QCOMPARE(static_cast<int>(static_cast<unsigned char>(content[1][41 + 40])),
+             int(primary::JointRunning));              // joint 1's mode, its block's last byte
+    QCOMPARE(doubleAt(content[5], 24 + 96), 0.089159); // after checksums, theta and a: d
+    QCOMPARE(doubleAt(content[6], 8), 6.2832);         // joint 0's max limit after its min
+    QCOMPARE(doubleAt(content[6], 192 + 40 + 48), 0.089159); // limits, defaults, a: then d
+    ByteReader type(content[6].substr(432, 4), "test");
+    QCOMPARE(type.i32("robot type"), 1);
+    // Read back whole.
+    const primary::RobotStateData back = primary::parseRobotState(payload, generation);
+    QVERIFY(back.mode && back.joints && back.tool && back.masterboard && back.cartesian &&
+            back.kinematics && back.configuration && back.forceMode && back.additional &&
+            back.calibration);
+    QCOMPARE(back.safety.has_value(), eSeries);
+    QCOMPARE(back.toolMode.has_value(), eSeries);
+    QCOMPARE(back.joints->joints[0].q, 1.25);
+    QCOMPARE(back.configuration->dhD[0], 0.089159);
+    QCOMPARE(back.masterboard->euromap67Installed, euromap);
+    QCOMPARE(back.toolCommunication.has_value(), eSeries);
 }
 
 void TestUrProtocols::dashboardRepliesAreParsed() {

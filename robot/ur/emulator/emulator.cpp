@@ -1,6 +1,7 @@
 #include "robot/ur/emulator/emulator.h"
 
 #include "robot/ur/dashboard.h"
+#include "robot/ur/emulator/statereport.h"
 #include "robot/ur/robotiq.h"
 #include "robot/ur/rtde.h"
 #include "robot/ur/worldlink.h"
@@ -435,6 +436,7 @@ void Emulator::servePrimary(TcpSocket& socket) {
     socket.sendAll(
         primary::encode(primary::RobotMessage, primary::encodeMessage({timestamp(), -2}, version)));
     auto nextState = std::chrono::steady_clock::now();
+    bool firstState = true; // carries the configuration a driver waits for
     std::string program;
     while (!m_quit && generation == m_generation) {
         if (stalled()) {
@@ -477,28 +479,15 @@ void Emulator::servePrimary(TcpSocket& socket) {
                  pending);
         }
         if (std::chrono::steady_clock::now() >= nextState) {
-            const ControllerSnapshot s = m_controller->snapshot();
-            primary::RobotStateData state;
-            primary::RobotModeData mode;
-            mode.timestamp = static_cast<std::uint64_t>(s.timestamp * 1e6);
-            mode.realRobotConnected = true;
-            mode.robotEnabled = s.robotMode == RobotMode::Running;
-            mode.powerOn = s.robotStatusBits & robot_status::PowerOn;
-            mode.emergencyStopped = s.safetyMode == SafetyMode::RobotEmergencyStop ||
-                                    s.safetyMode == SafetyMode::SystemEmergencyStop;
-            mode.protectiveStopped = s.safetyMode == SafetyMode::ProtectiveStop;
-            mode.programRunning = s.programRunning;
-            mode.robotMode = static_cast<std::int8_t>(s.robotMode);
-            mode.targetSpeedFraction = s.targetSpeedFraction;
-            mode.speedScaling = s.speedScaling;
-            state.mode = mode;
-            primary::KinematicsInfoData k;
-            const auto& dh = m_options.controller.dh;
-            k.dhA = dh.a;
-            k.dhD = dh.d;
-            k.dhAlpha = dh.alpha;
-            state.kinematics = k;
-            send(socket, primary::encode(primary::RobotState, primary::encodeRobotState(state)),
+            const primary::RobotStateData state =
+                stateReport(m_controller->snapshot(), m_controller->config(),
+                            m_controller->tcpOffset(), firstState);
+            firstState = false;
+            const auto generation = m_controller->config().isESeries()
+                                        ? primary::Generation::ESeries
+                                        : primary::Generation::CB3;
+            send(socket,
+                 primary::encode(primary::RobotState, primary::encodeRobotState(state, generation)),
                  pending);
             nextState += 100ms;
         }
