@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <numbers>
 #include <thread>
 
@@ -694,40 +695,53 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
         const Eigen::Isometry3d before = p * Eigen::Translation3d(0, 0, -kApproach);
         return Motion{{before, p, p, before}, {1.0, 1.0, 0.0, 0.0}, 2};
     };
-    auto choosePose = [&](const Eigen::Vector2d& s) {
+    // Each spot's pose chosen once, and whether the arm gets there clear found once: a tilt
+    // is chosen by planning the way there, and the way is not planned again.
+    struct Choice {
+        Eigen::Vector2d at;
+        Eigen::Isometry3d pose;
+        std::optional<bool> reachable;
+    };
+    auto choose = [&](const Eigen::Vector2d& s) -> Choice {
         const Eigen::Vector3d centre(c.x() + s.x() - held.x(), c.y() + s.y() - held.y(),
                                      bottom + o.extents().z() / 2);
         if (!roof) {
-            return topDown(centre, wristTurn(o));
+            return {s, topDown(centre, wristTurn(o)), std::nullopt};
         }
         // Put in from the front: level, else tilted down as a grasp there is (pitchedIfNeeded).
         for (const double pitch : kFrontPitches) {
             const Eigen::Isometry3d p = fromFront(centre, pitch);
             if (canReach(p) && canReach(p * Eigen::Translation3d(0, 0, -kApproach)) &&
                 motionClear(motionOf(p))) {
-                return p;
+                return {s, p, true};
             }
         }
-        return fromFront(centre);
+        return {s, fromFront(centre, kFrontPitches[0]), false}; // tried first, and failed
     };
-    // Each spot's pose chosen once: a tilt is chosen by planning the way there.
-    std::vector<std::pair<Eigen::Vector2d, Eigen::Isometry3d>> chosen;
-    auto poseAt = [&](const Eigen::Vector2d& s) {
-        for (const auto& [at, p] : chosen) {
-            if (at == s) {
-                return p;
+    std::deque<Choice> chosen; // references stay valid as it grows
+    auto choiceAt = [&](const Eigen::Vector2d& s) -> Choice& {
+        for (Choice& ch : chosen) {
+            if (ch.at == s) {
+                return ch;
             }
         }
-        chosen.emplace_back(s, choosePose(s));
-        return chosen.back().second;
+        chosen.push_back(choose(s));
+        return chosen.back();
+    };
+    auto poseAt = [&](const Eigen::Vector2d& s) {
+        return choiceAt(s).pose;
     };
     auto motionAt = [&](const Eigen::Vector2d& s) {
         return motionOf(poseAt(s));
     };
     auto reachable = [&](const Eigen::Vector2d& s) {
-        const Eigen::Isometry3d p = poseAt(s);
-        return canReach(p) && canReach(p * Eigen::Translation3d(0, 0, -kApproach)) &&
-               motionClear(motionAt(s));
+        Choice& ch = choiceAt(s);
+        if (!ch.reachable) {
+            ch.reachable = canReach(ch.pose) &&
+                           canReach(ch.pose * Eigen::Translation3d(0, 0, -kApproach)) &&
+                           motionClear(motionOf(ch.pose));
+        }
+        return *ch.reachable;
     };
     // Not aimed anywhere: the free place nearest the middle that the arm reaches without
     // touching anything on the way and that keeps out of the way of a drawer's or door's
