@@ -44,6 +44,7 @@ add_library(evlm_robot STATIC
     ur/emulator/controller.cpp ur/emulator/controller.h
     ur/emulator/emulator.cpp ur/emulator/emulator.h
     ur/emulator/programstore.cpp ur/emulator/programstore.h
+    ur/emulator/scriptsockets.cpp ur/emulator/scriptsockets.h
     ur/emulator/statereport.cpp ur/emulator/statereport.h
     ur/emulator/urscript.cpp ur/emulator/urscript.h
     ur/emulator/worldmover.cpp ur/emulator/worldmover.h

@@ -17,6 +17,7 @@ evlm_add_test(tst_rig SOURCES tst_rig.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_urprotocols SOURCES tst_urprotocols.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_uremulator SOURCES tst_uremulator.cpp LIBRARIES evlm_robot THREADED)
 evlm_add_test(tst_polyscope SOURCES tst_polyscope.cpp LIBRARIES evlm_robot THREADED)
+evlm_add_test(tst_externalcontrol SOURCES tst_externalcontrol.cpp LIBRARIES evlm_robot THREADED)
 # The emulated UR moves in real time: each function runs beside the others (the CPU is mostly
 # idle while the arm moves), the whole-loop ones first (tests/app/CMakeLists.txt).
 evlm_add_test(tst_urrobot SOURCES tst_urrobot.cpp LIBRARIES evlm_robot THREADED EACH_FUNCTION)

@@ -156,6 +156,8 @@ void Controller::tick(double dt) {
                     }
                 }
             }
+        } else if (m_stream.kind != Stream::None && !m_paused) {
+            streamLocked(dt);
         } else if (m_forceMode && !mustStopLocked()) {
             Eigen::Isometry3d tcp = robot::forwardKinematics(m_config.dh, m_s.q) * m_tcpOffset;
             tcp.translation() += m_forceDirection * m_forceSpeed * speedFactorLocked() * dt;
@@ -543,9 +545,93 @@ MotionEnd Controller::moveLinear(const Eigen::Isometry3d& tcpTarget, double acce
     return m_motion.end;
 }
 
+void Controller::streamLocked(double dt) {
+    Stream& st = m_stream;
+    if (mustStopLocked()) {
+        st.kind = Stream::None; // a safety stop halts at once
+        return;
+    }
+    const double limit = m_config.maxJointSpeed * std::max(speedFactorLocked(), 1e-3);
+    if (st.kind == Stream::Servo) {
+        // What is left of the way, in the time left; what remains at the end, at once.
+        const double left = st.until - m_programClock;
+        const double share = left > 1e-9 ? std::min(1.0, dt / (left + dt)) : 1.0;
+        for (std::size_t i = 0; i < 6; ++i) {
+            const double step = (st.target[i] - m_s.q[i]) * share;
+            m_s.q[i] += std::clamp(step, -limit * dt, limit * dt);
+        }
+        return;
+    }
+    for (std::size_t i = 0; i < 6; ++i) {
+        const double want = std::clamp(st.speeds[i], -limit, limit);
+        const double change =
+            std::clamp(want - st.current[i], -st.acceleration * dt, st.acceleration * dt);
+        st.current[i] += change;
+        const double q = m_s.q[i] + st.current[i] * dt;
+        if (std::abs(q) > m_config.jointLimits[i]) { // at the limit the joint stops
+            st.current[i] = 0.0;
+            continue;
+        }
+        m_s.q[i] = q;
+    }
+}
+
+MotionEnd Controller::waitStreamedLocked(std::unique_lock<std::mutex>& lock, double time) {
+    const double until = m_programClock + std::max(0.0, time);
+    m_changed.wait(lock, [&] {
+        return m_programClock >= until - 1e-12 || m_endProgram || m_stream.kind == Stream::None;
+    });
+    if (m_stream.kind == Stream::None && mustStopLocked())
+        return MotionEnd::SafetyStop;
+    return m_endProgram ? MotionEnd::Aborted : MotionEnd::Reached;
+}
+
+MotionEnd Controller::servoJoints(const robot::JointVector& target, double time) {
+    std::unique_lock lock(m_mutex);
+    if (m_endProgram || mustStopLocked())
+        return MotionEnd::SafetyStop;
+    for (std::size_t i = 0; i < 6; ++i)
+        if (!std::isfinite(target[i]) || std::abs(target[i]) > m_config.jointLimits[i] + 1e-9)
+            return MotionEnd::Unreachable;
+    m_motion.active = false; // a servoj takes over from a move
+    m_stream.kind = Stream::Servo;
+    m_stream.target = target;
+    m_stream.until = m_programClock + std::max(0.0, time);
+    return waitStreamedLocked(lock, time);
+}
+
+MotionEnd Controller::speedJoints(const robot::JointVector& speeds, double acceleration,
+                                  double time) {
+    std::unique_lock lock(m_mutex);
+    if (m_endProgram || mustStopLocked())
+        return MotionEnd::SafetyStop;
+    for (const double v : speeds)
+        if (!std::isfinite(v))
+            return MotionEnd::Unreachable;
+    m_motion.active = false;
+    if (m_stream.kind != Stream::Speed)
+        m_stream.current = m_s.qd;
+    m_stream.kind = Stream::Speed;
+    m_stream.speeds = speeds;
+    m_stream.acceleration = std::clamp(acceleration, 1e-2, m_config.maxJointAcceleration);
+    if (time <= 0.0)
+        return MotionEnd::Reached;
+    return waitStreamedLocked(lock, time);
+}
+
 void Controller::stopMotion(double deceleration) {
     std::unique_lock lock(m_mutex);
     m_forceMode = false;
+    if (m_stream.kind == Stream::Speed) { // slowed down to standstill at `deceleration`
+        m_stream.speeds = {};
+        m_stream.acceleration = std::max(deceleration, 0.1);
+        m_changed.wait(lock, [this] {
+            return m_stream.kind == Stream::None || m_endProgram ||
+                   std::all_of(m_stream.current.begin(), m_stream.current.end(),
+                               [](double v) { return std::abs(v) < 1e-9; });
+        });
+    }
+    m_stream.kind = Stream::None;
     if (!m_motion.active)
         return;
     m_motion.stopping = true;
@@ -648,6 +734,7 @@ void Controller::programEnded(const std::string& name, bool byException) {
         m_paused = false;
         m_forceMode = false;
         m_motion.active = false;
+        m_stream.kind = Stream::None;
         refreshBitsLocked();
     }
     m_changed.notify_all();
@@ -691,6 +778,7 @@ void Controller::requestProgramEnd() {
             m_motion.stopping = true;
             m_motion.decel = 4.0 * m_motion.vmax;
         }
+        m_stream.kind = Stream::None; // what a program streams ends with it
         m_forceMode = false;
     }
     m_changed.notify_all();

@@ -123,7 +123,16 @@ public:
     // What programs do. Each blocking call returns when done or when the program must end.
     MotionEnd moveJoints(const robot::JointVector& target, double acceleration, double velocity);
     MotionEnd moveLinear(const Eigen::Isometry3d& tcpTarget, double acceleration, double velocity);
-    /// Decelerates to standstill (stopj / stopl).
+    /// servoj: the joints go to `target` over `time` s of controller time (as fast as the
+    /// joint speed limit allows: a target renewed every control period is reached in it), and
+    /// the call returns after `time`. The target holds until the next servoj or a stop.
+    MotionEnd servoJoints(const robot::JointVector& target, double time);
+    /// speedj: the joints speed up (or slow down) to `speeds` rad/s at `acceleration` and keep
+    /// them, for `time` s (0: until the next command or a stop), within the joint limits.
+    MotionEnd speedJoints(const robot::JointVector& speeds, double acceleration, double time);
+    /// The controller's control period (s): 0.002 on an e-Series, 0.008 on a CB3.
+    double stepTime() const { return m_config.isESeries() ? 0.002 : 0.008; }
+    /// Decelerates to standstill (stopj / stopl), a streamed servoj or speedj too.
     void stopMotion(double deceleration);
     /// Waits `seconds` of controller time; false when the program must end.
     bool sleep(double seconds);
@@ -201,6 +210,17 @@ private:
         bool stopping = false;
         double decel = 0.0;
     } m_motion;
+    // Streamed motion: servoj's target or speedj's speeds, renewed by the program each period.
+    struct Stream {
+        enum Kind { None, Servo, Speed } kind = None;
+        robot::JointVector target{};  ///< servoj: where the joints go
+        double until = 0.0;           ///< servoj: by this program-clock time
+        robot::JointVector speeds{};  ///< speedj: the speeds asked for
+        robot::JointVector current{}; ///< speedj: the speeds now
+        double acceleration = 0.0;    ///< speedj, rad/s^2
+    } m_stream;
+    void streamLocked(double dt);
+    MotionEnd waitStreamedLocked(std::unique_lock<std::mutex>& lock, double time);
     bool m_forceMode = false;
     Eigen::Vector3d m_forceDirection{0, 0, 0};
     double m_forceSpeed = 0.0;

@@ -33,22 +33,82 @@ constexpr const char* kWait = "def wait_program():\n"
                               "    sleep(0.1)\n"
                               "  end\n"
                               "end\n";
-// What a driver's External Control node runs: it connects back to the driver and follows the
-// commands it streams (the reverse socket on 50001, as the URCap's default).
-constexpr const char* kExternalControl = "def external_control():\n"
-                                         "  socket_open(\"127.0.0.1\", 50001, \"reverse_socket\")\n"
-                                         "  while True:\n"
-                                         "    sync()\n"
-                                         "  end\n"
-                                         "end\n";
-
 } // namespace
+
+std::string externalControlProgram(const std::string& host, int port) {
+    // The reverse-socket protocol: each message eight big-endian int32s, the next read's
+    // timeout in ms, six values times 1,000,000 and the control mode (-2 stop, 0 idle,
+    // 1 servoj, 2 speedj). A servo thread sends the latest target every control period.
+    return "def external_control():\n"
+           "  MULT_jointstate = 1000000\n"
+           "  global cmd_q = get_actual_joint_positions()\n"
+           "  global cmd_qd = [0, 0, 0, 0, 0, 0]\n"
+           "  global control_mode = -1\n"
+           "  thread servoThread():\n"
+           "    while control_mode == 1:\n"
+           "      servoj(cmd_q, t=get_steptime(), lookahead_time=0.03, gain=2000)\n"
+           "    end\n"
+           "  end\n"
+           "  thread speedThread():\n"
+           "    while control_mode == 2:\n"
+           "      speedj(cmd_qd, 40.0, get_steptime())\n"
+           "    end\n"
+           "    stopj(4.0)\n"
+           "  end\n"
+           "  if not socket_open(\"" +
+           host + "\", " + std::to_string(port) +
+           ", \"reverse_socket\"):\n"
+           "    textmsg(\"External Control: cannot connect to the client at " +
+           host + ":" + std::to_string(port) +
+           "\")\n"
+           "    halt\n"
+           "  end\n"
+           "  textmsg(\"External Control: connected\")\n"
+           "  read_timeout = 0.0\n"
+           "  mover = 0\n"
+           "  while control_mode > -2:\n"
+           "    params = socket_read_binary_integer(8, \"reverse_socket\", read_timeout)\n"
+           "    if params[0] == 0:\n"
+           "      textmsg(\"External Control: no command from the client in time; stopping\")\n"
+           "      control_mode = -2\n"
+           "    else:\n"
+           "      read_timeout = params[1] / 1000.0\n"
+           "      mode = params[8]\n"
+           "      values = [params[2], params[3], params[4], params[5], params[6], params[7]] / "
+           "MULT_jointstate\n"
+           "      if mode == 1:\n"
+           "        cmd_q = values\n"
+           "      elif mode == 2:\n"
+           "        cmd_qd = values\n"
+           "      end\n"
+           "      if mode != control_mode:\n"
+           "        control_mode = mode\n"
+           "        if mover != 0:\n"
+           "          join mover\n"
+           "        end\n"
+           "        mover = 0\n"
+           "        if mode == 1:\n"
+           "          mover = run servoThread()\n"
+           "        elif mode == 2:\n"
+           "          mover = run speedThread()\n"
+           "        end\n"
+           "      end\n"
+           "    end\n"
+           "  end\n"
+           "  if mover != 0:\n"
+           "    join mover\n"
+           "  end\n"
+           "  stopj(4.0)\n"
+           "  socket_close(\"reverse_socket\")\n"
+           "  textmsg(\"External Control: stopped\")\n"
+           "end\n";
+}
 
 ProgramStore ProgramStore::builtIn() {
     ProgramStore store;
     store.add({"empty.urp", kEmpty});
     store.add({"wait_program.urp", kWait});
-    store.add({"external_control.urp", kExternalControl});
+    store.add({"external_control.urp", externalControlProgram("127.0.0.1", 50001)});
     return store;
 }
 

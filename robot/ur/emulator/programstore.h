@@ -16,6 +16,12 @@
 
 namespace evlm::ur::emulator {
 
+/// The External Control program a driver's URCap node runs, connecting back to the client at
+/// host:port: the client then streams servoj targets or speedj speeds over that reverse socket
+/// (eight big-endian int32s a message: the next read's timeout in ms, six values times
+/// 1,000,000, the mode: -2 stop, 0 idle, 1 servoj, 2 speedj).
+std::string externalControlProgram(const std::string& host, int port);
+
 class Controller;
 
 struct StoredProgram {

@@ -1,6 +1,7 @@
 #include "robot/ur/emulator/urscript.h"
 
 #include "robot/ur/emulator/controller.h"
+#include "robot/ur/emulator/scriptsockets.h"
 
 #include <array>
 #include <atomic>
@@ -21,7 +22,6 @@ namespace {
 constexpr std::size_t kMaxProgram = 1u << 20;
 constexpr int kMaxDepth = 64;
 constexpr long kMaxStepsWithoutWaiting = 200000;
-constexpr double kSyncSeconds = 0.008;
 
 // ---------------------------------------------------------------------------------------------
 // Tokens
@@ -761,6 +761,10 @@ private:
                      "would fall behind");
         switch (s.kind) {
         case Stmt::Eval:
+            // A critical section: threads here switch only where one waits, so it holds.
+            if (s.value->kind == Expr::Name &&
+                (s.value->text == "enter_critical" || s.value->text == "exit_critical"))
+                return Flow::Normal;
             eval(*s.value, f, lock);
             return Flow::Normal;
         case Stmt::Assign: {
@@ -981,6 +985,8 @@ private:
             const Value v = eval(*e.items[0], f, lock);
             if (e.text == "not")
                 return Value::of(!truth(v, e));
+            if (v.kind == Value::ListV)
+                return elementwise("*", v, Value::of(-1.0), e);
             return Value::of(-number(v, e, "the operand of '-'"));
         }
         case Expr::Binary:
@@ -1033,6 +1039,9 @@ private:
             v.text += b.text;
             return v;
         }
+        if ((a.kind == Value::ListV || b.kind == Value::ListV) &&
+            (op == "+" || op == "-" || op == "*" || op == "/"))
+            return elementwise(op, a, b, e);
         if ((op == "+" || op == "-") && a.kind == Value::Pose && b.kind == Value::Pose) {
             Value v = a;
             for (std::size_t i = 0; i < 6; ++i)
@@ -1061,6 +1070,27 @@ private:
             return Value::of(op == "/" ? x / y : std::fmod(x, y));
         }
         fail(e.line, e.column, "the operator '" + op + "' is not supported");
+    }
+
+    /// A list and a list of its length, or a list and a number: element by element.
+    Value elementwise(const std::string& op, const Value& a, const Value& b, const Expr& e) {
+        const std::size_t n = a.kind == Value::ListV ? a.list->size() : b.list->size();
+        if (a.kind == Value::ListV && b.kind == Value::ListV && b.list->size() != n)
+            fail(e.line, e.column, "'" + op + "' of lists of different lengths");
+        const Expr& left = *e.items[0];
+        const Expr& right = e.items.size() > 1 ? *e.items[1] : e; // a unary minus has one
+        std::vector<double> out;
+        for (std::size_t i = 0; i < n; ++i) {
+            const double x = a.kind == Value::ListV ? number((*a.list)[i], left, "a list's element")
+                                                    : number(a, left, "the left of '" + op + "'");
+            const double y = b.kind == Value::ListV
+                                 ? number((*b.list)[i], right, "a list's element")
+                                 : number(b, right, "the right of '" + op + "'");
+            if (op == "/" && y == 0.0)
+                fail(e.line, e.column, "division by zero");
+            out.push_back(op == "+" ? x + y : op == "-" ? x - y : op == "*" ? x * y : x / y);
+        }
+        return Value::ofList(out);
     }
 
     struct Args {
@@ -1196,8 +1226,8 @@ private:
             waiting(lock, f, [&] { return m_c.sleep(t); });
             return {};
         }
-        if (name == "sync") {
-            waiting(lock, f, [&] { return m_c.sleep(kSyncSeconds); });
+        if (name == "sync") { // the rest of this control period
+            waiting(lock, f, [&] { return m_c.sleep(m_c.stepTime()); });
             return {};
         }
         if (name == "textmsg") {
@@ -1342,13 +1372,120 @@ private:
             return v;
         }
         if (name == "get_speed_slider_fraction" || name == "get_steptime")
-            return Value::of(name == "get_steptime" ? kSyncSeconds
+            return Value::of(name == "get_steptime" ? m_c.stepTime()
                                                     : m_c.snapshot().targetSpeedFraction);
+        if (auto v = streamed(name, a, e, f, lock))
+            return *v;
+        if (auto v = socketCall(name, a, e, f, lock))
+            return *v;
         fail(e.line, e.column, "the function '" + name + "' is not defined");
+    }
+
+    /// servoj, speedj and what a streaming program reads of the joints; nullopt for another
+    /// name.
+    std::optional<Value> streamed(const std::string& name, const Args& a, const Expr& e, Frame& f,
+                                  std::unique_lock<std::mutex>& lock) {
+        auto joints = [&](std::size_t position, std::string_view what) {
+            const std::array<double, 6> t = sixArg(a, position, what);
+            robot::JointVector q{};
+            std::copy(t.begin(), t.end(), q.begin());
+            return q;
+        };
+        if (name == "servoj") {
+            const robot::JointVector q = joints(0, "q");
+            const double t = numberArg(a, 3, "t", 0.002);
+            numberArg(a, 4, "lookahead_time", 0.1);
+            numberArg(a, 5, "gain", 300);
+            if (t <= 0)
+                fail(e.line, e.column, "servoj(): t must be above 0");
+            return motion(waiting(lock, f, [&] { return m_c.servoJoints(q, t); }), e, name);
+        }
+        if (name == "speedj") {
+            const robot::JointVector qd = joints(0, "qd");
+            const double acc = numberArg(a, 1, "a");
+            const double t = numberArg(a, 2, "t", 0.0);
+            return motion(waiting(lock, f, [&] { return m_c.speedJoints(qd, acc, t); }), e, name);
+        }
+        if (name == "get_actual_joint_speeds" || name == "get_target_joint_speeds") {
+            const auto qd = m_c.snapshot().qd;
+            return Value::ofList({qd.begin(), qd.end()});
+        }
+        if (name == "set_tool_voltage") {
+            const double v = numberArg(a, 0, "voltage");
+            if (v != 0 && v != 12 && v != 24)
+                fail(e.line, e.column, "set_tool_voltage(): 0, 12 or 24 V");
+            return Value{};
+        }
+        if (name == "popup") { // shown on the teach pendant: here, a text message
+            m_c.postMessage(primary::TextMessage{"popup: " + toText(need(a, 0, "s"))});
+            return Value{};
+        }
+        return std::nullopt;
+    }
+
+    /// socket_open and its kin (scriptsockets.h); nullopt for another name.
+    std::optional<Value> socketCall(const std::string& name, const Args& a, const Expr& e, Frame& f,
+                                    std::unique_lock<std::mutex>& lock) {
+        if (name.rfind("socket_", 0) != 0)
+            return std::nullopt;
+        auto text = [&](std::size_t position, std::string_view what) {
+            const Value v = need(a, position, what);
+            if (v.kind != Value::String)
+                fail(e.line, e.column, name + "()'s '" + std::string(what) + "' must be a string");
+            return v.text;
+        };
+        auto socketName = [&](std::size_t position) {
+            const auto v = a.get(position, "socket_name");
+            return v && v->kind == Value::String ? v->text : std::string("socket_0");
+        };
+        if (name == "socket_open") {
+            const std::string host = text(0, "address");
+            const double port = numberArg(a, 1, "port");
+            if (port < 1 || port > 65535)
+                fail(e.line, e.column, "socket_open(): a port 1..65535");
+            return Value::of(waiting(lock, f, [&] {
+                return m_sockets.open(host, static_cast<int>(port), socketName(2));
+            }));
+        }
+        if (name == "socket_close") {
+            m_sockets.close(socketName(0));
+            return Value{};
+        }
+        if (name == "socket_read_binary_integer") {
+            const double n = numberArg(a, 0, "number");
+            if (n < 1 || n > 30 || n != std::floor(n))
+                fail(e.line, e.column, "socket_read_binary_integer(): 1 to 30 integers");
+            const double timeout = numberArg(a, 2, "timeout", 2.0);
+            const auto ints = waiting(lock, f, [&] {
+                return m_sockets.readIntegers(static_cast<int>(n), socketName(1), timeout,
+                                              [&] { return mustEnd(f); });
+            });
+            std::vector<double> out{ints ? static_cast<double>(ints->size()) : 0.0};
+            if (ints)
+                out.insert(out.end(), ints->begin(), ints->end());
+            return Value::ofList(out);
+        }
+        if (name == "socket_send_int") {
+            const double v = numberArg(a, 0, "value");
+            if (v < INT32_MIN || v > INT32_MAX || v != std::floor(v))
+                fail(e.line, e.column, "socket_send_int(): a 32-bit whole number");
+            const auto u = static_cast<std::uint32_t>(static_cast<std::int32_t>(v));
+            const std::string bytes{static_cast<char>(u >> 24), static_cast<char>(u >> 16),
+                                    static_cast<char>(u >> 8), static_cast<char>(u)};
+            return Value::of(m_sockets.send(socketName(1), bytes));
+        }
+        if (name == "socket_send_string" || name == "socket_send_line") {
+            std::string s = toText(need(a, 0, "str"));
+            if (name == "socket_send_line")
+                s += "\n";
+            return Value::of(m_sockets.send(socketName(1), s));
+        }
+        return std::nullopt;
     }
 
     const Program& m_program;
     Controller& m_c;
+    ScriptSockets m_sockets; ///< closed when the program ends, before its threads are joined
     std::mutex m_gil;
     std::map<std::string, Value, std::less<>> m_globals;
     std::map<int, std::unique_ptr<ThreadSlot>> m_threads;
