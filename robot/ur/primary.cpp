@@ -58,6 +58,21 @@ std::string encodeMessage(const RobotMessageHeader& header, const Message& messa
                 w.i32(m.line);
                 w.i32(m.column);
                 w.bytes(m.text);
+            } else if constexpr (std::is_same_v<T, SafetyModeMessage>) {
+                w.u8(SafetyMode);
+                w.i32(m.code);
+                w.i32(m.argument);
+                w.u8(m.mode);
+                w.u32(m.reportDataType);
+                w.u32(m.reportData);
+            } else if constexpr (std::is_same_v<T, ErrorCodeMessage>) {
+                w.u8(ErrorCode);
+                w.i32(m.code);
+                w.i32(m.argument);
+                w.i32(m.reportLevel);
+                w.u8(m.dataType);
+                w.u32(m.data);
+                w.bytes(m.text);
             } else {
                 w.u8(m.type);
             }
@@ -96,6 +111,25 @@ Message parseMessage(std::string_view payload) {
         RuntimeExceptionMessage m;
         m.line = r.i32("line");
         m.column = r.i32("column");
+        m.text = std::string(r.rest());
+        return m;
+    }
+    case SafetyMode: {
+        SafetyModeMessage m;
+        m.code = r.i32("message code");
+        m.argument = r.i32("message argument");
+        m.mode = r.u8("safety mode");
+        m.reportDataType = r.u32("report data type");
+        m.reportData = r.u32("report data");
+        return m;
+    }
+    case ErrorCode: {
+        ErrorCodeMessage m;
+        m.code = r.i32("message code");
+        m.argument = r.i32("message argument");
+        m.reportLevel = r.i32("report level");
+        m.dataType = r.u8("data type");
+        m.data = r.u32("data");
         m.text = std::string(r.rest());
         return m;
     }

@@ -67,6 +67,20 @@ struct RuntimeExceptionMessage {
     std::int32_t line = 0, column = 0;
     std::string text;
 };
+/// The safety system changed mode (a protective stop, an emergency stop, back to normal).
+struct SafetyModeMessage {
+    std::int32_t code = 0, argument = 0;
+    std::uint8_t mode = 1; ///< the safety mode now (controllerstate.h SafetyMode)
+    std::uint32_t reportDataType = 0, reportData = 0;
+};
+/// An error code as the log shows it, "C<code>A<argument>", with its report level and text.
+struct ErrorCodeMessage {
+    std::int32_t code = 0, argument = 0;
+    std::int32_t reportLevel = 0; ///< 0 debug, 1 info, 2 warning, 3 violation, 4 fault
+    std::uint8_t dataType = 0;
+    std::uint32_t data = 0;
+    std::string text;
+};
 struct OtherMessage {
     std::uint8_t type = 0;
 };
@@ -75,8 +89,8 @@ struct RobotMessageHeader {
     std::uint64_t timestamp = 0;
     std::int8_t source = -2;
 };
-using Message =
-    std::variant<VersionMessage, KeyMessage, TextMessage, RuntimeExceptionMessage, OtherMessage>;
+using Message = std::variant<VersionMessage, KeyMessage, TextMessage, RuntimeExceptionMessage,
+                             SafetyModeMessage, ErrorCodeMessage, OtherMessage>;
 
 std::string encodeMessage(const RobotMessageHeader& header, const Message& message);
 /// The payload of a RobotMessage packet; throws ProtocolError on a malformed one.

@@ -188,9 +188,21 @@ void TestUrEmulator::protectiveStopUnlocksOnlyAfterFiveSeconds() {
     powerUp(e);
     dashboard::Client d;
     d.connect("127.0.0.1", e.ports().dashboard);
+    TcpSocket primarySocket = TcpSocket::connect("127.0.0.1", e.ports().primary, 1s);
+    primary::Framer framer;
+    QVERIFY(readVersion(primarySocket, framer));
     const double stoppedAt = e.controller().snapshot().timestamp;
     e.controller().protectiveStop("a test");
     QCOMPARE(d.safetyMode(), SafetyMode::ProtectiveStop);
+    // Every primary client hears of it as from a controller: the safety mode message, then
+    // the error code with its text.
+    bool mode = false;
+    QVERIFY(readPrimary(primarySocket, framer, 10s, [&](const primary::Message& m) {
+        if (const auto* s = std::get_if<primary::SafetyModeMessage>(&m))
+            mode = mode || s->mode == static_cast<std::uint8_t>(SafetyMode::ProtectiveStop);
+        const auto* c = std::get_if<primary::ErrorCodeMessage>(&m);
+        return mode && c && c->reportLevel == 3 && c->text.find("a test") != std::string::npos;
+    }));
     const std::string early = d.unlockProtectiveStop();
     QVERIFY2(early.find("Cannot unlock") != std::string::npos, early.c_str());
     QCOMPARE(d.safetyMode(), SafetyMode::ProtectiveStop);

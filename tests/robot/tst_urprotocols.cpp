@@ -172,6 +172,24 @@ void TestUrProtocols::handshakeMessagesRoundTrip() {
 }
 
 void TestUrProtocols::primaryMessagesRoundTrip() {
+    {
+        // The safety mode message: code, argument, uint8 mode, uint32 report data type and
+        // data; the error code message: code, argument, int32 report level, uint8 data type,
+        // uint32 data, then its text.
+        const std::string safety =
+            primary::encodeMessage({1, -2}, primary::SafetyModeMessage{153, 1, 3, 0, 0});
+        QCOMPARE(safety.size(), std::size_t(9 + 1 + 4 + 4 + 1 + 4 + 4));
+        const auto s = std::get<primary::SafetyModeMessage>(primary::parseMessage(safety));
+        QCOMPARE(s.code, 153);
+        QCOMPARE(int(s.mode), 3);
+        const std::string error = primary::encodeMessage(
+            {1, -2}, primary::ErrorCodeMessage{153, 1, 3, 0, 0, "Protective stop: a test"});
+        QCOMPARE(error.size(), std::size_t(9 + 1 + 4 + 4 + 4 + 1 + 4 + 23));
+        const auto c = std::get<primary::ErrorCodeMessage>(primary::parseMessage(error));
+        QCOMPARE(c.reportLevel, 3);
+        QCOMPARE(c.text, std::string("Protective stop: a test"));
+        QVERIFY_THROWS_EXCEPTION(ProtocolError, primary::parseMessage(safety.substr(0, 16)));
+    }
     primary::VersionMessage v;
     v.major = 5;
     v.minor = 11;

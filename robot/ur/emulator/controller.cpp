@@ -7,6 +7,12 @@ namespace evlm::ur::emulator {
 
 namespace {
 
+/// The error codes logged with a safety stop (C<code>A<argument>). Universal Robots' service
+/// manual lists the real ones; these two are this emulator's own, not checked against it (a
+/// client acts on the message's type, the safety mode and the text, not on the number).
+constexpr std::int32_t kProtectiveStopCode = 153;
+constexpr std::int32_t kEmergencyStopCode = 250;
+
 constexpr double kPowerOnSeconds = 0.4;
 constexpr double kBrakeReleaseSeconds = 0.4;
 constexpr double kActivationSeconds = 0.3;
@@ -365,6 +371,7 @@ std::string Controller::dashboard(std::string_view line) {
                    "of protective stop before unlocking";
         m_s.safetyMode = SafetyMode::Normal;
         refreshBitsLocked();
+        safetyModeChangedLocked(SafetyMode::Normal, 0, {});
         return "Protective stop releasing";
     }
     if (command == "close safety popup")
@@ -467,6 +474,8 @@ void Controller::protectiveStop(std::string reason) {
         m_endProgram = true;
         m_forceMode = false;
         refreshBitsLocked();
+        safetyModeChangedLocked(SafetyMode::ProtectiveStop, kProtectiveStopCode,
+                                "Protective stop: " + reason);
     }
     postMessage(primary::TextMessage{"Protective stop: " + reason});
     m_changed.notify_all();
@@ -481,6 +490,8 @@ void Controller::emergencyStop() {
         m_endProgram = true;
         m_forceMode = false;
         refreshBitsLocked();
+        safetyModeChangedLocked(SafetyMode::RobotEmergencyStop, kEmergencyStopCode,
+                                "Robot emergency stop: the emergency stop button is pressed");
     }
     postMessage(
         primary::TextMessage{"Emergency stop: the robot's emergency stop button is pressed"});
@@ -492,6 +503,7 @@ void Controller::releaseEmergencyStop() {
     m_estop = false;
     m_s.safetyMode = SafetyMode::Normal;
     refreshBitsLocked();
+    safetyModeChangedLocked(SafetyMode::Normal, 0, {});
 }
 
 MotionEnd Controller::moveJoints(const robot::JointVector& target, double acceleration,
@@ -791,9 +803,29 @@ void Controller::clearProgramEnd() {
 
 void Controller::postMessage(primary::Message message) {
     std::lock_guard lock(m_mutex);
+    postMessageLocked(std::move(message));
+}
+
+void Controller::postMessageLocked(primary::Message message) {
     m_messages.push_back({++m_messageSequence, std::move(message)});
     while (m_messages.size() > kMessagesKept)
         m_messages.pop_front();
+}
+
+void Controller::safetyModeChangedLocked(SafetyMode mode, std::int32_t code,
+                                         const std::string& text) {
+    // As a controller reports it: the new mode, then the error code with its text.
+    primary::SafetyModeMessage m;
+    m.code = code;
+    m.mode = static_cast<std::uint8_t>(mode);
+    postMessageLocked(m);
+    if (!text.empty()) {
+        primary::ErrorCodeMessage e;
+        e.code = code;
+        e.reportLevel = 3; // violation
+        e.text = text;
+        postMessageLocked(e);
+    }
 }
 
 std::vector<ControllerMessage> Controller::messagesAfter(std::uint64_t sequence) const {

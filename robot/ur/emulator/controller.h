@@ -180,6 +180,9 @@ public:
 
 private:
     void refreshBitsLocked();
+    void postMessageLocked(primary::Message message);
+    /// The safety mode message (and with `text`, the error code message) of a change.
+    void safetyModeChangedLocked(SafetyMode mode, std::int32_t code, const std::string& text);
     double speedFactorLocked() const;
     bool mustStopLocked() const;
     robot::JointVector ikNearestLocked(const Eigen::Isometry3d& tcp, bool& ok) const;
