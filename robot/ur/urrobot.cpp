@@ -275,6 +275,10 @@ void UrRobot::readMessages() {
                     addMessage(t->text);
                 } else if (const auto* k = std::get_if<primary::KeyMessage>(&m)) {
                     addMessage(k->title + " " + k->text);
+                } else if (const auto* c = std::get_if<primary::ErrorCodeMessage>(&m)) {
+                    // As the controller's log writes it: C<code>A<argument> and the text.
+                    addMessage("C" + std::to_string(c->code) + "A" + std::to_string(c->argument) +
+                               ": " + c->text);
                 } else if (const auto* v = std::get_if<primary::VersionMessage>(&m)) {
                     addMessage(v->projectName + " " + std::to_string(v->major) + "." +
                                std::to_string(v->minor) + "." + std::to_string(v->bugfix));

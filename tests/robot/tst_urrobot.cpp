@@ -377,6 +377,13 @@ void TestUrRobot::protectiveStopMidGraspIsAFaultAndNothingIsSentAfter() {
     QCOMPARE(again.outcome, PrimitiveOutcome::Fault);
     QVERIFY2(again.message.find("not sent") != std::string::npos, again.message.c_str());
     QCOMPARE(lab.robot->programsSent(), sent);
+    // The controller's log, as the console's robot panel shows it: the error code and its text.
+    QVERIFY(waitFor([&] {
+        const auto log = lab.robot->controllerMessages();
+        return std::any_of(log.begin(), log.end(), [](const std::string& m) {
+            return m.rfind("C153A0: Protective stop: joint 3 over its torque limit", 0) == 0;
+        });
+    }));
 }
 
 void TestUrRobot::aLostLinkOrABrokenProgramMidGraspIsAFault_data() {
