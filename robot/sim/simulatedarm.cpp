@@ -623,9 +623,9 @@ SceneGraph SimulatedArm::worldGraph(const World& world) {
     return g;
 }
 
-PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relation,
-                                    const std::string& target,
-                                    const std::optional<Position3>& aim) {
+std::optional<PrimitiveResult> SimulatedArm::placeRefusal(const std::string& id,
+                                                          PlaceRelation relation,
+                                                          const std::string& target) {
     const Object& t = m_world.get(target);
     if (m_world.held().empty()) {
         return failed("the gripper holds nothing; GRASP " + id + " first");
@@ -664,6 +664,19 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
     if (const auto closed = m_world.closedContainerAround(target)) {
         return failed(target + " is inside the closed " + *closed);
     }
+    return std::nullopt;
+}
+
+SimulatedArm::Motion SimulatedArm::placeMotion(const Eigen::Isometry3d& p) {
+    const Eigen::Isometry3d before = p * Eigen::Translation3d(0, 0, -kApproach);
+    return Motion{{before, p, p, before}, {1.0, 1.0, 0.0, 0.0}, 2};
+}
+
+std::optional<SimulatedArm::PlaceSpot>
+SimulatedArm::choosePlaceSpot(const std::string& id, PlaceRelation relation,
+                              const std::string& target, const std::optional<Position3>& aim) {
+    const Object& t = m_world.get(target);
+    const bool in = relation == PlaceRelation::In;
     const auto kind = in ? Placement::Kind::In : Placement::Kind::On;
     const bool roof = in && t.isOpenable() && t.mechanism != Mechanism::Drawer;
     // Aimed at a spot (left of the plate): the free place nearest it, the lanes before and
@@ -674,13 +687,11 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
         prefer = Eigen::Vector2d(aim->x - c.x(), aim->y - c.y());
     }
     auto spot = m_world.freeSpot(id, kind, target, prefer, !aim);
-    const Pose heldPose = m_world.get(id).pose;
-    const double heldYaw = m_world.get(id).yaw;
     if (!spot && in && !roof) {
         spot = laidDownSpot(id, kind, target, prefer, !aim);
     }
     if (!spot) {
-        return failed("no room for " + id + (in ? " in " : " on ") + target);
+        return std::nullopt;
     }
     // Where the object's centre will be, which is where the TCP holds it.
     const Object& o = m_world.get(id);
@@ -691,9 +702,8 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
     const Eigen::Vector2d held = o.placement.kind == Placement::Kind::Held
                                      ? o.placement.offset
                                      : Eigen::Vector2d::Zero().eval();
-    auto motionOf = [&](const Eigen::Isometry3d& p) {
-        const Eigen::Isometry3d before = p * Eigen::Translation3d(0, 0, -kApproach);
-        return Motion{{before, p, p, before}, {1.0, 1.0, 0.0, 0.0}, 2};
+    auto motionOf = [](const Eigen::Isometry3d& p) {
+        return placeMotion(p);
     };
     // Each spot's pose chosen once, and whether the arm gets there clear found once: a tilt
     // is chosen by planning the way there, and the way is not planned again.
@@ -730,9 +740,6 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
     };
     auto poseAt = [&](const Eigen::Vector2d& s) {
         return choiceAt(s).pose;
-    };
-    auto motionAt = [&](const Eigen::Vector2d& s) {
-        return motionOf(poseAt(s));
     };
     auto reachable = [&](const Eigen::Vector2d& s) {
         Choice& ch = choiceAt(s);
@@ -772,7 +779,27 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
             spot = nearer(false).value_or(*spot);
         }
     }
-    const Eigen::Isometry3d pose = poseAt(*spot);
+    return PlaceSpot{*spot, poseAt(*spot)};
+}
+
+PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relation,
+                                    const std::string& target,
+                                    const std::optional<Position3>& aim) {
+    if (auto refused = placeRefusal(id, relation, target)) {
+        return *refused;
+    }
+    const bool in = relation == PlaceRelation::In;
+    const Object& t = m_world.get(target);
+    const auto kind = in ? Placement::Kind::In : Placement::Kind::On;
+    const bool roof = in && t.isOpenable() && t.mechanism != Mechanism::Drawer;
+    const Pose heldPose = m_world.get(id).pose;
+    const double heldYaw = m_world.get(id).yaw;
+    const auto chosen = choosePlaceSpot(id, relation, target, aim);
+    if (!chosen) {
+        return failed("no room for " + id + (in ? " in " : " on ") + target);
+    }
+    const Eigen::Vector2d spot = chosen->spot;
+    const Eigen::Isometry3d pose = chosen->pose;
     const Eigen::Isometry3d approach = pose * Eigen::Translation3d(0, 0, -kApproach);
     if (mishap(m_options.mishaps.drop) && canReach(approach)) {
         return dropOnTheWay(id, target, approach);
@@ -780,11 +807,11 @@ PrimitiveResult SimulatedArm::place(const std::string& id, PlaceRelation relatio
     // A PLACE let go off its spot is not felt by the arm: it reports what it meant to do.
     const bool off = !roof && mishap(m_options.mishaps.placeOffset);
     std::string offBy;
-    PrimitiveResult r = run(motionAt(*spot), [&] {
+    PrimitiveResult r = run(placeMotion(pose), [&] {
         if (off) {
-            offBy = letGoOffSpot(id, kind, target, *spot);
+            offBy = letGoOffSpot(id, kind, target, spot);
         } else {
-            m_world.putDown(id, kind, target, *spot);
+            m_world.putDown(id, kind, target, spot);
         }
     });
     if (r.outcome != PrimitiveOutcome::Succeeded && m_world.held() == id) {

@@ -122,6 +122,21 @@ private:
     PrimitiveResult grasp(const std::string& id);
     PrimitiveResult place(const std::string& id, PlaceRelation relation, const std::string& target,
                           const std::optional<Position3>& aim);
+    /// Why a PLACE of `id` on or in `target` cannot be made as things stand; nullopt when it
+    /// may be tried.
+    std::optional<PrimitiveResult> placeRefusal(const std::string& id, PlaceRelation relation,
+                                                const std::string& target);
+    /// Where a PLACE lets `id` go: the spot (an offset from the middle of `target`'s top or
+    /// inside) and the TCP pose there; nullopt when there is no room.
+    struct PlaceSpot {
+        Eigen::Vector2d spot;
+        Eigen::Isometry3d pose;
+    };
+    std::optional<PlaceSpot> choosePlaceSpot(const std::string& id, PlaceRelation relation,
+                                             const std::string& target,
+                                             const std::optional<Position3>& aim);
+    /// Down to the pose from above it, let go, and back up.
+    static Motion placeMotion(const Eigen::Isometry3d& pose);
     /// The world as a scene graph with true positions and sizes: what a replayed PLACE at a
     /// spot is aimed by.
     static SceneGraph worldGraph(const World& world);
