@@ -1180,6 +1180,21 @@ private:
             return ret;
         }
 
+        using Group = std::optional<Value> (Interpreter::*)(
+            const std::string&, const Args&, const Expr&, Frame&, std::unique_lock<std::mutex>&);
+        for (const Group group :
+             {&Interpreter::motionCall, &Interpreter::ioCall, &Interpreter::kinematicsCall,
+              &Interpreter::settingCall, &Interpreter::mathCall, &Interpreter::streamed,
+              &Interpreter::socketCall})
+            if (auto v = (this->*group)(name, a, e, f, lock))
+                return *v;
+        fail(e.line, e.column, "the function '" + name + "' is not defined");
+    }
+
+    /// movej, movel, stopj, stopl, sleep, sync: what waits on the arm or the clock; nullopt for
+    /// another name.
+    std::optional<Value> motionCall(const std::string& name, const Args& a, const Expr& e, Frame& f,
+                                    std::unique_lock<std::mutex>& lock) {
         if (name == "movej" || name == "movel") {
             const Value target = need(a, 0, "q");
             const double acc = numberArg(a, 1, "a", name == "movej" ? 1.4 : 1.2);
@@ -1217,25 +1232,32 @@ private:
                 m_c.stopMotion(dec);
                 return 0;
             });
-            return {};
+            return Value{};
         }
         if (name == "sleep") {
             const double t = numberArg(a, 0, "t");
             if (t < 0)
                 fail(e.line, e.column, "sleep() of a negative time");
             waiting(lock, f, [&] { return m_c.sleep(t); });
-            return {};
+            return Value{};
         }
         if (name == "sync") { // the rest of this control period
             waiting(lock, f, [&] { return m_c.sleep(m_c.stepTime()); });
-            return {};
+            return Value{};
         }
+        return std::nullopt;
+    }
+
+    /// textmsg and the RTDE registers; nullopt for another name.
+    std::optional<Value> ioCall(const std::string& name, const Args& a, const Expr& e, Frame& f,
+                                std::unique_lock<std::mutex>& lock) {
+        (void)f, (void)lock, (void)a, (void)e; // one signature for every group
         if (name == "textmsg") {
             std::string text;
             for (const Value& v : a.values)
                 text += toText(v);
             m_c.postMessage(primary::TextMessage{text});
-            return {};
+            return Value{};
         }
         if (name == "write_output_integer_register") {
             const double i = numberArg(a, 0, "address");
@@ -1244,14 +1266,14 @@ private:
                 fail(e.line, e.column,
                      "write_output_integer_register(): address 0..47, a 32-bit value");
             m_c.writeOutputInt(static_cast<int>(i), static_cast<std::int32_t>(v));
-            return {};
+            return Value{};
         }
         if (name == "write_output_float_register") {
             const double i = numberArg(a, 0, "address");
             if (i < 0 || i > 47)
                 fail(e.line, e.column, "write_output_float_register(): address 0..47");
             m_c.writeOutputDouble(static_cast<int>(i), numberArg(a, 1, "value"));
-            return {};
+            return Value{};
         }
         if (name == "read_input_integer_register" || name == "read_input_float_register") {
             const double i = numberArg(a, 0, "address");
@@ -1261,6 +1283,13 @@ private:
                                  ? static_cast<double>(m_c.readInputInt(static_cast<int>(i)))
                                  : m_c.readInputDouble(static_cast<int>(i)));
         }
+        return std::nullopt;
+    }
+
+    /// Where the arm is, forward and inverse kinematics, pose arithmetic; nullopt for another name.
+    std::optional<Value> kinematicsCall(const std::string& name, const Args& a, const Expr& e,
+                                        Frame& f, std::unique_lock<std::mutex>& lock) {
+        (void)f, (void)lock, (void)a, (void)e; // one signature for every group
         if (name == "get_actual_tcp_pose" || name == "get_target_tcp_pose")
             return Value::ofPose(toPoseVector(m_c.tcpPose()));
         if (name == "get_actual_joint_positions" || name == "get_target_joint_positions") {
@@ -1311,13 +1340,20 @@ private:
             const auto q = sixArg(a, 1, "p_to");
             return Value::of(std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]));
         }
+        return std::nullopt;
+    }
+
+    /// The TCP, the payload and force mode; nullopt for another name.
+    std::optional<Value> settingCall(const std::string& name, const Args& a, const Expr& e,
+                                     Frame& f, std::unique_lock<std::mutex>& lock) {
+        (void)f, (void)lock, (void)a, (void)e; // one signature for every group
         if (name == "set_tcp") {
             m_c.setTcpOffset(fromPoseVector(sixArg(a, 0, "pose")));
-            return {};
+            return Value{};
         }
         if (name == "set_payload" || name == "set_payload_cog" || name == "zero_ftsensor" ||
             name == "set_gravity" || name == "popup_close" || name == "set_standard_digital_out")
-            return {}; // accepted; nothing in the emulator depends on them
+            return Value{}; // accepted; nothing in the emulator depends on them
         if (name == "force_mode") {
             const Eigen::Isometry3d frame = fromPoseVector(sixArg(a, 0, "task_frame"));
             const auto selection = sixArg(a, 1, "selection_vector");
@@ -1334,12 +1370,19 @@ private:
                 }
             }
             m_c.forceMode(frame.rotation() * direction, speed);
-            return {};
+            return Value{};
         }
         if (name == "end_force_mode") {
             m_c.endForceMode();
-            return {};
+            return Value{};
         }
+        return std::nullopt;
+    }
+
+    /// Numbers and strings, the speed slider and the control period; nullopt for another name.
+    std::optional<Value> mathCall(const std::string& name, const Args& a, const Expr& e, Frame& f,
+                                  std::unique_lock<std::mutex>& lock) {
+        (void)f, (void)lock, (void)a, (void)e; // one signature for every group
         if (name == "norm") {
             const Value v = need(a, 0, "a");
             if (v.kind == Value::Number)
@@ -1374,11 +1417,7 @@ private:
         if (name == "get_speed_slider_fraction" || name == "get_steptime")
             return Value::of(name == "get_steptime" ? m_c.stepTime()
                                                     : m_c.snapshot().targetSpeedFraction);
-        if (auto v = streamed(name, a, e, f, lock))
-            return *v;
-        if (auto v = socketCall(name, a, e, f, lock))
-            return *v;
-        fail(e.line, e.column, "the function '" + name + "' is not defined");
+        return std::nullopt;
     }
 
     /// servoj, speedj and what a streaming program reads of the joints; nullopt for another
