@@ -184,6 +184,30 @@ void TestGraphValidator::graspFailed() {
     QCOMPARE(instead.verdict, Verdict::No);
     QVERIFY2(instead.text.find("the gripper holds cup instead") != std::string::npos,
              instead.text.c_str());
+    // A wide box whose corner lies a centimetre from the shoe box asked for, its middle 36 cm
+    // away (the lab sweep's s14_box_stack_hidden, seed 8: the cardboard box was taken
+    // instead): near by its edge, not by its middle.
+    SceneGraph wide;
+    wide.nodes = {{"table", "table", "", {}, {}, {}, {}, Position3{0.55, 0, 0}},
+                  {"shoe_box", "shoe_box", "white", {}, {}, {}, {}, Position3{0.42, -0.02, 0.05}},
+                  {"cardboard_box", "cardboard_box", "brown", {}, {}, {}, {},
+                   Position3{0.64, 0.27, 0.06}}};
+    wide.node("shoe_box")->attributes["size"] = "0.20 0.26 0.10";
+    wide.node("cardboard_box")->attributes["size"] = "0.28 0.30 0.12";
+    wide.edges = {{"cardboard_box", Relation::On, "table"}, {"shoe_box", Relation::On, "table"}};
+    SceneGraph lifted = wide;
+    lifted.nodes.pop_back();
+    lifted.edges = {{"shoe_box", Relation::On, "table"}};
+    const Feedback box_ = v.validate({wide,
+                                      lifted,
+                                      parseAction("GRASP shoe_box"),
+                                      "the sub-goal",
+                                      StageKind::Complete,
+                                      {},
+                                      true,
+                                      1});
+    QVERIFY2(box_.text.find("the gripper holds cardboard_box instead") != std::string::npos,
+             box_.text.c_str());
 }
 
 void TestGraphValidator::placeSucceeded() {
