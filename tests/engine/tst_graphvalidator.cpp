@@ -188,10 +188,10 @@ void TestGraphValidator::graspFailed() {
     // away (the lab sweep's s14_box_stack_hidden, seed 8: the cardboard box was taken
     // instead): near by its edge, not by its middle.
     SceneGraph wide;
-    wide.nodes = {{"table", "table", "", {}, {}, {}, {}, Position3{0.55, 0, 0}},
-                  {"shoe_box", "shoe_box", "white", {}, {}, {}, {}, Position3{0.42, -0.02, 0.05}},
-                  {"cardboard_box", "cardboard_box", "brown", {}, {}, {}, {},
-                   Position3{0.64, 0.27, 0.06}}};
+    wide.nodes = {
+        {"table", "table", "", {}, {}, {}, {}, Position3{0.55, 0, 0}},
+        {"shoe_box", "shoe_box", "white", {}, {}, {}, {}, Position3{0.42, -0.02, 0.05}},
+        {"cardboard_box", "cardboard_box", "brown", {}, {}, {}, {}, Position3{0.64, 0.27, 0.06}}};
     wide.node("shoe_box")->attributes["size"] = "0.20 0.26 0.10";
     wide.node("cardboard_box")->attributes["size"] = "0.28 0.30 0.12";
     wide.edges = {{"cardboard_box", Relation::On, "table"}, {"shoe_box", Relation::On, "table"}};
