@@ -506,14 +506,20 @@ void Controller::releaseEmergencyStop() {
     safetyModeChangedLocked(SafetyMode::Normal, 0, {});
 }
 
+bool Controller::withinJointLimits(const robot::JointVector& q) const {
+    for (std::size_t i = 0; i < 6; ++i)
+        if (!std::isfinite(q[i]) || std::abs(q[i]) > m_config.jointLimits[i] + 1e-9)
+            return false;
+    return true;
+}
+
 MotionEnd Controller::moveJoints(const robot::JointVector& target, double acceleration,
                                  double velocity) {
     std::unique_lock lock(m_mutex);
     if (m_endProgram || mustStopLocked())
         return MotionEnd::SafetyStop;
-    for (std::size_t i = 0; i < 6; ++i)
-        if (!std::isfinite(target[i]) || std::abs(target[i]) > m_config.jointLimits[i] + 1e-9)
-            return MotionEnd::Unreachable;
+    if (!withinJointLimits(target))
+        return MotionEnd::Unreachable;
     Motion m;
     m.active = true;
     m.start = m_s.q;
@@ -602,9 +608,8 @@ MotionEnd Controller::servoJoints(const robot::JointVector& target, double time)
     std::unique_lock lock(m_mutex);
     if (m_endProgram || mustStopLocked())
         return MotionEnd::SafetyStop;
-    for (std::size_t i = 0; i < 6; ++i)
-        if (!std::isfinite(target[i]) || std::abs(target[i]) > m_config.jointLimits[i] + 1e-9)
-            return MotionEnd::Unreachable;
+    if (!withinJointLimits(target))
+        return MotionEnd::Unreachable;
     m_motion.active = false; // a servoj takes over from a move
     m_stream.kind = Stream::Servo;
     m_stream.target = target;

@@ -180,6 +180,8 @@ public:
 
 private:
     void refreshBitsLocked();
+    /// Finite and within every joint's limit: a target a motion may go to.
+    bool withinJointLimits(const robot::JointVector& q) const;
     void postMessageLocked(primary::Message message);
     /// The safety mode message (and with `text`, the error code message) of a change.
     void safetyModeChangedLocked(SafetyMode mode, std::int32_t code, const std::string& text);
