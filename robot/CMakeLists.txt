@@ -42,6 +42,7 @@ add_library(evlm_robot STATIC
     ur/worldlink.cpp ur/worldlink.h
     ur/tcp.cpp ur/tcp.h
     ur/emulator/controller.cpp ur/emulator/controller.h
+    ur/emulator/lockstep.cpp ur/emulator/lockstep.h
     ur/emulator/emulator.cpp ur/emulator/emulator.h
     ur/emulator/programstore.cpp ur/emulator/programstore.h
     ur/emulator/scriptsockets.cpp ur/emulator/scriptsockets.h

@@ -99,6 +99,47 @@ robot::JointVector Controller::ikNearestLocked(const Eigen::Isometry3d& tcp, boo
     return solution.value_or(m_s.q);
 }
 
+template <typename Done> void Controller::waitLocked(std::unique_lock<std::mutex>& lock, Done done) {
+    if (m_lockstep.onRunner()) {
+        const std::function<bool()> f = done;
+        m_lockstep.wait(lock, m_changed, f);
+    } else {
+        m_changed.wait(lock, done);
+    }
+}
+
+void Controller::setLockstep(bool on) {
+    std::lock_guard lock(m_mutex);
+    m_lockstep.enable(on);
+}
+
+int Controller::addProgramThread() {
+    std::lock_guard lock(m_mutex);
+    return m_lockstep.add();
+}
+
+void Controller::beginProgramThread(int id) {
+    std::unique_lock lock(m_mutex);
+    m_lockstep.begin(lock, m_changed, id);
+}
+
+void Controller::endProgramThread(int id) {
+    std::lock_guard lock(m_mutex);
+    m_lockstep.end(m_changed, id);
+    m_changed.notify_all(); // a join waits for it
+}
+
+void Controller::cancelProgramThread(int id) {
+    std::lock_guard lock(m_mutex);
+    m_lockstep.cancel(id);
+}
+
+bool Controller::waitFor(const std::function<bool()>& done) {
+    std::unique_lock lock(m_mutex);
+    waitLocked(lock, [&] { return done() || m_endProgram; });
+    return done();
+}
+
 void Controller::tick(double dt) {
     TickObserver observer;
     ControllerSnapshot snapshot;
@@ -225,6 +266,9 @@ void Controller::tick(double dt) {
     m_changed.notify_all();
     if (observer)
         observer(snapshot, gripper);
+    std::unique_lock lock(m_mutex);
+    if (m_lockstep.enabled())
+        m_lockstep.runTurns(lock, m_changed); // the program threads' slices of this period
 }
 
 ControllerSnapshot Controller::snapshot() const {
@@ -531,7 +575,7 @@ MotionEnd Controller::moveJoints(const robot::JointVector& target, double accele
     m.vmax = std::clamp(velocity, 1e-3, m_config.maxJointSpeed);
     m.amax = std::clamp(acceleration, 1e-2, m_config.maxJointAcceleration);
     m_motion = m;
-    m_changed.wait(lock, [this] { return !m_motion.active; });
+    waitLocked(lock, [this] { return !m_motion.active; });
     if (m_motion.end == MotionEnd::Reached && m_endProgram)
         return MotionEnd::Aborted;
     return m_motion.end;
@@ -557,7 +601,7 @@ MotionEnd Controller::moveLinear(const Eigen::Isometry3d& tcpTarget, double acce
     m.vmax = std::clamp(velocity, 1e-4, 1.0);
     m.amax = std::clamp(acceleration, 1e-3, 5.0);
     m_motion = m;
-    m_changed.wait(lock, [this] { return !m_motion.active; });
+    waitLocked(lock, [this] { return !m_motion.active; });
     if (m_motion.end == MotionEnd::Reached && m_endProgram)
         return MotionEnd::Aborted;
     return m_motion.end;
@@ -596,7 +640,7 @@ void Controller::streamLocked(double dt) {
 
 MotionEnd Controller::waitStreamedLocked(std::unique_lock<std::mutex>& lock, double time) {
     const double until = m_programClock + std::max(0.0, time);
-    m_changed.wait(lock, [&] {
+    waitLocked(lock, [&] {
         return m_programClock >= until - 1e-12 || m_endProgram || m_stream.kind == Stream::None;
     });
     if (m_stream.kind == Stream::None && mustStopLocked())
@@ -642,7 +686,7 @@ void Controller::stopMotion(double deceleration) {
     if (m_stream.kind == Stream::Speed) { // slowed down to standstill at `deceleration`
         m_stream.speeds = {};
         m_stream.acceleration = std::max(deceleration, 0.1);
-        m_changed.wait(lock, [this] {
+        waitLocked(lock, [this] {
             return m_stream.kind == Stream::None || m_endProgram ||
                    std::all_of(m_stream.current.begin(), m_stream.current.end(),
                                [](double v) { return std::abs(v) < 1e-9; });
@@ -653,13 +697,13 @@ void Controller::stopMotion(double deceleration) {
         return;
     m_motion.stopping = true;
     m_motion.decel = std::max(deceleration, 0.1);
-    m_changed.wait(lock, [this] { return !m_motion.active; });
+    waitLocked(lock, [this] { return !m_motion.active; });
 }
 
 bool Controller::sleep(double seconds) {
     std::unique_lock lock(m_mutex);
     const double until = m_programClock + std::max(0.0, seconds);
-    m_changed.wait(lock, [&] { return m_programClock >= until || m_endProgram; });
+    waitLocked(lock, [&] { return m_programClock >= until || m_endProgram; });
     return !m_endProgram;
 }
 

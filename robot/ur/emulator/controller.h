@@ -8,6 +8,7 @@
 // clock thread advances it, and the URScript interpreter blocks on it while the arm moves.
 
 #include "robot/armmodel.h"
+#include "robot/ur/emulator/lockstep.h"
 #include "robot/ur/controllerstate.h"
 #include "robot/ur/primary.h"
 #include "robot/ur/rtde.h"
@@ -136,6 +137,20 @@ public:
     void stopMotion(double deceleration);
     /// Waits `seconds` of controller time; false when the program must end.
     bool sleep(double seconds);
+    /// Waits until `done` holds (evaluated under the controller's lock at each period) or the
+    /// program must end; what `done` says then.
+    bool waitFor(const std::function<bool()>& done);
+
+    // Program threads in step with the clock (lockstep.h). The emulator turns it on with its
+    // clock; a controller driven by hand in a test leaves it off.
+    void setLockstep(bool on);
+    /// A program thread to be started: its id (0 with lockstep off). The new thread calls
+    /// beginProgramThread(id) first and endProgramThread(id) last; cancelProgramThread ends
+    /// the wait it is in at the next period (kill, or the main program's end).
+    int addProgramThread();
+    void beginProgramThread(int id);
+    void endProgramThread(int id);
+    void cancelProgramThread(int id);
     Eigen::Isometry3d tcpPose() const;
     robot::JointVector joints() const;
     /// The TCP pose of joints `q` (with the set TCP offset).
@@ -188,10 +203,13 @@ private:
     double speedFactorLocked() const;
     bool mustStopLocked() const;
     robot::JointVector ikNearestLocked(const Eigen::Isometry3d& tcp, bool& ok) const;
+    /// Every wait a program makes: in step with the clock on a program thread.
+    template <typename Done> void waitLocked(std::unique_lock<std::mutex>& lock, Done done);
 
     ControllerConfig m_config;
     mutable std::mutex m_mutex;
     std::condition_variable m_changed;
+    Lockstep m_lockstep;
     ControllerSnapshot m_s;
     Eigen::Isometry3d m_tcpOffset = Eigen::Isometry3d::Identity();
     double m_powerOnLeft = -1.0, m_brakeReleaseLeft = -1.0;

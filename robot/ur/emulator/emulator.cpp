@@ -124,6 +124,7 @@ void Emulator::start() {
         Port* port = p.get();
         p->thread = std::thread([this, port] { acceptLoop(*port); });
     }
+    m_controller->setLockstep(true); // program threads run in the clock's periods
     m_clock = std::thread([this] { clockLoop(); });
 }
 

@@ -9,7 +9,6 @@ using namespace std::chrono_literals;
 
 namespace {
 constexpr auto kConnectTimeout = 2s;
-constexpr auto kPoll = 10ms; ///< how often a blocked read looks whether the program must end
 } // namespace
 
 bool ScriptSockets::open(const std::string& host, int port, const std::string& name) {
@@ -55,31 +54,27 @@ std::shared_ptr<ScriptSockets::Entry> ScriptSockets::find(const std::string& nam
 }
 
 std::optional<std::vector<std::int32_t>>
-ScriptSockets::readIntegers(int count, const std::string& name, double timeout,
-                            const std::function<bool()>& mustEnd) {
+ScriptSockets::readIntegers(int count, const std::string& name, double timeout, double period,
+                            const std::function<bool()>& nextPeriod) {
     const std::shared_ptr<Entry> entry = find(name);
     if (!entry || count <= 0)
         return std::nullopt;
     std::lock_guard reading(entry->reading);
     const std::size_t need = 4u * static_cast<std::size_t>(count);
-    const auto deadline =
-        std::chrono::steady_clock::now() + std::chrono::duration<double>(std::max(0.0, timeout));
-    while (entry->buffer.size() < need) {
-        if (mustEnd && mustEnd())
-            return std::nullopt;
-        auto wait = kPoll;
-        if (timeout > 0) {
-            const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-                deadline - std::chrono::steady_clock::now());
-            if (left <= 0ms)
-                return std::nullopt;
-            wait = std::min(wait, left);
-        }
+    double waited = 0.0;
+    for (;;) {
         try {
-            entry->buffer += entry->socket.receiveSome(wait);
+            entry->buffer += entry->socket.receiveSome(0ms);
         } catch (const NetworkError&) {
             return std::nullopt; // closed by the peer, or broken
         }
+        if (entry->buffer.size() >= need)
+            break;
+        if (timeout > 0 && waited >= timeout - 1e-9)
+            return std::nullopt;
+        if (!nextPeriod())
+            return std::nullopt;
+        waited += period;
     }
     std::vector<std::int32_t> out;
     for (int i = 0; i < count; ++i) {

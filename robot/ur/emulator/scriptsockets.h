@@ -32,12 +32,14 @@ public:
     void close(const std::string& name);
     void closeAll();
 
-    /// socket_read_binary_integer: `count` big-endian int32s within `timeout` s (0 or less:
-    /// until they come). nullopt on a timeout (what came so far is kept for the next read), a
-    /// closed or broken socket, no socket of that name, or when `mustEnd` turns true.
+    /// socket_read_binary_integer: `count` big-endian int32s within `timeout` s of controller
+    /// time (0 or less: until they come). The socket is looked at, then `nextPeriod` waits one
+    /// control period (`period` s) while they have not come. nullopt on a timeout (what came
+    /// so far is kept for the next read), a closed or broken socket, no socket of that name,
+    /// or when `nextPeriod` says false (the program must end).
     std::optional<std::vector<std::int32_t>> readIntegers(int count, const std::string& name,
-                                                          double timeout,
-                                                          const std::function<bool()>& mustEnd);
+                                                          double timeout, double period,
+                                                          const std::function<bool()>& nextPeriod);
     /// socket_send_int, _string, _line: false when no socket of that name is open or the
     /// connection broke.
     bool send(const std::string& name, std::string_view bytes);

@@ -688,6 +688,10 @@ public:
         , m_c(controller) {}
 
     void runMain() {
+        // The main thread is the program's first runner (lockstep.h): it starts in the next
+        // period and runs in its turns; its end ends every thread it started.
+        const int runner = m_c.addProgramThread();
+        m_c.beginProgramThread(runner);
         std::unique_lock lock(m_gil);
         Frame frame;
         frame.isMain = true;
@@ -695,14 +699,10 @@ public:
             Value ignored;
             execBlock(m_program.body, frame, lock, ignored);
         } catch (const ScriptError&) {
-            m_halt = true;
-            lock.unlock();
-            joinAll();
+            endMain(lock, runner);
             throw;
         }
-        m_halt = true; // the main program's end ends its threads
-        lock.unlock();
-        joinAll();
+        endMain(lock, runner);
         std::lock_guard e(m_errorMutex);
         if (m_threadError)
             throw *m_threadError;
@@ -720,7 +720,21 @@ private:
     struct ThreadSlot {
         std::thread thread;
         std::atomic<bool> killed{false};
+        std::atomic<bool> done{false}; ///< its body has ended (it no longer runs in turns)
+        int runner = 0;
     };
+
+    /// The main program's end: every thread it started ends at its next turn, then is joined.
+    void endMain(std::unique_lock<std::mutex>& lock, int runner) {
+        m_halt = true;
+        for (auto& [id, slot] : m_threads) {
+            slot->killed = true;
+            m_c.cancelProgramThread(slot->runner);
+        }
+        lock.unlock();
+        m_c.endProgramThread(runner);
+        joinAll();
+    }
 
     [[noreturn]] void fail(int line, int column, const std::string& what) {
         throw ScriptError(line, column, what);
@@ -816,8 +830,14 @@ private:
             const Stmt* body = it->second;
             const int id = ++m_threadCount;
             auto slot = std::make_unique<ThreadSlot>();
-            std::atomic<bool>* killed = &slot->killed;
-            slot->thread = std::thread([this, body, killed] { threadMain(*body, killed); });
+            ThreadSlot* started = slot.get();
+            started->runner = m_c.addProgramThread(); // its first turn follows this one's
+            try {
+                slot->thread = std::thread([this, body, started] { threadMain(*body, *started); });
+            } catch (const std::system_error&) {
+                m_c.endProgramThread(started->runner);
+                fail(s.line, s.column, "the controller cannot start another thread");
+            }
             m_threads[id] = std::move(slot);
             Value handle;
             handle.kind = Value::Thread;
@@ -833,25 +853,31 @@ private:
             const auto it = m_threads.find(handle.thread);
             if (it == m_threads.end())
                 return Flow::Normal;
-            if (s.kind == Stmt::Kill)
-                it->second->killed = true;
             std::unique_ptr<ThreadSlot> slot = std::move(it->second);
             m_threads.erase(it);
-            waiting(lock, f, [&] {
-                if (slot->thread.joinable())
-                    slot->thread.join();
-                return 0;
-            });
+            if (s.kind == Stmt::Kill) {
+                slot->killed = true;
+                m_c.cancelProgramThread(slot->runner);
+            }
+            // Waits in step with the clock for the thread's body to end; a thread that has not
+            // ended when the program must is joined with the rest at the program's end.
+            const bool ended =
+                waiting(lock, f, [&] { return m_c.waitFor([&] { return slot->done.load(); }); });
+            if (ended && slot->thread.joinable())
+                slot->thread.join();
+            else if (!ended)
+                m_unjoined.push_back(std::move(slot));
             return Flow::Normal;
         }
         }
         return Flow::Normal;
     }
 
-    void threadMain(const Stmt& body, std::atomic<bool>* killed) {
+    void threadMain(const Stmt& body, ThreadSlot& slot) {
+        m_c.beginProgramThread(slot.runner);
         std::unique_lock lock(m_gil);
         Frame frame;
-        frame.killed = killed;
+        frame.killed = &slot.killed;
         try {
             Value ret;
             execBlock(body.body, frame, lock, ret);
@@ -860,19 +886,28 @@ private:
             if (!m_threadError)
                 m_threadError = e;
             m_halt = true;
-            lock.unlock();
             m_c.requestProgramEnd();
         }
+        if (lock.owns_lock())
+            lock.unlock();
+        slot.done = true;
+        m_c.endProgramThread(slot.runner);
     }
 
     void joinAll() {
-        std::map<int, std::unique_ptr<ThreadSlot>> threads;
+        std::vector<std::unique_ptr<ThreadSlot>> threads;
         {
             std::lock_guard lock(m_gil);
-            threads.swap(m_threads);
+            for (auto& [id, slot] : m_threads)
+                threads.push_back(std::move(slot));
+            m_threads.clear();
+            for (auto& slot : m_unjoined)
+                threads.push_back(std::move(slot));
+            m_unjoined.clear();
         }
-        for (auto& [id, slot] : threads) {
+        for (auto& slot : threads) {
             slot->killed = true;
+            m_c.cancelProgramThread(slot->runner);
             if (slot->thread.joinable())
                 slot->thread.join();
         }
@@ -1495,9 +1530,12 @@ private:
             if (n < 1 || n > 30 || n != std::floor(n))
                 fail(e.line, e.column, "socket_read_binary_integer(): 1 to 30 integers");
             const double timeout = numberArg(a, 2, "timeout", 2.0);
+            // In controller time: the socket is looked at once a period until the integers
+            // have come, the timeout has run out or the program must end.
             const auto ints = waiting(lock, f, [&] {
-                return m_sockets.readIntegers(static_cast<int>(n), socketName(1), timeout,
-                                              [&] { return mustEnd(f); });
+                return m_sockets.readIntegers(
+                    static_cast<int>(n), socketName(1), timeout, m_c.stepTime(),
+                    [&] { return !mustEnd(f) && m_c.sleep(m_c.stepTime()) && !mustEnd(f); });
             });
             std::vector<double> out{ints ? static_cast<double>(ints->size()) : 0.0};
             if (ints)
@@ -1528,6 +1566,7 @@ private:
     std::mutex m_gil;
     std::map<std::string, Value, std::less<>> m_globals;
     std::map<int, std::unique_ptr<ThreadSlot>> m_threads;
+    std::vector<std::unique_ptr<ThreadSlot>> m_unjoined; ///< killed or joined, not yet ended
     int m_threadCount = 0;
     int m_depth = 0;
     std::atomic<bool> m_halt{false};
