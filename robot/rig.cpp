@@ -277,6 +277,7 @@ public:
         o.speedSlider = c.robotSpeed;
         o.rtde.silenceLimit =
             std::chrono::milliseconds(static_cast<long>(std::lround(c.robotSilenceLimit * 1000)));
+        o.watchdogSeconds = c.robotWatchdog;
         o.flangeToTcp = ur5ArmModel().flangeToTcp;
         o.knowledge = &KnowledgeBase::builtIn();
         return o;
@@ -413,6 +414,10 @@ std::optional<std::string> rigProblem(const RigConfig& c) {
         c.robotSilenceLimit > 5) {
         return "the UR's RTDE silence limit must be from 0.02 to 5 s, not " +
                std::to_string(c.robotSilenceLimit);
+    }
+    if (!std::isfinite(c.robotWatchdog) || c.robotWatchdog < 0.1 || c.robotWatchdog > 30) {
+        return "the UR program's heartbeat watchdog must be from 0.1 to 30 s, not " +
+               std::to_string(c.robotWatchdog);
     }
     if (!known(cameraKinds(), c.camera)) {
         return "camera '" + c.camera + "' is not a kind this build reads; use " +

@@ -48,6 +48,9 @@ struct RigConfig {
     /// down and stops (s). Strict in the lab; a test's in-process emulator on a loaded machine
     /// needs more.
     double robotSilenceLimit = 0.1;
+    /// How long each program the UR runs lets the driver's heartbeat stay unchanged before it
+    /// stops the arm (s of controller time): an emulator on a faster clock needs more.
+    double robotWatchdog = 0.5;
     /// "sim" (the simulated D435, rendered offscreen), "realsense" (a D435 through V4L2),
     /// "uvc" (a colour-only webcam), "folder" (recorded frames replayed)
     std::string camera = "sim";

@@ -163,6 +163,11 @@ RigFlags::RigFlags()
                         QStringLiteral("How long the UR's RTDE stream may fall silent before the "
                                        "driver stops, 0.02 to 5 s (default 0.1)."),
                         QStringLiteral("s"), QStringLiteral("0.1"))
+    , robotWatchdog(QStringLiteral("robot-watchdog"),
+                    QStringLiteral("How long each UR program lets the driver's heartbeat stop "
+                                   "before it stops the arm, 0.1 to 30 s of controller time "
+                                   "(default 0.5; more for an emulator on a faster clock)."),
+                    QStringLiteral("s"), QStringLiteral("0.5"))
     , camera(QStringLiteral("camera"),
              QStringLiteral("The camera to read: %1 (default sim, the simulated D435).")
                  .arg(kindList(robot::cameraKinds())),
@@ -216,7 +221,7 @@ RigFlags::RigFlags()
 
 void RigFlags::addTo(QCommandLineParser& parser) const {
     parser.addOptions({robot, robotHost, robotPortOffset, robotSpeed, robotPowerOn,
-                       robotSilenceLimit, camera, cameraDevice, calibration, detector, detectorUrl,
+                       robotSilenceLimit, robotWatchdog, camera, cameraDevice, calibration, detector, detectorUrl,
                        detectorModel, detectorGrounding, detectorKeyEnv, boxThreshold,
                        textThreshold, perceptionNoise});
 }
@@ -241,6 +246,9 @@ std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QStrin
         return usageError(command,
                           QStringLiteral("--robot-silence-limit takes seconds, 0.02 to 5"));
     }
+    config.robotWatchdog = parser.value(robotWatchdog).toDouble(&ok);
+    if (!ok)
+        return usageError(command, QStringLiteral("--robot-watchdog takes seconds, 0.1 to 30"));
     config.camera = parser.value(camera).toStdString();
     config.cameraDevice = parser.value(cameraDevice).toStdString();
     config.calibrationFile = parser.value(calibration).toStdString();

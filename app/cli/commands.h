@@ -79,6 +79,7 @@ struct RigFlags {
     QCommandLineOption robotSpeed;
     QCommandLineOption robotPowerOn;
     QCommandLineOption robotSilenceLimit;
+    QCommandLineOption robotWatchdog;
     QCommandLineOption camera;
     QCommandLineOption cameraDevice;
     QCommandLineOption calibration;

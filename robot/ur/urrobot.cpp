@@ -460,7 +460,7 @@ UrRobot::checkPoses(const std::string& what, const std::vector<Eigen::Isometry3d
 ProgramBuilder UrRobot::newProgram(const std::string& kind) {
     const int job = ++m_nextJob;
     ProgramBuilder p("evlm_" + kind + "_" + std::to_string(job), job, m_options.flangeToTcp,
-                     m_options.limits);
+                     m_options.limits, m_options.watchdogSeconds);
     const RtdeState s = m_rtde.latest();
     std::copy(s.q.begin(), s.q.end(), m_programStart.begin());
     if (m_fromPark) {

@@ -68,6 +68,9 @@ struct UrRobotOptions {
     double pullForce = 25.0;
     double pullTimeout = 8.0;
     std::chrono::milliseconds primitiveTimeout{90000};
+    /// How long each program lets the heartbeat (written every RTDE heartbeat period) stay
+    /// unchanged before it stops the arm, in controller time (s).
+    double watchdogSeconds = 0.5;
     Eigen::Isometry3d flangeToTcp = Eigen::Isometry3d::Identity();
     robot::DhParameters dh = robot::DhParameters::ur5();
     RtdeClientOptions rtde;

@@ -27,3 +27,5 @@ set_tests_properties(tst_urrobot.theLoopOpensDoorsAndReachesIntoShelves
 evlm_add_test(tst_detectors SOURCES tst_detectors.cpp LIBRARIES evlm_robot THREADED)
 evlm_add_test(tst_cameras SOURCES tst_cameras.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_perceptionnoise SOURCES tst_perceptionnoise.cpp LIBRARIES evlm_robot)
+# The paper's five tasks over the driver and the emulator on a clock twenty times faster.
+evlm_add_test(tst_urtasks SOURCES tst_urtasks.cpp LIBRARIES evlm_robot THREADED EACH_FUNCTION)

@@ -1,0 +1,209 @@
+// The paper's five tasks over the UR driver and the emulated controller, as `run --robot ur`
+// assembles them (the offline modules, the digital twin, the simulated camera on the scene the
+// emulator's arm acts on), a few seeds each at the paper's 50 % injected failures: so a change
+// to the arm's poses, the driver or the emulator cannot break the UR path unseen. And one
+// seeded trial run twice, once beside CPU hogs: the emulator runs its program threads in step
+// with its clock (lockstep.h), so the session is the same event for event.
+
+#include "engine/knowledgebase.h"
+#include "engine/offline/geometricperception.h"
+#include "engine/offline/graphvalidator.h"
+#include "engine/offline/symbolicplanner.h"
+#include "engine/session/sessionwriter.h"
+#include "engine/taskloop.h"
+#include "robot/rig.h"
+#include "robot/sim/digitaltwin.h"
+#include "robot/sim/scenefile.h"
+#include "robot/ur/emulator/emulator.h"
+
+#include <QTemporaryDir>
+#include <QTest>
+
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <fstream>
+#include <thread>
+
+using namespace evlm;
+using namespace evlm::ur::emulator;
+
+namespace {
+
+/// The emulator runs twenty times faster than the wall clock; the programs' heartbeat
+/// watchdog is given the same real time as at 1x (0.5 s) in controller time.
+constexpr double kTimeScale = 0.05;
+
+struct UrTrial {
+    UrTrial(const std::string& sceneName, std::uint64_t seed, double failureRate, int offset)
+        : scene(sim::loadScene(robot::scenePath(sceneName), KnowledgeBase::builtIn()))
+        , perception(KnowledgeBase::builtIn())
+        , planner(KnowledgeBase::builtIn(), {{scene.goal, scene.formalGoal}})
+        , validator(KnowledgeBase::builtIn())
+        , twin(KnowledgeBase::builtIn(), robot::ur5ArmModel()) {
+        EmulatorOptions o;
+        o.portOffset = offset;
+        o.controller.timeScale = kTimeScale;
+        o.world = std::make_shared<WorldMover>(scene, failureRate, seed);
+        emulator = std::make_unique<Emulator>(o);
+        emulator->start();
+        robot::RigConfig c;
+        c.robot = "ur";
+        c.robotAddress = "127.0.0.1";
+        c.robotSpeed = 1.0;
+        c.robotPowerOn = true;
+        c.robotSilenceLimit = 0.5; // the in-process emulator on a loaded machine
+        c.robotWatchdog = 0.5 / kTimeScale;
+        c.scene = robot::scenePath(sceneName);
+        c.robotPortOffset = offset;
+        rig = robot::makeRig(c);
+    }
+
+    RunResult run(session::SessionWriter* writer = nullptr) {
+        LoopConfig config;
+        config.maxSteps = 25;
+        config.previewSteps = false;
+        LoopParts parts{&rig->camera(),
+                        &rig->detector(),
+                        &perception,
+                        &planner,
+                        &validator,
+                        &rig->robot(),
+                        nullptr,
+                        [this] {
+                            return planner.believedGraph();
+                        }};
+        parts.twin = &twin;
+        TaskLoop loop(parts, config);
+        if (writer)
+            loop.addObserver(writer);
+        return loop.run(scene.goal);
+    }
+
+    sim::Scene scene;
+    GeometricPerception perception;
+    SymbolicPlanner planner;
+    GraphValidator validator;
+    sim::SimulatedTwin twin;
+    std::unique_ptr<Emulator> emulator;
+    std::unique_ptr<robot::Rig> rig;
+};
+
+std::string stepsOf(const RunResult& r) {
+    std::string steps = r.message + ": ";
+    for (const auto& h : r.history)
+        steps += toText(h.step) + " (" + std::string(nameOf(h.result.outcome)) + ": " +
+                 h.result.message + "); ";
+    return steps;
+}
+
+/// A session's events without what the wall clock decides: when each was written and how long
+/// things took.
+std::vector<std::string> eventsOf(const std::string& folder) {
+    std::vector<std::string> out;
+    std::ifstream in(folder + "/events.jsonl");
+    std::string line;
+    while (std::getline(in, line)) {
+        nlohmann::json j = nlohmann::json::parse(line);
+        std::function<void(nlohmann::json&)> strip = [&](nlohmann::json& v) {
+            if (v.is_object()) {
+                for (const char* key : {"t", "seconds", "started", "finished", "latency_ms"})
+                    v.erase(key);
+                for (auto& [k, child] : v.items())
+                    strip(child);
+            } else if (v.is_array()) {
+                for (auto& child : v)
+                    strip(child);
+            }
+        };
+        strip(j);
+        out.push_back(j.dump());
+    }
+    return out;
+}
+
+/// Busy threads on every core (and one more) while it lives.
+class CpuHogs {
+public:
+    CpuHogs() {
+        const unsigned n = std::max(2u, std::thread::hardware_concurrency()) + 1;
+        for (unsigned i = 0; i < n; ++i)
+            m_threads.emplace_back([this] {
+                volatile double x = 1.0;
+                while (!m_quit.load(std::memory_order_relaxed))
+                    x = x * 1.0000001 + 1e-9;
+            });
+    }
+    ~CpuHogs() {
+        m_quit = true;
+        for (auto& t : m_threads)
+            t.join();
+    }
+
+private:
+    std::atomic<bool> m_quit{false};
+    std::vector<std::thread> m_threads;
+};
+
+} // namespace
+
+class TestUrTasks : public QObject {
+    Q_OBJECT
+
+private slots:
+    void thePapersTasksReachTheGoalOverTheDriver_data();
+    void thePapersTasksReachTheGoalOverTheDriver();
+    void aSeededTrialIsTheSameBesideCpuHogs();
+};
+
+void TestUrTasks::thePapersTasksReachTheGoalOverTheDriver_data() {
+    QTest::addColumn<QString>("scene");
+    QTest::addColumn<int>("seed");
+    for (const char* scene : {"task1_carton_towel", "task2_bread_plate", "task3_pepsi_fridge",
+                              "task4_refrigerate", "task5_fruit_drawer"})
+        for (const int seed : {1, 2})
+            QTest::addRow("%s seed %d", scene, seed) << QString::fromLatin1(scene) << seed;
+}
+
+void TestUrTasks::thePapersTasksReachTheGoalOverTheDriver() {
+    QFETCH(QString, scene);
+    QFETCH(int, seed);
+    UrTrial trial(scene.toStdString(), static_cast<std::uint64_t>(seed), 0.5, 2100);
+    const RunResult r = trial.run();
+    const std::string steps = stepsOf(r);
+    QVERIFY2(r.outcome == RunOutcome::Success, steps.c_str());
+    QVERIFY2(trial.emulator->world()->goalReached(), steps.c_str()); // the true state judges
+}
+
+void TestUrTasks::aSeededTrialIsTheSameBesideCpuHogs() {
+    QTemporaryDir dir;
+    auto once = [&](const QString& name, bool hogged) {
+        const std::string folder = dir.filePath(name).toStdString();
+        UrTrial trial("task5_fruit_drawer", 3, 0.5, 2150);
+        std::optional<CpuHogs> hogs;
+        if (hogged)
+            hogs.emplace();
+        session::SessionWriter writer(folder);
+        const RunResult r = trial.run(&writer);
+        return std::make_pair(r, eventsOf(folder));
+    };
+    const auto [quiet, quietEvents] = once(QStringLiteral("quiet"), false);
+    const auto [loaded, loadedEvents] = once(QStringLiteral("loaded"), true);
+    QVERIFY2(quiet.outcome == RunOutcome::Success, stepsOf(quiet).c_str());
+    QVERIFY2(quiet.history.size() > 5, stepsOf(quiet).c_str());
+    QVERIFY2(std::any_of(quiet.history.begin(), quiet.history.end(),
+                         [](const StepRecord& h) {
+                             return h.result.outcome != PrimitiveOutcome::Succeeded;
+                         }),
+             "seed 3 at 50 % injects a failure: the comparison covers a recovery");
+    QCOMPARE(loaded.history.size(), quiet.history.size());
+    QCOMPARE(loadedEvents.size(), quietEvents.size());
+    for (std::size_t i = 0; i < quietEvents.size(); ++i)
+        QVERIFY2(loadedEvents[i] == quietEvents[i],
+                 ("event " + std::to_string(i) + " differs:\n  quiet:  " +
+                  quietEvents[i].substr(0, 600) + "\n  loaded: " + loadedEvents[i].substr(0, 600))
+                     .c_str());
+}
+
+QTEST_GUILESS_MAIN(TestUrTasks)
+#include "tst_urtasks.moc"
