@@ -221,9 +221,9 @@ RigFlags::RigFlags()
 
 void RigFlags::addTo(QCommandLineParser& parser) const {
     parser.addOptions({robot, robotHost, robotPortOffset, robotSpeed, robotPowerOn,
-                       robotSilenceLimit, robotWatchdog, camera, cameraDevice, calibration, detector, detectorUrl,
-                       detectorModel, detectorGrounding, detectorKeyEnv, boxThreshold,
-                       textThreshold, perceptionNoise});
+                       robotSilenceLimit, robotWatchdog, camera, cameraDevice, calibration,
+                       detector, detectorUrl, detectorModel, detectorGrounding, detectorKeyEnv,
+                       boxThreshold, textThreshold, perceptionNoise});
 }
 
 std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QString& command,

@@ -86,6 +86,7 @@ Eigen::Vector3d centreOf(const SceneNode& n) {
 constexpr double kHandleStandOff = 0.03;
 /// A shelf's floor is this far above the cabinet's bottom; what is put in clears it by as much.
 constexpr double kShelfClearance = 0.015;
+constexpr double kReleaseClearance = 0.005; ///< between what is let go and what it lands on
 
 PrimitiveResult result(PrimitiveOutcome outcome, std::string message, double seconds) {
     PrimitiveResult r;
@@ -474,10 +475,16 @@ ProgramBuilder UrRobot::newProgram(const std::string& kind) {
 }
 
 std::optional<Eigen::Isometry3d> UrRobot::transitAbove(const Eigen::Isometry3d& pose) const {
-    // Only a top-down pose: one from the front (a handle, a shelf) keeps its height. Above the
-    // tallest thing the scene graph shows where that is in reach, else at the transit height.
+    // A top-down pose, or one from the front (a handle, a shelf): the arm comes down to it from
+    // straight above, so the joint motion that brings it there ends above the tallest thing the
+    // scene graph shows (where that is in reach, else at the transit height) and never sweeps
+    // through what the hand reaches into (a joint move from the ready pose to a pose in front
+    // of a fridge swings the forearm over the fridge's roof). A pose from the front keeps its
+    // distance from the front it faces: it rises in front of it.
+    const double toolZ = pose.linear().col(2).z();
+    const bool topDown = toolZ < -0.9, fromTheFront = std::abs(toolZ) < 0.1;
     for (const double z : {m_transitZ, m_options.workspace.tableZ + m_options.transitHeight}) {
-        if (pose.linear().col(2).z() > -0.9 || pose.translation().z() >= z - 0.02)
+        if ((!topDown && !fromTheFront) || pose.translation().z() >= z - 0.02)
             continue;
         Eigen::Isometry3d t = pose;
         t.translation().z() = z;
@@ -488,16 +495,26 @@ std::optional<Eigen::Isometry3d> UrRobot::transitAbove(const Eigen::Isometry3d& 
 }
 
 void UrRobot::reachFirst(ProgramBuilder& program, const Eigen::Isometry3d& first) {
+    // The configuration at the pose itself: elbow up, nearest where the program starts. The
+    // transit above it is taken in the same branch (the solution nearest that one), so the
+    // straight line down keeps it: in front of a fridge another branch of the raised pose
+    // brings the forearm down onto the table.
+    auto solve = [&](const Eigen::Isometry3d& tcp) {
+        return robot::inverseKinematics(m_options.dh, tcp * m_options.flangeToTcp.inverse());
+    };
+    const auto atFirst =
+        robot::elbowUpSolution(m_options.dh, solve(first), m_programStart, robot::ur5JointLimits());
     const auto transit = transitAbove(first);
-    const Eigen::Isometry3d to = transit.value_or(first);
-    const Eigen::Isometry3d flange = to * m_options.flangeToTcp.inverse();
-    const auto q =
-        robot::elbowUpSolution(m_options.dh, robot::inverseKinematics(m_options.dh, flange),
-                               m_programStart, robot::ur5JointLimits());
+    std::optional<robot::JointVector> q = atFirst;
+    if (transit) {
+        q = atFirst ? robot::nearestSolution(solve(*transit), *atFirst, robot::ur5JointLimits())
+                    : robot::elbowUpSolution(m_options.dh, solve(*transit), m_programStart,
+                                             robot::ur5JointLimits());
+    }
     if (q)
         program.moveJoints(*q);
     else
-        program.moveJointsTo(to); // the controller's own choice (checkPoses found it in reach)
+        program.moveJointsTo(transit.value_or(first)); // the controller's choice (in reach)
     if (transit)
         program.moveLinearTo(first);
 }
@@ -803,6 +820,21 @@ PrimitiveResult UrRobot::letGo(const std::string& what, const std::string& kind,
     return p;
 }
 
+double UrRobot::releaseHeight(const SceneNode& target, PlaceRelation relation, double centreZ,
+                              double heldHeight) const {
+    // The object hangs from the TCP by its middle (it was taken there): it is let go where its
+    // bottom is just clear of the target's top (ON) or of the container's floor (IN), as the
+    // simulated arm sets it down; never lower than placeHeight above the target's middle, so
+    // that what goes into a container is let go inside it, over its floor.
+    const double hangs = heldHeight / 2 + kReleaseClearance;
+    const auto size = nodeVector(target, "size");
+    if (!size)
+        return centreZ + m_options.placeHeight;
+    if (relation == PlaceRelation::In)
+        return std::max(centreZ + m_options.placeHeight, centreZ - size->z() / 2 + 0.01 + hangs);
+    return centreZ + size->z() / 2 + hangs;
+}
+
 PrimitiveResult UrRobot::place(const PrimitiveRequest& r, const std::string& what) {
     if (!r.target || !r.target->position)
         return result(PrimitiveOutcome::Failed,
@@ -819,12 +851,16 @@ PrimitiveResult UrRobot::place(const PrimitiveRequest& r, const std::string& wha
     // At a spot (left of the plate) the loop gives the point; the height is the target's.
     const Position3 t =
         r.aim ? Position3{r.aim->x, r.aim->y, r.target->position->z} : *r.target->position;
-    const Eigen::Vector3d at(t.x, t.y, t.z + m_options.placeHeight);
     double turn = 0.0; // held as it was taken: a lying bottle keeps its length's direction
+    Eigen::Vector3d held;
     {
         std::lock_guard lock(m_mutex);
         turn = m_heldTurn;
+        held = m_heldSize;
     }
+    const Eigen::Vector3d at(
+        t.x, t.y,
+        releaseHeight(*r.target, r.action.relation.value_or(PlaceRelation::On), t.z, held.z()));
     const Eigen::Isometry3d release = topDown(at, turn);
     const Eigen::Isometry3d above =
         topDown(at + Eigen::Vector3d(0, 0, m_options.approachDistance), turn);

@@ -175,6 +175,10 @@ private:
                           const std::vector<Eigen::Isometry3d>& in,
                           const std::vector<Eigen::Isometry3d>& out);
     PrimitiveResult placeFromFront(const PrimitiveRequest& r, const std::string& what);
+    /// Where the TCP lets go of an object `heldHeight` tall ON or IN `target` (its middle at
+    /// `centreZ`).
+    double releaseHeight(const SceneNode& target, PlaceRelation relation, double centreZ,
+                         double heldHeight) const;
     bool isA(const SceneNode& node, const char* kind) const;
     /// Where a hinged part's shut box is: remembered from its OPEN, else the node's.
     std::optional<Eigen::AlignedBox3d> shutBox(const SceneNode& node) const;

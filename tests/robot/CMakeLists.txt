@@ -29,3 +29,4 @@ evlm_add_test(tst_cameras SOURCES tst_cameras.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_perceptionnoise SOURCES tst_perceptionnoise.cpp LIBRARIES evlm_robot)
 # The paper's five tasks over the driver and the emulator on a clock twenty times faster.
 evlm_add_test(tst_urtasks SOURCES tst_urtasks.cpp LIBRARIES evlm_robot THREADED EACH_FUNCTION)
+set_tests_properties(tst_urtasks.thePapersTasksReachTheGoalOverTheDriver PROPERTIES COST 110)

@@ -23,6 +23,7 @@
 
 #include <atomic>
 #include <fstream>
+#include <mutex>
 #include <thread>
 
 using namespace evlm;
@@ -46,6 +47,10 @@ struct UrTrial {
         o.controller.timeScale = kTimeScale;
         o.world = std::make_shared<WorldMover>(scene, failureRate, seed);
         emulator = std::make_unique<Emulator>(o);
+        emulator->setProgramObserver([this](const std::string& program) {
+            std::lock_guard lock(programMutex);
+            lastProgram = program;
+        });
         emulator->start();
         robot::RigConfig c;
         c.robot = "ur";
@@ -87,6 +92,8 @@ struct UrTrial {
     sim::SimulatedTwin twin;
     std::unique_ptr<Emulator> emulator;
     std::unique_ptr<robot::Rig> rig;
+    std::mutex programMutex;
+    std::string lastProgram; ///< the last program the driver sent (a failure's message)
 };
 
 std::string stepsOf(const RunResult& r) {
@@ -170,7 +177,10 @@ void TestUrTasks::thePapersTasksReachTheGoalOverTheDriver() {
     QFETCH(int, seed);
     UrTrial trial(scene.toStdString(), static_cast<std::uint64_t>(seed), 0.5, 2100);
     const RunResult r = trial.run();
-    const std::string steps = stepsOf(r);
+    const std::string steps =
+        stepsOf(r) + " The emulator's last collision: " + trial.emulator->world()->lastCollision();
+    if (r.outcome != RunOutcome::Success)
+        qWarning("the last program the driver sent:\n%s", trial.lastProgram.c_str());
     QVERIFY2(r.outcome == RunOutcome::Success, steps.c_str());
     QVERIFY2(trial.emulator->world()->goalReached(), steps.c_str()); // the true state judges
 }

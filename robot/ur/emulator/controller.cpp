@@ -99,7 +99,8 @@ robot::JointVector Controller::ikNearestLocked(const Eigen::Isometry3d& tcp, boo
     return solution.value_or(m_s.q);
 }
 
-template <typename Done> void Controller::waitLocked(std::unique_lock<std::mutex>& lock, Done done) {
+template <typename Done>
+void Controller::waitLocked(std::unique_lock<std::mutex>& lock, Done done) {
     if (m_lockstep.onRunner()) {
         const std::function<bool()> f = done;
         m_lockstep.wait(lock, m_changed, f);

@@ -8,8 +8,8 @@
 // clock thread advances it, and the URScript interpreter blocks on it while the arm moves.
 
 #include "robot/armmodel.h"
-#include "robot/ur/emulator/lockstep.h"
 #include "robot/ur/controllerstate.h"
+#include "robot/ur/emulator/lockstep.h"
 #include "robot/ur/primary.h"
 #include "robot/ur/rtde.h"
 #include "robot/ur5kinematics.h"
@@ -204,7 +204,8 @@ private:
     bool mustStopLocked() const;
     robot::JointVector ikNearestLocked(const Eigen::Isometry3d& tcp, bool& ok) const;
     /// Every wait a program makes: in step with the clock on a program thread.
-    template <typename Done> void waitLocked(std::unique_lock<std::mutex>& lock, Done done);
+    template <typename Done>
+    void waitLocked(std::unique_lock<std::mutex>& lock, Done done);
 
     ControllerConfig m_config;
     mutable std::mutex m_mutex;

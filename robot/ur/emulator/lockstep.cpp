@@ -19,8 +19,7 @@ int Lockstep::add() {
     return id;
 }
 
-void Lockstep::begin(std::unique_lock<std::mutex>& lock, std::condition_variable& changed,
-                     int id) {
+void Lockstep::begin(std::unique_lock<std::mutex>& lock, std::condition_variable& changed, int id) {
     if (id == 0 || m_runners.find(id) == m_runners.end())
         return;
     t_current = {this, id};
