@@ -13,6 +13,7 @@
 #include "robot/ur/primary.h"
 #include "robot/ur/robotiq.h"
 #include "robot/ur/rtdeclient.h"
+#include "tests/cpuhogs.h"
 #include "tests/waitfor.h"
 
 #include <QTest>
@@ -82,6 +83,7 @@ private slots:
     void faultsAreParsed();
     void aPortOffsetBeyondThePortsIsRefused();
     void anArmThatMeetsSomethingIsProtectiveStopped();
+    void programThreadsRunInStepWithTheClock();
 };
 
 void TestUrEmulator::rtdeHandshakeAndStream() {
@@ -454,7 +456,6 @@ void TestUrEmulator::aPortOffsetBeyondThePortsIsRefused() {
     }
 }
 
-QTEST_GUILESS_MAIN(TestUrEmulator)
 void TestUrEmulator::anArmThatMeetsSomethingIsProtectiveStopped() {
     // Task 4's cereal box stands free on the table. A sweep of the gripper across the table at
     // 12 cm, through the box, is what a controller's collision detection stops: the safety
@@ -514,4 +515,57 @@ void TestUrEmulator::anArmThatMeetsSomethingIsProtectiveStopped() {
     QCOMPARE(world->lastCollision(), first);
 }
 
+// A program's threads run in step with the controller's clock (lockstep.h): a thread that
+// counts the periods while the main thread moves counts every one, and a thread that samples
+// the joints after a sleep samples them at the same controller time, however loaded the
+// machine is. Run twice, once beside busy threads on every core: the same figures to the bit.
+void TestUrEmulator::programThreadsRunInStepWithTheClock() {
+    const std::string program = "def lockstep():\n"
+                                "  global n = 0\n"
+                                "  thread counter():\n"
+                                "    while True:\n"
+                                "      global n = n + 1\n"
+                                "      sync()\n"
+                                "    end\n"
+                                "  end\n"
+                                "  thread sampler():\n"
+                                "    sleep(0.2)\n"
+                                "    q = get_actual_joint_positions()\n"
+                                "    write_output_float_register(0, q[0])\n"
+                                "  end\n"
+                                "  c = run counter()\n"
+                                "  s = run sampler()\n"
+                                "  movej([0.8, -1.7, 1.8, -1.6, -1.57, 0.2], a=1.4, v=1.05)\n"
+                                "  write_output_integer_register(0, n)\n"
+                                "  join s\n"
+                                "  kill c\n"
+                                "  write_output_integer_register(1, 1)\n"
+                                "end\n";
+    auto once = [&](bool hogged) {
+        EmulatorOptions o = fastEmulator();
+        o.controller.home = {0.0, -1.7, 1.8, -1.6, -1.57, 0.2};
+        Emulator e(o);
+        e.start();
+        powerUp(e);
+        std::optional<evlm::test::CpuHogs> hogs;
+        if (hogged)
+            hogs.emplace();
+        e.submitProgram(program);
+        const bool ended =
+            waitFor([&] { return e.controller().snapshot().outputInt[1] == 1; }, 60s);
+        const ControllerSnapshot s = e.controller().snapshot();
+        return std::make_tuple(ended, s.outputInt[0], s.outputDouble[0]);
+    };
+    const auto [quietEnded, quietPeriods, quietSample] = once(false);
+    const auto [loadedEnded, loadedPeriods, loadedSample] = once(true);
+    QVERIFY(quietEnded && loadedEnded);
+    // 0.8 rad at 1.05 rad/s and 1.4 rad/s^2: about 1.5 s, 750 periods of 2 ms (longer steps
+    // on the faster clock: fewer periods, the same in both runs).
+    QVERIFY2(quietPeriods > 20, std::to_string(quietPeriods).c_str());
+    QCOMPARE(loadedPeriods, quietPeriods);
+    QVERIFY2(quietSample > 0.0 && quietSample < 0.8, std::to_string(quietSample).c_str());
+    QCOMPARE(loadedSample, quietSample);
+}
+
+QTEST_GUILESS_MAIN(TestUrEmulator)
 #include "tst_uremulator.moc"

@@ -15,13 +15,13 @@
 #include "robot/sim/digitaltwin.h"
 #include "robot/sim/scenefile.h"
 #include "robot/ur/emulator/emulator.h"
+#include "tests/cpuhogs.h"
 
 #include <QTemporaryDir>
 #include <QTest>
 
 #include <nlohmann/json.hpp>
 
-#include <atomic>
 #include <fstream>
 #include <mutex>
 #include <thread>
@@ -129,29 +129,6 @@ std::vector<std::string> eventsOf(const std::string& folder) {
     return out;
 }
 
-/// Busy threads on every core (and one more) while it lives.
-class CpuHogs {
-public:
-    CpuHogs() {
-        const unsigned n = std::max(2u, std::thread::hardware_concurrency()) + 1;
-        for (unsigned i = 0; i < n; ++i)
-            m_threads.emplace_back([this] {
-                volatile double x = 1.0;
-                while (!m_quit.load(std::memory_order_relaxed))
-                    x = x * 1.0000001 + 1e-9;
-            });
-    }
-    ~CpuHogs() {
-        m_quit = true;
-        for (auto& t : m_threads)
-            t.join();
-    }
-
-private:
-    std::atomic<bool> m_quit{false};
-    std::vector<std::thread> m_threads;
-};
-
 } // namespace
 
 class TestUrTasks : public QObject {
@@ -190,7 +167,7 @@ void TestUrTasks::aSeededTrialIsTheSameBesideCpuHogs() {
     auto once = [&](const QString& name, bool hogged) {
         const std::string folder = dir.filePath(name).toStdString();
         UrTrial trial("task5_fruit_drawer", 3, 0.5, 2150);
-        std::optional<CpuHogs> hogs;
+        std::optional<test::CpuHogs> hogs;
         if (hogged)
             hogs.emplace();
         session::SessionWriter writer(folder);
