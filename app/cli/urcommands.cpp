@@ -58,6 +58,49 @@ std::optional<int> readProgramsFlag(const QCommandLineParser& parser,
     return std::nullopt;
 }
 
+/// The scene the emulator's arm acts on and the failures injected on it.
+struct SceneFlags {
+    const QCommandLineOption &scene, &failureRate, &seed, &failureProfile;
+};
+
+std::optional<int> readSceneFlags(const QCommandLineParser& parser, const SceneFlags& f,
+                                  const QString& name, ur::emulator::EmulatorOptions& o) {
+    bool ok = false;
+    const double rate = parser.value(f.failureRate).toDouble(&ok);
+    if (!ok || !(rate >= 0.0 && rate <= 1.0)) {
+        return usageError(name, QStringLiteral("--failure-rate takes a probability from 0 to 1"));
+    }
+    const qulonglong seedValue = parser.value(f.seed).toULongLong(&ok);
+    if (!ok) {
+        return usageError(name, QStringLiteral("--seed takes a whole number >= 0"));
+    }
+    std::string profileName;
+    if (const auto code = readFailureProfileFlag(parser, f.failureProfile, name, profileName)) {
+        return *code;
+    }
+    const sim::FailureProfile failures = sim::loadFailureProfile(profileName);
+    if (parser.isSet(f.failureProfile) && !parser.isSet(f.scene)) {
+        return usageError(name, QStringLiteral("--failure-profile acts on the scene's objects; "
+                                               "give --scene too"));
+    }
+    if (!parser.isSet(f.scene)) {
+        return std::nullopt;
+    }
+    if (parser.value(f.scene).trimmed().isEmpty()) {
+        return usageError(name, QStringLiteral("--scene is empty; give it a scene's name or a "
+                                               "scene file"));
+    }
+    const std::string file = scenePath(parser.value(f.scene));
+    try {
+        o.world = std::make_shared<ur::emulator::WorldMover>(
+            sim::loadScene(file, KnowledgeBase::builtIn()), failures.graspMiss.value_or(rate),
+            seedValue, failures.mishaps);
+    } catch (const std::exception& e) {
+        return inputError(name, QString::fromStdString(e.what()));
+    }
+    return std::nullopt;
+}
+
 } // namespace
 
 int runUrEmulator(const QStringList& arguments) {
@@ -110,8 +153,14 @@ int runUrEmulator(const QStringList& arguments) {
                        "program, beside the built-in empty.urp, wait_program.urp and "
                        "external_control.urp."),
         QStringLiteral("dir"));
+    const QCommandLineOption speedup(
+        QStringLiteral("speedup"),
+        QStringLiteral("Run the controller's clock this many times faster than the wall clock, "
+                       "1 to 50 (default 1); give the runner --robot-watchdog in step (0.5 s "
+                       "times the factor)."),
+        QStringLiteral("factor"));
     parser.addOptions({host, offset, fault, cb3, split, merge, seconds, scene, failureRate,
-                       failureProfile, seed, programs});
+                       failureProfile, seed, programs, speedup});
     if (const auto code = parseCommand(parser, arguments, name, {}, {QStringLiteral("fault")})) {
         return *code;
     }
@@ -146,36 +195,17 @@ int runUrEmulator(const QStringList& arguments) {
     if (const auto code = readProgramsFlag(parser, programs, name, o)) {
         return *code;
     }
-    const double rate = parser.value(failureRate).toDouble(&ok);
-    if (!ok || !(rate >= 0.0 && rate <= 1.0)) {
-        return usageError(name, QStringLiteral("--failure-rate takes a probability from 0 to 1"));
-    }
-    const qulonglong seedValue = parser.value(seed).toULongLong(&ok);
-    if (!ok) {
-        return usageError(name, QStringLiteral("--seed takes a whole number >= 0"));
-    }
-    std::string profileName;
-    if (const auto code = readFailureProfileFlag(parser, failureProfile, name, profileName)) {
+    if (const auto code = readSceneFlags(parser, {scene, failureRate, seed, failureProfile}, name,
+                                         o)) {
         return *code;
     }
-    const sim::FailureProfile failures = sim::loadFailureProfile(profileName);
-    if (parser.isSet(failureProfile) && !parser.isSet(scene)) {
-        return usageError(name, QStringLiteral("--failure-profile acts on the scene's objects; "
-                                               "give --scene too"));
-    }
-    if (parser.isSet(scene)) {
-        if (parser.value(scene).trimmed().isEmpty()) {
-            return usageError(name, QStringLiteral("--scene is empty; give it a scene's name or "
-                                                   "a scene file"));
+    if (parser.isSet(speedup)) {
+        const double factor = parser.value(speedup).toDouble(&ok);
+        if (!ok || !(factor >= 1.0 && factor <= 50.0)) {
+            return usageError(name, QStringLiteral("--speedup takes a factor from 1 (real time) "
+                                                   "to 50"));
         }
-        const std::string file = scenePath(parser.value(scene));
-        try {
-            o.world = std::make_shared<ur::emulator::WorldMover>(
-                sim::loadScene(file, KnowledgeBase::builtIn()), failures.graspMiss.value_or(rate),
-                seedValue, failures.mishaps);
-        } catch (const std::exception& e) {
-            return inputError(name, QString::fromStdString(e.what()));
-        }
+        o.controller.timeScale = 1.0 / factor;
     }
     double duration = 0.0;
     if (parser.isSet(seconds)) {
