@@ -84,6 +84,7 @@ private slots:
     void aPortOffsetBeyondThePortsIsRefused();
     void anArmThatMeetsSomethingIsProtectiveStopped();
     void programThreadsRunInStepWithTheClock();
+    void movesTakeTheirTimeAndBlend();
 };
 
 void TestUrEmulator::rtdeHandshakeAndStream() {
@@ -565,6 +566,49 @@ void TestUrEmulator::programThreadsRunInStepWithTheClock() {
     QCOMPARE(loadedPeriods, quietPeriods);
     QVERIFY2(quietSample > 0.0 && quietSample < 0.8, std::to_string(quietSample).c_str());
     QCOMPARE(loadedSample, quietSample);
+}
+
+// movej's t= sets how long the move takes (the speed slider at 100 %); its r= (a blend radius)
+// returns once the TCP is that near the target, the arm still moving, and the next move
+// carries on from there without stopping.
+void TestUrEmulator::movesTakeTheirTimeAndBlend() {
+    EmulatorOptions o = fastEmulator();
+    o.controller.home = {0.0, -1.7, 1.8, -1.6, -1.57, 0.2};
+    Emulator e(o);
+    e.start();
+    powerUp(e);
+    RtdeClient c;
+    c.connect("127.0.0.1", e.ports().rtde);
+    c.setSpeedSlider(1.0);
+    QVERIFY(waitFor([&] { return e.controller().snapshot().speedScaling > 0.99; }));
+    e.submitProgram("def shaped():\n"
+                    "  global n = 0\n"
+                    "  thread counter():\n"
+                    "    while True:\n"
+                    "      global n = n + 1\n"
+                    "      sync()\n"
+                    "    end\n"
+                    "  end\n"
+                    "  c = run counter()\n"
+                    "  movej([0.5, -1.7, 1.8, -1.6, -1.57, 0.2], t=2.0)\n"
+                    "  write_output_float_register(2, n * get_steptime())\n"
+                    "  q = [1.0, -1.7, 1.8, -1.6, -1.57, 0.2]\n"
+                    "  movej(q, a=1.4, v=1.05, r=0.05)\n"
+                    "  qd = get_actual_joint_speeds()\n"
+                    "  write_output_float_register(0, point_dist(get_actual_tcp_pose(), "
+                    "get_forward_kin(q)))\n"
+                    "  write_output_float_register(1, qd[0])\n"
+                    "  movej([1.0, -1.5, 1.8, -1.6, -1.57, 0.2], a=1.4, v=1.05)\n"
+                    "  kill c\n"
+                    "  write_output_integer_register(1, 1)\n"
+                    "end\n");
+    QVERIFY(waitFor([&] { return e.controller().snapshot().outputInt[1] == 1; }, 60s));
+    const ControllerSnapshot s = e.controller().snapshot();
+    const double took = s.outputDouble[2], left = s.outputDouble[0], speed = s.outputDouble[1];
+    QVERIFY2(std::abs(took - 2.0) < 0.1, std::to_string(took).c_str());
+    QVERIFY2(left <= 0.05 + 1e-9 && left > 0.01, std::to_string(left).c_str());
+    QVERIFY2(speed > 0.05, std::to_string(speed).c_str()); // still moving when movej returned
+    QVERIFY(std::abs(s.q[1] + 1.5) < 1e-3 && std::abs(s.q[0] - 1.0) < 1e-3);
 }
 
 QTEST_GUILESS_MAIN(TestUrEmulator)

@@ -558,8 +558,41 @@ bool Controller::withinJointLimits(const robot::JointVector& q) const {
     return true;
 }
 
+MotionEnd Controller::runMotionLocked(std::unique_lock<std::mutex>& lock, Motion m,
+                                      MoveShape shape) {
+    if (shape.time > 0.0 && m.length > 0.0) {
+        // The trapezoid that takes `time`: at the acceleration given when it can, else a
+        // triangle at the acceleration that makes it so.
+        const double a = m.amax, t = shape.time, l = m.length;
+        if (a * t * t >= 4.0 * l) {
+            m.vmax = (a * t - std::sqrt(a * a * t * t - 4.0 * a * l)) / 2.0;
+        } else {
+            m.amax = 4.0 * l / (t * t);
+            m.vmax = 2.0 * l / t;
+        }
+    }
+    if (m_motion.active && m_motion.linear == m.linear && m_motion.vmax > 0)
+        m.speed = std::min(1.0, m_motion.speed / m_motion.vmax) * m.vmax; // blended: no stop
+    m.blend = std::max(0.0, shape.blend);
+    m_motion = m;
+    waitLocked(lock, [this] {
+        if (!m_motion.active)
+            return true;
+        if (m_motion.blend <= 0.0)
+            return false;
+        const Eigen::Vector3d tcp =
+            (robot::forwardKinematics(m_config.dh, m_s.q) * m_tcpOffset).translation();
+        return (tcp - m_motion.targetPose.translation()).norm() <= m_motion.blend;
+    });
+    if (m_motion.active) // within the blend radius: the next move takes over at speed
+        return m_endProgram ? MotionEnd::Aborted : MotionEnd::Reached;
+    if (m_motion.end == MotionEnd::Reached && m_endProgram)
+        return MotionEnd::Aborted;
+    return m_motion.end;
+}
+
 MotionEnd Controller::moveJoints(const robot::JointVector& target, double acceleration,
-                                 double velocity) {
+                                 double velocity, MoveShape shape) {
     std::unique_lock lock(m_mutex);
     if (m_endProgram || mustStopLocked())
         return MotionEnd::SafetyStop;
@@ -575,15 +608,11 @@ MotionEnd Controller::moveJoints(const robot::JointVector& target, double accele
         m.length = std::max(m.length, std::abs(target[i] - m_s.q[i]));
     m.vmax = std::clamp(velocity, 1e-3, m_config.maxJointSpeed);
     m.amax = std::clamp(acceleration, 1e-2, m_config.maxJointAcceleration);
-    m_motion = m;
-    waitLocked(lock, [this] { return !m_motion.active; });
-    if (m_motion.end == MotionEnd::Reached && m_endProgram)
-        return MotionEnd::Aborted;
-    return m_motion.end;
+    return runMotionLocked(lock, m, shape);
 }
 
 MotionEnd Controller::moveLinear(const Eigen::Isometry3d& tcpTarget, double acceleration,
-                                 double velocity) {
+                                 double velocity, MoveShape shape) {
     std::unique_lock lock(m_mutex);
     if (m_endProgram || mustStopLocked())
         return MotionEnd::SafetyStop;
@@ -601,11 +630,7 @@ MotionEnd Controller::moveLinear(const Eigen::Isometry3d& tcpTarget, double acce
     m.length = std::max((tcpTarget.translation() - m.startPose.translation()).norm(), 0.1 * angle);
     m.vmax = std::clamp(velocity, 1e-4, 1.0);
     m.amax = std::clamp(acceleration, 1e-3, 5.0);
-    m_motion = m;
-    waitLocked(lock, [this] { return !m_motion.active; });
-    if (m_motion.end == MotionEnd::Reached && m_endProgram)
-        return MotionEnd::Aborted;
-    return m_motion.end;
+    return runMotionLocked(lock, m, shape);
 }
 
 void Controller::streamLocked(double dt) {

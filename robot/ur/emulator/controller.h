@@ -15,6 +15,7 @@
 #include "robot/ur5kinematics.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <condition_variable>
 #include <cstdint>
@@ -47,6 +48,14 @@ struct ControllerConfig {
     /// when not, the fingers close on through (gOBJ 3), as a 2F-85's do. Unset: always.
     std::function<bool(const std::string& held)> stillBetweenFingers;
     bool isESeries() const { return version.major >= 5; }
+};
+
+/// How a move ends: `time` > 0 sets how long it takes (acceleration and velocity give way);
+/// `blend` > 0 (m) returns once the TCP is that near the target, the arm still moving, so the
+/// next move carries on from there at speed (a blend radius).
+struct MoveShape {
+    double time = 0.0;
+    double blend = 0.0;
 };
 
 /// Why a blocking motion ended early.
@@ -122,8 +131,10 @@ public:
     void releaseEmergencyStop();
 
     // What programs do. Each blocking call returns when done or when the program must end.
-    MotionEnd moveJoints(const robot::JointVector& target, double acceleration, double velocity);
-    MotionEnd moveLinear(const Eigen::Isometry3d& tcpTarget, double acceleration, double velocity);
+    MotionEnd moveJoints(const robot::JointVector& target, double acceleration, double velocity,
+                         MoveShape shape = {});
+    MotionEnd moveLinear(const Eigen::Isometry3d& tcpTarget, double acceleration, double velocity,
+                         MoveShape shape = {});
     /// servoj: the joints go to `target` over `time` s of controller time (as fast as the
     /// joint speed limit allows: a target renewed every control period is reached in it), and
     /// the call returns after `time`. The target holds until the next servoj or a stop.
@@ -131,8 +142,12 @@ public:
     /// speedj: the joints speed up (or slow down) to `speeds` rad/s at `acceleration` and keep
     /// them, for `time` s (0: until the next command or a stop), within the joint limits.
     MotionEnd speedJoints(const robot::JointVector& speeds, double acceleration, double time);
-    /// The controller's control period (s): 0.002 on an e-Series, 0.008 on a CB3.
-    double stepTime() const { return m_config.isESeries() ? 0.002 : 0.008; }
+    /// The controller's control period (s): 0.002 on an e-Series, 0.008 on a CB3, or the
+    /// clock's step when it is longer (a clock faster than the wall clock takes longer steps):
+    /// what a sync() waits, so a program counting periods counts controller time.
+    double stepTime() const { return std::max(m_config.isESeries() ? 0.002 : 0.008, m_clockStep); }
+    /// The step the emulator's clock advances the controller by; set before the clock starts.
+    void setClockStep(double seconds) { m_clockStep = seconds; }
     /// Decelerates to standstill (stopj / stopl), a streamed servoj or speedj too.
     void stopMotion(double deceleration);
     /// Waits `seconds` of controller time; false when the program must end.
@@ -211,6 +226,7 @@ private:
     mutable std::mutex m_mutex;
     std::condition_variable m_changed;
     Lockstep m_lockstep;
+    double m_clockStep = 0.0;
     ControllerSnapshot m_s;
     Eigen::Isometry3d m_tcpOffset = Eigen::Isometry3d::Identity();
     double m_powerOnLeft = -1.0, m_brakeReleaseLeft = -1.0;
@@ -233,7 +249,11 @@ private:
         MotionEnd end = MotionEnd::Reached;
         bool stopping = false;
         double decel = 0.0;
+        double blend = 0.0; ///< m: the move's caller goes on this near the target
     } m_motion;
+    /// Starts `m` (its length set) shaped by `shape`, going on from a move blended into it;
+    /// waits until it ends or blends.
+    MotionEnd runMotionLocked(std::unique_lock<std::mutex>& lock, Motion m, MoveShape shape);
     // Streamed motion: servoj's target or speedj's speeds, renewed by the program each period.
     struct Stream {
         enum Kind { None, Servo, Speed } kind = None;

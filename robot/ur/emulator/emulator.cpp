@@ -125,6 +125,7 @@ void Emulator::start() {
         p->thread = std::thread([this, port] { acceptLoop(*port); });
     }
     m_controller->setLockstep(true); // program threads run in the clock's periods
+    m_controller->setClockStep(clockStep());
     m_clock = std::thread([this] { clockLoop(); });
 }
 
@@ -162,11 +163,16 @@ void Emulator::stop() {
         m_program.join();
 }
 
-void Emulator::clockLoop() {
+double Emulator::clockStep() const {
     const double scale = m_options.controller.timeScale > 0 ? m_options.controller.timeScale : 1.0;
     // One control cycle (2 ms) per step in real time; a faster clock takes longer steps rather
     // than more of them (at most one a millisecond), so it does not starve the other threads.
-    const double step = std::max(kTick, 0.001 / scale);
+    return std::max(kTick, 0.001 / scale);
+}
+
+void Emulator::clockLoop() {
+    const double scale = m_options.controller.timeScale > 0 ? m_options.controller.timeScale : 1.0;
+    const double step = clockStep();
     auto next = std::chrono::steady_clock::now();
     std::vector<bool> fired(m_options.faults.size(), false);
     while (!m_quit || m_controller->snapshot().programRunning) {

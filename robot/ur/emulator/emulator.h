@@ -105,6 +105,8 @@ private:
     void serveGripper(TcpSocket& socket);
     void serveScene(TcpSocket& socket);
     void clockLoop();
+    /// Controller time per clock step (s).
+    double clockStep() const;
     void send(TcpSocket& socket, std::string_view bytes, std::string& pending);
     bool stalled() const;
     void runProgram(std::shared_ptr<const urscript::Program> program, std::string name);

@@ -1234,6 +1234,9 @@ private:
             const Value target = need(a, 0, "q");
             const double acc = numberArg(a, 1, "a", name == "movej" ? 1.4 : 1.2);
             const double vel = numberArg(a, 2, "v", name == "movej" ? 1.05 : 0.25);
+            const MoveShape shape{numberArg(a, 3, "t", 0.0), numberArg(a, 4, "r", 0.0)};
+            if (shape.time < 0 || shape.blend < 0)
+                fail(e.line, e.column, name + "()'s 't' and 'r' must not be negative");
             const std::array<double, 6> t = six(target, e, name + "()'s target");
             MotionEnd end;
             if (name == "movej") {
@@ -1247,7 +1250,7 @@ private:
                 } else {
                     std::copy(t.begin(), t.end(), q.begin());
                 }
-                end = waiting(lock, f, [&] { return m_c.moveJoints(q, acc, vel); });
+                end = waiting(lock, f, [&] { return m_c.moveJoints(q, acc, vel, shape); });
             } else {
                 Eigen::Isometry3d pose;
                 if (target.kind == Value::Pose) {
@@ -1257,7 +1260,7 @@ private:
                     std::copy(t.begin(), t.end(), q.begin());
                     pose = m_c.forwardKinematicsTcp(q);
                 }
-                end = waiting(lock, f, [&] { return m_c.moveLinear(pose, acc, vel); });
+                end = waiting(lock, f, [&] { return m_c.moveLinear(pose, acc, vel, shape); });
             }
             return motion(end, e, name);
         }
