@@ -85,37 +85,48 @@ Router::Router(const robot::ArmModel& model, const PlanningScene& scene, double 
     , m_margin(margin) {}
 
 bool Router::poseClear(const robot::JointVector& q, bool after) const {
-    return contactsAt(m_model.linkPoses(q), after ? m_scene.after : m_scene.before,
-                      m_scene.clearance, true, m_margin)
-        .empty();
+    return poseClearGrown(q, after, 0.0);
 }
 
 bool Router::moveClear(const robot::JointVector& a, const robot::JointVector& b, bool after) const {
     // Steps of at most kJointStep on any joint: no frame of the arm (at most 0.95 m out from a
     // joint it turns about) moves farther than the check spacing between two checks
-    // (collision.h: kCheckSpacing). First coarsely, the arm grown by half the coarse spacing:
-    // clear so, no finer sample can touch anything.
-    return samplesClear(a, b, after, kCoarseSpacing, kCoarseSpacing / 2) ||
-           samplesClear(a, b, after, kCheckSpacing, 0.0);
-}
-
-bool Router::samplesClear(const robot::JointVector& a, const robot::JointVector& b, bool after,
-                          double spacing, double grown) const {
-    const CollisionScene& scene = after ? m_scene.after : m_scene.before;
+    // (collision.h: kCheckSpacing). First coarsely, the arm grown by half the coarse spacing: a
+    // coarse pose clear so stands for every pose within half the coarse spacing of it, so the
+    // fine checks are needed only around the coarse poses that were not (near a door, a
+    // drawer), at the fine samples of the whole move that lie there.
     double span = 0.0;
     for (std::size_t j = 0; j < 6; ++j) {
         span = std::max(span, std::abs(b[j] - a[j]));
     }
-    const double jointStep = spacing / 0.95;
-    const int samples = std::max(1, static_cast<int>(std::ceil(span / jointStep)));
-    for (int k = 1; k <= samples; ++k) {
-        const robot::JointVector q = lerp(a, b, static_cast<double>(k) / samples);
-        if (!contactsAt(m_model.linkPoses(q), scene, m_scene.clearance, true, m_margin, grown)
-                 .empty()) {
-            return false;
+    const int coarse = std::max(1, static_cast<int>(std::ceil(span / (kCoarseSpacing / 0.95))));
+    const int fine = std::max(1, static_cast<int>(std::ceil(span / (kCheckSpacing / 0.95))));
+    int checkedUpTo = 0; // the fine samples checked so far (in order: each is checked once)
+    for (int k = 1; k <= coarse; ++k) {
+        const double s = static_cast<double>(k) / coarse;
+        if (poseClearGrown(lerp(a, b, s), after, kCoarseSpacing / 2)) {
+            continue;
         }
+        // The first pose not clear also calls for the fine poses next to the start, which no
+        // coarse pose stands for (the move's whole fine pass checked them).
+        const double lo = checkedUpTo == 0 ? 0.0 : (k - 0.5) / coarse;
+        const double hi = std::min(1.0, (k + 0.5) / coarse);
+        const int first = std::max(checkedUpTo + 1, static_cast<int>(std::floor(lo * fine)));
+        const int last = std::min(fine, static_cast<int>(std::ceil(hi * fine)));
+        for (int i = first; i <= last; ++i) {
+            if (!poseClearGrown(lerp(a, b, static_cast<double>(i) / fine), after, 0.0)) {
+                return false;
+            }
+        }
+        checkedUpTo = std::max(checkedUpTo, last);
     }
     return true;
+}
+
+bool Router::poseClearGrown(const robot::JointVector& q, bool after, double grown) const {
+    return contactsAt(m_model.linkPoses(q), after ? m_scene.after : m_scene.before,
+                      m_scene.clearance, true, m_margin, grown)
+        .empty();
 }
 
 bool Router::clear(const robot::JointVector& start, const Route& route, std::size_t last) const {

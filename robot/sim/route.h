@@ -64,10 +64,8 @@ public:
     bool mend(const robot::JointVector& start, Route& route) const;
 
 private:
-    /// moveClear's passes: samples `spacing` apart (m of any frame's travel), the arm grown by
-    /// `grown`.
-    bool samplesClear(const robot::JointVector& a, const robot::JointVector& b, bool after,
-                      double spacing, double grown) const;
+    /// The arm at `q` grown by `grown` (m) touches nothing it may not.
+    bool poseClearGrown(const robot::JointVector& q, bool after, double grown) const;
     /// A pose to pass through on the way from `a` to `b` that keeps both halves clear.
     std::optional<robot::JointVector> detour(const robot::JointVector& a,
                                              const robot::JointVector& b, bool after) const;

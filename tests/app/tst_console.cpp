@@ -497,7 +497,7 @@ void TestConsole::vlmCallInFlightShowsAndCancels() {
 // stop shows, and its unlock is refused without the operator's word and within 5 s.
 void TestConsole::urEmulatorThroughTheRobotPanelInApprovalMode() {
     using namespace evlm::ur::emulator;
-    const int offset = 2050;
+    const int offset = 1350; // every port but the gripper's below 32768 (the ephemeral range)
     EmulatorOptions o;
     o.portOffset = offset;
     o.controller.timeScale = 0.5; // twice real time; the watchdog still has 0.25 s of real time

@@ -153,7 +153,7 @@ void TestRehearsal::theRehearsalInDetectServersHelpReachesTheGoal() {
     QCOMPARE(emulatorArgs.first(), QStringLiteral("ur-emulator"));
     QCOMPARE(serverArgs.first(), QStringLiteral("detect-server"));
     QCOMPARE(runArgs.first(), QStringLiteral("run"));
-    const QString offset = QStringLiteral("2100");
+    const QString offset = QStringLiteral("1450"); // every port but the gripper's below 32768
     emulatorArgs << QStringLiteral("--port-offset") << offset;
     // The server's own port is 8600 in the help: a free one here.
     const qsizetype port = serverArgs.indexOf(QStringLiteral("--port"));

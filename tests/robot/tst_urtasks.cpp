@@ -35,6 +35,8 @@ namespace {
 /// watchdog is given the same real time as at 1x (0.5 s) in controller time.
 constexpr double kTimeScale = 0.05;
 
+/// Port offsets for the emulators here: every port but the gripper's (63352 + K) stays below
+/// the system's ephemeral range (32768 on), where another test's connection may hold it.
 struct UrTrial {
     UrTrial(const std::string& sceneName, std::uint64_t seed, double failureRate, int offset)
         : scene(sim::loadScene(robot::scenePath(sceneName), KnowledgeBase::builtIn()))
@@ -152,7 +154,14 @@ void TestUrTasks::thePapersTasksReachTheGoalOverTheDriver_data() {
 void TestUrTasks::thePapersTasksReachTheGoalOverTheDriver() {
     QFETCH(QString, scene);
     QFETCH(int, seed);
-    UrTrial trial(scene.toStdString(), static_cast<std::uint64_t>(seed), 0.5, 2100);
+    std::unique_ptr<UrTrial> made;
+    try {
+        made = std::make_unique<UrTrial>(scene.toStdString(), static_cast<std::uint64_t>(seed), 0.5,
+                                         1500);
+    } catch (const std::exception& e) {
+        QFAIL(e.what()); // a port taken: the message names it
+    }
+    UrTrial& trial = *made;
     const RunResult r = trial.run();
     const std::string steps =
         stepsOf(r) + " The emulator's last collision: " + trial.emulator->world()->lastCollision();
@@ -166,7 +175,7 @@ void TestUrTasks::aSeededTrialIsTheSameBesideCpuHogs() {
     QTemporaryDir dir;
     auto once = [&](const QString& name, bool hogged) {
         const std::string folder = dir.filePath(name).toStdString();
-        UrTrial trial("task5_fruit_drawer", 3, 0.5, 2150);
+        UrTrial trial("task5_fruit_drawer", 3, 0.5, 1550); // throws NetworkError naming a port
         std::optional<test::CpuHogs> hogs;
         if (hogged)
             hogs.emplace();
