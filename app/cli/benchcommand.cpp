@@ -123,10 +123,14 @@ int runBenchSim(const QStringList& arguments) {
         QStringLiteral("Runs stopped per scene, at times spread over the first 2.5 s (default 5; "
                        "0 skips)."),
         QStringLiteral("n"), QStringLiteral("5"));
-    parser.addOptions({frames, runs, stops});
+    const QCommandLineOption only(QStringLiteral("scene"),
+                                  QStringLiteral("Only this paper scene (task1_carton_towel...)."),
+                                  QStringLiteral("name"));
+    parser.addOptions({frames, runs, stops, only});
     if (const auto code = parseCommand(parser, arguments, name)) {
         return *code;
     }
+    const std::string onlyScene = parser.value(only).toStdString();
     bool ok1 = false, ok2 = false, ok3 = false;
     const int frameCount = parser.value(frames).toInt(&ok1);
     const int runCount = parser.value(runs).toInt(&ok2);
@@ -146,7 +150,8 @@ int runBenchSim(const QStringList& arguments) {
             auto rig = robot::makeRig(config);
             robot::Simulation& sim = *rig->simulation();
             const sim::Scene& scene = sim.scene();
-            if (scene.name.rfind("task", 0) != 0) {
+            if (scene.name.rfind("task", 0) != 0 ||
+                (!onlyScene.empty() && scene.name != onlyScene)) {
                 continue;
             }
             if (first) {
