@@ -6,17 +6,16 @@ target_compile_definitions(tst_commandline PRIVATE
 add_dependencies(tst_commandline explorevlm explorevlm-cli)
 target_include_directories(tst_commandline PRIVATE ${PROJECT_SOURCE_DIR})
 
-# The emulated UR driven from the command line: its arm moves in real time, so each function
-# runs beside the others and beside tst_commandline rather than after them.
+# The emulated UR driven from the command line, on a clock ten times faster than the wall clock:
+# each function runs beside the others and beside tst_commandline rather than after them.
 evlm_add_test(tst_rehearsal SOURCES tst_rehearsal.cpp commandrun.h EACH_FUNCTION)
 target_compile_definitions(tst_rehearsal PRIVATE EVLM_CLI_PATH="$<TARGET_FILE:explorevlm-cli>")
 add_dependencies(tst_rehearsal explorevlm-cli)
 target_include_directories(tst_rehearsal PRIVATE ${PROJECT_SOURCE_DIR})
 # The longest tests first (ctest's own costs are empty on a fresh clone), so that -j2 ends with
 # the short ones rather than waiting on one long one.
-set_tests_properties(tst_rehearsal.theRehearsalInDetectServersHelpReachesTheGoal PROPERTIES COST 200)
-set_tests_properties(tst_rehearsal.runDrivesTheEmulatedUrToTheGoal PROPERTIES COST 120)
-set_tests_properties(tst_rehearsal.theEmulatedUrsMishapsAreRecoveredFrom PROPERTIES COST 150)
+set_tests_properties(tst_rehearsal.theRehearsalInDetectServersHelpReachesTheGoal
+                     tst_rehearsal.theEmulatedUrsMishapsAreRecoveredFrom PROPERTIES COST 40)
 set_tests_properties(tst_commandline PROPERTIES COST 100)
 
 # The console's window and session together, driven as an operator would (Xvfb: a real window

@@ -35,18 +35,20 @@ void TestRehearsal::runDrivesTheEmulatedUrToTheGoal() {
     // The whole loop over real sockets: the emulator moves task 2's objects, the runner's
     // simulated camera sees them through the scene port, the true state judges.
     QProcess emulator;
-    emulator.start(cli, {"ur-emulator", "--port-offset", "1800", "--scene", "task2_bread_plate"});
+    // The emulator's clock ten times faster than the wall clock; the programs' watchdog in step.
+    emulator.start(cli, {"ur-emulator", "--port-offset", "1800", "--scene", "task2_bread_plate",
+                         "--speedup", "10"});
     QVERIFY(emulator.waitForReadyRead(10000));
-    const Run r =
-        run(cli,
-            {"run", "--robot", "ur", "--robot-host", "127.0.0.1", "--robot-port-offset", "1800",
-             "--robot-power-on", "--robot-speed", "1",
-             // two processes on a loaded machine: as the driver tests allow
-             "--robot-silence-limit", "0.5", "--scene", "task2_bread_plate", "--trials", "1"},
-            QProcessEnvironment::systemEnvironment(),
-            // A minute of arm motion in real time (every top-down primitive comes in and
-            // leaves at the transit height): more than run()'s default limit.
-            3 * commandTimeoutMs());
+    const Run r = run(cli,
+                      {"run", "--robot", "ur", "--robot-host", "127.0.0.1", "--robot-port-offset",
+                       "1800", "--robot-power-on", "--robot-speed", "1",
+                       // two processes on a loaded machine: as the driver tests allow
+                       "--robot-silence-limit", "0.5", "--robot-watchdog", "5", "--scene",
+                       "task2_bread_plate", "--trials", "1"},
+                      QProcessEnvironment::systemEnvironment(),
+                      // A minute of arm motion at 1x (every top-down primitive comes in and leaves
+                      // at the transit height), six seconds at 10x: room for a loaded machine.
+                      3 * commandTimeoutMs());
     emulator.terminate();
     emulator.waitForFinished(10000);
     QVERIFY2(r.exitCode == 0, qPrintable(r.err + r.out));
@@ -75,9 +77,9 @@ void TestRehearsal::theEmulatedUrsMishapsAreRecoveredFrom() {
     // the loop finds each where it lies and takes it again.
     QProcess emulator;
     emulator.start(cli, {"ur-emulator", "--port-offset", "1400", "--scene", "task5_fruit_drawer",
-                         "--failure-profile", "harsh", "--seed", "4"});
+                         "--failure-profile", "harsh", "--seed", "4", "--speedup", "10"});
     QVERIFY(emulator.waitForReadyRead(10000));
-    // Two minutes of arm motion in real time: longer than run()'s limit.
+    // Two minutes of arm motion at 1x, twelve seconds at 10x: room for a loaded machine.
     QTemporaryDir dir;
     const QString json = dir.filePath(QStringLiteral("run.json"));
     QProcess p;
@@ -93,6 +95,8 @@ void TestRehearsal::theEmulatedUrsMishapsAreRecoveredFrom() {
                   "1",
                   "--robot-silence-limit",
                   "0.5",
+                  "--robot-watchdog",
+                  "5",
                   "--scene",
                   "task5_fruit_drawer",
                   "--trials",
@@ -154,7 +158,8 @@ void TestRehearsal::theRehearsalInDetectServersHelpReachesTheGoal() {
     QCOMPARE(serverArgs.first(), QStringLiteral("detect-server"));
     QCOMPARE(runArgs.first(), QStringLiteral("run"));
     const QString offset = QStringLiteral("1450"); // every port but the gripper's below 32768
-    emulatorArgs << QStringLiteral("--port-offset") << offset;
+    emulatorArgs << QStringLiteral("--port-offset") << offset << QStringLiteral("--speedup")
+                 << QStringLiteral("10"); // the watchdog in step below
     // The server's own port is 8600 in the help: a free one here.
     const qsizetype port = serverArgs.indexOf(QStringLiteral("--port"));
     QVERIFY(port > 0 && port + 1 < serverArgs.size());
@@ -175,7 +180,7 @@ void TestRehearsal::theRehearsalInDetectServersHelpReachesTheGoal() {
     runArgs[detector + 1] = url;
     runArgs << QStringLiteral("--robot-port-offset") << offset << QStringLiteral("--robot-speed")
             << QStringLiteral("1") << QStringLiteral("--robot-silence-limit")
-            << QStringLiteral("0.5");
+            << QStringLiteral("0.5") << QStringLiteral("--robot-watchdog") << QStringLiteral("5");
     QProcess p;
     p.start(cli, runArgs);
     const bool finished = p.waitForFinished(240000);

@@ -19,11 +19,8 @@ evlm_add_test(tst_uremulator SOURCES tst_uremulator.cpp LIBRARIES evlm_robot THR
 evlm_add_test(tst_polyscope SOURCES tst_polyscope.cpp LIBRARIES evlm_robot THREADED)
 evlm_add_test(tst_externalcontrol SOURCES tst_externalcontrol.cpp LIBRARIES evlm_robot THREADED)
 # The emulated UR moves in real time: each function runs beside the others (the CPU is mostly
-# idle while the arm moves), the whole-loop ones first (tests/app/CMakeLists.txt).
+# idle while the arm moves); the whole-loop ones run on a clock twenty times faster.
 evlm_add_test(tst_urrobot SOURCES tst_urrobot.cpp LIBRARIES evlm_robot THREADED EACH_FUNCTION)
-set_tests_properties(tst_urrobot.theLoopOpensDoorsAndReachesIntoShelves
-                     tst_urrobot.anOpenDrawerInTheWayIsAProtectiveStopTheLoopNames
-                     PROPERTIES COST 110)
 evlm_add_test(tst_detectors SOURCES tst_detectors.cpp LIBRARIES evlm_robot THREADED)
 evlm_add_test(tst_cameras SOURCES tst_cameras.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_perceptionnoise SOURCES tst_perceptionnoise.cpp LIBRARIES evlm_robot)

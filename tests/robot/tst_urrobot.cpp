@@ -129,7 +129,7 @@ struct UrLoop {
         , twin(KnowledgeBase::builtIn(), robot::ur5ArmModel()) {
         EmulatorOptions o;
         o.portOffset = offset;
-        o.controller.timeScale = 0.5; // twice real time; the watchdog keeps 0.25 s of real time
+        o.controller.timeScale = 0.05; // twenty times faster; the watchdog raised in step
         o.world = std::make_shared<WorldMover>(scene, 0.0, 1);
         emulator = std::make_unique<Emulator>(o);
         emulator->start();
@@ -140,6 +140,7 @@ struct UrLoop {
         c.robotSpeed = 1.0;
         c.robotPowerOn = true;
         c.robotSilenceLimit = 0.5; // the in-process emulator on a loaded machine, as in Lab
+        c.robotWatchdog = 0.5 / 0.05;
         c.scene = scenePath;
         rig = robot::makeRig(c);
     }
