@@ -141,7 +141,6 @@ bool Router::clear(const robot::JointVector& start, const Route& route, std::siz
 }
 
 bool Router::mend(const robot::JointVector& start, Route& route) const {
-    bool allClear = true;
     robot::JointVector from = start;
     for (std::size_t i = 0; i < route.configs.size(); ++i) {
         const bool after = i > route.commitAt;
@@ -150,7 +149,7 @@ bool Router::mend(const robot::JointVector& start, Route& route) const {
             const bool line = i < route.via.size() && route.via[i];
             const auto v = line ? std::nullopt : detour(from, to, after);
             if (!v) {
-                allClear = false;
+                return false; // a move no detour clears: the route is not taken (no need to go on)
             } else {
                 const auto at = static_cast<std::ptrdiff_t>(i);
                 route.configs.insert(route.configs.begin() + at, *v);
@@ -167,7 +166,7 @@ bool Router::mend(const robot::JointVector& start, Route& route) const {
         }
         from = to;
     }
-    return allClear;
+    return true;
 }
 
 std::optional<robot::JointVector> Router::detour(const robot::JointVector& a,

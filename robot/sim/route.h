@@ -60,7 +60,8 @@ public:
     bool clear(const robot::JointVector& start, const Route& route,
                std::size_t last = static_cast<std::size_t>(-1)) const;
     /// Mends each move of `route` from `start` that touches something by a pose on the way;
-    /// true when the route is then clear. Moves along a line (via) are not mended.
+    /// true when the route is then clear. Moves along a line (via) are not mended. False at the
+    /// first move that stays unclear, `route` then part mended: not to be taken.
     bool mend(const robot::JointVector& start, Route& route) const;
 
 private:

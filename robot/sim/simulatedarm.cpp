@@ -1080,8 +1080,8 @@ bool SimulatedArm::parked() const {
     return true;
 }
 
-std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned,
-                                                     std::string& error) const {
+std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned, std::string& error,
+                                                     bool* roomToSpare) const {
     const Motion motion = withTransit(planned);
     auto out = solve(motion, nullptr, error);
     if (!out || !m_planning || m_options.dryRun || motion.waypoints.empty()) {
@@ -1107,6 +1107,9 @@ std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned,
     });
     for (const double margin : {kPlanningMargin, 0.0}) {
         const Router router(m_model, *m_planning, margin);
+        if (roomToSpare) {
+            *roomToSpare = margin > 0.0;
+        }
         if (Plan mended = *out; router.mend(start, mended)) {
             return mended;
         }
@@ -1117,6 +1120,9 @@ std::optional<SimulatedArm::Plan> SimulatedArm::plan(const Motion& planned,
             }
         }
     }
+    if (roomToSpare) {
+        *roomToSpare = false;
+    }
     return out;
 }
 
@@ -1125,12 +1131,15 @@ bool SimulatedArm::motionClear(const Motion& motion) const {
         return true;
     }
     std::string error;
-    const auto p = plan(motion, error);
+    bool roomToSpare = false;
+    const auto p = plan(motion, error, &roomToSpare);
     // Up to the gripper's act, in the scene the step was planned on, with room to spare for a
     // graph a little off the truth: the way there is what a spot decides (the arm chooses by
-    // what it believes, as the UR5 would).
+    // what it believes, as the UR5 would). A plan mended clear with that room needs no second
+    // look.
     return p &&
-           Router(m_model, *m_planning, kPlanningMargin).clear(state().joints, *p, p->commitAt);
+           (roomToSpare ||
+            Router(m_model, *m_planning, kPlanningMargin).clear(state().joints, *p, p->commitAt));
 }
 
 PrimitiveResult SimulatedArm::run(const Motion& motion, const std::function<void()>& commit) {

@@ -103,7 +103,9 @@ private:
     /// is parked) and back home when it returns: nullopt, with `error`, when a waypoint is out
     /// of reach.
     using Plan = Route; ///< via per configuration, as Motion::via
-    std::optional<Plan> plan(const Motion& motion, std::string& error) const;
+    /// `roomToSpare`, if given, says whether the plan is clear with the planning margin.
+    std::optional<Plan> plan(const Motion& motion, std::string& error,
+                             bool* roomToSpare = nullptr) const;
     /// The first choice of plan (robot/ur5kinematics.h: elbowUpSolution), or with `first` as
     /// the first waypoint's configuration.
     std::optional<Plan> solve(const Motion& motion, const robot::JointVector* first,
