@@ -195,8 +195,8 @@ int runUrEmulator(const QStringList& arguments) {
     if (const auto code = readProgramsFlag(parser, programs, name, o)) {
         return *code;
     }
-    if (const auto code = readSceneFlags(parser, {scene, failureRate, seed, failureProfile}, name,
-                                         o)) {
+    if (const auto code =
+            readSceneFlags(parser, {scene, failureRate, seed, failureProfile}, name, o)) {
         return *code;
     }
     if (parser.isSet(speedup)) {
