@@ -58,6 +58,45 @@ std::optional<int> readProgramsFlag(const QCommandLineParser& parser,
     return std::nullopt;
 }
 
+/// The controller itself: its version, its clock, the faults at moments of that clock and how
+/// its writes are shaped.
+struct ControllerFlags {
+    const QCommandLineOption &cb3, &speedup, &fault, &split, &merge;
+};
+
+std::optional<int> readControllerFlags(const QCommandLineParser& parser, const ControllerFlags& f,
+                                       const QString& name, ur::emulator::EmulatorOptions& o) {
+    if (parser.isSet(f.cb3)) {
+        o.controller.version = {3, 15, 7, 106331};
+    }
+    if (parser.isSet(f.speedup)) {
+        bool ok = false;
+        const double factor = parser.value(f.speedup).toDouble(&ok);
+        if (!ok || !(factor >= 1.0 && factor <= 50.0)) {
+            return usageError(name, QStringLiteral("--speedup takes a factor from 1 (real time) "
+                                                   "to 50"));
+        }
+        o.controller.timeScale = 1.0 / factor;
+    }
+    for (const QString& text : parser.values(f.fault)) {
+        std::string problem;
+        const auto plan = ur::emulator::parseFault(text.toStdString(), problem);
+        if (!plan) {
+            return usageError(name,
+                              QStringLiteral("--fault: %1").arg(QString::fromStdString(problem)));
+        }
+        o.faults.push_back(*plan);
+    }
+    if (parser.isSet(f.split) && parser.isSet(f.merge)) {
+        return usageError(name, QStringLiteral("--split-writes and --merge-writes exclude each "
+                                               "other; give one"));
+    }
+    o.shaping = parser.isSet(f.split)   ? ur::emulator::WriteShaping::Split
+                : parser.isSet(f.merge) ? ur::emulator::WriteShaping::Merge
+                                        : ur::emulator::WriteShaping::Whole;
+    return std::nullopt;
+}
+
 /// The scene the emulator's arm acts on and the failures injected on it.
 struct SceneFlags {
     const QCommandLineOption &scene, &failureRate, &seed, &failureProfile;
@@ -173,24 +212,9 @@ int runUrEmulator(const QStringList& arguments) {
                                                "gripper's port 63352 plus it must stay a port)")
                                     .arg(ur::kMaxPortOffset));
     }
-    for (const QString& f : parser.values(fault)) {
-        std::string problem;
-        const auto plan = ur::emulator::parseFault(f.toStdString(), problem);
-        if (!plan) {
-            return usageError(name,
-                              QStringLiteral("--fault: %1").arg(QString::fromStdString(problem)));
-        }
-        o.faults.push_back(*plan);
-    }
-    if (parser.isSet(split) && parser.isSet(merge)) {
-        return usageError(name, QStringLiteral("--split-writes and --merge-writes exclude each "
-                                               "other; give one"));
-    }
-    o.shaping = parser.isSet(split)   ? ur::emulator::WriteShaping::Split
-                : parser.isSet(merge) ? ur::emulator::WriteShaping::Merge
-                                      : ur::emulator::WriteShaping::Whole;
-    if (parser.isSet(cb3)) {
-        o.controller.version = {3, 15, 7, 106331};
+    if (const auto code =
+            readControllerFlags(parser, {cb3, speedup, fault, split, merge}, name, o)) {
+        return *code;
     }
     if (const auto code = readProgramsFlag(parser, programs, name, o)) {
         return *code;
@@ -198,14 +222,6 @@ int runUrEmulator(const QStringList& arguments) {
     if (const auto code =
             readSceneFlags(parser, {scene, failureRate, seed, failureProfile}, name, o)) {
         return *code;
-    }
-    if (parser.isSet(speedup)) {
-        const double factor = parser.value(speedup).toDouble(&ok);
-        if (!ok || !(factor >= 1.0 && factor <= 50.0)) {
-            return usageError(name, QStringLiteral("--speedup takes a factor from 1 (real time) "
-                                                   "to 50"));
-        }
-        o.controller.timeScale = 1.0 / factor;
     }
     double duration = 0.0;
     if (parser.isSet(seconds)) {

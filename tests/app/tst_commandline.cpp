@@ -280,6 +280,13 @@ void TestCommandLine::wrongFlagNamesIt_data() {
         << cli << QStringList{"ur-emulator", "--port-offset", "-3"} << "--port-offset takes";
     QTest::newRow("ur-emulator shaping")
         << cli << QStringList{"ur-emulator", "--split-writes", "--merge-writes"} << "give one";
+    QTest::newRow("ur-emulator speedup")
+        << cli << QStringList{"ur-emulator", "--speedup", "0.5"} << "--speedup takes a factor";
+    QTest::newRow("run robot watchdog")
+        << cli << QStringList{"run",          "--robot",   "ur",
+                              "--robot-host", "127.0.0.1", "--robot-watchdog",
+                              "0.01",         "--scene",   "task1_carton_towel"}
+        << "heartbeat watchdog must be from 0.1 to 30 s";
     QTest::newRow("ur-emulator failure rate")
         << cli << QStringList{"ur-emulator", "--failure-rate", "2"} << "a probability";
     QTest::newRow("ur-emulator programs")

@@ -141,6 +141,104 @@ bool Controller::waitFor(const std::function<bool()>& done) {
     return done();
 }
 
+void Controller::tickArmLocked(double dt) {
+    const robot::JointVector before = m_s.q;
+    if (m_motion.active && !m_paused) {
+        if (mustStopLocked()) {
+            m_motion.active = false; // a safety stop halts at once (category 1/2 stop)
+            m_motion.end = MotionEnd::SafetyStop;
+        } else {
+            Motion& m = m_motion;
+            const double vcap = std::max(1e-4, m.vmax * std::max(speedFactorLocked(), 1e-3));
+            const double remaining = m.length - m.travelled;
+            if (m.stopping) {
+                m.speed -= m.decel * dt;
+            } else if (remaining <= m.speed * m.speed / (2 * m.amax)) {
+                m.speed = std::max(m.speed - m.amax * dt, std::min(vcap, 0.05 * m.vmax));
+            } else {
+                m.speed = std::min(m.speed + m.amax * dt, vcap);
+            }
+            if (m.speed <= 0.0) {
+                m.active = false;
+                m.end = MotionEnd::Aborted;
+            } else {
+                m.travelled = std::min(m.length, m.travelled + m.speed * dt);
+                const double s = m.length > 0 ? m.travelled / m.length : 1.0;
+                if (m.linear) {
+                    bool ok = false;
+                    const robot::JointVector q =
+                        ikNearestLocked(interpolate(m.startPose, m.targetPose, s), ok);
+                    if (!ok) {
+                        m.active = false;
+                        m.end = MotionEnd::Unreachable;
+                    } else {
+                        m_s.q = q;
+                    }
+                } else {
+                    for (std::size_t i = 0; i < 6; ++i)
+                        m_s.q[i] = m.start[i] + s * (m.target[i] - m.start[i]);
+                }
+                if (m.active && m.travelled >= m.length) {
+                    m.active = false;
+                    m.end = MotionEnd::Reached;
+                }
+            }
+        }
+    } else if (m_stream.kind != Stream::None && !m_paused) {
+        streamLocked(dt);
+    } else if (m_forceMode && !mustStopLocked()) {
+        Eigen::Isometry3d tcp = robot::forwardKinematics(m_config.dh, m_s.q) * m_tcpOffset;
+        tcp.translation() += m_forceDirection * m_forceSpeed * speedFactorLocked() * dt;
+        bool ok = false;
+        const robot::JointVector q = ikNearestLocked(tcp, ok);
+        if (ok)
+            m_s.q = q;
+    }
+    for (std::size_t i = 0; i < 6; ++i)
+        m_s.qd[i] = dt > 0 ? (m_s.q[i] - before[i]) / dt : 0.0;
+}
+
+void Controller::tickGripperLocked(double dt) {
+    // The gripper: activation, then motion toward the requested position.
+    GripperRegisters& g = m_gripper;
+    if (g.act == 0) {
+        g.sta = 0;
+    } else if (g.sta != 3) {
+        g.sta = 1;
+        if ((g.activationLeft -= dt) <= 0) {
+            g.sta = 3;
+            g.flt = 0;
+        }
+    } else if (g.gto == 1 && g.obj == 2 && !g.holding.empty() && m_config.stillBetweenFingers &&
+               !m_config.stillBetweenFingers(g.holding)) {
+        g.holding.clear(); // it slipped out: the fingers close on through (gOBJ 3 next)
+        g.obj = 0;
+    } else if (g.gto == 1 && g.obj == 0 && !m_estop) {
+        const double rate = 255.0 / kGripperFullStrokeSeconds * std::max(g.spe, 1) / 255.0;
+        const double step = rate * dt;
+        const bool closing = g.pre > g.position;
+        if (closing && g.holding.empty() && g.position > 100 && m_config.objectBetweenFingers) {
+            const Eigen::Isometry3d tcp =
+                robot::forwardKinematics(m_config.dh, m_s.q) * m_tcpOffset;
+            if (auto object = m_config.objectBetweenFingers(tcp)) {
+                g.holding = *object;
+                g.obj = 2;
+            }
+        }
+        if (g.obj == 0) {
+            if (std::abs(g.pre - g.position) <= step) {
+                g.position = g.pre;
+                g.obj = 3;
+            } else {
+                g.position += closing ? step : -step;
+            }
+            if (!closing)
+                g.holding.clear();
+        }
+        g.pos = static_cast<int>(std::lround(g.position));
+    }
+}
+
 void Controller::tick(double dt) {
     TickObserver observer;
     ControllerSnapshot snapshot;
@@ -162,99 +260,8 @@ void Controller::tick(double dt) {
                 m_s.robotMode = RobotMode::Running;
         }
 
-        const robot::JointVector before = m_s.q;
-        if (m_motion.active && !m_paused) {
-            if (mustStopLocked()) {
-                m_motion.active = false; // a safety stop halts at once (category 1/2 stop)
-                m_motion.end = MotionEnd::SafetyStop;
-            } else {
-                Motion& m = m_motion;
-                const double vcap = std::max(1e-4, m.vmax * std::max(speedFactorLocked(), 1e-3));
-                const double remaining = m.length - m.travelled;
-                if (m.stopping) {
-                    m.speed -= m.decel * dt;
-                } else if (remaining <= m.speed * m.speed / (2 * m.amax)) {
-                    m.speed = std::max(m.speed - m.amax * dt, std::min(vcap, 0.05 * m.vmax));
-                } else {
-                    m.speed = std::min(m.speed + m.amax * dt, vcap);
-                }
-                if (m.speed <= 0.0) {
-                    m.active = false;
-                    m.end = MotionEnd::Aborted;
-                } else {
-                    m.travelled = std::min(m.length, m.travelled + m.speed * dt);
-                    const double s = m.length > 0 ? m.travelled / m.length : 1.0;
-                    if (m.linear) {
-                        bool ok = false;
-                        const robot::JointVector q =
-                            ikNearestLocked(interpolate(m.startPose, m.targetPose, s), ok);
-                        if (!ok) {
-                            m.active = false;
-                            m.end = MotionEnd::Unreachable;
-                        } else {
-                            m_s.q = q;
-                        }
-                    } else {
-                        for (std::size_t i = 0; i < 6; ++i)
-                            m_s.q[i] = m.start[i] + s * (m.target[i] - m.start[i]);
-                    }
-                    if (m.active && m.travelled >= m.length) {
-                        m.active = false;
-                        m.end = MotionEnd::Reached;
-                    }
-                }
-            }
-        } else if (m_stream.kind != Stream::None && !m_paused) {
-            streamLocked(dt);
-        } else if (m_forceMode && !mustStopLocked()) {
-            Eigen::Isometry3d tcp = robot::forwardKinematics(m_config.dh, m_s.q) * m_tcpOffset;
-            tcp.translation() += m_forceDirection * m_forceSpeed * speedFactorLocked() * dt;
-            bool ok = false;
-            const robot::JointVector q = ikNearestLocked(tcp, ok);
-            if (ok)
-                m_s.q = q;
-        }
-        for (std::size_t i = 0; i < 6; ++i)
-            m_s.qd[i] = dt > 0 ? (m_s.q[i] - before[i]) / dt : 0.0;
-
-        // The gripper: activation, then motion toward the requested position.
-        GripperRegisters& g = m_gripper;
-        if (g.act == 0) {
-            g.sta = 0;
-        } else if (g.sta != 3) {
-            g.sta = 1;
-            if ((g.activationLeft -= dt) <= 0) {
-                g.sta = 3;
-                g.flt = 0;
-            }
-        } else if (g.gto == 1 && g.obj == 2 && !g.holding.empty() && m_config.stillBetweenFingers &&
-                   !m_config.stillBetweenFingers(g.holding)) {
-            g.holding.clear(); // it slipped out: the fingers close on through (gOBJ 3 next)
-            g.obj = 0;
-        } else if (g.gto == 1 && g.obj == 0 && !m_estop) {
-            const double rate = 255.0 / kGripperFullStrokeSeconds * std::max(g.spe, 1) / 255.0;
-            const double step = rate * dt;
-            const bool closing = g.pre > g.position;
-            if (closing && g.holding.empty() && g.position > 100 && m_config.objectBetweenFingers) {
-                const Eigen::Isometry3d tcp =
-                    robot::forwardKinematics(m_config.dh, m_s.q) * m_tcpOffset;
-                if (auto object = m_config.objectBetweenFingers(tcp)) {
-                    g.holding = *object;
-                    g.obj = 2;
-                }
-            }
-            if (g.obj == 0) {
-                if (std::abs(g.pre - g.position) <= step) {
-                    g.position = g.pre;
-                    g.obj = 3;
-                } else {
-                    g.position += closing ? step : -step;
-                }
-                if (!closing)
-                    g.holding.clear();
-            }
-            g.pos = static_cast<int>(std::lround(g.position));
-        }
+        tickArmLocked(dt);
+        tickGripperLocked(dt);
         refreshBitsLocked();
         m_s.motionEnds.reset();
         if (m_motion.active)

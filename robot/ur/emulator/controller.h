@@ -210,6 +210,9 @@ public:
 
 private:
     void refreshBitsLocked();
+    /// tick's phases: the arm along its motion (or its stream, or force mode), the gripper.
+    void tickArmLocked(double dt);
+    void tickGripperLocked(double dt);
     /// Finite and within every joint's limit: a target a motion may go to.
     bool withinJointLimits(const robot::JointVector& q) const;
     void postMessageLocked(primary::Message message);
