@@ -3,9 +3,15 @@
 #include "engine/knowledgebase.h"
 #include "robot/ur/primary.h"
 
+#include <QLoggingCategory>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+
+// The driver's log (engine/logging.h): each connect step, every program sent and how it
+// ended, the controller's messages, each fault and safety action.
+Q_LOGGING_CATEGORY(lcUr, "evlm.robot.ur", QtInfoMsg)
 
 namespace evlm::ur {
 
@@ -154,6 +160,10 @@ ConnectReport UrRobot::connect() {
             s.detail = e.what();
         }
         report.steps.push_back(s);
+        if (s.ok)
+            qCInfo(lcUr, "connect: %s: %s", what.c_str(), s.detail.c_str());
+        else
+            qCWarning(lcUr, "connect: %s failed: %s", what.c_str(), s.detail.c_str());
         return s.ok;
     };
     const bool ok =
@@ -295,6 +305,7 @@ void UrRobot::readMessages() {
 }
 
 void UrRobot::addMessage(std::string text) {
+    qCInfo(lcUr, "controller: %s", text.c_str());
     std::lock_guard lock(m_mutex);
     m_messages.push_back(std::move(text));
     while (m_messages.size() > kMessagesKept)
@@ -328,11 +339,13 @@ void awaitMode(const RtdeClient& rtde, std::initializer_list<RobotMode> modes) {
 } // namespace
 
 void UrRobot::powerOn() {
+    qCInfo(lcUr, "power on");
     m_dashboard.powerOn();
     awaitMode(m_rtde, {RobotMode::Idle, RobotMode::Running});
 }
 
 void UrRobot::brakeRelease() {
+    qCInfo(lcUr, "brake release");
     m_dashboard.brakeRelease();
     awaitMode(m_rtde, {RobotMode::Running});
 }
@@ -356,6 +369,7 @@ std::string UrRobot::unlockProtectiveStop(bool causeInspected) {
                       5.0 - waited);
         return buf;
     }
+    qCInfo(lcUr, "unlock protective stop (the cause inspected, %.1f s after the stop)", waited);
     return m_dashboard.unlockProtectiveStop();
 }
 
@@ -403,6 +417,7 @@ void UrRobot::sendStopToController() {
 }
 
 void UrRobot::stop() {
+    qCInfo(lcUr, "stop");
     m_stop = true;
     sendStopToController();
 }
@@ -526,6 +541,20 @@ void UrRobot::leaveUp(ProgramBuilder& program, const Eigen::Isometry3d& last) co
 
 PrimitiveResult UrRobot::runProgram(ProgramBuilder& program, const std::string& what,
                                     double& seconds) {
+    const double before = seconds;
+    const PrimitiveResult r = sendAndAwait(program, what, seconds);
+    const std::string outcome(nameOf(r.outcome));
+    if (r.outcome == PrimitiveOutcome::Succeeded)
+        qCInfo(lcUr, "program %s (%s): %s in %.2f s", program.name().c_str(), what.c_str(),
+               outcome.c_str(), seconds - before);
+    else
+        qCWarning(lcUr, "program %s (%s): %s after %.2f s: %s", program.name().c_str(),
+                  what.c_str(), outcome.c_str(), seconds - before, r.message.c_str());
+    return r;
+}
+
+PrimitiveResult UrRobot::sendAndAwait(ProgramBuilder& program, const std::string& what,
+                                      double& seconds) {
     if (auto refused = refuseUnlessSafe(what))
         return *refused;
     if (m_stop)
@@ -540,8 +569,10 @@ PrimitiveResult UrRobot::runProgram(ProgramBuilder& program, const std::string& 
     std::uint64_t seq = s.sequence;
     try {
         std::lock_guard lock(m_sendMutex);
-        m_secondary.sendAll(program.finish());
+        const std::string text = program.finish();
+        m_secondary.sendAll(text);
         ++m_programsSent;
+        qCDebug(lcUr, "sent program %s:\n%s", program.name().c_str(), text.c_str());
     } catch (const NetworkError& e) {
         return result(PrimitiveOutcome::Fault,
                       what + ": the program could not be sent: " + e.what(), seconds);
@@ -651,11 +682,14 @@ PrimitiveResult UrRobot::moveGripper(int position, const std::string& what,
         if (!r)
             return stopped(what, 0);
         moved = *r;
+        qCInfo(lcUr, "gripper to %d (%s): at %d, object status %d", position, what.c_str(),
+               r->position, static_cast<int>(r->object));
         std::lock_guard lock(m_mutex);
         m_gripperClosed = r->position / 255.0;
         return result(PrimitiveOutcome::Succeeded, {}, 0);
     } catch (const std::exception& e) {
         // GripperFault, ProtocolError: the gripper cannot be trusted for the rest of the run
+        qCWarning(lcUr, "gripper (%s): %s", what.c_str(), e.what());
         return result(PrimitiveOutcome::Fault, what + ": " + e.what(), 0);
     }
 }

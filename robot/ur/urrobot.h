@@ -186,6 +186,8 @@ private:
     std::optional<PrimitiveResult> checkPoses(const std::string& what,
                                               const std::vector<Eigen::Isometry3d>& poses) const;
     PrimitiveResult runProgram(ProgramBuilder& program, const std::string& what, double& seconds);
+    /// runProgram's work: sends the program and follows it to its end (runProgram logs it).
+    PrimitiveResult sendAndAwait(ProgramBuilder& program, const std::string& what, double& seconds);
     PrimitiveResult moveGripper(int position, const std::string& what, robotiq::MoveResult& result);
     ProgramBuilder newProgram(const std::string& kind);
     /// A program's first motion, to `first`: to joints chosen elbow up (robot::elbowUpSolution)

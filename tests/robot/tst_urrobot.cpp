@@ -24,6 +24,8 @@
 #include <QTemporaryDir>
 #include <QTest>
 
+#include <mutex>
+#include <string_view>
 #include <thread>
 
 using namespace evlm;
@@ -208,6 +210,7 @@ private slots:
     void theArmParksOutOfViewBetweenPrimitives();
     void theLoopOpensDoorsAndReachesIntoShelves();
     void anOpenDrawerInTheWayIsAProtectiveStopTheLoopNames();
+    void theDriverLogsWhatItSendsAndHowItEnded();
 };
 
 void TestUrRobot::connectReportsEveryStep() {
@@ -759,6 +762,54 @@ void TestUrRobot::theLoopOpensDoorsAndReachesIntoShelves() {
         std::any_of(events.begin(), events.end(),
                     [](const std::string& e) { return e.rfind("put milk in fridge", 0) == 0; }),
         steps.c_str());
+}
+
+namespace {
+std::mutex g_logMutex;
+std::vector<std::string> g_urLog;
+QtMessageHandler g_previousHandler = nullptr;
+void collectUrLog(QtMsgType type, const QMessageLogContext& context, const QString& message) {
+    if (context.category && std::string_view(context.category) == "evlm.robot.ur") {
+        std::lock_guard lock(g_logMutex);
+        g_urLog.push_back(message.toStdString());
+    }
+    if (g_previousHandler)
+        g_previousHandler(type, context, message);
+}
+} // namespace
+
+// The driver's log (evlm.robot.ur): each connect step, the dashboard's actions, every program
+// sent and how it ended, the gripper's moves and the stop, as a lab reads them after a fault.
+void TestUrRobot::theDriverLogsWhatItSendsAndHowItEnded() {
+    {
+        std::lock_guard lock(g_logMutex);
+        g_urLog.clear();
+    }
+    g_previousHandler = qInstallMessageHandler(collectUrLog);
+    {
+        Lab lab;
+        QVERIFY(lab.connectAndPowerUp().ok());
+        const PrimitiveResult p = lab.robot->execute(graspAt(kBanana));
+        QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
+        lab.robot->stop();
+    }
+    qInstallMessageHandler(g_previousHandler);
+    std::lock_guard lock(g_logMutex);
+    std::string all;
+    for (const std::string& line : g_urLog)
+        all += line + "\n";
+    auto logged = [&](const std::string& start) {
+        return std::any_of(g_urLog.begin(), g_urLog.end(),
+                           [&](const std::string& l) { return l.rfind(start, 0) == 0; });
+    };
+    QVERIFY2(logged("connect: dashboard: URSoftware 5.11"), all.c_str());
+    QVERIFY2(logged("connect: RTDE: RTDE protocol 2"), all.c_str());
+    QVERIFY2(logged("power on") && logged("brake release"), all.c_str());
+    QVERIFY2(logged("program evlm_grasp_") &&
+                 all.find("(GRASP banana): succeeded in") != std::string::npos,
+             all.c_str());
+    QVERIFY2(logged("gripper to 255 (GRASP banana): at "), all.c_str());
+    QVERIFY2(logged("stop"), all.c_str());
 }
 
 QTEST_GUILESS_MAIN(TestUrRobot)
