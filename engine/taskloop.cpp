@@ -53,6 +53,48 @@ std::string_view nameOf(OperatorVerdict verdict) {
     return "not_sure";
 }
 
+namespace {
+constexpr std::pair<StepDecision, std::string_view> kStepDecisions[] = {
+    {StepDecision::Autonomous, "autonomous"},
+    {StepDecision::Approve, "approve"},
+    {StepDecision::Edit, "edit"},
+    {StepDecision::Replace, "replace"},
+    {StepDecision::Skip, "skip"},
+    {StepDecision::Insert, "insert"},
+    {StepDecision::Refused, "refused"}};
+
+StepDecision stepDecisionOf(Decision::Kind kind) {
+    switch (kind) {
+    case Decision::Kind::Edit:
+        return StepDecision::Edit;
+    case Decision::Kind::Replace:
+        return StepDecision::Replace;
+    case Decision::Kind::Skip:
+        return StepDecision::Skip;
+    case Decision::Kind::Insert:
+        return StepDecision::Insert;
+    case Decision::Kind::Approve:
+    case Decision::Kind::Stop: // ends the run: no step is recorded with it
+        break;
+    }
+    return StepDecision::Approve;
+}
+} // namespace
+
+std::string_view nameOf(StepDecision decision) {
+    for (const auto& [d, name] : kStepDecisions)
+        if (d == decision)
+            return name;
+    return "autonomous";
+}
+
+std::optional<StepDecision> stepDecisionNamed(std::string_view name) {
+    for (const auto& [d, word] : kStepDecisions)
+        if (word == name)
+            return d;
+    return std::nullopt;
+}
+
 std::string_view nameOf(Decision::Kind kind) {
     switch (kind) {
     case Decision::Kind::Approve:
@@ -220,7 +262,8 @@ RunResult TaskLoop::run(const std::string& goal) {
         if (m_stop.load()) {
             continue; // reported at the top
         }
-        if (!run.givingUp.empty() && (let.toRun.empty() || let.decision == "autonomous")) {
+        if (!run.givingUp.empty() &&
+            (let.toRun.empty() || let.decision == StepDecision::Autonomous)) {
             // Skipped, or let through without the operator (the approval rule did not cover
             // this step): the planner gives up as it would have.
             return finish(run, End{RunOutcome::GaveUp,
@@ -511,7 +554,7 @@ std::optional<TaskLoop::End> TaskLoop::refuseStep(Run& run, const StepProposal& 
                  step,
                  proposal.stage,
                  proposal.subGoal,
-                 "refused",
+                 StepDecision::Refused,
                  {PrimitiveOutcome::Failed, "refused by the plan verifier: " + why, 0.0, false},
                  std::nullopt,
                  std::nullopt,
@@ -546,7 +589,7 @@ std::optional<TaskLoop::End> TaskLoop::refuseStep(Run& run, const StepProposal& 
 }
 
 TaskLoop::GateResult TaskLoop::passGate(Run& run, const StepProposal& proposal) {
-    GateResult out{{proposal.step}, "autonomous", std::nullopt};
+    GateResult out{{proposal.step}, StepDecision::Autonomous, std::nullopt};
     if (m_stop.load()) { // a stop is no decision of the gate's
         out.end = End{RunOutcome::Stopped, "stopped by the operator"};
         return out;
@@ -557,7 +600,7 @@ TaskLoop::GateResult TaskLoop::passGate(Run& run, const StepProposal& proposal) 
         // A decision nobody made (no approval was due) is not an event: the executed step
         // says "autonomous".
         notify([&](LoopObserver& o) { o.onDecision(proposal, d); });
-        out.decision = std::string(nameOf(d.kind));
+        out.decision = stepDecisionOf(d.kind);
     }
     switch (d.kind) {
     case Decision::Kind::Approve:
@@ -578,7 +621,8 @@ TaskLoop::GateResult TaskLoop::passGate(Run& run, const StepProposal& proposal) 
     }
     if (d.kind != Decision::Kind::Approve && !d.automatic) {
         run.operatorNote =
-            "The operator chose " + out.decision + " for step " + toText(proposal.step) +
+            "The operator chose " + std::string(nameOf(d.kind)) + " for step " +
+            toText(proposal.step) +
             (out.toRun.empty() ? std::string() : "; ran " + toText(out.toRun.front())) +
             (d.note.empty() ? std::string() : ": " + d.note);
     }
@@ -663,7 +707,7 @@ std::optional<TaskLoop::End> TaskLoop::execute(Run& run, StepRecord& step) {
     std::string noAim;
     const PrimitiveRequest request = requestFor(run, step.step, noAim);
     qCInfo(lcLoop, "step %d: %s (%s)", step.index, toText(step.step).c_str(),
-           step.decision.c_str());
+           std::string(nameOf(step.decision)).c_str());
     try {
         step.result = noAim.empty() ? m_parts.robot->execute(request)
                                     : PrimitiveResult{PrimitiveOutcome::Failed, noAim, 0.0, false};

@@ -148,13 +148,25 @@ public:
     ApprovalMode mode() const override { return ApprovalMode::Autonomous; }
 };
 
+/// How a step came to run (or not): let through with no approval due, the operator's decision
+/// at the gate, or refused by the plan verifier.
+enum class StepDecision { Autonomous, Approve, Edit, Replace, Skip, Insert, Refused };
+/// "autonomous", "approve", "edit", "replace", "skip", "insert", "refused" (the session's word).
+std::string_view nameOf(StepDecision decision);
+/// The decision of a session's word; nullopt for another.
+std::optional<StepDecision> stepDecisionNamed(std::string_view name);
+/// A step that reached the robot: neither skipped nor refused.
+inline bool ran(StepDecision d) {
+    return d != StepDecision::Skip && d != StepDecision::Refused;
+}
+
 /// One executed (or skipped) step of a run.
 struct StepRecord {
     int index = 0;
     Action step;
     StageKind stage = StageKind::Complete;
     std::string subGoal;
-    std::string decision; ///< "approve", "edit", ... or "autonomous"
+    StepDecision decision = StepDecision::Autonomous;
     PrimitiveResult result;
     std::optional<Feedback> feedback;
     /// The twin's forecast of the step that ran, and whether it foretold what happened.
@@ -269,7 +281,7 @@ private:
     /// What the gate let through: the steps to run (none: skipped), or the end of the run.
     struct GateResult {
         std::vector<Action> toRun;
-        std::string decision; ///< "approve", "edit", ... or "autonomous"
+        StepDecision decision = StepDecision::Autonomous;
         std::optional<End> end;
     };
 

@@ -51,9 +51,8 @@ ConsoleModel::ConsoleModel(QObject* parent)
 ConsoleModel::~ConsoleModel() = default;
 
 int ConsoleModel::stepsRun() const {
-    return static_cast<int>(std::count_if(m_history.begin(), m_history.end(), [](const auto& r) {
-        return r.decision != "skip" && r.decision != "refused";
-    }));
+    return static_cast<int>(std::count_if(m_history.begin(), m_history.end(),
+                                          [](const auto& r) { return ran(r.decision); }));
 }
 
 void ConsoleModel::beginRun() {

@@ -112,7 +112,8 @@ void FeedbackView::addStep(const StepRecord& r) {
     cell(QString::number(r.index));
     cell(QString::fromStdString(std::string(nameOf(r.stage))));
     cell(QString::fromStdString(toText(r.step)));
-    cell(QString::fromStdString(r.decision));
+    cell(QString::fromUtf8(nameOf(r.decision).data(),
+                           static_cast<qsizetype>(nameOf(r.decision).size())));
     cell(QString::fromStdString(std::string(nameOf(r.result.outcome))));
     if (r.feedback) {
         cell(QString::fromStdString(std::string(nameOf(r.feedback->verdict))));

@@ -159,7 +159,7 @@ nlohmann::json toJson(const EventData& data) {
                                     {"text", toText(r.step)},
                                     {"stage", std::string(nameOf(r.stage))},
                                     {"sub_goal", r.subGoal},
-                                    {"decision", r.decision},
+                                    {"decision", nameOf(r.decision)},
                                     {"outcome", std::string(nameOf(r.result.outcome))},
                                     {"message", r.result.message},
                                     {"seconds", r.result.seconds},

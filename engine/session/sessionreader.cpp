@@ -186,7 +186,12 @@ EventData decode(const std::string& type, const JsonReader& r, int& version) {
         s.step = typed<Action>(r.field("step"));
         s.stage = stage(r.field("stage"));
         s.subGoal = optionalText(r, "sub_goal");
-        s.decision = optionalText(r, "decision");
+        if (auto d = r.optionalField("decision")) {
+            s.decision =
+                parseName(*d, {StepDecision::Autonomous, StepDecision::Approve, StepDecision::Edit,
+                               StepDecision::Replace, StepDecision::Skip, StepDecision::Insert,
+                               StepDecision::Refused});
+        }
         s.result.outcome =
             parseName(r.field("outcome"), {PrimitiveOutcome::Succeeded, PrimitiveOutcome::Failed,
                                            PrimitiveOutcome::Stopped, PrimitiveOutcome::Fault});

@@ -26,7 +26,7 @@ StepRecord sampleRecord(int index) {
     r.step = parseAction("PLACE banana in drawer_blue");
     r.stage = StageKind::Complete;
     r.subGoal = "the banana in the blue drawer";
-    r.decision = "edit";
+    r.decision = StepDecision::Edit;
     r.result = {PrimitiveOutcome::Failed, "the drawer is closed", 1.5, true};
     r.result.injectedKind = "handle_slip";
     r.result.injectedDetail = "drawer_red stays closed";

@@ -372,7 +372,7 @@ void TestClosedLoop::insertAndReplace() {
     const RunResult r = loop.run(rig.scene.goal);
     QCOMPARE(r.outcome, RunOutcome::StepLimit);
     QCOMPARE(toText(r.history[0].step), std::string("OPEN drawer_red"));
-    QCOMPARE(r.history[0].decision, std::string("insert"));
+    QCOMPARE(r.history[0].decision, StepDecision::Insert);
     QVERIFY(rig.scene.world.isOpen("drawer_red"));
     // After the inserted step the planner plans again: the cup step comes back.
     QCOMPARE(toText(gate.seen()[1].step), std::string("GRASP cup"));
@@ -419,9 +419,9 @@ void TestClosedLoop::operatorDecisionsReachThePlanner() {
     TaskLoop loop = rig.loop(nullptr, &gate);
     const RunResult r = loop.run(rig.scene.goal);
     QCOMPARE(r.history.size(), std::size_t(3));
-    QCOMPARE(r.history[0].decision, std::string("skip"));
+    QCOMPARE(r.history[0].decision, StepDecision::Skip);
     QCOMPARE(r.history[0].result.message, std::string("skipped by the operator"));
-    QCOMPARE(r.history[1].decision, std::string("edit"));
+    QCOMPARE(r.history[1].decision, StepDecision::Edit);
     QCOMPARE(toText(r.history[1].step), std::string("GRASP banana"));
     QCOMPARE(r.history[1].result.outcome, PrimitiveOutcome::Succeeded);
     QVERIFY(r.history[1].result.message.find("holding banana") != std::string::npos);
@@ -458,8 +458,8 @@ void TestClosedLoop::markedObjectsNeedApproval() {
     }
     int approved = 0;
     for (const auto& h : r.history) {
-        approved += h.decision == "approve" ? 1 : 0;
-        QVERIFY(h.decision == "approve" || h.decision == "autonomous");
+        approved += h.decision == StepDecision::Approve ? 1 : 0;
+        QVERIFY(h.decision == StepDecision::Approve || h.decision == StepDecision::Autonomous);
     }
     QCOMPARE(approved, 2);
 }
@@ -662,7 +662,7 @@ void TestClosedLoop::anOperatorsUnsafeStepIsRefused() {
     QCOMPARE(r.steps, 0);
     QVERIFY(rig.robot.state().joints == joints);
     QCOMPARE(r.history.size(), std::size_t(2));
-    QCOMPARE(r.history[0].decision, std::string("refused"));
+    QCOMPARE(r.history[0].decision, StepDecision::Refused);
     QVERIFY2(r.history[0].result.message.find("table is a table, which the gripper cannot pick "
                                               "up") != std::string::npos,
              r.history[0].result.message.c_str());

@@ -366,8 +366,9 @@ void TestVlmLoop::replanVlmChecksAtTheEndAndReplans() {
     // refuses it before it reaches the arm, baseline or not (it is no step the arm ran).
     QCOMPARE(r.steps, 5);
     QCOMPARE(rig.robot.executed, 5);
-    const auto refused = std::find_if(r.history.begin(), r.history.end(),
-                                      [](const StepRecord& h) { return h.decision == "refused"; });
+    const auto refused = std::find_if(r.history.begin(), r.history.end(), [](const StepRecord& h) {
+        return h.decision == StepDecision::Refused;
+    });
     QVERIFY(refused != r.history.end());
     QCOMPARE(toText(refused->step), std::string("PLACE bread on plate"));
     QVERIFY2(refused->result.message.find("the gripper is empty") != std::string::npos,

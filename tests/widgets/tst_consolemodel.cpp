@@ -89,11 +89,11 @@ void TestConsoleModel::aRunFromStartToFinish() {
     QVERIFY(m.awaiting());
     m.clearAwaiting();
     QVERIFY(!m.awaiting());
-    StepRecord r{1, p.step, p.stage, p.subGoal, "approve", {}, std::nullopt, {}, {}};
+    StepRecord r{1, p.step, p.stage, p.subGoal, StepDecision::Approve, {}, std::nullopt, {}, {}};
     r.result.outcome = PrimitiveOutcome::Succeeded;
     m.addExecuted(r);
     StepRecord skipped = r;
-    skipped.decision = "skip";
+    skipped.decision = StepDecision::Skip;
     m.addExecuted(skipped);
     QCOMPARE(m.history().size(), std::size_t(2));
     QCOMPARE(m.stepsRun(), 1);
@@ -117,7 +117,7 @@ void TestConsoleModel::aRecordingIsShownAsRecorded() {
     m.correct({GraphCorrection::Kind::SetNode, blue, {}});
     QSignalSpy reset(&m, &ConsoleModel::historyReset);
     QSignalSpy added(&m, &ConsoleModel::stepAdded);
-    StepRecord r{1, parseAction("GRASP cup"), StageKind::Explore, "", "autonomous", {}, {}, {}, {}};
+    StepRecord r{1, parseAction("GRASP cup"), StageKind::Explore, "", StepDecision::Autonomous, {}, {}, {}, {}};
     m.showRecorded({}, false, twoObjects(), std::nullopt, {r, r});
     QVERIFY(m.showsRecording());
     // The recorded graph is what the planner saw, corrections included: not corrected again.

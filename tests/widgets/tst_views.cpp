@@ -45,7 +45,7 @@ StepRecord record(int index, const char* step, bool yes, const char* text) {
     r.index = index;
     r.step = parseAction(step);
     r.stage = StageKind::Complete;
-    r.decision = "approve";
+    r.decision = StepDecision::Approve;
     r.result = {PrimitiveOutcome::Succeeded, "ok", 1.5, false};
     r.feedback =
         yes ? Feedback::yes(true, text) : Feedback::no(ReasonCategory::PrimitiveFailed, text);
