@@ -39,15 +39,39 @@ std::string normalised(const std::string& text) {
 
 /// A ground requirement the goal puts on the scene: (In x c), (On x s), (Open x), (Closed x),
 /// (Holding x), or the negation of one. x may be a placeholder (in angle brackets).
+/// The goal's predicates (formalgoal.h); LeftOf, RightOf, InFrontOf and Behind are Beside
+/// with their side.
+enum class Predicate { In, On, Open, Closed, Holding, Beside, At };
+
 struct Fact {
-    std::string predicate;
+    Predicate predicate = Predicate::On;
     bool positive = true;
     std::string a;
     std::string b;
-    std::string region; ///< At: the region of b
+    std::string region;     ///< At: the region of b
+    Side side = Side::LeftOf; ///< Beside: which side of b
 
     bool operator==(const Fact&) const = default;
 };
+
+/// The fact of a goal's predicate named `name` (the goal's own spelling) over a and b.
+Fact factOf(const std::string& name, std::string a, std::string b, std::string region) {
+    Fact f{Predicate::Holding, true, std::move(a), std::move(b), std::move(region)};
+    static const std::pair<std::string_view, Predicate> kNamed[] = {
+        {"In", Predicate::In},         {"On", Predicate::On},           {"Open", Predicate::Open},
+        {"Closed", Predicate::Closed}, {"Holding", Predicate::Holding}, {"At", Predicate::At}};
+    for (const auto& [word, predicate] : kNamed) {
+        if (name == word) {
+            f.predicate = predicate;
+            return f;
+        }
+    }
+    if (const auto side = sideFromPredicate(name)) {
+        f.predicate = Predicate::Beside;
+        f.side = *side;
+    }
+    return f;
+}
 
 bool isPlaceholder(const std::string& ref) {
     return !ref.empty() && ref.front() == '<';
@@ -101,20 +125,28 @@ private:
             return false;
         }
         bool v = false;
-        if (f.predicate == "In") {
+        switch (f.predicate) {
+        case Predicate::In:
             v = m_state.isIn(f.a, f.b);
-        } else if (f.predicate == "On") {
+            break;
+        case Predicate::On:
             v = m_state.isOn(f.a, f.b);
-        } else if (f.predicate == "Open") {
+            break;
+        case Predicate::Open:
             v = m_state.isOpen(f.a);
-        } else if (f.predicate == "Closed") {
+            break;
+        case Predicate::Closed:
             v = m_state.isClosed(f.a);
-        } else if (const auto side = sideFromPredicate(f.predicate)) {
-            v = holdsBeside(m_state, *side, f.a, f.b);
-        } else if (f.predicate == "At") {
+            break;
+        case Predicate::Beside:
+            v = holdsBeside(m_state, f.side, f.a, f.b);
+            break;
+        case Predicate::At:
             v = holdsAt(m_state, f.a, f.b, f.region);
-        } else {
+            break;
+        case Predicate::Holding:
             v = m_state.isHeld(f.a);
+            break;
         }
         return v == f.positive;
     }
@@ -145,8 +177,8 @@ private:
     std::optional<std::vector<Fact>> run(const GoalExpr& e, Bindings& b) {
         switch (e.kind) {
         case GoalExpr::Kind::Predicate: {
-            Fact f{e.name, true, ground(e.args[0], b),
-                   e.args.size() > 1 ? ground(e.args[1], b) : "", e.region};
+            Fact f = factOf(e.name, ground(e.args[0], b),
+                            e.args.size() > 1 ? ground(e.args[1], b) : "", e.region);
             return std::vector<Fact>{f};
         }
         case GoalExpr::Kind::TypeTest:
@@ -312,11 +344,11 @@ public:
     }
 
     /// Whether a fact holds in the state the steps so far leave.
-    bool holds(const std::string& predicate, const std::string& a, const std::string& b) const {
-        if (predicate == "On") {
+    bool holds(Predicate predicate, const std::string& a, const std::string& b) const {
+        if (predicate == Predicate::On) {
             return m_graph.hasRelation(a, Relation::On, b);
         }
-        if (predicate == "In") {
+        if (predicate == Predicate::In) {
             std::string cur = a;
             for (int depth = 0; depth < 16 && !cur.empty(); ++depth) {
                 std::string next;
@@ -334,12 +366,12 @@ public:
             }
             return false;
         }
-        if (predicate == "Open") {
+        if (predicate == Predicate::Open) {
             // A drawer stuck part way is neither open nor closed, as in the true state.
             const SceneNode* n = m_graph.node(a);
             return n && n->state == PartState::Open && !openPartWay(*n);
         }
-        if (predicate == "Closed") {
+        if (predicate == Predicate::Closed) {
             const SceneNode* n = m_graph.node(a);
             return n && n->state == PartState::Closed;
         }
@@ -511,12 +543,12 @@ public:
 
     /// Whether a fact's predicate holds in the state the steps so far leave.
     bool holds(const Fact& f) const {
-        if (const auto side = sideFromPredicate(f.predicate)) {
+        if (f.predicate == Predicate::Beside) {
             const auto a = positionOf(f.a);
             const auto b = positionOf(f.b);
-            return m_held != f.a && m_held != f.b && a && b && isBeside(*side, *a, *b);
+            return m_held != f.a && m_held != f.b && a && b && isBeside(f.side, *a, *b);
         }
-        if (f.predicate == "At") {
+        if (f.predicate == Predicate::At) {
             const SceneNode* s = m_graph.node(f.b);
             const auto extent = s ? nodeExtent(*s) : std::nullopt;
             const auto a = positionOf(f.a);
@@ -1190,9 +1222,10 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
         StepWriter c = start;
         // Take away what must not be there first (the eggplant off the plate), then bring.
         for (const auto& f : order) {
-            if (!f.positive && (f.predicate == "On" || f.predicate == "In")) {
-                if (!isPlaceholder(f.a) && ((f.predicate == "On" && state.isOn(f.a, f.b)) ||
-                                            (f.predicate == "In" && state.isIn(f.a, f.b)))) {
+            if (!f.positive && (f.predicate == Predicate::On || f.predicate == Predicate::In)) {
+                if (!isPlaceholder(f.a) &&
+                    ((f.predicate == Predicate::On && state.isOn(f.a, f.b)) ||
+                     (f.predicate == Predicate::In && state.isIn(f.a, f.b)))) {
                     c.access(f.a);
                     c.grasp(f.a);
                     c.place(f.a, PlaceRelation::On, c.tableId());
@@ -1208,25 +1241,35 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
                 if (pass > 0 && (isPlaceholder(f.a) || isPlaceholder(f.b))) {
                     continue; // written once: exploration resolves it
                 }
-                const auto side = sideFromPredicate(f.predicate);
-                if ((side || f.predicate == "At") && (isPlaceholder(f.a) || isPlaceholder(f.b))) {
+                const bool placed =
+                    f.predicate == Predicate::Beside || f.predicate == Predicate::At;
+                if (placed && (isPlaceholder(f.a) || isPlaceholder(f.b))) {
                     continue; // a place beside what is not found yet: exploration first
                 }
                 acted = true;
-                if (side) {
-                    // Beside the anchor, on what the anchor stands on.
-                    c.moveTo(f.a, c.groundOf(f.b), PlaceSpot::beside(*side, f.b));
-                } else if (f.predicate == "At") {
+                switch (f.predicate) {
+                case Predicate::Beside: // beside the anchor, on what the anchor stands on
+                    c.moveTo(f.a, c.groundOf(f.b), PlaceSpot::beside(f.side, f.b));
+                    break;
+                case Predicate::At:
                     c.moveTo(f.a, f.b, PlaceSpot::in(f.region));
-                } else if (f.predicate == "In" || f.predicate == "On") {
-                    c.move(f.a, f.predicate == "In" ? PlaceRelation::In : PlaceRelation::On, f.b);
-                } else if (f.predicate == "Open") {
+                    break;
+                case Predicate::In:
+                case Predicate::On:
+                    c.move(f.a,
+                           f.predicate == Predicate::In ? PlaceRelation::In : PlaceRelation::On,
+                           f.b);
+                    break;
+                case Predicate::Open:
                     c.open(f.a);
-                } else if (f.predicate == "Closed") {
+                    break;
+                case Predicate::Closed:
                     c.close(f.a);
-                } else {
+                    break;
+                case Predicate::Holding:
                     c.access(f.a);
                     c.grasp(f.a);
+                    break;
                 }
             }
             if (!acted) {
@@ -1234,7 +1277,7 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
             }
         }
         for (const auto& f : order) {
-            if (f.positive && f.predicate == "Holding") {
+            if (f.positive && f.predicate == Predicate::Holding) {
                 c.grasp(f.a);
             }
         }
@@ -1243,7 +1286,7 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
         close.insert(toClose.begin(), toClose.end());
         for (const auto& id : close) {
             const bool wanted = std::any_of(order.begin(), order.end(), [&](const Fact& f) {
-                return f.positive && f.predicate == "Open" && f.a == id;
+                return f.positive && f.predicate == Predicate::Open && f.a == id;
             });
             if (!wanted && !m_options.singleStage && !c.isClosed(id)) {
                 if (!c.held().empty()) {
@@ -1277,7 +1320,7 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
         std::vector<std::vector<Fact>> orders{*required};
         std::vector<Fact> statesLast = *required;
         std::stable_partition(statesLast.begin(), statesLast.end(), [](const Fact& f) {
-            return f.predicate != "Open" && f.predicate != "Closed";
+            return f.predicate != Predicate::Open && f.predicate != Predicate::Closed;
         });
         orders.push_back(statesLast);
         std::vector<std::size_t> index(required->size());
