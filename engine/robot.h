@@ -129,4 +129,26 @@ public:
     virtual void setStateObserver(StateObserver observer) = 0;
 };
 
+/// A robot decorator: forwards everything to the robot it wraps; a subclass overrides
+/// execute() to count, relay, log or fail primitives (the console's tap, tests).
+class ForwardingRobot : public Robot {
+public:
+    explicit ForwardingRobot(Robot& inner)
+        : m_inner(inner) {}
+    std::string description() const override { return m_inner.description(); }
+    PrimitiveResult execute(const PrimitiveRequest& r) override { return m_inner.execute(r); }
+    void stop() override { m_inner.stop(); }
+    void clearStop() override { m_inner.clearStop(); }
+    bool isStopped() const override { return m_inner.isStopped(); }
+    ArmState state() const override { return m_inner.state(); }
+    PrimitiveResult moveTool(const Eigen::Isometry3d& tcpInBase) override {
+        return m_inner.moveTool(tcpInBase);
+    }
+    std::optional<Eigen::Isometry3d> toolPose() const override { return m_inner.toolPose(); }
+    void setStateObserver(StateObserver o) override { m_inner.setStateObserver(std::move(o)); }
+
+protected:
+    Robot& m_inner;
+};
+
 } // namespace evlm

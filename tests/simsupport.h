@@ -64,22 +64,7 @@ inline SceneGraph trueGraph(const sim::World& w) {
     return g;
 }
 
-/// A robot decorator for tests: forwards everything to the robot it wraps; a test overrides
-/// execute() to count, log or fail primitives.
-class ForwardingRobot : public Robot {
-public:
-    explicit ForwardingRobot(Robot& inner)
-        : m_inner(inner) {}
-    std::string description() const override { return m_inner.description(); }
-    PrimitiveResult execute(const PrimitiveRequest& r) override { return m_inner.execute(r); }
-    void stop() override { m_inner.stop(); }
-    void clearStop() override { m_inner.clearStop(); }
-    bool isStopped() const override { return m_inner.isStopped(); }
-    ArmState state() const override { return m_inner.state(); }
-    void setStateObserver(StateObserver o) override { m_inner.setStateObserver(std::move(o)); }
-
-protected:
-    Robot& m_inner;
-};
+/// The engine's robot decorator (engine/robot.h), as the tests have long named it.
+using evlm::ForwardingRobot;
 
 } // namespace evlm::test

@@ -62,11 +62,10 @@ void changeScene(const std::shared_ptr<QPointer<widgets::SceneView3D>>& view,
 
 /// The robot as the loop sees it: the simulated arm, counted, its motion relayed to the window
 /// at most 30 times a second.
-class RobotTap : public Robot {
+class RobotTap : public ForwardingRobot {
 public:
     explicit RobotTap(Robot& inner)
-        : m_inner(inner) {}
-    std::string description() const override { return m_inner.description(); }
+        : ForwardingRobot(inner) {}
     PrimitiveResult execute(const PrimitiveRequest& r) override {
         ++executed;
         PrimitiveResult result = m_inner.execute(r);
@@ -76,15 +75,7 @@ public:
         return result;
     }
     std::function<void()> afterPrimitive;
-    void stop() override { m_inner.stop(); }
-    void clearStop() override { m_inner.clearStop(); }
-    bool isStopped() const override { return m_inner.isStopped(); }
-    ArmState state() const override { return m_inner.state(); }
-    void setStateObserver(StateObserver o) override { m_inner.setStateObserver(std::move(o)); }
     std::atomic<int> executed{0};
-
-private:
-    Robot& m_inner;
 };
 
 robot::RigConfig rigConfigOf(const widgets::ConsoleSettings& settings, const QString& scene) {
