@@ -194,6 +194,12 @@ void TestSession::damageIsRefusedNamingFileLineAndField_data() {
                "{\"t\":1,\"event\":\"executed\",\"index\":1,\"stage\":\"explore\","
                "\"step\":{\"primitive\":\"OPEN\",\"object\":\"drawer\"},\"outcome\":\"exploded\"}\n"
         << "events.jsonl:2: outcome: unknown value \"exploded\"; expected one of succeeded, failed";
+    QTest::newRow("unknown decision")
+        << header +
+               "{\"t\":1,\"event\":\"executed\",\"index\":1,\"stage\":\"explore\","
+               "\"step\":{\"primitive\":\"OPEN\",\"object\":\"drawer\"},\"decision\":\"maybe\","
+               "\"outcome\":\"failed\"}\n"
+        << "events.jsonl:2: decision: unknown value \"maybe\"; expected one of autonomous, approve";
     QTest::newRow("bad stopped_at")
         << header +
                "{\"t\":1,\"event\":\"executed\",\"index\":1,\"stage\":\"explore\","
