@@ -48,7 +48,7 @@ struct Fact {
     bool positive = true;
     std::string a;
     std::string b;
-    std::string region;     ///< At: the region of b
+    std::string region;       ///< At: the region of b
     Side side = Side::LeftOf; ///< Beside: which side of b
 
     bool operator==(const Fact&) const = default;

@@ -117,7 +117,9 @@ void TestConsoleModel::aRecordingIsShownAsRecorded() {
     m.correct({GraphCorrection::Kind::SetNode, blue, {}});
     QSignalSpy reset(&m, &ConsoleModel::historyReset);
     QSignalSpy added(&m, &ConsoleModel::stepAdded);
-    StepRecord r{1, parseAction("GRASP cup"), StageKind::Explore, "", StepDecision::Autonomous, {}, {}, {}, {}};
+    StepRecord r{
+        1, parseAction("GRASP cup"), StageKind::Explore, "", StepDecision::Autonomous, {}, {}, {},
+        {}};
     m.showRecorded({}, false, twoObjects(), std::nullopt, {r, r});
     QVERIFY(m.showsRecording());
     // The recorded graph is what the planner saw, corrections included: not corrected again.
