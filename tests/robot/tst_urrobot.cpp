@@ -14,6 +14,7 @@
 #include "robot/ur/emulator/emulator.h"
 #include "robot/ur/urrobot.h"
 #include "robot/ur/worldlink.h"
+#include "tests/urloop.h"
 #include "tests/waitfor.h"
 
 #include <QElapsedTimer>
@@ -120,58 +121,7 @@ PrimitiveRequest graspAt(const Eigen::Vector3d& p, const std::string& id = "bana
     return PrimitiveRequest{Action::grasp(ObjectRef::node(id)), n, {}, {}, {}};
 }
 
-/// The loop over the driver and an emulator on `offset` acting on `scene` (a file), with the
-/// offline modules and the digital twin, as `run --robot ur` assembles it.
-struct UrLoop {
-    UrLoop(const std::string& scenePath, int offset)
-        : scene(sim::loadScene(scenePath, KnowledgeBase::builtIn()))
-        , perception(KnowledgeBase::builtIn())
-        , planner(KnowledgeBase::builtIn(), {{scene.goal, scene.formalGoal}})
-        , validator(KnowledgeBase::builtIn())
-        , twin(KnowledgeBase::builtIn(), robot::ur5ArmModel()) {
-        EmulatorOptions o;
-        o.portOffset = offset;
-        o.controller.timeScale = 0.05; // twenty times faster; the watchdog raised in step
-        o.world = std::make_shared<WorldMover>(scene, 0.0, 1);
-        emulator = std::make_unique<Emulator>(o);
-        emulator->start();
-        robot::RigConfig c;
-        c.robot = "ur";
-        c.robotAddress = "127.0.0.1";
-        c.robotPortOffset = offset;
-        c.robotSpeed = 1.0;
-        c.robotPowerOn = true;
-        c.robotSilenceLimit = 0.5; // the in-process emulator on a loaded machine, as in Lab
-        c.robotWatchdog = 0.5 / 0.05;
-        c.scene = scenePath;
-        rig = robot::makeRig(c);
-    }
-    RunResult run() {
-        LoopConfig config;
-        config.maxSteps = 20;
-        config.previewSteps = false;
-        LoopParts parts{&rig->camera(),
-                        &rig->detector(),
-                        &perception,
-                        &planner,
-                        &validator,
-                        &rig->robot(),
-                        nullptr,
-                        [this] {
-                            return planner.believedGraph();
-                        }};
-        parts.twin = &twin;
-        TaskLoop loop(parts, config);
-        return loop.run(scene.goal);
-    }
-    sim::Scene scene;
-    GeometricPerception perception;
-    SymbolicPlanner planner;
-    GraphValidator validator;
-    sim::SimulatedTwin twin;
-    std::unique_ptr<Emulator> emulator;
-    std::unique_ptr<robot::Rig> rig;
-};
+using test::UrLoop;
 
 std::string stepsOf(const RunResult& r) {
     std::string steps;

@@ -16,6 +16,7 @@
 #include "robot/sim/scenefile.h"
 #include "robot/ur/emulator/emulator.h"
 #include "tests/cpuhogs.h"
+#include "tests/urloop.h"
 
 #include <QTemporaryDir>
 #include <QTest>
@@ -31,72 +32,7 @@ using namespace evlm::ur::emulator;
 
 namespace {
 
-/// The emulator runs twenty times faster than the wall clock; the programs' heartbeat
-/// watchdog is given the same real time as at 1x (0.5 s) in controller time.
-constexpr double kTimeScale = 0.05;
-
-/// Port offsets for the emulators here: every port but the gripper's (63352 + K) stays below
-/// the system's ephemeral range (32768 on), where another test's connection may hold it.
-struct UrTrial {
-    UrTrial(const std::string& sceneName, std::uint64_t seed, double failureRate, int offset)
-        : scene(sim::loadScene(robot::scenePath(sceneName), KnowledgeBase::builtIn()))
-        , perception(KnowledgeBase::builtIn())
-        , planner(KnowledgeBase::builtIn(), {{scene.goal, scene.formalGoal}})
-        , validator(KnowledgeBase::builtIn())
-        , twin(KnowledgeBase::builtIn(), robot::ur5ArmModel()) {
-        EmulatorOptions o;
-        o.portOffset = offset;
-        o.controller.timeScale = kTimeScale;
-        o.world = std::make_shared<WorldMover>(scene, failureRate, seed);
-        emulator = std::make_unique<Emulator>(o);
-        emulator->setProgramObserver([this](const std::string& program) {
-            std::lock_guard lock(programMutex);
-            lastProgram = program;
-        });
-        emulator->start();
-        robot::RigConfig c;
-        c.robot = "ur";
-        c.robotAddress = "127.0.0.1";
-        c.robotSpeed = 1.0;
-        c.robotPowerOn = true;
-        c.robotSilenceLimit = 0.5; // the in-process emulator on a loaded machine
-        c.robotWatchdog = 0.5 / kTimeScale;
-        c.scene = robot::scenePath(sceneName);
-        c.robotPortOffset = offset;
-        rig = robot::makeRig(c);
-    }
-
-    RunResult run(session::SessionWriter* writer = nullptr) {
-        LoopConfig config;
-        config.maxSteps = 25;
-        config.previewSteps = false;
-        LoopParts parts{&rig->camera(),
-                        &rig->detector(),
-                        &perception,
-                        &planner,
-                        &validator,
-                        &rig->robot(),
-                        nullptr,
-                        [this] {
-                            return planner.believedGraph();
-                        }};
-        parts.twin = &twin;
-        TaskLoop loop(parts, config);
-        if (writer)
-            loop.addObserver(writer);
-        return loop.run(scene.goal);
-    }
-
-    sim::Scene scene;
-    GeometricPerception perception;
-    SymbolicPlanner planner;
-    GraphValidator validator;
-    sim::SimulatedTwin twin;
-    std::unique_ptr<Emulator> emulator;
-    std::unique_ptr<robot::Rig> rig;
-    std::mutex programMutex;
-    std::string lastProgram; ///< the last program the driver sent (a failure's message)
-};
+using UrTrial = test::UrLoop;
 
 std::string stepsOf(const RunResult& r) {
     std::string steps = r.message + ": ";
@@ -156,13 +92,13 @@ void TestUrTasks::thePapersTasksReachTheGoalOverTheDriver() {
     QFETCH(int, seed);
     std::unique_ptr<UrTrial> made;
     try {
-        made = std::make_unique<UrTrial>(scene.toStdString(), static_cast<std::uint64_t>(seed), 0.5,
-                                         1500);
+        made = std::make_unique<UrTrial>(robot::scenePath(scene.toStdString()), 1500, 0.5,
+                                         static_cast<std::uint64_t>(seed));
     } catch (const std::exception& e) {
         QFAIL(e.what()); // a port taken: the message names it
     }
     UrTrial& trial = *made;
-    const RunResult r = trial.run();
+    const RunResult r = trial.run(25);
     const std::string steps =
         stepsOf(r) + " The emulator's last collision: " + trial.emulator->world()->lastCollision();
     if (r.outcome != RunOutcome::Success)
@@ -175,12 +111,12 @@ void TestUrTasks::aSeededTrialIsTheSameBesideCpuHogs() {
     QTemporaryDir dir;
     auto once = [&](const QString& name, bool hogged) {
         const std::string folder = dir.filePath(name).toStdString();
-        UrTrial trial("task5_fruit_drawer", 3, 0.5, 1550); // throws NetworkError naming a port
+        UrTrial trial(robot::scenePath("task5_fruit_drawer"), 1550, 0.5, 3); // throws naming a port
         std::optional<test::CpuHogs> hogs;
         if (hogged)
             hogs.emplace();
         session::SessionWriter writer(folder);
-        const RunResult r = trial.run(&writer);
+        const RunResult r = trial.run(25, &writer);
         return std::make_pair(r, eventsOf(folder));
     };
     const auto [quiet, quietEvents] = once(QStringLiteral("quiet"), false);
