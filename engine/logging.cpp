@@ -47,13 +47,15 @@ const char* levelName(QtMsgType type) {
 
 void handler(QtMsgType type, const QMessageLogContext& context, const QString& message) {
     Sinks& s = sinks();
-    const std::string line =
-        QDateTime::currentDateTime().toString(Qt::ISODateWithMs).toStdString() + " " +
-        levelName(type) + " " + (context.category ? context.category : "default") + ": " +
-        message.toStdString();
+    const std::string text = std::string(levelName(type)) + " " +
+                             (context.category ? context.category : "default") + ": " +
+                             message.toStdString();
     QtMessageHandler previous = nullptr;
     {
         std::lock_guard lock(s.mutex);
+        // Stamped under the lock, so a file's lines are in time order whichever thread logs.
+        const std::string line =
+            QDateTime::currentDateTime().toString(Qt::ISODateWithMs).toStdString() + " " + text;
         for (LogFile* f : s.files) {
             f->write(line);
         }
