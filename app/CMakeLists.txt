@@ -1,6 +1,11 @@
 # The console: the composition root that knows concrete robots and widgets together.
 # evlm_console is the console without its main(), so the tests drive the same wiring.
 qt_add_library(evlm_console STATIC console/consolesession.cpp console/consolesession.h
+    console/calibrationcontroller.cpp console/calibrationcontroller.h
+    console/controllerpresenter.cpp console/controllerpresenter.h
+    console/jobrunner.cpp console/jobrunner.h
+    console/rigview.cpp console/rigview.h
+    console/runassembler.cpp console/runassembler.h
     console/stallprobe.cpp console/stallprobe.h)
 target_include_directories(evlm_console PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evlm_console PUBLIC evlm_widgets evlm_robot evlm_engine PRIVATE evlm_warnings)

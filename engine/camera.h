@@ -68,6 +68,19 @@ struct Detection {
     cv::Mat mask; ///< CV_8UC1, 255 inside the instance, same size as the frame
 };
 
+/// What a detector tells the operator about its last call (a network detector's server, the
+/// prompt it sent, what came back), for the status line under the camera.
+struct DetectorDiagnostics {
+    std::string description; ///< "GroundedSAM2 server at http://gpu-box:8000/detect"
+    bool asked = false;      ///< false before the first call
+    std::string server;
+    std::string prompt;
+    std::string answer; ///< the raw answer, cut
+    std::size_t instances = 0;
+    double seconds = 0.0;
+    std::vector<std::string> notes; ///< what the checks of its answer dropped or mended
+};
+
 class Detector {
 public:
     virtual ~Detector() = default;
@@ -80,6 +93,9 @@ public:
     virtual void setGoal(const std::string& goal) { (void)goal; }
     /// Set from any thread (the operator's stop): a request in flight then ends within 100 ms.
     virtual void setCancelFlag(const std::atomic<bool>* cancel) { (void)cancel; }
+    /// The last call as the operator may look into it; none for a detector with nothing to
+    /// tell (the simulator's). Any thread.
+    virtual std::optional<DetectorDiagnostics> diagnostics() const { return std::nullopt; }
 };
 
 } // namespace evlm

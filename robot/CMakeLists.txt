@@ -39,6 +39,7 @@ add_library(evlm_robot STATIC
     ur/rtdeclient.cpp ur/rtdeclient.h
     ur/scriptgen.cpp ur/scriptgen.h
     ur/urrobot.cpp ur/urrobot.h
+    ur/urcontroller.cpp ur/urcontroller.h
     ur/worldlink.cpp ur/worldlink.h
     ur/tcp.cpp ur/tcp.h
     ur/emulator/controller.cpp ur/emulator/controller.h

@@ -12,6 +12,7 @@
 #include "robot/sim/scenenode.h"
 #include "robot/sim/simulatedarm.h"
 #include "robot/sim/simulatedcamera.h"
+#include "robot/ur/urcontroller.h"
 #include "robot/ur/urrobot.h"
 #include "robot/ur/worldlink.h"
 
@@ -221,10 +222,12 @@ public:
     Camera& camera() override { return *m_camera.camera; }
     Detector& detector() override { return *m_detector; }
     Simulation* simulation() override { return nullptr; }
+    ArmController* controller() override { return &m_controller; }
     std::vector<std::string> warnings() const override { return m_camera.warnings; }
 
 private:
     std::unique_ptr<ur::UrRobot> m_robot;
+    ur::UrController m_controller{*m_robot};
     LabCamera m_camera;
     std::unique_ptr<Detector> m_detector;
 };
@@ -293,6 +296,7 @@ public:
     Camera& camera() override { return m_syncedCamera; }
     Detector& detector() override { return m_network ? *m_network : m_detector; }
     Simulation* simulation() override { return this; }
+    ArmController* controller() override { return &m_controller; }
 
     const sim::Scene& scene() const override { return *m_scene; }
     bool goalReached() const override {
@@ -336,6 +340,7 @@ private:
 
     std::unique_ptr<sim::Scene> m_scene;
     ur::UrRobot m_robot;
+    ur::UrController m_controller{m_robot};
     sim::SimulatedCamera m_camera;
     SyncedCamera m_syncedCamera;
     sim::SimulatedDetector m_detector;

@@ -11,6 +11,7 @@
 
 #include "engine/camera.h"
 #include "engine/robot.h"
+#include "robot/armcontroller.h"
 
 #include <cstdint>
 #include <memory>
@@ -146,6 +147,9 @@ public:
     virtual Detector& detector() = 0;
     /// Null on a rig without a simulator.
     virtual Simulation* simulation() = 0;
+    /// The robot's controller (a UR's modes, safety and dashboard actions); null for the
+    /// simulated arm, which has none.
+    virtual ArmController* controller() { return nullptr; }
     /// "simulated UR5 with Robotiq 2F-85; simulated RealSense D435; simulated detector"
     std::string describe();
     /// What the operator should know before trusting the rig (a calibration never measured or

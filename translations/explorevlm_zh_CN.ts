@@ -2,21 +2,69 @@
 <!DOCTYPE TS>
 <TS version="2.1" language="zh_CN">
 <context>
+    <name>BuiltRig</name>
+    <message>
+        <location filename="../app/console/rigview.cpp" line="37"/>
+        <source>The rig could not be built: %1. Pick a shipped scene and the simulated robot in Settings, or fix the scene file (resources/scenes/README.md describes the format), or the UR&apos;s address and port offset.</source>
+        <translation>无法建立设备组：%1。请在设置中选择自带场景和仿真机器人，或修正场景文件（格式见 resources/scenes/README.md），或修正 UR 的地址和端口偏移。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/rigview.cpp" line="43"/>
+        <source>The simulated camera could not start: %1</source>
+        <translation>仿真相机无法启动：%1</translation>
+    </message>
+    <message>
+        <location filename="../app/console/rigview.cpp" line="56"/>
+        <source>The camera could not give a frame: %1</source>
+        <translation>相机无法提供图像帧：%1</translation>
+    </message>
+</context>
+<context>
     <name>ConsoleSettings</name>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="145"/>
+        <location filename="../widgets/consolesettings.cpp" line="151"/>
         <source>no VLM endpoint URL is set; enter one in Settings</source>
         <translation>未设置 VLM 端点 URL；请在设置中填写</translation>
     </message>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="153"/>
+        <location filename="../widgets/consolesettings.cpp" line="159"/>
         <source>the %1 endpoint needs an API key: enter it in Settings or set $%2</source>
         <translation>%1 端点需要 API 密钥：请在设置中填写，或设置 $%2</translation>
     </message>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="163"/>
+        <location filename="../widgets/consolesettings.cpp" line="169"/>
         <source>(none)</source>
         <translation>（无）</translation>
+    </message>
+</context>
+<context>
+    <name>DetectorLine</name>
+    <message>
+        <location filename="../app/console/rigview.cpp" line="202"/>
+        <source>%1: not asked yet</source>
+        <translation>%1：尚未请求</translation>
+    </message>
+    <message numerus="yes">
+        <location filename="../app/console/rigview.cpp" line="204"/>
+        <source>%1: %n instance(s) in %2 ms</source>
+        <translation>
+            <numerusform>%1：%2 毫秒内 %n 个实例</numerusform>
+        </translation>
+    </message>
+    <message>
+        <location filename="../app/console/rigview.cpp" line="208"/>
+        <source>; %1</source>
+        <translation>；%1</translation>
+    </message>
+    <message>
+        <location filename="../app/console/rigview.cpp" line="211"/>
+        <source>Prompt: %1</source>
+        <translation>提示词：%1</translation>
+    </message>
+    <message>
+        <location filename="../app/console/rigview.cpp" line="215"/>
+        <source>Answer: %1</source>
+        <translation>回答：%1</translation>
     </message>
 </context>
 <context>
@@ -38,319 +86,296 @@
     </message>
 </context>
 <context>
-    <name>evlm::console::ConsoleSession</name>
+    <name>RunAssembler</name>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="296"/>
-        <source>A task is running; stop it before loading another scene.</source>
-        <translation>有任务正在运行；请先停止，再加载其他场景。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="584"/>
-        <source>simulated, connected</source>
-        <translation>仿真，已连接</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="649"/>
-        <source>The new settings apply from the next run.</source>
-        <translation>新设置将从下一次运行开始生效。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="693"/>
-        <source>The last run is still ending; try again in a moment.</source>
-        <translation>上一次运行仍在结束中；请稍后再试。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="147"/>
-        <source>The simulated camera could not start: %1</source>
-        <translation>仿真相机无法启动：%1</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="584"/>
-        <source>connected</source>
-        <translation>已连接</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="161"/>
-        <source>The camera could not give a frame: %1</source>
-        <translation>相机无法提供图像帧：%1</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="140"/>
-        <source>The rig could not be built: %1. Pick a shipped scene and the simulated robot in Settings, or fix the scene file (resources/scenes/README.md describes the format), or the UR&apos;s address and port offset.</source>
-        <translation>无法建立设备组：%1。请在设置中选择自带场景和仿真机器人，或修正场景文件（格式见 resources/scenes/README.md），或修正 UR 的地址和端口偏移。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="249"/>
-        <source>Power on</source>
-        <translation>上电</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="255"/>
-        <source>Brake release</source>
-        <translation>释放制动器</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="261"/>
-        <source>Unlock protective stop</source>
-        <translation>解除保护性停止</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="303"/>
-        <source>The console is still connecting to the robot; wait until the robot panel says how it went.</source>
-        <translation>控制台仍在连接机器人；请等待机器人面板显示连接结果。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="329"/>
-        <source>UR5 at %1</source>
-        <translation>位于 %1 的 UR5</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="330"/>
-        <source>connecting…</source>
-        <translation>正在连接…</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="332"/>
-        <source>connecting to %1 (dashboard %2, RTDE %3, ...)</source>
-        <translation>正在连接 %1（仪表板 %2，RTDE %3，……）</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="339"/>
-        <source>Connecting to the UR at %1…</source>
-        <translation>正在连接位于 %1 的 UR…</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="341"/>
-        <source>Opening the camera and asking the detector for a first look…</source>
-        <translation>正在打开相机并请检测器先看一眼…</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="359"/>
-        <source>none</source>
-        <translation>无</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="359"/>
-        <location filename="../app/console/consolesession.cpp" line="453"/>
-        <source>not connected</source>
-        <translation>未连接</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="363"/>
-        <source>No rig: the banner says why.</source>
-        <translation>没有设备组：原因见横幅。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="391"/>
-        <source>Connected to %1.</source>
-        <translation>已连接到 %1。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="405"/>
-        <source>Before trusting this rig: %1.</source>
-        <translation>信任此装置之前：%1。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="406"/>
-        <source>Calibrate…</source>
-        <translation>标定…</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="448"/>
-        <source>lost: %1</source>
-        <translation>连接丢失：%1</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="450"/>
-        <source>connected, ready to move</source>
-        <translation>已连接，可以运动</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="451"/>
-        <source>connected, not ready to move (robot %1, safety %2)</source>
-        <translation>已连接，尚不能运动（机器人 %1，安全 %2）</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="464"/>
-        <source>The last action on the controller is still on its way.</source>
-        <translation>上一个控制器操作仍在进行中。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="468"/>
-        <source>%1…</source>
-        <translation>%1…</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="474"/>
-        <source>%1 failed: %2</source>
-        <translation>%1 失败：%2</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="581"/>
-        <source>the controller&apos;s speed slider (below)</source>
-        <translation>控制器的速度滑块（见下方）</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="611"/>
-        <source>%1: not asked yet</source>
-        <translation>%1：尚未请求</translation>
-    </message>
-    <message numerus="yes">
-        <location filename="../app/console/consolesession.cpp" line="614"/>
-        <source>%1: %n instance(s) in %2 ms</source>
-        <translation>
-            <numerusform>%1：%2 毫秒内 %n 个实例</numerusform>
-        </translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="618"/>
-        <source>; %1</source>
-        <translation>；%1</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="621"/>
-        <source>Prompt: %1</source>
-        <translation>提示词：%1</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="625"/>
-        <source>Answer: %1</source>
-        <translation>回答：%1</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="698"/>
-        <source>The console is still connecting to the robot; run once the robot panel says it is connected.</source>
-        <translation>控制台仍在连接机器人；请在机器人面板显示已连接后再运行。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="703"/>
-        <source>No rig to run on: the robot and camera in Settings could not be built (the banner said why). Choose the simulated robot and camera, or fix the scene.</source>
-        <translation>没有可运行的设备：无法构建设置中的机器人和相机（原因见横幅）。请选择仿真机器人和相机，或修正场景。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="710"/>
-        <source>The settings describe a rig this build cannot drive: %1.</source>
-        <translation>设置描述的设备本版本无法驱动：%1。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="716"/>
-        <source>The VLM backends cannot run: %1 (%2). Or choose the offline backends in Settings.</source>
-        <translation>VLM 后端无法运行：%1（%2）。也可以在设置中选择离线后端。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="777"/>
+        <location filename="../app/console/runassembler.cpp" line="84"/>
         <source>The session cannot be recorded (%1); the run goes on unrecorded. Choose another session folder in Settings.</source>
         <translation>无法录制会话（%1）；本次运行将不录制。请在设置中选择其他会话文件夹。</translation>
     </message>
+</context>
+<context>
+    <name>evlm::console::CalibrationController</name>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="816"/>
-        <source>Running &quot;%1&quot; with %2</source>
-        <translation>正在运行“%1”，使用 %2</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="845"/>
-        <source>That step no longer waits for a decision.</source>
-        <translation>该步骤已不再等待决定。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="852"/>
-        <source>No question waits for an answer.</source>
-        <translation>没有等待回答的问题。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="886"/>
-        <source>The language changes at the next start of the console.</source>
-        <translation>语言将在控制台下次启动时更改。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="889"/>
-        <source>The VLM modules are chosen but cannot run yet: %1.</source>
-        <translation>已选择 VLM 模块，但尚无法运行：%1。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="897"/>
-        <source>No folder for your prompts is set; choose one in Settings.</source>
-        <translation>尚未设置您的提示词文件夹；请在设置中选择。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="919"/>
-        <source>Finished (%1) after %2 steps. The simulator&apos;s true state: the scene&apos;s goal is %3.</source>
-        <translation>已结束（%1），共 %2 步。仿真器真实状态：场景目标%3。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="922"/>
-        <source>reached</source>
-        <translation>已达成</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="922"/>
-        <source>not reached</source>
-        <translation>未达成</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="944"/>
-        <source>A task is running; stop it before calibrating the camera.</source>
-        <translation>有任务正在运行；标定相机前请先停止它。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="948"/>
-        <source>No rig to calibrate: the robot and camera in Settings could not be built; the banner said why.</source>
-        <translation>没有可标定的装置：无法按设置构建机器人和相机；横幅已说明原因。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="955"/>
+        <location filename="../app/console/calibrationcontroller.cpp" line="89"/>
         <source>a chessboard of %1 x %2 inner corners (%3 x %4 squares of %5 mm)</source>
         <translation>一块 %1 x %2 个内角点的棋盘格（%3 x %4 个 %5 毫米的方格）</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="979"/>
-        <source>Capturing…</source>
-        <translation>正在采集…</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="985"/>
-        <source>View %1 kept: the board&apos;s %2 corners found.</source>
-        <translation>已保留视图 %1：找到标定板的 %2 个角点。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="990"/>
-        <source> The robot gives no tool pose: this view serves the intrinsics only.</source>
-        <translation> 机器人未给出工具位姿：此视图仅用于内参。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="1008"/>
-        <source>Moving the arm through the proposed poses…</source>
-        <translation>正在让机械臂依次经过建议的位姿…</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="1035"/>
-        <source>Solving…</source>
-        <translation>正在求解…</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="1095"/>
-        <source>Could not write %1.</source>
-        <translation>无法写入 %1。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="1099"/>
-        <source>Saved %1: Settings › Camera and detector uses it from the next rig.</source>
-        <translation>已保存 %1：设置 › 相机与检测器将从下一个装置起使用它。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="1120"/>
+        <location filename="../app/console/calibrationcontroller.cpp" line="131"/>
         <source>The console does not move this robot to poses: move it by hand (freedrive) and capture each view.</source>
         <translation>控制台不会把此机器人移动到位姿：请手动（自由驱动）移动并逐个采集视图。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1154"/>
+        <location filename="../app/console/calibrationcontroller.cpp" line="167"/>
+        <source>Capturing…</source>
+        <translation>正在采集…</translation>
+    </message>
+    <message>
+        <location filename="../app/console/calibrationcontroller.cpp" line="173"/>
+        <source>View %1 kept: the board&apos;s %2 corners found.</source>
+        <translation>已保留视图 %1：找到标定板的 %2 个角点。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/calibrationcontroller.cpp" line="178"/>
+        <source> The robot gives no tool pose: this view serves the intrinsics only.</source>
+        <translation> 机器人未给出工具位姿：此视图仅用于内参。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/calibrationcontroller.cpp" line="190"/>
+        <source>Moving the arm through the proposed poses…</source>
+        <translation>正在让机械臂依次经过建议的位姿…</translation>
+    </message>
+    <message>
+        <location filename="../app/console/calibrationcontroller.cpp" line="209"/>
+        <source>Solving…</source>
+        <translation>正在求解…</translation>
+    </message>
+    <message>
+        <location filename="../app/console/calibrationcontroller.cpp" line="232"/>
+        <source>Could not write %1.</source>
+        <translation>无法写入 %1。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/calibrationcontroller.cpp" line="237"/>
+        <source>Saved %1: Settings › Camera and detector uses it from the next rig.</source>
+        <translation>已保存 %1：设置 › 相机与检测器将从下一个装置起使用它。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/calibrationcontroller.cpp" line="251"/>
+        <source>%1 waits: %2 is still on its way.</source>
+        <translation>%1 需等待：%2 仍在进行中。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/calibrationcontroller.cpp" line="264"/>
         <source>view %1: %2 corners%3</source>
         <translation>视图 %1：%2 个角点%3</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="1157"/>
+        <location filename="../app/console/calibrationcontroller.cpp" line="267"/>
         <source>, with the tool&apos;s pose</source>
         <translation>，含工具位姿</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::console::ConsoleSession</name>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="154"/>
+        <source>A task is running; stop it before loading another scene.</source>
+        <translation>有任务正在运行；请先停止，再加载其他场景。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="182"/>
+        <source>Connecting the rig</source>
+        <translation>正在连接设备组</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="208"/>
+        <source>simulated, connected</source>
+        <translation>仿真，已连接</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="268"/>
+        <source>The new settings apply from the next run.</source>
+        <translation>新设置将从下一次运行开始生效。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="331"/>
+        <source>The last run is still ending; try again in a moment.</source>
+        <translation>上一次运行仍在结束中；请稍后再试。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="209"/>
+        <source>connected</source>
+        <translation>已连接</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="158"/>
+        <source>The console is still connecting to the robot; wait until the robot panel says how it went.</source>
+        <translation>控制台仍在连接机器人；请等待机器人面板显示连接结果。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="177"/>
+        <source>Connecting to the UR at %1…</source>
+        <translation>正在连接位于 %1 的 UR…</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="178"/>
+        <source>Opening the camera and asking the detector for a first look…</source>
+        <translation>正在打开相机并请检测器先看一眼…</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="196"/>
+        <source>No rig: the banner says why.</source>
+        <translation>没有设备组：原因见横幅。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="205"/>
+        <source>Connected to %1.</source>
+        <translation>已连接到 %1。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="222"/>
+        <source>Before trusting this rig: %1.</source>
+        <translation>信任此装置之前：%1。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="223"/>
+        <source>Calibrate…</source>
+        <translation>标定…</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="308"/>
+        <source>The console is still connecting to the robot; run once the robot panel says it is connected.</source>
+        <translation>控制台仍在连接机器人；请在机器人面板显示已连接后再运行。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="312"/>
+        <source>No rig to run on: the robot and camera in Settings could not be built (the banner said why). Choose the simulated robot and camera, or fix the scene.</source>
+        <translation>没有可运行的设备：无法构建设置中的机器人和相机（原因见横幅）。请选择仿真机器人和相机，或修正场景。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="317"/>
+        <source>The settings describe a rig this build cannot drive: %1.</source>
+        <translation>设置描述的设备本版本无法驱动：%1。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="321"/>
+        <source>The VLM backends cannot run: %1 (%2). Or choose the offline backends in Settings.</source>
+        <translation>VLM 后端无法运行：%1（%2）。也可以在设置中选择离线后端。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="361"/>
+        <source>Running &quot;%1&quot; with %2</source>
+        <translation>正在运行“%1”，使用 %2</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="390"/>
+        <source>That step no longer waits for a decision.</source>
+        <translation>该步骤已不再等待决定。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="397"/>
+        <source>No question waits for an answer.</source>
+        <translation>没有等待回答的问题。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="431"/>
+        <source>The language changes at the next start of the console.</source>
+        <translation>语言将在控制台下次启动时更改。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="434"/>
+        <source>The VLM modules are chosen but cannot run yet: %1.</source>
+        <translation>已选择 VLM 模块，但尚无法运行：%1。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="442"/>
+        <source>No folder for your prompts is set; choose one in Settings.</source>
+        <translation>尚未设置您的提示词文件夹；请在设置中选择。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="465"/>
+        <source>Finished (%1) after %2 steps. The simulator&apos;s true state: the scene&apos;s goal is %3.</source>
+        <translation>已结束（%1），共 %2 步。仿真器真实状态：场景目标%3。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="468"/>
+        <source>reached</source>
+        <translation>已达成</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="468"/>
+        <source>not reached</source>
+        <translation>未达成</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="474"/>
+        <source>A task is running; stop it before calibrating the camera.</source>
+        <translation>有任务正在运行；标定相机前请先停止它。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/consolesession.cpp" line="478"/>
+        <source>No rig to calibrate: the robot and camera in Settings could not be built; the banner said why.</source>
+        <translation>没有可标定的装置：无法按设置构建机器人和相机；横幅已说明原因。</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::console::ControllerPresenter</name>
+    <message>
+        <location filename="../app/console/controllerpresenter.cpp" line="55"/>
+        <source>Power on</source>
+        <translation>上电</translation>
+    </message>
+    <message>
+        <location filename="../app/console/controllerpresenter.cpp" line="57"/>
+        <source>Brake release</source>
+        <translation>释放制动器</translation>
+    </message>
+    <message>
+        <location filename="../app/console/controllerpresenter.cpp" line="60"/>
+        <source>Unlock protective stop</source>
+        <translation>解除保护性停止</translation>
+    </message>
+    <message>
+        <location filename="../app/console/controllerpresenter.cpp" line="77"/>
+        <source>UR5 at %1</source>
+        <translation>位于 %1 的 UR5</translation>
+    </message>
+    <message>
+        <location filename="../app/console/controllerpresenter.cpp" line="78"/>
+        <source>connecting…</source>
+        <translation>正在连接…</translation>
+    </message>
+    <message>
+        <location filename="../app/console/controllerpresenter.cpp" line="80"/>
+        <source>connecting to %1 (dashboard %2, RTDE %3, ...)</source>
+        <translation>正在连接 %1（仪表板 %2，RTDE %3，……）</translation>
+    </message>
+    <message>
+        <location filename="../app/console/controllerpresenter.cpp" line="89"/>
+        <source>none</source>
+        <translation>无</translation>
+    </message>
+    <message>
+        <location filename="../app/console/controllerpresenter.cpp" line="89"/>
+        <location filename="../app/console/controllerpresenter.cpp" line="135"/>
+        <source>not connected</source>
+        <translation>未连接</translation>
+    </message>
+    <message>
+        <location filename="../app/console/controllerpresenter.cpp" line="110"/>
+        <source>the controller&apos;s speed slider (below)</source>
+        <translation>控制器的速度滑块（见下方）</translation>
+    </message>
+    <message>
+        <location filename="../app/console/controllerpresenter.cpp" line="131"/>
+        <source>lost: %1</source>
+        <translation>连接丢失：%1</translation>
+    </message>
+    <message>
+        <location filename="../app/console/controllerpresenter.cpp" line="132"/>
+        <source>connected, ready to move</source>
+        <translation>已连接，可以运动</translation>
+    </message>
+    <message>
+        <location filename="../app/console/controllerpresenter.cpp" line="133"/>
+        <source>connected, not ready to move (robot %1, safety %2)</source>
+        <translation>已连接，尚不能运动（机器人 %1，安全 %2）</translation>
+    </message>
+    <message>
+        <location filename="../app/console/controllerpresenter.cpp" line="152"/>
+        <source>%1 failed: %2</source>
+        <translation>%1 失败：%2</translation>
+    </message>
+    <message>
+        <location filename="../app/console/controllerpresenter.cpp" line="161"/>
+        <source>%1 waits: %2 is still on its way.</source>
+        <translation>%1 需等待：%2 仍在进行中。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/controllerpresenter.cpp" line="165"/>
+        <source>%1…</source>
+        <translation>%1…</translation>
     </message>
 </context>
 <context>
@@ -1798,37 +1823,37 @@
         <translation>仿真器中 GRASP 或 OPEN 失败的概率（论文实验使用 0.5）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="164"/>
+        <location filename="../widgets/settingsdialog.cpp" line="177"/>
         <source>0 runs primitives instantly; 1 is real time; 0.25 four times faster</source>
         <translation>0 表示基元立即完成；1 为实时；0.25 为四倍速</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="168"/>
+        <location filename="../widgets/settingsdialog.cpp" line="181"/>
         <source>Robot</source>
         <translation>机器人</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="169"/>
+        <location filename="../widgets/settingsdialog.cpp" line="182"/>
         <source>UR5 address</source>
         <translation>UR5 地址</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="170"/>
+        <location filename="../widgets/settingsdialog.cpp" line="183"/>
         <source>UR5 port offset</source>
         <translation>UR5 端口偏移</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="171"/>
+        <location filename="../widgets/settingsdialog.cpp" line="184"/>
         <source>Speed slider at connect</source>
         <translation>连接时的速度滑块</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="187"/>
+        <location filename="../widgets/settingsdialog.cpp" line="201"/>
         <source>Camera</source>
         <translation>相机</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="173"/>
+        <location filename="../widgets/settingsdialog.cpp" line="186"/>
         <source>Scene</source>
         <translation>场景</translation>
     </message>
@@ -1918,303 +1943,303 @@
         <translation>保存检测服务器 API 密钥的环境变量；密钥本身从不保存</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="174"/>
+        <location filename="../widgets/settingsdialog.cpp" line="187"/>
         <source>Failure injection</source>
         <translation>故障注入</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="175"/>
+        <location filename="../widgets/settingsdialog.cpp" line="188"/>
         <source>Failure profile</source>
         <translation>故障配置</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="167"/>
+        <location filename="../widgets/settingsdialog.cpp" line="168"/>
         <source>Which failures the simulator injects: paper (a GRASP or OPEN fails at the rate above and nothing moves), lab (also objects dropped on the way that land where they fall, places off the spot, the neighbour taken, doors that swing shut, bottles knocked over), harsh, or the path of a JSON profile (resources/failures/README.md)</source>
         <translation>模拟器注入哪些故障：paper（GRASP 或 OPEN 按上面的概率失败，物体不动）、lab（还有搬运途中掉落并落在其下落之处的物体、放置偏离目标位置、抓错相邻物体、门松手后自行关上、瓶子被碰倒）、harsh，或 JSON 配置文件的路径（resources/failures/README.md）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="175"/>
+        <location filename="../widgets/settingsdialog.cpp" line="189"/>
         <source>Time scale</source>
         <translation>时间比例</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="176"/>
+        <location filename="../widgets/settingsdialog.cpp" line="190"/>
         <source>Step limit</source>
         <translation>步数上限</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="179"/>
+        <location filename="../widgets/settingsdialog.cpp" line="193"/>
         <source>never</source>
         <translation>从不</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="180"/>
+        <location filename="../widgets/settingsdialog.cpp" line="194"/>
         <source>The offline planner gives up when one step fails this many times in a row (the run ends as gave_up, not impossible)</source>
         <translation>同一步骤连续失败这么多次时离线规划器放弃（运行以 gave_up 结束，而不是 impossible）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="182"/>
+        <location filename="../widgets/settingsdialog.cpp" line="196"/>
         <source>Give up on a step after</source>
         <translation>步骤连续失败多少次后放弃</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="183"/>
+        <location filename="../widgets/settingsdialog.cpp" line="197"/>
         <source>Robot and scene</source>
         <translation>机器人与场景</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="188"/>
+        <location filename="../widgets/settingsdialog.cpp" line="202"/>
         <source>Device or folder</source>
         <translation>设备或文件夹</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="189"/>
+        <location filename="../widgets/settingsdialog.cpp" line="203"/>
         <source>Calibration file</source>
         <translation>标定文件</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="190"/>
+        <location filename="../widgets/settingsdialog.cpp" line="204"/>
         <source>Perception noise</source>
         <translation>感知噪声</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="191"/>
+        <location filename="../widgets/settingsdialog.cpp" line="205"/>
         <source>Detector</source>
         <translation>检测器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="192"/>
+        <location filename="../widgets/settingsdialog.cpp" line="206"/>
         <source>Detector URL</source>
         <translation>检测器 URL</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="193"/>
+        <location filename="../widgets/settingsdialog.cpp" line="207"/>
         <source>Grounding model</source>
         <translation>定位模型</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="194"/>
+        <location filename="../widgets/settingsdialog.cpp" line="208"/>
         <source>Box format</source>
         <translation>检测框格式</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="196"/>
+        <location filename="../widgets/settingsdialog.cpp" line="210"/>
         <source>Box threshold</source>
         <translation>检测框阈值</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="197"/>
+        <location filename="../widgets/settingsdialog.cpp" line="211"/>
         <source>Text threshold</source>
         <translation>文本阈值</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="198"/>
+        <location filename="../widgets/settingsdialog.cpp" line="212"/>
         <source>Camera and detector</source>
         <translation>相机与检测器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="205"/>
+        <location filename="../widgets/settingsdialog.cpp" line="219"/>
         <source>Offline: geometry from masks and depth</source>
         <translation>离线：根据掩码和深度计算几何</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="206"/>
+        <location filename="../widgets/settingsdialog.cpp" line="220"/>
         <source>VLM: annotated image and detections</source>
         <translation>VLM：标注图像和检测结果</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="209"/>
+        <location filename="../widgets/settingsdialog.cpp" line="223"/>
         <source>Offline: symbolic dual-stage planner</source>
         <translation>离线：符号化双阶段规划器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="210"/>
+        <location filename="../widgets/settingsdialog.cpp" line="224"/>
         <source>VLM: dual-stage planner with self-reflection</source>
         <translation>VLM：带自我反思的双阶段规划器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="211"/>
+        <location filename="../widgets/settingsdialog.cpp" line="225"/>
         <source>VLM baseline: VILA-like</source>
         <translation>VLM 基线：类 VILA</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="212"/>
+        <location filename="../widgets/settingsdialog.cpp" line="226"/>
         <source>VLM baseline: ReplanVLM-like</source>
         <translation>VLM 基线：类 ReplanVLM</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="215"/>
+        <location filename="../widgets/settingsdialog.cpp" line="229"/>
         <source>Offline: graph comparison</source>
         <translation>离线：图比较</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="216"/>
+        <location filename="../widgets/settingsdialog.cpp" line="230"/>
         <source>VLM: execution validator</source>
         <translation>VLM：执行验证器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="218"/>
+        <location filename="../widgets/settingsdialog.cpp" line="232"/>
         <source>JSON</source>
         <translation>JSON</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="219"/>
+        <location filename="../widgets/settingsdialog.cpp" line="233"/>
         <source>Compact text (fewer tokens)</source>
         <translation>紧凑文本（更少 token）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="220"/>
+        <location filename="../widgets/settingsdialog.cpp" line="234"/>
         <source>Scene perception</source>
         <translation>场景感知</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="221"/>
+        <location filename="../widgets/settingsdialog.cpp" line="235"/>
         <source>Task planner</source>
         <translation>任务规划器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="222"/>
+        <location filename="../widgets/settingsdialog.cpp" line="236"/>
         <source>Execution validator</source>
         <translation>执行验证器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="223"/>
+        <location filename="../widgets/settingsdialog.cpp" line="237"/>
         <source>Graph in prompts</source>
         <translation>提示词中的图</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="224"/>
+        <location filename="../widgets/settingsdialog.cpp" line="238"/>
         <source>Modules</source>
         <translation>模块</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="238"/>
+        <location filename="../widgets/settingsdialog.cpp" line="252"/>
         <source>empty: read from the environment variable below</source>
         <translation>留空：从下面的环境变量读取</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="239"/>
+        <location filename="../widgets/settingsdialog.cpp" line="253"/>
         <source>Show</source>
         <translation>显示</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="258"/>
+        <location filename="../widgets/settingsdialog.cpp" line="272"/>
         <source>GPT-4o: server openai, URL empty, model gpt-4o, key from platform.openai.com.&lt;br&gt;vLLM: server vllm, URL http://127.0.0.1:8000/v1, the served model&apos;s name.&lt;br&gt;Ollama: server ollama, URL http://127.0.0.1:11434/v1, e.g. qwen2.5vl.&lt;br&gt;The key is kept in your settings file (readable by you only), never in sessions or logs.</source>
         <translation>GPT-4o：服务器 openai，URL 留空，模型 gpt-4o，密钥来自 platform.openai.com。&lt;br&gt;vLLM：服务器 vllm，URL http://127.0.0.1:8000/v1，填写所服务模型的名称。&lt;br&gt;Ollama：服务器 ollama，URL http://127.0.0.1:11434/v1，例如 qwen2.5vl。&lt;br&gt;密钥保存在您的设置文件中（仅您可读），绝不写入会话或日志。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="264"/>
+        <location filename="../widgets/settingsdialog.cpp" line="278"/>
         <source>Server</source>
         <translation>服务器</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="265"/>
+        <location filename="../widgets/settingsdialog.cpp" line="279"/>
         <source>Base URL</source>
         <translation>基础 URL</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="266"/>
+        <location filename="../widgets/settingsdialog.cpp" line="280"/>
         <source>Model</source>
         <translation>模型</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="267"/>
+        <location filename="../widgets/settingsdialog.cpp" line="281"/>
         <source>API key</source>
         <translation>API 密钥</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="396"/>
+        <location filename="../widgets/settingsdialog.cpp" line="415"/>
         <source>The UR5 at %1 (ports +%2), watched by the simulated camera: an emulated UR&apos;s scene (explorevlm-cli ur-emulator --scene).</source>
         <translation>位于 %1 的 UR5（端口 +%2），由模拟相机观察：一个仿真 UR 的场景（explorevlm-cli ur-emulator --scene）。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="401"/>
+        <location filename="../widgets/settingsdialog.cpp" line="420"/>
         <source>The UR5 at %1 (ports +%2) with the lab&apos;s camera; it needs the calibration file with the camera&apos;s measured pose.</source>
         <translation>位于 %1 的 UR5（端口 +%2），使用实验室相机；它需要包含已测相机位姿的标定文件。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="413"/>
+        <location filename="../widgets/settingsdialog.cpp" line="432"/>
         <source>The simulated camera and detector make a lab&apos;s mistakes (%1).</source>
         <translation>模拟相机和检测器会犯实验室中的错误（%1）。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="427"/>
+        <location filename="../widgets/settingsdialog.cpp" line="446"/>
         <source>The simulated detector sees only the simulated camera&apos;s images: choose a detector server for this camera.</source>
         <translation>模拟检测器只能看到模拟相机的图像：请为此相机选择一个检测服务器。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="430"/>
+        <location filename="../widgets/settingsdialog.cpp" line="449"/>
         <source>Give the detector server&apos;s URL.</source>
         <translation>请填写检测服务器的 URL。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="195"/>
-        <location filename="../widgets/settingsdialog.cpp" line="268"/>
+        <location filename="../widgets/settingsdialog.cpp" line="209"/>
+        <location filename="../widgets/settingsdialog.cpp" line="282"/>
         <source>Key variable</source>
         <translation>密钥环境变量</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="269"/>
+        <location filename="../widgets/settingsdialog.cpp" line="283"/>
         <source>Price per million prompt tokens</source>
         <translation>每百万提示 token 价格</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="270"/>
+        <location filename="../widgets/settingsdialog.cpp" line="284"/>
         <source>Price per million completion tokens</source>
         <translation>每百万补全 token 价格</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="272"/>
+        <location filename="../widgets/settingsdialog.cpp" line="286"/>
         <source>VLM endpoint</source>
         <translation>VLM 端点</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="278"/>
+        <location filename="../widgets/settingsdialog.cpp" line="292"/>
         <source>The system&apos;s language</source>
         <translation>系统语言</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="283"/>
+        <location filename="../widgets/settingsdialog.cpp" line="297"/>
         <source>empty: runs are not recorded</source>
         <translation>留空：不录制运行</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="284"/>
+        <location filename="../widgets/settingsdialog.cpp" line="298"/>
         <source>Language (at the next start)</source>
         <translation>语言（下次启动时生效）</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="285"/>
+        <location filename="../widgets/settingsdialog.cpp" line="299"/>
         <source>Your prompts</source>
         <translation>您的提示词</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="286"/>
+        <location filename="../widgets/settingsdialog.cpp" line="300"/>
         <source>Sessions</source>
         <translation>会话</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="287"/>
+        <location filename="../widgets/settingsdialog.cpp" line="301"/>
         <source>Interface and files</source>
         <translation>界面与文件</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="387"/>
+        <location filename="../widgets/settingsdialog.cpp" line="406"/>
         <source>Modules: %1.</source>
         <translation>模块：%1。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="394"/>
+        <location filename="../widgets/settingsdialog.cpp" line="413"/>
         <source>Give the UR5&apos;s address (127.0.0.1 for explorevlm-cli ur-emulator).</source>
         <translation>请填写 UR5 的地址（explorevlm-cli ur-emulator 为 127.0.0.1）。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="435"/>
+        <location filename="../widgets/settingsdialog.cpp" line="454"/>
         <source>VLM: %1 at %2, key %3.</source>
         <translation>VLM：%1，地址 %2，密钥 %3。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="438"/>
+        <location filename="../widgets/settingsdialog.cpp" line="457"/>
         <source>VLM not usable yet: %1.</source>
         <translation>VLM 尚不可用：%1。</translation>
     </message>

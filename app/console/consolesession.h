@@ -1,60 +1,49 @@
 #pragma once
 
-// The console's composition root at run time: the rig (robot/rig.h: the robot, camera and
-// detector the settings describe, with the simulator's part when it is simulated), each
-// module's backend, the operator gate, the corrections and the loop's thread, wired to the main
-// window. Only this layer knows concrete robots and widgets together.
+// The console's composition root at run time: the session owns the rig (robot/rig.h: the
+// robot, camera and detector the settings describe, with the simulator's part when it is
+// simulated) and the one job runner all slow work goes through, and hands the rest to rooms of
+// their own: the run assembler (each run's modules, loop and recording), the controller
+// presenter (a UR's panel), the calibration controller (the wizard) and the scene view
+// presenter (the 3D view). Only this layer knows concrete robots and widgets together.
 
 #include "engine/corrections.h"
 #include "engine/loopworker.h"
-#include "engine/modulestack.h"
 #include "engine/operatorgate.h"
 #include "widgets/consolesettings.h"
 
 #include <QObject>
-#include <QPointer>
 
-#include <atomic>
-#include <functional>
 #include <memory>
-
-class QThread;
-class QTimer;
+#include <string>
 
 namespace evlm {
-namespace robot {
+class DigitalTwin;
+}
+namespace evlm::robot {
 class Rig;
 struct RigConfig;
-} // namespace robot
-namespace session {
-class SessionWriter;
-}
-namespace ur {
-class UrRobot;
-}
-namespace camera {
-class CalibrationSession;
-struct Calibration;
-} // namespace camera
-namespace sim {
+} // namespace evlm::robot
+namespace evlm::sim {
 struct Scene;
-class SceneNodeCache;
-} // namespace sim
-namespace vlm {
-class ChatClient;
-class PromptLibrary;
-} // namespace vlm
-namespace widgets {
-class CalibrationWizard;
+}
+namespace evlm::vlm {
+class VlmSession;
+}
+namespace evlm::widgets {
 class MainWindow;
-class SceneView3D;
-} // namespace widgets
-} // namespace evlm
+}
 
 namespace evlm::console {
 
-class RobotTap;
+struct AssembledRun;
 struct BuiltRig;
+class CalibrationController;
+class ControllerPresenter;
+class JobRunner;
+class RobotTap;
+class SceneViewPresenter;
+struct VlmUsage;
 
 /// The console's settings as a rig description: the one place they map onto RigConfig.
 robot::RigConfig rigConfigOf(const widgets::ConsoleSettings& settings, const QString& scene);
@@ -68,15 +57,16 @@ public:
     ~ConsoleSession() override;
 
     /// Builds the rig the settings describe on a shipped scene's name or a scene file; on a
-    /// problem the window says what and the old rig stays. Refused while a task runs. A UR is
-    /// connected on a thread of its own (the GUI thread never waits on the network): the
-    /// call returns once connecting has begun, the robot panel shows each step, and
-    /// isConnecting() holds until the rig is there or the banner says why it is not.
+    /// problem the window says what and the old rig stays. Refused while a task runs. A UR, a
+    /// real camera or a detector server is reached on the job runner (the GUI thread never
+    /// waits on the network): the call returns once connecting has begun, the robot panel
+    /// shows each step, and isConnecting() holds until the rig is there or the banner says why
+    /// it is not.
     bool loadScene(const QString& scene);
-    bool isConnecting() const { return m_rigBuild != nullptr; }
+    bool isConnecting() const { return m_connecting; }
     bool hasRig() const { return m_rig != nullptr; }
-    /// The UR behind the rig; null for the simulated arm.
-    ur::UrRobot* controller() const;
+    /// The rig now driven; null while none could be built.
+    robot::Rig* rig() const { return m_rig.get(); }
     void applySettings(const widgets::ConsoleSettings& settings);
     const widgets::ConsoleSettings& settings() const { return m_settings; }
 
@@ -119,54 +109,31 @@ signals:
     void runFinished(const evlm::RunResult& result);
 
 private:
-    void connectRig();
+    void wireWindow();
+    /// Lets go of the rig: the run, the robot tap, the controller panel and any job on it.
+    void releaseRig();
     void adoptRig(BuiltRig& built);
     void showInitialView(const BuiltRig& built);
-    void refreshController();
-    /// Runs a dashboard action of the UR's (power on, brake release, unlock) on its own
-    /// thread; its answer goes to the panel. One at a time.
-    void controllerAction(const QString& what, std::function<std::string(ur::UrRobot&)> body);
-    void waitForControllerAction();
+    /// Why a run cannot start now, for the banner; empty when it can.
+    QString runProblem() const;
     void onFinished(const evlm::RunResult& result);
-    /// Runs calibration work (moving, capturing, solving) on its own thread; one at a time.
-    void calibrationTask(const QString& what, std::function<void()> body);
-    void calibrationViewsChanged();
-    void closeCalibration();
 
     widgets::MainWindow& m_window;
-    /// The 3D view once the window has made it (owned by its dock); shared with queued calls.
-    std::shared_ptr<QPointer<widgets::SceneView3D>> m_view3d =
-        std::make_shared<QPointer<widgets::SceneView3D>>();
-    /// The 3D view's scene. Changed on the GUI thread until the view exists, then only on the
-    /// view's render thread (changeScene); shared with the changes on their way there.
-    std::shared_ptr<sim::SceneNodeCache> m_sceneCache;
-    /// The twin's ghost arm in the 3D view while a step waits for approval (GUI thread only).
-    std::shared_ptr<sim::SceneNodeCache> m_previewCache;
-    /// Previews every step on the twin of the perceived scene graph (the loop's thread).
-    std::unique_ptr<DigitalTwin> m_twin;
     widgets::ConsoleSettings m_settings;
-    std::unique_ptr<robot::Rig> m_rig;
-    std::unique_ptr<RobotTap> m_robot;
-    std::unique_ptr<QThread> m_rigBuild;         ///< a UR being connected
-    std::unique_ptr<QThread> m_controllerAction; ///< a dashboard action on its way
-    std::unique_ptr<widgets::CalibrationWizard> m_calibration;
-    std::shared_ptr<camera::CalibrationSession> m_calibrationSession;
-    std::shared_ptr<camera::Calibration> m_calibrationResult; ///< set once solved
-    std::unique_ptr<QThread> m_calibrationWork;
-    std::atomic<bool> m_calibrationStop{false};
-    QTimer* m_controllerTimer = nullptr; ///< the controller panel's 10 Hz refresh
+    std::unique_ptr<JobRunner> m_jobs;
     OperatorGate m_gate;
     CorrectionList m_corrections;
-    std::unique_ptr<vlm::ChatClient> m_client;
-    std::unique_ptr<vlm::PromptLibrary> m_prompts;
-    std::unique_ptr<ModuleStack> m_modules;
-    std::unique_ptr<session::SessionWriter> m_recorder;
-    std::unique_ptr<LoopWorker> m_worker;
+    /// Previews every step on the twin of the perceived scene graph (the loop's thread).
+    std::unique_ptr<DigitalTwin> m_twin;
+    std::unique_ptr<SceneViewPresenter> m_sceneView;
+    std::unique_ptr<ControllerPresenter> m_controller;
+    std::unique_ptr<CalibrationController> m_calibration;
+    std::shared_ptr<robot::Rig> m_rig;
+    std::unique_ptr<RobotTap> m_robot;
+    std::unique_ptr<AssembledRun> m_run;
+    std::shared_ptr<VlmUsage> m_usage;
+    bool m_connecting = false; ///< a rig being built on the job runner
     std::string m_lastSession;
-    // VLM usage across runs, updated on the loop's thread.
-    std::atomic<long> m_vlmCalls{0};
-    std::atomic<long> m_promptTokens{0};
-    std::atomic<long> m_completionTokens{0};
 };
 
 } // namespace evlm::console

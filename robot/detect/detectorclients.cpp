@@ -284,6 +284,20 @@ DetectorExchange NetworkDetector::lastExchange() const {
     return m_last;
 }
 
+std::optional<DetectorDiagnostics> NetworkDetector::diagnostics() const {
+    const DetectorExchange e = lastExchange();
+    DetectorDiagnostics d;
+    d.description = description();
+    d.asked = !e.server.empty();
+    d.server = e.server;
+    d.prompt = e.prompt;
+    d.answer = e.answer.substr(0, 2000);
+    d.instances = e.detections.size();
+    d.seconds = e.seconds;
+    d.notes = e.report.notes;
+    return d;
+}
+
 std::string NetworkDetector::post(const std::string& url, const std::string& body,
                                   std::vector<std::string> headers) const {
     http::Request request;

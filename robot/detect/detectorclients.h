@@ -67,6 +67,7 @@ public:
     std::vector<Detection> detect(const Frame& frame) final;
 
     DetectorExchange lastExchange() const;
+    std::optional<DetectorDiagnostics> diagnostics() const override;
     const DetectorPrompt& prompt() const { return m_prompt; }
 
 protected:

@@ -518,7 +518,11 @@ void TestConsole::urEmulatorThroughTheRobotPanelInApprovalMode() {
     Console c(s, 0);
     QVERIFY(c.session->isConnecting() || c.session->hasRig()); // the GUI did not wait
     QTRY_VERIFY_WITH_TIMEOUT(!c.session->isConnecting(), 20000);
-    QVERIFY2(c.session->hasRig() && c.session->controller(), qPrintable(c.window.bannerText()));
+    QVERIFY2(c.session->hasRig() && c.session->rig()->controller(),
+             qPrintable(c.window.bannerText()));
+    // The test reaches around the rig's interfaces to count what the driver sent.
+    auto* driver = dynamic_cast<ur::UrRobot*>(&c.session->rig()->robot());
+    QVERIFY(driver);
     widgets::ControllerPanel* panel = c.window.robotStatus()->controllerPanel();
     QVERIFY(panel->isVisible());
     QVERIFY2(panel->connectText().contains(QStringLiteral("RTDE protocol 2")),
@@ -541,7 +545,7 @@ void TestConsole::urEmulatorThroughTheRobotPanelInApprovalMode() {
     c.action("actionApprove")->trigger();
     QVERIFY(c.session->waitForFinish(20000));
     QTRY_VERIFY(!c.window.isRunning());
-    QCOMPARE(c.session->controller()->programsSent(), 0);
+    QCOMPARE(driver->programsSent(), 0);
     QVERIFY2(c.window.bannerText().contains(QStringLiteral("POWER_OFF")),
              qPrintable(c.window.bannerText()));
 
@@ -582,7 +586,7 @@ void TestConsole::urEmulatorThroughTheRobotPanelInApprovalMode() {
     QVERIFY2(c.session->goalReachedInTruth(), qPrintable(c.window.bannerText()));
     QVERIFY(c.window.runStateText().contains(QStringLiteral("success")));
     QVERIFY(c.window.approvalRequests() > before);
-    QVERIFY(c.session->controller()->programsSent() > 0);
+    QVERIFY(driver->programsSent() > 0);
     QTRY_VERIFY2(panel->messagesText().contains(QStringLiteral("PROGRAM_XXX_STARTED")),
                  qPrintable(panel->messagesText()));
     QVERIFY(c.window.grab().save(QStringLiteral(EVLM_BINARY_DIR "/console_ur_emulator.png")));
