@@ -2,6 +2,7 @@
 # no Widgets and no OpenSceneGraph, so it runs headless and its tests link no GUI library.
 add_library(evlm_engine STATIC
     action.cpp action.h
+    rigconfig.cpp rigconfig.h
     belief.cpp belief.h
     unexplained.cpp unexplained.h
     placespot.cpp placespot.h

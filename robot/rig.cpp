@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <mutex>
 
@@ -53,6 +54,10 @@ std::unique_ptr<Detector> networkDetector(const RigConfig& c) {
     s.url = urlOnly ? c.detector : c.detectorEndpoint;
     s.model = c.detectorModel;
     s.apiKey = c.detectorApiKey;
+    if (s.apiKey.empty() && !c.detectorKeyEnv.empty()) {
+        if (const char* key = std::getenv(c.detectorKeyEnv.c_str()))
+            s.apiKey = key;
+    }
     if (auto g = detect::groundingFormatFromString(c.detectorGrounding))
         s.grounding = *g;
     s.limits.boxThreshold = c.detectorBoxThreshold;

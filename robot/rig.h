@@ -10,6 +10,7 @@
 // real rig, so a caller that needs it says so, and nothing reaches around the interfaces.
 
 #include "engine/camera.h"
+#include "engine/rigconfig.h"
 #include "engine/robot.h"
 #include "robot/armcontroller.h"
 
@@ -37,54 +38,8 @@ class SceneRenderer;
 
 namespace evlm::robot {
 
-/// A rig as a description: what a command line's --robot / --camera / --detector flags and the
-/// console's Settings map onto (each in one place).
-struct RigConfig {
-    std::string robot = "sim"; ///< "sim" (the simulated UR5 with its 2F-85), "ur"
-    std::string robotAddress;  ///< a UR controller's address; unused by "sim"
-    int robotPortOffset = 0;   ///< added to the UR's ports (an emulator beside another)
-    double robotSpeed = 0.1;   ///< the UR's speed slider, 0..1 (starts low, as on the pendant)
-    bool robotPowerOn = false; ///< power the UR on and release its brakes after connecting
-    /// How long the UR's RTDE stream may fall silent before the driver takes the controller for
-    /// down and stops (s). Strict in the lab; a test's in-process emulator on a loaded machine
-    /// needs more.
-    double robotSilenceLimit = 0.1;
-    /// How long each program the UR runs lets the driver's heartbeat stay unchanged before it
-    /// stops the arm (s of controller time): an emulator on a faster clock needs more.
-    double robotWatchdog = 0.5;
-    /// "sim" (the simulated D435, rendered offscreen), "realsense" (a D435 through V4L2),
-    /// "uvc" (a colour-only webcam), "folder" (recorded frames replayed)
-    std::string camera = "sim";
-    /// "folder": the folder; "realsense": "COLOUR,DEPTH" device nodes, empty to find the D435;
-    /// "uvc": the device node, empty for the first webcam. Unused by "sim".
-    std::string cameraDevice;
-    /// The rig's calibration file (intrinsics, depth → colour, camera → base); empty: the
-    /// typical D435 values, camera pose unknown. Unused by "sim" and "folder".
-    std::string calibrationFile;
-    /// "sim" (masks from the simulated camera's instance image), "groundedsam2" (a
-    /// GroundedSAM2-style server), "roboflow" / "roboflow-yolo-world" (Roboflow Inference with
-    /// SAM 2), "vlm" (boxes from a grounding VLM, masks from box and depth); an http(s) URL
-    /// alone means a GroundedSAM2-style server there.
-    std::string detector = "sim";
-    std::string detectorEndpoint; ///< the detector's URL (a VLM's base URL); unused by "sim"
-    std::string detectorModel;    ///< "vlm": the grounding model's name
-    std::string detectorGrounding = "qwen2.5-vl"; ///< "vlm": qwen2.5-vl, qwen2-vl or qwen3-vl
-    std::string detectorApiKey;                   ///< never logged
-    double detectorBoxThreshold = 0.35;
-    double detectorTextThreshold = 0.25;
-    /// The simulator's world: a shipped scene's name ("task5_fruit_drawer") or a scene file.
-    std::string scene = "task5_fruit_drawer";
-    double failureRate = 0.0; ///< the simulator's injected GRASP and OPEN failures, 0..1
-    /// Which failures the simulator injects: "paper" (only the paper's, at failureRate), "lab",
-    /// "harsh" or a JSON file (robot/sim/failureprofile.h); drawn from `seed`.
-    std::string failureProfile = "paper";
-    std::uint64_t seed = 1; ///< of the injected failures
-    double timeScale = 0.0; ///< the simulated arm's speed: 0 instant, 1 real time
-    /// The simulated camera's and detector's imperfections: a profile (none, d435, harsh) or a
-    /// JSON file (robot/sim/perceptionnoise.h); its noise is drawn from `seed`. Only "none"
-    /// with a real camera.
-    std::string perceptionNoise = "none";
-};
+/// The rig's one description (engine/rigconfig.h), in the factory's namespace.
+using RigConfig = evlm::RigConfig;
 
 /// The kinds each part may be, for help texts and error messages.
 const std::vector<std::string>& robotKinds();

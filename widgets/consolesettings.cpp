@@ -10,34 +10,19 @@
 
 namespace evlm::widgets {
 
+RigConfig ConsoleSettings::consoleRig() {
+    RigConfig r;
+    r.timeScale = 0.3;
+    return r;
+}
+
 ConsoleSettings ConsoleSettings::load(QSettings& s) {
     ConsoleSettings c;
     c.promptDir = QDir(QStandardPaths::writableLocation(QStandardPaths::AppConfigLocation))
                       .filePath(QStringLiteral("prompts"));
     c.sessionDir = QDir(QStandardPaths::writableLocation(QStandardPaths::AppDataLocation))
                        .filePath(QStringLiteral("sessions"));
-    c.robot = s.value(QStringLiteral("robot/kind"), c.robot).toString();
-    c.robotAddress = s.value(QStringLiteral("robot/address")).toString();
-    c.robotPortOffset = s.value(QStringLiteral("robot/portOffset"), 0).toInt();
-    c.robotSpeed =
-        std::clamp(s.value(QStringLiteral("robot/speed"), c.robotSpeed).toDouble(), 0.01, 1.0);
-    c.robotPowerOn = s.value(QStringLiteral("robot/powerOn"), false).toBool();
-    c.camera = s.value(QStringLiteral("camera/kind"), c.camera).toString();
-    c.cameraDevice = s.value(QStringLiteral("camera/device")).toString();
-    c.calibrationFile = s.value(QStringLiteral("camera/calibration")).toString();
-    c.perceptionNoise =
-        s.value(QStringLiteral("camera/perceptionNoise"), c.perceptionNoise).toString();
-    c.detector = s.value(QStringLiteral("detector/kind"), c.detector).toString();
-    c.detectorUrl = s.value(QStringLiteral("detector/url")).toString();
-    c.detectorModel = s.value(QStringLiteral("detector/model")).toString();
-    c.detectorGrounding =
-        s.value(QStringLiteral("detector/grounding"), c.detectorGrounding).toString();
-    c.detectorKeyEnv = s.value(QStringLiteral("detector/keyEnv")).toString();
-    c.boxThreshold = std::clamp(
-        s.value(QStringLiteral("detector/boxThreshold"), c.boxThreshold).toDouble(), 0.0, 1.0);
-    c.textThreshold = std::clamp(
-        s.value(QStringLiteral("detector/textThreshold"), c.textThreshold).toDouble(), 0.0, 1.0);
-    c.scene = s.value(QStringLiteral("scene/file"), c.scene).toString();
+    c.rig = loadRigConfig(s, c.rig);
     if (auto p = perceptionBackendFromString(
             s.value(QStringLiteral("backends/perception")).toString().toStdString())) {
         c.backends.perception = *p;
@@ -62,13 +47,6 @@ ConsoleSettings ConsoleSettings::load(QSettings& s) {
             s.value(QStringLiteral("vlm/graphFormat")).toString().toStdString())) {
         c.graphFormat = *f;
     }
-    c.failureRate = s.value(QStringLiteral("sim/failureRate"), c.failureRate).toDouble();
-    c.failureProfile =
-        s.value(QStringLiteral("sim/failureProfile"), c.failureProfile).toString().trimmed();
-    if (c.failureProfile.isEmpty()) {
-        c.failureProfile = QStringLiteral("paper");
-    }
-    c.timeScale = s.value(QStringLiteral("sim/timeScale"), c.timeScale).toDouble();
     c.maxSteps = s.value(QStringLiteral("loop/maxSteps"), c.maxSteps).toInt();
     c.giveUpAfter =
         std::clamp(s.value(QStringLiteral("loop/giveUpAfter"), c.giveUpAfter).toInt(), 0, 10000);
@@ -83,23 +61,7 @@ ConsoleSettings ConsoleSettings::load(QSettings& s) {
 }
 
 void ConsoleSettings::save(QSettings& s) const {
-    s.setValue(QStringLiteral("robot/kind"), robot);
-    s.setValue(QStringLiteral("robot/address"), robotAddress);
-    s.setValue(QStringLiteral("robot/portOffset"), robotPortOffset);
-    s.setValue(QStringLiteral("robot/speed"), robotSpeed);
-    s.setValue(QStringLiteral("robot/powerOn"), robotPowerOn);
-    s.setValue(QStringLiteral("camera/kind"), camera);
-    s.setValue(QStringLiteral("camera/device"), cameraDevice);
-    s.setValue(QStringLiteral("camera/calibration"), calibrationFile);
-    s.setValue(QStringLiteral("camera/perceptionNoise"), perceptionNoise);
-    s.setValue(QStringLiteral("detector/kind"), detector);
-    s.setValue(QStringLiteral("detector/url"), detectorUrl);
-    s.setValue(QStringLiteral("detector/model"), detectorModel);
-    s.setValue(QStringLiteral("detector/grounding"), detectorGrounding);
-    s.setValue(QStringLiteral("detector/keyEnv"), detectorKeyEnv);
-    s.setValue(QStringLiteral("detector/boxThreshold"), boxThreshold);
-    s.setValue(QStringLiteral("detector/textThreshold"), textThreshold);
-    s.setValue(QStringLiteral("scene/file"), scene);
+    saveRigConfig(s, rig);
     s.setValue(QStringLiteral("backends/perception"),
                QString::fromStdString(std::string(nameOf(backends.perception))));
     s.setValue(QStringLiteral("backends/planner"),
@@ -114,9 +76,6 @@ void ConsoleSettings::save(QSettings& s) const {
     s.setValue(QStringLiteral("vlm/apiKeyEnv"), apiKeyEnv);
     s.setValue(QStringLiteral("vlm/graphFormat"),
                QString::fromStdString(std::string(vlm::nameOf(graphFormat))));
-    s.setValue(QStringLiteral("sim/failureRate"), failureRate);
-    s.setValue(QStringLiteral("sim/failureProfile"), failureProfile);
-    s.setValue(QStringLiteral("sim/timeScale"), timeScale);
     s.setValue(QStringLiteral("loop/maxSteps"), maxSteps);
     s.setValue(QStringLiteral("loop/giveUpAfter"), giveUpAfter);
     s.setValue(QStringLiteral("ui/language"), language);

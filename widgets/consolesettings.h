@@ -5,6 +5,7 @@
 // injection, the speed, the language and where prompts and sessions go.
 
 #include "engine/modulestack.h"
+#include "engine/rigconfig.h"
 #include "engine/vlm/chatclient.h"
 
 #include <QString>
@@ -14,27 +15,9 @@ class QSettings;
 namespace evlm::widgets {
 
 struct ConsoleSettings {
-    QString robot = QStringLiteral("simulated"); ///< "simulated" or "ur5"
-    QString robotAddress;                        ///< the UR5's IP address
-    int robotPortOffset = 0;   ///< added to the UR's ports (an emulator beside another)
-    double robotSpeed = 0.1;   ///< the UR's speed slider at connect, 0..1 (starts low)
-    bool robotPowerOn = false; ///< power on and release the brakes right after connecting
-    /// "simulated", "realsense" (a D435 through V4L2), "uvc" (a colour-only webcam) or
-    /// "folder" (recorded frames)
-    QString camera = QStringLiteral("simulated");
-    QString cameraDevice;    ///< realsense "COLOUR,DEPTH" nodes (empty: found), uvc, folder
-    QString calibrationFile; ///< the rig's calibration (Tools › Calibrate camera writes it)
-    /// The simulated camera's and detector's noise: "none", "d435", "harsh" or a profile file
-    QString perceptionNoise = QStringLiteral("none");
-    /// "simulated", "groundedsam2", "roboflow", "roboflow-yolo-world" or "vlm"
-    QString detector = QStringLiteral("simulated");
-    QString detectorUrl;
-    QString detectorModel;                                    ///< vlm: the grounding model
-    QString detectorGrounding = QStringLiteral("qwen2.5-vl"); ///< vlm: how boxes are written
-    QString detectorKeyEnv;                                   ///< the variable with its API key
-    double boxThreshold = 0.35;
-    double textThreshold = 0.25;
-    QString scene = QStringLiteral("task5_fruit_drawer"); ///< a shipped scene's name or a file
+    /// The rig: robot, camera, detector, scene, the simulator's failures and speed, in the one
+    /// description every part of the project fills (engine/rigconfig.h).
+    RigConfig rig = consoleRig();
     evlm::BackendChoice backends;
     evlm::vlm::ServerKind server = evlm::vlm::ServerKind::OpenAI;
     QString baseUrl; ///< empty: the server kind's default
@@ -42,10 +25,6 @@ struct ConsoleSettings {
     QString apiKey;  ///< empty: read from the variable apiKeyEnv names
     QString apiKeyEnv = QStringLiteral("OPENAI_API_KEY");
     evlm::vlm::GraphFormat graphFormat = evlm::vlm::GraphFormat::Json;
-    double failureRate = 0.0; ///< injected GRASP and OPEN failures in the simulator
-    /// Which failures the simulator injects: paper, lab, harsh or a JSON profile's path.
-    QString failureProfile = QStringLiteral("paper");
-    double timeScale = 0.3; ///< 0 instant, 1 real time
     int maxSteps = 40;
     int giveUpAfter = 12; ///< the offline planner gives up on a step failing this often; 0 never
     QString language;     ///< "", "en" or "zh_CN"
@@ -54,6 +33,9 @@ struct ConsoleSettings {
     QString promptDir;                       ///< the user's prompt overrides
     QString sessionDir;                      ///< where runs are recorded; empty: not recorded
 
+    /// The rig a console starts with: the simulator at 0.3 of real time, so the operator sees
+    /// the arm move.
+    static RigConfig consoleRig();
     static ConsoleSettings load(QSettings& settings);
     void save(QSettings& settings) const;
 

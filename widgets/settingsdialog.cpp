@@ -61,41 +61,41 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     auto* world = new QWidget;
     auto* wf = new QFormLayout(world);
     m_robot = new QComboBox;
-    m_robot->addItem(tr("Simulated UR5 with Robotiq 2F-85"), QStringLiteral("simulated"));
+    m_robot->addItem(tr("Simulated UR5 with Robotiq 2F-85"), QStringLiteral("sim"));
     m_robot->addItem(tr("UR5 (CB3 or e-Series) with Robotiq 2F-85 at an address"),
-                     QStringLiteral("ur5"));
-    m_robotAddress = new QLineEdit(s.robotAddress);
+                     QStringLiteral("ur"));
+    m_robotAddress = new QLineEdit(q(s.rig.robotAddress));
     m_robotAddress->setPlaceholderText(QStringLiteral("192.168.1.10"));
     m_robotAddress->setToolTip(tr("The controller's address; 127.0.0.1 for explorevlm-cli "
                                   "ur-emulator on this machine"));
     m_robotPortOffset = new QSpinBox;
     m_robotPortOffset->setRange(0, 65535 - 63352);
-    m_robotPortOffset->setValue(s.robotPortOffset);
+    m_robotPortOffset->setValue(s.rig.robotPortOffset);
     m_robotPortOffset->setToolTip(tr("Added to every port of the controller (RTDE 30004, "
                                      "dashboard 29999, ...): 0 for a real UR5, the emulator's "
                                      "--port-offset otherwise"));
     m_robotSpeed = new QSpinBox;
     m_robotSpeed->setRange(1, 100);
     m_robotSpeed->setSuffix(QStringLiteral(" %"));
-    m_robotSpeed->setValue(static_cast<int>(std::lround(s.robotSpeed * 100)));
+    m_robotSpeed->setValue(static_cast<int>(std::lround(s.rig.robotSpeed * 100)));
     m_robotSpeed->setToolTip(tr("The speed slider when the console connects; the robot panel "
                                 "changes it while the arm runs"));
     m_robotPowerOn = new QCheckBox(tr("Power on and release the brakes after connecting"));
-    m_robotPowerOn->setChecked(s.robotPowerOn);
+    m_robotPowerOn->setChecked(s.rig.robotPowerOn);
     m_camera = new QComboBox;
     m_camera->setObjectName(QStringLiteral("cameraKind"));
-    m_camera->addItem(tr("Simulated RealSense D435"), QStringLiteral("simulated"));
+    m_camera->addItem(tr("Simulated RealSense D435"), QStringLiteral("sim"));
     m_camera->addItem(tr("RealSense D435 through V4L2 (colour and depth)"),
                       QStringLiteral("realsense"));
     m_camera->addItem(tr("USB webcam (colour only, no depth)"), QStringLiteral("uvc"));
     m_camera->addItem(tr("Recorded frames in a folder"), QStringLiteral("folder"));
-    m_cameraDevice = new QLineEdit(s.cameraDevice);
+    m_cameraDevice = new QLineEdit(q(s.rig.cameraDevice));
     m_cameraDevice->setPlaceholderText(tr("empty: the D435 or webcam found (explorevlm-cli "
                                           "cameras lists them)"));
     m_cameraDevice->setToolTip(tr("RealSense: COLOUR,DEPTH device nodes (/dev/video4,/dev/video2); "
                                   "webcam: its node; recorded frames: the folder render or a "
                                   "session wrote"));
-    m_calibrationFile = new QLineEdit(s.calibrationFile);
+    m_calibrationFile = new QLineEdit(q(s.rig.calibrationFile));
     m_calibrationFile->setPlaceholderText(tr("none: typical D435 values, the camera's pose "
                                              "unknown"));
     m_calibrationFile->setToolTip(tr("Tools › Calibrate camera writes it; a UR does not move on "
@@ -106,7 +106,7 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     m_perceptionNoise->addItem(QStringLiteral("none"));
     m_perceptionNoise->addItem(QStringLiteral("d435"));
     m_perceptionNoise->addItem(QStringLiteral("harsh"));
-    m_perceptionNoise->setCurrentText(s.perceptionNoise);
+    m_perceptionNoise->setCurrentText(q(s.rig.perceptionNoise));
     m_perceptionNoise->setToolTip(
         tr("The simulated camera's and detector's imperfections: none (exact), d435 (a "
            "RealSense D435 and GroundedSAM2 as a lab sees them), harsh, or the path of a JSON "
@@ -114,7 +114,7 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     m_detector = new QComboBox;
     m_detector->setObjectName(QStringLiteral("detectorKind"));
     m_detector->addItem(tr("Simulated (the simulated camera's instance masks)"),
-                        QStringLiteral("simulated"));
+                        QStringLiteral("sim"));
     m_detector->addItem(tr("GroundedSAM2-style server"), QStringLiteral("groundedsam2"));
     m_detector->addItem(tr("Roboflow Inference: Grounding DINO + SAM 2"),
                         QStringLiteral("roboflow"));
@@ -122,9 +122,9 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
                         QStringLiteral("roboflow-yolo-world"));
     m_detector->addItem(tr("VLM grounding (boxes; masks from box and depth)"),
                         QStringLiteral("vlm"));
-    m_detectorUrl = new QLineEdit(s.detectorUrl);
+    m_detectorUrl = new QLineEdit(q(s.rig.detectorEndpoint));
     m_detectorUrl->setObjectName(QStringLiteral("detectorUrl"));
-    m_detectorModel = new QLineEdit(s.detectorModel);
+    m_detectorModel = new QLineEdit(q(s.rig.detectorModel));
     m_detectorModel->setPlaceholderText(QStringLiteral("Qwen/Qwen2.5-VL-7B-Instruct"));
     m_detectorGrounding = new QComboBox;
     m_detectorGrounding->addItem(tr("Qwen2.5-VL: pixels of the image as the model resized it"),
@@ -133,18 +133,18 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
                                  QStringLiteral("qwen2-vl"));
     m_detectorGrounding->addItem(tr("Qwen3-VL: 0 to 1000 on both axes"),
                                  QStringLiteral("qwen3-vl"));
-    m_detectorKeyEnv = new QLineEdit(s.detectorKeyEnv);
+    m_detectorKeyEnv = new QLineEdit(q(s.rig.detectorKeyEnv));
     m_detectorKeyEnv->setPlaceholderText(QStringLiteral("ROBOFLOW_API_KEY"));
     m_detectorKeyEnv->setToolTip(tr("The environment variable that holds the detector server's "
                                     "API key; the key itself is never stored"));
     m_boxThreshold = new QDoubleSpinBox;
     m_boxThreshold->setRange(0, 1);
     m_boxThreshold->setSingleStep(0.05);
-    m_boxThreshold->setValue(s.boxThreshold);
+    m_boxThreshold->setValue(s.rig.detectorBoxThreshold);
     m_textThreshold = new QDoubleSpinBox;
     m_textThreshold->setRange(0, 1);
     m_textThreshold->setSingleStep(0.05);
-    m_textThreshold->setValue(s.textThreshold);
+    m_textThreshold->setValue(s.rig.detectorTextThreshold);
     m_scene = new QComboBox;
     m_scene->setEditable(true);
     const QDir scenes(QString::fromStdString(resourceDir() + "/scenes"));
@@ -163,7 +163,7 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
     m_failureProfile->addItem(QStringLiteral("paper"));
     m_failureProfile->addItem(QStringLiteral("lab"));
     m_failureProfile->addItem(QStringLiteral("harsh"));
-    m_failureProfile->setCurrentText(s.failureProfile);
+    m_failureProfile->setCurrentText(q(s.rig.failureProfile));
     m_failureProfile->setToolTip(
         tr("Which failures the simulator injects: paper (a GRASP or OPEN fails at the rate "
            "above and nothing moves), lab (also objects dropped on the way that land where "
@@ -313,20 +313,20 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
         const int i = box->findData(value);
         box->setCurrentIndex(i >= 0 ? i : 0);
     };
-    select(m_robot, s.robot);
-    select(m_camera, s.camera);
-    select(m_detector, s.detector);
-    select(m_detectorGrounding, s.detectorGrounding);
-    m_scene->setCurrentText(s.scene);
+    select(m_robot, q(s.rig.robot));
+    select(m_camera, q(s.rig.camera));
+    select(m_detector, q(s.rig.detector));
+    select(m_detectorGrounding, q(s.rig.detectorGrounding));
+    m_scene->setCurrentText(q(s.rig.scene));
     select(m_perception, q(nameOf(s.backends.perception)));
     select(m_planner, q(nameOf(s.backends.planner)));
     select(m_validator, q(nameOf(s.backends.validator)));
     select(m_graphFormat, q(vlm::nameOf(s.graphFormat)));
     select(m_server, q(vlm::nameOf(s.server)));
     select(m_language, s.language);
-    m_failureRate->setValue(s.failureRate);
-    m_failureProfile->setCurrentText(s.failureProfile);
-    m_timeScale->setValue(s.timeScale);
+    m_failureRate->setValue(s.rig.failureRate);
+    m_failureProfile->setCurrentText(q(s.rig.failureProfile));
+    m_timeScale->setValue(s.rig.timeScale);
     m_maxSteps->setValue(s.maxSteps);
     m_giveUpAfter->setValue(s.giveUpAfter);
     m_promptPrice->setValue(s.promptPricePerMillion);
@@ -345,26 +345,26 @@ SettingsDialog::SettingsDialog(const ConsoleSettings& s, QWidget* parent)
 
 ConsoleSettings SettingsDialog::settings() const {
     ConsoleSettings s = m_initial;
-    s.robot = m_robot->currentData().toString();
-    s.robotAddress = m_robotAddress->text().trimmed();
-    s.robotPortOffset = m_robotPortOffset->value();
-    s.robotSpeed = m_robotSpeed->value() / 100.0;
-    s.robotPowerOn = m_robotPowerOn->isChecked();
-    s.camera = m_camera->currentData().toString();
-    s.cameraDevice = m_cameraDevice->text().trimmed();
-    s.calibrationFile = m_calibrationFile->text().trimmed();
-    s.perceptionNoise = m_perceptionNoise->currentText().trimmed();
-    if (s.perceptionNoise.isEmpty()) {
-        s.perceptionNoise = QStringLiteral("none");
+    s.rig.robot = m_robot->currentData().toString().toStdString();
+    s.rig.robotAddress = m_robotAddress->text().trimmed().toStdString();
+    s.rig.robotPortOffset = m_robotPortOffset->value();
+    s.rig.robotSpeed = m_robotSpeed->value() / 100.0;
+    s.rig.robotPowerOn = m_robotPowerOn->isChecked();
+    s.rig.camera = m_camera->currentData().toString().toStdString();
+    s.rig.cameraDevice = m_cameraDevice->text().trimmed().toStdString();
+    s.rig.calibrationFile = m_calibrationFile->text().trimmed().toStdString();
+    s.rig.perceptionNoise = m_perceptionNoise->currentText().trimmed().toStdString();
+    if (s.rig.perceptionNoise.empty()) {
+        s.rig.perceptionNoise = "none";
     }
-    s.detector = m_detector->currentData().toString();
-    s.detectorUrl = m_detectorUrl->text().trimmed();
-    s.detectorModel = m_detectorModel->text().trimmed();
-    s.detectorGrounding = m_detectorGrounding->currentData().toString();
-    s.detectorKeyEnv = m_detectorKeyEnv->text().trimmed();
-    s.boxThreshold = m_boxThreshold->value();
-    s.textThreshold = m_textThreshold->value();
-    s.scene = m_scene->currentText().trimmed();
+    s.rig.detector = m_detector->currentData().toString().toStdString();
+    s.rig.detectorEndpoint = m_detectorUrl->text().trimmed().toStdString();
+    s.rig.detectorModel = m_detectorModel->text().trimmed().toStdString();
+    s.rig.detectorGrounding = m_detectorGrounding->currentData().toString().toStdString();
+    s.rig.detectorKeyEnv = m_detectorKeyEnv->text().trimmed().toStdString();
+    s.rig.detectorBoxThreshold = m_boxThreshold->value();
+    s.rig.detectorTextThreshold = m_textThreshold->value();
+    s.rig.scene = m_scene->currentText().trimmed().toStdString();
     s.backends.perception =
         *perceptionBackendFromString(m_perception->currentData().toString().toStdString());
     s.backends.planner =
@@ -380,12 +380,12 @@ ConsoleSettings SettingsDialog::settings() const {
     s.apiKeyEnv = m_apiKeyEnv->text().trimmed();
     s.promptPricePerMillion = m_promptPrice->value();
     s.completionPricePerMillion = m_completionPrice->value();
-    s.failureRate = m_failureRate->value();
-    s.failureProfile = m_failureProfile->currentText().trimmed();
-    if (s.failureProfile.isEmpty()) {
-        s.failureProfile = QStringLiteral("paper");
+    s.rig.failureRate = m_failureRate->value();
+    s.rig.failureProfile = m_failureProfile->currentText().trimmed().toStdString();
+    if (s.rig.failureProfile.empty()) {
+        s.rig.failureProfile = "paper";
     }
-    s.timeScale = m_timeScale->value();
+    s.rig.timeScale = m_timeScale->value();
     s.maxSteps = m_maxSteps->value();
     s.giveUpAfter = m_giveUpAfter->value();
     s.language = m_language->currentData().toString();
@@ -404,33 +404,32 @@ void SettingsDialog::refresh() {
     m_validator->setEnabled(s.backends.usesValidator());
     QStringList lines;
     lines << tr("Modules: %1.").arg(QString::fromStdString(s.backends.describe()));
-    const bool ur = s.robot == QLatin1String("ur5");
+    const bool ur = s.rig.robot == "ur";
     for (QWidget* w : std::initializer_list<QWidget*>{m_robotAddress, m_robotPortOffset,
                                                       m_robotSpeed, m_robotPowerOn}) {
         w->setEnabled(ur);
     }
-    if (ur && s.robotAddress.isEmpty()) {
+    if (ur && s.rig.robotAddress.empty()) {
         lines << tr("Give the UR5's address (127.0.0.1 for explorevlm-cli ur-emulator).");
-    } else if (ur && s.camera == QLatin1String("simulated")) {
+    } else if (ur && s.rig.camera == "sim") {
         lines << tr("The UR5 at %1 (ports +%2), watched by the simulated camera: an emulated "
                     "UR's scene (explorevlm-cli ur-emulator --scene).")
-                     .arg(s.robotAddress)
-                     .arg(s.robotPortOffset);
+                     .arg(q(s.rig.robotAddress))
+                     .arg(s.rig.robotPortOffset);
     } else if (ur) {
         lines << tr("The UR5 at %1 (ports +%2) with the lab's camera; it needs the calibration "
                     "file with the camera's measured pose.")
-                     .arg(s.robotAddress)
-                     .arg(s.robotPortOffset);
+                     .arg(q(s.rig.robotAddress))
+                     .arg(s.rig.robotPortOffset);
     }
-    const bool simulatedDetector = s.detector == QLatin1String("simulated");
-    const bool vlmDetector = s.detector == QLatin1String("vlm");
-    m_cameraDevice->setEnabled(s.camera != QLatin1String("simulated"));
-    m_calibrationFile->setEnabled(s.camera != QLatin1String("simulated") &&
-                                  s.camera != QLatin1String("folder"));
-    m_perceptionNoise->setEnabled(s.camera == QLatin1String("simulated"));
-    if (s.camera == QLatin1String("simulated") && s.perceptionNoise != QLatin1String("none")) {
+    const bool simulatedDetector = s.rig.detector == "sim";
+    const bool vlmDetector = s.rig.detector == "vlm";
+    m_cameraDevice->setEnabled(s.rig.camera != "sim");
+    m_calibrationFile->setEnabled(s.rig.camera != "sim" && s.rig.camera != "folder");
+    m_perceptionNoise->setEnabled(s.rig.camera == "sim");
+    if (s.rig.camera == "sim" && s.rig.perceptionNoise != "none") {
         lines << tr("The simulated camera and detector make a lab's mistakes (%1).")
-                     .arg(s.perceptionNoise);
+                     .arg(q(s.rig.perceptionNoise));
     }
     m_detectorUrl->setEnabled(!simulatedDetector);
     m_detectorKeyEnv->setEnabled(!simulatedDetector);
@@ -439,13 +438,13 @@ void SettingsDialog::refresh() {
     m_detectorModel->setEnabled(vlmDetector);
     m_detectorGrounding->setEnabled(vlmDetector);
     m_detectorUrl->setPlaceholderText(vlmDetector ? QStringLiteral("http://gpu-box:8000/v1")
-                                      : s.detector.startsWith(QLatin1String("roboflow"))
+                                      : s.rig.detector.rfind("roboflow", 0) == 0
                                           ? QStringLiteral("http://gpu-box:9001")
                                           : QStringLiteral("http://gpu-box:8000/detect"));
-    if (s.camera != QLatin1String("simulated") && simulatedDetector) {
+    if (s.rig.camera != "sim" && simulatedDetector) {
         lines << tr("The simulated detector sees only the simulated camera's images: choose a "
                     "detector server for this camera.");
-    } else if (!simulatedDetector && s.detectorUrl.isEmpty()) {
+    } else if (!simulatedDetector && s.rig.detectorEndpoint.empty()) {
         lines << tr("Give the detector server's URL.");
     }
     if (s.backends.usesVlm()) {

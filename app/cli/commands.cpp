@@ -264,6 +264,7 @@ std::optional<int> RigFlags::read(const QCommandLineParser& parser, const QStrin
                                                       "variable %1 is not set or empty")
                                            .arg(parser.value(detectorKeyEnv)));
         }
+        config.detectorKeyEnv = parser.value(detectorKeyEnv).toStdString();
         config.detectorApiKey = key.toStdString();
     }
     config.detectorBoxThreshold = parser.value(boxThreshold).toDouble(&ok);

@@ -14,8 +14,10 @@
 
 namespace evlm::robot {
 class Rig;
-struct RigConfig;
 } // namespace evlm::robot
+namespace evlm {
+struct RigConfig;
+}
 
 namespace evlm::cli {
 
@@ -95,7 +97,7 @@ struct RigFlags {
     /// Sets the kinds of `config` from the flags; the exit code of a usage error when one names
     /// a kind this build cannot drive.
     std::optional<int> read(const QCommandLineParser& parser, const QString& command,
-                            robot::RigConfig& config) const;
+                            RigConfig& config) const;
 };
 
 /// --failure-profile: which failures the simulator injects (paper, lab, harsh or a file).
@@ -108,7 +110,7 @@ std::optional<int> readFailureProfileFlag(const QCommandLineParser& parser,
 
 /// robot::makeRig for a command: null with `exitCode` set (and the reason on stderr) when the
 /// description cannot be built (3) or the simulated camera finds no OpenGL (4).
-std::unique_ptr<robot::Rig> buildRig(const QString& command, const robot::RigConfig& config,
+std::unique_ptr<robot::Rig> buildRig(const QString& command, const RigConfig& config,
                                      int& exitCode);
 
 } // namespace evlm::cli

@@ -72,8 +72,8 @@ int main(int argc, char** argv) {
         for (int i = 0; i < n; ++i) {
             QSettings().remove(QStringLiteral("window"));
             widgets::ConsoleSettings settings;
-            settings.timeScale = timeScale;
-            settings.failureRate = 0;
+            settings.rig.timeScale = timeScale;
+            settings.rig.failureRate = 0;
             settings.sessionDir.clear();
             settings.promptDir.clear();
             widgets::MainWindow window;

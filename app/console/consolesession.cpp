@@ -27,39 +27,13 @@ Q_LOGGING_CATEGORY(lcConsole, "evlm.console", QtInfoMsg)
 
 namespace evlm::console {
 
-robot::RigConfig rigConfigOf(const widgets::ConsoleSettings& settings, const QString& scene) {
-    robot::RigConfig c;
-    // Settings spell the simulator "simulated"; the rig factory "sim". Other kinds pass as
-    // they are, and the factory names what it cannot build.
-    auto kind = [](const QString& s) {
-        return s == QLatin1String("simulated") ? std::string("sim")
-               : s == QLatin1String("ur5")     ? std::string("ur")
-                                               : s.toStdString();
-    };
-    c.robot = kind(settings.robot);
-    c.robotAddress = settings.robotAddress.toStdString();
-    c.robotPortOffset = settings.robotPortOffset;
-    c.robotSpeed = settings.robotSpeed;
-    c.robotPowerOn = settings.robotPowerOn;
-    c.camera = kind(settings.camera);
-    c.cameraDevice = settings.cameraDevice.toStdString();
-    c.calibrationFile = settings.calibrationFile.toStdString();
-    c.detector = kind(settings.detector);
-    c.detectorEndpoint = settings.detectorUrl.toStdString();
-    c.detectorModel = settings.detectorModel.toStdString();
-    c.detectorGrounding = settings.detectorGrounding.toStdString();
-    if (!settings.detectorKeyEnv.isEmpty()) {
-        c.detectorApiKey =
-            qEnvironmentVariable(settings.detectorKeyEnv.toUtf8().constData()).toStdString();
-    }
-    c.detectorBoxThreshold = settings.boxThreshold;
-    c.detectorTextThreshold = settings.textThreshold;
+RigConfig rigToBuild(const widgets::ConsoleSettings& settings, const QString& scene) {
+    RigConfig c = settings.rig;
     c.scene = scene.toStdString();
-    c.failureRate = settings.failureRate;
-    c.failureProfile = settings.failureProfile.toStdString();
-    c.timeScale = settings.timeScale;
     // Noise only where it imitates something: on the simulated camera.
-    c.perceptionNoise = c.camera == "sim" ? settings.perceptionNoise.toStdString() : "none";
+    if (c.camera != "sim") {
+        c.perceptionNoise = "none";
+    }
     c.seed = static_cast<std::uint64_t>(QDateTime::currentMSecsSinceEpoch() & 0xffffff);
     return c;
 }
@@ -77,9 +51,10 @@ ConsoleSession::ConsoleSession(widgets::MainWindow& window, widgets::ConsoleSett
     , m_usage(std::make_shared<VlmUsage>()) {
     wireWindow();
     connect(m_calibration.get(), &CalibrationController::saved, this,
-            [this](const QString& path) { m_settings.calibrationFile = path; });
+            [this](const QString& path) { m_settings.rig.calibrationFile = path.toStdString(); });
     m_gate.setMode(window.approvalMode());
-    if (!loadScene(m_settings.scene) && m_settings.scene != QLatin1String("task5_fruit_drawer")) {
+    if (!loadScene(QString::fromStdString(m_settings.rig.scene)) &&
+        m_settings.rig.scene != "task5_fruit_drawer") {
         loadScene(QStringLiteral("task5_fruit_drawer"));
     }
 }
@@ -159,7 +134,7 @@ bool ConsoleSession::loadScene(const QString& scene) {
                               "robot panel says how it went."));
         return false;
     }
-    const robot::RigConfig config = rigConfigOf(m_settings, scene);
+    const robot::RigConfig config = rigToBuild(m_settings, scene);
     // The simulator alone is built here; a UR, a real camera or a detector server is reached on
     // the job runner, so the GUI thread never waits on the network or a device.
     if (config.robot != "ur" && config.camera == "sim" && config.detector == "sim") {
@@ -200,14 +175,14 @@ void ConsoleSession::adoptRig(BuiltRig& built) {
     m_rig = std::shared_ptr<robot::Rig>(std::move(built.rig));
     m_robot = std::make_unique<RobotTap>(m_rig);
     m_sceneView->relay(*m_rig, *m_robot);
-    if (m_controller->attach(m_rig, m_settings.robotSpeed)) {
+    if (m_controller->attach(m_rig, m_settings.rig.robotSpeed)) {
         m_window.setStatusText(
             tr("Connected to %1.").arg(QString::fromStdString(m_rig->controller()->description())));
     } else {
         m_window.robotStatus()->setRobot(QString::fromStdString(m_robot->description()),
                                          m_rig->simulation() ? tr("simulated, connected")
                                                              : tr("connected"));
-        m_window.robotStatus()->setSpeed(m_settings.timeScale);
+        m_window.robotStatus()->setSpeed(m_settings.rig.timeScale);
     }
     if (const sim::Scene* s = this->scene()) {
         m_window.setScene(QString::fromStdString(s->name), QString::fromStdString(s->goal));
@@ -245,41 +220,26 @@ void ConsoleSession::showDetectorExchange() {
 }
 
 void ConsoleSession::applySettings(const widgets::ConsoleSettings& settings) {
-    const bool rigChanged =
-        settings.scene != m_settings.scene || settings.camera != m_settings.camera ||
-        settings.cameraDevice != m_settings.cameraDevice ||
-        settings.calibrationFile != m_settings.calibrationFile ||
-        settings.detector != m_settings.detector ||
-        settings.detectorUrl != m_settings.detectorUrl ||
-        settings.detectorModel != m_settings.detectorModel ||
-        settings.detectorGrounding != m_settings.detectorGrounding ||
-        settings.detectorKeyEnv != m_settings.detectorKeyEnv ||
-        settings.boxThreshold != m_settings.boxThreshold ||
-        settings.textThreshold != m_settings.textThreshold || settings.robot != m_settings.robot ||
-        settings.robotAddress != m_settings.robotAddress ||
-        settings.robotPortOffset != m_settings.robotPortOffset ||
-        settings.robotPowerOn != m_settings.robotPowerOn ||
-        settings.perceptionNoise != m_settings.perceptionNoise ||
-        settings.failureProfile != m_settings.failureProfile;
-    const bool worldChanged = settings.timeScale != m_settings.timeScale ||
-                              settings.failureRate != m_settings.failureRate;
+    const bool rigChanged = !settings.rig.sameDevices(m_settings.rig);
+    const bool worldChanged = settings.rig.timeScale != m_settings.rig.timeScale ||
+                              settings.rig.failureRate != m_settings.rig.failureRate;
     m_settings = settings;
     if (isRunning()) {
         m_window.setStatusText(tr("The new settings apply from the next run."));
         return;
     }
     if (rigChanged) {
-        loadScene(settings.scene);
+        loadScene(QString::fromStdString(settings.rig.scene));
     } else if (worldChanged && m_rig && m_rig->simulation() &&
                m_rig->simulation()->simulatedArm()) {
         // The world as it is now, with the arm at the new speed and failure rate.
         sim::SimulatedArm& arm = *m_rig->simulation()->simulatedArm();
         sim::SimulatedArmOptions options = arm.options();
-        options.timeScale = settings.timeScale;
-        options.graspFailureRate = settings.failureRate;
-        options.openFailureRate = settings.failureRate;
+        options.timeScale = settings.rig.timeScale;
+        options.graspFailureRate = settings.rig.failureRate;
+        options.openFailureRate = settings.rig.failureRate;
         arm.setOptions(options);
-        m_window.robotStatus()->setSpeed(settings.timeScale);
+        m_window.robotStatus()->setSpeed(settings.rig.timeScale);
     }
 }
 
@@ -312,8 +272,9 @@ QString ConsoleSession::runProblem() const {
         return tr("No rig to run on: the robot and camera in Settings could not be built (the "
                   "banner said why). Choose the simulated robot and camera, or fix the scene.");
     }
-    if (auto problem = robot::rigProblem(rigConfigOf(
-            m_settings, scene() ? QString::fromStdString(scene()->file) : m_settings.scene))) {
+    if (auto problem = robot::rigProblem(
+            rigToBuild(m_settings, scene() ? QString::fromStdString(scene()->file)
+                                           : QString::fromStdString(m_settings.rig.scene)))) {
         return tr("The settings describe a rig this build cannot drive: %1.")
             .arg(QString::fromStdString(*problem));
     }
@@ -451,7 +412,8 @@ void ConsoleSession::editPrompts() {
 }
 
 void ConsoleSession::resetScene() {
-    loadScene(scene() ? QString::fromStdString(scene()->file) : m_settings.scene);
+    loadScene(scene() ? QString::fromStdString(scene()->file)
+                      : QString::fromStdString(m_settings.rig.scene));
 }
 
 void ConsoleSession::onFinished(const RunResult& result) {

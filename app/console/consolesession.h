@@ -22,8 +22,10 @@ class DigitalTwin;
 }
 namespace evlm::robot {
 class Rig;
-struct RigConfig;
 } // namespace evlm::robot
+namespace evlm {
+struct RigConfig;
+}
 namespace evlm::sim {
 struct Scene;
 }
@@ -45,8 +47,9 @@ class RobotTap;
 class SceneViewPresenter;
 struct VlmUsage;
 
-/// The console's settings as a rig description: the one place they map onto RigConfig.
-robot::RigConfig rigConfigOf(const widgets::ConsoleSettings& settings, const QString& scene);
+/// The rig the settings describe, on `scene` (a shipped scene's name or a file), with a fresh
+/// seed; perception noise only on the simulated camera.
+RigConfig rigToBuild(const widgets::ConsoleSettings& settings, const QString& scene);
 
 class ConsoleSession : public QObject {
     Q_OBJECT

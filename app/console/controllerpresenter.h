@@ -17,8 +17,10 @@ class QTimer;
 namespace evlm::robot {
 class ArmController;
 class Rig;
-struct RigConfig;
 } // namespace evlm::robot
+namespace evlm {
+struct RigConfig;
+}
 namespace evlm::widgets {
 class RobotStatusView;
 }
@@ -36,7 +38,7 @@ public:
     ~ControllerPresenter() override;
 
     /// A rig on its way: for a UR, the panel says where it connects.
-    void connecting(const robot::RigConfig& config);
+    void connecting(const RigConfig& config);
     /// No rig came: the panel lists how far connecting got.
     void connectFailed(const QString& error);
     /// The rig now driven; true when it has a controller (the panel shows it, refreshed ten

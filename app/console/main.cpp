@@ -160,12 +160,12 @@ int main(int argc, char** argv) {
     QSettings store;
     evlm::widgets::ConsoleSettings settings = evlm::widgets::ConsoleSettings::load(store);
     if (!options.scene.isEmpty()) {
-        settings.scene = options.scene;
+        settings.rig.scene = options.scene.toStdString();
     }
     if (!options.robotHost.isEmpty()) { // for this start only; Settings keep their own
-        settings.robot = QStringLiteral("ur5");
-        settings.robotAddress = options.robotHost;
-        settings.robotPortOffset = options.robotPortOffset;
+        settings.rig.robot = "ur";
+        settings.rig.robotAddress = options.robotHost.toStdString();
+        settings.rig.robotPortOffset = options.robotPortOffset;
     }
     const QString languageCode = !options.language.isEmpty() ? options.language : settings.language;
     const QLocale locale = languageCode.isEmpty() ? QLocale::system() : QLocale(languageCode);

@@ -21,8 +21,10 @@
 
 namespace evlm::robot {
 class Rig;
-struct RigConfig;
 } // namespace evlm::robot
+namespace evlm {
+struct RigConfig;
+}
 namespace evlm::sim {
 class SceneNodeCache;
 }
@@ -59,7 +61,7 @@ public:
     bool hasView = false;
 
     /// Builds the rig and takes the first look; on whichever thread calls it.
-    void build(const robot::RigConfig& config);
+    void build(const RigConfig& config);
 };
 
 /// The 3D view's scene (the world and the arm) and the twin's ghost arm while a step waits

@@ -73,10 +73,11 @@ void RunAssembler::record(AssembledRun& run, const widgets::ConsoleSettings& set
         run.recorder = std::make_unique<session::SessionWriter>(folder.toStdString());
         run.recorder->scene(
             {sim ? sim->scene().name : std::string(), sim ? sim->scene().file : std::string(),
-             std::nullopt, settings.failureRate, settings.backends.describe(), run.rig->describe(),
+             std::nullopt, settings.rig.failureRate, settings.backends.describe(),
+             run.rig->describe(),
              sim ? sim::toJson(run.rig->simulation()->simulatedCamera().noise()) : nlohmann::json(),
              sim && run.rig->simulation()->simulatedArm()
-                 ? sim::toJson(sim::loadFailureProfile(settings.failureProfile.toStdString()))
+                 ? sim::toJson(sim::loadFailureProfile(settings.rig.failureProfile))
                  : nlohmann::json()});
         run.worker->addObserver(run.recorder.get());
         run.sessionFolder = folder.toStdString();

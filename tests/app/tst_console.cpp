@@ -67,7 +67,7 @@ struct Console {
     // Settings come first: the window restores its layout from them as it is made.
     int resetLayout = (QSettings().remove(QStringLiteral("window")), 0);
     explicit Console(double timeScale = 0.0, QString sessions = {}) {
-        settings.timeScale = timeScale;
+        settings.rig.timeScale = timeScale;
         settings.sessionDir = sessions;
         settings.promptDir = QString();
         window.show();
@@ -443,7 +443,7 @@ void TestConsole::vlmCallInFlightShowsAndCancels() {
     test::HttpServer server;
     server.push({200, "{}", {}, 30000, false}); // would answer after 30 s
     widgets::ConsoleSettings s;
-    s.timeScale = 0;
+    s.rig.timeScale = 0;
     s.sessionDir = QString();
     s.promptDir = QString();
     s.backends.planner = PlannerBackend::Vlm;
@@ -507,12 +507,12 @@ void TestConsole::urEmulatorThroughTheRobotPanelInApprovalMode() {
     emulator.start();
 
     widgets::ConsoleSettings s;
-    s.robot = QStringLiteral("ur5");
-    s.robotAddress = QStringLiteral("127.0.0.1");
-    s.robotPortOffset = offset;
-    s.robotSpeed = 0.1;
-    s.scene = QStringLiteral("task2_bread_plate");
-    s.timeScale = 0;
+    s.rig.robot = "ur";
+    s.rig.robotAddress = "127.0.0.1";
+    s.rig.robotPortOffset = offset;
+    s.rig.robotSpeed = 0.1;
+    s.rig.scene = "task2_bread_plate";
+    s.rig.timeScale = 0;
     s.sessionDir = QString();
     s.promptDir = QString();
     Console c(s, 0);
@@ -638,9 +638,9 @@ void TestConsole::aDetectorServerThroughTheCameraPanel() {
         sim::loadScene(robot::scenePath("task5_fruit_drawer"), KnowledgeBase::builtIn()));
     detect::DetectServer server([&](const detect::DetectRequest& r) { return source(r); });
     widgets::ConsoleSettings s;
-    s.detector = QStringLiteral("groundedsam2");
-    s.detectorUrl = QString::fromStdString(server.url());
-    s.timeScale = 0;
+    s.rig.detector = "groundedsam2";
+    s.rig.detectorEndpoint = server.url();
+    s.rig.timeScale = 0;
     s.sessionDir = QString();
     s.promptDir = QString();
     {
@@ -660,7 +660,8 @@ void TestConsole::aDetectorServerThroughTheCameraPanel() {
     broken.setResponder([](const test::HttpRequest&) -> test::HttpResponse {
         return {500, R"({"detail": "model not loaded"})", {}, 0, false};
     });
-    s.detectorUrl = QStringLiteral("http://127.0.0.1:%1/detect").arg(broken.port());
+    s.rig.detectorEndpoint =
+        QStringLiteral("http://127.0.0.1:%1/detect").arg(broken.port()).toStdString();
     Console c(s, 0);
     QTRY_VERIFY_WITH_TIMEOUT(c.window.bannerText().contains(QStringLiteral("HTTP 500")), 20000);
     QVERIFY2(c.window.bannerText().contains(QStringLiteral("model not loaded")),
@@ -706,13 +707,13 @@ void TestConsole::theCalibrationWizardMeasuresTheSimulatedCamera() {
 
 void TestConsole::perceptionNoiseReachesOnlyTheSimulatedCamera() {
     widgets::ConsoleSettings s;
-    s.perceptionNoise = QStringLiteral("harsh");
-    QCOMPARE(console::rigConfigOf(s, QStringLiteral("task2_bread_plate")).perceptionNoise,
+    s.rig.perceptionNoise = "harsh";
+    QCOMPARE(console::rigToBuild(s, QStringLiteral("task2_bread_plate")).perceptionNoise,
              std::string("harsh"));
-    const auto rig = robot::makeRig(console::rigConfigOf(s, QStringLiteral("task2_bread_plate")));
+    const auto rig = robot::makeRig(console::rigToBuild(s, QStringLiteral("task2_bread_plate")));
     QCOMPARE(rig->simulation()->simulatedCamera().noise().name, std::string("harsh"));
-    s.camera = QStringLiteral("realsense");
-    QCOMPARE(console::rigConfigOf(s, QStringLiteral("task2_bread_plate")).perceptionNoise,
+    s.rig.camera = "realsense";
+    QCOMPARE(console::rigToBuild(s, QStringLiteral("task2_bread_plate")).perceptionNoise,
              std::string("none"));
 }
 
@@ -740,7 +741,7 @@ void TestConsole::theOperatorIsAskedWhatTheValidatorCannotTell() {
     });
     QTemporaryDir sessions;
     widgets::ConsoleSettings s;
-    s.timeScale = 0;
+    s.rig.timeScale = 0;
     s.sessionDir = sessions.path();
     s.promptDir = QString();
     s.maxSteps = 1;

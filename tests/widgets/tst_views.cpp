@@ -88,6 +88,7 @@ private slots:
     void cameraLabelsDetectionsWithIds();
     void promptEditTakesEffectAtTheNextCall();
     void settingsDialogMasksTheKey();
+    void theRigIsReadInTheFactorysWordsWhateverTheFileSays();
     void layoutIsRestored();
     void resultsWindowShowsTablesAndCharts();
     void approvalShowsTheTwinsPreview();
@@ -297,6 +298,51 @@ void TestViews::promptEditTakesEffectAtTheNextCall() {
     QVERIFY(prompt(1).rfind("You are the execution validator", 0) == 0);
 }
 
+void TestViews::theRigIsReadInTheFactorysWordsWhateverTheFileSays() {
+    // A settings file from before the rig was one description: the console's own spellings,
+    // a speed out of range, an empty profile.
+    QSettings store;
+    store.clear();
+    store.setValue(QStringLiteral("robot/kind"), QStringLiteral("ur5"));
+    store.setValue(QStringLiteral("robot/address"), QStringLiteral(" 192.168.1.10 "));
+    store.setValue(QStringLiteral("robot/speed"), 7.0);
+    store.setValue(QStringLiteral("camera/kind"), QStringLiteral("simulated"));
+    store.setValue(QStringLiteral("detector/kind"), QStringLiteral("simulated"));
+    store.setValue(QStringLiteral("detector/url"), QStringLiteral("http://gpu-box:8000/detect"));
+    store.setValue(QStringLiteral("sim/failureProfile"), QString());
+    const ConsoleSettings c = ConsoleSettings::load(store);
+    QCOMPARE(c.rig.robot, std::string("ur"));
+    QCOMPARE(c.rig.robotAddress, std::string("192.168.1.10"));
+    QCOMPARE(c.rig.robotSpeed, 1.0);
+    QCOMPARE(c.rig.camera, std::string("sim"));
+    QCOMPARE(c.rig.detector, std::string("sim"));
+    QCOMPARE(c.rig.detectorEndpoint, std::string("http://gpu-box:8000/detect"));
+    QCOMPARE(c.rig.failureProfile, std::string("paper"));
+    QCOMPARE(c.rig.timeScale, 0.3); // the console's own default, not the runner's
+    // The dialog shows the kinds so read, and gives them back in the same words.
+    SettingsDialog d(c);
+    const ConsoleSettings out = d.settings();
+    QVERIFY(out.rig.sameDevices(c.rig));
+    QCOMPARE(out.rig, c.rig);
+    // Saved and read again: the same description, compared whole.
+    ConsoleSettings changed = out;
+    changed.rig.robotPortOffset = 1500;
+    changed.rig.detectorKeyEnv = "ROBOFLOW_API_KEY";
+    changed.rig.detectorApiKey = "never-saved";
+    changed.save(store);
+    ConsoleSettings back = ConsoleSettings::load(store);
+    QVERIFY(back.rig.detectorApiKey.empty());
+    back.rig.detectorApiKey = changed.rig.detectorApiKey;
+    QCOMPARE(back.rig, changed.rig);
+    QVERIFY(!back.rig.sameDevices(out.rig));
+    back.rig.timeScale = 1.0; // the world's speed changes no device
+    back.rig.robotPortOffset = 0;
+    back.rig.detectorKeyEnv.clear();
+    back.rig.detectorApiKey.clear();
+    QVERIFY(back.rig.sameDevices(out.rig));
+    store.clear();
+}
+
 void TestViews::settingsDialogMasksTheKey() {
     ConsoleSettings s;
     s.apiKey = QStringLiteral("sk-secret-1234567890");
@@ -311,7 +357,7 @@ void TestViews::settingsDialogMasksTheKey() {
     QVERIFY(noise && noise->isEnabled()); // the simulated camera is chosen
     noise->setCurrentText(QStringLiteral("d435"));
     const ConsoleSettings out = d.settings();
-    QCOMPARE(out.perceptionNoise, QStringLiteral("d435"));
+    QCOMPARE(out.rig.perceptionNoise, std::string("d435"));
     QCOMPARE(out.backends.planner, PlannerBackend::Vlm);
     QCOMPARE(out.backends.perception, PerceptionBackend::Vlm);
     QCOMPARE(out.backends.validator, ValidatorBackend::Offline); // mixed, as chosen
@@ -326,7 +372,7 @@ void TestViews::settingsDialogMasksTheKey() {
     QCOMPARE(back.backends.planner, PlannerBackend::Vlm);
     QCOMPARE(back.baseUrl, QStringLiteral("http://127.0.0.1:8000/v1"));
     QCOMPARE(back.apiKey, s.apiKey);
-    QCOMPARE(back.perceptionNoise, QStringLiteral("d435"));
+    QCOMPARE(back.rig, out.rig); // the whole rig description, one field at a time
     QVERIFY(QFile::permissions(store.fileName()) ==
             (QFileDevice::ReadOwner | QFileDevice::WriteOwner | QFileDevice::ReadUser |
              QFileDevice::WriteUser));
