@@ -3,6 +3,7 @@
 qt_add_library(evlm_console STATIC console/consolesession.cpp console/consolesession.h
     console/calibrationcontroller.cpp console/calibrationcontroller.h
     console/controllerpresenter.cpp console/controllerpresenter.h
+    console/dialogs.cpp console/dialogs.h
     console/jobrunner.cpp console/jobrunner.h
     console/rigview.cpp console/rigview.h
     console/runassembler.cpp console/runassembler.h

@@ -20,19 +20,37 @@
     </message>
 </context>
 <context>
+    <name>ConsoleDialogs</name>
+    <message>
+        <location filename="../app/console/dialogs.cpp" line="28"/>
+        <source>The language changes at the next start of the console.</source>
+        <translation>语言将在控制台下次启动时更改。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/dialogs.cpp" line="31"/>
+        <source>The VLM modules are chosen but cannot run yet: %1.</source>
+        <translation>已选择 VLM 模块，但尚无法运行：%1。</translation>
+    </message>
+    <message>
+        <location filename="../app/console/dialogs.cpp" line="40"/>
+        <source>No folder for your prompts is set; choose one in Settings.</source>
+        <translation>尚未设置您的提示词文件夹；请在设置中选择。</translation>
+    </message>
+</context>
+<context>
     <name>ConsoleSettings</name>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="151"/>
+        <location filename="../widgets/consolesettings.cpp" line="110"/>
         <source>no VLM endpoint URL is set; enter one in Settings</source>
         <translation>未设置 VLM 端点 URL；请在设置中填写</translation>
     </message>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="159"/>
+        <location filename="../widgets/consolesettings.cpp" line="118"/>
         <source>the %1 endpoint needs an API key: enter it in Settings or set $%2</source>
         <translation>%1 端点需要 API 密钥：请在设置中填写，或设置 $%2</translation>
     </message>
     <message>
-        <location filename="../widgets/consolesettings.cpp" line="169"/>
+        <location filename="../widgets/consolesettings.cpp" line="128"/>
         <source>(none)</source>
         <translation>（无）</translation>
     </message>
@@ -88,7 +106,7 @@
 <context>
     <name>RunAssembler</name>
     <message>
-        <location filename="../app/console/runassembler.cpp" line="84"/>
+        <location filename="../app/console/runassembler.cpp" line="85"/>
         <source>The session cannot be recorded (%1); the run goes on unrecorded. Choose another session folder in Settings.</source>
         <translation>无法录制会话（%1）；本次运行将不录制。请在设置中选择其他会话文件夹。</translation>
     </message>
@@ -159,142 +177,127 @@
 <context>
     <name>evlm::console::ConsoleSession</name>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="154"/>
+        <location filename="../app/console/consolesession.cpp" line="126"/>
         <source>A task is running; stop it before loading another scene.</source>
         <translation>有任务正在运行；请先停止，再加载其他场景。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="182"/>
+        <location filename="../app/console/consolesession.cpp" line="154"/>
         <source>Connecting the rig</source>
         <translation>正在连接设备组</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="208"/>
+        <location filename="../app/console/consolesession.cpp" line="180"/>
         <source>simulated, connected</source>
         <translation>仿真，已连接</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="268"/>
+        <location filename="../app/console/consolesession.cpp" line="225"/>
         <source>The new settings apply from the next run.</source>
         <translation>新设置将从下一次运行开始生效。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="331"/>
+        <location filename="../app/console/consolesession.cpp" line="289"/>
         <source>The last run is still ending; try again in a moment.</source>
         <translation>上一次运行仍在结束中；请稍后再试。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="209"/>
+        <location filename="../app/console/consolesession.cpp" line="181"/>
         <source>connected</source>
         <translation>已连接</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="158"/>
+        <location filename="../app/console/consolesession.cpp" line="130"/>
         <source>The console is still connecting to the robot; wait until the robot panel says how it went.</source>
         <translation>控制台仍在连接机器人；请等待机器人面板显示连接结果。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="177"/>
+        <location filename="../app/console/consolesession.cpp" line="149"/>
         <source>Connecting to the UR at %1…</source>
         <translation>正在连接位于 %1 的 UR…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="178"/>
+        <location filename="../app/console/consolesession.cpp" line="150"/>
         <source>Opening the camera and asking the detector for a first look…</source>
         <translation>正在打开相机并请检测器先看一眼…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="196"/>
+        <location filename="../app/console/consolesession.cpp" line="168"/>
         <source>No rig: the banner says why.</source>
         <translation>没有设备组：原因见横幅。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="205"/>
+        <location filename="../app/console/consolesession.cpp" line="177"/>
         <source>Connected to %1.</source>
         <translation>已连接到 %1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="222"/>
+        <location filename="../app/console/consolesession.cpp" line="194"/>
         <source>Before trusting this rig: %1.</source>
         <translation>信任此装置之前：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="223"/>
+        <location filename="../app/console/consolesession.cpp" line="195"/>
         <source>Calibrate…</source>
         <translation>标定…</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="308"/>
+        <location filename="../app/console/consolesession.cpp" line="265"/>
         <source>The console is still connecting to the robot; run once the robot panel says it is connected.</source>
         <translation>控制台仍在连接机器人；请在机器人面板显示已连接后再运行。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="312"/>
+        <location filename="../app/console/consolesession.cpp" line="269"/>
         <source>No rig to run on: the robot and camera in Settings could not be built (the banner said why). Choose the simulated robot and camera, or fix the scene.</source>
         <translation>没有可运行的设备：无法构建设置中的机器人和相机（原因见横幅）。请选择仿真机器人和相机，或修正场景。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="317"/>
+        <location filename="../app/console/consolesession.cpp" line="275"/>
         <source>The settings describe a rig this build cannot drive: %1.</source>
         <translation>设置描述的设备本版本无法驱动：%1。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="321"/>
+        <location filename="../app/console/consolesession.cpp" line="279"/>
         <source>The VLM backends cannot run: %1 (%2). Or choose the offline backends in Settings.</source>
         <translation>VLM 后端无法运行：%1（%2）。也可以在设置中选择离线后端。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="361"/>
+        <location filename="../app/console/consolesession.cpp" line="319"/>
         <source>Running &quot;%1&quot; with %2</source>
         <translation>正在运行“%1”，使用 %2</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="390"/>
+        <location filename="../app/console/consolesession.cpp" line="348"/>
         <source>That step no longer waits for a decision.</source>
         <translation>该步骤已不再等待决定。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="397"/>
+        <location filename="../app/console/consolesession.cpp" line="355"/>
         <source>No question waits for an answer.</source>
         <translation>没有等待回答的问题。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="431"/>
-        <source>The language changes at the next start of the console.</source>
-        <translation>语言将在控制台下次启动时更改。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="434"/>
-        <source>The VLM modules are chosen but cannot run yet: %1.</source>
-        <translation>已选择 VLM 模块，但尚无法运行：%1。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="442"/>
-        <source>No folder for your prompts is set; choose one in Settings.</source>
-        <translation>尚未设置您的提示词文件夹；请在设置中选择。</translation>
-    </message>
-    <message>
-        <location filename="../app/console/consolesession.cpp" line="465"/>
+        <location filename="../app/console/consolesession.cpp" line="399"/>
         <source>Finished (%1) after %2 steps. The simulator&apos;s true state: the scene&apos;s goal is %3.</source>
         <translation>已结束（%1），共 %2 步。仿真器真实状态：场景目标%3。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="468"/>
+        <location filename="../app/console/consolesession.cpp" line="402"/>
         <source>reached</source>
         <translation>已达成</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="468"/>
+        <location filename="../app/console/consolesession.cpp" line="402"/>
         <source>not reached</source>
         <translation>未达成</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="474"/>
+        <location filename="../app/console/consolesession.cpp" line="408"/>
         <source>A task is running; stop it before calibrating the camera.</source>
         <translation>有任务正在运行；标定相机前请先停止它。</translation>
     </message>
     <message>
-        <location filename="../app/console/consolesession.cpp" line="478"/>
+        <location filename="../app/console/consolesession.cpp" line="412"/>
         <source>No rig to calibrate: the robot and camera in Settings could not be built; the banner said why.</source>
         <translation>没有可标定的装置：无法按设置构建机器人和相机；横幅已说明原因。</translation>
     </message>
@@ -2158,17 +2161,17 @@
         <translation>位于 %1 的 UR5（端口 +%2），使用实验室相机；它需要包含已测相机位姿的标定文件。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="432"/>
+        <location filename="../widgets/settingsdialog.cpp" line="431"/>
         <source>The simulated camera and detector make a lab&apos;s mistakes (%1).</source>
         <translation>模拟相机和检测器会犯实验室中的错误（%1）。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="446"/>
+        <location filename="../widgets/settingsdialog.cpp" line="445"/>
         <source>The simulated detector sees only the simulated camera&apos;s images: choose a detector server for this camera.</source>
         <translation>模拟检测器只能看到模拟相机的图像：请为此相机选择一个检测服务器。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="449"/>
+        <location filename="../widgets/settingsdialog.cpp" line="448"/>
         <source>Give the detector server&apos;s URL.</source>
         <translation>请填写检测服务器的 URL。</translation>
     </message>
@@ -2234,12 +2237,12 @@
         <translation>请填写 UR5 的地址（explorevlm-cli ur-emulator 为 127.0.0.1）。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="454"/>
+        <location filename="../widgets/settingsdialog.cpp" line="453"/>
         <source>VLM: %1 at %2, key %3.</source>
         <translation>VLM：%1，地址 %2，密钥 %3。</translation>
     </message>
     <message>
-        <location filename="../widgets/settingsdialog.cpp" line="457"/>
+        <location filename="../widgets/settingsdialog.cpp" line="456"/>
         <source>VLM not usable yet: %1.</source>
         <translation>VLM 尚不可用：%1。</translation>
     </message>

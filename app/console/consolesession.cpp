@@ -2,26 +2,23 @@
 
 #include "app/console/calibrationcontroller.h"
 #include "app/console/controllerpresenter.h"
+#include "app/console/dialogs.h"
 #include "app/console/jobrunner.h"
 #include "app/console/rigview.h"
 #include "app/console/runassembler.h"
 #include "engine/knowledgebase.h"
 #include "engine/modulestack.h"
 #include "engine/session/sessionwriter.h"
-#include "engine/vlm/promptlibrary.h"
 #include "robot/rig.h"
 #include "robot/sim/digitaltwin.h"
 #include "robot/sim/scenefile.h"
 #include "robot/sim/simulatedarm.h"
 #include "widgets/consolemodel.h"
 #include "widgets/mainwindow.h"
-#include "widgets/prompteditor.h"
 #include "widgets/robotstatusview.h"
-#include "widgets/settingsdialog.h"
 
 #include <QDateTime>
 #include <QLoggingCategory>
-#include <QSettings>
 
 Q_LOGGING_CATEGORY(lcConsole, "evlm.console", QtInfoMsg)
 
@@ -378,37 +375,12 @@ void ConsoleSession::cancelVlmCall() {
 }
 
 void ConsoleSession::editSettings() {
-    // Not modal: Stop (Esc, the toolbar, the approval panel) stays reachable while it is open.
-    auto* dialog = new widgets::SettingsDialog(m_settings, &m_window);
-    dialog->setAttribute(Qt::WA_DeleteOnClose);
-    dialog->setModal(false);
-    connect(dialog, &QDialog::accepted, this, [this, dialog] {
-        const widgets::ConsoleSettings s = dialog->settings();
-        QSettings store;
-        s.save(store);
-        const bool languageChanged = s.language != m_settings.language;
-        applySettings(s);
-        if (languageChanged) {
-            m_window.showHint(tr("The language changes at the next start of the console."));
-        } else if (s.backends.usesVlm() && !s.vlmProblem().isEmpty()) {
-            m_window.showError(
-                tr("The VLM modules are chosen but cannot run yet: %1.").arg(s.vlmProblem()));
-        }
-    });
-    dialog->show();
+    ConsoleDialogs::editSettings(m_window, m_settings,
+                                 [this](const widgets::ConsoleSettings& s) { applySettings(s); });
 }
 
 void ConsoleSession::editPrompts() {
-    if (m_settings.promptDir.isEmpty()) {
-        m_window.showError(tr("No folder for your prompts is set; choose one in Settings."));
-        return;
-    }
-    // Not modal, as above: prompts are edited while the loop runs, and Stop must stay at hand.
-    auto* editor = new widgets::PromptEditor(QString::fromStdString(vlm::builtInPromptDir()),
-                                             m_settings.promptDir, &m_window);
-    editor->setAttribute(Qt::WA_DeleteOnClose);
-    editor->setModal(false);
-    editor->show();
+    ConsoleDialogs::editPrompts(m_window, m_settings);
 }
 
 void ConsoleSession::resetScene() {
