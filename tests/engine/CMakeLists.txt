@@ -16,11 +16,13 @@ evlm_add_test(tst_vlmmodules SOURCES tst_vlmmodules.cpp LIBRARIES evlm_engine)
 evlm_add_test(tst_operatorgate SOURCES tst_operatorgate.cpp LIBRARIES evlm_engine THREADED)
 evlm_add_test(tst_session SOURCES tst_session.cpp LIBRARIES evlm_engine THREADED)
 evlm_add_test(tst_obstacles SOURCES tst_obstacles.cpp LIBRARIES evlm_engine)
+# The loop's rules on fakes alone: no simulator, no renderer.
+evlm_add_test(tst_taskloop SOURCES tst_taskloop.cpp LIBRARIES evlm_engine)
 
 # Proves the layer rule on the built binaries: no Qt Gui, Widgets, OpenGL or OpenSceneGraph.
 set(evlm_engine_tests tst_scenegraph tst_action tst_plan tst_feedback tst_planverifier tst_jsontext
     tst_formalgoal tst_knowledgebase tst_symbolicplanner tst_belief tst_graphvalidator tst_geometricperception
-    tst_chatclient tst_vlmmodules tst_operatorgate tst_session tst_obstacles)
+    tst_chatclient tst_vlmmodules tst_operatorgate tst_session tst_obstacles tst_taskloop)
 set(evlm_engine_test_files)
 foreach(t IN LISTS evlm_engine_tests)
     list(APPEND evlm_engine_test_files $<TARGET_FILE:${t}>)
