@@ -583,133 +583,133 @@
 <context>
     <name>evlm::widgets::ControllerPanel</name>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="36"/>
-        <location filename="../widgets/controllerpanel.cpp" line="124"/>
+        <location filename="../widgets/controllerpanel.cpp" line="38"/>
+        <location filename="../widgets/controllerpanel.cpp" line="131"/>
         <source>not connected</source>
         <translation>未连接</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="60"/>
+        <location filename="../widgets/controllerpanel.cpp" line="62"/>
         <source>The controller&apos;s speed slider (target speed fraction); it starts low, as on the pendant</source>
         <translation>控制器的速度滑块（目标速度比例）；与示教器一样从低速开始</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="64"/>
+        <location filename="../widgets/controllerpanel.cpp" line="66"/>
         <source>Controller</source>
         <translation>控制器</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="65"/>
+        <location filename="../widgets/controllerpanel.cpp" line="67"/>
         <source>Robot mode</source>
         <translation>机器人模式</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="66"/>
+        <location filename="../widgets/controllerpanel.cpp" line="68"/>
         <source>Safety mode</source>
         <translation>安全模式</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="67"/>
+        <location filename="../widgets/controllerpanel.cpp" line="69"/>
         <source>Safety bits</source>
         <translation>安全状态位</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="68"/>
+        <location filename="../widgets/controllerpanel.cpp" line="70"/>
         <source>Runtime</source>
         <translation>运行状态</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="69"/>
+        <location filename="../widgets/controllerpanel.cpp" line="71"/>
         <source>Status</source>
         <translation>状态</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="70"/>
+        <location filename="../widgets/controllerpanel.cpp" line="72"/>
         <source>Speed slider</source>
         <translation>速度滑块</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="71"/>
+        <location filename="../widgets/controllerpanel.cpp" line="73"/>
         <source>Effective speed</source>
         <translation>实际速度</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="72"/>
+        <location filename="../widgets/controllerpanel.cpp" line="74"/>
         <source>Last RTDE packet</source>
         <translation>最近的 RTDE 数据包</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="75"/>
+        <location filename="../widgets/controllerpanel.cpp" line="77"/>
         <source>Power on</source>
         <translation>上电</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="77"/>
+        <location filename="../widgets/controllerpanel.cpp" line="79"/>
         <source>Brake release</source>
         <translation>释放制动器</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="79"/>
+        <location filename="../widgets/controllerpanel.cpp" line="81"/>
         <source>Unlock protective stop</source>
         <translation>解除保护性停止</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="81"/>
+        <location filename="../widgets/controllerpanel.cpp" line="83"/>
         <source>Allowed 5 s after the stop, once you confirm that its cause was inspected</source>
         <translation>停止 5 秒后、并确认已检查原因，方可解除</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="87"/>
+        <location filename="../widgets/controllerpanel.cpp" line="90"/>
         <source>I inspected the cause of the protective stop</source>
         <translation>我已检查保护性停止的原因</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="101"/>
+        <location filename="../widgets/controllerpanel.cpp" line="108"/>
         <source>Stop (Esc) is not a safety function: the pendant&apos;s emergency stop is.</source>
         <translation>停止（Esc）不是安全功能：示教器上的急停才是。</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="106"/>
+        <location filename="../widgets/controllerpanel.cpp" line="113"/>
         <source>Controller messages</source>
         <translation>控制器消息</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="137"/>
+        <location filename="../widgets/controllerpanel.cpp" line="144"/>
         <source>none set</source>
         <translation>均未置位</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="140"/>
+        <location filename="../widgets/controllerpanel.cpp" line="147"/>
         <source>powered off, no program</source>
         <translation>未上电，无程序</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="143"/>
+        <location filename="../widgets/controllerpanel.cpp" line="150"/>
         <source>slider %1, effective %2 (scaling %3)</source>
         <translation>滑块 %1，实际 %2（缩放 %3）</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="150"/>
+        <location filename="../widgets/controllerpanel.cpp" line="157"/>
         <source>stream lost: %1</source>
         <translation>数据流丢失：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="153"/>
+        <location filename="../widgets/controllerpanel.cpp" line="160"/>
         <source>none yet</source>
         <translation>尚无</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="155"/>
+        <location filename="../widgets/controllerpanel.cpp" line="162"/>
         <source>%1 ms ago</source>
         <translation>%1 毫秒前</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="157"/>
+        <location filename="../widgets/controllerpanel.cpp" line="164"/>
         <source>no packet for %1 s</source>
         <translation>已 %1 秒无数据包</translation>
     </message>
     <message>
-        <location filename="../widgets/controllerpanel.cpp" line="210"/>
+        <location filename="../widgets/controllerpanel.cpp" line="217"/>
         <source>robot %1, safety %2, runtime %3</source>
         <translation>机器人 %1，安全 %2，运行 %3</translation>
     </message>
@@ -796,7 +796,7 @@
 <context>
     <name>evlm::widgets::MainWindow</name>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="43"/>
+        <location filename="../widgets/mainwindow.cpp" line="44"/>
         <source>ExploreVLM Console</source>
         <translation>ExploreVLM 控制台</translation>
     </message>
@@ -806,204 +806,209 @@
         <translation>就绪</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="107"/>
+        <location filename="../widgets/mainwindow.cpp" line="108"/>
         <source>&amp;File</source>
         <translation>文件(&amp;F)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="61"/>
+        <location filename="../widgets/mainwindow.cpp" line="62"/>
         <source>Dismiss</source>
         <translation>关闭</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="109"/>
+        <location filename="../widgets/mainwindow.cpp" line="110"/>
         <source>&amp;Open a recorded session…</source>
         <translation>打开录制的会话(&amp;O)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="113"/>
+        <location filename="../widgets/mainwindow.cpp" line="114"/>
         <source>Open &amp;benchmark results…</source>
         <translation>打开基准测试结果(&amp;B)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="116"/>
+        <location filename="../widgets/mainwindow.cpp" line="117"/>
         <source>&amp;Reset the scene</source>
         <translation>重置场景(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="119"/>
+        <location filename="../widgets/mainwindow.cpp" line="120"/>
         <source>&amp;Settings…</source>
         <translation>设置(&amp;S)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="122"/>
+        <location filename="../widgets/mainwindow.cpp" line="123"/>
         <source>&amp;Prompts…</source>
         <translation>提示词(&amp;P)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="125"/>
+        <location filename="../widgets/mainwindow.cpp" line="126"/>
         <source>&amp;Quit</source>
         <translation>退出(&amp;Q)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="129"/>
+        <location filename="../widgets/mainwindow.cpp" line="130"/>
         <source>&amp;Edit</source>
         <translation>编辑(&amp;E)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="130"/>
+        <location filename="../widgets/mainwindow.cpp" line="131"/>
         <source>&amp;Undo graph correction</source>
         <translation>撤销图修正(&amp;U)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="133"/>
+        <location filename="../widgets/mainwindow.cpp" line="134"/>
         <source>&amp;Redo graph correction</source>
         <translation>重做图修正(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="139"/>
+        <location filename="../widgets/mainwindow.cpp" line="140"/>
         <source>Goal</source>
         <translation>目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="142"/>
+        <location filename="../widgets/mainwindow.cpp" line="143"/>
         <source>Goal: </source>
         <translation>目标：</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="149"/>
+        <location filename="../widgets/mainwindow.cpp" line="150"/>
         <source>Type the task, e.g. Put the fruits into the drawer containing only fruits</source>
         <translation>输入任务，例如：Put the fruits into the drawer containing only fruits</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="151"/>
+        <location filename="../widgets/mainwindow.cpp" line="152"/>
         <source>The goal in plain words; earlier goals and the scene&apos;s own are in the list</source>
         <translation>用自然语言描述的目标；列表中有以前的目标和场景自带的目标</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="161"/>
+        <location filename="../widgets/mainwindow.cpp" line="162"/>
         <source>Approve every step: nothing moves until you approve it</source>
         <translation>逐步批准：未经您批准，机器人不会动作</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="165"/>
+        <location filename="../widgets/mainwindow.cpp" line="166"/>
         <source>Mode: %1</source>
         <translation>模式：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="173"/>
+        <location filename="../widgets/mainwindow.cpp" line="174"/>
         <source>Run</source>
         <translation>运行</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="176"/>
+        <location filename="../widgets/mainwindow.cpp" line="177"/>
         <source>Run the task (Ctrl+R)</source>
         <translation>运行任务（Ctrl+R）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="181"/>
+        <location filename="../widgets/mainwindow.cpp" line="182"/>
         <source>Type a goal first, or pick the scene&apos;s own from the list.</source>
         <translation>请先输入目标，或从列表中选择场景自带的目标。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="188"/>
+        <location filename="../widgets/mainwindow.cpp" line="189"/>
         <source>Pause</source>
         <translation>暂停</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="192"/>
+        <location filename="../widgets/mainwindow.cpp" line="193"/>
         <source>Hold the next step until you resume (Ctrl+P)</source>
         <translation>在您继续之前暂停下一步（Ctrl+P）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="197"/>
+        <location filename="../widgets/mainwindow.cpp" line="198"/>
         <source>Step</source>
         <translation>单步</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="200"/>
+        <location filename="../widgets/mainwindow.cpp" line="201"/>
         <source>While paused, let exactly one step run (Ctrl+T)</source>
         <translation>暂停时只执行一步（Ctrl+T）</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="202"/>
+        <location filename="../widgets/mainwindow.cpp" line="203"/>
         <source>Stop</source>
         <translation>停止</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="210"/>
+        <location filename="../widgets/mainwindow.cpp" line="211"/>
         <source>&amp;Run</source>
         <translation>运行(&amp;R)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="218"/>
+        <location filename="../widgets/mainwindow.cpp" line="219"/>
         <source>&amp;Tools</source>
         <translation>工具(&amp;T)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="220"/>
+        <location filename="../widgets/mainwindow.cpp" line="221"/>
         <source>&amp;Calibrate camera…</source>
         <translation>标定相机(&amp;C)…</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="222"/>
+        <location filename="../widgets/mainwindow.cpp" line="223"/>
         <source>The camera&apos;s intrinsics and its pose on the robot, with a chessboard on the gripper</source>
         <translation>用夹爪上的棋盘格标定相机内参及其在机器人上的位姿</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="224"/>
+        <location filename="../widgets/mainwindow.cpp" line="225"/>
         <source>&amp;Help</source>
         <translation>帮助(&amp;H)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="225"/>
+        <location filename="../widgets/mainwindow.cpp" line="226"/>
         <source>&amp;About ExploreVLM Console</source>
         <translation>关于 ExploreVLM 控制台(&amp;A)</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="237"/>
+        <location filename="../widgets/mainwindow.cpp" line="238"/>
         <source>Scene graph</source>
         <translation>场景图</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="243"/>
+        <location filename="../widgets/mainwindow.cpp" line="244"/>
         <source>Robot</source>
         <translation>机器人</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="244"/>
+        <location filename="../widgets/mainwindow.cpp" line="245"/>
         <source>The 3D view of the simulated world appears here.</source>
         <translation>仿真世界的三维视图将显示在这里。</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="249"/>
+        <location filename="../widgets/mainwindow.cpp" line="250"/>
         <source>3D scene</source>
         <translation>三维场景</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="252"/>
+        <location filename="../widgets/mainwindow.cpp" line="251"/>
         <source>Plan</source>
         <translation>计划</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="260"/>
+        <location filename="../widgets/mainwindow.cpp" line="259"/>
         <source>Step approval</source>
         <translation>步骤批准</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="262"/>
+        <location filename="../widgets/mainwindow.cpp" line="261"/>
         <source>Feedback</source>
         <translation>反馈</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="263"/>
+        <location filename="../widgets/mainwindow.cpp" line="262"/>
         <source>Recorded session</source>
         <translation>录制的会话</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="270"/>
+        <location filename="../widgets/mainwindow.cpp" line="266"/>
         <source>&amp;View</source>
         <translation>视图(&amp;V)</translation>
+    </message>
+    <message>
+        <location filename="../widgets/mainwindow.cpp" line="267"/>
+        <source>&amp;Layouts</source>
+        <translation>布局(&amp;L)</translation>
     </message>
     <message>
         <location filename="../widgets/mainwindow.cpp" line="275"/>
@@ -1130,7 +1135,7 @@
         <translation>步数：%1</translation>
     </message>
     <message>
-        <location filename="../widgets/mainwindow.cpp" line="206"/>
+        <location filename="../widgets/mainwindow.cpp" line="207"/>
         <source>Stop the robot and the run now (Esc). Not a safety function: the pendant&apos;s emergency stop is.</source>
         <translation>立即停止机器人和本次运行（Esc）。这不是安全功能：示教器上的急停才是。</translation>
     </message>
@@ -1470,73 +1475,73 @@
 <context>
     <name>evlm::widgets::RobotStatusView</name>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="20"/>
+        <location filename="../widgets/robotstatusview.cpp" line="22"/>
         <source>none</source>
         <translation>无</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="21"/>
+        <location filename="../widgets/robotstatusview.cpp" line="23"/>
         <source>not connected</source>
         <translation>未连接</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="23"/>
-        <location filename="../widgets/robotstatusview.cpp" line="70"/>
+        <location filename="../widgets/robotstatusview.cpp" line="25"/>
+        <location filename="../widgets/robotstatusview.cpp" line="74"/>
         <source>open, empty</source>
         <translation>张开，空</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="28"/>
+        <location filename="../widgets/robotstatusview.cpp" line="32"/>
         <source>Robot</source>
         <translation>机器人</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="29"/>
+        <location filename="../widgets/robotstatusview.cpp" line="33"/>
         <source>Connection</source>
         <translation>连接</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="30"/>
+        <location filename="../widgets/robotstatusview.cpp" line="34"/>
         <source>Mode</source>
         <translation>模式</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="31"/>
+        <location filename="../widgets/robotstatusview.cpp" line="35"/>
         <source>Gripper</source>
         <translation>夹爪</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="32"/>
+        <location filename="../widgets/robotstatusview.cpp" line="36"/>
         <source>Speed</source>
         <translation>速度</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="33"/>
+        <location filename="../widgets/robotstatusview.cpp" line="37"/>
         <source>Joints (°)</source>
         <translation>关节（°）</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="59"/>
+        <location filename="../widgets/robotstatusview.cpp" line="63"/>
         <source>instant (no motion shown)</source>
         <translation>立即（不显示动作）</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="60"/>
+        <location filename="../widgets/robotstatusview.cpp" line="64"/>
         <source>%1× real time</source>
         <translation>%1 倍实时速度</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="69"/>
+        <location filename="../widgets/robotstatusview.cpp" line="73"/>
         <source>closed on %1</source>
         <translation>夹住 %1</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="69"/>
+        <location filename="../widgets/robotstatusview.cpp" line="73"/>
         <source>an object</source>
         <translation>一个物体</translation>
     </message>
     <message>
-        <location filename="../widgets/robotstatusview.cpp" line="71"/>
+        <location filename="../widgets/robotstatusview.cpp" line="75"/>
         <source>%1 % closed, empty</source>
         <translation>闭合 %1 %，空</translation>
     </message>
@@ -2326,6 +2331,34 @@
         <location filename="../widgets/verdictquestion.cpp" line="57"/>
         <source>Why the validator cannot tell, after %1 looks: %2</source>
         <translation>观察 %1 次后验证器仍无法判断的原因：%2</translation>
+    </message>
+</context>
+<context>
+    <name>evlm::widgets::WindowLayouts</name>
+    <message>
+        <location filename="../widgets/windowlayouts.cpp" line="79"/>
+        <source>Save current layout as…</source>
+        <translation>将当前布局另存为…</translation>
+    </message>
+    <message>
+        <location filename="../widgets/windowlayouts.cpp" line="82"/>
+        <source>Save layout</source>
+        <translation>保存布局</translation>
+    </message>
+    <message>
+        <location filename="../widgets/windowlayouts.cpp" line="82"/>
+        <source>Name of this layout:</source>
+        <translation>此布局的名称：</translation>
+    </message>
+    <message>
+        <location filename="../widgets/windowlayouts.cpp" line="94"/>
+        <source>Delete</source>
+        <translation>删除</translation>
+    </message>
+    <message>
+        <location filename="../widgets/windowlayouts.cpp" line="100"/>
+        <source>Reset to the default layout</source>
+        <translation>恢复默认布局</translation>
     </message>
 </context>
 <context>

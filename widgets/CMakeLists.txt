@@ -18,6 +18,7 @@ qt_add_library(evlm_widgets STATIC
     resultcells.cpp resultcells.h
     resultswindow.cpp resultswindow.h
     settingsdialog.cpp settingsdialog.h
+    windowlayouts.cpp windowlayouts.h
 )
 target_include_directories(evlm_widgets PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(evlm_widgets

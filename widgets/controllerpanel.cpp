@@ -32,6 +32,8 @@ ControllerPanel::ControllerPanel(QWidget* parent)
     auto* layout = new QVBoxLayout(this);
     layout->setContentsMargins(0, 0, 0, 0);
     auto* form = new QFormLayout;
+    // In a narrow dock a long value goes below its label rather than widening the panel.
+    form->setRowWrapPolicy(QFormLayout::WrapLongRows);
     layout->addLayout(form);
     m_connect = new QLabel(tr("not connected"));
     m_connect->setObjectName(QStringLiteral("controllerConnect"));
@@ -82,11 +84,16 @@ ControllerPanel::ControllerPanel(QWidget* parent)
                             "inspected"));
     buttons->addWidget(m_powerOn);
     buttons->addWidget(m_brakeRelease);
-    buttons->addWidget(m_unlock);
     layout->addLayout(buttons);
+    // Unlocking goes with the operator's word on the cause, in a row of its own (the panel
+    // then fits a narrow dock).
     m_inspected = new QCheckBox(tr("I inspected the cause of the protective stop"));
     m_inspected->setObjectName(QStringLiteral("causeInspected"));
     layout->addWidget(m_inspected);
+    auto* unlockRow = new QHBoxLayout;
+    unlockRow->addWidget(m_unlock);
+    unlockRow->addStretch(1);
+    layout->addLayout(unlockRow);
     connect(m_powerOn, &QPushButton::clicked, this, &ControllerPanel::powerOnRequested);
     connect(m_brakeRelease, &QPushButton::clicked, this, &ControllerPanel::brakeReleaseRequested);
     connect(m_unlock, &QPushButton::clicked, this, [this] {

@@ -10,6 +10,7 @@
 #include "widgets/robotstatusview.h"
 #include "widgets/sessionplayer.h"
 #include "widgets/verdictquestion.h"
+#include "widgets/windowlayouts.h"
 
 #include <QAction>
 #include <QApplication>
@@ -247,8 +248,6 @@ void MainWindow::createDocks() {
     placeholder->installEventFilter(this);
     m_scenePlaceholder = placeholder;
     m_sceneDock = dock(placeholder, tr("3D scene"), "dockScene", Qt::RightDockWidgetArea);
-    tabifyDockWidget(robot, m_sceneDock);
-    robot->raise();
     QDockWidget* plan = dock(m_plan, tr("Plan"), "dockPlan", Qt::LeftDockWidgetArea);
     // The question the validator cannot settle waits above the step approval, in the same dock.
     auto* approvalArea = new QWidget;
@@ -261,13 +260,14 @@ void MainWindow::createDocks() {
     QDockWidget* feedback =
         dock(m_feedback, tr("Feedback"), "dockFeedback", Qt::BottomDockWidgetArea);
     m_playerDock = dock(m_player, tr("Recorded session"), "dockSession", Qt::BottomDockWidgetArea);
-    tabifyDockWidget(feedback, m_playerDock);
-    feedback->raise();
-    m_playerDock->hide();
-    resizeDocks({graph, robot}, {520, 260}, Qt::Vertical);
-    resizeDocks({graph}, {520}, Qt::Horizontal);
-    resizeDocks({plan}, {380}, Qt::Horizontal);
+    m_layouts = new WindowLayouts(
+        *this, {graph, robot, m_sceneDock, plan, m_approvalDock, feedback, m_playerDock});
+    m_layouts->applyDefault();
     auto* view = new QMenu(tr("&View"), this);
+    QMenu* layouts = view->addMenu(tr("&Layouts"));
+    layouts->setObjectName(QStringLiteral("menuLayouts"));
+    m_layouts->fillMenu(layouts);
+    view->addSeparator();
     for (QDockWidget* d : findChildren<QDockWidget*>()) {
         view->addAction(d->toggleViewAction());
     }

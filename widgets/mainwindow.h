@@ -24,6 +24,8 @@ class QUndoStack;
 
 namespace evlm::widgets {
 
+class WindowLayouts;
+
 class ApprovalPanel;
 class VerdictQuestionPanel;
 class CameraView;
@@ -121,6 +123,8 @@ public:
 
     void saveLayout() const;
     void restoreLayout();
+    /// The default layout, the operator's saved ones and View › Layouts.
+    WindowLayouts* layouts() const { return m_layouts; }
 
 signals:
     void runRequested(const QString& goal);
@@ -173,6 +177,7 @@ private:
     SessionPlayer* m_player;
     QDockWidget* m_playerDock = nullptr;
     QDockWidget* m_sceneDock = nullptr;
+    WindowLayouts* m_layouts = nullptr;
     std::function<QWidget*()> m_sceneFactory;
     QWidget* m_sceneView = nullptr;
     QWidget* m_scenePlaceholder = nullptr;

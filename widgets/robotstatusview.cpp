@@ -16,12 +16,16 @@ RobotStatusView::RobotStatusView(QWidget* parent)
     setObjectName(QStringLiteral("robotStatusView"));
     auto* layout = new QVBoxLayout(this);
     auto* form = new QFormLayout;
+    // In a narrow dock a long value goes below its label rather than widening the panel.
+    form->setRowWrapPolicy(QFormLayout::WrapLongRows);
     layout->addLayout(form);
     m_robot = new QLabel(tr("none"));
     m_connection = new QLabel(tr("not connected"));
     m_mode = new QLabel;
     m_gripper = new QLabel(tr("open, empty"));
     m_speed = new QLabel;
+    for (QLabel* l : {m_robot, m_connection, m_mode, m_speed})
+        l->setWordWrap(true);
     m_joints = new QLabel;
     m_joints->setObjectName(QStringLiteral("robotJoints"));
     m_joints->setTextInteractionFlags(Qt::TextSelectableByMouse);

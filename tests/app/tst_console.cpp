@@ -361,21 +361,27 @@ void TestConsole::recordedSessionStepsThroughThePanels() {
 
 void TestConsole::sceneView3DShowsTheWorldAndTheMovingArm() {
     Console c(0.05);
-    QVERIFY(!c.window.sceneView()); // no OpenGL widget until the 3D dock shows
-    c.window.findChild<QDockWidget*>(QStringLiteral("dockScene"))->raise();
+    // The default layout shows the 3D dock beside the scene graph: its OpenGL view is made
+    // as the dock first paints.
     QTRY_VERIFY(c.window.sceneView() != nullptr);
     auto* view = qobject_cast<widgets::SceneView3D*>(c.window.sceneView());
     QVERIFY(view);
     QTRY_VERIFY(view->isVisible() && view->framesDrawn() > 0);
-    const QImage before = view->grabFramebuffer();
-    before.save(QStringLiteral(EVLM_BINARY_DIR "/scene3d_before_run.png"));
-    QSet<QRgb> colours;
-    for (int y = 0; y < before.height(); y += 4) {
-        for (int x = 0; x < before.width(); x += 4) {
-            colours.insert(before.pixel(x, y));
+    // Its first frames may come before the world reaches its render thread: the world shows
+    // within a few frames.
+    auto coloursOf = [](const QImage& image) {
+        QSet<QRgb> colours;
+        for (int y = 0; y < image.height(); y += 4) {
+            for (int x = 0; x < image.width(); x += 4) {
+                colours.insert(image.pixel(x, y));
+            }
         }
-    }
-    QVERIFY2(colours.size() > 20, "the 3D view drew nothing but background");
+        return colours.size();
+    };
+    QImage before;
+    QTRY_VERIFY2_WITH_TIMEOUT(coloursOf(before = view->grabFramebuffer()) > 20,
+                              "the 3D view drew nothing but background", 10000);
+    before.save(QStringLiteral(EVLM_BINARY_DIR "/scene3d_before_run.png"));
     c.window.setApprovalMode(ApprovalMode::Autonomous);
     c.action("actionRun")->trigger();
     QTRY_VERIFY_WITH_TIMEOUT(c.session->primitivesExecuted() >= 2, 20000);

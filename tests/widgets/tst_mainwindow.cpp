@@ -1,4 +1,7 @@
+#include "widgets/controllerpanel.h"
 #include "widgets/mainwindow.h"
+#include "widgets/robotstatusview.h"
+#include "widgets/windowlayouts.h"
 
 #include <QAction>
 #include <QApplication>
@@ -8,6 +11,9 @@
 #include <QLabel>
 #include <QMenuBar>
 #include <QProcess>
+#include <QPushButton>
+#include <QScrollArea>
+#include <QSettings>
 #include <QStatusBar>
 #include <QTemporaryDir>
 #include <QTest>
@@ -25,7 +31,113 @@ private slots:
     void chineseTranslationIsComplete();
     void chineseTranslationApplies();
     void chineseLabelsHaveGlyphs();
+    void theDefaultLayoutShowsEveryRobotControlAndThe3DView();
+    void layoutsAreSavedRestoredAndReset();
 };
+
+namespace {
+
+/// Whether `w` shows whole inside the scroll area's viewport (nothing to scroll to reach it).
+bool wholeInView(QWidget* w, QScrollArea* area) {
+    const QRect inViewport(w->mapTo(area->viewport(), QPoint(0, 0)), w->size());
+    return w->isVisible() && area->viewport()->rect().contains(inViewport);
+}
+
+} // namespace
+
+void TestMainWindow::theDefaultLayoutShowsEveryRobotControlAndThe3DView() {
+    QSettings().remove(QStringLiteral("window"));
+    evlm::widgets::MainWindow window;
+    window.layouts()->applyDefault();
+    window.resize(1600, 1000);
+    window.robotStatus()->setControllerShown(true); // a UR: the panel at its tallest
+    // With what a connected UR shows: its connect steps, long states, the controller's words.
+    window.robotStatus()->setRobot(
+        QStringLiteral("UR5 at 192.168.100.200 (URSoftware 5.11.1.108318, e-Series)"),
+        QStringLiteral("connected, not ready to move (robot POWER_OFF, safety NORMAL)"));
+    window.robotStatus()->controllerPanel()->setConnectSteps(
+        {QStringLiteral("dashboard: URSoftware 5.11.1.108318 (Nov 14 2021), e-Series, remote "
+                        "control, POWER_OFF, NORMAL"),
+         QStringLiteral("RTDE: RTDE protocol 2, controller 5.11.1.108318, 500 Hz, output recipe "
+                        "1 (14 fields), input recipe 2 (3 fields)"),
+         QStringLiteral("secondary interface: port 30002: programs and the controller's "
+                        "messages"),
+         QStringLiteral("gripper: Robotiq 2F-85 through the URCap (port 63352), active")},
+        true);
+    evlm::widgets::ControllerStatus status;
+    status.connected = true;
+    status.robotMode = QStringLiteral("POWER_OFF");
+    status.safetyMode = QStringLiteral("NORMAL");
+    status.safetyBits = {QStringLiteral("normal"), QStringLiteral("reduced"),
+                         QStringLiteral("safeguard stop input"), QStringLiteral("recovery mode")};
+    status.robotBits = {QStringLiteral("power on"), QStringLiteral("program running")};
+    status.packetAgeMs = 2.0;
+    window.robotStatus()->controllerPanel()->setStatus(status);
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    QTest::qWait(50);
+    auto* robotDock = window.findChild<QDockWidget*>(QStringLiteral("dockRobot"));
+    auto* area = qobject_cast<QScrollArea*>(robotDock->widget());
+    QVERIFY(area);
+    for (const char* name : {"powerOnButton", "brakeReleaseButton", "unlockButton"}) {
+        auto* b = window.robotStatus()->controllerPanel()->findChild<QPushButton*>(name);
+        QVERIFY2(b, name);
+        QVERIFY2(wholeInView(b, area),
+                 qPrintable(QStringLiteral("%1 at %2 in a viewport of %3 x %4")
+                                .arg(QLatin1String(name))
+                                .arg(QStringLiteral("(%1, %2) %3 x %4, panel %5 wide")
+                                         .arg(b->mapTo(area->viewport(), QPoint(0, 0)).x())
+                                         .arg(b->mapTo(area->viewport(), QPoint(0, 0)).y())
+                                         .arg(b->width())
+                                         .arg(b->height())
+                                         .arg(area->widget()->width()))
+                                .arg(area->viewport()->width())
+                                .arg(area->viewport()->height())));
+    }
+    auto* sceneDock = window.findChild<QDockWidget*>(QStringLiteral("dockScene"));
+    QVERIFY(sceneDock->isVisible());
+    QVERIFY(window.tabifiedDockWidgets(sceneDock).isEmpty()); // not behind another tab
+    const QSize view = sceneDock->widget()->size();
+    QVERIFY2(view.width() >= 360 && view.height() >= 300,
+             qPrintable(QStringLiteral("%1 x %2").arg(view.width()).arg(view.height())));
+    auto* camera = window.findChild<QWidget*>(QStringLiteral("cameraView"));
+    QVERIFY2(camera->width() >= 420 && camera->height() >= 320,
+             qPrintable(QStringLiteral("%1 x %2").arg(camera->width()).arg(camera->height())));
+}
+
+void TestMainWindow::layoutsAreSavedRestoredAndReset() {
+    QSettings().remove(QStringLiteral("layouts"));
+    evlm::widgets::MainWindow window;
+    window.resize(1600, 1000);
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    evlm::widgets::WindowLayouts& layouts = *window.layouts();
+    auto* robotDock = window.findChild<QDockWidget*>(QStringLiteral("dockRobot"));
+    auto* graphDock = window.findChild<QDockWidget*>(QStringLiteral("dockGraph"));
+    robotDock->hide();
+    window.tabifyDockWidget(graphDock, window.findChild<QDockWidget*>(QStringLiteral("dockScene")));
+    layouts.save(QStringLiteral("camera first"));
+    QCOMPARE(layouts.names(), QStringList{QStringLiteral("camera first")});
+    layouts.applyDefault();
+    QVERIFY(robotDock->isVisible());
+    QVERIFY(window.tabifiedDockWidgets(graphDock).isEmpty());
+    QVERIFY(layouts.restore(QStringLiteral("camera first")));
+    QVERIFY(!robotDock->isVisible());
+    QCOMPARE(window.tabifiedDockWidgets(graphDock).size(), 1);
+    QVERIFY(!layouts.restore(QStringLiteral("no such layout")));
+    // The menu lists the saved layout and resets to the default.
+    auto* menu = window.findChild<QMenu*>(QStringLiteral("menuLayouts"));
+    QVERIFY(menu);
+    QMetaObject::invokeMethod(menu, "aboutToShow");
+    QStringList texts;
+    for (QAction* a : menu->actions())
+        texts << a->text();
+    QVERIFY2(texts.contains(QStringLiteral("camera first")), qPrintable(texts.join(", ")));
+    menu->findChild<QAction*>(QStringLiteral("actionResetLayout"))->trigger();
+    QVERIFY(robotDock->isVisible());
+    layouts.remove(QStringLiteral("camera first"));
+    QVERIFY(layouts.names().isEmpty());
+}
 
 void TestMainWindow::opensWithMenusAndStatus() {
     evlm::widgets::MainWindow window;
