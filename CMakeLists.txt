@@ -31,9 +31,12 @@ endif()
 
 # Every project target takes its warning flags from here; third-party headers come in as
 # SYSTEM includes through their imported targets, so their warnings do not count.
+# Structs are initialised by name (C++20 designated initialisers: SceneNode{.id = "cup",
+# .category = "cup"}), the fields left out taking their defaults; GCC 12's
+# -Wmissing-field-initializers counts those as missing, so it is off.
 add_library(evlm_warnings INTERFACE)
 target_compile_options(evlm_warnings INTERFACE -Wall -Wextra -Wpedantic
-                       $<$<BOOL:${EVLM_WERROR}>:-Werror>)
+                       -Wno-missing-field-initializers $<$<BOOL:${EVLM_WERROR}>:-Werror>)
 
 find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Test LinguistTools)
 qt_standard_project_setup()

@@ -982,7 +982,7 @@ void Belief::noticeUnexplained(const SceneGraph& graph, const Frame& frame) {
                         std::to_string(found.size() + 1);
             d.node.category = "unknown";
             d.node.position = Position3{u.centre.x(), u.centre.y(), u.centre.z()};
-            d.node.attributes["size"] = pointText({u.size.x(), u.size.y(), u.size.z()});
+            d.node.size = extentToMm(u.size.x(), u.size.y(), u.size.z());
             d.support = c.id;
             d.relation = Relation::Inside;
             d.since = m_frame;

@@ -27,7 +27,7 @@ std::string describeNode(const SceneNode& n) {
     if (n.state) {
         out += ", " + std::string(nameOf(*n.state));
     }
-    for (const auto& [k, v] : n.attributes) {
+    for (const auto& [k, v] : attributesWithSize(n)) {
         out += ", " + k + " " + v;
     }
     return out;
@@ -81,6 +81,7 @@ SceneGraph applyCorrections(const SceneGraph& graph,
                 n->color = c.node.color;
                 n->state = c.node.state;
                 n->attributes = c.node.attributes;
+                n->size = c.node.size;
             }
             break;
         case GraphCorrection::Kind::AddEdge:

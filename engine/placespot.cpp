@@ -225,16 +225,10 @@ std::string pointText(const Point3& p) {
 }
 
 std::optional<Point3> nodeSize(const SceneNode& node) {
-    const auto it = node.attributes.find("size");
-    if (it == node.attributes.end()) {
+    if (!node.size) {
         return std::nullopt;
     }
-    Point3 s{};
-    if (std::sscanf(it->second.c_str(), "%lf %lf %lf", &s[0], &s[1], &s[2]) != 3 ||
-        !(s[0] >= 0 && s[1] >= 0 && s[2] >= 0 && s[0] < 100 && s[1] < 100 && s[2] < 100)) {
-        return std::nullopt;
-    }
-    return s;
+    return Point3{node.size->x, node.size->y, node.size->z};
 }
 
 std::optional<Point3> nodeHandle(const SceneNode& node) {

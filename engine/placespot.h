@@ -85,7 +85,7 @@ struct SceneGraph;
 
 /// Three numbers as the "size" and "handle" attributes hold them: "0.080 0.080 0.050" (metres).
 std::string pointText(const Point3& p);
-/// A node's extents from perception's "size" attribute ("0.080 0.080 0.050"), when it has one.
+/// A node's extents (SceneNode::size) as a point, when perception measured them.
 std::optional<Point3> nodeSize(const SceneNode& node);
 /// Where perception saw a drawer's or door's handle ("handle" attribute, base frame).
 std::optional<Point3> nodeHandle(const SceneNode& node);

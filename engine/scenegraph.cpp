@@ -258,8 +258,9 @@ std::string compactText(const SceneGraph& g) {
         if (n.state) {
             out += ", " + std::string(nameOf(*n.state));
         }
+        // The extents (n.size) are geometry, not something to plan with: not listed.
         for (const auto& [k, v] : n.attributes) {
-            if (k != "size") { // perception's extents: geometry, not something to plan with
+            if (k != "size") {
                 out += ", " + k + "=" + v;
             }
         }
@@ -298,18 +299,21 @@ GraphDiff diffGraphs(const SceneGraph& before, const SceneGraph& after,
         note("category", old.category, now->category);
         note("color", old.color, now->color);
         note("state", stateText(old.state), stateText(now->state));
+        // The extents compare as the attribute they are written as ("attributes.size").
+        const auto was = attributesWithSize(old);
+        const auto is = attributesWithSize(*now);
         std::set<std::string> keys;
-        for (const auto& [k, v] : old.attributes) {
+        for (const auto& [k, v] : was) {
             keys.insert(k);
         }
-        for (const auto& [k, v] : now->attributes) {
+        for (const auto& [k, v] : is) {
             keys.insert(k);
         }
         for (const auto& k : keys) {
-            auto a = old.attributes.find(k);
-            auto b = now->attributes.find(k);
-            note("attributes." + k, a == old.attributes.end() ? std::string() : a->second,
-                 b == now->attributes.end() ? std::string() : b->second);
+            auto a = was.find(k);
+            auto b = is.find(k);
+            note("attributes." + k, a == was.end() ? std::string() : a->second,
+                 b == is.end() ? std::string() : b->second);
         }
         if (old.position && now->position) {
             const double dx = old.position->x - now->position->x;
@@ -352,6 +356,60 @@ GraphDiff diffGraphs(const SceneGraph& before, const SceneGraph& after,
 
 using nlohmann::json;
 
+Extent3 extentToMm(double x, double y, double z) {
+    // Through the text a size is written as, so a size kept typed is the one read back.
+    return sizeFromText(sizeText({x, y, z})).value_or(Extent3{});
+}
+
+std::string sizeText(const Extent3& size) {
+    char buffer[96];
+    std::snprintf(buffer, sizeof buffer, "%.3f %.3f %.3f", size.x, size.y, size.z);
+    return buffer;
+}
+
+std::optional<Extent3> sizeFromText(std::string_view text) {
+    const std::string t(text);
+    Extent3 s;
+    if (std::sscanf(t.c_str(), "%lf %lf %lf", &s.x, &s.y, &s.z) != 3) {
+        return std::nullopt;
+    }
+    for (double v : {s.x, s.y, s.z}) {
+        if (!(v >= 0 && v < 100)) {
+            return std::nullopt;
+        }
+    }
+    return s;
+}
+
+std::map<std::string, std::string> attributesWithSize(const SceneNode& node) {
+    std::map<std::string, std::string> a = node.attributes;
+    if (node.size) {
+        a["size"] = sizeText(*node.size);
+    }
+    return a;
+}
+
+SceneGraph withHeldObject(SceneGraph graph, const std::string& held) {
+    if (!held.empty() && !graph.contains(held)) {
+        SceneNode node;
+        node.id = held;
+        node.category = "held_object";
+        graph.nodes.push_back(std::move(node));
+    }
+    return graph;
+}
+
+void takeSizeAttribute(SceneNode& node) {
+    const auto it = node.attributes.find("size");
+    if (it == node.attributes.end()) {
+        return;
+    }
+    node.size = sizeFromText(it->second);
+    if (node.size) {
+        node.attributes.erase(it);
+    }
+}
+
 void to_json(json& j, const SceneNode& n) {
     j = json::object();
     j["id"] = n.id;
@@ -359,8 +417,8 @@ void to_json(json& j, const SceneNode& n) {
     if (!n.color.empty()) {
         j["color"] = n.color;
     }
-    if (!n.attributes.empty()) {
-        j["attributes"] = n.attributes;
+    if (auto attributes = attributesWithSize(n); !attributes.empty()) {
+        j["attributes"] = std::move(attributes);
     }
     if (n.state) {
         j["state"] = std::string(nameOf(*n.state));
@@ -436,6 +494,7 @@ SceneNode readSceneNode(const JsonReader& in) {
             n.attributes[item.key()] =
                 JsonReader(item.value(), attrs->path() + "." + item.key()).string();
         }
+        takeSizeAttribute(n);
     }
     if (auto s = in.optionalField("state")) {
         const std::string text = s->string();

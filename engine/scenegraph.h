@@ -47,6 +47,25 @@ struct Position3 {
     bool operator==(const Position3&) const = default;
 };
 
+/// An object's extents along the base frame's x, y and z (m), to the millimetre, as
+/// perception reports them.
+struct Extent3 {
+    double x = 0.0;
+    double y = 0.0;
+    double z = 0.0;
+
+    bool operator==(const Extent3&) const = default;
+};
+
+/// Extents rounded to the millimetre, as every writer of a size gives them.
+Extent3 extentToMm(double x, double y, double z);
+/// "0.080 0.080 0.050": how a size is written wherever it is text (a scene graph's JSON keeps
+/// it as the attribute "size", so sessions and prompts read as before).
+std::string sizeText(const Extent3& size);
+/// The one reader of a size given as text: three numbers, each from 0 to 100 m; nullopt for
+/// anything else (a VLM's "small" is then a free attribute).
+std::optional<Extent3> sizeFromText(std::string_view text);
+
 struct SceneNode {
     std::string id;       ///< stable across frames, one word: "drawer_blue", "banana_1"
     std::string category; ///< "banana", "drawer", "cup"
@@ -56,9 +75,17 @@ struct SceneNode {
     std::optional<ImageBox> box;                   ///< where the object is in the image
     std::string mask; ///< reference to its instance mask ("masks/3.png"), may be empty
     std::optional<Position3> position; ///< 3D centroid when known
+    std::optional<Extent3> size;       ///< the extents perception measured, when it did
 
     bool operator==(const SceneNode&) const = default;
 };
+
+/// The node's attributes as text shows them: the free ones and, when it has one, its "size".
+std::map<std::string, std::string> attributesWithSize(const SceneNode& node);
+/// A "size" among the free attributes (read from JSON, written by a VLM) takes the place of
+/// the node's size: three numbers become SceneNode::size; anything else leaves the size
+/// unknown and stays a free attribute.
+void takeSizeAttribute(SceneNode& node);
 
 struct SceneEdge {
     std::string from;
@@ -109,6 +136,11 @@ struct SceneGraph {
 
     bool operator==(const SceneGraph&) const = default;
 };
+
+/// The graph and, when the gripper holds `held` and the graph has no node for it (a held object
+/// is often lifted out of the camera's view, yet a plan may name it), a node of category
+/// "held_object" for it.
+SceneGraph withHeldObject(SceneGraph graph, const std::string& held);
 
 /// An id is one word of letters, digits, '_', '-' or '.', so plans can name it in text.
 bool isValidObjectId(std::string_view id);

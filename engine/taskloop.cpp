@@ -125,13 +125,9 @@ namespace {
 /// Frames taken to confirm an "impossible" before the run ends on it (a success takes one).
 constexpr int kImpossibleLooks = 2;
 
-/// The camera rarely sees what the gripper holds (it is lifted out of view), yet a plan may
-/// name it: the verifier checks plans against the graph plus the held object.
+/// The verifier checks plans against the graph plus the held object.
 SceneGraph withHeld(SceneGraph g, const std::string& held) {
-    if (!held.empty() && !g.contains(held)) {
-        g.nodes.push_back({held, "held_object", "", {}, {}, {}, {}, {}});
-    }
-    return g;
+    return withHeldObject(std::move(g), held);
 }
 
 /// A finding that holds the step at hand back. left_open is advice about the plan's end (a

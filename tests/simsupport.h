@@ -42,10 +42,7 @@ inline SceneGraph trueGraph(const sim::World& w) {
         n.category = o.category;
         n.color = o.color;
         n.position = Position3{b.center().x(), b.center().y(), b.center().z()};
-        char size[96];
-        std::snprintf(size, sizeof size, "%.3f %.3f %.3f", b.sizes().x(), b.sizes().y(),
-                      b.sizes().z());
-        n.attributes["size"] = size;
+        n.size = extentToMm(b.sizes().x(), b.sizes().y(), b.sizes().z());
         if (!o.partOf.empty()) {
             n.attributes["part_of"] = o.partOf;
         }

@@ -459,10 +459,7 @@ void SceneGraphView::editNode(const std::string& id) {
     corrected.color = color->text().trimmed().toStdString();
     const QString s = state->currentData().toString();
     corrected.state = s.isEmpty() ? std::nullopt : partStateFromString(s.toStdString());
-    std::map<std::string, std::string> attrs;
-    if (auto size = n->attributes.find("size"); size != n->attributes.end()) {
-        attrs[size->first] = size->second;
-    }
+    std::map<std::string, std::string> attrs; // the extents stay in corrected.size
     // What the belief says of it (remembered, since when) is no attribute of the object's.
     for (const char* belief : {"seen", "last_seen", "why_unseen"}) {
         attrs.erase(belief);

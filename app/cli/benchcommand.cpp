@@ -281,7 +281,7 @@ SceneGraph withOpenDrawer(SceneGraph g) {
     drawer.category = "drawer";
     drawer.state = PartState::Open;
     drawer.position = Position3{0.6, -0.3, 0.05};
-    drawer.attributes["size"] = "0.600 0.600 0.120";
+    drawer.size = Extent3{0.6, 0.6, 0.12};
     g.nodes.push_back(std::move(drawer));
     return g;
 }

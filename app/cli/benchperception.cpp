@@ -72,15 +72,10 @@ std::string boxText(const Eigen::AlignedBox3d& b) {
 
 /// A perceived node's box, from its centre and size.
 std::string seenText(const SceneNode& n) {
-    const auto size = n.attributes.find("size");
-    if (!n.position || size == n.attributes.end()) {
+    if (!n.position || !n.size) {
         return "(no box)";
     }
-    Eigen::Vector3d extent;
-    if (std::sscanf(size->second.c_str(), "%lf %lf %lf", &extent.x(), &extent.y(), &extent.z()) !=
-        3) {
-        return "(no box)";
-    }
+    const Eigen::Vector3d extent(n.size->x, n.size->y, n.size->z);
     const Eigen::Vector3d c(n.position->x, n.position->y, n.position->z);
     return boxText(Eigen::AlignedBox3d(c - extent / 2, c + extent / 2));
 }

@@ -383,7 +383,7 @@ SceneNode nodeOf(const Seen& s, const KnowledgeBase& kb) {
     n.mask = "detection:" + std::to_string(s.detection);
     const Eigen::Vector3d c = s.box.centre();
     n.position = Position3{c.x(), c.y(), c.z()};
-    n.attributes["size"] = format3(s.box.size());
+    n.size = extentToMm(s.box.size().x(), s.box.size().y(), s.box.size().z());
     if (!kb.knowsTerm(s.category)) {
         n.attributes["notice"] = "\"" + s.category +
                                  "\" is not in the knowledge base: taken for a generic "

@@ -191,9 +191,7 @@ VlmPlanner::VlmPlanner(VlmSession& session)
 PlannerOutput VlmPlanner::plan(const PlannerInput& input) {
     // What the gripper holds is often out of the camera's view; plans may still name it.
     PlannerInput in = input;
-    if (!in.held.empty() && !in.graph.contains(in.held)) {
-        in.graph.nodes.push_back({in.held, "held_object", "", {}, {}, {}, {}, {}});
-    }
+    in.graph = withHeldObject(std::move(in.graph), in.held);
     const std::string graph = m_session.graphText(in.graph);
     const std::string held = in.held.empty() ? "nothing" : in.held;
     std::string feedback = "none (first step)";

@@ -33,8 +33,8 @@ std::string detectionSummary(const SceneGraph& measured, const std::vector<Detec
                           n->position->y, n->position->z);
             out += line;
         }
-        if (auto size = n->attributes.find("size"); size != n->attributes.end()) {
-            out += ", size " + size->second;
+        if (n->size) {
+            out += ", size " + sizeText(*n->size);
         }
         out += "\n";
     }
@@ -94,6 +94,7 @@ std::string readPerceptionAnswer(const std::string& answer, const SceneGraph& me
                     n.attributes[a["key"].get<std::string>()] = a["value"].get<std::string>();
                 }
             }
+            takeSizeAttribute(n); // the VLM's size, as it wrote it, over the measured one
         }
         graph.nodes.push_back(std::move(n));
     }

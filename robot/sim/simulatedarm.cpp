@@ -609,10 +609,7 @@ SceneGraph SimulatedArm::worldGraph(const World& world) {
         n.id = o.id;
         n.category = o.category;
         n.position = Position3{b.center().x(), b.center().y(), b.center().z()};
-        char size[96];
-        std::snprintf(size, sizeof size, "%.3f %.3f %.3f", b.sizes().x(), b.sizes().y(),
-                      b.sizes().z());
-        n.attributes["size"] = size;
+        n.size = extentToMm(b.sizes().x(), b.sizes().y(), b.sizes().z());
         g.nodes.push_back(std::move(n));
         if (o.placement.kind == Placement::Kind::On || o.placement.kind == Placement::Kind::In) {
             g.edges.push_back(

@@ -124,6 +124,17 @@ std::optional<Eigen::Vector3d> nodeVector(const SceneNode& node, const std::stri
     return v;
 }
 
+namespace {
+
+/// The node's measured extents (SceneNode::size) as a vector.
+std::optional<Eigen::Vector3d> sizeOf(const SceneNode& node) {
+    if (!node.size)
+        return std::nullopt;
+    return Eigen::Vector3d(node.size->x, node.size->y, node.size->z);
+}
+
+} // namespace
+
 bool ConnectReport::ok() const {
     if (steps.empty())
         return false;
@@ -786,7 +797,7 @@ PrimitiveResult UrRobot::pick(const PrimitiveRequest& r, const std::string& what
     {
         std::lock_guard lock(m_mutex);
         m_holding = holds;
-        m_heldSize = nodeVector(*r.object, "size").value_or(Eigen::Vector3d(0.06, 0.06, 0.1));
+        m_heldSize = sizeOf(*r.object).value_or(Eigen::Vector3d(0.06, 0.06, 0.1));
         m_heldTurn = kind == "grasp" ? wristTurnFor(*r.object) : 0.0;
     }
     ProgramBuilder back = newProgram("lift");
@@ -861,7 +872,7 @@ double UrRobot::releaseHeight(const SceneNode& target, PlaceRelation relation, d
     // simulated arm sets it down; never lower than placeHeight above the target's middle, so
     // that what goes into a container is let go inside it, over its floor.
     const double hangs = heldHeight / 2 + kReleaseClearance;
-    const auto size = nodeVector(target, "size");
+    const auto size = sizeOf(target);
     if (!size)
         return centreZ + m_options.placeHeight;
     if (relation == PlaceRelation::In)
@@ -978,7 +989,7 @@ std::optional<Eigen::AlignedBox3d> UrRobot::shutBox(const SceneNode& node) const
         if (const auto d = m_doors.find(node.id); d != m_doors.end())
             return d->second.shut;
     }
-    const auto size = nodeVector(node, "size");
+    const auto size = sizeOf(node);
     if (!node.position || !size)
         return std::nullopt;
     const Eigen::Vector3d c = centreOf(node);
@@ -1040,7 +1051,7 @@ PrimitiveResult UrRobot::openOrCloseDoor(const PrimitiveRequest& r, const std::s
     Door door;
     if (open) {
         const auto handle = nodeVector(*r.object, "handle");
-        const auto size = nodeVector(*r.object, "size");
+        const auto size = sizeOf(*r.object);
         if (!handle || !size)
             return result(PrimitiveOutcome::Failed,
                           what + ": not sent, the scene graph shows no handle on the door of " +

@@ -243,7 +243,7 @@ void TestConsole::graphCorrectionsReachThePlannerWithUndo() {
     SceneNode banana = *c.window.graphView()->graph().node("banana");
     banana.attributes["ripe"] = "yes";
     c.window.correct({GraphCorrection::Kind::SetNode, banana, {}});
-    SceneNode spoon{"spoon", "spoon", "silver", {}, {}, {}, {}, {}};
+    SceneNode spoon{.id = "spoon", .category = "spoon", .color = "silver"};
     c.window.correct({GraphCorrection::Kind::AddNode, spoon, {}});
     QVERIFY(c.window.graphView()->graph().contains("spoon"));
     c.action("actionUndo")->trigger(); // the spoon goes again

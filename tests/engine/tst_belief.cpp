@@ -80,9 +80,7 @@ SceneNode nodeAt(const std::string& id, const std::string& category, const Box& 
     n.id = id;
     n.category = category;
     n.position = Position3{b.centre.x(), b.centre.y(), b.centre.z()};
-    char size[64];
-    std::snprintf(size, sizeof size, "%.3f %.3f %.3f", b.size.x(), b.size.y(), b.size.z());
-    n.attributes["size"] = size;
+    n.size = extentToMm(b.size.x(), b.size.y(), b.size.z());
     return n;
 }
 
@@ -354,7 +352,7 @@ void TestBelief::theInsideOfAnOpenContainerShowsWhatNoNodeExplains() {
     // Corrected by the operator without a size: its position still explains what is around it.
     // Put inside by the operator with no position at all: it may be what shows.
     SceneNode unsizedApple = nodeAt("apple", "apple", kApple);
-    unsizedApple.attributes.erase("size");
+    unsizedApple.size.reset();
     QVERIFY(unexplainedInside(topDown({kApple}), drawer, inOpenDrawer(drawer, {unsizedApple}),
                               KnowledgeBase::builtIn())
                 .empty());
@@ -378,7 +376,7 @@ void TestBelief::theInsideOfAnOpenContainerShowsWhatNoNodeExplains() {
         std::size_t(1));
     // Without a box of its own, a container's inside is nowhere.
     SceneNode unsized = drawer;
-    unsized.attributes.erase("size");
+    unsized.size.reset();
     QVERIFY(unexplainedInside(topDown({kApple}), unsized, inOpenDrawer(unsized, {}),
                               KnowledgeBase::builtIn())
                 .empty());

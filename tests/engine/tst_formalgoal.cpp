@@ -372,7 +372,7 @@ void TestFormalGoal::aimsAtAFreeSpot() {
         n.id = id;
         n.category = id;
         n.position = Position3{c[0], c[1], c[2]};
-        n.attributes["size"] = size;
+        n.size = sizeFromText(size);
         return n;
     };
     SceneGraph g;

@@ -649,7 +649,7 @@ void TestGeometricPerception::whatSticksOutOfAnOpenContainerIsInIt() {
     SceneGraph g;
     g.edges = edges;
     for (const auto& b : boxes) {
-        g.nodes.push_back(SceneNode{b.id, b.category, {}, {}, {}, {}, {}, {}});
+        g.nodes.push_back(SceneNode{.id = b.id, .category = b.category});
     }
     const std::string dump = nlohmann::json(g).dump();
     QVERIFY2(g.hasRelation("book", Relation::Inside, "caddy"), dump.c_str());

@@ -14,7 +14,10 @@ SceneGraph before() {
         {"table", "table", "", {}, {}, {}, {}, Position3{0.55, 0, 0}},
         {"drawer_blue", "drawer", "blue", {}, PartState::Closed, {}, {}, Position3{0.56, 0, 0.08}},
         {"cup", "cup", "green", {}, {}, {}, {}, Position3{0.46, 0, 0.05}},
-        {"banana", "banana", "yellow", {}, {}, {}, {}, Position3{0.4, -0.3, 0.02}}};
+        {.id = "banana",
+         .category = "banana",
+         .color = "yellow",
+         .position = Position3{0.4, -0.3, 0.02}}};
     g.edges = {{"cup", Relation::On, "table"},
                {"banana", Relation::On, "table"},
                {"cup", Relation::Front, "drawer_blue"}};
@@ -119,7 +122,7 @@ void TestGraphValidator::placeAtASpot() {
     const Feedback unknown = judge(after, "PLACE banana on table at the front");
     QCOMPARE(unknown.verdict, Verdict::No);
     QVERIFY2(unknown.text.find("cannot tell") != std::string::npos, unknown.text.c_str());
-    after.node("table")->attributes["size"] = "0.800 1.200 0.040";
+    after.node("table")->size = sizeFromText("0.800 1.200 0.040");
     QCOMPARE(judge(after, "PLACE banana on table at the front").verdict, Verdict::Yes);
     QCOMPARE(judge(after, "PLACE banana on table at the back").verdict, Verdict::No);
 }
@@ -188,12 +191,14 @@ void TestGraphValidator::graspFailed() {
     // away (the lab sweep's s14_box_stack_hidden, seed 8: the cardboard box was taken
     // instead): near by its edge, not by its middle.
     SceneGraph wide;
-    wide.nodes = {
-        {"table", "table", "", {}, {}, {}, {}, Position3{0.55, 0, 0}},
-        {"shoe_box", "shoe_box", "white", {}, {}, {}, {}, Position3{0.42, -0.02, 0.05}},
-        {"cardboard_box", "cardboard_box", "brown", {}, {}, {}, {}, Position3{0.64, 0.27, 0.06}}};
-    wide.node("shoe_box")->attributes["size"] = "0.20 0.26 0.10";
-    wide.node("cardboard_box")->attributes["size"] = "0.28 0.30 0.12";
+    wide.nodes = {{"table", "table", "", {}, {}, {}, {}, Position3{0.55, 0, 0}},
+                  {"shoe_box", "shoe_box", "white", {}, {}, {}, {}, Position3{0.42, -0.02, 0.05}},
+                  {.id = "cardboard_box",
+                   .category = "cardboard_box",
+                   .color = "brown",
+                   .position = Position3{0.64, 0.27, 0.06}}};
+    wide.node("shoe_box")->size = sizeFromText("0.20 0.26 0.10");
+    wide.node("cardboard_box")->size = sizeFromText("0.28 0.30 0.12");
     wide.edges = {{"cardboard_box", Relation::On, "table"}, {"shoe_box", Relation::On, "table"}};
     SceneGraph lifted = wide;
     lifted.nodes.pop_back();
@@ -239,7 +244,8 @@ void TestGraphValidator::openBlockedByAnObstacle() {
 void TestGraphValidator::openSucceededShowsWhatAppeared() {
     SceneGraph after = before();
     after.node("drawer_blue")->state = PartState::Open;
-    after.nodes.push_back({"apple", "apple", "red", {}, {}, {}, {}, Position3{0.5, 0, 0.05}});
+    after.nodes.push_back(
+        {.id = "apple", .category = "apple", .color = "red", .position = Position3{0.5, 0, 0.05}});
     after.edges.push_back({"apple", Relation::Inside, "drawer_blue"});
     const Feedback f = judge(after, "OPEN drawer_blue");
     QCOMPARE(f.verdict, Verdict::Yes);

@@ -39,7 +39,7 @@ SceneGraph scene() {
     g.nodes = {{"table", "table", "", {}, {}, {}, {}, {}},
                {"tomato", "tomato", "yellow", {}, {}, {}, {}, Position3{0.4, 0.1, 0.02}},
                {"cup", "cup", "green", {}, {}, {}, {}, {}},
-               {"drawer", "drawer", "blue", {}, PartState::Closed, {}, {}, {}}};
+               {.id = "drawer", .category = "drawer", .color = "blue", .state = PartState::Closed}};
     g.edges = {{"tomato", Relation::On, "table"},
                {"cup", Relation::On, "table"},
                {"cup", Relation::Front, "drawer"}};
@@ -209,7 +209,7 @@ void TestOperatorGate::correctionsApplyToEveryGraph() {
     SceneNode apple = *scene().node("tomato");
     apple.category = "apple";
     apple.color = "red";
-    SceneNode spoon{"spoon", "spoon", "silver", {}, {}, {}, {}, {}};
+    SceneNode spoon{.id = "spoon", .category = "spoon", .color = "silver"};
     const std::vector<GraphCorrection> list = {
         {GraphCorrection::Kind::SetNode, apple, {}},
         {GraphCorrection::Kind::AddNode, spoon, {}},
@@ -229,7 +229,7 @@ void TestOperatorGate::correctionsApplyToEveryGraph() {
     QCOMPARE(toText(list[0]), std::string("set tomato: category apple, colour red"));
     // A graph without the objects (out of view) is left as it is, and stays sound.
     SceneGraph small;
-    small.nodes = {{"table", "table", "", {}, {}, {}, {}, {}}};
+    small.nodes = {{.id = "table", .category = "table"}};
     const SceneGraph s = applyCorrections(small, list);
     QVERIFY(s.problems().empty());
     QVERIFY(s.contains("spoon") && s.hasRelation("spoon", Relation::On, "table"));

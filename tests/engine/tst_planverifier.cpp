@@ -17,7 +17,7 @@ namespace {
 SceneGraph scene() {
     SceneGraph g;
     auto add = [&](std::string id, std::string category, std::optional<PartState> state = {}) {
-        g.nodes.push_back({std::move(id), std::move(category), "", {}, state, {}, {}, {}});
+        g.nodes.push_back({.id = std::move(id), .category = std::move(category), .state = state});
     };
     add("banana", "banana");
     add("cup", "cup");

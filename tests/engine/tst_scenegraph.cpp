@@ -13,20 +13,23 @@ namespace {
 
 SceneGraph drawerScene() {
     SceneGraph g;
-    SceneNode banana{"banana",
-                     "banana",
-                     "yellow",
-                     {},
-                     {},
-                     ImageBox{10, 20, 30, 40},
-                     "masks/1.png",
-                     Position3{0.4, 0.1, 0.05}};
+    SceneNode banana{.id = "banana",
+                     .category = "banana",
+                     .color = "yellow",
+                     .box = ImageBox{10, 20, 30, 40},
+                     .mask = "masks/1.png",
+                     .position = Position3{0.4, 0.1, 0.05}};
     banana.attributes["ripe"] = "yes";
     g.nodes.push_back(banana);
-    g.nodes.push_back({"cup", "cup", "green", {}, {}, {}, {}, Position3{0.35, -0.2, 0.05}});
-    g.nodes.push_back({"drawer_blue", "drawer", "blue", {}, PartState::Closed, {}, {}, {}});
-    g.nodes.push_back({"drawer_red", "drawer", "red", {}, PartState::Closed, {}, {}, {}});
-    g.nodes.push_back({"table", "table", "", {}, {}, {}, {}, {}});
+    g.nodes.push_back({.id = "cup",
+                       .category = "cup",
+                       .color = "green",
+                       .position = Position3{0.35, -0.2, 0.05}});
+    g.nodes.push_back(
+        {.id = "drawer_blue", .category = "drawer", .color = "blue", .state = PartState::Closed});
+    g.nodes.push_back(
+        {.id = "drawer_red", .category = "drawer", .color = "red", .state = PartState::Closed});
+    g.nodes.push_back({.id = "table", .category = "table"});
     g.edges = {{"banana", Relation::On, "table"},
                {"cup", Relation::Front, "drawer_blue"},
                {"drawer_red", Relation::Left, "drawer_blue"}};
@@ -51,6 +54,7 @@ private slots:
     void diffIgnoresSpellingAndNoise();
     void diffRoundTrip();
     void compactTextKeepsWhatThePlannerNeeds();
+    void aSizeIsAFieldWrittenAsItAlwaysWas();
 };
 
 void TestSceneGraph::roundTrip_data() {
@@ -59,7 +63,7 @@ void TestSceneGraph::roundTrip_data() {
     QTest::newRow("drawer scene") << drawerScene();
     SceneGraph every;
     for (Relation r : allRelations()) {
-        every.nodes.push_back({"a" + std::string(nameOf(r)), "thing", "", {}, {}, {}, {}, {}});
+        every.nodes.push_back({.id = "a" + std::string(nameOf(r)), .category = "thing"});
     }
     for (std::size_t i = 0; i + 1 < every.nodes.size(); ++i) {
         every.edges.push_back({every.nodes[i].id, allRelations()[i], every.nodes[i + 1].id});
@@ -193,7 +197,7 @@ void TestSceneGraph::objectsInFront() {
     QCOMPARE(g.objectsInFrontOf("drawer_blue"), std::vector<std::string>{"cup"});
     QVERIFY(g.objectsInFrontOf("drawer_red").empty());
     // The same fact written from the drawer's side.
-    g.nodes.push_back({"bowl", "bowl", "", {}, {}, {}, {}, {}});
+    g.nodes.push_back({.id = "bowl", .category = "bowl"});
     g.edges.push_back({"drawer_red", Relation::Behind, "bowl"});
     QCOMPARE(g.objectsInFrontOf("drawer_red"), std::vector<std::string>{"bowl"});
 }
@@ -202,7 +206,7 @@ void TestSceneGraph::problems() {
     QVERIFY(drawerScene().problems().empty());
     SceneGraph g = drawerScene();
     g.nodes.push_back(g.nodes.front());
-    g.nodes.push_back({"two words", "x", "", {}, {}, {}, {}, {}});
+    g.nodes.push_back({.id = "two words", .category = "x"});
     g.edges.push_back({"banana", Relation::On, "ghost"});
     g.edges.push_back({"drawer_blue", Relation::Behind, "cup"}); // repeats edges[1]
     const auto p = g.problems();
@@ -222,7 +226,7 @@ void TestSceneGraph::diffReportsEveryKindOfChange() {
     after.node("banana")->attributes["ripe"] = "no";
     after.node("cup")->color = "dark green";
     after.edges.erase(after.edges.begin()); // banana no longer on the table
-    after.nodes.push_back({"apple", "apple", "red", {}, {}, {}, {}, {}});
+    after.nodes.push_back({.id = "apple", .category = "apple", .color = "red"});
     after.edges.push_back({"apple", Relation::Inside, "drawer_blue"});
     after.nodes.erase(after.nodes.begin() + 4); // the table is no longer seen
 
@@ -261,7 +265,7 @@ void TestSceneGraph::diffIgnoresSpellingAndNoise() {
 void TestSceneGraph::diffRoundTrip() {
     SceneGraph after = drawerScene();
     after.node("drawer_red")->state = PartState::Open;
-    after.nodes.push_back({"apple", "apple", "red", {}, {}, {}, {}, {}});
+    after.nodes.push_back({.id = "apple", .category = "apple", .color = "red"});
     after.edges.push_back({"apple", Relation::Inside, "drawer_red"});
     const GraphDiff d = diffGraphs(drawerScene(), after);
     QCOMPARE(json(d).get<GraphDiff>(), d);
@@ -290,6 +294,38 @@ void TestSceneGraph::compactTextKeepsWhatThePlannerNeeds() {
     QCOMPARE(QString::fromStdString(text).count(QStringLiteral("cup front drawer_blue")), 1);
     QVERIFY(text.find("masks/1.png") == std::string::npos); // what planning does not use
     QVERIFY(text.size() < nlohmann::json(g).dump().size() / 2);
+}
+
+void TestSceneGraph::aSizeIsAFieldWrittenAsItAlwaysWas() {
+    SceneGraph g;
+    SceneNode apple{.id = "apple", .category = "apple", .size = extentToMm(0.08049, 0.0801, 0.05)};
+    QCOMPARE(*apple.size, (Extent3{0.080, 0.080, 0.050})); // to the millimetre
+    apple.attributes["ripe"] = "yes";
+    g.nodes.push_back(apple);
+    // Written among the attributes, as sessions and prompts have always had it.
+    const json j = g;
+    QCOMPARE(j["nodes"][0]["attributes"]["size"].get<std::string>(),
+             std::string("0.080 0.080 0.050"));
+    const SceneGraph back = fromJsonText<SceneGraph>(j.dump());
+    QCOMPARE(back.nodes[0].size, apple.size);
+    QVERIFY(!back.nodes[0].attributes.count("size")); // the field, not a free attribute
+    // A size that is no three numbers stays a free attribute, and the size is unknown.
+    for (const char* words : {"small", "0.1 0.2", "-0.1 0.2 0.3", "1e999 0 0", "nan 0 0", ""}) {
+        const SceneGraph v = fromJsonText<SceneGraph>(
+            std::string(R"({"nodes": [{"id": "a", "category": "apple", "attributes": {"size": ")") +
+            words + R"("}}]})");
+        QVERIFY2(!v.nodes[0].size, words);
+        QCOMPARE(v.nodes[0].attributes.at("size"), std::string(words));
+    }
+    // A change of size reads in a diff as the attribute it is written as.
+    SceneGraph grown = g;
+    grown.nodes[0].size = Extent3{0.1, 0.08, 0.05};
+    const GraphDiff d = diffGraphs(g, grown);
+    QCOMPARE(d.changed.size(), std::size_t{1});
+    QCOMPARE(d.changed[0].field, std::string("attributes.size"));
+    QCOMPARE(d.changed[0].after, std::string("0.100 0.080 0.050"));
+    // What the planner reads leaves geometry out.
+    QVERIFY(compactText(g).find("0.080") == std::string::npos);
 }
 
 QTEST_GUILESS_MAIN(TestSceneGraph)

@@ -15,7 +15,7 @@ const char* kOnlyBread = "(And (On plate handover_zone) (Exists (?b bread) (On ?
 const char* kPepsi = "(Exists (?p pepsi) (On ?p handover_zone))";
 
 SceneNode node(std::string id, std::string category, std::optional<PartState> state = {}) {
-    return {std::move(id), std::move(category), "", {}, state, {}, {}, {}};
+    return {.id = std::move(id), .category = std::move(category), .state = state};
 }
 
 /// A node standing at (x, y, z).
@@ -181,16 +181,16 @@ void TestSymbolicPlanner::aBottomDrawerMissedIsLookedForBeforeGrounding() {
         SceneNode n = node(std::move(id), "drawer", PartState::Closed);
         n.position = Position3{0.55, -0.2, z};
         n.attributes["part_of"] = "dresser";
-        n.attributes["size"] = "0.02 0.24 0.08";
+        n.size = sizeFromText("0.02 0.24 0.08");
         return n;
     };
     SceneGraph g;
     g.nodes = {node("table", "table"), node("dresser", "dresser"), at("drawer_a", 0.26),
                at("drawer_b", 0.16), node("cup", "cup")};
     g.nodes[0].position = Position3{0.55, 0.0, -0.005};
-    g.nodes[0].attributes["size"] = "0.7 1.2 0.01";
+    g.nodes[0].size = sizeFromText("0.7 1.2 0.01");
     g.nodes[1].position = Position3{0.7, -0.2, 0.22};
-    g.nodes[1].attributes["size"] = "0.28 0.25 0.2"; // what shows of it: not its foot
+    g.nodes[1].size = sizeFromText("0.28 0.25 0.2"); // what shows of it: not its foot
     g.nodes[4].position = Position3{0.35, 0.2, 0.03};
     g.edges = {{"dresser", Relation::On, "table"}, {"cup", Relation::On, "table"}};
     SymbolicPlanner p = planner("(In cup \"the bottom drawer\")");
@@ -654,7 +654,7 @@ void TestSymbolicPlanner::liftsCoversToFindNamedObjects() {
     SceneGraph g;
     g.nodes = {node("table", "table"), node("carton", "carton"), node("towel", "towel"),
                node("apple", "apple")};
-    g.nodes[2].attributes["size"] = "0.11 0.10 0.09"; // draped: it covers something
+    g.nodes[2].size = sizeFromText("0.11 0.10 0.09"); // draped: it covers something
     g.edges = {{"towel", Relation::On, "table"}, {"apple", Relation::On, "table"}};
     SymbolicPlanner p = planner("(And (In apple carton) (In toy_duck carton))");
     const auto out = ask(p, g);
@@ -831,7 +831,7 @@ void TestSymbolicPlanner::aDrawerOpenTooLittleIsOpenedFurther() {
     SceneGraph g = drawers();
     g.node("drawer_blue")->state = PartState::Open;
     g.node("drawer_blue")->attributes["opening"] = "0.06";
-    g.node("banana")->attributes["size"] = "0.18 0.05 0.04";
+    g.node("banana")->size = sizeFromText("0.18 0.05 0.04");
     std::erase_if(g.edges, [](const SceneEdge& e) { return e.from == "cup"; });
     g.edges.push_back({"cup", Relation::On, "table"});
     QVERIFY(openPartWay(*g.node("drawer_blue")));

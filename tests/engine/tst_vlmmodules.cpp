@@ -36,7 +36,7 @@ SceneGraph drawers() {
     g.nodes = {{"table", "table", "", {}, {}, {}, {}, {}},
                {"drawer_blue", "drawer", "blue", {}, PartState::Closed, {}, {}, {}},
                {"cup", "cup", "green", {}, {}, {}, {}, {}},
-               {"banana", "banana", "yellow", {}, {}, {}, {}, {}}};
+               {.id = "banana", .category = "banana", .color = "yellow"}};
     g.edges = {{"cup", Relation::On, "table"},
                {"banana", Relation::On, "table"},
                {"cup", Relation::Front, "drawer_blue"}};

@@ -13,9 +13,12 @@ namespace {
 
 evlm::SceneGraph measured() {
     evlm::SceneGraph g;
-    g.nodes.push_back({"banana", "banana", "yellow", {}, {}, {}, {}, {}});
-    g.nodes.push_back({"drawer_blue", "drawer", "blue", {}, evlm::PartState::Closed, {}, {}, {}});
-    g.nodes.push_back({"table", "table", "wood", {}, {}, {}, {}, {}});
+    g.nodes.push_back({.id = "banana", .category = "banana", .color = "yellow"});
+    g.nodes.push_back({.id = "drawer_blue",
+                       .category = "drawer",
+                       .color = "blue",
+                       .state = evlm::PartState::Closed});
+    g.nodes.push_back({.id = "table", .category = "table", .color = "wood"});
     return g;
 }
 

@@ -549,7 +549,8 @@ void TestClosedLoop::operatorCorrectionsReachThePlanner() {
     LoopConfig config;
     Rig rig("task5_fruit_drawer", {}, config);
     CorrectionList corrections;
-    SceneNode banana{"banana", "banana", "yellow", {{"ripe", "yes"}}, {}, {}, {}, {}};
+    SceneNode banana{
+        .id = "banana", .category = "banana", .color = "yellow", .attributes = {{"ripe", "yes"}}};
     corrections.set({{GraphCorrection::Kind::SetNode, banana, {}}});
     class CorrectingGate : public ApprovalGate {
     public:

@@ -157,7 +157,7 @@ void TestDigitalTwin::readsThePerceivedGraph() {
         n.id = id;
         n.category = category;
         n.position = p;
-        n.attributes["size"] = size;
+        n.size = sizeFromText(size);
         g.nodes.push_back(n);
     };
     node("table", "table", {0.56, 0.0, 0.0}, "0.738 1.203 0.000");
@@ -184,7 +184,7 @@ void TestDigitalTwin::readsThePerceivedGraph() {
     SceneGraph apart = g;
     SceneNode& c = *apart.node("cabinet");
     c.position = Position3{0.78, 0.38, 0.15};
-    c.attributes["size"] = "0.300 0.320 0.293";
+    c.size = sizeFromText("0.300 0.320 0.293");
     c.attributes["door"] = "0.480 0.520 0.000 0.620 0.540 0.293";
     panels.clear();
     const World split = worldFromGraph(apart, KnowledgeBase::builtIn(), "", nullptr, &panels);
@@ -218,7 +218,7 @@ void TestDigitalTwin::throwsNothingOnOddGraphs() {
     field.id = "field";
     field.category = "table";
     field.position = Position3{0.5, 0.0, 1e300};
-    field.attributes["size"] = "90 90 0.01";
+    field.size = sizeFromText("90 90 0.01");
     SceneGraph wide;
     wide.nodes = {field};
     const World fw = worldFromGraph(wide, KnowledgeBase::builtIn(), "cup", &notes);

@@ -97,7 +97,7 @@ void TestRoute::aTableSeenAsItsTopHasABodyInTheTwin() {
     table.id = "table";
     table.category = "table";
     table.position = Position3{0.56, -0.04, 0.0};
-    table.attributes["size"] = "0.731 1.135 0.000";
+    table.size = sizeFromText("0.731 1.135 0.000");
     g.nodes.push_back(table);
     const World w = worldFromGraph(g, KnowledgeBase::builtIn(), "", nullptr, nullptr);
     const Eigen::AlignedBox3d box = w.box("table");
@@ -160,7 +160,7 @@ void TestRoute::aDoorSeenInPartIsAsTallAsItsFront() {
     fridge.category = "fridge";
     fridge.state = PartState::Open;
     fridge.position = Position3{0.77, 0.37, 0.19};
-    fridge.attributes["size"] = "0.305 0.306 0.345";
+    fridge.size = sizeFromText("0.305 0.306 0.345");
     fridge.attributes["door"] = "0.426 0.540 0.000 0.616 0.540 0.173";
     g.nodes.push_back(fridge);
     std::vector<DoorPanel> panels;

@@ -381,8 +381,10 @@ void TestSimulatedArm::resolvesByPosition() {
     Scene s = load("task5_fruit_drawer");
     SimulatedArm a(s.world, arm());
     const Eigen::Vector3d c = s.world.box("banana").center();
-    SceneNode seen{"object_3", "banana", "yellow", {},
-                   {},         {},       {},       Position3{c.x() + 0.02, c.y(), c.z()}};
+    SceneNode seen{.id = "object_3",
+                   .category = "banana",
+                   .color = "yellow",
+                   .position = Position3{c.x() + 0.02, c.y(), c.z()}};
     PrimitiveRequest request{Action::grasp(ObjectRef::node("object_3")), seen, {}, {}, {}};
     const auto r = a.execute(request);
     QVERIFY2(r.outcome == PrimitiveOutcome::Succeeded, r.message.c_str());
@@ -399,9 +401,10 @@ void TestSimulatedArm::placesWhatItHolds() {
     SimulatedArm a(s.world, arm());
     const Eigen::Vector3d e = s.world.box("eggplant").center();
     const Eigen::Vector3d t = s.world.box("table").center();
-    const SceneNode before{"eggplant", "eggplant", "", {},
-                           {},         {},         {}, Position3{e.x(), e.y(), e.z()}};
-    const SceneNode table{"table", "table", "", {}, {}, {}, {}, Position3{t.x(), t.y(), t.z()}};
+    const SceneNode before{
+        .id = "eggplant", .category = "eggplant", .position = Position3{e.x(), e.y(), e.z()}};
+    const SceneNode table{
+        .id = "table", .category = "table", .position = Position3{t.x(), t.y(), t.z()}};
     QCOMPARE(a.execute({Action::grasp(ObjectRef::node("eggplant")), before, {}, {}, {}}).outcome,
              PrimitiveOutcome::Succeeded);
     const auto r = a.execute({parseAction("PLACE eggplant on table"), before, table, {}, {}});
@@ -424,8 +427,8 @@ void TestSimulatedArm::placesWhatItHolds() {
     const Eigen::Vector3d was = s.world.box("eggplant").center();
     QCOMPARE(a.execute({Action::grasp(ObjectRef::node("eggplant")), {}, {}, {}, {}}).outcome,
              PrimitiveOutcome::Succeeded);
-    const SceneNode padlock{"padlock", "padlock", "", {},
-                            {},        {},        {}, Position3{was.x(), was.y(), was.z()}};
+    const SceneNode padlock{
+        .id = "padlock", .category = "padlock", .position = Position3{was.x(), was.y(), was.z()}};
     const auto confused =
         a.execute({parseAction("PLACE padlock on table"), padlock, table, {}, {}});
     QVERIFY2(confused.outcome == PrimitiveOutcome::Succeeded, confused.message.c_str());
@@ -436,7 +439,8 @@ void TestSimulatedArm::placesWhatItHolds() {
     QCOMPARE(a.execute({Action::grasp(ObjectRef::node("eggplant")), {}, {}, {}, {}}).outcome,
              PrimitiveOutcome::Succeeded);
     const Eigen::Vector3d p = s.world.box("plate").center();
-    const SceneNode plate{"plate", "plate", "", {}, {}, {}, {}, Position3{p.x(), p.y(), p.z()}};
+    const SceneNode plate{
+        .id = "plate", .category = "plate", .position = Position3{p.x(), p.y(), p.z()}};
     const auto joints = a.state().joints;
     const auto other = a.execute({parseAction("PLACE plate on table"), plate, table, {}, {}});
     QCOMPARE(other.outcome, PrimitiveOutcome::Failed);

@@ -16,8 +16,8 @@ namespace {
 
 SceneGraph twoObjects() {
     SceneGraph g;
-    g.nodes.push_back({"cup", "cup", "red", {}, {}, {}, {}, {}});
-    g.nodes.push_back({"table", "table", "wood", {}, {}, {}, {}, {}});
+    g.nodes.push_back({.id = "cup", .category = "cup", .color = "red"});
+    g.nodes.push_back({.id = "table", .category = "table", .color = "wood"});
     g.edges.push_back({"cup", Relation::On, "table"});
     return g;
 }
@@ -57,7 +57,7 @@ void TestConsoleModel::correctionsApplyToEveryGraphAndUndo() {
     m.setPerceived(twoObjects());
     QCOMPARE(graphs.count(), 1);
     QVERIFY(graphs.at(0).at(0).toBool()); // a new frame's graph
-    SceneNode blue{"cup", "cup", "blue", {}, {}, {}, {}, {}};
+    SceneNode blue{.id = "cup", .category = "cup", .color = "blue"};
     m.correct({GraphCorrection::Kind::SetNode, blue, {}});
     QCOMPARE(m.graph().node("cup")->color, std::string("blue"));
     QVERIFY(!graphs.last().at(0).toBool()); // the same frame, corrected again
@@ -113,7 +113,7 @@ void TestConsoleModel::aRunFromStartToFinish() {
 
 void TestConsoleModel::aRecordingIsShownAsRecorded() {
     ConsoleModel m;
-    SceneNode blue{"cup", "cup", "blue", {}, {}, {}, {}, {}};
+    SceneNode blue{.id = "cup", .category = "cup", .color = "blue"};
     m.correct({GraphCorrection::Kind::SetNode, blue, {}});
     QSignalSpy reset(&m, &ConsoleModel::historyReset);
     QSignalSpy added(&m, &ConsoleModel::stepAdded);

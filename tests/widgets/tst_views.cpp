@@ -55,19 +55,20 @@ StepRecord record(int index, const char* step, bool yes, const char* text) {
 /// A table with `n` objects on it, a drawer holding two more, and neighbour relations.
 SceneGraph crowded(int n) {
     SceneGraph g;
-    g.nodes.push_back({"table", "table", "", {}, {}, {}, {}, {}});
-    g.nodes.push_back({"drawer", "drawer", "blue", {}, PartState::Open, {}, {}, {}});
+    g.nodes.push_back({.id = "table", .category = "table"});
+    g.nodes.push_back(
+        {.id = "drawer", .category = "drawer", .color = "blue", .state = PartState::Open});
     g.edges.push_back({"drawer", Relation::On, "table"});
     for (int i = 0; i < n; ++i) {
         const std::string id = "object_" + std::to_string(i);
-        g.nodes.push_back({id, "cup", "red", {}, {}, {}, {}, {}});
+        g.nodes.push_back({.id = id, .category = "cup", .color = "red"});
         g.edges.push_back({id, Relation::On, "table"});
         if (i > 0) {
             g.edges.push_back({id, Relation::Left, "object_" + std::to_string(i - 1)});
         }
     }
     for (const char* id : {"apple", "pear"}) {
-        g.nodes.push_back({id, id, "green", {}, {}, {}, {}, {}});
+        g.nodes.push_back({.id = id, .category = id, .color = "green"});
         g.edges.push_back({id, Relation::Inside, "drawer"});
     }
     return g;
@@ -183,7 +184,7 @@ void TestViews::graphMarksWhatChanged() {
     v.setGraph(g);
     QVERIFY(v.changedNodes().empty()); // the first graph: nothing to compare with
     g.node("drawer")->state = PartState::Closed;
-    g.nodes.push_back({"banana", "banana", "yellow", {}, {}, {}, {}, {}});
+    g.nodes.push_back({.id = "banana", .category = "banana", .color = "yellow"});
     v.setGraph(g);
     QCOMPARE(v.changedNodes(), (std::set<std::string>{"banana", "drawer"}));
     v.replaceGraph(g); // a correction redraws without new marks
@@ -194,12 +195,12 @@ void TestViews::graphDrawsRememberedNodesApart() {
     // The belief's graph: the apple is not in this frame, the belief keeps it where it was.
     SceneGraphView v;
     SceneGraph g = crowded(3);
-    SceneNode apple{"apple_2", "apple", "red", {}, {}, {}, {}, {}};
+    SceneNode apple{.id = "apple_2", .category = "apple", .color = "red"};
     apple.attributes = {{"seen", "remembered"},
                         {"last_seen", "4"},
                         {"material", "wax"},
-                        {"why_unseen", "missed by the detector; its place still shows something"},
-                        {"size", "0.080 0.080 0.080"}};
+                        {"why_unseen", "missed by the detector; its place still shows something"}};
+    apple.size = Extent3{0.08, 0.08, 0.08};
     g.nodes.push_back(apple);
     g.edges.push_back({"apple_2", Relation::On, "table"});
     v.setGraph(g);
@@ -212,7 +213,7 @@ void TestViews::graphDrawsRememberedNodesApart() {
              qPrintable(tip));
     QVERIFY(!v.nodeToolTip("table").contains(QStringLiteral("Remembered")));
     // Seen again: drawn as a sight.
-    g.node("apple_2")->attributes = {{"size", "0.080 0.080 0.080"}};
+    g.node("apple_2")->attributes.clear();
     v.setGraph(g);
     QVERIFY(v.rememberedNodes().empty());
 }
@@ -231,7 +232,7 @@ void TestViews::cameraLabelsDetectionsWithIds() {
     QCOMPARE(v.labels(), (QStringList{"cup", "drawer"}));
     SceneGraph g;
     g.nodes = {{"cup", "cup", "", {}, {}, {}, "detection:0", {}},
-               {"drawer_blue", "drawer", "blue", {}, {}, {}, "detection:1", {}}};
+               {.id = "drawer_blue", .category = "drawer", .color = "blue", .mask = "detection:1"}};
     v.setGraph(g);
     QCOMPARE(v.labels(), (QStringList{"cup", "drawer_blue"}));
     v.resize(320, 240);
