@@ -51,13 +51,13 @@ struct Action {
     std::optional<PlaceSpot> spot;
 
     static Action grasp(ObjectRef object) {
-        return {Primitive::Grasp, std::move(object), {}, {}, {}};
+        return {.primitive = Primitive::Grasp, .object = std::move(object)};
     }
     static Action open(ObjectRef object) {
-        return {Primitive::Open, std::move(object), {}, {}, {}};
+        return {.primitive = Primitive::Open, .object = std::move(object)};
     }
     static Action close(ObjectRef object) {
-        return {Primitive::Close, std::move(object), {}, {}, {}};
+        return {.primitive = Primitive::Close, .object = std::move(object)};
     }
     static Action place(ObjectRef object, PlaceRelation relation, ObjectRef target,
                         std::optional<PlaceSpot> spot = std::nullopt) {

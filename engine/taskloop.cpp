@@ -267,15 +267,12 @@ RunResult TaskLoop::run(const std::string& goal) {
                                        (let.toRun.empty() ? " (the operator agreed)" : "")});
         }
         if (let.toRun.empty()) {
-            record(run, {proposal.index,
-                         proposal.step,
-                         proposal.stage,
-                         proposal.subGoal,
-                         let.decision,
-                         {PrimitiveOutcome::Failed, "skipped by the operator", 0.0, false},
-                         std::nullopt,
-                         std::nullopt,
-                         std::nullopt});
+            record(run, {.index = proposal.index,
+                         .step = proposal.step,
+                         .stage = proposal.stage,
+                         .subGoal = proposal.subGoal,
+                         .decision = let.decision,
+                         .result = {PrimitiveOutcome::Failed, "skipped by the operator"}});
             run.feedback.reset();
             run.lastStep.reset();
             run.replan = true;
@@ -546,15 +543,12 @@ std::string TaskLoop::refusal(const Run& run, const Action& step) const {
 std::optional<TaskLoop::End> TaskLoop::refuseStep(Run& run, const StepProposal& proposal,
                                                   const Action& step, const std::string& why) {
     qCInfo(lcLoop, "step %d refused by the plan verifier: %s", proposal.index, why.c_str());
-    record(run, {proposal.index,
-                 step,
-                 proposal.stage,
-                 proposal.subGoal,
-                 StepDecision::Refused,
-                 {PrimitiveOutcome::Failed, "refused by the plan verifier: " + why, 0.0, false},
-                 std::nullopt,
-                 std::nullopt,
-                 std::nullopt});
+    record(run, {.index = proposal.index,
+                 .step = step,
+                 .stage = proposal.stage,
+                 .subGoal = proposal.subGoal,
+                 .decision = StepDecision::Refused,
+                 .result = {PrimitiveOutcome::Failed, "refused by the plan verifier: " + why}});
     if (++run.refusedInARow >= m_config.maxRefusalsInARow) {
         return End{RunOutcome::PlannerError,
                    "the plan verifier refused " + std::to_string(run.refusedInARow) +
@@ -637,7 +631,7 @@ PrimitiveRequest TaskLoop::requestFor(const Run& run, const Action& step,
         const SceneNode* n = run.graph.node(id);
         return n ? n : believed.node(id);
     };
-    PrimitiveRequest request{step, {}, {}, {}, {}};
+    PrimitiveRequest request{.action = step};
     if (const SceneNode* n = nodeOf(step.object.id)) {
         request.object = *n;
     }

@@ -176,7 +176,7 @@ int runBenchSim(const QStringList& arguments) {
                 auto fresh = robot::makeRig(config);
                 for (const auto& step : fresh->simulation()->scene().solution) {
                     const auto start = std::chrono::steady_clock::now();
-                    fresh->robot().execute(PrimitiveRequest{step, {}, {}, {}, {}});
+                    fresh->robot().execute(PrimitiveRequest{.action = step});
                     primitive.push_back(msSince(start));
                 }
             }
@@ -332,7 +332,7 @@ int runBenchEngine(const QStringList& arguments) {
             const SceneGraph believed = belief.graph();
             const double e = msSince(tb);
             const auto t1 = std::chrono::steady_clock::now();
-            const PlannerOutput out = planner.plan({g, "goal", "", {}, {}, {}, {}, {}});
+            const PlannerOutput out = planner.plan({.graph = g, .goal = "goal"});
             const double b = msSince(t1);
             const auto t2 = std::chrono::steady_clock::now();
             const auto findings = verifyPlan(planner.believedGraph(), "", out.plan);

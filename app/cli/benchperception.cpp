@@ -205,7 +205,7 @@ int runBenchPerception(const QStringList& arguments) {
                     GeometricPerception perception(KnowledgeBase::builtIn());
                     for (std::size_t step = 0; step <= scene.solution.size(); ++step) {
                         if (step > 0 &&
-                            arm.execute(PrimitiveRequest{scene.solution[step - 1], {}, {}, {}, {}})
+                            arm.execute(PrimitiveRequest{.action = scene.solution[step - 1]})
                                     .outcome != PrimitiveOutcome::Succeeded) {
                             break;
                         }

@@ -178,7 +178,7 @@ int runRender(const QStringList& arguments) {
     }
 
     for (const auto& step : steps) {
-        const PrimitiveResult r = rig->robot().execute(PrimitiveRequest{step, {}, {}, {}, {}});
+        const PrimitiveResult r = rig->robot().execute(PrimitiveRequest{.action = step});
         std::printf("%-9s %s\n", std::string(nameOf(r.outcome)).c_str(), r.message.c_str());
         if (r.outcome != PrimitiveOutcome::Succeeded) {
             code = ExitFindings; // render the scene as the failure left it

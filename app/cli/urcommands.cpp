@@ -340,7 +340,8 @@ int measureUr(const QString& name, int n) {
     SceneNode plate;
     plate.id = "plate";
     plate.position = Position3{0.40, -0.20, 0.02};
-    const PrimitiveRequest grasp{Action::grasp(ObjectRef::node("banana")), node, {}, {}, {}};
+    const PrimitiveRequest grasp{.action = Action::grasp(ObjectRef::node("banana")),
+                                 .object = node};
     const PrimitiveRequest place{
         Action::place(ObjectRef::node("banana"), PlaceRelation::On, ObjectRef::node("plate")),
         node,

@@ -310,7 +310,7 @@ std::optional<Eigen::Vector3f> namedColor(std::string_view name) {
 
 Scene parseScene(const json& j, const std::string& file, const KnowledgeBase& kb) {
     const JsonReader in(j, "");
-    Scene scene{file, {}, {}, {}, {}, {}, {}, World(kb), {}};
+    Scene scene{.file = file, .world = World(kb)};
     try {
         in.expectObject(
             {"name", "title", "description", "goal", "formal_goal", "solution", "objects"});

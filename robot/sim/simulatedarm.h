@@ -56,7 +56,7 @@ public:
     std::string description() const override { return "simulated UR5 with Robotiq 2F-85"; }
     PrimitiveResult execute(const PrimitiveRequest& request) override;
     PrimitiveResult execute(const Action& action) {
-        return execute(PrimitiveRequest{action, {}, {}, {}, {}});
+        return execute(PrimitiveRequest{.action = action});
     }
 
     void stop() override;
