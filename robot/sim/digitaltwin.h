@@ -22,7 +22,7 @@ class KnowledgeBase;
 
 namespace evlm::sim {
 
-/// A world of `graph`'s objects: boxes of their perceived sizes (the "size" attribute, else
+/// A world of `graph`'s objects: boxes of their perceived sizes (SceneNode::size, else
 /// 6 cm) at their perceived positions; On and Inside edges make supports and containers (the
 /// smallest container, else the smallest support, when the graph names several); drawers
 /// (what slides) and doors (what is hinged) open as the graph's state says; `holding` hangs in

@@ -88,8 +88,8 @@ struct UrRobotOptions {
     const KnowledgeBase* knowledge = nullptr;
 };
 
-/// A node's attribute "x y z" (perception writes "size" and "handle" so; a VLM may write
-/// anything): the three finite numbers, or nullopt.
+/// A node's attribute "x y z" (perception writes "handle" so; a VLM may write anything): the
+/// three finite numbers, or nullopt.
 std::optional<Eigen::Vector3d> nodeVector(const SceneNode& node, const std::string& key);
 
 /// One step of connecting, as the console's connect dialog lists it.
