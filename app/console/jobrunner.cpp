@@ -5,7 +5,7 @@
 
 #include <exception>
 
-Q_DECLARE_LOGGING_CATEGORY(lcConsole)
+Q_LOGGING_CATEGORY(lcJobs, "evlm.console.jobs", QtInfoMsg)
 
 namespace evlm::console {
 
@@ -26,7 +26,7 @@ bool JobRunner::start(const QString& what, std::function<void()> work, std::func
         try {
             work();
         } catch (const std::exception& e) {
-            qCWarning(lcConsole, "%s: %s", qUtf8Printable(what), e.what());
+            qCWarning(lcJobs, "%s: %s", qUtf8Printable(what), e.what());
         }
     }));
     // A drained job's finished signal may still be queued when the next job runs: only the
@@ -37,7 +37,7 @@ bool JobRunner::start(const QString& what, std::function<void()> work, std::func
             finish();
         }
     });
-    qCInfo(lcConsole, "job: %s", qUtf8Printable(what));
+    qCInfo(lcJobs, "job: %s", qUtf8Printable(what));
     m_thread->start();
     emit busyChanged(true);
     return true;

@@ -28,9 +28,13 @@ evlm_add_test(tst_console SOURCES tst_console.cpp LIBRARIES evlm_console PLATFOR
 # Alone: its runs move the arm in real time (at 20x), and a loaded machine only makes it slow.
 set_tests_properties(tst_console PROPERTIES RUN_SERIAL TRUE)
 
-# The console's rooms on their own: the job runner and the controller presenter on a scripted
-# controller.
-evlm_add_test(tst_consolerooms SOURCES tst_consolerooms.cpp LIBRARIES evlm_console THREADED)
+# The console's rooms on their own: the controller presenter on a scripted controller, and the
+# job runner (Qt Core alone, built with its one source file, so that ThreadSanitizer checks it
+# without building the widgets).
+evlm_add_test(tst_consolerooms SOURCES tst_consolerooms.cpp LIBRARIES evlm_console)
+evlm_add_test(tst_jobrunner SOURCES tst_jobrunner.cpp ${PROJECT_SOURCE_DIR}/app/console/jobrunner.cpp
+    ${PROJECT_SOURCE_DIR}/app/console/jobrunner.h LIBRARIES Qt6::Core THREADED)
+target_include_directories(tst_jobrunner PRIVATE ${PROJECT_SOURCE_DIR})
 
 # The Debian package, built by CPack, unpacked with dpkg -x and run from there. Not in the
 # sanitizer builds: a package of instrumented programs is nothing anyone installs.

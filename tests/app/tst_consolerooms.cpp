@@ -1,6 +1,5 @@
-// The console's rooms on their own: the job runner every slow action goes through, and the
-// controller presenter driven by a controller that is not a UR (robot/armcontroller.h is all it
-// knows).
+// The console's controller presenter on its own, driven by a controller that is not a UR
+// (robot/armcontroller.h is all it knows), its actions through the console's job runner.
 
 #include "app/console/controllerpresenter.h"
 #include "app/console/jobrunner.h"
@@ -10,7 +9,6 @@
 #include "widgets/robotstatusview.h"
 
 #include <QPushButton>
-#include <QSignalSpy>
 #include <QSlider>
 #include <QTest>
 
@@ -115,81 +113,8 @@ class TestConsoleRooms : public QObject {
     Q_OBJECT
 
 private slots:
-    void oneJobAtATimeAndItsCompletionOnTheGuiThread();
-    void drainRunsTheCompletionAndAStaleSignalFinishesNothing();
-    void abandonWaitsAndDropsTheCompletion();
     void theControllerPanelShowsAndActsThroughTheInterface();
 };
-
-void TestConsoleRooms::oneJobAtATimeAndItsCompletionOnTheGuiThread() {
-    JobRunner jobs;
-    QSignalSpy busy(&jobs, &JobRunner::busyChanged);
-    Latch latch;
-    QThread* doneOn = nullptr;
-    bool done = false;
-    QVERIFY(jobs.start(
-        QStringLiteral("first"), [&] { latch.wait(); },
-        [&] {
-            done = true;
-            doneOn = QThread::currentThread();
-        }));
-    QVERIFY(jobs.busy());
-    QCOMPARE(jobs.current(), QStringLiteral("first"));
-    bool secondRan = false;
-    QVERIFY(!jobs.start(QStringLiteral("second"), [&] { secondRan = true; }));
-    latch.release();
-    QTRY_VERIFY(done);
-    QCOMPARE(doneOn, QThread::currentThread());
-    QVERIFY(!jobs.busy());
-    QVERIFY(jobs.current().isEmpty());
-    QVERIFY(!secondRan);
-    QCOMPARE(busy.count(), 2);
-    // A job that throws ends; its completion still runs, and the next job may start.
-    bool after = false;
-    QVERIFY(jobs.start(
-        QStringLiteral("throws"), [] { throw std::runtime_error("the device is gone"); },
-        [&] { after = true; }));
-    QTRY_VERIFY(after);
-    QVERIFY(jobs.start(QStringLiteral("next"), [] {}));
-    jobs.drain();
-}
-
-void TestConsoleRooms::drainRunsTheCompletionAndAStaleSignalFinishesNothing() {
-    JobRunner jobs;
-    int completions = 0;
-    QVERIFY(jobs.start(
-        QStringLiteral("quick"), [] {}, [&] { ++completions; }));
-    jobs.drain(); // its finished signal is still queued
-    QCOMPARE(completions, 1);
-    QVERIFY(!jobs.busy());
-    Latch latch;
-    QVERIFY(jobs.start(
-        QStringLiteral("slow"), [&] { latch.wait(); }, [&] { ++completions; }));
-    QCoreApplication::processEvents(); // the first job's signal arrives: the slow one goes on
-    QCoreApplication::processEvents();
-    QVERIFY(jobs.busy());
-    QCOMPARE(completions, 1);
-    latch.release();
-    QTRY_COMPARE(completions, 2);
-}
-
-void TestConsoleRooms::abandonWaitsAndDropsTheCompletion() {
-    JobRunner jobs;
-    std::atomic<bool> ran{false};
-    bool completed = false;
-    QVERIFY(jobs.start(
-        QStringLiteral("closing"),
-        [&] {
-            QThread::msleep(50);
-            ran = true;
-        },
-        [&] { completed = true; }));
-    jobs.abandon();
-    QVERIFY(ran);
-    QVERIFY(!jobs.busy());
-    QCoreApplication::processEvents();
-    QVERIFY(!completed);
-}
 
 void TestConsoleRooms::theControllerPanelShowsAndActsThroughTheInterface() {
     widgets::RobotStatusView status;
