@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <set>
 #include <sstream>
 
@@ -408,20 +409,23 @@ nlohmann::json encodeCocoRle(const cv::Mat& maskIn) {
     return {{"size", {maskIn.rows, maskIn.cols}}, {"counts", s}};
 }
 
-std::vector<Detection> checkedDetections(std::vector<RawInstance> raw, const Frame& frame,
-                                         const DetectorPrompt& prompt,
-                                         const DetectionLimits& limits, const std::string& server,
-                                         CheckReport* report) {
-    const auto note = [&](std::string text) {
-        if (report)
-            report->notes.push_back(std::move(text));
-    };
+namespace {
+
+/// An instance on its way through the checks: the detection and its box in the frame.
+struct Kept {
+    Detection d;
+    cv::Rect box;
+};
+
+using Note = std::function<void(std::string)>;
+
+/// The instances asked for, with their boxes clamped to the frame and the masks the server
+/// gave; what is not asked for, too weak or outside the image is dropped with a note, and what
+/// cannot be used at all (a box that is no numbers, a mask of another size) ends the call.
+std::vector<Kept> admitted(std::vector<RawInstance>& raw, const Frame& frame,
+                           const DetectorPrompt& prompt, const DetectionLimits& limits,
+                           const std::string& server, const Note& note) {
     const int W = frame.rgb.cols, H = frame.rgb.rows;
-    struct Kept {
-        Detection d;
-        cv::Rect box;
-    };
-    // The instances asked for, with their boxes in the frame and the masks the server gave.
     std::vector<Kept> kept;
     for (std::size_t i = 0; i < raw.size(); ++i) {
         RawInstance& r = raw[i];
@@ -470,9 +474,14 @@ std::vector<Detection> checkedDetections(std::vector<RawInstance> raw, const Fra
         k.d.score = r.score;
         kept.push_back(std::move(k));
     }
-    // Class-agnostic suppression: one object seen twice under two labels is one object, the
-    // better-scored label wins. With masks the masks decide (bread on a plate has nearly the
-    // plate's box, not its mask); without, the boxes.
+    return kept;
+}
+
+/// Class-agnostic suppression: one object seen twice under two labels is one object, the
+/// better-scored label wins. With masks the masks decide (bread on a plate has nearly the
+/// plate's box, not its mask); without, the boxes.
+std::vector<Kept> withoutDuplicates(std::vector<Kept> kept, const DetectionLimits& limits,
+                                    const Note& note) {
     const auto overlap = [](const Kept& a, const Kept& b) {
         const double boxes = iou(a.box, b.box);
         if (a.d.mask.empty() || b.d.mask.empty() || boxes <= 0.0)
@@ -501,16 +510,20 @@ std::vector<Detection> checkedDetections(std::vector<RawInstance> raw, const Fra
         }
         unique.push_back(std::move(k));
     }
-    // Masks for instances known by their box alone, the smallest first: what a smaller box
-    // already holds is not a larger one's (the banana is not the table), and furniture that
-    // holds other instances takes what is left of its box.
+    return unique;
+}
+
+/// Masks for instances known by their box alone, the smallest first: what a smaller box
+/// already holds is not a larger one's (the banana is not the table), and furniture that holds
+/// other instances takes what is left of its box.
+void maskBoxesAlone(std::vector<Kept>& unique, const Frame& frame) {
     std::vector<std::size_t> order(unique.size());
     for (std::size_t i = 0; i < order.size(); ++i)
         order[i] = i;
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
         return unique[a].box.area() < unique[b].box.area();
     });
-    cv::Mat claimed = cv::Mat::zeros(H, W, CV_8UC1);
+    cv::Mat claimed = cv::Mat::zeros(frame.rgb.rows, frame.rgb.cols, CV_8UC1);
     for (const Kept& k : unique) {
         if (!k.d.mask.empty() && !isPart(k.d.label))
             cv::bitwise_or(claimed, k.d.mask, claimed);
@@ -529,10 +542,15 @@ std::vector<Detection> checkedDetections(std::vector<RawInstance> raw, const Fra
         if (!isPart(k.d.label))
             cv::bitwise_or(claimed, k.d.mask, claimed);
     }
+}
+
+/// Each mask clipped to its box (the box is the detection), the box then tight around the mask;
+/// an object whose mask is too small to be one is dropped.
+std::vector<Kept> clippedToBoxes(std::vector<Kept> unique, const Frame& frame,
+                                 const DetectionLimits& limits, const Note& note) {
     std::vector<Kept> masked;
     for (Kept& k : unique) {
-        // A mask reaching outside its box is clipped to it: the box is the detection.
-        cv::Mat clip = cv::Mat::zeros(H, W, CV_8UC1);
+        cv::Mat clip = cv::Mat::zeros(frame.rgb.rows, frame.rgb.cols, CV_8UC1);
         clip(k.box).setTo(255);
         cv::bitwise_and(k.d.mask, clip, k.d.mask);
         const int pixels = cv::countNonZero(k.d.mask);
@@ -546,9 +564,12 @@ std::vector<Detection> checkedDetections(std::vector<RawInstance> raw, const Fra
         k.box = tight;
         masked.push_back(std::move(k));
     }
-    unique = std::move(masked);
-    // Parts (a handle, a door) join the furniture whose box holds most of them.
-    std::vector<Detection> out;
+    return masked;
+}
+
+/// Parts (a handle, a door) join the furniture whose box holds most of them, the smallest such
+/// furniture first (a drawer before its cabinet); the objects are what comes back.
+std::vector<Detection> partsJoined(std::vector<Kept> unique, const Note& note) {
     std::vector<std::size_t> objects;
     for (std::size_t i = 0; i < unique.size(); ++i) {
         if (!isPart(unique[i].d.label))
@@ -562,7 +583,6 @@ std::vector<Detection> checkedDetections(std::vector<RawInstance> raw, const Fra
         for (std::size_t i : objects) {
             const double share =
                 static_cast<double>((unique[i].box & k.box).area()) / std::max(1, k.box.area());
-            // The smallest furniture that holds it: a drawer before its cabinet.
             if (share > bestShare + 1e-9 || (best < unique.size() && share >= bestShare - 1e-9 &&
                                              unique[i].box.area() < unique[best].box.area())) {
                 best = i;
@@ -578,9 +598,26 @@ std::vector<Detection> checkedDetections(std::vector<RawInstance> raw, const Fra
         unique[best].d.box = ImageBox{r.x, r.y, r.width, r.height};
         unique[best].box = r;
     }
+    std::vector<Detection> out;
     for (std::size_t i : objects)
         out.push_back(std::move(unique[i].d));
     return out;
+}
+
+} // namespace
+
+std::vector<Detection> checkedDetections(std::vector<RawInstance> raw, const Frame& frame,
+                                         const DetectorPrompt& prompt,
+                                         const DetectionLimits& limits, const std::string& server,
+                                         CheckReport* report) {
+    const Note note = [report](std::string text) {
+        if (report)
+            report->notes.push_back(std::move(text));
+    };
+    std::vector<Kept> unique =
+        withoutDuplicates(admitted(raw, frame, prompt, limits, server, note), limits, note);
+    maskBoxesAlone(unique, frame);
+    return partsJoined(clippedToBoxes(std::move(unique), frame, limits, note), note);
 }
 
 } // namespace evlm::detect
