@@ -5,6 +5,7 @@
 #include "app/console/jobrunner.h"
 #include "robot/armcontroller.h"
 #include "robot/rig.h"
+#include "tests/latch.h"
 #include "widgets/controllerpanel.h"
 #include "widgets/robotstatusview.h"
 
@@ -13,30 +14,13 @@
 #include <QTest>
 
 #include <atomic>
-#include <condition_variable>
-#include <mutex>
 #include <stdexcept>
 
 using namespace evlm;
 using namespace evlm::console;
+using evlm::test::Latch;
 
 namespace {
-
-/// A gate a job waits at until the test opens it.
-struct Latch {
-    std::mutex mutex;
-    std::condition_variable cv;
-    bool open = false;
-    void release() {
-        std::lock_guard lock(mutex);
-        open = true;
-        cv.notify_all();
-    }
-    void wait() {
-        std::unique_lock lock(mutex);
-        cv.wait(lock, [this] { return open; });
-    }
-};
 
 class StillRobot : public Robot {
 public:

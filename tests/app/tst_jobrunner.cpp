@@ -2,6 +2,7 @@
 // one named job at a time, its completion on the GUI thread, drain and abandon.
 
 #include "app/console/jobrunner.h"
+#include "tests/latch.h"
 
 #include <QCoreApplication>
 #include <QSignalSpy>
@@ -9,31 +10,10 @@
 #include <QThread>
 
 #include <atomic>
-#include <condition_variable>
-#include <mutex>
 #include <stdexcept>
 
 using namespace evlm::console;
-
-namespace {
-
-/// A gate a job waits at until the test opens it.
-struct Latch {
-    std::mutex mutex;
-    std::condition_variable cv;
-    bool open = false;
-    void release() {
-        std::lock_guard lock(mutex);
-        open = true;
-        cv.notify_all();
-    }
-    void wait() {
-        std::unique_lock lock(mutex);
-        cv.wait(lock, [this] { return open; });
-    }
-};
-
-} // namespace
+using evlm::test::Latch;
 
 class TestJobRunner : public QObject {
     Q_OBJECT
