@@ -1006,22 +1006,259 @@ void SymbolicPlanner::noticeAGraspInADrawerPartWayOut(const PlannerInput& input)
     }
 }
 
-PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
-    FormalGoal goal = resolveGoal(input.goal);
-    remember(input);
-    noticeAGraspInADrawerPartWayOut(input);
+namespace {
+
+/// Ends the run without a plan: impossible, or given up (gaveUp), with the reason.
+void markImpossible(PlannerOutput& out, std::string reason, bool gaveUp) {
+    out.impossible = true;
+    out.gaveUp = gaveUp;
+    out.impossibleReason = std::move(reason);
+    out.plan.reasoning = (gaveUp ? "Giving up: " : "Impossible: ") + out.impossibleReason + ".";
+}
+
+/// Why a goal cannot be met once nothing is left to explore.
+std::string notFoundAnywhere(const Compiler& probe, const FormalGoal& goal) {
+    if (!probe.missingNamed.empty()) {
+        return "the goal names " + probe.missingNamed.front() +
+               ", which is nowhere to be seen: every container has been opened and every cover "
+               "lifted";
+    }
+    if (probe.usedPlaceholder) {
+        return "no object the goal asks for is in the scene: every container has been opened "
+               "and every cover lifted";
+    }
+    return "the goal cannot be met with the objects seen: " + goal.text();
+}
+
+/// The explore stage: each unexplored place opened, each cover or tall object moved aside.
+StepWriter exploreSteps(const KnowledgeBase& kb, const SceneGraph& g, const std::string& held,
+                        bool seeRelations, const std::vector<std::string>& unexplored) {
+    StepWriter e(kb, g, held, seeRelations);
+    for (const auto& id : unexplored) {
+        const SceneNode* n = g.node(id);
+        if (!kb.isA(n->category, "openable")) { // a cover, or a tall object: moved aside
+            e.grasp(id);
+            e.place(id, PlaceRelation::On, e.tableId());
+        } else {
+            e.open(id, openPartWay(*n));
+        }
+    }
+    return e;
+}
+
+std::string exploreReason(const std::vector<std::string>& missingNamed,
+                          const std::vector<std::string>& unexplored) {
+    std::ostringstream why;
+    why << "Information is missing: ";
+    if (!missingNamed.empty()) {
+        why << missingNamed.front() << " is not seen; ";
+    }
+    why << "unexplored: ";
+    for (std::size_t i = 0; i < unexplored.size(); ++i) {
+        why << (i ? ", " : "") << unexplored[i];
+    }
+    why << ". Explore first, then complete the goal.";
+    return why.str();
+}
+
+/// The complete stage for one order of the goal's facts. Each pass brings about the facts that
+/// do not hold yet, so a later fact that undoes an earlier one (the drawer a PLACE opens that
+/// the goal wants closed) is made good by the next pass.
+class CompleteStageWriter {
+public:
+    CompleteStageWriter(StepWriter start, const BelievedState& state,
+                        std::vector<std::string> toClose, bool singleStage)
+        : m_start(std::move(start))
+        , m_state(state)
+        , m_toClose(std::move(toClose))
+        , m_singleStage(singleStage) {}
+
+    StepWriter write(const std::vector<Fact>& order) const {
+        StepWriter c = m_start;
+        takeAwayWhatMustNotBeThere(c, order);
+        for (int pass = 0; pass < 3; ++pass) {
+            if (!onePass(c, order, pass)) {
+                break;
+            }
+        }
+        for (const auto& f : order) {
+            if (f.positive && f.predicate == Predicate::Holding) {
+                c.grasp(f.a);
+            }
+        }
+        closeWhatWasOpened(c, order);
+        return c;
+    }
+
+private:
+    /// Takes away what must not be there first (the eggplant off the plate), then brings.
+    void takeAwayWhatMustNotBeThere(StepWriter& c, const std::vector<Fact>& order) const {
+        for (const auto& f : order) {
+            if (f.positive || (f.predicate != Predicate::On && f.predicate != Predicate::In) ||
+                isPlaceholder(f.a)) {
+                continue;
+            }
+            if ((f.predicate == Predicate::On && m_state.isOn(f.a, f.b)) ||
+                (f.predicate == Predicate::In && m_state.isIn(f.a, f.b))) {
+                c.access(f.a);
+                c.grasp(f.a);
+                c.place(f.a, PlaceRelation::On, c.tableId());
+            }
+        }
+    }
+
+    /// One pass over the facts; whether it wrote a step.
+    static bool onePass(StepWriter& c, const std::vector<Fact>& order, int pass) {
+        bool acted = false;
+        for (const auto& f : order) {
+            const bool waiting = isPlaceholder(f.a) || isPlaceholder(f.b);
+            if (!f.positive || (!waiting && c.holds(f))) {
+                continue;
+            }
+            if (pass > 0 && waiting) {
+                continue; // written once: exploration resolves it
+            }
+            const bool placed = f.predicate == Predicate::Beside || f.predicate == Predicate::At;
+            if (placed && waiting) {
+                continue; // a place beside what is not found yet: exploration first
+            }
+            acted = true;
+            bringAbout(c, f);
+        }
+        return acted;
+    }
+
+    static void bringAbout(StepWriter& c, const Fact& f) {
+        switch (f.predicate) {
+        case Predicate::Beside: // beside the anchor, on what the anchor stands on
+            c.moveTo(f.a, c.groundOf(f.b), PlaceSpot::beside(f.side, f.b));
+            break;
+        case Predicate::At:
+            c.moveTo(f.a, f.b, PlaceSpot::in(f.region));
+            break;
+        case Predicate::In:
+        case Predicate::On:
+            c.move(f.a, f.predicate == Predicate::In ? PlaceRelation::In : PlaceRelation::On, f.b);
+            break;
+        case Predicate::Open:
+            c.open(f.a);
+            break;
+        case Predicate::Closed:
+            c.close(f.a);
+            break;
+        case Predicate::Holding:
+            c.access(f.a);
+            c.grasp(f.a);
+            break;
+        }
+    }
+
+    /// Closes what this plan and earlier explorations opened, unless the goal wants it open.
+    void closeWhatWasOpened(StepWriter& c, const std::vector<Fact>& order) const {
+        std::set<std::string> close(c.opened.begin(), c.opened.end());
+        close.insert(m_toClose.begin(), m_toClose.end());
+        for (const auto& id : close) {
+            const bool wanted = std::any_of(order.begin(), order.end(), [&](const Fact& f) {
+                return f.positive && f.predicate == Predicate::Open && f.a == id;
+            });
+            if (!wanted && !m_singleStage && !c.isClosed(id)) {
+                if (!c.held().empty()) {
+                    c.emptyHand();
+                }
+                c.close(id);
+            }
+        }
+    }
+
+    StepWriter m_start;
+    const BelievedState& m_state;
+    std::vector<std::string> m_toClose;
+    bool m_singleStage;
+};
+
+/// The goal's facts (placeholders aside) a complete stage leaves unmet.
+std::size_t unmetAfter(const StepWriter& c, const std::vector<Fact>& order) {
+    std::size_t n = 0;
+    for (const auto& f : order) {
+        if (isPlaceholder(f.a) || isPlaceholder(f.b)) {
+            continue;
+        }
+        n += c.holds(f) != f.positive ? 1 : 0;
+    }
+    return n;
+}
+
+/// Orders of the facts to try: as written, the state of parts last (they follow from the
+/// moves), and for a few facts every order. What the gripper already holds goes first:
+/// putting it down to fetch something else would undo the last step.
+std::vector<std::vector<Fact>> ordersToTry(std::vector<Fact> required, const std::string& held) {
+    std::stable_partition(required.begin(), required.end(),
+                          [&](const Fact& f) { return !held.empty() && f.a == held; });
+    std::vector<std::vector<Fact>> orders{required};
+    std::vector<Fact> statesLast = required;
+    std::stable_partition(statesLast.begin(), statesLast.end(), [](const Fact& f) {
+        return f.predicate != Predicate::Open && f.predicate != Predicate::Closed;
+    });
+    orders.push_back(statesLast);
+    std::vector<std::size_t> index(required.size());
+    for (std::size_t i = 0; i < index.size(); ++i) {
+        index[i] = i;
+    }
+    if (required.size() <= 5) {
+        while (std::next_permutation(index.begin(), index.end())) {
+            std::vector<Fact> order;
+            for (std::size_t i : index) {
+                order.push_back(required[i]);
+            }
+            orders.push_back(std::move(order));
+        }
+    }
+    return orders;
+}
+
+struct ChosenComplete {
+    StepWriter steps;
+    int repeats = 0; ///< how often its first step was taken from this very state before
+};
+
+/// The complete stage kept: the one that leaves the fewest facts unmet, then the one with the
+/// fewest steps, then one that does not repeat a step taken from this very state before (a
+/// cycle; `taken` counts them, when the plan has no explore stage), then the first.
+ChosenComplete bestComplete(const CompleteStageWriter& writer,
+                            const std::vector<std::vector<Fact>>& orders,
+                            const std::map<std::string, int>* taken) {
+    std::optional<StepWriter> best;
+    std::tuple<std::size_t, std::size_t, int> bestScore{};
+    for (const auto& order : orders) {
+        StepWriter c = writer.write(order);
+        int repeats = 0;
+        if (taken && !c.steps.empty()) {
+            auto t = taken->find(toText(c.steps.front()));
+            repeats = t == taken->end() ? 0 : t->second;
+        }
+        const std::tuple<std::size_t, std::size_t, int> score{unmetAfter(c, order), c.steps.size(),
+                                                              repeats};
+        if (!best || score < bestScore) {
+            best = std::move(c);
+            bestScore = score;
+        }
+    }
+    return {std::move(*best), std::get<2>(bestScore)};
+}
+
+} // namespace
+
+std::optional<PlannerOutput> SymbolicPlanner::tallyFeedback(const PlannerInput& input) {
     if (input.feedback && input.lastStep && input.feedback->verdict == Verdict::No &&
         !input.feedback->primitiveSucceeded) {
         m_failures = (m_failing && *m_failing == *input.lastStep) ? m_failures + 1 : 1;
         m_failing = input.lastStep;
         if (m_options.maxRepeatedFailures > 0 && m_failures >= m_options.maxRepeatedFailures) {
             PlannerOutput out;
-            out.impossible = true;
-            out.gaveUp = true;
-            out.impossibleReason = toText(*input.lastStep) + " failed " +
-                                   std::to_string(m_failures) + " times in a row (" +
-                                   input.feedback->text + ")";
-            out.plan.reasoning = "Giving up: " + out.impossibleReason + ".";
+            markImpossible(out,
+                           toText(*input.lastStep) + " failed " + std::to_string(m_failures) +
+                               " times in a row (" + input.feedback->text + ")",
+                           true);
             return out;
         }
     } else if (input.feedback && input.feedback->primitiveSucceeded) {
@@ -1033,6 +1270,10 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
         ++m_taken[m_lastSignature][toText(*m_lastFirst)];
     }
     m_lastFirst.reset();
+    return std::nullopt;
+}
+
+void SymbolicPlanner::suspectWhatBlocksAFailingOpen(const std::string& held) {
     // Self-reflection on an OPEN that keeps failing with nothing seen in front: what stands
     // before the part within a drawer's travel may block it unseen (a tall box that hides most
     // of the drawer from the camera). Suspected, it is moved aside like a seen obstacle.
@@ -1042,7 +1283,7 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
         const SceneNode* p = m_believed.node(part);
         if (p && p->position && m_believed.objectsInFrontOf(part).empty()) {
             for (const auto& n : m_believed.nodes) {
-                if (n.id == part || n.id == input.held || !n.position ||
+                if (n.id == part || n.id == held || !n.position ||
                     !m_kb.isA(n.category, "graspable")) {
                     continue;
                 }
@@ -1062,18 +1303,88 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
             m_believed.edges.push_back({blocker, Relation::Front, part});
         }
     }
-    const SceneGraph& g = m_believed;
-    const BelievedState state(g, input.held);
-    // Descriptions ("the black bowl at the front") are grounded on the objects where they were
-    // first seen, anew on every plan: one found since that is the one meant takes over.
-    const bool hiddenPlaces = std::any_of(g.nodes.begin(), g.nodes.end(), [&](const SceneNode& n) {
+}
+
+bool SymbolicPlanner::hidesUnexplored(const SceneGraph& g) const {
+    return std::any_of(g.nodes.begin(), g.nodes.end(), [&](const SceneNode& n) {
         return !m_explored.count(n.id) &&
                ((m_kb.isA(n.category, "container") && m_kb.isA(n.category, "openable") &&
                  n.state == PartState::Closed) ||
                 m_kb.isA(n.category, "cover"));
     });
-    goal = namedByCategory(m_grounding.bind(goal, g, hiddenPlaces), g, hiddenPlaces);
+}
+
+std::optional<PlannerOutput> SymbolicPlanner::undecidedAsSeen(const SceneGraph& g,
+                                                              const FormalGoal& goal,
+                                                              const std::string& held) const {
+    if (!m_options.singleStage && !m_options.objectListOnly) {
+        if (auto undecided = undecidedByTheUnnamed(g, goal, held)) {
+            return undecided;
+        }
+    }
+    if (const auto lost = lostThatDecides(m_belief.doubts(), goal, g, held, m_kb)) {
+        PlannerOutput out;
+        out.impossible = true;
+        out.impossibleReason = "the goal holds as seen, but " + *lost +
+                               " slipped from the gripper on the way and no view has shown "
+                               "it since: find it (on the floor, behind something), put it "
+                               "where the camera sees it, then run again";
+        return out;
+    }
+    return std::nullopt;
+}
+
+PlannerOutput SymbolicPlanner::closingWhatWasOpened(const SceneGraph& g, const FormalGoal& goal,
+                                                    const std::string& held,
+                                                    const std::vector<std::string>& toClose) const {
+    // Post-task handling (paper, III-C): close what exploration opened, if the goal allows.
     PlannerOutput out;
+    SceneGraph closed = g;
+    for (const auto& id : toClose) {
+        closed.node(id)->state = PartState::Closed;
+    }
+    if (toClose.empty() || !goal.holds(BelievedState(closed, held), m_kb) ||
+        m_options.singleStage) {
+        out.plan.reasoning = "The goal holds: nothing is left to do.";
+        return out;
+    }
+    StepWriter w(m_kb, g, held, !m_options.objectListOnly);
+    for (const auto& id : toClose) {
+        w.close(id);
+    }
+    out.plan.reasoning = "The goal holds; closing what was opened to explore.";
+    out.plan.complete = StagePlan{"Close what was opened", w.steps};
+    return out;
+}
+
+void SymbolicPlanner::lookBehindTallObjects(const SceneGraph& g, const std::string& held,
+                                            std::vector<std::string>& unexplored) const {
+    for (const auto& n : g.nodes) {
+        const auto size = nodeSize(n);
+        if (m_explored.count(n.id) || n.id == held || !size || !m_kb.isA(n.category, "graspable") ||
+            m_kb.isA(n.category, "cover")) {
+            continue;
+        }
+        if ((*size)[2] >= kOccluderHeight) {
+            unexplored.push_back(n.id);
+        }
+    }
+}
+
+PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
+    FormalGoal goal = resolveGoal(input.goal);
+    remember(input);
+    noticeAGraspInADrawerPartWayOut(input);
+    if (auto givenUp = tallyFeedback(input)) {
+        return *givenUp;
+    }
+    suspectWhatBlocksAFailingOpen(input.held);
+    const SceneGraph& g = m_believed;
+    const BelievedState state(g, input.held);
+    // Descriptions ("the black bowl at the front") are grounded on the objects where they were
+    // first seen, anew on every plan: one found since that is the one meant takes over.
+    const bool hiddenPlaces = hidesUnexplored(g);
+    goal = namedByCategory(m_grounding.bind(goal, g, hiddenPlaces), g, hiddenPlaces);
     const std::string here = signature(g, input.held);
     const bool seeRelations = !m_options.objectListOnly;
 
@@ -1092,83 +1403,32 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
             toClose.push_back(id);
         }
     }
-    if (holdsAsSeen && !m_options.singleStage && seeRelations) {
-        if (auto undecided = undecidedByTheUnnamed(g, goal, input.held)) {
+    if (holdsAsSeen) {
+        if (auto undecided = undecidedAsSeen(g, goal, input.held)) {
             return *undecided;
         }
     }
-    if (holdsAsSeen) {
-        if (const auto lost = lostThatDecides(m_belief.doubts(), goal, g, input.held, m_kb)) {
-            out.impossible = true;
-            out.impossibleReason = "the goal holds as seen, but " + *lost +
-                                   " slipped from the gripper on the way and no view has shown "
-                                   "it since: find it (on the floor, behind something), put it "
-                                   "where the camera sees it, then run again";
-            return out;
-        }
-    }
     if (goalHolds) {
-        // Post-task handling (paper, III-C): close what exploration opened, if the goal allows.
-        SceneGraph closed = g;
-        for (const auto& id : toClose) {
-            closed.node(id)->state = PartState::Closed;
-        }
-        if (toClose.empty() || !goal.holds(BelievedState(closed, input.held), m_kb) ||
-            m_options.singleStage) {
-            out.plan.reasoning = "The goal holds: nothing is left to do.";
-            return out;
-        }
-        StepWriter w(m_kb, g, input.held, seeRelations);
-        for (const auto& id : toClose) {
-            w.close(id);
-        }
-        out.plan.reasoning = "The goal holds; closing what was opened to explore.";
-        out.plan.complete = StagePlan{"Close what was opened", w.steps};
-        return out;
+        return closingWhatWasOpened(g, goal, input.held, toClose);
     }
 
     Compiler probe(m_kb, g, state, false);
-    auto facts = probe.compile(goal.root());
+    const bool compiled = probe.compile(goal.root()).has_value();
     // An object the goal names, or one of the kind it asks for, not seen anywhere may stand
     // behind or under a tall one: those are looked behind (moved aside) after the closed
     // containers and covers. Not for a Forall alone: what it ranges over is found by opening.
-    if (!m_options.singleStage && seeRelations &&
-        (!probe.missingNamed.empty() || probe.usedPlaceholder)) {
-        for (const auto& n : g.nodes) {
-            const auto size = nodeSize(n);
-            if (m_explored.count(n.id) || n.id == input.held || !size ||
-                !m_kb.isA(n.category, "graspable") || m_kb.isA(n.category, "cover")) {
-                continue;
-            }
-            if ((*size)[2] >= kOccluderHeight) {
-                unexplored.push_back(n.id);
-            }
-        }
+    const bool unseen = !probe.missingNamed.empty() || probe.usedPlaceholder;
+    if (!m_options.singleStage && seeRelations && unseen) {
+        lookBehindTallObjects(g, input.held, unexplored);
     }
     // Met as seen but not yet a success (what a description by place means may hide in a
     // place not looked into): looking there is what is left to do, not a dead end.
-    const bool missing = !probe.missingNamed.empty() || probe.usedPlaceholder || !facts ||
-                         hasForall(goal.root()) || holdsAsSeen;
+    const bool missing = unseen || !compiled || hasForall(goal.root()) || holdsAsSeen;
     const bool explore = !m_options.singleStage && missing && !unexplored.empty();
-
-    std::ostringstream why;
-    if (!explore && (!probe.missingNamed.empty() || probe.usedPlaceholder || !facts)) {
-        if (unexplored.empty() && !m_options.singleStage) {
-            out.impossible = true;
-            if (!probe.missingNamed.empty()) {
-                out.impossibleReason = "the goal names " + probe.missingNamed.front() +
-                                       ", which is nowhere to be seen: every container has been "
-                                       "opened and every cover lifted";
-            } else if (probe.usedPlaceholder) {
-                out.impossibleReason = "no object the goal asks for is in the scene: every "
-                                       "container has been opened and every cover lifted";
-            } else {
-                out.impossibleReason =
-                    "the goal cannot be met with the objects seen: " + goal.text();
-            }
-            out.plan.reasoning = "Impossible: " + out.impossibleReason + ".";
-            return out;
-        }
+    PlannerOutput out;
+    if (!explore && (unseen || !compiled) && unexplored.empty() && !m_options.singleStage) {
+        markImpossible(out, notFoundAnywhere(probe, goal), false);
+        return out;
     }
 
     // Complete stage, with placeholders where exploration must decide.
@@ -1178,200 +1438,41 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
     }
     auto required = compiler.compile(goal.root());
     StepWriter w(m_kb, g, input.held, seeRelations);
-    w.clearObstacles = !m_options.singleStage;
-    w.pullFurther = m_pullFurther;
+    std::string why = "All the goal needs is known. ";
     if (explore) {
-        why << "Information is missing: ";
-        if (!probe.missingNamed.empty()) {
-            why << probe.missingNamed.front() << " is not seen; ";
-        }
-        why << "unexplored: ";
-        for (std::size_t i = 0; i < unexplored.size(); ++i) {
-            why << (i ? ", " : "") << unexplored[i];
-        }
-        why << ". Explore first, then complete the goal.";
-        StepWriter e(m_kb, g, input.held, seeRelations);
-        for (const auto& id : unexplored) {
-            const SceneNode* n = g.node(id);
-            if (!m_kb.isA(n->category, "openable")) { // a cover, or a tall object: moved aside
-                e.grasp(id);
-                e.place(id, PlaceRelation::On, e.tableId());
-            } else {
-                e.open(id, openPartWay(*n));
-            }
-        }
+        why = exploreReason(probe.missingNamed, unexplored);
+        const StepWriter e = exploreSteps(m_kb, g, input.held, seeRelations, unexplored);
         out.plan.explore =
             StagePlan{"Find what the goal needs by exploring " + std::to_string(unexplored.size()) +
                           (unexplored.size() == 1 ? " place" : " places"),
                       e.steps};
         // The complete stage starts from the state exploration leaves.
         w = StepWriter(m_kb, e.graph(), e.held(), seeRelations);
-        w.clearObstacles = !m_options.singleStage;
-        w.pullFurther = m_pullFurther;
-        for (const auto& id : e.opened) {
-            w.opened.insert(id);
-        }
-    } else {
-        why << "All the goal needs is known. ";
+        w.opened.insert(e.opened.begin(), e.opened.end());
     }
-    // The complete stage for one order of the goal's facts. Each pass brings about the facts
-    // that do not hold yet, so a later fact that undoes an earlier one (the drawer a PLACE opens
-    // that the goal wants closed) is made good by the next pass.
-    const StepWriter start = w;
-    auto writeComplete = [&](const std::vector<Fact>& order) {
-        StepWriter c = start;
-        // Take away what must not be there first (the eggplant off the plate), then bring.
-        for (const auto& f : order) {
-            if (!f.positive && (f.predicate == Predicate::On || f.predicate == Predicate::In)) {
-                if (!isPlaceholder(f.a) &&
-                    ((f.predicate == Predicate::On && state.isOn(f.a, f.b)) ||
-                     (f.predicate == Predicate::In && state.isIn(f.a, f.b)))) {
-                    c.access(f.a);
-                    c.grasp(f.a);
-                    c.place(f.a, PlaceRelation::On, c.tableId());
-                }
-            }
-        }
-        for (int pass = 0; pass < 3; ++pass) {
-            bool acted = false;
-            for (const auto& f : order) {
-                if (!f.positive || (!isPlaceholder(f.a) && !isPlaceholder(f.b) && c.holds(f))) {
-                    continue;
-                }
-                if (pass > 0 && (isPlaceholder(f.a) || isPlaceholder(f.b))) {
-                    continue; // written once: exploration resolves it
-                }
-                const bool placed =
-                    f.predicate == Predicate::Beside || f.predicate == Predicate::At;
-                if (placed && (isPlaceholder(f.a) || isPlaceholder(f.b))) {
-                    continue; // a place beside what is not found yet: exploration first
-                }
-                acted = true;
-                switch (f.predicate) {
-                case Predicate::Beside: // beside the anchor, on what the anchor stands on
-                    c.moveTo(f.a, c.groundOf(f.b), PlaceSpot::beside(f.side, f.b));
-                    break;
-                case Predicate::At:
-                    c.moveTo(f.a, f.b, PlaceSpot::in(f.region));
-                    break;
-                case Predicate::In:
-                case Predicate::On:
-                    c.move(f.a,
-                           f.predicate == Predicate::In ? PlaceRelation::In : PlaceRelation::On,
-                           f.b);
-                    break;
-                case Predicate::Open:
-                    c.open(f.a);
-                    break;
-                case Predicate::Closed:
-                    c.close(f.a);
-                    break;
-                case Predicate::Holding:
-                    c.access(f.a);
-                    c.grasp(f.a);
-                    break;
-                }
-            }
-            if (!acted) {
-                break;
-            }
-        }
-        for (const auto& f : order) {
-            if (f.positive && f.predicate == Predicate::Holding) {
-                c.grasp(f.a);
-            }
-        }
-        // Close what this plan and earlier explorations opened, unless the goal wants it open.
-        std::set<std::string> close(c.opened.begin(), c.opened.end());
-        close.insert(toClose.begin(), toClose.end());
-        for (const auto& id : close) {
-            const bool wanted = std::any_of(order.begin(), order.end(), [&](const Fact& f) {
-                return f.positive && f.predicate == Predicate::Open && f.a == id;
-            });
-            if (!wanted && !m_options.singleStage && !c.isClosed(id)) {
-                if (!c.held().empty()) {
-                    c.emptyHand();
-                }
-                c.close(id);
-            }
-        }
-        return c;
-    };
-    auto unmetAfter = [&](const StepWriter& c, const std::vector<Fact>& order) {
-        std::size_t n = 0;
-        for (const auto& f : order) {
-            if (isPlaceholder(f.a) || isPlaceholder(f.b)) {
-                continue;
-            }
-            n += c.holds(f) != f.positive ? 1 : 0;
-        }
-        return n;
-    };
+    w.clearObstacles = !m_options.singleStage;
+    w.pullFurther = m_pullFurther;
+    const CompleteStageWriter complete(w, state, toClose, m_options.singleStage);
     if (required) {
-        // What the gripper already holds goes first: putting it down to fetch something else
-        // would undo the last step.
-        std::stable_partition(required->begin(), required->end(), [&](const Fact& f) {
-            return !input.held.empty() && f.a == input.held;
-        });
-        // Orders to try: as written, the state of parts last (they follow from the moves), and
-        // for a few facts every order. The plan kept is the one that leaves the fewest facts
-        // unmet, then the one with the fewest steps, then one that does not repeat a step
-        // taken from this very state before (a cycle), then the first.
-        std::vector<std::vector<Fact>> orders{*required};
-        std::vector<Fact> statesLast = *required;
-        std::stable_partition(statesLast.begin(), statesLast.end(), [](const Fact& f) {
-            return f.predicate != Predicate::Open && f.predicate != Predicate::Closed;
-        });
-        orders.push_back(statesLast);
-        std::vector<std::size_t> index(required->size());
-        for (std::size_t i = 0; i < index.size(); ++i) {
-            index[i] = i;
-        }
-        if (required->size() <= 5) {
-            while (std::next_permutation(index.begin(), index.end())) {
-                std::vector<Fact> order;
-                for (std::size_t i : index) {
-                    order.push_back((*required)[i]);
-                }
-                orders.push_back(std::move(order));
-            }
-        }
         const auto taken = m_taken.find(here);
-        std::optional<StepWriter> best;
-        std::tuple<std::size_t, std::size_t, int> bestScore{};
-        for (const auto& order : orders) {
-            StepWriter c = writeComplete(order);
-            int repeats = 0;
-            if (!explore && !c.steps.empty() && taken != m_taken.end()) {
-                auto t = taken->second.find(toText(c.steps.front()));
-                repeats = t == taken->second.end() ? 0 : t->second;
-            }
-            const std::tuple<std::size_t, std::size_t, int> score{unmetAfter(c, order),
-                                                                  c.steps.size(), repeats};
-            if (!best || score < bestScore) {
-                best = std::move(c);
-                bestScore = score;
-            }
-        }
-        w = std::move(*best);
+        ChosenComplete chosen =
+            bestComplete(complete, ordersToTry(*required, input.held),
+                         !explore && taken != m_taken.end() ? &taken->second : nullptr);
+        w = std::move(chosen.steps);
         if (!w.noRoom.empty()) {
-            out.impossible = true;
-            out.impossibleReason = w.noRoom;
-            out.plan.reasoning = "Impossible: " + out.impossibleReason + ".";
+            markImpossible(out, w.noRoom, false);
             return out;
         }
-        if (std::get<2>(bestScore) >= kCycleLimit) {
-            out.impossible = true;
-            out.gaveUp = true;
-            out.impossibleReason = "the plans go round in a cycle: " + toText(w.steps.front()) +
-                                   " was taken from this same state " +
-                                   std::to_string(std::get<2>(bestScore)) +
-                                   " times before and every plan starts with it again";
-            out.plan.reasoning = "Giving up: " + out.impossibleReason + ".";
+        if (chosen.repeats >= kCycleLimit) {
+            markImpossible(out,
+                           "the plans go round in a cycle: " + toText(w.steps.front()) +
+                               " was taken from this same state " + std::to_string(chosen.repeats) +
+                               " times before and every plan starts with it again",
+                           true);
             return out;
         }
     } else {
-        w = writeComplete({});
+        w = complete.write({});
     }
     if (out.plan.explore && !out.plan.explore->steps.empty()) {
         m_lastFirst = out.plan.explore->steps.front();
@@ -1385,7 +1486,7 @@ PlannerOutput SymbolicPlanner::decide(const PlannerInput& input) {
         out.impossible = true;
         out.impossibleReason = "no step brings the goal closer: " + goal.text();
     }
-    out.plan.reasoning = why.str();
+    out.plan.reasoning = why;
     return out;
 }
 

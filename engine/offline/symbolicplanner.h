@@ -98,6 +98,25 @@ private:
     /// The plan for the input, without the note on descriptions grounded anew.
     PlannerOutput decide(const PlannerInput& input);
     void remember(const PlannerInput& input);
+    /// Counts the same step failing in a row (and gives up at the limit) and the steps that
+    /// succeeded from each believed state (the cycle check).
+    std::optional<PlannerOutput> tallyFeedback(const PlannerInput& input);
+    /// Self-reflection on an OPEN that keeps failing with nothing seen in front of the part:
+    /// what stands just before it is suspected of blocking it, and moved aside.
+    void suspectWhatBlocksAFailingOpen(const std::string& held);
+    /// Whether a closed container or a cover not yet explored could hide what a description
+    /// by place means.
+    bool hidesUnexplored(const SceneGraph& g) const;
+    /// A goal that holds as seen but that an unnamed or a lost doubt could undo.
+    std::optional<PlannerOutput> undecidedAsSeen(const SceneGraph& g, const FormalGoal& goal,
+                                                 const std::string& held) const;
+    /// The goal holds: close what exploration opened, if the goal allows.
+    PlannerOutput closingWhatWasOpened(const SceneGraph& g, const FormalGoal& goal,
+                                       const std::string& held,
+                                       const std::vector<std::string>& toClose) const;
+    /// Tall objects not yet moved aside, which may hide an unseen object behind them.
+    void lookBehindTallObjects(const SceneGraph& g, const std::string& held,
+                               std::vector<std::string>& unexplored) const;
     /// Self-reflection on a GRASP that failed in a drawer seen pulled out part way: what lies in
     /// it may be under the part still in, so the drawer is pulled the rest of the way before the
     /// next GRASP (twice at most a drawer: perception may measure one out all the way short).
