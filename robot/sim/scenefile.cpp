@@ -81,11 +81,8 @@ void readPose(const JsonReader& in, Object& o) {
     }
 }
 
-Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
-    in.expectObject({"id", "category", "color", "rgb", "shape", "size", "position", "on", "in",
-                     "at", "held", "state", "mechanism", "travel", "part_of", "wall", "pose",
-                     "yaw"});
-    Object o;
+/// "id" and "category": an id of one word, a category the knowledge base knows.
+void readIdentity(const JsonReader& in, Object& o, const KnowledgeBase& kb) {
     const JsonReader id = in.field("id");
     o.id = id.string();
     if (o.id.size() > kMaxIdLength) {
@@ -101,7 +98,10 @@ Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
         category.fail("unknown category \"" + o.category +
                       "\"; add it to resources/knowledge/categories.json or use a known one");
     }
+}
 
+/// "color" by name, or "rgb".
+void readColour(const JsonReader& in, Object& o) {
     o.color = in.optionalString("color");
     if (auto rgb = in.optionalField("rgb")) {
         const Eigen::Vector3d v = readVector3(*rgb, "[r, g, b] from 0 to 1");
@@ -121,7 +121,10 @@ Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
         }
         o.rgb = *c;
     }
+}
 
+/// "shape" and "size", within what a tabletop holds.
+void readShape(const JsonReader& in, Object& o) {
     const std::string shape = in.optionalString("shape");
     if (shape.empty() || shape == "box") {
         o.shape = Shape::Box;
@@ -141,7 +144,10 @@ Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
         size.fail("an extent of " + metres(o.size.maxCoeff()) +
                   " m; nothing on a tabletop is larger than " + metres(kMaxExtent) + " m");
     }
+}
 
+/// Exactly one of "position", "on", "in" or "held", and an offset "at" on or in the parent.
+void readPlacement(const JsonReader& in, Object& o, const KnowledgeBase& kb) {
     int placements = 0;
     for (const char* key : {"position", "on", "in", "held"}) {
         placements += in.has(key) ? 1 : 0;
@@ -189,7 +195,11 @@ Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
             at->fail("an offset within " + metres(kMaxExtent) + " m of the parent's centre");
         }
     }
+}
 
+/// An openable kind's "mechanism", "state" and a drawer's "travel"; none of them for
+/// another kind.
+void readOpening(const JsonReader& in, Object& o, const KnowledgeBase& kb) {
     const bool openable = kb.isA(o.category, "openable");
     const std::string mechanism = in.optionalString("mechanism");
     if (openable) {
@@ -234,6 +244,10 @@ Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
             }
         }
     }
+}
+
+/// "part_of" and "wall".
+void readPartAndWall(const JsonReader& in, Object& o) {
     o.partOf = in.optionalString("part_of");
     if (o.partOf == o.id) {
         in.failAt("part_of", o.id + " cannot be part of itself");
@@ -244,6 +258,19 @@ Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
             wall->fail("a wall is thinner than half the object");
         }
     }
+}
+
+Object readObject(const JsonReader& in, const KnowledgeBase& kb) {
+    in.expectObject({"id", "category", "color", "rgb", "shape", "size", "position", "on", "in",
+                     "at", "held", "state", "mechanism", "travel", "part_of", "wall", "pose",
+                     "yaw"});
+    Object o;
+    readIdentity(in, o, kb);
+    readColour(in, o);
+    readShape(in, o);
+    readPlacement(in, o, kb);
+    readOpening(in, o, kb);
+    readPartAndWall(in, o);
     readPose(in, o);
     return o;
 }
@@ -308,6 +335,67 @@ std::optional<Eigen::Vector3f> namedColor(std::string_view name) {
     return it->second;
 }
 
+/// An object on or in another: the parent exists, holds or bears it, and the chain of
+/// parents ends at something fixed within a stack a tabletop can hold.
+void checkParent(const JsonReader& item, const Object& o, const World& world, std::size_t count,
+                 const KnowledgeBase& kb) {
+    if (o.placement.kind == Placement::Kind::On || o.placement.kind == Placement::Kind::In) {
+        const bool on = o.placement.kind == Placement::Kind::On;
+        const char* key = on ? "on" : "in";
+        const Object* parent = world.find(o.placement.parent);
+        if (!parent) {
+            item.failAt(key, "\"" + o.placement.parent +
+                                 "\" is not an object of this "
+                                 "scene");
+        }
+        if (!on && !kb.isA(parent->category, "container")) {
+            item.failAt(key, "a " + parent->category + " is not a container; put the " + o.id +
+                                 " \"on\" it, or in a container");
+        }
+        if (on && !kb.isA(parent->category, "surface") && !kb.isA(o.category, "cover")) {
+            item.failAt(key, "a " + parent->category +
+                                 " has no surface to stand on; only covers such as a "
+                                 "towel rest on objects");
+        }
+        // Walk up the chain: it must end at something fixed, within a stack height
+        // a tabletop can hold (a longer chain is a loop or no tabletop).
+        const Object* cur = &o;
+        for (std::size_t depth = 0; cur; ++depth) {
+            if (depth > std::min<std::size_t>(count, kMaxStack)) {
+                item.failAt(key, depth > count
+                                     ? "the chain of supports and containers from " + o.id +
+                                           " loops back on itself"
+                                     : "the chain of supports and containers from " + o.id +
+                                           " is more than " + std::to_string(kMaxStack) +
+                                           " objects deep; no tabletop stacks so high");
+            }
+            const auto k = cur->placement.kind;
+            cur = (k == Placement::Kind::On || k == Placement::Kind::In)
+                      ? world.find(cur->placement.parent)
+                      : nullptr;
+        }
+    }
+}
+
+/// "solution": steps that name only objects of the scene.
+void readSolution(const JsonReader& in, Scene& scene) {
+    if (auto solution = in.optionalField("solution")) {
+        try {
+            scene.solution = parseActions(solution->string());
+        } catch (const std::invalid_argument& e) {
+            solution->fail(e.what());
+        }
+        for (const auto& step : scene.solution) {
+            for (const ObjectRef* ref : {&step.object, &step.target}) {
+                if (!ref->isEmpty() && !scene.world.find(ref->id)) {
+                    solution->fail("\"" + toText(step) + "\" names \"" + ref->text() +
+                                   "\", which is not an object of this scene");
+                }
+            }
+        }
+    }
+}
+
 Scene parseScene(const json& j, const std::string& file, const KnowledgeBase& kb) {
     const JsonReader in(j, "");
     Scene scene{.file = file, .world = World(kb)};
@@ -342,43 +430,7 @@ Scene parseScene(const json& j, const std::string& file, const KnowledgeBase& kb
             if (held > 1) {
                 item.failAt("held", "the gripper holds one object at a time");
             }
-            if (o.placement.kind == Placement::Kind::On ||
-                o.placement.kind == Placement::Kind::In) {
-                const bool on = o.placement.kind == Placement::Kind::On;
-                const char* key = on ? "on" : "in";
-                const Object* parent = scene.world.find(o.placement.parent);
-                if (!parent) {
-                    item.failAt(key, "\"" + o.placement.parent +
-                                         "\" is not an object of this "
-                                         "scene");
-                }
-                if (!on && !kb.isA(parent->category, "container")) {
-                    item.failAt(key, "a " + parent->category + " is not a container; put the " +
-                                         o.id + " \"on\" it, or in a container");
-                }
-                if (on && !kb.isA(parent->category, "surface") && !kb.isA(o.category, "cover")) {
-                    item.failAt(key, "a " + parent->category +
-                                         " has no surface to stand on; only covers such as a "
-                                         "towel rest on objects");
-                }
-                // Walk up the chain: it must end at something fixed, within a stack height
-                // a tabletop can hold (a longer chain is a loop or no tabletop).
-                const Object* cur = &o;
-                for (std::size_t depth = 0; cur; ++depth) {
-                    if (depth > std::min<std::size_t>(objects.size(), kMaxStack)) {
-                        item.failAt(key, depth > objects.size()
-                                             ? "the chain of supports and containers from " + o.id +
-                                                   " loops back on itself"
-                                             : "the chain of supports and containers from " + o.id +
-                                                   " is more than " + std::to_string(kMaxStack) +
-                                                   " objects deep; no tabletop stacks so high");
-                    }
-                    const auto k = cur->placement.kind;
-                    cur = (k == Placement::Kind::On || k == Placement::Kind::In)
-                              ? scene.world.find(cur->placement.parent)
-                              : nullptr;
-                }
-            }
+            checkParent(item, o, scene.world, objects.size(), kb);
             if (!o.partOf.empty() && !scene.world.find(o.partOf)) {
                 item.failAt("part_of", "\"" + o.partOf + "\" is not an object of this scene");
             }
@@ -399,21 +451,7 @@ Scene parseScene(const json& j, const std::string& file, const KnowledgeBase& kb
         } catch (const GoalError& e) {
             goal.fail(e.what());
         }
-        if (auto solution = in.optionalField("solution")) {
-            try {
-                scene.solution = parseActions(solution->string());
-            } catch (const std::invalid_argument& e) {
-                solution->fail(e.what());
-            }
-            for (const auto& step : scene.solution) {
-                for (const ObjectRef* ref : {&step.object, &step.target}) {
-                    if (!ref->isEmpty() && !scene.world.find(ref->id)) {
-                        solution->fail("\"" + toText(step) + "\" names \"" + ref->text() +
-                                       "\", which is not an object of this scene");
-                    }
-                }
-            }
-        }
+        readSolution(in, scene);
         for (const auto& id : scene.formalGoal.namedObjects()) {
             if (!scene.world.find(id)) {
                 goal.fail("the goal names \"" + id + "\", which is not an object of this scene");
