@@ -42,17 +42,11 @@ std::optional<Eigen::Vector3d> handleOf(const SceneNode& n) {
     return h ? std::optional(Eigen::Vector3d((*h)[0], (*h)[1], (*h)[2])) : std::nullopt;
 }
 
-} // namespace
+using ParentMap = std::map<std::string, std::pair<Placement::Kind, std::string>>;
 
-World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std::string& holding,
-                     std::vector<std::string>* notes, std::vector<DoorPanel>* panels) {
-    auto note = [&](std::string text) {
-        if (notes) {
-            notes->push_back(std::move(text));
-        }
-    };
-    // Each object's parent: the smallest container it is inside, else the smallest support.
-    std::map<std::string, std::pair<Placement::Kind, std::string>> parentOf;
+/// Each object's parent: the smallest container it is inside, else the smallest support.
+ParentMap parentsOf(const SceneGraph& graph, const std::string& holding) {
+    ParentMap parentOf;
     for (const SceneEdge& e : graph.edges) {
         if (e.relation != Relation::Inside && e.relation != Relation::On) {
             continue;
@@ -75,27 +69,63 @@ World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std
             it->second = {kind, e.to};
         }
     }
+    return parentOf;
+}
 
-    World w(kb);
-    std::set<std::string> added, visiting;
-    std::function<void(const SceneNode&)> add = [&](const SceneNode& n) {
-        if (added.count(n.id) || visiting.count(n.id)) {
+/// Builds the twin's world node by node, each after its parent.
+class TwinBuilder {
+public:
+    TwinBuilder(const SceneGraph& graph, const KnowledgeBase& kb, const std::string& holding,
+                std::vector<std::string>* notes, std::vector<DoorPanel>* panels)
+        : m_graph(graph)
+        , m_kb(kb)
+        , m_holding(holding)
+        , m_notes(notes)
+        , m_panels(panels)
+        , m_parentOf(parentsOf(graph, holding))
+        , m_world(kb) {}
+
+    World build() {
+        for (const SceneNode& n : m_graph.nodes) {
+            add(n);
+        }
+        if (!m_holding.empty() && !m_graph.contains(m_holding)) {
+            // Held out of the camera's view (the gripper hides it): a default box in the gripper.
+            Object o;
+            o.id = m_holding;
+            o.category = m_holding;
+            o.size = Eigen::Vector3d::Constant(kDefaultSize);
+            o.placement.kind = Placement::Kind::Held;
+            m_world.add(std::move(o));
+            note(m_holding + " is held but not in the graph; the twin gives it a 6 cm box");
+        }
+        return std::move(m_world);
+    }
+
+private:
+    void note(std::string text) {
+        if (m_notes) {
+            m_notes->push_back(std::move(text));
+        }
+    }
+
+    void add(const SceneNode& n) {
+        if (m_added.count(n.id) || m_visiting.count(n.id)) {
             return;
         }
-        visiting.insert(n.id);
+        m_visiting.insert(n.id);
         Object o;
         o.id = n.id;
         o.category = n.category;
         o.color = n.color;
         o.size = sizeOf(n);
-        Eigen::Vector3d centre = Eigen::Vector3d::Zero();
         const bool placeable = n.position && std::abs(n.position->x) < kFarthest &&
                                std::abs(n.position->y) < kFarthest &&
                                std::abs(n.position->z) < kFarthest;
-        if (placeable) {
-            centre = {n.position->x, n.position->y, n.position->z};
-        }
-        if (kb.isA(n.category, "furniture") && kb.isA(n.category, "surface") &&
+        Eigen::Vector3d centre = placeable
+                                     ? Eigen::Vector3d(n.position->x, n.position->y, n.position->z)
+                                     : Eigen::Vector3d::Zero();
+        if (m_kb.isA(n.category, "furniture") && m_kb.isA(n.category, "surface") &&
             o.size.z() < kSurfaceBody) {
             // A table seen from above measures its top only: the twin gives it a body below
             // the top, as thick as a table's, so the arm's links meet it as the real one.
@@ -105,10 +135,19 @@ World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std
         if (const auto part = n.attributes.find("part_of"); part != n.attributes.end()) {
             o.partOf = part->second;
         }
-        if (kb.isA(n.category, "slides")) {
+        mechanismOf(n, o, centre, placeable);
+        place(n, o, centre, placeable);
+        m_visiting.erase(n.id);
+        m_added.insert(n.id);
+        m_world.add(std::move(o));
+    }
+
+    /// How a part opens, and an open door's panel apart from its body.
+    void mechanismOf(const SceneNode& n, Object& o, Eigen::Vector3d& centre, bool placeable) {
+        if (m_kb.isA(n.category, "slides")) {
             o.mechanism = Mechanism::Drawer;
             o.travel = 0.6 * o.size.x();
-        } else if (kb.isA(n.category, "hinged")) {
+        } else if (m_kb.isA(n.category, "hinged")) {
             // The hinge is on the side away from the handle; left (+y) when the handle is not
             // known.
             const auto handle = handleOf(n);
@@ -132,8 +171,8 @@ World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std
                                      std::max(seenDoor->max[2], bodyHigh));
             o.mechanism = (lo.y() + hi.y()) / 2 > centre.y() ? Mechanism::DoorHingeLeft
                                                              : Mechanism::DoorHingeRight;
-            if (panels && o.open) {
-                panels->push_back({n.id, Eigen::AlignedBox3d(lo, hi)});
+            if (m_panels && o.open) {
+                m_panels->push_back({n.id, Eigen::AlignedBox3d(lo, hi)});
             }
         } else if (door && o.open && o.size.x() > o.size.y()) {
             // An open door stands out toward the robot, and the camera sees body and door as
@@ -145,8 +184,8 @@ World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std
             const double hingeY = o.mechanism == Mechanism::DoorHingeLeft
                                       ? centre.y() + o.size.y() / 2
                                       : centre.y() - o.size.y() / 2;
-            if (panels) {
-                panels->push_back(
+            if (m_panels) {
+                m_panels->push_back(
                     {n.id,
                      Eigen::AlignedBox3d(
                          Eigen::Vector3d(front - extra, hingeY - 0.01, centre.z() - o.size.z() / 2),
@@ -155,21 +194,26 @@ World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std
             centre.x() += extra / 2;
             o.size.x() = body;
         }
-        const auto parent = parentOf.find(n.id);
-        const SceneNode* p = parent != parentOf.end() ? graph.node(parent->second.second) : nullptr;
+    }
+
+    /// Held, on or in its parent (added first), or fixed where it was seen.
+    void place(const SceneNode& n, Object& o, const Eigen::Vector3d& centre, bool placeable) {
+        const auto parent = m_parentOf.find(n.id);
+        const SceneNode* p =
+            parent != m_parentOf.end() ? m_graph.node(parent->second.second) : nullptr;
         if (p) {
             add(*p);
         }
-        if (n.id == holding) {
+        if (n.id == m_holding) {
             o.placement.kind = Placement::Kind::Held;
-        } else if (p && added.count(p->id) && placeable) {
+        } else if (p && m_added.count(p->id) && placeable) {
             const bool in = parent->second.first == Placement::Kind::In;
-            const Eigen::Vector3d c = (in ? w.interior(p->id) : w.box(p->id)).center();
+            const Eigen::Vector3d c = (in ? m_world.interior(p->id) : m_world.box(p->id)).center();
             o.placement.kind = parent->second.first;
             o.placement.parent = p->id;
             o.placement.offset = {centre.x() - c.x(), centre.y() - c.y()};
         } else {
-            if (p && !added.count(p->id)) {
+            if (p && !m_added.count(p->id)) {
                 note(n.id + " and " + p->id + " rest on each other in the graph; " + n.id +
                      " stands where it was seen");
             }
@@ -181,24 +225,23 @@ World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std
             const double slid = o.mechanism == Mechanism::Drawer && o.open ? o.travel : 0.0;
             o.placement.position = {centre.x() + slid, centre.y(), centre.z() - o.size.z() / 2};
         }
-        visiting.erase(n.id);
-        added.insert(n.id);
-        w.add(std::move(o));
-    };
-    for (const SceneNode& n : graph.nodes) {
-        add(n);
     }
-    if (!holding.empty() && !graph.contains(holding)) {
-        // Held out of the camera's view (the gripper hides it): a default box in the gripper.
-        Object o;
-        o.id = holding;
-        o.category = holding;
-        o.size = Eigen::Vector3d::Constant(kDefaultSize);
-        o.placement.kind = Placement::Kind::Held;
-        w.add(std::move(o));
-        note(holding + " is held but not in the graph; the twin gives it a 6 cm box");
-    }
-    return w;
+
+    const SceneGraph& m_graph;
+    const KnowledgeBase& m_kb;
+    const std::string& m_holding;
+    std::vector<std::string>* m_notes;
+    std::vector<DoorPanel>* m_panels;
+    ParentMap m_parentOf;
+    World m_world;
+    std::set<std::string> m_added, m_visiting;
+};
+
+} // namespace
+
+World worldFromGraph(const SceneGraph& graph, const KnowledgeBase& kb, const std::string& holding,
+                     std::vector<std::string>* notes, std::vector<DoorPanel>* panels) {
+    return TwinBuilder(graph, kb, holding, notes, panels).build();
 }
 
 SimulatedTwin::SimulatedTwin(const KnowledgeBase& kb, robot::ArmModel model)
