@@ -484,18 +484,39 @@ private:
     std::string describeRefs() const;
 
     void buildWorld();
+    /// The one table, the problem's or the simulator's.
+    void addTable();
+    /// Where (:init ...) puts each object (nullptr: on the table, for want of a place).
+    using PlacedBy = std::map<std::string, const Sexp*>;
+    PlacedBy placesInInit() const;
+    /// Furniture first, where its region puts it.
+    void placeFurniture(const PlacedBy& placedBy);
+    /// Then what stands on or in something, each after what it stands on.
+    void placeMovables(PlacedBy& placedBy);
     void addFixed(const Decl& d);
     bool fixedFits(const std::vector<std::string>& ids, bool withArm) const;
     void placeFixed(const Decl& d, const Eigen::Vector2d& desired);
     /// False, with the world as it was, when the table has no room for it.
     bool tryPlaceFixed(const Decl& d, const Eigen::Vector2d& desired);
     void placeMovable(const Decl& d, const Sexp& fact);
+    /// What takes things on or in it keeps the space above it clear of where drawers and doors
+    /// swing, or whatever is put there would block them.
+    bool columnClear(const std::string& id) const;
+    /// Nothing fixed stands in front of it if it is to be grasped, and, if it is fixed, it
+    /// stands in front of nothing to grasp (what belongs to `parent` aside).
+    bool unblocked(const std::string& id, const std::string& parent) const;
     bool reachable(const std::string& id) const;
     void applyStates();
 
     GoalNode readGoal(const Sexp& e) const;
     const GoalNode* movedAtom(const GoalNode& g) const;
     void hide();
+    /// Puts `id` into `container` where it is in view and within reach; false, with `id` where
+    /// it was, when there is no such place.
+    bool tryHideIn(const std::string& id, const std::string& container);
+    bool hideInAContainer(const std::string& id, const std::set<std::string>& avoid);
+    bool hideInANewCabinet(const std::string& id);
+    void hideUnderATowel(const std::string& id);
     void checkGoal(const GoalNode& g) const;
     /// A description that picks out `id` alone in the world as it is; the id when none does.
     std::string describe(const std::string& id, int depth = 0) const;
@@ -1140,6 +1161,75 @@ bool Importer::reachable(const std::string& id) const {
     return arm.execute(Action::grasp(ObjectRef::node(id))).outcome == PrimitiveOutcome::Succeeded;
 }
 
+/// Nothing the arm cannot move stands in front of what it must grasp, as perception would see
+/// it (level, overlapping across, within 12 cm before it; a margin on each): the verifier
+/// refuses a GRASP behind an obstacle, and a wine rack cannot be put aside.
+bool inFront(const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b) {
+    const double z = std::min(a.max().z(), b.max().z()) - std::max(a.min().z(), b.min().z());
+    const double y = std::min(a.max().y(), b.max().y()) - std::max(a.min().y(), b.min().y());
+    const double narrower = std::min(a.sizes().y(), b.sizes().y());
+    const double gap = b.min().x() - a.max().x();
+    return z > 0.0 && y > 0.2 * narrower && gap > -0.04 && gap < 0.16 &&
+           a.center().x() < b.min().x() + 0.02;
+}
+
+/// Where the region puts it, else as near as there is room: the layout is the task's (a bowl
+/// beside the plate), so lanes before other objects are not kept clear; only the sweep of doors
+/// and drawers is. Then nearer the middle of what it stands on, then around.
+std::vector<Eigen::Vector2d> spotsToTry(const Eigen::Vector2d& prefer) {
+    std::vector<Eigen::Vector2d> prefers = {prefer, prefer * 0.5, Eigen::Vector2d(0, 0)};
+    for (double r : {0.1, 0.2, 0.3}) {
+        for (int k = 0; k < 8; ++k) {
+            const double a = k * std::numbers::pi / 4;
+            prefers.push_back(prefer + r * Eigen::Vector2d(std::cos(a), std::sin(a)));
+        }
+    }
+    return prefers;
+}
+
+bool Importer::columnClear(const std::string& id) const {
+    const std::string& category = m_world.get(id).category;
+    if (!m_kb.isA(category, "surface") && !m_kb.isA(category, "container")) {
+        return true;
+    }
+    Eigen::AlignedBox3d column = m_world.box(id);
+    column.max().z() += 0.2;
+    for (const auto& other : m_world.objects()) {
+        if (!other.isOpenable() || m_world.sweptRegion(other.id).isEmpty()) {
+            continue;
+        }
+        Eigen::AlignedBox3d swept = m_world.sweptRegion(other.id);
+        swept.min() -= Eigen::Vector3d(0.06, 0.03, 0.0);
+        swept.max() += Eigen::Vector3d(0.0, 0.03, 0.0);
+        const Eigen::AlignedBox3d both = column.intersection(swept);
+        if (!both.isEmpty() && both.sizes().minCoeff() > 1e-3) {
+            return false;
+        }
+    }
+    return true;
+}
+
+bool Importer::unblocked(const std::string& id, const std::string& parent) const {
+    const bool graspable = m_kb.isA(m_world.get(id).category, "graspable");
+    const Eigen::AlignedBox3d mine = m_world.box(id);
+    for (const auto& other : m_world.objects()) {
+        if (other.id == id || other.id == m_table || m_world.isIn(id, other.id) ||
+            m_world.isOn(id, other.id) || other.partOf == parent ||
+            m_world.belongsTo(id, other.id) || other.placement.parent == id) {
+            continue;
+        }
+        const bool otherMoves = m_kb.isA(other.category, "graspable");
+        const Eigen::AlignedBox3d theirs = m_world.box(other.id);
+        if (graspable && !otherMoves && inFront(theirs, mine)) {
+            return false; // it would stand behind furniture
+        }
+        if (!graspable && otherMoves && inFront(mine, theirs)) {
+            return false; // it would stand before something to grasp
+        }
+    }
+    return true;
+}
+
 void Importer::placeMovable(const Decl& d, const Sexp& fact) {
     const std::string pred = fact.head();
     const Ref where = resolve(fact.items[2]);
@@ -1177,77 +1267,14 @@ void Importer::placeMovable(const Decl& d, const Sexp& fact) {
     m_world.add(o);
     Object* placed = m_world.find(d.name);
     const bool graspable = m_kb.isA(o.category, "graspable");
-    // What takes things on or in it keeps the space above it clear of where drawers and doors
-    // swing, or whatever is put there would block them.
-    const bool holds = m_kb.isA(o.category, "surface") || m_kb.isA(o.category, "container");
-    auto columnClear = [&]() {
-        if (!holds) {
-            return true;
-        }
-        Eigen::AlignedBox3d column = m_world.box(d.name);
-        column.max().z() += 0.2;
-        for (const auto& other : m_world.objects()) {
-            if (!other.isOpenable() || m_world.sweptRegion(other.id).isEmpty()) {
-                continue;
-            }
-            Eigen::AlignedBox3d swept = m_world.sweptRegion(other.id);
-            swept.min() -= Eigen::Vector3d(0.06, 0.03, 0.0);
-            swept.max() += Eigen::Vector3d(0.0, 0.03, 0.0);
-            const Eigen::AlignedBox3d both = column.intersection(swept);
-            if (!both.isEmpty() && both.sizes().minCoeff() > 1e-3) {
-                return false;
-            }
-        }
-        return true;
-    };
-    // Nothing the arm cannot move stands in front of what it must grasp, as perception would
-    // see it (level, overlapping across, within 12 cm before it; a margin on each): the
-    // verifier refuses a GRASP behind an obstacle, and a wine rack cannot be put aside.
-    auto inFront = [&](const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b) {
-        const double z = std::min(a.max().z(), b.max().z()) - std::max(a.min().z(), b.min().z());
-        const double y = std::min(a.max().y(), b.max().y()) - std::max(a.min().y(), b.min().y());
-        const double narrower = std::min(a.sizes().y(), b.sizes().y());
-        const double gap = b.min().x() - a.max().x();
-        return z > 0.0 && y > 0.2 * narrower && gap > -0.04 && gap < 0.16 &&
-               a.center().x() < b.min().x() + 0.02;
-    };
-    auto unblocked = [&]() {
-        const Eigen::AlignedBox3d mine = m_world.box(d.name);
-        for (const auto& other : m_world.objects()) {
-            if (other.id == d.name || other.id == m_table || m_world.isIn(d.name, other.id) ||
-                m_world.isOn(d.name, other.id) || other.partOf == where.object ||
-                m_world.belongsTo(d.name, other.id) || other.placement.parent == d.name) {
-                continue;
-            }
-            const bool otherMoves = m_kb.isA(other.category, "graspable");
-            const Eigen::AlignedBox3d theirs = m_world.box(other.id);
-            if (graspable && !otherMoves && inFront(theirs, mine)) {
-                return false; // it would stand behind furniture
-            }
-            if (!graspable && otherMoves && inFront(mine, theirs)) {
-                return false; // it would stand before something to grasp
-            }
-        }
-        return true;
-    };
-    // Where the region puts it, else as near as there is room: the layout is the task's (a
-    // bowl beside the plate), so lanes before other objects are not kept clear; only the sweep
-    // of doors and drawers is. Then nearer the middle of what it stands on, then around.
-    std::vector<Eigen::Vector2d> prefers = {prefer, prefer * 0.5, Eigen::Vector2d(0, 0)};
-    for (double r : {0.1, 0.2, 0.3}) {
-        for (int k = 0; k < 8; ++k) {
-            const double a = k * std::numbers::pi / 4;
-            prefers.push_back(prefer + r * Eigen::Vector2d(std::cos(a), std::sin(a)));
-        }
-    }
-    for (const auto& p : prefers) {
+    for (const auto& p : spotsToTry(prefer)) {
         const auto spot = m_world.freeSpot(d.name, o.placement.kind, where.object, p, false);
         if (!spot) {
             continue;
         }
         placed->placement.offset = *spot;
-        if (!m_world.problems().empty() || !inView(m_world.box(d.name)) || !columnClear() ||
-            !unblocked() || (graspable && !reachable(d.name))) {
+        if (!m_world.problems().empty() || !inView(m_world.box(d.name)) || !columnClear(d.name) ||
+            !unblocked(d.name, where.object) || (graspable && !reachable(d.name))) {
             continue;
         }
         if ((*spot - prefer).norm() > 0.03) {
@@ -1264,7 +1291,7 @@ void Importer::placeMovable(const Decl& d, const Sexp& fact) {
                         "objects there");
 }
 
-void Importer::buildWorld() {
+void Importer::addTable() {
     // The one table.
     const Decl* table = nullptr;
     for (const auto& d : m_decls) {
@@ -1294,9 +1321,10 @@ void Importer::buildWorld() {
     t.placement.kind = Placement::Kind::Fixed;
     t.placement.position = Eigen::Vector3d(kTableCentre.x(), kTableCentre.y(), -kTableSize.z());
     m_world.add(t);
+}
 
-    // Where :init puts each object.
-    std::map<std::string, const Sexp*> placedBy;
+Importer::PlacedBy Importer::placesInInit() const {
+    PlacedBy placedBy;
     for (const Sexp& f : m_init) {
         const std::string p = f.head();
         if (p == "on" || p == "in") {
@@ -1335,7 +1363,10 @@ void Importer::buildWorld() {
                              "states with Open and Close");
         }
     }
+    return placedBy;
+}
 
+void Importer::placeFurniture(const PlacedBy& placedBy) {
     // Furniture first, where its region puts it.
     for (const auto& d : m_decls) {
         if (d.table || !d.fixed) {
@@ -1358,6 +1389,9 @@ void Importer::buildWorld() {
         }
         placeFixed(d, desired);
     }
+}
+
+void Importer::placeMovables(PlacedBy& placedBy) {
     // Then what stands on or in something, each after what it stands on.
     std::set<std::string> done;
     for (const auto& d : m_decls) {
@@ -1414,6 +1448,13 @@ void Importer::buildWorld() {
                                              d.name + " (a loop); break the chain");
         }
     }
+}
+
+void Importer::buildWorld() {
+    addTable();
+    PlacedBy placedBy = placesInInit();
+    placeFurniture(placedBy);
+    placeMovables(placedBy);
 }
 
 void Importer::applyStates() {
@@ -1552,46 +1593,28 @@ void destinations(const GoalNode& g, std::set<std::string>& out) {
     }
 }
 
-void Importer::hide() {
-    const GoalNode root = readGoal(*m_goal);
-    const GoalNode* moved = movedAtom(root);
-    if (!moved) {
-        fail(m_goal->line, "--explore hides the object the goal moves, and this goal moves "
-                           "none (it only opens or closes); import it without --explore");
-    }
-    const std::string id = moved->subject;
-    std::set<std::string> avoid;
-    destinations(root, avoid);
-    if (!m_world.childrenOf(id).empty()) {
-        fail(moved->line, "--explore cannot hide " + id + ": " + listed(m_world.childrenOf(id)) +
-                              " stands on it");
-    }
-    if (m_world.closedContainerAround(id)) {
-        note(id + " starts hidden already, in " + *m_world.closedContainerAround(id) + ".");
-        m_hiddenIn = *m_world.closedContainerAround(id);
-        return;
-    }
-    auto tryIn = [&](const std::string& container) {
-        Object* o = m_world.find(id);
-        const Placement before = o->placement;
-        o->placement.kind = Placement::Kind::In;
-        o->placement.parent = container;
-        for (double pull : {1.0, 0.0}) {
-            const auto spot = m_world.freeSpot(id, Placement::Kind::In, container,
-                                               Eigen::Vector2d(0, 0) * pull, false);
-            if (!spot) {
-                continue;
-            }
-            o->placement.offset = *spot;
-            if (m_world.problems().empty() && inView(m_world.box(id)) && reachable(id)) {
-                return true;
-            }
+bool Importer::tryHideIn(const std::string& id, const std::string& container) {
+    Object* o = m_world.find(id);
+    const Placement before = o->placement;
+    o->placement.kind = Placement::Kind::In;
+    o->placement.parent = container;
+    for (double pull : {1.0, 0.0}) {
+        const auto spot = m_world.freeSpot(id, Placement::Kind::In, container,
+                                           Eigen::Vector2d(0, 0) * pull, false);
+        if (!spot) {
+            continue;
         }
-        o->placement = before;
-        return false;
-    };
-    // An openable container the goal does not name: another drawer, a closed fixture. Not a
-    // drawer below another one: opened together, the upper one hides what the lower holds.
+        o->placement.offset = *spot;
+        if (m_world.problems().empty() && inView(m_world.box(id)) && reachable(id)) {
+            return true;
+        }
+    }
+    o->placement = before;
+    return false;
+}
+
+bool Importer::hideInAContainer(const std::string& id, const std::set<std::string>& avoid) {
+    // Not a drawer below another one: opened together, the upper one hides what the lower holds.
     auto covered = [&](const Object& o) {
         return std::any_of(m_world.objects().begin(), m_world.objects().end(),
                            [&](const Object& p) {
@@ -1605,15 +1628,17 @@ void Importer::hide() {
             continue;
         }
         const std::string container = o.id;
-        if (tryIn(container)) {
+        if (tryHideIn(id, container)) {
             m_world.setOpen(container, false);
             m_hiddenIn = container;
             note("--explore: " + id + " starts inside " + container + ", closed.");
-            return;
+            return true;
         }
     }
-    // Else a cabinet of its own where the table has room: with one drawer, or with a door when
-    // the object is too large for a drawer.
+    return false;
+}
+
+bool Importer::hideInANewCabinet(const std::string& id) {
     const Eigen::Vector3d size = m_world.get(id).size;
     const bool drawerFits = size.x() <= 0.28 && size.y() <= 0.22 && size.z() <= 0.11;
     Decl cabinet;
@@ -1642,15 +1667,19 @@ void Importer::hide() {
     const World before = m_world;
     const std::string drawer = drawerFits ? cabinet.name + "_drawer" : cabinet.name;
     if (tryPlaceFixed(cabinet, Eigen::Vector2d(kTableCentre.x() + 0.2, -0.4)) &&
-        m_world.problems().empty() && tryIn(drawer)) {
+        m_world.problems().empty() && tryHideIn(id, drawer)) {
         m_world.setOpen(drawer, false);
         m_hiddenIn = drawer;
         note("--explore: " + id + " starts inside " + drawer + (drawerFits ? ", the drawer" : "") +
              " of a cabinet added for it, closed.");
-        return;
+        return true;
     }
     m_world = before;
-    // Else, where it stands, under a towel (as the carton of the paper's first task).
+    return false;
+}
+
+void Importer::hideUnderATowel(const std::string& id) {
+    const Eigen::Vector3d size = m_world.get(id).size;
     Object towel;
     towel.id = "explore_towel";
     for (int n = 2; m_world.find(towel.id); ++n) {
@@ -1664,33 +1693,55 @@ void Importer::hide() {
     towel.placement.parent = id;
     if (size.z() < 0.04) {
         fail(m_goal->line, "--explore: no closed container " + id +
-                               " fits in and no room for a "
-                               "cabinet; a towel over " +
-                               id + " (" + centimetres(size.z()) +
+                               " fits in and no room for a cabinet; a towel over " + id + " (" +
+                               centimetres(size.z()) +
                                " tall) would lie flat and hide nothing. Import it without "
                                "--explore");
     }
     if (m_kb.isA(m_world.get(id).category, "surface")) {
         fail(m_goal->line, "--explore: no closed container " + id +
-                               " fits in and no room for a "
-                               "cabinet; a towel on " +
-                               id +
-                               " would lie on its top, not hide it "
-                               "(a " +
-                               m_world.get(id).category +
-                               " is a surface). Import it "
-                               "without --explore");
+                               " fits in and no room for a cabinet; a towel on " + id +
+                               " would lie on its top, not hide it (a " + m_world.get(id).category +
+                               " is a surface). Import it without --explore");
     }
     m_world.add(towel);
     if (!m_world.problems().empty()) {
         fail(m_goal->line, "--explore: no closed container " + id +
-                               " fits in, no room for a "
-                               "cabinet, and a towel over it would touch its neighbours (" +
+                               " fits in, no room for a cabinet, and a towel over it would "
+                               "touch its neighbours (" +
                                m_world.problems().front() + "); import it without --explore");
     }
     m_hiddenIn = towel.id;
     note("--explore: the table has no room for a cabinet, so " + id + " starts under a towel, " +
          towel.id + ".");
+}
+
+void Importer::hide() {
+    const GoalNode root = readGoal(*m_goal);
+    const GoalNode* moved = movedAtom(root);
+    if (!moved) {
+        fail(m_goal->line, "--explore hides the object the goal moves, and this goal moves "
+                           "none (it only opens or closes); import it without --explore");
+    }
+    const std::string id = moved->subject;
+    std::set<std::string> avoid;
+    destinations(root, avoid);
+    if (!m_world.childrenOf(id).empty()) {
+        fail(moved->line, "--explore cannot hide " + id + ": " + listed(m_world.childrenOf(id)) +
+                              " stands on it");
+    }
+    if (m_world.closedContainerAround(id)) {
+        note(id + " starts hidden already, in " + *m_world.closedContainerAround(id) + ".");
+        m_hiddenIn = *m_world.closedContainerAround(id);
+        return;
+    }
+    // An openable container the goal does not name (another drawer, a closed fixture); else a
+    // cabinet of its own where the table has room, with one drawer, or with a door when the
+    // object is too large for a drawer; else, where it stands, under a towel (as the carton of
+    // the paper's first task).
+    if (!hideInAContainer(id, avoid) && !hideInANewCabinet(id)) {
+        hideUnderATowel(id);
+    }
 }
 
 void Importer::checkGoal(const GoalNode& g) const {
