@@ -74,140 +74,157 @@ std::string_view Event::type() const {
     return typeName(data);
 }
 
+namespace {
+
+nlohmann::json eventJson(const HeaderEvent& e) {
+    return {{"format", "explorevlm-session"}, {"version", e.version}};
+}
+
+nlohmann::json eventJson(const SceneEvent& e) {
+    nlohmann::json s = {{"scene", e.scene},
+                        {"file", e.file},
+                        {"failure_rate", e.failureRate},
+                        {"backends", e.backends}};
+    if (e.seed) {
+        s["seed"] = *e.seed;
+    }
+    if (!e.rig.empty()) {
+        s["rig"] = e.rig;
+    }
+    if (!e.perceptionNoise.is_null()) {
+        s["perception_noise"] = e.perceptionNoise;
+    }
+    if (!e.failureProfile.is_null()) {
+        s["failure_profile"] = e.failureProfile;
+    }
+    return s;
+}
+
+nlohmann::json eventJson(const StartedEvent& e) {
+    return {{"goal", e.goal},
+            {"max_steps", e.maxSteps},
+            {"time_limit_s", e.timeLimitSeconds},
+            {"approval", std::string(nameOf(e.approval))},
+            {"replan", std::string(nameOf(e.replan))},
+            {"self_reflection", e.selfReflection},
+            {"validator", e.validator}};
+}
+
+nlohmann::json eventJson(const FrameEvent& e) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& d : e.detections) {
+        nlohmann::json one = {{"label", d.label},
+                              {"score", d.score},
+                              {"box", {d.box.x, d.box.y, d.box.width, d.box.height}}};
+        if (!d.maskFile.empty()) {
+            one["mask"] = d.maskFile;
+        }
+        list.push_back(std::move(one));
+    }
+    return {{"sequence", e.sequence}, {"file", e.file}, {"detections", list}};
+}
+
+nlohmann::json eventJson(const GraphEvent& e) {
+    return {{"graph", e.graph}};
+}
+
+nlohmann::json eventJson(const PlanEvent& e) {
+    nlohmann::json j = {{"plan", e.output.plan},
+                        {"impossible", e.output.impossible},
+                        {"impossible_reason", e.output.impossibleReason},
+                        {"findings", e.findings}};
+    if (e.output.gaveUp) {
+        j["gave_up"] = true;
+    }
+    return j;
+}
+
+nlohmann::json eventJson(const ProposalEvent& e) {
+    return stepJson(e.proposal);
+}
+
+nlohmann::json eventJson(const DecisionEvent& e) {
+    nlohmann::json d = stepJson(e.proposal);
+    d["decision"] = std::string(nameOf(e.decision.kind));
+    d["note"] = e.decision.note;
+    d["automatic"] = e.decision.automatic;
+    if (e.decision.kind == Decision::Kind::Edit || e.decision.kind == Decision::Kind::Replace ||
+        e.decision.kind == Decision::Kind::Insert) {
+        d["action"] = e.decision.action;
+    }
+    return d;
+}
+
+nlohmann::json eventJson(const ExecutedEvent& e) {
+    const StepRecord& r = e.record;
+    nlohmann::json feedback = nullptr;
+    if (r.feedback) {
+        feedback = *r.feedback;
+    }
+    nlohmann::json j = {{"index", r.index},
+                        {"feedback", feedback},
+                        {"step", r.step},
+                        {"text", toText(r.step)},
+                        {"stage", std::string(nameOf(r.stage))},
+                        {"sub_goal", r.subGoal},
+                        {"decision", nameOf(r.decision)},
+                        {"outcome", std::string(nameOf(r.result.outcome))},
+                        {"message", r.result.message},
+                        {"seconds", r.result.seconds},
+                        {"injected_failure", r.result.injectedFailure}};
+    if (!r.result.injectedKind.empty()) {
+        j["injected_kind"] = r.result.injectedKind;
+        j["injected_detail"] = r.result.injectedDetail;
+        j["injected_harmless"] = r.result.injectedHarmless;
+    }
+    if (r.result.stoppedAt) {
+        j["stopped_at"] = *r.result.stoppedAt;
+        j["contact_detail"] = r.result.contactDetail;
+    }
+    return j;
+}
+
+nlohmann::json eventJson(const FeedbackEvent& e) {
+    return {{"feedback", e.feedback}};
+}
+
+nlohmann::json eventJson(const FinishedEvent& e) {
+    const RunResult& r = e.result;
+    return {{"outcome", std::string(nameOf(r.outcome))},
+            {"message", r.message},
+            {"steps", r.steps},
+            {"planner_calls", r.plannerCalls},
+            {"validator_calls", r.validatorCalls},
+            {"perception_calls", r.perceptionCalls},
+            {"seconds", r.seconds}};
+}
+
+nlohmann::json eventJson(const CorrectionsEvent& e) {
+    return {{"corrections", e.corrections}};
+}
+
+nlohmann::json eventJson(const VlmCallEvent& e) {
+    return e.call;
+}
+
+nlohmann::json eventJson(const JudgedEvent& e) {
+    return {{"goal_reached", e.goalReached}};
+}
+
+nlohmann::json eventJson(const QuestionEvent& e) {
+    nlohmann::json j = {{"index", e.question.index},      {"step", e.question.step},
+                        {"sub_goal", e.question.subGoal}, {"question", e.question.question},
+                        {"why", e.question.why},          {"objects", e.question.objects},
+                        {"looks", e.question.looks}};
+    if (e.answer) {
+        j["verdict"] = std::string(nameOf(*e.answer));
+    }
+    return j;
+}
+} // namespace
+
 nlohmann::json toJson(const EventData& data) {
-    nlohmann::json j = std::visit(
-        Overloaded{
-            [](const HeaderEvent& e) -> nlohmann::json {
-                return {{"format", "explorevlm-session"}, {"version", e.version}};
-            },
-            [](const SceneEvent& e) -> nlohmann::json {
-                nlohmann::json s = {{"scene", e.scene},
-                                    {"file", e.file},
-                                    {"failure_rate", e.failureRate},
-                                    {"backends", e.backends}};
-                if (e.seed) {
-                    s["seed"] = *e.seed;
-                }
-                if (!e.rig.empty()) {
-                    s["rig"] = e.rig;
-                }
-                if (!e.perceptionNoise.is_null()) {
-                    s["perception_noise"] = e.perceptionNoise;
-                }
-                if (!e.failureProfile.is_null()) {
-                    s["failure_profile"] = e.failureProfile;
-                }
-                return s;
-            },
-            [](const StartedEvent& e) -> nlohmann::json {
-                return {{"goal", e.goal},
-                        {"max_steps", e.maxSteps},
-                        {"time_limit_s", e.timeLimitSeconds},
-                        {"approval", std::string(nameOf(e.approval))},
-                        {"replan", std::string(nameOf(e.replan))},
-                        {"self_reflection", e.selfReflection},
-                        {"validator", e.validator}};
-            },
-            [](const FrameEvent& e) -> nlohmann::json {
-                nlohmann::json list = nlohmann::json::array();
-                for (const auto& d : e.detections) {
-                    nlohmann::json one = {{"label", d.label},
-                                          {"score", d.score},
-                                          {"box", {d.box.x, d.box.y, d.box.width, d.box.height}}};
-                    if (!d.maskFile.empty()) {
-                        one["mask"] = d.maskFile;
-                    }
-                    list.push_back(std::move(one));
-                }
-                return {{"sequence", e.sequence}, {"file", e.file}, {"detections", list}};
-            },
-            [](const GraphEvent& e) -> nlohmann::json {
-                return {{"graph", e.graph}};
-            },
-            [](const PlanEvent& e) -> nlohmann::json {
-                nlohmann::json j = {{"plan", e.output.plan},
-                                    {"impossible", e.output.impossible},
-                                    {"impossible_reason", e.output.impossibleReason},
-                                    {"findings", e.findings}};
-                if (e.output.gaveUp) {
-                    j["gave_up"] = true;
-                }
-                return j;
-            },
-            [](const ProposalEvent& e) -> nlohmann::json { return stepJson(e.proposal); },
-            [](const DecisionEvent& e) -> nlohmann::json {
-                nlohmann::json d = stepJson(e.proposal);
-                d["decision"] = std::string(nameOf(e.decision.kind));
-                d["note"] = e.decision.note;
-                d["automatic"] = e.decision.automatic;
-                if (e.decision.kind == Decision::Kind::Edit ||
-                    e.decision.kind == Decision::Kind::Replace ||
-                    e.decision.kind == Decision::Kind::Insert) {
-                    d["action"] = e.decision.action;
-                }
-                return d;
-            },
-            [](const ExecutedEvent& e) -> nlohmann::json {
-                const StepRecord& r = e.record;
-                nlohmann::json feedback = nullptr;
-                if (r.feedback) {
-                    feedback = *r.feedback;
-                }
-                nlohmann::json j = {{"index", r.index},
-                                    {"feedback", feedback},
-                                    {"step", r.step},
-                                    {"text", toText(r.step)},
-                                    {"stage", std::string(nameOf(r.stage))},
-                                    {"sub_goal", r.subGoal},
-                                    {"decision", nameOf(r.decision)},
-                                    {"outcome", std::string(nameOf(r.result.outcome))},
-                                    {"message", r.result.message},
-                                    {"seconds", r.result.seconds},
-                                    {"injected_failure", r.result.injectedFailure}};
-                if (!r.result.injectedKind.empty()) {
-                    j["injected_kind"] = r.result.injectedKind;
-                    j["injected_detail"] = r.result.injectedDetail;
-                    j["injected_harmless"] = r.result.injectedHarmless;
-                }
-                if (r.result.stoppedAt) {
-                    j["stopped_at"] = *r.result.stoppedAt;
-                    j["contact_detail"] = r.result.contactDetail;
-                }
-                return j;
-            },
-            [](const FeedbackEvent& e) -> nlohmann::json {
-                return {{"feedback", e.feedback}};
-            },
-            [](const FinishedEvent& e) -> nlohmann::json {
-                const RunResult& r = e.result;
-                return {{"outcome", std::string(nameOf(r.outcome))},
-                        {"message", r.message},
-                        {"steps", r.steps},
-                        {"planner_calls", r.plannerCalls},
-                        {"validator_calls", r.validatorCalls},
-                        {"perception_calls", r.perceptionCalls},
-                        {"seconds", r.seconds}};
-            },
-            [](const CorrectionsEvent& e) -> nlohmann::json {
-                return {{"corrections", e.corrections}};
-            },
-            [](const VlmCallEvent& e) -> nlohmann::json { return e.call; },
-            [](const JudgedEvent& e) -> nlohmann::json {
-                return {{"goal_reached", e.goalReached}};
-            },
-            [](const QuestionEvent& e) -> nlohmann::json {
-                nlohmann::json j = {
-                    {"index", e.question.index},      {"step", e.question.step},
-                    {"sub_goal", e.question.subGoal}, {"question", e.question.question},
-                    {"why", e.question.why},          {"objects", e.question.objects},
-                    {"looks", e.question.looks}};
-                if (e.answer) {
-                    j["verdict"] = std::string(nameOf(*e.answer));
-                }
-                return j;
-            },
-        },
-        data);
+    nlohmann::json j = std::visit([](const auto& e) { return eventJson(e); }, data);
     j["event"] = std::string(typeName(data));
     return j;
 }
