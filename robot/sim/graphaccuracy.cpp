@@ -125,37 +125,47 @@ SceneGraph visibleTruthGraph(const World& world, const SimulatedCamera::Truth& t
     return g;
 }
 
-GraphAccuracy compareGraphs(const SceneGraph& truth, const SceneGraph& perceived,
-                            const std::vector<Detection>& detections,
-                            const SimulatedCamera::Truth& frame, const World& world,
-                            double minIou) {
-    GraphAccuracy a;
-    a.truthNodes = static_cast<int>(truth.nodes.size());
-    a.perceivedNodes = static_cast<int>(perceived.nodes.size());
+namespace {
 
-    // Instance k of the frame for each truth node, and its visible pixels.
+/// Which truth node each instance of the frame shows, and how many pixels each truth node has.
+struct TruthPixels {
     std::map<std::uint16_t, std::size_t> truthOfInstance;
+    std::vector<int> area;
+};
+
+TruthPixels truthPixels(const SceneGraph& truth, const SimulatedCamera::Truth& frame) {
+    TruthPixels tp;
     for (std::size_t t = 0; t < truth.nodes.size(); ++t) {
         for (std::size_t k = 0; k < frame.objectIds.size(); ++k) {
             if (frame.objectIds[k] == truth.nodes[t].id) {
-                truthOfInstance[static_cast<std::uint16_t>(k + 1)] = t;
+                tp.truthOfInstance[static_cast<std::uint16_t>(k + 1)] = t;
             }
         }
     }
-    std::vector<int> truthArea(truth.nodes.size(), 0);
+    tp.area.assign(truth.nodes.size(), 0);
     for (int y = 0; y < frame.ids.rows; ++y) {
         const auto* row = frame.ids.ptr<std::uint16_t>(y);
         for (int x = 0; x < frame.ids.cols; ++x) {
-            if (const auto it = truthOfInstance.find(row[x]); it != truthOfInstance.end()) {
-                ++truthArea[it->second];
+            if (const auto it = tp.truthOfInstance.find(row[x]); it != tp.truthOfInstance.end()) {
+                ++tp.area[it->second];
             }
         }
     }
-    struct Candidate {
-        double iou;
-        std::size_t perceived;
-        std::size_t truth;
-    };
+    return tp;
+}
+
+struct Candidate {
+    double iou;
+    std::size_t perceived;
+    std::size_t truth;
+};
+
+/// Every pair of a perceived node (by its detection's mask) and a truth node whose masks
+/// overlap by at least minIou, the best first.
+std::vector<Candidate> candidatePairs(const SceneGraph& perceived,
+                                      const std::vector<Detection>& detections,
+                                      const SimulatedCamera::Truth& frame, const TruthPixels& tp,
+                                      double minIou) {
     std::vector<Candidate> candidates;
     for (std::size_t p = 0; p < perceived.nodes.size(); ++p) {
         const std::string& ref = perceived.nodes[p].mask;
@@ -182,13 +192,14 @@ GraphAccuracy compareGraphs(const SceneGraph& truth, const SceneGraph& perceived
                     continue;
                 }
                 ++area;
-                if (const auto it = truthOfInstance.find(ids[x]); it != truthOfInstance.end()) {
+                if (const auto it = tp.truthOfInstance.find(ids[x]);
+                    it != tp.truthOfInstance.end()) {
                     ++overlap[it->second];
                 }
             }
         }
         for (const auto& [t, common] : overlap) {
-            const double iou = static_cast<double>(common) / (area + truthArea[t] - common);
+            const double iou = static_cast<double>(common) / (area + tp.area[t] - common);
             if (iou >= minIou) {
                 candidates.push_back({iou, p, t});
             }
@@ -196,50 +207,22 @@ GraphAccuracy compareGraphs(const SceneGraph& truth, const SceneGraph& perceived
     }
     std::sort(candidates.begin(), candidates.end(),
               [](const Candidate& x, const Candidate& y) { return x.iou > y.iou; });
-    std::map<std::string, std::string> toTruth; // perceived id -> truth id
-    std::set<std::size_t> usedPerceived, usedTruth;
-    for (const Candidate& c : candidates) {
-        if (usedPerceived.count(c.perceived) || usedTruth.count(c.truth)) {
-            continue;
-        }
-        usedPerceived.insert(c.perceived);
-        usedTruth.insert(c.truth);
-        const SceneNode& p = perceived.nodes[c.perceived];
-        const SceneNode& t = truth.nodes[c.truth];
-        toTruth[p.id] = t.id;
-        a.truthOf[p.id] = t.id;
-        ++a.matchedNodes;
-        a.categoriesRight += p.category == t.category ? 1 : 0;
-        const auto colors = world.colorsOf(t.id);
-        if (std::find(colors.begin(), colors.end(), p.color) != colors.end()) {
-            ++a.colorsRight;
-        } else {
-            ++a.colorConfusions[colors.empty() ? std::string("?") : colors.front()]
-                               [p.color.empty() ? std::string("(none)") : p.color];
-        }
-        if (t.state) {
-            ++a.statesChecked;
-            a.statesRight += p.state == t.state ? 1 : 0;
-        }
-    }
+    return candidates;
+}
 
+/// The relations among matched nodes: each perceived one is true, invented or missed.
+void compareEdges(GraphAccuracy& a, const SceneGraph& truth, const SceneGraph& perceived,
+                  const std::set<std::string>& matchedTruth) {
     std::set<EdgeKey> truthEdges, perceivedEdges;
     for (const SceneEdge& e : truth.edges) {
-        if (usedTruth.count(static_cast<std::size_t>(
-                std::find_if(truth.nodes.begin(), truth.nodes.end(),
-                             [&](const SceneNode& n) { return n.id == e.from; }) -
-                truth.nodes.begin())) &&
-            usedTruth.count(static_cast<std::size_t>(
-                std::find_if(truth.nodes.begin(), truth.nodes.end(),
-                             [&](const SceneNode& n) { return n.id == e.to; }) -
-                truth.nodes.begin()))) {
+        if (matchedTruth.count(e.from) && matchedTruth.count(e.to)) {
             truthEdges.insert(keyOf(e));
         }
     }
     for (const SceneEdge& e : perceived.edges) {
-        const auto from = toTruth.find(e.from);
-        const auto to = toTruth.find(e.to);
-        if (from != toTruth.end() && to != toTruth.end()) {
+        const auto from = a.truthOf.find(e.from);
+        const auto to = a.truthOf.find(e.to);
+        if (from != a.truthOf.end() && to != a.truthOf.end()) {
             perceivedEdges.insert(keyOf({from->second, e.relation, to->second}));
         }
     }
@@ -256,6 +239,45 @@ GraphAccuracy compareGraphs(const SceneGraph& truth, const SceneGraph& perceived
             a.missedEdges.push_back({std::get<0>(e), std::get<1>(e), std::get<2>(e)});
         }
     }
+}
+
+} // namespace
+
+GraphAccuracy compareGraphs(const SceneGraph& truth, const SceneGraph& perceived,
+                            const std::vector<Detection>& detections,
+                            const SimulatedCamera::Truth& frame, const World& world,
+                            double minIou) {
+    GraphAccuracy a;
+    a.truthNodes = static_cast<int>(truth.nodes.size());
+    a.perceivedNodes = static_cast<int>(perceived.nodes.size());
+    const TruthPixels tp = truthPixels(truth, frame);
+    std::set<std::size_t> usedPerceived, usedTruth;
+    std::set<std::string> matchedTruth;
+    for (const Candidate& c : candidatePairs(perceived, detections, frame, tp, minIou)) {
+        if (usedPerceived.count(c.perceived) || usedTruth.count(c.truth)) {
+            continue;
+        }
+        usedPerceived.insert(c.perceived);
+        usedTruth.insert(c.truth);
+        const SceneNode& p = perceived.nodes[c.perceived];
+        const SceneNode& t = truth.nodes[c.truth];
+        matchedTruth.insert(t.id);
+        a.truthOf[p.id] = t.id;
+        ++a.matchedNodes;
+        a.categoriesRight += p.category == t.category ? 1 : 0;
+        const auto colors = world.colorsOf(t.id);
+        if (std::find(colors.begin(), colors.end(), p.color) != colors.end()) {
+            ++a.colorsRight;
+        } else {
+            ++a.colorConfusions[colors.empty() ? std::string("?") : colors.front()]
+                               [p.color.empty() ? std::string("(none)") : p.color];
+        }
+        if (t.state) {
+            ++a.statesChecked;
+            a.statesRight += p.state == t.state ? 1 : 0;
+        }
+    }
+    compareEdges(a, truth, perceived, matchedTruth);
     return a;
 }
 
