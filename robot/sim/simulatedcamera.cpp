@@ -164,6 +164,96 @@ const std::vector<std::string>& SimulatedDetector::similarTo(const std::string& 
     return m_similar.emplace(category, std::move(similar)).first->second;
 }
 
+namespace {
+
+/// The detector noise's draws, from one seeded stream in a fixed order.
+struct Dice {
+    explicit Dice(std::mt19937_64 r)
+        : random(r) {}
+    std::mt19937_64 random;
+    std::uniform_real_distribution<double> uniform{0.0, 1.0};
+    std::normal_distribution<double> normal{0.0, 1.0};
+
+    bool chance(double p) { return p > 0 && uniform(random) < p; }
+    int between(int lo, int hi) {
+        return lo >= hi ? lo : std::uniform_int_distribution<int>(lo, hi)(random);
+    }
+};
+
+/// A mask grown (by > 0) or shrunk by `by` pixels.
+cv::Mat morphed(const cv::Mat& mask, int by) {
+    if (by == 0) {
+        return mask.clone();
+    }
+    const int k = 2 * std::abs(by) + 1;
+    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k));
+    cv::Mat out;
+    if (by > 0) {
+        cv::dilate(mask, out, kernel);
+    } else {
+        cv::erode(mask, out, kernel);
+    }
+    return out;
+}
+
+/// The detection's box around its mask; false for an empty mask.
+bool boxAroundMask(Detection& d) {
+    const cv::Rect r = cv::boundingRect(d.mask);
+    d.box = ImageBox{r.x, r.y, r.width, r.height};
+    return r.area() > 0;
+}
+
+/// The strip of the neighbour most present around the mask of instance k joins it.
+void bleedFromNeighbour(Detection& d, const SimulatedCamera::Truth& truth, std::size_t k,
+                        int width) {
+    cv::Mat ring = morphed(d.mask, width);
+    ring.setTo(0, d.mask);
+    std::map<std::uint16_t, int> around;
+    for (int y = 0; y < ring.rows; ++y) {
+        const auto* r = ring.ptr<std::uint8_t>(y);
+        const auto* ids = truth.ids.ptr<std::uint16_t>(y);
+        for (int x = 0; x < ring.cols; ++x) {
+            // Only objects bleed into a mask: not the background, not the arm.
+            if (r[x] && ids[x] != 0 && ids[x] <= truth.objectIds.size() &&
+                ids[x] != static_cast<std::uint16_t>(k)) {
+                ++around[ids[x]];
+            }
+        }
+    }
+    const auto most =
+        std::max_element(around.begin(), around.end(),
+                         [](const auto& a, const auto& b) { return a.second < b.second; });
+    if (most != around.end()) {
+        cv::Mat neighbour = truth.ids == most->first;
+        cv::Mat strip;
+        cv::bitwise_and(ring, neighbour, strip);
+        d.mask.setTo(255, strip);
+    }
+}
+
+/// False positives: a blob of whatever lies somewhere in view, named after something that
+/// could be there.
+void addFalsePositives(std::vector<Detection>& out, const std::vector<std::string>& names,
+                       const SimulatedCamera::Truth& truth, double rate, Dice& dice) {
+    const int count = std::poisson_distribution<int>(rate)(dice.random);
+    for (int f = 0; f < count && !names.empty(); ++f) {
+        const int cx = dice.between(0, truth.ids.cols - 1);
+        const int cy = dice.between(truth.ids.rows / 4, truth.ids.rows - 1);
+        Detection d;
+        d.label = detectorLabel(
+            names[static_cast<std::size_t>(dice.between(0, static_cast<int>(names.size()) - 1))]);
+        d.mask = cv::Mat::zeros(truth.ids.size(), CV_8UC1);
+        cv::ellipse(d.mask, cv::Point(cx, cy), cv::Size(dice.between(6, 24), dice.between(6, 24)),
+                    dice.between(0, 179), 0, 360, cv::Scalar(255), cv::FILLED);
+        d.score = 0.2 + 0.3 * dice.uniform(dice.random);
+        if (boxAroundMask(d)) {
+            out.push_back(std::move(d));
+        }
+    }
+}
+
+} // namespace
+
 std::vector<Detection> SimulatedDetector::perturbed(std::vector<Detection> exact,
                                                     const std::vector<int>& pixels,
                                                     const std::vector<std::size_t>& instances,
@@ -171,35 +261,7 @@ std::vector<Detection> SimulatedDetector::perturbed(std::vector<Detection> exact
     const DetectorNoise& n = m_camera.noise().detector;
     const auto& truth = m_camera.lastTruth();
     const KnowledgeBase& kb = m_camera.world().knowledge();
-    std::mt19937_64 random = frameRandom(m_camera.noiseSeed(), sequence, 2);
-    std::uniform_real_distribution<double> uniform(0.0, 1.0);
-    std::normal_distribution<double> normal(0.0, 1.0);
-    auto chance = [&](double p) {
-        return p > 0 && uniform(random) < p;
-    };
-    auto between = [&](int lo, int hi) {
-        return lo >= hi ? lo : std::uniform_int_distribution<int>(lo, hi)(random);
-    };
-    auto morph = [](const cv::Mat& mask, int by) {
-        if (by == 0) {
-            return mask.clone();
-        }
-        const int k = 2 * std::abs(by) + 1;
-        const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k));
-        cv::Mat out;
-        if (by > 0) {
-            cv::dilate(mask, out, kernel);
-        } else {
-            cv::erode(mask, out, kernel);
-        }
-        return out;
-    };
-    auto finish = [&](Detection& d) {
-        const cv::Rect r = cv::boundingRect(d.mask);
-        d.box = ImageBox{r.x, r.y, r.width, r.height};
-        return r.area() > 0;
-    };
-
+    Dice dice(frameRandom(m_camera.noiseSeed(), sequence, 2));
     std::vector<Detection> out;
     for (std::size_t i = 0; i < exact.size(); ++i) {
         Detection& d = exact[i];
@@ -211,61 +273,35 @@ std::vector<Detection> SimulatedDetector::perturbed(std::vector<Detection> exact
         // quarter counts as occlusion.
         const double miss = n.missRate + (seen < n.smallPixels ? n.smallMissRate : 0.0) +
                             n.occludedMissRate * std::max(0.0, hidden - 0.25) / 0.75;
-        if (chance(miss)) {
+        if (dice.chance(miss)) {
             continue;
         }
         const std::string& category = truth.categories[k - 1];
-        if (kb.isA(category, "graspable") && chance(n.confusionRate)) {
+        if (kb.isA(category, "graspable") && dice.chance(n.confusionRate)) {
             const auto& similar = similarTo(category);
             if (!similar.empty()) {
                 d.label = detectorLabel(similar[static_cast<std::size_t>(
-                    between(0, static_cast<int>(similar.size()) - 1))]);
+                    dice.between(0, static_cast<int>(similar.size()) - 1))]);
             }
         }
-        d.mask = morph(d.mask, between(-n.maskErode, n.maskDilate));
-        if (chance(n.bleedRate) && n.bleedWidth > 0) {
-            // The strip of the neighbour most present around the mask joins it.
-            cv::Mat ring = morph(d.mask, n.bleedWidth);
-            ring.setTo(0, d.mask);
-            std::map<std::uint16_t, int> around;
-            for (int y = 0; y < ring.rows; ++y) {
-                const auto* r = ring.ptr<std::uint8_t>(y);
-                const auto* ids = truth.ids.ptr<std::uint16_t>(y);
-                for (int x = 0; x < ring.cols; ++x) {
-                    // Only objects bleed into a mask: not the background, not the arm.
-                    if (r[x] && ids[x] != 0 && ids[x] <= truth.objectIds.size() &&
-                        ids[x] != static_cast<std::uint16_t>(k)) {
-                        ++around[ids[x]];
-                    }
-                }
-            }
-            const auto most =
-                std::max_element(around.begin(), around.end(),
-                                 [](const auto& a, const auto& b) { return a.second < b.second; });
-            if (most != around.end()) {
-                cv::Mat neighbour = truth.ids == most->first;
-                cv::Mat strip;
-                cv::bitwise_and(ring, neighbour, strip);
-                d.mask.setTo(255, strip);
-            }
+        d.mask = morphed(d.mask, dice.between(-n.maskErode, n.maskDilate));
+        if (dice.chance(n.bleedRate) && n.bleedWidth > 0) {
+            bleedFromNeighbour(d, truth, k, n.bleedWidth);
         }
-        d.score = std::clamp(d.score + n.scoreSigma * normal(random), 0.01, 0.99);
-        if (!finish(d)) {
+        d.score = std::clamp(d.score + n.scoreSigma * dice.normal(dice.random), 0.01, 0.99);
+        if (!boxAroundMask(d)) {
             continue;
         }
-        if (chance(n.duplicateRate)) {
+        if (dice.chance(n.duplicateRate)) {
             Detection twin = d;
-            twin.mask = morph(d.mask, between(-3, 3));
-            twin.score = std::max(0.01, d.score - 0.05 - 0.15 * uniform(random));
-            if (finish(twin)) {
+            twin.mask = morphed(d.mask, dice.between(-3, 3));
+            twin.score = std::max(0.01, d.score - 0.05 - 0.15 * dice.uniform(dice.random));
+            if (boxAroundMask(twin)) {
                 out.push_back(std::move(twin));
             }
         }
         out.push_back(std::move(d));
     }
-
-    // False positives: a blob of whatever lies somewhere in view, named after something that
-    // could be there.
     if (n.falsePositives > 0 && !truth.ids.empty()) {
         std::vector<std::string> names;
         for (const auto& c : truth.categories) {
@@ -275,21 +311,7 @@ std::vector<Detection> SimulatedDetector::perturbed(std::vector<Detection> exact
                 names.insert(names.end(), similar.begin(), similar.end());
             }
         }
-        const int count = std::poisson_distribution<int>(n.falsePositives)(random);
-        for (int f = 0; f < count && !names.empty(); ++f) {
-            const int cx = between(0, truth.ids.cols - 1);
-            const int cy = between(truth.ids.rows / 4, truth.ids.rows - 1);
-            Detection d;
-            d.label = detectorLabel(
-                names[static_cast<std::size_t>(between(0, static_cast<int>(names.size()) - 1))]);
-            d.mask = cv::Mat::zeros(truth.ids.size(), CV_8UC1);
-            cv::ellipse(d.mask, cv::Point(cx, cy), cv::Size(between(6, 24), between(6, 24)),
-                        between(0, 179), 0, 360, cv::Scalar(255), cv::FILLED);
-            d.score = 0.2 + 0.3 * uniform(random);
-            if (finish(d)) {
-                out.push_back(std::move(d));
-            }
-        }
+        addFalsePositives(out, names, truth, n.falsePositives, dice);
     }
     std::erase_if(out, [&](const Detection& d) { return d.score < n.boxThreshold; });
     return out;
