@@ -461,18 +461,12 @@ std::string SceneRenderer::glDescription() const {
     return d->description;
 }
 
-RenderedImages SceneRenderer::render(const World& world, const CameraSetup& camera,
-                                     const std::vector<ExtraBox>& extras) {
-    std::lock_guard lock(d->mutex);
-    eglBindAPI(EGL_OPENGL_API); // per thread: this one may never have rendered before
-    if (!eglMakeCurrent(d->display, d->surface, d->surface, d->context)) {
-        eglFail("making the context current");
-    }
-    const int w = d->width, h = d->height;
-    const CameraIntrinsics& k = camera.intrinsics;
+namespace {
 
-    // The projection that reproduces the pinhole intrinsics, pixel centres included.
-    osg::Camera* cam = d->viewer->getCamera();
+/// The projection that reproduces the pinhole intrinsics, pixel centres included, and the view
+/// from the camera's pose.
+void aim(osg::Camera* cam, const CameraSetup& camera, int w, int h) {
+    const CameraIntrinsics& k = camera.intrinsics;
     cam->setProjectionMatrixAsFrustum(-(k.cx + 0.5) * kNear / k.fx, (w - k.cx - 0.5) * kNear / k.fx,
                                       -(h - k.cy - 0.5) * kNear / k.fy, (k.cy + 0.5) * kNear / k.fy,
                                       kNear, kFar);
@@ -484,6 +478,79 @@ RenderedImages SceneRenderer::render(const World& world, const CameraSetup& came
         osg::Vec3d(eye.x(), eye.y(), eye.z()),
         osg::Vec3d(eye.x() + forward.x(), eye.y() + forward.y(), eye.z() + forward.z()),
         osg::Vec3d(up.x(), up.y(), up.z()));
+}
+
+/// One light for the colour pass.
+void lightColourPass(osg::Group* lit) {
+    osg::StateSet* s = lit->getOrCreateStateSet();
+    osg::ref_ptr<osg::Light> light = new osg::Light(0);
+    // Directional, from above and behind the camera's left: tops bright, fronts darker,
+    // sides darker still, so edges between objects of similar colour stay visible.
+    // In absolute coordinates a light is placed in the eye frame: it moves with the camera.
+    light->setPosition(osg::Vec4(kLightInEye[0], kLightInEye[1], kLightInEye[2], 0.0f));
+    light->setDiffuse(osg::Vec4(kLightDiffuse[0], kLightDiffuse[1], kLightDiffuse[2], 1));
+    light->setAmbient(osg::Vec4(kLightAmbient[0], kLightAmbient[1], kLightAmbient[2], 1));
+    light->setSpecular(osg::Vec4(0.2f, 0.2f, 0.2f, 1));
+    osg::ref_ptr<osg::LightSource> source = new osg::LightSource;
+    source->setLight(light.get());
+    source->setReferenceFrame(osg::LightSource::ABSOLUTE_RF);
+    lit->addChild(source.get());
+    s->setMode(GL_LIGHTING, osg::StateAttribute::ON);
+    s->setMode(GL_LIGHT0, osg::StateAttribute::ON);
+    s->setMode(GL_NORMALIZE, osg::StateAttribute::ON); // the shapes are scaled
+    osg::ref_ptr<osg::LightModel> model = new osg::LightModel;
+    model->setTwoSided(true);
+    model->setAmbientIntensity(osg::Vec4(0, 0, 0, 1));
+    s->setAttributeAndModes(model.get());
+}
+
+/// Exact ids: nothing may blend, dither, fog or light the flat colours.
+void flattenIdPass(osg::Group* flat) {
+    // Exact ids: nothing may blend, dither, fog or light the flat colours.
+    osg::StateSet* s = flat->getOrCreateStateSet();
+    const auto off =
+        osg::StateAttribute::OFF | osg::StateAttribute::OVERRIDE | osg::StateAttribute::PROTECTED;
+    for (GLenum mode : {GLenum(GL_LIGHTING), GLenum(GL_BLEND), GLenum(GL_DITHER), GLenum(GL_FOG),
+                        GLenum(GL_MULTISAMPLE)}) {
+        s->setMode(mode, off);
+    }
+    s->setTextureMode(0, GL_TEXTURE_2D, off);
+}
+
+/// Depth in metres from the depth buffer, and instance ids from the flat pass's colours.
+void decode(const cv::Mat& window, const cv::Mat& idRgb, RenderedImages& out) {
+    const int w = window.cols, h = window.rows;
+    out.depth = cv::Mat::zeros(h, w, CV_32FC1);
+    out.ids = cv::Mat::zeros(h, w, CV_16UC1);
+    for (int y = 0; y < h; ++y) {
+        const float* zw = window.ptr<float>(y);
+        float* depth = out.depth.ptr<float>(y);
+        const cv::Vec3b* idp = idRgb.ptr<cv::Vec3b>(y);
+        std::uint16_t* ids = out.ids.ptr<std::uint16_t>(y);
+        for (int x = 0; x < w; ++x) {
+            if (zw[x] < 1.0f) {
+                const double ndc = 2.0 * zw[x] - 1.0;
+                depth[x] =
+                    static_cast<float>(2.0 * kNear * kFar / (kFar + kNear - ndc * (kFar - kNear)));
+            }
+            ids[x] = static_cast<std::uint16_t>(idp[x][0] | (idp[x][1] << 8));
+        }
+    }
+}
+
+} // namespace
+
+RenderedImages SceneRenderer::render(const World& world, const CameraSetup& camera,
+                                     const std::vector<ExtraBox>& extras) {
+    std::lock_guard lock(d->mutex);
+    eglBindAPI(EGL_OPENGL_API); // per thread: this one may never have rendered before
+    if (!eglMakeCurrent(d->display, d->surface, d->surface, d->context)) {
+        eglFail("making the context current");
+    }
+    const int w = d->width, h = d->height;
+
+    osg::Camera* cam = d->viewer->getCamera();
+    aim(cam, camera, w, h);
 
     // Build both passes from the same parts.
     osg::ref_ptr<osg::Group> lit = new osg::Group;
@@ -506,39 +573,8 @@ RenderedImages SceneRenderer::render(const World& world, const CameraSetup& came
         lit->addChild(makeNode(p, osg::Vec4(e.rgb.x(), e.rgb.y(), e.rgb.z(), 1.0f), true));
         flat->addChild(makeNode(p, e.arm ? armId : osg::Vec4(0, 0, 0, 1), false));
     }
-    {
-        osg::StateSet* s = lit->getOrCreateStateSet();
-        osg::ref_ptr<osg::Light> light = new osg::Light(0);
-        // Directional, from above and behind the camera's left: tops bright, fronts darker,
-        // sides darker still, so edges between objects of similar colour stay visible.
-        // In absolute coordinates a light is placed in the eye frame: it moves with the camera.
-        light->setPosition(osg::Vec4(kLightInEye[0], kLightInEye[1], kLightInEye[2], 0.0f));
-        light->setDiffuse(osg::Vec4(kLightDiffuse[0], kLightDiffuse[1], kLightDiffuse[2], 1));
-        light->setAmbient(osg::Vec4(kLightAmbient[0], kLightAmbient[1], kLightAmbient[2], 1));
-        light->setSpecular(osg::Vec4(0.2f, 0.2f, 0.2f, 1));
-        osg::ref_ptr<osg::LightSource> source = new osg::LightSource;
-        source->setLight(light.get());
-        source->setReferenceFrame(osg::LightSource::ABSOLUTE_RF);
-        lit->addChild(source.get());
-        s->setMode(GL_LIGHTING, osg::StateAttribute::ON);
-        s->setMode(GL_LIGHT0, osg::StateAttribute::ON);
-        s->setMode(GL_NORMALIZE, osg::StateAttribute::ON); // the shapes are scaled
-        osg::ref_ptr<osg::LightModel> model = new osg::LightModel;
-        model->setTwoSided(true);
-        model->setAmbientIntensity(osg::Vec4(0, 0, 0, 1));
-        s->setAttributeAndModes(model.get());
-    }
-    {
-        // Exact ids: nothing may blend, dither, fog or light the flat colours.
-        osg::StateSet* s = flat->getOrCreateStateSet();
-        const auto off = osg::StateAttribute::OFF | osg::StateAttribute::OVERRIDE |
-                         osg::StateAttribute::PROTECTED;
-        for (GLenum mode : {GLenum(GL_LIGHTING), GLenum(GL_BLEND), GLenum(GL_DITHER),
-                            GLenum(GL_FOG), GLenum(GL_MULTISAMPLE)}) {
-            s->setMode(mode, off);
-        }
-        s->setTextureMode(0, GL_TEXTURE_2D, off);
-    }
+    lightColourPass(lit.get());
+    flattenIdPass(flat.get());
 
     RenderedImages out;
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
@@ -566,22 +602,7 @@ RenderedImages SceneRenderer::render(const World& world, const CameraSetup& came
     cv::flip(rgb, out.rgb, 0);
     cv::flip(window, window, 0);
     cv::flip(idRgb, idRgb, 0);
-    out.depth = cv::Mat::zeros(h, w, CV_32FC1);
-    out.ids = cv::Mat::zeros(h, w, CV_16UC1);
-    for (int y = 0; y < h; ++y) {
-        const float* zw = window.ptr<float>(y);
-        float* depth = out.depth.ptr<float>(y);
-        const cv::Vec3b* idp = idRgb.ptr<cv::Vec3b>(y);
-        std::uint16_t* ids = out.ids.ptr<std::uint16_t>(y);
-        for (int x = 0; x < w; ++x) {
-            if (zw[x] < 1.0f) {
-                const double ndc = 2.0 * zw[x] - 1.0;
-                depth[x] =
-                    static_cast<float>(2.0 * kNear * kFar / (kFar + kNear - ndc * (kFar - kNear)));
-            }
-            ids[x] = static_cast<std::uint16_t>(idp[x][0] | (idp[x][1] << 8));
-        }
-    }
+    decode(window, idRgb, out);
     return out;
 }
 
