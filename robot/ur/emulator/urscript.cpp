@@ -290,108 +290,8 @@ private:
         const Token& t = peek();
         s->line = t.line;
         s->column = t.column;
-        if (t.kind == Token::Name) {
-            const std::string word = t.text;
-            if (word == "def" || word == "thread") {
-                next();
-                s->kind = Stmt::Def;
-                s->isThread = word == "thread";
-                s->name = expectName("a function name");
-                expectOp("(");
-                while (!isOp(")")) {
-                    s->params.push_back(expectName("a parameter name"));
-                    if (!isOp(")"))
-                        expectOp(",");
-                }
-                expectOp(")");
-                expectOp(":");
-                s->body = block(depth + 1, {"end"});
-                expectKeyword("end");
-                return s;
-            }
-            if (word == "if") {
-                next();
-                ExprPtr cond = expression(depth);
-                expectOp(":");
-                s->kind = Stmt::If;
-                s->branches.emplace_back(std::move(cond),
-                                         block(depth + 1, {"elif", "else", "end"}));
-                while (isKeyword("elif")) {
-                    next();
-                    ExprPtr c = expression(depth);
-                    expectOp(":");
-                    s->branches.emplace_back(std::move(c),
-                                             block(depth + 1, {"elif", "else", "end"}));
-                }
-                if (isKeyword("else")) {
-                    next();
-                    expectOp(":");
-                    s->branches.emplace_back(nullptr, block(depth + 1, {"end"}));
-                }
-                expectKeyword("end");
-                return s;
-            }
-            if (word == "while") {
-                next();
-                s->kind = Stmt::While;
-                s->value = expression(depth);
-                expectOp(":");
-                s->body = block(depth + 1, {"end"});
-                expectKeyword("end");
-                return s;
-            }
-            if (word == "break" || word == "continue" || word == "halt") {
-                next();
-                s->kind = word == "break"      ? Stmt::Break
-                          : word == "continue" ? Stmt::Continue
-                                               : Stmt::Halt;
-                endOfStatement();
-                return s;
-            }
-            if (word == "return") {
-                next();
-                s->kind = Stmt::Return;
-                if (peek().kind != Token::Newline && !isKeyword("end"))
-                    s->value = expression(depth);
-                endOfStatement();
-                return s;
-            }
-            if (word == "kill" || word == "join") {
-                next();
-                s->kind = word == "kill" ? Stmt::Kill : Stmt::Join;
-                s->name = expectName("a thread handle");
-                endOfStatement();
-                return s;
-            }
-            if (word == "global" || word == "local") {
-                next();
-                s->global = word == "global";
-                s->kind = Stmt::Assign;
-                s->name = expectName("a variable name");
-                expectOp("=");
-                s->value = expression(depth);
-                endOfStatement();
-                return s;
-            }
-            if (!isReserved(word) && peek(1).kind == Token::Op && peek(1).text == "=") {
-                next();
-                next();
-                s->name = word;
-                if (isKeyword("run")) {
-                    next();
-                    s->kind = Stmt::Run;
-                    s->value = std::make_unique<Expr>();
-                    s->value->text = expectName("a thread name");
-                    expectOp("(");
-                    expectOp(")");
-                } else {
-                    s->kind = Stmt::Assign;
-                    s->value = expression(depth);
-                }
-                endOfStatement();
-                return s;
-            }
-        }
+        if (t.kind == Token::Name && keywordStatement(s.get(), t.text, depth))
+            return s;
         ExprPtr e = expression(depth);
         if (isOp("=")) {
             if (e->kind != Expr::Index)
@@ -406,6 +306,119 @@ private:
         }
         endOfStatement();
         return s;
+    }
+
+    /// A statement a keyword starts, or a name assigned; false when the statement is neither
+    /// (an expression, or an element assigned).
+    bool keywordStatement(Stmt* s, const std::string word, int depth) {
+        if (word == "def" || word == "thread") {
+            definition(s, word, depth);
+            return true;
+        }
+        if (word == "if") {
+            conditional(s, depth);
+            return true;
+        }
+        if (word == "while") {
+            next();
+            s->kind = Stmt::While;
+            s->value = expression(depth);
+            expectOp(":");
+            s->body = block(depth + 1, {"end"});
+            expectKeyword("end");
+            return true;
+        }
+        if (word == "break" || word == "continue" || word == "halt") {
+            next();
+            s->kind = word == "break"      ? Stmt::Break
+                      : word == "continue" ? Stmt::Continue
+                                           : Stmt::Halt;
+            endOfStatement();
+            return true;
+        }
+        if (word == "return") {
+            next();
+            s->kind = Stmt::Return;
+            if (peek().kind != Token::Newline && !isKeyword("end"))
+                s->value = expression(depth);
+            endOfStatement();
+            return true;
+        }
+        if (word == "kill" || word == "join") {
+            next();
+            s->kind = word == "kill" ? Stmt::Kill : Stmt::Join;
+            s->name = expectName("a thread handle");
+            endOfStatement();
+            return true;
+        }
+        if (word == "global" || word == "local") {
+            next();
+            s->global = word == "global";
+            s->kind = Stmt::Assign;
+            s->name = expectName("a variable name");
+            expectOp("=");
+            s->value = expression(depth);
+            endOfStatement();
+            return true;
+        }
+        if (!isReserved(word) && peek(1).kind == Token::Op && peek(1).text == "=") {
+            next();
+            next();
+            s->name = word;
+            if (isKeyword("run")) {
+                next();
+                s->kind = Stmt::Run;
+                s->value = std::make_unique<Expr>();
+                s->value->text = expectName("a thread name");
+                expectOp("(");
+                expectOp(")");
+            } else {
+                s->kind = Stmt::Assign;
+                s->value = expression(depth);
+            }
+            endOfStatement();
+            return true;
+        }
+        return false;
+    }
+
+    /// def NAME(PARAMS): ... end, or thread NAME(): ... end.
+    void definition(Stmt* s, const std::string& word, int depth) {
+        next();
+        s->kind = Stmt::Def;
+        s->isThread = word == "thread";
+        s->name = expectName("a function name");
+        expectOp("(");
+        while (!isOp(")")) {
+            s->params.push_back(expectName("a parameter name"));
+            if (!isOp(")"))
+                expectOp(",");
+        }
+        expectOp(")");
+        expectOp(":");
+        s->body = block(depth + 1, {"end"});
+        expectKeyword("end");
+    }
+
+    /// if COND: ... [elif COND: ...]* [else: ...] end.
+    void conditional(Stmt* s, int depth) {
+        next();
+        ExprPtr cond = expression(depth);
+        expectOp(":");
+        s->kind = Stmt::If;
+        s->branches.emplace_back(std::move(cond), block(depth + 1, {"elif", "else", "end"}));
+        while (isKeyword("elif")) {
+            next();
+            ExprPtr c = expression(depth);
+            expectOp(":");
+            s->branches.emplace_back(std::move(c), block(depth + 1, {"elif", "else", "end"}));
+        }
+        if (isKeyword("else")) {
+            next();
+            expectOp(":");
+            s->branches.emplace_back(nullptr, block(depth + 1, {"end"}));
+        }
+        expectKeyword("end");
     }
 
     ExprPtr make(Expr::Kind kind, const Token& at) {
