@@ -285,18 +285,93 @@ void Emulator::send(TcpSocket& socket, std::string_view bytes, std::string& pend
     }
 }
 
-void Emulator::serveRtde(TcpSocket& socket, int client) {
-    const int generation = m_generation;
-    rtde::Framer framer;
-    std::string pending;
+namespace {
+
+/// One RTDE client's side of the conversation: its protocol version, its recipes and its
+/// stream of outputs.
+struct RtdeSession {
+    explicit RtdeSession(double controlPeriod)
+        : period(controlPeriod) {}
+
     int protocol = 1;
     std::uint8_t nextRecipe = 1;
     std::optional<rtde::Recipe> outputs;
     std::optional<rtde::Recipe> inputs;
-    double period = m_options.controller.isESeries() ? 1.0 / 500 : 1.0 / 125;
+    double period;
     bool streaming = false;
     double lastSent = -1.0;
-    auto nextSend = std::chrono::steady_clock::now();
+    std::chrono::steady_clock::time_point nextSend = std::chrono::steady_clock::now();
+
+    /// The reply to a setup of outputs; the recipe is kept when every name is known.
+    std::string setupOutputs(const std::string& payload) {
+        const rtde::OutputSetup setup = rtde::parseSetupOutputs(protocol, payload);
+        rtde::Recipe r;
+        rtde::SetupReply answer;
+        bool allFound = true;
+        for (const std::string& name : setup.names) {
+            const auto type = rtde::outputType(name);
+            answer.types.emplace_back(type ? std::string(rtde::nameOf(*type)) : "NOT_FOUND");
+            allFound = allFound && type.has_value();
+            if (type) {
+                r.names.push_back(name);
+                r.types.push_back(*type);
+            }
+        }
+        answer.recipeId = allFound ? nextRecipe++ : 0;
+        r.id = answer.recipeId;
+        if (allFound) {
+            outputs = r;
+            if (protocol >= 2)
+                period = 1.0 / std::clamp(setup.frequency, 1.0, 500.0);
+        }
+        return rtde::setupReply(protocol, answer);
+    }
+
+    /// The reply to a setup of inputs; the recipe is kept when every name is known and free
+    /// (another client holds none of them).
+    std::string setupInputs(const std::string& payload, Controller& controller, int client) {
+        const std::vector<std::string> names = rtde::parseSetupInputs(payload);
+        rtde::Recipe r;
+        rtde::SetupReply answer;
+        bool allOk = true;
+        for (const std::string& name : names) {
+            const auto type = rtde::inputType(name);
+            if (!type) {
+                answer.types.emplace_back("NOT_FOUND");
+                allOk = false;
+            } else if (!controller.claimInput(name, client)) {
+                answer.types.emplace_back("IN_USE");
+                allOk = false;
+            } else {
+                answer.types.emplace_back(rtde::nameOf(*type));
+                r.names.push_back(name);
+                r.types.push_back(*type);
+            }
+        }
+        answer.recipeId = allOk ? nextRecipe++ : 0;
+        r.id = answer.recipeId;
+        if (allOk)
+            inputs = r;
+        return rtde::setupReply(protocol, answer);
+    }
+
+    /// A data package of inputs, written to the controller when it is of the input recipe.
+    void takeInputs(const std::string& payload, Controller& controller) const {
+        if (inputs && !payload.empty() && static_cast<std::uint8_t>(payload[0]) == inputs->id) {
+            const std::vector<rtde::Value> values = rtde::decodeData(*inputs, payload);
+            for (std::size_t i = 0; i < values.size(); ++i)
+                controller.setInput(inputs->names[i], values[i]);
+        }
+    }
+};
+
+} // namespace
+
+void Emulator::serveRtde(TcpSocket& socket, int client) {
+    const int generation = m_generation;
+    rtde::Framer framer;
+    std::string pending;
+    RtdeSession rs(m_options.controller.isESeries() ? 1.0 / 500 : 1.0 / 125);
     auto reply = [&](rtde::Type type, const std::string& payload) {
         send(socket, rtde::encode(type, payload), pending);
         if (!pending.empty()) {
@@ -311,9 +386,9 @@ void Emulator::serveRtde(TcpSocket& socket, int client) {
         }
         const auto now = std::chrono::steady_clock::now();
         const auto wait =
-            streaming
+            rs.streaming
                 ? std::max(0ms,
-                           std::chrono::duration_cast<std::chrono::milliseconds>(nextSend - now))
+                           std::chrono::duration_cast<std::chrono::milliseconds>(rs.nextSend - now))
                 : 20ms;
         framer.feed(socket.receiveSome(std::min<std::chrono::milliseconds>(wait, 20ms)));
         while (auto p = framer.next()) {
@@ -322,7 +397,7 @@ void Emulator::serveRtde(TcpSocket& socket, int client) {
                 const std::uint16_t v = rtde::parseRequestProtocolVersion(p->payload);
                 const bool ok = v == 1 || v == 2;
                 if (ok)
-                    protocol = v;
+                    rs.protocol = v;
                 reply(rtde::Type::RequestProtocolVersion, rtde::acceptedReply(ok));
                 break;
             }
@@ -330,97 +405,48 @@ void Emulator::serveRtde(TcpSocket& socket, int client) {
                 reply(rtde::Type::GetUrControlVersion,
                       rtde::controllerVersionReply(m_options.controller.version));
                 break;
-            case rtde::Type::SetupOutputs: {
-                const rtde::OutputSetup setup = rtde::parseSetupOutputs(protocol, p->payload);
-                rtde::Recipe r;
-                rtde::SetupReply answer;
-                bool allFound = true;
-                for (const std::string& name : setup.names) {
-                    const auto type = rtde::outputType(name);
-                    answer.types.emplace_back(type ? std::string(rtde::nameOf(*type))
-                                                   : "NOT_FOUND");
-                    allFound = allFound && type.has_value();
-                    if (type) {
-                        r.names.push_back(name);
-                        r.types.push_back(*type);
-                    }
-                }
-                answer.recipeId = allFound ? nextRecipe++ : 0;
-                r.id = answer.recipeId;
-                if (allFound) {
-                    outputs = r;
-                    if (protocol >= 2)
-                        period = 1.0 / std::clamp(setup.frequency, 1.0, 500.0);
-                }
-                reply(rtde::Type::SetupOutputs, rtde::setupReply(protocol, answer));
+            case rtde::Type::SetupOutputs:
+                reply(rtde::Type::SetupOutputs, rs.setupOutputs(p->payload));
                 break;
-            }
-            case rtde::Type::SetupInputs: {
-                const std::vector<std::string> names = rtde::parseSetupInputs(p->payload);
-                rtde::Recipe r;
-                rtde::SetupReply answer;
-                bool allOk = true;
-                for (const std::string& name : names) {
-                    const auto type = rtde::inputType(name);
-                    if (!type) {
-                        answer.types.emplace_back("NOT_FOUND");
-                        allOk = false;
-                    } else if (!m_controller->claimInput(name, client)) {
-                        answer.types.emplace_back("IN_USE");
-                        allOk = false;
-                    } else {
-                        answer.types.emplace_back(rtde::nameOf(*type));
-                        r.names.push_back(name);
-                        r.types.push_back(*type);
-                    }
-                }
-                answer.recipeId = allOk ? nextRecipe++ : 0;
-                r.id = answer.recipeId;
-                if (allOk)
-                    inputs = r;
-                reply(rtde::Type::SetupInputs, rtde::setupReply(protocol, answer));
+            case rtde::Type::SetupInputs:
+                reply(rtde::Type::SetupInputs, rs.setupInputs(p->payload, *m_controller, client));
                 break;
-            }
             case rtde::Type::Start:
-                streaming = outputs.has_value();
-                nextSend = std::chrono::steady_clock::now();
-                reply(rtde::Type::Start, rtde::acceptedReply(streaming));
+                rs.streaming = rs.outputs.has_value();
+                rs.nextSend = std::chrono::steady_clock::now();
+                reply(rtde::Type::Start, rtde::acceptedReply(rs.streaming));
                 break;
             case rtde::Type::Pause:
-                streaming = false;
+                rs.streaming = false;
                 reply(rtde::Type::Pause, rtde::acceptedReply(true));
                 break;
             case rtde::Type::DataPackage:
-                if (inputs && !p->payload.empty() &&
-                    static_cast<std::uint8_t>(p->payload[0]) == inputs->id) {
-                    const std::vector<rtde::Value> values = rtde::decodeData(*inputs, p->payload);
-                    for (std::size_t i = 0; i < values.size(); ++i)
-                        m_controller->setInput(inputs->names[i], values[i]);
-                }
+                rs.takeInputs(p->payload, *m_controller);
                 break;
             default:
                 break; // the controller ignores what it does not know
             }
         }
-        if (streaming && std::chrono::steady_clock::now() >= nextSend) {
+        if (rs.streaming && std::chrono::steady_clock::now() >= rs.nextSend) {
             const ControllerSnapshot s = m_controller->snapshot();
             // One package per control cycle, as the controller sends: a cycle not yet ticked
             // is waited for, never sent twice.
-            if (s.timestamp <= lastSent) {
+            if (s.timestamp <= rs.lastSent) {
                 std::this_thread::sleep_for(200us);
                 continue;
             }
-            lastSent = s.timestamp;
+            rs.lastSent = s.timestamp;
             std::vector<rtde::Value> values;
-            values.reserve(outputs->names.size());
-            for (const std::string& name : outputs->names)
+            values.reserve(rs.outputs->names.size());
+            for (const std::string& name : rs.outputs->names)
                 values.push_back(m_controller->output(s, name));
-            send(socket, rtde::encode(rtde::Type::DataPackage, rtde::encodeData(*outputs, values)),
+            send(socket,
+                 rtde::encode(rtde::Type::DataPackage, rtde::encodeData(*rs.outputs, values)),
                  pending);
-            nextSend += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                std::chrono::duration<double>(period));
-            if (std::chrono::steady_clock::now() - nextSend > 100ms)
-                nextSend = std::chrono::steady_clock::now();
+            rs.nextSend += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                std::chrono::duration<double>(rs.period));
+            if (std::chrono::steady_clock::now() - rs.nextSend > 100ms)
+                rs.nextSend = std::chrono::steady_clock::now();
         }
     }
 }
