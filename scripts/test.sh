@@ -8,6 +8,8 @@
 #                                       (clang, build-asan/): any report fails its test
 #   scripts/test.sh --sanitize thread   the threaded tests (ctest label "threaded") under
 #                                       ThreadSanitizer (clang, build-tsan/; only they are built)
+# The sanitizer jobs leave out the tests labelled "long" (trials repeated for their figures;
+# tests/CMakeLists.txt says which and why): the plain suite runs them.
 set -euo pipefail
 
 top=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -33,12 +35,13 @@ case "$sanitize" in
     mesa_driver=/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so
     [ -e "$mesa_driver" ] && export LD_PRELOAD="$mesa_driver"
     export LSAN_OPTIONS="suppressions=$suppressions/lsan.supp:print_suppressions=0"
-    export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$suppressions/ubsan.supp" ;;
+    export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$suppressions/ubsan.supp"
+    set -- -LE long "$@" ;;
   thread)
     build_dir=${EVLM_BUILD_DIR:-"$top/build-tsan"}
     EVLM_BUILD_DIR=$build_dir "$top/scripts/setup.sh" --sanitize thread --target evlm_threaded_tests
     export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$suppressions/tsan.supp"
-    set -- -L threaded "$@" ;;
+    set -- -L threaded -LE long "$@" ;;
   *) echo "test.sh: --sanitize takes address or thread, not '$sanitize'" >&2; exit 2 ;;
 esac
 export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-14/bin/llvm-symbolizer

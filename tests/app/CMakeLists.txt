@@ -1,6 +1,8 @@
-# Runs the real executables: flags, exit codes, and the console opening under Xvfb.
+# Runs the real executables: flags, exit codes, and the console opening under Xvfb. Each
+# function is a process of its own, so ctest runs them side by side.
 evlm_add_test(tst_commandline SOURCES tst_commandline.cpp
-    LIBRARIES Qt6::Gui nlohmann_json::nlohmann_json evlm_robot)
+    LIBRARIES Qt6::Gui nlohmann_json::nlohmann_json evlm_robot EACH_FUNCTION
+    LONG_FUNCTIONS importedBddlProblemsRunToTheirGoals benchTablesShardsMergeAndResume)
 target_compile_definitions(tst_commandline PRIVATE
     EVLM_CONSOLE_PATH="$<TARGET_FILE:explorevlm>" EVLM_CLI_PATH="$<TARGET_FILE:explorevlm-cli>")
 add_dependencies(tst_commandline explorevlm explorevlm-cli)
@@ -8,7 +10,9 @@ target_include_directories(tst_commandline PRIVATE ${PROJECT_SOURCE_DIR})
 
 # The emulated UR driven from the command line, on a clock ten times faster than the wall clock:
 # each function runs beside the others and beside tst_commandline rather than after them.
-evlm_add_test(tst_rehearsal SOURCES tst_rehearsal.cpp commandrun.h EACH_FUNCTION)
+evlm_add_test(tst_rehearsal SOURCES tst_rehearsal.cpp commandrun.h EACH_FUNCTION
+    LONG_FUNCTIONS theRehearsalInDetectServersHelpReachesTheGoal
+                   theEmulatedUrsMishapsAreRecoveredFrom)
 target_compile_definitions(tst_rehearsal PRIVATE EVLM_CLI_PATH="$<TARGET_FILE:explorevlm-cli>")
 add_dependencies(tst_rehearsal explorevlm-cli)
 target_include_directories(tst_rehearsal PRIVATE ${PROJECT_SOURCE_DIR})
@@ -16,7 +20,8 @@ target_include_directories(tst_rehearsal PRIVATE ${PROJECT_SOURCE_DIR})
 # the short ones rather than waiting on one long one.
 set_tests_properties(tst_rehearsal.theRehearsalInDetectServersHelpReachesTheGoal
                      tst_rehearsal.theEmulatedUrsMishapsAreRecoveredFrom PROPERTIES COST 40)
-set_tests_properties(tst_commandline PROPERTIES COST 100)
+set_tests_properties(tst_commandline.importedBddlProblemsRunToTheirGoals
+                     tst_commandline.benchTablesShardsMergeAndResume PROPERTIES COST 40)
 
 # The console's window and session together, driven as an operator would (Xvfb: a real window
 # system, as the console's GL view needs). Not THREADED: under ThreadSanitizer every hand-over

@@ -2,8 +2,9 @@ evlm_add_test(tst_ur5kinematics SOURCES tst_ur5kinematics.cpp LIBRARIES evlm_rob
 evlm_add_test(tst_scenes SOURCES tst_scenes.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_bddl SOURCES tst_bddl.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_armmodel SOURCES tst_armmodel.cpp LIBRARIES evlm_robot)
-evlm_add_test(tst_simulatedarm SOURCES tst_simulatedarm.cpp LIBRARIES evlm_robot THREADED)
-set_tests_properties(tst_simulatedarm PROPERTIES COST 90) # minutes in a sanitizer build
+evlm_add_test(tst_simulatedarm SOURCES tst_simulatedarm.cpp LIBRARIES evlm_robot THREADED
+    EACH_FUNCTION LONG_FUNCTIONS failureInjectionRates everySceneSolvable)
+set_tests_properties(tst_simulatedarm.failureInjectionRates PROPERTIES COST 90)
 evlm_add_test(tst_mishaps SOURCES tst_mishaps.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_collision SOURCES tst_collision.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_route SOURCES tst_route.cpp LIBRARIES evlm_robot)
@@ -25,5 +26,6 @@ evlm_add_test(tst_detectors SOURCES tst_detectors.cpp LIBRARIES evlm_robot THREA
 evlm_add_test(tst_cameras SOURCES tst_cameras.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_perceptionnoise SOURCES tst_perceptionnoise.cpp LIBRARIES evlm_robot)
 # The paper's five tasks over the driver and the emulator on a clock twenty times faster.
-evlm_add_test(tst_urtasks SOURCES tst_urtasks.cpp LIBRARIES evlm_robot THREADED EACH_FUNCTION)
+evlm_add_test(tst_urtasks SOURCES tst_urtasks.cpp LIBRARIES evlm_robot THREADED EACH_FUNCTION
+    LONG_FUNCTIONS thePapersTasksReachTheGoalOverTheDriver)
 set_tests_properties(tst_urtasks.thePapersTasksReachTheGoalOverTheDriver PROPERTIES COST 110)
