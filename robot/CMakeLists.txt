@@ -38,7 +38,8 @@ add_library(evlm_robot STATIC
     ur/rtde.cpp ur/rtde.h
     ur/rtdeclient.cpp ur/rtdeclient.h
     ur/scriptgen.cpp ur/scriptgen.h
-    ur/urrobot.cpp ur/urrobot.h
+    ur/urrobot.cpp ur/urrobot.h ur/urrobotoptions.h
+    ur/urdriver.cpp ur/urdriver.h
     ur/urcontroller.cpp ur/urcontroller.h
     ur/worldlink.cpp ur/worldlink.h
     ur/tcp.cpp ur/tcp.h

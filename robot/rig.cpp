@@ -255,7 +255,7 @@ public:
         m_camera.setNoise(noiseOf(config), config.seed);
         // The camera sees the UR where its joints say it is.
         m_camera.setArm([this] { return sim::armShapes(ur5ArmModel(), m_robot.state()); });
-        const ur::ConnectReport report = m_robot.connect();
+        const ur::ConnectReport report = m_robot.driver().connect();
         if (!report.ok()) {
             throw RigError("cannot connect to the UR at " + config.robotAddress + ":\n" +
                            report.text());
@@ -264,8 +264,8 @@ public:
             m_link.connect(config.robotAddress, ur::kScenePort + config.robotPortOffset,
                            m_scene->name, true);
             if (config.robotPowerOn) {
-                m_robot.powerOn();
-                m_robot.brakeRelease();
+                m_robot.driver().powerOn();
+                m_robot.driver().brakeRelease();
             }
         } catch (const std::exception& e) {
             // The handshake went through: say so, so that a real UR's connection is checked
@@ -372,14 +372,14 @@ LabRig::LabRig(const RigConfig& config)
     : m_robot(std::make_unique<ur::UrRobot>(EmulatedUrRig::urOptions(config)))
     , m_camera(labCamera(config, true))
     , m_detector(networkDetector(config)) {
-    const ur::ConnectReport report = m_robot->connect();
+    const ur::ConnectReport report = m_robot->driver().connect();
     if (!report.ok()) {
         throw RigError("cannot connect to the UR at " + config.robotAddress + ":\n" +
                        report.text());
     }
     if (config.robotPowerOn) {
-        m_robot->powerOn();
-        m_robot->brakeRelease();
+        m_robot->driver().powerOn();
+        m_robot->driver().brakeRelease();
     }
     // The camera's pose is measured here: every frame says where the UR itself is in it.
     m_camera.camera = std::make_unique<camera::RobotMaskingCamera>(std::move(m_camera.camera),

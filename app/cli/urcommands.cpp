@@ -326,12 +326,12 @@ int measureUr(const QString& name, int n) {
     r.speedSlider = 1.0;
     r.flangeToTcp = robot::ur5ArmModel().flangeToTcp;
     ur::UrRobot robot(r);
-    const ur::ConnectReport report = robot.connect();
+    const ur::ConnectReport report = robot.driver().connect();
     if (!report.ok()) {
         return inputError(name, QString::fromStdString(report.text()));
     }
-    robot.powerOn();
-    robot.brakeRelease();
+    robot.driver().powerOn();
+    robot.driver().brakeRelease();
     std::printf("%s", report.text().c_str());
 
     SceneNode node;
@@ -428,7 +428,7 @@ int measureUr(const QString& name, int n) {
     // (a client of its own: the driver's connection owns the inputs).
     std::mutex m;
     std::vector<double> stamps;
-    robot.disconnect();
+    robot.driver().disconnect();
     ur::RtdeClient client;
     client.connect("127.0.0.1", p.rtde);
     client.setObserver([&](const ur::RtdeState& s) {

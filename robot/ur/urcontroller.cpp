@@ -12,17 +12,17 @@ std::string UrController::description() const {
 
 std::vector<robot::ControllerConnectStep> UrController::connectSteps() const {
     std::vector<robot::ControllerConnectStep> steps;
-    for (const ConnectStep& s : m_robot.connectReport().steps) {
+    for (const ConnectStep& s : m_robot.driver().connectReport().steps) {
         steps.push_back({s.what, s.ok, s.detail});
     }
     return steps;
 }
 
 robot::ControllerSnapshot UrController::snapshot() const {
-    const RtdeState s = m_robot.controllerState();
+    const RtdeState s = m_robot.driver().controllerState();
     robot::ControllerSnapshot c;
     c.streaming = s.sequence > 0;
-    c.connected = m_robot.isConnected();
+    c.connected = m_robot.driver().isConnected();
     c.readyToMove = safeToMove(s.robotMode, s.safetyMode);
     c.robotMode = nameOf(s.robotMode);
     c.safetyMode = nameOf(s.safetyMode);
@@ -38,27 +38,27 @@ robot::ControllerSnapshot UrController::snapshot() const {
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - s.received)
                 .count();
     }
-    c.fault = m_robot.rtdeFault();
-    c.messages = m_robot.controllerMessages();
+    c.fault = m_robot.driver().rtdeFault();
+    c.messages = m_robot.driver().controllerMessages();
     return c;
 }
 
 std::string UrController::powerOn() {
-    m_robot.powerOn();
-    return std::string("robot mode ") + nameOf(m_robot.controllerState().robotMode);
+    m_robot.driver().powerOn();
+    return std::string("robot mode ") + nameOf(m_robot.driver().controllerState().robotMode);
 }
 
 std::string UrController::brakeRelease() {
-    m_robot.brakeRelease();
-    return std::string("robot mode ") + nameOf(m_robot.controllerState().robotMode);
+    m_robot.driver().brakeRelease();
+    return std::string("robot mode ") + nameOf(m_robot.driver().controllerState().robotMode);
 }
 
 std::string UrController::unlockProtectiveStop(bool causeInspected) {
-    return m_robot.unlockProtectiveStop(causeInspected);
+    return m_robot.driver().unlockProtectiveStop(causeInspected);
 }
 
 void UrController::setSpeedSlider(double fraction) {
-    m_robot.setSpeedSlider(fraction); // the RTDE writer sends it with the next heartbeat
+    m_robot.driver().setSpeedSlider(fraction); // the RTDE writer sends it with the next heartbeat
 }
 
 } // namespace evlm::ur

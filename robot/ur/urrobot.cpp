@@ -9,9 +9,8 @@
 #include <cmath>
 #include <cstdio>
 
-// The driver's log (engine/logging.h): each connect step, every program sent and how it
-// ended, the controller's messages, each fault and safety action.
-Q_LOGGING_CATEGORY(lcUr, "evlm.robot.ur", QtInfoMsg)
+// The driver's log (urdriver.cpp defines it): the primitives refused or parked.
+Q_DECLARE_LOGGING_CATEGORY(lcUr)
 
 namespace evlm::ur {
 
@@ -19,12 +18,6 @@ using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-constexpr std::size_t kMessagesKept = 200;
-
-double nowSeconds() {
-    return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
-}
 
 std::string where(const Eigen::Vector3d& p) {
     char buf[96];
@@ -94,22 +87,6 @@ constexpr double kHandleStandOff = 0.03;
 constexpr double kShelfClearance = 0.015;
 constexpr double kReleaseClearance = 0.005; ///< between what is let go and what it lands on
 
-PrimitiveResult result(PrimitiveOutcome outcome, std::string message, double seconds) {
-    PrimitiveResult r;
-    r.outcome = outcome;
-    r.message = std::move(message);
-    r.seconds = seconds;
-    return r;
-}
-
-std::string safetyText(const RtdeState& s) {
-    std::string bits;
-    for (const std::string& b : safetyStatusNames(s.safetyStatusBits))
-        bits += (bits.empty() ? "" : ", ") + b;
-    return "robot mode " + nameOf(s.robotMode) + ", safety mode " + nameOf(s.safetyMode) +
-           (bits.empty() ? "" : " (" + bits + ")");
-}
-
 } // namespace
 
 std::optional<Eigen::Vector3d> nodeVector(const SceneNode& node, const std::string& key) {
@@ -135,315 +112,14 @@ std::optional<Eigen::Vector3d> sizeOf(const SceneNode& node) {
 
 } // namespace
 
-bool ConnectReport::ok() const {
-    if (steps.empty())
-        return false;
-    for (const ConnectStep& s : steps)
-        if (!s.ok)
-            return false;
-    return true;
-}
-
-std::string ConnectReport::text() const {
-    std::string t;
-    for (const ConnectStep& s : steps)
-        t += (s.ok ? "ok      " : "FAILED  ") + s.what + ": " + s.detail + "\n";
-    return t;
-}
-
 UrRobot::UrRobot(UrRobotOptions options)
-    : m_options(std::move(options)) {}
+    : m_options(std::move(options))
+    , m_driver(m_options) {}
 
-UrRobot::~UrRobot() {
-    disconnect();
-}
-
-ConnectReport UrRobot::connect() {
-    disconnect();
-    ConnectReport report;
-    const std::string& host = m_options.host;
-    auto step = [&](const std::string& what, auto&& body) {
-        ConnectStep s{what, false, {}};
-        try {
-            s.detail = body();
-            s.ok = true;
-        } catch (const std::exception& e) {
-            s.detail = e.what();
-        }
-        report.steps.push_back(s);
-        if (s.ok)
-            qCInfo(lcUr, "connect: %s: %s", what.c_str(), s.detail.c_str());
-        else
-            qCWarning(lcUr, "connect: %s failed: %s", what.c_str(), s.detail.c_str());
-        return s.ok;
-    };
-    const bool ok =
-        step(
-            "dashboard",
-            [&] {
-                m_dashboard.connect(host, m_options.ports.dashboard);
-                report.polyscope = m_dashboard.polyscopeVersion();
-                std::string d = report.polyscope.text + ", " +
-                                (report.polyscope.isESeries() ? "e-Series" : "CB3");
-                if (report.polyscope.isESeries() &&
-                    (report.polyscope.major > 5 || report.polyscope.minor >= 6)) {
-                    if (!dashboard::parseRemoteControl(m_dashboard.command("is in remote control")))
-                        throw ProtocolError(
-                            "the robot is in local control: switch it to Remote Control on the "
-                            "pendant (Settings > System > Remote Control), then connect again");
-                    d += ", remote control";
-                }
-                return d + ", " + nameOf(m_dashboard.robotMode()) + ", " +
-                       nameOf(m_dashboard.safetyMode());
-            }) &&
-        step(
-            "RTDE",
-            [&] {
-                report.rtde = m_rtde.connect(host, m_options.ports.rtde, m_options.rtde);
-                m_rtde.setSpeedSlider(m_options.speedSlider);
-                // Job ids continue after whatever the registers hold from an earlier client,
-                // so a stale "done" can never be taken for this program's.
-                if (const auto first = m_rtde.waitNewer(0, 1s))
-                    m_nextJob = std::max({m_nextJob, first->registers[0], first->registers[2]}) + 1;
-                m_rtde.setObserver([this](const RtdeState& s) {
-                    StateObserver observer;
-                    ArmState a;
-                    {
-                        std::lock_guard lock(m_mutex);
-                        observer = m_observer;
-                        a.gripper = m_gripperClosed;
-                        a.holding = m_holding;
-                        if (s.safetyMode == SafetyMode::ProtectiveStop && !m_protectiveStopSeenAt)
-                            m_protectiveStopSeenAt = nowSeconds();
-                        if (s.safetyMode != SafetyMode::ProtectiveStop)
-                            m_protectiveStopSeenAt.reset();
-                    }
-                    if (observer) {
-                        std::copy(s.q.begin(), s.q.end(), a.joints.begin());
-                        observer(a);
-                    }
-                });
-                return report.rtde.summary();
-            }) &&
-        step("secondary interface",
-             [&] {
-                 m_secondary = TcpSocket::connect(host, m_options.ports.secondary, 3s);
-                 m_quit = false;
-                 m_messageReader = std::thread([this] { readMessages(); });
-                 return "port " + std::to_string(m_options.ports.secondary) +
-                        ": programs and the controller's messages";
-             }) &&
-        step("gripper", [&] {
-            m_gripper.connect(host, m_options.ports.gripper);
-            if (!m_gripper.isActive())
-                m_gripper.activate();
-            return std::string("Robotiq 2F-85 through the URCap (port ") +
-                   std::to_string(m_options.ports.gripper) + "), active";
-        });
-    m_connected = ok;
-    if (!ok)
-        disconnect();
-    {
-        std::lock_guard lock(m_mutex);
-        m_report = report;
-    }
-    return report;
-}
-
-ConnectReport UrRobot::connectReport() const {
-    std::lock_guard lock(m_mutex);
-    return m_report;
-}
-
-void UrRobot::disconnect() {
-    m_connected = false;
-    m_quit = true;
-    m_secondary.shutdown();
-    if (m_messageReader.joinable())
-        m_messageReader.join();
-    m_secondary.close();
-    m_rtde.disconnect();
-    m_dashboard.disconnect();
-    m_gripper.disconnect();
-}
-
-bool UrRobot::isConnected() const {
-    return m_connected && m_rtde.isRunning();
-}
+UrRobot::~UrRobot() = default;
 
 std::string UrRobot::description() const {
     return "UR5 at " + m_options.host;
-}
-
-void UrRobot::readMessages() {
-    primary::Framer framer;
-    try {
-        while (!m_quit) {
-            framer.feed(m_secondary.receiveSome(50ms));
-            while (auto p = framer.next()) {
-                if (p->type != primary::RobotMessage)
-                    continue;
-                const primary::Message m = primary::parseMessage(p->payload);
-                if (const auto* x = std::get_if<primary::RuntimeExceptionMessage>(&m)) {
-                    {
-                        std::lock_guard lock(m_mutex);
-                        ++m_exceptions;
-                        m_lastException = x->text + " (line " + std::to_string(x->line) + ")";
-                    }
-                    addMessage("runtime exception: " + x->text + " (line " +
-                               std::to_string(x->line) + ", column " + std::to_string(x->column) +
-                               ")");
-                } else if (const auto* t = std::get_if<primary::TextMessage>(&m)) {
-                    addMessage(t->text);
-                } else if (const auto* k = std::get_if<primary::KeyMessage>(&m)) {
-                    addMessage(k->title + " " + k->text);
-                } else if (const auto* c = std::get_if<primary::ErrorCodeMessage>(&m)) {
-                    // As the controller's log writes it: C<code>A<argument> and the text.
-                    addMessage("C" + std::to_string(c->code) + "A" + std::to_string(c->argument) +
-                               ": " + c->text);
-                } else if (const auto* v = std::get_if<primary::VersionMessage>(&m)) {
-                    addMessage(v->projectName + " " + std::to_string(v->major) + "." +
-                               std::to_string(v->minor) + "." + std::to_string(v->bugfix));
-                }
-            }
-        }
-    } catch (const std::exception& e) {
-        // The stream ended (or sent what no controller sends): the RTDE stream's own silence
-        // check faults the running primitive; this thread only records why.
-        if (!m_quit)
-            addMessage(std::string("the secondary interface closed: ") + e.what());
-    }
-}
-
-void UrRobot::addMessage(std::string text) {
-    qCInfo(lcUr, "controller: %s", text.c_str());
-    std::lock_guard lock(m_mutex);
-    m_messages.push_back(std::move(text));
-    while (m_messages.size() > kMessagesKept)
-        m_messages.pop_front();
-}
-
-std::vector<std::string> UrRobot::controllerMessages() const {
-    std::lock_guard lock(m_mutex);
-    return {m_messages.begin(), m_messages.end()};
-}
-
-RtdeState UrRobot::controllerState() const {
-    return m_rtde.latest();
-}
-std::string UrRobot::rtdeFault() const {
-    return m_rtde.fault();
-}
-
-namespace {
-// The dashboard answers before the next RTDE package shows the new mode: wait for the stream
-// to agree, so that the first primitive after a brake release is not refused on a stale state.
-void awaitMode(const RtdeClient& rtde, std::initializer_list<RobotMode> modes) {
-    const auto deadline = Clock::now() + 1s;
-    while (Clock::now() < deadline && rtde.isRunning()) {
-        const RobotMode m = rtde.latest().robotMode;
-        if (std::find(modes.begin(), modes.end(), m) != modes.end())
-            return;
-        std::this_thread::sleep_for(2ms);
-    }
-}
-} // namespace
-
-void UrRobot::powerOn() {
-    qCInfo(lcUr, "power on");
-    m_dashboard.powerOn();
-    awaitMode(m_rtde, {RobotMode::Idle, RobotMode::Running});
-}
-
-void UrRobot::brakeRelease() {
-    qCInfo(lcUr, "brake release");
-    m_dashboard.brakeRelease();
-    awaitMode(m_rtde, {RobotMode::Running});
-}
-
-std::string UrRobot::unlockProtectiveStop(bool causeInspected) {
-    std::optional<double> since;
-    {
-        std::lock_guard lock(m_mutex);
-        since = m_protectiveStopSeenAt;
-    }
-    if (!since)
-        return "the robot is not in a protective stop";
-    if (!causeInspected)
-        return "refused: confirm that the cause of the protective stop was inspected first";
-    const double waited = nowSeconds() - *since;
-    if (waited < 5.0) {
-        char buf[120];
-        std::snprintf(buf, sizeof buf,
-                      "refused: a protective stop can be unlocked 5 s after it happened (%.1f s "
-                      "to go)",
-                      5.0 - waited);
-        return buf;
-    }
-    qCInfo(lcUr, "unlock protective stop (the cause inspected, %.1f s after the stop)", waited);
-    return m_dashboard.unlockProtectiveStop();
-}
-
-void UrRobot::setSpeedSlider(double fraction) {
-    m_options.speedSlider = fraction;
-    m_rtde.setSpeedSlider(fraction);
-}
-
-ArmState UrRobot::state() const {
-    const RtdeState s = m_rtde.latest();
-    ArmState a;
-    std::copy(s.q.begin(), s.q.end(), a.joints.begin());
-    std::lock_guard lock(m_mutex);
-    a.gripper = m_gripperClosed;
-    a.holding = m_holding;
-    return a;
-}
-
-std::optional<Eigen::Isometry3d> UrRobot::toolPose() const {
-    const RtdeState s = m_rtde.latest();
-    if (s.sequence == 0)
-        return std::nullopt;
-    const Eigen::Vector3d axis(s.tcpPose[3], s.tcpPose[4], s.tcpPose[5]);
-    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-    if (axis.norm() > 1e-12)
-        t.linear() = Eigen::AngleAxisd(axis.norm(), axis.normalized()).toRotationMatrix();
-    t.translation() = Eigen::Vector3d(s.tcpPose[0], s.tcpPose[1], s.tcpPose[2]);
-    return t;
-}
-
-void UrRobot::setStateObserver(StateObserver observer) {
-    std::lock_guard lock(m_mutex);
-    m_observer = std::move(observer);
-}
-
-void UrRobot::sendStopToController() {
-    // stopj first: it reaches the controller in one packet, ahead of anything else.
-    try {
-        std::lock_guard lock(m_sendMutex);
-        if (m_secondary.isOpen())
-            m_secondary.sendAll("stopj(4.0)\n");
-    } catch (const NetworkError&) {
-        // the RTDE stream's silence will say so; the dashboard's stop follows
-    }
-}
-
-void UrRobot::stop() {
-    qCInfo(lcUr, "stop");
-    m_stop = true;
-    sendStopToController();
-}
-
-void UrRobot::clearStop() {
-    m_stop = false;
-}
-
-PrimitiveResult UrRobot::stopped(const std::string& what, double seconds) {
-    try {
-        m_dashboard.command("stop");
-    } catch (const std::exception&) {
-        // stopj is already on its way; a broken dashboard does not undo it
-    }
-    return result(PrimitiveOutcome::Stopped, what + ": stopped by the operator", seconds);
 }
 
 std::optional<std::string> UrRobot::poseProblem(const Eigen::Isometry3d& tcp) const {
@@ -462,33 +138,17 @@ std::optional<std::string> UrRobot::poseProblem(const Eigen::Isometry3d& tcp) co
     return std::nullopt;
 }
 
-std::optional<PrimitiveResult> UrRobot::refuseUnlessSafe(const std::string& what) const {
-    if (!m_connected)
-        return result(PrimitiveOutcome::Fault, what + ": the UR5 is not connected", 0);
-    if (const std::string f = m_rtde.fault(); !f.empty())
-        return result(PrimitiveOutcome::Fault, what + ": " + f, 0);
-    const RtdeState s = m_rtde.latest();
-    if (!safeToMove(s.robotMode, s.safetyMode))
-        return result(PrimitiveOutcome::Fault,
-                      what + ": not sent, the robot is not ready to move (" + safetyText(s) +
-                          "); power on, release the brakes, or clear the stop on the robot panel",
-                      0);
-    return std::nullopt;
-}
-
 std::optional<PrimitiveResult>
 UrRobot::checkPoses(const std::string& what, const std::vector<Eigen::Isometry3d>& poses) const {
     for (const Eigen::Isometry3d& p : poses)
         if (const auto problem = poseProblem(p))
-            return result(PrimitiveOutcome::Failed, what + ": not sent, " + *problem, 0);
+            return primitiveResult(PrimitiveOutcome::Failed, what + ": not sent, " + *problem, 0);
     return std::nullopt;
 }
 
 ProgramBuilder UrRobot::newProgram(const std::string& kind) {
-    const int job = ++m_nextJob;
-    ProgramBuilder p("evlm_" + kind + "_" + std::to_string(job), job, m_options.flangeToTcp,
-                     m_options.limits, m_options.watchdogSeconds);
-    const RtdeState s = m_rtde.latest();
+    ProgramBuilder p = m_driver.newProgram(kind);
+    const RtdeState s = m_driver.controllerState();
     std::copy(s.q.begin(), s.q.end(), m_programStart.begin());
     if (m_fromPark) {
         // The first motion of a primitive leaves the park pose through the ready pose, and its
@@ -550,179 +210,25 @@ void UrRobot::leaveUp(ProgramBuilder& program, const Eigen::Isometry3d& last) co
         program.moveLinearTo(*transit);
 }
 
-PrimitiveResult UrRobot::runProgram(ProgramBuilder& program, const std::string& what,
-                                    double& seconds) {
-    const double before = seconds;
-    const PrimitiveResult r = sendAndAwait(program, what, seconds);
-    const std::string outcome(nameOf(r.outcome));
-    if (r.outcome == PrimitiveOutcome::Succeeded)
-        qCInfo(lcUr, "program %s (%s): %s in %.2f s", program.name().c_str(), what.c_str(),
-               outcome.c_str(), seconds - before);
-    else
-        qCWarning(lcUr, "program %s (%s): %s after %.2f s: %s", program.name().c_str(),
-                  what.c_str(), outcome.c_str(), seconds - before, r.message.c_str());
-    return r;
-}
-
-PrimitiveResult UrRobot::sendAndAwait(ProgramBuilder& program, const std::string& what,
-                                      double& seconds) {
-    if (auto refused = refuseUnlessSafe(what))
-        return *refused;
-    if (m_stop)
-        return stopped(what, seconds);
-    const auto begin = Clock::now();
-    std::uint64_t exceptionsBefore = 0;
-    {
-        std::lock_guard lock(m_mutex);
-        exceptionsBefore = m_exceptions;
-    }
-    RtdeState s = m_rtde.latest();
-    std::uint64_t seq = s.sequence;
-    try {
-        std::lock_guard lock(m_sendMutex);
-        const std::string text = program.finish();
-        m_secondary.sendAll(text);
-        ++m_programsSent;
-        qCDebug(lcUr, "sent program %s:\n%s", program.name().c_str(), text.c_str());
-    } catch (const NetworkError& e) {
-        return result(PrimitiveOutcome::Fault,
-                      what + ": the program could not be sent: " + e.what(), seconds);
-    }
-    bool started = false;
-    const auto deadline = begin + m_options.primitiveTimeout;
-    auto elapsed = [&] {
-        return seconds + std::chrono::duration<double>(Clock::now() - begin).count();
-    };
-    while (true) {
-        if (m_stop) {
-            const PrimitiveResult r = stopped(what, elapsed());
-            seconds = r.seconds;
-            return r;
-        }
-        const auto next = m_rtde.waitNewer(seq, 20ms);
-        if (!next) {
-            if (const std::string f = m_rtde.fault(); !f.empty()) {
-                seconds = elapsed();
-                return result(PrimitiveOutcome::Fault, what + ": " + f, seconds);
-            }
-            continue;
-        }
-        s = *next;
-        seq = s.sequence;
-        {
-            std::lock_guard lock(m_mutex);
-            if (m_exceptions != exceptionsBefore) {
-                seconds = elapsed();
-                return result(PrimitiveOutcome::Fault,
-                              what + ": the controller stopped the program: " + m_lastException,
-                              seconds);
-            }
-        }
-        if (s.safetyMode == SafetyMode::ProtectiveStop) {
-            // The controller felt resistance and stopped the arm where it met it: the loop
-            // works out from the scene graph what stood there; the operator inspects and
-            // unlocks the stop before anything moves again.
-            seconds = elapsed();
-            PrimitiveResult r = result(
-                PrimitiveOutcome::Fault,
-                what + ": protective stop: the arm met resistance and the controller stopped it (" +
-                    safetyText(s) +
-                    "); inspect the arm and the scene, then unlock the protective stop on the "
-                    "robot panel",
-                seconds);
-            r.stoppedAt.emplace();
-            std::copy(s.q.begin(), s.q.end(), r.stoppedAt->begin());
-            return r;
-        }
-        if (!safeToMove(s.robotMode, s.safetyMode)) {
-            seconds = elapsed();
-            return result(PrimitiveOutcome::Fault,
-                          what + ": the robot stopped (" + safetyText(s) + ")", seconds);
-        }
-        const int job = program.job();
-        if (s.registers[0] == job)
-            started = true;
-        if (s.registers[2] == job && s.registers[1] != job_result::Running) {
-            seconds = elapsed();
-            switch (s.registers[1]) {
-            case job_result::Done:
-                return result(PrimitiveOutcome::Succeeded, {}, seconds);
-            case job_result::Timeout:
-                return result(PrimitiveOutcome::Failed,
-                              what +
-                                  ": the pull did not reach its travel in time (stuck or locked)",
-                              seconds);
-            case job_result::ForceLimit:
-                return result(PrimitiveOutcome::Failed, what + ": it resisted more than allowed",
-                              seconds);
-            case job_result::HeartbeatLost:
-                return result(PrimitiveOutcome::Fault,
-                              what + ": the program's watchdog stopped the arm (no heartbeat from "
-                                     "the console for 0.5 s)",
-                              seconds);
-            default:
-                return result(PrimitiveOutcome::Fault,
-                              what + ": the program reported result " +
-                                  std::to_string(s.registers[1]),
-                              seconds);
-            }
-        }
-        if (started && !s.programRunning() && s.registers[2] != job) {
-            seconds = elapsed();
-            return result(PrimitiveOutcome::Fault,
-                          what + ": the program ended without reporting its result (stopped on "
-                                 "the pendant, or aborted by another program)",
-                          seconds);
-        }
-        if (Clock::now() > deadline) {
-            sendStopToController();
-            seconds = elapsed();
-            return result(PrimitiveOutcome::Fault,
-                          what + ": did not finish within " +
-                              std::to_string(m_options.primitiveTimeout.count() / 1000) + " s",
-                          seconds);
-        }
-    }
-}
-
-PrimitiveResult UrRobot::moveGripper(int position, const std::string& what,
-                                     robotiq::MoveResult& moved) {
-    try {
-        const auto r = m_gripper.move(position, m_options.gripperSpeed, m_options.gripperForce, 5s,
-                                      [this] { return m_stop.load(); });
-        if (!r)
-            return stopped(what, 0);
-        moved = *r;
-        qCInfo(lcUr, "gripper to %d (%s): at %d, object status %d", position, what.c_str(),
-               r->position, static_cast<int>(r->object));
-        std::lock_guard lock(m_mutex);
-        m_gripperClosed = r->position / 255.0;
-        return result(PrimitiveOutcome::Succeeded, {}, 0);
-    } catch (const std::exception& e) {
-        // GripperFault, ProtocolError: the gripper cannot be trusted for the rest of the run
-        qCWarning(lcUr, "gripper (%s): %s", what.c_str(), e.what());
-        return result(PrimitiveOutcome::Fault, what + ": " + e.what(), 0);
-    }
-}
-
 PrimitiveResult UrRobot::execute(const PrimitiveRequest& r) {
     const std::string what = toText(r.action);
-    if (m_stop)
-        return result(PrimitiveOutcome::Stopped, what + ": the robot is stopped", 0);
-    if (auto refused = refuseUnlessSafe(what))
+    if (m_driver.isStopped())
+        return primitiveResult(PrimitiveOutcome::Stopped, what + ": the robot is stopped", 0);
+    if (auto refused = m_driver.refuseUnlessSafe(what))
         return *refused;
     if (!r.object || !r.object->position)
-        return result(PrimitiveOutcome::Failed,
-                      what + ": the scene graph gives no 3D position for " +
-                          r.action.object.text() + "; it must be seen before the arm can reach it",
-                      0);
+        return primitiveResult(PrimitiveOutcome::Failed,
+                               what + ": the scene graph gives no 3D position for " +
+                                   r.action.object.text() +
+                                   "; it must be seen before the arm can reach it",
+                               0);
     m_fromPark = m_options.park.has_value();
     m_transitZ = std::max(m_options.workspace.tableZ + m_options.transitHeight,
                           r.tallestTop.value_or(0.0) + m_options.aboveTallest);
-    const int sent = m_programsSent.load();
+    const int sent = m_driver.programsSent();
     PrimitiveResult out = dispatch(r, what);
     m_fromPark = false;
-    if (!m_options.park || m_programsSent.load() == sent ||
+    if (!m_options.park || m_driver.programsSent() == sent ||
         (out.outcome != PrimitiveOutcome::Succeeded && out.outcome != PrimitiveOutcome::Failed))
         return out; // nothing moved (a pose refused), or it must not move again (a fault, a stop)
     // Out of the camera's view before the next frame: the arm at the table hides what the
@@ -731,7 +237,8 @@ PrimitiveResult UrRobot::execute(const PrimitiveRequest& r) {
     park.moveJoints(m_options.ready);
     park.moveJoints(*m_options.park);
     double parking = 0;
-    if (auto p = runProgram(park, what, parking); p.outcome != PrimitiveOutcome::Succeeded) {
+    if (auto p = m_driver.runProgram(park, what, parking);
+        p.outcome != PrimitiveOutcome::Succeeded) {
         p.seconds += out.seconds;
         return p;
     }
@@ -750,16 +257,13 @@ PrimitiveResult UrRobot::dispatch(const PrimitiveRequest& r, const std::string& 
     case Primitive::Close:
         return openOrClose(r, what, false);
     }
-    return result(PrimitiveOutcome::Failed, what + ": unknown primitive", 0);
+    return primitiveResult(PrimitiveOutcome::Failed, what + ": unknown primitive", 0);
 }
 
 PrimitiveResult UrRobot::grasp(const PrimitiveRequest& r, const std::string& what) {
-    {
-        std::lock_guard lock(m_mutex);
-        if (m_holding)
-            return result(PrimitiveOutcome::Failed, what + ": the gripper already holds something",
-                          0);
-    }
+    if (m_driver.holding())
+        return primitiveResult(PrimitiveOutcome::Failed,
+                               what + ": the gripper already holds something", 0);
     if (r.container && r.container->position && isA(*r.container, "hinged"))
         return graspFromFront(r, what);
     const Eigen::Vector3d at = centreOf(*r.object);
@@ -783,47 +287,32 @@ PrimitiveResult UrRobot::pick(const PrimitiveRequest& r, const std::string& what
         return *refused;
     double seconds = 0;
     robotiq::MoveResult moved;
-    if (auto g = moveGripper(0, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
+    if (auto g = m_driver.moveGripper(0, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
         return g;
     ProgramBuilder reach = newProgram(kind);
     reachFirst(reach, in.front());
     for (std::size_t i = 1; i < in.size(); ++i)
         reach.moveLinearTo(in[i]);
-    if (auto p = runProgram(reach, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
+    if (auto p = m_driver.runProgram(reach, what, seconds);
+        p.outcome != PrimitiveOutcome::Succeeded)
         return p;
-    if (auto g = moveGripper(255, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
+    if (auto g = m_driver.moveGripper(255, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
         return g;
     const bool holds = moved.object == robotiq::ObjectStatus::ContactClosing;
-    {
-        std::lock_guard lock(m_mutex);
-        m_holding = holds;
-        m_heldSize = sizeOf(*r.object).value_or(Eigen::Vector3d(0.06, 0.06, 0.1));
-        m_heldTurn = kind == "grasp" ? wristTurnFor(*r.object) : 0.0;
-    }
+    m_driver.setHolding(holds);
+    m_heldSize = sizeOf(*r.object).value_or(Eigen::Vector3d(0.06, 0.06, 0.1));
+    m_heldTurn = kind == "grasp" ? wristTurnFor(*r.object) : 0.0;
     ProgramBuilder back = newProgram("lift");
     for (const Eigen::Isometry3d& pose : out)
         back.moveLinearTo(pose);
     leaveUp(back, out.back());
-    PrimitiveResult p = runProgram(back, what, seconds);
+    PrimitiveResult p = m_driver.runProgram(back, what, seconds);
     if (p.outcome != PrimitiveOutcome::Succeeded)
         return p;
     if (!holds)
-        return result(PrimitiveOutcome::Failed, what + ": " + missed, seconds);
+        return primitiveResult(PrimitiveOutcome::Failed, what + ": " + missed, seconds);
     p.seconds = seconds;
     return p;
-}
-
-bool UrRobot::holding() const {
-    std::lock_guard lock(m_mutex);
-    return m_holding;
-}
-
-bool UrRobot::fingersClosedOnNothing() {
-    try {
-        return m_gripper.get("OBJ") == static_cast<int>(robotiq::ObjectStatus::AtRequested);
-    } catch (const std::exception&) {
-        return false; // a gripper that does not answer faults on the next command
-    }
 }
 
 PrimitiveResult UrRobot::letGo(const std::string& what, const std::string& kind,
@@ -838,29 +327,27 @@ PrimitiveResult UrRobot::letGo(const std::string& what, const std::string& kind,
     reachFirst(down, in.front());
     for (std::size_t i = 1; i < in.size(); ++i)
         down.moveLinearTo(in[i]);
-    if (auto p = runProgram(down, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
+    if (auto p = m_driver.runProgram(down, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
         return p;
     // The 2F-85 says whether its fingers still close on the object: they closed on through
     // (gOBJ 3) when it slipped out on the way.
-    const bool lost = holding() && fingersClosedOnNothing();
+    const bool lost = m_driver.holding() && m_driver.fingersClosedOnNothing();
     robotiq::MoveResult moved;
-    if (auto g = moveGripper(0, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
+    if (auto g = m_driver.moveGripper(0, what, moved); g.outcome != PrimitiveOutcome::Succeeded)
         return g;
-    {
-        std::lock_guard lock(m_mutex);
-        m_holding = false;
-    }
+    m_driver.setHolding(false);
     ProgramBuilder up = newProgram("retreat");
     for (const Eigen::Isometry3d& pose : out)
         up.moveLinearTo(pose);
     leaveUp(up, out.back());
-    PrimitiveResult p = runProgram(up, what, seconds);
+    PrimitiveResult p = m_driver.runProgram(up, what, seconds);
     p.seconds = seconds;
     if (lost && p.outcome == PrimitiveOutcome::Succeeded) {
-        return result(PrimitiveOutcome::Failed,
-                      what + ": the gripper lost the object on the way (its fingers closed on "
-                             "nothing)",
-                      seconds);
+        return primitiveResult(
+            PrimitiveOutcome::Failed,
+            what + ": the gripper lost the object on the way (its fingers closed on "
+                   "nothing)",
+            seconds);
     }
     return p;
 }
@@ -882,27 +369,22 @@ double UrRobot::releaseHeight(const SceneNode& target, PlaceRelation relation, d
 
 PrimitiveResult UrRobot::place(const PrimitiveRequest& r, const std::string& what) {
     if (!r.target || !r.target->position)
-        return result(PrimitiveOutcome::Failed,
-                      what + ": the scene graph gives no 3D position for the target " +
-                          r.action.target.text(),
-                      0);
+        return primitiveResult(PrimitiveOutcome::Failed,
+                               what + ": the scene graph gives no 3D position for the target " +
+                                   r.action.target.text(),
+                               0);
     if (r.action.relation == PlaceRelation::In && isA(*r.target, "hinged"))
         return placeFromFront(r, what);
     if (r.action.spot && !r.aim)
-        return result(PrimitiveOutcome::Failed,
-                      what + ": the place " + r.action.spot->text() +
-                          " was not worked out from the scene graph; nothing moved",
-                      0);
+        return primitiveResult(PrimitiveOutcome::Failed,
+                               what + ": the place " + r.action.spot->text() +
+                                   " was not worked out from the scene graph; nothing moved",
+                               0);
     // At a spot (left of the plate) the loop gives the point; the height is the target's.
     const Position3 t =
         r.aim ? Position3{r.aim->x, r.aim->y, r.target->position->z} : *r.target->position;
-    double turn = 0.0; // held as it was taken: a lying bottle keeps its length's direction
-    Eigen::Vector3d held;
-    {
-        std::lock_guard lock(m_mutex);
-        turn = m_heldTurn;
-        held = m_heldSize;
-    }
+    const double turn = m_heldTurn; // held as it was taken: a lying bottle keeps its direction
+    const Eigen::Vector3d held = m_heldSize;
     const Eigen::Vector3d at(
         t.x, t.y,
         releaseHeight(*r.target, r.action.relation.value_or(PlaceRelation::On), t.z, held.z()));
@@ -916,26 +398,27 @@ std::optional<PrimitiveResult> UrRobot::gripHandle(const std::string& what, cons
                                                    const Eigen::Isometry3d& before,
                                                    const Eigen::Isometry3d& grip, double& seconds) {
     robotiq::MoveResult g;
-    if (auto p = moveGripper(0, what, g); p.outcome != PrimitiveOutcome::Succeeded)
+    if (auto p = m_driver.moveGripper(0, what, g); p.outcome != PrimitiveOutcome::Succeeded)
         return p;
     ProgramBuilder reach = newProgram(kind);
     reachFirst(reach, before);
     reach.moveLinearTo(grip);
-    if (auto p = runProgram(reach, what, seconds); p.outcome != PrimitiveOutcome::Succeeded)
+    if (auto p = m_driver.runProgram(reach, what, seconds);
+        p.outcome != PrimitiveOutcome::Succeeded)
         return p;
-    if (auto p = moveGripper(255, what, g); p.outcome != PrimitiveOutcome::Succeeded)
+    if (auto p = m_driver.moveGripper(255, what, g); p.outcome != PrimitiveOutcome::Succeeded)
         return p;
     if (g.object == robotiq::ObjectStatus::ContactClosing)
         return std::nullopt;
     // The fingers closed on nothing: no handle to move. Open them and back off.
     robotiq::MoveResult ignored;
-    moveGripper(0, what, ignored);
+    m_driver.moveGripper(0, what, ignored);
     ProgramBuilder back = newProgram("retreat");
     back.moveLinearTo(before);
-    runProgram(back, what, seconds);
-    return result(PrimitiveOutcome::Failed,
-                  what + ": the gripper closed without the handle at " + where(grip.translation()),
-                  seconds);
+    m_driver.runProgram(back, what, seconds);
+    return primitiveResult(
+        PrimitiveOutcome::Failed,
+        what + ": the gripper closed without the handle at " + where(grip.translation()), seconds);
 }
 
 PrimitiveResult UrRobot::openOrClose(const PrimitiveRequest& r, const std::string& what,
@@ -967,14 +450,15 @@ PrimitiveResult UrRobot::openOrClose(const PrimitiveRequest& r, const std::strin
         return *failed;
     ProgramBuilder pull = newProgram(open ? "pull" : "push");
     pull.forceMove(toward, travel, m_options.pullSpeed, m_options.pullForce, m_options.pullTimeout);
-    PrimitiveResult p = runProgram(pull, what, seconds);
-    if (auto release = moveGripper(0, what, g); release.outcome != PrimitiveOutcome::Succeeded)
+    PrimitiveResult p = m_driver.runProgram(pull, what, seconds);
+    if (auto release = m_driver.moveGripper(0, what, g);
+        release.outcome != PrimitiveOutcome::Succeeded)
         return release;
     if (p.outcome != PrimitiveOutcome::Succeeded)
         return p;
     ProgramBuilder back = newProgram("retreat");
     back.moveLinearTo(away);
-    PrimitiveResult b = runProgram(back, what, seconds);
+    PrimitiveResult b = m_driver.runProgram(back, what, seconds);
     b.seconds = seconds;
     return b;
 }
@@ -984,11 +468,8 @@ bool UrRobot::isA(const SceneNode& node, const char* kind) const {
 }
 
 std::optional<Eigen::AlignedBox3d> UrRobot::shutBox(const SceneNode& node) const {
-    {
-        std::lock_guard lock(m_mutex);
-        if (const auto d = m_doors.find(node.id); d != m_doors.end())
-            return d->second.shut;
-    }
+    if (const auto d = m_doors.find(node.id); d != m_doors.end())
+        return d->second.shut;
     const auto size = sizeOf(node);
     if (!node.position || !size)
         return std::nullopt;
@@ -1018,22 +499,20 @@ PrimitiveResult UrRobot::graspFromFront(const PrimitiveRequest& r, const std::st
 PrimitiveResult UrRobot::placeFromFront(const PrimitiveRequest& r, const std::string& what) {
     const auto box = shutBox(*r.target);
     if (!box)
-        return result(PrimitiveOutcome::Failed,
-                      what + ": not sent, the scene graph gives no size for " + r.target->id +
-                          ", so where its shelf is is not known",
-                      0);
+        return primitiveResult(PrimitiveOutcome::Failed,
+                               what + ": not sent, the scene graph gives no size for " +
+                                   r.target->id + ", so where its shelf is is not known",
+                               0);
     Eigen::Vector3d held;
-    {
-        std::lock_guard lock(m_mutex);
-        held = m_heldSize;
-    }
+    held = m_heldSize;
     const double floor = box->min().z() + kShelfClearance;
     const double roof = box->max().z() - kShelfClearance;
     if (floor + held.z() + kShelfClearance > roof)
-        return result(PrimitiveOutcome::Failed,
-                      what + ": not sent, what the gripper holds (" + std::to_string(held.z()) +
-                          " m tall) does not fit under the roof of " + r.target->id,
-                      0);
+        return primitiveResult(PrimitiveOutcome::Failed,
+                               what + ": not sent, what the gripper holds (" +
+                                   std::to_string(held.z()) +
+                                   " m tall) does not fit under the roof of " + r.target->id,
+                               0);
     const Eigen::Vector3d at(box->center().x(), box->center().y(),
                              floor + held.z() / 2 + kShelfClearance);
     const Eigen::Isometry3d release = fromFront(at);
@@ -1053,11 +532,11 @@ PrimitiveResult UrRobot::openOrCloseDoor(const PrimitiveRequest& r, const std::s
         const auto handle = nodeVector(*r.object, "handle");
         const auto size = sizeOf(*r.object);
         if (!handle || !size)
-            return result(PrimitiveOutcome::Failed,
-                          what + ": not sent, the scene graph shows no handle on the door of " +
-                              r.object->id +
-                              " (perception found none); with it the hinge is on the far edge",
-                          0);
+            return primitiveResult(
+                PrimitiveOutcome::Failed,
+                what + ": not sent, the scene graph shows no handle on the door of " +
+                    r.object->id + " (perception found none); with it the hinge is on the far edge",
+                0);
         const Eigen::Vector3d c = centreOf(*r.object);
         door.side = handle->y() > c.y() ? 1.0 : -1.0;
         door.hinge = {handle->x() + kHandleStandOff, c.y() - door.side * size->y() / 2,
@@ -1066,13 +545,12 @@ PrimitiveResult UrRobot::openOrCloseDoor(const PrimitiveRequest& r, const std::s
         door.shut = Eigen::AlignedBox3d(c - *size / 2, c + *size / 2);
         door.shut.min().x() = std::min(door.shut.min().x(), door.hinge.x());
     } else {
-        std::lock_guard lock(m_mutex);
         const auto d = m_doors.find(r.object->id);
         if (d == m_doors.end())
-            return result(PrimitiveOutcome::Failed,
-                          what + ": not sent, this arm did not open " + r.object->id +
-                              ", so where its hinge is is not known; close it by hand",
-                          0);
+            return primitiveResult(PrimitiveOutcome::Failed,
+                                   what + ": not sent, this arm did not open " + r.object->id +
+                                       ", so where its hinge is is not known; close it by hand",
+                                   0);
         door = d->second;
     }
     // The handle's path: 75 degrees about the hinge (wide enough to see and reach inside; a
@@ -1103,18 +581,17 @@ PrimitiveResult UrRobot::openOrCloseDoor(const PrimitiveRequest& r, const std::s
     ProgramBuilder swing = newProgram(open ? "swing_open" : "swing_shut");
     for (std::size_t i = 1; i < arc.size(); ++i)
         swing.moveLinearTo(arc[i], m_options.doorSpeed);
-    PrimitiveResult p = runProgram(swing, what, seconds);
-    if (auto release = moveGripper(0, what, g); release.outcome != PrimitiveOutcome::Succeeded)
+    PrimitiveResult p = m_driver.runProgram(swing, what, seconds);
+    if (auto release = m_driver.moveGripper(0, what, g);
+        release.outcome != PrimitiveOutcome::Succeeded)
         return release;
     if (p.outcome != PrimitiveOutcome::Succeeded)
         return p;
-    if (open) {
-        std::lock_guard lock(m_mutex);
+    if (open)
         m_doors[r.object->id] = door;
-    }
     ProgramBuilder back = newProgram("retreat");
     back.moveLinearTo(after);
-    PrimitiveResult b = runProgram(back, what, seconds);
+    PrimitiveResult b = m_driver.runProgram(back, what, seconds);
     b.seconds = seconds;
     return b;
 }

@@ -527,8 +527,8 @@ void TestConsole::urEmulatorThroughTheRobotPanelInApprovalMode() {
     QVERIFY2(c.session->hasRig() && c.session->rig()->controller(),
              qPrintable(c.window.bannerText()));
     // The test reaches around the rig's interfaces to count what the driver sent.
-    auto* driver = dynamic_cast<ur::UrRobot*>(&c.session->rig()->robot());
-    QVERIFY(driver);
+    auto* arm = dynamic_cast<ur::UrRobot*>(&c.session->rig()->robot());
+    QVERIFY(arm);
     widgets::ControllerPanel* panel = c.window.robotStatus()->controllerPanel();
     QVERIFY(panel->isVisible());
     QVERIFY2(panel->connectText().contains(QStringLiteral("RTDE protocol 2")),
@@ -551,7 +551,7 @@ void TestConsole::urEmulatorThroughTheRobotPanelInApprovalMode() {
     c.action("actionApprove")->trigger();
     QVERIFY(c.session->waitForFinish(20000));
     QTRY_VERIFY(!c.window.isRunning());
-    QCOMPARE(driver->programsSent(), 0);
+    QCOMPARE(arm->driver().programsSent(), 0);
     QVERIFY2(c.window.bannerText().contains(QStringLiteral("POWER_OFF")),
              qPrintable(c.window.bannerText()));
 
@@ -592,7 +592,7 @@ void TestConsole::urEmulatorThroughTheRobotPanelInApprovalMode() {
     QVERIFY2(c.session->goalReachedInTruth(), qPrintable(c.window.bannerText()));
     QVERIFY(c.window.runStateText().contains(QStringLiteral("success")));
     QVERIFY(c.window.approvalRequests() > before);
-    QVERIFY(driver->programsSent() > 0);
+    QVERIFY(arm->driver().programsSent() > 0);
     QTRY_VERIFY2(panel->messagesText().contains(QStringLiteral("PROGRAM_XXX_STARTED")),
                  qPrintable(panel->messagesText()));
     QVERIFY(c.window.grab().save(QStringLiteral(EVLM_BINARY_DIR "/console_ur_emulator.png")));

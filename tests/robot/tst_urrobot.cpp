@@ -90,10 +90,10 @@ struct Lab {
         robot = std::make_unique<UrRobot>(r);
     }
     ConnectReport connectAndPowerUp() {
-        ConnectReport report = robot->connect();
+        ConnectReport report = robot->driver().connect();
         if (report.ok()) {
-            robot->powerOn();
-            robot->brakeRelease();
+            robot->driver().powerOn();
+            robot->driver().brakeRelease();
         }
         return report;
     }
@@ -165,7 +165,7 @@ private slots:
 
 void TestUrRobot::connectReportsEveryStep() {
     Lab lab;
-    const ConnectReport r = lab.robot->connect();
+    const ConnectReport r = lab.robot->driver().connect();
     QVERIFY2(r.ok(), r.text().c_str());
     QCOMPARE(r.steps.size(), 4u);
     QCOMPARE(r.steps[0].what, std::string("dashboard"));
@@ -174,7 +174,7 @@ void TestUrRobot::connectReportsEveryStep() {
     QVERIFY2(r.steps[1].detail.find("RTDE protocol 2") != std::string::npos, r.text().c_str());
     QVERIFY2(r.steps[3].detail.find("active") != std::string::npos, r.text().c_str());
     QCOMPARE(r.rtde.frequency, 500.0);
-    QCOMPARE(lab.robot->controllerState().robotMode, RobotMode::PowerOff);
+    QCOMPARE(lab.robot->driver().controllerState().robotMode, RobotMode::PowerOff);
 }
 
 void TestUrRobot::connectNamesWhatIsNotThere() {
@@ -182,11 +182,11 @@ void TestUrRobot::connectNamesWhatIsNotThere() {
     o.host = "127.0.0.1";
     o.ports.dashboard = 1; // nothing listens there
     UrRobot robot(o);
-    const ConnectReport r = robot.connect();
+    const ConnectReport r = robot.driver().connect();
     QVERIFY(!r.ok());
     QCOMPARE(r.steps.size(), 1u);
     QVERIFY2(r.steps[0].detail.find("127.0.0.1:1") != std::string::npos, r.text().c_str());
-    QVERIFY(!robot.isConnected());
+    QVERIFY(!robot.driver().isConnected());
     const PrimitiveResult p = robot.execute(graspAt(kBanana));
     QCOMPARE(p.outcome, PrimitiveOutcome::Fault);
     QVERIFY2(p.message.find("not connected") != std::string::npos, p.message.c_str());
@@ -254,11 +254,11 @@ void TestUrRobot::whatLiesIsTakenAcrossItsLength() {
 
 void TestUrRobot::nothingIsSentBeforePowerOnAndBrakeRelease() {
     Lab lab;
-    QVERIFY(lab.robot->connect().ok());
+    QVERIFY(lab.robot->driver().connect().ok());
     const PrimitiveResult p = lab.robot->execute(graspAt(kBanana));
     QCOMPARE(p.outcome, PrimitiveOutcome::Fault);
     QVERIFY2(p.message.find("POWER_OFF") != std::string::npos, p.message.c_str());
-    QCOMPARE(lab.robot->programsSent(), 0);
+    QCOMPARE(lab.robot->driver().programsSent(), 0);
 }
 
 void TestUrRobot::graspSucceedsOnlyWithSomethingBetweenTheFingers() {
@@ -267,7 +267,7 @@ void TestUrRobot::graspSucceedsOnlyWithSomethingBetweenTheFingers() {
     PrimitiveResult p = lab.robot->execute(graspAt(kBanana));
     QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
     QVERIFY(lab.robot->state().holding);
-    QCOMPARE(lab.robot->programsSent(), 2); // reach, then lift
+    QCOMPARE(lab.robot->driver().programsSent(), 2); // reach, then lift
     const Eigen::Vector3d tcp = lab.emulator->controller().tcpPose().translation();
     // Lifted, then up to the transit height (30 cm above the table) for the swing to the next
     // primitive, which clears what stands on the table.
@@ -311,7 +311,7 @@ void TestUrRobot::posesOutsideTheWorkspaceAreNeverSent() {
     QCOMPARE(p.outcome, PrimitiveOutcome::Failed);
     QVERIFY2(QString::fromStdString(p.message).contains(problem), p.message.c_str());
     QVERIFY2(p.message.find("not sent") != std::string::npos, p.message.c_str());
-    QCOMPARE(lab.robot->programsSent(), 0);
+    QCOMPARE(lab.robot->driver().programsSent(), 0);
 }
 
 void TestUrRobot::protectiveStopMidGraspIsAFaultAndNothingIsSentAfter() {
@@ -326,14 +326,14 @@ void TestUrRobot::protectiveStopMidGraspIsAFaultAndNothingIsSentAfter() {
     fault.join();
     QCOMPARE(p.outcome, PrimitiveOutcome::Fault);
     QVERIFY2(p.message.find("PROTECTIVE_STOP") != std::string::npos, p.message.c_str());
-    const int sent = lab.robot->programsSent();
+    const int sent = lab.robot->driver().programsSent();
     const PrimitiveResult again = lab.robot->execute(graspAt(kBanana));
     QCOMPARE(again.outcome, PrimitiveOutcome::Fault);
     QVERIFY2(again.message.find("not sent") != std::string::npos, again.message.c_str());
-    QCOMPARE(lab.robot->programsSent(), sent);
+    QCOMPARE(lab.robot->driver().programsSent(), sent);
     // The controller's log, as the console's robot panel shows it: the error code and its text.
     QVERIFY(waitFor([&] {
-        const auto log = lab.robot->controllerMessages();
+        const auto log = lab.robot->driver().controllerMessages();
         return std::any_of(log.begin(), log.end(), [](const std::string& m) {
             return m.rfind("C153A0: Protective stop: joint 3 over its torque limit", 0) == 0;
         });
@@ -360,7 +360,7 @@ void TestUrRobot::aLostLinkOrABrokenProgramMidGraspIsAFault() {
     QFETCH(QString, named);
     Lab lab;
     QVERIFY(lab.connectAndPowerUp().ok());
-    lab.robot->setSpeedSlider(0.2); // a motion long enough to break into
+    lab.robot->driver().setSpeedSlider(0.2); // a motion long enough to break into
     std::thread inject([&] {
         waitFor([&] { return lab.emulator->controller().snapshot().programRunning; });
         std::this_thread::sleep_for(150ms);
@@ -377,27 +377,28 @@ void TestUrRobot::aLostLinkOrABrokenProgramMidGraspIsAFault() {
     QVERIFY2(QString::fromStdString(p.message).contains(named, Qt::CaseInsensitive),
              p.message.c_str());
     // Nothing is re-sent on the driver's own account.
-    const int sent = lab.robot->programsSent();
+    const int sent = lab.robot->driver().programsSent();
     std::this_thread::sleep_for(300ms);
-    QCOMPARE(lab.robot->programsSent(), sent);
+    QCOMPARE(lab.robot->driver().programsSent(), sent);
     if (fault == QLatin1String("exception"))
         return; // the robot itself is fine: the next step the loop asks for may go
     // With the link gone, the next step is refused unsent.
     const PrimitiveResult again = lab.robot->execute(graspAt(kBanana));
     QCOMPARE(again.outcome, PrimitiveOutcome::Fault);
-    QCOMPARE(lab.robot->programsSent(), sent);
+    QCOMPARE(lab.robot->driver().programsSent(), sent);
 }
 
 void TestUrRobot::unlockIsRefusedWithoutConfirmationOrWithinFiveSeconds() {
     Lab lab;
     QVERIFY(lab.connectAndPowerUp().ok());
-    QVERIFY(lab.robot->unlockProtectiveStop(true).find("not in a protective stop") !=
+    QVERIFY(lab.robot->driver().unlockProtectiveStop(true).find("not in a protective stop") !=
             std::string::npos);
     lab.emulator->controller().protectiveStop("a test");
-    QVERIFY(waitFor(
-        [&] { return lab.robot->controllerState().safetyMode == SafetyMode::ProtectiveStop; }));
-    QVERIFY(lab.robot->unlockProtectiveStop(false).find("inspected") != std::string::npos);
-    const std::string early = lab.robot->unlockProtectiveStop(true);
+    QVERIFY(waitFor([&] {
+        return lab.robot->driver().controllerState().safetyMode == SafetyMode::ProtectiveStop;
+    }));
+    QVERIFY(lab.robot->driver().unlockProtectiveStop(false).find("inspected") != std::string::npos);
+    const std::string early = lab.robot->driver().unlockProtectiveStop(true);
     QVERIFY2(early.find("5 s") != std::string::npos, early.c_str());
     QCOMPARE(lab.emulator->controller().snapshot().safetyMode, SafetyMode::ProtectiveStop);
 }
@@ -418,7 +419,7 @@ void TestUrRobot::emergencyStopIsAFault() {
 void TestUrRobot::stopFromAnotherThreadEndsThePrimitive() {
     Lab lab;
     QVERIFY(lab.connectAndPowerUp().ok());
-    lab.robot->setSpeedSlider(0.2); // a slow approach: the stop lands mid-motion
+    lab.robot->driver().setSpeedSlider(0.2); // a slow approach: the stop lands mid-motion
     QElapsedTimer clock;
     std::thread stopper([&] {
         waitFor([&] { return lab.emulator->controller().snapshot().programRunning; });
@@ -435,9 +436,9 @@ void TestUrRobot::stopFromAnotherThreadEndsThePrimitive() {
     QVERIFY2(ms < 1000, qPrintable(QString::number(ms)));
     QVERIFY(waitFor([&] { return !lab.emulator->controller().snapshot().programRunning; }, 2s));
     // Stopped stays stopped until cleared: nothing is sent.
-    const int sent = lab.robot->programsSent();
+    const int sent = lab.robot->driver().programsSent();
     QCOMPARE(lab.robot->execute(graspAt(kBanana)).outcome, PrimitiveOutcome::Stopped);
-    QCOMPARE(lab.robot->programsSent(), sent);
+    QCOMPARE(lab.robot->driver().programsSent(), sent);
 }
 
 void TestUrRobot::theWatchdogStopsTheArmWhenTheHeartbeatStops() {
@@ -445,7 +446,7 @@ void TestUrRobot::theWatchdogStopsTheArmWhenTheHeartbeatStops() {
     // mid-motion (what a crashed console or a pulled cable looks like to the controller).
     Lab lab;
     QVERIFY(lab.connectAndPowerUp().ok());
-    lab.robot->disconnect();
+    lab.robot->driver().disconnect();
     RtdeClient rtde;
     rtde.connect("127.0.0.1", lab.emulator->ports().rtde);
     rtde.setSpeedSlider(0.05); // a long, slow motion
@@ -481,7 +482,7 @@ void TestUrRobot::openPullsTheDrawerInForceMode() {
     const PrimitiveResult p = lab.robot->execute(
         PrimitiveRequest{Action::open(ObjectRef::node("drawer_blue")), drawer, {}, {}, {}});
     QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
-    QCOMPARE(lab.robot->programsSent(), 3); // reach the handle, pull, back off
+    QCOMPARE(lab.robot->driver().programsSent(), 3); // reach the handle, pull, back off
     const Eigen::Vector3d tcp = lab.emulator->controller().tcpPose().translation();
     QVERIFY2(tcp.x() < 0.75 - 0.18 + 0.01 && tcp.z() > 0.29, qPrintable(QString::number(tcp.x())));
 }
@@ -501,11 +502,11 @@ void TestUrRobot::theArmParksOutOfViewBetweenPrimitives() {
     // A pose the workspace refuses moves nothing, the park included.
     const PrimitiveResult refused = lab.robot->execute(graspAt({0.4, 0.0, -0.2}));
     QCOMPARE(refused.outcome, PrimitiveOutcome::Failed);
-    QCOMPARE(lab.robot->programsSent(), 0);
+    QCOMPARE(lab.robot->driver().programsSent(), 0);
     PrimitiveResult p = lab.robot->execute(graspAt(kBanana));
     QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
     QVERIFY(lab.robot->state().holding);
-    QCOMPARE(lab.robot->programsSent(), 3); // reach (from the ready pose), lift, park
+    QCOMPARE(lab.robot->driver().programsSent(), 3); // reach (from the ready pose), lift, park
     QVERIFY(near(lab.emulator->controller().snapshot().q, robot::parkJoints()));
 }
 
