@@ -27,7 +27,7 @@ std::string describeNode(const SceneNode& n) {
     if (n.state) {
         out += ", " + std::string(nameOf(*n.state));
     }
-    for (const auto& [k, v] : attributesWithSize(n)) {
+    for (const auto& [k, v] : attributesAsText(n)) {
         out += ", " + k + " " + v;
     }
     return out;
@@ -82,6 +82,9 @@ SceneGraph applyCorrections(const SceneGraph& graph,
                 n->state = c.node.state;
                 n->attributes = c.node.attributes;
                 n->size = c.node.size;
+                n->handle = c.node.handle;
+                n->door = c.node.door;
+                n->lyingAxis = c.node.lyingAxis;
             }
             break;
         case GraphCorrection::Kind::AddEdge:

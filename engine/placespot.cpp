@@ -232,30 +232,18 @@ std::optional<Point3> nodeSize(const SceneNode& node) {
 }
 
 std::optional<Point3> nodeHandle(const SceneNode& node) {
-    const auto it = node.attributes.find("handle");
-    Point3 h{};
-    if (it == node.attributes.end() ||
-        std::sscanf(it->second.c_str(), "%lf %lf %lf", &h[0], &h[1], &h[2]) != 3 ||
-        !std::all_of(h.begin(), h.end(), [](double v) { return std::abs(v) < 100; })) {
+    if (!node.handle) {
         return std::nullopt;
     }
-    return h;
+    return Point3{node.handle->x, node.handle->y, node.handle->z};
 }
 
 std::optional<Extent> nodeDoor(const SceneNode& node) {
-    const auto it = node.attributes.find("door");
-    Extent e;
-    if (it == node.attributes.end() ||
-        std::sscanf(it->second.c_str(), "%lf %lf %lf %lf %lf %lf", &e.min[0], &e.min[1], &e.min[2],
-                    &e.max[0], &e.max[1], &e.max[2]) != 6) {
+    if (!node.door) {
         return std::nullopt;
     }
-    for (std::size_t i = 0; i < 3; ++i) {
-        if (!(std::abs(e.min[i]) < 100) || !(std::abs(e.max[i]) < 100) || e.min[i] > e.max[i]) {
-            return std::nullopt;
-        }
-    }
-    return e;
+    const Corners3& d = *node.door;
+    return Extent{{d.min.x, d.min.y, d.min.z}, {d.max.x, d.max.y, d.max.z}};
 }
 
 std::optional<Extent> nodeExtent(const SceneNode& node) {

@@ -87,10 +87,9 @@ struct SceneGraph;
 std::string pointText(const Point3& p);
 /// A node's extents (SceneNode::size) as a point, when perception measured them.
 std::optional<Point3> nodeSize(const SceneNode& node);
-/// Where perception saw a drawer's or door's handle ("handle" attribute, base frame).
+/// Where perception saw a drawer's or door's handle (SceneNode::handle, base frame).
 std::optional<Point3> nodeHandle(const SceneNode& node);
-/// An open door's panel, seen apart from its body ("door" attribute: its box's two corners,
-/// base frame, "x0 y0 z0 x1 y1 z1").
+/// An open door's panel, seen apart from its body (SceneNode::door, base frame).
 std::optional<Extent> nodeDoor(const SceneNode& node);
 /// Its box: position and size; nullopt without either.
 std::optional<Extent> nodeExtent(const SceneNode& node);

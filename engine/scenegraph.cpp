@@ -259,7 +259,7 @@ std::string compactText(const SceneGraph& g) {
             out += ", " + std::string(nameOf(*n.state));
         }
         // The extents (n.size) are geometry, not something to plan with: not listed.
-        for (const auto& [k, v] : n.attributes) {
+        for (const auto& [k, v] : attributesAsText(n)) {
             if (k != "size") {
                 out += ", " + k + "=" + v;
             }
@@ -300,8 +300,8 @@ GraphDiff diffGraphs(const SceneGraph& before, const SceneGraph& after,
         note("color", old.color, now->color);
         note("state", stateText(old.state), stateText(now->state));
         // The extents compare as the attribute they are written as ("attributes.size").
-        const auto was = attributesWithSize(old);
-        const auto is = attributesWithSize(*now);
+        const auto was = attributesAsText(old);
+        const auto is = attributesAsText(*now);
         std::set<std::string> keys;
         for (const auto& [k, v] : was) {
             keys.insert(k);
@@ -381,10 +381,90 @@ std::optional<Extent3> sizeFromText(std::string_view text) {
     return s;
 }
 
-std::map<std::string, std::string> attributesWithSize(const SceneNode& node) {
+namespace {
+
+/// Three numbers of at most 100 m each way; nullopt for anything else.
+std::optional<Position3> pointFromText(const std::string& text) {
+    Position3 p;
+    char rest = 0;
+    if (std::sscanf(text.c_str(), "%lf %lf %lf %c", &p.x, &p.y, &p.z, &rest) != 3) {
+        return std::nullopt;
+    }
+    for (double v : {p.x, p.y, p.z}) {
+        if (!(std::abs(v) < 100)) {
+            return std::nullopt;
+        }
+    }
+    return p;
+}
+
+std::string pointText3(const Position3& p) {
+    char buffer[96];
+    std::snprintf(buffer, sizeof buffer, "%.3f %.3f %.3f", p.x, p.y, p.z);
+    return buffer;
+}
+
+/// Two corners, each at most 100 m each way and the first nowhere beyond the second.
+std::optional<Corners3> cornersFromText(const std::string& text) {
+    Corners3 c;
+    char rest = 0;
+    if (std::sscanf(text.c_str(), "%lf %lf %lf %lf %lf %lf %c", &c.min.x, &c.min.y, &c.min.z,
+                    &c.max.x, &c.max.y, &c.max.z, &rest) != 6) {
+        return std::nullopt;
+    }
+    const double lo[] = {c.min.x, c.min.y, c.min.z}, hi[] = {c.max.x, c.max.y, c.max.z};
+    for (int i = 0; i < 3; ++i) {
+        if (!(std::abs(lo[i]) < 100) || !(std::abs(hi[i]) < 100) || lo[i] > hi[i]) {
+            return std::nullopt;
+        }
+    }
+    return c;
+}
+
+/// A whole number of degrees, -360 to 360.
+std::optional<int> degreesFromText(const std::string& text) {
+    int d = 0;
+    char rest = 0;
+    if (std::sscanf(text.c_str(), "%d %c", &d, &rest) != 1 || d < -360 || d > 360) {
+        return std::nullopt;
+    }
+    return d;
+}
+
+/// The attribute `key`, taken out of the free ones into `field` when `read` reads it.
+template <class T, class Read>
+void take(SceneNode& node, const char* key, std::optional<T>& field, Read read) {
+    const auto it = node.attributes.find(key);
+    if (it == node.attributes.end()) {
+        return;
+    }
+    field = read(it->second);
+    if (field) {
+        node.attributes.erase(it);
+    }
+}
+
+} // namespace
+
+Position3 positionToMm(double x, double y, double z) {
+    // Through the text a handle is written as, so a point kept typed is the one read back.
+    return pointFromText(pointText3({x, y, z})).value_or(Position3{});
+}
+
+std::map<std::string, std::string> attributesAsText(const SceneNode& node) {
     std::map<std::string, std::string> a = node.attributes;
     if (node.size) {
         a["size"] = sizeText(*node.size);
+    }
+    if (node.handle) {
+        a["handle"] = pointText3(*node.handle);
+    }
+    if (node.door) {
+        a["door"] = pointText3(node.door->min) + " " + pointText3(node.door->max);
+    }
+    if (node.lyingAxis) {
+        a["pose"] = "lying";
+        a["axis"] = std::to_string(*node.lyingAxis);
     }
     return a;
 }
@@ -399,14 +479,16 @@ SceneGraph withHeldObject(SceneGraph graph, const std::string& held) {
     return graph;
 }
 
-void takeSizeAttribute(SceneNode& node) {
-    const auto it = node.attributes.find("size");
-    if (it == node.attributes.end()) {
-        return;
-    }
-    node.size = sizeFromText(it->second);
-    if (node.size) {
-        node.attributes.erase(it);
+void takeTypedAttributes(SceneNode& node) {
+    take(node, "size", node.size, [](const std::string& t) { return sizeFromText(t); });
+    take(node, "handle", node.handle, pointFromText);
+    take(node, "door", node.door, cornersFromText);
+    const auto pose = node.attributes.find("pose");
+    if (pose != node.attributes.end() && pose->second == "lying") {
+        take(node, "axis", node.lyingAxis, degreesFromText);
+        if (node.lyingAxis) {
+            node.attributes.erase("pose");
+        }
     }
 }
 
@@ -417,7 +499,7 @@ void to_json(json& j, const SceneNode& n) {
     if (!n.color.empty()) {
         j["color"] = n.color;
     }
-    if (auto attributes = attributesWithSize(n); !attributes.empty()) {
+    if (auto attributes = attributesAsText(n); !attributes.empty()) {
         j["attributes"] = std::move(attributes);
     }
     if (n.state) {
@@ -494,7 +576,7 @@ SceneNode readSceneNode(const JsonReader& in) {
             n.attributes[item.key()] =
                 JsonReader(item.value(), attrs->path() + "." + item.key()).string();
         }
-        takeSizeAttribute(n);
+        takeTypedAttributes(n);
     }
     if (auto s = in.optionalField("state")) {
         const std::string text = s->string();

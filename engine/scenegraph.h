@@ -57,8 +57,18 @@ struct Extent3 {
     bool operator==(const Extent3&) const = default;
 };
 
+/// An axis-aligned box by its two corners, in the base frame (m): an open door's panel.
+struct Corners3 {
+    Position3 min;
+    Position3 max;
+
+    bool operator==(const Corners3&) const = default;
+};
+
 /// Extents rounded to the millimetre, as every writer of a size gives them.
 Extent3 extentToMm(double x, double y, double z);
+/// A point rounded to the millimetre, as a handle is written.
+Position3 positionToMm(double x, double y, double z);
 /// "0.080 0.080 0.050": how a size is written wherever it is text (a scene graph's JSON keeps
 /// it as the attribute "size", so sessions and prompts read as before).
 std::string sizeText(const Extent3& size);
@@ -76,16 +86,24 @@ struct SceneNode {
     std::string mask; ///< reference to its instance mask ("masks/3.png"), may be empty
     std::optional<Position3> position; ///< 3D centroid when known
     std::optional<Extent3> size;       ///< the extents perception measured, when it did
+    std::optional<Position3> handle;   ///< where perception saw a drawer's or door's handle
+    std::optional<Corners3> door;      ///< an open door's panel, seen apart from its body
+    /// Seen lying on its side: its length's direction about the vertical, whole degrees from
+    /// +x (the fingers close across it).
+    std::optional<int> lyingAxis;
 
     bool operator==(const SceneNode&) const = default;
 };
 
-/// The node's attributes as text shows them: the free ones and, when it has one, its "size".
-std::map<std::string, std::string> attributesWithSize(const SceneNode& node);
-/// A "size" among the free attributes (read from JSON, written by a VLM) takes the place of
-/// the node's size: three numbers become SceneNode::size; anything else leaves the size
-/// unknown and stays a free attribute.
-void takeSizeAttribute(SceneNode& node);
+/// The node's attributes as text shows them (JSON, prompts, diffs, the graph view): the free
+/// ones and its measured geometry as "size", "handle", "door" ("x0 y0 z0 x1 y1 z1") and
+/// "pose": "lying" with "axis" (degrees), so sessions and prompts read as before.
+std::map<std::string, std::string> attributesAsText(const SceneNode& node);
+/// "size", "handle", "door" and "pose"/"axis" among the free attributes (read from JSON,
+/// written by a VLM) take the place of the node's typed fields when they read as such (three
+/// numbers, six, "lying" with a whole number of degrees); anything else stays a free
+/// attribute and leaves the field unknown.
+void takeTypedAttributes(SceneNode& node);
 
 struct SceneEdge {
     std::string from;

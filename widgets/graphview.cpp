@@ -304,7 +304,8 @@ QString SceneGraphView::nodeToolTip(const std::string& id) const {
     if (!n) {
         return {};
     }
-    std::map<std::string, std::string> shown = n->attributes;
+    std::map<std::string, std::string> shown = attributesAsText(*n);
+    shown.erase("size"); // the extents are the 3D view's to show
     QString belief;
     if (Belief::isRemembered(*n)) {
         const auto why = shown.find("why_unseen");

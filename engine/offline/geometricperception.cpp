@@ -366,10 +366,6 @@ std::string categoryOf(const std::string& label) {
 
 constexpr double kSheet = 0.04; ///< m: as thin as a sheet, a mat or a towel, within the noise
 
-std::string format3(const Eigen::Vector3d& v) {
-    return pointText({v.x(), v.y(), v.z()});
-}
-
 /// The scene graph's node for what was seen: its id, kind, colour, state, where it is in the
 /// image and in 3D, its size, and what perception measured of it (a handle, an open door's
 /// panel, how far a drawer is out, whether it lies).
@@ -390,10 +386,13 @@ SceneNode nodeOf(const Seen& s, const KnowledgeBase& kb) {
                                  "graspable object";
     }
     if (s.handle) {
-        n.attributes["handle"] = format3(*s.handle);
+        n.handle = positionToMm(s.handle->x(), s.handle->y(), s.handle->z());
     }
     if (s.door) {
-        n.attributes["door"] = format3(s.door->min()) + " " + format3(s.door->max());
+        const Eigen::Vector3d& lo = s.door->min();
+        const Eigen::Vector3d& hi = s.door->max();
+        n.door =
+            Corners3{positionToMm(lo.x(), lo.y(), lo.z()), positionToMm(hi.x(), hi.y(), hi.z())};
     }
     if (s.state == PartState::Open && kb.isA(s.category, "slides")) {
         // How far it is pulled out: the tray seen in front of the furniture, its front
@@ -403,8 +402,7 @@ SceneNode nodeOf(const Seen& s, const KnowledgeBase& kb) {
         n.attributes["opening"] = opening;
     }
     if (s.lyingAlong) { // its length's direction, for the fingers to close across it
-        n.attributes["pose"] = "lying";
-        n.attributes["axis"] = std::to_string(static_cast<int>(*s.lyingAlong));
+        n.lyingAxis = static_cast<int>(*s.lyingAlong);
     }
     return n;
 }

@@ -94,7 +94,7 @@ std::string readPerceptionAnswer(const std::string& answer, const SceneGraph& me
                     n.attributes[a["key"].get<std::string>()] = a["value"].get<std::string>();
                 }
             }
-            takeSizeAttribute(n); // the VLM's size, as it wrote it, over the measured one
+            takeTypedAttributes(n); // the VLM's size, as it wrote it, over the measured one
         }
         graph.nodes.push_back(std::move(n));
     }

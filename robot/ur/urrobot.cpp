@@ -37,18 +37,12 @@ Eigen::Isometry3d topDown(const Eigen::Vector3d& p, double turn = 0.0) {
 }
 
 /// How far the wrist turns for the fingers (closing along the tool's y) to close across what
-/// the scene graph sees lying (pose "lying", its length along "axis" degrees from +x): within
-/// a quarter turn either way. Zero for what stands.
+/// the scene graph sees lying (SceneNode::lyingAxis, degrees from +x): within a quarter turn
+/// either way. Zero for what stands.
 double wristTurnFor(const SceneNode& n) {
-    const auto pose = n.attributes.find("pose");
-    const auto axis = n.attributes.find("axis");
-    if (pose == n.attributes.end() || pose->second != "lying" || axis == n.attributes.end())
+    if (!n.lyingAxis)
         return 0.0;
-    char* end = nullptr;
-    const double degrees = std::strtod(axis->second.c_str(), &end);
-    if (end == axis->second.c_str() || !std::isfinite(degrees))
-        return 0.0;
-    return robot::acrossTurn(degrees * M_PI / 180.0);
+    return robot::acrossTurn(*n.lyingAxis * M_PI / 180.0);
 }
 
 /// The gripper pointing away from the robot (tool z = +x of the base), for drawer handles.
@@ -89,19 +83,14 @@ constexpr double kReleaseClearance = 0.005; ///< between what is let go and what
 
 } // namespace
 
-std::optional<Eigen::Vector3d> nodeVector(const SceneNode& node, const std::string& key) {
-    const auto it = node.attributes.find(key);
-    if (it == node.attributes.end())
-        return std::nullopt;
-    Eigen::Vector3d v;
-    char rest = 0;
-    if (std::sscanf(it->second.c_str(), "%lf %lf %lf %c", &v.x(), &v.y(), &v.z(), &rest) != 3 ||
-        !v.allFinite())
-        return std::nullopt;
-    return v;
-}
-
 namespace {
+
+/// Where perception saw the node's handle (SceneNode::handle).
+std::optional<Eigen::Vector3d> handleOf(const SceneNode& node) {
+    if (!node.handle)
+        return std::nullopt;
+    return Eigen::Vector3d(node.handle->x, node.handle->y, node.handle->z);
+}
 
 /// The node's measured extents (SceneNode::size) as a vector.
 std::optional<Eigen::Vector3d> sizeOf(const SceneNode& node) {
@@ -427,7 +416,7 @@ PrimitiveResult UrRobot::openOrClose(const PrimitiveRequest& r, const std::strin
         return openOrCloseDoor(r, what, open);
     // A drawer: grasp its handle from the front and pull toward the robot (-x) or push it back.
     // The handle is where perception saw it, else the middle of the front.
-    const Eigen::Vector3d handle = nodeVector(*r.object, "handle").value_or(centreOf(*r.object));
+    const Eigen::Vector3d handle = handleOf(*r.object).value_or(centreOf(*r.object));
     const Eigen::Vector3d toward = open ? Eigen::Vector3d(-1, 0, 0) : Eigen::Vector3d(1, 0, 0);
     // A drawer seen out part way (it stuck) comes the rest of its travel, not a travel more.
     double travel = m_options.drawerTravel;
@@ -529,7 +518,7 @@ PrimitiveResult UrRobot::openOrCloseDoor(const PrimitiveRequest& r, const std::s
                                          bool open) {
     Door door;
     if (open) {
-        const auto handle = nodeVector(*r.object, "handle");
+        const auto handle = handleOf(*r.object);
         const auto size = sizeOf(*r.object);
         if (!handle || !size)
             return primitiveResult(

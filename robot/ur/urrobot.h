@@ -28,10 +28,6 @@ class KnowledgeBase;
 
 namespace evlm::ur {
 
-/// A node's attribute "x y z" (perception writes "handle" so; a VLM may write anything): the
-/// three finite numbers, or nullopt.
-std::optional<Eigen::Vector3d> nodeVector(const SceneNode& node, const std::string& key);
-
 class UrRobot : public Robot {
 public:
     explicit UrRobot(UrRobotOptions options);

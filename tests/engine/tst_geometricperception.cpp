@@ -395,7 +395,7 @@ void TestGeometricPerception::aDrawerSlidOutKeepsItsIdWhenItsNeighbourIsSeenAske
     GeometricPerception p(KnowledgeBase::builtIn());
     const SceneGraph before = perceive(
         p, {kTable, drawerAt(0.555, -0.23, 0.02, orange), drawerAt(0.555, -0.23, 0.12, brown)});
-    QVERIFY(before.nodes.size() == 3 && before.nodes[1].attributes.count("handle"));
+    QVERIFY(before.nodes.size() == 3 && before.nodes[1].handle);
     const auto idAt = [](const SceneGraph& g, double z) {
         return drawerIdAt(g, z, 0.03);
     };
@@ -427,8 +427,7 @@ void TestGeometricPerception::aDrawerNeverTakesTheIdOfTheOneAboveIt() {
     GeometricPerception p(KnowledgeBase::builtIn());
     const SceneGraph first = perceive(p, {kTable, drawerAt(0.02), drawerAt(0.22)});
     const std::string top = drawerIdAt(first, 0.26, 0.03);
-    QVERIFY2(!top.empty() && first.node(top)->attributes.count("handle"),
-             nlohmann::json(first).dump().c_str());
+    QVERIFY2(!top.empty() && first.node(top)->handle, nlohmann::json(first).dump().c_str());
     const SceneGraph next = perceive(p, {kTable, drawerAt(0.02), drawerAt(0.12)});
     const std::string middle = drawerIdAt(next, 0.16, 0.03);
     QVERIFY2(!middle.empty() && middle != top, nlohmann::json(next).dump().c_str());
@@ -448,8 +447,7 @@ void TestGeometricPerception::aStripOfADrawerTakesNoHandleFromWhatIsInFront() {
     const SceneGraph g = perceive(p, {kTable, strip});
     const SceneNode* d = g.node("drawer");
     QVERIFY2(d, nlohmann::json(g).dump().c_str());
-    const auto handle = d->attributes.find("handle");
-    QVERIFY2(handle == d->attributes.end(), nlohmann::json(g).dump().c_str());
+    QVERIFY2(!d->handle, nlohmann::json(g).dump().c_str());
 }
 
 void TestGeometricPerception::aStripOfADrawerIsOpenWhenItsFrontIsOutOfItsDresser() {
@@ -532,7 +530,7 @@ void TestGeometricPerception::aDrawerIsAtItsHandlesHeightNotItsMergedBoxs() {
     const Thing below{"drawer", {110, 70, 30}, {box(0.555, 0.565, -0.33, -0.13, 0.05, 0.13)}};
     GeometricPerception p(KnowledgeBase::builtIn());
     const SceneGraph first = perceive(p, {kTable, merged});
-    QVERIFY2(first.node("drawer") && first.node("drawer")->attributes.count("handle"),
+    QVERIFY2(first.node("drawer") && first.node("drawer")->handle,
              nlohmann::json(first).dump().c_str());
     const SceneGraph next = perceive(p, {kTable, below});
     QVERIFY2(!next.contains("drawer"), nlohmann::json(next).dump().c_str());

@@ -55,6 +55,7 @@ private slots:
     void diffRoundTrip();
     void compactTextKeepsWhatThePlannerNeeds();
     void aSizeIsAFieldWrittenAsItAlwaysWas();
+    void handleDoorAndLyingAreFieldsReadStrictly();
 };
 
 void TestSceneGraph::roundTrip_data() {
@@ -326,6 +327,61 @@ void TestSceneGraph::aSizeIsAFieldWrittenAsItAlwaysWas() {
     QCOMPARE(d.changed[0].after, std::string("0.100 0.080 0.050"));
     // What the planner reads leaves geometry out.
     QVERIFY(compactText(g).find("0.080") == std::string::npos);
+}
+
+// Where the arm goes comes from the scene graph's geometry, which a VLM may write as text: a
+// handle of three finite numbers, a door of two corners in order, a lying object's whole
+// degrees; anything else stays a free attribute and the field is unknown. Written as the
+// attributes sessions and prompts have always had.
+void TestSceneGraph::handleDoorAndLyingAreFieldsReadStrictly() {
+    SceneNode drawer{.id = "drawer",
+                     .category = "drawer",
+                     .handle = positionToMm(0.51249, -0.26, 0.15),
+                     .door = Corners3{{0.48, 0.52, 0.0}, {0.62, 0.54, 0.293}},
+                     .lyingAxis = 90};
+    QCOMPARE(*drawer.handle, (Position3{0.512, -0.26, 0.15})); // to the millimetre
+    SceneGraph g;
+    g.nodes.push_back(drawer);
+    const json j = g;
+    QCOMPARE(j["nodes"][0]["attributes"]["handle"].get<std::string>(),
+             std::string("0.512 -0.260 0.150"));
+    QCOMPARE(j["nodes"][0]["attributes"]["door"].get<std::string>(),
+             std::string("0.480 0.520 0.000 0.620 0.540 0.293"));
+    QCOMPARE(j["nodes"][0]["attributes"]["pose"].get<std::string>(), std::string("lying"));
+    QCOMPARE(j["nodes"][0]["attributes"]["axis"].get<std::string>(), std::string("90"));
+    const SceneGraph back = fromJsonText<SceneGraph>(j.dump());
+    QCOMPARE(back.nodes[0], drawer);
+    QVERIFY(back.nodes[0].attributes.empty());
+    // The planner's text still lists them, as it did when they were free attributes.
+    QVERIFY(compactText(g).find("handle=0.512 -0.260 0.150") != std::string::npos);
+    const auto read = [](const char* key, const std::string& value) {
+        SceneNode n;
+        n.attributes[key] = value;
+        if (std::string(key) == "axis") {
+            n.attributes["pose"] = "lying";
+        }
+        takeTypedAttributes(n);
+        return n;
+    };
+    for (const char* bad : {"", "0.5 0.2", "0.5 0.2 0.1 0.9", "nan 0 0", "1e999 0 0", "0.5,0.2,0.1",
+                            "left", "0.5 0.2 0.1m", "100 0 0"}) {
+        const SceneNode n = read("handle", bad);
+        QVERIFY2(!n.handle && n.attributes.at("handle") == bad, bad);
+    }
+    for (const char* bad : {"0 0 0 1 1", "1 0 0 0 1 1", "0 0 0 1 1 nan", "0 0 0 1 1 1 x"}) {
+        const SceneNode n = read("door", bad);
+        QVERIFY2(!n.door && n.attributes.at("door") == bad, bad);
+    }
+    for (const char* bad : {"", "ninety", "90.5", "400", "90 degrees"}) {
+        const SceneNode n = read("axis", bad);
+        QVERIFY2(!n.lyingAxis && n.attributes.at("pose") == "lying", bad);
+    }
+    QCOMPARE(*read("axis", "-45").lyingAxis, -45);
+    // Standing up is no lying axis: "pose" "upright" stays what it says.
+    SceneNode upright;
+    upright.attributes = {{"pose", "upright"}, {"axis", "90"}};
+    takeTypedAttributes(upright);
+    QVERIFY(!upright.lyingAxis && upright.attributes.size() == 2);
 }
 
 QTEST_GUILESS_MAIN(TestSceneGraph)

@@ -11,6 +11,7 @@
 #include "robot/ur/urrobot.h"
 #include "robot/ur/worldlink.h"
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -78,10 +79,32 @@ void primaryStream(std::string_view bytes) {
     }
 }
 
-void nodeAttribute(const std::string& text) {
+/// Where the arm goes comes from the scene graph's geometry, which a VLM may write as text:
+/// what reads as a handle, a door or a lying axis is finite and in range, and reads back the
+/// same from the text it is written as.
+void typedAttributes(const std::string& text) {
     evlm::SceneNode node;
     node.attributes["handle"] = text;
-    if (const auto v = nodeVector(node, "handle"); v && !v->allFinite())
+    node.attributes["door"] = text;
+    node.attributes["pose"] = "lying";
+    node.attributes["axis"] = text;
+    evlm::takeTypedAttributes(node);
+    const auto inRange = [](double v) {
+        return std::isfinite(v) && std::abs(v) < 100;
+    };
+    if (node.handle &&
+        !(inRange(node.handle->x) && inRange(node.handle->y) && inRange(node.handle->z)))
+        __builtin_trap();
+    if (node.door && !(node.door->min.x <= node.door->max.x && inRange(node.door->min.x) &&
+                       inRange(node.door->max.z)))
+        __builtin_trap();
+    if (node.lyingAxis && std::abs(*node.lyingAxis) > 360)
+        __builtin_trap();
+    evlm::SceneNode again;
+    again.attributes = evlm::attributesAsText(node);
+    evlm::takeTypedAttributes(again);
+    if (again.lyingAxis != node.lyingAxis || again.handle.has_value() != node.handle.has_value() ||
+        again.door.has_value() != node.door.has_value())
         __builtin_trap();
 }
 
@@ -107,7 +130,7 @@ void replyLine(const std::string& line) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     const std::string bytes(reinterpret_cast<const char*>(data), size);
-    nodeAttribute(bytes);
+    typedAttributes(bytes);
     try {
         rtdeStream(bytes);
     } catch (const ProtocolError&) { // an impossible packet size ends the stream

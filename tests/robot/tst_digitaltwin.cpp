@@ -185,7 +185,7 @@ void TestDigitalTwin::readsThePerceivedGraph() {
     SceneNode& c = *apart.node("cabinet");
     c.position = Position3{0.78, 0.38, 0.15};
     c.size = sizeFromText("0.300 0.320 0.293");
-    c.attributes["door"] = "0.480 0.520 0.000 0.620 0.540 0.293";
+    c.door = Corners3{{0.48, 0.52, 0.0}, {0.62, 0.54, 0.293}};
     panels.clear();
     const World split = worldFromGraph(apart, KnowledgeBase::builtIn(), "", nullptr, &panels);
     QCOMPARE(panels.size(), std::size_t(1));

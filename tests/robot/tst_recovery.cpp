@@ -195,8 +195,7 @@ void TestRecovery::aBottleKnockedOverIsTakenLying() {
     struct SeenLying : LoopObserver {
         void onGraph(const SceneGraph& g) override {
             for (const SceneNode& n : g.nodes) {
-                lying = lying || (n.category == "salad_dressing" && n.attributes.count("pose") &&
-                                  n.attributes.at("pose") == "lying");
+                lying = lying || (n.category == "salad_dressing" && n.lyingAxis);
             }
         }
         bool lying = false;

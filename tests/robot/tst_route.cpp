@@ -161,7 +161,7 @@ void TestRoute::aDoorSeenInPartIsAsTallAsItsFront() {
     fridge.state = PartState::Open;
     fridge.position = Position3{0.77, 0.37, 0.19};
     fridge.size = sizeFromText("0.305 0.306 0.345");
-    fridge.attributes["door"] = "0.426 0.540 0.000 0.616 0.540 0.173";
+    fridge.door = Corners3{{0.426, 0.54, 0.0}, {0.616, 0.54, 0.173}};
     g.nodes.push_back(fridge);
     std::vector<DoorPanel> panels;
     worldFromGraph(g, KnowledgeBase::builtIn(), "", nullptr, &panels);

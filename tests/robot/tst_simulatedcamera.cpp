@@ -367,11 +367,9 @@ void TestSimulatedCamera::perceptionFindsTheHandles() {
             }
         }
         QVERIFY2(node, qPrintable(QString::fromStdString(o.id + " is not perceived")));
-        const auto a = node->attributes.find("handle");
-        QVERIFY2(a != node->attributes.end(),
+        QVERIFY2(node->handle,
                  qPrintable(QString::fromStdString(o.id + " has no handle in the graph")));
-        Eigen::Vector3d h;
-        QVERIFY(std::sscanf(a->second.c_str(), "%lf %lf %lf", &h.x(), &h.y(), &h.z()) == 3);
+        const Eigen::Vector3d h(node->handle->x, node->handle->y, node->handle->z);
         const double error = (h - s.world.handle(o.id)->centre).norm();
         QVERIFY2(error < 0.02, qPrintable(QStringLiteral("%1's handle %2 m off")
                                               .arg(QString::fromStdString(o.id))
@@ -509,16 +507,14 @@ void TestSimulatedCamera::perceptionSeesWhatLiesAndWhichWay() {
     for (const auto& [id, degrees] : {std::pair{std::string("across"), 90.0}, {"slanted", 30.0}}) {
         const SceneNode* n = nodeOf(id);
         QVERIFY2(n, (id + " is not perceived").c_str());
-        QVERIFY2(n->attributes.count("pose") && n->attributes.at("pose") == "lying",
-                 (id + " is not seen lying: " + compactText(g)).c_str());
-        const double axis = std::stod(n->attributes.at("axis"));
-        QVERIFY2(std::abs(axis - degrees) < 10,
-                 (id + " seen along " + n->attributes.at("axis") + " degrees").c_str());
+        QVERIFY2(n->lyingAxis, (id + " is not seen lying: " + compactText(g)).c_str());
+        QVERIFY2(std::abs(*n->lyingAxis - degrees) < 10,
+                 (id + " seen along " + std::to_string(*n->lyingAxis) + " degrees").c_str());
     }
     for (const std::string id : {"standing", "banana", "cup"}) {
         const SceneNode* n = nodeOf(id);
         QVERIFY2(n, (id + " is not perceived").c_str());
-        QVERIFY2(!n->attributes.count("pose"), (id + " is seen lying: " + compactText(g)).c_str());
+        QVERIFY2(!n->lyingAxis, (id + " is seen lying: " + compactText(g)).c_str());
     }
 }
 

@@ -139,7 +139,6 @@ private slots:
     void connectReportsEveryStep();
     void connectNamesWhatIsNotThere();
     void aCb3ConnectsAt125HzAndGrasps();
-    void nodeVectorsAreReadStrictly();
     void nothingIsSentBeforePowerOnAndBrakeRelease();
     void graspSucceedsOnlyWithSomethingBetweenTheFingers();
     void whatLiesIsTakenAcrossItsLength();
@@ -207,21 +206,6 @@ void TestUrRobot::aCb3ConnectsAt125HzAndGrasps() {
     QVERIFY(lab.robot->state().holding);
 }
 
-// Where the arm goes comes from the scene graph's attributes, which a VLM may write: three
-// finite numbers and nothing else, or no position at all.
-void TestUrRobot::nodeVectorsAreReadStrictly() {
-    SceneNode n;
-    n.attributes["handle"] = "0.512 -0.260 0.150";
-    const auto v = nodeVector(n, "handle");
-    QVERIFY(v && (*v - Eigen::Vector3d(0.512, -0.26, 0.15)).norm() < 1e-12);
-    QVERIFY(!nodeVector(n, "size"));
-    for (const char* bad : {"", "0.5 0.2", "0.5 0.2 0.1 0.9", "nan 0 0", "1e999 0 0", "0.5,0.2,0.1",
-                            "left", "0.5 0.2 0.1m"}) {
-        n.attributes["handle"] = bad;
-        QVERIFY2(!nodeVector(n, "handle"), bad);
-    }
-}
-
 void TestUrRobot::whatLiesIsTakenAcrossItsLength() {
     // Perception saw it lying along the base's y (axis 90 degrees): the wrist turns a quarter
     // turn so that the fingers, closing along the tool's y, close across it, and holds that
@@ -229,8 +213,7 @@ void TestUrRobot::whatLiesIsTakenAcrossItsLength() {
     Lab lab;
     QVERIFY(lab.connectAndPowerUp().ok());
     PrimitiveRequest lying = graspAt(kBanana);
-    lying.object->attributes["pose"] = "lying";
-    lying.object->attributes["axis"] = "90";
+    lying.object->lyingAxis = 90;
     PrimitiveResult p = lab.robot->execute(lying);
     QVERIFY2(p.outcome == PrimitiveOutcome::Succeeded, p.message.c_str());
     const Eigen::Vector3d fingers = lab.emulator->controller().tcpPose().linear().col(1);
