@@ -139,39 +139,52 @@ QString kindList(const std::vector<std::string>& kinds) {
 
 } // namespace
 
+namespace {
+/// The flags' defaults are the rig description's own.
+const robot::RigConfig kDefaultRig{};
+
+QString number(double v) {
+    return QString::number(v);
+}
+} // namespace
+
 RigFlags::RigFlags()
     : robot(QStringLiteral("robot"),
             QStringLiteral("The robot to drive: %1 (default sim, the simulated UR5 with its "
                            "2F-85).")
                 .arg(kindList(robot::robotKinds())),
-            QStringLiteral("kind"), QStringLiteral("sim"))
+            QStringLiteral("kind"), QString::fromStdString(kDefaultRig.robot))
     , robotHost(QStringLiteral("robot-host"),
                 QStringLiteral("The UR controller's address (--robot ur; 127.0.0.1 for "
                                "explorevlm-cli ur-emulator)."),
                 QStringLiteral("address"))
     , robotPortOffset(QStringLiteral("robot-port-offset"),
                       QStringLiteral("Added to the UR's ports: an emulator started with "
-                                     "--port-offset K (default 0)."),
-                      QStringLiteral("K"), QStringLiteral("0"))
+                                     "--port-offset K (default %1).")
+                          .arg(kDefaultRig.robotPortOffset),
+                      QStringLiteral("K"), QString::number(kDefaultRig.robotPortOffset))
     , robotSpeed(QStringLiteral("robot-speed"),
-                 QStringLiteral("The UR's speed slider, above 0 and at most 1 (default 0.1)."),
-                 QStringLiteral("fraction"), QStringLiteral("0.1"))
+                 QStringLiteral("The UR's speed slider, above 0 and at most 1 (default %1).")
+                     .arg(number(kDefaultRig.robotSpeed)),
+                 QStringLiteral("fraction"), number(kDefaultRig.robotSpeed))
     , robotPowerOn(QStringLiteral("robot-power-on"),
                    QStringLiteral("Power the UR on and release its brakes after connecting "
                                   "(the emulator, or a cell cleared for it)."))
     , robotSilenceLimit(QStringLiteral("robot-silence-limit"),
                         QStringLiteral("How long the UR's RTDE stream may fall silent before the "
-                                       "driver stops, 0.02 to 5 s (default 0.1)."),
-                        QStringLiteral("s"), QStringLiteral("0.1"))
+                                       "driver stops, 0.02 to 5 s (default %1).")
+                            .arg(number(kDefaultRig.robotSilenceLimit)),
+                        QStringLiteral("s"), number(kDefaultRig.robotSilenceLimit))
     , robotWatchdog(QStringLiteral("robot-watchdog"),
                     QStringLiteral("How long each UR program lets the driver's heartbeat stop "
                                    "before it stops the arm, 0.1 to 30 s of controller time "
-                                   "(default 0.5; more for an emulator on a faster clock)."),
-                    QStringLiteral("s"), QStringLiteral("0.5"))
+                                   "(default %1; more for an emulator on a faster clock).")
+                        .arg(number(kDefaultRig.robotWatchdog)),
+                    QStringLiteral("s"), number(kDefaultRig.robotWatchdog))
     , camera(QStringLiteral("camera"),
              QStringLiteral("The camera to read: %1 (default sim, the simulated D435).")
                  .arg(kindList(robot::cameraKinds())),
-             QStringLiteral("kind"), QStringLiteral("sim"))
+             QStringLiteral("kind"), QString::fromStdString(kDefaultRig.camera))
     , cameraDevice(QStringLiteral("camera-device"),
                    QStringLiteral("--camera folder: the folder of frames (what render writes, or "
                                   "a session's frames/); realsense: COLOUR,DEPTH device nodes "
@@ -187,7 +200,7 @@ RigFlags::RigFlags()
                QStringLiteral("The detector that finds the objects: %1 (default sim), or the URL "
                               "of a GroundedSAM2-style server (http://gpu-box:8000/detect).")
                    .arg(kindList(robot::detectorKinds())),
-               QStringLiteral("kind|url"), QStringLiteral("sim"))
+               QStringLiteral("kind|url"), QString::fromStdString(kDefaultRig.detector))
     , detectorUrl(QStringLiteral("detector-url"),
                   QStringLiteral("The detector's server: groundedsam2 its POST URL, roboflow its "
                                  "base URL (http://gpu-box:9001), vlm an OpenAI-compatible base "
@@ -201,23 +214,27 @@ RigFlags::RigFlags()
                         QStringLiteral("--detector vlm: how its boxes are written: qwen2.5-vl "
                                        "(pixels of the resized image, the default), qwen2-vl or "
                                        "qwen3-vl (0-1000)."),
-                        QStringLiteral("format"), QStringLiteral("qwen2.5-vl"))
+                        QStringLiteral("format"),
+                        QString::fromStdString(kDefaultRig.detectorGrounding))
     , detectorKeyEnv(QStringLiteral("detector-key-env"),
                      QStringLiteral("The environment variable that holds the detector server's "
                                     "API key (Roboflow's api_key, a VLM server's key)."),
                      QStringLiteral("VAR"))
     , boxThreshold(QStringLiteral("box-threshold"),
-                   QStringLiteral("The detector's box threshold, 0..1 (default 0.35)."),
-                   QStringLiteral("t"), QStringLiteral("0.35"))
+                   QStringLiteral("The detector's box threshold, 0..1 (default %1).")
+                       .arg(number(kDefaultRig.detectorBoxThreshold)),
+                   QStringLiteral("t"), number(kDefaultRig.detectorBoxThreshold))
     , textThreshold(QStringLiteral("text-threshold"),
-                    QStringLiteral("The detector's text threshold, 0..1 (default 0.25)."),
-                    QStringLiteral("t"), QStringLiteral("0.25"))
+                    QStringLiteral("The detector's text threshold, 0..1 (default %1).")
+                        .arg(number(kDefaultRig.detectorTextThreshold)),
+                    QStringLiteral("t"), number(kDefaultRig.detectorTextThreshold))
     , perceptionNoise(QStringLiteral("perception-noise"),
                       QStringLiteral("The simulated camera's and detector's imperfections: none "
                                      "(exact, the default), d435 (a RealSense D435 and "
                                      "GroundedSAM2 as a lab sees them), harsh, or a JSON profile "
                                      "file (resources/noise/README.md). Drawn from the seed."),
-                      QStringLiteral("profile|file"), QStringLiteral("none")) {}
+                      QStringLiteral("profile|file"),
+                      QString::fromStdString(kDefaultRig.perceptionNoise)) {}
 
 void RigFlags::addTo(QCommandLineParser& parser) const {
     parser.addOptions({robot, robotHost, robotPortOffset, robotSpeed, robotPowerOn,
