@@ -31,7 +31,8 @@ qt_add_translations(explorevlm
 # The headless runner: the same engine, for tests, benchmarks and the paper's tables.
 qt_add_executable(explorevlm-cli cli/main.cpp cli/commands.cpp cli/commands.h cli/simcommands.cpp
     cli/benchcommand.cpp cli/benchvlm.cpp cli/runcommand.cpp cli/urcommands.cpp cli/perceptioncommands.cpp
-    cli/benchperception.cpp cli/benchtables.cpp cli/importbddl.cpp cli/trialrecord.cpp cli/trialrecord.h cli/trials.cpp cli/trials.h cli/vlmflags.cpp cli/vlmflags.h)
+    cli/benchperception.cpp cli/benchtables.cpp cli/importbddl.cpp cli/trialrecord.cpp cli/trialrecord.h cli/trials.cpp cli/trials.h cli/vlmflags.cpp cli/vlmflags.h
+    cli/workers.cpp cli/workers.h)
 target_compile_definitions(explorevlm-cli PRIVATE EVLM_VERSION="${PROJECT_VERSION}")
 # Qt Gui for the charts of bench tables, drawn offscreen with QPainter.
 target_link_libraries(explorevlm-cli PRIVATE evlm_robot evlm_engine evlm_warnings evlm_opencv

@@ -8,6 +8,7 @@
 #include "app/cli/trialrecord.h"
 #include "app/cli/trials.h"
 #include "app/cli/vlmflags.h"
+#include "app/cli/workers.h"
 #include "robot/sim/perceptionnoise.h"
 #include "robot/sim/renderer.h"
 
@@ -18,6 +19,7 @@
 #include <QGuiApplication>
 #include <QImage>
 #include <QPainter>
+#include <QThread>
 
 #include <nlohmann/json.hpp>
 
@@ -456,171 +458,213 @@ std::vector<Cell> cellsOf(const nlohmann::json& settings) {
     return cells;
 }
 
-int runTables(const QStringList& arguments) {
-    const QString name = QStringLiteral("bench tables");
-    QCommandLineParser parser;
-    parser.setApplicationDescription(QStringLiteral(
-        "Measures the paper's Table I (the five tasks x ExploreVLM, VILA-like and "
-        "ReplanVLM-like) and Table II (task 5 x the ablations) on the simulated scenes, with the "
-        "offline modules or, through the same flags as 'run', a VLM's (--planner vlm: ExploreVLM "
-        "and both baselines on it). Each trial is a seeded run (seeds 1..N) written to "
-        "OUT/trials/<cell>/<seed>.json; trials already there are skipped, so a rerun resumes and "
-        "shards (--shard i/n) can run on other machines and be merged with 'bench merge'. When "
-        "every trial is done it writes OUT/tables.md (beside the paper's figures), tables.csv, "
-        "tables.json, table1.png and table2.png."));
-    const QCommandLineOption tasks(QStringLiteral("tasks"),
-                                   QStringLiteral("Comma-separated tasks (default: the five)."),
-                                   QStringLiteral("list"));
-    const QCommandLineOption methods(
+/// bench tables' own options (the VLM's come from VlmFlags).
+struct TablesOptions {
+    QCommandLineOption tasks{QStringLiteral("tasks"),
+                             QStringLiteral("Comma-separated tasks (default: the five)."),
+                             QStringLiteral("list")};
+    QCommandLineOption methods{
         QStringLiteral("methods"),
         QStringLiteral("Comma-separated Table I methods: explorevlm, vila, replanvlm (default: "
                        "all; 'none' for no Table I)."),
-        QStringLiteral("list"));
-    const QCommandLineOption ablations(
+        QStringLiteral("list")};
+    QCommandLineOption ablations{
         QStringLiteral("ablations"),
         QStringLiteral("Comma-separated Table II rows: none, no-graph, no-dual-stage, "
                        "no-validator (the paper's), no-validator-replan (default: all; 'skip' "
                        "for no Table II)."),
-        QStringLiteral("list"));
-    const QCommandLineOption trials(
+        QStringLiteral("list")};
+    QCommandLineOption trials{
         QStringLiteral("trials"),
         QStringLiteral("Trials per cell (default 100; 10 when a VLM answers)."),
-        QStringLiteral("N"), QStringLiteral("100"));
-    const QCommandLineOption noise(QStringLiteral("noise"),
-                                   QStringLiteral("Perception noise: none (default), d435, harsh "
-                                                  "or a profile file."),
-                                   QStringLiteral("profile"), QStringLiteral("none"));
-    const QCommandLineOption failureRate(QStringLiteral("failure-rate"),
-                                         QStringLiteral("Injected GRASP and OPEN failures "
-                                                        "(default 0.5, as in the paper)."),
-                                         QStringLiteral("p"), QStringLiteral("0.5"));
-    const QCommandLineOption maxSteps(QStringLiteral("max-steps"),
-                                      QStringLiteral("Step limit per trial (default 40)."),
-                                      QStringLiteral("k"), QStringLiteral("40"));
-    const QCommandLineOption shard(QStringLiteral("shard"),
-                                   QStringLiteral("Run only the trials k with k mod n = i - 1 "
-                                                  "(1 <= i <= n): one job of an array."),
-                                   QStringLiteral("i/n"), QStringLiteral("1/1"));
-    const QCommandLineOption out(QStringLiteral("out"),
-                                 QStringLiteral("The output folder (default bench-tables)."),
-                                 QStringLiteral("dir"), QStringLiteral("bench-tables"));
-    const QCommandLineOption failureProfile = failureProfileOption();
-    parser.addOptions({tasks, methods, ablations, trials, noise, failureRate, failureProfile,
-                       maxSteps, shard, out});
-    const VlmFlags vlmFlags;
-    vlmFlags.addTo(parser);
-    if (const auto code = parseCommand(parser, arguments, name)) {
-        return *code;
+        QStringLiteral("N"), QStringLiteral("100")};
+    QCommandLineOption noise{QStringLiteral("noise"),
+                             QStringLiteral("Perception noise: none (default), d435, harsh or a "
+                                            "profile file."),
+                             QStringLiteral("profile"), QStringLiteral("none")};
+    QCommandLineOption failureRate{QStringLiteral("failure-rate"),
+                                   QStringLiteral("Injected GRASP and OPEN failures (default "
+                                                  "0.5, as in the paper)."),
+                                   QStringLiteral("p"), QStringLiteral("0.5")};
+    QCommandLineOption maxSteps{QStringLiteral("max-steps"),
+                                QStringLiteral("Step limit per trial (default 40)."),
+                                QStringLiteral("k"), QStringLiteral("40")};
+    QCommandLineOption shard{QStringLiteral("shard"),
+                             QStringLiteral("Run only the trials k with k mod n = i - 1 "
+                                            "(1 <= i <= n): one job of an array."),
+                             QStringLiteral("i/n"), QStringLiteral("1/1")};
+    QCommandLineOption jobs{
+        QStringLiteral("jobs"),
+        QStringLiteral("Run the trials in N worker processes side by side, with the same "
+                       "records as one (default: the machine's cores offline, 1 when a VLM "
+                       "answers; a recording's answers are replayed in order, by one)."),
+        QStringLiteral("N")};
+    QCommandLineOption worker{QStringLiteral("worker"),
+                              QStringLiteral("One of --jobs' workers: runs its shard and "
+                                             "leaves the tables to the caller.")};
+    QCommandLineOption out{QStringLiteral("out"),
+                           QStringLiteral("The output folder (default bench-tables)."),
+                           QStringLiteral("dir"), QStringLiteral("bench-tables")};
+    QCommandLineOption failureProfile = failureProfileOption();
+
+    TablesOptions() { worker.setFlags(QCommandLineOption::HiddenFromHelp); }
+    void addTo(QCommandLineParser& parser) const {
+        parser.addOptions({tasks, methods, ablations, trials, noise, failureRate, failureProfile,
+                           maxSteps, shard, jobs, worker, out});
     }
-    VlmFlags::Choice vlm;
-    if (const auto code = vlmFlags.read(parser, name, vlm)) {
-        return *code;
+};
+
+/// What bench tables was asked for, its flags read and checked.
+struct TablesSettings {
+    int trials = 100;
+    double rate = 0.5;
+    int stepLimit = 40;
+    Shard shard;
+    int jobs = 1;
+    std::vector<std::string> tasks, methods, ablations;
+    std::string noise;
+    std::string failures;
+};
+
+/// A comma-separated list of known names (`all` when not given; `empty` for none).
+std::optional<int> readNames(const QCommandLineParser& parser, const QCommandLineOption& option,
+                             const std::vector<std::string>& known, const char* empty,
+                             const QString& name, const QString& problem,
+                             std::vector<std::string>& out) {
+    out = parser.isSet(option) ? splitList(parser.value(option)) : known;
+    if (empty && out == std::vector<std::string>{empty}) {
+        out.clear();
     }
-    if (vlm.backends.planner == PlannerBackend::Vila ||
-        vlm.backends.planner == PlannerBackend::ReplanVlm) {
-        return usageError(name, QStringLiteral("--planner vila and replanvlm are Table I's "
-                                               "methods; give --planner vlm and the tables run "
-                                               "ExploreVLM and both baselines on the VLM"));
+    for (const auto& n : out) {
+        if (std::find(known.begin(), known.end(), n) == known.end()) {
+            return usageError(name, problem.arg(QString::fromStdString(n)));
+        }
     }
+    return std::nullopt;
+}
+
+std::optional<int> readShard(const QCommandLineParser& parser, const QCommandLineOption& option,
+                             const QString& name, Shard& shard) {
+    const QStringList parts = parser.value(option).split(QLatin1Char('/'));
+    bool ok = parts.size() == 2;
+    if (ok) {
+        shard.index = parts[0].toInt(&ok);
+    }
+    if (ok) {
+        shard.count = parts[1].toInt(&ok);
+    }
+    if (!ok || shard.count < 1 || shard.index < 1 || shard.index > shard.count) {
+        return usageError(name, QStringLiteral("--shard takes i/n with 1 <= i <= n (2/8: the "
+                                               "second of eight jobs), not '%1'")
+                                    .arg(parser.value(option)));
+    }
+    return std::nullopt;
+}
+
+/// --jobs: the cores offline, one when a VLM answers; never more than one on a recording.
+std::optional<int> readJobs(const QCommandLineParser& parser, const TablesOptions& o,
+                            const VlmFlags::Choice& vlm, const QString& name, int& jobs) {
+    bool ok = true;
+    jobs = parser.isSet(o.jobs)     ? parser.value(o.jobs).toInt(&ok)
+           : vlm.backends.usesVlm() ? 1
+                                    : std::max(1, QThread::idealThreadCount());
+    if (!ok || jobs < 1 || jobs > 64) {
+        return usageError(name, QStringLiteral("--jobs takes a whole number from 1 to 64, not "
+                                               "'%1'")
+                                    .arg(parser.value(o.jobs)));
+    }
+    if (parser.isSet(o.worker)) {
+        jobs = 1;
+    }
+    if (jobs > 1 && vlm.recorded) {
+        return usageError(name, QStringLiteral("--jobs %1 with recorded answers: a recording "
+                                               "replays its answers in the order they came, so "
+                                               "one job replays it (give --jobs 1)")
+                                    .arg(jobs));
+    }
+    return std::nullopt;
+}
+
+std::optional<int> readTablesSettings(const QCommandLineParser& parser, const TablesOptions& o,
+                                      const VlmFlags::Choice& vlm, const QString& name,
+                                      TablesSettings& s) {
     bool ok = false;
     // 100 trials a cell offline (intervals of a few points); 10 when a VLM answers (the
     // paper's count, and what an API budget allows).
-    const int trialCount = parser.isSet(trials) ? parser.value(trials).toInt(&ok)
-                                                : (ok = true, vlm.backends.usesVlm() ? 10 : 100);
-    if (!ok || trialCount < 1 || trialCount > 100000) {
+    s.trials = parser.isSet(o.trials) ? parser.value(o.trials).toInt(&ok)
+                                      : (ok = true, vlm.backends.usesVlm() ? 10 : 100);
+    if (!ok || s.trials < 1 || s.trials > 100000) {
         return usageError(name, QStringLiteral("--trials takes a whole number from 1 to 100000, "
                                                "not '%1'")
-                                    .arg(parser.value(trials)));
+                                    .arg(parser.value(o.trials)));
     }
-    const double rate = parser.value(failureRate).toDouble(&ok);
-    if (!ok || !(rate >= 0 && rate <= 1)) {
+    s.rate = parser.value(o.failureRate).toDouble(&ok);
+    if (!ok || !(s.rate >= 0 && s.rate <= 1)) {
         return usageError(name, QStringLiteral("--failure-rate takes a probability from 0 to 1, "
                                                "not '%1'")
-                                    .arg(parser.value(failureRate)));
+                                    .arg(parser.value(o.failureRate)));
     }
-    const int stepLimit = parser.value(maxSteps).toInt(&ok);
-    if (!ok || stepLimit < 1) {
+    s.stepLimit = parser.value(o.maxSteps).toInt(&ok);
+    if (!ok || s.stepLimit < 1) {
         return usageError(name, QStringLiteral("--max-steps takes a positive whole number, not "
                                                "'%1'")
-                                    .arg(parser.value(maxSteps)));
+                                    .arg(parser.value(o.maxSteps)));
     }
-    const QStringList shardParts = parser.value(shard).split(QLatin1Char('/'));
-    int shardIndex = 0, shardCount = 0;
-    if (shardParts.size() == 2) {
-        shardIndex = shardParts[0].toInt(&ok);
-        if (ok) {
-            shardCount = shardParts[1].toInt(&ok);
-        }
+    std::optional<int> bad = readShard(parser, o.shard, name, s.shard);
+    bad = bad ? bad : readJobs(parser, o, vlm, name, s.jobs);
+    bad = bad ? bad
+              : readNames(parser, o.tasks, kTasks, nullptr, name,
+                          QStringLiteral("--tasks: '%1' is not one of the paper's tasks "
+                                         "(task1_carton_towel, task2_bread_plate, "
+                                         "task3_pepsi_fridge, task4_refrigerate, "
+                                         "task5_fruit_drawer)"),
+                          s.tasks);
+    bad = bad ? bad
+              : readNames(parser, o.methods, methodNames(), "none", name,
+                          QStringLiteral("--methods: '%1' is unknown; use explorevlm, vila or "
+                                         "replanvlm"),
+                          s.methods);
+    bad = bad ? bad
+              : readNames(parser, o.ablations, ablationNames(), "skip", name,
+                          QStringLiteral("--ablations: '%1' is unknown; use none, no-graph, "
+                                         "no-dual-stage, no-validator or no-validator-replan"),
+                          s.ablations);
+    if (bad) {
+        return bad;
     }
-    if (!ok || shardParts.size() != 2 || shardCount < 1 || shardIndex < 1 ||
-        shardIndex > shardCount) {
-        return usageError(name, QStringLiteral("--shard takes i/n with 1 <= i <= n (2/8: the "
-                                               "second of eight jobs), not '%1'")
-                                    .arg(parser.value(shard)));
-    }
-    std::vector<std::string> taskList =
-        parser.isSet(tasks) ? splitList(parser.value(tasks)) : kTasks;
-    for (const auto& t : taskList) {
-        if (std::find(kTasks.begin(), kTasks.end(), t) == kTasks.end()) {
-            return usageError(name, QStringLiteral("--tasks: '%1' is not one of the paper's "
-                                                   "tasks (task1_carton_towel, "
-                                                   "task2_bread_plate, task3_pepsi_fridge, "
-                                                   "task4_refrigerate, task5_fruit_drawer)")
-                                        .arg(QString::fromStdString(t)));
-        }
-    }
-    std::vector<std::string> methodList =
-        parser.isSet(methods) ? splitList(parser.value(methods)) : methodNames();
-    if (methodList == std::vector<std::string>{"none"}) {
-        methodList.clear();
-    }
-    for (const auto& m : methodList) {
-        if (std::find(methodNames().begin(), methodNames().end(), m) == methodNames().end()) {
-            return usageError(name, QStringLiteral("--methods: '%1' is unknown; use explorevlm, "
-                                                   "vila or replanvlm")
-                                        .arg(QString::fromStdString(m)));
-        }
-    }
-    std::vector<std::string> ablationList =
-        parser.isSet(ablations) ? splitList(parser.value(ablations)) : ablationNames();
-    if (ablationList == std::vector<std::string>{"skip"}) {
-        ablationList.clear();
-    }
-    for (const auto& a : ablationList) {
-        if (std::find(ablationNames().begin(), ablationNames().end(), a) == ablationNames().end()) {
-            return usageError(name, QStringLiteral("--ablations: '%1' is unknown; use none, "
-                                                   "no-graph, no-dual-stage, no-validator or "
-                                                   "no-validator-replan")
-                                        .arg(QString::fromStdString(a)));
-        }
-    }
+    s.noise = parser.value(o.noise).toStdString();
     try {
-        (void)sim::loadPerceptionNoise(parser.value(noise).toStdString());
+        (void)sim::loadPerceptionNoise(s.noise);
     } catch (const std::exception& e) {
         return inputError(name, QStringLiteral("--noise: %1").arg(e.what()));
     }
-    std::string failures;
-    if (const auto code = readFailureProfileFlag(parser, failureProfile, name, failures)) {
-        return *code;
-    }
-    const QString outDir = parser.value(out);
-    nlohmann::json settings = {{"tasks", taskList},
-                               {"methods", methodList},
-                               {"ablations", ablationList},
-                               {"trials", trialCount},
-                               {"noise", parser.value(noise).toStdString()},
-                               {"failure_rate", rate},
-                               {"max_steps", stepLimit},
+    return readFailureProfileFlag(parser, o.failureProfile, name, s.failures);
+}
+
+nlohmann::json settingsJson(const TablesSettings& s, const VlmFlags::Choice& vlm) {
+    nlohmann::json settings = {{"tasks", s.tasks},
+                               {"methods", s.methods},
+                               {"ablations", s.ablations},
+                               {"trials", s.trials},
+                               {"noise", s.noise},
+                               {"failure_rate", s.rate},
+                               {"max_steps", s.stepLimit},
                                {"backends", backendsJson(vlm)},
                                {"price_prompt_usd_per_mtok", vlm.pricePrompt},
                                {"price_completion_usd_per_mtok", vlm.priceCompletion}};
-    if (failures != "paper") { // a folder of the paper's profile reads as before
-        settings["failure_profile"] = failures;
+    if (s.failures != "paper") { // a folder of the paper's profile reads as before
+        settings["failure_profile"] = s.failures;
     }
+    return settings;
+}
+
+/// A folder holds one experiment: its settings written, or checked against the trials
+/// already there; the exit code of a mismatch, or nullopt.
+std::optional<int> prepareFolder(const QString& outDir, const nlohmann::json& settings,
+                                 const QString& name) {
     if (!QDir().mkpath(QDir(outDir).filePath(QStringLiteral("trials")))) {
         return inputError(name, QStringLiteral("cannot make the folder %1").arg(outDir));
     }
-    // A folder holds one experiment: its settings must match the trials already there.
     const QString settingsFile = QDir(outDir).filePath(QStringLiteral("settings.json"));
     if (QFileInfo::exists(settingsFile)) {
         QFile f(settingsFile);
@@ -636,62 +680,135 @@ int runTables(const QStringList& arguments) {
     } else {
         std::ofstream(settingsFile.toStdString()) << settings.dump(2) << "\n";
     }
+    return std::nullopt;
+}
+
+QString trialFile(const QString& outDir, const Cell& c, int seed) {
+    return QDir(outDir).filePath(
+        QStringLiteral("trials/%1/%2.json").arg(QString::fromStdString(c.key())).arg(seed));
+}
+
+/// The trials of the whole experiment already recorded.
+int recordedTrials(const QString& outDir, const std::vector<Cell>& cells, int trials) {
+    int n = 0;
+    for (const Cell& c : cells) {
+        for (int seed = 1; seed <= trials; ++seed) {
+            n += trialRecorded(trialFile(outDir, c, seed)) ? 1 : 0;
+        }
+    }
+    return n;
+}
+
+/// Runs this shard's trials not yet recorded, cell by cell, each written whole; counts them.
+void runCells(const QString& outDir, const std::vector<Cell>& cells, const TablesSettings& s,
+              const VlmFlags::Choice& vlm, int& ran, int& skipped) {
+    for (const Cell& c : cells) {
+        QDir().mkpath(QFileInfo(trialFile(outDir, c, 1)).path());
+        TrialSetup setup{.choice = vlm.backends,
+                         .method = c.method,
+                         .ablation = c.ablation,
+                         .maxSteps = s.stepLimit,
+                         .graphFormat = vlm.format,
+                         .endpoint = &vlm.endpoint,
+                         .recorded = vlm.recorded.get()};
+        setup.rig.scene = c.task;
+        setup.rig.failureRate = s.rate;
+        setup.rig.failureProfile = s.failures;
+        setup.rig.perceptionNoise = s.noise;
+        int successes = 0, done = 0;
+        for (int k = 0; k < s.trials; ++k) {
+            if (k % s.shard.count != s.shard.index - 1) {
+                continue;
+            }
+            const int seed = k + 1;
+            const QString file = trialFile(outDir, c, seed);
+            if (trialRecorded(file)) {
+                ++skipped;
+                continue;
+            }
+            const TrialResult r = runTrial(setup, static_cast<std::uint64_t>(seed));
+            // Written whole, then renamed: a killed job leaves no half record behind.
+            const QString part = file + QStringLiteral(".part");
+            std::ofstream(part.toStdString()) << trialJson(r, false).dump() << "\n";
+            QFile::rename(part, file);
+            ++ran;
+            ++done;
+            successes += r.success() ? 1 : 0;
+        }
+        if (done > 0) {
+            std::printf("%-50s %d/%d successes in this run\n", c.key().c_str(), successes, done);
+            std::fflush(stdout);
+        }
+    }
+}
+
+int runTables(const QStringList& arguments) {
+    const QString name = QStringLiteral("bench tables");
+    QCommandLineParser parser;
+    parser.setApplicationDescription(QStringLiteral(
+        "Measures the paper's Table I (the five tasks x ExploreVLM, VILA-like and "
+        "ReplanVLM-like) and Table II (task 5 x the ablations) on the simulated scenes, with the "
+        "offline modules or, through the same flags as 'run', a VLM's (--planner vlm: ExploreVLM "
+        "and both baselines on it). Each trial is a seeded run (seeds 1..N) written to "
+        "OUT/trials/<cell>/<seed>.json; trials already there are skipped, so a rerun resumes and "
+        "shards (--shard i/n) can run on other machines and be merged with 'bench merge'. When "
+        "every trial is done it writes OUT/tables.md (beside the paper's figures), tables.csv, "
+        "tables.json, table1.png and table2.png."));
+    const TablesOptions o;
+    o.addTo(parser);
+    const VlmFlags vlmFlags;
+    vlmFlags.addTo(parser);
+    if (const auto code = parseCommand(parser, arguments, name)) {
+        return *code;
+    }
+    VlmFlags::Choice vlm;
+    if (const auto code = vlmFlags.read(parser, name, vlm)) {
+        return *code;
+    }
+    if (vlm.backends.planner == PlannerBackend::Vila ||
+        vlm.backends.planner == PlannerBackend::ReplanVlm) {
+        return usageError(name, QStringLiteral("--planner vila and replanvlm are Table I's "
+                                               "methods; give --planner vlm and the tables run "
+                                               "ExploreVLM and both baselines on the VLM"));
+    }
+    TablesSettings s;
+    if (const auto code = readTablesSettings(parser, o, vlm, name, s)) {
+        return *code;
+    }
+    const QString outDir = parser.value(o.out);
+    const nlohmann::json settings = settingsJson(s, vlm);
+    if (const auto code = prepareFolder(outDir, settings, name)) {
+        return *code;
+    }
     const std::vector<Cell> cells = cellsOf(settings);
     const auto start = std::chrono::steady_clock::now();
     int ran = 0, skipped = 0;
-    try {
-        for (const Cell& c : cells) {
-            const QString folder =
-                QDir(outDir).filePath(QStringLiteral("trials/") + QString::fromStdString(c.key()));
-            QDir().mkpath(folder);
-            TrialSetup setup;
-            setup.rig.scene = c.task;
-            setup.rig.failureRate = rate;
-            setup.rig.failureProfile = failures;
-            setup.rig.perceptionNoise = parser.value(noise).toStdString();
-            setup.method = c.method;
-            setup.ablation = c.ablation;
-            setup.maxSteps = stepLimit;
-            setup.choice = vlm.backends;
-            setup.graphFormat = vlm.format;
-            setup.endpoint = &vlm.endpoint;
-            setup.recorded = vlm.recorded.get();
-            int successes = 0, done = 0;
-            for (int k = 0; k < trialCount; ++k) {
-                if (k % shardCount != shardIndex - 1) {
-                    continue;
-                }
-                const int seed = k + 1;
-                const QString file = QDir(folder).filePath(QStringLiteral("%1.json").arg(seed));
-                if (trialRecorded(file)) {
-                    ++skipped;
-                    continue;
-                }
-                const TrialResult r = runTrial(setup, static_cast<std::uint64_t>(seed));
-                // Written whole, then renamed: a killed job leaves no half record behind.
-                const QString part = file + QStringLiteral(".part");
-                std::ofstream(part.toStdString()) << trialJson(r, false).dump() << "\n";
-                QFile::rename(part, file);
-                ++ran;
-                ++done;
-                successes += r.success() ? 1 : 0;
-            }
-            if (done > 0) {
-                std::printf("%-50s %d/%d successes in this run\n", c.key().c_str(), successes,
-                            done);
-                std::fflush(stdout);
-            }
+    if (s.jobs > 1) {
+        const int before = recordedTrials(outDir, cells, s.trials);
+        if (const int failed = runWorkers({QStringLiteral("bench"), QStringLiteral("tables")},
+                                          arguments.mid(1), s.jobs, s.shard)) {
+            return failed;
         }
-    } catch (const sim::RenderError& e) {
-        std::fprintf(stderr, "explorevlm-cli %s: %s\n", qPrintable(name), e.what());
-        return 4;
-    } catch (const std::exception& e) {
-        return inputError(name, QString::fromUtf8(e.what()));
+        ran = recordedTrials(outDir, cells, s.trials) - before;
+        skipped = before;
+    } else {
+        try {
+            runCells(outDir, cells, s, vlm, ran, skipped);
+        } catch (const sim::RenderError& e) {
+            std::fprintf(stderr, "explorevlm-cli %s: %s\n", qPrintable(name), e.what());
+            return 4;
+        } catch (const std::exception& e) {
+            return inputError(name, QString::fromUtf8(e.what()));
+        }
+    }
+    if (parser.isSet(o.worker)) {
+        return ExitOk; // the caller renders the tables
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("%d trials run in %.1f s (%d already done)\n", ran, seconds, skipped);
-    const int missing = renderTables(outDir, cells, trialCount, settings);
+    std::printf("%d trials run in %.1f s by %d job%s (%d already done)\n", ran, seconds, s.jobs,
+                s.jobs == 1 ? "" : "s", skipped);
+    const int missing = renderTables(outDir, cells, s.trials, settings);
     if (missing > 0) {
         std::printf("%d trials of other shards are still missing; when they are done, gather "
                     "them with: explorevlm-cli bench merge --out %s SHARD_FOLDERS...\n",

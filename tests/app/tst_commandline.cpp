@@ -6,6 +6,7 @@
 #include "tests/httpserver.h"
 
 #include <QDir>
+#include <QDirIterator>
 #include <QFile>
 #include <QFileInfo>
 #include <QImage>
@@ -219,6 +220,7 @@ private slots:
     void perceptionNoiseIsRecordedAndMeasured();
     void theValidatorAblationIsThePapers();
     void benchTablesShardsMergeAndResume();
+    void benchTablesJobsWriteTheSameTrials();
     void importedBddlProblemsRunToTheirGoals();
     void benchTablesRunsTheVlmBackends();
     void theTwinForetellsEveryStepInTheJson();
@@ -1057,6 +1059,76 @@ void TestCommandLine::theValidatorAblationIsThePapers() {
                   "--failure-rate", "0", "--trials", "2", "--quiet"});
     QCOMPARE(ours.exitCode, 0);
     QVERIFY2(ours.out.contains("success 2/2"), qPrintable(ours.out));
+}
+
+void TestCommandLine::benchTablesJobsWriteTheSameTrials() {
+    // Two worker processes write the same trial records as one job does (the wall clock
+    // aside), and the tables read the same; within a shard the workers split its trials.
+    QTemporaryDir dir;
+    const QStringList common = {"bench",       "tables",
+                                "--tasks",     "task2_bread_plate,task5_fruit_drawer",
+                                "--methods",   "explorevlm,vila",
+                                "--ablations", "skip",
+                                "--trials",    "4"};
+    const QString one = dir.filePath("one"), two = dir.filePath("two");
+    const Run serial = run(cli, common + QStringList{"--jobs", "1", "--out", one});
+    QCOMPARE(serial.exitCode, 0);
+    QVERIFY2(serial.out.contains("16 trials run") && serial.out.contains("by 1 job "),
+             qPrintable(serial.out));
+    const Run parallel = run(cli, common + QStringList{"--jobs", "2", "--out", two});
+    QCOMPARE(parallel.exitCode, 0);
+    QVERIFY2(parallel.out.contains("16 trials run") && parallel.out.contains("by 2 jobs"),
+             qPrintable(parallel.out));
+    const auto record = [](const QString& file) {
+        QFile f(file);
+        if (!f.open(QIODevice::ReadOnly)) {
+            return nlohmann::json();
+        }
+        nlohmann::json j = nlohmann::json::parse(f.readAll().toStdString(), nullptr, false);
+        j.erase("wall_s");
+        return j;
+    };
+    int compared = 0;
+    QDirIterator it(QDir(one).filePath("trials"), {"*.json"}, QDir::Files,
+                    QDirIterator::Subdirectories);
+    while (it.hasNext()) {
+        const QString file = it.next();
+        const QString same = two + file.mid(one.size());
+        const nlohmann::json a = record(file), b = record(same);
+        QVERIFY2(!a.is_null() && a == b, qPrintable(file + " differs from " + same));
+        ++compared;
+    }
+    QCOMPARE(compared, 16);
+    // The tables' figures, the wall clock aside.
+    const auto figures = [](const QString& folder) {
+        QFile f(QDir(folder).filePath("tables.json"));
+        nlohmann::json j = f.open(QIODevice::ReadOnly)
+                               ? nlohmann::json::parse(f.readAll().toStdString(), nullptr, false)
+                               : nlohmann::json();
+        for (auto& cell : j["cells"]) {
+            cell.erase("wall_s_per_trial");
+        }
+        return j;
+    };
+    QVERIFY(!figures(one)["cells"].empty());
+    QVERIFY(figures(one) == figures(two));
+    // A shard's workers take only its trials; a rerun runs nothing.
+    const QString half = dir.filePath("half");
+    const Run shard =
+        run(cli, common + QStringList{"--shard", "2/2", "--jobs", "2", "--out", half});
+    QCOMPARE(shard.exitCode, 0);
+    QVERIFY2(shard.out.contains("8 trials run"), qPrintable(shard.out));
+    QVERIFY(
+        QFileInfo::exists(QDir(half).filePath("trials/table1__task2_bread_plate__vila/4.json")));
+    QVERIFY(
+        !QFileInfo::exists(QDir(half).filePath("trials/table1__task2_bread_plate__vila/3.json")));
+    const Run again =
+        run(cli, common + QStringList{"--shard", "2/2", "--jobs", "2", "--out", half});
+    QVERIFY2(again.out.contains("0 trials run"), qPrintable(again.out));
+    // A wrong count says what it takes.
+    const Run bad = run(cli, common + QStringList{"--jobs", "0", "--out", dir.filePath("bad")});
+    QCOMPARE(bad.exitCode, 2);
+    QVERIFY2(bad.err.contains("--jobs takes a whole number from 1 to 64"), qPrintable(bad.err));
 }
 
 void TestCommandLine::importedBddlProblemsRunToTheirGoals() {
