@@ -730,7 +730,10 @@ void runCells(const QString& outDir, const std::vector<Cell>& cells, const Table
             // Written whole, then renamed: a killed job leaves no half record behind.
             const QString part = file + QStringLiteral(".part");
             std::ofstream(part.toStdString()) << trialJson(r, false).dump() << "\n";
-            QFile::rename(part, file);
+            QFile::remove(file); // a record that did not read is replaced (rename keeps it)
+            if (!QFile::rename(part, file)) {
+                throw std::runtime_error("cannot write " + file.toStdString());
+            }
             ++ran;
             ++done;
             successes += r.success() ? 1 : 0;
