@@ -19,12 +19,10 @@ evlm_add_test(tst_urprotocols SOURCES tst_urprotocols.cpp LIBRARIES evlm_robot)
 evlm_add_test(tst_uremulator SOURCES tst_uremulator.cpp LIBRARIES evlm_robot THREADED)
 evlm_add_test(tst_polyscope SOURCES tst_polyscope.cpp LIBRARIES evlm_robot THREADED)
 evlm_add_test(tst_externalcontrol SOURCES tst_externalcontrol.cpp LIBRARIES evlm_robot THREADED)
-# Beside busy tests (ThreadSanitizer's job at -j3) two timing checks failed once each: the
-# servoj check reads the controller's clock from the test's own thread, which is no program
-# thread and so wakes periods late outside the clock's lockstep; the blend check counted 2.24 s
-# for a 2.0 s movej inside a program, cause not yet found (the program's threads are in
-# lockstep). Alone both pass every time; they run alone until that is understood.
-set_tests_properties(tst_uremulator tst_externalcontrol PROPERTIES RUN_SERIAL TRUE)
+# Beside busy tests (ThreadSanitizer's job at -j3) the servoj check failed once: it reads the
+# controller's clock from the test's own thread, which is no program thread and so wakes
+# periods late outside the clock's lockstep. Alone it passes every time; it runs alone.
+set_tests_properties(tst_externalcontrol PROPERTIES RUN_SERIAL TRUE)
 # The emulated UR moves in real time: each function runs beside the others (the CPU is mostly
 # idle while the arm moves); the whole-loop ones run on a clock twenty times faster.
 evlm_add_test(tst_urrobot SOURCES tst_urrobot.cpp LIBRARIES evlm_robot THREADED EACH_FUNCTION)
